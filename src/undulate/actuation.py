@@ -1,0 +1,69 @@
+"""Preferred-curvature wave κ0(s, t) that drives the undulation (thesis §3.2)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .parameters import Parameters
+
+__all__ = ["mask", "ramp", "preferred_curvature", "radius_profile", "body_wave"]
+
+
+def mask(s: np.ndarray, s_head: float = 0.05, s_tail: float = 0.95, width: float = 0.01) -> np.ndarray:
+    """Head/tail onset mask σ_H(s) σ_T(s) (Eq. 3.82); width Δs = 0.01 as in the thesis code (E4)."""
+    s = np.asarray(s, dtype=float)
+    # logistic written with tanh: no overflow for tiny widths
+    sig_head = 0.5 * (1.0 + np.tanh((s - s_head) / (2.0 * width)))
+    sig_tail = 0.5 * (1.0 - np.tanh((s - s_tail) / (2.0 * width)))
+    return sig_head * sig_tail
+
+
+def ramp(t: np.ndarray | float, time: float = 0.5, width: float = 0.1) -> np.ndarray:
+    """Temporal switch-on m_t(t) = 1/(1 + exp(−(t − 0.5)/0.1)) of the thesis code (FIGURES.md E5)."""
+    return 0.5 * (1.0 + np.tanh((np.asarray(t, dtype=float) - time) / (2.0 * width)))
+
+
+def preferred_curvature(params: Parameters, s: np.ndarray, t: float | np.ndarray) -> np.ndarray:
+    """κ0(s, t) = m_t(t) σ_H(s) σ_T(s) A0 sin(q0 s − 2π t) (Eqs. 3.68, 3.82).
+
+    ``t`` may be a scalar or an array; with an array the result has shape (len(t), len(s)).
+    """
+    s = np.asarray(s, dtype=float)
+    t_arr = np.asarray(t, dtype=float)
+    envelope = params.A0 * mask(s, params.s_head, params.s_tail, params.mask_width)
+    phase = params.q0 * s - 2.0 * np.pi * t_arr[..., None]
+    wave = envelope * np.sin(phase)
+    if params.ramp:
+        wave = wave * ramp(t_arr, params.ramp_time, params.ramp_width)[..., None]
+    return wave if t_arr.ndim else wave[0]
+
+
+def radius_profile(name: str, s: np.ndarray, floor: float = 1e-2) -> np.ndarray:
+    """Radius shape function φ(s) ∈ (0, 1] (§3.1.3, FIGURES.md E11).
+
+    ``uniform``: φ ≡ 1, the thesis default.  ``spheroid``: prolate-spheroid
+    profile φ = sqrt(1 − (2s − 1)²), floored at ``floor`` so that the rigidities
+    (∝ φ², φ⁴) stay positive at the tips.
+    """
+    s = np.asarray(s, dtype=float)
+    if name == "uniform":
+        return np.ones_like(s)
+    if name == "spheroid":
+        return np.maximum(np.sqrt(np.clip(1.0 - (2.0 * s - 1.0) ** 2, 0.0, None)), floor)
+    raise ValueError(f"unknown radius profile {name!r}")
+
+
+def body_wave(c0: float, lam0: float = 1.0, n: int = 401) -> tuple[np.ndarray, np.ndarray]:
+    """Centreline of a rod whose curvature is exactly the unmasked wave at t = 0.
+
+    Tangent angle α(s) = ∫ A0 sin(q0 s') ds' with A0 = c0 q0 (App. A.3.1, Eq. A.66), then
+    r(s) = ∫ (sin α, cos α) ds'; returns the transverse and longitudinal coordinates.
+    """
+    q0 = 2 * np.pi / lam0
+    s = np.linspace(0.0, 1.0, n)
+    alpha = c0 * (1.0 - np.cos(q0 * s))
+    ds = s[1] - s[0]
+    # trapezoid cumulative integral
+    x = np.concatenate([[0.0], np.cumsum(0.5 * (np.sin(alpha[1:]) + np.sin(alpha[:-1])) * ds)])
+    y = np.concatenate([[0.0], np.cumsum(0.5 * (np.cos(alpha[1:]) + np.cos(alpha[:-1])) * ds)])
+    return x, y
