@@ -1,0 +1,5 @@
+"""Derived quantities computed from aggregated results (convergence errors, ...)."""
+
+from . import convergence
+
+__all__ = ["convergence"]
