@@ -244,10 +244,13 @@ def _validate(p: Parameters) -> None:
     _require(p.max_newton >= 1, "max_newton", f"must be >= 1, got {p.max_newton!r}")
     _require(0 <= p.s_head < p.s_tail <= 1, "s_head", f"need 0 <= s_head < s_tail <= 1, got {p.s_head}, {p.s_tail}")
     _require(p.dt <= p.T, "dt", f"time step {p.dt} exceeds the simulated time T = {p.T}")
-    _require(p.T >= 1, "T", f"need at least one period to analyse, got {p.T}")
+    _require(p.T >= 1 and float(p.T).is_integer(), "T", f"need a whole number (>= 1) of periods, got {p.T}")
     _require(p.dt_report >= p.dt * (1 - 1e-9), "dt_report", f"must be >= dt = {p.dt}, got {p.dt_report}")
     steps = p.dt_report / p.dt
     _require(abs(steps - round(steps)) < 1e-6, "dt_report", f"must be a whole multiple of dt = {p.dt}")
+    per_report = 1.0 / p.dt_report
+    _require(abs(per_report - round(per_report)) < 1e-6, "dt_report",
+             f"1/dt_report must be a whole number of samples per period, got {p.dt_report}")
     periods = 1.0 / p.dt
     _require(abs(periods - round(periods)) < 1e-6, "dt", f"1/dt must be a whole number of steps per period, got dt = {p.dt}")
     _require(p.phi in PHI_PROFILES, "phi", f"unknown radius profile {p.phi!r}; choose from {PHI_PROFILES}")

@@ -1,0 +1,527 @@
+"""Implicit solver for the planar, inertia-less, viscoelastic Cosserat rod in RFT fluid.
+
+Discretisation (equivalent to the P1 scheme of thesis §3.4, staggered):
+
+* N nodes s_i = i h, h = 1/(N−1), carry the centreline r_i = (r2, r3) and the
+  RFT drag force (Eq. 3.60) with trapezoid weights;
+* the N−1 edges carry the frame angle θ_e (rotation about e1, d3 = (−sin θ, cos θ)),
+  the shear and stretch strains σ̄ = (d2·∂s r, d3·∂s r − 1) (Eq. 3.19 in the plane),
+  the Kelvin–Voigt force N̄ = S σ̄ + S̃ ∂tσ̄ (Eqs. 3.22, 3.54) and the angular drag (Eq. 3.61);
+* the N−2 interior nodes carry the curvature κ = ∂sθ and the internal torque
+  M + L_A = B(κ − κ0) + B̃ ∂tκ (Eqs. 3.23, 3.43, 3.55); the free ends carry no torque
+  and no force (Eqs. 3.80–3.81).
+
+The discrete balance equations are the weak form (Eqs. 3.83–3.84) with the nodal basis:
+``R(q) = W C(θ) ∂t r ⊕ K∥Kγ ∂tθ + (∂σ/∂q)ᵀ N̄ + (∂κ/∂q)ᵀ (M + L_A) = 0``.
+Time derivatives (of q, σ and κ) are backward differences of order k (BDF-k) with a
+constant step; each step is solved by Newton's method with the exact Jacobian,
+assembled in banded form (3 unknowns per node, bandwidth 4) and solved with LAPACK's
+banded LU.  Several parameter points with the same numerics are advanced together
+as one block-diagonal banded system (``simulate_batch``), which amortises the
+per-call overhead of numpy at small N.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+from scipy.linalg import solve_banded
+
+from .actuation import mask, radius_profile, ramp
+from .parameters import Parameters
+from .results import SimulationFailure, SimulationResult
+
+__all__ = ["simulate", "simulate_batch", "SimulationDiverged", "BDF_COEFFICIENTS"]
+
+#: BDF-k coefficients α_j of  ∂t y(t_{n+1}) ≈ (1/Δt) Σ_j α_j y_{n+1−j}.
+BDF_COEFFICIENTS = {
+    1: np.array([1.0, -1.0]),
+    2: np.array([3 / 2, -2.0, 1 / 2]),
+    3: np.array([11 / 6, -3.0, 3 / 2, -1 / 3]),
+    4: np.array([25 / 12, -4.0, 3.0, -4 / 3, 1 / 4]),
+    5: np.array([137 / 60, -5.0, 5.0, -10 / 3, 5 / 4, -1 / 5]),
+}
+
+#: Strains beyond this magnitude mean the run has blown up (physical |σ| ≲ 1e-2).
+STRAIN_LIMIT = 0.5
+BANDWIDTH = 4
+PREDICTOR_ORDER = 5
+GEOMETRIC_UPDATE = True
+
+#: Safer settings tried, in order, after a divergence when ``retry`` is on.
+RETRY_DT_FACTORS = (0.5, 0.25, 0.1)
+
+
+class SimulationDiverged(RuntimeError):
+    """A simulation blew up: NaN/inf, runaway strain or a failed Newton solve."""
+
+    def __init__(self, params: Parameters, t_reached: float, reason: str):
+        self.params = params
+        self.t_reached = t_reached
+        self.reason = reason
+        super().__init__(
+            f"simulation diverged at t = {t_reached:.4g} ({reason}); "
+            f"a={params.a:.4g} b={params.b:.4g} A0={params.A0:.4g} lam0={params.lam0:.4g} "
+            f"N={params.N} dt={params.dt:g} k={params.k}"
+        )
+
+
+def _extrapolation_weights(order: int) -> np.ndarray:
+    """Weights of the polynomial extrapolation y_{n+1} ≈ Σ_j w_j y_{n+1−j}."""
+    return np.array([(-1) ** (j + 1) * math.comb(order, j) for j in range(1, order + 1)], dtype=float)
+
+
+class _BandedLayout:
+    """Index bookkeeping for B stacked systems of 3N−1 unknowns in LAPACK band storage."""
+
+    def __init__(self, batch: int, nodes: int):
+        self.B, self.N = batch, nodes
+        self.n = 3 * nodes - 1
+        total = batch * self.n
+        self.total = total
+        offset = (np.arange(batch) * self.n)[:, None, None, None]
+        edges = np.arange(nodes - 1)
+        # edge block dofs: x_e, y_e, θ_e, x_{e+1}, y_{e+1}
+        edge_dofs = (3 * edges[:, None] + np.arange(5)[None, :])[None]  # (1, E, 5)
+        self.edge_idx = self._flat(offset, edge_dofs[..., :, None], edge_dofs[..., None, :])
+        # curvature block dofs: θ_{i−1}, θ_i for interior nodes i = 1..N−2
+        inner = np.arange(1, nodes - 1)
+        curv_dofs = np.stack([3 * (inner - 1) + 2, 3 * inner + 2], axis=-1)[None]
+        self.curv_idx = self._flat(offset, curv_dofs[..., :, None], curv_dofs[..., None, :])
+        # fluid: rows x_i, y_i; columns x_i, y_i and the two adjacent edge angles
+        nodes_i = np.arange(nodes)
+        self.left_edge = np.maximum(nodes_i - 1, 0)
+        self.right_edge = np.minimum(nodes_i, nodes - 2)
+        rows = np.stack([3 * nodes_i, 3 * nodes_i + 1], axis=-1)[None]
+        cols_r = rows
+        cols_t = np.stack([3 * self.left_edge + 2, 3 * self.right_edge + 2], axis=-1)[None]
+        self.fluid_rr_idx = self._flat(offset, rows[..., :, None], cols_r[..., None, :])
+        self.fluid_rt_idx = self._flat(offset, rows[..., :, None], cols_t[..., None, :])
+        theta_dofs = (3 * edges + 2)[None, :]
+        self.theta_idx = self._flat(offset[..., 0, 0], theta_dofs, theta_dofs)
+        self.all_idx = np.concatenate([
+            self.edge_idx.ravel(), self.curv_idx.ravel(), self.fluid_rr_idx.ravel(),
+            self.fluid_rt_idx.ravel(), self.theta_idx.ravel()])
+        self.size = (2 * BANDWIDTH + 1) * total
+
+    def _flat(self, offset, rows, cols):
+        i = offset + rows
+        j = offset + cols
+        return (BANDWIDTH + i - j) * self.total + j
+
+
+@dataclass
+class _Coefficients:
+    """Per-system parameters as (B, 1) arrays plus per-node/edge stiffness profiles."""
+
+    a: np.ndarray
+    b: np.ndarray
+    shear: np.ndarray  # p φ²/(a g) on edges
+    stretch: np.ndarray  # φ²/(a g) on edges
+    bend: np.ndarray  # φ⁴/a on interior nodes
+    Kc: np.ndarray
+    angular: np.ndarray  # K∥ Kγ φ² on edges
+    amplitude_mask: np.ndarray  # A0 σ_H σ_T at interior nodes
+    q0: np.ndarray
+    ramp_on: np.ndarray
+    ramp_time: np.ndarray
+    ramp_width: np.ndarray
+
+
+def _coefficients(params: Sequence[Parameters], s_node: np.ndarray, s_edge: np.ndarray) -> _Coefficients:
+    col = lambda name: np.array([getattr(p, name) for p in params], dtype=float)[:, None]  # noqa: E731
+    a, b, g, pp = col("a"), col("b"), col("g"), col("p")
+    phi_edge = np.stack([radius_profile(p.phi, s_edge) for p in params])
+    phi_node = np.stack([radius_profile(p.phi, s_node[1:-1]) for p in params])
+    amp = np.stack([p.A0 * mask(s_node[1:-1], p.s_head, p.s_tail, p.mask_width) for p in params])
+    return _Coefficients(
+        a=a, b=b,
+        shear=pp * phi_edge**2 / (a * g),  # Eq. 3.54 with α_c = 1
+        stretch=phi_edge**2 / (a * g),
+        bend=phi_node**4 / a,  # Eq. 3.55
+        Kc=col("Kc"),
+        angular=col("Kpar") * col("Kgamma") * phi_edge**2,  # Eq. 3.61, transverse rotation
+        amplitude_mask=amp,
+        q0=col("q0"),
+        ramp_on=col("ramp"),
+        ramp_time=col("ramp_time"),
+        ramp_width=col("ramp_width"),
+    )
+
+
+def _kappa0(co: _Coefficients, s_inner: np.ndarray, t: float) -> np.ndarray:
+    """Preferred curvature at the interior nodes (Eq. 3.68 with masks 3.82 and ramp E5)."""
+    wave = co.amplitude_mask * np.sin(co.q0 * s_inner[None, :] - 2 * np.pi * t)
+    m = np.where(co.ramp_on > 0, ramp(t, co.ramp_time, co.ramp_width), 1.0)
+    return wave * m
+
+
+class _State:
+    """Strains and curvature of a configuration."""
+
+    __slots__ = ("r", "theta", "cos", "sin", "tangent", "sigma2", "sigma3", "kappa")
+
+    def __init__(self, q: np.ndarray, h: float):
+        self.r = np.stack([q[:, 0::3], q[:, 1::3]], axis=-1)  # (B, N, 2)
+        self.theta = q[:, 2::3]  # (B, N−1)
+        self.cos = np.cos(self.theta)
+        self.sin = np.sin(self.theta)
+        self.tangent = (self.r[:, 1:] - self.r[:, :-1]) / h  # ∂s r on edges
+        tx, ty = self.tangent[..., 0], self.tangent[..., 1]
+        self.sigma2 = self.cos * tx + self.sin * ty  # d2 · ∂s r
+        self.sigma3 = -self.sin * tx + self.cos * ty - 1.0  # d3 · ∂s r − 1
+        self.kappa = np.diff(self.theta, axis=1) / h  # interior nodes
+
+
+class _Integrator:
+    """Advances B systems with identical numerics (N, Δt, k) by BDF-k + Newton."""
+
+    def __init__(self, params: Sequence[Parameters]):
+        p0 = params[0]
+        self.params = list(params)
+        self.B, self.N = len(params), p0.N
+        self.h = 1.0 / (p0.N - 1)
+        self.dt, self.k = p0.dt, p0.k
+        self.s_node = np.linspace(0.0, 1.0, self.N)
+        self.s_edge = 0.5 * (self.s_node[1:] + self.s_node[:-1])
+        self.s_inner = self.s_node[1:-1]
+        self.co = _coefficients(params, self.s_node, self.s_edge)
+        self.layout = _BandedLayout(self.B, self.N)
+        self.weights = np.full(self.N, self.h)
+        self.weights[[0, -1]] = 0.5 * self.h
+
+    # -- one Newton residual + Jacobian evaluation ---------------------------------
+    def assemble(self, q, t, alpha0, hist_q, hist_s2, hist_s3, hist_k, need_jacobian=True):
+        """Residual (B, n) and banded Jacobian for configuration ``q`` at time ``t``.
+
+        ``hist_*`` are the history parts Σ_{j≥1} α_j y_{n+1−j} of the BDF differences.
+        """
+        co, h, dt = self.co, self.h, self.dt
+        st = _State(q, h)
+        c, sn = st.cos, st.sin
+        # BDF rates (Eq. 3.22–3.23 need ∂tσ̄, ∂tκ̄)
+        rate = alpha0 / dt
+        s2_dot = (alpha0 * st.sigma2 + hist_s2) / dt
+        s3_dot = (alpha0 * st.sigma3 + hist_s3) / dt
+        k_dot = (alpha0 * st.kappa + hist_k) / dt
+        q_dot = (alpha0 * q + hist_q) / dt
+        u = np.stack([q_dot[:, 0::3], q_dot[:, 1::3]], axis=-1)
+        omega = q_dot[:, 2::3]
+        kappa0 = _kappa0(co, self.s_inner, t)
+
+        n2 = co.shear * (st.sigma2 + co.b * s2_dot)  # Eq. 3.22, 3.54
+        n3 = co.stretch * (st.sigma3 + co.b * s3_dot)
+        moment = co.bend * (st.kappa - kappa0 + co.b * k_dot)  # M + L_A, Eqs. 3.23, 3.43
+
+        B, N = self.B, self.N
+        res = np.zeros((B, 3 * N - 1))
+        # internal force on nodes: ∓ (n2 d2 + n3 d3)
+        fx = n2 * c - n3 * sn
+        fy = n2 * sn + n3 * c
+        res_x, res_y = res[:, 0::3], res[:, 1::3]  # views
+        res_x[:, :-1] -= fx
+        res_x[:, 1:] += fx
+        res_y[:, :-1] -= fy
+        res_y[:, 1:] += fy
+        # torque on edges: h[(1+σ3) n2 − σ2 n3] (the ∂s r × N term) + angular drag (Eq. 3.61)
+        res_theta = h * ((1.0 + st.sigma3) * n2 - st.sigma2 * n3) + h * co.angular * omega
+        res_theta[:, :-1] -= moment
+        res_theta[:, 1:] += moment
+        res[:, 2::3] = res_theta
+        # RFT drag on nodes (Eq. 3.60): f = Kc u + (1 − Kc) d3 (d3·u)
+        th_node = 0.5 * (st.theta[:, self.layout.left_edge] + st.theta[:, self.layout.right_edge])
+        cn, sn_n = np.cos(th_node), np.sin(th_node)
+        d3x, d3y = -sn_n, cn
+        du = d3x * u[..., 0] + d3y * u[..., 1]
+        one_minus = 1.0 - co.Kc
+        w = self.weights
+        res[:, 0::3] += w * (co.Kc * u[..., 0] + one_minus * d3x * du)
+        res[:, 1::3] += w * (co.Kc * u[..., 1] + one_minus * d3y * du)
+        if not need_jacobian:
+            return res, None, st
+
+        # -- Jacobian -------------------------------------------------------------
+        visc = 1.0 + co.b * rate
+        K2 = (h * co.shear * visc)[..., None, None]
+        K3 = (h * co.stretch * visc)[..., None, None]
+        inv_h = 1.0 / h
+        one = 1.0 + st.sigma3
+        g2 = np.stack([-c * inv_h, -sn * inv_h, one, c * inv_h, sn * inv_h], axis=-1)
+        g3 = np.stack([sn * inv_h, -c * inv_h, -st.sigma2, -sn * inv_h, c * inv_h], axis=-1)
+        edge = K2 * g2[..., :, None] * g2[..., None, :] + K3 * g3[..., :, None] * g3[..., None, :]
+        # geometric stiffness: ∂²σ2/∂θ∂q = g3, ∂²σ3/∂θ∂q = −g2
+        v = h * (n2[..., None] * g3 - n3[..., None] * g2)
+        edge[..., 2, :] += v
+        edge[..., :, 2] += v
+        edge[..., 2, 2] -= v[..., 2]
+        curv_k = (co.bend * (1.0 + co.b * rate) / h)[..., None, None] * np.array([[1.0, -1.0], [-1.0, 1.0]])
+        # fluid, w.r.t. r: rate w [Kc I + (1 − Kc) d3 d3ᵀ]
+        d3 = np.stack([d3x, d3y], axis=-1)
+        Kc = co.Kc[..., None, None]
+        rr = (rate * w)[None, :, None, None] * (
+            Kc * np.eye(2) + (1.0 - Kc) * d3[..., :, None] * d3[..., None, :])
+        # fluid, w.r.t. θ: ½ w (1 − Kc)[d3' (d3·u) + d3 (d3'·u)], d3' = −d2
+        d3p = np.stack([-cn, -sn_n], axis=-1)
+        dup = d3p[..., 0] * u[..., 0] + d3p[..., 1] * u[..., 1]
+        dfdth = (0.5 * w * one_minus)[..., None] * (d3p * du[..., None] + d3 * dup[..., None])
+        rt = np.repeat(dfdth[..., :, None], 2, axis=-1)
+        ang = h * co.angular * rate * np.ones((B, N - 1))
+        values = np.concatenate([edge.ravel(), curv_k.ravel(), rr.ravel(), rt.ravel(), ang.ravel()])
+        band = np.bincount(self.layout.all_idx, weights=values, minlength=self.layout.size)
+        return res, band.reshape(2 * BANDWIDTH + 1, self.layout.total), st
+
+    def update(self, q, dq, st):
+        """Newton update that keeps the linearised strains exact (rotations are not linear).
+
+        A plain update r ← r − δr after a rotation δθ of a stiff edge creates a spurious
+        stretch O(δθ²) that the stiff stretch modulus (∝ 1/(a g)) magnifies and the next
+        Newton iteration has to undo.  Instead the new θ is taken from the update, the
+        edge strains from their linearisation, and the centreline is rebuilt from them,
+        anchored at the linearly updated centroid.
+        """
+        h = self.h
+        new = q - dq
+        theta = new[:, 2::3]
+        d_r = np.stack([dq[:, 0::3], dq[:, 1::3]], axis=-1)
+        d_t = (d_r[:, 1:] - d_r[:, :-1]) / h
+        dth = dq[:, 2::3]
+        c, sn = st.cos, st.sin
+        tx, ty = st.tangent[..., 0], st.tangent[..., 1]
+        # linearised strains after the step (the g2, g3 rows of the Jacobian)
+        s2 = st.sigma2 - (c * d_t[..., 0] + sn * d_t[..., 1] + (1.0 + st.sigma3) * dth)
+        s3 = st.sigma3 - (-sn * d_t[..., 0] + c * d_t[..., 1] - st.sigma2 * dth)
+        return self.rebuild(new, s2, s3)
+
+    def rebuild(self, q, sigma2, sigma3):
+        """Replace the centreline of ``q`` by the one with frame angles θ(q) and strains σ,
+        keeping the centroid of ``q``."""
+        h = self.h
+        theta = q[:, 2::3]
+        cn, snn = np.cos(theta), np.sin(theta)
+        tan_x = sigma2 * cn - (1.0 + sigma3) * snn
+        tan_y = sigma2 * snn + (1.0 + sigma3) * cn
+        x = np.concatenate([np.zeros((self.B, 1)), np.cumsum(tan_x, axis=1) * h], axis=1)
+        y = np.concatenate([np.zeros((self.B, 1)), np.cumsum(tan_y, axis=1) * h], axis=1)
+        w = self.weights
+        x += (np.sum(w * q[:, 0::3], axis=1) - np.sum(w * x, axis=1))[:, None]
+        y += (np.sum(w * q[:, 1::3], axis=1) - np.sum(w * y, axis=1))[:, None]
+        q[:, 0::3], q[:, 1::3] = x, y
+        return q
+
+    def rates(self, q, st, alpha0, hist_q, hist_s2, hist_s3, hist_k):
+        dt = self.dt
+        q_dot = (alpha0 * q + hist_q) / dt
+        return (q_dot, (alpha0 * st.sigma2 + hist_s2) / dt, (alpha0 * st.sigma3 + hist_s3) / dt,
+                (alpha0 * st.kappa + hist_k) / dt)
+
+    def powers(self, st, kappa0, q_dot, s2_dot, s3_dot, k_dot):
+        """Ẇ, Ḋ_I, Ḋ_F, V, V̇ of Eqs. 3.69–3.72 in the discretisation's quadrature."""
+        co, h = self.co, self.h
+        u = np.stack([q_dot[:, 0::3], q_dot[:, 1::3]], axis=-1)
+        omega = q_dot[:, 2::3]
+        w_dot = h * np.sum(co.bend * kappa0 * k_dot, axis=1)  # −∫ L_A ∂tκ, L_A = −Bκ0
+        d_int = -h * np.sum(co.b * co.bend * k_dot**2, axis=1) - h * np.sum(
+            co.b * (co.shear * s2_dot**2 + co.stretch * s3_dot**2), axis=1)
+        th_node = 0.5 * (st.theta[:, self.layout.left_edge] + st.theta[:, self.layout.right_edge])
+        d3x, d3y = -np.sin(th_node), np.cos(th_node)
+        du = d3x * u[..., 0] + d3y * u[..., 1]
+        drag = co.Kc * (u[..., 0] ** 2 + u[..., 1] ** 2) + (1.0 - co.Kc) * du**2
+        d_fluid = -np.sum(self.weights * drag, axis=1) - h * np.sum(co.angular * omega**2, axis=1)
+        energy = 0.5 * h * (np.sum(co.bend * st.kappa**2, axis=1) + np.sum(
+            co.shear * st.sigma2**2 + co.stretch * st.sigma3**2, axis=1))
+        v_dot = h * (np.sum(co.bend * st.kappa * k_dot, axis=1) + np.sum(
+            co.shear * st.sigma2 * s2_dot + co.stretch * st.sigma3 * s3_dot, axis=1))
+        return w_dot, d_int, d_fluid, energy, v_dot
+
+    # -- time loop ----------------------------------------------------------------
+    def run(self):
+        p0 = self.params[0]
+        B, N, k, dt = self.B, self.N, self.k, self.dt
+        n_steps = int(round(p0.T / dt))
+        every = int(round(p0.dt_report / dt))
+        n_out = n_steps // every + 1
+        n = 3 * N - 1
+        q = np.zeros((B, n))
+        q[:, 1::3] = self.s_node  # straight rod along e3, stress-free (§0.2)
+        st = _State(q, self.h)
+
+        out_q = np.empty((n_out, B, n))
+        out_qdot = np.empty((n_out, B, n))
+        out_s2 = np.empty((n_out, B, N - 1))
+        out_s3 = np.empty((n_out, B, N - 1))
+        out_k0 = np.empty((n_out, B, N - 2))
+        powers = np.full((5, n_steps + 1, B), np.nan)
+        out_q[0] = q
+        out_s2[0], out_s3[0] = st.sigma2, st.sigma3
+        out_k0[0] = _kappa0(self.co, self.s_inner, 0.0)
+
+        hist = [(q.copy(), st.sigma2.copy(), st.sigma3.copy(), st.kappa.copy())]
+        alive = np.ones(B, dtype=bool)
+        t_fail = np.full(B, np.nan)
+        reason = [""] * B
+        newton_iters = 0
+        tol = p0.newton_tol
+        max_iter = p0.max_newton if p0.iterate else 1
+        for step in range(1, n_steps + 1):
+            t = step * dt
+            order = min(k, step)
+            alpha = BDF_COEFFICIENTS[order]
+            hq = sum(alpha[j] * hist[-j][0] for j in range(1, order + 1))
+            hs2 = sum(alpha[j] * hist[-j][1] for j in range(1, order + 1))
+            hs3 = sum(alpha[j] * hist[-j][2] for j in range(1, order + 1))
+            hk = sum(alpha[j] * hist[-j][3] for j in range(1, order + 1))
+            # predictor: extrapolate (start-up steps start from the previous state)
+            m = min(PREDICTOR_ORDER, order, len(hist)) if step > k else 1
+            wts = _extrapolation_weights(m) if m > 1 else np.array([1.0])
+            q = sum(wts[j - 1] * hist[-j][0] for j in range(1, m + 1))
+            if GEOMETRIC_UPDATE and m > 1:
+                q = self.rebuild(q, sum(wts[j - 1] * hist[-j][1] for j in range(1, m + 1)),
+                                 sum(wts[j - 1] * hist[-j][2] for j in range(1, m + 1)))
+            converged = np.zeros(B, dtype=bool)
+            prev_err = np.full(B, np.nan)
+            for it in range(max_iter):
+                res, band, st = self.assemble(q, t, alpha[0], hq, hs2, hs3, hk)
+                res[~alive] = 0.0
+                dq = solve_banded((BANDWIDTH, BANDWIDTH), band, res.ravel(),
+                                  overwrite_ab=True, overwrite_b=True, check_finite=False)
+                dq = dq.reshape(B, n)
+                q = self.update(q, dq, st) if GEOMETRIC_UPDATE else q - dq
+                newton_iters += 1
+                err = np.max(np.abs(dq), axis=1)
+                # quadratic convergence: the error left after this update is ≈ |δq_k|²/|δq_{k−1}|
+                converged = (err < tol) | ((err * err < tol * prev_err) & (err < 0.1 * prev_err))
+                prev_err = err
+                if np.all(converged | ~alive):
+                    break
+            st = _State(q, self.h)
+            if not p0.iterate:
+                converged[:] = True
+            bad = ~np.isfinite(q).all(axis=1) | ~converged
+            bad |= np.maximum(np.abs(st.sigma2).max(axis=1), np.abs(st.sigma3).max(axis=1)) > STRAIN_LIMIT
+            newly = bad & alive
+            if newly.any():
+                for i in np.flatnonzero(newly):
+                    t_fail[i] = t
+                    if not np.isfinite(q[i]).all():
+                        reason[i] = "non-finite state"
+                    elif not converged[i]:
+                        reason[i] = f"Newton did not converge in {max_iter} iterations (|dq| = {err[i]:.2e})"
+                    else:
+                        reason[i] = f"runaway strain (max |sigma| > {STRAIN_LIMIT})"
+                alive &= ~newly
+                # frozen systems keep a harmless finite state
+                q[~alive] = hist[-1][0][~alive]
+                st = _State(q, self.h)
+                if not alive.any():
+                    break
+            q_dot, s2d, s3d, kd = self.rates(q, st, alpha[0], hq, hs2, hs3, hk)
+            k0 = _kappa0(self.co, self.s_inner, t)
+            pw = self.powers(st, k0, q_dot, s2d, s3d, kd)
+            for j in range(5):
+                powers[j, step] = pw[j]
+            if step == 1:
+                # rates at t = 0 are reported as those of the first step
+                for j in (0, 1, 2, 4):
+                    powers[j, 0] = pw[j]
+                powers[3, 0] = 0.0
+                out_qdot[0] = q_dot
+            hist.append((q, st.sigma2, st.sigma3, st.kappa))
+            if len(hist) > k:
+                hist.pop(0)
+            if step % every == 0:
+                i_out = step // every
+                out_q[i_out], out_qdot[i_out] = q, q_dot
+                out_s2[i_out], out_s3[i_out], out_k0[i_out] = st.sigma2, st.sigma3, k0
+        return dict(
+            q=out_q, q_dot=out_qdot, sigma2=out_s2, sigma3=out_s3, kappa0=out_k0, powers=powers,
+            alive=alive, t_fail=t_fail, reason=reason, newton_iters=newton_iters, n_steps=n_steps,
+            every=every,
+        )
+
+
+def _numerics_key(p: Parameters):
+    return (p.N, p.dt, p.k, p.T, p.iterate, p.newton_tol, p.max_newton, p.dt_report)
+
+
+def _run_group(params: list[Parameters], retries: int) -> list[SimulationResult | SimulationFailure]:
+    start = time.perf_counter()
+    integ = _Integrator(params)
+    raw = integ.run()
+    wall = (time.perf_counter() - start) / len(params)
+    out: list[SimulationResult | SimulationFailure] = []
+    for i, p in enumerate(params):
+        if raw["alive"][i]:
+            out.append(SimulationResult.from_raw(p, integ, raw, i, wall_time=wall, retries=retries))
+        else:
+            out.append(SimulationFailure(p, status="diverged", message=raw["reason"][i],
+                                         t_reached=float(raw["t_fail"][i]), wall_time=wall, retries=retries))
+    return out
+
+
+def _check_result(result):
+    """Divergence that stays finite shows up as a broken energy balance (NUMERICS.md)."""
+    if isinstance(result, SimulationResult) and not (result.energy_balance_error < 0.05):
+        return SimulationFailure(result.params, status="diverged",
+                                 message=f"energy balance violated ({result.energy_balance_error:.2e})",
+                                 t_reached=result.params.T, wall_time=result.wall_time, retries=result.retries)
+    return result
+
+
+def simulate_batch(params: Sequence[Parameters], max_batch: int = 64) -> list[SimulationResult | SimulationFailure]:
+    """Simulate many parameter points; points with identical numerics are advanced together.
+
+    Never raises for a diverged point: it comes back as a :class:`SimulationFailure`.
+    If a point diverges and its ``retry`` flag is set, it is rerun with smaller time
+    steps (factors :data:`RETRY_DT_FACTORS`); a success then has status ``retried``
+    and records the step it used (``dt_used``) and the number of retries.
+    """
+    params = list(params)
+    results: list = [None] * len(params)
+    groups: dict = {}
+    for i, p in enumerate(params):
+        groups.setdefault(_numerics_key(p), []).append(i)
+    for idx in groups.values():
+        for start in range(0, len(idx), max_batch):
+            chunk = idx[start:start + max_batch]
+            for i, res in zip(chunk, _run_group([params[i] for i in chunk], retries=0)):
+                results[i] = _check_result(res)
+    for i, res in enumerate(results):
+        p = params[i]
+        if isinstance(res, SimulationFailure) and p.retry:
+            for attempt, factor in enumerate(RETRY_DT_FACTORS, start=1):
+                safer = _safer(p, factor)
+                if safer is None:
+                    continue
+                retry = _check_result(_run_group([safer], retries=attempt)[0])
+                if isinstance(retry, SimulationResult):
+                    retry.status = "retried"
+                    retry.requested = p
+                    retry.message = f"first attempt failed ({res.message}); succeeded with dt = {safer.dt:g}"
+                    results[i] = retry
+                    break
+                res = SimulationFailure(p, status="diverged", message=f"{res.message}; retry dt={safer.dt:g}: "
+                                        f"{retry.message}", t_reached=retry.t_reached, retries=attempt,
+                                        wall_time=res.wall_time + retry.wall_time)
+                results[i] = res
+    return results
+
+
+def _safer(p: Parameters, factor: float) -> Parameters | None:
+    dt = p.dt * factor
+    steps = 1.0 / dt
+    if abs(steps - round(steps)) > 1e-6:
+        return None
+    report = max(p.dt_report, dt)
+    return p.replace(dt=dt, dt_report=report, iterate=True, max_newton=max(p.max_newton, 20))
+
+
+def simulate(params: Parameters) -> SimulationResult:
+    """Simulate one parameter point; raise :class:`SimulationDiverged` if it fails."""
+    result = simulate_batch([params])[0]
+    if isinstance(result, SimulationFailure):
+        raise SimulationDiverged(params, result.t_reached, result.message)
+    return result
