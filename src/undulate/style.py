@@ -50,6 +50,7 @@ __all__ = [
     "label_panels",
     "sci_axis",
     "annotate_dropped",
+    "log_ticks",
     "save",
     "atomic_path",
     "write_json",
@@ -148,15 +149,49 @@ def label_panels(axes: Iterable, labels: Sequence[str] | None = None) -> None:
 
 def sci_axis(ax, axis: str = "y") -> None:
     """Force a common ×10^n factor on an axis (as the thesis's panels show)."""
-    ax.ticklabel_format(style="sci", scilimits=(0, 0), axis=axis, useMathText=True)
+    ax.ticklabel_format(style="sci", scilimits=(0, 0), axis=axis, useMathText=True, useOffset=False)
 
 
-def annotate_dropped(ax, n_dropped: int, what: str = "failed points") -> None:
-    """Visible note on a panel that data were dropped (never drop silently)."""
-    if n_dropped:
-        ax.text(0.98, 0.02, f"{n_dropped} {what} dropped", transform=ax.transAxes, ha="right",
-                va="bottom", fontsize=7, color="#b2182b",
-                bbox=dict(boxstyle="round,pad=0.2", fc="white", ec="#b2182b", lw=0.6, alpha=0.9))
+def annotate_dropped(ax, n_dropped: int, what: str = "failed point", where: str = "lower right") -> None:
+    """Visible note on a panel that data were dropped (never drop silently).
+
+    ``where`` is ``"lower right"``, ``"upper right"`` or ``"title"`` (right-aligned title slot).
+    """
+    if not n_dropped:
+        return
+    text = f"{n_dropped} {what}{'' if n_dropped == 1 else 's'} dropped"
+    if where == "title":
+        text = f"{n_dropped} failed (dropped)"
+    colour = "#b2182b"
+    if where == "title":
+        ax.set_title(text, loc="right", fontsize=6.5, color=colour)
+        return
+    y, va = (0.98, "top") if where == "upper right" else (0.02, "bottom")
+    ax.text(0.98, y, text, transform=ax.transAxes, ha="right", va=va, fontsize=6.5, color=colour, zorder=10,
+            bbox=dict(boxstyle="round,pad=0.2", fc="white", ec=colour, lw=0.6, alpha=0.9))
+
+
+def log_ticks(ax, axis: str, values, integer: bool = False) -> None:
+    """Readable ticks on a log axis: decades if the data span one, else ticks at the data values."""
+    from matplotlib.ticker import FixedLocator, FuncFormatter, NullFormatter, NullLocator
+
+    values = np.unique(np.asarray([v for v in np.ravel(values) if np.isfinite(v) and v > 0], dtype=float))
+    target = ax.xaxis if axis == "x" else ax.yaxis
+    target.set_minor_formatter(NullFormatter())
+    if len(values) == 0:
+        return
+    span = np.log10(values.max() / values.min())
+    if span >= 1.0 and not integer:
+        return
+    target.set_major_locator(FixedLocator(values))
+    target.set_minor_locator(NullLocator())
+
+    def fmt(v, _pos=None):
+        if integer:
+            return f"{int(round(v))}"
+        return f"{v:g}"
+
+    target.set_major_formatter(FuncFormatter(fmt))
 
 
 def discrete_colours(n: int, cmap: str = SEQUENTIAL_CMAP) -> list:
