@@ -1,0 +1,30 @@
+# undulate: Snakemake workflow reproducing the figures of Deutz (2024).
+# Thin entry point: all logic lives in the `undulate` package; rules in workflow/rules/.
+#   snakemake --cores 2 all_figures                              # thesis resolution
+#   snakemake --cores 2 all_figures --configfile config/smoke.yaml
+from snakemake.utils import min_version, validate
+
+min_version("9.0")
+
+
+configfile: "config/config.yaml"
+
+
+validate(config, "workflow/schemas/config.schema.yaml")
+
+
+include: "workflow/rules/common.smk"
+include: "workflow/rules/simulate.smk"
+include: "workflow/rules/aggregate.smk"
+include: "workflow/rules/figures.smk"
+
+
+localrules:
+    all_figures,
+    all_sweeps,
+
+
+rule all_figures:
+    default_target: True
+    input:
+        FIGURE_TARGETS,

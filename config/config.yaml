@@ -1,0 +1,67 @@
+# Thesis-resolution configuration (Deutz 2024, Chapter 3).  `config/smoke.yaml` is merged over
+# this file for CI (Snakemake semantics: mappings merge key by key, lists are replaced whole).
+# Validated against workflow/schemas/config.schema.yaml; the sweep language is documented in
+# src/undulate/sweeps.py.
+
+results_dir: results        # override with --config results_dir=/some/clean/dir
+chunk_size: 20              # points per simulation job (Snakemake costs ~0.4 s per job)
+sim_batch: 1                # points per simulate_batch call; each is written before the next
+retry_failed: false         # true: re-simulate points whose cached result is a failure
+
+# numerics defaults for every sweep (thesis §3.5.2 defaults: N = 750, dt = 1e-3, k = 3, no Picard)
+numerics:
+  N: 750
+  dt: 1.0e-3
+  k: 3
+  iterate: false
+  T: 5.0
+  dt_report: 1.0e-2
+
+sweeps:
+  # S0: the showcase swimmer of Figs 3.5-3.7 and Video 3.1 (caption of Fig 3.5)
+  showcase:
+    long_name: showcase run (S0)
+    preset: showcase
+    fixed: {}
+    fields: all
+    resources: {minutes_per_point: 15, mem_mb: 4000}
+
+  # S1: convergence and runtime (Figs 3.8-3.10).  Figs 3.8/3.10 need two 1-D lines per k and
+  # per Picard setting: errors vs dt at N_max and vs N at dt_min (2 x 45 runs, 90 distinct).
+  # The reference run (dt = 1e-4, N = 1000, k = 5) lies on both lines.  For Fig 3.9's full
+  # runtime map, add a sub-grid {name: full, axes: [dt, N, k, iterate]} (250 runs).
+  convergence:
+    long_name: convergence and runtime (S1)
+    preset: showcase
+    fixed: {dt_report: 1.0e-2}
+    fields: none          # scalars (final centroid R_final2/3, U, W, wall_time_s) suffice
+    chunk_size: 4         # runs take minutes at thesis resolution
+    dims: [dt, N, k, iterate]
+    attrs: {reference_dt: 1.0e-4, reference_N: 1000, reference_k: 5}
+    resources: {minutes_per_point: 60, mem_mb: 4000}
+    grids:
+      - name: vs_dt
+        fixed: {N: 1000}
+        axes:
+          - {name: dt, values: [1.0e-2, 5.0e-3, 1.0e-3, 5.0e-4, 1.0e-4]}
+          - {name: k, step: {start: 1, stop: 5, step: 1}}
+          - {name: iterate, values: [true, false]}
+      - name: vs_N
+        fixed: {dt: 1.0e-4}
+        axes:
+          - {name: N, values: [125, 250, 500, 750, 1000]}
+          - {name: k, step: {start: 1, stop: 5, step: 1}}
+          - {name: iterate, values: [true, false]}
+      - name: reference
+        fixed: {dt: 1.0e-4, N: 1000, k: 5}
+        axes:
+          - {name: iterate, values: [true, false]}
+
+# per-figure options for undulate.figures.make_figure (free-form)
+figures: {}
+
+resources:
+  figure_runtime: 20
+  figure_mem_mb: 4000
+  aggregate_runtime: 60
+  aggregate_mem_mb: 8000

@@ -1,0 +1,211 @@
+"""One netCDF per sweep, built from the cached per-point files.
+
+Layout of ``results/sweeps/<sweep>.nc`` for a grid sweep:
+
+- dims and coordinates = the sweep axes, in declared order (``units``, ``long_name``);
+  a sweep that is a union of sub-grids spans the outer product of their
+  coordinates, and cells no sub-grid contains have status ``absent``;
+- every scalar of :data:`undulate.jobs.SCALAR_KEYS` (and any other 0-d variable
+  the point files carry) as a float variable over the sweep dims, NaN where the
+  point failed, is missing or absent;
+- ``status`` (int8, CF ``flag_values``/``flag_meanings``: ok retried diverged failed
+  missing absent), ``message`` and ``point_id`` (strings) over the sweep dims;
+- field variables the sweep stores, with their own dims (``t``, ``s``) after the
+  sweep dims;
+- global attributes: provenance (config hash, sweep config hash, undulate version,
+  numerics version, git commit, creation time), ``n_points``, ``n_ok``,
+  ``n_failed``, ``n_missing`` and the sweep's own ``attrs``.
+
+For a single-point sweep (no axes, e.g. the showcase) the aggregate is that
+point's full dataset with the same provenance attributes added.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from pathlib import Path
+from typing import Any, Mapping
+
+from .io import write_netcdf
+from .jobs import FAILED_STATUSES, SCALAR_KEYS, STATUS_CODES, STATUS_FLAG_MEANINGS, point_path
+from .provenance import provenance_attrs
+from .sweeps import Sweep
+
+__all__ = ["aggregate_sweep", "write_aggregate", "status_names", "SCALAR_META"]
+
+#: fallback (units, long_name) for scalars when no point file provides them
+SCALAR_META: dict[str, tuple[str, str]] = {
+    "U": ("L0/period", "swimming speed U (Eq. 3.76)"),
+    "U_pca": ("L0/period", "swimming speed along the PCA direction"),
+    "W": ("1", "actuation work over the last period"),
+    "D_I": ("1", "internal dissipation over the last period"),
+    "D_F": ("1", "fluid dissipation over the last period"),
+    "V_change": ("1", "change of potential energy over the last period"),
+    "R_final2": ("L0", "final centroid, e2 component"),
+    "R_final3": ("L0", "final centroid, e3 component"),
+    "power_balance_error": ("1", "max |power balance| / mean W_dot, last period"),
+    "energy_balance_error": ("1", "|W + D - dV| / W, last period"),
+    "wall_time_s": ("s", "wall-clock time of the simulation"),
+    "retries": ("1", "number of retries"),
+    "dt_used": ("period", "time step used"),
+    "N_used": ("1", "number of nodes used"),
+    "t_reached": ("period", "simulated time reached"),
+}
+
+
+def status_names(codes: Any) -> Any:
+    """Map status codes (array or scalar) back to names."""
+    import numpy as np
+
+    names = np.array(list(STATUS_CODES), dtype=object)
+    return names[np.asarray(codes, dtype=int)]
+
+
+def _sweep_attrs(sweep: Sweep, config: Mapping[str, Any] | None) -> dict[str, Any]:
+    attrs: dict[str, Any] = dict(provenance_attrs(config))
+    attrs["sweep"] = sweep.name
+    attrs["sweep_long_name"] = sweep.long_name
+    attrs["sweep_config_hash"] = sweep.config_hash
+    attrs["fields"] = json.dumps(sweep.fields.to_dict())
+    for key, value in sweep.attrs.items():
+        if isinstance(value, bool):
+            value = int(value)
+        if not isinstance(value, (int, float, str)):
+            value = json.dumps(value)
+        attrs[key] = value
+    return attrs
+
+
+def _open_point(path: Path) -> Any:
+    import xarray as xr
+
+    with xr.open_dataset(path) as ds:
+        return ds.load()
+
+
+def aggregate_sweep(sweep: Sweep, results_dir: str | os.PathLike, config: Mapping[str, Any] | None = None) -> Any:
+    """The aggregated :class:`xarray.Dataset` of ``sweep`` (reads ``results_dir/points``)."""
+    import numpy as np
+    import xarray as xr
+
+    results_dir = Path(results_dir)
+    attrs = _sweep_attrs(sweep, config)
+
+    if sweep.is_single:
+        point = sweep.points[0]
+        path = point_path(results_dir, point.point_id)
+        if path.exists():
+            ds = _open_point(path)
+            status = str(ds.attrs.get("status", "failed"))
+        else:
+            ds = xr.Dataset({k: xr.Variable((), math.nan) for k in SCALAR_KEYS})
+            status = "missing"
+        ds.attrs.update(attrs)
+        ds.attrs.update(point_id=point.point_id, status=status, n_points=1,
+                        n_ok=int(status in ("ok", "retried")), n_failed=int(status in FAILED_STATUSES),
+                        n_missing=int(status == "missing"))
+        for key, (units, long_name) in SCALAR_META.items():
+            if key in ds and "units" not in ds[key].attrs:
+                ds[key].attrs.update(units=units, long_name=long_name)
+        return ds
+
+    dims = list(sweep.dims)
+    shape = tuple(len(sweep.coords[d]) for d in dims)
+    index = {d: {(type(v) is bool, v): i for i, v in enumerate(sweep.coords[d])} for d in dims}
+
+    status = np.full(shape, STATUS_CODES["absent"], dtype=np.int8)
+    message = np.full(shape, "", dtype=object)
+    pids = np.full(shape, "", dtype=object)
+    scalars: dict[str, np.ndarray] = {k: np.full(shape, np.nan) for k in SCALAR_KEYS}
+    scalar_attrs: dict[str, dict[str, Any]] = {k: {"units": u, "long_name": n} for k, (u, n) in SCALAR_META.items()}
+    meta_from_files: set[str] = set()
+    fields: dict[str, np.ndarray] = {}
+    field_template: dict[str, Any] = {}
+    field_coords: dict[str, Any] = {}
+
+    for point in sweep.points:
+        cell = tuple(index[d][(type(point.coords[d]) is bool, point.coords[d])] for d in dims)
+        pids[cell] = point.point_id
+        path = point_path(results_dir, point.point_id)
+        if not path.exists():
+            status[cell] = STATUS_CODES["missing"]
+            message[cell] = "no result file"
+            continue
+        ds = _open_point(path)
+        name = str(ds.attrs.get("status", "failed"))
+        status[cell] = STATUS_CODES.get(name, STATUS_CODES["failed"])
+        message[cell] = str(ds.attrs.get("message", ""))
+        failed = name in FAILED_STATUSES
+        for key, var in ds.data_vars.items():
+            if var.dims:
+                continue
+            if key not in scalars:
+                try:
+                    float(var.values)
+                except (TypeError, ValueError):
+                    continue
+                scalars[key] = np.full(shape, np.nan)
+            if "units" in var.attrs and key not in meta_from_files:
+                scalar_attrs[key] = {a: var.attrs[a] for a in ("units", "long_name") if a in var.attrs}
+                meta_from_files.add(key)
+            if not failed:
+                scalars[key][cell] = float(var.values)
+        if failed:
+            continue
+        for key, var in ds.data_vars.items():
+            if not var.dims:
+                continue
+            if key not in fields:
+                field_template[key] = var
+                fields[key] = np.full(shape + var.shape, np.nan)
+                for d in var.dims:
+                    if d in ds.coords and d not in field_coords:
+                        field_coords[d] = ds[d]
+            elif var.shape != field_template[key].shape:
+                raise ValueError(f"sweep {sweep.name}: field {key!r} of point {point.point_id} has shape "
+                                 f"{var.shape}, others {field_template[key].shape}; set s_report/fields_window")
+            fields[key][cell] = var.values
+
+    coords = {}
+    for d in dims:
+        values = list(sweep.coords[d])
+        units, long_name = sweep.dim_meta.get(d, ("1", d))
+        array = np.array(values, dtype=bool) if all(isinstance(v, bool) for v in values) else np.array(values)
+        coords[d] = xr.Variable(d, array, attrs={"units": units, "long_name": long_name})
+    for d, var in field_coords.items():
+        coords[d] = var.variable
+    data = {k: xr.Variable(dims, v, attrs=scalar_attrs.get(k, {})) for k, v in scalars.items()}
+    data["status"] = xr.Variable(dims, status, attrs={
+        "long_name": "simulation status of the sweep point",
+        "flag_values": np.arange(len(STATUS_CODES), dtype=np.int8),
+        "flag_meanings": STATUS_FLAG_MEANINGS,
+    })
+    data["message"] = xr.Variable(dims, message.astype(str), attrs={"long_name": "failure message"})
+    data["point_id"] = xr.Variable(dims, pids.astype(str), attrs={"long_name": "point identity (results/points/<id>.nc)"})
+    for key, values in fields.items():
+        tmpl = field_template[key]
+        data[key] = xr.Variable(dims + list(tmpl.dims), values, attrs=dict(tmpl.attrs))
+    out = xr.Dataset(data, coords=coords)
+    in_sweep = status != STATUS_CODES["absent"]
+    attrs.update(
+        n_points=int(in_sweep.sum()),
+        n_ok=int(np.isin(status, [STATUS_CODES["ok"], STATUS_CODES["retried"]]).sum()),
+        n_failed=int(np.isin(status, [STATUS_CODES[s] for s in FAILED_STATUSES]).sum()),
+        n_missing=int((status == STATUS_CODES["missing"]).sum()),
+    )
+    out.attrs = attrs
+    return out
+
+
+def write_aggregate(sweep: Sweep, results_dir: str | os.PathLike, target: str | os.PathLike,
+                    config: Mapping[str, Any] | None = None) -> Any:
+    """Aggregate ``sweep`` and write it atomically to ``target``; returns the dataset."""
+    ds = aggregate_sweep(sweep, results_dir, config)
+    encoding = {}
+    for name in ("message", "point_id"):
+        if name in ds:
+            encoding[name] = {"dtype": str}
+    write_netcdf(target, ds, encoding=encoding or None)
+    return ds

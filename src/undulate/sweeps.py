@@ -1,0 +1,808 @@
+"""Sweeps as configuration: expansion into points, point identity and chunking.
+
+A *sweep* (one entry of ``config["sweeps"]``) declares
+
+``preset``
+    optional :data:`undulate.parameters.PRESETS` name;
+``fixed``
+    parameters common to every point (any :func:`~undulate.parameters.parameter_names`
+    key, physical ones included);
+``axes``
+    a list of axes, expanded as a cartesian product **in declared order** (the
+    last axis varies fastest).  Each axis has a ``name`` (the coordinate name in
+    the aggregated netCDF) and exactly one of
+
+    - ``values: [..]`` (explicit list),
+    - ``linspace: {start, stop, num}``,
+    - ``logspace: {start, stop, num}`` (start/stop are log10 exponents),
+    - ``step: {start, stop, step}`` (inclusive of ``stop``, like ``[start:step:stop]``).
+
+    By default an axis sets the parameter of the same name (``mu``, ``E``, ``xi``,
+    ``f`` are physical; the dimensionless ones are then derived).  ``param: other``
+    sets another parameter, ``param: null`` makes a pure coordinate (consumed by a
+    derived rule), and ``paired: {p: factor, q: [v0, v1, ..]}`` moves several
+    parameters together along the one axis: a number is a factor on the axis
+    value (``(a, b) = (a_c, b_c)·x``), a list gives one value per axis entry;
+``grids``
+    instead of ``axes``: a list of sub-grids ``{name, fixed, axes, derived}``
+    whose union is the sweep (e.g. the two 1-D convergence lines).  Points
+    produced by several sub-grids are simulated once;
+``derived``
+    ``[{rule: name, args: {..}}]`` per-point rules applied after the axes, in
+    order; each is a function registered with :func:`register_derived` that maps
+    the point (coordinates over fixed parameters) to parameter overrides;
+``fields``
+    ``none`` (scalars only, default), ``all`` (the whole single-run dataset) or a
+    list of variable names; ``fields_window`` (``last_period`` | ``all``) and
+    ``s_report`` (resample fields onto that many nodes; required if N varies);
+``chunk_size``, ``n_chunks``, ``dims``, ``attrs``, ``long_name``, ``units``
+    scheduling and metadata (see below and docs in config/config.yaml).
+
+Identity: a point's id is the first 16 hex digits of the sha256 of the canonical
+JSON of ``{"numerics_version": NUMERICS_VERSION, "params": Parameters.to_dict()}``
+(floats rounded to 12 significant digits, keys sorted).  It depends only on the
+fully resolved parameters, not on the sweep, axis or order that produced them, so
+refining a grid reuses every old point and a numerics bump invalidates all.
+
+Chunking: points are assigned to ``n_chunks`` buckets by ``int(id, 16) % n_chunks``
+with ``n_chunks`` a power of two, ``2**ceil(log2(n_points / chunk_size))``.  A
+point's bucket therefore depends only on its id and on ``n_chunks``; extending a
+grid by less than a factor two keeps every old point in its bucket, and only the
+buckets that receive new points change (and re-run, simulating only the new
+points, since finished points are cached per point).  Only non-empty buckets
+become jobs.
+
+This module uses only the standard library (it runs while Snakemake parses the
+workflow, once per job process).
+"""
+
+from __future__ import annotations
+
+import functools
+import hashlib
+import itertools
+import json
+import math
+from dataclasses import dataclass, field
+from typing import Any, Callable, Iterable, Mapping, Sequence
+
+from .parameters import (
+    NUMERICS_VERSION,
+    PHYSICAL_KEYS,
+    PRESETS,
+    ParameterError,
+    Parameters,
+    make_parameters,
+    parameter_names,
+)
+
+__all__ = [
+    "SweepError",
+    "Axis",
+    "Point",
+    "Sweep",
+    "FieldSpec",
+    "register_derived",
+    "derived_rules",
+    "canonical_json",
+    "point_id",
+    "expand_sweep",
+    "check_config",
+    "sweep_names",
+    "chunk_buckets",
+    "AXIS_METADATA",
+    "DEFAULT_CHUNK_SIZE",
+]
+
+DEFAULT_CHUNK_SIZE = 20
+ID_LENGTH = 16
+FLOAT_DIGITS = 12
+
+#: (units, long_name) of every parameter that may be a sweep axis.
+AXIS_METADATA: dict[str, tuple[str, str]] = {
+    "a": ("1", "dimensionless fluid response time a = tau/T"),
+    "b": ("1", "dimensionless internal damping time b = xi/T"),
+    "p": ("1", "shear-to-Young modulus ratio p"),
+    "g": ("1", "dimensionless second moment g = I/(A L0^2)"),
+    "Kc": ("1", "drag anisotropy Kc = c_perp/c_par"),
+    "Kgamma": ("1", "rotational drag ratio K_gamma"),
+    "Kpar": ("1", "rotational drag K_par"),
+    "A0": ("1", "preferred curvature amplitude A0 (units of 1/L0)"),
+    "c0": ("1", "shape factor c0 = A0 lam0/(2 pi)"),
+    "lam0": ("1", "preferred wavelength lam0 (units of L0)"),
+    "N": ("1", "number of nodes N"),
+    "dt": ("period", "time step dt"),
+    "k": ("1", "backward-difference order k"),
+    "T": ("period", "simulated time T"),
+    "iterate": ("1", "Newton iteration to convergence (Picard on) flag"),
+    "dt_report": ("period", "output interval"),
+    "ramp": ("1", "temporal switch-on ramp flag"),
+    "s_head": ("1", "head mask position"),
+    "s_tail": ("1", "tail mask position"),
+    "mask_width": ("1", "mask width"),
+    "E": ("Pa", "Young's modulus E"),
+    "xi": ("s", "relative damping xi = eta/E"),
+    "mu": ("Pa s", "fluid viscosity mu"),
+    "f": ("Hz", "undulation frequency f"),
+    "L0": ("m", "body length L0"),
+    "R": ("m", "maximal body radius R"),
+    "poisson": ("1", "Poisson ratio"),
+}
+
+_RANGE_KINDS = ("values", "linspace", "logspace", "step")
+_AXIS_KEYS = set(_RANGE_KINDS) | {"name", "param", "paired", "units", "long_name"}
+_SWEEP_KEYS = {
+    "preset", "fixed", "axes", "grids", "derived", "fields", "fields_window", "s_report",
+    "chunk_size", "n_chunks", "dims", "attrs", "long_name", "description", "resources",
+}
+_GRID_KEYS = {"name", "preset", "fixed", "axes", "derived"}
+
+
+class SweepError(ValueError):
+    """A sweep definition is invalid; ``key`` is the config path of the culprit."""
+
+    def __init__(self, key: str, message: str):
+        self.key = key
+        super().__init__(f"config key '{key}': {message}")
+
+
+# --------------------------------------------------------------------------- derived rules
+
+DerivedRule = Callable[..., Mapping[str, Any]]
+_DERIVED: dict[str, DerivedRule] = {}
+
+
+def register_derived(name: str) -> Callable[[DerivedRule], DerivedRule]:
+    """Register ``fn(point, **args) -> {param: value}`` as derived rule ``name``.
+
+    ``point`` maps the point's coordinates and the parameters set so far (fixed,
+    axes, earlier rules; coordinates win on a name clash) to values.  The rule
+    returns parameter overrides.  Other modules (e.g. ``undulate.analysis``) may
+    register further rules at import time; a rule can also be given in config as
+    ``module:function`` and is then imported on first use.
+    """
+
+    def decorator(fn: DerivedRule) -> DerivedRule:
+        _DERIVED[name] = fn
+        return fn
+
+    return decorator
+
+
+def derived_rules() -> dict[str, DerivedRule]:
+    return dict(_DERIVED)
+
+
+def _lookup_rule(name: str, key: str) -> DerivedRule:
+    if name in _DERIVED:
+        return _DERIVED[name]
+    if ":" in name:
+        import importlib
+
+        module, _, attr = name.partition(":")
+        try:
+            return getattr(importlib.import_module(module), attr)
+        except (ImportError, AttributeError) as exc:
+            raise SweepError(key, f"cannot import derived rule {name!r}: {exc}") from None
+    raise SweepError(key, f"unknown derived rule {name!r}; registered: {sorted(_DERIVED)}")
+
+
+def _get(point: Mapping[str, Any], name: str, rule: str) -> Any:
+    if name not in point:
+        raise SweepError(f"derived.{rule}", f"the point has no value for {name!r} (available: {sorted(point)})")
+    return point[name]
+
+
+@register_derived("frequency_diagonal")
+def frequency_diagonal(point: Mapping[str, Any], a_c: float, b_c: float, x: str = "x") -> dict[str, float]:
+    """Move along the frequency diagonal: (a, b) = (a_c, b_c)·x (a and b are both ∝ f)."""
+    value = float(_get(point, x, "frequency_diagonal"))
+    return {"a": a_c * value, "b": b_c * value}
+
+
+@register_derived("fang_yen_gait")
+def fang_yen_gait(point: Mapping[str, Any], mu: str = "mu", set: Sequence[str] = ("f", "lam0", "A0")) -> dict[str, float]:
+    """f, lam0, A0 of C. elegans at viscosity µ (Pa s) from the Fang-Yen sigmoid fits of log10 µ.
+
+    Hook only: the fits live in ``undulate.analysis.fang_yen``, which must provide
+    ``gait_at_viscosity(mu: float) -> {"f": Hz, "lam0": L0 units, "A0": 1/L0 units}``.
+    """
+    viscosity = float(_get(point, mu, "fang_yen_gait"))
+    try:
+        from .analysis.fang_yen import gait_at_viscosity  # type: ignore[import-not-found]
+    except ImportError as exc:
+        raise SweepError("derived.fang_yen_gait", "needs undulate.analysis.fang_yen.gait_at_viscosity, "
+                                                  f"which is not available ({exc})") from None
+    gait = gait_at_viscosity(viscosity)
+    return {key: float(gait[key]) for key in set}
+
+
+# --------------------------------------------------------------------------- identity
+
+
+def _canonical(value: Any) -> Any:
+    if isinstance(value, bool) or value is None or isinstance(value, str):
+        return value
+    if isinstance(value, int):
+        return value
+    if isinstance(value, float):
+        if not math.isfinite(value):
+            return repr(value)
+        rounded = float(f"{value:.{FLOAT_DIGITS}g}")
+        return 0.0 if rounded == 0 else rounded
+    if isinstance(value, Mapping):
+        return {str(k): _canonical(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_canonical(v) for v in value]
+    if hasattr(value, "item"):  # numpy scalar
+        return _canonical(value.item())
+    raise TypeError(f"cannot canonicalise {type(value).__name__}")
+
+
+def canonical_json(value: Any) -> str:
+    """Key-sorted, whitespace-free JSON with floats rounded to 12 significant digits."""
+    return json.dumps(_canonical(value), sort_keys=True, separators=(",", ":"))
+
+
+def point_id(params: Parameters, numerics_version: str = NUMERICS_VERSION) -> str:
+    """Stable 16-hex-digit identity of a fully resolved parameter set."""
+    payload = canonical_json({"numerics_version": numerics_version, "params": params.to_dict()})
+    return hashlib.sha256(payload.encode()).hexdigest()[:ID_LENGTH]
+
+
+def config_hash(value: Any) -> str:
+    return hashlib.sha256(canonical_json(value).encode()).hexdigest()[:ID_LENGTH]
+
+
+# --------------------------------------------------------------------------- data classes
+
+
+@dataclass(frozen=True)
+class Axis:
+    name: str
+    values: tuple[Any, ...]
+    sets: tuple[tuple[str, Any], ...]  # (param, factor | tuple of values)
+    units: str
+    long_name: str
+
+    def assignments(self, index: int) -> Iterable[tuple[str, Any]]:
+        value = self.values[index]
+        for param, how in self.sets:
+            if how is None:
+                yield param, value
+            elif isinstance(how, tuple):
+                yield param, how[index]
+            else:
+                yield param, _round(how * value)
+
+
+@dataclass(frozen=True)
+class FieldSpec:
+    variables: tuple[str, ...] | str = ()  # () = none, "all", or names
+    window: str = "last_period"
+    s_report: int | None = None
+
+    @property
+    def wanted(self) -> bool:
+        return self.variables != ()
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"variables": self.variables if isinstance(self.variables, str) else list(self.variables),
+                "window": self.window, "s_report": self.s_report}
+
+
+@dataclass(frozen=True)
+class Point:
+    sweep: str
+    point_id: str
+    coords: dict[str, Any]
+    params: Parameters
+    grid: str = ""
+
+
+@dataclass(frozen=True)
+class Sweep:
+    name: str
+    dims: tuple[str, ...]
+    coords: dict[str, tuple[Any, ...]]
+    dim_meta: dict[str, tuple[str, str]]
+    points: tuple[Point, ...]
+    fields: FieldSpec
+    chunk_size: int
+    n_chunks: int
+    attrs: dict[str, Any]
+    config_hash: str
+    long_name: str = ""
+    _by_id: dict[str, Point] = field(default_factory=dict, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        self._by_id.update({p.point_id: p for p in self.points})
+
+    @property
+    def point_ids(self) -> list[str]:
+        return [p.point_id for p in self.points]
+
+    def point(self, pid: str) -> Point:
+        return self._by_id[pid]
+
+    @property
+    def is_single(self) -> bool:
+        return len(self.points) == 1 and not self.dims
+
+    @functools.cached_property
+    def _chunks(self) -> dict[str, list[str]]:
+        return chunk_buckets(self.point_ids, self.n_chunks)
+
+    def chunks(self) -> dict[str, list[str]]:
+        """``{chunk name: [point ids]}`` for the non-empty buckets (see module doc)."""
+        return {name: list(ids) for name, ids in self._chunks.items()}
+
+    def chunk_ids(self, chunk: str) -> list[str]:
+        """Point ids of one chunk (KeyError naming the sweep if there is no such chunk)."""
+        try:
+            return list(self._chunks[chunk])
+        except KeyError:
+            raise KeyError(f"sweep {self.name!r} has no chunk {chunk!r}; it has {len(self._chunks)} chunks "
+                           f"of {self.n_chunks} buckets") from None
+
+    @property
+    def chunk_names(self) -> list[str]:
+        return list(self._chunks)
+
+
+def chunk_buckets(ids: Sequence[str], n_chunks: int) -> dict[str, list[str]]:
+    width = max(3, len(str(n_chunks - 1)))
+    buckets: dict[int, list[str]] = {}
+    for pid in ids:
+        buckets.setdefault(int(pid, 16) % n_chunks, []).append(pid)
+    return {f"{n_chunks}-{b:0{width}d}": buckets[b] for b in sorted(buckets)}
+
+
+def default_n_chunks(n_points: int, chunk_size: int) -> int:
+    wanted = max(1, math.ceil(n_points / chunk_size))
+    return 1 << (wanted - 1).bit_length()
+
+
+# --------------------------------------------------------------------------- range parsing
+
+
+def _round(value: Any) -> Any:
+    if isinstance(value, float):
+        rounded = float(f"{value:.{FLOAT_DIGITS}g}")
+        return 0.0 if rounded == 0 else rounded
+    return value
+
+
+def _number(value: Any, key: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise SweepError(key, f"expected a number, got {value!r}")
+    if not math.isfinite(value):
+        raise SweepError(key, f"must be finite, got {value!r}")
+    return float(value)
+
+
+def _range_values(spec: Mapping[str, Any], key: str) -> tuple[Any, ...]:
+    kinds = [kind for kind in _RANGE_KINDS if kind in spec]
+    if len(kinds) != 1:
+        if "paired" in spec and not kinds and _paired_length(spec.get("paired"), key) is not None:
+            return tuple(range(_paired_length(spec["paired"], key)))
+        raise SweepError(key, f"an axis needs exactly one of {list(_RANGE_KINDS)}, got {kinds or 'none'}")
+    kind = kinds[0]
+    rng = spec[kind]
+    rkey = f"{key}.{kind}"
+    if kind == "values":
+        if not isinstance(rng, list):
+            raise SweepError(rkey, f"expected a list, got {rng!r}")
+        if not rng:
+            raise SweepError(rkey, "empty list of values")
+        values = tuple(_round(v) for v in rng)
+    else:
+        if not isinstance(rng, Mapping):
+            raise SweepError(rkey, f"expected a mapping, got {rng!r}")
+        need = ("start", "stop", "step") if kind == "step" else ("start", "stop", "num")
+        extra = set(rng) - set(need)
+        if extra:
+            raise SweepError(f"{rkey}.{sorted(extra)[0]}", f"unknown key; {kind} takes {list(need)}")
+        missing = [n for n in need if n not in rng]
+        if missing:
+            raise SweepError(f"{rkey}.{missing[0]}", "missing")
+        start = _number(rng["start"], f"{rkey}.start")
+        stop = _number(rng["stop"], f"{rkey}.stop")
+        if start > stop:
+            raise SweepError(rkey, f"inverted range: start = {start} > stop = {stop} "
+                                   "(list the values explicitly for a decreasing axis)")
+        if kind == "step":
+            step = _number(rng["step"], f"{rkey}.step")
+            if step <= 0:
+                raise SweepError(f"{rkey}.step", f"must be > 0, got {step}")
+            count = int(math.floor((stop - start) / step + 1e-9)) + 1
+            raw = [start + i * step for i in range(count)]
+            ints = all(isinstance(rng[n], int) and not isinstance(rng[n], bool) for n in need)
+            values = tuple(int(round(v)) for v in raw) if ints else tuple(_round(v) for v in raw)
+        else:
+            num = rng["num"]
+            if isinstance(num, bool) or not isinstance(num, int):
+                raise SweepError(f"{rkey}.num", f"expected an integer, got {num!r}")
+            if num < 1:
+                raise SweepError(f"{rkey}.num", f"empty range: num must be >= 1, got {num}")
+            if num > 1 and start == stop:
+                raise SweepError(rkey, f"empty range: start == stop = {start} with num = {num}")
+            if num == 1:
+                raw = [start]
+            else:
+                raw = [start + (stop - start) * i / (num - 1) for i in range(num)]
+                raw[-1] = stop
+            if kind == "logspace":
+                raw = [10.0 ** v for v in raw]
+            values = tuple(_round(v) for v in raw)
+    if len(set(map(_hashable, values))) != len(values):
+        raise SweepError(rkey, f"duplicate values {list(values)}")
+    return values
+
+
+def _hashable(v: Any) -> Any:
+    return (type(v) is bool, v)
+
+
+def _paired_length(paired: Any, key: str) -> int | None:
+    if not isinstance(paired, Mapping):
+        return None
+    lengths = {len(v) for v in paired.values() if isinstance(v, list)}
+    if len(lengths) > 1:
+        raise SweepError(f"{key}.paired", f"paired value lists differ in length: {sorted(lengths)}")
+    return lengths.pop() if lengths else None
+
+
+_KNOWN = frozenset(parameter_names())
+
+
+def _check_param(name: Any, key: str) -> str:
+    if not isinstance(name, str) or name not in _KNOWN:
+        close = [n for n in _KNOWN if isinstance(name, str) and n.lower() == name.lower()]
+        hint = f" (did you mean {close[0]!r}?)" if close else ""
+        raise SweepError(key, f"unknown parameter {name!r}{hint}")
+    return name
+
+
+def _parse_axis(spec: Any, key: str) -> Axis:
+    if not isinstance(spec, Mapping):
+        raise SweepError(key, f"an axis must be a mapping, got {spec!r}")
+    unknown = set(spec) - _AXIS_KEYS
+    if unknown:
+        raise SweepError(f"{key}.{sorted(unknown)[0]}", f"unknown axis key; allowed: {sorted(_AXIS_KEYS)}")
+    name = spec.get("name")
+    if not isinstance(name, str) or not name:
+        raise SweepError(f"{key}.name", "every axis needs a name")
+    key = f"{key}[{name}]"
+    values = _range_values(spec, key)
+    sets: list[tuple[str, Any]] = []
+    if "param" in spec:
+        if spec["param"] is not None:
+            sets.append((_check_param(spec["param"], f"{key}.param"), None))
+    elif "paired" not in spec:
+        if name in _KNOWN:
+            sets.append((name, None))
+    paired = spec.get("paired") or {}
+    if not isinstance(paired, Mapping):
+        raise SweepError(f"{key}.paired", f"expected a mapping parameter -> factor or list, got {paired!r}")
+    for param, how in paired.items():
+        pkey = f"{key}.paired.{param}"
+        _check_param(param, pkey)
+        if isinstance(how, list):
+            if len(how) != len(values):
+                raise SweepError(pkey, f"{len(how)} values for an axis of length {len(values)}")
+            sets.append((param, tuple(_round(v) for v in how)))
+        else:
+            factor = _number(how, pkey)
+            bad = [v for v in values if isinstance(v, bool) or not isinstance(v, (int, float))]
+            if bad:
+                raise SweepError(pkey, f"a factor needs numeric axis values, got {bad[0]!r}")
+            sets.append((param, factor))
+    if name in ("N", "k") and any(s[0] == name and s[1] is None for s in sets):
+        for v in values:
+            if isinstance(v, bool) or not isinstance(v, int) or v <= 0:
+                raise SweepError(f"{key}.values", f"{name} must be a positive integer, got {v!r}")
+    default_units, default_long = AXIS_METADATA.get(sets[0][0] if len(sets) == 1 else name, ("1", name))
+    units = spec.get("units", default_units)
+    long_name = spec.get("long_name", default_long if (len(sets) == 1 or name in AXIS_METADATA) else name)
+    return Axis(name=name, values=values, sets=tuple(sets), units=str(units), long_name=str(long_name))
+
+
+def _parse_fixed(fixed: Any, key: str) -> dict[str, Any]:
+    if fixed is None:
+        return {}
+    if not isinstance(fixed, Mapping):
+        raise SweepError(key, f"expected a mapping of parameters, got {fixed!r}")
+    for name, value in fixed.items():
+        _check_param(name, f"{key}.{name}")
+        if name == "N" and (isinstance(value, bool) or not isinstance(value, int) or value <= 0):
+            raise SweepError(f"{key}.N", f"must be a positive integer, got {value!r}")
+    return dict(fixed)
+
+
+def _parse_derived(spec: Any, key: str) -> list[tuple[DerivedRule, dict[str, Any], str]]:
+    if spec is None:
+        return []
+    if not isinstance(spec, list):
+        raise SweepError(key, f"expected a list of {{rule, args}}, got {spec!r}")
+    out = []
+    for i, item in enumerate(spec):
+        ikey = f"{key}[{i}]"
+        if not isinstance(item, Mapping) or "rule" not in item:
+            raise SweepError(ikey, "each derived entry needs a 'rule'")
+        extra = set(item) - {"rule", "args"}
+        if extra:
+            raise SweepError(f"{ikey}.{sorted(extra)[0]}", "unknown key; allowed: rule, args")
+        args = item.get("args") or {}
+        if not isinstance(args, Mapping):
+            raise SweepError(f"{ikey}.args", f"expected a mapping, got {args!r}")
+        out.append((_lookup_rule(item["rule"], f"{ikey}.rule"), dict(args), item["rule"]))
+    return out
+
+
+def _parse_fields(sweep: Mapping[str, Any], key: str) -> FieldSpec:
+    spec = sweep.get("fields", "none")
+    if spec in (None, "none", [], False):
+        variables: tuple[str, ...] | str = ()
+    elif spec == "all":
+        variables = "all"
+    elif isinstance(spec, list) and all(isinstance(v, str) for v in spec):
+        variables = tuple(spec)
+    else:
+        raise SweepError(f"{key}.fields", f"expected 'none', 'all' or a list of variable names, got {spec!r}")
+    window = sweep.get("fields_window", "all" if variables == "all" else "last_period")
+    if window not in ("all", "last_period"):
+        raise SweepError(f"{key}.fields_window", f"expected 'all' or 'last_period', got {window!r}")
+    s_report = sweep.get("s_report")
+    if s_report is not None and (isinstance(s_report, bool) or not isinstance(s_report, int) or s_report < 2):
+        raise SweepError(f"{key}.s_report", f"expected an integer >= 2, got {s_report!r}")
+    return FieldSpec(variables=variables, window=window, s_report=s_report)
+
+
+# --------------------------------------------------------------------------- expansion
+
+
+def _set(overrides: dict[str, Any], param: str, value: Any) -> None:
+    # A0 and c0 are alternative spellings of one amplitude: the later one wins.
+    if param == "c0":
+        overrides.pop("A0", None)
+    elif param == "A0":
+        overrides.pop("c0", None)
+    overrides[param] = value
+
+
+def _sweep_config(config: Mapping[str, Any], name: str) -> Mapping[str, Any]:
+    sweeps = config.get("sweeps") or {}
+    if name not in sweeps:
+        raise SweepError(f"sweeps.{name}", f"no such sweep; defined: {sorted(sweeps)}")
+    spec = sweeps[name]
+    if spec is None:
+        spec = {}
+    if not isinstance(spec, Mapping):
+        raise SweepError(f"sweeps.{name}", f"expected a mapping, got {spec!r}")
+    unknown = set(spec) - _SWEEP_KEYS
+    if unknown:
+        raise SweepError(f"sweeps.{name}.{sorted(unknown)[0]}", f"unknown sweep key; allowed: {sorted(_SWEEP_KEYS)}")
+    return spec
+
+
+def _grids(spec: Mapping[str, Any], key: str) -> list[dict[str, Any]]:
+    if "grids" in spec:
+        if "axes" in spec:
+            raise SweepError(f"{key}.grids", "give either 'axes' or 'grids', not both")
+        grids = spec["grids"]
+        if not isinstance(grids, list) or not grids:
+            raise SweepError(f"{key}.grids", "expected a non-empty list of sub-grids")
+        out = []
+        names = set()
+        for i, grid in enumerate(grids):
+            gkey = f"{key}.grids[{i}]"
+            if not isinstance(grid, Mapping):
+                raise SweepError(gkey, f"expected a mapping, got {grid!r}")
+            unknown = set(grid) - _GRID_KEYS
+            if unknown:
+                raise SweepError(f"{gkey}.{sorted(unknown)[0]}", f"unknown sub-grid key; allowed: {sorted(_GRID_KEYS)}")
+            gname = str(grid.get("name", f"grid{i}"))
+            if gname in names:
+                raise SweepError(f"{gkey}.name", f"duplicate sub-grid name {gname!r}")
+            names.add(gname)
+            out.append({"name": gname, "key": f"{key}.grids[{gname}]", **grid})
+        return out
+    return [{"name": "", "key": key, "axes": spec.get("axes") or []}]
+
+
+def _check_preset(preset: Any, key: str) -> Any:
+    if preset is not None and preset not in PRESETS:
+        raise SweepError(key, f"unknown preset {preset!r}; choose from {sorted(PRESETS)}")
+    return preset
+
+
+def _parsed_grids(config: Mapping[str, Any], name: str):
+    spec = _sweep_config(config, name)
+    key = f"sweeps.{name}"
+    numerics = _parse_fixed(config.get("numerics"), "numerics")
+    fixed = _parse_fixed(spec.get("fixed"), f"{key}.fixed")
+    preset = _check_preset(spec.get("preset"), f"{key}.preset")
+    derived = _parse_derived(spec.get("derived"), f"{key}.derived")
+    grids = []
+    for grid in _grids(spec, key):
+        gkey = grid["key"]
+        axes_spec = grid.get("axes") or []
+        if not isinstance(axes_spec, list):
+            raise SweepError(f"{gkey}.axes", f"expected a list of axes, got {axes_spec!r}")
+        axes = [_parse_axis(a, f"{gkey}.axes[{i}]") for i, a in enumerate(axes_spec)]
+        seen = set()
+        for axis in axes:
+            if axis.name in seen:
+                raise SweepError(f"{gkey}.axes", f"axis {axis.name!r} declared twice")
+            seen.add(axis.name)
+        gfixed = {**numerics, **fixed, **_parse_fixed(grid.get("fixed"), f"{gkey}.fixed")} if grid["name"] else {**numerics, **fixed}
+        gpreset = _check_preset(grid.get("preset", preset), f"{gkey}.preset")
+        gderived = derived + _parse_derived(grid.get("derived"), f"{gkey}.derived") if grid["name"] else derived
+        for axis in axes:
+            if not axis.sets and not gderived:
+                raise SweepError(f"{gkey}.axes[{axis.name}]", f"axis {axis.name!r} sets no parameter "
+                                 "(not a parameter name, no 'param'/'paired') and no derived rule uses it")
+        grids.append((grid["name"], gkey, gpreset, gfixed, axes, gderived))
+    return spec, grids
+
+
+def check_config(config: Mapping[str, Any]) -> None:
+    """Structural check of every sweep (fast, no expansion); raises :class:`SweepError`."""
+    _parse_fixed(config.get("numerics"), "numerics")
+    chunk = config.get("chunk_size", DEFAULT_CHUNK_SIZE)
+    if isinstance(chunk, bool) or not isinstance(chunk, int) or chunk < 1:
+        raise SweepError("chunk_size", f"expected a positive integer, got {chunk!r}")
+    for name in sweep_names(config):
+        spec, _ = _parsed_grids(config, name)
+        _parse_fields(spec, f"sweeps.{name}")
+        _sched(spec, config, f"sweeps.{name}")
+
+
+def _sched(spec: Mapping[str, Any], config: Mapping[str, Any], key: str) -> tuple[int, int | None]:
+    chunk_size = spec.get("chunk_size", config.get("chunk_size", DEFAULT_CHUNK_SIZE))
+    if isinstance(chunk_size, bool) or not isinstance(chunk_size, int) or chunk_size < 1:
+        raise SweepError(f"{key}.chunk_size", f"expected a positive integer, got {chunk_size!r}")
+    n_chunks = spec.get("n_chunks")
+    if n_chunks is not None and (isinstance(n_chunks, bool) or not isinstance(n_chunks, int) or n_chunks < 1):
+        raise SweepError(f"{key}.n_chunks", f"expected a positive integer, got {n_chunks!r}")
+    return chunk_size, n_chunks
+
+
+def sweep_names(config: Mapping[str, Any]) -> list[str]:
+    return list((config.get("sweeps") or {}).keys())
+
+
+def _coord_key(value: Any) -> Any:
+    return (type(value) is bool, value)
+
+
+def expand_sweep(config: Mapping[str, Any], name: str) -> Sweep:
+    """Expand sweep ``name`` of ``config`` into its points (deterministic, deduplicated)."""
+    spec, grids = _parsed_grids(config, name)
+    key = f"sweeps.{name}"
+    fields = _parse_fields(spec, key)
+    chunk_size, n_chunks = _sched(spec, config, key)
+
+    # dims: union of axis names in order of first appearance, unless declared
+    dims: list[str] = []
+    axis_meta: dict[str, tuple[str, str]] = {}
+    declared_in: dict[str, int] = {}
+    for _, _, _, _, axes, _ in grids:
+        for axis in axes:
+            if axis.name not in dims:
+                dims.append(axis.name)
+                axis_meta[axis.name] = (axis.units, axis.long_name)
+            declared_in[axis.name] = declared_in.get(axis.name, 0) + 1
+    if "dims" in spec:
+        wanted = spec["dims"]
+        if not isinstance(wanted, list) or sorted(map(str, wanted)) != sorted(dims):
+            raise SweepError(f"{key}.dims", f"must be a permutation of the axes {dims}, got {wanted!r}")
+        dims = [str(d) for d in wanted]
+
+    points: list[Point] = []
+    seen: dict[str, Point] = {}
+    cells: dict[tuple, str] = {}
+    for gname, gkey, preset, fixed, axes, derived in grids:
+        for combo in itertools.product(*[range(len(a.values)) for a in axes]):
+            coords: dict[str, Any] = {}
+            overrides = dict(fixed)
+            for axis, index in zip(axes, combo):
+                coords[axis.name] = axis.values[index]
+                for param, value in axis.assignments(index):
+                    _set(overrides, param, value)
+            for rule, args, rule_name in derived:
+                try:
+                    extra = rule({**overrides, **coords}, **args)
+                except SweepError:
+                    raise
+                except Exception as exc:  # a rule's own error, e.g. a bad argument
+                    raise SweepError(f"{gkey}.derived.{rule_name}", f"failed at {coords}: {exc}") from exc
+                for param, value in extra.items():
+                    _set(overrides, _check_param(param, f"{gkey}.derived.{rule_name}"), _round(value))
+            try:
+                params = make_parameters(preset, **overrides)
+            except ParameterError as exc:
+                where = f" at {coords}" if coords else ""
+                raise SweepError(f"{gkey}.{exc.name}", f"{exc}{where}") from None
+            resolved = params.to_dict()
+            for dim in dims:
+                if dim not in coords:
+                    source = dim if dim in resolved else f"phys_{dim}"
+                    if source not in resolved:
+                        raise SweepError(gkey, f"sub-grid has no axis {dim!r} and {dim!r} is not a parameter")
+                    coords[dim] = _round(resolved[source])
+            coords = {d: coords[d] for d in dims}
+            pid = point_id(params)
+            cell = tuple(_coord_key(coords[d]) for d in dims)
+            if cell in cells and cells[cell] != pid:
+                raise SweepError(gkey, f"two different parameter sets share the coordinates {coords}; "
+                                       "add an axis that tells them apart")
+            cells[cell] = pid
+            if pid in seen:
+                continue
+            point = Point(sweep=name, point_id=pid, coords=coords, params=params, grid=gname)
+            seen[pid] = point
+            points.append(point)
+
+    coords_out: dict[str, tuple[Any, ...]] = {}
+    for dim in dims:
+        values: list[Any] = []
+        keys: set = set()
+        for p in points:
+            k = _coord_key(p.coords[dim])
+            if k not in keys:
+                keys.add(k)
+                values.append(p.coords[dim])
+        if len(grids) > 1 or declared_in.get(dim, 0) != 1:
+            try:
+                values.sort()
+            except TypeError:
+                pass
+        coords_out[dim] = tuple(values)
+
+    if fields.wanted and fields.s_report is None and len({p.params.N for p in points}) > 1:
+        raise SweepError(f"{key}.s_report", "N varies across the sweep and fields are stored: "
+                                            "set s_report to resample fields onto a common grid")
+    if n_chunks is None:
+        n_chunks = default_n_chunks(len(points), chunk_size)
+    attrs = dict(spec.get("attrs") or {})
+    return Sweep(
+        name=name,
+        dims=tuple(dims),
+        coords=coords_out,
+        dim_meta=axis_meta,
+        points=tuple(points),
+        fields=fields,
+        chunk_size=chunk_size,
+        n_chunks=n_chunks,
+        attrs=attrs,
+        config_hash=config_hash({"sweep": spec, "numerics": config.get("numerics") or {},
+                                 "numerics_version": NUMERICS_VERSION}),
+        long_name=str(spec.get("long_name", name)),
+    )
+
+
+class SweepIndex:
+    """Lazy, cached expansion of the sweeps of one config (used by the Snakefile)."""
+
+    def __init__(self, config: Mapping[str, Any]):
+        self.config = config
+        self._cache: dict[str, Sweep] = {}
+
+    def __getitem__(self, name: str) -> Sweep:
+        if name not in self._cache:
+            self._cache[name] = expand_sweep(self.config, name)
+        return self._cache[name]
+
+    @property
+    def names(self) -> list[str]:
+        return sweep_names(self.config)
+
+    def find_point(self, pid: str) -> Point:
+        """The point with id ``pid`` in any sweep (expands sweeps until found)."""
+        for name in self.names:
+            sweep = self[name]
+            if pid in sweep._by_id:
+                return sweep.point(pid)
+        raise KeyError(f"no sweep of this config has a point {pid!r}")

@@ -1,0 +1,187 @@
+$schema: "https://json-schema.org/draft/2020-12/schema"
+title: undulate pipeline configuration
+description: >
+  Validated by the Snakefile before any job is scheduled. Structural checks that JSON
+  schema cannot express (inverted or empty ranges, axis lengths, derived rules, parameter
+  consistency) are made by undulate.sweeps.check_config / expand_sweep, with errors that
+  name the offending config key.
+type: object
+additionalProperties: false
+properties:
+  results_dir:
+    type: string
+    minLength: 1
+    default: results
+    description: where every pipeline output goes (points/, chunks/, sweeps/, figures/, logs/)
+  chunk_size:
+    type: integer
+    minimum: 1
+    default: 20
+    description: target number of points per simulation job (per-sweep override possible)
+  sim_batch:
+    type: integer
+    minimum: 1
+    default: 1
+    description: points per simulate_batch call inside a job; each call's results are written before the next starts
+  retry_failed:
+    type: boolean
+    default: false
+    description: re-simulate points whose cached result recorded a failure
+  numerics:
+    description: numerics defaults applied to every sweep (a sweep's fixed/axes override them)
+    $ref: "#/$defs/parameters"
+  sweeps:
+    type: object
+    minProperties: 1
+    propertyNames:
+      pattern: "^[A-Za-z][A-Za-z0-9_]*$"
+    additionalProperties:
+      $ref: "#/$defs/sweep"
+  figures:
+    type: object
+    description: per-figure options handed to undulate.figures.make_figure (free-form per figure)
+    propertyNames:
+      pattern: "^(fig|video)[0-9A]+_[0-9]+$"
+    additionalProperties:
+      type: object
+  resources:
+    type: object
+    additionalProperties: false
+    properties:
+      figure_mem_mb: {type: integer, minimum: 1}
+      figure_runtime: {type: integer, minimum: 1}
+      aggregate_mem_mb: {type: integer, minimum: 1}
+      aggregate_runtime: {type: integer, minimum: 1}
+required: [sweeps]
+
+$defs:
+  number: {type: number}
+  positive_int:
+    type: integer
+    exclusiveMinimum: 0
+  parameters:
+    type: object
+    additionalProperties: false
+    properties:
+      a: {type: number, exclusiveMinimum: 0}
+      b: {type: number, minimum: 0}
+      p: {type: number, exclusiveMinimum: 0, maximum: 1}
+      g: {type: number, exclusiveMinimum: 0}
+      Kc: {type: number, exclusiveMinimum: 0}
+      Kgamma: {type: number, exclusiveMinimum: 0}
+      Kpar: {type: number, minimum: 0}
+      A0: {type: number, minimum: 0}
+      c0: {type: number, minimum: 0}
+      lam0: {type: number, exclusiveMinimum: 0}
+      s_head: {type: number, minimum: 0, maximum: 1}
+      s_tail: {type: number, minimum: 0, maximum: 1}
+      mask_width: {type: number, exclusiveMinimum: 0}
+      ramp: {type: boolean}
+      ramp_time: {type: number}
+      ramp_width: {type: number, exclusiveMinimum: 0}
+      phi: {type: string, enum: [uniform, spheroid]}
+      N: {$ref: "#/$defs/positive_int", description: number of nodes (must be > 0; the solver needs >= 3)}
+      dt: {type: number, exclusiveMinimum: 0}
+      k: {type: integer, minimum: 1, maximum: 5}
+      T: {type: number, exclusiveMinimum: 0}
+      iterate: {type: boolean}
+      newton_tol: {type: number, exclusiveMinimum: 0}
+      max_newton: {$ref: "#/$defs/positive_int"}
+      dt_report: {type: number, exclusiveMinimum: 0}
+      retry: {type: boolean}
+      E: {type: number, exclusiveMinimum: 0}
+      xi: {type: number, minimum: 0}
+      mu: {type: number, exclusiveMinimum: 0}
+      f: {type: number, exclusiveMinimum: 0}
+      L0: {type: number, exclusiveMinimum: 0}
+      R: {type: number, exclusiveMinimum: 0}
+      poisson: {type: number, exclusiveMinimum: -1, maximum: 0.5}
+  range:
+    type: object
+    additionalProperties: false
+    required: [start, stop, num]
+    properties:
+      start: {type: number}
+      stop: {type: number}
+      num: {type: integer, minimum: 1}
+  step_range:
+    type: object
+    additionalProperties: false
+    required: [start, stop, step]
+    properties:
+      start: {type: number}
+      stop: {type: number}
+      step: {type: number, exclusiveMinimum: 0}
+  axis:
+    type: object
+    additionalProperties: false
+    required: [name]
+    properties:
+      name: {type: string, pattern: "^[A-Za-z][A-Za-z0-9_]*$"}
+      values:
+        type: array
+        minItems: 1
+        items: {type: [number, boolean, string]}
+      linspace: {$ref: "#/$defs/range"}
+      logspace: {$ref: "#/$defs/range", description: start and stop are log10 exponents}
+      step: {$ref: "#/$defs/step_range"}
+      param: {type: [string, "null"], description: parameter set by this axis (default its name; null = coordinate only)}
+      paired:
+        type: object
+        minProperties: 1
+        description: parameters moving together along this axis, each a factor on the axis value or a list of values
+        additionalProperties:
+          anyOf:
+            - {type: number}
+            - {type: array, minItems: 1, items: {type: [number, boolean, string]}}
+      units: {type: string}
+      long_name: {type: string}
+    allOf:
+      - if: {properties: {name: {const: N}}, required: [values]}
+        then: {properties: {values: {items: {$ref: "#/$defs/positive_int"}}}}
+  derived:
+    type: array
+    items:
+      type: object
+      additionalProperties: false
+      required: [rule]
+      properties:
+        rule: {type: string}
+        args: {type: object}
+  grid:
+    type: object
+    additionalProperties: false
+    properties:
+      name: {type: string}
+      preset: {type: string}
+      fixed: {$ref: "#/$defs/parameters"}
+      axes: {type: array, items: {$ref: "#/$defs/axis"}}
+      derived: {$ref: "#/$defs/derived"}
+  sweep:
+    type: object
+    additionalProperties: false
+    properties:
+      long_name: {type: string}
+      description: {type: string}
+      preset: {type: string}
+      fixed: {$ref: "#/$defs/parameters"}
+      axes: {type: array, items: {$ref: "#/$defs/axis"}}
+      grids: {type: array, minItems: 1, items: {$ref: "#/$defs/grid"}}
+      derived: {$ref: "#/$defs/derived"}
+      dims: {type: array, items: {type: string}}
+      fields:
+        description: "'none', 'all' or a list of single-run dataset variable names"
+        anyOf:
+          - {type: string, enum: [none, all]}
+          - {type: array, items: {type: string}}
+      fields_window: {type: string, enum: [all, last_period]}
+      s_report: {type: integer, minimum: 2}
+      chunk_size: {$ref: "#/$defs/positive_int"}
+      n_chunks: {$ref: "#/$defs/positive_int"}
+      attrs: {type: object}
+      resources:
+        type: object
+        additionalProperties: false
+        properties:
+          minutes_per_point: {type: number, exclusiveMinimum: 0, description: wall time estimate per simulation}
+          mem_mb: {$ref: "#/$defs/positive_int"}
