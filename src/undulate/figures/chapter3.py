@@ -184,7 +184,7 @@ def fig3_5(datasets, config: dict) -> FigureResult:
     axA.set_aspect("equal", adjustable="datalim")
     axA.set_xlabel(r"$\mathbf{e}_2\,/\,L_0$")
     axA.set_ylabel(r"$\mathbf{e}_3\,/\,L_0$")
-    axA.legend(loc="best")
+    axA.legend(loc="lower left", fontsize=7, frameon=True, framealpha=0.9, edgecolor="none")
 
     axB.plot(t, kin.U_t, "-", color="C0", label=r"$U(t) = \mathbf{e}_S\cdot\partial_t\mathbf{R}$")
     axB.axhline(kin.U, color="black", ls="--", lw=1.0, label=rf"$\bar U = {kin.U:.3f}$")
@@ -205,7 +205,7 @@ def fig3_5(datasets, config: dict) -> FigureResult:
     axC.set_xlabel(S_LABEL)
     axC.set_ylabel(r"$\mathbf{e}_T\cdot\mathbf{u}\,/\,(L_0 f)$")
     axC.set_xlim(0, 1)
-    axC.legend(loc="best", frameon=True, framealpha=0.85, edgecolor="none")
+    axC.legend(loc="lower center", bbox_to_anchor=(0.55, 1.0), ncols=2, fontsize=7, borderaxespad=0.1)
 
     sel = (t >= t0 - 1e-9) & (t <= t1 + 1e-9)
     axD.plot(t[sel] - t0, kin.UT_t[sel], "-", color="C0")
@@ -323,7 +323,7 @@ def fig3_7(datasets, config: dict) -> FigureResult:
     axA.plot(t, V_dot, ":", color=col["V"], label=r"$\dot V$")
     axA.axhline(0, color="0.75", lw=0.5)
     axA.set_xlabel(T_LABEL)
-    axA.set_ylabel(r"power $/\,(\mu c_\parallel L_0^3 f^2)$")
+    axA.set_ylabel("power (dimensionless)")
     axA.set_xlim(t[0], t[-1])
     axA.legend(loc="lower right", bbox_to_anchor=(1.0, 1.0), ncols=3, borderaxespad=0.1)
 
@@ -339,7 +339,7 @@ def fig3_7(datasets, config: dict) -> FigureResult:
     axC.plot(x, dV, ":", color=col["V"], label=r"$\Delta V(t)$")
     axC.axhline(0, color="0.75", lw=0.5)
     axC.set_xlabel(rf"$(t - {t0:g}\,T)\,/\,T$")
-    axC.set_ylabel(r"energy $/\,(\mu c_\parallel L_0^3 f)$")
+    axC.set_ylabel("energy (dimensionless)")
     axC.set_xlim(0, period)
     axC.legend(loc="upper left")
 
