@@ -31,11 +31,12 @@ def preferred_curvature(params: Parameters, s: np.ndarray, t: float | np.ndarray
     s = np.asarray(s, dtype=float)
     t_arr = np.asarray(t, dtype=float)
     envelope = params.A0 * mask(s, params.s_head, params.s_tail, params.mask_width)
-    phase = params.q0 * s - 2.0 * np.pi * t_arr[..., None]
-    wave = envelope * np.sin(phase)
+    if t_arr.ndim:
+        t_arr = t_arr[..., None]
+    wave = envelope * np.sin(params.q0 * s - 2.0 * np.pi * t_arr)
     if params.ramp:
-        wave = wave * ramp(t_arr, params.ramp_time, params.ramp_width)[..., None]
-    return wave if t_arr.ndim else wave[0]
+        wave = wave * ramp(t_arr, params.ramp_time, params.ramp_width)
+    return wave
 
 
 def radius_profile(name: str, s: np.ndarray, floor: float = 1e-2) -> np.ndarray:

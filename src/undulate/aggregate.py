@@ -4,7 +4,13 @@ Layout of ``results/sweeps/<sweep>.nc`` for a grid sweep:
 
 - dims and coordinates = the sweep axes, in declared order (``units``, ``long_name``);
   a sweep that is a union of sub-grids spans the outer product of their
-  coordinates, and cells no sub-grid contains have status ``absent``;
+  coordinates, and cells no sub-grid contains have status ``absent``.  With
+  ``layout: points`` there is one dim ``point`` instead, the axes are coordinates
+  along it, ``in_<grid>`` flags each sub-grid's points and ``is_reference`` marks
+  the points of a sub-grid named ``reference``;
+- parameters that vary across the sweep without being an axis (e.g. ``a``, ``b``
+  on a frequency diagonal) are extra coordinates over the dims; parameters that
+  are constant are global attributes under their own names (``T``, ``lam0``, …);
 - every scalar of :data:`undulate.jobs.SCALAR_KEYS` (and any other 0-d variable
   the point files carry) as a float variable over the sweep dims, NaN where the
   point failed, is missing or absent;
@@ -31,7 +37,7 @@ from typing import Any, Mapping
 from .io import write_netcdf
 from .jobs import FAILED_STATUSES, SCALAR_KEYS, STATUS_CODES, STATUS_FLAG_MEANINGS, point_path
 from .provenance import provenance_attrs
-from .sweeps import Sweep
+from .sweeps import AXIS_METADATA, Sweep
 
 __all__ = ["aggregate_sweep", "write_aggregate", "status_names", "SCALAR_META"]
 
@@ -111,9 +117,16 @@ def aggregate_sweep(sweep: Sweep, results_dir: str | os.PathLike, config: Mappin
                 ds[key].attrs.update(units=units, long_name=long_name)
         return ds
 
-    dims = list(sweep.dims)
-    shape = tuple(len(sweep.coords[d]) for d in dims)
-    index = {d: {(type(v) is bool, v): i for i, v in enumerate(sweep.coords[d])} for d in dims}
+    if sweep.layout == "points":
+        dims = ["point"]
+        shape: tuple[int, ...] = (len(sweep.points),)
+        cells = {p.point_id: (i,) for i, p in enumerate(sweep.points)}
+    else:
+        dims = list(sweep.dims)
+        shape = tuple(len(sweep.coords[d]) for d in dims)
+        index = {d: {(type(v) is bool, v): i for i, v in enumerate(sweep.coords[d])} for d in dims}
+        cells = {p.point_id: tuple(index[d][(type(p.coords[d]) is bool, p.coords[d])] for d in dims)
+                 for p in sweep.points}
 
     status = np.full(shape, STATUS_CODES["absent"], dtype=np.int8)
     message = np.full(shape, "", dtype=object)
@@ -126,7 +139,7 @@ def aggregate_sweep(sweep: Sweep, results_dir: str | os.PathLike, config: Mappin
     field_coords: dict[str, Any] = {}
 
     for point in sweep.points:
-        cell = tuple(index[d][(type(point.coords[d]) is bool, point.coords[d])] for d in dims)
+        cell = cells[point.point_id]
         pids[cell] = point.point_id
         path = point_path(results_dir, point.point_id)
         if not path.exists():
@@ -168,14 +181,45 @@ def aggregate_sweep(sweep: Sweep, results_dir: str | os.PathLike, config: Mappin
                                  f"{var.shape}, others {field_template[key].shape}; set s_report/fields_window")
             fields[key][cell] = var.values
 
-    coords = {}
-    for d in dims:
-        values = list(sweep.coords[d])
-        units, long_name = sweep.dim_meta.get(d, ("1", d))
-        array = np.array(values, dtype=bool) if all(isinstance(v, bool) for v in values) else np.array(values)
-        coords[d] = xr.Variable(d, array, attrs={"units": units, "long_name": long_name})
+    def _array(values: list) -> Any:
+        if all(isinstance(v, bool) for v in values):
+            return np.array(values, dtype=bool)
+        return np.array(values)
+
+    coords: dict[str, Any] = {}
+    if sweep.layout == "points":
+        coords["point"] = xr.Variable("point", np.arange(len(sweep.points)), attrs={"long_name": "sweep point index"})
+        for d in sweep.dims:
+            units, long_name = sweep.dim_meta.get(d, ("1", d))
+            coords[d] = xr.Variable("point", _array([p.coords[d] for p in sweep.points]),
+                                    attrs={"units": units, "long_name": long_name})
+        for g in sweep.grid_names:
+            coords[f"in_{g}"] = xr.Variable("point", np.array([g in p.grids for p in sweep.points]),
+                                            attrs={"long_name": f"point belongs to sub-grid {g!r}"})
+        if "reference" in sweep.grid_names:
+            coords["is_reference"] = coords["in_reference"].copy()
+            coords["is_reference"].attrs = {"long_name": "reference run (sub-grid 'reference')"}
+    else:
+        for d in dims:
+            units, long_name = sweep.dim_meta.get(d, ("1", d))
+            coords[d] = xr.Variable(d, _array(list(sweep.coords[d])), attrs={"units": units, "long_name": long_name})
     for d, var in field_coords.items():
         coords[d] = var.variable
+
+    # parameters: constant ones become global attrs, varying non-axis ones coordinates over dims
+    resolved = [p.params.to_dict() for p in sweep.points]
+    for key in (resolved[0] if resolved else {}):
+        values = [r.get(key) for r in resolved]
+        if all(v == values[0] for v in values):
+            value = values[0]
+            attrs.setdefault(key, int(value) if isinstance(value, bool) else value)
+        elif key not in coords and all(isinstance(v, (int, float)) for v in values):
+            array = np.full(shape, np.nan)
+            for point, value in zip(sweep.points, values):
+                array[cells[point.point_id]] = float(value)
+            units, long_name = AXIS_METADATA.get(key.removeprefix("phys_"), ("1", key))
+            coords[key] = xr.Variable(dims, array, attrs={"units": units, "long_name": long_name})
+
     data = {k: xr.Variable(dims, v, attrs=scalar_attrs.get(k, {})) for k, v in scalars.items()}
     data["status"] = xr.Variable(dims, status, attrs={
         "long_name": "simulation status of the sweep point",
@@ -190,12 +234,13 @@ def aggregate_sweep(sweep: Sweep, results_dir: str | os.PathLike, config: Mappin
     out = xr.Dataset(data, coords=coords)
     in_sweep = status != STATUS_CODES["absent"]
     attrs.update(
+        layout=sweep.layout,
         n_points=int(in_sweep.sum()),
         n_ok=int(np.isin(status, [STATUS_CODES["ok"], STATUS_CODES["retried"]]).sum()),
         n_failed=int(np.isin(status, [STATUS_CODES[s] for s in FAILED_STATUSES]).sum()),
         n_missing=int((status == STATUS_CODES["missing"]).sum()),
     )
-    out.attrs = attrs
+    out.attrs = {k: (json.dumps(v) if not isinstance(v, (int, float, str)) else v) for k, v in attrs.items()}
     return out
 
 

@@ -219,7 +219,7 @@ def run_points(
     simulate_batch: Callable[[list[Parameters]], list[Any]] | None = None,
     retry_failed: bool = False,
     force: bool = False,
-    batch_size: int = 1,
+    batch_size: int = 64,
 ) -> dict[str, Any]:
     """Simulate the points without a usable cached file; write one file per point.
 
@@ -292,7 +292,7 @@ def run_chunk(
     marker: str | os.PathLike | None = None,
     simulate_batch: Callable[[list[Parameters]], list[Any]] | None = None,
     retry_failed: bool = False,
-    batch_size: int = 1,
+    batch_size: int = 64,
     log_file: str | os.PathLike | None = None,
 ) -> dict[str, Any]:
     """Run chunk ``chunk`` of ``sweep`` and write its manifest (the Snakemake output).
@@ -375,10 +375,14 @@ def run_figure(
 ) -> dict[str, Any]:
     """Draw figure ``name`` through ``undulate.figures.make_figure`` and write its JSON sidecar.
 
-    ``inputs`` maps names (sweep names) to aggregated netCDF paths, ``outputs``
-    maps formats (``pdf``, ``png``, ``gif``) to paths.  ``make_figure`` may return a
-    mapping of facts about the figure (fitted slopes, …); it is stored in the
-    sidecar under ``"details"``.  Every output must exist and be non-empty.
+    ``inputs`` maps names (sweep names) to aggregated netCDF paths and is passed
+    on as a list in that order; ``outputs`` maps formats (``pdf``, ``png``, ``gif``)
+    to paths.  ``make_figure(name, inputs, outputs, config)`` draws the images and
+    returns a dict of facts (fitted slopes, its own ``n_failed`` …); the sidecar
+    written here holds that dict plus, per input, the sweep's point counts
+    (``n_points``, ``n_failed``, ``n_missing``) and provenance, the total
+    ``n_failed_points`` over the inputs, the code fingerprint and our provenance.
+    Every output must exist and be non-empty.
     """
     from .provenance import provenance_attrs
 
@@ -387,22 +391,24 @@ def run_figure(
     tic = time.perf_counter()
     for path in outputs.values():
         Path(path).parent.mkdir(parents=True, exist_ok=True)
-    info = make_figure(name, dict(inputs), dict(outputs), config)
+    info = make_figure(name, [str(p) for p in inputs.values()], [str(p) for p in outputs.values()], dict(config))
     missing = [p for p in outputs.values() if not Path(p).is_file() or Path(p).stat().st_size == 0]
     if missing:
         raise RuntimeError(f"figure {name}: make_figure did not write {missing}")
     summaries = {key: _input_summary(path) for key, path in inputs.items()}
-    sidecar_data = {
+    data: dict[str, Any] = dict(info) if isinstance(info, Mapping) else {}
+    data.update({
         "figure": name,
         "outputs": {fmt: {"path": str(p), "bytes": Path(p).stat().st_size} for fmt, p in outputs.items()},
-        "inputs": summaries,
-        "n_failed": int(sum(int(s.get("n_failed", 0) or 0) for s in summaries.values())),
-        "n_missing": int(sum(int(s.get("n_missing", 0) or 0) for s in summaries.values())),
+        "input_sweeps": summaries,
+        "n_failed_points": int(sum(int(s.get("n_failed", 0) or 0) for s in summaries.values())),
+        "n_missing_points": int(sum(int(s.get("n_missing", 0) or 0) for s in summaries.values())),
         "code_hash": code_hash,
         "options": dict((config.get("figures") or {}).get(name) or {}),
         "provenance": provenance_attrs(config),
         "render_time_s": round(time.perf_counter() - tic, 3),
-        "details": dict(info) if isinstance(info, Mapping) else {},
-    }
-    write_json(sidecar, sidecar_data)
-    return sidecar_data
+    })
+    data.setdefault("n_failed", data["n_failed_points"])
+    data.pop("config", None)  # the full config is large; its hash is in provenance
+    write_json(sidecar, data)
+    return data

@@ -128,9 +128,10 @@ class Parameters:
     # radius shape function φ(s) (E11)
     phi: str = "uniform"
     # numerics
+    mesh: str = "uniform"
     N: int = 129
     dt: float = 1e-2
-    k: int = 3
+    k: int = 4
     T: float = 5.0
     iterate: bool = True
     newton_tol: float = 1e-9
@@ -168,13 +169,14 @@ class Parameters:
         return {key: getattr(self, key) for key in NUMERICS_KEYS}
 
 
-NUMERICS_KEYS = ("N", "dt", "k", "T", "iterate", "newton_tol", "max_newton", "dt_report", "retry")
+NUMERICS_KEYS = ("mesh", "N", "dt", "k", "T", "iterate", "newton_tol", "max_newton", "dt_report", "retry")
 DIMENSIONLESS_KEYS = ("a", "b", "p", "g", "Kc", "Kgamma", "Kpar")
 _FIELD_TYPES = {f.name: f.type for f in dataclasses.fields(Parameters)}
 _BOOL_KEYS = {"ramp", "iterate", "retry"}
 _INT_KEYS = {"N", "k", "max_newton"}
-_STR_KEYS = {"phi"}
+_STR_KEYS = {"phi", "mesh"}
 PHI_PROFILES = ("uniform", "spheroid")
+MESHES = ("uniform", "graded")
 
 #: Named presets.  ``showcase`` is the caption of thesis Fig. 3.5; ``c_elegans`` is
 #: Tab. 6.1 with the code's E = 1.21e5 Pa, ξ = 0.01 s (FIGURES.md E6, E7) at the
@@ -236,7 +238,7 @@ def _require(cond: bool, name: str, message: str) -> None:
 def _validate(p: Parameters) -> None:
     for key in ("a", "g", "Kc", "Kgamma", "lam0", "dt", "T", "dt_report", "newton_tol", "mask_width", "ramp_width"):
         _require(getattr(p, key) > 0, key, f"must be > 0, got {getattr(p, key)!r}")
-    for key in ("b", "Kpar", "A0"):
+    for key in ("b", "Kpar"):
         _require(getattr(p, key) >= 0, key, f"must be >= 0, got {getattr(p, key)!r}")
     _require(0 < p.p <= 1, "p", f"must lie in (0, 1], got {p.p!r}")
     _require(p.N >= 3, "N", f"need at least 3 nodes, got {p.N!r}")
@@ -245,14 +247,15 @@ def _validate(p: Parameters) -> None:
     _require(0 <= p.s_head < p.s_tail <= 1, "s_head", f"need 0 <= s_head < s_tail <= 1, got {p.s_head}, {p.s_tail}")
     _require(p.dt <= p.T, "dt", f"time step {p.dt} exceeds the simulated time T = {p.T}")
     _require(p.T >= 1 and float(p.T).is_integer(), "T", f"need a whole number (>= 1) of periods, got {p.T}")
+    periods = 1.0 / p.dt
+    _require(abs(periods - round(periods)) < 1e-6, "dt", f"1/dt must be a whole number of steps per period, got dt = {p.dt}")
     _require(p.dt_report >= p.dt * (1 - 1e-9), "dt_report", f"must be >= dt = {p.dt}, got {p.dt_report}")
     steps = p.dt_report / p.dt
     _require(abs(steps - round(steps)) < 1e-6, "dt_report", f"must be a whole multiple of dt = {p.dt}")
     per_report = 1.0 / p.dt_report
     _require(abs(per_report - round(per_report)) < 1e-6, "dt_report",
              f"1/dt_report must be a whole number of samples per period, got {p.dt_report}")
-    periods = 1.0 / p.dt
-    _require(abs(periods - round(periods)) < 1e-6, "dt", f"1/dt must be a whole number of steps per period, got dt = {p.dt}")
+    _require(p.mesh in MESHES, "mesh", f"unknown mesh {p.mesh!r}; choose from {MESHES}")
     _require(p.phi in PHI_PROFILES, "phi", f"unknown radius profile {p.phi!r}; choose from {PHI_PROFILES}")
 
 
@@ -320,6 +323,8 @@ def make_parameters(preset: str | None = None, **overrides: Any) -> Parameters:
         _require(lam0 > 0, "lam0", f"must be > 0, got {lam0!r}")
         values["A0"] = 2 * math.pi * c0 / lam0
 
+    if "dt_report" not in values and values.get("dt", Parameters.dt) > Parameters.dt_report:
+        values["dt_report"] = values["dt"]
     params = Parameters(**values, physical=physical)
     _validate(params)
     return params

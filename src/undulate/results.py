@@ -7,10 +7,11 @@ from typing import Any
 import numpy as np
 import xarray as xr
 
+from . import kinematics
 from .actuation import preferred_curvature
 from .parameters import NUMERICS_VERSION, Parameters
 
-__all__ = ["SimulationResult", "SimulationFailure", "SCALAR_KEYS", "centroid", "last_period_speed"]
+__all__ = ["SimulationResult", "SimulationFailure", "SCALAR_KEYS", "last_period_speed"]
 
 SCALAR_KEYS = (
     "U", "U_signed", "U_pca", "W", "D_I", "D_F", "V_change", "R_final2", "R_final3",
@@ -60,25 +61,21 @@ _SCALAR_META = {
 }
 
 
-def centroid(s: np.ndarray, r: np.ndarray) -> np.ndarray:
-    """R(t) = ∫ r ds over s ∈ [0, 1] (Eq. 3.44) by the trapezoid rule; r has s on axis −2."""
-    return np.trapezoid(r, s, axis=-2)
-
-
 def last_period_speed(t: np.ndarray, R: np.ndarray, head_direction: np.ndarray) -> dict[str, float]:
     """U* (Eq. 3.76 with e_S of Eq. 3.46), its signed version and the PCA variant (E13).
 
-    ``t``, ``R`` cover the last period only (R has shape (len(t), 2)).
+    ``t``, ``R`` cover the last period only (R has shape (len(t), 2)); the sign is
+    positive when the net displacement points along ``head_direction``.
     """
-    dR = R[-1] - R[0]
-    dist = float(np.hypot(*dR))
     period = float(t[-1] - t[0])
-    U = dist / period
+    dR = R[-1] - R[0]
+    if not np.any(dR):
+        return {"U": 0.0, "U_signed": 0.0, "U_pca": 0.0}
+    e_S = kinematics.swimming_direction(t, R, t0=float(t[0]), period=period)
+    U = float(np.dot(dR, e_S)) / period  # = ∫ ∂tR·e_S dt / T
     sign = 1.0 if np.dot(dR, head_direction) >= 0 else -1.0
-    centred = R - R.mean(axis=0)
-    _, _, vt = np.linalg.svd(centred, full_matrices=False)
-    e_pca = vt[0] if np.dot(vt[0], dR) >= 0 else -vt[0]
-    U_pca = float(np.mean(np.gradient(R, t, axis=0) @ e_pca))
+    e_pca = kinematics.swimming_direction_pca(t, R, t0=float(t[0]), period=period)
+    U_pca = kinematics.time_average(t, kinematics.time_derivative(t, R) @ e_pca, float(t[0]), float(t[-1]))
     return {"U": U, "U_signed": sign * U, "U_pca": U_pca}
 
 
@@ -126,7 +123,7 @@ class SimulationResult:
         r = np.stack([q[:, 0::3], q[:, 1::3]], axis=-1)
         theta = q[:, 2::3]
         kappa = np.zeros((n_out, N))
-        kappa[:, 1:-1] = np.diff(theta, axis=1) / integ.h
+        kappa[:, 1:-1] = np.diff(theta, axis=1) / integ.mesh.h_dual
         fields = {
             "r2": r[..., 0], "r3": r[..., 1],
             "theta": _edges_to_nodes(theta),
@@ -137,7 +134,7 @@ class SimulationResult:
             "u2": qd[:, 0::3], "u3": qd[:, 1::3],
             "omega": _edges_to_nodes(qd[:, 2::3]),
         }
-        R = centroid(s, r)
+        R = kinematics.centroid(r[..., 0], r[..., 1], s)
         w_dot, d_int, d_fluid, energy, v_dot = (raw["powers"][j, :, i] for j in range(5))
         balance = v_dot - w_dot - d_int - d_fluid
         sample = slice(0, None, every)

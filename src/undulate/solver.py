@@ -50,6 +50,8 @@ BDF_COEFFICIENTS = {
 STRAIN_LIMIT = 0.5
 BANDWIDTH = 4
 PREDICTOR_ORDER = 5
+GRADING_STRENGTH = 3.0
+GRADING_WIDTH = 4.0
 GEOMETRIC_UPDATE = True
 
 #: Safer settings tried, in order, after a divergence when ``retry`` is on.
@@ -73,6 +75,36 @@ class SimulationDiverged(RuntimeError):
 def _extrapolation_weights(order: int) -> np.ndarray:
     """Weights of the polynomial extrapolation y_{n+1} ≈ Σ_j w_j y_{n+1−j}."""
     return np.array([(-1) ** (j + 1) * math.comb(order, j) for j in range(1, order + 1)], dtype=float)
+
+
+class Mesh:
+    """Nodes s_0 = 0 < … < s_{N−1} = 1, edge lengths, and dual lengths of nodes.
+
+    ``graded`` concentrates nodes where the head/tail masks switch on (s_H, s_T, width Δs),
+    the features that dominate the spatial error with the thesis's sharp Δs = 0.01; the
+    node density is 1 + GRADING_STRENGTH at those points, decaying over GRADING_WIDTH·Δs,
+    and the map from a uniform grid is smooth, so the scheme stays second order.
+    """
+
+    def __init__(self, N: int, kind: str = "uniform", s_head: float = 0.05, s_tail: float = 0.95,
+                 mask_width: float = 0.01):
+        if kind == "uniform":
+            s = np.linspace(0.0, 1.0, N)
+        elif kind == "graded":
+            fine = np.linspace(0.0, 1.0, 20001)
+            width = GRADING_WIDTH * mask_width
+            density = 1.0 + GRADING_STRENGTH * (np.exp(-(((fine - s_head) / width) ** 2))
+                                                + np.exp(-(((fine - s_tail) / width) ** 2)))
+            cumulative = np.concatenate([[0.0], np.cumsum(0.5 * (density[1:] + density[:-1]))])
+            cumulative /= cumulative[-1]
+            s = np.interp(np.linspace(0.0, 1.0, N), cumulative, fine)
+            s[0], s[-1] = 0.0, 1.0
+        else:
+            raise ValueError(f"unknown mesh {kind!r}")
+        self.s = s
+        self.h_edge = np.diff(s)
+        self.h_dual = 0.5 * (self.h_edge[1:] + self.h_edge[:-1])  # interior nodes
+        self.w_node = np.concatenate([[0.5 * self.h_edge[0]], self.h_dual, [0.5 * self.h_edge[-1]]])
 
 
 class _BandedLayout:
@@ -165,34 +197,35 @@ class _State:
 
     __slots__ = ("r", "theta", "cos", "sin", "tangent", "sigma2", "sigma3", "kappa")
 
-    def __init__(self, q: np.ndarray, h: float):
+    def __init__(self, q: np.ndarray, mesh: "Mesh"):
         self.r = np.stack([q[:, 0::3], q[:, 1::3]], axis=-1)  # (B, N, 2)
         self.theta = q[:, 2::3]  # (B, N−1)
         self.cos = np.cos(self.theta)
         self.sin = np.sin(self.theta)
-        self.tangent = (self.r[:, 1:] - self.r[:, :-1]) / h  # ∂s r on edges
+        self.tangent = (self.r[:, 1:] - self.r[:, :-1]) / mesh.h_edge[:, None]  # ∂s r on edges
         tx, ty = self.tangent[..., 0], self.tangent[..., 1]
         self.sigma2 = self.cos * tx + self.sin * ty  # d2 · ∂s r
         self.sigma3 = -self.sin * tx + self.cos * ty - 1.0  # d3 · ∂s r − 1
-        self.kappa = np.diff(self.theta, axis=1) / h  # interior nodes
+        self.kappa = np.diff(self.theta, axis=1) / mesh.h_dual  # interior nodes
 
 
 class _Integrator:
     """Advances B systems with identical numerics (N, Δt, k) by BDF-k + Newton."""
 
-    def __init__(self, params: Sequence[Parameters]):
+    def __init__(self, params: Sequence[Parameters], initial_angle: float = 0.0,
+                 initial_offset: tuple[float, float] = (0.0, 0.0), initial_curvature=None):
         p0 = params[0]
+        self.initial = (initial_angle, initial_offset, initial_curvature)
         self.params = list(params)
         self.B, self.N = len(params), p0.N
-        self.h = 1.0 / (p0.N - 1)
         self.dt, self.k = p0.dt, p0.k
-        self.s_node = np.linspace(0.0, 1.0, self.N)
+        self.mesh = Mesh(p0.N, p0.mesh, p0.s_head, p0.s_tail, p0.mask_width)
+        self.s_node = self.mesh.s
         self.s_edge = 0.5 * (self.s_node[1:] + self.s_node[:-1])
         self.s_inner = self.s_node[1:-1]
         self.co = _coefficients(params, self.s_node, self.s_edge)
         self.layout = _BandedLayout(self.B, self.N)
-        self.weights = np.full(self.N, self.h)
-        self.weights[[0, -1]] = 0.5 * self.h
+        self.weights = self.mesh.w_node
 
     # -- one Newton residual + Jacobian evaluation ---------------------------------
     def assemble(self, q, t, alpha0, hist_q, hist_s2, hist_s3, hist_k, need_jacobian=True):
@@ -200,8 +233,9 @@ class _Integrator:
 
         ``hist_*`` are the history parts Σ_{j≥1} α_j y_{n+1−j} of the BDF differences.
         """
-        co, h, dt = self.co, self.h, self.dt
-        st = _State(q, h)
+        co, dt, mesh = self.co, self.dt, self.mesh
+        h = mesh.h_edge
+        st = _State(q, mesh)
         c, sn = st.cos, st.sin
         # BDF rates (Eq. 3.22–3.23 need ∂tσ̄, ∂tκ̄)
         rate = alpha0 / dt
@@ -248,17 +282,17 @@ class _Integrator:
         visc = 1.0 + co.b * rate
         K2 = (h * co.shear * visc)[..., None, None]
         K3 = (h * co.stretch * visc)[..., None, None]
-        inv_h = 1.0 / h
+        inv_h = 1.0 / h[None, :]
         one = 1.0 + st.sigma3
         g2 = np.stack([-c * inv_h, -sn * inv_h, one, c * inv_h, sn * inv_h], axis=-1)
         g3 = np.stack([sn * inv_h, -c * inv_h, -st.sigma2, -sn * inv_h, c * inv_h], axis=-1)
         edge = K2 * g2[..., :, None] * g2[..., None, :] + K3 * g3[..., :, None] * g3[..., None, :]
         # geometric stiffness: ∂²σ2/∂θ∂q = g3, ∂²σ3/∂θ∂q = −g2
-        v = h * (n2[..., None] * g3 - n3[..., None] * g2)
+        v = h[:, None] * (n2[..., None] * g3 - n3[..., None] * g2)
         edge[..., 2, :] += v
         edge[..., :, 2] += v
         edge[..., 2, 2] -= v[..., 2]
-        curv_k = (co.bend * (1.0 + co.b * rate) / h)[..., None, None] * np.array([[1.0, -1.0], [-1.0, 1.0]])
+        curv_k = (co.bend * (1.0 + co.b * rate) / mesh.h_dual)[..., None, None] * np.array([[1.0, -1.0], [-1.0, 1.0]])
         # fluid, w.r.t. r: rate w [Kc I + (1 − Kc) d3 d3ᵀ]
         d3 = np.stack([d3x, d3y], axis=-1)
         Kc = co.Kc[..., None, None]
@@ -283,11 +317,11 @@ class _Integrator:
         edge strains from their linearisation, and the centreline is rebuilt from them,
         anchored at the linearly updated centroid.
         """
-        h = self.h
+        h = self.mesh.h_edge
         new = q - dq
         theta = new[:, 2::3]
         d_r = np.stack([dq[:, 0::3], dq[:, 1::3]], axis=-1)
-        d_t = (d_r[:, 1:] - d_r[:, :-1]) / h
+        d_t = (d_r[:, 1:] - d_r[:, :-1]) / h[:, None]
         dth = dq[:, 2::3]
         c, sn = st.cos, st.sin
         tx, ty = st.tangent[..., 0], st.tangent[..., 1]
@@ -299,13 +333,13 @@ class _Integrator:
     def rebuild(self, q, sigma2, sigma3):
         """Replace the centreline of ``q`` by the one with frame angles θ(q) and strains σ,
         keeping the centroid of ``q``."""
-        h = self.h
+        h = self.mesh.h_edge
         theta = q[:, 2::3]
         cn, snn = np.cos(theta), np.sin(theta)
         tan_x = sigma2 * cn - (1.0 + sigma3) * snn
         tan_y = sigma2 * snn + (1.0 + sigma3) * cn
-        x = np.concatenate([np.zeros((self.B, 1)), np.cumsum(tan_x, axis=1) * h], axis=1)
-        y = np.concatenate([np.zeros((self.B, 1)), np.cumsum(tan_y, axis=1) * h], axis=1)
+        x = np.concatenate([np.zeros((self.B, 1)), np.cumsum(tan_x * h, axis=1)], axis=1)
+        y = np.concatenate([np.zeros((self.B, 1)), np.cumsum(tan_y * h, axis=1)], axis=1)
         w = self.weights
         x += (np.sum(w * q[:, 0::3], axis=1) - np.sum(w * x, axis=1))[:, None]
         y += (np.sum(w * q[:, 1::3], axis=1) - np.sum(w * y, axis=1))[:, None]
@@ -320,22 +354,44 @@ class _Integrator:
 
     def powers(self, st, kappa0, q_dot, s2_dot, s3_dot, k_dot):
         """Ẇ, Ḋ_I, Ḋ_F, V, V̇ of Eqs. 3.69–3.72 in the discretisation's quadrature."""
-        co, h = self.co, self.h
+        co, h, hd = self.co, self.mesh.h_edge, self.mesh.h_dual
         u = np.stack([q_dot[:, 0::3], q_dot[:, 1::3]], axis=-1)
         omega = q_dot[:, 2::3]
-        w_dot = h * np.sum(co.bend * kappa0 * k_dot, axis=1)  # −∫ L_A ∂tκ, L_A = −Bκ0
-        d_int = -h * np.sum(co.b * co.bend * k_dot**2, axis=1) - h * np.sum(
+        w_dot = np.sum(hd * co.bend * kappa0 * k_dot, axis=1)  # −∫ L_A ∂tκ, L_A = −Bκ0
+        d_int = -np.sum(hd * co.b * co.bend * k_dot**2, axis=1) - np.sum(h * 
             co.b * (co.shear * s2_dot**2 + co.stretch * s3_dot**2), axis=1)
         th_node = 0.5 * (st.theta[:, self.layout.left_edge] + st.theta[:, self.layout.right_edge])
         d3x, d3y = -np.sin(th_node), np.cos(th_node)
         du = d3x * u[..., 0] + d3y * u[..., 1]
         drag = co.Kc * (u[..., 0] ** 2 + u[..., 1] ** 2) + (1.0 - co.Kc) * du**2
-        d_fluid = -np.sum(self.weights * drag, axis=1) - h * np.sum(co.angular * omega**2, axis=1)
-        energy = 0.5 * h * (np.sum(co.bend * st.kappa**2, axis=1) + np.sum(
+        d_fluid = -np.sum(self.weights * drag, axis=1) - np.sum(h * co.angular * omega**2, axis=1)
+        energy = 0.5 * (np.sum(hd * co.bend * st.kappa**2, axis=1) + np.sum(h * 
             co.shear * st.sigma2**2 + co.stretch * st.sigma3**2, axis=1))
-        v_dot = h * (np.sum(co.bend * st.kappa * k_dot, axis=1) + np.sum(
+        v_dot = (np.sum(hd * co.bend * st.kappa * k_dot, axis=1) + np.sum(h * 
             co.shear * st.sigma2 * s2_dot + co.stretch * st.sigma3 * s3_dot, axis=1))
         return w_dot, d_int, d_fluid, energy, v_dot
+
+    def initial_state(self) -> np.ndarray:
+        """Unstretched rod, by default straight along e3 with the head at the origin (§0.2).
+
+        ``initial_angle``/``initial_offset`` place it rigidly; ``initial_curvature(s)`` bends it
+        (a released, pre-bent rod: its stress-free shape is still straight).
+        """
+        angle, offset, curvature = self.initial
+        theta = np.full(self.N - 1, float(angle))
+        if curvature is not None:
+            kappa = np.asarray(curvature(self.s_node), dtype=float)
+            # θ on edges = angle + ∫_0^{s_e} κ ds (trapezoid to the edge midpoints)
+            nodal = np.concatenate([[0.0], np.cumsum(0.5 * (kappa[1:] + kappa[:-1]) * self.mesh.h_edge)])
+            theta = theta + 0.5 * (nodal[1:] + nodal[:-1])
+        q = np.zeros((self.B, 3 * self.N - 1))
+        q[:, 2::3] = theta
+        zeros = np.zeros((self.B, self.N - 1))
+        q = self.rebuild(q, zeros, zeros)
+        head = np.stack([q[:, 0], q[:, 1]], axis=-1)
+        q[:, 0::3] += offset[0] - head[:, :1]
+        q[:, 1::3] += offset[1] - head[:, 1:]
+        return q
 
     # -- time loop ----------------------------------------------------------------
     def run(self):
@@ -345,9 +401,8 @@ class _Integrator:
         every = int(round(p0.dt_report / dt))
         n_out = n_steps // every + 1
         n = 3 * N - 1
-        q = np.zeros((B, n))
-        q[:, 1::3] = self.s_node  # straight rod along e3, stress-free (§0.2)
-        st = _State(q, self.h)
+        q = self.initial_state()
+        st = _State(q, self.mesh)
 
         out_q = np.empty((n_out, B, n))
         out_qdot = np.empty((n_out, B, n))
@@ -397,7 +452,7 @@ class _Integrator:
                 prev_err = err
                 if np.all(converged | ~alive):
                     break
-            st = _State(q, self.h)
+            st = _State(q, self.mesh)
             if not p0.iterate:
                 converged[:] = True
             bad = ~np.isfinite(q).all(axis=1) | ~converged
@@ -415,7 +470,7 @@ class _Integrator:
                 alive &= ~newly
                 # frozen systems keep a harmless finite state
                 q[~alive] = hist[-1][0][~alive]
-                st = _State(q, self.h)
+                st = _State(q, self.mesh)
                 if not alive.any():
                     break
             q_dot, s2d, s3d, kd = self.rates(q, st, alpha[0], hq, hs2, hs3, hk)
@@ -444,12 +499,13 @@ class _Integrator:
 
 
 def _numerics_key(p: Parameters):
-    return (p.N, p.dt, p.k, p.T, p.iterate, p.newton_tol, p.max_newton, p.dt_report)
+    return (p.mesh, p.N, p.dt, p.k, p.T, p.iterate, p.newton_tol, p.max_newton, p.dt_report,
+            p.s_head, p.s_tail, p.mask_width)
 
 
-def _run_group(params: list[Parameters], retries: int) -> list[SimulationResult | SimulationFailure]:
+def _run_group(params: list[Parameters], retries: int, **initial) -> list[SimulationResult | SimulationFailure]:
     start = time.perf_counter()
-    integ = _Integrator(params)
+    integ = _Integrator(params, **initial)
     raw = integ.run()
     wall = (time.perf_counter() - start) / len(params)
     out: list[SimulationResult | SimulationFailure] = []
@@ -471,13 +527,15 @@ def _check_result(result):
     return result
 
 
-def simulate_batch(params: Sequence[Parameters], max_batch: int = 64) -> list[SimulationResult | SimulationFailure]:
+def simulate_batch(params: Sequence[Parameters], max_batch: int = 64, **initial) -> list[SimulationResult | SimulationFailure]:
     """Simulate many parameter points; points with identical numerics are advanced together.
 
     Never raises for a diverged point: it comes back as a :class:`SimulationFailure`.
     If a point diverges and its ``retry`` flag is set, it is rerun with smaller time
     steps (factors :data:`RETRY_DT_FACTORS`); a success then has status ``retried``
     and records the step it used (``dt_used``) and the number of retries.
+    ``initial`` (``initial_angle``, ``initial_offset``, ``initial_curvature``) changes the
+    start configuration of every point (see ``_Integrator.initial_state``).
     """
     params = list(params)
     results: list = [None] * len(params)
@@ -487,7 +545,7 @@ def simulate_batch(params: Sequence[Parameters], max_batch: int = 64) -> list[Si
     for idx in groups.values():
         for start in range(0, len(idx), max_batch):
             chunk = idx[start:start + max_batch]
-            for i, res in zip(chunk, _run_group([params[i] for i in chunk], retries=0)):
+            for i, res in zip(chunk, _run_group([params[i] for i in chunk], retries=0, **initial)):
                 results[i] = _check_result(res)
     for i, res in enumerate(results):
         p = params[i]
@@ -496,7 +554,7 @@ def simulate_batch(params: Sequence[Parameters], max_batch: int = 64) -> list[Si
                 safer = _safer(p, factor)
                 if safer is None:
                     continue
-                retry = _check_result(_run_group([safer], retries=attempt)[0])
+                retry = _check_result(_run_group([safer], retries=attempt, **initial)[0])
                 if isinstance(retry, SimulationResult):
                     retry.status = "retried"
                     retry.requested = p
@@ -519,9 +577,9 @@ def _safer(p: Parameters, factor: float) -> Parameters | None:
     return p.replace(dt=dt, dt_report=report, iterate=True, max_newton=max(p.max_newton, 20))
 
 
-def simulate(params: Parameters) -> SimulationResult:
+def simulate(params: Parameters, **initial) -> SimulationResult:
     """Simulate one parameter point; raise :class:`SimulationDiverged` if it fails."""
-    result = simulate_batch([params])[0]
+    result = simulate_batch([params], **initial)[0]
     if isinstance(result, SimulationFailure):
         raise SimulationDiverged(params, result.t_reached, result.message)
     return result

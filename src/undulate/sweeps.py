@@ -35,7 +35,11 @@ A *sweep* (one entry of ``config["sweeps"]``) declares
     ``none`` (scalars only, default), ``all`` (the whole single-run dataset) or a
     list of variable names; ``fields_window`` (``last_period`` | ``all``) and
     ``s_report`` (resample fields onto that many nodes; required if N varies);
-``chunk_size``, ``n_chunks``, ``dims``, ``attrs``, ``long_name``, ``units``
+``layout``
+    ``grid`` (default: the aggregate's dims are the axes, the outer product of
+    all sub-grids) or ``points`` (one dim ``point``; the axes are coordinates along
+    it, with a boolean ``in_<grid>`` per sub-grid — compact for unions of lines);
+``chunk_size``, ``n_chunks``, ``dims``, ``attrs``, ``long_name``, ``resources``
     scheduling and metadata (see below and docs in config/config.yaml).
 
 Identity: a point's id is the first 16 hex digits of the sha256 of the canonical
@@ -58,6 +62,7 @@ workflow, once per job process).
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import hashlib
 import itertools
@@ -133,7 +138,7 @@ _RANGE_KINDS = ("values", "linspace", "logspace", "step")
 _AXIS_KEYS = set(_RANGE_KINDS) | {"name", "param", "paired", "units", "long_name"}
 _SWEEP_KEYS = {
     "preset", "fixed", "axes", "grids", "derived", "fields", "fields_window", "s_report",
-    "chunk_size", "n_chunks", "dims", "attrs", "long_name", "description", "resources",
+    "chunk_size", "n_chunks", "dims", "attrs", "long_name", "description", "resources", "layout",
 }
 _GRID_KEYS = {"name", "preset", "fixed", "axes", "derived"}
 
@@ -297,7 +302,8 @@ class Point:
     point_id: str
     coords: dict[str, Any]
     params: Parameters
-    grid: str = ""
+    grid: str = ""  # first sub-grid that produced the point
+    grids: tuple[str, ...] = ()  # every sub-grid that contains it
 
 
 @dataclass(frozen=True)
@@ -313,6 +319,8 @@ class Sweep:
     attrs: dict[str, Any]
     config_hash: str
     long_name: str = ""
+    layout: str = "grid"
+    grid_names: tuple[str, ...] = ()
     _by_id: dict[str, Point] = field(default_factory=dict, repr=False, compare=False)
 
     def __post_init__(self) -> None:
@@ -700,8 +708,9 @@ def expand_sweep(config: Mapping[str, Any], name: str) -> Sweep:
             raise SweepError(f"{key}.dims", f"must be a permutation of the axes {dims}, got {wanted!r}")
         dims = [str(d) for d in wanted]
 
-    points: list[Point] = []
+    order: list[str] = []
     seen: dict[str, Point] = {}
+    members: dict[str, list[str]] = {}
     cells: dict[tuple, str] = {}
     for gname, gkey, preset, fixed, axes, derived in grids:
         for combo in itertools.product(*[range(len(a.values)) for a in axes]):
@@ -740,10 +749,13 @@ def expand_sweep(config: Mapping[str, Any], name: str) -> Sweep:
                                        "add an axis that tells them apart")
             cells[cell] = pid
             if pid in seen:
+                if gname not in members[pid]:
+                    members[pid].append(gname)
                 continue
-            point = Point(sweep=name, point_id=pid, coords=coords, params=params, grid=gname)
-            seen[pid] = point
-            points.append(point)
+            seen[pid] = Point(sweep=name, point_id=pid, coords=coords, params=params, grid=gname)
+            members[pid] = [gname]
+            order.append(pid)
+    points = [dataclasses.replace(seen[pid], grids=tuple(members[pid])) for pid in order]
 
     coords_out: dict[str, tuple[Any, ...]] = {}
     for dim in dims:
@@ -767,6 +779,9 @@ def expand_sweep(config: Mapping[str, Any], name: str) -> Sweep:
     if n_chunks is None:
         n_chunks = default_n_chunks(len(points), chunk_size)
     attrs = dict(spec.get("attrs") or {})
+    layout = spec.get("layout", "grid")
+    if layout not in ("grid", "points"):
+        raise SweepError(f"{key}.layout", f"expected 'grid' or 'points', got {layout!r}")
     return Sweep(
         name=name,
         dims=tuple(dims),
@@ -780,6 +795,8 @@ def expand_sweep(config: Mapping[str, Any], name: str) -> Sweep:
         config_hash=config_hash({"sweep": spec, "numerics": config.get("numerics") or {},
                                  "numerics_version": NUMERICS_VERSION}),
         long_name=str(spec.get("long_name", name)),
+        layout=layout,
+        grid_names=tuple(g[0] for g in grids if g[0]),
     )
 
 

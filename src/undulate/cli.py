@@ -1,0 +1,101 @@
+"""Command line: ``python -m undulate simulate [--preset NAME] [--set KEY=VALUE ...] [--out FILE.nc]``.
+
+Prints one line of JSON with the last-period scalars.  Exit status: 0 on success,
+2 for invalid arguments or parameters (nothing is written), 3 if the simulation diverged.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+from typing import Sequence
+
+from .parameters import PRESETS, ParameterError, make_parameters, parameter_names
+
+EXIT_BAD_INPUT = 2
+EXIT_DIVERGED = 3
+
+JSON_KEYS = ("U", "U_signed", "W", "D_I", "D_F", "power_balance_error", "energy_balance_error",
+             "R_final", "wall_time_s", "retries", "dt_used", "status", "message")
+
+
+def _parse_assignment(text: str) -> tuple[str, str]:
+    if "=" not in text:
+        raise argparse.ArgumentTypeError(f"expected KEY=VALUE, got {text!r}")
+    key, value = text.split("=", 1)
+    if not key:
+        raise argparse.ArgumentTypeError(f"empty key in {text!r}")
+    return key.strip(), value.strip()
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="python -m undulate", description="Planar undulating Cosserat rod in RFT fluid.")
+    sub = parser.add_subparsers(dest="command", required=True)
+    sim = sub.add_parser("simulate", help="run one simulation and print its scalars as JSON")
+    sim.add_argument("--preset", choices=sorted(PRESETS), help="named parameter set")
+    sim.add_argument("--set", dest="assignments", action="append", default=[], type=_parse_assignment,
+                     metavar="KEY=VALUE", help=f"override a parameter; keys: {' '.join(parameter_names())}")
+    sim.add_argument("--out", type=Path, help="write the full result as netCDF (atomically)")
+    return parser
+
+
+def _jsonable(value):
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
+
+
+def simulate_command(preset: str | None, assignments: Sequence[tuple[str, str]], out: Path | None) -> tuple[int, dict]:
+    """Run the ``simulate`` command; returns (exit status, JSON record)."""
+    from .solver import simulate_batch
+    from .results import SimulationFailure
+
+    overrides: dict[str, str] = {}
+    for key, value in assignments:
+        if key in overrides:
+            raise ParameterError(key, "given more than once")
+        overrides[key] = value
+    params = make_parameters(preset, **overrides)
+    if out is not None:
+        if out.suffix != ".nc":
+            raise ParameterError("out", f"output file must end in .nc, got {str(out)!r}")
+        if not out.parent.exists():
+            raise ParameterError("out", f"directory {str(out.parent)!r} does not exist")
+    result = simulate_batch([params])[0]
+    scalars = result.scalars()
+    record = {key: scalars[key] for key in JSON_KEYS if key in scalars}
+    record["R_final"] = [scalars["R_final2"], scalars["R_final3"]]
+    record = {key: (_jsonable(v) if not isinstance(v, list) else [_jsonable(x) for x in v]) for key, v in record.items()}
+    if isinstance(result, SimulationFailure):
+        record["t_reached"] = result.t_reached
+        record["parameters"] = {k: _jsonable(v) for k, v in params.to_dict().items()}
+        return EXIT_DIVERGED, record
+    if out is not None:
+        from .io import write_netcdf
+
+        write_netcdf(out, result.to_dataset())
+    return 0, record
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if args.command == "simulate":
+        try:
+            status, record = simulate_command(args.preset, args.assignments, args.out)
+        except ParameterError as err:
+            print(f"error: {err}", file=sys.stderr)
+            return EXIT_BAD_INPUT
+        print(json.dumps(record))
+        if status == EXIT_DIVERGED:
+            print(f"error: simulation diverged at t = {record.get('t_reached')}: {record.get('message')}", file=sys.stderr)
+        return status
+    parser.error(f"unknown command {args.command!r}")
+    return EXIT_BAD_INPUT
+
+
+if __name__ == "__main__":
+    sys.exit(main())
