@@ -97,3 +97,11 @@ def test_convergence_errors_nan_where_failed():
     assert err["eps_U"].values[1] == pytest.approx(0.1)
     assert np.isnan(err["eps_U"].values[2])
     assert err["failed"].values.tolist() == [False, False, True, False]
+
+
+def test_retried_run_at_other_dt_counts_as_failed():
+    ds = _ds(["ok", "retried", "ok", "ok"])
+    ds["dt_used"] = ("point", np.array([1e-3, 5e-3, 1e-2, 1e-3]))
+    assert conv.resolution_changed(ds).tolist() == [False, True, False, False]
+    assert conv.failed_mask(ds)[1]
+    assert not conv.failed_mask(ds, check_resolution=False)[1]

@@ -27,6 +27,7 @@ __all__ = [
     "OK_STATUSES",
     "relative_error",
     "failed_mask",
+    "resolution_changed",
     "select_reference",
     "convergence_errors",
     "PowerLawFit",
@@ -70,12 +71,26 @@ def _status_ok(ds) -> np.ndarray:
     return vals == 0
 
 
-def failed_mask(ds, variables=("U", "W", "R_final2", "R_final3")) -> np.ndarray:
-    """Points without a usable result: bad status or any non-finite required number."""
+def resolution_changed(ds) -> np.ndarray:
+    """Points whose run used another Δt or N than requested (``dt_used``/``N_used``, e.g. after a retry)."""
+    changed = np.zeros(ds.sizes["point"], dtype=bool)
+    for want, used in (("dt", "dt_used"), ("N", "N_used")):
+        if want in ds.variables and used in ds.variables:
+            w = np.asarray(ds[want].values, dtype=float)
+            u = np.asarray(ds[used].values, dtype=float)
+            changed |= np.isfinite(u) & ~np.isclose(u, w, rtol=1e-9, atol=0)
+    return changed
+
+
+def failed_mask(ds, variables=("U", "W", "R_final2", "R_final3"), check_resolution: bool = True) -> np.ndarray:
+    """Points without a usable result: bad status, any non-finite required number, or (for a
+    convergence study) a run that silently used a different Δt/N than its coordinates say."""
     bad = ~_status_ok(ds)
     for v in variables:
         if v in ds.variables:
             bad |= ~np.isfinite(np.asarray(ds[v].values, dtype=float))
+    if check_resolution:
+        bad |= resolution_changed(ds)
     return bad
 
 

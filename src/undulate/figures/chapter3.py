@@ -493,6 +493,13 @@ def _convergence(datasets, config: dict, iterate: bool) -> FigureResult:
     if has_flag and ref_iter != bool(iterate):
         notes.append(f"no reference with iterate={bool(iterate)}; using the iterate={ref_iter} reference (E42)")
     errs = conv.convergence_errors(ds, ref)
+    ref_flag = np.zeros(ds.sizes["point"], dtype=bool)
+    ref_flag[ref] = True
+    if "is_reference" in ds.variables:
+        ref_flag |= np.asarray(ds["is_reference"].values).astype(bool)
+    n_changed = int((conv.resolution_changed(ds) & subset).sum())
+    if n_changed:
+        notes.append(f"{n_changed} points ran at another dt/N than requested (retry) and were dropped")
     info["reference"] = {"point": ref, "dt": float(dt[ref]), "N": int(N[ref]), "k": int(k[ref]), "iterate": ref_iter,
                          "U": float(ds["U"].values[ref]), "W": float(ds["W"].values[ref]),
                          "R_final": [float(ds["R_final2"].values[ref]), float(ds["R_final3"].values[ref])]}
@@ -505,10 +512,11 @@ def _convergence(datasets, config: dict, iterate: bool) -> FigureResult:
         "space": subset & np.isclose(dt, dt_min, rtol=1e-9, atol=0),
     }
     info["N_max"], info["dt_min"] = int(N_max), dt_min
-    ks = sorted(set(k[subset].tolist()))
+    ks = sorted(set(k[subset & ~ref_flag].tolist())) or sorted(set(k[subset].tolist()))
     colours = dict(zip(ks, style.discrete_colours(len(ks))))
     markers = {kk: style.MARKERS[i % len(style.MARKERS)] for i, kk in enumerate(ks)}
 
+    drawn: set = set()
     time_fits: dict = {m: {} for m in metrics}
     space_fits: dict = {}
     saturation: dict = {}
@@ -541,8 +549,10 @@ def _convergence(datasets, config: dict, iterate: bool) -> FigureResult:
                     if kk in fit_orders and sat.fit is not None:
                         hh = np.array([sat.fit.h_min, sat.fit.h_max])
                         ax.plot(hh, sat.fit(hh), "--", color=FIT_COLOUR, lw=1.2, zorder=5)
-                        ax.annotate(rf"${sat.fit.slope:.2f}$", (hh.max(), sat.fit(hh.max())), fontsize=7,
-                                    color=FIT_COLOUR, xytext=(3, -2), textcoords="offset points")
+                        hm = math.sqrt(hh[0] * hh[1])
+                        ax.annotate(rf"${sat.fit.slope:.2f}$", (hm, sat.fit(hm)), fontsize=7, color=FIT_COLOUR,
+                                    xytext=(4, -9), textcoords="offset points")
+                        drawn.add("fit")
                     finite = np.isfinite(es)
                     bounds_met.setdefault(str(kk), {})[m] = bool(np.all(es[finite] <= bounds[m])) if finite.any() else None
                 elif sat.fit is not None and sat.power_law.sum() >= 2:
@@ -552,14 +562,17 @@ def _convergence(datasets, config: dict, iterate: bool) -> FigureResult:
                 level = float(np.mean(plateau_e))
                 saturation[m] = {"level": level, "n_points": len(plateau_e)}
                 ax.axhline(level, color=SATURATION_COLOUR, ls=":", lw=1.4, zorder=4)
+                drawn.add("saturation")
             if kind == "space":
                 fit = conv.fit_power_law(pooled_h, pooled_e)
                 if fit is not None:
                     space_fits[m] = fit.to_dict()
                     nn = np.array([1.0 / fit.h_max, 1.0 / fit.h_min])
                     ax.plot(nn, fit(1.0 / nn), "--", color=FIT_COLOUR, lw=1.2, zorder=5)
-                    ax.annotate(rf"$-{fit.slope:.2f}$", (nn.max(), fit(1.0 / nn.max())), fontsize=7,
-                                color=FIT_COLOUR, xytext=(3, -2), textcoords="offset points")
+                    nm = math.sqrt(nn[0] * nn[1])
+                    ax.annotate(rf"$-{fit.slope:.2f}$", (nm, fit(1.0 / nm)), fontsize=7, color=FIT_COLOUR,
+                                xytext=(4, 3), textcoords="offset points")
+                    drawn.add("fit")
             ax.axhline(bounds[m], color="black", ls="--", lw=0.9)
             ax.set_xscale("log")
             style.log_ticks(ax, "x", dt[line] if kind == "time" else N[line], integer=(kind == "space"))
@@ -569,18 +582,24 @@ def _convergence(datasets, config: dict, iterate: bool) -> FigureResult:
                 ax.text(0.5, 0.5, "no data", ha="center", va="center", transform=ax.transAxes)
             ax.set_ylabel(ylabels[m])
             ax.set_xlabel(r"$\Delta t\,/\,T$" if kind == "time" else r"$N$")
-            ax.set_title(rf"$N = {int(N_max)}$" if kind == "time" else rf"$\Delta t = {dt_min:g}\,T$", fontsize=8,
-                         loc="left", x=0.06)
-            style.annotate_dropped(ax, n_fail_panel, where="title")
+            title = rf"$N = {int(N_max)}$" if kind == "time" else rf"$\Delta t = {dt_min:g}\,T$"
+            if n_fail_panel:
+                title += f" · {n_fail_panel} failed, dropped"
+            ax.set_title(title, fontsize=7.5, loc="left", x=0.06, color="#b2182b" if n_fail_panel else "black")
 
     from matplotlib.lines import Line2D
 
     handles = [Line2D([], [], color=colours[kk], ls="", marker=markers[kk], mec="black", mew=0.4, label=rf"$k = {kk}$")
                for kk in ks]
-    handles += [Line2D([], [], color=FIT_COLOUR, ls="--", label="power-law fit"),
-                Line2D([], [], color=SATURATION_COLOUR, ls=":", lw=1.4, label="saturation level"),
-                Line2D([], [], color="black", ls="--", lw=0.9, label="error bound")]
+    if "fit" in drawn:
+        handles.append(Line2D([], [], color=FIT_COLOUR, ls="--", label="power-law fit"))
+    if "saturation" in drawn:
+        handles.append(Line2D([], [], color=SATURATION_COLOUR, ls=":", lw=1.4, label="saturation level"))
+    handles.append(Line2D([], [], color="black", ls="--", lw=0.9, label="error bound"))
     fig.legend(handles=handles, loc="outside lower center", ncols=len(handles), fontsize=7)
+    if info["n_failed"]:
+        fig.suptitle(f"{info['n_failed']} of {info['n_points']} points (iterate = {bool(iterate)}) failed and are "
+                     "not shown", fontsize=7, color="#b2182b", x=0.99, ha="right")
 
     def _avg(values):
         values = [v for v in values if v is not None and math.isfinite(v)]
@@ -656,7 +675,7 @@ def fig3_9(datasets, config: dict) -> FigureResult:
         ax.set_yscale("log")
         style.log_ticks(ax, "x", dt[~failed])
         ax.set_xlabel(r"$\Delta t\,/\,T$")
-        style.annotate_dropped(ax, int(failed.sum()))
+        style.annotate_dropped(ax, int(failed.sum()), where="title")
     axes[0].set_ylabel(r"runtime $T_\mathrm{run}$ / s")
     axes[1].set_ylabel(r"$T_\mathrm{run}\,\Delta t\,/\,T_\mathrm{sim}$ / s")
     from matplotlib.lines import Line2D
