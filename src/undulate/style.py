@@ -180,8 +180,8 @@ def log_ticks(ax, axis: str, values, integer: bool = False) -> None:
     target.set_minor_formatter(NullFormatter())
     if len(values) == 0:
         return
-    span = np.log10(values.max() / values.min())
-    if span >= 1.0 and not integer:
+    n_decades = int(np.floor(np.log10(values.max()) + 1e-9) - np.ceil(np.log10(values.min()) - 1e-9)) + 1
+    if n_decades >= 2 and not integer:
         return
     target.set_major_locator(FixedLocator(values))
     target.set_minor_locator(NullLocator())

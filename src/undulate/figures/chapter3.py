@@ -442,6 +442,14 @@ def _status_counts(ds, subset) -> dict:
     return out
 
 
+def _k_styles(ks) -> tuple[dict, dict]:
+    """Colour and marker per BDF order, fixed by k itself (same k looks the same in every figure)."""
+    n = max(5, max(ks, default=1))
+    palette = style.discrete_colours(n)
+    return ({kk: palette[(kk - 1) % n] for kk in ks},
+            {kk: style.MARKERS[(kk - 1) % len(style.MARKERS)] for kk in ks})
+
+
 def _finest(values: np.ndarray, other: np.ndarray, largest: bool) -> float:
     """Largest (or smallest) value of ``values`` at which ``other`` takes at least two values."""
     cands = sorted(set(values.tolist()), reverse=largest)
@@ -513,8 +521,7 @@ def _convergence(datasets, config: dict, iterate: bool) -> FigureResult:
     }
     info["N_max"], info["dt_min"] = int(N_max), dt_min
     ks = sorted(set(k[subset & ~ref_flag].tolist())) or sorted(set(k[subset].tolist()))
-    colours = dict(zip(ks, style.discrete_colours(len(ks))))
-    markers = {kk: style.MARKERS[i % len(style.MARKERS)] for i, kk in enumerate(ks)}
+    colours, markers = _k_styles(ks)
 
     drawn: set = set()
     time_fits: dict = {m: {} for m in metrics}
@@ -660,7 +667,7 @@ def fig3_9(datasets, config: dict) -> FigureResult:
     fig, axes = style.figure(1, 2, width="double", height=3.0)
     Ns, ks = sorted(set(N.tolist())), sorted(set(k.tolist()))
     colours = dict(zip(Ns, style.discrete_colours(len(Ns))))
-    markers = {kk: style.MARKERS[i % len(style.MARKERS)] for i, kk in enumerate(ks)}
+    markers = _k_styles(ks)[1]
     for ax, y in zip(axes, (wall, per_step)):
         for nn in Ns:
             for kk in ks:
