@@ -113,3 +113,14 @@ def test_runtime_figure(tmp_path, convergence_nc):
     assert info["n_failed"] == 3
     assert info["runtime_exponent_gamma"]["iterate"] == pytest.approx(-1.0, abs=1e-6)
     assert info["runtime_ratio_iterate_over_no_iterate_median"] == pytest.approx(1.6)
+
+
+def test_whole_pipeline_config_selects_figure_options(tmp_path):
+    from undulate.figures import figure_options
+
+    cfg = {"sweeps": {}, "numerics": {"iterate": False}, "figures": {"fig3_3": {"c0": [0.5, 1.0]}}}
+    assert figure_options("fig3_3", cfg) == {"c0": [0.5, 1.0]}
+    assert figure_options("fig3_4", cfg) == {}
+    assert figure_options("fig3_4", {"widths": [0.01]}) == {"widths": [0.01]}
+    info = make_figure("fig3_3", [], [tmp_path / "f.png"], cfg)
+    assert info["c0"] == [0.5, 1.0] and info["options"] == {"c0": [0.5, 1.0]}

@@ -6,7 +6,8 @@
                 outputs=["results/figures/fig3_5.pdf", "results/figures/fig3_5.png",
                          "results/figures/fig3_5.json"], config={})
 
-It opens every input netCDF (fully loaded, file closed), calls the figure's function
+``config`` may be the figure's own options or the whole pipeline configuration (then
+``config["figures"][name]`` is used, see :func:`figure_options`).  It opens every input netCDF (fully loaded, file closed), calls the figure's function
 ``fn(datasets, config) -> FigureResult``, writes the figure to every image output
 (PDF/PNG/SVG), any animation to ``.gif`` (Pillow, shipped with matplotlib) or ``.mp4``
 (needs ffmpeg), and a JSON sidecar to every ``.json`` output — all atomically.  The
@@ -18,9 +19,9 @@ from __future__ import annotations
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable, Iterable
+from typing import Any, Callable, Iterable, Mapping
 
-__all__ = ["FigureResult", "FIGURES", "make_figure", "open_inputs"]
+__all__ = ["FigureResult", "FIGURES", "make_figure", "figure_options", "open_inputs"]
 
 _PROVENANCE_ATTRS = ("config_hash", "git_commit", "undulate_version", "numerics_version", "sweep", "status")
 
@@ -57,6 +58,19 @@ def _save_animation(result: FigureResult, path: Path) -> None:
         result.animation.save(str(tmp), writer=writer, dpi=int(os.environ.get("UNDULATE_VIDEO_DPI", 100)))
 
 
+def figure_options(name: str, config: Mapping | None) -> dict:
+    """The options of figure ``name``.
+
+    ``config`` is either the figure's own option dict or the whole pipeline
+    configuration, in which case the options are ``config["figures"][name]`` (empty if
+    absent); a whole configuration is recognised by its ``figures`` or ``sweeps`` key.
+    """
+    config = dict(config or {})
+    if "figures" in config or "sweeps" in config:
+        return dict((config.get("figures") or {}).get(name) or {})
+    return config
+
+
 def make_figure(name: str, inputs: Iterable = (), outputs: Iterable = (), config: dict | None = None) -> dict:
     """Render figure ``name`` from ``inputs`` into ``outputs``; returns the sidecar dict."""
     import matplotlib.pyplot as plt
@@ -68,9 +82,9 @@ def make_figure(name: str, inputs: Iterable = (), outputs: Iterable = (), config
         raise KeyError(f"unknown figure {name!r}; known: {sorted(FIGURES)}")
     inputs = [Path(p) for p in inputs]
     outputs = [Path(p) for p in outputs]
-    config = dict(config or {})
+    options = figure_options(name, config)
     datasets = open_inputs(inputs)
-    result = FIGURES[name](datasets, config)
+    result = FIGURES[name](datasets, options)
     try:
         for out in outputs:
             if out.suffix.lower() in (".gif", ".mp4"):
@@ -84,7 +98,7 @@ def make_figure(name: str, inputs: Iterable = (), outputs: Iterable = (), config
         "figure": name,
         "inputs": [str(p) for p in inputs],
         "outputs": [str(p) for p in outputs],
-        "config": config,
+        "options": options,
         "undulate_version": __version__,
         "input_provenance": [{k: ds.attrs[k] for k in _PROVENANCE_ATTRS if k in ds.attrs} for ds in datasets],
         "n_failed": int(result.n_failed),

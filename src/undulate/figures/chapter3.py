@@ -131,6 +131,9 @@ def _clean_showcase(ds):
     """Drop time samples with non-finite centreline values; return (ds, n_dropped, notes)."""
     notes = []
     status = str(ds.attrs.get("status", "ok"))
+    missing = [v for v in ("r2", "r3") if v not in ds.variables]
+    if missing:
+        raise ValueError(f"showcase dataset has no centreline fields {missing} (run status: {status})")
     if status not in conv.OK_STATUSES:
         notes.append(f"run status: {status}")
     finite = np.isfinite(ds["r2"].values).all(axis=ds["r2"].get_axis_num("s")) & np.isfinite(
