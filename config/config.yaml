@@ -5,7 +5,7 @@
 
 results_dir: results        # override with --config results_dir=/some/clean/dir
 chunk_size: 20              # points per simulation job (Snakemake costs ~0.4 s per job)
-sim_batch: 1                # points per simulate_batch call; each is written before the next
+sim_batch: 64               # points per simulate_batch call (solver batches equal numerics); written per call
 retry_failed: false         # true: re-simulate points whose cached result is a failure
 
 # numerics defaults for every sweep (thesis §3.5.2 defaults: N = 750, dt = 1e-3, k = 3, no Picard)
@@ -37,6 +37,7 @@ sweeps:
     fields: none          # scalars (final centroid R_final2/3, U, W, wall_time_s) suffice
     chunk_size: 4         # runs take minutes at thesis resolution
     dims: [dt, N, k, iterate]
+    layout: points        # one dim `point`; dt, N, k, iterate, is_reference are coordinates
     attrs: {reference_dt: 1.0e-4, reference_N: 1000, reference_k: 5}
     resources: {minutes_per_point: 60, mem_mb: 4000}
     grids:

@@ -20,7 +20,7 @@ sweeps:
     fields: all
     resources: {minutes_per_point: 1, mem_mb: 2000}
 
-  # S1 smoke: dt x N x k x Picard, 54 runs; reference (0.005, 200, 3) is a grid point.
+  # S1 smoke: dt x N x k x Picard, 54 runs; the reference (0.005, 200, 3) is also a grid point.
   # dt_report = 0.02 is a whole multiple of every dt on the grid.
   convergence:
     long_name: convergence and runtime (S1, smoke)
@@ -29,6 +29,7 @@ sweeps:
     fields: none
     chunk_size: 18
     dims: [dt, N, k, iterate]
+    layout: points        # one dim `point`; dt, N, k, iterate, is_reference are coordinates
     attrs: {reference_dt: 5.0e-3, reference_N: 200, reference_k: 3}
     resources: {minutes_per_point: 1, mem_mb: 2000}
     grids:
@@ -37,4 +38,8 @@ sweeps:
           - {name: dt, values: [2.0e-2, 1.0e-2, 5.0e-3]}
           - {name: N, values: [50, 100, 200]}
           - {name: k, step: {start: 1, stop: 3, step: 1}}
+          - {name: iterate, values: [true, false]}
+      - name: reference
+        fixed: {dt: 5.0e-3, N: 200, k: 3}
+        axes:
           - {name: iterate, values: [true, false]}

@@ -21,8 +21,10 @@ properties:
   sim_batch:
     type: integer
     minimum: 1
-    default: 1
-    description: points per simulate_batch call inside a job; each call's results are written before the next starts
+    default: 64
+    description: >
+      points per simulate_batch call inside a job (the solver advances points with equal numerics
+      together); each call's results are written before the next call starts
   retry_failed:
     type: boolean
     default: false
@@ -80,6 +82,7 @@ $defs:
       ramp_time: {type: number}
       ramp_width: {type: number, exclusiveMinimum: 0}
       phi: {type: string, enum: [uniform, spheroid]}
+      mesh: {type: string, enum: [uniform, graded]}
       N: {$ref: "#/$defs/positive_int", description: number of nodes (must be > 0; the solver needs >= 3)}
       dt: {type: number, exclusiveMinimum: 0}
       k: {type: integer, minimum: 1, maximum: 5}
@@ -175,6 +178,7 @@ $defs:
           - {type: string, enum: [none, all]}
           - {type: array, items: {type: string}}
       fields_window: {type: string, enum: [all, last_period]}
+      layout: {type: string, enum: [grid, points], description: "aggregate as the axes' outer product (grid) or along one dim 'point'"}
       s_report: {type: integer, minimum: 2}
       chunk_size: {$ref: "#/$defs/positive_int"}
       n_chunks: {$ref: "#/$defs/positive_int"}
