@@ -51,7 +51,7 @@ _SCALAR_META = {
     "V_change": ("1", "change of elastic energy V*(T) − V*(T − 1)"),
     "R_final2": ("1", "final centroid, e2 component"),
     "R_final3": ("1", "final centroid, e3 component"),
-    "power_balance_error": ("1", "max |V̇ − Ẇ − Ḋ| over the last period / mean Ẇ"),
+    "power_balance_error": ("1", "max |V̇ − Ẇ − Ḋ| over the last period / mean Ẇ (W* over one period)"),
     "energy_balance_error": ("1", "|W + D_I + D_F − ΔV| / W over the last period (Eq. 3.37)"),
     "wall_time_s": ("s", "wall-clock time per simulation"),
     "retries": ("1", "number of automatic retries with a smaller time step"),
@@ -77,6 +77,16 @@ def last_period_speed(t: np.ndarray, R: np.ndarray, head_direction: np.ndarray) 
     e_pca = kinematics.swimming_direction_pca(t, R, t0=float(t[0]), period=period)
     U_pca = kinematics.time_average(t, kinematics.time_derivative(t, R) @ e_pca, float(t[0]), float(t[-1]))
     return {"U": U, "U_signed": sign * U, "U_pca": U_pca}
+
+
+#: Energies below this are round-off of a rod at rest (energies are O(1e-4 … 1e4) otherwise).
+ROUNDOFF_ENERGY = 1e-14
+
+
+def _relative(error: float, *scales: float) -> float:
+    """|error| relative to the largest of ``scales`` (W normally); 0 for a motionless rod."""
+    scale = max(abs(x) for x in scales)
+    return float(abs(error) / scale) if scale > ROUNDOFF_ENERGY else 0.0
 
 
 def _edges_to_nodes(x: np.ndarray) -> np.ndarray:
@@ -152,15 +162,14 @@ class SimulationResult:
         D_I = float(np.trapezoid(d_int[window], t_steps))
         D_F = float(np.trapezoid(d_fluid[window], t_steps))
         dV = float(energy[n_steps] - energy[first])
-        mean_w = W / 1.0
         out_first = int(round((params.T - 1.0) / params.dt_report))
         head = np.mean(r[out_first:, 0, :] - r[out_first:, -1, :], axis=0)
         speeds = last_period_speed(t[out_first:], R[out_first:], head)
         scalars = {
             **speeds, "W": W, "D_I": D_I, "D_F": D_F, "V_change": dV,
             "R_final2": float(R[-1, 0]), "R_final3": float(R[-1, 1]),
-            "power_balance_error": float(np.max(np.abs(balance[window])) / abs(mean_w)) if mean_w else float("nan"),
-            "energy_balance_error": float(abs(W + D_I + D_F - dV) / abs(W)) if W else float("nan"),
+            "power_balance_error": _relative(np.max(np.abs(balance[window])), W, D_I, D_F),
+            "energy_balance_error": _relative(W + D_I + D_F - dV, W, D_I, D_F, dV),
             "wall_time_s": wall_time, "retries": retries, "dt_used": params.dt, "N_used": params.N,
             "t_reached": float(params.T),
         }

@@ -1,0 +1,64 @@
+import json
+import subprocess
+import sys
+
+import pytest
+import xarray as xr
+
+from undulate.cli import main
+
+
+def test_simulate_prints_one_json_line_and_writes_netcdf(tmp_path, capsys):
+    out = tmp_path / "run.nc"
+    status = main(["simulate", "--preset", "showcase", "--set", "N=33", "--set", "dt=0.02", "--set", "T=2",
+                   "--out", str(out)])
+    assert status == 0
+    lines = capsys.readouterr().out.strip().splitlines()
+    assert len(lines) == 1
+    record = json.loads(lines[0])
+    for key in ("U", "W", "D_I", "D_F", "power_balance_error", "energy_balance_error", "R_final",
+                "wall_time_s", "status"):
+        assert key in record
+    assert record["status"] == "ok" and 0.09 < record["U"] < 0.11
+    ds = xr.open_dataset(out)
+    assert float(ds["U"]) == pytest.approx(record["U"], rel=1e-12)
+    assert set(ds.dims) == {"t", "s"}
+    assert all("units" in ds[v].attrs and "long_name" in ds[v].attrs for v in ds.data_vars)
+    assert ds.attrs["N"] == 33 and "undulate_version" in ds.attrs
+    ds.close()
+    assert [p.name for p in tmp_path.iterdir()] == ["run.nc"]  # no temporary left behind
+
+
+@pytest.mark.parametrize("args, name", [
+    (["--set", "a=0"], "a"), (["--set", "N=2"], "N"), (["--set", "dt=-1"], "dt"), (["--set", "b=nan"], "b"),
+    (["--set", "wobble=3"], "wobble"), (["--set", "A0=1", "--set", "c0=1"], "c0"), (["--set", "a=1", "--set", "a=2"], "a"),
+])
+def test_bad_parameters_exit_nonzero_naming_the_parameter_and_write_nothing(tmp_path, capsys, args, name):
+    out = tmp_path / "run.nc"
+    status = main(["simulate", *args, "--out", str(out)])
+    assert status == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and f"'{name}'" in err
+    assert not out.exists()
+
+
+def test_malformed_assignment_is_a_usage_error(capsys):
+    with pytest.raises(SystemExit) as info:
+        main(["simulate", "--set", "N"])
+    assert info.value.code == 2
+
+
+def test_diverged_run_reports_status_and_exits_nonzero(tmp_path, capsys):
+    # an absurd actuation amplitude tears the rod apart; no retry so it fails fast
+    out = tmp_path / "run.nc"
+    status = main(["simulate", "--set", "A0=1e4", "--set", "N=17", "--set", "dt=0.02", "--set", "T=1",
+                   "--set", "retry=false", "--out", str(out)])
+    assert status == 3
+    record = json.loads(capsys.readouterr().out)
+    assert record["status"] == "diverged" and record["parameters"]["A0"] == 1e4
+    assert not out.exists()
+
+
+def test_module_entry_point_runs():
+    proc = subprocess.run([sys.executable, "-m", "undulate", "simulate", "--set", "a=0"], capture_output=True, text=True)
+    assert proc.returncode == 2 and "parameter 'a'" in proc.stderr
