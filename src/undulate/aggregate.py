@@ -13,7 +13,8 @@ Layout of ``results/sweeps/<sweep>.nc`` for a grid sweep:
   are constant are global attributes under their own names (``T``, ``lam0``, …);
 - every scalar of :data:`undulate.jobs.SCALAR_KEYS` (and any other 0-d variable
   the point files carry) as a float variable over the sweep dims, NaN where the
-  point failed, is missing or absent;
+  point failed, is missing or absent (for failed points the bookkeeping scalars
+  ``wall_time_s``, ``retries``, ``t_reached``, ``dt_used``, ``N_used`` are kept);
 - ``status`` (int8, CF ``flag_values``/``flag_meanings``: ok retried diverged failed
   missing absent), ``message`` and ``point_id`` (strings) over the sweep dims;
 - field variables the sweep stores, with their own dims (``t``, ``s``) after the
@@ -39,7 +40,10 @@ from .jobs import FAILED_STATUSES, SCALAR_KEYS, STATUS_CODES, STATUS_FLAG_MEANIN
 from .provenance import provenance_attrs
 from .sweeps import AXIS_METADATA, Sweep
 
-__all__ = ["aggregate_sweep", "write_aggregate", "status_names", "SCALAR_META"]
+__all__ = ["aggregate_sweep", "write_aggregate", "status_names", "SCALAR_META", "BOOKKEEPING"]
+
+#: scalars kept for failed points too (they describe the attempt, not the physics)
+BOOKKEEPING = frozenset({"wall_time_s", "retries", "t_reached", "dt_used", "N_used"})
 
 #: fallback (units, long_name) for scalars when no point file provides them
 SCALAR_META: dict[str, tuple[str, str]] = {
@@ -163,7 +167,7 @@ def aggregate_sweep(sweep: Sweep, results_dir: str | os.PathLike, config: Mappin
             if "units" in var.attrs and key not in meta_from_files:
                 scalar_attrs[key] = {a: var.attrs[a] for a in ("units", "long_name") if a in var.attrs}
                 meta_from_files.add(key)
-            if not failed:
+            if not failed or key in BOOKKEEPING:
                 scalars[key][cell] = float(var.values)
         if failed:
             continue

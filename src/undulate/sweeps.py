@@ -249,9 +249,10 @@ def canonical_json(value: Any) -> str:
     return json.dumps(_canonical(value), sort_keys=True, separators=(",", ":"))
 
 
-def point_id(params: Parameters, numerics_version: str = NUMERICS_VERSION) -> str:
-    """Stable 16-hex-digit identity of a fully resolved parameter set."""
-    payload = canonical_json({"numerics_version": numerics_version, "params": params.to_dict()})
+def point_id(params: Parameters, numerics_version: str | None = None) -> str:
+    """Stable 16-hex-digit identity of a fully resolved parameter set (and the numerics version)."""
+    version = NUMERICS_VERSION if numerics_version is None else numerics_version
+    payload = canonical_json({"numerics_version": version, "params": params.to_dict()})
     return hashlib.sha256(payload.encode()).hexdigest()[:ID_LENGTH]
 
 
