@@ -21,7 +21,7 @@ def test_jacobian_matches_finite_differences():
     p = make_parameters("showcase", N=10, dt=0.01, k=2, phi="spheroid", mesh="graded", mask_width=0.05)
     integ = _Integrator([p, p.replace(a=3.0, b=0.2, Kc=0.7)])
     rng = np.random.default_rng(1)
-    n = 3 * p.N - 1
+    n = 3 * p.N
     q = np.zeros((2, n))
     q[:, 1::3] = integ.s_node
     q += 0.05 * rng.standard_normal(q.shape)
@@ -41,6 +41,8 @@ def test_jacobian_matches_finite_differences():
         plus, _, _ = integ.assemble(q + dq.reshape(2, n), 0.7, 1.5, *hist, need_jacobian=False)
         minus, _, _ = integ.assemble(q - dq.reshape(2, n), 0.7, 1.5, *hist, need_jacobian=False)
         J_fd[:, j] = (plus - minus).ravel() / (2 * eps)
+    padding = np.arange(n - 1, total, n)  # the unused θ slot of each system's last node
+    J_fd[padding, padding] = 1.0
     assert np.max(np.abs(J - J_fd)) < 1e-8 * np.max(np.abs(J))
 
 

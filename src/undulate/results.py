@@ -131,7 +131,7 @@ class SimulationResult:
         q = raw["q"][:, i]
         qd = raw["q_dot"][:, i]
         r = np.stack([q[:, 0::3], q[:, 1::3]], axis=-1)
-        theta = q[:, 2::3]
+        theta = q[:, 2:-1:3]
         kappa = np.zeros((n_out, N))
         kappa[:, 1:-1] = np.diff(theta, axis=1) / integ.mesh.h_dual
         fields = {
@@ -142,7 +142,7 @@ class SimulationResult:
             "sigma2": _edges_to_nodes(raw["sigma2"][:, i]),
             "sigma3": _edges_to_nodes(raw["sigma3"][:, i]),
             "u2": qd[:, 0::3], "u3": qd[:, 1::3],
-            "omega": _edges_to_nodes(qd[:, 2::3]),
+            "omega": _edges_to_nodes(qd[:, 2:-1:3]),
         }
         R = kinematics.centroid(r[..., 0], r[..., 1], s)
         w_dot, d_int, d_fluid, energy, v_dot = (raw["powers"][j, :, i] for j in range(5))

@@ -109,43 +109,8 @@ class Mesh:
         self.w_node = np.concatenate([[0.5 * self.h_edge[0]], self.h_dual, [0.5 * self.h_edge[-1]]])
 
 
-class _BandedLayout:
-    """Index bookkeeping for B stacked systems of 3N−1 unknowns in LAPACK band storage."""
-
-    def __init__(self, batch: int, nodes: int):
-        self.B, self.N = batch, nodes
-        self.n = 3 * nodes - 1
-        total = batch * self.n
-        self.total = total
-        offset = (np.arange(batch) * self.n)[:, None, None, None]
-        edges = np.arange(nodes - 1)
-        # edge block dofs: x_e, y_e, θ_e, x_{e+1}, y_{e+1}
-        edge_dofs = (3 * edges[:, None] + np.arange(5)[None, :])[None]  # (1, E, 5)
-        self.edge_idx = self._flat(offset, edge_dofs[..., :, None], edge_dofs[..., None, :])
-        # curvature block dofs: θ_{i−1}, θ_i for interior nodes i = 1..N−2
-        inner = np.arange(1, nodes - 1)
-        curv_dofs = np.stack([3 * (inner - 1) + 2, 3 * inner + 2], axis=-1)[None]
-        self.curv_idx = self._flat(offset, curv_dofs[..., :, None], curv_dofs[..., None, :])
-        # fluid: rows x_i, y_i; columns x_i, y_i and the two adjacent edge angles
-        nodes_i = np.arange(nodes)
-        self.left_edge = np.maximum(nodes_i - 1, 0)
-        self.right_edge = np.minimum(nodes_i, nodes - 2)
-        rows = np.stack([3 * nodes_i, 3 * nodes_i + 1], axis=-1)[None]
-        cols_r = rows
-        cols_t = np.stack([3 * self.left_edge + 2, 3 * self.right_edge + 2], axis=-1)[None]
-        self.fluid_rr_idx = self._flat(offset, rows[..., :, None], cols_r[..., None, :])
-        self.fluid_rt_idx = self._flat(offset, rows[..., :, None], cols_t[..., None, :])
-        theta_dofs = (3 * edges + 2)[None, :]
-        self.theta_idx = self._flat(offset[..., 0, 0], theta_dofs, theta_dofs)
-        self.all_idx = np.concatenate([
-            self.edge_idx.ravel(), self.curv_idx.ravel(), self.fluid_rr_idx.ravel(),
-            self.fluid_rt_idx.ravel(), self.theta_idx.ravel()])
-        self.size = (2 * BANDWIDTH + 1) * total
-
-    def _flat(self, offset, rows, cols):
-        i = offset + rows
-        j = offset + cols
-        return (BANDWIDTH + i - j) * self.total + j
+#: Edge-block dofs as (node offset, component): x_e, y_e, θ_e, x_{e+1}, y_{e+1}.
+_EDGE_DOFS = ((0, 0), (0, 1), (0, 2), (1, 0), (1, 1))
 
 
 @dataclass
@@ -201,7 +166,7 @@ class _State:
 
     def __init__(self, q: np.ndarray, mesh: "Mesh"):
         self.r = np.stack([q[:, 0::3], q[:, 1::3]], axis=-1)  # (B, N, 2)
-        self.theta = q[:, 2::3]  # (B, N−1)
+        self.theta = q[:, 2:-1:3]  # (B, N−1)
         self.cos = np.cos(self.theta)
         self.sin = np.sin(self.theta)
         self.tangent = (self.r[:, 1:] - self.r[:, :-1]) / mesh.h_edge[:, None]  # ∂s r on edges
@@ -226,7 +191,9 @@ class _Integrator:
         self.s_edge = 0.5 * (self.s_node[1:] + self.s_node[:-1])
         self.s_inner = self.s_node[1:-1]
         self.co = _coefficients(params, self.s_node, self.s_edge)
-        self.layout = _BandedLayout(self.B, self.N)
+        nodes = np.arange(self.N)
+        self.left_edge = np.maximum(nodes - 1, 0)
+        self.right_edge = np.minimum(nodes, self.N - 2)
         self.weights = self.mesh.w_node
 
     # -- one Newton residual + Jacobian evaluation ---------------------------------
@@ -246,7 +213,7 @@ class _Integrator:
         k_dot = (alpha0 * st.kappa + hist_k) / dt
         q_dot = (alpha0 * q + hist_q) / dt
         u = np.stack([q_dot[:, 0::3], q_dot[:, 1::3]], axis=-1)
-        omega = q_dot[:, 2::3]
+        omega = q_dot[:, 2:-1:3]
         kappa0 = _kappa0(co, self.s_inner, t)
 
         n2 = co.shear * (st.sigma2 + co.b * s2_dot)  # Eq. 3.22, 3.54
@@ -254,7 +221,7 @@ class _Integrator:
         moment = co.bend * (st.kappa - kappa0 + co.b * k_dot)  # M + L_A, Eqs. 3.23, 3.43
 
         B, N = self.B, self.N
-        res = np.zeros((B, 3 * N - 1))
+        res = np.zeros((B, 3 * N))  # the last slot (θ of the last node) is padding
         # internal force on nodes: ∓ (n2 d2 + n3 d3)
         fx = n2 * c - n3 * sn
         fy = n2 * sn + n3 * c
@@ -267,9 +234,9 @@ class _Integrator:
         res_theta = h * ((1.0 + st.sigma3) * n2 - st.sigma2 * n3) + h * co.angular * omega
         res_theta[:, :-1] -= moment
         res_theta[:, 1:] += moment
-        res[:, 2::3] = res_theta
+        res[:, 2:-1:3] = res_theta
         # RFT drag on nodes (Eq. 3.60): f = Kc u + (1 − Kc) d3 (d3·u)
-        th_node = 0.5 * (st.theta[:, self.layout.left_edge] + st.theta[:, self.layout.right_edge])
+        th_node = 0.5 * (st.theta[:, self.left_edge] + st.theta[:, self.right_edge])
         cn, sn_n = np.cos(th_node), np.sin(th_node)
         d3x, d3y = -sn_n, cn
         du = d3x * u[..., 0] + d3y * u[..., 1]
@@ -294,21 +261,36 @@ class _Integrator:
         edge[..., 2, :] += v
         edge[..., :, 2] += v
         edge[..., 2, 2] -= v[..., 2]
-        curv_k = (co.bend * (1.0 + co.b * rate) / mesh.h_dual)[..., None, None] * np.array([[1.0, -1.0], [-1.0, 1.0]])
+        # scatter into LAPACK band storage ab[BANDWIDTH + i − j, j], viewed as (row, B, node, component)
+        ab = np.zeros((2 * BANDWIDTH + 1, B, N, 3))
+        E = N - 1
+        for ia, (na, ca) in enumerate(_EDGE_DOFS):
+            for ib, (nb, cb) in enumerate(_EDGE_DOFS):
+                ab[BANDWIDTH + 3 * (na - nb) + ca - cb, :, nb:nb + E, cb] += edge[..., ia, ib]
+        curv = co.bend * (1.0 + co.b * rate) / mesh.h_dual  # κ_i = (θ_i − θ_{i−1})/ĥ_i
+        ab[BANDWIDTH, :, :N - 2, 2] += curv
+        ab[BANDWIDTH, :, 1:N - 1, 2] += curv
+        ab[BANDWIDTH - 3, :, 1:N - 1, 2] -= curv  # row θ_{i−1}, column θ_i
+        ab[BANDWIDTH + 3, :, :N - 2, 2] -= curv  # row θ_i, column θ_{i−1}
+        ab[BANDWIDTH, :, :E, 2] += h * co.angular * rate
+        ab[BANDWIDTH, :, N - 1, 2] = 1.0  # padding unknown
         # fluid, w.r.t. r: rate w [Kc I + (1 − Kc) d3 d3ᵀ]
-        d3 = np.stack([d3x, d3y], axis=-1)
-        Kc = co.Kc[..., None, None]
-        rr = (rate * w)[None, :, None, None] * (
-            Kc * np.eye(2) + (1.0 - Kc) * d3[..., :, None] * d3[..., None, :])
-        # fluid, w.r.t. θ: ½ w (1 − Kc)[d3' (d3·u) + d3 (d3'·u)], d3' = −d2
-        d3p = np.stack([-cn, -sn_n], axis=-1)
-        dup = d3p[..., 0] * u[..., 0] + d3p[..., 1] * u[..., 1]
-        dfdth = (0.5 * w * one_minus)[..., None] * (d3p * du[..., None] + d3 * dup[..., None])
-        rt = np.repeat(dfdth[..., :, None], 2, axis=-1)
-        ang = h * co.angular * rate * np.ones((B, N - 1))
-        values = np.concatenate([edge.ravel(), curv_k.ravel(), rr.ravel(), rt.ravel(), ang.ravel()])
-        band = np.bincount(self.layout.all_idx, weights=values, minlength=self.layout.size)
-        return res, band.reshape(2 * BANDWIDTH + 1, self.layout.total), st
+        d3 = (d3x, d3y)
+        for ca in range(2):
+            for cb in range(2):
+                ab[BANDWIDTH + ca - cb, :, :, cb] += rate * w * (co.Kc * (ca == cb) + one_minus * d3[ca] * d3[cb])
+        # fluid, w.r.t. the node angle ½(θ_left + θ_right): w (1 − Kc)[d3' (d3·u) + d3 (d3'·u)], d3' = −d2
+        d3p = (-cn, -sn_n)
+        dup = d3p[0] * u[..., 0] + d3p[1] * u[..., 1]
+        for ca in range(2):
+            half = 0.5 * w * one_minus * (d3p[ca] * du + d3[ca] * dup)
+            right = half[:, :E].copy()
+            right[:, 0] += half[:, 0]  # node 0: both halves act on θ_0
+            left = half[:, 1:].copy()
+            left[:, -1] += half[:, -1]  # last node: both halves act on θ_{N−2}
+            ab[BANDWIDTH + ca - 2, :, :E, 2] += right  # row (i, ca), column θ_i
+            ab[BANDWIDTH + ca + 1, :, :E, 2] += left  # row (i + 1, ca), column θ_i
+        return res, ab.reshape(2 * BANDWIDTH + 1, B * 3 * N), st
 
     def update(self, q, dq, st):
         """Newton update that keeps the linearised strains exact (rotations are not linear).
@@ -321,10 +303,10 @@ class _Integrator:
         """
         h = self.mesh.h_edge
         new = q - dq
-        theta = new[:, 2::3]
+        theta = new[:, 2:-1:3]
         d_r = np.stack([dq[:, 0::3], dq[:, 1::3]], axis=-1)
         d_t = (d_r[:, 1:] - d_r[:, :-1]) / h[:, None]
-        dth = dq[:, 2::3]
+        dth = dq[:, 2:-1:3]
         c, sn = st.cos, st.sin
         tx, ty = st.tangent[..., 0], st.tangent[..., 1]
         # linearised strains after the step (the g2, g3 rows of the Jacobian)
@@ -336,7 +318,7 @@ class _Integrator:
         """Replace the centreline of ``q`` by the one with frame angles θ(q) and strains σ,
         keeping the centroid of ``q``."""
         h = self.mesh.h_edge
-        theta = q[:, 2::3]
+        theta = q[:, 2:-1:3]
         cn, snn = np.cos(theta), np.sin(theta)
         tan_x = sigma2 * cn - (1.0 + sigma3) * snn
         tan_y = sigma2 * snn + (1.0 + sigma3) * cn
@@ -358,11 +340,11 @@ class _Integrator:
         """Ẇ, Ḋ_I, Ḋ_F, V, V̇ of Eqs. 3.69–3.72 in the discretisation's quadrature."""
         co, h, hd = self.co, self.mesh.h_edge, self.mesh.h_dual
         u = np.stack([q_dot[:, 0::3], q_dot[:, 1::3]], axis=-1)
-        omega = q_dot[:, 2::3]
+        omega = q_dot[:, 2:-1:3]
         w_dot = np.sum(hd * co.bend * kappa0 * k_dot, axis=1)  # −∫ L_A ∂tκ, L_A = −Bκ0
         edge_visc = co.shear * s2_dot**2 + co.stretch * s3_dot**2
         d_int = -np.sum(hd * co.b * co.bend * k_dot**2, axis=1) - np.sum(h * co.b * edge_visc, axis=1)
-        th_node = 0.5 * (st.theta[:, self.layout.left_edge] + st.theta[:, self.layout.right_edge])
+        th_node = 0.5 * (st.theta[:, self.left_edge] + st.theta[:, self.right_edge])
         d3x, d3y = -np.sin(th_node), np.cos(th_node)
         du = d3x * u[..., 0] + d3y * u[..., 1]
         drag = co.Kc * (u[..., 0] ** 2 + u[..., 1] ** 2) + (1.0 - co.Kc) * du**2
@@ -386,8 +368,8 @@ class _Integrator:
             # θ on edges = angle + ∫_0^{s_e} κ ds (trapezoid to the edge midpoints)
             nodal = np.concatenate([[0.0], np.cumsum(0.5 * (kappa[1:] + kappa[:-1]) * self.mesh.h_edge)])
             theta = theta + 0.5 * (nodal[1:] + nodal[:-1])
-        q = np.zeros((self.B, 3 * self.N - 1))
-        q[:, 2::3] = theta
+        q = np.zeros((self.B, 3 * self.N))
+        q[:, 2:-1:3] = theta
         zeros = np.zeros((self.B, self.N - 1))
         q = self.rebuild(q, zeros, zeros)
         head = np.stack([q[:, 0], q[:, 1]], axis=-1)
@@ -402,7 +384,7 @@ class _Integrator:
         n_steps = int(round(p0.T / dt))
         every = int(round(p0.dt_report / dt))
         n_out = n_steps // every + 1
-        n = 3 * N - 1
+        n = 3 * N
         q = self.initial_state()
         st = _State(q, self.mesh)
 
@@ -425,6 +407,7 @@ class _Integrator:
         newton_iters = 0
         tol = p0.newton_tol
         max_iter = p0.max_newton if p0.iterate else 1
+        last_period = n_steps - int(round(1.0 / dt))
         for step in range(1, n_steps + 1):
             t = step * dt
             order = min(k, step)
@@ -477,11 +460,13 @@ class _Integrator:
                 st = _State(q, self.mesh)
                 if not alive.any():
                     break
-            q_dot, s2d, s3d, kd = self.rates(q, st, alpha[0], hq, hs2, hs3, hk)
-            k0 = _kappa0(self.co, self.s_inner, t)
-            pw = self.powers(st, k0, q_dot, s2d, s3d, kd)
-            for j in range(5):
-                powers[j, step] = pw[j]
+            # powers are needed at every step of the last period (energies) and at output samples
+            if step >= last_period or step % every == 0 or step == 1:
+                q_dot, s2d, s3d, kd = self.rates(q, st, alpha[0], hq, hs2, hs3, hk)
+                k0 = _kappa0(self.co, self.s_inner, t)
+                pw = self.powers(st, k0, q_dot, s2d, s3d, kd)
+                for j in range(5):
+                    powers[j, step] = pw[j]
             if step == 1:
                 # rates at t = 0 are reported as those of the first step
                 for j in (0, 1, 2, 4):

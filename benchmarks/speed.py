@@ -1,0 +1,63 @@
+"""Wall-clock benchmark of the simulator (prints numbers; not a test).
+
+Cases (five periods each):
+  showcase      single run at the default discretisation (N=129, Δt=0.01, k=4, iterated)
+  showcase-lin  the same with the thesis's single linearised step per time step (iterate=False)
+  batch-B       B sweep points (a log-spaced in [1e-2, 1e4], b = 0.01) advanced together
+  thesis        the thesis's discretisation N=750, Δt=1e-3, k=3, linearised and iterated
+Each timing is the median of --repeats runs; the accuracy column is |U − U_ref|/U_ref and
+|W − W_ref|/W_ref of the showcase against a refined reference (N=513, Δt=1/800, k=4).
+Usage: python benchmarks/speed.py [--repeats 3] [--skip-thesis]
+"""
+
+import argparse
+import statistics
+import time
+
+import numpy as np
+
+from undulate.parameters import make_parameters
+from undulate.solver import simulate_batch
+
+
+def timed(params, repeats):
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        results = simulate_batch(params)
+        times.append(time.perf_counter() - start)
+    return statistics.median(times) / len(params), min(times) / len(params), results
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--skip-thesis", action="store_true")
+    args = parser.parse_args()
+
+    ref = simulate_batch([make_parameters("showcase", N=513, dt=1 / 800, k=4)])[0]
+
+    def accuracy(r):
+        return f"eU={abs(r.U - ref.U) / ref.U:.1e} eW={abs(r.W - ref.W) / ref.W:.1e}"
+
+    print(f"{'case':34s} {'median s/sim':>12s} {'min s/sim':>10s}  accuracy vs reference")
+    cases = [
+        ("showcase (N=129, dt=0.01, k=4)", [make_parameters("showcase")]),
+        ("showcase-lin (iterate=False)", [make_parameters("showcase", iterate=False)]),
+    ]
+    for batch in (8, 32, 64):
+        a = np.logspace(-2, 4, batch)
+        cases.append((f"batch-{batch} (a sweep, b=0.01)", [make_parameters(a=x, b=0.01) for x in a]))
+    cases.append(("batch-64 linearised", [make_parameters(a=x, b=0.01, iterate=False) for x in np.logspace(-2, 4, 64)]))
+    if not args.skip_thesis:
+        cases.append(("thesis (N=750, dt=1e-3, k=3, lin)", [make_parameters("showcase", N=750, dt=1e-3, k=3, iterate=False)]))
+        cases.append(("thesis (N=750, dt=1e-3, k=3, iter)", [make_parameters("showcase", N=750, dt=1e-3, k=3)]))
+    for name, params in cases:
+        repeats = 1 if "thesis" in name else args.repeats
+        median, best, results = timed(params, repeats)
+        acc = accuracy(results[0]) if params[0].physical is not None else f"{sum(r.status == 'ok' for r in results)}/{len(results)} ok"
+        print(f"{name:34s} {median:12.3f} {best:10.3f}  {acc}", flush=True)
+
+
+if __name__ == "__main__":
+    main()
