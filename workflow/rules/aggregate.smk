@@ -22,6 +22,7 @@ rule aggregate_sweep:
         from undulate.aggregate import write_aggregate
 
         write_aggregate(sweep(wildcards.sweep), RESULTS, output[0], config)
+        release_job_process()
 
 
 rule all_sweeps:

@@ -52,3 +52,22 @@ def draw_figure(name, input, output, params):
 
     outputs = {key: value for key, value in output.items() if key != "sidecar"}
     run_figure(name, dict(input.items()), outputs, config, sidecar=output.sidecar, code_hash=params.code)
+    release_job_process()
+
+
+def release_job_process():
+    """End of a `run:` job: let a Snakemake job process exit without idling.
+
+    A job process (one per `run:` job; it re-parses this workflow and schedules just that job)
+    leaves the job-rate limiter's re-evaluation timer, a non-daemon 1 s threading.Timer, alive
+    after the job has finished, so every job costs an extra second of pure waiting.  Cancelling
+    it is harmless there: job completion wakes the scheduler anyway.  Only job processes are
+    touched (never the main scheduler); on any surprise it does nothing.
+    """
+    if not getattr(workflow, "subprocess_exec", False):
+        return
+    import threading
+
+    for thread in threading.enumerate():
+        if isinstance(thread, threading.Timer):
+            thread.cancel()

@@ -38,6 +38,7 @@ rule simulate_chunk:
             batch_size=config["sim_batch"],
             log_file=log[0],
         )
+        release_job_process()
 
 
 # (Re)compute one point on its own, e.g.
@@ -58,3 +59,4 @@ rule point:
         except KeyError as exc:
             raise WorkflowError(str(exc)) from None
         run_points([point], RESULTS, sweep(point.sweep).fields, force=True)
+        release_job_process()
