@@ -154,3 +154,11 @@ def test_pipeline_with_fake_solver_caches_extends_and_recomputes(tmp_path):
              "--config", f"results_dir={results}", env=env)
     assert cp.returncode == 0, cp.stderr[-3000:]
     assert len(log.read_text().splitlines()) == 9
+
+
+def test_schema_knows_every_parameter():
+    """The schema lists parameter names explicitly (additionalProperties: false): keep it in step."""
+    from undulate.parameters import parameter_names
+
+    schema = yaml.safe_load((REPO / "workflow" / "schemas" / "config.schema.yaml").read_text())
+    assert set(schema["$defs"]["parameters"]["properties"]) == set(parameter_names())
