@@ -8,12 +8,14 @@ chunk_size: 20              # points per simulation job (Snakemake costs ~0.4 s 
 sim_batch: 64               # points per simulate_batch call (solver batches equal numerics); written per call
 retry_failed: false         # true: re-simulate points whose cached result is a failure
 
-# numerics defaults for every sweep (thesis §3.5.2 defaults: N = 750, dt = 1e-3, k = 3, no Picard)
+# numerics defaults for every sweep: the solver's default discretisation, chosen by
+# benchmarks/default_discretisation.py (U and W within 1e-3 of a refined run); the showcase
+# below uses the thesis's own (§3.5.2: N = 750, dt = 1e-3, k = 3, no Picard iteration).
 numerics:
-  N: 750
-  dt: 1.0e-3
-  k: 3
-  iterate: false
+  N: 129
+  dt: 1.0e-2
+  k: 4
+  iterate: true
   T: 5.0
   dt_report: 1.0e-2
 
@@ -22,7 +24,7 @@ sweeps:
   showcase:
     long_name: showcase run (S0)
     preset: showcase
-    fixed: {}
+    fixed: {N: 750, dt: 1.0e-3, k: 3, iterate: false}
     fields: all
     resources: {minutes_per_point: 15, mem_mb: 4000}
 
@@ -33,7 +35,7 @@ sweeps:
   convergence:
     long_name: convergence and runtime (S1)
     preset: showcase
-    fixed: {dt_report: 1.0e-2}
+    fixed: {dt_report: 1.0e-2, retry: false}   # a retry would change dt behind the study's back
     fields: none          # scalars (final centroid R_final2/3, U, W, wall_time_s) suffice
     chunk_size: 4         # runs take minutes at thesis resolution
     dims: [dt, N, k, iterate]

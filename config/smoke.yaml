@@ -25,7 +25,7 @@ sweeps:
   convergence:
     long_name: convergence and runtime (S1, smoke)
     preset: showcase
-    fixed: {dt_report: 2.0e-2}
+    fixed: {dt_report: 2.0e-2, retry: false}
     fields: none
     chunk_size: 18
     dims: [dt, N, k, iterate]

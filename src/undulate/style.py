@@ -21,9 +21,7 @@ Choices
 
 from __future__ import annotations
 
-import json
 import os
-import tempfile
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Any, Iterable, Iterator, Sequence
@@ -36,6 +34,8 @@ if not os.environ.get("MPLBACKEND") and not os.environ.get("DISPLAY"):
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import seaborn as sns  # noqa: E402
+
+from .io import save_figure  # noqa: E402
 
 __all__ = [
     "SEQUENTIAL_CMAP",
@@ -52,8 +52,6 @@ __all__ = [
     "annotate_dropped",
     "log_ticks",
     "save",
-    "atomic_path",
-    "write_json",
     "discrete_colours",
 ]
 
@@ -200,29 +198,6 @@ def discrete_colours(n: int, cmap: str = SEQUENTIAL_CMAP) -> list:
     return [cm(x) for x in np.linspace(0.0, 0.85, max(n, 1))]
 
 
-@contextmanager
-def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
-    """Yield a temporary path in ``path``'s directory (same suffix); move it into place on success."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=f".tmp{path.suffix}", dir=path.parent)
-    os.close(fd)
-    tmp_path = Path(tmp)
-    try:
-        yield tmp_path
-        os.chmod(tmp_path, 0o666 & ~_umask())
-        os.replace(tmp_path, path)
-    finally:
-        if tmp_path.exists():
-            tmp_path.unlink()
-
-
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
-
-
 _IMAGE_SUFFIXES = {".pdf", ".png", ".svg", ".eps", ".jpg", ".jpeg", ".tif", ".tiff"}
 
 
@@ -238,38 +213,8 @@ def save(fig, outputs: Iterable[str | os.PathLike], close: bool = True) -> list[
         suffix = out.suffix.lower()
         if suffix not in _IMAGE_SUFFIXES:
             continue
-        with atomic_path(out) as tmp:
-            fig.savefig(tmp, format=suffix[1:])
+        save_figure(out, fig, format=suffix[1:])
         written.append(out)
     if close:
         plt.close(fig)
     return written
-
-
-def _jsonable(obj: Any) -> Any:
-    if isinstance(obj, dict):
-        return {str(k): _jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple, set)):
-        return [_jsonable(v) for v in obj]
-    if isinstance(obj, Path):
-        return str(obj)
-    if isinstance(obj, (np.bool_, bool)):
-        return bool(obj)
-    if isinstance(obj, np.integer):
-        return int(obj)
-    if isinstance(obj, (np.floating, float)):
-        v = float(obj)
-        return v if np.isfinite(v) else None
-    if isinstance(obj, np.ndarray):
-        return _jsonable(obj.tolist())
-    if isinstance(obj, bytes):
-        return obj.decode()
-    return obj
-
-
-def write_json(data: dict, path: str | os.PathLike) -> Path:
-    """Atomically write ``data`` as indented JSON (NaN/inf become null; numpy types converted)."""
-    path = Path(path)
-    with atomic_path(path) as tmp:
-        tmp.write_text(json.dumps(_jsonable(data), indent=2, sort_keys=False) + "\n")
-    return path

@@ -51,11 +51,11 @@ def open_inputs(inputs: Iterable[str | os.PathLike]) -> list:
 def _save_animation(result: FigureResult, path: Path) -> None:
     from matplotlib.animation import FFMpegWriter, PillowWriter
 
-    from ..style import atomic_path
+    from ..io import write_with
 
     writer = PillowWriter(fps=result.fps) if path.suffix.lower() == ".gif" else FFMpegWriter(fps=result.fps)
-    with atomic_path(path) as tmp:
-        result.animation.save(str(tmp), writer=writer, dpi=int(os.environ.get("UNDULATE_VIDEO_DPI", 100)))
+    dpi = int(os.environ.get("UNDULATE_VIDEO_DPI", 100))
+    write_with(path, lambda tmp: result.animation.save(str(tmp), writer=writer, dpi=dpi), suffix=path.suffix)
 
 
 def figure_options(name: str, config: Mapping | None) -> dict:
@@ -76,7 +76,8 @@ def make_figure(name: str, inputs: Iterable = (), outputs: Iterable = (), config
     import matplotlib.pyplot as plt
 
     from .. import __version__
-    from ..style import save, write_json
+    from ..io import write_json
+    from ..style import save
 
     if name not in FIGURES:
         raise KeyError(f"unknown figure {name!r}; known: {sorted(FIGURES)}")
@@ -106,7 +107,7 @@ def make_figure(name: str, inputs: Iterable = (), outputs: Iterable = (), config
     }
     for out in outputs:
         if out.suffix.lower() == ".json":
-            write_json(sidecar, out)
+            write_json(out, sidecar)
     return sidecar
 
 
