@@ -222,3 +222,12 @@ def test_retry_with_a_smaller_step_is_recorded(monkeypatch):
     assert result.scalars()["dt_used"] == pytest.approx(0.01)
     assert result.scalars()["retries"] == 1
     assert result.to_dataset().attrs["dt"] == 0.02  # requested value kept for provenance
+
+
+@pytest.mark.slow
+def test_default_discretisation_is_within_1e3_of_the_thesis_resolution():
+    """Thesis resolution (N = 750, Δt = 1e-3, k = 3) against the default; run with -m slow (~10 s)."""
+    default = simulate(make_parameters("showcase"))
+    thesis = simulate(make_parameters("showcase", N=750, dt=1e-3, k=3, iterate=False))
+    assert default.U == pytest.approx(thesis.U, rel=1e-3)
+    assert default.W == pytest.approx(thesis.W, rel=1e-3)
