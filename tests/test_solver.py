@@ -140,6 +140,14 @@ def test_showcase_at_default_discretisation_reproduces_thesis_numbers():
     assert abs(s["V_change"]) < 1e-3 * s["W"]
 
 
+def test_default_discretisation_is_within_1e3_of_a_refined_run():
+    """The defaults (N = 129, Δt = 0.01, k = 4) against N = 385, Δt = 1/400 (benchmarks/default_discretisation.py)."""
+    default = simulate(make_parameters("showcase"))
+    refined = simulate(make_parameters("showcase", N=385, dt=1 / 400))
+    assert default.U == pytest.approx(refined.U, rel=1e-3)
+    assert default.W == pytest.approx(refined.W, rel=1e-3)
+
+
 def test_temporal_order_is_k_for_k_1_2_3():
     """Fig. 3.8A–C: slope 1.00 (k = 1) and 2.06 (k = 2) of ε_W vs Δt; same N, refined reference."""
     base = dict(N=33, T=2, retry=False)
