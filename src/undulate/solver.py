@@ -55,6 +55,10 @@ PREDICTOR_ORDER = 5
 GRADING_STRENGTH = 3.0
 GRADING_WIDTH = 4.0
 GEOMETRIC_UPDATE = True
+#: Every NEWTON_REFRESH-th step runs at least two Newton iterations to re-measure the
+#: contraction constant; in between one iteration is accepted if NEWTON_SAFETY·C·|δq|² < tol.
+NEWTON_REFRESH = 10
+NEWTON_SAFETY = 10.0
 
 #: Safer settings tried, in order, after a divergence when ``retry`` is on.
 RETRY_DT_FACTORS = (0.5, 0.25, 0.1)
@@ -408,6 +412,7 @@ class _Integrator:
         tol = p0.newton_tol
         max_iter = p0.max_newton if p0.iterate else 1
         last_period = n_steps - int(round(1.0 / dt))
+        contraction = np.full(B, np.inf)  # Newton's C in |δq_{k+1}| ≈ C |δq_k|², per system
         for step in range(1, n_steps + 1):
             t = step * dt
             order = min(k, step)
@@ -434,8 +439,18 @@ class _Integrator:
                 q = self.update(q, dq, st) if GEOMETRIC_UPDATE else q - dq
                 newton_iters += 1
                 err = np.max(np.abs(dq), axis=1)
-                # quadratic convergence: the error left after this update is ≈ |δq_k|²/|δq_{k−1}|
-                converged = (err < tol) | ((err * err < tol * prev_err) & (err < 0.1 * prev_err))
+                if it == 0:
+                    # Newton converges quadratically, |δq_2| ≈ C |δq_1|²: with C measured on a recent
+                    # step, one solve suffices when the error it leaves, C |δq_1|², is below tol
+                    converged = err < tol
+                    if step % NEWTON_REFRESH:
+                        converged |= NEWTON_SAFETY * contraction * err * err < tol
+                else:
+                    if it == 1:
+                        measured = prev_err > 1e-12
+                        contraction = np.where(measured, err / np.where(measured, prev_err, 1.0) ** 2, contraction)
+                    # the error left after this update is ≈ |δq_k|²/|δq_{k−1}|
+                    converged = (err < tol) | ((err * err < tol * prev_err) & (err < 0.1 * prev_err))
                 prev_err = err
                 if np.all(converged | ~alive):
                     break
