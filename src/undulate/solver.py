@@ -412,7 +412,7 @@ class _Integrator:
         tol = p0.newton_tol
         max_iter = p0.max_newton if p0.iterate else 1
         last_period = n_steps - int(round(1.0 / dt))
-        contraction = np.full(B, np.inf)  # Newton's C in |δq_{k+1}| ≈ C |δq_k|², per system
+        contraction = np.full(B, 1e30)  # Newton's C in |δq_{k+1}| ≈ C |δq_k|², per system (unknown yet)
         for step in range(1, n_steps + 1):
             t = step * dt
             order = min(k, step)
