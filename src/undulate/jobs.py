@@ -31,6 +31,7 @@ from typing import Any, Callable, Mapping, Sequence
 from . import __version__
 from .io import remove_stale_parts, write_json, write_netcdf
 from .parameters import NUMERICS_VERSION, Parameters
+from .results import SCALAR_KEYS as RESULT_SCALAR_KEYS
 from .sweeps import FieldSpec, Point, Sweep
 
 __all__ = [
@@ -52,11 +53,7 @@ STATUS_FLAG_MEANINGS = " ".join(STATUS_CODES)
 FAILED_STATUSES = ("diverged", "failed")
 
 #: numeric scalars every point file carries (ARCHITECTURE.md), NaN when failed
-SCALAR_KEYS = (
-    "U", "U_pca", "W", "D_I", "D_F", "V_change", "R_final2", "R_final3",
-    "power_balance_error", "energy_balance_error", "wall_time_s", "retries",
-    "dt_used", "N_used", "t_reached",
-)
+SCALAR_KEYS = tuple(key for key in RESULT_SCALAR_KEYS if key not in ("status", "message"))
 
 
 def point_path(results_dir: str | os.PathLike, pid: str) -> Path:

@@ -61,6 +61,7 @@ def test_full_config_dry_run_builds_in_seconds(tmp_path):
 
 
 THESIS_SCALE = {
+    "chunk_size": 20,  # many small jobs: the hard case for DAG building
     "sweeps": {
         "S2": {"fixed": {"lam0": 1.0, "c0": 1.0},
                "axes": [{"name": "a", "step": {"start": -2, "stop": 4, "step": 0.1}, "param": None},
