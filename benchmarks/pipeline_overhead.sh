@@ -1,0 +1,25 @@
+#!/usr/bin/env bash
+# Scheduling and start-up overhead of the simulation jobs, for a sweep at the default numerics.
+# Runs benchmarks/pipeline_overhead.yaml into a fresh results directory with --cores 2 and
+# compares the wall-clock time of the whole run with the simulation time the jobs report
+# (sum over jobs / 2 cores).  Usage: bash benchmarks/pipeline_overhead.sh [chunk_size ...]
+set -euo pipefail
+cd "$(dirname "${BASH_SOURCE[0]}")/.."
+for chunk in "${@:-128}"; do
+    out="$(mktemp -d "${TMPDIR:-/tmp}/undulate-overhead.XXXXXX")"
+    start=$(python -c 'import time; print(time.time())')
+    snakemake --cores 2 --quiet --configfile benchmarks/pipeline_overhead.yaml \
+        --config results_dir="$out" chunk_size="$chunk" "$out/sweeps/overhead.nc" >/dev/null 2>&1
+    python - "$out" "$start" "$chunk" <<'PY'
+import glob, json, sys, time
+out, start, chunk = sys.argv[1], float(sys.argv[2]), sys.argv[3]
+wall = time.time() - start
+manifests = [json.load(open(m)) for m in glob.glob(f"{out}/chunks/overhead/*.json")]
+sim = sum(m["sim_time_s"] for m in manifests)
+n = sum(m["n_points"] for m in manifests)
+ideal = sim / 2
+print(f"chunk_size={chunk}: {n} points in {len(manifests)} jobs; wall {wall:.1f} s, simulation {sim:.1f} s "
+      f"(= {ideal:.1f} s on 2 cores); overhead {(wall - ideal) / ideal:.0%} of simulation time")
+PY
+    rm -rf "$out"
+done
