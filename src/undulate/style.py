@@ -169,6 +169,10 @@ def annotate_dropped(ax, n_dropped: int, what: str = "failed point", where: str 
             bbox=dict(boxstyle="round,pad=0.2", fc="white", ec=colour, lw=0.6, alpha=0.9))
 
 
+#: Minimum spacing (in decades) between two labelled ticks of :func:`log_ticks`.
+MIN_TICK_DECADES = 0.2
+
+
 def log_ticks(ax, axis: str, values, integer: bool = False) -> None:
     """Readable ticks on a log axis: decades if the data span one, else ticks at the data values."""
     from matplotlib.ticker import FixedLocator, FuncFormatter, NullFormatter, NullLocator
@@ -181,8 +185,16 @@ def log_ticks(ax, axis: str, values, integer: bool = False) -> None:
     n_decades = int(np.floor(np.log10(values.max()) + 1e-9) - np.ceil(np.log10(values.min()) - 1e-9)) + 1
     if n_decades >= 2 and not integer:
         return
-    target.set_major_locator(FixedLocator(values))
-    target.set_minor_locator(NullLocator())
+    # label only values at least MIN_TICK_DECADES apart (750 next to 1000 would collide),
+    # always keeping the largest; the dropped ones become unlabelled minor ticks
+    labelled = [values[-1]]
+    for v in values[-2::-1]:
+        if np.log10(labelled[-1] / v) >= MIN_TICK_DECADES:
+            labelled.append(v)
+    labelled = np.array(sorted(labelled))
+    target.set_major_locator(FixedLocator(labelled))
+    skipped = np.setdiff1d(values, labelled)
+    target.set_minor_locator(FixedLocator(skipped) if len(skipped) else NullLocator())
 
     def fmt(v, _pos=None):
         if integer:

@@ -478,6 +478,7 @@ def _convergence(datasets, config: dict, iterate: bool) -> FigureResult:
     bounds = {**BOUNDS, **config.get("bounds", {})}
     fit_orders = [int(k) for k in config.get("fit_orders", (1, 2))]
     min_slope = float(config.get("min_slope", 0.5))
+    space_fit_min_k = int(config.get("space_fit_min_k", 2))
     subset, has_flag = _subset_iterate(ds, iterate)
     failed = conv.failed_mask(ds)
     dt = _coord(ds, "dt").astype(float)
@@ -565,9 +566,16 @@ def _convergence(datasets, config: dict, iterate: bool) -> FigureResult:
                         drawn.add("fit")
                     finite = np.isfinite(es)
                     bounds_met.setdefault(str(kk), {})[m] = bool(np.all(es[finite] <= bounds[m])) if finite.any() else None
-                elif sat.fit is not None and sat.power_law.sum() >= 2:
-                    pooled_h.extend(hs[sat.power_law].tolist())
-                    pooled_e.extend(es[sat.power_law].tolist())
+                elif kk >= space_fit_min_k:
+                    # ε(h) ∝ h^β − h_ref^β: within a factor 2 of the reference's resolution the
+                    # error measures the reference, not the convergence, so those points are left
+                    # out; k = 1 is left out too, its Δt_min time error is a floor (Fig 3.8F)
+                    usable = hs >= 2.0 * (1.0 / N[ref]) * (1 - 1e-9)
+                    if usable.sum() >= 2:
+                        sat = conv.detect_saturation(hs[usable], es[usable], min_slope=min_slope)
+                        if sat.fit is not None and sat.power_law.sum() >= 2:
+                            pooled_h.extend(hs[usable][sat.power_law].tolist())
+                            pooled_e.extend(es[usable][sat.power_law].tolist())
             if kind == "time" and plateau_e:
                 level = float(np.mean(plateau_e))
                 saturation[m] = {"level": level, "n_points": len(plateau_e)}
