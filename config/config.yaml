@@ -30,8 +30,8 @@ sweeps:
 
   # S1: convergence and runtime (Figs 3.8-3.10).  Figs 3.8/3.10 need two 1-D lines per k and
   # per Picard setting: errors vs dt at N_max and vs N at dt_min (2 x 45 runs, 90 distinct).
-  # The reference run (dt = 1e-4, N = 1000, k = 5) lies on both lines.  For Fig 3.9's full
-  # runtime map, add a sub-grid {name: full, axes: [dt, N, k, iterate]} (250 runs).
+  # The reference run (dt = 1e-4, N = 1000, k = 5) lies on both lines.  The `full` sub-grid
+  # completes Fig 3.9's runtime map (250 runs in all).
   convergence:
     long_name: convergence and runtime (S1)
     preset: showcase
@@ -58,6 +58,14 @@ sweeps:
       - name: reference
         fixed: {dt: 1.0e-4, N: 1000, k: 5}
         axes:
+          - {name: iterate, values: [true, false]}
+      # Fig 3.9's runtime map over the whole grid (C:thesis.py:sweep_N_dt_k); shares the
+      # points of the two lines above, adds the off-line (dt, N) pairs
+      - name: full
+        axes:
+          - {name: dt, values: [1.0e-2, 5.0e-3, 1.0e-3, 5.0e-4, 1.0e-4]}
+          - {name: N, values: [125, 250, 500, 750, 1000]}
+          - {name: k, step: {start: 1, stop: 5, step: 1}}
           - {name: iterate, values: [true, false]}
 
 # per-figure options for undulate.figures.make_figure (free-form)

@@ -702,9 +702,12 @@ def fig3_9(datasets, config: dict) -> FigureResult:
     h_k = [Line2D([], [], color="0.3", ls="", marker=markers[kk], label=f"k = {kk}") for kk in ks]
     h_it = [Line2D([], [], color="0.3", ls="-", label="iteration"), Line2D([], [], color="0.3", ls="--",
                                                                            label="no iteration")]
-    axes[0].legend(handles=h_N, loc="upper right", fontsize=6.5)
+    # legends above the panels: the data fill the whole plotting area
+    axes[0].legend(handles=h_N, loc="lower left", bbox_to_anchor=(0.0, 1.02), fontsize=6.5, ncols=len(h_N),
+                   borderaxespad=0.0, handlelength=1.2, columnspacing=0.8)
     axes[1].legend(handles=h_k + [h for h in h_it if (it == (h.get_linestyle() == "-")).any()],
-                   loc="upper right", fontsize=6.5, ncols=2)
+                   loc="lower left", bbox_to_anchor=(0.0, 1.02), fontsize=6.5, ncols=4, borderaxespad=0.0,
+                   handlelength=1.6, columnspacing=0.8)
 
     info: dict[str, Any] = {"n_points": int(ds.sizes["point"]), "n_failed": int(failed.sum()),
                             "status_counts": _status_counts(ds, np.ones(ds.sizes["point"], bool))}
