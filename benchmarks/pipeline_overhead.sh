@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Scheduling and start-up overhead of the simulation jobs, for a sweep at the default numerics.
+# Scheduling and start-up overhead of the simulation jobs, for the thesis-resolution a-b sweep (S2)
+# at the default numerics (~3 minutes on 2 cores).
 # Runs benchmarks/pipeline_overhead.yaml into a fresh results directory with --cores 2 and
 # compares the wall-clock time of the whole run with the simulation time the jobs report
 # (sum over jobs / 2 cores).  Usage: bash benchmarks/pipeline_overhead.sh [chunk_size ...]
@@ -8,8 +9,8 @@ cd "$(dirname "${BASH_SOURCE[0]}")/.."
 for chunk in "${@:-128}"; do
     out="$(mktemp -d "${TMPDIR:-/tmp}/undulate-overhead.XXXXXX")"
     start=$(python -c 'import time; print(time.time())')
-    snakemake --cores 2 --quiet --configfile benchmarks/pipeline_overhead.yaml \
-        --config results_dir="$out" chunk_size="$chunk" "$out/sweeps/overhead.nc" >/dev/null 2>&1
+    snakemake "$out/sweeps/overhead.nc" --cores 2 --configfile benchmarks/pipeline_overhead.yaml \
+        --config results_dir="$out" chunk_size="$chunk" >"$out.log" 2>&1 || { tail -20 "$out.log"; exit 1; }
     python - "$out" "$start" "$chunk" <<'PY'
 import glob, json, sys, time
 out, start, chunk = sys.argv[1], float(sys.argv[2]), sys.argv[3]
@@ -21,5 +22,5 @@ ideal = sim / 2
 print(f"chunk_size={chunk}: {n} points in {len(manifests)} jobs; wall {wall:.1f} s, simulation {sim:.1f} s "
       f"(= {ideal:.1f} s on 2 cores); overhead {(wall - ideal) / ideal:.0%} of simulation time")
 PY
-    rm -rf "$out"
+    [[ -n "${KEEP:-}" ]] || rm -rf "$out"
 done
