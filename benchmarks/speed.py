@@ -3,6 +3,7 @@
 Cases (five periods each):
   showcase      single run at the default discretisation (N=129, Δt=0.01, k=4, iterated)
   showcase-lin  the same with the thesis's single linearised step per time step (iterate=False)
+  ...tol=1e-9   the same with a 100x tighter Newton tolerance than the default 1e-7
   batch-B       B sweep points (a log-spaced in [1e-2, 1e4], b = 0.01) advanced together
   thesis        the thesis's discretisation N=750, Δt=1e-3, k=3, linearised and iterated
 Each timing is the median of --repeats runs; the accuracy column is |U − U_ref|/U_ref and
@@ -43,12 +44,15 @@ def main():
     print(f"{'case':34s} {'median s/sim':>12s} {'min s/sim':>10s}  accuracy vs reference")
     cases = [
         ("showcase (N=129, dt=0.01, k=4)", [make_parameters("showcase")]),
+        ("showcase newton_tol=1e-9", [make_parameters("showcase", newton_tol=1e-9)]),
         ("showcase-lin (iterate=False)", [make_parameters("showcase", iterate=False)]),
     ]
     for batch in (8, 32, 64):
         a = np.logspace(-2, 4, batch)
         cases.append((f"batch-{batch} (a sweep, b=0.01)", [make_parameters(a=x, b=0.01) for x in a]))
-    cases.append(("batch-64 linearised", [make_parameters(a=x, b=0.01, iterate=False) for x in np.logspace(-2, 4, 64)]))
+    sweep = np.logspace(-2, 4, 64)
+    cases.append(("batch-64 linearised", [make_parameters(a=x, b=0.01, iterate=False) for x in sweep]))
+    cases.append(("batch-64 newton_tol=1e-9", [make_parameters(a=x, b=0.01, newton_tol=1e-9) for x in sweep]))
     if not args.skip_thesis:
         cases.append(("thesis (N=750, dt=1e-3, k=3, lin)", [make_parameters("showcase", N=750, dt=1e-3, k=3, iterate=False)]))
         cases.append(("thesis (N=750, dt=1e-3, k=3, iter)", [make_parameters("showcase", N=750, dt=1e-3, k=3)]))

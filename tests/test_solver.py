@@ -54,7 +54,7 @@ def test_unactuated_straight_rod_stays_put():
 
 
 def test_rigid_translation_and_rotation_of_the_start_change_nothing():
-    p = make_parameters("showcase", **FAST)
+    p = make_parameters("showcase", newton_tol=1e-12, max_newton=20, **FAST)  # invariance up to round-off
     base = simulate(p)
     moved = simulate(p, initial_angle=0.9, initial_offset=(2.0, -3.0))
     for key in ("U", "W", "D_I", "D_F"):

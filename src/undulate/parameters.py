@@ -134,7 +134,7 @@ class Parameters:
     k: int = 4
     T: float = 5.0
     iterate: bool = True
-    newton_tol: float = 1e-9
+    newton_tol: float = 1e-7  # |δq|; U, W then agree with a 1e-12 solve to 3e-8 (benchmarks/speed.py)
     max_newton: int = 12
     dt_report: float = 1e-2
     retry: bool = True
