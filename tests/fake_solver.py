@@ -32,7 +32,7 @@ class FakeResult:
             "status": self.status, "message": self.message,
         }
 
-    def to_dataset(self):
+    def to_dataset(self, fields=True):
         p = self.params
         t = np.round(np.arange(0.0, p.T + p.dt_report / 2, p.dt_report), 12)
         s = np.linspace(0.0, 1.0, p.N)

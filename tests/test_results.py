@@ -61,3 +61,11 @@ def test_failure_scalars_are_nan_with_status():
     assert np.isnan(s["U"]) and s["status"] == "diverged" and s["t_reached"] == 1.5
     ds = f.to_dataset()
     assert ds.attrs["status"] == "diverged" and np.isnan(ds["W"])
+
+
+def test_scalar_only_dataset_matches_the_full_one(result):
+    full, light = result.to_dataset(), result.to_dataset(fields=False)
+    assert not light.dims and set(light.data_vars) == {v for v in full.data_vars if not full[v].dims}
+    for name in light.data_vars:
+        assert float(light[name]) == float(full[name]) and light[name].attrs == full[name].attrs
+    assert light.attrs == full.attrs

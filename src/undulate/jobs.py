@@ -142,7 +142,7 @@ def _scalar_dataset(scalars: Mapping[str, Any]) -> Any:
 def _point_dataset(point: Point, result: Any, spec: FieldSpec, error: str | None) -> Any:
     """The dataset cached for one point: scalars, status, message, parameters, provenance."""
     if error is None and hasattr(result, "to_dataset") and _status_of(result) not in FAILED_STATUSES:
-        ds = result.to_dataset()
+        ds = result.to_dataset(fields=spec.wanted)
         ds = _select_fields(ds, spec, point.params)
         scalars = dict(result.scalars())
         for key, value in _scalar_dataset(scalars).data_vars.items():

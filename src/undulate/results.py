@@ -181,7 +181,14 @@ class SimulationResult:
         out["message"] = self.message
         return out
 
-    def to_dataset(self) -> xr.Dataset:
+    def to_dataset(self, fields: bool = True) -> xr.Dataset:
+        """The result as an xarray Dataset; ``fields=False`` keeps only the 0-d scalars (cheap)."""
+        if not fields:
+            data = {name: ((), value, dict(zip(("units", "long_name"), _SCALAR_META[name])))
+                    for name, value in self._scalars.items()}
+            ds = xr.Dataset(data)
+            ds.attrs.update(_provenance(self.requested, self.params, self.status, self.message))
+            return ds
         coords = {
             "t": ("t", self.t, {"units": "1", "long_name": "time t / T"}),
             "s": ("s", self.s, {"units": "1", "long_name": "arc length s / L0 (head at 0)"}),
