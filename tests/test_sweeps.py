@@ -216,3 +216,19 @@ def test_ambiguous_cells_and_varying_N_fields_rejected():
         expand_sweep(c, "s")
     with pytest.raises(SweepError, match="s_report"):
         expand_sweep(cfg(s={"axes": [{"name": "N", "values": [20, 30]}], "fields": ["kappa"]}), "s")
+
+
+def test_frequency_adaptation_path_of_fig_5_4():
+    """§5.3.1: without adaptation a ∝ µ, b fixed; with it f/f0 falls from 1 to f_min through µ/µ0 = 10^θ."""
+    axis = {"name": "mu_rel", "param": None, "values": [1.0, 100.0, 1e4]}
+    args = {"a0": 0.5, "b0": 0.02, "theta": 2.0, "alpha": 3.0}
+    c = cfg(fixed={"axes": [axis], "derived": [{"rule": "frequency_adaptation", "args": dict(args, adapt=False)}]},
+            adapted={"axes": [axis], "derived": [{"rule": "frequency_adaptation", "args": args}]})
+    fixed = [(p.params.a, p.params.b) for p in expand_sweep(c, "fixed").points]
+    adapted = [(p.params.a, p.params.b) for p in expand_sweep(c, "adapted").points]
+    assert fixed == [pytest.approx((0.5, 0.02)), pytest.approx((50.0, 0.02)), pytest.approx((5000.0, 0.02))]
+    f_rel = [b / 0.02 for _, b in adapted]
+    assert f_rel[0] == pytest.approx(0.1 + 0.9 / (1 + math.exp(-6.0)))  # α(log10 1 − θ) = −6
+    assert f_rel[1] == pytest.approx(0.55)  # the inflection point µ/µ0 = 10^θ
+    assert f_rel[2] == pytest.approx(0.1, abs=3e-3)
+    assert [a for a, _ in adapted] == pytest.approx([0.5 * r * f for r, f in zip([1.0, 100.0, 1e4], f_rel)])

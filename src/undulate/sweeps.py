@@ -205,6 +205,22 @@ def frequency_diagonal(point: Mapping[str, Any], a_c: float, b_c: float, x: str 
     return {"a": a_c * value, "b": b_c * value}
 
 
+@register_derived("frequency_adaptation")
+def frequency_adaptation(point: Mapping[str, Any], a0: float, b0: float, theta: float = 2.0, alpha: float = 3.0,
+                         f_min: float = 0.1, adapt: bool = True, mu_rel: str = "mu_rel") -> dict[str, float]:
+    """Generic swimmer in a fluid µ = µ0·mu_rel with an adapted frequency (thesis §5.3.1, Fig 5.4).
+
+    f/f0 = f_min + (1 − f_min)/(1 + exp(α (log10(µ/µ0) − θ))), and since a ∝ µ f, b ∝ f:
+    (a, b) = (a0 (µ/µ0)(f/f0), b0 f/f0).  ``adapt: false`` keeps f = f0 (the fixed-frequency path).
+    FIGURES.md E26 lists the (a0, b0, θ, α) variants of the caption and the code.
+    """
+    ratio = float(_get(point, mu_rel, "frequency_adaptation"))
+    if not ratio > 0:
+        raise SweepError("derived.frequency_adaptation", f"{mu_rel} must be > 0, got {ratio!r}")
+    f_rel = f_min + (1.0 - f_min) / (1.0 + math.exp(alpha * (math.log10(ratio) - theta))) if adapt else 1.0
+    return {"a": a0 * ratio * f_rel, "b": b0 * f_rel}
+
+
 @register_derived("fang_yen_gait")
 def fang_yen_gait(point: Mapping[str, Any], mu: str = "mu", set: Sequence[str] = ("f", "lam0", "A0")) -> dict[str, float]:
     """f, lam0, A0 of C. elegans at viscosity µ (Pa s) from the Fang-Yen sigmoid fits of log10 µ.
