@@ -22,7 +22,7 @@ def test_simulate_prints_one_json_line_and_writes_netcdf(tmp_path, capsys):
     assert record["status"] == "ok" and 0.09 < record["U"] < 0.11
     ds = xr.open_dataset(out)
     assert float(ds["U"]) == pytest.approx(record["U"], rel=1e-12)
-    assert set(ds.dims) == {"t", "s"}
+    assert {"t", "s"} <= set(ds.dims)  # plus t_last for the step-resolution last-period energies
     assert all("units" in ds[v].attrs and "long_name" in ds[v].attrs for v in ds.data_vars)
     assert ds.attrs["N"] == 33 and "undulate_version" in ds.attrs
     ds.close()

@@ -41,6 +41,12 @@ _SERIES_META = {
     "V": ("1", "elastic potential energy V* (Eq. 3.69)"),
     "power_balance": ("1", "power balance residual V̇* − Ẇ* − Ḋ*_I − Ḋ*_F (Eq. 3.36)"),
 }
+_LAST_PERIOD_META = {
+    "W_last": ("1", "actuation work W*(T − 1, t) accumulated at every time step (Eq. 3.98)"),
+    "D_I_last": ("1", "internal dissipation D*_I(T − 1, t) accumulated at every time step"),
+    "D_F_last": ("1", "fluid dissipation D*_F(T − 1, t) accumulated at every time step"),
+    "V_change_last": ("1", "elastic energy change V*(t) − V*(T − 1)"),
+}
 _SCALAR_META = {
     "U": ("1", "mean swimming speed U* over the last period (Eq. 3.76, e_S from Eq. 3.46)"),
     "U_signed": ("1", "U* signed: positive when swimming towards the head"),
@@ -100,6 +106,7 @@ class SimulationResult:
 
     status: str = "ok"
     message: str = ""
+    last_period: dict | None = None
 
     def __init__(self, params: Parameters, t: np.ndarray, s: np.ndarray, fields: dict[str, np.ndarray],
                  series: dict[str, np.ndarray], scalars: dict[str, float], wall_time: float, retries: int):
@@ -162,6 +169,14 @@ class SimulationResult:
         D_I = float(np.trapezoid(d_int[window], t_steps))
         D_F = float(np.trapezoid(d_fluid[window], t_steps))
         dV = float(energy[n_steps] - energy[first])
+        # energies accumulated since T − 1 at the time-step resolution (Eq. 3.98), at the output samples
+        every_last = np.arange(0, n_steps - first + 1, every)
+        last_period = {
+            name: np.concatenate([[0.0], np.cumsum(0.5 * (rate[window][1:] + rate[window][:-1]) * dt)])[every_last]
+            for name, rate in (("W_last", w_dot), ("D_I_last", d_int), ("D_F_last", d_fluid))
+        }
+        last_period["V_change_last"] = energy[window][every_last] - energy[first]
+        last_period["t_last"] = t_steps[every_last]
         out_first = int(round((params.T - 1.0) / params.dt_report))
         head = np.mean(r[out_first:, 0, :] - r[out_first:, -1, :], axis=0)
         speeds = last_period_speed(t[out_first:], R[out_first:], head)
@@ -173,7 +188,9 @@ class SimulationResult:
             "wall_time_s": wall_time, "retries": retries, "dt_used": params.dt, "N_used": params.N,
             "t_reached": float(params.T),
         }
-        return cls(params, t, s, fields, series, scalars, wall_time, retries)
+        result = cls(params, t, s, fields, series, scalars, wall_time, retries)
+        result.last_period = last_period
+        return result
 
     def scalars(self) -> dict[str, Any]:
         out = dict(self._scalars)
@@ -203,6 +220,11 @@ class SimulationResult:
         for name, value in self._scalars.items():
             units, long_name = _SCALAR_META[name]
             data[name] = ((), value, {"units": units, "long_name": long_name})
+        if self.last_period:
+            coords["t_last"] = ("t_last", self.last_period["t_last"],
+                                {"units": "1", "long_name": "time t / T within the last period"})
+            for name, (units, long_name) in _LAST_PERIOD_META.items():
+                data[name] = (("t_last",), self.last_period[name], {"units": units, "long_name": long_name})
         ds = xr.Dataset(data, coords=coords)
         ds.attrs.update(_provenance(self.requested, self.params, self.status, self.message))
         return ds

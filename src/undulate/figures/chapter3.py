@@ -307,15 +307,24 @@ def fig3_7(datasets, config: dict) -> FigureResult:
     mean_W_dot = kinematics.time_average(t, W_dot, t0, t[-1])
     resid_p = (W_dot + D_dot - V_dot) / mean_W_dot
 
-    tw = t[win]
-    W = _cumtrapz(tw, W_dot[win])
-    D = _cumtrapz(tw, D_dot[win])
-    if V is not None and np.isfinite(V[win]).all():
-        dV = V[win] - V[win][0]
-        dV_source = "V"
+    if "W_last" in ds:
+        # accumulated by the solver at every time step: the residual is the scheme's, not the
+        # quadrature error of integrating the coarser output samples
+        tw = ds["t_last"].values.astype(float)
+        W = ds["W_last"].values.astype(float)
+        D = ds["D_I_last"].values.astype(float) + ds["D_F_last"].values.astype(float)
+        dV = ds["V_change_last"].values.astype(float)
+        dV_source = "solver, every time step"
     else:
-        dV = _cumtrapz(tw, V_dot[win])
-        dV_source = "integral of V_dot"
+        tw = t[win]
+        W = _cumtrapz(tw, W_dot[win])
+        D = _cumtrapz(tw, D_dot[win])
+        if V is not None and np.isfinite(V[win]).all():
+            dV = V[win] - V[win][0]
+            dV_source = "V"
+        else:
+            dV = _cumtrapz(tw, V_dot[win])
+            dV_source = "integral of V_dot"
     resid_e = (W + D - dV) / W[-1]
 
     fig, axes = style.figure(2, 2, width="double", height=4.8)
