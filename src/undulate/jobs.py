@@ -40,6 +40,7 @@ __all__ = [
     "SCALAR_KEYS",
     "point_path",
     "chunk_marker_path",
+    "mark_recomputed",
     "run_points",
     "run_chunk",
     "load_simulate_batch",
@@ -62,6 +63,22 @@ def point_path(results_dir: str | os.PathLike, pid: str) -> Path:
 
 def chunk_marker_path(results_dir: str | os.PathLike, sweep: str, chunk: str) -> Path:
     return Path(results_dir) / "chunks" / sweep / f"{chunk}.json"
+
+
+def mark_recomputed(sweeps: Sequence[Sweep], pid: str, results_dir: str | os.PathLike) -> list[Path]:
+    """After point ``pid`` was recomputed on its own, drop the aggregates that hold it.
+
+    Aggregates depend on the chunk manifests, not on the 10^4 point files, and Snakemake does
+    not rerun a job because a file was changed behind its back; a missing aggregate is rebuilt
+    (and its figures redrawn) by the next run, now with the new result.  Returns the removed paths.
+    """
+    removed = []
+    for sweep in sweeps:
+        path = Path(results_dir) / "sweeps" / f"{sweep.name}.nc"
+        if pid in sweep._by_id and path.exists():
+            path.unlink()
+            removed.append(path)
+    return removed
 
 
 def load_simulate_batch() -> Callable[[list[Parameters]], list[Any]]:

@@ -155,6 +155,12 @@ def test_pipeline_with_fake_solver_caches_extends_and_recomputes(tmp_path):
              "--config", f"results_dir={results}", env=env)
     assert cp.returncode == 0, cp.stderr[-3000:]
     assert len(log.read_text().splitlines()) == 9
+    # ... which drops the stale aggregate; the next run rebuilds it, simulating nothing
+    assert not Path(target).exists()
+    cp = smk(target, "--cores", "1", "--configfile", cfg2, "--config", f"results_dir={results}", env=env)
+    assert cp.returncode == 0, cp.stderr[-3000:]
+    assert Path(target).exists()
+    assert len(log.read_text().splitlines()) == 9
 
 
 def test_schema_knows_every_parameter():

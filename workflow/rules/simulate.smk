@@ -52,11 +52,13 @@ rule point:
         runtime=120,
         mem_mb=4000,
     run:
-        from undulate.jobs import run_points
+        from undulate.jobs import mark_recomputed, run_points
 
         try:
             point = SWEEPS.find_point(wildcards.point_id)
         except KeyError as exc:
             raise WorkflowError(str(exc)) from None
         run_points([point], RESULTS, sweep(point.sweep).fields, force=True)
+        for path in mark_recomputed([sweep(name) for name in SWEEPS.names], wildcards.point_id, RESULTS):
+            print(f"removed the stale aggregate {path}; the next run rebuilds it")
         release_job_process()
