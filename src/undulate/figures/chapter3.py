@@ -712,7 +712,7 @@ def fig3_9(datasets, config: dict) -> FigureResult:
     h_it = [Line2D([], [], color="0.3", ls="-", label="iteration"), Line2D([], [], color="0.3", ls="--",
                                                                            label="no iteration")]
     # legends above the panels: the data fill the whole plotting area
-    axes[0].legend(handles=h_N, loc="lower left", bbox_to_anchor=(0.0, 1.02), fontsize=6.5, ncols=len(h_N),
+    axes[0].legend(handles=h_N, loc="lower left", bbox_to_anchor=(0.0, 1.02), fontsize=6.5, ncols=3,
                    borderaxespad=0.0, handlelength=1.2, columnspacing=0.8)
     axes[1].legend(handles=h_k + [h for h in h_it if (it == (h.get_linestyle() == "-")).any()],
                    loc="lower left", bbox_to_anchor=(0.0, 1.02), fontsize=6.5, ncols=4, borderaxespad=0.0,
