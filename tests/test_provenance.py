@@ -10,8 +10,11 @@ def test_figure_hash_tracks_only_that_figure(tmp_path, monkeypatch):
     (pkg / "figures").mkdir(parents=True)
     (pkg / "style.py").write_text("THEME = 1\n")
     (pkg / "helpers.py").write_text("def h():\n    return 1\n")
+    # like the real package: the figure module imports its package, whose registry imports it back
+    (pkg / "figures" / "__init__.py").write_text("class FigureResult:\n    pass\n\nfrom . import chapter1\n")
     src = textwrap.dedent('''
         from .. import helpers
+        from . import FigureResult
         SIZE = 3
 
         def _common():

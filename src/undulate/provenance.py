@@ -143,6 +143,7 @@ def figure_sources(name: str) -> list[tuple[str, str]]:
     fig_dir = PACKAGE_DIR / "figures"
     files = sorted(fig_dir.glob("*.py")) if fig_dir.is_dir() else []
     matched = False
+    matched_files: set[Path] = set()
     modules: set[str] = set()
     for path in files:
         text = path.read_text(encoding="utf-8")
@@ -155,6 +156,7 @@ def figure_sources(name: str) -> list[tuple[str, str]]:
         if not roots:
             continue
         matched = True
+        matched_files.add(path)
         defs = {n.name: n for n in tree.body if isinstance(n, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef))}
         todo, seen = list(roots), set()
         while todo:
@@ -181,13 +183,19 @@ def figure_sources(name: str) -> list[tuple[str, str]]:
                 modules |= _imports(ast.parse(path.read_text(encoding="utf-8")), module, is_pkg)
             except SyntaxError:
                 pass
-    # transitive closure over imported undulate modules, whole files
+    # transitive closure over imported undulate modules, whole files.  Other figure modules are
+    # followed only if a matched module imports them itself: figures/__init__.py imports every
+    # figure module (its registry), and following that would make every figure depend on all.
+    def _is_figure_module(path: Path) -> bool:
+        return path.parent == fig_dir and path.name != "__init__.py"
+
+    direct = {p for m in modules for p in _module_file(m) if _is_figure_module(p) and p not in matched_files}
     done: set[Path] = set()
     pending = sorted(modules)
     while pending:
         module = pending.pop()
         for path in _module_file(module):
-            if path in done or path.parent == fig_dir and not matched:
+            if path in done or (_is_figure_module(path) and (path not in direct or not matched)):
                 continue
             done.add(path)
             text = path.read_text(encoding="utf-8")
