@@ -6,7 +6,7 @@
 # (sum over jobs / 2 cores).  Usage: bash benchmarks/pipeline_overhead.sh [chunk_size ...]
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
-for chunk in "${@:-128}"; do
+for chunk in "${@:-256}"; do
     out="$(mktemp -d "${TMPDIR:-/tmp}/undulate-overhead.XXXXXX")"
     start=$(python -c 'import time; print(time.time())')
     snakemake "$out/sweeps/overhead.nc" --cores 2 --configfile benchmarks/pipeline_overhead.yaml \

@@ -4,7 +4,7 @@
 # src/undulate/sweeps.py.
 
 results_dir: results        # override with --config results_dir=/some/clean/dir
-chunk_size: 128             # points per simulation job: ~13 s of batched simulation at the default numerics vs ~0.85 s of job overhead
+chunk_size: 256             # points per job: ~17 s of batched simulation at the default numerics vs ~0.85 s of job overhead
 sim_batch: 64               # points per simulate_batch call (solver batches equal numerics); written per call
 retry_failed: false         # true: re-simulate points whose cached result is a failure
 
