@@ -2,8 +2,8 @@
 
 Discretisation (equivalent to the P1 scheme of thesis §3.4, staggered):
 
-* N nodes s_i = i h, h = 1/(N−1), carry the centreline r_i = (r2, r3) and the
-  RFT drag force (Eq. 3.60) with trapezoid weights;
+* N nodes s_0 = 0 < … < s_{N−1} = 1 (uniform by default, see :class:`Mesh`) carry the
+  centreline r_i = (r2, r3) and the RFT drag force (Eq. 3.60) with trapezoid weights;
 * the N−1 edges carry the frame angle θ_e (rotation about e1, d3 = (−sin θ, cos θ)),
   the shear and stretch strains σ̄ = (d2·∂s r, d3·∂s r − 1) (Eq. 3.19 in the plane),
   the Kelvin–Voigt force N̄ = S σ̄ + S̃ ∂tσ̄ (Eqs. 3.22, 3.54) and the angular drag (Eq. 3.61);
@@ -15,8 +15,10 @@ The discrete balance equations are the weak form (Eqs. 3.83–3.84) with the nod
 ``R(q) = W C(θ) ∂t r ⊕ K∥Kγ ∂tθ + (∂σ/∂q)ᵀ N̄ + (∂κ/∂q)ᵀ (M + L_A) = 0``.
 Time derivatives (of q, σ and κ) are backward differences of order k (BDF-k) with a
 constant step; each step is solved by Newton's method with the exact Jacobian,
-assembled in banded form (3 unknowns per node, bandwidth 4) and solved with LAPACK's
-banded LU.  Several parameter points with the same numerics are advanced together
+assembled in banded form (unknowns interleaved as (x_i, y_i, θ_i) with one padding slot
+after the last node, bandwidth 4) and solved with LAPACK's banded LU.  Predictor and Newton
+updates rebuild the centreline from the frame angles and strains (:meth:`_Integrator.update`),
+which keeps the stiff shear/stretch modes from being excited by linearised rotations.  Several parameter points with the same numerics are advanced together
 as one block-diagonal banded system (``simulate_batch``), which amortises the
 per-call overhead of numpy at small N.
 """
@@ -51,9 +53,12 @@ STRAIN_LIMIT = 0.5
 #: A finite blow-up breaks the energy balance; accurate runs stay below 1e-3 (Fig. 3.7D level).
 ENERGY_BALANCE_LIMIT = 1.0
 BANDWIDTH = 4
+#: Highest order of the polynomial predictor (limited further by k and the history available).
 PREDICTOR_ORDER = 5
+#: ``mesh: graded``: node density 1 + strength at s_H, s_T, decaying over width·Δs.
 GRADING_STRENGTH = 3.0
 GRADING_WIDTH = 4.0
+#: Rebuild r from θ and σ̄ in the predictor and every Newton update (False: plain linear update).
 GEOMETRIC_UPDATE = True
 #: Every NEWTON_REFRESH-th step runs at least two Newton iterations to re-measure the
 #: contraction constant; in between one iteration is accepted if NEWTON_SAFETY·C·|δq|² < tol.
