@@ -206,10 +206,12 @@ class _Integrator:
         self.weights = self.mesh.w_node
 
     # -- one Newton residual + Jacobian evaluation ---------------------------------
-    def assemble(self, q, t, alpha0, hist_q, hist_s2, hist_s3, hist_k, need_jacobian=True):
+    def assemble(self, q, t, alpha0, hist_q, hist_s2, hist_s3, hist_k, need_jacobian=True, kappa0=None):
         """Residual (B, n) and banded Jacobian for configuration ``q`` at time ``t``.
 
-        ``hist_*`` are the history parts Σ_{j≥1} α_j y_{n+1−j} of the BDF differences.
+        ``hist_*`` are the history parts Σ_{j≥1} α_j y_{n+1−j} of the BDF differences;
+        ``kappa0`` is κ0 at the interior nodes at ``t`` (computed if not given; the time loop
+        passes it, since it is the same for every Newton iteration of a step).
         """
         co, dt, mesh = self.co, self.dt, self.mesh
         h = mesh.h_edge
@@ -217,13 +219,11 @@ class _Integrator:
         c, sn = st.cos, st.sin
         # BDF rates (Eq. 3.22–3.23 need ∂tσ̄, ∂tκ̄)
         rate = alpha0 / dt
-        s2_dot = (alpha0 * st.sigma2 + hist_s2) / dt
-        s3_dot = (alpha0 * st.sigma3 + hist_s3) / dt
-        k_dot = (alpha0 * st.kappa + hist_k) / dt
-        q_dot = (alpha0 * q + hist_q) / dt
+        q_dot, s2_dot, s3_dot, k_dot = self.rates(q, st, alpha0, hist_q, hist_s2, hist_s3, hist_k)
         u = np.stack([q_dot[:, 0::3], q_dot[:, 1::3]], axis=-1)
         omega = q_dot[:, 2:-1:3]
-        kappa0 = _kappa0(co, self.s_inner, t)
+        if kappa0 is None:
+            kappa0 = _kappa0(co, self.s_inner, t)
 
         n2 = co.shear * (st.sigma2 + co.b * s2_dot)  # Eq. 3.22, 3.54
         n3 = co.stretch * (st.sigma3 + co.b * s3_dot)
@@ -339,7 +339,14 @@ class _Integrator:
         q[:, 0::3], q[:, 1::3] = x, y
         return q
 
+    def elastic_energy(self, st):
+        """V of Eq. 3.69 (without κ0) in the discretisation's quadrature."""
+        co, h, hd = self.co, self.mesh.h_edge, self.mesh.h_dual
+        edge_energy = co.shear * st.sigma2**2 + co.stretch * st.sigma3**2
+        return 0.5 * (np.sum(hd * co.bend * st.kappa**2, axis=1) + np.sum(h * edge_energy, axis=1))
+
     def rates(self, q, st, alpha0, hist_q, hist_s2, hist_s3, hist_k):
+        """BDF-k rates (∂t q, ∂tσ̄2, ∂tσ̄3, ∂tκ) of state ``st`` = _State(q)."""
         dt = self.dt
         q_dot = (alpha0 * q + hist_q) / dt
         return (q_dot, (alpha0 * st.sigma2 + hist_s2) / dt, (alpha0 * st.sigma3 + hist_s3) / dt,
@@ -358,8 +365,7 @@ class _Integrator:
         du = d3x * u[..., 0] + d3y * u[..., 1]
         drag = co.Kc * (u[..., 0] ** 2 + u[..., 1] ** 2) + (1.0 - co.Kc) * du**2
         d_fluid = -np.sum(self.weights * drag, axis=1) - np.sum(h * co.angular * omega**2, axis=1)
-        edge_energy = co.shear * st.sigma2**2 + co.stretch * st.sigma3**2
-        energy = 0.5 * (np.sum(hd * co.bend * st.kappa**2, axis=1) + np.sum(h * edge_energy, axis=1))
+        energy = self.elastic_energy(st)
         edge_rate = co.shear * st.sigma2 * s2_dot + co.stretch * st.sigma3 * s3_dot
         v_dot = np.sum(hd * co.bend * st.kappa * k_dot, axis=1) + np.sum(h * edge_rate, axis=1)
         return w_dot, d_int, d_fluid, energy, v_dot
@@ -401,13 +407,10 @@ class _Integrator:
         out_qdot = np.empty((n_out, B, n))
         out_s2 = np.empty((n_out, B, N - 1))
         out_s3 = np.empty((n_out, B, N - 1))
-        out_k0 = np.empty((n_out, B, N - 2))
         powers = np.full((5, n_steps + 1, B), np.nan)
         out_q[0] = q
         out_s2[0], out_s3[0] = st.sigma2, st.sigma3
-        out_k0[0] = _kappa0(self.co, self.s_inner, 0.0)
-        zero = np.zeros((B, n))
-        powers[3, 0] = self.powers(st, out_k0[0], zero, st.sigma2 * 0, st.sigma3 * 0, st.kappa * 0)[3]
+        powers[3, 0] = self.elastic_energy(st)
 
         hist = [(q.copy(), st.sigma2.copy(), st.sigma3.copy(), st.kappa.copy())]
         alive = np.ones(B, dtype=bool)
@@ -433,10 +436,11 @@ class _Integrator:
             if GEOMETRIC_UPDATE and m > 1:
                 q = self.rebuild(q, sum(wts[j - 1] * hist[-j][1] for j in range(1, m + 1)),
                                  sum(wts[j - 1] * hist[-j][2] for j in range(1, m + 1)))
+            k0 = _kappa0(self.co, self.s_inner, t)
             converged = np.zeros(B, dtype=bool)
             prev_err = np.full(B, np.nan)
             for it in range(max_iter):
-                res, band, st = self.assemble(q, t, alpha[0], hq, hs2, hs3, hk)
+                res, band, st = self.assemble(q, t, alpha[0], hq, hs2, hs3, hk, kappa0=k0)
                 res[~alive] = 0.0
                 dq = solve_banded((BANDWIDTH, BANDWIDTH), band, res.ravel(),
                                   overwrite_ab=True, overwrite_b=True, check_finite=False)
@@ -483,7 +487,6 @@ class _Integrator:
             # powers are needed at every step of the last period (energies) and at output samples
             if step >= last_period or step % every == 0 or step == 1:
                 q_dot, s2d, s3d, kd = self.rates(q, st, alpha[0], hq, hs2, hs3, hk)
-                k0 = _kappa0(self.co, self.s_inner, t)
                 pw = self.powers(st, k0, q_dot, s2d, s3d, kd)
                 for j in range(5):
                     powers[j, step] = pw[j]
@@ -498,9 +501,9 @@ class _Integrator:
             if step % every == 0:
                 i_out = step // every
                 out_q[i_out], out_qdot[i_out] = q, q_dot
-                out_s2[i_out], out_s3[i_out], out_k0[i_out] = st.sigma2, st.sigma3, k0
+                out_s2[i_out], out_s3[i_out] = st.sigma2, st.sigma3
         return dict(
-            q=out_q, q_dot=out_qdot, sigma2=out_s2, sigma3=out_s3, kappa0=out_k0, powers=powers,
+            q=out_q, q_dot=out_qdot, sigma2=out_s2, sigma3=out_s3, powers=powers,
             alive=alive, t_fail=t_fail, reason=reason, newton_iters=newton_iters, n_steps=n_steps,
             every=every,
         )
