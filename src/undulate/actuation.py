@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+from scipy.integrate import cumulative_trapezoid
 
 from .parameters import Parameters
 
@@ -63,8 +64,4 @@ def body_wave(c0: float, lam0: float = 1.0, n: int = 401) -> tuple[np.ndarray, n
     q0 = 2 * np.pi / lam0
     s = np.linspace(0.0, 1.0, n)
     alpha = c0 * (1.0 - np.cos(q0 * s))
-    ds = s[1] - s[0]
-    # trapezoid cumulative integral
-    x = np.concatenate([[0.0], np.cumsum(0.5 * (np.sin(alpha[1:]) + np.sin(alpha[:-1])) * ds)])
-    y = np.concatenate([[0.0], np.cumsum(0.5 * (np.cos(alpha[1:]) + np.cos(alpha[:-1])) * ds)])
-    return x, y
+    return cumulative_trapezoid(np.sin(alpha), s, initial=0.0), cumulative_trapezoid(np.cos(alpha), s, initial=0.0)

@@ -6,6 +6,7 @@ from typing import Any
 
 import numpy as np
 import xarray as xr
+from scipy.integrate import cumulative_trapezoid
 
 from . import kinematics
 from .actuation import preferred_curvature
@@ -165,16 +166,13 @@ class SimulationResult:
         first = n_steps - int(round(1.0 / dt))
         window = slice(first, n_steps + 1)
         t_steps = np.arange(first, n_steps + 1) * dt
-        W = float(np.trapezoid(w_dot[window], t_steps))
-        D_I = float(np.trapezoid(d_int[window], t_steps))
-        D_F = float(np.trapezoid(d_fluid[window], t_steps))
+        # energies accumulated since T − 1 at every step (Eq. 3.98); their final values are W, D_I, D_F
+        accumulated = {name: cumulative_trapezoid(rate[window], dx=dt, initial=0.0)
+                       for name, rate in (("W_last", w_dot), ("D_I_last", d_int), ("D_F_last", d_fluid))}
+        W, D_I, D_F = (float(accumulated[name][-1]) for name in ("W_last", "D_I_last", "D_F_last"))
         dV = float(energy[n_steps] - energy[first])
-        # energies accumulated since T − 1 at the time-step resolution (Eq. 3.98), at the output samples
         every_last = np.arange(0, n_steps - first + 1, every)
-        last_period = {
-            name: np.concatenate([[0.0], np.cumsum(0.5 * (rate[window][1:] + rate[window][:-1]) * dt)])[every_last]
-            for name, rate in (("W_last", w_dot), ("D_I_last", d_int), ("D_F_last", d_fluid))
-        }
+        last_period = {name: values[every_last] for name, values in accumulated.items()}
         last_period["V_change_last"] = energy[window][every_last] - energy[first]
         last_period["t_last"] = t_steps[every_last]
         out_first = int(round((params.T - 1.0) / params.dt_report))

@@ -31,6 +31,7 @@ from dataclasses import dataclass
 from typing import Sequence
 
 import numpy as np
+from scipy.integrate import cumulative_trapezoid
 from scipy.linalg import solve_banded
 
 from .actuation import mask, radius_profile, ramp
@@ -106,7 +107,7 @@ class Mesh:
             width = GRADING_WIDTH * mask_width
             density = 1.0 + GRADING_STRENGTH * (np.exp(-(((fine - s_head) / width) ** 2))
                                                 + np.exp(-(((fine - s_tail) / width) ** 2)))
-            cumulative = np.concatenate([[0.0], np.cumsum(0.5 * (density[1:] + density[:-1]))])
+            cumulative = cumulative_trapezoid(density, fine, initial=0.0)
             cumulative /= cumulative[-1]
             s = np.interp(np.linspace(0.0, 1.0, N), cumulative, fine)
             s[0], s[-1] = 0.0, 1.0
@@ -381,7 +382,7 @@ class _Integrator:
         if curvature is not None:
             kappa = np.asarray(curvature(self.s_node), dtype=float)
             # θ on edges = angle + ∫_0^{s_e} κ ds (trapezoid to the edge midpoints)
-            nodal = np.concatenate([[0.0], np.cumsum(0.5 * (kappa[1:] + kappa[:-1]) * self.mesh.h_edge)])
+            nodal = cumulative_trapezoid(kappa, self.s_node, initial=0.0)
             theta = theta + 0.5 * (nodal[1:] + nodal[:-1])
         q = np.zeros((self.B, 3 * self.N))
         q[:, 2:-1:3] = theta

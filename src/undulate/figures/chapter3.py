@@ -44,6 +44,7 @@ import math
 from typing import Any
 
 import numpy as np
+from scipy.integrate import cumulative_trapezoid
 
 from .. import kinematics, style
 from ..actuation import body_wave, mask
@@ -281,12 +282,6 @@ def fig3_6(datasets, config: dict) -> FigureResult:
     return FigureResult(fig, info, n_failed=n_drop)
 
 
-def _cumtrapz(t, y):
-    out = np.zeros_like(y, dtype=float)
-    out[1:] = np.cumsum(0.5 * (y[1:] + y[:-1]) * np.diff(t))
-    return out
-
-
 def fig3_7(datasets, config: dict) -> FigureResult:
     """Fig 3.7: (A) Ẇ, Ḋ = Ḋ_I + Ḋ_F, V̇; (B) (Ẇ + Ḋ − V̇)/avg Ẇ; (C) W, D, ΔV from t = T − 1 (Eq. 3.98);
     (D) (W + D − ΔV)/W(T)."""
@@ -315,15 +310,15 @@ def fig3_7(datasets, config: dict) -> FigureResult:
         D = ds["D_I_last"].values.astype(float) + ds["D_F_last"].values.astype(float)
         dV = ds["V_change_last"].values.astype(float)
         dV_source = "solver, every time step"
-    else:
+    else:  # datasets without the solver's step-resolution energies: integrate the output samples
         tw = t[win]
-        W = _cumtrapz(tw, W_dot[win])
-        D = _cumtrapz(tw, D_dot[win])
+        W = cumulative_trapezoid(W_dot[win], tw, initial=0.0)
+        D = cumulative_trapezoid(D_dot[win], tw, initial=0.0)
         if V is not None and np.isfinite(V[win]).all():
             dV = V[win] - V[win][0]
             dV_source = "V"
         else:
-            dV = _cumtrapz(tw, V_dot[win])
+            dV = cumulative_trapezoid(V_dot[win], tw, initial=0.0)
             dV_source = "integral of V_dot"
     resid_e = (W + D - dV) / W[-1]
 
