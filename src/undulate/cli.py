@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import sys
 from pathlib import Path
 from typing import Sequence
@@ -42,16 +41,11 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _jsonable(value):
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    return value
-
-
 def simulate_command(preset: str | None, assignments: Sequence[tuple[str, str]], out: Path | None) -> tuple[int, dict]:
     """Run the ``simulate`` command; returns (exit status, JSON record)."""
-    from .solver import simulate_batch
+    from .io import clean_nonfinite
     from .results import SimulationFailure
+    from .solver import simulate_batch
 
     overrides: dict[str, str] = {}
     for key, value in assignments:
@@ -68,16 +62,15 @@ def simulate_command(preset: str | None, assignments: Sequence[tuple[str, str]],
     scalars = result.scalars()
     record = {key: scalars[key] for key in JSON_KEYS if key in scalars}
     record["R_final"] = [scalars["R_final2"], scalars["R_final3"]]
-    record = {key: (_jsonable(v) if not isinstance(v, list) else [_jsonable(x) for x in v]) for key, v in record.items()}
     if isinstance(result, SimulationFailure):
         record["t_reached"] = result.t_reached
-        record["parameters"] = {k: _jsonable(v) for k, v in params.to_dict().items()}
-        return EXIT_DIVERGED, record
+        record["parameters"] = params.to_dict()
+        return EXIT_DIVERGED, clean_nonfinite(record)
     if out is not None:
         from .io import write_netcdf
 
         write_netcdf(out, result.to_dataset())
-    return 0, record
+    return 0, clean_nonfinite(record)
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -111,21 +111,21 @@ def _json_default(obj: Any) -> Any:
     raise TypeError(f"cannot serialise {type(obj).__name__} to JSON")
 
 
-def _clean_nonfinite(obj: Any) -> Any:
+def clean_nonfinite(obj: Any) -> Any:
     """Replace NaN/inf by None so the JSON is standard (strict parsers reject NaN)."""
     if isinstance(obj, float) and not math.isfinite(obj):
         return None
     if isinstance(obj, dict):
-        return {k: _clean_nonfinite(v) for k, v in obj.items()}
+        return {k: clean_nonfinite(v) for k, v in obj.items()}
     if isinstance(obj, (list, tuple)):
-        return [_clean_nonfinite(v) for v in obj]
+        return [clean_nonfinite(v) for v in obj]
     return obj
 
 
 def write_json(target: str | os.PathLike, data: Any, *, indent: int | None = 2) -> Path:
     """Atomically write ``data`` as JSON (NaN/inf become ``null``)."""
     data = json.loads(json.dumps(data, default=_json_default))  # normalise numpy types first
-    text = json.dumps(_clean_nonfinite(data), indent=indent, sort_keys=False, allow_nan=False)
+    text = json.dumps(clean_nonfinite(data), indent=indent, sort_keys=False, allow_nan=False)
     return write_text(target, text + "\n")
 
 

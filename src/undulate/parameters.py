@@ -293,8 +293,10 @@ def make_parameters(preset: str | None = None, **overrides: Any) -> Parameters:
     physical = None
     if given_physical:
         for key, value in given_physical.items():
-            _require(value > 0, key, f"must be > 0, got {value!r}") if key != "xi" else _require(
-                value >= 0, key, f"must be >= 0, got {value!r}")
+            if key == "xi":  # an inviscid body (ξ = 0) is allowed
+                _require(value >= 0, key, f"must be >= 0, got {value!r}")
+            elif key != "poisson":
+                _require(value > 0, key, f"must be > 0, got {value!r}")
         _require(given_physical.get("poisson", 0.5) > -1, "poisson", "must be > -1")
         physical = PhysicalParameters(**given_physical)
         _require(physical.L0 > physical.R * math.exp(0.5), "R", "radius too large for slender-body drag (ln(L0/R) <= 1/2)")
