@@ -17,10 +17,23 @@ out, start, chunk = sys.argv[1], float(sys.argv[2]), sys.argv[3]
 wall = time.time() - start
 manifests = [json.load(open(m)) for m in glob.glob(f"{out}/chunks/overhead/*.json")]
 sim = sum(m["sim_time_s"] for m in manifests)
+in_job = sum(m["job_time_s"] - m["sim_time_s"] for m in manifests)  # building and writing point files
 n = sum(m["n_points"] for m in manifests)
 ideal = sim / 2
+# the aggregation job, timed again on its own (reads every point file)
+import yaml
+from undulate.aggregate import write_aggregate
+from undulate.sweeps import expand_sweep
+config = yaml.safe_load(open("config/config.yaml"))
+config.update(yaml.safe_load(open("benchmarks/pipeline_overhead.yaml")))
+tic = time.perf_counter()
+write_aggregate(expand_sweep(config, "overhead"), out, f"{out}/sweeps/again.nc", config)
+aggregate = time.perf_counter() - tic
+rest = wall - (sim + in_job) / 2 - aggregate
 print(f"chunk_size={chunk}: {n} points in {len(manifests)} jobs; wall {wall:.1f} s, simulation {sim:.1f} s "
-      f"(= {ideal:.1f} s on 2 cores); overhead {(wall - ideal) / ideal:.0%} of simulation time")
+      f"(= {ideal:.1f} s on 2 cores); overhead {(wall - ideal) / ideal:.0%} of simulation time:\n"
+      f"  point files built and written in the jobs {in_job:.1f} s ({in_job / 2:.1f} s on 2 cores), "
+      f"aggregation {aggregate:.1f} s, scheduling + start-up + imbalance {rest:.1f} s ({rest / ideal:.0%})")
 PY
     [[ -n "${KEEP:-}" ]] || rm -rf "$out"
 done
