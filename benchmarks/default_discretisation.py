@@ -8,8 +8,8 @@ the relative errors.  Usage: python benchmarks/default_discretisation.py [--quic
 import argparse
 import time
 
-from undulate.parameters import make_parameters
-from undulate.solver import simulate_batch
+from undulate.model.parameters import make_parameters
+from undulate.model.solver import simulate_batch
 
 POINTS = [(0.0338, 0.01), (1e-2, 1e-3), (1e-1, 1e-3), (1.0, 10**-2.5), (10.0, 0.01), (300.0, 0.01), (1e3, 1e-3),
           (1e4, 1e-3), (1e-2, 1.0), (1.0, 0.1)]

@@ -22,8 +22,8 @@ n = sum(m["n_points"] for m in manifests)
 ideal = sim / 2
 # the aggregation job, timed again on its own (reads every point file)
 import yaml
-from undulate.aggregate import write_aggregate
-from undulate.sweeps import expand_sweep
+from undulate.pipeline.aggregate import write_aggregate
+from undulate.pipeline.sweeps import expand_sweep
 config = yaml.safe_load(open("config/config.yaml"))
 config.update(yaml.safe_load(open("benchmarks/pipeline_overhead.yaml")))
 tic = time.perf_counter()

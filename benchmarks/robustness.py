@@ -9,8 +9,8 @@ worst energy-balance error.  Usage: python benchmarks/robustness.py
 import itertools
 import time
 
-from undulate.parameters import make_parameters
-from undulate.solver import simulate_batch
+from undulate.model.parameters import make_parameters
+from undulate.model.solver import simulate_batch
 
 A = [1e-2, 1e-1, 1.0, 10.0, 100.0, 1e3, 1e4]
 B = [1e-3, 1e-2, 1e-1, 1.0]

@@ -19,8 +19,8 @@ import time
 
 import numpy as np
 
-from undulate.parameters import make_parameters
-from undulate.solver import simulate_batch
+from undulate.model.parameters import make_parameters
+from undulate.model.solver import simulate_batch
 
 
 def timed(params, repeats):

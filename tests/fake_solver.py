@@ -1,4 +1,4 @@
-"""A tiny stand-in for ``undulate.solver.simulate_batch`` used by the pipeline tests.
+"""A tiny stand-in for ``undulate.model.solver.simulate_batch`` used by the pipeline tests.
 
 It returns results instantly and deterministically from the parameters, so the tests
 exercise sweeps, caching, aggregation and the Snakemake workflow without the solver.

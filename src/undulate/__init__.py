@@ -6,6 +6,6 @@ Microswimmers through the Lens of Optimality".
 
 __version__ = "0.1.0"
 
-from .parameters import NUMERICS_VERSION, ParameterError, Parameters, make_parameters  # noqa: E402
+from .model.parameters import NUMERICS_VERSION, ParameterError, Parameters, make_parameters  # noqa: E402
 
 __all__ = ["__version__", "NUMERICS_VERSION", "ParameterError", "Parameters", "make_parameters"]

@@ -12,7 +12,7 @@ import sys
 from pathlib import Path
 from typing import Sequence
 
-from .parameters import PRESETS, ParameterError, make_parameters, parameter_names
+from .model.parameters import PRESETS, ParameterError, make_parameters, parameter_names
 
 EXIT_BAD_INPUT = 2
 EXIT_DIVERGED = 3
@@ -43,9 +43,9 @@ def build_parser() -> argparse.ArgumentParser:
 
 def simulate_command(preset: str | None, assignments: Sequence[tuple[str, str]], out: Path | None) -> tuple[int, dict]:
     """Run the ``simulate`` command; returns (exit status, JSON record)."""
-    from .io import clean_nonfinite
-    from .results import SimulationFailure
-    from .solver import simulate_batch
+    from .pipeline.io import clean_nonfinite
+    from .model.results import SimulationFailure
+    from .model.solver import simulate_batch
 
     overrides: dict[str, str] = {}
     for key, value in assignments:
@@ -67,7 +67,7 @@ def simulate_command(preset: str | None, assignments: Sequence[tuple[str, str]],
         record["parameters"] = params.to_dict()
         return EXIT_DIVERGED, clean_nonfinite(record)
     if out is not None:
-        from .io import write_netcdf
+        from .pipeline.io import write_netcdf
 
         write_netcdf(out, result.to_dataset())
     return 0, clean_nonfinite(record)

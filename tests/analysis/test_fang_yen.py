@@ -38,7 +38,7 @@ def test_fits_follow_the_data_and_bad_viscosity_is_rejected():
 
 
 def test_sweep_with_fang_yen_gait_derives_frequency_and_waveform_per_viscosity():
-    from undulate.sweeps import expand_sweep
+    from undulate.pipeline.sweeps import expand_sweep
 
     config = {"numerics": {"N": 33, "dt": 0.02, "k": 2},
               "sweeps": {"s": {"preset": "c_elegans",

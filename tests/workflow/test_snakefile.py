@@ -92,7 +92,7 @@ THESIS_SCALE = {
 def test_thesis_scale_dag_builds_in_seconds(tmp_path):
     """~24,000 points (the size of every sweep of FIGURES.md §3) must not make the DAG slow."""
     plugin = tmp_path / "tests_rules.py"
-    plugin.write_text("from undulate.sweeps import register_derived\n"
+    plugin.write_text("from undulate.pipeline.sweeps import register_derived\n"
                       "@register_derived('tests_log10_ab')\n"
                       "def f(point):\n    return {'a': 10.0 ** point['a'], 'b': 10.0 ** point['b']}\n")
     cfg = write_cfg(tmp_path, THESIS_SCALE)
@@ -165,7 +165,7 @@ def test_pipeline_with_fake_solver_caches_extends_and_recomputes(tmp_path):
 
 def test_schema_knows_every_parameter():
     """The schema lists parameter names explicitly (additionalProperties: false): keep it in step."""
-    from undulate.parameters import parameter_names
+    from undulate.model.parameters import parameter_names
 
     schema = yaml.safe_load((REPO / "workflow" / "schemas" / "config.schema.yaml").read_text())
     assert set(schema["$defs"]["parameters"]["properties"]) == set(parameter_names())

@@ -19,7 +19,7 @@ rule aggregate_sweep:
         runtime=RESOURCES["aggregate_runtime"],
         mem_mb=RESOURCES["aggregate_mem_mb"],
     run:
-        from undulate.aggregate import write_aggregate
+        from undulate.pipeline.aggregate import write_aggregate
 
         write_aggregate(sweep(wildcards.sweep), RESULTS, output[0], config)
         release_job_process()

@@ -6,7 +6,7 @@ import os
 
 from snakemake.exceptions import WorkflowError
 
-from undulate import sweeps as _sweeps
+from undulate.pipeline import sweeps as _sweeps
 
 try:
     _sweeps.check_config(config)
@@ -48,7 +48,7 @@ wildcard_constraints:
 
 def draw_figure(name, input, output, params):
     """Run-block body of every figure rule: undulate.figures.make_figure + JSON sidecar."""
-    from undulate.jobs import run_figure
+    from undulate.pipeline.jobs import run_figure
 
     outputs = {key: value for key, value in output.items() if key != "sidecar"}
     run_figure(name, dict(input.items()), outputs, config, sidecar=output.sidecar, code_hash=params.code)

@@ -2,9 +2,9 @@
 # plus the sidecar results/figures/fig3_5.json (inputs, failed points, provenance).
 # Every rule calls undulate.figures.make_figure(name, inputs, outputs, config) through
 # draw_figure().  `params.code` is a fingerprint of the code that draws that figure
-# (undulate.provenance.figure_code_hash), so editing one plotting function reruns only its
+# (undulate.pipeline.provenance.figure_code_hash), so editing one plotting function reruns only its
 # figure, and nothing here can rerun a simulation.
-from undulate.provenance import figure_code_hash
+from undulate.pipeline.provenance import figure_code_hash
 
 
 def figure_outputs(name, formats=("pdf", "png")):

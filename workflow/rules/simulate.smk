@@ -1,7 +1,7 @@
 # Simulation jobs.  One job simulates one chunk of a sweep's points and writes one cached file
 # per point, results/points/<point_id>.nc; its declared output is only the chunk manifest
 # results/chunks/<sweep>/<chunk>.json, written last.  Chunk membership is a hash bucket of the
-# point id (undulate.sweeps docs), so extending a grid only reruns the chunks that gain points,
+# point id (undulate.pipeline.sweeps docs), so extending a grid only reruns the chunks that gain points,
 # and those simulate only the points without a cached file.  The chunk's point list is a
 # params entry, so a changed membership (or field selection) is a rerun trigger; nothing here
 # depends on plotting or analysis code.
@@ -27,7 +27,7 @@ rule simulate_chunk:
         runtime=_chunk_runtime,
         mem_mb=lambda wc: sweep_resources(wc.sweep).get("mem_mb", 4000),
     run:
-        from undulate.jobs import run_chunk
+        from undulate.pipeline.jobs import run_chunk
 
         run_chunk(
             sweep(wildcards.sweep),
@@ -52,7 +52,7 @@ rule point:
         runtime=120,
         mem_mb=4000,
     run:
-        from undulate.jobs import mark_recomputed, run_points
+        from undulate.pipeline.jobs import mark_recomputed, run_points
 
         try:
             point = SWEEPS.find_point(wildcards.point_id)

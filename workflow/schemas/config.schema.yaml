@@ -3,7 +3,7 @@ title: undulate pipeline configuration
 description: >
   Validated by the Snakefile before any job is scheduled. Structural checks that JSON
   schema cannot express (inverted or empty ranges, axis lengths, derived rules, parameter
-  consistency) are made by undulate.sweeps.check_config / expand_sweep, with errors that
+  consistency) are made by undulate.pipeline.sweeps.check_config / expand_sweep, with errors that
   name the offending config key.
 type: object
 additionalProperties: false

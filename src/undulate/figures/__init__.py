@@ -51,7 +51,7 @@ def open_inputs(inputs: Iterable[str | os.PathLike]) -> list:
 def _save_animation(result: FigureResult, path: Path) -> None:
     from matplotlib.animation import FFMpegWriter, PillowWriter
 
-    from ..io import write_with
+    from ..pipeline.io import write_with
 
     writer = PillowWriter(fps=result.fps) if path.suffix.lower() == ".gif" else FFMpegWriter(fps=result.fps)
     dpi = int(os.environ.get("UNDULATE_VIDEO_DPI", 100))
@@ -76,8 +76,8 @@ def make_figure(name: str, inputs: Iterable = (), outputs: Iterable = (), config
     import matplotlib.pyplot as plt
 
     from .. import __version__
-    from ..io import write_json
-    from ..style import save
+    from ..pipeline.io import write_json
+    from .style import save
 
     if name not in FIGURES:
         raise KeyError(f"unknown figure {name!r}; known: {sorted(FIGURES)}")

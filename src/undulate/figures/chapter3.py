@@ -46,8 +46,9 @@ from typing import Any
 import numpy as np
 from scipy.integrate import cumulative_trapezoid
 
-from .. import kinematics, style
-from ..actuation import body_wave, mask
+from ..model import kinematics
+from . import style
+from ..model.actuation import body_wave, mask
 from ..analysis import convergence as conv
 from . import FigureResult
 

@@ -35,7 +35,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import seaborn as sns  # noqa: E402
 
-from .io import save_figure  # noqa: E402
+from ..pipeline.io import save_figure  # noqa: E402
 
 __all__ = [
     "SEQUENTIAL_CMAP",

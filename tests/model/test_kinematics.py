@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from undulate import kinematics as kin
+from undulate.model import kinematics as kin
 
 
 def _dataset(r2, r3, t, s):

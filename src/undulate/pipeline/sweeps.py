@@ -71,7 +71,7 @@ import math
 from dataclasses import dataclass, field
 from typing import Any, Callable, Iterable, Mapping, Sequence
 
-from .parameters import (
+from ..model.parameters import (
     NUMERICS_VERSION,
     PHYSICAL_KEYS,
     PRESETS,
@@ -230,7 +230,7 @@ def fang_yen_gait(point: Mapping[str, Any], mu: str = "mu", set: Sequence[str] =
     """
     viscosity = float(_get(point, mu, "fang_yen_gait"))
     try:
-        from .analysis.fang_yen import gait_at_viscosity  # type: ignore[import-not-found]
+        from ..analysis.fang_yen import gait_at_viscosity  # type: ignore[import-not-found]
     except ImportError as exc:
         raise SweepError("derived.fang_yen_gait", "needs undulate.analysis.fang_yen.gait_at_viscosity, "
                                                   f"which is not available ({exc})") from None

@@ -1,4 +1,4 @@
-"""Atomic writes (undulate.io)."""
+"""Atomic writes (undulate.pipeline.io)."""
 
 import json
 import os
@@ -6,7 +6,7 @@ import os
 import pytest
 import xarray as xr
 
-from undulate import io
+from undulate.pipeline import io
 
 
 def test_json_roundtrip_and_nan(tmp_path):

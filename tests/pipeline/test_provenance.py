@@ -1,14 +1,14 @@
-"""Code fingerprints and provenance (undulate.provenance)."""
+"""Code fingerprints and provenance (undulate.pipeline.provenance)."""
 
 import textwrap
 
-from undulate import provenance
+from undulate.pipeline import provenance
 
 
 def test_figure_hash_tracks_only_that_figure(tmp_path, monkeypatch):
     pkg = tmp_path / "undulate"
     (pkg / "figures").mkdir(parents=True)
-    (pkg / "style.py").write_text("THEME = 1\n")
+    (pkg / "figures" / "style.py").write_text("THEME = 1\n")
     (pkg / "helpers.py").write_text("def h():\n    return 1\n")
     # like the real package: the figure module imports its package, whose registry imports it back
     (pkg / "figures" / "__init__.py").write_text("class FigureResult:\n    pass\n\nfrom . import chapter1\n")
@@ -39,7 +39,7 @@ def test_figure_hash_tracks_only_that_figure(tmp_path, monkeypatch):
     (pkg / "helpers.py").write_text("def h():\n    return 2\n")
     assert provenance.figure_code_hash("fig1_1") != a  # an imported package module counts
     a2 = provenance.figure_code_hash("fig1_1")
-    (pkg / "style.py").write_text("THEME = 2\n")
+    (pkg / "figures" / "style.py").write_text("THEME = 2\n")
     assert provenance.figure_code_hash("fig1_1") != a2  # style serves every figure
 
 

@@ -2,9 +2,9 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from undulate.parameters import make_parameters
-from undulate.results import SimulationFailure, last_period_speed
-from undulate.solver import simulate
+from undulate.model.parameters import make_parameters
+from undulate.model.results import SimulationFailure, last_period_speed
+from undulate.model.solver import simulate
 
 
 @pytest.fixture(scope="module")

@@ -28,10 +28,10 @@ from datetime import datetime, timezone
 from pathlib import Path
 from typing import Any, Callable, Mapping, Sequence
 
-from . import __version__
+from .. import __version__
 from .io import remove_stale_parts, write_json, write_netcdf
-from .parameters import NUMERICS_VERSION, Parameters
-from .results import SCALAR_KEYS as RESULT_SCALAR_KEYS
+from ..model.parameters import NUMERICS_VERSION, Parameters
+from ..model.results import SCALAR_KEYS as RESULT_SCALAR_KEYS
 from .sweeps import FieldSpec, Point, Sweep
 
 __all__ = [
@@ -86,7 +86,7 @@ def load_simulate_batch() -> Callable[[list[Parameters]], list[Any]]:
     if override:
         module, _, attr = override.partition(":")
         return getattr(importlib.import_module(module), attr or "simulate_batch")
-    from .solver import simulate_batch  # type: ignore[import-not-found]
+    from ..model.solver import simulate_batch  # type: ignore[import-not-found]
 
     return simulate_batch
 
@@ -401,7 +401,7 @@ def run_figure(
     from .provenance import provenance_attrs
 
     if make_figure is None:
-        from .figures import make_figure  # type: ignore[no-redef]
+        from ..figures import make_figure  # type: ignore[no-redef]
     tic = time.perf_counter()
     for path in outputs.values():
         Path(path).parent.mkdir(parents=True, exist_ok=True)

@@ -1,13 +1,13 @@
-"""Per-sweep aggregation (undulate.aggregate)."""
+"""Per-sweep aggregation (undulate.pipeline.aggregate)."""
 
 import numpy as np
 import pytest
 import xarray as xr
 
 import fake_solver
-from undulate import jobs
-from undulate.aggregate import aggregate_sweep, status_names, write_aggregate
-from undulate.sweeps import expand_sweep
+from undulate.pipeline import jobs
+from undulate.pipeline.aggregate import aggregate_sweep, status_names, write_aggregate
+from undulate.pipeline.sweeps import expand_sweep
 
 NUMERICS = {"N": 20, "dt": 0.01, "k": 2, "iterate": False, "T": 2.0, "dt_report": 0.02}
 

@@ -2,7 +2,7 @@ import math
 
 import pytest
 
-from undulate.parameters import (
+from undulate.model.parameters import (
     PRESETS, ParameterError, Parameters, PhysicalParameters, make_parameters, parameter_names, parameters_from_dict,
 )
 

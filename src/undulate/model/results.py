@@ -261,7 +261,7 @@ class SimulationFailure:
 
 
 def _provenance(requested: Parameters, used: Parameters, status: str, message: str) -> dict[str, Any]:
-    from . import __version__
+    from .. import __version__
 
     attrs: dict[str, Any] = {}
     for key, value in requested.to_dict().items():

@@ -1,4 +1,4 @@
-"""Chunked, cached simulation jobs (undulate.jobs) with a fake simulate_batch."""
+"""Chunked, cached simulation jobs (undulate.pipeline.jobs) with a fake simulate_batch."""
 
 import json
 
@@ -6,8 +6,8 @@ import pytest
 import xarray as xr
 
 import fake_solver
-from undulate import jobs
-from undulate.sweeps import expand_sweep
+from undulate.pipeline import jobs
+from undulate.pipeline.sweeps import expand_sweep
 
 NUMERICS = {"N": 20, "dt": 0.01, "k": 2, "iterate": False, "T": 2.0, "dt_report": 0.02}
 

@@ -29,12 +29,12 @@ from datetime import datetime, timezone
 from pathlib import Path
 from typing import Any, Mapping
 
-from . import __version__
-from .parameters import NUMERICS_VERSION
+from .. import __version__
+from ..model.parameters import NUMERICS_VERSION
 
 __all__ = ["git_commit", "config_hash", "provenance_attrs", "figure_code_hash", "figure_sources"]
 
-PACKAGE_DIR = Path(__file__).resolve().parent
+PACKAGE_DIR = Path(__file__).resolve().parents[1]
 
 
 @functools.lru_cache(maxsize=None)
@@ -137,7 +137,7 @@ def _roots(tree: ast.Module, name: str) -> set[str]:
 def figure_sources(name: str) -> list[tuple[str, str]]:
     """(label, source text) pairs that determine figure ``name`` (see module doc)."""
     out: list[tuple[str, str]] = []
-    style = PACKAGE_DIR / "style.py"
+    style = PACKAGE_DIR / "figures" / "style.py"
     if style.is_file():
         out.append(("style.py", style.read_text(encoding="utf-8")))
     fig_dir = PACKAGE_DIR / "figures"

@@ -1,12 +1,12 @@
-"""Sweep expansion, point identity and chunking (undulate.sweeps)."""
+"""Sweep expansion, point identity and chunking (undulate.pipeline.sweeps)."""
 
 import math
 
 import pytest
 
-from undulate import parameters as parameters_module
-from undulate.parameters import make_parameters
-from undulate.sweeps import (
+from undulate.model import parameters as parameters_module
+from undulate.model.parameters import make_parameters
+from undulate.pipeline.sweeps import (
     SweepError,
     check_config,
     chunk_buckets,
@@ -140,7 +140,7 @@ def test_point_id_changes_with_any_parameter(change):
 def test_point_id_changes_with_numerics_version(monkeypatch):
     c = cfg(s={"axes": [{"name": "a", "values": [1.0, 2.0]}]})
     before = expand_sweep(c, "s").point_ids
-    import undulate.sweeps as sweeps_module
+    import undulate.pipeline.sweeps as sweeps_module
 
     monkeypatch.setattr(sweeps_module, "NUMERICS_VERSION", parameters_module.NUMERICS_VERSION + "-next")
     assert set(expand_sweep(c, "s").point_ids).isdisjoint(before)

@@ -1,8 +1,8 @@
 import numpy as np
 import pytest
 
-from undulate.actuation import body_wave, mask, preferred_curvature, ramp
-from undulate.parameters import make_parameters
+from undulate.model.actuation import body_wave, mask, preferred_curvature, ramp
+from undulate.model.parameters import make_parameters
 
 
 def test_mask_vanishes_at_the_ends_and_is_one_mid_body():

@@ -5,10 +5,10 @@ import math
 import numpy as np
 import pytest
 
-from undulate import solver
-from undulate.parameters import make_parameters
-from undulate.results import SimulationFailure
-from undulate.solver import SimulationDiverged, _Integrator, simulate, simulate_batch
+from undulate.model import solver
+from undulate.model.parameters import make_parameters
+from undulate.model.results import SimulationFailure
+from undulate.model.solver import SimulationDiverged, _Integrator, simulate, simulate_batch
 
 FAST = dict(N=33, dt=0.02, k=3, T=2)
 
