@@ -1,5 +1,6 @@
 # undulate: Snakemake workflow reproducing the figures of Deutz (2024).
-# Thin entry point: all logic lives in the `undulate` package; rules in workflow/rules/.
+# Thin entry point: all logic lives in the `undulate` package; rules in workflow/rules/ are
+# generated from the output registry undulate.pipeline.catalogue.
 #   snakemake --cores 2 all_figures                              # thesis resolution
 #   snakemake --cores 2 all_figures --configfile config/smoke.yaml
 from snakemake.utils import min_version, validate
@@ -16,6 +17,7 @@ validate(config, "workflow/schemas/config.schema.yaml")
 include: "workflow/rules/common.smk"
 include: "workflow/rules/simulate.smk"
 include: "workflow/rules/aggregate.smk"
+include: "workflow/rules/analysis.smk"
 include: "workflow/rules/figures.smk"
 
 
@@ -24,7 +26,9 @@ localrules:
     all_sweeps,
 
 
+# every figure and video of the registry, plus the headline table
 rule all_figures:
     default_target: True
     input:
         FIGURE_TARGETS,
+        rules.headline.output,

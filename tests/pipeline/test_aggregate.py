@@ -85,10 +85,13 @@ def test_grid_layout_of_union_marks_absent_cells(tmp_path):
     assert ds.attrs["n_points"] == 3
 
 
-def test_fields_have_extra_dims(tmp_path):
-    config, sweep = make(tmp_path, {"axes": [{"name": "a", "values": [1.0, 2.0]}], "fields": ["kappa"]})
+def test_fields_have_extra_dims_only_when_asked(tmp_path):
+    config, sweep = make(tmp_path, {"axes": [{"name": "a", "values": [1.0, 2.0]}], "fields": ["kappa"],
+                                    "aggregate_fields": True})
     ds = aggregate_sweep(sweep, tmp_path, config)
     assert ds.kappa.dims == ("a", "t", "s") and ds.sizes["s"] == 20 and ds.sizes["t"] == 51
+    config, sweep = make(tmp_path, {"axes": [{"name": "a", "values": [1.0, 2.0]}], "fields": ["kappa"]})
+    assert "kappa" not in aggregate_sweep(sweep, tmp_path, config)  # big sweeps keep fields in the point files
 
 
 def test_single_point_sweep_is_the_point_dataset(tmp_path):

@@ -126,6 +126,8 @@ def test_all_fields_and_s_report(tmp_path):
         assert ds.sizes["s"] == 11 and ds.sizes["t"] == 101 and "R2" in ds
 
 
-def test_env_override_of_simulate_batch(monkeypatch):
-    monkeypatch.setenv("UNDULATE_SIMULATE_BATCH", "fake_solver:simulate_batch")
-    assert jobs.load_simulate_batch() is fake_solver.simulate_batch
+def test_simulator_is_a_config_choice():
+    assert jobs.load_simulate_batch("fake_solver:simulate_batch") is fake_solver.simulate_batch
+    from undulate.model.solver import simulate_batch
+
+    assert jobs.load_simulate_batch() is simulate_batch

@@ -82,21 +82,19 @@ def test_registered_derived_rule_is_pluggable():
     assert [p.params.lam0 for p in expand_sweep(c, "s").points] == [1.5, 3.0]
 
 
-def test_fang_yen_hook_is_registered_and_reports_missing_fits(monkeypatch):
-    import sys
-    import types
+def test_gait_rules_are_registered_from_analysis():
+    from undulate.analysis.fang_yen import gait_at_viscosity
+    from undulate.analysis.gaits import GAIT_RULES
+    from undulate.pipeline.sweeps import derived_rules
 
-    fake = types.ModuleType("undulate.analysis.fang_yen")
-    fake.gait_at_viscosity = lambda mu: {"f": 2.0 - 0.1 * math.log10(mu), "lam0": 1.5, "A0": 3.0}
-    monkeypatch.setitem(sys.modules, "undulate.analysis.fang_yen", fake)
-    import undulate.analysis
-
-    monkeypatch.setattr(undulate.analysis, "fang_yen", fake, raising=False)
+    assert set(GAIT_RULES) <= set(derived_rules())
     c = cfg(s={"preset": "c_elegans", "axes": [{"name": "mu", "logspace": {"start": -3, "stop": -1, "num": 3}}],
                "derived": [{"rule": "fang_yen_gait"}]})
     sweep = expand_sweep(c, "s")
-    assert [p.params.lam0 for p in sweep.points] == [1.5] * 3
-    assert sweep.points[0].params.physical.f == pytest.approx(2.3)
+    for point in sweep.points:
+        gait = gait_at_viscosity(point.coords["mu"])
+        assert point.params.lam0 == pytest.approx(gait["lam0"], rel=1e-10)
+        assert point.params.physical.f == pytest.approx(gait["f"], rel=1e-10)
     assert sweep.dim_meta["mu"] == ("Pa s", "fluid viscosity mu")
 
 
@@ -140,9 +138,9 @@ def test_point_id_changes_with_any_parameter(change):
 def test_point_id_changes_with_numerics_version(monkeypatch):
     c = cfg(s={"axes": [{"name": "a", "values": [1.0, 2.0]}]})
     before = expand_sweep(c, "s").point_ids
-    import undulate.pipeline.sweeps as sweeps_module
+    import undulate.pipeline.identity as identity_module
 
-    monkeypatch.setattr(sweeps_module, "NUMERICS_VERSION", parameters_module.NUMERICS_VERSION + "-next")
+    monkeypatch.setattr(identity_module, "NUMERICS_VERSION", parameters_module.NUMERICS_VERSION + "-next")
     assert set(expand_sweep(c, "s").point_ids).isdisjoint(before)
 
 

@@ -1,28 +1,66 @@
-# Per-sweep aggregation: results/sweeps/<sweep>.nc from the cached point files.  Inputs are the
-# sweep's chunk manifests (not the 10^4 point files), so the DAG stays small.
+# Per-sweep aggregation, results/sweeps/<sweep>.nc, from the chunk manifests (not the 10^4 point
+# files, so the DAG stays small), and the per-point analysis stage: wave kinematics per chunk,
+# results/kinematics/<sweep>/<chunk>.json, cached apart from the simulation (the rule's code
+# fingerprint reruns them when the analysis changes; no simulation depends on it), aggregated
+# into results/kinematics/<sweep>.nc.
 
 
-def _chunk_manifests(wildcards):
-    s = sweep(wildcards.sweep)
-    return [results("chunks", s.name, f"{chunk}.json") for chunk in s.chunk_names]
+def _chunk_files(folder, ext):
+    def inputs(wildcards):
+        s = sweep(wildcards.sweep)
+        return [results(folder, s.name, f"{chunk}.{ext}") for chunk in s.chunk_names]
+
+    return inputs
 
 
 rule aggregate_sweep:
     input:
-        _chunk_manifests,
+        _chunk_files("chunks", "json"),
     output:
         results("sweeps/{sweep}.nc"),
+    log:
+        results("logs/sweeps/{sweep}.log"),
     params:
         sweep_hash=lambda wc: sweep(wc.sweep).config_hash,
     threads: 1
     resources:
         runtime=RESOURCES["aggregate_runtime"],
         mem_mb=RESOURCES["aggregate_mem_mb"],
-    run:
-        from undulate.pipeline.aggregate import write_aggregate
+    script:
+        "../scripts/aggregate.py"
 
-        write_aggregate(sweep(wildcards.sweep), RESULTS, output[0], config)
-        release_job_process()
+
+rule kinematics_chunk:
+    input:
+        results("chunks/{sweep}/{chunk}.json"),
+    output:
+        results("kinematics/{sweep}/{chunk}.json"),
+    log:
+        results("logs/kinematics/{sweep}/{chunk}.log"),
+    params:
+        code=lambda wc: code_hash("undulate.pipeline.products:run_kinematics_chunk"),
+        options=lambda wc: sweep(wc.sweep).kinematics,
+    threads: 1
+    resources:
+        runtime=RESOURCES["analysis_runtime"],
+        mem_mb=RESOURCES["analysis_mem_mb"],
+    script:
+        "../scripts/kinematics_chunk.py"
+
+
+rule aggregate_kinematics:
+    input:
+        _chunk_files("kinematics", "json"),
+    output:
+        results("kinematics/{sweep}.nc"),
+    log:
+        results("logs/kinematics/{sweep}.log"),
+    threads: 1
+    resources:
+        runtime=RESOURCES["aggregate_runtime"],
+        mem_mb=RESOURCES["aggregate_mem_mb"],
+    script:
+        "../scripts/aggregate_kinematics.py"
 
 
 rule all_sweeps:

@@ -1,14 +1,15 @@
 # Simulation jobs.  One job simulates one chunk of a sweep's points and writes one cached file
 # per point, results/points/<point_id>.nc; its declared output is only the chunk manifest
-# results/chunks/<sweep>/<chunk>.json, written last.  Chunk membership is a hash bucket of the
-# point id (undulate.pipeline.sweeps docs), so extending a grid only reruns the chunks that gain points,
-# and those simulate only the points without a cached file.  The chunk's point list is a
-# params entry, so a changed membership (or field selection) is a rerun trigger; nothing here
-# depends on plotting or analysis code.
+# results/chunks/<sweep>/<chunk>.json, written last, which also lists every point's status and
+# scalars (the aggregate reads those instead of the point files).  Chunk membership is a hash
+# bucket of the point id (undulate.pipeline.chunking), so extending a grid only reruns the chunks
+# that gain points, and those simulate only the points without a verified cached file.  The
+# chunk's point list is a params entry, so a changed membership (or field selection) is a rerun
+# trigger; nothing here depends on analysis or plotting code.
 
 
 def _chunk_runtime(wildcards):
-    per_point = sweep_resources(wildcards.sweep).get("minutes_per_point", 10)
+    per_point = sweep_resources(wildcards.sweep).get("minutes_per_point", 1)
     n = len(sweep(wildcards.sweep).chunk_ids(wildcards.chunk))
     return int(math.ceil(1.5 * per_point * n)) + 5
 
@@ -25,20 +26,9 @@ rule simulate_chunk:
     threads: 1
     resources:
         runtime=_chunk_runtime,
-        mem_mb=lambda wc: sweep_resources(wc.sweep).get("mem_mb", 4000),
-    run:
-        from undulate.pipeline.jobs import run_chunk
-
-        run_chunk(
-            sweep(wildcards.sweep),
-            wildcards.chunk,
-            RESULTS,
-            marker=output[0],
-            retry_failed=params.retry_failed,
-            batch_size=config["sim_batch"],
-            log_file=log[0],
-        )
-        release_job_process()
+        mem_mb=lambda wc: sweep_resources(wc.sweep).get("mem_mb", 2000),
+    script:
+        "../scripts/simulate_chunk.py"
 
 
 # (Re)compute one point on its own, e.g.
@@ -47,18 +37,11 @@ rule simulate_chunk:
 rule point:
     output:
         results("points/{point_id}.nc"),
+    log:
+        results("logs/points/{point_id}.log"),
     threads: 1
     resources:
         runtime=120,
-        mem_mb=4000,
-    run:
-        from undulate.pipeline.jobs import mark_recomputed, run_points
-
-        try:
-            point = SWEEPS.find_point(wildcards.point_id)
-        except KeyError as exc:
-            raise WorkflowError(str(exc)) from None
-        run_points([point], RESULTS, sweep(point.sweep).fields, force=True)
-        for path in mark_recomputed([sweep(name) for name in SWEEPS.names], wildcards.point_id, RESULTS):
-            print(f"removed the stale aggregate {path}; the next run rebuilds it")
-        release_job_process()
+        mem_mb=2000,
+    script:
+        "../scripts/recompute_point.py"

@@ -25,6 +25,21 @@ properties:
     description: >
       points per simulate_batch call inside a job (the solver advances points with equal numerics
       together); each call's results are written before the next call starts
+  max_points:
+    type: integer
+    minimum: 1
+    default: 50000
+    description: refuse any sweep with more points than this, before expanding it
+  simulator:
+    type: string
+    pattern: "^[A-Za-z_][A-Za-z0-9_.]*:[A-Za-z_][A-Za-z0-9_]*$"
+    default: "undulate.model.solver:simulate_batch"
+    description: the simulate_batch function (module:function); tests substitute a fake
+  analysis:
+    type: [object, "null"]
+    description: per-analysis options (free-form per analysis id of undulate.pipeline.catalogue)
+    additionalProperties:
+      type: [object, "null"]
   retry_failed:
     type: boolean
     default: false
@@ -43,7 +58,7 @@ properties:
     type: object
     description: per-figure options handed to undulate.figures.make_figure (free-form per figure)
     propertyNames:
-      pattern: "^(fig|video)[0-9A]+_[0-9]+$"
+      pattern: "^(fig|video|ext)[0-9A]+_[0-9a-z_]+$"
     additionalProperties:
       type: object
   resources:
@@ -51,6 +66,8 @@ properties:
     additionalProperties: false
     properties:
       figure_mem_mb: {type: integer, minimum: 1}
+      analysis_mem_mb: {type: integer, minimum: 1}
+      analysis_runtime: {type: integer, minimum: 1}
       figure_runtime: {type: integer, minimum: 1}
       aggregate_mem_mb: {type: integer, minimum: 1}
       aggregate_runtime: {type: integer, minimum: 1}
@@ -177,7 +194,19 @@ $defs:
         anyOf:
           - {type: string, enum: [none, all]}
           - {type: array, items: {type: string}}
-      fields_window: {type: string, enum: [all, last_period]}
+      fields_window:
+        description: "'all', 'last_period' or a time t_min (keep t >= t_min)"
+        anyOf:
+          - {type: string, enum: [all, last_period]}
+          - {type: number, minimum: 0}
+      fields_dt: {type: number, exclusiveMinimum: 0, description: sub-sample stored fields to this time step}
+      kinematics:
+        description: per-point wave kinematics of the stored fields (true, or options for point_kinematics)
+        anyOf:
+          - {type: boolean}
+          - {type: object}
+      aggregate_fields: {type: boolean, description: copy stored fields into the aggregate (small sweeps only)}
+      max_points: {$ref: "#/$defs/positive_int"}
       layout: {type: string, enum: [grid, points], description: "aggregate as the axes' outer product (grid) or along one dim 'point'"}
       s_report: {type: integer, minimum: 2}
       chunk_size: {$ref: "#/$defs/positive_int"}

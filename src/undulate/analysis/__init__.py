@@ -1,5 +1,1 @@
-"""Derived quantities computed from aggregated results (convergence errors, ...)."""
-
-from . import convergence
-
-__all__ = ["convergence"]
+"""Analysis: per-run reductions and sweep-level products; imports only the model and other analysis modules."""

@@ -1,34 +1,31 @@
-"""Figure functions and their dispatcher.
+"""Figures: functions that draw what the analysis computed, and the one job that renders them.
 
-:func:`make_figure` is the single entry point the pipeline calls::
-
-    make_figure("fig3_5", inputs=["results/sweeps/showcase.nc"],
-                outputs=["results/figures/fig3_5.pdf", "results/figures/fig3_5.png",
-                         "results/figures/fig3_5.json"], config={})
-
-``config`` may be the figure's own options or the whole pipeline configuration (then
-``config["figures"][name]`` is used, see :func:`figure_options`).  It opens every input netCDF (fully loaded, file closed), calls the figure's function
-``fn(datasets, config) -> FigureResult``, writes the figure to every image output
-(PDF/PNG/SVG), any animation to ``.gif`` (Pillow, shipped with matplotlib) or ``.mp4``
-(needs ffmpeg), and a JSON sidecar to every ``.json`` output — all atomically.  The
-sidecar lists the inputs, the number of failed/missing points and the headline numbers.
+A figure is declared once in :mod:`undulate.pipeline.catalogue` with its named inputs and its
+draw function ``draw(inputs: Mapping[str, xarray.Dataset], options: dict) -> FigureResult``.
+:func:`render_figure` opens the inputs (fully loaded, files closed), calls the draw function,
+writes every image (PDF/PNG) or animation (GIF through Pillow) atomically, and writes the JSON
+sidecar: inputs with their point counts and provenance, failed points, the headline numbers the
+figure shows, the code fingerprint and the options.
 """
 
 from __future__ import annotations
 
-import os
+import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable, Iterable, Mapping
+from typing import Any, Mapping
 
-__all__ = ["FigureResult", "FIGURES", "make_figure", "figure_options", "open_inputs"]
+__all__ = ["FigureResult", "open_inputs", "render_figure", "draw_figure", "VIDEO_DPI"]
 
-_PROVENANCE_ATTRS = ("config_hash", "git_commit", "undulate_version", "numerics_version", "sweep", "status")
+#: resolution of animation frames (dots per inch of the figure size)
+VIDEO_DPI = 100
+_SUMMARY_ATTRS = ("sweep", "n_points", "n_ok", "n_failed", "n_missing", "sweep_config_hash", "config_hash",
+                  "git_commit", "numerics_version", "undulate_version", "created")
 
 
 @dataclass
 class FigureResult:
-    """What a figure function returns."""
+    """What a draw function returns."""
 
     fig: Any
     info: dict = field(default_factory=dict)
@@ -37,81 +34,91 @@ class FigureResult:
     n_failed: int = 0
 
 
-def open_inputs(inputs: Iterable[str | os.PathLike]) -> list:
-    """Open each netCDF fully into memory and close the file (no handle stays open)."""
+def open_inputs(paths: Mapping[str, str | Path]) -> dict[str, Any]:
+    """``{name: Dataset}``: each netCDF opened fully into memory and closed (no handle stays open)."""
     import xarray as xr
 
-    out = []
-    for path in inputs:
+    out = {}
+    for name, path in paths.items():
         with xr.open_dataset(path) as ds:
-            out.append(ds.load())
+            out[name] = ds.load()
     return out
 
 
-def _save_animation(result: FigureResult, path: Path) -> None:
-    from matplotlib.animation import FFMpegWriter, PillowWriter
+def draw_figure(fig_id: str, datasets: Mapping[str, Any], options: Mapping | None = None) -> FigureResult:
+    """Call the draw function registered for ``fig_id`` on already opened datasets."""
+    from ..pipeline.catalogue import figure, resolve
+
+    return resolve(figure(fig_id).draw)(dict(datasets), dict(options or {}))
+
+
+def _save_animation(result: FigureResult, path: Path, dpi: int) -> None:
+    from matplotlib.animation import PillowWriter
 
     from ..pipeline.io import write_with
 
-    writer = PillowWriter(fps=result.fps) if path.suffix.lower() == ".gif" else FFMpegWriter(fps=result.fps)
-    dpi = int(os.environ.get("UNDULATE_VIDEO_DPI", 100))
+    if result.animation is None:
+        raise ValueError(f"the figure produces no animation but {path} was requested")
+    writer = PillowWriter(fps=result.fps)
     write_with(path, lambda tmp: result.animation.save(str(tmp), writer=writer, dpi=dpi), suffix=path.suffix)
 
 
-def figure_options(name: str, config: Mapping | None) -> dict:
-    """The options of figure ``name``.
-
-    ``config`` is either the figure's own option dict or the whole pipeline
-    configuration, in which case the options are ``config["figures"][name]`` (empty if
-    absent); a whole configuration is recognised by its ``figures`` or ``sweeps`` key.
-    """
-    config = dict(config or {})
-    if "figures" in config or "sweeps" in config:
-        return dict((config.get("figures") or {}).get(name) or {})
-    return config
+def _summary(ds: Any, path: Path) -> dict[str, Any]:
+    info: dict[str, Any] = {"path": str(path)}
+    for key in _SUMMARY_ATTRS:
+        if key in ds.attrs:
+            value = ds.attrs[key]
+            info[key] = value.item() if hasattr(value, "item") else value
+    return info
 
 
-def make_figure(name: str, inputs: Iterable = (), outputs: Iterable = (), config: dict | None = None) -> dict:
-    """Render figure ``name`` from ``inputs`` into ``outputs``; returns the sidecar dict."""
+def render_figure(fig_id: str, inputs: Mapping[str, str | Path], outputs: Mapping[str, str | Path],
+                  sidecar: str | Path, options: Mapping | None = None, *, config: Mapping | None = None,
+                  code_hash: str = "", dpi: int = VIDEO_DPI, log: str | Path | None = None) -> dict[str, Any]:
+    """Draw ``fig_id`` from named input files into ``outputs`` ({format: path}) and write its sidecar."""
+    from ..pipeline.io import logged
+
+    with logged(log):
+        return _render(fig_id, inputs, outputs, sidecar, options, config, code_hash, dpi)
+
+
+def _render(fig_id, inputs, outputs, sidecar, options, config, code_hash, dpi) -> dict[str, Any]:
     import matplotlib.pyplot as plt
 
-    from .. import __version__
     from ..pipeline.io import write_json
+    from ..pipeline.provenance import provenance_attrs
     from .style import save
 
-    if name not in FIGURES:
-        raise KeyError(f"unknown figure {name!r}; known: {sorted(FIGURES)}")
-    inputs = [Path(p) for p in inputs]
-    outputs = [Path(p) for p in outputs]
-    options = figure_options(name, config)
-    datasets = open_inputs(inputs)
-    result = FIGURES[name](datasets, options)
+    tic = time.perf_counter()
+    paths = {name: Path(p) for name, p in inputs.items()}
+    outs = {fmt: Path(p) for fmt, p in outputs.items()}
+    for path in outs.values():
+        path.parent.mkdir(parents=True, exist_ok=True)
+    datasets = open_inputs({k: p for k, p in paths.items() if p.suffix == ".nc"})
+    result = draw_figure(fig_id, datasets, options)
     try:
-        for out in outputs:
-            if out.suffix.lower() in (".gif", ".mp4"):
-                if result.animation is None:
-                    raise ValueError(f"{name} produces no animation but {out} was requested")
-                _save_animation(result, out)
-        save(result.fig, outputs, close=False)
+        for path in outs.values():
+            if path.suffix.lower() == ".gif":
+                _save_animation(result, path, dpi)
+        save(result.fig, [p for p in outs.values() if p.suffix.lower() != ".gif"], close=False)
     finally:
         plt.close(result.fig)
-    sidecar = {
-        "figure": name,
-        "inputs": [str(p) for p in inputs],
-        "outputs": [str(p) for p in outputs],
-        "options": options,
-        "undulate_version": __version__,
-        "input_provenance": [{k: ds.attrs[k] for k in _PROVENANCE_ATTRS if k in ds.attrs} for ds in datasets],
+    missing = [str(p) for p in outs.values() if not p.is_file() or p.stat().st_size == 0]
+    if missing:
+        raise RuntimeError(f"figure {fig_id}: nothing was written to {missing}")
+    summaries = {name: _summary(ds, paths[name]) for name, ds in datasets.items()}
+    sidecar_data: dict[str, Any] = {k: v for k, v in result.info.items()}
+    sidecar_data.update({
+        "figure": fig_id,
+        "outputs": {fmt: {"path": str(p), "bytes": p.stat().st_size} for fmt, p in outs.items()},
+        "inputs": summaries,
         "n_failed": int(result.n_failed),
-        **{k: v for k, v in result.info.items() if k != "n_failed"},
-    }
-    for out in outputs:
-        if out.suffix.lower() == ".json":
-            write_json(out, sidecar)
-    return sidecar
-
-
-from . import chapter3  # noqa: E402  (needs FigureResult defined above)
-
-#: figure name → function, e.g. ``FIGURES["fig3_5"]``
-FIGURES: dict[str, Callable] = {name: getattr(chapter3, name) for name in chapter3.__all__}
+        "n_failed_points": int(sum(int(s.get("n_failed", 0) or 0) for s in summaries.values())),
+        "n_missing_points": int(sum(int(s.get("n_missing", 0) or 0) for s in summaries.values())),
+        "code_hash": code_hash,
+        "options": dict(options or {}),
+        "provenance": provenance_attrs(config),
+        "render_time_s": round(time.perf_counter() - tic, 3),
+    })
+    write_json(sidecar, sidecar_data)
+    return sidecar_data

@@ -1,9 +1,9 @@
 """Chapter 3 figures: actuation (3.3B, 3.4B), showcase run (3.5–3.7, Video 3.1), convergence (3.8–3.10).
 
-Every function takes ``(datasets, config)`` — the already opened input datasets (in
-the order of the rule's inputs) and a dict of options — and returns a
+Every function takes ``(datasets, config)`` — the already opened input datasets by name
+(``showcase``, ``convergence``, as declared in undulate.pipeline.catalogue.chapter3) and a dict of options — and returns a
 :class:`~undulate.figures.FigureResult` (figure, optional animation, sidecar info).
-:func:`undulate.figures.make_figure` opens the inputs and writes the outputs.
+:func:`undulate.figures.render_figure` opens the inputs and writes the outputs.
 
 Input contract
 ==============
@@ -124,9 +124,7 @@ def fig3_4(datasets, config: dict) -> FigureResult:
 
 
 def _single(datasets) -> Any:
-    if len(datasets) != 1:
-        raise ValueError(f"expected exactly one single-run dataset, got {len(datasets)}")
-    return datasets[0]
+    return datasets["showcase"]
 
 
 def _clean_showcase(ds):
@@ -475,9 +473,7 @@ def _subset_iterate(ds, iterate: bool) -> tuple[np.ndarray, bool]:
 
 
 def _convergence(datasets, config: dict, iterate: bool) -> FigureResult:
-    if len(datasets) != 1:
-        raise ValueError(f"expected exactly one aggregated convergence dataset, got {len(datasets)}")
-    ds = datasets[0]
+    ds = datasets["convergence"]
     if "point" not in ds.dims:
         raise ValueError("convergence dataset must have a 'point' dimension")
     bounds = {**BOUNDS, **config.get("bounds", {})}
@@ -669,9 +665,7 @@ def _simulated_time(ds, config) -> np.ndarray:
 def fig3_9(datasets, config: dict) -> FigureResult:
     """Fig 3.9: (A) wall-clock runtime vs Δt (colour N, marker k, solid iterate / dashed not);
     (B) runtime per step T_run Δt / T_sim."""
-    if len(datasets) != 1:
-        raise ValueError(f"expected exactly one aggregated convergence dataset, got {len(datasets)}")
-    ds = datasets[0]
+    ds = datasets["convergence"]
     failed = conv.failed_mask(ds, variables=("wall_time_s",))
     dt = _coord(ds, "dt").astype(float)
     N = _coord(ds, "N").astype(int)

@@ -25,6 +25,12 @@ Layout of ``results/sweeps/<sweep>.nc`` for a grid sweep:
 
 For a single-point sweep (no axes, e.g. the showcase) the aggregate is that
 point's full dataset with the same provenance attributes added.
+
+Scalars come from the chunk manifests (each lists its points' status and scalars), so building
+the aggregate of a 1,891-point sweep reads a handful of JSON files, not 1,891 netCDF files, and
+never holds the fields of a big sweep in memory.  Fields are copied in only for sweeps that set
+``aggregate_fields`` (small example sweeps), one point file at a time.  The same grid layout
+serves the per-point wave kinematics (:func:`kinematics_dataset`).
 """
 
 from __future__ import annotations
@@ -35,12 +41,13 @@ import os
 from pathlib import Path
 from typing import Any, Mapping
 
-from .io import write_netcdf
+from .io import read_json, write_netcdf
 from .jobs import FAILED_STATUSES, SCALAR_KEYS, STATUS_CODES, STATUS_FLAG_MEANINGS, point_path
 from .provenance import provenance_attrs
 from .sweeps import AXIS_METADATA, Sweep
 
-__all__ = ["aggregate_sweep", "write_aggregate", "status_names", "SCALAR_META", "BOOKKEEPING"]
+__all__ = ["aggregate_sweep", "write_aggregate", "kinematics_dataset", "write_kinematics", "status_names",
+           "SCALAR_META", "BOOKKEEPING", "CorruptPointError"]
 
 #: scalars kept for failed points too (they describe the attempt, not the physics)
 BOOKKEEPING = frozenset({"wall_time_s", "retries", "t_reached", "dt_used", "N_used"})
@@ -88,16 +95,195 @@ def _sweep_attrs(sweep: Sweep, config: Mapping[str, Any] | None) -> dict[str, An
     return attrs
 
 
+class CorruptPointError(RuntimeError):
+    """A point file that an aggregate needs cannot be read; the message says how to recover."""
+
+
 def _open_point(path: Path) -> Any:
     import xarray as xr
 
-    with xr.open_dataset(path) as ds:
-        return ds.load()
+    try:
+        with xr.open_dataset(path) as ds:
+            return ds.load()
+    except Exception as exc:  # noqa: BLE001 - turn a low-level HDF error into a recoverable one
+        raise CorruptPointError(
+            f"cannot read the cached point {path} ({type(exc).__name__}: {str(exc)[:120]}); run "
+            f"`python -m undulate cache verify {path.parent.parent}` (or `snakemake check_cache`) to move bad "
+            f"files aside, then rerun: the point is simulated again") from None
 
 
-def aggregate_sweep(sweep: Sweep, results_dir: str | os.PathLike, config: Mapping[str, Any] | None = None) -> Any:
-    """The aggregated :class:`xarray.Dataset` of ``sweep`` (reads ``results_dir/points``)."""
+def _layout(sweep: Sweep):
+    """(dims, shape, {point id: cell index}) of the aggregate of ``sweep``."""
+    if sweep.layout == "points":
+        return ["point"], (len(sweep.points),), {p.point_id: (i,) for i, p in enumerate(sweep.points)}
+    dims = list(sweep.dims)
+    shape = tuple(len(sweep.coords[d]) for d in dims)
+    index = {d: {(type(v) is bool, v): i for i, v in enumerate(sweep.coords[d])} for d in dims}
+    cells = {p.point_id: tuple(index[d][(type(p.coords[d]) is bool, p.coords[d])] for d in dims)
+             for p in sweep.points}
+    return dims, shape, cells
+
+
+def _as_array(values: list) -> Any:
     import numpy as np
+
+    if all(isinstance(v, bool) for v in values):
+        return np.array(values, dtype=bool)
+    return np.array(values)
+
+
+def _coordinates(sweep: Sweep, dims: list[str], shape: tuple[int, ...], cells: dict, attrs: dict) -> dict:
+    """Sweep coordinates, plus varying non-axis parameters as coordinates (constant ones go to attrs)."""
+    import numpy as np
+    import xarray as xr
+
+    coords: dict[str, Any] = {}
+    if sweep.layout == "points":
+        coords["point"] = xr.Variable("point", np.arange(len(sweep.points)), attrs={"long_name": "sweep point index"})
+        for d in sweep.dims:
+            units, long_name = sweep.dim_meta.get(d, ("1", d))
+            coords[d] = xr.Variable("point", _as_array([p.coords[d] for p in sweep.points]),
+                                    attrs={"units": units, "long_name": long_name})
+        for g in sweep.grid_names:
+            coords[f"in_{g}"] = xr.Variable("point", np.array([g in p.grids for p in sweep.points]),
+                                            attrs={"long_name": f"point belongs to sub-grid {g!r}"})
+        if "reference" in sweep.grid_names:
+            coords["is_reference"] = coords["in_reference"].copy()
+            coords["is_reference"].attrs = {"long_name": "reference run (sub-grid 'reference')"}
+    else:
+        for d in dims:
+            units, long_name = sweep.dim_meta.get(d, ("1", d))
+            coords[d] = xr.Variable(d, _as_array(list(sweep.coords[d])), attrs={"units": units, "long_name": long_name})
+    resolved = [p.params.to_dict() for p in sweep.points]
+    for key in (resolved[0] if resolved else {}):
+        values = [r.get(key) for r in resolved]
+        if all(v == values[0] for v in values):
+            value = values[0]
+            attrs.setdefault(key, int(value) if isinstance(value, bool) else value)
+        elif key not in coords and all(isinstance(v, (int, float)) for v in values):
+            array = np.full(shape, np.nan)
+            for point, value in zip(sweep.points, values):
+                array[cells[point.point_id]] = float(value)
+            units, long_name = AXIS_METADATA.get(key.removeprefix("phys_"), ("1", key))
+            coords[key] = xr.Variable(dims, array, attrs={"units": units, "long_name": long_name})
+    return coords
+
+
+def grid_dataset(sweep: Sweep, records: Mapping[str, Mapping[str, Any]], meta: Mapping[str, tuple[str, str]],
+                 attrs: dict, keys: tuple[str, ...] = (), keep_failed: frozenset = frozenset()) -> Any:
+    """Scalars of ``records`` ({point id: {status, message, scalars}}) laid out over the sweep dims.
+
+    Points without a record are ``missing``; cells no sub-grid holds are ``absent``.  Scalars of
+    failed points are NaN except the ``keep_failed`` bookkeeping ones.
+    """
+    import numpy as np
+    import xarray as xr
+
+    dims, shape, cells = _layout(sweep)
+    status = np.full(shape, STATUS_CODES["absent"], dtype=np.int8)
+    message = np.full(shape, "", dtype=object)
+    pids = np.full(shape, "", dtype=object)
+    values: dict[str, np.ndarray] = {k: np.full(shape, np.nan) for k in keys}
+    for point in sweep.points:
+        cell = cells[point.point_id]
+        pids[cell] = point.point_id
+        record = records.get(point.point_id)
+        if record is None:
+            status[cell] = STATUS_CODES["missing"]
+            message[cell] = "no result"
+            continue
+        name = str(record.get("status", "failed"))
+        status[cell] = STATUS_CODES.get(name, STATUS_CODES["failed"])
+        message[cell] = str(record.get("message", ""))
+        failed = name in FAILED_STATUSES
+        for key, value in (record.get("scalars") or {}).items():
+            if key not in values:
+                values[key] = np.full(shape, np.nan)
+            if (not failed or key in keep_failed) and value is not None:
+                values[key][cell] = float(value)
+    coords = _coordinates(sweep, dims, shape, cells, attrs)
+    data = {k: xr.Variable(dims, v, attrs=dict(zip(("units", "long_name"), meta.get(k, ("1", k)))))
+            for k, v in values.items()}
+    data["status"] = xr.Variable(dims, status, attrs={
+        "long_name": "simulation status of the sweep point",
+        "flag_values": np.arange(len(STATUS_CODES), dtype=np.int8),
+        "flag_meanings": STATUS_FLAG_MEANINGS,
+    })
+    data["message"] = xr.Variable(dims, message.astype(str), attrs={"long_name": "failure message or notes"})
+    data["point_id"] = xr.Variable(dims, pids.astype(str), attrs={"long_name": "point identity (results/points/<id>.nc)"})
+    out = xr.Dataset(data, coords=coords)
+    in_sweep = status != STATUS_CODES["absent"]
+    attrs.update(
+        layout=sweep.layout,
+        n_points=int(in_sweep.sum()),
+        n_ok=int(np.isin(status, [STATUS_CODES["ok"], STATUS_CODES["retried"]]).sum()),
+        n_failed=int(np.isin(status, [STATUS_CODES[s] for s in FAILED_STATUSES]).sum()),
+        n_missing=int((status == STATUS_CODES["missing"]).sum()),
+    )
+    out.attrs = {k: (json.dumps(v) if not isinstance(v, (int, float, str)) else v) for k, v in attrs.items()}
+    return out
+
+
+def _records_from_manifests(manifests) -> dict[str, dict[str, Any]]:
+    records: dict[str, dict[str, Any]] = {}
+    for path in manifests:
+        records.update(read_json(path).get("records") or {})
+    return records
+
+
+def _records_from_points(sweep: Sweep, results_dir: Path) -> dict[str, dict[str, Any]]:
+    records = {}
+    for point in sweep.points:
+        path = point_path(results_dir, point.point_id)
+        if path.exists():
+            ds = _open_point(path)
+            records[point.point_id] = {
+                "status": str(ds.attrs.get("status", "failed")), "message": str(ds.attrs.get("message", "")),
+                "scalars": {k: float(v.values) for k, v in ds.data_vars.items() if not v.dims and v.dtype.kind == "f"}}
+    return records
+
+
+def _add_fields(out: Any, sweep: Sweep, results_dir: Path) -> Any:
+    """Copy the stored fields of every ok point into ``out`` (small sweeps only: one file at a time)."""
+    import numpy as np
+    import xarray as xr
+
+    dims, shape, cells = _layout(sweep)
+    fields: dict[str, np.ndarray] = {}
+    template: dict[str, Any] = {}
+    field_coords: dict[str, Any] = {}
+    for point in sweep.points:
+        path = point_path(results_dir, point.point_id)
+        if not path.exists():
+            continue
+        ds = _open_point(path)
+        if str(ds.attrs.get("status", "failed")) in FAILED_STATUSES:
+            continue
+        for key, var in ds.data_vars.items():
+            if not var.dims:
+                continue
+            if key not in fields:
+                template[key] = var
+                fields[key] = np.full(shape + var.shape, np.nan, dtype=np.float64)
+                for d in var.dims:
+                    if d in ds.coords and d not in field_coords:
+                        field_coords[d] = ds[d]
+            elif var.shape != template[key].shape:
+                raise ValueError(f"sweep {sweep.name}: field {key!r} of point {point.point_id} has shape "
+                                 f"{var.shape}, others {template[key].shape}; set s_report/fields_window")
+            fields[key][cells[point.point_id]] = var.values
+    data = {key: xr.Variable(dims + list(template[key].dims), values, attrs=dict(template[key].attrs))
+            for key, values in fields.items()}
+    return out.assign_coords({d: v.variable for d, v in field_coords.items()}).assign(data)
+
+
+def aggregate_sweep(sweep: Sweep, results_dir: str | os.PathLike, config: Mapping[str, Any] | None = None,
+                    manifests=None) -> Any:
+    """The aggregated :class:`xarray.Dataset` of ``sweep``.
+
+    Scalars come from the chunk ``manifests`` if given (the pipeline's way), else from the point
+    files in ``results_dir/points``.
+    """
     import xarray as xr
 
     results_dir = Path(results_dir)
@@ -121,140 +307,35 @@ def aggregate_sweep(sweep: Sweep, results_dir: str | os.PathLike, config: Mappin
                 ds[key].attrs.update(units=units, long_name=long_name)
         return ds
 
-    if sweep.layout == "points":
-        dims = ["point"]
-        shape: tuple[int, ...] = (len(sweep.points),)
-        cells = {p.point_id: (i,) for i, p in enumerate(sweep.points)}
-    else:
-        dims = list(sweep.dims)
-        shape = tuple(len(sweep.coords[d]) for d in dims)
-        index = {d: {(type(v) is bool, v): i for i, v in enumerate(sweep.coords[d])} for d in dims}
-        cells = {p.point_id: tuple(index[d][(type(p.coords[d]) is bool, p.coords[d])] for d in dims)
-                 for p in sweep.points}
-
-    status = np.full(shape, STATUS_CODES["absent"], dtype=np.int8)
-    message = np.full(shape, "", dtype=object)
-    pids = np.full(shape, "", dtype=object)
-    scalars: dict[str, np.ndarray] = {k: np.full(shape, np.nan) for k in SCALAR_KEYS}
-    scalar_attrs: dict[str, dict[str, Any]] = {k: {"units": u, "long_name": n} for k, (u, n) in SCALAR_META.items()}
-    meta_from_files: set[str] = set()
-    fields: dict[str, np.ndarray] = {}
-    field_template: dict[str, Any] = {}
-    field_coords: dict[str, Any] = {}
-
-    for point in sweep.points:
-        cell = cells[point.point_id]
-        pids[cell] = point.point_id
-        path = point_path(results_dir, point.point_id)
-        if not path.exists():
-            status[cell] = STATUS_CODES["missing"]
-            message[cell] = "no result file"
-            continue
-        ds = _open_point(path)
-        name = str(ds.attrs.get("status", "failed"))
-        status[cell] = STATUS_CODES.get(name, STATUS_CODES["failed"])
-        message[cell] = str(ds.attrs.get("message", ""))
-        failed = name in FAILED_STATUSES
-        for key, var in ds.data_vars.items():
-            if var.dims:
-                continue
-            if key not in scalars:
-                try:
-                    float(var.values)
-                except (TypeError, ValueError):
-                    continue
-                scalars[key] = np.full(shape, np.nan)
-            if "units" in var.attrs and key not in meta_from_files:
-                scalar_attrs[key] = {a: var.attrs[a] for a in ("units", "long_name") if a in var.attrs}
-                meta_from_files.add(key)
-            if not failed or key in BOOKKEEPING:
-                scalars[key][cell] = float(var.values)
-        if failed:
-            continue
-        for key, var in ds.data_vars.items():
-            if not var.dims:
-                continue
-            if key not in fields:
-                field_template[key] = var
-                fields[key] = np.full(shape + var.shape, np.nan)
-                for d in var.dims:
-                    if d in ds.coords and d not in field_coords:
-                        field_coords[d] = ds[d]
-            elif var.shape != field_template[key].shape:
-                raise ValueError(f"sweep {sweep.name}: field {key!r} of point {point.point_id} has shape "
-                                 f"{var.shape}, others {field_template[key].shape}; set s_report/fields_window")
-            fields[key][cell] = var.values
-
-    def _array(values: list) -> Any:
-        if all(isinstance(v, bool) for v in values):
-            return np.array(values, dtype=bool)
-        return np.array(values)
-
-    coords: dict[str, Any] = {}
-    if sweep.layout == "points":
-        coords["point"] = xr.Variable("point", np.arange(len(sweep.points)), attrs={"long_name": "sweep point index"})
-        for d in sweep.dims:
-            units, long_name = sweep.dim_meta.get(d, ("1", d))
-            coords[d] = xr.Variable("point", _array([p.coords[d] for p in sweep.points]),
-                                    attrs={"units": units, "long_name": long_name})
-        for g in sweep.grid_names:
-            coords[f"in_{g}"] = xr.Variable("point", np.array([g in p.grids for p in sweep.points]),
-                                            attrs={"long_name": f"point belongs to sub-grid {g!r}"})
-        if "reference" in sweep.grid_names:
-            coords["is_reference"] = coords["in_reference"].copy()
-            coords["is_reference"].attrs = {"long_name": "reference run (sub-grid 'reference')"}
-    else:
-        for d in dims:
-            units, long_name = sweep.dim_meta.get(d, ("1", d))
-            coords[d] = xr.Variable(d, _array(list(sweep.coords[d])), attrs={"units": units, "long_name": long_name})
-    for d, var in field_coords.items():
-        coords[d] = var.variable
-
-    # parameters: constant ones become global attrs, varying non-axis ones coordinates over dims
-    resolved = [p.params.to_dict() for p in sweep.points]
-    for key in (resolved[0] if resolved else {}):
-        values = [r.get(key) for r in resolved]
-        if all(v == values[0] for v in values):
-            value = values[0]
-            attrs.setdefault(key, int(value) if isinstance(value, bool) else value)
-        elif key not in coords and all(isinstance(v, (int, float)) for v in values):
-            array = np.full(shape, np.nan)
-            for point, value in zip(sweep.points, values):
-                array[cells[point.point_id]] = float(value)
-            units, long_name = AXIS_METADATA.get(key.removeprefix("phys_"), ("1", key))
-            coords[key] = xr.Variable(dims, array, attrs={"units": units, "long_name": long_name})
-
-    data = {k: xr.Variable(dims, v, attrs=scalar_attrs.get(k, {})) for k, v in scalars.items()}
-    data["status"] = xr.Variable(dims, status, attrs={
-        "long_name": "simulation status of the sweep point",
-        "flag_values": np.arange(len(STATUS_CODES), dtype=np.int8),
-        "flag_meanings": STATUS_FLAG_MEANINGS,
-    })
-    data["message"] = xr.Variable(dims, message.astype(str), attrs={"long_name": "failure message"})
-    data["point_id"] = xr.Variable(dims, pids.astype(str), attrs={"long_name": "point identity (results/points/<id>.nc)"})
-    for key, values in fields.items():
-        tmpl = field_template[key]
-        data[key] = xr.Variable(dims + list(tmpl.dims), values, attrs=dict(tmpl.attrs))
-    out = xr.Dataset(data, coords=coords)
-    in_sweep = status != STATUS_CODES["absent"]
-    attrs.update(
-        layout=sweep.layout,
-        n_points=int(in_sweep.sum()),
-        n_ok=int(np.isin(status, [STATUS_CODES["ok"], STATUS_CODES["retried"]]).sum()),
-        n_failed=int(np.isin(status, [STATUS_CODES[s] for s in FAILED_STATUSES]).sum()),
-        n_missing=int((status == STATUS_CODES["missing"]).sum()),
-    )
-    out.attrs = {k: (json.dumps(v) if not isinstance(v, (int, float, str)) else v) for k, v in attrs.items()}
+    records = _records_from_manifests(manifests) if manifests is not None else _records_from_points(sweep, results_dir)
+    out = grid_dataset(sweep, records, SCALAR_META, attrs, keys=SCALAR_KEYS, keep_failed=BOOKKEEPING)
+    if sweep.aggregate_fields:
+        out = _add_fields(out, sweep, results_dir)
     return out
 
 
 def write_aggregate(sweep: Sweep, results_dir: str | os.PathLike, target: str | os.PathLike,
-                    config: Mapping[str, Any] | None = None) -> Any:
+                    config: Mapping[str, Any] | None = None, manifests=None) -> Any:
     """Aggregate ``sweep`` and write it atomically to ``target``; returns the dataset."""
-    ds = aggregate_sweep(sweep, results_dir, config)
-    encoding = {}
-    for name in ("message", "point_id"):
-        if name in ds:
-            encoding[name] = {"dtype": str}
+    ds = aggregate_sweep(sweep, results_dir, config, manifests=manifests)
+    encoding = {name: {"dtype": str} for name in ("message", "point_id") if name in ds}
     write_netcdf(target, ds, encoding=encoding or None)
+    return ds
+
+
+def kinematics_dataset(sweep: Sweep, tables, meta: Mapping[str, tuple[str, str]],
+                       config: Mapping[str, Any] | None = None) -> Any:
+    """The per-point wave kinematics of ``sweep`` over its dims, from the chunk tables (JSON paths)."""
+    attrs = _sweep_attrs(sweep, config)
+    attrs["content"] = "per-point wave kinematics (undulate.analysis.waves.point_kinematics)"
+    records: dict[str, dict[str, Any]] = {}
+    for path in tables:
+        records.update(read_json(path).get("records") or {})
+    return grid_dataset(sweep, records, meta, attrs, keys=tuple(meta))
+
+
+def write_kinematics(sweep: Sweep, tables, target: str | os.PathLike, meta: Mapping[str, tuple[str, str]],
+                     config: Mapping[str, Any] | None = None) -> Any:
+    ds = kinematics_dataset(sweep, tables, meta, config)
+    write_netcdf(target, ds, encoding={name: {"dtype": str} for name in ("message", "point_id")})
     return ds

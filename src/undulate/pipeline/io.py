@@ -202,3 +202,33 @@ def remove_stale_parts(directory: str | os.PathLike) -> int:
             entry.unlink()
             removed += 1
     return removed
+
+
+@contextlib.contextmanager
+def logged(path: str | os.PathLike | None) -> Iterator[None]:
+    """Send the ``undulate`` loggers, stdout and stderr of a job to its log file (no-op for None)."""
+    if path is None:
+        yield
+        return
+    import logging
+    import sys
+
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    with open(path, "a", encoding="utf-8") as fh:
+        handler = logging.StreamHandler(fh)
+        handler.setFormatter(logging.Formatter("%(asctime)s %(levelname)s %(name)s: %(message)s"))
+        logger = logging.getLogger("undulate")
+        logger.addHandler(handler)
+        level = logger.level
+        logger.setLevel(logging.INFO)
+        try:
+            with contextlib.redirect_stdout(fh), contextlib.redirect_stderr(fh):
+                yield
+        except BaseException:
+            import traceback
+
+            traceback.print_exc(file=fh)
+            raise
+        finally:
+            logger.removeHandler(handler)
+            logger.setLevel(level)

@@ -9,10 +9,16 @@ exception raised while simulating one point) are written too, with NaN scalars
 and their status and message, so a sweep always completes and the aggregate
 knows which points are missing.
 
-The solver is ``undulate.solver.simulate_batch``; the environment variable
-``UNDULATE_SIMULATE_BATCH=module:function`` substitutes another callable with
-the same signature (used by the workflow tests to run the pipeline without the
-real solver, and handy for benchmarking the scheduling overhead).
+A cached file is *verified* before it is trusted: it must open, carry the point id it is
+named by, the current numerics version and parameters that hash to that id.  A file that
+fails (truncated by a full disk, empty, copied from another project) is moved aside to
+``results/quarantine/`` and the point is simulated again; the chunk log and manifest name it.
+
+The simulator is ``undulate.model.solver.simulate_batch`` unless the config key ``simulator``
+names another ``module:function`` with the same signature (the workflow tests use a fake).
+
+Stored fields are float32 with zlib compression and byte shuffling (docs/CHOICES.md, "Field
+storage": the kinematics agree with float64 fields to better than 1e-5 relative).
 """
 
 from __future__ import annotations
@@ -35,6 +41,8 @@ from ..model.results import SCALAR_KEYS as RESULT_SCALAR_KEYS
 from .sweeps import FieldSpec, Point, Sweep
 
 __all__ = [
+    "DEFAULT_SIMULATOR",
+    "verify_point_file",
     "STATUS_CODES",
     "STATUS_FLAG_MEANINGS",
     "SCALAR_KEYS",
@@ -81,14 +89,17 @@ def mark_recomputed(sweeps: Sequence[Sweep], pid: str, results_dir: str | os.Pat
     return removed
 
 
-def load_simulate_batch() -> Callable[[list[Parameters]], list[Any]]:
-    override = os.environ.get("UNDULATE_SIMULATE_BATCH")
-    if override:
-        module, _, attr = override.partition(":")
-        return getattr(importlib.import_module(module), attr or "simulate_batch")
-    from ..model.solver import simulate_batch  # type: ignore[import-not-found]
+DEFAULT_SIMULATOR = "undulate.model.solver:simulate_batch"
+#: float32 keeps ~7 significant digits, far below the 1e-3 accuracy of the default numerics
+FIELD_ENCODING = {"dtype": "float32", "zlib": True, "complevel": 4, "shuffle": True}
+#: tolerance when selecting time windows on the output grid (in periods)
+TIME_EPS = 1e-9
 
-    return simulate_batch
+
+def load_simulate_batch(simulator: str | None = None) -> Callable[[list[Parameters]], list[Any]]:
+    """The ``module:function`` named by ``simulator`` (default: the real solver)."""
+    module, _, attr = (simulator or DEFAULT_SIMULATOR).partition(":")
+    return getattr(importlib.import_module(module), attr or "simulate_batch")
 
 
 # --------------------------------------------------------------------------- point files
@@ -132,14 +143,25 @@ def _select_fields(ds: Any, spec: FieldSpec, params: Parameters) -> Any:
                            f"available: {sorted(field_vars)}")
         keep = [name for name in field_vars if name in wanted]
     ds = ds.drop_vars([name for name in field_vars if name not in keep])
-    if keep and spec.window == "last_period" and "t" in ds.dims:
+    if keep and "t" in ds.dims and spec.window != "all":
         t_end = float(ds["t"].values[-1])
-        ds = ds.sel(t=ds["t"] >= t_end - 1.0 - 1e-9 * max(1.0, t_end))
+        t_min = t_end - 1.0 if spec.window == "last_period" else float(spec.window)
+        ds = ds.sel(t=ds["t"] >= t_min - TIME_EPS * max(1.0, t_end))
+    if keep and spec.dt and "t" in ds.dims:
+        t = ds["t"].values
+        phase = (t - t[-1]) / spec.dt  # keep the last sample and every spec.dt before it
+        ds = ds.isel(t=np.flatnonzero(np.abs(phase - np.round(phase)) < 1e-6))
     if keep and spec.s_report and "s" in ds.dims and ds.sizes["s"] != spec.s_report:
         ds = ds.interp(s=np.linspace(0.0, 1.0, spec.s_report))
     if not keep:
         ds = ds.drop_dims(list(ds.dims))
     return ds
+
+
+def point_encoding(ds: Any) -> dict[str, dict[str, Any]]:
+    """netCDF encoding of a point file: fields float32 + zlib, scalars and coordinates as they are."""
+    return {name: dict(FIELD_ENCODING) for name, var in ds.data_vars.items()
+            if var.dims and var.dtype.kind == "f"}
 
 
 def _scalar_dataset(scalars: Mapping[str, Any]) -> Any:
@@ -198,31 +220,69 @@ def _point_dataset(point: Point, result: Any, spec: FieldSpec, error: str | None
     return ds
 
 
-def _cached_ok(path: Path, spec: FieldSpec, retry_failed: bool) -> bool:
-    """Whether ``path`` holds a usable result for a sweep with field spec ``spec``."""
-    if not path.exists():
-        return False
-    if not retry_failed and not spec.wanted:
-        return True  # cheap path: existence is enough
+def verify_point_file(path: Path, pid: str | None = None) -> tuple[bool, str, Any]:
+    """Check a cached point file; returns ``(good, reason, attrs)``.
+
+    Good means: it opens, its ``point_id`` attribute is its file name, it was written with the
+    current numerics version, and its stored parameters hash to that id.
+    """
     import xarray as xr
 
+    from ..model.parameters import parameters_from_dict
+    from .identity import point_id
+
+    pid = pid or path.stem
+    if not path.exists():
+        return False, "missing", None
+    if path.stat().st_size == 0:
+        return False, "empty file", None
     try:
         with xr.open_dataset(path) as ds:
-            status = str(ds.attrs.get("status", "failed"))
-            if status in FAILED_STATUSES:
-                return not retry_failed
-            if not spec.wanted:
-                return True
-            have = json.loads(ds.attrs.get("fields", "{}") or "{}")
-            if spec.variables == "all":
-                ok_vars = have.get("variables") == "all"
-            else:
-                ok_vars = set(spec.variables) <= {n for n, v in ds.data_vars.items() if v.dims}
-            ok_window = have.get("window") == "all" or have.get("window") == spec.window
-            ok_s = spec.s_report is None or have.get("s_report") == spec.s_report
-            return bool(ok_vars and ok_window and ok_s)
-    except (OSError, ValueError, KeyError):
-        return False  # unreadable: recompute (writes are atomic, so this is rare)
+            attrs = dict(ds.attrs)
+            scalars = {k: float(v.values) for k, v in ds.data_vars.items() if not v.dims and v.dtype.kind == "f"}
+            field_names = [k for k, v in ds.data_vars.items() if v.dims]
+    except Exception as exc:  # noqa: BLE001 - any read error means the file cannot be trusted
+        return False, f"unreadable ({type(exc).__name__}: {str(exc)[:120]})", None
+    if str(attrs.get("point_id", "")) != pid:
+        return False, f"holds point {attrs.get('point_id')!r}, not {pid!r}", attrs
+    if str(attrs.get("numerics_version", "")) != NUMERICS_VERSION:
+        return False, f"numerics version {attrs.get('numerics_version')!r} is not {NUMERICS_VERSION!r}", attrs
+    try:
+        stored = parameters_from_dict(attrs)
+    except Exception as exc:  # noqa: BLE001
+        return False, f"stored parameters invalid ({exc})", attrs
+    if point_id(stored) != pid:
+        return False, "stored parameters do not hash to the file's id", attrs
+    attrs["_scalars"] = scalars
+    attrs["_fields"] = field_names
+    return True, "ok", attrs
+
+
+def quarantine(results_dir: Path, path: Path) -> Path:
+    """Move a bad cached file aside (kept for inspection) so the point counts as missing."""
+    target_dir = results_dir / "quarantine"
+    target_dir.mkdir(parents=True, exist_ok=True)
+    target = target_dir / f"{path.name}.{datetime.now(timezone.utc).strftime('%Y%m%dT%H%M%S%f')}"
+    os.replace(path, target)
+    return target
+
+
+def _cached_ok(attrs: Mapping[str, Any], spec: FieldSpec, retry_failed: bool) -> bool:
+    """Whether a verified file (its ``attrs``) serves a sweep with field spec ``spec``."""
+    status = str(attrs.get("status", "failed"))
+    if status in FAILED_STATUSES:
+        return not retry_failed
+    if not spec.wanted:
+        return True
+    try:
+        have = json.loads(attrs.get("fields", "{}") or "{}")
+        stored = FieldSpec(variables=have.get("variables") if have.get("variables") == "all"
+                           else tuple(have.get("variables") or ()),
+                           window=have.get("window", "last_period"), s_report=have.get("s_report"),
+                           dt=have.get("dt"))
+    except (TypeError, ValueError):
+        return False
+    return stored.covers(spec)
 
 
 def run_points(
@@ -234,6 +294,7 @@ def run_points(
     retry_failed: bool = False,
     force: bool = False,
     batch_size: int = 64,
+    simulator: str | None = None,
 ) -> dict[str, Any]:
     """Simulate the points without a usable cached file; write one file per point.
 
@@ -245,15 +306,27 @@ def run_points(
     remove_stale_parts(results_dir / "points")
     todo: list[Point] = []
     cached: list[str] = []
+    quarantined: dict[str, str] = {}
+    records: dict[str, dict[str, Any]] = {}
     for point in points:
-        if not force and _cached_ok(point_path(results_dir, point.point_id), spec, retry_failed):
+        path = point_path(results_dir, point.point_id)
+        if force or not path.exists():
+            todo.append(point)
+            continue
+        good, reason, attrs = verify_point_file(path, point.point_id)
+        if not good:
+            moved = quarantine(results_dir, path)
+            quarantined[point.point_id] = f"{path.name}: {reason}; moved to {moved}"
+            log.warning("cached point %s is bad (%s); moved to %s and simulated again", path, reason, moved)
+            todo.append(point)
+        elif _cached_ok(attrs, spec, retry_failed):
             cached.append(point.point_id)
+            records[point.point_id] = _record(attrs)
         else:
             todo.append(point)
-    statuses: dict[str, str] = {}
     sim_time = 0.0
     if todo:
-        simulate = simulate_batch or load_simulate_batch()
+        simulate = simulate_batch or load_simulate_batch(simulator)
         for start in range(0, len(todo), max(1, batch_size)):
             batch = todo[start:start + max(1, batch_size)]
             tic = time.perf_counter()
@@ -277,25 +350,25 @@ def run_points(
             sim_time += time.perf_counter() - tic
             for point, result, error in zip(batch, results, errors):
                 ds = _point_dataset(point, result, spec, error)
-                write_netcdf(point_path(results_dir, point.point_id), ds)
-                statuses[point.point_id] = ds.attrs["status"]
-    for pid in cached:
-        statuses[pid] = _read_status(point_path(results_dir, pid))
-    ordered = {p.point_id: statuses[p.point_id] for p in points}
-    return {"points": ordered, "simulated": [p.point_id for p in todo], "cached": cached, "sim_time_s": sim_time}
+                write_netcdf(point_path(results_dir, point.point_id), ds, encoding=point_encoding(ds))
+                records[point.point_id] = _record({**ds.attrs, "_scalars": {
+                    k: float(v.values) for k, v in ds.data_vars.items() if not v.dims and v.dtype.kind == "f"}})
+    ordered = {p.point_id: records[p.point_id]["status"] for p in points}
+    return {"points": ordered, "records": {p.point_id: records[p.point_id] for p in points},
+            "simulated": [p.point_id for p in todo], "cached": cached, "quarantined": quarantined,
+            "sim_time_s": sim_time}
+
+
+def _record(attrs: Mapping[str, Any]) -> dict[str, Any]:
+    """What the chunk manifest keeps of a point: status, message and its scalars (for the aggregate)."""
+    scalars = {k: (None if not math.isfinite(v) else v) for k, v in (attrs.get("_scalars") or {}).items()}
+    return {"status": str(attrs.get("status", "failed")), "message": str(attrs.get("message", "")), "scalars": scalars}
 
 
 def _describe(exc: BaseException) -> str:
     tb = traceback.extract_tb(exc.__traceback__)
     where = f" at {tb[-1].filename}:{tb[-1].lineno}" if tb else ""
     return f"{type(exc).__name__}: {exc}{where}"
-
-
-def _read_status(path: Path) -> str:
-    import xarray as xr
-
-    with xr.open_dataset(path) as ds:
-        return str(ds.attrs.get("status", "failed"))
 
 
 def run_chunk(
@@ -308,6 +381,7 @@ def run_chunk(
     retry_failed: bool = False,
     batch_size: int = 64,
     log_file: str | os.PathLike | None = None,
+    simulator: str | None = None,
 ) -> dict[str, Any]:
     """Run chunk ``chunk`` of ``sweep`` and write its manifest (the Snakemake output).
 
@@ -318,12 +392,12 @@ def run_chunk(
     ids = sweep.chunk_ids(chunk)
     points = [sweep.point(pid) for pid in ids]
     outcome = run_points(points, results_dir, sweep.fields, simulate_batch=simulate_batch,
-                         retry_failed=retry_failed, batch_size=batch_size)
+                         retry_failed=retry_failed, batch_size=batch_size, simulator=simulator)
     statuses = outcome["points"]
     counts = {key: sum(1 for s in statuses.values() if s == key) for key in ("ok", "retried", "diverged", "failed")}
     elapsed = time.perf_counter() - tic
     line = (f"sweep {sweep.name} chunk {chunk}: {len(ids)} points, {len(outcome['simulated'])} simulated, "
-            f"{len(outcome['cached'])} cached; ok {counts['ok']}, retried {counts['retried']}, "
+            f"{len(outcome['cached'])} cached, {len(outcome['quarantined'])} bad cached files replaced; ok {counts['ok']}, retried {counts['retried']}, "
             f"failed {counts['diverged'] + counts['failed']} (diverged {counts['diverged']}); "
             f"simulation {outcome['sim_time_s']:.2f} s of {elapsed:.2f} s")
     log.info(line)
@@ -332,15 +406,19 @@ def run_chunk(
         Path(log_file).parent.mkdir(parents=True, exist_ok=True)
         with open(log_file, "a", encoding="utf-8") as fh:
             fh.write(line + "\n")
+            for pid, why in outcome["quarantined"].items():
+                fh.write(f"  bad cached file of point {pid} {sweep.point(pid).coords}: {why}\n")
             for pid, status in statuses.items():
                 if status in FAILED_STATUSES:
-                    fh.write(f"  failed point {pid} {sweep.point(pid).coords}: {_read_message(Path(results_dir), pid)}\n")
+                    fh.write(f"  failed point {pid} {sweep.point(pid).coords}: {outcome['records'][pid]['message']}\n")
     manifest = {
         "sweep": sweep.name,
         "chunk": chunk,
         "n_points": len(ids),
         "points": statuses,
+        "records": outcome["records"],
         "simulated": outcome["simulated"],
+        "quarantined": outcome["quarantined"],
         "counts": counts,
         "n_failed": counts["diverged"] + counts["failed"],
         "sim_time_s": outcome["sim_time_s"],
@@ -351,78 +429,3 @@ def run_chunk(
     }
     write_json(marker or chunk_marker_path(results_dir, sweep.name, chunk), manifest)
     return manifest
-
-
-def _read_message(results_dir: Path, pid: str) -> str:
-    import xarray as xr
-
-    with xr.open_dataset(point_path(results_dir, pid)) as ds:
-        return str(ds.attrs.get("message", ""))
-
-
-# --------------------------------------------------------------------------- figure jobs
-
-
-def _input_summary(path: str) -> dict[str, Any]:
-    import xarray as xr
-
-    info: dict[str, Any] = {"path": str(path)}
-    if str(path).endswith(".nc") and Path(path).exists():
-        with xr.open_dataset(path) as ds:
-            for key in ("sweep", "n_points", "n_ok", "n_failed", "n_missing", "sweep_config_hash",
-                        "config_hash", "git_commit", "numerics_version", "undulate_version", "created"):
-                if key in ds.attrs:
-                    value = ds.attrs[key]
-                    info[key] = value.item() if hasattr(value, "item") else value
-    return info
-
-
-def run_figure(
-    name: str,
-    inputs: Mapping[str, str],
-    outputs: Mapping[str, str],
-    config: Mapping[str, Any],
-    *,
-    sidecar: str | os.PathLike,
-    code_hash: str = "",
-    make_figure: Callable[..., Any] | None = None,
-) -> dict[str, Any]:
-    """Draw figure ``name`` through ``undulate.figures.make_figure`` and write its JSON sidecar.
-
-    ``inputs`` maps names (sweep names) to aggregated netCDF paths and is passed
-    on as a list in that order; ``outputs`` maps formats (``pdf``, ``png``, ``gif``)
-    to paths.  ``make_figure(name, inputs, outputs, config)`` draws the images and
-    returns a dict of facts (fitted slopes, its own ``n_failed`` …); the sidecar
-    written here holds that dict plus, per input, the sweep's point counts
-    (``n_points``, ``n_failed``, ``n_missing``) and provenance, the total
-    ``n_failed_points`` over the inputs, the code fingerprint and our provenance.
-    Every output must exist and be non-empty.
-    """
-    from .provenance import provenance_attrs
-
-    if make_figure is None:
-        from ..figures import make_figure  # type: ignore[no-redef]
-    tic = time.perf_counter()
-    for path in outputs.values():
-        Path(path).parent.mkdir(parents=True, exist_ok=True)
-    info = make_figure(name, [str(p) for p in inputs.values()], [str(p) for p in outputs.values()], dict(config))
-    missing = [p for p in outputs.values() if not Path(p).is_file() or Path(p).stat().st_size == 0]
-    if missing:
-        raise RuntimeError(f"figure {name}: make_figure did not write {missing}")
-    summaries = {key: _input_summary(path) for key, path in inputs.items()}
-    data: dict[str, Any] = dict(info) if isinstance(info, Mapping) else {}
-    data.update({
-        "figure": name,
-        "outputs": {fmt: {"path": str(p), "bytes": Path(p).stat().st_size} for fmt, p in outputs.items()},
-        "input_sweeps": summaries,
-        "n_failed_points": int(sum(int(s.get("n_failed", 0) or 0) for s in summaries.values())),
-        "n_missing_points": int(sum(int(s.get("n_missing", 0) or 0) for s in summaries.values())),
-        "code_hash": code_hash,
-        "options": dict((config.get("figures") or {}).get(name) or {}),
-        "provenance": provenance_attrs(config),
-        "render_time_s": round(time.perf_counter() - tic, 3),
-    })
-    data.setdefault("n_failed", data["n_failed_points"])
-    data.pop("config", None)  # the full config is large; its hash is in provenance
-    write_json(sidecar, data)
-    return data

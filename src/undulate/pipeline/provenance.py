@@ -1,21 +1,16 @@
 """Provenance for pipeline outputs and the code fingerprints that decide figure reruns.
 
-:func:`figure_code_hash` fingerprints the source that draws one figure without
-importing it (``ast`` only, so it is cheap at DAG-build time and independent of
-file modification times).  The figure rules pass it as a Snakemake ``params``
-entry: editing the function that draws ``fig3_5`` (or a helper it calls, a
-module it imports, or ``style.py``) changes only that figure's fingerprint and
-reruns only that figure; simulations never depend on it.
+:func:`code_hash` fingerprints the source behind one ``"module:function"`` target without
+importing it (``ast`` only, so it is cheap at DAG-build time and independent of file
+modification times).  The workflow passes it as a ``params`` entry of every analysis, kinematics
+and figure rule: editing the function that draws ``fig3_5`` (or a helper it calls, a module it
+imports, or the style) changes only that figure's fingerprint and reruns only that figure;
+editing an analysis function reruns its analysis and, through their inputs, the figures that use
+it; simulations depend on neither.
 
-How a figure's code is found in ``undulate/figures/*.py`` (first match wins per file):
-a top-level function named ``<name>``, ``plot_<name>`` or ``make_<name>``; a
-function decorated with a call that has the string ``"<name>"`` as an argument;
-or a module-level dict literal mapping ``"<name>"`` to a function name.  The
-fingerprint covers those functions, the top-level functions and classes they
-reference (transitively), every top-level non-function statement of their module
-(imports, constants), the whole source of the ``undulate`` modules that module
-imports (transitively) and ``style.py``.  If no file names the figure, every file
-of ``undulate/figures`` is included (conservative).
+The fingerprint covers the function, the top-level functions and classes it refers to
+(transitively), every top-level non-function statement of its module (imports, constants), and
+the whole source of every ``undulate`` module that module imports, transitively.
 """
 
 from __future__ import annotations
@@ -32,7 +27,7 @@ from typing import Any, Mapping
 from .. import __version__
 from ..model.parameters import NUMERICS_VERSION
 
-__all__ = ["git_commit", "config_hash", "provenance_attrs", "figure_code_hash", "figure_sources"]
+__all__ = ["git_commit", "config_hash", "provenance_attrs", "code_hash", "code_sources"]
 
 PACKAGE_DIR = Path(__file__).resolve().parents[1]
 
@@ -40,9 +35,6 @@ PACKAGE_DIR = Path(__file__).resolve().parents[1]
 @functools.lru_cache(maxsize=None)
 def git_commit() -> str:
     """HEAD of the repository holding this package (``-dirty`` if tracked files changed), or 'unknown'."""
-    env = os.environ.get("UNDULATE_GIT_COMMIT")
-    if env:
-        return env
     try:
         head = subprocess.run(["git", "-C", str(PACKAGE_DIR), "rev-parse", "HEAD"], capture_output=True,
                               text=True, timeout=10, check=True).stdout.strip()
@@ -55,7 +47,7 @@ def git_commit() -> str:
 
 def config_hash(config: Mapping[str, Any]) -> str:
     """Hash of the configuration without where results go (``results_dir``)."""
-    from .sweeps import config_hash as _hash
+    from .identity import config_hash as _hash
 
     return _hash({k: v for k, v in config.items() if k != "results_dir"})
 
@@ -134,87 +126,53 @@ def _roots(tree: ast.Module, name: str) -> set[str]:
     return roots
 
 
-def figure_sources(name: str) -> list[tuple[str, str]]:
-    """(label, source text) pairs that determine figure ``name`` (see module doc)."""
+def code_sources(target: str) -> list[tuple[str, str]]:
+    """(label, source) pairs that determine what ``"module:function"`` computes (see module doc)."""
+    module, _, name = target.partition(":")
+    files = _module_file(module)
+    if not files:
+        raise KeyError(f"no source file for module {module!r} of {target!r}")
+    path = files[0]
+    text = path.read_text(encoding="utf-8")
+    tree = ast.parse(text)
+    label = str(path.relative_to(PACKAGE_DIR))
+    defs = {n.name: n for n in tree.body if isinstance(n, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef))}
+    if name and name not in defs:
+        raise KeyError(f"{target!r}: module {module} has no top-level function {name!r}")
     out: list[tuple[str, str]] = []
-    style = PACKAGE_DIR / "figures" / "style.py"
-    if style.is_file():
-        out.append(("style.py", style.read_text(encoding="utf-8")))
-    fig_dir = PACKAGE_DIR / "figures"
-    files = sorted(fig_dir.glob("*.py")) if fig_dir.is_dir() else []
-    matched = False
-    matched_files: set[Path] = set()
-    modules: set[str] = set()
-    for path in files:
-        text = path.read_text(encoding="utf-8")
-        try:
-            tree = ast.parse(text)
-        except SyntaxError:
-            out.append((str(path.relative_to(PACKAGE_DIR)), text))
+    todo, seen = [name] if name else list(defs), set()
+    while todo:  # the function and the top-level functions/classes it refers to, transitively
+        current = todo.pop()
+        if current in seen or current not in defs:
             continue
-        roots = _roots(tree, name)
-        if not roots:
-            continue
-        matched = True
-        matched_files.add(path)
-        defs = {n.name: n for n in tree.body if isinstance(n, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef))}
-        todo, seen = list(roots), set()
-        while todo:
-            current = todo.pop()
-            if current in seen or current not in defs:
-                continue
-            seen.add(current)
-            for sub in ast.walk(defs[current]):
-                if isinstance(sub, ast.Name) and sub.id in defs and sub.id not in seen:
-                    todo.append(sub.id)
-        label = str(path.relative_to(PACKAGE_DIR))
-        for def_name in sorted(seen):
-            out.append((f"{label}:{def_name}", ast.get_source_segment(text, defs[def_name]) or ""))
-        for node in tree.body:
-            if not isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)):
-                out.append((f"{label}:<module>", ast.get_source_segment(text, node) or ""))
-        module, is_pkg = _module_name(path)
-        modules |= _imports(tree, module, is_pkg)
-    if not matched:
-        out.extend((str(p.relative_to(PACKAGE_DIR)), p.read_text(encoding="utf-8")) for p in files)
-        for path in files:
-            try:
-                module, is_pkg = _module_name(path)
-                modules |= _imports(ast.parse(path.read_text(encoding="utf-8")), module, is_pkg)
-            except SyntaxError:
-                pass
-    # transitive closure over imported undulate modules, whole files.  Other figure modules are
-    # followed only if a matched module imports them itself: figures/__init__.py imports every
-    # figure module (its registry), and following that would make every figure depend on all.
-    def _is_figure_module(path: Path) -> bool:
-        return path.parent == fig_dir and path.name != "__init__.py"
-
-    direct = {p for m in modules for p in _module_file(m) if _is_figure_module(p) and p not in matched_files}
-    done: set[Path] = set()
-    pending = sorted(modules)
+        seen.add(current)
+        todo.extend(sub.id for sub in ast.walk(defs[current]) if isinstance(sub, ast.Name) and sub.id in defs)
+    out.extend((f"{label}:{d}", ast.get_source_segment(text, defs[d]) or "") for d in sorted(seen))
+    out.extend((f"{label}:<module>", ast.get_source_segment(text, node) or "")
+               for node in tree.body if not isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)))
+    # every undulate module it imports, transitively, as whole files
+    done: set[Path] = {path}
+    mod_name, is_pkg = _module_name(path)
+    pending = sorted(_imports(tree, mod_name, is_pkg))
     while pending:
-        module = pending.pop()
-        for path in _module_file(module):
-            if path in done or (_is_figure_module(path) and (path not in direct or not matched)):
+        for sub_path in _module_file(pending.pop()):
+            if sub_path in done:
                 continue
-            done.add(path)
-            text = path.read_text(encoding="utf-8")
-            try:
-                sub_mod, is_pkg = _module_name(path)
-                pending.extend(sorted(_imports(ast.parse(text), sub_mod, is_pkg) - set(pending)))
-            except SyntaxError:
-                pass
-    for path in sorted(done):
-        out.append((str(path.relative_to(PACKAGE_DIR)), path.read_text(encoding="utf-8")))
+            done.add(sub_path)
+            sub_text = sub_path.read_text(encoding="utf-8")
+            out.append((str(sub_path.relative_to(PACKAGE_DIR)), sub_text))
+            sub_mod, sub_pkg = _module_name(sub_path)
+            pending.extend(sorted(_imports(ast.parse(sub_text), sub_mod, sub_pkg)))
     return out
 
 
-def figure_code_hash(name: str) -> str:
-    """16-hex fingerprint of the code that draws figure ``name``."""
+def code_hash(*targets: str) -> str:
+    """16-hex fingerprint of the code behind one or more ``"module:function"`` targets."""
     digest = hashlib.sha256()
-    for label, text in figure_sources(name):
-        digest.update(label.encode())
-        digest.update(b"\0")
-        digest.update(text.encode())
-        digest.update(b"\0")
+    for target in targets:
+        for label, text in code_sources(target):
+            digest.update(label.encode())
+            digest.update(b"\0")
+            digest.update(text.encode())
+            digest.update(b"\0")
     return digest.hexdigest()[:16]

@@ -42,31 +42,22 @@ A *sweep* (one entry of ``config["sweeps"]``) declares
 ``chunk_size``, ``n_chunks``, ``dims``, ``attrs``, ``long_name``, ``resources``
     scheduling and metadata (see below and docs in config/config.yaml).
 
-Identity: a point's id is the first 16 hex digits of the sha256 of the canonical
-JSON of ``{"numerics_version": NUMERICS_VERSION, "params": Parameters.to_dict()}``
-(floats rounded to 12 significant digits, keys sorted).  It depends only on the
-fully resolved parameters, not on the sweep, axis or order that produced them, so
-refining a grid reuses every old point and a numerics bump invalidates all.
+Identity (:mod:`undulate.pipeline.identity`) and chunking (:mod:`undulate.pipeline.chunking`)
+have their own modules.
 
-Chunking: points are assigned to ``n_chunks`` buckets by ``int(id, 16) % n_chunks``
-with ``n_chunks`` a power of two, ``2**ceil(log2(n_points / chunk_size))``.  A
-point's bucket therefore depends only on its id and on ``n_chunks``; extending a
-grid by less than a factor two keeps every old point in its bucket, and only the
-buckets that receive new points change (and re-run, simulating only the new
-points, since finished points are cached per point).  Only non-empty buckets
-become jobs.
+Size: a sweep's point count is the product of its axis lengths, checked *before* expansion;
+above ``max_points`` (top-level config key, default :data:`DEFAULT_MAX_POINTS`, or per sweep)
+the sweep is refused at once, naming the axes and the count.
 
-This module uses only the standard library (it runs while Snakemake parses the
-workflow, once per job process).
+This module needs only the standard library and the model's parameters (it runs while
+Snakemake parses the workflow).
 """
 
 from __future__ import annotations
 
 import dataclasses
 import functools
-import hashlib
 import itertools
-import json
 import math
 from dataclasses import dataclass, field
 from typing import Any, Callable, Iterable, Mapping, Sequence
@@ -80,6 +71,8 @@ from ..model.parameters import (
     make_parameters,
     parameter_names,
 )
+from .chunking import chunk_buckets, default_n_chunks
+from .identity import FLOAT_DIGITS, canonical_json, config_hash, point_id, round_float
 
 __all__ = [
     "SweepError",
@@ -100,8 +93,8 @@ __all__ = [
 ]
 
 DEFAULT_CHUNK_SIZE = 20
-ID_LENGTH = 16
-FLOAT_DIGITS = 12
+#: refuse sweeps larger than this (the thesis's largest, S4, has 7,200 points)
+DEFAULT_MAX_POINTS = 50_000
 
 #: (units, long_name) of every parameter that may be a sweep axis.
 AXIS_METADATA: dict[str, tuple[str, str]] = {
@@ -139,6 +132,7 @@ _AXIS_KEYS = set(_RANGE_KINDS) | {"name", "param", "paired", "units", "long_name
 _SWEEP_KEYS = {
     "preset", "fixed", "axes", "grids", "derived", "fields", "fields_window", "s_report",
     "chunk_size", "n_chunks", "dims", "attrs", "long_name", "description", "resources", "layout",
+    "fields_dt", "kinematics", "aggregate_fields", "max_points",
 }
 _GRID_KEYS = {"name", "preset", "fixed", "axes", "derived"}
 
@@ -174,6 +168,15 @@ def register_derived(name: str) -> Callable[[DerivedRule], DerivedRule]:
     return decorator
 
 
+@register_derived("table_lookup")
+def table_lookup(point: Mapping[str, Any], key: str, table: Mapping[str, Mapping[str, Any]]) -> Mapping[str, Any]:
+    """Parameters listed per value of coordinate ``key`` (the points of a dependent sweep)."""
+    value = str(point.get(key))
+    if value not in table:
+        raise ValueError(f"table_lookup: no entry for {key} = {value!r}; entries: {sorted(table)}")
+    return dict(table[value])
+
+
 def derived_rules() -> dict[str, DerivedRule]:
     return dict(_DERIVED)
 
@@ -190,90 +193,6 @@ def _lookup_rule(name: str, key: str) -> DerivedRule:
         except (ImportError, AttributeError) as exc:
             raise SweepError(key, f"cannot import derived rule {name!r}: {exc}") from None
     raise SweepError(key, f"unknown derived rule {name!r}; registered: {sorted(_DERIVED)}")
-
-
-def _get(point: Mapping[str, Any], name: str, rule: str) -> Any:
-    if name not in point:
-        raise SweepError(f"derived.{rule}", f"the point has no value for {name!r} (available: {sorted(point)})")
-    return point[name]
-
-
-@register_derived("frequency_diagonal")
-def frequency_diagonal(point: Mapping[str, Any], a_c: float, b_c: float, x: str = "x") -> dict[str, float]:
-    """Move along the frequency diagonal: (a, b) = (a_c, b_c)·x (a and b are both ∝ f)."""
-    value = float(_get(point, x, "frequency_diagonal"))
-    return {"a": a_c * value, "b": b_c * value}
-
-
-@register_derived("frequency_adaptation")
-def frequency_adaptation(point: Mapping[str, Any], a0: float, b0: float, theta: float = 2.0, alpha: float = 3.0,
-                         f_min: float = 0.1, adapt: bool = True, mu_rel: str = "mu_rel") -> dict[str, float]:
-    """Generic swimmer in a fluid µ = µ0·mu_rel with an adapted frequency (thesis §5.3.1, Fig 5.4).
-
-    f/f0 = f_min + (1 − f_min)/(1 + exp(α (log10(µ/µ0) − θ))), and since a ∝ µ f, b ∝ f:
-    (a, b) = (a0 (µ/µ0)(f/f0), b0 f/f0).  ``adapt: false`` keeps f = f0 (the fixed-frequency path).
-    FIGURES.md E26 lists the (a0, b0, θ, α) variants of the caption and the code.
-    """
-    ratio = float(_get(point, mu_rel, "frequency_adaptation"))
-    if not ratio > 0:
-        raise SweepError("derived.frequency_adaptation", f"{mu_rel} must be > 0, got {ratio!r}")
-    f_rel = f_min + (1.0 - f_min) / (1.0 + math.exp(alpha * (math.log10(ratio) - theta))) if adapt else 1.0
-    return {"a": a0 * ratio * f_rel, "b": b0 * f_rel}
-
-
-@register_derived("fang_yen_gait")
-def fang_yen_gait(point: Mapping[str, Any], mu: str = "mu", set: Sequence[str] = ("f", "lam0", "A0")) -> dict[str, float]:
-    """f, lam0, A0 of C. elegans at viscosity µ (Pa s) from the Fang-Yen sigmoid fits of log10 µ.
-
-    Hook only: the fits live in ``undulate.analysis.fang_yen``, which must provide
-    ``gait_at_viscosity(mu: float) -> {"f": Hz, "lam0": L0 units, "A0": 1/L0 units}``.
-    """
-    viscosity = float(_get(point, mu, "fang_yen_gait"))
-    try:
-        from ..analysis.fang_yen import gait_at_viscosity  # type: ignore[import-not-found]
-    except ImportError as exc:
-        raise SweepError("derived.fang_yen_gait", "needs undulate.analysis.fang_yen.gait_at_viscosity, "
-                                                  f"which is not available ({exc})") from None
-    gait = gait_at_viscosity(viscosity)
-    return {key: float(gait[key]) for key in set}
-
-
-# --------------------------------------------------------------------------- identity
-
-
-def _canonical(value: Any) -> Any:
-    if isinstance(value, bool) or value is None or isinstance(value, str):
-        return value
-    if isinstance(value, int):
-        return value
-    if isinstance(value, float):
-        if not math.isfinite(value):
-            return repr(value)
-        rounded = float(f"{value:.{FLOAT_DIGITS}g}")
-        return 0.0 if rounded == 0 else rounded
-    if isinstance(value, Mapping):
-        return {str(k): _canonical(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_canonical(v) for v in value]
-    if hasattr(value, "item"):  # numpy scalar
-        return _canonical(value.item())
-    raise TypeError(f"cannot canonicalise {type(value).__name__}")
-
-
-def canonical_json(value: Any) -> str:
-    """Key-sorted, whitespace-free JSON with floats rounded to 12 significant digits."""
-    return json.dumps(_canonical(value), sort_keys=True, separators=(",", ":"))
-
-
-def point_id(params: Parameters, numerics_version: str | None = None) -> str:
-    """Stable 16-hex-digit identity of a fully resolved parameter set (and the numerics version)."""
-    version = NUMERICS_VERSION if numerics_version is None else numerics_version
-    payload = canonical_json({"numerics_version": version, "params": params.to_dict()})
-    return hashlib.sha256(payload.encode()).hexdigest()[:ID_LENGTH]
-
-
-def config_hash(value: Any) -> str:
-    return hashlib.sha256(canonical_json(value).encode()).hexdigest()[:ID_LENGTH]
 
 
 # --------------------------------------------------------------------------- data classes
@@ -300,9 +219,17 @@ class Axis:
 
 @dataclass(frozen=True)
 class FieldSpec:
+    """Which fields a point file keeps, over which window and at which resolution.
+
+    ``window`` is ``"last_period"``, ``"all"`` or a number t_min (keep t ≥ t_min); ``dt``
+    sub-samples the stored times (None: every output sample); ``s_report`` resamples s.
+    Stored fields are float32 with zlib compression (see docs/CHOICES.md, "Field storage").
+    """
+
     variables: tuple[str, ...] | str = ()  # () = none, "all", or names
-    window: str = "last_period"
+    window: str | float = "last_period"
     s_report: int | None = None
+    dt: float | None = None
 
     @property
     def wanted(self) -> bool:
@@ -310,7 +237,30 @@ class FieldSpec:
 
     def to_dict(self) -> dict[str, Any]:
         return {"variables": self.variables if isinstance(self.variables, str) else list(self.variables),
-                "window": self.window, "s_report": self.s_report}
+                "window": self.window, "s_report": self.s_report, "dt": self.dt}
+
+    def covers(self, other: "FieldSpec") -> bool:
+        """Whether a file stored with this spec holds everything ``other`` asks for."""
+        if not other.wanted:
+            return True
+        if self.variables != "all" and (other.variables == "all" or not set(other.variables) <= set(self.variables)):
+            return False
+        return (_window_start(self.window) <= _window_start(other.window) and self.s_report in (None, other.s_report)
+                and (self.dt is None or (other.dt is not None and _multiple(other.dt, self.dt))))
+
+
+def _window_start(window: str | float) -> float:
+    """t_min of a window relative to the run: 'all' = 0, a number = itself, 'last_period' = +inf-ish."""
+    if window == "all":
+        return 0.0
+    if window == "last_period":
+        return math.inf
+    return float(window)
+
+
+def _multiple(coarse: float, fine: float) -> bool:
+    ratio = coarse / fine
+    return abs(ratio - round(ratio)) < 1e-6
 
 
 @dataclass(frozen=True)
@@ -338,6 +288,8 @@ class Sweep:
     long_name: str = ""
     layout: str = "grid"
     grid_names: tuple[str, ...] = ()
+    kinematics: dict[str, Any] | None = None  # options of the per-point wave kinematics; None = not analysed
+    aggregate_fields: bool = False  # copy stored fields into the aggregate (small sweeps only)
     _by_id: dict[str, Point] = field(default_factory=dict, repr=False, compare=False)
 
     def __post_init__(self) -> None:
@@ -375,27 +327,10 @@ class Sweep:
         return list(self._chunks)
 
 
-def chunk_buckets(ids: Sequence[str], n_chunks: int) -> dict[str, list[str]]:
-    width = max(3, len(str(n_chunks - 1)))
-    buckets: dict[int, list[str]] = {}
-    for pid in ids:
-        buckets.setdefault(int(pid, 16) % n_chunks, []).append(pid)
-    return {f"{n_chunks}-{b:0{width}d}": buckets[b] for b in sorted(buckets)}
-
-
-def default_n_chunks(n_points: int, chunk_size: int) -> int:
-    wanted = max(1, math.ceil(n_points / chunk_size))
-    return 1 << (wanted - 1).bit_length()
-
-
 # --------------------------------------------------------------------------- range parsing
 
 
-def _round(value: Any) -> Any:
-    if isinstance(value, float):
-        rounded = float(f"{value:.{FLOAT_DIGITS}g}")
-        return 0.0 if rounded == 0 else rounded
-    return value
+_round = round_float
 
 
 def _number(value: Any, key: str) -> float:
@@ -576,12 +511,18 @@ def _parse_fields(sweep: Mapping[str, Any], key: str) -> FieldSpec:
     else:
         raise SweepError(f"{key}.fields", f"expected 'none', 'all' or a list of variable names, got {spec!r}")
     window = sweep.get("fields_window", "all" if variables == "all" else "last_period")
-    if window not in ("all", "last_period"):
-        raise SweepError(f"{key}.fields_window", f"expected 'all' or 'last_period', got {window!r}")
+    if window not in ("all", "last_period") and (isinstance(window, bool) or not isinstance(window, (int, float))
+                                                 or not math.isfinite(window) or window < 0):
+        raise SweepError(f"{key}.fields_window", f"expected 'all', 'last_period' or a time t_min >= 0, got {window!r}")
+    if isinstance(window, int) and not isinstance(window, bool):
+        window = float(window)
     s_report = sweep.get("s_report")
     if s_report is not None and (isinstance(s_report, bool) or not isinstance(s_report, int) or s_report < 2):
         raise SweepError(f"{key}.s_report", f"expected an integer >= 2, got {s_report!r}")
-    return FieldSpec(variables=variables, window=window, s_report=s_report)
+    dt = sweep.get("fields_dt")
+    if dt is not None and (isinstance(dt, bool) or not isinstance(dt, (int, float)) or not dt > 0):
+        raise SweepError(f"{key}.fields_dt", f"expected a time step > 0, got {dt!r}")
+    return FieldSpec(variables=variables, window=window, s_report=s_report, dt=None if dt is None else float(dt))
 
 
 # --------------------------------------------------------------------------- expansion
@@ -672,6 +613,36 @@ def _parsed_grids(config: Mapping[str, Any], name: str):
     return spec, grids
 
 
+def _check_size(spec: Mapping[str, Any], grids: list, config: Mapping[str, Any], name: str) -> int:
+    """The number of grid cells of the sweep, refused above ``max_points`` before any expansion."""
+    limit = spec.get("max_points", config.get("max_points", DEFAULT_MAX_POINTS))
+    key = f"sweeps.{name}.max_points" if "max_points" in spec else "max_points"
+    if isinstance(limit, bool) or not isinstance(limit, int) or limit < 1:
+        raise SweepError(key, f"expected a positive integer, got {limit!r}")
+    total = 0
+    shapes = []
+    for gname, _, _, _, axes, _ in grids:
+        count = math.prod(len(axis.values) for axis in axes)
+        total += count
+        shapes.append((gname, [(axis.name, len(axis.values)) for axis in axes]))
+    if total > limit:
+        described = "; ".join((f"{g}: " if g else "") + " x ".join(f"{n} ({k})" for n, k in axes) for g, axes in shapes)
+        raise SweepError(f"sweeps.{name}", f"{total:,} points ({described}) exceed max_points = {limit:,}; "
+                                           f"check the axis sizes or raise {key}")
+    return total
+
+
+def _parse_kinematics(spec: Mapping[str, Any], key: str) -> dict[str, Any] | None:
+    value = spec.get("kinematics", False)
+    if value is False or value is None:
+        return None
+    if value is True:
+        return {}
+    if isinstance(value, Mapping):
+        return dict(value)
+    raise SweepError(f"{key}.kinematics", f"expected true, false or a mapping of options, got {value!r}")
+
+
 def check_config(config: Mapping[str, Any]) -> None:
     """Structural check of every sweep (fast, no expansion); raises :class:`SweepError`."""
     _parse_fixed(config.get("numerics"), "numerics")
@@ -679,8 +650,10 @@ def check_config(config: Mapping[str, Any]) -> None:
     if isinstance(chunk, bool) or not isinstance(chunk, int) or chunk < 1:
         raise SweepError("chunk_size", f"expected a positive integer, got {chunk!r}")
     for name in sweep_names(config):
-        spec, _ = _parsed_grids(config, name)
+        spec, grids = _parsed_grids(config, name)
+        _check_size(spec, grids, config, name)
         _parse_fields(spec, f"sweeps.{name}")
+        _parse_kinematics(spec, f"sweeps.{name}")
         _sched(spec, config, f"sweeps.{name}")
 
 
@@ -706,7 +679,12 @@ def expand_sweep(config: Mapping[str, Any], name: str) -> Sweep:
     """Expand sweep ``name`` of ``config`` into its points (deterministic, deduplicated)."""
     spec, grids = _parsed_grids(config, name)
     key = f"sweeps.{name}"
+    _check_size(spec, grids, config, name)
     fields = _parse_fields(spec, key)
+    kinematics = _parse_kinematics(spec, key)
+    if kinematics is not None and not fields.wanted:
+        raise SweepError(f"{key}.kinematics", "the wave kinematics need stored fields; "
+                                              "set fields: [kappa, r2, r3, u2, u3]")
     chunk_size, n_chunks = _sched(spec, config, key)
 
     # dims: union of axis names in order of first appearance, unless declared
@@ -814,6 +792,8 @@ def expand_sweep(config: Mapping[str, Any], name: str) -> Sweep:
         long_name=str(spec.get("long_name", name)),
         layout=layout,
         grid_names=tuple(g[0] for g in grids if g[0]),
+        kinematics=kinematics,
+        aggregate_fields=bool(spec.get("aggregate_fields", len(points) == 1 and not dims)),
     )
 
 

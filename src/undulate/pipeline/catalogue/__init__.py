@@ -1,0 +1,184 @@
+"""The output registry: every analysis product and every figure of the pipeline, declared once.
+
+Each chapter module (``chapter3.py`` … ``chapter6.py``) declares two lists, ``ANALYSES`` and
+``FIGURES``.  The workflow generates one rule per entry from these lists (``workflow/rules``),
+and ``all_figures``, the CI check, the figure tests, the README table and the reproduction
+report are all built from them, so an output added here appears everywhere.
+
+This module is plain data (no numpy, no matplotlib): the workflow imports it while it parses.
+
+Inputs are named: a figure or analysis function receives ``{name: xarray.Dataset}`` (``data``
+inputs arrive as :class:`pathlib.Path`), never a positional list.
+
+Where the files live (``results/`` is ``config["results_dir"]``):
+
+===============  ===================================  =================================================
+kind             path                                 content
+===============  ===================================  =================================================
+``sweep``        results/sweeps/<name>.nc             scalars (U, W, D_I, D_F, status, …) over the
+                                                      sweep dims; fields only for small sweeps that
+                                                      set ``aggregate_fields: true``
+``kinematics``   results/kinematics/<name>.nc         per-point wave kinematics (f, A, φ, λ, ψ, u_T)
+                                                      over the sweep dims (undulate.analysis.waves)
+``analysis``     results/analysis/<name>.nc (.csv)    a sweep-level analysis product (this registry)
+``data``         data/<file>                          experimental data with a provenance header
+===============  ===================================  =================================================
+"""
+
+from __future__ import annotations
+
+import importlib
+from dataclasses import dataclass, field
+from typing import Any, Callable, Mapping
+
+__all__ = [
+    "Input", "Analysis", "Figure", "DependentSweep",
+    "sweep", "kinematics", "analysis", "data",
+    "ANALYSES", "FIGURES", "DEPENDENT_SWEEPS", "figure", "analysis_product", "resolve", "CHAPTERS",
+]
+
+INPUT_KINDS = ("sweep", "kinematics", "analysis", "data")
+
+
+@dataclass(frozen=True)
+class Input:
+    """One named input of an analysis or a figure."""
+
+    kind: str
+    name: str
+    format: str = "nc"
+
+    def path(self, results_dir: str, data_dir: str = "data") -> str:
+        if self.kind == "data":
+            return f"{data_dir}/{self.name}"
+        folder = {"sweep": "sweeps", "kinematics": "kinematics", "analysis": "analysis"}[self.kind]
+        return f"{results_dir}/{folder}/{self.name}.{self.format}"
+
+
+def sweep(name: str) -> Input:
+    """The aggregate ``results/sweeps/<name>.nc`` of config sweep ``name``."""
+    return Input("sweep", name)
+
+
+def kinematics(name: str) -> Input:
+    """The per-point wave kinematics ``results/kinematics/<name>.nc`` of sweep ``name``."""
+    return Input("kinematics", name)
+
+
+def analysis(name: str, format: str = "nc") -> Input:
+    """The analysis product ``results/analysis/<name>.<format>``."""
+    return Input("analysis", name, format)
+
+
+def data(filename: str) -> Input:
+    """A file of the repository's ``data/`` folder."""
+    return Input("data", filename)
+
+
+@dataclass(frozen=True)
+class Analysis:
+    """A sweep-level analysis: ``compute(inputs, options) -> xarray.Dataset``.
+
+    ``compute`` is ``"module:function"``; ``options`` is ``config["analysis"][id]`` (may be
+    empty).  The returned Dataset carries ``units``/``long_name`` on every variable; the
+    pipeline adds the provenance attributes and writes ``results/analysis/<id>.nc`` (and, for
+    ``format="csv"``, a table ``results/analysis/<id>.csv`` of the Dataset's 1-d variables).
+    """
+
+    id: str
+    title: str
+    compute: str
+    inputs: Mapping[str, Input] = field(default_factory=dict)
+    format: str = "nc"
+    chapter: int = 0
+    resources: Mapping[str, Any] = field(default_factory=dict)
+
+    @property
+    def output(self) -> Input:
+        return analysis(self.id, self.format)
+
+
+@dataclass(frozen=True)
+class DependentSweep:
+    """Points chosen by an analysis, then simulated (e.g. reruns at off-grid optima).
+
+    The analysis ``source`` returns a Dataset with one dim ``point`` whose data variables are
+    parameter overrides (``a``, ``b``, ``lam0``, ``c0`` or ``A0`` …) and an optional string
+    variable ``label``.  The pipeline resolves each point over ``preset``/``fixed`` and the
+    config's numerics, simulates the points that are not cached yet, and writes
+    ``results/sweeps/<id>.nc`` (layout ``point``, fields included, as ``fields`` asks).
+    """
+
+    id: str
+    title: str
+    source: str  # analysis id
+    preset: str | None = None
+    fixed: Mapping[str, Any] = field(default_factory=dict)
+    fields: Any = "all"
+    chapter: int = 0
+
+
+@dataclass(frozen=True)
+class Figure:
+    """A thesis output: ``draw(inputs, options) -> undulate.figures.FigureResult``.
+
+    ``id`` is the rule name and file stem (``fig4_2``, ``video4_1``, ``figA_1``, ``ext5_pareto``);
+    ``number`` the thesis number ("4.2", "Video 4.1", "A.1"); ``caption`` the thesis caption
+    paraphrased with its headline numbers (used by the reproduction report).
+    """
+
+    id: str
+    number: str
+    title: str
+    draw: str
+    inputs: Mapping[str, Input] = field(default_factory=dict)
+    caption: str = ""
+    kind: str = "figure"  # "figure" (pdf + png) or "video" (gif)
+    in_thesis: bool = True
+    chapter: int = 0
+
+    @property
+    def formats(self) -> tuple[str, ...]:
+        return ("gif",) if self.kind == "video" else ("pdf", "png")
+
+
+def resolve(target: str) -> Callable[..., Any]:
+    """Import ``"module:function"``."""
+    module, _, attr = target.partition(":")
+    return getattr(importlib.import_module(module), attr)
+
+
+from . import chapter3, chapter4, chapter5, chapter6  # noqa: E402  (the declarations)
+
+CHAPTERS = (chapter3, chapter4, chapter5, chapter6)
+ANALYSES: list[Analysis] = [a for ch in CHAPTERS for a in getattr(ch, "ANALYSES", [])]
+FIGURES: list[Figure] = [f for ch in CHAPTERS for f in getattr(ch, "FIGURES", [])]
+DEPENDENT_SWEEPS: list[DependentSweep] = [d for ch in CHAPTERS for d in getattr(ch, "DEPENDENT_SWEEPS", [])]
+
+
+def _unique(items, what):
+    seen = set()
+    for item in items:
+        if item.id in seen:
+            raise ValueError(f"duplicate {what} id {item.id!r} in the catalogue")
+        seen.add(item.id)
+    return {item.id: item for item in items}
+
+
+_FIGURES_BY_ID = _unique(FIGURES, "figure")
+_ANALYSES_BY_ID = _unique(ANALYSES, "analysis")
+_unique(DEPENDENT_SWEEPS, "dependent sweep")
+
+
+def figure(fig_id: str) -> Figure:
+    try:
+        return _FIGURES_BY_ID[fig_id]
+    except KeyError:
+        raise KeyError(f"unknown figure {fig_id!r}; known: {sorted(_FIGURES_BY_ID)}") from None
+
+
+def analysis_product(analysis_id: str) -> Analysis:
+    try:
+        return _ANALYSES_BY_ID[analysis_id]
+    except KeyError:
+        raise KeyError(f"unknown analysis {analysis_id!r}; known: {sorted(_ANALYSES_BY_ID)}") from None

@@ -1,0 +1,42 @@
+"""Chapter 3 outputs: actuation, the showcase run and the convergence study (thesis §3.2–3.5)."""
+
+from __future__ import annotations
+
+from . import Figure, sweep
+
+_DRAW = "undulate.figures.chapter3"
+SHOWCASE = {"showcase": sweep("showcase")}
+CONVERGENCE = {"convergence": sweep("convergence")}
+
+ANALYSES: list = []
+DEPENDENT_SWEEPS: list = []
+FIGURES = [
+    Figure("fig3_3", "3.3B", "Body waves for several shape factors c0", f"{_DRAW}:fig3_3", {},
+           caption="Centrelines whose curvature is the preferred wave at t = 0 for c0 = 0.4 … 1.6 (λ0 = 1): "
+                   "shallow waves at small c0, Ω-like shapes at large c0.", chapter=3),
+    Figure("fig3_4", "3.4B", "Actuation mask", f"{_DRAW}:fig3_4", {},
+           caption="Head and tail onset mask σH(s)σT(s) of Eq. 3.82 with s_H = 0.05, s_T = 0.95; the thesis code's "
+                   "width Δs = 0.01 (solid) against the text's 0.1, which leaves 38 % of the torque at the ends.",
+           chapter=3),
+    Figure("fig3_5", "3.5", "Showcase swimmer: trajectories and velocities", f"{_DRAW}:fig3_5", SHOWCASE,
+           caption="Centroid and midpoint trajectories, U(t) with mean U* ≈ 0.1, transverse body velocities and the "
+                   "centroid's transverse velocity (one order of magnitude below U).", chapter=3),
+    Figure("fig3_6", "3.6", "Showcase kymograms", f"{_DRAW}:fig3_6", SHOWCASE,
+           caption="Kymograms of body curvature κ, preferred curvature κ0, shear σ2 and stretch σ3; the strains are "
+                   "orders of magnitude below κ, and κ vanishes at the masked ends.", chapter=3),
+    Figure("fig3_7", "3.7", "Showcase powers and energy balance", f"{_DRAW}:fig3_7", SHOWCASE,
+           caption="Powers Ẇ, Ḋ, V̇ and the power-balance residual (O(1e-2) in the thesis); energies over the last "
+                   "period and the energy-balance residual (O(1e-3)); ΔV ≈ 0.", chapter=3),
+    Figure("video3_1", "Video 3.1", "Showcase animation", f"{_DRAW}:video3_1", SHOWCASE, kind="video",
+           caption="Animation of the showcase swimmer's centreline over the five simulated periods.", chapter=3),
+    Figure("fig3_8", "3.8", "Convergence with Picard iteration", f"{_DRAW}:fig3_8", CONVERGENCE,
+           caption="Errors in R, U and W against Δt (N = 1000) and N (Δt = 1e-4) per BDF order k, with Picard "
+                   "iteration: slopes 1.00 (k = 1) and 2.06 (k = 2) in time, 2.18 in space; saturation near "
+                   "2.81e-4, 1.71e-5, 5.32e-8.", chapter=3),
+    Figure("fig3_9", "3.9", "Runtime of the solver", f"{_DRAW}:fig3_9", CONVERGENCE,
+           caption="Wall-clock time per run and per step against Δt, N and k, with and without Picard iteration "
+                   "(thesis: 218 s at N = 750, Δt = 1e-3 without Picard).", chapter=3),
+    Figure("fig3_10", "3.10", "Convergence without Picard iteration", f"{_DRAW}:fig3_10", CONVERGENCE,
+           caption="As Fig 3.8 without Picard iteration: Δt = 1e-3, N = 750 and k ≥ 2 meet the error bounds.",
+           chapter=3),
+]

@@ -1,0 +1,160 @@
+"""Jobs of the analysis stage: per-chunk wave kinematics, sweep-level analysis products, dependent
+sweeps and the headline table.  Each is one function the workflow calls with plain paths.
+
+* :func:`run_kinematics_chunk` reduces the fields of one chunk's points to the scalars of
+  :func:`undulate.analysis.waves.point_kinematics` and writes them as a JSON table; the
+  aggregate ``results/kinematics/<sweep>.nc`` lays them over the sweep dims.  These jobs are
+  cached apart from the simulation: new analysis code reruns them, never a simulation.
+* :func:`run_analysis` opens the named inputs of a registered :class:`~.catalogue.Analysis`,
+  calls its compute function and writes ``results/analysis/<id>.nc`` (and ``.csv``) with provenance.
+* :func:`run_dependent_sweep` simulates the points an analysis chose (e.g. reruns at off-grid optima).
+* :func:`write_headline` concatenates every chapter's headline rows into the table.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from pathlib import Path
+from typing import Any, Mapping, Sequence
+
+from .catalogue import DependentSweep, analysis_product, resolve
+from .io import write_json, write_netcdf, write_text
+from .jobs import FAILED_STATUSES, point_path, run_points
+from .provenance import provenance_attrs
+from .sweeps import Sweep, expand_sweep
+
+__all__ = ["run_kinematics_chunk", "run_analysis", "run_dependent_sweep", "dependent_sweep_config",
+           "write_headline", "KINEMATICS_TARGET"]
+
+#: the per-point reduction behind every kinematics job (its code fingerprint decides reruns)
+KINEMATICS_TARGET = "undulate.analysis.waves:point_kinematics"
+
+
+def _attr(value: Any) -> Any:
+    import json
+
+    if isinstance(value, bool):
+        return int(value)
+    if value is None:
+        return ""
+    if isinstance(value, (int, float, str)):
+        return value
+    return json.dumps(value)
+
+
+def run_kinematics_chunk(sweep: Sweep, chunk: str, results_dir: str | Path, output: str | Path,
+                         options: Mapping[str, Any] | None = None) -> dict[str, Any]:
+    """Wave kinematics of every point of one chunk → JSON ``{"records": {id: {status, message, scalars}}}``."""
+    import xarray as xr
+
+    point_kinematics = resolve(KINEMATICS_TARGET)
+    options = dict(sweep.kinematics or {}) | dict(options or {})
+    tic = time.perf_counter()
+    records: dict[str, Any] = {}
+    for pid in sweep.chunk_ids(chunk):
+        path = point_path(results_dir, pid)
+        with xr.open_dataset(path) as ds:
+            status = str(ds.attrs.get("status", "failed"))
+            if status in FAILED_STATUSES:
+                records[pid] = {"status": status, "message": str(ds.attrs.get("message", "")), "scalars": {}}
+                continue
+            values = point_kinematics(ds.load(), **options)
+        notes = values.pop("notes", {}) or {}
+        scalars = {k: (float(v) if v is not None and math.isfinite(float(v)) else None) for k, v in values.items()}
+        records[pid] = {"status": status, "message": "; ".join(f"{k}: {v}" for k, v in sorted(notes.items())),
+                        "scalars": scalars}
+    write_json(output, {"sweep": sweep.name, "chunk": chunk, "records": records,
+                        "options": options, "time_s": round(time.perf_counter() - tic, 3)})
+    return records
+
+
+def _open(inputs: Mapping[str, str | Path]) -> dict[str, Any]:
+    import xarray as xr
+
+    out: dict[str, Any] = {}
+    for name, path in inputs.items():
+        path = Path(path)
+        if path.suffix == ".nc":
+            with xr.open_dataset(path) as ds:
+                out[name] = ds.load()
+        else:
+            out[name] = path
+    return out
+
+
+def run_analysis(analysis_id: str, inputs: Mapping[str, str | Path], output: str | Path,
+                 options: Mapping[str, Any] | None = None, config: Mapping[str, Any] | None = None,
+                 code_hash: str = "") -> Any:
+    """Compute analysis ``analysis_id`` from its named input files and write it with provenance."""
+    product = analysis_product(analysis_id)
+    compute = resolve(product.compute)
+    ds = compute(_open(inputs), dict(options or {}))
+    for name, var in ds.variables.items():
+        if name not in ds.dims and "long_name" not in var.attrs:
+            raise ValueError(f"analysis {analysis_id}: variable {name!r} has no long_name (every variable of an "
+                             "analysis product carries units and long_name)")
+    attrs = {k: _attr(v) for k, v in ds.attrs.items()}
+    attrs.update(provenance_attrs(config))
+    attrs.update(analysis=analysis_id, title=product.title, compute=product.compute, code_hash=code_hash,
+                 inputs=", ".join(f"{k}={Path(v).name}" for k, v in inputs.items()), options=_attr(dict(options or {})))
+    ds.attrs = attrs
+    output = Path(output)
+    encoding = {name: {"dtype": str} for name, var in ds.variables.items() if var.dtype == object}
+    write_netcdf(output, ds, encoding=encoding or None)
+    if product.format == "csv":
+        frame = ds.to_dataframe() if ds.dims else ds.expand_dims("row").to_dataframe()
+        write_text(output.with_suffix(".csv"), frame.to_csv())
+    return ds
+
+
+def dependent_sweep_config(dep: DependentSweep, source: Any, config: Mapping[str, Any]) -> dict[str, Any]:
+    """The sweep config of ``dep``: one point per entry of the ``source`` Dataset (dim ``point``)."""
+    labels = [str(v) for v in (source["label"].values if "label" in source else range(source.sizes["point"]))]
+    overrides = [v for v in source.data_vars if v != "label" and source[v].dims == ("point",)]
+    table = {label: {name: float(source[name].values[i]) for name in overrides
+                     if math.isfinite(float(source[name].values[i]))}
+             for i, label in enumerate(labels)}
+    spec = {"long_name": dep.title, "fixed": dict(dep.fixed), "layout": "points", "fields": dep.fields,
+            "aggregate_fields": True,
+            "axes": [{"name": "label", "param": None, "values": labels, "long_name": "point chosen by " + dep.source}],
+            "derived": [{"rule": "table_lookup", "args": {"key": "label", "table": table}}]}
+    if dep.preset:
+        spec["preset"] = dep.preset
+    return {**{k: v for k, v in config.items() if k != "sweeps"}, "sweeps": {dep.id: spec}}
+
+
+def run_dependent_sweep(dep: DependentSweep, source_path: str | Path, results_dir: str | Path,
+                        output: str | Path, config: Mapping[str, Any], *, batch_size: int = 64,
+                        simulator: str | None = None) -> Any:
+    """Simulate (or reuse from the cache) the points chosen by ``dep.source`` and aggregate them."""
+    import xarray as xr
+
+    from .aggregate import write_aggregate
+
+    with xr.open_dataset(source_path) as ds:
+        source = ds.load()
+    cfg = dependent_sweep_config(dep, source, config)
+    sweep = expand_sweep(cfg, dep.id)
+    run_points(list(sweep.points), results_dir, sweep.fields, batch_size=batch_size, simulator=simulator)
+    return write_aggregate(sweep, results_dir, output, cfg)
+
+
+def write_headline(tables: Sequence[str | Path], csv_path: str | Path, md_path: str | Path) -> Any:
+    """Concatenate the chapters' headline rows into ``headline.csv`` and ``headline.md``."""
+    import xarray as xr
+
+    from ..analysis.headline import COLUMNS, concat_tables, render_markdown
+
+    parts = []
+    for path in tables:
+        with xr.open_dataset(path) as ds:
+            parts.append(ds.load())
+    table = concat_tables(parts)
+    frame = table.to_dataframe()
+    columns = [c for c in ("figure", "quantity", "thesis", "thesis_value", "reproduced", "tolerance", "passed", "note")
+               if c in frame.columns]
+    assert set(COLUMNS) <= set(columns)
+    write_text(csv_path, frame[columns].to_csv(index=False))
+    write_text(md_path, render_markdown(table))
+    return table

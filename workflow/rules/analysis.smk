@@ -1,0 +1,65 @@
+# Sweep-level analysis, generated from the registry (undulate.pipeline.catalogue): one rule per
+# analysis product, results/analysis/<id>.nc; one per dependent sweep (points an analysis chose,
+# then simulated), results/sweeps/<id>.nc; and the headline table of every chapter's rows.
+for _product in catalogue.ANALYSES:
+
+    rule:
+        name:
+            f"analysis_{_product.id}"
+        input:
+            **input_paths(_product.inputs),
+        output:
+            results("analysis", f"{_product.id}.nc"),
+        log:
+            results("logs", "analysis", f"{_product.id}.log"),
+        params:
+            analysis_id=_product.id,
+            code=code_hash(_product.compute),
+            options=(config.get("analysis") or {}).get(_product.id) or {},
+        threads: 1
+        resources:
+            runtime=_product.resources.get("runtime", RESOURCES["analysis_runtime"]),
+            mem_mb=_product.resources.get("mem_mb", RESOURCES["analysis_mem_mb"]),
+        script:
+            "../scripts/analysis.py"
+
+
+for _dep in catalogue.DEPENDENT_SWEEPS:
+
+    rule:
+        name:
+            f"dependent_{_dep.id}"
+        input:
+            results("analysis", f"{_dep.source}.nc"),
+        output:
+            results("sweeps", f"{_dep.id}.nc"),
+        log:
+            results("logs", "sweeps", f"{_dep.id}.log"),
+        params:
+            sweep_id=_dep.id,
+            numerics=config.get("numerics"),
+        threads: 1
+        resources:
+            runtime=60,
+            mem_mb=2000,
+        script:
+            "../scripts/dependent_sweep.py"
+
+
+HEADLINE_TABLES = [results("analysis", f"{a.id}.nc") for a in catalogue.ANALYSES if a.id.startswith("headline_")]
+
+
+rule headline:
+    input:
+        HEADLINE_TABLES,
+    output:
+        csv=results("tables/headline.csv"),
+        md=results("tables/headline.md"),
+    log:
+        results("logs/headline.log"),
+    threads: 1
+    resources:
+        runtime=5,
+        mem_mb=1000,
+    script:
+        "../scripts/headline.py"

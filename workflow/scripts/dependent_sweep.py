@@ -1,0 +1,3 @@
+from undulate.pipeline import entry
+
+entry.dependent_sweep(snakemake.config, snakemake.params.sweep_id, snakemake.input[0], snakemake.output[0], snakemake.log[0])
