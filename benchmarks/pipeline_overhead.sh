@@ -20,14 +20,16 @@ sim = sum(m["sim_time_s"] for m in manifests)
 in_job = sum(m["job_time_s"] - m["sim_time_s"] for m in manifests)  # building and writing point files
 n = sum(m["n_points"] for m in manifests)
 ideal = sim / 2
-# the aggregation job, timed again on its own (reads every point file)
+# the aggregation job, timed again on its own (reads the chunk manifests)
 import yaml
+import undulate.pipeline  # registers the gait rules
 from undulate.pipeline.aggregate import write_aggregate
 from undulate.pipeline.sweeps import expand_sweep
 config = yaml.safe_load(open("config/config.yaml"))
 config.update(yaml.safe_load(open("benchmarks/pipeline_overhead.yaml")))
 tic = time.perf_counter()
-write_aggregate(expand_sweep(config, "overhead"), out, f"{out}/sweeps/again.nc", config)
+write_aggregate(expand_sweep(config, "overhead"), out, f"{out}/sweeps/again.nc", config,
+                manifests=sorted(glob.glob(f"{out}/chunks/overhead/*.json")))
 aggregate = time.perf_counter() - tic
 rest = wall - (sim + in_job) / 2 - aggregate
 print(f"chunk_size={chunk}: {n} points in {len(manifests)} jobs; wall {wall:.1f} s, simulation {sim:.1f} s "

@@ -1,5 +1,5 @@
 # Sweep for benchmarks/pipeline_overhead.sh: the thesis's a-b grid S2 (61 x 31 = 1891 points,
-# FIGURES.md §3) at the default numerics, scalars only -- a thesis-resolution sweep.
+# thesis §3.5.2) at the default numerics, scalars only -- a thesis-resolution sweep.
 sweeps:
   overhead:
     long_name: a-b sweep (S2) for measuring scheduling overhead

@@ -1,4 +1,4 @@
-# Smoke configuration (FIGURES.md §6): reduced grids that exercise every code path in minutes.
+# Smoke configuration (docs/CHOICES.md, "Smoke grids"): reduced grids that exercise every code path in minutes.
 # Used as `snakemake --cores 2 all_figures --configfile config/smoke.yaml`; it is merged over
 # config/config.yaml (mappings merge, lists replace), so it restates every list it changes.
 
@@ -48,7 +48,7 @@ sweeps:
   # ==== end Chapter 4 sweeps ====
 
   # ==== Chapter 5 sweeps (smoke) ====
-  # FIGURES.md §6 grids: every shape grid is at least 4 x 4 (bicubic splines, crossing contours).
+  # docs/CHOICES.md, "Smoke grids" grids: every shape grid is at least 4 x 4 (bicubic splines, crossing contours).
   S2_diag:
     long_name: frequency line through (a_c, b_c) (S2-diag, smoke)
     axes:

@@ -62,3 +62,30 @@ def test_diverged_run_reports_status_and_exits_nonzero(tmp_path, capsys):
 def test_module_entry_point_runs():
     proc = subprocess.run([sys.executable, "-m", "undulate", "simulate", "--set", "a=0"], capture_output=True, text=True)
     assert proc.returncode == 2 and "parameter 'a'" in proc.stderr
+
+
+def test_simulate_kinematics_flag_adds_point_kinematics(capsys):
+    from undulate.analysis.waves import KINEMATICS_META
+
+    status = main(["simulate", "--set", "N=33", "--set", "dt=0.02", "--set", "T=3", "--kinematics"])
+    assert status == 0
+    record = json.loads(capsys.readouterr().out.strip())
+    assert record["status"] == "ok" and "U" in record
+    assert set(KINEMATICS_META) <= set(record) and "notes" not in record
+    assert record["kinematics_notes"] == {}
+    assert record["f"] == pytest.approx(1.0, abs=1e-2)
+    assert 0.9 < record["lam_mean"] < 1.1 and 0 < record["A_mean"] <= 2 * 3.1416 * 1.05
+
+
+def test_simulate_without_kinematics_flag_has_no_kinematics(capsys):
+    assert main(["simulate", "--set", "N=17", "--set", "dt=0.02", "--set", "T=1"]) == 0
+    record = json.loads(capsys.readouterr().out.strip())
+    assert "f" not in record and "kinematics_notes" not in record
+
+
+def test_diverged_run_with_kinematics_reports_nan_reasons(capsys):
+    status = main(["simulate", "--set", "A0=1e4", "--set", "N=17", "--set", "dt=0.02", "--set", "T=1",
+                   "--set", "retry=false", "--kinematics"])
+    assert status == 3
+    record = json.loads(capsys.readouterr().out)
+    assert record["f"] is None and "diverged" in record["kinematics_notes"]["f"]

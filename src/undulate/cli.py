@@ -1,6 +1,7 @@
-"""Command line: ``python -m undulate simulate [--preset NAME] [--set KEY=VALUE ...] [--out FILE.nc]``.
+"""Command line: ``python -m undulate simulate [--preset NAME] [--set KEY=VALUE ...] [--out FILE.nc] [--kinematics]``.
 
-Prints one line of JSON with the last-period scalars.  Exit status: 0 on success,
+Prints one line of JSON with the last-period scalars (with ``--kinematics`` also the body-wave
+kinematics of ``analysis.waves.point_kinematics``, their NaN reasons under ``kinematics_notes``).  Exit status: 0 on success,
 2 for invalid arguments or parameters (nothing is written), 3 if the simulation diverged.
 """
 
@@ -38,10 +39,13 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--set", dest="assignments", action="append", default=[], type=_parse_assignment,
                      metavar="KEY=VALUE", help=f"override a parameter; keys: {' '.join(parameter_names())}")
     sim.add_argument("--out", type=Path, help="write the full result as netCDF (atomically)")
+    sim.add_argument("--kinematics", action="store_true",
+                     help="add the body-wave kinematics (f, A, phase lag, λ, ψ, u_T; analysis.waves) to the JSON")
     return parser
 
 
-def simulate_command(preset: str | None, assignments: Sequence[tuple[str, str]], out: Path | None) -> tuple[int, dict]:
+def simulate_command(preset: str | None, assignments: Sequence[tuple[str, str]], out: Path | None,
+                     kinematics: bool = False) -> tuple[int, dict]:
     """Run the ``simulate`` command; returns (exit status, JSON record)."""
     from .pipeline.io import clean_nonfinite
     from .model.results import SimulationFailure
@@ -62,6 +66,12 @@ def simulate_command(preset: str | None, assignments: Sequence[tuple[str, str]],
     scalars = result.scalars()
     record = {key: scalars[key] for key in JSON_KEYS if key in scalars}
     record["R_final"] = [scalars["R_final2"], scalars["R_final3"]]
+    if kinematics:
+        from .analysis.waves import point_kinematics
+
+        values = point_kinematics(result.to_dataset())  # a failure's dataset gives NaN with the reason
+        record["kinematics_notes"] = values.pop("notes")
+        record.update(values)
     if isinstance(result, SimulationFailure):
         record["t_reached"] = result.t_reached
         record["parameters"] = params.to_dict()
@@ -78,7 +88,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if args.command == "simulate":
         try:
-            status, record = simulate_command(args.preset, args.assignments, args.out)
+            status, record = simulate_command(args.preset, args.assignments, args.out, args.kinematics)
         except ParameterError as err:
             print(f"error: {err}", file=sys.stderr)
             return EXIT_BAD_INPUT

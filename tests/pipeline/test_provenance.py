@@ -2,19 +2,21 @@
 
 import textwrap
 
+import pytest
+
 from undulate.pipeline import provenance
 
 
-def test_figure_hash_tracks_only_that_figure(tmp_path, monkeypatch):
+def test_code_hash_tracks_only_what_the_function_uses(tmp_path, monkeypatch):
     pkg = tmp_path / "undulate"
     (pkg / "figures").mkdir(parents=True)
+    (pkg / "figures" / "__init__.py").write_text("class FigureResult:\n    pass\n")
     (pkg / "figures" / "style.py").write_text("THEME = 1\n")
     (pkg / "helpers.py").write_text("def h():\n    return 1\n")
-    # like the real package: the figure module imports its package, whose registry imports it back
-    (pkg / "figures" / "__init__.py").write_text("class FigureResult:\n    pass\n\nfrom . import chapter1\n")
+    (pkg / "unrelated.py").write_text("X = 1\n")
     src = textwrap.dedent('''
         from .. import helpers
-        from . import FigureResult
+        from . import FigureResult, style
         SIZE = 3
 
         def _common():
@@ -31,16 +33,21 @@ def test_figure_hash_tracks_only_that_figure(tmp_path, monkeypatch):
     ''')
     (pkg / "figures" / "chapter1.py").write_text(src)
     monkeypatch.setattr(provenance, "PACKAGE_DIR", pkg)
-    a, b = provenance.figure_code_hash("fig1_1"), provenance.figure_code_hash("fig1_2")
+    a = provenance.code_hash("undulate.figures.chapter1:fig1_1")
+    b = provenance.code_hash("undulate.figures.chapter1:fig1_2")
     assert a != b
     (pkg / "figures" / "chapter1.py").write_text(src.replace("return 2", "return 22"))
-    assert provenance.figure_code_hash("fig1_1") == a  # editing fig1_2's helper leaves fig1_1 alone
-    assert provenance.figure_code_hash("fig1_2") != b
+    assert provenance.code_hash("undulate.figures.chapter1:fig1_1") == a  # editing fig1_2's helper leaves fig1_1 alone
+    assert provenance.code_hash("undulate.figures.chapter1:fig1_2") != b
+    (pkg / "unrelated.py").write_text("X = 2\n")
+    assert provenance.code_hash("undulate.figures.chapter1:fig1_1") == a  # a module it does not import
     (pkg / "helpers.py").write_text("def h():\n    return 2\n")
-    assert provenance.figure_code_hash("fig1_1") != a  # an imported package module counts
-    a2 = provenance.figure_code_hash("fig1_1")
+    a2 = provenance.code_hash("undulate.figures.chapter1:fig1_1")
+    assert a2 != a  # an imported package module counts
     (pkg / "figures" / "style.py").write_text("THEME = 2\n")
-    assert provenance.figure_code_hash("fig1_1") != a2  # style serves every figure
+    assert provenance.code_hash("undulate.figures.chapter1:fig1_1") != a2  # the style it imports
+    with pytest.raises(KeyError):
+        provenance.code_hash("undulate.figures.chapter1:fig9_9")
 
 
 def test_provenance_attrs():

@@ -5,14 +5,6 @@
 # into results/kinematics/<sweep>.nc.
 
 
-def _chunk_files(folder, ext):
-    def inputs(wildcards):
-        s = sweep(wildcards.sweep)
-        return [results(folder, s.name, f"{chunk}.{ext}") for chunk in s.chunk_names]
-
-    return inputs
-
-
 rule aggregate_sweep:
     input:
         _chunk_files("chunks", "json"),
@@ -26,6 +18,8 @@ rule aggregate_sweep:
     resources:
         runtime=RESOURCES["aggregate_runtime"],
         mem_mb=RESOURCES["aggregate_mem_mb"],
+    conda:
+        CONDA_ENV
     script:
         "../scripts/aggregate.py"
 
@@ -44,6 +38,8 @@ rule kinematics_chunk:
     resources:
         runtime=RESOURCES["analysis_runtime"],
         mem_mb=RESOURCES["analysis_mem_mb"],
+    conda:
+        CONDA_ENV
     script:
         "../scripts/kinematics_chunk.py"
 
@@ -59,6 +55,8 @@ rule aggregate_kinematics:
     resources:
         runtime=RESOURCES["aggregate_runtime"],
         mem_mb=RESOURCES["aggregate_mem_mb"],
+    conda:
+        CONDA_ENV
     script:
         "../scripts/aggregate_kinematics.py"
 

@@ -20,6 +20,8 @@ for _product in catalogue.ANALYSES:
         resources:
             runtime=_product.resources.get("runtime", RESOURCES["analysis_runtime"]),
             mem_mb=_product.resources.get("mem_mb", RESOURCES["analysis_mem_mb"]),
+        conda:
+            CONDA_ENV
         script:
             "../scripts/analysis.py"
 
@@ -42,6 +44,8 @@ for _dep in catalogue.DEPENDENT_SWEEPS:
         resources:
             runtime=60,
             mem_mb=2000,
+        conda:
+            CONDA_ENV
         script:
             "../scripts/dependent_sweep.py"
 
@@ -61,5 +65,7 @@ rule headline:
     resources:
         runtime=5,
         mem_mb=1000,
+    conda:
+        CONDA_ENV
     script:
         "../scripts/headline.py"

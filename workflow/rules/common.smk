@@ -48,6 +48,31 @@ def input_paths(inputs):
     return {name: item.path(RESULTS) for name, item in inputs.items()}
 
 
+def _chunk_runtime(wildcards):
+    per_point = sweep_resources(wildcards.sweep).get("minutes_per_point", 1)
+    n = len(sweep(wildcards.sweep).chunk_ids(wildcards.chunk))
+    return int(math.ceil(1.5 * per_point * n)) + 5
+
+
+def _chunk_files(folder, ext):
+    def inputs(wildcards):
+        s = sweep(wildcards.sweep)
+        return [results(folder, s.name, f"{chunk}.{ext}") for chunk in s.chunk_names]
+
+    return inputs
+
+
+def figure_outputs(fig):
+    out = {fmt: results("figures", f"{fig.id}.{fmt}") for fmt in fig.formats}
+    out["sidecar"] = results("figures", f"{fig.id}.json")
+    return out
+
+
+FIGURE_TARGETS = [path for fig in catalogue.FIGURES for path in figure_outputs(fig).values()]
+
+CONDA_ENV = "../envs/undulate.yaml"
+
+
 wildcard_constraints:
     sweep="|".join(SWEEPS.names),
     chunk=r"\d+-\d+",

@@ -4,14 +4,6 @@
 # editing one plotting function reruns only its figure; nothing here can rerun a simulation.
 
 
-def figure_outputs(fig):
-    out = {fmt: results("figures", f"{fig.id}.{fmt}") for fmt in fig.formats}
-    out["sidecar"] = results("figures", f"{fig.id}.json")
-    return out
-
-
-FIGURE_TARGETS = [path for fig in catalogue.FIGURES for path in figure_outputs(fig).values()]
-
 for _fig in catalogue.FIGURES:
 
     rule:
@@ -31,5 +23,7 @@ for _fig in catalogue.FIGURES:
         resources:
             runtime=RESOURCES["figure_runtime"],
             mem_mb=RESOURCES["figure_mem_mb"],
+        conda:
+            CONDA_ENV
         script:
             "../scripts/figure.py"

@@ -8,12 +8,6 @@
 # trigger; nothing here depends on analysis or plotting code.
 
 
-def _chunk_runtime(wildcards):
-    per_point = sweep_resources(wildcards.sweep).get("minutes_per_point", 1)
-    n = len(sweep(wildcards.sweep).chunk_ids(wildcards.chunk))
-    return int(math.ceil(1.5 * per_point * n)) + 5
-
-
 rule simulate_chunk:
     output:
         results("chunks/{sweep}/{chunk}.json"),
@@ -27,6 +21,8 @@ rule simulate_chunk:
     resources:
         runtime=_chunk_runtime,
         mem_mb=lambda wc: sweep_resources(wc.sweep).get("mem_mb", 2000),
+    conda:
+        CONDA_ENV
     script:
         "../scripts/simulate_chunk.py"
 
@@ -43,5 +39,7 @@ rule point:
     resources:
         runtime=120,
         mem_mb=2000,
+    conda:
+        CONDA_ENV
     script:
         "../scripts/recompute_point.py"

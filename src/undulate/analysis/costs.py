@@ -37,6 +37,7 @@ __all__ = [
     "bmr_range",
     "line_minimum",
     "select_line",
+    "gradient_direction",
     "energetics",
     "bmr_scan",
 ]
@@ -132,6 +133,27 @@ def select_line(coords, value: float | str) -> tuple[int, float]:
     return j, float(np.asarray(coords)[j])
 
 
+def gradient_direction(field: xr.DataArray, x: str = "a", y: str = "b") -> tuple[float, float]:
+    """Mean direction and circular spread (degrees) of ∇ log10 field in the (log10 x, log10 y) plane.
+
+    The direction is measured from the +x axis, counter-clockwise; the spread is the circular
+    standard deviation √(−2 ln R̄) of the local directions (0 when all gradients are parallel),
+    over the grid points where the field is finite and positive.  Fig 4.8F's "straight and
+    parallel" COT contours have a small spread.
+    """
+    grid = field.transpose(x, y)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        z = np.log10(np.where(grid.values > 0, grid.values, np.nan))
+    gx, gy = np.gradient(z, np.log10(grid[x].values), np.log10(grid[y].values))
+    ok = np.isfinite(gx) & np.isfinite(gy) & (np.hypot(gx, gy) > 0)
+    if not ok.any():
+        return float("nan"), float("nan")
+    angle = np.arctan2(gy[ok], gx[ok])
+    C, S = np.mean(np.cos(angle)), np.mean(np.sin(angle))
+    R = min(float(np.hypot(C, S)), 1.0)
+    return float(np.degrees(np.arctan2(S, C))), float(np.degrees(np.sqrt(-2 * np.log(max(R, 1e-300)))))
+
+
 def _meta(long_name: str, units: str = "1", **extra) -> dict:
     return {"units": units, "long_name": long_name, **extra}
 
@@ -162,7 +184,9 @@ def energetics(sweep: xr.Dataset, *, x: str = "a", y: str = "b", work_normalisat
     cot_min = float(cost.min())
     out["COT_rel"] = (cost / cot_min).assign_attrs(_meta("COT*/COT*min"))
     i, j = np.unravel_index(int(np.nanargmin(cost.values)), cost.shape)
+    direction, spread = gradient_direction(cost, x, y)
     out.attrs.update(
+        COT_gradient_direction_deg=direction, COT_gradient_spread_deg=spread,
         work_normalisation=work_normalisation, W_min=float(W.min()), W_max=float(W.max()), COT_min=cot_min,
         COT_min_at_x=float(U[x].values[i]), COT_min_at_y=float(U[y].values[j]),
         COT_min_index_x=int(i), COT_min_index_y=int(j),

@@ -1,6 +1,7 @@
 """Inference of the C. elegans material parameters E and ξ from the gait transition (thesis §6.2, Fig 6.3).
 
-For each body (E, ξ) the internal share of the dissipation D_I/D (D5) falls from 1 in water to
+For each body (E, ξ) the internal share of the dissipation D_I/D (D5,
+:func:`undulate.analysis.costs.dissipation_share`) falls from 1 in water to
 0 in viscous fluids as µ grows, along the fitted gait.  Its crossing of ½ is the model's
 transition point µ_ip (D22).  Matching µ_ip to the experimental µ̄_ip (the mean inflection of
 the Fang-Yen fits, Eq. 6.1) selects the bodies whose energy budget switches from internal to
@@ -27,17 +28,12 @@ import xarray as xr
 from scipy.optimize import curve_fit
 
 __all__ = [
-    "CROSSING_METHODS", "dissipation_share", "crossing", "transition_points", "solve_slice",
+    "CROSSING_METHODS", "crossing", "transition_points", "solve_slice",
     "ZeroErrorLine", "zero_error_line", "monotone_fraction",
 ]
 
 CROSSING_METHODS = ("linear", "logistic")
 _MIN_LOGISTIC_POINTS = 4
-
-
-def dissipation_share(D_I, D_F):
-    """D_I/D with D = D_I + D_F (D5); both are ≤ 0, so the share lies in [0, 1]."""
-    return D_I / (D_I + D_F)
 
 
 def _logistic(x, x0, width):

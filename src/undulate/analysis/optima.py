@@ -44,6 +44,8 @@ REFINE = 100
 OK_STATUSES = (0, 1)
 #: relative tolerance for "the optimum sits on the power limit"
 ON_BOUND_TOL = 1e-6
+#: a point counts as on the speed level when |U/Umax − ℓ| is below this
+LEVEL_TOL = 1e-7
 
 
 def amplitude_from_shape_factor(c0, lam0):
@@ -152,16 +154,24 @@ class ShapeSurface:
     def _unscale(self, u):
         return self.x[0] + u[0] * (self.x[-1] - self.x[0]), self.y[0] + u[1] * (self.y[-1] - self.y[0])
 
-    def _polish(self, objective: Callable, start: tuple[float, float]) -> tuple[float, float]:
-        """Bounded local minimisation of ``objective(x, y)`` from ``start`` in the unit-scaled box."""
-        constraints = ()
+    def _polish(self, objective: Callable, start: tuple[float, float],
+                on_level: Callable | None = None) -> tuple[float, float]:
+        """Bounded local minimisation of ``objective(x, y)`` from ``start`` in the unit-scaled box.
+
+        ``on_level(x, y) = 0`` is an optional equality constraint (the speed level of D17).
+        The result replaces ``start`` only if it is feasible and not worse.
+        """
+        constraints = []
         if self._constraint is not None:
-            constraints = ({"type": "ineq", "fun": lambda u: float(self._constraint(*self._unscale(u)))},)
+            constraints.append({"type": "ineq", "fun": lambda u: float(self._constraint(*self._unscale(u)))})
+        if on_level is not None:
+            constraints.append({"type": "eq", "fun": lambda u: float(on_level(*self._unscale(u)))})
         res = minimize(lambda u: float(objective(*self._unscale(u))), self._scale(start), method="SLSQP",
                        bounds=[(0.0, 1.0), (0.0, 1.0)], constraints=constraints, options={"ftol": 1e-12})
         best = self._unscale(np.clip(res.x, 0.0, 1.0))
         feasible = self._feasible is None or bool(self._feasible(np.array(best[0]), np.array(best[1])))
-        # the polish may only improve on the refined-grid start
+        if on_level is not None:
+            feasible = feasible and abs(float(on_level(*best))) <= LEVEL_TOL
         if feasible and np.isfinite(res.fun) and objective(*best) <= objective(*start):
             return float(best[0]), float(best[1])
         return float(start[0]), float(start[1])
@@ -212,7 +222,10 @@ class ShapeSurface:
                                   bounds=(arc[max(k - 1, 0)], arc[min(k + 1, len(arc) - 1)]),
                                   options={"xatol": 1e-6 * arc[-1]})
             t_best = res.x if res.fun <= sampled[k] else arc[k]
-            x, y = on_path(t_best)
+            # the path interpolates the contour linearly between cell edges, so its minimum sits
+            # within a refined cell of the true one; finish on the exact spline contour
+            x, y = self._polish(lambda a, b: self(work, a, b), on_path(t_best),
+                                on_level=lambda a, b: self(speed, a, b) / speed_max - level)
             w = float(self(work, x, y))
             if not np.isfinite(best["W"]) or w < best["W"]:
                 best = {"x": float(x), "y": float(y), "W": w, "reason": ""}
@@ -220,16 +233,14 @@ class ShapeSurface:
 
     def cheapest(self, bmr: float, speed: str = "U", work: str = "W") -> dict:
         """D18: the waveform of minimum (work + bmr)/speed (Eq. 4.11), refined like :meth:`fastest`."""
-        U, W = self.fine(speed), self.fine(work)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            cot = np.where(U > 0, (W + bmr) / U, np.nan)
+        cot = costs.cot(self.fine(work), self.fine(speed), bmr)
         if not np.isfinite(cot).any():
             return {"x": math.nan, "y": math.nan, "reason": "no point with U > 0"}
         i, j = np.unravel_index(np.nanargmin(cot), cot.shape)
 
         def objective(a, b):
-            u = self(speed, a, b)
-            return (self(work, a, b) + bmr) / u if u > 0 else np.inf
+            value = costs.cot(self(work, a, b), self(speed, a, b), bmr)
+            return float(value) if np.isfinite(value) else np.inf
 
         x, y = self._polish(objective, (self.fine_x[i], self.fine_y[j]))
         return {"x": x, "y": y, "reason": ""}
@@ -413,9 +424,8 @@ def shape_maps(ds: xr.Dataset, x: str = "lam0", y: str = "c0", *, speed: str = "
         W_max = float(surface(work, top["x"], top["y"]))
         bmr = bmr_fraction * W_max
         U, W = surface.fine(speed), surface.fine(work)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            cot = np.where(U > 0, W / U, np.nan) / (W_max / U_max)
-            cot_bmr = np.where(U > 0, (W + bmr) / U, np.nan) / ((W_max + bmr) / U_max)
+        cot = costs.cot(W, U) / costs.cot(W_max, U_max)
+        cot_bmr = costs.cot(W, U, bmr) / costs.cot(W_max, U_max, bmr)
         dims = (f"{x}_fine", f"{y}_fine")
         out = xr.Dataset({
             "U_rel": (dims, U / U_max, {"units": "1", "long_name": "U/Umax"}),
@@ -443,7 +453,7 @@ def normalised_cot(U, W, *, f_rel=1.0, mu_rel=1.0, beta: float = 0.0, U_ref=1.0,
     which is Eq. 5.2 (mu_rel = 1) and Eq. 5.8 (f_rel from the adaptation) for β = 0.
     """
     work = mu_rel * f_rel * (W / W_ref)
-    return costs.cot(U / U_ref, work, beta / f_rel) / costs.cot(1.0, 1.0, beta)
+    return costs.cot(work, U / U_ref, beta / f_rel) / costs.cot(1.0, 1.0, beta)
 
 
 def normalised_met(W, *, f_rel=1.0, mu_rel=1.0, beta: float, W_ref=1.0):
@@ -494,13 +504,13 @@ def frequency_optima(U: xr.DataArray, W: xr.DataArray, f_rel: xr.DataArray, beta
     betas = np.asarray(betas, float)
     ds = xr.Dataset({"U": U, "W": W, "f_rel": f_rel * xr.ones_like(U)})
     if isinstance(mu_rel, xr.DataArray):
-        ds["mu_rel"] = mu_rel * xr.ones_like(U)
+        ds["_mu_rel"] = mu_rel * xr.ones_like(U)
 
     def one(sub: xr.Dataset) -> xr.Dataset:
         f = sub["f_rel"].values
         order = np.argsort(f)
         f, u, w = f[order], sub["U"].values[order], sub["W"].values[order]
-        mu = sub["mu_rel"].values[order] if "mu_rel" in sub else np.full_like(f, float(mu_rel))
+        mu = sub["_mu_rel"].values[order] if "_mu_rel" in sub else np.full_like(f, float(mu_rel))
         lf = np.log10(f)
         U_c, W_c = _log_spline_at(lf, u, 0.0), _log_spline_at(lf, w, 0.0)
         speed = f * u / U_c
@@ -521,7 +531,8 @@ def frequency_optima(U: xr.DataArray, W: xr.DataArray, f_rel: xr.DataArray, beta
         f_min = np.array(f_min)
         inverse = np.argsort(order)
         return xr.Dataset({
-            "U_rel": (dim, speed[inverse], {"units": "1", "long_name": "physical speed U/U_c = (f/f_c)(U*/U*_c)"}),
+            "U_phys_rel": (dim, speed[inverse], {"units": "1",
+                                                 "long_name": "physical speed U/U_c = (f/f_c)(U*/U*_c)"}),
             "COT_rel": (("beta", dim), cot[:, inverse], {"units": "1", "long_name": "COT/COT_c (Eq. 5.2 with BMR)"}),
             "f_max": ((), f_max, {"units": "1", "long_name": "f_max/f_c (maximum physical speed, D19)"}),
             "U_max_rel": ((), speed_at_max, {"units": "1", "long_name": "U_max/U_c"}),

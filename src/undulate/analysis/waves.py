@@ -92,10 +92,13 @@ LAG_MARGIN = 3
 #: Wavelength cutoffs: anterior mean over s ≤ 0.5 (thesis code) or s ≤ 0.7 (thesis text, Fig 4.4D); E15.
 S_CUT_CODE = 0.5
 S_CUT_TEXT = 0.7
-#: Zero-curvature points of one isoline at neighbouring nodes are at most this far apart in time.
-#: Points of the same crossing direction on different isolines are one period apart, so half a
-#: period separates isolines for every λ > 2 Δs.
-ISOLINE_LINK_TIME = 0.5
+#: Linking distance of zero-curvature points in the (s, t) plane: the thesis code's DBSCAN eps = 0.1
+#: (D12), widened on coarse grids to 1.5 × the 90th percentile of the nearest-neighbour distance so
+#: that neighbouring points of one isoline stay linked whatever N and λ.
+ISOLINE_EPS = 0.1
+ISOLINE_EPS_SPACING = 1.5
+#: Rising and falling zeros never belong to one isoline; this coordinate offset keeps them apart.
+DIRECTION_SEPARATION = 10.0
 #: Clusters with fewer points are noise (the thesis code's DBSCAN uses min_samples = 3).
 MIN_ISOLINE_POINTS = 3
 #: At least this many isolines must survive; a single one cannot be told from a transient.
@@ -116,6 +119,8 @@ ROUNDOFF_CURVATURE = 1e-12
 WHOLE_BODY = (0.0, 1.0)
 #: Tolerance on s when selecting window nodes (s may be float32: 0.1 → 0.099999994).
 S_TOL = 1e-6
+#: Attributes without which κ0 cannot be rebuilt (the mask and ramp settings default to the code's).
+GAIT_KEYS = ("A0", "lam0")
 #: Simulation statuses with valid fields (SimulationResult.status).
 VALID_STATUS = ("ok", "retried")
 
@@ -232,16 +237,15 @@ class _Run:
         dt = float(np.median(steps))
         if not dt > 0:
             raise _Missing("time coordinate is not increasing")
-        run = cls(ds=ds, t=t, s=s, dt=dt)
         # float32 times carry ~1e-7 relative rounding; anything beyond 1e-3 of a step is a real
         # non-uniform grid and is resampled linearly onto a uniform one.
         if np.max(np.abs(steps - dt)) > 1e-3 * dt:
             n = int(round((t[-1] - t[0]) / dt)) + 1
-            run._resample_from = t
-            run.t = t[0] + dt * np.arange(n)
+            resample = t
         else:
-            run._resample_from = None
-            run.t = t[0] + dt * np.arange(len(t))  # removes float32 jitter
+            n, resample = len(t), None
+        dt = float(t[-1] - t[0]) / (n - 1)  # the end points are more precise than a float32 step
+        run = cls(ds=ds, t=t[0] + dt * np.arange(n), s=s, dt=dt, _resample_from=resample)
         return run
 
     def field(self, name: str) -> np.ndarray:
@@ -260,6 +264,9 @@ class _Run:
         if "kappa0" in self.ds:
             return self.field("kappa0")
         if "kappa0" not in self._cache:
+            missing = [key for key in GAIT_KEYS if key not in self.ds.attrs]
+            if missing:  # the defaults would silently invent a gait
+                raise _Missing(f"kappa0 not stored and the attrs lack {', '.join(missing)}")
             try:
                 params = parameters_from_dict(self.ds.attrs)
             except Exception as err:  # missing or invalid attributes: no κ0 to compare with
@@ -476,7 +483,7 @@ def amplitude(ds, *, estimator: str = "max", window: tuple[float, float] = BODY_
 
 def _whole_periods(run: _Run, t_start: float) -> int:
     """Number of whole periods ending at t_end that lie in t ≥ t_start."""
-    return int(math.floor(run.span(run.since(t_start)) / PERIOD + 1e-6))
+    return int(math.floor((run.span(run.since(t_start)) + 0.25 * run.dt) / PERIOD))
 
 
 def curvature_power_spectrum(ds, *, t_start: float = FREQUENCY_START) -> xr.DataArray:
@@ -632,8 +639,9 @@ def wavelength(ds, *, s_cut: float = S_CUT_CODE, window: tuple[float, float] = B
 
     Steps (Fang-Yen's method as in §4.2, Fig 4.4): (i) zeros of κ in t at every node (linear
     interpolation between samples), with their crossing direction; (ii) isolines = connected
-    components of the graph linking zeros of equal direction at neighbouring nodes less than half a
-    period apart (a DBSCAN-like clustering on a cKDTree); components with fewer than 3 points are noise;
+    components of the graph linking zeros of equal direction closer than eps = 0.1 in (s, t) (the code's
+    DBSCAN eps, widened on coarse grids; a DBSCAN-like clustering on a cKDTree); components with fewer
+    than 3 points are noise;
     (iii) alignment: each isoline is shifted by its mean time offset to the others, estimated jointly
     by least squares (t_p = τ(s_p) + o_isoline); (iv) cubic smoothing spline τ(s) through the
     node means (RMS scatter ``spline_rms`` periods); (v) λ = v / f with v = 1/τ' and f = 1.
@@ -668,10 +676,16 @@ def wavelength(ds, *, s_cut: float = S_CUT_CODE, window: tuple[float, float] = B
         return fail("no zero-curvature points in the last period")
     tz = t_l[i] + (t_l[i + 1] - t_l[i]) * a[i, j] / (a[i, j] - b[i, j])
     direction = np.where(rising[i, j], 1.0, -1.0)
-    # (ii) isolines: Chebyshev radius 1 in (node index, t / link time, direction × 3)
-    pts = np.column_stack([j.astype(float), tz / ISOLINE_LINK_TIME, 3.0 * direction])
-    pairs = cKDTree(pts).query_pairs(r=1.0, p=np.inf, output_type="ndarray")
+    # (ii) isolines: components of the graph linking points closer than eps in (s, t), rising and
+    # falling zeros apart; eps grows with the point spacing on coarse grids
+    pts = np.column_stack([run.s[j], tz, DIRECTION_SEPARATION * direction])
     n_p = len(pts)
+    tree = cKDTree(pts)
+    eps = ISOLINE_EPS
+    if n_p > 1:
+        nearest = tree.query(pts, k=2)[0][:, 1]
+        eps = max(ISOLINE_EPS, ISOLINE_EPS_SPACING * float(np.percentile(nearest, 90)))
+    pairs = tree.query_pairs(r=eps, output_type="ndarray")
     graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n_p, n_p)) if len(pairs) \
         else coo_matrix((n_p, n_p))
     _, label = connected_components(graph, directed=False)

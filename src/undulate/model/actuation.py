@@ -7,7 +7,7 @@ from scipy.integrate import cumulative_trapezoid
 
 from .parameters import Parameters
 
-__all__ = ["mask", "ramp", "preferred_curvature", "radius_profile", "body_wave"]
+__all__ = ["mask", "ramp", "curvature_wave", "preferred_curvature", "radius_profile", "body_wave"]
 
 
 def mask(s: np.ndarray, s_head: float = 0.05, s_tail: float = 0.95, width: float = 0.01) -> np.ndarray:
@@ -20,8 +20,18 @@ def mask(s: np.ndarray, s_head: float = 0.05, s_tail: float = 0.95, width: float
 
 
 def ramp(t: np.ndarray | float, time: float = 0.5, width: float = 0.1) -> np.ndarray:
-    """Temporal switch-on m_t(t) = 1/(1 + exp(−(t − 0.5)/0.1)) of the thesis code (FIGURES.md E5)."""
+    """Temporal switch-on m_t(t) = 1/(1 + exp(−(t − 0.5)/0.1)) of the thesis code (docs/CHOICES.md E5)."""
     return 0.5 * (1.0 + np.tanh((np.asarray(t, dtype=float) - time) / (2.0 * width)))
+
+
+def curvature_wave(envelope, q0, s, t, ramp_on, ramp_time, ramp_width) -> np.ndarray:
+    """κ0 = m_t(t) · envelope(s) · sin(q0 s − 2π t) (Eq. 3.68): the one implementation of the wave.
+
+    Every argument broadcasts, so the solver evaluates a whole batch of systems at once
+    (``envelope`` = A0 σ_H σ_T per system) and :func:`preferred_curvature` one run at many times.
+    """
+    wave = envelope * np.sin(q0 * s - 2.0 * np.pi * t)
+    return np.where(ramp_on, wave * ramp(t, ramp_time, ramp_width), wave)
 
 
 def preferred_curvature(params: Parameters, s: np.ndarray, t: float | np.ndarray) -> np.ndarray:
@@ -34,14 +44,11 @@ def preferred_curvature(params: Parameters, s: np.ndarray, t: float | np.ndarray
     envelope = params.A0 * mask(s, params.s_head, params.s_tail, params.mask_width)
     if t_arr.ndim:
         t_arr = t_arr[..., None]
-    wave = envelope * np.sin(params.q0 * s - 2.0 * np.pi * t_arr)
-    if params.ramp:
-        wave = wave * ramp(t_arr, params.ramp_time, params.ramp_width)
-    return wave
+    return curvature_wave(envelope, params.q0, s, t_arr, params.ramp, params.ramp_time, params.ramp_width)
 
 
 def radius_profile(name: str, s: np.ndarray, floor: float = 1e-2) -> np.ndarray:
-    """Radius shape function φ(s) ∈ (0, 1] (§3.1.3, FIGURES.md E11).
+    """Radius shape function φ(s) ∈ (0, 1] (§3.1.3, docs/CHOICES.md E11).
 
     ``uniform``: φ ≡ 1, the thesis default.  ``spheroid``: prolate-spheroid
     profile φ = sqrt(1 − (2s − 1)²), floored at ``floor`` so that the rigidities

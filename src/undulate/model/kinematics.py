@@ -1,13 +1,13 @@
 """Centroid kinematics of the swimmer from stored centreline fields (thesis §3.1.5, §3.5.1).
 
 All quantities are dimensionless (lengths in L0, times in the undulation period), and
-the motion lies in the e2–e3 plane (FIGURES.md E12), so vectors are 2-arrays of their
+the motion lies in the e2–e3 plane (docs/CHOICES.md E12), so vectors are 2-arrays of their
 (e2, e3) components.
 
 * centroid R(t) = ∫ r(s, t) ds / L0 by the trapezoid rule over the nodes (Eq. 3.44);
 * swimming direction e_S = (R(t0 + 1) − R(t0)) / |…| over one period (Eq. 3.46) and the
   PCA variant of the thesis code (first principal axis of R over the period, oriented
-  along the net displacement; FIGURES.md D2/E13);
+  along the net displacement; docs/CHOICES.md E13);
 * transverse direction e_T = e1 × e_S, the in-plane unit vector perpendicular to e_S;
 * ∂tR by second-order finite differences, U(t) = ∂tR·e_S (Eq. 3.45), mean U over the
   period by the trapezoid rule (Eqs. 3.47, 3.76);

@@ -60,7 +60,7 @@ class PhysicalParameters:
 
     @property
     def drag_parallel(self) -> float:
-        """c∥ = 2π / (ln(L0/R) − 1/2) (Eq. 3.30 with FIGURES.md E1)."""
+        """c∥ = 2π / (ln(L0/R) − 1/2) (Eq. 3.30 with docs/CHOICES.md E1)."""
         return 2 * math.pi / (math.log(self.L0 / self.R) - 0.5)
 
     @property
@@ -179,7 +179,7 @@ PHI_PROFILES = ("uniform", "spheroid")
 MESHES = ("uniform", "graded")
 
 #: Named presets.  ``showcase`` is the caption of thesis Fig. 3.5; ``c_elegans`` is
-#: Tab. 6.1 with the code's E = 1.21e5 Pa, ξ = 0.01 s (FIGURES.md E6, E7) at the
+#: Tab. 6.1 with the code's E = 1.21e5 Pa, ξ = 0.01 s (docs/CHOICES.md E6, E7) at the
 #: characteristic water gait of the Fang-Yen fits (f_c = 1.7125 Hz, λ = 1.457, A = 2.945).
 PRESETS: dict[str, dict[str, Any]] = {
     "showcase": {

@@ -2,23 +2,44 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 import xarray as xr
-from scipy.integrate import cumulative_trapezoid
 
 from . import kinematics
 from .actuation import preferred_curvature
+from .energetics import last_period_energies, relative_error
 from .parameters import NUMERICS_VERSION, Parameters
 
-__all__ = ["SimulationResult", "SimulationFailure", "SCALAR_KEYS", "last_period_speed"]
+__all__ = ["RunRecord", "SimulationResult", "SimulationFailure", "SCALAR_KEYS", "SCALAR_META", "last_period_speed"]
 
 SCALAR_KEYS = (
     "U", "U_signed", "U_pca", "W", "D_I", "D_F", "V_change", "R_final2", "R_final3",
     "power_balance_error", "energy_balance_error", "wall_time_s", "retries", "dt_used", "N_used",
-    "status", "message", "t_reached",
+    "status", "message", "t_reached", "newton_per_step",
 )
+
+
+@dataclass(frozen=True)
+class RunRecord:
+    """What the solver hands over for one finished system: states at the output samples, step
+    powers and diagnostics, with the mesh it used (no solver internals)."""
+
+    params: Parameters
+    s: np.ndarray  # node positions (N,)
+    h_dual: np.ndarray  # dual cell lengths of the interior nodes (N − 2,), for κ = Δθ / h
+    q: np.ndarray  # (n_out, 3N) interleaved (r2, r3, θ) per node; the last θ slot is padding
+    q_dot: np.ndarray  # (n_out, 3N) time derivatives
+    sigma2: np.ndarray  # (n_out, N − 1) shear strain on the edges
+    sigma3: np.ndarray  # (n_out, N − 1) stretch strain on the edges
+    powers: np.ndarray  # (5, n_steps + 1) rows energetics.POWER_ROWS at every step
+    n_steps: int
+    every: int  # output samples every `every` steps
+    newton_per_step: float  # linear solves per time step (batch mean; 1 = one Newton step)
+    wall_time: float
+    retries: int
 
 _FIELD_META = {
     "r2": ("1", "centreline position, e2 component r2 / L0"),
@@ -65,7 +86,10 @@ _SCALAR_META = {
     "dt_used": ("1", "time step Δt / T actually used"),
     "N_used": ("1", "number of nodes actually used"),
     "t_reached": ("1", "simulated time reached t / T"),
+    "newton_per_step": ("1", "linear solves per time step (Newton iterations; 1 = one linearised step)"),
 }
+#: public (units, long_name) of every scalar, the one table the pipeline labels aggregates with
+SCALAR_META = dict(_SCALAR_META)
 
 
 def last_period_speed(t: np.ndarray, R: np.ndarray, head_direction: np.ndarray) -> dict[str, float]:
@@ -84,16 +108,6 @@ def last_period_speed(t: np.ndarray, R: np.ndarray, head_direction: np.ndarray) 
     e_pca = kinematics.swimming_direction_pca(t, R, t0=float(t[0]), period=period)
     U_pca = kinematics.time_average(t, kinematics.time_derivative(t, R) @ e_pca, float(t[0]), float(t[-1]))
     return {"U": U, "U_signed": sign * U, "U_pca": U_pca}
-
-
-#: Energies below this are round-off of a rod at rest (energies are O(1e-4 … 1e4) otherwise).
-ROUNDOFF_ENERGY = 1e-14
-
-
-def _relative(error: float, *scales: float) -> float:
-    """|error| relative to the largest of ``scales`` (W normally); 0 for a motionless rod."""
-    scale = max(abs(x) for x in scales)
-    return float(abs(error) / scale) if scale > ROUNDOFF_ENERGY else 0.0
 
 
 def _edges_to_nodes(x: np.ndarray) -> np.ndarray:
@@ -131,63 +145,49 @@ class SimulationResult:
         return self._scalars["energy_balance_error"]
 
     @classmethod
-    def from_raw(cls, params: Parameters, integ, raw: dict, i: int, wall_time: float, retries: int):
-        N, every, dt = integ.N, raw["every"], integ.dt
-        n_out = raw["q"].shape[0]
-        t = np.arange(n_out) * every * dt
-        s = integ.s_node
-        q = raw["q"][:, i]
-        qd = raw["q_dot"][:, i]
+    def from_record(cls, rec: RunRecord) -> "SimulationResult":
+        params, s = rec.params, rec.s
+        N, n_out = len(s), rec.q.shape[0]
+        t = np.arange(n_out) * rec.every * params.dt
+        q, qd = rec.q, rec.q_dot
         r = np.stack([q[:, 0::3], q[:, 1::3]], axis=-1)
         theta = q[:, 2:-1:3]
         kappa = np.zeros((n_out, N))
-        kappa[:, 1:-1] = np.diff(theta, axis=1) / integ.mesh.h_dual
+        kappa[:, 1:-1] = np.diff(theta, axis=1) / rec.h_dual
         fields = {
             "r2": r[..., 0], "r3": r[..., 1],
             "theta": _edges_to_nodes(theta),
             "kappa": kappa,
             "kappa0": preferred_curvature(params, s, t),
-            "sigma2": _edges_to_nodes(raw["sigma2"][:, i]),
-            "sigma3": _edges_to_nodes(raw["sigma3"][:, i]),
+            "sigma2": _edges_to_nodes(rec.sigma2),
+            "sigma3": _edges_to_nodes(rec.sigma3),
             "u2": qd[:, 0::3], "u3": qd[:, 1::3],
             "omega": _edges_to_nodes(qd[:, 2:-1:3]),
         }
         R = kinematics.centroid(r[..., 0], r[..., 1], s)
-        w_dot, d_int, d_fluid, energy, v_dot = (raw["powers"][j, :, i] for j in range(5))
-        balance = v_dot - w_dot - d_int - d_fluid
-        sample = slice(0, None, every)
+        w_dot, d_int, d_fluid, energy, v_dot = rec.powers
+        sample = slice(0, None, rec.every)
         series = {
             "R2": R[:, 0], "R3": R[:, 1],
             "W_dot": w_dot[sample], "D_I_dot": d_int[sample], "D_F_dot": d_fluid[sample],
-            "V_dot": v_dot[sample], "V": energy[sample], "power_balance": balance[sample],
+            "V_dot": v_dot[sample], "V": energy[sample],
+            "power_balance": (v_dot - w_dot - d_int - d_fluid)[sample],
         }
-        # last period t ∈ [T − 1, T], integrated at every step (Eq. 3.73)
-        n_steps = raw["n_steps"]
-        first = n_steps - int(round(1.0 / dt))
-        window = slice(first, n_steps + 1)
-        t_steps = np.arange(first, n_steps + 1) * dt
-        # energies accumulated since T − 1 at every step (Eq. 3.98); their final values are W, D_I, D_F
-        accumulated = {name: cumulative_trapezoid(rate[window], dx=dt, initial=0.0)
-                       for name, rate in (("W_last", w_dot), ("D_I_last", d_int), ("D_F_last", d_fluid))}
-        W, D_I, D_F = (float(accumulated[name][-1]) for name in ("W_last", "D_I_last", "D_F_last"))
-        dV = float(energy[n_steps] - energy[first])
-        every_last = np.arange(0, n_steps - first + 1, every)
-        last_period = {name: values[every_last] for name, values in accumulated.items()}
-        last_period["V_change_last"] = energy[window][every_last] - energy[first]
-        last_period["t_last"] = t_steps[every_last]
+        en = last_period_energies(rec.powers, rec.n_steps, params.dt, rec.every)
         out_first = int(round((params.T - 1.0) / params.dt_report))
         head = np.mean(r[out_first:, 0, :] - r[out_first:, -1, :], axis=0)
         speeds = last_period_speed(t[out_first:], R[out_first:], head)
         scalars = {
-            **speeds, "W": W, "D_I": D_I, "D_F": D_F, "V_change": dV,
+            **speeds, "W": en.W, "D_I": en.D_I, "D_F": en.D_F, "V_change": en.V_change,
             "R_final2": float(R[-1, 0]), "R_final3": float(R[-1, 1]),
-            "power_balance_error": _relative(np.max(np.abs(balance[window])), W, D_I, D_F),
-            "energy_balance_error": _relative(W + D_I + D_F - dV, W, D_I, D_F, dV),
-            "wall_time_s": wall_time, "retries": retries, "dt_used": params.dt, "N_used": params.N,
-            "t_reached": float(params.T),
+            "power_balance_error": relative_error(en.power_balance_max, en.W, en.D_I, en.D_F),
+            "energy_balance_error": relative_error(en.W + en.D_I + en.D_F - en.V_change, en.W, en.D_I, en.D_F,
+                                                   en.V_change),
+            "wall_time_s": rec.wall_time, "retries": rec.retries, "dt_used": params.dt, "N_used": params.N,
+            "t_reached": float(params.T), "newton_per_step": rec.newton_per_step,
         }
-        result = cls(params, t, s, fields, series, scalars, wall_time, retries)
-        result.last_period = last_period
+        result = cls(params, t, s, fields, series, scalars, rec.wall_time, rec.retries)
+        result.last_period = {**en.accumulated, "t_last": en.t_last}
         return result
 
     def scalars(self) -> dict[str, Any]:

@@ -34,9 +34,9 @@ import numpy as np
 from scipy.integrate import cumulative_trapezoid
 from scipy.linalg import solve_banded
 
-from .actuation import mask, radius_profile, ramp
+from .actuation import curvature_wave, mask, radius_profile
 from .parameters import Parameters
-from .results import SimulationFailure, SimulationResult
+from .results import RunRecord, SimulationFailure, SimulationResult
 
 __all__ = ["simulate", "simulate_batch", "SimulationDiverged", "BDF_COEFFICIENTS"]
 
@@ -65,6 +65,12 @@ GEOMETRIC_UPDATE = True
 #: contraction constant; in between one iteration is accepted if NEWTON_SAFETY·C·|δq|² < tol.
 NEWTON_REFRESH = 10
 NEWTON_SAFETY = 10.0
+#: Newton's contraction constant before it was ever measured: large, so no step is accepted early.
+UNMEASURED_CONTRACTION = 1e30
+#: |δq| below this carries no information about the contraction (round-off of the first update).
+CONTRACTION_FLOOR = 1e-12
+#: Quadrature points of the node-density integral that places a graded mesh (much finer than any N).
+GRADING_QUADRATURE = 20001
 
 #: Safer settings tried, in order, after a divergence when ``retry`` is on.
 RETRY_DT_FACTORS = (0.5, 0.25, 0.1)
@@ -103,7 +109,7 @@ class Mesh:
         if kind == "uniform":
             s = np.linspace(0.0, 1.0, N)
         elif kind == "graded":
-            fine = np.linspace(0.0, 1.0, 20001)
+            fine = np.linspace(0.0, 1.0, GRADING_QUADRATURE)
             width = GRADING_WIDTH * mask_width
             density = 1.0 + GRADING_STRENGTH * (np.exp(-(((fine - s_head) / width) ** 2))
                                                 + np.exp(-(((fine - s_tail) / width) ** 2)))
@@ -163,10 +169,8 @@ def _coefficients(params: Sequence[Parameters], s_node: np.ndarray, s_edge: np.n
 
 
 def _kappa0(co: _Coefficients, s_inner: np.ndarray, t: float) -> np.ndarray:
-    """Preferred curvature at the interior nodes (Eq. 3.68 with masks 3.82 and ramp E5)."""
-    wave = co.amplitude_mask * np.sin(co.q0 * s_inner[None, :] - 2 * np.pi * t)
-    m = np.where(co.ramp_on > 0, ramp(t, co.ramp_time, co.ramp_width), 1.0)
-    return wave * m
+    """Preferred curvature at the interior nodes of every system (actuation.curvature_wave)."""
+    return curvature_wave(co.amplitude_mask, co.q0, s_inner[None, :], t, co.ramp_on > 0, co.ramp_time, co.ramp_width)
 
 
 class _State:
@@ -421,7 +425,7 @@ class _Integrator:
         tol = p0.newton_tol
         max_iter = p0.max_newton if p0.iterate else 1
         last_period = n_steps - int(round(1.0 / dt))
-        contraction = np.full(B, 1e30)  # Newton's C in |δq_{k+1}| ≈ C |δq_k|², per system (unknown yet)
+        contraction = np.full(B, UNMEASURED_CONTRACTION)  # Newton's C in |δq_{k+1}| ≈ C |δq_k|², per system (unknown yet)
         for step in range(1, n_steps + 1):
             t = step * dt
             order = min(k, step)
@@ -457,7 +461,7 @@ class _Integrator:
                         converged |= NEWTON_SAFETY * contraction * err * err < tol
                 else:
                     if it == 1:
-                        measured = prev_err > 1e-12
+                        measured = prev_err > CONTRACTION_FLOOR
                         contraction = np.where(measured, err / np.where(measured, prev_err, 1.0) ** 2, contraction)
                     # the error left after this update is ≈ |δq_k|²/|δq_{k−1}|
                     converged = (err < tol) | ((err * err < tol * prev_err) & (err < 0.1 * prev_err))
@@ -521,9 +525,14 @@ def _run_group(params: list[Parameters], retries: int, **initial) -> list[Simula
     raw = integ.run()
     wall = (time.perf_counter() - start) / len(params)
     out: list[SimulationResult | SimulationFailure] = []
+    solves_per_step = raw["newton_iters"] / max(1, raw["n_steps"])
     for i, p in enumerate(params):
         if raw["alive"][i]:
-            out.append(SimulationResult.from_raw(p, integ, raw, i, wall_time=wall, retries=retries))
+            record = RunRecord(params=p, s=integ.s_node, h_dual=integ.mesh.h_dual, q=raw["q"][:, i],
+                               q_dot=raw["q_dot"][:, i], sigma2=raw["sigma2"][:, i], sigma3=raw["sigma3"][:, i],
+                               powers=raw["powers"][:, :, i], n_steps=raw["n_steps"], every=raw["every"],
+                               newton_per_step=solves_per_step, wall_time=wall, retries=retries)
+            out.append(SimulationResult.from_record(record))
         else:
             out.append(SimulationFailure(p, status="diverged", message=raw["reason"][i],
                                          t_reached=float(raw["t_fail"][i]), wall_time=wall, retries=retries))
@@ -531,7 +540,7 @@ def _run_group(params: list[Parameters], retries: int, **initial) -> list[Simula
 
 
 def _check_result(result):
-    """Divergence that stays finite shows up as a broken energy balance (NUMERICS.md)."""
+    """Divergence that stays finite shows up as a broken energy balance (docs/ARCHITECTURE.md, "Failure detection")."""
     if isinstance(result, SimulationResult) and not (result.energy_balance_error < ENERGY_BALANCE_LIMIT):
         return SimulationFailure(result.params, status="diverged",
                                  message=f"energy balance violated ({result.energy_balance_error:.2e})",

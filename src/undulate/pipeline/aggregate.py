@@ -41,6 +41,7 @@ import os
 from pathlib import Path
 from typing import Any, Mapping
 
+from ..model.results import SCALAR_META as RESULT_SCALAR_META
 from .io import read_json, write_netcdf
 from .jobs import FAILED_STATUSES, SCALAR_KEYS, STATUS_CODES, STATUS_FLAG_MEANINGS, point_path
 from .provenance import provenance_attrs
@@ -52,24 +53,8 @@ __all__ = ["aggregate_sweep", "write_aggregate", "kinematics_dataset", "write_ki
 #: scalars kept for failed points too (they describe the attempt, not the physics)
 BOOKKEEPING = frozenset({"wall_time_s", "retries", "t_reached", "dt_used", "N_used"})
 
-#: fallback (units, long_name) for scalars when no point file provides them
-SCALAR_META: dict[str, tuple[str, str]] = {
-    "U": ("L0/period", "swimming speed U (Eq. 3.76)"),
-    "U_pca": ("L0/period", "swimming speed along the PCA direction"),
-    "W": ("1", "actuation work over the last period"),
-    "D_I": ("1", "internal dissipation over the last period"),
-    "D_F": ("1", "fluid dissipation over the last period"),
-    "V_change": ("1", "change of potential energy over the last period"),
-    "R_final2": ("L0", "final centroid, e2 component"),
-    "R_final3": ("L0", "final centroid, e3 component"),
-    "power_balance_error": ("1", "max |power balance| / mean W_dot, last period"),
-    "energy_balance_error": ("1", "|W + D - dV| / W, last period"),
-    "wall_time_s": ("s", "wall-clock time of the simulation"),
-    "retries": ("1", "number of retries"),
-    "dt_used": ("period", "time step used"),
-    "N_used": ("1", "number of nodes used"),
-    "t_reached": ("period", "simulated time reached"),
-}
+#: (units, long_name) of every scalar: the model's one table
+SCALAR_META = RESULT_SCALAR_META
 
 
 def status_names(codes: Any) -> Any:

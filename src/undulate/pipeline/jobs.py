@@ -14,6 +14,19 @@ named by, the current numerics version and parameters that hash to that id.  A f
 fails (truncated by a full disk, empty, copied from another project) is moved aside to
 ``results/quarantine/`` and the point is simulated again; the chunk log and manifest name it.
 
+What jobs share is the point cache: two sweeps (or two invocations, or two cluster jobs) may
+need the same point at the same time.  Each point is therefore simulated, written or moved
+aside only by the holder of its lock (``results/locks/<point_id>.lock``, a POSIX ``lockf``
+lock, which NFS supports); a job that finds a point locked by another job goes on with its
+other points and afterwards waits for that one, then reuses the file the other job wrote.
+Per-point locks (not one lock per ``results/``) keep chunk jobs of one run parallel.  Chunk
+manifests and aggregates need no lock: each has exactly one writer, the Snakemake job that
+declares it.
+
+Before anything is simulated the results directory is checked to be writable
+(:func:`ensure_writable`), so a read-only or misnamed ``results/`` fails at once with a clear
+:class:`ResultsDirError` rather than after the first batch.
+
 The simulator is ``undulate.model.solver.simulate_batch`` unless the config key ``simulator``
 names another ``module:function`` with the same signature (the workflow tests use a fake).
 
@@ -23,6 +36,8 @@ storage": the kinematics agree with float64 fields to better than 1e-5 relative)
 
 from __future__ import annotations
 
+import contextlib
+import errno
 import importlib
 import json
 import logging
@@ -32,7 +47,7 @@ import time
 import traceback
 from datetime import datetime, timezone
 from pathlib import Path
-from typing import Any, Callable, Mapping, Sequence
+from typing import Any, Callable, Iterator, Mapping, Sequence
 
 from .. import __version__
 from .io import remove_stale_parts, write_json, write_netcdf
@@ -43,6 +58,10 @@ from .sweeps import FieldSpec, Point, Sweep
 __all__ = [
     "DEFAULT_SIMULATOR",
     "verify_point_file",
+    "quarantine",
+    "ensure_writable",
+    "ResultsDirError",
+    "point_lock",
     "STATUS_CODES",
     "STATUS_FLAG_MEANINGS",
     "SCALAR_KEYS",
@@ -61,7 +80,7 @@ STATUS_CODES = {"ok": 0, "retried": 1, "diverged": 2, "failed": 3, "missing": 4,
 STATUS_FLAG_MEANINGS = " ".join(STATUS_CODES)
 FAILED_STATUSES = ("diverged", "failed")
 
-#: numeric scalars every point file carries (ARCHITECTURE.md), NaN when failed
+#: numeric scalars every point file carries (docs/ARCHITECTURE.md), NaN when failed
 SCALAR_KEYS = tuple(key for key in RESULT_SCALAR_KEYS if key not in ("status", "message"))
 
 
@@ -258,13 +277,76 @@ def verify_point_file(path: Path, pid: str | None = None) -> tuple[bool, str, An
     return True, "ok", attrs
 
 
-def quarantine(results_dir: Path, path: Path) -> Path:
+def quarantine(results_dir: str | os.PathLike, path: Path) -> Path:
     """Move a bad cached file aside (kept for inspection) so the point counts as missing."""
-    target_dir = results_dir / "quarantine"
+    target_dir = Path(results_dir) / "quarantine"
     target_dir.mkdir(parents=True, exist_ok=True)
     target = target_dir / f"{path.name}.{datetime.now(timezone.utc).strftime('%Y%m%dT%H%M%S%f')}"
     os.replace(path, target)
     return target
+
+
+class ResultsDirError(OSError):
+    """The results directory cannot be written; raised before any simulation starts."""
+
+
+def ensure_writable(results_dir: str | os.PathLike, *subdirs: str) -> None:
+    """Create ``results_dir/<subdir>`` and prove each writable with a probe file, or raise.
+
+    A probe write (not :func:`os.access`) is the only test that also catches read-only mounts,
+    a full disk and ``results_dir`` naming a file.
+    """
+    for sub in subdirs or ("",):
+        directory = Path(results_dir) / sub
+        try:
+            directory.mkdir(parents=True, exist_ok=True)
+            with open(directory / f".write-probe.{os.getpid()}", "wb") as fh:
+                fh.write(b"probe")
+                fh.flush()
+                os.fsync(fh.fileno())
+            os.unlink(fh.name)
+        except OSError as exc:
+            raise ResultsDirError(
+                exc.errno or errno.EIO,
+                f"the results directory {str(results_dir)!r} is not writable ({directory}: "
+                f"{type(exc).__name__}: {exc.strerror or exc}); nothing was simulated. Fix its permissions or "
+                f"free space, or choose another one with `--config results_dir=DIR`") from None
+
+
+_LOCKS_UNSUPPORTED = False
+
+
+@contextlib.contextmanager
+def point_lock(results_dir: str | os.PathLike, pid: str, *, blocking: bool = True) -> Iterator[bool]:
+    """Hold the lock of point ``pid``; yields False (without waiting) if another process holds it.
+
+    POSIX ``lockf`` locks belong to the process and vanish when it dies (``kill -9`` included),
+    so a crashed job never leaves a point locked.  On a file system without locking support a
+    warning is logged once and the lock is a no-op (atomic writes still prevent corruption; a
+    shared point may then be simulated twice).
+    """
+    global _LOCKS_UNSUPPORTED
+    import fcntl
+
+    directory = Path(results_dir) / "locks"
+    directory.mkdir(parents=True, exist_ok=True)
+    fd = os.open(directory / f"{pid}.lock", os.O_RDWR | os.O_CREAT, 0o666)
+    try:
+        try:
+            fcntl.lockf(fd, fcntl.LOCK_EX if blocking else fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError as exc:
+            if exc.errno in (errno.EAGAIN, errno.EACCES):
+                yield False
+                return
+            if exc.errno not in (errno.ENOLCK, errno.EOPNOTSUPP, errno.ENOSYS):
+                raise
+            if not _LOCKS_UNSUPPORTED:
+                log.warning("file locking is not supported under %s (%s); shared points may be simulated twice",
+                            directory, exc)
+                _LOCKS_UNSUPPORTED = True
+        yield True
+    finally:
+        os.close(fd)  # releases the lock
 
 
 def _cached_ok(attrs: Mapping[str, Any], spec: FieldSpec, retry_failed: bool) -> bool:
@@ -303,60 +385,105 @@ def run_points(
     as soon as that call returns (1 = never lose more than the point in flight).
     """
     results_dir = Path(results_dir)
+    ensure_writable(results_dir, "points", "locks")
     remove_stale_parts(results_dir / "points")
     todo: list[Point] = []
     cached: list[str] = []
     quarantined: dict[str, str] = {}
     records: dict[str, dict[str, Any]] = {}
-    for point in points:
+
+    def usable(point: Point, locked: bool = False) -> bool:
+        """Whether the point has a cached file this sweep can use (a bad one is moved aside).
+
+        A bad file is moved only under the point's lock (never a file another job just wrote);
+        ``locked``: the caller holds it already (a second lockf fd of this process would
+        release it when closed).
+        """
         path = point_path(results_dir, point.point_id)
         if force or not path.exists():
-            todo.append(point)
-            continue
+            return False
         good, reason, attrs = verify_point_file(path, point.point_id)
         if not good:
-            moved = quarantine(results_dir, path)
-            quarantined[point.point_id] = f"{path.name}: {reason}; moved to {moved}"
-            log.warning("cached point %s is bad (%s); moved to %s and simulated again", path, reason, moved)
-            todo.append(point)
-        elif _cached_ok(attrs, spec, retry_failed):
-            cached.append(point.point_id)
+            with point_lock(results_dir, point.point_id) if not locked else contextlib.nullcontext():
+                good, reason, attrs = verify_point_file(path, point.point_id)
+                if not good and path.exists():
+                    moved = quarantine(results_dir, path)
+                    quarantined[point.point_id] = f"{path.name}: {reason}; moved to {moved}"
+                    log.warning("cached point %s is bad (%s); moved to %s and simulated again", path, reason, moved)
+        if good and _cached_ok(attrs, spec, retry_failed):
             records[point.point_id] = _record(attrs)
+            return True
+        return False
+
+    for point in points:
+        if usable(point):
+            cached.append(point.point_id)
         else:
             todo.append(point)
+
+    simulated: list[str] = []
     sim_time = 0.0
-    if todo:
-        simulate = simulate_batch or load_simulate_batch(simulator)
-        for start in range(0, len(todo), max(1, batch_size)):
-            batch = todo[start:start + max(1, batch_size)]
-            tic = time.perf_counter()
-            try:
-                results = list(simulate([p.params for p in batch]))
-                if len(results) != len(batch):
-                    raise RuntimeError(f"simulate_batch returned {len(results)} results for {len(batch)} points")
-                errors: list[str | None] = [None] * len(batch)
-            except Exception as exc:  # noqa: BLE001 - recorded as a failed point, sweep goes on
-                if len(batch) > 1:  # isolate the culprit
-                    results, errors = [], []
-                    for p in batch:
-                        try:
-                            results.append(simulate([p.params])[0])
-                            errors.append(None)
-                        except Exception as inner:  # noqa: BLE001
-                            results.append(None)
-                            errors.append(_describe(inner))
+    pending, deferred = list(todo), []
+    simulate = None
+    with contextlib.ExitStack() as held:
+        while pending or deferred:
+            batch: list[Point] = []
+            while pending and len(batch) < max(1, batch_size):
+                point = pending.pop(0)
+                if not held.enter_context(point_lock(results_dir, point.point_id, blocking=False)):
+                    deferred.append(point)  # another job is on it: come back once our own points are done
+                elif usable(point, locked=True):  # finished by another job since the scan
+                    cached.append(point.point_id)
                 else:
-                    results, errors = [None], [_describe(exc)]
-            sim_time += time.perf_counter() - tic
-            for point, result, error in zip(batch, results, errors):
-                ds = _point_dataset(point, result, spec, error)
-                write_netcdf(point_path(results_dir, point.point_id), ds, encoding=point_encoding(ds))
-                records[point.point_id] = _record({**ds.attrs, "_scalars": {
-                    k: float(v.values) for k, v in ds.data_vars.items() if not v.dims and v.dtype.kind == "f"}})
+                    batch.append(point)
+            if not batch and not pending and deferred:
+                point = deferred.pop(0)
+                held.enter_context(point_lock(results_dir, point.point_id))  # wait for the other job
+                if usable(point, locked=True):
+                    cached.append(point.point_id)
+                else:
+                    batch.append(point)
+            if not batch:
+                held.close()
+                continue
+            simulate = simulate or simulate_batch or load_simulate_batch(simulator)
+            sim_time += _simulate_and_write(batch, simulate, results_dir, spec, records)
+            simulated.extend(p.point_id for p in batch)
+            held.close()  # release this batch's locks: its files are written
     ordered = {p.point_id: records[p.point_id]["status"] for p in points}
     return {"points": ordered, "records": {p.point_id: records[p.point_id] for p in points},
-            "simulated": [p.point_id for p in todo], "cached": cached, "quarantined": quarantined,
+            "simulated": simulated, "cached": cached, "quarantined": quarantined,
             "sim_time_s": sim_time}
+
+
+def _simulate_and_write(batch: Sequence[Point], simulate: Callable[[list[Parameters]], list[Any]],
+                        results_dir: Path, spec: FieldSpec, records: dict[str, dict[str, Any]]) -> float:
+    """Simulate one batch (isolating a point whose exception breaks the batch) and write its files."""
+    tic = time.perf_counter()
+    try:
+        results = list(simulate([p.params for p in batch]))
+        if len(results) != len(batch):
+            raise RuntimeError(f"simulate_batch returned {len(results)} results for {len(batch)} points")
+        errors: list[str | None] = [None] * len(batch)
+    except Exception as exc:  # noqa: BLE001 - recorded as a failed point, sweep goes on
+        if len(batch) > 1:  # isolate the culprit
+            results, errors = [], []
+            for p in batch:
+                try:
+                    results.append(simulate([p.params])[0])
+                    errors.append(None)
+                except Exception as inner:  # noqa: BLE001
+                    results.append(None)
+                    errors.append(_describe(inner))
+        else:
+            results, errors = [None], [_describe(exc)]
+    elapsed = time.perf_counter() - tic
+    for point, result, error in zip(batch, results, errors):
+        ds = _point_dataset(point, result, spec, error)
+        write_netcdf(point_path(results_dir, point.point_id), ds, encoding=point_encoding(ds))
+        records[point.point_id] = _record({**ds.attrs, "_scalars": {
+            k: float(v.values) for k, v in ds.data_vars.items() if not v.dims and v.dtype.kind == "f"}})
+    return elapsed
 
 
 def _record(attrs: Mapping[str, Any]) -> dict[str, Any]:
@@ -389,6 +516,8 @@ def run_chunk(
     last, so its presence means every point of the chunk has a result file.
     """
     tic = time.perf_counter()
+    manifest_path = Path(marker or chunk_marker_path(results_dir, sweep.name, chunk))
+    ensure_writable(manifest_path.parent)
     ids = sweep.chunk_ids(chunk)
     points = [sweep.point(pid) for pid in ids]
     outcome = run_points(points, results_dir, sweep.fields, simulate_batch=simulate_batch,
@@ -427,5 +556,5 @@ def run_chunk(
         "undulate_version": __version__,
         "finished": datetime.now(timezone.utc).isoformat(timespec="seconds"),
     }
-    write_json(marker or chunk_marker_path(results_dir, sweep.name, chunk), manifest)
+    write_json(manifest_path, manifest)
     return manifest

@@ -182,3 +182,19 @@ def analysis_product(analysis_id: str) -> Analysis:
         return _ANALYSES_BY_ID[analysis_id]
     except KeyError:
         raise KeyError(f"unknown analysis {analysis_id!r}; known: {sorted(_ANALYSES_BY_ID)}") from None
+
+
+def output_files(results_dir: str) -> list[str]:
+    """Every file ``all_figures`` must produce: each figure's images and sidecar, and the headline table."""
+    files = [f"{results_dir}/figures/{fig.id}.{fmt}" for fig in FIGURES for fmt in (*fig.formats, "json")]
+    return files + [f"{results_dir}/tables/headline.csv", f"{results_dir}/tables/headline.md"]
+
+
+def markdown_table() -> str:
+    """The README's table of outputs, straight from the registry."""
+    lines = ["| target | thesis | title | inputs |", "|---|---|---|---|"]
+    for fig in FIGURES:
+        number = fig.number if fig.in_thesis else f"{fig.number} (beyond the thesis)"
+        inputs = ", ".join(f"{i.kind}:{i.name}" for i in fig.inputs.values()) or "analytic"
+        lines.append(f"| `{fig.id}` | {number} | {fig.title} | {inputs} |")
+    return "\n".join(lines) + "\n"

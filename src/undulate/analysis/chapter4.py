@@ -1,0 +1,602 @@
+"""Chapter 4 analysis products (thesis §4.2–4.3): the compute functions the registry names.
+
+Each function has the signature ``compute(inputs, options) -> xarray.Dataset`` with the named
+inputs of its catalogue entry (undulate.pipeline.catalogue.chapter4):
+
+* :func:`regimes` — regime map I/II/III, Ia/IIa/IIb/III and their boundary lines
+  (:func:`undulate.analysis.regimes.regime_map`) plus the wave-kinematics maps of Figs 4.2E/F,
+  4.3E/F, 4.4E/F (φ̄, σφ, Ā/A0, σA/Ā, λ̄/λ0, σλ/λ̄, f);
+* :func:`regime_points` — one grid point per regime for Fig 4.7 (a DependentSweep source);
+* :func:`energetics` — the maps of Fig 4.8 (:func:`undulate.analysis.costs.energetics`);
+* :func:`bmr_scan` — Fig 4.9 and Video 4.1 (:func:`undulate.analysis.costs.bmr_scan`);
+* :func:`example_profiles` — A(s), φ(s), CC curves and maps, κ spectra, zero-curvature isolines
+  and λ(s) of the example runs of Figs 4.2–4.4 (:mod:`undulate.analysis.waves`);
+* :func:`regime_snapshots` — centrelines at six times of the last period at the regime points
+  (Fig 4.7) and the amplitude measures the headline table checks;
+* :func:`headline_ch4` — every number and expectation of Chapters 3 and 4 as headline rows.
+
+Options come from ``config["analysis"][<id>]``; every ambiguity of the thesis is one option
+with its default named (docs/choices/chapter4.md).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Mapping
+
+import numpy as np
+import xarray as xr
+
+from . import costs, waves
+from . import regimes as regime_lib
+from .headline import Row, compare, in_band, rows_dataset
+
+__all__ = [
+    "regimes",
+    "regime_points",
+    "energetics",
+    "bmr_scan",
+    "example_profiles",
+    "regime_snapshots",
+    "headline_ch4",
+    "wave_maps",
+    "gait",
+]
+
+#: body position of the time series and the CC curve of Fig 4.2A/B (the midpoint)
+MIDPOINT = 0.5
+#: the wavelength cutoff of Fig 4.4 (thesis text s_cut = 0.7; the maps use the kinematics default, E15)
+FIG_4_4_S_CUT = waves.S_CUT_TEXT
+#: number of snapshots of Fig 4.7, equally spaced over the last period
+N_SNAPSHOTS = 6
+
+
+def _meta(long_name: str, units: str = "1") -> dict:
+    return {"units": units, "long_name": long_name}
+
+
+def gait(ds: xr.Dataset) -> tuple[float, float]:
+    """(A0, λ0) of a sweep with a constant gait: global attributes, or A0 = 2π c0/λ0 (§3.2)."""
+    lam0 = float(ds.attrs.get("lam0", 1.0))
+    if "A0" in ds.attrs:
+        return float(ds.attrs["A0"]), lam0
+    return 2 * math.pi * float(ds.attrs.get("c0", 1.0)) / lam0, lam0
+
+
+def _failed(sweep: xr.Dataset, x: str, y: str) -> xr.DataArray:
+    return xr.DataArray(~np.isfinite(regime_lib.usable(sweep, "U").transpose(x, y).values), dims=(x, y),
+                        coords={x: sweep[x], y: sweep[y]},
+                        attrs=_meta("point failed (status not ok/retried or no finite U)"))
+
+
+def wave_maps(kin: xr.Dataset, A0: float, lam0: float, *, spread_normalisation: str = "mean",
+              valid: xr.DataArray | None = None) -> xr.Dataset:
+    """Normalised wave-kinematics maps (Figs 4.2E/F, 4.3E/F, 4.4E/F, 4.6A–D) from a kinematics aggregate.
+
+    ``spread_normalisation``: σA divided by Ā (``"mean"``, thesis text, the 0.15 threshold's
+    normalisation) or by A0 (``"A0"``, caption of Fig 4.3F); docs/CHOICES.md E14.  ``valid``
+    masks points whose simulation failed.
+    """
+    if spread_normalisation not in ("mean", "A0"):
+        raise ValueError(f"spread_normalisation must be 'mean' or 'A0', got {spread_normalisation!r}")
+
+    def get(name):
+        values = regime_lib.usable(kin, name)
+        return values.where(valid) if valid is not None else values
+
+    A_mean, A_std = get("A_mean"), get("A_std")
+    lam_mean = get("lam_mean")
+    out = xr.Dataset()
+    out["f"] = get("f").assign_attrs(_meta("undulation frequency f / f0 (D9)"))
+    out["phase_lag_mean"] = get("phase_lag_mean").assign_attrs(_meta("mean phase lag φ̄ (Eq. 4.4)", "rad"))
+    out["phase_lag_std"] = get("phase_lag_std").assign_attrs(_meta("phase-lag spread σφ (Eq. 4.4)", "rad"))
+    out["A_rel"] = (A_mean / A0).assign_attrs(_meta("mean curvature amplitude Ā/A0 (Eq. 4.5)"))
+    out["A_spread"] = (A_std / (A_mean if spread_normalisation == "mean" else A0)).assign_attrs(
+        _meta("amplitude spread " + ("σA/Ā" if spread_normalisation == "mean" else "σA/A0") + " (E14)"))
+    out["lam_rel"] = (lam_mean / lam0).assign_attrs(_meta("anterior mean wavelength λ̄/λ0 (Eq. 4.6)"))
+    out["lam_spread"] = (get("lam_std") / lam_mean).assign_attrs(_meta("wavelength spread σλ/λ̄ (Eq. 4.6)"))
+    out.attrs.update(A0=float(A0), lam0=float(lam0), spread_normalisation=spread_normalisation)
+    return out
+
+
+def regimes(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Dataset:
+    """Regime map and wave maps over the S2 plane.
+
+    Inputs ``sweep`` (S2 aggregate) and ``kinematics`` (its kinematics aggregate).  Options:
+    ``upper`` (0.95), ``lower`` (0.05), ``homogeneity`` (0.15) (§4.2, E21) and
+    ``spread_normalisation`` ("mean", E14) for the amplitude-spread map of Fig 4.3F.
+    """
+    sweep, kin = inputs["sweep"], inputs["kinematics"]
+    x, y = "a", "b"
+    out = regime_lib.regime_map(sweep, kin, upper=float(options.get("upper", 0.95)),
+                                lower=float(options.get("lower", 0.05)),
+                                homogeneity=float(options.get("homogeneity", 0.15)), x=x, y=y)
+    failed = _failed(sweep, x, y)
+    A0, lam0 = gait(sweep)
+    maps = wave_maps(kin, A0, lam0, spread_normalisation=str(options.get("spread_normalisation", "mean")),
+                     valid=~failed)
+    out = out.assign({name: maps[name].transpose(x, y) for name in maps.data_vars})
+    out["failed"] = failed
+    out.attrs.update(A0=float(A0), lam0=float(lam0), spread_normalisation=maps.attrs["spread_normalisation"])
+    return out
+
+
+def regime_points(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Dataset:
+    """The four regime representatives of Fig 4.7 (input ``regimes``; option ``edge_is_boundary``, true)."""
+    picked = regime_lib.pick_regime_points(inputs["regimes"], edge_is_boundary=bool(options.get("edge_is_boundary",
+                                                                                                  True)))
+    picked.attrs["distance_decades"] = " ".join(f"{d:.3g}" for d in np.atleast_1d(picked.attrs["distance_decades"]))
+    return picked
+
+
+def energetics(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Dataset:
+    """Fig 4.8 maps (input ``sweep``; option ``work_normalisation``: "min" caption / "max" text, E22)."""
+    out = costs.energetics(inputs["sweep"], work_normalisation=str(options.get("work_normalisation", "min")))
+    out["failed"] = _failed(inputs["sweep"], "a", "b")
+    return out
+
+
+def bmr_scan(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Dataset:
+    """Fig 4.9 / Video 4.1 (inputs ``sweep``, ``regimes`` for the thresholds).
+
+    Options: ``b_line`` ("caption" = 10^-2.5 default, "text" = 5e-3, or a number; E23), ``n_bmr``
+    (41 frames), ``panel_bmr`` ([0.1, 10]), ``refine`` (true), ``line_normalisation`` ("line").
+    """
+    reg = inputs["regimes"]
+    b_line = options.get("b_line", "caption")
+    out = costs.bmr_scan(inputs["sweep"], b_line=b_line if isinstance(b_line, str) else float(b_line),
+                         n_bmr=int(options.get("n_bmr", 41)),
+                         panel_bmr=[float(v) for v in options.get("panel_bmr", (0.1, 10.0))],
+                         refine=bool(options.get("refine", True)),
+                         line_normalisation=str(options.get("line_normalisation", "line")),
+                         upper=float(reg.attrs["upper"]), lower=float(reg.attrs["lower"]))
+    out["failed"] = _failed(inputs["sweep"], "a", "b")
+    return out
+
+
+def _point_value(ds: xr.Dataset, name: str, i: int) -> float:
+    """Parameter ``name`` of point ``i``: a coordinate along ``point`` or a constant global attribute."""
+    if name in ds.variables and ds[name].dims == ("point",):
+        return float(ds[name].values[i])
+    if name in ds.attrs:
+        return float(ds.attrs[name])
+    raise KeyError(f"the point sweep has neither a coordinate nor an attribute {name!r}")
+
+
+def _point_ok(ds: xr.Dataset, i: int) -> bool:
+    return "status" not in ds or int(ds["status"].values[i]) in regime_lib.OK_STATUS_CODES
+
+
+def _single_run(ds: xr.Dataset, i: int) -> xr.Dataset:
+    run = ds.isel(point=i)
+    return run.drop_vars([c for c in run.coords if c not in ("t", "s")])
+
+
+def _pad(arrays: list[np.ndarray], fill=np.nan) -> np.ndarray:
+    n = max([len(a) for a in arrays] + [0])
+    out = np.full((len(arrays), n), fill, dtype=float)
+    for i, a in enumerate(arrays):
+        out[i, :len(a)] = a
+    return out
+
+
+def example_profiles(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Dataset:
+    """Everything Figs 4.2A–D, 4.3A–D and 4.4A–D plot for the example runs (input ``examples``).
+
+    The input is a point sweep with fields (dims ``point``, ``t``, ``s``).  Per point:
+    κ(0.5, t), κ0(0.5, t); CC(Δt_lag) at s = 0.5 and its peak; the CC(s, Δt_lag) map; the
+    κ power spectrum P(s, f); A(s), Ā, σA (estimator ``amplitude_estimator``, "max" = thesis code,
+    E14); the last-period κ kymogram with its zero-curvature points, their aligned times and
+    the spline t(s); λ(s), λ̄, σλ with the cutoff ``s_cut`` (0.7, the text's value for Fig 4.4,
+    E15).  Failed points are all NaN (attr ``n_failed``).
+    """
+    ex = inputs["examples"]
+    s_cut = float(options.get("s_cut", FIG_4_4_S_CUT))
+    estimator = str(options.get("amplitude_estimator", "max"))
+    t = np.asarray(ex["t"].values, dtype=float)
+    s = np.asarray(ex["s"].values, dtype=float)
+    n = ex.sizes["point"]
+    last = t >= t[-1] - waves.PERIOD - 1e-9
+    t_last = t[last]
+    blank_s = np.full(len(s), np.nan)
+    per_point: dict[str, list] = {k: [] for k in (
+        "kappa_mid", "kappa0_mid", "cc_mid", "cc_map", "power", "A_profile", "lam_profile", "t_fit",
+        "kappa_last", "zero_t", "zero_s", "zero_t_aligned", "zero_isoline")}
+    scalars: dict[str, list] = {k: [] for k in ("A_mean", "A_std", "lam_mean", "lam_std", "phase_lag_mid",
+                                                "lag_max_mid", "phase_lag_mean", "phase_lag_std", "a", "b")}
+    reasons, lags, freqs = [], None, None
+    for i in range(n):
+        scalars["a"].append(_point_value(ex, "a", i))
+        scalars["b"].append(_point_value(ex, "b", i))
+        if not _point_ok(ex, i):
+            reasons.append("simulation failed")
+            for key in per_point:
+                per_point[key].append(None)
+            for key in scalars:
+                if key not in ("a", "b"):
+                    scalars[key].append(np.nan)
+            continue
+        run = _single_run(ex, i)
+        kappa = run["kappa"].transpose("t", "s")
+        per_point["kappa_mid"].append(kappa.interp(s=MIDPOINT).values)
+        per_point["kappa0_mid"].append(run["kappa0"].transpose("t", "s").interp(s=MIDPOINT).values)
+        phi = waves.phase_lag(run)
+        cc_map = phi.cc.transpose("s", "lag")
+        lags = cc_map["lag"].values
+        per_point["cc_map"].append(cc_map.values)
+        per_point["cc_mid"].append(cc_map.interp(s=MIDPOINT).values)
+        phi_mid = float(phi.profile.interp(s=MIDPOINT))
+        scalars["phase_lag_mid"].append(phi_mid)
+        scalars["lag_max_mid"].append(phi_mid / (2 * math.pi) * waves.PERIOD)
+        scalars["phase_lag_mean"].append(phi.mean)
+        scalars["phase_lag_std"].append(phi.std)
+        power = waves.curvature_power_spectrum(run).transpose("s", "f")
+        freqs = power["f"].values if freqs is None else freqs
+        per_point["power"].append(power.interp(f=freqs).values)
+        amp = waves.amplitude(run, estimator=estimator)
+        per_point["A_profile"].append(amp.profile.values)
+        scalars["A_mean"].append(amp.mean)
+        scalars["A_std"].append(amp.std)
+        lam = waves.wavelength(run, s_cut=s_cut)
+        per_point["lam_profile"].append(lam.profile.values if lam.profile is not None else blank_s)
+        per_point["t_fit"].append(lam.spline(s) if lam.spline is not None else blank_s)
+        scalars["lam_mean"].append(lam.mean)
+        scalars["lam_std"].append(lam.std)
+        reasons.append(lam.reason or "")
+        per_point["kappa_last"].append(kappa.values[last])
+        zeros = lam.zeros
+        empty = np.zeros(0)
+        per_point["zero_t"].append(zeros["t"].values if zeros is not None else empty)
+        per_point["zero_s"].append(zeros["s"].values if zeros is not None else empty)
+        per_point["zero_t_aligned"].append(zeros["t_aligned"].values if zeros is not None and "t_aligned" in zeros
+                                           else np.full(len(per_point["zero_t"][-1]), np.nan))
+        per_point["zero_isoline"].append(zeros["isoline"].values if zeros is not None else empty)
+
+    def stack(key, shape):
+        return np.stack([np.asarray(v, dtype=float) if v is not None else np.full(shape, np.nan)
+                         for v in per_point[key]])
+
+    lags = lags if lags is not None else np.zeros(0)
+    freqs = freqs if freqs is not None else np.zeros(0)
+    out = xr.Dataset(coords={
+        "point": np.arange(n), "t": ("t", t, _meta("time t / T")), "s": ("s", s, _meta("arc length s / L0")),
+        "lag": ("lag", lags, _meta("time lag Δt_lag / T")), "f": ("f", freqs, _meta("frequency f / f0")),
+        "t_last": ("t_last", t_last, _meta("time t / T in the last period"))})
+    out["a"] = ("point", np.array(scalars["a"]), _meta("fluid response time a"))
+    out["b"] = ("point", np.array(scalars["b"]), _meta("internal damping time b"))
+    out["kappa_mid"] = (("point", "t"), stack("kappa_mid", len(t)), _meta("body curvature κ(0.5, t) L0"))
+    out["kappa0_mid"] = (("point", "t"), stack("kappa0_mid", len(t)), _meta("preferred curvature κ0(0.5, t) L0"))
+    out["cc_mid"] = (("point", "lag"), stack("cc_mid", len(lags)), _meta("normalised cross-correlation at s = 0.5"))
+    out["cc_map"] = (("point", "s", "lag"), stack("cc_map", (len(s), len(lags))),
+                     _meta("normalised cross-correlation CC(s, Δt_lag) (Eqs. 4.1-4.3, E16)"))
+    out["power"] = (("point", "s", "f"), stack("power", (len(s), len(freqs))),
+                    _meta("curvature power spectrum |κ̂(s, f)|² L0² (t ≥ 1)"))
+    out["A_profile"] = (("point", "s"), stack("A_profile", len(s)), _meta(f"curvature amplitude A(s) L0 ({estimator})"))
+    out["lam_profile"] = (("point", "s"), stack("lam_profile", len(s)), _meta("wavelength λ(s) / L0"))
+    out["t_fit"] = (("point", "s"), stack("t_fit", len(s)), _meta("spline t(s) through the aligned isolines / T"))
+    out["kappa_last"] = (("point", "t_last", "s"), stack("kappa_last", (len(t_last), len(s))),
+                         _meta("body curvature κ L0 in the last period"))
+    for key, long_name in (("zero_t", "time of a zero-curvature point / T"),
+                           ("zero_s", "body position of a zero-curvature point / L0"),
+                           ("zero_t_aligned", "aligned time of a zero-curvature point / T"),
+                           ("zero_isoline", "isoline of a zero-curvature point (-1 = noise or padding)")):
+        fill = -1.0 if key == "zero_isoline" else np.nan
+        out[key] = (("point", "zero"), _pad([v if v is not None else np.zeros(0) for v in per_point[key]], fill),
+                    _meta(long_name))
+    for key, long_name, units in (("A_mean", "body-mean amplitude Ā L0", "1"), ("A_std", "amplitude spread σA L0", "1"),
+                                  ("lam_mean", f"anterior mean wavelength λ̄ (s ≤ {s_cut:g})", "1"),
+                                  ("lam_std", f"anterior wavelength spread σλ (s ≤ {s_cut:g})", "1"),
+                                  ("phase_lag_mid", "phase lag φ at s = 0.5", "rad"),
+                                  ("lag_max_mid", "time lag of maximum correlation at s = 0.5 / T", "1"),
+                                  ("phase_lag_mean", "mean phase lag φ̄", "rad"),
+                                  ("phase_lag_std", "phase-lag spread σφ", "rad")):
+        out[key] = ("point", np.array(scalars[key], dtype=float), _meta(long_name, units))
+    out["wavelength_note"] = ("point", np.array(reasons, dtype=object), _meta("why λ̄ is NaN (empty if it is not)"))
+    A0, lam0 = gait(ex)
+    out.attrs.update(A0=float(A0), lam0=float(lam0), s_cut=s_cut, amplitude_estimator=estimator,
+                     n_failed=int(sum(not _point_ok(ex, i) for i in range(n))))
+    return out
+
+
+def regime_snapshots(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Dataset:
+    """Fig 4.7: centrelines at ``n_snapshots`` (6) equally spaced times of the last period per regime point.
+
+    Input ``points``: the dependent sweep of :func:`regime_points` (dims ``point``, ``t``, ``s``,
+    with ``label``).  Also the measures the headline checks: the transverse half-width of the
+    body (time mean over the last period of half the spread of r·e2 over s), the net centroid
+    displacement over the run, and the amplitude ratio ends/middle, ½(A(0.1) + A(0.9))/A(0.5).
+    """
+    pts = inputs["points"]
+    n_snap = int(options.get("n_snapshots", N_SNAPSHOTS))
+    t = np.asarray(pts["t"].values, dtype=float)
+    s = np.asarray(pts["s"].values, dtype=float)
+    times = t[-1] - waves.PERIOD + waves.PERIOD * np.arange(n_snap) / n_snap
+    idx = np.array([int(np.argmin(np.abs(t - tk))) for tk in times])
+    last = t >= t[-1] - waves.PERIOD - 1e-9
+    n = pts.sizes["point"]
+    labels = [str(v) for v in (pts["label"].values if "label" in pts.variables else range(n))]
+    r2 = np.full((n, n_snap, len(s)), np.nan)
+    r3 = np.full((n, n_snap, len(s)), np.nan)
+    half_width, displacement, end_ratio = (np.full(n, np.nan) for _ in range(3))
+    A_profile = np.full((n, len(s)), np.nan)
+    for i in range(n):
+        if not _point_ok(pts, i):
+            continue
+        run = _single_run(pts, i)
+        x2 = run["r2"].transpose("t", "s").values
+        x3 = run["r3"].transpose("t", "s").values
+        r2[i], r3[i] = x2[idx], x3[idx]
+        half_width[i] = 0.5 * float(np.mean(np.ptp(x2[last], axis=1)))
+        R = waves.kinematics.centroid(x2, x3, s)
+        displacement[i] = float(np.hypot(*(R[-1] - R[0])))
+        amp = waves.amplitude(run)
+        A_profile[i] = amp.profile.values
+        A_at = amp.profile.interp(s=[0.1, MIDPOINT, 0.9]).values
+        end_ratio[i] = 0.5 * (A_at[0] + A_at[2]) / A_at[1]
+    out = xr.Dataset(coords={"point": np.arange(n), "snapshot": np.arange(n_snap),
+                             "s": ("s", s, _meta("arc length s / L0"))})
+    out["label"] = ("point", np.array(labels, dtype=object), _meta("regime of the point"))
+    out["a"] = ("point", np.array([_point_value(pts, "a", i) for i in range(n)]), _meta("fluid response time a"))
+    out["b"] = ("point", np.array([_point_value(pts, "b", i) for i in range(n)]), _meta("internal damping time b"))
+    out["t_snapshot"] = ("snapshot", t[idx], _meta("time of the snapshot t / T"))
+    out["r2"] = (("point", "snapshot", "s"), r2, _meta("centreline r·e2 / L0"))
+    out["r3"] = (("point", "snapshot", "s"), r3, _meta("centreline r·e3 / L0"))
+    out["A_profile"] = (("point", "s"), A_profile, _meta("curvature amplitude A(s) L0 (max over the last period)"))
+    out["half_width"] = ("point", half_width, _meta("transverse half-width of the body, last-period mean / L0"))
+    out["displacement"] = ("point", displacement, _meta("net centroid displacement over the run / L0"))
+    out["end_ratio"] = ("point", end_ratio, _meta("amplitude ends/middle ½(A(0.1) + A(0.9)) / A(0.5)"))
+    out.attrs.update(n_failed=int(sum(not _point_ok(pts, i) for i in range(n))))
+    return out
+
+
+# ------------------------------------------------------------------------------------------------
+# headline rows
+
+
+def _at(da: xr.DataArray, **where) -> float:
+    """Value at the grid point nearest to ``where`` in log10 (e.g. a=1e-2, b=1e-3)."""
+    index = {k: int(np.argmin(np.abs(np.log10(da[k].values) - math.log10(v)))) for k, v in where.items()}
+    return float(da.isel(index).values)
+
+
+def _corner(da: xr.DataArray, a: str, b: str) -> float:
+    """Value at a grid corner: ``a``/``b`` are "min" or "max"."""
+    return float(da.isel(a=0 if a == "min" else -1, b=0 if b == "min" else -1).values)
+
+
+def _example(ex: xr.Dataset, variable: str, a: float, b: float) -> float:
+    d = np.hypot(np.log10(ex["a"].values / a), np.log10(ex["b"].values / b))
+    i = int(np.argmin(d))
+    return float(ex[variable].values[i]) if d[i] < 0.05 else math.nan
+
+
+def _chapter3_rows(showcase: xr.Dataset | None, convergence: xr.Dataset | None) -> list[Row]:
+    """Chapter 3 headline rows from the showcase run and the convergence sweep (§3.5, Figs 3.5–3.8)."""
+    from . import convergence as conv
+
+    rows: list[Row] = []
+    if showcase is not None:
+        W = float(showcase["W"].values)
+        rows += [
+            compare("3.5", "mean swimming speed U* of the showcase", 0.1, float(showcase["U"].values), abs_tol=0.005,
+                    thesis="0.1", note="tolerance = rounding of the thesis's one significant digit"),
+            in_band("3.7B", "max |power-balance residual| / W over the last period",
+                    float(showcase["power_balance_error"].values), 0.0, 10 ** -1.5, thesis="O(1e-2)",
+                    note="O(1e-2) read as at most 10^-1.5"),
+            in_band("3.7D", "|energy-balance residual| (W + D − ΔV)/W", float(showcase["energy_balance_error"].values),
+                    0.0, 10 ** -2.5, thesis="O(1e-3)", note="O(1e-3) read as at most 10^-2.5"),
+            in_band("3.7C", "|ΔV| / W over the last period", abs(float(showcase["V_change"].values)) / W, 0.0,
+                    10 ** -2.5, thesis="ΔV ≈ 0", note="≈ 0 read at the energy-balance scale, at most 10^-2.5"),
+        ]
+    if convergence is not None:
+        rows += _slope_rows(convergence, conv)
+    return rows
+
+
+def _slope_rows(ds: xr.Dataset, conv) -> list[Row]:
+    """Temporal slopes (k = 1, 2) at the finest N and the spatial slope at the finest Δt (Fig 3.8), with Picard.
+
+    Each slope is the mean over the metrics R, U, W of a power-law fit on the non-saturated part of
+    the line (:func:`undulate.analysis.convergence.detect_saturation`).  In space the power-law
+    points of every k ≥ 2 are pooled, leaving out N within a factor 2 of the reference's (there the
+    error measures the reference), as Fig 3.8D–F does.
+    """
+    it = np.asarray(ds["iterate"].values).astype(bool) if "iterate" in ds.variables else np.ones(ds.sizes["point"], bool)
+    ref = conv.select_reference(ds, True)
+    errs = conv.convergence_errors(ds, ref)
+    dt = np.asarray(ds["dt"].values, dtype=float)
+    N = np.asarray(ds["N"].values, dtype=float)
+    k = np.asarray(ds["k"].values, dtype=int)
+    usable = it & ~np.asarray(errs["failed"].values, dtype=bool)
+    usable[ref] = False
+    time_line = usable & np.isclose(N, N[usable].max())
+    space_line = usable & np.isclose(dt, dt[usable].min()) & (k >= 2) & (N <= N[ref] / 2)
+
+    def mean_slope(fits):
+        slopes = [f.slope for f in fits if f is not None]
+        return float(np.mean(slopes)) if slopes else math.nan
+
+    def time_slope(order):
+        line = time_line & (k == order)
+        return mean_slope([conv.detect_saturation(dt[line], errs[f"eps_{m}"].values[line]).fit for m in conv.METRICS])
+
+    def space_fit(metric):
+        h, e = [], []
+        for order in np.unique(k[space_line]):
+            line = space_line & (k == order)
+            sat = conv.detect_saturation(1.0 / N[line], errs[f"eps_{metric}"].values[line])
+            h += list(1.0 / N[line][sat.power_law])
+            e += list(errs[f"eps_{metric}"].values[line][sat.power_law])
+        return conv.fit_power_law(h, e)
+
+    note = "mean over ε_R, ε_U, ε_W of the power-law part (docs/CHOICES.md E37)"
+    rows = [compare("3.8", f"temporal convergence slope, k = {order}", thesis_value, time_slope(order), abs_tol=0.1,
+                    thesis=text, note=note)
+            for order, thesis_value, text in ((1, 1.00, "1.00"), (2, 2.06, "2.06 (text) / 2.08 (caption)"))]
+    rows.append(compare("3.8", "spatial convergence slope (k ≥ 2, pooled)", 2.18,
+                        mean_slope([space_fit(m) for m in conv.METRICS]), abs_tol=0.1, thesis="2.18", note=note))
+    return rows
+
+
+def _crossing(x: np.ndarray, y: np.ndarray, level: float) -> float:
+    """First x (log-interpolated) where y crosses ``level``; NaN if it never does."""
+    x, y = np.asarray(x, float), np.asarray(y, float)
+    for i in range(len(y) - 1):
+        if np.isfinite(y[i]) and np.isfinite(y[i + 1]) and (y[i] - level) * (y[i + 1] - level) <= 0 and y[i] != y[i + 1]:
+            w = (level - y[i]) / (y[i + 1] - y[i])
+            return float(10 ** (np.log10(x[i]) + w * (np.log10(x[i + 1]) - np.log10(x[i]))))
+    return math.nan
+
+
+def _chapter4_rows(reg: xr.Dataset, en: xr.Dataset, scan: xr.Dataset, ex: xr.Dataset | None,
+                   snap: xr.Dataset | None, options: Mapping[str, Any]) -> list[Row]:
+    rows: list[Row] = []
+    coarse = str(options.get("grid_note", ""))
+    f_dev = float(np.nanmax(np.abs(reg["f"].values - 1.0)))
+    regime = reg["regime"]
+    rows.append(compare("4.2", "max |f − 1| over the (a, b) grid", 0.0, f_dev, abs_tol=0.05, thesis="f = 1.0 everywhere",
+                        note="tolerance = rounding of 1.0"))
+    rows.append(in_band("4.2", "φ̄ at the small-(a, b) corner (rad)", _corner(reg["phase_lag_mean"], "min", "min"),
+                        0.0, 0.05, thesis="φ̄ → 0 at small a, b", note="→ 0 read as below 0.05 rad"))
+    rows.append(in_band("4.2", "σφ at the small-(a, b) corner (rad)", _corner(reg["phase_lag_std"], "min", "min"),
+                        0.0, 0.05, thesis="σφ → 0 at small a, b", note="→ 0 read as below 0.05 rad"))
+    bottom = reg["phase_lag_mean"].isel(b=0)
+    rows.append(in_band("4.2", "φ̄(a_max, b_min) / max_a φ̄(a, b_min)", float(bottom.values[-1] / np.nanmax(bottom.values)),
+                        0.0, 0.95, thesis="φ̄ decreases again at very large a", note="a decrease of at least 5 %"))
+    small_a = reg["phase_lag_std"].where(reg["a"] <= 1.0)
+    rows.append(in_band("4.2", "max σφ over a ≤ 1, every b (rad)", float(small_a.max()), 0.0, 0.05,
+                        thesis="σφ ≈ 0 below an a-threshold whatever b", note="threshold taken as a = 1"))
+    col = reg["phase_lag_std"].sel(a=10 ** 2.5, method="nearest")
+    rows.append(in_band("4.2", "σφ(a ≈ 10^2.5, b_max) / σφ(a ≈ 10^2.5, b_min)", float(col.values[-1] / col.values[0]),
+                        0.0, 1.0, thesis="above the threshold σφ falls as b rises"))
+    rows.append(in_band("4.3", "Ā/A0 at the small-(a, b) corner", _corner(reg["A_rel"], "min", "min"), 0.95, 1.05,
+                        thesis="Ā → A0 at small a, b"))
+    spread = reg["sigma_A_rel"]
+    rows.append(in_band("4.3", "σA/Ā at the small-(a, b) corner", _corner(spread, "min", "min"), 0.0, 0.05,
+                        thesis="σA → 0 at small a, b", note="→ 0 read as below 0.05"))
+    rows.append(in_band("4.3", "Ā/A0 at the large-(a, b) corner", _corner(reg["A_rel"], "max", "max"), 0.0, 0.05,
+                        thesis="Ā → 0 at large a or b", note="→ 0 read as below 0.05"))
+    rows.append(in_band("4.8D", "decades spanned by Ā", costs.log_span(reg["A_rel"].values), 1.25, 1.75, thesis="~1.5 decades",
+                        note="rounding of the stated 1.5"))
+    if ex is not None:
+        A_star = ex["A_profile"].isel(point=int(np.argmin(np.abs(np.log10(ex["a"].values / 300.0)))))
+        ends = 0.5 * float(A_star.interp(s=0.1) + A_star.interp(s=0.9))
+        rows.append(in_band("4.3D", "A(s) ends/middle at (300, 0.01): ½(A(0.1)+A(0.9))/A(0.5)",
+                            ends / float(A_star.interp(s=MIDPOINT)), 1.0, math.inf,
+                            thesis="A largest at head and tail, smallest mid-body"))
+        lam0 = float(ex.attrs["lam0"])
+        rows.append(in_band("4.4C", "λ̄/λ0 at (1, 0.01)", _example(ex, "lam_mean", 1.0, 0.01) / lam0, 0.95, 1.05,
+                            thesis="λ ≈ λ0"))
+        rows.append(in_band("4.4C", "σλ/λ̄ at (1, 0.01)",
+                            _example(ex, "lam_std", 1.0, 0.01) / _example(ex, "lam_mean", 1.0, 0.01), 0.0, 0.05,
+                            thesis="λ(s) constant", note="constant read as a spread below 5 %"))
+        rows.append(in_band("4.4D", "λ̄/λ0 at (300, 0.01), s ≤ 0.7", _example(ex, "lam_mean", 300.0, 0.01) / lam0,
+                            0.0, 1.0 - 1e-9, thesis="λ̄ < λ0", note="docs/CHOICES.md E15, E19 (a = 300 run directly)"))
+    lam = reg["lam_rel"]
+    valid = reg["failed"].values == 0
+    for above, band, text in ((True, (0.9, 1.0), "no λ for a > 10^3 (white)"), (False, (0.0, 0.1), "λ exists for a ≤ 10^3")):
+        region = valid & ((reg["a"] > 1e3) == above).values[:, None]
+        missing = float(np.mean(np.isnan(lam.values[region]))) if region.any() else math.nan
+        rows.append(in_band("4.6C", f"fraction of a {'>' if above else '≤'} 10^3 points without λ̄", missing, *band,
+                            thesis=text, note=coarse))
+    rows.append(in_band("4.5", "U/Umax at the small-(a, b) corner", _corner(reg["U_rel"], "min", "min"), 0.95, 1.0,
+                        thesis="fastest in regime I"))
+    rows.append(in_band("4.5", "min Ā/A0 in regime I", float(reg["A_rel"].where(regime == 1).min()), 0.9, 1.1,
+                        thesis="Ā ≈ A0 in regime I", note="≈ read as within 10 %"))
+    rows.append(in_band("4.5", "max Ā/A0 in regime III", float(reg["A_rel"].where(regime == 3).max()), 0.0, 0.1,
+                        thesis="Ā ≪ A0 in regime III", note="≪ read as an order of magnitude"))
+    combined = reg["regime_combined"]
+    homog_lam = lam.where(combined.isin((1, 3)))
+    rows.append(in_band("4.6", "max |λ̄/λ0 − 1| in the homogeneous regimes Ia, IIa", float(np.nanmax(np.abs(
+        homog_lam.values - 1))), 0.0, 0.05, thesis="λ̄ ≈ λ0 when homogeneous", note="≈ read as within 5 %"))
+    het = lam.where(combined.isin((2, 4))).values
+    het = het[np.isfinite(het)]
+    rows.append(in_band("4.6", "fraction of heterogeneous II points with λ̄ < λ0", float(np.mean(het < 1.0))
+                        if het.size else math.nan, 0.9, 1.0, thesis="λ̄ < λ0 when heterogeneous"))
+    if snap is not None:
+        by_label = {str(lab): i for i, lab in enumerate(snap["label"].values)}
+
+        def snap_value(var, label):
+            return float(snap[var].values[by_label[label]]) if label in by_label else math.nan
+
+        rows.append(in_band("4.7", "body half-width III / I", snap_value("half_width", "III") / snap_value(
+            "half_width", "I"), 0.0, 0.1, thesis="almost no motion in III", note="an order of magnitude"))
+        rows.append(in_band("4.7", "body half-width IIa / I", snap_value("half_width", "IIa") / snap_value(
+            "half_width", "I"), 0.0, 1.0, thesis="amplitude damped in IIa"))
+        rows.append(in_band("4.7", "body half-width IIb / I", snap_value("half_width", "IIb") / snap_value(
+            "half_width", "I"), 0.0, 1.0, thesis="amplitude damped in IIb"))
+        rows.append(in_band("4.7", "end/middle amplitude ratio IIb / IIa", snap_value("end_ratio", "IIb") / snap_value(
+            "end_ratio", "IIa"), 1.0, math.inf, thesis="IIb more curved at head and tail than IIa"))
+    rows += [
+        in_band("4.8B", "decades spanned by W", en.attrs["W_span_decades"], 6.5, 7.5, thesis="~7 decades",
+                note="rounding of the stated 7"),
+        in_band("4.8C", "decades spanned by |D_I|", en.attrs["D_I_span_decades"], 9.5, 10.5, thesis="~10 decades",
+                note="rounding of the stated 10"),
+        in_band("4.8D", "decades spanned by |D_F|", en.attrs["D_F_span_decades"], 2.5, 3.5, thesis="~3 decades",
+                note="rounding of the stated 3"),
+        in_band("4.8E", "D_I/D at the top-left corner (a_min, b_max)", _corner(en["D_I_share"], "min", "max"), 0.95, 1.0,
+                thesis="D_I/D → 1 top-left"),
+        in_band("4.8E", "D_I/D at the bottom-right corner (a_max, b_min)", _corner(en["D_I_share"], "max", "min"),
+                0.0, 0.05, thesis="D_I/D → 0 bottom-right", note="the text misplaces this corner (E22)"),
+    ]
+    share_I = en["D_I_share"].where((regime == 1) & (en["b"] > 1e-3 * (1 + 1e-9)))
+    rows.append(in_band("4.8E", "min D_I/D in regime I with b > 1e-3", float(share_I.min()), 0.1, 1.0,
+                        thesis="D_I significant throughout regime I", note="significant read as at least 10 %"))
+    n_a, n_b = en.sizes["a"], en.sizes["b"]
+    cells = max(n_a - 1 - int(en.attrs["COT_min_index_x"]), int(en.attrs["COT_min_index_y"]))
+    rows.append(in_band("4.8F", "grid cells between the COT* minimum and the bottom-right corner", cells, 0, 0,
+                        thesis="COT* minimal at the bottom-right corner",
+                        note=f"minimum at a = {en.attrs['COT_min_at_x']:.4g}, b = {en.attrs['COT_min_at_y']:.3g}"))
+    rows.append(in_band("4.8F", "circular spread of the direction of ∇log COT* (degrees)",
+                        en.attrs["COT_gradient_spread_deg"], 0.0, 10.0, thesis="straight, parallel contours",
+                        note="straight and parallel read as directions within 10°"))
+    rows += _bmr_rows(scan)
+    return rows
+
+
+def _bmr_rows(scan: xr.Dataset) -> list[Row]:
+    regime = scan["regime_opt"].values
+    bmr = scan["bmr"].values
+    a_opt = scan["a_opt"].values
+    met_opt = scan["MET_opt"].values
+    u_opt = scan["U_rel_opt"].values
+    line = f"b-line {scan.attrs['b_line']:.3g} (E23)"
+    rows = [
+        in_band("4.9", "fraction of BMR* with the global COT minimum on b = b_min",
+                scan.attrs["fraction_min_on_bottom_edge"], 1.0, 1.0, thesis="minimum COT on b = 1e-3 for every BMR"),
+        compare("4.9E", "regime of the optimum at BMR* = W*min (1 = I, 2 = II, 3 = III)", 3, float(regime[0]),
+                abs_tol=0, thesis="III", note=line),
+        compare("4.9E", "regime of the optimum at BMR* = W*max", 1, float(regime[-1]), abs_tol=0, thesis="I", note=line),
+        in_band("4.9E", "fraction of BMR* steps with a_opt non-increasing", float(np.mean(np.diff(a_opt) <= 0)),
+                1.0, 1.0, thesis="a_opt moves III → II → I as BMR grows"),
+        in_band("4.9E", "decades MET at the optimum drops over the scan", float(np.log10(met_opt[0] / met_opt[-1])),
+                2.5, 3.5, thesis="~3 decades", note="rounding of the stated 3"),
+        in_band("4.9E", "log10 MET at the optimum at BMR* = W*min", float(np.log10(met_opt[0])), 1.5, 2.5,
+                thesis="O(10^2) in III"),
+        in_band("4.9E", "MET at the optimum at BMR* = W*max", float(met_opt[-1]), 1.0, 1.1, thesis="→ 1 in I",
+                note="→ 1 read as within 10 %"),
+    ]
+    for met_value, where in ((3.0, "water"), (1.7, "agar")):
+        bmr_at = _crossing(bmr, met_opt, met_value)
+        u_at = float(np.interp(np.log10(bmr_at), np.log10(bmr), u_opt)) if np.isfinite(bmr_at) else math.nan
+        rows.append(in_band("4.9E", f"U/Umax at the optimum where MET = {met_value:g} (Laranjeiro, {where})",
+                            u_at, 0.5, 0.95, thesis="regime II near the I boundary",
+                            note="near the boundary read as U/Umax in [0.5, 0.95]"))
+    for k, (bmr_value, code, label) in enumerate(((0.1, 2, "II"), (10.0, 1, "I"))):
+        at = int(np.argmin(np.abs(np.log10(scan["bmr_panel"].values / bmr_value))))
+        rows.append(compare("4.9" + "CD"[k], f"regime of the optimum at BMR* = {bmr_value:g}", code,
+                            float(scan["regime_opt_panel"].values[at]), abs_tol=0, thesis=label, note=line))
+    return rows
+
+
+def headline_ch4(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Dataset:
+    """Headline rows of Chapters 3 and 4 (FIGURES.md §2) as a Dataset over ``row``.
+
+    Inputs: ``regimes``, ``energetics``, ``bmr_scan``, ``example_profiles``, ``regime_snapshots``
+    (analysis products) and the Chapter 3 sweeps ``showcase`` and ``convergence``; missing inputs
+    drop their rows.  Option ``grid_note``: a note added to rows that depend on the grid resolution.
+    """
+    rows = _chapter3_rows(inputs.get("showcase"), inputs.get("convergence"))
+    rows += _chapter4_rows(inputs["regimes"], inputs["energetics"], inputs["bmr_scan"], inputs.get("example_profiles"),
+                           inputs.get("regime_snapshots"), options)
+    return rows_dataset(rows, chapter="3, 4")

@@ -1,0 +1,616 @@
+"""Chapter 5 analysis products: gait modulation over frequency, waveform and viscosity (thesis §5).
+
+Each ``compute(inputs, options) -> xr.Dataset`` below is one entry of the output registry
+(src/undulate/pipeline/catalogue/chapter5.py); the numerics live in :mod:`undulate.analysis.optima`
+(D16–D21), the regime lines in :mod:`undulate.analysis.regimes` and the costs in
+:mod:`undulate.analysis.costs`.  Options are ``config["analysis"][<id>]``; every default is the
+choice written in docs/CHOICES.md (Chapter 5 section) and stated next to it here.
+
+=====================  ==============================  =======================================
+analysis id            inputs                          figures
+=====================  ==============================  =======================================
+frequency_modulation   S2, S2_diag                     5.1
+waveform_modulation    S3 (+ kinematics)               5.2
+frequency_waveform     S4 (+ kinematics)               5.3
+frequency_adaptation   S2, S2_path                     5.4
+viscosity_waveform     S5 (+ kinematics)               5.5, 5.7, 5.8
+s5_optima_points       viscosity_waveform              (source of the dependent sweep S5_optima, 5.6)
+headline_ch5           all of the above                headline table
+=====================  ==============================  =======================================
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Mapping
+
+import numpy as np
+import xarray as xr
+from scipy.interpolate import interp1d
+
+from . import costs, headline, optima, regimes
+
+__all__ = [
+    "SHAPE_KINEMATICS", "frequency_modulation", "waveform_modulation", "frequency_waveform",
+    "frequency_adaptation", "viscosity_waveform", "s5_optima_points", "headline_ch5", "shape_inputs",
+]
+
+#: emergent kinematics carried to every optimum (undulate.analysis.waves.point_kinematics)
+SHAPE_KINEMATICS = ("lam_mean", "A_mean", "c_mean", "psi_mean", "uT_max")
+#: the characteristic point (a_c, b_c) of §5.2 (thesis code; docs/CHOICES.md E24)
+CHARACTERISTIC_POINT = (1.0, 10 ** -2.5)
+#: BMR of Figs 5.2E/5.5E-F as a fraction of W at the fastest waveform (captions; E34)
+BMR_FRACTION = 0.1
+#: β = BMR·T_c/W_c of Fig 5.1D/E (caption: BMR* = W*_c, i.e. β = 1; E34)
+BETA_FREQUENCY = 1.0
+#: β0 = BMR·T0/W0 of Fig 5.4E bottom (caption "BMR/W0 = 0.1"; E34)
+BETA_VISCOSITY = 0.1
+#: log10 range of β in Fig 5.1F (not stated in the thesis)
+BETA_SCAN = {"start": -3.0, "stop": 3.0, "num": 61}
+#: the power limit A0 ≤ 12 of Fig 5.3 (§5.2.2)
+AMPLITUDE_CAP = 12.0
+#: Fig 5.3D–F show the optimal waveforms where the swimmer is not power-limited, f/f_c < 4 (§5.2.2)
+OPTIMAL_F_LIMIT = 4.0
+#: regime thresholds U/Umax (D15, E21), shared with Chapter 4's `regimes` options
+REGIME_UPPER, REGIME_LOWER = 0.95, 0.05
+RAD_TO_DEG = 180.0 / math.pi
+
+
+def _meta(long_name: str, units: str = "1") -> dict:
+    return {"units": units, "long_name": long_name}
+
+
+def _levels(options: Mapping[str, Any]) -> tuple[float, ...]:
+    return tuple(float(v) for v in options.get("levels", optima.SPEED_LEVELS))
+
+
+def shape_inputs(sweep: xr.Dataset, kin: xr.Dataset | None) -> xr.Dataset:
+    """U, W, the internal dissipation share D_I/D (D5) and the emergent kinematics of a shape sweep.
+
+    Failed points (status not ok/retried) are NaN in every variable, kinematics included.
+    """
+    ds = optima.mask_failed(sweep[["U", "W", "D_I", "D_F", "status"]])
+    ds["D_I_share"] = costs.dissipation_share(ds["D_I"], ds["D_F"]).assign_attrs(
+        _meta("internal share of the dissipation D_I/D (D5)"))
+    if kin is not None:
+        missing = [v for v in SHAPE_KINEMATICS if v not in kin]
+        if missing:
+            raise KeyError(f"the kinematics aggregate lacks {missing}; it has {sorted(kin.data_vars)}")
+        good = ds["status"].isin(optima.OK_STATUSES)
+        for name in SHAPE_KINEMATICS:
+            ds[name] = kin[name].where(good)
+    return ds.drop_vars("status").assign(failed=~sweep["status"].isin(optima.OK_STATUSES))
+
+
+def _carry(ds: xr.Dataset) -> tuple[str, ...]:
+    return tuple(v for v in (*SHAPE_KINEMATICS, "D_I_share") if v in ds)
+
+
+def _shape_dims(ds: xr.Dataset) -> tuple[str, str]:
+    """(x, y) shape axes of a shape sweep: λ0 and the amplitude axis c0 or A0."""
+    amplitude = [d for d in ("c0", "A0") if d in ds.dims]
+    if "lam0" not in ds.dims or len(amplitude) != 1:
+        raise ValueError(f"a shape sweep needs dims lam0 and one of c0, A0; got {tuple(ds.dims)}")
+    return "lam0", amplitude[0]
+
+
+def _stored(ds: xr.Dataset) -> xr.Dataset:
+    """String variables as fixed-width unicode (netCDF cannot hold object arrays of mixed content)."""
+    for name in list(ds.data_vars):
+        if ds[name].dtype == object:
+            ds[name] = ds[name].astype(str)
+    return ds
+
+
+def _with_regime_lines(out: xr.Dataset, regime: xr.Dataset) -> xr.Dataset:
+    """Copy the stored regime boundaries (U/Umax = upper, lower) of a regime map into ``out``."""
+    names = [n for n in ("U_upper", "U_lower") if f"{n}_x" in regime]
+    for name in names:
+        for suffix in ("_x", "_y", "_segment"):
+            out[name + suffix] = regime[name + suffix]
+    out.attrs["contour_lines"] = " ".join(names)
+    return out
+
+
+# ---------------------------------------------------------------------------- Fig 5.1
+
+
+def frequency_modulation(inputs: Mapping[str, xr.Dataset], options: Mapping[str, Any]) -> xr.Dataset:
+    """Fig 5.1: frequency modulation at the fixed waveform λ0 = 1, A0 = 2π (D19, D20).
+
+    Inputs: ``S2`` (the a–b grid, for the maps) and ``S2_diag`` (the line (a, b) = (a_c, b_c)·f/f_c,
+    dim ``x``).  Options: ``beta`` (β of panels D/E, default 1 = BMR* = W*_c), ``beta_scan``
+    (log10 range of panel F), ``upper``/``lower`` (regime thresholds), ``x_c`` (the line
+    coordinate of f_c, default 1), ``cot_normalisation`` (``reference``: COT/COT_c of Eq. 5.2,
+    the text; ``minimum``: COT/COT_min, the caption; E27).
+    """
+    grid, line = inputs["S2"], inputs["S2_diag"]
+    beta = float(options.get("beta", BETA_FREQUENCY))
+    scan = {**BETA_SCAN, **options.get("beta_scan", {})}
+    betas = np.unique(np.concatenate([[0.0, beta], np.logspace(scan["start"], scan["stop"], int(scan["num"]))]))
+    normalisation = options.get("cot_normalisation", "reference")
+    if normalisation not in ("reference", "minimum"):
+        raise ValueError(f"cot_normalisation must be 'reference' or 'minimum', got {normalisation!r}")
+    upper, lower = float(options.get("upper", REGIME_UPPER)), float(options.get("lower", REGIME_LOWER))
+    regime = regimes.regime_map(grid, upper=upper, lower=lower)
+
+    line = optima.mask_failed(line)
+    dim = line["U"].dims[0]
+    f_rel = (line[dim] / float(options.get("x_c", 1.0))).assign_attrs(_meta("frequency f/f_c"))
+    # Umax over everything the figure plots: the grid and the line (which leaves it at b < 1e-3, E24)
+    U_max = max(float(regime.attrs["U_max"]), float(line["U"].max()))
+    freq = optima.frequency_optima(line["U"], line["W"], f_rel, betas, dim=dim)
+    if normalisation == "minimum":
+        freq["COT_rel"] = (freq["COT_rel"] / freq["COT_rel"].min(dim)).assign_attrs(_meta("COT/COT_min (caption)"))
+
+    out = xr.Dataset(coords={"a": grid["a"], "b": grid["b"]})
+    out["U_rel"] = (regimes.usable(grid, "U") / U_max).transpose("a", "b").assign_attrs(_meta("U*/U*max"))
+    W, U = regimes.usable(grid, "W").transpose("a", "b"), regimes.usable(grid, "U").transpose("a", "b")
+    cot_map = costs.cot(W, U)
+    bmr_map = beta * float(freq["W_c"])  # BMR* = β W*_c: at f = f_c both are per-period quantities
+    cot_bmr_map = costs.cot(W, U, bmr_map)
+    out["COT_rel"] = (cot_map / float(cot_map.min())).assign_attrs(_meta("COT*/COT*min without BMR"))
+    out["COT_bmr_rel"] = (cot_bmr_map / float(cot_bmr_map.min())).assign_attrs(
+        _meta(f"COT*/COT*min with BMR* = {beta:g} W*_c"))
+    out["failed"] = ~grid["status"].isin(optima.OK_STATUSES).transpose("a", "b")
+    out = _with_regime_lines(out, regime)
+
+    U_line = line["U"] / U_max
+    out["U_line"] = U_line.assign_attrs(_meta("U*/U*max on the frequency line"))
+    out["regime_line"] = (dim, regimes.classify_speed(U_line.values, upper, lower),
+                          _meta("speed regime on the line (1 I, 2 II, 3 III)"))
+    out["a_line"], out["b_line"] = (line["a"].assign_attrs(_meta("a on the frequency line")),
+                                    line["b"].assign_attrs(_meta("b on the frequency line")))
+    out["f_rel"] = f_rel
+    for name in freq.data_vars:
+        out[name] = freq[name]
+    out = out.assign_coords(beta=freq["beta"])
+    out.attrs.update(U_max=U_max, beta_panel=beta, bmr_map=bmr_map, cot_normalisation=normalisation,
+                     line_dim=dim, upper=upper, lower=lower, a_c=CHARACTERISTIC_POINT[0],
+                     b_c=CHARACTERISTIC_POINT[1], n_failed_grid=int(out["failed"].sum()),
+                     n_failed_line=int(np.isnan(line["U"].values).sum()))
+    return _stored(out)
+
+
+# ---------------------------------------------------------------------------- Fig 5.2
+
+
+def waveform_modulation(inputs: Mapping[str, xr.Dataset], options: Mapping[str, Any]) -> xr.Dataset:
+    """Fig 5.2: fastest (D16), optimal (D17) and most cost-effective (D18) waveform at (a_c, b_c).
+
+    Inputs: ``S3`` and its kinematics ``kin_S3``.  Options: ``levels`` (U/Umax), ``bmr_fraction``
+    (BMR = fraction × W_max, caption of Fig 5.2E), ``refine``.
+    """
+    ds = shape_inputs(inputs["S3"], inputs.get("kin_S3"))
+    x, y = _shape_dims(ds)
+    fraction = float(options.get("bmr_fraction", BMR_FRACTION))
+    refine = int(options.get("refine", optima.REFINE))
+    out = optima.shape_optima(ds, x, y, carry=_carry(ds), levels=_levels(options), bmr_fraction=fraction, refine=refine)
+    out = out.merge(optima.shape_maps(ds, x, y, bmr_fraction=fraction, refine=refine))
+    out["U_grid"] = ds["U"].assign_attrs(_meta("swimming speed U* on the grid"))
+    out["COT_grid"] = costs.cot(ds["W"], ds["U"]).assign_attrs(_meta("COT* = W*/U* on the grid"))
+    out["psi_deg"] = (ds["psi_mean"] * RAD_TO_DEG).assign_attrs(_meta("mean angle of attack (Eq. 5.5)", "deg"))
+    out["uT_max"] = ds["uT_max"]
+    out["failed"] = ds["failed"]
+    out.attrs.update(n_failed=int(ds["failed"].sum()), a=float(inputs["S3"].attrs.get("a", math.nan)),
+                     b=float(inputs["S3"].attrs.get("b", math.nan)))
+    return _stored(out)
+
+
+# ---------------------------------------------------------------------------- Fig 5.3
+
+
+def frequency_waveform(inputs: Mapping[str, xr.Dataset], options: Mapping[str, Any]) -> xr.Dataset:
+    """Fig 5.3: fastest and optimal waveform against frequency, with and without the power limit.
+
+    Inputs: ``S4`` (dims x, lam0 and A0 or c0) and ``kin_S4``.  The shape optima of every
+    frequency (:func:`undulate.analysis.optima.shape_optima`) are computed free and with
+    A0 ≤ ``amplitude_cap`` (dim ``limit`` = free, capped); along f the physical speed of the
+    fastest waveform gives f_max (D19).  ``x_c`` is the line coordinate of f_c (E24: the code's
+    line starts at (a_c, b_c), so f/f_c = x by default).
+    """
+    ds = shape_inputs(inputs["S4"], inputs.get("kin_S4"))
+    x, y = _shape_dims(ds)
+    cap = float(options.get("amplitude_cap", AMPLITUDE_CAP))
+    fraction = float(options.get("bmr_fraction", BMR_FRACTION))
+    kwargs = dict(carry=_carry(ds), levels=_levels(options), bmr_fraction=fraction,
+                  refine=int(options.get("refine", optima.REFINE)))
+    free = optima.shape_optima(ds, x, y, **kwargs)
+    capped = optima.shape_optima(ds, x, y, amplitude_cap=cap, **kwargs)
+    out = xr.concat([free, capped], dim=xr.DataArray(["free", "capped"], dims="limit", name="limit"),
+                    coords="different", compat="equals")
+    freq_dim = [d for d in ds["U"].dims if d not in (x, y)][0]
+    f_rel = (ds[freq_dim] / float(options.get("x_c", 1.0))).assign_attrs(_meta("frequency f/f_c"))
+    out = out.assign_coords(f_rel=f_rel)
+    speed = []
+    for limit in ("free", "capped"):
+        sub = out.sel(limit=limit)
+        speed.append(optima.frequency_optima(sub["fastest_U"], sub["fastest_W"], f_rel, [0.0], dim=freq_dim)
+                     .isel(beta=0, drop=True)[["U_phys_rel", "f_max", "U_max_rel", "f_max_reason"]])
+    speed = xr.concat(speed, dim=out["limit"])
+    out["U_max_rel"] = speed["U_phys_rel"].assign_attrs(_meta("U_max/U_max,c (physical speed of the fastest waveform)"))
+    out["f_max"], out["U_top_rel"], out["f_max_reason"] = speed["f_max"], speed["U_max_rel"], speed["f_max_reason"]
+    out["fastest_psi_deg"] = (out["fastest_psi_mean"] * RAD_TO_DEG).assign_attrs(
+        _meta("mean angle of attack of the fastest waveform", "deg"))
+    limited = out["power_limited"].sel(limit="capped").values
+    out.attrs.update(amplitude_cap=cap, optimal_f_limit=float(options.get("optimal_f_limit", OPTIMAL_F_LIMIT)),
+                     power_limited_from=float(f_rel.values[np.argmax(limited)]) if limited.any() else math.nan,
+                     frequency_dim=freq_dim, shape_x=x, shape_y=y, n_failed=int(ds["failed"].sum()))
+    return _stored(out)
+
+
+# ---------------------------------------------------------------------------- Fig 5.4
+
+
+def frequency_adaptation(inputs: Mapping[str, xr.Dataset], options: Mapping[str, Any]) -> xr.Dataset:
+    """Fig 5.4: fixed against adapted frequency across viscosity at the waveform λ0 = 1, A0 = 2π (D21).
+
+    Inputs: ``S2`` (maps) and ``S2_path`` (dims mu_rel, adapted; coordinates a, b).  Since
+    b = b0 f/f0 at fixed material, f/f0 = b/b0 with b0 the fixed-frequency path's b.  The
+    reference gait is the fixed path at µ0.  Options: ``beta0`` (BMR·T0/W0 of panel E bottom).
+    """
+    grid, path = inputs["S2"], optima.mask_failed(inputs["S2_path"])
+    beta0 = float(options.get("beta0", BETA_VISCOSITY))
+    upper, lower = float(options.get("upper", REGIME_UPPER)), float(options.get("lower", REGIME_LOWER))
+    regime = regimes.regime_map(grid, upper=upper, lower=lower)
+    mu = path["mu_rel"]
+    fixed = path.sel(adapted=False)
+    i0 = int(np.argmin(mu.values))
+    b0 = float(fixed["b"].values[i0])
+    f_rel = (path["b"] / b0).assign_attrs(_meta("frequency f/f0"))
+    U0, W0 = float(fixed["U"].values[i0]), float(fixed["W"].values[i0])
+    betas = xr.DataArray([0.0, beta0], dims="beta", name="beta", attrs=_meta("BMR T0/W0"))
+    cot = optima.normalised_cot(path["U"], path["W"], f_rel=f_rel, mu_rel=mu, beta=betas, U_ref=U0, W_ref=W0)
+
+    out = xr.Dataset(coords={"a": grid["a"], "b": grid["b"]})
+    out["U_rel"] = regime["U_rel"]
+    U, W = regimes.usable(grid, "U").transpose("a", "b"), regimes.usable(grid, "W").transpose("a", "b")
+    cot_map = costs.cot(W, U)
+    out["COT_rel"] = (cot_map / float(cot_map.min())).assign_attrs(_meta("COT*/COT*min without BMR"))
+    out["failed"] = ~grid["status"].isin(optima.OK_STATUSES).transpose("a", "b")
+    out = _with_regime_lines(out, regime)
+    out["path_a"] = path["a"].assign_attrs(_meta("a on the viscosity path"))
+    out["path_b"] = path["b"].assign_attrs(_meta("b on the viscosity path"))
+    out["f_rel"] = f_rel
+    out["U_path"] = path["U"].assign_attrs(_meta("swimming speed U* on the path"))
+    out["U_rel_path"] = (f_rel * path["U"] / U0).assign_attrs(_meta("physical speed U/U0 = (f/f0)(U*/U*0)"))
+    out["COT_path"] = cot.assign_attrs(_meta("COT/COT0 (Eq. 5.8 with BMR)"))
+    out["COT_ratio"] = (cot.sel(adapted=True) / cot.sel(adapted=False)).assign_attrs(
+        _meta("COT_adapted/COT_fixed"))
+    out["D_I_share_path"] = costs.dissipation_share(path["D_I"], path["D_F"]).assign_attrs(_meta("D_I/D on the path"))
+    # the path through the S2 grid, interpolated in (log a, log b), against the direct runs
+    log_grid = np.log10(U).assign_coords(a=np.log10(U["a"]), b=np.log10(U["b"]))
+    from_grid = 10 ** log_grid.interp(a=np.log10(path["a"]), b=np.log10(path["b"]))
+    out["U_path_from_S2"] = from_grid.drop_vars(["a", "b"], errors="ignore").assign_attrs(
+        _meta("U* on the path interpolated on the S2 grid (log a, log b)"))
+    out = out.assign_coords(beta=betas)
+    out.attrs.update(beta0=beta0, b0=b0, U0=U0, W0=W0, upper=upper, lower=lower,
+                     n_failed_grid=int(out["failed"].sum()), n_failed_path=int(np.isnan(path["U"].values).sum()))
+    return _stored(out)
+
+
+# ---------------------------------------------------------------------------- Figs 5.5, 5.7, 5.8
+
+
+def viscosity_waveform(inputs: Mapping[str, xr.Dataset], options: Mapping[str, Any]) -> xr.Dataset:
+    """Figs 5.5, 5.7, 5.8: fastest and optimal waveforms across viscosity with the adapted frequency.
+
+    Inputs: ``S5`` (dims mu_rel, lam0, c0; coordinates a, b over mu_rel) and ``kin_S5``.
+    f/f(µ0) = b/b(µ0) (b ∝ f at fixed material), so the physical top speed is
+    U_max/U_0,max = (f/f0) U*_max/U*_0,max.  The refined maps of Fig 5.5 are kept for the lowest
+    and the highest viscosity (dim ``mu_map``).  Options: ``levels``, ``bmr_fraction``
+    (BMR*/W*max of Fig 5.5E/F, per viscosity; E34), ``refine``.
+    """
+    ds = shape_inputs(inputs["S5"], inputs.get("kin_S5"))
+    x, y = _shape_dims(ds)
+    fraction = float(options.get("bmr_fraction", BMR_FRACTION))
+    refine = int(options.get("refine", optima.REFINE))
+    out = optima.shape_optima(ds, x, y, carry=_carry(ds), levels=_levels(options), bmr_fraction=fraction,
+                              refine=refine)
+    mu = ds["mu_rel"]
+    i0 = int(np.argmin(mu.values))
+    b = ds["b"] if "b" in ds.coords else xr.full_like(mu, float(inputs["S5"].attrs["b"]))
+    f_rel = (b / float(b.values[i0])).assign_attrs(_meta("frequency f/f0"))
+    out = out.assign_coords(f_rel=f_rel)
+    out["U_max_rel"] = (f_rel * out["fastest_U"] / float(out["fastest_U"].values[i0])).assign_attrs(
+        _meta("U_max/U_0,max (physical top speed)"))
+    out["fastest_psi_deg"] = (out["fastest_psi_mean"] * RAD_TO_DEG).assign_attrs(
+        _meta("mean angle of attack of the fastest waveform", "deg"))
+    ends = [float(mu.values.min()), float(mu.values.max())]
+    maps = optima.shape_maps(ds.sel(mu_rel=ends), x, y, bmr_fraction=fraction, refine=refine)
+    maps = maps.rename(mu_rel="mu_map")
+    for name in maps.data_vars:
+        out[f"map_{name}"] = maps[name]
+    out["U_grid"] = ds["U"].sel(mu_rel=ends).rename(mu_rel="mu_map").assign_attrs(_meta("U* on the grid"))
+    out["failed"] = ds["failed"]
+    out = out.drop_vars([c for c in ("a", "b") if c in maps.coords and "mu_map" in maps[c].dims], errors="ignore")
+    out.attrs.update(n_failed=int(ds["failed"].sum()), bmr_normalisation=f"BMR*/W*max = {fraction:g} at each viscosity")
+    return _stored(out)
+
+
+def s5_optima_points(inputs: Mapping[str, xr.Dataset], options: Mapping[str, Any]) -> xr.Dataset:
+    """The 4 reruns of Fig 5.6: fastest and most cost-effective preferred waveform at µ0 and µ_max.
+
+    Input: ``viscosity_waveform``.  Returns dim ``point`` with the parameter overrides a, b,
+    lam0, c0 and a ``label`` (the shape of a DependentSweep source); µ/µ0 is an attribute
+    list because a data variable would be read as a parameter.
+    """
+    opt = inputs["viscosity_waveform"]
+    mu = opt["mu_rel"].values
+    ends = [float(mu.min()), float(mu.max())]
+    rows = []
+    for m in ends:
+        sub = opt.sel(mu_rel=m)
+        for kind, prefix in (("fastest", "fastest"), ("most efficient", "min")):
+            rows.append({"a": float(sub["a"]), "b": float(sub["b"]), "lam0": float(sub[f"{prefix}_lam0"]),
+                         "c0": float(sub[f"{prefix}_c0"]), "label": f"{kind}, mu/mu0 = {m:g}"})
+    out = xr.Dataset({
+        "a": ("point", [r["a"] for r in rows], _meta("dimensionless fluid response time a")),
+        "b": ("point", [r["b"] for r in rows], _meta("dimensionless internal damping time b")),
+        "lam0": ("point", [r["lam0"] for r in rows], _meta("preferred wavelength lambda0", "L0")),
+        "c0": ("point", [r["c0"] for r in rows], _meta("preferred shape factor c0")),
+        "label": ("point", np.array([r["label"] for r in rows], dtype=str), _meta("which optimum")),
+    }, coords={"point": np.arange(len(rows))})
+    out.attrs.update(mu_rel=[m for m in ends for _ in range(2)], kinds="fastest, most efficient (BMR, D18)")
+    return out
+
+
+# ---------------------------------------------------------------------------- headline numbers
+
+
+def _f(value) -> float:
+    try:
+        return float(value)
+    except (TypeError, ValueError):
+        return math.nan
+
+
+def _level(ds: xr.Dataset, name: str, level: float) -> float:
+    """``name`` at a speed level (NaN if the level is not part of the product)."""
+    levels = ds["level"].values
+    hit = np.flatnonzero(np.isclose(levels, level))
+    return _f(ds[name].isel(level=hit[0])) if hit.size else math.nan
+
+
+def _speed_cut_rows(fig: str, ds: xr.Dataset, first: float, second: float, gain1: float, gain2: float,
+                    note: str, reduce=None) -> list:
+    """Rows 'a cut of the top speed by `first` saves ≈ gain1 of the COT, the next `second` ≈ gain2'."""
+    def value(name, level):
+        v = ds[name].sel(level=level) if np.isclose(ds["level"].values, level).any() else None
+        if v is None:
+            return math.nan
+        return _f(reduce(v) if reduce is not None else v)
+
+    l1, l2 = round(1 - first, 6), round(1 - first - second, 6)
+    cut1 = 1 - value("opt_COT_rel", l1)
+    cut2 = value("opt_COT_rel", l1) - value("opt_COT_rel", l2)
+    return [
+        headline.compare(fig, f"COT saving of a {first:.0%} speed cut", gain1, cut1, abs_tol=0.1,
+                         thesis=f"≈{gain1:.0%}", note=note),
+        headline.compare(fig, f"further COT saving of the next {second:.0%}", gain2, cut2, abs_tol=0.07,
+                         thesis=f"≈{gain2:.0%}", note=note),
+    ]
+
+
+def headline_ch5(inputs: Mapping[str, xr.Dataset], options: Mapping[str, Any]) -> xr.Dataset:
+    """Every Chapter 5 number and expectation of the thesis against this reproduction (FIGURES §2)."""
+    rows = []
+    fm = inputs.get("frequency_modulation")
+    if fm is not None:
+        rows += _headline_fig5_1(fm)
+    wm = inputs.get("waveform_modulation")
+    if wm is not None:
+        rows += _headline_fig5_2(wm)
+    fw = inputs.get("frequency_waveform")
+    if fw is not None:
+        rows += _headline_fig5_3(fw)
+    fa = inputs.get("frequency_adaptation")
+    if fa is not None:
+        rows += _headline_fig5_4(fa)
+    vw = inputs.get("viscosity_waveform")
+    if vw is not None:
+        rows += _headline_fig5_5_to_8(vw)
+    return headline.rows_dataset(rows, chapter="5")
+
+
+def _headline_fig5_1(fm: xr.Dataset) -> list:
+    dim = fm.attrs.get("line_dim", "x")
+    f_rel, physical = fm["f_rel"].values, fm["U_phys_rel"].values
+    regime = fm["regime_line"].values
+    rows = [
+        headline.compare("5.1", "f_max/f_c (fixed waveform)", 5.0, _f(fm["f_max"]), rel=0.3, thesis="≈5",
+                         note=str(fm["f_max_reason"].values) or "D19, cubic spline in log f"),
+        headline.compare("5.1", "U_max/U_c", 2.4, _f(fm["U_max_rel"]), rel=0.15, thesis="≈2.4"),
+    ]
+    # "U grows linearly with f in I, sublinearly in II": slope of log U/U_c against log f per regime
+    for code, name, low, high, thesis in ((1, "I", 0.9, 1.1, "linear (slope 1)"), (2, "II", -np.inf, 0.9,
+                                                                                    "sublinear (< 1)")):
+        pick = (regime == code) & np.isfinite(physical)
+        slope = np.polyfit(np.log10(f_rel[pick]), np.log10(physical[pick]), 1)[0] if pick.sum() >= 2 else math.nan
+        rows.append(headline.in_band("5.1", f"d log U / d log f in regime {name}", slope, low, high, thesis=thesis,
+                                     note="" if pick.sum() >= 2 else f"fewer than 2 line points in regime {name}"))
+    cot0 = fm["COT_rel"].sel(beta=0.0).values
+    ok = np.isfinite(cot0)
+    slope = np.polyfit(np.log10(f_rel[ok]), np.log10(cot0[ok]), 1)[0] if ok.sum() >= 2 else math.nan
+    rows.append(headline.in_band("5.1", "d log COT / d log f without BMR", slope, 0.8, 1.2, thesis="COT ∝ f"))
+    betas = fm["beta"].values
+    small, large = betas[betas > 0].min(), betas.max()
+    rows.append(headline.compare("5.1", f"MET at f_min for small BMR (β = {small:g})", 2.0,
+                                 _f(fm["MET_at_f_min"].sel(beta=small)), rel=0.15, thesis="≈2"))
+    rows.append(headline.in_band("5.1", f"MET at f_min for large BMR (β = {large:g})",
+                                 _f(fm["MET_at_f_min"].sel(beta=large)), 1.0, 1.2, thesis="→ 1"))
+    rows.append(headline.in_band("5.1", f"f_min/f_max for large BMR (β = {large:g})",
+                                 _f(fm["f_min_rel"].sel(beta=large)), 0.8, 1.0, thesis="f_min → f_max"))
+    return rows
+
+
+def _headline_fig5_2(wm: xr.Dataset) -> list:
+    lam_top, c_top = _f(wm["fastest_lam0"]), _f(wm["fastest_c0"])
+    psi_top = _f(wm["fastest_psi_mean"]) * RAD_TO_DEG
+    rows = [
+        headline.compare("5.2", "λ0,max at (a_c, b_c)", 1.1, lam_top, abs_tol=0.1, thesis="≈1.1"),
+        headline.compare("5.2", "ψ̄ at the fastest waveform [deg]", 50.0, psi_top, abs_tol=5.0, thesis="≈50°",
+                         note="theory optimum 45° (Eq. 5.3)"),
+    ]
+    x, y = wm.attrs.get("shape_x", "lam0"), wm.attrs.get("shape_y", "c0")
+    interior = (wm[x].values.min() < lam_top < wm[x].values.max()) and (wm[y].values.min() < c_top < wm[y].values.max())
+    rows.append(headline.in_band("5.2", "fastest waveform is interior (1 = yes)", float(interior), 1, 1,
+                                 thesis="unique interior maximum"))
+    # the 40–50° band of ψ̄ covers every λ0: per λ0 column, does any c0 give 40° ≤ ψ̄ ≤ 50°?
+    psi = wm["psi_deg"].transpose(x, y).values
+    covered = []
+    for column in psi:
+        ok = np.isfinite(column)
+        covered.append(bool(ok.sum() >= 2 and column[ok].min() <= 50 and column[ok].max() >= 40))
+    rows.append(headline.in_band("5.2", "fraction of λ0 columns crossing the 40–50° ψ̄ band", float(np.mean(covered)),
+                                 1.0, 1.0, thesis="the 40–50° band extends over all λ0"))
+    # u_T,max peaks at λ0 ≈ 1.3 on the top edge c0 = max
+    top_edge = wm["uT_max"].transpose(x, y).values[:, -1]
+    lam_grid = wm[x].values
+    ok = np.isfinite(top_edge)
+    if ok.sum() >= 4:
+        fine = np.linspace(lam_grid[ok].min(), lam_grid[ok].max(), 1001)
+        lam_uT = float(fine[np.argmax(interp1d(lam_grid[ok], top_edge[ok], kind="cubic")(fine))])
+    else:
+        lam_uT = float(lam_grid[ok][np.argmax(top_edge[ok])]) if ok.any() else math.nan
+    rows.append(headline.compare("5.2", "λ0 of the u_T,max peak on the top edge", 1.3, lam_uT, abs_tol=0.15,
+                                 thesis="≈1.3 at c0 = 1.6"))
+    cot = wm["COT_grid"].transpose(x, y).values
+    i, j = np.unravel_index(np.nanargmin(cot), cot.shape)
+    rows.append(headline.in_band("5.2", "c0 of the lowest COT (no BMR) [grid]", float(wm[y].values[j]),
+                                 float(wm[y].values.min()), float(wm[y].values.min()),
+                                 thesis="bottom edge c0 = 0.4"))
+    rows.append(headline.in_band("5.2", "λ0 of the lowest COT (no BMR) [grid]", float(wm[x].values[i]), 1.0,
+                                 float(wm[x].values.max()), thesis="λ0 > 1"))
+    gap = np.nanmin(wm["opt_lam0"].values - lam_top) if np.isfinite(wm["opt_lam0"].values).any() else math.nan
+    rows.append(headline.in_band("5.2", "min over levels of λ0,opt − λ0,max", gap, 0.0, np.inf,
+                                 thesis="λ0,opt > λ0,max everywhere"))
+    rows += _speed_cut_rows("5.2", wm, 0.1, 0.1, 0.35, 0.10, note="COT_opt/COT_max without BMR (Fig 5.2F dots)")
+    rows.append(headline.in_band("5.2", "U_min/U_max with BMR = 0.1 W_max", _f(wm["min_U_rel"]), 0.0, 1.0,
+                                 thesis="interior minimum (Fig 5.2E, F)"))
+    return rows
+
+
+def _headline_fig5_3(fw: xr.Dataset) -> list:
+    rows = []
+    free, capped = fw.sel(limit="free"), fw.sel(limit="capped")
+    f_rel = fw["f_rel"].values
+    unlimited = ~capped["power_limited"].values.astype(bool)
+    psi = free["fastest_psi_deg"].values
+    rows.append(headline.compare("5.3", "ψ̄ of the fastest waveform (not power-limited) [deg]", 50.0,
+                                 float(np.nanmean(psi[unlimited])) if unlimited.any() else math.nan, abs_tol=5.0,
+                                 thesis="≈50°"))
+    A = free["fastest_A_mean"].values
+    lam = free["fastest_lam_mean"].values
+    spread = lambda v: float((np.nanmax(v) - np.nanmin(v)) / np.nanmean(v)) if np.isfinite(v).sum() >= 2 else math.nan
+    rows.append(headline.in_band("5.3", "relative change of A_max without the power limit (f/f_c < 4)",
+                                 spread(A[f_rel < OPTIMAL_F_LIMIT]), 0.0, 0.25, thesis="~constant (slight rise)"))
+    rows.append(headline.in_band("5.3", "relative change of λ_max without the power limit (f/f_c < 4)",
+                                 spread(lam[f_rel < OPTIMAL_F_LIMIT]), 0.0, 0.25, thesis="~constant (slight fall)"))
+    rows.append(headline.compare("5.3", "f/f_c where the power limit A0 ≤ 12 starts to bind", 4.0,
+                                 _f(fw.attrs.get("power_limited_from")), rel=0.5, thesis="f/f_c > 4 (red band)"))
+    u = capped["U_max_rel"].values
+    pick = unlimited & np.isfinite(u) & (u > 0)
+    slope = np.polyfit(np.log10(f_rel[pick]), np.log10(u[pick]), 1)[0] if pick.sum() >= 2 else math.nan
+    rows.append(headline.in_band("5.3", "d log U_max / d log f before the power limit", slope, 0.85, 1.15,
+                                 thesis="U ∝ f until the power limit"))
+    low = f_rel < OPTIMAL_F_LIMIT
+    if "level" in fw.dims and low.any():
+        sub = free.isel({fw.attrs.get("frequency_dim", "x"): np.flatnonzero(low)})
+        rows += _speed_cut_rows("5.3", sub, 0.2, 0.2, 0.40, 0.10, reduce=lambda v: v.mean(),
+                                note="COT_opt/COT_max averaged over f/f_c < 4 (Fig 5.3F)")
+        A_opt = sub["opt_A_mean"].sel(level=0.5).values if np.isclose(fw["level"].values, 0.5).any() else np.array([])
+        rows.append(headline.in_band("5.3", "relative change of A_opt(U/Umax = 0.5) over f/f_c < 4", spread(A_opt),
+                                     0.0, 0.25, thesis="A_opt ~constant in f"))
+        lam_opt = sub["opt_lam_mean"].sel(level=0.5).values if np.isclose(fw["level"].values, 0.5).any() else []
+        trend = (lam_opt[-1] - lam_opt[0]) if len(lam_opt) >= 2 else math.nan
+        rows.append(headline.in_band("5.3", "λ_opt(0.5) at the highest minus the lowest f (f/f_c < 4)", trend,
+                                     -np.inf, 0.0, thesis="λ_opt falls with f", note="E28: convex or concave"))
+    return rows
+
+
+def _headline_fig5_4(fa: xr.Dataset) -> list:
+    cot = fa["COT_path"].sel(beta=0.0)
+    mu = fa["mu_rel"].values
+    rise = lambda c: float(c.values[np.argmax(mu)] / c.values[np.argmin(mu)])
+    rows = [
+        headline.compare("5.4", "COT rise over µ/µ0 ∈ [1, 1e4] without adaptation", 100.0,
+                         rise(cot.sel(adapted=False)), rel=0.5, thesis="~100×"),
+        headline.compare("5.4", "COT rise over µ/µ0 ∈ [1, 1e4] with adaptation", 10.0, rise(cot.sel(adapted=True)),
+                         rel=0.5, thesis="~10×"),
+        headline.compare("5.4", "COT_adapted/COT_fixed at µ/µ0 = 1e4", 0.1,
+                         _f(fa["COT_ratio"].sel(beta=0.0).isel(mu_rel=int(np.argmax(mu)))), rel=0.5, thesis="≈0.1"),
+        headline.in_band("5.4", "COT_adapted/COT_fixed at µ0", _f(fa["COT_ratio"].sel(beta=0.0).isel(
+            mu_rel=int(np.argmin(mu)))), 0.95, 1.05, thesis="→ 1 at low µ"),
+    ]
+    # "U independent of µ while in I": spread of U/U0 over the fixed-path points in regime I
+    fixed = fa.sel(adapted=False)
+    U_star, speed = fixed["U_path"].values, fixed["U_rel_path"].values
+    in_I = np.isfinite(speed) & (U_star >= float(fa.attrs.get("upper", REGIME_UPPER)) * np.nanmax(U_star))
+    spread = float(np.nanmax(speed[in_I]) - np.nanmin(speed[in_I])) if in_I.sum() >= 2 else math.nan
+    rows.append(headline.in_band("5.4", "spread of U/U0 over the regime-I points of the fixed path", spread, 0.0, 0.05,
+                                 thesis="U independent of µ in I",
+                                 note=f"{int(in_I.sum())} path points with U* ≥ 0.95 max U*"))
+    return rows
+
+
+def _headline_fig5_5_to_8(vw: xr.Dataset) -> list:
+    mu = vw["mu_rel"].values
+    lo, hi = int(np.argmin(mu)), int(np.argmax(mu))
+    at = lambda name, i: _f(vw[name].isel(mu_rel=i))
+    note_range = "E25: the c0 grid stops at 1.6" if vw["c0"].values.max() < 1.75 else ""
+    rows = [
+        headline.compare("5.5", "λ0,max at µ0", 1.13, at("fastest_lam0", lo), abs_tol=0.1, thesis="1.13"),
+        headline.compare("5.5", "λ0,max at 1e4 µ0", 1.04, at("fastest_lam0", hi), abs_tol=0.1, thesis="1.04"),
+        headline.compare("5.5", "c0,max at µ0", 1.40, at("fastest_c0", lo), abs_tol=0.1, thesis="1.40"),
+        headline.compare("5.5", "c0,max at 1e4 µ0", 1.75, at("fastest_c0", hi), abs_tol=0.1, thesis="1.75",
+                         note=note_range),
+        headline.compare("5.5", "emergent c_max at µ0", 1.40, at("fastest_c_mean", lo), abs_tol=0.1, thesis="≈1.40"),
+        headline.compare("5.5", "emergent c_max at 1e4 µ0", 1.40, at("fastest_c_mean", hi), abs_tol=0.1,
+                         thesis="≈1.40"),
+    ]
+    levels = vw["level"].values
+    slow = float(levels.min())
+    rows.append(headline.compare("5.5", f"λ0,opt at µ0 (U/Umax = {slow:g})", 1.6,
+                                 _f(vw["opt_lam0"].isel(mu_rel=lo).sel(level=slow)), abs_tol=0.2, thesis="→ ≈1.6"))
+    rows.append(headline.compare("5.5", f"λ0,opt at 1e4 µ0 (U/Umax = {slow:g})", 0.6,
+                                 _f(vw["opt_lam0"].isel(mu_rel=hi).sel(level=slow)), abs_tol=0.2, thesis="→ ≈0.6"))
+    c_opt = vw["opt_c0"].isel(mu_rel=lo).values
+    ok = np.isfinite(c_opt)
+    corr = float(np.corrcoef(levels[ok], c_opt[ok])[0, 1]) if ok.sum() >= 3 else math.nan
+    rows.append(headline.in_band("5.5", "correlation of c0,opt with the speed level at µ0", corr, 0.5, 1.0,
+                                 thesis="c0,opt falls with speed"))
+    spread = lambda v: float((np.nanmax(v) - np.nanmin(v)) / np.nanmean(v))
+    rows.append(headline.compare("5.7", "relative change of A_max over µ", 0.10, spread(vw["fastest_A_mean"].values),
+                                 abs_tol=0.1, thesis="≈10 %"))
+    rows.append(headline.compare("5.7", "relative change of λ_max over µ", 0.20,
+                                 spread(vw["fastest_lam_mean"].values), abs_tol=0.1, thesis="≈20 %"))
+    rows.append(headline.compare("5.7", "ψ̄ of the fastest waveform, mean over µ [deg]", 50.0,
+                                 float(np.nanmean(vw["fastest_psi_deg"].values)), abs_tol=5.0, thesis="≈50°"))
+    rows.append(headline.in_band("5.7", "U_max/U_0,max at 1e4 µ0", at("U_max_rel", hi), 0.0, 0.5,
+                                 thesis="U_max falls with µ (f falls)"))
+    mid = 0.5 if np.isclose(levels, 0.5).any() else float(levels[len(levels) // 2])
+    A_opt = vw["opt_A_mean"].sel(level=mid).values
+    lam_opt = vw["opt_lam_mean"].sel(level=mid).values
+    rows.append(headline.in_band("5.7", f"A_opt({mid:g}) at 1e4 µ0 over µ0", float(A_opt[hi] / A_opt[lo]), 1.0, np.inf,
+                                 thesis="A_opt rises with µ"))
+    rows.append(headline.in_band("5.7", f"λ_opt({mid:g}) at 1e4 µ0 over µ0", float(lam_opt[hi] / lam_opt[lo]), 0.0,
+                                 1.0, thesis="λ_opt falls with µ"))
+    rows += _speed_cut_rows("5.7", vw, 0.1, 0.1, 0.35, 0.10, reduce=lambda v: v.mean(),
+                            note="COT_opt/COT_max averaged over µ (Fig 5.7F)")
+    flat = float(np.nanmax(vw["opt_COT_rel"].max("mu_rel") - vw["opt_COT_rel"].min("mu_rel")))
+    rows.append(headline.in_band("5.7", "largest spread of COT_opt/COT_max over µ (any level)", flat, 0.0, 0.1,
+                                 thesis="lines ~flat in µ"))
+    gain = vw["opt_COT_rel"].mean("mu_rel")
+    if np.isclose(levels, 0.3).any() and np.isclose(levels, 0.4).any():
+        rows.append(headline.in_band("5.7", "COT saving from U/Umax = 0.4 to 0.3", float(gain.sel(level=0.4) -
+                                                                                       gain.sel(level=0.3)),
+                                     0.0, 0.05, thesis="negligible below 0.3 (U_min/U_max ≈ 0.3)"))
+    share = vw["opt_D_I_share"].sel(level=mid).values
+    rows.append(headline.in_band("5.8", f"D_I/D of the optimal waveform ({mid:g}) at µ0", float(share[lo]), 0.7, 1.0,
+                                 thesis="→ 1 at low µ"))
+    rows.append(headline.in_band("5.8", f"D_I/D of the optimal waveform ({mid:g}) at 1e4 µ0", float(share[hi]), 0.0,
+                                 0.3, thesis="→ 0 at high µ"))
+    monotone = float(np.all(np.diff(share[np.isfinite(share)]) <= 1e-3))
+    rows.append(headline.in_band("5.8", "D_I/D decreasing in µ (1 = yes)", monotone, 1, 1, thesis="sigmoid 1 → 0"))
+    return rows

@@ -1,0 +1,367 @@
+"""The reproduction report: one self-contained HTML page built from the output registry.
+
+:func:`build_report` takes the registered figures (``undulate.pipeline.catalogue.FIGURES``), the
+results directory and the page's path, and writes ``results/report/index.html``:
+
+* the headline table (``results/tables/headline.csv``) with its pass/fail counts, failing rows
+  highlighted (and marked FAIL in words, so the highlight survives grey-scale printing);
+* every thesis figure in thesis order (chapter, then number), then the extensions
+  (``in_thesis=False``) in a separate, clearly marked section;
+* for each figure its thesis number, title and caption beside the reproduced image (PNG; GIF for
+  videos), a link to its JSON sidecar (and PDF), the provenance of its sidecar (config hash, git
+  commit, numerics version) and its failed/missing point counts.
+
+The page is built from the registry, so it cannot silently miss a figure: a registered figure
+whose image or sidecar is missing raises :class:`ReportError` naming every missing file.  It
+opens from disk without a network: images, sidecars and the table are hard-linked (copied across
+file systems) into ``<page dir>/assets/`` and referenced by relative links; the style is inline
+and there is no script, font or other external resource.  Why a plain page rather than
+Snakemake's ``--report``: docs/CHOICES.md, "Reproduction report".
+"""
+
+from __future__ import annotations
+
+import csv
+import html
+import json
+import os
+import re
+import shutil
+from dataclasses import dataclass
+from datetime import datetime, timezone
+from pathlib import Path
+from typing import Any, Iterable, Mapping, Sequence
+from urllib.parse import quote
+
+from .. import __version__
+# Importing the registry here (not only receiving it) also puts the chapters' titles and captions
+# into the report rule's code fingerprint, so editing a caption rebuilds the page.
+from ..pipeline.catalogue import Figure
+from ..pipeline.io import atomic_path, logged, read_json, write_text
+
+__all__ = ["ReportError", "build_report", "thesis_order", "figure_files", "ASSETS_DIR"]
+
+#: folder beside the page that holds the linked images, sidecars and the headline table
+ASSETS_DIR = "assets"
+PAGE_TITLE = "Reproduction report: Deutz (2024), Gait Modulation of Undulatory Microswimmers"
+#: (sidecar "provenance" key, label) shown for every figure and summarised in the page header
+PROVENANCE_FIELDS = (("config_hash", "config hash"), ("git_commit", "git commit"),
+                     ("numerics_version", "numerics version"), ("undulate_version", "undulate version"),
+                     ("created", "rendered"))
+#: provenance that must agree across figures for the page to be one consistent reproduction
+CONSISTENCY_FIELDS = ("config_hash", "git_commit", "numerics_version")
+#: (sidecar key, label) of the point counts shown for every figure
+POINT_COUNTS = (("n_failed", "points shown as missing"), ("n_failed_points", "failed points in the inputs"),
+                ("n_missing_points", "missing points in the inputs"))
+HEADLINE_COLUMNS = ("figure", "quantity", "thesis", "reproduced", "tolerance", "passed", "note")
+_TRUE, _FALSE = {"true", "1", "yes"}, {"false", "0", "no"}
+_NUMBER_TOKEN = re.compile(r"\d+|[^\W\d_]+")
+
+_CSS = """
+body { font-family: system-ui, -apple-system, "Segoe UI", Roboto, "DejaVu Sans", sans-serif; margin: 0 auto;
+       max-width: 1400px; padding: 0 1.5rem 3rem; color: #1b1b1b; line-height: 1.45; }
+h1 { font-size: 1.6rem; margin-top: 1.5rem; } h2 { border-bottom: 2px solid #444; padding-bottom: .2rem; }
+code { font-family: "DejaVu Sans Mono", monospace; font-size: .9em; }
+nav ol { columns: 3; font-size: .9rem; }
+table { border-collapse: collapse; width: 100%; font-size: .9rem; }
+th, td { border: 1px solid #bbb; padding: .25rem .5rem; text-align: left; vertical-align: top; }
+th { background: #e8e8e8; }
+tr.fail td { background: #fbd5d5; } tr.fail td.verdict { font-weight: bold; color: #8b0000; }
+.counts .fail, .warn { color: #8b0000; font-weight: bold; }
+section.figure { border-top: 1px solid #ccc; padding: 1rem 0; display: grid;
+                 grid-template-columns: minmax(0, 3fr) minmax(16rem, 2fr); gap: 1.5rem; }
+section.figure img { width: 100%; height: auto; border: 1px solid #ddd; background: #fff; }
+section.figure h3 { grid-column: 1 / -1; margin: 0; }
+.meta dl { display: grid; grid-template-columns: max-content 1fr; gap: .1rem .8rem; font-size: .85rem; }
+.meta dt { color: #555; } .meta dd { margin: 0; word-break: break-all; }
+.caption { margin-top: 0; }
+.extensions { border: 3px dashed #8a5a00; padding: 0 1rem; margin-top: 2rem; background: #fffaf0; }
+.extensions > p.banner { font-weight: bold; color: #8a5a00; }
+@media (max-width: 900px) { section.figure { grid-template-columns: 1fr; } }
+"""
+
+
+class ReportError(RuntimeError):
+    """The report cannot be built (missing or malformed registered outputs)."""
+
+
+@dataclass(frozen=True)
+class _Entry:
+    """One registered figure with its sidecar and the page-relative links to its files."""
+
+    figure: Figure
+    sidecar: Mapping[str, Any]
+    links: Mapping[str, str]  # format ("png", "gif", "pdf", "json") -> href relative to the page
+
+
+# --------------------------------------------------------------------------- order and files
+
+
+def _number_key(number: str) -> tuple:
+    """Natural order of thesis numbers: 3.3 < 3.3B < 3.9 < 3.10 < A.1; "Video 3.1" after the figures."""
+    return tuple((0, int(t), "") if t.isdigit() else (1, 0, t.lower()) for t in _NUMBER_TOKEN.findall(number))
+
+
+def _order_key(fig: Figure) -> tuple:
+    return fig.chapter, _number_key(fig.number), fig.id
+
+
+def thesis_order(figures: Iterable[Figure]) -> tuple[list[Figure], list[Figure]]:
+    """(thesis figures, extension figures), each sorted by chapter, then thesis number."""
+    ordered = sorted(figures, key=_order_key)
+    return [f for f in ordered if f.in_thesis], [f for f in ordered if not f.in_thesis]
+
+
+def figure_files(fig: Figure, results_dir: str | os.PathLike) -> dict[str, Path]:
+    """{format: path} of a registered figure's outputs and its ``json`` sidecar (the workflow's layout)."""
+    folder = Path(results_dir) / "figures"
+    return {fmt: folder / f"{fig.id}.{fmt}" for fmt in (*fig.formats, "json")}
+
+
+def _image_format(fig: Figure) -> str:
+    for fmt in ("png", "gif"):  # what a browser shows: the PNG of a figure, the GIF of a video
+        if fmt in fig.formats:
+            return fmt
+    raise ReportError(f"figure {fig.id}: none of its formats {fig.formats} can be shown in a browser")
+
+
+def _label(fig: Figure) -> str:
+    """"Figure 3.5", "Figure A.1"; numbers that carry their own word ("Video 3.1") stay as they are."""
+    return fig.number if " " in fig.number.strip() else f"Figure {fig.number}"
+
+
+def _check_complete(figures: Sequence[Figure], results_dir: Path, headline: Path) -> None:
+    missing = [f"  {fig.id} ({_label(fig)}): {path}" for fig in figures
+               for path in figure_files(fig, results_dir).values() if not path.is_file() or path.stat().st_size == 0]
+    if not headline.is_file():
+        missing.append(f"  headline table: {headline}")
+    if missing:
+        raise ReportError(f"the report cannot be built: {len(missing)} registered output(s) missing or empty:\n"
+                          + "\n".join(missing) + "\nbuild them first (snakemake --cores 2 all_figures)")
+
+
+def _read_sidecar(fig: Figure, path: Path) -> dict[str, Any]:
+    try:
+        data = read_json(path)
+    except (OSError, json.JSONDecodeError) as exc:
+        raise ReportError(f"figure {fig.id}: unreadable sidecar {path}: {exc}") from None
+    if not isinstance(data, dict) or data.get("figure") != fig.id:
+        raise ReportError(f"figure {fig.id}: sidecar {path} belongs to {data.get('figure') if isinstance(data, dict) else data!r}")
+    return data
+
+
+def _publish(source: Path, target: Path) -> None:
+    """Atomically place ``source`` at ``target``: a hard link (no copy of large GIFs), a copy across devices."""
+    with atomic_path(target) as tmp:
+        tmp.unlink()  # the placeholder atomic_path created; os.link needs a free name
+        try:
+            os.link(source, tmp)
+        except OSError:
+            shutil.copy2(source, tmp)
+
+
+def _href(*parts: str) -> str:
+    return "/".join(quote(p) for p in parts)
+
+
+# --------------------------------------------------------------------------- headline table
+
+
+def _parse_passed(value: str, line: int, path: Path) -> bool:
+    text = (value or "").strip().lower()
+    if text in _TRUE:
+        return True
+    if text in _FALSE:
+        return False
+    raise ReportError(f"{path}, line {line}: 'passed' is {value!r}, expected True or False")
+
+
+def read_headline(path: str | os.PathLike) -> list[dict[str, Any]]:
+    """Rows of ``headline.csv`` (columns of undulate.analysis.headline.COLUMNS), ``passed`` as bool."""
+    path = Path(path)
+    with open(path, newline="", encoding="utf-8") as fh:
+        reader = csv.DictReader(fh)
+        absent = [c for c in HEADLINE_COLUMNS if c not in (reader.fieldnames or [])]
+        if absent:
+            raise ReportError(f"{path}: headline table lacks the column(s) {absent}")
+        rows = []
+        for line, record in enumerate(reader, start=2):
+            row: dict[str, Any] = {c: record[c] or "" for c in HEADLINE_COLUMNS}
+            row["passed"] = _parse_passed(record["passed"], line, path)
+            rows.append(row)
+    return rows
+
+
+def _format_number(text: str) -> str:
+    try:
+        value = float(text)
+    except ValueError:
+        return text
+    if value != value or value in (float("inf"), float("-inf")):
+        return "NaN" if value != value else text
+    return f"{value:.4g}"
+
+
+# --------------------------------------------------------------------------- HTML
+
+
+def _e(value: Any) -> str:
+    return html.escape(str(value), quote=True)
+
+
+def _headline_html(rows: Sequence[Mapping[str, Any]], csv_href: str, anchors: Mapping[str, str]) -> str:
+    n_pass = sum(r["passed"] for r in rows)
+    n_fail = len(rows) - n_pass
+    out = ['<section id="headline">', "<h2>Headline numbers</h2>",
+           f'<p class="counts"><span class="pass">{n_pass} pass</span>, '
+           f'<span class="{"fail" if n_fail else "pass"}">{n_fail} fail</span> of {len(rows)} rows '
+           f'(<a href="{_e(csv_href)}">headline.csv</a>).</p>']
+    if not rows:
+        out.append("<p>No chapter has registered headline rows yet.</p>")
+    out.append('<table class="headline"><thead><tr>'
+               + "".join(f"<th>{_e(c)}</th>" for c in ("figure", "quantity", "thesis", "reproduced", "tolerance",
+                                                        "result", "note"))
+               + "</tr></thead><tbody>")
+    for row in rows:
+        anchor = anchors.get(row["figure"])
+        figure_cell = f'<a href="#{_e(anchor)}">{_e(row["figure"])}</a>' if anchor else _e(row["figure"])
+        verdict = "pass" if row["passed"] else "FAIL"
+        cells = [figure_cell, _e(row["quantity"]), _e(row["thesis"]), _e(_format_number(row["reproduced"])),
+                 _e(row["tolerance"]), verdict, _e(row["note"])]
+        classes = ["", "", "", "", "", "verdict", ""]
+        out.append(f'<tr class="{"pass" if row["passed"] else "fail"}">'
+                   + "".join(f'<td class="{c}">{v}</td>' if c else f"<td>{v}</td>" for c, v in zip(classes, cells))
+                   + "</tr>")
+    out.append("</tbody></table></section>")
+    return "\n".join(out)
+
+
+def _figure_html(entry: _Entry) -> str:
+    fig, side = entry.figure, entry.sidecar
+    provenance = side.get("provenance") or {}
+    image = entry.links[_image_format(fig)]
+    meta = [f'<dt>{_e(label)}</dt><dd><code>{_e(provenance.get(key, "unknown"))}</code></dd>'
+            for key, label in PROVENANCE_FIELDS]
+    for key, label in POINT_COUNTS:
+        count = side.get(key)
+        shown = "not recorded" if count is None else count
+        flag = ' class="warn"' if isinstance(count, int) and count > 0 else ""
+        meta.append(f"<dt>{_e(label)}</dt><dd{flag}>{_e(shown)}</dd>")
+    files = [f'<a href="{_e(entry.links["json"])}">sidecar (JSON)</a>']
+    files += [f'<a href="{_e(entry.links[fmt])}">{fmt.upper()}</a>' for fmt in fig.formats if fmt != _image_format(fig)]
+    return "\n".join([
+        f'<section class="figure" id="{_e(fig.id)}">',
+        f'<h3>{_e(_label(fig))}: {_e(fig.title)} <small>(<code>{_e(fig.id)}</code>)</small></h3>',
+        f'<div class="image"><a href="{_e(image)}"><img src="{_e(image)}" alt="{_e(_label(fig))}: {_e(fig.title)}"></a></div>',
+        '<div class="meta">',
+        f'<p class="caption">{_e(fig.caption) if fig.caption else "<em>no caption registered</em>"}</p>',
+        f'<p class="files">{" · ".join(files)}</p>',
+        f'<dl>{"".join(meta)}</dl>',
+        "</div></section>",
+    ])
+
+
+def _chapter_heading(chapter: int) -> str:
+    return f"Chapter {chapter}" if chapter else "Appendix and unassigned"
+
+
+def _figures_html(entries: Sequence[_Entry]) -> str:
+    out, chapter = [], None
+    for entry in entries:
+        if entry.figure.chapter != chapter:
+            chapter = entry.figure.chapter
+            out.append(f"<h2>{_e(_chapter_heading(chapter))}</h2>")
+        out.append(_figure_html(entry))
+    return "\n".join(out)
+
+
+def _provenance_summary(entries: Sequence[_Entry]) -> str:
+    """One line per provenance field that must agree; several values (a stale figure) are flagged."""
+    items = []
+    for key in CONSISTENCY_FIELDS:
+        counts: dict[str, int] = {}
+        for entry in entries:
+            value = str((entry.sidecar.get("provenance") or {}).get(key, "unknown"))
+            counts[value] = counts.get(value, 0) + 1
+        label = dict(PROVENANCE_FIELDS)[key]
+        if len(counts) <= 1:
+            items.append(f"<li>{_e(label)}: <code>{_e(next(iter(counts), '—'))}</code></li>")
+        else:
+            values = ", ".join(f"<code>{_e(v)}</code> ({n} figures)" for v, n in sorted(counts.items()))
+            items.append(f'<li class="warn">{_e(label)} differs between figures: {values}</li>')
+    return "<ul>" + "".join(items) + "</ul>"
+
+
+def _toc(thesis: Sequence[_Entry], extensions: Sequence[_Entry]) -> str:
+    def items(entries):
+        return "".join(f'<li><a href="#{_e(x.figure.id)}">{_e(_label(x.figure))}</a>: {_e(x.figure.title)}</li>'
+                       for x in entries)
+
+    out = ['<nav><p><a href="#headline">Headline numbers</a></p>', f"<ol>{items(thesis)}</ol>"]
+    if extensions:
+        out.append(f'<p><a href="#extensions">Extensions beyond the thesis</a></p><ol>{items(extensions)}</ol>')
+    out.append("</nav>")
+    return "\n".join(out)
+
+
+def _page(thesis: Sequence[_Entry], extensions: Sequence[_Entry], headline_html: str) -> str:
+    everything = [*thesis, *extensions]
+    with_points = sum(any((x.sidecar.get(k) or 0) > 0 for k, _ in POINT_COUNTS) for x in everything)
+    created = datetime.now(timezone.utc).isoformat(timespec="seconds")
+    body = [
+        f"<h1>{_e(PAGE_TITLE)}</h1>",
+        f"<p>{len(thesis)} thesis figure(s) and {len(extensions)} extension(s), from the output registry "
+        f"(<code>undulate.pipeline.catalogue</code>); "
+        f'<span class="{"warn" if with_points else ""}">{with_points} with failed or missing points</span>. '
+        f"Built {_e(created)} by undulate {_e(__version__)}.</p>",
+        _provenance_summary(everything),
+        _toc(thesis, extensions),
+        headline_html,
+        '<div id="thesis-figures">', _figures_html(thesis), "</div>",
+    ]
+    if extensions:
+        body += ['<div class="extensions" id="extensions">', "<h2>Extensions beyond the thesis</h2>",
+                 '<p class="banner">These outputs are NOT figures of the thesis: they extend its analysis '
+                 "and have no thesis caption to compare against.</p>",
+                 _figures_html(extensions), "</div>"]
+    return "\n".join(['<!DOCTYPE html>', '<html lang="en">', "<head>", '<meta charset="utf-8">',
+                      '<meta name="viewport" content="width=device-width, initial-scale=1">',
+                      f"<title>{_e(PAGE_TITLE)}</title>", f"<style>{_CSS}</style>", "</head>", "<body>",
+                      *body, "</body>", "</html>", ""])
+
+
+# --------------------------------------------------------------------------- entry point
+
+
+def build_report(figures: Sequence[Figure], results_dir: str | os.PathLike, output: str | os.PathLike, *,
+                 headline: str | os.PathLike | None = None, log: str | os.PathLike | None = None) -> Path:
+    """Write the report page ``output`` for the registered ``figures`` found under ``results_dir``.
+
+    ``headline`` defaults to ``results_dir/tables/headline.csv``.  Raises :class:`ReportError`
+    (naming every file) when a registered output is missing, before anything is written.
+    """
+    with logged(log):
+        return _build(list(figures), Path(results_dir), Path(output),
+                      Path(headline) if headline is not None else Path(results_dir) / "tables" / "headline.csv")
+
+
+def _build(figures: list[Figure], results_dir: Path, output: Path, headline: Path) -> Path:
+    _check_complete(figures, results_dir, headline)
+    sidecars = {fig.id: _read_sidecar(fig, figure_files(fig, results_dir)["json"]) for fig in figures}
+    rows = read_headline(headline)
+    assets = output.parent / ASSETS_DIR
+    entries = {}
+    for fig in figures:
+        links = {}
+        for fmt, source in figure_files(fig, results_dir).items():
+            _publish(source, assets / source.name)
+            links[fmt] = _href(ASSETS_DIR, source.name)
+        entries[fig.id] = _Entry(fig, sidecars[fig.id], links)
+    _publish(headline, assets / headline.name)
+    thesis, extensions = thesis_order(figures)
+    anchors = {fig.number: fig.id for fig in thesis}  # headline rows name thesis numbers
+    page = _page([entries[f.id] for f in thesis], [entries[f.id] for f in extensions],
+                 _headline_html(rows, _href(ASSETS_DIR, headline.name), anchors))
+    write_text(output, page)
+    print(f"report: {len(thesis)} thesis figures, {len(extensions)} extensions, {len(rows)} headline rows -> {output}")
+    return output

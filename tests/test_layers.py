@@ -1,0 +1,85 @@
+"""The package's layers, enforced on the import statements of every module (ast, no imports run).
+
+* ``undulate.model`` imports numpy, scipy, xarray and the standard library only;
+* ``undulate.analysis`` imports the model and other analysis modules (plus contourpy);
+* ``undulate.pipeline`` imports the model and analysis, never the figures;
+* ``undulate.figures`` imports analysis, the model's results/kinematics/actuation and the
+  pipeline's io, provenance and catalogue, never the solver;
+* nothing in the package imports snakemake (only workflow/ touches it).
+"""
+
+import ast
+import sys
+from pathlib import Path
+
+import pytest
+
+PACKAGE = Path(__file__).resolve().parents[1] / "src" / "undulate"
+STDLIB = set(sys.stdlib_module_names)
+SCIENTIFIC = {"numpy", "scipy", "xarray"}
+PACKAGE_METADATA = {"undulate.__version__"}
+
+ALLOWED = {
+    "model": {"external": SCIENTIFIC, "internal": ("undulate.model",)},
+    "analysis": {"external": SCIENTIFIC | {"contourpy"}, "internal": ("undulate.model", "undulate.analysis")},
+    "pipeline": {"external": SCIENTIFIC | {"pandas", "yaml"},
+                 "internal": ("undulate.model", "undulate.analysis", "undulate.pipeline")},
+    "figures": {"external": SCIENTIFIC | {"matplotlib", "seaborn", "contourpy", "PIL"},
+                "internal": ("undulate.analysis", "undulate.figures", "undulate.model.results",
+                             "undulate.model.kinematics", "undulate.model.actuation", "undulate.model.parameters",
+                             "undulate.pipeline.io", "undulate.pipeline.provenance", "undulate.pipeline.catalogue")},
+}
+
+
+def _imports(path: Path):
+    """(module name, line) of every import in ``path``, relative imports resolved."""
+    rel = path.relative_to(PACKAGE.parent).with_suffix("")
+    parts = list(rel.parts)
+    package = parts[:-1] if parts[-1] != "__init__" else parts[:-1]
+    if parts[-1] == "__init__":
+        parts = parts[:-1]
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            for alias in node.names:
+                yield alias.name, node.lineno
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = package[: len(package) - (node.level - 1)]
+                name = ".".join(base + ([node.module] if node.module else []))
+            else:
+                name = node.module or ""
+            for alias in node.names:  # `from a.b import c` is judged as a.b.c (c may be a module)
+                yield f"{name}.{alias.name}", node.lineno
+
+
+def _layer_files():
+    for layer in ALLOWED:
+        for path in sorted((PACKAGE / layer).rglob("*.py")):
+            yield layer, path
+
+
+@pytest.mark.parametrize("layer,path", list(_layer_files()), ids=lambda v: str(v).split("undulate/")[-1])
+def test_imports_respect_the_layers(layer, path):
+    rules = ALLOWED[layer]
+    bad = []
+    for name, line in _imports(path):
+        top = name.split(".")[0]
+        if top == "undulate":
+            if name in PACKAGE_METADATA or any(name == p or name.startswith(p + ".") for p in rules["internal"]):
+                continue
+            bad.append(f"line {line}: {name}")
+        elif top not in STDLIB and top not in rules["external"]:
+            bad.append(f"line {line}: {name}")
+    assert not bad, f"{path.relative_to(PACKAGE)} ({layer}) imports across its layer: {bad}"
+
+
+def test_figures_never_import_the_solver():
+    for path in sorted((PACKAGE / "figures").rglob("*.py")):
+        names = [n for n, _ in _imports(path)]
+        assert not any(n.startswith("undulate.model.solver") for n in names), path
+
+
+def test_nothing_in_the_package_imports_snakemake():
+    for path in sorted(PACKAGE.rglob("*.py")):
+        assert not any(n.split(".")[0] == "snakemake" for n, _ in _imports(path)), path
