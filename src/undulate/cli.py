@@ -1,4 +1,4 @@
-"""Command line: ``python -m undulate simulate [--preset NAME] [--set KEY=VALUE ...] [--out FILE.nc] [--kinematics]``.
+"""Command line: ``python -m undulate simulate [--preset NAME] [--set KEY=VALUE ...] [--out F.nc] [--kinematics]``.
 
 Prints one line of JSON with the last-period scalars (with ``--kinematics`` also the body-wave
 kinematics of ``analysis.waves.point_kinematics``, their NaN reasons under ``kinematics_notes``).  Exit status: 0 on success,

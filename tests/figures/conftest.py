@@ -1,19 +1,15 @@
-"""Fixtures for the figure tests."""
+"""Fixtures for the figure tests: synthetic sweep aggregates and the analysis products made from them."""
 
 import pytest
 
-from synthetic_data import synthetic_convergence, synthetic_showcase
+from figures.synthetic_data import synthetic_convergence, write_convergence_inputs, write_showcase_inputs
 
 
 @pytest.fixture
-def showcase_nc(tmp_path):
-    path = tmp_path / "showcase.nc"
-    synthetic_showcase().to_netcdf(path)
-    return path
+def showcase_paths(tmp_path):
+    return write_showcase_inputs(tmp_path)
 
 
 @pytest.fixture
-def convergence_nc(tmp_path):
-    path = tmp_path / "convergence.nc"
-    synthetic_convergence(n_failed=3).to_netcdf(path)
-    return path
+def convergence_paths(tmp_path):
+    return write_convergence_inputs(tmp_path, synthetic_convergence(n_failed=3))

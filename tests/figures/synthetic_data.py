@@ -1,7 +1,10 @@
-"""Synthetic datasets (builders) with the shapes of the figure input contracts (see undulate.figures.chapter3)."""
+"""Synthetic datasets (builders) with the shapes of the Chapter 3 input contracts (see
+undulate.analysis.chapter3), and writers of the named input files of the Chapter 3 figures."""
 
 import numpy as np
 import xarray as xr
+
+from undulate.analysis import chapter3 as analysis
 
 
 def synthetic_showcase(T=5.0, dt=0.01, N=41, U=0.1, nan_tail=0):
@@ -60,7 +63,7 @@ def synthetic_convergence(dts=(0.04, 0.02, 0.01, 0.005), Ns=(33, 65, 129), ks=(1
     R2 = np.zeros(len(dt)) + 0.5 * eps / np.sqrt(2)
     R3 = -0.5 * (1 + eps / np.sqrt(2))
     status = np.array(["ok"] * len(dt), dtype=object)
-    wall = 1e-4 * N / dt * (1.5 if True else 1) * np.where(it == 1, 1.6, 1.0) * (1 + 0.05 * k)
+    wall = 1.5e-4 * N / dt * np.where(it == 1, 1.6, 1.0) * (1 + 0.05 * k)
     bad = np.flatnonzero(~ref)[:: max(1, len(dt) // max(n_failed, 1))][:n_failed] if n_failed else []
     for i in bad:
         status[i] = "diverged"
@@ -73,3 +76,20 @@ def synthetic_convergence(dts=(0.04, 0.02, 0.01, 0.005), Ns=(33, 65, 129), ks=(1
         attrs={"sweep": "convergence", "config_hash": "synthetic"},
     )
     return ds
+
+
+def write_showcase_inputs(tmp_path, run=None) -> dict:
+    """``{input name: path}`` of the showcase figures: the run and its ``showcase_energy`` product."""
+    run = synthetic_showcase() if run is None else run
+    paths = {"showcase": tmp_path / "showcase.nc", "showcase_energy": tmp_path / "showcase_energy.nc"}
+    run.to_netcdf(paths["showcase"])
+    analysis.showcase_energy({"showcase": run}, {}).to_netcdf(paths["showcase_energy"])
+    return paths
+
+
+def write_convergence_inputs(tmp_path, sweep) -> dict:
+    """``{input name: path}`` of the convergence figures: the sweep and its ``convergence`` product."""
+    paths = {"convergence": tmp_path / "convergence.nc", "convergence_analysis": tmp_path / "convergence_analysis.nc"}
+    sweep.to_netcdf(paths["convergence"])
+    analysis.convergence({"convergence": sweep}, {}).to_netcdf(paths["convergence_analysis"])
+    return paths

@@ -1,96 +1,155 @@
+"""Chapter 3 figures draw the analysis products (numbers are tested in tests/analysis/test_chapter3.py).
+
+Each test renders through the registry (``render_figure`` from named files, ``draw_figure`` from
+Datasets), checks the panels, the sidecar and that the figure reports the analysis' numbers
+unchanged, and writes the images to tmp_path.
+"""
+
 import json
 
 import numpy as np
 import pytest
+import xarray as xr
 
-from undulate.figures import FIGURES, make_figure
+from undulate.figures import draw_figure, open_inputs, render_figure
+from undulate.pipeline import catalogue
 
-from synthetic_data import synthetic_convergence, synthetic_showcase
+from figures.synthetic_data import (synthetic_convergence, synthetic_showcase, write_convergence_inputs,
+                                    write_showcase_inputs)
+
+CHAPTER3 = ["fig3_3", "fig3_4", "fig3_5", "fig3_6", "fig3_7", "video3_1", "fig3_8", "fig3_9", "fig3_10"]
 
 
-def _outputs(tmp_path, name, exts=("pdf", "png", "json")):
-    return [tmp_path / f"{name}.{e}" for e in exts]
-
-
-def _check(outputs):
-    for p in outputs:
-        assert p.exists() and p.stat().st_size > 0, p
-    leftovers = [p for p in outputs[0].parent.iterdir() if p.name.startswith(".")]
+def _render(tmp_path, fig_id, inputs, options=None, formats=("png",)):
+    """Render ``fig_id`` into tmp_path (PNG only unless asked: PDFs are slow); return (sidecar, output paths)."""
+    entry = catalogue.figure(fig_id)
+    outs = {fmt: tmp_path / "out" / f"{fig_id}.{fmt}" for fmt in entry.formats if fmt in formats}
+    sidecar = tmp_path / "out" / f"{fig_id}.json"
+    info = render_figure(fig_id, inputs, outs, sidecar, options or {})
+    for path in [*outs.values(), sidecar]:
+        assert path.exists() and path.stat().st_size > 0, path
+    leftovers = [p for p in sidecar.parent.iterdir() if p.name.startswith(".")]
     assert not leftovers, leftovers  # atomic writes leave no temp files
+    assert json.loads(sidecar.read_text()) == json.loads(json.dumps(info))
+    return info, outs
 
 
-def test_registry_has_all_chapter3_figures():
-    assert {"fig3_3", "fig3_4", "fig3_5", "fig3_6", "fig3_7", "video3_1", "fig3_8", "fig3_9", "fig3_10"} <= set(FIGURES)
+def _n_axes_with_data(fig):
+    return sum(1 for ax in fig.axes if ax.lines or ax.collections)
+
+
+def test_registry_declares_chapter3_figures_with_their_analysis_inputs():
+    ids = {f.id for f in catalogue.FIGURES}
+    assert set(CHAPTER3) <= ids
     with pytest.raises(KeyError):
-        make_figure("fig9_9", [], [], {})
+        catalogue.figure("fig9_9")
+    analyses = {a.id: a for a in catalogue.ANALYSES}
+    assert analyses["convergence"].inputs == {"convergence": catalogue.sweep("convergence")}
+    assert analyses["showcase_energy"].inputs == {"showcase": catalogue.sweep("showcase")}
+    for fig_id in ("fig3_5", "fig3_6", "fig3_7", "video3_1"):
+        assert catalogue.figure(fig_id).inputs["showcase_energy"] == catalogue.analysis("showcase_energy")
+    for fig_id in ("fig3_8", "fig3_9", "fig3_10"):
+        assert catalogue.figure(fig_id).inputs["convergence_analysis"] == catalogue.analysis("convergence")
+    assert catalogue.figure("video3_1").formats == ("gif",)
 
 
-@pytest.mark.parametrize("name", ["fig3_3", "fig3_4"])
-def test_analytic_figures(tmp_path, name):
-    outs = _outputs(tmp_path, name)
-    info = make_figure(name, [], outs, {})
-    _check(outs)
-    assert json.loads(outs[-1].read_text())["figure"] == name
-    if name == "fig3_4":
+@pytest.mark.parametrize("fig_id", ["fig3_3", "fig3_4"])
+def test_analytic_figures(tmp_path, fig_id):
+    info, _ = _render(tmp_path, fig_id, {}, formats=("pdf", "png"))
+    assert info["figure"] == fig_id and info["inputs"] == {} and set(info["outputs"]) == {"pdf", "png"}
+    if fig_id == "fig3_4":
+        # σ_H σ_T at the ends: 1/(1 + e^5)^2 for Δs = 0.01, 1/(1 + e^0.5)^2 for Δs = 0.1 (Eq. 3.82)
         assert info["mask"]["0.01"]["s=0"] == pytest.approx(0.00669, abs=1e-4)
         assert info["mask"]["0.1"]["s=0"] == pytest.approx(0.3775, abs=1e-3)
+    else:
+        assert info["c0"] == [0.4, 0.8, 1.2, 1.6]
 
 
-@pytest.mark.parametrize("name", ["fig3_5", "fig3_6", "fig3_7"])
-def test_showcase_figures(tmp_path, showcase_nc, name):
-    outs = _outputs(tmp_path, name)
-    info = make_figure(name, [showcase_nc], outs, {})
-    _check(outs)
-    side = json.loads(outs[-1].read_text())
-    assert side["inputs"] == [str(showcase_nc)] and side["n_failed"] == 0
-    if name == "fig3_5":
-        assert info["U"] == pytest.approx(0.1, rel=1e-6)
-        assert abs(info["transverse_centroid_velocity"]["mean"]) < 1e-4
-    if name == "fig3_7":
-        assert info["energy_residual_max_abs"] < 1e-3
-        assert info["D_monotone_decreasing"]
+def test_analytic_figure_options(tmp_path):
+    result = draw_figure("fig3_3", {}, {"c0": [0.5, 1.0]})
+    assert result.info["c0"] == [0.5, 1.0] and set(result.info["extents"]) == {"0.5", "1"}
+    info, _ = _render(tmp_path, "fig3_3", {}, {"c0": [0.5, 1.0]})
+    assert info["options"] == {"c0": [0.5, 1.0]}
+
+
+def test_showcase_figure_renders_with_its_named_inputs(tmp_path, showcase_paths):
+    info, _ = _render(tmp_path, "fig3_7", showcase_paths)
+    assert set(info["inputs"]) == {"showcase", "showcase_energy"} and info["n_failed"] == 0
+    with xr.open_dataset(showcase_paths["showcase_energy"]) as energy:
+        assert info["energy_residual_max_abs"] == float(energy["energy_residual_max"])
+
+
+@pytest.mark.parametrize("fig_id", ["fig3_5", "fig3_6", "fig3_7"])
+def test_showcase_figures_report_the_analysis(showcase_paths, fig_id):
+    inputs = open_inputs(showcase_paths)
+    energy = inputs["showcase_energy"]
+    result = draw_figure(fig_id, inputs, {})
+    info = result.info
+    assert _n_axes_with_data(result.fig) >= 4 and result.n_failed == 0
+    if fig_id == "fig3_5":
+        assert info["U"] == float(energy["U"]) and info["window"] == [4.0, 5.0]
+        assert info["transverse_centroid_velocity"]["mean"] == float(energy["UT_mean"])
+    if fig_id == "fig3_6":
+        # κ and κ0 share the colour limit; the strains keep their own
+        assert info["max_abs"]["kappa"] == info["max_abs"]["kappa0"] == float(energy["field_max_abs"].max())
+        assert info["max_abs"]["sigma3"] == float(energy["field_max_abs"].sel(field="sigma3"))
+        assert info["max_sigma_over_max_kappa"] == float(energy["max_strain_over_max_curvature"])
+    if fig_id == "fig3_7":
+        assert info["power_residual_max_abs_last_period"] == float(energy["power_residual_max"])
+        assert info["D_monotone_decreasing"] is True and info["delta_V_source"] == "V"
+        assert info["dataset_scalars"]["W"] == 1.0 and info["dataset_scalars"]["D_I"] is None
 
 
 def test_showcase_nonfinite_samples_counted(tmp_path):
-    path = tmp_path / "bad.nc"
-    synthetic_showcase(nan_tail=3).to_netcdf(path)
-    outs = _outputs(tmp_path, "fig3_6", ("png", "json"))
-    info = make_figure("fig3_6", [path], outs, {})
+    paths = write_showcase_inputs(tmp_path, synthetic_showcase(nan_tail=3))
+    info, _ = _render(tmp_path, "fig3_6", paths)
     assert info["n_failed"] == 3 and info["n_dropped_samples"] == 3
+    result = draw_figure("fig3_5", open_inputs(paths), {})
+    assert result.n_failed == 3 and any("3 time samples" in n for n in result.info["notes"])
 
 
-def test_video(tmp_path, showcase_nc):
-    outs = [tmp_path / "video3_1.gif", tmp_path / "video3_1.json"]
-    info = make_figure("video3_1", [showcase_nc], outs, {"frames": 12, "fps": 5})
-    _check(outs)
+def test_video(tmp_path, showcase_paths):
+    info, outs = _render(tmp_path, "video3_1", showcase_paths, {"frames": 12, "fps": 5}, formats=("gif",))
     from PIL import Image
 
-    with Image.open(outs[0]) as im:
+    with Image.open(outs["gif"]) as im:
         assert im.n_frames == info["frames"] >= 12
+    assert info["fps"] == 5
 
 
-@pytest.mark.parametrize("name,iterate", [("fig3_8", True), ("fig3_10", False)])
-def test_convergence_figures_count_failures(tmp_path, convergence_nc, name, iterate):
-    import xarray as xr
+@pytest.mark.parametrize("fig_id,iterate", [("fig3_8", True), ("fig3_10", False)])
+def test_convergence_figures_count_failures(convergence_paths, fig_id, iterate):
+    inputs = open_inputs(convergence_paths)
+    sweep = inputs["convergence"]
+    expected = int(((sweep["status"] != "ok") & (sweep["iterate"] == int(iterate))).sum())
+    result = draw_figure(fig_id, inputs, {})
+    assert expected > 0 and result.n_failed == result.info["n_failed"] == expected
+    assert result.info["status_counts"]["diverged"] == expected
+    assert result.info["reference"]["iterate"] is iterate
+    assert set(result.info["mean_time_slope"]) == {"1", "2"}
+    assert _n_axes_with_data(result.fig) == 6
 
-    outs = _outputs(tmp_path, name)
-    info = make_figure(name, [convergence_nc], outs, {})
-    _check(outs)
-    ds = xr.open_dataset(convergence_nc)
-    expected = int(((ds["status"] != "ok") & (ds["iterate"] == int(iterate))).sum())
-    ds.close()
-    assert info["n_failed"] == expected
-    assert json.loads(outs[-1].read_text())["n_failed"] == expected
-    assert info["reference"]["iterate"] is iterate
-    # k = 1 temporal slope recovered from the synthetic ε = C Δt^k + D/N² + floor
-    assert info["mean_time_slope"]["1"] == pytest.approx(1.0, abs=0.05)
-    assert 1.5 < info["mean_space_slope"] < 2.2
+
+def test_convergence_figure_sidecar(tmp_path, convergence_paths):
+    info, _ = _render(tmp_path, "fig3_8", convergence_paths)
+    assert set(info["inputs"]) == {"convergence", "convergence_analysis"}
+    assert info["n_failed"] == draw_figure("fig3_8", open_inputs(convergence_paths), {}).n_failed > 0
+
+
+def test_convergence_figure_options_select_slice_and_fits(convergence_paths):
+    inputs = open_inputs(convergence_paths)
+    as_fig3_10 = draw_figure("fig3_8", inputs, {"iterate": False}).info
+    assert as_fig3_10 == draw_figure("fig3_10", inputs, {}).info
+    only_k1 = draw_figure("fig3_8", inputs, {"fit_orders": [1]})
+    assert set(only_k1.info["mean_time_slope"]) == {"1"}
+    fit_lines = [ln for ax in only_k1.fig.axes[:3] for ln in ax.get_lines() if ln.get_linestyle() == "--"
+                 and len(ln.get_xdata()) == 2 and ln.get_color() != "black"]
+    assert len(fit_lines) == 3  # one k = 1 fit per quantity on the time row
 
 
 def test_convergence_single_reference_used_for_both(tmp_path):
-    path = tmp_path / "conv.nc"
-    synthetic_convergence(single_reference=True).to_netcdf(path)
-    info = make_figure("fig3_10", [path], _outputs(tmp_path, "fig3_10", ("json",)), {})
+    paths = write_convergence_inputs(tmp_path, synthetic_convergence(single_reference=True))
+    info = draw_figure("fig3_10", open_inputs(paths), {}).info
     assert info["reference"]["iterate"] is True
     assert any("E42" in n for n in info["notes"])
 
@@ -99,28 +158,37 @@ def test_convergence_int_status_and_bool_iterate(tmp_path):
     ds = synthetic_convergence(n_failed=2)
     ds["status"] = ("point", np.where(ds["status"].values == "ok", 0, 2))
     ds["iterate"] = ds["iterate"].astype(bool)
-    path = tmp_path / "conv.nc"
-    ds.to_netcdf(path)
-    a = make_figure("fig3_8", [path], _outputs(tmp_path, "fig3_8", ("json",)), {})
-    b = make_figure("fig3_10", [path], _outputs(tmp_path, "fig3_10", ("json",)), {})
-    assert a["n_failed"] + b["n_failed"] == 2
+    inputs = open_inputs(write_convergence_inputs(tmp_path, ds))
+    a = draw_figure("fig3_8", inputs, {})
+    b = draw_figure("fig3_10", inputs, {})
+    assert a.n_failed + b.n_failed == 2
 
 
-def test_runtime_figure(tmp_path, convergence_nc):
-    outs = _outputs(tmp_path, "fig3_9")
-    info = make_figure("fig3_9", [convergence_nc], outs, {})
-    _check(outs)
+def test_convergence_without_successful_points_says_so(tmp_path):
+    paths = write_convergence_inputs(tmp_path, synthetic_convergence(iterates=(1,)))
+    result = draw_figure("fig3_10", open_inputs(paths), {})
+    assert result.info["n_points"] == 0 and "reference" not in result.info
+    assert any("no successful points" in t.get_text() for ax in result.fig.axes for t in ax.texts)
+
+
+def test_convergence_with_failed_reference_says_so(tmp_path):
+    sweep = synthetic_convergence()
+    ref = int(np.flatnonzero(sweep["is_reference"].values & (sweep["iterate"].values == 1))[0])
+    sweep["status"][ref] = "diverged"
+    inputs = open_inputs(write_convergence_inputs(tmp_path, sweep))
+    result = draw_figure("fig3_8", inputs, {})
+    assert result.n_failed == 1 and "reference" not in result.info
+    assert any("reference run failed" in t.get_text() for ax in result.fig.axes for t in ax.texts)
+    assert draw_figure("fig3_9", inputs, {}).info["n_failed"] == 1
+
+
+def test_runtime_figure(tmp_path, convergence_paths):
+    info, _ = _render(tmp_path, "fig3_9", convergence_paths)
     assert info["n_failed"] == 3
-    assert info["runtime_exponent_gamma"]["iterate"] == pytest.approx(-1.0, abs=1e-6)
-    assert info["runtime_ratio_iterate_over_no_iterate_median"] == pytest.approx(1.6)
-
-
-def test_whole_pipeline_config_selects_figure_options(tmp_path):
-    from undulate.figures import figure_options
-
-    cfg = {"sweeps": {}, "numerics": {"iterate": False}, "figures": {"fig3_3": {"c0": [0.5, 1.0]}}}
-    assert figure_options("fig3_3", cfg) == {"c0": [0.5, 1.0]}
-    assert figure_options("fig3_4", cfg) == {}
-    assert figure_options("fig3_4", {"widths": [0.01]}) == {"widths": [0.01]}
-    info = make_figure("fig3_3", [], [tmp_path / "f.png"], cfg)
-    assert info["c0"] == [0.5, 1.0] and info["options"] == {"c0": [0.5, 1.0]}
+    with xr.open_dataset(convergence_paths["convergence_analysis"]) as an:
+        assert info["runtime_exponent_gamma"]["iterate"] == float(an["runtime_exponent"].sel(iterate=1))
+        assert info["runtime_ratio_iterate_over_no_iterate_median"] == float(an["runtime_ratio_median"])
+    result = draw_figure("fig3_9", open_inputs(convergence_paths), {})
+    assert _n_axes_with_data(result.fig) == 2
+    # one line per (N, k, iterate) with successful points: 3 N × 3 k × 2 on the grid + the 2 references
+    assert [len(ax.get_lines()) for ax in result.fig.axes[:2]] == [20, 20]

@@ -8,7 +8,8 @@ inputs of its catalogue entry (undulate.pipeline.catalogue.chapter4):
   4.3E/F, 4.4E/F (φ̄, σφ, Ā/A0, σA/Ā, λ̄/λ0, σλ/λ̄, f);
 * :func:`regime_points` — one grid point per regime for Fig 4.7 (a DependentSweep source);
 * :func:`energetics` — the maps of Fig 4.8 (:func:`undulate.analysis.costs.energetics`);
-* :func:`bmr_scan` — Fig 4.9 and Video 4.1 (:func:`undulate.analysis.costs.bmr_scan`);
+* :func:`bmr_scan` — Fig 4.9 (:func:`undulate.analysis.costs.bmr_scan`) on the caption's b-line, and
+  :func:`bmr_scan_text` — Video 4.1 on the text's b-line (E23);
 * :func:`example_profiles` — A(s), φ(s), CC curves and maps, κ spectra, zero-curvature isolines
   and λ(s) of the example runs of Figs 4.2–4.4 (:mod:`undulate.analysis.waves`);
 * :func:`regime_snapshots` — centrelines at six times of the last period at the regime points
@@ -21,12 +22,14 @@ with its default named (docs/choices/chapter4.md).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from typing import Any, Mapping
 
 import numpy as np
 import xarray as xr
 
+from ..model import kinematics
 from . import costs, waves
 from . import regimes as regime_lib
 from .headline import Row, compare, in_band, rows_dataset
@@ -36,6 +39,7 @@ __all__ = [
     "regime_points",
     "energetics",
     "bmr_scan",
+    "bmr_scan_text",
     "example_profiles",
     "regime_snapshots",
     "headline_ch4",
@@ -152,6 +156,11 @@ def bmr_scan(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Datase
                          upper=float(reg.attrs["upper"]), lower=float(reg.attrs["lower"]))
     out["failed"] = _failed(inputs["sweep"], "a", "b")
     return out
+
+
+def bmr_scan_text(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Dataset:
+    """:func:`bmr_scan` on the b-line of the thesis text and Video 4.1, b = 5e-3 (E23 asks for both lines)."""
+    return bmr_scan(inputs, {"b_line": "text", **options})
 
 
 def _point_value(ds: xr.Dataset, name: str, i: int) -> float:
@@ -327,7 +336,7 @@ def regime_snapshots(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> x
         x3 = run["r3"].transpose("t", "s").values
         r2[i], r3[i] = x2[idx], x3[idx]
         half_width[i] = 0.5 * float(np.mean(np.ptp(x2[last], axis=1)))
-        R = waves.kinematics.centroid(x2, x3, s)
+        R = kinematics.centroid(x2, x3, s)
         displacement[i] = float(np.hypot(*(R[-1] - R[0])))
         amp = waves.amplitude(run)
         A_profile[i] = amp.profile.values
@@ -371,70 +380,42 @@ def _example(ex: xr.Dataset, variable: str, a: float, b: float) -> float:
 
 
 def _chapter3_rows(showcase: xr.Dataset | None, convergence: xr.Dataset | None) -> list[Row]:
-    """Chapter 3 headline rows from the showcase run and the convergence sweep (§3.5, Figs 3.5–3.8)."""
-    from . import convergence as conv
-
+    """Chapter 3 rows (§3.5, Figs 3.5–3.8) from the analysis products ``showcase_energy`` and ``convergence``."""
     rows: list[Row] = []
     if showcase is not None:
-        W = float(showcase["W"].values)
+        value = {name: float(showcase[name].values) for name in (
+            "U", "power_residual_max", "energy_residual_max", "V_change_relative", "D_monotone_decreasing",
+            "UT_max_abs_over_U")}
         rows += [
-            compare("3.5", "mean swimming speed U* of the showcase", 0.1, float(showcase["U"].values), abs_tol=0.005,
-                    thesis="0.1", note="tolerance = rounding of the thesis's one significant digit"),
-            in_band("3.7B", "max |power-balance residual| / W over the last period",
-                    float(showcase["power_balance_error"].values), 0.0, 10 ** -1.5, thesis="O(1e-2)",
-                    note="O(1e-2) read as at most 10^-1.5"),
-            in_band("3.7D", "|energy-balance residual| (W + D − ΔV)/W", float(showcase["energy_balance_error"].values),
-                    0.0, 10 ** -2.5, thesis="O(1e-3)", note="O(1e-3) read as at most 10^-2.5"),
-            in_band("3.7C", "|ΔV| / W over the last period", abs(float(showcase["V_change"].values)) / W, 0.0,
-                    10 ** -2.5, thesis="ΔV ≈ 0", note="≈ 0 read at the energy-balance scale, at most 10^-2.5"),
+            compare("3.5", "mean swimming speed U* of the showcase", 0.1, value["U"], abs_tol=0.005, thesis="0.1",
+                    note="tolerance = rounding of the thesis's one significant digit"),
+            in_band("3.5D", "max |e_T·∂tR| / U* over the last period", value["UT_max_abs_over_U"], 10 ** -1.5,
+                    10 ** -0.5, thesis="one order of magnitude below U", note="read as within half a decade of 0.1"),
+            in_band("3.7B", "max |power-balance residual| over the last period", value["power_residual_max"], 0.0,
+                    10 ** -1.5, thesis="O(1e-2)", note="O(1e-2) read as at most 10^-1.5"),
+            in_band("3.7D", "max |energy-balance residual| (W + D − ΔV)/W(T)", value["energy_residual_max"], 0.0,
+                    10 ** -2.5, thesis="O(1e-3)", note="O(1e-3) read as at most 10^-2.5"),
+            in_band("3.7C", "|ΔV| / W over the last period", abs(value["V_change_relative"]), 0.0, 10 ** -2.5,
+                    thesis="ΔV ≈ 0", note="≈ 0 read at the energy-balance scale, at most 10^-2.5"),
+            in_band("3.7C", "D(t) decreases monotonically (1 = yes)", value["D_monotone_decreasing"], 1, 1,
+                    thesis="D decreases monotonically"),
         ]
     if convergence is not None:
-        rows += _slope_rows(convergence, conv)
-    return rows
-
-
-def _slope_rows(ds: xr.Dataset, conv) -> list[Row]:
-    """Temporal slopes (k = 1, 2) at the finest N and the spatial slope at the finest Δt (Fig 3.8), with Picard.
-
-    Each slope is the mean over the metrics R, U, W of a power-law fit on the non-saturated part of
-    the line (:func:`undulate.analysis.convergence.detect_saturation`).  In space the power-law
-    points of every k ≥ 2 are pooled, leaving out N within a factor 2 of the reference's (there the
-    error measures the reference), as Fig 3.8D–F does.
-    """
-    it = np.asarray(ds["iterate"].values).astype(bool) if "iterate" in ds.variables else np.ones(ds.sizes["point"], bool)
-    ref = conv.select_reference(ds, True)
-    errs = conv.convergence_errors(ds, ref)
-    dt = np.asarray(ds["dt"].values, dtype=float)
-    N = np.asarray(ds["N"].values, dtype=float)
-    k = np.asarray(ds["k"].values, dtype=int)
-    usable = it & ~np.asarray(errs["failed"].values, dtype=bool)
-    usable[ref] = False
-    time_line = usable & np.isclose(N, N[usable].max())
-    space_line = usable & np.isclose(dt, dt[usable].min()) & (k >= 2) & (N <= N[ref] / 2)
-
-    def mean_slope(fits):
-        slopes = [f.slope for f in fits if f is not None]
-        return float(np.mean(slopes)) if slopes else math.nan
-
-    def time_slope(order):
-        line = time_line & (k == order)
-        return mean_slope([conv.detect_saturation(dt[line], errs[f"eps_{m}"].values[line]).fit for m in conv.METRICS])
-
-    def space_fit(metric):
-        h, e = [], []
-        for order in np.unique(k[space_line]):
-            line = space_line & (k == order)
-            sat = conv.detect_saturation(1.0 / N[line], errs[f"eps_{metric}"].values[line])
-            h += list(1.0 / N[line][sat.power_law])
-            e += list(errs[f"eps_{metric}"].values[line][sat.power_law])
-        return conv.fit_power_law(h, e)
-
-    note = "mean over ε_R, ε_U, ε_W of the power-law part (docs/CHOICES.md E37)"
-    rows = [compare("3.8", f"temporal convergence slope, k = {order}", thesis_value, time_slope(order), abs_tol=0.1,
-                    thesis=text, note=note)
-            for order, thesis_value, text in ((1, 1.00, "1.00"), (2, 2.06, "2.06 (text) / 2.08 (caption)"))]
-    rows.append(compare("3.8", "spatial convergence slope (k ≥ 2, pooled)", 2.18,
-                        mean_slope([space_fit(m) for m in conv.METRICS]), abs_tol=0.1, thesis="2.18", note=note))
+        picard = convergence.sel(iterate=1)
+        note = "mean over ε_R, ε_U, ε_W of the power-law fits (analysis product convergence; E37)"
+        for order, thesis_value, text in ((1, 1.00, "1.00"), (2, 2.06, "2.06 (text) / 2.08 (caption)")):
+            slope = float(picard["mean_time_slope"].sel(k=order).values) if order in picard["k"].values else math.nan
+            rows.append(compare("3.8", f"temporal convergence slope, k = {order}", thesis_value, slope, abs_tol=0.1,
+                                thesis=text, note=note))
+        rows.append(compare("3.8", "spatial convergence slope", 2.18, float(picard["mean_space_slope"].values),
+                            abs_tol=0.1, thesis="2.18 (caption: −2.18)", note=note))
+        for quantity, level in (("R", 2.81e-4), ("U", 1.71e-5), ("W", 5.32e-8)):
+            reproduced = float(picard["saturation"].sel(quantity=quantity).values)
+            note = "within half a decade; depends on the reference resolution" if reproduced > 0 else \
+                "no saturation plateau on this convergence grid"
+            rows.append(compare("3.8", f"log10 saturation level of ε_{quantity} (Picard)", math.log10(level),
+                                math.log10(reproduced) if reproduced > 0 else math.nan, abs_tol=0.5,
+                                thesis=f"{level:g}", note=note))
     return rows
 
 
@@ -442,33 +423,35 @@ def _crossing(x: np.ndarray, y: np.ndarray, level: float) -> float:
     """First x (log-interpolated) where y crosses ``level``; NaN if it never does."""
     x, y = np.asarray(x, float), np.asarray(y, float)
     for i in range(len(y) - 1):
-        if np.isfinite(y[i]) and np.isfinite(y[i + 1]) and (y[i] - level) * (y[i + 1] - level) <= 0 and y[i] != y[i + 1]:
+        finite = np.isfinite(y[i]) and np.isfinite(y[i + 1])
+        if finite and (y[i] - level) * (y[i + 1] - level) <= 0 and y[i] != y[i + 1]:
             w = (level - y[i]) / (y[i + 1] - y[i])
             return float(10 ** (np.log10(x[i]) + w * (np.log10(x[i + 1]) - np.log10(x[i]))))
     return math.nan
 
 
 def _chapter4_rows(reg: xr.Dataset, en: xr.Dataset, scan: xr.Dataset, ex: xr.Dataset | None,
-                   snap: xr.Dataset | None, options: Mapping[str, Any]) -> list[Row]:
+                   snap: xr.Dataset | None) -> list[Row]:
     rows: list[Row] = []
-    coarse = str(options.get("grid_note", ""))
     f_dev = float(np.nanmax(np.abs(reg["f"].values - 1.0)))
     regime = reg["regime"]
-    rows.append(compare("4.2", "max |f − 1| over the (a, b) grid", 0.0, f_dev, abs_tol=0.05, thesis="f = 1.0 everywhere",
+    rows.append(compare("4.2", "max |f − 1| over the (a, b) grid", 0.0, f_dev, abs_tol=0.05,
+                        thesis="f = 1.0 everywhere",
                         note="tolerance = rounding of 1.0"))
     rows.append(in_band("4.2", "φ̄ at the small-(a, b) corner (rad)", _corner(reg["phase_lag_mean"], "min", "min"),
                         0.0, 0.05, thesis="φ̄ → 0 at small a, b", note="→ 0 read as below 0.05 rad"))
     rows.append(in_band("4.2", "σφ at the small-(a, b) corner (rad)", _corner(reg["phase_lag_std"], "min", "min"),
                         0.0, 0.05, thesis="σφ → 0 at small a, b", note="→ 0 read as below 0.05 rad"))
     bottom = reg["phase_lag_mean"].isel(b=0)
-    rows.append(in_band("4.2", "φ̄(a_max, b_min) / max_a φ̄(a, b_min)", float(bottom.values[-1] / np.nanmax(bottom.values)),
-                        0.0, 0.95, thesis="φ̄ decreases again at very large a", note="a decrease of at least 5 %"))
+    rows.append(in_band("4.2", "φ̄(a_max, b_min) / max_a φ̄(a, b_min)",
+                        float(bottom.values[-1] / np.nanmax(bottom.values)), 0.0, 0.95,
+                        thesis="φ̄ decreases again at very large a", note="a decrease of at least 5 %"))
     small_a = reg["phase_lag_std"].where(reg["a"] <= 1.0)
     rows.append(in_band("4.2", "max σφ over a ≤ 1, every b (rad)", float(small_a.max()), 0.0, 0.05,
                         thesis="σφ ≈ 0 below an a-threshold whatever b", note="threshold taken as a = 1"))
     col = reg["phase_lag_std"].sel(a=10 ** 2.5, method="nearest")
-    rows.append(in_band("4.2", "σφ(a ≈ 10^2.5, b_max) / σφ(a ≈ 10^2.5, b_min)", float(col.values[-1] / col.values[0]),
-                        0.0, 1.0, thesis="above the threshold σφ falls as b rises"))
+    rows.append(in_band("4.2", "σφ(a ≈ 10^2.5, b_max) / σφ(a ≈ 10^2.5, b_min)",
+                        float(col.values[-1] / col.values[0]), 0.0, 1.0, thesis="above the threshold σφ falls as b rises"))
     rows.append(in_band("4.3", "Ā/A0 at the small-(a, b) corner", _corner(reg["A_rel"], "min", "min"), 0.95, 1.05,
                         thesis="Ā → A0 at small a, b"))
     spread = reg["sigma_A_rel"]
@@ -476,7 +459,8 @@ def _chapter4_rows(reg: xr.Dataset, en: xr.Dataset, scan: xr.Dataset, ex: xr.Dat
                         thesis="σA → 0 at small a, b", note="→ 0 read as below 0.05"))
     rows.append(in_band("4.3", "Ā/A0 at the large-(a, b) corner", _corner(reg["A_rel"], "max", "max"), 0.0, 0.05,
                         thesis="Ā → 0 at large a or b", note="→ 0 read as below 0.05"))
-    rows.append(in_band("4.8D", "decades spanned by Ā", costs.log_span(reg["A_rel"].values), 1.25, 1.75, thesis="~1.5 decades",
+    rows.append(in_band("4.8D", "decades spanned by Ā", costs.log_span(reg["A_rel"].values), 1.25, 1.75,
+                        thesis="~1.5 decades",
                         note="rounding of the stated 1.5"))
     if ex is not None:
         A_star = ex["A_profile"].isel(point=int(np.argmin(np.abs(np.log10(ex["a"].values / 300.0)))))
@@ -494,11 +478,12 @@ def _chapter4_rows(reg: xr.Dataset, en: xr.Dataset, scan: xr.Dataset, ex: xr.Dat
                             0.0, 1.0 - 1e-9, thesis="λ̄ < λ0", note="docs/CHOICES.md E15, E19 (a = 300 run directly)"))
     lam = reg["lam_rel"]
     valid = reg["failed"].values == 0
-    for above, band, text in ((True, (0.9, 1.0), "no λ for a > 10^3 (white)"), (False, (0.0, 0.1), "λ exists for a ≤ 10^3")):
+    for above, band, text in ((True, (0.9, 1.0), "no λ for a > 10^3 (white)"),
+                              (False, (0.0, 0.1), "λ exists for a ≤ 10^3")):
         region = valid & ((reg["a"] > 1e3) == above).values[:, None]
         missing = float(np.mean(np.isnan(lam.values[region]))) if region.any() else math.nan
         rows.append(in_band("4.6C", f"fraction of a {'>' if above else '≤'} 10^3 points without λ̄", missing, *band,
-                            thesis=text, note=coarse))
+                            thesis=text))
     rows.append(in_band("4.5", "U/Umax at the small-(a, b) corner", _corner(reg["U_rel"], "min", "min"), 0.95, 1.0,
                         thesis="fastest in regime I"))
     rows.append(in_band("4.5", "min Ā/A0 in regime I", float(reg["A_rel"].where(regime == 1).min()), 0.9, 1.1,
@@ -590,13 +575,18 @@ def _bmr_rows(scan: xr.Dataset) -> list[Row]:
 
 
 def headline_ch4(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Dataset:
-    """Headline rows of Chapters 3 and 4 (FIGURES.md §2) as a Dataset over ``row``.
+    """Headline rows of Chapters 3 and 4 (the thesis numbers and expectations) as a Dataset over ``row``.
 
-    Inputs: ``regimes``, ``energetics``, ``bmr_scan``, ``example_profiles``, ``regime_snapshots``
-    (analysis products) and the Chapter 3 sweeps ``showcase`` and ``convergence``; missing inputs
-    drop their rows.  Option ``grid_note``: a note added to rows that depend on the grid resolution.
+    Inputs: the analysis products ``regimes``, ``energetics``, ``bmr_scan``, ``example_profiles``,
+    ``regime_snapshots`` and, for Chapter 3, ``showcase_energy`` and ``convergence``; missing optional
+    inputs drop their rows.  Option ``grid_note``: appended to the note of every failing row (e.g. that
+    the smoke grid and numerics ran), so that a miss is never read without its context.
     """
-    rows = _chapter3_rows(inputs.get("showcase"), inputs.get("convergence"))
+    rows = _chapter3_rows(inputs.get("showcase_energy"), inputs.get("convergence"))
     rows += _chapter4_rows(inputs["regimes"], inputs["energetics"], inputs["bmr_scan"], inputs.get("example_profiles"),
-                           inputs.get("regime_snapshots"), options)
+                           inputs.get("regime_snapshots"))
+    grid_note = str(options.get("grid_note", ""))
+    if grid_note:
+        rows = [row if row.passed else dataclasses.replace(row, note="; ".join(n for n in (row.note, grid_note) if n))
+                for row in rows]
     return rows_dataset(rows, chapter="3, 4")

@@ -37,8 +37,6 @@ __all__ = [
 
 #: emergent kinematics carried to every optimum (undulate.analysis.waves.point_kinematics)
 SHAPE_KINEMATICS = ("lam_mean", "A_mean", "c_mean", "psi_mean", "uT_max")
-#: the characteristic point (a_c, b_c) of §5.2 (thesis code; docs/CHOICES.md E24)
-CHARACTERISTIC_POINT = (1.0, 10 ** -2.5)
 #: BMR of Figs 5.2E/5.5E-F as a fraction of W at the fastest waveform (captions; E34)
 BMR_FRACTION = 0.1
 #: β = BMR·T_c/W_c of Fig 5.1D/E (caption: BMR* = W*_c, i.e. β = 1; E34)
@@ -79,7 +77,25 @@ def shape_inputs(sweep: xr.Dataset, kin: xr.Dataset | None) -> xr.Dataset:
         good = ds["status"].isin(optima.OK_STATUSES)
         for name in SHAPE_KINEMATICS:
             ds[name] = kin[name].where(good)
-    return ds.drop_vars("status").assign(failed=~sweep["status"].isin(optima.OK_STATUSES))
+    ds = ds.drop_vars("status").assign(failed=~sweep["status"].isin(optima.OK_STATUSES))
+    return _reduce_coords(ds, ("lam0", "c0", "A0"))
+
+
+def _reduce_coords(ds: xr.Dataset, along: tuple[str, ...]) -> xr.Dataset:
+    """Non-index coordinates that are constant along ``along`` (e.g. a, b of a frequency) lose those dims.
+
+    The aggregates store a varying parameter over every sweep dim; a and b of S4/S5 change with
+    the frequency or viscosity only, which is what the optima are labelled with.
+    """
+    for name in [n for n in ds.coords if n not in ds.dims]:
+        variable = ds[name].variable
+        for dim in [d for d in variable.dims if d in along]:
+            values = variable.values
+            first = np.take(values, [0], axis=variable.dims.index(dim))
+            if np.allclose(values, first, rtol=1e-12, equal_nan=True):
+                variable = variable.isel({dim: 0})
+        ds = ds.drop_vars(name).assign_coords({name: variable})
+    return ds
 
 
 def _carry(ds: xr.Dataset) -> tuple[str, ...]:
@@ -120,9 +136,10 @@ def frequency_modulation(inputs: Mapping[str, xr.Dataset], options: Mapping[str,
 
     Inputs: ``S2`` (the a–b grid, for the maps) and ``S2_diag`` (the line (a, b) = (a_c, b_c)·f/f_c,
     dim ``x``).  Options: ``beta`` (β of panels D/E, default 1 = BMR* = W*_c), ``beta_scan``
-    (log10 range of panel F), ``upper``/``lower`` (regime thresholds), ``x_c`` (the line
-    coordinate of f_c, default 1), ``cot_normalisation`` (``reference``: COT/COT_c of Eq. 5.2,
-    the text; ``minimum``: COT/COT_min, the caption; E27).
+    (log10 range of panel F), ``upper``/``lower`` (regime thresholds), ``characteristic``
+    (where f_c is on the line: ``boundary``, the I/II crossing (thesis text, default), ``code``,
+    x = 1, or a number; E24), ``cot_normalisation`` (``reference``: COT/COT_c of Eq. 5.2, the
+    text; ``minimum``: COT/COT_min, the caption; E27).
     """
     grid, line = inputs["S2"], inputs["S2_diag"]
     beta = float(options.get("beta", BETA_FREQUENCY))
@@ -136,21 +153,23 @@ def frequency_modulation(inputs: Mapping[str, xr.Dataset], options: Mapping[str,
 
     line = optima.mask_failed(line)
     dim = line["U"].dims[0]
-    f_rel = (line[dim] / float(options.get("x_c", 1.0))).assign_attrs(_meta("frequency f/f_c"))
     # Umax over everything the figure plots: the grid and the line (which leaves it at b < 1e-3, E24)
     U_max = max(float(regime.attrs["U_max"]), float(line["U"].max()))
+    characteristic = options.get("characteristic", "boundary")
+    x_c, x_c_note = _characteristic_x(line[dim].values, line["U"].values / U_max, characteristic, upper)
+    f_rel = (line[dim] / x_c).assign_attrs(_meta("frequency f/f_c"))
     freq = optima.frequency_optima(line["U"], line["W"], f_rel, betas, dim=dim)
     if normalisation == "minimum":
         freq["COT_rel"] = (freq["COT_rel"] / freq["COT_rel"].min(dim)).assign_attrs(_meta("COT/COT_min (caption)"))
 
     out = xr.Dataset(coords={"a": grid["a"], "b": grid["b"]})
-    out["U_rel"] = (regimes.usable(grid, "U") / U_max).transpose("a", "b").assign_attrs(_meta("U*/U*max"))
+    out["map_U_rel"] = (regimes.usable(grid, "U") / U_max).transpose("a", "b").assign_attrs(_meta("U*/U*max"))
     W, U = regimes.usable(grid, "W").transpose("a", "b"), regimes.usable(grid, "U").transpose("a", "b")
     cot_map = costs.cot(W, U)
     bmr_map = beta * float(freq["W_c"])  # BMR* = β W*_c: at f = f_c both are per-period quantities
     cot_bmr_map = costs.cot(W, U, bmr_map)
-    out["COT_rel"] = (cot_map / float(cot_map.min())).assign_attrs(_meta("COT*/COT*min without BMR"))
-    out["COT_bmr_rel"] = (cot_bmr_map / float(cot_bmr_map.min())).assign_attrs(
+    out["map_COT_rel"] = (cot_map / float(cot_map.min())).assign_attrs(_meta("COT*/COT*min without BMR"))
+    out["map_COT_bmr_rel"] = (cot_bmr_map / float(cot_bmr_map.min())).assign_attrs(
         _meta(f"COT*/COT*min with BMR* = {beta:g} W*_c"))
     out["failed"] = ~grid["status"].isin(optima.OK_STATUSES).transpose("a", "b")
     out = _with_regime_lines(out, regime)
@@ -165,11 +184,37 @@ def frequency_modulation(inputs: Mapping[str, xr.Dataset], options: Mapping[str,
     for name in freq.data_vars:
         out[name] = freq[name]
     out = out.assign_coords(beta=freq["beta"])
+    a_c, b_c = (float(np.exp(np.interp(np.log(x_c), np.log(line[dim].values), np.log(line[c].values))))
+                for c in ("a", "b"))
     out.attrs.update(U_max=U_max, beta_panel=beta, bmr_map=bmr_map, cot_normalisation=normalisation,
-                     line_dim=dim, upper=upper, lower=lower, a_c=CHARACTERISTIC_POINT[0],
-                     b_c=CHARACTERISTIC_POINT[1], n_failed_grid=int(out["failed"].sum()),
+                     line_dim=dim, upper=upper, lower=lower, characteristic=str(characteristic), x_c=x_c,
+                     x_c_note=x_c_note, a_c=a_c, b_c=b_c, n_failed_grid=int(out["failed"].sum()),
                      n_failed_line=int(np.isnan(line["U"].values).sum()))
     return _stored(out)
+
+
+def _characteristic_x(x: np.ndarray, u_rel: np.ndarray, characteristic, upper: float) -> tuple[float, str]:
+    """Line coordinate x_c of the characteristic frequency f_c (docs/CHOICES.md E24).
+
+    ``"boundary"`` (thesis §5.2.1: (a_c, b_c) sits on the regime I/II boundary): where U/Umax
+    first falls below ``upper`` along the line, interpolated in log x; ``"code"``: x = 1, the
+    author's (a_c, b_c) = (1, 10^-2.5); a number: that x.
+    """
+    if characteristic == "code":
+        return 1.0, "x_c = 1: the thesis code's (a_c, b_c) = (1, 10^-2.5)"
+    if not isinstance(characteristic, str):
+        return float(characteristic), "x_c set in the options"
+    if characteristic != "boundary":
+        raise ValueError(f"characteristic must be 'boundary', 'code' or a number, got {characteristic!r}")
+    order = np.argsort(x)
+    x, u = x[order], u_rel[order]
+    below = np.flatnonzero(np.isfinite(u) & (u < upper))
+    if below.size == 0 or below[0] == 0:
+        return 1.0, f"U/Umax never crosses {upper:g} inside the line: x_c = 1 (code value) used"
+    i = below[0]
+    w = (upper - u[i - 1]) / (u[i] - u[i - 1])
+    return float(10 ** (np.log10(x[i - 1]) + w * (np.log10(x[i]) - np.log10(x[i - 1])))), \
+        f"U/Umax = {upper:g} crossing of the line (regime I/II boundary)"
 
 
 # ---------------------------------------------------------------------------- Fig 5.2
@@ -203,11 +248,11 @@ def waveform_modulation(inputs: Mapping[str, xr.Dataset], options: Mapping[str, 
 def frequency_waveform(inputs: Mapping[str, xr.Dataset], options: Mapping[str, Any]) -> xr.Dataset:
     """Fig 5.3: fastest and optimal waveform against frequency, with and without the power limit.
 
-    Inputs: ``S4`` (dims x, lam0 and A0 or c0) and ``kin_S4``.  The shape optima of every
-    frequency (:func:`undulate.analysis.optima.shape_optima`) are computed free and with
-    A0 ≤ ``amplitude_cap`` (dim ``limit`` = free, capped); along f the physical speed of the
-    fastest waveform gives f_max (D19).  ``x_c`` is the line coordinate of f_c (E24: the code's
-    line starts at (a_c, b_c), so f/f_c = x by default).
+    Inputs: ``S4`` (dims x, lam0 and A0 or c0), ``kin_S4`` and ``frequency_modulation`` (for f_c).
+    The shape optima of every frequency (:func:`undulate.analysis.optima.shape_optima`) are
+    computed free and with A0 ≤ ``amplitude_cap`` (dim ``limit`` = free, capped); along f the
+    physical speed of the fastest waveform gives f_max (D19).  f/f_c = x/x_c with the x_c of
+    Fig 5.1 (option ``x_c`` overrides it; E24).
     """
     ds = shape_inputs(inputs["S4"], inputs.get("kin_S4"))
     x, y = _shape_dims(ds)
@@ -220,7 +265,8 @@ def frequency_waveform(inputs: Mapping[str, xr.Dataset], options: Mapping[str, A
     out = xr.concat([free, capped], dim=xr.DataArray(["free", "capped"], dims="limit", name="limit"),
                     coords="different", compat="equals")
     freq_dim = [d for d in ds["U"].dims if d not in (x, y)][0]
-    f_rel = (ds[freq_dim] / float(options.get("x_c", 1.0))).assign_attrs(_meta("frequency f/f_c"))
+    x_c = _frequency_reference(inputs, options)
+    f_rel = (ds[freq_dim] / x_c).assign_attrs(_meta("frequency f/f_c"))
     out = out.assign_coords(f_rel=f_rel)
     speed = []
     for limit in ("free", "capped"):
@@ -233,10 +279,22 @@ def frequency_waveform(inputs: Mapping[str, xr.Dataset], options: Mapping[str, A
     out["fastest_psi_deg"] = (out["fastest_psi_mean"] * RAD_TO_DEG).assign_attrs(
         _meta("mean angle of attack of the fastest waveform", "deg"))
     limited = out["power_limited"].sel(limit="capped").values
-    out.attrs.update(amplitude_cap=cap, optimal_f_limit=float(options.get("optimal_f_limit", OPTIMAL_F_LIMIT)),
+    out.attrs.update(x_c=x_c, amplitude_cap=cap, optimal_f_limit=float(options.get("optimal_f_limit", OPTIMAL_F_LIMIT)),
                      power_limited_from=float(f_rel.values[np.argmax(limited)]) if limited.any() else math.nan,
                      frequency_dim=freq_dim, shape_x=x, shape_y=y, n_failed=int(ds["failed"].sum()))
     return _stored(out)
+
+
+def _frequency_reference(inputs: Mapping[str, xr.Dataset], options: Mapping[str, Any]) -> float:
+    """x_c of the S4 diagonal: that of Fig 5.1 (input ``frequency_modulation``) unless the options set it.
+
+    Both lines run through (1, 10^-2.5) with a/b = 10^2.5, so Fig 5.1's f_c applies to Fig 5.3
+    (docs/CHOICES.md E24: the code's S4 starts at x = 1, the thesis plots f/f_c ∈ [0.1, 10]).
+    """
+    if "x_c" in options:
+        return float(options["x_c"])
+    reference = inputs.get("frequency_modulation")
+    return float(reference.attrs["x_c"]) if reference is not None else 1.0
 
 
 # ---------------------------------------------------------------------------- Fig 5.4
@@ -263,10 +321,10 @@ def frequency_adaptation(inputs: Mapping[str, xr.Dataset], options: Mapping[str,
     cot = optima.normalised_cot(path["U"], path["W"], f_rel=f_rel, mu_rel=mu, beta=betas, U_ref=U0, W_ref=W0)
 
     out = xr.Dataset(coords={"a": grid["a"], "b": grid["b"]})
-    out["U_rel"] = regime["U_rel"]
+    out["map_U_rel"] = regime["U_rel"]
     U, W = regimes.usable(grid, "U").transpose("a", "b"), regimes.usable(grid, "W").transpose("a", "b")
     cot_map = costs.cot(W, U)
-    out["COT_rel"] = (cot_map / float(cot_map.min())).assign_attrs(_meta("COT*/COT*min without BMR"))
+    out["map_COT_rel"] = (cot_map / float(cot_map.min())).assign_attrs(_meta("COT*/COT*min without BMR"))
     out["failed"] = ~grid["status"].isin(optima.OK_STATUSES).transpose("a", "b")
     out = _with_regime_lines(out, regime)
     out["path_a"] = path["a"].assign_attrs(_meta("a on the viscosity path"))
@@ -318,12 +376,12 @@ def viscosity_waveform(inputs: Mapping[str, xr.Dataset], options: Mapping[str, A
         _meta("mean angle of attack of the fastest waveform", "deg"))
     ends = [float(mu.values.min()), float(mu.values.max())]
     maps = optima.shape_maps(ds.sel(mu_rel=ends), x, y, bmr_fraction=fraction, refine=refine)
-    maps = maps.rename(mu_rel="mu_map")
+    maps = maps.reset_coords(drop=True).rename(mu_rel="mu_map")
     for name in maps.data_vars:
         out[f"map_{name}"] = maps[name]
-    out["U_grid"] = ds["U"].sel(mu_rel=ends).rename(mu_rel="mu_map").assign_attrs(_meta("U* on the grid"))
-    out["failed"] = ds["failed"]
-    out = out.drop_vars([c for c in ("a", "b") if c in maps.coords and "mu_map" in maps[c].dims], errors="ignore")
+    out["U_grid"] = ds["U"].sel(mu_rel=ends).reset_coords(drop=True).rename(mu_rel="mu_map").assign_attrs(
+        _meta("U* on the grid"))
+    out["failed"] = ds["failed"].reset_coords(drop=True)
     out.attrs.update(n_failed=int(ds["failed"].sum()), bmr_normalisation=f"BMR*/W*max = {fraction:g} at each viscosity")
     return _stored(out)
 

@@ -22,6 +22,7 @@ choices and the thesis passages behind them); unknown options are an error.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from typing import Any, Mapping
 
@@ -31,7 +32,7 @@ import xarray as xr
 from ..model.parameters import PhysicalParameters
 from . import headline
 from .costs import dissipation_share
-from .drag_fit import fit_drag_ratio, model_at_viscosities, physical_speed_mm_s
+from .drag_fit import fit_drag_ratio, model_at_viscosities, physical_speed_mm_s, speed_at_kc
 from .experiments import load_fang_yen, load_speed_data
 from .fang_yen import QUANTITIES, SigmoidFit, fit_fang_yen, fits_dataset, sigmoid
 from .geometric import geometric_maps, max_transverse_velocity, mean_attack_angle
@@ -95,6 +96,11 @@ def _nearest(coord: xr.DataArray, value: float, what: str) -> float:
     if abs(logs[j] - np.log10(value)) > SLICE_TOLERANCE_DECADES:
         raise ValueError(f"{what} = {value:g} is not on the grid (nearest {coord.values[j]:g})")
     return float(coord.values[j])
+
+
+def _grid(*sweeps: xr.Dataset) -> str:
+    """The grid sizes of the sweeps, e.g. "S9 21x16x17" (headline notes name the resolution they used)."""
+    return ", ".join(f"{ds.attrs.get('sweep', 'sweep')} " + "x".join(str(n) for n in ds["U"].shape) for ds in sweeps)
 
 
 def _n_failed(ds: xr.Dataset) -> int:
@@ -230,7 +236,8 @@ def water(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Dataset:
         out[name] = ((), float(value), _meta(long_name, units))
     out["f_max_reason"] = ((), str(freq["f_max_reason"].values), _meta("note on f_max"))
     out["f_min_reason"] = ((), str(freq["f_min_reason"].values[i_beta]), _meta("note on f_min at the panel-C beta"))
-    out.attrs.update(observed_band=opt["observed_band"], n_failed_grid=_n_failed(grid), n_failed_line=_n_failed(line),
+    out.attrs.update(grid=_grid(grid, line), observed_band=opt["observed_band"], n_failed_grid=_n_failed(grid),
+                     n_failed_line=_n_failed(line),
                      bmr_normalisation="beta = BMR T_c / W_c, W_c = W at f_c (E34)")
     return out
 
@@ -307,7 +314,7 @@ def inference(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Datas
     }
     for name, (value, long_name, units) in scalars.items():
         out[name] = ((), float(value), _meta(long_name, units))
-    out.attrs.update(mu_ip_method=opt["mu_ip_method"], n_failed=_n_failed(sweep),
+    out.attrs.update(grid=_grid(sweep), mu_ip_method=opt["mu_ip_method"], n_failed=_n_failed(sweep),
                      n_no_crossing=int((~np.isfinite(log_ip.values)).sum()))
     return out
 
@@ -410,7 +417,7 @@ def gait_transition(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr
     }
     for name, (value, long_name) in scalars.items():
         out[name] = ((), float(value), _meta(long_name))
-    out.attrs.update(waveform=opt["waveform"], n_failed=_n_failed(sweep),
+    out.attrs.update(grid=_grid(sweep), waveform=opt["waveform"], n_failed=_n_failed(sweep),
                      n_levels_missing=int((~np.isfinite(out["opt_lam"].values)).sum()),
                      n_psi_data_outside_band=int((inside & ~np.isfinite(levels_psi)).sum()))
     return out
@@ -485,7 +492,8 @@ def shape_water(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Dat
     out = maps.copy()
     out["COT_bmr_rel"].attrs["long_name"] = f"COT/COT_max with BMR = {opt['beta']:g} W_c"
     out["U_rel_grid"] = (grid["U"] / float(optima["fastest_U"])).assign_attrs(_meta("U/Umax on the simulated grid"))
-    out["status"] = inputs["S7"]["status"].transpose("lam0", "c0")
+    out["status"] = inputs["S7"]["status"].transpose("lam0", "c0").assign_attrs(
+        _meta("simulation status of the grid point (0 ok, 1 retried, >= 2 failed)"))
     for key in ("lam0", "c0", "A0", "U", "W"):
         for which in ("fastest", "min"):
             out[f"{which}_{key}"] = optima[f"{which}_{key}"]
@@ -501,7 +509,8 @@ def shape_water(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Dat
     }
     for name, (value, long_name, units) in scalars.items():
         out[name] = ((), float(value), _meta(long_name, units))
-    out.attrs.update(n_failed=_n_failed(inputs["S7"]), bmr_normalisation="BMR = beta W_c (E33, E34)")
+    out.attrs.update(grid=_grid(inputs["S7"]), n_failed=_n_failed(inputs["S7"]),
+                     bmr_normalisation="BMR = beta W_c (E33, E34)")
     return out
 
 
@@ -528,12 +537,14 @@ def drag_fit(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Datase
                              "point": ("point", np.arange(data.sizes["point"]), _meta("measurement")),
                              "Kc_fine": ("Kc_fine", result.kc_fine, _meta("drag ratio Kc (fit grid)"))})
     out["U_mm_s"] = speed.assign_attrs(_meta("physical swimming speed U = U* f L0 (Eq. 3.77)", "mm/s"))
-    out["f"] = (("Kc", "mu"), np.broadcast_to(np.asarray(f, float), speed.shape).copy() if not np.isscalar(f)
-                else np.full(speed.shape, f), _meta("undulation frequency (Fang-Yen fit)", "Hz"))
+    out["f"] = (xr.zeros_like(speed) + f).transpose("Kc", "mu").assign_attrs(
+        _meta("undulation frequency (Fang-Yen fit)", "Hz"))
     out["data_mu"] = ("point", data["mu"].values, _meta("viscosity of the measurement", "Pa s"))
     out["data_speed"] = ("point", data["speed"].values, _meta("measured swimming speed", "mm/s"))
     out["data_study"] = ("point", data["study"].values.astype(str), _meta("source study"))
     out["model_at_data"] = model.assign_attrs(_meta("model speed interpolated to the measured viscosities", "mm/s"))
+    out["U_best_mm_s"] = ("mu", speed_at_kc(sweep["Kc"].values, speed.values, result.kc_best),
+                          _meta("model speed at the least-squares Kc (interpolated along Kc)", "mm/s"))
     out["residual"] = ("point", result.residuals, _meta("model - measured speed at the best Kc", "mm/s"))
     out["ssr"] = ("Kc_fine", result.ssr_fine, _meta("sum of squared residuals S(Kc)", "mm2/s2"))
     scalars = {
@@ -545,7 +556,7 @@ def drag_fit(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Datase
     }
     for name, (value, long_name) in scalars.items():
         out[name] = ((), float(value), _meta(long_name))
-    out.attrs.update(level=float(opt["level"]), n_data=result.n_data, at_boundary=int(result.at_boundary),
+    out.attrs.update(grid=_grid(sweep), level=float(opt["level"]), n_data=result.n_data, at_boundary=int(result.at_boundary),
                      range_clipped=int(result.range_clipped), n_failed=_n_failed(sweep))
     return out
 
@@ -568,13 +579,18 @@ def headline_ch6(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Da
     _options({}, options, "headline_ch6")
     rows: list[headline.Row] = []
     rows += _rows_fits(inputs["fits"])
-    rows += _rows_water(inputs["water"])
-    rows += _rows_inference(inputs["inference"])
-    rows += _rows_gait(inputs["gait"])
-    rows += _rows_geometric(inputs["geometric"])
-    rows += _rows_shape_water(inputs["shape_water"])
-    rows += _rows_drag(inputs["drag_fit"])
+    for key, make in (("water", _rows_water), ("inference", _rows_inference), ("gait", _rows_gait),
+                      ("geometric", _rows_geometric), ("shape_water", _rows_shape_water), ("drag_fit", _rows_drag)):
+        rows += _with_grid(make(inputs[key]), inputs[key])
     return headline.rows_dataset(rows, chapter="6")
+
+
+def _with_grid(rows: list[headline.Row], product: xr.Dataset) -> list[headline.Row]:
+    """Each row's note names the grid it was measured on (a smoke grid explains a miss)."""
+    grid = product.attrs.get("grid")
+    if not grid:
+        return rows
+    return [dataclasses.replace(r, note=f"{r.note}; grid {grid}" if r.note else f"grid {grid}") for r in rows]
 
 
 _THESIS_FIT = {"wavelength": (0.651, -0.324, -2.552, 0.807), "frequency": (-1.633, -0.229, 1.812, 1.723),
@@ -617,17 +633,21 @@ def _rows_water(ds: xr.Dataset) -> list[headline.Row]:
                          thesis="C. elegans operates in regime I", note="regime I: U/Umax ≥ 0.95 (E21)"),
         headline.in_band("6.2", "distance of (a_c, b_c) to the I|II boundary [decades]", _v(ds, "distance_c_upper"),
                          0.0, 0.5, thesis="close to the boundary of regime II", note="band: half a decade"),
-        headline.compare("6.2", "f_max [Hz]", 11.0, _v(ds, "f_max"), rel=0.1, note=f_max_note),
+        headline.compare("6.2", "f_max [Hz]", 11.0, _v(ds, "f_max"), rel=0.1,
+                         note=f_max_note + "; f_max moves with ξ (§6.3), see docs/CHOICES.md E6"),
         headline.compare("6.2", "f_min at β = 0.5 [Hz]", 1.20, _v(ds, "f_min"), abs_tol=0.05, note=note_xi),
-        headline.compare("6.2", "β_max (f_min = f_c)", 1.44, _v(ds, "beta_max"), abs_tol=0.05, note=note_xi),
+        headline.compare("6.2", "β_max (f_min = f_c)", 1.44, _v(ds, "beta_max"), abs_tol=0.05,
+                         note=note_xi + "; in regime I f_min = f_c √β gives β_max = 1; the thesis's 1.44 = 1.2² is "
+                                        "unexplained (docs/CHOICES.md, Chapter 6 β_max)"),
         headline.compare("6.2", "MET_min = 1 + 1/β_max", 1.70, _v(ds, "MET_min"), abs_tol=0.02,
-                         note="thesis 1.70; 1 + 1/1.44 = 1.69"),
+                         note="thesis 1.70 = 1 + 1/1.44; follows β_max (regime-I limit 2, §5.2.1)"),
     ]
 
 
 def _rows_inference(ds: xr.Dataset) -> list[headline.Row]:
     grid = "tolerance: half the 0.2-decade grid step"
-    slope_note = f"free least-squares slope {_v(ds, 'slope'):.3f} ± {_v(ds, 'slope_stderr'):.3f}"
+    slope_note = (f"free least-squares slope {_v(ds, 'slope'):.3f} ± {_v(ds, 'slope_stderr'):.3f}; log10(ξE) along "
+                  f"the zero set varies by {_v(ds, 'log10_eta_spread'):.2f} (s.d.): η is not exactly constant on it")
     return [
         headline.compare("6.3", "log10 E [Pa] at ξ = 1e-2 s", 5.42, _v(ds, "log10_E_at_xi"), abs_tol=0.1, note=grid),
         headline.compare("6.3", "B = E I [N m²] at ξ = 1e-2 s", 2.15e-13, _v(ds, "B_at_xi"), rel=0.26,

@@ -12,8 +12,9 @@ and its plateau, :func:`fit_power_law` fits the exponent on the power-law part o
 
 Input contract: an aggregated ``convergence`` dataset with a single dim ``point`` and
 variables/coordinates ``dt``, ``N``, ``k``, ``iterate`` (0/1), ``U``, ``W``, ``R_final2``,
-``R_final3``, ``status`` and ``is_reference`` along ``point`` (see
-``undulate.figures.chapter3``).
+``R_final3``, ``status`` and ``is_reference`` along ``point``.  The sweep-level product built on
+these functions (fits per BDF order and quantity, saturation levels, runtimes) is
+:func:`undulate.analysis.chapter3.convergence`.
 """
 
 from __future__ import annotations

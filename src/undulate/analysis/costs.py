@@ -293,8 +293,9 @@ def bmr_scan(sweep: xr.Dataset, *, b_line: float | str = "caption", n_bmr: int =
                                  ("MET_opt", "MET_opt", "MET at the optimum")):
         out[name] = ("bmr", np.array([r[key] for r in rows]), _meta(long_name))
         out[f"{name}_panel"] = ("bmr_panel", np.array([r[key] for r in panel_rows]), _meta(long_name))
-    out["regime_opt"] = ("bmr", regime_opt, _meta("regime at the optimum", flag_values=np.array(sorted(REGIMES), dtype=np.int8),
-                                                  flag_meanings=" ".join(REGIMES[c] for c in sorted(REGIMES))))
+    flags = {"flag_values": np.array(sorted(REGIMES), dtype=np.int8),
+             "flag_meanings": " ".join(REGIMES[c] for c in sorted(REGIMES))}
+    out["regime_opt"] = ("bmr", regime_opt, _meta("regime at the optimum", **flags))
     out["regime_opt_panel"] = ("bmr_panel", classify_speed(out["U_rel_opt_panel"].values, upper, lower),
                                _meta("regime at the optimum (panels)"))
     out["min_on_bottom_edge"] = ("bmr", on_bottom, _meta(f"global COT* minimum lies on the bottom edge {y} = min"))

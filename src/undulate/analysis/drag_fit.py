@@ -24,33 +24,41 @@ from scipy.interpolate import CubicSpline
 from scipy.optimize import minimize_scalar
 from scipy.stats import f as f_distribution
 
-__all__ = ["DragFit", "physical_speed_mm_s", "model_at_viscosities", "residual_sum", "fit_drag_ratio"]
+__all__ = ["DragFit", "physical_speed_mm_s", "model_at_viscosities", "speed_at_kc", "residual_sum", "fit_drag_ratio"]
 
 M_TO_MM = 1e3
+#: how far (decades of µ) outside the simulated range a measurement may lie and still be used
+EDGE_DECADES = 0.05
 _FINE_POINTS = 701
 _MIN_SPLINE_POINTS = 4
 
 
 def physical_speed_mm_s(U_star, f_hz, L0_m):
-    """U = U*·f·L0 (Eq. 3.77) in mm/s, from the dimensionless speed (L0 per period)."""
-    return np.asarray(U_star, dtype=float) * np.asarray(f_hz, dtype=float) * float(L0_m) * M_TO_MM
+    """U = U*·f·L0 (Eq. 3.77) in mm/s, from the dimensionless speed (L0 per period); keeps DataArrays."""
+    return U_star * f_hz * (float(L0_m) * M_TO_MM)
 
 
-def model_at_viscosities(speed: xr.DataArray, mu_data: np.ndarray, mu_dim: str = "mu") -> xr.DataArray:
+def model_at_viscosities(speed: xr.DataArray, mu_data: np.ndarray, mu_dim: str = "mu",
+                         edge_decades: float = EDGE_DECADES) -> xr.DataArray:
     """The model speed of every grid row interpolated linearly in log10 µ to ``mu_data`` (dim ``point``).
 
-    Points outside the simulated µ range are NaN (never extrapolated).
+    A measurement up to ``edge_decades`` outside the simulated µ range takes the edge value
+    (Sznitman's first point lies at 0.97 mPa s, just below water's 1 mPa s, where U is flat in µ);
+    farther out it is NaN (never extrapolated).
     """
     log_mu = np.log10(speed[mu_dim].values)
     order = np.argsort(log_mu)
     target = np.log10(np.asarray(mu_data, dtype=float))
+    lo, hi = log_mu.min() - edge_decades, log_mu.max() + edge_decades
+    reachable = (target >= lo) & (target <= hi)
 
     def _row(values):
         values = np.asarray(values, dtype=float)[order]
         finite = np.isfinite(values)
         if finite.sum() < 2:
             return np.full(target.shape, np.nan)
-        return np.interp(target, log_mu[order][finite], values[finite], left=np.nan, right=np.nan)
+        out = np.interp(target, log_mu[order][finite], values[finite])
+        return np.where(reachable, out, np.nan)
 
     return xr.apply_ufunc(_row, speed, input_core_dims=[[mu_dim]], output_core_dims=[["point"]],
                           vectorize=True, dask_gufunc_kwargs={"output_sizes": {"point": len(target)}})
@@ -62,6 +70,15 @@ def _kc_interpolant(kc: np.ndarray, model: np.ndarray):
         spline = CubicSpline(kc, model, axis=0)
         return lambda k: spline(k)
     return lambda k: np.array([np.interp(k, kc, model[:, j]) for j in range(model.shape[1])]).T
+
+
+def speed_at_kc(kc: np.ndarray, values: np.ndarray, kc_value: float) -> np.ndarray:
+    """Rows ``values[kc, …]`` interpolated along Kc to ``kc_value`` (the interpolation of the fit)."""
+    kc = np.asarray(kc, dtype=float)
+    order = np.argsort(kc)
+    values = np.asarray(values, dtype=float)[order]
+    flat = values.reshape(len(kc), -1)
+    return np.asarray(_kc_interpolant(kc[order], flat)(float(kc_value))).reshape(values.shape[1:])
 
 
 def residual_sum(model: np.ndarray, data: np.ndarray) -> np.ndarray:

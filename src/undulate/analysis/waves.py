@@ -8,12 +8,12 @@ with any number of nodes, in float32 or float64.
 
 Every estimator returns NaN together with a reason (never an invented number) when the quantity does
 not exist or the stored window is too short.  Conventions (details and thesis passages in
-docs/choices/waves.md, errata in FIGURES.md §4):
+docs/choices/waves.md; "E#" are the text-vs-code choices of docs/CHOICES.md, after FIGURES.md §4):
 
 * body window s ∈ [0.1, 0.9] (FIGURES.md §0.4) and body means/standard deviations as window-normalised
   integrals, trapezoid rule over the nodes (Eqs. 4.4–4.6 divided by the window length, E10);
 * f: periodogram peak of κ(s, ·) over t ≥ 1 (D9, E17), refined to a least-squares sinusoid fit;
-* A(s): time maximum of |κ| over the last period (thesis code, E14) or the Fourier amplitude at f = 1
+* A(s): time maximum of |κ| over the last period (thesis code, docs/CHOICES.md E14) or the Fourier amplitude at f = 1
   (thesis text, ``estimator="fft"``);
 * φ(s): argmax of the Pearson-normalised cross-correlation of κ0 and κ (Eqs. 4.1–4.3, E16) over t ≥ 2,
   positive when κ lags κ0 (E12), wrapped to (−π, π];
@@ -75,7 +75,7 @@ __all__ = [
 BODY_WINDOW = (0.1, 0.9)
 #: The time unit is the undulation period of κ0, so the preferred frequency is f0 = 1 (§3.5).
 PERIOD = 1.0
-#: Frequency window t ≥ 1 (thesis code, E17): skips the switch-on ramp of κ0 (E5).
+#: Frequency window t ≥ 1 (thesis code, docs/CHOICES.md E17): skips the switch-on ramp of κ0 (E5).
 FREQUENCY_START = 1.0
 #: A frequency needs at least two periods of data: with fewer the periodogram peak is a
 #: few-cycle fit that cannot distinguish f from its neighbours reliably.
@@ -84,12 +84,13 @@ MIN_FREQUENCY_SPAN = 2.0
 FREQUENCY_PADDING = 8
 #: The refinement scans ±2 coarse bins in this many steps and interpolates the best one.
 FREQUENCY_REFINE_STEPS = 21
-#: Phase-lag window t ≥ 2 (thesis code, E16).
+#: Phase-lag window t ≥ 2 (thesis code, docs/CHOICES.md E16).
 PHASE_START = 2.0
 #: Extra lag samples beyond ±half a period, so that a peak at ±π still has two neighbours
 #: for the parabolic interpolation.
 LAG_MARGIN = 3
-#: Wavelength cutoffs: anterior mean over s ≤ 0.5 (thesis code) or s ≤ 0.7 (thesis text, Fig 4.4D); E15.
+#: Wavelength cutoffs: anterior mean over s ≤ 0.5 (thesis code) or s ≤ 0.7 (thesis text, Fig 4.4D);
+#: docs/CHOICES.md E15.
 S_CUT_CODE = 0.5
 S_CUT_TEXT = 0.7
 #: Linking distance of zero-curvature points in the (s, t) plane: the thesis code's DBSCAN eps = 0.1
@@ -445,7 +446,7 @@ def amplitude(ds, *, estimator: str = "max", window: tuple[float, float] = BODY_
     """Curvature amplitude A(s) (κ L0, same units as A0) and its body mean Ā and std σA (Eq. 4.5).
 
     ``estimator``:
-      * ``"max"`` (default, thesis code, E14): max over the last period of |κ(s, t)|;
+      * ``"max"`` (default, thesis code, docs/CHOICES.md E14): max over the last period of |κ(s, t)|;
       * ``"max_signed"``: max over the last period of κ(s, t) (the code's literal expression; equal to
         ``"max"`` for a zero-mean oscillation);
       * ``"fft"`` (thesis text §4.2): √(power at f = 1) scaled so that A sin(2πt + ϑ) gives A, i.e.
@@ -513,8 +514,8 @@ def phase_lag(ds, *, t_start: float = PHASE_START, method: str = "auto",
     """Phase lag φ(s) = 2π Δt_lag^max of κ behind κ0 (rad, in (−π, π], > 0 when κ lags; E12).
 
     CC(s, Δ) = ⟨κ0'(t) κ'(t + Δ)⟩ / (σκ0 σκ) is Eq. 4.1 with the means removed and normalised by the
-    standard deviations of Eqs. 4.2–4.3 of the two segments, so CC ∈ [−1, 1] (E16).  Its maximum over
-    one period of lags is located to sub-sample accuracy with a 3-point parabola.
+    standard deviations of Eqs. 4.2–4.3 of the two segments, so CC ∈ [−1, 1] (docs/CHOICES.md E16).
+    Its maximum over one period of lags is located to sub-sample accuracy with a 3-point parabola.
 
     ``method``:
       * ``"linear"``: κ0 over the latest whole periods of t ≥ ``t_start`` (the code's window; E16),
@@ -645,7 +646,7 @@ def wavelength(ds, *, s_cut: float = S_CUT_CODE, window: tuple[float, float] = B
     (iii) alignment: each isoline is shifted by its mean time offset to the others, estimated jointly
     by least squares (t_p = τ(s_p) + o_isoline); (iv) cubic smoothing spline τ(s) through the
     node means (RMS scatter ``spline_rms`` periods); (v) λ = v / f with v = 1/τ' and f = 1.
-    The anterior mean/std run over s ∈ [window[0], s_cut] (default 0.5, thesis code; 0.7 = text; E15).
+    The anterior mean/std run over s ∈ [window[0], s_cut] (default 0.5, thesis code; 0.7 = text; docs/CHOICES.md E15).
     NaN with reason when dt/ds changes sign inside ``window`` (the posterior reversal at a > 10³) or
     fewer than 2 isolines survive.
     """
@@ -807,7 +808,7 @@ def _overlapping_set(label: np.ndarray, node: np.ndarray) -> np.ndarray:
 
 
 def _swimming_axes(run: _Run) -> tuple[np.ndarray, np.ndarray]:
-    """e_S (first PCA axis of the last-period centroid path, along the net displacement; E13) and
+    """e_S (first PCA axis of the last-period centroid path, along the net displacement; docs/CHOICES.md E13) and
     e_W = e1 × e_S (the in-plane perpendicular)."""
     last = run.last_period()
     R = kinematics.centroid(run.field("r2")[last], run.field("r3")[last], run.s)
@@ -828,7 +829,7 @@ def angle_of_attack(ds, *, window: tuple[float, float] = WHOLE_BODY,
 
     The tangent points tail → head, t = −∂s r (the swimmer moves head first, so ψ is small for a
     straight rod), and e_S is the PCA swimming direction (E13).  ψ̄ is the time mean of the body mean
-    of |ψ| (Eq. 5.5; |ψ| = ψ here), ψ_max the time mean of the body maximum (thesis code, E18).
+    of |ψ| (Eq. 5.5; |ψ| = ψ here), ψ_max the time mean of the body maximum (thesis code, docs/CHOICES.md E18).
     ``window`` is the body range (Eq. 5.5 integrates over the whole body).
     """
     try:
@@ -864,7 +865,7 @@ def transverse_velocity_max(ds, *, statistic: str = "time_mean",
                             window: tuple[float, float] = WHOLE_BODY) -> TransverseVelocity:
     """u_T,max (L0/period) of u_T = u·e_W over the last period, e_W = e1 × e_S (second PCA axis).
 
-    ``statistic="time_mean"`` (thesis code, E18): time mean of the body maximum of the signed u_T;
+    ``statistic="time_mean"`` (thesis code, docs/CHOICES.md E18): time mean of the body maximum of the signed u_T;
     ``statistic="global"`` (Eq. 5.6): maximum over body and period.  The code's second SVD axis has an
     arbitrary sign; e1 × e_S fixes it, and for a periodic, mirror-symmetric gait the time mean of the
     body maximum does not depend on it.

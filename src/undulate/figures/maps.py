@@ -13,8 +13,10 @@ API (stable; Chapters 5 and 6 build on it)
 :func:`filled_map`
     filled contour map of a field (NaN = white), optional colour bar, failed points marked
     and counted; returns a :class:`MapHandle`.
+:func:`nice_levels`
+    round contour levels over a value range (for colour scales shared by several panels).
 :func:`categorical_map`
-    map of integer class codes (regimes), one cell per grid point, with a legend.
+    map of integer class codes (regimes), one cell per grid point, classes named on a colour bar.
 :func:`draw_line` / :func:`draw_lines`
     stored contour lines (regime boundaries) with the project's line styles.
 :func:`mark_points`
@@ -51,6 +53,7 @@ __all__ = [
     "grid_values",
     "filled_map",
     "categorical_map",
+    "nice_levels",
     "draw_line",
     "draw_lines",
     "mark_points",
@@ -105,9 +108,10 @@ def grid_values(field: xr.DataArray, x: str = "a", y: str = "b", log_x: bool = T
             np.asarray(grid.values, dtype=float))
 
 
-def _levels(z: np.ndarray, levels, n_levels: int) -> np.ndarray:
-    if levels is not None:
-        return np.asarray(levels, dtype=float)
+def nice_levels(values, n_levels: int = 12) -> np.ndarray:
+    """About ``n_levels`` round contour levels spanning the finite ``values`` (shared colour scales,
+    e.g. the frames of an animation or panels that must compare)."""
+    z = np.asarray(values, dtype=float)
     finite = z[np.isfinite(z)]
     if finite.size == 0:
         return np.linspace(0.0, 1.0, n_levels + 1)
@@ -133,7 +137,7 @@ def filled_map(ax, field: xr.DataArray, *, x: str = "a", y: str = "b", log_x: bo
     if log_values:
         with np.errstate(divide="ignore", invalid="ignore"):
             z = np.where(z > 0, np.log10(np.where(z > 0, z, 1.0)), np.nan)
-    lev = _levels(z, levels, n_levels)
+    lev = np.asarray(levels, dtype=float) if levels is not None else nice_levels(z, n_levels)
     masked = np.ma.masked_invalid(z)
     contours = ax.contourf(xs, ys, masked, levels=lev, cmap=cmap, extend=extend)
     if lines:
@@ -157,13 +161,15 @@ def filled_map(ax, field: xr.DataArray, *, x: str = "a", y: str = "b", log_x: bo
 
 def categorical_map(ax, codes: xr.DataArray, *, x: str = "a", y: str = "b", log_x: bool = True,
                     log_y: bool = True, labels: Mapping[int, str] | None = None,
-                    colours: Mapping[str, str] | None = None, legend: bool = True,
+                    colours: Mapping[str, str] | None = None, colorbar: bool = True, legend: bool = False,
                     legend_kw: Mapping[str, Any] | None = None) -> dict[str, int]:
     """Integer class codes (e.g. regimes) as one coloured cell per grid point.
 
     ``labels`` maps code → label; the default reads the DataArray's CF ``flag_values`` /
-    ``flag_meanings``.  Code 0 / label ``undefined`` (failed points) stays white.  Returns the
-    number of grid points per drawn label.
+    ``flag_meanings``.  Code 0 / label ``undefined`` (failed points) stays white.  The classes
+    are named on a discrete colour bar (``colorbar``, default — the panel then has the same
+    geometry as the filled maps beside it) and/or in a legend (``legend``).  Returns the number
+    of grid points per drawn label.
     """
     from matplotlib.colors import BoundaryNorm, ListedColormap
     from matplotlib.patches import Patch
@@ -180,8 +186,12 @@ def categorical_map(ax, codes: xr.DataArray, *, x: str = "a", y: str = "b", log_
         for i, c in enumerate(present):
             index[z == c] = i
         norm = BoundaryNorm(np.arange(len(present) + 1) - 0.5, len(present))
-        ax.pcolormesh(xs, ys, np.ma.masked_invalid(index), cmap=ListedColormap(palette), norm=norm,
-                      shading="nearest", rasterized=True)
+        mesh = ax.pcolormesh(xs, ys, np.ma.masked_invalid(index), cmap=ListedColormap(palette), norm=norm,
+                             shading="nearest", rasterized=True)
+        if colorbar:
+            cbar = ax.figure.colorbar(mesh, ax=ax, pad=0.02, aspect=22, ticks=np.arange(len(present)))
+            cbar.ax.set_yticklabels([labels[c] for c in present])
+            cbar.ax.tick_params(length=0)
         if legend:
             handles = [Patch(facecolor=colours.get(labels[c], "0.6"), edgecolor="0.3", lw=0.5, label=labels[c])
                        for c in present]
@@ -215,7 +225,7 @@ def mark_points(ax, x_values, y_values, *, log_x: bool = True, log_y: bool = Tru
     """Markers at parameter points given in data coordinates (converted to plotting coordinates)."""
     px = plot_coordinate(np.atleast_1d(x_values), log_x)
     py = plot_coordinate(np.atleast_1d(y_values), log_y)
-    kw = {"mew": 1.6, "mec": colour, "zorder": 6, **kw}
+    kw = {"mew": 1.6, "mec": colour, "zorder": 6, "clip_on": False, **kw}
     return ax.plot(px, py, ls="", marker=marker, color=colour, ms=size, label=label, **kw)
 
 

@@ -24,6 +24,7 @@ from __future__ import annotations
 import csv
 import html
 import json
+import math
 import os
 import re
 import shutil
@@ -39,7 +40,7 @@ from .. import __version__
 from ..pipeline.catalogue import Figure
 from ..pipeline.io import atomic_path, logged, read_json, write_text
 
-__all__ = ["ReportError", "build_report", "thesis_order", "figure_files", "ASSETS_DIR"]
+__all__ = ["ReportError", "build_report", "thesis_order", "figure_files", "read_headline", "ASSETS_DIR"]
 
 #: folder beside the page that holds the linked images, sidecars and the headline table
 ASSETS_DIR = "assets"
@@ -70,7 +71,8 @@ tr.fail td { background: #fbd5d5; } tr.fail td.verdict { font-weight: bold; colo
 .counts .fail, .warn { color: #8b0000; font-weight: bold; }
 section.figure { border-top: 1px solid #ccc; padding: 1rem 0; display: grid;
                  grid-template-columns: minmax(0, 3fr) minmax(16rem, 2fr); gap: 1.5rem; }
-section.figure img { width: 100%; height: auto; border: 1px solid #ddd; background: #fff; }
+section.figure img { max-width: 100%; max-height: 44rem; width: auto; height: auto; border: 1px solid #ddd;
+                     background: #fff; }
 section.figure h3 { grid-column: 1 / -1; margin: 0; }
 .meta dl { display: grid; grid-template-columns: max-content 1fr; gap: .1rem .8rem; font-size: .85rem; }
 .meta dt { color: #555; } .meta dd { margin: 0; word-break: break-all; }
@@ -98,16 +100,26 @@ class _Entry:
 
 
 def _number_key(number: str) -> tuple:
-    """Natural order of thesis numbers: 3.3 < 3.3B < 3.9 < 3.10 < A.1; "Video 3.1" after the figures."""
+    """Natural order of thesis numbers: 3.3 < 3.3B < 3.9 < 3.10; "Video 3.1" after the chapter's figures."""
     return tuple((0, int(t), "") if t.isdigit() else (1, 0, t.lower()) for t in _NUMBER_TOKEN.findall(number))
 
 
+def _appendix(fig: Figure) -> str:
+    """The appendix letter of a number such as "A.1" or "Video B.2", or "" for a chapter's figure."""
+    tokens = _NUMBER_TOKEN.findall(fig.number)
+    while tokens and len(tokens[0]) > 1 and not tokens[0].isdigit():  # a leading word ("Video", "Extension")
+        tokens.pop(0)
+    return tokens[0].upper() if tokens and tokens[0].isalpha() else ""
+
+
 def _order_key(fig: Figure) -> tuple:
-    return fig.chapter, _number_key(fig.number), fig.id
+    # appendices follow the chapters, as in the thesis, whichever chapter module registers them
+    appendix = _appendix(fig)
+    return appendix, 0 if appendix else fig.chapter, _number_key(fig.number), fig.id
 
 
 def thesis_order(figures: Iterable[Figure]) -> tuple[list[Figure], list[Figure]]:
-    """(thesis figures, extension figures), each sorted by chapter, then thesis number."""
+    """(thesis figures, extension figures), each sorted by chapter, then thesis number; appendices last."""
     ordered = sorted(figures, key=_order_key)
     return [f for f in ordered if f.in_thesis], [f for f in ordered if not f.in_thesis]
 
@@ -145,8 +157,9 @@ def _read_sidecar(fig: Figure, path: Path) -> dict[str, Any]:
         data = read_json(path)
     except (OSError, json.JSONDecodeError) as exc:
         raise ReportError(f"figure {fig.id}: unreadable sidecar {path}: {exc}") from None
-    if not isinstance(data, dict) or data.get("figure") != fig.id:
-        raise ReportError(f"figure {fig.id}: sidecar {path} belongs to {data.get('figure') if isinstance(data, dict) else data!r}")
+    owner = data.get("figure") if isinstance(data, dict) else None
+    if owner != fig.id:
+        raise ReportError(f"figure {fig.id}: sidecar {path} belongs to {owner!r}, not to this figure")
     return data
 
 
@@ -197,9 +210,7 @@ def _format_number(text: str) -> str:
         value = float(text)
     except ValueError:
         return text
-    if value != value or value in (float("inf"), float("-inf")):
-        return "NaN" if value != value else text
-    return f"{value:.4g}"
+    return "NaN" if math.isnan(value) else f"{value:.4g}"
 
 
 # --------------------------------------------------------------------------- HTML
@@ -226,12 +237,10 @@ def _headline_html(rows: Sequence[Mapping[str, Any]], csv_href: str, anchors: Ma
         anchor = anchors.get(row["figure"])
         figure_cell = f'<a href="#{_e(anchor)}">{_e(row["figure"])}</a>' if anchor else _e(row["figure"])
         verdict = "pass" if row["passed"] else "FAIL"
-        cells = [figure_cell, _e(row["quantity"]), _e(row["thesis"]), _e(_format_number(row["reproduced"])),
-                 _e(row["tolerance"]), verdict, _e(row["note"])]
-        classes = ["", "", "", "", "", "verdict", ""]
-        out.append(f'<tr class="{"pass" if row["passed"] else "fail"}">'
-                   + "".join(f'<td class="{c}">{v}</td>' if c else f"<td>{v}</td>" for c, v in zip(classes, cells))
-                   + "</tr>")
+        before = [figure_cell, _e(row["quantity"]), _e(row["thesis"]), _e(_format_number(row["reproduced"])),
+                  _e(row["tolerance"])]
+        out.append(f'<tr class="{verdict.lower()}">' + "".join(f"<td>{cell}</td>" for cell in before)
+                   + f'<td class="verdict">{verdict}</td><td>{_e(row["note"])}</td></tr>')
     out.append("</tbody></table></section>")
     return "\n".join(out)
 
@@ -261,16 +270,17 @@ def _figure_html(entry: _Entry) -> str:
     ])
 
 
-def _chapter_heading(chapter: int) -> str:
-    return f"Chapter {chapter}" if chapter else "Appendix and unassigned"
+def _part_heading(fig: Figure) -> str:
+    appendix = _appendix(fig)
+    return f"Appendix {appendix}" if appendix else f"Chapter {fig.chapter}"
 
 
 def _figures_html(entries: Sequence[_Entry]) -> str:
-    out, chapter = [], None
+    out, part = [], None
     for entry in entries:
-        if entry.figure.chapter != chapter:
-            chapter = entry.figure.chapter
-            out.append(f"<h2>{_e(_chapter_heading(chapter))}</h2>")
+        if _part_heading(entry.figure) != part:
+            part = _part_heading(entry.figure)
+            out.append(f"<h2>{_e(part)}</h2>")
         out.append(_figure_html(entry))
     return "\n".join(out)
 
@@ -288,7 +298,8 @@ def _provenance_summary(entries: Sequence[_Entry]) -> str:
             items.append(f"<li>{_e(label)}: <code>{_e(next(iter(counts), '—'))}</code></li>")
         else:
             values = ", ".join(f"<code>{_e(v)}</code> ({n} figures)" for v, n in sorted(counts.items()))
-            items.append(f'<li class="warn">{_e(label)} differs between figures: {values}</li>')
+            items.append(f'<li class="warn">{_e(label)} differs between figures (built under different '
+                         f'configurations or commits; see each figure): {values}</li>')
     return "<ul>" + "".join(items) + "</ul>"
 
 

@@ -8,9 +8,10 @@ good
     opens, names its own id, current numerics version, parameters hash to the id;
 corrupt
     anything else (truncated, empty, foreign, stale numerics).  Unless ``--dry-run``, each
-    is moved to ``results/quarantine/`` and every chunk manifest that lists the point is
-    removed, so the next ``snakemake`` run re-simulates exactly those points (a present
-    manifest would otherwise tell Snakemake the chunk is done);
+    is moved to ``results/quarantine/``; every chunk manifest that lists the point and the
+    aggregates ``results/sweeps/<sweep>.nc`` holding it are removed, so the next
+    ``snakemake`` run re-simulates exactly those points (Snakemake reruns a job whose output
+    is missing, but not one whose intermediate input vanished behind its back);
 orphaned
     good files that no sweep of the given config references (points of a grid since
     changed, or of another config sharing this ``results/``).  They are only reported: a
@@ -46,8 +47,8 @@ class CacheReport:
     #: (file, reason, where it was moved or None in a dry run)
     corrupt: list[tuple[Path, str, Path | None]] = field(default_factory=list)
     orphaned: list[Path] = field(default_factory=list)
-    #: chunk manifests removed because they list a quarantined point
-    invalidated_manifests: list[Path] = field(default_factory=list)
+    #: chunk manifests and sweep aggregates removed because they hold a quarantined point
+    invalidated: list[Path] = field(default_factory=list)
     dry_run: bool = False
     checked_references: bool = False
 
@@ -58,8 +59,8 @@ class CacheReport:
         for path, reason, moved in self.corrupt:
             action = "would be moved aside (dry run)" if moved is None else f"moved to {moved}"
             lines.append(f"  corrupt {path.name}: {reason}; {action}")
-        for path in self.invalidated_manifests:
-            lines.append(f"  removed chunk manifest {path} (its points are simulated again on the next run)")
+        for path in self.invalidated:
+            lines.append(f"  removed {path} (it holds a moved-aside point; the next run rebuilds it)")
         for path in self.orphaned:
             lines.append(f"  orphaned {path.name}: no sweep of this config uses it (kept)")
         if self.corrupt and not self.dry_run:
@@ -70,7 +71,7 @@ class CacheReport:
         return {"results_dir": str(self.results_dir), "n_good": len(self.good),
                 "corrupt": [{"file": str(p), "reason": r, "moved_to": str(m) if m else None} for p, r, m in self.corrupt],
                 "orphaned": [str(p) for p in self.orphaned],
-                "invalidated_manifests": [str(p) for p in self.invalidated_manifests],
+                "invalidated": [str(p) for p in self.invalidated],
                 "dry_run": self.dry_run, "checked_references": self.checked_references}
 
 
@@ -109,17 +110,25 @@ def _aggregate_ids(path: Path) -> set[str]:
         return set()
 
 
-def _manifests_listing(results_dir: Path, pids: set[str]) -> list[Path]:
-    out = []
+def _holders(results_dir: Path, pids: set[str]) -> list[Path]:
+    """Chunk manifests listing any of ``pids`` and the sweep aggregates built from them or holding them."""
+    out: list[Path] = []
+    sweeps: set[str] = set()
     for manifest in sorted((results_dir / "chunks").glob("*/*.json")):
         try:
             listed = json.loads(manifest.read_text(encoding="utf-8")).get("points", {})
         except (OSError, ValueError):
-            out.append(manifest)  # an unreadable manifest is as bad as a wrong one
-            continue
+            listed = pids  # an unreadable manifest is as bad as a wrong one
         if pids & set(listed):
             out.append(manifest)
-    return out
+            sweeps.add(manifest.parent.name)
+    for name in sorted(sweeps):
+        out.append(results_dir / "sweeps" / f"{name}.nc")
+    for dep_id in _dependent_ids():
+        path = results_dir / "sweeps" / f"{dep_id}.nc"
+        if path.exists() and pids & _aggregate_ids(path):
+            out.append(path)
+    return [path for path in out if path.exists()]
 
 
 def verify_cache(results_dir: str | os.PathLike, config: Mapping[str, Any] | None = None, *,
@@ -143,9 +152,9 @@ def verify_cache(results_dir: str | os.PathLike, config: Mapping[str, Any] | Non
         if good:
             report.good.append(path)
     if report.corrupt and not dry_run:
-        for manifest in _manifests_listing(results_dir, {p.stem for p, _, _ in report.corrupt}):
-            manifest.unlink(missing_ok=True)
-            report.invalidated_manifests.append(manifest)
+        for path in _holders(results_dir, {p.stem for p, _, _ in report.corrupt}):
+            path.unlink(missing_ok=True)
+            report.invalidated.append(path)
     if config is not None:
         known = referenced_points(config, results_dir)
         report.orphaned = [path for path in report.good if path.stem not in known]

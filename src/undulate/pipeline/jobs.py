@@ -60,6 +60,7 @@ __all__ = [
     "verify_point_file",
     "quarantine",
     "ensure_writable",
+    "check_results_dir",
     "ResultsDirError",
     "point_lock",
     "STATUS_CODES",
@@ -311,6 +312,27 @@ def ensure_writable(results_dir: str | os.PathLike, *subdirs: str) -> None:
                 f"the results directory {str(results_dir)!r} is not writable ({directory}: "
                 f"{type(exc).__name__}: {exc.strerror or exc}); nothing was simulated. Fix its permissions or "
                 f"free space, or choose another one with `--config results_dir=DIR`") from None
+
+
+def check_results_dir(results_dir: str | os.PathLike) -> None:
+    """Fail fast (while the workflow parses, creating nothing) if ``results_dir`` cannot be written.
+
+    The nearest existing ancestor must be a writable directory: a ``results_dir`` below a
+    regular file, on a read-only mount or without write permission is refused here, before
+    Snakemake lists the outputs.
+    """
+    path = Path(results_dir).absolute()
+    existing = path
+    while not existing.exists() and existing != existing.parent:
+        existing = existing.parent
+    problem = None
+    if not existing.is_dir():
+        problem = f"{existing} is not a directory"
+    elif not os.access(existing, os.W_OK | os.X_OK):
+        problem = f"{existing} is not writable by this user (or is on a read-only file system)"
+    if problem:
+        raise ResultsDirError(errno.EACCES, f"the results directory {str(results_dir)!r} cannot be written: {problem}; "
+                                            "nothing was simulated. Choose another one with `--config results_dir=DIR`")
 
 
 _LOCKS_UNSUPPORTED = False

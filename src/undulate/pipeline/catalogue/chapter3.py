@@ -2,13 +2,21 @@
 
 from __future__ import annotations
 
-from . import Figure, sweep
+from . import Analysis, Figure, analysis, sweep
 
 _DRAW = "undulate.figures.chapter3"
-SHOWCASE = {"showcase": sweep("showcase")}
-CONVERGENCE = {"convergence": sweep("convergence")}
+_COMPUTE = "undulate.analysis.chapter3"
+#: showcase figures draw the analysis product and, for the kymograms and the video, the run's fields
+SHOWCASE = {"showcase": sweep("showcase"), "showcase_energy": analysis("showcase_energy")}
+#: convergence figures draw the analysis product; the sweep gives the sidecar its points and provenance
+CONVERGENCE = {"convergence": sweep("convergence"), "convergence_analysis": analysis("convergence")}
 
-ANALYSES: list = []
+ANALYSES = [
+    Analysis("showcase_energy", "Showcase run: kinematics, field maxima, power and energy balance (Figs 3.5-3.7)",
+             f"{_COMPUTE}:showcase_energy", {"showcase": sweep("showcase")}, chapter=3),
+    Analysis("convergence", "Convergence errors, slopes, saturation levels and runtimes (Figs 3.8-3.10)",
+             f"{_COMPUTE}:convergence", {"convergence": sweep("convergence")}, chapter=3),
+]
 DEPENDENT_SWEEPS: list = []
 FIGURES = [
     Figure("fig3_3", "3.3B", "Body waves for several shape factors c0", f"{_DRAW}:fig3_3", {},

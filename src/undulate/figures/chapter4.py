@@ -1,0 +1,564 @@
+"""Chapter 4 figures: wave kinematics over (a, b) (4.2–4.4), regimes (4.5–4.7), energetics (4.8, 4.9, Video 4.1).
+
+Every draw function takes the named inputs of its catalogue entry
+(undulate.pipeline.catalogue.chapter4) — the analysis products of undulate.analysis.chapter4 —
+and options, and returns a :class:`~undulate.figures.FigureResult`.  Maps are drawn with
+:mod:`undulate.figures.maps` in log10 a / log10 b; regime boundaries are the lines the
+``regimes`` product stores (never recomputed here).  Failed grid points are marked and counted.
+
+Options (``config["figures"][<id>]``): ``cross`` / ``star`` — the (a, b) of the example runs
+(defaults (300, 0.01) for Fig 4.2's cross, (1, 0.01) / (300, 0.01) for Figs 4.3 and 4.4); ``t_range``
+of Fig 4.2A ([1, 4]); ``f_max`` of the spectra (4); ``lam_max`` of Fig 4.4's λ axis (3); ``fps`` of
+Video 4.1 (4).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Mapping, Sequence
+
+import matplotlib.pyplot as plt
+import numpy as np
+import xarray as xr
+
+from ..analysis.regimes import REGIMES, contour_segments
+from . import FigureResult, maps, style
+
+__all__ = ["fig4_2", "fig4_3", "fig4_4", "fig4_5", "fig4_6", "fig4_7", "fig4_8", "fig4_9", "video4_1"]
+
+T_LABEL = r"$t\,/\,T$"
+S_LABEL = r"$s\,/\,L_0$"
+LAG_LABEL = r"$\Delta t_\mathrm{lag}\,/\,T$"
+F_LABEL = r"$f\,/\,f_0$"
+#: thesis colours: preferred curvature red dashed, body curvature blue, examples green
+KAPPA0_STYLE = {"color": "#d62728", "ls": "--", "lw": 1.2}
+KAPPA_STYLE = {"color": "#1f4e9c", "ls": "-", "lw": 1.3}
+EXAMPLE_COLOUR = "#2ca02c"
+OPTIMUM_COLOUR = "#d62728"
+#: Fig 4.9E: U/Umax red, a_opt yellow (dark goldenrod, visible in grey), MET green
+SCAN_COLOURS = {"U": "#d62728", "a": "#b8860b", "MET": "#1a7f37"}
+DEFAULT_CROSS = (1.0, 0.01)
+DEFAULT_STAR = (300.0, 0.01)
+#: the map labels of the (a, b) fields
+MAP_LABELS = {
+    "phase_lag_mean": r"$\bar\varphi$ / rad",
+    "phase_lag_std": r"$\sigma_\varphi$ / rad",
+    "A_rel": r"$\bar A\,/\,A_0$",
+    "lam_rel": r"$\bar\lambda\,/\,\lambda_0$",
+    "lam_spread": r"$\sigma_\lambda\,/\,\bar\lambda$",
+    "U_rel": r"$U\,/\,U_\mathrm{max}$",
+    "sigma_A_rel": r"$\sigma_A\,/\,\bar A$",
+}
+COT_LABEL = r"$\log_{10}\,\mathrm{COT}/\mathrm{COT}_\mathrm{min}$"
+BOUNDARY_LABELS = {"U_upper": r"$U/U_\mathrm{max}$ = 0.95, 0.05", "homogeneous": r"$\sigma_A/\bar A$ = 0.15"}
+
+
+# ------------------------------------------------------------------------------------------------
+# helpers
+
+
+def _canvas(mosaic, width: float, height: float, labels: Sequence[str] | None = None, **kw):
+    """A styled constrained-layout figure from a subplot mosaic, with bold panel letters."""
+    return _stacked_canvas([(mosaic, kw)], width, height, labels=labels)
+
+
+def _stacked_canvas(parts: Sequence[tuple[list, dict]], width: float, height: float,
+                    height_ratios: Sequence[float] | None = None, labels: Sequence[str] | None = None):
+    """Mosaics stacked in sub-figures (each with its own column layout), with bold panel letters.
+
+    ``parts`` is a list of ``(mosaic, subplot_mosaic keywords)``; panels named ``"."`` are empty.
+    Sub-figures keep, e.g., a wide panel with several y axes from widening the maps above it.
+    """
+    style.apply()
+    fig = plt.figure(figsize=(width, height), layout="constrained")
+    rows = fig.subfigures(len(parts), 1, height_ratios=height_ratios) if len(parts) > 1 else [fig]
+    axes: dict = {}
+    for sub, (mosaic, kw) in zip(np.atleast_1d(rows), parts):
+        axes.update(sub.subplot_mosaic(mosaic, **kw))
+    names = labels if labels is not None else sorted(k for k in axes if len(k) == 1)
+    style.label_panels([axes[k] for k in names], list(names))
+    return fig, axes
+
+
+def _example_index(ex: xr.Dataset, a: float, b: float) -> int:
+    """The example run at (a, b) (within 0.05 decades), else ValueError naming the runs there are."""
+    d = np.hypot(np.log10(ex["a"].values / a), np.log10(ex["b"].values / b))
+    i = int(np.argmin(d))
+    if d[i] > 0.05:
+        runs = ", ".join(f"({x:g}, {y:g})" for x, y in zip(ex["a"].values, ex["b"].values))
+        raise ValueError(f"no example run at (a, b) = ({a:g}, {b:g}); the example sweep has {runs}")
+    return i
+
+
+def _point_option(options: Mapping, key: str, default: tuple[float, float]) -> tuple[float, float]:
+    value = options.get(key, default)
+    return float(value[0]), float(value[1])
+
+
+def _map(ax, reg: xr.Dataset, name: str, *, label: str | None = None, **kw) -> maps.MapHandle:
+    return maps.filled_map(ax, reg[name], cbar_label=label or MAP_LABELS.get(name, name), failed=reg.get("failed"),
+                           **kw)
+
+
+def _regime_lines(ax, reg: xr.Dataset, homogeneous: bool = False) -> None:
+    names = ["U_upper", "U_lower"] + (["homogeneous"] if homogeneous and "homogeneous_x" in reg else [])
+    maps.draw_lines(ax, reg, names)
+
+
+def _range(da) -> list[float]:
+    v = np.asarray(da, dtype=float)
+    v = v[np.isfinite(v)]
+    return [float(v.min()), float(v.max())] if v.size else [math.nan, math.nan]
+
+
+def _spectrum(ax, ex: xr.Dataset, i: int, f_max: float):
+    power = ex["power"].isel(point=i).sel(f=slice(0, f_max))
+    mesh = ax.pcolormesh(power["f"].values, ex["s"].values, power.values, cmap=style.SEQUENTIAL_CMAP,
+                         shading="nearest", rasterized=True)
+    cb = ax.figure.colorbar(mesh, ax=ax, pad=0.02, aspect=22)
+    cb.set_label(r"power $|\hat\kappa|^2 L_0^2$")
+    ax.set_xlabel(F_LABEL)
+    ax.set_ylabel(S_LABEL)
+    peak = float(power["f"].values[int(np.nanargmax(power.sel(s=0.5, method="nearest").values))])
+    return peak
+
+
+def _example_marks(ax, points: Sequence[tuple[tuple[float, float], str]]) -> None:
+    for (a, b), marker in points:
+        maps.mark_points(ax, a, b, marker=marker, colour=EXAMPLE_COLOUR, size=8 if marker == "x" else 10,
+                         mec="white" if marker == "*" else EXAMPLE_COLOUR, mew=0.8 if marker == "*" else 1.8)
+
+
+def _phase_spread_map(ax, reg: xr.Dataset) -> maps.MapHandle:
+    """σφ on a log10 colour scale: it spans five decades, and its a-threshold and its decrease with b
+    (§4.2) are invisible on a linear scale dominated by the largest values."""
+    return _map(ax, reg, "phase_lag_std", log_values=True, label=r"$\log_{10}\,\sigma_\varphi$ / rad")
+
+
+def _failed_count(reg: xr.Dataset) -> int:
+    return int(np.asarray(reg["failed"].values, dtype=bool).sum()) if "failed" in reg else 0
+
+
+# ------------------------------------------------------------------------------------------------
+# Figs 4.2–4.4: wave kinematics
+
+
+def fig4_2(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
+    """Fig 4.2: phase lag — example run (A–D) and φ̄, σφ over (a, b) (E, F)."""
+    ex, reg = inputs["example_profiles"], inputs["regimes"]
+    cross = _point_option(options, "cross", DEFAULT_STAR)
+    i = _example_index(ex, *cross)
+    t0, t1 = (float(v) for v in options.get("t_range", (1.0, 4.0)))
+    fig, ax = _canvas([["A", "B"], ["C", "D"], ["E", "F"]], style.DOUBLE_COLUMN, 7.6)
+
+    t = ex["t"].values
+    window = (t >= t0 - 1e-9) & (t <= t1 + 1e-9)
+    ax["A"].plot(t[window], ex["kappa0_mid"].values[i, window], label=r"$\kappa_0(0.5, t)$", **KAPPA0_STYLE)
+    ax["A"].plot(t[window], ex["kappa_mid"].values[i, window], label=r"$\kappa(0.5, t)$", **KAPPA_STYLE)
+    ax["A"].set_xlabel(T_LABEL)
+    ax["A"].set_ylabel(r"curvature $\kappa\,L_0$")
+    ax["A"].set_xlim(t0, t1)
+    ax["A"].legend(loc="lower right", ncols=2, bbox_to_anchor=(1.0, 1.0), borderaxespad=0.1)
+
+    lag_max = float(ex["lag_max_mid"].values[i])
+    ax["B"].plot(ex["lag"].values, ex["cc_mid"].values[i], color="black")
+    ax["B"].axvline(lag_max, color="#d62728", ls="--", lw=1.1, label=rf"$\Delta t^\max_\mathrm{{lag}} = {lag_max:.3f}$")
+    ax["B"].set_xlabel(LAG_LABEL)
+    ax["B"].set_ylabel(r"CC at $s = 0.5$")
+    ax["B"].set_ylim(-1.05, 1.05)
+    ax["B"].legend(loc="lower left")
+
+    f_peak = _spectrum(ax["C"], ex, i, float(options.get("f_max", 4.0)))
+
+    cc = ax["D"].pcolormesh(ex["lag"].values, ex["s"].values, ex["cc_map"].values[i], cmap=style.SIGNED_CMAP,
+                            vmin=-1, vmax=1, shading="nearest", rasterized=True)
+    fig.colorbar(cc, ax=ax["D"], pad=0.02, aspect=22).set_label(r"CC$(s, \Delta t_\mathrm{lag})$")
+    ax["D"].set_xlabel(LAG_LABEL)
+    ax["D"].set_ylabel(S_LABEL)
+
+    _map(ax["E"], reg, "phase_lag_mean")
+    _phase_spread_map(ax["F"], reg)
+    for key in ("E", "F"):
+        _example_marks(ax[key], [(cross, "x")])
+    info = {
+        "example": {"a": float(ex["a"].values[i]), "b": float(ex["b"].values[i]),
+                    "phase_lag_mid_rad": float(ex["phase_lag_mid"].values[i]), "lag_max_mid": lag_max,
+                    "phase_lag_mean_rad": float(ex["phase_lag_mean"].values[i]),
+                    "phase_lag_std_rad": float(ex["phase_lag_std"].values[i]), "spectrum_peak_f_at_mid": f_peak},
+        "phase_lag_mean_range": _range(reg["phase_lag_mean"]), "phase_lag_std_range": _range(reg["phase_lag_std"]),
+        "f_range": _range(reg["f"]),
+    }
+    return FigureResult(fig, info, n_failed=_failed_count(reg))
+
+
+def _amplitude_profile(ax, ex: xr.Dataset, i: int) -> dict:
+    s = ex["s"].values
+    A = ex["A_profile"].values[i]
+    mean, std, A0 = float(ex["A_mean"].values[i]), float(ex["A_std"].values[i]), float(ex.attrs["A0"])
+    body = (s >= 0.1 - 1e-9) & (s <= 0.9 + 1e-9)
+    ax.fill_between(s[body], mean - std, mean + std, color="#d62728", alpha=0.25, lw=0, label=r"$\bar A \pm \sigma_A$")
+    ax.plot(s, A, color="black", label=r"$A(s)$")
+    ax.axhline(mean, color="black", ls="--", lw=1.0, label=r"$\bar A$")
+    ax.axhline(A0, color="#1f4e9c", ls="--", lw=1.0, label=r"$A_0$")
+    ax.set_xlabel(S_LABEL)
+    ax.set_ylabel(r"amplitude $A\,L_0$")
+    ax.set_xlim(0, 1)
+    ax.set_ylim(0, 1.15 * max(A0, np.nanmax(A)))
+    ax.legend(loc="lower center", ncols=4, fontsize=6.5, handlelength=1.4, columnspacing=0.8)
+    return {"A_mean": mean, "A_std": std, "A_mean_over_A0": mean / A0, "A_std_over_A_mean": std / mean}
+
+
+def fig4_3(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
+    """Fig 4.3: amplitude — spectra (A, C) and A(s) (B, D) of two example runs, Ā/A0 and σA maps (E, F)."""
+    ex, reg = inputs["example_profiles"], inputs["regimes"]
+    cross, star = _point_option(options, "cross", DEFAULT_CROSS), _point_option(options, "star", DEFAULT_STAR)
+    runs = {"cross": _example_index(ex, *cross), "star": _example_index(ex, *star)}
+    fig, ax = _canvas([["A", "B"], ["C", "D"], ["E", "F"]], style.DOUBLE_COLUMN, 7.6)
+    f_max = float(options.get("f_max", 4.0))
+    info: dict[str, Any] = {}
+    for (spec_key, prof_key), (name, i) in zip((("A", "B"), ("C", "D")), runs.items()):
+        peak = _spectrum(ax[spec_key], ex, i, f_max)
+        info[name] = {"a": float(ex["a"].values[i]), "b": float(ex["b"].values[i]), "spectrum_peak_f_at_mid": peak,
+                      **_amplitude_profile(ax[prof_key], ex, i)}
+        ax[spec_key].set_title(rf"$a = {ex['a'].values[i]:g},\ b = {ex['b'].values[i]:g}$", fontsize=7.5, loc="right")
+    spread_label = r"$\sigma_A\,/\,\bar A$" if reg.attrs.get("spread_normalisation", "mean") == "mean" \
+        else r"$\sigma_A\,/\,A_0$"
+    _map(ax["E"], reg, "A_rel")
+    _map(ax["F"], reg, "A_spread", label=spread_label)
+    for key in ("E", "F"):
+        _example_marks(ax[key], [(cross, "x"), (star, "*")])
+    info.update(A_rel_range=_range(reg["A_rel"]), A_spread_range=_range(reg["A_spread"]),
+                spread_normalisation=reg.attrs.get("spread_normalisation", "mean"))
+    return FigureResult(fig, info, n_failed=_failed_count(reg))
+
+
+def _kymogram(ax, ex: xr.Dataset, i: int) -> None:
+    kappa = ex["kappa_last"].values[i]
+    vmax = float(np.nanmax(np.abs(kappa))) or 1.0
+    mesh = ax.pcolormesh(ex["t_last"].values, ex["s"].values, kappa.T, cmap=style.SIGNED_CMAP, vmin=-vmax, vmax=vmax,
+                         shading="nearest", rasterized=True)
+    ax.figure.colorbar(mesh, ax=ax, pad=0.02, aspect=22).set_label(r"$\kappa\,L_0$")
+    ax.plot(ex["zero_t"].values[i], ex["zero_s"].values[i], "k.", ms=1.6)
+    ax.set_xlabel(T_LABEL)
+    ax.set_ylabel(S_LABEL)
+    ax.set_title(rf"$a = {ex['a'].values[i]:g},\ b = {ex['b'].values[i]:g}$", fontsize=7.5, loc="right")
+
+
+def _isolines(ax_top, ax_bottom, ex: xr.Dataset, i: int, lam_max: float) -> dict:
+    s = ex["s"].values
+    on_line = ex["zero_isoline"].values[i] >= 0
+    ax_top.plot(ex["zero_s"].values[i][on_line], ex["zero_t_aligned"].values[i][on_line], "k.", ms=2.0,
+                label="aligned isolines")
+    ax_top.plot(s, ex["t_fit"].values[i], color="#d62728", ls="--", lw=1.2, label="B-spline fit")
+    ax_top.set_ylabel(r"$t_\mathrm{aligned}\,/\,T$")
+    ax_top.legend(loc="upper left", fontsize=6.5)
+    ax_top.tick_params(labelbottom=False)
+    lam = ex["lam_profile"].values[i]
+    mean, std = float(ex["lam_mean"].values[i]), float(ex["lam_std"].values[i])
+    lam0, s_cut = float(ex.attrs["lam0"]), float(ex.attrs["s_cut"])
+    anterior = (s >= 0.1 - 1e-9) & (s <= s_cut + 1e-9)
+    ax_bottom.plot(s, np.where(np.abs(lam) <= lam_max, lam, np.nan), color="black", label=r"$\lambda(s)$")
+    if math.isfinite(mean):
+        ax_bottom.fill_between(s[anterior], mean - std, mean + std, color="#d62728", alpha=0.25, lw=0,
+                               label=r"$\bar\lambda \pm \sigma_\lambda$")
+        ax_bottom.plot(s[anterior], np.full(anterior.sum(), mean), color="black", ls="--", lw=1.0, label=r"$\bar\lambda$")
+    else:
+        ax_bottom.text(0.5, 0.5, str(ex["wavelength_note"].values[i]), transform=ax_bottom.transAxes, ha="center",
+                       va="center", fontsize=6.5, wrap=True)
+    ax_bottom.axhline(lam0, color="#1f4e9c", ls="--", lw=1.0, label=r"$\lambda_0$")
+    ax_bottom.axvline(s_cut, color="#d62728", ls=":", lw=1.2, label=rf"$s_\mathrm{{cut}} = {s_cut:g}$")
+    ax_bottom.set_xlabel(S_LABEL)
+    ax_bottom.set_ylabel(r"$\lambda\,/\,L_0$")
+    ax_bottom.set_ylim(0, lam_max)
+    for a in (ax_top, ax_bottom):
+        a.set_xlim(0, 1)
+    ax_bottom.legend(loc="upper left", ncols=3, fontsize=6, handlelength=1.3, columnspacing=0.7)
+    return {"lam_mean": mean, "lam_std": std, "lam_mean_over_lam0": mean / lam0, "s_cut": s_cut,
+            "n_isoline_points": int(on_line.sum()), "note": str(ex["wavelength_note"].values[i])}
+
+
+def fig4_4(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
+    """Fig 4.4: wavelength — kymograms with zero-curvature points (A, B), aligned isolines and λ(s)
+    (C, D), λ̄/λ0 and σλ/λ̄ maps (E, F)."""
+    ex, reg = inputs["example_profiles"], inputs["regimes"]
+    cross, star = _point_option(options, "cross", DEFAULT_CROSS), _point_option(options, "star", DEFAULT_STAR)
+    runs = {"cross": _example_index(ex, *cross), "star": _example_index(ex, *star)}
+    lam_max = float(options.get("lam_max", 3.0))
+    mosaic = [["A", "B"], ["C", "D"], ["C2", "D2"], ["E", "F"]]
+    fig, ax = _canvas(mosaic, style.DOUBLE_COLUMN, 9.4, labels=["A", "B", "C", "D", "E", "F"],
+                      height_ratios=[1.0, 0.6, 0.75, 1.0])
+    info: dict[str, Any] = {}
+    for (kymo, top, bottom), (name, i) in zip((("A", "C", "C2"), ("B", "D", "D2")), runs.items()):
+        _kymogram(ax[kymo], ex, i)
+        info[name] = {"a": float(ex["a"].values[i]), "b": float(ex["b"].values[i]),
+                      **_isolines(ax[top], ax[bottom], ex, i, lam_max)}
+    _map(ax["E"], reg, "lam_rel")
+    _map(ax["F"], reg, "lam_spread")
+    for key in ("E", "F"):
+        _example_marks(ax[key], [(cross, "x"), (star, "*")])
+    info.update(lam_rel_range=_range(reg["lam_rel"]), lam_spread_range=_range(reg["lam_spread"]),
+                n_without_wavelength=int(np.isnan(reg["lam_rel"].values).sum()))
+    return FigureResult(fig, info, n_failed=_failed_count(reg))
+
+
+# ------------------------------------------------------------------------------------------------
+# Figs 4.5–4.7: regimes
+
+
+def fig4_5(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
+    """Fig 4.5: φ̄ (A), Ā/A0 (B), U/Umax (C) and the regimes I/II/III (D), with the U/Umax boundaries."""
+    reg = inputs["regimes"]
+    fig, ax = _canvas([["A", "B"], ["C", "D"]], style.DOUBLE_COLUMN, 5.0)
+    for key, name in (("A", "phase_lag_mean"), ("B", "A_rel"), ("C", "U_rel")):
+        _map(ax[key], reg, name)
+        _regime_lines(ax[key], reg)
+    counts = maps.categorical_map(ax["D"], reg["regime"])
+    _regime_lines(ax["D"], reg)
+    info = {"regime_counts": counts, "U_max": float(reg.attrs["U_max"]),
+            "U_max_at": [float(reg.attrs["U_max_at_x"]), float(reg.attrs["U_max_at_y"])],
+            "thresholds": [float(reg.attrs["upper"]), float(reg.attrs["lower"])]}
+    return FigureResult(fig, info, n_failed=_failed_count(reg))
+
+
+def fig4_6(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
+    """Fig 4.6: σφ (A), σA/Ā (B), σλ/λ̄ (C; white where no λ exists), λ̄/λ0 with σA/Ā = 0.15 (D) and the
+    combined regimes Ia, IIa, IIb, III (E)."""
+    reg = inputs["regimes"]
+    fig, ax = _stacked_canvas([([["A", "B"], ["C", "D"]], {}), ([[".", "E", "."]], {"width_ratios": [1, 2, 1]})],
+                              style.DOUBLE_COLUMN, 7.6, height_ratios=[2, 1])
+    _phase_spread_map(ax["A"], reg)
+    for key, name in (("B", "sigma_A_rel"), ("C", "lam_spread"), ("D", "lam_rel")):
+        _map(ax[key], reg, name)
+    maps.draw_line(ax["B"], reg, "homogeneous")
+    maps.draw_line(ax["D"], reg, "homogeneous", label=BOUNDARY_LABELS["homogeneous"])
+    ax["D"].legend(loc="lower left", fontsize=6.5)
+    counts = maps.categorical_map(ax["E"], reg["regime_combined"])
+    _regime_lines(ax["E"], reg, homogeneous=True)
+    info = {"regime_counts": counts, "homogeneity_threshold": float(reg.attrs["homogeneity_threshold"]),
+            "n_without_wavelength": int(np.isnan(reg["lam_spread"].values).sum())}
+    if counts.get("Ib"):
+        info["note"] = f"{counts['Ib']} heterogeneous pass-through points (class Ib, not shown in the thesis)"
+    return FigureResult(fig, info, n_failed=_failed_count(reg))
+
+
+def fig4_7(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
+    """Fig 4.7: combined regimes with the four representative points (A) and their centrelines at six
+    times of the last period (B–E, same vertical range)."""
+    reg, snap = inputs["regimes"], inputs["regime_snapshots"]
+    fig, ax = _canvas([["A", "B", "C"], ["A", "D", "E"]], style.DOUBLE_COLUMN, 4.4, width_ratios=[1.7, 1, 1])
+    maps.categorical_map(ax["A"], reg["regime_combined"])
+    _regime_lines(ax["A"], reg, homogeneous=True)
+    maps.mark_points(ax["A"], snap["a"].values, snap["b"].values, marker="o", colour="black", size=5)
+    for a, b, label in zip(snap["a"].values, snap["b"].values, snap["label"].values):
+        ax["A"].annotate(str(label), (math.log10(a), math.log10(b)), xytext=(4, 3), textcoords="offset points",
+                         fontsize=7.5, fontweight="bold")
+    by_label = {str(label): i for i, label in enumerate(snap["label"].values)}
+    colours = style.discrete_colours(snap.sizes["snapshot"])
+    r2 = snap["r2"].values
+    span = np.nanmax(np.abs(r2 - np.nanmean(r2, axis=(1, 2), keepdims=True))) * 1.1
+    info: dict[str, Any] = {"points": {}}
+    for key, label in zip("BCDE", ("I", "IIa", "IIb", "III")):
+        axis = ax[key]
+        if label not in by_label:
+            axis.text(0.5, 0.5, f"no {label} point on the grid", transform=axis.transAxes, ha="center", va="center")
+            continue
+        i = by_label[label]
+        centre = float(np.nanmean(r2[i]))
+        for k, colour in enumerate(colours):
+            axis.plot(snap["r3"].values[i, k], r2[i, k], color=colour, lw=1.3,
+                      label=rf"$t = {snap['t_snapshot'].values[k]:.2f}$")
+        axis.set_ylim(centre - span, centre + span)
+        axis.text(0.98, 0.98, rf"{label}: $a = {snap['a'].values[i]:.3g},\ b = {snap['b'].values[i]:.3g}$",
+                  transform=axis.transAxes, ha="right", va="top", fontsize=6.5)
+        axis.set_xlabel(r"$r_3\,/\,L_0$")
+        axis.set_ylabel(r"$r_2\,/\,L_0$")
+        info["points"][label] = {"a": float(snap["a"].values[i]), "b": float(snap["b"].values[i]),
+                                 "half_width": float(snap["half_width"].values[i]),
+                                 "end_ratio": float(snap["end_ratio"].values[i])}
+    ax["E"].legend(loc="lower right", fontsize=6, ncols=2, handlelength=1.2, columnspacing=0.6)
+    n_failed = _failed_count(reg) + int(snap.attrs.get("n_failed", 0))
+    return FigureResult(fig, info, n_failed=n_failed)
+
+
+# ------------------------------------------------------------------------------------------------
+# Figs 4.8, 4.9, Video 4.1: energetics
+
+
+def _vertex_near(ds: xr.Dataset, name: str, axis: int, fraction: float, ax) -> np.ndarray | None:
+    """The vertex of stored line ``name`` whose coordinate ``axis`` (0 = x, 1 = y) is nearest to
+    ``fraction`` of the panel's range along that axis (where an arrow starts), or None."""
+    pieces = contour_segments(ds, name)
+    if not pieces:
+        return None
+    vertices = np.concatenate(pieces)
+    lo, hi = (ax.get_xlim(), ax.get_ylim())[axis]
+    return vertices[int(np.argmin(np.abs(vertices[:, axis] - (lo + fraction * (hi - lo)))))]
+
+
+def _arrow(ax, start, delta, text, **text_kw) -> None:
+    ax.annotate("", xy=(start[0] + delta[0], start[1] + delta[1]), xytext=tuple(start),
+                arrowprops=dict(arrowstyle="-|>", color="black", lw=1.4, mutation_scale=12))
+    ax.annotate(text, (start[0] + delta[0] / 2, start[1] + delta[1] / 2), fontsize=8, **text_kw)
+
+
+def fig4_8(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
+    """Fig 4.8: regime boundaries with the directions of decreasing B and increasing ξ (A), W (B),
+    log|D_I| (C), log|D_F| (D), D_I/D (E) and COT*/COT*min with its gradient direction (F)."""
+    reg, en = inputs["regimes"], inputs["energetics"]
+    fig, ax = _canvas([["A", "B"], ["C", "D"], ["E", "F"]], style.DOUBLE_COLUMN, 7.6)
+    maps.categorical_map(ax["A"], reg["regime"])
+    _regime_lines(ax["A"], reg, homogeneous=True)
+    arrows = {}
+    # a ∝ 1/B at fixed µ, f, ε (→) and b ∝ ξ (↑); both arrows start on the computed I | II boundary:
+    # the horizontal one where it runs vertically (a quarter up the panel), the vertical one where it
+    # runs horizontally (a quarter across)
+    start_B = _vertex_near(reg, "U_upper", 1, 0.25, ax["A"])
+    start_xi = _vertex_near(reg, "U_upper", 0, 0.25, ax["A"])
+    if start_B is not None:
+        _arrow(ax["A"], start_B, (1.2, 0.0), r"$B\downarrow$", xytext=(0, 4), textcoords="offset points", ha="center")
+        arrows["B_decreasing_from"] = start_B.tolist()
+    if start_xi is not None:
+        _arrow(ax["A"], start_xi, (0.0, 0.8), r"$\xi\uparrow$", xytext=(4, 0), textcoords="offset points", va="center")
+        arrows["xi_increasing_from"] = start_xi.tolist()
+    W_label = r"$\log_{10}\,W/W_\mathrm{min}$" if en.attrs["work_normalisation"] == "min" \
+        else r"$\log_{10}\,W/W_\mathrm{max}$"
+    failed = en.get("failed")
+    maps.filled_map(ax["B"], en["W_rel"], log_values=True, cbar_label=W_label, failed=failed)
+    maps.filled_map(ax["C"], -en["D_I"], log_values=True, cbar_label=r"$\log_{10}\,|D_I|$", failed=failed)
+    maps.filled_map(ax["D"], -en["D_F"], log_values=True, cbar_label=r"$\log_{10}\,|D_F|$", failed=failed)
+    maps.filled_map(ax["E"], en["D_I_share"], levels=np.linspace(0, 1, 11), cbar_label=r"$D_I\,/\,D$", failed=failed)
+    maps.filled_map(ax["F"], en["COT_rel"], log_values=True, cbar_label=COT_LABEL, failed=failed)
+    direction = float(en.attrs["COT_gradient_direction_deg"])
+    centre = (np.mean(ax["F"].get_xlim()), np.mean(ax["F"].get_ylim()))
+    step = 0.9 * np.array([math.cos(math.radians(direction)), math.sin(math.radians(direction))])
+    ax["F"].annotate("", xy=(centre[0] + step[0], centre[1] + step[1]), xytext=centre,
+                     arrowprops=dict(arrowstyle="-|>", color="#1a7f37", lw=2.0, mutation_scale=14))
+    ax["F"].annotate(r"$\nabla\,\mathrm{COT}$", centre, xytext=(6, -12), textcoords="offset points", color="#1a7f37",
+                     fontsize=8, fontweight="bold", bbox=dict(boxstyle="round,pad=0.15", fc="white", ec="none", alpha=0.8))
+    maps.mark_points(ax["F"], en.attrs["COT_min_at_x"], en.attrs["COT_min_at_y"], marker="x", colour=OPTIMUM_COLOUR)
+    info = {"W_span_decades": float(en.attrs["W_span_decades"]), "D_I_span_decades": float(en.attrs["D_I_span_decades"]),
+            "D_F_span_decades": float(en.attrs["D_F_span_decades"]), "COT_min": float(en.attrs["COT_min"]),
+            "COT_min_at": [float(en.attrs["COT_min_at_x"]), float(en.attrs["COT_min_at_y"])],
+            "COT_gradient_direction_deg": direction, "COT_gradient_spread_deg": float(en.attrs["COT_gradient_spread_deg"]),
+            "D_I_share_range": _range(en["D_I_share"]), "arrows": arrows,
+            "work_normalisation": en.attrs["work_normalisation"], "bmr_normalisation": en.attrs["bmr_normalisation"]}
+    return FigureResult(fig, info, n_failed=int(np.asarray(failed.values, bool).sum()) if failed is not None else 0)
+
+
+def _b_line_and_optimum(ax, scan: xr.Dataset, a_opt: float) -> None:
+    b_line = math.log10(float(scan.attrs["b_line"]))
+    ax.axhline(b_line, color=OPTIMUM_COLOUR, lw=1.2)
+    if math.isfinite(a_opt):
+        ax.plot(math.log10(a_opt), b_line, "x", color=OPTIMUM_COLOUR, ms=9, mew=2.2, zorder=7)
+
+
+def _regime_name(code) -> str:
+    return REGIMES.get(int(code), "undefined")
+
+
+def fig4_9(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
+    """Fig 4.9: COT with a constant BMR* (Eq. 4.11): maps at two BMR* (A, B), COT and U/Umax along the
+    b-line (C, D) and the optimum against BMR* (E)."""
+    reg, scan = inputs["regimes"], inputs["bmr_scan"]
+    fig, ax = _stacked_canvas([([["A", "B"]], {}), ([["C", "D"]], {}), ([["E"]], {})], style.DOUBLE_COLUMN, 7.8)
+    log_a = np.log10(scan["a"].values)
+    info: dict[str, Any] = {"b_line": float(scan.attrs["b_line"]), "bmr_normalisation": scan.attrs["bmr_normalisation"],
+                            "panels": {}}
+    for k, (map_key, line_key) in enumerate((("A", "C"), ("B", "D"))):
+        bmr = float(scan["bmr_panel"].values[k])
+        a_opt = float(scan["a_opt_panel"].values[k])
+        maps.filled_map(ax[map_key], scan["COT_rel_panel"].isel(bmr_panel=k), log_values=True,
+                        cbar_label=COT_LABEL, failed=scan.get("failed"))
+        _regime_lines(ax[map_key], reg)
+        _b_line_and_optimum(ax[map_key], scan, a_opt)
+        ax[map_key].set_title(rf"$\mathrm{{BMR}}^* = {bmr:g}$", fontsize=7.5, loc="right")
+        line = ax[line_key]
+        line.plot(log_a, scan["COT_line_rel_panel"].values[k], color="#1f4e9c", label=r"COT/COT$_\mathrm{min}$")
+        line.set_yscale("log")
+        line.set_xlabel(maps.axis_label("a", True))
+        line.set_ylabel(r"COT / COT$_\mathrm{min}$", color="#1f4e9c")
+        speed = line.twinx()
+        speed.plot(log_a, scan["U_rel_line"].values, color=SCAN_COLOURS["U"], ls="-", lw=1.2)
+        speed.set_ylabel(r"$U/U_\mathrm{max}$", color=SCAN_COLOURS["U"])
+        speed.set_ylim(0, 1.05)
+        if math.isfinite(a_opt):
+            line.axvline(math.log10(a_opt), color="black", ls="--", lw=1.0)
+        line.set_xlim(log_a.min(), log_a.max())
+        line.set_title(rf"$b = {scan.attrs['b_line']:.3g}$, BMR$^* = {bmr:g}$", fontsize=7.5, loc="left")
+        info["panels"][f"{bmr:g}"] = {"a_opt": a_opt, "U_rel_opt": float(scan["U_rel_opt_panel"].values[k]),
+                                      "MET_opt": float(scan["MET_opt_panel"].values[k]),
+                                      "regime_opt": _regime_name(scan["regime_opt_panel"].values[k])}
+    _scan_panel(ax["E"], scan)
+    info.update(fraction_min_on_bottom_edge=float(scan.attrs["fraction_min_on_bottom_edge"]),
+                regime_changes=str(scan.attrs["regime_changes"]),
+                MET_opt_range=_range(scan["MET_opt"]), a_opt_range=_range(scan["a_opt"]))
+    return FigureResult(fig, info, n_failed=_failed_count(scan))
+
+
+def _scan_panel(ax, scan: xr.Dataset) -> None:
+    """Fig 4.9E: U/Umax, log10 a_opt and log10 MET at the optimum against log10 BMR*, regime changes dotted."""
+    x = np.log10(scan["bmr"].values)
+    ax.plot(x, scan["U_rel_opt"].values, color=SCAN_COLOURS["U"], lw=1.5, label=r"$U/U_\mathrm{max}$ at optimum")
+    ax.set_ylim(0, 1.05)
+    ax.set_ylabel(r"$U/U_\mathrm{max}$", color=SCAN_COLOURS["U"])
+    ax.set_xlabel(r"$\log_{10}\,\mathrm{BMR}^*$ (BMR$^*$ through $[W^*_\mathrm{min}, W^*_\mathrm{max}]$)")
+    a_axis = ax.twinx()
+    a_axis.plot(x, np.log10(scan["a_opt"].values), color=SCAN_COLOURS["a"], lw=1.5, ls="--")
+    a_axis.set_ylabel(r"$\log_{10}\,a_\mathrm{opt}$", color=SCAN_COLOURS["a"])
+    met_axis = ax.twinx()
+    met_axis.spines["right"].set_position(("axes", 1.12))
+    met_axis.plot(x, np.log10(scan["MET_opt"].values), color=SCAN_COLOURS["MET"], lw=1.5, ls="-.")
+    met_axis.set_ylabel(r"$\log_{10}\,\mathrm{MET}$ at optimum", color=SCAN_COLOURS["MET"])
+    edges = [x[0]] + [math.log10(v) for v in scan["bmr_change"].values] + [x[-1]]
+    names = [_regime_name(scan["regime_opt"].values[0])] + [_regime_name(v) for v in scan["regime_to"].values]
+    for v in edges[1:-1]:
+        ax.axvline(v, color="0.3", ls=":", lw=1.2)
+    for lo, hi, name in zip(edges[:-1], edges[1:], names):
+        ax.text((lo + hi) / 2, 1.01, name, ha="center", va="bottom", fontsize=8, fontweight="bold",
+                transform=ax.get_xaxis_transform())
+    ax.set_xlim(x[0], x[-1])
+    from matplotlib.lines import Line2D
+
+    ax.legend(handles=[Line2D([], [], color=SCAN_COLOURS["U"], lw=1.5, label=r"$U/U_\mathrm{max}$"),
+                       Line2D([], [], color=SCAN_COLOURS["a"], lw=1.5, ls="--", label=r"$a_\mathrm{opt}$"),
+                       Line2D([], [], color=SCAN_COLOURS["MET"], lw=1.5, ls="-.", label="MET")],
+              loc="center right", fontsize=7)
+
+
+def video4_1(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
+    """Video 4.1: COT*/COT*min (A) and MET (B) maps as BMR* sweeps through [W*min, W*max], with the
+    b-line and the optimum on it."""
+    from matplotlib.animation import FuncAnimation
+
+    reg, scan = inputs["regimes"], inputs["bmr_scan"]
+    fig, ax = _canvas([["A", "B"]], style.DOUBLE_COLUMN, 3.0)
+    # one colour scale for every frame, so that the maps compare across BMR*
+    cot_levels = maps.nice_levels(np.log10(scan["COT_rel_map"].values))
+    met_levels = maps.nice_levels(np.log10(scan["MET_map"].values))
+    handles = {}
+
+    def draw(k: int):
+        for key in ("A", "B"):
+            ax[key].clear()
+            ax[key].set_title("")
+        bmr = float(scan["bmr"].values[k])
+        a_opt = float(scan["a_opt"].values[k])
+        for key, var, levels, label in (("A", "COT_rel_map", cot_levels, COT_LABEL),
+                                        ("B", "MET_map", met_levels, r"$\log_{10}\,\mathrm{MET}$")):
+            handle = maps.filled_map(ax[key], scan[var].isel(bmr=k), log_values=True, levels=levels,
+                                     colorbar=key not in handles, cbar_label=label, extend="max")
+            handles.setdefault(key, handle)
+            _regime_lines(ax[key], reg)
+            _b_line_and_optimum(ax[key], scan, a_opt)
+        style.label_panels([ax["A"], ax["B"]])
+        ax["A"].set_title(rf"BMR$^* = {bmr:.3g}$", fontsize=8, loc="right")
+        ax["B"].set_title(rf"$a_\mathrm{{opt}} = {a_opt:.3g}$, MET = {float(scan['MET_opt'].values[k]):.3g}",
+                          fontsize=8, loc="right")
+        return []
+
+    draw(0)
+    animation = FuncAnimation(fig, draw, frames=scan.sizes["bmr"], blit=False)
+    info = {"n_frames": int(scan.sizes["bmr"]), "bmr_range": _range(scan["bmr"]), "b_line": float(scan.attrs["b_line"]),
+            "bmr_normalisation": scan.attrs["bmr_normalisation"]}
+    return FigureResult(fig, info, animation=animation, fps=int(options.get("fps", 4)), n_failed=_failed_count(scan))
+

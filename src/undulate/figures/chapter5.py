@@ -1,0 +1,611 @@
+"""Chapter 5 figures: gait modulation over frequency, waveform and viscosity (Figs 5.1–5.8, ext5_pareto).
+
+Every function is ``draw(inputs, options) -> FigureResult`` with the named inputs of its entry in
+undulate.pipeline.catalogue.chapter5: the analysis products of undulate.analysis.chapter5 (and
+undulate.analysis.pareto), plus the rerun sweep S5_optima for the centrelines of Fig 5.6.  The
+functions only draw: optima, normalisations, contour levels of the refined spline maps and regime
+lines all come from the analysis.  Failed grid points are marked on the maps and counted.
+
+Conventions of the thesis figures: fastest waveform black cross, optimal waveforms on the speed
+levels red dots (squares with BMR), most cost-effective waveform red cross, constant-speed
+contours red dashed; speed levels U/Umax coloured with the sequential map and one colour bar.
+
+Options (``config["figures"][<id>]``): ``cot_max`` — upper end of the COT/COT_max colour scale of
+the shape maps (3); ``n_snapshots`` — centrelines per panel of Fig 5.6 (6).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Mapping, Sequence
+
+import matplotlib.pyplot as plt
+import numpy as np
+import xarray as xr
+from matplotlib.cm import ScalarMappable
+from matplotlib.colors import BoundaryNorm, ListedColormap
+
+from . import FigureResult, maps, style
+
+__all__ = ["fig5_1", "fig5_2", "fig5_3", "fig5_4", "fig5_5", "fig5_6", "fig5_7", "fig5_8", "ext5_pareto"]
+
+#: thesis colours (Figs 5.1B/E/F, 5.3, 5.7): speed red, f_min/BMR yellow (dark goldenrod, visible
+#: in grey), MET green, amplitude/angle blue
+RED, YELLOW, GREEN, BLUE = "#d62728", "#b8860b", "#1a7f37", "#1f4e9c"
+FASTEST = {"marker": "x", "color": "black", "ms": 8, "mew": 2.0, "ls": ""}
+CHEAPEST = {"marker": "x", "color": RED, "ms": 8, "mew": 2.0, "ls": ""}
+OPTIMAL = {"marker": "o", "color": RED, "ms": 4.5, "ls": ""}
+OPTIMAL_BMR = {"marker": "s", "mfc": "none", "mec": RED, "ms": 6, "mew": 1.2, "ls": ""}
+LEVEL_LINE = {"colors": RED, "linestyles": "--", "linewidths": 0.9}
+REGIME_MARKERS = {1: "#f2c14e", 2: "#4f9fb3", 3: "#5b5f97"}
+DEFAULT_COT_MAX = 2.0
+DEFAULT_SNAPSHOTS = 6
+#: ψ̄ axis of Fig 5.7C (the fastest waveform keeps ψ̄ ≈ 50°, §5.3.2)
+PSI_RANGE = (30.0, 70.0)
+F_LABEL = r"$f\,/\,f_c$"
+#: the plotted frequency window of Fig 5.1 (§5.2.1: f/f_c ∈ [0.1, 10])
+F_RANGE = (0.1, 10.0)
+MU_LABEL = r"$\mu\,/\,\mu_0$"
+LAM_LABEL = r"$\lambda_0$ / $L_0$"
+LEVEL_LABEL = r"$U\,/\,U_\mathrm{max}$"
+
+
+# ------------------------------------------------------------------------------------------------
+# helpers
+
+
+def _num(value) -> float | None:
+    """A scalar as a JSON number (None for NaN)."""
+    v = float(np.asarray(value).item() if hasattr(value, "values") else value)
+    return v if math.isfinite(v) else None
+
+
+def _six_panels(stacked: str = "", height: float = 9.0):
+    """The 3 × 2 layout of the Chapter 5 figures; the panel named ``stacked`` is two axes sharing x.
+
+    Returns ``(fig, {letter: axis})``; a stacked panel is a list ``[top, bottom]``.
+    """
+    style.apply()
+    fig = plt.figure(figsize=(style.DOUBLE_COLUMN, height), layout="constrained")
+    grid = fig.add_gridspec(3, 2)
+    panels: dict[str, Any] = {}
+    for k, letter in enumerate("ABCDEF"):
+        slot = grid[k // 2, k % 2]
+        if letter == stacked:
+            inner = slot.subgridspec(2, 1, hspace=0.0)
+            top = fig.add_subplot(inner[0])
+            panels[letter] = [top, fig.add_subplot(inner[1], sharex=top)]
+        else:
+            panels[letter] = fig.add_subplot(slot)
+    style.label_panels([p[0] if isinstance(p, list) else p for p in panels.values()], list(panels))
+    return fig, panels
+
+
+def _in_range(values, bounds) -> np.ndarray:
+    values = np.asarray(values, float)
+    return (values >= bounds[0] * (1 - 1e-9)) & (values <= bounds[1] * (1 + 1e-9))
+
+
+def _level_colours(levels) -> list:
+    return style.discrete_colours(len(levels))
+
+
+def _level_colourbar(fig, ax, levels, location: str = "right"):
+    """One colour bar of the speed levels U/Umax (discrete, one colour per level)."""
+    levels = np.asarray(levels, float)
+    step = np.diff(levels).min() if len(levels) > 1 else 0.1
+    bounds = np.concatenate([levels - step / 2, [levels[-1] + step / 2]])
+    norm = BoundaryNorm(bounds, len(levels))
+    sm = ScalarMappable(norm=norm, cmap=ListedColormap(_level_colours(levels)))
+    bar = fig.colorbar(sm, ax=ax, location=location, ticks=levels, pad=0.02, aspect=22)
+    bar.set_label(LEVEL_LABEL)
+    return bar
+
+
+def _fine(ds: xr.Dataset, name: str, x: str, y: str) -> xr.DataArray:
+    """A refined spline map with its dims named like the shape axes (for the map helpers)."""
+    return ds[name].rename({f"{x}_fine": x, f"{y}_fine": y})
+
+
+def _shape_axes(ax, x: str, y: str) -> None:
+    ax.set_xlabel(LAM_LABEL if x == "lam0" else x)
+    ax.set_ylabel({"c0": r"$c_0$", "A0": r"$A_0$ / $L_0^{-1}$"}.get(y, y))
+
+
+def _shape_map(ax, field: xr.DataArray, x: str, y: str, label: str, *, levels=None, extend="neither",
+               failed: xr.DataArray | None = None) -> maps.MapHandle:
+    handle = maps.filled_map(ax, field, x=x, y=y, log_x=False, log_y=False, levels=levels, extend=extend,
+                             cbar_label=label, failed=None)
+    _shape_axes(ax, x, y)
+    if failed is not None:
+        mark = failed.transpose(y, x)
+        iy, ix = np.nonzero(mark.values)
+        if len(ix):
+            ax.plot(mark[x].values[ix], mark[y].values[iy], **maps.FAILED_MARKER)
+            style.annotate_dropped(ax, len(ix), "failed point", where="title")
+        handle.n_failed = int(len(ix))
+    return handle
+
+
+def _speed_contours(ax, ds: xr.Dataset, x: str, y: str, levels, name: str = "U_rel") -> None:
+    """The constant-speed lines U/Umax = ℓ of the refined spline (red dashed, Figs 5.2D/E, 5.5C–F)."""
+    field = _fine(ds, name, x, y).transpose(y, x)
+    ax.contour(field[x].values, field[y].values, np.ma.masked_invalid(field.values), levels=sorted(levels),
+               **LEVEL_LINE)
+
+
+def _mark(ax, ds: xr.Dataset, prefix: str, x: str, y: str, style_kw: Mapping, label: str | None = None):
+    """Optimum markers; not clipped, since optima on the grid edge are common (e.g. c0,max at high µ)."""
+    xs, ys = np.atleast_1d(ds[f"{prefix}_{x}"].values), np.atleast_1d(ds[f"{prefix}_{y}"].values)
+    return ax.plot(xs, ys, label=label, zorder=7, clip_on=False, **style_kw)
+
+
+def _inset_colourbar(ax, handle: maps.MapHandle, label: str) -> None:
+    cax = ax.inset_axes([1.04, 0.0, 0.05, 1.0])
+    bar = ax.figure.colorbar(handle.contours, cax=cax)
+    bar.set_label(label)
+
+
+def _log_x(ax, label: str, limits=None) -> None:
+    """A log frequency or viscosity axis with decade ticks (the data rarely start on a decade)."""
+    ax.set_xscale("log")
+    ax.set_xlabel(label)
+    if limits is not None:
+        ax.set_xlim(*limits)
+
+
+def _failed(ds: xr.Dataset, key: str = "n_failed") -> int:
+    return int(ds.attrs.get(key, 0))
+
+
+# ------------------------------------------------------------------------------------------------
+# Fig 5.1
+
+
+def _line_markers(ax, fm: xr.Dataset, shown: np.ndarray) -> None:
+    """Operating points of the frequency line (``shown``), coloured by regime, and the characteristic point."""
+    for code, colour in REGIME_MARKERS.items():
+        pick = shown & (fm["regime_line"].values == code)
+        if pick.any():
+            maps.mark_points(ax, fm["a_line"].values[pick], fm["b_line"].values[pick], marker="o", colour="0.15",
+                             size=3.5, mfc=colour, mew=0.5)
+    maps.mark_points(ax, fm.attrs["a_c"], fm.attrs["b_c"], marker="o", colour="black", size=8, mfc="white", mew=1.5)
+
+
+def fig5_1(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
+    """Fig 5.1: frequency modulation at a fixed waveform (maps over (a, b), line f/f_c, BMR scan).
+
+    Option ``f_range``: the plotted f/f_c window ([0.1, 10], §5.2.1).
+    """
+    fm = inputs["frequency_modulation"]
+    fig, panels = _six_panels(stacked="E")
+    ax_a, ax_b, ax_c, ax_d, ax_f = (panels[k] for k in "ABCDF")
+    f_all = fm["f_rel"].values
+    shown = _in_range(f_all, options.get("f_range", F_RANGE))
+    f_rel = f_all[shown]
+    handle = maps.filled_map(ax_a, fm["map_U_rel"], levels=np.linspace(0, 1, 11), cbar_label=r"$U^*/U^*_\mathrm{max}$",
+                             failed=fm["failed"])
+    n_failed = handle.n_failed
+    maps.draw_lines(ax_a, fm, ["U_upper", "U_lower"])
+    _line_markers(ax_a, fm, shown)
+
+    f_max = float(fm["f_max"])
+    ax_b.plot(f_rel, fm["U_line"].values[shown], "-o", color="black", ms=3, label=r"$U^*/U^*_\mathrm{max}$")
+    ax_b.set_ylabel(r"$U^*/U^*_\mathrm{max}$")
+    ax_b.set_ylim(0, 1.05)
+    twin = ax_b.twinx()
+    twin.plot(f_rel, fm["U_phys_rel"].values[shown], "--o", color=RED, ms=3, mfc="none", label=r"$U/U_c$")
+    twin.set_ylabel(r"$U/U_c$", color=RED)
+    twin.tick_params(axis="y", colors=RED)
+    ax_b.axvline(f_max, color=RED, ls="--", lw=1.0)
+    f_window = options.get("f_range", F_RANGE)
+    _log_x(ax_b, F_LABEL, f_window)
+    ax_b.legend(handles=ax_b.get_lines()[:1] + twin.get_lines()[:1], loc="center left")
+
+    for ax, name, label in ((ax_c, "map_COT_rel", r"$\log_{10}$ COT*/COT*$_\mathrm{min}$"),
+                            (ax_d, "map_COT_bmr_rel", r"$\log_{10}$ COT*/COT*$_\mathrm{min}$")):
+        # the right column also holds twin axes, whose labels would push a managed colour bar away
+        handle = maps.filled_map(ax, fm[name], log_values=True, cbar_label=label, failed=fm["failed"],
+                                 colorbar=ax is ax_c)
+        if ax is ax_d:
+            _inset_colourbar(ax, handle, label)
+        maps.draw_lines(ax, fm, ["U_upper", "U_lower"])
+        _line_markers(ax, fm, shown)
+    ax_c.set_title("no BMR", fontsize=8)
+    ax_d.set_title(rf"BMR* = {fm.attrs['beta_panel']:g} $W^*_c$", fontsize=8)
+
+    top, bottom = panels["E"]
+    beta = float(fm.attrs["beta_panel"])
+    for ax, b, title in ((top, 0.0, "no BMR"), (bottom, beta, rf"BMR = {beta:g} $W_c/T_c$")):
+        ax.plot(f_rel, fm["COT_rel"].sel(beta=b).values[shown], "-o", color="black", ms=3)
+        ax.set_yscale("log" if b == 0 else "linear")  # ∝ f without BMR; a shallow minimum with it
+        ax.set_ylabel(r"COT/COT$_c$")
+        ax.text(0.5, 0.92, title, transform=ax.transAxes, fontsize=7, va="top", ha="center")
+    bottom.axvline(float(fm["f_min"].sel(beta=beta)), color=YELLOW, ls="--", lw=1.2)
+    plt.setp(top.get_xticklabels(), visible=False)
+    _log_x(bottom, F_LABEL, f_window)
+
+    scan = fm["beta"].values > 0
+    betas = fm["beta"].values[scan]
+    ax_f.plot(betas, fm["f_min_rel"].values[scan], color=YELLOW, label=r"$f_\mathrm{min}/f_\mathrm{max}$")
+    ax_f.plot(betas, fm["U_at_f_min"].values[scan], color=RED, ls="--", label=r"$U/U_\mathrm{max}$ at $f_\mathrm{min}$")
+    ax_f.set_ylim(0, 1.05)
+    ax_f.set_ylabel(r"$f_\mathrm{min}/f_\mathrm{max}$, $U/U_\mathrm{max}$")
+    twin_f = ax_f.twinx()
+    twin_f.plot(betas, fm["MET_at_f_min"].values[scan], color=GREEN, ls="-.", label=r"MET at $f_\mathrm{min}$")
+    twin_f.set_ylabel("MET", color=GREEN)
+    twin_f.tick_params(axis="y", colors=GREEN)
+    ax_f.set_xscale("log")
+    ax_f.set_xlabel(r"BMR $T_c/W_c$")
+    ax_f.legend(handles=ax_f.get_lines() + twin_f.get_lines(), loc="center left", fontsize=6.5)
+    info = {"f_max": _num(fm["f_max"]), "U_max_over_U_c": _num(fm["U_max_rel"]), "x_c": _num(fm.attrs["x_c"]),
+            "a_c": _num(fm.attrs["a_c"]), "b_c": _num(fm.attrs["b_c"]),
+            "f_min_at_beta_panel": _num(fm["f_min"].sel(beta=beta)),
+            "MET_at_f_min_smallest_beta": _num(fm["MET_at_f_min"].values[scan][0]),
+            "characteristic": str(fm.attrs.get("characteristic", ""))}
+    return FigureResult(fig, info, n_failed=n_failed + _failed(fm, "n_failed_line"))
+
+
+# ------------------------------------------------------------------------------------------------
+# Figs 5.2 and 5.5: shape space
+
+
+def _cot_levels(options: Mapping) -> np.ndarray:
+    return np.linspace(0.0, float(options.get("cot_max", DEFAULT_COT_MAX)), 21)
+
+
+def _shape_panels(axes: Sequence, ds: xr.Dataset, x: str, y: str, options: Mapping, *,
+                  failed: xr.DataArray | None, prefix: str = "") -> int:
+    """The U/Umax, COT/COT_max (no BMR) and COT/COT_max (BMR) maps with every optimum (Figs 5.2, 5.5)."""
+    ax_u, ax_cot, ax_bmr = axes
+    levels = ds["level"].values
+    n_failed = _shape_map(ax_u, _fine(ds, f"{prefix}U_rel", x, y), x, y, r"$U/U_\mathrm{max}$",
+                          levels=np.linspace(0, 1, 11), failed=failed).n_failed
+    field = _fine(ds, f"{prefix}U_rel", x, y).transpose(y, x)
+    ax_u.contour(field[x].values, field[y].values, np.ma.masked_invalid(field.values), levels=sorted(levels),
+                 colors="black", linestyles="-", linewidths=0.5)
+    _mark(ax_u, ds, "fastest", x, y, FASTEST)
+    for ax, name, marker, label in ((ax_cot, "COT_rel", OPTIMAL, "COT/COT$_\\mathrm{max}$"),
+                                    (ax_bmr, "COT_bmr_rel", OPTIMAL_BMR, "COT/COT$_\\mathrm{max}$ (BMR)")):
+        _shape_map(ax, _fine(ds, f"{prefix}{name}", x, y), x, y, label, levels=_cot_levels(options), extend="max",
+                   failed=failed)
+        # COT = COT_max: beyond it a waveform is slower and costlier than the fastest one (§5.2.2)
+        cot = _fine(ds, f"{prefix}{name}", x, y).transpose(y, x)
+        ax.contour(cot[x].values, cot[y].values, np.ma.masked_invalid(cot.values), levels=[1.0], colors="black",
+                   linewidths=0.8)
+        _speed_contours(ax, ds, x, y, levels, name=f"{prefix}U_rel")
+        _mark(ax, ds, "opt", x, y, marker)
+        _mark(ax, ds, "fastest", x, y, FASTEST)
+    _mark(ax_bmr, ds, "min", x, y, CHEAPEST)
+    return n_failed
+
+
+def fig5_2(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
+    """Fig 5.2: shape space at (a_c, b_c): speed, angle of attack, u_T,max, COT without/with BMR, trade-off."""
+    wm = inputs["waveform_modulation"]
+    x, y = wm.attrs.get("shape_x", "lam0"), wm.attrs.get("shape_y", "c0")
+    fig, axes = style.figure(3, 2, height=9.0)
+    ax_a, ax_b, ax_c, ax_d, ax_e, ax_f = axes
+    n_failed = _shape_panels([ax_a, ax_d, ax_e], wm, x, y, options, failed=wm["failed"])
+    for ax, name, label in ((ax_b, "psi_deg", r"$\bar\psi$ / deg"), (ax_c, "uT_max", r"$u_{T,\mathrm{max}}$ / $L_0 f$")):
+        handle = _shape_map(ax, wm[name], x, y, label, failed=wm["failed"])
+        _mark(ax, wm, "fastest", x, y, FASTEST)
+        if name == "psi_deg":
+            field = wm[name].transpose(y, x)
+            ax.contour(field[x].values, field[y].values, np.ma.masked_invalid(field.values), levels=[40, 50],
+                       colors="white", linewidths=1.0, linestyles=[":", "-"])
+        del handle
+    ax_e.set_title(rf"BMR = {wm.attrs.get('bmr_fraction', 0.1):g} $W_\mathrm{{max}}$", fontsize=8)
+    levels = wm["level"].values
+    ax_f.plot(levels, wm["opt_COT_rel"].values, **OPTIMAL, label="no BMR")
+    ax_f.plot(levels, wm["opt_COT_bmr_rel"].values, **OPTIMAL_BMR, label="with BMR")
+    ax_f.plot([1.0], [1.0], **FASTEST)
+    u_min = float(wm["min_U_rel"])
+    ax_f.axvline(u_min, color=RED, ls="--", lw=1.0, label=r"$U_\mathrm{min}$")
+    ax_f.set_xlabel(LEVEL_LABEL)
+    ax_f.set_ylabel(r"COT$_\mathrm{opt}$/COT$_\mathrm{max}$")
+    ax_f.legend(loc="upper center")
+    info = {"lam0_max": _num(wm["fastest_lam0"]), "c0_max": _num(wm["fastest_c0"]),
+            "psi_at_fastest_deg": _num(wm["fastest_psi_mean"] * 180 / np.pi),
+            "lam0_min": _num(wm["min_lam0"]), "c0_min": _num(wm["min_c0"]), "U_min_over_U_max": _num(u_min),
+            "COT_opt_rel": {f"{lv:g}": _num(v) for lv, v in zip(levels, wm["opt_COT_rel"].values)}}
+    return FigureResult(fig, info, n_failed=n_failed)
+
+
+def fig5_5(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
+    """Fig 5.5: shape space at µ0 (left) and 10⁴ µ0 (right): speed, COT without and with BMR."""
+    vw = inputs["viscosity_waveform"]
+    x, y = vw.attrs.get("shape_x", "lam0"), vw.attrs.get("shape_y", "c0")
+    fig, axes = style.figure(3, 2, height=9.0)
+    n_failed, info = 0, {}
+    for column, mu in enumerate(vw["mu_map"].values):
+        sub = vw.sel(mu_rel=mu).sel(mu_map=mu)
+        failed = vw["failed"].sel(mu_rel=mu)
+        n_failed += _shape_panels([axes[column], axes[2 + column], axes[4 + column]], sub, x, y, options,
+                                  failed=failed, prefix="map_")
+        axes[column].set_title(rf"$\mu/\mu_0$ = {mu:g}", fontsize=8)
+        info[f"mu_rel={mu:g}"] = {"lam0_max": _num(sub["fastest_lam0"]), "c0_max": _num(sub["fastest_c0"]),
+                                  "c_max": _num(sub["fastest_c_mean"]), "lam0_min": _num(sub["min_lam0"]),
+                                  "c0_min": _num(sub["min_c0"])}
+    return FigureResult(fig, info, n_failed=n_failed)
+
+
+# ------------------------------------------------------------------------------------------------
+# Figs 5.3 and 5.7: optima against frequency or viscosity
+
+
+def _per_level(ax, coord, ds: xr.Dataset, name: str, dim: str, mask=None) -> None:
+    levels = ds["level"].values
+    for lv, colour in zip(levels, _level_colours(levels)):
+        values = ds[name].sel(level=lv).transpose(dim).values.astype(float)
+        if mask is not None:
+            values = np.where(mask, values, np.nan)
+        ax.plot(coord, values, "-o", color=colour, ms=2.5)
+
+
+def fig5_3(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
+    """Fig 5.3: fastest and optimal waveform against f/f_c, with the power limit A0 ≤ 12."""
+    fw = inputs["frequency_waveform"]
+    dim = fw.attrs.get("frequency_dim", "x")
+    f_rel = fw["f_rel"].values
+    capped, free = fw.sel(limit="capped"), fw.sel(limit="free")
+    fig, axes = style.figure(3, 2, height=9.0)
+    ax_a, ax_b, ax_c, ax_d, ax_e, ax_f = axes
+    limited = capped["power_limited"].values.astype(bool)
+    edge = float(fw.attrs.get("power_limited_from", math.nan))
+    for ax in (ax_a, ax_b, ax_c):
+        lo, hi = f_rel.min(), f_rel.max()
+        ax.axvspan(lo, edge if math.isfinite(edge) else hi, color=GREEN, alpha=0.12, lw=0)
+        if math.isfinite(edge):
+            ax.axvspan(edge, hi, color=RED, alpha=0.12, lw=0)
+    ax_a.plot(f_rel, capped["fastest_A0"].values, "--", color=BLUE, label=r"$A_{0,\mathrm{max}}$")
+    ax_a.plot(f_rel, capped["fastest_A_mean"].values, "-", color=BLUE, label=r"$A_\mathrm{max}$")
+    ax_a.plot(f_rel, free["fastest_A0"].values, ":", color="0.5", lw=1.0, label=r"$A_{0,\mathrm{max}}$ (no limit)")
+    ax_a.set_ylabel(r"$A$ / $L_0^{-1}$", color=BLUE)
+    twin = ax_a.twinx()
+    twin.plot(f_rel, capped["fastest_c0"].values, "--", color=RED, label=r"$c_{0,\mathrm{max}}$")
+    twin.plot(f_rel, capped["fastest_c_mean"].values, "-", color=RED, label=r"$c_\mathrm{max}$")
+    twin.set_ylabel(r"$c$", color=RED)
+    ax_a.legend(handles=ax_a.get_lines() + twin.get_lines(), fontsize=6, loc="lower left", ncol=2)
+    ax_b.plot(f_rel, capped["fastest_lam0"].values, "--", color="black", label=r"$\lambda_{0,\mathrm{max}}$")
+    ax_b.plot(f_rel, capped["fastest_lam_mean"].values, "-", color="black", label=r"$\lambda_\mathrm{max}$")
+    ax_b.set_ylabel(r"$\lambda$ / $L_0$")
+    ax_b.legend(loc="upper left")
+    ax_c.plot(f_rel, capped["U_max_rel"].values, "-", color=RED)
+    ax_c.set_yscale("log")
+    ax_c.set_ylabel(r"$U_\mathrm{max}/U_{\mathrm{max},c}$", color=RED)
+    ax_c.axvline(float(capped["f_max"]), color=RED, ls="--", lw=1.0)
+    twin_c = ax_c.twinx()
+    twin_c.plot(f_rel, capped["fastest_psi_deg"].values, "-", color=BLUE)
+    twin_c.set_ylabel(r"$\bar\psi_\mathrm{max}$ / deg", color=BLUE)
+    twin_c.set_ylim(0, 90)
+    limit = float(fw.attrs.get("optimal_f_limit", 4.0))
+    below = f_rel < limit
+    for ax, name, label in ((ax_d, "opt_A_mean", r"$A_\mathrm{opt}$ / $L_0^{-1}$"),
+                            (ax_e, "opt_lam_mean", r"$\lambda_\mathrm{opt}$ / $L_0$"),
+                            (ax_f, "opt_COT_rel", r"COT$_\mathrm{opt}$/COT$_\mathrm{max}$")):
+        _per_level(ax, f_rel, capped, name, dim, mask=below)
+        ax.set_ylabel(label)
+        ax.set_xlim(f_rel.min(), limit)
+    _level_colourbar(fig, ax_f, capped["level"].values)
+    for ax in (ax_a, ax_b, ax_c):
+        _log_x(ax, F_LABEL, (f_rel.min(), f_rel.max()))
+    for ax in (ax_d, ax_e, ax_f):
+        _log_x(ax, F_LABEL)
+    info = {"f_max": _num(capped["f_max"]), "power_limited_from": _num(edge), "x_c": _num(fw.attrs.get("x_c", 1.0)),
+            "psi_fastest_deg_mean_unlimited": _num(np.nanmean(capped["fastest_psi_deg"].values[~limited]))
+            if (~limited).any() else None}
+    return FigureResult(fig, info, n_failed=_failed(fw))
+
+
+def fig5_7(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
+    """Fig 5.7: fastest and optimal waveform against µ/µ0 (adapted frequency)."""
+    vw = inputs["viscosity_waveform"]
+    mu = vw["mu_rel"].values
+    fig, axes = style.figure(3, 2, height=9.0)
+    ax_a, ax_b, ax_c, ax_d, ax_e, ax_f = axes
+    ax_a.plot(mu, vw["fastest_A0"].values, "--", color=RED, label=r"$A_{\mathrm{max},0}$")
+    ax_a.plot(mu, vw["fastest_A_mean"].values, "-", color=RED, label=r"$A_\mathrm{max}$")
+    ax_a.set_ylabel(r"$A$ / $L_0^{-1}$", color=RED)
+    twin = ax_a.twinx()
+    twin.plot(mu, vw["fastest_c0"].values, "--", color=BLUE, label=r"$c_{\mathrm{max},0}$")
+    twin.plot(mu, vw["fastest_c_mean"].values, "-", color=BLUE, label=r"$c_\mathrm{max}$")
+    twin.set_ylabel(r"$c$", color=BLUE)
+    ax_a.legend(handles=ax_a.get_lines() + twin.get_lines(), fontsize=6, loc="upper left", ncol=2)
+    ax_b.plot(mu, vw["fastest_lam0"].values, "--", color="black", label=r"$\lambda_{\mathrm{max},0}$")
+    ax_b.plot(mu, vw["fastest_lam_mean"].values, "-", color="black", label=r"$\lambda_\mathrm{max}$")
+    ax_b.set_ylabel(r"$\lambda$ / $L_0$")
+    ax_b.legend()
+    ax_c.plot(mu, vw["U_max_rel"].values, "-o", color=RED, ms=3)
+    ax_c.set_ylabel(r"$U_\mathrm{max}/U_{0,\mathrm{max}}$", color=RED)
+    twin_c = ax_c.twinx()
+    twin_c.plot(mu, vw["fastest_psi_deg"].values, "-", color=BLUE)
+    twin_c.set_ylabel(r"$\bar\psi$ / deg", color=BLUE)
+    twin_c.set_ylim(*PSI_RANGE)
+    for ax, name, label in ((ax_d, "opt_A_mean", r"$A_\mathrm{opt}$ / $L_0^{-1}$"),
+                            (ax_e, "opt_lam_mean", r"$\lambda_\mathrm{opt}$ / $L_0$"),
+                            (ax_f, "opt_COT_rel", r"COT$_\mathrm{opt}$/COT$_\mathrm{max}$")):
+        _per_level(ax, mu, vw, name, "mu_rel")
+        ax.set_ylabel(label)
+    _level_colourbar(fig, ax_f, vw["level"].values, location="bottom")
+    for ax in axes:
+        _log_x(ax, MU_LABEL)
+    info = {"lam0_max": [_num(v) for v in vw["fastest_lam0"].values],
+            "A_max_spread": _num((np.nanmax(vw["fastest_A_mean"]) - np.nanmin(vw["fastest_A_mean"]))
+                                 / np.nanmean(vw["fastest_A_mean"])),
+            "U_max_rel_end": _num(vw["U_max_rel"].values[-1])}
+    return FigureResult(fig, info, n_failed=_failed(vw))
+
+
+def fig5_8(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
+    """Fig 5.8: internal share D_I/D of the optimal waveform of each speed level against µ/µ0."""
+    vw = inputs["viscosity_waveform"]
+    mu = vw["mu_rel"].values
+    fig, axes = style.figure(1, 1, width="single", height=2.8, panel_labels=False)
+    ax = axes[0]
+    _per_level(ax, mu, vw, "opt_D_I_share", "mu_rel")
+    ax.set_ylim(-0.02, 1.02)
+    ax.set_ylabel(r"$D_I/D$")
+    _log_x(ax, MU_LABEL)
+    _level_colourbar(fig, ax, vw["level"].values)
+    share = vw["opt_D_I_share"]
+    info = {"D_I_share_low_mu": {f"{lv:g}": _num(v) for lv, v in zip(vw["level"].values, share.isel(mu_rel=0).values)},
+            "D_I_share_high_mu": {f"{lv:g}": _num(v) for lv, v in zip(vw["level"].values, share.isel(mu_rel=-1).values)}}
+    return FigureResult(fig, info, n_failed=_failed(vw))
+
+
+# ------------------------------------------------------------------------------------------------
+# Fig 5.4
+
+
+def _path_markers(ax, fa: xr.Dataset) -> None:
+    for adapted, marker in ((False, "o"), (True, "^")):
+        sub = fa.sel(adapted=adapted)
+        maps.mark_points(ax, sub["path_a"].values, sub["path_b"].values, marker=marker, colour="black", size=4,
+                         mfc="white" if adapted else "black", mew=0.8)
+    start = fa.sel(adapted=False).isel(mu_rel=0)
+    maps.mark_points(ax, float(start["path_a"]), float(start["path_b"]), marker="o", colour="black", size=9,
+                     mfc="none", mew=1.5)
+
+
+def fig5_4(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
+    """Fig 5.4: fixed against adapted frequency across viscosity (paths over (a, b), speed, COT)."""
+    fa = inputs["frequency_adaptation"]
+    mu = fa["mu_rel"].values
+    fig, panels = _six_panels(stacked="E")
+    ax_a, ax_b, ax_c, ax_d, ax_f = (panels[k] for k in "ABCDF")
+    styles = {False: {"marker": "o", "color": "black", "ls": "", "ms": 4, "label": "fixed f"},
+              True: {"marker": "^", "color": BLUE, "ls": "", "ms": 4, "mfc": "white", "label": "adapted f"}}
+    for adapted, kw in styles.items():
+        sub = fa.sel(adapted=adapted)
+        ax_a.plot(mu, sub["f_rel"].values, **kw)
+        ax_c.plot(mu, sub["U_rel_path"].values, **kw)
+    ax_a.set_ylabel(r"$f/f_0$")
+    ax_a.set_ylim(0, 1.1)
+    ax_a.legend()
+    ax_c.set_ylabel(r"$U/U_0$")
+    ax_c.set_yscale("log")
+    n_failed = maps.filled_map(ax_b, fa["map_U_rel"], levels=np.linspace(0, 1, 11), cbar_label=r"$U/U_\mathrm{max}$",
+                               failed=fa["failed"]).n_failed
+    maps.filled_map(ax_d, fa["map_COT_rel"], log_values=True, cbar_label=r"$\log_{10}$ COT*/COT*$_\mathrm{min}$",
+                    failed=fa["failed"])
+    for ax in (ax_b, ax_d):
+        maps.draw_lines(ax, fa, ["U_upper", "U_lower"])
+        _path_markers(ax, fa)
+    top, bottom = panels["E"]
+    beta0 = float(fa.attrs["beta0"])
+    for ax, beta, title in ((top, 0.0, "no BMR"), (bottom, beta0, rf"BMR = {beta0:g} $W_0/T_0$")):
+        for adapted, kw in styles.items():
+            ax.plot(mu, fa["COT_path"].sel(adapted=adapted, beta=beta).values, **kw)
+        ax.set_yscale("log")
+        ax.set_ylabel(r"COT/COT$_0$")
+        ax.text(0.03, 0.9, title, transform=ax.transAxes, fontsize=7, va="top")
+    plt.setp(top.get_xticklabels(), visible=False)
+    for beta, ls in ((0.0, "-"), (beta0, "--")):
+        ax_f.plot(mu, fa["COT_ratio"].sel(beta=beta).values, ls, color="black", marker="o", ms=3,
+                  label="no BMR" if beta == 0 else rf"BMR = {beta0:g} $W_0/T_0$")
+    ax_f.set_ylabel(r"COT$_\mathrm{adapt}$/COT")
+    ax_f.set_yscale("log")
+    ax_f.legend()
+    for ax in (ax_a, ax_c, bottom, ax_f):
+        _log_x(ax, MU_LABEL)
+    top.set_xscale("log")
+    info = {"COT_rise_fixed": _num(fa["COT_path"].sel(adapted=False, beta=0.0).values[-1]),
+            "COT_rise_adapted": _num(fa["COT_path"].sel(adapted=True, beta=0.0).values[-1]),
+            "COT_ratio_end": _num(fa["COT_ratio"].sel(beta=0.0).values[-1])}
+    return FigureResult(fig, info, n_failed=n_failed + _failed(fa, "n_failed_path"))
+
+
+# ------------------------------------------------------------------------------------------------
+# Fig 5.6
+
+
+def fig5_6(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
+    """Fig 5.6: centrelines of the fastest and most efficient waveforms at µ0 and 10⁴ µ0 (4 reruns)."""
+    runs, points = inputs["S5_optima"], inputs["s5_optima_points"]
+    n_snap = int(options.get("n_snapshots", DEFAULT_SNAPSHOTS))
+    labels = [str(v) for v in points["label"].values]
+    order = ([i for i, lab in enumerate(labels) if lab.startswith("fastest")] +
+             [i for i, lab in enumerate(labels) if lab.startswith("most efficient")])
+    fig, axes = style.figure(2, 2, height=5.0)
+    t = runs["t"].values
+    T = float(np.nanmax(t))
+    times = T - 1.0 + np.arange(n_snap) / n_snap
+    colours = style.discrete_colours(n_snap)
+    status = np.asarray(runs["status"].values) if "status" in runs else np.zeros(len(labels), int)
+    n_failed, half_height, half_length = 0, 0.0, 0.0
+    for ax, i in zip(axes, order):
+        point = runs.isel(point=i)
+        ax.set_title(labels[i].replace("mu/mu0", r"$\mu/\mu_0$"), fontsize=8)
+        if int(status[i]) not in (0, 1):
+            n_failed += 1
+            style.annotate_dropped(ax, 1, "failed run", where="upper right")
+            continue
+        # one offset per run (its mean over the last period), so the progression in r3 stays visible
+        last = t >= T - 1.0 - 1e-9
+        centre2, centre3 = (float(np.nanmean(point[name].values[last])) for name in ("r2", "r3"))
+        for tk, colour in zip(times, colours):
+            k = int(np.argmin(np.abs(t - tk)))
+            r2, r3 = point["r2"].values[k] - centre2, point["r3"].values[k] - centre3
+            ax.plot(r3, r2, color=colour, label=f"t = {t[k] - (T - 1):.2f} T")
+            half_height = max(half_height, float(np.nanmax(np.abs(r2))))
+            half_length = max(half_length, float(np.nanmax(np.abs(r3))))
+        ax.set_xlabel(r"$r_3$ / $L_0$")
+        ax.set_ylabel(r"$r_2$ / $L_0$")
+    for ax in axes:  # the same ranges in every panel, to compare the amplitudes (caption)
+        ax.set_ylim(-1.1 * half_height, 1.1 * half_height)
+        ax.set_xlim(-1.05 * half_length, 1.05 * half_length)
+    handles, legend_labels = axes[0].get_legend_handles_labels()
+    if handles:
+        fig.legend(handles, legend_labels, loc="outside lower center", ncol=n_snap, fontsize=6.5)
+    info = {"points": [{"label": labels[i], "lam0": _num(points["lam0"].values[i]), "c0": _num(points["c0"].values[i]),
+                        "a": _num(points["a"].values[i]), "b": _num(points["b"].values[i])} for i in order]}
+    return FigureResult(fig, info, n_failed=n_failed)
+
+
+# ------------------------------------------------------------------------------------------------
+# beyond the thesis: Pareto fronts
+
+
+STRATEGY_STYLES = {"frequency": {"color": BLUE, "ls": "--"}, "waveform": {"color": RED, "ls": "-."},
+                   "joint": {"color": "black", "ls": "-"}}
+STRATEGY_LABELS = {"frequency": "frequency only", "waveform": "waveform only", "joint": "frequency + waveform"}
+
+
+def ext5_pareto(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
+    """Beyond the thesis: speed–COT Pareto fronts of three modulation strategies, with refined points."""
+    pa = inputs["pareto"]
+    sites = [str(s) for s in pa["site"].values]
+    cases = [str(c) for c in pa["case"].values]
+    panels = [(s, c) for s in sites for c in cases if np.isfinite(pa["front_COT"].sel(site=s, case=c)).any()]
+    ncols = 2
+    nrows = math.ceil(len(panels) / ncols)
+    fig, axes = style.figure(nrows, ncols, height=2.6 * nrows)
+    speed = pa["speed"].values
+    for ax, (site, case) in zip(axes, panels):
+        sub = pa.sel(site=site, case=case)
+        for strategy in pa["strategy"].values:
+            values = sub["front_COT"].sel(strategy=strategy).values
+            if np.isfinite(values).any():
+                ax.plot(speed, values, label=STRATEGY_LABELS.get(str(strategy), str(strategy)),
+                        **STRATEGY_STYLES.get(str(strategy), {}))
+        refined = sub["refined_COT"].values
+        grid = sub["grid_COT_simulated"].values
+        target = sub["target"].values
+        ax.plot(target, grid, "o", mfc="none", mec="0.4", ms=5, label="joint grid optimum, simulated")
+        ax.plot(target, refined, "*", color=YELLOW, ms=8, label="refined by simulation")
+        ax.set_yscale("log")
+        ax.set_xlabel(r"$U/U_\mathrm{top}$")
+        ax.set_ylabel(r"COT/COT$_\mathrm{ref}$")
+        ax.set_title(f"{sub['site_label'].values}, {case}", fontsize=8)
+    for ax in axes[len(panels):]:
+        ax.set_visible(False)
+    if panels:
+        axes[0].legend(fontsize=6, loc="upper left")
+    info = {"sites": sites, "cases": cases,
+            "gain_vs_frequency": {f"{s}/{c}": [_num(v) for v in pa["gain_frequency"].sel(site=s, case=c).values]
+                                  for s, c in panels},
+            "gain_vs_waveform": {f"{s}/{c}": [_num(v) for v in pa["gain_waveform"].sel(site=s, case=c).values]
+                                 for s, c in panels},
+            "targets": [_num(v) for v in pa["target"].values]}
+    return FigureResult(fig, info)

@@ -1,0 +1,195 @@
+"""Chapter 4 figures drawn from synthetic inputs built through the Chapter 4 analysis functions.
+
+The synthetic plane has every regime (I, IIa, IIb, III), a region without wavelength (a > 10^3) and
+one failed point; the example and regime-point sweeps carry travelling curvature waves whose
+amplitude, phase and wavelength are set per point.  Each test checks the panels, the headline
+numbers in ``info`` (against the inputs) and writes a PNG.
+"""
+
+import math
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from undulate.analysis import chapter4 as analysis
+from undulate.figures import chapter4
+
+A0 = 2 * math.pi
+FAILED = (2, 3)
+
+
+def synthetic_plane():
+    a = np.logspace(-2, 4, 13)
+    b = np.logspace(-3, 0, 7)
+    A, B = np.meshgrid(a, b, indexing="ij")
+    damping = 1 / ((1 + A / 30) * (1 + 3 * B))
+    U = 0.1 * damping
+    W = (1 + B) / np.sqrt(A)
+    share = B / (B + 1e-3 * A)
+    status = np.zeros(A.shape, dtype=np.int8)
+    status[FAILED] = 2
+    nan_if_failed = np.where(status == 0, 1.0, np.nan)
+    sweep = xr.Dataset({"U": (("a", "b"), U * nan_if_failed), "W": (("a", "b"), W * nan_if_failed),
+                        "D_I": (("a", "b"), -share * W * nan_if_failed),
+                        "D_F": (("a", "b"), -(1 - share) * W * nan_if_failed), "status": (("a", "b"), status)},
+                       coords={"a": a, "b": b}, attrs={"A0": A0, "lam0": 1.0, "c0": 1.0})
+    A_mean = A0 * np.sqrt(damping)
+    lam = np.where(A > 1e3, np.nan, 1 - 0.2 * A / (A + 100))
+    kin = xr.Dataset({"f": (("a", "b"), np.ones_like(A)), "A_mean": (("a", "b"), A_mean),
+                      "A_std": (("a", "b"), A_mean * 0.4 * A / (A + 30)),
+                      "phase_lag_mean": (("a", "b"), 1.5 * (1 - damping)),
+                      "phase_lag_std": (("a", "b"), 1e-4 + 0.5 * A / (A + 100)),
+                      "lam_mean": (("a", "b"), lam), "lam_std": (("a", "b"), 0.1 * lam * A / (A + 100)),
+                      "status": (("a", "b"), status)}, coords={"a": a, "b": b})
+    return sweep, kin
+
+
+def wave_run(t, s, amplitude, phase, lam, transverse):
+    """Fields of a steadily travelling wave (dims t, s)."""
+    arg = 2 * np.pi * (s[None, :] / lam - t[:, None])
+    kappa = amplitude * np.sin(arg - phase)
+    kappa0 = A0 * np.sin(2 * np.pi * (s[None, :] - t[:, None]))
+    r2 = transverse * np.sin(arg - phase)
+    r3 = s[None, :] - 0.05 * t[:, None]
+    return {"kappa": kappa, "kappa0": kappa0, "r2": r2, "r3": r3}
+
+
+def point_sweep(points, labels=None, t_end=5.0, dt=0.01, n_s=41):
+    t = np.round(np.arange(0, t_end + dt / 2, dt), 10)
+    s = np.linspace(0, 1, n_s)
+    fields = [wave_run(t, s, **p["wave"]) for p in points]
+    data = {name: (("point", "t", "s"), np.stack([f[name] for f in fields])) for name in fields[0]}
+    ds = xr.Dataset(data, coords={"t": t, "s": s, "a": ("point", [p["a"] for p in points]),
+                                  "b": ("point", [p["b"] for p in points])},
+                    attrs={"A0": A0, "lam0": 1.0})
+    ds["status"] = ("point", np.zeros(len(points), dtype=np.int8))
+    if labels is not None:
+        ds["label"] = ("point", np.array(labels, dtype=object))
+    return ds
+
+
+@pytest.fixture(scope="module")
+def inputs():
+    sweep, kin = synthetic_plane()
+    reg = analysis.regimes({"sweep": sweep, "kinematics": kin}, {})
+    examples = point_sweep([
+        {"a": 1.0, "b": 0.01, "wave": dict(amplitude=A0, phase=0.05, lam=1.0, transverse=0.1)},
+        {"a": 300.0, "b": 0.01, "wave": dict(amplitude=0.6 * A0, phase=0.65, lam=0.8, transverse=0.06)}])
+    points = analysis.regime_points({"regimes": reg}, {})
+    amplitudes = {"I": 0.12, "IIa": 0.09, "IIb": 0.05, "III": 0.005}
+    snapshots_in = point_sweep([{"a": float(a), "b": float(b), "wave": dict(
+        amplitude=A0 * amplitudes[lab] / 0.12, phase=0.1, lam=1.0, transverse=amplitudes[lab])}
+        for a, b, lab in zip(points["a"].values, points["b"].values, points["label"].values)],
+        labels=list(points["label"].values))
+    return {
+        "regimes": reg,
+        "energetics": analysis.energetics({"sweep": sweep}, {}),
+        "bmr_scan": analysis.bmr_scan({"sweep": sweep, "regimes": reg}, {"n_bmr": 3}),
+        "example_profiles": analysis.example_profiles({"examples": examples}, {}),
+        "regime_snapshots": analysis.regime_snapshots({"points": snapshots_in}, {}),
+    }
+
+
+def panel_letters(fig):
+    """The bold letters style.label_panels puts just outside the top-left corner of each panel."""
+    return sorted(t.get_text() for ax in fig.axes for t in ax.texts if t.get_fontweight() == "bold"
+                  and np.allclose(t.get_position(), (-0.02, 1.02)))
+
+
+def save(result, tmp_path, name):
+    """Write the PNG at a low resolution (the test checks that it renders, not how sharply)."""
+    import matplotlib.pyplot as plt
+
+    path = tmp_path / f"{name}.png"
+    result.fig.savefig(path, dpi=50)
+    plt.close(result.fig)
+    assert path.stat().st_size > 5_000
+    return path
+
+
+def test_fig4_2_phase_lag(inputs, tmp_path):
+    result = chapter4.fig4_2(inputs, {})
+    assert panel_letters(result.fig) == list("ABCDEF")
+    example = result.info["example"]
+    assert (example["a"], example["b"]) == (300.0, 0.01)
+    # κ = A sin(2π(s/λ − t) − ϑ) lags κ0 = A0 sin(2π(s − t)) by 2π s (1/λ − 1) − ϑ at s (λ = 0.8, ϑ = 0.65)
+    assert example["phase_lag_mid_rad"] == pytest.approx(2 * np.pi * 0.5 * (1 / 0.8 - 1) - 0.65, abs=0.01)
+    assert example["spectrum_peak_f_at_mid"] == pytest.approx(1.0)
+    assert result.n_failed == 1
+    save(result, tmp_path, "fig4_2")
+
+
+def test_fig4_3_amplitude(inputs, tmp_path):
+    result = chapter4.fig4_3(inputs, {})
+    assert panel_letters(result.fig) == list("ABCDEF")
+    assert result.info["cross"]["A_mean_over_A0"] == pytest.approx(1.0, abs=0.01)
+    assert result.info["star"]["A_mean_over_A0"] == pytest.approx(0.6, abs=0.01)
+    assert result.info["spread_normalisation"] == "mean"
+    save(result, tmp_path, "fig4_3")
+
+
+def test_fig4_4_wavelength(inputs, tmp_path):
+    result = chapter4.fig4_4(inputs, {})
+    assert panel_letters(result.fig) == list("ABCDEF")
+    assert result.info["cross"]["lam_mean"] == pytest.approx(1.0, abs=0.01)
+    assert result.info["star"]["lam_mean"] == pytest.approx(0.8, abs=0.01)
+    assert result.info["cross"]["s_cut"] == pytest.approx(0.7)
+    assert result.info["n_without_wavelength"] >= 2 * 7  # a = 10^3.5, 10^4 columns
+    save(result, tmp_path, "fig4_4")
+
+
+def test_fig4_4_needs_the_example_runs(inputs):
+    with pytest.raises(ValueError, match="no example run"):
+        chapter4.fig4_4(inputs, {"star": [1000.0, 0.1]})
+
+
+def test_fig4_5_and_4_6_regimes(inputs, tmp_path):
+    r5 = chapter4.fig4_5(inputs, {})
+    assert panel_letters(r5.fig) == list("ABCD")
+    assert set(r5.info["regime_counts"]) == {"I", "II", "III"}
+    assert sum(r5.info["regime_counts"].values()) == 13 * 7 - 1  # the failed point is not classified
+    r6 = chapter4.fig4_6(inputs, {})
+    assert panel_letters(r6.fig) == list("ABCDE")
+    assert {"Ia", "IIa", "IIb", "III"} <= set(r6.info["regime_counts"])
+    save(r5, tmp_path, "fig4_5")
+    save(r6, tmp_path, "fig4_6")
+
+
+def test_fig4_7_snapshots(inputs, tmp_path):
+    result = chapter4.fig4_7(inputs, {})
+    assert panel_letters(result.fig) == list("ABCDE")
+    widths = {k: v["half_width"] for k, v in result.info["points"].items()}
+    assert widths["I"] == pytest.approx(0.12, rel=0.02) and widths["III"] == pytest.approx(0.005, rel=0.05)
+    ylims = {tuple(np.round(ax.get_ylim(), 9)) for ax in result.fig.axes if ax.get_xlabel().startswith("$r_3")}
+    assert len({round(hi - lo, 9) for lo, hi in ylims}) == 1  # the same vertical range in B–E
+    save(result, tmp_path, "fig4_7")
+
+
+def test_fig4_8_energies(inputs, tmp_path):
+    result = chapter4.fig4_8(inputs, {})
+    assert panel_letters(result.fig) == list("ABCDEF")
+    en = inputs["energetics"]
+    assert result.info["W_span_decades"] == pytest.approx(en.attrs["W_span_decades"])
+    assert set(result.info["arrows"]) == {"B_decreasing_from", "xi_increasing_from"}
+    assert result.n_failed == 1
+    save(result, tmp_path, "fig4_8")
+
+
+def test_fig4_9_bmr(inputs, tmp_path):
+    result = chapter4.fig4_9(inputs, {})
+    assert panel_letters(result.fig) == list("ABCDE")
+    assert set(result.info["panels"]) == {"0.1", "10"}
+    assert result.info["b_line"] == pytest.approx(10 ** -2.5)
+    assert "absolute" in result.info["bmr_normalisation"]
+    save(result, tmp_path, "fig4_9")
+
+
+def test_video4_1_frames(inputs, tmp_path):
+    from matplotlib.animation import PillowWriter
+
+    result = chapter4.video4_1(inputs, {"fps": 2})
+    assert result.animation is not None and result.info["n_frames"] == 3
+    path = tmp_path / "video4_1.gif"
+    result.animation.save(str(path), writer=PillowWriter(fps=result.fps), dpi=40)
+    assert path.stat().st_size > 5_000

@@ -1,0 +1,262 @@
+"""Bad input, many times (issue 10, item 3): generated malformed sweep configurations and
+``python -m undulate simulate --set`` arguments are each rejected with a message naming the
+culprit key, never another exception, and none reaches the solver.  The number of generated
+cases is printed (``pytest -s``) and asserted.  The 6.1-million-point typo is refused by
+``snakemake -n`` in under 5 s."""
+
+from __future__ import annotations
+
+import copy
+import io
+import string
+import sys
+import time
+from contextlib import redirect_stderr, redirect_stdout
+from pathlib import Path
+from unittest import mock
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from undulate import cli
+from undulate.model.parameters import parameter_names
+from undulate.pipeline.sweeps import SweepError, SweepIndex, check_config
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "workflow"))
+from smk_helpers import SNAKEMAKE, smk, write_cfg  # noqa: E402
+
+N_CONFIG_CASES = 400
+N_CLI_CASES = 300
+PARAMS = frozenset(parameter_names())
+
+BASE = {
+    "numerics": {"N": 20, "dt": 0.01, "k": 2, "iterate": False, "T": 2.0, "dt_report": 0.02},
+    "sweeps": {"s": {
+        "fixed": {"lam0": 1.0, "c0": 0.8},
+        "axes": [{"name": "a", "logspace": {"start": -1, "stop": 1, "num": 3}},
+                 {"name": "b", "values": [0.01, 0.1]}],
+    }},
+}
+
+# --------------------------------------------------------------------------- generators
+
+identifiers = st.text(string.ascii_letters + "_", min_size=1, max_size=12)
+not_a_number = st.one_of(st.none(), st.booleans(), st.text(max_size=8), st.lists(st.integers(), max_size=2),
+                         st.dictionaries(identifiers, st.integers(), max_size=1),
+                         st.sampled_from([float("nan"), float("inf"), -float("inf")]))
+not_a_count = st.one_of(not_a_number, st.integers(max_value=0), st.floats(allow_nan=False).filter(lambda x: x != int(x) if abs(x) < 1e15 else True))
+non_positive = st.one_of(st.integers(max_value=0), st.floats(max_value=0.0, allow_nan=False, allow_infinity=False))
+
+
+def _spec(cfg):
+    return cfg["sweeps"]["s"]
+
+
+def _axis(cfg, i=0):
+    return _spec(cfg)["axes"][i]
+
+
+@st.composite
+def malformed_configs(draw):
+    """(config, needle): one defect of one kind, and the key the error message must name."""
+    cfg = copy.deepcopy(BASE)
+    kind = draw(st.sampled_from([
+        "sweep_key", "axis_key", "num", "start_stop", "inverted", "values", "value_range", "fixed_name",
+        "fixed_value", "numerics", "chunk_size", "preset", "derived", "fields", "layout", "too_big",
+        "axis_name", "axes_type", "sweep_type", "step", "paired", "max_points", "kinematics", "s_report",
+    ]))
+    if kind == "sweep_key":
+        key = draw(identifiers.filter(lambda k: k not in {"preset", "fixed", "axes", "grids", "derived", "fields",
+                                                          "fields_window", "s_report", "chunk_size", "n_chunks",
+                                                          "dims", "attrs", "long_name", "description", "resources",
+                                                          "layout", "fields_dt", "kinematics", "aggregate_fields",
+                                                          "max_points"}))
+        _spec(cfg)[key] = draw(st.integers())
+        return cfg, key
+    if kind == "axis_key":
+        key = draw(identifiers.filter(lambda k: k not in {"values", "linspace", "logspace", "step", "name", "param",
+                                                          "paired", "units", "long_name"}))
+        _axis(cfg)[key] = 1
+        return cfg, key
+    if kind == "num":
+        _axis(cfg)["logspace"]["num"] = draw(not_a_count)
+        return cfg, "num"
+    if kind == "start_stop":
+        field = draw(st.sampled_from(["start", "stop"]))
+        _axis(cfg)["logspace"][field] = draw(not_a_number)
+        return cfg, field
+    if kind == "inverted":
+        start = draw(st.floats(-3, 3))
+        _axis(cfg)["logspace"].update(start=start, stop=start - draw(st.floats(0.01, 3)))
+        return cfg, "logspace"
+    if kind == "values":
+        _axis(cfg, 1)["values"] = draw(st.one_of(st.just([]), st.just([0.1, 0.1]), not_a_number.filter(
+            lambda v: not isinstance(v, list) or not v)))
+        return cfg, "values"
+    if kind == "value_range":  # b must be >= 0: caught when the point is made
+        _axis(cfg, 1)["values"] = [0.01, draw(st.floats(max_value=-1e-9, allow_nan=False, allow_infinity=False))]
+        return cfg, "'sweeps.s.b'"
+    if kind == "fixed_name":
+        name = draw(identifiers.filter(lambda k: k not in PARAMS))
+        _spec(cfg)["fixed"][name] = 1.0
+        return cfg, name
+    if kind == "fixed_value":
+        name = draw(st.sampled_from(["lam0", "N", "T", "dt"]))
+        _spec(cfg)["fixed"][name] = draw(st.one_of(non_positive, not_a_number))
+        return cfg, f"sweeps.s.{name}" if name != "N" else "sweeps.s.fixed.N"
+    if kind == "numerics":
+        name = draw(st.sampled_from(["N", "k", "dt", "T"]))
+        cfg["numerics"][name] = draw(st.one_of(st.integers(max_value=0), not_a_number))
+        return cfg, name
+    if kind == "chunk_size":
+        where = draw(st.sampled_from(["top", "sweep"]))
+        (cfg if where == "top" else _spec(cfg))["chunk_size"] = draw(st.one_of(st.integers(max_value=0), not_a_number))
+        return cfg, "chunk_size"
+    if kind == "preset":
+        _spec(cfg)["preset"] = draw(identifiers.filter(lambda p: p not in {"showcase", "c_elegans"}))
+        return cfg, "preset"
+    if kind == "derived":
+        _spec(cfg)["derived"] = [{"rule": draw(identifiers.filter(lambda r: r not in {
+            "frequency_diagonal", "frequency_adaptation", "fang_yen_gait", "table_lookup"}))}]
+        return cfg, "derived"
+    if kind == "fields":
+        # not 0: `fields: 0` equals False, which means "none" (a YAML spelling of no)
+        _spec(cfg)["fields"] = draw(st.one_of(st.integers().filter(bool), st.text(max_size=5).filter(lambda t: t not in ("none", "all")),
+                                              st.lists(st.integers(), min_size=1, max_size=2)))
+        return cfg, "fields"
+    if kind == "layout":
+        _spec(cfg)["layout"] = draw(st.text(max_size=6).filter(lambda t: t not in ("grid", "points")))
+        return cfg, "layout"
+    if kind == "too_big":  # the typo of issue 10: a huge num on one axis
+        _axis(cfg)["logspace"]["num"] = draw(st.integers(25_001, 10**9))
+        return cfg, "max_points"
+    if kind == "axis_name":
+        _axis(cfg)["name"] = draw(st.one_of(st.none(), st.just(""), st.integers()))
+        return cfg, "name"
+    if kind == "axes_type":
+        # truthy only: a falsy non-list (0, "", {}) is read as "no axes" (test_falsy_axes_are_rejected)
+        _spec(cfg)["axes"] = draw(st.one_of(st.integers().filter(bool), st.text(min_size=1, max_size=4),
+                                            st.dictionaries(identifiers, st.integers(), min_size=1, max_size=1)))
+        return cfg, "axes"
+    if kind == "sweep_type":
+        cfg["sweeps"]["s"] = draw(st.one_of(st.integers(), st.text(max_size=4), st.lists(st.integers(), max_size=2)))
+        return cfg, "sweeps.s"
+    if kind == "step":
+        _axis(cfg, 1).pop("values")
+        _axis(cfg, 1)["step"] = {"start": 0.1, "stop": 0.5, "step": draw(st.one_of(non_positive, not_a_number))}
+        return cfg, "step"
+    if kind == "paired":
+        _axis(cfg, 1)["paired"] = {draw(identifiers.filter(lambda k: k not in PARAMS)): 2.0}
+        return cfg, "paired"
+    if kind == "max_points":
+        cfg["max_points"] = draw(st.one_of(st.integers(max_value=0), not_a_number))
+        return cfg, "max_points"
+    if kind == "kinematics":
+        _spec(cfg)["kinematics"] = draw(st.one_of(st.integers(min_value=2), st.text(min_size=1, max_size=4)))
+        return cfg, "kinematics"
+    _spec(cfg)["s_report"] = draw(st.one_of(st.integers(max_value=1), st.floats(allow_nan=False), st.text(max_size=3)))
+    return cfg, "s_report"
+
+
+def _bad_value(name):
+    """A command-line value that ``name`` must refuse."""
+    if name in ("N", "k"):
+        return st.one_of(st.sampled_from(["2.5", "x", "nan", "", "1e400"]), st.integers(max_value=0).map(str))
+    return st.one_of(st.sampled_from(["nan", "inf", "-inf", "abc", "", "1,5", "0x"]),
+                     non_positive.map(repr), st.text(string.ascii_letters, min_size=1, max_size=5))
+
+
+@st.composite
+def malformed_cli_args(draw):
+    """(argv, needle): `simulate` with one unknown key or one out-of-range value among valid ones."""
+    valid = draw(st.lists(st.sampled_from(["N=33", "b=0.1", "lam0=1.5", "ramp=true"]), unique=True, max_size=3))
+    if draw(st.booleans()):
+        key = draw(identifiers.filter(lambda k: k not in PARAMS))
+        bad = f"{key}={draw(st.text(string.digits + '.', max_size=4))}"
+    else:
+        key = draw(st.sampled_from(["a", "dt", "T", "lam0", "N", "k", "g", "Kc"]))
+        bad = f"{key}={draw(_bad_value(key))}"
+        valid = [v for v in valid if not v.startswith(f"{key}=")]
+    args = [*valid, bad]
+    order = draw(st.permutations(args))
+    argv = ["simulate"] + [part for a in order for part in ("--set", a)]
+    return argv, key
+
+
+# --------------------------------------------------------------------------- tests
+
+_counts = {"config": 0, "cli": 0}
+
+
+@settings(max_examples=N_CONFIG_CASES, deadline=None, database=None, suppress_health_check=[HealthCheck.too_slow])
+@given(malformed_configs())
+def test_malformed_sweep_configs_are_rejected_naming_the_key(case):
+    cfg, needle = case
+    _counts["config"] += 1
+    with pytest.raises(SweepError) as info:  # any other exception type fails the test
+        check_config(cfg)
+        SweepIndex(cfg)["s"]  # expansion (what a workflow job does): values checked point by point
+    assert needle in str(info.value), f"{info.value} does not name {needle!r}"
+    assert str(info.value).startswith("config key '")
+
+
+def test_config_cases_ran():
+    print(f"\n{_counts['config']} generated malformed sweep configs, all rejected naming the key")
+    assert _counts["config"] >= N_CONFIG_CASES // 2 or _counts["config"] == 0  # 0 when run alone with -k
+
+
+@pytest.mark.xfail(strict=True, reason="sweeps.py reads a falsy non-list `axes` (0, '', {}) as 'no axes' "
+                                       "(spec.get('axes') or []) and silently makes a one-point sweep")
+@pytest.mark.parametrize("axes", [0, "", {}])
+def test_falsy_axes_are_rejected(axes):
+    cfg = copy.deepcopy(BASE)
+    _spec(cfg)["axes"] = axes
+    with pytest.raises(SweepError, match="axes"):
+        check_config(cfg)
+
+
+@settings(max_examples=N_CLI_CASES, deadline=None, database=None)
+@given(malformed_cli_args())
+def test_malformed_cli_arguments_are_rejected_naming_the_key(case):
+    argv, key = case
+    _counts["cli"] += 1
+    out, err = io.StringIO(), io.StringIO()
+    with mock.patch("undulate.model.solver.simulate_batch", side_effect=AssertionError("a job started")) as solver, \
+            redirect_stdout(out), redirect_stderr(err):
+        status = cli.main(argv)
+    assert status == cli.EXIT_BAD_INPUT and not solver.called
+    message = err.getvalue().strip()
+    assert len(message.splitlines()) == 1 and f"'{key}'" in message and "Traceback" not in message
+    assert out.getvalue() == ""
+
+
+def test_cli_cases_ran():
+    print(f"\n{_counts['cli']} generated malformed `simulate --set` argument lists, all rejected naming the key")
+    assert _counts["cli"] >= N_CLI_CASES // 2 or _counts["cli"] == 0
+
+
+def test_size_typo_is_refused_before_expansion():
+    """61 a values x num: 100000 on b: refused from the axis lengths alone, in milliseconds."""
+    cfg = copy.deepcopy(BASE)
+    _spec(cfg)["axes"] = [{"name": "a", "step": {"start": -2, "stop": 4, "step": 0.1}, "param": None,
+                           "paired": {"a": 1.0}},
+                          {"name": "b", "logspace": {"start": -3, "stop": 0, "num": 100000}}]
+    tic = time.perf_counter()
+    with pytest.raises(SweepError, match=r"6,100,000 points \(a \(61\) x b \(100000\)\) exceed max_points = 50,000"):
+        check_config(cfg)
+    assert time.perf_counter() - tic < 0.5
+
+
+@pytest.mark.skipif(SNAKEMAKE is None, reason="snakemake is not installed")
+def test_size_typo_is_refused_by_a_dry_run_in_under_5_s(tmp_path):
+    typo = {"sweeps": {"typo": {"axes": [{"name": "a", "linspace": {"start": 0.01, "stop": 100.0, "num": 61}},
+                                         {"name": "b", "logspace": {"start": -3, "stop": 0, "num": 100000}}]}}}
+    tic = time.perf_counter()
+    cp = smk(tmp_path / "wd", "all_figures", "-n", "--configfile", write_cfg(tmp_path, typo),
+             "--config", f"results_dir={tmp_path / 'results'}", timeout=60)
+    elapsed = time.perf_counter() - tic
+    out = cp.stdout + cp.stderr
+    assert cp.returncode != 0 and "sweeps.typo" in out and "6,100,000 points" in out and "Traceback" not in out
+    assert elapsed < 5.0, f"the typo took {elapsed:.1f} s to refuse"
+    assert not (tmp_path / "results").exists()
