@@ -193,3 +193,16 @@ def test_video4_1_frames(inputs, tmp_path):
     path = tmp_path / "video4_1.gif"
     result.animation.save(str(path), writer=PillowWriter(fps=result.fps), dpi=40)
     assert path.stat().st_size > 5_000
+
+
+def test_headline_rows_measure_the_synthetic_plane(inputs):
+    table = analysis.headline_ch4(inputs, {"grid_note": "synthetic"})
+    rows = {str(q): i for i, q in enumerate(table["quantity"].values)}
+    passed, reproduced, notes = table["passed"].values, table["reproduced"].values, table["note"].values
+    assert passed[rows["max |f − 1| over the (a, b) grid"]]  # f = 1 exactly
+    i = rows["fraction of a > 10^3 points without λ̄"]
+    assert reproduced[i] == 1.0 and passed[i]  # the synthetic λ is NaN exactly for a > 10^3
+    i = rows["decades spanned by W"]
+    assert reproduced[i] == pytest.approx(inputs["energetics"].attrs["W_span_decades"])
+    assert all("synthetic" in str(n) for n, ok in zip(notes, passed) if not ok)
+    assert not any(str(q).startswith("temporal") for q in rows)  # no Chapter 3 inputs, no Chapter 3 rows

@@ -54,7 +54,7 @@ HEADLINE_ROWS = [
      "tolerance": "±5 %", "passed": "True", "note": ""},
     {"figure": "4.10", "quantity": "W span", "thesis": "~7 decades", "thesis_value": "nan", "reproduced": "5.2",
      "tolerance": "in [6, 8]", "passed": "False", "note": HOSTILE_NOTE},
-    {"figure": "4.10", "quantity": "b*", "thesis": "10^-2", "thesis_value": "0.01", "reproduced": "0.0101",
+    {"figure": "4.10C", "quantity": "b*", "thesis": "10^-2", "thesis_value": "0.01", "reproduced": "0.0101",
      "tolerance": "±10 %", "passed": "True", "note": ""},
 ]
 
@@ -201,6 +201,7 @@ def test_captions_provenance_counts_and_headline_are_shown(page):
     assert PROVENANCE["git_commit"] in text and "numerics version" in text
     assert "2 pass" in text and "1 fail" in text and "of 3 rows" in text
     assert parsed.headline_rows == ["pass", "fail", "pass"]
+    assert parsed.links.count("#fig4_10") == 3  # the table of contents, a row for 4.10 and one for its panel 4.10C
     assert "points shown as missing" in text and "failed points in the inputs" in text
     assert "Extensions beyond the thesis" in text
     assert parsed.headings == ["Headline numbers", "Chapter 4", "Appendix A", "Extensions beyond the thesis",
@@ -220,7 +221,8 @@ def test_a_missing_registered_figure_fails_naming_it(results):
 
 
 def test_a_sidecar_of_another_figure_is_rejected(results):
-    shutil.copy(figure_files(FAKE_BY_ID["fig4_10"], results)["json"], figure_files(FAKE_BY_ID["fig4_2"], results)["json"])
+    other_sidecar = figure_files(FAKE_BY_ID["fig4_10"], results)["json"]
+    shutil.copy(other_sidecar, figure_files(FAKE_BY_ID["fig4_2"], results)["json"])
     with pytest.raises(ReportError, match=r"fig4_2: sidecar \S+fig4_2.json belongs to 'fig4_10'"):
         build_report(FAKE_FIGURES, results, results / "report" / "index.html")
 

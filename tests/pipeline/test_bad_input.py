@@ -9,6 +9,7 @@ from __future__ import annotations
 import copy
 import io
 import string
+import subprocess
 import sys
 import time
 from contextlib import redirect_stderr, redirect_stdout
@@ -128,8 +129,8 @@ def malformed_configs(draw):
     if kind == "layout":
         _spec(cfg)["layout"] = draw(st.text(max_size=6).filter(lambda t: t not in ("grid", "points")))
         return cfg, "layout"
-    if kind == "too_big":  # the typo of issue 10: a huge num on one axis
-        _axis(cfg)["logspace"]["num"] = draw(st.integers(25_001, 10**9))
+    if kind == "too_big":  # the typo of issue 10: a huge num on one axis (see test_huge_num_is_refused_at_once)
+        _axis(cfg)["logspace"]["num"] = draw(st.integers(25_001, 200_000))
         return cfg, "max_points"
     if kind == "axis_name":
         _axis(cfg)["name"] = draw(st.one_of(st.none(), st.just(""), st.integers()))
@@ -246,6 +247,19 @@ def test_size_typo_is_refused_before_expansion():
     with pytest.raises(SweepError, match=r"6,100,000 points \(a \(61\) x b \(100000\)\) exceed max_points = 50,000"):
         check_config(cfg)
     assert time.perf_counter() - tic < 0.5
+
+
+@pytest.mark.xfail(strict=True, reason="sweeps._check_size counts points after _range_values has built every "
+                                       "axis value list: num = 10^7 takes ~30 s, 10^9 exhausts memory")
+def test_huge_num_is_refused_at_once():
+    code = ("from undulate.pipeline.sweeps import check_config, SweepError\n"
+            "cfg = {'sweeps': {'s': {'axes': [{'name': 'a', 'logspace': {'start': -1, 'stop': 1, 'num': 10**9}}]}}}\n"
+            "try:\n    check_config(cfg)\nexcept SweepError as exc:\n    print(exc)\n")
+    try:
+        cp = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=3)
+    except subprocess.TimeoutExpired:
+        pytest.fail("a 10^9-point axis was not refused within 3 s")
+    assert "max_points" in cp.stdout
 
 
 @pytest.mark.skipif(SNAKEMAKE is None, reason="snakemake is not installed")

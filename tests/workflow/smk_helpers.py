@@ -29,7 +29,15 @@ def smk_env(extra: dict | None = None, pythonpath: tuple = ()) -> dict:
 
 
 def smk_command(workdir: Path, *args: str) -> list[str]:
-    """``snakemake -s <repo>/Snakefile -d <workdir> ARGS`` (targets before ``--config``)."""
+    """``snakemake -s <repo>/Snakefile -d <workdir> ARGS`` (targets before ``--config``).
+
+    The registry's ``data/`` inputs are paths relative to the working directory, so ``workdir``
+    gets a link to the repository's ``data/``.
+    """
+    workdir = Path(workdir)
+    workdir.mkdir(parents=True, exist_ok=True)
+    if not (workdir / "data").exists():
+        (workdir / "data").symlink_to(REPO / "data")
     return [SNAKEMAKE, "-s", str(REPO / "Snakefile"), "-d", str(workdir), *args]
 
 

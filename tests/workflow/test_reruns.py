@@ -63,8 +63,9 @@ def test_editing_a_plotting_function_reruns_only_that_figure(finished_copy):
     module, _, name = figure("fig3_4").draw.partition(":")
     path = finished_copy / "src" / Path(*module.split(".")).with_suffix(".py")
     _edit(path, f"def {name}(", f"def _unused_helper():\n    return 0\n\n\ndef {name}(")  # no effect on others
-    _edit(path, f"def {name}(datasets, config: dict) -> FigureResult:\n",
-          f"def {name}(datasets, config: dict) -> FigureResult:\n    _edited = True  # noqa: F841\n")
+    text = path.read_text()
+    header = re.search(rf"def {name}\(.*?\).*?:\n", text, re.S).group(0)
+    _edit(path, header, header + "    _edited = True  # noqa: F841\n")
     assert _planned(finished_copy) == {"fig3_4": 1}
     _run(finished_copy)
 

@@ -1,116 +1,68 @@
 """The Snakemake workflow: config errors stop the run before any job, the full DAG builds in
-seconds, and (with a fake solver) caching, extension and single-point targets behave."""
+seconds with one rule per registry entry, and (with the fake solver chosen by the config key
+``simulator``) caching, extension, single-point targets and the cache check behave.  Every run
+uses its own working directory (tests/workflow/smk_helpers.py)."""
 
-import os
-import shutil
-import subprocess
-import sys
+import json
 import time
 from pathlib import Path
 
 import pytest
+import xarray as xr
 import yaml
 
-REPO = Path(__file__).resolve().parents[2]
-TESTS = REPO / "tests"
+from smk_helpers import REPO, SNAKEMAKE, sim_lines, smk, write_cfg
+from undulate.pipeline import catalogue
 
-
-def _snakemake_exe():
-    exe = shutil.which("snakemake") or str(Path(sys.executable).with_name("snakemake"))
-    return exe if Path(exe).exists() else None
-
-
-SNAKEMAKE = _snakemake_exe()
 pytestmark = pytest.mark.skipif(SNAKEMAKE is None, reason="snakemake is not installed")
-
-
-def smk(*args, env=None, timeout=300):
-    full_env = {**os.environ, "PYTHONPATH": f"{TESTS}{os.pathsep}{os.environ.get('PYTHONPATH', '')}", **(env or {})}
-    return subprocess.run([SNAKEMAKE, *args], cwd=REPO, capture_output=True, text=True, env=full_env, timeout=timeout)
-
-
-def write_cfg(tmp_path, data, name="extra.yaml"):
-    path = tmp_path / name
-    path.write_text(yaml.safe_dump(data))
-    return str(path)
+FAKE = {"simulator": "fake_solver:simulate_batch"}
 
 
 @pytest.mark.parametrize("extra, needle", [
     ({"bogus_key": 1}, "bogus_key"),
-    ({"chunk_size": "ten"}, "chunk_size"),
     ({"numerics": {"N": 0}}, "N"),
-    ({"sweeps": {"bad": {"axes": [{"name": "a", "linspace": {"start": 2.0, "stop": 1.0, "num": 3}}]}}}, "sweeps.bad"),
     ({"sweeps": {"bad": {"axes": [{"name": "a", "valeus": [1.0]}]}}}, "valeus"),
 ])
 def test_config_errors_stop_before_any_job(tmp_path, extra, needle):
+    """A few representative cases end to end; tests/pipeline/test_bad_input.py generates hundreds in-process."""
     results = tmp_path / "results"
-    cp = smk("all_figures", "--cores", "1", "--configfile", write_cfg(tmp_path, extra),
+    cp = smk(tmp_path / "wd", "all_figures", "--cores", "1", "--configfile", write_cfg(tmp_path, extra),
              "--config", f"results_dir={results}")
     assert cp.returncode != 0
-    assert needle in cp.stdout + cp.stderr
+    assert needle in cp.stdout + cp.stderr and "Traceback" not in cp.stdout + cp.stderr
     assert not results.exists()  # nothing ran
 
 
-def test_full_config_dry_run_builds_in_seconds(tmp_path):
-    tic = time.perf_counter()
-    cp = smk("all_figures", "all_sweeps", "-n", "--quiet", "rules", "--config", f"results_dir={tmp_path / 'r'}")
-    elapsed = time.perf_counter() - tic
-    assert cp.returncode == 0, cp.stderr
-    assert "simulate_chunk" in cp.stdout and "fig3_10" in cp.stdout and "video3_1" in cp.stdout
-    assert elapsed < 30, f"DAG of the full config took {elapsed:.1f} s"
+def _jobs_per_rule(stdout):
+    """{rule: count} from the job-stats table of `snakemake -n --quiet rules`."""
+    counts = {}
+    for line in stdout.splitlines():
+        parts = line.split()
+        if len(parts) == 2 and parts[1].isdigit():
+            counts[parts[0]] = int(parts[1])
+    return counts
 
 
-THESIS_SCALE = {
-    "chunk_size": 20,  # many small jobs: the hard case for DAG building
-    "sweeps": {
-        "S2": {"fixed": {"lam0": 1.0, "c0": 1.0},
-               "axes": [{"name": "a", "step": {"start": -2, "stop": 4, "step": 0.1}, "param": None},
-                        {"name": "b", "step": {"start": -3, "stop": 0, "step": 0.1}, "param": None}],
-               "derived": [{"rule": "tests_log10_ab"}]},
-        "S4": {"axes": [{"name": "x", "logspace": {"start": 0, "stop": 2.5, "num": 30}},
-                        {"name": "A0", "step": {"start": 1, "stop": 15, "step": 1}},
-                        {"name": "lam0", "linspace": {"start": 0.5, "stop": 2.0, "num": 16}}],
-               "derived": [{"rule": "frequency_diagonal", "args": {"a_c": 1.0, "b_c": 0.0032}}]},
-        "S9": {"preset": "c_elegans",
-               "axes": [{"name": "mu", "logspace": {"start": -3, "stop": 1, "num": 21}},
-                        {"name": "lam0", "linspace": {"start": 0.5, "stop": 2.0, "num": 16}},
-                        {"name": "c0", "linspace": {"start": 0.4, "stop": 2.0, "num": 17}}]},
-        "S8": {"preset": "c_elegans",
-               "axes": [{"name": "E", "logspace": {"start": 4, "stop": 6, "num": 11}},
-                        {"name": "xi", "logspace": {"start": -3, "stop": -1, "num": 11}},
-                        {"name": "mu", "logspace": {"start": -3, "stop": 1, "num": 21}}]},
-        "S5": {"preset": "c_elegans",
-               "axes": [{"name": "mu_rel", "logspace": {"start": 0, "stop": 4, "num": 20}, "paired": {"mu": 1e-3}},
-                        {"name": "c0", "step": {"start": 0.5, "stop": 1.6, "step": 0.1}},
-                        {"name": "lam0", "linspace": {"start": 0.5, "stop": 2.0, "num": 16}}]},
-        "S6": {"axes": [{"name": "a", "logspace": {"start": -2, "stop": 3, "num": 51}},
-                        {"name": "b", "logspace": {"start": -3, "stop": 0, "num": 31}}]},
-    }
-}
-
-
+@pytest.mark.slow
 def test_thesis_scale_dag_builds_in_seconds(tmp_path):
-    """~24,000 points (the size of every sweep of FIGURES.md §3) must not make the DAG slow."""
-    plugin = tmp_path / "tests_rules.py"
-    plugin.write_text("from undulate.pipeline.sweeps import register_derived\n"
-                      "@register_derived('tests_log10_ab')\n"
-                      "def f(point):\n    return {'a': 10.0 ** point['a'], 'b': 10.0 ** point['b']}\n")
-    cfg = write_cfg(tmp_path, THESIS_SCALE)
-    # the derived rule is given as module:function so job processes can import it
-    data = yaml.safe_load(Path(cfg).read_text())
-    data["sweeps"]["S2"]["derived"] = [{"rule": "tests_rules:f"}]
-    Path(cfg).write_text(yaml.safe_dump(data))
+    """The full config (~24,000 points) with 20-point chunks (many small jobs, the hard case):
+    every registered figure and analysis is a rule of its own, and the DAG still builds fast."""
+    cfg = write_cfg(tmp_path, {"chunk_size": 20})
     tic = time.perf_counter()
-    cp = smk("all_sweeps", "-n", "--quiet", "rules", "--configfile", cfg, "--config", f"results_dir={tmp_path / 'r'}",
-             env={"PYTHONPATH": f"{tmp_path}{os.pathsep}{TESTS}"})
+    cp = smk(tmp_path / "wd", "all_figures", "all_sweeps", "-n", "--quiet", "rules", "--configfile",
+             str(REPO / "config" / "config.yaml"), cfg, "--config", f"results_dir={tmp_path / 'r'}")
     elapsed = time.perf_counter() - tic
     assert cp.returncode == 0, cp.stderr[-3000:]
-    n_jobs = int([line for line in cp.stdout.splitlines() if line.startswith("simulate_chunk")][0].split()[1])
-    assert 500 < n_jobs < 3000
+    rules = _jobs_per_rule(cp.stdout)
+    assert {fig.id for fig in catalogue.FIGURES} <= set(rules)
+    assert {f"analysis_{a.id}" for a in catalogue.ANALYSES} <= set(rules)
+    assert {f"dependent_{d.id}" for d in catalogue.DEPENDENT_SWEEPS} <= set(rules)
+    assert 500 < rules["simulate_chunk"] < 3000
     assert elapsed < 60, f"thesis-scale DAG took {elapsed:.1f} s"
 
 
 TINY = {
+    **FAKE,
     "sweeps": {"tiny": {
         "fixed": {"N": 10, "dt": 0.01, "T": 2.0, "dt_report": 0.02},
         "chunk_size": 2,
@@ -122,45 +74,67 @@ TINY = {
 def test_pipeline_with_fake_solver_caches_extends_and_recomputes(tmp_path):
     results = tmp_path / "results"
     log = tmp_path / "sims.log"
-    env = {"UNDULATE_SIMULATE_BATCH": "fake_solver:simulate_batch", "FAKE_SOLVER_LOG": str(log)}
+    env = {"FAKE_SOLVER_LOG": str(log)}
+    wd = tmp_path / "wd"
     target = str(results / "sweeps" / "tiny.nc")
     cfg = write_cfg(tmp_path, TINY)
     args = ("--cores", "2", "--configfile", cfg, "--config", f"results_dir={results}")
 
-    cp = smk(target, *args, env=env)
+    cp = smk(wd, target, *args, env=env)
     assert cp.returncode == 0, cp.stderr[-3000:]
-    assert len(log.read_text().splitlines()) == 6
-    import xarray as xr
+    assert len(sim_lines(log)) == 6
 
     with xr.open_dataset(target) as ds:
         assert ds.attrs["n_failed"] == 3 and ds.U.shape == (3, 2)
 
     # second invocation: nothing to do
-    cp = smk(target, *args, env=env)
+    cp = smk(wd, target, *args, env=env)
     assert cp.returncode == 0 and "Nothing to be done" in cp.stdout + cp.stderr
 
     # one more axis value: only the two new points are simulated
     bigger = yaml.safe_load(yaml.safe_dump(TINY))
     bigger["sweeps"]["tiny"]["axes"][0]["values"].append(4.0)
     cfg2 = write_cfg(tmp_path, bigger, "bigger.yaml")
-    cp = smk(target, "--cores", "2", "--configfile", cfg2, "--config", f"results_dir={results}", env=env)
+    cp = smk(wd, target, "--cores", "2", "--configfile", cfg2, "--config", f"results_dir={results}", env=env)
     assert cp.returncode == 0, cp.stderr[-3000:]
-    lines = log.read_text().splitlines()
+    lines = sim_lines(log)
     assert len(lines) == 8 and all(line.split()[4] == "4.0" for line in lines[6:])
 
     # a single point recomputed on its own
     with xr.open_dataset(target) as ds:
         pid = str(ds.point_id.values[0, 0])
-    cp = smk(str(results / "points" / f"{pid}.nc"), "--force", "--cores", "1", "--configfile", cfg2,
+    cp = smk(wd, str(results / "points" / f"{pid}.nc"), "--force", "--cores", "1", "--configfile", cfg2,
              "--config", f"results_dir={results}", env=env)
     assert cp.returncode == 0, cp.stderr[-3000:]
-    assert len(log.read_text().splitlines()) == 9
+    assert len(sim_lines(log)) == 9
     # ... which drops the stale aggregate; the next run rebuilds it, simulating nothing
     assert not Path(target).exists()
-    cp = smk(target, "--cores", "1", "--configfile", cfg2, "--config", f"results_dir={results}", env=env)
+    cp = smk(wd, target, "--cores", "1", "--configfile", cfg2, "--config", f"results_dir={results}", env=env)
     assert cp.returncode == 0, cp.stderr[-3000:]
     assert Path(target).exists()
-    assert len(log.read_text().splitlines()) == 9
+    assert len(sim_lines(log)) == 9
+
+
+def test_check_cache_target_reports_and_quarantines(tmp_path):
+    """`snakemake check_cache` on a cache with one truncated point file (written here, in-process)."""
+    import fake_solver
+    from undulate.pipeline import jobs
+    from undulate.pipeline.sweeps import expand_sweep
+
+    results = tmp_path / "results"
+    cfg = write_cfg(tmp_path, TINY)
+    sweep = expand_sweep({**yaml.safe_load((REPO / "config" / "config.yaml").read_text()), **TINY}, "tiny")
+    for chunk in sweep.chunk_names:
+        jobs.run_chunk(sweep, chunk, results, simulate_batch=fake_solver.simulate_batch)
+    victim = jobs.point_path(results, sweep.point_ids[0])
+    victim.write_bytes(victim.read_bytes()[:100])
+    cp = smk(tmp_path / "wd", "check_cache", "--cores", "1", "--configfile", cfg, "--config", f"results_dir={results}")
+    assert cp.returncode == 0, cp.stderr[-3000:]
+    report = json.loads((results / "logs" / "check_cache.json").read_text())
+    assert report["n_good"] == 5 and [Path(c["file"]).name for c in report["corrupt"]] == [victim.name]
+    assert report["orphaned"] == [] and report["checked_references"]
+    assert "5 good, 1 corrupt, 0 orphaned" in (results / "logs" / "check_cache.log").read_text()
+    assert not victim.exists() and len(list((results / "quarantine").iterdir())) == 1
 
 
 def test_schema_knows_every_parameter():

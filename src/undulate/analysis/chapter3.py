@@ -338,14 +338,20 @@ def _mean_finite(values) -> float:
     return float(np.mean(values)) if values else float("nan")
 
 
+#: what is stored of each power-law fit (undulate.analysis.convergence.PowerLawFit)
+_FIT_FIELDS = ("slope", "prefactor", "n_points", "h_min", "h_max", "r2")
+
+
+def _fit_key(line: str, name: str) -> str:
+    """Variable name of one fit field: ``time_slope``/``space_slope``, else ``<line>_fit_<name>``."""
+    return f"{line}_slope" if name == "slope" else f"{line}_fit_{name}"
+
+
 def _fit_values(fit) -> list[float]:
     """slope, prefactor, n_points, h_min, h_max, r2 of a fit (NaN for no fit)."""
     if fit is None:
         return [float("nan")] * len(_FIT_FIELDS)
     return [float(getattr(fit, name)) for name in _FIT_FIELDS]
-
-
-_FIT_FIELDS = ("slope", "prefactor", "n_points", "h_min", "h_max", "r2")
 
 
 def convergence_study(ds: xr.Dataset, iterate: bool, bounds: Mapping[str, float], min_slope: float = 0.5,
@@ -381,8 +387,8 @@ def convergence_study(ds: xr.Dataset, iterate: bool, bounds: Mapping[str, float]
         "reference_point": -1, "reference_iterate": -1, "reference_R_final": np.full(2, np.nan),
         **{f"reference_{name}": np.nan for name in ("dt", "N", "k", "U", "W")},
         "N_max": np.nan, "dt_min": np.nan, "n_resolution_changed": 0,
-        **{f"time_fit_{name}": nan_k_q.copy() for name in _FIT_FIELDS},
-        **{f"space_fit_{name}": np.full(len(QUANTITIES), np.nan) for name in _FIT_FIELDS},
+        **{_fit_key("time", name): nan_k_q.copy() for name in _FIT_FIELDS},
+        **{_fit_key("space", name): np.full(len(QUANTITIES), np.nan) for name in _FIT_FIELDS},
         "mean_time_slope": np.full(len(all_k), np.nan), "mean_space_slope": np.nan,
         "saturation": np.full(len(QUANTITIES), np.nan), "saturation_n_points": np.zeros(len(QUANTITIES), int),
         "bound_met_time_line": nan_k_q.copy(), "bound_met_space_line": np.full(len(N_grid), np.nan),
@@ -440,7 +446,7 @@ def convergence_study(ds: xr.Dataset, iterate: bool, bounds: Mapping[str, float]
                 if sat.saturated:
                     plateau_e.extend(es[sat.plateau].tolist())
                 for name, value in zip(_FIT_FIELDS, _fit_values(sat.fit)):
-                    out[f"time_fit_{name}"][ki, q] = value
+                    out[_fit_key("time", name)][ki, q] = value
                 finite = np.isfinite(es)
                 out["bound_met_time_line"][ki, q] = float(np.all(es[finite] <= bounds[m])) if finite.any() else np.nan
             # space line: ε(1/N) at Δt_min
@@ -457,9 +463,9 @@ def convergence_study(ds: xr.Dataset, iterate: bool, bounds: Mapping[str, float]
             out["saturation"][q] = float(np.mean(plateau_e))
             out["saturation_n_points"][q] = len(plateau_e)
         for name, value in zip(_FIT_FIELDS, _fit_values(conv.fit_power_law(pooled_h, pooled_e))):
-            out[f"space_fit_{name}"][q] = value
-    out["mean_time_slope"] = np.array([_mean_finite(row) for row in out["time_fit_slope"]])
-    out["mean_space_slope"] = _mean_finite(out["space_fit_slope"])
+            out[_fit_key("space", name)][q] = value
+    out["mean_time_slope"] = np.array([_mean_finite(row) for row in out["time_slope"]])
+    out["mean_space_slope"] = _mean_finite(out["space_slope"])
     for i, nn in enumerate(N_grid):
         sel = lines["space"] & np.isclose(N, nn) & ~failed & (k >= 2)
         if sel.any():
@@ -576,9 +582,6 @@ def convergence(inputs: Mapping[str, Any], options: dict) -> xr.Dataset:
     min_slope = float(options.get("min_slope", 0.5))
     space_fit_min_k = int(options.get("space_fit_min_k", 2))
     studies = [convergence_study(ds, flag, bounds, min_slope, space_fit_min_k) for flag in (True, False)]
-    for study in studies:
-        study["time_slope"] = study.pop("time_fit_slope")
-        study["space_slope"] = study.pop("space_fit_slope")
     data = {name: (dims, np.stack([np.asarray(study[name]) for study in studies]), {"units": units, "long_name": ln})
             for name, (dims, units, ln) in _CONVERGENCE_VARS.items()}
 

@@ -430,6 +430,11 @@ def _crossing(x: np.ndarray, y: np.ndarray, level: float) -> float:
     return math.nan
 
 
+def _explain(row: Row, reason: str) -> Row:
+    """Append the likely reason to the note of a row that fails (a passing row keeps its note)."""
+    return row if row.passed else dataclasses.replace(row, note="; ".join(n for n in (row.note, reason) if n))
+
+
 def _chapter4_rows(reg: xr.Dataset, en: xr.Dataset, scan: xr.Dataset, ex: xr.Dataset | None,
                    snap: xr.Dataset | None) -> list[Row]:
     rows: list[Row] = []
@@ -482,14 +487,17 @@ def _chapter4_rows(reg: xr.Dataset, en: xr.Dataset, scan: xr.Dataset, ex: xr.Dat
                               (False, (0.0, 0.1), "λ exists for a ≤ 10^3")):
         region = valid & ((reg["a"] > 1e3) == above).values[:, None]
         missing = float(np.mean(np.isnan(lam.values[region]))) if region.any() else math.nan
-        rows.append(in_band("4.6C", f"fraction of a {'>' if above else '≤'} 10^3 points without λ̄", missing, *band,
-                            thesis=text))
+        rows.append(_explain(in_band("4.6C", f"fraction of a {'>' if above else '≤'} 10^3 points without λ̄", missing,
+                                     *band, thesis=text),
+                             "at large b the damping keeps the wave speed positive and a λ̄ exists beyond a = 10^3"
+                             if above else "the waves estimator finds a reversal below a = 10^3"))
     rows.append(in_band("4.5", "U/Umax at the small-(a, b) corner", _corner(reg["U_rel"], "min", "min"), 0.95, 1.0,
                         thesis="fastest in regime I"))
     rows.append(in_band("4.5", "min Ā/A0 in regime I", float(reg["A_rel"].where(regime == 1).min()), 0.9, 1.1,
                         thesis="Ā ≈ A0 in regime I", note="≈ read as within 10 %"))
-    rows.append(in_band("4.5", "max Ā/A0 in regime III", float(reg["A_rel"].where(regime == 3).max()), 0.0, 0.1,
-                        thesis="Ā ≪ A0 in regime III", note="≪ read as an order of magnitude"))
+    rows.append(_explain(in_band("4.5", "max Ā/A0 in regime III", float(reg["A_rel"].where(regime == 3).max()), 0.0,
+                                 0.1, thesis="Ā ≪ A0 in regime III", note="≪ read as an order of magnitude"),
+                         "U/Umax ≤ 0.05 admits Ā/A0 near 0.2 (U grows like A²); the maximum sits on the row b = 1"))
     combined = reg["regime_combined"]
     homog_lam = lam.where(combined.isin((1, 3)))
     rows.append(in_band("4.6", "max |λ̄/λ0 − 1| in the homogeneous regimes Ia, IIa", float(np.nanmax(np.abs(
@@ -515,8 +523,9 @@ def _chapter4_rows(reg: xr.Dataset, en: xr.Dataset, scan: xr.Dataset, ex: xr.Dat
     rows += [
         in_band("4.8B", "decades spanned by W", en.attrs["W_span_decades"], 6.5, 7.5, thesis="~7 decades",
                 note="rounding of the stated 7"),
-        in_band("4.8C", "decades spanned by |D_I|", en.attrs["D_I_span_decades"], 9.5, 10.5, thesis="~10 decades",
-                note="rounding of the stated 10"),
+        _explain(in_band("4.8C", "decades spanned by |D_I|", en.attrs["D_I_span_decades"], 9.5, 10.5,
+                         thesis="~10 decades", note="rounding of the stated 10"),
+                 "a and b span 6 + 3 decades (the thesis expects 'a comparable range' before reading ten off its map)"),
         in_band("4.8D", "decades spanned by |D_F|", en.attrs["D_F_span_decades"], 2.5, 3.5, thesis="~3 decades",
                 note="rounding of the stated 3"),
         in_band("4.8E", "D_I/D at the top-left corner (a_min, b_max)", _corner(en["D_I_share"], "min", "max"), 0.95, 1.0,
@@ -532,9 +541,10 @@ def _chapter4_rows(reg: xr.Dataset, en: xr.Dataset, scan: xr.Dataset, ex: xr.Dat
     rows.append(in_band("4.8F", "grid cells between the COT* minimum and the bottom-right corner", cells, 0, 0,
                         thesis="COT* minimal at the bottom-right corner",
                         note=f"minimum at a = {en.attrs['COT_min_at_x']:.4g}, b = {en.attrs['COT_min_at_y']:.3g}"))
-    rows.append(in_band("4.8F", "circular spread of the direction of ∇log COT* (degrees)",
-                        en.attrs["COT_gradient_spread_deg"], 0.0, 10.0, thesis="straight, parallel contours",
-                        note="straight and parallel read as directions within 10°"))
+    rows.append(_explain(in_band("4.8F", "circular spread of the direction of ∇log COT* (degrees)",
+                                 en.attrs["COT_gradient_spread_deg"], 0.0, 10.0, thesis="straight, parallel contours",
+                                 note="straight and parallel read as directions within 10°"),
+                         "the contours bend in regime III (large a), where the COT bands widen"))
     rows += _bmr_rows(scan)
     return rows
 
@@ -549,13 +559,17 @@ def _bmr_rows(scan: xr.Dataset) -> list[Row]:
     rows = [
         in_band("4.9", "fraction of BMR* with the global COT minimum on b = b_min",
                 scan.attrs["fraction_min_on_bottom_edge"], 1.0, 1.0, thesis="minimum COT on b = 1e-3 for every BMR"),
-        compare("4.9E", "regime of the optimum at BMR* = W*min (1 = I, 2 = II, 3 = III)", 3, float(regime[0]),
-                abs_tol=0, thesis="III", note=line),
+        _explain(compare("4.9E", "regime of the optimum at BMR* = W*min (1 = I, 2 = II, 3 = III)", 3,
+                         float(regime[0]), abs_tol=0, thesis="III", note=line),
+                 f"U/Umax = {u_opt[0]:.3g} at a_opt = {a_opt[0]:.3g} on this line"),
         compare("4.9E", "regime of the optimum at BMR* = W*max", 1, float(regime[-1]), abs_tol=0, thesis="I", note=line),
         in_band("4.9E", "fraction of BMR* steps with a_opt non-increasing", float(np.mean(np.diff(a_opt) <= 0)),
                 1.0, 1.0, thesis="a_opt moves III → II → I as BMR grows"),
-        in_band("4.9E", "decades MET at the optimum drops over the scan", float(np.log10(met_opt[0] / met_opt[-1])),
-                2.5, 3.5, thesis="~3 decades", note="rounding of the stated 3"),
+        _explain(in_band("4.9E", "decades MET at the optimum drops over the scan",
+                         float(np.log10(met_opt[0] / met_opt[-1])), 2.5, 3.5, thesis="~3 decades",
+                         note="rounding of the stated 3"),
+                 "MET at BMR* = W*min is 1 + W(a_opt)/W*min: it follows how far the optimum at the smallest BMR* "
+                 "lies from the grid's W minimum"),
         in_band("4.9E", "log10 MET at the optimum at BMR* = W*min", float(np.log10(met_opt[0])), 1.5, 2.5,
                 thesis="O(10^2) in III"),
         in_band("4.9E", "MET at the optimum at BMR* = W*max", float(met_opt[-1]), 1.0, 1.1, thesis="→ 1 in I",

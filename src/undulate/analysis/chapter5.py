@@ -76,8 +76,8 @@ def shape_inputs(sweep: xr.Dataset, kin: xr.Dataset | None) -> xr.Dataset:
             raise KeyError(f"the kinematics aggregate lacks {missing}; it has {sorted(kin.data_vars)}")
         good = ds["status"].isin(optima.OK_STATUSES)
         for name in SHAPE_KINEMATICS:
-            ds[name] = kin[name].where(good)
-    ds = ds.drop_vars("status").assign(failed=~sweep["status"].isin(optima.OK_STATUSES))
+            ds[name] = kin[name].where(good).assign_attrs({"units": "1", "long_name": name, **kin[name].attrs})
+    ds = ds.drop_vars("status").assign(failed=_failed_mask(sweep))
     return _reduce_coords(ds, ("lam0", "c0", "A0"))
 
 
@@ -96,6 +96,11 @@ def _reduce_coords(ds: xr.Dataset, along: tuple[str, ...]) -> xr.Dataset:
                 variable = variable.isel({dim: 0})
         ds = ds.drop_vars(name).assign_coords({name: variable})
     return ds
+
+
+def _failed_mask(sweep: xr.Dataset) -> xr.DataArray:
+    """True where a sweep point failed, diverged, is missing or absent (shown as missing on the maps)."""
+    return (~sweep["status"].isin(optima.OK_STATUSES)).assign_attrs(_meta("sweep point without a valid result"))
 
 
 def _carry(ds: xr.Dataset) -> tuple[str, ...]:
@@ -171,7 +176,7 @@ def frequency_modulation(inputs: Mapping[str, xr.Dataset], options: Mapping[str,
     out["map_COT_rel"] = (cot_map / float(cot_map.min())).assign_attrs(_meta("COT*/COT*min without BMR"))
     out["map_COT_bmr_rel"] = (cot_bmr_map / float(cot_bmr_map.min())).assign_attrs(
         _meta(f"COT*/COT*min with BMR* = {beta:g} W*_c"))
-    out["failed"] = ~grid["status"].isin(optima.OK_STATUSES).transpose("a", "b")
+    out["failed"] = _failed_mask(grid).transpose("a", "b")
     out = _with_regime_lines(out, regime)
 
     U_line = line["U"] / U_max
@@ -325,7 +330,7 @@ def frequency_adaptation(inputs: Mapping[str, xr.Dataset], options: Mapping[str,
     U, W = regimes.usable(grid, "U").transpose("a", "b"), regimes.usable(grid, "W").transpose("a", "b")
     cot_map = costs.cot(W, U)
     out["map_COT_rel"] = (cot_map / float(cot_map.min())).assign_attrs(_meta("COT*/COT*min without BMR"))
-    out["failed"] = ~grid["status"].isin(optima.OK_STATUSES).transpose("a", "b")
+    out["failed"] = _failed_mask(grid).transpose("a", "b")
     out = _with_regime_lines(out, regime)
     out["path_a"] = path["a"].assign_attrs(_meta("a on the viscosity path"))
     out["path_b"] = path["b"].assign_attrs(_meta("b on the viscosity path"))
@@ -572,7 +577,23 @@ def _headline_fig5_3(fw: xr.Dataset) -> list:
     slope = np.polyfit(np.log10(f_rel[pick]), np.log10(u[pick]), 1)[0] if pick.sum() >= 2 else math.nan
     rows.append(headline.in_band("5.3", "d log U_max / d log f before the power limit", slope, 0.85, 1.15,
                                  thesis="U ∝ f until the power limit"))
+    limited = ~unlimited
+    if limited.any() and unlimited.any():
+        onset, top = int(np.flatnonzero(unlimited)[-1]), len(f_rel) - 1
+        A_c, lam_c = capped["fastest_A_mean"].values, capped["fastest_lam_mean"].values
+        rows.append(headline.in_band("5.3", "A_max at the highest f over A_max before the power limit",
+                                     float(A_c[top] / A_c[onset]), 0.0, 0.9, thesis="A_max falls fast when limited"))
+        rows.append(headline.in_band("5.3", "λ_max at the highest f over λ_max before the power limit",
+                                     float(lam_c[top] / lam_c[onset]), 1.05, np.inf,
+                                     thesis="λ_max rises fast when limited"))
     low = f_rel < OPTIMAL_F_LIMIT
+    if "level" in fw.dims and low.any() and np.isclose(fw["level"].values, 0.3).any() \
+            and np.isclose(fw["level"].values, 0.4).any():
+        gain = free["opt_COT_rel"].isel({fw.attrs.get("frequency_dim", "x"): np.flatnonzero(low)}).mean(
+            fw.attrs.get("frequency_dim", "x"))
+        rows.append(headline.in_band("5.3", "COT saving from U/Umax = 0.4 to 0.3 (f/f_c < 4)",
+                                     float(gain.sel(level=0.4) - gain.sel(level=0.3)), 0.0, 0.05,
+                                     thesis="negligible below U/Umax = 0.3"))
     if "level" in fw.dims and low.any():
         sub = free.isel({fw.attrs.get("frequency_dim", "x"): np.flatnonzero(low)})
         rows += _speed_cut_rows("5.3", sub, 0.2, 0.2, 0.40, 0.10, reduce=lambda v: v.mean(),

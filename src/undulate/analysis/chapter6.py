@@ -34,10 +34,11 @@ from . import headline
 from .costs import dissipation_share
 from .drag_fit import fit_drag_ratio, model_at_viscosities, physical_speed_mm_s, speed_at_kc
 from .experiments import load_fang_yen, load_speed_data
-from .fang_yen import QUANTITIES, SigmoidFit, fit_fang_yen, fits_dataset, sigmoid
+from .fang_yen import QUANTITIES, SigmoidFit, fit_fang_yen, fits_dataset
 from .geometric import geometric_maps, max_transverse_velocity, mean_attack_angle
 from .inference import crossing, monotone_fraction, solve_slice, transition_points, zero_error_line
-from .optima import SPEED_LEVELS, ShapeSurface, frequency_optima, mask_failed, normalised_met, shape_maps, shape_optima
+from .optima import (SPEED_LEVELS, ShapeSurface, frequency_optima, mask_failed, normalised_met, shape_maps,
+                     shape_optima)
 from .regimes import contour_segments, regime_map, usable
 
 __all__ = ["fits", "water", "inference", "gait_transition", "geometric", "shape_water", "drag_fit", "headline_ch6",

@@ -225,7 +225,8 @@ def _characteristic_site(S4: xr.Dataset, x_c: float, options: Mapping, betas: Ma
     y = "A0" if "A0" in ds.dims else "c0"
     cap = options.get("amplitude_cap", 12.0)
     levels = options.get("front_levels", FRONT_LEVELS)
-    opt = optima.shape_optima(ds, "lam0", y, levels=levels, bmr=0.0, amplitude_cap=cap)
+    opt = optima.shape_optima(ds, "lam0", y, levels=levels, bmr=0.0, amplitude_cap=cap,
+                              refine=int(options.get("refine", optima.REFINE)))
     xs = ds[x_dim].values
     i_site = int(np.argmin(np.abs(np.log10(xs / x_c))))
     x_site = float(xs[i_site])
@@ -281,7 +282,8 @@ def _viscosity_sites(S5: xr.Dataset, options: Mapping, betas: Mapping[str, float
     sites = []
     for i in picks:
         sub = ds.isel(mu_rel=i)
-        opt = optima.shape_optima(sub, "lam0", y, levels=levels, bmr=0.0)
+        opt = optima.shape_optima(sub, "lam0", y, levels=levels, bmr=0.0,
+                                  refine=int(options.get("refine", optima.REFINE)))
         U_top, W_top = float(opt["fastest_U"]), float(opt["fastest_W"])
         a = float(np.ravel(S5["a"].isel(mu_rel=i).values)[0])
         b = float(np.ravel(S5["b"].isel(mu_rel=i).values)[0])
@@ -364,7 +366,8 @@ def pareto(inputs: Mapping[str, xr.Dataset], options: Mapping[str, Any]) -> xr.D
     the S4 diagonal).  Options (defaults): ``bmr_fraction`` (0.1), ``fixed_waveform`` (``observed``
     | ``fastest``), ``amplitude_cap`` (12), ``targets`` (0.5, 0.7, 0.9), ``viscosities`` (1, 1e2, 1e4),
     ``line_points`` (11), ``population`` (8), ``generations`` (4), ``box`` ((0.15, 0.15, 0.15)),
-    ``refine`` (true), ``refine_cases`` (both), ``front_levels``.
+    ``simulate`` (true: refine the joint optima by simulation), ``refine_cases`` (both), ``front_levels``,
+    ``refine`` (points per axis of the refined spline grid, 100).
     """
     tic = time.process_time()
     fraction = float(options.get("bmr_fraction", BMR_FRACTION))
@@ -374,7 +377,7 @@ def pareto(inputs: Mapping[str, xr.Dataset], options: Mapping[str, Any]) -> xr.D
     sites = [_characteristic_site(inputs["S4"], x_c, options, betas)]
     if "S5" in inputs:
         sites += _viscosity_sites(inputs["S5"], options, betas)
-    refine_cases = list(options.get("refine_cases", CASES)) if options.get("refine", True) else []
+    refine_cases = list(options.get("refine_cases", CASES)) if options.get("simulate", True) else []
 
     shape = (len(sites), len(CASES), len(targets))
     store = {name: np.full(shape, np.nan) for name in (

@@ -42,7 +42,6 @@ DEFAULT_STAR = (300.0, 0.01)
 #: the map labels of the (a, b) fields
 MAP_LABELS = {
     "phase_lag_mean": r"$\bar\varphi$ / rad",
-    "phase_lag_std": r"$\sigma_\varphi$ / rad",
     "A_rel": r"$\bar A\,/\,A_0$",
     "lam_rel": r"$\bar\lambda\,/\,\lambda_0$",
     "lam_spread": r"$\sigma_\lambda\,/\,\bar\lambda$",
@@ -50,7 +49,6 @@ MAP_LABELS = {
     "sigma_A_rel": r"$\sigma_A\,/\,\bar A$",
 }
 COT_LABEL = r"$\log_{10}\,\mathrm{COT}/\mathrm{COT}_\mathrm{min}$"
-BOUNDARY_LABELS = {"U_upper": r"$U/U_\mathrm{max}$ = 0.95, 0.05", "homogeneous": r"$\sigma_A/\bar A$ = 0.15"}
 
 
 # ------------------------------------------------------------------------------------------------
@@ -330,7 +328,7 @@ def fig4_6(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     for key, name in (("B", "sigma_A_rel"), ("C", "lam_spread"), ("D", "lam_rel")):
         _map(ax[key], reg, name)
     maps.draw_line(ax["B"], reg, "homogeneous")
-    maps.draw_line(ax["D"], reg, "homogeneous", label=BOUNDARY_LABELS["homogeneous"])
+    maps.draw_line(ax["D"], reg, "homogeneous", label=rf"$\sigma_A/\bar A$ = {reg.attrs['homogeneity_threshold']:g}")
     ax["D"].legend(loc="lower left", fontsize=6.5)
     counts = maps.categorical_map(ax["E"], reg["regime_combined"])
     _regime_lines(ax["E"], reg, homogeneous=True)

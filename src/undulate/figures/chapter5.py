@@ -148,8 +148,11 @@ def _inset_colourbar(ax, handle: maps.MapHandle, label: str) -> None:
 
 def _log_x(ax, label: str, limits=None) -> None:
     """A log frequency or viscosity axis with decade ticks (the data rarely start on a decade)."""
+    from matplotlib.ticker import NullFormatter
+
     ax.set_xscale("log")
     ax.set_xlabel(label)
+    ax.xaxis.set_minor_formatter(NullFormatter())  # labelled minor ticks collide on short ranges
     if limits is not None:
         ax.set_xlim(*limits)
 
@@ -288,13 +291,12 @@ def fig5_2(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     ax_a, ax_b, ax_c, ax_d, ax_e, ax_f = axes
     n_failed = _shape_panels([ax_a, ax_d, ax_e], wm, x, y, options, failed=wm["failed"])
     for ax, name, label in ((ax_b, "psi_deg", r"$\bar\psi$ / deg"), (ax_c, "uT_max", r"$u_{T,\mathrm{max}}$ / $L_0 f$")):
-        handle = _shape_map(ax, wm[name], x, y, label, failed=wm["failed"])
+        _shape_map(ax, wm[name], x, y, label, failed=wm["failed"])
         _mark(ax, wm, "fastest", x, y, FASTEST)
-        if name == "psi_deg":
+        if name == "psi_deg":  # the 40–50° band of §5.2.2 (white: 40° dotted, 50° solid)
             field = wm[name].transpose(y, x)
             ax.contour(field[x].values, field[y].values, np.ma.masked_invalid(field.values), levels=[40, 50],
                        colors="white", linewidths=1.0, linestyles=[":", "-"])
-        del handle
     ax_e.set_title(rf"BMR = {wm.attrs.get('bmr_fraction', 0.1):g} $W_\mathrm{{max}}$", fontsize=8)
     levels = wm["level"].values
     ax_f.plot(levels, wm["opt_COT_rel"].values, **OPTIMAL, label="no BMR")
@@ -534,10 +536,13 @@ def fig5_6(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     colours = style.discrete_colours(n_snap)
     status = np.asarray(runs["status"].values) if "status" in runs else np.zeros(len(labels), int)
     n_failed, half_height, half_length = 0, 0.0, 0.0
+    # the rerun sweep carries the labels as a coordinate; match by label rather than by position
+    run_labels = [str(v) for v in runs["label"].values] if "label" in runs.coords else labels
     for ax, i in zip(axes, order):
-        point = runs.isel(point=i)
+        j = run_labels.index(labels[i])
+        point = runs.isel(point=j)
         ax.set_title(labels[i].replace("mu/mu0", r"$\mu/\mu_0$"), fontsize=8)
-        if int(status[i]) not in (0, 1):
+        if int(status[j]) not in (0, 1):
             n_failed += 1
             style.annotate_dropped(ax, 1, "failed run", where="upper right")
             continue

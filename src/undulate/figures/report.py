@@ -5,7 +5,7 @@ results directory and the page's path, and writes ``results/report/index.html``:
 
 * the headline table (``results/tables/headline.csv``) with its pass/fail counts, failing rows
   highlighted (and marked FAIL in words, so the highlight survives grey-scale printing);
-* every thesis figure in thesis order (chapter, then number), then the extensions
+* every thesis figure in thesis order (chapter, then number; appendices last), then the extensions
   (``in_thesis=False``) in a separate, clearly marked section;
 * for each figure its thesis number, title and caption beside the reproduced image (PNG; GIF for
   videos), a link to its JSON sidecar (and PDF), the provenance of its sidecar (config hash, git
@@ -49,7 +49,7 @@ PAGE_TITLE = "Reproduction report: Deutz (2024), Gait Modulation of Undulatory M
 PROVENANCE_FIELDS = (("config_hash", "config hash"), ("git_commit", "git commit"),
                      ("numerics_version", "numerics version"), ("undulate_version", "undulate version"),
                      ("created", "rendered"))
-#: provenance that must agree across figures for the page to be one consistent reproduction
+#: provenance compared across all figures in the page header (a figure built under another value is flagged)
 CONSISTENCY_FIELDS = ("config_hash", "git_commit", "numerics_version")
 #: (sidecar key, label) of the point counts shown for every figure
 POINT_COUNTS = (("n_failed", "points shown as missing"), ("n_failed_points", "failed points in the inputs"),
@@ -57,13 +57,14 @@ POINT_COUNTS = (("n_failed", "points shown as missing"), ("n_failed_points", "fa
 HEADLINE_COLUMNS = ("figure", "quantity", "thesis", "reproduced", "tolerance", "passed", "note")
 _TRUE, _FALSE = {"true", "1", "yes"}, {"false", "0", "no"}
 _NUMBER_TOKEN = re.compile(r"\d+|[^\W\d_]+")
+_PANEL_LETTER = re.compile(r"(?<=\d)[A-Z]$")
 
 _CSS = """
 body { font-family: system-ui, -apple-system, "Segoe UI", Roboto, "DejaVu Sans", sans-serif; margin: 0 auto;
        max-width: 1400px; padding: 0 1.5rem 3rem; color: #1b1b1b; line-height: 1.45; }
 h1 { font-size: 1.6rem; margin-top: 1.5rem; } h2 { border-bottom: 2px solid #444; padding-bottom: .2rem; }
 code { font-family: "DejaVu Sans Mono", monospace; font-size: .9em; }
-nav ol { columns: 3; font-size: .9rem; }
+nav ol { columns: 3; column-gap: 3rem; font-size: .9rem; } nav li { break-inside: avoid; }
 table { border-collapse: collapse; width: 100%; font-size: .9rem; }
 th, td { border: 1px solid #bbb; padding: .25rem .5rem; text-align: left; vertical-align: top; }
 th { background: #e8e8e8; }
@@ -220,6 +221,19 @@ def _e(value: Any) -> str:
     return html.escape(str(value), quote=True)
 
 
+def _without_panel(number: str) -> str:
+    """"4.8" for "4.8B": headline rows name panels, the registry names figures (sometimes by a panel)."""
+    return _PANEL_LETTER.sub("", number.strip())
+
+
+def _anchors(figures: Sequence[Figure]) -> dict[str, str]:
+    """{thesis number: figure id} for the links of the headline table, exact numbers before panel-less ones."""
+    anchors = {fig.number: fig.id for fig in figures}
+    for fig in figures:
+        anchors.setdefault(_without_panel(fig.number), fig.id)
+    return anchors
+
+
 def _headline_html(rows: Sequence[Mapping[str, Any]], csv_href: str, anchors: Mapping[str, str]) -> str:
     n_pass = sum(r["passed"] for r in rows)
     n_fail = len(rows) - n_pass
@@ -234,7 +248,7 @@ def _headline_html(rows: Sequence[Mapping[str, Any]], csv_href: str, anchors: Ma
                                                         "result", "note"))
                + "</tr></thead><tbody>")
     for row in rows:
-        anchor = anchors.get(row["figure"])
+        anchor = anchors.get(row["figure"]) or anchors.get(_without_panel(row["figure"]))
         figure_cell = f'<a href="#{_e(anchor)}">{_e(row["figure"])}</a>' if anchor else _e(row["figure"])
         verdict = "pass" if row["passed"] else "FAIL"
         before = [figure_cell, _e(row["quantity"]), _e(row["thesis"]), _e(_format_number(row["reproduced"])),
@@ -261,7 +275,8 @@ def _figure_html(entry: _Entry) -> str:
     return "\n".join([
         f'<section class="figure" id="{_e(fig.id)}">',
         f'<h3>{_e(_label(fig))}: {_e(fig.title)} <small>(<code>{_e(fig.id)}</code>)</small></h3>',
-        f'<div class="image"><a href="{_e(image)}"><img src="{_e(image)}" alt="{_e(_label(fig))}: {_e(fig.title)}"></a></div>',
+        f'<div class="image"><a href="{_e(image)}">'
+        f'<img src="{_e(image)}" alt="{_e(_label(fig))}: {_e(fig.title)}"></a></div>',
         '<div class="meta">',
         f'<p class="caption">{_e(fig.caption) if fig.caption else "<em>no caption registered</em>"}</p>',
         f'<p class="files">{" · ".join(files)}</p>',
@@ -370,7 +385,7 @@ def _build(figures: list[Figure], results_dir: Path, output: Path, headline: Pat
         entries[fig.id] = _Entry(fig, sidecars[fig.id], links)
     _publish(headline, assets / headline.name)
     thesis, extensions = thesis_order(figures)
-    anchors = {fig.number: fig.id for fig in thesis}  # headline rows name thesis numbers
+    anchors = _anchors(thesis)
     page = _page([entries[f.id] for f in thesis], [entries[f.id] for f in extensions],
                  _headline_html(rows, _href(ASSETS_DIR, headline.name), anchors))
     write_text(output, page)

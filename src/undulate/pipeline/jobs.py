@@ -179,9 +179,11 @@ def _select_fields(ds: Any, spec: FieldSpec, params: Parameters) -> Any:
 
 
 def point_encoding(ds: Any) -> dict[str, dict[str, Any]]:
-    """netCDF encoding of a point file: fields float32 + zlib, scalars and coordinates as they are."""
+    """netCDF encoding of a point file: fields float32 + zlib, time series, scalars and coordinates as they are."""
+    # only 2-d fields (t, s) are compressed to float32: 1-d time series such as the power balance
+    # residual (~1e-6 of W) would drown in float32 round-off, and they are small anyway
     return {name: dict(FIELD_ENCODING) for name, var in ds.data_vars.items()
-            if var.dims and var.dtype.kind == "f"}
+            if var.ndim >= 2 and var.dtype.kind == "f"}
 
 
 def _scalar_dataset(scalars: Mapping[str, Any]) -> Any:

@@ -32,15 +32,20 @@ KINEMATICS_TARGET = "undulate.analysis.waves:point_kinematics"
 
 
 def _attr(value: Any) -> Any:
+    """A netCDF attribute value: numbers and strings as they are, anything else as JSON."""
     import json
 
+    from .io import clean_nonfinite
+
+    if hasattr(value, "tolist"):  # numpy scalars and arrays
+        value = value.tolist()
     if isinstance(value, bool):
         return int(value)
     if value is None:
         return ""
     if isinstance(value, (int, float, str)):
         return value
-    return json.dumps(value)
+    return json.dumps(clean_nonfinite(value))
 
 
 def run_kinematics_chunk(sweep: Sweep, chunk: str, results_dir: str | Path, output: str | Path,

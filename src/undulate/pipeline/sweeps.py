@@ -341,7 +341,7 @@ def _number(value: Any, key: str) -> float:
     return float(value)
 
 
-def _range_values(spec: Mapping[str, Any], key: str) -> tuple[Any, ...]:
+def _range_values(spec: Mapping[str, Any], key: str, limit: int = DEFAULT_MAX_POINTS) -> tuple[Any, ...]:
     kinds = [kind for kind in _RANGE_KINDS if kind in spec]
     if len(kinds) != 1:
         if "paired" in spec and not kinds and _paired_length(spec.get("paired"), key) is not None:
@@ -376,6 +376,8 @@ def _range_values(spec: Mapping[str, Any], key: str) -> tuple[Any, ...]:
             if step <= 0:
                 raise SweepError(f"{rkey}.step", f"must be > 0, got {step}")
             count = int(math.floor((stop - start) / step + 1e-9)) + 1
+            if count > limit:
+                raise SweepError(rkey, f"{count:,} values exceed max_points = {limit:,}")
             raw = [start + i * step for i in range(count)]
             ints = all(isinstance(rng[n], int) and not isinstance(rng[n], bool) for n in need)
             values = tuple(int(round(v)) for v in raw) if ints else tuple(_round(v) for v in raw)
@@ -385,6 +387,8 @@ def _range_values(spec: Mapping[str, Any], key: str) -> tuple[Any, ...]:
                 raise SweepError(f"{rkey}.num", f"expected an integer, got {num!r}")
             if num < 1:
                 raise SweepError(f"{rkey}.num", f"empty range: num must be >= 1, got {num}")
+            if num > limit:
+                raise SweepError(f"{rkey}.num", f"{num:,} values exceed max_points = {limit:,}")
             if num > 1 and start == stop:
                 raise SweepError(rkey, f"empty range: start == stop = {start} with num = {num}")
             if num == 1:
@@ -424,7 +428,7 @@ def _check_param(name: Any, key: str) -> str:
     return name
 
 
-def _parse_axis(spec: Any, key: str) -> Axis:
+def _parse_axis(spec: Any, key: str, limit: int = DEFAULT_MAX_POINTS) -> Axis:
     if not isinstance(spec, Mapping):
         raise SweepError(key, f"an axis must be a mapping, got {spec!r}")
     unknown = set(spec) - _AXIS_KEYS
@@ -434,7 +438,7 @@ def _parse_axis(spec: Any, key: str) -> Axis:
     if not isinstance(name, str) or not name:
         raise SweepError(f"{key}.name", "every axis needs a name")
     key = f"{key}[{name}]"
-    values = _range_values(spec, key)
+    values = _range_values(spec, key, limit)
     sets: list[tuple[str, Any]] = []
     if "param" in spec:
         if spec["param"] is not None:
@@ -596,7 +600,7 @@ def _parsed_grids(config: Mapping[str, Any], name: str):
         axes_spec = grid.get("axes") or []
         if not isinstance(axes_spec, list):
             raise SweepError(f"{gkey}.axes", f"expected a list of axes, got {axes_spec!r}")
-        axes = [_parse_axis(a, f"{gkey}.axes[{i}]") for i, a in enumerate(axes_spec)]
+        axes = [_parse_axis(a, f"{gkey}.axes[{i}]", _max_points(spec, config)) for i, a in enumerate(axes_spec)]
         seen = set()
         for axis in axes:
             if axis.name in seen:
@@ -611,6 +615,11 @@ def _parsed_grids(config: Mapping[str, Any], name: str):
                                  "(not a parameter name, no 'param'/'paired') and no derived rule uses it")
         grids.append((grid["name"], gkey, gpreset, gfixed, axes, gderived))
     return spec, grids
+
+
+def _max_points(spec: Mapping[str, Any], config: Mapping[str, Any]) -> int:
+    limit = spec.get("max_points", config.get("max_points", DEFAULT_MAX_POINTS))
+    return limit if isinstance(limit, int) and not isinstance(limit, bool) and limit > 0 else DEFAULT_MAX_POINTS
 
 
 def _check_size(spec: Mapping[str, Any], grids: list, config: Mapping[str, Any], name: str) -> int:

@@ -1,0 +1,242 @@
+"""Chapter 5 figures drawn from the analysis products of synthetic sweeps (shapes of the real aggregates).
+
+The synthetic sweeps have analytic speed and work surfaces with a known interior optimum, so the
+products the figures draw (optima, fronts, normalisations) are real outputs of
+undulate.analysis.chapter5 / pareto, not hand-made numbers.
+"""
+
+import math
+
+import matplotlib
+import numpy as np
+import pytest
+import xarray as xr
+
+from undulate.analysis import chapter5 as ch5
+from undulate.analysis import pareto as pa
+from undulate.figures import chapter5 as f5
+from undulate.figures.style import save
+
+A_C, B_C = 1.0, 10**-2.5
+LAM0 = np.array([0.5, 0.8, 1.1, 1.4, 1.7, 2.0])
+C0 = np.array([0.5, 0.8, 1.1, 1.4, 1.6])
+
+
+def _speed_ab(a, b):
+    """A low-pass speed: ≈ 0.1 in regime I, falling with a and b."""
+    return 0.1 / (1 + (a / 30.0) ** 1.5) / (1 + (b / 0.3) ** 1.5)
+
+
+def _work_ab(a, b):
+    return 3.0 * (1 + b / 0.01) / np.sqrt(1 + (a / 30.0) ** 1.5)
+
+
+def _sweep(data: dict, coords: dict, attrs=None, failed=None) -> xr.Dataset:
+    ds = xr.Dataset(data, coords=coords, attrs=attrs or {})
+    status = np.zeros(ds["U"].shape, np.int8)
+    if failed is not None:
+        status[failed] = 2
+        for name in ("U", "W", "D_I", "D_F"):
+            ds[name].values[failed] = np.nan
+    ds["status"] = (ds["U"].dims, status)
+    return ds
+
+
+def _energies(U, W, share):
+    return {"U": U, "W": W, "D_I": -W * share, "D_F": -W * (1 - share)}
+
+
+def s2_grid():
+    a, b = np.logspace(-2, 4, 13), np.logspace(-3, 0, 7)
+    A, B = np.meshgrid(a, b, indexing="ij")
+    share = 1 / (1 + A / (100 * B))
+    data = {k: (("a", "b"), v) for k, v in _energies(_speed_ab(A, B), _work_ab(A, B), share).items()}
+    return _sweep(data, {"a": a, "b": b}, {"lam0": 1.0, "c0": 1.0}, failed=(12, 0))
+
+
+def s2_diag():
+    x = np.logspace(-1, 2, 16)
+    a, b = A_C * x, B_C * x
+    data = {k: ("x", v) for k, v in _energies(_speed_ab(a, b), _work_ab(a, b), 0.5 + 0 * x).items()}
+    return _sweep(data, {"x": x, "a": ("x", a), "b": ("x", b)})
+
+
+def s2_path():
+    mu = np.logspace(0, 4, 5)
+    adapted = np.array([False, True])
+    f = np.where(adapted[None, :], 0.1 + 0.9 / (1 + np.exp(3 * (np.log10(mu[:, None]) - 2))), 1.0)
+    a, b = 0.5 * mu[:, None] * f, 0.02 * f
+    share = 1 / (1 + a / (100 * b))
+    data = {k: (("mu_rel", "adapted"), v) for k, v in _energies(_speed_ab(a, b), _work_ab(a, b), share).items()}
+    return _sweep(data, {"mu_rel": mu, "adapted": adapted, "a": (("mu_rel", "adapted"), a),
+                         "b": (("mu_rel", "adapted"), b)})
+
+
+def _shape_factor(lam, c, scale=1.0):
+    return np.clip(1 - ((lam - 1.1) / 0.7) ** 2 - ((c - 1.4 * scale) / 0.8) ** 2, 0.02, None)
+
+
+def _kinematics(lam, c, damping):
+    A = 2 * np.pi * c / lam * damping
+    return {"lam_mean": 0.95 * lam, "A_mean": A, "c_mean": A * 0.95 * lam / (2 * np.pi),
+            "psi_mean": 0.62 * c * damping, "uT_max": c * lam * (1 - 0.2 * (lam - 1.3) ** 2)}
+
+
+def shape_sweep(extra: str | None, values=None, amplitude="c0"):
+    """A shape sweep (λ0 × c0 or A0) at (a_c, b_c)·x or along a viscosity path; returns (sweep, kinematics)."""
+    amp = C0 if amplitude == "c0" else np.array([1.0, 4.0, 7.0, 10.0, 13.0])
+    dims = ("lam0", amplitude) if extra is None else (extra, "lam0", amplitude)
+    grids = np.meshgrid(*([values] if extra else []), LAM0, amp, indexing="ij")
+    lam, amp_grid = grids[-2], grids[-1]
+    c = amp_grid if amplitude == "c0" else amp_grid * lam / (2 * np.pi)
+    if extra == "x":
+        a, b = A_C * grids[0], B_C * grids[0]
+    elif extra == "mu_rel":
+        f = 0.1 + 0.9 / (1 + np.exp(3 * (np.log10(grids[0]) - 2.5)))
+        a, b = 0.1 * grids[0] * f, 0.02 * f
+    else:
+        a, b = np.full(lam.shape, A_C), np.full(lam.shape, B_C)
+    damping = 1 / (1 + (a / 30.0) ** 1.5)
+    U = _speed_ab(a, b) * _shape_factor(lam, c, scale=1 + 0.25 * (1 - damping))  # c0,max 1.4 → 1.75
+    W = 3.0 * c**2 * (1 + 0.3 * lam) * (1 + b / 0.01)
+    share = 1 / (1 + a / (100 * b))
+    coords = {"lam0": LAM0, amplitude: amp}
+    if extra:
+        coords[extra] = values
+        coords.update(a=(dims, a), b=(dims, b))
+    attrs = {} if extra else {"a": A_C, "b": B_C}
+    attrs.update(N=21, dt=0.02, k=1, iterate=0, T=5.0, dt_report=0.02)
+    data = {k: (dims, v) for k, v in _energies(U, W, share).items()}
+    sweep = _sweep(data, coords, attrs, failed=(0,) * len(dims))
+    kin = xr.Dataset({k: (dims, v) for k, v in _kinematics(lam, c, damping).items()}, coords=coords)
+    return sweep, kin
+
+
+@pytest.fixture(scope="module")
+def products():
+    S2, S2_diag, S2_path = s2_grid(), s2_diag(), s2_path()
+    S3, kin3 = shape_sweep(None)
+    S4, kin4 = shape_sweep("x", np.logspace(0, 2, 5), amplitude="A0")
+    S5, kin5 = shape_sweep("mu_rel", np.logspace(0, 4, 4))
+    out = {"frequency_modulation": ch5.frequency_modulation({"S2": S2, "S2_diag": S2_diag}, {})}
+    out["waveform_modulation"] = ch5.waveform_modulation({"S3": S3, "kin_S3": kin3}, {"refine": 31})
+    out["frequency_waveform"] = ch5.frequency_waveform({"S4": S4, "kin_S4": kin4, **out}, {"refine": 31})
+    out["frequency_adaptation"] = ch5.frequency_adaptation({"S2": S2, "S2_path": S2_path}, {})
+    out["viscosity_waveform"] = ch5.viscosity_waveform({"S5": S5, "kin_S5": kin5}, {"refine": 31})
+    out["s5_optima_points"] = ch5.s5_optima_points(out, {})
+    out["pareto"] = pa.pareto({"S4": S4, "frequency_modulation": out["frequency_modulation"]},
+                              {"simulate": False, "refine": 31, "front_levels": (0.2, 0.4, 0.6, 0.8)})
+    out["S5_optima"] = rerun_fields(out["s5_optima_points"])
+    return out
+
+
+def rerun_fields(points: xr.Dataset) -> xr.Dataset:
+    """Centrelines of the four reruns over the last period (travelling waves of the points' λ0)."""
+    t = np.round(np.arange(4.0, 5.0001, 0.02), 10)
+    s = np.linspace(0, 1, 33)
+    lam = points["lam0"].values[:, None, None]
+    r2 = 0.1 * np.sin(2 * np.pi * (s[None, None, :] / lam - t[None, :, None]))
+    r3 = s[None, None, :] - 0.1 * t[None, :, None] + 0 * lam
+    ds = xr.Dataset({"r2": (("point", "t", "s"), r2), "r3": (("point", "t", "s"), r3),
+                     "status": ("point", np.array([0, 0, 0, 2], np.int8))},
+                    coords={"point": points["point"].values, "t": t, "s": s, "label": ("point", points["label"].values)})
+    return ds
+
+
+def _check(result, tmp_path, name, min_axes):
+    assert isinstance(result.fig, matplotlib.figure.Figure)
+    assert len(result.fig.axes) >= min_axes
+    out = tmp_path / f"{name}.png"
+    save(result.fig, [out])
+    assert out.stat().st_size > 10_000
+
+
+def test_fig5_1(products, tmp_path):
+    result = f5.fig5_1({"frequency_modulation": products["frequency_modulation"]}, {})
+    _check(result, tmp_path, "fig5_1", 7)
+    assert result.info["characteristic"] == "boundary"
+    assert 1 < result.info["f_max"] < 100 and result.info["U_max_over_U_c"] > 1
+    assert result.n_failed == 1  # the failed S2 point is marked and counted
+
+
+def test_fig5_2(products, tmp_path):
+    result = f5.fig5_2({"waveform_modulation": products["waveform_modulation"]}, {})
+    _check(result, tmp_path, "fig5_2", 6)
+    assert result.info["lam0_max"] == pytest.approx(1.1, abs=0.05)
+    assert set(result.info["COT_opt_rel"]) == {"0.3", "0.4", "0.5", "0.6", "0.7", "0.8", "0.9"}
+    assert result.n_failed == 1
+
+
+def test_fig5_3(products, tmp_path):
+    result = f5.fig5_3({"frequency_waveform": products["frequency_waveform"]}, {})
+    _check(result, tmp_path, "fig5_3", 6)
+    assert result.info["x_c"] == pytest.approx(products["frequency_modulation"].attrs["x_c"])
+    assert result.n_failed == 1  # the failed grid point of the first frequency
+
+
+def test_fig5_4(products, tmp_path):
+    result = f5.fig5_4({"frequency_adaptation": products["frequency_adaptation"]}, {})
+    _check(result, tmp_path, "fig5_4", 7)
+    assert result.info["COT_rise_fixed"] > result.info["COT_rise_adapted"] > 1
+
+
+def test_fig5_5_7_8(products, tmp_path):
+    vw = {"viscosity_waveform": products["viscosity_waveform"]}
+    r5 = f5.fig5_5(vw, {})
+    _check(r5, tmp_path, "fig5_5", 6)
+    assert set(r5.info) == {"mu_rel=1", "mu_rel=10000"}
+    _check(f5.fig5_7(vw, {}), tmp_path, "fig5_7", 6)
+    r8 = f5.fig5_8(vw, {})
+    _check(r8, tmp_path, "fig5_8", 1)
+    low, high = r8.info["D_I_share_low_mu"]["0.5"], r8.info["D_I_share_high_mu"]["0.5"]
+    assert low > high  # internal friction dominates at low viscosity
+
+
+def test_fig5_6_counts_a_failed_rerun(products, tmp_path):
+    result = f5.fig5_6({"S5_optima": products["S5_optima"], "s5_optima_points": products["s5_optima_points"]}, {})
+    _check(result, tmp_path, "fig5_6", 4)
+    assert result.n_failed == 1
+    assert [p["label"].split(",")[0] for p in result.info["points"]] == ["fastest", "fastest", "most efficient",
+                                                                         "most efficient"]
+
+
+def test_ext5_pareto(products, tmp_path):
+    result = f5.ext5_pareto({"pareto": products["pareto"]}, {})
+    _check(result, tmp_path, "ext5_pareto", 2)
+    assert result.info["sites"] == ["characteristic"]
+
+
+def test_catalogue_declares_every_chapter5_output():
+    from undulate.pipeline.catalogue import analysis_product, chapter5, figure, resolve
+
+    ids = {f.id for f in chapter5.FIGURES}
+    assert ids == {f"fig5_{i}" for i in range(1, 9)} | {"ext5_pareto"}
+    assert not figure("ext5_pareto").in_thesis
+    for fig in chapter5.FIGURES:
+        assert callable(resolve(fig.draw)) and fig.caption
+    for product in chapter5.ANALYSES:
+        assert callable(resolve(product.compute))
+    assert analysis_product("s5_optima_points").inputs["viscosity_waveform"].kind == "analysis"
+    assert chapter5.DEPENDENT_SWEEPS[0].source == "s5_optima_points"
+
+
+def test_products_carry_units_and_long_names(products):
+    for name in ("frequency_modulation", "waveform_modulation", "frequency_waveform", "frequency_adaptation",
+                 "viscosity_waveform", "s5_optima_points", "pareto"):
+        ds = products[name]
+        for var in ds.data_vars:
+            assert "long_name" in ds[var].attrs, (name, var)
+            assert "units" in ds[var].attrs, (name, var)
+        assert math.isfinite(float(ds[list(ds.data_vars)[0]].astype(float).mean(skipna=True)))
+
+
+def test_headline_rows_measure_the_synthetic_optima(products):
+    rows = ch5.headline_ch5(products, {})
+    table = {str(q): (bool(p), float(r), str(n)) for q, p, r, n in
+             zip(rows["quantity"].values, rows["passed"].values, rows["reproduced"].values, rows["note"].values)}
+    assert rows.sizes["row"] >= 50
+    passed, value, _ = table["λ0,max at (a_c, b_c)"]
+    assert passed and value == pytest.approx(1.1, abs=0.02)  # the synthetic optimum
+    # the synthetic c0,max moves to 1.75 at high viscosity, outside the c0 ≤ 1.6 grid: an honest fail
+    passed, value, note = table["c0,max at 1e4 µ0"]
+    assert not passed and value == pytest.approx(1.6) and "E25" in note
