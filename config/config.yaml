@@ -162,7 +162,7 @@ sweeps:
       - {name: A0, step: {start: 1.0, stop: 15.0, step: 1.0}}
     derived:
       - {rule: frequency_diagonal, args: {a_c: 1.0, b_c: 0.0031622776601683794, x: x}}
-    fields: [kappa, r2, r3, u2, u3]
+    fields: [kappa, r2, r3]  # no u: u_T,max is only drawn for S3 (Fig 5.2C); saves 0.5 GB
     fields_window: last_period
     fields_dt: 0.02
     s_report: 65
@@ -180,7 +180,7 @@ sweeps:
       - {name: c0, step: {start: 0.5, stop: 1.6, step: 0.1}}
     derived:
       - {rule: frequency_adaptation, args: {a0: 0.1, b0: 0.02, theta: 2.5, alpha: 3.0, f_min: 0.1}}
-    fields: [kappa, r2, r3, u2, u3]
+    fields: [kappa, r2, r3]  # no u: u_T,max is only drawn for S3 (Fig 5.2C); saves 0.5 GB
     fields_window: last_period
     fields_dt: 0.02
     s_report: 65
@@ -242,7 +242,7 @@ sweeps:
       - {name: lam0, step: {start: 0.5, stop: 2.0, step: 0.1}}
       - {name: c0, step: {start: 0.4, stop: 2.0, step: 0.1}}
     derived: [{rule: fang_yen_gait, args: {set: [f]}}]
-    fields: [kappa, r2, r3, u2, u3]
+    fields: [kappa, r2, r3]  # no u: u_T,max is only drawn for S3 (Fig 5.2C); saves 0.5 GB
     fields_window: last_period
     fields_dt: 0.02
     s_report: 65

@@ -45,7 +45,7 @@ sweeps:
           - {name: iterate, values: [true, false]}
 
   # ==== Chapter 4 sweeps (smoke) ====
-  # S2 smoke (FIGURES.md §6): a = 10^{-2, -1, 0, 1, 2.5, 4} x b = 10^{-3, -2.5, -2, -1, 0}, 30 runs: all
+  # S2 smoke (docs/CHOICES.md, "Smoke grids"): a = 10^{-2, -1, 0, 1, 2.5, 4} x b = 10^{-3, -2.5, -2, -1, 0}, 30 runs: all
   # regimes, sigma_A/A > 0.15, no wavelength at a = 10^4, the examples' row b = 0.01, the b = 10^-2.5
   # line of Fig 4.9C/D and the BMR scan.
   S2:
@@ -115,7 +115,7 @@ sweeps:
   # ==== end Chapter 5 sweeps ====
 
   # ==== Chapter 6 sweeps (smoke) ====
-  # Chapter 6 smoke grids (FIGURES.md §6): S6 4 x 4 + S6-diag 4, S7 4 x 4, S8 3 x 3 x 5, S9 3 x 4 x 4,
+  # Chapter 6 smoke grids (docs/CHOICES.md, "Smoke grids"): S6 4 x 4 + S6-diag 4, S7 4 x 4, S8 3 x 3 x 5, S9 3 x 4 x 4,
   # S10 3 x 4 = 153 runs.  The smoke S6-diag has no x = 1 point: U_c, W_c are interpolated in log f.
   S6:
     long_name: C. elegans water waveform over the a-b plane (S6, smoke)
@@ -157,7 +157,7 @@ sweeps:
       - {name: lam0, values: [0.5, 1.0, 1.5, 2.0]}
       - {name: c0, values: [0.4, 0.9, 1.5, 2.0]}
     derived: [{rule: fang_yen_gait, args: {set: [f]}}]
-    fields: [kappa, r2, r3, u2, u3]
+    fields: [kappa, r2, r3]  # no u: u_T,max is only drawn for S3 (Fig 5.2C); saves 0.5 GB
     fields_window: last_period
     fields_dt: 0.02
     s_report: 65
@@ -198,6 +198,6 @@ analysis:
     generations: 1
   # ==== end Chapter 5 analysis options ====
   # ==== Chapter 6 analysis options ====
-  # Chapter 6 / Appendix A smoke: the analytic Fig A.1 on a 20 x 20 grid (FIGURES.md §6)
+  # Chapter 6 / Appendix A smoke: the analytic Fig A.1 on a 20 x 20 grid (docs/CHOICES.md, "Smoke grids")
   geometric_model: {lam: [0.5, 2.0, 20], c: [0.4, 1.6, 20], n_s: 201, n_t: 32}
   # ==== end Chapter 6 analysis options ====

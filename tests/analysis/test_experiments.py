@@ -20,7 +20,7 @@ def test_fang_yen_has_units_provenance_and_the_numbers_of_the_file():
     assert ds.sizes["point"] == 8
     np.testing.assert_array_equal(ds["wavelength"].values, raw[:, 1])
     np.testing.assert_array_equal(ds["attack_max"].values, raw[:, 4])
-    # mu in Pa s from log10(mu / mPa s): the FIGURES.md §5.1 row 1.00e-3 ... 28.05
+    # mu in Pa s from log10(mu / mPa s): the thesis code's digitised row 1.00e-3 ... 28.05
     np.testing.assert_allclose(ds["mu"].values[[0, -1]], [1.0e-3, 28.05], rtol=1e-3)
     assert ds["frequency"].attrs["units"] == "Hz" and ds["mu"].attrs["units"] == "Pa s"
     assert ds["attack_max"].attrs["units"] == "deg"

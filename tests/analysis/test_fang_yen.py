@@ -8,7 +8,7 @@ from undulate.analysis.fang_yen import (
 
 
 def test_fits_reproduce_the_parameters_of_figures_md():
-    """FIGURES.md §2, Fig 6.1 (computed with scipy 1.17): a, b, c, d per quantity within 1e-3."""
+    """Eq. 6.1 fits of the Fang-Yen data (computed with scipy 1.17, docs/CHOICES.md Chapter 6): a, b, c, d per quantity within 1e-3."""
     expected = {
         "wavelength": (0.651, -0.324, -2.552, 0.807),
         "frequency": (-1.633, -0.229, 1.812, 1.723),

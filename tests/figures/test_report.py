@@ -208,6 +208,18 @@ def test_captions_provenance_counts_and_headline_are_shown(page):
                                "Chapter 5"]
 
 
+def test_a_figure_built_under_another_config_is_named_in_the_header(results):
+    sidecar_path = figure_files(FAKE_BY_ID["video4_1"], results)["json"]
+    sidecar = json.loads(sidecar_path.read_text())
+    sidecar["provenance"] = {**PROVENANCE, "config_hash": "0ld0ld0ld0ld0ld0"}
+    sidecar_path.write_text(json.dumps(sidecar))
+    parsed = _parse(build_report(FAKE_FIGURES, results, results / "report" / "index.html"))
+    text = "".join(parsed.text)
+    assert "config hash differs between figures" in text and "0ld0ld0ld0ld0ld0 (video4_1)" in text
+    assert f"{PROVENANCE['config_hash']} ({len(FAKE_FIGURES) - 1} figures)" in text
+    assert "git commit differs" not in text
+
+
 def test_a_missing_registered_figure_fails_naming_it(results):
     figure_files(FAKE_BY_ID["ext5_pareto"], results)["png"].unlink()
     figure_files(FAKE_BY_ID["fig4_2"], results)["json"].unlink()

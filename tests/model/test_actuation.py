@@ -8,7 +8,7 @@ from undulate.model.parameters import make_parameters
 def test_mask_vanishes_at_the_ends_and_is_one_mid_body():
     s = np.array([0.0, 0.05, 0.5, 0.95, 1.0])
     m = mask(s)
-    assert m[0] == pytest.approx(1 / (1 + np.exp(5)), rel=1e-6)  # 0.0067 (FIGURES.md E4)
+    assert m[0] == pytest.approx(1 / (1 + np.exp(5)), rel=1e-6)  # 0.0067 (docs/CHOICES.md E4)
     assert m[1] == pytest.approx(0.5, abs=1e-6) and m[3] == pytest.approx(0.5, abs=1e-6)
     assert m[2] == pytest.approx(1.0, abs=1e-12)
 

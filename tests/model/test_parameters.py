@@ -8,7 +8,7 @@ from undulate.model.parameters import (
 
 
 def test_physical_conversion_matches_thesis_tables():
-    """Tab. 6.1/6.2 and FIGURES.md §0.1: c∥ = 2.05, c⊥ = 3.09, Kc = 1.51, K∥ = 1.229e-3, g = 2.0e-4."""
+    """Tab. 6.1/6.2 (docs/CHOICES.md E1): c∥ = 2.05, c⊥ = 3.09, Kc = 1.51, K∥ = 1.229e-3, g = 2.0e-4."""
     phys = PhysicalParameters(E=1.21e5)
     assert phys.drag_parallel == pytest.approx(2.050, abs=1e-3)
     assert phys.drag_perpendicular == pytest.approx(3.092, abs=1e-3)
@@ -22,7 +22,7 @@ def test_physical_conversion_matches_thesis_tables():
 
 def test_showcase_preset_gives_fig35_caption_values():
     p = make_parameters("showcase")
-    assert p.a == pytest.approx(0.0338, abs=1e-4)  # E = 1.2e5 (FIGURES.md §2, Fig 3.5)
+    assert p.a == pytest.approx(0.0338, abs=1e-4)  # E = 1.2e5 (caption of thesis Fig 3.5)
     assert p.b == pytest.approx(0.01)
     assert p.A0 == pytest.approx(2 * math.pi) and p.lam0 == 1.0 and p.c0 == pytest.approx(1.0)
     assert p.physical.E == 1.2e5

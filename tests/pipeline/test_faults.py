@@ -305,6 +305,7 @@ def test_two_processes_on_the_same_results_simulate_each_point_once(tmp_path):
     assert verify_cache(results).corrupt == [] and not list((results / "points").glob(".*.part"))
 
 
+@pytest.mark.slow  # two concurrent workflow runs; the lock logic itself is tested by the two-process test above
 @needs_snakemake
 def test_two_workflow_invocations_at_once_share_the_work_and_corrupt_nothing(tmp_path):
     """Two `snakemake` runs (own working dirs, as on two machines) on one results/ at the same time."""
@@ -324,6 +325,25 @@ def test_two_workflow_invocations_at_once_share_the_work_and_corrupt_nothing(tmp
         assert int((ds.status == 0).sum()) == 8
 
 
+def test_two_sweeps_sharing_points_in_two_processes_simulate_each_shared_point_once(tmp_path):
+    """Sweeps g (a = 1..6) and h (a = 3..8) in two processes at once: the 4 shared points run once."""
+    results, log = tmp_path / "results", tmp_path / "sims.log"
+    cfg = config(simulator=SLOW)
+    axis = cfg["sweeps"].pop("f")["axes"]
+    configs = []
+    for name, values in (("g", [1.0, 2.0, 3.0, 4.0, 5.0, 6.0]), ("h", [3.0, 4.0, 5.0, 6.0, 7.0, 8.0])):
+        one = {**cfg, "sweeps": {"f": {"axes": [{**axis[0], "values": values}, axis[1]]}}}
+        configs.append(write_cfg(tmp_path, one, f"{name}.yaml"))
+    env = smk_env({"FAKE_SOLVER_LOG": str(log), "FAULT_DELAY": "0.15"}, pythonpath=(HERE,))
+    procs = [subprocess.Popen([sys.executable, "-c", _RUN_CHUNKS, c, str(results / "r")], env=env,
+                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True) for c in configs]
+    outputs = [p.communicate(timeout=120) for p in procs]
+    assert all(p.returncode == 0 for p in procs), [err[-2000:] for _, err in outputs]
+    assert sorted(float(line.split()[4]) for line in sim_lines(log)) == [1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0]
+    assert verify_cache(results / "r").corrupt == []
+
+
+@pytest.mark.slow  # the same through one workflow run with two parallel chunk jobs
 @needs_snakemake
 def test_two_sweeps_sharing_points_simulate_each_shared_point_once(tmp_path):
     """Sweeps g (a = 1..6) and h (a = 3..8) run in parallel jobs; the 4 shared points run once."""

@@ -4,6 +4,7 @@ seconds with one rule per registry entry, and (with the fake solver chosen by th
 uses its own working directory (tests/workflow/smk_helpers.py)."""
 
 import json
+import sys
 import time
 from pathlib import Path
 
@@ -11,8 +12,9 @@ import pytest
 import xarray as xr
 import yaml
 
-from smk_helpers import REPO, SNAKEMAKE, sim_lines, smk, write_cfg
-from undulate.pipeline import catalogue
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from smk_helpers import REPO, SNAKEMAKE, sim_lines, smk, write_cfg  # noqa: E402
+from undulate.pipeline import catalogue  # noqa: E402
 
 pytestmark = pytest.mark.skipif(SNAKEMAKE is None, reason="snakemake is not installed")
 FAKE = {"simulator": "fake_solver:simulate_batch"}
@@ -71,6 +73,7 @@ TINY = {
 }
 
 
+@pytest.mark.slow  # six workflow runs: ~1-2 min on a loaded 2-core machine
 def test_pipeline_with_fake_solver_caches_extends_and_recomputes(tmp_path):
     results = tmp_path / "results"
     log = tmp_path / "sims.log"
@@ -115,6 +118,7 @@ def test_pipeline_with_fake_solver_caches_extends_and_recomputes(tmp_path):
     assert len(sim_lines(log)) == 9
 
 
+@pytest.mark.slow  # the orphan check expands every sweep of the full config (~24,000 points)
 def test_check_cache_target_reports_and_quarantines(tmp_path):
     """`snakemake check_cache` on a cache with one truncated point file (written here, in-process)."""
     import fake_solver

@@ -482,8 +482,10 @@ def _headline_fig5_1(fm: xr.Dataset) -> list:
     regime = fm["regime_line"].values
     rows = [
         headline.compare("5.1", "f_max/f_c (fixed waveform)", 5.0, _f(fm["f_max"]), rel=0.3, thesis="≈5",
-                         note=str(fm["f_max_reason"].values) or "D19, cubic spline in log f"),
-        headline.compare("5.1", "U_max/U_c", 2.4, _f(fm["U_max_rel"]), rel=0.15, thesis="≈2.4"),
+                         note=str(fm["f_max_reason"].values) or f"E24: f_c = {fm.attrs.get('characteristic')} "
+                                                                f"(x_c = {fm.attrs.get('x_c', math.nan):.3g})"),
+        headline.compare("5.1", "U_max/U_c", 2.4, _f(fm["U_max_rel"]), rel=0.15, thesis="≈2.4",
+                         note="E24: the ratio depends on where f_c sits on the line"),
     ]
     # "U grows linearly with f in I, sublinearly in II": slope of log U/U_c against log f per regime
     for code, name, low, high, thesis in ((1, "I", 0.9, 1.1, "linear (slope 1)"), (2, "II", -np.inf, 0.9,
@@ -571,7 +573,8 @@ def _headline_fig5_3(fw: xr.Dataset) -> list:
     rows.append(headline.in_band("5.3", "relative change of λ_max without the power limit (f/f_c < 4)",
                                  spread(lam[f_rel < OPTIMAL_F_LIMIT]), 0.0, 0.25, thesis="~constant (slight fall)"))
     rows.append(headline.compare("5.3", "f/f_c where the power limit A0 ≤ 12 starts to bind", 4.0,
-                                 _f(fw.attrs.get("power_limited_from")), rel=0.5, thesis="f/f_c > 4 (red band)"))
+                                 _f(fw.attrs.get("power_limited_from")), rel=0.5, thesis="f/f_c > 4 (red band)",
+                                 note="first S4 frequency whose capped fastest waveform sits on A0 = 12 (E24, E25)"))
     u = capped["U_max_rel"].values
     pick = unlimited & np.isfinite(u) & (u > 0)
     slope = np.polyfit(np.log10(f_rel[pick]), np.log10(u[pick]), 1)[0] if pick.sum() >= 2 else math.nan
@@ -614,9 +617,10 @@ def _headline_fig5_4(fa: xr.Dataset) -> list:
     rise = lambda c: float(c.values[np.argmax(mu)] / c.values[np.argmin(mu)])
     rows = [
         headline.compare("5.4", "COT rise over µ/µ0 ∈ [1, 1e4] without adaptation", 100.0,
-                         rise(cot.sel(adapted=False)), rel=0.5, thesis="~100×"),
+                         rise(cot.sel(adapted=False)), rel=0.5, thesis="~100×",
+                         note="E26: caption path (a0, b0) = (0.5, 0.02), θ = 2, α = 3"),
         headline.compare("5.4", "COT rise over µ/µ0 ∈ [1, 1e4] with adaptation", 10.0, rise(cot.sel(adapted=True)),
-                         rel=0.5, thesis="~10×"),
+                         rel=0.5, thesis="~10×", note="E26: caption path (a0, b0) = (0.5, 0.02), θ = 2, α = 3"),
         headline.compare("5.4", "COT_adapted/COT_fixed at µ/µ0 = 1e4", 0.1,
                          _f(fa["COT_ratio"].sel(beta=0.0).isel(mu_rel=int(np.argmax(mu)))), rel=0.5, thesis="≈0.1"),
         headline.in_band("5.4", "COT_adapted/COT_fixed at µ0", _f(fa["COT_ratio"].sel(beta=0.0).isel(
@@ -638,15 +642,18 @@ def _headline_fig5_5_to_8(vw: xr.Dataset) -> list:
     lo, hi = int(np.argmin(mu)), int(np.argmax(mu))
     at = lambda name, i: _f(vw[name].isel(mu_rel=i))
     note_range = "E25: the c0 grid stops at 1.6" if vw["c0"].values.max() < 1.75 else ""
+    on_edge = at("fastest_c0", hi) >= float(vw["c0"].values.max()) * (1 - 1e-6)
+    edge_note = f"the fastest waveform sits on the c0 = {vw['c0'].values.max():g} edge (E25)" if on_edge else ""
     rows = [
         headline.compare("5.5", "λ0,max at µ0", 1.13, at("fastest_lam0", lo), abs_tol=0.1, thesis="1.13"),
-        headline.compare("5.5", "λ0,max at 1e4 µ0", 1.04, at("fastest_lam0", hi), abs_tol=0.1, thesis="1.04"),
+        headline.compare("5.5", "λ0,max at 1e4 µ0", 1.04, at("fastest_lam0", hi), abs_tol=0.1, thesis="1.04",
+                         note=edge_note),
         headline.compare("5.5", "c0,max at µ0", 1.40, at("fastest_c0", lo), abs_tol=0.1, thesis="1.40"),
         headline.compare("5.5", "c0,max at 1e4 µ0", 1.75, at("fastest_c0", hi), abs_tol=0.1, thesis="1.75",
                          note=note_range),
         headline.compare("5.5", "emergent c_max at µ0", 1.40, at("fastest_c_mean", lo), abs_tol=0.1, thesis="≈1.40"),
         headline.compare("5.5", "emergent c_max at 1e4 µ0", 1.40, at("fastest_c_mean", hi), abs_tol=0.1,
-                         thesis="≈1.40"),
+                         thesis="≈1.40", note=edge_note),
     ]
     levels = vw["level"].values
     slow = float(levels.min())

@@ -573,7 +573,7 @@ def headline_ch6(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Da
     """Every Chapter 6 and Appendix A number of the thesis against its reproduction.
 
     Inputs: ``fits``, ``water``, ``inference``, ``gait``, ``geometric``, ``shape_water``,
-    ``drag_fit`` (the products above).  Tolerances: 1e-3 for the fit parameters (FIGURES.md);
+    ``drag_fit`` (the products above).  Tolerances: 1e-3 for the fit parameters (docs/CHOICES.md, Chapter 6);
     half a grid step (0.1 decade) for quantities read off the S8 grid; ±0.05 for waveform numbers
     (half the 0.1 shape-grid step); bands stated in each row for the qualitative statements.
     """

@@ -8,9 +8,9 @@ with any number of nodes, in float32 or float64.
 
 Every estimator returns NaN together with a reason (never an invented number) when the quantity does
 not exist or the stored window is too short.  Conventions (details and thesis passages in
-docs/choices/waves.md; "E#" are the text-vs-code choices of docs/CHOICES.md, after FIGURES.md §4):
+docs/CHOICES.md; "E#" are its text-vs-code choices):
 
-* body window s ∈ [0.1, 0.9] (FIGURES.md §0.4) and body means/standard deviations as window-normalised
+* body window s ∈ [0.1, 0.9] (thesis §4.1, Eq. 4.4) and body means/standard deviations as window-normalised
   integrals, trapezoid rule over the nodes (Eqs. 4.4–4.6 divided by the window length, E10);
 * f: periodogram peak of κ(s, ·) over t ≥ 1 (D9, E17), refined to a least-squares sinusoid fit;
 * A(s): time maximum of |κ| over the last period (thesis code, docs/CHOICES.md E14) or the Fourier amplitude at f = 1
@@ -71,7 +71,7 @@ __all__ = [
 # --------------------------------------------------------------------------------------------------
 # named constants
 
-#: Body window s ∈ [0.1, 0.9] of every body mean/std (FIGURES.md §0.4).
+#: Body window s ∈ [0.1, 0.9] of every body mean/std (thesis §4.1, Eq. 4.4).
 BODY_WINDOW = (0.1, 0.9)
 #: The time unit is the undulation period of κ0, so the preferred frequency is f0 = 1 (§3.5).
 PERIOD = 1.0

@@ -301,20 +301,23 @@ def _figures_html(entries: Sequence[_Entry]) -> str:
 
 
 def _provenance_summary(entries: Sequence[_Entry]) -> str:
-    """One line per provenance field that must agree; several values (a stale figure) are flagged."""
+    """One line per compared provenance field; when figures differ, those off the most common value are named."""
     items = []
     for key in CONSISTENCY_FIELDS:
-        counts: dict[str, int] = {}
+        groups: dict[str, list[str]] = {}
         for entry in entries:
             value = str((entry.sidecar.get("provenance") or {}).get(key, "unknown"))
-            counts[value] = counts.get(value, 0) + 1
+            groups.setdefault(value, []).append(entry.figure.id)
         label = dict(PROVENANCE_FIELDS)[key]
-        if len(counts) <= 1:
-            items.append(f"<li>{_e(label)}: <code>{_e(next(iter(counts), '—'))}</code></li>")
-        else:
-            values = ", ".join(f"<code>{_e(v)}</code> ({n} figures)" for v, n in sorted(counts.items()))
-            items.append(f'<li class="warn">{_e(label)} differs between figures (built under different '
-                         f'configurations or commits; see each figure): {values}</li>')
+        if len(groups) <= 1:
+            items.append(f"<li>{_e(label)}: <code>{_e(next(iter(groups), '—'))}</code></li>")
+            continue
+        common = max(groups, key=lambda v: len(groups[v]))
+        values = [f"<code>{_e(common)}</code> ({len(groups[common])} figures)"]
+        values += [f"<code>{_e(v)}</code> ({', '.join(_e(i) for i in ids)})"
+                   for v, ids in sorted(groups.items()) if v != common]
+        items.append(f'<li class="warn">{_e(label)} differs between figures (built under different '
+                     f'configurations or commits): {", ".join(values)}</li>')
     return "<ul>" + "".join(items) + "</ul>"
 
 

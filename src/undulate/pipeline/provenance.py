@@ -20,6 +20,7 @@ import functools
 import hashlib
 import os
 import subprocess
+from dataclasses import dataclass
 from datetime import datetime, timezone
 from pathlib import Path
 from typing import Any, Mapping
@@ -126,53 +127,119 @@ def _roots(tree: ast.Module, name: str) -> set[str]:
     return roots
 
 
+@dataclass(frozen=True)
+class _ModuleInfo:
+    """What fingerprinting needs of one source file, parsed once per file version."""
+
+    label: str
+    text: str
+    segments: dict  # top-level function/class name -> its source
+    references: dict  # top-level function/class name -> top-level names it mentions
+    statements: tuple  # sources of the top-level non-definition statements
+    imports: frozenset  # undulate modules imported at the top level
+
+
+_MODULE_CACHE: dict[Path, tuple[tuple, _ModuleInfo]] = {}
+
+
+def _module_info(path: Path) -> _ModuleInfo:
+    signature = _signature([path])
+    cached = _MODULE_CACHE.get(path)
+    if cached is not None and cached[0] == signature:
+        return cached[1]
+    text = path.read_text(encoding="utf-8")
+    tree = ast.parse(text)
+    lines = text.splitlines(keepends=True)
+
+    def source(node) -> str:  # ast.get_source_segment re-splits the file on every call
+        return "".join(lines[node.lineno - 1:node.end_lineno])
+
+    defs = {n.name: n for n in tree.body if isinstance(n, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef))}
+    references = {name: frozenset(sub.id for sub in ast.walk(node) if isinstance(sub, ast.Name) and sub.id in defs)
+                  for name, node in defs.items()}
+    module, is_pkg = _module_name(path)
+    info = _ModuleInfo(
+        label=str(path.relative_to(PACKAGE_DIR)), text=text,
+        segments={name: source(node) for name, node in defs.items()}, references=references,
+        statements=tuple(source(n) for n in tree.body if not isinstance(n, (ast.FunctionDef, ast.AsyncFunctionDef,
+                                                                            ast.ClassDef))),
+        imports=frozenset(_imports(tree, module, is_pkg)),
+    )
+    _MODULE_CACHE[path] = (signature, info)
+    return info
+
+
 def code_sources(target: str) -> list[tuple[str, str]]:
     """(label, source) pairs that determine what ``"module:function"`` computes (see module doc)."""
     module, _, name = target.partition(":")
     files = _module_file(module)
     if not files:
         raise KeyError(f"no source file for module {module!r} of {target!r}")
-    path = files[0]
-    text = path.read_text(encoding="utf-8")
-    tree = ast.parse(text)
-    label = str(path.relative_to(PACKAGE_DIR))
-    defs = {n.name: n for n in tree.body if isinstance(n, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef))}
-    if name and name not in defs:
+    info = _module_info(files[0])
+    if name and name not in info.segments:
         raise KeyError(f"{target!r}: module {module} has no top-level function {name!r}")
-    out: list[tuple[str, str]] = []
-    todo, seen = [name] if name else list(defs), set()
+    todo, seen = [name] if name else list(info.segments), set()
     while todo:  # the function and the top-level functions/classes it refers to, transitively
         current = todo.pop()
-        if current in seen or current not in defs:
-            continue
-        seen.add(current)
-        todo.extend(sub.id for sub in ast.walk(defs[current]) if isinstance(sub, ast.Name) and sub.id in defs)
-    out.extend((f"{label}:{d}", ast.get_source_segment(text, defs[d]) or "") for d in sorted(seen))
-    out.extend((f"{label}:<module>", ast.get_source_segment(text, node) or "")
-               for node in tree.body if not isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)))
+        if current not in seen:
+            seen.add(current)
+            todo.extend(info.references[current] - seen)
+    out = [(f"{info.label}:{d}", info.segments[d]) for d in sorted(seen)]
+    out.extend((f"{info.label}:<module>", text) for text in info.statements)
     # every undulate module it imports, transitively, as whole files
-    done: set[Path] = {path}
-    mod_name, is_pkg = _module_name(path)
-    pending = sorted(_imports(tree, mod_name, is_pkg))
+    done: set[Path] = {files[0]}
+    pending = sorted(info.imports)
     while pending:
         for sub_path in _module_file(pending.pop()):
             if sub_path in done:
                 continue
             done.add(sub_path)
-            sub_text = sub_path.read_text(encoding="utf-8")
-            out.append((str(sub_path.relative_to(PACKAGE_DIR)), sub_text))
-            sub_mod, sub_pkg = _module_name(sub_path)
-            pending.extend(sorted(_imports(ast.parse(sub_text), sub_mod, sub_pkg)))
+            sub = _module_info(sub_path)
+            out.append((sub.label, sub.text))
+            pending.extend(sorted(sub.imports))
     return out
 
 
+_HASH_CACHE: dict[str, tuple[tuple, str]] = {}
+
+
+def _signature(paths) -> tuple:
+    out = []
+    for path in paths:
+        try:
+            st = path.stat()
+            out.append((str(path), st.st_mtime_ns, st.st_size))
+        except OSError:
+            out.append((str(path), None, None))
+    return tuple(out)
+
+
+def _target_hash(target: str) -> str:
+    """Fingerprint of one target, recomputed only when one of the files it read changed."""
+    cached = _HASH_CACHE.get(target)
+    if cached is not None:
+        signature, digest = cached
+        if _signature(Path(p) for p, _, _ in signature) == signature:
+            return digest
+    sources = code_sources(target)
+    files = sorted({PACKAGE_DIR / label.partition(":")[0] for label, _ in sources})
+    hasher = hashlib.sha256()
+    for label, text in sources:
+        hasher.update(label.encode())
+        hasher.update(b"\0")
+        hasher.update(text.encode())
+        hasher.update(b"\0")
+    digest = hasher.hexdigest()[:16]
+    _HASH_CACHE[target] = (_signature(files), digest)
+    return digest
+
+
 def code_hash(*targets: str) -> str:
-    """16-hex fingerprint of the code behind one or more ``"module:function"`` targets."""
-    digest = hashlib.sha256()
-    for target in targets:
-        for label, text in code_sources(target):
-            digest.update(label.encode())
-            digest.update(b"\0")
-            digest.update(text.encode())
-            digest.update(b"\0")
-    return digest.hexdigest()[:16]
+    """16-hex fingerprint of the code behind one or more ``"module:function"`` targets.
+
+    Workflow parsing asks for the same targets many times (one per job); the result is cached per
+    target and reused while none of the files it was computed from has changed.
+    """
+    if len(targets) == 1:
+        return _target_hash(targets[0])
+    return hashlib.sha256("".join(_target_hash(t) for t in targets).encode()).hexdigest()[:16]
