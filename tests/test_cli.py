@@ -89,3 +89,10 @@ def test_diverged_run_with_kinematics_reports_nan_reasons(capsys):
     assert status == 3
     record = json.loads(capsys.readouterr().out)
     assert record["f"] is None and "diverged" in record["kinematics_notes"]["f"]
+
+
+def test_cache_verify_is_a_cli_command(tmp_path, capsys):
+    (tmp_path / "points").mkdir()
+    (tmp_path / "points" / "0123456789abcdef.nc").write_bytes(b"")  # an empty file: corrupt
+    assert main(["cache", "verify", str(tmp_path), "--dry-run"]) == 1
+    assert "1 corrupt" in capsys.readouterr().out

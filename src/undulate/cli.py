@@ -1,4 +1,5 @@
-"""Command line: ``python -m undulate simulate [--preset NAME] [--set KEY=VALUE ...] [--out F.nc] [--kinematics]``.
+"""Command line: ``python -m undulate simulate [--preset NAME] [--set KEY=VALUE ...] [--out F.nc] [--kinematics]``
+and ``python -m undulate cache verify RESULTS_DIR [--configfile ...] [--dry-run]`` (undulate.pipeline.cache).
 
 Prints one line of JSON with the last-period scalars (with ``--kinematics`` also the body-wave
 kinematics of ``analysis.waves.point_kinematics``, their NaN reasons under ``kinematics_notes``).  Exit status: 0 on success,
@@ -41,6 +42,8 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--out", type=Path, help="write the full result as netCDF (atomically)")
     sim.add_argument("--kinematics", action="store_true",
                      help="add the body-wave kinematics (f, A, phase lag, λ, ψ, u_T; analysis.waves) to the JSON")
+    sub.add_parser("cache", add_help=False,
+                   help="check the cached point files of a results directory (cache verify RESULTS_DIR --help)")
     return parser
 
 
@@ -84,6 +87,11 @@ def simulate_command(preset: str | None, assignments: Sequence[tuple[str, str]],
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if argv[:1] == ["cache"]:
+        from .pipeline.cache import main as cache_main
+
+        return cache_main(argv[1:])
     parser = build_parser()
     args = parser.parse_args(argv)
     if args.command == "simulate":

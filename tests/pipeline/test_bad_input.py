@@ -122,8 +122,7 @@ def malformed_configs(draw):
             "frequency_diagonal", "frequency_adaptation", "fang_yen_gait", "table_lookup"}))}]
         return cfg, "derived"
     if kind == "fields":
-        # not 0: `fields: 0` equals False, which means "none" (a YAML spelling of no)
-        _spec(cfg)["fields"] = draw(st.one_of(st.integers().filter(bool), st.text(max_size=5).filter(lambda t: t not in ("none", "all")),
+        _spec(cfg)["fields"] = draw(st.one_of(st.integers(), st.text(max_size=5).filter(lambda t: t not in ("none", "all")),
                                               st.lists(st.integers(), min_size=1, max_size=2)))
         return cfg, "fields"
     if kind == "layout":
@@ -136,9 +135,8 @@ def malformed_configs(draw):
         _axis(cfg)["name"] = draw(st.one_of(st.none(), st.just(""), st.integers()))
         return cfg, "name"
     if kind == "axes_type":
-        # truthy only: a falsy non-list (0, "", {}) is read as "no axes" (test_falsy_axes_are_rejected)
-        _spec(cfg)["axes"] = draw(st.one_of(st.integers().filter(bool), st.text(min_size=1, max_size=4),
-                                            st.dictionaries(identifiers, st.integers(), min_size=1, max_size=1)))
+        _spec(cfg)["axes"] = draw(st.one_of(st.integers(), st.text(max_size=4),
+                                            st.dictionaries(identifiers, st.integers(), max_size=1)))
         return cfg, "axes"
     if kind == "sweep_type":
         cfg["sweeps"]["s"] = draw(st.one_of(st.integers(), st.text(max_size=4), st.lists(st.integers(), max_size=2)))
@@ -207,8 +205,6 @@ def test_config_cases_ran():
     assert _counts["config"] >= N_CONFIG_CASES // 2 or _counts["config"] == 0  # 0 when run alone with -k
 
 
-@pytest.mark.xfail(strict=True, reason="sweeps.py reads a falsy non-list `axes` (0, '', {}) as 'no axes' "
-                                       "(spec.get('axes') or []) and silently makes a one-point sweep")
 @pytest.mark.parametrize("axes", [0, "", {}])
 def test_falsy_axes_are_rejected(axes):
     cfg = copy.deepcopy(BASE)
@@ -238,20 +234,23 @@ def test_cli_cases_ran():
 
 
 def test_size_typo_is_refused_before_expansion():
-    """61 a values x num: 100000 on b: refused from the axis lengths alone, in milliseconds."""
+    """61 a values x a long b axis: refused from the axis lengths alone, in milliseconds, naming the
+    sweep, the axes and the count (an axis alone above max_points is refused while it is parsed)."""
     cfg = copy.deepcopy(BASE)
     _spec(cfg)["axes"] = [{"name": "a", "step": {"start": -2, "stop": 4, "step": 0.1}, "param": None,
                            "paired": {"a": 1.0}},
-                          {"name": "b", "logspace": {"start": -3, "stop": 0, "num": 100000}}]
+                          {"name": "b", "logspace": {"start": -3, "stop": 0, "num": 40000}}]
     tic = time.perf_counter()
-    with pytest.raises(SweepError, match=r"6,100,000 points \(a \(61\) x b \(100000\)\) exceed max_points = 50,000"):
+    with pytest.raises(SweepError, match=r"'sweeps.s'.*2,440,000 points \(a \(61\) x b \(40000\)\) exceed max_points"):
+        check_config(cfg)
+    _axis(cfg, 1)["logspace"]["num"] = 100000
+    with pytest.raises(SweepError, match=r"'sweeps.s.axes\[1\]\[b\].logspace.num': 100,000 values exceed max_points"):
         check_config(cfg)
     assert time.perf_counter() - tic < 0.5
 
 
-@pytest.mark.xfail(strict=True, reason="sweeps._check_size counts points after _range_values has built every "
-                                       "axis value list: num = 10^7 takes ~30 s, 10^9 exhausts memory")
 def test_huge_num_is_refused_at_once():
+    """An axis length is checked before its values are made (10^9 values would exhaust memory)."""
     code = ("from undulate.pipeline.sweeps import check_config, SweepError\n"
             "cfg = {'sweeps': {'s': {'axes': [{'name': 'a', 'logspace': {'start': -1, 'stop': 1, 'num': 10**9}}]}}}\n"
             "try:\n    check_config(cfg)\nexcept SweepError as exc:\n    print(exc)\n")
@@ -271,6 +270,7 @@ def test_size_typo_is_refused_by_a_dry_run_in_under_5_s(tmp_path):
              "--config", f"results_dir={tmp_path / 'results'}", timeout=60)
     elapsed = time.perf_counter() - tic
     out = cp.stdout + cp.stderr
-    assert cp.returncode != 0 and "sweeps.typo" in out and "6,100,000 points" in out and "Traceback" not in out
+    assert cp.returncode != 0 and "sweeps.typo" in out and "100,000 values exceed max_points" in out
+    assert "Traceback" not in out
     assert elapsed < 5.0, f"the typo took {elapsed:.1f} s to refuse"
     assert not (tmp_path / "results").exists()

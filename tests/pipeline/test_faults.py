@@ -111,6 +111,8 @@ def test_kill_9_of_the_process_group_mid_chunk_then_resume(tmp_path):
     resumed = len(sim_lines(log)) - simulated_before
     points_lost = sum(1 for pid in kept if jobs.point_path(results, pid).stat().st_mtime_ns != before[pid])
     needless = resumed - (len(sweep.point_ids) - len(kept))
+    print(f"\nkill -9 after {simulated_before} simulations: {len(kept)} files kept, {in_flight} in flight; "
+          f"resume simulated {resumed}; points lost {points_lost}, recomputed needlessly {needless}")
     assert (points_lost, needless) == (0, 0)
     with xr.open_dataset(target) as ds:
         assert int((ds.status == 0).sum()) == 8

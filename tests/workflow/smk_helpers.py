@@ -31,13 +31,14 @@ def smk_env(extra: dict | None = None, pythonpath: tuple = ()) -> dict:
 def smk_command(workdir: Path, *args: str) -> list[str]:
     """``snakemake -s <repo>/Snakefile -d <workdir> ARGS`` (targets before ``--config``).
 
-    The registry's ``data/`` inputs are paths relative to the working directory, so ``workdir``
-    gets a link to the repository's ``data/``.
+    The Snakefile's ``configfile: config/config.yaml`` and the registry's ``data/`` inputs are
+    paths relative to the working directory, so ``workdir`` gets links to both folders.
     """
     workdir = Path(workdir)
     workdir.mkdir(parents=True, exist_ok=True)
-    if not (workdir / "data").exists():
-        (workdir / "data").symlink_to(REPO / "data")
+    for folder in ("config", "data"):
+        if not (workdir / folder).exists():
+            (workdir / folder).symlink_to(REPO / folder)
     return [SNAKEMAKE, "-s", str(REPO / "Snakefile"), "-d", str(workdir), *args]
 
 

@@ -45,7 +45,6 @@ def _jobs_per_rule(stdout):
     return counts
 
 
-@pytest.mark.slow
 def test_thesis_scale_dag_builds_in_seconds(tmp_path):
     """The full config (~24,000 points) with 20-point chunks (many small jobs, the hard case):
     every registered figure and analysis is a rule of its own, and the DAG still builds fast."""
@@ -73,7 +72,7 @@ TINY = {
 }
 
 
-@pytest.mark.slow  # six workflow runs: ~1-2 min on a loaded 2-core machine
+@pytest.mark.slow  # six workflow runs: ~20 s on an idle machine, 1-2 min on a loaded one
 def test_pipeline_with_fake_solver_caches_extends_and_recomputes(tmp_path):
     results = tmp_path / "results"
     log = tmp_path / "sims.log"
@@ -118,7 +117,6 @@ def test_pipeline_with_fake_solver_caches_extends_and_recomputes(tmp_path):
     assert len(sim_lines(log)) == 9
 
 
-@pytest.mark.slow  # the orphan check expands every sweep of the full config (~24,000 points)
 def test_check_cache_target_reports_and_quarantines(tmp_path):
     """`snakemake check_cache` on a cache with one truncated point file (written here, in-process)."""
     import fake_solver

@@ -7,6 +7,7 @@ from snakemake.exceptions import WorkflowError
 
 from undulate.pipeline import catalogue
 from undulate.pipeline import sweeps as _sweeps
+from undulate.pipeline.jobs import ResultsDirError, check_results_dir
 from undulate.pipeline.provenance import code_hash
 
 try:
@@ -15,6 +16,11 @@ except _sweeps.SweepError as _exc:
     raise WorkflowError(f"invalid configuration: {_exc}") from None
 
 RESULTS = config["results_dir"]
+# an unwritable results_dir stops the run here, with one line, before any job is listed
+try:
+    check_results_dir(RESULTS)
+except ResultsDirError as _exc:
+    raise WorkflowError(str(_exc)) from None
 RESOURCES = {
     "figure_runtime": 20,
     "figure_mem_mb": 2000,
@@ -48,8 +54,13 @@ def input_paths(inputs):
     return {name: item.path(RESULTS) for name, item in inputs.items()}
 
 
+# wall-time request of a chunk job: 1.5 x the sweep's estimate per point (default 0.01 min, ten
+# times a default-numerics point) plus 5 min of start-up; sweeps at finer numerics set their own
+DEFAULT_MINUTES_PER_POINT = 0.01
+
+
 def _chunk_runtime(wildcards):
-    per_point = sweep_resources(wildcards.sweep).get("minutes_per_point", 1)
+    per_point = sweep_resources(wildcards.sweep).get("minutes_per_point", DEFAULT_MINUTES_PER_POINT)
     n = len(sweep(wildcards.sweep).chunk_ids(wildcards.chunk))
     return int(math.ceil(1.5 * per_point * n)) + 5
 

@@ -48,7 +48,7 @@ from .provenance import provenance_attrs
 from .sweeps import AXIS_METADATA, Sweep
 
 __all__ = ["aggregate_sweep", "write_aggregate", "kinematics_dataset", "write_kinematics", "status_names",
-           "SCALAR_META", "BOOKKEEPING", "CorruptPointError"]
+           "SCALAR_META", "BOOKKEEPING", "CorruptPointError", "open_point"]
 
 #: scalars kept for failed points too (they describe the attempt, not the physics)
 BOOKKEEPING = frozenset({"wall_time_s", "retries", "t_reached", "dt_used", "N_used"})
@@ -84,7 +84,7 @@ class CorruptPointError(RuntimeError):
     """A point file that an aggregate needs cannot be read; the message says how to recover."""
 
 
-def _open_point(path: Path) -> Any:
+def open_point(path: Path) -> Any:
     import xarray as xr
 
     try:
@@ -221,7 +221,7 @@ def _records_from_points(sweep: Sweep, results_dir: Path) -> dict[str, dict[str,
     for point in sweep.points:
         path = point_path(results_dir, point.point_id)
         if path.exists():
-            ds = _open_point(path)
+            ds = open_point(path)
             records[point.point_id] = {
                 "status": str(ds.attrs.get("status", "failed")), "message": str(ds.attrs.get("message", "")),
                 "scalars": {k: float(v.values) for k, v in ds.data_vars.items() if not v.dims and v.dtype.kind == "f"}}
@@ -241,7 +241,7 @@ def _add_fields(out: Any, sweep: Sweep, results_dir: Path) -> Any:
         path = point_path(results_dir, point.point_id)
         if not path.exists():
             continue
-        ds = _open_point(path)
+        ds = open_point(path)
         if str(ds.attrs.get("status", "failed")) in FAILED_STATUSES:
             continue
         for key, var in ds.data_vars.items():
@@ -278,7 +278,7 @@ def aggregate_sweep(sweep: Sweep, results_dir: str | os.PathLike, config: Mappin
         point = sweep.points[0]
         path = point_path(results_dir, point.point_id)
         if path.exists():
-            ds = _open_point(path)
+            ds = open_point(path)
             status = str(ds.attrs.get("status", "failed"))
         else:
             ds = xr.Dataset({k: xr.Variable((), math.nan) for k in SCALAR_KEYS})

@@ -292,6 +292,9 @@ def quarantine(results_dir: str | os.PathLike, path: Path) -> Path:
 class ResultsDirError(OSError):
     """The results directory cannot be written; raised before any simulation starts."""
 
+    def __str__(self) -> str:  # the message alone, without OSError's "[Errno n]" prefix
+        return str(self.strerror)
+
 
 def ensure_writable(results_dir: str | os.PathLike, *subdirs: str) -> None:
     """Create ``results_dir/<subdir>`` and prove each writable with a probe file, or raise.
@@ -404,9 +407,11 @@ def run_points(
 ) -> dict[str, Any]:
     """Simulate the points without a usable cached file; write one file per point.
 
-    Returns ``{"points": {id: status}, "simulated": [...], "cached": [...], "sim_time_s": ...}``.
-    ``batch_size`` points are handed to ``simulate_batch`` per call and written
-    as soon as that call returns (1 = never lose more than the point in flight).
+    Returns ``{"points": {id: status}, "records": {...}, "simulated": [...], "cached": [...],
+    "quarantined": {id: why}, "sim_time_s": ...}``.  ``batch_size`` points are handed to
+    ``simulate_batch`` per call and written as soon as that call returns (1 = never lose more
+    than the point in flight).  A point is simulated only under its lock; points another
+    process holds are left for last, then waited for and reused (see the module docstring).
     """
     results_dir = Path(results_dir)
     ensure_writable(results_dir, "points", "locks")

@@ -51,20 +51,19 @@ def _attr(value: Any) -> Any:
 def run_kinematics_chunk(sweep: Sweep, chunk: str, results_dir: str | Path, output: str | Path,
                          options: Mapping[str, Any] | None = None) -> dict[str, Any]:
     """Wave kinematics of every point of one chunk → JSON ``{"records": {id: {status, message, scalars}}}``."""
-    import xarray as xr
+    from .aggregate import open_point
 
     point_kinematics = resolve(KINEMATICS_TARGET)
     options = dict(sweep.kinematics or {}) | dict(options or {})
     tic = time.perf_counter()
     records: dict[str, Any] = {}
     for pid in sweep.chunk_ids(chunk):
-        path = point_path(results_dir, pid)
-        with xr.open_dataset(path) as ds:
-            status = str(ds.attrs.get("status", "failed"))
-            if status in FAILED_STATUSES:
-                records[pid] = {"status": status, "message": str(ds.attrs.get("message", "")), "scalars": {}}
-                continue
-            values = point_kinematics(ds.load(), **options)
+        ds = open_point(point_path(results_dir, pid))  # a corrupt file raises CorruptPointError with a way out
+        status = str(ds.attrs.get("status", "failed"))
+        if status in FAILED_STATUSES:
+            records[pid] = {"status": status, "message": str(ds.attrs.get("message", "")), "scalars": {}}
+            continue
+        values = point_kinematics(ds, **options)
         notes = values.pop("notes", {}) or {}
         scalars = {k: (float(v) if v is not None and math.isfinite(float(v)) else None) for k, v in values.items()}
         records[pid] = {"status": status, "message": "; ".join(f"{k}: {v}" for k, v in sorted(notes.items())),

@@ -506,7 +506,7 @@ def _parse_derived(spec: Any, key: str) -> list[tuple[DerivedRule, dict[str, Any
 
 def _parse_fields(sweep: Mapping[str, Any], key: str) -> FieldSpec:
     spec = sweep.get("fields", "none")
-    if spec in (None, "none", [], False):
+    if spec is None or spec is False or (isinstance(spec, (str, list)) and spec in ("none", [])):
         variables: tuple[str, ...] | str = ()
     elif spec == "all":
         variables = "all"
@@ -578,7 +578,7 @@ def _grids(spec: Mapping[str, Any], key: str) -> list[dict[str, Any]]:
             names.add(gname)
             out.append({"name": gname, "key": f"{key}.grids[{gname}]", **grid})
         return out
-    return [{"name": "", "key": key, "axes": spec.get("axes") or []}]
+    return [{"name": "", "key": key, "axes": [] if spec.get("axes") is None else spec["axes"]}]
 
 
 def _check_preset(preset: Any, key: str) -> Any:
@@ -597,7 +597,7 @@ def _parsed_grids(config: Mapping[str, Any], name: str):
     grids = []
     for grid in _grids(spec, key):
         gkey = grid["key"]
-        axes_spec = grid.get("axes") or []
+        axes_spec = [] if grid.get("axes") is None else grid["axes"]
         if not isinstance(axes_spec, list):
             raise SweepError(f"{gkey}.axes", f"expected a list of axes, got {axes_spec!r}")
         axes = [_parse_axis(a, f"{gkey}.axes[{i}]", _max_points(spec, config)) for i, a in enumerate(axes_spec)]
