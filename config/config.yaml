@@ -275,7 +275,7 @@ analysis:
   # ==== Chapter 3 analysis options ====
   # ==== end Chapter 3 analysis options ====
   # ==== Chapter 4 analysis options ====
-  # every ambiguity of the thesis is an option here, with its default (docs/choices/chapter4.md)
+  # every ambiguity of the thesis is an option here, with its default (docs/CHOICES.md, Chapter 4)
   regimes: {upper: 0.95, lower: 0.05, homogeneity: 0.15, spread_normalisation: mean}   # E21, E14
   regime_points: {edge_is_boundary: true}
   energetics: {work_normalisation: min}         # Fig 4.8B: W/Wmin (caption) or max (text), E22
@@ -285,7 +285,7 @@ analysis:
   regime_snapshots: {n_snapshots: 6}
   # ==== end Chapter 4 analysis options ====
   # ==== Chapter 5 analysis options ====
-  # Defaults of undulate.analysis.chapter5 / pareto, stated here (docs/choices/chapter5.md).
+  # Defaults of undulate.analysis.chapter5 / pareto, stated here (docs/CHOICES.md, Chapter 5).
   frequency_modulation:            # Fig 5.1
     characteristic: boundary       # f_c where the line crosses U/Umax = 0.95 (thesis text) | code (x = 1) | a number (E24)
     beta: 1.0                      # BMR T_c/W_c of panels D, E (caption: BMR* = W*_c; E34)

@@ -178,7 +178,7 @@ analysis:
   # ==== Chapter 3 analysis options ====
   # ==== end Chapter 3 analysis options ====
   # ==== Chapter 4 analysis options ====
-  # every ambiguity of the thesis is an option here, with its default (docs/choices/chapter4.md)
+  # every ambiguity of the thesis is an option here, with its default (docs/CHOICES.md, Chapter 4)
   regimes: {upper: 0.95, lower: 0.05, homogeneity: 0.15, spread_normalisation: mean}   # E21, E14
   regime_points: {edge_is_boundary: true}
   energetics: {work_normalisation: min}         # Fig 4.8B: W/Wmin (caption) or max (text), E22

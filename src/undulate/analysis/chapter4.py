@@ -17,7 +17,7 @@ inputs of its catalogue entry (undulate.pipeline.catalogue.chapter4):
 * :func:`headline_ch4` — every number and expectation of Chapters 3 and 4 as headline rows.
 
 Options come from ``config["analysis"][<id>]``; every ambiguity of the thesis is one option
-with its default named (docs/choices/chapter4.md).
+with its default named (docs/CHOICES.md, Chapter 4).
 """
 
 from __future__ import annotations

@@ -16,7 +16,7 @@ Registry-facing compute functions, ``compute(inputs, options) -> xr.Dataset`` (s
 * :func:`drag_fit` — Fig A.3: speed against µ per Kc (S10) and the least-squares Kc;
 * :func:`headline_ch6` — every Chapter 6 / Appendix number of the thesis against these.
 
-Options are documented per function with their defaults (docs/choices/chapter6.md lists the
+Options are documented per function with their defaults (docs/CHOICES.md, Chapter 6 lists the
 choices and the thesis passages behind them); unknown options are an error.
 """
 
