@@ -29,7 +29,8 @@ SPECS = {
 ENCODINGS = {
     "float64": lambda ds: {},
     "float32": lambda ds: {k: {"dtype": "float32"} for k, v in ds.data_vars.items() if v.ndim >= 2},
-    "float32 + zlib + shuffle (pipeline)": point_encoding,
+    "float32 + zlib + shuffle (pipeline default)": point_encoding,
+    "float64 + zlib + shuffle (fields_dtype: float64)": lambda ds: point_encoding(ds, "float64"),
 }
 
 

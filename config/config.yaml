@@ -26,6 +26,7 @@ sweeps:
     preset: showcase
     fixed: {N: 750, dt: 1.0e-3, k: 3, iterate: false}
     fields: all
+    fields_dtype: float64   # one run: keep every bit (Figs 3.5-3.7 recompute from the fields)
     resources: {minutes_per_point: 15, mem_mb: 4000}
 
   # S1: convergence and runtime (Figs 3.8-3.10).  Figs 3.8/3.10 need two 1-D lines per k and

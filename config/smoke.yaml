@@ -18,6 +18,7 @@ sweeps:
     preset: showcase
     fixed: {N: 100, dt: 1.0e-2, k: 2}
     fields: all
+    fields_dtype: float64   # one run: keep every bit (Figs 3.5-3.7 recompute from the fields)
     resources: {minutes_per_point: 1, mem_mb: 2000}
 
   # S1 smoke: dt x N x k x Picard, 54 runs; the reference (0.005, 200, 3) is also a grid point.

@@ -2,6 +2,8 @@
 
 import json
 
+import numpy as np
+
 import pytest
 import xarray as xr
 
@@ -131,3 +133,15 @@ def test_simulator_is_a_config_choice():
     from undulate.model.solver import simulate_batch
 
     assert jobs.load_simulate_batch() is simulate_batch
+
+
+def test_field_precision_is_a_storage_choice_that_caching_respects():
+    from undulate.pipeline.sweeps import FieldSpec
+
+    f32 = FieldSpec(variables=("kappa",), dtype="float32")
+    f64 = FieldSpec(variables=("kappa",), dtype="float64")
+    assert f64.covers(f32) and f64.covers(f64) and f32.covers(f32)
+    assert not f32.covers(f64)  # a float32 file cannot serve a sweep that asks for every bit
+    ds = xr.Dataset({"kappa": (("t", "s"), np.zeros((3, 4))), "W_dot": ("t", np.zeros(3)), "U": ((), 0.1)})
+    assert jobs.point_encoding(ds, "float64") == {"kappa": {"dtype": "float64", **jobs.FIELD_COMPRESSION}}
+    assert jobs.point_encoding(ds)["kappa"]["dtype"] == "float32"  # time series and scalars keep float64

@@ -200,6 +200,7 @@ $defs:
           - {type: string, enum: [all, last_period]}
           - {type: number, minimum: 0}
       fields_dt: {type: number, exclusiveMinimum: 0, description: sub-sample stored fields to this time step}
+      fields_dtype: {type: string, enum: [float32, float64], description: storage precision of the 2-d fields}
       kinematics:
         description: per-point wave kinematics of the stored fields (true, or options for point_kinematics)
         anyOf:

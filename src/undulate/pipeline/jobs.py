@@ -111,7 +111,7 @@ def mark_recomputed(sweeps: Sequence[Sweep], pid: str, results_dir: str | os.Pat
 
 DEFAULT_SIMULATOR = "undulate.model.solver:simulate_batch"
 #: float32 keeps ~7 significant digits, far below the 1e-3 accuracy of the default numerics
-FIELD_ENCODING = {"dtype": "float32", "zlib": True, "complevel": 4, "shuffle": True}
+FIELD_COMPRESSION = {"zlib": True, "complevel": 4, "shuffle": True}
 #: tolerance when selecting time windows on the output grid (in periods)
 TIME_EPS = 1e-9
 
@@ -178,11 +178,11 @@ def _select_fields(ds: Any, spec: FieldSpec, params: Parameters) -> Any:
     return ds
 
 
-def point_encoding(ds: Any) -> dict[str, dict[str, Any]]:
-    """netCDF encoding of a point file: fields float32 + zlib, time series, scalars and coordinates as they are."""
-    # only 2-d fields (t, s) are compressed to float32: 1-d time series such as the power balance
-    # residual (~1e-6 of W) would drown in float32 round-off, and they are small anyway
-    return {name: dict(FIELD_ENCODING) for name, var in ds.data_vars.items()
+def point_encoding(ds: Any, dtype: str = "float32") -> dict[str, dict[str, Any]]:
+    """netCDF encoding of a point file: 2-d fields as ``dtype`` + zlib; time series, scalars, coordinates as they are."""
+    # only 2-d fields (t, s) are narrowed: 1-d time series such as the power balance residual
+    # (~1e-6 of W) would drown in float32 round-off, and they are small anyway
+    return {name: {"dtype": dtype, **FIELD_COMPRESSION} for name, var in ds.data_vars.items()
             if var.ndim >= 2 and var.dtype.kind == "f"}
 
 
@@ -388,7 +388,7 @@ def _cached_ok(attrs: Mapping[str, Any], spec: FieldSpec, retry_failed: bool) ->
         stored = FieldSpec(variables=have.get("variables") if have.get("variables") == "all"
                            else tuple(have.get("variables") or ()),
                            window=have.get("window", "last_period"), s_report=have.get("s_report"),
-                           dt=have.get("dt"))
+                           dt=have.get("dt"), dtype=have.get("dtype", "float32"))
     except (TypeError, ValueError):
         return False
     return stored.covers(spec)
@@ -509,7 +509,7 @@ def _simulate_and_write(batch: Sequence[Point], simulate: Callable[[list[Paramet
     elapsed = time.perf_counter() - tic
     for point, result, error in zip(batch, results, errors):
         ds = _point_dataset(point, result, spec, error)
-        write_netcdf(point_path(results_dir, point.point_id), ds, encoding=point_encoding(ds))
+        write_netcdf(point_path(results_dir, point.point_id), ds, encoding=point_encoding(ds, spec.dtype))
         records[point.point_id] = _record({**ds.attrs, "_scalars": {
             k: float(v.values) for k, v in ds.data_vars.items() if not v.dims and v.dtype.kind == "f"}})
     return elapsed

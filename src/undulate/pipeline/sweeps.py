@@ -132,8 +132,9 @@ _AXIS_KEYS = set(_RANGE_KINDS) | {"name", "param", "paired", "units", "long_name
 _SWEEP_KEYS = {
     "preset", "fixed", "axes", "grids", "derived", "fields", "fields_window", "s_report",
     "chunk_size", "n_chunks", "dims", "attrs", "long_name", "description", "resources", "layout",
-    "fields_dt", "kinematics", "aggregate_fields", "max_points",
+    "fields_dt", "fields_dtype", "kinematics", "aggregate_fields", "max_points",
 }
+FIELD_DTYPES = ("float32", "float64")
 _GRID_KEYS = {"name", "preset", "fixed", "axes", "derived"}
 
 
@@ -222,14 +223,16 @@ class FieldSpec:
     """Which fields a point file keeps, over which window and at which resolution.
 
     ``window`` is ``"last_period"``, ``"all"`` or a number t_min (keep t ≥ t_min); ``dt``
-    sub-samples the stored times (None: every output sample); ``s_report`` resamples s.
-    Stored fields are float32 with zlib compression (see docs/CHOICES.md, "Field storage").
+    sub-samples the stored times (None: every output sample); ``s_report`` resamples s; ``dtype``
+    is the precision of the stored 2-d fields, float32 by default, with zlib compression (see
+    docs/CHOICES.md, "Field storage").
     """
 
     variables: tuple[str, ...] | str = ()  # () = none, "all", or names
     window: str | float = "last_period"
     s_report: int | None = None
     dt: float | None = None
+    dtype: str = "float32"  # storage precision of the 2-d fields ("float64" keeps every bit)
 
     @property
     def wanted(self) -> bool:
@@ -237,7 +240,7 @@ class FieldSpec:
 
     def to_dict(self) -> dict[str, Any]:
         return {"variables": self.variables if isinstance(self.variables, str) else list(self.variables),
-                "window": self.window, "s_report": self.s_report, "dt": self.dt}
+                "window": self.window, "s_report": self.s_report, "dt": self.dt, "dtype": self.dtype}
 
     def covers(self, other: "FieldSpec") -> bool:
         """Whether a file stored with this spec holds everything ``other`` asks for."""
@@ -246,7 +249,8 @@ class FieldSpec:
         if self.variables != "all" and (other.variables == "all" or not set(other.variables) <= set(self.variables)):
             return False
         return (_window_start(self.window) <= _window_start(other.window) and self.s_report in (None, other.s_report)
-                and (self.dt is None or (other.dt is not None and _multiple(other.dt, self.dt))))
+                and (self.dt is None or (other.dt is not None and _multiple(other.dt, self.dt)))
+                and (self.dtype == "float64" or other.dtype == "float32"))
 
 
 def _window_start(window: str | float) -> float:
@@ -526,7 +530,11 @@ def _parse_fields(sweep: Mapping[str, Any], key: str) -> FieldSpec:
     dt = sweep.get("fields_dt")
     if dt is not None and (isinstance(dt, bool) or not isinstance(dt, (int, float)) or not dt > 0):
         raise SweepError(f"{key}.fields_dt", f"expected a time step > 0, got {dt!r}")
-    return FieldSpec(variables=variables, window=window, s_report=s_report, dt=None if dt is None else float(dt))
+    dtype = sweep.get("fields_dtype", "float32")
+    if dtype not in FIELD_DTYPES:
+        raise SweepError(f"{key}.fields_dtype", f"expected one of {list(FIELD_DTYPES)}, got {dtype!r}")
+    return FieldSpec(variables=variables, window=window, s_report=s_report, dt=None if dt is None else float(dt),
+                     dtype=dtype)
 
 
 # --------------------------------------------------------------------------- expansion
