@@ -536,7 +536,7 @@ def _chapter4_rows(reg: xr.Dataset, en: xr.Dataset, scan: xr.Dataset, ex: xr.Dat
     share_I = en["D_I_share"].where((regime == 1) & (en["b"] > 1e-3 * (1 + 1e-9)))
     rows.append(in_band("4.8E", "min D_I/D in regime I with b > 1e-3", float(share_I.min()), 0.1, 1.0,
                         thesis="D_I significant throughout regime I", note="significant read as at least 10 %"))
-    n_a, n_b = en.sizes["a"], en.sizes["b"]
+    n_a = en.sizes["a"]
     cells = max(n_a - 1 - int(en.attrs["COT_min_index_x"]), int(en.attrs["COT_min_index_y"]))
     rows.append(in_band("4.8F", "grid cells between the COT* minimum and the bottom-right corner", cells, 0, 0,
                         thesis="COT* minimal at the bottom-right corner",

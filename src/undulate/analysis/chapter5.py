@@ -456,28 +456,15 @@ def _speed_cut_rows(fig: str, ds: xr.Dataset, first: float, second: float, gain1
 
 
 def headline_ch5(inputs: Mapping[str, xr.Dataset], options: Mapping[str, Any]) -> xr.Dataset:
-    """Every Chapter 5 number and expectation of the thesis against this reproduction (FIGURES §2)."""
-    rows = []
-    fm = inputs.get("frequency_modulation")
-    if fm is not None:
-        rows += _headline_fig5_1(fm)
-    wm = inputs.get("waveform_modulation")
-    if wm is not None:
-        rows += _headline_fig5_2(wm)
-    fw = inputs.get("frequency_waveform")
-    if fw is not None:
-        rows += _headline_fig5_3(fw)
-    fa = inputs.get("frequency_adaptation")
-    if fa is not None:
-        rows += _headline_fig5_4(fa)
-    vw = inputs.get("viscosity_waveform")
-    if vw is not None:
-        rows += _headline_fig5_5_to_8(vw)
+    """Every Chapter 5 number and expectation of the thesis against this reproduction."""
+    sections = (("frequency_modulation", _headline_fig5_1), ("waveform_modulation", _headline_fig5_2),
+                ("frequency_waveform", _headline_fig5_3), ("frequency_adaptation", _headline_fig5_4),
+                ("viscosity_waveform", _headline_fig5_5_to_8))
+    rows = [row for name, rows_of in sections if inputs.get(name) is not None for row in rows_of(inputs[name])]
     return headline.rows_dataset(rows, chapter="5")
 
 
 def _headline_fig5_1(fm: xr.Dataset) -> list:
-    dim = fm.attrs.get("line_dim", "x")
     f_rel, physical = fm["f_rel"].values, fm["U_phys_rel"].values
     regime = fm["regime_line"].values
     rows = [

@@ -317,12 +317,10 @@ class _Integrator:
         """
         h = self.mesh.h_edge
         new = q - dq
-        theta = new[:, 2:-1:3]
         d_r = np.stack([dq[:, 0::3], dq[:, 1::3]], axis=-1)
         d_t = (d_r[:, 1:] - d_r[:, :-1]) / h[:, None]
         dth = dq[:, 2:-1:3]
         c, sn = st.cos, st.sin
-        tx, ty = st.tangent[..., 0], st.tangent[..., 1]
         # linearised strains after the step (the g2, g3 rows of the Jacobian)
         s2 = st.sigma2 - (c * d_t[..., 0] + sn * d_t[..., 1] + (1.0 + st.sigma3) * dth)
         s3 = st.sigma3 - (-sn * d_t[..., 0] + c * d_t[..., 1] - st.sigma2 * dth)

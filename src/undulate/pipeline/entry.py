@@ -6,7 +6,6 @@ job's log file and writes its outputs atomically.
 
 from __future__ import annotations
 
-from pathlib import Path
 from typing import Any, Mapping, Sequence
 
 from .io import logged

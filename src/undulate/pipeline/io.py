@@ -122,6 +122,20 @@ def clean_nonfinite(obj: Any) -> Any:
     return obj
 
 
+def netcdf_attr(value: Any) -> Any:
+    """A netCDF attribute value: numbers and strings as they are, booleans as 0/1, None as "",
+    numpy scalars as Python numbers, anything else as JSON (NaN as null)."""
+    if hasattr(value, "tolist"):  # numpy scalars and arrays
+        value = value.tolist()
+    if isinstance(value, bool):
+        return int(value)
+    if value is None:
+        return ""
+    if isinstance(value, (int, float, str)):
+        return value
+    return json.dumps(clean_nonfinite(value))
+
+
 def write_json(target: str | os.PathLike, data: Any, *, indent: int | None = 2) -> Path:
     """Atomically write ``data`` as JSON (NaN/inf become ``null``)."""
     data = json.loads(json.dumps(data, default=_json_default))  # normalise numpy types first
@@ -211,7 +225,6 @@ def logged(path: str | os.PathLike | None) -> Iterator[None]:
         yield
         return
     import logging
-    import sys
 
     Path(path).parent.mkdir(parents=True, exist_ok=True)
     with open(path, "a", encoding="utf-8") as fh:

@@ -50,7 +50,7 @@ from pathlib import Path
 from typing import Any, Callable, Iterator, Mapping, Sequence
 
 from .. import __version__
-from .io import remove_stale_parts, write_json, write_netcdf
+from .io import netcdf_attr, remove_stale_parts, write_json, write_netcdf
 from ..model.parameters import NUMERICS_VERSION, Parameters
 from ..model.results import SCALAR_KEYS as RESULT_SCALAR_KEYS
 from .sweeps import FieldSpec, Point, Sweep
@@ -123,19 +123,6 @@ def load_simulate_batch(simulator: str | None = None) -> Callable[[list[Paramete
 
 
 # --------------------------------------------------------------------------- point files
-
-
-def _attr_value(value: Any) -> Any:
-    """netCDF attributes take numbers and strings only."""
-    if isinstance(value, bool):
-        return int(value)
-    if value is None:
-        return ""
-    if isinstance(value, (int, float, str)):
-        return value
-    if hasattr(value, "item"):
-        return value.item()
-    return json.dumps(value)
 
 
 def _status_of(result: Any) -> str:
@@ -227,7 +214,7 @@ def _point_dataset(point: Point, result: Any, spec: FieldSpec, error: str | None
         message = error if error is not None else str(scalars.get("message") or getattr(result, "message", "") or "")
     attrs = dict(ds.attrs)
     for key, value in point.params.to_dict().items():
-        attrs.setdefault(key, _attr_value(value))
+        attrs.setdefault(key, netcdf_attr(value))
     attrs.update(
         point_id=point.point_id,
         status=status,
@@ -238,7 +225,7 @@ def _point_dataset(point: Point, result: Any, spec: FieldSpec, error: str | None
         computed_for_sweep=point.sweep,
         created=datetime.now(timezone.utc).isoformat(timespec="seconds"),
     )
-    ds.attrs = {k: _attr_value(v) for k, v in attrs.items()}
+    ds.attrs = {k: netcdf_attr(v) for k, v in attrs.items()}
     return ds
 
 

@@ -19,7 +19,7 @@ from pathlib import Path
 from typing import Any, Mapping, Sequence
 
 from .catalogue import DependentSweep, analysis_product, resolve
-from .io import write_json, write_netcdf, write_text
+from .io import netcdf_attr, write_json, write_netcdf, write_text
 from .jobs import FAILED_STATUSES, point_path, run_points
 from .provenance import provenance_attrs
 from .sweeps import Sweep, expand_sweep
@@ -29,23 +29,6 @@ __all__ = ["run_kinematics_chunk", "run_analysis", "run_dependent_sweep", "depen
 
 #: the per-point reduction behind every kinematics job (its code fingerprint decides reruns)
 KINEMATICS_TARGET = "undulate.analysis.waves:point_kinematics"
-
-
-def _attr(value: Any) -> Any:
-    """A netCDF attribute value: numbers and strings as they are, anything else as JSON."""
-    import json
-
-    from .io import clean_nonfinite
-
-    if hasattr(value, "tolist"):  # numpy scalars and arrays
-        value = value.tolist()
-    if isinstance(value, bool):
-        return int(value)
-    if value is None:
-        return ""
-    if isinstance(value, (int, float, str)):
-        return value
-    return json.dumps(clean_nonfinite(value))
 
 
 def run_kinematics_chunk(sweep: Sweep, chunk: str, results_dir: str | Path, output: str | Path,
@@ -91,6 +74,7 @@ def run_analysis(analysis_id: str, inputs: Mapping[str, str | Path], output: str
                  options: Mapping[str, Any] | None = None, config: Mapping[str, Any] | None = None,
                  code_hash: str = "") -> Any:
     """Compute analysis ``analysis_id`` from its named input files and write it with provenance."""
+    tic = time.perf_counter()
     product = analysis_product(analysis_id)
     compute = resolve(product.compute)
     ds = compute(_open(inputs), dict(options or {}))
@@ -98,10 +82,11 @@ def run_analysis(analysis_id: str, inputs: Mapping[str, str | Path], output: str
         if name not in ds.dims and "long_name" not in var.attrs:
             raise ValueError(f"analysis {analysis_id}: variable {name!r} has no long_name (every variable of an "
                              "analysis product carries units and long_name)")
-    attrs = {k: _attr(v) for k, v in ds.attrs.items()}
+    attrs = {k: netcdf_attr(v) for k, v in ds.attrs.items()}
     attrs.update(provenance_attrs(config))
     attrs.update(analysis=analysis_id, title=product.title, compute=product.compute, code_hash=code_hash,
-                 inputs=", ".join(f"{k}={Path(v).name}" for k, v in inputs.items()), options=_attr(dict(options or {})))
+                 inputs=", ".join(f"{k}={Path(v).name}" for k, v in inputs.items()), options=netcdf_attr(dict(options or {})),
+                 compute_time_s=round(time.perf_counter() - tic, 3))
     ds.attrs = attrs
     output = Path(output)
     encoding = {name: {"dtype": str} for name, var in ds.variables.items() if var.dtype == object}

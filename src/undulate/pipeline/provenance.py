@@ -18,7 +18,6 @@ from __future__ import annotations
 import ast
 import functools
 import hashlib
-import os
 import subprocess
 from dataclasses import dataclass
 from datetime import datetime, timezone
