@@ -408,11 +408,17 @@ def _chapter3_rows(showcase: xr.Dataset | None, convergence: xr.Dataset | None) 
             rows.append(compare("3.8", f"temporal convergence slope, k = {order}", thesis_value, slope, abs_tol=0.1,
                                 thesis=text, note=note))
         rows.append(compare("3.8", "spatial convergence slope", 2.18, float(picard["mean_space_slope"].values),
-                            abs_tol=0.1, thesis="2.18 (caption: −2.18)", note=note))
+                            abs_tol=0.1, thesis="2.18 (caption: −2.18)",
+                            note=note + "; a different spatial scheme (staggered finite differences, not the thesis's "
+                                        "finite elements): both are second order, the measured exponents differ"))
         for quantity, level in (("R", 2.81e-4), ("U", 1.71e-5), ("W", 5.32e-8)):
             reproduced = float(picard["saturation"].sel(quantity=quantity).values)
-            note = "within half a decade; depends on the reference resolution" if reproduced > 0 else \
-                "no saturation plateau on this convergence grid"
+            # the thesis's errors saturate at its Picard tolerance (1e-3 in the text, 1e-2 in its code,
+            # docs/CHOICES.md E20); ours iterate Newton to |δq| < 1e-7 against a reference of the same
+            # scheme, so they keep falling to round-off instead of levelling off at the thesis's floor
+            floor = ("the thesis's floor is its Picard tolerance (E20); Newton iterated to 1e-7 here leaves "
+                     "no comparable floor")
+            note = f"plateau found, {floor}" if reproduced > 0 else f"no saturation plateau on this grid: {floor}"
             rows.append(compare("3.8", f"log10 saturation level of ε_{quantity} (Picard)", math.log10(level),
                                 math.log10(reproduced) if reproduced > 0 else math.nan, abs_tol=0.5,
                                 thesis=f"{level:g}", note=note))
