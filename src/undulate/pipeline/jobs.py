@@ -173,18 +173,17 @@ def point_encoding(ds: Any, dtype: str = "float32") -> dict[str, dict[str, Any]]
             if var.ndim >= 2 and var.dtype.kind == "f"}
 
 
+def _scalar_value(scalars: Mapping[str, Any], key: str) -> float:
+    try:
+        return float(scalars.get(key, math.nan))
+    except (TypeError, ValueError):
+        return math.nan
+
+
 def _scalar_dataset(scalars: Mapping[str, Any]) -> Any:
     import xarray as xr
 
-    data = {}
-    for key in SCALAR_KEYS:
-        value = scalars.get(key, math.nan)
-        try:
-            value = float(value)
-        except (TypeError, ValueError):
-            value = math.nan
-        data[key] = xr.Variable((), value)
-    return xr.Dataset(data)
+    return xr.Dataset({key: xr.Variable((), _scalar_value(scalars, key)) for key in SCALAR_KEYS})
 
 
 def _point_dataset(point: Point, result: Any, spec: FieldSpec, error: str | None) -> Any:
@@ -193,9 +192,11 @@ def _point_dataset(point: Point, result: Any, spec: FieldSpec, error: str | None
         ds = result.to_dataset(fields=spec.wanted)
         ds = _select_fields(ds, spec, point.params)
         scalars = dict(result.scalars())
-        for key, value in _scalar_dataset(scalars).data_vars.items():
-            if key not in ds.data_vars:
-                ds[key] = value
+        import xarray as xr
+
+        missing = {key: xr.Variable((), _scalar_value(scalars, key)) for key in SCALAR_KEYS if key not in ds.data_vars}
+        if missing:  # a real result carries every scalar already; only stand-ins lack some
+            ds = ds.assign(missing)
         status = _status_of(result)
         message = str(scalars.get("message") or "")
     else:
