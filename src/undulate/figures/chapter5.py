@@ -345,6 +345,26 @@ def _per_level(ax, coord, ds: xr.Dataset, name: str, dim: str, mask=None) -> Non
         ax.plot(coord, values, "-o", color=colour, ms=2.5)
 
 
+def _fastest_waveform_panels(ax_a, ax_b, x, ds, *, amplitude_colour, shape_colour, preferred, legend_loc,
+                             wavelength_legend_loc="upper left", extra_amplitude=None) -> None:
+    """Panels A and B of Figs 5.3 and 5.7: preferred (dashed) and emergent (solid) A and c of the fastest
+    waveform on twin axes, then λ0 and λ.  ``preferred`` is the subscript of the preferred quantities."""
+    ax_a.plot(x, ds["fastest_A0"].values, "--", color=amplitude_colour, label=rf"$A_{{{preferred}}}$")
+    ax_a.plot(x, ds["fastest_A_mean"].values, "-", color=amplitude_colour, label=r"$A_\mathrm{max}$")
+    if extra_amplitude is not None:
+        ax_a.plot(x, extra_amplitude, ":", color="0.5", lw=1.0, label=rf"$A_{{{preferred}}}$ (no limit)")
+    ax_a.set_ylabel(r"$A$ / $L_0^{-1}$", color=amplitude_colour)
+    twin = ax_a.twinx()
+    twin.plot(x, ds["fastest_c0"].values, "--", color=shape_colour, label=rf"$c_{{{preferred}}}$")
+    twin.plot(x, ds["fastest_c_mean"].values, "-", color=shape_colour, label=r"$c_\mathrm{max}$")
+    twin.set_ylabel(r"$c$", color=shape_colour)
+    ax_a.legend(handles=ax_a.get_lines() + twin.get_lines(), fontsize=6, loc=f"{legend_loc} left", ncol=2)
+    ax_b.plot(x, ds["fastest_lam0"].values, "--", color="black", label=rf"$\lambda_{{{preferred}}}$")
+    ax_b.plot(x, ds["fastest_lam_mean"].values, "-", color="black", label=r"$\lambda_\mathrm{max}$")
+    ax_b.set_ylabel(r"$\lambda$ / $L_0$")
+    ax_b.legend(loc=wavelength_legend_loc)
+
+
 def fig5_3(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     """Fig 5.3: fastest and optimal waveform against f/f_c, with the power limit A0 ≤ 12."""
     fw = inputs["frequency_waveform"]
@@ -360,19 +380,8 @@ def fig5_3(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         ax.axvspan(lo, edge if math.isfinite(edge) else hi, color=GREEN, alpha=0.12, lw=0)
         if math.isfinite(edge):
             ax.axvspan(edge, hi, color=RED, alpha=0.12, lw=0)
-    ax_a.plot(f_rel, capped["fastest_A0"].values, "--", color=BLUE, label=r"$A_{0,\mathrm{max}}$")
-    ax_a.plot(f_rel, capped["fastest_A_mean"].values, "-", color=BLUE, label=r"$A_\mathrm{max}$")
-    ax_a.plot(f_rel, free["fastest_A0"].values, ":", color="0.5", lw=1.0, label=r"$A_{0,\mathrm{max}}$ (no limit)")
-    ax_a.set_ylabel(r"$A$ / $L_0^{-1}$", color=BLUE)
-    twin = ax_a.twinx()
-    twin.plot(f_rel, capped["fastest_c0"].values, "--", color=RED, label=r"$c_{0,\mathrm{max}}$")
-    twin.plot(f_rel, capped["fastest_c_mean"].values, "-", color=RED, label=r"$c_\mathrm{max}$")
-    twin.set_ylabel(r"$c$", color=RED)
-    ax_a.legend(handles=ax_a.get_lines() + twin.get_lines(), fontsize=6, loc="lower left", ncol=2)
-    ax_b.plot(f_rel, capped["fastest_lam0"].values, "--", color="black", label=r"$\lambda_{0,\mathrm{max}}$")
-    ax_b.plot(f_rel, capped["fastest_lam_mean"].values, "-", color="black", label=r"$\lambda_\mathrm{max}$")
-    ax_b.set_ylabel(r"$\lambda$ / $L_0$")
-    ax_b.legend(loc="upper left")
+    _fastest_waveform_panels(ax_a, ax_b, f_rel, capped, amplitude_colour=BLUE, shape_colour=RED,
+                             preferred=r"0,\mathrm{max}", legend_loc="lower", extra_amplitude=free["fastest_A0"].values)
     ax_c.plot(f_rel, capped["U_max_rel"].values, "-", color=RED)
     ax_c.set_yscale("log")
     ax_c.set_ylabel(r"$U_\mathrm{max}/U_{\mathrm{max},c}$", color=RED)
@@ -406,18 +415,8 @@ def fig5_7(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     mu = vw["mu_rel"].values
     fig, axes = style.figure(3, 2, height=9.0)
     ax_a, ax_b, ax_c, ax_d, ax_e, ax_f = axes
-    ax_a.plot(mu, vw["fastest_A0"].values, "--", color=RED, label=r"$A_{\mathrm{max},0}$")
-    ax_a.plot(mu, vw["fastest_A_mean"].values, "-", color=RED, label=r"$A_\mathrm{max}$")
-    ax_a.set_ylabel(r"$A$ / $L_0^{-1}$", color=RED)
-    twin = ax_a.twinx()
-    twin.plot(mu, vw["fastest_c0"].values, "--", color=BLUE, label=r"$c_{\mathrm{max},0}$")
-    twin.plot(mu, vw["fastest_c_mean"].values, "-", color=BLUE, label=r"$c_\mathrm{max}$")
-    twin.set_ylabel(r"$c$", color=BLUE)
-    ax_a.legend(handles=ax_a.get_lines() + twin.get_lines(), fontsize=6, loc="upper left", ncol=2)
-    ax_b.plot(mu, vw["fastest_lam0"].values, "--", color="black", label=r"$\lambda_{\mathrm{max},0}$")
-    ax_b.plot(mu, vw["fastest_lam_mean"].values, "-", color="black", label=r"$\lambda_\mathrm{max}$")
-    ax_b.set_ylabel(r"$\lambda$ / $L_0$")
-    ax_b.legend()
+    _fastest_waveform_panels(ax_a, ax_b, mu, vw, amplitude_colour=RED, shape_colour=BLUE,
+                             preferred=r"\mathrm{max},0", legend_loc="upper", wavelength_legend_loc="lower left")
     ax_c.plot(mu, vw["U_max_rel"].values, "-o", color=RED, ms=3)
     ax_c.set_ylabel(r"$U_\mathrm{max}/U_{0,\mathrm{max}}$", color=RED)
     twin_c = ax_c.twinx()
