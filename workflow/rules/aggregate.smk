@@ -32,7 +32,8 @@ rule kinematics_chunk:
     log:
         results("logs/kinematics/{sweep}/{chunk}.log"),
     params:
-        code=lambda wc: code_hash("undulate.pipeline.products:run_kinematics_chunk"),
+        # the reduction itself: run_kinematics_chunk resolves it by name, which an import scan cannot follow
+        code=lambda wc: code_hash(KINEMATICS_TARGET),
         options=lambda wc: sweep(wc.sweep).kinematics,
     threads: 1
     resources:

@@ -8,6 +8,7 @@ from snakemake.exceptions import WorkflowError
 from undulate.pipeline import catalogue
 from undulate.pipeline import sweeps as _sweeps
 from undulate.pipeline.jobs import ResultsDirError, check_results_dir
+from undulate.pipeline.products import KINEMATICS_TARGET
 from undulate.pipeline.provenance import code_hash
 
 try:
@@ -74,9 +75,8 @@ def _chunk_files(folder, ext):
 
 
 def figure_outputs(fig):
-    out = {fmt: results("figures", f"{fig.id}.{fmt}") for fmt in fig.formats}
-    out["sidecar"] = results("figures", f"{fig.id}.json")
-    return out
+    """The registry's file layout, with the JSON sidecar under the output name `sidecar`."""
+    return {("sidecar" if fmt == "json" else fmt): path for fmt, path in fig.outputs(RESULTS).items()}
 
 
 FIGURE_TARGETS = [path for fig in catalogue.FIGURES for path in figure_outputs(fig).values()]

@@ -127,8 +127,7 @@ def thesis_order(figures: Iterable[Figure]) -> tuple[list[Figure], list[Figure]]
 
 def figure_files(fig: Figure, results_dir: str | os.PathLike) -> dict[str, Path]:
     """{format: path} of a registered figure's outputs and its ``json`` sidecar (the workflow's layout)."""
-    folder = Path(results_dir) / "figures"
-    return {fmt: folder / f"{fig.id}.{fmt}" for fmt in (*fig.formats, "json")}
+    return {fmt: Path(path) for fmt, path in fig.outputs(str(results_dir)).items()}
 
 
 def _image_format(fig: Figure) -> str:

@@ -141,6 +141,10 @@ class Figure:
     def formats(self) -> tuple[str, ...]:
         return ("gif",) if self.kind == "video" else ("pdf", "png")
 
+    def outputs(self, results_dir: str) -> dict[str, str]:
+        """{format: path} of the files its rule writes: the images (or GIF) and the ``json`` sidecar."""
+        return {fmt: f"{results_dir}/figures/{self.id}.{fmt}" for fmt in (*self.formats, "json")}
+
 
 def resolve(target: str) -> Callable[..., Any]:
     """Import ``"module:function"``."""
@@ -186,7 +190,7 @@ def analysis_product(analysis_id: str) -> Analysis:
 
 def output_files(results_dir: str) -> list[str]:
     """Every file ``all_figures`` must produce: each figure's images and sidecar, and the headline table."""
-    files = [f"{results_dir}/figures/{fig.id}.{fmt}" for fig in FIGURES for fmt in (*fig.formats, "json")]
+    files = [path for fig in FIGURES for path in fig.outputs(results_dir).values()]
     return files + [f"{results_dir}/tables/headline.csv", f"{results_dir}/tables/headline.md"]
 
 
