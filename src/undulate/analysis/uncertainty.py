@@ -1,0 +1,787 @@
+"""Beyond the thesis: error bars on the C. elegans conclusions of Chapter 6 (fits, inference, regime, Kc).
+
+Chapter 6 draws its biological conclusions from eight digitised points per gait quantity
+(Fang-Yen et al. 2010) fitted by the four-parameter sigmoid of Eq. 6.1, and states them without
+uncertainty.  This module attaches an interval to each (docs/CHOICES.md, "Uncertainty of the
+Chapter 6 conclusions"):
+
+1. **Fits.**  Each Eq. 6.1 fit gets two answers: the covariance of the least-squares fit with a
+   Student-t quantile on ν = n − 4 = 4 degrees of freedom (Wald-t), and a *parametric bootstrap
+   with the noise level redrawn*: synthetic data y* = sigmoid(x; θ̂) + σ̃ ε with ε standard normal
+   and σ̃² = s² ν / χ²_ν (s² = RSS/ν), refitted by a batched Levenberg–Marquardt
+   (:func:`fit_sigmoid_batch`).  For a model linear in θ its percentile interval is exactly the
+   t-interval, which a plain parametric bootstrap (σ̃ = s, normal quantiles) undercovers with
+   four residual degrees of freedom; for the sigmoid it also carries the curvature of the model.
+   The samples θ* are carried to the inflection points b, to log10 µ̄_ip (the mean of the three b,
+   §6.2) and to f_c, λ_c, A_c (the fits at µ0).
+2. **Propagation through the model.**  First order: the S8 map log10 µ_ip(E, ξ) of the nominal
+   gait is held fixed and each sample's log10 µ̄_ip is solved on it for E at ξ = 10^-2 s, ξ at
+   E = 10^5 Pa and log10 η of the constant-η line (the functions of
+   :mod:`undulate.analysis.inference`).  Second order: the fitted gait enters S8 itself, so for a
+   subset of the samples the bodies of the S8 (E, ξ) grid are resimulated at µ = µ̄_ip* with the
+   sample's gait at that µ (:func:`resimulate`, one batched ``simulate_batch`` call).  µ_ip(E, ξ)
+   = µ̄_ip is the same condition as D_I/D(E, ξ; µ̄_ip) = ½, so the zero-error set is found along E
+   and ξ at that one viscosity, instead of along µ for every body.
+3. **Regime.**  (a_c, b_c) = (τ f_c, ξ f_c) (Eq. 3.57) of each sample on the S6 regime map:
+   P(regime I) and the signed distance (decades, > 0 inside regime I) to the I|II line, for ξ = 0.01 s
+   with the inferred E (main row), the thesis's fixed body, ξ = 0.005 s (E6) and the other slenderness
+   reading of the drag coefficients (E1) as separate rows.
+4. **Kc and the gait transition.**  Kc: the same parametric bootstrap of the pooled speed data around
+   the least-squares model, with the model speed U = U* f L0 scaled by each frequency sample;
+   U/Umax range of the measured amplitude inside the Fig 6.4 band for each amplitude sample.
+
+:func:`uncertainty` is the registry-facing product (``undulate.pipeline.catalogue.chapter6``);
+:func:`table_rows` turns it into ``results/tables/uncertainty.{csv,md}``.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+import xarray as xr
+from scipy.special import expit
+from scipy.stats import t as student_t
+
+from ..model.parameters import DIMENSIONLESS_KEYS, Parameters, PhysicalParameters, make_parameters
+from .chapter6 import _distance_to_line, _fits_from_dataset, _options
+from .costs import dissipation_share
+from .drag_fit import _kc_interpolant
+from .fang_yen import PARAMETERS, QUANTITIES, WATER_VISCOSITY
+from .inference import crossing, zero_error_line
+
+__all__ = [
+    "N_PARAMETERS", "sigmoid_rows", "fit_sigmoid_batch", "covariance_batch", "bootstrap_fit", "wald_interval", "percentile_interval", "censored_crossing", "beyond",
+    "sigmoid_gradient", "welch_dof", "propagate_map", "log10_E_at_xi", "regime_probability", "signed_distance",
+    "characteristic_ab", "resimulate", "uncertainty", "table_rows", "render_table", "format_interval", "UNCERTAINTY_DEFAULTS",
+]
+
+N_PARAMETERS = len(PARAMETERS)
+#: |c| (per decade of µ) above which a refit is a step between two data points (counted, kept)
+STEP_SLOPE = 20.0
+_LM_MAX_ITER = 200
+_LM_TOL = 1e-12
+
+UNCERTAINTY_DEFAULTS = {
+    "samples": 2000,          # bootstrap samples of every fit (and of the speed data)
+    "resimulate": 50,         # samples whose gait is resimulated on the S8 (E, xi) grid (0: none)
+    "level": 0.95,            # central interval level
+    "seed": 20240217,
+    "xi_alternative": 5.0e-3,  # Tab 6.1's xi (E6), a systematic row
+    "thesis_E": 1.21e5,       # the thesis's body of the characteristic point (E7)
+}
+
+#: the thesis's numbers (§6.2, Fig 6.3, App. A.4.2) for the table
+THESIS = {
+    "log10_mu_ip_mean": -0.143, "f_c": 1.71, "lam_c": 1.46, "A_c": 2.94,
+    "log10_E_at_xi": 5.42, "log10_xi_at_E": -1.7, "log10_eta": 3.35, "B_tilde": 1.84e-15,
+    "Kc_low": 3.25, "Kc_high": 4.0, "level_A_low": 0.3, "level_A_high": 0.6,
+}
+
+
+# ============================================================================ batched fits of Eq. 6.1
+
+def _model(x: np.ndarray, P: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Eq. 6.1 values (B, n) and Jacobian (B, n, 4) for parameter rows P (B, 4); overflow-free via expit."""
+    a, b, c, d = (P[:, i:i + 1] for i in range(N_PARAMETERS))
+    s = expit(c * (x[None, :] - b))
+    ds = s * (1.0 - s)
+    values = a * s + d
+    J = np.stack([s, -a * c * ds, a * (x[None, :] - b) * ds, np.ones_like(s)], axis=-1)
+    return values, J
+
+
+def sigmoid_rows(x, P) -> np.ndarray:
+    """Eq. 6.1 at abscissae ``x`` (n,) for parameter rows ``P`` (..., 4): values (..., n), overflow-free."""
+    P = np.asarray(P, float)
+    x = np.atleast_1d(np.asarray(x, float))
+    a, b, c, d = (P[..., i, None] for i in range(N_PARAMETERS))
+    return a * expit(c * (x - b)) + d
+
+
+def fit_sigmoid_batch(x, Y, p0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Least-squares fits of Eq. 6.1 to every row of ``Y`` (B, n) at abscissae ``x`` (n,).
+
+    Levenberg–Marquardt with Marquardt's diagonal scaling and one damping factor per row, all rows
+    advanced together; ``p0`` is (4,) or (B, 4).  Returns (parameters (B, 4), residual sums of
+    squares (B,), converged (B,) bool: a row stops when no step lowers its RSS any more or the
+    relative decrease falls below 1e-12).
+    """
+    x = np.asarray(x, dtype=float)
+    Y = np.atleast_2d(np.asarray(Y, dtype=float))
+    if Y.shape[1] != x.size:
+        raise ValueError(f"Y has {Y.shape[1]} columns for {x.size} abscissae")
+    B = Y.shape[0]
+    P = np.array(np.broadcast_to(np.asarray(p0, dtype=float), (B, N_PARAMETERS)))
+    values, J = _model(x, P)
+    r = Y - values
+    rss = np.sum(r * r, axis=1)
+    lam = np.full(B, 1e-3)
+    active = np.isfinite(rss)
+    converged = np.zeros(B, bool)
+    for _ in range(_LM_MAX_ITER):
+        idx = np.flatnonzero(active)
+        if not idx.size:
+            break
+        Ji, ri = J[idx], r[idx]
+        A = np.einsum("bni,bnj->bij", Ji, Ji)
+        g = np.einsum("bni,bn->bi", Ji, ri)
+        diag = np.einsum("bii->bi", A)
+        M = A + lam[idx, None, None] * (np.eye(N_PARAMETERS)[None] * np.maximum(diag, 1e-12)[:, :, None])
+        with np.errstate(all="ignore"):
+            try:
+                step = np.linalg.solve(M, g[..., None])[..., 0]
+            except np.linalg.LinAlgError:  # a singular row: solve one by one, NaN for the singular ones
+                step = np.array([np.linalg.lstsq(m, v, rcond=None)[0] for m, v in zip(M, g)])
+            trial = P[idx] + step
+            v_new, J_new = _model(x, trial)
+        r_new = Y[idx] - v_new
+        rss_new = np.sum(r_new * r_new, axis=1)
+        better = np.isfinite(rss_new) & (rss_new <= rss[idx])
+        gain = np.where(better, (rss[idx] - rss_new) / np.maximum(rss[idx], 1e-300), 0.0)
+        acc = idx[better]
+        P[acc], J[acc], r[acc], rss[acc] = trial[better], J_new[better], r_new[better], rss_new[better]
+        lam[idx] = np.where(better, np.maximum(lam[idx] / 10.0, 1e-12), lam[idx] * 10.0)
+        done = (better & (gain < _LM_TOL)) | (lam[idx] > 1e12)
+        converged[idx[done]] = True
+        active[idx[done]] = False
+    return P, rss, converged & np.all(np.isfinite(P), axis=1)
+
+
+def covariance_batch(x, P: np.ndarray, rss: np.ndarray) -> np.ndarray:
+    """s² (JᵀJ)⁻¹ per row (B, 4, 4), s² = RSS/(n − 4): curve_fit's ``absolute_sigma=False`` covariance."""
+    x = np.asarray(x, dtype=float)
+    _, J = _model(x, np.atleast_2d(P))
+    A = np.einsum("bni,bnj->bij", J, J)
+    s2 = np.asarray(rss, float) / (x.size - N_PARAMETERS)
+    with np.errstate(all="ignore"):
+        inv = np.linalg.pinv(A)
+    return inv * s2[:, None, None]
+
+
+def bootstrap_fit(x, y, estimate, n_samples: int, rng: np.random.Generator,
+                  redraw_sigma: bool = True) -> dict[str, np.ndarray]:
+    """Parametric bootstrap of Eq. 6.1 fits: y* = sigmoid(x; θ̂) + σ̃ ε, refitted from θ̂.
+
+    σ̃ = s √(ν/χ²_ν) with s² = RSS/ν, ν = n − 4 (``redraw_sigma``), else σ̃ = s.  ``y`` (n,) with
+    ``estimate`` (4,) gives ``samples`` (n_samples, 4); ``y`` (M, n) with ``estimate`` (M, 4) bootstraps M
+    data sets at once, ``samples`` (M, n_samples, 4).  Also returns ``converged`` (same leading shape),
+    ``sigma`` (the σ̃ drawn) and ``s`` (per data set).
+    """
+    x = np.asarray(x, float)
+    single = np.ndim(y) == 1
+    Y = np.atleast_2d(np.asarray(y, float))
+    theta = np.atleast_2d(np.asarray(estimate, float))
+    M, n_points = Y.shape
+    nu = n_points - N_PARAMETERS
+    if nu < 1:
+        raise ValueError(f"need more than {N_PARAMETERS} points for a sigmoid bootstrap, got {n_points}")
+    if theta.shape != (M, N_PARAMETERS):
+        raise ValueError(f"estimate must be ({M}, {N_PARAMETERS}) for {M} data set(s), got {theta.shape}")
+    centre = _model(x, theta)[0]                                    # (M, n)
+    s = np.sqrt(np.sum((Y - centre) ** 2, axis=1) / nu)             # (M,)
+    sigma = s[:, None] * (np.sqrt(nu / rng.chisquare(nu, (M, n_samples))) if redraw_sigma else 1.0)
+    fake = centre[:, None, :] + np.broadcast_to(sigma, (M, n_samples))[..., None] \
+        * rng.standard_normal((M, n_samples, n_points))
+    P, _, ok = fit_sigmoid_batch(x, fake.reshape(-1, n_points), np.repeat(theta, n_samples, axis=0))
+    P, ok = P.reshape(M, n_samples, N_PARAMETERS), ok.reshape(M, n_samples)
+    sigma = np.broadcast_to(sigma, (M, n_samples))
+    if single:
+        return {"samples": P[0], "converged": ok[0], "sigma": sigma[0], "s": float(s[0])}
+    return {"samples": P, "converged": ok, "sigma": sigma, "s": s}
+
+
+def percentile_interval(samples, level: float, axis: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    """Central ``level`` interval of the samples along ``axis``, NaN samples left out.
+
+    Quantiles are order statistics (``inverted_cdf``), so samples censored at ±inf (beyond a
+    simulated grid, see :func:`censored_crossing`) give an infinite end instead of a wrong finite one.
+    """
+    values = np.moveaxis(np.asarray(samples, float), axis, 0)
+    q = [(1 - level) / 2, (1 + level) / 2]
+    flat = values.reshape(values.shape[0], -1)
+    lo, hi = np.full(flat.shape[1], np.nan), np.full(flat.shape[1], np.nan)
+    for j in range(flat.shape[1]):
+        column = flat[:, j][~np.isnan(flat[:, j])]
+        if column.size:
+            lo[j], hi[j] = np.quantile(column, q, method="inverted_cdf")
+    shape = values.shape[1:]
+    return lo.reshape(shape), hi.reshape(shape)
+
+
+def censored_crossing(x, y, level: float) -> float:
+    """:func:`~undulate.analysis.inference.crossing` of an increasing curve, censored at the grid ends.
+
+    Where y never reaches ``level`` the crossing lies beyond the sampled x: +inf if every finite y is
+    below it, −inf if every one is above (NaN if there are no finite y).  Used for quantities that
+    grow with the level they are solved for (µ_ip grows with E and ξ; D_I/D grows with E and ξ).
+    """
+    value = crossing(x, y, level)
+    return value if np.isfinite(value) else beyond(y, level)
+
+
+def beyond(values, level: float) -> float:
+    """+inf if every finite value is below ``level``, −inf if every one is above, NaN otherwise."""
+    finite = np.asarray(values, float)
+    finite = finite[np.isfinite(finite)]
+    if finite.size and np.all(finite < level):
+        return math.inf
+    if finite.size and np.all(finite > level):
+        return -math.inf
+    return math.nan
+
+
+def wald_interval(estimate, stderr, dof: float, level: float) -> tuple[np.ndarray, np.ndarray]:
+    """estimate ± t_dof((1 + level)/2) · stderr."""
+    k = student_t.ppf((1 + level) / 2, dof)
+    estimate, stderr = np.asarray(estimate, float), np.asarray(stderr, float)
+    return estimate - k * stderr, estimate + k * stderr
+
+
+def sigmoid_gradient(x0: float, params) -> np.ndarray:
+    """∂ sigmoid(x0)/∂(a, b, c, d) (for the delta method at one abscissa)."""
+    return _model(np.array([float(x0)]), np.atleast_2d(np.asarray(params, float)))[1][0, 0]
+
+
+def welch_dof(variances: Sequence[float], dofs: Sequence[float]) -> float:
+    """Welch–Satterthwaite degrees of freedom of a sum of independent variance estimates."""
+    v, n = np.asarray(variances, float), np.asarray(dofs, float)
+    return float(np.sum(v) ** 2 / np.sum(v ** 2 / n))
+
+
+# ============================================================================ propagation through S8
+
+def log10_E_at_xi(log_ip: xr.DataArray, xi: float, target: float) -> float:
+    """log10 E where log10 µ_ip(E, ξ) = ``target`` at ξ (linear in log10 ξ between grid rows, then along E)."""
+    log_xi = np.log10(log_ip["xi"].values)
+    row = log_ip.assign_coords(xi=log_xi).interp(xi=math.log10(xi)).values
+    return censored_crossing(np.log10(log_ip["E"].values), row, target)
+
+
+def propagate_map(log_ip: xr.DataArray, targets, xi_slice: float, E_slice: float) -> dict[str, np.ndarray]:
+    """First order: the nominal map log10 µ_ip(E, ξ) solved for each target log10 µ̄_ip.
+
+    Returns arrays over the targets: ``log10_E_at_xi`` (ξ = ``xi_slice``), ``log10_xi_at_E``
+    (E = ``E_slice``), ``log10_eta`` (constant-η line of the zero set) and ``slope`` (free line).
+    A target beyond the map's range gives ±inf (:func:`censored_crossing`; η: beyond every body's µ_ip).
+    """
+    log_ip = log_ip.transpose("E", "xi")
+    log_E, log_xi = np.log10(log_ip["E"].values), np.log10(log_ip["xi"].values)
+    row = log_ip.sel(xi=xi_slice).values
+    col = log_ip.sel(E=E_slice).values
+    targets = np.atleast_1d(np.asarray(targets, float))
+    out = {k: np.full(targets.shape, np.nan) for k in ("log10_E_at_xi", "log10_xi_at_E", "log10_eta", "slope")}
+    for i, t in enumerate(targets):
+        if not np.isfinite(t):
+            continue
+        out["log10_E_at_xi"][i] = censored_crossing(log_E, row, t)
+        out["log10_xi_at_E"][i] = censored_crossing(log_xi, col, t)
+        line = zero_error_line(log_ip - t)
+        out["log10_eta"][i], out["slope"][i] = line.log10_eta, line.slope
+        if not len(line.log10_E):
+            out["log10_eta"][i] = beyond(log_ip.values, t)
+    return out
+
+
+def _base_numerics(sweep: xr.Dataset) -> dict[str, Any]:
+    """The sweep's constant parameters (numerics, masks, body constants) as make_parameters keywords."""
+    skip = {"physical", "lam0", "A0", *DIMENSIONLESS_KEYS}
+    names = {f for f in Parameters.__dataclass_fields__} - skip
+    out = {k: (v.item() if hasattr(v, "item") else v) for k, v in sweep.attrs.items() if k in names}
+    for key in ("L0", "R", "poisson"):
+        value = sweep.attrs.get(f"phys_{key}")
+        if value is None:
+            raise KeyError(f"the sweep {sweep.attrs.get('sweep', '')!r} has no constant phys_{key}")
+        out[key] = float(value)
+    return out
+
+
+def resimulate(sweep: xr.Dataset, E: np.ndarray, xi: np.ndarray, mu: np.ndarray,
+               gaits: np.ndarray) -> tuple[np.ndarray, dict[str, float]]:
+    """D_I/D over the (E, ξ) grid for each (µ, gait) case, in one batched ``simulate_batch`` call.
+
+    ``mu`` (K,) viscosities [Pa s]; ``gaits`` (K, 3) rows (f [Hz], λ0, A0).  Numerics and body
+    constants are the sweep's, so a case at the sweep's own gait reproduces its grid.  Returns the
+    share (K, len(E), len(ξ)) (NaN for a failed run) and the cost.
+    """
+    from ..model.solver import simulate_batch
+
+    base = _base_numerics(sweep)
+    points = [make_parameters(**base, E=float(e), xi=float(z), mu=float(m), f=float(g[0]), lam0=float(g[1]),
+                              A0=float(g[2]))
+              for m, g in zip(mu, gaits) for e in E for z in xi]
+    tic, cpu = time.perf_counter(), time.process_time()
+    results = simulate_batch(points) if points else []
+    wall, cpu = time.perf_counter() - tic, time.process_time() - cpu
+    share = np.full(len(points), np.nan)
+    n_failed = 0
+    for i, res in enumerate(results):
+        sc = res.scalars()
+        if sc["status"] in ("ok", "retried"):
+            share[i] = dissipation_share(float(sc["D_I"]), float(sc["D_F"]))
+        else:
+            n_failed += 1
+    cost = {"n_runs": len(points), "n_failed": n_failed, "wall_s": wall, "cpu_s": cpu,
+            "cpu_per_run_s": cpu / len(points) if points else math.nan}
+    return share.reshape(len(mu), len(E), len(xi)), cost
+
+
+# ============================================================================ regime
+
+def characteristic_ab(E, xi, f_c, mu0: float, L0: float, R: float, drag_parallel: float | None = None):
+    """(a_c, b_c) = (τ f_c, ξ f_c) with τ = µ0 c∥ L0⁴/(E I) (Eqs. 3.56–3.57); ``drag_parallel`` overrides c∥."""
+    phys = PhysicalParameters(L0=L0, R=R)
+    c_par = phys.drag_parallel if drag_parallel is None else drag_parallel
+    E, xi, f_c = (np.asarray(v, float) for v in (E, xi, f_c))
+    tau = mu0 * c_par * L0 ** 4 / (E * phys.second_moment)
+    return tau * f_c, xi * f_c
+
+
+def regime_probability(regime_map: xr.Dataset, a, b, upper: float) -> tuple[float, np.ndarray]:
+    """P(U/Umax ≥ ``upper``) over the samples (a, b) (bilinear in log10 a, log10 b) and each sample's U/Umax.
+
+    Samples outside the simulated map are NaN and excluded (their number is NaN in the returned U).
+    """
+    a, b = np.atleast_1d(np.asarray(a, float)), np.atleast_1d(np.asarray(b, float))
+    field = regime_map["U_rel"]
+    logged = field.assign_coords(a=np.log10(field["a"].values), b=np.log10(field["b"].values))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        la, lb = np.log10(a), np.log10(b)
+    U = logged.interp(a=xr.DataArray(la, dims="s"), b=xr.DataArray(lb, dims="s")).values
+    finite = np.isfinite(U)
+    return (float(np.mean(U[finite] >= upper)) if finite.any() else math.nan), U
+
+
+def signed_distance(regime_map: xr.Dataset, a, b, U, upper: float, line: str = "U_upper") -> np.ndarray:
+    """Distance (decades in the log10 a–log10 b plane) of each sample to the I|II line, > 0 in regime I."""
+    a, b, U = (np.atleast_1d(np.asarray(v, float)) for v in (a, b, U))
+    out = np.array([_distance_to_line(regime_map, line, math.log10(x), math.log10(y)) if x > 0 and y > 0
+                    else math.nan for x, y in zip(a, b)])
+    return np.where(np.isfinite(U), np.where(U >= upper, out, -out), np.nan)
+
+
+# ============================================================================ the product
+
+def _meta(long_name: str, units: str = "1", **extra) -> dict:
+    return {"units": units, "long_name": long_name, **extra}
+
+
+def _fit_uncertainty(fit_ds: xr.Dataset, n: int, level: float, rng) -> dict[str, Any]:
+    fits = _fits_from_dataset(fit_ds)
+    x = np.log10(fit_ds["mu"].values)
+    quantities = list(QUANTITIES)
+    estimate = np.array([fits[q].params for q in quantities])
+    samples = np.full((n, len(quantities), N_PARAMETERS), np.nan)
+    converged = np.zeros((len(quantities), n), bool)
+    cov = np.array([np.asarray(fits[q].covariance) for q in quantities])
+    residual_sd = np.zeros(len(quantities))
+    for i, q in enumerate(quantities):
+        boot = bootstrap_fit(x, fit_ds[f"{q}_data"].values, estimate[i], n, rng)
+        # every finite refit is kept: the unconverged ones are still walking out along a flat valley
+        # (the transition leaving the data), and dropping them would cut the tail they belong to
+        samples[:, i] = np.where(np.all(np.isfinite(boot["samples"]), axis=1)[:, None], boot["samples"], np.nan)
+        converged[i] = boot["converged"]
+        residual_sd[i] = boot["s"]
+    return {"x": x, "quantities": quantities, "estimate": estimate, "cov": cov, "samples": samples,
+            "converged": converged, "residual_sd": residual_sd, "fits": fits}
+
+
+def uncertainty(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Dataset:
+    """Uncertainty of every Chapter 6 conclusion (inputs ``fits``, ``S8``, ``inference``, ``water``, ``drag_fit``,
+    ``gait``: the Chapter 6 products and the S8 aggregate).
+
+    Options (defaults in :data:`UNCERTAINTY_DEFAULTS`): ``samples`` (bootstrap samples), ``resimulate``
+    (samples resimulated on the S8 (E, ξ) grid; 0 skips the second order), ``level``, ``seed``,
+    ``xi_alternative`` (the systematic ξ row, 0.005 s) and ``thesis_E`` (the fixed body of the thesis's
+    characteristic point).
+    """
+    opt = _options(UNCERTAINTY_DEFAULTS, options, "uncertainty")
+    n, n_resim, level = int(opt["samples"]), int(opt["resimulate"]), float(opt["level"])
+    if n < 10 or not 0 < level < 1 or n_resim < 0:
+        raise ValueError(f"uncertainty: need samples >= 10, 0 <= resimulate, 0 < level < 1; got {n}, {n_resim}, "
+                         f"{level}")
+    n_resim = min(n_resim, n)
+    rng = np.random.default_rng(int(opt["seed"]))
+    tic = time.process_time()
+    fit_ds, inf, water, drag, gait, sweep = (inputs[k] for k in ("fits", "inference", "water", "drag_fit", "gait",
+                                                                 "S8"))
+    # ---- 1. fits
+    fu = _fit_uncertainty(fit_ds, n, level, rng)
+    quantities, estimate, samples, cov, fits = fu["quantities"], fu["estimate"], fu["samples"], fu["cov"], fu["fits"]
+    nu = fit_ds.sizes["point"] - N_PARAMETERS
+    stderr = np.sqrt(np.einsum("qii->qi", cov))
+    wald_lo, wald_hi = wald_interval(estimate, stderr, nu, level)
+    boot_lo, boot_hi = percentile_interval(samples, level, axis=0)
+    log_mu_curve = np.log10(fit_ds["mu_curve"].values)
+    curves = sigmoid_rows(log_mu_curve, samples)  # (sample, quantity, mu_curve)
+    band_lo, band_hi = percentile_interval(curves, level, axis=0)
+    ip_samples = np.mean(samples[:, :, 1], axis=1)
+    ip_hat = float(np.mean(estimate[:, 1]))
+    ip_var = stderr[:, 1] ** 2 / len(quantities) ** 2
+    ip_dof = welch_dof(ip_var, [nu] * len(quantities))
+    ip_wald = wald_interval(ip_hat, math.sqrt(ip_var.sum()), ip_dof, level)
+    x0 = math.log10(WATER_VISCOSITY)
+    water_hat = {q: float(fits[q](x0)) for q in quantities}
+    water_samples = {q: sigmoid_rows(x0, samples[:, i])[:, 0] for i, q in enumerate(quantities)}
+    water_se = {q: float(math.sqrt(sigmoid_gradient(x0, estimate[i]) @ cov[i] @ sigmoid_gradient(x0, estimate[i])))
+                for i, q in enumerate(quantities)}
+
+    # ---- 2. first order through the S8 map
+    log_ip = inf["log10_mu_ip"].transpose("E", "xi")
+    xi_slice, E_slice = float(inf["xi_slice"]), float(inf["E_slice"])
+    first = propagate_map(log_ip, ip_samples, xi_slice, E_slice)
+    nominal = propagate_map(log_ip, [ip_hat], xi_slice, E_slice)
+
+    # ---- 2b. second order: resimulate the (E, ξ) grid at µ̄_ip* with the sample's gait
+    E_grid, xi_grid = sweep["E"].values.astype(float), sweep["xi"].values.astype(float)
+    resim = {k: np.full(n_resim + 1, np.nan) for k in ("log10_E_at_xi", "log10_xi_at_E", "log10_eta", "slope")}
+    cost = {"n_runs": 0, "n_failed": 0, "wall_s": 0.0, "cpu_s": 0.0, "cpu_per_run_s": math.nan}
+    share = np.full((n_resim + 1, len(E_grid), len(xi_grid)), np.nan)
+    if n_resim:
+        params = np.concatenate([samples[:n_resim], estimate[None]], axis=0)  # the last case is the nominal gait
+        targets = np.concatenate([ip_samples[:n_resim], [ip_hat]])
+        usable_case = np.isfinite(targets) & np.all(np.isfinite(params), axis=(1, 2))
+        order = [quantities.index(q) for q in ("frequency", "wavelength", "amplitude")]
+        gaits = np.array([[sigmoid_rows(t, p[i])[0] for i in order] for t, p in zip(targets, params)])
+        share_ok, cost = resimulate(sweep, E_grid, xi_grid, 10.0 ** targets[usable_case], gaits[usable_case])
+        share[usable_case] = share_ok
+        iy, ix = int(np.argmin(np.abs(xi_grid - xi_slice))), int(np.argmin(np.abs(E_grid - E_slice)))
+        for k in np.flatnonzero(usable_case):
+            grid = xr.DataArray(share[k] - 0.5, dims=("E", "xi"), coords={"E": E_grid, "xi": xi_grid})
+            resim["log10_E_at_xi"][k] = censored_crossing(np.log10(E_grid), share[k][:, iy], 0.5)
+            resim["log10_xi_at_E"][k] = censored_crossing(np.log10(xi_grid), share[k][ix, :], 0.5)
+            line = zero_error_line(grid)
+            resim["log10_eta"][k], resim["slope"][k] = line.log10_eta, line.slope
+            if not len(line.log10_E):
+                resim["log10_eta"][k] = beyond(share[k], 0.5)
+
+    # ---- 3. regime: (a_c, b_c) samples on the S6 map
+    upper = float(water.attrs.get("upper", 0.95))
+    mu0, L0, R = WATER_VISCOSITY, float(sweep.attrs["phys_L0"]), float(sweep.attrs["phys_R"])
+    f_c_samples = water_samples["frequency"]
+    xi_w, E_w = float(water["xi"]), float(water["E"])
+    # the body constants of S8 must give back the water product's own characteristic point
+    check = np.array(characteristic_ab(E_w, xi_w, float(water["f_c"]), mu0, L0, R), float)
+    expected = np.array([float(water["a_c"]), float(water["b_c"])])
+    if not np.allclose(check, expected, rtol=1e-6):
+        raise ValueError(f"uncertainty: S8's body constants give (a_c, b_c) = {check}, the water product has "
+                         f"{expected}: the sweeps disagree on mu0, L0 or R")
+    E_main = 10.0 ** first["log10_E_at_xi"] if abs(math.log10(xi_w / xi_slice)) < 1e-6 else \
+        10.0 ** np.array([log10_E_at_xi(log_ip, xi_w, t) for t in ip_samples])
+    alt_xi = float(opt["xi_alternative"])
+    E_alt = 10.0 ** np.array([log10_E_at_xi(log_ip, alt_xi, t) if np.isfinite(t) else np.nan for t in ip_samples])
+    slender = PhysicalParameters(L0=L0, R=R / 2.0)  # ln(1/ε) with ε = 2R/L0 (E1's other reading)
+    cases = {
+        "inferred": (E_main, np.full(n, xi_w), None,
+                     f"xi = {xi_w:g} s (E6), E inferred at that xi, f_c sampled"),
+        "thesis_body": (np.full(n, float(opt["thesis_E"])), np.full(n, xi_w), None,
+                        f"E = {float(opt['thesis_E']):g} Pa, xi = {xi_w:g} s fixed (thesis Fig 6.2), f_c sampled"),
+        "xi_alternative": (E_alt, np.full(n, alt_xi), None,
+                           f"xi = {alt_xi:g} s (Tab 6.1, E6), E inferred at that xi, f_c sampled"),
+        "slenderness": (E_main, np.full(n, xi_w), slender.drag_parallel,
+                        "as 'inferred' with c_par from ln(L0/2R) (E1's other reading; map kept at Kc = 1.51)"),
+    }
+    case_names = list(cases)
+    a_s = np.full((len(cases), n), np.nan)
+    b_s, U_s, dist_s = a_s.copy(), a_s.copy(), a_s.copy()
+    p_I = np.full(len(cases), np.nan)
+    a_hat, b_hat, U_hat, d_hat = (np.full(len(cases), np.nan) for _ in range(4))
+    f_c_hat = water_hat["frequency"]
+    E_hat_main = 10.0 ** (nominal["log10_E_at_xi"][0] if abs(math.log10(xi_w / xi_slice)) < 1e-6
+                          else log10_E_at_xi(log_ip, xi_w, ip_hat))
+    E_hat = {"inferred": E_hat_main, "thesis_body": float(opt["thesis_E"]),
+             "xi_alternative": 10.0 ** log10_E_at_xi(log_ip, alt_xi, ip_hat), "slenderness": E_hat_main}
+    for j, (name, (E_c, xi_c, c_par, _)) in enumerate(cases.items()):
+        a_s[j], b_s[j] = characteristic_ab(E_c, xi_c, f_c_samples, mu0, L0, R, c_par)
+        p_I[j], U_s[j] = regime_probability(water, a_s[j], b_s[j], upper)
+        dist_s[j] = signed_distance(water, a_s[j], b_s[j], U_s[j], upper)
+        ah, bh = characteristic_ab(E_hat[name], xi_c[0], f_c_hat, mu0, L0, R, c_par)
+        a_hat[j], b_hat[j] = float(ah), float(bh)
+        _, Uh = regime_probability(water, ah, bh, upper)
+        U_hat[j] = Uh[0]
+        d_hat[j] = signed_distance(water, ah, bh, Uh, upper)[0]
+
+    # ---- 4a. Kc: parametric bootstrap of the speeds, model scaled by each frequency sample
+    kc_grid = drag["Kc"].values.astype(float)
+    model = drag["model_at_data"].transpose("Kc", "point").values.astype(float)
+    speed = drag["data_speed"].values.astype(float)
+    use = np.all(np.isfinite(model), axis=0) & np.isfinite(speed)
+    predict = _kc_interpolant(np.sort(kc_grid), model[np.argsort(kc_grid)][:, use])
+    fine = drag["Kc_fine"].values.astype(float)
+    pred = np.asarray(predict(fine))  # (fine, used points)
+    kc_best = float(drag["Kc_best"])
+    centre = np.asarray(predict(kc_best))
+    n_kc = int(use.sum())
+    nu_kc = n_kc - 1
+    s_kc = math.sqrt(float(np.sum((centre - speed[use]) ** 2)) / nu_kc)
+    sigma = s_kc * np.sqrt(nu_kc / rng.chisquare(nu_kc, n))
+    fake = centre[None, :] + sigma[:, None] * rng.standard_normal((n, n_kc))
+    log_mu_data = np.log10(drag["data_mu"].values[use])
+    fi = quantities.index("frequency")
+    ratio = sigmoid_rows(log_mu_data, samples[:, fi]) / fits["frequency"](log_mu_data)[None, :]  # U = U* f L0 scales with f (first order in the gait)
+    kc_samples = np.full(n, np.nan)
+    kc_noise = np.full(n, np.nan)
+    for k in range(n):
+        if np.all(np.isfinite(ratio[k])):
+            kc_samples[k] = fine[int(np.argmin(np.sum((pred * ratio[k] - fake[k]) ** 2, axis=1)))]
+        kc_noise[k] = fine[int(np.argmin(np.sum((pred - fake[k]) ** 2, axis=1)))]
+
+    # ---- 4b. U/Umax of the measured amplitude inside the Fig 6.4 band
+    levels = gait["level"].values.astype(float)
+    opt_A = gait["opt_A"].transpose("mu", "level").values.astype(float)
+    log_mu_gait = np.log10(gait["mu"].values)
+    ai = quantities.index("amplitude")
+    A_samples = sigmoid_rows(log_mu_gait, samples[:, ai])
+    lev = np.full((n, len(log_mu_gait)), np.nan)
+    for k in range(n):
+        if np.all(np.isfinite(A_samples[k])):
+            lev[k] = [crossing(levels, opt_A[i], A_samples[k, i]) for i in range(len(log_mu_gait))]
+    import warnings
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        level_low, level_high = np.nanmin(lev, axis=1), np.nanmax(lev, axis=1)
+    inside_fraction = np.mean(np.isfinite(lev), axis=1)
+
+    # ---- assemble
+    out = xr.Dataset(coords={
+        "quantity": ("quantity", quantities, _meta("fitted gait quantity")),
+        "parameter": ("parameter", list(PARAMETERS), _meta("Eq. 6.1 parameter (a amplitude, b log10 mu_ip, c slope, "
+                                                          "d offset)")),
+        "sample": ("sample", np.arange(n), _meta("bootstrap sample")),
+        "resample": ("resample", np.arange(n_resim + 1),
+                     _meta("resimulated case (the first samples, then the nominal gait as the last)")),
+        "point": ("point", np.arange(fit_ds.sizes["point"]), _meta("Fang-Yen data point")),
+        "mu": ("point", fit_ds["mu"].values, _meta("fluid viscosity of the measurement", "Pa s")),
+        "mu_curve": fit_ds["mu_curve"],
+        "E": ("E", E_grid, _meta("Young's modulus E (S8 grid)", "Pa")),
+        "xi": ("xi", xi_grid, _meta("relative damping xi (S8 grid)", "s")),
+        "regime_case": ("regime_case", case_names, _meta("body of the characteristic point")),
+        "a": water["a"], "b": water["b"],
+        "manifold_point": inf["manifold_point"],
+    })
+    qp = ("quantity", "parameter")
+    out["data"] = (("quantity", "point"), np.array([fit_ds[f"{q}_data"].values for q in quantities]),
+                   _meta("measured gait quantity (units of the quantity)"))
+    out["estimate"] = (qp, estimate, _meta("least-squares Eq. 6.1 parameter"))
+    out["stderr"] = (qp, stderr, _meta("standard error from the fit covariance"))
+    out["wald_low"] = (qp, wald_lo, _meta(f"lower end, covariance x t_{nu} ({level:.0%})"))
+    out["wald_high"] = (qp, wald_hi, _meta(f"upper end, covariance x t_{nu} ({level:.0%})"))
+    out["boot_low"] = (qp, boot_lo, _meta(f"lower end, parametric bootstrap percentile ({level:.0%})"))
+    out["boot_high"] = (qp, boot_hi, _meta(f"upper end, parametric bootstrap percentile ({level:.0%})"))
+    out["boot_sd"] = (qp, np.nanstd(samples, axis=0, ddof=1), _meta("standard deviation of the bootstrap samples"))
+    out["residual_sd"] = ("quantity", fu["residual_sd"], _meta("residual standard deviation s = sqrt(RSS/(n-4))"))
+    out["n_converged"] = ("quantity", fu["converged"].sum(axis=1), _meta("converged bootstrap refits"))
+    out["n_step_like"] = ("quantity", np.sum(np.abs(samples[:, :, 2]) > STEP_SLOPE, axis=0),
+                          _meta(f"refits with |c| > {STEP_SLOPE:g} per decade (a step between two data points)"))
+    out["param_samples"] = (("sample", "quantity", "parameter"), samples, _meta("bootstrap Eq. 6.1 parameters"))
+    out["fit_curve"] = (("quantity", "mu_curve"), np.array([fits[q](log_mu_curve) for q in quantities]),
+                        _meta("fitted curve (units of the quantity)"))
+    out["band_low"] = (("quantity", "mu_curve"), band_lo, _meta(f"pointwise {level:.0%} band of the fit, lower"))
+    out["band_high"] = (("quantity", "mu_curve"), band_hi, _meta(f"pointwise {level:.0%} band of the fit, upper"))
+    out["log10_mu_ip_samples"] = ("sample", ip_samples, _meta("log10(mu_ip_bar / Pa s) of each sample"))
+    for q, name in (("frequency", "f_c"), ("wavelength", "lam_c"), ("amplitude", "A_c")):
+        units = QUANTITIES[q][0]
+        out[f"{name}_samples"] = ("sample", water_samples[q], _meta(f"{name} = fit at mu0 of each sample", units))
+        out[name] = ((), water_hat[q], _meta(f"{name}: fit at mu0 = {WATER_VISCOSITY:g} Pa s", units))
+        out[f"{name}_stderr"] = ((), water_se[q], _meta(f"delta-method standard error of {name}", units))
+    for key, long_name in (("log10_E_at_xi", f"log10(E / Pa) at xi = {xi_slice:g} s"),
+                           ("log10_xi_at_E", f"log10(xi / s) at E = {E_slice:g} Pa"),
+                           ("log10_eta", "log10(eta / Pa s) of the constant-eta line"),
+                           ("slope", "free slope of the zero-error line")):
+        out[f"first_{key}"] = ("sample", first[key], _meta(f"{long_name}, first order (S8 map of the nominal gait)"))
+        out[f"nominal_{key}"] = ((), nominal[key][0], _meta(f"{long_name}, nominal"))
+        out[f"resim_{key}"] = ("resample", resim[key], _meta(f"{long_name}, resimulated with the sample's gait"))
+        paired_first = first[key][:n_resim]
+        out[f"paired_first_{key}"] = ("resample", np.concatenate([paired_first, nominal[key]]),
+                                      _meta(f"{long_name}, first order for the resimulated cases"))
+        # the direct solve at µ̄_ip and the map's interpolation along µ differ already for the nominal
+        # gait (a method offset); the gait's own second-order effect is the paired shift beyond it
+        offset = resim[key][-1] - nominal[key][0] if n_resim else math.nan
+        with np.errstate(invalid="ignore"):
+            diff = resim[key][:n_resim] - paired_first - offset
+        diff = diff[np.isfinite(diff)]
+        out[f"method_offset_{key}"] = ((), float(offset), _meta(f"direct minus map solve at the nominal gait, "
+                                                               f"{long_name}"))
+        out[f"second_order_shift_{key}"] = ((), float(np.mean(diff)) if diff.size else math.nan,
+                                            _meta(f"mean of resimulated minus first order minus the method offset, "
+                                                  f"{long_name}"))
+        out[f"second_order_shift_sd_{key}"] = ((), float(np.std(diff, ddof=1)) if diff.size > 1 else math.nan,
+                                               _meta(f"sd of resimulated minus first order, {long_name}"))
+    out["resim_log10_mu_ip"] = ("resample", np.concatenate([ip_samples[:n_resim], [ip_hat]]),
+                                _meta("log10 mu_ip_bar of the resimulated case"))
+    out["resim_share"] = (("resample", "E", "xi"), share, _meta("D_I/D at mu = mu_ip_bar* with the case's gait"))
+    out["log10_mu_ip_map"] = log_ip.assign_attrs(_meta("log10 mu_ip of the nominal gait (S8)"))
+    out["line_log10_E"] = inf["line_log10_E"]
+    out["line_log10_xi"] = inf["line_log10_xi"]
+    out["a_c_samples"] = (("regime_case", "sample"), a_s, _meta("a_c = tau f_c of each sample"))
+    out["b_c_samples"] = (("regime_case", "sample"), b_s, _meta("b_c = xi f_c of each sample"))
+    out["U_rel_samples"] = (("regime_case", "sample"), U_s, _meta("U*/U*max at (a_c, b_c) on the S6 map"))
+    out["distance_samples"] = (("regime_case", "sample"), dist_s,
+                               _meta("signed distance to the I|II line (> 0 in regime I)", "decades"))
+    out["P_regime_I"] = ("regime_case", p_I, _meta(f"probability of regime I (U/Umax >= {upper:g}) among the samples "
+                                                    "on the S6 map"))
+    out["off_map_fraction"] = ("regime_case", np.mean(~np.isfinite(U_s), axis=1),
+                               _meta("fraction of (a_c, b_c) samples outside the S6 map (left out of P)"))
+    out["a_c"] = ("regime_case", a_hat, _meta("a_c of the nominal fits"))
+    out["b_c"] = ("regime_case", b_hat, _meta("b_c of the nominal fits"))
+    out["U_rel_c"] = ("regime_case", U_hat, _meta("U*/U*max at the nominal (a_c, b_c)"))
+    out["distance_c"] = ("regime_case", d_hat, _meta("signed distance of the nominal point to the I|II line",
+                                                      "decades"))
+    out["regime_case_note"] = ("regime_case", [c[3] for c in cases.values()], _meta("how the body is chosen"))
+    out["U_rel"] = water["U_rel"]
+    for name in str(water.attrs.get("contour_lines", "")).split():
+        for suffix in ("x", "y", "segment"):
+            out[f"{name}_{suffix}"] = water[f"{name}_{suffix}"]
+    out.attrs["contour_lines"] = water.attrs.get("contour_lines", "")
+    out["Kc_samples"] = ("sample", kc_samples, _meta("least-squares Kc of each bootstrap (speeds and frequency fit)"))
+    out["Kc_noise_samples"] = ("sample", kc_noise, _meta("least-squares Kc of each bootstrap (speeds only)"))
+    for name in ("Kc_best", "Kc_low", "Kc_high"):
+        out[name] = ((), float(drag[name]), _meta(f"{name} of the drag-ratio fit (profile F-test)"))
+    out["level_A_low_samples"] = ("sample", level_low, _meta("lowest U/Umax of the sample's amplitude fit in the band"))
+    out["level_A_high_samples"] = ("sample", level_high, _meta("highest U/Umax of the sample's amplitude fit in the "
+                                                               "band"))
+    out["inside_band_fraction"] = ("sample", inside_fraction,
+                                   _meta("fraction of the S9 viscosities where the amplitude fit lies in the band"))
+    for name in ("level_A_low", "level_A_high"):
+        out[name] = ((), float(gait[name]), _meta(f"{name} of the nominal fit (gait_transition)"))
+    out["log10_mu_ip_mean"] = ((), ip_hat, _meta("log10 mu_ip_bar of the nominal fits"))
+    out["log10_mu_ip_wald_low"] = ((), float(ip_wald[0]), _meta(f"covariance x t (Welch dof {ip_dof:.1f}), lower"))
+    out["log10_mu_ip_wald_high"] = ((), float(ip_wald[1]), _meta(f"covariance x t (Welch dof {ip_dof:.1f}), upper"))
+    out["second_moment"] = ((), PhysicalParameters(L0=L0, R=R).second_moment, _meta("I = pi R^4 / 4", "m4"))
+    rows = table_rows(out, level=level, nu=nu, ip_dof=ip_dof)
+    for key in rows[0]:
+        values = [r[key] for r in rows]
+        out[f"row_{key}"] = ("row", values, _meta(f"uncertainty table: {key}"))
+    out.attrs.update(
+        level=level, samples=n, resimulated=n_resim, seed=int(opt["seed"]), dof_fit=nu, dof_mu_ip_welch=ip_dof,
+        xi_slice=xi_slice, E_slice=E_slice, upper=upper, grid_S8="x".join(str(v) for v in sweep["U"].shape),
+        resim_runs=int(cost["n_runs"]), resim_failed=int(cost["n_failed"]), resim_cpu_s=round(cost["cpu_s"], 2),
+        resim_wall_s=round(cost["wall_s"], 2), resim_cpu_per_run_s=round(cost["cpu_per_run_s"], 4),
+        cpu_time_s=round(time.process_time() - tic, 2),
+        method_fit="parametric bootstrap, noise level redrawn (s^2 nu / chi2_nu), batched Levenberg-Marquardt refits",
+        numerics=f"N={sweep.attrs.get('N')}, dt={sweep.attrs.get('dt')}, k={sweep.attrs.get('k')}",
+    )
+    return out
+
+
+# ============================================================================ the table
+
+def _interval(values, level) -> tuple[float, float]:
+    lo, hi = percentile_interval(values, level)
+    return float(lo), float(hi)
+
+
+def table_rows(ds: xr.Dataset, level: float, nu: int, ip_dof: float) -> list[dict[str, Any]]:
+    """Rows (quantity, thesis, reproduced, low, high, method) of ``results/tables/uncertainty``."""
+    rows = []
+    pct = f"{level:.0%}"
+    boot = f"parametric bootstrap ({ds.sizes['sample']} samples, noise redrawn), {pct} percentile"
+
+    def add(quantity, thesis, reproduced, lo, hi, method, units="1", samples=None):
+        lo68, hi68 = _interval(samples, 0.68) if samples is not None else (math.nan, math.nan)
+        rows.append({"quantity": quantity, "thesis": float(thesis), "reproduced": float(reproduced),
+                     "low": float(lo), "high": float(hi), "low_68": lo68, "high_68": hi68, "method": method,
+                     "units": units})
+
+    def boot_add(quantity, thesis, reproduced, samples, method, units="1"):
+        add(quantity, thesis, reproduced, *_interval(samples, level), method, units, samples=samples)
+
+    symbol = {"wavelength": "λ", "frequency": "f", "amplitude": "A"}
+    for q in ds["quantity"].values:
+        e = ds.sel(quantity=q)
+        boot_add(f"log10 µ_ip of the {symbol[str(q)]} fit (b)", math.nan, e["estimate"].sel(parameter="b"),
+                 e["param_samples"].sel(parameter="b").values, boot)
+        add(f"log10 µ_ip of the {symbol[str(q)]} fit (b), covariance", math.nan, e["estimate"].sel(parameter="b"),
+            e["wald_low"].sel(parameter="b"), e["wald_high"].sel(parameter="b"), f"covariance × t_{nu}, {pct}")
+    boot_add("log10 µ̄_ip [Pa s]", THESIS["log10_mu_ip_mean"], ds["log10_mu_ip_mean"],
+             ds["log10_mu_ip_samples"].values, boot)
+    add("log10 µ̄_ip [Pa s], covariance", THESIS["log10_mu_ip_mean"], ds["log10_mu_ip_mean"],
+        ds["log10_mu_ip_wald_low"], ds["log10_mu_ip_wald_high"],
+        f"covariance × t (Welch–Satterthwaite ν = {ip_dof:.1f}), {pct}")
+    k = float(student_t.ppf((1 + level) / 2, nu))
+    for name, units, label in (("f_c", "Hz", "f_c = f_fit(µ0) [Hz]"), ("lam_c", "L0", "λ_c = λ_fit(µ0) [L0]"),
+                               ("A_c", "1/L0", "A_c = A_fit(µ0) [1/L0]")):
+        boot_add(label, THESIS[name], ds[name], ds[f"{name}_samples"].values, boot, units)
+        add(label + ", covariance", THESIS[name], ds[name], float(ds[name]) - k * float(ds[f"{name}_stderr"]),
+            float(ds[name]) + k * float(ds[f"{name}_stderr"]), f"delta method × t_{nu}, {pct}", units)
+    n_res = ds.sizes["resample"] - 1
+    xi_s, E_s = ds.attrs.get("xi_slice", 1e-2), ds.attrs.get("E_slice", 1e5)
+    for key, label, thesis in (("log10_E_at_xi", f"log10 E [Pa] at ξ = {xi_s:g} s", THESIS["log10_E_at_xi"]),
+                               ("log10_xi_at_E", f"log10 ξ [s] at E = {E_s:g} Pa", THESIS["log10_xi_at_E"]),
+                               ("log10_eta", "log10 η [Pa s] (constant-η manifold)", THESIS["log10_eta"])):
+        boot_add(label, thesis, ds[f"nominal_{key}"], ds[f"first_{key}"].values,
+                 "first order: µ̄_ip samples on the S8 map of the nominal gait")
+        if n_res:
+            resim = ds[f"resim_{key}"].values
+            boot_add(label + f", first order, the {n_res} resimulated samples", thesis, ds[f"nominal_{key}"],
+                     ds[f"paired_first_{key}"].values[:-1], "first order, same samples as the next row")
+            boot_add(label + ", resimulated", thesis, resim[-1], resim[:-1],
+                     f"second order: S8 (E, ξ) grid resimulated with {n_res} sampled gaits at µ̄_ip* "
+                     f"(paired shift against first order {float(ds[f'second_order_shift_{key}']):+.3f} ± "
+                     f"{float(ds[f'second_order_shift_sd_{key}']):.3f} (sd) beyond the method offset "
+                     f"{float(ds[f'method_offset_{key}']):+.3f} of the nominal gait)")
+    I = float(ds["second_moment"])
+    boot_add("B̃ = η I [N m² s]", THESIS["B_tilde"], 10 ** float(ds["nominal_log10_eta"]) * I,
+             10 ** ds["first_log10_eta"].values * I, "first order, from log10 η", "N m2 s")
+    for j, case in enumerate(ds["regime_case"].values):
+        note = str(ds["regime_case_note"].values[j])
+        add(f"P(regime I) [{case}]", math.nan, ds["P_regime_I"].values[j], math.nan, math.nan,
+            f"fraction of (a_c, b_c) samples with U/Umax ≥ {ds.attrs.get('upper', 0.95):g} "
+            f"({float(ds['off_map_fraction'].values[j]):.1%} off the map); {note}")
+        boot_add(f"distance to the I|II line [decades] [{case}]", math.nan, ds["distance_c"].values[j],
+                 ds["distance_samples"].values[j], f"signed (> 0 in I), {pct} percentile; {note}", "decades")
+    boot_add("Kc (least squares)", math.nan, ds["Kc_best"], ds["Kc_samples"].values,
+             f"parametric bootstrap of the speeds with the model scaled by each f sample, {pct} percentile")
+    boot_add("Kc (least squares), speeds only", math.nan, ds["Kc_best"], ds["Kc_noise_samples"].values,
+             f"parametric bootstrap of the speeds, {pct} percentile")
+    add("Kc (least squares), profile F-test", math.nan, ds["Kc_best"], ds["Kc_low"], ds["Kc_high"],
+        f"S(Kc) ≤ S_min (1 + F_1,n-1/(n-1)), {pct} (drag_ratio_fit)")
+    boot_add("lowest U/Umax of the measured A", THESIS["level_A_low"], ds["level_A_low"],
+             ds["level_A_low_samples"].values, boot + " of the A fit")
+    boot_add("highest U/Umax of the measured A", THESIS["level_A_high"], ds["level_A_high"],
+             ds["level_A_high_samples"].values, boot + " of the A fit")
+    return rows
+
+
+def _fmt(value: float) -> str:
+    if value == math.inf:
+        return "beyond grid (+)"
+    if value == -math.inf:
+        return "beyond grid (−)"
+    if not math.isfinite(value):
+        return "–"
+    return f"{value:.3g}" if abs(value) < 1e-2 or abs(value) >= 1e4 else f"{value:.3f}"
+
+
+def format_interval(low: float, high: float) -> str:
+    """"[low, high]" with grid-censored ends spelt out; "–" when there is no interval."""
+    low, high = float(low), float(high)
+    return "–" if math.isnan(low) or math.isnan(high) else f"[{_fmt(low)}, {_fmt(high)}]"
+
+
+def render_table(ds: xr.Dataset) -> tuple[str, str]:
+    """(csv, markdown) text of the table rows stored in an :func:`uncertainty` product."""
+    import csv
+    import io
+
+    keys = ("quantity", "thesis", "reproduced", "low", "high", "low_68", "high_68", "method", "units")
+    rows = [{k: ds[f"row_{k}"].values[i].item() if hasattr(ds[f"row_{k}"].values[i], "item")
+             else ds[f"row_{k}"].values[i] for k in keys} for i in range(ds.sizes["row"])]
+    buffer = io.StringIO()
+    writer = csv.DictWriter(buffer, fieldnames=list(keys), lineterminator="\n")
+    writer.writeheader()
+    writer.writerows(rows)
+    level = float(ds.attrs.get("level", 0.95))
+    md = [f"| quantity | thesis | reproduced | {level:.0%} interval | 68% interval | method |",
+          "|---|---|---|---|---|---|"]
+    for r in rows:
+        md.append(f"| {r['quantity']} | {_fmt(float(r['thesis']))} | {_fmt(float(r['reproduced']))} | "
+                  f"{format_interval(r['low'], r['high'])} | {format_interval(r['low_68'], r['high_68'])} | "
+                  f"{r['method']} |")
+    cost = (f"\nCost: {ds.attrs.get('cpu_time_s')} s of CPU in all, of which {ds.attrs.get('resim_cpu_s')} s for "
+            f"{ds.attrs.get('resim_runs')} resimulated runs ({ds.attrs.get('resim_cpu_per_run_s')} s each; "
+            f"{ds.attrs.get('resim_failed')} failed); S8 grid {ds.attrs.get('grid_S8')}, "
+            f"{ds.attrs.get('numerics')}.\n")
+    return buffer.getvalue(), "\n".join(md) + "\n" + cost
