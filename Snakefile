@@ -28,9 +28,10 @@ localrules:
     all_sweeps,
 
 
-# every figure and video of the registry, plus the headline table
+# every figure and video of the registry, plus the headline and uncertainty tables
 rule all_figures:
     default_target: True
     input:
         FIGURE_TARGETS,
         rules.headline.output,
+        rules.uncertainty_table.output,

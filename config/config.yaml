@@ -326,4 +326,7 @@ analysis:
   geometric_model: {lam: [0.5, 2.0, 61], c: [0.4, 1.6, 61], example_c: [0.4, 0.8, 1.2, 1.6], example_lam: 1.0, time: 0.0, integration_constant: false, n_s: 401, n_t: 64}  # E35
   c_elegans_shape_water: {beta: 0.5, refine: 100}    # E33, E34: BMR = beta W_c
   drag_ratio_fit: {level: 0.95}
+  # beyond the thesis (ext6_uncertainty): bootstrap samples of the fits; gaits resimulated on the S8 (E, xi)
+  # grid, 121 runs each (50 x 121 + 121 = 6171 runs, ~7 min at 64 ms a run); docs/CHOICES.md, "Uncertainty"
+  uncertainty: {samples: 2000, resimulate: 50, level: 0.95, seed: 20240217, xi_alternative: 5.0e-3, thesis_E: 1.21e+5}
   # ==== end Chapter 6 analysis options ====

@@ -201,4 +201,6 @@ analysis:
   # ==== Chapter 6 analysis options ====
   # Chapter 6 / Appendix A smoke: the analytic Fig A.1 on a 20 x 20 grid (docs/CHOICES.md, "Smoke grids")
   geometric_model: {lam: [0.5, 2.0, 20], c: [0.4, 1.6, 20], n_s: 201, n_t: 32}
+  # uncertainty: 400 bootstrap samples, 4 gaits resimulated on the 3 x 3 S8 grid (45 runs, a few seconds)
+  uncertainty: {samples: 400, resimulate: 4}
   # ==== end Chapter 6 analysis options ====

@@ -69,3 +69,25 @@ rule headline:
         CONDA_ENV
     script:
         "../scripts/headline.py"
+
+
+# Beyond the thesis: the uncertainty table of the Chapter 6 conclusions (undulate.analysis.uncertainty),
+# drawn from the analysis product into results/tables/uncertainty.{csv,md} for the report's own section.
+rule uncertainty_table:
+    input:
+        results("analysis", "uncertainty.nc"),
+    output:
+        csv=results("tables/uncertainty.csv"),
+        md=results("tables/uncertainty.md"),
+    log:
+        results("logs/uncertainty_table.log"),
+    params:
+        code=code_hash("undulate.analysis.uncertainty:render_table"),
+    threads: 1
+    resources:
+        runtime=5,
+        mem_mb=1000,
+    conda:
+        CONDA_ENV
+    script:
+        "../scripts/uncertainty_table.py"

@@ -13,6 +13,7 @@ rule report:
     input:
         figures=FIGURE_TARGETS,
         headline=rules.headline.output.csv,
+        uncertainty=rules.uncertainty_table.output.csv,
     output:
         html=results("report", "index.html"),
         assets=directory(results("report", "assets")),

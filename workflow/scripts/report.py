@@ -2,4 +2,4 @@ from undulate.figures.report import build_report
 from undulate.pipeline.catalogue import FIGURES
 
 build_report(FIGURES, snakemake.params.results_dir, snakemake.output.html, headline=snakemake.input.headline,
-             log=snakemake.log[0])
+             uncertainty=snakemake.input.uncertainty, log=snakemake.log[0])

@@ -335,7 +335,8 @@ def characteristic_ab(E, xi, f_c, mu0: float, L0: float, R: float, drag_parallel
     phys = PhysicalParameters(L0=L0, R=R)
     c_par = phys.drag_parallel if drag_parallel is None else drag_parallel
     E, xi, f_c = (np.asarray(v, float) for v in (E, xi, f_c))
-    tau = mu0 * c_par * L0 ** 4 / (E * phys.second_moment)
+    with np.errstate(divide="ignore"):  # E censored at 0 or inf (beyond the S8 grid) gives a_c = inf or 0
+        tau = mu0 * c_par * L0 ** 4 / (E * phys.second_moment)
     return tau * f_c, xi * f_c
 
 

@@ -6,7 +6,8 @@ results directory and the page's path, and writes ``results/report/index.html``:
 * the headline table (``results/tables/headline.csv``) with its pass/fail counts, failing rows
   highlighted (and marked FAIL in words, so the highlight survives grey-scale printing);
 * every thesis figure in thesis order (chapter, then number; appendices last), then the extensions
-  (``in_thesis=False``) in a separate, clearly marked section;
+  (``in_thesis=False``) in a separate, clearly marked section, which opens with the uncertainty table
+  of the Chapter 6 conclusions (``results/tables/uncertainty.csv``) when it is given;
 * for each figure its thesis number, title and caption beside the reproduced image (PNG; GIF for
   videos), a link to its JSON sidecar (and PDF), the provenance of its sidecar (config hash, git
   commit, numerics version) and its failed/missing point counts.
@@ -40,7 +41,8 @@ from .. import __version__
 from ..pipeline.catalogue import Figure
 from ..pipeline.io import atomic_path, logged, read_json, write_text
 
-__all__ = ["ReportError", "build_report", "thesis_order", "figure_files", "read_headline", "ASSETS_DIR"]
+__all__ = ["ReportError", "build_report", "thesis_order", "figure_files", "read_headline", "read_uncertainty",
+           "ASSETS_DIR"]
 
 #: folder beside the page that holds the linked images, sidecars and the headline table
 ASSETS_DIR = "assets"
@@ -332,7 +334,44 @@ def _toc(thesis: Sequence[_Entry], extensions: Sequence[_Entry]) -> str:
     return "\n".join(out)
 
 
-def _page(thesis: Sequence[_Entry], extensions: Sequence[_Entry], headline_html: str) -> str:
+# --------------------------------------------------------------------------- uncertainty table (beyond the thesis)
+
+#: columns of results/tables/uncertainty.csv (undulate.analysis.uncertainty.render_table)
+UNCERTAINTY_COLUMNS = ("quantity", "thesis", "reproduced", "low", "high", "low_68", "high_68", "method", "units")
+
+
+def read_uncertainty(path: str | os.PathLike) -> list[dict[str, str]]:
+    """Rows of ``uncertainty.csv``; a missing column is a :class:`ReportError` naming the file."""
+    path = Path(path)
+    with open(path, newline="", encoding="utf-8") as handle:
+        reader = csv.DictReader(handle)
+        absent = [c for c in UNCERTAINTY_COLUMNS if c not in (reader.fieldnames or [])]
+        if absent:
+            raise ReportError(f"{path}: uncertainty table lacks the column(s) {absent}")
+        return list(reader)
+
+
+def _uncertainty_html(rows: Sequence[Mapping[str, str]], csv_href: str) -> str:
+    """The uncertainty section: one table row per quantity, with both intervals and the method."""
+    from ..analysis.uncertainty import format_interval
+
+    out = ['<section id="uncertainty">', "<h2>Uncertainty of the Chapter 6 conclusions</h2>",
+           "<p>Not in the thesis: intervals for the C. elegans numbers from the eight-point fits, propagated "
+           f'through the model (<a href="{_e(csv_href)}">uncertainty.csv</a>; figure <code>ext6_uncertainty</code>). '
+           "An interval end written “beyond grid” lies outside the simulated S8 range.</p>",
+           '<table class="uncertainty"><thead><tr><th>quantity</th><th>thesis</th><th>reproduced</th>'
+           "<th>95 % interval</th><th>68 % interval</th><th>method</th></tr></thead><tbody>"]
+    for r in rows:
+        cells = [r["quantity"], _format_number(r["thesis"]), _format_number(r["reproduced"]),
+                 format_interval(float(r["low"]), float(r["high"])),
+                 format_interval(float(r["low_68"]), float(r["high_68"])), r["method"]]
+        out.append("<tr>" + "".join(f"<td>{_e(c)}</td>" for c in cells) + "</tr>")
+    out.append("</tbody></table></section>")
+    return "\n".join(out)
+
+
+def _page(thesis: Sequence[_Entry], extensions: Sequence[_Entry], headline_html: str,
+          uncertainty_html: str = "") -> str:
     everything = [*thesis, *extensions]
     with_points = sum(any((x.sidecar.get(k) or 0) > 0 for k, _ in POINT_COUNTS) for x in everything)
     created = datetime.now(timezone.utc).isoformat(timespec="seconds")
@@ -351,7 +390,7 @@ def _page(thesis: Sequence[_Entry], extensions: Sequence[_Entry], headline_html:
         body += ['<div class="extensions" id="extensions">', "<h2>Extensions beyond the thesis</h2>",
                  '<p class="banner">These outputs are NOT figures of the thesis: they extend its analysis '
                  "and have no thesis caption to compare against.</p>",
-                 _figures_html(extensions), "</div>"]
+                 uncertainty_html, _figures_html(extensions), "</div>"]
     return "\n".join(['<!DOCTYPE html>', '<html lang="en">', "<head>", '<meta charset="utf-8">',
                       '<meta name="viewport" content="width=device-width, initial-scale=1">',
                       f"<title>{_e(PAGE_TITLE)}</title>", f"<style>{_CSS}</style>", "</head>", "<body>",
@@ -362,19 +401,25 @@ def _page(thesis: Sequence[_Entry], extensions: Sequence[_Entry], headline_html:
 
 
 def build_report(figures: Sequence[Figure], results_dir: str | os.PathLike, output: str | os.PathLike, *,
-                 headline: str | os.PathLike | None = None, log: str | os.PathLike | None = None) -> Path:
+                 headline: str | os.PathLike | None = None, uncertainty: str | os.PathLike | None = None,
+                 log: str | os.PathLike | None = None) -> Path:
     """Write the report page ``output`` for the registered ``figures`` found under ``results_dir``.
 
-    ``headline`` defaults to ``results_dir/tables/headline.csv``.  Raises :class:`ReportError`
-    (naming every file) when a registered output is missing, before anything is written.
+    ``headline`` defaults to ``results_dir/tables/headline.csv``; ``uncertainty`` (the table of
+    ``undulate.analysis.uncertainty``, optional) adds its own section to the extensions.  Raises
+    :class:`ReportError` (naming every file) when a registered output is missing, before anything is written.
     """
     with logged(log):
         return _build(list(figures), Path(results_dir), Path(output),
-                      Path(headline) if headline is not None else Path(results_dir) / "tables" / "headline.csv")
+                      Path(headline) if headline is not None else Path(results_dir) / "tables" / "headline.csv",
+                      Path(uncertainty) if uncertainty is not None else None)
 
 
-def _build(figures: list[Figure], results_dir: Path, output: Path, headline: Path) -> Path:
+def _build(figures: list[Figure], results_dir: Path, output: Path, headline: Path,
+           uncertainty: Path | None = None) -> Path:
     _check_complete(figures, results_dir, headline)
+    if uncertainty is not None and not uncertainty.is_file():
+        raise ReportError(f"the report cannot be built: uncertainty table {uncertainty} is missing")
     sidecars = {fig.id: _read_sidecar(fig, figure_files(fig, results_dir)["json"]) for fig in figures}
     rows = read_headline(headline)
     assets = output.parent / ASSETS_DIR
@@ -388,8 +433,12 @@ def _build(figures: list[Figure], results_dir: Path, output: Path, headline: Pat
     _publish(headline, assets / headline.name)
     thesis, extensions = thesis_order(figures)
     anchors = _anchors(thesis)
+    uncertainty_html = ""
+    if uncertainty is not None:
+        _publish(uncertainty, assets / uncertainty.name)
+        uncertainty_html = _uncertainty_html(read_uncertainty(uncertainty), _href(ASSETS_DIR, uncertainty.name))
     page = _page([entries[f.id] for f in thesis], [entries[f.id] for f in extensions],
-                 _headline_html(rows, _href(ASSETS_DIR, headline.name), anchors))
+                 _headline_html(rows, _href(ASSETS_DIR, headline.name), anchors), uncertainty_html)
     write_text(output, page)
     print(f"report: {len(thesis)} thesis figures, {len(extensions)} extensions, {len(rows)} headline rows -> {output}")
     return output

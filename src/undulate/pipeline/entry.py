@@ -87,3 +87,18 @@ def headline(tables: Sequence[str], csv_path: str, md_path: str, log: str) -> No
     with logged(log):
         table = write_headline(list(tables), csv_path, md_path)
         print(f"headline table: {int(table['passed'].values.sum())} of {table.sizes['row']} rows pass")
+
+
+def uncertainty_table(product: str, csv_path: str, md_path: str, log: str) -> None:
+    """``results/tables/uncertainty.{csv,md}`` from the uncertainty product (undulate.analysis.uncertainty)."""
+    import xarray as xr
+
+    from ..analysis.uncertainty import render_table
+    from .io import write_text
+
+    with logged(log):
+        with xr.open_dataset(product) as ds:
+            csv_text, md_text = render_table(ds.load())
+        write_text(csv_path, csv_text)
+        write_text(md_path, md_text)
+        print(f"uncertainty table: {csv_text.count(chr(10)) - 1} rows -> {csv_path}")

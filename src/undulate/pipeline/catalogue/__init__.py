@@ -189,9 +189,9 @@ def analysis_product(analysis_id: str) -> Analysis:
 
 
 def output_files(results_dir: str) -> list[str]:
-    """Every file ``all_figures`` must produce: each figure's images and sidecar, and the headline table."""
+    """Every file ``all_figures`` must produce: each figure's images and sidecar, the headline and uncertainty tables."""
     files = [path for fig in FIGURES for path in fig.outputs(results_dir).values()]
-    return files + [f"{results_dir}/tables/headline.csv", f"{results_dir}/tables/headline.md"]
+    return files + [f"{results_dir}/tables/{name}.{fmt}" for name in ("headline", "uncertainty") for fmt in ("csv", "md")]
 
 
 def markdown_table() -> str:

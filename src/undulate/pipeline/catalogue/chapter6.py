@@ -31,6 +31,11 @@ ANALYSES = [
     Analysis("drag_ratio_fit", "Least-squares drag ratio Kc against measured swimming speeds",
              f"{_COMPUTE}:drag_fit", {"S10": sweep("S10"), "sznitman": data("sznitman_2010.csv"),
                                       "gagnon": data("gagnon.csv")}, chapter=6),
+    Analysis("uncertainty", "Beyond the thesis: uncertainty of the C. elegans conclusions (fits, E, xi, eta, regime, Kc)",
+             "undulate.analysis.uncertainty:uncertainty",
+             {**FITS, "inference": analysis("material_inference"), "water": analysis("c_elegans_water"),
+              "drag_fit": analysis("drag_ratio_fit"), "gait": analysis("gait_transition"), "S8": sweep("S8")},
+             chapter=6, resources={"runtime": 60}),
     Analysis("headline_ch6", "Headline numbers of Chapter 6 and Appendix A", f"{_COMPUTE}:headline_ch6",
              {**FITS, "water": analysis("c_elegans_water"), "inference": analysis("material_inference"),
               "gait": analysis("gait_transition"), "geometric": analysis("geometric_model"),
@@ -87,4 +92,13 @@ FIGURES = [
                    "5.0], with the Sznitman (dots) and Gagnon (rectangles) measurements, which fit Kc ∈ [3.25, 4.0], "
                    "far above the unconfined value 1.51; added panels: the least-squares profile S(Kc) with its "
                    "confidence range and the residuals at the best Kc.", chapter=6),
+    Figure("ext6_uncertainty", "Ext. 6", "Uncertainty of the C. elegans conclusions",
+           "undulate.figures.extensions:ext6_uncertainty",
+           {"uncertainty": analysis("uncertainty")}, in_thesis=False,
+           caption="Beyond the thesis: error bars on Chapter 6. The Fang-Yen data with the Eq. 6.1 fits and their "
+                   "95 % bands (parametric bootstrap, noise level redrawn); the distribution of log10 µ̄_ip; the "
+                   "E–ξ plane with the zero-error manifold of the nominal gait, the 95 % band of the constant-η "
+                   "line, the resimulated manifolds and the thesis's two points (E = 10^5.42 Pa at ξ = 1e-2 s, "
+                   "ξ = 10^-1.7 s at E = 1e5 Pa) with their intervals; the (a_c, b_c) samples on the S6 regime "
+                   "map, with P(regime I).", chapter=6),
 ]
