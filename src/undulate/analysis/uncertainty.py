@@ -473,7 +473,8 @@ def uncertainty(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Dat
         10.0 ** np.array([log10_E_at_xi(log_ip, xi_w, t) for t in ip_samples])
     alt_xi = float(opt["xi_alternative"])
     E_alt = 10.0 ** np.array([log10_E_at_xi(log_ip, alt_xi, t) if np.isfinite(t) else np.nan for t in ip_samples])
-    slender = PhysicalParameters(L0=L0, R=R / 2.0)  # ln(1/ε) with ε = 2R/L0 (E1's other reading)
+    # E1's other reading: ln(1/ε) with ε = 2R/L0, i.e. c∥ = 2π/(ln(L0/2R) − ½): the drag of a body of radius 2R
+    slender = PhysicalParameters(L0=L0, R=2.0 * R)
     cases = {
         "inferred": (E_main, np.full(n, xi_w), None,
                      f"xi = {xi_w:g} s (E6), E inferred at that xi, f_c sampled"),
