@@ -164,8 +164,8 @@ def test_headline_rows_cover_every_figure_and_the_fit_rows_pass(products):
     assert all(bool(table["passed"].values[i]) for i in geometric)
 
 
-@pytest.mark.parametrize("figure", catalogue.FIGURES, ids=lambda f: f.id)
-def test_figures_draw_their_panels_and_write_png(products, figure, tmp_path):
+@pytest.mark.parametrize("figure", [f for f in catalogue.FIGURES if f.in_thesis], ids=lambda f: f.id)
+def test_figures_draw_their_panels_and_write_png(products, figure, tmp_path):  # extensions: test_extensions.py
     name_of = {"fits": "fits", "water": "water", "inference": "inference", "gait": "gait",
                "geometric": "geometric", "shape_water": "shape_water", "drag_fit": "drag_fit"}
     inputs = {key: products[name_of[key]] for key in figure.inputs}

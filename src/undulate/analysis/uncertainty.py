@@ -562,6 +562,7 @@ def uncertainty(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Dat
         "regime_case": ("regime_case", case_names, _meta("body of the characteristic point")),
         "a": water["a"], "b": water["b"],
         "manifold_point": inf["manifold_point"],
+        "bound": ("bound", ["low", "high"], _meta(f"ends of the central {level:.0%} interval")),
     })
     qp = ("quantity", "parameter")
     out["data"] = (("quantity", "point"), np.array([fit_ds[f"{q}_data"].values for q in quantities]),
@@ -583,6 +584,12 @@ def uncertainty(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Dat
     out["band_low"] = (("quantity", "mu_curve"), band_lo, _meta(f"pointwise {level:.0%} band of the fit, lower"))
     out["band_high"] = (("quantity", "mu_curve"), band_hi, _meta(f"pointwise {level:.0%} band of the fit, upper"))
     out["log10_mu_ip_samples"] = ("sample", ip_samples, _meta("log10(mu_ip_bar / Pa s) of each sample"))
+    out["log10_mu_ip_interval"] = ("bound", list(percentile_interval(ip_samples, level)),
+                                   _meta(f"log10 mu_ip_bar, bootstrap {level:.0%} interval"))
+    out["log10_mu_ip_view"] = ("bound", list(np.quantile(ip_samples[np.isfinite(ip_samples)], [0.005, 0.98])),
+                               _meta("log10 mu_ip_bar range that holds 97.5 % of the samples (for drawing)"))
+    out["log10_mu_ip_beyond_view"] = ((), float(np.mean(ip_samples > float(out["log10_mu_ip_view"][1]))),
+                                      _meta("fraction of the samples above that range"))
     for q, name in (("frequency", "f_c"), ("wavelength", "lam_c"), ("amplitude", "A_c")):
         units = QUANTITIES[q][0]
         out[f"{name}_samples"] = ("sample", water_samples[q], _meta(f"{name} = fit at mu0 of each sample", units))
@@ -595,6 +602,10 @@ def uncertainty(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Dat
         out[f"first_{key}"] = ("sample", first[key], _meta(f"{long_name}, first order (S8 map of the nominal gait)"))
         out[f"nominal_{key}"] = ((), nominal[key][0], _meta(f"{long_name}, nominal"))
         out[f"resim_{key}"] = ("resample", resim[key], _meta(f"{long_name}, resimulated with the sample's gait"))
+        out[f"first_{key}_interval"] = ("bound", list(percentile_interval(first[key], level)),
+                                        _meta(f"{long_name}, first order, {level:.0%} interval"))
+        out[f"resim_{key}_interval"] = ("bound", list(percentile_interval(resim[key][:n_resim], level)),
+                                        _meta(f"{long_name}, resimulated, {level:.0%} interval"))
         paired_first = first[key][:n_resim]
         out[f"paired_first_{key}"] = ("resample", np.concatenate([paired_first, nominal[key]]),
                                       _meta(f"{long_name}, first order for the resimulated cases"))

@@ -40,10 +40,8 @@ def _clip(value: float, lo: float, hi: float) -> float:
     return min(max(value, lo), hi) if not math.isnan(value) else value
 
 
-def _interval(values: np.ndarray, level: float) -> tuple[float, float]:
-    from ..analysis.uncertainty import percentile_interval
-
-    lo, hi = percentile_interval(values, level)
+def _bounds(ds: xr.Dataset, name: str) -> tuple[float, float]:
+    lo, hi = ds[name].values
     return float(lo), float(hi)
 
 
@@ -75,17 +73,17 @@ def ext6_uncertainty(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureR
     ax = axes[1]
     samples = ds["log10_mu_ip_samples"].values
     finite = samples[np.isfinite(samples)]
-    lo_view, hi_view = np.quantile(finite, [0.005, 0.98]) if finite.size else (ip - 1, ip + 1)
+    lo_view, hi_view = _bounds(ds, "log10_mu_ip_view")
     shown = finite[(finite >= lo_view) & (finite <= hi_view)]
     ax.hist(shown, bins=50, color="0.65", edgecolor="0.3", lw=0.4, density=True)
-    boot = _interval(samples, level)
+    boot = _bounds(ds, "log10_mu_ip_interval")
     wald = (_v(ds, "log10_mu_ip_wald_low"), _v(ds, "log10_mu_ip_wald_high"))
     ax.axvline(ip, color="black", lw=1.4, label=f"fit {ip:.3f}")
     for (lo, hi), ls, name in ((boot, "--", "bootstrap"), (wald, ":", "covariance × t")):
         ax.axvline(_clip(lo, lo_view, hi_view), color=BAND_COLOUR, ls=ls, lw=1.1,
                    label=f"{name} [{lo:.2f}, {hi:.2f}]" if math.isfinite(hi) else f"{name} [{lo:.2f}, ∞)")
         ax.axvline(_clip(hi, lo_view, hi_view), color=BAND_COLOUR, ls=ls, lw=1.1)
-    beyond = float(np.mean(finite > hi_view)) if finite.size else 0.0
+    beyond = _v(ds, "log10_mu_ip_beyond_view")
     ax.text(0.97, 0.62, f"{beyond:.1%} of samples\nbeyond the axis (right)", transform=ax.transAxes, ha="right",
             fontsize=6.5)
     ax.set_xlim(lo_view, hi_view)
@@ -99,11 +97,11 @@ def ext6_uncertainty(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureR
     e_lo, e_hi, x_lo, x_hi = log_E.min(), log_E.max(), log_xi.min(), log_xi.max()
     grid_E = np.linspace(e_lo, e_hi, 50)
     eta = _v(ds, "nominal_log10_eta")
-    band = _interval(ds["first_log10_eta"].values, level)
+    band = _bounds(ds, "first_log10_eta_interval")
     ax.fill_between(grid_E, _clip(band[0], -50, 50) - grid_E, _clip(band[1], -50, 50) - grid_E, color=BAND_COLOUR,
                     alpha=0.2, lw=0, label=rf"constant $\eta$, {pct} (first order)")
     if ds.sizes["resample"] > 1:
-        rband = _interval(ds["resim_log10_eta"].values[:-1], level)
+        rband = _bounds(ds, "resim_log10_eta_interval")
         ax.fill_between(grid_E, _clip(rband[0], -50, 50) - grid_E, _clip(rband[1], -50, 50) - grid_E,
                         facecolor="none", edgecolor="0.35", hatch="////", lw=0.0,
                         label=rf"{pct}, resimulated ({ds.sizes['resample'] - 1} gaits)")
@@ -112,9 +110,9 @@ def ext6_uncertainty(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureR
             label="zero-error points (S8)")
     xi_s, E_s = math.log10(float(ds.attrs.get("xi_slice", 1e-2))), math.log10(float(ds.attrs.get("E_slice", 1e5)))
     E_at = _v(ds, "nominal_log10_E_at_xi")
-    E_int = [_clip(v, e_lo, e_hi) for v in _interval(ds["first_log10_E_at_xi"].values, level)]
+    E_int = [_clip(v, e_lo, e_hi) for v in _bounds(ds, "first_log10_E_at_xi_interval")]
     xi_at = _v(ds, "nominal_log10_xi_at_E")
-    xi_int = [_clip(v, x_lo, x_hi) for v in _interval(ds["first_log10_xi_at_E"].values, level)]
+    xi_int = [_clip(v, x_lo, x_hi) for v in _bounds(ds, "first_log10_xi_at_E_interval")]
     ax.errorbar([E_at], [xi_s], xerr=[[E_at - E_int[0]], [E_int[1] - E_at]], fmt="o", color="white", mec="black",
                 ecolor="black", capsize=3, ms=5, label=rf"$E$ at $\xi$ = $10^{{{xi_s:.0f}}}$ s")
     ax.errorbar([E_s], [xi_at], yerr=[[xi_at - xi_int[0]], [xi_int[1] - xi_at]], fmt="s", color="white",
@@ -149,10 +147,11 @@ def ext6_uncertainty(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureR
     info = {
         "level": level, "samples": int(ds.sizes["sample"]), "resimulated": int(ds.sizes["resample"] - 1),
         "log10_mu_ip_mean": ip, "log10_mu_ip_interval": list(boot), "log10_mu_ip_interval_covariance": list(wald),
-        "log10_E_at_xi": E_at, "log10_E_at_xi_interval": _interval(ds["first_log10_E_at_xi"].values, level),
-        "log10_xi_at_E": xi_at, "log10_xi_at_E_interval": _interval(ds["first_log10_xi_at_E"].values, level),
+        "log10_E_at_xi": E_at, "log10_E_at_xi_interval": _bounds(ds, "first_log10_E_at_xi_interval"),
+        "log10_xi_at_E": xi_at, "log10_xi_at_E_interval": _bounds(ds, "first_log10_xi_at_E_interval"),
+        "log10_eta_resimulated_interval": _bounds(ds, "resim_log10_eta_interval"),
         "log10_eta": eta, "log10_eta_interval": list(band),
         "P_regime_I": {c: float(ds["P_regime_I"].values[j]) for j, c in enumerate(cases)},
-        "resim_cpu_s": ds.attrs.get("resim_cpu_s"), "resim_runs": ds.attrs.get("resim_runs"),
+        "resim_cpu_s": float(ds.attrs.get("resim_cpu_s", math.nan)), "resim_runs": int(ds.attrs.get("resim_runs", 0)),
     }
     return FigureResult(fig, info, n_failed=int(ds.attrs.get("resim_failed", 0)))

@@ -1,0 +1,62 @@
+"""ext6_uncertainty: the uncertainty product on the synthetic Chapter 6 inputs, drawn into four labelled panels."""
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from undulate.figures import extensions
+from undulate.figures.style import save
+from undulate.pipeline.catalogue import analysis_product, chapter5, chapter6, figure
+
+
+@pytest.fixture(scope="module")
+def uncertainty_product():
+    from analysis.test_uncertainty import _gait_free_solver
+    from figures import test_chapter6 as t6
+
+    import undulate.model.solver as solver
+    from undulate.analysis import chapter6 as ch6
+    from undulate.analysis.experiments import DATA_DIR
+    from undulate.analysis.uncertainty import uncertainty
+
+    fits = ch6.fits({"data": DATA_DIR / "fang_yen_2010.csv"}, {})
+    s9, kin = t6._s9()
+    s8 = t6._s8()
+    inputs = {"fits": fits, "S8": s8,
+              "water": ch6.water({"S6": t6._water_map(), "S6_diag": t6._water_line()}, {}),
+              "inference": ch6.inference({"S8": s8, "fits": fits}, {}),
+              "gait": ch6.gait_transition({"S9": s9, "S9_kin": kin, "fits": fits}, {}),
+              "drag_fit": ch6.drag_fit({"S10": t6._s10(), "sznitman": DATA_DIR / "sznitman_2010.csv",
+                                        "gagnon": DATA_DIR / "gagnon.csv"}, {})}
+    original = solver.simulate_batch
+    solver.simulate_batch = _gait_free_solver
+    try:
+        return uncertainty(inputs, {"samples": 200, "resimulate": 3})
+    finally:
+        solver.simulate_batch = original
+
+
+def test_ext6_uncertainty_is_registered_beside_ext5_pareto():
+    fig = figure("ext6_uncertainty")
+    assert not fig.in_thesis and fig.chapter == 6 and fig in chapter6.FIGURES
+    assert not figure("ext5_pareto").in_thesis and figure("ext5_pareto") in chapter5.FIGURES
+    assert fig.inputs["uncertainty"].name == analysis_product("uncertainty").id
+
+
+def test_ext6_uncertainty_draws_four_panels(uncertainty_product, tmp_path):
+    result = extensions.ext6_uncertainty({"uncertainty": uncertainty_product}, {})
+    panels = [ax for ax in result.fig.axes if ax.get_label() != "<colorbar>"]
+    labelled = [ax for ax in panels if any(t.get_text() in "ABCD" and t.get_text() for t in ax.texts)]
+    assert len(labelled) == 4
+    for ax in labelled:
+        assert ax.get_xlabel() and ax.get_ylabel()
+    text = json.dumps(result.info)  # the sidecar must be serialisable
+    assert "P_regime_I" in text
+    lo, hi = result.info["log10_mu_ip_interval"]
+    assert lo <= result.info["log10_mu_ip_mean"] <= hi or math.isinf(hi)
+    assert np.isfinite(result.info["log10_E_at_xi"])
+    path = tmp_path / "ext6_uncertainty.png"
+    save(result.fig, [path])
+    assert path.stat().st_size > 10_000
