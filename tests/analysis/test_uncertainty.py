@@ -234,6 +234,7 @@ def test_product_nominal_values_are_the_chapter6_ones(product, synthetic_product
 
 def test_gait_free_model_gives_second_order_equal_to_first(product):
     """The synthetic map ignores the gait, so resimulating changes nothing beyond the interpolation rule."""
+    assert abs(float(product["resim_check_difference"])) < 1e-6  # the resimulated point is S8's own
     for key in ("log10_E_at_xi", "log10_xi_at_E", "log10_eta"):
         resim, first = product[f"resim_{key}"].values, product[f"paired_first_{key}"].values
         ok = np.isfinite(resim) & np.isfinite(first)

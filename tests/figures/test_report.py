@@ -294,3 +294,18 @@ def test_page_renders_offline_in_headless_chromium(page, browser):
     external_styles = browser.execute_script("return Array.from(document.styleSheets).filter(s => s.href).length;")
     assert external_styles == 0
     assert browser.execute_script("return document.querySelectorAll('script').length;") == 0
+
+
+def test_uncertainty_table_gets_its_own_section_among_the_extensions(results):
+    table = results / "tables" / "uncertainty.csv"
+    table.write_text("quantity,thesis,reproduced,low,high,low_68,high_68,method,units\n"
+                     "log10 µ̄_ip [Pa s],-0.143,-0.1427,-0.30,inf,-0.2,0.1,bootstrap,1\n", encoding="utf-8")
+    page = build_report(FAKE_FIGURES, results, results / "report" / "index.html", uncertainty=table)
+    text = page.read_text(encoding="utf-8")
+    section = text[text.index('<section id="uncertainty">'):]
+    assert text.index('id="extensions"') < text.index('<section id="uncertainty">')
+    assert "log10 µ̄_ip [Pa s]" in section and "beyond grid (+)" in section and "[-0.200, 0.100]" in section
+    assert (page.parent / "assets" / "uncertainty.csv").is_file()
+    table.write_text("quantity,thesis\nx,1\n", encoding="utf-8")
+    with pytest.raises(ReportError, match="uncertainty table lacks"):
+        build_report(FAKE_FIGURES, results, results / "report" / "index.html", uncertainty=table)

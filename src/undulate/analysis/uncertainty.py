@@ -48,6 +48,7 @@ from scipy.stats import t as student_t
 from ..model.parameters import DIMENSIONLESS_KEYS, Parameters, PhysicalParameters, make_parameters
 from .chapter6 import _distance_to_line, _fits_from_dataset, _options
 from .costs import dissipation_share
+from .regimes import usable
 from .drag_fit import _kc_interpolant
 from .fang_yen import PARAMETERS, QUANTITIES, WATER_VISCOSITY
 from .inference import crossing, zero_error_line
@@ -439,6 +440,7 @@ def uncertainty(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Dat
     E_grid, xi_grid = sweep["E"].values.astype(float), sweep["xi"].values.astype(float)
     resim = {k: np.full(n_resim + 1, np.nan) for k in ("log10_E_at_xi", "log10_xi_at_E", "log10_eta", "slope")}
     cost = {"n_runs": 0, "n_failed": 0, "wall_s": 0.0, "cpu_s": 0.0, "cpu_per_run_s": math.nan}
+    check_difference = math.nan
     share = np.full((n_resim + 1, len(E_grid), len(xi_grid)), np.nan)
     if n_resim:
         params = np.concatenate([samples[:n_resim], estimate[None]], axis=0)  # the last case is the nominal gait
@@ -448,6 +450,14 @@ def uncertainty(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Dat
         gaits = np.array([[sigmoid_rows(t, p[i])[0] for i in order] for t, p in zip(targets, params)])
         share_ok, cost = resimulate(sweep, E_grid, xi_grid, 10.0 ** targets[usable_case], gaits[usable_case])
         share[usable_case] = share_ok
+        # trust check: the nominal gait at a grid body and a grid viscosity must give back S8's own D_I/D
+        mu_grid = sweep["mu"].values.astype(float)
+        mu_check = float(mu_grid[int(np.argmin(np.abs(np.log10(mu_grid) - ip_hat)))])
+        g = [sigmoid_rows(math.log10(mu_check), estimate[i])[0] for i in order]
+        check, _ = resimulate(sweep, [E_slice], [xi_slice], [mu_check], np.array([g]))
+        s8_share = dissipation_share(usable(sweep, "D_I"), usable(sweep, "D_F")).sel(E=E_slice, xi=xi_slice,
+                                                                                   mu=mu_check)
+        check_difference = float(check[0, 0, 0] - float(s8_share))
         iy, ix = int(np.argmin(np.abs(xi_grid - xi_slice))), int(np.argmin(np.abs(E_grid - E_slice)))
         for k in np.flatnonzero(usable_case):
             grid = xr.DataArray(share[k] - 0.5, dims=("E", "xi"), coords={"E": E_grid, "xi": xi_grid})
@@ -625,6 +635,8 @@ def uncertainty(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Dat
     out["resim_log10_mu_ip"] = ("resample", np.concatenate([ip_samples[:n_resim], [ip_hat]]),
                                 _meta("log10 mu_ip_bar of the resimulated case"))
     out["resim_share"] = (("resample", "E", "xi"), share, _meta("D_I/D at mu = mu_ip_bar* with the case's gait"))
+    out["resim_check_difference"] = ((), check_difference,
+                                     _meta("resimulated minus S8 D_I/D at one grid body and viscosity (nominal gait)"))
     out["log10_mu_ip_map"] = log_ip.assign_attrs(_meta("log10 mu_ip of the nominal gait (S8)"))
     out["line_log10_E"] = inf["line_log10_E"]
     out["line_log10_xi"] = inf["line_log10_xi"]
