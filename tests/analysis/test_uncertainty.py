@@ -102,7 +102,8 @@ def test_first_order_propagation_recovers_a_linear_maps_interval():
     rng = np.random.default_rng(3)
     targets = rng.normal(-0.15, 0.05, 1000)
     out = unc.propagate_map(log_ip, targets, xi_slice=1e-2, E_slice=1e5)
-    # log E = (t − β log ξ − γ)/α at ξ = 1e-2; log ξ = (t − α·5 − γ)/β at E = 1e5; log η = (t − γ)/β (α = β)
+    # log E = (t − β log ξ − γ)/α at ξ = 1e-2; log ξ = (t − 5α − γ)/β at E = 1e5;
+    # log η = (t − γ)/β (α = β)
     np.testing.assert_allclose(out["log10_E_at_xi"], (targets + 2 * beta - gamma) / alpha, atol=1e-9)
     np.testing.assert_allclose(out["log10_xi_at_E"], (targets - 5 * alpha - gamma) / beta, atol=1e-9)
     np.testing.assert_allclose(out["log10_eta"], (targets - gamma) / beta, atol=1e-9)
@@ -268,3 +269,11 @@ def test_bad_options_are_named(synthetic_products):
         unc.uncertainty(synthetic_products, {"sample": 10})
     with pytest.raises(ValueError, match="samples >= 10"):
         unc.uncertainty(synthetic_products, {"samples": 3})
+
+
+def test_without_resimulation_the_second_order_is_absent(synthetic_products):
+    ds = unc.uncertainty(synthetic_products, {"samples": 20, "resimulate": 0})
+    assert ds.sizes["resample"] == 1 and np.isnan(ds["resim_log10_eta_interval"].values).all()
+    assert ds.attrs["resim_runs"] == 0
+    assert not any("resimulated" in str(q) for q in ds["row_quantity"].values)
+    assert math.isnan(unc.percentile_interval(np.zeros(0), 0.95)[0])

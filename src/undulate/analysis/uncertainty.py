@@ -54,9 +54,10 @@ from .fang_yen import PARAMETERS, QUANTITIES, WATER_VISCOSITY
 from .inference import crossing, zero_error_line
 
 __all__ = [
-    "N_PARAMETERS", "sigmoid_rows", "fit_sigmoid_batch", "covariance_batch", "bootstrap_fit", "wald_interval", "percentile_interval", "censored_crossing", "beyond",
-    "sigmoid_gradient", "welch_dof", "propagate_map", "log10_E_at_xi", "regime_probability", "signed_distance",
-    "characteristic_ab", "resimulate", "uncertainty", "table_rows", "render_table", "format_interval", "UNCERTAINTY_DEFAULTS",
+    "N_PARAMETERS", "sigmoid_rows", "fit_sigmoid_batch", "covariance_batch", "bootstrap_fit", "wald_interval",
+    "percentile_interval", "censored_crossing", "beyond", "sigmoid_gradient", "welch_dof", "propagate_map",
+    "log10_E_at_xi", "regime_probability", "signed_distance", "characteristic_ab", "resimulate", "uncertainty",
+    "table_rows", "render_table", "format_interval", "UNCERTAINTY_DEFAULTS",
 ]
 
 N_PARAMETERS = len(PARAMETERS)
@@ -202,7 +203,7 @@ def percentile_interval(samples, level: float, axis: int = 0) -> tuple[np.ndarra
     """
     values = np.moveaxis(np.asarray(samples, float), axis, 0)
     q = [(1 - level) / 2, (1 + level) / 2]
-    flat = values.reshape(values.shape[0], -1)
+    flat = values.reshape(values.shape[0], int(np.prod(values.shape[1:], dtype=int)))
     lo, hi = np.full(flat.shape[1], np.nan), np.full(flat.shape[1], np.nan)
     for j in range(flat.shape[1]):
         column = flat[:, j][~np.isnan(flat[:, j])]
@@ -332,7 +333,7 @@ def resimulate(sweep: xr.Dataset, E: np.ndarray, xi: np.ndarray, mu: np.ndarray,
 # ============================================================================ regime
 
 def characteristic_ab(E, xi, f_c, mu0: float, L0: float, R: float, drag_parallel: float | None = None):
-    """(a_c, b_c) = (τ f_c, ξ f_c) with τ = µ0 c∥ L0⁴/(E I) (Eqs. 3.56–3.57); ``drag_parallel`` overrides c∥."""
+    """(a_c, b_c) = (τ f_c, ξ f_c), τ = µ0 c∥ L0⁴/(E I) (Eqs. 3.56–3.57); ``drag_parallel`` overrides c∥."""
     phys = PhysicalParameters(L0=L0, R=R)
     c_par = phys.drag_parallel if drag_parallel is None else drag_parallel
     E, xi, f_c = (np.asarray(v, float) for v in (E, xi, f_c))
@@ -532,7 +533,8 @@ def uncertainty(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Dat
     fake = centre[None, :] + sigma[:, None] * rng.standard_normal((n, n_kc))
     log_mu_data = np.log10(drag["data_mu"].values[use])
     fi = quantities.index("frequency")
-    ratio = sigmoid_rows(log_mu_data, samples[:, fi]) / fits["frequency"](log_mu_data)[None, :]  # U = U* f L0 scales with f (first order in the gait)
+    # U = U* f L0 scales with f (first order in the gait: U* is not resimulated)
+    ratio = sigmoid_rows(log_mu_data, samples[:, fi]) / fits["frequency"](log_mu_data)[None, :]
     kc_samples = np.full(n, np.nan)
     kc_noise = np.full(n, np.nan)
     for k in range(n):

@@ -189,9 +189,11 @@ def analysis_product(analysis_id: str) -> Analysis:
 
 
 def output_files(results_dir: str) -> list[str]:
-    """Every file ``all_figures`` must produce: each figure's images and sidecar, the headline and uncertainty tables."""
+    """Every file ``all_figures`` must produce: each figure's images and sidecar, the headline and uncertainty
+    tables."""
     files = [path for fig in FIGURES for path in fig.outputs(results_dir).values()]
-    return files + [f"{results_dir}/tables/{name}.{fmt}" for name in ("headline", "uncertainty") for fmt in ("csv", "md")]
+    tables = [f"{results_dir}/tables/{name}.{fmt}" for name in ("headline", "uncertainty") for fmt in ("csv", "md")]
+    return files + tables
 
 
 def markdown_table() -> str:

@@ -31,7 +31,7 @@ ANALYSES = [
     Analysis("drag_ratio_fit", "Least-squares drag ratio Kc against measured swimming speeds",
              f"{_COMPUTE}:drag_fit", {"S10": sweep("S10"), "sznitman": data("sznitman_2010.csv"),
                                       "gagnon": data("gagnon.csv")}, chapter=6),
-    Analysis("uncertainty", "Beyond the thesis: uncertainty of the C. elegans conclusions (fits, E, xi, eta, regime, Kc)",
+    Analysis("uncertainty", "Beyond the thesis: uncertainty of the C. elegans conclusions (E, xi, eta, regime, Kc)",
              "undulate.analysis.uncertainty:uncertainty",
              {**FITS, "inference": analysis("material_inference"), "water": analysis("c_elegans_water"),
               "drag_fit": analysis("drag_ratio_fit"), "gait": analysis("gait_transition"), "S8": sweep("S8")},
