@@ -18,7 +18,7 @@ from undulate.model.solver import simulate, simulate_batch
 POINT = {"a": 1.0, "b": 0.01, "N": 33, "dt": 0.02, "k": 2, "T": 2.0, "iterate": True}
 OTHER = {**POINT, "a": 3.0, "b": 0.1}
 #: the only variable allowed to differ between two runs
-NOT_REPRODUCIBLE = {"wall_time_s"}
+NOT_REPRODUCIBLE = {"wall_time_s", "cpu_time_s"}
 
 
 def assert_bit_identical(first: xr.Dataset, second: xr.Dataset) -> None:

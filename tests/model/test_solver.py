@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from undulate.model import solver
+from undulate.model import integrator, solver
 from undulate.model.parameters import make_parameters
 from undulate.model.results import SimulationFailure
 from undulate.model.solver import SimulationDiverged, _Integrator, simulate, simulate_batch
@@ -18,31 +18,41 @@ def _slope(x, y):
 
 
 def test_jacobian_matches_finite_differences():
-    p = make_parameters("showcase", N=10, dt=0.01, k=2, phi="spheroid", mesh="graded", mask_width=0.05)
-    integ = _Integrator([p, p.replace(a=3.0, b=0.2, Kc=0.7)])
+    p = make_parameters("showcase", N=10, dt=0.01, k=2, phi="spheroid", mesh="graded", mask_width=0.05, a=3.0,
+                        b=0.2, Kc=0.7)
+    integ = _Integrator([p])
+    system = integ.system(0)
     rng = np.random.default_rng(1)
-    n = 3 * p.N
-    q = np.zeros((2, n))
-    q[:, 1::3] = integ.s_node
-    q += 0.05 * rng.standard_normal(q.shape)
-    hist = (0.1 * rng.standard_normal(q.shape), 0.01 * rng.standard_normal((2, p.N - 1)),
-            0.01 * rng.standard_normal((2, p.N - 1)), rng.standard_normal((2, p.N - 2)))
-    _, band, _ = integ.assemble(q, 0.7, 1.5, *hist)
-    total = 2 * n
-    J = np.zeros((total, total))
-    for i in range(total):
-        for j in range(max(0, i - 4), min(total, i + 5)):
-            J[i, j] = band[solver.BANDWIDTH + i - j, j]
+    N, n = p.N, 3 * p.N
+    q = np.zeros(n)
+    q[1::3] = integ.s_node
+    q += 0.05 * rng.standard_normal(n)
+    q[-1] = 0.0
+    hist = (0.1 * rng.standard_normal(n), 0.01 * rng.standard_normal(N - 1), 0.01 * rng.standard_normal(N - 1),
+            rng.standard_normal(N - 2))
+    kappa0 = rng.standard_normal(N - 2)
+
+    def residual(q, jacobian=False):
+        res, ab = np.empty(n), np.zeros((n, integrator.BAND_ROWS))
+        cos_t, sin_t = np.empty(N - 1), np.empty(N - 1)
+        integrator.frame_trig(q, cos_t, sin_t)
+        integrator.assemble(q, kappa0, *hist, 1.5, p.dt, system["h"], system["hd"], system["w"], system["shear"],
+                            system["stretch"], system["bend"], system["angular"], system["b"], system["Kc"], res, ab,
+                            jacobian, cos_t, sin_t, np.empty(N - 1), np.empty(N - 1), np.empty(N - 2))
+        return res, ab
+
+    _, band = residual(q, jacobian=True)
+    J = np.zeros((n, n))
+    for i in range(n):
+        for j in range(max(0, i - integrator.KL), min(n, i + integrator.KU + 1)):
+            J[i, j] = band[j, integrator.KV + i - j]
     eps = 1e-6
     J_fd = np.zeros_like(J)
-    for j in range(total):
-        dq = np.zeros(total)
+    for j in range(n):
+        dq = np.zeros(n)
         dq[j] = eps
-        plus, _, _ = integ.assemble(q + dq.reshape(2, n), 0.7, 1.5, *hist, need_jacobian=False)
-        minus, _, _ = integ.assemble(q - dq.reshape(2, n), 0.7, 1.5, *hist, need_jacobian=False)
-        J_fd[:, j] = (plus - minus).ravel() / (2 * eps)
-    padding = np.arange(n - 1, total, n)  # the unused θ slot of each system's last node
-    J_fd[padding, padding] = 1.0
+        J_fd[:, j] = (residual(q + dq)[0] - residual(q - dq)[0]) / (2 * eps)
+    J_fd[n - 1, n - 1] = 1.0  # the unused θ slot of the last node
     assert np.max(np.abs(J - J_fd)) < 1e-8 * np.max(np.abs(J))
 
 
@@ -214,17 +224,15 @@ def test_failed_point_in_a_batch_does_not_stop_the_others(monkeypatch):
 
 
 def test_retry_with_a_smaller_step_is_recorded(monkeypatch):
-    original = solver._Integrator.run
+    original = solver._Integrator.run_system
 
-    def fail_at_coarse_dt(self):
-        raw = original(self)
+    def fail_at_coarse_dt(self, i, progress=None):
+        raw = original(self, i, progress)
         if self.dt > 0.015:
-            raw["alive"][:] = False
-            raw["t_fail"][:] = 0.5
-            raw["reason"] = ["injected failure"] * self.B
+            raw.update(alive=False, t_fail=0.5, reason="injected failure")
         return raw
 
-    monkeypatch.setattr(solver._Integrator, "run", fail_at_coarse_dt)
+    monkeypatch.setattr(solver._Integrator, "run_system", fail_at_coarse_dt)
     result = simulate_batch([make_parameters("showcase", **FAST)])[0]
     assert result.status == "retried"
     assert result.scalars()["dt_used"] == pytest.approx(0.01)

@@ -2,12 +2,15 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
+from numba import njit, vectorize
 from scipy.integrate import cumulative_trapezoid
 
 from .parameters import Parameters
 
-__all__ = ["mask", "ramp", "curvature_wave", "preferred_curvature", "radius_profile", "body_wave"]
+__all__ = ["mask", "ramp", "ramp_value", "wave_value", "curvature_wave", "preferred_curvature", "radius_profile", "body_wave"]
 
 
 def mask(s: np.ndarray, s_head: float = 0.05, s_tail: float = 0.95, width: float = 0.01) -> np.ndarray:
@@ -19,19 +22,41 @@ def mask(s: np.ndarray, s_head: float = 0.05, s_tail: float = 0.95, width: float
     return sig_head * sig_tail
 
 
+@njit(cache=True)
+def ramp_value(t: float, time: float, width: float) -> float:
+    """Temporal switch-on m_t(t) = 1/(1 + exp(−(t − time)/width)) at one time (docs/CHOICES.md E5),
+    written with tanh: no overflow for tiny widths."""
+    return 0.5 * (1.0 + math.tanh((t - time) / (2.0 * width)))
+
+
+@njit(cache=True)
+def wave_value(envelope: float, q0: float, s: float, t: float, ramp_on: bool, ramp_time: float,
+               ramp_width: float) -> float:
+    """κ0 = m_t(t) · envelope · sin(q0 s − 2π t) (Eq. 3.68) at one node and time: the one formula of
+    the wave, used by the compiled time step and, through :func:`curvature_wave`, by everything else."""
+    wave = envelope * math.sin(q0 * s - 2.0 * math.pi * t)
+    if ramp_on:
+        return wave * ramp_value(t, ramp_time, ramp_width)
+    return wave
+
+
+@vectorize(["float64(float64, float64, float64)"], cache=True)
+def _ramp(t, time, width):
+    return ramp_value(t, time, width)
+
+
 def ramp(t: np.ndarray | float, time: float = 0.5, width: float = 0.1) -> np.ndarray:
     """Temporal switch-on m_t(t) = 1/(1 + exp(−(t − 0.5)/0.1)) of the thesis code (docs/CHOICES.md E5)."""
-    return 0.5 * (1.0 + np.tanh((np.asarray(t, dtype=float) - time) / (2.0 * width)))
+    return _ramp(np.asarray(t, dtype=float), time, width)
 
 
-def curvature_wave(envelope, q0, s, t, ramp_on, ramp_time, ramp_width) -> np.ndarray:
-    """κ0 = m_t(t) · envelope(s) · sin(q0 s − 2π t) (Eq. 3.68): the one implementation of the wave.
+@vectorize(["float64(float64, float64, float64, float64, boolean, float64, float64)"], cache=True)
+def curvature_wave(envelope, q0, s, t, ramp_on, ramp_time, ramp_width):
+    """κ0 = m_t(t) · envelope(s) · sin(q0 s − 2π t) (Eq. 3.68) as a ufunc of :func:`wave_value`.
 
-    Every argument broadcasts, so the solver evaluates a whole batch of systems at once
-    (``envelope`` = A0 σ_H σ_T per system) and :func:`preferred_curvature` one run at many times.
+    Every argument broadcasts, so one run is evaluated at many times (:func:`preferred_curvature`).
     """
-    wave = envelope * np.sin(q0 * s - 2.0 * np.pi * t)
-    return np.where(ramp_on, wave * ramp(t, ramp_time, ramp_width), wave)
+    return wave_value(envelope, q0, s, t, ramp_on, ramp_time, ramp_width)
 
 
 def preferred_curvature(params: Parameters, s: np.ndarray, t: float | np.ndarray) -> np.ndarray:

@@ -18,7 +18,7 @@ __all__ = ["RunRecord", "SimulationResult", "SimulationFailure", "SCALAR_KEYS", 
 SCALAR_KEYS = (
     "U", "U_signed", "U_pca", "W", "D_I", "D_F", "V_change", "R_final2", "R_final3",
     "power_balance_error", "energy_balance_error", "wall_time_s", "retries", "dt_used", "N_used",
-    "status", "message", "t_reached", "newton_per_step",
+    "status", "message", "t_reached", "newton_per_step", "cpu_time_s",
 )
 
 
@@ -37,9 +37,10 @@ class RunRecord:
     powers: np.ndarray  # (5, n_steps + 1) rows energetics.POWER_ROWS at every step
     n_steps: int
     every: int  # output samples every `every` steps
-    newton_per_step: float  # linear solves per time step (batch mean; 1 = one Newton step)
+    newton_per_step: float  # linear solves per time step of this system (1 = one Newton step)
     wall_time: float
     retries: int
+    cpu_time: float = float("nan")  # CPU seconds of this process spent on this system
 
 _FIELD_META = {
     "r2": ("1", "centreline position, e2 component r2 / L0"),
@@ -82,6 +83,7 @@ _SCALAR_META = {
     "power_balance_error": ("1", "max |V̇ − Ẇ − Ḋ| over the last period / mean Ẇ (W* over one period)"),
     "energy_balance_error": ("1", "|W + D_I + D_F − ΔV| / W over the last period (Eq. 3.37)"),
     "wall_time_s": ("s", "wall-clock time per simulation"),
+    "cpu_time_s": ("s", "CPU time of the simulating process per simulation (independent of the machine's load)"),
     "retries": ("1", "number of automatic retries with a smaller time step"),
     "dt_used": ("1", "time step Δt / T actually used"),
     "N_used": ("1", "number of nodes actually used"),
@@ -184,7 +186,7 @@ class SimulationResult:
             "energy_balance_error": relative_error(en.W + en.D_I + en.D_F - en.V_change, en.W, en.D_I, en.D_F,
                                                    en.V_change),
             "wall_time_s": rec.wall_time, "retries": rec.retries, "dt_used": params.dt, "N_used": params.N,
-            "t_reached": float(params.T), "newton_per_step": rec.newton_per_step,
+            "t_reached": float(params.T), "newton_per_step": rec.newton_per_step, "cpu_time_s": rec.cpu_time,
         }
         result = cls(params, t, s, fields, series, scalars, rec.wall_time, rec.retries)
         result.last_period = {**en.accumulated, "t_last": en.t_last}
@@ -232,18 +234,19 @@ class SimulationFailure:
     """A simulation that diverged or failed; carries its parameters and the time reached."""
 
     def __init__(self, params: Parameters, status: str, message: str, t_reached: float,
-                 wall_time: float = float("nan"), retries: int = 0):
+                 wall_time: float = float("nan"), retries: int = 0, cpu_time: float = float("nan")):
         self.params = params
         self.status = status
         self.message = message
         self.t_reached = t_reached
         self.wall_time = wall_time
         self.retries = retries
+        self.cpu_time = cpu_time
 
     def scalars(self) -> dict[str, Any]:
         out: dict[str, Any] = {key: float("nan") for key in SCALAR_KEYS}
         out.update(status=self.status, message=self.message, t_reached=self.t_reached,
-                   wall_time_s=self.wall_time, retries=self.retries, dt_used=self.params.dt,
+                   wall_time_s=self.wall_time, cpu_time_s=self.cpu_time, retries=self.retries, dt_used=self.params.dt,
                    N_used=self.params.N)
         return out
 

@@ -1,0 +1,108 @@
+"""The compiled time step against the numpy solver it replaced (tests/model/reference_solver.py,
+release cb4c10c) and its banded LU against a dense solve.
+
+The compiled loop does the same arithmetic in the same order except sums over the nodes, which numpy
+adds pairwise and the loop adds in sequence; every physical scalar of a run therefore agrees to
+round-off (measured ≤ 2e-13 relative), and the balance residuals, which are themselves differences
+of order 1e-8 of W, agree to ≤ 1e-14 of W.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from model import reference_solver
+
+from undulate.model import integrator
+from undulate.model.parameters import make_parameters
+from undulate.model.solver import simulate_batch
+
+#: scalars that are physical results; compared relative to themselves
+PHYSICAL = ("U", "U_signed", "U_pca", "W", "D_I", "D_F", "R_final2", "R_final3")
+#: residuals and differences of nearly equal numbers; compared relative to the work W
+RESIDUALS = ("V_change", "power_balance_error", "energy_balance_error")
+#: small but varied: every option of the discretisation the loop branches on
+POINTS = [
+    dict(a=1.0, b=0.01, N=33, dt=0.02, k=2, T=2),
+    dict(a=100.0, b=0.1, Kc=0.7, N=33, dt=0.02, k=3, T=2, iterate=False),
+    dict(a=0.05, b=1e-3, N=33, mesh="graded", phi="spheroid", k=5, dt=0.02, T=2),
+    dict(a=3.0, b=0.3, N=33, dt=0.02, k=4, T=2, ramp=False, c0=1.4, lam0=0.7),
+    dict(a=1e4, b=1e-2, N=33, dt=0.02, k=1, T=2, Kc=1.8),
+]
+
+
+def _agree(new, old):
+    sn, so = new.scalars(), old.scalars()
+    assert sn["status"] == so["status"]
+    for key in PHYSICAL:
+        assert sn[key] == pytest.approx(so[key], rel=1e-9, abs=1e-14), key
+    for key in RESIDUALS:
+        assert abs(sn[key] - so[key]) <= 1e-9 * abs(so["W"]) + 1e-15, key
+    assert sn["newton_per_step"] == so["newton_per_step"]
+    for name in new.fields:
+        assert np.max(np.abs(new.fields[name] - old.fields[name])) < 1e-9, name
+
+
+@pytest.mark.parametrize("point", POINTS, ids=lambda p: ",".join(f"{k}={v}" for k, v in p.items()))
+def test_compiled_run_agrees_with_the_numpy_reference(point):
+    params = make_parameters(**point)
+    _agree(simulate_batch([params])[0], reference_solver.simulate_batch([params])[0])
+
+
+def test_a_compiled_batch_gives_each_point_its_numpy_reference_alone():
+    """The numpy batch kept iterating points that had converged while others had not, so its numbers
+    depended on the batch (up to 1e-5 relative in R_final2 here); each compiled system has its own
+    Newton loop and gives the numbers of the point alone."""
+    params = [make_parameters(a=a, b=b, N=33, dt=0.02, k=3, T=2) for a, b in ((0.1, 0.01), (10.0, 0.1), (1e3, 1e-3))]
+    for new, p in zip(simulate_batch(params), params):
+        _agree(new, reference_solver.simulate_batch([p])[0])
+
+
+def test_an_initially_bent_and_moved_rod_agrees_with_the_numpy_reference():
+    params = make_parameters(a=1.0, b=0.05, N=33, dt=0.02, k=3, T=2)
+    initial = dict(initial_angle=0.4, initial_offset=(1.0, -2.0), initial_curvature=lambda s: 3.0 * np.sin(np.pi * s))
+    _agree(simulate_batch([params], **initial)[0], reference_solver.simulate_batch([params], **initial)[0])
+
+
+def _band(A):
+    n = A.shape[0]
+    ab = np.zeros((n, integrator.BAND_ROWS))
+    for i in range(n):
+        for j in range(max(0, i - integrator.KL), min(n, i + integrator.KU + 1)):
+            ab[j, integrator.KV + i - j] = A[i, j]
+    return ab
+
+
+def _random_band_matrix(rng, n, dominant):
+    A = np.zeros((n, n))
+    for i in range(n):
+        for j in range(max(0, i - integrator.KL), min(n, i + integrator.KU + 1)):
+            A[i, j] = rng.standard_normal()
+        if dominant:
+            A[i, i] += 20.0
+    return A
+
+
+@pytest.mark.parametrize("dominant", [True, False], ids=["no-interchanges", "interchanges"])
+def test_band_lu_solves_like_a_dense_solver(dominant):
+    rng = np.random.default_rng(3)
+    for n in (1, 5, 9, 40):
+        A = _random_band_matrix(rng, n, dominant)
+        b = rng.standard_normal(n)
+        ab, pivots = _band(A), np.empty(n, dtype=np.int64)
+        assert integrator.band_lu(ab, pivots)
+        x = b.copy()
+        integrator.band_solve(ab, pivots, x)
+        np.testing.assert_allclose(x, np.linalg.solve(A, b), rtol=1e-10, atol=1e-12)
+        swapped = bool((pivots != np.arange(n)).any())
+        if dominant:
+            assert not swapped  # the fast path
+        elif n >= 9:
+            assert swapped  # the general path with fill-in
+
+
+def test_band_lu_reports_a_singular_matrix():
+    A = np.eye(6)
+    A[2, 2] = 0.0
+    A[3, 2] = 0.0
+    assert not integrator.band_lu(_band(A), np.empty(6, dtype=np.int64))
