@@ -247,3 +247,14 @@ def test_default_discretisation_is_within_1e3_of_the_thesis_resolution():
     thesis = simulate(make_parameters("showcase", N=750, dt=1e-3, k=3, iterate=False))
     assert default.U == pytest.approx(thesis.U, rel=1e-3)
     assert default.W == pytest.approx(thesis.W, rel=1e-3)
+
+
+def test_progress_is_reported_for_every_point_up_to_its_end(monkeypatch):
+    monkeypatch.setattr(solver, "SEGMENT_WORK", 3 * 17 * 10)  # a segment of 10 steps at N = 17
+    calls = []
+    params = [make_parameters(a=1.0, N=17, dt=0.05, k=2, T=2), make_parameters(a=5.0, N=17, dt=0.05, k=2, T=2)]
+    simulate_batch(params, progress=lambda i, t, T: calls.append((i, t, T)))
+    for i in (0, 1):
+        times = [t for j, t, _ in calls if j == i]
+        assert len(times) == 4 and times == sorted(times)  # 40 steps in segments of 10
+        assert times[-1] == pytest.approx(2.0)

@@ -29,6 +29,7 @@ batch), retries diverged points with smaller steps and hands the results over as
 
 from __future__ import annotations
 
+import functools
 import math
 import time
 from dataclasses import dataclass
@@ -304,12 +305,13 @@ def _numerics_key(p: Parameters):
             p.s_head, p.s_tail, p.mask_width)
 
 
-def _run_group(params: list[Parameters], retries: int, progress=None,
+def _run_group(params: list[Parameters], retries: int, progress=None, indices=None,
                **initial) -> list[SimulationResult | SimulationFailure]:
     integ = _Integrator(params, **initial)
     out: list[SimulationResult | SimulationFailure] = []
     for i, p in enumerate(params):
-        raw = integ.run_system(i, progress=progress)
+        report = None if progress is None else functools.partial(progress, indices[i] if indices else i)
+        raw = integ.run_system(i, progress=report)
         if raw["alive"]:
             record = RunRecord(params=p, s=integ.s_node, h_dual=integ.mesh.h_dual, q=raw["q"], q_dot=raw["q_dot"],
                                sigma2=raw["sigma2"], sigma3=raw["sigma3"], powers=raw["powers"],
@@ -333,7 +335,8 @@ def _check_result(result):
     return result
 
 
-def simulate_batch(params: Sequence[Parameters], max_batch: int = 64, **initial) -> list[SimulationResult | SimulationFailure]:
+def simulate_batch(params: Sequence[Parameters], max_batch: int = 64, progress=None,
+                   **initial) -> list[SimulationResult | SimulationFailure]:
     """Simulate many parameter points; points with identical numerics are advanced together.
 
     Never raises for a diverged point: it comes back as a :class:`SimulationFailure`.
@@ -342,6 +345,9 @@ def simulate_batch(params: Sequence[Parameters], max_batch: int = 64, **initial)
     and records the step it used (``dt_used``) and the number of retries.
     ``initial`` (``initial_angle``, ``initial_offset``, ``initial_curvature``) changes the
     start configuration of every point (see ``_Integrator.initial_state``).
+    ``progress(index, t_reached, T)``, if given, is called while the point ``params[index]`` runs,
+    about every :data:`SEGMENT_WORK` unknown-steps (every ~2000 steps at N = 129), so a long point
+    can report how far it has got.
     """
     params = list(params)
     results: list = [None] * len(params)
@@ -351,7 +357,8 @@ def simulate_batch(params: Sequence[Parameters], max_batch: int = 64, **initial)
     for idx in groups.values():
         for start in range(0, len(idx), max_batch):
             chunk = idx[start:start + max_batch]
-            for i, res in zip(chunk, _run_group([params[i] for i in chunk], retries=0, **initial)):
+            group = _run_group([params[i] for i in chunk], retries=0, progress=progress, indices=chunk, **initial)
+            for i, res in zip(chunk, group):
                 results[i] = _check_result(res)
     for i, res in enumerate(results):
         p = params[i]
@@ -360,7 +367,8 @@ def simulate_batch(params: Sequence[Parameters], max_batch: int = 64, **initial)
                 safer = _safer(p, factor)
                 if safer is None:
                     continue
-                retry = _check_result(_run_group([safer], retries=attempt, **initial)[0])
+                retry = _check_result(_run_group([safer], retries=attempt, progress=progress, indices=[i],
+                                                 **initial)[0])
                 if isinstance(retry, SimulationResult):
                     retry.status = "retried"
                     retry.requested = p
