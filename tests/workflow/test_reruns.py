@@ -2,7 +2,8 @@
 
 * editing one plotting function reruns that figure's job only;
 * editing one analysis function reruns its analysis job and the figures that use it, no simulation;
-* bumping NUMERICS_VERSION reruns everything, simulations included.
+* bumping NUMERICS_VERSION reruns everything, simulations included;
+* editing a dependent sweep's registry entry (``fixed``, ``preset``, ``fields``) reruns that sweep only.
 
 The repository's package, workflow and configs are copied to a temporary folder and imported from
 there (PYTHONPATH), so the edits never touch the checkout.
@@ -93,3 +94,74 @@ def test_bumping_the_numerics_version_reruns_everything(finished_copy):
     planned = _planned(finished_copy)
     assert planned.get("simulate_chunk", 0) >= 1 and planned.get("aggregate_sweep", 0) >= 1, planned
     assert {"fig3_5", "fig3_7"} <= set(planned)  # everything that rests on a simulation (fig3_4 is analytic)
+
+
+# ------------------------------------------------------------------ a dependent sweep's registry entry
+
+DEPENDENT = "S2_regime_points"
+
+
+def _dependent_target(copy: Path) -> str:
+    return str(copy / "results" / "sweeps" / f"{DEPENDENT}.nc")
+
+
+def _planned_dependent(copy) -> dict[str, int]:
+    env = {**os.environ, "PYTHONPATH": str(copy / "src")}
+    cp = subprocess.run([SNAKEMAKE, "--cores", "2", _dependent_target(copy), "--configfile", "config/smoke.yaml",
+                         "--config", f"results_dir={copy / 'results'}", "--dry-run"],
+                        cwd=copy, capture_output=True, text=True, env=env, timeout=600)
+    assert cp.returncode == 0, cp.stderr[-3000:]
+    out = cp.stdout + cp.stderr
+    if "Nothing to be done" in out:
+        return {}
+    return {m.group(1): int(m.group(2)) for m in re.finditer(r"^(\w+)\s+(\d+)$", out, re.M) if m.group(1) != "total"}
+
+
+def _declaration(path: Path, sweep_id: str) -> tuple[str, dict[str, str]]:
+    """Source of the ``DependentSweep(sweep_id, ...)`` call in ``path`` and of each of its keywords."""
+    import ast
+
+    text = path.read_text()
+    for node in ast.walk(ast.parse(text)):
+        if (isinstance(node, ast.Call) and getattr(node.func, "id", "") == "DependentSweep" and node.args
+                and isinstance(node.args[0], ast.Constant) and node.args[0].value == sweep_id):
+            return ast.get_source_segment(text, node), {k.arg: ast.get_source_segment(text, k) for k in node.keywords}
+    raise AssertionError(f"no DependentSweep({sweep_id!r}, ...) in {path}")
+
+
+@pytest.fixture(scope="module")
+def dependent_copy(tmp_path_factory):
+    """A copy that has built the dependent sweep (the smoke S2 grid, its regimes and the 4 regime points)."""
+    from undulate.pipeline.catalogue import DEPENDENT_SWEEPS
+
+    dep = next(d for d in DEPENDENT_SWEEPS if d.id == DEPENDENT)
+    copy = tmp_path_factory.mktemp("dependent")
+    for item in ("src", "workflow", "config", "data", "Snakefile", "profiles"):
+        src = REPO / item
+        (shutil.copytree if src.is_dir() else shutil.copy)(src, copy / item)
+    env = {**os.environ, "PYTHONPATH": str(copy / "src")}
+    cp = subprocess.run([SNAKEMAKE, "--cores", "2", _dependent_target(copy), "--configfile", "config/smoke.yaml",
+                         "--config", f"results_dir={copy / 'results'}"],
+                        cwd=copy, capture_output=True, text=True, env=env, timeout=900)
+    assert cp.returncode == 0, cp.stderr[-3000:]
+    assert _planned_dependent(copy) == {}
+    return copy, copy / "src" / "undulate" / "pipeline" / "catalogue" / f"chapter{dep.chapter}.py"
+
+
+EDITS = {"fixed": 'fixed={"lam0": 1.0, "c0": 1.1}', "preset": 'preset="showcase"', "fields": 'fields=["kappa", "r2", "r3"]'}
+
+
+def test_editing_a_dependent_sweep_entry_reruns_that_sweep_only(dependent_copy):
+    copy, path = dependent_copy
+    original = path.read_text()
+    call, keywords = _declaration(path, DEPENDENT)
+    try:
+        for field, new in EDITS.items():
+            # replace the keyword, or add it before the closing parenthesis
+            edited = call.replace(keywords[field], new) if field in keywords else call[:-1].rstrip().rstrip(",") + f", {new})"
+            assert edited != call
+            path.write_text(original.replace(call, edited, 1))
+            assert _planned_dependent(copy) == {f"dependent_{DEPENDENT}": 1}, field
+    finally:
+        path.write_text(original)
+    assert _planned_dependent(copy) == {}  # the recorded fingerprint is the original one again

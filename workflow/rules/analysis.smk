@@ -1,6 +1,9 @@
 # Sweep-level analysis, generated from the registry (undulate.pipeline.catalogue): one rule per
 # analysis product, results/analysis/<id>.nc; one per dependent sweep (points an analysis chose,
 # then simulated), results/sweeps/<id>.nc; and the headline table of every chapter's rows.
+# Rerun triggers: `params.code` fingerprints the code a rule runs (undulate.pipeline.provenance.code_hash)
+# and `params.entry` hashes its registry entry (undulate.pipeline.catalogue.entry_hash), so editing
+# either reruns the rule (tests/workflow/test_rule_fingerprints.py checks every generated rule).
 for _product in catalogue.ANALYSES:
 
     rule:
@@ -15,6 +18,7 @@ for _product in catalogue.ANALYSES:
         params:
             analysis_id=_product.id,
             code=code_hash(_product.compute),
+            entry=catalogue.entry_hash(_product),
             options=(config.get("analysis") or {}).get(_product.id) or {},
         threads: 1
         resources:
@@ -40,6 +44,8 @@ for _dep in catalogue.DEPENDENT_SWEEPS:
         params:
             sweep_id=_dep.id,
             numerics=config.get("numerics"),
+            code=code_hash("undulate.pipeline.products:run_dependent_sweep"),
+            entry=catalogue.entry_hash(_dep),
         threads: 1
         resources:
             runtime=60,
@@ -61,6 +67,9 @@ rule headline:
         md=results("tables/headline.md"),
     log:
         results("logs/headline.log"),
+    params:
+        # the writer, and the row schema and Markdown layout it imports inside the function
+        code=code_hash("undulate.pipeline.products:write_headline", "undulate.analysis.headline"),
     threads: 1
     resources:
         runtime=5,

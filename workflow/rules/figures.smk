@@ -2,6 +2,7 @@
 # fig4_2 -> results/figures/fig4_2.{pdf,png} (videos: .gif) plus the sidecar fig4_2.json.
 # `params.code` fingerprints the code that draws it (undulate.pipeline.provenance.code_hash), so
 # editing one plotting function reruns only its figure; nothing here can rerun a simulation.
+# `params.entry` hashes the figure's registry entry (undulate.pipeline.catalogue.entry_hash).
 
 
 for _fig in catalogue.FIGURES:
@@ -18,6 +19,7 @@ for _fig in catalogue.FIGURES:
         params:
             figure_id=_fig.id,
             code=code_hash(_fig.draw),
+            entry=catalogue.entry_hash(_fig),
             options=(config.get("figures") or {}).get(_fig.id) or {},
         threads: 1
         resources:

@@ -27,14 +27,17 @@ kind             path                                 content
 
 from __future__ import annotations
 
+import hashlib
 import importlib
-from dataclasses import dataclass, field
+import json
+from dataclasses import asdict, dataclass, field
 from typing import Any, Callable, Mapping
 
 __all__ = [
     "Input", "Analysis", "Figure", "DependentSweep",
     "sweep", "kinematics", "analysis", "data",
-    "ANALYSES", "FIGURES", "DEPENDENT_SWEEPS", "figure", "analysis_product", "resolve", "CHAPTERS",
+    "ANALYSES", "FIGURES", "DEPENDENT_SWEEPS", "figure", "analysis_product", "resolve",
+    "entry_hash", "CHAPTERS",
 ]
 
 INPUT_KINDS = ("sweep", "kinematics", "analysis", "data")
@@ -144,6 +147,24 @@ class Figure:
     def outputs(self, results_dir: str) -> dict[str, str]:
         """{format: path} of the files its rule writes: the images (or GIF) and the ``json`` sidecar."""
         return {fmt: f"{results_dir}/figures/{self.id}.{fmt}" for fmt in (*self.formats, "json")}
+
+
+#: entry fields that do not change what a rule writes: the scheduler's requests and the report's caption
+_NOT_CONTENT = ("resources", "caption")
+
+
+def entry_hash(entry: Analysis | Figure | DependentSweep) -> str:
+    """16-hex hash of what a registry entry declares about its output (inputs included).
+
+    The workflow passes it as ``params.entry`` of the rule generated from ``entry``, so editing an
+    entry (a dependent sweep's ``fixed``, ``preset`` or ``fields``, an analysis's inputs, a figure's
+    draw target) reruns that rule, as the code fingerprint does for edits of the code it runs.
+    Resources and captions are left out: they change no byte of the rule's outputs.
+    """
+    fields = {k: v for k, v in asdict(entry).items() if k not in _NOT_CONTENT}
+    payload = json.dumps({"type": type(entry).__name__, **fields}, sort_keys=True, default=repr,
+                         separators=(",", ":"))
+    return hashlib.sha256(payload.encode()).hexdigest()[:16]
 
 
 def resolve(target: str) -> Callable[..., Any]:
