@@ -1,7 +1,7 @@
 # Thesis-resolution configuration (Deutz 2024, Chapter 3).  `config/smoke.yaml` is merged over
 # this file for CI (Snakemake semantics: mappings merge key by key, lists are replaced whole).
 # Validated against workflow/schemas/config.schema.yaml; the sweep language is documented in
-# src/undulate/sweeps.py.
+# src/undulate/pipeline/sweeps.py.
 
 results_dir: results        # override with --config results_dir=/some/clean/dir
 chunk_size: 256             # points per job: ~17 s of batched simulation at the default numerics vs ~0.85 s of job overhead
@@ -262,7 +262,7 @@ sweeps:
     derived: [{rule: fang_yen_gait}]
   # ==== end Chapter 6 sweeps ====
 
-# per-figure options for undulate.figures.make_figure (free-form)
+# per-figure options handed to each figure's draw function by undulate.figures.draw_figure (free-form)
 figures: {}
 
 resources:

@@ -56,7 +56,7 @@ properties:
       $ref: "#/$defs/sweep"
   figures:
     type: object
-    description: per-figure options handed to undulate.figures.make_figure (free-form per figure)
+    description: per-figure options handed to each figure's draw function by undulate.figures.draw_figure (free-form per figure)
     propertyNames:
       pattern: "^(fig|video|ext)[0-9A]+_[0-9a-z_]+$"
     additionalProperties:

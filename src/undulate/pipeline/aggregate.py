@@ -11,7 +11,7 @@ Layout of ``results/sweeps/<sweep>.nc`` for a grid sweep:
 - parameters that vary across the sweep without being an axis (e.g. ``a``, ``b``
   on a frequency diagonal) are extra coordinates over the dims; parameters that
   are constant are global attributes under their own names (``T``, ``lam0``, …);
-- every scalar of :data:`undulate.jobs.SCALAR_KEYS` (and any other 0-d variable
+- every scalar of :data:`undulate.pipeline.jobs.SCALAR_KEYS` (and any other 0-d variable
   the point files carry) as a float variable over the sweep dims, NaN where the
   point failed, is missing or absent (for failed points the bookkeeping scalars
   ``wall_time_s``, ``retries``, ``t_reached``, ``dt_used``, ``N_used`` are kept);

@@ -3,9 +3,9 @@
 A *sweep* (one entry of ``config["sweeps"]``) declares
 
 ``preset``
-    optional :data:`undulate.parameters.PRESETS` name;
+    optional :data:`undulate.model.parameters.PRESETS` name;
 ``fixed``
-    parameters common to every point (any :func:`~undulate.parameters.parameter_names`
+    parameters common to every point (any :func:`~undulate.model.parameters.parameter_names`
     key, physical ones included);
 ``axes``
     a list of axes, expanded as a cartesian product **in declared order** (the
