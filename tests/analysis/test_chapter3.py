@@ -11,10 +11,9 @@ import numpy as np
 import pytest
 import xarray as xr
 
+from figures.synthetic_data import synthetic_convergence, synthetic_showcase
 from undulate.analysis import chapter3 as analysis
 from undulate.pipeline import catalogue
-
-from figures.synthetic_data import synthetic_convergence, synthetic_showcase
 
 FLOOR_N = 3.0  # D of the synthetic ε: the space error D / N² is the floor of every Δt line
 
@@ -221,9 +220,11 @@ def test_showcase_without_centreline_raises():
 
 def test_product_writes_to_netcdf(tmp_path):
     from undulate.pipeline.products import run_analysis
+    from undulate.pipeline.provenance import package_versions
 
     path = tmp_path / "showcase.nc"
     synthetic_showcase().to_netcdf(path)
     written = run_analysis("showcase_energy", {"showcase": path}, tmp_path / "showcase_energy.nc")
     with xr.open_dataset(tmp_path / "showcase_energy.nc") as ds:
         assert float(ds["U"]) == float(written["U"]) and ds.attrs["analysis"] == "showcase_energy"
+        assert ds.attrs["versions"] == package_versions()

@@ -2,7 +2,12 @@ import numpy as np
 import pytest
 
 from undulate.analysis.experiments import (
-    DATA_DIR, load_fang_yen, load_gagnon, load_speed_data, load_sznitman, read_table,
+    DATA_DIR,
+    load_fang_yen,
+    load_gagnon,
+    load_speed_data,
+    load_sznitman,
+    read_table,
 )
 
 PROVENANCE = ("title", "source", "figure", "digitised")

@@ -3,7 +3,12 @@ import pytest
 
 from undulate.analysis.experiments import DATA_DIR, load_fang_yen
 from undulate.analysis.fang_yen import (
-    fit_fang_yen, fit_sigmoid, fits_dataset, gait_at_viscosity, mean_log10_inflection, sigmoid,
+    fit_fang_yen,
+    fit_sigmoid,
+    fits_dataset,
+    gait_at_viscosity,
+    mean_log10_inflection,
+    sigmoid,
 )
 
 

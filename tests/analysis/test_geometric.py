@@ -2,7 +2,12 @@ import numpy as np
 import pytest
 
 from undulate.analysis.geometric import (
-    centreline, centreline_velocity, geometric_maps, max_transverse_velocity, mean_attack_angle, tangent_angle,
+    centreline,
+    centreline_velocity,
+    geometric_maps,
+    max_transverse_velocity,
+    mean_attack_angle,
+    tangent_angle,
     tangent_angle_rate,
 )
 

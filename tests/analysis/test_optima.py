@@ -122,7 +122,7 @@ def test_power_limit_on_a_shape_factor_grid_is_the_curve_A0_equals_cap():
 def test_shape_optima_vectorises_over_an_extra_dim_and_keeps_its_coordinates():
     x = np.array([1.0, 3.0, 10.0])
     parts = []
-    for i, xi in enumerate(x):
+    for i in range(len(x)):
         shift = 0.1 * i
         parts.append(grid_dataset(lambda L, C, s=shift: 1 - ((L - 1.0 - s) / 0.5) ** 2 - ((C - 1.2) / 0.6) ** 2,
                                   lambda L, C: C, extra={"lam_mean": lambda L, C: 0.9 * L}))

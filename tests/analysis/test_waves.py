@@ -210,7 +210,7 @@ def test_isolated_zero_crossings_are_noise():
     ds = wave(ns=65)
     clean = W.wavelength(ds)
     kappa = ds["kappa"].values.copy()
-    t, s = ds.t.values, ds.s.values
+    t = ds.t.values
     # flip the sign of single samples at crests of the last period (|κ| = A): each flip makes a
     # falling and a rising zero a quarter period away from every isoline
     for t_crest, j in ((4.25 + 20 / 64, 20), (4.25 + 40 / 64 - 0.5, 40), (4.25 + 30 / 64, 30)):

@@ -11,11 +11,14 @@ import numpy as np
 import pytest
 import xarray as xr
 
+from figures.synthetic_data import (
+    synthetic_convergence,
+    synthetic_showcase,
+    write_convergence_inputs,
+    write_showcase_inputs,
+)
 from undulate.figures import draw_figure, open_inputs, render_figure
 from undulate.pipeline import catalogue
-
-from figures.synthetic_data import (synthetic_convergence, synthetic_showcase, write_convergence_inputs,
-                                    write_showcase_inputs)
 
 CHAPTER3 = ["fig3_3", "fig3_4", "fig3_5", "fig3_6", "fig3_7", "video3_1", "fig3_8", "fig3_9", "fig3_10"]
 
@@ -31,6 +34,7 @@ def _render(tmp_path, fig_id, inputs, options=None, formats=("png",)):
     leftovers = [p for p in sidecar.parent.iterdir() if p.name.startswith(".")]
     assert not leftovers, leftovers  # atomic writes leave no temp files
     assert json.loads(sidecar.read_text()) == json.loads(json.dumps(info))
+    assert "numpy==" in info["provenance"]["versions"]  # the versions it ran with
     return info, outs
 
 

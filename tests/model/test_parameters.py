@@ -1,9 +1,16 @@
+import dataclasses
 import math
 
 import pytest
 
 from undulate.model.parameters import (
-    PRESETS, ParameterError, Parameters, PhysicalParameters, make_parameters, parameter_names, parameters_from_dict,
+    PRESETS,
+    ParameterError,
+    Parameters,
+    PhysicalParameters,
+    make_parameters,
+    parameter_names,
+    parameters_from_dict,
 )
 
 
@@ -38,7 +45,7 @@ def test_c0_sets_amplitude_and_parameters_are_immutable():
     p = make_parameters(c0=1.2, lam0=0.8)
     assert p.A0 == pytest.approx(2 * math.pi * 1.2 / 0.8)
     assert p.c0 == pytest.approx(1.2)
-    with pytest.raises(Exception):
+    with pytest.raises(dataclasses.FrozenInstanceError):
         p.a = 2.0
 
 

@@ -31,7 +31,8 @@ def test_grid_coords_units_scalars_and_attrs(tmp_path):
         assert ds.mu.attrs["units"] == "Pa s" and ds.mu.attrs["long_name"]
         assert ds["U"].attrs["units"] and ds["U"].attrs["long_name"]
         assert (ds.status == 0).all() and ds.attrs["n_failed"] == 0 and ds.attrs["n_points"] == 6
-        for key in ("config_hash", "sweep_config_hash", "undulate_version", "numerics_version", "git_commit", "created"):
+        for key in ("config_hash", "sweep_config_hash", "undulate_version", "numerics_version", "git_commit", "versions",
+                    "created"):
             assert ds.attrs[key]
         assert ds.attrs["note"] == "hello" and ds.attrs["ref"] == "[1, 2]"
         assert ds.attrs["T"] == 2.0  # constant parameters are global attrs

@@ -54,3 +54,17 @@ def test_provenance_attrs():
     attrs = provenance.provenance_attrs({"sweeps": {}, "results_dir": "x"})
     assert attrs["config_hash"] == provenance.config_hash({"sweeps": {}, "results_dir": "elsewhere"})
     assert attrs["git_commit"] and attrs["numerics_version"] and attrs["undulate_version"]
+    assert attrs["versions"] == provenance.package_versions()
+
+
+def test_package_versions_are_the_installed_ones_in_the_lock_files_form():
+    import platform
+
+    import numpy
+    import scipy
+    import xarray
+
+    pins = dict(item.split("==") for item in provenance.package_versions().split(", "))
+    assert pins["python"] == platform.python_version()
+    assert (pins["numpy"], pins["scipy"], pins["xarray"]) == (numpy.__version__, scipy.__version__, xarray.__version__)
+    assert set(pins) - {"python"} <= set(provenance.VERSIONED_PACKAGES)

@@ -14,6 +14,7 @@ import yaml
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from smk_helpers import REPO, SNAKEMAKE, sim_lines, smk, write_cfg  # noqa: E402
+
 from undulate.pipeline import catalogue  # noqa: E402
 
 pytestmark = pytest.mark.skipif(SNAKEMAKE is None, reason="snakemake is not installed")

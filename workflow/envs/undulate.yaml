@@ -1,16 +1,12 @@
 # Software of every job (used with `snakemake --use-conda`; the default run uses the active
-# environment, where `pip install -e ".[pipeline]"` installed the same packages).
+# environment, installed from the same lock by the README's commands). Python and pip come from
+# conda-forge; every Python package is pinned to the exact version of the tested environment by
+# requirements.lock (paths are relative to this file).
 channels:
   - conda-forge
 dependencies:
-  - python>=3.10
-  - numpy>=1.24
-  - scipy>=1.10
-  - xarray>=2023.1
-  - netcdf4>=1.6
-  - matplotlib>=3.7
-  - seaborn>=0.13
-  - contourpy>=1.0
+  - python=3.11
   - pip
   - pip:
+      - -r ../../requirements.lock
       - --editable=../..

@@ -15,17 +15,17 @@ for _product in catalogue.ANALYSES:
             results("analysis", f"{_product.id}.nc"),
         log:
             results("logs", "analysis", f"{_product.id}.log"),
+        conda:
+            CONDA_ENV
+        threads: 1
+        resources:
+            runtime=_product.resources.get("runtime", RESOURCES["analysis_runtime"]),
+            mem_mb=_product.resources.get("mem_mb", RESOURCES["analysis_mem_mb"]),
         params:
             analysis_id=_product.id,
             code=code_hash(_product.compute),
             entry=catalogue.entry_hash(_product),
             options=(config.get("analysis") or {}).get(_product.id) or {},
-        threads: 1
-        resources:
-            runtime=_product.resources.get("runtime", RESOURCES["analysis_runtime"]),
-            mem_mb=_product.resources.get("mem_mb", RESOURCES["analysis_mem_mb"]),
-        conda:
-            CONDA_ENV
         script:
             "../scripts/analysis.py"
 
@@ -41,17 +41,17 @@ for _dep in catalogue.DEPENDENT_SWEEPS:
             results("sweeps", f"{_dep.id}.nc"),
         log:
             results("logs", "sweeps", f"{_dep.id}.log"),
+        conda:
+            CONDA_ENV
+        threads: 1
+        resources:
+            runtime=60,
+            mem_mb=2000,
         params:
             sweep_id=_dep.id,
             numerics=config.get("numerics"),
             code=code_hash("undulate.pipeline.products:run_dependent_sweep"),
             entry=catalogue.entry_hash(_dep),
-        threads: 1
-        resources:
-            runtime=60,
-            mem_mb=2000,
-        conda:
-            CONDA_ENV
         script:
             "../scripts/dependent_sweep.py"
 
@@ -67,14 +67,14 @@ rule headline:
         md=results("tables/headline.md"),
     log:
         results("logs/headline.log"),
-    params:
-        # the writer, and the row schema and Markdown layout it imports inside the function
-        code=code_hash("undulate.pipeline.products:write_headline", "undulate.analysis.headline"),
+    conda:
+        CONDA_ENV
     threads: 1
     resources:
         runtime=5,
         mem_mb=1000,
-    conda:
-        CONDA_ENV
+    params:
+        # the writer, and the row schema and Markdown layout it imports inside the function
+        code=code_hash("undulate.pipeline.products:write_headline", "undulate.analysis.headline"),
     script:
         "../scripts/headline.py"

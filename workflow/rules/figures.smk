@@ -16,16 +16,16 @@ for _fig in catalogue.FIGURES:
             **figure_outputs(_fig),
         log:
             results("logs", "figures", f"{_fig.id}.log"),
+        conda:
+            CONDA_ENV
+        threads: 1
+        resources:
+            runtime=RESOURCES["figure_runtime"],
+            mem_mb=RESOURCES["figure_mem_mb"],
         params:
             figure_id=_fig.id,
             code=code_hash(_fig.draw),
             entry=catalogue.entry_hash(_fig),
             options=(config.get("figures") or {}).get(_fig.id) or {},
-        threads: 1
-        resources:
-            runtime=RESOURCES["figure_runtime"],
-            mem_mb=RESOURCES["figure_mem_mb"],
-        conda:
-            CONDA_ENV
         script:
             "../scripts/figure.py"

@@ -18,15 +18,15 @@ rule report:
         assets=directory(results("report", "assets")),
     log:
         results("logs", "report.log"),
-    params:
-        # the results directory, from the headline table's place in it (<results>/tables/headline.csv)
-        results_dir=lambda wildcards, input: os.path.dirname(os.path.dirname(input.headline)),
-        code=code_hash("undulate.figures.report:build_report"),
+    conda:
+        CONDA_ENV
     threads: 1
     resources:
         runtime=5,
         mem_mb=1000,
-    conda:
-        CONDA_ENV
+    params:
+        # the results directory, from the headline table's place in it (<results>/tables/headline.csv)
+        results_dir=lambda wildcards, input: os.path.dirname(os.path.dirname(input.headline)),
+        code=code_hash("undulate.figures.report:build_report"),
     script:
         "../scripts/report.py"

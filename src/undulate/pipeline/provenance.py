@@ -18,6 +18,8 @@ from __future__ import annotations
 import ast
 import functools
 import hashlib
+import importlib.metadata
+import platform
 import subprocess
 from dataclasses import dataclass
 from datetime import datetime, timezone
@@ -27,9 +29,16 @@ from typing import Any, Mapping
 from .. import __version__
 from ..model.parameters import NUMERICS_VERSION
 
-__all__ = ["git_commit", "config_hash", "provenance_attrs", "code_hash", "code_sources"]
+__all__ = ["git_commit", "config_hash", "provenance_attrs", "package_versions", "code_hash", "code_sources",
+           "VERSIONED_PACKAGES"]
 
 PACKAGE_DIR = Path(__file__).resolve().parents[1]
+
+#: the distributions whose versions can change a product's numbers or files: the numerical stack, the
+#: JIT compiler of the solver kernels (numba and its LLVM binding), netCDF, plotting and the workflow
+#: engine (requirements.lock pins these and everything they need)
+VERSIONED_PACKAGES = ("numpy", "scipy", "xarray", "netCDF4", "contourpy", "numba", "llvmlite", "matplotlib",
+                      "seaborn", "snakemake")
 
 
 @functools.lru_cache(maxsize=None)
@@ -45,6 +54,22 @@ def git_commit() -> str:
     return f"{head}-dirty" if dirty else head
 
 
+@functools.lru_cache(maxsize=None)
+def package_versions() -> str:
+    """``"python==3.11.2, numpy==2.4.6, …"``: the interpreter and each installed :data:`VERSIONED_PACKAGES`.
+
+    One string (netCDF attributes hold no mappings), in the lock file's ``name==version`` form;
+    a package that is not installed is left out.
+    """
+    found = [f"python=={platform.python_version()}"]
+    for name in VERSIONED_PACKAGES:
+        try:
+            found.append(f"{name}=={importlib.metadata.version(name)}")
+        except importlib.metadata.PackageNotFoundError:
+            continue
+    return ", ".join(found)
+
+
 def config_hash(config: Mapping[str, Any]) -> str:
     """Hash of the configuration without where results go (``results_dir``)."""
     from .identity import config_hash as _hash
@@ -57,6 +82,7 @@ def provenance_attrs(config: Mapping[str, Any] | None = None) -> dict[str, str]:
         "undulate_version": __version__,
         "numerics_version": NUMERICS_VERSION,
         "git_commit": git_commit(),
+        "versions": package_versions(),
         "created": datetime.now(timezone.utc).isoformat(timespec="seconds"),
     }
     if config is not None:
