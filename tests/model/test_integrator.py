@@ -11,8 +11,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from model import reference_solver
 
+from model import reference_solver
 from undulate.model import integrator
 from undulate.model.parameters import make_parameters
 from undulate.model.solver import simulate_batch
