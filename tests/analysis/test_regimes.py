@@ -130,3 +130,128 @@ def test_a_class_absent_from_the_grid_is_reported():
     points = regimes.pick_regime_points(regimes.regime_map(sweep, kin))
     assert "IIb" in points.attrs["missing_classes"].split()
     assert "IIb" not in points["label"].values.tolist()
+
+
+# ---------------------------------------------------------------- the parts, one by one
+
+
+def test_usable_keeps_finite_values_of_valid_points_only():
+    ds = xr.Dataset({"U": ("p", [1.0, 2.0, np.nan, 4.0, 5.0]), "status": ("p", np.array([0, 1, 0, 2, 3], dtype=np.int8))})
+    np.testing.assert_array_equal(regimes.usable(ds, "U").values, [1.0, 2.0, np.nan, np.nan, np.nan])
+    bare = xr.Dataset({"U": ("p", np.array([1, 2], dtype=np.int64))})  # no status: finite is enough
+    out = regimes.usable(bare, "U")
+    assert out.dtype == float and out.values.tolist() == [1.0, 2.0]
+
+
+def test_plot_coordinate_is_log10_for_log_axes_only():
+    np.testing.assert_allclose(regimes.plot_coordinate([0.01, 1, 1000], log=True), [-2, 0, 3])
+    assert regimes.plot_coordinate([-1, 0, 2], log=False).tolist() == [-1.0, 0.0, 2.0]
+    for bad in ([1.0, 0.0], [-1.0]):
+        with pytest.raises(ValueError, match="positive"):
+            regimes.plot_coordinate(bad, log=True)
+
+
+@pytest.mark.parametrize("upper, lower", [(0.95, 0.0), (0.5, 0.5), (0.4, 0.6), (1.01, 0.05), (0.95, -0.1)])
+def test_classify_speed_refuses_thresholds_out_of_order(upper, lower):
+    with pytest.raises(ValueError, match=f"lower={lower}, upper={upper}"):
+        regimes.classify_speed([0.5], upper=upper, lower=lower)
+
+
+def test_classify_speed_with_other_thresholds():
+    codes = regimes.classify_speed([1.0, 0.99, 0.8, 0.2, 0.1], upper=1.0, lower=0.2)
+    assert codes.tolist() == [1, 2, 2, 3, 3] and codes.dtype == np.int8
+
+
+def test_classify_homogeneity_is_inclusive_at_the_threshold():
+    codes = regimes.classify_homogeneity([0.0, 0.15, 0.1501, 2.0, np.nan, np.inf])
+    assert codes.tolist() == [1, 1, 2, 2, 0, 0] and codes.dtype == np.int8
+    assert regimes.classify_homogeneity([0.25, 0.35], threshold=0.3).tolist() == [1, 2]
+
+
+def test_struggle_needs_a_defined_homogeneity_and_undefined_speed_stays_undefined():
+    out = regimes.combine_regimes(np.array([3, 3, 0, 0, 1]), np.array([0, 2, 1, 2, 0]))
+    assert out.tolist() == [0, 5, 0, 0, 0] and out.dtype == np.int8
+    assert regimes.COMBINED_REGIMES == {0: "undefined", 1: "Ia", 2: "Ib", 3: "IIa", 4: "IIb", 5: "III"}
+
+
+def test_regime_map_flags_attributes_and_the_place_of_the_maximum():
+    sweep, kin = plane()
+    sweep["U"][4, 7] = 0.2  # the maximum, at a known point
+    ds = regimes.regime_map(sweep, kin)
+    for variable, mapping in (("regime", regimes.REGIMES), ("homogeneity", regimes.SUBREGIMES),
+                              ("regime_combined", regimes.COMBINED_REGIMES)):
+        attrs = ds[variable].attrs
+        assert attrs["flag_values"].tolist() == sorted(mapping) and attrs["units"] == "1"
+        assert attrs["flag_meanings"].split() == [mapping[c] for c in sorted(mapping)]
+        assert ds[variable].dims == ("a", "b")
+    assert ds.attrs["U_max"] == 0.2
+    assert ds.attrs["U_max_at_x"] == sweep.a.values[4] and ds.attrs["U_max_at_y"] == sweep.b.values[7]
+    assert ds["U_rel"].values[4, 7] == 1.0 and float(ds["U_rel"].max()) == 1.0
+    assert (ds.attrs["upper"], ds.attrs["lower"], ds.attrs["homogeneity_threshold"]) == (0.95, 0.05, 0.15)
+    assert ds.attrs["n_points"] == 25 * 13 and ds.attrs["n_failed"] == 0 and ds.attrs["has_subregimes"] == 1
+    assert (ds.attrs["x"], ds.attrs["y"], ds.attrs["x_transform"], ds.attrs["y_transform"]) == ("a", "b", "log10", "log10")
+    np.testing.assert_allclose(ds["sigma_A_rel"].values, kin["A_std"].values / kin["A_mean"].values)
+    assert all(ds[v].attrs.get("long_name") for v in ds.data_vars)
+
+
+def test_regime_map_of_a_transposed_sweep_and_of_one_that_failed_everywhere():
+    sweep, kin = plane()
+    flipped = regimes.regime_map(sweep.transpose("b", "a"), kin.transpose("b", "a"))
+    xr.testing.assert_identical(flipped, regimes.regime_map(sweep, kin))
+    dead = sweep.assign(status=sweep.status * 0 + 3)
+    with pytest.raises(ValueError, match="every point failed"):
+        regimes.regime_map(dead, kin)
+    failed = regimes.regime_map(sweep.assign(status=sweep.status.where(sweep.a > 0.05, 2)), kin)
+    assert failed.attrs["n_failed"] == 3 * 13 and np.isnan(failed["sigma_A_rel"].values[:3]).all()
+
+
+def test_contour_lines_carry_what_they_are_and_keep_pieces_apart():
+    a = np.linspace(0.0, 4.0, 41)
+    b = np.linspace(0.0, 1.0, 11)
+    bump = np.exp(-((a[:, None] - 2.0) ** 2) / 0.5) + 0 * b[None, :]  # crosses 0.5 twice: two pieces
+    field = xr.DataArray(bump, dims=("a", "b"), coords={"a": a, "b": b}, name="bump")
+    lines = regimes.contour_lines(field, 0.5, "half", log_x=False, log_y=False, long_name="half height")
+    x_attrs = lines["half_x"].attrs
+    assert (x_attrs["field"], x_attrs["level"], x_attrs["coordinate"], x_attrs["transform"]) == \
+        ("bump", 0.5, "a", "linear")
+    assert lines["half_y"].attrs["coordinate"] == "b" and lines["half_x"].attrs["long_name"].startswith("half height")
+    assert lines["half_segment"].dtype == np.int32 and set(lines["half_segment"].values) == {0, 1}
+    pieces = regimes.contour_segments(xr.Dataset(lines), "half")
+    crossing = np.sqrt(0.5 * np.log(2.0))
+    assert sorted(round(float(np.mean(p[:, 0])), 2) for p in pieces) == [round(2 - crossing, 2), round(2 + crossing, 2)]
+    assert all(p.shape[1] == 2 and np.ptp(p[:, 1]) == pytest.approx(1.0) for p in pieces)
+
+
+def test_contour_lines_skip_masked_cells_and_tiny_fields():
+    sweep, _ = plane()
+    masked = sweep["U"].where(sweep.a > 1.0)  # the upper line lies in the masked part
+    assert regimes.contour_lines(masked, 0.095, "gone")["gone_x"].size == 0
+    tiny = sweep["U"].isel(a=slice(0, 1), b=slice(0, 3))  # three values: no cell to contour
+    assert regimes.contour_lines(tiny, float(tiny.mean()), "t", log_x=True)["t_x"].size == 0
+    with pytest.raises(KeyError, match="no stored contour line 'nope'"):
+        regimes.contour_segments(xr.Dataset(attrs={"contour_lines": "U_upper"}), "nope")
+
+
+def test_regime_points_with_and_without_the_grid_edge_as_a_boundary():
+    sweep, kin = plane(n_a=31, n_b=16)  # log10 a = -2, -1.8, ..., 4: IIb spans 1.2 ... 3.8
+    ds = regimes.regime_map(sweep, kin)
+    inner = regimes.pick_regime_points(ds, classes=(("IIb", "IIb"),))
+    free = regimes.pick_regime_points(ds, classes=(("IIb", "IIb"),), edge_is_boundary=False)
+    # without the edge every b is as deep: the tie goes to the first row; 1.4 decades from IIa and III
+    assert float(free["b"][0]) == ds.b.values[0] and "grid edge" not in free.attrs["selection"]
+    assert free.attrs["distance_decades"][0] == pytest.approx(1.4, abs=1e-9)
+    assert np.log10(float(free["a"][0])) == pytest.approx(2.4, abs=1e-9)
+    # with it the point moves off the edge rows, to the middle of b
+    assert ds.b.values[2] < float(inner["b"][0]) < ds.b.values[-3] and "from the grid edge" in inner.attrs["selection"]
+    assert inner.attrs["distance_decades"][0] <= free.attrs["distance_decades"][0] + 1e-9
+    assert inner.attrs["classes"] == "IIb" and inner.attrs["missing_classes"] == ""
+    assert inner["a"].attrs["units"] == "1" and inner["label"].values.tolist() == ["IIb"]
+
+
+def test_a_single_class_grid_picks_its_first_point_without_the_edge():
+    sweep, kin = plane(n_a=5, n_b=4)
+    ds = regimes.regime_map(sweep.assign(U=sweep.U * 0 + 0.1), kin.assign(A_std=kin.A_std * 0))  # all Ia
+    points = regimes.pick_regime_points(ds, edge_is_boundary=False)
+    assert points["label"].values.tolist() == ["I"] and np.isinf(points.attrs["distance_decades"][0])
+    assert (float(points["a"][0]), float(points["b"][0])) == (ds.a.values[0], ds.b.values[0])  # ties: first point
+    assert points.attrs["missing_classes"].split() == ["IIa", "IIb", "III"]
