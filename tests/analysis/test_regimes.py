@@ -255,3 +255,82 @@ def test_a_single_class_grid_picks_its_first_point_without_the_edge():
     assert points["label"].values.tolist() == ["I"] and np.isinf(points.attrs["distance_decades"][0])
     assert (float(points["a"][0]), float(points["b"][0])) == (ds.a.values[0], ds.b.values[0])  # ties: first point
     assert points.attrs["missing_classes"].split() == ["IIa", "IIb", "III"]
+
+
+def test_contour_lines_default_to_log_axes_and_keep_a_two_vertex_line():
+    a, b = np.array([1.0, 10.0]), np.array([0.1, 1.0])
+    field = xr.DataArray([[0.0, 0.0], [1.0, 1.0]], dims=("a", "b"), coords={"a": a, "b": b}, name="f")
+    lines = regimes.contour_lines(field, 0.5, "mid", long_name="half")  # 2 x 2 values: one straight piece
+    assert lines["mid_x"].attrs["transform"] == "log10" and lines["mid_y"].attrs["transform"] == "log10"
+    np.testing.assert_allclose(lines["mid_x"].values, [0.5, 0.5])
+    np.testing.assert_allclose(sorted(lines["mid_y"].values), [-1.0, 0.0])
+    assert lines["mid_segment"].values.tolist() == [0, 0]
+    for part in ("x", "y", "segment"):
+        assert lines[f"mid_{part}"].attrs["long_name"].startswith("half: ")
+    empty = regimes.contour_lines(field, 2.0, "none")
+    assert empty["none_segment"].dtype == np.int32 and empty["none_x"].attrs["long_name"].startswith("none: ")
+
+
+def test_a_missing_line_lists_what_is_stored():
+    with pytest.raises(KeyError, match=r"no stored contour line 'nope'; stored: U_upper U_lower"):
+        regimes.contour_segments(xr.Dataset(attrs={"contour_lines": "U_upper U_lower"}), "nope")
+    with pytest.raises(KeyError, match=r"stored: \"$"):
+        regimes.contour_segments(xr.Dataset(), "nope")
+
+
+def test_regime_map_passes_its_thresholds_names_and_axes_on():
+    sweep, kin = plane()
+    renamed = {"a": "mu", "b": "f"}
+    sweep, kin = sweep.rename(renamed), kin.rename(renamed)
+    ds = regimes.regime_map(sweep, kin, lower=0.3, homogeneity=0.1, x="mu", y="f", log_x=True, log_y=False)
+    x = np.log10(ds["mu"].values)
+    assert np.all(ds["regime"].isel(f=0).values[ds["U_rel"].isel(f=0).values <= 0.3] == 3)
+    assert np.all(ds["homogeneity"].isel(f=0).values[(ds["sigma_A_rel"].isel(f=0).values > 0.1)] == 2)
+    (lower,) = regimes.contour_segments(ds, "U_lower")
+    np.testing.assert_allclose(lower[:, 0], -2 + 0.7 / SLOPE, atol=1e-12)  # U/Umax = 0.3
+    assert lower[:, 1].min() == pytest.approx(ds["f"].values.min())  # linear f axis
+    (homogeneous,) = regimes.contour_segments(ds, "homogeneous")
+    np.testing.assert_allclose(homogeneous[:, 0], X_HOMOGENEOUS - 1.0, atol=1e-12)  # σA/Ā = 0.1
+    assert ds["U_lower_x"].attrs["coordinate"] == "mu" and ds["U_lower_y"].attrs["coordinate"] == "f"
+    assert ds["U_lower_y"].attrs["transform"] == "linear" and ds["U_lower_x"].attrs["transform"] == "log10"
+    assert ds["U_lower_x"].attrs["long_name"].startswith("U/Umax = 0.3 (regime II | III)")
+    assert ds["homogeneous_x"].attrs["long_name"].startswith("σA/Ā = 0.1")
+    assert (ds.attrs["x"], ds.attrs["y"], ds.attrs["x_transform"], ds.attrs["y_transform"]) == ("mu", "f", "log10", "linear")
+    assert "III: U/Umax <= lower" in ds.attrs["regime_definition"]
+    assert x.size == 25 and all(ds[v].attrs["units"] == "1" for v in ("U", "U_rel", "sigma_A_rel"))
+    assert all(ds[v].attrs["flag_values"].dtype == np.int8 for v in ("regime", "homogeneity", "regime_combined"))
+    linear = regimes.regime_map(sweep, kin, x="mu", y="f", log_x=False, log_y=False)
+    assert linear.attrs["x_transform"] == "linear" and linear["U_upper_x"].attrs["transform"] == "linear"
+
+
+def test_regime_points_read_names_and_transforms_from_the_map_or_default_to_log_a_b():
+    sweep, kin = plane(n_a=31, n_b=16)
+    ds = regimes.regime_map(sweep, kin)
+    points = regimes.pick_regime_points(ds)
+    bare = ds.copy()
+    for key in ("x", "y", "x_transform", "y_transform"):
+        del bare.attrs[key]
+    xr.testing.assert_identical(regimes.pick_regime_points(bare), points)  # the defaults: log10 a, log10 b
+    renamed = regimes.regime_map(sweep.rename(a="mu", b="f"), kin.rename(a="mu", b="f"), x="mu", y="f")
+    named = regimes.pick_regime_points(renamed)
+    assert set(named.data_vars) == {"mu", "f", "label"}
+    np.testing.assert_array_equal(named["mu"].values, points["a"].values)
+    assert points["label"].dtype == object and points.point.values.tolist() == [0, 1, 2, 3] and "point" in points.coords
+    with pytest.raises(ValueError, match="no sub-regimes"):
+        regimes.pick_regime_points(regimes.regime_map(sweep, None))
+
+
+def test_the_grid_edge_lies_half_a_cell_beyond_the_outermost_points():
+    sweep, kin = plane(n_a=5, n_b=3)  # log10 a = -2, -0.5, 1, 2.5, 4 (1.5 apart); log10 b = -3, -1.5, 0
+    one_class = regimes.regime_map(sweep.assign(U=sweep.U * 0 + 0.1), kin.assign(A_std=kin.A_std * 0))
+    point = regimes.pick_regime_points(one_class, classes=(("Ia", "I"),))
+    # the middle point is 2 cells + half a cell from the a edges, 1 cell + half from the b edges
+    assert point.attrs["distance_decades"][0] == pytest.approx(1.5 + 0.75)
+    assert (np.log10(float(point["a"][0])), np.log10(float(point["b"][0]))) == pytest.approx((-0.5, -1.5))
+    column = regimes.regime_map(sweep.isel(a=[0]).assign(U=sweep.U.isel(a=[0]) * 0 + 0.1),
+                                kin.isel(a=[0]).assign(A_std=kin.A_std.isel(a=[0]) * 0))
+    single = regimes.pick_regime_points(column, classes=(("Ia", "I"),))
+    assert single.attrs["distance_decades"][0] == pytest.approx(0.5)  # one column: half a unit on either side
+    row = regimes.regime_map(sweep.isel(b=[1]).assign(U=sweep.U.isel(b=[1]) * 0 + 0.1),
+                             kin.isel(b=[1]).assign(A_std=kin.A_std.isel(b=[1]) * 0))
+    assert regimes.pick_regime_points(row, classes=(("Ia", "I"),)).attrs["distance_decades"][0] == pytest.approx(0.5)
