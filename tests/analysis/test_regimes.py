@@ -334,3 +334,22 @@ def test_the_grid_edge_lies_half_a_cell_beyond_the_outermost_points():
     row = regimes.regime_map(sweep.isel(b=[1]).assign(U=sweep.U.isel(b=[1]) * 0 + 0.1),
                              kin.isel(b=[1]).assign(A_std=kin.A_std.isel(b=[1]) * 0))
     assert regimes.pick_regime_points(row, classes=(("Ia", "I"),)).attrs["distance_decades"][0] == pytest.approx(0.5)
+
+
+def test_plot_coordinates_are_floats_and_regime_points_follow_a_linear_map():
+    assert regimes.plot_coordinate([1, 2], log=False).dtype == float
+    sweep, kin = plane(n_a=31, n_b=16)
+    linear = regimes.regime_map(sweep, kin, log_x=False, log_y=False)
+    points = regimes.pick_regime_points(linear, classes=(("IIb", "IIb"),), edge_is_boundary=False)
+    # in linear a the IIb columns (a = 10^1.2 ... 10^3.8) are deepest far from IIa, next to III at a = 10^4
+    x_iia = linear.a.values[linear["regime_combined"].isel(b=0).values == 3].max()
+    x_iii = linear.a.values[-1]
+    assert points.attrs["distance_decades"][0] == pytest.approx(
+        max(min(a - x_iia, x_iii - a) for a in linear.a.values[linear["regime_combined"].isel(b=0).values == 4]))
+
+
+def test_a_two_point_axis_puts_the_edge_half_its_spacing_away():
+    sweep, kin = plane(n_a=2, n_b=2)  # log10 a = -2, 4; log10 b = -3, 0
+    flat = regimes.regime_map(sweep.assign(U=sweep.U * 0 + 0.1), kin.assign(A_std=kin.A_std * 0))
+    point = regimes.pick_regime_points(flat, classes=(("Ia", "I"),))
+    assert point.attrs["distance_decades"][0] == pytest.approx(1.5)  # half of the 3 decades of b
