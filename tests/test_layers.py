@@ -1,6 +1,6 @@
 """The package's layers, enforced on the import statements of every module (ast, no imports run).
 
-* ``undulate.model`` imports numpy, scipy, xarray and the standard library only;
+* ``undulate.model`` imports numpy, scipy, xarray, numba (the compiled time step) and the standard library only;
 * ``undulate.analysis`` imports the model and other analysis modules (plus contourpy);
 * ``undulate.pipeline`` imports the model and analysis, never the figures;
 * ``undulate.figures`` imports analysis, the model's results/kinematics/actuation and the
@@ -20,7 +20,7 @@ SCIENTIFIC = {"numpy", "scipy", "xarray"}
 PACKAGE_METADATA = {"undulate.__version__"}
 
 ALLOWED = {
-    "model": {"external": SCIENTIFIC, "internal": ("undulate.model",)},
+    "model": {"external": SCIENTIFIC | {"numba"}, "internal": ("undulate.model",)},
     "analysis": {"external": SCIENTIFIC | {"contourpy"}, "internal": ("undulate.model", "undulate.analysis")},
     "pipeline": {"external": SCIENTIFIC | {"pandas", "yaml"},
                  "internal": ("undulate.model", "undulate.analysis", "undulate.pipeline")},
