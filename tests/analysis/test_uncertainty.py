@@ -5,7 +5,6 @@ import math
 import numpy as np
 import pytest
 import xarray as xr
-from scipy.optimize import curve_fit
 from scipy.stats import t as student_t
 
 from undulate.analysis import uncertainty as unc
@@ -191,7 +190,6 @@ def _gait_free_solver(params):
 @pytest.fixture(scope="module")
 def synthetic_products():
     from figures import test_chapter6 as t6
-
     from undulate.analysis import chapter6 as ch6
     from undulate.analysis.experiments import DATA_DIR
 

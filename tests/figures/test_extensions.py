@@ -13,10 +13,9 @@ from undulate.pipeline.catalogue import analysis_product, chapter5, chapter6, fi
 
 @pytest.fixture(scope="module")
 def uncertainty_product():
+    import undulate.model.solver as solver
     from analysis.test_uncertainty import _gait_free_solver
     from figures import test_chapter6 as t6
-
-    import undulate.model.solver as solver
     from undulate.analysis import chapter6 as ch6
     from undulate.analysis.experiments import DATA_DIR
     from undulate.analysis.uncertainty import uncertainty

@@ -2,6 +2,7 @@
 # fig4_2 -> results/figures/fig4_2.{pdf,png} (videos: .gif) plus the sidecar fig4_2.json.
 # `params.code` fingerprints the code that draws it (undulate.pipeline.provenance.code_hash), so
 # editing one plotting function reruns only its figure; nothing here can rerun a simulation.
+# `params.entry` hashes the figure's registry entry (undulate.pipeline.catalogue.entry_hash).
 
 
 for _fig in catalogue.FIGURES:
@@ -15,15 +16,16 @@ for _fig in catalogue.FIGURES:
             **figure_outputs(_fig),
         log:
             results("logs", "figures", f"{_fig.id}.log"),
-        params:
-            figure_id=_fig.id,
-            code=code_hash(_fig.draw),
-            options=(config.get("figures") or {}).get(_fig.id) or {},
+        conda:
+            CONDA_ENV
         threads: 1
         resources:
             runtime=RESOURCES["figure_runtime"],
             mem_mb=RESOURCES["figure_mem_mb"],
-        conda:
-            CONDA_ENV
+        params:
+            figure_id=_fig.id,
+            code=code_hash(_fig.draw),
+            entry=catalogue.entry_hash(_fig),
+            options=(config.get("figures") or {}).get(_fig.id) or {},
         script:
             "../scripts/figure.py"

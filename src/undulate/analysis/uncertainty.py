@@ -48,10 +48,10 @@ from scipy.stats import t as student_t
 from ..model.parameters import DIMENSIONLESS_KEYS, Parameters, PhysicalParameters, make_parameters
 from .chapter6 import _distance_to_line, _fits_from_dataset, _options
 from .costs import dissipation_share
-from .regimes import usable
 from .drag_fit import _kc_interpolant
 from .fang_yen import PARAMETERS, QUANTITIES, WATER_VISCOSITY
 from .inference import crossing, zero_error_line
+from .regimes import usable
 
 __all__ = [
     "N_PARAMETERS", "sigmoid_rows", "fit_sigmoid_batch", "covariance_batch", "bootstrap_fit", "wald_interval",
@@ -749,9 +749,9 @@ def table_rows(ds: xr.Dataset, level: float, nu: int, ip_dof: float) -> list[dic
                      f"(paired shift against first order {float(ds[f'second_order_shift_{key}']):+.3f} ± "
                      f"{float(ds[f'second_order_shift_sd_{key}']):.3f} (sd) beyond the method offset "
                      f"{float(ds[f'method_offset_{key}']):+.3f} of the nominal gait)")
-    I = float(ds["second_moment"])
-    boot_add("B̃ = η I [N m² s]", THESIS["B_tilde"], 10 ** float(ds["nominal_log10_eta"]) * I,
-             10 ** ds["first_log10_eta"].values * I, "first order, from log10 η", "N m2 s")
+    moment = float(ds["second_moment"])  # I = π R⁴/4
+    boot_add("B̃ = η I [N m² s]", THESIS["B_tilde"], 10 ** float(ds["nominal_log10_eta"]) * moment,
+             10 ** ds["first_log10_eta"].values * moment, "first order, from log10 η", "N m2 s")
     for j, case in enumerate(ds["regime_case"].values):
         note = str(ds["regime_case_note"].values[j])
         add(f"P(regime I) [{case}]", math.nan, ds["P_regime_I"].values[j], math.nan, math.nan,
