@@ -3,7 +3,10 @@
 # generated from the output registry undulate.pipeline.catalogue.
 #   snakemake --cores 2 all_figures                              # thesis resolution
 #   snakemake --cores 2 all_figures --configfile config/smoke.yaml
+from snakemake.exceptions import WorkflowError
 from snakemake.utils import min_version, validate
+
+from undulate.pipeline.config import ConfigError, prepare_config
 
 min_version("9.0")
 
@@ -11,6 +14,12 @@ min_version("9.0")
 configfile: "config/config.yaml"
 
 
+# the one door (undulate.pipeline.config): the files again, strictly (repeated keys), YAML 1.1
+# exponent strings, the schema's defaults, then every value's type, range and meaning
+try:
+    prepare_config(config, workflow.configfiles)
+except ConfigError as _exc:
+    raise WorkflowError(f"invalid configuration: {_exc}") from None
 validate(config, "workflow/schemas/config.schema.yaml")
 
 

@@ -1,12 +1,12 @@
 # Thesis-resolution configuration (Deutz 2024, Chapter 3).  `config/smoke.yaml` is merged over
 # this file for CI (Snakemake semantics: mappings merge key by key, lists are replaced whole).
-# Validated against workflow/schemas/config.schema.yaml; the sweep language is documented in
-# src/undulate/sweeps.py.
+# Checked by undulate.pipeline.config and workflow/schemas/config.schema.yaml before any job; the
+# sweep language is documented in src/undulate/pipeline/sweeps.py.  Every default lives in the
+# schema, and this file states only what differs from it: results_dir (default results; override
+# with --config results_dir=/some/clean/dir), sim_batch (points per simulate_batch call, written
+# per call), retry_failed (true: re-simulate points whose cached result is a failure), max_points.
 
-results_dir: results        # override with --config results_dir=/some/clean/dir
 chunk_size: 256             # points per job: ~17 s of batched simulation at the default numerics vs ~0.85 s of job overhead
-sim_batch: 64               # points per simulate_batch call (solver batches equal numerics); written per call
-retry_failed: false         # true: re-simulate points whose cached result is a failure
 
 # numerics defaults for every sweep: the solver's default discretisation, chosen by
 # benchmarks/default_discretisation.py (U and W within 1e-3 of a refined run); the showcase
@@ -262,16 +262,17 @@ sweeps:
     derived: [{rule: fang_yen_gait}]
   # ==== end Chapter 6 sweeps ====
 
-# per-figure options for undulate.figures.make_figure (free-form)
+# per-figure options (config `figures.<id>`), as declared beside each registry entry
+# (FIGURE_OPTIONS in src/undulate/pipeline/catalogue/chapterN.py)
 figures: {}
 
 resources:
-  figure_runtime: 20
   figure_mem_mb: 4000
   aggregate_runtime: 60
   aggregate_mem_mb: 8000
 
-# per-analysis options (free-form per analysis id), by chapter
+# per-analysis options, as declared beside each registry entry (ANALYSIS_OPTIONS in
+# src/undulate/pipeline/catalogue/chapterN.py; unknown ids and options are refused), by chapter
 analysis:
   # ==== Chapter 3 analysis options ====
   # ==== end Chapter 3 analysis options ====

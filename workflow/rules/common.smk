@@ -6,32 +6,23 @@ import os
 from snakemake.exceptions import WorkflowError
 
 from undulate.pipeline import catalogue
+from undulate.pipeline import config as _config
 from undulate.pipeline import sweeps as _sweeps
 from undulate.pipeline.jobs import ResultsDirError, check_results_dir
 from undulate.pipeline.products import KINEMATICS_TARGET
 from undulate.pipeline.provenance import code_hash
 
-try:
-    _sweeps.check_config(config)
-except _sweeps.SweepError as _exc:
-    raise WorkflowError(f"invalid configuration: {_exc}") from None
-
+# the configuration was checked by the Snakefile (undulate.pipeline.config.prepare_config); each
+# sweep's points are checked against their job's resources when the sweep is first expanded
 RESULTS = config["results_dir"]
 # an unwritable results_dir stops the run here, with one line, before any job is listed
 try:
     check_results_dir(RESULTS)
 except ResultsDirError as _exc:
     raise WorkflowError(str(_exc)) from None
-RESOURCES = {
-    "figure_runtime": 20,
-    "figure_mem_mb": 2000,
-    "aggregate_runtime": 30,
-    "aggregate_mem_mb": 2000,
-    "analysis_runtime": 30,
-    "analysis_mem_mb": 2000,
-    **config.get("resources", {}),
-}
+RESOURCES = config["resources"]  # with the schema's defaults filled in
 SWEEPS = _sweeps.SweepIndex(config)
+_RESOURCES_CHECKED = set()
 
 
 def results(*parts):
@@ -41,13 +32,18 @@ def results(*parts):
 def sweep(name):
     """The expanded sweep `name`; configuration errors become WorkflowErrors naming the key."""
     try:
-        return SWEEPS[name]
+        expanded = SWEEPS[name]
+        if name not in _RESOURCES_CHECKED:
+            _config.check_sweep_resources(expanded, config)
+            _RESOURCES_CHECKED.add(name)
+        return expanded
     except _sweeps.SweepError as exc:
         raise WorkflowError(f"invalid configuration: {exc}") from None
 
 
 def sweep_resources(name):
-    return (config["sweeps"][name] or {}).get("resources", {})
+    """The sweep's resources over the schema's defaults (minutes_per_point, mem_mb)."""
+    return _config.sweep_resources(config, name)
 
 
 def input_paths(inputs):
@@ -55,13 +51,10 @@ def input_paths(inputs):
     return {name: item.path(RESULTS) for name, item in inputs.items()}
 
 
-# wall-time request of a chunk job: 1.5 x the sweep's estimate per point (default 0.01 min, ten
-# times a default-numerics point) plus 5 min of start-up; sweeps at finer numerics set their own
-DEFAULT_MINUTES_PER_POINT = 0.01
-
-
+# wall-time request of a chunk job: 1.5 x the sweep's estimate per point (the schema's default is
+# ten times a default-numerics point) plus 5 min of start-up; sweeps at finer numerics set their own
 def _chunk_runtime(wildcards):
-    per_point = sweep_resources(wildcards.sweep).get("minutes_per_point", DEFAULT_MINUTES_PER_POINT)
+    per_point = sweep_resources(wildcards.sweep)["minutes_per_point"]
     n = len(sweep(wildcards.sweep).chunk_ids(wildcards.chunk))
     return int(math.ceil(1.5 * per_point * n)) + 5
 

@@ -20,7 +20,7 @@ rule simulate_chunk:
     threads: 1
     resources:
         runtime=_chunk_runtime,
-        mem_mb=lambda wc: sweep_resources(wc.sweep).get("mem_mb", 2000),
+        mem_mb=lambda wc: sweep_resources(wc.sweep)["mem_mb"],
     conda:
         CONDA_ENV
     script:

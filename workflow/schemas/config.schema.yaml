@@ -1,10 +1,12 @@
 $schema: "https://json-schema.org/draft/2020-12/schema"
 title: undulate pipeline configuration
 description: >
-  Validated by the Snakefile before any job is scheduled. Structural checks that JSON
-  schema cannot express (inverted or empty ranges, axis lengths, derived rules, parameter
-  consistency) are made by undulate.pipeline.sweeps.check_config / expand_sweep, with errors that
-  name the offending config key.
+  Validated by the Snakefile before any job is scheduled. The checks JSON schema cannot express
+  (repeated YAML keys, YAML 1.1 exponent strings, inverted or empty ranges, axis lengths, two axes
+  setting one parameter, derived rules, stored fields, the options declared beside every registry
+  entry, point sizes against job resources) are made by undulate.pipeline.config.prepare_config
+  with errors that name the offending config key. Every default of the configuration is written
+  here, and only here (undulate.pipeline.schema.schema_default reads them).
 type: object
 additionalProperties: false
 properties:
@@ -37,7 +39,7 @@ properties:
     description: the simulate_batch function (module:function); tests substitute a fake
   analysis:
     type: [object, "null"]
-    description: per-analysis options (free-form per analysis id of undulate.pipeline.catalogue)
+    description: per-analysis options, as declared beside each entry of undulate.pipeline.catalogue (ANALYSIS_OPTIONS)
     additionalProperties:
       type: [object, "null"]
   retry_failed:
@@ -56,7 +58,7 @@ properties:
       $ref: "#/$defs/sweep"
   figures:
     type: object
-    description: per-figure options handed to undulate.figures.make_figure (free-form per figure)
+    description: per-figure options handed to undulate.figures.render_figure, as declared beside each entry of undulate.pipeline.catalogue (FIGURE_OPTIONS)
     propertyNames:
       pattern: "^(fig|video|ext)[0-9A]+_[0-9a-z_]+$"
     additionalProperties:
@@ -64,13 +66,14 @@ properties:
   resources:
     type: object
     additionalProperties: false
+    description: memory (MB) and wall time (minutes) requested by figure, analysis and aggregate jobs
     properties:
-      figure_mem_mb: {type: integer, minimum: 1}
-      analysis_mem_mb: {type: integer, minimum: 1}
-      analysis_runtime: {type: integer, minimum: 1}
-      figure_runtime: {type: integer, minimum: 1}
-      aggregate_mem_mb: {type: integer, minimum: 1}
-      aggregate_runtime: {type: integer, minimum: 1}
+      figure_mem_mb: {type: integer, minimum: 1, default: 2000}
+      analysis_mem_mb: {type: integer, minimum: 1, default: 2000}
+      analysis_runtime: {type: integer, minimum: 1, default: 30}
+      figure_runtime: {type: integer, minimum: 1, default: 20}
+      aggregate_mem_mb: {type: integer, minimum: 1, default: 2000}
+      aggregate_runtime: {type: integer, minimum: 1, default: 30}
 required: [sweeps]
 
 $defs:
@@ -217,5 +220,9 @@ $defs:
         type: object
         additionalProperties: false
         properties:
-          minutes_per_point: {type: number, exclusiveMinimum: 0, description: wall time estimate per simulation}
-          mem_mb: {$ref: "#/$defs/positive_int"}
+          minutes_per_point:
+            type: number
+            exclusiveMinimum: 0
+            default: 0.01
+            description: wall time estimate per simulation (ten times a default-numerics point)
+          mem_mb: {type: integer, exclusiveMinimum: 0, default: 2000, description: memory of a chunk job}

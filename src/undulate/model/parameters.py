@@ -26,6 +26,9 @@ __all__ = [
     "make_parameters",
     "parameter_names",
     "NUMERICS_VERSION",
+    "parameter_kind",
+    "output_bytes",
+    "run_cost",
 ]
 
 #: Bumped whenever a change to the discretisation changes results; part of every
@@ -197,6 +200,43 @@ def parameter_names() -> tuple[str, ...]:
     """Every key :func:`make_parameters` accepts."""
     names = [f.name for f in dataclasses.fields(Parameters) if f.name != "physical"]
     return tuple(names + ["c0"] + list(PHYSICAL_KEYS))
+
+
+def parameter_kind(name: str) -> str:
+    """``"bool"``, ``"int"``, ``"str"`` or ``"float"``: the type a value of parameter ``name`` must have."""
+    if name in _BOOL_KEYS:
+        return "bool"
+    if name in _INT_KEYS:
+        return "int"
+    if name in _STR_KEYS:
+        return "str"
+    return "float"
+
+
+#: float64 arrays of one run with (output time × node) shape at the peak of a simulation: the
+#: solver's q and q̇ (3N each) and both strains (N − 1 each) at every report time, plus the ten
+#: field variables (r2, r3, θ, κ, κ0, σ2, σ3, u2, u3, ω) the result's Dataset builds from them
+_ARRAYS_PER_NODE = 3 + 3 + 1 + 1 + 10
+#: per-step series the solver keeps (five powers and energies at every time step)
+_SERIES_PER_STEP = 5
+#: working arrays per node of the Newton solve (banded Jacobian, residual, BDF history; generous)
+_WORK_PER_NODE = 64
+#: a lower bound of the CPU time per node and time step: a tenth of the fastest measured cost
+#: (README, "Speed": a 64-point batch at N = 129 and 500 steps costs 0.064 s a point, 1e-6 s)
+RUN_COST_FLOOR_S = 1e-7
+
+
+def output_bytes(p: "Parameters") -> int:
+    """Bytes a simulation of ``p`` allocates for its results (see the constants above); used to
+    refuse, before anything is allocated, a run that cannot fit in memory."""
+    n_steps = int(round(p.T / p.dt))
+    n_out = n_steps // max(1, int(round(p.dt_report / p.dt))) + 1
+    return 8 * (n_out * _ARRAYS_PER_NODE * p.N + _SERIES_PER_STEP * (n_steps + 1) + _WORK_PER_NODE * p.N)
+
+
+def run_cost(p: "Parameters") -> float:
+    """A lower bound of the CPU seconds a simulation of ``p`` takes (steps × nodes × the floor)."""
+    return (p.T / p.dt) * p.N * RUN_COST_FLOOR_S
 
 
 def _coerce(name: str, value: Any) -> Any:

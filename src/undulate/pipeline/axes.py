@@ -12,13 +12,26 @@ import math
 from dataclasses import dataclass
 from typing import Any, Iterable, Mapping
 
-from ..model.parameters import parameter_names
+from ..model.parameters import parameter_kind, parameter_names
 from .identity import round_float
+from .options import YAML11_EXPONENT, ConfigError, exponent_message
 
-__all__ = ["SweepError", "Axis", "AXIS_METADATA", "DEFAULT_MAX_POINTS", "parse_axis", "check_param", "number"]
+__all__ = ["SweepError", "Axis", "AXIS_METADATA", "DEFAULT_MAX_POINTS", "parse_axis", "check_param", "number",
+           "check_value", "AMPLITUDE"]
 
-#: refuse sweeps larger than this (the thesis's largest, S4, has 7,200 points)
-DEFAULT_MAX_POINTS = 50_000
+
+def _schema_default(key: str) -> Any:
+    from .schema import schema_default
+
+    return schema_default(key)
+
+
+#: refuse sweeps larger than this (the thesis's largest, S4, has 7,200 points); the value is the
+#: schema's default of ``max_points``
+DEFAULT_MAX_POINTS: int = _schema_default("max_points")
+
+#: the parameters that set one amplitude (c0 = A0 λ0 / 2π): two axes may not set both
+AMPLITUDE = frozenset({"A0", "c0"})
 
 #: (units, long_name) of every parameter that may be a sweep axis.
 AXIS_METADATA: dict[str, tuple[str, str]] = {
@@ -54,12 +67,9 @@ AXIS_METADATA: dict[str, tuple[str, str]] = {
 _RANGE_KINDS = ("values", "linspace", "logspace", "step")
 _AXIS_KEYS = set(_RANGE_KINDS) | {"name", "param", "paired", "units", "long_name"}
 
-class SweepError(ValueError):
-    """A sweep definition is invalid; ``key`` is the config path of the culprit."""
-
-    def __init__(self, key: str, message: str):
-        self.key = key
-        super().__init__(f"config key '{key}': {message}")
+#: a sweep definition is invalid; ``key`` is the config path of the culprit (one error class for
+#: every configuration refusal, :class:`undulate.pipeline.options.ConfigError`)
+SweepError = ConfigError
 
 
 @dataclass(frozen=True)
@@ -87,6 +97,8 @@ _round = round_float
 
 
 def number(value: Any, key: str) -> float:
+    if isinstance(value, str) and YAML11_EXPONENT.match(value.strip()):
+        raise SweepError(key, exponent_message(value))
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise SweepError(key, f"expected a number, got {value!r}")
     if not math.isfinite(value):
@@ -181,6 +193,25 @@ def check_param(name: Any, key: str) -> str:
     return name
 
 
+def check_value(param: str, value: Any, key: str) -> Any:
+    """A parameter's value from the config must already have its type: numbers are numbers (not
+    strings), booleans are booleans (not "false"), integers are integers."""
+    kind = parameter_kind(param)
+    if kind == "bool":
+        if not isinstance(value, bool):
+            hint = " (write true or false without quotes)" if isinstance(value, str) else ""
+            raise SweepError(key, f"{param} expects true or false, got {value!r}{hint}")
+    elif kind == "str":
+        if not isinstance(value, str):
+            raise SweepError(key, f"{param} expects a string, got {value!r}")
+    elif kind == "int":
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise SweepError(key, f"{param} expects an integer, got {value!r}")
+    else:
+        number(value, key)
+    return value
+
+
 def parse_axis(spec: Any, key: str, limit: int = DEFAULT_MAX_POINTS) -> Axis:
     if not isinstance(spec, Mapping):
         raise SweepError(key, f"an axis must be a mapping, got {spec!r}")
@@ -199,6 +230,14 @@ def parse_axis(spec: Any, key: str, limit: int = DEFAULT_MAX_POINTS) -> Axis:
     elif "paired" not in spec:
         if name in _KNOWN:
             sets.append((name, None))
+    if name in _KNOWN and not any(p == name and (how is None or how == 1) for p, how in sets):
+        # the aggregate's coordinate `name` would not hold the simulated `name`: wrong data
+        raise SweepError(f"{key}.name", f"an axis named after the parameter {name!r} must set it "
+                                        f"(it sets {[p for p, _ in sets] or 'nothing'}); rename the axis")
+    for param, how in sets:
+        if how is None:
+            for i, value in enumerate(values):
+                check_value(param, value, f"{key}.values[{i}]")
     paired = spec.get("paired") or {}
     if not isinstance(paired, Mapping):
         raise SweepError(f"{key}.paired", f"expected a mapping parameter -> factor or list, got {paired!r}")
@@ -208,6 +247,8 @@ def parse_axis(spec: Any, key: str, limit: int = DEFAULT_MAX_POINTS) -> Axis:
         if isinstance(how, list):
             if len(how) != len(values):
                 raise SweepError(pkey, f"{len(how)} values for an axis of length {len(values)}")
+            for i, value in enumerate(how):
+                check_value(param, value, f"{pkey}[{i}]")
             sets.append((param, tuple(_round(v) for v in how)))
         else:
             factor = number(how, pkey)

@@ -24,7 +24,7 @@ def simulate_chunk(config: Mapping[str, Any], sweep: str, chunk: str, manifest: 
 
     with logged(log):
         run_chunk(SweepIndex(config)[sweep], chunk, _results(config), marker=manifest,
-                  retry_failed=bool(config.get("retry_failed", False)), batch_size=int(config.get("sim_batch", 64)),
+                  retry_failed=bool(config.get("retry_failed", False)), batch_size=int(config["sim_batch"]),
                   simulator=config.get("simulator"))
 
 
@@ -78,7 +78,7 @@ def dependent_sweep(config: Mapping[str, Any], sweep_id: str, source: str, outpu
     dep = next(d for d in DEPENDENT_SWEEPS if d.id == sweep_id)
     with logged(log):
         run_dependent_sweep(dep, source, _results(config), output, config,
-                            batch_size=int(config.get("sim_batch", 64)), simulator=config.get("simulator"))
+                            batch_size=int(config["sim_batch"]), simulator=config.get("simulator"))
 
 
 def headline(tables: Sequence[str], csv_path: str, md_path: str, log: str) -> None:

@@ -30,7 +30,11 @@ A *sweep* (one entry of ``config["sweeps"]``) declares
 ``derived``
     ``[{rule: name, args: {..}}]`` per-point rules applied after the axes, in
     order; each is a function registered with :func:`register_derived` that maps
-    the point (coordinates over fixed parameters) to parameter overrides;
+    the point (coordinates over fixed parameters) to parameter overrides.  ``rule``
+    is a *name* of that registry, never an import path (a config is data: no
+    string of it is ever imported); ``args`` must be parameters of the function.
+    A rule may not override a parameter an axis sets (the stored coordinate
+    would then differ from what was simulated);
 ``fields``
     ``none`` (scalars only, default), ``all`` (the whole single-run dataset) or a
     list of variable names; ``fields_window`` (``last_period`` | ``all``) and
@@ -57,13 +61,15 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+import inspect
 import itertools
 import math
 from dataclasses import dataclass, field
 from typing import Any, Callable, Mapping
 
 from ..model.parameters import NUMERICS_VERSION, PRESETS, ParameterError, Parameters, make_parameters
-from .axes import AXIS_METADATA, DEFAULT_MAX_POINTS, Axis, SweepError, check_param, parse_axis
+from .axes import AMPLITUDE, AXIS_METADATA, DEFAULT_MAX_POINTS, Axis, SweepError, check_param, check_value, parse_axis
+from .options import YAML11_EXPONENT, exponent_message
 from .chunking import chunk_buckets, default_n_chunks
 from .identity import canonical_json, config_hash, point_id, round_float
 
@@ -87,7 +93,14 @@ __all__ = [
     "DEFAULT_CHUNK_SIZE",
 ]
 
-DEFAULT_CHUNK_SIZE = 20
+def _schema_default(key: str) -> Any:
+    from .schema import schema_default
+
+    return schema_default(key)
+
+
+#: points per chunk job unless the config says otherwise (the schema's default of ``chunk_size``)
+DEFAULT_CHUNK_SIZE: int = _schema_default("chunk_size")
 
 _SWEEP_KEYS = {
     "preset", "fixed", "axes", "grids", "derived", "fields", "fields_window", "s_report",
@@ -110,8 +123,7 @@ def register_derived(name: str) -> Callable[[DerivedRule], DerivedRule]:
     ``point`` maps the point's coordinates and the parameters set so far (fixed,
     axes, earlier rules; coordinates win on a name clash) to values.  The rule
     returns parameter overrides.  Other modules (e.g. ``undulate.analysis``) may
-    register further rules at import time; a rule can also be given in config as
-    ``module:function`` and is then imported on first use.
+    register further rules at import time; a config can only name registered rules.
     """
 
     def decorator(fn: DerivedRule) -> DerivedRule:
@@ -134,18 +146,30 @@ def derived_rules() -> dict[str, DerivedRule]:
     return dict(_DERIVED)
 
 
-def _lookup_rule(name: str, key: str) -> DerivedRule:
-    if name in _DERIVED:
+def _lookup_rule(name: Any, key: str) -> DerivedRule:
+    # a name of the registry only: a config string is never imported
+    if isinstance(name, str) and name in _DERIVED:
         return _DERIVED[name]
-    if ":" in name:
-        import importlib
+    hint = " (a config names registered rules, it cannot import code)" if isinstance(name, str) and ":" in name else ""
+    raise SweepError(key, f"unknown derived rule {name!r}{hint}; registered: {', '.join(sorted(_DERIVED))}")
 
-        module, _, attr = name.partition(":")
-        try:
-            return getattr(importlib.import_module(module), attr)
-        except (ImportError, AttributeError) as exc:
-            raise SweepError(key, f"cannot import derived rule {name!r}: {exc}") from None
-    raise SweepError(key, f"unknown derived rule {name!r}; registered: {sorted(_DERIVED)}")
+
+def _check_rule_args(rule: DerivedRule, args: Mapping[str, Any], key: str, name: str) -> None:
+    """``args`` are keyword parameters of the rule (after ``point``) and none it needs is missing."""
+    params = list(inspect.signature(rule).parameters.values())[1:]
+    if any(p.kind is p.VAR_KEYWORD for p in params):
+        return
+    known = [p.name for p in params if p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY)]
+    for arg in args:
+        if arg not in known:
+            raise SweepError(f"{key}.args.{arg}", f"derived rule {name!r} takes no argument {arg!r}; "
+                                                  f"it takes {', '.join(known) or 'none'}")
+    missing = [p.name for p in params if p.default is p.empty and p.name in known and p.name not in args]
+    if missing:
+        raise SweepError(f"{key}.args", f"derived rule {name!r} needs {', '.join(missing)}")
+    for arg, value in args.items():
+        if isinstance(value, str) and YAML11_EXPONENT.match(value.strip()):
+            raise SweepError(f"{key}.args.{arg}", exponent_message(value))
 
 
 # --------------------------------------------------------------------------- data classes
@@ -273,6 +297,9 @@ def _parse_fixed(fixed: Any, key: str) -> dict[str, Any]:
         check_param(name, f"{key}.{name}")
         if name == "N" and (isinstance(value, bool) or not isinstance(value, int) or value <= 0):
             raise SweepError(f"{key}.N", f"must be a positive integer, got {value!r}")
+        check_value(name, value, f"{key}.{name}")
+    if AMPLITUDE <= set(fixed):
+        raise SweepError(f"{key}.c0", "give either A0 or c0, not both (c0 = A0 lam0 / 2 pi)")
     return dict(fixed)
 
 
@@ -292,7 +319,9 @@ def _parse_derived(spec: Any, key: str) -> list[tuple[DerivedRule, dict[str, Any
         args = item.get("args") or {}
         if not isinstance(args, Mapping):
             raise SweepError(f"{ikey}.args", f"expected a mapping, got {args!r}")
-        out.append((_lookup_rule(item["rule"], f"{ikey}.rule"), dict(args), item["rule"]))
+        rule = _lookup_rule(item["rule"], f"{ikey}.rule")
+        _check_rule_args(rule, args, ikey, item["rule"])
+        out.append((rule, dict(args), item["rule"]))
     return out
 
 
@@ -402,6 +431,7 @@ def _parsed_grids(config: Mapping[str, Any], name: str):
             if axis.name in seen:
                 raise SweepError(f"{gkey}.axes", f"axis {axis.name!r} declared twice")
             seen.add(axis.name)
+        _check_axis_targets(axes, gkey)
         gfixed = {**numerics, **fixed, **_parse_fixed(grid.get("fixed"), f"{gkey}.fixed")} if grid["name"] else {**numerics, **fixed}
         gpreset = _check_preset(grid.get("preset", preset), f"{gkey}.preset")
         gderived = derived + _parse_derived(grid.get("derived"), f"{gkey}.derived") if grid["name"] else derived
@@ -411,6 +441,25 @@ def _parsed_grids(config: Mapping[str, Any], name: str):
                                  "(not a parameter name, no 'param'/'paired') and no derived rule uses it")
         grids.append((grid["name"], gkey, gpreset, gfixed, axes, gderived))
     return spec, grids
+
+
+def _target(param: str) -> str:
+    return "A0/c0" if param in AMPLITUDE else param
+
+
+def _check_axis_targets(axes: list[Axis], key: str) -> None:
+    """Two axes may not set one parameter (directly, through ``param``/``paired``, or A0 beside c0):
+    the later would win, the grid collapse and a stored coordinate differ from what was simulated."""
+    owner: dict[str, tuple[str, str]] = {}
+    for axis in axes:
+        for param, _ in axis.sets:
+            target = _target(param)
+            if target in owner and owner[target][0] != axis.name:
+                other, other_param = owner[target]
+                raise SweepError(f"{key}.axes[{axis.name}]",
+                                 f"sets {param!r}, which axis {other!r} already sets (as {other_param!r}); "
+                                 "one parameter, one axis")
+            owner[target] = (axis.name, param)
 
 
 def _max_points(spec: Mapping[str, Any], config: Mapping[str, Any]) -> int:
@@ -513,6 +562,7 @@ def expand_sweep(config: Mapping[str, Any], name: str) -> Sweep:
     members: dict[str, list[str]] = {}
     cells: dict[tuple, str] = {}
     for gname, gkey, preset, fixed, axes, derived in grids:
+        axis_targets = {_target(param): axis.name for axis in axes for param, _ in axis.sets}
         for combo in itertools.product(*[range(len(a.values)) for a in axes]):
             coords: dict[str, Any] = {}
             overrides = dict(fixed)
@@ -528,7 +578,12 @@ def expand_sweep(config: Mapping[str, Any], name: str) -> Sweep:
                 except Exception as exc:  # a rule's own error, e.g. a bad argument
                     raise SweepError(f"{gkey}.derived.{rule_name}", f"failed at {coords}: {exc}") from exc
                 for param, value in extra.items():
-                    _set(overrides, check_param(param, f"{gkey}.derived.{rule_name}"), _round(value))
+                    check_param(param, f"{gkey}.derived.{rule_name}")
+                    if _target(param) in axis_targets:
+                        raise SweepError(f"{gkey}.derived.{rule_name}",
+                                         f"sets {param!r}, which axis {axis_targets[_target(param)]!r} sets: the "
+                                         "stored coordinate would differ from the simulated value")
+                    _set(overrides, param, _round(value))
             try:
                 params = make_parameters(preset, **overrides)
             except ParameterError as exc:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from . import Analysis, Figure, analysis, sweep
+from ..options import flag, integer, integers, mapping, real, reals
 
 _DRAW = "undulate.figures.chapter3"
 _COMPUTE = "undulate.analysis.chapter3"
@@ -48,3 +49,19 @@ FIGURES = [
            caption="As Fig 3.8 without Picard iteration: Δt = 1e-3, N = 750 and k ≥ 2 meet the error bounds.",
            chapter=3),
 ]
+
+# Options each entry's function reads (config `analysis.<id>` / `figures.<id>`), checked at config
+# load (undulate.pipeline.options); the defaults stay in the functions.
+ANALYSIS_OPTIONS = {
+    "showcase_energy": {"period": real(0, open_low=True)},
+    "convergence": {"bounds": mapping({q: real(0, open_low=True) for q in ("R", "U", "W")}),
+                    "min_slope": real(0), "space_fit_min_k": integer(1, 5), "T_sim": real(0, open_low=True)},
+}
+FIGURE_OPTIONS = {
+    "fig3_3": {"lam0": real(0, open_low=True), "c0": reals(low=0)},
+    "fig3_4": {"s_head": real(0, 1), "s_tail": real(0, 1), "widths": reals(low=0, open_low=True)},
+    "video3_1": {"frames": integer(1), "stride": integer(1), "fps": integer(1),
+                 "width": real(0, open_low=True), "height": real(0, open_low=True)},
+    "fig3_8": {"fit_orders": integers(low=1), "iterate": flag()},
+    "fig3_10": {"fit_orders": integers(low=1), "iterate": flag()},
+}

@@ -9,6 +9,7 @@ the analysis ``regime_points`` picks (Fig 4.7).
 from __future__ import annotations
 
 from . import Analysis, DependentSweep, Figure, analysis, kinematics, sweep
+from ..options import choice, flag, integer, one_of, real, reals, text
 
 _COMPUTE = "undulate.analysis.chapter4"
 _DRAW = "undulate.figures.chapter4"
@@ -95,3 +96,26 @@ FIGURES = [
                    "[Wmin, Wmax], with the line b = 5e-3 and the cheapest point on it; the global COT minimum "
                    "stays on the bottom edge b = 10^-3.", chapter=4),
 ]
+
+# Options each entry's function reads (config `analysis.<id>` / `figures.<id>`), checked at config
+# load (undulate.pipeline.options); the defaults stay in the functions.
+_BMR_SCAN = {"b_line": one_of(choice("caption", "text"), real(0, open_low=True)), "n_bmr": integer(2),
+             "panel_bmr": reals(low=0, open_low=True), "refine": flag(), "line_normalisation": choice("line", "grid")}
+_POINT = reals(2)
+ANALYSIS_OPTIONS = {
+    "regimes": {"upper": real(0, 1), "lower": real(0, 1), "homogeneity": real(0, open_low=True),
+                "spread_normalisation": choice("mean", "A0")},
+    "regime_points": {"edge_is_boundary": flag()},
+    "energetics": {"work_normalisation": choice("min", "max")},
+    "bmr_scan": _BMR_SCAN,
+    "bmr_scan_text": _BMR_SCAN,
+    "example_profiles": {"s_cut": real(0, 1), "amplitude_estimator": choice("max", "max_signed", "fft")},
+    "regime_snapshots": {"n_snapshots": integer(1)},
+    "headline_ch4": {"grid_note": text()},
+}
+FIGURE_OPTIONS = {
+    "fig4_2": {"cross": _POINT, "t_range": reals(2), "f_max": real(0, open_low=True)},
+    "fig4_3": {"cross": _POINT, "star": _POINT, "f_max": real(0, open_low=True)},
+    "fig4_4": {"cross": _POINT, "star": _POINT, "lam_max": real(0, open_low=True)},
+    "video4_1": {"fps": integer(1)},
+}

@@ -10,6 +10,7 @@ reruns the fastest and the most cost-effective preferred waveform at Âµ0 and 10â
 from __future__ import annotations
 
 from . import Analysis, DependentSweep, Figure, analysis, kinematics, sweep
+from ..options import choice, flag, integer, mapping, one_of, real, reals, texts
 
 _COMPUTE = "undulate.analysis.chapter5"
 _DRAW = "undulate.figures.chapter5"
@@ -101,3 +102,32 @@ FIGURES = [
                    "viscosities, without and with a BMR; joint optima at 50, 70 and 90 % of the top speed refined "
                    "by direct simulation.", chapter=5),
 ]
+
+# Options each entry's function reads (config `analysis.<id>` / `figures.<id>`), checked at config
+# load (undulate.pipeline.options); the defaults stay in the functions.
+_LEVELS = reals(low=0, high=1, open_low=True)
+_FRACTION = real(0)
+_REFINE = integer(1)
+ANALYSIS_OPTIONS = {
+    "frequency_modulation": {"characteristic": one_of(choice("boundary", "code"), real(0, open_low=True)),
+                             "beta": real(0), "beta_scan": mapping({"start": real(), "stop": real(), "num": integer(1)}),
+                             "cot_normalisation": choice("reference", "minimum"), "upper": real(0, 1),
+                             "lower": real(0, 1)},
+    "waveform_modulation": {"levels": _LEVELS, "bmr_fraction": _FRACTION, "refine": _REFINE},
+    "frequency_waveform": {"x_c": real(0, open_low=True), "amplitude_cap": real(0, open_low=True),
+                           "optimal_f_limit": real(0, open_low=True), "levels": _LEVELS, "bmr_fraction": _FRACTION,
+                           "refine": _REFINE},
+    "frequency_adaptation": {"beta0": real(0), "upper": real(0, 1), "lower": real(0, 1)},
+    "viscosity_waveform": {"levels": _LEVELS, "bmr_fraction": _FRACTION, "refine": _REFINE},
+    "pareto": {"bmr_fraction": _FRACTION, "targets": _LEVELS, "amplitude_cap": real(0, open_low=True),
+               "front_levels": _LEVELS, "fixed_waveform": choice("observed", "fastest"), "refine": _REFINE,
+               "viscosities": reals(low=0, open_low=True), "line_decades": reals(2), "line_points": integer(2),
+               "simulate": flag(), "refine_cases": texts("no BMR", "BMR"), "box": reals(3, low=0, open_low=True),
+               "generations": integer(1), "penalty": real(0), "population": integer(1)},
+}
+FIGURE_OPTIONS = {
+    "fig5_1": {"f_range": reals(2, low=0, open_low=True)},
+    "fig5_2": {"cot_max": real(0, open_low=True)},
+    "fig5_5": {"cot_max": real(0, open_low=True)},
+    "fig5_6": {"n_snapshots": integer(1)},
+}

@@ -9,6 +9,7 @@ kinematics; ``S10`` — Kc × µ along the fitted gait.  Data: the three digitis
 from __future__ import annotations
 
 from . import Analysis, Figure, analysis, data, kinematics, sweep
+from ..options import choice, flag, integer, mapping, real, reals
 
 _COMPUTE = "undulate.analysis.chapter6"
 _DRAW = "undulate.figures.chapter6"
@@ -88,3 +89,26 @@ FIGURES = [
                    "far above the unconfined value 1.51; added panels: the least-squares profile S(Kc) with its "
                    "confidence range and the residuals at the best Kc.", chapter=6),
 ]
+
+# Options each entry's function reads (config `analysis.<id>` / `figures.<id>`), checked at config
+# load (undulate.pipeline.options); the defaults stay in the functions (analysis.chapter6 *_DEFAULTS).
+_LEVELS = reals(low=0, high=1, open_low=True)
+_POSITIVE = real(0, open_low=True)
+_GRID = reals(3)  # [start, stop, num]
+ANALYSIS_OPTIONS = {
+    "fang_yen_fits": {"seeds": mapping({q: reals(4, nullable=True) for q in ("wavelength", "frequency", "amplitude")},
+                                       nullable=True), "log10_mu_range": reals(2),
+                      "n_curve": integer(2)},
+    "c_elegans_water": {"beta": real(0), "beta_range": reals(2), "n_beta": integer(2),
+                        "observed_band": choice("fang_yen", "text"), "upper": real(0, 1), "lower": real(0, 1)},
+    "material_inference": {"mu_ip_method": choice("linear", "logistic"), "slice_xi": _POSITIVE, "slice_E": _POSITIVE,
+                           "example_E": _POSITIVE, "example_xi": _POSITIVE, "reference_E": _POSITIVE},
+    "gait_transition": {"levels": _LEVELS, "waveform": choice("preferred", "emergent"), "data_levels": _LEVELS},
+    "geometric_model": {"lam": _GRID, "c": _GRID, "example_c": reals(low=0), "example_lam": _POSITIVE, "time": real(),
+                        "integration_constant": flag(), "n_s": integer(2), "n_t": integer(1)},
+    "c_elegans_shape_water": {"beta": real(0), "refine": integer(1)},
+    "drag_ratio_fit": {"level": real(0, 1)},
+}
+FIGURE_OPTIONS = {
+    "figA_2": {"cot_ceiling": _POSITIVE},
+}
