@@ -3,18 +3,20 @@ and ``python -m undulate cache verify RESULTS_DIR [--configfile ...] [--dry-run]
 
 Prints one line of JSON with the last-period scalars (with ``--kinematics`` also the body-wave
 kinematics of ``analysis.waves.point_kinematics``, their NaN reasons under ``kinematics_notes``).  Exit status: 0 on success,
-2 for invalid arguments or parameters (nothing is written), 3 if the simulation diverged.
+2 for invalid arguments or parameters (nothing is written), and for a run whose result arrays
+cannot fit in memory (refused before anything is allocated), 3 if the simulation diverged.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 from pathlib import Path
 from typing import Sequence
 
-from .model.parameters import PRESETS, ParameterError, make_parameters, parameter_names
+from .model.parameters import PRESETS, ParameterError, Parameters, make_parameters, output_bytes, parameter_names
 
 EXIT_BAD_INPUT = 2
 EXIT_DIVERGED = 3
@@ -47,6 +49,42 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def available_memory() -> int:
+    """Bytes of memory this process may still allocate (MemAvailable, else the physical memory)."""
+    try:
+        with open("/proc/meminfo", encoding="ascii") as fh:
+            for line in fh:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except OSError:
+        pass
+    try:
+        return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    except (ValueError, OSError, AttributeError):
+        return 2**63
+
+
+def check_size(params: Parameters, available: int | None = None) -> None:
+    """Refuse, before anything is allocated, a run whose result arrays cannot fit in memory
+    (:func:`undulate.model.parameters.output_bytes`), naming the parameter that makes it so."""
+    need = output_bytes(params)
+    available = available_memory() if available is None else available
+    if need <= available:
+        return
+    steps = params.T / params.dt
+    samples = steps / max(1.0, round(params.dt_report / params.dt))
+    default = Parameters()
+    growth = {"N": params.N / default.N, "T": params.T / default.T,
+              "dt_report": (default.dt_report / params.dt_report) if samples > steps / 10 else 0.0,
+              "dt": (default.dt / params.dt) ** 0.5}
+    culprit = max(growth, key=growth.get)
+    fix = {"N": "lower N", "T": "lower T", "dt_report": "raise dt_report",
+           "dt": "raise dt (the energy series keep every time step)"}[culprit]
+    raise ParameterError(culprit, f"the run needs {need / 2**30:,.1f} GiB for its results ({samples + 1:,.0f} "
+                                  f"output times x N = {params.N:,} nodes, {steps:,.0f} time steps) but "
+                                  f"{available / 2**30:,.1f} GiB of memory is available; {fix}")
+
+
 def simulate_command(preset: str | None, assignments: Sequence[tuple[str, str]], out: Path | None,
                      kinematics: bool = False) -> tuple[int, dict]:
     """Run the ``simulate`` command; returns (exit status, JSON record)."""
@@ -60,6 +98,7 @@ def simulate_command(preset: str | None, assignments: Sequence[tuple[str, str]],
             raise ParameterError(key, "given more than once")
         overrides[key] = value
     params = make_parameters(preset, **overrides)
+    check_size(params)
     if out is not None:
         if out.suffix != ".nc":
             raise ParameterError("out", f"output file must end in .nc, got {str(out)!r}")
@@ -99,6 +138,9 @@ def main(argv: Sequence[str] | None = None) -> int:
             status, record = simulate_command(args.preset, args.assignments, args.out, args.kinematics)
         except ParameterError as err:
             print(f"error: {err}", file=sys.stderr)
+            return EXIT_BAD_INPUT
+        except MemoryError:  # the size check above is an estimate; never a traceback
+            print("error: out of memory for this run; lower N or T, or raise dt or dt_report", file=sys.stderr)
             return EXIT_BAD_INPUT
         print(json.dumps(record))
         if status == EXIT_DIVERGED:

@@ -13,7 +13,7 @@ inputs); without one it reads the repository's ``data/`` folder.
 
 from __future__ import annotations
 
-import io
+import math
 import os
 from pathlib import Path
 
@@ -21,7 +21,7 @@ import numpy as np
 import xarray as xr
 
 __all__ = [
-    "DATA_DIR", "FANG_YEN_FILE", "SZNITMAN_FILE", "GAGNON_FILE",
+    "DATA_DIR", "FANG_YEN_FILE", "SZNITMAN_FILE", "GAGNON_FILE", "DataError", "POSITIVE_UNITS", "NON_NEGATIVE_UNITS",
     "read_table", "load_fang_yen", "load_sznitman", "load_gagnon", "load_speed_data",
 ]
 
@@ -34,19 +34,34 @@ GAGNON_FILE = "gagnon.csv"
 MPAS_TO_PAS = 1e-3
 PROVENANCE_KEYS = ("title", "source", "figure", "digitised", "abscissa")
 
+#: units of quantities that are physically positive (frequency, viscosity, length) and of those
+#: that cannot be negative (a speed magnitude, an amplitude, an angle magnitude): a value outside
+#: is refused with its file, line and column
+POSITIVE_UNITS = frozenset({"Hz", "mPa s", "Pa s", "L0", "m", "mm", "um"})
+NON_NEGATIVE_UNITS = frozenset({"mm/s", "1/L0", "deg"})
+
+
+class DataError(ValueError):
+    """A data file is malformed; the message starts with ``file:line[:column]``."""
+
 
 def _resolve(path: str | os.PathLike | None, default_name: str) -> Path:
     path = Path(path) if path is not None else DATA_DIR / default_name
     if not path.exists():
         raise FileNotFoundError(f"experimental data file {path} not found")
+    if not path.is_file():
+        raise DataError(f"{path}: not a file")
     return path
 
 
 def read_table(path: str | os.PathLike) -> xr.Dataset:
     """The columns of a ``data/`` file over dim ``point``, with units and provenance from its header.
 
-    Raises ``ValueError`` if a column has no ``# column:`` line or a header line is malformed,
-    so a file cannot lose its units silently.
+    Raises :class:`DataError` (a ``ValueError``) naming the file, the line and, for a value, the
+    column, if a column has no ``# column:`` line, a header line is malformed, a row has the wrong
+    number of values, or a value is not a finite number or is physically impossible for its units
+    (a frequency, viscosity or length <= 0, a negative speed, amplitude or angle magnitude), so a
+    file can neither lose its units nor carry an impossible number silently.
     """
     path = Path(path)
     text = path.read_text(encoding="utf-8")
@@ -58,31 +73,60 @@ def read_table(path: str | os.PathLike) -> xr.Dataset:
         if not stripped:
             continue
         if not stripped.startswith("#"):
-            body.append(stripped)
+            body.append((number, stripped))
             continue
         key, sep, value = stripped.lstrip("#").strip().partition(":")
         if not sep:
-            raise ValueError(f"{path}:{number}: header line is not 'key: value': {line!r}")
+            raise DataError(f"{path}:{number}: header line is not 'key: value': {line!r}")
         key, value = key.strip(), value.strip()
         if key == "column":
             parts = [p.strip() for p in value.split("|")]
             if len(parts) != 3:
-                raise ValueError(f"{path}:{number}: expected 'column: name | units | description', got {line!r}")
+                raise DataError(f"{path}:{number}: expected 'column: name | units | description', got {line!r}")
+            if parts[0] in columns:
+                raise DataError(f"{path}:{number}: column {parts[0]!r} described twice")
             columns[parts[0]] = (parts[1], parts[2])
         else:
             attrs[key] = value
     if not body:
-        raise ValueError(f"{path}: no data rows")
-    names = body[0].split(",")
+        raise DataError(f"{path}: no data rows")
+    header_line, header = body[0]
+    names = [n.strip() for n in header.split(",")]
+    duplicated = sorted({n for n in names if names.count(n) > 1})
+    if duplicated:
+        raise DataError(f"{path}:{header_line}: column(s) {duplicated} appear twice in the header row")
     missing = [n for n in names if n not in columns]
     if missing:
-        raise ValueError(f"{path}: columns {missing} have no '# column:' header line (units unknown)")
-    values = np.loadtxt(io.StringIO("\n".join(body[1:])), delimiter=",", ndmin=2)
-    if values.shape[1] != len(names):
-        raise ValueError(f"{path}: {values.shape[1]} values per row for {len(names)} columns")
+        raise DataError(f"{path}:{header_line}: columns {missing} have no '# column:' header line (units unknown)")
+    if len(body) < 2:
+        raise DataError(f"{path}: no data rows after the header row")
+    values = np.array([_row(path, number, text, names, columns) for number, text in body[1:]], dtype=float)
     data = {name: xr.Variable("point", values[:, i], attrs={"units": columns[name][0], "long_name": columns[name][1]})
             for i, name in enumerate(names)}
     return xr.Dataset(data, coords={"point": np.arange(values.shape[0])}, attrs=attrs)
+
+
+def _row(path: Path, number: int, text: str, names: list[str], columns: dict[str, tuple[str, str]]) -> list[float]:
+    """One data row as floats, each value finite and physically possible for its column's units."""
+    cells = text.split(",")
+    if len(cells) != len(names):
+        raise DataError(f"{path}:{number}: {len(cells)} values for the {len(names)} columns {names}")
+    row = []
+    for column, (name, cell) in enumerate(zip(names, cells), start=1):
+        where = f"{path}:{number}:{column} (column {name!r})"
+        try:
+            value = float(cell)
+        except ValueError:
+            raise DataError(f"{where}: not a number: {cell.strip()!r}") from None
+        if not math.isfinite(value):
+            raise DataError(f"{where}: not a finite number: {cell.strip()!r}")
+        units = columns[name][0]
+        if units in POSITIVE_UNITS and not value > 0:
+            raise DataError(f"{where}: a value in {units} must be > 0, got {value!r}")
+        if units in NON_NEGATIVE_UNITS and value < 0:
+            raise DataError(f"{where}: a value in {units} cannot be negative, got {value!r}")
+        row.append(value)
+    return row
 
 
 def _viscosity(values_mpas: np.ndarray, long_name: str) -> xr.Variable:
