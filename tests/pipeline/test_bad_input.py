@@ -97,7 +97,7 @@ def malformed_configs(draw):
         return cfg, "values"
     if kind == "value_range":  # b must be >= 0: caught when the point is made
         _axis(cfg, 1)["values"] = [0.01, draw(st.floats(max_value=-1e-9, allow_nan=False, allow_infinity=False))]
-        return cfg, "'sweeps.s.b'"
+        return cfg, "'sweeps.s.axes[1][b]"
     if kind == "fixed_name":
         name = draw(identifiers.filter(lambda k: k not in PARAMS))
         _spec(cfg)["fixed"][name] = 1.0
@@ -105,7 +105,7 @@ def malformed_configs(draw):
     if kind == "fixed_value":
         name = draw(st.sampled_from(["lam0", "N", "T", "dt"]))
         _spec(cfg)["fixed"][name] = draw(st.one_of(non_positive, not_a_number))
-        return cfg, f"sweeps.s.{name}" if name != "N" else "sweeps.s.fixed.N"
+        return cfg, f"sweeps.s.fixed.{name}"
     if kind == "numerics":
         name = draw(st.sampled_from(["N", "k", "dt", "T"]))
         cfg["numerics"][name] = draw(st.one_of(st.integers(max_value=0), not_a_number))
@@ -250,15 +250,19 @@ def test_size_typo_is_refused_before_expansion():
 
 
 def test_huge_num_is_refused_at_once():
-    """An axis length is checked before its values are made (10^9 values would exhaust memory)."""
-    code = ("from undulate.pipeline.sweeps import check_config, SweepError\n"
+    """An axis length is checked before its values are made (10^9 values would exhaust memory).
+    Timed inside the subprocess, so a loaded machine's import time does not count."""
+    code = ("import time\nfrom undulate.pipeline.sweeps import check_config, SweepError\n"
             "cfg = {'sweeps': {'s': {'axes': [{'name': 'a', 'logspace': {'start': -1, 'stop': 1, 'num': 10**9}}]}}}\n"
-            "try:\n    check_config(cfg)\nexcept SweepError as exc:\n    print(exc)\n")
+            "tic = time.perf_counter()\n"
+            "try:\n    check_config(cfg)\nexcept SweepError as exc:\n    print(exc)\n"
+            "print(time.perf_counter() - tic)\n")
     try:
-        cp = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=3)
+        cp = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
     except subprocess.TimeoutExpired:
-        pytest.fail("a 10^9-point axis was not refused within 3 s")
-    assert "max_points" in cp.stdout
+        pytest.fail("a 10^9-point axis was not refused within 60 s")
+    message, elapsed = cp.stdout.strip().splitlines()
+    assert "max_points" in message and float(elapsed) < 1.0
 
 
 @pytest.mark.skipif(SNAKEMAKE is None, reason="snakemake is not installed")

@@ -201,7 +201,7 @@ def test_unknown_parameter_and_rule_and_bad_values():
         check_config(cfg(s={"derived": [{"rule": "nope"}]}))
     with pytest.raises(SweepError) as err:
         expand_sweep(cfg(s={"axes": [{"name": "a", "values": [1.0, -1.0]}]}), "s")
-    assert err.value.key == "sweeps.s.a" and "-1.0" in str(err.value)
+    assert err.value.key == "sweeps.s.axes[0][a]" and "-1.0" in str(err.value)  # the axis that set it
     with pytest.raises(SweepError, match="must be a positive integer") as err:
         check_config(cfg(s={"fixed": {"N": -3}}))
     assert err.value.key == "sweeps.s.fixed.N"

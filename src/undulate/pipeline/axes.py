@@ -230,14 +230,6 @@ def parse_axis(spec: Any, key: str, limit: int = DEFAULT_MAX_POINTS) -> Axis:
     elif "paired" not in spec:
         if name in _KNOWN:
             sets.append((name, None))
-    if name in _KNOWN and not any(p == name and (how is None or how == 1) for p, how in sets):
-        # the aggregate's coordinate `name` would not hold the simulated `name`: wrong data
-        raise SweepError(f"{key}.name", f"an axis named after the parameter {name!r} must set it "
-                                        f"(it sets {[p for p, _ in sets] or 'nothing'}); rename the axis")
-    for param, how in sets:
-        if how is None:
-            for i, value in enumerate(values):
-                check_value(param, value, f"{key}.values[{i}]")
     paired = spec.get("paired") or {}
     if not isinstance(paired, Mapping):
         raise SweepError(f"{key}.paired", f"expected a mapping parameter -> factor or list, got {paired!r}")
@@ -256,6 +248,14 @@ def parse_axis(spec: Any, key: str, limit: int = DEFAULT_MAX_POINTS) -> Axis:
             if bad:
                 raise SweepError(pkey, f"a factor needs numeric axis values, got {bad[0]!r}")
             sets.append((param, factor))
+    if name in _KNOWN and not any(p == name and (how is None or how == 1) for p, how in sets):
+        # the aggregate's coordinate `name` would not hold the simulated `name`: wrong data
+        raise SweepError(f"{key}.name", f"an axis named after the parameter {name!r} must set it "
+                                        f"(it sets {[p for p, _ in sets] or 'nothing'}); rename the axis")
+    for param, how in sets:
+        if how is None:
+            for i, value in enumerate(values):
+                check_value(param, value, f"{key}.values[{i}]")
     if name in ("N", "k") and any(s[0] == name and s[1] is None for s in sets):
         for v in values:
             if isinstance(v, bool) or not isinstance(v, int) or v <= 0:

@@ -439,7 +439,11 @@ def _parsed_grids(config: Mapping[str, Any], name: str):
             if not axis.sets and not gderived:
                 raise SweepError(f"{gkey}.axes[{axis.name}]", f"axis {axis.name!r} sets no parameter "
                                  "(not a parameter name, no 'param'/'paired') and no derived rule uses it")
-        grids.append((grid["name"], gkey, gpreset, gfixed, axes, gderived))
+        origin = {**{n: f"numerics.{n}" for n in numerics}, **{n: f"{key}.fixed.{n}" for n in fixed}}
+        if grid["name"]:
+            origin.update({n: f"{gkey}.fixed.{n}" for n in (grid.get("fixed") or {})})
+        origin.update({param: f"{gkey}.axes[{i}][{axis.name}]" for i, axis in enumerate(axes) for param, _ in axis.sets})
+        grids.append((grid["name"], gkey, gpreset, gfixed, axes, gderived, origin))
     return spec, grids
 
 
@@ -475,7 +479,7 @@ def _check_size(spec: Mapping[str, Any], grids: list, config: Mapping[str, Any],
         raise SweepError(key, f"expected a positive integer, got {limit!r}")
     total = 0
     shapes = []
-    for gname, _, _, _, axes, _ in grids:
+    for gname, _, _, _, axes, _, _ in grids:
         count = math.prod(len(axis.values) for axis in axes)
         total += count
         shapes.append((gname, [(axis.name, len(axis.values)) for axis in axes]))
@@ -545,7 +549,7 @@ def expand_sweep(config: Mapping[str, Any], name: str) -> Sweep:
     dims: list[str] = []
     axis_meta: dict[str, tuple[str, str]] = {}
     declared_in: dict[str, int] = {}
-    for _, _, _, _, axes, _ in grids:
+    for _, _, _, _, axes, _, _ in grids:
         for axis in axes:
             if axis.name not in dims:
                 dims.append(axis.name)
@@ -561,7 +565,7 @@ def expand_sweep(config: Mapping[str, Any], name: str) -> Sweep:
     seen: dict[str, Point] = {}
     members: dict[str, list[str]] = {}
     cells: dict[tuple, str] = {}
-    for gname, gkey, preset, fixed, axes, derived in grids:
+    for gname, gkey, preset, fixed, axes, derived, origin in grids:
         axis_targets = {_target(param): axis.name for axis in axes for param, _ in axis.sets}
         for combo in itertools.product(*[range(len(a.values)) for a in axes]):
             coords: dict[str, Any] = {}
@@ -588,7 +592,8 @@ def expand_sweep(config: Mapping[str, Any], name: str) -> Sweep:
                 params = make_parameters(preset, **overrides)
             except ParameterError as exc:
                 where = f" at {coords}" if coords else ""
-                raise SweepError(f"{gkey}.{exc.name}", f"{exc}{where}") from None
+                source = origin.get(exc.name) or (f"{gkey}.preset" if preset else f"{gkey}.{exc.name}")
+                raise SweepError(source, f"{exc}{where}") from None
             resolved = params.to_dict()
             for dim in dims:
                 if dim not in coords:
