@@ -12,7 +12,7 @@ naming the config key path (``sweeps.S8.axes[0][E].values[0]``) or the file and 
    converts it behind the user's back (docs/CHOICES.md, "Configuration");
 3. **defaults** (:func:`fill_defaults`): every default of a top-level key and of ``resources``
    comes from ``workflow/schemas/config.schema.yaml`` (the one place they are written);
-4. **meaning** (:func:`check_meaning`): the sweeps (:func:`undulate.pipeline.sweeps.check_config`:
+4. **meaning** (:func:`check_meaning`, then the JSON schema for the rest, :func:`check_schema`): the sweeps (:func:`undulate.pipeline.sweeps.check_config`:
    types, ranges, parameter names, axes that set one parameter twice, derived rules from the
    registry only), stored ``fields`` that name variables a simulation has, and the options of
    ``kinematics``, ``analysis.<id>`` and ``figures.<id>`` against the declarations beside their
@@ -38,7 +38,7 @@ from .schema import SCHEMA_PATH, _object_defaults, load_yaml, schema, schema_def
 from .sweeps import Sweep, check_config
 
 __all__ = ["ConfigError", "SCHEMA_PATH", "schema", "schema_default", "fill_defaults", "check_configfiles",
-           "check_strings", "check_meaning", "prepare_config", "load_config", "load_yaml", "field_variables",
+           "check_strings", "check_meaning", "check_schema", "prepare_config", "load_config", "load_yaml", "field_variables",
            "sweep_resources", "check_sweep_resources", "JOB_BASE_MB"]
 
 #: keys whose values are free text (a number-like string there is meant as text)
@@ -123,7 +123,9 @@ def check_strings(value: Any, path: str = "") -> None:
             check_strings(item, f"{path}.{key}" if path else str(key))
     elif isinstance(value, (list, tuple)):
         for i, item in enumerate(value):
-            check_strings(item, f"{path}[{i}]")
+            # a named list item (an axis, a sub-grid) is addressed as the sweep language does: [i][name]
+            name = item.get("name") if isinstance(item, Mapping) else None
+            check_strings(item, f"{path}[{i}]" + (f"[{name}]" if isinstance(name, str) else ""))
     elif isinstance(value, str) and YAML11_EXPONENT.match(value.strip()):
         raise ConfigError(path, exponent_message(value))
 
@@ -181,6 +183,19 @@ def check_meaning(config: Mapping[str, Any]) -> None:
     _check_registry_options(config)
 
 
+def check_schema(config: Mapping[str, Any]) -> None:
+    """The JSON schema, with the error's key path (what the checks above do not cover, e.g. ``sim_batch``)."""
+    try:
+        import jsonschema
+    except ImportError:  # Snakemake's validate still runs the schema in the workflow
+        return
+    validator = jsonschema.Draft202012Validator(schema())
+    error = jsonschema.exceptions.best_match(validator.iter_errors(config))
+    if error is not None:
+        path = "".join(f"[{p}]" if isinstance(p, int) else f".{p}" for p in error.absolute_path).lstrip(".")
+        raise ConfigError(path or "(top level)", error.message)
+
+
 def prepare_config(config: dict[str, Any], configfiles: Iterable[str | os.PathLike] = ()) -> dict[str, Any]:
     """Check ``config`` (in place: defaults filled) as the Snakefile does; returns it."""
     check_configfiles(configfiles)
@@ -189,6 +204,7 @@ def prepare_config(config: dict[str, Any], configfiles: Iterable[str | os.PathLi
     check_strings(config)
     fill_defaults(config)
     check_meaning(config)
+    check_schema(config)
     return config
 
 
