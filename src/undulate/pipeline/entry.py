@@ -24,7 +24,7 @@ def simulate_chunk(config: Mapping[str, Any], sweep: str, chunk: str, manifest: 
 
     with logged(log):
         run_chunk(SweepIndex(config)[sweep], chunk, _results(config), marker=manifest,
-                  retry_failed=bool(config.get("retry_failed", False)), batch_size=int(config["sim_batch"]),
+                  retry_failed=bool(config["retry_failed"]), batch_size=int(config["sim_batch"]),
                   simulator=config.get("simulator"))
 
 
