@@ -1,8 +1,10 @@
-"""Bad input, many times (issue 10, item 3): generated malformed sweep configurations and
-``python -m undulate simulate --set`` arguments are each rejected with a message naming the
-culprit key, never another exception, and none reaches the solver.  The number of generated
-cases is printed (``pytest -s``) and asserted.  The 6.1-million-point typo is refused by
-``snakemake -n`` in under 5 s."""
+"""Bad input, many times (issue 10, item 3; issue 15, item 1): generated malformed sweep
+configurations, typed-config defects (YAML 1.1 exponent strings, quoted booleans, two axes on one
+parameter, undeclared options and ids, unknown fields, import strings as derived rules, points too
+big for their job) and ``python -m undulate simulate --set`` arguments are each rejected with a
+message naming the culprit key, never another exception, and none reaches the solver.  The number
+of generated cases is printed (``pytest -s``) and asserted.  The 6.1-million-point typo is refused
+by ``snakemake -n`` in under 5 s."""
 
 from __future__ import annotations
 
@@ -21,13 +23,17 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from undulate import cli
-from undulate.model.parameters import parameter_names
-from undulate.pipeline.sweeps import SweepError, SweepIndex, check_config
+from undulate.model.parameters import parameter_kind, parameter_names
+from undulate.pipeline import catalogue
+from undulate.pipeline.config import check_sweep_resources, field_variables, prepare_config
+from undulate.pipeline.options import YAML11_EXPONENT, exponent_fix
+from undulate.pipeline.sweeps import SweepError, SweepIndex, check_config, derived_rules
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "workflow"))
 from smk_helpers import SNAKEMAKE, smk, write_cfg  # noqa: E402
 
 N_CONFIG_CASES = 400
+N_TYPED_CASES = 400
 N_CLI_CASES = 300
 PARAMS = frozenset(parameter_names())
 
@@ -158,6 +164,139 @@ def malformed_configs(draw):
     return cfg, "s_report"
 
 
+# ---- typed-config defects (issue 15): every one refused by the config door (what the Snakefile
+# runs) or, for sizes, when the sweep is expanded for the dry run
+
+FLOAT_PARAMS = sorted(p for p in PARAMS if parameter_kind(p) == "float" and p not in ("A0", "c0", "a", "b"))
+BOOL_PARAMS = sorted(p for p in PARAMS if parameter_kind(p) == "bool")
+exponent_strings = st.builds(lambda m, frac, e, sign: f"{m}{frac}e{sign}{e}", st.integers(1, 99),
+                             st.sampled_from(["", ".", ".0", ".25"]), st.integers(0, 12), st.sampled_from(["", "-"])
+                             ).filter(lambda t: YAML11_EXPONENT.match(t) is not None)
+quoted_bools = st.sampled_from(["false", "true", "False", "True", "yes", "no", "on", "off", "0", "1"])
+DECLARED = [(section, entry, name, spec) for section, table in (("analysis", catalogue.ANALYSIS_OPTIONS),
+                                                                 ("figures", catalogue.FIGURE_OPTIONS))
+            for entry, options in table.items() for name, spec in options.items()]
+
+
+def _wrong_value(spec):
+    """A value of the wrong type or outside the choices for option ``spec``."""
+    if spec.kind == "flag":
+        return st.one_of(quoted_bools, st.integers(0, 1))
+    if spec.kind in ("real", "integer"):
+        return st.one_of(st.text(string.ascii_letters, min_size=1, max_size=4), st.booleans(),
+                         st.lists(st.integers(), min_size=1, max_size=2), exponent_strings)
+    if spec.kind == "choice":
+        return st.text(string.ascii_letters, min_size=1, max_size=8).filter(lambda t: t not in spec.choices)
+    if spec.kind in ("reals", "integers"):
+        return st.one_of(st.text(string.ascii_letters, min_size=1, max_size=3),
+                         st.lists(st.sampled_from(["x", None, True]), min_size=1, max_size=3))
+    return st.sampled_from([3, "x", True])
+
+
+@st.composite
+def typed_defects(draw):
+    """(config, needle): one typed-config defect, and what the message must name."""
+    cfg = copy.deepcopy(BASE)
+    kind = draw(st.sampled_from(["exp_numerics", "exp_fixed", "exp_values", "exp_range", "exp_option",
+                                 "bool_fixed", "bool_option", "two_axes", "amplitude", "unknown_option",
+                                 "unknown_id", "field", "import", "wrong_option", "kinematics", "size"]))
+    if kind.startswith("exp_"):
+        text = draw(exponent_strings)
+        if kind == "exp_numerics":
+            name = draw(st.sampled_from(["dt", "T", "dt_report"]))
+            cfg["numerics"][name] = text
+            return cfg, f"numerics.{name}"
+        if kind == "exp_fixed":
+            name = draw(st.sampled_from(FLOAT_PARAMS))
+            _spec(cfg)["fixed"][name] = text
+            return cfg, f"sweeps.s.fixed.{name}"
+        if kind == "exp_values":
+            _axis(cfg, 1)["values"] = [0.01, text]
+            return cfg, "sweeps.s.axes[1][b].values[1]"
+        if kind == "exp_range":
+            bound = draw(st.sampled_from(["start", "stop"]))
+            _axis(cfg)["logspace"][bound] = text
+            return cfg, f"sweeps.s.axes[0][a].logspace.{bound}"
+        section, entry, name, _ = draw(st.sampled_from([d for d in DECLARED if d[3].kind == "real"]))
+        cfg[section] = {entry: {name: text}}
+        return cfg, exponent_fix(text)
+    if kind == "bool_fixed":
+        name = draw(st.sampled_from(BOOL_PARAMS))
+        _spec(cfg)["fixed"][name] = draw(quoted_bools)
+        return cfg, f"sweeps.s.fixed.{name}"
+    if kind == "bool_option":
+        section, entry, name, _ = draw(st.sampled_from([d for d in DECLARED if d[3].kind == "flag"]))
+        cfg[section] = {entry: {name: draw(quoted_bools)}}
+        return cfg, f"{section}.{entry}.{name}"
+    if kind == "two_axes":
+        param = draw(st.sampled_from(["lam0", "a", "b", "mask_width"]))
+        other = draw(identifiers.filter(lambda n: n not in PARAMS and n != param))
+        axes = [{"name": param, "values": [0.5, 1.0]}, {"name": other, "param": param, "values": [2.0, 3.0]}]
+        _spec(cfg)["axes"] = draw(st.permutations(axes))
+        return cfg, "already sets"
+    if kind == "amplitude":
+        _spec(cfg)["fixed"] = {"lam0": 1.0}
+        _spec(cfg)["axes"] = draw(st.permutations([{"name": "A0", "values": [3.0, 6.0]},
+                                                    {"name": "c0", "values": [0.5, 1.0]}]))
+        return cfg, "already sets"
+    if kind == "unknown_option":
+        section, table = draw(st.sampled_from([("analysis", catalogue.ANALYSIS_OPTIONS),
+                                                ("figures", catalogue.FIGURE_OPTIONS)]))
+        entry = draw(st.sampled_from(sorted(table)))
+        name = draw(identifiers.filter(lambda n: n not in table[entry]))
+        cfg[section] = {entry: {name: 1.0}}
+        return cfg, f"{section}.{entry}.{name}"
+    if kind == "unknown_id":
+        section, table = draw(st.sampled_from([("analysis", catalogue.ANALYSIS_OPTIONS),
+                                                ("figures", catalogue.FIGURE_OPTIONS)]))
+        entry = draw(identifiers.filter(lambda n: n not in table))
+        cfg[section] = {entry: {}}
+        return cfg, f"{section}.{entry}"
+    if kind == "field":
+        name = draw(identifiers.filter(lambda n: n not in field_variables()))
+        _spec(cfg)["fields"] = ["kappa", name]
+        return cfg, "sweeps.s.fields[1]"
+    if kind == "import":
+        module = draw(st.sampled_from(["os", "subprocess", "shutil", "builtins", "importlib", "socket"]))
+        function = draw(identifiers)
+        rule = f"{module}:{function}"
+        _spec(cfg)["derived"] = [{"rule": rule}]
+        return cfg, "cannot import code"
+    if kind == "wrong_option":
+        section, entry, name, spec = draw(st.sampled_from([d for d in DECLARED if d[3].kind != "one_of"]))
+        cfg[section] = {entry: {name: draw(_wrong_value(spec))}}
+        return cfg, f"{section}.{entry}.{name}"
+    if kind == "kinematics":
+        _spec(cfg)["fields"] = ["kappa", "r2", "r3", "u2", "u3"]
+        name = draw(identifiers.filter(lambda n: n not in catalogue.KINEMATICS_OPTIONS))
+        _spec(cfg)["kinematics"] = {name: draw(st.integers())}
+        return cfg, f"sweeps.s.kinematics.{name}"
+    cfg["numerics"]["T"] = float(draw(st.integers(10**7, 10**12)))  # T/dt_report x N beyond any job's memory
+    return cfg, "sweeps.s.resources.mem_mb"
+
+
+@settings(max_examples=N_TYPED_CASES, deadline=None, database=None, suppress_health_check=[HealthCheck.too_slow])
+@given(typed_defects())
+def test_typed_config_defects_are_refused_naming_the_culprit(case):
+    cfg, needle = case
+    _counts["typed"] += 1
+    modules = set(sys.modules)
+    with pytest.raises(SweepError) as info:  # ConfigError; any other exception fails the test
+        prepare_config(cfg)
+        index = SweepIndex(cfg)
+        check_sweep_resources(index["s"], cfg)
+    assert needle in str(info.value), f"{info.value} does not name {needle!r}"
+    assert str(info.value).startswith("config key '")
+    assert not {m for m in set(sys.modules) - modules if not m.startswith("undulate")} & {
+        "subprocess", "shutil", "socket"}  # nothing a config names is imported
+    assert set(derived_rules()) >= {"frequency_diagonal", "frequency_adaptation", "fang_yen_gait", "table_lookup"}
+
+
+def test_typed_cases_ran():
+    print(f"\n{_counts['typed']} generated typed-config defects, all refused naming the culprit")
+    assert _counts["typed"] >= N_TYPED_CASES // 2 or _counts["typed"] == 0
+
+
 def _bad_value(name):
     """A command-line value that ``name`` must refuse."""
     if name in ("N", "k"):
@@ -185,7 +324,7 @@ def malformed_cli_args(draw):
 
 # --------------------------------------------------------------------------- tests
 
-_counts = {"config": 0, "cli": 0}
+_counts = {"config": 0, "typed": 0, "cli": 0}
 
 
 @settings(max_examples=N_CONFIG_CASES, deadline=None, database=None, suppress_health_check=[HealthCheck.too_slow])
