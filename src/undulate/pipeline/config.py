@@ -12,8 +12,8 @@ naming the config key path (``sweeps.S8.axes[0][E].values[0]``) or the file and 
    converts it behind the user's back (docs/CHOICES.md, "Configuration");
 3. **defaults** (:func:`fill_defaults`): every default of a top-level key and of ``resources``
    comes from ``workflow/schemas/config.schema.yaml`` (the one place they are written);
-4. **meaning** (:func:`check_meaning`, then the JSON schema for the rest, :func:`check_schema`): the sweeps (:func:`undulate.pipeline.sweeps.check_config`:
-   types, ranges, parameter names, axes that set one parameter twice, derived rules from the
+4. **meaning** (:func:`check_meaning`, then the JSON schema for the rest, :func:`check_schema`):
+   the sweeps (:func:`undulate.pipeline.sweeps.check_config`: types, ranges, parameter names, axes that set one parameter twice, derived rules from the
    registry only), stored ``fields`` that name variables a simulation has, and the options of
    ``kinematics``, ``analysis.<id>`` and ``figures.<id>`` against the declarations beside their
    registry entries (:mod:`undulate.pipeline.catalogue`);
