@@ -96,3 +96,37 @@ def test_cache_verify_is_a_cli_command(tmp_path, capsys):
     (tmp_path / "points" / "0123456789abcdef.nc").write_bytes(b"")  # an empty file: corrupt
     assert main(["cache", "verify", str(tmp_path), "--dry-run"]) == 1
     assert "1 corrupt" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("setting, name", [("T=1e9", "T"), ("dt=1e-9", "dt"), ("N=1e8", "N"),
+                                           ("dt_report=0.01", None)])
+def test_sizes_that_cannot_be_allocated_are_refused_before_allocating(setting, name):
+    """A huge T, a tiny dt or N = 1e8: exit 2 with one line naming the parameter, in seconds, before
+    any array is allocated (no MemoryError traceback, no hang)."""
+    import time
+
+    args = ["simulate", "--set", setting] + (["--set", "T=1e7"] if name is None else [])
+    tic = time.perf_counter()
+    cp = subprocess.run([sys.executable, "-m", "undulate", *args], capture_output=True, text=True, timeout=120)
+    assert cp.returncode == 2 and cp.stdout == ""
+    message = cp.stderr.strip()
+    assert len(message.splitlines()) == 1 and "Traceback" not in message and "GiB" in message
+    assert f"parameter '{name or 'T'}'" in message
+    assert time.perf_counter() - tic < 60
+
+
+def test_the_size_check_names_the_growth_and_passes_what_fits():
+    from undulate.cli import check_size
+    from undulate.model.parameters import ParameterError, make_parameters, output_bytes
+
+    small = make_parameters(N=33, T=2.0)
+    check_size(small, available=output_bytes(small))  # exactly fits
+    with pytest.raises(ParameterError) as err:
+        check_size(small, available=output_bytes(small) - 1)
+    assert err.value.name in ("N", "T", "dt", "dt_report")
+    with pytest.raises(ParameterError) as err:
+        check_size(make_parameters(N=4000, T=2.0), available=10**6)
+    assert err.value.name == "N"
+    with pytest.raises(ParameterError) as err:
+        check_size(make_parameters(T=5000.0), available=10**6)
+    assert err.value.name == "T"

@@ -88,13 +88,18 @@ def load_yaml(path: str | os.PathLike) -> Any:
     """A YAML (or JSON) file, refused with file, line and key path if a mapping repeats a key."""
     yaml = _yaml()
     text = Path(path).read_text(encoding="utf-8")
+    loader = yaml.SafeLoader(text)
     try:
-        for document in yaml.compose_all(text, Loader=yaml.SafeLoader):
-            _duplicates(document, "", str(path))
-        return yaml.safe_load(text)
+        node = loader.get_single_node()  # parsed once: checked for repeats, then constructed
+        if node is None:
+            return None
+        _duplicates(node, "", str(path))
+        return loader.construct_document(node)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f"{path}:{mark.line + 1}:{mark.column + 1}" if mark is not None else str(path)
         raise ConfigError(where, f"not valid YAML: {getattr(exc, 'problem', None) or exc}") from None
+    finally:
+        loader.dispose()
 
 
