@@ -214,13 +214,13 @@ def test_run_cost_is_a_lower_bound_of_the_measured_time():
 
 def test_a_point_too_big_for_its_job_is_refused_before_it_runs():
     for change, needle in (({"T": 1.0e9}, "mem_mb"), ({"N": 300000}, "mem_mb"),
-                           ({"N": 2000, "dt": 1.0e-4, "T": 100.0, "dt_report": 1.0}, "minutes_per_point")):
+                           ({"N": 2000, "dt": 1.0e-4, "T": 300.0, "dt_report": 1.0}, "minutes_per_point")):
         config = prepare_config(cfg(fixed={"lam0": 1.0, "c0": 0.8, **change}))
         with pytest.raises(ConfigError, match=needle) as info:
             check_sweep_resources(SweepIndex(config)["s"], config)
         assert info.value.key.startswith("sweeps.s.resources")
-    roomy = prepare_config(cfg(fixed={"lam0": 1.0, "c0": 0.8, "N": 2000, "dt": 1.0e-4, "T": 100.0, "dt_report": 1.0},
-                               resources={"minutes_per_point": 10}))
+    roomy = prepare_config(cfg(fixed={"lam0": 1.0, "c0": 0.8, "N": 2000, "dt": 1.0e-4, "T": 300.0, "dt_report": 1.0},
+                               resources={"minutes_per_point": 30}))
     check_sweep_resources(SweepIndex(roomy)["s"], roomy)  # the same points with time enough
 
 

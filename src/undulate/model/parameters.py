@@ -221,9 +221,10 @@ _ARRAYS_PER_NODE = 3 + 3 + 1 + 1 + 10
 _SERIES_PER_STEP = 5
 #: working arrays per node of the Newton solve (banded Jacobian, residual, BDF history; generous)
 _WORK_PER_NODE = 64
-#: a lower bound of the CPU time per node and time step: a tenth of the fastest measured cost
-#: (README, "Speed": a 64-point batch at N = 129 and 500 steps costs 0.064 s a point, 1e-6 s)
-RUN_COST_FLOOR_S = 1e-7
+#: a lower bound of the CPU time per node and time step: a tenth of the cheapest cost measured with
+#: the compiled time step (N = 513, dt = 0.002, no iteration: 0.21 s of CPU for 1000 steps, 4.1e-7 s;
+#: N = 129 with iteration: 8.1e-7 s), so only sizes far beyond any job's walltime are refused
+RUN_COST_FLOOR_S = 4e-8
 
 
 def output_bytes(p: "Parameters") -> int:
