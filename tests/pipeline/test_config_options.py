@@ -159,3 +159,12 @@ def test_the_exponent_fix_is_read_as_the_same_float(value, fix):
     assert yaml.safe_load(fix) == float(value)  # what PyYAML reads from the fix is the number meant
     with pytest.raises(ConfigError, match=f"write {fix.replace('+', '[+]')}"):
         check_option(catalogue.ANALYSIS_OPTIONS["regimes"]["upper"], value, "analysis.regimes.upper")
+
+
+def test_every_declaration_belongs_to_an_entry_of_its_chapter():
+    """A declaration under a misspelt or removed id would silently declare nothing."""
+    for chapter in catalogue.CHAPTERS:
+        analyses = {a.id for a in getattr(chapter, "ANALYSES", [])}
+        figures = {f.id for f in getattr(chapter, "FIGURES", [])}
+        assert set(getattr(chapter, "ANALYSIS_OPTIONS", {})) <= analyses, chapter.__name__
+        assert set(getattr(chapter, "FIGURE_OPTIONS", {})) <= figures, chapter.__name__
