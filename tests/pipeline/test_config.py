@@ -85,9 +85,9 @@ def test_a_pure_coordinate_may_hold_labels_but_a_parameter_holds_its_type():
                              derived=[{"rule": "table_lookup", "args": {"key": "tag", "table": {
                                  "x": {"b": 0.01}, "y": {"b": 0.1}}}}]), "s")
     assert sweep.coords["tag"] == ("x", "y")
-    for axis, needle in (({"name": "N", "values": [20, 30.0]}, "N expects an integer"),
-                         ({"name": "iterate", "values": [True, 0]}, "iterate expects true or false"),
-                         ({"name": "phi", "values": ["uniform", 3]}, "phi expects a string"),
+    for axis, needle in (({"name": "N", "values": [20, 30.0]}, "expected an integer"),
+                         ({"name": "iterate", "values": [True, 0]}, "expected true or false"),
+                         ({"name": "phi", "values": ["uniform", 3]}, "expected a string"),
                          ({"name": "lam0", "values": [1.0, "1.5"]}, "expected a number")):
         with pytest.raises(ConfigError, match=needle):
             prepare_config(cfg(axes=[axis]))

@@ -14,7 +14,7 @@ from typing import Any, Iterable, Mapping
 
 from ..model.parameters import parameter_kind, parameter_names
 from .identity import round_float
-from .options import YAML11_EXPONENT, ConfigError, exponent_message
+from .options import YAML11_EXPONENT, ConfigError, check_option, exponent_message, flag, integer, real, text
 
 __all__ = ["SweepError", "Axis", "AXIS_METADATA", "DEFAULT_MAX_POINTS", "parse_axis", "check_param", "number",
            "check_value", "AMPLITUDE"]
@@ -193,22 +193,14 @@ def check_param(name: Any, key: str) -> str:
     return name
 
 
+#: the option kind each parameter type must have in a config (typed, never parsed from strings)
+_PARAMETER_OPTIONS = {"bool": flag(), "str": text(), "int": integer(), "float": real()}
+
+
 def check_value(param: str, value: Any, key: str) -> Any:
     """A parameter's value from the config must already have its type: numbers are numbers (not
     strings), booleans are booleans (not "false"), integers are integers."""
-    kind = parameter_kind(param)
-    if kind == "bool":
-        if not isinstance(value, bool):
-            hint = " (write true or false without quotes)" if isinstance(value, str) else ""
-            raise SweepError(key, f"{param} expects true or false, got {value!r}{hint}")
-    elif kind == "str":
-        if not isinstance(value, str):
-            raise SweepError(key, f"{param} expects a string, got {value!r}")
-    elif kind == "int":
-        if isinstance(value, bool) or not isinstance(value, int):
-            raise SweepError(key, f"{param} expects an integer, got {value!r}")
-    else:
-        number(value, key)
+    check_option(_PARAMETER_OPTIONS[parameter_kind(param)], value, key)
     return value
 
 

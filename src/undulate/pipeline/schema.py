@@ -65,7 +65,7 @@ def _yaml():
     return yaml
 
 
-def _duplicates(node: Any, path: str, where: str) -> None:
+def _repeated_keys(node: Any, path: str, where: str) -> None:
     yaml = _yaml()
     if isinstance(node, yaml.MappingNode):
         seen: dict[Any, int] = {}
@@ -78,10 +78,10 @@ def _duplicates(node: Any, path: str, where: str) -> None:
                                          f"{seen[key]}); YAML keeps only the last, so the first block would be "
                                          "dropped silently: merge or rename them")
             seen[key] = line
-            _duplicates(value_node, child, where)
+            _repeated_keys(value_node, child, where)
     elif isinstance(node, yaml.SequenceNode):
         for i, item in enumerate(node.value):
-            _duplicates(item, f"{path}[{i}]", where)
+            _repeated_keys(item, f"{path}[{i}]", where)
 
 
 def load_yaml(path: str | os.PathLike) -> Any:
@@ -93,7 +93,7 @@ def load_yaml(path: str | os.PathLike) -> Any:
         node = loader.get_single_node()  # parsed once: checked for repeats, then constructed
         if node is None:
             return None
-        _duplicates(node, "", str(path))
+        _repeated_keys(node, "", str(path))
         return loader.construct_document(node)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
