@@ -188,6 +188,7 @@ analysis:
   bmr_scan_text: {b_line: caption, n_bmr: 41, panel_bmr: [0.1, 10.0], refine: true, line_normalisation: line}
   example_profiles: {s_cut: 0.7, amplitude_estimator: max}   # Fig 4.4D cutoff of the text (E15); E14
   regime_snapshots: {n_snapshots: 6}
+  headline_ch3: {grid_note: "smoke grid and numerics (S1 smoke: dt ≥ 5e-3, N ≤ 200, k ≤ 3)"}
   headline_ch4: {grid_note: "smoke grid and numerics (N = 100, dt = 0.01, k = 2)"}
   # ==== end Chapter 4 analysis options ====
   # ==== Chapter 5 analysis options ====

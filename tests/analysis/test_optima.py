@@ -141,6 +141,21 @@ def test_shape_optima_vectorises_over_an_extra_dim_and_keeps_its_coordinates():
         assert "long_name" in out[name].attrs and "units" in out[name].attrs
 
 
+def test_an_optimum_beyond_the_grid_is_flagged_on_its_edge():
+    # the speed maximum c* = 1.75 (the thesis's c0,max at 10⁴ µ0) lies beyond a c0 ≤ 1.6 grid, inside c0 ≤ 2.4
+    U = lambda L, C: 1 - ((L - 1.04) / 0.5) ** 2 - ((C - 1.75) / 0.6) ** 2  # noqa: E731
+    short = optima.shape_optima(grid_dataset(U, lambda L, C: C), levels=(0.5,))
+    assert float(short["fastest_c0"]) == pytest.approx(1.6, abs=1e-6)
+    assert int(short["fastest_on_grid_edge"]) == 1 and str(short["fastest_grid_edge"].values) == "c0 = 1.6 (max)"
+    wide_c = np.round(np.arange(0.4, 2.4001, 0.1), 10)
+    wide = optima.shape_optima(grid_dataset(U, lambda L, C: C, c=wide_c), levels=(0.5,))
+    assert float(wide["fastest_c0"]) == pytest.approx(1.75, abs=1e-4)
+    assert int(wide["fastest_on_grid_edge"]) == 0 and str(wide["fastest_grid_edge"].values) == ""
+    # a corner names both edges; NaN is no edge
+    assert optima.grid_edge(0.5, 1.6, LAM0, C0, "lam0", "c0") == "lam0 = 0.5 (min), c0 = 1.6 (max)"
+    assert optima.grid_edge(math.nan, 1.0, LAM0, C0, "lam0", "c0") == ""
+
+
 def test_cost_ratios_and_speed_of_the_optima():
     ds = grid_dataset(speed_surface, lambda L, C: C)
     out = optima.shape_optima(ds, levels=(0.5,), bmr_fraction=0.2)
@@ -220,6 +235,21 @@ def test_f_max_of_a_low_pass_speed():
     assert float(out["U_max_rel"]) == pytest.approx(1.25, rel=1e-3)
     assert str(out["f_max_reason"].values) == ""
     assert 0 < float(out["f_min_rel"].sel(beta=1.0)) < 1
+
+
+def test_f_max_between_the_last_two_samples_is_refined_inside_the_line():
+    # U* = 1/(1 + (f/f0)²) peaks in physical speed f U* at f = f0; put f0 between the last two samples:
+    # the largest sample is the line's end, the maximum lies just inside it (Fig 6.2's f_max)
+    x = np.logspace(-1, 1, 21)
+    f0 = 10 ** 0.97  # between x[-2] = 10^0.9 and x[-1] = 10, nearer the end
+    U = xr.DataArray(1 / (1 + (x / f0) ** 2), dims="x", coords={"x": x})
+    assert int(np.argmax(x * U.values)) == len(x) - 1
+    out = optima.frequency_optima(U, xr.ones_like(U), U["x"], betas=[1.0])
+    assert float(out["f_max"]) == pytest.approx(f0, rel=5e-3)
+    assert str(out["f_max_reason"].values) == "" and int(out["f_max_on_line_end"]) == 0
+    # a speed still rising at the end stays on the end, flagged
+    rising = optima.frequency_optima(xr.ones_like(U), xr.ones_like(U), U["x"], betas=[1.0])
+    assert float(rising["f_max"]) == pytest.approx(10.0) and int(rising["f_max_on_line_end"]) == 1
 
 
 def test_reference_is_interpolated_when_f_c_is_not_sampled():

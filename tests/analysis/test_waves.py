@@ -221,17 +221,20 @@ def test_isolated_zero_crossings_are_noise():
     assert noisy.mean == pytest.approx(clean.mean, rel=1e-9)
 
 
-def test_wavelength_nan_when_the_wave_reverses_posteriorly():
-    # dt/ds ∝ 1 − s/0.7: the phase velocity diverges at s = 0.7 and changes sign behind it
-    ds = wave(lam=lambda x: 1.0 / (1.0 - x / 0.7))
-    est = W.wavelength(ds)
-    assert math.isnan(est.mean) and math.isnan(est.std) and "reverses sign" in est.reason
+def test_wavelength_ignores_a_reversal_behind_the_cutoff_and_is_nan_for_one_in_front_of_it():
+    # dt/ds ∝ 1 − s/0.7: the phase velocity diverges at s = 0.7 and changes sign behind it (§4.2)
+    lam = lambda x: 1.0 / (1.0 - x / 0.7)  # noqa: E731
+    ds = wave(lam=lam)
+    est = W.wavelength(ds)  # s_cut = 0.5: the reversal lies behind the averaged window
+    assert est.reason is None and math.isfinite(est.mean)
+    s = ds.s.values.astype(float)
+    assert est.mean == pytest.approx(W.body_stats(lam(s), s, window=(0.1, 0.5))[0], rel=0.02)
     grid = np.linspace(0.1, 0.9, 801)
     s_change = grid[np.argmax(est.spline.derivative()(grid) < 0)]  # the spline still shows where
     assert s_change == pytest.approx(0.7, abs=0.02)
-    # the same wave cut before the reversal (window up to 0.65) has a wavelength
-    ok = W.wavelength(ds, window=(0.1, 0.65))
-    assert ok.reason is None and math.isfinite(ok.mean)
+    # a cutoff behind the reversal averages across it: no wavelength
+    across = W.wavelength(ds, s_cut=0.8)
+    assert math.isnan(across.mean) and math.isnan(across.std) and "reverses sign" in across.reason
 
 
 def test_wavelength_nan_with_fewer_than_two_isolines_and_without_undulation():

@@ -13,6 +13,7 @@ import pytest
 import xarray as xr
 
 from undulate.analysis import chapter4 as analysis
+from undulate.analysis.expectations import chapter4 as expectations
 from undulate.figures import chapter4
 
 A0 = 2 * math.pi
@@ -196,7 +197,7 @@ def test_video4_1_frames(inputs, tmp_path):
 
 
 def test_headline_rows_measure_the_synthetic_plane(inputs):
-    table = analysis.headline_ch4(inputs, {"grid_note": "synthetic"})
+    table = expectations.headline(inputs, {"grid_note": "synthetic"})
     rows = {str(q): i for i, q in enumerate(table["quantity"].values)}
     passed, reproduced, notes = table["passed"].values, table["reproduced"].values, table["note"].values
     assert passed[rows["max |f − 1| over the (a, b) grid"]]  # f = 1 exactly
@@ -204,5 +205,6 @@ def test_headline_rows_measure_the_synthetic_plane(inputs):
     assert reproduced[i] == 1.0 and passed[i]  # the synthetic λ is NaN exactly for a > 10^3
     i = rows["decades spanned by W"]
     assert reproduced[i] == pytest.approx(inputs["energetics"].attrs["W_span_decades"])
-    assert all("synthetic" in str(n) for n, ok in zip(notes, passed) if not ok)
+    verdicts = table["verdict"].values
+    assert all("synthetic" in str(n) for n, v in zip(notes, verdicts) if v != "reproduced")
     assert not any(str(q).startswith("temporal") for q in rows)  # no Chapter 3 inputs, no Chapter 3 rows

@@ -13,6 +13,7 @@ import pytest
 import xarray as xr
 
 from undulate.analysis import chapter5 as ch5
+from undulate.analysis.expectations import chapter5 as ex5
 from undulate.analysis import pareto as pa
 from undulate.figures import chapter5 as f5
 from undulate.figures.style import save
@@ -231,12 +232,16 @@ def test_products_carry_units_and_long_names(products):
 
 
 def test_headline_rows_measure_the_synthetic_optima(products):
-    rows = ch5.headline_ch5(products, {})
+    rows = ex5.headline(products, {})
     table = {str(q): (bool(p), float(r), str(n)) for q, p, r, n in
              zip(rows["quantity"].values, rows["passed"].values, rows["reproduced"].values, rows["note"].values)}
     assert rows.sizes["row"] >= 50
     passed, value, _ = table["λ0,max at (a_c, b_c)"]
     assert passed and value == pytest.approx(1.1, abs=0.02)  # the synthetic optimum
-    # the synthetic c0,max moves to 1.75 at high viscosity, outside the c0 ≤ 1.6 grid: an honest fail
+    # the synthetic c0,max moves to 1.75 at high viscosity, outside the c0 ≤ 1.6 grid: an honest fail,
+    # grid-limited because the product flags the fastest waveform on the c0 = 1.6 edge
     passed, value, note = table["c0,max at 1e4 µ0"]
-    assert not passed and value == pytest.approx(1.6) and "E25" in note
+    assert not passed and value == pytest.approx(1.6) and "E25" in note and "c0 = 1.6 (max)" in note
+    verdict = dict(zip(rows["quantity"].values, rows["verdict"].values))
+    assert verdict["c0,max at 1e4 µ0"] == "grid-limited"
+    assert verdict["c0,max at µ0"] == "reproduced"

@@ -12,7 +12,10 @@ import pytest
 import xarray as xr
 
 from undulate.analysis import chapter6 as ch6
+from undulate.analysis.expectations import appendix as ex_appendix
+from undulate.analysis.expectations import chapter6 as ex6
 from undulate.analysis.experiments import DATA_DIR
+from undulate.analysis.headline import concat_tables
 from undulate.figures import chapter6 as fig6
 from undulate.figures.style import save
 from undulate.pipeline.catalogue import chapter6 as catalogue
@@ -114,7 +117,7 @@ def products():
         "drag_fit": ch6.drag_fit({"S10": _s10(), "sznitman": DATA_DIR / "sznitman_2010.csv",
                                   "gagnon": DATA_DIR / "gagnon.csv"}, {}),
     }
-    out["headline"] = ch6.headline_ch6(out, {})
+    out["headline"] = concat_tables([ex6.headline(out, {}), ex_appendix.headline(out, {})])
     return out
 
 

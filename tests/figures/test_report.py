@@ -51,11 +51,13 @@ FAKE_BY_ID = {fig.id: fig for fig in FAKE_FIGURES}
 THESIS_ORDER = ["fig4_2", "fig4_10", "video4_1", "figA_1"]
 HEADLINE_ROWS = [
     {"figure": "4.2", "quantity": "U* max", "thesis": "0.1", "thesis_value": "0.1", "reproduced": "0.1012",
-     "tolerance": "±5 %", "passed": "True", "note": ""},
+     "tolerance": "±5 %", "passed": "True", "verdict": "reproduced", "note": ""},
     {"figure": "4.10", "quantity": "W span", "thesis": "~7 decades", "thesis_value": "nan", "reproduced": "5.2",
-     "tolerance": "in [6, 8]", "passed": "False", "note": HOSTILE_NOTE},
+     "tolerance": "in [6, 8]", "passed": "False", "verdict": "missed", "note": HOSTILE_NOTE},
     {"figure": "4.10C", "quantity": "b*", "thesis": "10^-2", "thesis_value": "0.01", "reproduced": "0.0101",
-     "tolerance": "±10 %", "passed": "True", "note": ""},
+     "tolerance": "±10 %", "passed": "True", "verdict": "reproduced", "note": ""},
+    {"figure": "4.10C", "quantity": "c0,max", "thesis": "1.75", "thesis_value": "1.75", "reproduced": "1.6",
+     "tolerance": "±0.1", "passed": "False", "verdict": "grid-limited", "note": "on the c0 = 1.6 edge"},
 ]
 
 
@@ -199,13 +201,22 @@ def test_captions_provenance_counts_and_headline_are_shown(page):
     assert "<b>bold</b>" not in page.read_text(encoding="utf-8")
     assert text.count(PROVENANCE["config_hash"]) == len(FAKE_FIGURES) + 1  # each figure and the summary
     assert PROVENANCE["git_commit"] in text and "numerics version" in text
-    assert "2 pass" in text and "1 fail" in text and "of 3 rows" in text
-    assert parsed.headline_rows == ["pass", "fail", "pass"]
-    assert parsed.links.count("#fig4_10") == 3  # the table of contents, a row for 4.10 and one for its panel 4.10C
+    assert "4 rows: 2 reproduced, 0 thesis-inconsistent, 0 not-comparable, 1 grid-limited, 1 missed" in text
+    assert parsed.headline_rows == ["v-reproduced", "v-missed", "v-reproduced", "v-grid-limited"]
+    assert parsed.links.count("#fig4_10") == 4  # the table of contents, a row for 4.10 and two for its panel 4.10C
     assert "points shown as missing" in text and "failed points in the inputs" in text
     assert "Extensions beyond the thesis" in text
     assert parsed.headings == ["Headline numbers", "Chapter 4", "Appendix A", "Extensions beyond the thesis",
                                "Chapter 5"]
+
+
+def test_the_report_knows_the_headline_verdicts_and_refuses_others(results):
+    from undulate.figures import report
+
+    path = results / "tables" / "headline.csv"
+    path.write_text(path.read_text(encoding="utf-8").replace("grid-limited", "FAIL"), encoding="utf-8")
+    with pytest.raises(ReportError, match="verdict 'FAIL'"):
+        report.read_headline(path)
 
 
 def test_a_figure_built_under_another_config_is_named_in_the_header(results):
@@ -287,8 +298,8 @@ def test_page_renders_offline_in_headless_chromium(page, browser):
     for src, complete, width in images:
         assert complete and width > 0, f"{src} did not load"
     rows = browser.execute_script("return document.querySelectorAll('#headline table tbody tr').length;")
-    failing = browser.execute_script("return document.querySelectorAll('#headline tbody tr.fail').length;")
-    assert (rows, failing) == (len(HEADLINE_ROWS), 1)
+    missed = browser.execute_script("return document.querySelectorAll('#headline tbody tr.v-missed').length;")
+    assert (rows, missed) == (len(HEADLINE_ROWS), 1)
     sources = browser.execute_script("return Array.from(document.images, i => i.currentSrc);")
     assert all(src.startswith(page.parent.resolve().as_uri() + "/") for src in sources), sources
     external_styles = browser.execute_script("return Array.from(document.styleSheets).filter(s => s.href).length;")

@@ -46,7 +46,7 @@ def test_every_function_resolves_and_has_a_fingerprint():
 
 
 def test_every_chapter_has_a_headline_table():
-    assert {"headline_ch4", "headline_ch5", "headline_ch6"} <= ANALYSIS_IDS
+    assert {"headline_ch3", "headline_ch4", "headline_ch5", "headline_ch6", "headline_appendix"} <= ANALYSIS_IDS
 
 
 def test_readme_table_is_the_registry():

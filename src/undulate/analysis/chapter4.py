@@ -13,8 +13,8 @@ inputs of its catalogue entry (undulate.pipeline.catalogue.chapter4):
 * :func:`example_profiles` — A(s), φ(s), CC curves and maps, κ spectra, zero-curvature isolines
   and λ(s) of the example runs of Figs 4.2–4.4 (:mod:`undulate.analysis.waves`);
 * :func:`regime_snapshots` — centrelines at six times of the last period at the regime points
-  (Fig 4.7) and the amplitude measures the headline table checks;
-* :func:`headline_ch4` — every number and expectation of Chapters 3 and 4 as headline rows.
+  (Fig 4.7) and the amplitude measures the headline table checks (its rows:
+  :mod:`undulate.analysis.expectations.chapter4`).
 
 Options come from ``config["analysis"][<id>]``; every ambiguity of the thesis is one option
 with its default named (docs/CHOICES.md, Chapter 4).
@@ -22,7 +22,6 @@ with its default named (docs/CHOICES.md, Chapter 4).
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from typing import Any, Mapping
 
@@ -32,7 +31,6 @@ import xarray as xr
 from ..model import kinematics
 from . import costs, waves
 from . import regimes as regime_lib
-from .headline import Row, compare, in_band, rows_dataset
 
 __all__ = [
     "regimes",
@@ -42,7 +40,6 @@ __all__ = [
     "bmr_scan_text",
     "example_profiles",
     "regime_snapshots",
-    "headline_ch4",
     "wave_maps",
     "gait",
 ]
@@ -356,257 +353,3 @@ def regime_snapshots(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> x
     out["end_ratio"] = ("point", end_ratio, _meta("amplitude ends/middle ½(A(0.1) + A(0.9)) / A(0.5)"))
     out.attrs.update(n_failed=int(sum(not _point_ok(pts, i) for i in range(n))))
     return out
-
-
-# ------------------------------------------------------------------------------------------------
-# headline rows
-
-
-def _at(da: xr.DataArray, **where) -> float:
-    """Value at the grid point nearest to ``where`` in log10 (e.g. a=1e-2, b=1e-3)."""
-    index = {k: int(np.argmin(np.abs(np.log10(da[k].values) - math.log10(v)))) for k, v in where.items()}
-    return float(da.isel(index).values)
-
-
-def _corner(da: xr.DataArray, a: str, b: str) -> float:
-    """Value at a grid corner: ``a``/``b`` are "min" or "max"."""
-    return float(da.isel(a=0 if a == "min" else -1, b=0 if b == "min" else -1).values)
-
-
-def _example(ex: xr.Dataset, variable: str, a: float, b: float) -> float:
-    d = np.hypot(np.log10(ex["a"].values / a), np.log10(ex["b"].values / b))
-    i = int(np.argmin(d))
-    return float(ex[variable].values[i]) if d[i] < 0.05 else math.nan
-
-
-def _chapter3_rows(showcase: xr.Dataset | None, convergence: xr.Dataset | None) -> list[Row]:
-    """Chapter 3 rows (§3.5, Figs 3.5–3.8) from the analysis products ``showcase_energy`` and ``convergence``."""
-    rows: list[Row] = []
-    if showcase is not None:
-        value = {name: float(showcase[name].values) for name in (
-            "U", "power_residual_max", "energy_residual_max", "V_change_relative", "D_monotone_decreasing",
-            "UT_max_abs_over_U")}
-        rows += [
-            compare("3.5", "mean swimming speed U* of the showcase", 0.1, value["U"], abs_tol=0.005, thesis="0.1",
-                    note="tolerance = rounding of the thesis's one significant digit"),
-            in_band("3.5D", "max |e_T·∂tR| / U* over the last period", value["UT_max_abs_over_U"], 10 ** -1.5,
-                    10 ** -0.5, thesis="one order of magnitude below U", note="read as within half a decade of 0.1"),
-            in_band("3.7B", "max |power-balance residual| over the last period", value["power_residual_max"], 0.0,
-                    10 ** -1.5, thesis="O(1e-2)", note="O(1e-2) read as at most 10^-1.5"),
-            in_band("3.7D", "max |energy-balance residual| (W + D − ΔV)/W(T)", value["energy_residual_max"], 0.0,
-                    10 ** -2.5, thesis="O(1e-3)", note="O(1e-3) read as at most 10^-2.5"),
-            in_band("3.7C", "|ΔV| / W over the last period", abs(value["V_change_relative"]), 0.0, 10 ** -2.5,
-                    thesis="ΔV ≈ 0", note="≈ 0 read at the energy-balance scale, at most 10^-2.5"),
-            in_band("3.7C", "D(t) decreases monotonically (1 = yes)", value["D_monotone_decreasing"], 1, 1,
-                    thesis="D decreases monotonically"),
-        ]
-    if convergence is not None:
-        picard = convergence.sel(iterate=1)
-        note = "mean over ε_R, ε_U, ε_W of the power-law fits (analysis product convergence; E37)"
-        for order, thesis_value, text in ((1, 1.00, "1.00"), (2, 2.06, "2.06 (text) / 2.08 (caption)")):
-            slope = float(picard["mean_time_slope"].sel(k=order).values) if order in picard["k"].values else math.nan
-            rows.append(compare("3.8", f"temporal convergence slope, k = {order}", thesis_value, slope, abs_tol=0.1,
-                                thesis=text, note=note))
-        rows.append(compare("3.8", "spatial convergence slope", 2.18, float(picard["mean_space_slope"].values),
-                            abs_tol=0.1, thesis="2.18 (caption: −2.18)",
-                            note=note + "; a different spatial scheme (staggered finite differences, not the thesis's "
-                                        "finite elements): both are second order, the measured exponents differ"))
-        for quantity, level in (("R", 2.81e-4), ("U", 1.71e-5), ("W", 5.32e-8)):
-            reproduced = float(picard["saturation"].sel(quantity=quantity).values)
-            # the thesis's errors saturate at its Picard tolerance (1e-3 in the text, 1e-2 in its code,
-            # docs/CHOICES.md E20); ours iterate Newton to |δq| < 1e-7 against a reference of the same
-            # scheme, so they keep falling to round-off instead of levelling off at the thesis's floor
-            floor = ("the thesis's floor is its Picard tolerance (E20); Newton iterated to 1e-7 here leaves "
-                     "no comparable floor")
-            note = f"plateau found, {floor}" if reproduced > 0 else f"no saturation plateau on this grid: {floor}"
-            rows.append(compare("3.8", f"log10 saturation level of ε_{quantity} (Picard)", math.log10(level),
-                                math.log10(reproduced) if reproduced > 0 else math.nan, abs_tol=0.5,
-                                thesis=f"{level:g}", note=note))
-    return rows
-
-
-def _crossing(x: np.ndarray, y: np.ndarray, level: float) -> float:
-    """First x (log-interpolated) where y crosses ``level``; NaN if it never does."""
-    x, y = np.asarray(x, float), np.asarray(y, float)
-    for i in range(len(y) - 1):
-        finite = np.isfinite(y[i]) and np.isfinite(y[i + 1])
-        if finite and (y[i] - level) * (y[i + 1] - level) <= 0 and y[i] != y[i + 1]:
-            w = (level - y[i]) / (y[i + 1] - y[i])
-            return float(10 ** (np.log10(x[i]) + w * (np.log10(x[i + 1]) - np.log10(x[i]))))
-    return math.nan
-
-
-def _explain(row: Row, reason: str) -> Row:
-    """Append the likely reason to the note of a row that fails (a passing row keeps its note)."""
-    return row if row.passed else dataclasses.replace(row, note="; ".join(n for n in (row.note, reason) if n))
-
-
-def _chapter4_rows(reg: xr.Dataset, en: xr.Dataset, scan: xr.Dataset, ex: xr.Dataset | None,
-                   snap: xr.Dataset | None) -> list[Row]:
-    rows: list[Row] = []
-    f_dev = float(np.nanmax(np.abs(reg["f"].values - 1.0)))
-    regime = reg["regime"]
-    rows.append(compare("4.2", "max |f − 1| over the (a, b) grid", 0.0, f_dev, abs_tol=0.05,
-                        thesis="f = 1.0 everywhere",
-                        note="tolerance = rounding of 1.0"))
-    rows.append(in_band("4.2", "φ̄ at the small-(a, b) corner (rad)", _corner(reg["phase_lag_mean"], "min", "min"),
-                        0.0, 0.05, thesis="φ̄ → 0 at small a, b", note="→ 0 read as below 0.05 rad"))
-    rows.append(in_band("4.2", "σφ at the small-(a, b) corner (rad)", _corner(reg["phase_lag_std"], "min", "min"),
-                        0.0, 0.05, thesis="σφ → 0 at small a, b", note="→ 0 read as below 0.05 rad"))
-    bottom = reg["phase_lag_mean"].isel(b=0)
-    rows.append(in_band("4.2", "φ̄(a_max, b_min) / max_a φ̄(a, b_min)",
-                        float(bottom.values[-1] / np.nanmax(bottom.values)), 0.0, 0.95,
-                        thesis="φ̄ decreases again at very large a", note="a decrease of at least 5 %"))
-    small_a = reg["phase_lag_std"].where(reg["a"] <= 1.0)
-    rows.append(in_band("4.2", "max σφ over a ≤ 1, every b (rad)", float(small_a.max()), 0.0, 0.05,
-                        thesis="σφ ≈ 0 below an a-threshold whatever b", note="threshold taken as a = 1"))
-    col = reg["phase_lag_std"].sel(a=10 ** 2.5, method="nearest")
-    rows.append(in_band("4.2", "σφ(a ≈ 10^2.5, b_max) / σφ(a ≈ 10^2.5, b_min)",
-                        float(col.values[-1] / col.values[0]), 0.0, 1.0, thesis="above the threshold σφ falls as b rises"))
-    rows.append(in_band("4.3", "Ā/A0 at the small-(a, b) corner", _corner(reg["A_rel"], "min", "min"), 0.95, 1.05,
-                        thesis="Ā → A0 at small a, b"))
-    spread = reg["sigma_A_rel"]
-    rows.append(in_band("4.3", "σA/Ā at the small-(a, b) corner", _corner(spread, "min", "min"), 0.0, 0.05,
-                        thesis="σA → 0 at small a, b", note="→ 0 read as below 0.05"))
-    rows.append(in_band("4.3", "Ā/A0 at the large-(a, b) corner", _corner(reg["A_rel"], "max", "max"), 0.0, 0.05,
-                        thesis="Ā → 0 at large a or b", note="→ 0 read as below 0.05"))
-    rows.append(in_band("4.8D", "decades spanned by Ā", costs.log_span(reg["A_rel"].values), 1.25, 1.75,
-                        thesis="~1.5 decades",
-                        note="rounding of the stated 1.5"))
-    if ex is not None:
-        A_star = ex["A_profile"].isel(point=int(np.argmin(np.abs(np.log10(ex["a"].values / 300.0)))))
-        ends = 0.5 * float(A_star.interp(s=0.1) + A_star.interp(s=0.9))
-        rows.append(in_band("4.3D", "A(s) ends/middle at (300, 0.01): ½(A(0.1)+A(0.9))/A(0.5)",
-                            ends / float(A_star.interp(s=MIDPOINT)), 1.0, math.inf,
-                            thesis="A largest at head and tail, smallest mid-body"))
-        lam0 = float(ex.attrs["lam0"])
-        rows.append(in_band("4.4C", "λ̄/λ0 at (1, 0.01)", _example(ex, "lam_mean", 1.0, 0.01) / lam0, 0.95, 1.05,
-                            thesis="λ ≈ λ0"))
-        rows.append(in_band("4.4C", "σλ/λ̄ at (1, 0.01)",
-                            _example(ex, "lam_std", 1.0, 0.01) / _example(ex, "lam_mean", 1.0, 0.01), 0.0, 0.05,
-                            thesis="λ(s) constant", note="constant read as a spread below 5 %"))
-        rows.append(in_band("4.4D", "λ̄/λ0 at (300, 0.01), s ≤ 0.7", _example(ex, "lam_mean", 300.0, 0.01) / lam0,
-                            0.0, 1.0 - 1e-9, thesis="λ̄ < λ0", note="docs/CHOICES.md E15, E19 (a = 300 run directly)"))
-    lam = reg["lam_rel"]
-    valid = reg["failed"].values == 0
-    for above, band, text in ((True, (0.9, 1.0), "no λ for a > 10^3 (white)"),
-                              (False, (0.0, 0.1), "λ exists for a ≤ 10^3")):
-        region = valid & ((reg["a"] > 1e3) == above).values[:, None]
-        missing = float(np.mean(np.isnan(lam.values[region]))) if region.any() else math.nan
-        rows.append(_explain(in_band("4.6C", f"fraction of a {'>' if above else '≤'} 10^3 points without λ̄", missing,
-                                     *band, thesis=text),
-                             "at large b the damping keeps the wave speed positive and a λ̄ exists beyond a = 10^3"
-                             if above else "the waves estimator finds a reversal below a = 10^3"))
-    rows.append(in_band("4.5", "U/Umax at the small-(a, b) corner", _corner(reg["U_rel"], "min", "min"), 0.95, 1.0,
-                        thesis="fastest in regime I"))
-    rows.append(in_band("4.5", "min Ā/A0 in regime I", float(reg["A_rel"].where(regime == 1).min()), 0.9, 1.1,
-                        thesis="Ā ≈ A0 in regime I", note="≈ read as within 10 %"))
-    rows.append(_explain(in_band("4.5", "max Ā/A0 in regime III", float(reg["A_rel"].where(regime == 3).max()), 0.0,
-                                 0.1, thesis="Ā ≪ A0 in regime III", note="≪ read as an order of magnitude"),
-                         "U/Umax ≤ 0.05 admits Ā/A0 near 0.2 (U grows like A²); the maximum sits on the row b = 1"))
-    combined = reg["regime_combined"]
-    homog_lam = lam.where(combined.isin((1, 3)))
-    rows.append(in_band("4.6", "max |λ̄/λ0 − 1| in the homogeneous regimes Ia, IIa", float(np.nanmax(np.abs(
-        homog_lam.values - 1))), 0.0, 0.05, thesis="λ̄ ≈ λ0 when homogeneous", note="≈ read as within 5 %"))
-    het = lam.where(combined.isin((2, 4))).values
-    het = het[np.isfinite(het)]
-    rows.append(in_band("4.6", "fraction of heterogeneous II points with λ̄ < λ0", float(np.mean(het < 1.0))
-                        if het.size else math.nan, 0.9, 1.0, thesis="λ̄ < λ0 when heterogeneous"))
-    if snap is not None:
-        by_label = {str(lab): i for i, lab in enumerate(snap["label"].values)}
-
-        def snap_value(var, label):
-            return float(snap[var].values[by_label[label]]) if label in by_label else math.nan
-
-        rows.append(in_band("4.7", "body half-width III / I", snap_value("half_width", "III") / snap_value(
-            "half_width", "I"), 0.0, 0.1, thesis="almost no motion in III", note="an order of magnitude"))
-        rows.append(in_band("4.7", "body half-width IIa / I", snap_value("half_width", "IIa") / snap_value(
-            "half_width", "I"), 0.0, 1.0, thesis="amplitude damped in IIa"))
-        rows.append(in_band("4.7", "body half-width IIb / I", snap_value("half_width", "IIb") / snap_value(
-            "half_width", "I"), 0.0, 1.0, thesis="amplitude damped in IIb"))
-        rows.append(in_band("4.7", "end/middle amplitude ratio IIb / IIa", snap_value("end_ratio", "IIb") / snap_value(
-            "end_ratio", "IIa"), 1.0, math.inf, thesis="IIb more curved at head and tail than IIa"))
-    rows += [
-        in_band("4.8B", "decades spanned by W", en.attrs["W_span_decades"], 6.5, 7.5, thesis="~7 decades",
-                note="rounding of the stated 7"),
-        _explain(in_band("4.8C", "decades spanned by |D_I|", en.attrs["D_I_span_decades"], 9.5, 10.5,
-                         thesis="~10 decades", note="rounding of the stated 10"),
-                 "a and b span 6 + 3 decades (the thesis expects 'a comparable range' before reading ten off its map)"),
-        in_band("4.8D", "decades spanned by |D_F|", en.attrs["D_F_span_decades"], 2.5, 3.5, thesis="~3 decades",
-                note="rounding of the stated 3"),
-        in_band("4.8E", "D_I/D at the top-left corner (a_min, b_max)", _corner(en["D_I_share"], "min", "max"), 0.95, 1.0,
-                thesis="D_I/D → 1 top-left"),
-        in_band("4.8E", "D_I/D at the bottom-right corner (a_max, b_min)", _corner(en["D_I_share"], "max", "min"),
-                0.0, 0.05, thesis="D_I/D → 0 bottom-right", note="the text misplaces this corner (E22)"),
-    ]
-    share_I = en["D_I_share"].where((regime == 1) & (en["b"] > 1e-3 * (1 + 1e-9)))
-    rows.append(in_band("4.8E", "min D_I/D in regime I with b > 1e-3", float(share_I.min()), 0.1, 1.0,
-                        thesis="D_I significant throughout regime I", note="significant read as at least 10 %"))
-    n_a = en.sizes["a"]
-    cells = max(n_a - 1 - int(en.attrs["COT_min_index_x"]), int(en.attrs["COT_min_index_y"]))
-    rows.append(in_band("4.8F", "grid cells between the COT* minimum and the bottom-right corner", cells, 0, 0,
-                        thesis="COT* minimal at the bottom-right corner",
-                        note=f"minimum at a = {en.attrs['COT_min_at_x']:.4g}, b = {en.attrs['COT_min_at_y']:.3g}"))
-    rows.append(_explain(in_band("4.8F", "circular spread of the direction of ∇log COT* (degrees)",
-                                 en.attrs["COT_gradient_spread_deg"], 0.0, 10.0, thesis="straight, parallel contours",
-                                 note="straight and parallel read as directions within 10°"),
-                         "the contours bend in regime III (large a), where the COT bands widen"))
-    rows += _bmr_rows(scan)
-    return rows
-
-
-def _bmr_rows(scan: xr.Dataset) -> list[Row]:
-    regime = scan["regime_opt"].values
-    bmr = scan["bmr"].values
-    a_opt = scan["a_opt"].values
-    met_opt = scan["MET_opt"].values
-    u_opt = scan["U_rel_opt"].values
-    line = f"b-line {scan.attrs['b_line']:.3g} (E23)"
-    rows = [
-        in_band("4.9", "fraction of BMR* with the global COT minimum on b = b_min",
-                scan.attrs["fraction_min_on_bottom_edge"], 1.0, 1.0, thesis="minimum COT on b = 1e-3 for every BMR"),
-        _explain(compare("4.9E", "regime of the optimum at BMR* = W*min (1 = I, 2 = II, 3 = III)", 3,
-                         float(regime[0]), abs_tol=0, thesis="III", note=line),
-                 f"U/Umax = {u_opt[0]:.3g} at a_opt = {a_opt[0]:.3g} on this line"),
-        compare("4.9E", "regime of the optimum at BMR* = W*max", 1, float(regime[-1]), abs_tol=0, thesis="I", note=line),
-        in_band("4.9E", "fraction of BMR* steps with a_opt non-increasing", float(np.mean(np.diff(a_opt) <= 0)),
-                1.0, 1.0, thesis="a_opt moves III → II → I as BMR grows"),
-        _explain(in_band("4.9E", "decades MET at the optimum drops over the scan",
-                         float(np.log10(met_opt[0] / met_opt[-1])), 2.5, 3.5, thesis="~3 decades",
-                         note="rounding of the stated 3"),
-                 "MET at BMR* = W*min is 1 + W(a_opt)/W*min: it follows how far the optimum at the smallest BMR* "
-                 "lies from the grid's W minimum"),
-        in_band("4.9E", "log10 MET at the optimum at BMR* = W*min", float(np.log10(met_opt[0])), 1.5, 2.5,
-                thesis="O(10^2) in III"),
-        in_band("4.9E", "MET at the optimum at BMR* = W*max", float(met_opt[-1]), 1.0, 1.1, thesis="→ 1 in I",
-                note="→ 1 read as within 10 %"),
-    ]
-    for met_value, where in ((3.0, "water"), (1.7, "agar")):
-        bmr_at = _crossing(bmr, met_opt, met_value)
-        u_at = float(np.interp(np.log10(bmr_at), np.log10(bmr), u_opt)) if np.isfinite(bmr_at) else math.nan
-        rows.append(in_band("4.9E", f"U/Umax at the optimum where MET = {met_value:g} (Laranjeiro, {where})",
-                            u_at, 0.5, 0.95, thesis="regime II near the I boundary",
-                            note="near the boundary read as U/Umax in [0.5, 0.95]"))
-    for k, (bmr_value, code, label) in enumerate(((0.1, 2, "II"), (10.0, 1, "I"))):
-        at = int(np.argmin(np.abs(np.log10(scan["bmr_panel"].values / bmr_value))))
-        rows.append(compare("4.9" + "CD"[k], f"regime of the optimum at BMR* = {bmr_value:g}", code,
-                            float(scan["regime_opt_panel"].values[at]), abs_tol=0, thesis=label, note=line))
-    return rows
-
-
-def headline_ch4(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Dataset:
-    """Headline rows of Chapters 3 and 4 (the thesis numbers and expectations) as a Dataset over ``row``.
-
-    Inputs: the analysis products ``regimes``, ``energetics``, ``bmr_scan``, ``example_profiles``,
-    ``regime_snapshots`` and, for Chapter 3, ``showcase_energy`` and ``convergence``; missing optional
-    inputs drop their rows.  Option ``grid_note``: appended to the note of every failing row (e.g. that
-    the smoke grid and numerics ran), so that a miss is never read without its context.
-    """
-    rows = _chapter3_rows(inputs.get("showcase_energy"), inputs.get("convergence"))
-    rows += _chapter4_rows(inputs["regimes"], inputs["energetics"], inputs["bmr_scan"], inputs.get("example_profiles"),
-                           inputs.get("regime_snapshots"))
-    grid_note = str(options.get("grid_note", ""))
-    if grid_note:
-        rows = [row if row.passed else dataclasses.replace(row, note="; ".join(n for n in (row.note, grid_note) if n))
-                for row in rows]
-    return rows_dataset(rows, chapter="3, 4")

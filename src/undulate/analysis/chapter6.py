@@ -13,8 +13,9 @@ Registry-facing compute functions, ``compute(inputs, options) -> xr.Dataset`` (s
   angles of attack at them and the experimental fits;
 * :func:`geometric` — Fig A.1 (analytic);
 * :func:`shape_water` — Fig A.2: fastest and most cost-effective waveform in water (S7);
-* :func:`drag_fit` — Fig A.3: speed against µ per Kc (S10) and the least-squares Kc;
-* :func:`headline_ch6` — every Chapter 6 / Appendix number of the thesis against these.
+* :func:`drag_fit` — Fig A.3: speed against µ per Kc (S10) and the least-squares Kc.
+
+Their headline rows: :mod:`undulate.analysis.expectations.chapter6` and ``.appendix``.
 
 Options are documented per function with their defaults (docs/CHOICES.md, Chapter 6 lists the
 choices and the thesis passages behind them); unknown options are an error.
@@ -22,7 +23,6 @@ choices and the thesis passages behind them); unknown options are an error.
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from typing import Any, Mapping
 
@@ -30,7 +30,6 @@ import numpy as np
 import xarray as xr
 
 from ..model.parameters import PhysicalParameters
-from . import headline
 from .costs import dissipation_share
 from .drag_fit import fit_drag_ratio, model_at_viscosities, physical_speed_mm_s, speed_at_kc
 from .experiments import load_fang_yen, load_speed_data
@@ -41,8 +40,7 @@ from .optima import (SPEED_LEVELS, ShapeSurface, frequency_optima, mask_failed, 
                      shape_optima)
 from .regimes import contour_segments, regime_map, usable
 
-__all__ = ["fits", "water", "inference", "gait_transition", "geometric", "shape_water", "drag_fit", "headline_ch6",
-           "OBSERVED_BANDS"]
+__all__ = ["fits", "water", "inference", "gait_transition", "geometric", "shape_water", "drag_fit", "OBSERVED_BANDS"]
 
 #: observed C. elegans frequency band in water-to-viscous fluids, Fig 6.2B (docs/CHOICES.md E39)
 OBSERVED_BANDS = {"fang_yen": (0.169, 1.761), "text": (0.3, 1.76)}
@@ -236,6 +234,7 @@ def water(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Dataset:
     for name, (value, long_name, units) in scalars.items():
         out[name] = ((), float(value), _meta(long_name, units))
     out["f_max_reason"] = ((), str(freq["f_max_reason"].values), _meta("note on f_max"))
+    out["f_max_on_line_end"] = ((), int(freq["f_max_on_line_end"]), _meta("1 if f_max sits on an end of the line"))
     out["f_min_reason"] = ((), str(freq["f_min_reason"].values[i_beta]), _meta("note on f_min at the panel-C beta"))
     out.attrs.update(grid=_grid(grid, line), observed_band=opt["observed_band"], n_failed_grid=_n_failed(grid),
                      n_failed_line=_n_failed(line),
@@ -364,6 +363,8 @@ def gait_transition(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr
         out[f"{prefix}_psi_mean"] = deg(optima[f"{prefix}_psi_mean"].transpose(*dims)).assign_attrs(
             _meta(f"{prefix} waveform: mean angle of attack psi_bar", "deg"))
     out["fastest_U"] = optima["fastest_U"].assign_attrs(_meta("U* of the fastest waveform", "L0/period"))
+    out["fastest_on_grid_edge"] = optima["fastest_on_grid_edge"]
+    out["fastest_grid_edge"] = optima["fastest_grid_edge"]
     out["opt_COT_rel"] = optima["opt_COT_rel"].transpose("mu", "level").assign_attrs(
         _meta("COT_opt / COT_max (no BMR)"))
     out["lam_fit"] = ("mu", fitted["wavelength"](log_mu), _meta("Fang-Yen fit of the wavelength", "L0"))
@@ -495,9 +496,10 @@ def shape_water(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Dat
     out["U_rel_grid"] = (grid["U"] / float(optima["fastest_U"])).assign_attrs(_meta("U/Umax on the simulated grid"))
     out["status"] = inputs["S7"]["status"].transpose("lam0", "c0").assign_attrs(
         _meta("simulation status of the grid point (0 ok, 1 retried, >= 2 failed)"))
-    for key in ("lam0", "c0", "A0", "U", "W"):
+    for key in ("lam0", "c0", "A0", "U", "W", "on_grid_edge"):
         for which in ("fastest", "min"):
             out[f"{which}_{key}"] = optima[f"{which}_{key}"]
+    out["fastest_grid_edge"] = optima["fastest_grid_edge"]
     scalars = {
         "lam_c": (lam_c, "characteristic wavelength lambda_c (Fang-Yen fit in water)", "L0"),
         "A_c": (A_c, "characteristic curvature amplitude A_c", "1/L0"),
@@ -565,192 +567,3 @@ def drag_fit(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Datase
 def _rft_drag_ratio(sweep: xr.Dataset) -> float:
     phys = PhysicalParameters(L0=_constant(sweep, "phys_L0"), R=_constant(sweep, "phys_R"))
     return phys.to_dimensionless()["Kc"]
-
-
-# ============================================================================ headline
-
-def headline_ch6(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Dataset:
-    """Every Chapter 6 and Appendix A number of the thesis against its reproduction.
-
-    Inputs: ``fits``, ``water``, ``inference``, ``gait``, ``geometric``, ``shape_water``,
-    ``drag_fit`` (the products above).  Tolerances: 1e-3 for the fit parameters (docs/CHOICES.md, Chapter 6);
-    half a grid step (0.1 decade) for quantities read off the S8 grid; ±0.05 for waveform numbers
-    (half the 0.1 shape-grid step); bands stated in each row for the qualitative statements.
-    """
-    _options({}, options, "headline_ch6")
-    rows: list[headline.Row] = []
-    rows += _rows_fits(inputs["fits"])
-    for key, make in (("water", _rows_water), ("inference", _rows_inference), ("gait", _rows_gait),
-                      ("geometric", _rows_geometric), ("shape_water", _rows_shape_water), ("drag_fit", _rows_drag)):
-        rows += _with_grid(make(inputs[key]), inputs[key])
-    return headline.rows_dataset(rows, chapter="6")
-
-
-def _with_grid(rows: list[headline.Row], product: xr.Dataset) -> list[headline.Row]:
-    """Each row's note names the grid it was measured on (a smoke grid explains a miss)."""
-    grid = product.attrs.get("grid")
-    if not grid:
-        return rows
-    return [dataclasses.replace(r, note=f"{r.note}; grid {grid}" if r.note else f"grid {grid}") for r in rows]
-
-
-_THESIS_FIT = {"wavelength": (0.651, -0.324, -2.552, 0.807), "frequency": (-1.633, -0.229, 1.812, 1.723),
-               "amplitude": (3.949, 0.125, 2.134, 2.940)}
-_SYMBOL = {"wavelength": "λ", "frequency": "f", "amplitude": "A"}
-
-
-def _v(ds: xr.Dataset, name: str) -> float:
-    return float(ds[name].values)
-
-
-def _rows_fits(ds: xr.Dataset) -> list[headline.Row]:
-    rows = []
-    for q, values in _THESIS_FIT.items():
-        for p, thesis in zip("abcd", values):
-            rows.append(headline.compare("6.1", f"Eq. 6.1 fit of {_SYMBOL[q]}: {p}", thesis,
-                                         float(ds["estimate"].sel(quantity=q, parameter=p)), abs_tol=1e-3,
-                                         note="E38 (scipy default seeds for λ, f)"))
-    rows.append(headline.compare("6.1", "log10 µ̄_ip (mean inflection)", -0.143, _v(ds, "log10_mu_ip_mean"),
-                                 abs_tol=1e-3))
-    rows.append(headline.compare("6.1", "f_c = f_fit(µ0) [Hz]", 1.71, _v(ds, "frequency_water"), abs_tol=0.005))
-    rows.append(headline.compare("6.1", "λ_c = λ_fit(µ0) [L0]", 1.46, _v(ds, "wavelength_water"), abs_tol=0.005))
-    rows.append(headline.compare("6.1", "A_c = A_fit(µ0) [1/L0]", 2.94, _v(ds, "amplitude_water"), abs_tol=0.005))
-    rows.append(headline.compare("6.1", "c_c = A_c λ_c/2π", 0.683, _v(ds, "shape_factor_water"), abs_tol=1e-3))
-    rows.append(headline.in_band("6.1", "|log10 µ where the λ and A transitions meet − log10 µ̄_ip|",
-                                 abs(_v(ds, "log10_mu_cross") - _v(ds, "log10_mu_ip_mean")), 0.0, 0.25,
-                                 thesis="curves cross near f(µ̄_ip) (Fig 6.1B)",
-                                 note="crossing of the fractions (y − d)/a; band: a quarter decade"))
-    return rows
-
-
-def _rows_water(ds: xr.Dataset) -> list[headline.Row]:
-    note_xi = f"ξ = {_v(ds, 'xi'):g} s (E6)"
-    f_max_note = note_xi + ("; " + str(ds["f_max_reason"].values) if str(ds["f_max_reason"].values) else "")
-    return [
-        headline.compare("6.2", "a_c = τ f_c", 0.0575, _v(ds, "a_c"), rel=0.01),
-        headline.compare("6.2", "b_c = ξ f_c", 0.0171 if abs(_v(ds, "xi") - 0.01) < 1e-9 else 0.0086, _v(ds, "b_c"),
-                         rel=0.01, note=note_xi),
-        headline.in_band("6.2", "U*/U*max at (a_c, b_c)", _v(ds, "U_rel_c"), ds.attrs.get("upper", 0.95), 1.0,
-                         thesis="C. elegans operates in regime I", note="regime I: U/Umax ≥ 0.95 (E21)"),
-        headline.in_band("6.2", "distance of (a_c, b_c) to the I|II boundary [decades]", _v(ds, "distance_c_upper"),
-                         0.0, 0.5, thesis="close to the boundary of regime II", note="band: half a decade"),
-        headline.compare("6.2", "f_max [Hz]", 11.0, _v(ds, "f_max"), rel=0.1,
-                         note=f_max_note + "; f_max moves with ξ (§6.3), see docs/CHOICES.md E6"),
-        headline.compare("6.2", "f_min at β = 0.5 [Hz]", 1.20, _v(ds, "f_min"), abs_tol=0.05, note=note_xi),
-        headline.compare("6.2", "β_max (f_min = f_c)", 1.44, _v(ds, "beta_max"), abs_tol=0.05,
-                         note=note_xi + "; in regime I f_min = f_c √β gives β_max = 1; the thesis's 1.44 = 1.2² is "
-                                        "unexplained (docs/CHOICES.md, Chapter 6 β_max)"),
-        headline.compare("6.2", "MET_min = 1 + 1/β_max", 1.70, _v(ds, "MET_min"), abs_tol=0.02,
-                         note="thesis 1.70 = 1 + 1/1.44; follows β_max (regime-I limit 2, §5.2.1)"),
-    ]
-
-
-def _rows_inference(ds: xr.Dataset) -> list[headline.Row]:
-    grid = "tolerance: half the 0.2-decade grid step"
-    slope_note = (f"free least-squares slope {_v(ds, 'slope'):.3f} ± {_v(ds, 'slope_stderr'):.3f}; log10(ξE) along "
-                  f"the zero set varies by {_v(ds, 'log10_eta_spread'):.2f} (s.d.): η is not exactly constant on it")
-    return [
-        headline.compare("6.3", "log10 E [Pa] at ξ = 1e-2 s", 5.42, _v(ds, "log10_E_at_xi"), abs_tol=0.1, note=grid),
-        headline.compare("6.3", "B = E I [N m²] at ξ = 1e-2 s", 2.15e-13, _v(ds, "B_at_xi"), rel=0.26,
-                         note="±0.1 decade in E; thesis value from 10^5.42 (computed 2.17e-13)"),
-        headline.compare("6.3", "log10 ξ [s] at E = 1e5 Pa", -1.7, _v(ds, "log10_xi_at_E"), abs_tol=0.1,
-                         note=grid + "; E7: E = 1e5 (caption)"),
-        headline.compare("6.3", "slope of the zero-error manifold", -1.0, _v(ds, "slope"), abs_tol=0.1,
-                         note=slope_note),
-        headline.compare("6.3", "log10 η [Pa s] of the manifold", 3.35, _v(ds, "log10_eta"), abs_tol=0.1,
-                         note=f"slope fixed at −1; ± {_v(ds, 'log10_eta_stderr'):.3f} (spread "
-                              f"{_v(ds, 'log10_eta_spread'):.3f})"),
-        headline.compare("6.3", "B̃ = η I [N m² s]", 1.84e-15, _v(ds, "B_tilde"), rel=0.26,
-                         note="E8: §6.3/§7.1 say 2.00e-15"),
-        headline.compare("6.3", "log10 ξ [s] at E = 1.21e5 Pa (η fixed)", -1.73, _v(ds, "log10_xi_at_reference_E"),
-                         abs_tol=0.1, note="E7: thesis E = 10^5.08 ≈ 1.21e5"),
-        headline.in_band("6.3", "fraction of E steps moving µ_ip right", _v(ds, "monotone_in_E"), 0.95, 1.0,
-                         thesis="stiffer E moves µ_ip right"),
-        headline.in_band("6.3", "fraction of ξ steps moving µ_ip right", _v(ds, "monotone_in_xi"), 0.95, 1.0,
-                         thesis="larger ξ moves µ_ip right"),
-        headline.compare("6.3", "log10 µ_ip − log10 µ̄_ip of the panel-F body", 0.0,
-                         _v(ds, "example_log10_mu_ip") - _v(ds, "log10_mu_ip_bar"), abs_tol=0.1,
-                         note=f"E = {_v(ds, 'example_E'):.3g} Pa, ξ = {_v(ds, 'example_xi'):.3g} s (nearest grid body)"),
-    ]
-
-
-def _rows_gait(ds: xr.Dataset) -> list[headline.Row]:
-    what = f"{ds.attrs.get('waveform', 'preferred')} waveform"
-    return [
-        headline.in_band("6.4", "mean relative width of the λ_opt band", _v(ds, "lam_band_rel_width"), 0.0, 0.2,
-                         thesis="λ_opt band narrow", note=what),
-        headline.in_band("6.4", "A_opt / λ_opt relative band width", _v(ds, "A_band_rel_width")
-                         / _v(ds, "lam_band_rel_width"), 2.0, math.inf, thesis="A_opt band much wider than λ_opt",
-                         note=what),
-        headline.in_band("6.4", "RMS distance of the λ fit from the λ_opt band [L0]", _v(ds, "lam_fit_rms_to_band"),
-                         0.0, 0.1, thesis="λ_opt band follows the sigmoid fit", note=what),
-        headline.in_band("6.4", "λ_max − λ_fit at µ0 [L0]", _v(ds, "lam_max_minus_fit_mu0"), -1.0, -0.1,
-                         thesis="λ_max below the data at low µ", note=what),
-        headline.in_band("6.4", "λ_max(µ_max)/λ_max(µ0)", _v(ds, "lam_max_ratio"), 0.8, 1.0,
-                         thesis="λ_max falls only slightly", note=what),
-        headline.compare("6.4", "lowest U/Umax of the measured A", 0.3, _v(ds, "level_A_low"), abs_tol=0.05,
-                         note="data at U/Umax ∈ [0.3, 0.6]"),
-        headline.compare("6.4", "highest U/Umax of the measured A", 0.6, _v(ds, "level_A_high"), abs_tol=0.05,
-                         note="data at U/Umax ∈ [0.3, 0.6]"),
-        headline.compare("6.4", "lowest U/Umax of the measured ψ_max", 0.3, _v(ds, "level_psi_low"), abs_tol=0.05,
-                         note=f"data inside the band at U/Umax ∈ [0.3, 0.65]; "
-                              f"{ds.attrs.get('n_psi_data_outside_band', 0)} points outside the band"),
-        headline.compare("6.4", "highest U/Umax of the measured ψ_max", 0.65, _v(ds, "level_psi_high"), abs_tol=0.05),
-        headline.in_band("6.4", "min over µ of ψ_max of the fastest waveform [deg]", _v(ds, "fastest_psi_max_min"),
-                         90.0, 180.0, thesis="> 90° for all µ"),
-        headline.compare("6.4", "mean over µ of ψ̄ of the fastest waveform [deg]", 50.0, _v(ds, "fastest_psi_mean_mean"),
-                         abs_tol=5.0, thesis="≈ 50°"),
-        headline.compare("6.4", "lowest ψ̄_opt, U/Umax ∈ [0.3, 0.65] [deg]", 20.0, _v(ds, "opt_psi_mean_low"),
-                         abs_tol=5.0, thesis="20°–35°"),
-        headline.compare("6.4", "highest ψ̄_opt, U/Umax ∈ [0.3, 0.65] [deg]", 35.0, _v(ds, "opt_psi_mean_high"),
-                         abs_tol=5.0, thesis="20°–35°"),
-        headline.in_band("6.4", "COT gap (0.3→0.4) / gap (0.8→0.9)", _v(ds, "cot_gap_ratio"), 0.0, 0.5,
-                         thesis="efficiency gain negligible below U/Umax = 0.3", note="band: gaps at least halve"),
-    ]
-
-
-def _rows_geometric(ds: xr.Dataset) -> list[headline.Row]:
-    note = f"ψ̄ at t = {ds.attrs.get('time')}; integration constant {bool(ds.attrs.get('integration_constant'))} (E35)"
-    return [
-        headline.in_band("A.1", "max |ψ̄ − (2/π)c| at λ = 1, 1/2 [deg]", _v(ds, "psi_whole_wavelength_deviation"),
-                         0.0, 0.1, thesis="ψ̄ = (2/π)c for λ = 1/n", note=note),
-        headline.compare("A.1", "ψ̄ at λ = 1, c = 1.4 [deg]", 51.0, _v(ds, "psi_mean_lam1_c14"), abs_tol=0.5,
-                         note="(2/π)·1.4 rad = 51.07°"),
-        headline.in_band("A.1", "correlation of u2,max with cλ", _v(ds, "u2_corr_c_lam"), 0.95, 1.0,
-                         thesis="u2,max ∝ cλ"),
-        headline.in_band("A.1", "u2,max/max at the top-right corner", _v(ds, "u2_corner"), 0.999, 1.0,
-                         thesis="maximum at the top-right corner"),
-        headline.in_band("A.1", "u2,max/(2cλ) at c = 0.01", _v(ds, "u2_small_c_ratio"), 0.99, 1.01,
-                         thesis="u2,max ∝ cλ (small-c limit 2cλ, derived here)"),
-        headline.in_band("A.1", "relative ripple of ψ̄ along λ", _v(ds, "psi_ripple_max"), 0.0, 0.2,
-                         thesis="horizontal bands, modulated by λ", note=note),
-    ]
-
-
-def _rows_shape_water(ds: xr.Dataset) -> list[headline.Row]:
-    note = f"a = {_v(ds, 'a'):.3f}, b = {_v(ds, 'b'):.4f}; ±0.05 = half the shape-grid step"
-    text = "§6.2 text: λ_max ≈ 1.14, A_max ≈ 7.78"
-    return [
-        headline.compare("A.2", "λ0,max", 1.13, _v(ds, "fastest_lam0"), abs_tol=0.05, note=f"{note}; {text}"),
-        headline.compare("A.2", "A0,max", 7.84, _v(ds, "fastest_A0"), rel=0.05, note=text),
-        headline.compare("A.2", "c0,max", 1.41, _v(ds, "fastest_c0"), abs_tol=0.05),
-        headline.compare("A.2", "λ0,min (β = 0.5)", 1.61, _v(ds, "min_lam0"), abs_tol=0.05,
-                         note="BMR = 0.5 W_c, W_c at (λ_c, A_c) (E33)"),
-        headline.compare("A.2", "A0,min (β = 0.5)", 3.8, _v(ds, "min_A0"), rel=0.05),
-        headline.compare("A.2", "c0,min (β = 0.5)", 0.97, _v(ds, "min_c0"), abs_tol=0.05),
-    ]
-
-
-def _rows_drag(ds: xr.Dataset) -> list[headline.Row]:
-    clipped = " (confidence range reaches the simulated Kc range)" if ds.attrs.get("range_clipped") else ""
-    level = float(ds.attrs.get("level", 0.95))
-    return [
-        headline.in_band("A.3", "least-squares Kc", _v(ds, "Kc_best"), 3.25, 4.0, thesis="Kc ∈ [3.25, 4.0]",
-                         note=f"RMS residual {_v(ds, 'rms'):.3f} mm/s, {ds.attrs.get('n_data')} points"),
-        headline.compare("A.3", f"lower end of the {level:.0%} Kc range", 3.25, _v(ds, "Kc_low"), abs_tol=0.25,
-                         note="thesis range read off the plot; ours a profile F-test" + clipped),
-        headline.compare("A.3", f"upper end of the {level:.0%} Kc range", 4.0, _v(ds, "Kc_high"), abs_tol=0.25,
-                         note="thesis range read off the plot; ours a profile F-test" + clipped),
-        headline.compare("A.3", "RFT Kc of the unconfined body", 1.51, _v(ds, "Kc_rft"), abs_tol=0.01,
-                         note="E1: Tab 6.2 1.51; App. A.4.2 text 1.40"),
-    ]

@@ -33,7 +33,7 @@ from . import costs
 __all__ = [
     "SPEED_LEVELS", "REFINE", "OK_STATUSES", "ShapeSurface", "mask_failed", "shape_optima", "shape_maps",
     "normalised_cot", "normalised_met", "frequency_optima", "amplitude_from_shape_factor",
-    "shape_factor_from_amplitude",
+    "shape_factor_from_amplitude", "grid_edge",
 ]
 
 #: speed levels U/Umax of the optimal waveforms (§5.2.2; the author's contour levels)
@@ -320,7 +320,9 @@ def shape_optima(ds: xr.Dataset, x: str = "lam0", y: str = "c0", *, speed: str =
     Returns, per slice: ``fastest_<x|y|A0|c0|U|W|COT|carry>``; over dim ``level``:
     ``opt_<…>``, ``opt_COT_rel`` = COT_opt/COT_max, ``opt_COT_bmr_rel`` (with the BMR) and
     ``opt_reason``; ``min_<…>``, ``min_U_rel`` = U_min/U_max, ``min_COT_rel``; ``bmr``;
-    ``power_limited`` (fastest on the cap) and ``n_missing`` (NaN grid cells bridged).
+    ``power_limited`` (fastest on the cap), ``fastest_on_grid_edge``/``fastest_grid_edge`` and
+    ``min_on_grid_edge`` (optimum on an edge of the shape grid, :func:`grid_edge`) and ``n_missing``
+    (NaN grid cells bridged).
     """
     names = [speed, work, *carry]
     missing = [n for n in names if n not in ds]
@@ -382,6 +384,10 @@ def _slice_optima(surface: ShapeSurface, sub: xr.Dataset, x: str, y: str, speed:
         (y == "A0" and top["y"] >= cap * (1 - ON_BOUND_TOL)) or
         (y == "c0" and amplitude_from_shape_factor(top["y"], top["x"]) >= cap * (1 - ON_BOUND_TOL)))
     put("power_limited", (), bool(limited), "1", "fastest waveform sits on the power limit A0 = cap")
+    edge = grid_edge(top["x"], top["y"], sub[x].values, sub[y].values, x, y)
+    put("fastest_on_grid_edge", (), np.int8(bool(edge)), "1",
+        "1 if the fastest waveform sits on an edge of the shape grid (the optimum may lie beyond it)")
+    put("fastest_grid_edge", (), np.array(edge, dtype=object), "", "which edge the fastest waveform sits on")
 
     on_level = [surface.optimal_on_level(lv, U_max, speed, work) for lv in levels]
     waveform("opt", ("level",), [o["x"] for o in on_level], [o["y"] for o in on_level],
@@ -398,11 +404,33 @@ def _slice_optima(surface: ShapeSurface, sub: xr.Dataset, x: str, y: str, speed:
                                                                                "reason": top["reason"]}
     waveform("min", (), low["x"], low["y"], "most cost-effective waveform with BMR (D18)")
     U_min, W_min = float(data[f"min_{speed}"].values), float(data[f"min_{work}"].values)
+    low_edge = grid_edge(low["x"], low["y"], sub[x].values, sub[y].values, x, y)
+    put("min_on_grid_edge", (), np.int8(bool(low_edge)), "1",
+        "1 if the most cost-effective waveform sits on an edge of the shape grid")
     put("min_U_rel", (), U_min / U_max, "1", "U_min/U_max")
     put("min_COT_rel", (), ((W_min + bmr_value) / U_min) / COT_max_bmr, "1", "COT_min/COT_max with the BMR")
     put("bmr", (), bmr_value, "1", "basal metabolic rate BMR* per period used for D18")
     put("n_missing", (), int(surface.n_missing.get(speed, 0)), "1", "failed grid points bridged in the spline")
     return xr.Dataset(data)
+
+
+def grid_edge(x0: float, y0: float, xs: np.ndarray, ys: np.ndarray, x: str, y: str) -> str:
+    """"c0 = 1.6 (max)"-style names of the shape-grid edges the point (x0, y0) sits on ("" if interior or NaN).
+
+    On an edge within ON_BOUND_TOL of the axis span: the optimisers are bounded by the grid, so an optimum
+    beyond the grid is returned exactly on its edge.
+    """
+    if not (np.isfinite(x0) and np.isfinite(y0)):
+        return ""
+    hits = []
+    for name, value, axis in ((x, x0, np.asarray(xs, float)), (y, y0, np.asarray(ys, float))):
+        lo, hi = float(np.nanmin(axis)), float(np.nanmax(axis))
+        tol = ON_BOUND_TOL * max(hi - lo, 1e-12)
+        if value <= lo + tol:
+            hits.append(f"{name} = {lo:g} (min)")
+        if value >= hi - tol:
+            hits.append(f"{name} = {hi:g} (max)")
+    return ", ".join(hits)
 
 
 def shape_maps(ds: xr.Dataset, x: str = "lam0", y: str = "c0", *, speed: str = "U", work: str = "W",
@@ -468,14 +496,22 @@ def _interior_extremum(log_f: np.ndarray, values: np.ndarray, kind: str) -> tupl
         return math.nan, "fewer than two finite points on the frequency line"
     lf, v = log_f[ok], values[ok]
     k = int(np.argmax(v) if kind == "max" else np.argmin(v))
-    if k in (0, len(v) - 1):
-        return float(10 ** lf[k]), f"{kind} at the {'lower' if k == 0 else 'upper'} end of the frequency line"
     spline = CubicSpline(lf, v) if len(v) >= 4 else None
-    if spline is None:  # three points: the vertex of the parabola through them
+    sign = -1.0 if kind == "max" else 1.0
+    if k in (0, len(v) - 1):
+        # a sampled extremum on a line end may still be an interior one between the end and its neighbour:
+        # the spline's slope at the end points back into the line there (Fig 6.2's f_max)
+        inner = k + 1 if k == 0 else k - 1
+        slope = float(spline(lf[k], 1)) if spline is not None else 0.0
+        if spline is None or sign * slope * (lf[k] - lf[inner]) <= 0:
+            return float(10 ** lf[k]), f"{kind} at the {'lower' if k == 0 else 'upper'} end of the frequency line"
+        bounds = (min(lf[k], lf[inner]), max(lf[k], lf[inner]))
+    elif spline is None:  # three points: the vertex of the parabola through them
         a, b, _ = np.polyfit(lf[k - 1:k + 2], v[k - 1:k + 2], 2)
         return float(10 ** np.clip(-b / (2 * a), lf[k - 1], lf[k + 1])), ""
-    sign = -1.0 if kind == "max" else 1.0
-    res = minimize_scalar(lambda t: sign * float(spline(t)), bounds=(lf[k - 1], lf[k + 1]), method="bounded",
+    else:
+        bounds = (lf[k - 1], lf[k + 1])
+    res = minimize_scalar(lambda t: sign * float(spline(t)), bounds=bounds, method="bounded",
                           options={"xatol": 1e-8})
     return float(10 ** res.x), ""
 
@@ -537,6 +573,8 @@ def frequency_optima(U: xr.DataArray, W: xr.DataArray, f_rel: xr.DataArray, beta
             "f_max": ((), f_max, {"units": "1", "long_name": "f_max/f_c (maximum physical speed, D19)"}),
             "U_max_rel": ((), speed_at_max, {"units": "1", "long_name": "U_max/U_c"}),
             "f_max_reason": ((), np.array(reason_max, dtype=object), {"units": "", "long_name": "note on f_max"}),
+            "f_max_on_line_end": ((), np.int8(bool(reason_max)), {"units": "1", "long_name":
+                                  "1 if f_max sits on an end of the frequency line (the maximum may lie beyond)"}),
             "f_min": ("beta", f_min, {"units": "1", "long_name": "f_min/f_c (minimum COT with BMR, D19)"}),
             "f_min_rel": ("beta", f_min / f_max, {"units": "1", "long_name": "f_min/f_max"}),
             "U_at_f_min": ("beta", np.array(speed_at_min) / speed_at_max,

@@ -647,8 +647,8 @@ def wavelength(ds, *, s_cut: float = S_CUT_CODE, window: tuple[float, float] = B
     by least squares (t_p = τ(s_p) + o_isoline); (iv) cubic smoothing spline τ(s) through the
     node means (RMS scatter ``spline_rms`` periods); (v) λ = v / f with v = 1/τ' and f = 1.
     The anterior mean/std run over s ∈ [window[0], s_cut] (default 0.5, thesis code; 0.7 = text; docs/CHOICES.md E15).
-    NaN with reason when dt/ds changes sign inside ``window`` (the posterior reversal at a > 10³) or
-    fewer than 2 isolines survive.
+    NaN with reason when dt/ds changes sign inside the averaged window [window[0], s_cut] (a reversal
+    behind s_cut leaves λ̄ defined, §4.2) or fewer than 2 isolines survive.
     """
     try:
         run = _as_run(ds)
@@ -733,8 +733,9 @@ def wavelength(ds, *, s_cut: float = S_CUT_CODE, window: tuple[float, float] = B
     with np.errstate(divide="ignore"):
         lam = PERIOD / slope  # v = λ f with f = 1: λ = 1 / (dt/ds)
     prof = _profile(lam, run.s, "lam", "1", "wavelength λ / L0 = 1 / (dt/ds) of the zero-curvature isolines")
-    # reversal test on a fine grid inside the body window
-    lo, hi = max(window[0], s_nodes[0]), min(window[1], s_nodes[-1])
+    # reversal test on a fine grid inside the anterior window [window[0], s_cut] that λ̄ averages: §4.2
+    # introduces the cutoff so that λ̄ exists despite a posterior reversal (docs/CHOICES.md, E15)
+    lo, hi = max(window[0], s_nodes[0]), min(s_cut, window[1], s_nodes[-1])
     if hi > lo:
         fine = np.linspace(lo, hi, 201)
         d = splev(fine, tck, der=1)
@@ -743,7 +744,7 @@ def wavelength(ds, *, s_cut: float = S_CUT_CODE, window: tuple[float, float] = B
         if typical == 0 or reversed_.any():
             where = fine[np.argmax(reversed_)] if reversed_.any() else float("nan")
             return fail(f"wave speed reverses sign at s ≈ {where:.2f} (dt/ds changes sign within "
-                        f"s ∈ [{window[0]:g}, {window[1]:g}]); no wavelength", zeros=zeros, spline=spline,
+                        f"s ∈ [{window[0]:g}, {min(s_cut, window[1]):g}]); no wavelength", zeros=zeros, spline=spline,
                         prof=prof, n_iso=n_iso)
     anterior = (window[0], s_cut)
     sel = _window_mask(run.s, anterior)

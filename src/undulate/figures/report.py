@@ -3,8 +3,9 @@
 :func:`build_report` takes the registered figures (``undulate.pipeline.catalogue.FIGURES``), the
 results directory and the page's path, and writes ``results/report/index.html``:
 
-* the headline table (``results/tables/headline.csv``) with its pass/fail counts, failing rows
-  highlighted (and marked FAIL in words, so the highlight survives grey-scale printing);
+* the headline table (``results/tables/headline.csv``) with its row count per verdict
+  (undulate.analysis.headline.VERDICTS), each row shaded and bordered by its verdict and the verdict
+  written in words (a grey-scale print keeps the words and the border styles);
 * every thesis figure in thesis order (chapter, then number; appendices last), then the extensions
   (``in_thesis=False``) in a separate, clearly marked section;
 * for each figure its thesis number, title and caption beside the reproduced image (PNG; GIF for
@@ -38,6 +39,7 @@ from .. import __version__
 # Importing the registry here (not only receiving it) also puts the chapters' titles and captions
 # into the report rule's code fingerprint, so editing a caption rebuilds the page.
 from ..pipeline.catalogue import Figure
+from ..analysis.headline import COLUMNS, VERDICTS
 from ..pipeline.io import atomic_path, logged, read_json, write_text
 
 __all__ = ["ReportError", "build_report", "thesis_order", "figure_files", "read_headline", "ASSETS_DIR"]
@@ -54,7 +56,7 @@ CONSISTENCY_FIELDS = ("config_hash", "git_commit", "numerics_version")
 #: (sidecar key, label) of the point counts shown for every figure
 POINT_COUNTS = (("n_failed", "points shown as missing"), ("n_failed_points", "failed points in the inputs"),
                 ("n_missing_points", "missing points in the inputs"))
-HEADLINE_COLUMNS = ("figure", "quantity", "thesis", "reproduced", "tolerance", "passed", "note")
+HEADLINE_COLUMNS = COLUMNS
 _TRUE, _FALSE = {"true", "1", "yes"}, {"false", "0", "no"}
 _NUMBER_TOKEN = re.compile(r"\d+|[^\W\d_]+")
 _PANEL_LETTER = re.compile(r"(?<=\d)[A-Z]$")
@@ -68,8 +70,12 @@ nav ol { columns: 3; column-gap: 3rem; font-size: .9rem; } nav li { break-inside
 table { border-collapse: collapse; width: 100%; font-size: .9rem; }
 th, td { border: 1px solid #bbb; padding: .25rem .5rem; text-align: left; vertical-align: top; }
 th { background: #e8e8e8; }
-tr.fail td { background: #fbd5d5; } tr.fail td.verdict { font-weight: bold; color: #8b0000; }
-.counts .fail, .warn { color: #8b0000; font-weight: bold; }
+tr.v-thesis-inconsistent td { background: #dde8f5; } tr.v-thesis-inconsistent td:first-child { border-left: 5px dotted #1f4e79; }
+tr.v-not-comparable td { background: #ececec; } tr.v-not-comparable td:first-child { border-left: 5px double #555; }
+tr.v-grid-limited td { background: #fff1c6; } tr.v-grid-limited td:first-child { border-left: 5px dashed #7a5a00; }
+tr.v-missed td { background: #f6c9c9; } tr.v-missed td:first-child { border-left: 5px solid #8b0000; }
+tr.v-missed td.verdict { font-weight: bold; color: #8b0000; } td.verdict { white-space: nowrap; }
+.counts .v-missed, .warn { color: #8b0000; font-weight: bold; }
 section.figure { border-top: 1px solid #ccc; padding: 1rem 0; display: grid;
                  grid-template-columns: minmax(0, 3fr) minmax(16rem, 2fr); gap: 1.5rem; }
 section.figure img { max-width: 100%; max-height: 44rem; width: auto; height: auto; border: 1px solid #ddd;
@@ -201,6 +207,8 @@ def read_headline(path: str | os.PathLike) -> list[dict[str, Any]]:
         for line, record in enumerate(reader, start=2):
             row: dict[str, Any] = {c: record[c] or "" for c in HEADLINE_COLUMNS}
             row["passed"] = _parse_passed(record["passed"], line, path)
+            if row["verdict"] not in VERDICTS:
+                raise ReportError(f"{path}, line {line}: verdict {row['verdict']!r} is not one of {VERDICTS}")
             rows.append(row)
     return rows
 
@@ -234,26 +242,28 @@ def _anchors(figures: Sequence[Figure]) -> dict[str, str]:
 
 
 def _headline_html(rows: Sequence[Mapping[str, Any]], csv_href: str, anchors: Mapping[str, str]) -> str:
-    n_pass = sum(r["passed"] for r in rows)
-    n_fail = len(rows) - n_pass
+    counts = {v: sum(r["verdict"] == v for r in rows) for v in VERDICTS}
+    shown = ", ".join(f'<span class="v-{v}">{counts[v]} {_e(v)}</span>' for v in VERDICTS)
     out = ['<section id="headline">', "<h2>Headline numbers</h2>",
-           f'<p class="counts"><span class="pass">{n_pass} pass</span>, '
-           f'<span class="{"fail" if n_fail else "pass"}">{n_fail} fail</span> of {len(rows)} rows '
-           f'(<a href="{_e(csv_href)}">headline.csv</a>).</p>']
+           f'<p class="counts">{len(rows)} rows: {shown} '
+           f'(<a href="{_e(csv_href)}">headline.csv</a>).</p>',
+           "<p>Verdicts: <em>reproduced</em> within tolerance; <em>thesis-inconsistent</em>: the printed number "
+           "contradicts the thesis's own numbers (the note derives it); <em>not-comparable</em>: specific to the "
+           "thesis's solver or machine, the note names what is compared instead; <em>grid-limited</em>: the "
+           "answer lies beyond a grid edge; <em>missed</em>: not reproduced, the note says what was ruled out.</p>"]
     if not rows:
         out.append("<p>No chapter has registered headline rows yet.</p>")
     out.append('<table class="headline"><thead><tr>'
                + "".join(f"<th>{_e(c)}</th>" for c in ("figure", "quantity", "thesis", "reproduced", "tolerance",
-                                                        "result", "note"))
+                                                        "verdict", "note"))
                + "</tr></thead><tbody>")
     for row in rows:
         anchor = anchors.get(row["figure"]) or anchors.get(_without_panel(row["figure"]))
         figure_cell = f'<a href="#{_e(anchor)}">{_e(row["figure"])}</a>' if anchor else _e(row["figure"])
-        verdict = "pass" if row["passed"] else "FAIL"
         before = [figure_cell, _e(row["quantity"]), _e(row["thesis"]), _e(_format_number(row["reproduced"])),
                   _e(row["tolerance"])]
-        out.append(f'<tr class="{verdict.lower()}">' + "".join(f"<td>{cell}</td>" for cell in before)
-                   + f'<td class="verdict">{verdict}</td><td>{_e(row["note"])}</td></tr>')
+        out.append(f'<tr class="v-{_e(row["verdict"])}">' + "".join(f"<td>{cell}</td>" for cell in before)
+                   + f'<td class="verdict">{_e(row["verdict"])}</td><td>{_e(row["note"])}</td></tr>')
     out.append("</tbody></table></section>")
     return "\n".join(out)
 

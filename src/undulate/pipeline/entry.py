@@ -82,8 +82,9 @@ def dependent_sweep(config: Mapping[str, Any], sweep_id: str, source: str, outpu
 
 
 def headline(tables: Sequence[str], csv_path: str, md_path: str, log: str) -> None:
+    from ..analysis.headline import counts_line, verdict_counts
     from .products import write_headline
 
     with logged(log):
         table = write_headline(list(tables), csv_path, md_path)
-        print(f"headline table: {int(table['passed'].values.sum())} of {table.sizes['row']} rows pass")
+        print(f"headline table, {table.sizes['row']} rows: {counts_line(verdict_counts(table['verdict'].values))}")

@@ -141,8 +141,8 @@ def write_headline(tables: Sequence[str | Path], csv_path: str | Path, md_path: 
             parts.append(ds.load())
     table = concat_tables(parts)
     frame = table.to_dataframe()
-    columns = [c for c in ("figure", "quantity", "thesis", "thesis_value", "reproduced", "tolerance", "passed", "note")
-               if c in frame.columns]
+    columns = [c for c in ("figure", "quantity", "thesis", "thesis_value", "reproduced", "tolerance", "passed", "verdict",
+                                "note") if c in frame.columns]
     assert set(COLUMNS) <= set(columns)
     write_text(csv_path, frame[columns].to_csv(index=False))
     write_text(md_path, render_markdown(table))

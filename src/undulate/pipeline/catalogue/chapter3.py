@@ -16,6 +16,8 @@ ANALYSES = [
              f"{_COMPUTE}:showcase_energy", {"showcase": sweep("showcase")}, chapter=3),
     Analysis("convergence", "Convergence errors, slopes, saturation levels and runtimes (Figs 3.8-3.10)",
              f"{_COMPUTE}:convergence", {"convergence": sweep("convergence")}, chapter=3),
+    Analysis("headline_ch3", "Headline numbers of Chapter 3", "undulate.analysis.expectations.chapter3:headline",
+             {"showcase_energy": analysis("showcase_energy"), "convergence": analysis("convergence")}, chapter=3),
 ]
 DEPENDENT_SWEEPS: list = []
 FIGURES = [

@@ -33,10 +33,10 @@ ANALYSES = [
              f"{_COMPUTE}:example_profiles", {"examples": sweep("S2_examples")}, chapter=4),
     Analysis("regime_snapshots", "Centrelines at the regime points (Fig 4.7)", f"{_COMPUTE}:regime_snapshots",
              {"points": sweep("S2_regime_points")}, chapter=4),
-    Analysis("headline_ch4", "Headline numbers of Chapters 3 and 4", f"{_COMPUTE}:headline_ch4",
+    Analysis("headline_ch4", "Headline numbers of Chapter 4", "undulate.analysis.expectations.chapter4:headline",
              {**REGIMES, "energetics": analysis("energetics"), "bmr_scan": analysis("bmr_scan"),
-              "example_profiles": analysis("example_profiles"), "regime_snapshots": analysis("regime_snapshots"),
-              "showcase_energy": analysis("showcase_energy"), "convergence": analysis("convergence")}, chapter=4),
+              "example_profiles": analysis("example_profiles"), "regime_snapshots": analysis("regime_snapshots")},
+             chapter=4),
 ]
 
 DEPENDENT_SWEEPS = [

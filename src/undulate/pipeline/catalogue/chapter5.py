@@ -37,7 +37,7 @@ ANALYSES = [
     Analysis("pareto", "Speed-COT Pareto fronts of frequency, waveform and joint modulation (beyond the thesis)",
              "undulate.analysis.pareto:pareto", {"S4": sweep("S4"), "S5": sweep("S5"), **FREQUENCY}, chapter=5,
              resources={"runtime": 10}),
-    Analysis("headline_ch5", "Headline numbers of Chapter 5", f"{_COMPUTE}:headline_ch5",
+    Analysis("headline_ch5", "Headline numbers of Chapter 5", "undulate.analysis.expectations.chapter5:headline",
              {**FREQUENCY, **WAVEFORM, **FREQUENCY_SHAPE, **ADAPTATION, **VISCOSITY}, chapter=5),
 ]
 

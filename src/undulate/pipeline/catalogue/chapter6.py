@@ -31,10 +31,12 @@ ANALYSES = [
     Analysis("drag_ratio_fit", "Least-squares drag ratio Kc against measured swimming speeds",
              f"{_COMPUTE}:drag_fit", {"S10": sweep("S10"), "sznitman": data("sznitman_2010.csv"),
                                       "gagnon": data("gagnon.csv")}, chapter=6),
-    Analysis("headline_ch6", "Headline numbers of Chapter 6 and Appendix A", f"{_COMPUTE}:headline_ch6",
+    Analysis("headline_ch6", "Headline numbers of Chapter 6", "undulate.analysis.expectations.chapter6:headline",
              {**FITS, "water": analysis("c_elegans_water"), "inference": analysis("material_inference"),
-              "gait": analysis("gait_transition"), "geometric": analysis("geometric_model"),
-              "shape_water": analysis("c_elegans_shape_water"), "drag_fit": analysis("drag_ratio_fit")}, chapter=6),
+              "gait": analysis("gait_transition")}, chapter=6),
+    Analysis("headline_appendix", "Headline numbers of Appendix A", "undulate.analysis.expectations.appendix:headline",
+             {"geometric": analysis("geometric_model"), "shape_water": analysis("c_elegans_shape_water"),
+              "drag_fit": analysis("drag_ratio_fit")}, chapter=6),
 ]
 
 DEPENDENT_SWEEPS: list = []
