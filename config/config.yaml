@@ -171,14 +171,16 @@ sweeps:
 
   # S5 (Figs 5.5-5.8): the generic swimmer across µ/µ0 = logspace(0, 4, 20) with the adapted
   # frequency of the thesis code's c-λ sweep, (a0, b0) = (0.1, 0.02), θ = 2.5, α = 3 (E26),
-  # x λ0 (16) x c0 [0.5:0.1:1.6] (12) = 3840 runs.  The 4 reruns of Fig 5.6 at the off-grid
-  # optima are the dependent sweep S5_optima (src/undulate/pipeline/catalogue/chapter5.py).
+  # x λ0 (16) x c0 [0.4:0.1:2.4] (21) = 6720 runs.  c0 reaches beyond the code's 1.6: §5.3.2 reports an
+  # interior c0,max = 1.75 at 10^4 µ0 "within the specified range", and §3.5.2 sweeps c0 up to 2.0; at 10^4 µ0
+  # our fastest waveform sits at c0 ≈ 2.0, so 2.4 keeps it interior (docs/CHOICES.md E25).  The 4 reruns of
+  # Fig 5.6 at the off-grid optima are the dependent sweep S5_optima (src/undulate/pipeline/catalogue/chapter5.py).
   S5:
     long_name: shape grid across viscosity with adapted frequency (S5, Figs 5.5-5.8)
     axes:
       - {name: mu_rel, param: null, logspace: {start: 0, stop: 4, num: 20}, units: "1", long_name: "viscosity mu/mu0"}
       - {name: lam0, step: {start: 0.5, stop: 2.0, step: 0.1}}
-      - {name: c0, step: {start: 0.5, stop: 1.6, step: 0.1}}
+      - {name: c0, step: {start: 0.4, stop: 2.4, step: 0.1}}
     derived:
       - {rule: frequency_adaptation, args: {a0: 0.1, b0: 0.02, theta: 2.5, alpha: 3.0, f_min: 0.1}}
     fields: [kappa, r2, r3]  # no u: u_T,max is only drawn for S3 (Fig 5.2C); saves 0.5 GB

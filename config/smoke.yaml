@@ -112,7 +112,7 @@ sweeps:
     axes:
       - {name: mu_rel, param: null, logspace: {start: 0, stop: 4, num: 4}, units: "1", long_name: "viscosity mu/mu0"}
       - {name: lam0, values: [0.5, 1.0, 1.5, 2.0]}
-      - {name: c0, linspace: {start: 0.5, stop: 1.6, num: 4}}
+      - {name: c0, linspace: {start: 0.4, stop: 2.4, num: 5}}
   # ==== end Chapter 5 sweeps ====
 
   # ==== Chapter 6 sweeps (smoke) ====
@@ -192,6 +192,7 @@ analysis:
   headline_ch4: {grid_note: "smoke grid and numerics (N = 100, dt = 0.01, k = 2)"}
   # ==== end Chapter 4 analysis options ====
   # ==== Chapter 5 analysis options ====
+  headline_ch5: {grid_note: "smoke grids and numerics (N = 100, dt = 0.01, k = 2)"}
   pareto:                          # a few seconds: one target, the two ends of the S5 range, a short search
     targets: [0.7]
     viscosities: [1.0, 10000.0]

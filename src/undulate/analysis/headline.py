@@ -33,13 +33,13 @@ from __future__ import annotations
 
 import math
 from dataclasses import asdict, dataclass, replace
-from typing import Iterable, Sequence
+from typing import Any, Iterable, Mapping, Sequence
 
 import numpy as np
 import xarray as xr
 
 __all__ = ["Row", "Cause", "compare", "in_band", "reference", "rows_dataset", "concat_tables", "render_markdown",
-           "verdict_counts", "counts_line", "with_note", "COLUMNS", "VERDICTS", "REPRODUCED", "THESIS_INCONSISTENT",
+           "verdict_counts", "counts_line", "with_note", "grid_note", "COLUMNS", "VERDICTS", "REPRODUCED", "THESIS_INCONSISTENT",
            "NOT_COMPARABLE", "GRID_LIMITED", "MISSED", "inconsistent", "grid_limited"]
 
 REPRODUCED = "reproduced"
@@ -156,6 +156,16 @@ def reference(figure: str, quantity: str, thesis_value: float, reproduced: float
     reproduced = float(reproduced) if reproduced is not None else math.nan
     return Row(figure, quantity, thesis, float(thesis_value), reproduced, "—", False,
                _join(note, f"compared instead: {compared_instead}"), NOT_COMPARABLE)
+
+
+def grid_note(rows: Sequence[Row], options: Mapping[str, Any], what: str) -> list[Row]:
+    """The headline analyses' one option, ``grid_note``: appended to every row that is not reproduced (e.g.
+    that the smoke grid ran), so that a miss is never read without its context.  Other options are errors."""
+    unknown = set(options) - {"grid_note"}
+    if unknown:
+        raise ValueError(f"{what}: unknown option(s) {sorted(unknown)}; known: ['grid_note']")
+    note = str(options.get("grid_note", ""))
+    return [with_note(r, note, only_if_not_reproduced=True) for r in rows]
 
 
 def with_note(row: Row, text: str, *, only_if_not_reproduced: bool = False) -> Row:

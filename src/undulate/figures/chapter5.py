@@ -310,7 +310,8 @@ def fig5_2(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     info = {"lam0_max": _num(wm["fastest_lam0"]), "c0_max": _num(wm["fastest_c0"]),
             "psi_at_fastest_deg": _num(wm["fastest_psi_mean"] * 180 / np.pi),
             "lam0_min": _num(wm["min_lam0"]), "c0_min": _num(wm["min_c0"]), "U_min_over_U_max": _num(u_min),
-            "COT_opt_rel": {f"{lv:g}": _num(v) for lv, v in zip(levels, wm["opt_COT_rel"].values)}}
+            "COT_opt_rel": {f"{lv:g}": _num(v) for lv, v in zip(levels, wm["opt_COT_rel"].values)},
+            "fastest_grid_edge": str(wm["fastest_grid_edge"].values)}  # "" = interior (analysis.optima.grid_edge)
     return FigureResult(fig, info, n_failed=n_failed)
 
 
@@ -328,7 +329,7 @@ def fig5_5(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         axes[column].set_title(rf"$\mu/\mu_0$ = {mu:g}", fontsize=8)
         info[f"mu_rel={mu:g}"] = {"lam0_max": _num(sub["fastest_lam0"]), "c0_max": _num(sub["fastest_c0"]),
                                   "c_max": _num(sub["fastest_c_mean"]), "lam0_min": _num(sub["min_lam0"]),
-                                  "c0_min": _num(sub["min_c0"])}
+                                  "c0_min": _num(sub["min_c0"]), "fastest_grid_edge": str(sub["fastest_grid_edge"].values)}
     return FigureResult(fig, info, n_failed=n_failed)
 
 
@@ -405,7 +406,8 @@ def fig5_3(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         _log_x(ax, F_LABEL)
     info = {"f_max": _num(capped["f_max"]), "power_limited_from": _num(edge), "x_c": _num(fw.attrs.get("x_c", 1.0)),
             "psi_fastest_deg_mean_unlimited": _num(np.nanmean(capped["fastest_psi_deg"].values[~limited]))
-            if (~limited).any() else None}
+            if (~limited).any() else None,
+            "free_fastest_grid_edge": [str(v) for v in fw["fastest_grid_edge"].sel(limit="free").values]}
     return FigureResult(fig, info, n_failed=_failed(fw))
 
 
@@ -434,7 +436,8 @@ def fig5_7(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     info = {"lam0_max": [_num(v) for v in vw["fastest_lam0"].values],
             "A_max_spread": _num((np.nanmax(vw["fastest_A_mean"]) - np.nanmin(vw["fastest_A_mean"]))
                                  / np.nanmean(vw["fastest_A_mean"])),
-            "U_max_rel_end": _num(vw["U_max_rel"].values[-1])}
+            "U_max_rel_end": _num(vw["U_max_rel"].values[-1]),
+            "fastest_grid_edge": [str(v) for v in vw["fastest_grid_edge"].values]}
     return FigureResult(fig, info, n_failed=_failed(vw))
 
 

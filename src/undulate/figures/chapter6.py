@@ -180,6 +180,7 @@ def fig6_2(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     info = {
         "a_c": _v(ds, "a_c"), "b_c": _v(ds, "b_c"), "f_c_Hz": f_c, "xi_s": _v(ds, "xi"),
         "f_max_Hz": f_max, "f_max_note": str(ds["f_max_reason"].values),
+        "f_max_on_line_end": int(ds["f_max_on_line_end"].values),
         "f_min_Hz": f_min, "beta": beta_panel, "beta_max": beta_max, "MET_min": _v(ds, "MET_min"),
         "U_rel_at_characteristic_point": _v(ds, "U_rel_c"), "observed_band_Hz": list(band),
         "n_failed_map": handle.n_failed,
@@ -351,6 +352,7 @@ def fig6_4(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
                                          "cot_gap_ratio")}
     info["waveform"] = ds.attrs.get("waveform", "")
     info["n_levels_missing"] = n_missing
+    info["fastest_grid_edge"] = [str(v) for v in ds["fastest_grid_edge"].values]  # "" = interior
     return FigureResult(fig, info, n_failed=int(ds.attrs.get("n_failed", 0)))
 
 
@@ -437,7 +439,8 @@ def figA_2(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     if n_failed:
         style.annotate_dropped(axes[0], n_failed, "failed point (bridged in the spline)", where="lower right")
     info = {key: _v(ds, key) for key in ("fastest_lam0", "fastest_c0", "fastest_A0", "min_lam0", "min_c0", "min_A0",
-                                         "lam_c", "A_c", "W_c", "beta", "a", "b")}
+                                         "lam_c", "A_c", "W_c", "beta", "a", "b", "fastest_on_grid_edge",
+                                         "min_on_grid_edge")}
     return FigureResult(fig, info, n_failed=n_failed)
 
 

@@ -36,10 +36,10 @@ from typing import Any, Iterable, Mapping, Sequence
 from urllib.parse import quote
 
 from .. import __version__
+from ..analysis.headline import COLUMNS, VERDICTS
 # Importing the registry here (not only receiving it) also puts the chapters' titles and captions
 # into the report rule's code fingerprint, so editing a caption rebuilds the page.
 from ..pipeline.catalogue import Figure
-from ..analysis.headline import COLUMNS, VERDICTS
 from ..pipeline.io import atomic_path, logged, read_json, write_text
 
 __all__ = ["ReportError", "build_report", "thesis_order", "figure_files", "read_headline", "ASSETS_DIR"]

@@ -23,7 +23,7 @@ import numpy as np
 import xarray as xr
 from scipy.optimize import brentq
 
-from ..headline import Row, compare, in_band, reference, rows_dataset, with_note
+from ..headline import Row, compare, grid_note, in_band, reference, rows_dataset
 
 __all__ = ["headline", "rows_showcase_energy", "rows_convergence", "richardson_order", "ORDER_BAND"]
 
@@ -225,6 +225,4 @@ def headline(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Datase
         rows += rows_showcase_energy(inputs["showcase_energy"])
     if inputs.get("convergence") is not None:
         rows += rows_convergence(inputs["convergence"])
-    grid_note = str(options.get("grid_note", ""))
-    rows = [with_note(r, grid_note, only_if_not_reproduced=True) for r in rows]
-    return rows_dataset(rows, chapter="3")
+    return rows_dataset(grid_note(rows, options, "headline_ch3"), chapter="3")

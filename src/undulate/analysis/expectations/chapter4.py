@@ -15,7 +15,7 @@ import numpy as np
 import xarray as xr
 
 from .. import costs, waves
-from ..headline import Row, compare, in_band, inconsistent, rows_dataset, with_note
+from ..headline import Row, compare, grid_note, in_band, inconsistent, rows_dataset
 
 __all__ = ["headline", "rows_regimes", "rows_example_profiles", "rows_regime_snapshots", "rows_energetics",
            "rows_regimes_energetics", "rows_bmr_scan", "crossing"]
@@ -263,6 +263,4 @@ def headline(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Datase
     if inputs.get("regime_snapshots") is not None:
         rows += rows_regime_snapshots(inputs["regime_snapshots"])
     rows += rows_energetics(en) + rows_regimes_energetics(reg, en) + rows_bmr_scan(inputs["bmr_scan"])
-    grid_note = str(options.get("grid_note", ""))
-    rows = [with_note(r, grid_note, only_if_not_reproduced=True) for r in rows]
-    return rows_dataset(rows, chapter="4")
+    return rows_dataset(grid_note(rows, options, "headline_ch4"), chapter="4")

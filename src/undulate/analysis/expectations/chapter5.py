@@ -17,7 +17,7 @@ import xarray as xr
 from scipy.interpolate import interp1d
 
 from ..chapter5 import OPTIMAL_F_LIMIT, RAD_TO_DEG, REGIME_UPPER
-from ..headline import Row, compare, grid_limited, in_band, inconsistent, rows_dataset
+from ..headline import compare, grid_limited, grid_note, in_band, inconsistent, rows_dataset
 
 __all__ = ["headline", "rows_frequency_modulation", "rows_waveform_modulation", "rows_frequency_waveform",
            "rows_frequency_adaptation", "rows_viscosity_waveform"]
@@ -31,7 +31,7 @@ def headline(inputs: Mapping[str, xr.Dataset], options: Mapping[str, Any]) -> xr
     """Analysis ``headline_ch5``: every Chapter 5 number and expectation (a missing product drops its rows)."""
     rows = [row for name, builder in _SECTIONS if inputs.get(name) is not None
             for row in globals()[builder](inputs[name])]
-    return rows_dataset(rows, chapter="5")
+    return rows_dataset(grid_note(rows, options, "headline_ch5"), chapter="5")
 
 def _f(value) -> float:
     try:
@@ -173,7 +173,7 @@ def rows_frequency_waveform(fw: xr.Dataset) -> list:
                         float(np.nanmean(psi[unlimited])) if unlimited.any() else math.nan, abs_tol=5.0,
                         thesis="≈50°", cause=edge))
     rows.append(in_band("5.3", "free fastest waveforms at f/f_c < 4 on a shape-grid edge", n_edge, 0, 0,
-                        thesis="the fastest waveform is the grid's interior optimum (Fig 5.3A/B)", note=grid,
+                        thesis="check: Fig 5.3A/B read the fastest waveform off the grid", note=grid,
                         ruled_out="the count is over the product's on_grid_edge flags (analysis.optima.grid_edge)"))
     A = free["fastest_A_mean"].values
     lam = free["fastest_lam_mean"].values

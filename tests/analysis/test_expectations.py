@@ -1,0 +1,99 @@
+"""Headline expectations (undulate.analysis.expectations): the derivations from the thesis's numbers,
+the Chapter 3 orders and the wiring of the declared causes, on inputs with known answers."""
+
+import math
+
+import numpy as np
+import pytest
+import xarray as xr
+from figures.synthetic_data import synthetic_convergence
+
+from undulate.analysis import chapter3
+from undulate.analysis.expectations import chapter3 as ex3
+from undulate.analysis.expectations import chapter6 as ex6
+from undulate.analysis.headline import GRID_LIMITED, MISSED, NOT_COMPARABLE, REPRODUCED, THESIS_INCONSISTENT
+
+
+@pytest.mark.parametrize("p", [1.0, 2.0, 2.5])
+def test_richardson_order_of_a_known_power_law_on_unequal_steps(p):
+    h = np.array([1 / 125, 1 / 250, 1 / 750])  # N = 125, 250, 750: the ratios are 2 and 3
+    q = 0.37 + 4.0 * h**p
+    assert ex3.richardson_order(h, q) == pytest.approx(p, abs=1e-8)
+    # errors against a reference that is itself off by C h_ref^p give the same order (the reference cancels)
+    assert ex3.richardson_order(h, np.abs(q - (0.37 + 4.0 * (1 / 1000) ** p))) == pytest.approx(p, abs=1e-8)
+
+
+def test_richardson_order_is_nan_without_monotone_convergence_and_checks_its_steps():
+    h = np.array([0.04, 0.02, 0.01])
+    assert math.isnan(ex3.richardson_order(h, [1.0, 0.5, 0.7]))  # the differences change sign
+    assert math.isnan(ex3.richardson_order(h, [1.0, 1.0, 0.5]))
+    with pytest.raises(ValueError, match="h1 > h2 > h3"):
+        ex3.richardson_order(h[::-1], [1.0, 0.5, 0.25])
+
+
+def test_chapter3_orders_reproduce_and_floors_are_not_comparable():
+    conv = chapter3.convergence({"convergence": synthetic_convergence()}, {})
+    table = ex3.headline({"convergence": conv}, {})
+    rows = {str(q): (str(v), float(r)) for q, v, r in zip(table["quantity"].values, table["verdict"].values,
+                                                          table["reproduced"].values)}
+    # the synthetic ε = C Δt^k + D/N² + floor: Richardson orders are exactly k in Δt and 2 in N
+    for k in (1, 2):
+        verdict, order = rows[f"temporal Richardson order, k = {k} (three coarsest Δt, N = N_max)"]
+        assert verdict == REPRODUCED and order == pytest.approx(k, abs=0.02)
+    verdict, order = rows["spatial Richardson order (three coarsest N, Δt = Δt_min; median over k ≥ 2)"]
+    assert verdict == REPRODUCED and order == pytest.approx(2.0, abs=0.02)
+    # the thesis's floors and spatial exponent are shown, not compared, with the same quantity in both columns
+    for q in ("R", "U", "W"):
+        verdict, level = rows[f"saturation level of ε_{q} (Picard)"]
+        assert verdict == NOT_COMPARABLE
+        assert level == pytest.approx(float(conv["saturation"].sel(iterate=1, quantity=q)))
+    assert rows["spatial convergence exponent (power-law fit against the N = 1000 reference)"][0] == NOT_COMPARABLE
+
+
+def test_the_thesis_derivations_of_beta_max_and_the_manifold_slope():
+    # E43: f_min = f_c √β through (β, f_min) = (0.5, 1.20 Hz) reaches f_c = 1.71 Hz at β ≈ 1.02, not 1.44
+    assert ex6.BETA_MAX_DERIVED == pytest.approx(1.015, abs=1e-3)
+    low, high = ex6.BETA_MAX_DERIVED_BAND
+    assert low < ex6.BETA_MAX_DERIVED < high and not low <= 1.44 <= high
+    assert 1.71 * math.sqrt(0.5 / 1.44) == pytest.approx(1.01, abs=0.005)  # what 1.44 would need at β = 0.5
+    # E44: the line through (5.42, −2) and (5, −1.7) has slope −0.71; the printed digits exclude −1
+    assert ex6.PAIRS_SLOPE == pytest.approx(-0.714, abs=1e-3)
+    low, high = ex6.PAIRS_SLOPE_BAND
+    assert low < ex6.PAIRS_SLOPE < high and not low <= -1.0 <= high
+
+
+def _water(**values):
+    base = {"xi": 0.01, "a_c": 0.0575, "b_c": 0.0171, "U_rel_c": 0.97, "distance_c_upper": 0.3, "f_max": 16.9,
+            "f_min": 1.205, "beta_max": 1.02, "MET_min": 1.98, "f_max_on_line_end": 0}
+    base.update(values)
+    ds = xr.Dataset({k: ((), float(v)) for k, v in base.items()})
+    ds["f_max_reason"] = ((), "")
+    return ds
+
+
+def test_water_rows_declare_their_erratum_and_compare_the_derived_values():
+    rows = {r.quantity: r for r in ex6.rows_c_elegans_water(_water())}
+    assert rows["β_max (f_min = f_c)"].verdict == THESIS_INCONSISTENT and "E43" in rows["β_max (f_min = f_c)"].note
+    assert rows["MET_min = 1 + 1/β_max"].verdict == THESIS_INCONSISTENT
+    assert rows["β_max against the thesis's own f_c = 1.71 Hz and f_min(0.5) = 1.20 Hz"].verdict == REPRODUCED
+    assert rows["MET_min against §5.2.1's MET(f_min) ≈ 2 in regime I"].verdict == REPRODUCED
+    f_max = rows["f_max [Hz]"]
+    assert f_max.verdict == MISSED and "0.0154" in f_max.note
+    # a model that did give 1.44 would reproduce the printed row and miss the derived one
+    rows = {r.quantity: r for r in ex6.rows_c_elegans_water(_water(beta_max=1.44, MET_min=1 + 1 / 1.44))}
+    assert rows["β_max (f_min = f_c)"].verdict == REPRODUCED
+    assert rows["β_max against the thesis's own f_c = 1.71 Hz and f_min(0.5) = 1.20 Hz"].verdict == MISSED
+
+
+def test_a_shape_optimum_on_the_grid_edge_makes_its_rows_grid_limited():
+    from undulate.analysis.expectations import appendix
+
+    ds = xr.Dataset({k: ((), v) for k, v in {
+        "a": 0.057, "b": 0.017, "fastest_lam0": 1.13, "fastest_A0": 7.8, "fastest_c0": 1.40, "min_lam0": 2.0,
+        "min_A0": 2.5, "min_c0": 0.8, "fastest_on_grid_edge": 0, "min_on_grid_edge": 1}.items()},
+        coords={"lam0": np.arange(0.5, 2.01, 0.1), "c0": np.arange(0.4, 2.01, 0.1)})
+    ds["fastest_grid_edge"] = ((), "")
+    rows = {r.quantity: r for r in appendix.rows_c_elegans_shape_water(ds)}
+    assert rows["λ0,max"].verdict == REPRODUCED
+    assert rows["λ0,min (β = 0.5)"].verdict == GRID_LIMITED and "S7" in rows["λ0,min (β = 0.5)"].note
+    assert rows["optima (fastest, most cost-effective) on a shape-grid edge"].verdict == MISSED
