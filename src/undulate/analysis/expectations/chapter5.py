@@ -251,6 +251,12 @@ def rows_frequency_adaptation(fa: xr.Dataset) -> list:
     return rows
 
 
+#: what the c0,max row at 10⁴ µ0 has ruled out (docs/CHOICES.md E25, E26)
+C0_MAX_RULED_OUT = (
+    "the grid edge (c0 ≤ 2.4, flag on_grid_edge); a direct 9 × 13 run at 10^4 µ0 (λ0 ∈ [0.7, 1.5], c0 ∈ "
+    "[1.2, 2.4], default numerics) puts the maximum at (1.10, 1.99); the caption's adaptation (a0, b0) = "
+    "(0.5, 0.02), θ = 2 (E26) moves it beyond c0 = 2.4, not to 1.75")
+
 #: §5.3.2's A_max change contradicts its c_max and λ_max (docs/CHOICES.md E47)
 A_MAX_CHANGE = inconsistent(
     "E47: §5.3.2 gives the emergent c_max ≈ 1.40 'in both limits' and c = Aλ/2π (§5.2.2), so A_max changes "
@@ -275,7 +281,7 @@ def rows_viscosity_waveform(vw: xr.Dataset) -> list:
         compare("5.5", "λ0,max at 1e4 µ0", 1.04, at("fastest_lam0", hi), abs_tol=0.1, thesis="1.04", cause=edge(hi)),
         compare("5.5", "c0,max at µ0", 1.40, at("fastest_c0", lo), abs_tol=0.1, thesis="1.40", cause=edge(lo)),
         compare("5.5", "c0,max at 1e4 µ0", 1.75, at("fastest_c0", hi), abs_tol=0.1, thesis="1.75",
-                note="§5.3.2: 'within the specified range'", cause=edge(hi)),
+                note="§5.3.2: 'within the specified range'", cause=edge(hi), ruled_out=C0_MAX_RULED_OUT),
         compare("5.5", "emergent c_max at µ0", 1.40, at("fastest_c_mean", lo), abs_tol=0.1, thesis="≈1.40",
                 cause=edge(lo)),
         compare("5.5", "emergent c_max at 1e4 µ0", 1.40, at("fastest_c_mean", hi), abs_tol=0.1, thesis="≈1.40",
