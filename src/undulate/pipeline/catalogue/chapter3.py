@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from . import Analysis, Figure, analysis, sweep
-from ..options import flag, integer, integers, mapping, real, reals
+from ..options import flag, integer, integers, mapping, real, reals, text
 
 _DRAW = "undulate.figures.chapter3"
 _COMPUTE = "undulate.analysis.chapter3"
@@ -55,6 +55,7 @@ FIGURES = [
 # Options each entry's function reads (config `analysis.<id>` / `figures.<id>`), checked at config
 # load (undulate.pipeline.options); the defaults stay in the functions.
 ANALYSIS_OPTIONS = {
+    "headline_ch3": {"grid_note": text()},
     "showcase_energy": {"period": real(0, open_low=True)},
     "convergence": {"bounds": mapping({q: real(0, open_low=True) for q in ("R", "U", "W")}),
                     "min_slope": real(0), "space_fit_min_k": integer(1, 5), "T_sim": real(0, open_low=True)},

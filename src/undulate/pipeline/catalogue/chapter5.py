@@ -10,7 +10,7 @@ reruns the fastest and the most cost-effective preferred waveform at Âµ0 and 10â
 from __future__ import annotations
 
 from . import Analysis, DependentSweep, Figure, analysis, kinematics, sweep
-from ..options import choice, flag, integer, mapping, one_of, real, reals, texts
+from ..options import choice, flag, integer, mapping, one_of, real, reals, text, texts
 
 _COMPUTE = "undulate.analysis.chapter5"
 _DRAW = "undulate.figures.chapter5"
@@ -109,6 +109,7 @@ _LEVELS = reals(low=0, high=1, open_low=True)
 _FRACTION = real(0)
 _REFINE = integer(1)
 ANALYSIS_OPTIONS = {
+    "headline_ch5": {"grid_note": text()},
     "frequency_modulation": {"characteristic": one_of(choice("boundary", "code"), real(0, open_low=True)),
                              "beta": real(0), "beta_scan": mapping({"start": real(), "stop": real(), "num": integer(1)}),
                              "cot_normalisation": choice("reference", "minimum"), "upper": real(0, 1),

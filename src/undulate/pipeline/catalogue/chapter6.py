@@ -9,7 +9,7 @@ kinematics; ``S10`` — Kc × µ along the fitted gait.  Data: the three digitis
 from __future__ import annotations
 
 from . import Analysis, Figure, analysis, data, kinematics, sweep
-from ..options import choice, flag, integer, mapping, real, reals
+from ..options import choice, flag, integer, mapping, real, reals, text
 
 _COMPUTE = "undulate.analysis.chapter6"
 _DRAW = "undulate.figures.chapter6"
@@ -98,6 +98,8 @@ _LEVELS = reals(low=0, high=1, open_low=True)
 _POSITIVE = real(0, open_low=True)
 _GRID = reals(3)  # [start, stop, num]
 ANALYSIS_OPTIONS = {
+    "headline_ch6": {"grid_note": text()},
+    "headline_appendix": {"grid_note": text()},
     "fang_yen_fits": {"seeds": mapping({q: reals(4, nullable=True) for q in ("wavelength", "frequency", "amplitude")},
                                        nullable=True), "log10_mu_range": reals(2),
                       "n_curve": integer(2)},
