@@ -24,7 +24,7 @@ def simulate_chunk(config: Mapping[str, Any], sweep: str, chunk: str, manifest: 
 
     with logged(log):
         run_chunk(SweepIndex(config)[sweep], chunk, _results(config), marker=manifest,
-                  retry_failed=bool(config.get("retry_failed", False)), batch_size=int(config.get("sim_batch", 64)),
+                  retry_failed=bool(config["retry_failed"]), batch_size=int(config["sim_batch"]),
                   simulator=config.get("simulator"))
 
 
@@ -78,15 +78,16 @@ def dependent_sweep(config: Mapping[str, Any], sweep_id: str, source: str, outpu
     dep = next(d for d in DEPENDENT_SWEEPS if d.id == sweep_id)
     with logged(log):
         run_dependent_sweep(dep, source, _results(config), output, config,
-                            batch_size=int(config.get("sim_batch", 64)), simulator=config.get("simulator"))
+                            batch_size=int(config["sim_batch"]), simulator=config.get("simulator"))
 
 
 def headline(tables: Sequence[str], csv_path: str, md_path: str, log: str) -> None:
+    from ..analysis.headline import counts_line, verdict_counts
     from .products import write_headline
 
     with logged(log):
         table = write_headline(list(tables), csv_path, md_path)
-        print(f"headline table: {int(table['passed'].values.sum())} of {table.sizes['row']} rows pass")
+        print(f"headline table, {table.sizes['row']} rows: {counts_line(verdict_counts(table['verdict'].values))}")
 
 
 def uncertainty_table(product: str, csv_path: str, md_path: str, log: str) -> None:
