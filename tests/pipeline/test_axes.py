@@ -68,7 +68,7 @@ def test_units_and_long_names_come_from_the_parameter_unless_given():
     ({"name": "a", "values": [1], "stride": 2}, "ax.stride", "unknown axis key"),
     ({"values": [1]}, "ax.name", "every axis needs a name"),
     ({"name": "N", "values": [64, 0]}, "ax[N].values", "positive integer"),
-    ({"name": "k", "values": [2.5]}, "ax[k].values", "positive integer"),
+    ({"name": "k", "values": [2.5]}, "ax[k].values[0]", "expected an integer"),
     ({"name": "x", "param": "aa", "values": [1]}, "ax[x].param", "unknown parameter 'aa'"),
 ])
 def test_bad_axes_name_the_key(spec, key, message):
