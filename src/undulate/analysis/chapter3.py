@@ -69,6 +69,7 @@ import xarray as xr
 from scipy.integrate import cumulative_trapezoid
 
 from ..model import kinematics
+from ..model.results import usable as status_usable
 from . import convergence as conv
 
 __all__ = [
@@ -119,7 +120,7 @@ def clean_showcase(ds: xr.Dataset) -> tuple[xr.Dataset, int, list[str]]:
     missing = [v for v in ("r2", "r3") if v not in ds.variables]
     if missing:
         raise ValueError(f"showcase dataset has no centreline fields {missing} (run status: {status})")
-    if status not in conv.OK_STATUSES:
+    if not status_usable(status):
         notes.append(f"run status: {status}")
     finite = np.isfinite(ds["r2"].values).all(axis=ds["r2"].get_axis_num("s")) & np.isfinite(
         ds["r3"].values).all(axis=ds["r3"].get_axis_num("s"))

@@ -30,6 +30,7 @@ import numpy as np
 import xarray as xr
 
 from ..model import kinematics
+from ..model.results import usable as status_usable
 from . import costs, waves
 from . import regimes as regime_lib
 from .headline import Row, compare, in_band, rows_dataset
@@ -173,7 +174,7 @@ def _point_value(ds: xr.Dataset, name: str, i: int) -> float:
 
 
 def _point_ok(ds: xr.Dataset, i: int) -> bool:
-    return "status" not in ds or int(ds["status"].values[i]) in regime_lib.OK_STATUS_CODES
+    return "status" not in ds or bool(status_usable(ds["status"]).values[i])
 
 
 def _single_run(ds: xr.Dataset, i: int) -> xr.Dataset:

@@ -28,6 +28,7 @@ import numpy as np
 import xarray as xr
 from scipy.interpolate import interp1d
 
+from ..model.results import usable as status_usable
 from . import costs, headline, optima, regimes
 
 __all__ = [
@@ -74,7 +75,7 @@ def shape_inputs(sweep: xr.Dataset, kin: xr.Dataset | None) -> xr.Dataset:
         missing = [v for v in SHAPE_KINEMATICS if v not in kin]
         if missing:
             raise KeyError(f"the kinematics aggregate lacks {missing}; it has {sorted(kin.data_vars)}")
-        good = ds["status"].isin(optima.OK_STATUSES)
+        good = status_usable(ds["status"])
         for name in SHAPE_KINEMATICS:
             ds[name] = kin[name].where(good).assign_attrs({"units": "1", "long_name": name, **kin[name].attrs})
     ds = ds.drop_vars("status").assign(failed=_failed_mask(sweep))
@@ -100,7 +101,7 @@ def _reduce_coords(ds: xr.Dataset, along: tuple[str, ...]) -> xr.Dataset:
 
 def _failed_mask(sweep: xr.Dataset) -> xr.DataArray:
     """True where a sweep point failed, diverged, is missing or absent (shown as missing on the maps)."""
-    return (~sweep["status"].isin(optima.OK_STATUSES)).assign_attrs(_meta("sweep point without a valid result"))
+    return (~status_usable(sweep["status"])).assign_attrs(_meta("sweep point without a valid result"))
 
 
 def _carry(ds: xr.Dataset) -> tuple[str, ...]:

@@ -30,6 +30,7 @@ import numpy as np
 import xarray as xr
 
 from ..model.parameters import PhysicalParameters
+from ..model.results import usable as status_usable
 from . import headline
 from .costs import dissipation_share
 from .drag_fit import fit_drag_ratio, model_at_viscosities, physical_speed_mm_s, speed_at_kc
@@ -105,7 +106,7 @@ def _grid(*sweeps: xr.Dataset) -> str:
 
 
 def _n_failed(ds: xr.Dataset) -> int:
-    return int((~ds["status"].isin([0, 1])).sum()) if "status" in ds else 0
+    return int((~status_usable(ds["status"])).sum()) if "status" in ds else 0
 
 
 # ============================================================================ Fig 6.1

@@ -23,9 +23,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..model.results import usable as status_usable
+
 __all__ = [
     "METRICS",
-    "OK_STATUSES",
     "relative_error",
     "failed_mask",
     "resolution_changed",
@@ -39,8 +40,6 @@ __all__ = [
 
 #: metric name → variables it is computed from
 METRICS = {"R": ("R_final2", "R_final3"), "U": ("U",), "W": ("W",)}
-#: statuses that mean "this point has a valid result"
-OK_STATUSES = ("ok", "retried")
 
 
 def relative_error(value: np.ndarray, reference: np.ndarray) -> np.ndarray:
@@ -53,23 +52,10 @@ def relative_error(value: np.ndarray, reference: np.ndarray) -> np.ndarray:
 
 
 def _status_ok(ds) -> np.ndarray:
-    """True where the ``status`` variable says the point succeeded (strings or int codes)."""
-    n = ds.sizes["point"]
+    """True where the ``status`` variable says the point succeeded (names or CF-flagged codes)."""
     if "status" not in ds.variables:
-        return np.ones(n, dtype=bool)
-    st = ds["status"]
-    vals = np.asarray(st.values)
-    if vals.dtype.kind in "USO":
-        return np.array([str(v.decode() if isinstance(v, bytes) else v).strip().lower() in OK_STATUSES
-                         for v in vals.ravel()])
-    # integer codes: honour CF flag_values/flag_meanings if present, otherwise 0 = ok
-    meanings = st.attrs.get("flag_meanings")
-    flag_values = st.attrs.get("flag_values")
-    if meanings is not None and flag_values is not None:
-        names = str(meanings).split()
-        ok_codes = [v for v, nm in zip(np.atleast_1d(flag_values), names) if nm.lower() in OK_STATUSES]
-        return np.isin(vals, ok_codes)
-    return vals == 0
+        return np.ones(ds.sizes["point"], dtype=bool)
+    return np.asarray(status_usable(ds["status"]).values).ravel()
 
 
 def resolution_changed(ds) -> np.ndarray:

@@ -28,10 +28,11 @@ import xarray as xr
 from scipy.interpolate import CubicSpline, RectBivariateSpline
 from scipy.optimize import minimize, minimize_scalar
 
+from ..model.results import usable as status_usable
 from . import costs
 
 __all__ = [
-    "SPEED_LEVELS", "REFINE", "OK_STATUSES", "ShapeSurface", "mask_failed", "shape_optima", "shape_maps",
+    "SPEED_LEVELS", "REFINE", "ShapeSurface", "mask_failed", "shape_optima", "shape_maps",
     "normalised_cot", "normalised_met", "frequency_optima", "amplitude_from_shape_factor",
     "shape_factor_from_amplitude",
 ]
@@ -40,8 +41,6 @@ __all__ = [
 SPEED_LEVELS = (0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9)
 #: points per axis of the refined spline grid (D16: the author refines to 100 × 100)
 REFINE = 100
-#: status codes of a usable sweep point (ok, retried)
-OK_STATUSES = (0, 1)
 #: relative tolerance for "the optimum sits on the power limit"
 ON_BOUND_TOL = 1e-6
 #: a point counts as on the speed level when |U/Umax − ℓ| is below this
@@ -62,7 +61,7 @@ def mask_failed(ds: xr.Dataset, variables: Sequence[str] | None = None) -> xr.Da
     """``ds`` with every data variable (or ``variables``) set to NaN where ``status`` is not ok/retried."""
     if "status" not in ds:
         return ds
-    good = ds["status"].isin(OK_STATUSES)
+    good = status_usable(ds["status"])
     names = [v for v in (variables or ds.data_vars) if v != "status" and np.issubdtype(ds[v].dtype, np.floating)]
     out = ds.copy()
     for name in names:

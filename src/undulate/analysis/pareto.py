@@ -41,6 +41,7 @@ from scipy.interpolate import CubicSpline
 from scipy.optimize import differential_evolution
 
 from ..model.parameters import Parameters, make_parameters
+from ..model.results import usable as status_usable
 from ..model.solver import simulate_batch
 from . import optima
 
@@ -139,7 +140,7 @@ class Simulator:
             self.n_simulations += len(todo)
             for k, r in zip(todo, results):
                 sc = r.scalars()
-                ok = sc["status"] in ("ok", "retried")
+                ok = status_usable(sc["status"])
                 self.cache[k] = (float(sc["U"]), float(sc["W"])) if ok else (math.nan, math.nan)
         return np.array([self.cache[k] for k in keys])
 

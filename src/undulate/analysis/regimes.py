@@ -39,8 +39,9 @@ from typing import Mapping, Sequence
 import numpy as np
 import xarray as xr
 
+from ..model.results import usable as status_usable
+
 __all__ = [
-    "OK_STATUS_CODES",
     "REGIMES",
     "SUBREGIMES",
     "COMBINED_REGIMES",
@@ -55,9 +56,6 @@ __all__ = [
     "pick_regime_points",
     "REGIME_POINT_CLASSES",
 ]
-
-#: status codes of a sweep aggregate that mean "this point has a valid result" (ok, retried)
-OK_STATUS_CODES = (0, 1)
 
 #: speed regimes: code → label (0 = no valid speed)
 REGIMES = {0: "undefined", 1: "I", 2: "II", 3: "III"}
@@ -76,7 +74,7 @@ def usable(ds: xr.Dataset, variable: str) -> xr.DataArray:
     values = ds[variable].astype(float)
     ok = np.isfinite(values)
     if "status" in ds:
-        ok = ok & ds["status"].isin(OK_STATUS_CODES)
+        ok = ok & status_usable(ds["status"])
     return values.where(ok)
 
 

@@ -45,6 +45,7 @@ from scipy.spatial import cKDTree
 from ..model import kinematics
 from ..model.actuation import preferred_curvature
 from ..model.parameters import parameters_from_dict
+from ..model.results import usable as status_usable
 
 __all__ = [
     "BODY_WINDOW",
@@ -122,8 +123,6 @@ WHOLE_BODY = (0.0, 1.0)
 S_TOL = 1e-6
 #: Attributes without which κ0 cannot be rebuilt (the mask and ramp settings default to the code's).
 GAIT_KEYS = ("A0", "lam0")
-#: Simulation statuses with valid fields (SimulationResult.status).
-VALID_STATUS = ("ok", "retried")
 
 #: The keys of point_kinematics (besides "notes") with their units and long names.
 KINEMATICS_META: dict[str, tuple[str, str]] = {
@@ -924,7 +923,7 @@ def point_kinematics(ds: xr.Dataset, **options) -> dict[str, Any]:
     out: dict[str, Any] = {key: math.nan for key in KINEMATICS_KEYS}
     notes: dict[str, str] = {}
     status = ds.attrs.get("status", "ok")  # synthetic datasets carry no status: nothing says they failed
-    if status not in VALID_STATUS:
+    if not status_usable(status):
         reason = f"simulation status {status!r}" + (f": {ds.attrs['message']}" if ds.attrs.get("message") else "")
         out["notes"] = {key: reason for key in KINEMATICS_KEYS}
         return out

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import enum
 from dataclasses import dataclass
 from typing import Any
 
@@ -13,7 +14,95 @@ from .actuation import preferred_curvature
 from .energetics import last_period_energies, relative_error
 from .parameters import NUMERICS_VERSION, Parameters
 
-__all__ = ["RunRecord", "SimulationResult", "SimulationFailure", "SCALAR_KEYS", "SCALAR_META", "last_period_speed"]
+__all__ = ["RunRecord", "SimulationResult", "SimulationFailure", "SCALAR_KEYS", "SCALAR_META", "VARIABLE_META", "COORD_META",
+           "last_period_speed",
+           "Status", "USABLE", "FAILED", "USABLE_CODES", "STATUS_FLAG_VALUES", "STATUS_FLAG_MEANINGS",
+           "status_attrs", "usable"]
+
+
+class Status(enum.IntEnum):
+    """The one status vocabulary of a point: its name (``Status.OK.label == "ok"``) and its code.
+
+    The codes are what sweep aggregates store (int8 variable ``status`` with CF ``flag_values`` and
+    ``flag_meanings`` from :func:`status_attrs`); names are what point records and single-run
+    datasets carry.  ``missing`` (no result yet) and ``absent`` (a cell no sub-grid holds) exist only
+    in aggregates.  The codes are pinned by a test: files already written depend on them.
+    """
+
+    OK = 0
+    RETRIED = 1  # ok after a retry with a smaller time step (``dt_used`` records it)
+    DIVERGED = 2
+    FAILED = 3
+    MISSING = 4
+    ABSENT = 5
+
+    @property
+    def label(self) -> str:
+        return self.name.lower()
+
+    @classmethod
+    def of(cls, value: Any) -> "Status":
+        """The status named or numbered by ``value`` (a name, a code or a Status); ValueError otherwise."""
+        if isinstance(value, cls):
+            return value
+        if isinstance(value, bytes):
+            value = value.decode()
+        if isinstance(value, str):
+            try:
+                return cls[value.strip().upper()]
+            except KeyError:
+                raise ValueError(f"unknown point status {value!r}; known: {[s.label for s in cls]}") from None
+        return cls(int(value))
+
+
+#: statuses whose point has a valid result
+USABLE = frozenset({Status.OK, Status.RETRIED})
+#: statuses of a point that was simulated and did not give a result
+FAILED = frozenset({Status.DIVERGED, Status.FAILED})
+USABLE_CODES = tuple(sorted(int(s) for s in USABLE))
+STATUS_FLAG_VALUES = tuple(int(s) for s in Status)
+STATUS_FLAG_MEANINGS = " ".join(s.label for s in Status)
+
+
+def status_attrs() -> dict[str, Any]:
+    """CF attributes of an aggregate's int8 ``status`` variable."""
+    return {"long_name": "simulation status of the sweep point",
+            "flag_values": np.array(STATUS_FLAG_VALUES, dtype=np.int8), "flag_meanings": STATUS_FLAG_MEANINGS}
+
+
+def _usable_values(values: Any, attrs: Any = None) -> np.ndarray:
+    values = np.asarray(values)
+    if values.dtype.kind in "USO":
+        names = {s.label for s in USABLE}
+        flat = [(v.decode() if isinstance(v, bytes) else str(v)).strip().lower() in names for v in values.ravel()]
+        return np.array(flat, dtype=bool).reshape(values.shape)
+    codes = list(USABLE_CODES)
+    meanings, flags = (attrs or {}).get("flag_meanings"), (attrs or {}).get("flag_values")
+    if meanings is not None and flags is not None:  # a file says what its codes mean: read by name
+        names = {s.label for s in USABLE}
+        codes = [int(v) for v, name in zip(np.atleast_1d(flags), str(meanings).split()) if name in names]
+    return np.isin(values, codes)
+
+
+def usable(obj: Any) -> Any:
+    """Whether a point (or each point) has a valid result, read by status name.
+
+    ``obj`` is a Dataset (its ``status`` variable, codes or names, as a bool DataArray; else its
+    ``status`` attribute as a bool; neither: True, since nothing says it failed), a DataArray of
+    statuses, an array of codes/names, or one name/code/Status.
+    """
+    if isinstance(obj, xr.Dataset):
+        if "status" in obj.variables:
+            return usable(obj["status"])
+        return usable(obj.attrs["status"]) if "status" in obj.attrs else True
+    if isinstance(obj, xr.DataArray):
+        return obj.copy(data=_usable_values(obj.values, obj.attrs)).astype(bool).rename("usable")
+    if isinstance(obj, (str, bytes, int, np.integer, Status)):
+        try:
+            return Status.of(obj) in USABLE
+        except ValueError:
+            return False
+    return _usable_values(obj)
 
 SCALAR_KEYS = (
     "U", "U_signed", "U_pca", "W", "D_I", "D_F", "V_change", "R_final2", "R_final3",
@@ -90,6 +179,14 @@ _SCALAR_META = {
 }
 #: public (units, long_name) of every scalar, the one table the pipeline labels aggregates with
 SCALAR_META = dict(_SCALAR_META)
+#: (units, long_name) of every field, time series and last-period variable of the single-run dataset
+VARIABLE_META = {**_FIELD_META, **_SERIES_META, **_LAST_PERIOD_META}
+#: (units, long_name) of the single-run dataset's coordinates
+COORD_META = {
+    "t": ("1", "time t / T"),
+    "s": ("1", "arc length s / L0 (head at 0)"),
+    "t_last": ("1", "time t / T within the last period"),
+}
 
 
 def last_period_speed(t: np.ndarray, R: np.ndarray, head_direction: np.ndarray) -> dict[str, float]:
@@ -205,8 +302,8 @@ class SimulationResult:
             ds.attrs.update(_provenance(self.requested, self.params, self.status, self.message))
             return ds
         coords = {
-            "t": ("t", self.t, {"units": "1", "long_name": "time t / T"}),
-            "s": ("s", self.s, {"units": "1", "long_name": "arc length s / L0 (head at 0)"}),
+            "t": ("t", self.t, dict(zip(("units", "long_name"), COORD_META["t"]))),
+            "s": ("s", self.s, dict(zip(("units", "long_name"), COORD_META["s"]))),
         }
         data = {}
         for name, values in self.fields.items():
@@ -219,8 +316,7 @@ class SimulationResult:
             units, long_name = _SCALAR_META[name]
             data[name] = ((), value, {"units": units, "long_name": long_name})
         if self.last_period:
-            coords["t_last"] = ("t_last", self.last_period["t_last"],
-                                {"units": "1", "long_name": "time t / T within the last period"})
+            coords["t_last"] = ("t_last", self.last_period["t_last"], dict(zip(("units", "long_name"), COORD_META["t_last"])))
             for name, (units, long_name) in _LAST_PERIOD_META.items():
                 data[name] = (("t_last",), self.last_period[name], {"units": units, "long_name": long_name})
         ds = xr.Dataset(data, coords=coords)
