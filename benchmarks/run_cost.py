@@ -34,15 +34,20 @@ def main(results: str) -> None:
     chapters = chapter_of_sweeps()
     cpu: dict[int, collections.Counter] = collections.defaultdict(collections.Counter)
     points, disk = collections.Counter(), collections.Counter()
+    holders: dict[str, list[int]] = collections.defaultdict(list)  # store batch -> chapter of each point
     for path in glob.glob(f"{results}/chunks/*/*.json"):
         manifest = json.load(open(path))
         ch = chapters.get(manifest["sweep"], 0)
         cpu[ch]["simulation"] += manifest["sim_time_s"]
         cpu[ch]["point files"] += manifest["job_time_s"] - manifest["sim_time_s"]
         points[ch] += manifest["n_points"]
-        for pid in manifest["points"]:
-            file = f"{results}/points/{pid}.nc"
-            disk[ch] += os.path.getsize(file) if os.path.exists(file) else 0
+        for record in (manifest.get("records") or {}).values():
+            if record.get("batch"):
+                holders[record["batch"]].append(ch)
+    for batch, chs in holders.items():  # a batch's bytes shared out over the points that use it
+        size = sum(os.path.getsize(f) for f in glob.glob(f"{results}/points/batches/{batch}.*"))
+        for ch in chs:
+            disk[ch] += size / len(chs)
     for path in glob.glob(f"{results}/kinematics/*/*.json"):
         table = json.load(open(path))
         cpu[chapters.get(table["sweep"], 0)]["kinematics"] += table["time_s"]

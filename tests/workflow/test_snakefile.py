@@ -102,41 +102,47 @@ def test_pipeline_with_fake_solver_caches_extends_and_recomputes(tmp_path):
     lines = sim_lines(log)
     assert len(lines) == 8 and all(line.split()[4] == "4.0" for line in lines[6:])
 
-    # a single point recomputed on its own
+    # a single point simulated again on request (points are not rule outputs: `cache forget`)
+    from undulate.pipeline.cache import main as cache_main
+
     with xr.open_dataset(target) as ds:
         pid = str(ds.point_id.values[0, 0])
-    cp = smk(wd, str(results / "points" / f"{pid}.nc"), "--force", "--cores", "1", "--configfile", cfg2,
-             "--config", f"results_dir={results}", env=env)
-    assert cp.returncode == 0, cp.stderr[-3000:]
-    assert len(sim_lines(log)) == 9
-    # ... which drops the stale aggregate; the next run rebuilds it, simulating nothing
-    assert not Path(target).exists()
+    assert cache_main(["forget", str(results), pid]) == 0
+    assert not Path(target).exists()  # the aggregate holding it is dropped, so the next run rebuilds it
     cp = smk(wd, target, "--cores", "1", "--configfile", cfg2, "--config", f"results_dir={results}", env=env)
     assert cp.returncode == 0, cp.stderr[-3000:]
     assert Path(target).exists()
-    assert len(sim_lines(log)) == 9
+    assert len(sim_lines(log)) == 9  # that point only
 
 
 def test_check_cache_target_reports_and_quarantines(tmp_path):
-    """`snakemake check_cache` on a cache with one truncated point file (written here, in-process)."""
+    """`snakemake check_cache` on a store with one truncated batch record (written here, in-process)."""
     import fake_solver
-    from undulate.pipeline import jobs
+    from undulate.pipeline import jobs, store
     from undulate.pipeline.sweeps import expand_sweep
 
     results = tmp_path / "results"
     cfg = write_cfg(tmp_path, TINY)
     sweep = expand_sweep({**yaml.safe_load((REPO / "config" / "config.yaml").read_text()), **TINY}, "tiny")
     for chunk in sweep.chunk_names:
-        jobs.run_chunk(sweep, chunk, results, simulate_batch=fake_solver.simulate_batch)
-    victim = jobs.point_path(results, sweep.point_ids[0])
+        jobs.run_chunk(sweep, chunk, results, simulate_batch=fake_solver.simulate_batch, batch_size=1)
+    victim = store.batch_paths(results, store.linked_batch(results, sweep.point_ids[0]))[0]
     victim.write_bytes(victim.read_bytes()[:100])
     cp = smk(tmp_path / "wd", "check_cache", "--cores", "1", "--configfile", cfg, "--config", f"results_dir={results}")
-    assert cp.returncode == 0, cp.stderr[-3000:]
+    assert cp.returncode != 0  # it found something: the job fails, loudly
+    assert "5 good, 1 corrupt batches, 0 missing points, 0 orphaned" in cp.stdout + cp.stderr
     report = json.loads((results / "logs" / "check_cache.json").read_text())
     assert report["n_good"] == 5 and [Path(c["file"]).name for c in report["corrupt"]] == [victim.name]
     assert report["orphaned"] == [] and report["checked_references"]
-    assert "5 good, 1 corrupt, 0 orphaned" in (results / "logs" / "check_cache.log").read_text()
+    assert "5 good, 1 corrupt batches" in (results / "logs" / "check_cache.log").read_text()
     assert not victim.exists() and len(list((results / "quarantine").iterdir())) == 1
+    cp = smk(tmp_path / "wd", "check_cache", "--cores", "1", "--configfile", cfg, "--config", f"results_dir={results}")
+    assert cp.returncode != 0 and "1 missing points" in cp.stdout + cp.stderr  # until a run heals it
+    cp = smk(tmp_path / "wd", str(results / "sweeps" / "tiny.nc"), "--cores", "1", "--configfile", cfg,
+             "--config", f"results_dir={results}")
+    assert cp.returncode == 0, cp.stderr[-3000:]
+    cp = smk(tmp_path / "wd", "check_cache", "--cores", "1", "--configfile", cfg, "--config", f"results_dir={results}")
+    assert cp.returncode == 0, cp.stderr[-3000:]
 
 
 def test_schema_knows_every_parameter():

@@ -87,4 +87,3 @@ CONDA_ENV = "../envs/undulate.yaml"
 wildcard_constraints:
     sweep="|".join(SWEEPS.names),
     chunk=r"\d+-\d+",
-    point_id=r"[0-9a-f]{16}",

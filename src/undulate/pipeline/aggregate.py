@@ -11,7 +11,7 @@ Layout of ``results/sweeps/<sweep>.nc`` for a grid sweep:
 - parameters that vary across the sweep without being an axis (e.g. ``a``, ``b``
   on a frequency diagonal) are extra coordinates over the dims; parameters that
   are constant are global attributes under their own names (``T``, ``lam0``, …);
-- every scalar of :data:`undulate.jobs.SCALAR_KEYS` (and any other 0-d variable
+- every scalar of :data:`undulate.pipeline.store.SCALAR_KEYS` (and any other 0-d variable
   the point files carry) as a float variable over the sweep dims, NaN where the
   point failed, is missing or absent (for failed points the bookkeeping scalars
   ``wall_time_s``, ``retries``, ``t_reached``, ``dt_used``, ``N_used`` are kept);
@@ -41,14 +41,15 @@ import os
 from pathlib import Path
 from typing import Any, Mapping
 
-from ..model.results import SCALAR_META as RESULT_SCALAR_META
+from ..model.results import FAILED, SCALAR_META as RESULT_SCALAR_META, Status, USABLE, status_attrs
+from . import store
 from .io import read_json, write_netcdf
-from .jobs import FAILED_STATUSES, SCALAR_KEYS, STATUS_CODES, STATUS_FLAG_MEANINGS, point_path
+from .store import SCALAR_KEYS
 from .provenance import provenance_attrs
 from .sweeps import AXIS_METADATA, Sweep
 
 __all__ = ["aggregate_sweep", "write_aggregate", "kinematics_dataset", "write_kinematics", "status_names",
-           "SCALAR_META", "BOOKKEEPING", "CorruptPointError", "open_point"]
+           "SCALAR_META", "BOOKKEEPING", "load_point_datasets"]
 
 #: scalars kept for failed points too (they describe the attempt, not the physics)
 BOOKKEEPING = frozenset({"wall_time_s", "retries", "t_reached", "dt_used", "N_used"})
@@ -61,7 +62,7 @@ def status_names(codes: Any) -> Any:
     """Map status codes (array or scalar) back to names."""
     import numpy as np
 
-    names = np.array(list(STATUS_CODES), dtype=object)
+    names = np.array([s.label for s in Status], dtype=object)
     return names[np.asarray(codes, dtype=int)]
 
 
@@ -80,21 +81,15 @@ def _sweep_attrs(sweep: Sweep, config: Mapping[str, Any] | None) -> dict[str, An
     return attrs
 
 
-class CorruptPointError(RuntimeError):
-    """A point file that an aggregate needs cannot be read; the message says how to recover."""
-
-
-def open_point(path: Path) -> Any:
-    import xarray as xr
+def load_point_datasets(results_dir: Path, pids) -> dict[str, Any]:
+    """{pid: single-point Dataset} of the stored points among ``pids`` (loud on a bad batch)."""
+    import sys
 
     try:
-        with xr.open_dataset(path) as ds:
-            return ds.load()
-    except Exception as exc:  # noqa: BLE001 - turn a low-level HDF error into a recoverable one
-        raise CorruptPointError(
-            f"cannot read the cached point {path} ({type(exc).__name__}: {str(exc)[:120]}); run "
-            f"`python -m undulate cache verify {path.parent.parent}` (or `snakemake check_cache`) to move bad "
-            f"files aside, then rerun: the point is simulated again") from None
+        return {pid: ds for pid, ds in store.load_points(results_dir, pids) if ds is not None}
+    except store.CorruptBatch as bad:
+        print(f"ERROR: {bad}", file=sys.stderr, flush=True)
+        raise
 
 
 def _layout(sweep: Sweep):
@@ -165,7 +160,7 @@ def grid_dataset(sweep: Sweep, records: Mapping[str, Mapping[str, Any]], meta: M
     import xarray as xr
 
     dims, shape, cells = _layout(sweep)
-    status = np.full(shape, STATUS_CODES["absent"], dtype=np.int8)
+    status = np.full(shape, Status.ABSENT, dtype=np.int8)
     message = np.full(shape, "", dtype=object)
     pids = np.full(shape, "", dtype=object)
     values: dict[str, np.ndarray] = {k: np.full(shape, np.nan) for k in keys}
@@ -174,13 +169,16 @@ def grid_dataset(sweep: Sweep, records: Mapping[str, Mapping[str, Any]], meta: M
         pids[cell] = point.point_id
         record = records.get(point.point_id)
         if record is None:
-            status[cell] = STATUS_CODES["missing"]
+            status[cell] = Status.MISSING
             message[cell] = "no result"
             continue
-        name = str(record.get("status", "failed"))
-        status[cell] = STATUS_CODES.get(name, STATUS_CODES["failed"])
+        try:
+            code = Status.of(record.get("status", "failed"))
+        except ValueError:
+            code = Status.FAILED
+        status[cell] = code
         message[cell] = str(record.get("message", ""))
-        failed = name in FAILED_STATUSES
+        failed = code in FAILED
         for key, value in (record.get("scalars") or {}).items():
             if key not in values:
                 values[key] = np.full(shape, np.nan)
@@ -189,21 +187,17 @@ def grid_dataset(sweep: Sweep, records: Mapping[str, Mapping[str, Any]], meta: M
     coords = _coordinates(sweep, dims, shape, cells, attrs)
     data = {k: xr.Variable(dims, v, attrs=dict(zip(("units", "long_name"), meta.get(k, ("1", k)))))
             for k, v in values.items()}
-    data["status"] = xr.Variable(dims, status, attrs={
-        "long_name": "simulation status of the sweep point",
-        "flag_values": np.arange(len(STATUS_CODES), dtype=np.int8),
-        "flag_meanings": STATUS_FLAG_MEANINGS,
-    })
+    data["status"] = xr.Variable(dims, status, attrs=status_attrs())
     data["message"] = xr.Variable(dims, message.astype(str), attrs={"long_name": "failure message or notes"})
-    data["point_id"] = xr.Variable(dims, pids.astype(str), attrs={"long_name": "point identity (results/points/<id>.nc)"})
+    data["point_id"] = xr.Variable(dims, pids.astype(str), attrs={"long_name": "point identity (results/points/index/<id>)"})
     out = xr.Dataset(data, coords=coords)
-    in_sweep = status != STATUS_CODES["absent"]
+    in_sweep = status != Status.ABSENT
     attrs.update(
         layout=sweep.layout,
         n_points=int(in_sweep.sum()),
-        n_ok=int(np.isin(status, [STATUS_CODES["ok"], STATUS_CODES["retried"]]).sum()),
-        n_failed=int(np.isin(status, [STATUS_CODES[s] for s in FAILED_STATUSES]).sum()),
-        n_missing=int((status == STATUS_CODES["missing"]).sum()),
+        n_ok=int(np.isin(status, [int(s) for s in USABLE]).sum()),
+        n_failed=int(np.isin(status, [int(s) for s in FAILED]).sum()),
+        n_missing=int((status == Status.MISSING).sum()),
     )
     out.attrs = {k: (json.dumps(v) if not isinstance(v, (int, float, str)) else v) for k, v in attrs.items()}
     return out
@@ -219,17 +213,14 @@ def _records_from_manifests(manifests) -> dict[str, dict[str, Any]]:
 def _records_from_points(sweep: Sweep, results_dir: Path) -> dict[str, dict[str, Any]]:
     records = {}
     for point in sweep.points:
-        path = point_path(results_dir, point.point_id)
-        if path.exists():
-            ds = open_point(path)
-            records[point.point_id] = {
-                "status": str(ds.attrs.get("status", "failed")), "message": str(ds.attrs.get("message", "")),
-                "scalars": {k: float(v.values) for k, v in ds.data_vars.items() if not v.dims and v.dtype.kind == "f"}}
+        stored = store.lookup(results_dir, point.point_id)
+        if stored is not None:
+            records[point.point_id] = {"status": stored.status, "message": stored.message, "scalars": stored.scalars}
     return records
 
 
 def _add_fields(out: Any, sweep: Sweep, results_dir: Path) -> Any:
-    """Copy the stored fields of every ok point into ``out`` (small sweeps only: one file at a time)."""
+    """Copy the stored fields of every usable point into ``out`` (small sweeps only)."""
     import numpy as np
     import xarray as xr
 
@@ -237,12 +228,10 @@ def _add_fields(out: Any, sweep: Sweep, results_dir: Path) -> Any:
     fields: dict[str, np.ndarray] = {}
     template: dict[str, Any] = {}
     field_coords: dict[str, Any] = {}
+    datasets = load_point_datasets(results_dir, [p.point_id for p in sweep.points])
     for point in sweep.points:
-        path = point_path(results_dir, point.point_id)
-        if not path.exists():
-            continue
-        ds = open_point(path)
-        if str(ds.attrs.get("status", "failed")) in FAILED_STATUSES:
+        ds = datasets.get(point.point_id)
+        if ds is None or Status.of(ds.attrs.get("status", "failed")) not in USABLE:
             continue
         for key, var in ds.data_vars.items():
             if not var.dims:
@@ -276,17 +265,16 @@ def aggregate_sweep(sweep: Sweep, results_dir: str | os.PathLike, config: Mappin
 
     if sweep.is_single:
         point = sweep.points[0]
-        path = point_path(results_dir, point.point_id)
-        if path.exists():
-            ds = open_point(path)
+        ds = load_point_datasets(results_dir, [point.point_id]).get(point.point_id)
+        if ds is not None:
             status = str(ds.attrs.get("status", "failed"))
         else:
             ds = xr.Dataset({k: xr.Variable((), math.nan) for k in SCALAR_KEYS})
             status = "missing"
         ds.attrs.update(attrs)
         ds.attrs.update(point_id=point.point_id, status=status, n_points=1,
-                        n_ok=int(status in ("ok", "retried")), n_failed=int(status in FAILED_STATUSES),
-                        n_missing=int(status == "missing"))
+                        n_ok=int(Status.of(status) in USABLE), n_failed=int(Status.of(status) in FAILED),
+                        n_missing=int(status == Status.MISSING.label))
         for key, (units, long_name) in SCALAR_META.items():
             if key in ds and "units" not in ds[key].attrs:
                 ds[key].attrs.update(units=units, long_name=long_name)

@@ -1,21 +1,33 @@
-"""Check a whole ``results/`` point cache without simulating anything.
+"""Check a whole ``results/`` point store without simulating anything.
 
-``python -m undulate.pipeline.cache verify RESULTS_DIR [--configfile FILE ...] [--dry-run]``
-(or ``snakemake --cores 1 check_cache``) opens every ``results/points/<id>.nc`` with
-:func:`undulate.pipeline.jobs.verify_point_file` and sorts it into
+``python -m undulate cache verify RESULTS_DIR [--configfile FILE ...] [--dry-run]``
+(or ``snakemake --cores 1 check_cache``) verifies every batch of ``results/points/batches/``
+with :func:`undulate.pipeline.store.read_batch` (checksums first: no damaged file is ever
+parsed by the netCDF library) and every link of ``results/points/index/``, and sorts what it
+finds into
 
 good
-    opens, names its own id, current numerics version, parameters hash to the id;
+    points whose index link leads to a verified batch that holds them;
 corrupt
-    anything else (truncated, empty, foreign, stale numerics).  Unless ``--dry-run``, each
-    is moved to ``results/quarantine/``; every chunk manifest that lists the point and the
-    aggregates ``results/sweeps/<sweep>.nc`` holding it are removed, so the next
-    ``snakemake`` run re-simulates exactly those points (Snakemake reruns a job whose output
-    is missing, but not one whose intermediate input vanished behind its back);
+    batches that fail verification (damaged, truncated, edited, foreign, stale numerics,
+    physically implausible).  Unless ``--dry-run``, each is moved to ``results/quarantine/``;
+missing
+    points whose link leads nowhere (their batch was moved aside or lost).  Unless ``--dry-run``,
+    every chunk manifest that lists a corrupt or missing point and the aggregates
+    ``results/sweeps/<sweep>.nc`` holding it are removed, so the next ``snakemake`` run simulates
+    exactly those points again (Snakemake reruns a job whose output is missing, not one whose
+    intermediate input vanished behind its back);
 orphaned
-    good files that no sweep of the given config references (points of a grid since
-    changed, or of another config sharing this ``results/``).  They are only reported: a
-    shared cache may still need them.  Without a config nothing is called orphaned.
+    good points that no sweep of the given config references (points of a grid since changed, or
+    of another config sharing this ``results/``).  Only reported: a shared cache may still need them.
+
+The config is read the way Snakemake reads it: ``config/config.yaml`` (the Snakefile's
+``configfile:``) first, then each ``--configfile`` merged over it.  The exit status is 0 when
+everything is good, :data:`EXIT_FOUND` when anything was corrupt or missing (moved aside or not),
+2 on a usage error.
+
+``python -m undulate cache forget RESULTS_DIR POINT_ID ...`` makes the next run simulate those
+points again (the replacement of a per-point Snakemake target: points are not rule outputs).
 
 Points of dependent sweeps (chosen by an analysis) are known from their aggregates
 ``results/sweeps/<id>.nc``; they count as referenced once those exist.
@@ -31,11 +43,15 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping, Sequence
 
-from .jobs import point_lock, quarantine, verify_point_file
+from . import store
 
-__all__ = ["CacheReport", "verify_cache", "referenced_points", "load_config", "check_cache_job", "main"]
+__all__ = ["CacheReport", "verify_cache", "forget", "referenced_points", "load_config", "check_cache_job", "main",
+           "EXIT_FOUND", "DEFAULT_CONFIG"]
 
-EXIT_CORRUPT_FOUND = 1  # --dry-run found corrupt files (nothing was moved)
+#: exit status when the check found corrupt or missing points
+EXIT_FOUND = 1
+#: the Snakefile's ``configfile:``, relative to the workflow directory
+DEFAULT_CONFIG = Path("config") / "config.yaml"
 
 
 @dataclass
@@ -43,34 +59,54 @@ class CacheReport:
     """The outcome of :func:`verify_cache` (paths are absolute)."""
 
     results_dir: Path
-    good: list[Path] = field(default_factory=list)
-    #: (file, reason, where it was moved or None in a dry run)
-    corrupt: list[tuple[Path, str, Path | None]] = field(default_factory=list)
-    orphaned: list[Path] = field(default_factory=list)
-    #: chunk manifests and sweep aggregates removed because they hold a quarantined point
+    #: point ids served by a verified batch
+    good: list[str] = field(default_factory=list)
+    #: (batch record, reason, files it was moved to (None in a dry run), point ids the index sends there)
+    corrupt: list[tuple[Path, str, list[Path] | None, list[str]]] = field(default_factory=list)
+    #: point ids whose index link leads to no batch
+    missing: list[str] = field(default_factory=list)
+    orphaned: list[str] = field(default_factory=list)
+    #: fields files without a record (a writer killed between the two), moved aside unless a dry run
+    unrecorded: list[Path] = field(default_factory=list)
+    #: chunk manifests and sweep aggregates removed because they hold a corrupt or missing point
     invalidated: list[Path] = field(default_factory=list)
+    n_batches: int = 0
     dry_run: bool = False
     checked_references: bool = False
 
+    @property
+    def found(self) -> bool:
+        return bool(self.corrupt or self.missing)
+
     def summary(self) -> str:
-        lines = [f"point cache {self.results_dir}: {len(self.good)} good, {len(self.corrupt)} corrupt, "
+        lines = [f"point store {self.results_dir}: {self.n_batches} batches; {len(self.good)} good, "
+                 f"{len(self.corrupt)} corrupt batches, {len(self.missing)} missing points, "
                  + (f"{len(self.orphaned)} orphaned" if self.checked_references
                     else "orphans not checked (no config given)")]
-        for path, reason, moved in self.corrupt:
-            action = "would be moved aside (dry run)" if moved is None else f"moved to {moved}"
-            lines.append(f"  corrupt {path.name}: {reason}; {action}")
+        for path, reason, moved, pids in self.corrupt:
+            action = "would be moved aside (dry run)" if moved is None else f"moved to {', '.join(map(str, moved))}"
+            lines.append(f"  corrupt {path.name} ({len(pids)} indexed points): {reason}; {action}")
+        if self.missing:
+            lines.append(f"  missing {len(self.missing)} points (their batch is gone): "
+                         + ", ".join(self.missing[:10]) + (" ..." if len(self.missing) > 10 else ""))
+        for path in self.unrecorded:
+            lines.append(f"  unrecorded fields file {path.name} (an interrupted write; its points were never indexed)")
         for path in self.invalidated:
-            lines.append(f"  removed {path} (it holds a moved-aside point; the next run rebuilds it)")
-        for path in self.orphaned:
-            lines.append(f"  orphaned {path.name}: no sweep of this config uses it (kept)")
-        if self.corrupt and not self.dry_run:
-            lines.append("  next: rerun snakemake; only the moved-aside points are simulated again")
+            lines.append(f"  removed {path} (it holds a corrupt or missing point; the next run rebuilds it)")
+        if self.orphaned:
+            lines.append(f"  {len(self.orphaned)} orphaned points: no sweep of this config uses them (kept)")
+        if self.found:
+            lines.append("  next: rerun snakemake; only the affected points are simulated again" if not self.dry_run
+                         else f"  next: `python -m undulate cache verify {self.results_dir}` (without --dry-run), "
+                              "then rerun snakemake")
         return "\n".join(lines)
 
     def to_dict(self) -> dict[str, Any]:
-        return {"results_dir": str(self.results_dir), "n_good": len(self.good),
-                "corrupt": [{"file": str(p), "reason": r, "moved_to": str(m) if m else None} for p, r, m in self.corrupt],
-                "orphaned": [str(p) for p in self.orphaned],
+        return {"results_dir": str(self.results_dir), "n_batches": self.n_batches, "n_good": len(self.good),
+                "corrupt": [{"file": str(p), "reason": r, "moved_to": [str(m) for m in moved] if moved is not None
+                             else None, "points": pids} for p, r, moved, pids in self.corrupt],
+                "missing": self.missing, "orphaned": self.orphaned,
+                "unrecorded": [str(p) for p in self.unrecorded],
                 "invalidated": [str(p) for p in self.invalidated],
                 "dry_run": self.dry_run, "checked_references": self.checked_references}
 
@@ -84,8 +120,7 @@ def referenced_points(config: Mapping[str, Any], results_dir: str | os.PathLike)
     for name in index.names:
         ids.update(index[name].point_ids)
     sweeps_dir = Path(results_dir) / "sweeps"
-    dependent = _dependent_ids()
-    for dep_id in dependent:
+    for dep_id in _dependent_ids():
         path = sweeps_dir / f"{dep_id}.nc"
         if path.exists():
             ids.update(_aggregate_ids(path))
@@ -131,34 +166,92 @@ def _holders(results_dir: Path, pids: set[str]) -> list[Path]:
     return [path for path in out if path.exists()]
 
 
+def _index(results_dir: Path) -> dict[str, str]:
+    """{point id: batch id} of every index link."""
+    directory = store.index_dir(results_dir)
+    links: dict[str, str] = {}
+    if directory.is_dir():
+        for entry in os.scandir(directory):
+            if entry.name.startswith("."):
+                continue
+            try:
+                links[entry.name] = os.path.basename(os.readlink(entry.path))
+            except OSError:
+                links[entry.name] = ""  # not a link: leads nowhere
+    return links
+
+
 def verify_cache(results_dir: str | os.PathLike, config: Mapping[str, Any] | None = None, *,
                  dry_run: bool = False) -> CacheReport:
-    """Verify every point file under ``results_dir/points``; quarantine corrupt ones unless ``dry_run``."""
+    """Verify every batch and index link under ``results_dir/points``; move bad batches aside unless ``dry_run``."""
+    from .jobs import point_lock
+
     results_dir = Path(results_dir).resolve()
-    report = CacheReport(results_dir=results_dir, dry_run=dry_run, checked_references=config is not None)
-    points_dir = results_dir / "points"
     if not results_dir.is_dir():
         raise FileNotFoundError(f"no results directory {str(results_dir)!r}")
-    files = sorted(points_dir.glob("*.nc")) if points_dir.is_dir() else []
-    for path in files:
-        good, reason, _ = verify_point_file(path)
-        if not good and not dry_run:
-            with point_lock(results_dir, path.stem):  # a running job may be rewriting this point
-                good, reason, _ = verify_point_file(path)
-                if not good and path.exists():
-                    report.corrupt.append((path, reason, quarantine(results_dir, path)))
-        elif not good:
-            report.corrupt.append((path, reason, None))
-        if good:
-            report.good.append(path)
-    if report.corrupt and not dry_run:
-        for path in _holders(results_dir, {p.stem for p, _, _ in report.corrupt}):
+    report = CacheReport(results_dir=results_dir, dry_run=dry_run, checked_references=config is not None)
+    links = _index(results_dir)
+    by_batch: dict[str, list[str]] = {}
+    for pid, bid in links.items():
+        by_batch.setdefault(bid, []).append(pid)
+    batches = store.batches_dir(results_dir)
+    records = sorted(batches.glob("*.json")) if batches.is_dir() else []
+    report.n_batches = len(records)
+    good_batches: dict[str, store.Batch] = {}
+    store._VERIFIED.clear()  # a check re-reads everything
+    for record in records:
+        bid = record.stem
+        try:
+            good_batches[bid] = store.read_batch(record, results_dir)
+        except (store.CorruptBatch, OSError) as exc:
+            reason = exc.reason if isinstance(exc, store.CorruptBatch) else f"unreadable ({exc})"
+            moved = None
+            if not dry_run:
+                pids = sorted(by_batch.get(bid, []))
+                with _locks(point_lock, results_dir, pids):  # no job is rewriting these points meanwhile
+                    moved = store.quarantine_batch(results_dir, record)
+            report.corrupt.append((record, reason, moved, sorted(by_batch.get(bid, []))))
+    recorded = {r.stem for r in records}
+    for nc in sorted(batches.glob("*.nc")) if batches.is_dir() else []:
+        if nc.stem not in recorded:
+            report.unrecorded.append(nc)
+            if not dry_run:
+                store.quarantine_batch(results_dir, nc.with_suffix(".json"))
+    corrupt_ids = {p.stem for p, _, _, _ in report.corrupt}
+    for pid, bid in sorted(links.items()):
+        batch = good_batches.get(bid)
+        if batch is not None and pid in batch.points:
+            report.good.append(pid)
+        elif bid not in corrupt_ids:
+            report.missing.append(pid)
+    lost = set(report.missing) | {pid for _, _, _, pids in report.corrupt for pid in pids}
+    if lost and not dry_run:
+        for path in _holders(results_dir, lost):
             path.unlink(missing_ok=True)
             report.invalidated.append(path)
     if config is not None:
         known = referenced_points(config, results_dir)
-        report.orphaned = [path for path in report.good if path.stem not in known]
+        report.orphaned = [pid for pid in report.good if pid not in known]
     return report
+
+
+class _locks:
+    """Hold the point locks of ``pids`` (sorted, so two holders never deadlock)."""
+
+    def __init__(self, lock, results_dir, pids):
+        import contextlib
+
+        self.stack = contextlib.ExitStack()
+        self.args = (lock, results_dir, pids)
+
+    def __enter__(self):
+        lock, results_dir, pids = self.args
+        for pid in sorted(pids):
+            self.stack.enter_context(lock(results_dir, pid))
+        return self
+
+    def __exit__(self, *exc):
+        return self.stack.__exit__(*exc)
 
 
 def _merge(base: dict[str, Any], over: Mapping[str, Any]) -> dict[str, Any]:
@@ -169,19 +262,31 @@ def _merge(base: dict[str, Any], over: Mapping[str, Any]) -> dict[str, Any]:
     return out
 
 
-def load_config(paths: Sequence[str | os.PathLike]) -> dict[str, Any]:
-    """The config of ``snakemake --configfile A B ...``: each file merged over the previous ones."""
+def load_config(paths: Sequence[str | os.PathLike], base: str | os.PathLike | None = DEFAULT_CONFIG) -> dict[str, Any]:
+    """The config of ``snakemake --configfile A B ...``: the Snakefile's ``base`` (if it exists)
+    first, then each file merged over the previous ones."""
     import yaml
 
+    files = [Path(p) for p in paths]
+    if base is not None and Path(base).exists() and not any(_same(Path(base), p) for p in files):
+        files.insert(0, Path(base))
     config: dict[str, Any] = {}
-    for path in paths:
+    for path in files:
         with open(path, encoding="utf-8") as fh:
             config = _merge(config, yaml.safe_load(fh) or {})
     return config
 
 
+def _same(a: Path, b: Path) -> bool:
+    try:
+        return a.resolve() == b.resolve()
+    except OSError:
+        return False
+
+
 def check_cache_job(config: Mapping[str, Any], log: str, report_path: str | None = None) -> CacheReport:
-    """The ``check_cache`` workflow job: verify ``config['results_dir']``, summary to the log."""
+    """The ``check_cache`` workflow job: verify ``config['results_dir']``; the summary goes to the
+    console and the log, and the job fails when anything was corrupt or missing."""
     from .io import logged, write_json
 
     with logged(log):
@@ -189,20 +294,52 @@ def check_cache_job(config: Mapping[str, Any], log: str, report_path: str | None
         print(report.summary())
         if report_path:
             write_json(report_path, report.to_dict())
+    print(report.summary(), file=sys.stderr, flush=True)
+    if report.found:
+        raise SystemExit(f"check_cache: {len(report.corrupt)} corrupt batches and {len(report.missing)} missing "
+                         "points were moved aside; rerun snakemake to simulate them again")
     return report
 
 
+def forget(results_dir: str | os.PathLike, pids: Sequence[str]) -> list[Path]:
+    """Drop points from the store's index (their batches stay) and remove the chunk manifests and
+    aggregates holding them, so the next run simulates exactly these points again."""
+    from .jobs import point_lock
+
+    results_dir = Path(results_dir).resolve()
+    with _locks(point_lock, results_dir, pids):
+        for pid in pids:
+            store.unlink_index(results_dir, pid)
+    removed = _holders(results_dir, set(pids))
+    for path in removed:
+        path.unlink(missing_ok=True)
+    return removed
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m undulate.pipeline.cache",
-                                     description="Check the cached point files of a results directory.")
+    parser = argparse.ArgumentParser(prog="python -m undulate cache",
+                                     description="Check the stored points of a results directory.")
     sub = parser.add_subparsers(dest="command", required=True)
-    verify = sub.add_parser("verify", help="report good, corrupt and orphaned point files")
+    verify = sub.add_parser("verify", help="report good, corrupt, missing and orphaned points")
     verify.add_argument("results_dir", type=Path)
     verify.add_argument("--configfile", nargs="+", default=[], metavar="FILE",
-                        help="config file(s), merged in order like snakemake's --configfile (enables the orphan check)")
+                        help="config file(s), merged in order over config/config.yaml like snakemake's "
+                             "--configfile (enables the orphan check)")
     verify.add_argument("--dry-run", action="store_true", help="only report; move nothing")
     verify.add_argument("--json", type=Path, metavar="FILE", help="also write the report as JSON")
+    drop = sub.add_parser("forget", help="simulate points again on the next run (drops them from the index)")
+    drop.add_argument("results_dir", type=Path)
+    drop.add_argument("point_ids", nargs="+", metavar="POINT_ID",
+                      help="ids from the point_id variable of results/sweeps/<sweep>.nc")
     args = parser.parse_args(argv)
+    if args.command == "forget":
+        if not args.results_dir.is_dir():
+            print(f"error: no results directory {str(args.results_dir)!r}", file=sys.stderr)
+            return 2
+        for path in forget(args.results_dir, args.point_ids):
+            print(f"removed {path} (it holds a forgotten point)")
+        print(f"forgot {len(args.point_ids)} points; the next snakemake run simulates them again")
+        return 0
     try:
         config = load_config(args.configfile) if args.configfile else None
         report = verify_cache(args.results_dir, config, dry_run=args.dry_run)
@@ -214,7 +351,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         from .io import write_json
 
         write_json(args.json, report.to_dict())
-    return EXIT_CORRUPT_FOUND if (args.dry_run and report.corrupt) else 0
+    return EXIT_FOUND if report.found else 0
 
 
 if __name__ == "__main__":

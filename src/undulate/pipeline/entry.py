@@ -11,7 +11,7 @@ from typing import Any, Mapping, Sequence
 from .io import logged
 from .sweeps import SweepIndex
 
-__all__ = ["simulate_chunk", "recompute_point", "aggregate", "kinematics_chunk", "aggregate_kinematics",
+__all__ = ["simulate_chunk", "aggregate", "kinematics_chunk", "aggregate_kinematics",
            "analysis", "dependent_sweep", "headline"]
 
 
@@ -26,18 +26,6 @@ def simulate_chunk(config: Mapping[str, Any], sweep: str, chunk: str, manifest: 
         run_chunk(SweepIndex(config)[sweep], chunk, _results(config), marker=manifest,
                   retry_failed=bool(config.get("retry_failed", False)), batch_size=int(config.get("sim_batch", 64)),
                   simulator=config.get("simulator"))
-
-
-def recompute_point(config: Mapping[str, Any], pid: str, log: str) -> None:
-    """Simulate one point again (``snakemake --force results/points/<id>.nc``), dropping stale aggregates."""
-    from .jobs import mark_recomputed, run_points
-
-    with logged(log):
-        index = SweepIndex(config)
-        point = index.find_point(pid)
-        run_points([point], _results(config), index[point.sweep].fields, force=True, simulator=config.get("simulator"))
-        for path in mark_recomputed([index[name] for name in index.names], pid, _results(config)):
-            print(f"removed the stale aggregate {path}; the next run rebuilds it")
 
 
 def aggregate(config: Mapping[str, Any], sweep: str, manifests: Sequence[str], output: str, log: str) -> None:

@@ -16,7 +16,7 @@ from typing import Any, Mapping
 
 from ..model.parameters import NUMERICS_VERSION, Parameters
 
-__all__ = ["ID_LENGTH", "FLOAT_DIGITS", "canonical", "canonical_json", "point_id", "config_hash", "round_float"]
+__all__ = ["ID_LENGTH", "FLOAT_DIGITS", "canonical", "canonical_json", "point_id", "point_id_of", "config_hash", "round_float"]
 
 #: hex digits of a point id (64 bits: a collision among 10^5 points has probability ~1e-10)
 ID_LENGTH = 16
@@ -55,8 +55,13 @@ def canonical_json(value: Any) -> str:
 
 def point_id(params: Parameters, numerics_version: str | None = None) -> str:
     """Stable identity of a fully resolved parameter set (and the numerics version)."""
+    return point_id_of(params.to_dict(), numerics_version)
+
+
+def point_id_of(resolved: Mapping[str, Any], numerics_version: str | None = None) -> str:
+    """:func:`point_id` of ``Parameters.to_dict()`` output (e.g. as a store record keeps it)."""
     version = NUMERICS_VERSION if numerics_version is None else numerics_version
-    payload = canonical_json({"numerics_version": version, "params": params.to_dict()})
+    payload = canonical_json({"numerics_version": version, "params": dict(resolved)})
     return hashlib.sha256(payload.encode()).hexdigest()[:ID_LENGTH]
 
 

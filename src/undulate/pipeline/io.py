@@ -25,6 +25,7 @@ from typing import Any, Callable, Iterator
 
 __all__ = [
     "atomic_path",
+    "atomic_links",
     "write_json",
     "write_netcdf",
     "save_figure",
@@ -90,6 +91,27 @@ def atomic_path(target: str | os.PathLike, suffix: str = "") -> Iterator[Path]:
         with contextlib.suppress(FileNotFoundError):
             tmp.unlink()
         raise
+
+
+def atomic_links(directory: str | os.PathLike, links: dict[str, str]) -> None:
+    """Create or replace symbolic links ``directory/<name>`` → ``target``, each atomically.
+
+    Each link is made under a temporary ``.part`` name and renamed over ``name`` (a reader sees the
+    old link or the new one, never none); the directory is fsynced once for all of them.
+    """
+    directory = Path(directory)
+    directory.mkdir(parents=True, exist_ok=True)
+    prefix = f".{_host()}.{os.getpid()}."
+    for name, target in links.items():
+        tmp = directory / f".{name}{prefix}{os.urandom(4).hex()}{PART_SUFFIX}"
+        os.symlink(target, tmp)
+        try:
+            os.replace(tmp, directory / name)
+        except BaseException:
+            with contextlib.suppress(FileNotFoundError):
+                tmp.unlink()
+            raise
+    _fsync_dir(directory)
 
 
 def _umask() -> int:

@@ -1,27 +1,26 @@
-"""Simulation jobs: run a chunk of sweep points, one cached netCDF per point.
+"""Simulation jobs: run a chunk of sweep points through the point store (:mod:`.store`).
 
-``results/points/<point_id>.nc`` is the cache.  A point whose file exists is
-never simulated again (unless it recorded a failure and ``retry_failed`` is set,
-or it lacks field variables the sweep now asks for).  Each point is written
-atomically as soon as it finishes, so killing a job loses at most the points
-in flight.  Failed points (a :class:`SimulationFailure` from the solver, or an
-exception raised while simulating one point) are written too, with NaN scalars
-and their status and message, so a sweep always completes and the aggregate
-knows which points are missing.
+A point the store holds (verified: checksums, identity, plausibility) is never simulated again,
+unless it recorded a failure and ``retry_failed`` is set, or it lacks field variables the sweep
+now asks for.  The others are simulated ``batch_size`` at a time; each finished batch is written
+as one batch of the store before the next starts, so killing a job loses at most the batch in
+flight.  Failed points (a :class:`SimulationFailure` from the solver, or an exception raised
+while simulating one point) are stored too, with NaN scalars and their status and message, so a
+sweep always completes and the aggregate knows which points failed.  A *transient* failure
+(MemoryError, KeyboardInterrupt, an interrupted write: :data:`TRANSIENT`) is never stored: the
+job fails and the point is simulated again by the next run.
 
-A cached file is *verified* before it is trusted: it must open, carry the point id it is
-named by, the current numerics version and parameters that hash to that id.  A file that
-fails (truncated by a full disk, empty, copied from another project) is moved aside to
-``results/quarantine/`` and the point is simulated again; the chunk log and manifest name it.
+A stored point that fails verification (a damaged or edited batch) is moved aside to
+``results/quarantine/`` and simulated again; the job says so on stderr and in its log, naming
+the file and the command that checks the whole cache.
 
-What jobs share is the point cache: two sweeps (or two invocations, or two cluster jobs) may
-need the same point at the same time.  Each point is therefore simulated, written or moved
-aside only by the holder of its lock (``results/locks/<point_id>.lock``, a POSIX ``lockf``
-lock, which NFS supports); a job that finds a point locked by another job goes on with its
-other points and afterwards waits for that one, then reuses the file the other job wrote.
-Per-point locks (not one lock per ``results/``) keep chunk jobs of one run parallel.  Chunk
-manifests and aggregates need no lock: each has exactly one writer, the Snakemake job that
-declares it.
+What jobs share is the store: two sweeps (or two invocations, or two cluster jobs) may need the
+same point at the same time.  Each point is therefore simulated, written or moved aside only by
+the holder of its lock (``results/locks/<point_id>.lock``, a POSIX ``lockf`` lock, which NFS
+supports); a job that finds a point locked by another job goes on with its other points and
+afterwards waits for that one, then reuses what the other job stored.  Per-point locks (not one
+lock per ``results/``) keep chunk jobs of one run parallel.  Chunk manifests and aggregates need
+no lock: each has exactly one writer, the Snakemake job that declares it.
 
 Before anything is simulated the results directory is checked to be writable
 (:func:`ensure_writable`), so a read-only or misnamed ``results/`` fails at once with a clear
@@ -30,8 +29,10 @@ Before anything is simulated the results directory is checked to be writable
 The simulator is ``undulate.model.solver.simulate_batch`` unless the config key ``simulator``
 names another ``module:function`` with the same signature (the workflow tests use a fake).
 
-Stored fields are float32 with zlib compression and byte shuffling (docs/CHOICES.md, "Field
-storage": the kinematics agree with float64 fields to better than 1e-5 relative).
+When the sweep asks for wave kinematics, they are computed from each batch's fields while those
+are in memory, exactly as stored (same precision), and kept in the chunk manifest with the code
+fingerprint and options they were computed with; the kinematics job reuses them when both still
+match and otherwise recomputes from the stored fields (:func:`.products.run_kinematics_chunk`).
 """
 
 from __future__ import annotations
@@ -39,10 +40,10 @@ from __future__ import annotations
 import contextlib
 import errno
 import importlib
-import json
 import logging
 import math
 import os
+import sys
 import time
 import traceback
 from datetime import datetime, timezone
@@ -50,25 +51,23 @@ from pathlib import Path
 from typing import Any, Callable, Iterator, Mapping, Sequence
 
 from .. import __version__
-from .io import netcdf_attr, remove_stale_parts, write_json, write_netcdf
 from ..model.parameters import NUMERICS_VERSION, Parameters
-from ..model.results import SCALAR_KEYS as RESULT_SCALAR_KEYS
+from ..model.results import COORD_META, FAILED, VARIABLE_META, Status, USABLE
+from . import store
+from .io import remove_stale_parts, write_json
+from .store import SCALAR_KEYS
 from .sweeps import FieldSpec, Point, Sweep
 
 __all__ = [
     "DEFAULT_SIMULATOR",
-    "verify_point_file",
-    "quarantine",
     "ensure_writable",
     "check_results_dir",
     "ResultsDirError",
     "point_lock",
-    "STATUS_CODES",
-    "STATUS_FLAG_MEANINGS",
     "SCALAR_KEYS",
-    "point_path",
+    "TRANSIENT",
     "chunk_marker_path",
-    "mark_recomputed",
+    "point_data",
     "run_points",
     "run_chunk",
     "load_simulate_batch",
@@ -76,42 +75,18 @@ __all__ = [
 
 log = logging.getLogger("undulate.jobs")
 
-#: status of a sweep cell in the aggregated netCDF (``flag_values``/``flag_meanings``)
-STATUS_CODES = {"ok": 0, "retried": 1, "diverged": 2, "failed": 3, "missing": 4, "absent": 5}
-STATUS_FLAG_MEANINGS = " ".join(STATUS_CODES)
-FAILED_STATUSES = ("diverged", "failed")
-
-#: numeric scalars every point file carries (docs/ARCHITECTURE.md), NaN when failed
-SCALAR_KEYS = tuple(key for key in RESULT_SCALAR_KEYS if key not in ("status", "message"))
-
-
-def point_path(results_dir: str | os.PathLike, pid: str) -> Path:
-    return Path(results_dir) / "points" / f"{pid}.nc"
+#: exceptions that say nothing about the point (out of memory, an interrupt, a failed write):
+#: they end the job instead of being stored as a failed point
+TRANSIENT = (MemoryError, KeyboardInterrupt, SystemExit, OSError)
+#: progress lines at least this often (seconds) in long jobs
+PROGRESS_INTERVAL = 30.0
 
 
 def chunk_marker_path(results_dir: str | os.PathLike, sweep: str, chunk: str) -> Path:
     return Path(results_dir) / "chunks" / sweep / f"{chunk}.json"
 
 
-def mark_recomputed(sweeps: Sequence[Sweep], pid: str, results_dir: str | os.PathLike) -> list[Path]:
-    """After point ``pid`` was recomputed on its own, drop the aggregates that hold it.
-
-    Aggregates depend on the chunk manifests, not on the 10^4 point files, and Snakemake does
-    not rerun a job because a file was changed behind its back; a missing aggregate is rebuilt
-    (and its figures redrawn) by the next run, now with the new result.  Returns the removed paths.
-    """
-    removed = []
-    for sweep in sweeps:
-        path = Path(results_dir) / "sweeps" / f"{sweep.name}.nc"
-        if pid in sweep._by_id and path.exists():
-            path.unlink()
-            removed.append(path)
-    return removed
-
-
 DEFAULT_SIMULATOR = "undulate.model.solver:simulate_batch"
-#: float32 keeps ~7 significant digits, far below the 1e-3 accuracy of the default numerics
-FIELD_COMPRESSION = {"zlib": True, "complevel": 4, "shuffle": True}
 #: tolerance when selecting time windows on the output grid (in periods)
 TIME_EPS = 1e-9
 
@@ -122,7 +97,7 @@ def load_simulate_batch(simulator: str | None = None) -> Callable[[list[Paramete
     return getattr(importlib.import_module(module), attr or "simulate_batch")
 
 
-# --------------------------------------------------------------------------- point files
+# --------------------------------------------------------------------------- what a point stores
 
 
 def _status_of(result: Any) -> str:
@@ -135,8 +110,51 @@ def _status_of(result: Any) -> str:
     return str(status)
 
 
-def _select_fields(ds: Any, spec: FieldSpec, params: Parameters) -> Any:
-    """Keep 0-d scalars always; keep field variables (anything with dims) only as ``spec`` asks."""
+def _time_rows(t: Any, spec: FieldSpec) -> Any:
+    """The output samples a field spec keeps (window, then every ``spec.dt``): a slice when they
+    are evenly spaced (a view, no copy), else an index array."""
+    import numpy as np
+
+    rows = np.arange(len(t))
+    if spec.window != "all":
+        t_end = float(t[-1])
+        t_min = t_end - 1.0 if spec.window == "last_period" else float(spec.window)
+        rows = rows[t >= t_min - TIME_EPS * max(1.0, t_end)]
+    if spec.dt:
+        kept = t[rows]
+        phase = (kept - kept[-1]) / spec.dt  # keep the last sample and every spec.dt before it
+        rows = rows[np.abs(phase - np.round(phase)) < 1e-6]
+    if len(rows) > 1 and np.all(np.diff(rows) == rows[1] - rows[0]):
+        return slice(int(rows[0]), int(rows[-1]) + 1, int(rows[1] - rows[0]))
+    return rows
+
+
+def _resample_s(values: Any, s: Any, s_new: Any) -> Any:
+    """Linear interpolation along the last axis onto ``s_new``; nodes of ``s_new`` that are nodes
+    of ``s`` take the stored value itself (a strided view when all of them are)."""
+    import numpy as np
+
+    node = np.minimum(np.searchsorted(s, s_new), len(s) - 1)
+    on_node = s[node] == s_new
+    if on_node.all():
+        step = np.diff(node)
+        if len(node) > 1 and np.all(step == step[0]) and step[0] > 0:
+            return values[..., int(node[0]):int(node[-1]) + 1:int(step[0])]
+        return values[..., node]
+    hi = np.clip(node, 1, len(s) - 1)
+    lo = hi - 1
+    y_lo = values[..., lo]
+    out = (values[..., hi] - y_lo) / (s[hi] - s[lo]) * (s_new - s[lo]) + y_lo
+    out[..., on_node] = values[..., node[on_node]]
+    return out
+
+
+def _select_fields(ds: Any, spec: FieldSpec) -> Any:
+    """Keep the field variables (anything with dims) ``spec`` asks for, over its window and grid.
+
+    The path for result objects other than :class:`~undulate.model.results.SimulationResult`
+    (test doubles); :func:`_result_arrays` does the same on the arrays directly.
+    """
     import numpy as np
 
     field_vars = [name for name, var in ds.data_vars.items() if var.dims]
@@ -149,28 +167,70 @@ def _select_fields(ds: Any, spec: FieldSpec, params: Parameters) -> Any:
             raise KeyError(f"the single-run dataset has no variable(s) {sorted(missing)}; "
                            f"available: {sorted(field_vars)}")
         keep = [name for name in field_vars if name in wanted]
-    ds = ds.drop_vars([name for name in field_vars if name not in keep])
-    if keep and "t" in ds.dims and spec.window != "all":
-        t_end = float(ds["t"].values[-1])
-        t_min = t_end - 1.0 if spec.window == "last_period" else float(spec.window)
-        ds = ds.sel(t=ds["t"] >= t_min - TIME_EPS * max(1.0, t_end))
-    if keep and spec.dt and "t" in ds.dims:
-        t = ds["t"].values
-        phase = (t - t[-1]) / spec.dt  # keep the last sample and every spec.dt before it
-        ds = ds.isel(t=np.flatnonzero(np.abs(phase - np.round(phase)) < 1e-6))
+    ds = ds[keep]
+    if keep and "t" in ds.dims:
+        ds = ds.isel(t=_time_rows(np.asarray(ds["t"].values), spec))
     if keep and spec.s_report and "s" in ds.dims and ds.sizes["s"] != spec.s_report:
         ds = ds.interp(s=np.linspace(0.0, 1.0, spec.s_report))
-    if not keep:
-        ds = ds.drop_dims(list(ds.dims))
     return ds
 
 
-def point_encoding(ds: Any, dtype: str = "float32") -> dict[str, dict[str, Any]]:
-    """netCDF encoding of a point file: 2-d fields as ``dtype`` + zlib; time series, scalars, coordinates as they are."""
-    # only 2-d fields (t, s) are narrowed: 1-d time series such as the power balance residual
-    # (~1e-6 of W) would drown in float32 round-off, and they are small anyway
-    return {name: {"dtype": dtype, **FIELD_COMPRESSION} for name, var in ds.data_vars.items()
-            if var.ndim >= 2 and var.dtype.kind == "f"}
+def _result_arrays(result: Any, spec: FieldSpec) -> tuple[dict, dict]:
+    """(arrays, coords) of :class:`PointData` straight from a SimulationResult's arrays."""
+    import numpy as np
+
+    t, s = np.asarray(result.t, dtype=float), np.asarray(result.s, dtype=float)
+    available: dict[str, tuple[tuple[str, ...], Any]] = {}
+    for name, values in result.fields.items():
+        available[name] = (("t", "s"), values)
+    for name, values in result.series.items():
+        available[name] = (("t",), values)
+    last = result.last_period or {}
+    for name, values in last.items():
+        if name != "t_last":
+            available[name] = (("t_last",), values)
+    if spec.variables == "all":
+        names = list(available)
+    else:
+        missing = set(spec.variables) - set(available)
+        if missing:
+            raise KeyError(f"the single-run dataset has no variable(s) {sorted(missing)}; "
+                           f"available: {sorted(available)}")
+        names = [name for name in available if name in set(spec.variables)]
+    rows = _time_rows(t, spec)
+    s_new = np.linspace(0.0, 1.0, spec.s_report) if spec.s_report and spec.s_report != len(s) else None
+    on_ts = [name for name in names if available[name][0] == ("t", "s")]
+    resampled = {}
+    for name in on_ts:  # rows first (a view), then s
+        values = np.asarray(available[name][1])[rows]
+        resampled[name] = values if s_new is None else _resample_s(values, s, s_new)
+    arrays, dims_used = {}, set()
+    for name in names:
+        dims, values = available[name]
+        if name in resampled:
+            values = resampled[name]
+        elif dims[0] == "t":
+            values = np.asarray(values)[rows]
+        else:
+            values = np.asarray(values)
+        units, long_name = VARIABLE_META.get(name, ("1", name))
+        arrays[name] = (dims, values, {"units": units, "long_name": long_name})
+        dims_used.update(dims)
+    grids = {"t": t[rows], "s": s if s_new is None else s_new, "t_last": np.asarray(last.get("t_last", []), float)}
+    coords = {d: (grids[d], dict(zip(("units", "long_name"), COORD_META[d]))) for d in ("t", "s", "t_last")
+              if d in dims_used}
+    return arrays, coords
+
+
+def _dataset_arrays(result: Any, spec: FieldSpec) -> tuple[dict, dict]:
+    """(arrays, coords) of :class:`PointData` through the result's Dataset (any result object)."""
+    import numpy as np
+
+    ds = _select_fields(result.to_dataset(fields=True), spec)
+    arrays = {name: (var.dims, np.asarray(var.values), dict(var.attrs)) for name, var in ds.data_vars.items()}
+    used = {d for var in ds.data_vars.values() for d in var.dims}
+    coords = {d: (np.asarray(ds[d].values), dict(ds[d].attrs)) for d in used if d in ds.coords}
+    return arrays, coords
 
 
 def _scalar_value(scalars: Mapping[str, Any], key: str) -> float:
@@ -180,101 +240,48 @@ def _scalar_value(scalars: Mapping[str, Any], key: str) -> float:
         return math.nan
 
 
-def _scalar_dataset(scalars: Mapping[str, Any]) -> Any:
-    import xarray as xr
+def point_data(point: Point, result: Any, spec: FieldSpec, error: str | None) -> store.PointData:
+    """What the store keeps of one simulated point: status, message, scalars, selected fields.
 
-    return xr.Dataset({key: xr.Variable((), _scalar_value(scalars, key)) for key in SCALAR_KEYS})
+    Fields are kept only for usable results, at the spec's precision (``spec.dtype`` for the 2-d
+    fields; time series and last-period energies stay float64, as their small residuals need).
+    """
+    import numpy as np
 
-
-def _point_dataset(point: Point, result: Any, spec: FieldSpec, error: str | None) -> Any:
-    """The dataset cached for one point: scalars, status, message, parameters, provenance."""
-    if error is None and hasattr(result, "to_dataset") and _status_of(result) not in FAILED_STATUSES:
-        ds = result.to_dataset(fields=spec.wanted)
-        ds = _select_fields(ds, spec, point.params)
-        scalars = dict(result.scalars())
-        import xarray as xr
-
-        missing = {key: xr.Variable((), _scalar_value(scalars, key)) for key in SCALAR_KEYS if key not in ds.data_vars}
-        if missing:  # a real result carries every scalar already; only stand-ins lack some
-            ds = ds.assign(missing)
-        status = _status_of(result)
+    scalars: dict[str, Any] = {}
+    if result is not None:
+        try:
+            scalars = dict(result.scalars())
+        except Exception:  # noqa: BLE001 - a broken result object is a failed point
+            scalars, error = {}, error or "the result object has no scalars()"
+    status = "failed" if error is not None else _status_of(result)
+    try:
+        known = Status.of(status)
+    except ValueError:
+        known = Status.FAILED
+    arrays: dict = {}
+    coords: dict = {}
+    if error is None and known in USABLE:
+        if spec.wanted:
+            if hasattr(result, "fields") and hasattr(result, "series"):
+                arrays, coords = _result_arrays(result, spec)
+            else:
+                arrays, coords = _dataset_arrays(result, spec)
+            for name, (dims, values, attrs) in arrays.items():
+                dtype = spec.dtype if len(dims) >= 2 and values.dtype.kind == "f" else values.dtype
+                arrays[name] = (dims, np.asarray(values, dtype=dtype), attrs)
         message = str(scalars.get("message") or "")
     else:
-        scalars = {}
-        if result is not None:
-            try:
-                scalars = dict(result.scalars())
-            except Exception:  # noqa: BLE001
-                scalars = {}
-            if "t_reached" not in scalars and getattr(result, "t_reached", None) is not None:
-                scalars["t_reached"] = result.t_reached
-        ds = _scalar_dataset(scalars)
-        status = "failed" if error is not None else _status_of(result)
-        if status not in STATUS_CODES or status in ("missing", "absent", "ok", "retried"):
-            status = "failed"
+        if known not in FAILED:  # ok/retried with an error, or missing/absent: a failure to run
+            known = Status.FAILED
+        if "t_reached" not in scalars and getattr(result, "t_reached", None) is not None:
+            scalars["t_reached"] = result.t_reached
         message = error if error is not None else str(scalars.get("message") or getattr(result, "message", "") or "")
-    attrs = dict(ds.attrs)
-    for key, value in point.params.to_dict().items():
-        attrs.setdefault(key, netcdf_attr(value))
-    attrs.update(
-        point_id=point.point_id,
-        status=status,
-        message=message,
-        numerics_version=NUMERICS_VERSION,
-        undulate_version=__version__,
-        fields=json.dumps(spec.to_dict()),
-        computed_for_sweep=point.sweep,
-        created=datetime.now(timezone.utc).isoformat(timespec="seconds"),
-    )
-    ds.attrs = {k: netcdf_attr(v) for k, v in attrs.items()}
-    return ds
-
-
-def verify_point_file(path: Path, pid: str | None = None) -> tuple[bool, str, Any]:
-    """Check a cached point file; returns ``(good, reason, attrs)``.
-
-    Good means: it opens, its ``point_id`` attribute is its file name, it was written with the
-    current numerics version, and its stored parameters hash to that id.
-    """
-    import xarray as xr
-
-    from ..model.parameters import parameters_from_dict
-    from .identity import point_id
-
-    pid = pid or path.stem
-    if not path.exists():
-        return False, "missing", None
-    if path.stat().st_size == 0:
-        return False, "empty file", None
-    try:
-        with xr.open_dataset(path) as ds:
-            attrs = dict(ds.attrs)
-            scalars = {k: float(v.values) for k, v in ds.data_vars.items() if not v.dims and v.dtype.kind == "f"}
-            field_names = [k for k, v in ds.data_vars.items() if v.dims]
-    except Exception as exc:  # noqa: BLE001 - any read error means the file cannot be trusted
-        return False, f"unreadable ({type(exc).__name__}: {str(exc)[:120]})", None
-    if str(attrs.get("point_id", "")) != pid:
-        return False, f"holds point {attrs.get('point_id')!r}, not {pid!r}", attrs
-    if str(attrs.get("numerics_version", "")) != NUMERICS_VERSION:
-        return False, f"numerics version {attrs.get('numerics_version')!r} is not {NUMERICS_VERSION!r}", attrs
-    try:
-        stored = parameters_from_dict(attrs)
-    except Exception as exc:  # noqa: BLE001
-        return False, f"stored parameters invalid ({exc})", attrs
-    if point_id(stored) != pid:
-        return False, "stored parameters do not hash to the file's id", attrs
-    attrs["_scalars"] = scalars
-    attrs["_fields"] = field_names
-    return True, "ok", attrs
-
-
-def quarantine(results_dir: str | os.PathLike, path: Path) -> Path:
-    """Move a bad cached file aside (kept for inspection) so the point counts as missing."""
-    target_dir = Path(results_dir) / "quarantine"
-    target_dir.mkdir(parents=True, exist_ok=True)
-    target = target_dir / f"{path.name}.{datetime.now(timezone.utc).strftime('%Y%m%dT%H%M%S%f')}"
-    os.replace(path, target)
-    return target
+    values = {key: _scalar_value(scalars, key) for key in SCALAR_KEYS}
+    if known in FAILED:
+        values["U"] = math.nan  # a failed point has no speed, whatever a stand-in says
+    return store.PointData(point_id=point.point_id, sweep=point.sweep, params=point.params.to_dict(),
+                           status=known.label, message=message, scalars=values, arrays=arrays, coords=coords)
 
 
 class ResultsDirError(OSError):
@@ -364,22 +371,49 @@ def point_lock(results_dir: str | os.PathLike, pid: str, *, blocking: bool = Tru
         os.close(fd)  # releases the lock
 
 
-def _cached_ok(attrs: Mapping[str, Any], spec: FieldSpec, retry_failed: bool) -> bool:
-    """Whether a verified file (its ``attrs``) serves a sweep with field spec ``spec``."""
-    status = str(attrs.get("status", "failed"))
-    if status in FAILED_STATUSES:
+def _cached_ok(stored: store.StoredPoint, spec: FieldSpec, retry_failed: bool) -> bool:
+    """Whether a verified stored point serves a sweep with field spec ``spec``."""
+    if Status.of(stored.status) in FAILED:
         return not retry_failed
     if not spec.wanted:
         return True
+    have = stored.fields_spec
     try:
-        have = json.loads(attrs.get("fields", "{}") or "{}")
-        stored = FieldSpec(variables=have.get("variables") if have.get("variables") == "all"
-                           else tuple(have.get("variables") or ()),
-                           window=have.get("window", "last_period"), s_report=have.get("s_report"),
-                           dt=have.get("dt"), dtype=have.get("dtype", "float32"))
-    except (TypeError, ValueError):
+        variables = have.get("variables")
+        kept = FieldSpec(variables=variables if variables == "all" else tuple(variables or ()),
+                         window=have.get("window", "last_period"), s_report=have.get("s_report"),
+                         dt=have.get("dt"), dtype=have.get("dtype", "float32"))
+    except (TypeError, ValueError, AttributeError):
         return False
-    return stored.covers(spec)
+    return stored.row is not None and kept.covers(spec)
+
+
+def _record(stored: store.StoredPoint) -> dict[str, Any]:
+    """What the chunk manifest keeps of a point: status, message, scalars (for the aggregate), where it is."""
+    return {"status": stored.status, "message": stored.message, "scalars": dict(stored.scalars),
+            "batch": stored.batch.bid, "row": stored.row}
+
+
+def heal_hint(results_dir: str | os.PathLike) -> str:
+    return store.HEAL_COMMAND.format(results=results_dir)
+
+
+class _Progress:
+    """Progress lines (points done of total, elapsed, remaining) at most every PROGRESS_INTERVAL s."""
+
+    def __init__(self, total: int, label: str):
+        self.total, self.label, self.done = total, label, 0
+        self.start = self.last = time.monotonic()
+
+    def add(self, n: int) -> None:
+        self.done += n
+        now = time.monotonic()
+        if now - self.last >= PROGRESS_INTERVAL and self.done < self.total:
+            elapsed = now - self.start
+            eta = elapsed / self.done * (self.total - self.done) if self.done else math.nan
+            log.info("%s: %d of %d points done, %.0f s elapsed, about %.0f s to go",
+                     self.label, self.done, self.total, elapsed, eta)
+            self.last = now
 
 
 def run_points(
@@ -392,43 +426,60 @@ def run_points(
     force: bool = False,
     batch_size: int = 64,
     simulator: str | None = None,
+    kinematics: Mapping[str, Any] | None = None,
+    label: str = "points",
 ) -> dict[str, Any]:
-    """Simulate the points without a usable cached file; write one file per point.
+    """Simulate the points the store cannot serve; store each batch as it finishes.
 
     Returns ``{"points": {id: status}, "records": {...}, "simulated": [...], "cached": [...],
-    "quarantined": {id: why}, "sim_time_s": ...}``.  ``batch_size`` points are handed to
-    ``simulate_batch`` per call and written as soon as that call returns (1 = never lose more
-    than the point in flight).  A point is simulated only under its lock; points another
-    process holds are left for last, then waited for and reused (see the module docstring).
+    "quarantined": {id: why}, "sim_time_s": ..., "kinematics": {id: record}}``.  ``batch_size``
+    points are handed to ``simulate_batch`` per call and stored as soon as that call returns
+    (1 = never lose more than the point in flight).  A point is simulated only under its lock;
+    points another process holds are left for last, then waited for and reused (see the module
+    docstring).  ``kinematics``: options of the wave kinematics to compute from each simulated
+    batch while it is in memory (None: none).
     """
     results_dir = Path(results_dir)
-    ensure_writable(results_dir, "points", "locks")
-    remove_stale_parts(results_dir / "points")
+    ensure_writable(results_dir, "points/batches", "points/index", "locks")
+    remove_stale_parts(store.batches_dir(results_dir))
+    remove_stale_parts(store.index_dir(results_dir))
     todo: list[Point] = []
     cached: list[str] = []
     quarantined: dict[str, str] = {}
     records: dict[str, dict[str, Any]] = {}
+    kin_records: dict[str, dict[str, Any]] = {}
 
     def usable(point: Point, locked: bool = False) -> bool:
-        """Whether the point has a cached file this sweep can use (a bad one is moved aside).
+        """Whether the store serves the point for this sweep (a bad batch is moved aside).
 
-        A bad file is moved only under the point's lock (never a file another job just wrote);
-        ``locked``: the caller holds it already (a second lockf fd of this process would
-        release it when closed).
+        A bad batch is moved only under the point's lock (never one another job is just
+        writing for this point); ``locked``: the caller holds it already (a second lockf fd of
+        this process would release it when closed).
         """
-        path = point_path(results_dir, point.point_id)
-        if force or not path.exists():
+        if force:
             return False
-        good, reason, attrs = verify_point_file(path, point.point_id)
-        if not good:
+        try:
+            stored = store.lookup(results_dir, point.point_id)
+        except store.CorruptBatch:
             with point_lock(results_dir, point.point_id) if not locked else contextlib.nullcontext():
-                good, reason, attrs = verify_point_file(path, point.point_id)
-                if not good and path.exists():
-                    moved = quarantine(results_dir, path)
-                    quarantined[point.point_id] = f"{path.name}: {reason}; moved to {moved}"
-                    log.warning("cached point %s is bad (%s); moved to %s and simulated again", path, reason, moved)
-        if good and _cached_ok(attrs, spec, retry_failed):
-            records[point.point_id] = _record(attrs)
+                try:
+                    stored = store.lookup(results_dir, point.point_id)
+                except store.CorruptBatch as bad:
+                    store.unlink_index(results_dir, point.point_id, bad.path.stem)
+                    if isinstance(bad, store.BadIndexLink):  # the batch is fine, the link was wrong
+                        action = "its index link was removed"
+                    else:
+                        moved = store.quarantine_batch(results_dir, bad.path)
+                        action = f"moved to {', '.join(str(m) for m in moved) or '(already gone)'}"
+                    quarantined[point.point_id] = f"{bad.path.name}: {bad.reason}; {action}"
+                    message = (f"stored point {point.point_id} is bad: {bad.path}: {bad.reason}; {action}, and the "
+                               f"point is simulated again. Other points of a moved batch are simulated again when "
+                               f"needed; to check the whole cache run `{heal_hint(results_dir)}`")
+                    log.warning(message)
+                    print(f"WARNING: {message}", file=sys.stderr, flush=True)
+                    stored = None
+        if stored is not None and _cached_ok(stored, spec, retry_failed):
+            records[point.point_id] = _record(stored)
             return True
         return False
 
@@ -442,6 +493,7 @@ def run_points(
     sim_time = 0.0
     pending, deferred = list(todo), []
     simulate = None
+    progress = _Progress(len(todo), label)
     with contextlib.ExitStack() as held:
         while pending or deferred:
             batch: list[Point] = []
@@ -451,6 +503,7 @@ def run_points(
                     deferred.append(point)  # another job is on it: come back once our own points are done
                 elif usable(point, locked=True):  # finished by another job since the scan
                     cached.append(point.point_id)
+                    progress.add(1)
                 else:
                     batch.append(point)
             if not batch and not pending and deferred:
@@ -458,55 +511,86 @@ def run_points(
                 held.enter_context(point_lock(results_dir, point.point_id))  # wait for the other job
                 if usable(point, locked=True):
                     cached.append(point.point_id)
+                    progress.add(1)
                 else:
                     batch.append(point)
             if not batch:
                 held.close()
                 continue
             simulate = simulate or simulate_batch or load_simulate_batch(simulator)
-            sim_time += _simulate_and_write(batch, simulate, results_dir, spec, records)
+            sim_time += _simulate_and_store(batch, simulate, results_dir, spec, records, kinematics, kin_records)
             simulated.extend(p.point_id for p in batch)
-            held.close()  # release this batch's locks: its files are written
+            held.close()  # release this batch's locks: it is stored
+            progress.add(len(batch))
     ordered = {p.point_id: records[p.point_id]["status"] for p in points}
     return {"points": ordered, "records": {p.point_id: records[p.point_id] for p in points},
             "simulated": simulated, "cached": cached, "quarantined": quarantined,
-            "sim_time_s": sim_time}
+            "sim_time_s": sim_time, "kinematics": kin_records}
 
 
-def _simulate_and_write(batch: Sequence[Point], simulate: Callable[[list[Parameters]], list[Any]],
-                        results_dir: Path, spec: FieldSpec, records: dict[str, dict[str, Any]]) -> float:
-    """Simulate one batch (isolating a point whose exception breaks the batch) and write its files."""
-    tic = time.perf_counter()
+def _simulate(batch: Sequence[Point], simulate: Callable[[list[Parameters]], list[Any]]) -> tuple[list, list]:
+    """Results and error messages of one batch, isolating a point whose exception breaks the batch.
+
+    A transient exception (:data:`TRANSIENT`) is not a property of a point: it propagates.
+    """
     try:
         results = list(simulate([p.params for p in batch]))
         if len(results) != len(batch):
             raise RuntimeError(f"simulate_batch returned {len(results)} results for {len(batch)} points")
-        errors: list[str | None] = [None] * len(batch)
+        return results, [None] * len(batch)
+    except TRANSIENT:
+        if len(batch) == 1 or not isinstance(sys.exc_info()[1], MemoryError):
+            raise
+        # a batch too big for memory: each point alone may fit (if not, its MemoryError ends the job)
     except Exception as exc:  # noqa: BLE001 - recorded as a failed point, sweep goes on
-        if len(batch) > 1:  # isolate the culprit
-            results, errors = [], []
-            for p in batch:
-                try:
-                    results.append(simulate([p.params])[0])
-                    errors.append(None)
-                except Exception as inner:  # noqa: BLE001
-                    results.append(None)
-                    errors.append(_describe(inner))
-        else:
-            results, errors = [None], [_describe(exc)]
+        if len(batch) == 1:
+            return [None], [_describe(exc)]
+    results, errors = [], []
+    for p in batch:  # isolate the culprit (or split a batch that did not fit in memory)
+        try:
+            results.append(simulate([p.params])[0])
+            errors.append(None)
+        except TRANSIENT:
+            raise
+        except Exception as inner:  # noqa: BLE001
+            results.append(None)
+            errors.append(_describe(inner))
+    return results, errors
+
+
+def _simulate_and_store(batch: Sequence[Point], simulate: Callable[[list[Parameters]], list[Any]],
+                        results_dir: Path, spec: FieldSpec, records: dict[str, dict[str, Any]],
+                        kinematics: Mapping[str, Any] | None, kin_records: dict[str, dict[str, Any]]) -> float:
+    """Simulate one batch and store it (one store batch per group of equal field shapes)."""
+    tic = time.perf_counter()
+    results, errors = _simulate(batch, simulate)
     elapsed = time.perf_counter() - tic
-    for point, result, error in zip(batch, results, errors):
-        ds = _point_dataset(point, result, spec, error)
-        write_netcdf(point_path(results_dir, point.point_id), ds, encoding=point_encoding(ds, spec.dtype))
-        records[point.point_id] = _record({**ds.attrs, "_scalars": {
-            k: float(v.values) for k, v in ds.data_vars.items() if not v.dims and v.dtype.kind == "f"}})
+    data = [point_data(point, result, spec, error) for point, result, error in zip(batch, results, errors)]
+    for group in store.group_points(data):
+        with_fields = [p for p in group if p.arrays]
+        fields = store.fields_dataset(with_fields) if with_fields else None
+        stored = store.write_batch(results_dir, group, spec.to_dict(), fields)
+        for p in group:
+            records[p.point_id] = _record(stored.points[p.point_id])
+        if kinematics is not None and fields is not None:
+            kin_records.update(_batch_kinematics(stored, fields, kinematics))
     return elapsed
 
 
-def _record(attrs: Mapping[str, Any]) -> dict[str, Any]:
-    """What the chunk manifest keeps of a point: status, message and its scalars (for the aggregate)."""
-    scalars = {k: (None if not math.isfinite(v) else v) for k, v in (attrs.get("_scalars") or {}).items()}
-    return {"status": str(attrs.get("status", "failed")), "message": str(attrs.get("message", "")), "scalars": scalars}
+def _batch_kinematics(batch: store.Batch, fields: Any, options: Mapping[str, Any]) -> dict[str, dict[str, Any]]:
+    """Kinematics of a just-stored batch from its in-memory fields; {} if the reduction fails
+    (the kinematics job then computes them from the stored fields and reports the error)."""
+    from .products import kinematics_record
+
+    out = {}
+    try:
+        for pid, stored in batch.points.items():
+            out[pid] = kinematics_record(store.point_fields(stored, fields), options)
+    except Exception as exc:  # noqa: BLE001 - never lose a simulation to an analysis bug
+        log.warning("wave kinematics of batch %s failed in memory (%s); the kinematics job recomputes them",
+                    batch.bid, _describe(exc))
+        return {}
+    return out
 
 
 def _describe(exc: BaseException) -> str:
@@ -529,21 +613,27 @@ def run_chunk(
 ) -> dict[str, Any]:
     """Run chunk ``chunk`` of ``sweep`` and write its manifest (the Snakemake output).
 
-    The manifest lists every point of the chunk with its status; it is written
-    last, so its presence means every point of the chunk has a result file.
+    The manifest lists every point of the chunk with its status, scalars and batch; it is
+    written last, so its presence means every point of the chunk is stored.  For sweeps with
+    kinematics it also holds those of the points simulated here (``kinematics``: code
+    fingerprint, options, records).
     """
     tic = time.perf_counter()
     manifest_path = Path(marker or chunk_marker_path(results_dir, sweep.name, chunk))
     ensure_writable(manifest_path.parent)
     ids = sweep.chunk_ids(chunk)
     points = [sweep.point(pid) for pid in ids]
+    kin_options = dict(sweep.kinematics) if sweep.kinematics is not None else None
     outcome = run_points(points, results_dir, sweep.fields, simulate_batch=simulate_batch,
-                         retry_failed=retry_failed, batch_size=batch_size, simulator=simulator)
+                         retry_failed=retry_failed, batch_size=batch_size, simulator=simulator,
+                         kinematics=kin_options, label=f"sweep {sweep.name} chunk {chunk}")
     statuses = outcome["points"]
-    counts = {key: sum(1 for s in statuses.values() if s == key) for key in ("ok", "retried", "diverged", "failed")}
+    counts = {s.label: sum(1 for v in statuses.values() if v == s.label)
+              for s in (Status.OK, Status.RETRIED, Status.DIVERGED, Status.FAILED)}
     elapsed = time.perf_counter() - tic
     line = (f"sweep {sweep.name} chunk {chunk}: {len(ids)} points, {len(outcome['simulated'])} simulated, "
-            f"{len(outcome['cached'])} cached, {len(outcome['quarantined'])} bad cached files replaced; ok {counts['ok']}, retried {counts['retried']}, "
+            f"{len(outcome['cached'])} cached, {len(outcome['quarantined'])} bad stored batches replaced; "
+            f"ok {counts['ok']}, retried {counts['retried']}, "
             f"failed {counts['diverged'] + counts['failed']} (diverged {counts['diverged']}); "
             f"simulation {outcome['sim_time_s']:.2f} s of {elapsed:.2f} s")
     log.info(line)
@@ -553,9 +643,9 @@ def run_chunk(
         with open(log_file, "a", encoding="utf-8") as fh:
             fh.write(line + "\n")
             for pid, why in outcome["quarantined"].items():
-                fh.write(f"  bad cached file of point {pid} {sweep.point(pid).coords}: {why}\n")
+                fh.write(f"  bad stored batch of point {pid} {sweep.point(pid).coords}: {why}\n")
             for pid, status in statuses.items():
-                if status in FAILED_STATUSES:
+                if Status.of(status) in FAILED:
                     fh.write(f"  failed point {pid} {sweep.point(pid).coords}: {outcome['records'][pid]['message']}\n")
     manifest = {
         "sweep": sweep.name,
@@ -573,5 +663,10 @@ def run_chunk(
         "undulate_version": __version__,
         "finished": datetime.now(timezone.utc).isoformat(timespec="seconds"),
     }
+    if kin_options is not None and outcome["kinematics"]:
+        from .products import kinematics_fingerprint
+
+        manifest["kinematics"] = {"fingerprint": kinematics_fingerprint(kin_options),
+                                  "records": outcome["kinematics"]}
     write_json(manifest_path, manifest)
     return manifest

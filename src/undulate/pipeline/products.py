@@ -14,45 +14,82 @@ sweeps and the headline table.  Each is one function the workflow calls with pla
 from __future__ import annotations
 
 import math
+import sys
 import time
 from pathlib import Path
 from typing import Any, Mapping, Sequence
 
 from .catalogue import DependentSweep, analysis_product, resolve
-from .io import netcdf_attr, write_json, write_netcdf, write_text
-from .jobs import FAILED_STATUSES, point_path, run_points
+from ..model.results import usable as status_usable
+from . import store
+from .io import netcdf_attr, read_json, write_json, write_netcdf, write_text
+from .jobs import run_points
 from .provenance import provenance_attrs
 from .sweeps import Sweep, expand_sweep
 
-__all__ = ["run_kinematics_chunk", "run_analysis", "run_dependent_sweep", "dependent_sweep_config",
+__all__ = ["run_kinematics_chunk", "kinematics_record", "kinematics_fingerprint", "run_analysis", "run_dependent_sweep", "dependent_sweep_config",
            "write_headline", "KINEMATICS_TARGET"]
 
 #: the per-point reduction behind every kinematics job (its code fingerprint decides reruns)
 KINEMATICS_TARGET = "undulate.analysis.waves:point_kinematics"
 
 
+def kinematics_fingerprint(options: Mapping[str, Any]) -> str:
+    """What a kinematics record depends on besides the fields: the reduction's code and its options."""
+    from .identity import config_hash
+    from .provenance import code_hash
+
+    return f"{code_hash(KINEMATICS_TARGET)}-{config_hash(dict(options))}"
+
+
+def kinematics_record(ds: Any, options: Mapping[str, Any]) -> dict[str, Any]:
+    """``{status, message, scalars}`` of :func:`undulate.analysis.waves.point_kinematics` on one point."""
+    status = str(ds.attrs.get("status", "failed"))
+    if not status_usable(status):
+        return {"status": status, "message": str(ds.attrs.get("message", "")), "scalars": {}}
+    values = resolve(KINEMATICS_TARGET)(ds, **options)
+    notes = values.pop("notes", {}) or {}
+    scalars = {k: (float(v) if v is not None and math.isfinite(float(v)) else None) for k, v in values.items()}
+    return {"status": status, "message": "; ".join(f"{k}: {v}" for k, v in sorted(notes.items())), "scalars": scalars}
+
+
 def run_kinematics_chunk(sweep: Sweep, chunk: str, results_dir: str | Path, output: str | Path,
                          options: Mapping[str, Any] | None = None) -> dict[str, Any]:
-    """Wave kinematics of every point of one chunk → JSON ``{"records": {id: {status, message, scalars}}}``."""
-    from .aggregate import open_point
+    """Wave kinematics of every point of one chunk → JSON ``{"records": {id: {status, message, scalars}}}``.
 
-    point_kinematics = resolve(KINEMATICS_TARGET)
+    Records the chunk's simulation job computed in memory are reused when they were made with
+    this code and these options from the batch the store still holds for the point; the rest
+    are computed from the stored fields (one fields file read per batch).
+    """
+    from .jobs import chunk_marker_path
+
     options = dict(sweep.kinematics or {}) | dict(options or {})
+    fingerprint = kinematics_fingerprint(options)
     tic = time.perf_counter()
+    ids = sweep.chunk_ids(chunk)
+    manifest_path = chunk_marker_path(results_dir, sweep.name, chunk)
+    manifest = read_json(manifest_path) if manifest_path.exists() else {}
+    earlier = manifest.get("kinematics") or {}
+    reusable = earlier.get("records", {}) if earlier.get("fingerprint") == fingerprint else {}
+    where = manifest.get("records") or {}
     records: dict[str, Any] = {}
-    for pid in sweep.chunk_ids(chunk):
-        ds = open_point(point_path(results_dir, pid))  # a corrupt file raises CorruptPointError with a way out
-        status = str(ds.attrs.get("status", "failed"))
-        if status in FAILED_STATUSES:
-            records[pid] = {"status": status, "message": str(ds.attrs.get("message", "")), "scalars": {}}
-            continue
-        values = point_kinematics(ds, **options)
-        notes = values.pop("notes", {}) or {}
-        scalars = {k: (float(v) if v is not None and math.isfinite(float(v)) else None) for k, v in values.items()}
-        records[pid] = {"status": status, "message": "; ".join(f"{k}: {v}" for k, v in sorted(notes.items())),
-                        "scalars": scalars}
-    write_json(output, {"sweep": sweep.name, "chunk": chunk, "records": records,
-                        "options": options, "time_s": round(time.perf_counter() - tic, 3)})
+    for pid in ids:
+        if pid in reusable and (where.get(pid) or {}).get("batch") == store.linked_batch(results_dir, pid):
+            records[pid] = reusable[pid]
+    todo = [pid for pid in ids if pid not in records]
+    try:
+        for pid, ds in store.load_points(results_dir, todo, scalars=False):
+            if ds is None:
+                raise store.CorruptBatch(store.index_dir(results_dir) / pid,
+                                         "the point store does not hold this point", Path(results_dir))
+            records[pid] = kinematics_record(ds, options)
+    except store.CorruptBatch as bad:
+        print(f"ERROR: {bad}", file=sys.stderr, flush=True)
+        raise
+    records = {pid: records[pid] for pid in ids}
+    write_json(output, {"sweep": sweep.name, "chunk": chunk, "records": records, "options": options,
+                        "fingerprint": fingerprint, "reused": len(ids) - len(todo), "computed": len(todo),
+                        "time_s": round(time.perf_counter() - tic, 3)})
     return records
 
 
