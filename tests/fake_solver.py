@@ -2,7 +2,9 @@
 
 It returns results instantly and deterministically from the parameters, so the tests
 exercise sweeps, caching, aggregation and the Snakemake workflow without the solver.
-Points with ``A0 == 0`` "diverge".  Every call is appended to the file named by
+Points with ``A0 == 0`` "diverge".  Importing it registers it as the simulator
+``fake_solver:simulate_batch``; Snakemake jobs import it because the tests name it in
+``$UNDULATE_PLUGINS``.  Every call is appended to the file named by
 ``$FAKE_SOLVER_LOG`` (one line per simulated point), so tests can count simulations
 across Snakemake job processes.
 """
@@ -73,3 +75,12 @@ def simulate_batch(params_list):
                 fh.write(f"{p.N} {p.dt} {p.k} {p.iterate} {p.a} {p.b}\n")
         out.append(FakeFailure(p) if p.A0 == 0 else FakeResult(p))
     return out
+
+
+def _register():
+    from undulate.pipeline.jobs import register_simulator
+
+    register_simulator("fake_solver:simulate_batch", simulate_batch)
+
+
+_register()

@@ -3,8 +3,8 @@
 Every test counts simulations through the fake solver's ``FAKE_SOLVER_LOG`` (or a counting
 wrapper) and asserts the two numbers that matter: points lost (finished points that had to
 be simulated again) = 0 and points recomputed needlessly = 0.  The tests that need separate
-processes import this module as the simulator ``test_faults:slow_simulate_batch`` (this
-folder on PYTHONPATH), which is the fake solver slowed down by ``$FAULT_DELAY`` seconds per
+processes get this module registered as the simulator ``test_faults:slow_simulate_batch`` (this
+folder on PYTHONPATH, the module named in ``$UNDULATE_PLUGINS``), which is the fake solver slowed down by ``$FAULT_DELAY`` seconds per
 point so that a kill or a second process lands mid-chunk.
 """
 
@@ -46,6 +46,10 @@ def slow_simulate_batch(params_list):
         time.sleep(float(os.environ.get("FAULT_DELAY", "0")))
         out.extend(fake_solver.simulate_batch([params]))
     return out
+
+
+jobs.register_simulator(SLOW, slow_simulate_batch)
+PLUGINS = {"UNDULATE_PLUGINS": "fake_solver,test_faults"}  # job processes import these, which register
 
 
 def config(a_values=range(1, 9), chunk_size=8, fields="none", **top):
@@ -98,7 +102,7 @@ def test_kill_9_of_the_process_group_mid_chunk_then_resume(tmp_path):
     """Kill snakemake and its job with SIGKILL to the whole group; the rerun simulates only the rest."""
     results, log = tmp_path / "results", tmp_path / "sims.log"
     cfg = write_cfg(tmp_path, config(simulator=SLOW, sim_batch=1))
-    env = smk_env({"FAKE_SOLVER_LOG": str(log), "FAULT_DELAY": "0.25"}, pythonpath=(HERE,))
+    env = smk_env({"FAKE_SOLVER_LOG": str(log), "FAULT_DELAY": "0.25", **PLUGINS}, pythonpath=(HERE,))
     target = str(results / "sweeps" / "f.nc")
     args = [target, "--cores", "1", "--configfile", cfg, "--config", f"results_dir={results}"]
     proc = subprocess.Popen(smk_command(tmp_path / "wd", *args), cwd=tmp_path, env=env, start_new_session=True,
@@ -121,9 +125,9 @@ def test_kill_9_of_the_process_group_mid_chunk_then_resume(tmp_path):
     before = mtimes(results, kept)
 
     # Snakemake's own lock outlives a kill -9: the documented recovery is --unlock, then rerun
-    cp = smk(tmp_path / "wd", *args, "--unlock", cwd=tmp_path)
+    cp = smk(tmp_path / "wd", *args, "--unlock", env=PLUGINS, pythonpath=(HERE,), cwd=tmp_path)
     assert cp.returncode == 0, cp.stderr[-3000:]
-    cp = smk(tmp_path / "wd", *args, env={"FAKE_SOLVER_LOG": str(log)}, pythonpath=(HERE,), cwd=tmp_path)
+    cp = smk(tmp_path / "wd", *args, env={"FAKE_SOLVER_LOG": str(log), **PLUGINS}, pythonpath=(HERE,), cwd=tmp_path)
     assert cp.returncode == 0, cp.stderr[-3000:]
     resumed = len(sim_lines(log)) - simulated_before
     points_lost = sum(1 for pid in kept if store.linked_batch(results, pid) != before[pid])
@@ -472,7 +476,7 @@ def test_two_processes_on_the_same_results_simulate_each_point_once(tmp_path):
     """Per-point locks: the second process skips points in flight, waits for them, reuses the files."""
     results, log = tmp_path / "results", tmp_path / "sims.log"
     cfg = write_cfg(tmp_path, config(simulator=SLOW))
-    env = smk_env({"FAKE_SOLVER_LOG": str(log), "FAULT_DELAY": "0.15"}, pythonpath=(HERE,))
+    env = smk_env({"FAKE_SOLVER_LOG": str(log), "FAULT_DELAY": "0.15", **PLUGINS}, pythonpath=(HERE,))
     procs = [subprocess.Popen([sys.executable, "-c", _RUN_CHUNKS, cfg, str(results)], env=env,
                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True) for _ in range(2)]
     outputs = [p.communicate(timeout=120) for p in procs]
@@ -491,7 +495,7 @@ def test_two_workflow_invocations_at_once_share_the_work_and_corrupt_nothing(tmp
     results, log = tmp_path / "results", tmp_path / "sims.log"
     cfg = write_cfg(tmp_path, config(simulator=SLOW, sim_batch=1))
     target = str(results / "sweeps" / "f.nc")
-    env = smk_env({"FAKE_SOLVER_LOG": str(log), "FAULT_DELAY": "0.2"}, pythonpath=(HERE,))
+    env = smk_env({"FAKE_SOLVER_LOG": str(log), "FAULT_DELAY": "0.2", **PLUGINS}, pythonpath=(HERE,))
     procs = [subprocess.Popen(smk_command(tmp_path / f"wd{i}", target, "--cores", "1", "--configfile", cfg,
                                           "--config", f"results_dir={results}"),
                               cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
@@ -513,7 +517,7 @@ def test_two_sweeps_sharing_points_in_two_processes_simulate_each_shared_point_o
     for name, values in (("g", [1.0, 2.0, 3.0, 4.0, 5.0, 6.0]), ("h", [3.0, 4.0, 5.0, 6.0, 7.0, 8.0])):
         one = {**cfg, "sweeps": {"f": {"axes": [{**axis[0], "values": values}, axis[1]]}}}
         configs.append(write_cfg(tmp_path, one, f"{name}.yaml"))
-    env = smk_env({"FAKE_SOLVER_LOG": str(log), "FAULT_DELAY": "0.15"}, pythonpath=(HERE,))
+    env = smk_env({"FAKE_SOLVER_LOG": str(log), "FAULT_DELAY": "0.15", **PLUGINS}, pythonpath=(HERE,))
     procs = [subprocess.Popen([sys.executable, "-c", _RUN_CHUNKS, c, str(results / "r")], env=env,
                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True) for c in configs]
     outputs = [p.communicate(timeout=120) for p in procs]
@@ -533,7 +537,7 @@ def test_two_sweeps_sharing_points_simulate_each_shared_point_once(tmp_path):
     cfg["sweeps"]["h"] = {"axes": [{**axis[0], "values": [3.0, 4.0, 5.0, 6.0, 7.0, 8.0]}, axis[1]]}
     cp = smk(tmp_path / "wd", str(results / "sweeps" / "g.nc"), str(results / "sweeps" / "h.nc"), "--cores", "2",
              "--configfile", write_cfg(tmp_path, cfg), "--config", f"results_dir={results}",
-             env={"FAKE_SOLVER_LOG": str(log), "FAULT_DELAY": "0.2"}, pythonpath=(HERE,), cwd=tmp_path)
+             env={"FAKE_SOLVER_LOG": str(log), "FAULT_DELAY": "0.2", **PLUGINS}, pythonpath=(HERE,), cwd=tmp_path)
     assert cp.returncode == 0, cp.stderr[-3000:]
     a_values = sorted(float(line.split()[4]) for line in sim_lines(log))
     assert a_values == [1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0]

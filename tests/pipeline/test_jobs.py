@@ -140,11 +140,27 @@ def test_all_fields_and_s_report(tmp_path):
     assert ds.sizes["s"] == 11 and ds.sizes["t"] == 101 and "R2" in ds
 
 
-def test_simulator_is_a_config_choice():
+def test_simulator_is_a_registered_name():
     assert jobs.load_simulate_batch("fake_solver:simulate_batch") is fake_solver.simulate_batch
     from undulate.model.solver import simulate_batch
 
     assert jobs.load_simulate_batch() is simulate_batch
+
+
+def test_a_config_naming_an_arbitrary_module_is_refused_and_nothing_is_imported(tmp_path, monkeypatch):
+    import sys
+
+    marker = tmp_path / "imported"
+    (tmp_path / "mischief.py").write_text(f"open({str(marker)!r}, 'w').write('ran')\ndef run(p):\n    return []\n")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    for name in ("mischief:run", "os:system", "undulate.model.solver:simulate"):
+        with pytest.raises(jobs.UnknownSimulator, match="not a registered simulator"):
+            jobs.load_simulate_batch(name)
+    sweep = expand_sweep(cfg(), "s")
+    with pytest.raises(jobs.UnknownSimulator):
+        jobs.run_points(sweep.points, tmp_path / "results", sweep.fields, simulator="mischief:run")
+    assert not marker.exists() and "mischief" not in sys.modules
+    assert not (tmp_path / "results").exists()  # refused before any work
 
 
 def test_field_precision_is_a_storage_choice_that_caching_respects():

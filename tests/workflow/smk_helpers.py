@@ -25,7 +25,8 @@ SNAKEMAKE = snakemake_exe()
 
 def smk_env(extra: dict | None = None, pythonpath: tuple = ()) -> dict:
     path = os.pathsep.join([*map(str, pythonpath), str(TESTS), os.environ.get("PYTHONPATH", "")])
-    return {**os.environ, "PYTHONPATH": path, **(extra or {})}
+    # the test doubles register their simulators when imported (a config only names them)
+    return {**os.environ, "PYTHONPATH": path, "UNDULATE_PLUGINS": "fake_solver", **(extra or {})}
 
 
 def smk_command(workdir: Path, *args: str) -> list[str]:

@@ -24,6 +24,7 @@ FAKE = {"simulator": "fake_solver:simulate_batch"}
     ({"bogus_key": 1}, "bogus_key"),
     ({"numerics": {"N": 0}}, "N"),
     ({"sweeps": {"bad": {"axes": [{"name": "a", "valeus": [1.0]}]}}}, "valeus"),
+    ({"simulator": "os:system"}, "not a registered simulator"),  # config is data: nothing is imported
 ])
 def test_config_errors_stop_before_any_job(tmp_path, extra, needle):
     """A few representative cases end to end; tests/pipeline/test_bad_input.py generates hundreds in-process."""

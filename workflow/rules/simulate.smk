@@ -1,3 +1,5 @@
+from undulate.pipeline import jobs as _jobs
+
 # Simulation jobs.  One job simulates one chunk of a sweep's points into the point store
 # (undulate.pipeline.store: results/points/batches/<batch>.{json,nc}, one pair per simulated batch,
 # and the index results/points/index/<point_id>); no rule declares those files, they are written
@@ -10,6 +12,13 @@
 # does not hold.  The
 # chunk's point list is a params entry, so a changed membership (or field selection) is a rerun
 # trigger; nothing here depends on analysis or plotting code.
+
+
+# the simulator is a registered name (undulate.pipeline.jobs.SIMULATORS); a config cannot import code
+try:
+    _jobs.check_simulator(config.get("simulator"))
+except _jobs.UnknownSimulator as _exc:
+    raise WorkflowError(f"invalid configuration: {_exc}") from None
 
 
 rule simulate_chunk:

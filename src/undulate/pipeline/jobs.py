@@ -26,8 +26,11 @@ Before anything is simulated the results directory is checked to be writable
 (:func:`ensure_writable`), so a read-only or misnamed ``results/`` fails at once with a clear
 :class:`ResultsDirError` rather than after the first batch.
 
-The simulator is ``undulate.model.solver.simulate_batch`` unless the config key ``simulator``
-names another ``module:function`` with the same signature (the workflow tests use a fake).
+The simulator is chosen by name from :data:`SIMULATORS`: ``undulate.model.solver:simulate_batch``
+(the default), or another name registered with :func:`register_simulator` (the tests' fake solver
+registers itself).  A config string is only ever looked up, never imported: a name that is not
+registered is refused before anything runs.  Modules that register simulators are imported only
+when the operator names them in the environment variable ``UNDULATE_PLUGINS`` (comma-separated).
 
 When the sweep asks for wave kinematics, they are computed from each batch's fields while those
 are in memory, exactly as stored (same precision), and kept in the chunk manifest with the code
@@ -71,6 +74,10 @@ __all__ = [
     "run_points",
     "run_chunk",
     "load_simulate_batch",
+    "register_simulator",
+    "check_simulator",
+    "UnknownSimulator",
+    "SIMULATORS",
 ]
 
 log = logging.getLogger("undulate.jobs")
@@ -87,14 +94,47 @@ def chunk_marker_path(results_dir: str | os.PathLike, sweep: str, chunk: str) ->
 
 
 DEFAULT_SIMULATOR = "undulate.model.solver:simulate_batch"
+#: registered simulators by name; None = the package's own solver, imported on first use
+SIMULATORS: dict[str, Callable[[list[Parameters]], list[Any]] | None] = {DEFAULT_SIMULATOR: None}
+#: environment variable naming modules (comma-separated) that register simulators when imported
+PLUGIN_ENV = "UNDULATE_PLUGINS"
 #: tolerance when selecting time windows on the output grid (in periods)
 TIME_EPS = 1e-9
 
 
+class UnknownSimulator(ValueError):
+    """A config names a simulator nobody registered (nothing was imported)."""
+
+
+def register_simulator(name: str, function: Callable[[list[Parameters]], list[Any]]) -> None:
+    """Make ``function`` (the signature of ``simulate_batch``) choosable as config ``simulator: name``."""
+    SIMULATORS[name] = function
+
+
+def _import_plugins() -> None:
+    for module in filter(None, (m.strip() for m in os.environ.get(PLUGIN_ENV, "").split(","))):
+        importlib.import_module(module)
+
+
+def check_simulator(name: str | None) -> str:
+    """The simulator name a config chose, if registered; :class:`UnknownSimulator` otherwise."""
+    name = name or DEFAULT_SIMULATOR
+    if name not in SIMULATORS:
+        _import_plugins()
+    if name not in SIMULATORS:
+        raise UnknownSimulator(f"config key simulator: {name!r} is not a registered simulator (registered: "
+                               f"{sorted(SIMULATORS)}); a config names a simulator, it never imports one")
+    return name
+
+
 def load_simulate_batch(simulator: str | None = None) -> Callable[[list[Parameters]], list[Any]]:
-    """The ``module:function`` named by ``simulator`` (default: the real solver)."""
-    module, _, attr = (simulator or DEFAULT_SIMULATOR).partition(":")
-    return getattr(importlib.import_module(module), attr or "simulate_batch")
+    """The simulator registered as ``simulator`` (default: the real solver)."""
+    function = SIMULATORS[check_simulator(simulator)]
+    if function is None:
+        from ..model.solver import simulate_batch
+
+        function = simulate_batch
+    return function
 
 
 # --------------------------------------------------------------------------- what a point stores
@@ -440,6 +480,8 @@ def run_points(
     batch while it is in memory (None: none).
     """
     results_dir = Path(results_dir)
+    if simulate_batch is None:
+        check_simulator(simulator)  # before any work
     ensure_writable(results_dir, "points/batches", "points/index", "locks")
     remove_stale_parts(store.batches_dir(results_dir))
     remove_stale_parts(store.index_dir(results_dir))
