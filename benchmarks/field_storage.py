@@ -18,8 +18,26 @@ import undulate.pipeline  # noqa: F401  (registers the gait rules)
 from undulate.analysis.waves import point_kinematics
 from undulate.model.parameters import make_parameters
 from undulate.model.solver import simulate_batch
-from undulate.pipeline.jobs import _point_dataset, point_encoding
+from undulate.pipeline import store
+from undulate.pipeline.io import netcdf_attr
+from undulate.pipeline.jobs import point_data
 from undulate.pipeline.sweeps import FieldSpec, Point
+
+
+def point_encoding(ds, dtype="float32"):
+    """The pipeline's encoding of the 2-d fields (store.COMPRESSIONS, the one this netCDF library has)."""
+    return {k: {"dtype": dtype, **store.COMPRESSIONS[store.available_compression()]}
+            for k, v in ds.data_vars.items() if v.ndim >= 2}
+
+
+def _point_dataset(point, result, spec):
+    """One point's selected fields in float64 with its parameters and status as attrs."""
+    data = point_data(point, result, FieldSpec(**{**spec.to_dict(), "variables": tuple(spec.variables),
+                                                  "dtype": "float64"}), None)
+    ds = xr.Dataset({k: (dims, v, a) for k, (dims, v, a) in data.arrays.items()},
+                    coords={k: (k, v, a) for k, (v, a) in data.coords.items()})
+    ds.attrs = {**{k: netcdf_attr(v) for k, v in data.params.items()}, "status": data.status}
+    return ds
 
 FIELDS = ("kappa", "r2", "r3", "u2", "u3")
 SPECS = {
@@ -29,8 +47,8 @@ SPECS = {
 ENCODINGS = {
     "float64": lambda ds: {},
     "float32": lambda ds: {k: {"dtype": "float32"} for k, v in ds.data_vars.items() if v.ndim >= 2},
-    "float32 + zlib + shuffle (pipeline default)": point_encoding,
-    "float64 + zlib + shuffle (fields_dtype: float64)": lambda ds: point_encoding(ds, "float64"),
+    "float32 + shuffle + LZ4/zlib (pipeline default)": point_encoding,
+    "float64 + shuffle + LZ4/zlib (fields_dtype: float64)": lambda ds: point_encoding(ds, "float64"),
 }
 
 
@@ -45,7 +63,7 @@ def main() -> None:
                 sizes, worst = [], {}
                 for (a, b), p, result in zip(points, params, results):
                     point = Point(sweep="bench", point_id="0" * 16, coords={"a": a, "b": b}, params=p)
-                    ds = _point_dataset(point, result, spec, None)
+                    ds = _point_dataset(point, result, spec)
                     reference = point_kinematics(ds)
                     path = os.path.join(tmp, "p.nc")
                     ds.to_netcdf(path, encoding=encoding(ds))

@@ -182,3 +182,21 @@ def test_field_precision_is_a_storage_choice_that_caching_respects():
         data = jobs.point_data(params, Result(params.params), spec, None)
         assert data.arrays["kappa"][1].dtype == dtype
         assert data.arrays["W_dot"][1].dtype == "float64"  # time series keep float64
+
+
+def test_long_jobs_log_progress(tmp_path, monkeypatch, caplog):
+    import logging
+    import time
+
+    monkeypatch.setattr(jobs, "PROGRESS_INTERVAL", 0.05)
+
+    def slow(params):
+        time.sleep(0.3)
+        return fake_solver.simulate_batch(params)
+
+    sweep = expand_sweep(cfg(), "s")
+    with caplog.at_level(logging.INFO, logger="undulate.jobs"):
+        jobs.run_points(sweep.points, tmp_path, sweep.fields, simulate_batch=slow, batch_size=1, label="sweep s")
+    lines = [r.getMessage() for r in caplog.records if "points to simulate done" in r.getMessage()]
+    assert len(lines) >= 3 and lines[0].startswith("sweep s: ") and "of 3 points" in lines[-1]
+    assert any("s to go" in line for line in lines)  # an estimate once a point is done

@@ -439,21 +439,34 @@ def heal_hint(results_dir: str | os.PathLike) -> str:
 
 
 class _Progress:
-    """Progress lines (points done of total, elapsed, remaining) at most every PROGRESS_INTERVAL s."""
+    """Progress lines (points done of total, elapsed, estimated remaining) every PROGRESS_INTERVAL s
+    while a job simulates, from a timer thread, so a long batch is not silent either."""
 
     def __init__(self, total: int, label: str):
+        import threading
+
         self.total, self.label, self.done = total, label, 0
-        self.start = self.last = time.monotonic()
+        self.start = time.monotonic()
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._run, daemon=True) if total else None
+        if self._thread:
+            self._thread.start()
+
+    def _run(self) -> None:
+        while not self._stop.wait(PROGRESS_INTERVAL):
+            log.info(self.line())
+
+    def line(self) -> str:
+        elapsed = time.monotonic() - self.start
+        eta = f"about {elapsed / self.done * (self.total - self.done):.0f} s to go" if self.done else "no estimate yet"
+        return (f"{self.label}: {self.done} of {self.total} points to simulate done, {elapsed:.0f} s elapsed, "
+                f"{eta}")
 
     def add(self, n: int) -> None:
         self.done += n
-        now = time.monotonic()
-        if now - self.last >= PROGRESS_INTERVAL and self.done < self.total:
-            elapsed = now - self.start
-            eta = elapsed / self.done * (self.total - self.done) if self.done else math.nan
-            log.info("%s: %d of %d points done, %.0f s elapsed, about %.0f s to go",
-                     self.label, self.done, self.total, elapsed, eta)
-            self.last = now
+
+    def close(self) -> None:
+        self._stop.set()
 
 
 def run_points(
@@ -536,7 +549,7 @@ def run_points(
     pending, deferred = list(todo), []
     simulate = None
     progress = _Progress(len(todo), label)
-    with contextlib.ExitStack() as held:
+    with contextlib.closing(progress), contextlib.ExitStack() as held:
         while pending or deferred:
             batch: list[Point] = []
             while pending and len(batch) < max(1, batch_size):
