@@ -200,3 +200,20 @@ def test_long_jobs_log_progress(tmp_path, monkeypatch, caplog):
     lines = [r.getMessage() for r in caplog.records if "points to simulate done" in r.getMessage()]
     assert len(lines) >= 3 and lines[0].startswith("sweep s: ") and "of 3 points" in lines[-1]
     assert any("s to go" in line for line in lines)  # an estimate once a point is done
+
+
+def test_a_simulator_with_a_progress_hook_reports_simulated_time(tmp_path, monkeypatch, caplog):
+    import logging
+
+    monkeypatch.setattr(jobs, "PROGRESS_INTERVAL", 0.0)
+
+    def with_progress(params, progress=None):
+        for i, p in enumerate(params):
+            for t in (1.0, 2.0):
+                progress(i, t, p.T)
+        return fake_solver.simulate_batch(params)
+
+    sweep = expand_sweep(cfg(values=(1.0,)), "s")
+    with caplog.at_level(logging.INFO, logger="undulate.jobs"):
+        jobs.run_points(sweep.points, tmp_path, sweep.fields, simulate_batch=with_progress)
+    assert f"point {sweep.point_ids[0]} (1 of 1 in this batch) simulated to t = 2 of 2 periods" in caplog.text

@@ -583,13 +583,44 @@ def run_points(
             "sim_time_s": sim_time, "kinematics": kin_records}
 
 
+class _PointProgress:
+    """The solver's ``progress(index, t_reached, T)`` callback: a line at most every PROGRESS_INTERVAL s
+    with the simulated time of the point in flight (long single points are not silent)."""
+
+    def __init__(self, batch: Sequence[Point]):
+        self.batch, self.last = batch, time.monotonic()
+
+    def __call__(self, index: int, t_reached: float, T: float) -> None:
+        now = time.monotonic()
+        if now - self.last >= PROGRESS_INTERVAL:
+            self.last = now
+            point = self.batch[index] if 0 <= index < len(self.batch) else None
+            log.info("point %s (%d of %d in this batch) simulated to t = %.3g of %.3g periods",
+                     point.point_id if point else "?", index + 1, len(self.batch), t_reached, T)
+
+
+def _takes_progress(simulate: Callable) -> bool:
+    import inspect
+
+    try:
+        return "progress" in inspect.signature(simulate).parameters
+    except (TypeError, ValueError):
+        return False
+
+
+def _call(simulate: Callable, batch: Sequence[Point]) -> list[Any]:
+    if _takes_progress(simulate):
+        return list(simulate([p.params for p in batch], progress=_PointProgress(batch)))
+    return list(simulate([p.params for p in batch]))
+
+
 def _simulate(batch: Sequence[Point], simulate: Callable[[list[Parameters]], list[Any]]) -> tuple[list, list]:
     """Results and error messages of one batch, isolating a point whose exception breaks the batch.
 
     A transient exception (:data:`TRANSIENT`) is not a property of a point: it propagates.
     """
     try:
-        results = list(simulate([p.params for p in batch]))
+        results = _call(simulate, batch)
         if len(results) != len(batch):
             raise RuntimeError(f"simulate_batch returned {len(results)} results for {len(batch)} points")
         return results, [None] * len(batch)
@@ -603,7 +634,7 @@ def _simulate(batch: Sequence[Point], simulate: Callable[[list[Parameters]], lis
     results, errors = [], []
     for p in batch:  # isolate the culprit (or split a batch that did not fit in memory)
         try:
-            results.append(simulate([p.params])[0])
+            results.append(_call(simulate, [p])[0])
             errors.append(None)
         except TRANSIENT:
             raise
