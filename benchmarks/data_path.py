@@ -17,7 +17,7 @@ It prints the numerics, the per-point milliseconds and ratios, and that U, W and
 agree between the two versions.  The previous release is extracted with `git archive` into a
 temporary directory.
 
-Usage: python benchmarks/data_path.py [--repeats 3] [--previous cb4c10c] [--points 256]
+Usage: python benchmarks/data_path.py [--repeats 3] [--previous cb4c10c] [--points 256] [--results PICKLE]
 """
 
 from __future__ import annotations
@@ -155,6 +155,8 @@ def main(argv=None) -> int:
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--previous", default="cb4c10c")
     parser.add_argument("--points", type=int, default=256)
+    parser.add_argument("--results", type=Path, metavar="PICKLE",
+                        help="simulated results to reuse (written on a first run with this option)")
     parser.add_argument("--child", nargs=3, metavar=("VERSION", "PICKLE", "WORKDIR"), help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
     if args.child:
@@ -168,8 +170,13 @@ def main(argv=None) -> int:
         previous.mkdir()
         archive = subprocess.run(["git", "-C", str(REPO), "archive", args.previous, "src"], capture_output=True, check=True)
         subprocess.run(["tar", "-x", "-C", str(previous)], input=archive.stdout, check=True)
-        pickle_path = tmp / "results.pkl"
-        info = _simulate(args.points, pickle_path)
+        pickle_path = args.results or tmp / "results.pkl"
+        if args.results and args.results.exists():
+            config, sweep, points = _sweep(args.points)
+            info = {"numerics": config["numerics"], "fields": sweep.fields.to_dict(), "n_points": len(points),
+                    "simulation_ms_per_point": float("nan")}
+        else:
+            info = _simulate(args.points, pickle_path)
         print(f"data path on {info['n_points']} S2 points, numerics {info['numerics']}, fields {info['fields']}; "
               f"simulation {info['simulation_ms_per_point']:.1f} ms per point (batched x{BATCH})")
         runs: dict[str, list[dict]] = {"previous": [], "current": []}
