@@ -52,15 +52,26 @@ def _simulate(n_points: int, path: Path) -> dict:
     from undulate.model.solver import simulate_batch
 
     config, sweep, points = _sweep(n_points)
-    tic = time.perf_counter()
+    tic = _now()
     results = []
     for i in range(0, len(points), BATCH):
         results += simulate_batch([p.params for p in points[i:i + BATCH]])
-    sim = time.perf_counter() - tic
+    sim = time.perf_counter() - tic[0]
     with open(path, "wb") as fh:
         pickle.dump({p.point_id: r for p, r in zip(points, results)}, fh, protocol=pickle.HIGHEST_PROTOCOL)
     return {"numerics": config["numerics"], "fields": sweep.fields.to_dict(), "n_points": len(points),
             "simulation_ms_per_point": 1e3 * sim / len(points)}
+
+
+def _now() -> tuple[float, float]:
+    return time.perf_counter(), time.process_time()
+
+
+def _put(out: dict, key: str, tic: tuple[float, float], sim_wall: float = 0.0) -> None:
+    """Wall and CPU seconds since ``tic`` (CPU: this process only, what a loaded machine does not inflate)."""
+    wall, cpu = _now()
+    out[key] = wall - tic[0] - sim_wall
+    out[f"{key}_cpu"] = cpu - tic[1]
 
 
 def _child(version: str, pickle_path: str, workdir: str) -> None:
@@ -83,17 +94,17 @@ def _child(version: str, pickle_path: str, workdir: str) -> None:
 
     results_dir = Path(workdir)
     out: dict = {"version": version, "n": n}
-    tic = time.perf_counter()
+    tic = _now()
     first = jobs.run_points(points, results_dir, sweep.fields, simulate_batch=lookup, batch_size=BATCH)
-    out["write"] = time.perf_counter() - tic - first["sim_time_s"]
+    _put(out, "write", tic, first["sim_time_s"])
     records = first["records"]
 
     if version == "previous":
         from undulate.pipeline.aggregate import open_point
 
-        tic = time.perf_counter()
+        tic = _now()
         datasets = [open_point(jobs.point_path(results_dir, p.point_id)) for p in points]
-        out["kinematics"] = time.perf_counter() - tic
+        _put(out, "kinematics", tic)
     else:
         from undulate.pipeline import store
 
@@ -101,25 +112,27 @@ def _child(version: str, pickle_path: str, workdir: str) -> None:
         by_batch: dict = {}
         for s in stored:
             by_batch.setdefault(s.batch.bid, []).append(s)
-        tic = time.perf_counter()
+        tic = _now()
         datasets = []
         for group in by_batch.values():  # after an edit of the kinematics code: read the fields back
             fields = store.open_fields(group[0].batch)
             datasets += [store.point_fields(s, fields) for s in group]
-        out["kinematics_from_disk"] = time.perf_counter() - tic
+        _put(out, "kinematics_from_disk", tic)
         # what a simulate job pays: per-point views of the batch's fields Dataset, which it holds
         # in memory already (loaded here untimed: the same Dataset the write produced)
         loaded = {bid: store.open_fields(group[0].batch) for bid, group in by_batch.items()}
-        tic = time.perf_counter()
+        tic = _now()
         datasets = [store.point_fields(s, loaded[bid]) for bid, group in by_batch.items() for s in group]
-        out["kinematics"] = time.perf_counter() - tic
+        _put(out, "kinematics", tic)
         store._VERIFIED.clear()  # the verify pass below starts cold, as a new job would
-    tic = time.perf_counter()
+    tic = _now()
     kin = [point_kinematics(ds) for ds in datasets[:32]]
-    out["estimator"] = (time.perf_counter() - tic) * n / 32
-    tic = time.perf_counter()
+    _put(out, "estimator", tic)
+    out["estimator"] *= n / 32
+    out["estimator_cpu"] *= n / 32
+    tic = _now()
     second = jobs.run_points(points, results_dir, sweep.fields, simulate_batch=lookup, batch_size=BATCH)
-    out["verify"] = time.perf_counter() - tic
+    _put(out, "verify", tic)
     assert not second["simulated"], "the verify pass simulated points"
     out["U"] = [records[p.point_id]["scalars"].get("U") for p in points]
     out["W"] = [records[p.point_id]["scalars"].get("W") for p in points]
@@ -183,26 +196,30 @@ def main(argv=None) -> int:
         for i in range(args.repeats):
             for version, src in (("previous", previous / "src"), ("current", REPO / "src")):
                 runs[version].append(_run(version, src, pickle_path))
-                print(f"  run {i + 1} {version}: write {1e3 * runs[version][-1]['write'] / info['n_points']:.2f}, "
-                      f"verify {1e3 * runs[version][-1]['verify'] / info['n_points']:.2f} ms/point", flush=True)
+                r = runs[version][-1]
+                print(f"  run {i + 1} {version}: write {1e3 * r['write_cpu'] / info['n_points']:.2f}, verify "
+                      f"{1e3 * r['verify_cpu'] / info['n_points']:.2f} CPU-ms/point (wall {1e3 * r['write'] / info['n_points']:.1f}, "
+                      f"{1e3 * r['verify'] / info['n_points']:.1f})", flush=True)
     n = info["n_points"]
 
     def med(version: str, key: str) -> float:
         return 1e3 * statistics.median(r[key] for r in runs[version]) / n
 
-    print(f"\nms per point (median of {args.repeats}, alternating)   previous ({args.previous})   current   ratio")
-    total = {"previous": 0.0, "current": 0.0}
-    for key in ("write", "verify", "kinematics"):
-        a, b = med("previous", key), med("current", key)
-        total["previous"] += a
-        total["current"] += b
-        print(f"  {key:<46} {a:10.2f} {b:14.2f} {a / b:9.1f}x")
-    print(f"  {'store + verify + kinematics':<46} {total['previous']:10.2f} {total['current']:14.2f} "
-          f"{total['previous'] / total['current']:9.1f}x")
-    print(f"  {'kinematics from stored fields (after an edit)':<46} {'':>10} "
-          f"{med('current', 'kinematics_from_disk'):14.2f}")
-    print(f"  {'estimators (same code, not data path)':<46} {med('previous', 'estimator'):10.2f} "
-          f"{med('current', 'estimator'):14.2f}")
+    for clock, suffix in (("CPU time of the job process", "_cpu"), ("wall time", "")):
+        print(f"\n{clock}, ms per point (median of {args.repeats}, alternating)   previous ({args.previous})   "
+              f"current   ratio")
+        total = {"previous": 0.0, "current": 0.0}
+        for key in ("write", "verify", "kinematics"):
+            a, b = med("previous", key + suffix), med("current", key + suffix)
+            total["previous"] += a
+            total["current"] += b
+            print(f"  {key:<46} {a:10.2f} {b:14.2f} {a / b:9.1f}x")
+        print(f"  {'store + verify + kinematics':<46} {total['previous']:10.2f} {total['current']:14.2f} "
+              f"{total['previous'] / total['current']:9.1f}x")
+        print(f"  {'kinematics from stored fields (after an edit)':<46} {'':>10} "
+              f"{med('current', 'kinematics_from_disk' + suffix):14.2f}")
+        print(f"  {'estimators (same code, not data path)':<46} {med('previous', 'estimator' + suffix):10.2f} "
+              f"{med('current', 'estimator' + suffix):14.2f}")
     print(f"  bytes per point: previous {runs['previous'][0]['bytes'] / n:.0f}, current {runs['current'][0]['bytes'] / n:.0f}")
     a, b = runs["previous"][0], runs["current"][0]
     print(f"agreement previous vs current: U max rel diff {_agree(a['U'], b['U']):.1e}, "

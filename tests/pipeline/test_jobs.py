@@ -217,3 +217,50 @@ def test_a_simulator_with_a_progress_hook_reports_simulated_time(tmp_path, monke
     with caplog.at_level(logging.INFO, logger="undulate.jobs"):
         jobs.run_points(sweep.points, tmp_path, sweep.fields, simulate_batch=with_progress)
     assert f"point {sweep.point_ids[0]} (1 of 1 in this batch) simulated to t = 2 of 2 periods" in caplog.text
+
+
+def test_stored_fields_from_solver_arrays_match_the_dataset_path():
+    """The array path of point_data (SimulationResult) selects the same window, samples and nodes as
+    selecting on the single-run Dataset with xarray (time rows, every fields_dt, linear resampling)."""
+    from undulate.model.solver import simulate_batch
+    from undulate.pipeline.sweeps import FieldSpec
+
+    c = cfg(fields="all", values=(1.0,))
+    c["numerics"] = {**NUMERICS, "N": 21, "T": 2.0}
+    point = expand_sweep(c, "s").points[0]
+    result = simulate_batch([point.params])[0]
+    for spec in (FieldSpec(variables="all", window=1.0, s_report=11, dt=0.04, dtype="float64"),
+                 FieldSpec(variables=("kappa", "r2", "W_dot"), window="last_period", s_report=8, dtype="float64"),
+                 FieldSpec(variables=("u2",), window="all", dtype="float64")):
+        fast, fast_coords = jobs._result_arrays(result, spec)
+        slow, slow_coords = jobs._dataset_arrays(result, spec)
+        assert set(fast) == set(slow) and set(fast_coords) == set(slow_coords)
+        for name in fast:
+            assert fast[name][0] == tuple(slow[name][0])
+            np.testing.assert_allclose(fast[name][1], slow[name][1], rtol=1e-12, atol=1e-14, err_msg=name)
+        for name in fast_coords:
+            np.testing.assert_allclose(fast_coords[name][0], slow_coords[name][0], rtol=0, atol=1e-15)
+
+
+def test_kinematics_from_memory_equal_those_recomputed_from_the_stored_fields(tmp_path):
+    from undulate.model.solver import simulate_batch
+    from undulate.pipeline.products import run_kinematics_chunk
+
+    c = {"numerics": {"N": 33, "dt": 0.01, "k": 2, "iterate": False, "T": 3.0, "dt_report": 0.01},
+         "sweeps": {"s": {"fixed": {"lam0": 1.0, "c0": 1.0}, "axes": [{"name": "a", "values": [1.0, 100.0]}],
+                          "fields": ["kappa", "r2", "r3", "u2", "u3"], "fields_window": 1.0, "fields_dt": 0.02,
+                          "s_report": 17, "kinematics": True}}}
+    sweep = expand_sweep(c, "s")
+    chunk = sweep.chunk_names[0]
+    manifest = jobs.run_chunk(sweep, chunk, tmp_path, simulate_batch=simulate_batch)
+    assert set(manifest["kinematics"]["records"]) == set(sweep.chunk_ids(chunk))
+    reused = run_kinematics_chunk(sweep, chunk, tmp_path, tmp_path / "k1.json")
+    assert json.loads((tmp_path / "k1.json").read_text())["reused"] == len(reused)
+    path = jobs.chunk_marker_path(tmp_path, "s", chunk)
+    data = json.loads(path.read_text())
+    data.pop("kinematics")  # as after an edit of the kinematics code: recompute from the stored fields
+    path.write_text(json.dumps(data))
+    store._VERIFIED.clear()
+    recomputed = run_kinematics_chunk(sweep, chunk, tmp_path, tmp_path / "k2.json")
+    assert json.loads((tmp_path / "k2.json").read_text())["computed"] == len(recomputed)
+    assert recomputed == reused and all(r["scalars"].get("f") for r in reused.values())
