@@ -24,7 +24,6 @@ pytestmark = pytest.mark.skipif(SNAKEMAKE is None, reason="snakemake is not inst
 #: rules without a code fingerprint, and what reruns them instead
 EXEMPT = {
     "simulate_chunk": "point ids hash the resolved parameters and NUMERICS_VERSION (the solver's contract)",
-    "point": "one point of simulate_chunk, same identity",
     "aggregate_sweep": "params.sweep_hash, the hash of the sweep's resolved configuration",
     "aggregate_kinematics": "a pure re-layout of the kinematics tables, rerun through its inputs",
     "check_cache": "a check that writes a report only, never a product",
