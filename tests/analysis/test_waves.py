@@ -158,6 +158,46 @@ def test_phase_lag_sign_wrap_and_cc_curve():
     assert float(curve.lag[int(np.argmax(curve.values))]) == pytest.approx(0.9 / (2 * math.pi), abs=0.011)
 
 
+def _slip_wave(c: float, phi_front: float = 2.4, s_slip: float = 0.7, width: float = 0.05):
+    """κ with lag ``phi_front`` ahead of s_slip and 0 behind, its complex amplitude moving along a bowed
+    chord: c < cos(phi_front/2) passes the origin on the near side (φ turns down by phi_front), c above it
+    on the far side (φ turns up by 2π − phi_front).  |κ| nearly vanishes at the slip, as at a ≳ 10^3."""
+    z1, z2 = np.exp(1j * phi_front), 1.0 + 0j
+
+    def Z(x):
+        h = 0.5 * (1 + np.tanh((x - s_slip) / width))
+        return z1 + (z2 - z1) * h - c * 4 * h * (1 - h) * np.exp(0.5j * phi_front)
+
+    return wave(A=lambda x: np.abs(Z(x)), phi=lambda x: np.angle(Z(x)))
+
+
+def test_phase_lag_statistics_do_not_depend_on_the_direction_of_a_phase_slip():
+    near, far = math.cos(1.2) - 0.06, math.cos(1.2) + 0.06  # the two sides of the origin
+    est = {c: W.phase_lag(_slip_wave(c)) for c in (near, far)}
+    s = _slip_wave(near).s.values
+    sel = (s >= 0.1) & (s <= 0.9)
+    unwrapped = {c: np.unwrap(e.profile.values[sel]) for c, e in est.items()}
+    # the scenario is the one the figures showed: unwrapping along s moves the posterior body by 2π
+    assert np.ptp(unwrapped[far]) > 3.5 > np.ptp(unwrapped[near])
+    assert abs(W.body_stats(unwrapped[far], s[sel])[0] - W.body_stats(unwrapped[near], s[sel])[0]) > 1.0
+    assert abs(W._wrap(est[near].mean - est[far].mean)) < 0.05
+    assert est[near].std == pytest.approx(est[far].std, abs=0.15)  # the two slip nodes differ
+    # both equal Eq. 4.4 of the step profile 2.4 (s < 0.7), 0 (s > 0.7) up to the few slip nodes
+    step = np.where(s < 0.7, 2.4, 0.0)
+    ref_mean, ref_std = W.body_stats(step, s)
+    for e in est.values():
+        assert abs(W._wrap(e.mean - ref_mean)) < 0.1 and e.std == pytest.approx(ref_std, abs=0.1)
+
+
+def test_phase_lag_spanning_more_than_half_a_period_is_unwrapped():
+    # φ rises by 5 rad along the window (passes T/2 at φ = π): the least-spread branch is the unwrapped one
+    ds = wave(phi=lambda x: 0.5 + 5.0 * (x - 0.1) / 0.8)
+    est = W.phase_lag(ds)
+    s = ds.s.values
+    assert est.std == pytest.approx(W.body_stats(0.5 + 5.0 * (s - 0.1) / 0.8, s)[1], abs=2e-3)
+    assert abs(W._wrap(est.mean - 3.0)) < 2e-3
+
+
 def test_phase_lag_rebuilds_kappa0_from_attrs():
     params = make_parameters(A0=3.0, lam0=1.0, T=5.0)
     t = np.arange(3.0, 5.0001, 0.02)

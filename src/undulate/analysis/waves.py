@@ -16,7 +16,7 @@ docs/CHOICES.md; "E#" are its text-vs-code choices):
 * A(s): time maximum of |κ| over the last period (thesis code, docs/CHOICES.md E14) or the Fourier amplitude at f = 1
   (thesis text, ``estimator="fft"``);
 * φ(s): argmax of the Pearson-normalised cross-correlation of κ0 and κ (Eqs. 4.1–4.3, E16) over t ≥ 2,
-  positive when κ lags κ0 (E12), wrapped to (−π, π];
+  positive when κ lags κ0 (E12), wrapped to (−π, π]; its body mean/std on the branch of least spread;
 * λ(s): zero-curvature isolines of the last period, aligned, smoothing spline t(s), λ = 1/(dt/ds)
   (Eq. 4.6, D12), anterior mean up to s_cut = 0.5 (code) or 0.7 (text) (E15);
 * ψ: cos ψ = t·e_S/|t| with t = −∂s r (tail → head) and e_S the PCA swimming direction of the last
@@ -523,7 +523,8 @@ def phase_lag(ds, *, t_start: float = PHASE_START, method: str = "auto",
       * ``"circular"``: the circular correlation over exactly the last period — valid because the
         steady state is periodic — used when fewer than ~2 periods are stored at t ≥ ``t_start``;
       * ``"auto"``: linear when possible, otherwise circular.
-    The body mean/std (Eq. 4.4) are taken over φ(s) unwrapped along s, then the mean is wrapped.
+    The body mean/std (Eq. 4.4) are taken over φ(s) on the branch of least spread (``_tightest_branch``:
+    φ(s) unwrapped along s, and independent of the direction of a phase slip), then the mean is wrapped.
     """
     if method not in ("auto", "linear", "circular"):
         raise ValueError(f"method must be 'auto', 'linear' or 'circular', got {method!r}")
@@ -579,10 +580,29 @@ def phase_lag(ds, *, t_start: float = PHASE_START, method: str = "auto",
     if not np.all(np.isfinite(phi[sel])):
         return PhaseLag(math.nan, math.nan, prof, "κ or κ0 vanishes at body-window nodes (no correlation)",
                         cc=cc_da, peak_cc=peak_da, method=chosen)
-    unwrapped = phi.copy()
-    unwrapped[sel] = np.unwrap(phi[sel])
-    mean, std = body_stats(unwrapped, run.s, window, weighting)
+    branch = phi.copy()
+    branch[sel] = _tightest_branch(phi[sel], run.s[sel], weighting)
+    mean, std = body_stats(branch, run.s, window, weighting)
     return PhaseLag(float(_wrap(mean)), std, prof, cc=cc_da, peak_cc=peak_da, method=chosen)
+
+
+def _tightest_branch(phi: np.ndarray, s: np.ndarray, weighting: str) -> np.ndarray:
+    """φ(s) + 2π n(s) with the integers n(s) chosen so that the body spread of Eq. 4.4 is smallest.
+
+    The lag of maximum correlation is defined only modulo one period, so φ(s) is a set of points on
+    the circle.  Unwrapping along s (np.unwrap) is not enough: where the curvature amplitude nearly
+    vanishes (the a ≳ 10^3 corner, s ≈ 0.7), φ turns by ≈ π within two nodes, and whether it turns up
+    or down flips between neighbouring grid points, moving the posterior body by 2π and φ̄ by ~1.5 rad
+    (docs/CHOICES.md, "Phase lag").  Cutting the circle at each of the profile's values in turn and
+    keeping the cut of least weighted variance is independent of that direction; for a profile that
+    varies by less than π between nodes and spans less than a full turn it is the np.unwrap result.
+    """
+    x = np.mod(phi, 2 * np.pi)
+    cuts = np.unique(x)
+    # candidate c: the values below c move up by 2π, so the profile lies in [c, c + 2π)
+    branches = np.where(x[None, :] < cuts[:, None], x[None, :] + 2 * np.pi, x[None, :])
+    _, spread = body_stats(branches, s, (s[0], s[-1]), weighting)
+    return branches[int(np.argmin(np.round(spread, 12)))]
 
 
 def _wrap(phi):
