@@ -239,3 +239,36 @@ def test_frequency_optima_vectorises_over_viscosity():
     out = optima.frequency_optima(U, xr.ones_like(U), U["x"], betas=[1.0], dim="x")
     np.testing.assert_allclose(out["f_max"].values, f1, rtol=3e-3)
     assert out["COT_rel"].dims == ("mu_rel", "beta", "x")
+
+
+def _two_valley_sweep(tilts, level_lam_half=0.5):
+    """U: the ellipse of speed_surface; W = 2 − ((λ−λ*)/0.5)² + m (λ − λ*): on every speed level two local
+    minima of W, at the left and right ends of the contour, the right one cheaper for m < 0."""
+    parts = [grid_dataset(speed_surface, lambda L, C, m=m: 2 - ((L - LAM_STAR) / level_lam_half) ** 2 + m * (L - LAM_STAR))
+             for m in tilts]
+    mu = np.arange(1.0, len(tilts) + 1)
+    return xr.concat(parts, dim=xr.DataArray(mu, dims="mu_rel", name="mu_rel")).transpose("mu_rel", "lam0", "c0")
+
+
+def test_branch_switch_of_the_optimal_waveform_is_found_and_near_ties_are_not_unique():
+    tilts = [-0.3, -0.15, -0.03, 0.03, 0.15, 0.3]
+    out = optima.track_optimal_branch(optima.shape_optima(_two_valley_sweep(tilts), levels=(0.6,)), "mu_rel")
+    opt = out.sel(level=0.6)
+    r = 0.5 * math.sqrt(1 - 0.6)  # half-width in λ of the contour U = 0.6
+    expect = [LAM_STAR + r if m < 0 else LAM_STAR - r for m in tilts]
+    np.testing.assert_allclose(opt["opt_lam0"].values, expect, atol=5e-3)
+    np.testing.assert_allclose(opt["opt_rival_lam0"].values, 2 * LAM_STAR - np.array(expect), atol=5e-3)
+    assert opt["opt_n_minima"].values.tolist() == [2] * len(tilts)
+    # W_rival/W_opt − 1 = 2 |m| r / W_opt: 1.2 % at |m| = 0.03 (below the 2 % tolerance), ≥ 6 % otherwise
+    w_opt = 2 - (r / 0.5) ** 2 - np.abs(tilts) * r
+    np.testing.assert_allclose(opt["opt_rival_W_rel"].values, 1 + 2 * np.abs(tilts) * r / w_opt, rtol=1e-3)
+    assert opt["opt_switch"].values.tolist() == [False, False, False, True, False, False]
+    assert opt["opt_unique"].values.tolist() == [True, True, False, False, True, True]
+
+
+def test_a_single_valley_has_one_minimum_and_no_switch():
+    parts = [grid_dataset(speed_surface, lambda L, C: C) for _ in range(3)]
+    ds = xr.concat(parts, dim=xr.DataArray([1.0, 2.0, 3.0], dims="mu_rel", name="mu_rel"))
+    out = optima.track_optimal_branch(optima.shape_optima(ds, levels=(0.5, 0.7)), "mu_rel")
+    assert (out["opt_n_minima"] == 1).all() and out["opt_rival_W_rel"].isnull().all()
+    assert not out["opt_switch"].any() and out["opt_unique"].all()

@@ -192,6 +192,27 @@ def test_fig5_5_7_8(products, tmp_path):
     assert low > high  # internal friction dominates at low viscosity
 
 
+def test_fig5_7_breaks_the_optimal_line_where_the_optimum_switches_branch(products):
+    vw = products["viscosity_waveform"].copy()
+    assert "opt_switch" in vw and "opt_unique" in vw  # the analysis tracks the branch
+    mu = vw["mu_rel"].values
+    vw["opt_switch"] = vw["opt_switch"] & False
+    vw["opt_switch"].loc[{"mu_rel": mu[2], "level": 0.5}] = True
+    vw["opt_unique"] = vw["opt_unique"] | True
+    vw["opt_unique"].loc[{"mu_rel": mu[1], "level": 0.5}] = False
+    result = f5.fig5_7({"viscosity_waveform": vw}, {})
+    assert result.info["optimum_branch_switches"] == [{"mu_rel": mu[2], "level": 0.5}]
+    assert result.info["optimum_not_unique"] == [{"mu_rel": mu[1], "level": 0.5}]
+    ax_d = result.fig.axes[3]
+    assert any("another local minimum" in t.get_text() for t in ax_d.texts)
+    colour = matplotlib.colors.to_hex(f5._level_colours(vw["level"].values)[list(vw["level"].values).index(0.5)])
+    lines = [ln for ln in ax_d.get_lines() if matplotlib.colors.to_hex(ln.get_color()) == colour]
+    solid = [ln for ln in lines if ln.get_linestyle() == "-"]
+    assert [len(ln.get_xdata()) for ln in solid] == [2, len(mu) - 2]  # broken at the switch
+    open_markers = [ln for ln in lines if ln.get_marker() == "o" and ln.get_markerfacecolor() == "white"]
+    assert [list(ln.get_xdata()) for ln in open_markers] == [[mu[1]]]
+
+
 def test_fig5_6_counts_a_failed_rerun(products, tmp_path):
     result = f5.fig5_6({"S5_optima": products["S5_optima"], "s5_optima_points": products["s5_optima_points"]}, {})
     _check(result, tmp_path, "fig5_6", 4)

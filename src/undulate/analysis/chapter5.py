@@ -370,6 +370,7 @@ def viscosity_waveform(inputs: Mapping[str, xr.Dataset], options: Mapping[str, A
     refine = int(options.get("refine", optima.REFINE))
     out = optima.shape_optima(ds, x, y, carry=_carry(ds), levels=_levels(options), bmr_fraction=fraction,
                               refine=refine)
+    out = optima.track_optimal_branch(out, "mu_rel")
     mu = ds["mu_rel"]
     i0 = int(np.argmin(mu.values))
     b = ds["b"] if "b" in ds.coords else xr.full_like(mu, float(inputs["S5"].attrs["b"]))

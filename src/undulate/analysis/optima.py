@@ -32,7 +32,7 @@ from . import costs
 
 __all__ = [
     "SPEED_LEVELS", "REFINE", "OK_STATUSES", "ShapeSurface", "mask_failed", "shape_optima", "shape_maps",
-    "normalised_cot", "normalised_met", "frequency_optima", "amplitude_from_shape_factor",
+    "normalised_cot", "normalised_met", "frequency_optima", "track_optimal_branch", "amplitude_from_shape_factor",
     "shape_factor_from_amplitude",
 ]
 
@@ -46,6 +46,10 @@ OK_STATUSES = (0, 1)
 ON_BOUND_TOL = 1e-6
 #: a point counts as on the speed level when |U/Umax − ℓ| is below this
 LEVEL_TOL = 1e-7
+#: two local minima closer than this (unit-scaled shape box) are one
+SAME_MINIMUM = 1e-3
+#: the optimum of a speed level is not unique when another local minimum costs less than this much more work
+RIVAL_TOL = 0.02
 
 
 def amplitude_from_shape_factor(c0, lam0):
@@ -190,9 +194,27 @@ class ShapeSurface:
     def optimal_on_level(self, level: float, speed_max: float, speed: str = "U", work: str = "W") -> dict:
         """D17: minimum of ``work`` on the contour speed/speed_max = level (contourpy on the refined grid).
 
-        Each contour line is a path parametrised by its arc length (in the unit-scaled box); the
-        minimum of the work spline along it is bracketed by the sampled minimum and refined by a
-        bounded 1-D minimisation.  A level no contour reaches gives NaN and the reason.
+        The global minimum of :meth:`minima_on_level`, with ``rival``: the work of the runner-up local
+        minimum over that of the optimum (NaN if there is only one) and its position ``rival_x``, ``rival_y``.
+        A level no contour reaches gives NaN and the reason.
+        """
+        found = self.minima_on_level(level, speed_max, speed, work)
+        if isinstance(found, dict):
+            return {**found, "rival": math.nan, "rival_x": math.nan, "rival_y": math.nan, "n_minima": 0}
+        best = dict(found[0])
+        second = found[1] if len(found) > 1 else None
+        best.update(rival=second["W"] / best["W"] if second else math.nan,
+                    rival_x=second["x"] if second else math.nan, rival_y=second["y"] if second else math.nan,
+                    n_minima=len(found))
+        return best
+
+    def minima_on_level(self, level: float, speed_max: float, speed: str = "U", work: str = "W") -> list | dict:
+        """Every local minimum of ``work`` along the contour lines speed/speed_max = level, lowest first.
+
+        Each contour line is a path parametrised by its arc length (in the unit-scaled box); every sampled
+        local minimum of the work spline along it is refined by a bounded 1-D minimisation and polished on
+        the exact spline contour.  Two local minima of similar work make the optimum jump between them
+        when a parameter changes (:func:`track_optimal_branch`).  No contour: a dict with NaN and the reason.
         """
         nan = {"x": math.nan, "y": math.nan, "W": math.nan}
         rel = self.fine(speed) / speed_max
@@ -203,12 +225,11 @@ class ShapeSurface:
             return {**nan, "reason": f"U/Umax = {level:g} not crossed: the grid spans [{lo:.3g}, {hi:.3g}]"}
         gen = contourpy.contour_generator(x=self.fine_x, y=self.fine_y, z=np.ma.masked_invalid(rel.T),
                                           line_type=contourpy.LineType.Separate)
-        best = {**nan, "reason": f"U/Umax = {level:g}: no contour line"}
+        found: list[dict] = []
         for line in gen.lines(level):
             if len(line) < 2:
                 continue
-            u = np.stack([(line[:, 0] - self.x[0]) / (self.x[-1] - self.x[0]),
-                          (line[:, 1] - self.y[0]) / (self.y[-1] - self.y[0])], axis=1)
+            u = self._scale(line.T).T
             arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(u, axis=0).T))])
             if arc[-1] <= 0:
                 continue
@@ -217,19 +238,28 @@ class ShapeSurface:
                 return np.interp(t, arc, line[:, 0]), np.interp(t, arc, line[:, 1])
 
             sampled = self(work, line[:, 0], line[:, 1])
-            k = int(np.nanargmin(sampled))
-            res = minimize_scalar(lambda t: float(self(work, *on_path(t))), method="bounded",
-                                  bounds=(arc[max(k - 1, 0)], arc[min(k + 1, len(arc) - 1)]),
-                                  options={"xatol": 1e-6 * arc[-1]})
-            t_best = res.x if res.fun <= sampled[k] else arc[k]
-            # the path interpolates the contour linearly between cell edges, so its minimum sits
-            # within a refined cell of the true one; finish on the exact spline contour
-            x, y = self._polish(lambda a, b: self(work, a, b), on_path(t_best),
-                                on_level=lambda a, b: self(speed, a, b) / speed_max - level)
-            w = float(self(work, x, y))
-            if not np.isfinite(best["W"]) or w < best["W"]:
-                best = {"x": float(x), "y": float(y), "W": w, "reason": ""}
-        return best
+            padded = np.concatenate([[np.inf], np.where(np.isfinite(sampled), sampled, np.inf), [np.inf]])
+            local = np.flatnonzero((padded[1:-1] <= padded[:-2]) & (padded[1:-1] < padded[2:])
+                                   & np.isfinite(padded[1:-1]))
+            for k in local:
+                res = minimize_scalar(lambda t: float(self(work, *on_path(t))), method="bounded",
+                                      bounds=(arc[max(k - 1, 0)], arc[min(k + 1, len(arc) - 1)]),
+                                      options={"xatol": 1e-6 * arc[-1]})
+                t_best = res.x if res.fun <= sampled[k] else arc[k]
+                # the path interpolates the contour linearly between cell edges, so its minimum sits
+                # within a refined cell of the true one; finish on the exact spline contour
+                x, y = self._polish(lambda a, b: self(work, a, b), on_path(t_best),
+                                    on_level=lambda a, b: self(speed, a, b) / speed_max - level)
+                w = float(self(work, x, y))
+                if not np.isfinite(w):
+                    continue
+                here = self._scale((x, y))
+                if any(np.hypot(*(here - self._scale((f["x"], f["y"])))) < SAME_MINIMUM for f in found):
+                    continue
+                found.append({"x": float(x), "y": float(y), "W": w, "reason": ""})
+        if not found:
+            return {**nan, "reason": f"U/Umax = {level:g}: no contour line"}
+        return sorted(found, key=lambda f: f["W"])
 
     def cheapest(self, bmr: float, speed: str = "U", work: str = "W") -> dict:
         """D18: the waveform of minimum (work + bmr)/speed (Eq. 4.11), refined like :meth:`fastest`."""
@@ -341,6 +371,7 @@ def shape_optima(ds: xr.Dataset, x: str = "lam0", y: str = "c0", *, speed: str =
     out = _map_slices(ds[names], (x, y), one)
     out = out.assign_coords(level=("level", levels, {"units": "1", "long_name": "speed level U/Umax"}))
     out.attrs.update(shape_x=x, shape_y=y, speed=speed, work=work, refine=refine,
+                     shape_x_span=float(np.ptp(ds[x].values)), shape_y_span=float(np.ptp(ds[y].values)),
                      amplitude_cap=float("nan") if amplitude_cap is None else float(amplitude_cap),
                      bmr_fraction=float("nan") if bmr_fraction is None else float(bmr_fraction))
     return out
@@ -393,6 +424,13 @@ def _slice_optima(surface: ShapeSurface, sub: xr.Dataset, x: str, y: str, speed:
         "COT_opt/COT_max with the BMR")
     put("opt_reason", ("level",), np.array([o["reason"] for o in on_level], dtype=object), "",
         "why the optimal waveform of a level is missing")
+    put("opt_n_minima", ("level",), np.array([o["n_minima"] for o in on_level], int), "1",
+        "local minima of the work along the speed level's contour lines")
+    put("opt_rival_W_rel", ("level",), np.array([o["rival"] for o in on_level], float), "1",
+        "work of the runner-up local minimum on the speed level over that of the optimum")
+    for name, key in ((x, "rival_x"), (y, "rival_y")):
+        put(f"opt_rival_{name}", ("level",), np.array([o[key] for o in on_level], float), _meta(name, {})[0],
+            f"runner-up local minimum on the speed level: {_meta(name, {})[1]}")
 
     low = surface.cheapest(bmr_value, speed, work) if np.isfinite(U_max) else {"x": math.nan, "y": math.nan,
                                                                                "reason": top["reason"]}
@@ -403,6 +441,42 @@ def _slice_optima(surface: ShapeSurface, sub: xr.Dataset, x: str, y: str, speed:
     put("bmr", (), bmr_value, "1", "basal metabolic rate BMR* per period used for D18")
     put("n_missing", (), int(surface.n_missing.get(speed, 0)), "1", "failed grid points bridged in the spline")
     return xr.Dataset(data)
+
+
+def track_optimal_branch(out: xr.Dataset, dim: str, *, rival_tol: float = RIVAL_TOL) -> xr.Dataset:
+    """Where the optimal waveform of a speed level (D17) jumps between local minima along ``dim``.
+
+    ``out`` is a :func:`shape_optima` result with an extra dim (viscosity for Figs 5.7/5.8).  Between
+    neighbouring slices the optimum is on the same branch if it lies nearer (unit-scaled shape box) to the
+    previous optimum than to the previous runner-up, and the previous runner-up is not nearer to the previous
+    optimum's successor; otherwise the optimum switched to the other local minimum (``opt_switch`` at the
+    later slice).  ``opt_unique`` is False where the runner-up costs less than ``rival_tol`` more work.
+    Adds ``opt_switch``, ``opt_unique`` (dims ``dim``, level) and the attribute ``rival_tol``.
+    """
+    x, y = out.attrs["shape_x"], out.attrs["shape_y"]
+    order = [dim, "level"]
+    ox, oy = out[f"opt_{x}"].transpose(*order).values, out[f"opt_{y}"].transpose(*order).values
+    rx, ry = out[f"opt_rival_{x}"].transpose(*order).values, out[f"opt_rival_{y}"].transpose(*order).values
+    sx, sy = float(out.attrs["shape_x_span"]), float(out.attrs["shape_y_span"])
+
+    def dist(ax, ay, bx, by):
+        return np.hypot((ax - bx) / sx, (ay - by) / sy)
+
+    switch = np.zeros(ox.shape, bool)
+    to_prev = dist(ox[1:], oy[1:], ox[:-1], oy[:-1])
+    to_prev_rival = dist(ox[1:], oy[1:], rx[:-1], ry[:-1])
+    rival_to_prev = dist(rx[1:], ry[1:], ox[:-1], oy[:-1])
+    with np.errstate(invalid="ignore"):
+        switch[1:] = (to_prev_rival < to_prev) | (rival_to_prev < to_prev)
+    rival = out["opt_rival_W_rel"].transpose(*order).values
+    unique = ~(np.isfinite(rival) & (rival - 1.0 < rival_tol))
+    result = out.copy()
+    result["opt_switch"] = xr.Variable(order, switch, attrs={
+        "units": "1", "long_name": "the optimal waveform jumped to another local minimum of W since the previous slice"})
+    result["opt_unique"] = xr.Variable(order, unique, attrs={
+        "units": "1", "long_name": f"no other local minimum within {rival_tol:.0%} of the optimal work"})
+    result.attrs["rival_tol"] = rival_tol
+    return result
 
 
 def shape_maps(ds: xr.Dataset, x: str = "lam0", y: str = "c0", *, speed: str = "U", work: str = "W",

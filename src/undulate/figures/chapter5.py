@@ -336,13 +336,40 @@ def fig5_5(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
 # Figs 5.3 and 5.7: optima against frequency or viscosity
 
 
-def _per_level(ax, coord, ds: xr.Dataset, name: str, dim: str, mask=None) -> None:
+def _per_level(ax, coord, ds: xr.Dataset, name: str, dim: str, mask=None) -> int:
+    """One line per speed level against ``coord``.  Where the analysis tracked the optimum's branch
+    (``opt_switch``, ``opt_unique``), the line is broken where the optimum jumps to another local minimum
+    of W and a point whose runner-up minimum is within ``rival_tol`` of its work is an open marker.
+    Returns the number of broken segments (0 if the optimum never switched)."""
     levels = ds["level"].values
+    coord = np.asarray(coord, float)
+    n_breaks = 0
     for lv, colour in zip(levels, _level_colours(levels)):
         values = ds[name].sel(level=lv).transpose(dim).values.astype(float)
         if mask is not None:
             values = np.where(mask, values, np.nan)
-        ax.plot(coord, values, "-o", color=colour, ms=2.5)
+        switch = (ds["opt_switch"].sel(level=lv).transpose(dim).values.astype(bool) if "opt_switch" in ds
+                  else np.zeros(len(values), bool))
+        unique = (ds["opt_unique"].sel(level=lv).transpose(dim).values.astype(bool) if "opt_unique" in ds
+                  else np.ones(len(values), bool))
+        starts = np.flatnonzero(switch)
+        n_breaks += int(np.sum(np.isfinite(values[starts]))) if len(starts) else 0
+        for seg in np.split(np.arange(len(values)), starts):
+            ax.plot(coord[seg], values[seg], "-", color=colour, lw=1.1)
+        ax.plot(coord[unique], values[unique], "o", color=colour, ms=2.5, ls="")
+        ax.plot(coord[~unique], values[~unique], "o", color=colour, mfc="white", mew=0.9, ms=3.5, ls="")
+    return n_breaks
+
+
+def _branch_note(ax, ds: xr.Dataset, n_breaks: int) -> None:
+    """Say on the panel that a broken line is a jump between two local minima, not a trend."""
+    if "opt_unique" not in ds:
+        return
+    tol = float(ds.attrs.get("rival_tol", 0.02))
+    if n_breaks or not ds["opt_unique"].all():
+        ax.text(0.02, 0.02, f"break: optimum jumps to another local minimum of W\n"
+                f"open: a second minimum within {tol:.0%} of W", transform=ax.transAxes, fontsize=6,
+                va="bottom", ha="left", color="0.2")
 
 
 def _fastest_waveform_panels(ax_a, ax_b, x, ds, *, amplitude_colour, shape_colour, preferred, legend_loc,
@@ -426,7 +453,7 @@ def fig5_7(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     for ax, name, label in ((ax_d, "opt_A_mean", r"$A_\mathrm{opt}$ / $L_0^{-1}$"),
                             (ax_e, "opt_lam_mean", r"$\lambda_\mathrm{opt}$ / $L_0$"),
                             (ax_f, "opt_COT_rel", r"COT$_\mathrm{opt}$/COT$_\mathrm{max}$")):
-        _per_level(ax, mu, vw, name, "mu_rel")
+        _branch_note(ax, vw, _per_level(ax, mu, vw, name, "mu_rel"))
         ax.set_ylabel(label)
     _level_colourbar(fig, ax_f, vw["level"].values, location="bottom")
     for ax in axes:
@@ -434,8 +461,23 @@ def fig5_7(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     info = {"lam0_max": [_num(v) for v in vw["fastest_lam0"].values],
             "A_max_spread": _num((np.nanmax(vw["fastest_A_mean"]) - np.nanmin(vw["fastest_A_mean"]))
                                  / np.nanmean(vw["fastest_A_mean"])),
-            "U_max_rel_end": _num(vw["U_max_rel"].values[-1])}
+            "U_max_rel_end": _num(vw["U_max_rel"].values[-1]), **_switch_info(vw)}
     return FigureResult(fig, info, n_failed=_failed(vw))
+
+
+def _switch_info(vw: xr.Dataset) -> dict:
+    """Sidecar entries: where the optimal waveform jumps between local minima and where it is not unique."""
+    if "opt_switch" not in vw:
+        return {}
+
+    def where(flag):
+        f = flag.transpose("mu_rel", "level")
+        return [{"mu_rel": _num(vw["mu_rel"].values[i]), "level": _num(vw["level"].values[j])}
+                for i, j in zip(*np.nonzero(f.values))]
+
+    return {"optimum_branch_switches": where(vw["opt_switch"]),
+            "optimum_not_unique": where(~vw["opt_unique"].astype(bool)),
+            "rival_tol": _num(vw.attrs.get("rival_tol", math.nan))}
 
 
 def fig5_8(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
@@ -444,14 +486,15 @@ def fig5_8(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     mu = vw["mu_rel"].values
     fig, axes = style.figure(1, 1, width="single", height=2.8, panel_labels=False)
     ax = axes[0]
-    _per_level(ax, mu, vw, "opt_D_I_share", "mu_rel")
+    _branch_note(ax, vw, _per_level(ax, mu, vw, "opt_D_I_share", "mu_rel"))
     ax.set_ylim(-0.02, 1.02)
     ax.set_ylabel(r"$D_I/D$")
     _log_x(ax, MU_LABEL)
     _level_colourbar(fig, ax, vw["level"].values)
     share = vw["opt_D_I_share"]
     info = {"D_I_share_low_mu": {f"{lv:g}": _num(v) for lv, v in zip(vw["level"].values, share.isel(mu_rel=0).values)},
-            "D_I_share_high_mu": {f"{lv:g}": _num(v) for lv, v in zip(vw["level"].values, share.isel(mu_rel=-1).values)}}
+            "D_I_share_high_mu": {f"{lv:g}": _num(v) for lv, v in zip(vw["level"].values, share.isel(mu_rel=-1).values)},
+            **_switch_info(vw)}
     return FigureResult(fig, info, n_failed=_failed(vw))
 
 
