@@ -475,20 +475,27 @@ def convergence_study(ds: xr.Dataset, iterate: bool, bounds: Mapping[str, float]
     return out
 
 
+#: the per-run scalar behind T_run of Fig 3.9, by clock (process CPU seconds preferred)
+RUNTIME_CLOCKS = {"cpu": "cpu_time_s", "wall": "wall_time_s"}
+
+
 def runtime_study(ds: xr.Dataset, T_sim_default: float = 5.0) -> dict[str, Any]:
     """Fig 3.9: runtime per step T_run Δt / T_sim, the runtime exponent γ of T_run ∝ Δt^γ per
     iterate value, the runtime ratio iterate / no iterate at matched (Δt, N, k), the total.
 
     γ is the pooled least-squares slope of log T_run against log Δt with one offset per (N, k)
-    line.  Runtime points fail on status, a non-finite wall time or a changed resolution.
+    line.  Runtime points fail on status, a non-finite time or a changed resolution.  T_run is the
+    process CPU time ``cpu_time_s`` when the sweep records it (independent of how many other jobs share
+    the cores), else the wall-clock ``wall_time_s``; ``clock`` says which.
     """
     n = ds.sizes["point"]
-    failed = conv.failed_mask(ds, variables=("wall_time_s",))
+    clock = "cpu" if "cpu_time_s" in ds and np.isfinite(np.asarray(ds["cpu_time_s"].values, float)).any() else "wall"
+    failed = conv.failed_mask(ds, variables=(RUNTIME_CLOCKS[clock],))
     dt = _coord(ds, "dt").astype(float)
     N = _coord(ds, "N").astype(int)
     k = _coord(ds, "k").astype(int)
     it = _coord(ds, "iterate", default=1).astype(bool)
-    wall = np.asarray(ds["wall_time_s"].values, dtype=float)
+    wall = np.asarray(ds[RUNTIME_CLOCKS[clock]].values, dtype=float)
     if "T" in ds.variables and ds["T"].ndim == 1:
         T_sim = np.asarray(ds["T"].values, dtype=float)
     elif "T" in ds.attrs:
@@ -517,7 +524,8 @@ def runtime_study(ds: xr.Dataset, T_sim_default: float = 5.0) -> dict[str, Any]:
     return {"runtime_failed": failed.astype(np.int8), "wall_time": wall, "T_sim": T_sim, "time_per_step": per_step,
             "runtime_exponent": exponent, "median_time_per_step": median_step,
             "runtime_ratio_median": float(np.median(ratios)) if ratios else float("nan"),
-            "total_wall_time": float(np.nansum(wall[~failed])), "runtime_n_failed": int(failed.sum())}
+            "total_wall_time": float(np.nansum(wall[~failed])), "runtime_n_failed": int(failed.sum()),
+            "clock": clock}
 
 
 #: units and long names of the variables of :func:`convergence`, with their dims
@@ -603,13 +611,13 @@ def convergence(inputs: Mapping[str, Any], options: dict) -> xr.Dataset:
     runtime = runtime_study(ds, float(options.get("T_sim", 5.0)))
     runtime_meta = {
         "runtime_failed": ("point", "1", "1 if the point has no usable runtime"),
-        "wall_time": ("point", "s", "wall-clock runtime T_run of the run"),
+        "wall_time": ("point", "s", f"runtime T_run of the run ({runtime['clock']} seconds)"),
         "T_sim": ("point", "T", "simulated time T_sim"),
         "time_per_step": ("point", "s", "runtime per time step T_run dt / T_sim"),
         "runtime_exponent": ("iterate", "1", "runtime exponent gamma of T_run ∝ dt^gamma (pooled over N, k)"),
         "median_time_per_step": ("iterate", "s", "median runtime per step"),
         "runtime_ratio_median": ((), "1", "median runtime ratio iterate / no iterate at matched (dt, N, k)"),
-        "total_wall_time": ((), "s", "total wall-clock time of the successful runs"),
+        "total_wall_time": ((), "s", f"total runtime of the successful runs ({runtime['clock']} seconds)"),
         "runtime_n_failed": ((), "1", "points without a usable runtime"),
     }
     for name, (dims, units, ln) in runtime_meta.items():
@@ -633,6 +641,6 @@ def convergence(inputs: Mapping[str, Any], options: dict) -> xr.Dataset:
         "failed": ("point", conv.failed_mask(ds).astype(np.int8),
                    {"units": "1", "long_name": "1 if the point has no usable result for the errors"}),
     }
-    attrs = {"has_iterate_flag": int("iterate" in ds.variables),
+    attrs = {"has_iterate_flag": int("iterate" in ds.variables), "runtime_clock": runtime["clock"],
              **{f"notes_iterate_{flag}": json.dumps(study["notes"]) for flag, study in zip((1, 0), studies)}}
     return xr.Dataset(data, coords=coords, attrs=attrs)

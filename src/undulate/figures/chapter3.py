@@ -417,6 +417,7 @@ def _convergence(inputs, options: dict, iterate: bool) -> FigureResult:
                          "U": float(an["reference_U"]), "W": float(an["reference_W"]),
                          "R_final": an["reference_R_final"].values.tolist()}
     N_max, dt_min = float(an["N_max"]), float(an["dt_min"])
+    ref_N = int(an["reference_N"])
     info["N_max"], info["dt_min"] = int(N_max), dt_min
     lines = {"time": an["on_time_line"].values.astype(bool), "space": an["on_space_line"].values.astype(bool)}
     n_failed_line = {"time": int(an["n_failed_time_line"]), "space": int(an["n_failed_space_line"])}
@@ -430,7 +431,9 @@ def _convergence(inputs, options: dict, iterate: bool) -> FigureResult:
             ax = axes[3 * row + col]
             e = an["error"].sel(quantity=m).values
             for kk in ks:
-                sel = np.flatnonzero(line & (k == kk) & ~failed)
+                # the reference's own N on the space line measures the reference against itself (its time
+                # error only, 5-6 decades down) and is left out of the fit: leave it out of the panel too
+                sel = np.flatnonzero(line & (k == kk) & ~failed & ((N != ref_N) if kind == "space" else True))
                 if len(sel) == 0:
                     continue
                 xs = dt[sel] if kind == "time" else N[sel]
@@ -445,7 +448,7 @@ def _convergence(inputs, options: dict, iterate: bool) -> FigureResult:
                     hh = np.array([fit["h_min"], fit["h_max"]])
                     ax.plot(hh, fit["prefactor"] * hh ** fit["slope"], "--", color=FIT_COLOUR, lw=1.2, zorder=5)
                     hm = math.sqrt(hh[0] * hh[1])
-                    ax.annotate(rf"${fit['slope']:.2f}$", (hm, fit["prefactor"] * hm ** fit["slope"]), fontsize=7,
+                    ax.annotate(rf"${fit['slope']:.2f}$" + _r2_text(fit), (hm, fit["prefactor"] * hm ** fit["slope"]), fontsize=7,
                                 color=FIT_COLOUR, xytext=(4, -9), textcoords="offset points")
                     drawn.add("fit")
             level = float(an["saturation"].sel(quantity=m))
@@ -457,7 +460,7 @@ def _convergence(inputs, options: dict, iterate: bool) -> FigureResult:
                 nn = np.array([1.0 / fit["h_max"], 1.0 / fit["h_min"]])
                 ax.plot(nn, fit["prefactor"] * (1.0 / nn) ** fit["slope"], "--", color=FIT_COLOUR, lw=1.2, zorder=5)
                 nm = math.sqrt(nn[0] * nn[1])
-                ax.annotate(rf"$-{fit['slope']:.2f}$", (nm, fit["prefactor"] * (1.0 / nm) ** fit["slope"]), fontsize=7,
+                ax.annotate(rf"$-{fit['slope']:.2f}$" + _r2_text(fit), (nm, fit["prefactor"] * (1.0 / nm) ** fit["slope"]), fontsize=7,
                             color=FIT_COLOUR, xytext=(4, 3), textcoords="offset points")
                 drawn.add("fit")
             ax.axhline(bounds[m], color="black", ls="--", lw=0.9)
@@ -493,6 +496,9 @@ def _convergence(inputs, options: dict, iterate: bool) -> FigureResult:
                                for kk in fit_orders}
     info["space_slopes"] = {m: fit for m in metrics if (fit := _fit(an, "space_fit", quantity=m))}
     info["mean_space_slope"] = _value(an["mean_space_slope"])
+    info["fit_r2"] = {"time": {m: {str(kk): fit["r2"] for kk, fit in fits.items()} for m, fits in info["time_slopes"].items()},
+                      "space": {m: fit["r2"] for m, fit in info["space_slopes"].items()}}
+    info["space_panels_exclude_N"] = ref_N
     info["saturation"] = {m: {"level": float(an["saturation"].sel(quantity=m)),
                               "n_points": int(an["saturation_n_points"].sel(quantity=m))}
                           for m in metrics if int(an["saturation_n_points"].sel(quantity=m))}
@@ -508,6 +514,12 @@ def _convergence(inputs, options: dict, iterate: bool) -> FigureResult:
     info["n_failed_space_line"] = n_failed_line["space"]
     info["notes"] = notes
     return FigureResult(fig, info, n_failed=info["n_failed"])
+
+
+def _r2_text(fit: dict) -> str:
+    """The fit's quality beside its slope (r² of the log-log least squares)."""
+    r2 = fit.get("r2", math.nan)
+    return rf" ($r^2$ = {r2:.2f})" if math.isfinite(r2) else ""
 
 
 def fig3_8(inputs, options: dict) -> FigureResult:
@@ -551,8 +563,16 @@ def fig3_9(inputs, options: dict) -> FigureResult:
         style.log_ticks(ax, "x", dt[~failed])
         ax.set_xlabel(r"$\Delta t\,/\,T$")
         style.annotate_dropped(ax, int(failed.sum()), where="title")
-    axes[0].set_ylabel(r"runtime $T_\mathrm{run}$ / s")
-    axes[1].set_ylabel(r"$T_\mathrm{run}\,\Delta t\,/\,T_\mathrm{sim}$ / s")
+    clock = str(an.attrs.get("runtime_clock", "wall"))
+    clock_name = CLOCK_NAMES.get(clock, clock)
+    axes[0].set_ylabel(rf"runtime $T_\mathrm{{run}}$ / {clock_name} s")
+    axes[1].set_ylabel(rf"$T_\mathrm{{run}}\,\Delta t\,/\,T_\mathrm{{sim}}$ / {clock_name} s")
+    ranking = _thesis_ranking(dt, N, k, it, wall, failed)
+    if ranking:
+        axes[0].text(0.98, 0.03, f"N = {ranking['N']}, k = {ranking['k']}: no iteration at Δt = {ranking['dt_no_iterate']:g}: "
+                     f"{ranking['no_iterate_s']:.3g} s\niteration at Δt = {ranking['dt_iterate']:g}: "
+                     f"{ranking['iterate_s']:.3g} s", transform=axes[0].transAxes, ha="right", va="bottom",
+                     fontsize=6.5, bbox=dict(boxstyle="round,pad=0.2", fc="white", ec="0.6", lw=0.5, alpha=0.9))
 
     h_N = [Line2D([], [], color=colours[nn], lw=2, label=f"N = {nn}") for nn in Ns]
     h_k = [Line2D([], [], color="0.3", ls="", marker=markers[kk], label=f"k = {kk}") for kk in ks]
@@ -578,4 +598,45 @@ def fig3_9(inputs, options: dict) -> FigureResult:
     if np.isfinite(an["runtime_ratio_median"]):
         info["runtime_ratio_iterate_over_no_iterate_median"] = float(an["runtime_ratio_median"])
     info["total_wall_time_s"] = float(an["total_wall_time"])
+    info["runtime_clock"] = clock
+    if ranking:
+        info["thesis_ranking"] = ranking
+    sweep = inputs.get("convergence")
+    if sweep is not None and "newton_per_step" in sweep:
+        nps = np.asarray(sweep["newton_per_step"].values, float)
+        info["median_newton_per_step"] = {name: _num_or_none(np.nanmedian(nps[(it == flag) & ~failed]))
+                                          for flag, name in ((True, "iterate"), (False, "no_iterate"))
+                                          if ((it == flag) & ~failed).any()}
     return FigureResult(fig, info, n_failed=info["n_failed"])
+
+
+#: how the axis names the clock of T_run (analysis attr ``runtime_clock``)
+CLOCK_NAMES = {"cpu": "CPU", "wall": "wall-clock"}
+
+
+def _num_or_none(value) -> float | None:
+    value = float(value)
+    return value if math.isfinite(value) else None
+
+
+#: BDF order of the thesis's runtime comparison (§3.5.2: k = 3)
+RANKING_K = 3
+
+
+def _thesis_ranking(dt, N, k, it, runtime, failed) -> dict | None:
+    """The thesis's comparison (§3.5.2): the linearised scheme at a 10× smaller Δt against the iterated one,
+    at the largest N and the k nearest 3 where both exist (Δt_iterate the grid value nearest 10 Δt_min)."""
+    ok = ~failed & np.isfinite(runtime)
+    for nn in sorted(set(N[ok].tolist()), reverse=True):
+        for kk in sorted(set(k[ok & (N == nn)].tolist()), key=lambda v: abs(v - RANKING_K)):
+            on = ok & (N == nn) & (k == kk)
+            dts = np.unique(dt[on])
+            if len(dts) < 2:
+                continue
+            small, large = dts.min(), dts[np.argmin(np.abs(np.log10(dts / (10 * dts.min()))))]
+            a = np.flatnonzero(on & ~it & np.isclose(dt, small))
+            b = np.flatnonzero(on & it & np.isclose(dt, large))
+            if len(a) and len(b) and large > small:
+                return {"N": int(nn), "k": int(kk), "dt_no_iterate": float(small), "dt_iterate": float(large),
+                        "no_iterate_s": float(runtime[a[0]]), "iterate_s": float(runtime[b[0]])}
+    return None

@@ -33,18 +33,30 @@ FIGURES = [
            caption="Kymograms of body curvature κ, preferred curvature κ0, shear σ2 and stretch σ3; the strains are "
                    "orders of magnitude below κ, and κ vanishes at the masked ends.", chapter=3),
     Figure("fig3_7", "3.7", "Showcase powers and energy balance", f"{_DRAW}:fig3_7", SHOWCASE,
-           caption="Powers Ẇ, Ḋ, V̇ and the power-balance residual (O(1e-2) in the thesis); energies over the last "
-                   "period and the energy-balance residual (O(1e-3)); ΔV ≈ 0.", chapter=3),
+           caption="Powers Ẇ, Ḋ, V̇ and the power-balance residual; energies over the last period and the "
+                   "energy-balance residual; ΔV ≈ 0.  The residuals lie about 8 (power) and 3 (energy) decades below "
+                   "the thesis's O(1e-2) and O(1e-3) because the powers are evaluated in the same quadrature and "
+                   "BDF differences as the residual the solver zeroes, and the energies are accumulated at every "
+                   "time step (exact energy accounting), not recomputed from sampled fields.", chapter=3),
     Figure("video3_1", "Video 3.1", "Showcase animation", f"{_DRAW}:video3_1", SHOWCASE, kind="video",
            caption="Animation of the showcase swimmer's centreline over the five simulated periods.", chapter=3),
     Figure("fig3_8", "3.8", "Convergence with Picard iteration", f"{_DRAW}:fig3_8", CONVERGENCE,
            caption="Errors in R, U and W against Δt (N = 1000) and N (Δt = 1e-4) per BDF order k, with Picard "
                    "iteration: slopes 1.00 (k = 1) and 2.06 (k = 2) in time, 2.18 in space; saturation near "
-                   "2.81e-4, 1.71e-5, 5.32e-8.", chapter=3),
+                   "2.81e-4, 1.71e-5, 5.32e-8.  The N panels leave out the reference's own N (its error against "
+                   "itself is only the time error), as the fits do; each fitted slope carries its r².  Our scheme "
+                   "iterates with Newton's method and the exact Jacobian, not Picard.", chapter=3),
     Figure("fig3_9", "3.9", "Runtime of the solver", f"{_DRAW}:fig3_9", CONVERGENCE,
-           caption="Wall-clock time per run and per step against Δt, N and k, with and without Picard iteration "
-                   "(thesis: 218 s at N = 750, Δt = 1e-3 without Picard).", chapter=3),
+           caption="Runtime per run and per step against Δt, N and k, with and without iteration; the axis names "
+                   "the clock: process CPU seconds when the runs record them (independent of other jobs sharing "
+                   "the cores), else wall-clock seconds.  Thesis: 218 s at N = 750, Δt = 1e-3 without Picard "
+                   "against 250 s at Δt = 1e-2 with Picard; the panel prints our pair at the largest N.  That "
+                   "ranking is not reproduced: our iteration is Newton's method with the exact Jacobian and a "
+                   "predictor that rebuilds r from θ, so one step already converges and iterating costs little "
+                   "more than not iterating; the runtime then scales with the number of steps.", chapter=3),
     Figure("fig3_10", "3.10", "Convergence without Picard iteration", f"{_DRAW}:fig3_10", CONVERGENCE,
-           caption="As Fig 3.8 without Picard iteration: Δt = 1e-3, N = 750 and k ≥ 2 meet the error bounds.",
+           caption="As Fig 3.8 without iteration (one linearised Newton step per time step): Δt = 1e-3, N = 750 "
+                   "and k ≥ 2 meet the error bounds.  It is indistinguishable from Fig 3.8 because one Newton step "
+                   "with the exact Jacobian already converges (Fig 3.9).",
            chapter=3),
 ]
