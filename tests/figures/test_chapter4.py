@@ -134,9 +134,33 @@ def test_fig4_4_wavelength(inputs, tmp_path):
     assert panel_letters(result.fig) == list("ABCDEF")
     assert result.info["cross"]["lam_mean"] == pytest.approx(1.0, abs=0.01)
     assert result.info["star"]["lam_mean"] == pytest.approx(0.8, abs=0.01)
-    assert result.info["cross"]["s_cut"] == pytest.approx(0.7)
+    # one cutoff in the figure: the examples' λ̄ band is that of the maps (the per-point kinematics' default)
+    from undulate.analysis import waves
+
+    assert result.info["s_cut"] == waves._OPTIONS["s_cut"]
+    assert result.info["cross"]["s_cut"] == result.info["star"]["s_cut"] == result.info["s_cut"]
+    labels = [ax.get_ylabel() for ax in result.fig.axes]
+    assert sum(rf"$s \leq {result.info['s_cut']:g}$" in lab for lab in labels) == 2  # both map colour bars
     assert result.info["n_without_wavelength"] >= 2 * 7  # a = 10^3.5, 10^4 columns
     save(result, tmp_path, "fig4_4")
+
+
+def test_fig4_4_spline_stops_at_the_data_and_outliers_do_not_set_the_colours(inputs):
+    ex = inputs["example_profiles"].copy(deep=True)
+    on_line = ex["zero_isoline"].values[0] >= 0
+    ex["zero_isoline"].values[0][on_line & (ex["zero_s"].values[0] > 0.8)] = -1  # no isoline points past 0.8
+    reg = inputs["regimes"].copy(deep=True)
+    lam = reg["lam_rel"].values
+    lam[np.unravel_index(np.nanargmax(lam), lam.shape)] = 1.77  # one isolated outlier (as near 10^3.9)
+    result = chapter4.fig4_4({**inputs, "example_profiles": ex, "regimes": reg}, {})
+    lo, hi = result.info["cross"]["spline_drawn_over_s"]
+    assert hi <= 0.8 + 1e-9
+    fit = [ln for ln in result.fig.axes[2].get_lines() if ln.get_label() == "B-spline fit"][0]
+    drawn = np.asarray(fit.get_xdata())[np.isfinite(np.asarray(fit.get_ydata(), float))]
+    assert drawn.max() <= 0.8 + 1e-9
+    limits = result.info["colour_limits"]["E"]
+    assert limits["clipped"] and limits["levels"][1] < 1.77
+    assert "percentile" in limits["rule"]
 
 
 def test_fig4_4_needs_the_example_runs(inputs):

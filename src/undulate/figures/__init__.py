@@ -17,8 +17,8 @@ from typing import Any, Mapping
 
 __all__ = ["FigureResult", "open_inputs", "render_figure", "draw_figure", "VIDEO_DPI"]
 
-#: resolution of animation frames (dots per inch of the figure size)
-VIDEO_DPI = 100
+#: resolution of animation frames (dots per inch of the figure size): 160 gives ≥ 12 px capitals at 8 pt
+VIDEO_DPI = 160
 _SUMMARY_ATTRS = ("sweep", "n_points", "n_ok", "n_failed", "n_missing", "sweep_config_hash", "config_hash",
                   "git_commit", "numerics_version", "undulate_version", "created")
 

@@ -21,6 +21,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 import xarray as xr
 
+from ..analysis import waves
 from ..analysis.regimes import REGIMES, contour_segments
 from . import FigureResult, maps, style
 
@@ -49,6 +50,12 @@ MAP_LABELS = {
     "sigma_A_rel": r"$\sigma_A\,/\,\bar A$",
 }
 COT_LABEL = r"$\log_{10}\,\mathrm{COT}/\mathrm{COT}_\mathrm{min}$"
+#: Figs 4.9A/B normalise by the map's minimum, 4.9C/D (bmr_scan line_normalisation) by the b-line's
+COT_MAP_LABEL = r"$\log_{10}\,\mathrm{COT}/\mathrm{COT}_\mathrm{min,map}$"
+COT_LINE_LABELS = {"line": r"COT / COT$_\mathrm{min,line}$", "map": r"COT / COT$_\mathrm{min,map}$",
+                   "global": r"COT / COT$_\mathrm{min,map}$"}
+#: the thesis's reading of Video 4.1 (§4.3): the MET at the optimum falls by three decades
+THESIS_MET_DECADES = 3.0
 
 
 # ------------------------------------------------------------------------------------------------
@@ -133,6 +140,14 @@ def _phase_spread_map(ax, reg: xr.Dataset) -> maps.MapHandle:
     return _map(ax, reg, "phase_lag_std", log_values=True, label=r"$\log_{10}\,\sigma_\varphi$ / rad")
 
 
+def _decade_text(value: float) -> str:
+    """A grid value for a label: 10^{x.x} when it is a tenth of a decade (the grids' spacing), else 3 digits."""
+    exponent = math.log10(float(value))
+    if abs(exponent * 10 - round(exponent * 10)) < 1e-6 and abs(exponent) >= 2:
+        return rf"10^{{{round(exponent, 1):g}}}"
+    return f"{float(value):.3g}"
+
+
 def _failed_count(reg: xr.Dataset) -> int:
     return int(np.asarray(reg["failed"].values, dtype=bool).sum()) if "failed" in reg else 0
 
@@ -164,7 +179,8 @@ def fig4_2(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     ax["B"].set_xlabel(LAG_LABEL)
     ax["B"].set_ylabel(r"CC at $s = 0.5$")
     ax["B"].set_ylim(-1.05, 1.05)
-    ax["B"].legend(loc="lower left")
+    # above the panel: the correlation's trough and peak fill its corners
+    ax["B"].legend(loc="lower right", bbox_to_anchor=(1.0, 1.0), borderaxespad=0.1)
 
     f_peak = _spectrum(ax["C"], ex, i, float(options.get("f_max", 4.0)))
 
@@ -242,19 +258,34 @@ def _kymogram(ax, ex: xr.Dataset, i: int) -> None:
     ax.set_title(rf"$a = {ex['a'].values[i]:g},\ b = {ex['b'].values[i]:g}$", fontsize=7.5, loc="right")
 
 
-def _isolines(ax_top, ax_bottom, ex: xr.Dataset, i: int, lam_max: float) -> dict:
+def maps_s_cut(reg: xr.Dataset) -> float:
+    """The anterior cutoff of the λ̄ maps: the regimes product's ``s_cut`` when it records one, else the
+    per-point kinematics' default (analysis.waves, docs/CHOICES.md E15)."""
+    return float(reg.attrs.get("s_cut", reg["lam_rel"].attrs.get("s_cut", waves.S_CUT_CODE)))
+
+
+def _isolines(ax_top, ax_bottom, ex: xr.Dataset, i: int, lam_max: float, s_cut: float) -> dict:
+    """Aligned isolines with the spline t(s) (top) and λ(s) with λ̄ ± σλ over s ∈ [0.1, s_cut] (bottom).
+
+    The spline and λ(s) are drawn only over the s-range of the isoline points (no extrapolation past
+    the data); λ̄ and σλ are those of the maps' cutoff ``s_cut``, so the figure has one cutoff."""
     s = ex["s"].values
     on_line = ex["zero_isoline"].values[i] >= 0
-    ax_top.plot(ex["zero_s"].values[i][on_line], ex["zero_t_aligned"].values[i][on_line], "k.", ms=2.0,
-                label="aligned isolines")
-    ax_top.plot(s, ex["t_fit"].values[i], color="#d62728", ls="--", lw=1.2, label="B-spline fit")
+    zs = ex["zero_s"].values[i][on_line]
+    ax_top.plot(zs, ex["zero_t_aligned"].values[i][on_line], "k.", ms=2.0, label="aligned isolines")
+    covered = (s >= np.nanmin(zs) - 1e-9) & (s <= np.nanmax(zs) + 1e-9) if zs.size else np.zeros(len(s), bool)
+    ax_top.plot(s, np.where(covered, ex["t_fit"].values[i], np.nan), color="#d62728", ls="--", lw=1.2,
+                label="B-spline fit")
     ax_top.set_ylabel(r"$t_\mathrm{aligned}\,/\,T$")
     ax_top.legend(loc="upper left", fontsize=6.5)
     ax_top.tick_params(labelbottom=False)
-    lam = ex["lam_profile"].values[i]
-    mean, std = float(ex["lam_mean"].values[i]), float(ex["lam_std"].values[i])
-    lam0, s_cut = float(ex.attrs["lam0"]), float(ex.attrs["s_cut"])
+    lam = np.where(covered, ex["lam_profile"].values[i], np.nan)
+    lam0 = float(ex.attrs["lam0"])
     anterior = (s >= 0.1 - 1e-9) & (s <= s_cut + 1e-9)
+    if np.isfinite(ex["lam_mean"].values[i]) and np.all(np.isfinite(lam[anterior])):
+        mean, std = waves.body_stats(lam, s, (waves.BODY_WINDOW[0], s_cut))
+    else:
+        mean, std = math.nan, math.nan
     ax_bottom.plot(s, np.where(np.abs(lam) <= lam_max, lam, np.nan), color="black", label=r"$\lambda(s)$")
     if math.isfinite(mean):
         ax_bottom.fill_between(s[anterior], mean - std, mean + std, color="#d62728", alpha=0.25, lw=0,
@@ -272,6 +303,7 @@ def _isolines(ax_top, ax_bottom, ex: xr.Dataset, i: int, lam_max: float) -> dict
         a.set_xlim(0, 1)
     ax_bottom.legend(loc="upper left", ncols=3, fontsize=6, handlelength=1.3, columnspacing=0.7)
     return {"lam_mean": mean, "lam_std": std, "lam_mean_over_lam0": mean / lam0, "s_cut": s_cut,
+            "spline_drawn_over_s": [float(s[covered].min()), float(s[covered].max())] if covered.any() else None,
             "n_isoline_points": int(on_line.sum()), "note": str(ex["wavelength_note"].values[i])}
 
 
@@ -286,21 +318,35 @@ def fig4_4(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     fig, ax = _canvas(mosaic, style.DOUBLE_COLUMN, 9.4, labels=["A", "B", "C", "D", "E", "F"],
                       height_ratios=[1.0, 0.6, 0.75, 1.0])
     info: dict[str, Any] = {}
+    s_cut = maps_s_cut(reg)
     for (kymo, top, bottom), (name, i) in zip((("A", "C", "C2"), ("B", "D", "D2")), runs.items()):
         _kymogram(ax[kymo], ex, i)
         info[name] = {"a": float(ex["a"].values[i]), "b": float(ex["b"].values[i]),
-                      **_isolines(ax[top], ax[bottom], ex, i, lam_max)}
-    _map(ax["E"], reg, "lam_rel")
-    _map(ax["F"], reg, "lam_spread")
+                      **_isolines(ax[top], ax[bottom], ex, i, lam_max, s_cut)}
+    handles = {key: _map(ax[key], reg, name, label=_cut_label(name, s_cut), robust=True)
+               for key, name in (("E", "lam_rel"), ("F", "lam_spread"))}
     for key in ("E", "F"):
         _example_marks(ax[key], [(cross, "x"), (star, "*")])
     info.update(lam_rel_range=_range(reg["lam_rel"]), lam_spread_range=_range(reg["lam_spread"]),
-                n_without_wavelength=int(np.isnan(reg["lam_rel"].values).sum()))
+                n_without_wavelength=int(np.isnan(reg["lam_rel"].values).sum()), s_cut=s_cut,
+                colour_limits=_colour_limits(handles))
     return FigureResult(fig, info, n_failed=_failed_count(reg))
 
 
 # ------------------------------------------------------------------------------------------------
 # Figs 4.5–4.7: regimes
+
+
+def _cut_label(name: str, s_cut: float) -> str:
+    """A wavelength map's colour-bar label with its anterior cutoff."""
+    return MAP_LABELS[name] + rf" ($s \leq {s_cut:g}$)"
+
+
+def _colour_limits(handles: Mapping[str, maps.MapHandle]) -> dict:
+    """Sidecar entry: each map's colour range and whether robust limits clipped values."""
+    return {key: {"levels": [float(h.levels[0]), float(h.levels[-1])], "clipped": bool(h.clipped),
+                  "rule": (f"{maps.ROBUST_PERCENTILES[0]:g}-{maps.ROBUST_PERCENTILES[1]:g}th percentile"
+                           if h.clipped else "full range")} for key, h in handles.items()}
 
 
 def fig4_5(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
@@ -325,15 +371,18 @@ def fig4_6(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     fig, ax = _stacked_canvas([([["A", "B"], ["C", "D"]], {}), ([[".", "E", "."]], {"width_ratios": [1, 2, 1]})],
                               style.DOUBLE_COLUMN, 7.6, height_ratios=[2, 1])
     _phase_spread_map(ax["A"], reg)
-    for key, name in (("B", "sigma_A_rel"), ("C", "lam_spread"), ("D", "lam_rel")):
-        _map(ax[key], reg, name)
+    _map(ax["B"], reg, "sigma_A_rel")
+    s_cut = maps_s_cut(reg)
+    handles = {key: _map(ax[key], reg, name, label=_cut_label(name, s_cut), robust=True)
+               for key, name in (("C", "lam_spread"), ("D", "lam_rel"))}
     maps.draw_line(ax["B"], reg, "homogeneous")
     maps.draw_line(ax["D"], reg, "homogeneous", label=rf"$\sigma_A/\bar A$ = {reg.attrs['homogeneity_threshold']:g}")
     ax["D"].legend(loc="lower left", fontsize=6.5)
     counts = maps.categorical_map(ax["E"], reg["regime_combined"])
     _regime_lines(ax["E"], reg, homogeneous=True)
     info = {"regime_counts": counts, "homogeneity_threshold": float(reg.attrs["homogeneity_threshold"]),
-            "n_without_wavelength": int(np.isnan(reg["lam_spread"].values).sum())}
+            "n_without_wavelength": int(np.isnan(reg["lam_spread"].values).sum()), "s_cut": s_cut,
+            "colour_limits": _colour_limits(handles)}
     if counts.get("Ib"):
         info["note"] = f"{counts['Ib']} heterogeneous pass-through points (class Ib, not shown in the thesis)"
     return FigureResult(fig, info, n_failed=_failed_count(reg))
@@ -366,14 +415,18 @@ def fig4_7(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
             axis.plot(snap["r3"].values[i, k], r2[i, k], color=colour, lw=1.3,
                       label=rf"$t = {snap['t_snapshot'].values[k]:.2f}$")
         axis.set_ylim(centre - span, centre + span)
-        axis.text(0.98, 0.98, rf"{label}: $a = {snap['a'].values[i]:.3g},\ b = {snap['b'].values[i]:.3g}$",
-                  transform=axis.transAxes, ha="right", va="top", fontsize=6.5)
+        axis.set_title(rf"{label}: $a = {_decade_text(snap['a'].values[i])},\ b = {_decade_text(snap['b'].values[i])}$",
+                       fontsize=7, loc="right")
         axis.set_xlabel(r"$r_3\,/\,L_0$")
         axis.set_ylabel(r"$r_2\,/\,L_0$")
         info["points"][label] = {"a": float(snap["a"].values[i]), "b": float(snap["b"].values[i]),
                                  "half_width": float(snap["half_width"].values[i]),
                                  "end_ratio": float(snap["end_ratio"].values[i])}
-    ax["E"].legend(loc="lower right", fontsize=6, ncols=2, handlelength=1.2, columnspacing=0.6)
+    # one legend for the four panels, below them (inside a panel it covered centrelines)
+    handles, labels = ax["E"].get_legend_handles_labels() if by_label else ([], [])
+    if handles:
+        fig.legend(handles, labels, loc="outside lower right", fontsize=6.5, ncols=len(handles),
+                   handlelength=1.2, columnspacing=0.8)
     n_failed = _failed_count(reg) + int(snap.attrs.get("n_failed", 0))
     return FigureResult(fig, info, n_failed=n_failed)
 
@@ -396,7 +449,8 @@ def _vertex_near(ds: xr.Dataset, name: str, axis: int, fraction: float, ax) -> n
 def _arrow(ax, start, delta, text, **text_kw) -> None:
     ax.annotate("", xy=(start[0] + delta[0], start[1] + delta[1]), xytext=tuple(start),
                 arrowprops=dict(arrowstyle="-|>", color="black", lw=1.4, mutation_scale=12))
-    ax.annotate(text, (start[0] + delta[0] / 2, start[1] + delta[1] / 2), fontsize=8, **text_kw)
+    ax.annotate(text, (start[0] + delta[0], start[1] + delta[1]), fontsize=8, path_effects=maps.halo(2.5),
+                **text_kw)
 
 
 def fig4_8(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
@@ -413,10 +467,12 @@ def fig4_8(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     start_B = _vertex_near(reg, "U_upper", 1, 0.25, ax["A"])
     start_xi = _vertex_near(reg, "U_upper", 0, 0.25, ax["A"])
     if start_B is not None:
-        _arrow(ax["A"], start_B, (1.2, 0.0), r"$B\downarrow$", xytext=(0, 4), textcoords="offset points", ha="center")
+        _arrow(ax["A"], start_B, (1.2, 0.0), r"$B\downarrow$", xytext=(3, 0), textcoords="offset points", ha="left",
+               va="center")
         arrows["B_decreasing_from"] = start_B.tolist()
     if start_xi is not None:
-        _arrow(ax["A"], start_xi, (0.0, 0.8), r"$\xi\uparrow$", xytext=(4, 0), textcoords="offset points", va="center")
+        _arrow(ax["A"], start_xi, (0.0, 0.8), r"$\xi\uparrow$", xytext=(0, 3), textcoords="offset points", ha="center",
+               va="bottom")
         arrows["xi_increasing_from"] = start_xi.tolist()
     W_label = r"$\log_{10}\,W/W_\mathrm{min}$" if en.attrs["work_normalisation"] == "min" \
         else r"$\log_{10}\,W/W_\mathrm{max}$"
@@ -433,7 +489,8 @@ def fig4_8(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
                      arrowprops=dict(arrowstyle="-|>", color="#1a7f37", lw=2.0, mutation_scale=14))
     ax["F"].annotate(r"$\nabla\,\mathrm{COT}$", centre, xytext=(6, -12), textcoords="offset points", color="#1a7f37",
                      fontsize=8, fontweight="bold", bbox=dict(boxstyle="round,pad=0.15", fc="white", ec="none", alpha=0.8))
-    maps.mark_points(ax["F"], en.attrs["COT_min_at_x"], en.attrs["COT_min_at_y"], marker="x", colour=OPTIMUM_COLOUR)
+    cot_min_at = (float(en.attrs["COT_min_at_x"]), float(en.attrs["COT_min_at_y"]))
+    _mark_minimum(ax["F"], cot_min_at, r"COT$^*_\mathrm{min}$")
     info = {"W_span_decades": float(en.attrs["W_span_decades"]), "D_I_span_decades": float(en.attrs["D_I_span_decades"]),
             "D_F_span_decades": float(en.attrs["D_F_span_decades"]), "COT_min": float(en.attrs["COT_min"]),
             "COT_min_at": [float(en.attrs["COT_min_at_x"]), float(en.attrs["COT_min_at_y"])],
@@ -443,11 +500,33 @@ def fig4_8(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     return FigureResult(fig, info, n_failed=int(np.asarray(failed.values, bool).sum()) if failed is not None else 0)
 
 
-def _b_line_and_optimum(ax, scan: xr.Dataset, a_opt: float) -> None:
-    b_line = math.log10(float(scan.attrs["b_line"]))
-    ax.axhline(b_line, color=OPTIMUM_COLOUR, lw=1.2)
+def _mark_minimum(ax, at: tuple[float, float], text: str) -> None:
+    """A map's minimum as a large red cross on a white halo with its (a, b), so it shows inside the
+    lowest colour band however wide that band is."""
+    if not all(math.isfinite(v) and v > 0 for v in at):
+        return
+    x, y = math.log10(at[0]), math.log10(at[1])
+    ax.plot(x, y, "x", color=OPTIMUM_COLOUR, ms=10, mew=2.4, zorder=8, path_effects=maps.halo(4.5))
+    right = x < np.mean(ax.get_xlim())
+    ax.annotate(rf"{text}: $a = {at[0]:.3g}$, $b = {at[1]:.2g}$", (x, y), xytext=(8 if right else -8, 6),
+                textcoords="offset points", ha="left" if right else "right", fontsize=7, color=OPTIMUM_COLOUR,
+                zorder=8, path_effects=maps.halo(2.5))
+
+
+#: the b-line of Figs 4.9A/B and Video 4.1 (thesis: dashed)
+B_LINE_STYLE = {"color": OPTIMUM_COLOUR, "ls": (0, (5, 2.5)), "lw": 1.4}
+
+
+def _b_line_and_optimum(ax, scan: xr.Dataset, a_opt: float, label: bool = True) -> None:
+    b_value = float(scan.attrs["b_line"])
+    b_line = math.log10(b_value)
+    ax.axhline(b_line, path_effects=maps.halo(3.2), **B_LINE_STYLE)
+    if label:
+        ax.text(0.02, b_line, rf"$b = {b_value:.3g}$", transform=ax.get_yaxis_transform(), ha="left", va="bottom",
+                fontsize=7, color=OPTIMUM_COLOUR, path_effects=maps.halo(2.5), zorder=8)
     if math.isfinite(a_opt):
-        ax.plot(math.log10(a_opt), b_line, "x", color=OPTIMUM_COLOUR, ms=9, mew=2.2, zorder=7)
+        ax.plot(math.log10(a_opt), b_line, "x", color=OPTIMUM_COLOUR, ms=9, mew=2.2, zorder=7,
+                path_effects=maps.halo(4.0))
 
 
 def _regime_name(code) -> str:
@@ -466,17 +545,19 @@ def fig4_9(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         bmr = float(scan["bmr_panel"].values[k])
         a_opt = float(scan["a_opt_panel"].values[k])
         maps.filled_map(ax[map_key], scan["COT_rel_panel"].isel(bmr_panel=k), log_values=True,
-                        cbar_label=COT_LABEL, failed=scan.get("failed"))
+                        cbar_label=COT_MAP_LABEL, failed=scan.get("failed"))
         _regime_lines(ax[map_key], reg)
         _b_line_and_optimum(ax[map_key], scan, a_opt)
         ax[map_key].set_title(rf"$\mathrm{{BMR}}^* = {bmr:g}$", fontsize=7.5, loc="right")
         line = ax[line_key]
-        line.plot(log_a, scan["COT_line_rel_panel"].values[k], color="#1f4e9c", label=r"COT/COT$_\mathrm{min}$")
+        line_label = COT_LINE_LABELS.get(str(scan.attrs.get("line_normalisation", "line")), COT_LINE_LABELS["line"])
+        line.plot(log_a, scan["COT_line_rel_panel"].values[k], color="#1f4e9c", lw=1.5, label=line_label)
         line.set_yscale("log")
         line.set_xlabel(maps.axis_label("a", True))
-        line.set_ylabel(r"COT / COT$_\mathrm{min}$", color="#1f4e9c")
+        line.set_ylabel(line_label, color="#1f4e9c")
         speed = line.twinx()
-        speed.plot(log_a, scan["U_rel_line"].values, color=SCAN_COLOURS["U"], ls="-", lw=1.2)
+        # dashed as well as red: the two curves stay apart in grey-scale
+        speed.plot(log_a, scan["U_rel_line"].values, color=SCAN_COLOURS["U"], ls=(0, (4, 2)), lw=1.3)
         speed.set_ylabel(r"$U/U_\mathrm{max}$", color=SCAN_COLOURS["U"])
         speed.set_ylim(0, 1.05)
         if math.isfinite(a_opt):
@@ -487,10 +568,28 @@ def fig4_9(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
                                       "MET_opt": float(scan["MET_opt_panel"].values[k]),
                                       "regime_opt": _regime_name(scan["regime_opt_panel"].values[k])}
     _scan_panel(ax["E"], scan)
+    info["narrative"] = _narrative_note(ax["E"], scan)
     info.update(fraction_min_on_bottom_edge=float(scan.attrs["fraction_min_on_bottom_edge"]),
                 regime_changes=str(scan.attrs["regime_changes"]),
                 MET_opt_range=_range(scan["MET_opt"]), a_opt_range=_range(scan["a_opt"]))
     return FigureResult(fig, info, n_failed=_failed_count(scan))
+
+
+def _narrative_note(ax, scan: xr.Dataset) -> dict:
+    """Say on Fig 4.9E where the reproduction departs from the thesis's reading of Video 4.1 (§4.3:
+    the MET at the optimum falls by three decades, from the struggling regime to pass-through)."""
+    met = np.asarray(scan["MET_opt"].values, float)
+    finite = met[np.isfinite(met) & (met > 0)]
+    if finite.size < 2:
+        return {}
+    decades = float(np.log10(finite.max() / finite.min()))
+    first = _regime_name(scan["regime_opt"].values[0])
+    text = f"MET at the optimum falls {decades:.1f} decades (thesis: {THESIS_MET_DECADES:g})"
+    if abs(decades - THESIS_MET_DECADES) > 0.5:
+        text += "\nthe COT* minimum without BMR is interior, not in the struggling corner"
+    ax.text(0.02, 0.04, text + f"\nregime at the lowest BMR*: {first}", transform=ax.transAxes, fontsize=6.5,
+            va="bottom", ha="left", bbox=dict(boxstyle="round,pad=0.2", fc="white", ec="0.6", lw=0.5, alpha=0.9))
+    return {"MET_opt_decades": decades, "thesis_MET_decades": THESIS_MET_DECADES, "regime_at_lowest_bmr": first}
 
 
 def _scan_panel(ax, scan: xr.Dataset) -> None:
@@ -528,12 +627,25 @@ def video4_1(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     b-line and the optimum on it."""
     from matplotlib.animation import FuncAnimation
 
+    from matplotlib.cm import ScalarMappable
+    from matplotlib.colors import BoundaryNorm
+
     reg, scan = inputs["regimes"], inputs["bmr_scan"]
     fig, ax = _canvas([["A", "B"]], style.DOUBLE_COLUMN, 3.0)
-    # one colour scale for every frame, so that the maps compare across BMR*
+    # COT/COT_min: one scale for every frame (its minimum is 0 in every frame, so frames compare);
+    # MET: its range moves by decades with BMR*, so a fixed scale leaves the late frames one colour:
+    # each frame gets its own levels and colour bar
     cot_levels = maps.nice_levels(np.log10(scan["COT_rel_map"].values))
-    met_levels = maps.nice_levels(np.log10(scan["MET_map"].values))
-    handles = {}
+    bars: dict = {}
+
+    def colourbar(key, levels, label):
+        sm = ScalarMappable(norm=BoundaryNorm(levels, 256), cmap=style.SEQUENTIAL_CMAP)
+        if key in bars:
+            bars[key].update_normal(sm)
+        else:
+            bars[key] = fig.colorbar(sm, ax=ax[key], pad=0.02, aspect=22)
+        bars[key].set_label(label)
+        bars[key].ax.locator_params(nbins=6)
 
     def draw(k: int):
         for key in ("A", "B"):
@@ -541,17 +653,18 @@ def video4_1(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
             ax[key].set_title("")
         bmr = float(scan["bmr"].values[k])
         a_opt = float(scan["a_opt"].values[k])
+        met_levels = maps.nice_levels(np.log10(scan["MET_map"].isel(bmr=k).values))
         for key, var, levels, label in (("A", "COT_rel_map", cot_levels, COT_LABEL),
-                                        ("B", "MET_map", met_levels, r"$\log_{10}\,\mathrm{MET}$")):
-            handle = maps.filled_map(ax[key], scan[var].isel(bmr=k), log_values=True, levels=levels,
-                                     colorbar=key not in handles, cbar_label=label, extend="max")
-            handles.setdefault(key, handle)
+                                        ("B", "MET_map", met_levels, r"$\log_{10}\,\mathrm{MET}$ (this frame)")):
+            maps.filled_map(ax[key], scan[var].isel(bmr=k), log_values=True, levels=levels, colorbar=False,
+                            extend="max" if key == "A" else "neither")
+            colourbar(key, levels, label)
             _regime_lines(ax[key], reg)
             _b_line_and_optimum(ax[key], scan, a_opt)
         style.label_panels([ax["A"], ax["B"]])
-        ax["A"].set_title(rf"BMR$^* = {bmr:.3g}$", fontsize=8, loc="right")
+        ax["A"].set_title(rf"BMR$^* = {bmr:.3g}$", fontsize=9, loc="right")
         ax["B"].set_title(rf"$a_\mathrm{{opt}} = {a_opt:.3g}$, MET = {float(scan['MET_opt'].values[k]):.3g}",
-                          fontsize=8, loc="right")
+                          fontsize=9, loc="right")
         return []
 
     draw(0)

@@ -54,7 +54,10 @@ __all__ = [
     "filled_map",
     "categorical_map",
     "nice_levels",
+    "robust_range",
+    "ROBUST_PERCENTILES",
     "draw_line",
+    "halo",
     "draw_lines",
     "mark_points",
     "set_map_axes",
@@ -83,6 +86,10 @@ _SYMBOLS = {"a": "a", "b": "b", "lam0": r"\lambda_0", "c0": "c_0", "A0": "A_0", 
             "x": "x", "f": "f", "mu": r"\mu", "E": "E", "xi": r"\xi"}
 
 
+#: colour limits of a ``robust`` map: these percentiles of its finite values
+ROBUST_PERCENTILES = (2.0, 98.0)
+
+
 @dataclass
 class MapHandle:
     """What :func:`filled_map` drew: the contour set, its colour bar (or None) and the failed-point count."""
@@ -91,6 +98,8 @@ class MapHandle:
     colorbar: Any
     n_failed: int
     levels: np.ndarray
+    #: True when ``robust`` limits left values beyond the colour scale (drawn in the end colours)
+    clipped: bool = False
 
 
 def axis_label(name: str, log: bool, units: str | None = None) -> str:
@@ -121,22 +130,44 @@ def nice_levels(values, n_levels: int = 12) -> np.ndarray:
     return matplotlib.ticker.MaxNLocator(n_levels).tick_values(lo, hi)
 
 
+def robust_range(values, percentiles: tuple[float, float] = ROBUST_PERCENTILES) -> tuple[float, float]:
+    """The ``percentiles`` of the finite ``values``: colour limits that a few isolated outliers do not set."""
+    z = np.asarray(values, dtype=float)
+    z = z[np.isfinite(z)]
+    if z.size == 0:
+        return (0.0, 1.0)
+    lo, hi = np.percentile(z, percentiles)
+    return float(lo), float(hi)
+
+
 def filled_map(ax, field: xr.DataArray, *, x: str = "a", y: str = "b", log_x: bool = True, log_y: bool = True,
                log_values: bool = False, levels: Sequence[float] | None = None, n_levels: int = 12,
                cmap: str = style.SEQUENTIAL_CMAP, colorbar: bool = True, cbar_label: str = "",
-               failed: xr.DataArray | None = None, lines: bool = False, extend: str = "neither") -> MapHandle:
+               failed: xr.DataArray | None = None, lines: bool = False, extend: str = "neither",
+               robust: bool = False) -> MapHandle:
     """Filled contour map of ``field`` over its two grid coordinates.
 
     ``log_values`` draws log10 of the field (non-positive values become missing).  NaN
     cells stay white.  ``failed`` is a boolean DataArray over the same grid: those points
     are marked with :data:`FAILED_MARKER` and counted in ``MapHandle.n_failed`` (and a
     note is put on the panel).  ``lines`` adds thin contour lines at the same levels.
-    The axes get labels, limits and ticks from :func:`set_map_axes`.
+    ``robust`` spans the levels over the :data:`ROBUST_PERCENTILES` of the values instead of their
+    extremes; values beyond take the end colours (arrow ends of the colour bar) and the colour bar
+    says so.  The axes get labels, limits and ticks from :func:`set_map_axes`.
     """
     xs, ys, z = grid_values(field, x, y, log_x, log_y)
     if log_values:
         with np.errstate(divide="ignore", invalid="ignore"):
             z = np.where(z > 0, np.log10(np.where(z > 0, z, 1.0)), np.nan)
+    clipped = False
+    if levels is None and robust:
+        lo, hi = robust_range(z)
+        finite = z[np.isfinite(z)]
+        if finite.size and (finite.min() < lo or finite.max() > hi) and hi > lo:
+            levels = nice_levels([lo, hi], n_levels)
+            below, above = finite.min() < levels[0], finite.max() > levels[-1]
+            extend = {(True, True): "both", (True, False): "min", (False, True): "max"}.get((below, above), extend)
+            clipped = True
     lev = np.asarray(levels, dtype=float) if levels is not None else nice_levels(z, n_levels)
     masked = np.ma.masked_invalid(z)
     contours = ax.contourf(xs, ys, masked, levels=lev, cmap=cmap, extend=extend)
@@ -145,7 +176,8 @@ def filled_map(ax, field: xr.DataArray, *, x: str = "a", y: str = "b", log_x: bo
     cbar = None
     if colorbar:
         cbar = ax.figure.colorbar(contours, ax=ax, pad=0.02, aspect=22)
-        cbar.set_label(cbar_label)
+        cbar.set_label(cbar_label + (f"\n(colours: {ROBUST_PERCENTILES[0]:g}–{ROBUST_PERCENTILES[1]:g}th "
+                                     "percentile)" if clipped else ""))
         cbar.ax.locator_params(nbins=6)
     n_failed = 0
     if failed is not None:
@@ -156,7 +188,7 @@ def filled_map(ax, field: xr.DataArray, *, x: str = "a", y: str = "b", log_x: bo
             ax.plot(fx[ix], fy[iy], **FAILED_MARKER)
             style.annotate_dropped(ax, n_failed, "failed point", where="title")
     set_map_axes(ax, field, x=x, y=y, log_x=log_x, log_y=log_y)
-    return MapHandle(contours, cbar, n_failed, lev)
+    return MapHandle(contours, cbar, n_failed, lev, clipped)
 
 
 def categorical_map(ax, codes: xr.DataArray, *, x: str = "a", y: str = "b", log_x: bool = True,
@@ -201,9 +233,19 @@ def categorical_map(ax, codes: xr.DataArray, *, x: str = "a", y: str = "b", log_
     return counts
 
 
+def halo(width: float = 1.3, colour: str = "white") -> list:
+    """Path effect: a ``colour`` outline under a line or text, so it stays visible on dark and light
+    colour-map bands and in grey-scale."""
+    import matplotlib.patheffects as pe
+
+    return [pe.Stroke(linewidth=width, foreground=colour), pe.Normal()]
+
+
 def draw_line(ax, ds: xr.Dataset, name: str, label: str | None = None, **line_kw) -> list:
-    """Draw the stored contour line ``name`` of ``ds`` (its pieces) with :data:`LINE_STYLES`."""
+    """Draw the stored contour line ``name`` of ``ds`` (its pieces) with :data:`LINE_STYLES`, on a white
+    halo (the maps' dark bands would swallow a plain blue or green line)."""
     kw = {**LINE_STYLES.get(name, _DEFAULT_LINE), **line_kw}
+    kw.setdefault("path_effects", halo(kw.get("lw", 1.0) + 1.8))
     artists = []
     for i, piece in enumerate(contour_segments(ds, name)):
         artists += ax.plot(piece[:, 0], piece[:, 1], label=label if i == 0 else None, **kw)
