@@ -221,10 +221,29 @@ def test_fig5_6_counts_a_failed_rerun(products, tmp_path):
                                                                          "most efficient"]
 
 
-def test_ext5_pareto(products, tmp_path):
-    result = f5.ext5_pareto({"pareto": products["pareto"]}, {})
-    _check(result, tmp_path, "ext5_pareto", 2)
+def test_ext5_pareto_states_its_answer(products, tmp_path):
+    pa = products["pareto"]
+    result = f5.ext5_pareto({"pareto": pa, "frequency_modulation": products["frequency_modulation"]}, {})
+    _check(result, tmp_path, "ext5_pareto", 1)
     assert result.info["sites"] == ["characteristic"]
+    title = result.fig._suptitle.get_text()
+    take = result.info["takeaway"]
+    assert take["better_single"] in ("frequency", "waveform") and take["text"] in title
+    # the better single strategy is the one whose median joint saving is smaller (the analysis's gains)
+    med = {s: np.nanmedian(pa[f"gain_{s}"].values) for s in ("frequency", "waveform")}
+    assert take["better_single"] == min(med, key=med.get)
+    assert "BMR = 0.1" in title and r"\lambda_0 = 1" in title and "U_\\mathrm{top}" in title
+    ax = result.fig.axes[0]
+    assert "Fig 5.1" in ax.get_title(loc="left")  # the characteristic point of Fig 5.1 beside the grid point
+    # strategies are ratios to the joint front: ≥ 1 up to the grid interpolation
+    for key, values in result.info["ratio_to_joint_at_targets"]["characteristic"].items():
+        if key.startswith(("frequency", "waveform")):
+            assert all(v is None or v >= 1 - 1e-9 for v in values), key
+    # the legend sits outside the data area
+    legend = result.fig.legends[0]
+    result.fig.canvas.draw()
+    box, data = legend.get_window_extent(), ax.get_window_extent()
+    assert box.y1 <= data.y0 or box.y0 >= data.y1
 
 
 def test_catalogue_declares_every_chapter5_output():

@@ -135,9 +135,43 @@ def _speed_contours(ax, ds: xr.Dataset, x: str, y: str, levels, name: str = "U_r
 
 
 def _mark(ax, ds: xr.Dataset, prefix: str, x: str, y: str, style_kw: Mapping, label: str | None = None):
-    """Optimum markers; not clipped, since optima on the grid edge are common (e.g. c0,max at high µ)."""
+    """Optimum markers; not clipped, since optima on the grid edge are common (e.g. c0,max at high µ).
+    An optimum on the grid edge (the optimiser is bounded by the grid, so the true one may lie beyond)
+    gets an open ring around its marker (:func:`on_grid_edge`)."""
     xs, ys = np.atleast_1d(ds[f"{prefix}_{x}"].values), np.atleast_1d(ds[f"{prefix}_{y}"].values)
-    return ax.plot(xs, ys, label=label, zorder=7, clip_on=False, **style_kw)
+    kw = dict(style_kw)
+    if kw.get("marker") == "x":  # crosses on top of every other marker, on a white halo
+        kw.setdefault("path_effects", maps.halo(kw.get("mew", 2.0) + 2.0))
+        kw["zorder"] = 9
+    artists = ax.plot(xs, ys, label=label, clip_on=False, **{"zorder": 7, **kw})
+    if prefix in ("fastest", "min") and on_grid_edge(ds, prefix, x, y):
+        ax.plot(xs, ys, "o", ms=14, mfc="none", mec=kw.get("color", "black"), mew=1.2, zorder=8, clip_on=False)
+        ax.text(0.98, 0.02, "○ optimum on the grid edge", transform=ax.transAxes, ha="right", va="bottom",
+                fontsize=6.5, path_effects=maps.halo(2.5), zorder=9)
+    return artists
+
+
+#: an optimum within this fraction of an axis span from its end counts as on the grid edge
+EDGE_FRACTION = 1e-6
+
+
+def on_grid_edge(ds: xr.Dataset, prefix: str, x: str, y: str) -> bool:
+    """Whether the ``prefix`` optimum sits on an edge of the shape grid: the analysis's
+    ``<prefix>_on_grid_edge`` flag when the product has it, else from the optimum's coordinates and the
+    grid extent (``x``/``y`` or their refined ``<x>_fine`` coordinates)."""
+    flag = f"{prefix}_on_grid_edge"
+    if flag in ds:
+        return bool(np.asarray(ds[flag].values).astype(bool).any())
+    for dim in (x, y):
+        coord = ds[dim] if dim in ds.coords else ds.get(f"{dim}_fine")
+        if coord is None:
+            continue
+        lo, hi = float(coord.min()), float(coord.max())
+        value = np.atleast_1d(ds[f"{prefix}_{dim}"].values).astype(float)
+        tol = EDGE_FRACTION * (hi - lo) if hi > lo else 0.0
+        if np.any((value <= lo + tol) | (value >= hi - tol)):
+            return True
+    return False
 
 
 def _inset_colourbar(ax, handle: maps.MapHandle, label: str) -> None:
@@ -155,6 +189,18 @@ def _log_x(ax, label: str, limits=None) -> None:
     ax.xaxis.set_minor_formatter(NullFormatter())  # labelled minor ticks collide on short ranges
     if limits is not None:
         ax.set_xlim(*limits)
+
+
+def _round_log_ticks(ax, lo: float, hi: float) -> None:
+    """Labelled ticks at 1, 2, 5 × 10^n (and the upper limit) on a log x axis spanning less than two decades,
+    where matplotlib would label one tick only."""
+    from matplotlib.ticker import FixedLocator, FuncFormatter
+
+    decades = np.arange(math.floor(math.log10(lo)), math.ceil(math.log10(hi)) + 1)
+    ticks = sorted({float(m * 10.0 ** d) for d in decades for m in (1, 2, 5)} | {float(hi)})
+    ticks = [t for t in ticks if lo * (1 - 1e-9) <= t <= hi * (1 + 1e-9)]
+    ax.xaxis.set_major_locator(FixedLocator(ticks))
+    ax.xaxis.set_major_formatter(FuncFormatter(lambda v, _pos=None: f"{v:g}"))
 
 
 def _failed(ds: xr.Dataset, key: str = "n_failed") -> int:
@@ -274,8 +320,9 @@ def _shape_panels(axes: Sequence, ds: xr.Dataset, x: str, y: str, options: Mappi
                    failed=failed)
         # COT = COT_max: beyond it a waveform is slower and costlier than the fastest one (§5.2.2)
         cot = _fine(ds, f"{prefix}{name}", x, y).transpose(y, x)
-        ax.contour(cot[x].values, cot[y].values, np.ma.masked_invalid(cot.values), levels=[1.0], colors="black",
-                   linewidths=0.8)
+        line = ax.contour(cot[x].values, cot[y].values, np.ma.masked_invalid(cot.values), levels=[1.0],
+                          colors="black", linewidths=0.8)
+        ax.clabel(line, fmt={1.0: r"COT$_\mathrm{max}$"}, fontsize=6.5, inline=True)
         _speed_contours(ax, ds, x, y, levels, name=f"{prefix}U_rel")
         _mark(ax, ds, "opt", x, y, marker)
         _mark(ax, ds, "fastest", x, y, FASTEST)
@@ -295,9 +342,10 @@ def fig5_2(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         _mark(ax, wm, "fastest", x, y, FASTEST)
         if name == "psi_deg":  # the 40–50° band of §5.2.2 (white: 40° dotted, 50° solid)
             field = wm[name].transpose(y, x)
-            ax.contour(field[x].values, field[y].values, np.ma.masked_invalid(field.values), levels=[40, 50],
-                       colors="white", linewidths=1.0, linestyles=[":", "-"])
-    ax_e.set_title(rf"BMR = {wm.attrs.get('bmr_fraction', 0.1):g} $W_\mathrm{{max}}$", fontsize=8)
+            band = ax.contour(field[x].values, field[y].values, np.ma.masked_invalid(field.values), levels=[40, 50],
+                              colors="white", linewidths=1.0, linestyles=[":", "-"])
+            ax.clabel(band, fmt={40: "40°", 50: "50°"}, fontsize=7, inline=True)
+    ax_e.set_title(rf"BMR = {wm.attrs.get('bmr_fraction', 0.1):g} $W_\mathrm{{max}}$", fontsize=8, loc="left", x=0.06)
     levels = wm["level"].values
     ax_f.plot(levels, wm["opt_COT_rel"].values, **OPTIMAL, label="no BMR")
     ax_f.plot(levels, wm["opt_COT_bmr_rel"].values, **OPTIMAL_BMR, label="with BMR")
@@ -325,7 +373,7 @@ def fig5_5(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         failed = vw["failed"].sel(mu_rel=mu)
         n_failed += _shape_panels([axes[column], axes[2 + column], axes[4 + column]], sub, x, y, options,
                                   failed=failed, prefix="map_")
-        axes[column].set_title(rf"$\mu/\mu_0$ = {mu:g}", fontsize=8)
+        axes[column].set_title(rf"$\mu/\mu_0 = {_decade_number(float(mu))}$", fontsize=8, loc="left", x=0.06)
         info[f"mu_rel={mu:g}"] = {"lam0_max": _num(sub["fastest_lam0"]), "c0_max": _num(sub["fastest_c0"]),
                                   "c_max": _num(sub["fastest_c_mean"]), "lam0_min": _num(sub["min_lam0"]),
                                   "c0_min": _num(sub["min_c0"])}
@@ -373,23 +421,27 @@ def _branch_note(ax, ds: xr.Dataset, n_breaks: int) -> None:
 
 
 def _fastest_waveform_panels(ax_a, ax_b, x, ds, *, amplitude_colour, shape_colour, preferred, legend_loc,
-                             wavelength_legend_loc="upper left", extra_amplitude=None) -> None:
+                             extra_amplitude=None) -> None:
     """Panels A and B of Figs 5.3 and 5.7: preferred (dashed) and emergent (solid) A and c of the fastest
     waveform on twin axes, then λ0 and λ.  ``preferred`` is the subscript of the preferred quantities."""
-    ax_a.plot(x, ds["fastest_A0"].values, "--", color=amplitude_colour, label=rf"$A_{{{preferred}}}$")
-    ax_a.plot(x, ds["fastest_A_mean"].values, "-", color=amplitude_colour, label=r"$A_\mathrm{max}$")
+    # A and c differ in marker (circles, triangles) as well as colour, so they separate in grey-scale
+    every = max(1, len(np.atleast_1d(x)) // 8)
+    a_kw = {"color": amplitude_colour, "marker": "o", "ms": 3.5, "markevery": every, "mfc": "white"}
+    c_kw = {"color": shape_colour, "marker": "^", "ms": 3.5, "markevery": every}
+    ax_a.plot(x, ds["fastest_A0"].values, "--", label=rf"$A_{{{preferred}}}$", **a_kw)
+    ax_a.plot(x, ds["fastest_A_mean"].values, "-", label=r"$A_\mathrm{max}$", **a_kw)
     if extra_amplitude is not None:
         ax_a.plot(x, extra_amplitude, ":", color="0.5", lw=1.0, label=rf"$A_{{{preferred}}}$ (no limit)")
     ax_a.set_ylabel(r"$A$ / $L_0^{-1}$", color=amplitude_colour)
     twin = ax_a.twinx()
-    twin.plot(x, ds["fastest_c0"].values, "--", color=shape_colour, label=rf"$c_{{{preferred}}}$")
-    twin.plot(x, ds["fastest_c_mean"].values, "-", color=shape_colour, label=r"$c_\mathrm{max}$")
+    twin.plot(x, ds["fastest_c0"].values, "--", label=rf"$c_{{{preferred}}}$", **c_kw)
+    twin.plot(x, ds["fastest_c_mean"].values, "-", label=r"$c_\mathrm{max}$", **c_kw)
     twin.set_ylabel(r"$c$", color=shape_colour)
     ax_a.legend(handles=ax_a.get_lines() + twin.get_lines(), fontsize=6, loc=f"{legend_loc} left", ncol=2)
     ax_b.plot(x, ds["fastest_lam0"].values, "--", color="black", label=rf"$\lambda_{{{preferred}}}$")
     ax_b.plot(x, ds["fastest_lam_mean"].values, "-", color="black", label=r"$\lambda_\mathrm{max}$")
     ax_b.set_ylabel(r"$\lambda$ / $L_0$")
-    ax_b.legend(loc=wavelength_legend_loc)
+    ax_b.legend(loc="best")  # the curves move between figures; "best" keeps the legend off them
 
 
 def fig5_3(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
@@ -426,10 +478,12 @@ def fig5_3(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         ax.set_ylabel(label)
         ax.set_xlim(f_rel.min(), limit)
     _level_colourbar(fig, ax_f, capped["level"].values)
-    for ax in (ax_a, ax_b, ax_c):
-        _log_x(ax, F_LABEL, (f_rel.min(), f_rel.max()))
+    for ax in (ax_a, ax_b, ax_c):  # the thesis's panels stop at f/f_c = 10 (§5.2.3)
+        _log_x(ax, F_LABEL, (f_rel.min(), min(f_rel.max(), F_RANGE[1])))
     for ax in (ax_d, ax_e, ax_f):
         _log_x(ax, F_LABEL)
+        ax.set_xlim(f_rel.min(), limit)
+        _round_log_ticks(ax, f_rel.min(), limit)
     info = {"f_max": _num(capped["f_max"]), "power_limited_from": _num(edge), "x_c": _num(fw.attrs.get("x_c", 1.0)),
             "psi_fastest_deg_mean_unlimited": _num(np.nanmean(capped["fastest_psi_deg"].values[~limited]))
             if (~limited).any() else None}
@@ -443,7 +497,7 @@ def fig5_7(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     fig, axes = style.figure(3, 2, height=9.0)
     ax_a, ax_b, ax_c, ax_d, ax_e, ax_f = axes
     _fastest_waveform_panels(ax_a, ax_b, mu, vw, amplitude_colour=RED, shape_colour=BLUE,
-                             preferred=r"\mathrm{max},0", legend_loc="upper", wavelength_legend_loc="lower left")
+                             preferred=r"\mathrm{max},0", legend_loc="upper")
     ax_c.plot(mu, vw["U_max_rel"].values, "-o", color=RED, ms=3)
     ax_c.set_ylabel(r"$U_\mathrm{max}/U_{0,\mathrm{max}}$", color=RED)
     twin_c = ax_c.twinx()
@@ -564,6 +618,13 @@ def fig5_4(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
 # Fig 5.6
 
 
+def _readable_label(label: str) -> str:
+    """A rerun's label for a title: µ/µ0 in math and its value to 3 digits ("127.427" → "127")."""
+    import re
+
+    return re.sub(r"mu/mu0 = ([0-9.eE+-]+)", lambda m: rf"$\mu/\mu_0$ = {float(m.group(1)):.3g}", label)
+
+
 def fig5_6(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     """Fig 5.6: centrelines of the fastest and most efficient waveforms at µ0 and 10⁴ µ0 (4 reruns)."""
     runs, points = inputs["S5_optima"], inputs["s5_optima_points"]
@@ -583,7 +644,7 @@ def fig5_6(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     for ax, i in zip(axes, order):
         j = run_labels.index(labels[i])
         point = runs.isel(point=j)
-        ax.set_title(labels[i].replace("mu/mu0", r"$\mu/\mu_0$"), fontsize=8)
+        ax.set_title(_readable_label(labels[i]), fontsize=8)
         if int(status[j]) not in (0, 1):
             n_failed += 1
             style.annotate_dropped(ax, 1, "failed run", where="upper right")
@@ -614,45 +675,121 @@ def fig5_6(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
 # beyond the thesis: Pareto fronts
 
 
-STRATEGY_STYLES = {"frequency": {"color": BLUE, "ls": "--"}, "waveform": {"color": RED, "ls": "-."},
-                   "joint": {"color": "black", "ls": "-"}}
+STRATEGY_STYLES = {"frequency": {"color": BLUE, "marker": "o"}, "waveform": {"color": RED, "marker": "s"}}
+#: the cost case is told apart by the line style (solid with BMR, dashed without)
+CASE_STYLES = {"BMR": {"ls": "-", "lw": 1.5}, "no BMR": {"ls": (0, (4, 2)), "lw": 1.2}}
 STRATEGY_LABELS = {"frequency": "frequency only", "waveform": "waveform only", "joint": "frequency + waveform"}
+#: fixed waveform of the frequency-only strategy, by the pareto option ``fixed_waveform``
+FIXED_WAVEFORM_TEXT = {"observed": r"the observed $\lambda_0 = 1$, $A_0 = 2\pi$",
+                       "fastest": "the fastest waveform at the site"}
+
+
+def _pareto_title(pa: xr.Dataset, site: str, fm: xr.Dataset | None) -> str:
+    """A site's panel title: viscosity, or the characteristic point with Fig 5.1's (a_c, b_c) beside the
+    S4 grid point actually used (the nearest one on the diagonal)."""
+    sub = pa.sel(site=site)
+    a, b = float(sub["site_a"]), float(sub["site_b"])
+    if site == "characteristic":
+        text = rf"characteristic point: S4 grid $(a, b) = ({a:.3g}, {b:.3g})$"
+        if fm is not None and "a_c" in fm.attrs:
+            text += rf" (Fig 5.1: $({float(fm.attrs['a_c']):.3g}, {float(fm.attrs['b_c']):.3g})$)"
+        return text
+    return rf"$\mu/\mu_0 = {_decade_number(float(sub['site_mu_rel']))}$, $(a, b) = ({a:.3g}, {b:.3g})$"
+
+
+def _decade_number(value: float) -> str:
+    exponent = math.log10(value)
+    return rf"10^{{{exponent:.0f}}}" if abs(exponent - round(exponent)) < 1e-6 and exponent >= 2 else f"{value:.3g}"
 
 
 def ext5_pareto(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
-    """Beyond the thesis: speed–COT Pareto fronts of three modulation strategies, with refined points."""
+    """Beyond the thesis: is frequency or waveform modulation the better single strategy, and how much does
+    modulating both add?  Per site, the COT of each single strategy over that of the joint optimum at the
+    same speed (the grids' Pareto fronts), against U/U_top; the joint optimum refined by simulation as stars."""
     pa = inputs["pareto"]
+    fm = inputs.get("frequency_modulation")
     sites = [str(s) for s in pa["site"].values]
-    cases = [str(c) for c in pa["case"].values]
-    panels = [(s, c) for s in sites for c in cases if np.isfinite(pa["front_COT"].sel(site=s, case=c)).any()]
-    ncols = 2
-    nrows = math.ceil(len(panels) / ncols)
-    fig, axes = style.figure(nrows, ncols, height=2.6 * nrows)
+    cases = [c for c in ("BMR", "no BMR") if c in [str(v) for v in pa["case"].values]]
+    panels = [s for s in sites if np.isfinite(pa["front_COT"].sel(site=s, strategy="joint")).any()]
+    ncols = 2 if len(panels) > 1 else 1
+    nrows = max(1, math.ceil(len(panels) / ncols))
+    fig, axes = style.figure(nrows, ncols, height=2.4 * nrows + 0.9)
     speed = pa["speed"].values
-    for ax, (site, case) in zip(axes, panels):
-        sub = pa.sel(site=site, case=case)
-        for strategy in pa["strategy"].values:
-            values = sub["front_COT"].sel(strategy=strategy).values
-            if np.isfinite(values).any():
-                ax.plot(speed, values, label=STRATEGY_LABELS.get(str(strategy), str(strategy)),
-                        **STRATEGY_STYLES.get(str(strategy), {}))
-        refined = sub["refined_COT"].values
-        grid = sub["grid_COT_simulated"].values
-        target = sub["target"].values
-        ax.plot(target, grid, "o", mfc="none", mec="0.4", ms=5, label="joint grid optimum, simulated")
-        ax.plot(target, refined, "*", color=YELLOW, ms=8, label="refined by simulation")
-        ax.set_yscale("log")
-        ax.set_xlabel(r"$U/U_\mathrm{top}$")
-        ax.set_ylabel(r"COT/COT$_\mathrm{ref}$")
-        ax.set_title(f"{sub['site_label'].values}, {case}", fontsize=8)
+    targets = pa["target"].values
+    ratios: dict[str, dict] = {}
+    y_top = 1.0
+    for ax, site in zip(axes, panels):
+        sub = pa.sel(site=site)
+        ratios[site] = {}
+        for case in cases:
+            joint = sub["front_COT"].sel(case=case, strategy="joint").values
+            for strategy in ("frequency", "waveform"):
+                with np.errstate(invalid="ignore", divide="ignore"):
+                    ratio = sub["front_COT"].sel(case=case, strategy=strategy).values / joint
+                shown = np.isfinite(ratio)
+                if not shown.any():
+                    continue
+                y_top = max(y_top, float(np.nanmax(ratio[shown & (speed <= 1.0 + 1e-9)], initial=1.0)))
+                ax.plot(speed[shown], ratio[shown], color=STRATEGY_STYLES[strategy]["color"], **CASE_STYLES[case])
+                at = [float(np.interp(t, speed[shown], ratio[shown], left=np.nan, right=np.nan)) for t in targets]
+                ax.plot(targets, at, ls="", ms=4, mfc="white", mew=1.0, **STRATEGY_STYLES[strategy])
+                ratios[site][f"{strategy}/{case}"] = [_num(v) for v in at]
+            with np.errstate(invalid="ignore", divide="ignore"):
+                refined = sub["refined_COT"].sel(case=case).values / np.interp(targets, speed, joint)
+            if np.isfinite(refined).any():
+                ax.plot(targets, refined, "*", color=YELLOW if case == "BMR" else "0.35", mec="black", mew=0.4, ms=8,
+                        zorder=6)
+                ratios[site][f"refined_joint/{case}"] = [_num(v) for v in refined]
+        ax.axhline(1.0, color="black", lw=1.0)
+        ax.set_xlim(float(np.nanmin(targets)) - 0.45, 1.0)
+        ax.set_xlabel(r"$U\,/\,U_\mathrm{top}$")
+        ax.set_ylabel(r"COT / COT$_\mathrm{joint}$ at the same $U$")
+        ax.set_title(_pareto_title(pa, site, fm), fontsize=7, loc="left")
     for ax in axes[len(panels):]:
         ax.set_visible(False)
-    if panels:
-        axes[0].legend(fontsize=6, loc="upper left")
-    info = {"sites": sites, "cases": cases,
+    for ax in axes[:len(panels)]:
+        ax.set_ylim(0.97, max(1.1, 1.05 * y_top))
+    from matplotlib.lines import Line2D
+
+    handles = [Line2D([], [], color=STRATEGY_STYLES[s]["color"], marker=STRATEGY_STYLES[s]["marker"], mfc="white",
+                      ls="-", label=STRATEGY_LABELS[s]) for s in ("frequency", "waveform")]
+    handles += [Line2D([], [], color="0.3", label=f"cost {'with' if c == 'BMR' else 'without'} BMR", **CASE_STYLES[c])
+                for c in cases]
+    handles += [Line2D([], [], color="black", lw=1.0, label="joint optimum (grid front)"),
+                Line2D([], [], ls="", marker="*", color=YELLOW, mec="black", mew=0.4, ms=8,
+                       label="joint optimum refined by simulation")]
+    fig.legend(handles=handles, loc="outside lower center", ncols=3, fontsize=6.5)
+    takeaway = _pareto_takeaway(pa, panels, cases)
+    fixed = FIXED_WAVEFORM_TEXT.get(str(pa.attrs.get("fixed_waveform", "observed")), str(pa.attrs.get("fixed_waveform")))
+    fig.suptitle(takeaway["text"] + "\n" + rf"frequency only: {fixed};  BMR = {float(pa.attrs.get('bmr_fraction', 0.1)):g} "
+                 r"$W_\mathrm{top}$;  $U_\mathrm{top}$, $W_\mathrm{top}$: the fastest waveform at the site's frequency",
+                 fontsize=7.5)
+    info = {"sites": sites, "cases": cases, "ratio_to_joint_at_targets": ratios, "takeaway": takeaway,
+            "fixed_waveform": str(pa.attrs.get("fixed_waveform", "observed")),
+            "bmr_fraction": _num(pa.attrs.get("bmr_fraction", 0.1)),
             "gain_vs_frequency": {f"{s}/{c}": [_num(v) for v in pa["gain_frequency"].sel(site=s, case=c).values]
-                                  for s, c in panels},
+                                  for s in panels for c in cases},
             "gain_vs_waveform": {f"{s}/{c}": [_num(v) for v in pa["gain_waveform"].sel(site=s, case=c).values]
-                                 for s, c in panels},
-            "targets": [_num(v) for v in pa["target"].values]}
+                                 for s in panels for c in cases},
+            "targets": [_num(v) for v in targets]}
     return FigureResult(fig, info)
+
+
+def _pareto_takeaway(pa: xr.Dataset, sites: Sequence[str], cases: Sequence[str]) -> dict:
+    """One line: which single strategy is closer to the joint optimum, and the joint saving over each
+    (the analysis's gain_<strategy> at the target speeds, over every site and cost case drawn)."""
+    gains = {s: np.array([pa[f"gain_{s}"].sel(site=site, case=case).values for site in sites for case in cases],
+                         float).ravel() for s in ("frequency", "waveform")}
+    gains = {s: g[np.isfinite(g)] for s, g in gains.items()}
+    if not all(len(g) for g in gains.values()):
+        return {"text": "joint vs single strategies: not enough finite fronts", "better_single": None}
+    better = min(gains, key=lambda s: float(np.median(gains[s])))
+    worse = "waveform" if better == "frequency" else "frequency"
+    b, w = 100 * gains[better], 100 * gains[worse]
+    text = (f"{STRATEGY_LABELS[better].capitalize()} is the better single strategy: modulating both saves a median "
+            f"{np.median(b):.0f} % ({b.min():.0f}–{b.max():.0f} %) over it and {np.median(w):.0f} % "
+            f"({w.min():.0f}–{w.max():.0f} %) over {STRATEGY_LABELS[worse]} at "
+            rf"$U/U_\mathrm{{top}}$ = {', '.join(f'{t:g}' for t in pa['target'].values)}")
+    return {"text": text, "better_single": better,
+            "saving_over_better_percent": {"median": float(np.median(b)), "min": float(b.min()), "max": float(b.max())},
+            "saving_over_worse_percent": {"median": float(np.median(w)), "min": float(w.min()), "max": float(w.max())}}

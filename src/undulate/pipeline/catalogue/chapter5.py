@@ -89,15 +89,23 @@ FIGURES = [
            caption="Fastest preferred and emergent amplitude and shape factor, wavelength, U_max/U_0,max and ψ̄ "
                    "against µ/µ0 (A_max changes ≈10 %, λ_max ≈20 %, ψ̄ ≈ 50°, U_max falls with f); optimal "
                    "amplitude (rising), wavelength (falling) and COT_opt/COT_max (~flat in µ; a 10 % speed cut "
-                   "saves ≈35 %, the next 10 % ≈10 %, negligible below U/Umax = 0.3) per speed level.", chapter=5),
+                   "saves ≈35 %, the next 10 % ≈10 %, negligible below U/Umax = 0.3) per speed level. A broken "
+                   "line marks where the optimum of a level jumps to another local minimum of W on its contour, "
+                   "an open marker where a second minimum lies within 2 % of the optimal work.", chapter=5),
     Figure("fig5_8", "5.8", "Internal against external dissipation of the optimal waveforms", f"{_DRAW}:fig5_8",
            VISCOSITY,
            caption="D_I/D of the optimal waveform of each speed level against µ/µ0: a sigmoid from 1 (internal "
-                   "friction dominates) at low to 0 (fluid friction dominates) at high viscosity.", chapter=5),
+                   "friction dominates) at low to 0 (fluid friction dominates) at high viscosity; broken lines "
+                   "and open markers as in Fig 5.7.", chapter=5),
     Figure("ext5_pareto", "Ext. 5", "Pareto fronts of speed and COT for three modulation strategies",
-           f"{_DRAW}:ext5_pareto", {"pareto": analysis("pareto")}, in_thesis=False,
-           caption="Beyond the thesis (§5.4's open question): the cheapest COT at a required speed when only the "
-                   "frequency, only the waveform, or both are modulated, at the characteristic point and at three "
-                   "viscosities, without and with a BMR; joint optima at 50, 70 and 90 % of the top speed refined "
-                   "by direct simulation.", chapter=5),
+           f"{_DRAW}:ext5_pareto", {"pareto": analysis("pareto"),
+                                    "frequency_modulation": analysis("frequency_modulation")}, in_thesis=False,
+           caption="Beyond the thesis (§5.4's open question: frequency or waveform modulation?). Per site (the "
+                   "characteristic point of Fig 5.1 and three viscosities), the cheapest COT at a required speed "
+                   "when only the frequency (waveform held fixed) or only the waveform (frequency held at the "
+                   "site's) is modulated, over the cheapest COT when both are, against U/U_top (U_top: the "
+                   "fastest waveform at the site's frequency), with (solid) and without (dashed) a BMR of 0.1 "
+                   "W_top; 1 is the joint optimum of the grids, stars the joint optima at 50, 70 and 90 % of "
+                   "U_top refined by direct simulation (below 1: the simulation found a cheaper gait than the "
+                   "grid interpolation). The figure's headline states the answer.", chapter=5),
 ]
