@@ -25,6 +25,7 @@ from __future__ import annotations
 from typing import Mapping
 
 import matplotlib
+import matplotlib.ticker
 import numpy as np
 import xarray as xr
 
@@ -127,11 +128,11 @@ def fig6_2(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
                              failed=failed)
     maps.draw_lines(ax, ds)
     inside = (ds["a_line"] >= float(ds["a"].min())) & (ds["a_line"] <= float(ds["a"].max()))
-    cmap = matplotlib.colormaps[style.SEQUENTIAL_CMAP]
+    # white with a black edge: coloured by the background's own map the markers vanished into it
     px, py = np.log10(ds["a_line"].values[inside]), np.log10(ds["b_line"].values[inside])
-    ax.scatter(px, py, c=ds["U_line_rel"].values[inside], cmap=cmap, vmin=0, vmax=1, s=22, edgecolors="black",
-               linewidths=0.6, zorder=5, label=r"$f/f_c \in [0.1, 10]$")
-    maps.mark_points(ax, _v(ds, "a_c"), _v(ds, "b_c"), marker="o", colour="white", size=9, mec="black",
+    ax.plot(px, py, ls="", marker="o", ms=4, mfc="white", mec="black", mew=0.7, zorder=5,
+            label=r"frequency line $f/f_c \in [0.1, 10]$")
+    maps.mark_points(ax, _v(ds, "a_c"), _v(ds, "b_c"), marker="*", colour="black", size=11, mec="white", mew=0.8,
                      label=r"$(a_c, b_c)$")
     ax.legend(loc="lower left", fontsize=7)
 
@@ -144,7 +145,12 @@ def fig6_2(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     right = ax.twinx()
     right.plot(f, ds["U_body_line"].values, "k--", marker="s", ms=3, mfc="white", label=r"$U^* f$")
     right.set_ylabel(r"$U/L_0$ / s$^{-1}$")
-    ax.axvline(f_max, color=F_MAX_COLOUR, ls="--", lw=1.2, label=rf"$f_\mathrm{{max}}$ = {f_max:.3g} Hz")
+    f_max_note = str(ds["f_max_reason"].values)
+    if _is_extremum(f_max_note):
+        ax.axvline(f_max, color=F_MAX_COLOUR, ls="--", lw=1.2, label=rf"$f_\mathrm{{max}}$ = {f_max:.3g} Hz")
+    else:  # the speed still rises at the end of the line: there is no maximum to label
+        ax.axvline(f_max, color=F_MAX_COLOUR, ls=":", lw=1.2,
+                   label=rf"line ends at {f_max:.3g} Hz, $U f$ still rising (no $f_\mathrm{{max}}$)")
     _frequency_axis(ax)
     lines = ax.get_legend_handles_labels()
     extra = right.get_legend_handles_labels()
@@ -168,7 +174,12 @@ def fig6_2(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     ax.plot(beta, ds["f_min_beta"].values, "k-")
     beta_max = _v(ds, "beta_max")
     ax.axhline(f_c, color="0.4", ls=":", lw=1.0, label=rf"$f_c$ = {f_c:.3g} Hz")
-    ax.axvline(beta_max, color=F_MAX_COLOUR, ls="--", lw=1.2, label=rf"$\beta_\mathrm{{max}}$ = {beta_max:.3g}")
+    met_min = _v(ds, "MET_min")
+    ax.axvline(beta_max, color=F_MAX_COLOUR, ls="--", lw=1.2,
+               label=rf"$\beta_\mathrm{{max}}$ = {beta_max:.3g} (thesis {THESIS_BETA_MAX:g})")
+    ax.text(0.98, 0.04, rf"MET$_\mathrm{{min}}$ = 1 + 1/$\beta_\mathrm{{max}}$ = {met_min:.3g} (thesis {THESIS_MET_MIN:g})",
+            transform=ax.transAxes, ha="right", va="bottom", fontsize=7,
+            bbox=dict(boxstyle="round,pad=0.2", fc="white", ec="0.6", lw=0.5, alpha=0.9))
     ax.plot([beta_panel], [f_min], ls="", marker="o", color=F_MIN_COLOUR, mec="black", label=rf"$\beta$ = {beta_panel:g}")
     ax.set_xscale("log")
     ax.set_yscale("log")
@@ -179,12 +190,23 @@ def fig6_2(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     n_failed = int(ds.attrs.get("n_failed_grid", 0)) + int(ds.attrs.get("n_failed_line", 0))
     info = {
         "a_c": _v(ds, "a_c"), "b_c": _v(ds, "b_c"), "f_c_Hz": f_c, "xi_s": _v(ds, "xi"),
-        "f_max_Hz": f_max, "f_max_note": str(ds["f_max_reason"].values),
+        "f_max_Hz": f_max, "f_max_note": f_max_note, "f_max_is_extremum": _is_extremum(f_max_note),
+        "thesis_beta_max": THESIS_BETA_MAX, "thesis_MET_min": THESIS_MET_MIN,
         "f_min_Hz": f_min, "beta": beta_panel, "beta_max": beta_max, "MET_min": _v(ds, "MET_min"),
         "U_rel_at_characteristic_point": _v(ds, "U_rel_c"), "observed_band_Hz": list(band),
         "n_failed_map": handle.n_failed,
     }
     return FigureResult(fig, info, n_failed=n_failed)
+
+
+#: §6.2 (thesis p. 9047): f_min = f_c = 1.71 Hz gives BMR/W_c = 1.44 and MET = 1.70
+THESIS_BETA_MAX, THESIS_MET_MIN = 1.44, 1.70
+
+
+def _is_extremum(reason: str) -> bool:
+    """The analysis leaves f_max's reason empty when it is an interior maximum of the line; a line end
+    is not an extremum and is not labelled as one."""
+    return "end of the frequency line" not in reason
 
 
 def _frequency_axis(ax) -> None:
@@ -317,18 +339,22 @@ def fig6_4(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     mu = ds["mu"].values
     levels = ds["level"].values
     colours = style.discrete_colours(len(levels), "plasma")
-    panels = (("lam", r"$\lambda$ / $L_0$", "lam_fit"), ("A", r"$A\,L_0$", "A_fit"),
+    # the optimal band and the fastest line are preferred waveforms (λ0, A0); the dashed fits are the
+    # experiment's emergent λ, A (Fig 6.1), drawn on the same axes
+    panels = (("lam", r"$\lambda_0$, $\lambda_\mathrm{exp}$ / $L_0$", "lam_fit"),
+              ("A", r"$A_0 L_0$, $A_\mathrm{exp} L_0$", "A_fit"),
               ("psi_max", r"$\psi_\mathrm{max}$ / deg", None), ("psi_mean", r"$\bar\psi$ / deg", None),
               ("COT_rel", r"COT$_\mathrm{opt}$/COT$_\mathrm{max}$", None))
     for ax, (key, label, fit) in zip(axes, panels):
         band = ds[f"opt_{key}"].values
-        ax.fill_between(mu, np.nanmin(band, axis=1), np.nanmax(band, axis=1), color=BAND_COLOUR, alpha=0.18, lw=0)
+        ax.fill_between(mu, np.nanmin(band, axis=1), np.nanmax(band, axis=1), color=BAND_COLOUR, alpha=0.10, lw=0)
         for j, colour in enumerate(colours):
             ax.plot(mu, band[:, j], color=colour, lw=0.9)
+        # black lines on a white halo: they cross the band and its coloured level lines
         if f"fastest_{key}" in ds:
-            ax.plot(mu, ds[f"fastest_{key}"].values, "k-", lw=1.6, label="fastest")
+            ax.plot(mu, ds[f"fastest_{key}"].values, "k-", lw=1.6, label="fastest", path_effects=maps.halo(3.4))
         if fit is not None:
-            ax.plot(mu, ds[fit].values, "k--", lw=1.3, label="experiment (fit)")
+            ax.plot(mu, ds[fit].values, "k--", lw=1.3, label="experiment (fit)", path_effects=maps.halo(3.0))
         _log_mu_axis(ax)
         ax.set_ylabel(label)
     axes[2].plot(ds["mu_data"].values, ds["psi_max_data"].values, ls="", marker="s", color="white", mec="black",
@@ -338,7 +364,7 @@ def fig6_4(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     from matplotlib.patches import Patch
 
     handles = [*axes[0].get_legend_handles_labels()[0], *axes[2].get_legend_handles_labels()[0][-1:],
-               Patch(facecolor=BAND_COLOUR, alpha=0.18, label="optimal band")]
+               Patch(facecolor=BAND_COLOUR, alpha=0.10, label="optimal band")]
     axes[5].legend(handles=handles, loc="upper center", fontsize=7, frameon=False)
     _level_bar(fig, axes[5], levels, colours)
     n_missing = int(ds.attrs.get("n_levels_missing", 0))
@@ -419,12 +445,17 @@ def figA_2(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     panels = ((axes[0], "U_rel", r"$U/U_\mathrm{max}$", np.linspace(0.0, 1.0, 11), "neither"),
               (axes[1], "COT_bmr_rel", r"COT/COT$_\mathrm{max}$", np.arange(floor, ceiling + 1e-9, 0.1), "max"))
     for ax, name, label, levels, extend in panels:
-        maps.filled_map(ax, ds[name], x=x, y=y, log_x=False, log_y=False, cbar_label=label, levels=levels,
-                        extend=extend, lines=True)
+        handle = maps.filled_map(ax, ds[name], x=x, y=y, log_x=False, log_y=False, cbar_label=label, levels=levels,
+                                 extend=extend, lines=True)
         ax.set_xlabel(r"$\lambda_0\,/\,L_0$")
         ax.set_ylabel(r"$c_0$")
-    axes[0].plot(_v(ds, "fastest_lam0"), _v(ds, "fastest_c0"), ls="", marker="x", color="black", ms=9, mew=2,
-                 label=rf"fastest ($\lambda_0$ = {_v(ds, 'fastest_lam0'):.2f}, $A_0$ = {_v(ds, 'fastest_A0'):.2f})")
+        # ticks on the round levels only (every other one when there are many)
+        handle.colorbar.set_ticks(levels[:: max(1, len(levels) // 6)])
+        handle.colorbar.ax.yaxis.set_major_formatter(matplotlib.ticker.FormatStrFormatter("%.1f"))
+    fastest = rf"fastest ($\lambda_0$ = {_v(ds, 'fastest_lam0'):.2f}, $A_0$ = {_v(ds, 'fastest_A0'):.2f})"
+    for ax, label in ((axes[0], fastest), (axes[1], None)):  # the caption's black cross on both panels
+        ax.plot(_v(ds, "fastest_lam0"), _v(ds, "fastest_c0"), ls="", marker="x", color="black", ms=9, mew=2,
+                label=label, zorder=7, path_effects=maps.halo(4.0))
     axes[1].plot(_v(ds, "min_lam0"), _v(ds, "min_c0"), ls="", marker="x", color=BAND_COLOUR, ms=9, mew=2,
                  label=rf"most efficient ($\lambda_0$ = {_v(ds, 'min_lam0'):.2f}, $A_0$ = {_v(ds, 'min_A0'):.2f})")
     axes[1].plot(_v(ds, "lam_c"), _v(ds, "c_c"), ls="", marker="s", mfc="white", mec="black", ms=8, mew=1.2,
@@ -463,8 +494,12 @@ def figA_3(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
                 mec="black", mew=0.9, label=name)
     _log_mu_axis(ax)
     ax.set_ylabel(r"$U$ / mm s$^{-1}$")
-    ax.legend(loc="upper right", fontsize=7)
+    # below the curves: the large-Kc curves fill the top of the panel
+    ax.legend(loc="lower left", fontsize=7, frameon=True, framealpha=0.85)
     _colourbar(fig, ax, kc, r"$K_c$")
+    xi = ds.attrs.get("xi")
+    xi_text = rf"$\xi$ = {float(xi):g} s" if xi is not None else r"$\xi$ of sweep S10"
+    ax.set_title(xi_text + " (thesis code), not the caption's \"optimal\" material values", fontsize=6.5, loc="left")
 
     ax = axes[1]
     ax.plot(ds["Kc_fine"].values, ds["ssr"].values, "k-")

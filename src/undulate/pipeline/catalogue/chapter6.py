@@ -54,7 +54,9 @@ FIGURES = [
                    "frequency line f/f_c ∈ [0.1, 10]; along it U*/U*max and the physical speed U* f, which peaks "
                    "at f_max ≈ 11 Hz, far above the observed band; COT/COT_c with BMR/W_c = 0.5, minimal at "
                    "f_min ≈ 1.20 Hz; f_min against BMR/W_c, with the upper bound 1.44 where f_min = f_c "
-                   "(MET ≥ 1.70).", chapter=6),
+                   "(MET ≥ 1.70), reproduced values beside the thesis's on the panel. f_max is labelled only where "
+                   "the speed has a maximum inside the line (dotted: the line ends while U f still rises).",
+           chapter=6),
     Figure("fig6_3", "6.3", "Internal against fluid dissipation: E/ξ inference", f"{_DRAW}:fig6_3",
            {"inference": analysis("material_inference")},
            caption="D_I/D against µ along the fitted gait for several E at ξ = 1e-2 s and several ξ at E = 1e5 Pa, "
@@ -66,7 +68,8 @@ FIGURES = [
            {"gait": analysis("gait_transition")},
            caption="Against µ (E = 1.21e5 Pa, η = 10^3.35 Pa s): fastest waveform (black) and optimal waveforms "
                    "for U/Umax ∈ [0.3, 0.9] (red band, coloured lines) against the experimental fits (dashed) for "
-                   "λ and A, the peak angle of attack ψ_max with the measurements (squares), the mean angle ψ̄ and "
+                   "λ and A (the model's lines are the preferred λ0 and A0, the fits the emergent λ and A; the "
+                   "axes name both), the peak angle of attack ψ_max with the measurements (squares), the mean angle ψ̄ and "
                    "COT_opt/COT_max. The narrow λ_opt band follows the fit while λ_max sits below it; the measured "
                    "A and ψ_max correspond to U/Umax ≈ 0.3–0.65; ψ_max of the fastest waveform exceeds 90°, its "
                    "ψ̄ ≈ 50°, the optimal ψ̄ 20–35°.", chapter=6),
@@ -86,5 +89,7 @@ FIGURES = [
            caption="Physical speed U = U* f L0 against µ along the fitted gait, one line per drag ratio Kc ∈ [1.5, "
                    "5.0], with the Sznitman (dots) and Gagnon (rectangles) measurements, which fit Kc ∈ [3.25, 4.0], "
                    "far above the unconfined value 1.51; added panels: the least-squares profile S(Kc) with its "
-                   "confidence range and the residuals at the best Kc.", chapter=6),
+                   "confidence range and the residuals at the best Kc. The runs use ξ = 0.01 s, the thesis code's "
+                   "value (docs/CHOICES.md E32), not the caption's \"optimal\" η = 10^3.35 Pa s; the panel says so.",
+           chapter=6),
 ]
