@@ -4,8 +4,9 @@ A figure is declared once in :mod:`undulate.pipeline.catalogue` with its named i
 draw function ``draw(inputs: Mapping[str, xarray.Dataset], options: dict) -> FigureResult``.
 :func:`render_figure` opens the inputs (fully loaded, files closed), calls the draw function,
 writes every image (PDF/PNG) or animation (GIF through Pillow) atomically, and writes the JSON
-sidecar: inputs with their point counts and provenance, failed points, the headline numbers the
-figure shows, the code fingerprint and the options.
+sidecar: inputs with their point counts and provenance, failed points, the numerics of the sweeps
+behind the figure (:mod:`undulate.figures.numerics`), the headline numbers the figure shows, the code
+fingerprint and the options.
 """
 
 from __future__ import annotations
@@ -87,6 +88,7 @@ def _render(fig_id, inputs, outputs, sidecar, options, config, code_hash, dpi) -
 
     from ..pipeline.io import write_json
     from ..pipeline.provenance import provenance_attrs
+    from .numerics import figure_numerics, numerics_text
     from .style import save
 
     tic = time.perf_counter()
@@ -108,8 +110,11 @@ def _render(fig_id, inputs, outputs, sidecar, options, config, code_hash, dpi) -
         raise RuntimeError(f"figure {fig_id}: nothing was written to {missing}")
     summaries = {name: _summary(ds, paths[name]) for name, ds in datasets.items()}
     sidecar_data: dict[str, Any] = {k: v for k, v in result.info.items()}
+    numerics = figure_numerics(fig_id, paths)
     sidecar_data.update({
         "figure": fig_id,
+        "numerics": numerics,
+        "numerics_text": numerics_text(numerics),
         "outputs": {fmt: {"path": str(p), "bytes": p.stat().st_size} for fmt, p in outs.items()},
         "inputs": summaries,
         "n_failed": int(result.n_failed),

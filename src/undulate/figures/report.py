@@ -278,6 +278,7 @@ def _figure_html(entry: _Entry) -> str:
         f'<img src="{_e(image)}" alt="{_e(_label(fig))}: {_e(fig.title)}"></a></div>',
         '<div class="meta">',
         f'<p class="caption">{_e(fig.caption) if fig.caption else "<em>no caption registered</em>"}</p>',
+        f'<p class="caption numerics"><strong>Numerics:</strong> {_e(side.get("numerics_text") or "not recorded")}</p>',
         f'<p class="files">{" · ".join(files)}</p>',
         f'<dl>{"".join(meta)}</dl>',
         "</div></section>",
