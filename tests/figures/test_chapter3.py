@@ -192,3 +192,43 @@ def test_runtime_figure(tmp_path, convergence_paths):
     assert _n_axes_with_data(result.fig) == 2
     # one line per (N, k, iterate) with successful points: 3 N × 3 k × 2 on the grid + the 2 references
     assert [len(ax.get_lines()) for ax in result.fig.axes[:2]] == [20, 20]
+
+
+def test_fig3_8_leaves_the_reference_N_out_of_the_N_panels_and_shows_r2(convergence_paths):
+    inputs = open_inputs(convergence_paths)
+    result = draw_figure("fig3_8", inputs, {})
+    ref_N = result.info["reference"]["N"]
+    assert result.info["space_panels_exclude_N"] == ref_N
+    for ax in result.fig.axes[3:6]:  # the N row
+        for line in ax.get_lines():
+            if line.get_marker() not in (None, "None", ""):
+                assert ref_N not in np.asarray(line.get_xdata()), ax.get_xlabel()
+    assert any("$r^2$" in t.get_text() for ax in result.fig.axes for t in ax.texts)
+    space = result.info["fit_r2"]["space"]
+    assert space and all(0 <= v <= 1 for v in space.values())
+
+
+def test_fig3_9_plots_cpu_seconds_when_the_sweep_records_them(tmp_path):
+    sweep = synthetic_convergence()
+    for sub in ("w", "c"):
+        (tmp_path / sub).mkdir()
+    wall_only = draw_figure("fig3_9", open_inputs(write_convergence_inputs(tmp_path / "w", sweep)), {})
+    assert "wall-clock" in wall_only.fig.axes[0].get_ylabel() and wall_only.info["runtime_clock"] == "wall"
+    sweep["cpu_time_s"] = sweep["wall_time_s"] * 0.5  # a loaded machine: wall time twice the CPU time
+    result = draw_figure("fig3_9", open_inputs(write_convergence_inputs(tmp_path / "c", sweep)), {})
+    assert "CPU" in result.fig.axes[0].get_ylabel() and result.info["runtime_clock"] == "cpu"
+    assert result.info["total_wall_time_s"] == pytest.approx(0.5 * wall_only.info["total_wall_time_s"])
+    ranking = result.info["thesis_ranking"]
+    assert ranking["dt_iterate"] > ranking["dt_no_iterate"]
+    assert any("no iteration" in t.get_text() for t in result.fig.axes[0].texts)
+
+
+def test_fig3_5_legend_is_outside_the_trajectories(showcase_paths):
+    result = draw_figure("fig3_5", open_inputs(showcase_paths), {})
+    ax = result.fig.axes[0]
+    result.fig.canvas.draw()
+    box = ax.get_legend().get_window_extent()
+    for line in ax.get_lines():
+        xy = ax.transData.transform(np.column_stack([line.get_xdata(), line.get_ydata()]))
+        inside = (xy[:, 0] > box.x0) & (xy[:, 0] < box.x1) & (xy[:, 1] > box.y0) & (xy[:, 1] < box.y1)
+        assert not inside.any(), line.get_label()

@@ -151,7 +151,8 @@ def fig3_5(inputs, options: dict) -> FigureResult:
     axA.set_aspect("equal", adjustable="datalim")
     axA.set_xlabel(r"$\mathbf{e}_2\,/\,L_0$")
     axA.set_ylabel(r"$\mathbf{e}_3\,/\,L_0$")
-    axA.legend(loc="lower left", fontsize=7, frameon=True, framealpha=0.9, edgecolor="none")
+    # above the panel: inside, it covered the start of the midpoint trajectory
+    axA.legend(loc="lower center", bbox_to_anchor=(0.55, 1.0), ncols=2, fontsize=7, borderaxespad=0.1)
 
     axB.plot(t, U_t, "-", color="C0", label=r"$U(t) = \mathbf{e}_S\cdot\partial_t\mathbf{R}$")
     axB.axhline(U, color="black", ls="--", lw=1.0, label=rf"$\bar U = {U:.3f}$")
