@@ -219,6 +219,33 @@ def test_video4_1_frames(inputs, tmp_path):
     assert path.stat().st_size > 5_000
 
 
+def test_video4_1_rescales_the_met_map_per_frame_and_labels_a_dashed_b_line(inputs):
+    result = chapter4.video4_1(inputs, {"fps": 2})
+    fig = result.fig
+    met_axis = [ax for ax in fig.axes if "MET" in ax.get_ylabel() and "frame" in ax.get_ylabel()]
+    assert len(met_axis) == 1
+    limits = []
+    for k in range(result.info["n_frames"]):
+        result.animation._func(k)
+        limits.append(tuple(np.round(met_axis[0].get_ylim(), 6)))
+        map_b = [ax for ax in fig.axes if ax.get_title(loc="right").startswith("$a_")][0]
+        b_lines = [ln for ln in map_b.get_lines() if len(ln.get_ydata()) == 2 and ln.get_ydata()[0] == ln.get_ydata()[1]
+                   and ln.get_color() == chapter4.OPTIMUM_COLOUR]
+        assert b_lines and all(ln.get_linestyle() == "--" for ln in b_lines)
+        assert any(t.get_text().startswith("$b =") for t in map_b.texts)
+    assert len(set(limits)) > 1  # the scale follows the frame (a fixed one left late frames uniform)
+
+
+def test_fig4_8_marks_the_cot_minimum_and_fig4_9_names_both_normalisations(inputs):
+    r8 = chapter4.fig4_8(inputs, {})
+    ax_f = [ax for ax in r8.fig.axes if any("COT" in t.get_text() and "min" in t.get_text() for t in ax.texts)]
+    assert ax_f, "the COT minimum is annotated on panel F"
+    r9 = chapter4.fig4_9(inputs, {})
+    labels = [ax.get_ylabel() for ax in r9.fig.axes]
+    assert any("min,line" in lab for lab in labels) and any("min,map" in lab for lab in labels)
+    assert "MET_opt_decades" in r9.info["narrative"]
+
+
 def test_headline_rows_measure_the_synthetic_plane(inputs):
     table = analysis.headline_ch4(inputs, {"grid_note": "synthetic"})
     rows = {str(q): i for i, q in enumerate(table["quantity"].values)}
