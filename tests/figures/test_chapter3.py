@@ -220,7 +220,7 @@ def test_fig3_9_plots_cpu_seconds_when_the_sweep_records_them(tmp_path):
     assert result.info["total_wall_time_s"] == pytest.approx(0.5 * wall_only.info["total_wall_time_s"])
     ranking = result.info["thesis_ranking"]
     assert ranking["dt_iterate"] > ranking["dt_no_iterate"]
-    assert any("no iteration" in t.get_text() for t in result.fig.axes[0].texts)
+    assert "no iteration" in result.fig.get_supxlabel()
 
 
 def test_fig3_5_legend_is_outside_the_trajectories(showcase_paths):

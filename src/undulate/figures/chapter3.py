@@ -570,10 +570,11 @@ def fig3_9(inputs, options: dict) -> FigureResult:
     axes[1].set_ylabel(rf"$T_\mathrm{{run}}\,\Delta t\,/\,T_\mathrm{{sim}}$ / {clock_name} s")
     ranking = _thesis_ranking(dt, N, k, it, wall, failed)
     if ranking:
-        axes[0].text(0.98, 0.03, f"N = {ranking['N']}, k = {ranking['k']}: no iteration at Δt = {ranking['dt_no_iterate']:g}: "
-                     f"{ranking['no_iterate_s']:.3g} s\niteration at Δt = {ranking['dt_iterate']:g}: "
-                     f"{ranking['iterate_s']:.3g} s", transform=axes[0].transAxes, ha="right", va="bottom",
-                     fontsize=6.5, bbox=dict(boxstyle="round,pad=0.2", fc="white", ec="0.6", lw=0.5, alpha=0.9))
+        # below the panels (the data fill both): the thesis's comparison of §3.5.2 on our runs
+        fig.supxlabel(f"thesis's comparison at N = {ranking['N']}, k = {ranking['k']}: no iteration at "
+                      f"Δt = {ranking['dt_no_iterate']:g}: {ranking['no_iterate_s']:.3g} s; iteration at "
+                      f"Δt = {ranking['dt_iterate']:g}: {ranking['iterate_s']:.3g} s ({clock_name} seconds)",
+                      fontsize=7)
 
     h_N = [Line2D([], [], color=colours[nn], lw=2, label=f"N = {nn}") for nn in Ns]
     h_k = [Line2D([], [], color="0.3", ls="", marker=markers[kk], label=f"k = {kk}") for kk in ks]

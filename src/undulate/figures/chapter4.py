@@ -520,7 +520,8 @@ B_LINE_STYLE = {"color": OPTIMUM_COLOUR, "ls": (0, (5, 2.5)), "lw": 1.4}
 def _b_line_and_optimum(ax, scan: xr.Dataset, a_opt: float, label: bool = True) -> None:
     b_value = float(scan.attrs["b_line"])
     b_line = math.log10(b_value)
-    ax.axhline(b_line, path_effects=maps.halo(3.2), **B_LINE_STYLE)
+    ax.axhline(b_line, color="white", lw=B_LINE_STYLE["lw"] + 1.8, alpha=0.85)  # solid underlay of the dashes
+    ax.axhline(b_line, **B_LINE_STYLE)
     if label:
         ax.text(0.02, b_line, rf"$b = {b_value:.3g}$", transform=ax.get_yaxis_transform(), ha="left", va="bottom",
                 fontsize=7, color=OPTIMUM_COLOUR, path_effects=maps.halo(2.5), zorder=8)

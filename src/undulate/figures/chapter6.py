@@ -149,13 +149,15 @@ def fig6_2(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     if _is_extremum(f_max_note):
         ax.axvline(f_max, color=F_MAX_COLOUR, ls="--", lw=1.2, label=rf"$f_\mathrm{{max}}$ = {f_max:.3g} Hz")
     else:  # the speed still rises at the end of the line: there is no maximum to label
-        ax.axvline(f_max, color=F_MAX_COLOUR, ls=":", lw=1.2,
-                   label=rf"line ends at {f_max:.3g} Hz, $U f$ still rising (no $f_\mathrm{{max}}$)")
+        ax.axvline(f_max, color=F_MAX_COLOUR, ls=":", lw=1.2)
+        ax.text(f_max, 0.3, rf"line end {f_max:.3g} Hz: no maximum", rotation=90,
+                ha="right", va="center", fontsize=6.5, color=F_MAX_COLOUR, path_effects=maps.halo(2.5))
     _frequency_axis(ax)
     lines = ax.get_legend_handles_labels()
     extra = right.get_legend_handles_labels()
-    ax.legend(lines[0] + extra[0], lines[1] + extra[1], loc="center left", fontsize=6.5, frameon=True,
-              framealpha=0.85)
+    # between the two curves (U*/U*max near 1, U* f near 0 at low f), clear of both
+    ax.legend(lines[0] + extra[0], lines[1] + extra[1], loc="center left", bbox_to_anchor=(0.0, 0.6), fontsize=6.5,
+              frameon=True, framealpha=0.85)
 
     ax = axes[2]
     beta_panel = _v(ds, "beta_panel")
@@ -176,17 +178,16 @@ def fig6_2(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     ax.axhline(f_c, color="0.4", ls=":", lw=1.0, label=rf"$f_c$ = {f_c:.3g} Hz")
     met_min = _v(ds, "MET_min")
     ax.axvline(beta_max, color=F_MAX_COLOUR, ls="--", lw=1.2,
-               label=rf"$\beta_\mathrm{{max}}$ = {beta_max:.3g} (thesis {THESIS_BETA_MAX:g})")
-    ax.text(0.98, 0.04, rf"MET$_\mathrm{{min}}$ = 1 + 1/$\beta_\mathrm{{max}}$ = {met_min:.3g} (thesis {THESIS_MET_MIN:g})",
-            transform=ax.transAxes, ha="right", va="bottom", fontsize=7,
-            bbox=dict(boxstyle="round,pad=0.2", fc="white", ec="0.6", lw=0.5, alpha=0.9))
+               label=rf"$\beta_\mathrm{{max}}$ = {beta_max:.3g} (thesis {THESIS_BETA_MAX:.2f})")
+    ax.plot([], [], ls="", label=rf"MET$_\mathrm{{min}}$ = 1 + 1/$\beta_\mathrm{{max}}$ = {met_min:.3g} "
+                                 rf"(thesis {THESIS_MET_MIN:.2f})")
     ax.plot([beta_panel], [f_min], ls="", marker="o", color=F_MIN_COLOUR, mec="black", label=rf"$\beta$ = {beta_panel:g}")
     ax.set_xscale("log")
     ax.set_yscale("log")
     _plain_log(ax, "y")
     ax.set_xlabel(r"$\beta$ = BMR $T_c$ / $W_c$")
     ax.set_ylabel(r"$f_\mathrm{min}$ / Hz")
-    ax.legend(loc="upper left", fontsize=7)
+    ax.legend(loc="upper left", fontsize=6.5, handlelength=1.5)
     n_failed = int(ds.attrs.get("n_failed_grid", 0)) + int(ds.attrs.get("n_failed_line", 0))
     info = {
         "a_c": _v(ds, "a_c"), "b_c": _v(ds, "b_c"), "f_c_Hz": f_c, "xi_s": _v(ds, "xi"),
@@ -354,7 +355,8 @@ def fig6_4(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         if f"fastest_{key}" in ds:
             ax.plot(mu, ds[f"fastest_{key}"].values, "k-", lw=1.6, label="fastest", path_effects=maps.halo(3.4))
         if fit is not None:
-            ax.plot(mu, ds[fit].values, "k--", lw=1.3, label="experiment (fit)", path_effects=maps.halo(3.0))
+            ax.plot(mu, ds[fit].values, "-", color="white", lw=3.0, alpha=0.85)  # solid underlay of the dashes
+            ax.plot(mu, ds[fit].values, "k--", lw=1.3, label="experiment (fit)")
         _log_mu_axis(ax)
         ax.set_ylabel(label)
     axes[2].plot(ds["mu_data"].values, ds["psi_max_data"].values, ls="", marker="s", color="white", mec="black",

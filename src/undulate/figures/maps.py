@@ -245,9 +245,12 @@ def draw_line(ax, ds: xr.Dataset, name: str, label: str | None = None, **line_kw
     """Draw the stored contour line ``name`` of ``ds`` (its pieces) with :data:`LINE_STYLES`, on a white
     halo (the maps' dark bands would swallow a plain blue or green line)."""
     kw = {**LINE_STYLES.get(name, _DEFAULT_LINE), **line_kw}
-    kw.setdefault("path_effects", halo(kw.get("lw", 1.0) + 1.8))
+    under = {"color": "white", "lw": kw.get("lw", 1.0) + 1.8, "ls": "-", "alpha": 0.85,
+             "solid_capstyle": "round", "zorder": kw.get("zorder", 2) - 0.01}
     artists = []
     for i, piece in enumerate(contour_segments(ds, name)):
+        # a solid white underlay (a path-effect halo would inherit the dashes)
+        ax.plot(piece[:, 0], piece[:, 1], **under)
         artists += ax.plot(piece[:, 0], piece[:, 1], label=label if i == 0 else None, **kw)
     return artists
 
