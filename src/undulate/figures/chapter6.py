@@ -496,12 +496,15 @@ def figA_3(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
                 mec="black", mew=0.9, label=name)
     _log_mu_axis(ax)
     ax.set_ylabel(r"$U$ / mm s$^{-1}$")
-    # below the curves: the large-Kc curves fill the top of the panel
-    ax.legend(loc="lower left", fontsize=7, frameon=True, framealpha=0.85)
+    # above the panel: the Kc curves fill it from top to bottom
+    legend = ax.legend(loc="lower left", bbox_to_anchor=(0.0, 1.0), ncols=3, fontsize=6.5, borderaxespad=0.2,
+                       handlelength=1.5, columnspacing=0.8)
+    legend.set_in_layout(False)  # it fits the panel's width; keep the colour bar beside the panel
     _colourbar(fig, ax, kc, r"$K_c$")
     xi = ds.attrs.get("xi")
     xi_text = rf"$\xi$ = {float(xi):g} s" if xi is not None else r"$\xi$ of sweep S10"
-    ax.set_title(xi_text + " (thesis code), not the caption's \"optimal\" material values", fontsize=6.5, loc="left")
+    fig.supxlabel(xi_text + " (the thesis code's value, docs/CHOICES.md E32), not the caption's \"optimal\" "
+                  r"$\eta = 10^{3.35}$ Pa s", fontsize=7)
 
     ax = axes[1]
     ax.plot(ds["Kc_fine"].values, ds["ssr"].values, "k-")
@@ -511,7 +514,7 @@ def figA_3(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     ax.set_yscale("log")
     ax.set_xlabel(r"$K_c$")
     ax.set_ylabel(r"$S(K_c)$ / mm$^2$ s$^{-2}$")
-    ax.legend(loc="upper right", fontsize=7)
+    ax.legend(loc="upper center", fontsize=7)
 
     ax = axes[2]
     for name, marker in (("Sznitman", "o"), ("Gagnon", "s")):
