@@ -229,9 +229,20 @@ def test_ext5_pareto_states_its_answer(products, tmp_path):
     title = result.fig._suptitle.get_text()
     take = result.info["takeaway"]
     assert take["better_single"] in ("frequency", "waveform") and take["text"] in title
-    # the better single strategy is the one whose median joint saving is smaller (the analysis's gains)
-    med = {s: np.nanmedian(pa[f"gain_{s}"].values) for s in ("frequency", "waveform")}
-    assert take["better_single"] == min(med, key=med.get)
+    # the better single strategy is the one whose median joint saving is smaller, on the grids' fronts
+    speed, targets = pa["speed"].values, pa["target"].values
+    saving = {}
+    for s in ("frequency", "waveform"):
+        values = []
+        for case in pa["case"].values:
+            sub = pa["front_COT"].sel(site="characteristic", case=case)
+            full = sub.sel(strategy=s).values / sub.sel(strategy="joint").values
+            ok = np.isfinite(full)
+            ratio = np.interp(targets, speed[ok], full[ok], left=np.nan, right=np.nan)
+            values += list(1 - 1 / ratio[np.isfinite(ratio)])
+        saving[s] = np.median(values)
+    assert take["better_single"] == min(saving, key=saving.get)
+    assert take["saving_over_better_percent"]["median"] == pytest.approx(100 * min(saving.values()), abs=1e-6)
     assert "BMR = 0.1" in title and r"\lambda_0 = 1" in title and "U_\\mathrm{top}" in title
     ax = result.fig.axes[0]
     assert "Fig 5.1" in ax.get_title(loc="left")  # the characteristic point of Fig 5.1 beside the grid point

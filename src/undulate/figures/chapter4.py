@@ -267,8 +267,9 @@ def maps_s_cut(reg: xr.Dataset) -> float:
 def _isolines(ax_top, ax_bottom, ex: xr.Dataset, i: int, lam_max: float, s_cut: float) -> dict:
     """Aligned isolines with the spline t(s) (top) and λ(s) with λ̄ ± σλ over s ∈ [0.1, s_cut] (bottom).
 
-    The spline and λ(s) are drawn only over the s-range of the isoline points (no extrapolation past
-    the data); λ̄ and σλ are those of the maps' cutoff ``s_cut``, so the figure has one cutoff."""
+    The spline is drawn only over the s-range of the isoline points (no extrapolation past the data) and
+    λ(s) only over that range inside the body window; λ̄ and σλ are those of the maps' cutoff ``s_cut``, so
+    the figure has one cutoff."""
     s = ex["s"].values
     on_line = ex["zero_isoline"].values[i] >= 0
     zs = ex["zero_s"].values[i][on_line]
@@ -279,7 +280,10 @@ def _isolines(ax_top, ax_bottom, ex: xr.Dataset, i: int, lam_max: float, s_cut: 
     ax_top.set_ylabel(r"$t_\mathrm{aligned}\,/\,T$")
     ax_top.legend(loc="upper left", fontsize=6.5)
     ax_top.tick_params(labelbottom=False)
-    lam = np.where(covered, ex["lam_profile"].values[i], np.nan)
+    # λ(s) = 1/(dt/ds) only inside the body window, where the estimator is defined (docs/CHOICES.md E15):
+    # towards the free ends κ → 0 and the spline's slope, not the wave, sets 1/(dt/ds)
+    body = (s >= waves.BODY_WINDOW[0] - 1e-9) & (s <= waves.BODY_WINDOW[1] + 1e-9)
+    lam = np.where(covered & body, ex["lam_profile"].values[i], np.nan)
     lam0 = float(ex.attrs["lam0"])
     anterior = (s >= 0.1 - 1e-9) & (s <= s_cut + 1e-9)
     if np.isfinite(ex["lam_mean"].values[i]) and np.all(np.isfinite(lam[anterior])):
@@ -304,6 +308,8 @@ def _isolines(ax_top, ax_bottom, ex: xr.Dataset, i: int, lam_max: float, s_cut: 
     ax_bottom.legend(loc="upper left", ncols=3, fontsize=6, handlelength=1.3, columnspacing=0.7)
     return {"lam_mean": mean, "lam_std": std, "lam_mean_over_lam0": mean / lam0, "s_cut": s_cut,
             "spline_drawn_over_s": [float(s[covered].min()), float(s[covered].max())] if covered.any() else None,
+            "lambda_drawn_over_s": [float(s[covered & body].min()), float(s[covered & body].max())]
+            if (covered & body).any() else None,
             "n_isoline_points": int(on_line.sum()), "note": str(ex["wavelength_note"].values[i])}
 
 

@@ -692,7 +692,7 @@ def _pareto_title(pa: xr.Dataset, site: str, fm: xr.Dataset | None) -> str:
     if site == "characteristic":
         text = rf"characteristic point: S4 grid $(a, b) = ({a:.3g}, {b:.3g})$"
         if fm is not None and "a_c" in fm.attrs:
-            text += rf" (Fig 5.1: $({float(fm.attrs['a_c']):.3g}, {float(fm.attrs['b_c']):.3g})$)"
+            text += "\n" + rf"(nearest to Fig 5.1's $(a_c, b_c) = ({float(fm.attrs['a_c']):.3g}, {float(fm.attrs['b_c']):.3g})$)"
         return text
     return rf"$\mu/\mu_0 = {_decade_number(float(sub['site_mu_rel']))}$, $(a, b) = ({a:.3g}, {b:.3g})$"
 
@@ -729,7 +729,8 @@ def ext5_pareto(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult
                 shown = np.isfinite(ratio)
                 if not shown.any():
                     continue
-                y_top = max(y_top, float(np.nanmax(ratio[shown & (speed <= 1.0 + 1e-9)], initial=1.0)))
+                visible = shown & (speed <= 1.0 + 1e-9) & (speed >= float(np.nanmin(targets)) - 0.45)
+                y_top = max(y_top, float(np.nanmax(ratio[visible], initial=1.0)))
                 ax.plot(speed[shown], ratio[shown], color=STRATEGY_STYLES[strategy]["color"], **CASE_STYLES[case])
                 at = [float(np.interp(t, speed[shown], ratio[shown], left=np.nan, right=np.nan)) for t in targets]
                 ax.plot(targets, at, ls="", ms=4, mfc="white", mew=1.0, **STRATEGY_STYLES[strategy])
@@ -757,9 +758,9 @@ def ext5_pareto(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult
                 for c in cases]
     handles += [Line2D([], [], color="black", lw=1.0, label="joint optimum (grid front)"),
                 Line2D([], [], ls="", marker="*", color=YELLOW, mec="black", mew=0.4, ms=8,
-                       label="joint optimum refined by simulation")]
+                       label="joint optimum refined by simulation (grey: without BMR)")]
     fig.legend(handles=handles, loc="outside lower center", ncols=3, fontsize=6.5)
-    takeaway = _pareto_takeaway(pa, panels, cases)
+    takeaway = _pareto_takeaway(ratios, [float(t) for t in targets])
     fixed = FIXED_WAVEFORM_TEXT.get(str(pa.attrs.get("fixed_waveform", "observed")), str(pa.attrs.get("fixed_waveform")))
     fig.suptitle(takeaway["text"] + "\n" + rf"frequency only: {fixed};  BMR = {float(pa.attrs.get('bmr_fraction', 0.1)):g} "
                  r"$W_\mathrm{top}$;  $U_\mathrm{top}$, $W_\mathrm{top}$: the fastest waveform at the site's frequency",
@@ -775,21 +776,23 @@ def ext5_pareto(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult
     return FigureResult(fig, info)
 
 
-def _pareto_takeaway(pa: xr.Dataset, sites: Sequence[str], cases: Sequence[str]) -> dict:
-    """One line: which single strategy is closer to the joint optimum, and the joint saving over each
-    (the analysis's gain_<strategy> at the target speeds, over every site and cost case drawn)."""
-    gains = {s: np.array([pa[f"gain_{s}"].sel(site=site, case=case).values for site in sites for case in cases],
-                         float).ravel() for s in ("frequency", "waveform")}
-    gains = {s: g[np.isfinite(g)] for s, g in gains.items()}
-    if not all(len(g) for g in gains.values()):
-        return {"text": "joint vs single strategies: not enough finite fronts", "better_single": None}
-    better = min(gains, key=lambda s: float(np.median(gains[s])))
+def _pareto_takeaway(ratios: Mapping[str, Mapping[str, list]], targets: Sequence[float]) -> dict:
+    """One line: which single strategy is closer to the joint optimum, and what modulating both saves over
+    each, 1 − COT_joint/COT_strategy at the target speeds of the grids' fronts (the drawn ratios), over every
+    site and cost case.  The simulated refinement is left out: it measures the grid's interpolation error,
+    not the strategies."""
+    savings = {s: np.array([1 - 1 / v for site in ratios.values() for key, values in site.items()
+                            if key.startswith(s + "/") for v in values if v is not None and v > 0], float)
+               for s in ("frequency", "waveform")}
+    if not all(len(g) for g in savings.values()):
+        return {"text": "joint against single strategies: not enough finite fronts", "better_single": None}
+    better = min(savings, key=lambda s: float(np.median(savings[s])))
     worse = "waveform" if better == "frequency" else "frequency"
-    b, w = 100 * gains[better], 100 * gains[worse]
+    b, w = 100 * savings[better], 100 * savings[worse]
     text = (f"{STRATEGY_LABELS[better].capitalize()} is the better single strategy: modulating both saves a median "
             f"{np.median(b):.0f} % ({b.min():.0f}–{b.max():.0f} %) over it and {np.median(w):.0f} % "
             f"({w.min():.0f}–{w.max():.0f} %) over {STRATEGY_LABELS[worse]} at "
-            rf"$U/U_\mathrm{{top}}$ = {', '.join(f'{t:g}' for t in pa['target'].values)}")
+            rf"$U/U_\mathrm{{top}}$ = {', '.join(f'{t:g}' for t in targets)}")
     return {"text": text, "better_single": better,
             "saving_over_better_percent": {"median": float(np.median(b)), "min": float(b.min()), "max": float(b.max())},
             "saving_over_worse_percent": {"median": float(np.median(w)), "min": float(w.min()), "max": float(w.max())}}

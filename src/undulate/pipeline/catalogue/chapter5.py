@@ -106,6 +106,7 @@ FIGURES = [
                    "site's) is modulated, over the cheapest COT when both are, against U/U_top (U_top: the "
                    "fastest waveform at the site's frequency), with (solid) and without (dashed) a BMR of 0.1 "
                    "W_top; 1 is the joint optimum of the grids, stars the joint optima at 50, 70 and 90 % of "
-                   "U_top refined by direct simulation (below 1: the simulation found a cheaper gait than the "
-                   "grid interpolation). The figure's headline states the answer.", chapter=5),
+                   "U_top refined by direct simulation, over the same grid front (their distance from 1 is the "
+                   "grid's interpolation error plus the refinement's gain). The figure's headline states the "
+                   "answer, from the grid fronts at the target speeds.", chapter=5),
 ]
