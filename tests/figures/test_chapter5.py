@@ -204,7 +204,7 @@ def test_fig5_7_breaks_the_optimal_line_where_the_optimum_switches_branch(produc
     assert result.info["optimum_branch_switches"] == [{"mu_rel": mu[2], "level": 0.5}]
     assert result.info["optimum_not_unique"] == [{"mu_rel": mu[1], "level": 0.5}]
     ax_d = result.fig.axes[3]
-    assert any("another local minimum" in t.get_text() for t in ax_d.texts)
+    assert "another local minimum" in result.fig.get_supxlabel()
     colour = matplotlib.colors.to_hex(f5._level_colours(vw["level"].values)[list(vw["level"].values).index(0.5)])
     lines = [ln for ln in ax_d.get_lines() if matplotlib.colors.to_hex(ln.get_color()) == colour]
     solid = [ln for ln in lines if ln.get_linestyle() == "-"]

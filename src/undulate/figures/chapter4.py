@@ -591,11 +591,11 @@ def _narrative_note(ax, scan: xr.Dataset) -> dict:
         return {}
     decades = float(np.log10(finite.max() / finite.min()))
     first = _regime_name(scan["regime_opt"].values[0])
-    text = f"MET at the optimum falls {decades:.1f} decades (thesis: {THESIS_MET_DECADES:g})"
+    text = f"E: MET at the optimum falls {decades:.1f} decades (thesis: {THESIS_MET_DECADES:g})"
     if abs(decades - THESIS_MET_DECADES) > 0.5:
-        text += "\nthe COT* minimum without BMR is interior, not in the struggling corner"
-    ax.text(0.02, 0.04, text + f"\nregime at the lowest BMR*: {first}", transform=ax.transAxes, fontsize=6.5,
-            va="bottom", ha="left", bbox=dict(boxstyle="round,pad=0.2", fc="white", ec="0.6", lw=0.5, alpha=0.9))
+        text += ": the COT* minimum without BMR is interior, not in the struggling corner"
+    # a footnote below the panels: inside E it covered the curves
+    ax.figure.supxlabel(text + f"; regime at the lowest BMR*: {first}", fontsize=7)
     return {"MET_opt_decades": decades, "thesis_MET_decades": THESIS_MET_DECADES, "regime_at_lowest_bmr": first}
 
 

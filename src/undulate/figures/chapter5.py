@@ -410,14 +410,16 @@ def _per_level(ax, coord, ds: xr.Dataset, name: str, dim: str, mask=None) -> int
 
 
 def _branch_note(ax, ds: xr.Dataset, n_breaks: int) -> None:
-    """Say on the panel that a broken line is a jump between two local minima, not a trend."""
+    """Say on the figure (a footnote below the panels, once) that a broken line is a jump between two local
+    minima of W, not a trend, and what an open marker means."""
     if "opt_unique" not in ds:
         return
     tol = float(ds.attrs.get("rival_tol", 0.02))
-    if n_breaks or not ds["opt_unique"].all():
-        ax.text(0.02, 0.02, f"break: optimum jumps to another local minimum of W\n"
-                f"open: a second minimum within {tol:.0%} of W", transform=ax.transAxes, fontsize=6,
-                va="bottom", ha="left", color="0.2")
+    fig = ax.figure
+    if (n_breaks or not ds["opt_unique"].all()) and not getattr(fig, "_branch_noted", False):
+        fig.supxlabel(f"broken line: the optimum jumps to another local minimum of W on its speed contour\n"
+                      f"open marker: a second minimum within {tol:.0%} of the optimal W", fontsize=7)
+        fig._branch_noted = True
 
 
 def _fastest_waveform_panels(ax_a, ax_b, x, ds, *, amplitude_colour, shape_colour, preferred, legend_loc,
