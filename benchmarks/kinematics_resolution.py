@@ -13,6 +13,13 @@ smallest (a, b), and σA/Ā) and compares those kinematics with
 Tolerances, fixed before running (they are what a reader of a map can resolve: the maps' contour bands
 are ≥ 2 % of their ranges): 1 % relative for f, Ā, λ̄, ψ̄, u_T,max and c; 0.02 rad for φ̄ and σφ;
 0.01 absolute for σA/Ā and σλ/λ̄.  Usage: python benchmarks/kinematics_resolution.py
+
+Measured (5 points, 11 runs, 87 s): 44 of 50 comparisons within tolerance.  f, φ̄ in I/II, λ̄, σλ, ψ̄ and
+u_T,max agree everywhere (≤ 0.8 %, ≤ 0.008 rad).  The exceedances are the storage on 65 nodes, not the
+discretisation (N = 257 moves every quantity by as much as the 129-node fields of the same run do, and the
+0.02-period sampling alone by ≤ 5e-4): Ā −1 % and c −1.1 % at IIb (300, 0.01); Ā −3.8 % / −3.1 %,
+σA/Ā −0.017 / −0.024 at the two regime-III points, and φ̄ −0.014 rad (−0.028 against N = 257) at
+(10^3.4, 10^-3), where the amplitude nearly vanishes near s ≈ 0.72.
 """
 
 from __future__ import annotations
