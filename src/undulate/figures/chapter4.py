@@ -145,7 +145,11 @@ def _decade_text(value: float) -> str:
     exponent = math.log10(float(value))
     if abs(exponent * 10 - round(exponent * 10)) < 1e-6 and abs(exponent) >= 2:
         return rf"10^{{{round(exponent, 1):g}}}"
-    return f"{float(value):.3g}"
+    text = f"{float(value):.3g}"
+    if "e" in text:  # 2e+03 → 2 × 10^{3} (math text; never matplotlib's e-notation in a label)
+        mantissa, power = text.split("e")
+        return rf"{mantissa} \times 10^{{{int(power)}}}"
+    return text
 
 
 def _failed_count(reg: xr.Dataset) -> int:
@@ -514,7 +518,7 @@ def _mark_minimum(ax, at: tuple[float, float], text: str) -> None:
     x, y = math.log10(at[0]), math.log10(at[1])
     ax.plot(x, y, "x", color=OPTIMUM_COLOUR, ms=10, mew=2.4, zorder=8, path_effects=maps.halo(4.5))
     right = x < np.mean(ax.get_xlim())
-    ax.annotate(rf"{text}: $a = {at[0]:.3g}$, $b = {at[1]:.2g}$", (x, y), xytext=(8 if right else -8, 6),
+    ax.annotate(rf"{text}: $a = {_decade_text(at[0])}$, $b = {_decade_text(at[1])}$", (x, y), xytext=(8 if right else -8, 6),
                 textcoords="offset points", ha="left" if right else "right", fontsize=7, color=OPTIMUM_COLOUR,
                 zorder=8, path_effects=maps.halo(2.5))
 
