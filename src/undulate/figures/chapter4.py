@@ -532,9 +532,11 @@ def _b_line_and_optimum(ax, scan: xr.Dataset, a_opt: float, label: bool = True) 
     b_line = math.log10(b_value)
     ax.axhline(b_line, color="white", lw=B_LINE_STYLE["lw"] + 1.8, alpha=0.85)  # solid underlay of the dashes
     ax.axhline(b_line, **B_LINE_STYLE)
-    if label:
-        ax.text(0.02, b_line, rf"$b = {b_value:.3g}$", transform=ax.get_yaxis_transform(), ha="left", va="bottom",
-                fontsize=7, color=OPTIMUM_COLOUR, path_effects=maps.halo(2.5), zorder=8)
+    if label:  # at the end away from the optimum's cross
+        left = not (math.isfinite(a_opt) and math.log10(a_opt) < np.mean(ax.get_xlim()))
+        ax.text(0.02 if left else 0.98, b_line, rf"$b = {_decade_text(b_value)}$", transform=ax.get_yaxis_transform(),
+                ha="left" if left else "right", va="bottom", fontsize=7, color=OPTIMUM_COLOUR,
+                path_effects=maps.halo(2.5), zorder=8)
     if math.isfinite(a_opt):
         ax.plot(math.log10(a_opt), b_line, "x", color=OPTIMUM_COLOUR, ms=9, mew=2.2, zorder=7,
                 path_effects=maps.halo(4.0))
@@ -673,8 +675,8 @@ def video4_1(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
             _regime_lines(ax[key], reg)
             _b_line_and_optimum(ax[key], scan, a_opt)
         style.label_panels([ax["A"], ax["B"]])
-        ax["A"].set_title(rf"BMR$^* = {bmr:.3g}$", fontsize=9, loc="right")
-        ax["B"].set_title(rf"$a_\mathrm{{opt}} = {a_opt:.3g}$, MET = {float(scan['MET_opt'].values[k]):.3g}",
+        ax["A"].set_title(rf"BMR$^* = {_decade_text(bmr)}$", fontsize=9, loc="right")
+        ax["B"].set_title(rf"$a_\mathrm{{opt}} = {_decade_text(a_opt)}$, MET = {float(scan['MET_opt'].values[k]):.3g}",
                           fontsize=9, loc="right")
         return []
 
