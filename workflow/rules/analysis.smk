@@ -1,6 +1,9 @@
 # Sweep-level analysis, generated from the registry (undulate.pipeline.catalogue): one rule per
 # analysis product, results/analysis/<id>.nc; one per dependent sweep (points an analysis chose,
 # then simulated), results/sweeps/<id>.nc; and the headline table of every chapter's rows.
+# Rerun triggers: `params.code` fingerprints the code a rule runs (undulate.pipeline.provenance.code_hash)
+# and `params.entry` hashes its registry entry (undulate.pipeline.catalogue.entry_hash), so editing
+# either reruns the rule (tests/workflow/test_rule_fingerprints.py checks every generated rule).
 for _product in catalogue.ANALYSES:
 
     rule:
@@ -12,16 +15,17 @@ for _product in catalogue.ANALYSES:
             results("analysis", f"{_product.id}.nc"),
         log:
             results("logs", "analysis", f"{_product.id}.log"),
-        params:
-            analysis_id=_product.id,
-            code=code_hash(_product.compute),
-            options=(config.get("analysis") or {}).get(_product.id) or {},
+        conda:
+            CONDA_ENV
         threads: 1
         resources:
             runtime=_product.resources.get("runtime", RESOURCES["analysis_runtime"]),
             mem_mb=_product.resources.get("mem_mb", RESOURCES["analysis_mem_mb"]),
-        conda:
-            CONDA_ENV
+        params:
+            analysis_id=_product.id,
+            code=code_hash(_product.compute),
+            entry=catalogue.entry_hash(_product),
+            options=(config.get("analysis") or {}).get(_product.id) or {},
         script:
             "../scripts/analysis.py"
 
@@ -37,15 +41,17 @@ for _dep in catalogue.DEPENDENT_SWEEPS:
             results("sweeps", f"{_dep.id}.nc"),
         log:
             results("logs", "sweeps", f"{_dep.id}.log"),
-        params:
-            sweep_id=_dep.id,
-            numerics=config.get("numerics"),
+        conda:
+            CONDA_ENV
         threads: 1
         resources:
             runtime=60,
             mem_mb=2000,
-        conda:
-            CONDA_ENV
+        params:
+            sweep_id=_dep.id,
+            numerics=config.get("numerics"),
+            code=code_hash("undulate.pipeline.products:run_dependent_sweep"),
+            entry=catalogue.entry_hash(_dep),
         script:
             "../scripts/dependent_sweep.py"
 
@@ -61,11 +67,14 @@ rule headline:
         md=results("tables/headline.md"),
     log:
         results("logs/headline.log"),
+    conda:
+        CONDA_ENV
     threads: 1
     resources:
         runtime=5,
         mem_mb=1000,
-    conda:
-        CONDA_ENV
+    params:
+        # the writer, and the row schema and Markdown layout it imports inside the function
+        code=code_hash("undulate.pipeline.products:write_headline", "undulate.analysis.headline"),
     script:
         "../scripts/headline.py"
