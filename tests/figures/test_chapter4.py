@@ -135,9 +135,33 @@ def test_fig4_4_wavelength(inputs, tmp_path):
     assert panel_letters(result.fig) == list("ABCDEF")
     assert result.info["cross"]["lam_mean"] == pytest.approx(1.0, abs=0.01)
     assert result.info["star"]["lam_mean"] == pytest.approx(0.8, abs=0.01)
-    assert result.info["cross"]["s_cut"] == pytest.approx(0.7)
+    # one cutoff in the figure: the examples' λ̄ band is that of the maps (the per-point kinematics' default)
+    from undulate.analysis import waves
+
+    assert result.info["s_cut"] == waves._OPTIONS["s_cut"]
+    assert result.info["cross"]["s_cut"] == result.info["star"]["s_cut"] == result.info["s_cut"]
+    labels = [ax.get_ylabel() for ax in result.fig.axes]
+    assert sum(rf"$s \leq {result.info['s_cut']:g}$" in lab for lab in labels) == 2  # both map colour bars
     assert result.info["n_without_wavelength"] >= 2 * 7  # a = 10^3.5, 10^4 columns
     save(result, tmp_path, "fig4_4")
+
+
+def test_fig4_4_spline_stops_at_the_data_and_outliers_do_not_set_the_colours(inputs):
+    ex = inputs["example_profiles"].copy(deep=True)
+    on_line = ex["zero_isoline"].values[0] >= 0
+    ex["zero_isoline"].values[0][on_line & (ex["zero_s"].values[0] > 0.8)] = -1  # no isoline points past 0.8
+    reg = inputs["regimes"].copy(deep=True)
+    lam = reg["lam_rel"].values
+    lam[np.unravel_index(np.nanargmax(lam), lam.shape)] = 1.77  # one isolated outlier (as near 10^3.9)
+    result = chapter4.fig4_4({**inputs, "example_profiles": ex, "regimes": reg}, {})
+    lo, hi = result.info["cross"]["spline_drawn_over_s"]
+    assert hi <= 0.8 + 1e-9
+    fit = [ln for ln in result.fig.axes[2].get_lines() if ln.get_label() == "B-spline fit"][0]
+    drawn = np.asarray(fit.get_xdata())[np.isfinite(np.asarray(fit.get_ydata(), float))]
+    assert drawn.max() <= 0.8 + 1e-9
+    limits = result.info["colour_limits"]["E"]
+    assert limits["clipped"] and limits["levels"][1] < 1.77
+    assert "percentile" in limits["rule"]
 
 
 def test_fig4_4_needs_the_example_runs(inputs):
@@ -194,6 +218,33 @@ def test_video4_1_frames(inputs, tmp_path):
     path = tmp_path / "video4_1.gif"
     result.animation.save(str(path), writer=PillowWriter(fps=result.fps), dpi=40)
     assert path.stat().st_size > 5_000
+
+
+def test_video4_1_rescales_the_met_map_per_frame_and_labels_a_dashed_b_line(inputs):
+    result = chapter4.video4_1(inputs, {"fps": 2})
+    fig = result.fig
+    met_axis = [ax for ax in fig.axes if "MET" in ax.get_ylabel() and "frame" in ax.get_ylabel()]
+    assert len(met_axis) == 1
+    limits = []
+    for k in range(result.info["n_frames"]):
+        result.animation._func(k)
+        limits.append(tuple(np.round(met_axis[0].get_ylim(), 6)))
+        map_b = [ax for ax in fig.axes if ax.get_title(loc="right").startswith("$a_")][0]
+        b_lines = [ln for ln in map_b.get_lines() if len(ln.get_ydata()) == 2 and ln.get_ydata()[0] == ln.get_ydata()[1]
+                   and ln.get_color() == chapter4.OPTIMUM_COLOUR]
+        assert b_lines and all(ln.get_linestyle() == "--" for ln in b_lines)
+        assert any(t.get_text().startswith("$b =") for t in map_b.texts)
+    assert len(set(limits)) > 1  # the scale follows the frame (a fixed one left late frames uniform)
+
+
+def test_fig4_8_marks_the_cot_minimum_and_fig4_9_names_both_normalisations(inputs):
+    r8 = chapter4.fig4_8(inputs, {})
+    ax_f = [ax for ax in r8.fig.axes if any("COT" in t.get_text() and "min" in t.get_text() for t in ax.texts)]
+    assert ax_f, "the COT minimum is annotated on panel F"
+    r9 = chapter4.fig4_9(inputs, {})
+    labels = [ax.get_ylabel() for ax in r9.fig.axes]
+    assert any("min,line" in lab for lab in labels) and any("min,map" in lab for lab in labels)
+    assert "MET_opt_decades" in r9.info["narrative"]
 
 
 def test_headline_rows_measure_the_synthetic_plane(inputs):

@@ -193,6 +193,27 @@ def test_fig5_5_7_8(products, tmp_path):
     assert low > high  # internal friction dominates at low viscosity
 
 
+def test_fig5_7_breaks_the_optimal_line_where_the_optimum_switches_branch(products):
+    vw = products["viscosity_waveform"].copy()
+    assert "opt_switch" in vw and "opt_unique" in vw  # the analysis tracks the branch
+    mu = vw["mu_rel"].values
+    vw["opt_switch"] = vw["opt_switch"] & False
+    vw["opt_switch"].loc[{"mu_rel": mu[2], "level": 0.5}] = True
+    vw["opt_unique"] = vw["opt_unique"] | True
+    vw["opt_unique"].loc[{"mu_rel": mu[1], "level": 0.5}] = False
+    result = f5.fig5_7({"viscosity_waveform": vw}, {})
+    assert result.info["optimum_branch_switches"] == [{"mu_rel": mu[2], "level": 0.5}]
+    assert result.info["optimum_not_unique"] == [{"mu_rel": mu[1], "level": 0.5}]
+    ax_d = result.fig.axes[3]
+    assert "another local minimum" in result.fig.get_supxlabel()
+    colour = matplotlib.colors.to_hex(f5._level_colours(vw["level"].values)[list(vw["level"].values).index(0.5)])
+    lines = [ln for ln in ax_d.get_lines() if matplotlib.colors.to_hex(ln.get_color()) == colour]
+    solid = [ln for ln in lines if ln.get_linestyle() == "-"]
+    assert [len(ln.get_xdata()) for ln in solid] == [2, len(mu) - 2]  # broken at the switch
+    open_markers = [ln for ln in lines if ln.get_marker() == "o" and ln.get_markerfacecolor() == "white"]
+    assert [list(ln.get_xdata()) for ln in open_markers] == [[mu[1]]]
+
+
 def test_fig5_6_counts_a_failed_rerun(products, tmp_path):
     result = f5.fig5_6({"S5_optima": products["S5_optima"], "s5_optima_points": products["s5_optima_points"]}, {})
     _check(result, tmp_path, "fig5_6", 4)
@@ -201,10 +222,40 @@ def test_fig5_6_counts_a_failed_rerun(products, tmp_path):
                                                                          "most efficient"]
 
 
-def test_ext5_pareto(products, tmp_path):
-    result = f5.ext5_pareto({"pareto": products["pareto"]}, {})
-    _check(result, tmp_path, "ext5_pareto", 2)
+def test_ext5_pareto_states_its_answer(products, tmp_path):
+    pa = products["pareto"]
+    result = f5.ext5_pareto({"pareto": pa, "frequency_modulation": products["frequency_modulation"]}, {})
+    _check(result, tmp_path, "ext5_pareto", 1)
     assert result.info["sites"] == ["characteristic"]
+    title = result.fig._suptitle.get_text()
+    take = result.info["takeaway"]
+    assert take["better_single"] in ("frequency", "waveform") and take["text"] in title
+    # the better single strategy is the one whose median joint saving is smaller, on the grids' fronts
+    speed, targets = pa["speed"].values, pa["target"].values
+    saving = {}
+    for s in ("frequency", "waveform"):
+        values = []
+        for case in pa["case"].values:
+            sub = pa["front_COT"].sel(site="characteristic", case=case)
+            full = sub.sel(strategy=s).values / sub.sel(strategy="joint").values
+            ok = np.isfinite(full)
+            ratio = np.interp(targets, speed[ok], full[ok], left=np.nan, right=np.nan)
+            values += list(1 - 1 / ratio[np.isfinite(ratio)])
+        saving[s] = np.median(values)
+    assert take["better_single"] == min(saving, key=saving.get)
+    assert take["saving_over_better_percent"]["median"] == pytest.approx(100 * min(saving.values()), abs=1e-6)
+    assert "BMR = 0.1" in title and r"\lambda_0 = 1" in title and "U_\\mathrm{top}" in title
+    ax = result.fig.axes[0]
+    assert "Fig 5.1" in ax.get_title(loc="left")  # the characteristic point of Fig 5.1 beside the grid point
+    # strategies are ratios to the joint front: ≥ 1 up to the grid interpolation
+    for key, values in result.info["ratio_to_joint_at_targets"]["characteristic"].items():
+        if key.startswith(("frequency", "waveform")):
+            assert all(v is None or v >= 1 - 1e-9 for v in values), key
+    # the legend sits outside the data area
+    legend = result.fig.legends[0]
+    result.fig.canvas.draw()
+    box, data = legend.get_window_extent(), ax.get_window_extent()
+    assert box.y1 <= data.y0 or box.y0 >= data.y1
 
 
 def test_catalogue_declares_every_chapter5_output():

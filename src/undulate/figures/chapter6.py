@@ -25,6 +25,7 @@ from __future__ import annotations
 from typing import Mapping
 
 import matplotlib
+import matplotlib.ticker
 import numpy as np
 import xarray as xr
 
@@ -127,11 +128,11 @@ def fig6_2(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
                              failed=failed)
     maps.draw_lines(ax, ds)
     inside = (ds["a_line"] >= float(ds["a"].min())) & (ds["a_line"] <= float(ds["a"].max()))
-    cmap = matplotlib.colormaps[style.SEQUENTIAL_CMAP]
+    # white with a black edge: coloured by the background's own map the markers vanished into it
     px, py = np.log10(ds["a_line"].values[inside]), np.log10(ds["b_line"].values[inside])
-    ax.scatter(px, py, c=ds["U_line_rel"].values[inside], cmap=cmap, vmin=0, vmax=1, s=22, edgecolors="black",
-               linewidths=0.6, zorder=5, label=r"$f/f_c \in [0.1, 10]$")
-    maps.mark_points(ax, _v(ds, "a_c"), _v(ds, "b_c"), marker="o", colour="white", size=9, mec="black",
+    ax.plot(px, py, ls="", marker="o", ms=4, mfc="white", mec="black", mew=0.7, zorder=5,
+            label=r"frequency line $f/f_c \in [0.1, 10]$")
+    maps.mark_points(ax, _v(ds, "a_c"), _v(ds, "b_c"), marker="*", colour="black", size=11, mec="white", mew=0.8,
                      label=r"$(a_c, b_c)$")
     ax.legend(loc="lower left", fontsize=7)
 
@@ -144,12 +145,19 @@ def fig6_2(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     right = ax.twinx()
     right.plot(f, ds["U_body_line"].values, "k--", marker="s", ms=3, mfc="white", label=r"$U^* f$")
     right.set_ylabel(r"$U/L_0$ / s$^{-1}$")
-    ax.axvline(f_max, color=F_MAX_COLOUR, ls="--", lw=1.2, label=rf"$f_\mathrm{{max}}$ = {f_max:.3g} Hz")
+    f_max_note = str(ds["f_max_reason"].values)
+    if _is_extremum(f_max_note):
+        ax.axvline(f_max, color=F_MAX_COLOUR, ls="--", lw=1.2, label=rf"$f_\mathrm{{max}}$ = {f_max:.3g} Hz")
+    else:  # the speed still rises at the end of the line: there is no maximum to label
+        ax.axvline(f_max, color=F_MAX_COLOUR, ls=":", lw=1.2)
+        ax.text(f_max, 0.3, rf"line end {f_max:.3g} Hz: no maximum", rotation=90,
+                ha="right", va="center", fontsize=6.5, color=F_MAX_COLOUR, path_effects=maps.halo(2.5))
     _frequency_axis(ax)
     lines = ax.get_legend_handles_labels()
     extra = right.get_legend_handles_labels()
-    ax.legend(lines[0] + extra[0], lines[1] + extra[1], loc="center left", fontsize=6.5, frameon=True,
-              framealpha=0.85)
+    # between the two curves (U*/U*max near 1, U* f near 0 at low f), clear of both
+    ax.legend(lines[0] + extra[0], lines[1] + extra[1], loc="center left", bbox_to_anchor=(0.0, 0.6), fontsize=6.5,
+              frameon=True, framealpha=0.85)
 
     ax = axes[2]
     beta_panel = _v(ds, "beta_panel")
@@ -168,24 +176,39 @@ def fig6_2(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     ax.plot(beta, ds["f_min_beta"].values, "k-")
     beta_max = _v(ds, "beta_max")
     ax.axhline(f_c, color="0.4", ls=":", lw=1.0, label=rf"$f_c$ = {f_c:.3g} Hz")
-    ax.axvline(beta_max, color=F_MAX_COLOUR, ls="--", lw=1.2, label=rf"$\beta_\mathrm{{max}}$ = {beta_max:.3g}")
+    met_min = _v(ds, "MET_min")
+    ax.axvline(beta_max, color=F_MAX_COLOUR, ls="--", lw=1.2,
+               label=rf"$\beta_\mathrm{{max}}$ = {beta_max:.3g} (thesis {THESIS_BETA_MAX:.2f})")
+    ax.plot([], [], ls="", label=rf"MET$_\mathrm{{min}}$ = 1 + 1/$\beta_\mathrm{{max}}$ = {met_min:.3g} "
+                                 rf"(thesis {THESIS_MET_MIN:.2f})")
     ax.plot([beta_panel], [f_min], ls="", marker="o", color=F_MIN_COLOUR, mec="black", label=rf"$\beta$ = {beta_panel:g}")
     ax.set_xscale("log")
     ax.set_yscale("log")
     _plain_log(ax, "y")
     ax.set_xlabel(r"$\beta$ = BMR $T_c$ / $W_c$")
     ax.set_ylabel(r"$f_\mathrm{min}$ / Hz")
-    ax.legend(loc="upper left", fontsize=7)
+    ax.legend(loc="upper left", fontsize=6.5, handlelength=1.5)
     n_failed = int(ds.attrs.get("n_failed_grid", 0)) + int(ds.attrs.get("n_failed_line", 0))
     info = {
         "a_c": _v(ds, "a_c"), "b_c": _v(ds, "b_c"), "f_c_Hz": f_c, "xi_s": _v(ds, "xi"),
-        "f_max_Hz": f_max, "f_max_note": str(ds["f_max_reason"].values),
+        "f_max_Hz": f_max, "f_max_note": f_max_note, "f_max_is_extremum": _is_extremum(f_max_note),
+        "thesis_beta_max": THESIS_BETA_MAX, "thesis_MET_min": THESIS_MET_MIN,
         "f_max_on_line_end": int(ds["f_max_on_line_end"].values),
         "f_min_Hz": f_min, "beta": beta_panel, "beta_max": beta_max, "MET_min": _v(ds, "MET_min"),
         "U_rel_at_characteristic_point": _v(ds, "U_rel_c"), "observed_band_Hz": list(band),
         "n_failed_map": handle.n_failed,
     }
     return FigureResult(fig, info, n_failed=n_failed)
+
+
+#: §6.2 (thesis p. 9047): f_min = f_c = 1.71 Hz gives BMR/W_c = 1.44 and MET = 1.70
+THESIS_BETA_MAX, THESIS_MET_MIN = 1.44, 1.70
+
+
+def _is_extremum(reason: str) -> bool:
+    """The analysis leaves f_max's reason empty when it is an interior maximum of the line; a line end
+    is not an extremum and is not labelled as one."""
+    return "end of the frequency line" not in reason
 
 
 def _frequency_axis(ax) -> None:
@@ -318,17 +341,22 @@ def fig6_4(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     mu = ds["mu"].values
     levels = ds["level"].values
     colours = style.discrete_colours(len(levels), "plasma")
-    panels = (("lam", r"$\lambda$ / $L_0$", "lam_fit"), ("A", r"$A\,L_0$", "A_fit"),
+    # the optimal band and the fastest line are preferred waveforms (λ0, A0); the dashed fits are the
+    # experiment's emergent λ, A (Fig 6.1), drawn on the same axes
+    panels = (("lam", r"$\lambda_0$, $\lambda_\mathrm{exp}$ / $L_0$", "lam_fit"),
+              ("A", r"$A_0 L_0$, $A_\mathrm{exp} L_0$", "A_fit"),
               ("psi_max", r"$\psi_\mathrm{max}$ / deg", None), ("psi_mean", r"$\bar\psi$ / deg", None),
               ("COT_rel", r"COT$_\mathrm{opt}$/COT$_\mathrm{max}$", None))
     for ax, (key, label, fit) in zip(axes, panels):
         band = ds[f"opt_{key}"].values
-        ax.fill_between(mu, np.nanmin(band, axis=1), np.nanmax(band, axis=1), color=BAND_COLOUR, alpha=0.18, lw=0)
+        ax.fill_between(mu, np.nanmin(band, axis=1), np.nanmax(band, axis=1), color=BAND_COLOUR, alpha=0.10, lw=0)
         for j, colour in enumerate(colours):
             ax.plot(mu, band[:, j], color=colour, lw=0.9)
+        # black lines on a white halo: they cross the band and its coloured level lines
         if f"fastest_{key}" in ds:
-            ax.plot(mu, ds[f"fastest_{key}"].values, "k-", lw=1.6, label="fastest")
+            ax.plot(mu, ds[f"fastest_{key}"].values, "k-", lw=1.6, label="fastest", path_effects=maps.halo(3.4))
         if fit is not None:
+            ax.plot(mu, ds[fit].values, "-", color="white", lw=3.0, alpha=0.85)  # solid underlay of the dashes
             ax.plot(mu, ds[fit].values, "k--", lw=1.3, label="experiment (fit)")
         _log_mu_axis(ax)
         ax.set_ylabel(label)
@@ -339,7 +367,7 @@ def fig6_4(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     from matplotlib.patches import Patch
 
     handles = [*axes[0].get_legend_handles_labels()[0], *axes[2].get_legend_handles_labels()[0][-1:],
-               Patch(facecolor=BAND_COLOUR, alpha=0.18, label="optimal band")]
+               Patch(facecolor=BAND_COLOUR, alpha=0.10, label="optimal band")]
     axes[5].legend(handles=handles, loc="upper center", fontsize=7, frameon=False)
     _level_bar(fig, axes[5], levels, colours)
     n_missing = int(ds.attrs.get("n_levels_missing", 0))
@@ -421,12 +449,17 @@ def figA_2(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     panels = ((axes[0], "U_rel", r"$U/U_\mathrm{max}$", np.linspace(0.0, 1.0, 11), "neither"),
               (axes[1], "COT_bmr_rel", r"COT/COT$_\mathrm{max}$", np.arange(floor, ceiling + 1e-9, 0.1), "max"))
     for ax, name, label, levels, extend in panels:
-        maps.filled_map(ax, ds[name], x=x, y=y, log_x=False, log_y=False, cbar_label=label, levels=levels,
-                        extend=extend, lines=True)
+        handle = maps.filled_map(ax, ds[name], x=x, y=y, log_x=False, log_y=False, cbar_label=label, levels=levels,
+                                 extend=extend, lines=True)
         ax.set_xlabel(r"$\lambda_0\,/\,L_0$")
         ax.set_ylabel(r"$c_0$")
-    axes[0].plot(_v(ds, "fastest_lam0"), _v(ds, "fastest_c0"), ls="", marker="x", color="black", ms=9, mew=2,
-                 label=rf"fastest ($\lambda_0$ = {_v(ds, 'fastest_lam0'):.2f}, $A_0$ = {_v(ds, 'fastest_A0'):.2f})")
+        # ticks on the round levels only (every other one when there are many)
+        handle.colorbar.set_ticks(levels[:: max(1, len(levels) // 6)])
+        handle.colorbar.ax.yaxis.set_major_formatter(matplotlib.ticker.FormatStrFormatter("%.1f"))
+    fastest = rf"fastest ($\lambda_0$ = {_v(ds, 'fastest_lam0'):.2f}, $A_0$ = {_v(ds, 'fastest_A0'):.2f})"
+    for ax, label in ((axes[0], fastest), (axes[1], None)):  # the caption's black cross on both panels
+        ax.plot(_v(ds, "fastest_lam0"), _v(ds, "fastest_c0"), ls="", marker="x", color="black", ms=9, mew=2,
+                label=label, zorder=7, path_effects=maps.halo(4.0))
     axes[1].plot(_v(ds, "min_lam0"), _v(ds, "min_c0"), ls="", marker="x", color=BAND_COLOUR, ms=9, mew=2,
                  label=rf"most efficient ($\lambda_0$ = {_v(ds, 'min_lam0'):.2f}, $A_0$ = {_v(ds, 'min_A0'):.2f})")
     axes[1].plot(_v(ds, "lam_c"), _v(ds, "c_c"), ls="", marker="s", mfc="white", mec="black", ms=8, mew=1.2,
@@ -466,8 +499,15 @@ def figA_3(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
                 mec="black", mew=0.9, label=name)
     _log_mu_axis(ax)
     ax.set_ylabel(r"$U$ / mm s$^{-1}$")
-    ax.legend(loc="upper right", fontsize=7)
+    # above the panel: the Kc curves fill it from top to bottom
+    legend = ax.legend(loc="lower left", bbox_to_anchor=(0.0, 1.0), ncols=3, fontsize=6.5, borderaxespad=0.2,
+                       handlelength=1.5, columnspacing=0.8)
+    legend.set_in_layout(False)  # it fits the panel's width; keep the colour bar beside the panel
     _colourbar(fig, ax, kc, r"$K_c$")
+    xi = ds.attrs.get("xi")
+    xi_text = rf"$\xi$ = {float(xi):g} s" if xi is not None else r"$\xi$ of sweep S10"
+    fig.supxlabel(xi_text + " (the thesis code's value, docs/CHOICES.md E32), not the caption's \"optimal\" "
+                  r"$\eta = 10^{3.35}$ Pa s", fontsize=7)
 
     ax = axes[1]
     ax.plot(ds["Kc_fine"].values, ds["ssr"].values, "k-")
@@ -477,7 +517,7 @@ def figA_3(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     ax.set_yscale("log")
     ax.set_xlabel(r"$K_c$")
     ax.set_ylabel(r"$S(K_c)$ / mm$^2$ s$^{-2}$")
-    ax.legend(loc="upper right", fontsize=7)
+    ax.legend(loc="upper center", fontsize=7)
 
     ax = axes[2]
     for name, marker in (("Sznitman", "o"), ("Gagnon", "s")):
