@@ -92,10 +92,15 @@ def test_diverged_run_with_kinematics_reports_nan_reasons(capsys):
 
 
 def test_cache_verify_is_a_cli_command(tmp_path, capsys):
-    (tmp_path / "points").mkdir()
-    (tmp_path / "points" / "0123456789abcdef.nc").write_bytes(b"")  # an empty file: corrupt
+    from undulate.pipeline.store import batch_paths
+
+    record, fields = batch_paths(tmp_path, "0123456789abcdef")
+    record.parent.mkdir(parents=True)
+    record.write_bytes(b"")  # an empty record: a truncated batch
+    fields.write_bytes(b"")
     assert main(["cache", "verify", str(tmp_path), "--dry-run"]) == 1
-    assert "1 corrupt" in capsys.readouterr().out
+    out = capsys.readouterr().out
+    assert "1 corrupt" in out and "0123456789abcdef" in out
 
 
 @pytest.mark.parametrize("setting, name", [("T=1e9", "T"), ("dt=1e-9", "dt"), ("N=1e8", "N"),
