@@ -6,8 +6,8 @@ import math
 import numpy as np
 import pytest
 import xarray as xr
-from figures.synthetic_data import synthetic_convergence
 
+from figures.synthetic_data import synthetic_convergence
 from undulate.analysis import chapter3
 from undulate.analysis.expectations import chapter3 as ex3
 from undulate.analysis.expectations import chapter6 as ex6

@@ -13,8 +13,8 @@ import pytest
 import xarray as xr
 
 from undulate.analysis import chapter5 as ch5
-from undulate.analysis.expectations import chapter5 as ex5
 from undulate.analysis import pareto as pa
+from undulate.analysis.expectations import chapter5 as ex5
 from undulate.figures import chapter5 as f5
 from undulate.figures.style import save
 

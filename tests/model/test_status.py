@@ -9,8 +9,16 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from undulate.model.results import (FAILED, STATUS_FLAG_MEANINGS, STATUS_FLAG_VALUES, USABLE, USABLE_CODES, Status,
-                                    status_attrs, usable)
+from undulate.model.results import (
+    FAILED,
+    STATUS_FLAG_MEANINGS,
+    STATUS_FLAG_VALUES,
+    USABLE,
+    USABLE_CODES,
+    Status,
+    status_attrs,
+    usable,
+)
 
 SRC = Path(__file__).resolve().parents[2] / "src"
 

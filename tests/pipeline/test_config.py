@@ -14,8 +14,14 @@ import pytest
 import yaml
 
 from undulate.model.parameters import make_parameters, output_bytes, run_cost
-from undulate.pipeline.config import (ConfigError, check_strings, check_sweep_resources, load_config, load_yaml,
-                                      prepare_config)
+from undulate.pipeline.config import (
+    ConfigError,
+    check_strings,
+    check_sweep_resources,
+    load_config,
+    load_yaml,
+    prepare_config,
+)
 from undulate.pipeline.sweeps import SweepIndex, expand_sweep
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "workflow"))

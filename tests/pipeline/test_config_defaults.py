@@ -38,7 +38,7 @@ def test_the_schema_declares_the_defaults_the_pipeline_needs():
 @pytest.mark.parametrize("node", [schema()["properties"], schema()["properties"]["resources"]["properties"],
                                   schema()["$defs"]["sweep"]["properties"]["resources"]["properties"]])
 def test_every_default_satisfies_its_own_declaration(node):
-    for name, prop in node.items():
+    for _name, prop in node.items():
         if "default" in prop:
             jsonschema.validate(prop["default"], {k: v for k, v in prop.items() if k != "default"})
 

@@ -639,7 +639,6 @@ def video4_1(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     """Video 4.1: COT*/COT*min (A) and MET (B) maps as BMR* sweeps through [W*min, W*max], with the
     b-line and the optimum on it."""
     from matplotlib.animation import FuncAnimation
-
     from matplotlib.cm import ScalarMappable
     from matplotlib.colors import BoundaryNorm
 

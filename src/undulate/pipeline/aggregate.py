@@ -41,11 +41,12 @@ import os
 from pathlib import Path
 from typing import Any, Mapping
 
-from ..model.results import FAILED, SCALAR_META as RESULT_SCALAR_META, Status, USABLE, status_attrs
+from ..model.results import FAILED, USABLE, Status, status_attrs
+from ..model.results import SCALAR_META as RESULT_SCALAR_META
 from . import store
 from .io import read_json, write_netcdf
-from .store import SCALAR_KEYS
 from .provenance import provenance_attrs
+from .store import SCALAR_KEYS
 from .sweeps import AXIS_METADATA, Sweep
 
 __all__ = ["aggregate_sweep", "write_aggregate", "kinematics_dataset", "write_kinematics", "status_names",

@@ -19,9 +19,9 @@ import time
 from pathlib import Path
 from typing import Any, Mapping, Sequence
 
-from .catalogue import DependentSweep, analysis_product, resolve
 from ..model.results import usable as status_usable
 from . import store
+from .catalogue import DependentSweep, analysis_product, resolve
 from .io import netcdf_attr, read_json, write_json, write_netcdf, write_text
 from .jobs import run_points
 from .provenance import provenance_attrs

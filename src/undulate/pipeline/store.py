@@ -45,7 +45,7 @@ from typing import Any, Iterable, Mapping, Sequence
 from .. import __version__
 from ..model.parameters import NUMERICS_VERSION
 from ..model.results import SCALAR_KEYS as RESULT_SCALAR_KEYS
-from ..model.results import SCALAR_META, Status, USABLE
+from ..model.results import SCALAR_META, USABLE, Status
 from .identity import point_id_of
 from .io import atomic_links, atomic_path
 

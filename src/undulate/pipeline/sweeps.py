@@ -69,9 +69,9 @@ from typing import Any, Callable, Mapping
 
 from ..model.parameters import NUMERICS_VERSION, PRESETS, ParameterError, Parameters, make_parameters
 from .axes import AMPLITUDE, AXIS_METADATA, DEFAULT_MAX_POINTS, Axis, SweepError, check_param, check_value, parse_axis
-from .options import YAML11_EXPONENT, exponent_message
 from .chunking import chunk_buckets, default_n_chunks
 from .identity import canonical_json, config_hash, point_id, round_float
+from .options import YAML11_EXPONENT, exponent_message
 
 _round = round_float
 

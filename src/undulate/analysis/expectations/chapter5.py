@@ -302,7 +302,8 @@ def rows_viscosity_waveform(vw: xr.Dataset) -> list:
     corr = float(np.corrcoef(levels[ok], c_opt[ok])[0, 1]) if ok.sum() >= 3 else math.nan
     rows.append(in_band("5.5", "correlation of c0,opt with the speed level at µ0", corr, 0.5, 1.0,
                                  thesis="c0,opt falls with speed"))
-    spread = lambda v: float((np.nanmax(v) - np.nanmin(v)) / np.nanmean(v))
+    def spread(v):
+        return float((np.nanmax(v) - np.nanmin(v)) / np.nanmean(v))
     rows.append(compare("5.7", "relative change of A_max over µ", 0.10, spread(vw["fastest_A_mean"].values),
                         abs_tol=0.1, thesis="≈10 %", cause=A_MAX_CHANGE))
     rows.append(compare("5.7", "relative change of λ_max over µ", 0.20,

@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
-from . import Analysis, Figure, analysis, sweep
 from ..options import flag, integer, integers, mapping, real, reals, text
+from . import Analysis, Figure, analysis, sweep
 
 _DRAW = "undulate.figures.chapter3"
 _COMPUTE = "undulate.analysis.chapter3"

@@ -8,8 +8,8 @@ the analysis ``regime_points`` picks (Fig 4.7).
 
 from __future__ import annotations
 
-from . import Analysis, DependentSweep, Figure, analysis, kinematics, sweep
 from ..options import choice, flag, integer, one_of, real, reals, text
+from . import Analysis, DependentSweep, Figure, analysis, kinematics, sweep
 
 _COMPUTE = "undulate.analysis.chapter4"
 _DRAW = "undulate.figures.chapter4"

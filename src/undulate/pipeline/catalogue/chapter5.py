@@ -9,8 +9,8 @@ reruns the fastest and the most cost-effective preferred waveform at Âµ0 and 10â
 
 from __future__ import annotations
 
-from . import Analysis, DependentSweep, Figure, analysis, kinematics, sweep
 from ..options import choice, flag, integer, mapping, one_of, real, reals, text, texts
+from . import Analysis, DependentSweep, Figure, analysis, kinematics, sweep
 
 _COMPUTE = "undulate.analysis.chapter5"
 _DRAW = "undulate.figures.chapter5"

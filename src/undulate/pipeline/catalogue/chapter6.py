@@ -8,8 +8,8 @@ kinematics; ``S10`` — Kc × µ along the fitted gait.  Data: the three digitis
 
 from __future__ import annotations
 
-from . import Analysis, Figure, analysis, data, kinematics, sweep
 from ..options import choice, flag, integer, mapping, real, reals, text
+from . import Analysis, Figure, analysis, data, kinematics, sweep
 
 _COMPUTE = "undulate.analysis.chapter6"
 _DRAW = "undulate.figures.chapter6"
