@@ -151,6 +151,7 @@ def dependent_copy(tmp_path_factory):
 EDITS = {"fixed": 'fixed={"lam0": 1.0, "c0": 1.1}', "preset": 'preset="showcase"', "fields": 'fields=["kappa", "r2", "r3"]'}
 
 
+@pytest.mark.slow  # a multi-run workflow test (builds the smoke S2 sweep in a copy, ~3 min): run with -m slow
 def test_editing_a_dependent_sweep_entry_reruns_that_sweep_only(dependent_copy):
     copy, path = dependent_copy
     original = path.read_text()
