@@ -5,147 +5,43 @@ batch in numpy.  Not used by the package."""
 
 from __future__ import annotations
 
-import math
 import time
-from dataclasses import dataclass
 from typing import Sequence
 
 import numpy as np
 from scipy.integrate import cumulative_trapezoid
 from scipy.linalg import solve_banded
 
-from undulate.model.actuation import curvature_wave, mask, radius_profile
+from undulate.model.actuation import curvature_wave
 from undulate.model.parameters import Parameters
 from undulate.model.results import RunRecord, SimulationFailure, SimulationResult
 
 __all__ = ["simulate", "simulate_batch", "SimulationDiverged", "BDF_COEFFICIENTS"]
 
-#: BDF-k coefficients α_j of  ∂t y(t_{n+1}) ≈ (1/Δt) Σ_j α_j y_{n+1−j}.
-BDF_COEFFICIENTS = {
-    1: np.array([1.0, -1.0]),
-    2: np.array([3 / 2, -2.0, 1 / 2]),
-    3: np.array([11 / 6, -3.0, 3 / 2, -1 / 3]),
-    4: np.array([25 / 12, -4.0, 3.0, -4 / 3, 1 / 4]),
-    5: np.array([137 / 60, -5.0, 5.0, -10 / 3, 5 / 4, -1 / 5]),
-}
+from undulate.model.solver import (  # the set-up both solvers share: mesh, coefficients, constants, retries
+    BDF_COEFFICIENTS,
+    CONTRACTION_FLOOR,
+    ENERGY_BALANCE_LIMIT,
+    NEWTON_REFRESH,
+    NEWTON_SAFETY,
+    PREDICTOR_ORDER,
+    RETRY_DT_FACTORS,
+    STRAIN_LIMIT,
+    UNMEASURED_CONTRACTION,
+    Mesh,
+    SimulationDiverged,
+    _Coefficients,
+    _coefficients,
+    _extrapolation_weights,
+    _numerics_key,
+    _safer,
+)
 
-#: Strains beyond this magnitude mean the run has blown up (physical |σ| ≲ 1e-2).
-STRAIN_LIMIT = 0.5
-#: A finite blow-up breaks the energy balance; accurate runs stay below 1e-3 (Fig. 3.7D level).
-ENERGY_BALANCE_LIMIT = 1.0
 BANDWIDTH = 4
-#: Highest order of the polynomial predictor (limited further by k and the history available).
-PREDICTOR_ORDER = 5
-#: ``mesh: graded``: node density 1 + strength at s_H, s_T, decaying over width·Δs.
-GRADING_STRENGTH = 3.0
-GRADING_WIDTH = 4.0
-#: Rebuild r from θ and σ̄ in the predictor and every Newton update (False: plain linear update).
+#: Rebuild r from θ and σ̄ in the predictor and every Newton update.
 GEOMETRIC_UPDATE = True
-#: Every NEWTON_REFRESH-th step runs at least two Newton iterations to re-measure the
-#: contraction constant; in between one iteration is accepted if NEWTON_SAFETY·C·|δq|² < tol.
-NEWTON_REFRESH = 10
-NEWTON_SAFETY = 10.0
-#: Newton's contraction constant before it was ever measured: large, so no step is accepted early.
-UNMEASURED_CONTRACTION = 1e30
-#: |δq| below this carries no information about the contraction (round-off of the first update).
-CONTRACTION_FLOOR = 1e-12
-#: Quadrature points of the node-density integral that places a graded mesh (much finer than any N).
-GRADING_QUADRATURE = 20001
-
-#: Safer settings tried, in order, after a divergence when ``retry`` is on.
-RETRY_DT_FACTORS = (0.5, 0.25, 0.1)
-
-
-class SimulationDiverged(RuntimeError):
-    """A simulation blew up: NaN/inf, runaway strain or a failed Newton solve."""
-
-    def __init__(self, params: Parameters, t_reached: float, reason: str):
-        self.params = params
-        self.t_reached = t_reached
-        self.reason = reason
-        super().__init__(
-            f"simulation diverged at t = {t_reached:.4g} ({reason}); "
-            f"a={params.a:.4g} b={params.b:.4g} A0={params.A0:.4g} lam0={params.lam0:.4g} "
-            f"N={params.N} dt={params.dt:g} k={params.k}"
-        )
-
-
-def _extrapolation_weights(order: int) -> np.ndarray:
-    """Weights of the polynomial extrapolation y_{n+1} ≈ Σ_j w_j y_{n+1−j}."""
-    return np.array([(-1) ** (j + 1) * math.comb(order, j) for j in range(1, order + 1)], dtype=float)
-
-
-class Mesh:
-    """Nodes s_0 = 0 < … < s_{N−1} = 1, edge lengths, and dual lengths of nodes.
-
-    ``graded`` concentrates nodes where the head/tail masks switch on (s_H, s_T, width Δs),
-    the features that dominate the spatial error with the thesis's sharp Δs = 0.01; the
-    node density is 1 + GRADING_STRENGTH at those points, decaying over GRADING_WIDTH·Δs,
-    and the map from a uniform grid is smooth, so the scheme stays second order.
-    """
-
-    def __init__(self, N: int, kind: str = "uniform", s_head: float = 0.05, s_tail: float = 0.95,
-                 mask_width: float = 0.01):
-        if kind == "uniform":
-            s = np.linspace(0.0, 1.0, N)
-        elif kind == "graded":
-            fine = np.linspace(0.0, 1.0, GRADING_QUADRATURE)
-            width = GRADING_WIDTH * mask_width
-            density = 1.0 + GRADING_STRENGTH * (np.exp(-(((fine - s_head) / width) ** 2))
-                                                + np.exp(-(((fine - s_tail) / width) ** 2)))
-            cumulative = cumulative_trapezoid(density, fine, initial=0.0)
-            cumulative /= cumulative[-1]
-            s = np.interp(np.linspace(0.0, 1.0, N), cumulative, fine)
-            s[0], s[-1] = 0.0, 1.0
-        else:
-            raise ValueError(f"unknown mesh {kind!r}")
-        self.s = s
-        self.h_edge = np.diff(s)
-        self.h_dual = 0.5 * (self.h_edge[1:] + self.h_edge[:-1])  # interior nodes
-        self.w_node = np.concatenate([[0.5 * self.h_edge[0]], self.h_dual, [0.5 * self.h_edge[-1]]])
-
-
 #: Edge-block dofs as (node offset, component): x_e, y_e, θ_e, x_{e+1}, y_{e+1}.
 _EDGE_DOFS = ((0, 0), (0, 1), (0, 2), (1, 0), (1, 1))
-
-
-@dataclass
-class _Coefficients:
-    """Per-system parameters as (B, 1) arrays plus per-node/edge stiffness profiles."""
-
-    a: np.ndarray
-    b: np.ndarray
-    shear: np.ndarray  # p φ²/(a g) on edges
-    stretch: np.ndarray  # φ²/(a g) on edges
-    bend: np.ndarray  # φ⁴/a on interior nodes
-    Kc: np.ndarray
-    angular: np.ndarray  # K∥ Kγ φ² on edges
-    amplitude_mask: np.ndarray  # A0 σ_H σ_T at interior nodes
-    q0: np.ndarray
-    ramp_on: np.ndarray
-    ramp_time: np.ndarray
-    ramp_width: np.ndarray
-
-
-def _coefficients(params: Sequence[Parameters], s_node: np.ndarray, s_edge: np.ndarray) -> _Coefficients:
-    col = lambda name: np.array([getattr(p, name) for p in params], dtype=float)[:, None]  # noqa: E731
-    a, b, g, pp = col("a"), col("b"), col("g"), col("p")
-    phi_edge = np.stack([radius_profile(p.phi, s_edge) for p in params])
-    phi_node = np.stack([radius_profile(p.phi, s_node[1:-1]) for p in params])
-    amp = np.stack([p.A0 * mask(s_node[1:-1], p.s_head, p.s_tail, p.mask_width) for p in params])
-    return _Coefficients(
-        a=a, b=b,
-        shear=pp * phi_edge**2 / (a * g),  # Eq. 3.54 with α_c = 1
-        stretch=phi_edge**2 / (a * g),
-        bend=phi_node**4 / a,  # Eq. 3.55
-        Kc=col("Kc"),
-        angular=col("Kpar") * col("Kgamma") * phi_edge**2,  # Eq. 3.61, transverse rotation
-        amplitude_mask=amp,
-        q0=col("q0"),
-        ramp_on=col("ramp"),
-        ramp_time=col("ramp_time"),
-        ramp_width=col("ramp_width"),
-    )
 
 
 def _kappa0(co: _Coefficients, s_inner: np.ndarray, t: float) -> np.ndarray:
@@ -492,11 +388,6 @@ class _Integrator:
         )
 
 
-def _numerics_key(p: Parameters):
-    return (p.mesh, p.N, p.dt, p.k, p.T, p.iterate, p.newton_tol, p.max_newton, p.dt_report,
-            p.s_head, p.s_tail, p.mask_width)
-
-
 def _run_group(params: list[Parameters], retries: int, **initial) -> list[SimulationResult | SimulationFailure]:
     start = time.perf_counter()
     integ = _Integrator(params, **initial)
@@ -565,15 +456,6 @@ def simulate_batch(params: Sequence[Parameters], max_batch: int = 64, **initial)
                                         wall_time=res.wall_time + retry.wall_time)
                 results[i] = res
     return results
-
-
-def _safer(p: Parameters, factor: float) -> Parameters | None:
-    dt = p.dt * factor
-    steps = 1.0 / dt
-    if abs(steps - round(steps)) > 1e-6:
-        return None
-    report = max(p.dt_report, dt)
-    return p.replace(dt=dt, dt_report=report, iterate=True, max_newton=max(p.max_newton, 20))
 
 
 def simulate(params: Parameters, **initial) -> SimulationResult:

@@ -30,14 +30,11 @@ def ramp_value(t: float, time: float, width: float) -> float:
 
 
 @njit(cache=True)
-def wave_value(envelope: float, q0: float, s: float, t: float, ramp_on: bool, ramp_time: float,
-               ramp_width: float) -> float:
-    """κ0 = m_t(t) · envelope · sin(q0 s − 2π t) (Eq. 3.68) at one node and time: the one formula of
-    the wave, used by the compiled time step and, through :func:`curvature_wave`, by everything else."""
-    wave = envelope * math.sin(q0 * s - 2.0 * math.pi * t)
-    if ramp_on:
-        return wave * ramp_value(t, ramp_time, ramp_width)
-    return wave
+def wave_value(envelope: float, q0: float, s: float, t: float, ramp: float) -> float:
+    """κ0 = m_t(t) · envelope · sin(q0 s − 2π t) (Eq. 3.68) at one node and time, with the switch-on
+    factor ``ramp`` = m_t(t) (1 without the ramp): the one formula of the wave, used by the compiled
+    time step and, through :func:`curvature_wave`, by everything else."""
+    return envelope * math.sin(q0 * s - 2.0 * math.pi * t) * ramp
 
 
 @vectorize(["float64(float64, float64, float64)"], cache=True)
@@ -56,7 +53,7 @@ def curvature_wave(envelope, q0, s, t, ramp_on, ramp_time, ramp_width):
 
     Every argument broadcasts, so one run is evaluated at many times (:func:`preferred_curvature`).
     """
-    return wave_value(envelope, q0, s, t, ramp_on, ramp_time, ramp_width)
+    return wave_value(envelope, q0, s, t, ramp_value(t, ramp_time, ramp_width) if ramp_on else 1.0)
 
 
 def preferred_curvature(params: Parameters, s: np.ndarray, t: float | np.ndarray) -> np.ndarray:

@@ -23,11 +23,11 @@ import math
 import numpy as np
 from numba import njit
 
-from .actuation import wave_value
+from .actuation import ramp_value, wave_value
 
 __all__ = ["KL", "KU", "KV", "BAND_ROWS", "STATUS_RUNNING", "STATUS_NONFINITE", "STATUS_NOT_CONVERGED",
            "STATUS_RUNAWAY_STRAIN", "STATUS_SINGULAR", "advance", "assemble", "rebuild", "frame_trig", "strains", "state_strains",
-           "band_lu", "band_solve"]
+           "band_lu", "band_solve", "combine"]
 
 #: Lower and upper bandwidth of the Jacobian in the interleaved ordering (x, y, θ per node).
 KL = 4
@@ -413,6 +413,16 @@ def elastic_energy(q, h, hd, shear, stretch, bend):
     return 0.5 * (v + v_edge)
 
 
+@njit(cache=True)
+def combine(weights, count, hist, out):
+    """``out = Σ_{j=1}^{count} weights[j] hist[j − 1]``: a BDF history part or a polynomial predictor."""
+    for i in range(out.shape[0]):
+        acc = weights[1] * hist[0, i]
+        for j in range(2, count + 1):
+            acc += weights[j] * hist[j - 1, i]
+        out[i] = acc
+
+
 # -- the time loop -------------------------------------------------------------------------------
 @njit(cache=True)
 def advance(step_start, step_stop, n_steps, every, last_period, dt, k, tol, max_iter, iterate, bdf, extrap,
@@ -454,46 +464,23 @@ def advance(step_start, step_stop, n_steps, every, last_period, dt, k, tol, max_
         order = min(k, step)
         n_hist = counters[0]
         # BDF history parts Σ_{j=1}^{order} α_j y_{n+1−j}
-        for i in range(n):
-            acc = bdf[order, 1] * hist_q[0, i]
-            for j in range(2, order + 1):
-                acc += bdf[order, j] * hist_q[j - 1, i]
-            rate_q[i] = acc
-        for e in range(n_edge):
-            a2 = bdf[order, 1] * hist_s2[0, e]
-            a3 = bdf[order, 1] * hist_s3[0, e]
-            for j in range(2, order + 1):
-                a2 += bdf[order, j] * hist_s2[j - 1, e]
-                a3 += bdf[order, j] * hist_s3[j - 1, e]
-            rate_s2[e] = a2
-            rate_s3[e] = a3
-        for e in range(n_edge - 1):
-            ak = bdf[order, 1] * hist_k[0, e]
-            for j in range(2, order + 1):
-                ak += bdf[order, j] * hist_k[j - 1, e]
-            rate_k[e] = ak
+        combine(bdf[order], order, hist_q, rate_q)
+        combine(bdf[order], order, hist_s2, rate_s2)
+        combine(bdf[order], order, hist_s3, rate_s3)
+        combine(bdf[order], order, hist_k, rate_k)
         # predictor: polynomial extrapolation of θ and the strains, r rebuilt from them
         m = min(predictor_order, order, n_hist) if step > k else 1
-        for i in range(n):
-            acc = extrap[m, 1] * hist_q[0, i]
-            for j in range(2, m + 1):
-                acc += extrap[m, j] * hist_q[j - 1, i]
-            q[i] = acc
+        combine(extrap[m], m, hist_q, q)
         if m > 1:
-            for e in range(n_edge):
-                a2 = extrap[m, 1] * hist_s2[0, e]
-                a3 = extrap[m, 1] * hist_s3[0, e]
-                for j in range(2, m + 1):
-                    a2 += extrap[m, j] * hist_s2[j - 1, e]
-                    a3 += extrap[m, j] * hist_s3[j - 1, e]
-                pred_s2[e] = a2
-                pred_s3[e] = a3
+            combine(extrap[m], m, hist_s2, pred_s2)
+            combine(extrap[m], m, hist_s3, pred_s3)
             rebuild(q, pred_s2, pred_s3, h, w, cos_t, sin_t)
         else:
             frame_trig(q, cos_t, sin_t)
-        # κ0 at the interior nodes (Eq. 3.68)
+        # κ0 at the interior nodes (Eq. 3.68); the switch-on factor is the same for every node
+        ramp = ramp_value(t, ramp_time, ramp_width) if ramp_on else 1.0
         for j in range(n_edge - 1):
-            kappa0[j] = wave_value(amplitude[j], q0, s_inner[j], t, ramp_on, ramp_time, ramp_width)
+            kappa0[j] = wave_value(amplitude[j], q0, s_inner[j], t, ramp)
         alpha0 = bdf[order, 0]
         converged = False
         prev_err = math.nan
