@@ -106,3 +106,30 @@ def test_band_lu_reports_a_singular_matrix():
     A[2, 2] = 0.0
     A[3, 2] = 0.0
     assert not integrator.band_lu(_band(A), np.empty(6, dtype=np.int64))
+
+
+def test_band_lu_gives_the_bits_of_lapack_on_a_jacobian_of_the_showcase():
+    """The compiled LU follows dgbtf2/dgbtrs; on a real Jacobian it reproduces LAPACK's solution exactly
+    (docs/CHOICES.md, "Compiled time step")."""
+    from scipy.linalg import lapack
+
+    from undulate.model import solver
+
+    params = make_parameters("showcase", N=33, dt=0.02, k=2, T=1)
+    integ = solver._Integrator([params])
+    system = integ.system(0)
+    N, n = params.N, 3 * params.N
+    q = integ.run_system(0)["q"][-1].copy()
+    cos_t, sin_t = np.empty(N - 1), np.empty(N - 1)
+    integrator.frame_trig(q, cos_t, sin_t)
+    res, ab = np.empty(n), np.zeros((n, integrator.BAND_ROWS))
+    zeros = (np.zeros(n), np.zeros(N - 1), np.zeros(N - 1), np.zeros(N - 2))
+    integrator.assemble(q, np.zeros(N - 2), *zeros, 1.5, params.dt, system["h"], system["hd"], system["w"],
+                        system["shear"], system["stretch"], system["bend"], system["angular"], system["b"],
+                        system["Kc"], res, ab, True, cos_t, sin_t, np.empty(N - 1), np.empty(N - 1), np.empty(N - 2))
+    _, _, expected, info = lapack.dgbsv(integrator.KL, integrator.KU, np.asfortranarray(ab.T), res.copy())
+    assert info == 0
+    pivots, x = np.empty(n, dtype=np.int64), res.copy()
+    assert integrator.band_lu(ab, pivots)
+    integrator.band_solve(ab, pivots, x)
+    assert np.array_equal(x, expected)
