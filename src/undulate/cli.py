@@ -88,9 +88,9 @@ def check_size(params: Parameters, available: int | None = None) -> None:
 def simulate_command(preset: str | None, assignments: Sequence[tuple[str, str]], out: Path | None,
                      kinematics: bool = False) -> tuple[int, dict]:
     """Run the ``simulate`` command; returns (exit status, JSON record)."""
-    from .pipeline.io import clean_nonfinite
     from .model.results import SimulationFailure
     from .model.solver import simulate_batch
+    from .pipeline.io import clean_nonfinite
 
     overrides: dict[str, str] = {}
     for key, value in assignments:

@@ -37,8 +37,7 @@ from .experiments import load_fang_yen, load_speed_data
 from .fang_yen import QUANTITIES, SigmoidFit, fit_fang_yen, fits_dataset
 from .geometric import geometric_maps, max_transverse_velocity, mean_attack_angle
 from .inference import crossing, monotone_fraction, solve_slice, transition_points, zero_error_line
-from .optima import (SPEED_LEVELS, ShapeSurface, frequency_optima, mask_failed, normalised_met, shape_maps,
-                     shape_optima)
+from .optima import SPEED_LEVELS, ShapeSurface, frequency_optima, mask_failed, normalised_met, shape_maps, shape_optima
 from .regimes import contour_segments, regime_map, usable
 
 __all__ = ["fits", "water", "inference", "gait_transition", "geometric", "shape_water", "drag_fit", "OBSERVED_BANDS"]
@@ -448,14 +447,14 @@ def geometric(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Datas
     common = {"time": opt["time"], "n_s": int(opt["n_s"]), "n_t": int(opt["n_t"]),
               "integration_constant": bool(opt["integration_constant"])}
     ds = geometric_maps(lam, c, opt["example_c"], opt["example_lam"], **common)
-    whole = np.array([mean_attack_angle(l, c, **common) for l in (1.0, 0.5)])
+    whole = np.array([mean_attack_angle(lam_i, c, **common) for lam_i in (1.0, 0.5)])
     deviation = np.degrees(np.max(np.abs(whole - 2 / np.pi * c)))
     product = (ds["lam"] * ds["c"]).values
     u2 = ds["u2_max"].values
     corner = float(ds["u2_max_norm"].isel(lam=-1, c=-1))
     ripple = (ds["psi_mean"].max("lam") - ds["psi_mean"].min("lam")) / ds["psi_mean"].mean("lam")
     small_c = 0.01
-    small = np.array([max_transverse_velocity(l, small_c, **common) / (2 * small_c * l) for l in lam[lam <= 2.0]])
+    small = np.array([max_transverse_velocity(lam_i, small_c, **common) / (2 * small_c * lam_i) for lam_i in lam[lam <= 2.0]])
     scalars = {
         "psi_whole_wavelength_deviation": (deviation, "max |psi_bar - (2/pi) c| at lambda = 1, 1/2", "deg"),
         "psi_mean_lam1_c14": (np.degrees(mean_attack_angle(1.0, 1.4, **common)), "psi_bar at lambda = 1, c = 1.4",

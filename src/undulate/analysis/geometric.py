@@ -124,8 +124,8 @@ def geometric_maps(lam: Sequence[float], c: Sequence[float], example_c: Sequence
     c = np.asarray(c, dtype=float)
     example_c = np.asarray(example_c, dtype=float)
     s = np.linspace(0.0, 1.0, n_s)
-    psi_mean = np.array([mean_attack_angle(l, c, time, n_s, n_t, integration_constant) for l in lam])
-    u2_max = np.array([max_transverse_velocity(l, c, time, n_s, n_t, integration_constant) for l in lam])
+    psi_mean = np.array([mean_attack_angle(lam_i, c, time, n_s, n_t, integration_constant) for lam_i in lam])
+    u2_max = np.array([max_transverse_velocity(lam_i, c, time, n_s, n_t, integration_constant) for lam_i in lam])
     r1, r2 = centreline(s, 0.0, example_lam, example_c[:, None], integration_constant)
     psi = tangent_angle(s, 0.0, example_lam, example_c[:, None], integration_constant)
     ds = xr.Dataset(

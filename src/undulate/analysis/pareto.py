@@ -319,7 +319,7 @@ def _refine(site: Site, case: str, beta: float, target: float, seed_gait: np.nda
     centre = np.array([math.log10(seed_gait[0]), seed_gait[1], seed_gait[2]])
     half = np.array([box[0], box[1], box[2] * seed_gait[2]])
     limits = [(max(lo, c - h), min(hi, c + h)) for (lo, hi), c, h in zip(site.bounds, centre, half)]
-    centre = np.clip(centre, [l[0] for l in limits], [l[1] for l in limits])
+    centre = np.clip(centre, [lo for lo, _ in limits], [hi for _, hi in limits])
     rng = np.random.default_rng(SEED)
     span = np.array([hi - lo for lo, hi in limits])
     init = np.vstack([centre, np.array([lo for lo, _ in limits]) + rng.random((population - 1, 3)) * span])

@@ -36,9 +36,8 @@ from typing import Any
 
 import numpy as np
 
-from . import style
 from ..model.actuation import body_wave, mask
-from . import FigureResult
+from . import FigureResult, style
 
 __all__ = ["fig3_3", "fig3_4", "fig3_5", "fig3_6", "fig3_7", "video3_1", "fig3_8", "fig3_9", "fig3_10"]
 

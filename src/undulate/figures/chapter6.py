@@ -83,7 +83,7 @@ def fig6_1(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     ax = axes[1]
     f_fit = ds["frequency_fit"].values
     twin = ax.twinx()
-    for axis, q, side in ((ax, "amplitude", "left"), (twin, "wavelength", "right")):
+    for axis, q in ((ax, "amplitude"), (twin, "wavelength")):
         a, d = (float(ds["estimate"].sel(quantity=q, parameter=p)) for p in ("a", "d"))
         axis.plot(f_fit, ds[f"{q}_fit"].values, color=GAIT_COLOURS[q], ls="-" if q == "amplitude" else "-.",
                   label=GAIT_LABELS[q])

@@ -38,6 +38,7 @@ from urllib.parse import quote
 
 from .. import __version__
 from ..analysis.headline import COLUMNS, VERDICTS
+
 # Importing the registry here (not only receiving it) also puts the chapters' titles and captions
 # into the report rule's code fingerprint, so editing a caption rebuilds the page.
 from ..pipeline.catalogue import Figure

@@ -55,7 +55,7 @@ from typing import Any, Callable, Iterator, Mapping, Sequence
 
 from .. import __version__
 from ..model.parameters import NUMERICS_VERSION, Parameters
-from ..model.results import COORD_META, FAILED, VARIABLE_META, Status, USABLE
+from ..model.results import COORD_META, FAILED, USABLE, VARIABLE_META, Status
 from . import store
 from .io import remove_stale_parts, write_json
 from .store import SCALAR_KEYS
