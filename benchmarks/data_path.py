@@ -55,12 +55,16 @@ def _simulate(n_points: int, path: Path) -> dict:
     tic = _now()
     results = []
     for i in range(0, len(points), BATCH):
-        results += simulate_batch([p.params for p in points[i:i + BATCH]])
+        results += simulate_batch([p.params for p in points[i : i + BATCH]])
     sim = time.perf_counter() - tic[0]
     with open(path, "wb") as fh:
         pickle.dump({p.point_id: r for p, r in zip(points, results)}, fh, protocol=pickle.HIGHEST_PROTOCOL)
-    return {"numerics": config["numerics"], "fields": sweep.fields.to_dict(), "n_points": len(points),
-            "simulation_ms_per_point": 1e3 * sim / len(points)}
+    return {
+        "numerics": config["numerics"],
+        "fields": sweep.fields.to_dict(),
+        "n_points": len(points),
+        "simulation_ms_per_point": 1e3 * sim / len(points),
+    }
 
 
 def _now() -> tuple[float, float]:
@@ -144,12 +148,17 @@ def _child(version: str, pickle_path: str, workdir: str) -> None:
 def _run(version: str, src: Path, pickle_path: Path) -> dict:
     with tempfile.TemporaryDirectory(prefix=f"data-path-{version}-") as work:
         env = {**os.environ, "PYTHONPATH": f"{src}{os.pathsep}{os.environ.get('PYTHONPATH', '')}"}
-        cp = subprocess.run([sys.executable, __file__, "--child", version, str(pickle_path), work],
-                            env=env, capture_output=True, text=True, cwd=REPO)
+        cp = subprocess.run(
+            [sys.executable, __file__, "--child", version, str(pickle_path), work],
+            env=env,
+            capture_output=True,
+            text=True,
+            cwd=REPO,
+        )
         if cp.returncode != 0:
             raise RuntimeError(f"{version} run failed:\n{cp.stderr[-3000:]}")
         line = [ln for ln in cp.stdout.splitlines() if ln.startswith("RESULT ")][-1]
-        return json.loads(line[len("RESULT "):])
+        return json.loads(line[len("RESULT ") :])
 
 
 def _agree(a: list, b: list) -> float:
@@ -168,8 +177,12 @@ def main(argv=None) -> int:
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--previous", default="cb4c10c")
     parser.add_argument("--points", type=int, default=256)
-    parser.add_argument("--results", type=Path, metavar="PICKLE",
-                        help="simulated results to reuse (written on a first run with this option)")
+    parser.add_argument(
+        "--results",
+        type=Path,
+        metavar="PICKLE",
+        help="simulated results to reuse (written on a first run with this option)",
+    )
     parser.add_argument("--child", nargs=3, metavar=("VERSION", "PICKLE", "WORKDIR"), help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
     if args.child:
@@ -181,50 +194,73 @@ def main(argv=None) -> int:
         tmp = Path(tmp)
         previous = tmp / "previous"
         previous.mkdir()
-        archive = subprocess.run(["git", "-C", str(REPO), "archive", args.previous, "src"], capture_output=True, check=True)
+        archive = subprocess.run(
+            ["git", "-C", str(REPO), "archive", args.previous, "src"], capture_output=True, check=True
+        )
         subprocess.run(["tar", "-x", "-C", str(previous)], input=archive.stdout, check=True)
         pickle_path = args.results or tmp / "results.pkl"
         if args.results and args.results.exists():
             config, sweep, points = _sweep(args.points)
-            info = {"numerics": config["numerics"], "fields": sweep.fields.to_dict(), "n_points": len(points),
-                    "simulation_ms_per_point": float("nan")}
+            info = {
+                "numerics": config["numerics"],
+                "fields": sweep.fields.to_dict(),
+                "n_points": len(points),
+                "simulation_ms_per_point": float("nan"),
+            }
         else:
             info = _simulate(args.points, pickle_path)
-        print(f"data path on {info['n_points']} S2 points, numerics {info['numerics']}, fields {info['fields']}; "
-              f"simulation {info['simulation_ms_per_point']:.1f} ms per point (batched x{BATCH})")
+        print(
+            f"data path on {info['n_points']} S2 points, numerics {info['numerics']}, fields {info['fields']}; "
+            f"simulation {info['simulation_ms_per_point']:.1f} ms per point (batched x{BATCH})"
+        )
         runs: dict[str, list[dict]] = {"previous": [], "current": []}
         for i in range(args.repeats):
             for version, src in (("previous", previous / "src"), ("current", REPO / "src")):
                 runs[version].append(_run(version, src, pickle_path))
                 r = runs[version][-1]
-                print(f"  run {i + 1} {version}: write {1e3 * r['write_cpu'] / info['n_points']:.2f}, verify "
-                      f"{1e3 * r['verify_cpu'] / info['n_points']:.2f} CPU-ms/point (wall {1e3 * r['write'] / info['n_points']:.1f}, "
-                      f"{1e3 * r['verify'] / info['n_points']:.1f})", flush=True)
+                print(
+                    f"  run {i + 1} {version}: write {1e3 * r['write_cpu'] / info['n_points']:.2f}, verify "
+                    f"{1e3 * r['verify_cpu'] / info['n_points']:.2f} CPU-ms/point (wall {1e3 * r['write'] / info['n_points']:.1f}, "
+                    f"{1e3 * r['verify'] / info['n_points']:.1f})",
+                    flush=True,
+                )
     n = info["n_points"]
 
     def med(version: str, key: str) -> float:
         return 1e3 * statistics.median(r[key] for r in runs[version]) / n
 
     for clock, suffix in (("CPU time of the job process", "_cpu"), ("wall time", "")):
-        print(f"\n{clock}, ms per point (median of {args.repeats}, alternating)   previous ({args.previous})   "
-              f"current   ratio")
+        print(
+            f"\n{clock}, ms per point (median of {args.repeats}, alternating)   previous ({args.previous})   "
+            f"current   ratio"
+        )
         total = {"previous": 0.0, "current": 0.0}
         for key in ("write", "verify", "kinematics"):
             a, b = med("previous", key + suffix), med("current", key + suffix)
             total["previous"] += a
             total["current"] += b
             print(f"  {key:<46} {a:10.2f} {b:14.2f} {a / b:9.1f}x")
-        print(f"  {'store + verify + kinematics':<46} {total['previous']:10.2f} {total['current']:14.2f} "
-              f"{total['previous'] / total['current']:9.1f}x")
-        print(f"  {'kinematics from stored fields (after an edit)':<46} {'':>10} "
-              f"{med('current', 'kinematics_from_disk' + suffix):14.2f}")
-        print(f"  {'estimators (same code, not data path)':<46} {med('previous', 'estimator' + suffix):10.2f} "
-              f"{med('current', 'estimator' + suffix):14.2f}")
-    print(f"  bytes per point: previous {runs['previous'][0]['bytes'] / n:.0f}, current {runs['current'][0]['bytes'] / n:.0f}")
+        print(
+            f"  {'store + verify + kinematics':<46} {total['previous']:10.2f} {total['current']:14.2f} "
+            f"{total['previous'] / total['current']:9.1f}x"
+        )
+        print(
+            f"  {'kinematics from stored fields (after an edit)':<46} {'':>10} "
+            f"{med('current', 'kinematics_from_disk' + suffix):14.2f}"
+        )
+        print(
+            f"  {'estimators (same code, not data path)':<46} {med('previous', 'estimator' + suffix):10.2f} "
+            f"{med('current', 'estimator' + suffix):14.2f}"
+        )
+    print(
+        f"  bytes per point: previous {runs['previous'][0]['bytes'] / n:.0f}, current {runs['current'][0]['bytes'] / n:.0f}"
+    )
     a, b = runs["previous"][0], runs["current"][0]
-    print(f"agreement previous vs current: U max rel diff {_agree(a['U'], b['U']):.1e}, "
-          f"W {_agree(a['W'], b['W']):.1e}, kinematics (32 points) "
-          f"{max(_agree([d.get(k) for d in a['kin']], [d.get(k) for d in b['kin']]) for k in a['kin'][0]):.1e}")
+    print(
+        f"agreement previous vs current: U max rel diff {_agree(a['U'], b['U']):.1e}, "
+        f"W {_agree(a['W'], b['W']):.1e}, kinematics (32 points) "
+        f"{max(_agree([d.get(k) for d in a['kin']], [d.get(k) for d in b['kin']]) for k in a['kin'][0]):.1e}"
+    )
     return 0
 
 

@@ -11,15 +11,30 @@ import time
 from undulate.model.parameters import make_parameters
 from undulate.model.solver import simulate_batch
 
-POINTS = [(0.0338, 0.01), (1e-2, 1e-3), (1e-1, 1e-3), (1.0, 10**-2.5), (10.0, 0.01), (300.0, 0.01), (1e3, 1e-3),
-          (1e4, 1e-3), (1e-2, 1.0), (1.0, 0.1)]
+POINTS = [
+    (0.0338, 0.01),
+    (1e-2, 1e-3),
+    (1e-1, 1e-3),
+    (1.0, 10**-2.5),
+    (10.0, 0.01),
+    (300.0, 0.01),
+    (1e3, 1e-3),
+    (1e4, 1e-3),
+    (1e-2, 1.0),
+    (1.0, 0.1),
+]
 REFERENCE = dict(N=513, dt=1 / 800, k=4, mesh="graded")
 CANDIDATES = [
-    dict(N=97, dt=0.01, k=4, mesh="uniform"), dict(N=129, dt=0.01, k=4, mesh="uniform"),
-    dict(N=257, dt=0.01, k=4, mesh="uniform"), dict(N=129, dt=0.01, k=4, mesh="uniform", iterate=False),
-    dict(N=65, dt=0.01, k=4, mesh="graded"), dict(N=97, dt=0.01, k=4, mesh="graded"),
-    dict(N=129, dt=0.01, k=4, mesh="graded"), dict(N=97, dt=0.01, k=3, mesh="graded"),
-    dict(N=97, dt=0.02, k=4, mesh="graded"), dict(N=97, dt=0.01, k=4, mesh="graded", iterate=False),
+    dict(N=97, dt=0.01, k=4, mesh="uniform"),
+    dict(N=129, dt=0.01, k=4, mesh="uniform"),
+    dict(N=257, dt=0.01, k=4, mesh="uniform"),
+    dict(N=129, dt=0.01, k=4, mesh="uniform", iterate=False),
+    dict(N=65, dt=0.01, k=4, mesh="graded"),
+    dict(N=97, dt=0.01, k=4, mesh="graded"),
+    dict(N=129, dt=0.01, k=4, mesh="graded"),
+    dict(N=97, dt=0.01, k=3, mesh="graded"),
+    dict(N=97, dt=0.02, k=4, mesh="graded"),
+    dict(N=97, dt=0.01, k=4, mesh="graded", iterate=False),
     dict(N=97, dt=0.005, k=3, mesh="graded"),
 ]
 
@@ -33,9 +48,14 @@ def main():
     print(f"reference: {REFERENCE}")
     u_max = max(r.U for r in ref)
     swimming = [r.U >= 0.05 * u_max for r in ref]  # regimes I and II (U/Umax > 0.05, thesis §4.2)
-    print("points (a, b): reference U/Umax: " + ", ".join(f"({a:g}, {b:.3g}): {r.U / u_max:.3f}" for (a, b), r in zip(points, ref)))
-    print(f"{'candidate':60s} {'max rel err U':>14s} {'max rel err W':>14s} {'(U/Umax>0.05)':>14s} "
-          f"{'s/sim (batched)':>16s}  worst point")
+    print(
+        "points (a, b): reference U/Umax: "
+        + ", ".join(f"({a:g}, {b:.3g}): {r.U / u_max:.3f}" for (a, b), r in zip(points, ref))
+    )
+    print(
+        f"{'candidate':60s} {'max rel err U':>14s} {'max rel err W':>14s} {'(U/Umax>0.05)':>14s} "
+        f"{'s/sim (batched)':>16s}  worst point"
+    )
     for cand in CANDIDATES:
         params = [make_parameters(a=a, b=b, c0=1, lam0=1, **cand) for a, b in points]
         start = time.perf_counter()
@@ -51,8 +71,10 @@ def main():
             errs.append((eu, ew, (a, b)))
         worst = max(errs, key=lambda e: max(e[0], e[1]))
         in_regime = max(max(e[0], e[1]) for e, keep in zip(errs, swimming) if keep)
-        print(f"{str(cand):60s} {max(e[0] for e in errs):14.2e} {max(e[1] for e in errs):14.2e} {in_regime:14.2e} "
-              f"{per_sim:16.3f}  {worst[2]}")
+        print(
+            f"{str(cand):60s} {max(e[0] for e in errs):14.2e} {max(e[1] for e in errs):14.2e} {in_regime:14.2e} "
+            f"{per_sim:16.3f}  {worst[2]}"
+        )
 
 
 if __name__ == "__main__":

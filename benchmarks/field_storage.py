@@ -26,18 +26,25 @@ from undulate.pipeline.sweeps import FieldSpec, Point
 
 def point_encoding(ds, dtype="float32"):
     """The pipeline's encoding of the 2-d fields (store.COMPRESSIONS, the one this netCDF library has)."""
-    return {k: {"dtype": dtype, **store.COMPRESSIONS[store.available_compression()]}
-            for k, v in ds.data_vars.items() if v.ndim >= 2}
+    return {
+        k: {"dtype": dtype, **store.COMPRESSIONS[store.available_compression()]}
+        for k, v in ds.data_vars.items()
+        if v.ndim >= 2
+    }
 
 
 def _point_dataset(point, result, spec):
     """One point's selected fields in float64 with its parameters and status as attrs."""
-    data = point_data(point, result, FieldSpec(**{**spec.to_dict(), "variables": tuple(spec.variables),
-                                                  "dtype": "float64"}), None)
-    ds = xr.Dataset({k: (dims, v, a) for k, (dims, v, a) in data.arrays.items()},
-                    coords={k: (k, v, a) for k, (v, a) in data.coords.items()})
+    data = point_data(
+        point, result, FieldSpec(**{**spec.to_dict(), "variables": tuple(spec.variables), "dtype": "float64"}), None
+    )
+    ds = xr.Dataset(
+        {k: (dims, v, a) for k, (dims, v, a) in data.arrays.items()},
+        coords={k: (k, v, a) for k, (v, a) in data.coords.items()},
+    )
     ds.attrs = {**{k: netcdf_attr(v) for k, v in data.params.items()}, "status": data.status}
     return ds
+
 
 FIELDS = ("kappa", "r2", "r3", "u2", "u3")
 SPECS = {
@@ -76,8 +83,10 @@ def main() -> None:
                         scale = max(abs(value), 1e-12)
                         worst[key] = max(worst.get(key, 0.0), abs(got[key] - value) / scale)
                 top = sorted(worst.items(), key=lambda kv: -kv[1])[:3]
-                print(f"  {name:38s} {np.mean(sizes) / 1024:7.1f} KB/point;  largest relative change of the "
-                      f"kinematics: " + ", ".join(f"{k} {v:.1e}" for k, v in top))
+                print(
+                    f"  {name:38s} {np.mean(sizes) / 1024:7.1f} KB/point;  largest relative change of the "
+                    f"kinematics: " + ", ".join(f"{k} {v:.1e}" for k, v in top)
+                )
 
 
 if __name__ == "__main__":

@@ -47,9 +47,18 @@ FULL = FieldSpec(variables=FIELDS, window=1.0, s_report=None, dt=None)
 TIME_ONLY = FieldSpec(variables=FIELDS, window=1.0, s_report=None, dt=0.02)
 SPACE_ONLY = FieldSpec(variables=FIELDS, window=1.0, s_report=65, dt=None)
 #: (key, kind, tolerance): kind "rel" compares |x − x_ref| / |x_ref|, "abs" compares |x − x_ref|
-CHECKS = [("f", "rel", 0.01), ("A_mean", "rel", 0.01), ("sigma_A_rel", "abs", 0.01),
-          ("phase_lag_mean", "abs", 0.02), ("phase_lag_std", "abs", 0.02), ("lam_mean", "rel", 0.01),
-          ("sigma_lam_rel", "abs", 0.01), ("psi_mean", "rel", 0.01), ("uT_max", "rel", 0.01), ("c_mean", "rel", 0.01)]
+CHECKS = [
+    ("f", "rel", 0.01),
+    ("A_mean", "rel", 0.01),
+    ("sigma_A_rel", "abs", 0.01),
+    ("phase_lag_mean", "abs", 0.02),
+    ("phase_lag_std", "abs", 0.02),
+    ("lam_mean", "rel", 0.01),
+    ("sigma_lam_rel", "abs", 0.01),
+    ("psi_mean", "rel", 0.01),
+    ("uT_max", "rel", 0.01),
+    ("c_mean", "rel", 0.01),
+]
 
 
 def kinematics(result, params, spec: FieldSpec) -> dict:
@@ -78,8 +87,10 @@ def main() -> int:
     print(f"simulated {len(ab) + len(ab) - 1} runs in {time.perf_counter() - tic:.1f} s")
     U_ref = default[-1].U
     failures = 0
-    print(f"{'regime':6s} {'(a, b)':>16s} {'U/U_ref':>8s}  {'quantity':15s} {'default':>10s} {'sampled':>10s} "
-          f"{'refined':>10s} {'d_sampled':>10s} {'d_refined':>10s} {'d_t_only':>10s} {'d_s_only':>10s} {'tol':>6s}")
+    print(
+        f"{'regime':6s} {'(a, b)':>16s} {'U/U_ref':>8s}  {'quantity':15s} {'default':>10s} {'sampled':>10s} "
+        f"{'refined':>10s} {'d_sampled':>10s} {'d_refined':>10s} {'d_t_only':>10s} {'d_s_only':>10s} {'tol':>6s}"
+    )
     for (a, b), d, r in zip(ab, default, refined):
         base = kinematics(d, d.params, STORED)
         sampled = kinematics(d, d.params, FULL)
@@ -95,11 +106,15 @@ def main() -> int:
             dt_, dss = difference(t_only[key], sampled[key], compare), difference(s_only[key], sampled[key], compare)
             ok = ds_ <= tol and dr <= tol
             failures += not ok
-            print(f"{name:6s} {f'({a:.3g}, {b:.3g})':>16s} {d.U / U_ref:8.3f}  {key:15s} {base[key]:10.4g} "
-                  f"{sampled[key]:10.4g} {fine[key]:10.4g} {ds_:10.2e} {dr:10.2e} {dt_:10.2e} {dss:10.2e} {tol:6g}"
-                  f"{'' if ok else '  EXCEEDS'}")
-    print(f"{failures} of {len(CHECKS) * len(POINTS)} comparisons exceed their tolerance "
-          "(d_t_only, d_s_only: 0.02-period or 65-node storage alone against 'sampled')")
+            print(
+                f"{name:6s} {f'({a:.3g}, {b:.3g})':>16s} {d.U / U_ref:8.3f}  {key:15s} {base[key]:10.4g} "
+                f"{sampled[key]:10.4g} {fine[key]:10.4g} {ds_:10.2e} {dr:10.2e} {dt_:10.2e} {dss:10.2e} {tol:6g}"
+                f"{'' if ok else '  EXCEEDS'}"
+            )
+    print(
+        f"{failures} of {len(CHECKS) * len(POINTS)} comparisons exceed their tolerance "
+        "(d_t_only, d_s_only: 0.02-period or 65-node storage alone against 'sampled')"
+    )
     return 0
 
 

@@ -29,8 +29,10 @@ def main():
         if r.status != "ok":
             print(f"a={a:g} b={b:g} (lam0, c0)={shape}: {r.status}: {r.message}")
     worst = max((r.scalars()["energy_balance_error"] for r in results if r.status != "diverged"), default=float("nan"))
-    print(f"{len(points)} points in {elapsed:.1f} s ({elapsed / len(points):.3f} s each): {counts}; "
-          f"worst energy-balance error {worst:.2e}")
+    print(
+        f"{len(points)} points in {elapsed:.1f} s ({elapsed / len(points):.3f} s each): {counts}; "
+        f"worst energy-balance error {worst:.2e}"
+    )
 
 
 if __name__ == "__main__":

@@ -65,8 +65,10 @@ def main(results: str) -> None:
         seconds = sum(cpu[ch].values())
         total += seconds
         parts = ", ".join(f"{k} {v:.0f} s" for k, v in cpu[ch].items())
-        print(f"chapter {ch}: {points[ch]} sweep points, {seconds / 60:.1f} CPU-min ({parts}); "
-              f"point files {disk[ch] / 1e6:.0f} MB")
+        print(
+            f"chapter {ch}: {points[ch]} sweep points, {seconds / 60:.1f} CPU-min ({parts}); "
+            f"point files {disk[ch] / 1e6:.0f} MB"
+        )
     print(f"total {total / 60:.1f} CPU-min, {total / 120:.1f} min on 2 cores if perfectly packed")
 
 

@@ -58,14 +58,30 @@ def worker(case: str, periods: int) -> None:
         start = time.perf_counter()
         simulate_batch(params)
         again = time.perf_counter() - start
-    print(json.dumps({"imports": imports, "first": first, "again": again, "cpu": time.process_time() - cpu,
-                      "U": [r.U for r in results], "W": [r.W for r in results], "batch": batch}))
+    print(
+        json.dumps(
+            {
+                "imports": imports,
+                "first": first,
+                "again": again,
+                "cpu": time.process_time() - cpu,
+                "U": [r.U for r in results],
+                "W": [r.W for r in results],
+                "batch": batch,
+            }
+        )
+    )
 
 
 def run(src: Path, case: str, periods: int) -> dict:
     env = {**os.environ, "PYTHONPATH": str(src), "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"}
-    cp = subprocess.run([sys.executable, __file__, "--worker", case, "--reference-periods", str(periods)],
-                        capture_output=True, text=True, env=env, check=True)
+    cp = subprocess.run(
+        [sys.executable, __file__, "--worker", case, "--reference-periods", str(periods)],
+        capture_output=True,
+        text=True,
+        env=env,
+        check=True,
+    )
     return json.loads(cp.stdout.strip().splitlines()[-1])
 
 
@@ -84,8 +100,10 @@ def main() -> None:
         parser.error("--previous is required (the src/ folder of the release to compare with)")
     # a first run of this checkout compiles and caches the time step; it is not timed
     run(HERE, "showcase", 1)
-    print(f"{'case':14s} {'A median s/run':>15s} {'A range':>17s} {'B median s/run':>15s} {'B/A':>6s}  "
-          f"{'max rel dU, dW':>16s}  numerics")
+    print(
+        f"{'case':14s} {'A median s/run':>15s} {'A range':>17s} {'B median s/run':>15s} {'B/A':>6s}  "
+        f"{'max rel dU, dW':>16s}  numerics"
+    )
     for case in args.cases.split(","):
         label, _, batch = CASES[case]
         samples = {"A": [], "B": []}
@@ -98,14 +116,18 @@ def main() -> None:
         dU = max(abs(x - y) / abs(y) for x, y in zip(last_a["U"], last_b["U"]))
         dW = max(abs(x - y) / abs(y) for x, y in zip(last_a["W"], last_b["W"]))
         ma, mb = statistics.median(a), statistics.median(b)
-        print(f"{case:14s} {ma:15.4f} {min(a):8.4f}-{max(a):8.4f} {mb:15.4f} {mb / ma:6.1f}  {dU:7.1e}, {dW:7.1e}  "
-              f"{label.format(periods=args.reference_periods)}")
+        print(
+            f"{case:14s} {ma:15.4f} {min(a):8.4f}-{max(a):8.4f} {mb:15.4f} {mb / ma:6.1f}  {dU:7.1e}, {dW:7.1e}  "
+            f"{label.format(periods=args.reference_periods)}"
+        )
         if case == "showcase":
             for name in ("A", "B"):
                 imports = statistics.median(s["imports"] for s in samples[name])
                 again = statistics.median(s["again"] for s in samples[name])
-                print(f"{'':14s} {name}: imports {imports:.3f} s, first call {statistics.median(a if name == 'A' else b):.4f} s, "
-                      f"a second call in the same process {again:.4f} s")
+                print(
+                    f"{'':14s} {name}: imports {imports:.3f} s, first call {statistics.median(a if name == 'A' else b):.4f} s, "
+                    f"a second call in the same process {again:.4f} s"
+                )
 
 
 if __name__ == "__main__":

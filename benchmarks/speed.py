@@ -56,7 +56,9 @@ def main():
     cases.append(("batch-64 linearised", [make_parameters(a=x, b=0.01, iterate=False) for x in sweep]))
     cases.append(("batch-64 newton_tol=1e-9", [make_parameters(a=x, b=0.01, newton_tol=1e-9) for x in sweep]))
     if not args.skip_thesis:
-        cases.append(("thesis (N=750, dt=1e-3, k=3, lin)", [make_parameters("showcase", N=750, dt=1e-3, k=3, iterate=False)]))
+        cases.append(
+            ("thesis (N=750, dt=1e-3, k=3, lin)", [make_parameters("showcase", N=750, dt=1e-3, k=3, iterate=False)])
+        )
         cases.append(("thesis (N=750, dt=1e-3, k=3, iter)", [make_parameters("showcase", N=750, dt=1e-3, k=3)]))
     parallel_params = [make_parameters(a=x, b=0.01) for x in sweep]
     by_name = {}
@@ -64,20 +66,29 @@ def main():
         repeats = 1 if "thesis" in name else args.repeats
         median, best, results = timed(params, repeats)
         by_name[name] = results
-        acc = accuracy(results[0]) if params[0].physical is not None else f"{sum(r.status == 'ok' for r in results)}/{len(results)} ok"
+        acc = (
+            accuracy(results[0])
+            if params[0].physical is not None
+            else f"{sum(r.status == 'ok' for r in results)}/{len(results)} ok"
+        )
         print(f"{name:34s} {median:12.3f} {best:10.3f}  {acc}", flush=True)
     loose, tight = by_name["batch-64 (a sweep, b=0.01)"], by_name["batch-64 newton_tol=1e-9"]
-    print(f"{'':34s} default tol 1e-7 vs 1e-9 on batch-64: max rel. difference "
-          f"U {max(abs(x.U - y.U) / y.U for x, y in zip(loose, tight)):.1e}, "
-          f"W {max(abs(x.W - y.W) / y.W for x, y in zip(loose, tight)):.1e}")
+    print(
+        f"{'':34s} default tol 1e-7 vs 1e-9 on batch-64: max rel. difference "
+        f"U {max(abs(x.U - y.U) / y.U for x, y in zip(loose, tight)):.1e}, "
+        f"W {max(abs(x.W - y.W) / y.W for x, y in zip(loose, tight)):.1e}"
+    )
     # does the second core add throughput?  the same batch in two processes at once
     with multiprocessing.get_context("spawn").Pool(2) as pool:
         pool.map(_batch_seconds, [parallel_params[:4]] * 2)  # warm up the workers
         start = time.perf_counter()
         each = pool.map(_batch_seconds, [parallel_params] * 2)
         wall = time.perf_counter() - start
-    print(f"{'batch-64 x 2 processes':34s} {max(each) / len(parallel_params):12.3f} {'':10s}  "
-          f"per process; throughput {2 * len(parallel_params) / wall:.1f} sims/s on 2 cores", flush=True)
+    print(
+        f"{'batch-64 x 2 processes':34s} {max(each) / len(parallel_params):12.3f} {'':10s}  "
+        f"per process; throughput {2 * len(parallel_params) / wall:.1f} sims/s on 2 cores",
+        flush=True,
+    )
 
 
 def _batch_seconds(params):

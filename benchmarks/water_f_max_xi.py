@@ -30,8 +30,16 @@ def f_max(xi: float, config: dict) -> tuple[float, float]:
     cfg = copy.deepcopy(config)
     spec = cfg["sweeps"]["S6_diag"]
     spec["fixed"] = {"xi": xi}
-    spec["axes"] = [{"name": "x", "param": None, "values": X.tolist(), "paired": {"f": F_C}, "units": "1",
-                     "long_name": "frequency relative to f_c"}]
+    spec["axes"] = [
+        {
+            "name": "x",
+            "param": None,
+            "values": X.tolist(),
+            "paired": {"f": F_C},
+            "units": "1",
+            "long_name": "frequency relative to f_c",
+        }
+    ]
     points = list(expand_sweep(cfg, "S6_diag").points)
     results = simulate_batch([p.params for p in points])
     x = np.array([p.coords["x"] for p in points])
@@ -45,12 +53,15 @@ def f_max(xi: float, config: dict) -> tuple[float, float]:
         return float("nan"), float(v[k])  # the peak is outside the scanned line
     spline = CubicSpline(lf, v)
     res = minimize_scalar(lambda t: -float(spline(t)), bounds=(lf[k - 1], lf[k + 1]), method="bounded")
-    return float(10 ** res.x * F_C), float(-res.fun)
+    return float(10**res.x * F_C), float(-res.fun)
 
 
 def main():
-    xis = [float(v) for v in sys.argv[1].split(",")] if len(sys.argv) > 1 else \
-        [0.005, 0.01, 0.0125, 0.015, 0.0154, 0.0175, 0.0185]
+    xis = (
+        [float(v) for v in sys.argv[1].split(",")]
+        if len(sys.argv) > 1
+        else [0.005, 0.01, 0.0125, 0.015, 0.0154, 0.0175, 0.0185]
+    )
     config = load_config(["config/config.yaml"])
     print(f"{'xi [s]':>8} {'f_max [Hz]':>11} {'b = xi f_max':>13}")
     for xi in xis:

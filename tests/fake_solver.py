@@ -27,11 +27,23 @@ class FakeResult:
     def scalars(self):
         p = self.params
         return {
-            "U": 0.1 * p.a / (1 + p.a) + 1e-3 * p.k, "U_pca": 0.1, "W": 1.0 + p.b, "D_I": -0.5, "D_F": -0.5,
-            "V_change": 0.0, "R_final2": 0.01 * p.N, "R_final3": 0.5 - 0.1 * p.dt,
-            "power_balance_error": 1e-2, "energy_balance_error": 1e-3, "wall_time_s": 0.01,
-            "retries": 0, "dt_used": p.dt, "N_used": p.N, "t_reached": p.T,
-            "status": self.status, "message": self.message,
+            "U": 0.1 * p.a / (1 + p.a) + 1e-3 * p.k,
+            "U_pca": 0.1,
+            "W": 1.0 + p.b,
+            "D_I": -0.5,
+            "D_F": -0.5,
+            "V_change": 0.0,
+            "R_final2": 0.01 * p.N,
+            "R_final3": 0.5 - 0.1 * p.dt,
+            "power_balance_error": 1e-2,
+            "energy_balance_error": 1e-3,
+            "wall_time_s": 0.01,
+            "retries": 0,
+            "dt_used": p.dt,
+            "N_used": p.N,
+            "t_reached": p.T,
+            "status": self.status,
+            "message": self.message,
         }
 
     def to_dataset(self, fields=True):

@@ -10,14 +10,24 @@ from undulate.cli import main
 
 def test_simulate_prints_one_json_line_and_writes_netcdf(tmp_path, capsys):
     out = tmp_path / "run.nc"
-    status = main(["simulate", "--preset", "showcase", "--set", "N=33", "--set", "dt=0.02", "--set", "T=2",
-                   "--out", str(out)])
+    status = main(
+        ["simulate", "--preset", "showcase", "--set", "N=33", "--set", "dt=0.02", "--set", "T=2", "--out", str(out)]
+    )
     assert status == 0
     lines = capsys.readouterr().out.strip().splitlines()
     assert len(lines) == 1
     record = json.loads(lines[0])
-    for key in ("U", "W", "D_I", "D_F", "power_balance_error", "energy_balance_error", "R_final",
-                "wall_time_s", "status"):
+    for key in (
+        "U",
+        "W",
+        "D_I",
+        "D_F",
+        "power_balance_error",
+        "energy_balance_error",
+        "R_final",
+        "wall_time_s",
+        "status",
+    ):
         assert key in record
     assert record["status"] == "ok" and 0.09 < record["U"] < 0.11
     ds = xr.open_dataset(out)
@@ -29,10 +39,18 @@ def test_simulate_prints_one_json_line_and_writes_netcdf(tmp_path, capsys):
     assert [p.name for p in tmp_path.iterdir()] == ["run.nc"]  # no temporary left behind
 
 
-@pytest.mark.parametrize("args, name", [
-    (["--set", "a=0"], "a"), (["--set", "N=2"], "N"), (["--set", "dt=-1"], "dt"), (["--set", "b=nan"], "b"),
-    (["--set", "wobble=3"], "wobble"), (["--set", "A0=1", "--set", "c0=1"], "c0"), (["--set", "a=1", "--set", "a=2"], "a"),
-])
+@pytest.mark.parametrize(
+    "args, name",
+    [
+        (["--set", "a=0"], "a"),
+        (["--set", "N=2"], "N"),
+        (["--set", "dt=-1"], "dt"),
+        (["--set", "b=nan"], "b"),
+        (["--set", "wobble=3"], "wobble"),
+        (["--set", "A0=1", "--set", "c0=1"], "c0"),
+        (["--set", "a=1", "--set", "a=2"], "a"),
+    ],
+)
 def test_bad_parameters_exit_nonzero_naming_the_parameter_and_write_nothing(tmp_path, capsys, args, name):
     out = tmp_path / "run.nc"
     status = main(["simulate", *args, "--out", str(out)])
@@ -51,8 +69,23 @@ def test_malformed_assignment_is_a_usage_error(capsys):
 def test_diverged_run_reports_status_and_exits_nonzero(tmp_path, capsys):
     # an absurd actuation amplitude tears the rod apart; no retry so it fails fast
     out = tmp_path / "run.nc"
-    status = main(["simulate", "--set", "A0=1e4", "--set", "N=17", "--set", "dt=0.02", "--set", "T=1",
-                   "--set", "retry=false", "--out", str(out)])
+    status = main(
+        [
+            "simulate",
+            "--set",
+            "A0=1e4",
+            "--set",
+            "N=17",
+            "--set",
+            "dt=0.02",
+            "--set",
+            "T=1",
+            "--set",
+            "retry=false",
+            "--out",
+            str(out),
+        ]
+    )
     assert status == 3
     record = json.loads(capsys.readouterr().out)
     assert record["status"] == "diverged" and record["parameters"]["A0"] == 1e4
@@ -60,7 +93,9 @@ def test_diverged_run_reports_status_and_exits_nonzero(tmp_path, capsys):
 
 
 def test_module_entry_point_runs():
-    proc = subprocess.run([sys.executable, "-m", "undulate", "simulate", "--set", "a=0"], capture_output=True, text=True)
+    proc = subprocess.run(
+        [sys.executable, "-m", "undulate", "simulate", "--set", "a=0"], capture_output=True, text=True
+    )
     assert proc.returncode == 2 and "parameter 'a'" in proc.stderr
 
 
@@ -84,8 +119,22 @@ def test_simulate_without_kinematics_flag_has_no_kinematics(capsys):
 
 
 def test_diverged_run_with_kinematics_reports_nan_reasons(capsys):
-    status = main(["simulate", "--set", "A0=1e4", "--set", "N=17", "--set", "dt=0.02", "--set", "T=1",
-                   "--set", "retry=false", "--kinematics"])
+    status = main(
+        [
+            "simulate",
+            "--set",
+            "A0=1e4",
+            "--set",
+            "N=17",
+            "--set",
+            "dt=0.02",
+            "--set",
+            "T=1",
+            "--set",
+            "retry=false",
+            "--kinematics",
+        ]
+    )
     assert status == 3
     record = json.loads(capsys.readouterr().out)
     assert record["f"] is None and "diverged" in record["kinematics_notes"]["f"]
@@ -103,8 +152,7 @@ def test_cache_verify_is_a_cli_command(tmp_path, capsys):
     assert "1 corrupt" in out and "0123456789abcdef" in out
 
 
-@pytest.mark.parametrize("setting, name", [("T=1e9", "T"), ("dt=1e-9", "dt"), ("N=1e8", "N"),
-                                           ("dt_report=0.01", None)])
+@pytest.mark.parametrize("setting, name", [("T=1e9", "T"), ("dt=1e-9", "dt"), ("N=1e8", "N"), ("dt_report=0.01", None)])
 def test_sizes_that_cannot_be_allocated_are_refused_before_allocating(setting, name):
     """A huge T, a tiny dt or N = 1e8: exit 2 with one line naming the parameter, in seconds, before
     any array is allocated (no MemoryError traceback, no hang)."""

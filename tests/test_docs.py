@@ -48,9 +48,16 @@ def _python_text(path: Path) -> str:
 
 
 def _documents() -> dict[str, str]:
-    files = [REPO / "README.md", *sorted((REPO / "docs").glob("*.md")), *sorted((REPO / "config").glob("*.yaml")),
-             *sorted((REPO / "workflow" / "schemas").glob("*.yaml")), *sorted((REPO / "profiles").rglob("*.yaml")),
-             *sorted((REPO / "workflow").rglob("*.smk")), REPO / "Snakefile", REPO / ".ci" / "run"]
+    files = [
+        REPO / "README.md",
+        *sorted((REPO / "docs").glob("*.md")),
+        *sorted((REPO / "config").glob("*.yaml")),
+        *sorted((REPO / "workflow" / "schemas").glob("*.yaml")),
+        *sorted((REPO / "profiles").rglob("*.yaml")),
+        *sorted((REPO / "workflow").rglob("*.smk")),
+        REPO / "Snakefile",
+        REPO / ".ci" / "run",
+    ]
     out = {str(f.relative_to(REPO)): f.read_text(encoding="utf-8") for f in files}
     for folder in (REPO / "src", REPO / "workflow"):
         for f in sorted(folder.rglob("*.py")):
@@ -76,8 +83,12 @@ def _top_level(path: Path) -> dict[str, set[str] | None]:
     for node in ast.parse(path.read_text(encoding="utf-8")).body:
         if isinstance(node, ast.ClassDef):
             names[node.name] = {n.name for n in node.body if isinstance(n, (ast.FunctionDef, ast.AsyncFunctionDef))} | {
-                t.id for n in node.body if isinstance(n, (ast.Assign, ast.AnnAssign))
-                for t in (n.targets if isinstance(n, ast.Assign) else [n.target]) if isinstance(t, ast.Name)}
+                t.id
+                for n in node.body
+                if isinstance(n, (ast.Assign, ast.AnnAssign))
+                for t in (n.targets if isinstance(n, ast.Assign) else [n.target])
+                if isinstance(t, ast.Name)
+            }
         elif isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
             names[node.name] = None
         elif isinstance(node, (ast.Assign, ast.AnnAssign)):
@@ -163,6 +174,10 @@ def test_the_check_sees_a_stale_path_and_a_stale_name():
     assert _path_exists("workflow/rules/*.smk") and _path_exists("pipeline/provenance.py")
     assert not _resolves("undulate.figures.make_figure") and not _resolves("undulate.jobs.SCALAR_KEYS")
     assert _resolves("undulate.pipeline.jobs.SCALAR_KEYS") and _resolves("undulate.analysis.waves:point_kinematics")
-    assert [m.group(1) for m in PATH.finditer("see `docs/CLUSTER.md`, src/undulate/pipeline/io.py.")] == \
-        ["docs/CLUSTER.md", "src/undulate/pipeline/io.py"]
-    assert [m.group(1) for m in DOTTED.finditer("(undulate.pipeline.io.atomic_path).")] == ["undulate.pipeline.io.atomic_path"]
+    assert [m.group(1) for m in PATH.finditer("see `docs/CLUSTER.md`, src/undulate/pipeline/io.py.")] == [
+        "docs/CLUSTER.md",
+        "src/undulate/pipeline/io.py",
+    ]
+    assert [m.group(1) for m in DOTTED.finditer("(undulate.pipeline.io.atomic_path).")] == [
+        "undulate.pipeline.io.atomic_path"
+    ]

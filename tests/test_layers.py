@@ -22,12 +22,24 @@ PACKAGE_METADATA = {"undulate.__version__"}
 ALLOWED = {
     "model": {"external": SCIENTIFIC | {"numba"}, "internal": ("undulate.model",)},
     "analysis": {"external": SCIENTIFIC | {"contourpy"}, "internal": ("undulate.model", "undulate.analysis")},
-    "pipeline": {"external": SCIENTIFIC | {"pandas", "yaml", "jsonschema", "netCDF4"},
-                 "internal": ("undulate.model", "undulate.analysis", "undulate.pipeline")},
-    "figures": {"external": SCIENTIFIC | {"matplotlib", "seaborn", "contourpy", "PIL"},
-                "internal": ("undulate.analysis", "undulate.figures", "undulate.model.results",
-                             "undulate.model.kinematics", "undulate.model.actuation", "undulate.model.parameters",
-                             "undulate.pipeline.io", "undulate.pipeline.provenance", "undulate.pipeline.catalogue")},
+    "pipeline": {
+        "external": SCIENTIFIC | {"pandas", "yaml", "jsonschema", "netCDF4"},
+        "internal": ("undulate.model", "undulate.analysis", "undulate.pipeline"),
+    },
+    "figures": {
+        "external": SCIENTIFIC | {"matplotlib", "seaborn", "contourpy", "PIL"},
+        "internal": (
+            "undulate.analysis",
+            "undulate.figures",
+            "undulate.model.results",
+            "undulate.model.kinematics",
+            "undulate.model.actuation",
+            "undulate.model.parameters",
+            "undulate.pipeline.io",
+            "undulate.pipeline.provenance",
+            "undulate.pipeline.catalogue",
+        ),
+    },
 }
 
 

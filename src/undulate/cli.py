@@ -21,8 +21,21 @@ from .model.parameters import PRESETS, ParameterError, Parameters, make_paramete
 EXIT_BAD_INPUT = 2
 EXIT_DIVERGED = 3
 
-JSON_KEYS = ("U", "U_signed", "W", "D_I", "D_F", "power_balance_error", "energy_balance_error",
-             "R_final", "wall_time_s", "retries", "dt_used", "status", "message")
+JSON_KEYS = (
+    "U",
+    "U_signed",
+    "W",
+    "D_I",
+    "D_F",
+    "power_balance_error",
+    "energy_balance_error",
+    "R_final",
+    "wall_time_s",
+    "retries",
+    "dt_used",
+    "status",
+    "message",
+)
 
 
 def _parse_assignment(text: str) -> tuple[str, str]:
@@ -35,17 +48,32 @@ def _parse_assignment(text: str) -> tuple[str, str]:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="python -m undulate", description="Planar undulating Cosserat rod in RFT fluid.")
+    parser = argparse.ArgumentParser(
+        prog="python -m undulate", description="Planar undulating Cosserat rod in RFT fluid."
+    )
     sub = parser.add_subparsers(dest="command", required=True)
     sim = sub.add_parser("simulate", help="run one simulation and print its scalars as JSON")
     sim.add_argument("--preset", choices=sorted(PRESETS), help="named parameter set")
-    sim.add_argument("--set", dest="assignments", action="append", default=[], type=_parse_assignment,
-                     metavar="KEY=VALUE", help=f"override a parameter; keys: {' '.join(parameter_names())}")
+    sim.add_argument(
+        "--set",
+        dest="assignments",
+        action="append",
+        default=[],
+        type=_parse_assignment,
+        metavar="KEY=VALUE",
+        help=f"override a parameter; keys: {' '.join(parameter_names())}",
+    )
     sim.add_argument("--out", type=Path, help="write the full result as netCDF (atomically)")
-    sim.add_argument("--kinematics", action="store_true",
-                     help="add the body-wave kinematics (f, A, phase lag, λ, ψ, u_T; analysis.waves) to the JSON")
-    sub.add_parser("cache", add_help=False,
-                   help="check the cached point files of a results directory (cache verify RESULTS_DIR --help)")
+    sim.add_argument(
+        "--kinematics",
+        action="store_true",
+        help="add the body-wave kinematics (f, A, phase lag, λ, ψ, u_T; analysis.waves) to the JSON",
+    )
+    sub.add_parser(
+        "cache",
+        add_help=False,
+        help="check the cached point files of a results directory (cache verify RESULTS_DIR --help)",
+    )
     return parser
 
 
@@ -74,19 +102,30 @@ def check_size(params: Parameters, available: int | None = None) -> None:
     steps = params.T / params.dt
     samples = steps / max(1.0, round(params.dt_report / params.dt))
     default = Parameters()
-    growth = {"N": params.N / default.N, "T": params.T / default.T,
-              "dt_report": (default.dt_report / params.dt_report) if samples > steps / 10 else 0.0,
-              "dt": (default.dt / params.dt) ** 0.5}
+    growth = {
+        "N": params.N / default.N,
+        "T": params.T / default.T,
+        "dt_report": (default.dt_report / params.dt_report) if samples > steps / 10 else 0.0,
+        "dt": (default.dt / params.dt) ** 0.5,
+    }
     culprit = max(growth, key=growth.get)
-    fix = {"N": "lower N", "T": "lower T", "dt_report": "raise dt_report",
-           "dt": "raise dt (the energy series keep every time step)"}[culprit]
-    raise ParameterError(culprit, f"the run needs {need / 2**30:,.1f} GiB for its results ({samples + 1:,.0f} "
-                                  f"output times x N = {params.N:,} nodes, {steps:,.0f} time steps) but "
-                                  f"{available / 2**30:,.1f} GiB of memory is available; {fix}")
+    fix = {
+        "N": "lower N",
+        "T": "lower T",
+        "dt_report": "raise dt_report",
+        "dt": "raise dt (the energy series keep every time step)",
+    }[culprit]
+    raise ParameterError(
+        culprit,
+        f"the run needs {need / 2**30:,.1f} GiB for its results ({samples + 1:,.0f} "
+        f"output times x N = {params.N:,} nodes, {steps:,.0f} time steps) but "
+        f"{available / 2**30:,.1f} GiB of memory is available; {fix}",
+    )
 
 
-def simulate_command(preset: str | None, assignments: Sequence[tuple[str, str]], out: Path | None,
-                     kinematics: bool = False) -> tuple[int, dict]:
+def simulate_command(
+    preset: str | None, assignments: Sequence[tuple[str, str]], out: Path | None, kinematics: bool = False
+) -> tuple[int, dict]:
     """Run the ``simulate`` command; returns (exit status, JSON record)."""
     from .model.results import SimulationFailure
     from .model.solver import simulate_batch
@@ -144,7 +183,9 @@ def main(argv: Sequence[str] | None = None) -> int:
             return EXIT_BAD_INPUT
         print(json.dumps(record))
         if status == EXIT_DIVERGED:
-            print(f"error: simulation diverged at t = {record.get('t_reached')}: {record.get('message')}", file=sys.stderr)
+            print(
+                f"error: simulation diverged at t = {record.get('t_reached')}: {record.get('message')}", file=sys.stderr
+            )
         return status
     parser.error(f"unknown command {args.command!r}")
     return EXIT_BAD_INPUT

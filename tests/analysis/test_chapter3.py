@@ -148,8 +148,9 @@ def test_runtime_exponent_and_ratio():
     assert float(out["runtime_ratio_median"]) == pytest.approx(1.6)
     assert int(out["runtime_n_failed"]) == 3
     ok = out["runtime_failed"].values == 0
-    np.testing.assert_allclose(out["time_per_step"].values[ok],
-                               out["wall_time"].values[ok] * out["dt"].values[ok] / 5.0)  # T_sim default 5
+    np.testing.assert_allclose(
+        out["time_per_step"].values[ok], out["wall_time"].values[ok] * out["dt"].values[ok] / 5.0
+    )  # T_sim default 5
     assert float(out["total_wall_time"]) == pytest.approx(np.nansum(out["wall_time"].values[ok]))
 
 
@@ -187,8 +188,11 @@ def test_energy_balance_uses_the_solver_energies_when_stored():
     t_last = run["t"].values[run["t"].values >= 4.0 - 1e-9]
     work = t_last - t_last[0]
     run = run.assign_coords(t_last=t_last).assign(
-        W_last=("t_last", work), D_I_last=("t_last", -0.5 * work), D_F_last=("t_last", -0.5 * work),
-        V_change_last=("t_last", 1e-3 * work))
+        W_last=("t_last", work),
+        D_I_last=("t_last", -0.5 * work),
+        D_F_last=("t_last", -0.5 * work),
+        V_change_last=("t_last", 1e-3 * work),
+    )
     out = _showcase(run)
     assert out.attrs["delta_V_source"] == "solver, every time step"
     # (W + D − ΔV) / W(T) = −1e-3 W(t) / W(T), W(T) = 1

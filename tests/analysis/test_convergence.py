@@ -49,19 +49,29 @@ def test_flat_line_is_all_plateau():
 
 def test_relative_error_vector_and_scalar():
     assert conv.relative_error(np.array([[3.0, 4.0], [0, 5.0]]), np.array([0.0, 5.0])).tolist() == pytest.approx(
-        [np.sqrt(10) / 5, 0.0])
+        [np.sqrt(10) / 5, 0.0]
+    )
     assert conv.relative_error(1.1, 1.0) == pytest.approx(0.1)
 
 
 def _ds(status, iterate=(1, 1, 0, 0), is_ref=(1, 0, 0, 0)):
     n = len(status)
     return xr.Dataset(
-        {"U": ("point", np.array([0.1, 0.11, np.nan if status[2] not in ("ok", 0) else 0.1, 0.1])),
-         "W": ("point", np.ones(n)), "R_final2": ("point", np.zeros(n)), "R_final3": ("point", -np.ones(n)),
-         "status": ("point", np.array(status))},
-        coords={"dt": ("point", [1e-3, 1e-2, 1e-2, 1e-3]), "N": ("point", [200, 50, 50, 200]),
-                "k": ("point", [3, 1, 1, 3]), "iterate": ("point", np.array(iterate)),
-                "is_reference": ("point", np.array(is_ref).astype(bool))})
+        {
+            "U": ("point", np.array([0.1, 0.11, np.nan if status[2] not in ("ok", 0) else 0.1, 0.1])),
+            "W": ("point", np.ones(n)),
+            "R_final2": ("point", np.zeros(n)),
+            "R_final3": ("point", -np.ones(n)),
+            "status": ("point", np.array(status)),
+        },
+        coords={
+            "dt": ("point", [1e-3, 1e-2, 1e-2, 1e-3]),
+            "N": ("point", [200, 50, 50, 200]),
+            "k": ("point", [3, 1, 1, 3]),
+            "iterate": ("point", np.array(iterate)),
+            "is_reference": ("point", np.array(is_ref).astype(bool)),
+        },
+    )
 
 
 def test_failed_mask_strings_and_codes():

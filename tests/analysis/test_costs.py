@@ -24,9 +24,16 @@ def analytic_sweep(n_a=141, n_b=7, failed=()):
     status = np.zeros(A.shape, dtype=np.int8)
     for i, j in failed:
         status[i, j] = 3
-    return xr.Dataset({"U": (("a", "b"), U), "W": (("a", "b"), W), "D_I": (("a", "b"), -share * W),
-                       "D_F": (("a", "b"), -(1 - share) * W), "status": (("a", "b"), status)},
-                      coords={"a": a, "b": b})
+    return xr.Dataset(
+        {
+            "U": (("a", "b"), U),
+            "W": (("a", "b"), W),
+            "D_I": (("a", "b"), -share * W),
+            "D_F": (("a", "b"), -(1 - share) * W),
+            "status": (("a", "b"), status),
+        },
+        coords={"a": a, "b": b},
+    )
 
 
 def test_cot_and_met_follow_eqs_4_9_to_4_13():
@@ -61,8 +68,8 @@ def test_line_minimum_refines_a_log_log_parabola_exactly():
 def test_select_line_rejects_rows_far_from_the_request():
     b = np.logspace(-3, 0, 31)
     j, value = costs.select_line(b, "text")
-    assert value == pytest.approx(10 ** -2.3)
-    assert costs.select_line(b, "caption")[1] == pytest.approx(10 ** -2.5)
+    assert value == pytest.approx(10**-2.3)
+    assert costs.select_line(b, "caption")[1] == pytest.approx(10**-2.5)
     with pytest.raises(ValueError):
         costs.select_line(np.logspace(-3, 0, 4), "text")
 
@@ -84,8 +91,9 @@ def test_energetics_spans_and_cot_minimum_location():
 def test_gradient_direction_of_a_plane():
     a = np.logspace(-2, 4, 13)
     b = np.logspace(-3, 0, 7)
-    field = xr.DataArray(10 ** (np.log10(a)[:, None] - 2 * np.log10(b)[None, :]), coords={"a": a, "b": b},
-                         dims=("a", "b"))
+    field = xr.DataArray(
+        10 ** (np.log10(a)[:, None] - 2 * np.log10(b)[None, :]), coords={"a": a, "b": b}, dims=("a", "b")
+    )
     direction, spread = costs.gradient_direction(field)
     assert direction == pytest.approx(math.degrees(math.atan2(-2, 1)), abs=1e-9)
     assert spread == pytest.approx(0.0, abs=1e-6)
@@ -95,7 +103,7 @@ def test_bmr_scan_finds_the_analytic_optimum():
     sweep = analytic_sweep()
     scan = costs.bmr_scan(sweep, b_line="caption", n_bmr=9, panel_bmr=[0.1, 10.0])
     b = scan.attrs["b_line"]
-    assert b == pytest.approx(10 ** -2.5)
+    assert b == pytest.approx(10**-2.5)
     expected = np.sqrt((1 + b) / scan["bmr"].values)
     inside = (expected > sweep["a"].values[1]) & (expected < sweep["a"].values[-2])
     np.testing.assert_allclose(scan["a_opt"].values[inside], expected[inside], rtol=0.01)

@@ -34,8 +34,10 @@ def test_richardson_order_is_nan_without_monotone_convergence_and_checks_its_ste
 def test_chapter3_orders_reproduce_and_floors_are_not_comparable():
     conv = chapter3.convergence({"convergence": synthetic_convergence()}, {})
     table = ex3.headline({"convergence": conv}, {})
-    rows = {str(q): (str(v), float(r)) for q, v, r in zip(table["quantity"].values, table["verdict"].values,
-                                                          table["reproduced"].values)}
+    rows = {
+        str(q): (str(v), float(r))
+        for q, v, r in zip(table["quantity"].values, table["verdict"].values, table["reproduced"].values)
+    }
     # the synthetic ε = C Δt^k + D/N² + floor: Richardson orders are exactly k in Δt and 2 in N
     for k in (1, 2):
         verdict, order = rows[f"temporal Richardson order, k = {k} (three coarsest Δt, N = N_max)"]
@@ -63,8 +65,18 @@ def test_the_thesis_derivations_of_beta_max_and_the_manifold_slope():
 
 
 def _water(**values):
-    base = {"xi": 0.01, "a_c": 0.0575, "b_c": 0.0171, "U_rel_c": 0.97, "distance_c_upper": 0.3, "f_max": 16.9,
-            "f_min": 1.205, "beta_max": 1.02, "MET_min": 1.98, "f_max_on_line_end": 0}
+    base = {
+        "xi": 0.01,
+        "a_c": 0.0575,
+        "b_c": 0.0171,
+        "U_rel_c": 0.97,
+        "distance_c_upper": 0.3,
+        "f_max": 16.9,
+        "f_min": 1.205,
+        "beta_max": 1.02,
+        "MET_min": 1.98,
+        "f_max_on_line_end": 0,
+    }
     base.update(values)
     ds = xr.Dataset({k: ((), float(v)) for k, v in base.items()})
     ds["f_max_reason"] = ((), "")
@@ -88,10 +100,24 @@ def test_water_rows_declare_their_erratum_and_compare_the_derived_values():
 def test_a_shape_optimum_on_the_grid_edge_makes_its_rows_grid_limited():
     from undulate.analysis.expectations import appendix
 
-    ds = xr.Dataset({k: ((), v) for k, v in {
-        "a": 0.057, "b": 0.017, "fastest_lam0": 1.13, "fastest_A0": 7.8, "fastest_c0": 1.40, "min_lam0": 2.0,
-        "min_A0": 2.5, "min_c0": 0.8, "fastest_on_grid_edge": 0, "min_on_grid_edge": 1}.items()},
-        coords={"lam0": np.arange(0.5, 2.01, 0.1), "c0": np.arange(0.4, 2.01, 0.1)})
+    ds = xr.Dataset(
+        {
+            k: ((), v)
+            for k, v in {
+                "a": 0.057,
+                "b": 0.017,
+                "fastest_lam0": 1.13,
+                "fastest_A0": 7.8,
+                "fastest_c0": 1.40,
+                "min_lam0": 2.0,
+                "min_A0": 2.5,
+                "min_c0": 0.8,
+                "fastest_on_grid_edge": 0,
+                "min_on_grid_edge": 1,
+            }.items()
+        },
+        coords={"lam0": np.arange(0.5, 2.01, 0.1), "c0": np.arange(0.4, 2.01, 0.1)},
+    )
     ds["fastest_grid_edge"] = ((), "")
     rows = {r.quantity: r for r in appendix.rows_c_elegans_shape_water(ds)}
     assert rows["λ0,max"].verdict == REPRODUCED

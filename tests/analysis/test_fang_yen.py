@@ -66,7 +66,7 @@ def test_fits_dataset_carries_parameters_errors_and_the_inflection(tmp_path):
     assert fits["amplitude"].params == pytest.approx(fit_fang_yen()["amplitude"].params)
     ds = fits_dataset(load_fang_yen(copy), fits, np.linspace(-3.5, 1.7, 50))
     assert float(ds["log10_mu_ip_mean"]) == pytest.approx(-0.143, abs=1e-3)
-    assert float(ds["mu_ip_mean"]) == pytest.approx(10 ** -0.1427, rel=1e-3)
+    assert float(ds["mu_ip_mean"]) == pytest.approx(10**-0.1427, rel=1e-3)
     assert np.all(ds["stderr"].values > 0)
     # the fitted frequency at µ̄_ip lies between the water and high-viscosity plateaus
     assert 0.1 < float(ds["f_at_mu_ip_mean"]) < 1.72
@@ -78,10 +78,16 @@ def test_fits_dataset_carries_parameters_errors_and_the_inflection(tmp_path):
 def test_sweep_with_fang_yen_gait_derives_frequency_and_waveform_per_viscosity():
     from undulate.pipeline.sweeps import expand_sweep
 
-    config = {"numerics": {"N": 33, "dt": 0.02, "k": 2},
-              "sweeps": {"s": {"preset": "c_elegans",
-                               "axes": [{"name": "mu", "values": [1e-3, 1.0]}],
-                               "derived": [{"rule": "fang_yen_gait"}]}}}
+    config = {
+        "numerics": {"N": 33, "dt": 0.02, "k": 2},
+        "sweeps": {
+            "s": {
+                "preset": "c_elegans",
+                "axes": [{"name": "mu", "values": [1e-3, 1.0]}],
+                "derived": [{"rule": "fang_yen_gait"}],
+            }
+        },
+    }
     points = expand_sweep(config, "s").points
     water, viscous = points[0].params, points[1].params
     assert water.physical.f == pytest.approx(1.7125, abs=5e-4) and water.lam0 == pytest.approx(1.4569, abs=5e-4)

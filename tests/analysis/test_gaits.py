@@ -9,8 +9,11 @@ from undulate.analysis.gaits import GAIT_RULES, fang_yen_gait, frequency_adaptat
 
 
 def test_the_registry_names_every_rule():
-    assert GAIT_RULES == {"frequency_diagonal": frequency_diagonal, "frequency_adaptation": frequency_adaptation,
-                          "fang_yen_gait": fang_yen_gait}
+    assert GAIT_RULES == {
+        "frequency_diagonal": frequency_diagonal,
+        "frequency_adaptation": frequency_adaptation,
+        "fang_yen_gait": fang_yen_gait,
+    }
 
 
 def test_frequency_diagonal_scales_a_and_b_together():
@@ -31,9 +34,9 @@ def test_a_missing_coordinate_names_the_rule_and_what_is_there():
 
 def test_frequency_adaptation_follows_the_sigmoid_in_log_viscosity():
     a0, b0, theta, alpha, f_min = 100.0, 0.1, 2.0, 3.0, 0.1
-    mid = frequency_adaptation({"mu_rel": 10 ** theta}, a0, b0, theta=theta, alpha=alpha, f_min=f_min)
+    mid = frequency_adaptation({"mu_rel": 10**theta}, a0, b0, theta=theta, alpha=alpha, f_min=f_min)
     f_mid = f_min + (1 - f_min) / 2  # at log10(µ/µ0) = θ the sigmoid is half way
-    assert mid["b"] == pytest.approx(b0 * f_mid) and mid["a"] == pytest.approx(a0 * 10 ** theta * f_mid)
+    assert mid["b"] == pytest.approx(b0 * f_mid) and mid["a"] == pytest.approx(a0 * 10**theta * f_mid)
     low = frequency_adaptation({"mu_rel": 1e-6}, a0, b0)
     high = frequency_adaptation({"mu_rel": 1e12}, a0, b0)
     assert low["b"] == pytest.approx(b0, rel=1e-6) and high["b"] == pytest.approx(b0 * f_min, rel=1e-6)
@@ -41,7 +44,9 @@ def test_frequency_adaptation_follows_the_sigmoid_in_log_viscosity():
     f_one = f_min + (1 - f_min) / (1 + math.exp(alpha * (0.0 - theta)))
     assert one == pytest.approx({"a": a0 * f_one, "b": b0 * f_one})
     steeper = frequency_adaptation({"mu_rel": 10.0}, a0, b0, alpha=6.0)["b"]
-    assert steeper > frequency_adaptation({"mu_rel": 10.0}, a0, b0, alpha=3.0)["b"]  # below θ a steeper step adapts less
+    assert (
+        steeper > frequency_adaptation({"mu_rel": 10.0}, a0, b0, alpha=3.0)["b"]
+    )  # below θ a steeper step adapts less
 
 
 def test_fixed_frequency_path_and_the_named_viscosity_coordinate():

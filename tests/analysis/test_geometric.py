@@ -27,8 +27,9 @@ def test_lambda_ripples_the_snapshot_but_not_the_period_average():
     assert np.ptp(snapshot) > 0.02
     averaged = np.array([mean_attack_angle(lam, 1.0, time="period") for lam in (1.3, 1.6, 1.9)])
     np.testing.assert_allclose(averaged, 2 / np.pi, rtol=1e-4)
-    with_constant = np.array([mean_attack_angle(lam, 1.0, time="period", integration_constant=True)
-                              for lam in (1.3, 1.6, 1.9)])
+    with_constant = np.array(
+        [mean_attack_angle(lam, 1.0, time="period", integration_constant=True) for lam in (1.3, 1.6, 1.9)]
+    )
     assert np.ptp(with_constant) > 0.02
 
 

@@ -55,20 +55,32 @@ def test_a_reference_row_is_not_comparable_and_names_what_is_compared_instead():
 
 
 def _rows():
-    return [H.compare("4.2", "f", 1.0, 1.01, abs_tol=0.05),
-            H.compare("5.5", "c0,max", 1.75, 1.6, abs_tol=0.1, cause=H.grid_limited("edge", 1)),
-            H.compare("6.2", "β_max", 1.44, 1.02, abs_tol=0.05, cause=H.inconsistent("E43")),
-            H.reference("3.8", "floor", 1e-5, 1e-9, thesis="1e-5", compared_instead="bounds"),
-            H.compare("6.2", "f_max", 11.0, 17.0, rel=0.1, ruled_out="ξ")]
+    return [
+        H.compare("4.2", "f", 1.0, 1.01, abs_tol=0.05),
+        H.compare("5.5", "c0,max", 1.75, 1.6, abs_tol=0.1, cause=H.grid_limited("edge", 1)),
+        H.compare("6.2", "β_max", 1.44, 1.02, abs_tol=0.05, cause=H.inconsistent("E43")),
+        H.reference("3.8", "floor", 1e-5, 1e-9, thesis="1e-5", compared_instead="bounds"),
+        H.compare("6.2", "f_max", 11.0, 17.0, rel=0.1, ruled_out="ξ"),
+    ]
 
 
 def test_the_table_counts_every_verdict_and_renders_the_column():
     ds = H.rows_dataset(_rows(), chapter="x")
-    assert list(ds["verdict"].values) == [H.REPRODUCED, H.GRID_LIMITED, H.THESIS_INCONSISTENT, H.NOT_COMPARABLE,
-                                          H.MISSED]
+    assert list(ds["verdict"].values) == [
+        H.REPRODUCED,
+        H.GRID_LIMITED,
+        H.THESIS_INCONSISTENT,
+        H.NOT_COMPARABLE,
+        H.MISSED,
+    ]
     assert ds.attrs["n_rows"] == 5 and ds.attrs["n_passed"] == 1
-    assert (ds.attrs["n_reproduced"], ds.attrs["n_thesis_inconsistent"], ds.attrs["n_not_comparable"],
-            ds.attrs["n_grid_limited"], ds.attrs["n_missed"]) == (1, 1, 1, 1, 1)
+    assert (
+        ds.attrs["n_reproduced"],
+        ds.attrs["n_thesis_inconsistent"],
+        ds.attrs["n_not_comparable"],
+        ds.attrs["n_grid_limited"],
+        ds.attrs["n_missed"],
+    ) == (1, 1, 1, 1, 1)
     both = H.concat_tables([ds, H.rows_dataset(_rows()[:1])])
     assert both.attrs["n_reproduced"] == 2 and both.attrs["n_rows"] == 6
     md = H.render_markdown(both)

@@ -97,8 +97,10 @@ def test_cheapest_without_bmr_goes_to_the_low_amplitude_edge():
 def test_power_limit_caps_the_amplitude():
     A0 = np.arange(1.0, 15.1, 1.0)
     L, A = np.meshgrid(LAM0, A0, indexing="ij")
-    ds = xr.Dataset({"U": (("lam0", "A0"), 1 - ((L - 1.0) / 0.5) ** 2 - ((A - 14.0) / 6) ** 2),
-                     "W": (("lam0", "A0"), A**2)}, coords={"lam0": LAM0, "A0": A0})
+    ds = xr.Dataset(
+        {"U": (("lam0", "A0"), 1 - ((L - 1.0) / 0.5) ** 2 - ((A - 14.0) / 6) ** 2), "W": (("lam0", "A0"), A**2)},
+        coords={"lam0": LAM0, "A0": A0},
+    )
     free = optima.shape_optima(ds, "lam0", "A0", levels=(0.5,))
     capped = optima.shape_optima(ds, "lam0", "A0", levels=(0.5,), amplitude_cap=12.0)
     assert float(free["fastest_A0"]) == pytest.approx(14.0, abs=1e-4)
@@ -124,8 +126,13 @@ def test_shape_optima_vectorises_over_an_extra_dim_and_keeps_its_coordinates():
     parts = []
     for i in range(len(x)):
         shift = 0.1 * i
-        parts.append(grid_dataset(lambda L, C, s=shift: 1 - ((L - 1.0 - s) / 0.5) ** 2 - ((C - 1.2) / 0.6) ** 2,
-                                  lambda L, C: C, extra={"lam_mean": lambda L, C: 0.9 * L}))
+        parts.append(
+            grid_dataset(
+                lambda L, C, s=shift: 1 - ((L - 1.0 - s) / 0.5) ** 2 - ((C - 1.2) / 0.6) ** 2,
+                lambda L, C: C,
+                extra={"lam_mean": lambda L, C: 0.9 * L},
+            )
+        )
     ds = xr.concat(parts, dim=xr.DataArray(x, dims="x", name="x"))
     ds = ds.assign_coords(a=("x", 1.0 * x), b=("x", 10**-2.5 * x)).transpose("x", "lam0", "c0")
     out = optima.shape_optima(ds, carry=("lam_mean",), levels=(0.5, 0.7), bmr_fraction=0.1)
@@ -204,8 +211,9 @@ def test_normalised_cot_reduces_to_eqs_5_2_and_5_8():
     # Eq. 5.2 (no BMR): (f/fc)(COT*/COT*c)
     np.testing.assert_allclose(optima.normalised_cot(U, W, f_rel=2.0, U_ref=1.0, W_ref=1.0), 2.0 * W / U)
     # Eq. 5.8: (µ/µ0)(f/f0)(COT*/COT*0)
-    np.testing.assert_allclose(optima.normalised_cot(U, W, f_rel=0.5, mu_rel=10.0, U_ref=0.5, W_ref=2.0),
-                               10 * 0.5 * (W / U) / (2.0 / 0.5))
+    np.testing.assert_allclose(
+        optima.normalised_cot(U, W, f_rel=0.5, mu_rel=10.0, U_ref=0.5, W_ref=2.0), 10 * 0.5 * (W / U) / (2.0 / 0.5)
+    )
     # the reference gait has COT/COT_ref = 1 whatever the BMR
     for beta in (0.0, 0.1, 10.0):
         assert float(optima.normalised_cot(0.3, 2.0, beta=beta, U_ref=0.3, W_ref=2.0)) == pytest.approx(1.0)
@@ -241,7 +249,7 @@ def test_f_max_between_the_last_two_samples_is_refined_inside_the_line():
     # U* = 1/(1 + (f/f0)²) peaks in physical speed f U* at f = f0; put f0 between the last two samples:
     # the largest sample is the line's end, the maximum lies just inside it (Fig 6.2's f_max)
     x = np.logspace(-1, 1, 21)
-    f0 = 10 ** 0.97  # between x[-2] = 10^0.9 and x[-1] = 10, nearer the end
+    f0 = 10**0.97  # between x[-2] = 10^0.9 and x[-1] = 10, nearer the end
     U = xr.DataArray(1 / (1 + (x / f0) ** 2), dims="x", coords={"x": x})
     assert int(np.argmax(x * U.values)) == len(x) - 1
     out = optima.frequency_optima(U, xr.ones_like(U), U["x"], betas=[1.0])
@@ -264,8 +272,9 @@ def test_reference_is_interpolated_when_f_c_is_not_sampled():
 def test_frequency_optima_vectorises_over_viscosity():
     x = np.logspace(-1, 1, 21)
     f1 = np.array([1.0, 2.0, 4.0])
-    U = xr.DataArray(1 / (1 + (x[None, :] / f1[:, None]) ** 2), dims=("mu_rel", "x"),
-                     coords={"mu_rel": [1.0, 10.0, 100.0], "x": x})
+    U = xr.DataArray(
+        1 / (1 + (x[None, :] / f1[:, None]) ** 2), dims=("mu_rel", "x"), coords={"mu_rel": [1.0, 10.0, 100.0], "x": x}
+    )
     out = optima.frequency_optima(U, xr.ones_like(U), U["x"], betas=[1.0], dim="x")
     np.testing.assert_allclose(out["f_max"].values, f1, rtol=3e-3)
     assert out["COT_rel"].dims == ("mu_rel", "beta", "x")
@@ -274,8 +283,10 @@ def test_frequency_optima_vectorises_over_viscosity():
 def _two_valley_sweep(tilts, level_lam_half=0.5):
     """U: the ellipse of speed_surface; W = 2 − ((λ−λ*)/0.5)² + m (λ − λ*): on every speed level two local
     minima of W, at the left and right ends of the contour, the right one cheaper for m < 0."""
-    parts = [grid_dataset(speed_surface, lambda L, C, m=m: 2 - ((L - LAM_STAR) / level_lam_half) ** 2 + m * (L - LAM_STAR))
-             for m in tilts]
+    parts = [
+        grid_dataset(speed_surface, lambda L, C, m=m: 2 - ((L - LAM_STAR) / level_lam_half) ** 2 + m * (L - LAM_STAR))
+        for m in tilts
+    ]
     mu = np.arange(1.0, len(tilts) + 1)
     return xr.concat(parts, dim=xr.DataArray(mu, dims="mu_rel", name="mu_rel")).transpose("mu_rel", "lam0", "c0")
 

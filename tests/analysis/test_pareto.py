@@ -46,17 +46,20 @@ def _shape_grid(x):
     U = 0.1 / (1 + (X / 30) ** 1.5) * np.clip(1 - ((L - 1.1) / 0.8) ** 2 - ((c - 1.4) / 0.9) ** 2, 0.02, None)
     W = 3.0 * c**2 * (1 + 0.3 * L)
     dims = ("x", "lam0", "A0")
-    return xr.Dataset({"U": (dims, U), "W": (dims, W), "status": (dims, np.zeros(U.shape, np.int8))},
-                      coords={"x": x, "lam0": lam0, "A0": A0, "a": (dims, X), "b": (dims, 10**-2.5 * X)},
-                      attrs={"N": 17, "dt": 0.05, "dt_report": 0.05, "k": 1, "iterate": 0, "T": 3.0})
+    return xr.Dataset(
+        {"U": (dims, U), "W": (dims, W), "status": (dims, np.zeros(U.shape, np.int8))},
+        coords={"x": x, "lam0": lam0, "A0": A0, "a": (dims, X), "b": (dims, 10**-2.5 * X)},
+        attrs={"N": 17, "dt": 0.05, "dt_report": 0.05, "k": 1, "iterate": 0, "T": 3.0},
+    )
 
 
 def test_refined_joint_optimum_is_feasible_and_not_worse_than_the_simulated_grid_optimum():
     S4 = _shape_grid(np.array([1.0, 3.0, 10.0, 30.0]))
     fm = xr.Dataset(attrs={"x_c": 3.0})
-    out = pa.pareto({"S4": S4, "frequency_modulation": fm},
-                    {"targets": [0.6], "population": 5, "generations": 1, "refine": 31,
-                     "front_levels": (0.2, 0.4, 0.6, 0.8)})
+    out = pa.pareto(
+        {"S4": S4, "frequency_modulation": fm},
+        {"targets": [0.6], "population": 5, "generations": 1, "refine": 31, "front_levels": (0.2, 0.4, 0.6, 0.8)},
+    )
     assert list(out["site"].values) == ["characteristic"]
     assert out.attrs["n_simulations"] <= 2 * 10  # two cases × (5 + 5) candidates at most
     for case in out["case"].values:
@@ -65,7 +68,9 @@ def test_refined_joint_optimum_is_feasible_and_not_worse_than_the_simulated_grid
         if bool(sub["grid_feasible"]):
             assert float(sub["refined_COT"]) <= float(sub["grid_COT_simulated"]) + 1e-12
         # the joint strategy is never worse than a single-parameter one on the grid front
-        assert float(sub["strategy_COT"].sel(strategy="joint")) <= float(
-            sub["strategy_COT"].sel(strategy="waveform")) + 1e-12
+        assert (
+            float(sub["strategy_COT"].sel(strategy="joint"))
+            <= float(sub["strategy_COT"].sel(strategy="waveform")) + 1e-12
+        )
     for name in out.data_vars:
         assert "long_name" in out[name].attrs and "units" in out[name].attrs

@@ -29,8 +29,7 @@ def plane(n_a=25, n_b=13, failed=()):
     sweep = xr.Dataset({"U": (("a", "b"), U), "status": (("a", "b"), status)}, coords={"a": a, "b": b})
     A_mean = 6.0 * np.ones_like(U)
     spread = 0.15 + 0.05 * (x - X_HOMOGENEOUS)
-    kin = xr.Dataset({"A_mean": (("a", "b"), A_mean), "A_std": (("a", "b"), spread * A_mean)},
-                     coords={"a": a, "b": b})
+    kin = xr.Dataset({"A_mean": (("a", "b"), A_mean), "A_std": (("a", "b"), spread * A_mean)}, coords={"a": a, "b": b})
     return sweep, kin
 
 
@@ -136,7 +135,9 @@ def test_a_class_absent_from_the_grid_is_reported():
 
 
 def test_usable_keeps_finite_values_of_valid_points_only():
-    ds = xr.Dataset({"U": ("p", [1.0, 2.0, np.nan, 4.0, 5.0]), "status": ("p", np.array([0, 1, 0, 2, 3], dtype=np.int8))})
+    ds = xr.Dataset(
+        {"U": ("p", [1.0, 2.0, np.nan, 4.0, 5.0]), "status": ("p", np.array([0, 1, 0, 2, 3], dtype=np.int8))}
+    )
     np.testing.assert_array_equal(regimes.usable(ds, "U").values, [1.0, 2.0, np.nan, np.nan, np.nan])
     bare = xr.Dataset({"U": ("p", np.array([1, 2], dtype=np.int64))})  # no status: finite is enough
     out = regimes.usable(bare, "U")
@@ -178,8 +179,11 @@ def test_regime_map_flags_attributes_and_the_place_of_the_maximum():
     sweep, kin = plane()
     sweep["U"][4, 7] = 0.2  # the maximum, at a known point
     ds = regimes.regime_map(sweep, kin)
-    for variable, mapping in (("regime", regimes.REGIMES), ("homogeneity", regimes.SUBREGIMES),
-                              ("regime_combined", regimes.COMBINED_REGIMES)):
+    for variable, mapping in (
+        ("regime", regimes.REGIMES),
+        ("homogeneity", regimes.SUBREGIMES),
+        ("regime_combined", regimes.COMBINED_REGIMES),
+    ):
         attrs = ds[variable].attrs
         assert attrs["flag_values"].tolist() == sorted(mapping) and attrs["units"] == "1"
         assert attrs["flag_meanings"].split() == [mapping[c] for c in sorted(mapping)]
@@ -189,7 +193,12 @@ def test_regime_map_flags_attributes_and_the_place_of_the_maximum():
     assert ds["U_rel"].values[4, 7] == 1.0 and float(ds["U_rel"].max()) == 1.0
     assert (ds.attrs["upper"], ds.attrs["lower"], ds.attrs["homogeneity_threshold"]) == (0.95, 0.05, 0.15)
     assert ds.attrs["n_points"] == 25 * 13 and ds.attrs["n_failed"] == 0 and ds.attrs["has_subregimes"] == 1
-    assert (ds.attrs["x"], ds.attrs["y"], ds.attrs["x_transform"], ds.attrs["y_transform"]) == ("a", "b", "log10", "log10")
+    assert (ds.attrs["x"], ds.attrs["y"], ds.attrs["x_transform"], ds.attrs["y_transform"]) == (
+        "a",
+        "b",
+        "log10",
+        "log10",
+    )
     np.testing.assert_allclose(ds["sigma_A_rel"].values, kin["A_std"].values / kin["A_mean"].values)
     assert all(ds[v].attrs.get("long_name") for v in ds.data_vars)
 
@@ -212,8 +221,12 @@ def test_contour_lines_carry_what_they_are_and_keep_pieces_apart():
     field = xr.DataArray(bump, dims=("a", "b"), coords={"a": a, "b": b}, name="bump")
     lines = regimes.contour_lines(field, 0.5, "half", log_x=False, log_y=False, long_name="half height")
     x_attrs = lines["half_x"].attrs
-    assert (x_attrs["field"], x_attrs["level"], x_attrs["coordinate"], x_attrs["transform"]) == \
-        ("bump", 0.5, "a", "linear")
+    assert (x_attrs["field"], x_attrs["level"], x_attrs["coordinate"], x_attrs["transform"]) == (
+        "bump",
+        0.5,
+        "a",
+        "linear",
+    )
     assert lines["half_y"].attrs["coordinate"] == "b" and lines["half_x"].attrs["long_name"].startswith("half height")
     assert lines["half_segment"].dtype == np.int32 and set(lines["half_segment"].values) == {0, 1}
     pieces = regimes.contour_segments(xr.Dataset(lines), "half")
@@ -295,7 +308,12 @@ def test_regime_map_passes_its_thresholds_names_and_axes_on():
     assert ds["U_lower_y"].attrs["transform"] == "linear" and ds["U_lower_x"].attrs["transform"] == "log10"
     assert ds["U_lower_x"].attrs["long_name"].startswith("U/Umax = 0.3 (regime II | III)")
     assert ds["homogeneous_x"].attrs["long_name"].startswith("σA/Ā = 0.1")
-    assert (ds.attrs["x"], ds.attrs["y"], ds.attrs["x_transform"], ds.attrs["y_transform"]) == ("mu", "f", "log10", "linear")
+    assert (ds.attrs["x"], ds.attrs["y"], ds.attrs["x_transform"], ds.attrs["y_transform"]) == (
+        "mu",
+        "f",
+        "log10",
+        "linear",
+    )
     assert "III: U/Umax <= lower" in ds.attrs["regime_definition"]
     assert x.size == 25 and all(ds[v].attrs["units"] == "1" for v in ("U", "U_rel", "sigma_A_rel"))
     assert all(ds[v].attrs["flag_values"].dtype == np.int8 for v in ("regime", "homogeneity", "regime_combined"))
@@ -327,12 +345,16 @@ def test_the_grid_edge_lies_half_a_cell_beyond_the_outermost_points():
     # the middle point is 2 cells + half a cell from the a edges, 1 cell + half from the b edges
     assert point.attrs["distance_decades"][0] == pytest.approx(1.5 + 0.75)
     assert (np.log10(float(point["a"][0])), np.log10(float(point["b"][0]))) == pytest.approx((-0.5, -1.5))
-    column = regimes.regime_map(sweep.isel(a=[0]).assign(U=sweep.U.isel(a=[0]) * 0 + 0.1),
-                                kin.isel(a=[0]).assign(A_std=kin.A_std.isel(a=[0]) * 0))
+    column = regimes.regime_map(
+        sweep.isel(a=[0]).assign(U=sweep.U.isel(a=[0]) * 0 + 0.1),
+        kin.isel(a=[0]).assign(A_std=kin.A_std.isel(a=[0]) * 0),
+    )
     single = regimes.pick_regime_points(column, classes=(("Ia", "I"),))
     assert single.attrs["distance_decades"][0] == pytest.approx(0.5)  # one column: half a unit on either side
-    row = regimes.regime_map(sweep.isel(b=[1]).assign(U=sweep.U.isel(b=[1]) * 0 + 0.1),
-                             kin.isel(b=[1]).assign(A_std=kin.A_std.isel(b=[1]) * 0))
+    row = regimes.regime_map(
+        sweep.isel(b=[1]).assign(U=sweep.U.isel(b=[1]) * 0 + 0.1),
+        kin.isel(b=[1]).assign(A_std=kin.A_std.isel(b=[1]) * 0),
+    )
     assert regimes.pick_regime_points(row, classes=(("Ia", "I"),)).attrs["distance_decades"][0] == pytest.approx(0.5)
 
 
@@ -345,7 +367,8 @@ def test_plot_coordinates_are_floats_and_regime_points_follow_a_linear_map():
     x_iia = linear.a.values[linear["regime_combined"].isel(b=0).values == 3].max()
     x_iii = linear.a.values[-1]
     assert points.attrs["distance_decades"][0] == pytest.approx(
-        max(min(a - x_iia, x_iii - a) for a in linear.a.values[linear["regime_combined"].isel(b=0).values == 4]))
+        max(min(a - x_iia, x_iii - a) for a in linear.a.values[linear["regime_combined"].isel(b=0).values == 4])
+    )
 
 
 def test_a_two_point_axis_puts_the_edge_half_its_spacing_away():

@@ -12,7 +12,7 @@ from undulate.analysis.experiments import load_fang_yen
 from undulate.analysis.fang_yen import fit_fang_yen, sigmoid
 
 X = load_fang_yen(None)["log10_mu"].values  # the eight viscosities of the Fang-Yen data
-FREQUENCY = (-1.633, -0.229, 1.812, 1.723)   # thesis Eq. 6.1 fit of f (§6.2)
+FREQUENCY = (-1.633, -0.229, 1.812, 1.723)  # thesis Eq. 6.1 fit of f (§6.2)
 AMPLITUDE = (3.949, 0.125, 2.134, 2.940)
 
 
@@ -147,7 +147,7 @@ def test_regime_probability_is_one_or_zero_far_inside_a_regime():
     p_in, U_in = unc.regime_probability(ds, 10 ** rng.uniform(-1.8, -1.0, 500), b, 0.95)
     p_out, _ = unc.regime_probability(ds, 10 ** rng.uniform(1.0, 2.5, 500), b, 0.95)
     assert p_in == 1.0 and p_out == 0.0
-    a = np.array([10 ** -1.0, 10 ** 1.0])
+    a = np.array([10**-1.0, 10**1.0])
     _, U = unc.regime_probability(ds, a, [0.01, 0.01], 0.95)
     d = unc.signed_distance(ds, a, [0.01, 0.01], U, 0.95)
     assert d[0] == pytest.approx(1.1, abs=0.02) and d[1] == pytest.approx(-0.9, abs=0.02)  # line at log10 a = 0.1
@@ -161,8 +161,9 @@ def test_characteristic_point_of_the_thesis_body():
     # ε = 2R/L0 (E1's other reading) raises c∥ and with it a_c
     from undulate.model.parameters import PhysicalParameters
 
-    a_alt, _ = unc.characteristic_ab(1.21e5, 1e-2, 1.7125, 1e-3, 1130e-6, 32e-6,
-                                     PhysicalParameters(L0=1130e-6, R=64e-6).drag_parallel)
+    a_alt, _ = unc.characteristic_ab(
+        1.21e5, 1e-2, 1.7125, 1e-3, 1130e-6, 32e-6, PhysicalParameters(L0=1130e-6, R=64e-6).drag_parallel
+    )
     assert float(a_alt) > float(a_c)
 
 
@@ -197,12 +198,14 @@ def synthetic_products():
     s9, kin = t6._s9()
     s8 = t6._s8()
     return {
-        "fits": fits, "S8": s8,
+        "fits": fits,
+        "S8": s8,
         "water": ch6.water({"S6": t6._water_map(), "S6_diag": t6._water_line()}, {}),
         "inference": ch6.inference({"S8": s8, "fits": fits}, {}),
         "gait": ch6.gait_transition({"S9": s9, "S9_kin": kin, "fits": fits}, {}),
-        "drag_fit": ch6.drag_fit({"S10": t6._s10(), "sznitman": DATA_DIR / "sznitman_2010.csv",
-                                  "gagnon": DATA_DIR / "gagnon.csv"}, {}),
+        "drag_fit": ch6.drag_fit(
+            {"S10": t6._s10(), "sznitman": DATA_DIR / "sznitman_2010.csv", "gagnon": DATA_DIR / "gagnon.csv"}, {}
+        ),
     }
 
 
@@ -258,8 +261,12 @@ def test_product_is_labelled_and_renders_its_table(product):
     rows = {str(q): i for i, q in enumerate(product["row_quantity"].values)}
     i = rows["log10 µ̄_ip [Pa s]"]
     assert product["row_low"].values[i] <= product["row_reproduced"].values[i] <= product["row_high"].values[i]
-    assert product["row_low"].values[i] <= product["row_low_68"].values[i] <= product["row_high_68"].values[i] \
+    assert (
+        product["row_low"].values[i]
+        <= product["row_low_68"].values[i]
+        <= product["row_high_68"].values[i]
         <= product["row_high"].values[i]
+    )
 
 
 def test_bad_options_are_named(synthetic_products):

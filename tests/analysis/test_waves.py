@@ -25,8 +25,7 @@ def _theta(s, lam):
     return np.interp(s, fine, th)
 
 
-def wave(dt=0.01, ns=65, t0=0.0, T=5.0, f=1.0, lam=None, A=None, phi=None, A0=5.0, dtype=float,
-         kappa0=True):
+def wave(dt=0.01, ns=65, t0=0.0, T=5.0, f=1.0, lam=None, A=None, phi=None, A0=5.0, dtype=float, kappa0=True):
     t = np.arange(t0, T + dt / 2, dt)
     s = np.linspace(0.0, 1.0, ns)
     lam = lam or (lambda x: 1.0 + 0 * x)
@@ -322,8 +321,13 @@ def test_geometric_model_mean_angle_of_attack(c):
     t = np.arange(4.0, 5.0001, 0.01)
     fine = np.linspace(0, 1, 4097)
     alpha = -c * np.cos(2 * np.pi * fine - 2 * np.pi * t[:, None])
-    shape = -np.stack([cumulative_trapezoid(np.cos(alpha), fine, initial=0, axis=1),
-                       cumulative_trapezoid(np.sin(alpha), fine, initial=0, axis=1)], axis=-1)
+    shape = -np.stack(
+        [
+            cumulative_trapezoid(np.cos(alpha), fine, initial=0, axis=1),
+            cumulative_trapezoid(np.sin(alpha), fine, initial=0, axis=1),
+        ],
+        axis=-1,
+    )
     idx = np.linspace(0, 4096, 129).astype(int)
     ds = _rod_dataset(shape[:, idx], t, fine[idx], E_S)
     est = W.angle_of_attack(ds)
@@ -396,6 +400,11 @@ def test_real_short_simulation():
     last = last.astype(np.float32).assign_attrs(ds.attrs)
     lp = W.point_kinematics(last)
     assert set(lp["notes"]) == {"f"}
-    for key, tol in (("A_mean", 1e-2), ("phase_lag_mean", 5e-3), ("lam_mean", 1e-2), ("psi_mean", 1e-3),
-                     ("uT_max", 2e-2)):
+    for key, tol in (
+        ("A_mean", 1e-2),
+        ("phase_lag_mean", 5e-3),
+        ("lam_mean", 1e-2),
+        ("psi_mean", 1e-3),
+        ("uT_max", 2e-2),
+    ):
         assert lp[key] == pytest.approx(out[key], rel=tol, abs=1e-4), key

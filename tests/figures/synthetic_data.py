@@ -26,12 +26,23 @@ def synthetic_showcase(T=5.0, dt=0.01, N=41, U=0.1, nan_tail=0):
     V_dot = 0.2 * np.pi * np.cos(4 * np.pi * t)
     D = -(W_dot - V_dot) * (1 + 1e-3 * np.sin(2 * np.pi * t))
     data = {
-        "r2": (("t", "s"), r2), "r3": (("t", "s"), r3), "theta": (("t", "s"), 0 * r2),
-        "kappa": (("t", "s"), kappa), "kappa0": (("t", "s"), kappa0),
-        "sigma2": (("t", "s"), sigma2), "sigma3": (("t", "s"), sigma3),
-        "u2": (("t", "s"), u2), "u3": (("t", "s"), u3), "omega": (("t", "s"), 0 * r2),
-        "W_dot": ("t", W_dot), "D_I_dot": ("t", 0.3 * D), "D_F_dot": ("t", 0.7 * D), "V_dot": ("t", V_dot),
-        "V": ("t", V), "U": ((), U), "W": ((), 1.0),
+        "r2": (("t", "s"), r2),
+        "r3": (("t", "s"), r3),
+        "theta": (("t", "s"), 0 * r2),
+        "kappa": (("t", "s"), kappa),
+        "kappa0": (("t", "s"), kappa0),
+        "sigma2": (("t", "s"), sigma2),
+        "sigma3": (("t", "s"), sigma3),
+        "u2": (("t", "s"), u2),
+        "u3": (("t", "s"), u3),
+        "omega": (("t", "s"), 0 * r2),
+        "W_dot": ("t", W_dot),
+        "D_I_dot": ("t", 0.3 * D),
+        "D_F_dot": ("t", 0.7 * D),
+        "V_dot": ("t", V_dot),
+        "V": ("t", V),
+        "U": ((), U),
+        "W": ((), 1.0),
     }
     ds = xr.Dataset(data, coords={"t": t, "s": s}, attrs={"T": T, "dt": dt, "N": N, "k": 3, "status": "ok"})
     ds["R2"] = ("t", np.trapezoid(r2, s, axis=1))
@@ -42,8 +53,15 @@ def synthetic_showcase(T=5.0, dt=0.01, N=41, U=0.1, nan_tail=0):
     return ds
 
 
-def synthetic_convergence(dts=(0.04, 0.02, 0.01, 0.005), Ns=(33, 65, 129), ks=(1, 2, 3), iterates=(1, 0),
-                          n_failed=0, single_reference=False, seed=0):
+def synthetic_convergence(
+    dts=(0.04, 0.02, 0.01, 0.005),
+    Ns=(33, 65, 129),
+    ks=(1, 2, 3),
+    iterates=(1, 0),
+    n_failed=0,
+    single_reference=False,
+    seed=0,
+):
     """Errors ε ≈ C dt^k + D N^-2 + floor around U = 0.1, W = 1, R = (0, -0.5)."""
     rng = np.random.default_rng(seed)
     rows = []
@@ -69,10 +87,22 @@ def synthetic_convergence(dts=(0.04, 0.02, 0.01, 0.005), Ns=(33, 65, 129), ks=(1
         status[i] = "diverged"
         U[i] = W[i] = R2[i] = R3[i] = wall[i] = np.nan
     ds = xr.Dataset(
-        {"U": ("point", U), "W": ("point", W), "R_final2": ("point", R2), "R_final3": ("point", R3),
-         "wall_time_s": ("point", wall), "status": ("point", status.astype(str))},
-        coords={"point": np.arange(len(dt)), "dt": ("point", dt), "N": ("point", N), "k": ("point", k),
-                "iterate": ("point", it), "is_reference": ("point", ref)},
+        {
+            "U": ("point", U),
+            "W": ("point", W),
+            "R_final2": ("point", R2),
+            "R_final3": ("point", R3),
+            "wall_time_s": ("point", wall),
+            "status": ("point", status.astype(str)),
+        },
+        coords={
+            "point": np.arange(len(dt)),
+            "dt": ("point", dt),
+            "N": ("point", N),
+            "k": ("point", k),
+            "iterate": ("point", it),
+            "is_reference": ("point", ref),
+        },
         attrs={"sweep": "convergence", "config_hash": "synthetic"},
     )
     return ds

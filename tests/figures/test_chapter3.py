@@ -146,8 +146,12 @@ def test_convergence_figure_options_select_slice_and_fits(convergence_paths):
     assert as_fig3_10 == draw_figure("fig3_10", inputs, {}).info
     only_k1 = draw_figure("fig3_8", inputs, {"fit_orders": [1]})
     assert set(only_k1.info["mean_time_slope"]) == {"1"}
-    fit_lines = [ln for ax in only_k1.fig.axes[:3] for ln in ax.get_lines() if ln.get_linestyle() == "--"
-                 and len(ln.get_xdata()) == 2 and ln.get_color() != "black"]
+    fit_lines = [
+        ln
+        for ax in only_k1.fig.axes[:3]
+        for ln in ax.get_lines()
+        if ln.get_linestyle() == "--" and len(ln.get_xdata()) == 2 and ln.get_color() != "black"
+    ]
     assert len(fit_lines) == 3  # one k = 1 fit per quantity on the time row
 
 

@@ -31,18 +31,32 @@ def synthetic_plane():
     status = np.zeros(A.shape, dtype=np.int8)
     status[FAILED] = 2
     nan_if_failed = np.where(status == 0, 1.0, np.nan)
-    sweep = xr.Dataset({"U": (("a", "b"), U * nan_if_failed), "W": (("a", "b"), W * nan_if_failed),
-                        "D_I": (("a", "b"), -share * W * nan_if_failed),
-                        "D_F": (("a", "b"), -(1 - share) * W * nan_if_failed), "status": (("a", "b"), status)},
-                       coords={"a": a, "b": b}, attrs={"A0": A0, "lam0": 1.0, "c0": 1.0})
+    sweep = xr.Dataset(
+        {
+            "U": (("a", "b"), U * nan_if_failed),
+            "W": (("a", "b"), W * nan_if_failed),
+            "D_I": (("a", "b"), -share * W * nan_if_failed),
+            "D_F": (("a", "b"), -(1 - share) * W * nan_if_failed),
+            "status": (("a", "b"), status),
+        },
+        coords={"a": a, "b": b},
+        attrs={"A0": A0, "lam0": 1.0, "c0": 1.0},
+    )
     A_mean = A0 * np.sqrt(damping)
     lam = np.where(A > 1e3, np.nan, 1 - 0.2 * A / (A + 100))
-    kin = xr.Dataset({"f": (("a", "b"), np.ones_like(A)), "A_mean": (("a", "b"), A_mean),
-                      "A_std": (("a", "b"), A_mean * 0.4 * A / (A + 30)),
-                      "phase_lag_mean": (("a", "b"), 1.5 * (1 - damping)),
-                      "phase_lag_std": (("a", "b"), 1e-4 + 0.5 * A / (A + 100)),
-                      "lam_mean": (("a", "b"), lam), "lam_std": (("a", "b"), 0.1 * lam * A / (A + 100)),
-                      "status": (("a", "b"), status)}, coords={"a": a, "b": b})
+    kin = xr.Dataset(
+        {
+            "f": (("a", "b"), np.ones_like(A)),
+            "A_mean": (("a", "b"), A_mean),
+            "A_std": (("a", "b"), A_mean * 0.4 * A / (A + 30)),
+            "phase_lag_mean": (("a", "b"), 1.5 * (1 - damping)),
+            "phase_lag_std": (("a", "b"), 1e-4 + 0.5 * A / (A + 100)),
+            "lam_mean": (("a", "b"), lam),
+            "lam_std": (("a", "b"), 0.1 * lam * A / (A + 100)),
+            "status": (("a", "b"), status),
+        },
+        coords={"a": a, "b": b},
+    )
     return sweep, kin
 
 
@@ -61,9 +75,11 @@ def point_sweep(points, labels=None, t_end=5.0, dt=0.01, n_s=41):
     s = np.linspace(0, 1, n_s)
     fields = [wave_run(t, s, **p["wave"]) for p in points]
     data = {name: (("point", "t", "s"), np.stack([f[name] for f in fields])) for name in fields[0]}
-    ds = xr.Dataset(data, coords={"t": t, "s": s, "a": ("point", [p["a"] for p in points]),
-                                  "b": ("point", [p["b"] for p in points])},
-                    attrs={"A0": A0, "lam0": 1.0})
+    ds = xr.Dataset(
+        data,
+        coords={"t": t, "s": s, "a": ("point", [p["a"] for p in points]), "b": ("point", [p["b"] for p in points])},
+        attrs={"A0": A0, "lam0": 1.0},
+    )
     ds["status"] = ("point", np.zeros(len(points), dtype=np.int8))
     if labels is not None:
         ds["label"] = ("point", np.array(labels, dtype=object))
@@ -74,15 +90,25 @@ def point_sweep(points, labels=None, t_end=5.0, dt=0.01, n_s=41):
 def inputs():
     sweep, kin = synthetic_plane()
     reg = analysis.regimes({"sweep": sweep, "kinematics": kin}, {})
-    examples = point_sweep([
-        {"a": 1.0, "b": 0.01, "wave": dict(amplitude=A0, phase=0.05, lam=1.0, transverse=0.1)},
-        {"a": 300.0, "b": 0.01, "wave": dict(amplitude=0.6 * A0, phase=0.65, lam=0.8, transverse=0.06)}])
+    examples = point_sweep(
+        [
+            {"a": 1.0, "b": 0.01, "wave": dict(amplitude=A0, phase=0.05, lam=1.0, transverse=0.1)},
+            {"a": 300.0, "b": 0.01, "wave": dict(amplitude=0.6 * A0, phase=0.65, lam=0.8, transverse=0.06)},
+        ]
+    )
     points = analysis.regime_points({"regimes": reg}, {})
     amplitudes = {"I": 0.12, "IIa": 0.09, "IIb": 0.05, "III": 0.005}
-    snapshots_in = point_sweep([{"a": float(a), "b": float(b), "wave": dict(
-        amplitude=A0 * amplitudes[lab] / 0.12, phase=0.1, lam=1.0, transverse=amplitudes[lab])}
-        for a, b, lab in zip(points["a"].values, points["b"].values, points["label"].values)],
-        labels=list(points["label"].values))
+    snapshots_in = point_sweep(
+        [
+            {
+                "a": float(a),
+                "b": float(b),
+                "wave": dict(amplitude=A0 * amplitudes[lab] / 0.12, phase=0.1, lam=1.0, transverse=amplitudes[lab]),
+            }
+            for a, b, lab in zip(points["a"].values, points["b"].values, points["label"].values)
+        ],
+        labels=list(points["label"].values),
+    )
     return {
         "regimes": reg,
         "energetics": analysis.energetics({"sweep": sweep}, {}),
@@ -94,8 +120,12 @@ def inputs():
 
 def panel_letters(fig):
     """The bold letters style.label_panels puts just outside the top-left corner of each panel."""
-    return sorted(t.get_text() for ax in fig.axes for t in ax.texts if t.get_fontweight() == "bold"
-                  and np.allclose(t.get_position(), (-0.02, 1.02)))
+    return sorted(
+        t.get_text()
+        for ax in fig.axes
+        for t in ax.texts
+        if t.get_fontweight() == "bold" and np.allclose(t.get_position(), (-0.02, 1.02))
+    )
 
 
 def save(result, tmp_path, name):
@@ -205,7 +235,7 @@ def test_fig4_9_bmr(inputs, tmp_path):
     result = chapter4.fig4_9(inputs, {})
     assert panel_letters(result.fig) == list("ABCDE")
     assert set(result.info["panels"]) == {"0.1", "10"}
-    assert result.info["b_line"] == pytest.approx(10 ** -2.5)
+    assert result.info["b_line"] == pytest.approx(10**-2.5)
     assert "absolute" in result.info["bmr_normalisation"]
     save(result, tmp_path, "fig4_9")
 
@@ -230,8 +260,13 @@ def test_video4_1_rescales_the_met_map_per_frame_and_labels_a_dashed_b_line(inpu
         result.animation._func(k)
         limits.append(tuple(np.round(met_axis[0].get_ylim(), 6)))
         map_b = [ax for ax in fig.axes if ax.get_title(loc="right").startswith("$a_")][0]
-        b_lines = [ln for ln in map_b.get_lines() if len(ln.get_ydata()) == 2 and ln.get_ydata()[0] == ln.get_ydata()[1]
-                   and ln.get_color() == chapter4.OPTIMUM_COLOUR]
+        b_lines = [
+            ln
+            for ln in map_b.get_lines()
+            if len(ln.get_ydata()) == 2
+            and ln.get_ydata()[0] == ln.get_ydata()[1]
+            and ln.get_color() == chapter4.OPTIMUM_COLOUR
+        ]
         assert b_lines and all(ln.get_linestyle() == "--" for ln in b_lines)
         assert any(t.get_text().startswith("$b =") for t in map_b.texts)
     assert len(set(limits)) > 1  # the scale follows the frame (a fixed one left late frames uniform)

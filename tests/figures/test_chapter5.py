@@ -69,8 +69,9 @@ def s2_path():
     a, b = 0.5 * mu[:, None] * f, 0.02 * f
     share = 1 / (1 + a / (100 * b))
     data = {k: (("mu_rel", "adapted"), v) for k, v in _energies(_speed_ab(a, b), _work_ab(a, b), share).items()}
-    return _sweep(data, {"mu_rel": mu, "adapted": adapted, "a": (("mu_rel", "adapted"), a),
-                         "b": (("mu_rel", "adapted"), b)})
+    return _sweep(
+        data, {"mu_rel": mu, "adapted": adapted, "a": (("mu_rel", "adapted"), a), "b": (("mu_rel", "adapted"), b)}
+    )
 
 
 def _shape_factor(lam, c, scale=1.0):
@@ -79,8 +80,13 @@ def _shape_factor(lam, c, scale=1.0):
 
 def _kinematics(lam, c, damping):
     A = 2 * np.pi * c / lam * damping
-    return {"lam_mean": 0.95 * lam, "A_mean": A, "c_mean": A * 0.95 * lam / (2 * np.pi),
-            "psi_mean": 0.62 * c * damping, "uT_max": c * lam * (1 - 0.2 * (lam - 1.3) ** 2)}
+    return {
+        "lam_mean": 0.95 * lam,
+        "A_mean": A,
+        "c_mean": A * 0.95 * lam / (2 * np.pi),
+        "psi_mean": 0.62 * c * damping,
+        "uT_max": c * lam * (1 - 0.2 * (lam - 1.3) ** 2),
+    }
 
 
 def shape_sweep(extra: str | None, values=None, amplitude="c0"):
@@ -125,8 +131,10 @@ def products():
     out["frequency_adaptation"] = ch5.frequency_adaptation({"S2": S2, "S2_path": S2_path}, {})
     out["viscosity_waveform"] = ch5.viscosity_waveform({"S5": S5, "kin_S5": kin5}, {"refine": 31})
     out["s5_optima_points"] = ch5.s5_optima_points(out, {})
-    out["pareto"] = pa.pareto({"S4": S4, "frequency_modulation": out["frequency_modulation"]},
-                              {"simulate": False, "refine": 31, "front_levels": (0.2, 0.4, 0.6, 0.8)})
+    out["pareto"] = pa.pareto(
+        {"S4": S4, "frequency_modulation": out["frequency_modulation"]},
+        {"simulate": False, "refine": 31, "front_levels": (0.2, 0.4, 0.6, 0.8)},
+    )
     out["S5_optima"] = rerun_fields(out["s5_optima_points"])
     return out
 
@@ -138,9 +146,14 @@ def rerun_fields(points: xr.Dataset) -> xr.Dataset:
     lam = points["lam0"].values[:, None, None]
     r2 = 0.1 * np.sin(2 * np.pi * (s[None, None, :] / lam - t[None, :, None]))
     r3 = s[None, None, :] - 0.1 * t[None, :, None] + 0 * lam
-    ds = xr.Dataset({"r2": (("point", "t", "s"), r2), "r3": (("point", "t", "s"), r3),
-                     "status": ("point", np.array([0, 0, 0, 2], np.int8))},
-                    coords={"point": points["point"].values, "t": t, "s": s, "label": ("point", points["label"].values)})
+    ds = xr.Dataset(
+        {
+            "r2": (("point", "t", "s"), r2),
+            "r3": (("point", "t", "s"), r3),
+            "status": ("point", np.array([0, 0, 0, 2], np.int8)),
+        },
+        coords={"point": points["point"].values, "t": t, "s": s, "label": ("point", points["label"].values)},
+    )
     return ds
 
 
@@ -218,8 +231,12 @@ def test_fig5_6_counts_a_failed_rerun(products, tmp_path):
     result = f5.fig5_6({"S5_optima": products["S5_optima"], "s5_optima_points": products["s5_optima_points"]}, {})
     _check(result, tmp_path, "fig5_6", 4)
     assert result.n_failed == 1
-    assert [p["label"].split(",")[0] for p in result.info["points"]] == ["fastest", "fastest", "most efficient",
-                                                                         "most efficient"]
+    assert [p["label"].split(",")[0] for p in result.info["points"]] == [
+        "fastest",
+        "fastest",
+        "most efficient",
+        "most efficient",
+    ]
 
 
 def test_ext5_pareto_states_its_answer(products, tmp_path):
@@ -273,8 +290,15 @@ def test_catalogue_declares_every_chapter5_output():
 
 
 def test_products_carry_units_and_long_names(products):
-    for name in ("frequency_modulation", "waveform_modulation", "frequency_waveform", "frequency_adaptation",
-                 "viscosity_waveform", "s5_optima_points", "pareto"):
+    for name in (
+        "frequency_modulation",
+        "waveform_modulation",
+        "frequency_waveform",
+        "frequency_adaptation",
+        "viscosity_waveform",
+        "s5_optima_points",
+        "pareto",
+    ):
         ds = products[name]
         for var in ds.data_vars:
             assert "long_name" in ds[var].attrs, (name, var)
@@ -284,8 +308,12 @@ def test_products_carry_units_and_long_names(products):
 
 def test_headline_rows_measure_the_synthetic_optima(products):
     rows = ex5.headline(products, {})
-    table = {str(q): (bool(p), float(r), str(n)) for q, p, r, n in
-             zip(rows["quantity"].values, rows["passed"].values, rows["reproduced"].values, rows["note"].values)}
+    table = {
+        str(q): (bool(p), float(r), str(n))
+        for q, p, r, n in zip(
+            rows["quantity"].values, rows["passed"].values, rows["reproduced"].values, rows["note"].values
+        )
+    }
     assert rows.sizes["row"] >= 50
     passed, value, _ = table["λ0,max at (a_c, b_c)"]
     assert passed and value == pytest.approx(1.1, abs=0.02)  # the synthetic optimum

@@ -21,8 +21,7 @@ from undulate.figures.style import save
 from undulate.pipeline.catalogue import chapter6 as catalogue
 
 F_C = 1.7125
-PHYS = {"phys_E": 1.21e5, "phys_xi": 1e-2, "phys_mu": 1e-3, "phys_L0": 1130e-6, "phys_R": 32e-6,
-        "phys_poisson": 0.5}
+PHYS = {"phys_E": 1.21e5, "phys_xi": 1e-2, "phys_mu": 1e-3, "phys_L0": 1130e-6, "phys_R": 32e-6, "phys_poisson": 0.5}
 
 
 def _aggregate(data, coords, attrs=None, failed=()):
@@ -59,24 +58,27 @@ def _s8():
     log_ip = -0.14268624 + np.log10(E)[:, None] + np.log10(xi)[None, :] - 3.35
     share = 1 / (1 + 10 ** (np.log10(mu)[None, None, :] - log_ip[:, :, None]))
     dims = ("E", "xi", "mu")
-    data = {"U": (dims, 0.02 + 0 * share), "W": (dims, 1 + 0 * share), "D_I": (dims, -share),
-            "D_F": (dims, share - 1)}
+    data = {"U": (dims, 0.02 + 0 * share), "W": (dims, 1 + 0 * share), "D_I": (dims, -share), "D_F": (dims, share - 1)}
     return _aggregate(data, {"E": E, "xi": xi, "mu": mu}, dict(PHYS))
 
 
 def _shape_surfaces(lam, c):
     """Speed peaks at (λ0, c0) = (1.13, 1.41); the work grows with c0, so slower optima lie at smaller c0."""
     L, C = np.meshgrid(lam, c, indexing="ij")
-    U = 0.04 * np.exp(-((L - 1.13) / 0.6) ** 2 - ((C - 1.41) / 0.7) ** 2)
-    W = 10 + 30 * C ** 2 + 5 * (L - 1.5) ** 2
+    U = 0.04 * np.exp(-(((L - 1.13) / 0.6) ** 2) - ((C - 1.41) / 0.7) ** 2)
+    W = 10 + 30 * C**2 + 5 * (L - 1.5) ** 2
     return L, C, U, W
 
 
 def _s7():
     lam, c = np.linspace(0.5, 2.0, 7), np.linspace(0.4, 2.0, 9)
     _, _, U, W = _shape_surfaces(lam, c)
-    return _aggregate({"U": (("lam0", "c0"), U), "W": (("lam0", "c0"), W)}, {"lam0": lam, "c0": c},
-                      {"a": 0.0575, "b": 0.0171, **PHYS}, failed=[(0, 0)])
+    return _aggregate(
+        {"U": (("lam0", "c0"), U), "W": (("lam0", "c0"), W)},
+        {"lam0": lam, "c0": c},
+        {"a": 0.0575, "b": 0.0171, **PHYS},
+        failed=[(0, 0)],
+    )
 
 
 def _s9():
@@ -87,8 +89,15 @@ def _s9():
     U3, W3 = U[None] * scale[:, None, None], W[None] * np.ones_like(scale)[:, None, None]
     sweep = _aggregate({"U": (dims, U3), "W": (dims, W3)}, {"mu": mu, "lam0": lam, "c0": c}, dict(PHYS))
     psi = np.broadcast_to(np.radians(45 * C + 20 * (L - 1)), U3.shape)
-    kin = xr.Dataset({"psi_max": (dims, 1.8 * psi), "psi_mean": (dims, psi), "lam_mean": (dims, np.broadcast_to(L, U3.shape)),
-                      "A_mean": (dims, np.broadcast_to(2 * np.pi * C / L, U3.shape))}, coords=sweep.coords)
+    kin = xr.Dataset(
+        {
+            "psi_max": (dims, 1.8 * psi),
+            "psi_mean": (dims, psi),
+            "lam_mean": (dims, np.broadcast_to(L, U3.shape)),
+            "A_mean": (dims, np.broadcast_to(2 * np.pi * C / L, U3.shape)),
+        },
+        coords=sweep.coords,
+    )
     for var in kin.data_vars.values():
         var.attrs.update(units="rad", long_name="synthetic kinematics")
     return sweep, kin
@@ -99,8 +108,11 @@ def _s10():
     f = F_C / (1 + mu / 0.7)
     U = 0.05 * kc[:, None] ** 0.9 / (1 + (mu[None, :] / 0.5))
     coords = {"Kc": kc, "mu": mu, "phys_f": (("Kc", "mu"), np.broadcast_to(f, U.shape).copy())}
-    return _aggregate({"U": (("Kc", "mu"), U), "W": (("Kc", "mu"), 1 + 0 * U)}, coords,
-                      {k: v for k, v in PHYS.items() if k != "phys_mu"})
+    return _aggregate(
+        {"U": (("Kc", "mu"), U), "W": (("Kc", "mu"), 1 + 0 * U)},
+        coords,
+        {k: v for k, v in PHYS.items() if k != "phys_mu"},
+    )
 
 
 @pytest.fixture(scope="module")
@@ -114,8 +126,9 @@ def products():
         "gait": ch6.gait_transition({"S9": s9, "S9_kin": kin, "fits": fits}, {}),
         "geometric": ch6.geometric({}, {"lam": [0.5, 2.0, 12], "c": [0.4, 1.6, 10], "n_s": 201, "n_t": 16}),
         "shape_water": ch6.shape_water({"S7": _s7(), "fits": fits}, {"refine": 60}),
-        "drag_fit": ch6.drag_fit({"S10": _s10(), "sznitman": DATA_DIR / "sznitman_2010.csv",
-                                  "gagnon": DATA_DIR / "gagnon.csv"}, {}),
+        "drag_fit": ch6.drag_fit(
+            {"S10": _s10(), "sznitman": DATA_DIR / "sznitman_2010.csv", "gagnon": DATA_DIR / "gagnon.csv"}, {}
+        ),
     }
     out["headline"] = concat_tables([ex6.headline(out, {}), ex_appendix.headline(out, {})])
     return out
@@ -125,7 +138,7 @@ def test_analyses_recover_the_known_answers(products):
     water = products["water"]
     assert float(water["a_c"]) == pytest.approx(0.0575, rel=2e-3)
     assert float(water["b_c"]) == pytest.approx(0.01713, rel=1e-3)
-    assert float(water["f_max"]) == pytest.approx(5 * F_C, rel=0.02)      # U* f peaks at x = 5
+    assert float(water["f_max"]) == pytest.approx(5 * F_C, rel=0.02)  # U* f peaks at x = 5
     # COT/COT_c ∝ (x W*/W*_c + β/x)/(U*/U*_c) with W* constant: brute-force minimum of the closed form
     x = np.logspace(-1, 1.2, 200001)
     x_min = x[np.argmin((x + 0.5 / x) * (1 + (x / 5) ** 2))]
@@ -169,8 +182,15 @@ def test_headline_rows_cover_every_figure_and_the_fit_rows_pass(products):
 
 @pytest.mark.parametrize("figure", [f for f in catalogue.FIGURES if f.in_thesis], ids=lambda f: f.id)
 def test_figures_draw_their_panels_and_write_png(products, figure, tmp_path):  # extensions: test_extensions.py
-    name_of = {"fits": "fits", "water": "water", "inference": "inference", "gait": "gait",
-               "geometric": "geometric", "shape_water": "shape_water", "drag_fit": "drag_fit"}
+    name_of = {
+        "fits": "fits",
+        "water": "water",
+        "inference": "inference",
+        "gait": "gait",
+        "geometric": "geometric",
+        "shape_water": "shape_water",
+        "drag_fit": "drag_fit",
+    }
     inputs = {key: products[name_of[key]] for key in figure.inputs}
     result = getattr(fig6, figure.id)(inputs, {})
     panels = [ax for ax in result.fig.axes if ax.get_label() != "<colorbar>"]

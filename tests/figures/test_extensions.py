@@ -23,12 +23,16 @@ def uncertainty_product():
     fits = ch6.fits({"data": DATA_DIR / "fang_yen_2010.csv"}, {})
     s9, kin = t6._s9()
     s8 = t6._s8()
-    inputs = {"fits": fits, "S8": s8,
-              "water": ch6.water({"S6": t6._water_map(), "S6_diag": t6._water_line()}, {}),
-              "inference": ch6.inference({"S8": s8, "fits": fits}, {}),
-              "gait": ch6.gait_transition({"S9": s9, "S9_kin": kin, "fits": fits}, {}),
-              "drag_fit": ch6.drag_fit({"S10": t6._s10(), "sznitman": DATA_DIR / "sznitman_2010.csv",
-                                        "gagnon": DATA_DIR / "gagnon.csv"}, {})}
+    inputs = {
+        "fits": fits,
+        "S8": s8,
+        "water": ch6.water({"S6": t6._water_map(), "S6_diag": t6._water_line()}, {}),
+        "inference": ch6.inference({"S8": s8, "fits": fits}, {}),
+        "gait": ch6.gait_transition({"S9": s9, "S9_kin": kin, "fits": fits}, {}),
+        "drag_fit": ch6.drag_fit(
+            {"S10": t6._s10(), "sznitman": DATA_DIR / "sznitman_2010.csv", "gagnon": DATA_DIR / "gagnon.csv"}, {}
+        ),
+    }
     original = solver.simulate_batch
     solver.simulate_batch = _gait_free_solver
     try:

@@ -30,19 +30,38 @@ from undulate.pipeline.catalogue import FIGURES, Figure  # noqa: E402
 REPO = Path(__file__).resolve().parents[2]
 CHROMIUM = Path("/usr/bin/chromium")
 CHROMEDRIVER = Path("/usr/bin/chromedriver")
-CHROMIUM_FLAGS = ("--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
-                  "--disable-component-update", "--no-first-run", "--disable-sync")
+CHROMIUM_FLAGS = (
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--no-first-run",
+    "--disable-sync",
+)
 
-PROVENANCE = {"config_hash": "c0ffee0123456789", "git_commit": "0123abcd", "numerics_version": "1",
-              "undulate_version": "0.1.0", "created": "2026-12-12T00:00:00+00:00"}
+PROVENANCE = {
+    "config_hash": "c0ffee0123456789",
+    "git_commit": "0123abcd",
+    "numerics_version": "1",
+    "undulate_version": "0.1.0",
+    "created": "2026-12-12T00:00:00+00:00",
+}
 #: a caption and a headline note with markup: the page must show them as text, not as HTML
 HOSTILE_CAPTION = 'Speed U* < 0.1 & "<b>bold</b>" is text'
 HOSTILE_NOTE = "<script>alert(1)</script> coarse smoke grid"
 
 FAKE_FIGURES = [
     Figure("fig4_10", "4.10", "Tenth figure", "none:none", caption="A caption of Fig 4.10.", chapter=4),
-    Figure("ext5_pareto", "Extension 5.1", "Pareto front", "none:none", caption="Not in the thesis.",
-           in_thesis=False, chapter=5),
+    Figure(
+        "ext5_pareto",
+        "Extension 5.1",
+        "Pareto front",
+        "none:none",
+        caption="Not in the thesis.",
+        in_thesis=False,
+        chapter=5,
+    ),
     Figure("video4_1", "Video 4.1", "An animation", "none:none", kind="video", caption="Frames.", chapter=4),
     Figure("figA_1", "A.1", "Appendix figure", "none:none", caption="Registered by chapter 4.", chapter=4),
     Figure("fig4_2", "4.2", "Second figure", "none:none", caption=HOSTILE_CAPTION, chapter=4),
@@ -50,14 +69,50 @@ FAKE_FIGURES = [
 FAKE_BY_ID = {fig.id: fig for fig in FAKE_FIGURES}
 THESIS_ORDER = ["fig4_2", "fig4_10", "video4_1", "figA_1"]
 HEADLINE_ROWS = [
-    {"figure": "4.2", "quantity": "U* max", "thesis": "0.1", "thesis_value": "0.1", "reproduced": "0.1012",
-     "tolerance": "±5 %", "passed": "True", "verdict": "reproduced", "note": ""},
-    {"figure": "4.10", "quantity": "W span", "thesis": "~7 decades", "thesis_value": "nan", "reproduced": "5.2",
-     "tolerance": "in [6, 8]", "passed": "False", "verdict": "missed", "note": HOSTILE_NOTE},
-    {"figure": "4.10C", "quantity": "b*", "thesis": "10^-2", "thesis_value": "0.01", "reproduced": "0.0101",
-     "tolerance": "±10 %", "passed": "True", "verdict": "reproduced", "note": ""},
-    {"figure": "4.10C", "quantity": "c0,max", "thesis": "1.75", "thesis_value": "1.75", "reproduced": "1.6",
-     "tolerance": "±0.1", "passed": "False", "verdict": "grid-limited", "note": "on the c0 = 1.6 edge"},
+    {
+        "figure": "4.2",
+        "quantity": "U* max",
+        "thesis": "0.1",
+        "thesis_value": "0.1",
+        "reproduced": "0.1012",
+        "tolerance": "±5 %",
+        "passed": "True",
+        "verdict": "reproduced",
+        "note": "",
+    },
+    {
+        "figure": "4.10",
+        "quantity": "W span",
+        "thesis": "~7 decades",
+        "thesis_value": "nan",
+        "reproduced": "5.2",
+        "tolerance": "in [6, 8]",
+        "passed": "False",
+        "verdict": "missed",
+        "note": HOSTILE_NOTE,
+    },
+    {
+        "figure": "4.10C",
+        "quantity": "b*",
+        "thesis": "10^-2",
+        "thesis_value": "0.01",
+        "reproduced": "0.0101",
+        "tolerance": "±10 %",
+        "passed": "True",
+        "verdict": "reproduced",
+        "note": "",
+    },
+    {
+        "figure": "4.10C",
+        "quantity": "c0,max",
+        "thesis": "1.75",
+        "thesis_value": "1.75",
+        "reproduced": "1.6",
+        "tolerance": "±0.1",
+        "passed": "False",
+        "verdict": "grid-limited",
+        "note": "on the c0 = 1.6 edge",
+    },
 ]
 
 
@@ -87,8 +142,17 @@ def results(tmp_path):
             elif fmt == "pdf":
                 path.write_bytes(b"%PDF-1.4 fake\n")
             else:
-                path.write_text(json.dumps({"figure": fig.id, "provenance": PROVENANCE, "n_failed": i,
-                                            "n_failed_points": 2 * i, "n_missing_points": 0}))
+                path.write_text(
+                    json.dumps(
+                        {
+                            "figure": fig.id,
+                            "provenance": PROVENANCE,
+                            "n_failed": i,
+                            "n_failed_points": 2 * i,
+                            "n_missing_points": 0,
+                        }
+                    )
+                )
     (root / "tables").mkdir()
     with open(root / "tables" / "headline.csv", "w", newline="", encoding="utf-8") as fh:
         writer = csv.DictWriter(fh, fieldnames=list(HEADLINE_ROWS[0]))
@@ -154,15 +218,27 @@ def _parse(page: Path) -> _PageParser:
 
 
 def test_thesis_order_is_chapter_then_natural_number():
-    figs = [Figure(f"f{i}", number, "t", "none:none", chapter=chapter, in_thesis=in_thesis)
-            for i, (number, chapter, in_thesis) in enumerate([
-                ("4.1", 4, True), ("3.10", 3, True), ("Video 3.1", 3, True), ("3.9", 3, True), ("3.3B", 3, True),
-                ("3.3", 3, True), ("Extension 3.1", 3, False), ("A.2", 6, True), ("B.1", 3, True),
-                ("A.10", 5, True), ("6.4", 6, True)])]
+    figs = [
+        Figure(f"f{i}", number, "t", "none:none", chapter=chapter, in_thesis=in_thesis)
+        for i, (number, chapter, in_thesis) in enumerate(
+            [
+                ("4.1", 4, True),
+                ("3.10", 3, True),
+                ("Video 3.1", 3, True),
+                ("3.9", 3, True),
+                ("3.3B", 3, True),
+                ("3.3", 3, True),
+                ("Extension 3.1", 3, False),
+                ("A.2", 6, True),
+                ("B.1", 3, True),
+                ("A.10", 5, True),
+                ("6.4", 6, True),
+            ]
+        )
+    ]
     thesis, extensions = thesis_order(figs)
     # appendix figures follow every chapter, whichever chapter registers them
-    assert [f.number for f in thesis] == ["3.3", "3.3B", "3.9", "3.10", "Video 3.1", "4.1", "6.4", "A.2", "A.10",
-                                          "B.1"]
+    assert [f.number for f in thesis] == ["3.3", "3.3B", "3.9", "3.10", "Video 3.1", "4.1", "6.4", "A.2", "A.10", "B.1"]
     assert [f.number for f in extensions] == ["Extension 3.1"]
 
 
@@ -182,13 +258,15 @@ def test_every_figure_in_thesis_order_with_resolving_local_links(page):
             assert url.fragment in parsed.sections + parsed.extension_sections + ["headline", "extensions"], link
     # each figure shows its image (the GIF for the video) and links its own sidecar, copied beside the page
     assert sorted(Path(src).name for src in parsed.images) == sorted(
-        ["fig4_2.png", "fig4_10.png", "video4_1.gif", "figA_1.png", "ext5_pareto.png"])
+        ["fig4_2.png", "fig4_10.png", "video4_1.gif", "figA_1.png", "ext5_pareto.png"]
+    )
     for fig in FAKE_FIGURES:
         sidecar = base / "assets" / f"{fig.id}.json"
         assert f"assets/{fig.id}.json" in parsed.links
         assert json.loads(sidecar.read_text())["figure"] == fig.id
-        assert (base / "assets" / f"{fig.id}.{fig.formats[0]}").read_bytes() == \
-            figure_files(fig, page.parent.parent)[fig.formats[0]].read_bytes()
+        assert (base / "assets" / f"{fig.id}.{fig.formats[0]}").read_bytes() == figure_files(fig, page.parent.parent)[
+            fig.formats[0]
+        ].read_bytes()
 
 
 def test_captions_provenance_counts_and_headline_are_shown(page):
@@ -206,8 +284,13 @@ def test_captions_provenance_counts_and_headline_are_shown(page):
     assert parsed.links.count("#fig4_10") == 4  # the table of contents, a row for 4.10 and two for its panel 4.10C
     assert "points shown as missing" in text and "failed points in the inputs" in text
     assert "Extensions beyond the thesis" in text
-    assert parsed.headings == ["Headline numbers", "Chapter 4", "Appendix A", "Extensions beyond the thesis",
-                               "Chapter 5"]
+    assert parsed.headings == [
+        "Headline numbers",
+        "Chapter 4",
+        "Appendix A",
+        "Extensions beyond the thesis",
+        "Chapter 5",
+    ]
 
 
 def test_the_report_knows_the_headline_verdicts_and_refuses_others(results):
@@ -257,11 +340,25 @@ def test_registry_report_rule_requires_every_registered_output(tmp_path):
     if not Path(snakemake).exists():
         pytest.skip("snakemake is not installed")
     results_dir = tmp_path / "r"
-    cp = subprocess.run([snakemake, "report", "-n", "--cores", "1", "--configfile", "config/smoke.yaml",
-                         "--config", f"results_dir={results_dir}"], cwd=REPO, capture_output=True, text=True,
-                        timeout=120)
+    cp = subprocess.run(
+        [
+            snakemake,
+            "report",
+            "-n",
+            "--cores",
+            "1",
+            "--configfile",
+            "config/smoke.yaml",
+            "--config",
+            f"results_dir={results_dir}",
+        ],
+        cwd=REPO,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert cp.returncode == 0, cp.stderr[-2000:]
-    report_job = cp.stdout[cp.stdout.index("rule report:"):]
+    report_job = cp.stdout[cp.stdout.index("rule report:") :]
     inputs = report_job.split("\n")[1]
     for fig in FIGURES:
         for path in figure_files(fig, results_dir).values():
@@ -293,7 +390,8 @@ def test_page_renders_offline_in_headless_chromium(page, browser):
     browser.get(page.resolve().as_uri())
     assert browser.execute_script("return document.readyState") == "complete"
     images = browser.execute_script(
-        "return Array.from(document.images, i => [i.getAttribute('src'), i.complete, i.naturalWidth]);")
+        "return Array.from(document.images, i => [i.getAttribute('src'), i.complete, i.naturalWidth]);"
+    )
     assert len(images) == len(FAKE_FIGURES)
     for src, complete, width in images:
         assert complete and width > 0, f"{src} did not load"
@@ -309,11 +407,14 @@ def test_page_renders_offline_in_headless_chromium(page, browser):
 
 def test_uncertainty_table_gets_its_own_section_among_the_extensions(results):
     table = results / "tables" / "uncertainty.csv"
-    table.write_text("quantity,thesis,reproduced,low,high,low_68,high_68,method,units\n"
-                     "log10 µ̄_ip [Pa s],-0.143,-0.1427,-0.30,inf,-0.2,0.1,bootstrap,1\n", encoding="utf-8")
+    table.write_text(
+        "quantity,thesis,reproduced,low,high,low_68,high_68,method,units\n"
+        "log10 µ̄_ip [Pa s],-0.143,-0.1427,-0.30,inf,-0.2,0.1,bootstrap,1\n",
+        encoding="utf-8",
+    )
     page = build_report(FAKE_FIGURES, results, results / "report" / "index.html", uncertainty=table)
     text = page.read_text(encoding="utf-8")
-    section = text[text.index('<section id="uncertainty">'):]
+    section = text[text.index('<section id="uncertainty">') :]
     assert text.index('id="extensions"') < text.index('<section id="uncertainty">')
     assert "log10 µ̄_ip [Pa s]" in section and "beyond grid (+)" in section and "[-0.200, 0.100]" in section
     assert (page.parent / "assets" / "uncertainty.csv").is_file()

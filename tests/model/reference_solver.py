@@ -2,7 +2,6 @@
 against (tests/model/test_integrator.py): same discretisation, same Newton logic, vectorised over a
 batch in numpy.  Not used by the package."""
 
-
 from __future__ import annotations
 
 import time
@@ -69,8 +68,13 @@ class _State:
 class _Integrator:
     """Advances B systems with identical numerics (N, Δt, k) by BDF-k + Newton."""
 
-    def __init__(self, params: Sequence[Parameters], initial_angle: float = 0.0,
-                 initial_offset: tuple[float, float] = (0.0, 0.0), initial_curvature=None):
+    def __init__(
+        self,
+        params: Sequence[Parameters],
+        initial_angle: float = 0.0,
+        initial_offset: tuple[float, float] = (0.0, 0.0),
+        initial_curvature=None,
+    ):
         p0 = params[0]
         self.initial = (initial_angle, initial_offset, initial_curvature)
         self.params = list(params)
@@ -156,12 +160,12 @@ class _Integrator:
         E = N - 1
         for ia, (na, ca) in enumerate(_EDGE_DOFS):
             for ib, (nb, cb) in enumerate(_EDGE_DOFS):
-                ab[BANDWIDTH + 3 * (na - nb) + ca - cb, :, nb:nb + E, cb] += edge[..., ia, ib]
+                ab[BANDWIDTH + 3 * (na - nb) + ca - cb, :, nb : nb + E, cb] += edge[..., ia, ib]
         curv = co.bend * (1.0 + co.b * rate) / mesh.h_dual  # κ_i = (θ_i − θ_{i−1})/ĥ_i
-        ab[BANDWIDTH, :, :N - 2, 2] += curv
-        ab[BANDWIDTH, :, 1:N - 1, 2] += curv
-        ab[BANDWIDTH - 3, :, 1:N - 1, 2] -= curv  # row θ_{i−1}, column θ_i
-        ab[BANDWIDTH + 3, :, :N - 2, 2] -= curv  # row θ_i, column θ_{i−1}
+        ab[BANDWIDTH, :, : N - 2, 2] += curv
+        ab[BANDWIDTH, :, 1 : N - 1, 2] += curv
+        ab[BANDWIDTH - 3, :, 1 : N - 1, 2] -= curv  # row θ_{i−1}, column θ_i
+        ab[BANDWIDTH + 3, :, : N - 2, 2] -= curv  # row θ_i, column θ_{i−1}
         ab[BANDWIDTH, :, :E, 2] += h * co.angular * rate
         ab[BANDWIDTH, :, N - 1, 2] = 1.0  # padding unknown
         # fluid, w.r.t. r: rate w [Kc I + (1 − Kc) d3 d3ᵀ]
@@ -228,8 +232,12 @@ class _Integrator:
         """BDF-k rates (∂t q, ∂tσ̄2, ∂tσ̄3, ∂tκ) of state ``st`` = _State(q)."""
         dt = self.dt
         q_dot = (alpha0 * q + hist_q) / dt
-        return (q_dot, (alpha0 * st.sigma2 + hist_s2) / dt, (alpha0 * st.sigma3 + hist_s3) / dt,
-                (alpha0 * st.kappa + hist_k) / dt)
+        return (
+            q_dot,
+            (alpha0 * st.sigma2 + hist_s2) / dt,
+            (alpha0 * st.sigma3 + hist_s3) / dt,
+            (alpha0 * st.kappa + hist_k) / dt,
+        )
 
     def powers(self, st, kappa0, q_dot, s2_dot, s3_dot, k_dot):
         """Ẇ, Ḋ_I, Ḋ_F, V, V̇ of Eqs. 3.69–3.72 in the discretisation's quadrature."""
@@ -299,7 +307,9 @@ class _Integrator:
         tol = p0.newton_tol
         max_iter = p0.max_newton if p0.iterate else 1
         last_period = n_steps - int(round(1.0 / dt))
-        contraction = np.full(B, UNMEASURED_CONTRACTION)  # Newton's C in |δq_{k+1}| ≈ C |δq_k|², per system (unknown yet)
+        contraction = np.full(
+            B, UNMEASURED_CONTRACTION
+        )  # Newton's C in |δq_{k+1}| ≈ C |δq_k|², per system (unknown yet)
         for step in range(1, n_steps + 1):
             t = step * dt
             order = min(k, step)
@@ -313,16 +323,20 @@ class _Integrator:
             wts = _extrapolation_weights(m) if m > 1 else np.array([1.0])
             q = sum(wts[j - 1] * hist[-j][0] for j in range(1, m + 1))
             if GEOMETRIC_UPDATE and m > 1:
-                q = self.rebuild(q, sum(wts[j - 1] * hist[-j][1] for j in range(1, m + 1)),
-                                 sum(wts[j - 1] * hist[-j][2] for j in range(1, m + 1)))
+                q = self.rebuild(
+                    q,
+                    sum(wts[j - 1] * hist[-j][1] for j in range(1, m + 1)),
+                    sum(wts[j - 1] * hist[-j][2] for j in range(1, m + 1)),
+                )
             k0 = _kappa0(self.co, self.s_inner, t)
             converged = np.zeros(B, dtype=bool)
             prev_err = np.full(B, np.nan)
             for it in range(max_iter):
                 res, band, st = self.assemble(q, t, alpha[0], hq, hs2, hs3, hk, kappa0=k0)
                 res[~alive] = 0.0
-                dq = solve_banded((BANDWIDTH, BANDWIDTH), band, res.ravel(),
-                                  overwrite_ab=True, overwrite_b=True, check_finite=False)
+                dq = solve_banded(
+                    (BANDWIDTH, BANDWIDTH), band, res.ravel(), overwrite_ab=True, overwrite_b=True, check_finite=False
+                )
                 dq = dq.reshape(B, n)
                 q = self.update(q, dq, st) if GEOMETRIC_UPDATE else q - dq
                 newton_iters += 1
@@ -382,8 +396,16 @@ class _Integrator:
                 out_q[i_out], out_qdot[i_out] = q, q_dot
                 out_s2[i_out], out_s3[i_out] = st.sigma2, st.sigma3
         return dict(
-            q=out_q, q_dot=out_qdot, sigma2=out_s2, sigma3=out_s3, powers=powers,
-            alive=alive, t_fail=t_fail, reason=reason, newton_iters=newton_iters, n_steps=n_steps,
+            q=out_q,
+            q_dot=out_qdot,
+            sigma2=out_s2,
+            sigma3=out_s3,
+            powers=powers,
+            alive=alive,
+            t_fail=t_fail,
+            reason=reason,
+            newton_iters=newton_iters,
+            n_steps=n_steps,
             every=every,
         )
 
@@ -397,27 +419,53 @@ def _run_group(params: list[Parameters], retries: int, **initial) -> list[Simula
     solves_per_step = raw["newton_iters"] / max(1, raw["n_steps"])
     for i, p in enumerate(params):
         if raw["alive"][i]:
-            record = RunRecord(params=p, s=integ.s_node, h_dual=integ.mesh.h_dual, q=raw["q"][:, i],
-                               q_dot=raw["q_dot"][:, i], sigma2=raw["sigma2"][:, i], sigma3=raw["sigma3"][:, i],
-                               powers=raw["powers"][:, :, i], n_steps=raw["n_steps"], every=raw["every"],
-                               newton_per_step=solves_per_step, wall_time=wall, retries=retries)
+            record = RunRecord(
+                params=p,
+                s=integ.s_node,
+                h_dual=integ.mesh.h_dual,
+                q=raw["q"][:, i],
+                q_dot=raw["q_dot"][:, i],
+                sigma2=raw["sigma2"][:, i],
+                sigma3=raw["sigma3"][:, i],
+                powers=raw["powers"][:, :, i],
+                n_steps=raw["n_steps"],
+                every=raw["every"],
+                newton_per_step=solves_per_step,
+                wall_time=wall,
+                retries=retries,
+            )
             out.append(SimulationResult.from_record(record))
         else:
-            out.append(SimulationFailure(p, status="diverged", message=raw["reason"][i],
-                                         t_reached=float(raw["t_fail"][i]), wall_time=wall, retries=retries))
+            out.append(
+                SimulationFailure(
+                    p,
+                    status="diverged",
+                    message=raw["reason"][i],
+                    t_reached=float(raw["t_fail"][i]),
+                    wall_time=wall,
+                    retries=retries,
+                )
+            )
     return out
 
 
 def _check_result(result):
     """Divergence that stays finite shows up as a broken energy balance (docs/ARCHITECTURE.md, "Failure detection")."""
     if isinstance(result, SimulationResult) and not (result.energy_balance_error < ENERGY_BALANCE_LIMIT):
-        return SimulationFailure(result.params, status="diverged",
-                                 message=f"energy balance violated ({result.energy_balance_error:.2e})",
-                                 t_reached=result.params.T, wall_time=result.wall_time, retries=result.retries)
+        return SimulationFailure(
+            result.params,
+            status="diverged",
+            message=f"energy balance violated ({result.energy_balance_error:.2e})",
+            t_reached=result.params.T,
+            wall_time=result.wall_time,
+            retries=result.retries,
+        )
     return result
 
 
-def simulate_batch(params: Sequence[Parameters], max_batch: int = 64, **initial) -> list[SimulationResult | SimulationFailure]:
+def simulate_batch(
+    params: Sequence[Parameters], max_batch: int = 64, **initial
+) -> list[SimulationResult | SimulationFailure]:
     """Simulate many parameter points; points with identical numerics are advanced together.
 
     Never raises for a diverged point: it comes back as a :class:`SimulationFailure`.
@@ -434,7 +482,7 @@ def simulate_batch(params: Sequence[Parameters], max_batch: int = 64, **initial)
         groups.setdefault(_numerics_key(p), []).append(i)
     for idx in groups.values():
         for start in range(0, len(idx), max_batch):
-            chunk = idx[start:start + max_batch]
+            chunk = idx[start : start + max_batch]
             for i, res in zip(chunk, _run_group([params[i] for i in chunk], retries=0, **initial)):
                 results[i] = _check_result(res)
     for i, res in enumerate(results):
@@ -451,9 +499,14 @@ def simulate_batch(params: Sequence[Parameters], max_batch: int = 64, **initial)
                     retry.message = f"first attempt failed ({res.message}); succeeded with dt = {safer.dt:g}"
                     results[i] = retry
                     break
-                res = SimulationFailure(p, status="diverged", message=f"{res.message}; retry dt={safer.dt:g}: "
-                                        f"{retry.message}", t_reached=retry.t_reached, retries=attempt,
-                                        wall_time=res.wall_time + retry.wall_time)
+                res = SimulationFailure(
+                    p,
+                    status="diverged",
+                    message=f"{res.message}; retry dt={safer.dt:g}: {retry.message}",
+                    t_reached=retry.t_reached,
+                    retries=attempt,
+                    wall_time=res.wall_time + retry.wall_time,
+                )
                 results[i] = res
     return results
 

@@ -7,8 +7,9 @@ from undulate.model.energetics import POWER_ROWS, ROUNDOFF_ENERGY, last_period_e
 
 
 def _powers(t, w_dot, d_int, d_fluid, energy, v_dot):
-    return np.vstack([np.broadcast_to(np.asarray(f(t), dtype=float), t.shape) for f in
-                      (w_dot, d_int, d_fluid, energy, v_dot)])
+    return np.vstack(
+        [np.broadcast_to(np.asarray(f(t), dtype=float), t.shape) for f in (w_dot, d_int, d_fluid, energy, v_dot)]
+    )
 
 
 def test_power_rows_are_the_solver_layout():
@@ -18,30 +19,51 @@ def test_power_rows_are_the_solver_layout():
 def test_last_period_integrals_of_polynomial_and_periodic_rates():
     dt, n_steps = 0.01, 300  # T = 3, the last period is t in [2, 3]
     t = np.arange(n_steps + 1) * dt
-    powers = _powers(t, lambda t: 2.0 + 0 * t,                         # ∫ 2 dt = 2
-                     lambda t: -(t - 2.0),                              # ∫_2^3 −(t − 2) = −1/2, exact for the trapezoid
-                     lambda t: -np.sin(2 * np.pi * t) ** 2,             # −1/2 (the trapezoid is exact for it too)
-                     lambda t: t ** 2, lambda t: 2 * t)
+    powers = _powers(
+        t,
+        lambda t: 2.0 + 0 * t,  # ∫ 2 dt = 2
+        lambda t: -(t - 2.0),  # ∫_2^3 −(t − 2) = −1/2, exact for the trapezoid
+        lambda t: -(np.sin(2 * np.pi * t) ** 2),  # −1/2 (the trapezoid is exact for it too)
+        lambda t: t**2,
+        lambda t: 2 * t,
+    )
     e = last_period_energies(powers, n_steps, dt, every=10)
     assert e.W == pytest.approx(2.0, rel=1e-12)
     assert e.D_I == pytest.approx(-0.5, rel=1e-12)
     assert e.D_F == pytest.approx(-0.5, rel=1e-12)
-    assert e.V_change == pytest.approx(3.0 ** 2 - 2.0 ** 2, rel=1e-12)  # V(T) − V(T − 1), not over the whole run
+    assert e.V_change == pytest.approx(3.0**2 - 2.0**2, rel=1e-12)  # V(T) − V(T − 1), not over the whole run
 
 
 def test_only_the_last_period_counts():
     dt, n_steps = 0.02, 200
     t = np.arange(n_steps + 1) * dt
-    early = _powers(t, lambda t: np.where(t < 3.0 - 1e-9, 100.0, 1.0), lambda t: 0 * t, lambda t: 0 * t,
-                    lambda t: 0 * t, lambda t: 0 * t)
+    early = _powers(
+        t,
+        lambda t: np.where(t < 3.0 - 1e-9, 100.0, 1.0),
+        lambda t: 0 * t,
+        lambda t: 0 * t,
+        lambda t: 0 * t,
+        lambda t: 0 * t,
+    )
     assert last_period_energies(early, n_steps, dt, every=1).W == pytest.approx(1.0, rel=1e-12)
 
 
 def test_running_values_are_sampled_at_the_output_times():
     dt, n_steps, every = 0.01, 250, 5  # T = 2.5, outputs every 0.05
     t = np.arange(n_steps + 1) * dt
-    e = last_period_energies(_powers(t, lambda t: 3.0 + 0 * t, lambda t: -1.0 + 0 * t, lambda t: -2.0 + 0 * t,
-                                     lambda t: 5 * t, lambda t: 5 + 0 * t), n_steps, dt, every)
+    e = last_period_energies(
+        _powers(
+            t,
+            lambda t: 3.0 + 0 * t,
+            lambda t: -1.0 + 0 * t,
+            lambda t: -2.0 + 0 * t,
+            lambda t: 5 * t,
+            lambda t: 5 + 0 * t,
+        ),
+        n_steps,
+        dt,
+        every,
+    )
     np.testing.assert_allclose(e.t_last, np.arange(1.5, 2.5 + 1e-9, 0.05), atol=1e-12)
     elapsed = e.t_last - 1.5
     np.testing.assert_allclose(e.accumulated["W_last"], 3.0 * elapsed, atol=1e-12)

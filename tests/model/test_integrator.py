@@ -124,9 +124,30 @@ def test_band_lu_gives_the_bits_of_lapack_on_a_jacobian_of_the_showcase():
     integrator.frame_trig(q, cos_t, sin_t)
     res, ab = np.empty(n), np.zeros((n, integrator.BAND_ROWS))
     zeros = (np.zeros(n), np.zeros(N - 1), np.zeros(N - 1), np.zeros(N - 2))
-    integrator.assemble(q, np.zeros(N - 2), *zeros, 1.5, params.dt, system["h"], system["hd"], system["w"],
-                        system["shear"], system["stretch"], system["bend"], system["angular"], system["b"],
-                        system["Kc"], res, ab, True, cos_t, sin_t, np.empty(N - 1), np.empty(N - 1), np.empty(N - 2))
+    integrator.assemble(
+        q,
+        np.zeros(N - 2),
+        *zeros,
+        1.5,
+        params.dt,
+        system["h"],
+        system["hd"],
+        system["w"],
+        system["shear"],
+        system["stretch"],
+        system["bend"],
+        system["angular"],
+        system["b"],
+        system["Kc"],
+        res,
+        ab,
+        True,
+        cos_t,
+        sin_t,
+        np.empty(N - 1),
+        np.empty(N - 1),
+        np.empty(N - 2),
+    )
     _, _, expected, info = lapack.dgbsv(integrator.KL, integrator.KU, np.asfortranarray(ab.T), res.copy())
     assert info == 0
     pivots, x = np.empty(n, dtype=np.int64), res.copy()

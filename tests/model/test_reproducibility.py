@@ -30,8 +30,9 @@ def assert_bit_identical(first: xr.Dataset, second: xr.Dataset) -> None:
         assert a.dtype == b.dtype and a.shape == b.shape, name
         if a.dtype.kind == "f":
             # same bits, NaN where NaN (array_equal with equal_nan would also accept -0.0 == 0.0)
-            assert np.array_equal(a.view(np.uint64 if a.itemsize == 8 else np.uint32),
-                                  b.view(np.uint64 if b.itemsize == 8 else np.uint32)), f"{name} differs"
+            assert np.array_equal(
+                a.view(np.uint64 if a.itemsize == 8 else np.uint32), b.view(np.uint64 if b.itemsize == 8 else np.uint32)
+            ), f"{name} differs"
         else:
             assert np.array_equal(a, b), f"{name} differs"
     assert first.attrs == second.attrs
@@ -53,8 +54,13 @@ def test_same_point_in_two_processes(tmp_path):
     for i, threads in enumerate(("1", "2")):
         out = tmp_path / f"run{i}.nc"
         env = {**os.environ, "OMP_NUM_THREADS": threads, "OPENBLAS_NUM_THREADS": threads, "PYTHONHASHSEED": str(i + 1)}
-        cp = subprocess.run([sys.executable, "-m", "undulate", "simulate", *args, "--out", str(out)],
-                            capture_output=True, text=True, env=env, timeout=120)
+        cp = subprocess.run(
+            [sys.executable, "-m", "undulate", "simulate", *args, "--out", str(out)],
+            capture_output=True,
+            text=True,
+            env=env,
+            timeout=120,
+        )
         assert cp.returncode == 0, cp.stderr
         files.append(out)
     with xr.open_dataset(files[0]) as first, xr.open_dataset(files[1]) as second:

@@ -18,8 +18,9 @@ def _slope(x, y):
 
 
 def test_jacobian_matches_finite_differences():
-    p = make_parameters("showcase", N=10, dt=0.01, k=2, phi="spheroid", mesh="graded", mask_width=0.05, a=3.0,
-                        b=0.2, Kc=0.7)
+    p = make_parameters(
+        "showcase", N=10, dt=0.01, k=2, phi="spheroid", mesh="graded", mask_width=0.05, a=3.0, b=0.2, Kc=0.7
+    )
     integ = _Integrator([p])
     system = integ.system(0)
     rng = np.random.default_rng(1)
@@ -28,17 +29,42 @@ def test_jacobian_matches_finite_differences():
     q[1::3] = integ.s_node
     q += 0.05 * rng.standard_normal(n)
     q[-1] = 0.0
-    hist = (0.1 * rng.standard_normal(n), 0.01 * rng.standard_normal(N - 1), 0.01 * rng.standard_normal(N - 1),
-            rng.standard_normal(N - 2))
+    hist = (
+        0.1 * rng.standard_normal(n),
+        0.01 * rng.standard_normal(N - 1),
+        0.01 * rng.standard_normal(N - 1),
+        rng.standard_normal(N - 2),
+    )
     kappa0 = rng.standard_normal(N - 2)
 
     def residual(q, jacobian=False):
         res, ab = np.empty(n), np.zeros((n, integrator.BAND_ROWS))
         cos_t, sin_t = np.empty(N - 1), np.empty(N - 1)
         integrator.frame_trig(q, cos_t, sin_t)
-        integrator.assemble(q, kappa0, *hist, 1.5, p.dt, system["h"], system["hd"], system["w"], system["shear"],
-                            system["stretch"], system["bend"], system["angular"], system["b"], system["Kc"], res, ab,
-                            jacobian, cos_t, sin_t, np.empty(N - 1), np.empty(N - 1), np.empty(N - 2))
+        integrator.assemble(
+            q,
+            kappa0,
+            *hist,
+            1.5,
+            p.dt,
+            system["h"],
+            system["hd"],
+            system["w"],
+            system["shear"],
+            system["stretch"],
+            system["bend"],
+            system["angular"],
+            system["b"],
+            system["Kc"],
+            res,
+            ab,
+            jacobian,
+            cos_t,
+            sin_t,
+            np.empty(N - 1),
+            np.empty(N - 1),
+            np.empty(N - 2),
+        )
         return res, ab
 
     _, band = residual(q, jacobian=True)
@@ -123,7 +149,8 @@ def test_prebent_rod_relaxes_on_the_fluid_time_a_kc_over_k4():
 def test_isotropic_drag_gives_no_propulsion_and_kc_below_one_reverses():
     """App. A.3.1: U → 0 for Kc = 1; the swimmer moves with the wave (backwards) for Kc < 1."""
     forward, isotropic, reverse = simulate_batch(
-        [make_parameters(a=0.1, b=0.01, Kc=kc, **FAST) for kc in (1.5, 1.0, 0.7)])
+        [make_parameters(a=0.1, b=0.01, Kc=kc, **FAST) for kc in (1.5, 1.0, 0.7)]
+    )
     assert forward.scalars()["U_signed"] > 0.05
     assert abs(isotropic.U) < 1e-6 * forward.U + 1e-12
     assert reverse.scalars()["U_signed"] < -0.01

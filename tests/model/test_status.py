@@ -25,8 +25,14 @@ SRC = Path(__file__).resolve().parents[2] / "src"
 
 def test_the_codes_are_pinned():
     """Aggregates already written store these codes: changing one misreads every old file."""
-    assert {s.label: int(s) for s in Status} == {"ok": 0, "retried": 1, "diverged": 2, "failed": 3,
-                                                   "missing": 4, "absent": 5}
+    assert {s.label: int(s) for s in Status} == {
+        "ok": 0,
+        "retried": 1,
+        "diverged": 2,
+        "failed": 3,
+        "missing": 4,
+        "absent": 5,
+    }
     assert USABLE == {Status.OK, Status.RETRIED} and FAILED == {Status.DIVERGED, Status.FAILED}
     assert USABLE_CODES == (0, 1)
     assert STATUS_FLAG_VALUES == (0, 1, 2, 3, 4, 5)
@@ -42,8 +48,9 @@ def test_usable_reads_names_codes_and_cf_flags():
     flags = usable(ds)
     assert flags.dims == ("x", "y") and flags.values.tolist() == [[True, True, False], [False, False, False]]
     # a file that says its codes differently is read by name, through its own flag_meanings
-    other = xr.DataArray(np.array([0, 1, 2]), dims="p", attrs={"flag_values": [0, 1, 2],
-                                                               "flag_meanings": "diverged ok retried"})
+    other = xr.DataArray(
+        np.array([0, 1, 2]), dims="p", attrs={"flag_values": [0, 1, 2], "flag_meanings": "diverged ok retried"}
+    )
     assert usable(other).values.tolist() == [False, True, True]
     names = xr.DataArray(np.array(["ok", "failed", "retried"]), dims="p")
     assert usable(names).values.tolist() == [True, False, True]
@@ -57,8 +64,10 @@ def test_aggregates_write_cf_flags_from_the_vocabulary(tmp_path):
     from undulate.pipeline.aggregate import aggregate_sweep
     from undulate.pipeline.sweeps import expand_sweep
 
-    config = {"numerics": {"N": 10, "dt": 0.01, "k": 2, "iterate": False, "T": 2.0, "dt_report": 0.02},
-              "sweeps": {"s": {"axes": [{"name": "a", "values": [1.0, 2.0]}, {"name": "A0", "values": [6.0, 0.0]}]}}}
+    config = {
+        "numerics": {"N": 10, "dt": 0.01, "k": 2, "iterate": False, "T": 2.0, "dt_report": 0.02},
+        "sweeps": {"s": {"axes": [{"name": "a", "values": [1.0, 2.0]}, {"name": "A0", "values": [6.0, 0.0]}]}},
+    }
     sweep = expand_sweep(config, "s")
     jobs.run_points(sweep.points, tmp_path, sweep.fields, simulate_batch=fake_solver.simulate_batch)
     ds = aggregate_sweep(sweep, tmp_path, config)
@@ -74,13 +83,37 @@ def test_swapping_two_codes_fails_the_pin_test(tmp_path):
     results = copy / "undulate" / "model" / "results.py"
     text = results.read_text()
     assert "    RETRIED = 1" in text and "    DIVERGED = 2" in text
-    results.write_text(text.replace("    RETRIED = 1", "    RETRIED = 2").replace("    DIVERGED = 2", "    DIVERGED = 1", 1))
+    results.write_text(
+        text.replace("    RETRIED = 1", "    RETRIED = 2").replace("    DIVERGED = 2", "    DIVERGED = 1", 1)
+    )
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(copy), str(Path(__file__).parents[1])])}
-    probe = subprocess.run([sys.executable, "-c", "import undulate, undulate.model.results as r; "
-                            "print(undulate.__file__, int(r.Status.RETRIED))"],
-                           env=env, capture_output=True, text=True, cwd=tmp_path)
+    probe = subprocess.run(
+        [
+            sys.executable,
+            "-c",
+            "import undulate, undulate.model.results as r; print(undulate.__file__, int(r.Status.RETRIED))",
+        ],
+        env=env,
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+    )
     assert probe.returncode == 0 and str(copy) in probe.stdout and probe.stdout.split()[-1] == "2", probe.stderr
-    cp = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "--rootdir", str(tmp_path),
-                         f"{__file__}::test_the_codes_are_pinned"],
-                        env=env, capture_output=True, text=True, cwd=tmp_path)
+    cp = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "pytest",
+            "-q",
+            "-p",
+            "no:cacheprovider",
+            "--rootdir",
+            str(tmp_path),
+            f"{__file__}::test_the_codes_are_pinned",
+        ],
+        env=env,
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+    )
     assert cp.returncode != 0 and "1 failed" in cp.stdout, cp.stdout[-2000:]

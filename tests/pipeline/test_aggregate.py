@@ -21,8 +21,14 @@ def make(tmp_path, sweep_cfg, skip=()):
 
 
 def test_grid_coords_units_scalars_and_attrs(tmp_path):
-    config, sweep = make(tmp_path, {"axes": [{"name": "mu", "values": [1e-3, 1e-2]}, {"name": "k", "values": [1, 2, 3]}],
-                                    "preset": "showcase", "attrs": {"note": "hello", "ref": [1, 2]}})
+    config, sweep = make(
+        tmp_path,
+        {
+            "axes": [{"name": "mu", "values": [1e-3, 1e-2]}, {"name": "k", "values": [1, 2, 3]}],
+            "preset": "showcase",
+            "attrs": {"note": "hello", "ref": [1, 2]},
+        },
+    )
     path = tmp_path / "sweeps" / "s.nc"
     write_aggregate(sweep, tmp_path, path, config)
     with xr.open_dataset(path) as ds:
@@ -31,8 +37,15 @@ def test_grid_coords_units_scalars_and_attrs(tmp_path):
         assert ds.mu.attrs["units"] == "Pa s" and ds.mu.attrs["long_name"]
         assert ds["U"].attrs["units"] and ds["U"].attrs["long_name"]
         assert (ds.status == 0).all() and ds.attrs["n_failed"] == 0 and ds.attrs["n_points"] == 6
-        for key in ("config_hash", "sweep_config_hash", "undulate_version", "numerics_version", "git_commit", "versions",
-                    "created"):
+        for key in (
+            "config_hash",
+            "sweep_config_hash",
+            "undulate_version",
+            "numerics_version",
+            "git_commit",
+            "versions",
+            "created",
+        ):
             assert ds.attrs[key]
         assert ds.attrs["note"] == "hello" and ds.attrs["ref"] == "[1, 2]"
         assert ds.attrs["T"] == 2.0  # constant parameters are global attrs
@@ -57,11 +70,24 @@ def test_missing_and_failed_points_are_nan(tmp_path):
 
 
 def test_points_layout_for_union_of_lines(tmp_path):
-    cfg = {"layout": "points", "dims": ["dt", "N", "k"], "grids": [
-        {"name": "vs_dt", "fixed": {"N": 40}, "axes": [{"name": "dt", "values": [0.02, 0.01]}, {"name": "k", "values": [1, 2]}]},
-        {"name": "vs_N", "fixed": {"dt": 0.01}, "axes": [{"name": "N", "values": [20, 40]}, {"name": "k", "values": [1, 2]}]},
-        {"name": "reference", "fixed": {"dt": 0.01, "N": 40, "k": 2}}],
-        "fixed": {"dt_report": 0.02}}
+    cfg = {
+        "layout": "points",
+        "dims": ["dt", "N", "k"],
+        "grids": [
+            {
+                "name": "vs_dt",
+                "fixed": {"N": 40},
+                "axes": [{"name": "dt", "values": [0.02, 0.01]}, {"name": "k", "values": [1, 2]}],
+            },
+            {
+                "name": "vs_N",
+                "fixed": {"dt": 0.01},
+                "axes": [{"name": "N", "values": [20, 40]}, {"name": "k", "values": [1, 2]}],
+            },
+            {"name": "reference", "fixed": {"dt": 0.01, "N": 40, "k": 2}},
+        ],
+        "fixed": {"dt_report": 0.02},
+    }
     config, sweep = make(tmp_path, cfg)
     path = tmp_path / "agg.nc"
     write_aggregate(sweep, tmp_path, path, config)
@@ -74,10 +100,13 @@ def test_points_layout_for_union_of_lines(tmp_path):
 
 
 def test_grid_layout_of_union_marks_absent_cells(tmp_path):
-    cfg = {"grids": [
-        {"name": "one", "fixed": {"N": 40}, "axes": [{"name": "dt", "values": [0.02, 0.01]}]},
-        {"name": "two", "fixed": {"dt": 0.01}, "axes": [{"name": "N", "values": [20, 40]}]}],
-        "fixed": {"dt_report": 0.02}}
+    cfg = {
+        "grids": [
+            {"name": "one", "fixed": {"N": 40}, "axes": [{"name": "dt", "values": [0.02, 0.01]}]},
+            {"name": "two", "fixed": {"dt": 0.01}, "axes": [{"name": "N", "values": [20, 40]}]},
+        ],
+        "fixed": {"dt_report": 0.02},
+    }
     config, sweep = make(tmp_path, cfg)
     ds = aggregate_sweep(sweep, tmp_path, config)
     assert ds["U"].dims == ("dt", "N")
@@ -87,8 +116,9 @@ def test_grid_layout_of_union_marks_absent_cells(tmp_path):
 
 
 def test_fields_have_extra_dims_only_when_asked(tmp_path):
-    config, sweep = make(tmp_path, {"axes": [{"name": "a", "values": [1.0, 2.0]}], "fields": ["kappa"],
-                                    "aggregate_fields": True})
+    config, sweep = make(
+        tmp_path, {"axes": [{"name": "a", "values": [1.0, 2.0]}], "fields": ["kappa"], "aggregate_fields": True}
+    )
     ds = aggregate_sweep(sweep, tmp_path, config)
     assert ds.kappa.dims == ("a", "t", "s") and ds.sizes["s"] == 20 and ds.sizes["t"] == 51
     config, sweep = make(tmp_path, {"axes": [{"name": "a", "values": [1.0, 2.0]}], "fields": ["kappa"]})

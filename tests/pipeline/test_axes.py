@@ -9,10 +9,19 @@ from undulate.pipeline.axes import AXIS_METADATA, DEFAULT_MAX_POINTS, SweepError
 
 def test_values_linspace_logspace_and_step():
     assert parse_axis({"name": "a", "values": [1, 0.1 + 0.2]}, "ax").values == (1, 0.3)
-    assert parse_axis({"name": "b", "linspace": {"start": 0, "stop": 1, "num": 5}}, "ax").values == \
-        (0.0, 0.25, 0.5, 0.75, 1.0)
-    assert parse_axis({"name": "a", "logspace": {"start": -2, "stop": 1, "num": 4}}, "ax").values == \
-        (0.01, 0.1, 1.0, 10.0)
+    assert parse_axis({"name": "b", "linspace": {"start": 0, "stop": 1, "num": 5}}, "ax").values == (
+        0.0,
+        0.25,
+        0.5,
+        0.75,
+        1.0,
+    )
+    assert parse_axis({"name": "a", "logspace": {"start": -2, "stop": 1, "num": 4}}, "ax").values == (
+        0.01,
+        0.1,
+        1.0,
+        10.0,
+    )
     assert parse_axis({"name": "k", "step": {"start": 1, "stop": 5, "step": 2}}, "ax").values == (1, 3, 5)
     floats = parse_axis({"name": "c0", "step": {"start": 0.4, "stop": 1.6, "step": 0.4}}, "ax").values
     assert floats == (0.4, 0.8, 1.2, 1.6)  # stop included, rounded to 12 digits
@@ -26,7 +35,9 @@ def test_an_axis_sets_its_parameter_or_what_it_names():
     assert list(renamed.assignments(0)) == [("b", 0.1)]
     label = parse_axis({"name": "label", "param": None, "values": ["I", "II"]}, "ax")
     assert list(label.assignments(1)) == [] and label.long_name == "label"
-    assert list(parse_axis({"name": "x", "values": [1.0]}, "ax").assignments(0)) == []  # not a parameter: coordinate only
+    assert (
+        list(parse_axis({"name": "x", "values": [1.0]}, "ax").assignments(0)) == []
+    )  # not a parameter: coordinate only
 
 
 def test_paired_axes_set_several_parameters_by_factor_or_by_list():
@@ -51,26 +62,29 @@ def test_units_and_long_names_come_from_the_parameter_unless_given():
     assert (x.units, x.long_name) == AXIS_METADATA["a"]
 
 
-@pytest.mark.parametrize("spec, key, message", [
-    ({"name": "a"}, "ax[a]", "exactly one of"),
-    ({"name": "a", "values": [1], "linspace": {"start": 0, "stop": 1, "num": 2}}, "ax[a]", "exactly one of"),
-    ({"name": "a", "values": []}, "ax[a].values", "empty list"),
-    ({"name": "a", "values": 3}, "ax[a].values", "expected a list"),
-    ({"name": "a", "values": [1.0, 1.0]}, "ax[a].values", "duplicate values"),
-    ({"name": "a", "linspace": {"start": 2, "stop": 1, "num": 3}}, "ax[a].linspace", "inverted range"),
-    ({"name": "a", "linspace": {"start": 1, "stop": 1, "num": 3}}, "ax[a].linspace", "empty range"),
-    ({"name": "a", "linspace": {"start": 0, "stop": 1, "num": 0}}, "ax[a].linspace.num", "num must be >= 1"),
-    ({"name": "a", "linspace": {"start": 0, "stop": 1, "num": 2.0}}, "ax[a].linspace.num", "expected an integer"),
-    ({"name": "a", "linspace": {"start": 0, "stop": 1}}, "ax[a].linspace.num", "missing"),
-    ({"name": "a", "linspace": {"start": 0, "stop": 1, "num": 2, "step": 1}}, "ax[a].linspace.step", "unknown key"),
-    ({"name": "a", "step": {"start": 0, "stop": 1, "step": 0}}, "ax[a].step.step", "must be > 0"),
-    ({"name": "a", "linspace": [0, 1]}, "ax[a].linspace", "expected a mapping"),
-    ({"name": "a", "values": [1], "stride": 2}, "ax.stride", "unknown axis key"),
-    ({"values": [1]}, "ax.name", "every axis needs a name"),
-    ({"name": "N", "values": [64, 0]}, "ax[N].values", "positive integer"),
-    ({"name": "k", "values": [2.5]}, "ax[k].values[0]", "expected an integer"),
-    ({"name": "x", "param": "aa", "values": [1]}, "ax[x].param", "unknown parameter 'aa'"),
-])
+@pytest.mark.parametrize(
+    "spec, key, message",
+    [
+        ({"name": "a"}, "ax[a]", "exactly one of"),
+        ({"name": "a", "values": [1], "linspace": {"start": 0, "stop": 1, "num": 2}}, "ax[a]", "exactly one of"),
+        ({"name": "a", "values": []}, "ax[a].values", "empty list"),
+        ({"name": "a", "values": 3}, "ax[a].values", "expected a list"),
+        ({"name": "a", "values": [1.0, 1.0]}, "ax[a].values", "duplicate values"),
+        ({"name": "a", "linspace": {"start": 2, "stop": 1, "num": 3}}, "ax[a].linspace", "inverted range"),
+        ({"name": "a", "linspace": {"start": 1, "stop": 1, "num": 3}}, "ax[a].linspace", "empty range"),
+        ({"name": "a", "linspace": {"start": 0, "stop": 1, "num": 0}}, "ax[a].linspace.num", "num must be >= 1"),
+        ({"name": "a", "linspace": {"start": 0, "stop": 1, "num": 2.0}}, "ax[a].linspace.num", "expected an integer"),
+        ({"name": "a", "linspace": {"start": 0, "stop": 1}}, "ax[a].linspace.num", "missing"),
+        ({"name": "a", "linspace": {"start": 0, "stop": 1, "num": 2, "step": 1}}, "ax[a].linspace.step", "unknown key"),
+        ({"name": "a", "step": {"start": 0, "stop": 1, "step": 0}}, "ax[a].step.step", "must be > 0"),
+        ({"name": "a", "linspace": [0, 1]}, "ax[a].linspace", "expected a mapping"),
+        ({"name": "a", "values": [1], "stride": 2}, "ax.stride", "unknown axis key"),
+        ({"values": [1]}, "ax.name", "every axis needs a name"),
+        ({"name": "N", "values": [64, 0]}, "ax[N].values", "positive integer"),
+        ({"name": "k", "values": [2.5]}, "ax[k].values[0]", "expected an integer"),
+        ({"name": "x", "param": "aa", "values": [1]}, "ax[x].param", "unknown parameter 'aa'"),
+    ],
+)
 def test_bad_axes_name_the_key(spec, key, message):
     with pytest.raises(SweepError, match=message) as info:
         parse_axis(spec, "ax")

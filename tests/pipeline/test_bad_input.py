@@ -39,20 +39,33 @@ PARAMS = frozenset(parameter_names())
 
 BASE = {
     "numerics": {"N": 20, "dt": 0.01, "k": 2, "iterate": False, "T": 2.0, "dt_report": 0.02},
-    "sweeps": {"s": {
-        "fixed": {"lam0": 1.0, "c0": 0.8},
-        "axes": [{"name": "a", "logspace": {"start": -1, "stop": 1, "num": 3}},
-                 {"name": "b", "values": [0.01, 0.1]}],
-    }},
+    "sweeps": {
+        "s": {
+            "fixed": {"lam0": 1.0, "c0": 0.8},
+            "axes": [
+                {"name": "a", "logspace": {"start": -1, "stop": 1, "num": 3}},
+                {"name": "b", "values": [0.01, 0.1]},
+            ],
+        }
+    },
 }
 
 # --------------------------------------------------------------------------- generators
 
 identifiers = st.text(string.ascii_letters + "_", min_size=1, max_size=12)
-not_a_number = st.one_of(st.none(), st.booleans(), st.text(max_size=8), st.lists(st.integers(), max_size=2),
-                         st.dictionaries(identifiers, st.integers(), max_size=1),
-                         st.sampled_from([float("nan"), float("inf"), -float("inf")]))
-not_a_count = st.one_of(not_a_number, st.integers(max_value=0), st.floats(allow_nan=False).filter(lambda x: x != int(x) if abs(x) < 1e15 else True))
+not_a_number = st.one_of(
+    st.none(),
+    st.booleans(),
+    st.text(max_size=8),
+    st.lists(st.integers(), max_size=2),
+    st.dictionaries(identifiers, st.integers(), max_size=1),
+    st.sampled_from([float("nan"), float("inf"), -float("inf")]),
+)
+not_a_count = st.one_of(
+    not_a_number,
+    st.integers(max_value=0),
+    st.floats(allow_nan=False).filter(lambda x: x != int(x) if abs(x) < 1e15 else True),
+)
 non_positive = st.one_of(st.integers(max_value=0), st.floats(max_value=0.0, allow_nan=False, allow_infinity=False))
 
 
@@ -68,22 +81,76 @@ def _axis(cfg, i=0):
 def malformed_configs(draw):
     """(config, needle): one defect of one kind, and the key the error message must name."""
     cfg = copy.deepcopy(BASE)
-    kind = draw(st.sampled_from([
-        "sweep_key", "axis_key", "num", "start_stop", "inverted", "values", "value_range", "fixed_name",
-        "fixed_value", "numerics", "chunk_size", "preset", "derived", "fields", "layout", "too_big",
-        "axis_name", "axes_type", "sweep_type", "step", "paired", "max_points", "kinematics", "s_report",
-    ]))
+    kind = draw(
+        st.sampled_from(
+            [
+                "sweep_key",
+                "axis_key",
+                "num",
+                "start_stop",
+                "inverted",
+                "values",
+                "value_range",
+                "fixed_name",
+                "fixed_value",
+                "numerics",
+                "chunk_size",
+                "preset",
+                "derived",
+                "fields",
+                "layout",
+                "too_big",
+                "axis_name",
+                "axes_type",
+                "sweep_type",
+                "step",
+                "paired",
+                "max_points",
+                "kinematics",
+                "s_report",
+            ]
+        )
+    )
     if kind == "sweep_key":
-        key = draw(identifiers.filter(lambda k: k not in {"preset", "fixed", "axes", "grids", "derived", "fields",
-                                                          "fields_window", "s_report", "chunk_size", "n_chunks",
-                                                          "dims", "attrs", "long_name", "description", "resources",
-                                                          "layout", "fields_dt", "kinematics", "aggregate_fields",
-                                                          "max_points"}))
+        key = draw(
+            identifiers.filter(
+                lambda k: (
+                    k
+                    not in {
+                        "preset",
+                        "fixed",
+                        "axes",
+                        "grids",
+                        "derived",
+                        "fields",
+                        "fields_window",
+                        "s_report",
+                        "chunk_size",
+                        "n_chunks",
+                        "dims",
+                        "attrs",
+                        "long_name",
+                        "description",
+                        "resources",
+                        "layout",
+                        "fields_dt",
+                        "kinematics",
+                        "aggregate_fields",
+                        "max_points",
+                    }
+                )
+            )
+        )
         _spec(cfg)[key] = draw(st.integers())
         return cfg, key
     if kind == "axis_key":
-        key = draw(identifiers.filter(lambda k: k not in {"values", "linspace", "logspace", "step", "name", "param",
-                                                          "paired", "units", "long_name"}))
+        key = draw(
+            identifiers.filter(
+                lambda k: (
+                    k not in {"values", "linspace", "logspace", "step", "name", "param", "paired", "units", "long_name"}
+                )
+            )
+        )
         _axis(cfg)[key] = 1
         return cfg, key
     if kind == "num":
@@ -98,8 +165,9 @@ def malformed_configs(draw):
         _axis(cfg)["logspace"].update(start=start, stop=start - draw(st.floats(0.01, 3)))
         return cfg, "logspace"
     if kind == "values":
-        _axis(cfg, 1)["values"] = draw(st.one_of(st.just([]), st.just([0.1, 0.1]), not_a_number.filter(
-            lambda v: not isinstance(v, list) or not v)))
+        _axis(cfg, 1)["values"] = draw(
+            st.one_of(st.just([]), st.just([0.1, 0.1]), not_a_number.filter(lambda v: not isinstance(v, list) or not v))
+        )
         return cfg, "values"
     if kind == "value_range":  # b must be >= 0: caught when the point is made
         _axis(cfg, 1)["values"] = [0.01, draw(st.floats(max_value=-1e-9, allow_nan=False, allow_infinity=False))]
@@ -124,12 +192,26 @@ def malformed_configs(draw):
         _spec(cfg)["preset"] = draw(identifiers.filter(lambda p: p not in {"showcase", "c_elegans"}))
         return cfg, "preset"
     if kind == "derived":
-        _spec(cfg)["derived"] = [{"rule": draw(identifiers.filter(lambda r: r not in {
-            "frequency_diagonal", "frequency_adaptation", "fang_yen_gait", "table_lookup"}))}]
+        _spec(cfg)["derived"] = [
+            {
+                "rule": draw(
+                    identifiers.filter(
+                        lambda r: (
+                            r not in {"frequency_diagonal", "frequency_adaptation", "fang_yen_gait", "table_lookup"}
+                        )
+                    )
+                )
+            }
+        ]
         return cfg, "derived"
     if kind == "fields":
-        _spec(cfg)["fields"] = draw(st.one_of(st.integers(), st.text(max_size=5).filter(lambda t: t not in ("none", "all")),
-                                              st.lists(st.integers(), min_size=1, max_size=2)))
+        _spec(cfg)["fields"] = draw(
+            st.one_of(
+                st.integers(),
+                st.text(max_size=5).filter(lambda t: t not in ("none", "all")),
+                st.lists(st.integers(), min_size=1, max_size=2),
+            )
+        )
         return cfg, "fields"
     if kind == "layout":
         _spec(cfg)["layout"] = draw(st.text(max_size=6).filter(lambda t: t not in ("grid", "points")))
@@ -141,8 +223,9 @@ def malformed_configs(draw):
         _axis(cfg)["name"] = draw(st.one_of(st.none(), st.just(""), st.integers()))
         return cfg, "name"
     if kind == "axes_type":
-        _spec(cfg)["axes"] = draw(st.one_of(st.integers(), st.text(max_size=4),
-                                            st.dictionaries(identifiers, st.integers(), max_size=1)))
+        _spec(cfg)["axes"] = draw(
+            st.one_of(st.integers(), st.text(max_size=4), st.dictionaries(identifiers, st.integers(), max_size=1))
+        )
         return cfg, "axes"
     if kind == "sweep_type":
         cfg["sweeps"]["s"] = draw(st.one_of(st.integers(), st.text(max_size=4), st.lists(st.integers(), max_size=2)))
@@ -169,13 +252,20 @@ def malformed_configs(draw):
 
 FLOAT_PARAMS = sorted(p for p in PARAMS if parameter_kind(p) == "float" and p not in ("A0", "c0", "a", "b"))
 BOOL_PARAMS = sorted(p for p in PARAMS if parameter_kind(p) == "bool")
-exponent_strings = st.builds(lambda m, frac, e, sign: f"{m}{frac}e{sign}{e}", st.integers(1, 99),
-                             st.sampled_from(["", ".", ".0", ".25"]), st.integers(0, 12), st.sampled_from(["", "-"])
-                             ).filter(lambda t: YAML11_EXPONENT.match(t) is not None)
+exponent_strings = st.builds(
+    lambda m, frac, e, sign: f"{m}{frac}e{sign}{e}",
+    st.integers(1, 99),
+    st.sampled_from(["", ".", ".0", ".25"]),
+    st.integers(0, 12),
+    st.sampled_from(["", "-"]),
+).filter(lambda t: YAML11_EXPONENT.match(t) is not None)
 quoted_bools = st.sampled_from(["false", "true", "False", "True", "yes", "no", "on", "off", "0", "1"])
-DECLARED = [(section, entry, name, spec) for section, table in (("analysis", catalogue.ANALYSIS_OPTIONS),
-                                                                 ("figures", catalogue.FIGURE_OPTIONS))
-            for entry, options in table.items() for name, spec in options.items()]
+DECLARED = [
+    (section, entry, name, spec)
+    for section, table in (("analysis", catalogue.ANALYSIS_OPTIONS), ("figures", catalogue.FIGURE_OPTIONS))
+    for entry, options in table.items()
+    for name, spec in options.items()
+]
 
 
 def _wrong_value(spec):
@@ -183,13 +273,19 @@ def _wrong_value(spec):
     if spec.kind == "flag":
         return st.one_of(quoted_bools, st.integers(0, 1))
     if spec.kind in ("real", "integer"):
-        return st.one_of(st.text(string.ascii_letters, min_size=1, max_size=4), st.booleans(),
-                         st.lists(st.integers(), min_size=1, max_size=2), exponent_strings)
+        return st.one_of(
+            st.text(string.ascii_letters, min_size=1, max_size=4),
+            st.booleans(),
+            st.lists(st.integers(), min_size=1, max_size=2),
+            exponent_strings,
+        )
     if spec.kind == "choice":
         return st.text(string.ascii_letters, min_size=1, max_size=8).filter(lambda t: t not in spec.choices)
     if spec.kind in ("reals", "integers"):
-        return st.one_of(st.text(string.ascii_letters, min_size=1, max_size=3),
-                         st.lists(st.sampled_from(["x", None, True]), min_size=1, max_size=3))
+        return st.one_of(
+            st.text(string.ascii_letters, min_size=1, max_size=3),
+            st.lists(st.sampled_from(["x", None, True]), min_size=1, max_size=3),
+        )
     return st.sampled_from([3, "x", True])
 
 
@@ -197,9 +293,28 @@ def _wrong_value(spec):
 def typed_defects(draw):
     """(config, needle): one typed-config defect, and what the message must name."""
     cfg = copy.deepcopy(BASE)
-    kind = draw(st.sampled_from(["exp_numerics", "exp_fixed", "exp_values", "exp_range", "exp_option",
-                                 "bool_fixed", "bool_option", "two_axes", "amplitude", "unknown_option",
-                                 "unknown_id", "field", "import", "wrong_option", "kinematics", "size"]))
+    kind = draw(
+        st.sampled_from(
+            [
+                "exp_numerics",
+                "exp_fixed",
+                "exp_values",
+                "exp_range",
+                "exp_option",
+                "bool_fixed",
+                "bool_option",
+                "two_axes",
+                "amplitude",
+                "unknown_option",
+                "unknown_id",
+                "field",
+                "import",
+                "wrong_option",
+                "kinematics",
+                "size",
+            ]
+        )
+    )
     if kind.startswith("exp_"):
         text = draw(exponent_strings)
         if kind == "exp_numerics":
@@ -236,19 +351,22 @@ def typed_defects(draw):
         return cfg, "already sets"
     if kind == "amplitude":
         _spec(cfg)["fixed"] = {"lam0": 1.0}
-        _spec(cfg)["axes"] = draw(st.permutations([{"name": "A0", "values": [3.0, 6.0]},
-                                                    {"name": "c0", "values": [0.5, 1.0]}]))
+        _spec(cfg)["axes"] = draw(
+            st.permutations([{"name": "A0", "values": [3.0, 6.0]}, {"name": "c0", "values": [0.5, 1.0]}])
+        )
         return cfg, "already sets"
     if kind == "unknown_option":
-        section, table = draw(st.sampled_from([("analysis", catalogue.ANALYSIS_OPTIONS),
-                                                ("figures", catalogue.FIGURE_OPTIONS)]))
+        section, table = draw(
+            st.sampled_from([("analysis", catalogue.ANALYSIS_OPTIONS), ("figures", catalogue.FIGURE_OPTIONS)])
+        )
         entry = draw(st.sampled_from(sorted(table)))
         name = draw(identifiers.filter(lambda n: n not in table[entry]))
         cfg[section] = {entry: {name: 1.0}}
         return cfg, f"{section}.{entry}.{name}"
     if kind == "unknown_id":
-        section, table = draw(st.sampled_from([("analysis", catalogue.ANALYSIS_OPTIONS),
-                                                ("figures", catalogue.FIGURE_OPTIONS)]))
+        section, table = draw(
+            st.sampled_from([("analysis", catalogue.ANALYSIS_OPTIONS), ("figures", catalogue.FIGURE_OPTIONS)])
+        )
         entry = draw(identifiers.filter(lambda n: n not in table))
         cfg[section] = {entry: {}}
         return cfg, f"{section}.{entry}"
@@ -288,7 +406,10 @@ def test_typed_config_defects_are_refused_naming_the_culprit(case):
     assert needle in str(info.value), f"{info.value} does not name {needle!r}"
     assert str(info.value).startswith("config key '")
     assert not {m for m in set(sys.modules) - modules if not m.startswith("undulate")} & {
-        "subprocess", "shutil", "socket"}  # nothing a config names is imported
+        "subprocess",
+        "shutil",
+        "socket",
+    }  # nothing a config names is imported
     assert set(derived_rules()) >= {"frequency_diagonal", "frequency_adaptation", "fang_yen_gait", "table_lookup"}
 
 
@@ -301,8 +422,11 @@ def _bad_value(name):
     """A command-line value that ``name`` must refuse."""
     if name in ("N", "k"):
         return st.one_of(st.sampled_from(["2.5", "x", "nan", "", "1e400"]), st.integers(max_value=0).map(str))
-    return st.one_of(st.sampled_from(["nan", "inf", "-inf", "abc", "", "1,5", "0x"]),
-                     non_positive.map(repr), st.text(string.ascii_letters, min_size=1, max_size=5))
+    return st.one_of(
+        st.sampled_from(["nan", "inf", "-inf", "abc", "", "1,5", "0x"]),
+        non_positive.map(repr),
+        st.text(string.ascii_letters, min_size=1, max_size=5),
+    )
 
 
 @st.composite
@@ -358,8 +482,11 @@ def test_malformed_cli_arguments_are_rejected_naming_the_key(case):
     argv, key = case
     _counts["cli"] += 1
     out, err = io.StringIO(), io.StringIO()
-    with mock.patch("undulate.model.solver.simulate_batch", side_effect=AssertionError("a job started")) as solver, \
-            redirect_stdout(out), redirect_stderr(err):
+    with (
+        mock.patch("undulate.model.solver.simulate_batch", side_effect=AssertionError("a job started")) as solver,
+        redirect_stdout(out),
+        redirect_stderr(err),
+    ):
         status = cli.main(argv)
     assert status == cli.EXIT_BAD_INPUT and not solver.called
     message = err.getvalue().strip()
@@ -376,9 +503,10 @@ def test_size_typo_is_refused_before_expansion():
     """61 a values x a long b axis: refused from the axis lengths alone, in milliseconds, naming the
     sweep, the axes and the count (an axis alone above max_points is refused while it is parsed)."""
     cfg = copy.deepcopy(BASE)
-    _spec(cfg)["axes"] = [{"name": "a", "step": {"start": -2, "stop": 4, "step": 0.1}, "param": None,
-                           "paired": {"a": 1.0}},
-                          {"name": "b", "logspace": {"start": -3, "stop": 0, "num": 40000}}]
+    _spec(cfg)["axes"] = [
+        {"name": "a", "step": {"start": -2, "stop": 4, "step": 0.1}, "param": None, "paired": {"a": 1.0}},
+        {"name": "b", "logspace": {"start": -3, "stop": 0, "num": 40000}},
+    ]
     tic = time.perf_counter()
     with pytest.raises(SweepError, match=r"'sweeps.s'.*2,440,000 points \(a \(61\) x b \(40000\)\) exceed max_points"):
         check_config(cfg)
@@ -391,11 +519,13 @@ def test_size_typo_is_refused_before_expansion():
 def test_huge_num_is_refused_at_once():
     """An axis length is checked before its values are made (10^9 values would exhaust memory).
     Timed inside the subprocess, so a loaded machine's import time does not count."""
-    code = ("import time\nfrom undulate.pipeline.sweeps import check_config, SweepError\n"
-            "cfg = {'sweeps': {'s': {'axes': [{'name': 'a', 'logspace': {'start': -1, 'stop': 1, 'num': 10**9}}]}}}\n"
-            "tic = time.perf_counter()\n"
-            "try:\n    check_config(cfg)\nexcept SweepError as exc:\n    print(exc)\n"
-            "print(time.perf_counter() - tic)\n")
+    code = (
+        "import time\nfrom undulate.pipeline.sweeps import check_config, SweepError\n"
+        "cfg = {'sweeps': {'s': {'axes': [{'name': 'a', 'logspace': {'start': -1, 'stop': 1, 'num': 10**9}}]}}}\n"
+        "tic = time.perf_counter()\n"
+        "try:\n    check_config(cfg)\nexcept SweepError as exc:\n    print(exc)\n"
+        "print(time.perf_counter() - tic)\n"
+    )
     try:
         cp = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
     except subprocess.TimeoutExpired:
@@ -410,11 +540,27 @@ def test_size_typo_is_refused_by_a_dry_run_in_under_5_s(tmp_path):
     does not inflate the way it inflates wall time."""
     import resource
 
-    typo = {"sweeps": {"typo": {"axes": [{"name": "a", "linspace": {"start": 0.01, "stop": 100.0, "num": 61}},
-                                         {"name": "b", "logspace": {"start": -3, "stop": 0, "num": 100000}}]}}}
+    typo = {
+        "sweeps": {
+            "typo": {
+                "axes": [
+                    {"name": "a", "linspace": {"start": 0.01, "stop": 100.0, "num": 61}},
+                    {"name": "b", "logspace": {"start": -3, "stop": 0, "num": 100000}},
+                ]
+            }
+        }
+    }
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
-    cp = smk(tmp_path / "wd", "all_figures", "-n", "--configfile", write_cfg(tmp_path, typo),
-             "--config", f"results_dir={tmp_path / 'results'}", timeout=120)
+    cp = smk(
+        tmp_path / "wd",
+        "all_figures",
+        "-n",
+        "--configfile",
+        write_cfg(tmp_path, typo),
+        "--config",
+        f"results_dir={tmp_path / 'results'}",
+        timeout=120,
+    )
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
     out = cp.stdout + cp.stderr

@@ -26,7 +26,9 @@ def test_every_input_is_declared_somewhere(owner, name, inp):
     assert inp.kind in catalogue.INPUT_KINDS
     if inp.kind in ("sweep", "kinematics"):
         for cfg_name, cfg in CONFIGS.items():
-            assert inp.name in cfg["sweeps"] or inp.name in DEPENDENT_IDS, f"{owner}.{name}: no sweep {inp.name} in {cfg_name}"
+            assert inp.name in cfg["sweeps"] or inp.name in DEPENDENT_IDS, (
+                f"{owner}.{name}: no sweep {inp.name} in {cfg_name}"
+            )
             if inp.kind == "kinematics":
                 assert (CONFIGS["config"]["sweeps"][inp.name] or {}).get("kinematics"), f"{inp.name} has no kinematics"
     elif inp.kind == "analysis":

@@ -50,8 +50,21 @@ def test_extending_a_grid_leaves_old_points_in_their_buckets():
         assert set(members) <= set(after[name])
 
 
-@pytest.mark.parametrize("n_points, size, expected", [(0, 10, 1), (1, 10, 1), (10, 10, 1), (11, 10, 2), (20, 10, 2),
-                                                     (21, 10, 4), (40, 10, 4), (41, 10, 8), (100, 10, 16),
-                                                     (1891, 256, 8), (23905, 1, 32768)])
+@pytest.mark.parametrize(
+    "n_points, size, expected",
+    [
+        (0, 10, 1),
+        (1, 10, 1),
+        (10, 10, 1),
+        (11, 10, 2),
+        (20, 10, 2),
+        (21, 10, 4),
+        (40, 10, 4),
+        (41, 10, 8),
+        (100, 10, 16),
+        (1891, 256, 8),
+        (23905, 1, 32768),
+    ],
+)
 def test_default_number_of_chunks_is_the_power_of_two_above_points_per_chunk(n_points, size, expected):
     assert default_n_chunks(n_points, size) == expected

@@ -68,8 +68,11 @@ def refusal(case: Case, tmp_path: Path) -> str:
             read_table(mutated_data(case, tmp_path))
         return str(info.value)
     out, err = io.StringIO(), io.StringIO()
-    with mock.patch("undulate.model.solver.simulate_batch", side_effect=AssertionError("a run started")), \
-            redirect_stdout(out), redirect_stderr(err):
+    with (
+        mock.patch("undulate.model.solver.simulate_batch", side_effect=AssertionError("a run started")),
+        redirect_stdout(out),
+        redirect_stderr(err),
+    ):
         status = cli.main(case.payload)
     assert status == cli.EXIT_BAD_INPUT, err.getvalue()
     message = err.getvalue().strip()
@@ -93,7 +96,8 @@ def test_the_table_is_large_and_distinct():
     assert len({c.what for c in ALL_CASES}) == len(ALL_CASES)
     assert all(c.before for c in ALL_CASES)
     assert {len(CONFIG_CASES), len(YAML_CASES), len(DATA_CASES), len(CLI_CASES)} and min(
-        len(CONFIG_CASES), len(YAML_CASES), len(DATA_CASES), len(CLI_CASES)) >= 3
+        len(CONFIG_CASES), len(YAML_CASES), len(DATA_CASES), len(CLI_CASES)
+    ) >= 3
     for what, before, now in _table:
         print(f"| {what} | {before} | {now} |")
 

@@ -35,8 +35,14 @@ def test_the_schema_declares_the_defaults_the_pipeline_needs():
     assert set(SWEEP_RESOURCES) == {"minutes_per_point", "mem_mb"}
 
 
-@pytest.mark.parametrize("node", [schema()["properties"], schema()["properties"]["resources"]["properties"],
-                                  schema()["$defs"]["sweep"]["properties"]["resources"]["properties"]])
+@pytest.mark.parametrize(
+    "node",
+    [
+        schema()["properties"],
+        schema()["properties"]["resources"]["properties"],
+        schema()["$defs"]["sweep"]["properties"]["resources"]["properties"],
+    ],
+)
 def test_every_default_satisfies_its_own_declaration(node):
     for _name, prop in node.items():
         if "default" in prop:
@@ -81,8 +87,11 @@ def _restated(config: dict) -> dict[str, object]:
     out = {k: v for k, v in TOP.items() if config.get(k, object()) == v}
     out |= {f"resources.{k}": v for k, v in RESOURCES.items() if (config.get("resources") or {}).get(k, object()) == v}
     for sweep, spec in (config.get("sweeps") or {}).items():
-        out |= {f"sweeps.{sweep}.resources.{k}": v for k, v in SWEEP_RESOURCES.items()
-                if ((spec or {}).get("resources") or {}).get(k, object()) == v}
+        out |= {
+            f"sweeps.{sweep}.resources.{k}": v
+            for k, v in SWEEP_RESOURCES.items()
+            if ((spec or {}).get("resources") or {}).get(k, object()) == v
+        }
     return out
 
 
@@ -102,8 +111,11 @@ def test_smoke_yaml_restates_a_default_only_to_undo_config_yaml():
     """smoke.yaml is merged over config.yaml: setting a default there is right only where config.yaml
     sets something else (e.g. the showcase's mem_mb)."""
     base = load_yaml(ROOT / "config" / "config.yaml")
-    redundant = [path for path, value in _restated(load_yaml(ROOT / "config" / "smoke.yaml")).items()
-                 if _value(base, path) in (None, value)]
+    redundant = [
+        path
+        for path, value in _restated(load_yaml(ROOT / "config" / "smoke.yaml")).items()
+        if _value(base, path) in (None, value)
+    ]
     assert not redundant, f"smoke.yaml restates the schema's defaults {redundant}"
 
 

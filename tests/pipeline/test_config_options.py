@@ -20,8 +20,9 @@ import pytest
 from undulate.pipeline import catalogue
 from undulate.pipeline.options import ConfigError, check_option, check_options
 
-ENTRIES = ([("analysis", a.id, a.compute) for a in catalogue.ANALYSES]
-           + [("figure", f.id, f.draw) for f in catalogue.FIGURES])
+ENTRIES = [("analysis", a.id, a.compute) for a in catalogue.ANALYSES] + [
+    ("figure", f.id, f.draw) for f in catalogue.FIGURES
+]
 
 
 def _literal(node: ast.AST, module) -> tuple[bool, object]:
@@ -54,8 +55,14 @@ def read_options(module, fn_name: str, seen: set | None = None) -> dict[str, lis
     for node in ast.walk(tree):
         if isinstance(node, ast.Call):
             func = node.func
-            if (isinstance(func, ast.Attribute) and func.attr == "get" and isinstance(func.value, ast.Name)
-                    and func.value.id == "options" and node.args and isinstance(node.args[0], ast.Constant)):
+            if (
+                isinstance(func, ast.Attribute)
+                and func.attr == "get"
+                and isinstance(func.value, ast.Name)
+                and func.value.id == "options"
+                and node.args
+                and isinstance(node.args[0], ast.Constant)
+            ):
                 add(node.args[0].value, node.args[1] if len(node.args) > 1 else None)
             if isinstance(func, ast.Name) and func.id == "_options" and node.args:
                 known, defaults = _literal(node.args[0], module)
@@ -64,19 +71,34 @@ def read_options(module, fn_name: str, seen: set | None = None) -> dict[str, lis
                     out.setdefault(name, []).append(value)
             uses_options = any(isinstance(a, ast.Name) and a.id == "options" for a in node.args) or any(
                 isinstance(a, ast.Dict) and any(isinstance(v, ast.Name) and v.id == "options" for v in a.values)
-                for a in node.args)
+                for a in node.args
+            )
             if uses_options and isinstance(func, ast.Name):
-                if len(node.args) > 1 and isinstance(node.args[0], ast.Name) and node.args[0].id == "options" \
-                        and isinstance(node.args[1], ast.Constant) and isinstance(node.args[1].value, str):
+                if (
+                    len(node.args) > 1
+                    and isinstance(node.args[0], ast.Name)
+                    and node.args[0].id == "options"
+                    and isinstance(node.args[1], ast.Constant)
+                    and isinstance(node.args[1].value, str)
+                ):
                     add(node.args[1].value, node.args[2] if len(node.args) > 2 else None)  # helper(options, "x", d)
-                elif func.id != "_options" and func.id not in seen and inspect.isfunction(getattr(module, func.id, None)):
+                elif (
+                    func.id != "_options" and func.id not in seen and inspect.isfunction(getattr(module, func.id, None))
+                ):
                     for name, values in read_options(module, func.id, seen).items():
                         out.setdefault(name, []).extend(values)
-        elif isinstance(node, ast.Subscript) and isinstance(node.value, ast.Name) and node.value.id == "options" \
-                and isinstance(node.slice, ast.Constant):
+        elif (
+            isinstance(node, ast.Subscript)
+            and isinstance(node.value, ast.Name)
+            and node.value.id == "options"
+            and isinstance(node.slice, ast.Constant)
+        ):
             add(node.slice.value)
-        elif isinstance(node, ast.Compare) and isinstance(node.left, ast.Constant) and any(
-                isinstance(c, ast.Name) and c.id == "options" for c in node.comparators):
+        elif (
+            isinstance(node, ast.Compare)
+            and isinstance(node.left, ast.Constant)
+            and any(isinstance(c, ast.Name) and c.id == "options" for c in node.comparators)
+        ):
             add(node.left.value)
     return out
 
@@ -90,8 +112,10 @@ def test_declared_options_are_exactly_the_ones_read(kind, entry_id, target):
     module_name, _, fn = target.partition(":")
     read = read_options(importlib.import_module(module_name), fn)
     declared = _declared(kind, entry_id)
-    assert set(read) == set(declared), (f"{entry_id}: read but not declared {sorted(set(read) - set(declared))}, "
-                                        f"declared but not read {sorted(set(declared) - set(read))}")
+    assert set(read) == set(declared), (
+        f"{entry_id}: read but not declared {sorted(set(read) - set(declared))}, "
+        f"declared but not read {sorted(set(declared) - set(read))}"
+    )
     for name, defaults in read.items():
         for default in defaults:
             value = list(default) if isinstance(default, tuple) else default
@@ -103,15 +127,18 @@ def test_kinematics_declaration_matches_point_kinematics():
 
     assert set(catalogue.KINEMATICS_OPTIONS) == set(waves._OPTIONS)
     for name, default in waves._OPTIONS.items():
-        check_option(catalogue.KINEMATICS_OPTIONS[name], list(default) if isinstance(default, tuple) else default,
-                     f"kinematics.{name}")
+        check_option(
+            catalogue.KINEMATICS_OPTIONS[name],
+            list(default) if isinstance(default, tuple) else default,
+            f"kinematics.{name}",
+        )
 
 
 def test_the_reader_finds_what_it_should():
     """The reader itself, on a function written for the purpose (so the sync test can fail)."""
     import types
 
-    source = textwrap.dedent('''
+    source = textwrap.dedent("""
         DEFAULTS = {"q": 3}
         def helper(options):
             return options.get("deep", 2.0)
@@ -125,7 +152,7 @@ def test_the_reader_finds_what_it_should():
             c = "c" in options
             d = _pick(options, "d", (1.0, 2.0))
             return helper(options), helper({"x": 1, **options}), _options(DEFAULTS, options, "f")
-    ''')
+    """)
     import linecache
 
     linecache.cache["<synthetic>"] = (len(source), None, source.splitlines(True), "<synthetic>")
@@ -146,9 +173,18 @@ def test_every_option_of_the_shipped_configs_is_declared():
                 check_options(declared[entry], options, f"{section}.{entry}")
 
 
-@pytest.mark.parametrize("value, fix", [("1.0e5", "1.0e+5"), ("1e5", "1.0e+5"), ("1e-3", "1.0e-3"),
-                                        ("2.5E3", "2.5e+3"), ("-3e2", "-3.0e+2"), (".5e3", "0.5e+3"),
-                                        ("5.e3", "5.0e+3")])
+@pytest.mark.parametrize(
+    "value, fix",
+    [
+        ("1.0e5", "1.0e+5"),
+        ("1e5", "1.0e+5"),
+        ("1e-3", "1.0e-3"),
+        ("2.5E3", "2.5e+3"),
+        ("-3e2", "-3.0e+2"),
+        (".5e3", "0.5e+3"),
+        ("5.e3", "5.0e+3"),
+    ],
+)
 def test_the_exponent_fix_is_read_as_the_same_float(value, fix):
     import yaml
 

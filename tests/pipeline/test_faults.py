@@ -53,9 +53,17 @@ PLUGINS = {"UNDULATE_PLUGINS": "fake_solver,test_faults"}  # job processes impor
 
 
 def config(a_values=range(1, 9), chunk_size=8, fields="none", **top):
-    return {"numerics": dict(NUMERICS), "chunk_size": chunk_size, **top,
-            "sweeps": {"f": {"fields": fields, "axes": [{"name": "a", "values": [float(a) for a in a_values]},
-                                                        {"name": "A0", "values": [6.0]}]}}}
+    return {
+        "numerics": dict(NUMERICS),
+        "chunk_size": chunk_size,
+        **top,
+        "sweeps": {
+            "f": {
+                "fields": fields,
+                "axes": [{"name": "a", "values": [float(a) for a in a_values]}, {"name": "A0", "values": [6.0]}],
+            }
+        },
+    }
 
 
 class Counter:
@@ -105,8 +113,14 @@ def test_kill_9_of_the_process_group_mid_chunk_then_resume(tmp_path):
     env = smk_env({"FAKE_SOLVER_LOG": str(log), "FAULT_DELAY": "0.25", **PLUGINS}, pythonpath=(HERE,))
     target = str(results / "sweeps" / "f.nc")
     args = [target, "--cores", "1", "--configfile", cfg, "--config", f"results_dir={results}"]
-    proc = subprocess.Popen(smk_command(tmp_path / "wd", *args), cwd=tmp_path, env=env, start_new_session=True,
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    proc = subprocess.Popen(
+        smk_command(tmp_path / "wd", *args),
+        cwd=tmp_path,
+        env=env,
+        start_new_session=True,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
     deadline = time.monotonic() + 120
     while len(sim_lines(log)) < 3 and time.monotonic() < deadline and proc.poll() is None:
         time.sleep(0.05)
@@ -132,8 +146,10 @@ def test_kill_9_of_the_process_group_mid_chunk_then_resume(tmp_path):
     resumed = len(sim_lines(log)) - simulated_before
     points_lost = sum(1 for pid in kept if store.linked_batch(results, pid) != before[pid])
     needless = resumed - (len(sweep.point_ids) - len(kept))
-    print(f"\nkill -9 after {simulated_before} simulations: {len(kept)} files kept, {in_flight} in flight; "
-          f"resume simulated {resumed}; points lost {points_lost}, recomputed needlessly {needless}")
+    print(
+        f"\nkill -9 after {simulated_before} simulations: {len(kept)} files kept, {in_flight} in flight; "
+        f"resume simulated {resumed}; points lost {points_lost}, recomputed needlessly {needless}"
+    )
     assert (points_lost, needless) == (0, 0)
     with xr.open_dataset(target) as ds:
         assert int((ds.status == 0).sum()) == 8
@@ -179,8 +195,10 @@ def _stale_numerics(results, victim, other):
 
 def _edited_physics(results, victim, other):
     """U = 1000 and W = -5, checksum recomputed: only the plausibility checks can refuse it."""
+
     def edit(body):
         body["points"][0]["scalars"].update(U=1000.0, W=-5.0)
+
     _rewrite_record(record_of(results, victim), edit)
 
 
@@ -190,8 +208,16 @@ def _index_to_foreign(results, victim, other):
     os.symlink(store.linked_batch(results, other), link)  # the index names a batch without the point
 
 
-DAMAGE = [_truncate_fields, _truncate_record, _empty, _foreign_record, _foreign_fields, _stale_numerics,
-          _edited_physics, _index_to_foreign]
+DAMAGE = [
+    _truncate_fields,
+    _truncate_record,
+    _empty,
+    _foreign_record,
+    _foreign_fields,
+    _stale_numerics,
+    _edited_physics,
+    _index_to_foreign,
+]
 
 
 @pytest.mark.parametrize("damage", DAMAGE, ids=[d.__name__.lstrip("_") for d in DAMAGE])
@@ -231,11 +257,12 @@ def test_edited_point_is_refused_by_the_plausibility_checks(tmp_path):
     with pytest.raises(store.CorruptBatch, match="negative actuation work W = -5.0"):
         store.lookup(tmp_path, pid)
     for status, scalars, needle in (
-            ("ok", {"U": 0.1, "W": 1.0, "D_I": 0.2, "D_F": -1.2}, "positive internal dissipation"),
-            ("ok", {"U": 0.1, "W": 1.0, "D_I": -0.2, "D_F": 0.1}, "positive fluid dissipation"),
-            ("ok", {"U": None, "W": 1.0, "D_I": -0.5, "D_F": -0.5}, "U = nan is not finite"),
-            ("ok", {"U": 0.1, "W": 1.0, "D_I": -0.5, "D_F": -0.5, "V_change": 5.0}, "energy balance"),
-            ("diverged", {"U": 0.3}, "carries a finite U")):
+        ("ok", {"U": 0.1, "W": 1.0, "D_I": 0.2, "D_F": -1.2}, "positive internal dissipation"),
+        ("ok", {"U": 0.1, "W": 1.0, "D_I": -0.2, "D_F": 0.1}, "positive fluid dissipation"),
+        ("ok", {"U": None, "W": 1.0, "D_I": -0.5, "D_F": -0.5}, "U = nan is not finite"),
+        ("ok", {"U": 0.1, "W": 1.0, "D_I": -0.5, "D_F": -0.5, "V_change": 5.0}, "energy balance"),
+        ("diverged", {"U": 0.3}, "carries a finite U"),
+    ):
         assert needle in store.implausible(status, scalars)
     assert store.implausible("retried", {"U": 0.1, "W": 1.0, "D_I": -0.5, "D_F": -0.5, "V_change": 0.0}) is None
 
@@ -279,8 +306,12 @@ def test_every_flipped_byte_of_a_stored_batch_is_caught_without_a_crash(tmp_path
     sweep = expand_sweep(config(range(1, 5), chunk_size=4, fields=["kappa", "r2"]), "f")
     run_sweep(sweep, tmp_path, Counter())
     assert len({store.linked_batch(tmp_path, pid) for pid in sweep.point_ids}) == 1  # one batch of 4 points
-    cp = subprocess.run([sys.executable, "-c", FLIP_SCRIPT, str(tmp_path), json.dumps(sweep.point_ids), "400"],
-                        capture_output=True, text=True, timeout=600)
+    cp = subprocess.run(
+        [sys.executable, "-c", FLIP_SCRIPT, str(tmp_path), json.dumps(sweep.point_ids), "400"],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
     assert cp.returncode == 0, f"crashed with exit status {cp.returncode}: {cp.stderr[-2000:]}"
     outcome = json.loads(cp.stdout.splitlines()[-1])
     print(f"\nbyte flips: {outcome}")
@@ -361,8 +392,11 @@ def test_forget_simulates_exactly_those_points_again(tmp_path, capsys):
 # --------------------------------------------------------------------------- transient failures
 
 
-@pytest.mark.parametrize("error", [MemoryError("cannot allocate"), KeyboardInterrupt(), OSError(28, "No space left")],
-                         ids=["MemoryError", "KeyboardInterrupt", "OSError"])
+@pytest.mark.parametrize(
+    "error",
+    [MemoryError("cannot allocate"), KeyboardInterrupt(), OSError(28, "No space left")],
+    ids=["MemoryError", "KeyboardInterrupt", "OSError"],
+)
 def test_a_transient_failure_is_never_stored_as_a_failed_point(tmp_path, error):
     def flaky(params):
         if any(p.a == 2.0 for p in params):
@@ -449,9 +483,17 @@ def test_read_only_points_folder_fails_before_any_simulation(tmp_path):
 def test_workflow_refuses_an_unwritable_results_dir_in_one_line(tmp_path):
     (tmp_path / "a_file").write_text("")
     results, log = tmp_path / "a_file" / "results", tmp_path / "sims.log"
-    cp = smk(tmp_path / "wd", str(results / "sweeps" / "f.nc"), "--cores", "1", "--configfile",
-             write_cfg(tmp_path, config(simulator="fake_solver:simulate_batch")),
-             "--config", f"results_dir={results}", env={"FAKE_SOLVER_LOG": str(log)})
+    cp = smk(
+        tmp_path / "wd",
+        str(results / "sweeps" / "f.nc"),
+        "--cores",
+        "1",
+        "--configfile",
+        write_cfg(tmp_path, config(simulator="fake_solver:simulate_batch")),
+        "--config",
+        f"results_dir={results}",
+        env={"FAKE_SOLVER_LOG": str(log)},
+    )
     assert cp.returncode != 0
     out = cp.stdout + cp.stderr
     assert "results directory" in out and "cannot be written" in out and "NotADirectoryError" not in out
@@ -477,8 +519,16 @@ def test_two_processes_on_the_same_results_simulate_each_point_once(tmp_path):
     results, log = tmp_path / "results", tmp_path / "sims.log"
     cfg = write_cfg(tmp_path, config(simulator=SLOW))
     env = smk_env({"FAKE_SOLVER_LOG": str(log), "FAULT_DELAY": "0.15", **PLUGINS}, pythonpath=(HERE,))
-    procs = [subprocess.Popen([sys.executable, "-c", _RUN_CHUNKS, cfg, str(results)], env=env,
-                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True) for _ in range(2)]
+    procs = [
+        subprocess.Popen(
+            [sys.executable, "-c", _RUN_CHUNKS, cfg, str(results)],
+            env=env,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
+        for _ in range(2)
+    ]
     outputs = [p.communicate(timeout=120) for p in procs]
     assert all(p.returncode == 0 for p in procs), [err[-2000:] for _, err in outputs]
     mine, theirs = (set(json.loads(out.splitlines()[-1])) for out, _ in outputs)
@@ -496,10 +546,19 @@ def test_two_workflow_invocations_at_once_share_the_work_and_corrupt_nothing(tmp
     cfg = write_cfg(tmp_path, config(simulator=SLOW, sim_batch=1))
     target = str(results / "sweeps" / "f.nc")
     env = smk_env({"FAKE_SOLVER_LOG": str(log), "FAULT_DELAY": "0.2", **PLUGINS}, pythonpath=(HERE,))
-    procs = [subprocess.Popen(smk_command(tmp_path / f"wd{i}", target, "--cores", "1", "--configfile", cfg,
-                                          "--config", f"results_dir={results}"),
-                              cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-             for i in range(2)]
+    procs = [
+        subprocess.Popen(
+            smk_command(
+                tmp_path / f"wd{i}", target, "--cores", "1", "--configfile", cfg, "--config", f"results_dir={results}"
+            ),
+            cwd=tmp_path,
+            env=env,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.STDOUT,
+            text=True,
+        )
+        for i in range(2)
+    ]
     outputs = [p.communicate(timeout=240)[0] for p in procs]
     assert all(p.returncode == 0 for p in procs), [out[-2000:] for out in outputs]
     assert len(sim_lines(log)) == 8  # needless recomputations 0
@@ -518,8 +577,16 @@ def test_two_sweeps_sharing_points_in_two_processes_simulate_each_shared_point_o
         one = {**cfg, "sweeps": {"f": {"axes": [{**axis[0], "values": values}, axis[1]]}}}
         configs.append(write_cfg(tmp_path, one, f"{name}.yaml"))
     env = smk_env({"FAKE_SOLVER_LOG": str(log), "FAULT_DELAY": "0.15", **PLUGINS}, pythonpath=(HERE,))
-    procs = [subprocess.Popen([sys.executable, "-c", _RUN_CHUNKS, c, str(results / "r")], env=env,
-                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True) for c in configs]
+    procs = [
+        subprocess.Popen(
+            [sys.executable, "-c", _RUN_CHUNKS, c, str(results / "r")],
+            env=env,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
+        for c in configs
+    ]
     outputs = [p.communicate(timeout=120) for p in procs]
     assert all(p.returncode == 0 for p in procs), [err[-2000:] for _, err in outputs]
     assert sorted(float(line.split()[4]) for line in sim_lines(log)) == [1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0]
@@ -535,9 +602,20 @@ def test_two_sweeps_sharing_points_simulate_each_shared_point_once(tmp_path):
     axis = cfg["sweeps"].pop("f")["axes"]
     cfg["sweeps"]["g"] = {"axes": [{**axis[0], "values": [1.0, 2.0, 3.0, 4.0, 5.0, 6.0]}, axis[1]]}
     cfg["sweeps"]["h"] = {"axes": [{**axis[0], "values": [3.0, 4.0, 5.0, 6.0, 7.0, 8.0]}, axis[1]]}
-    cp = smk(tmp_path / "wd", str(results / "sweeps" / "g.nc"), str(results / "sweeps" / "h.nc"), "--cores", "2",
-             "--configfile", write_cfg(tmp_path, cfg), "--config", f"results_dir={results}",
-             env={"FAKE_SOLVER_LOG": str(log), "FAULT_DELAY": "0.2", **PLUGINS}, pythonpath=(HERE,), cwd=tmp_path)
+    cp = smk(
+        tmp_path / "wd",
+        str(results / "sweeps" / "g.nc"),
+        str(results / "sweeps" / "h.nc"),
+        "--cores",
+        "2",
+        "--configfile",
+        write_cfg(tmp_path, cfg),
+        "--config",
+        f"results_dir={results}",
+        env={"FAKE_SOLVER_LOG": str(log), "FAULT_DELAY": "0.2", **PLUGINS},
+        pythonpath=(HERE,),
+        cwd=tmp_path,
+    )
     assert cp.returncode == 0, cp.stderr[-3000:]
     a_values = sorted(float(line.split()[4]) for line in sim_lines(log))
     assert a_values == [1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0]

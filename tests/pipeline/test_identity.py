@@ -64,8 +64,9 @@ def test_point_id_is_the_documented_hash_of_parameters_and_numerics_version():
     p = make_parameters("showcase")
     pid = point_id(p)
     assert len(pid) == ID_LENGTH == 16 and int(pid, 16) >= 0
-    payload = json.dumps(canonical({"numerics_version": NUMERICS_VERSION, "params": p.to_dict()}), sort_keys=True,
-                         separators=(",", ":"))
+    payload = json.dumps(
+        canonical({"numerics_version": NUMERICS_VERSION, "params": p.to_dict()}), sort_keys=True, separators=(",", ":")
+    )
     assert pid == hashlib.sha256(payload.encode()).hexdigest()[:16]
     assert point_id(p, NUMERICS_VERSION) == pid and point_id(p, NUMERICS_VERSION + "-next") != pid
 
@@ -73,8 +74,10 @@ def test_point_id_is_the_documented_hash_of_parameters_and_numerics_version():
 def test_point_id_names_the_resolved_parameters_only():
     same = [make_parameters(a=0.3, b=0.01), make_parameters(a=0.1 + 0.2, b=0.01), make_parameters(b=0.01, a=0.3)]
     assert len({point_id(p) for p in same}) == 1
-    changed = [make_parameters(a=0.3, b=0.01, **{key: value}) for key, value in
-               (("N", 65), ("dt", 0.005), ("k", 3), ("c0", 1.1), ("iterate", False), ("T", 6.0))]
+    changed = [
+        make_parameters(a=0.3, b=0.01, **{key: value})
+        for key, value in (("N", 65), ("dt", 0.005), ("k", 3), ("c0", 1.1), ("iterate", False), ("T", 6.0))
+    ]
     ids = {point_id(p) for p in changed}
     assert len(ids) == len(changed) and point_id(same[0]) not in ids
 

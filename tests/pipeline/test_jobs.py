@@ -13,9 +13,13 @@ NUMERICS = {"N": 20, "dt": 0.01, "k": 2, "iterate": False, "T": 2.0, "dt_report"
 
 
 def cfg(fields="none", values=(1.0, 2.0, 3.0), A0=(6.0,)):
-    return {"numerics": dict(NUMERICS), "chunk_size": 2, "sweeps": {"s": {
-        "fields": fields,
-        "axes": [{"name": "a", "values": list(values)}, {"name": "A0", "values": list(A0)}]}}}
+    return {
+        "numerics": dict(NUMERICS),
+        "chunk_size": 2,
+        "sweeps": {
+            "s": {"fields": fields, "axes": [{"name": "a", "values": list(values)}, {"name": "A0", "values": list(A0)}]}
+        },
+    }
 
 
 class Counter:
@@ -227,9 +231,11 @@ def test_stored_fields_from_solver_arrays_match_the_dataset_path():
     c["numerics"] = {**NUMERICS, "N": 21, "T": 2.0}
     point = expand_sweep(c, "s").points[0]
     result = simulate_batch([point.params])[0]
-    for spec in (FieldSpec(variables="all", window=1.0, s_report=11, dt=0.04, dtype="float64"),
-                 FieldSpec(variables=("kappa", "r2", "W_dot"), window="last_period", s_report=8, dtype="float64"),
-                 FieldSpec(variables=("u2",), window="all", dtype="float64")):
+    for spec in (
+        FieldSpec(variables="all", window=1.0, s_report=11, dt=0.04, dtype="float64"),
+        FieldSpec(variables=("kappa", "r2", "W_dot"), window="last_period", s_report=8, dtype="float64"),
+        FieldSpec(variables=("u2",), window="all", dtype="float64"),
+    ):
         fast, fast_coords = jobs._result_arrays(result, spec)
         slow, slow_coords = jobs._dataset_arrays(result, spec)
         assert set(fast) == set(slow) and set(fast_coords) == set(slow_coords)
@@ -244,10 +250,20 @@ def test_kinematics_from_memory_equal_those_recomputed_from_the_stored_fields(tm
     from undulate.model.solver import simulate_batch
     from undulate.pipeline.products import run_kinematics_chunk
 
-    c = {"numerics": {"N": 33, "dt": 0.01, "k": 2, "iterate": False, "T": 3.0, "dt_report": 0.01},
-         "sweeps": {"s": {"fixed": {"lam0": 1.0, "c0": 1.0}, "axes": [{"name": "a", "values": [1.0, 100.0]}],
-                          "fields": ["kappa", "r2", "r3", "u2", "u3"], "fields_window": 1.0, "fields_dt": 0.02,
-                          "s_report": 17, "kinematics": True}}}
+    c = {
+        "numerics": {"N": 33, "dt": 0.01, "k": 2, "iterate": False, "T": 3.0, "dt_report": 0.01},
+        "sweeps": {
+            "s": {
+                "fixed": {"lam0": 1.0, "c0": 1.0},
+                "axes": [{"name": "a", "values": [1.0, 100.0]}],
+                "fields": ["kappa", "r2", "r3", "u2", "u3"],
+                "fields_window": 1.0,
+                "fields_dt": 0.02,
+                "s_report": 17,
+                "kinematics": True,
+            }
+        },
+    }
     sweep = expand_sweep(c, "s")
     chunk = sweep.chunk_names[0]
     manifest = jobs.run_chunk(sweep, chunk, tmp_path, simulate_batch=simulate_batch)

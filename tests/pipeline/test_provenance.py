@@ -14,7 +14,7 @@ def test_code_hash_tracks_only_what_the_function_uses(tmp_path, monkeypatch):
     (pkg / "figures" / "style.py").write_text("THEME = 1\n")
     (pkg / "helpers.py").write_text("def h():\n    return 1\n")
     (pkg / "unrelated.py").write_text("X = 1\n")
-    src = textwrap.dedent('''
+    src = textwrap.dedent("""
         from .. import helpers
         from . import FigureResult, style
         SIZE = 3
@@ -30,7 +30,7 @@ def test_code_hash_tracks_only_what_the_function_uses(tmp_path, monkeypatch):
 
         def fig1_2(ds, config):
             return _only_b()
-    ''')
+    """)
     (pkg / "figures" / "chapter1.py").write_text(src)
     monkeypatch.setattr(provenance, "PACKAGE_DIR", pkg)
     a = provenance.code_hash("undulate.figures.chapter1:fig1_1")

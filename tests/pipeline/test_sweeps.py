@@ -27,19 +27,29 @@ def test_cartesian_product_in_declared_order():
     sweep = expand_sweep(c, "s")
     assert sweep.dims == ("a", "b")
     assert [(p.coords["a"], p.coords["b"]) for p in sweep.points] == [
-        (1.0, 0.1), (1.0, 0.2), (2.0, 0.1), (2.0, 0.2), (3.0, 0.1), (3.0, 0.2)]
+        (1.0, 0.1),
+        (1.0, 0.2),
+        (2.0, 0.1),
+        (2.0, 0.2),
+        (3.0, 0.1),
+        (3.0, 0.2),
+    ]
     assert [(p.params.a, p.params.b) for p in sweep.points][1] == (1.0, 0.2)
     assert sweep.coords == {"a": (1.0, 2.0, 3.0), "b": (0.1, 0.2)}
     assert sweep.dim_meta["a"][0] == "1" and "a" in sweep.dim_meta["a"][1]
 
 
 def test_range_kinds():
-    c = cfg(s={"axes": [
-        {"name": "a", "logspace": {"start": -1, "stop": 1, "num": 3}},
-        {"name": "b", "linspace": {"start": 0.0, "stop": 0.1, "num": 3}},
-        {"name": "k", "step": {"start": 1, "stop": 5, "step": 2}},
-        {"name": "lam0", "step": {"start": 0.5, "stop": 0.8, "step": 0.1}},
-    ]})
+    c = cfg(
+        s={
+            "axes": [
+                {"name": "a", "logspace": {"start": -1, "stop": 1, "num": 3}},
+                {"name": "b", "linspace": {"start": 0.0, "stop": 0.1, "num": 3}},
+                {"name": "k", "step": {"start": 1, "stop": 5, "step": 2}},
+                {"name": "lam0", "step": {"start": 0.5, "stop": 0.8, "step": 0.1}},
+            ]
+        }
+    )
     sweep = expand_sweep(c, "s")
     assert sweep.coords["a"] == (0.1, 1.0, 10.0)
     assert sweep.coords["b"] == (0.0, 0.05, 0.1)
@@ -56,8 +66,10 @@ def test_single_point_sweep():
 
 
 def test_paired_axis_factor_and_list():
-    c = cfg(diag={"axes": [{"name": "x", "values": [0.1, 1.0, 10.0], "paired": {"a": 2.0, "b": 0.003}}]},
-            zipped={"axes": [{"name": "shape", "values": [0, 1], "paired": {"lam0": [0.5, 1.5], "c0": [0.4, 1.2]}}]})
+    c = cfg(
+        diag={"axes": [{"name": "x", "values": [0.1, 1.0, 10.0], "paired": {"a": 2.0, "b": 0.003}}]},
+        zipped={"axes": [{"name": "shape", "values": [0, 1], "paired": {"lam0": [0.5, 1.5], "c0": [0.4, 1.2]}}]},
+    )
     diag = expand_sweep(c, "diag")
     assert [(p.params.a, p.params.b) for p in diag.points] == [(0.2, 0.0003), (2.0, 0.003), (20.0, 0.03)]
     assert diag.dim_meta["x"][1] == "x"
@@ -67,8 +79,10 @@ def test_paired_axis_factor_and_list():
 
 def test_derived_frequency_diagonal_equals_paired():
     axis = {"name": "x", "logspace": {"start": -1, "stop": 1, "num": 5}}
-    c = cfg(paired={"axes": [dict(axis, paired={"a": 1.0, "b": 0.00316})]},
-            derived={"axes": [axis], "derived": [{"rule": "frequency_diagonal", "args": {"a_c": 1.0, "b_c": 0.00316}}]})
+    c = cfg(
+        paired={"axes": [dict(axis, paired={"a": 1.0, "b": 0.00316})]},
+        derived={"axes": [axis], "derived": [{"rule": "frequency_diagonal", "args": {"a_c": 1.0, "b_c": 0.00316}}]},
+    )
     assert expand_sweep(c, "paired").point_ids == expand_sweep(c, "derived").point_ids
 
 
@@ -77,8 +91,12 @@ def test_registered_derived_rule_is_pluggable():
     def _double(point, factor=2.0):
         return {"lam0": factor * point["q"]}
 
-    c = cfg(s={"axes": [{"name": "q", "param": None, "values": [0.5, 1.0]}],
-               "derived": [{"rule": "test_double_lam", "args": {"factor": 3.0}}]})
+    c = cfg(
+        s={
+            "axes": [{"name": "q", "param": None, "values": [0.5, 1.0]}],
+            "derived": [{"rule": "test_double_lam", "args": {"factor": 3.0}}],
+        }
+    )
     assert [p.params.lam0 for p in expand_sweep(c, "s").points] == [1.5, 3.0]
 
 
@@ -88,8 +106,13 @@ def test_gait_rules_are_registered_from_analysis():
     from undulate.pipeline.sweeps import derived_rules
 
     assert set(GAIT_RULES) <= set(derived_rules())
-    c = cfg(s={"preset": "c_elegans", "axes": [{"name": "mu", "logspace": {"start": -3, "stop": -1, "num": 3}}],
-               "derived": [{"rule": "fang_yen_gait"}]})
+    c = cfg(
+        s={
+            "preset": "c_elegans",
+            "axes": [{"name": "mu", "logspace": {"start": -3, "stop": -1, "num": 3}}],
+            "derived": [{"rule": "fang_yen_gait"}],
+        }
+    )
     sweep = expand_sweep(c, "s")
     for point in sweep.points:
         gait = gait_at_viscosity(point.coords["mu"])
@@ -99,7 +122,9 @@ def test_gait_rules_are_registered_from_analysis():
 
 
 def test_physical_axes_derive_dimensionless():
-    c = cfg(s={"preset": "showcase", "axes": [{"name": "mu", "values": [1e-3, 1e-2]}, {"name": "f", "values": [1.0, 2.0]}]})
+    c = cfg(
+        s={"preset": "showcase", "axes": [{"name": "mu", "values": [1e-3, 1e-2]}, {"name": "f", "values": [1.0, 2.0]}]}
+    )
     sweep = expand_sweep(c, "s")
     a = [p.params.a for p in sweep.points]
     assert a[1] == pytest.approx(2 * a[0]) and a[2] == pytest.approx(10 * a[0])
@@ -107,11 +132,25 @@ def test_physical_axes_derive_dimensionless():
 
 
 def test_union_of_subgrids_dedups_and_sorts_coords():
-    c = cfg(conv={"grids": [
-        {"name": "vs_dt", "fixed": {"N": 40}, "axes": [{"name": "dt", "values": [0.02, 0.01]}, {"name": "k", "values": [1, 2]}]},
-        {"name": "vs_N", "fixed": {"dt": 0.01}, "axes": [{"name": "N", "values": [20, 40]}, {"name": "k", "values": [1, 2]}]},
-        {"name": "reference", "fixed": {"dt": 0.01, "N": 40, "k": 2}},
-    ], "dims": ["dt", "N", "k"], "layout": "points"})
+    c = cfg(
+        conv={
+            "grids": [
+                {
+                    "name": "vs_dt",
+                    "fixed": {"N": 40},
+                    "axes": [{"name": "dt", "values": [0.02, 0.01]}, {"name": "k", "values": [1, 2]}],
+                },
+                {
+                    "name": "vs_N",
+                    "fixed": {"dt": 0.01},
+                    "axes": [{"name": "N", "values": [20, 40]}, {"name": "k", "values": [1, 2]}],
+                },
+                {"name": "reference", "fixed": {"dt": 0.01, "N": 40, "k": 2}},
+            ],
+            "dims": ["dt", "N", "k"],
+            "layout": "points",
+        }
+    )
     sweep = expand_sweep(c, "conv")
     assert len(sweep.points) == 4 + 4 - 2  # (0.01, 40, k) lies on both lines; reference on both too
     assert sweep.coords == {"dt": (0.01, 0.02), "N": (20, 40), "k": (1, 2)}
@@ -122,14 +161,26 @@ def test_union_of_subgrids_dedups_and_sorts_coords():
 
 # ----------------------------------------------------------------------------- identity
 
+
 def test_point_id_stable_and_short():
     p = make_parameters("showcase", N=50, dt=0.01)
     assert point_id(p) == point_id(make_parameters("showcase", N=50, dt=0.01))
     assert len(point_id(p)) == 16 and int(point_id(p), 16) >= 0
 
 
-@pytest.mark.parametrize("change", [{"N": 51}, {"dt": 0.005}, {"k": 3}, {"iterate": True}, {"A0": 6.0},
-                                    {"mu": 2e-3}, {"T": 3.0}, {"mask_width": 0.02}])
+@pytest.mark.parametrize(
+    "change",
+    [
+        {"N": 51},
+        {"dt": 0.005},
+        {"k": 3},
+        {"iterate": True},
+        {"A0": 6.0},
+        {"mu": 2e-3},
+        {"T": 3.0},
+        {"mask_width": 0.02},
+    ],
+)
 def test_point_id_changes_with_any_parameter(change):
     base = dict(N=50, dt=0.01, k=2, iterate=False, T=2.0)
     assert point_id(make_parameters("showcase", **base)) != point_id(make_parameters("showcase", **{**base, **change}))
@@ -159,9 +210,21 @@ def test_refined_grid_reuses_ids():
 
 
 def test_chunks_stable_under_extension():
-    base = expand_sweep(cfg(s={"axes": [{"name": "a", "linspace": {"start": 1, "stop": 2, "num": 40}}], "chunk_size": 8}), "s")
-    more = expand_sweep(cfg(s={"axes": [{"name": "a", "linspace": {"start": 1, "stop": 2, "num": 40}},
-                                        ], "chunk_size": 8, "n_chunks": base.n_chunks}), "s")
+    base = expand_sweep(
+        cfg(s={"axes": [{"name": "a", "linspace": {"start": 1, "stop": 2, "num": 40}}], "chunk_size": 8}), "s"
+    )
+    more = expand_sweep(
+        cfg(
+            s={
+                "axes": [
+                    {"name": "a", "linspace": {"start": 1, "stop": 2, "num": 40}},
+                ],
+                "chunk_size": 8,
+                "n_chunks": base.n_chunks,
+            }
+        ),
+        "s",
+    )
     assert base.chunks() == more.chunks()
     assert base.n_chunks & (base.n_chunks - 1) == 0  # a power of two
     assert sum(len(v) for v in base.chunks().values()) == 40
@@ -176,18 +239,22 @@ def test_chunks_stable_under_extension():
 
 # ----------------------------------------------------------------------------- errors
 
-@pytest.mark.parametrize("axis, key", [
-    ({"name": "a", "linspace": {"start": 2, "stop": 1, "num": 3}}, "linspace"),
-    ({"name": "a", "logspace": {"start": 1, "stop": 1, "num": 3}}, "logspace"),
-    ({"name": "a", "linspace": {"start": 1, "stop": 2, "num": 0}}, "num"),
-    ({"name": "a", "values": []}, "values"),
-    ({"name": "a", "step": {"start": 1, "stop": 2, "step": 0}}, "step"),
-    ({"name": "a", "step": {"start": 3, "stop": 2, "step": 0.5}}, "step"),
-    ({"name": "a", "values": [1, 2], "linspace": {"start": 1, "stop": 2, "num": 2}}, "a"),
-    ({"name": "N", "values": [0, 10]}, "N"),
-    ({"name": "nonsense", "values": [1]}, "nonsense"),
-    ({"name": "x", "values": [1, 2], "paired": {"a": [1.0]}}, "paired.a"),
-])
+
+@pytest.mark.parametrize(
+    "axis, key",
+    [
+        ({"name": "a", "linspace": {"start": 2, "stop": 1, "num": 3}}, "linspace"),
+        ({"name": "a", "logspace": {"start": 1, "stop": 1, "num": 3}}, "logspace"),
+        ({"name": "a", "linspace": {"start": 1, "stop": 2, "num": 0}}, "num"),
+        ({"name": "a", "values": []}, "values"),
+        ({"name": "a", "step": {"start": 1, "stop": 2, "step": 0}}, "step"),
+        ({"name": "a", "step": {"start": 3, "stop": 2, "step": 0.5}}, "step"),
+        ({"name": "a", "values": [1, 2], "linspace": {"start": 1, "stop": 2, "num": 2}}, "a"),
+        ({"name": "N", "values": [0, 10]}, "N"),
+        ({"name": "nonsense", "values": [1]}, "nonsense"),
+        ({"name": "x", "values": [1, 2], "paired": {"a": [1.0]}}, "paired.a"),
+    ],
+)
 def test_bad_axes_name_the_key(axis, key):
     with pytest.raises(SweepError) as err:
         check_config(cfg(bad={"axes": [axis]}))
@@ -208,8 +275,14 @@ def test_unknown_parameter_and_rule_and_bad_values():
 
 
 def test_ambiguous_cells_and_varying_N_fields_rejected():
-    c = cfg(s={"grids": [{"name": "one", "fixed": {"b": 0.1}, "axes": [{"name": "a", "values": [1.0]}]},
-                         {"name": "two", "fixed": {"b": 0.2}, "axes": [{"name": "a", "values": [1.0]}]}]})
+    c = cfg(
+        s={
+            "grids": [
+                {"name": "one", "fixed": {"b": 0.1}, "axes": [{"name": "a", "values": [1.0]}]},
+                {"name": "two", "fixed": {"b": 0.2}, "axes": [{"name": "a", "values": [1.0]}]},
+            ]
+        }
+    )
     with pytest.raises(SweepError, match="share the coordinates"):
         expand_sweep(c, "s")
     with pytest.raises(SweepError, match="s_report"):
@@ -220,8 +293,10 @@ def test_frequency_adaptation_path_of_fig_5_4():
     """§5.3.1: without adaptation a ∝ µ, b fixed; with it f/f0 falls from 1 to f_min through µ/µ0 = 10^θ."""
     axis = {"name": "mu_rel", "param": None, "values": [1.0, 100.0, 1e4]}
     args = {"a0": 0.5, "b0": 0.02, "theta": 2.0, "alpha": 3.0}
-    c = cfg(fixed={"axes": [axis], "derived": [{"rule": "frequency_adaptation", "args": dict(args, adapt=False)}]},
-            adapted={"axes": [axis], "derived": [{"rule": "frequency_adaptation", "args": args}]})
+    c = cfg(
+        fixed={"axes": [axis], "derived": [{"rule": "frequency_adaptation", "args": dict(args, adapt=False)}]},
+        adapted={"axes": [axis], "derived": [{"rule": "frequency_adaptation", "args": args}]},
+    )
     fixed = [(p.params.a, p.params.b) for p in expand_sweep(c, "fixed").points]
     adapted = [(p.params.a, p.params.b) for p in expand_sweep(c, "adapted").points]
     assert fixed == [pytest.approx((0.5, 0.02)), pytest.approx((50.0, 0.02)), pytest.approx((5000.0, 0.02))]

@@ -43,10 +43,22 @@ def smk_command(workdir: Path, *args: str) -> list[str]:
     return [SNAKEMAKE, "-s", str(REPO / "Snakefile"), "-d", str(workdir), *args]
 
 
-def smk(workdir: Path, *args: str, env: dict | None = None, pythonpath: tuple = (), timeout: float = 300,
-        cwd: Path | None = None):
-    return subprocess.run(smk_command(workdir, *args), cwd=cwd or REPO, capture_output=True, text=True,
-                          env=smk_env(env, pythonpath), timeout=timeout)
+def smk(
+    workdir: Path,
+    *args: str,
+    env: dict | None = None,
+    pythonpath: tuple = (),
+    timeout: float = 300,
+    cwd: Path | None = None,
+):
+    return subprocess.run(
+        smk_command(workdir, *args),
+        cwd=cwd or REPO,
+        capture_output=True,
+        text=True,
+        env=smk_env(env, pythonpath),
+        timeout=timeout,
+    )
 
 
 def write_cfg(folder: Path, data: dict, name: str = "extra.yaml") -> str:

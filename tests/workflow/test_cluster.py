@@ -68,25 +68,48 @@ def _assert_same_dataset(local: Path, remote: Path) -> None:
 
 
 @pytest.mark.cluster
-@pytest.mark.skipif(not _plugin_installed("snakemake_executor_plugin_cluster_generic"),
-                    reason="pip install snakemake-executor-plugin-cluster-generic")
+@pytest.mark.skipif(
+    not _plugin_installed("snakemake_executor_plugin_cluster_generic"),
+    reason="pip install snakemake-executor-plugin-cluster-generic",
+)
 def test_cluster_generic_run_matches_a_local_run(tmp_path):
     smoke = str(REPO / "config" / "smoke.yaml")
     local, remote = tmp_path / "local" / "results", tmp_path / "cluster" / "results"
 
     tic = time.perf_counter()
-    cp = smk(tmp_path / "wd_local", *_targets(local), "--cores", "2", "--configfile", smoke,
-             "--config", f"results_dir={local}", timeout=3600)
+    cp = smk(
+        tmp_path / "wd_local",
+        *_targets(local),
+        "--cores",
+        "2",
+        "--configfile",
+        smoke,
+        "--config",
+        f"results_dir={local}",
+        timeout=3600,
+    )
     local_s = time.perf_counter() - tic
     assert cp.returncode == 0, cp.stderr[-3000:]
 
     spool = tmp_path / "spool"
     env = {"UNDULATE_CLUSTER_SPOOL": str(spool), "UNDULATE_CLUSTER_SCRATCH": str(tmp_path)}
     tic = time.perf_counter()
-    cp = smk(tmp_path / "wd_cluster", *_targets(remote), "--profile", str(PROFILE),
-             "--cluster-generic-submit-cmd", str(PROFILE / "submit.sh"),
-             "--cluster-generic-status-cmd", str(PROFILE / "status.sh"),
-             "--configfile", smoke, "--config", f"results_dir={remote}", env=env, timeout=3600)
+    cp = smk(
+        tmp_path / "wd_cluster",
+        *_targets(remote),
+        "--profile",
+        str(PROFILE),
+        "--cluster-generic-submit-cmd",
+        str(PROFILE / "submit.sh"),
+        "--cluster-generic-status-cmd",
+        str(PROFILE / "status.sh"),
+        "--configfile",
+        smoke,
+        "--config",
+        f"results_dir={remote}",
+        env=env,
+        timeout=3600,
+    )
     cluster_s = time.perf_counter() - tic
     assert cp.returncode == 0, cp.stdout[-3000:] + cp.stderr[-3000:]
     print(f"\nlocal run {local_s:.0f} s, cluster-generic run {cluster_s:.0f} s")
@@ -106,20 +129,34 @@ def test_cluster_generic_run_matches_a_local_run(tmp_path):
     expected = set()
     for name in TARGET_SWEEPS:
         with xr.open_dataset(local / "sweeps" / f"{name}.nc") as ds:
-            expected |= {str(v) for v in np.ravel(ds["point_id"].values)} if "point_id" in ds else {ds.attrs["point_id"]}
+            expected |= (
+                {str(v) for v in np.ravel(ds["point_id"].values)} if "point_id" in ds else {ds.attrs["point_id"]}
+            )
     for results in (local, remote):
         assert {p.stem for p in (results / "points").glob("*.nc")} == expected
 
 
-@pytest.mark.skipif(not _plugin_installed("snakemake_executor_plugin_slurm"),
-                    reason="pip install snakemake-executor-plugin-slurm")
+@pytest.mark.skipif(
+    not _plugin_installed("snakemake_executor_plugin_slurm"), reason="pip install snakemake-executor-plugin-slurm"
+)
 def test_slurm_profile_builds_the_dag_and_every_job_declares_its_resources(tmp_path):
     """The profile's default resources are replaced by a sentinel: a job showing it declared nothing."""
     sentinel = "99999"
-    cp = smk(tmp_path / "wd", "all_figures", "--profile", str(REPO / "profiles" / "slurm"), "-n",
-             "--default-resources", f"runtime={sentinel}", f"mem_mb={sentinel}",
-             "--configfile", str(REPO / "config" / "smoke.yaml"), "--config", f"results_dir={tmp_path / 'r'}",
-             timeout=600)
+    cp = smk(
+        tmp_path / "wd",
+        "all_figures",
+        "--profile",
+        str(REPO / "profiles" / "slurm"),
+        "-n",
+        "--default-resources",
+        f"runtime={sentinel}",
+        f"mem_mb={sentinel}",
+        "--configfile",
+        str(REPO / "config" / "smoke.yaml"),
+        "--config",
+        f"results_dir={tmp_path / 'r'}",
+        timeout=600,
+    )
     out = cp.stdout + cp.stderr
     assert cp.returncode == 0, out[-3000:]
     local = ("all_figures:", "all_sweeps:")  # localrules: run by the main process, never submitted

@@ -26,9 +26,24 @@ TARGETS = ["fig3_4", "fig3_5", "fig3_7"]
 
 def _run(copy, *args):
     env = {**os.environ, "PYTHONPATH": str(copy / "src")}
-    cp = subprocess.run([SNAKEMAKE, "--cores", "2", *TARGETS, "--configfile", "config/smoke.yaml",
-                         "--config", f"results_dir={copy / 'results'}", *args],
-                        cwd=copy, capture_output=True, text=True, env=env, timeout=600)
+    cp = subprocess.run(
+        [
+            SNAKEMAKE,
+            "--cores",
+            "2",
+            *TARGETS,
+            "--configfile",
+            "config/smoke.yaml",
+            "--config",
+            f"results_dir={copy / 'results'}",
+            *args,
+        ],
+        cwd=copy,
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=600,
+    )
     assert cp.returncode == 0, cp.stderr[-3000:]
     return cp.stdout + cp.stderr
 
@@ -107,9 +122,24 @@ def _dependent_target(copy: Path) -> str:
 
 def _planned_dependent(copy) -> dict[str, int]:
     env = {**os.environ, "PYTHONPATH": str(copy / "src")}
-    cp = subprocess.run([SNAKEMAKE, "--cores", "2", _dependent_target(copy), "--configfile", "config/smoke.yaml",
-                         "--config", f"results_dir={copy / 'results'}", "--dry-run"],
-                        cwd=copy, capture_output=True, text=True, env=env, timeout=600)
+    cp = subprocess.run(
+        [
+            SNAKEMAKE,
+            "--cores",
+            "2",
+            _dependent_target(copy),
+            "--configfile",
+            "config/smoke.yaml",
+            "--config",
+            f"results_dir={copy / 'results'}",
+            "--dry-run",
+        ],
+        cwd=copy,
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=600,
+    )
     assert cp.returncode == 0, cp.stderr[-3000:]
     out = cp.stdout + cp.stderr
     if "Nothing to be done" in out:
@@ -123,8 +153,13 @@ def _declaration(path: Path, sweep_id: str) -> tuple[str, dict[str, str]]:
 
     text = path.read_text()
     for node in ast.walk(ast.parse(text)):
-        if (isinstance(node, ast.Call) and getattr(node.func, "id", "") == "DependentSweep" and node.args
-                and isinstance(node.args[0], ast.Constant) and node.args[0].value == sweep_id):
+        if (
+            isinstance(node, ast.Call)
+            and getattr(node.func, "id", "") == "DependentSweep"
+            and node.args
+            and isinstance(node.args[0], ast.Constant)
+            and node.args[0].value == sweep_id
+        ):
             return ast.get_source_segment(text, node), {k.arg: ast.get_source_segment(text, k) for k in node.keywords}
     raise AssertionError(f"no DependentSweep({sweep_id!r}, ...) in {path}")
 
@@ -140,15 +175,33 @@ def dependent_copy(tmp_path_factory):
         src = REPO / item
         (shutil.copytree if src.is_dir() else shutil.copy)(src, copy / item)
     env = {**os.environ, "PYTHONPATH": str(copy / "src")}
-    cp = subprocess.run([SNAKEMAKE, "--cores", "2", _dependent_target(copy), "--configfile", "config/smoke.yaml",
-                         "--config", f"results_dir={copy / 'results'}"],
-                        cwd=copy, capture_output=True, text=True, env=env, timeout=900)
+    cp = subprocess.run(
+        [
+            SNAKEMAKE,
+            "--cores",
+            "2",
+            _dependent_target(copy),
+            "--configfile",
+            "config/smoke.yaml",
+            "--config",
+            f"results_dir={copy / 'results'}",
+        ],
+        cwd=copy,
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=900,
+    )
     assert cp.returncode == 0, cp.stderr[-3000:]
     assert _planned_dependent(copy) == {}
     return copy, copy / "src" / "undulate" / "pipeline" / "catalogue" / f"chapter{dep.chapter}.py"
 
 
-EDITS = {"fixed": 'fixed={"lam0": 1.0, "c0": 1.1}', "preset": 'preset="showcase"', "fields": 'fields=["kappa", "r2", "r3"]'}
+EDITS = {
+    "fixed": 'fixed={"lam0": 1.0, "c0": 1.1}',
+    "preset": 'preset="showcase"',
+    "fields": 'fields=["kappa", "r2", "r3"]',
+}
 
 
 @pytest.mark.slow  # a multi-run workflow test (builds the smoke S2 sweep in a copy, ~3 min): run with -m slow
@@ -159,7 +212,11 @@ def test_editing_a_dependent_sweep_entry_reruns_that_sweep_only(dependent_copy):
     try:
         for field, new in EDITS.items():
             # replace the keyword, or add it before the closing parenthesis
-            edited = call.replace(keywords[field], new) if field in keywords else call[:-1].rstrip().rstrip(",") + f", {new})"
+            edited = (
+                call.replace(keywords[field], new)
+                if field in keywords
+                else call[:-1].rstrip().rstrip(",") + f", {new})"
+            )
             assert edited != call
             path.write_text(original.replace(call, edited, 1))
             assert _planned_dependent(copy) == {f"dependent_{DEPENDENT}": 1}, field

@@ -55,8 +55,14 @@ def rule_params(tmp_path_factory) -> dict[str, dict]:
     dump = folder / "params.json"
     wrapper = folder / "wrapper.smk"
     wrapper.write_text(WRAPPER.format(snakefile=str(REPO / "Snakefile"), dump=str(dump)))
-    command = smk_command(folder / "work", "--list-rules", "--configfile", "config/smoke.yaml",
-                          "--config", f"results_dir={folder / 'results'}")
+    command = smk_command(
+        folder / "work",
+        "--list-rules",
+        "--configfile",
+        "config/smoke.yaml",
+        "--config",
+        f"results_dir={folder / 'results'}",
+    )
     command[command.index("-s") + 1] = str(wrapper)
     cp = subprocess.run(command, cwd=REPO, capture_output=True, text=True, env=smk_env(), timeout=300)
     assert cp.returncode == 0, cp.stderr[-3000:]
@@ -69,16 +75,20 @@ def test_every_rule_is_fingerprinted_or_exempt_with_a_reason(rule_params):
     stale = sorted(set(EXEMPT) - set(rule_params))
     assert not stale, f"exemptions for rules that no longer exist: {stale}"
     fingerprinted_anyway = sorted(name for name in EXEMPT if "code" in rule_params[name])
-    assert not fingerprinted_anyway, f"exempt rules that now carry params.code (drop the exemption): {fingerprinted_anyway}"
+    assert not fingerprinted_anyway, (
+        f"exempt rules that now carry params.code (drop the exemption): {fingerprinted_anyway}"
+    )
 
 
 def test_registry_rules_carry_the_fingerprint_of_their_code_and_the_hash_of_their_entry(rule_params):
     from undulate.pipeline.catalogue import ANALYSES, DEPENDENT_SWEEPS, FIGURES, entry_hash
     from undulate.pipeline.provenance import code_hash
 
-    generated = ([(f"analysis_{a.id}", a, a.compute) for a in ANALYSES]
-                 + [(f.id, f, f.draw) for f in FIGURES]
-                 + [(f"dependent_{d.id}", d, "undulate.pipeline.products:run_dependent_sweep") for d in DEPENDENT_SWEEPS])
+    generated = (
+        [(f"analysis_{a.id}", a, a.compute) for a in ANALYSES]
+        + [(f.id, f, f.draw) for f in FIGURES]
+        + [(f"dependent_{d.id}", d, "undulate.pipeline.products:run_dependent_sweep") for d in DEPENDENT_SWEEPS]
+    )
     assert len(generated) == len(ANALYSES) + len(FIGURES) + len(DEPENDENT_SWEEPS) > 60
     for name, entry, target in generated:
         params = rule_params[name]
@@ -89,8 +99,9 @@ def test_registry_rules_carry_the_fingerprint_of_their_code_and_the_hash_of_thei
 def test_the_rules_beyond_the_registry_carry_a_fingerprint(rule_params):
     from undulate.pipeline.provenance import code_hash
 
-    assert rule_params["headline"]["code"] == code_hash("undulate.pipeline.products:write_headline",
-                                                        "undulate.analysis.headline")
+    assert rule_params["headline"]["code"] == code_hash(
+        "undulate.pipeline.products:write_headline", "undulate.analysis.headline"
+    )
     assert rule_params["report"]["code"] == code_hash("undulate.figures.report:build_report")
     assert rule_params["uncertainty_table"]["code"] == code_hash("undulate.analysis.uncertainty:render_table")
     assert "code" in rule_params["kinematics_chunk"] and "options" in rule_params["kinematics_chunk"]
@@ -100,17 +111,24 @@ def test_the_entry_hash_follows_every_field_that_changes_an_output():
     from undulate.pipeline.catalogue import ANALYSES, DEPENDENT_SWEEPS, FIGURES, entry_hash, sweep
 
     dep = DEPENDENT_SWEEPS[0]
-    edits = [{"fixed": {**dep.fixed, "lam0": 0.5}}, {"preset": "c_elegans"}, {"fields": ["kappa"]},
-             {"source": "regimes"}]
+    edits = [
+        {"fixed": {**dep.fixed, "lam0": 0.5}},
+        {"preset": "c_elegans"},
+        {"fields": ["kappa"]},
+        {"source": "regimes"},
+    ]
     hashes = {entry_hash(dataclasses.replace(dep, **edit)) for edit in edits}
     assert entry_hash(dep) not in hashes and len(hashes) == len(edits)
     product = ANALYSES[0]
-    assert entry_hash(dataclasses.replace(product, inputs={**product.inputs, "extra": sweep("S2")})) != entry_hash(product)
+    assert entry_hash(dataclasses.replace(product, inputs={**product.inputs, "extra": sweep("S2")})) != entry_hash(
+        product
+    )
     fig = FIGURES[0]
     assert entry_hash(dataclasses.replace(fig, draw=fig.draw + "_other")) != entry_hash(fig)
     # a figure and an analysis that happen to share every field still differ
-    assert len({entry_hash(e) for e in (*ANALYSES, *FIGURES, *DEPENDENT_SWEEPS)}) == \
-        len(ANALYSES) + len(FIGURES) + len(DEPENDENT_SWEEPS)
+    assert len({entry_hash(e) for e in (*ANALYSES, *FIGURES, *DEPENDENT_SWEEPS)}) == len(ANALYSES) + len(FIGURES) + len(
+        DEPENDENT_SWEEPS
+    )
 
 
 def test_the_entry_hash_ignores_what_changes_no_output():

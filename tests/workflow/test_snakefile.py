@@ -21,17 +21,28 @@ pytestmark = pytest.mark.skipif(SNAKEMAKE is None, reason="snakemake is not inst
 FAKE = {"simulator": "fake_solver:simulate_batch"}
 
 
-@pytest.mark.parametrize("extra, needle", [
-    ({"bogus_key": 1}, "bogus_key"),
-    ({"numerics": {"N": 0}}, "N"),
-    ({"sweeps": {"bad": {"axes": [{"name": "a", "valeus": [1.0]}]}}}, "valeus"),
-    ({"simulator": "os:system"}, "not a registered simulator"),  # config is data: nothing is imported
-])
+@pytest.mark.parametrize(
+    "extra, needle",
+    [
+        ({"bogus_key": 1}, "bogus_key"),
+        ({"numerics": {"N": 0}}, "N"),
+        ({"sweeps": {"bad": {"axes": [{"name": "a", "valeus": [1.0]}]}}}, "valeus"),
+        ({"simulator": "os:system"}, "not a registered simulator"),  # config is data: nothing is imported
+    ],
+)
 def test_config_errors_stop_before_any_job(tmp_path, extra, needle):
     """A few representative cases end to end; tests/pipeline/test_bad_input.py generates hundreds in-process."""
     results = tmp_path / "results"
-    cp = smk(tmp_path / "wd", "all_figures", "--cores", "1", "--configfile", write_cfg(tmp_path, extra),
-             "--config", f"results_dir={results}")
+    cp = smk(
+        tmp_path / "wd",
+        "all_figures",
+        "--cores",
+        "1",
+        "--configfile",
+        write_cfg(tmp_path, extra),
+        "--config",
+        f"results_dir={results}",
+    )
     assert cp.returncode != 0
     assert needle in cp.stdout + cp.stderr and "Traceback" not in cp.stdout + cp.stderr
     assert not results.exists()  # nothing ran
@@ -52,8 +63,19 @@ def test_thesis_scale_dag_builds_in_seconds(tmp_path):
     every registered figure and analysis is a rule of its own, and the DAG still builds fast."""
     cfg = write_cfg(tmp_path, {"chunk_size": 20})
     tic = time.perf_counter()
-    cp = smk(tmp_path / "wd", "all_figures", "all_sweeps", "-n", "--quiet", "rules", "--configfile",
-             str(REPO / "config" / "config.yaml"), cfg, "--config", f"results_dir={tmp_path / 'r'}")
+    cp = smk(
+        tmp_path / "wd",
+        "all_figures",
+        "all_sweeps",
+        "-n",
+        "--quiet",
+        "rules",
+        "--configfile",
+        str(REPO / "config" / "config.yaml"),
+        cfg,
+        "--config",
+        f"results_dir={tmp_path / 'r'}",
+    )
     elapsed = time.perf_counter() - tic
     assert cp.returncode == 0, cp.stderr[-3000:]
     rules = _jobs_per_rule(cp.stdout)
@@ -66,11 +88,13 @@ def test_thesis_scale_dag_builds_in_seconds(tmp_path):
 
 TINY = {
     **FAKE,
-    "sweeps": {"tiny": {
-        "fixed": {"N": 10, "dt": 0.01, "T": 2.0, "dt_report": 0.02},
-        "chunk_size": 2,
-        "axes": [{"name": "a", "values": [1.0, 2.0, 3.0]}, {"name": "A0", "values": [6.0, 0.0]}],
-    }}
+    "sweeps": {
+        "tiny": {
+            "fixed": {"N": 10, "dt": 0.01, "T": 2.0, "dt_report": 0.02},
+            "chunk_size": 2,
+            "axes": [{"name": "a", "values": [1.0, 2.0, 3.0]}, {"name": "A0", "values": [6.0, 0.0]}],
+        }
+    },
 }
 
 
@@ -140,8 +164,16 @@ def test_check_cache_target_reports_and_quarantines(tmp_path):
     assert not victim.exists() and len(list((results / "quarantine").iterdir())) == 1
     cp = smk(tmp_path / "wd", "check_cache", "--cores", "1", "--configfile", cfg, "--config", f"results_dir={results}")
     assert cp.returncode != 0 and "1 missing points" in cp.stdout + cp.stderr  # until a run heals it
-    cp = smk(tmp_path / "wd", str(results / "sweeps" / "tiny.nc"), "--cores", "1", "--configfile", cfg,
-             "--config", f"results_dir={results}")
+    cp = smk(
+        tmp_path / "wd",
+        str(results / "sweeps" / "tiny.nc"),
+        "--cores",
+        "1",
+        "--configfile",
+        cfg,
+        "--config",
+        f"results_dir={results}",
+    )
     assert cp.returncode == 0, cp.stderr[-3000:]
     cp = smk(tmp_path / "wd", "check_cache", "--cores", "1", "--configfile", cfg, "--config", f"results_dir={results}")
     assert cp.returncode == 0, cp.stderr[-3000:]

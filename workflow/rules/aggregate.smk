@@ -12,14 +12,14 @@ rule aggregate_sweep:
         results("sweeps/{sweep}.nc"),
     log:
         results("logs/sweeps/{sweep}.log"),
-    params:
-        sweep_hash=lambda wc: sweep(wc.sweep).config_hash,
+    conda:
+        CONDA_ENV
     threads: 1
     resources:
         runtime=RESOURCES["aggregate_runtime"],
         mem_mb=RESOURCES["aggregate_mem_mb"],
-    conda:
-        CONDA_ENV
+    params:
+        sweep_hash=lambda wc: sweep(wc.sweep).config_hash,
     script:
         "../scripts/aggregate.py"
 
@@ -31,16 +31,16 @@ rule kinematics_chunk:
         results("kinematics/{sweep}/{chunk}.json"),
     log:
         results("logs/kinematics/{sweep}/{chunk}.log"),
-    params:
-        # the reduction itself: run_kinematics_chunk resolves it by name, which an import scan cannot follow
-        code=lambda wc: code_hash(KINEMATICS_TARGET),
-        options=lambda wc: sweep(wc.sweep).kinematics,
+    conda:
+        CONDA_ENV
     threads: 1
     resources:
         runtime=RESOURCES["analysis_runtime"],
         mem_mb=RESOURCES["analysis_mem_mb"],
-    conda:
-        CONDA_ENV
+    params:
+        # the reduction itself: run_kinematics_chunk resolves it by name, which an import scan cannot follow
+        code=lambda wc: code_hash(KINEMATICS_TARGET),
+        options=lambda wc: sweep(wc.sweep).kinematics,
     script:
         "../scripts/kinematics_chunk.py"
 
@@ -52,12 +52,12 @@ rule aggregate_kinematics:
         results("kinematics/{sweep}.nc"),
     log:
         results("logs/kinematics/{sweep}.log"),
+    conda:
+        CONDA_ENV
     threads: 1
     resources:
         runtime=RESOURCES["aggregate_runtime"],
         mem_mb=RESOURCES["aggregate_mem_mb"],
-    conda:
-        CONDA_ENV
     script:
         "../scripts/aggregate_kinematics.py"
 

@@ -8,13 +8,13 @@
 rule check_cache:
     log:
         results("logs/check_cache.log"),
-    params:
-        report=results("logs/check_cache.json"),
+    conda:
+        CONDA_ENV
     threads: 1
     resources:
         runtime=30,
         mem_mb=1000,
-    conda:
-        CONDA_ENV
+    params:
+        report=results("logs/check_cache.json"),
     script:
         "../scripts/check_cache.py"

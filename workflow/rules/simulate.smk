@@ -26,15 +26,15 @@ rule simulate_chunk:
         results("chunks/{sweep}/{chunk}.json"),
     log:
         results("logs/chunks/{sweep}/{chunk}.log"),
-    params:
-        points=lambda wc: sweep(wc.sweep).chunk_ids(wc.chunk),
-        fields=lambda wc: sweep(wc.sweep).fields.to_dict(),
-        retry_failed=config["retry_failed"],
+    conda:
+        CONDA_ENV
     threads: 1
     resources:
         runtime=_chunk_runtime,
         mem_mb=lambda wc: sweep_resources(wc.sweep)["mem_mb"],
-    conda:
-        CONDA_ENV
+    params:
+        points=lambda wc: sweep(wc.sweep).chunk_ids(wc.chunk),
+        fields=lambda wc: sweep(wc.sweep).fields.to_dict(),
+        retry_failed=config["retry_failed"],
     script:
         "../scripts/simulate_chunk.py"

@@ -1,3 +1,5 @@
 from undulate.pipeline import entry
 
-entry.kinematics_chunk(snakemake.config, snakemake.wildcards.sweep, snakemake.wildcards.chunk, snakemake.output[0], snakemake.log[0])
+entry.kinematics_chunk(
+    snakemake.config, snakemake.wildcards.sweep, snakemake.wildcards.chunk, snakemake.output[0], snakemake.log[0]
+)

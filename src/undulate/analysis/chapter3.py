@@ -122,8 +122,9 @@ def clean_showcase(ds: xr.Dataset) -> tuple[xr.Dataset, int, list[str]]:
         raise ValueError(f"showcase dataset has no centreline fields {missing} (run status: {status})")
     if not status_usable(status):
         notes.append(f"run status: {status}")
-    finite = np.isfinite(ds["r2"].values).all(axis=ds["r2"].get_axis_num("s")) & np.isfinite(
-        ds["r3"].values).all(axis=ds["r3"].get_axis_num("s"))
+    finite = np.isfinite(ds["r2"].values).all(axis=ds["r2"].get_axis_num("s")) & np.isfinite(ds["r3"].values).all(
+        axis=ds["r3"].get_axis_num("s")
+    )
     n_drop = int((~finite).sum())
     if n_drop:
         ds = ds.isel(t=np.flatnonzero(finite))
@@ -138,8 +139,10 @@ def _velocity_fields(ds) -> tuple[np.ndarray, np.ndarray]:
     if "u2" in ds and "u3" in ds:
         return ds["u2"].transpose("t", "s").values, ds["u3"].transpose("t", "s").values
     t = ds["t"].values
-    return (kinematics.time_derivative(t, ds["r2"].transpose("t", "s").values),
-            kinematics.time_derivative(t, ds["r3"].transpose("t", "s").values))
+    return (
+        kinematics.time_derivative(t, ds["r2"].transpose("t", "s").values),
+        kinematics.time_derivative(t, ds["r3"].transpose("t", "s").values),
+    )
 
 
 def _nearest(t: np.ndarray, value: float) -> int:
@@ -180,15 +183,16 @@ def centroid_kinematics(ds: xr.Dataset, period: float = 1.0) -> xr.Dataset:
         "e_S_pca": _var("component", kin.e_S_pca, "1", "swimming direction from the principal axis of R"),
         "angle_eS_vs_pca": _var((), angle, "degree", "angle between e_S and the PCA direction"),
         "UT_max_abs": _var((), UT_max_abs, v, "max |e_T·dR/dt| over the last period"),
-        "UT_mean": _var((), kinematics.time_average(t, kin.UT_t, t0, t1), v,
-                        "mean e_T·dR/dt over the last period"),
+        "UT_mean": _var((), kinematics.time_average(t, kin.UT_t, t0, t1), v, "mean e_T·dR/dt over the last period"),
         "UT_max_abs_over_U": _var((), UT_max_abs / kin.U, "1", "max |e_T·dR/dt| over the last period / U*"),
-        "uT_max_abs": _var((), float(np.max(np.abs(uT[snapshots]))), v,
-                           "max |e_T·u(s, t)| over both snapshots"),
+        "uT_max_abs": _var((), float(np.max(np.abs(uT[snapshots]))), v, "max |e_T·u(s, t)| over both snapshots"),
     }
-    coords = {"t": _var("t", t, "T", "time"), "s": _var("s", kin.s, "L0", "arc length"),
-              "component": _var("component", list(COMPONENTS), "", "lab-frame component"),
-              "snapshot": _var("snapshot", ["onset", "mid-period"], "", "snapshot within the last period")}
+    coords = {
+        "t": _var("t", t, "T", "time"),
+        "s": _var("s", kin.s, "L0", "arc length"),
+        "component": _var("component", list(COMPONENTS), "", "lab-frame component"),
+        "snapshot": _var("snapshot", ["onset", "mid-period"], "", "snapshot within the last period"),
+    }
     return xr.Dataset(data, coords=coords)
 
 
@@ -201,12 +205,16 @@ def field_maxima(ds: xr.Dataset) -> xr.Dataset:
     maxima = dict(zip(KYMOGRAM_FIELDS, max_abs))
     curvature = max(maxima["kappa"], maxima["kappa0"])
     strain = max(maxima["sigma2"], maxima["sigma3"])
-    return xr.Dataset({
-        "field_max_abs": _var("field", max_abs, "1", "max |field| over the run (curvatures in units of 1/L0)"),
-        "field_non_finite": _var("field", bad, "1", "number of non-finite field values"),
-        "max_strain_over_max_curvature": _var((), strain / curvature if curvature else float("nan"), "1",
-                                              "max(|σ2|, |σ3|) / max(|κ|, |κ0|) L0"),
-    }, coords={"field": _var("field", list(KYMOGRAM_FIELDS), "", "kymogram field")})
+    return xr.Dataset(
+        {
+            "field_max_abs": _var("field", max_abs, "1", "max |field| over the run (curvatures in units of 1/L0)"),
+            "field_non_finite": _var("field", bad, "1", "number of non-finite field values"),
+            "max_strain_over_max_curvature": _var(
+                (), strain / curvature if curvature else float("nan"), "1", "max(|σ2|, |σ3|) / max(|κ|, |κ0|) L0"
+            ),
+        },
+        coords={"field": _var("field", list(KYMOGRAM_FIELDS), "", "kymogram field")},
+    )
 
 
 def energy_balance(ds: xr.Dataset, period: float = 1.0) -> tuple[xr.Dataset, list[str]]:
@@ -256,33 +264,43 @@ def energy_balance(ds: xr.Dataset, period: float = 1.0) -> tuple[xr.Dataset, lis
         "V_dot": _var("t_power", V_dot, e, "rate of change of the elastic energy dV/dt"),
         "power_residual": _var("t_power", resid_p, "1", "power-balance residual (dW/dt + dD/dt - dV/dt) / avg dW/dt"),
         "mean_W_dot_last_period": _var((), mean_W_dot, e, "mean actuation power over the last period"),
-        "power_residual_max": _var((), float(np.max(np.abs(resid_p[win]))), "1",
-                                   "max |power-balance residual| over the last period"),
+        "power_residual_max": _var(
+            (), float(np.max(np.abs(resid_p[win]))), "1", "max |power-balance residual| over the last period"
+        ),
         "power_residual_max_after_first_period": _var(
-            (), float(np.max(np.abs(resid_p[t >= t[0] + period]))), "1",
-            "max |power-balance residual| after the first period"),
+            (),
+            float(np.max(np.abs(resid_p[t >= t[0] + period]))),
+            "1",
+            "max |power-balance residual| after the first period",
+        ),
         "W_t": _var("t_energy", W, e, "actuation work W(t) accumulated over the last period"),
         "D_t": _var("t_energy", D, e, "dissipated energy D(t) = D_I + D_F accumulated over the last period"),
-        "V_change_t": _var("t_energy", dV, e, "elastic energy change ΔV(t) over the last period",
-                           source=dV_source),
+        "V_change_t": _var("t_energy", dV, e, "elastic energy change ΔV(t) over the last period", source=dV_source),
         "energy_residual": _var("t_energy", resid_e, "1", "energy-balance residual (W + D - ΔV) / W(T) (Eq. 3.98)"),
-        "energy_residual_max": _var((), float(np.max(np.abs(resid_e))), "1",
-                                    "max |energy-balance residual| over the last period"),
+        "energy_residual_max": _var(
+            (), float(np.max(np.abs(resid_e))), "1", "max |energy-balance residual| over the last period"
+        ),
         "energy_residual_final": _var((), float(resid_e[-1]), "1", "energy-balance residual at t = T"),
         "energy_window_start": _var((), t0, "T", "start T - 1 of the energy accumulation"),
         "W": _var((), float(W[-1]), e, "actuation work over the last period"),
         "D": _var((), float(D[-1]), e, "dissipated energy D_I + D_F over the last period (<= 0)"),
         "V_change": _var((), float(dV[-1]), e, "elastic energy change ΔV over the last period", source=dV_source),
         "V_change_relative": _var((), float(dV[-1] / W[-1]), "1", "ΔV / W over the last period"),
-        "D_monotone_decreasing": _var((), np.int8(np.all(np.diff(D) <= MONOTONE_RTOL * abs(D[-1]))), "1",
-                                      "1 if D(t) never increases over the last period, else 0"),
+        "D_monotone_decreasing": _var(
+            (),
+            np.int8(np.all(np.diff(D) <= MONOTONE_RTOL * abs(D[-1]))),
+            "1",
+            "1 if D(t) never increases over the last period, else 0",
+        ),
         "D_dot_max": _var((), float(np.max(D_dot)), e, "max dD/dt over the run (<= 0 expected)"),
         "n_non_finite_power_samples": _var((), n_bad, "1", "time samples with non-finite powers, dropped"),
     }
     for name in ("W", "D_I", "D_F", "V_change", "power_balance_error", "energy_balance_error"):
         data[f"{name}_dataset"] = _var((), _scalar(ds, name), e, f"{name} as reported by the run dataset (NaN: absent)")
-    coords = {"t_power": _var("t_power", t, "T", "time (samples with finite powers)"),
-              "t_energy": _var("t_energy", tw, "T", "time over the last period")}
+    coords = {
+        "t_power": _var("t_power", t, "T", "time (samples with finite powers)"),
+        "t_energy": _var("t_energy", tw, "T", "time over the last period"),
+    }
     return xr.Dataset(data, coords=coords, attrs={"delta_V_source": dV_source}), notes
 
 
@@ -297,8 +315,11 @@ def showcase_energy(inputs: Mapping[str, Any], options: dict) -> xr.Dataset:
     energy, power_notes = energy_balance(ds, period)
     out = xr.merge([centroid_kinematics(ds, period), field_maxima(ds), energy], combine_attrs="override")
     out["n_dropped_samples"] = _var((), n_drop, "1", "time samples with a non-finite centreline, dropped")
-    out.attrs = {"delta_V_source": energy.attrs["delta_V_source"], "sample_notes": json.dumps(notes),
-                 "power_notes": json.dumps(notes + power_notes)}
+    out.attrs = {
+        "delta_V_source": energy.attrs["delta_V_source"],
+        "sample_notes": json.dumps(notes),
+        "power_notes": json.dumps(notes + power_notes),
+    }
     return out
 
 
@@ -355,8 +376,9 @@ def _fit_values(fit) -> list[float]:
     return [float(getattr(fit, name)) for name in _FIT_FIELDS]
 
 
-def convergence_study(ds: xr.Dataset, iterate: bool, bounds: Mapping[str, float], min_slope: float = 0.5,
-                      space_fit_min_k: int = 2) -> dict[str, Any]:
+def convergence_study(
+    ds: xr.Dataset, iterate: bool, bounds: Mapping[str, float], min_slope: float = 0.5, space_fit_min_k: int = 2
+) -> dict[str, Any]:
     """Errors, power-law fits and saturation of one ``iterate`` value (Fig 3.8: True, Fig 3.10: False).
 
     Time line: the points at N = N_max (the finest N with at least two Δt); for each BDF order k,
@@ -381,19 +403,29 @@ def convergence_study(ds: xr.Dataset, iterate: bool, bounds: Mapping[str, float]
     notes = [] if has_flag else ["dataset has no 'iterate' coordinate; all points used"]
     nan_k_q = np.full((len(all_k), len(QUANTITIES)), np.nan)
     out: dict[str, Any] = {
-        "n_points": int(subset.sum()), "n_failed": int((failed & subset).sum()),
+        "n_points": int(subset.sum()),
+        "n_failed": int((failed & subset).sum()),
         "error": np.full((len(QUANTITIES), n_point), np.nan),
-        "on_time_line": np.zeros(n_point, np.int8), "on_space_line": np.zeros(n_point, np.int8),
+        "on_time_line": np.zeros(n_point, np.int8),
+        "on_space_line": np.zeros(n_point, np.int8),
         "k_present": np.zeros(len(all_k), np.int8),
-        "reference_point": -1, "reference_iterate": -1, "reference_R_final": np.full(2, np.nan),
+        "reference_point": -1,
+        "reference_iterate": -1,
+        "reference_R_final": np.full(2, np.nan),
         **{f"reference_{name}": np.nan for name in ("dt", "N", "k", "U", "W")},
-        "N_max": np.nan, "dt_min": np.nan, "n_resolution_changed": 0,
+        "N_max": np.nan,
+        "dt_min": np.nan,
+        "n_resolution_changed": 0,
         **{_fit_key("time", name): nan_k_q.copy() for name in _FIT_FIELDS},
         **{_fit_key("space", name): np.full(len(QUANTITIES), np.nan) for name in _FIT_FIELDS},
-        "mean_time_slope": np.full(len(all_k), np.nan), "mean_space_slope": np.nan,
-        "saturation": np.full(len(QUANTITIES), np.nan), "saturation_n_points": np.zeros(len(QUANTITIES), int),
-        "bound_met_time_line": nan_k_q.copy(), "bound_met_space_line": np.full(len(N_grid), np.nan),
-        "n_failed_time_line": 0, "n_failed_space_line": 0,
+        "mean_time_slope": np.full(len(all_k), np.nan),
+        "mean_space_slope": np.nan,
+        "saturation": np.full(len(QUANTITIES), np.nan),
+        "saturation_n_points": np.zeros(len(QUANTITIES), int),
+        "bound_met_time_line": nan_k_q.copy(),
+        "bound_met_space_line": np.full(len(N_grid), np.nan),
+        "n_failed_time_line": 0,
+        "n_failed_space_line": 0,
     }
     if subset.sum() == 0 or (~failed & subset).sum() == 0:
         out["notes"] = notes + ["no successful points for this iterate value"]
@@ -415,11 +447,17 @@ def convergence_study(ds: xr.Dataset, iterate: bool, bounds: Mapping[str, float]
     n_changed = int((conv.resolution_changed(ds) & subset).sum())
     if n_changed:
         notes.append(f"{n_changed} points ran at another dt/N than requested (retry) and were dropped")
-    out.update(reference_point=ref, reference_iterate=ref_iter, reference_dt=float(dt[ref]), reference_N=float(N[ref]),
-               reference_k=float(k[ref]), reference_U=float(ds["U"].values[ref]),
-               reference_W=float(ds["W"].values[ref]),
-               reference_R_final=np.array([float(ds["R_final2"].values[ref]), float(ds["R_final3"].values[ref])]),
-               n_resolution_changed=n_changed)
+    out.update(
+        reference_point=ref,
+        reference_iterate=ref_iter,
+        reference_dt=float(dt[ref]),
+        reference_N=float(N[ref]),
+        reference_k=float(k[ref]),
+        reference_U=float(ds["U"].values[ref]),
+        reference_W=float(ds["W"].values[ref]),
+        reference_R_final=np.array([float(ds["R_final2"].values[ref]), float(ds["R_final3"].values[ref])]),
+        n_resolution_changed=n_changed,
+    )
     for q, m in enumerate(QUANTITIES):
         out["error"][q, subset] = errs[f"eps_{m}"].values[subset]
 
@@ -427,10 +465,14 @@ def convergence_study(ds: xr.Dataset, iterate: bool, bounds: Mapping[str, float]
     N_max = _finest(N[subset], dt[subset], largest=True)
     dt_min = _finest(dt[subset], N[subset], largest=False)
     lines = {"time": subset & np.isclose(N, N_max), "space": subset & np.isclose(dt, dt_min, rtol=1e-9, atol=0)}
-    out.update(N_max=N_max, dt_min=dt_min, on_time_line=lines["time"].astype(np.int8),
-               on_space_line=lines["space"].astype(np.int8),
-               n_failed_time_line=int((lines["time"] & failed).sum()),
-               n_failed_space_line=int((lines["space"] & failed).sum()))
+    out.update(
+        N_max=N_max,
+        dt_min=dt_min,
+        on_time_line=lines["time"].astype(np.int8),
+        on_space_line=lines["space"].astype(np.int8),
+        n_failed_time_line=int((lines["time"] & failed).sum()),
+        n_failed_space_line=int((lines["space"] & failed).sum()),
+    )
     ks = sorted(set(k[subset & ~ref_flag].tolist())) or sorted(set(k[subset].tolist()))
     out["k_present"] = np.isin(all_k, ks).astype(np.int8)
 
@@ -470,8 +512,9 @@ def convergence_study(ds: xr.Dataset, iterate: bool, bounds: Mapping[str, float]
     for i, nn in enumerate(N_grid):
         sel = lines["space"] & np.isclose(N, nn) & ~failed & (k >= 2)
         if sel.any():
-            out["bound_met_space_line"][i] = float(all(np.all(errs[f"eps_{m}"].values[sel] <= bounds[m])
-                                                       for m in QUANTITIES))
+            out["bound_met_space_line"][i] = float(
+                all(np.all(errs[f"eps_{m}"].values[sel] <= bounds[m]) for m in QUANTITIES)
+            )
     out["notes"] = notes
     return out
 
@@ -522,17 +565,27 @@ def runtime_study(ds: xr.Dataset, T_sim_default: float = 5.0) -> dict[str, Any]:
         j = np.flatnonzero(~it & ~failed & np.isclose(dt, dt[i]) & (N == N[i]) & (k == k[i]))
         if len(j):
             ratios.append(wall[i] / wall[j[0]])
-    return {"runtime_failed": failed.astype(np.int8), "wall_time": wall, "T_sim": T_sim, "time_per_step": per_step,
-            "runtime_exponent": exponent, "median_time_per_step": median_step,
-            "runtime_ratio_median": float(np.median(ratios)) if ratios else float("nan"),
-            "total_wall_time": float(np.nansum(wall[~failed])), "runtime_n_failed": int(failed.sum()),
-            "clock": clock}
+    return {
+        "runtime_failed": failed.astype(np.int8),
+        "wall_time": wall,
+        "T_sim": T_sim,
+        "time_per_step": per_step,
+        "runtime_exponent": exponent,
+        "median_time_per_step": median_step,
+        "runtime_ratio_median": float(np.median(ratios)) if ratios else float("nan"),
+        "total_wall_time": float(np.nansum(wall[~failed])),
+        "runtime_n_failed": int(failed.sum()),
+        "clock": clock,
+    }
 
 
 #: units and long names of the variables of :func:`convergence`, with their dims
 _CONVERGENCE_VARS = {
-    "error": (("iterate", "quantity", "point"), "1",
-              "relative error against the reference of the point's iterate value (Eq. 3.99; NaN: failed)"),
+    "error": (
+        ("iterate", "quantity", "point"),
+        "1",
+        "relative error against the reference of the point's iterate value (Eq. 3.99; NaN: failed)",
+    ),
     "on_time_line": (("iterate", "point"), "1", "1 if the point is on the time line N = N_max"),
     "on_space_line": (("iterate", "point"), "1", "1 if the point is on the space line dt = dt_min"),
     "k_present": (("iterate", "k"), "1", "1 if BDF order k has non-reference points"),
@@ -556,8 +609,11 @@ _CONVERGENCE_VARS = {
     "time_fit_h_max": (("iterate", "k", "quantity"), "T", "largest dt in the time fit"),
     "time_fit_r2": (("iterate", "k", "quantity"), "1", "coefficient of determination of the time fit"),
     "mean_time_slope": (("iterate", "k"), "1", "mean over R, U, W of the time slopes of BDF order k"),
-    "space_slope": (("iterate", "quantity"), "1",
-                    "slope of log error vs log(1/N) on the space line, pooled over k >= space_fit_min_k"),
+    "space_slope": (
+        ("iterate", "quantity"),
+        "1",
+        "slope of log error vs log(1/N) on the space line, pooled over k >= space_fit_min_k",
+    ),
     "space_fit_prefactor": (("iterate", "quantity"), "1", "prefactor C of error = C (1/N)^slope"),
     "space_fit_n_points": (("iterate", "quantity"), "1", "points in the pooled space fit"),
     "space_fit_h_min": (("iterate", "quantity"), "1", "smallest 1/N in the space fit"),
@@ -566,10 +622,16 @@ _CONVERGENCE_VARS = {
     "mean_space_slope": (("iterate",), "1", "mean over R, U, W of the space slopes"),
     "saturation": (("iterate", "quantity"), "1", "saturation level: mean error on the plateaus of the time lines"),
     "saturation_n_points": (("iterate", "quantity"), "1", "plateau points averaged into the saturation level"),
-    "bound_met_time_line": (("iterate", "k", "quantity"), "1",
-                            "1 if every finite error of the time line of k is within the bound, 0 if not"),
-    "bound_met_space_line": (("iterate", "N_grid"), "1",
-                             "1 if every error at this N on the space line (k >= 2) is within its bound"),
+    "bound_met_time_line": (
+        ("iterate", "k", "quantity"),
+        "1",
+        "1 if every finite error of the time line of k is within the bound, 0 if not",
+    ),
+    "bound_met_space_line": (
+        ("iterate", "N_grid"),
+        "1",
+        "1 if every error at this N on the space line (k >= 2) is within its bound",
+    ),
     "n_failed_time_line": (("iterate",), "1", "failed points on the time line"),
     "n_failed_space_line": (("iterate",), "1", "failed points on the space line"),
 }
@@ -591,8 +653,10 @@ def convergence(inputs: Mapping[str, Any], options: dict) -> xr.Dataset:
     min_slope = float(options.get("min_slope", 0.5))
     space_fit_min_k = int(options.get("space_fit_min_k", 2))
     studies = [convergence_study(ds, flag, bounds, min_slope, space_fit_min_k) for flag in (True, False)]
-    data = {name: (dims, np.stack([np.asarray(study[name]) for study in studies]), {"units": units, "long_name": ln})
-            for name, (dims, units, ln) in _CONVERGENCE_VARS.items()}
+    data = {
+        name: (dims, np.stack([np.asarray(study[name]) for study in studies]), {"units": units, "long_name": ln})
+        for name, (dims, units, ln) in _CONVERGENCE_VARS.items()
+    }
 
     statuses = _status_labels(ds) if "status" in ds.variables else np.array([], dtype=str)
     labels = sorted(set(statuses.tolist()))
@@ -601,13 +665,19 @@ def convergence(inputs: Mapping[str, Any], options: dict) -> xr.Dataset:
         subsets = [iterate == flag for flag in (True, False)]
     else:
         subsets = [np.ones(ds.sizes["point"], bool)] * 2
-    data["status_count"] = (("iterate", "status"), np.array([[int((statuses[sub] == lab).sum()) for lab in labels]
-                                                              for sub in subsets], dtype=int).reshape(2, len(labels)),
-                            {"units": "1", "long_name": "points per status with this iterate value"})
-    data["status_count_all"] = ("status", np.array([int((statuses == lab).sum()) for lab in labels], dtype=int),
-                                {"units": "1", "long_name": "points per status over the whole sweep"})
-    data["bound"] = ("quantity", [bounds[m] for m in QUANTITIES],
-                     {"units": "1", "long_name": "error bound (§3.5.2)"})
+    data["status_count"] = (
+        ("iterate", "status"),
+        np.array([[int((statuses[sub] == lab).sum()) for lab in labels] for sub in subsets], dtype=int).reshape(
+            2, len(labels)
+        ),
+        {"units": "1", "long_name": "points per status with this iterate value"},
+    )
+    data["status_count_all"] = (
+        "status",
+        np.array([int((statuses == lab).sum()) for lab in labels], dtype=int),
+        {"units": "1", "long_name": "points per status over the whole sweep"},
+    )
+    data["bound"] = ("quantity", [bounds[m] for m in QUANTITIES], {"units": "1", "long_name": "error bound (§3.5.2)"})
 
     runtime = runtime_study(ds, float(options.get("T_sim", 5.0)))
     runtime_meta = {
@@ -626,22 +696,37 @@ def convergence(inputs: Mapping[str, Any], options: dict) -> xr.Dataset:
 
     all_k = sorted(set(_coord(ds, "k").astype(int).tolist()))
     coords = {
-        "iterate": ("iterate", [1, 0],
-                    {"units": "1", "long_name": "Picard iteration (1: on, Fig 3.8; 0: off, Fig 3.10)"}),
+        "iterate": (
+            "iterate",
+            [1, 0],
+            {"units": "1", "long_name": "Picard iteration (1: on, Fig 3.8; 0: off, Fig 3.10)"},
+        ),
         "quantity": ("quantity", list(QUANTITIES), {"units": "", "long_name": "compared quantity (R, U, W)"}),
         "k": ("k", all_k, {"units": "1", "long_name": "BDF order"}),
-        "N_grid": ("N_grid", sorted(set(_coord(ds, "N").astype(float).tolist())),
-                   {"units": "1", "long_name": "number of nodes N"}),
+        "N_grid": (
+            "N_grid",
+            sorted(set(_coord(ds, "N").astype(float).tolist())),
+            {"units": "1", "long_name": "number of nodes N"},
+        ),
         "component": ("component", list(COMPONENTS), {"units": "", "long_name": "lab-frame component"}),
         "status": ("status", labels, {"units": "", "long_name": "status label of the sweep"}),
         "dt": ("point", _coord(ds, "dt").astype(float), {"units": "T", "long_name": "time step"}),
         "N": ("point", _coord(ds, "N").astype(int), {"units": "1", "long_name": "number of nodes"}),
         "k_point": ("point", _coord(ds, "k").astype(int), {"units": "1", "long_name": "BDF order of the run"}),
-        "point_iterate": ("point", iterate.astype(np.int8),
-                          {"units": "1", "long_name": "Picard iteration of the run (1: on; all 1 without the flag)"}),
-        "failed": ("point", conv.failed_mask(ds).astype(np.int8),
-                   {"units": "1", "long_name": "1 if the point has no usable result for the errors"}),
+        "point_iterate": (
+            "point",
+            iterate.astype(np.int8),
+            {"units": "1", "long_name": "Picard iteration of the run (1: on; all 1 without the flag)"},
+        ),
+        "failed": (
+            "point",
+            conv.failed_mask(ds).astype(np.int8),
+            {"units": "1", "long_name": "1 if the point has no usable result for the errors"},
+        ),
     }
-    attrs = {"has_iterate_flag": int("iterate" in ds.variables), "runtime_clock": runtime["clock"],
-             **{f"notes_iterate_{flag}": json.dumps(study["notes"]) for flag, study in zip((1, 0), studies)}}
+    attrs = {
+        "has_iterate_flag": int("iterate" in ds.variables),
+        "runtime_clock": runtime["clock"],
+        **{f"notes_iterate_{flag}": json.dumps(study["notes"]) for flag, study in zip((1, 0), studies)},
+    }
     return xr.Dataset(data, coords=coords, attrs=attrs)

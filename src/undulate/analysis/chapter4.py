@@ -66,13 +66,17 @@ def gait(ds: xr.Dataset) -> tuple[float, float]:
 
 
 def _failed(sweep: xr.Dataset, x: str, y: str) -> xr.DataArray:
-    return xr.DataArray(~np.isfinite(regime_lib.usable(sweep, "U").transpose(x, y).values), dims=(x, y),
-                        coords={x: sweep[x], y: sweep[y]},
-                        attrs=_meta("point failed (status not ok/retried or no finite U)"))
+    return xr.DataArray(
+        ~np.isfinite(regime_lib.usable(sweep, "U").transpose(x, y).values),
+        dims=(x, y),
+        coords={x: sweep[x], y: sweep[y]},
+        attrs=_meta("point failed (status not ok/retried or no finite U)"),
+    )
 
 
-def wave_maps(kin: xr.Dataset, A0: float, lam0: float, *, spread_normalisation: str = "mean",
-              valid: xr.DataArray | None = None) -> xr.Dataset:
+def wave_maps(
+    kin: xr.Dataset, A0: float, lam0: float, *, spread_normalisation: str = "mean", valid: xr.DataArray | None = None
+) -> xr.Dataset:
     """Normalised wave-kinematics maps (Figs 4.2E/F, 4.3E/F, 4.4E/F, 4.6A–D) from a kinematics aggregate.
 
     ``spread_normalisation``: σA divided by Ā (``"mean"``, thesis text, the 0.15 threshold's
@@ -94,7 +98,8 @@ def wave_maps(kin: xr.Dataset, A0: float, lam0: float, *, spread_normalisation: 
     out["phase_lag_std"] = get("phase_lag_std").assign_attrs(_meta("phase-lag spread σφ (Eq. 4.4)", "rad"))
     out["A_rel"] = (A_mean / A0).assign_attrs(_meta("mean curvature amplitude Ā/A0 (Eq. 4.5)"))
     out["A_spread"] = (A_std / (A_mean if spread_normalisation == "mean" else A0)).assign_attrs(
-        _meta("amplitude spread " + ("σA/Ā" if spread_normalisation == "mean" else "σA/A0") + " (E14)"))
+        _meta("amplitude spread " + ("σA/Ā" if spread_normalisation == "mean" else "σA/A0") + " (E14)")
+    )
     out["lam_rel"] = (lam_mean / lam0).assign_attrs(_meta("anterior mean wavelength λ̄/λ0 (Eq. 4.6)"))
     out["lam_spread"] = (get("lam_std") / lam_mean).assign_attrs(_meta("wavelength spread σλ/λ̄ (Eq. 4.6)"))
     out.attrs.update(A0=float(A0), lam0=float(lam0), spread_normalisation=spread_normalisation)
@@ -110,13 +115,20 @@ def regimes(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Dataset
     """
     sweep, kin = inputs["sweep"], inputs["kinematics"]
     x, y = "a", "b"
-    out = regime_lib.regime_map(sweep, kin, upper=float(options.get("upper", 0.95)),
-                                lower=float(options.get("lower", 0.05)),
-                                homogeneity=float(options.get("homogeneity", 0.15)), x=x, y=y)
+    out = regime_lib.regime_map(
+        sweep,
+        kin,
+        upper=float(options.get("upper", 0.95)),
+        lower=float(options.get("lower", 0.05)),
+        homogeneity=float(options.get("homogeneity", 0.15)),
+        x=x,
+        y=y,
+    )
     failed = _failed(sweep, x, y)
     A0, lam0 = gait(sweep)
-    maps = wave_maps(kin, A0, lam0, spread_normalisation=str(options.get("spread_normalisation", "mean")),
-                     valid=~failed)
+    maps = wave_maps(
+        kin, A0, lam0, spread_normalisation=str(options.get("spread_normalisation", "mean")), valid=~failed
+    )
     out = out.assign({name: maps[name].transpose(x, y) for name in maps.data_vars})
     out["failed"] = failed
     out.attrs.update(A0=float(A0), lam0=float(lam0), spread_normalisation=maps.attrs["spread_normalisation"])
@@ -125,8 +137,9 @@ def regimes(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Dataset
 
 def regime_points(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Dataset:
     """The four regime representatives of Fig 4.7 (input ``regimes``; option ``edge_is_boundary``, true)."""
-    picked = regime_lib.pick_regime_points(inputs["regimes"], edge_is_boundary=bool(options.get("edge_is_boundary",
-                                                                                                  True)))
+    picked = regime_lib.pick_regime_points(
+        inputs["regimes"], edge_is_boundary=bool(options.get("edge_is_boundary", True))
+    )
     picked.attrs["distance_decades"] = " ".join(f"{d:.3g}" for d in np.atleast_1d(picked.attrs["distance_decades"]))
     return picked
 
@@ -146,12 +159,16 @@ def bmr_scan(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Datase
     """
     reg = inputs["regimes"]
     b_line = options.get("b_line", "caption")
-    out = costs.bmr_scan(inputs["sweep"], b_line=b_line if isinstance(b_line, str) else float(b_line),
-                         n_bmr=int(options.get("n_bmr", 41)),
-                         panel_bmr=[float(v) for v in options.get("panel_bmr", (0.1, 10.0))],
-                         refine=bool(options.get("refine", True)),
-                         line_normalisation=str(options.get("line_normalisation", "line")),
-                         upper=float(reg.attrs["upper"]), lower=float(reg.attrs["lower"]))
+    out = costs.bmr_scan(
+        inputs["sweep"],
+        b_line=b_line if isinstance(b_line, str) else float(b_line),
+        n_bmr=int(options.get("n_bmr", 41)),
+        panel_bmr=[float(v) for v in options.get("panel_bmr", (0.1, 10.0))],
+        refine=bool(options.get("refine", True)),
+        line_normalisation=str(options.get("line_normalisation", "line")),
+        upper=float(reg.attrs["upper"]),
+        lower=float(reg.attrs["lower"]),
+    )
     out["failed"] = _failed(inputs["sweep"], "a", "b")
     return out
 
@@ -183,7 +200,7 @@ def _pad(arrays: list[np.ndarray], fill=np.nan) -> np.ndarray:
     n = max([len(a) for a in arrays] + [0])
     out = np.full((len(arrays), n), fill, dtype=float)
     for i, a in enumerate(arrays):
-        out[i, :len(a)] = a
+        out[i, : len(a)] = a
     return out
 
 
@@ -206,11 +223,39 @@ def example_profiles(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> x
     last = t >= t[-1] - waves.PERIOD - 1e-9
     t_last = t[last]
     blank_s = np.full(len(s), np.nan)
-    per_point: dict[str, list] = {k: [] for k in (
-        "kappa_mid", "kappa0_mid", "cc_mid", "cc_map", "power", "A_profile", "lam_profile", "t_fit",
-        "kappa_last", "zero_t", "zero_s", "zero_t_aligned", "zero_isoline")}
-    scalars: dict[str, list] = {k: [] for k in ("A_mean", "A_std", "lam_mean", "lam_std", "phase_lag_mid",
-                                                "lag_max_mid", "phase_lag_mean", "phase_lag_std", "a", "b")}
+    per_point: dict[str, list] = {
+        k: []
+        for k in (
+            "kappa_mid",
+            "kappa0_mid",
+            "cc_mid",
+            "cc_map",
+            "power",
+            "A_profile",
+            "lam_profile",
+            "t_fit",
+            "kappa_last",
+            "zero_t",
+            "zero_s",
+            "zero_t_aligned",
+            "zero_isoline",
+        )
+    }
+    scalars: dict[str, list] = {
+        k: []
+        for k in (
+            "A_mean",
+            "A_std",
+            "lam_mean",
+            "lam_std",
+            "phase_lag_mid",
+            "lag_max_mid",
+            "phase_lag_mean",
+            "phase_lag_std",
+            "a",
+            "b",
+        )
+    }
     reasons, lags, freqs = [], None, None
     for i in range(n):
         scalars["a"].append(_point_value(ex, "a", i))
@@ -255,53 +300,85 @@ def example_profiles(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> x
         empty = np.zeros(0)
         per_point["zero_t"].append(zeros["t"].values if zeros is not None else empty)
         per_point["zero_s"].append(zeros["s"].values if zeros is not None else empty)
-        per_point["zero_t_aligned"].append(zeros["t_aligned"].values if zeros is not None and "t_aligned" in zeros
-                                           else np.full(len(per_point["zero_t"][-1]), np.nan))
+        per_point["zero_t_aligned"].append(
+            zeros["t_aligned"].values
+            if zeros is not None and "t_aligned" in zeros
+            else np.full(len(per_point["zero_t"][-1]), np.nan)
+        )
         per_point["zero_isoline"].append(zeros["isoline"].values if zeros is not None else empty)
 
     def stack(key, shape):
-        return np.stack([np.asarray(v, dtype=float) if v is not None else np.full(shape, np.nan)
-                         for v in per_point[key]])
+        return np.stack(
+            [np.asarray(v, dtype=float) if v is not None else np.full(shape, np.nan) for v in per_point[key]]
+        )
 
     lags = lags if lags is not None else np.zeros(0)
     freqs = freqs if freqs is not None else np.zeros(0)
-    out = xr.Dataset(coords={
-        "point": np.arange(n), "t": ("t", t, _meta("time t / T")), "s": ("s", s, _meta("arc length s / L0")),
-        "lag": ("lag", lags, _meta("time lag Δt_lag / T")), "f": ("f", freqs, _meta("frequency f / f0")),
-        "t_last": ("t_last", t_last, _meta("time t / T in the last period"))})
+    out = xr.Dataset(
+        coords={
+            "point": np.arange(n),
+            "t": ("t", t, _meta("time t / T")),
+            "s": ("s", s, _meta("arc length s / L0")),
+            "lag": ("lag", lags, _meta("time lag Δt_lag / T")),
+            "f": ("f", freqs, _meta("frequency f / f0")),
+            "t_last": ("t_last", t_last, _meta("time t / T in the last period")),
+        }
+    )
     out["a"] = ("point", np.array(scalars["a"]), _meta("fluid response time a"))
     out["b"] = ("point", np.array(scalars["b"]), _meta("internal damping time b"))
     out["kappa_mid"] = (("point", "t"), stack("kappa_mid", len(t)), _meta("body curvature κ(0.5, t) L0"))
     out["kappa0_mid"] = (("point", "t"), stack("kappa0_mid", len(t)), _meta("preferred curvature κ0(0.5, t) L0"))
     out["cc_mid"] = (("point", "lag"), stack("cc_mid", len(lags)), _meta("normalised cross-correlation at s = 0.5"))
-    out["cc_map"] = (("point", "s", "lag"), stack("cc_map", (len(s), len(lags))),
-                     _meta("normalised cross-correlation CC(s, Δt_lag) (Eqs. 4.1-4.3, E16)"))
-    out["power"] = (("point", "s", "f"), stack("power", (len(s), len(freqs))),
-                    _meta("curvature power spectrum |κ̂(s, f)|² L0² (t ≥ 1)"))
+    out["cc_map"] = (
+        ("point", "s", "lag"),
+        stack("cc_map", (len(s), len(lags))),
+        _meta("normalised cross-correlation CC(s, Δt_lag) (Eqs. 4.1-4.3, E16)"),
+    )
+    out["power"] = (
+        ("point", "s", "f"),
+        stack("power", (len(s), len(freqs))),
+        _meta("curvature power spectrum |κ̂(s, f)|² L0² (t ≥ 1)"),
+    )
     out["A_profile"] = (("point", "s"), stack("A_profile", len(s)), _meta(f"curvature amplitude A(s) L0 ({estimator})"))
     out["lam_profile"] = (("point", "s"), stack("lam_profile", len(s)), _meta("wavelength λ(s) / L0"))
     out["t_fit"] = (("point", "s"), stack("t_fit", len(s)), _meta("spline t(s) through the aligned isolines / T"))
-    out["kappa_last"] = (("point", "t_last", "s"), stack("kappa_last", (len(t_last), len(s))),
-                         _meta("body curvature κ L0 in the last period"))
-    for key, long_name in (("zero_t", "time of a zero-curvature point / T"),
-                           ("zero_s", "body position of a zero-curvature point / L0"),
-                           ("zero_t_aligned", "aligned time of a zero-curvature point / T"),
-                           ("zero_isoline", "isoline of a zero-curvature point (-1 = noise or padding)")):
+    out["kappa_last"] = (
+        ("point", "t_last", "s"),
+        stack("kappa_last", (len(t_last), len(s))),
+        _meta("body curvature κ L0 in the last period"),
+    )
+    for key, long_name in (
+        ("zero_t", "time of a zero-curvature point / T"),
+        ("zero_s", "body position of a zero-curvature point / L0"),
+        ("zero_t_aligned", "aligned time of a zero-curvature point / T"),
+        ("zero_isoline", "isoline of a zero-curvature point (-1 = noise or padding)"),
+    ):
         fill = -1.0 if key == "zero_isoline" else np.nan
-        out[key] = (("point", "zero"), _pad([v if v is not None else np.zeros(0) for v in per_point[key]], fill),
-                    _meta(long_name))
-    for key, long_name, units in (("A_mean", "body-mean amplitude Ā L0", "1"), ("A_std", "amplitude spread σA L0", "1"),
-                                  ("lam_mean", f"anterior mean wavelength λ̄ (s ≤ {s_cut:g})", "1"),
-                                  ("lam_std", f"anterior wavelength spread σλ (s ≤ {s_cut:g})", "1"),
-                                  ("phase_lag_mid", "phase lag φ at s = 0.5", "rad"),
-                                  ("lag_max_mid", "time lag of maximum correlation at s = 0.5 / T", "1"),
-                                  ("phase_lag_mean", "mean phase lag φ̄", "rad"),
-                                  ("phase_lag_std", "phase-lag spread σφ", "rad")):
+        out[key] = (
+            ("point", "zero"),
+            _pad([v if v is not None else np.zeros(0) for v in per_point[key]], fill),
+            _meta(long_name),
+        )
+    for key, long_name, units in (
+        ("A_mean", "body-mean amplitude Ā L0", "1"),
+        ("A_std", "amplitude spread σA L0", "1"),
+        ("lam_mean", f"anterior mean wavelength λ̄ (s ≤ {s_cut:g})", "1"),
+        ("lam_std", f"anterior wavelength spread σλ (s ≤ {s_cut:g})", "1"),
+        ("phase_lag_mid", "phase lag φ at s = 0.5", "rad"),
+        ("lag_max_mid", "time lag of maximum correlation at s = 0.5 / T", "1"),
+        ("phase_lag_mean", "mean phase lag φ̄", "rad"),
+        ("phase_lag_std", "phase-lag spread σφ", "rad"),
+    ):
         out[key] = ("point", np.array(scalars[key], dtype=float), _meta(long_name, units))
     out["wavelength_note"] = ("point", np.array(reasons, dtype=object), _meta("why λ̄ is NaN (empty if it is not)"))
     A0, lam0 = gait(ex)
-    out.attrs.update(A0=float(A0), lam0=float(lam0), s_cut=s_cut, amplitude_estimator=estimator,
-                     n_failed=int(sum(not _point_ok(ex, i) for i in range(n))))
+    out.attrs.update(
+        A0=float(A0),
+        lam0=float(lam0),
+        s_cut=s_cut,
+        amplitude_estimator=estimator,
+        n_failed=int(sum(not _point_ok(ex, i) for i in range(n))),
+    )
     return out
 
 
@@ -340,8 +417,9 @@ def regime_snapshots(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> x
         A_profile[i] = amp.profile.values
         A_at = amp.profile.interp(s=[0.1, MIDPOINT, 0.9]).values
         end_ratio[i] = 0.5 * (A_at[0] + A_at[2]) / A_at[1]
-    out = xr.Dataset(coords={"point": np.arange(n), "snapshot": np.arange(n_snap),
-                             "s": ("s", s, _meta("arc length s / L0"))})
+    out = xr.Dataset(
+        coords={"point": np.arange(n), "snapshot": np.arange(n_snap), "s": ("s", s, _meta("arc length s / L0"))}
+    )
     out["label"] = ("point", np.array(labels, dtype=object), _meta("regime of the point"))
     out["a"] = ("point", np.array([_point_value(pts, "a", i) for i in range(n)]), _meta("fluid response time a"))
     out["b"] = ("point", np.array([_point_value(pts, "b", i) for i in range(n)]), _meta("internal damping time b"))

@@ -31,8 +31,14 @@ from ..model.results import usable as status_usable
 from . import costs, optima, regimes
 
 __all__ = [
-    "SHAPE_KINEMATICS", "frequency_modulation", "waveform_modulation", "frequency_waveform",
-    "frequency_adaptation", "viscosity_waveform", "s5_optima_points", "shape_inputs",
+    "SHAPE_KINEMATICS",
+    "frequency_modulation",
+    "waveform_modulation",
+    "frequency_waveform",
+    "frequency_adaptation",
+    "viscosity_waveform",
+    "s5_optima_points",
+    "shape_inputs",
 ]
 
 #: emergent kinematics carried to every optimum (undulate.analysis.waves.point_kinematics)
@@ -69,7 +75,8 @@ def shape_inputs(sweep: xr.Dataset, kin: xr.Dataset | None) -> xr.Dataset:
     """
     ds = optima.mask_failed(sweep[["U", "W", "D_I", "D_F", "status"]])
     ds["D_I_share"] = costs.dissipation_share(ds["D_I"], ds["D_F"]).assign_attrs(
-        _meta("internal share of the dissipation D_I/D (D5)"))
+        _meta("internal share of the dissipation D_I/D (D5)")
+    )
     if kin is not None:
         missing = [v for v in SHAPE_KINEMATICS if v not in kin]
         if missing:
@@ -175,26 +182,45 @@ def frequency_modulation(inputs: Mapping[str, xr.Dataset], options: Mapping[str,
     cot_bmr_map = costs.cot(W, U, bmr_map)
     out["map_COT_rel"] = (cot_map / float(cot_map.min())).assign_attrs(_meta("COT*/COT*min without BMR"))
     out["map_COT_bmr_rel"] = (cot_bmr_map / float(cot_bmr_map.min())).assign_attrs(
-        _meta(f"COT*/COT*min with BMR* = {beta:g} W*_c"))
+        _meta(f"COT*/COT*min with BMR* = {beta:g} W*_c")
+    )
     out["failed"] = _failed_mask(grid).transpose("a", "b")
     out = _with_regime_lines(out, regime)
 
     U_line = line["U"] / U_max
     out["U_line"] = U_line.assign_attrs(_meta("U*/U*max on the frequency line"))
-    out["regime_line"] = (dim, regimes.classify_speed(U_line.values, upper, lower),
-                          _meta("speed regime on the line (1 I, 2 II, 3 III)"))
-    out["a_line"], out["b_line"] = (line["a"].assign_attrs(_meta("a on the frequency line")),
-                                    line["b"].assign_attrs(_meta("b on the frequency line")))
+    out["regime_line"] = (
+        dim,
+        regimes.classify_speed(U_line.values, upper, lower),
+        _meta("speed regime on the line (1 I, 2 II, 3 III)"),
+    )
+    out["a_line"], out["b_line"] = (
+        line["a"].assign_attrs(_meta("a on the frequency line")),
+        line["b"].assign_attrs(_meta("b on the frequency line")),
+    )
     out["f_rel"] = f_rel
     for name in freq.data_vars:
         out[name] = freq[name]
     out = out.assign_coords(beta=freq["beta"])
-    a_c, b_c = (float(np.exp(np.interp(np.log(x_c), np.log(line[dim].values), np.log(line[c].values))))
-                for c in ("a", "b"))
-    out.attrs.update(U_max=U_max, beta_panel=beta, bmr_map=bmr_map, cot_normalisation=normalisation,
-                     line_dim=dim, upper=upper, lower=lower, characteristic=str(characteristic), x_c=x_c,
-                     x_c_note=x_c_note, a_c=a_c, b_c=b_c, n_failed_grid=int(out["failed"].sum()),
-                     n_failed_line=int(np.isnan(line["U"].values).sum()))
+    a_c, b_c = (
+        float(np.exp(np.interp(np.log(x_c), np.log(line[dim].values), np.log(line[c].values)))) for c in ("a", "b")
+    )
+    out.attrs.update(
+        U_max=U_max,
+        beta_panel=beta,
+        bmr_map=bmr_map,
+        cot_normalisation=normalisation,
+        line_dim=dim,
+        upper=upper,
+        lower=lower,
+        characteristic=str(characteristic),
+        x_c=x_c,
+        x_c_note=x_c_note,
+        a_c=a_c,
+        b_c=b_c,
+        n_failed_grid=int(out["failed"].sum()),
+        n_failed_line=int(np.isnan(line["U"].values).sum()),
+    )
     return _stored(out)
 
 
@@ -218,8 +244,9 @@ def _characteristic_x(x: np.ndarray, u_rel: np.ndarray, characteristic, upper: f
         return 1.0, f"U/Umax never crosses {upper:g} inside the line: x_c = 1 (code value) used"
     i = below[0]
     w = (upper - u[i - 1]) / (u[i] - u[i - 1])
-    return float(10 ** (np.log10(x[i - 1]) + w * (np.log10(x[i]) - np.log10(x[i - 1])))), \
-        f"U/Umax = {upper:g} crossing of the line (regime I/II boundary)"
+    return float(
+        10 ** (np.log10(x[i - 1]) + w * (np.log10(x[i]) - np.log10(x[i - 1])))
+    ), f"U/Umax = {upper:g} crossing of the line (regime I/II boundary)"
 
 
 # ---------------------------------------------------------------------------- Fig 5.2
@@ -242,8 +269,11 @@ def waveform_modulation(inputs: Mapping[str, xr.Dataset], options: Mapping[str, 
     out["psi_deg"] = (ds["psi_mean"] * RAD_TO_DEG).assign_attrs(_meta("mean angle of attack (Eq. 5.5)", "deg"))
     out["uT_max"] = ds["uT_max"]
     out["failed"] = ds["failed"]
-    out.attrs.update(n_failed=int(ds["failed"].sum()), a=float(inputs["S3"].attrs.get("a", math.nan)),
-                     b=float(inputs["S3"].attrs.get("b", math.nan)))
+    out.attrs.update(
+        n_failed=int(ds["failed"].sum()),
+        a=float(inputs["S3"].attrs.get("a", math.nan)),
+        b=float(inputs["S3"].attrs.get("b", math.nan)),
+    )
     return _stored(out)
 
 
@@ -263,12 +293,20 @@ def frequency_waveform(inputs: Mapping[str, xr.Dataset], options: Mapping[str, A
     x, y = _shape_dims(ds)
     cap = float(options.get("amplitude_cap", AMPLITUDE_CAP))
     fraction = float(options.get("bmr_fraction", BMR_FRACTION))
-    kwargs = dict(carry=_carry(ds), levels=_levels(options), bmr_fraction=fraction,
-                  refine=int(options.get("refine", optima.REFINE)))
+    kwargs = dict(
+        carry=_carry(ds),
+        levels=_levels(options),
+        bmr_fraction=fraction,
+        refine=int(options.get("refine", optima.REFINE)),
+    )
     free = optima.shape_optima(ds, x, y, **kwargs)
     capped = optima.shape_optima(ds, x, y, amplitude_cap=cap, **kwargs)
-    out = xr.concat([free, capped], dim=xr.DataArray(["free", "capped"], dims="limit", name="limit"),
-                    coords="different", compat="equals")
+    out = xr.concat(
+        [free, capped],
+        dim=xr.DataArray(["free", "capped"], dims="limit", name="limit"),
+        coords="different",
+        compat="equals",
+    )
     freq_dim = [d for d in ds["U"].dims if d not in (x, y)][0]
     x_c = _frequency_reference(inputs, options)
     f_rel = (ds[freq_dim] / x_c).assign_attrs(_meta("frequency f/f_c"))
@@ -276,17 +314,28 @@ def frequency_waveform(inputs: Mapping[str, xr.Dataset], options: Mapping[str, A
     speed = []
     for limit in ("free", "capped"):
         sub = out.sel(limit=limit)
-        speed.append(optima.frequency_optima(sub["fastest_U"], sub["fastest_W"], f_rel, [0.0], dim=freq_dim)
-                     .isel(beta=0, drop=True)[["U_phys_rel", "f_max", "U_max_rel", "f_max_reason"]])
+        speed.append(
+            optima.frequency_optima(sub["fastest_U"], sub["fastest_W"], f_rel, [0.0], dim=freq_dim).isel(
+                beta=0, drop=True
+            )[["U_phys_rel", "f_max", "U_max_rel", "f_max_reason"]]
+        )
     speed = xr.concat(speed, dim=out["limit"])
     out["U_max_rel"] = speed["U_phys_rel"].assign_attrs(_meta("U_max/U_max,c (physical speed of the fastest waveform)"))
     out["f_max"], out["U_top_rel"], out["f_max_reason"] = speed["f_max"], speed["U_max_rel"], speed["f_max_reason"]
     out["fastest_psi_deg"] = (out["fastest_psi_mean"] * RAD_TO_DEG).assign_attrs(
-        _meta("mean angle of attack of the fastest waveform", "deg"))
+        _meta("mean angle of attack of the fastest waveform", "deg")
+    )
     limited = out["power_limited"].sel(limit="capped").values
-    out.attrs.update(x_c=x_c, amplitude_cap=cap, optimal_f_limit=float(options.get("optimal_f_limit", OPTIMAL_F_LIMIT)),
-                     power_limited_from=float(f_rel.values[np.argmax(limited)]) if limited.any() else math.nan,
-                     frequency_dim=freq_dim, shape_x=x, shape_y=y, n_failed=int(ds["failed"].sum()))
+    out.attrs.update(
+        x_c=x_c,
+        amplitude_cap=cap,
+        optimal_f_limit=float(options.get("optimal_f_limit", OPTIMAL_F_LIMIT)),
+        power_limited_from=float(f_rel.values[np.argmax(limited)]) if limited.any() else math.nan,
+        frequency_dim=freq_dim,
+        shape_x=x,
+        shape_y=y,
+        n_failed=int(ds["failed"].sum()),
+    )
     return _stored(out)
 
 
@@ -338,17 +387,25 @@ def frequency_adaptation(inputs: Mapping[str, xr.Dataset], options: Mapping[str,
     out["U_path"] = path["U"].assign_attrs(_meta("swimming speed U* on the path"))
     out["U_rel_path"] = (f_rel * path["U"] / U0).assign_attrs(_meta("physical speed U/U0 = (f/f0)(U*/U*0)"))
     out["COT_path"] = cot.assign_attrs(_meta("COT/COT0 (Eq. 5.8 with BMR)"))
-    out["COT_ratio"] = (cot.sel(adapted=True) / cot.sel(adapted=False)).assign_attrs(
-        _meta("COT_adapted/COT_fixed"))
+    out["COT_ratio"] = (cot.sel(adapted=True) / cot.sel(adapted=False)).assign_attrs(_meta("COT_adapted/COT_fixed"))
     out["D_I_share_path"] = costs.dissipation_share(path["D_I"], path["D_F"]).assign_attrs(_meta("D_I/D on the path"))
     # the path through the S2 grid, interpolated in (log a, log b), against the direct runs
     log_grid = np.log10(U).assign_coords(a=np.log10(U["a"]), b=np.log10(U["b"]))
     from_grid = 10 ** log_grid.interp(a=np.log10(path["a"]), b=np.log10(path["b"]))
     out["U_path_from_S2"] = from_grid.drop_vars(["a", "b"], errors="ignore").assign_attrs(
-        _meta("U* on the path interpolated on the S2 grid (log a, log b)"))
+        _meta("U* on the path interpolated on the S2 grid (log a, log b)")
+    )
     out = out.assign_coords(beta=betas)
-    out.attrs.update(beta0=beta0, b0=b0, U0=U0, W0=W0, upper=upper, lower=lower,
-                     n_failed_grid=int(out["failed"].sum()), n_failed_path=int(np.isnan(path["U"].values).sum()))
+    out.attrs.update(
+        beta0=beta0,
+        b0=b0,
+        U0=U0,
+        W0=W0,
+        upper=upper,
+        lower=lower,
+        n_failed_grid=int(out["failed"].sum()),
+        n_failed_path=int(np.isnan(path["U"].values).sum()),
+    )
     return _stored(out)
 
 
@@ -368,8 +425,7 @@ def viscosity_waveform(inputs: Mapping[str, xr.Dataset], options: Mapping[str, A
     x, y = _shape_dims(ds)
     fraction = float(options.get("bmr_fraction", BMR_FRACTION))
     refine = int(options.get("refine", optima.REFINE))
-    out = optima.shape_optima(ds, x, y, carry=_carry(ds), levels=_levels(options), bmr_fraction=fraction,
-                              refine=refine)
+    out = optima.shape_optima(ds, x, y, carry=_carry(ds), levels=_levels(options), bmr_fraction=fraction, refine=refine)
     out = optima.track_optimal_branch(out, "mu_rel")
     mu = ds["mu_rel"]
     i0 = int(np.argmin(mu.values))
@@ -377,16 +433,19 @@ def viscosity_waveform(inputs: Mapping[str, xr.Dataset], options: Mapping[str, A
     f_rel = (b / float(b.values[i0])).assign_attrs(_meta("frequency f/f0"))
     out = out.assign_coords(f_rel=f_rel)
     out["U_max_rel"] = (f_rel * out["fastest_U"] / float(out["fastest_U"].values[i0])).assign_attrs(
-        _meta("U_max/U_0,max (physical top speed)"))
+        _meta("U_max/U_0,max (physical top speed)")
+    )
     out["fastest_psi_deg"] = (out["fastest_psi_mean"] * RAD_TO_DEG).assign_attrs(
-        _meta("mean angle of attack of the fastest waveform", "deg"))
+        _meta("mean angle of attack of the fastest waveform", "deg")
+    )
     ends = [float(mu.values.min()), float(mu.values.max())]
     maps = optima.shape_maps(ds.sel(mu_rel=ends), x, y, bmr_fraction=fraction, refine=refine)
     maps = maps.reset_coords(drop=True).rename(mu_rel="mu_map")
     for name in maps.data_vars:
         out[f"map_{name}"] = maps[name]
-    out["U_grid"] = ds["U"].sel(mu_rel=ends).reset_coords(drop=True).rename(mu_rel="mu_map").assign_attrs(
-        _meta("U* on the grid"))
+    out["U_grid"] = (
+        ds["U"].sel(mu_rel=ends).reset_coords(drop=True).rename(mu_rel="mu_map").assign_attrs(_meta("U* on the grid"))
+    )
     out["failed"] = ds["failed"].reset_coords(drop=True)
     out.attrs.update(n_failed=int(ds["failed"].sum()), bmr_normalisation=f"BMR*/W*max = {fraction:g} at each viscosity")
     return _stored(out)
@@ -406,14 +465,24 @@ def s5_optima_points(inputs: Mapping[str, xr.Dataset], options: Mapping[str, Any
     for m in ends:
         sub = opt.sel(mu_rel=m)
         for kind, prefix in (("fastest", "fastest"), ("most efficient", "min")):
-            rows.append({"a": float(sub["a"]), "b": float(sub["b"]), "lam0": float(sub[f"{prefix}_lam0"]),
-                         "c0": float(sub[f"{prefix}_c0"]), "label": f"{kind}, mu/mu0 = {m:g}"})
-    out = xr.Dataset({
-        "a": ("point", [r["a"] for r in rows], _meta("dimensionless fluid response time a")),
-        "b": ("point", [r["b"] for r in rows], _meta("dimensionless internal damping time b")),
-        "lam0": ("point", [r["lam0"] for r in rows], _meta("preferred wavelength lambda0", "L0")),
-        "c0": ("point", [r["c0"] for r in rows], _meta("preferred shape factor c0")),
-        "label": ("point", np.array([r["label"] for r in rows], dtype=str), _meta("which optimum")),
-    }, coords={"point": np.arange(len(rows))})
+            rows.append(
+                {
+                    "a": float(sub["a"]),
+                    "b": float(sub["b"]),
+                    "lam0": float(sub[f"{prefix}_lam0"]),
+                    "c0": float(sub[f"{prefix}_c0"]),
+                    "label": f"{kind}, mu/mu0 = {m:g}",
+                }
+            )
+    out = xr.Dataset(
+        {
+            "a": ("point", [r["a"] for r in rows], _meta("dimensionless fluid response time a")),
+            "b": ("point", [r["b"] for r in rows], _meta("dimensionless internal damping time b")),
+            "lam0": ("point", [r["lam0"] for r in rows], _meta("preferred wavelength lambda0", "L0")),
+            "c0": ("point", [r["c0"] for r in rows], _meta("preferred shape factor c0")),
+            "label": ("point", np.array([r["label"] for r in rows], dtype=str), _meta("which optimum")),
+        },
+        coords={"point": np.arange(len(rows))},
+    )
     out.attrs.update(mu_rel=[m for m in ends for _ in range(2)], kinds="fastest, most efficient (BMR, D18)")
     return out

@@ -140,8 +140,14 @@ def fits(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Dataset:
 
 # ============================================================================ Fig 6.2
 
-WATER_DEFAULTS = {"beta": 0.5, "beta_range": [-2.0, 1.0], "n_beta": 61, "observed_band": "fang_yen",
-                  "upper": 0.95, "lower": 0.05}
+WATER_DEFAULTS = {
+    "beta": 0.5,
+    "beta_range": [-2.0, 1.0],
+    "n_beta": 61,
+    "observed_band": "fang_yen",
+    "upper": 0.95,
+    "lower": 0.05,
+}
 
 
 def characteristic_point(line: xr.Dataset) -> dict[str, float]:
@@ -155,11 +161,19 @@ def characteristic_point(line: xr.Dataset) -> dict[str, float]:
     f_c = float(ratio[0])
     if not np.allclose(ratio, f_c, rtol=1e-9):
         raise ValueError("the frequency line is not f = f_c x (phys_f / x varies)")
-    phys = PhysicalParameters(**{key: _constant(line, f"phys_{key}") for key in ("E", "xi", "mu", "L0", "R", "poisson")},
-                              f=f_c)
+    phys = PhysicalParameters(
+        **{key: _constant(line, f"phys_{key}") for key in ("E", "xi", "mu", "L0", "R", "poisson")}, f=f_c
+    )
     dimless = phys.to_dimensionless()
-    return {"a_c": dimless["a"], "b_c": dimless["b"], "f_c": f_c, "E": phys.E, "xi": phys.xi, "mu": phys.mu,
-            "L0": phys.L0}
+    return {
+        "a_c": dimless["a"],
+        "b_c": dimless["b"],
+        "f_c": f_c,
+        "E": phys.E,
+        "xi": phys.xi,
+        "mu": phys.mu,
+        "L0": phys.L0,
+    }
 
 
 def _interp_map(field: xr.DataArray, a: float, b: float) -> float:
@@ -203,15 +217,19 @@ def water(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Dataset:
 
     out = regimes.copy()
     line_dims = ("x",)
-    out = out.assign_coords(x=("x", x.values, _meta("frequency relative to f_c, f/f_c")),
-                            beta=("beta", betas, _meta("BMR T_c / W_c")))
+    out = out.assign_coords(
+        x=("x", x.values, _meta("frequency relative to f_c, f/f_c")), beta=("beta", betas, _meta("BMR T_c / W_c"))
+    )
     out["f_line"] = (line_dims, x.values * f_c, _meta("undulation frequency f", "Hz"))
     out["a_line"] = (line_dims, np.asarray(_parameter(line, "a"), float), _meta("a along the frequency line"))
     out["b_line"] = (line_dims, np.asarray(_parameter(line, "b"), float), _meta("b along the frequency line"))
     out["U_line"] = (line_dims, U.values, _meta("swimming speed U* on the frequency line", "L0/period"))
     out["U_line_rel"] = (line_dims, U.values / U_max_grid, _meta("U*/U*max (U*max of the a-b map)"))
-    out["U_body_line"] = (line_dims, U.values * x.values * f_c,
-                          _meta("physical speed per body length U* f (Eq. 3.77)", "L0/s"))
+    out["U_body_line"] = (
+        line_dims,
+        U.values * x.values * f_c,
+        _meta("physical speed per body length U* f (Eq. 3.77)", "L0/s"),
+    )
     out["COT_rel_line"] = (("beta", "x"), freq["COT_rel"].values, _meta("COT/COT_c with the BMR (Eq. 5.2, D20)"))
     out["f_min_beta"] = ("beta", f_min * f_c, _meta("f_min: frequency of minimum COT (D19)", "Hz"))
     scalars = {
@@ -226,8 +244,11 @@ def water(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Dataset:
         "beta_max": (beta_max, "upper bound of BMR T_c/W_c: f_min = f_c", "1"),
         "MET_min": (met_min, "lower bound of the MET at f_c: 1 + 1/beta_max (Eq. 4.13)", "1"),
         "U_rel_c": (_interp_map(regimes["U_rel"], point["a_c"], point["b_c"]), "U*/U*max at (a_c, b_c)", "1"),
-        "distance_c_upper": (_distance_to_line(regimes, "U_upper", math.log10(point["a_c"]), math.log10(point["b_c"])),
-                             "distance of (a_c, b_c) to the I|II boundary (decades)", "1"),
+        "distance_c_upper": (
+            _distance_to_line(regimes, "U_upper", math.log10(point["a_c"]), math.log10(point["b_c"])),
+            "distance of (a_c, b_c) to the I|II boundary (decades)",
+            "1",
+        ),
         "observed_f_low": (band[0], "lower end of the observed frequency band (E39)", "Hz"),
         "observed_f_high": (band[1], "upper end of the observed frequency band (E39)", "Hz"),
     }
@@ -236,16 +257,26 @@ def water(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Dataset:
     out["f_max_reason"] = ((), str(freq["f_max_reason"].values), _meta("note on f_max"))
     out["f_max_on_line_end"] = ((), int(freq["f_max_on_line_end"]), _meta("1 if f_max sits on an end of the line"))
     out["f_min_reason"] = ((), str(freq["f_min_reason"].values[i_beta]), _meta("note on f_min at the panel-C beta"))
-    out.attrs.update(grid=_grid(grid, line), observed_band=opt["observed_band"], n_failed_grid=_n_failed(grid),
-                     n_failed_line=_n_failed(line),
-                     bmr_normalisation="beta = BMR T_c / W_c, W_c = W at f_c (E34)")
+    out.attrs.update(
+        grid=_grid(grid, line),
+        observed_band=opt["observed_band"],
+        n_failed_grid=_n_failed(grid),
+        n_failed_line=_n_failed(line),
+        bmr_normalisation="beta = BMR T_c / W_c, W_c = W at f_c (E34)",
+    )
     return out
 
 
 # ============================================================================ Fig 6.3
 
-INFERENCE_DEFAULTS = {"mu_ip_method": "linear", "slice_xi": 1e-2, "slice_E": 1e5, "example_E": 10 ** 5.2,
-                      "example_xi": 10 ** -1.8, "reference_E": 1.21e5}
+INFERENCE_DEFAULTS = {
+    "mu_ip_method": "linear",
+    "slice_xi": 1e-2,
+    "slice_E": 1e5,
+    "example_E": 10**5.2,
+    "example_xi": 10**-1.8,
+    "reference_E": 1.21e5,
+}
 
 
 def inference(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Dataset:
@@ -273,15 +304,22 @@ def inference(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Datas
     ixi = int(np.argmin(np.abs(log_xi - np.log10(opt["example_xi"]))))
     second_moment = math.pi * _constant(sweep, "phys_R") ** 4 / 4  # I = π R⁴/4
 
-    out = xr.Dataset(coords={"E": sweep["E"], "xi": sweep["xi"], "mu": sweep["mu"],
-                             "manifold_point": ("manifold_point", np.arange(len(line.log10_E)),
-                                                _meta("point of the zero-error line"))})
+    out = xr.Dataset(
+        coords={
+            "E": sweep["E"],
+            "xi": sweep["xi"],
+            "mu": sweep["mu"],
+            "manifold_point": ("manifold_point", np.arange(len(line.log10_E)), _meta("point of the zero-error line")),
+        }
+    )
     out["D_I_share"] = share.assign_attrs(_meta("internal share of the dissipation D_I/D (D5)"))
     out["log10_mu_ip"] = log_ip
     out["log_error"] = error
     out["share_at_xi"] = share.sel(xi=xi_slice, drop=True).assign_attrs(_meta(f"D_I/D at xi = {xi_slice:g} s"))
     out["share_at_E"] = share.sel(E=E_slice, drop=True).assign_attrs(_meta(f"D_I/D at E = {E_slice:g} Pa"))
-    out["log10_mu_ip_at_xi"] = log_ip.sel(xi=xi_slice, drop=True).assign_attrs(_meta(f"log10 mu_ip at xi = {xi_slice:g} s"))
+    out["log10_mu_ip_at_xi"] = log_ip.sel(xi=xi_slice, drop=True).assign_attrs(
+        _meta(f"log10 mu_ip at xi = {xi_slice:g} s")
+    )
     out["log10_mu_ip_at_E"] = log_ip.sel(E=E_slice, drop=True).assign_attrs(_meta(f"log10 mu_ip at E = {E_slice:g} Pa"))
     out["example_share"] = ("mu", share.isel(E=iE, xi=ixi).values, _meta("D_I/D of the example body (panel F)"))
     out["line_log10_E"] = ("manifold_point", line.log10_E, _meta("log10 E of the zero-error points"))
@@ -292,7 +330,7 @@ def inference(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Datas
         "E_slice": (E_slice, "E of panels B and D", "Pa"),
         "log10_E_at_xi": (log_E_fit, "log10 E with mu_ip = mu_ip_bar at xi_slice", "1"),
         "log10_xi_at_E": (log_xi_fit, "log10 xi with mu_ip = mu_ip_bar at E_slice", "1"),
-        "B_at_xi": (10 ** log_E_fit * second_moment, "bending rigidity B = E I of that E", "N m2"),
+        "B_at_xi": (10**log_E_fit * second_moment, "bending rigidity B = E I of that E", "N m2"),
         "slope": (line.slope, "slope of the zero-error line log10 xi = m log10 E + k", "1"),
         "slope_stderr": (line.slope_stderr, "standard error of the slope", "1"),
         "intercept": (line.intercept, "intercept k of the zero-error line", "1"),
@@ -300,11 +338,14 @@ def inference(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Datas
         "log10_eta": (line.log10_eta, "log10 eta of the constant-eta line (slope -1)", "1"),
         "log10_eta_stderr": (line.log10_eta_stderr, "standard error of log10 eta", "1"),
         "log10_eta_spread": (line.log10_eta_spread, "standard deviation of log10 E + log10 xi on the line", "1"),
-        "eta": (10 ** line.log10_eta, "internal viscosity eta = xi E on the zero-error line", "Pa s"),
-        "B_tilde": (10 ** line.log10_eta * second_moment, "internal damping coefficient B~ = eta I", "N m2 s"),
+        "eta": (10**line.log10_eta, "internal viscosity eta = xi E on the zero-error line", "Pa s"),
+        "B_tilde": (10**line.log10_eta * second_moment, "internal damping coefficient B~ = eta I", "N m2 s"),
         "reference_E": (opt["reference_E"], "Young's modulus from the measured B (thesis choice)", "Pa"),
-        "log10_xi_at_reference_E": (line.log10_eta - math.log10(opt["reference_E"]),
-                                    "log10 xi = log10 eta - log10 E at reference_E", "1"),
+        "log10_xi_at_reference_E": (
+            line.log10_eta - math.log10(opt["reference_E"]),
+            "log10 xi = log10 eta - log10 E at reference_E",
+            "1",
+        ),
         "example_E": (float(sweep["E"].values[iE]), "E of the panel-F example", "Pa"),
         "example_xi": (float(sweep["xi"].values[ixi]), "xi of the panel-F example", "s"),
         "example_log10_mu_ip": (float(log_ip.isel(E=iE, xi=ixi)), "log10 mu_ip of the example", "1"),
@@ -314,8 +355,12 @@ def inference(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Datas
     }
     for name, (value, long_name, units) in scalars.items():
         out[name] = ((), float(value), _meta(long_name, units))
-    out.attrs.update(grid=_grid(sweep), mu_ip_method=opt["mu_ip_method"], n_failed=_n_failed(sweep),
-                     n_no_crossing=int((~np.isfinite(log_ip.values)).sum()))
+    out.attrs.update(
+        grid=_grid(sweep),
+        mu_ip_method=opt["mu_ip_method"],
+        n_failed=_n_failed(sweep),
+        n_no_crossing=int((~np.isfinite(log_ip.values)).sum()),
+    )
     return out
 
 
@@ -350,23 +395,37 @@ def gait_transition(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr
     log_mu = np.log10(sweep["mu"].values)
     lam_key, amp_key = ("lam0", "A0") if opt["waveform"] == "preferred" else ("lam_mean", "A_mean")
 
-    out = xr.Dataset(coords={"mu": sweep["mu"], "level": ("level", levels, _meta("speed level U/Umax")),
-                             "point": ("point", np.arange(fit.sizes["point"]), _meta("Fang-Yen data point"))})
+    out = xr.Dataset(
+        coords={
+            "mu": sweep["mu"],
+            "level": ("level", levels, _meta("speed level U/Umax")),
+            "point": ("point", np.arange(fit.sizes["point"]), _meta("Fang-Yen data point")),
+        }
+    )
     deg = np.degrees
     for prefix, dims in (("fastest", ("mu",)), ("opt", ("mu", "level"))):
-        out[f"{prefix}_lam"] = optima[f"{prefix}_{lam_key}"].transpose(*dims).assign_attrs(
-            _meta(f"{prefix} waveform: wavelength ({opt['waveform']})", "L0"))
-        out[f"{prefix}_A"] = optima[f"{prefix}_{amp_key}"].transpose(*dims).assign_attrs(
-            _meta(f"{prefix} waveform: curvature amplitude ({opt['waveform']})", "1/L0"))
+        out[f"{prefix}_lam"] = (
+            optima[f"{prefix}_{lam_key}"]
+            .transpose(*dims)
+            .assign_attrs(_meta(f"{prefix} waveform: wavelength ({opt['waveform']})", "L0"))
+        )
+        out[f"{prefix}_A"] = (
+            optima[f"{prefix}_{amp_key}"]
+            .transpose(*dims)
+            .assign_attrs(_meta(f"{prefix} waveform: curvature amplitude ({opt['waveform']})", "1/L0"))
+        )
         out[f"{prefix}_psi_max"] = deg(optima[f"{prefix}_psi_max"].transpose(*dims)).assign_attrs(
-            _meta(f"{prefix} waveform: peak angle of attack psi_max", "deg"))
+            _meta(f"{prefix} waveform: peak angle of attack psi_max", "deg")
+        )
         out[f"{prefix}_psi_mean"] = deg(optima[f"{prefix}_psi_mean"].transpose(*dims)).assign_attrs(
-            _meta(f"{prefix} waveform: mean angle of attack psi_bar", "deg"))
+            _meta(f"{prefix} waveform: mean angle of attack psi_bar", "deg")
+        )
     out["fastest_U"] = optima["fastest_U"].assign_attrs(_meta("U* of the fastest waveform", "L0/period"))
     out["fastest_on_grid_edge"] = optima["fastest_on_grid_edge"]
     out["fastest_grid_edge"] = optima["fastest_grid_edge"]
-    out["opt_COT_rel"] = optima["opt_COT_rel"].transpose("mu", "level").assign_attrs(
-        _meta("COT_opt / COT_max (no BMR)"))
+    out["opt_COT_rel"] = (
+        optima["opt_COT_rel"].transpose("mu", "level").assign_attrs(_meta("COT_opt / COT_max (no BMR)"))
+    )
     out["lam_fit"] = ("mu", fitted["wavelength"](log_mu), _meta("Fang-Yen fit of the wavelength", "L0"))
     out["A_fit"] = ("mu", fitted["amplitude"](log_mu), _meta("Fang-Yen fit of the curvature amplitude", "1/L0"))
     out["f_fit"] = ("mu", fitted["frequency"](log_mu), _meta("Fang-Yen fit of the frequency", "Hz"))
@@ -375,8 +434,11 @@ def gait_transition(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr
 
     # at which speed level the worm's measured waveform sits on the optimal band
     opt_A = out["opt_A"].values
-    out["level_of_A_fit"] = ("mu", [_level_of(opt_A[i], levels, out["A_fit"].values[i]) for i in range(len(log_mu))],
-                             _meta("U/Umax at which A_opt equals the experimental amplitude fit"))
+    out["level_of_A_fit"] = (
+        "mu",
+        [_level_of(opt_A[i], levels, out["A_fit"].values[i]) for i in range(len(log_mu))],
+        _meta("U/Umax at which A_opt equals the experimental amplitude fit"),
+    )
     psi_opt = out["opt_psi_max"].values
     inside = (fit["mu"].values >= sweep["mu"].values.min()) & (fit["mu"].values <= sweep["mu"].values.max())
     levels_psi = np.full(fit.sizes["point"], np.nan)
@@ -390,45 +452,78 @@ def gait_transition(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr
     in_data_levels = (levels >= opt["data_levels"][0] - 1e-9) & (levels <= opt["data_levels"][1] + 1e-9)
     gaps = np.diff(out["opt_COT_rel"].values, axis=1)
     scalars = {
-        "lam_band_rel_width": (np.nanmean((band_hi - band_lo) / ((band_hi + band_lo) / 2)),
-                               "mean relative width of the lambda_opt band"),
+        "lam_band_rel_width": (
+            np.nanmean((band_hi - band_lo) / ((band_hi + band_lo) / 2)),
+            "mean relative width of the lambda_opt band",
+        ),
         "A_band_rel_width": (np.nanmean((A_hi - A_lo) / ((A_hi + A_lo) / 2)), "mean relative width of the A_opt band"),
-        "lam_fit_rms_to_band": (float(np.sqrt(np.nanmean((np.clip(out["lam_fit"].values, band_lo, band_hi)
-                                                          - out["lam_fit"].values) ** 2))),
-                                "RMS distance of the lambda fit from the lambda_opt band (L0)"),
-        "lam_max_minus_fit_mu0": (float(out["fastest_lam"].values[0] - out["lam_fit"].values[0]),
-                                  "lambda_max - lambda_fit at the lowest viscosity (L0)"),
-        "lam_max_ratio": (float(out["fastest_lam"].values[-1] / out["fastest_lam"].values[0]),
-                          "lambda_max at the highest / lowest viscosity"),
+        "lam_fit_rms_to_band": (
+            float(np.sqrt(np.nanmean((np.clip(out["lam_fit"].values, band_lo, band_hi) - out["lam_fit"].values) ** 2))),
+            "RMS distance of the lambda fit from the lambda_opt band (L0)",
+        ),
+        "lam_max_minus_fit_mu0": (
+            float(out["fastest_lam"].values[0] - out["lam_fit"].values[0]),
+            "lambda_max - lambda_fit at the lowest viscosity (L0)",
+        ),
+        "lam_max_ratio": (
+            float(out["fastest_lam"].values[-1] / out["fastest_lam"].values[0]),
+            "lambda_max at the highest / lowest viscosity",
+        ),
         "fastest_psi_max_min": (float(np.nanmin(out["fastest_psi_max"].values)), "minimum over mu of psi_max,fastest"),
         "fastest_psi_mean_mean": (float(np.nanmean(out["fastest_psi_mean"].values)), "mean over mu of psi_bar,fastest"),
-        "opt_psi_mean_low": (float(np.nanmin(out["opt_psi_mean"].values[:, in_data_levels])),
-                             "minimum psi_bar,opt over mu for the data speed levels"),
-        "opt_psi_mean_high": (float(np.nanmax(out["opt_psi_mean"].values[:, in_data_levels])),
-                              "maximum psi_bar,opt over mu for the data speed levels"),
-        "level_A_low": (float(np.nanmin(out["level_of_A_fit"].values)) if np.isfinite(out["level_of_A_fit"]).any()
-                        else math.nan, "lowest U/Umax of the experimental amplitude"),
-        "level_A_high": (float(np.nanmax(out["level_of_A_fit"].values)) if np.isfinite(out["level_of_A_fit"]).any()
-                         else math.nan, "highest U/Umax of the experimental amplitude"),
-        "level_psi_low": (float(np.nanmin(levels_psi)) if np.isfinite(levels_psi).any() else math.nan,
-                          "lowest U/Umax of the measured psi_max"),
-        "level_psi_high": (float(np.nanmax(levels_psi)) if np.isfinite(levels_psi).any() else math.nan,
-                           "highest U/Umax of the measured psi_max"),
-        "cot_gap_ratio": (float(np.nanmean(gaps[:, 0] / gaps[:, -1])) if gaps.shape[1] else math.nan,
-                          "COT_rel gap between the two slowest levels / between the two fastest"),
+        "opt_psi_mean_low": (
+            float(np.nanmin(out["opt_psi_mean"].values[:, in_data_levels])),
+            "minimum psi_bar,opt over mu for the data speed levels",
+        ),
+        "opt_psi_mean_high": (
+            float(np.nanmax(out["opt_psi_mean"].values[:, in_data_levels])),
+            "maximum psi_bar,opt over mu for the data speed levels",
+        ),
+        "level_A_low": (
+            float(np.nanmin(out["level_of_A_fit"].values)) if np.isfinite(out["level_of_A_fit"]).any() else math.nan,
+            "lowest U/Umax of the experimental amplitude",
+        ),
+        "level_A_high": (
+            float(np.nanmax(out["level_of_A_fit"].values)) if np.isfinite(out["level_of_A_fit"]).any() else math.nan,
+            "highest U/Umax of the experimental amplitude",
+        ),
+        "level_psi_low": (
+            float(np.nanmin(levels_psi)) if np.isfinite(levels_psi).any() else math.nan,
+            "lowest U/Umax of the measured psi_max",
+        ),
+        "level_psi_high": (
+            float(np.nanmax(levels_psi)) if np.isfinite(levels_psi).any() else math.nan,
+            "highest U/Umax of the measured psi_max",
+        ),
+        "cot_gap_ratio": (
+            float(np.nanmean(gaps[:, 0] / gaps[:, -1])) if gaps.shape[1] else math.nan,
+            "COT_rel gap between the two slowest levels / between the two fastest",
+        ),
     }
     for name, (value, long_name) in scalars.items():
         out[name] = ((), float(value), _meta(long_name))
-    out.attrs.update(grid=_grid(sweep), waveform=opt["waveform"], n_failed=_n_failed(sweep),
-                     n_levels_missing=int((~np.isfinite(out["opt_lam"].values)).sum()),
-                     n_psi_data_outside_band=int((inside & ~np.isfinite(levels_psi)).sum()))
+    out.attrs.update(
+        grid=_grid(sweep),
+        waveform=opt["waveform"],
+        n_failed=_n_failed(sweep),
+        n_levels_missing=int((~np.isfinite(out["opt_lam"].values)).sum()),
+        n_psi_data_outside_band=int((inside & ~np.isfinite(levels_psi)).sum()),
+    )
     return out
 
 
 # ============================================================================ Fig A.1
 
-GEOMETRIC_DEFAULTS = {"lam": [0.5, 2.0, 61], "c": [0.4, 1.6, 61], "example_c": [0.4, 0.8, 1.2, 1.6],
-                      "example_lam": 1.0, "time": 0.0, "integration_constant": False, "n_s": 401, "n_t": 64}
+GEOMETRIC_DEFAULTS = {
+    "lam": [0.5, 2.0, 61],
+    "c": [0.4, 1.6, 61],
+    "example_c": [0.4, 0.8, 1.2, 1.6],
+    "example_lam": 1.0,
+    "time": 0.0,
+    "integration_constant": False,
+    "n_s": 401,
+    "n_t": 64,
+}
 
 
 def geometric(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Dataset:
@@ -444,8 +539,12 @@ def geometric(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Datas
     opt = _options(GEOMETRIC_DEFAULTS, options, "geometric")
     lam = np.linspace(*opt["lam"][:2], int(opt["lam"][2]))
     c = np.linspace(*opt["c"][:2], int(opt["c"][2]))
-    common = {"time": opt["time"], "n_s": int(opt["n_s"]), "n_t": int(opt["n_t"]),
-              "integration_constant": bool(opt["integration_constant"])}
+    common = {
+        "time": opt["time"],
+        "n_s": int(opt["n_s"]),
+        "n_t": int(opt["n_t"]),
+        "integration_constant": bool(opt["integration_constant"]),
+    }
     ds = geometric_maps(lam, c, opt["example_c"], opt["example_lam"], **common)
     whole = np.array([mean_attack_angle(lam_i, c, **common) for lam_i in (1.0, 0.5)])
     deviation = np.degrees(np.max(np.abs(whole - 2 / np.pi * c)))
@@ -454,11 +553,16 @@ def geometric(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Datas
     corner = float(ds["u2_max_norm"].isel(lam=-1, c=-1))
     ripple = (ds["psi_mean"].max("lam") - ds["psi_mean"].min("lam")) / ds["psi_mean"].mean("lam")
     small_c = 0.01
-    small = np.array([max_transverse_velocity(lam_i, small_c, **common) / (2 * small_c * lam_i) for lam_i in lam[lam <= 2.0]])
+    small = np.array(
+        [max_transverse_velocity(lam_i, small_c, **common) / (2 * small_c * lam_i) for lam_i in lam[lam <= 2.0]]
+    )
     scalars = {
         "psi_whole_wavelength_deviation": (deviation, "max |psi_bar - (2/pi) c| at lambda = 1, 1/2", "deg"),
-        "psi_mean_lam1_c14": (np.degrees(mean_attack_angle(1.0, 1.4, **common)), "psi_bar at lambda = 1, c = 1.4",
-                              "deg"),
+        "psi_mean_lam1_c14": (
+            np.degrees(mean_attack_angle(1.0, 1.4, **common)),
+            "psi_bar at lambda = 1, c = 1.4",
+            "deg",
+        ),
         "u2_corr_c_lam": (np.corrcoef(u2.ravel(), product.ravel())[0, 1], "correlation of u2,max with c lambda", "1"),
         "u2_corner": (corner, "u2,max/max at the top-right corner (largest lambda and c)", "1"),
         "psi_ripple_max": (float(ripple.max()), "largest relative variation of psi_bar along lambda at fixed c", "1"),
@@ -494,8 +598,11 @@ def shape_water(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Dat
     out = maps.copy()
     out["COT_bmr_rel"].attrs["long_name"] = f"COT/COT_max with BMR = {opt['beta']:g} W_c"
     out["U_rel_grid"] = (grid["U"] / float(optima["fastest_U"])).assign_attrs(_meta("U/Umax on the simulated grid"))
-    out["status"] = inputs["S7"]["status"].transpose("lam0", "c0").assign_attrs(
-        _meta("simulation status of the grid point (0 ok, 1 retried, >= 2 failed)"))
+    out["status"] = (
+        inputs["S7"]["status"]
+        .transpose("lam0", "c0")
+        .assign_attrs(_meta("simulation status of the grid point (0 ok, 1 retried, >= 2 failed)"))
+    )
     for key in ("lam0", "c0", "A0", "U", "W", "on_grid_edge"):
         for which in ("fastest", "min"):
             out[f"{which}_{key}"] = optima[f"{which}_{key}"]
@@ -512,8 +619,9 @@ def shape_water(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Dat
     }
     for name, (value, long_name, units) in scalars.items():
         out[name] = ((), float(value), _meta(long_name, units))
-    out.attrs.update(grid=_grid(inputs["S7"]), n_failed=_n_failed(inputs["S7"]),
-                     bmr_normalisation="BMR = beta W_c (E33, E34)")
+    out.attrs.update(
+        grid=_grid(inputs["S7"]), n_failed=_n_failed(inputs["S7"]), bmr_normalisation="BMR = beta W_c (E33, E34)"
+    )
     return out
 
 
@@ -536,18 +644,29 @@ def drag_fit(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Datase
     speed = physical_speed_mm_s(usable(sweep, "U"), f, L0).transpose("Kc", "mu")
     model = model_at_viscosities(speed, data["mu"].values).transpose("Kc", "point")
     result = fit_drag_ratio(sweep["Kc"].values, model.values, data["speed"].values, level=opt["level"])
-    out = xr.Dataset(coords={"Kc": sweep["Kc"], "mu": sweep["mu"],
-                             "point": ("point", np.arange(data.sizes["point"]), _meta("measurement")),
-                             "Kc_fine": ("Kc_fine", result.kc_fine, _meta("drag ratio Kc (fit grid)"))})
+    out = xr.Dataset(
+        coords={
+            "Kc": sweep["Kc"],
+            "mu": sweep["mu"],
+            "point": ("point", np.arange(data.sizes["point"]), _meta("measurement")),
+            "Kc_fine": ("Kc_fine", result.kc_fine, _meta("drag ratio Kc (fit grid)")),
+        }
+    )
     out["U_mm_s"] = speed.assign_attrs(_meta("physical swimming speed U = U* f L0 (Eq. 3.77)", "mm/s"))
-    out["f"] = (xr.zeros_like(speed) + f).transpose("Kc", "mu").assign_attrs(
-        _meta("undulation frequency (Fang-Yen fit)", "Hz"))
+    out["f"] = (
+        (xr.zeros_like(speed) + f)
+        .transpose("Kc", "mu")
+        .assign_attrs(_meta("undulation frequency (Fang-Yen fit)", "Hz"))
+    )
     out["data_mu"] = ("point", data["mu"].values, _meta("viscosity of the measurement", "Pa s"))
     out["data_speed"] = ("point", data["speed"].values, _meta("measured swimming speed", "mm/s"))
     out["data_study"] = ("point", data["study"].values.astype(str), _meta("source study"))
     out["model_at_data"] = model.assign_attrs(_meta("model speed interpolated to the measured viscosities", "mm/s"))
-    out["U_best_mm_s"] = ("mu", speed_at_kc(sweep["Kc"].values, speed.values, result.kc_best),
-                          _meta("model speed at the least-squares Kc (interpolated along Kc)", "mm/s"))
+    out["U_best_mm_s"] = (
+        "mu",
+        speed_at_kc(sweep["Kc"].values, speed.values, result.kc_best),
+        _meta("model speed at the least-squares Kc (interpolated along Kc)", "mm/s"),
+    )
     out["residual"] = ("point", result.residuals, _meta("model - measured speed at the best Kc", "mm/s"))
     out["ssr"] = ("Kc_fine", result.ssr_fine, _meta("sum of squared residuals S(Kc)", "mm2/s2"))
     scalars = {
@@ -559,8 +678,14 @@ def drag_fit(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Datase
     }
     for name, (value, long_name) in scalars.items():
         out[name] = ((), float(value), _meta(long_name))
-    out.attrs.update(grid=_grid(sweep), level=float(opt["level"]), n_data=result.n_data, at_boundary=int(result.at_boundary),
-                     range_clipped=int(result.range_clipped), n_failed=_n_failed(sweep))
+    out.attrs.update(
+        grid=_grid(sweep),
+        level=float(opt["level"]),
+        n_data=result.n_data,
+        at_boundary=int(result.at_boundary),
+        range_clipped=int(result.range_clipped),
+        n_failed=_n_failed(sweep),
+    )
     return out
 
 

@@ -150,8 +150,14 @@ class PowerLawFit:
         return self.prefactor * np.asarray(h, dtype=float) ** self.slope
 
     def to_dict(self) -> dict:
-        return {"slope": self.slope, "prefactor": self.prefactor, "n_points": self.n_points,
-                "h_min": self.h_min, "h_max": self.h_max, "r2": self.r2}
+        return {
+            "slope": self.slope,
+            "prefactor": self.prefactor,
+            "n_points": self.n_points,
+            "h_min": self.h_min,
+            "h_max": self.h_max,
+            "r2": self.r2,
+        }
 
 
 def _valid(h, err):

@@ -46,7 +46,7 @@ __all__ = [
 BMR_ABSOLUTE = "absolute: BMR* = BMR / (mu c_par L0^3 f^2) (Eq. 4.12), one constant over the whole (a, b) plane"
 
 #: the b-line of Fig 4.9 (docs/CHOICES.md E23): caption 10^-2.5, text and Video 4.1 5e-3
-B_LINES = {"caption": 10 ** -2.5, "text": 5e-3}
+B_LINES = {"caption": 10**-2.5, "text": 5e-3}
 
 #: how far (in decades) a requested b-line may lie from the nearest grid row
 B_LINE_TOLERANCE_DECADES = 0.05
@@ -111,12 +111,12 @@ def line_minimum(coord, values, refine: bool = True) -> tuple[float, float, int]
     i = int(ok[np.argmin(v[ok])])
     x_opt, v_opt = x[i], np.log10(v[i])
     if refine and 0 < i < len(v) - 1 and np.isfinite(v[i - 1]) and np.isfinite(v[i + 1]):
-        xs, ys = x[i - 1:i + 2], np.log10(v[i - 1:i + 2])
+        xs, ys = x[i - 1 : i + 2], np.log10(v[i - 1 : i + 2])
         c2, c1, c0 = np.polyfit(xs, ys, 2)
         if c2 > 0:
             x_opt = float(np.clip(-c1 / (2 * c2), xs[0], xs[2]))
             v_opt = float(np.polyval([c2, c1, c0], x_opt))
-    return float(10 ** x_opt), float(10 ** v_opt), i
+    return float(10**x_opt), float(10**v_opt), i
 
 
 def select_line(coords, value: float | str) -> tuple[int, float]:
@@ -128,8 +128,9 @@ def select_line(coords, value: float | str) -> tuple[int, float]:
     logs = np.log10(np.asarray(coords, dtype=float))
     j = int(np.argmin(np.abs(logs - np.log10(target))))
     if abs(logs[j] - np.log10(target)) > B_LINE_TOLERANCE_DECADES:
-        raise ValueError(f"no grid row within {B_LINE_TOLERANCE_DECADES} decades of {target:g} "
-                         f"(nearest {10 ** logs[j]:g})")
+        raise ValueError(
+            f"no grid row within {B_LINE_TOLERANCE_DECADES} decades of {target:g} (nearest {10 ** logs[j]:g})"
+        )
     return j, float(np.asarray(coords)[j])
 
 
@@ -186,13 +187,24 @@ def energetics(sweep: xr.Dataset, *, x: str = "a", y: str = "b", work_normalisat
     i, j = np.unravel_index(int(np.nanargmin(cost.values)), cost.shape)
     direction, spread = gradient_direction(cost, x, y)
     out.attrs.update(
-        COT_gradient_direction_deg=direction, COT_gradient_spread_deg=spread,
-        work_normalisation=work_normalisation, W_min=float(W.min()), W_max=float(W.max()), COT_min=cot_min,
-        COT_min_at_x=float(U[x].values[i]), COT_min_at_y=float(U[y].values[j]),
-        COT_min_index_x=int(i), COT_min_index_y=int(j),
-        W_span_decades=log_span(W.values), D_I_span_decades=log_span(D_I.values),
-        D_F_span_decades=log_span(D_F.values), COT_span_decades=log_span(cost.values),
-        n_failed=int((~np.isfinite(U.values)).sum()), x=x, y=y, bmr_normalisation="none (BMR* = 0, Eq. 4.9)",
+        COT_gradient_direction_deg=direction,
+        COT_gradient_spread_deg=spread,
+        work_normalisation=work_normalisation,
+        W_min=float(W.min()),
+        W_max=float(W.max()),
+        COT_min=cot_min,
+        COT_min_at_x=float(U[x].values[i]),
+        COT_min_at_y=float(U[y].values[j]),
+        COT_min_index_x=int(i),
+        COT_min_index_y=int(j),
+        W_span_decades=log_span(W.values),
+        D_I_span_decades=log_span(D_I.values),
+        D_F_span_decades=log_span(D_F.values),
+        COT_span_decades=log_span(cost.values),
+        n_failed=int((~np.isfinite(U.values)).sum()),
+        x=x,
+        y=y,
+        bmr_normalisation="none (BMR* = 0, Eq. 4.9)",
     )
     return out
 
@@ -211,12 +223,19 @@ def _optimum_on_line(a, W_line, U_line, U_rel_line, bmr: float, refine: bool) ->
     cost = cot(W_line, U_line, bmr)
     a_opt, cot_opt, i = line_minimum(a, cost, refine=refine)
     W_opt = 10 ** _interp_log(a_opt, a, np.log10(W_line))
-    return {"a_opt": a_opt, "COT_opt": cot_opt, "index": i, "U_rel_opt": _interp_log(a_opt, a, U_rel_line),
-            "MET_opt": float(met(W_opt, bmr)), "COT_line": cost}
+    return {
+        "a_opt": a_opt,
+        "COT_opt": cot_opt,
+        "index": i,
+        "U_rel_opt": _interp_log(a_opt, a, U_rel_line),
+        "MET_opt": float(met(W_opt, bmr)),
+        "COT_line": cost,
+    }
 
 
-def _regime_changes(bmr: np.ndarray, u_rel_opt: np.ndarray, regime: np.ndarray, upper: float,
-                    lower: float) -> list[tuple[float, int, int]]:
+def _regime_changes(
+    bmr: np.ndarray, u_rel_opt: np.ndarray, regime: np.ndarray, upper: float, lower: float
+) -> list[tuple[float, int, int]]:
     """(BMR*, from, to) wherever the optimum's regime changes between consecutive scan values.
 
     The BMR* of a change is where U/Umax at the optimum crosses the threshold between the two
@@ -235,9 +254,19 @@ def _regime_changes(bmr: np.ndarray, u_rel_opt: np.ndarray, regime: np.ndarray, 
     return changes
 
 
-def bmr_scan(sweep: xr.Dataset, *, b_line: float | str = "caption", n_bmr: int = 41,
-             panel_bmr: Sequence[float] = (0.1, 10.0), refine: bool = True, upper: float = 0.95,
-             lower: float = 0.05, line_normalisation: str = "line", x: str = "a", y: str = "b") -> xr.Dataset:
+def bmr_scan(
+    sweep: xr.Dataset,
+    *,
+    b_line: float | str = "caption",
+    n_bmr: int = 41,
+    panel_bmr: Sequence[float] = (0.1, 10.0),
+    refine: bool = True,
+    upper: float = 0.95,
+    lower: float = 0.05,
+    line_normalisation: str = "line",
+    x: str = "a",
+    y: str = "b",
+) -> xr.Dataset:
     """Fig 4.9 and Video 4.1: the COT optimum on a line of constant ``y`` as a constant BMR* grows.
 
     ``b_line``: the row (docs/CHOICES.md E23): ``"caption"`` (10^-2.5, default), ``"text"`` (5e-3)
@@ -275,44 +304,78 @@ def bmr_scan(sweep: xr.Dataset, *, b_line: float | str = "caption", n_bmr: int =
 
     panels = np.asarray(panel_bmr, dtype=float)
     panel_rows, panel_maps = scan(panels)
-    line_min = [np.nanmin(r["COT_line"]) if line_normalisation == "line" else float(m.min())
-                for r, m in zip(panel_rows, panel_maps)]
+    line_min = [
+        np.nanmin(r["COT_line"]) if line_normalisation == "line" else float(m.min())
+        for r, m in zip(panel_rows, panel_maps)
+    ]
 
     dims = (x, y)
-    out = xr.Dataset(coords={x: U[x], y: U[y], "bmr": ("bmr", bmr, _meta("BMR* (Eq. 4.12), log-spaced through "
-                                                                        "[W*min, W*max]")),
-                             "bmr_panel": ("bmr_panel", panels, _meta("BMR* of Fig 4.9A-D"))})
+    out = xr.Dataset(
+        coords={
+            x: U[x],
+            y: U[y],
+            "bmr": ("bmr", bmr, _meta("BMR* (Eq. 4.12), log-spaced through [W*min, W*max]")),
+            "bmr_panel": ("bmr_panel", panels, _meta("BMR* of Fig 4.9A-D")),
+        }
+    )
     out["U_rel"] = U_rel.assign_attrs(_meta("normalised swimming speed U/Umax"))
     out["W"] = W.assign_attrs(_meta("actuation work W* per period"))
     out["COT_rel_map"] = cot_maps.transpose("bmr", *dims).assign_attrs(
-        _meta("COT*/COT*min with BMR* (Eq. 4.11), per scan value"))
+        _meta("COT*/COT*min with BMR* (Eq. 4.11), per scan value")
+    )
     out["MET_map"] = met_maps.transpose("bmr", *dims).assign_attrs(_meta("MET = 1 + W*/BMR* (Eq. 4.13)"))
-    for name, key, long_name in (("a_opt", "a_opt", f"{x} minimising COT* on the line"),
-                                 ("COT_opt", "COT_opt", "COT* at the optimum"),
-                                 ("U_rel_opt", "U_rel_opt", "U/Umax at the optimum"),
-                                 ("MET_opt", "MET_opt", "MET at the optimum")):
+    for name, key, long_name in (
+        ("a_opt", "a_opt", f"{x} minimising COT* on the line"),
+        ("COT_opt", "COT_opt", "COT* at the optimum"),
+        ("U_rel_opt", "U_rel_opt", "U/Umax at the optimum"),
+        ("MET_opt", "MET_opt", "MET at the optimum"),
+    ):
         out[name] = ("bmr", np.array([r[key] for r in rows]), _meta(long_name))
         out[f"{name}_panel"] = ("bmr_panel", np.array([r[key] for r in panel_rows]), _meta(long_name))
-    flags = {"flag_values": np.array(sorted(REGIMES), dtype=np.int8),
-             "flag_meanings": " ".join(REGIMES[c] for c in sorted(REGIMES))}
+    flags = {
+        "flag_values": np.array(sorted(REGIMES), dtype=np.int8),
+        "flag_meanings": " ".join(REGIMES[c] for c in sorted(REGIMES)),
+    }
     out["regime_opt"] = ("bmr", regime_opt, _meta("regime at the optimum", **flags))
-    out["regime_opt_panel"] = ("bmr_panel", classify_speed(out["U_rel_opt_panel"].values, upper, lower),
-                               _meta("regime at the optimum (panels)"))
+    out["regime_opt_panel"] = (
+        "bmr_panel",
+        classify_speed(out["U_rel_opt_panel"].values, upper, lower),
+        _meta("regime at the optimum (panels)"),
+    )
     out["min_on_bottom_edge"] = ("bmr", on_bottom, _meta(f"global COT* minimum lies on the bottom edge {y} = min"))
-    out["COT_rel_panel"] = xr.concat([m / float(m.min()) for m in panel_maps], dim="bmr_panel").assign_coords(
-        bmr_panel=panels).transpose("bmr_panel", *dims).assign_attrs(_meta("COT*/COT*min (Fig 4.9A, B)"))
-    out["COT_line_rel_panel"] = (("bmr_panel", x), np.array([r["COT_line"] / m for r, m in zip(panel_rows, line_min)]),
-                                 _meta(f"COT* along the line, normalised by its {line_normalisation} minimum"))
+    out["COT_rel_panel"] = (
+        xr.concat([m / float(m.min()) for m in panel_maps], dim="bmr_panel")
+        .assign_coords(bmr_panel=panels)
+        .transpose("bmr_panel", *dims)
+        .assign_attrs(_meta("COT*/COT*min (Fig 4.9A, B)"))
+    )
+    out["COT_line_rel_panel"] = (
+        ("bmr_panel", x),
+        np.array([r["COT_line"] / m for r, m in zip(panel_rows, line_min)]),
+        _meta(f"COT* along the line, normalised by its {line_normalisation} minimum"),
+    )
     out["U_rel_line"] = (x, U_rel_line, _meta("U/Umax along the line"))
     out["change"] = ("change", np.arange(len(changes)))
-    out["bmr_change"] = ("change", np.array([c[0] for c in changes], dtype=float),
-                         _meta("BMR* where the optimum changes regime"))
+    out["bmr_change"] = (
+        "change",
+        np.array([c[0] for c in changes], dtype=float),
+        _meta("BMR* where the optimum changes regime"),
+    )
     out["regime_from"] = ("change", np.array([c[1] for c in changes], dtype=np.int8), _meta("regime below"))
     out["regime_to"] = ("change", np.array([c[2] for c in changes], dtype=np.int8), _meta("regime above"))
     out.attrs.update(
-        bmr_normalisation=BMR_ABSOLUTE, b_line=float(b_value), b_line_requested=str(b_line), b_line_index=j,
-        x=x, y=y, refine=int(refine), line_normalisation=line_normalisation, upper=float(upper), lower=float(lower),
-        fraction_min_on_bottom_edge=float(on_bottom.mean()), n_bmr=int(n_bmr),
+        bmr_normalisation=BMR_ABSOLUTE,
+        b_line=float(b_value),
+        b_line_requested=str(b_line),
+        b_line_index=j,
+        x=x,
+        y=y,
+        refine=int(refine),
+        line_normalisation=line_normalisation,
+        upper=float(upper),
+        lower=float(lower),
+        fraction_min_on_bottom_edge=float(on_bottom.mean()),
+        n_bmr=int(n_bmr),
         regime_changes=" ".join(f"{REGIMES[c[1]]}->{REGIMES[c[2]]}@{c[0]:.4g}" for c in changes),
     )
     return out

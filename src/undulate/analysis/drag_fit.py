@@ -38,8 +38,9 @@ def physical_speed_mm_s(U_star, f_hz, L0_m):
     return U_star * f_hz * (float(L0_m) * M_TO_MM)
 
 
-def model_at_viscosities(speed: xr.DataArray, mu_data: np.ndarray, mu_dim: str = "mu",
-                         edge_decades: float = EDGE_DECADES) -> xr.DataArray:
+def model_at_viscosities(
+    speed: xr.DataArray, mu_data: np.ndarray, mu_dim: str = "mu", edge_decades: float = EDGE_DECADES
+) -> xr.DataArray:
     """The model speed of every grid row interpolated linearly in log10 µ to ``mu_data`` (dim ``point``).
 
     A measurement up to ``edge_decades`` outside the simulated µ range takes the edge value
@@ -60,8 +61,14 @@ def model_at_viscosities(speed: xr.DataArray, mu_data: np.ndarray, mu_dim: str =
         out = np.interp(target, log_mu[order][finite], values[finite])
         return np.where(reachable, out, np.nan)
 
-    return xr.apply_ufunc(_row, speed, input_core_dims=[[mu_dim]], output_core_dims=[["point"]],
-                          vectorize=True, dask_gufunc_kwargs={"output_sizes": {"point": len(target)}})
+    return xr.apply_ufunc(
+        _row,
+        speed,
+        input_core_dims=[[mu_dim]],
+        output_core_dims=[["point"]],
+        vectorize=True,
+        dask_gufunc_kwargs={"output_sizes": {"point": len(target)}},
+    )
 
 
 def _kc_interpolant(kc: np.ndarray, model: np.ndarray):
@@ -122,8 +129,12 @@ def fit_drag_ratio(kc: np.ndarray, model: np.ndarray, data: np.ndarray, level: f
     ssr = residual_sum(predict(fine), data[usable])
     i = int(np.argmin(ssr))
     lo, hi = fine[max(i - 1, 0)], fine[min(i + 1, len(fine) - 1)]
-    best = minimize_scalar(lambda k: float(residual_sum(predict(k), data[usable])), bounds=(lo, hi),
-                           method="bounded", options={"xatol": 1e-6})
+    best = minimize_scalar(
+        lambda k: float(residual_sum(predict(k), data[usable])),
+        bounds=(lo, hi),
+        method="bounded",
+        options={"xatol": 1e-6},
+    )
     kc_best, ssr_min = float(best.x), float(best.fun)
     if ssr[i] < ssr_min:  # the refinement never does worse than the grid
         kc_best, ssr_min = float(fine[i]), float(ssr[i])
@@ -133,8 +144,15 @@ def fit_drag_ratio(kc: np.ndarray, model: np.ndarray, data: np.ndarray, level: f
     residuals[usable] = predict(kc_best) - data[usable]
     span = kc[-1] - kc[0]
     return DragFit(
-        kc_best=kc_best, kc_low=float(inside.min()), kc_high=float(inside.max()), ssr_min=ssr_min,
-        rms=float(np.sqrt(ssr_min / n)), n_data=n, level=float(level), kc_fine=fine, ssr_fine=ssr,
+        kc_best=kc_best,
+        kc_low=float(inside.min()),
+        kc_high=float(inside.max()),
+        ssr_min=ssr_min,
+        rms=float(np.sqrt(ssr_min / n)),
+        n_data=n,
+        level=float(level),
+        kc_fine=fine,
+        ssr_fine=ssr,
         residuals=residuals,
         at_boundary=bool(min(kc_best - kc[0], kc[-1] - kc_best) < 1e-3 * span),
         range_clipped=bool(inside.min() <= kc[0] or inside.max() >= kc[-1]),

@@ -21,8 +21,18 @@ import numpy as np
 import xarray as xr
 
 __all__ = [
-    "DATA_DIR", "FANG_YEN_FILE", "SZNITMAN_FILE", "GAGNON_FILE", "DataError", "POSITIVE_UNITS", "NON_NEGATIVE_UNITS",
-    "read_table", "load_fang_yen", "load_sznitman", "load_gagnon", "load_speed_data",
+    "DATA_DIR",
+    "FANG_YEN_FILE",
+    "SZNITMAN_FILE",
+    "GAGNON_FILE",
+    "DataError",
+    "POSITIVE_UNITS",
+    "NON_NEGATIVE_UNITS",
+    "read_table",
+    "load_fang_yen",
+    "load_sznitman",
+    "load_gagnon",
+    "load_speed_data",
 ]
 
 #: the repository's data folder (src/undulate/analysis/ → repository root)
@@ -101,8 +111,10 @@ def read_table(path: str | os.PathLike) -> xr.Dataset:
     if len(body) < 2:
         raise DataError(f"{path}: no data rows after the header row")
     values = np.array([_row(path, number, text, names, columns) for number, text in body[1:]], dtype=float)
-    data = {name: xr.Variable("point", values[:, i], attrs={"units": columns[name][0], "long_name": columns[name][1]})
-            for i, name in enumerate(names)}
+    data = {
+        name: xr.Variable("point", values[:, i], attrs={"units": columns[name][0], "long_name": columns[name][1]})
+        for i, name in enumerate(names)
+    }
     return xr.Dataset(data, coords={"point": np.arange(values.shape[0])}, attrs=attrs)
 
 
@@ -130,8 +142,9 @@ def _row(path: Path, number: int, text: str, names: list[str], columns: dict[str
 
 
 def _viscosity(values_mpas: np.ndarray, long_name: str) -> xr.Variable:
-    return xr.Variable("point", np.asarray(values_mpas, dtype=float) * MPAS_TO_PAS,
-                       attrs={"units": "Pa s", "long_name": long_name})
+    return xr.Variable(
+        "point", np.asarray(values_mpas, dtype=float) * MPAS_TO_PAS, attrs={"units": "Pa s", "long_name": long_name}
+    )
 
 
 def _renamed(table: xr.Dataset, names: dict[str, str]) -> xr.Dataset:
@@ -143,7 +156,7 @@ def load_fang_yen(path: str | os.PathLike | None = None) -> xr.Dataset:
     table = read_table(_resolve(path, FANG_YEN_FILE))
     log10_mu = table["log10_mu_mPas"].values
     ds = _renamed(table, {"frequency_Hz": "frequency", "attack_max_deg": "attack_max"}).drop_vars("log10_mu_mPas")
-    ds = ds.assign_coords(mu=_viscosity(10.0 ** log10_mu, "fluid viscosity mu"))
+    ds = ds.assign_coords(mu=_viscosity(10.0**log10_mu, "fluid viscosity mu"))
     ds = ds.assign_coords(log10_mu=("point", log10_mu - 3.0, {"units": "1", "long_name": "log10(mu / Pa s)"}))
     return ds
 
@@ -171,14 +184,17 @@ def load_gagnon(path: str | os.PathLike | None = None) -> xr.Dataset:
     return ds.assign_coords(mu=mu)
 
 
-def load_speed_data(sznitman: str | os.PathLike | None = None,
-                    gagnon: str | os.PathLike | None = None) -> xr.Dataset:
+def load_speed_data(sznitman: str | os.PathLike | None = None, gagnon: str | os.PathLike | None = None) -> xr.Dataset:
     """Both speed data sets pooled over dim ``point``, with a string coordinate ``study``."""
     parts = []
     for name, loader, path in (("Sznitman", load_sznitman, sznitman), ("Gagnon", load_gagnon, gagnon)):
         ds = loader(path)
-        parts.append(xr.Dataset({"speed": ds["speed"], "frequency": ds["frequency"]},
-                                coords={"mu": ds["mu"], "study": ("point", np.full(ds.sizes["point"], name))}))
+        parts.append(
+            xr.Dataset(
+                {"speed": ds["speed"], "frequency": ds["frequency"]},
+                coords={"mu": ds["mu"], "study": ("point", np.full(ds.sizes["point"], name))},
+            )
+        )
     pooled = xr.concat(parts, dim="point")
     pooled = pooled.assign_coords(point=np.arange(pooled.sizes["point"]))
     pooled["study"].attrs.update(long_name="source study", units="1")

@@ -27,8 +27,17 @@ from scipy.optimize import curve_fit
 from .experiments import load_fang_yen
 
 __all__ = [
-    "SigmoidFit", "QUANTITIES", "PARAMETERS", "DEFAULT_SEEDS", "WATER_VISCOSITY",
-    "sigmoid", "fit_sigmoid", "fit_fang_yen", "mean_log10_inflection", "gait_at_viscosity", "fits_dataset",
+    "SigmoidFit",
+    "QUANTITIES",
+    "PARAMETERS",
+    "DEFAULT_SEEDS",
+    "WATER_VISCOSITY",
+    "sigmoid",
+    "fit_sigmoid",
+    "fit_fang_yen",
+    "mean_log10_inflection",
+    "gait_at_viscosity",
+    "fits_dataset",
 ]
 
 #: fitted quantity → (column of the data set, units, long name)
@@ -40,7 +49,9 @@ QUANTITIES: dict[str, tuple[str, str]] = {
 PARAMETERS = ("a", "b", "c", "d")
 #: initial guesses (None = scipy's default of all ones), as in the thesis code (E38)
 DEFAULT_SEEDS: dict[str, tuple[float, ...] | None] = {
-    "wavelength": None, "frequency": None, "amplitude": (3.95, 0.12, 2.13, 2.94),
+    "wavelength": None,
+    "frequency": None,
+    "amplitude": (3.95, 0.12, 2.13, 2.94),
 }
 #: µ0, the viscosity of water [Pa s] (§6.2)
 WATER_VISCOSITY = 1e-3
@@ -81,11 +92,13 @@ class SigmoidFit:
         return self.b
 
 
-def fit_sigmoid(quantity: str, log10_mu: np.ndarray, values: np.ndarray,
-                seed: Sequence[float] | None = None) -> SigmoidFit:
+def fit_sigmoid(
+    quantity: str, log10_mu: np.ndarray, values: np.ndarray, seed: Sequence[float] | None = None
+) -> SigmoidFit:
     """Fit Eq. 6.1 to ``values`` against ``log10_mu``; ``seed`` None starts from scipy's default."""
-    params, covariance = curve_fit(sigmoid, np.asarray(log10_mu, float), np.asarray(values, float),
-                                   p0=seed, maxfev=_MAX_EVALUATIONS)
+    params, covariance = curve_fit(
+        sigmoid, np.asarray(log10_mu, float), np.asarray(values, float), p0=seed, maxfev=_MAX_EVALUATIONS
+    )
     return SigmoidFit(quantity, *map(float, params), covariance=tuple(map(tuple, np.asarray(covariance, float))))
 
 
@@ -96,8 +109,9 @@ def _fits(path: str | None, seeds: tuple[tuple[str, tuple[float, ...] | None], .
     return {q: fit_sigmoid(q, x, data[q].values, seed) for q, seed in seeds}
 
 
-def fit_fang_yen(path: str | os.PathLike | None = None,
-                 seeds: Mapping[str, Sequence[float] | None] | None = None) -> dict[str, SigmoidFit]:
+def fit_fang_yen(
+    path: str | os.PathLike | None = None, seeds: Mapping[str, Sequence[float] | None] | None = None
+) -> dict[str, SigmoidFit]:
     """Sigmoid fits of wavelength, frequency and amplitude (keys of :data:`QUANTITIES`) against log10 µ.
 
     ``path`` is the Fang-Yen data file (default: the repository's data/ folder); ``seeds``
@@ -137,32 +151,63 @@ def fits_dataset(data: xr.Dataset, fits: Mapping[str, SigmoidFit], log10_mu_curv
     water = np.log10(WATER_VISCOSITY)
     ds = xr.Dataset(
         {
-            "estimate": (("quantity", "parameter"), estimate,
-                         {"units": "1", "long_name": "Eq. 6.1 parameter (units of the quantity for a and d)"}),
-            "stderr": (("quantity", "parameter"), stderr, {"units": "1", "long_name": "standard error of the parameter"}),
-            "covariance": (("quantity", "parameter", "parameter_2"), covariance,
-                           {"units": "1", "long_name": "parameter covariance of the least-squares fit"}),
+            "estimate": (
+                ("quantity", "parameter"),
+                estimate,
+                {"units": "1", "long_name": "Eq. 6.1 parameter (units of the quantity for a and d)"},
+            ),
+            "stderr": (
+                ("quantity", "parameter"),
+                stderr,
+                {"units": "1", "long_name": "standard error of the parameter"},
+            ),
+            "covariance": (
+                ("quantity", "parameter", "parameter_2"),
+                covariance,
+                {"units": "1", "long_name": "parameter covariance of the least-squares fit"},
+            ),
             "log10_mu_ip": ("quantity", estimate[:, 1], {"units": "1", "long_name": "log10(mu_ip / Pa s) of each fit"}),
-            "log10_mu_ip_stderr": ("quantity", stderr[:, 1], {"units": "1", "long_name": "standard error of log10 mu_ip"}),
-            "log10_mu_ip_mean": ((), log10_ip, {"units": "1", "long_name": "mean inflection point log10(mu_ip_bar / Pa s)"}),
-            "log10_mu_ip_mean_stderr": ((), float(np.sqrt(np.sum(stderr[:, 1] ** 2))) / len(quantities),
-                                        {"units": "1", "long_name": "standard error of log10 mu_ip_bar "
-                                                                    "(independent fits)"}),
-            "mu_ip_mean": ((), 10.0 ** log10_ip, {"units": "Pa s", "long_name": "mean inflection point mu_ip_bar"}),
-            "f_at_mu_ip_mean": ((), float(fits["frequency"](log10_ip)),
-                                {"units": "Hz", "long_name": "fitted frequency at mu_ip_bar"}),
+            "log10_mu_ip_stderr": (
+                "quantity",
+                stderr[:, 1],
+                {"units": "1", "long_name": "standard error of log10 mu_ip"},
+            ),
+            "log10_mu_ip_mean": (
+                (),
+                log10_ip,
+                {"units": "1", "long_name": "mean inflection point log10(mu_ip_bar / Pa s)"},
+            ),
+            "log10_mu_ip_mean_stderr": (
+                (),
+                float(np.sqrt(np.sum(stderr[:, 1] ** 2))) / len(quantities),
+                {"units": "1", "long_name": "standard error of log10 mu_ip_bar (independent fits)"},
+            ),
+            "mu_ip_mean": ((), 10.0**log10_ip, {"units": "Pa s", "long_name": "mean inflection point mu_ip_bar"}),
+            "f_at_mu_ip_mean": (
+                (),
+                float(fits["frequency"](log10_ip)),
+                {"units": "Hz", "long_name": "fitted frequency at mu_ip_bar"},
+            ),
         },
-        coords={"quantity": quantities, "parameter": list(PARAMETERS), "parameter_2": list(PARAMETERS),
-                "mu_curve": ("mu_curve", 10.0 ** x, {"units": "Pa s", "long_name": "fluid viscosity mu"})},
+        coords={
+            "quantity": quantities,
+            "parameter": list(PARAMETERS),
+            "parameter_2": list(PARAMETERS),
+            "mu_curve": ("mu_curve", 10.0**x, {"units": "Pa s", "long_name": "fluid viscosity mu"}),
+        },
     )
     for q, (units, long_name) in QUANTITIES.items():
         ds[f"{q}_fit"] = xr.Variable("mu_curve", fits[q](x), {"units": units, "long_name": f"fitted {long_name}"})
         ds[f"{q}_data"] = xr.Variable("point", data[q].values, {"units": units, "long_name": f"measured {long_name}"})
-        ds[f"{q}_water"] = xr.Variable((), float(fits[q](water)),
-                                       {"units": units, "long_name": f"fitted {long_name} in water (mu0 = 1e-3 Pa s)"})
+        ds[f"{q}_water"] = xr.Variable(
+            (), float(fits[q](water)), {"units": units, "long_name": f"fitted {long_name} in water (mu0 = 1e-3 Pa s)"}
+        )
     ds["attack_max_data"] = xr.Variable("point", data["attack_max"].values, dict(data["attack_max"].attrs))
     ds = ds.assign_coords(mu=("point", data["mu"].values, dict(data["mu"].attrs)))
-    ds["shape_factor_water"] = xr.Variable((), float(ds["amplitude_water"] * ds["wavelength_water"] / (2 * np.pi)),
-                                           {"units": "1", "long_name": "shape factor c = A lambda / 2 pi in water"})
+    ds["shape_factor_water"] = xr.Variable(
+        (),
+        float(ds["amplitude_water"] * ds["wavelength_water"] / (2 * np.pi)),
+        {"units": "1", "long_name": "shape factor c = A lambda / 2 pi in water"},
+    )
     ds.attrs.update({f"data_{k}": v for k, v in data.attrs.items()})
     return ds

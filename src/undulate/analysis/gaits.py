@@ -29,8 +29,16 @@ def frequency_diagonal(point: Mapping[str, Any], a_c: float, b_c: float, x: str 
     return {"a": a_c * value, "b": b_c * value}
 
 
-def frequency_adaptation(point: Mapping[str, Any], a0: float, b0: float, theta: float = 2.0, alpha: float = 3.0,
-                         f_min: float = 0.1, adapt: bool = True, mu_rel: str = "mu_rel") -> dict[str, float]:
+def frequency_adaptation(
+    point: Mapping[str, Any],
+    a0: float,
+    b0: float,
+    theta: float = 2.0,
+    alpha: float = 3.0,
+    f_min: float = 0.1,
+    adapt: bool = True,
+    mu_rel: str = "mu_rel",
+) -> dict[str, float]:
     """Generic swimmer in a fluid µ = µ0·mu_rel with an adapted frequency (thesis §5.3.1, Fig 5.4).
 
     f/f0 = f_min + (1 − f_min)/(1 + exp(α (log10(µ/µ0) − θ))), and since a ∝ µ f, b ∝ f:
@@ -44,7 +52,9 @@ def frequency_adaptation(point: Mapping[str, Any], a0: float, b0: float, theta: 
     return {"a": a0 * ratio * f_rel, "b": b0 * f_rel}
 
 
-def fang_yen_gait(point: Mapping[str, Any], mu: str = "mu", set: Sequence[str] = ("f", "lam0", "A0")) -> dict[str, float]:
+def fang_yen_gait(
+    point: Mapping[str, Any], mu: str = "mu", set: Sequence[str] = ("f", "lam0", "A0")
+) -> dict[str, float]:
     """f, lam0, A0 of C. elegans at viscosity µ (Pa s) from the Fang-Yen sigmoid fits of log10 µ (Eq. 6.1)."""
     gait = gait_at_viscosity(float(_value(point, mu, "fang_yen_gait")))
     return {key: float(gait[key]) for key in set}

@@ -40,8 +40,14 @@ import xarray as xr
 from scipy.integrate import cumulative_trapezoid
 
 __all__ = [
-    "tangent_angle", "tangent_angle_rate", "centreline", "centreline_velocity",
-    "mean_attack_angle", "max_transverse_velocity", "geometric_maps", "PERIOD",
+    "tangent_angle",
+    "tangent_angle_rate",
+    "centreline",
+    "centreline_velocity",
+    "mean_attack_angle",
+    "max_transverse_velocity",
+    "geometric_maps",
+    "PERIOD",
 ]
 
 TWO_PI = 2.0 * np.pi
@@ -75,17 +81,22 @@ def tangent_angle_rate(s, t, lam: float, c, integration_constant: bool = False) 
 def centreline(s: np.ndarray, t, lam: float, c, integration_constant: bool = False) -> tuple[np.ndarray, np.ndarray]:
     """(r1, r2) = ∫₀ˢ (cos ψ, sin ψ) ds' with the head at the origin (Eq. A.66); s is the last axis."""
     psi = tangent_angle(s, t, lam, c, integration_constant)
-    return (cumulative_trapezoid(np.cos(psi), s, axis=-1, initial=0.0),
-            cumulative_trapezoid(np.sin(psi), s, axis=-1, initial=0.0))
+    return (
+        cumulative_trapezoid(np.cos(psi), s, axis=-1, initial=0.0),
+        cumulative_trapezoid(np.sin(psi), s, axis=-1, initial=0.0),
+    )
 
 
-def centreline_velocity(s: np.ndarray, t, lam: float, c,
-                        integration_constant: bool = False) -> tuple[np.ndarray, np.ndarray]:
+def centreline_velocity(
+    s: np.ndarray, t, lam: float, c, integration_constant: bool = False
+) -> tuple[np.ndarray, np.ndarray]:
     """(u1, u2) = ∫₀ˢ ∂tψ (−sin ψ, cos ψ) ds' (Eq. A.76 with N of Eq. A.75); s is the last axis."""
     psi = tangent_angle(s, t, lam, c, integration_constant)
     rate = tangent_angle_rate(s, t, lam, c, integration_constant)
-    return (cumulative_trapezoid(-rate * np.sin(psi), s, axis=-1, initial=0.0),
-            cumulative_trapezoid(rate * np.cos(psi), s, axis=-1, initial=0.0))
+    return (
+        cumulative_trapezoid(-rate * np.sin(psi), s, axis=-1, initial=0.0),
+        cumulative_trapezoid(rate * np.cos(psi), s, axis=-1, initial=0.0),
+    )
 
 
 def _grids(n_s: int, time: float | str, n_t: int) -> tuple[np.ndarray, np.ndarray]:
@@ -98,8 +109,9 @@ def _grids(n_s: int, time: float | str, n_t: int) -> tuple[np.ndarray, np.ndarra
     return s, np.array([float(time)])
 
 
-def mean_attack_angle(lam: float, c, time: float | str = 0.0, n_s: int = 401, n_t: int = 64,
-                      integration_constant: bool = False) -> np.ndarray:
+def mean_attack_angle(
+    lam: float, c, time: float | str = 0.0, n_s: int = 401, n_t: int = 64, integration_constant: bool = False
+) -> np.ndarray:
     """ψ̄ [rad]: the body mean of |ψ| (Eq. A.85) at ``time``, or also averaged over a period; ``c`` may be an array."""
     s, t = _grids(n_s, time, n_t)
     c = np.asarray(c, dtype=float)
@@ -107,8 +119,9 @@ def mean_attack_angle(lam: float, c, time: float | str = 0.0, n_s: int = 401, n_
     return np.trapezoid(np.abs(psi), s, axis=-1).mean(axis=-1)
 
 
-def max_transverse_velocity(lam: float, c, time: float | str = 0.0, n_s: int = 401, n_t: int = 64,
-                            integration_constant: bool = False) -> np.ndarray:
+def max_transverse_velocity(
+    lam: float, c, time: float | str = 0.0, n_s: int = 401, n_t: int = 64, integration_constant: bool = False
+) -> np.ndarray:
     """u2,max: the maximum of |u2| over the body at ``time`` (or over the body and a whole period)."""
     s, t = _grids(n_s, time, n_t)
     c = np.asarray(c, dtype=float)
@@ -116,9 +129,16 @@ def max_transverse_velocity(lam: float, c, time: float | str = 0.0, n_s: int = 4
     return np.abs(u2).max(axis=(-2, -1))
 
 
-def geometric_maps(lam: Sequence[float], c: Sequence[float], example_c: Sequence[float], example_lam: float = 1.0,
-                   time: float | str = 0.0, n_s: int = 401, n_t: int = 64,
-                   integration_constant: bool = False) -> xr.Dataset:
+def geometric_maps(
+    lam: Sequence[float],
+    c: Sequence[float],
+    example_c: Sequence[float],
+    example_lam: float = 1.0,
+    time: float | str = 0.0,
+    n_s: int = 401,
+    n_t: int = 64,
+    integration_constant: bool = False,
+) -> xr.Dataset:
     """Everything Fig A.1 shows: example shapes (A), ψ(s) (B), the ψ̄ map (C) and the u2,max map (D)."""
     lam = np.asarray(lam, dtype=float)
     c = np.asarray(c, dtype=float)
@@ -130,16 +150,29 @@ def geometric_maps(lam: Sequence[float], c: Sequence[float], example_c: Sequence
     psi = tangent_angle(s, 0.0, example_lam, example_c[:, None], integration_constant)
     ds = xr.Dataset(
         {
-            "psi_mean": (("lam", "c"), np.degrees(psi_mean),
-                         {"units": "deg", "long_name": "body mean angle of attack psi_bar (Eq. A.85)"}),
+            "psi_mean": (
+                ("lam", "c"),
+                np.degrees(psi_mean),
+                {"units": "deg", "long_name": "body mean angle of attack psi_bar (Eq. A.85)"},
+            ),
             "u2_max": (("lam", "c"), u2_max, {"units": "L0/period", "long_name": "maximum transverse velocity u2,max"}),
-            "u2_max_norm": (("lam", "c"), u2_max / np.nanmax(u2_max),
-                            {"units": "1", "long_name": "u2,max normalised by its maximum over the grid"}),
+            "u2_max_norm": (
+                ("lam", "c"),
+                u2_max / np.nanmax(u2_max),
+                {"units": "1", "long_name": "u2,max normalised by its maximum over the grid"},
+            ),
             "example_r1": (("example", "s"), r1, {"units": "L0", "long_name": "centreline e1 component at t = 0"}),
             "example_r2": (("example", "s"), r2, {"units": "L0", "long_name": "centreline e2 component at t = 0"}),
-            "example_psi": (("example", "s"), np.degrees(psi), {"units": "deg", "long_name": "angle of attack at t = 0"}),
-            "example_psi_body_mean": ("example", np.degrees(np.trapezoid(np.abs(psi), s, axis=-1)),
-                                      {"units": "deg", "long_name": "body mean of |psi| at t = 0"}),
+            "example_psi": (
+                ("example", "s"),
+                np.degrees(psi),
+                {"units": "deg", "long_name": "angle of attack at t = 0"},
+            ),
+            "example_psi_body_mean": (
+                "example",
+                np.degrees(np.trapezoid(np.abs(psi), s, axis=-1)),
+                {"units": "deg", "long_name": "body mean of |psi| at t = 0"},
+            ),
         },
         coords={
             "lam": ("lam", lam, {"units": "L0", "long_name": "wavelength lambda"}),
@@ -148,7 +181,12 @@ def geometric_maps(lam: Sequence[float], c: Sequence[float], example_c: Sequence
             "example_c": ("example", example_c, {"units": "1", "long_name": "shape factor of the example"}),
             "s": ("s", s, {"units": "L0", "long_name": "arc length s"}),
         },
-        attrs={"example_lam": float(example_lam), "integration_constant": int(integration_constant),
-               "time": str(time), "n_s": n_s, "n_t": n_t},
+        attrs={
+            "example_lam": float(example_lam),
+            "integration_constant": int(integration_constant),
+            "time": str(time),
+            "n_s": n_s,
+            "n_t": n_t,
+        },
     )
     return ds

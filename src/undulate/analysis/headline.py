@@ -38,9 +38,29 @@ from typing import Any, Iterable, Mapping, Sequence
 import numpy as np
 import xarray as xr
 
-__all__ = ["Row", "Cause", "compare", "in_band", "reference", "rows_dataset", "concat_tables", "render_markdown",
-           "verdict_counts", "counts_line", "with_note", "grid_note", "COLUMNS", "VERDICTS", "REPRODUCED", "THESIS_INCONSISTENT",
-           "NOT_COMPARABLE", "GRID_LIMITED", "MISSED", "inconsistent", "grid_limited"]
+__all__ = [
+    "Row",
+    "Cause",
+    "compare",
+    "in_band",
+    "reference",
+    "rows_dataset",
+    "concat_tables",
+    "render_markdown",
+    "verdict_counts",
+    "counts_line",
+    "with_note",
+    "grid_note",
+    "COLUMNS",
+    "VERDICTS",
+    "REPRODUCED",
+    "THESIS_INCONSISTENT",
+    "NOT_COMPARABLE",
+    "GRID_LIMITED",
+    "MISSED",
+    "inconsistent",
+    "grid_limited",
+]
 
 REPRODUCED = "reproduced"
 THESIS_INCONSISTENT = "thesis-inconsistent"
@@ -86,15 +106,15 @@ def grid_limited(reason: str, on_edge) -> Cause:
 
 @dataclass(frozen=True)
 class Row:
-    figure: str          # "4.8", "5.2", "6.3", "A.3" …
-    quantity: str        # what is compared, with its symbol
-    thesis: str          # the thesis value or expectation as text ("10^5.42 Pa", "~7 decades")
+    figure: str  # "4.8", "5.2", "6.3", "A.3" …
+    quantity: str  # what is compared, with its symbol
+    thesis: str  # the thesis value or expectation as text ("10^5.42 Pa", "~7 decades")
     thesis_value: float  # the number compared against (NaN for a pure band)
-    reproduced: float    # our number (NaN = not reproduced)
-    tolerance: str       # "±5 %", "±0.05", "in [6, 8]", "—" (not comparable)
-    passed: bool         # reproduced within tolerance
-    note: str = ""       # the choice or erratum involved (docs/CHOICES.md E…), or why it misses
-    verdict: str = ""    # one of VERDICTS (set by the builders)
+    reproduced: float  # our number (NaN = not reproduced)
+    tolerance: str  # "±5 %", "±0.05", "in [6, 8]", "—" (not comparable)
+    passed: bool  # reproduced within tolerance
+    note: str = ""  # the choice or erratum involved (docs/CHOICES.md E…), or why it misses
+    verdict: str = ""  # one of VERDICTS (set by the builders)
 
 
 def _finite(x: float) -> bool:
@@ -111,13 +131,24 @@ def _judge(row: Row, cause: Cause | None, ruled_out: str) -> Row:
         return replace(row, verdict=REPRODUCED)
     if cause is not None and cause.applies:
         return replace(row, verdict=cause.verdict, note=_join(row.note, cause.reason))
-    return replace(row, verdict=MISSED, note=_join(row.note, f"ruled out: {ruled_out}" if ruled_out else
-                                                    "missed: not diagnosed"))
+    return replace(
+        row, verdict=MISSED, note=_join(row.note, f"ruled out: {ruled_out}" if ruled_out else "missed: not diagnosed")
+    )
 
 
-def compare(figure: str, quantity: str, thesis_value: float, reproduced: float, *, rel: float | None = None,
-            abs_tol: float | None = None, thesis: str | None = None, note: str = "", cause: Cause | None = None,
-            ruled_out: str = "") -> Row:
+def compare(
+    figure: str,
+    quantity: str,
+    thesis_value: float,
+    reproduced: float,
+    *,
+    rel: float | None = None,
+    abs_tol: float | None = None,
+    thesis: str | None = None,
+    note: str = "",
+    cause: Cause | None = None,
+    ruled_out: str = "",
+) -> Row:
     """Pass when |reproduced − thesis| ≤ rel·|thesis| (or ≤ abs_tol)."""
     if (rel is None) == (abs_tol is None):
         raise ValueError("give exactly one of rel and abs_tol")
@@ -127,13 +158,32 @@ def compare(figure: str, quantity: str, thesis_value: float, reproduced: float, 
     tolerance = f"±{rel * 100:g} %" if rel is not None else f"±{abs_tol:g}"
     if not _finite(reproduced) and not note:
         note = "not reproduced (NaN)"
-    row = Row(figure, quantity, thesis if thesis is not None else f"{thesis_value:g}", float(thesis_value),
-              reproduced, tolerance, bool(passed), note)
+    row = Row(
+        figure,
+        quantity,
+        thesis if thesis is not None else f"{thesis_value:g}",
+        float(thesis_value),
+        reproduced,
+        tolerance,
+        bool(passed),
+        note,
+    )
     return _judge(row, cause, ruled_out)
 
 
-def in_band(figure: str, quantity: str, reproduced: float, low: float, high: float, *, thesis: str,
-            thesis_value: float = math.nan, note: str = "", cause: Cause | None = None, ruled_out: str = "") -> Row:
+def in_band(
+    figure: str,
+    quantity: str,
+    reproduced: float,
+    low: float,
+    high: float,
+    *,
+    thesis: str,
+    thesis_value: float = math.nan,
+    note: str = "",
+    cause: Cause | None = None,
+    ruled_out: str = "",
+) -> Row:
     """Pass when low ≤ reproduced ≤ high (a computed test of a qualitative expectation)."""
     if not low <= high:
         raise ValueError(f"{quantity}: band [{low}, {high}] is empty")
@@ -145,8 +195,16 @@ def in_band(figure: str, quantity: str, reproduced: float, low: float, high: flo
     return _judge(row, cause, ruled_out)
 
 
-def reference(figure: str, quantity: str, thesis_value: float, reproduced: float, *, thesis: str,
-              compared_instead: str, note: str = "") -> Row:
+def reference(
+    figure: str,
+    quantity: str,
+    thesis_value: float,
+    reproduced: float,
+    *,
+    thesis: str,
+    compared_instead: str,
+    note: str = "",
+) -> Row:
     """A thesis number shown beside ours but not compared: it is specific to the thesis's scheme or machine.
 
     ``compared_instead`` names what the table compares in its place (another row).
@@ -154,8 +212,17 @@ def reference(figure: str, quantity: str, thesis_value: float, reproduced: float
     if not compared_instead.strip():
         raise ValueError(f"{quantity}: a not-comparable row names what is compared instead")
     reproduced = float(reproduced) if reproduced is not None else math.nan
-    return Row(figure, quantity, thesis, float(thesis_value), reproduced, "—", False,
-               _join(note, f"compared instead: {compared_instead}"), NOT_COMPARABLE)
+    return Row(
+        figure,
+        quantity,
+        thesis,
+        float(thesis_value),
+        reproduced,
+        "—",
+        False,
+        _join(note, f"compared instead: {compared_instead}"),
+        NOT_COMPARABLE,
+    )
 
 
 def grid_note(rows: Sequence[Row], options: Mapping[str, Any], what: str) -> list[Row]:
@@ -176,9 +243,13 @@ def with_note(row: Row, text: str, *, only_if_not_reproduced: bool = False) -> R
 
 
 _META = {
-    "figure": "thesis figure", "quantity": "compared quantity", "thesis": "thesis value or expectation",
-    "thesis_value": "thesis number compared against", "reproduced": "reproduced value",
-    "tolerance": "tolerance or band", "passed": "reproduced within tolerance",
+    "figure": "thesis figure",
+    "quantity": "compared quantity",
+    "thesis": "thesis value or expectation",
+    "thesis_value": "thesis number compared against",
+    "reproduced": "reproduced value",
+    "tolerance": "tolerance or band",
+    "passed": "reproduced within tolerance",
     "verdict": "reproduced, thesis-inconsistent, not-comparable, grid-limited or missed",
     "note": "choice, erratum or reason",
 }
@@ -197,8 +268,11 @@ def verdict_counts(verdicts: Iterable[str]) -> dict[str, int]:
 
 def _count_attrs(verdicts, passed) -> dict:
     counts = verdict_counts(verdicts)
-    return {"n_rows": int(len(passed)), "n_passed": int(np.sum(passed)),
-            **{f"n_{v.replace('-', '_')}": n for v, n in counts.items()}}
+    return {
+        "n_rows": int(len(passed)),
+        "n_passed": int(np.sum(passed)),
+        **{f"n_{v.replace('-', '_')}": n for v, n in counts.items()},
+    }
 
 
 def rows_dataset(rows: Sequence[Row], chapter: str = "") -> xr.Dataset:
@@ -245,7 +319,7 @@ def _fmt(x: float) -> str:
 
 
 def counts_line(counts: dict[str, int]) -> str:
-    """"112 reproduced, 6 thesis-inconsistent, …" in the order of :data:`VERDICTS`."""
+    """ "112 reproduced, 6 thesis-inconsistent, …" in the order of :data:`VERDICTS`."""
     return ", ".join(f"{counts[v]} {v}" for v in VERDICTS)
 
 
@@ -253,14 +327,26 @@ def render_markdown(ds: xr.Dataset) -> str:
     """A Markdown table of the headline Dataset, with a count line per verdict."""
     n = int(ds.sizes.get("row", 0))
     counts = verdict_counts(ds["verdict"].values if n else [])
-    lines = [f"# Headline numbers: {n} rows", "", f"Verdicts: {counts_line(counts)}.", "",
-             "| figure | quantity | thesis | reproduced | tolerance | verdict | note |",
-             "|---|---|---|---|---|---|---|"]
+    lines = [
+        f"# Headline numbers: {n} rows",
+        "",
+        f"Verdicts: {counts_line(counts)}.",
+        "",
+        "| figure | quantity | thesis | reproduced | tolerance | verdict | note |",
+        "|---|---|---|---|---|---|---|",
+    ]
     for i in range(n):
         row = {k: ds[k].values[i] for k in ds.data_vars}
         verdict = str(row["verdict"])
         shown = verdict if verdict == REPRODUCED else f"**{verdict}**"
-        cells = [str(row["figure"]), str(row["quantity"]), str(row["thesis"]), _fmt(row["reproduced"]),
-                 str(row["tolerance"]), shown, str(row["note"]).replace("|", "/")]
+        cells = [
+            str(row["figure"]),
+            str(row["quantity"]),
+            str(row["thesis"]),
+            _fmt(row["reproduced"]),
+            str(row["tolerance"]),
+            shown,
+            str(row["note"]).replace("|", "/"),
+        ]
         lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"

@@ -28,8 +28,13 @@ import xarray as xr
 from scipy.optimize import curve_fit
 
 __all__ = [
-    "CROSSING_METHODS", "crossing", "transition_points", "solve_slice",
-    "ZeroErrorLine", "zero_error_line", "monotone_fraction",
+    "CROSSING_METHODS",
+    "crossing",
+    "transition_points",
+    "solve_slice",
+    "ZeroErrorLine",
+    "zero_error_line",
+    "monotone_fraction",
 ]
 
 CROSSING_METHODS = ("linear", "logistic")
@@ -73,14 +78,13 @@ def crossing(x: np.ndarray, y: np.ndarray, level: float = 0.5, method: str = "li
     return float(x[j] + (level - y[j]) * (x[j + 1] - x[j]) / (y[j + 1] - y[j]))
 
 
-def transition_points(share: xr.DataArray, dim: str = "mu", level: float = 0.5,
-                      method: str = "linear") -> xr.DataArray:
+def transition_points(share: xr.DataArray, dim: str = "mu", level: float = 0.5, method: str = "linear") -> xr.DataArray:
     """log10 µ_ip (µ in the units of coordinate ``dim``) where ``share`` crosses ``level`` along ``dim``."""
     log_mu = np.log10(share[dim].values)
-    out = xr.apply_ufunc(lambda y: crossing(log_mu, y, level, method), share, input_core_dims=[[dim]],
-                         vectorize=True)
+    out = xr.apply_ufunc(lambda y: crossing(log_mu, y, level, method), share, input_core_dims=[[dim]], vectorize=True)
     return out.rename(f"log10_{dim}_ip").assign_attrs(
-        units="1", long_name=f"log10 of the transition viscosity mu_ip (D_I/D = {level:g})", method=method)
+        units="1", long_name=f"log10 of the transition viscosity mu_ip (D_I/D = {level:g})", method=method
+    )
 
 
 def solve_slice(log10_axis: np.ndarray, log10_mu_ip: np.ndarray, target: float) -> float:
@@ -99,13 +103,13 @@ def monotone_fraction(values: xr.DataArray, dim: str) -> float:
 class ZeroErrorLine:
     """The zero-error manifold of the log-error map (Fig 6.3E)."""
 
-    log10_E: np.ndarray      # the grid E values with a zero crossing along ξ
-    log10_xi: np.ndarray     # the crossing ξ of each
+    log10_E: np.ndarray  # the grid E values with a zero crossing along ξ
+    log10_xi: np.ndarray  # the crossing ξ of each
     slope: float
     slope_stderr: float
-    intercept: float         # log10 ξ at log10 E = 0 of the free line
+    intercept: float  # log10 ξ at log10 E = 0 of the free line
     intercept_stderr: float
-    log10_eta: float         # constant-η line (slope −1): log10 η = mean(log10 E + log10 ξ)
+    log10_eta: float  # constant-η line (slope −1): log10 η = mean(log10 E + log10 ξ)
     log10_eta_stderr: float
     log10_eta_spread: float  # standard deviation of log10 E + log10 ξ along the points
 
@@ -134,5 +138,14 @@ def zero_error_line(log_error: xr.DataArray, E_dim: str = "E", xi_dim: str = "xi
     coef, residual, _, _ = np.linalg.lstsq(design, y, rcond=None)
     sigma2 = float(residual[0]) / (n - 2) if residual.size else float(np.sum((design @ coef - y) ** 2)) / (n - 2)
     cov = sigma2 * np.linalg.inv(design.T @ design)
-    return ZeroErrorLine(x, y, float(coef[0]), float(np.sqrt(cov[0, 0])), float(coef[1]), float(np.sqrt(cov[1, 1])),
-                         log10_eta, eta_stderr, eta_spread)
+    return ZeroErrorLine(
+        x,
+        y,
+        float(coef[0]),
+        float(np.sqrt(cov[0, 0])),
+        float(coef[1]),
+        float(np.sqrt(cov[1, 1])),
+        log10_eta,
+        eta_stderr,
+        eta_spread,
+    )

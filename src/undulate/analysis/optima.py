@@ -32,9 +32,19 @@ from ..model.results import usable as status_usable
 from . import costs
 
 __all__ = [
-    "SPEED_LEVELS", "REFINE", "ShapeSurface", "mask_failed", "shape_optima", "shape_maps",
-    "normalised_cot", "normalised_met", "frequency_optima", "track_optimal_branch", "amplitude_from_shape_factor",
-    "shape_factor_from_amplitude", "grid_edge",
+    "SPEED_LEVELS",
+    "REFINE",
+    "ShapeSurface",
+    "mask_failed",
+    "shape_optima",
+    "shape_maps",
+    "normalised_cot",
+    "normalised_met",
+    "frequency_optima",
+    "track_optimal_branch",
+    "amplitude_from_shape_factor",
+    "shape_factor_from_amplitude",
+    "grid_edge",
 ]
 
 #: speed levels U/Umax of the optimal waveforms (§5.2.2; the author's contour levels)
@@ -105,8 +115,16 @@ class ShapeSurface:
     ``g(x, y) ≥ 0`` for the local polish.
     """
 
-    def __init__(self, x: np.ndarray, y: np.ndarray, fields: Mapping[str, np.ndarray], *,
-                 refine: int = REFINE, feasible: Callable | None = None, constraint: Callable | None = None):
+    def __init__(
+        self,
+        x: np.ndarray,
+        y: np.ndarray,
+        fields: Mapping[str, np.ndarray],
+        *,
+        refine: int = REFINE,
+        feasible: Callable | None = None,
+        constraint: Callable | None = None,
+    ):
         x, y = np.asarray(x, float), np.asarray(y, float)
         if len(x) < 2 or len(y) < 2:
             raise ValueError(f"a shape surface needs at least 2 points per axis, got {len(x)} x {len(y)}")
@@ -119,8 +137,11 @@ class ShapeSurface:
             grid = np.asarray(values, float)[np.ix_(ox, oy)]
             filled, n_missing = _fill_missing(grid)
             self.n_missing[name] = n_missing
-            self.splines[name] = None if filled is None else RectBivariateSpline(
-                self.x, self.y, filled, kx=self.degree[0], ky=self.degree[1])
+            self.splines[name] = (
+                None
+                if filled is None
+                else RectBivariateSpline(self.x, self.y, filled, kx=self.degree[0], ky=self.degree[1])
+            )
         self.fine_x = np.linspace(self.x[0], self.x[-1], refine)
         self.fine_y = np.linspace(self.y[0], self.y[-1], refine)
         self._feasible = feasible
@@ -157,8 +178,9 @@ class ShapeSurface:
     def _unscale(self, u):
         return self.x[0] + u[0] * (self.x[-1] - self.x[0]), self.y[0] + u[1] * (self.y[-1] - self.y[0])
 
-    def _polish(self, objective: Callable, start: tuple[float, float],
-                on_level: Callable | None = None) -> tuple[float, float]:
+    def _polish(
+        self, objective: Callable, start: tuple[float, float], on_level: Callable | None = None
+    ) -> tuple[float, float]:
         """Bounded local minimisation of ``objective(x, y)`` from ``start`` in the unit-scaled box.
 
         ``on_level(x, y) = 0`` is an optional equality constraint (the speed level of D17).
@@ -169,8 +191,14 @@ class ShapeSurface:
             constraints.append({"type": "ineq", "fun": lambda u: float(self._constraint(*self._unscale(u)))})
         if on_level is not None:
             constraints.append({"type": "eq", "fun": lambda u: float(on_level(*self._unscale(u)))})
-        res = minimize(lambda u: float(objective(*self._unscale(u))), self._scale(start), method="SLSQP",
-                       bounds=[(0.0, 1.0), (0.0, 1.0)], constraints=constraints, options={"ftol": 1e-12})
+        res = minimize(
+            lambda u: float(objective(*self._unscale(u))),
+            self._scale(start),
+            method="SLSQP",
+            bounds=[(0.0, 1.0), (0.0, 1.0)],
+            constraints=constraints,
+            options={"ftol": 1e-12},
+        )
         best = self._unscale(np.clip(res.x, 0.0, 1.0))
         feasible = self._feasible is None or bool(self._feasible(np.array(best[0]), np.array(best[1])))
         if on_level is not None:
@@ -202,9 +230,12 @@ class ShapeSurface:
             return {**found, "rival": math.nan, "rival_x": math.nan, "rival_y": math.nan, "n_minima": 0}
         best = dict(found[0])
         second = found[1] if len(found) > 1 else None
-        best.update(rival=second["W"] / best["W"] if second else math.nan,
-                    rival_x=second["x"] if second else math.nan, rival_y=second["y"] if second else math.nan,
-                    n_minima=len(found))
+        best.update(
+            rival=second["W"] / best["W"] if second else math.nan,
+            rival_x=second["x"] if second else math.nan,
+            rival_y=second["y"] if second else math.nan,
+            n_minima=len(found),
+        )
         return best
 
     def minima_on_level(self, level: float, speed_max: float, speed: str = "U", work: str = "W") -> list | dict:
@@ -222,8 +253,9 @@ class ShapeSurface:
         lo, hi = np.nanmin(rel), np.nanmax(rel)
         if not lo <= level <= hi:
             return {**nan, "reason": f"U/Umax = {level:g} not crossed: the grid spans [{lo:.3g}, {hi:.3g}]"}
-        gen = contourpy.contour_generator(x=self.fine_x, y=self.fine_y, z=np.ma.masked_invalid(rel.T),
-                                          line_type=contourpy.LineType.Separate)
+        gen = contourpy.contour_generator(
+            x=self.fine_x, y=self.fine_y, z=np.ma.masked_invalid(rel.T), line_type=contourpy.LineType.Separate
+        )
         found: list[dict] = []
         for line in gen.lines(level):
             if len(line) < 2:
@@ -238,17 +270,24 @@ class ShapeSurface:
 
             sampled = self(work, line[:, 0], line[:, 1])
             padded = np.concatenate([[np.inf], np.where(np.isfinite(sampled), sampled, np.inf), [np.inf]])
-            local = np.flatnonzero((padded[1:-1] <= padded[:-2]) & (padded[1:-1] < padded[2:])
-                                   & np.isfinite(padded[1:-1]))
+            local = np.flatnonzero(
+                (padded[1:-1] <= padded[:-2]) & (padded[1:-1] < padded[2:]) & np.isfinite(padded[1:-1])
+            )
             for k in local:
-                res = minimize_scalar(lambda t: float(self(work, *on_path(t))), method="bounded",
-                                      bounds=(arc[max(k - 1, 0)], arc[min(k + 1, len(arc) - 1)]),
-                                      options={"xatol": 1e-6 * arc[-1]})
+                res = minimize_scalar(
+                    lambda t: float(self(work, *on_path(t))),
+                    method="bounded",
+                    bounds=(arc[max(k - 1, 0)], arc[min(k + 1, len(arc) - 1)]),
+                    options={"xatol": 1e-6 * arc[-1]},
+                )
                 t_best = res.x if res.fun <= sampled[k] else arc[k]
                 # the path interpolates the contour linearly between cell edges, so its minimum sits
                 # within a refined cell of the true one; finish on the exact spline contour
-                x, y = self._polish(lambda a, b: self(work, a, b), on_path(t_best),
-                                    on_level=lambda a, b: self(speed, a, b) / speed_max - level)
+                x, y = self._polish(
+                    lambda a, b: self(work, a, b),
+                    on_path(t_best),
+                    on_level=lambda a, b: self(speed, a, b) / speed_max - level,
+                )
                 w = float(self(work, x, y))
                 if not np.isfinite(w):
                     continue
@@ -285,8 +324,10 @@ def amplitude_limit(x_dim: str, y_dim: str, cap: float | None):
     if y_dim == "A0":
         return (lambda x, y: y <= cap * (1 + ON_BOUND_TOL)), (lambda x, y: cap - y)
     if y_dim == "c0" and x_dim == "lam0":
-        return ((lambda x, y: amplitude_from_shape_factor(y, x) <= cap * (1 + ON_BOUND_TOL)),
-                (lambda x, y: cap - amplitude_from_shape_factor(y, x)))
+        return (
+            (lambda x, y: amplitude_from_shape_factor(y, x) <= cap * (1 + ON_BOUND_TOL)),
+            (lambda x, y: cap - amplitude_from_shape_factor(y, x)),
+        )
     raise ValueError(f"the power limit needs shape axes (lam0, A0) or (lam0, c0), got ({x_dim}, {y_dim})")
 
 
@@ -333,9 +374,20 @@ def _meta(name: str, attrs: Mapping[str, Mapping[str, str]]) -> tuple[str, str]:
     return _META.get(name, ("1", name))
 
 
-def shape_optima(ds: xr.Dataset, x: str = "lam0", y: str = "c0", *, speed: str = "U", work: str = "W",
-                 carry: Sequence[str] = (), levels: Sequence[float] = SPEED_LEVELS, bmr_fraction: float | None = 0.1,
-                 bmr: float | None = None, amplitude_cap: float | None = None, refine: int = REFINE) -> xr.Dataset:
+def shape_optima(
+    ds: xr.Dataset,
+    x: str = "lam0",
+    y: str = "c0",
+    *,
+    speed: str = "U",
+    work: str = "W",
+    carry: Sequence[str] = (),
+    levels: Sequence[float] = SPEED_LEVELS,
+    bmr_fraction: float | None = 0.1,
+    bmr: float | None = None,
+    amplitude_cap: float | None = None,
+    refine: int = REFINE,
+) -> xr.Dataset:
     """Fastest (D16), optimal per speed level (D17) and most cost-effective (D18) preferred waveforms.
 
     ``ds`` holds ``speed``, ``work`` and the ``carry`` variables (emergent kinematics such as
@@ -364,23 +416,50 @@ def shape_optima(ds: xr.Dataset, x: str = "lam0", y: str = "c0", *, speed: str =
 
     def one(sub: xr.Dataset) -> xr.Dataset:
         sub2 = sub[names].transpose(x, y)
-        surface = ShapeSurface(sub2[x].values, sub2[y].values, {n: sub2[n].values for n in names},
-                               refine=refine, feasible=feasible, constraint=constraint)
-        return _slice_optima(surface, sub2, x, y, speed, work, carry, levels, bmr_fraction, bmr, amplitude_cap,
-                             other, other_fn, attrs).assign_coords(_slice_coords(sub, (x, y)))
+        surface = ShapeSurface(
+            sub2[x].values,
+            sub2[y].values,
+            {n: sub2[n].values for n in names},
+            refine=refine,
+            feasible=feasible,
+            constraint=constraint,
+        )
+        return _slice_optima(
+            surface, sub2, x, y, speed, work, carry, levels, bmr_fraction, bmr, amplitude_cap, other, other_fn, attrs
+        ).assign_coords(_slice_coords(sub, (x, y)))
 
     out = _map_slices(ds[names], (x, y), one)
     out = out.assign_coords(level=("level", levels, {"units": "1", "long_name": "speed level U/Umax"}))
-    out.attrs.update(shape_x=x, shape_y=y, speed=speed, work=work, refine=refine,
-                     shape_x_span=float(np.ptp(ds[x].values)), shape_y_span=float(np.ptp(ds[y].values)),
-                     amplitude_cap=float("nan") if amplitude_cap is None else float(amplitude_cap),
-                     bmr_fraction=float("nan") if bmr_fraction is None else float(bmr_fraction))
+    out.attrs.update(
+        shape_x=x,
+        shape_y=y,
+        speed=speed,
+        work=work,
+        refine=refine,
+        shape_x_span=float(np.ptp(ds[x].values)),
+        shape_y_span=float(np.ptp(ds[y].values)),
+        amplitude_cap=float("nan") if amplitude_cap is None else float(amplitude_cap),
+        bmr_fraction=float("nan") if bmr_fraction is None else float(bmr_fraction),
+    )
     return out
 
 
-def _slice_optima(surface: ShapeSurface, sub: xr.Dataset, x: str, y: str, speed: str, work: str,
-                  carry: Sequence[str], levels: np.ndarray, bmr_fraction, bmr, cap, other, other_fn,
-                  attrs) -> xr.Dataset:
+def _slice_optima(
+    surface: ShapeSurface,
+    sub: xr.Dataset,
+    x: str,
+    y: str,
+    speed: str,
+    work: str,
+    carry: Sequence[str],
+    levels: np.ndarray,
+    bmr_fraction,
+    bmr,
+    cap,
+    other,
+    other_fn,
+    attrs,
+) -> xr.Dataset:
     data: dict[str, xr.Variable] = {}
 
     def put(name, dims, value, units, long_name):
@@ -399,7 +478,9 @@ def _slice_optima(surface: ShapeSurface, sub: xr.Dataset, x: str, y: str, speed:
             put(f"{prefix}_{name}", dims, values, _meta(name, {})[0], f"{what}: {_meta(name, {})[1]}")
         if other is not None:
             vals = np.array([other_fn(a, b) if np.isfinite(a) else math.nan for a, b in zip(xs.ravel(), ys.ravel())])
-            put(f"{prefix}_{other}", dims, vals.reshape(xs.shape), _meta(other, {})[0], f"{what}: {_meta(other, {})[1]}")
+            put(
+                f"{prefix}_{other}", dims, vals.reshape(xs.shape), _meta(other, {})[0], f"{what}: {_meta(other, {})[1]}"
+            )
         ok = np.isfinite(xs)
         for name in (speed, work, *carry):
             vals = np.full(xs.shape, np.nan)
@@ -410,40 +491,82 @@ def _slice_optima(surface: ShapeSurface, sub: xr.Dataset, x: str, y: str, speed:
     waveform("fastest", (), top["x"], top["y"], "fastest preferred waveform (D16)")
     put("fastest_COT", (), COT_max, "1", "COT* = W*/U* of the fastest waveform")
     put("fastest_reason", (), np.array(top["reason"], dtype=object), "", "why the fastest waveform is missing")
-    limited = cap is not None and np.isfinite(top["y"]) and (
-        (y == "A0" and top["y"] >= cap * (1 - ON_BOUND_TOL)) or
-        (y == "c0" and amplitude_from_shape_factor(top["y"], top["x"]) >= cap * (1 - ON_BOUND_TOL)))
+    limited = (
+        cap is not None
+        and np.isfinite(top["y"])
+        and (
+            (y == "A0" and top["y"] >= cap * (1 - ON_BOUND_TOL))
+            or (y == "c0" and amplitude_from_shape_factor(top["y"], top["x"]) >= cap * (1 - ON_BOUND_TOL))
+        )
+    )
     put("power_limited", (), bool(limited), "1", "fastest waveform sits on the power limit A0 = cap")
     edge = grid_edge(top["x"], top["y"], sub[x].values, sub[y].values, x, y)
-    put("fastest_on_grid_edge", (), np.int8(bool(edge)), "1",
-        "1 if the fastest waveform sits on an edge of the shape grid (the optimum may lie beyond it)")
+    put(
+        "fastest_on_grid_edge",
+        (),
+        np.int8(bool(edge)),
+        "1",
+        "1 if the fastest waveform sits on an edge of the shape grid (the optimum may lie beyond it)",
+    )
     put("fastest_grid_edge", (), np.array(edge, dtype=object), "", "which edge the fastest waveform sits on")
 
     on_level = [surface.optimal_on_level(lv, U_max, speed, work) for lv in levels]
-    waveform("opt", ("level",), [o["x"] for o in on_level], [o["y"] for o in on_level],
-             "optimal waveform on the speed level (D17)")
+    waveform(
+        "opt",
+        ("level",),
+        [o["x"] for o in on_level],
+        [o["y"] for o in on_level],
+        "optimal waveform on the speed level (D17)",
+    )
     U_opt = levels * U_max
     W_opt = data[f"opt_{work}"].values
     put("opt_COT_rel", ("level",), (W_opt / U_opt) / COT_max, "1", "COT_opt/COT_max without BMR")
-    put("opt_COT_bmr_rel", ("level",), ((W_opt + bmr_value) / U_opt) / COT_max_bmr, "1",
-        "COT_opt/COT_max with the BMR")
-    put("opt_reason", ("level",), np.array([o["reason"] for o in on_level], dtype=object), "",
-        "why the optimal waveform of a level is missing")
-    put("opt_n_minima", ("level",), np.array([o["n_minima"] for o in on_level], int), "1",
-        "local minima of the work along the speed level's contour lines")
-    put("opt_rival_W_rel", ("level",), np.array([o["rival"] for o in on_level], float), "1",
-        "work of the runner-up local minimum on the speed level over that of the optimum")
+    put("opt_COT_bmr_rel", ("level",), ((W_opt + bmr_value) / U_opt) / COT_max_bmr, "1", "COT_opt/COT_max with the BMR")
+    put(
+        "opt_reason",
+        ("level",),
+        np.array([o["reason"] for o in on_level], dtype=object),
+        "",
+        "why the optimal waveform of a level is missing",
+    )
+    put(
+        "opt_n_minima",
+        ("level",),
+        np.array([o["n_minima"] for o in on_level], int),
+        "1",
+        "local minima of the work along the speed level's contour lines",
+    )
+    put(
+        "opt_rival_W_rel",
+        ("level",),
+        np.array([o["rival"] for o in on_level], float),
+        "1",
+        "work of the runner-up local minimum on the speed level over that of the optimum",
+    )
     for name, key in ((x, "rival_x"), (y, "rival_y")):
-        put(f"opt_rival_{name}", ("level",), np.array([o[key] for o in on_level], float), _meta(name, {})[0],
-            f"runner-up local minimum on the speed level: {_meta(name, {})[1]}")
+        put(
+            f"opt_rival_{name}",
+            ("level",),
+            np.array([o[key] for o in on_level], float),
+            _meta(name, {})[0],
+            f"runner-up local minimum on the speed level: {_meta(name, {})[1]}",
+        )
 
-    low = surface.cheapest(bmr_value, speed, work) if np.isfinite(U_max) else {"x": math.nan, "y": math.nan,
-                                                                               "reason": top["reason"]}
+    low = (
+        surface.cheapest(bmr_value, speed, work)
+        if np.isfinite(U_max)
+        else {"x": math.nan, "y": math.nan, "reason": top["reason"]}
+    )
     waveform("min", (), low["x"], low["y"], "most cost-effective waveform with BMR (D18)")
     U_min, W_min = float(data[f"min_{speed}"].values), float(data[f"min_{work}"].values)
     low_edge = grid_edge(low["x"], low["y"], sub[x].values, sub[y].values, x, y)
-    put("min_on_grid_edge", (), np.int8(bool(low_edge)), "1",
-        "1 if the most cost-effective waveform sits on an edge of the shape grid")
+    put(
+        "min_on_grid_edge",
+        (),
+        np.int8(bool(low_edge)),
+        "1",
+        "1 if the most cost-effective waveform sits on an edge of the shape grid",
+    )
     put("min_U_rel", (), U_min / U_max, "1", "U_min/U_max")
     put("min_COT_rel", (), ((W_min + bmr_value) / U_min) / COT_max_bmr, "1", "COT_min/COT_max with the BMR")
     put("bmr", (), bmr_value, "1", "basal metabolic rate BMR* per period used for D18")
@@ -452,7 +575,7 @@ def _slice_optima(surface: ShapeSurface, sub: xr.Dataset, x: str, y: str, speed:
 
 
 def grid_edge(x0: float, y0: float, xs: np.ndarray, ys: np.ndarray, x: str, y: str) -> str:
-    """"c0 = 1.6 (max)"-style names of the shape-grid edges the point (x0, y0) sits on ("" if interior or NaN).
+    """ "c0 = 1.6 (max)"-style names of the shape-grid edges the point (x0, y0) sits on ("" if interior or NaN).
 
     On an edge within ON_BOUND_TOL of the axis span: the optimisers are bounded by the grid, so an optimum
     beyond the grid is returned exactly on its edge.
@@ -498,16 +621,34 @@ def track_optimal_branch(out: xr.Dataset, dim: str, *, rival_tol: float = RIVAL_
     rival = out["opt_rival_W_rel"].transpose(*order).values
     unique = ~(np.isfinite(rival) & (rival - 1.0 < rival_tol))
     result = out.copy()
-    result["opt_switch"] = xr.Variable(order, switch, attrs={
-        "units": "1", "long_name": "the optimal waveform jumped to another local minimum of W since the previous slice"})
-    result["opt_unique"] = xr.Variable(order, unique, attrs={
-        "units": "1", "long_name": f"no other local minimum within {rival_tol:.0%} of the optimal work"})
+    result["opt_switch"] = xr.Variable(
+        order,
+        switch,
+        attrs={
+            "units": "1",
+            "long_name": "the optimal waveform jumped to another local minimum of W since the previous slice",
+        },
+    )
+    result["opt_unique"] = xr.Variable(
+        order,
+        unique,
+        attrs={"units": "1", "long_name": f"no other local minimum within {rival_tol:.0%} of the optimal work"},
+    )
     result.attrs["rival_tol"] = rival_tol
     return result
 
 
-def shape_maps(ds: xr.Dataset, x: str = "lam0", y: str = "c0", *, speed: str = "U", work: str = "W",
-               bmr_fraction: float = 0.1, refine: int = REFINE, amplitude_cap: float | None = None) -> xr.Dataset:
+def shape_maps(
+    ds: xr.Dataset,
+    x: str = "lam0",
+    y: str = "c0",
+    *,
+    speed: str = "U",
+    work: str = "W",
+    bmr_fraction: float = 0.1,
+    refine: int = REFINE,
+    amplitude_cap: float | None = None,
+) -> xr.Dataset:
     """U/Umax, COT/COT_max and (W + BMR)/U / COT_max,BMR on the refined spline grid (Figs 5.2, 5.5).
 
     Dims ``<x>_fine``, ``<y>_fine`` (plus any extra dims); the normalisations are those of the
@@ -518,8 +659,14 @@ def shape_maps(ds: xr.Dataset, x: str = "lam0", y: str = "c0", *, speed: str = "
 
     def one(sub: xr.Dataset) -> xr.Dataset:
         sub2 = sub[[speed, work]].transpose(x, y)
-        surface = ShapeSurface(sub2[x].values, sub2[y].values, {n: sub2[n].values for n in (speed, work)},
-                               refine=refine, feasible=feasible, constraint=constraint)
+        surface = ShapeSurface(
+            sub2[x].values,
+            sub2[y].values,
+            {n: sub2[n].values for n in (speed, work)},
+            refine=refine,
+            feasible=feasible,
+            constraint=constraint,
+        )
         top = surface.fastest(speed)
         U_max = top["U"]
         W_max = float(surface(work, top["x"], top["y"]))
@@ -528,12 +675,21 @@ def shape_maps(ds: xr.Dataset, x: str = "lam0", y: str = "c0", *, speed: str = "
         cot = costs.cot(W, U) / costs.cot(W_max, U_max)
         cot_bmr = costs.cot(W, U, bmr) / costs.cot(W_max, U_max, bmr)
         dims = (f"{x}_fine", f"{y}_fine")
-        out = xr.Dataset({
-            "U_rel": (dims, U / U_max, {"units": "1", "long_name": "U/Umax"}),
-            "COT_rel": (dims, cot, {"units": "1", "long_name": "COT/COT_max (BMR = 0)"}),
-            "COT_bmr_rel": (dims, cot_bmr, {"units": "1", "long_name": f"COT/COT_max (BMR = {bmr_fraction:g} W_max)"}),
-        }, coords={dims[0]: (dims[0], surface.fine_x, {"units": _meta(x, {})[0], "long_name": _meta(x, {})[1]}),
-                   dims[1]: (dims[1], surface.fine_y, {"units": _meta(y, {})[0], "long_name": _meta(y, {})[1]})})
+        out = xr.Dataset(
+            {
+                "U_rel": (dims, U / U_max, {"units": "1", "long_name": "U/Umax"}),
+                "COT_rel": (dims, cot, {"units": "1", "long_name": "COT/COT_max (BMR = 0)"}),
+                "COT_bmr_rel": (
+                    dims,
+                    cot_bmr,
+                    {"units": "1", "long_name": f"COT/COT_max (BMR = {bmr_fraction:g} W_max)"},
+                ),
+            },
+            coords={
+                dims[0]: (dims[0], surface.fine_x, {"units": _meta(x, {})[0], "long_name": _meta(x, {})[1]}),
+                dims[1]: (dims[1], surface.fine_y, {"units": _meta(y, {})[0], "long_name": _meta(y, {})[1]}),
+            },
+        )
         return out.assign_coords(_slice_coords(sub, (x, y)))
 
     return _map_slices(ds[[speed, work]], (x, y), one)
@@ -580,13 +736,12 @@ def _interior_extremum(log_f: np.ndarray, values: np.ndarray, kind: str) -> tupl
             return float(10 ** lf[k]), f"{kind} at the {'lower' if k == 0 else 'upper'} end of the frequency line"
         bounds = (min(lf[k], lf[inner]), max(lf[k], lf[inner]))
     elif spline is None:  # three points: the vertex of the parabola through them
-        a, b, _ = np.polyfit(lf[k - 1:k + 2], v[k - 1:k + 2], 2)
+        a, b, _ = np.polyfit(lf[k - 1 : k + 2], v[k - 1 : k + 2], 2)
         return float(10 ** np.clip(-b / (2 * a), lf[k - 1], lf[k + 1])), ""
     else:
         bounds = (lf[k - 1], lf[k + 1])
-    res = minimize_scalar(lambda t: sign * float(spline(t)), bounds=bounds, method="bounded",
-                          options={"xatol": 1e-8})
-    return float(10 ** res.x), ""
+    res = minimize_scalar(lambda t: sign * float(spline(t)), bounds=bounds, method="bounded", options={"xatol": 1e-8})
+    return float(10**res.x), ""
 
 
 def _log_spline_at(log_f, values, at):
@@ -599,8 +754,15 @@ def _log_spline_at(log_f, values, at):
     return float(np.interp(at, lf, v, left=np.nan, right=np.nan))
 
 
-def frequency_optima(U: xr.DataArray, W: xr.DataArray, f_rel: xr.DataArray, betas: Sequence[float], *,
-                     dim: str | None = None, mu_rel: xr.DataArray | float = 1.0) -> xr.Dataset:
+def frequency_optima(
+    U: xr.DataArray,
+    W: xr.DataArray,
+    f_rel: xr.DataArray,
+    betas: Sequence[float],
+    *,
+    dim: str | None = None,
+    mu_rel: xr.DataArray | float = 1.0,
+) -> xr.Dataset:
     """f_max, f_min(β) and the normalised COT along a frequency line (D19, D20), vectorised over other dims.
 
     ``U``, ``W`` (dimensionless U*, W*) and ``f_rel`` = f/f_c share the frequency dim ``dim``; the
@@ -635,28 +797,47 @@ def frequency_optima(U: xr.DataArray, W: xr.DataArray, f_rel: xr.DataArray, beta
         for b, fm in zip(betas, f_min):
             w_at = _log_spline_at(lf, w, math.log10(fm)) if np.isfinite(fm) else math.nan
             mu_at = _log_spline_at(lf, mu, math.log10(fm)) if np.isfinite(fm) else math.nan
-            met_at_min.append(float(normalised_met(w_at, f_rel=fm, mu_rel=mu_at, beta=b, W_ref=W_c))
-                              if b > 0 else math.inf)
+            met_at_min.append(
+                float(normalised_met(w_at, f_rel=fm, mu_rel=mu_at, beta=b, W_ref=W_c)) if b > 0 else math.inf
+            )
         f_min = np.array(f_min)
         inverse = np.argsort(order)
-        return xr.Dataset({
-            "U_phys_rel": (dim, speed[inverse], {"units": "1",
-                                                 "long_name": "physical speed U/U_c = (f/f_c)(U*/U*_c)"}),
-            "COT_rel": (("beta", dim), cot[:, inverse], {"units": "1", "long_name": "COT/COT_c (Eq. 5.2 with BMR)"}),
-            "f_max": ((), f_max, {"units": "1", "long_name": "f_max/f_c (maximum physical speed, D19)"}),
-            "U_max_rel": ((), speed_at_max, {"units": "1", "long_name": "U_max/U_c"}),
-            "f_max_reason": ((), np.array(reason_max, dtype=object), {"units": "", "long_name": "note on f_max"}),
-            "f_max_on_line_end": ((), np.int8(bool(reason_max)), {"units": "1", "long_name":
-                                  "1 if f_max sits on an end of the frequency line (the maximum may lie beyond)"}),
-            "f_min": ("beta", f_min, {"units": "1", "long_name": "f_min/f_c (minimum COT with BMR, D19)"}),
-            "f_min_rel": ("beta", f_min / f_max, {"units": "1", "long_name": "f_min/f_max"}),
-            "U_at_f_min": ("beta", np.array(speed_at_min) / speed_at_max,
-                           {"units": "1", "long_name": "U/U_max at f_min"}),
-            "MET_at_f_min": ("beta", np.array(met_at_min), {"units": "1", "long_name": "MET at f_min (Eq. 4.13)"}),
-            "f_min_reason": ("beta", np.array(reasons, dtype=object), {"units": "", "long_name": "note on f_min"}),
-            "U_c": ((), U_c, {"units": "L0/period", "long_name": "U*_c at f = f_c"}),
-            "W_c": ((), W_c, {"units": "1", "long_name": "W*_c at f = f_c"}),
-        }).assign_coords({k: v for k, v in sub.coords.items() if dim not in v.dims and k != dim})
+        return xr.Dataset(
+            {
+                "U_phys_rel": (
+                    dim,
+                    speed[inverse],
+                    {"units": "1", "long_name": "physical speed U/U_c = (f/f_c)(U*/U*_c)"},
+                ),
+                "COT_rel": (
+                    ("beta", dim),
+                    cot[:, inverse],
+                    {"units": "1", "long_name": "COT/COT_c (Eq. 5.2 with BMR)"},
+                ),
+                "f_max": ((), f_max, {"units": "1", "long_name": "f_max/f_c (maximum physical speed, D19)"}),
+                "U_max_rel": ((), speed_at_max, {"units": "1", "long_name": "U_max/U_c"}),
+                "f_max_reason": ((), np.array(reason_max, dtype=object), {"units": "", "long_name": "note on f_max"}),
+                "f_max_on_line_end": (
+                    (),
+                    np.int8(bool(reason_max)),
+                    {
+                        "units": "1",
+                        "long_name": "1 if f_max sits on an end of the frequency line (the maximum may lie beyond)",
+                    },
+                ),
+                "f_min": ("beta", f_min, {"units": "1", "long_name": "f_min/f_c (minimum COT with BMR, D19)"}),
+                "f_min_rel": ("beta", f_min / f_max, {"units": "1", "long_name": "f_min/f_max"}),
+                "U_at_f_min": (
+                    "beta",
+                    np.array(speed_at_min) / speed_at_max,
+                    {"units": "1", "long_name": "U/U_max at f_min"},
+                ),
+                "MET_at_f_min": ("beta", np.array(met_at_min), {"units": "1", "long_name": "MET at f_min (Eq. 4.13)"}),
+                "f_min_reason": ("beta", np.array(reasons, dtype=object), {"units": "", "long_name": "note on f_min"}),
+                "U_c": ((), U_c, {"units": "L0/period", "long_name": "U*_c at f = f_c"}),
+                "W_c": ((), W_c, {"units": "1", "long_name": "W*_c at f = f_c"}),
+            }
+        ).assign_coords({k: v for k, v in sub.coords.items() if dim not in v.dims and k != dim})
 
     core = (dim,)
     out = _map_slices(ds, core, one)

@@ -88,15 +88,21 @@ def cheapest_at(c: "Candidates", target: float) -> tuple[float, np.ndarray]:
         k = nodes[np.argmin(c.cot[nodes])]
         best, gait = float(c.cot[k]), c.gait[k].copy()
     s0, s1 = c.speed[:-1], c.speed[1:]
-    crossing = ok[:-1] & ok[1:] & (c.curve[1:] == c.curve[:-1]) & (np.minimum(s0, s1) <= target) \
-        & (target <= np.maximum(s0, s1)) & (s0 != s1)
+    crossing = (
+        ok[:-1]
+        & ok[1:]
+        & (c.curve[1:] == c.curve[:-1])
+        & (np.minimum(s0, s1) <= target)
+        & (target <= np.maximum(s0, s1))
+        & (s0 != s1)
+    )
     for k in np.flatnonzero(crossing):
         w = (target - s0[k]) / (s1[k] - s0[k])
         value = float(c.cot[k] + w * (c.cot[k + 1] - c.cot[k]))
         if value < best:
             best = value
             log_f = (1 - w) * math.log10(c.gait[k, 0]) + w * math.log10(c.gait[k + 1, 0])
-            gait = np.array([10 ** log_f, *((1 - w) * c.gait[k, 1:] + w * c.gait[k + 1, 1:])])
+            gait = np.array([10**log_f, *((1 - w) * c.gait[k, 1:] + w * c.gait[k + 1, 1:])])
     return (best, gait) if math.isfinite(best) else (math.nan, gait)
 
 
@@ -126,8 +132,13 @@ class Simulator:
 
     def params(self, gait) -> Parameters:
         f_rel, lam0, amp = gait
-        return dataclasses.replace(self.base, a=self.a * f_rel, b=self.b * f_rel, lam0=lam0,
-                                   A0=amp if self.amplitude == "A0" else 2 * math.pi * amp / lam0)
+        return dataclasses.replace(
+            self.base,
+            a=self.a * f_rel,
+            b=self.b * f_rel,
+            lam0=lam0,
+            A0=amp if self.amplitude == "A0" else 2 * math.pi * amp / lam0,
+        )
 
     def run(self, gaits: Sequence[Sequence[float]]) -> np.ndarray:
         """(U*, W*) of every gait, simulating only those not cached (one batched call); NaN if failed."""
@@ -160,10 +171,10 @@ class Candidates:
     """Gaits (f_rel, λ0, amplitude) with their speed U/U_top and COT/COT_top; ``curve`` labels the
     samples of one continuous family (one frequency's speed levels, one waveform's frequency line)."""
 
-    gait: np.ndarray     # (n, 3)
-    speed: np.ndarray    # (n,)
-    cot: np.ndarray      # (n,)
-    curve: np.ndarray    # (n,) int
+    gait: np.ndarray  # (n, 3)
+    speed: np.ndarray  # (n,)
+    cot: np.ndarray  # (n,)
+    curve: np.ndarray  # (n,) int
 
     @staticmethod
     def join(parts: Sequence["Candidates"]) -> "Candidates":
@@ -174,8 +185,12 @@ class Candidates:
         for p in parts:  # keep the curves apart
             curves.append(p.curve + offset)
             offset += int(p.curve.max()) + 1
-        return Candidates(np.concatenate([p.gait for p in parts]), np.concatenate([p.speed for p in parts]),
-                          np.concatenate([p.cot for p in parts]), np.concatenate(curves))
+        return Candidates(
+            np.concatenate([p.gait for p in parts]),
+            np.concatenate([p.speed for p in parts]),
+            np.concatenate([p.cot for p in parts]),
+            np.concatenate(curves),
+        )
 
 
 @dataclasses.dataclass
@@ -185,11 +200,11 @@ class Site:
     mu_rel: float
     a: float
     b: float
-    amplitude: str           # "A0" or "c0": the shape axis of the grid
-    bounds: tuple            # ((log f lo, hi), (λ0 lo, hi), (amp lo, hi))
+    amplitude: str  # "A0" or "c0": the shape axis of the grid
+    bounds: tuple  # ((log f lo, hi), (λ0 lo, hi), (amp lo, hi))
     U_top: float
     W_top: float
-    candidates: dict          # strategy -> case -> Candidates
+    candidates: dict  # strategy -> case -> Candidates
     simulator: Simulator
 
 
@@ -226,8 +241,9 @@ def _characteristic_site(S4: xr.Dataset, x_c: float, options: Mapping, betas: Ma
     y = "A0" if "A0" in ds.dims else "c0"
     cap = options.get("amplitude_cap", 12.0)
     levels = options.get("front_levels", FRONT_LEVELS)
-    opt = optima.shape_optima(ds, "lam0", y, levels=levels, bmr=0.0, amplitude_cap=cap,
-                              refine=int(options.get("refine", optima.REFINE)))
+    opt = optima.shape_optima(
+        ds, "lam0", y, levels=levels, bmr=0.0, amplitude_cap=cap, refine=int(options.get("refine", optima.REFINE))
+    )
     xs = ds[x_dim].values
     i_site = int(np.argmin(np.abs(np.log10(xs / x_c))))
     x_site = float(xs[i_site])
@@ -235,13 +251,14 @@ def _characteristic_site(S4: xr.Dataset, x_c: float, options: Mapping, betas: Ma
     U_top, W_top = float(site_opt["fastest_U"]), float(site_opt["fastest_W"])
     f_rel = xs / x_site
     a_site = float(np.ravel(S4["a"].isel({x_dim: i_site}).values)[0]) if "a" in S4.coords else x_site
-    b_site = float(np.ravel(S4["b"].isel({x_dim: i_site}).values)[0]) if "b" in S4.coords else x_site * 10 ** -2.5
+    b_site = float(np.ravel(S4["b"].isel({x_dim: i_site}).values)[0]) if "b" in S4.coords else x_site * 10**-2.5
 
     lam_fixed, amp_fixed = _fixed_waveform(site_opt, options.get("fixed_waveform", "observed"), "lam0", y)
     fixed_U, fixed_W = [], []
     for i in range(len(xs)):
-        surface = optima.ShapeSurface(ds["lam0"].values, ds[y].values,
-                                      {v: ds[v].isel({x_dim: i}).transpose("lam0", y).values for v in ("U", "W")})
+        surface = optima.ShapeSurface(
+            ds["lam0"].values, ds[y].values, {v: ds[v].isel({x_dim: i}).transpose("lam0", y).values for v in ("U", "W")}
+        )
         fixed_U.append(float(surface("U", lam_fixed, amp_fixed)))
         fixed_W.append(float(surface("W", lam_fixed, amp_fixed)))
     # the fixed waveform's line, densified by cubic splines in log f (positive U*, W* in log space)
@@ -249,24 +266,45 @@ def _characteristic_site(S4: xr.Dataset, x_c: float, options: Mapping, betas: Ma
     dense = np.linspace(log_f.min(), log_f.max(), 300)
     spline_U = CubicSpline(log_f, np.log(np.clip(fixed_U, 1e-300, None)))
     spline_W = CubicSpline(log_f, np.log(np.clip(fixed_W, 1e-300, None)))
-    line_U, line_W, line_f = np.exp(spline_U(dense)), np.exp(spline_W(dense)), 10 ** dense
+    line_U, line_W, line_f = np.exp(spline_U(dense)), np.exp(spline_W(dense)), 10**dense
 
     candidates: dict[str, dict[str, Candidates]] = {s: {} for s in STRATEGIES}
     for case, beta in betas.items():
         speed, cot = _relative(line_U, line_W, line_f, beta, U_top, W_top)
         candidates["frequency"][case] = Candidates(
-            np.stack([line_f, np.full_like(line_f, lam_fixed), np.full_like(line_f, amp_fixed)], axis=1), speed, cot,
-            np.zeros(len(line_f), int))
+            np.stack([line_f, np.full_like(line_f, lam_fixed), np.full_like(line_f, amp_fixed)], axis=1),
+            speed,
+            cot,
+            np.zeros(len(line_f), int),
+        )
         candidates["waveform"][case] = _level_candidates(site_opt, "lam0", y, 1.0, beta, U_top, W_top)
         candidates["joint"][case] = Candidates.join(
-            [_level_candidates(opt.isel({x_dim: i}), "lam0", y, float(f_rel[i]), beta, U_top, W_top)
-             for i in range(len(xs))] + [candidates["frequency"][case]])
+            [
+                _level_candidates(opt.isel({x_dim: i}), "lam0", y, float(f_rel[i]), beta, U_top, W_top)
+                for i in range(len(xs))
+            ]
+            + [candidates["frequency"][case]]
+        )
     amp_hi = min(float(ds[y].max()), float(cap)) if (cap is not None and y == "A0") else float(ds[y].max())
-    bounds = ((float(log_f.min()), float(log_f.max())), (float(ds["lam0"].min()), float(ds["lam0"].max())),
-              (float(ds[y].min()), amp_hi))
+    bounds = (
+        (float(log_f.min()), float(log_f.max())),
+        (float(ds["lam0"].min()), float(ds["lam0"].max())),
+        (float(ds[y].min()), amp_hi),
+    )
     simulator = Simulator(_base_parameters(S4), a_site, b_site, y)
-    return Site("characteristic", f"(a, b) = ({a_site:.3g}, {b_site:.3g}), f = f_c", 1.0, a_site, b_site, y, bounds,
-                U_top, W_top, candidates, simulator)
+    return Site(
+        "characteristic",
+        f"(a, b) = ({a_site:.3g}, {b_site:.3g}), f = f_c",
+        1.0,
+        a_site,
+        b_site,
+        y,
+        bounds,
+        U_top,
+        W_top,
+        candidates,
+        simulator,
+    )
 
 
 def _viscosity_sites(S5: xr.Dataset, options: Mapping, betas: Mapping[str, float]) -> list[Site]:
@@ -283,8 +321,9 @@ def _viscosity_sites(S5: xr.Dataset, options: Mapping, betas: Mapping[str, float
     sites = []
     for i in picks:
         sub = ds.isel(mu_rel=i)
-        opt = optima.shape_optima(sub, "lam0", y, levels=levels, bmr=0.0,
-                                  refine=int(options.get("refine", optima.REFINE)))
+        opt = optima.shape_optima(
+            sub, "lam0", y, levels=levels, bmr=0.0, refine=int(options.get("refine", optima.REFINE))
+        )
         U_top, W_top = float(opt["fastest_U"]), float(opt["fastest_W"])
         a = float(np.ravel(S5["a"].isel(mu_rel=i).values)[0])
         b = float(np.ravel(S5["b"].isel(mu_rel=i).values)[0])
@@ -299,11 +338,13 @@ def _viscosity_sites(S5: xr.Dataset, options: Mapping, betas: Mapping[str, float
             candidates["waveform"][case] = _level_candidates(opt, "lam0", y, 1.0, beta, U_top, W_top)
             # no grid spans f and the waveform here: the joint grid front is the better of the two
             candidates["joint"][case] = Candidates.join([candidates["frequency"][case], candidates["waveform"][case]])
-        bounds = ((lo, hi), (float(ds["lam0"].min()), float(ds["lam0"].max())),
-                  (float(ds[y].min()), float(ds[y].max())))
+        bounds = (
+            (lo, hi),
+            (float(ds["lam0"].min()), float(ds["lam0"].max())),
+            (float(ds[y].min()), float(ds[y].max())),
+        )
         mu = float(mus[i])
-        sites.append(Site(f"mu_rel={mu:g}", f"µ/µ0 = {mu:g}", mu, a, b, y, bounds, U_top, W_top, candidates,
-                          simulator))
+        sites.append(Site(f"mu_rel={mu:g}", f"µ/µ0 = {mu:g}", mu, a, b, y, bounds, U_top, W_top, candidates, simulator))
     return sites
 
 
@@ -339,18 +380,32 @@ def _refine(site: Site, case: str, beta: float, target: float, seed_gait: np.nda
         value = cot * (1.0 + penalty * shortfall**2) + penalty * shortfall
         return np.where(np.isfinite(value), value, 1e12)
 
-    differential_evolution(objective, limits, init=init, maxiter=generations, polish=False, vectorized=True,
-                           updating="deferred", seed=SEED, tol=0.0)
+    differential_evolution(
+        objective,
+        limits,
+        init=init,
+        maxiter=generations,
+        polish=False,
+        vectorized=True,
+        updating="deferred",
+        seed=SEED,
+        tol=0.0,
+    )
     gaits = np.array([g for g, _, _ in evaluated])
     speed = np.array([s for _, s, _ in evaluated])
     cot = np.array([c for _, _, c in evaluated])
     feasible = speed >= target * (1 - FEASIBLE_TOL)
     best = int(np.flatnonzero(feasible)[np.argmin(cot[feasible])]) if feasible.any() else -1
     grid_sim = evaluated[0]  # the grid optimum (first member of the initial population)
-    return {"gait": gaits[best] if best >= 0 else np.full(3, np.nan),
-            "speed": speed[best] if best >= 0 else math.nan, "cot": cot[best] if best >= 0 else math.nan,
-            "grid_speed": grid_sim[1], "grid_cot": grid_sim[2],
-            "grid_feasible": bool(grid_sim[1] >= target * (1 - FEASIBLE_TOL)), "n_evaluations": len(evaluated)}
+    return {
+        "gait": gaits[best] if best >= 0 else np.full(3, np.nan),
+        "speed": speed[best] if best >= 0 else math.nan,
+        "cot": cot[best] if best >= 0 else math.nan,
+        "grid_speed": grid_sim[1],
+        "grid_cot": grid_sim[2],
+        "grid_feasible": bool(grid_sim[1] >= target * (1 - FEASIBLE_TOL)),
+        "n_evaluations": len(evaluated),
+    }
 
 
 # ---------------------------------------------------------------------------- the analysis product
@@ -381,9 +436,24 @@ def pareto(inputs: Mapping[str, xr.Dataset], options: Mapping[str, Any]) -> xr.D
     refine_cases = list(options.get("refine_cases", CASES)) if options.get("simulate", True) else []
 
     shape = (len(sites), len(CASES), len(targets))
-    store = {name: np.full(shape, np.nan) for name in (
-        "grid_COT", "grid_U", "grid_f_rel", "grid_lam0", "grid_amp", "grid_COT_simulated", "grid_U_simulated",
-        "refined_COT", "refined_U", "refined_f_rel", "refined_lam0", "refined_amp", "n_evaluations")}
+    store = {
+        name: np.full(shape, np.nan)
+        for name in (
+            "grid_COT",
+            "grid_U",
+            "grid_f_rel",
+            "grid_lam0",
+            "grid_amp",
+            "grid_COT_simulated",
+            "grid_U_simulated",
+            "refined_COT",
+            "refined_U",
+            "refined_f_rel",
+            "refined_lam0",
+            "refined_amp",
+            "n_evaluations",
+        )
+    }
     strategy_cot = np.full((len(sites), len(CASES), len(STRATEGIES), len(targets)), np.nan)
     fronts = np.full((len(sites), len(CASES), len(STRATEGIES), len(SPEED_AXIS)), np.nan)
     grid_feasible = np.zeros(shape, bool)
@@ -403,56 +473,78 @@ def pareto(inputs: Mapping[str, xr.Dataset], options: Mapping[str, Any]) -> xr.D
                 if case not in refine_cases:
                     continue
                 res = _refine(site, case, betas[case], float(target), gait, options)
-                store["grid_COT_simulated"][i, j, t], store["grid_U_simulated"][i, j, t] = res["grid_cot"], res["grid_speed"]
+                store["grid_COT_simulated"][i, j, t], store["grid_U_simulated"][i, j, t] = (
+                    res["grid_cot"],
+                    res["grid_speed"],
+                )
                 grid_feasible[i, j, t] = res["grid_feasible"]
                 store["refined_COT"][i, j, t], store["refined_U"][i, j, t] = res["cot"], res["speed"]
-                (store["refined_f_rel"][i, j, t], store["refined_lam0"][i, j, t],
-                 store["refined_amp"][i, j, t]) = res["gait"]
+                (store["refined_f_rel"][i, j, t], store["refined_lam0"][i, j, t], store["refined_amp"][i, j, t]) = res[
+                    "gait"
+                ]
                 store["n_evaluations"][i, j, t] = res["n_evaluations"]
 
     dims = ("site", "case", "target")
     amp_names = {s.amplitude for s in sites}
-    out = xr.Dataset(coords={
-        "site": ("site", [s.name for s in sites], _meta("site")),
-        "case": ("case", list(CASES), _meta("cost without or with the BMR")),
-        "strategy": ("strategy", list(STRATEGIES), _meta("modulated gait parameters")),
-        "speed": ("speed", SPEED_AXIS, _meta("required speed U/U_top")),
-        "target": ("target", targets, _meta("target speed U/U_top of the refinement")),
-    })
-    out["front_COT"] = (("site", "case", "strategy", "speed"), fronts,
-                        _meta("Pareto front: min COT/COT_top over gaits with U >= speed"))
-    out["strategy_COT"] = (("site", "case", "strategy", "target"), strategy_cot,
-                           _meta("front COT/COT_top of each strategy at the targets (grids)"))
+    out = xr.Dataset(
+        coords={
+            "site": ("site", [s.name for s in sites], _meta("site")),
+            "case": ("case", list(CASES), _meta("cost without or with the BMR")),
+            "strategy": ("strategy", list(STRATEGIES), _meta("modulated gait parameters")),
+            "speed": ("speed", SPEED_AXIS, _meta("required speed U/U_top")),
+            "target": ("target", targets, _meta("target speed U/U_top of the refinement")),
+        }
+    )
+    out["front_COT"] = (
+        ("site", "case", "strategy", "speed"),
+        fronts,
+        _meta("Pareto front: min COT/COT_top over gaits with U >= speed"),
+    )
+    out["strategy_COT"] = (
+        ("site", "case", "strategy", "target"),
+        strategy_cot,
+        _meta("front COT/COT_top of each strategy at the targets (grids)"),
+    )
     meta = {
         "grid_COT": "joint grid optimum: COT/COT_top (interpolated)",
         "grid_U": "joint grid optimum: U/U_top (interpolated; = the target)",
-        "grid_f_rel": "joint grid optimum: f/f_site", "grid_lam0": "joint grid optimum: lambda0",
+        "grid_f_rel": "joint grid optimum: f/f_site",
+        "grid_lam0": "joint grid optimum: lambda0",
         "grid_amp": f"joint grid optimum: amplitude ({'/'.join(sorted(amp_names))} of the site grid)",
         "grid_COT_simulated": "joint grid optimum simulated: COT/COT_top",
         "grid_U_simulated": "joint grid optimum simulated: U/U_top",
-        "refined_COT": "refined joint optimum (simulated): COT/COT_top", "refined_U": "refined joint optimum: U/U_top",
-        "refined_f_rel": "refined joint optimum: f/f_site", "refined_lam0": "refined joint optimum: lambda0",
-        "refined_amp": "refined joint optimum: amplitude", "n_evaluations": "simulations of the refinement",
+        "refined_COT": "refined joint optimum (simulated): COT/COT_top",
+        "refined_U": "refined joint optimum: U/U_top",
+        "refined_f_rel": "refined joint optimum: f/f_site",
+        "refined_lam0": "refined joint optimum: lambda0",
+        "refined_amp": "refined joint optimum: amplitude",
+        "n_evaluations": "simulations of the refinement",
     }
     for name, values in store.items():
         out[name] = (dims, values, _meta(meta[name]))
     out["grid_feasible"] = (dims, grid_feasible, _meta("simulated grid optimum reaches the target speed"))
     with np.errstate(divide="ignore", invalid="ignore"):
         out["interpolation_error_COT"] = (out["grid_COT_simulated"] / out["grid_COT"] - 1).assign_attrs(
-            _meta("relative error of the interpolated COT at the grid optimum"))
+            _meta("relative error of the interpolated COT at the grid optimum")
+        )
         out["interpolation_error_U"] = (out["grid_U_simulated"] - out["grid_U"]).assign_attrs(
-            _meta("error of the interpolated U/U_top at the grid optimum"))
+            _meta("error of the interpolated U/U_top at the grid optimum")
+        )
         out["refinement_gain"] = (1 - out["refined_COT"] / out["grid_COT_simulated"]).assign_attrs(
-            _meta("COT saving of the refined over the simulated grid optimum"))
+            _meta("COT saving of the refined over the simulated grid optimum")
+        )
         out["d_log_f"] = (np.log10(out["refined_f_rel"]) - np.log10(out["grid_f_rel"])).assign_attrs(
-            _meta("refined minus grid optimum: log10 f", "decades"))
+            _meta("refined minus grid optimum: log10 f", "decades")
+        )
         out["d_lam0"] = (out["refined_lam0"] - out["grid_lam0"]).assign_attrs(_meta("refined minus grid: lambda0"))
         out["d_amp_rel"] = (out["refined_amp"] / out["grid_amp"] - 1).assign_attrs(
-            _meta("refined over grid amplitude minus 1"))
+            _meta("refined over grid amplitude minus 1")
+        )
         best_joint = out["refined_COT"].fillna(out["grid_COT"])
         for strategy in ("frequency", "waveform"):
             out[f"gain_{strategy}"] = (1 - best_joint / out["strategy_COT"].sel(strategy=strategy)).assign_attrs(
-                _meta(f"COT saving of the joint optimum over the {strategy} strategy"))
+                _meta(f"COT saving of the joint optimum over the {strategy} strategy")
+            )
     out["site_label"] = ("site", [s.label for s in sites], _meta("site"))
     out["site_mu_rel"] = ("site", [s.mu_rel for s in sites], _meta("viscosity mu/mu0 of the site"))
     out["site_a"] = ("site", [s.a for s in sites], _meta("a at the site frequency"))
@@ -461,10 +553,16 @@ def pareto(inputs: Mapping[str, xr.Dataset], options: Mapping[str, Any]) -> xr.D
     n_sims = sum(s.simulator.n_simulations for s in sites)
     sim_cpu = sum(s.simulator.cpu_time for s in sites)
     base = sites[0].simulator.base
-    out.attrs.update(bmr_fraction=fraction, fixed_waveform=str(options.get("fixed_waveform", "observed")),
-                     x_c=x_c, n_simulations=int(n_sims), simulation_cpu_s=round(sim_cpu, 2),
-                     cpu_time_s=round(time.process_time() - tic, 2), refined_cases=" | ".join(refine_cases),
-                     numerics=f"N={base.N}, dt={base.dt:g}, k={base.k}, iterate={int(base.iterate)}",
-                     reference="U_top, COT_top: the fastest waveform at the site's frequency (BMR = "
-                               f"{fraction:g} W_top in case 'BMR')")
+    out.attrs.update(
+        bmr_fraction=fraction,
+        fixed_waveform=str(options.get("fixed_waveform", "observed")),
+        x_c=x_c,
+        n_simulations=int(n_sims),
+        simulation_cpu_s=round(sim_cpu, 2),
+        cpu_time_s=round(time.process_time() - tic, 2),
+        refined_cases=" | ".join(refine_cases),
+        numerics=f"N={base.N}, dt={base.dt:g}, k={base.k}, iterate={int(base.iterate)}",
+        reference="U_top, COT_top: the fastest waveform at the site's frequency (BMR = "
+        f"{fraction:g} W_top in case 'BMR')",
+    )
     return out

@@ -121,12 +121,25 @@ def combine_regimes(speed_codes, homogeneity_codes) -> np.ndarray:
 
 def _flags(mapping: Mapping[int, str], long_name: str) -> dict:
     codes = sorted(mapping)
-    return {"flag_values": np.array(codes, dtype=np.int8), "flag_meanings": " ".join(mapping[c] for c in codes),
-            "long_name": long_name, "units": "1"}
+    return {
+        "flag_values": np.array(codes, dtype=np.int8),
+        "flag_meanings": " ".join(mapping[c] for c in codes),
+        "long_name": long_name,
+        "units": "1",
+    }
 
 
-def contour_lines(field: xr.DataArray, level: float, name: str, *, x: str = "a", y: str = "b",
-                  log_x: bool = True, log_y: bool = True, long_name: str = "") -> dict[str, xr.DataArray]:
+def contour_lines(
+    field: xr.DataArray,
+    level: float,
+    name: str,
+    *,
+    x: str = "a",
+    y: str = "b",
+    log_x: bool = True,
+    log_y: bool = True,
+    long_name: str = "",
+) -> dict[str, xr.DataArray]:
     """The iso-line ``field == level`` as the stored-vertex variables of the module docstring.
 
     ``field`` has dims ``(x, y)`` in either order; NaN cells are masked (no line crosses
@@ -145,20 +158,40 @@ def contour_lines(field: xr.DataArray, level: float, name: str, *, x: str = "a",
         generator = contourpy.contour_generator(xs, ys, z, line_type=contourpy.LineType.Separate)
         pieces = [np.asarray(p, dtype=float) for p in generator.lines(level) if len(p) >= 2]
     vertices = np.concatenate(pieces) if pieces else np.zeros((0, 2))
-    segment = np.concatenate([np.full(len(p), i, dtype=np.int32) for i, p in enumerate(pieces)]) if pieces \
+    segment = (
+        np.concatenate([np.full(len(p), i, dtype=np.int32) for i, p in enumerate(pieces)])
+        if pieces
         else np.zeros(0, dtype=np.int32)
+    )
     dim = f"vertex_{name}"
     space = {True: "log10", False: "linear"}
     common = {"field": field.name or "", "level": float(level), "units": "1"}
     return {
-        f"{name}_x": xr.DataArray(vertices[:, 0], dims=dim, attrs={
-            **common, "coordinate": x, "transform": space[log_x],
-            "long_name": f"{long_name or name}: {space[log_x]} {x} of the vertices"}),
-        f"{name}_y": xr.DataArray(vertices[:, 1], dims=dim, attrs={
-            **common, "coordinate": y, "transform": space[log_y],
-            "long_name": f"{long_name or name}: {space[log_y]} {y} of the vertices"}),
-        f"{name}_segment": xr.DataArray(segment, dims=dim, attrs={
-            "units": "1", "long_name": f"{long_name or name}: index of the connected piece of each vertex"}),
+        f"{name}_x": xr.DataArray(
+            vertices[:, 0],
+            dims=dim,
+            attrs={
+                **common,
+                "coordinate": x,
+                "transform": space[log_x],
+                "long_name": f"{long_name or name}: {space[log_x]} {x} of the vertices",
+            },
+        ),
+        f"{name}_y": xr.DataArray(
+            vertices[:, 1],
+            dims=dim,
+            attrs={
+                **common,
+                "coordinate": y,
+                "transform": space[log_y],
+                "long_name": f"{long_name or name}: {space[log_y]} {y} of the vertices",
+            },
+        ),
+        f"{name}_segment": xr.DataArray(
+            segment,
+            dims=dim,
+            attrs={"units": "1", "long_name": f"{long_name or name}: index of the connected piece of each vertex"},
+        ),
     }
 
 
@@ -172,9 +205,18 @@ def contour_segments(ds: xr.Dataset, name: str) -> list[np.ndarray]:
     return [np.column_stack([xv[seg == i], yv[seg == i]]) for i in np.unique(seg)]
 
 
-def regime_map(sweep: xr.Dataset, kin: xr.Dataset | None = None, *, upper: float = 0.95, lower: float = 0.05,
-               homogeneity: float = 0.15, x: str = "a", y: str = "b", log_x: bool = True,
-               log_y: bool = True) -> xr.Dataset:
+def regime_map(
+    sweep: xr.Dataset,
+    kin: xr.Dataset | None = None,
+    *,
+    upper: float = 0.95,
+    lower: float = 0.05,
+    homogeneity: float = 0.15,
+    x: str = "a",
+    y: str = "b",
+    log_x: bool = True,
+    log_y: bool = True,
+) -> xr.Dataset:
     """Regimes I/II/III (and Ia/IIa/IIb/III with ``kin``) over a 2-D sweep, with their boundary lines.
 
     ``sweep`` is a sweep aggregate with dims ``x``, ``y`` and variables ``U``, ``status``;
@@ -199,10 +241,15 @@ def regime_map(sweep: xr.Dataset, kin: xr.Dataset | None = None, *, upper: float
     out = xr.Dataset(coords=coords)
     out["U"] = U.assign_attrs(units="1", long_name="swimming speed U* (valid points)")
     out["U_rel"] = u_rel.assign_attrs(units="1", long_name="normalised swimming speed U/Umax")
-    out["regime"] = ((x, y), classify_speed(u_rel.values, upper, lower),
-                     _flags(REGIMES, "speed regime: I pass-through, II low-pass, III struggle (§4.2)"))
-    lines = {"U_upper": ("U_rel", upper, f"U/Umax = {upper:g} (regime I | II)"),
-             "U_lower": ("U_rel", lower, f"U/Umax = {lower:g} (regime II | III)")}
+    out["regime"] = (
+        (x, y),
+        classify_speed(u_rel.values, upper, lower),
+        _flags(REGIMES, "speed regime: I pass-through, II low-pass, III struggle (§4.2)"),
+    )
+    lines = {
+        "U_upper": ("U_rel", upper, f"U/Umax = {upper:g} (regime I | II)"),
+        "U_lower": ("U_rel", lower, f"U/Umax = {lower:g} (regime II | III)"),
+    }
     if kin is not None:
         A_mean = usable(kin, "A_mean").transpose(x, y)
         A_std = usable(kin, "A_std").transpose(x, y)
@@ -210,18 +257,31 @@ def regime_map(sweep: xr.Dataset, kin: xr.Dataset | None = None, *, upper: float
         out["sigma_A_rel"] = spread.assign_attrs(units="1", long_name="relative amplitude spread σA/Ā (E14)")
         homog = classify_homogeneity(spread.values, homogeneity)
         out["homogeneity"] = ((x, y), homog, _flags(SUBREGIMES, "a homogeneous (σA/Ā ≤ threshold), b heterogeneous"))
-        out["regime_combined"] = ((x, y), combine_regimes(out["regime"].values, homog),
-                                  _flags(COMBINED_REGIMES, "combined regime of Fig 4.6E"))
+        out["regime_combined"] = (
+            (x, y),
+            combine_regimes(out["regime"].values, homog),
+            _flags(COMBINED_REGIMES, "combined regime of Fig 4.6E"),
+        )
         lines["homogeneous"] = ("sigma_A_rel", homogeneity, f"σA/Ā = {homogeneity:g} (homogeneous | heterogeneous)")
     for name, (variable, level, long_name) in lines.items():
-        out = out.assign(contour_lines(out[variable], level, name, x=x, y=y, log_x=log_x, log_y=log_y,
-                                       long_name=long_name))
+        out = out.assign(
+            contour_lines(out[variable], level, name, x=x, y=y, log_x=log_x, log_y=log_y, long_name=long_name)
+        )
     n_failed = int((~np.isfinite(U.values)).sum())
     out.attrs.update(
-        upper=float(upper), lower=float(lower), homogeneity_threshold=float(homogeneity),
-        U_max=U_max, U_max_at_x=float(U[x].values[ix]), U_max_at_y=float(U[y].values[iy]),
-        x=x, y=y, x_transform="log10" if log_x else "linear", y_transform="log10" if log_y else "linear",
-        contour_lines=" ".join(lines), n_points=int(U.size), n_failed=n_failed,
+        upper=float(upper),
+        lower=float(lower),
+        homogeneity_threshold=float(homogeneity),
+        U_max=U_max,
+        U_max_at_x=float(U[x].values[ix]),
+        U_max_at_y=float(U[y].values[iy]),
+        x=x,
+        y=y,
+        x_transform="log10" if log_x else "linear",
+        y_transform="log10" if log_y else "linear",
+        contour_lines=" ".join(lines),
+        n_points=int(U.size),
+        n_failed=n_failed,
         has_subregimes=int(kin is not None),
         regime_definition="I: U/Umax >= upper; II: lower < U/Umax < upper; III: U/Umax <= lower (docs/CHOICES.md E21)",
     )
@@ -235,8 +295,9 @@ def _edge_distance(px: np.ndarray, py: np.ndarray, xs: np.ndarray, ys: np.ndarra
     return np.minimum.reduce([px - xs.min() + hx, xs.max() - px + hx, py - ys.min() + hy, ys.max() - py + hy])
 
 
-def pick_regime_points(regime_ds: xr.Dataset, classes: Sequence[tuple[str, str]] = REGIME_POINT_CLASSES,
-                       edge_is_boundary: bool = True) -> xr.Dataset:
+def pick_regime_points(
+    regime_ds: xr.Dataset, classes: Sequence[tuple[str, str]] = REGIME_POINT_CLASSES, edge_is_boundary: bool = True
+) -> xr.Dataset:
     """One grid point deep inside each combined class (Fig 4.7), deterministic.
 
     For every grid point of a class the distance (in plotting coordinates, i.e. decades of
@@ -282,15 +343,20 @@ def pick_regime_points(regime_ds: xr.Dataset, classes: Sequence[tuple[str, str]]
         distances.append(float(d.max()))
     n = len(labels)
     out = xr.Dataset(
-        {x: ("point", np.array(chosen_x, dtype=float), {"units": "1", "long_name": f"{x} of the regime point"}),
-         y: ("point", np.array(chosen_y, dtype=float), {"units": "1", "long_name": f"{y} of the regime point"}),
-         "label": ("point", np.array(labels, dtype=object), {"units": "1", "long_name": "regime of the point"})},
+        {
+            x: ("point", np.array(chosen_x, dtype=float), {"units": "1", "long_name": f"{x} of the regime point"}),
+            y: ("point", np.array(chosen_y, dtype=float), {"units": "1", "long_name": f"{y} of the regime point"}),
+            "label": ("point", np.array(labels, dtype=object), {"units": "1", "long_name": "regime of the point"}),
+        },
         coords={"point": np.arange(n)},
     )
     out.attrs.update(
-        classes=" ".join(classes_found), missing_classes=" ".join(missing),
+        classes=" ".join(classes_found),
+        missing_classes=" ".join(missing),
         distance_decades=np.array(distances, dtype=float),
-        selection=("grid point of the class farthest (in decades of the plotting coordinates) from every other "
-                   "class" + (" and from the grid edge" if edge_is_boundary else "") + "; ties: first in grid order"),
+        selection=(
+            "grid point of the class farthest (in decades of the plotting coordinates) from every other "
+            "class" + (" and from the grid edge" if edge_is_boundary else "") + "; ties: first in grid order"
+        ),
     )
     return out

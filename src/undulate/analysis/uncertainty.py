@@ -54,10 +54,28 @@ from .inference import crossing, zero_error_line
 from .regimes import usable
 
 __all__ = [
-    "N_PARAMETERS", "sigmoid_rows", "fit_sigmoid_batch", "covariance_batch", "bootstrap_fit", "wald_interval",
-    "percentile_interval", "censored_crossing", "beyond", "sigmoid_gradient", "welch_dof", "propagate_map",
-    "log10_E_at_xi", "regime_probability", "signed_distance", "characteristic_ab", "resimulate", "uncertainty",
-    "table_rows", "render_table", "format_interval", "UNCERTAINTY_DEFAULTS",
+    "N_PARAMETERS",
+    "sigmoid_rows",
+    "fit_sigmoid_batch",
+    "covariance_batch",
+    "bootstrap_fit",
+    "wald_interval",
+    "percentile_interval",
+    "censored_crossing",
+    "beyond",
+    "sigmoid_gradient",
+    "welch_dof",
+    "propagate_map",
+    "log10_E_at_xi",
+    "regime_probability",
+    "signed_distance",
+    "characteristic_ab",
+    "resimulate",
+    "uncertainty",
+    "table_rows",
+    "render_table",
+    "format_interval",
+    "UNCERTAINTY_DEFAULTS",
 ]
 
 N_PARAMETERS = len(PARAMETERS)
@@ -67,27 +85,37 @@ _LM_MAX_ITER = 200
 _LM_TOL = 1e-12
 
 UNCERTAINTY_DEFAULTS = {
-    "samples": 2000,          # bootstrap samples of every fit (and of the speed data)
-    "resimulate": 50,         # samples whose gait is resimulated on the S8 (E, xi) grid (0: none)
-    "level": 0.95,            # central interval level
+    "samples": 2000,  # bootstrap samples of every fit (and of the speed data)
+    "resimulate": 50,  # samples whose gait is resimulated on the S8 (E, xi) grid (0: none)
+    "level": 0.95,  # central interval level
     "seed": 20240217,
     "xi_alternative": 5.0e-3,  # Tab 6.1's xi (E6), a systematic row
-    "thesis_E": 1.21e5,       # the thesis's body of the characteristic point (E7)
+    "thesis_E": 1.21e5,  # the thesis's body of the characteristic point (E7)
 }
 
 #: the thesis's numbers (§6.2, Fig 6.3, App. A.4.2) for the table
 THESIS = {
-    "log10_mu_ip_mean": -0.143, "f_c": 1.71, "lam_c": 1.46, "A_c": 2.94,
-    "log10_E_at_xi": 5.42, "log10_xi_at_E": -1.7, "log10_eta": 3.35, "B_tilde": 1.84e-15,
-    "Kc_low": 3.25, "Kc_high": 4.0, "level_A_low": 0.3, "level_A_high": 0.6,
+    "log10_mu_ip_mean": -0.143,
+    "f_c": 1.71,
+    "lam_c": 1.46,
+    "A_c": 2.94,
+    "log10_E_at_xi": 5.42,
+    "log10_xi_at_E": -1.7,
+    "log10_eta": 3.35,
+    "B_tilde": 1.84e-15,
+    "Kc_low": 3.25,
+    "Kc_high": 4.0,
+    "level_A_low": 0.3,
+    "level_A_high": 0.6,
 }
 
 
 # ============================================================================ batched fits of Eq. 6.1
 
+
 def _model(x: np.ndarray, P: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Eq. 6.1 values (B, n) and Jacobian (B, n, 4) for parameter rows P (B, 4); overflow-free via expit."""
-    a, b, c, d = (P[:, i:i + 1] for i in range(N_PARAMETERS))
+    a, b, c, d = (P[:, i : i + 1] for i in range(N_PARAMETERS))
     s = expit(c * (x[None, :] - b))
     ds = s * (1.0 - s)
     values = a * s + d
@@ -163,8 +191,9 @@ def covariance_batch(x, P: np.ndarray, rss: np.ndarray) -> np.ndarray:
     return inv * s2[:, None, None]
 
 
-def bootstrap_fit(x, y, estimate, n_samples: int, rng: np.random.Generator,
-                  redraw_sigma: bool = True) -> dict[str, np.ndarray]:
+def bootstrap_fit(
+    x, y, estimate, n_samples: int, rng: np.random.Generator, redraw_sigma: bool = True
+) -> dict[str, np.ndarray]:
     """Parametric bootstrap of Eq. 6.1 fits: y* = sigmoid(x; θ̂) + σ̃ ε, refitted from θ̂.
 
     σ̃ = s √(ν/χ²_ν) with s² = RSS/ν, ν = n − 4 (``redraw_sigma``), else σ̃ = s.  ``y`` (n,) with
@@ -182,11 +211,12 @@ def bootstrap_fit(x, y, estimate, n_samples: int, rng: np.random.Generator,
         raise ValueError(f"need more than {N_PARAMETERS} points for a sigmoid bootstrap, got {n_points}")
     if theta.shape != (M, N_PARAMETERS):
         raise ValueError(f"estimate must be ({M}, {N_PARAMETERS}) for {M} data set(s), got {theta.shape}")
-    centre = _model(x, theta)[0]                                    # (M, n)
-    s = np.sqrt(np.sum((Y - centre) ** 2, axis=1) / nu)             # (M,)
+    centre = _model(x, theta)[0]  # (M, n)
+    s = np.sqrt(np.sum((Y - centre) ** 2, axis=1) / nu)  # (M,)
     sigma = s[:, None] * (np.sqrt(nu / rng.chisquare(nu, (M, n_samples))) if redraw_sigma else 1.0)
-    fake = centre[:, None, :] + np.broadcast_to(sigma, (M, n_samples))[..., None] \
-        * rng.standard_normal((M, n_samples, n_points))
+    fake = centre[:, None, :] + np.broadcast_to(sigma, (M, n_samples))[..., None] * rng.standard_normal(
+        (M, n_samples, n_points)
+    )
     P, _, ok = fit_sigmoid_batch(x, fake.reshape(-1, n_points), np.repeat(theta, n_samples, axis=0))
     P, ok = P.reshape(M, n_samples, N_PARAMETERS), ok.reshape(M, n_samples)
     sigma = np.broadcast_to(sigma, (M, n_samples))
@@ -250,10 +280,11 @@ def sigmoid_gradient(x0: float, params) -> np.ndarray:
 def welch_dof(variances: Sequence[float], dofs: Sequence[float]) -> float:
     """Welch–Satterthwaite degrees of freedom of a sum of independent variance estimates."""
     v, n = np.asarray(variances, float), np.asarray(dofs, float)
-    return float(np.sum(v) ** 2 / np.sum(v ** 2 / n))
+    return float(np.sum(v) ** 2 / np.sum(v**2 / n))
 
 
 # ============================================================================ propagation through S8
+
 
 def log10_E_at_xi(log_ip: xr.DataArray, xi: float, target: float) -> float:
     """log10 E where log10 µ_ip(E, ξ) = ``target`` at ξ (linear in log10 ξ between grid rows, then along E)."""
@@ -300,8 +331,9 @@ def _base_numerics(sweep: xr.Dataset) -> dict[str, Any]:
     return out
 
 
-def resimulate(sweep: xr.Dataset, E: np.ndarray, xi: np.ndarray, mu: np.ndarray,
-               gaits: np.ndarray) -> tuple[np.ndarray, dict[str, float]]:
+def resimulate(
+    sweep: xr.Dataset, E: np.ndarray, xi: np.ndarray, mu: np.ndarray, gaits: np.ndarray
+) -> tuple[np.ndarray, dict[str, float]]:
     """D_I/D over the (E, ξ) grid for each (µ, gait) case, in one batched ``simulate_batch`` call.
 
     ``mu`` (K,) viscosities [Pa s]; ``gaits`` (K, 3) rows (f [Hz], λ0, A0).  Numerics and body
@@ -311,9 +343,12 @@ def resimulate(sweep: xr.Dataset, E: np.ndarray, xi: np.ndarray, mu: np.ndarray,
     from ..model.solver import simulate_batch
 
     base = _base_numerics(sweep)
-    points = [make_parameters(**base, E=float(e), xi=float(z), mu=float(m), f=float(g[0]), lam0=float(g[1]),
-                              A0=float(g[2]))
-              for m, g in zip(mu, gaits) for e in E for z in xi]
+    points = [
+        make_parameters(**base, E=float(e), xi=float(z), mu=float(m), f=float(g[0]), lam0=float(g[1]), A0=float(g[2]))
+        for m, g in zip(mu, gaits)
+        for e in E
+        for z in xi
+    ]
     tic, cpu = time.perf_counter(), time.process_time()
     results = simulate_batch(points) if points else []
     wall, cpu = time.perf_counter() - tic, time.process_time() - cpu
@@ -325,12 +360,18 @@ def resimulate(sweep: xr.Dataset, E: np.ndarray, xi: np.ndarray, mu: np.ndarray,
             share[i] = dissipation_share(float(sc["D_I"]), float(sc["D_F"]))
         else:
             n_failed += 1
-    cost = {"n_runs": len(points), "n_failed": n_failed, "wall_s": wall, "cpu_s": cpu,
-            "cpu_per_run_s": cpu / len(points) if points else math.nan}
+    cost = {
+        "n_runs": len(points),
+        "n_failed": n_failed,
+        "wall_s": wall,
+        "cpu_s": cpu,
+        "cpu_per_run_s": cpu / len(points) if points else math.nan,
+    }
     return share.reshape(len(mu), len(E), len(xi)), cost
 
 
 # ============================================================================ regime
+
 
 def characteristic_ab(E, xi, f_c, mu0: float, L0: float, R: float, drag_parallel: float | None = None):
     """(a_c, b_c) = (τ f_c, ξ f_c), τ = µ0 c∥ L0⁴/(E I) (Eqs. 3.56–3.57); ``drag_parallel`` overrides c∥."""
@@ -338,7 +379,7 @@ def characteristic_ab(E, xi, f_c, mu0: float, L0: float, R: float, drag_parallel
     c_par = phys.drag_parallel if drag_parallel is None else drag_parallel
     E, xi, f_c = (np.asarray(v, float) for v in (E, xi, f_c))
     with np.errstate(divide="ignore"):  # E censored at 0 or inf (beyond the S8 grid) gives a_c = inf or 0
-        tau = mu0 * c_par * L0 ** 4 / (E * phys.second_moment)
+        tau = mu0 * c_par * L0**4 / (E * phys.second_moment)
     return tau * f_c, xi * f_c
 
 
@@ -360,12 +401,17 @@ def regime_probability(regime_map: xr.Dataset, a, b, upper: float) -> tuple[floa
 def signed_distance(regime_map: xr.Dataset, a, b, U, upper: float, line: str = "U_upper") -> np.ndarray:
     """Distance (decades in the log10 a–log10 b plane) of each sample to the I|II line, > 0 in regime I."""
     a, b, U = (np.atleast_1d(np.asarray(v, float)) for v in (a, b, U))
-    out = np.array([_distance_to_line(regime_map, line, math.log10(x), math.log10(y)) if x > 0 and y > 0
-                    else math.nan for x, y in zip(a, b)])
+    out = np.array(
+        [
+            _distance_to_line(regime_map, line, math.log10(x), math.log10(y)) if x > 0 and y > 0 else math.nan
+            for x, y in zip(a, b)
+        ]
+    )
     return np.where(np.isfinite(U), np.where(U >= upper, out, -out), np.nan)
 
 
 # ============================================================================ the product
+
 
 def _meta(long_name: str, units: str = "1", **extra) -> dict:
     return {"units": units, "long_name": long_name, **extra}
@@ -387,8 +433,16 @@ def _fit_uncertainty(fit_ds: xr.Dataset, n: int, level: float, rng) -> dict[str,
         samples[:, i] = np.where(np.all(np.isfinite(boot["samples"]), axis=1)[:, None], boot["samples"], np.nan)
         converged[i] = boot["converged"]
         residual_sd[i] = boot["s"]
-    return {"x": x, "quantities": quantities, "estimate": estimate, "cov": cov, "samples": samples,
-            "converged": converged, "residual_sd": residual_sd, "fits": fits}
+    return {
+        "x": x,
+        "quantities": quantities,
+        "estimate": estimate,
+        "cov": cov,
+        "samples": samples,
+        "converged": converged,
+        "residual_sd": residual_sd,
+        "fits": fits,
+    }
 
 
 def uncertainty(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Dataset:
@@ -403,13 +457,15 @@ def uncertainty(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Dat
     opt = _options(UNCERTAINTY_DEFAULTS, options, "uncertainty")
     n, n_resim, level = int(opt["samples"]), int(opt["resimulate"]), float(opt["level"])
     if n < 10 or not 0 < level < 1 or n_resim < 0:
-        raise ValueError(f"uncertainty: need samples >= 10, 0 <= resimulate, 0 < level < 1; got {n}, {n_resim}, "
-                         f"{level}")
+        raise ValueError(
+            f"uncertainty: need samples >= 10, 0 <= resimulate, 0 < level < 1; got {n}, {n_resim}, {level}"
+        )
     n_resim = min(n_resim, n)
     rng = np.random.default_rng(int(opt["seed"]))
     tic = time.process_time()
-    fit_ds, inf, water, drag, gait, sweep = (inputs[k] for k in ("fits", "inference", "water", "drag_fit", "gait",
-                                                                 "S8"))
+    fit_ds, inf, water, drag, gait, sweep = (
+        inputs[k] for k in ("fits", "inference", "water", "drag_fit", "gait", "S8")
+    )
     # ---- 1. fits
     fu = _fit_uncertainty(fit_ds, n, level, rng)
     quantities, estimate, samples, cov, fits = fu["quantities"], fu["estimate"], fu["samples"], fu["cov"], fu["fits"]
@@ -428,8 +484,10 @@ def uncertainty(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Dat
     x0 = math.log10(WATER_VISCOSITY)
     water_hat = {q: float(fits[q](x0)) for q in quantities}
     water_samples = {q: sigmoid_rows(x0, samples[:, i])[:, 0] for i, q in enumerate(quantities)}
-    water_se = {q: float(math.sqrt(sigmoid_gradient(x0, estimate[i]) @ cov[i] @ sigmoid_gradient(x0, estimate[i])))
-                for i, q in enumerate(quantities)}
+    water_se = {
+        q: float(math.sqrt(sigmoid_gradient(x0, estimate[i]) @ cov[i] @ sigmoid_gradient(x0, estimate[i])))
+        for i, q in enumerate(quantities)
+    }
 
     # ---- 2. first order through the S8 map
     log_ip = inf["log10_mu_ip"].transpose("E", "xi")
@@ -456,8 +514,9 @@ def uncertainty(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Dat
         mu_check = float(mu_grid[int(np.argmin(np.abs(np.log10(mu_grid) - ip_hat)))])
         g = [sigmoid_rows(math.log10(mu_check), estimate[i])[0] for i in order]
         check, _ = resimulate(sweep, [E_slice], [xi_slice], [mu_check], np.array([g]))
-        s8_share = dissipation_share(usable(sweep, "D_I"), usable(sweep, "D_F")).sel(E=E_slice, xi=xi_slice,
-                                                                                   mu=mu_check)
+        s8_share = dissipation_share(usable(sweep, "D_I"), usable(sweep, "D_F")).sel(
+            E=E_slice, xi=xi_slice, mu=mu_check
+        )
         check_difference = float(check[0, 0, 0] - float(s8_share))
         iy, ix = int(np.argmin(np.abs(xi_grid - xi_slice))), int(np.argmin(np.abs(E_grid - E_slice)))
         for k in np.flatnonzero(usable_case):
@@ -478,23 +537,39 @@ def uncertainty(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Dat
     check = np.array(characteristic_ab(E_w, xi_w, float(water["f_c"]), mu0, L0, R), float)
     expected = np.array([float(water["a_c"]), float(water["b_c"])])
     if not np.allclose(check, expected, rtol=1e-6):
-        raise ValueError(f"uncertainty: S8's body constants give (a_c, b_c) = {check}, the water product has "
-                         f"{expected}: the sweeps disagree on mu0, L0 or R")
-    E_main = 10.0 ** first["log10_E_at_xi"] if abs(math.log10(xi_w / xi_slice)) < 1e-6 else \
-        10.0 ** np.array([log10_E_at_xi(log_ip, xi_w, t) for t in ip_samples])
+        raise ValueError(
+            f"uncertainty: S8's body constants give (a_c, b_c) = {check}, the water product has "
+            f"{expected}: the sweeps disagree on mu0, L0 or R"
+        )
+    E_main = (
+        10.0 ** first["log10_E_at_xi"]
+        if abs(math.log10(xi_w / xi_slice)) < 1e-6
+        else 10.0 ** np.array([log10_E_at_xi(log_ip, xi_w, t) for t in ip_samples])
+    )
     alt_xi = float(opt["xi_alternative"])
     E_alt = 10.0 ** np.array([log10_E_at_xi(log_ip, alt_xi, t) if np.isfinite(t) else np.nan for t in ip_samples])
     # E1's other reading: ln(1/ε) with ε = 2R/L0, i.e. c∥ = 2π/(ln(L0/2R) − ½): the drag of a body of radius 2R
     slender = PhysicalParameters(L0=L0, R=2.0 * R)
     cases = {
-        "inferred": (E_main, np.full(n, xi_w), None,
-                     f"xi = {xi_w:g} s (E6), E inferred at that xi, f_c sampled"),
-        "thesis_body": (np.full(n, float(opt["thesis_E"])), np.full(n, xi_w), None,
-                        f"E = {float(opt['thesis_E']):g} Pa, xi = {xi_w:g} s fixed (thesis Fig 6.2), f_c sampled"),
-        "xi_alternative": (E_alt, np.full(n, alt_xi), None,
-                           f"xi = {alt_xi:g} s (Tab 6.1, E6), E inferred at that xi, f_c sampled"),
-        "slenderness": (E_main, np.full(n, xi_w), slender.drag_parallel,
-                        "as 'inferred' with c_par from ln(L0/2R) (E1's other reading; map kept at Kc = 1.51)"),
+        "inferred": (E_main, np.full(n, xi_w), None, f"xi = {xi_w:g} s (E6), E inferred at that xi, f_c sampled"),
+        "thesis_body": (
+            np.full(n, float(opt["thesis_E"])),
+            np.full(n, xi_w),
+            None,
+            f"E = {float(opt['thesis_E']):g} Pa, xi = {xi_w:g} s fixed (thesis Fig 6.2), f_c sampled",
+        ),
+        "xi_alternative": (
+            E_alt,
+            np.full(n, alt_xi),
+            None,
+            f"xi = {alt_xi:g} s (Tab 6.1, E6), E inferred at that xi, f_c sampled",
+        ),
+        "slenderness": (
+            E_main,
+            np.full(n, xi_w),
+            slender.drag_parallel,
+            "as 'inferred' with c_par from ln(L0/2R) (E1's other reading; map kept at Kc = 1.51)",
+        ),
     }
     case_names = list(cases)
     a_s = np.full((len(cases), n), np.nan)
@@ -502,10 +577,15 @@ def uncertainty(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Dat
     p_I = np.full(len(cases), np.nan)
     a_hat, b_hat, U_hat, d_hat = (np.full(len(cases), np.nan) for _ in range(4))
     f_c_hat = water_hat["frequency"]
-    E_hat_main = 10.0 ** (nominal["log10_E_at_xi"][0] if abs(math.log10(xi_w / xi_slice)) < 1e-6
-                          else log10_E_at_xi(log_ip, xi_w, ip_hat))
-    E_hat = {"inferred": E_hat_main, "thesis_body": float(opt["thesis_E"]),
-             "xi_alternative": 10.0 ** log10_E_at_xi(log_ip, alt_xi, ip_hat), "slenderness": E_hat_main}
+    E_hat_main = 10.0 ** (
+        nominal["log10_E_at_xi"][0] if abs(math.log10(xi_w / xi_slice)) < 1e-6 else log10_E_at_xi(log_ip, xi_w, ip_hat)
+    )
+    E_hat = {
+        "inferred": E_hat_main,
+        "thesis_body": float(opt["thesis_E"]),
+        "xi_alternative": 10.0 ** log10_E_at_xi(log_ip, alt_xi, ip_hat),
+        "slenderness": E_hat_main,
+    }
     for j, (name, (E_c, xi_c, c_par, _)) in enumerate(cases.items()):
         a_s[j], b_s[j] = characteristic_ab(E_c, xi_c, f_c_samples, mu0, L0, R, c_par)
         p_I[j], U_s[j] = regime_probability(water, a_s[j], b_s[j], upper)
@@ -553,32 +633,45 @@ def uncertainty(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Dat
         if np.all(np.isfinite(A_samples[k])):
             lev[k] = [crossing(levels, opt_A[i], A_samples[k, i]) for i in range(len(log_mu_gait))]
     import warnings
+
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)
         level_low, level_high = np.nanmin(lev, axis=1), np.nanmax(lev, axis=1)
     inside_fraction = np.mean(np.isfinite(lev), axis=1)
 
     # ---- assemble
-    out = xr.Dataset(coords={
-        "quantity": ("quantity", quantities, _meta("fitted gait quantity")),
-        "parameter": ("parameter", list(PARAMETERS), _meta("Eq. 6.1 parameter (a amplitude, b log10 mu_ip, c slope, "
-                                                          "d offset)")),
-        "sample": ("sample", np.arange(n), _meta("bootstrap sample")),
-        "resample": ("resample", np.arange(n_resim + 1),
-                     _meta("resimulated case (the first samples, then the nominal gait as the last)")),
-        "point": ("point", np.arange(fit_ds.sizes["point"]), _meta("Fang-Yen data point")),
-        "mu": ("point", fit_ds["mu"].values, _meta("fluid viscosity of the measurement", "Pa s")),
-        "mu_curve": fit_ds["mu_curve"],
-        "E": ("E", E_grid, _meta("Young's modulus E (S8 grid)", "Pa")),
-        "xi": ("xi", xi_grid, _meta("relative damping xi (S8 grid)", "s")),
-        "regime_case": ("regime_case", case_names, _meta("body of the characteristic point")),
-        "a": water["a"], "b": water["b"],
-        "manifold_point": inf["manifold_point"],
-        "bound": ("bound", ["low", "high"], _meta(f"ends of the central {level:.0%} interval")),
-    })
+    out = xr.Dataset(
+        coords={
+            "quantity": ("quantity", quantities, _meta("fitted gait quantity")),
+            "parameter": (
+                "parameter",
+                list(PARAMETERS),
+                _meta("Eq. 6.1 parameter (a amplitude, b log10 mu_ip, c slope, d offset)"),
+            ),
+            "sample": ("sample", np.arange(n), _meta("bootstrap sample")),
+            "resample": (
+                "resample",
+                np.arange(n_resim + 1),
+                _meta("resimulated case (the first samples, then the nominal gait as the last)"),
+            ),
+            "point": ("point", np.arange(fit_ds.sizes["point"]), _meta("Fang-Yen data point")),
+            "mu": ("point", fit_ds["mu"].values, _meta("fluid viscosity of the measurement", "Pa s")),
+            "mu_curve": fit_ds["mu_curve"],
+            "E": ("E", E_grid, _meta("Young's modulus E (S8 grid)", "Pa")),
+            "xi": ("xi", xi_grid, _meta("relative damping xi (S8 grid)", "s")),
+            "regime_case": ("regime_case", case_names, _meta("body of the characteristic point")),
+            "a": water["a"],
+            "b": water["b"],
+            "manifold_point": inf["manifold_point"],
+            "bound": ("bound", ["low", "high"], _meta(f"ends of the central {level:.0%} interval")),
+        }
+    )
     qp = ("quantity", "parameter")
-    out["data"] = (("quantity", "point"), np.array([fit_ds[f"{q}_data"].values for q in quantities]),
-                   _meta("measured gait quantity (units of the quantity)"))
+    out["data"] = (
+        ("quantity", "point"),
+        np.array([fit_ds[f"{q}_data"].values for q in quantities]),
+        _meta("measured gait quantity (units of the quantity)"),
+    )
     out["estimate"] = (qp, estimate, _meta("least-squares Eq. 6.1 parameter"))
     out["stderr"] = (qp, stderr, _meta("standard error from the fit covariance"))
     out["wald_low"] = (qp, wald_lo, _meta(f"lower end, covariance x t_{nu} ({level:.0%})"))
@@ -588,74 +681,126 @@ def uncertainty(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Dat
     out["boot_sd"] = (qp, np.nanstd(samples, axis=0, ddof=1), _meta("standard deviation of the bootstrap samples"))
     out["residual_sd"] = ("quantity", fu["residual_sd"], _meta("residual standard deviation s = sqrt(RSS/(n-4))"))
     out["n_converged"] = ("quantity", fu["converged"].sum(axis=1), _meta("converged bootstrap refits"))
-    out["n_step_like"] = ("quantity", np.sum(np.abs(samples[:, :, 2]) > STEP_SLOPE, axis=0),
-                          _meta(f"refits with |c| > {STEP_SLOPE:g} per decade (a step between two data points)"))
+    out["n_step_like"] = (
+        "quantity",
+        np.sum(np.abs(samples[:, :, 2]) > STEP_SLOPE, axis=0),
+        _meta(f"refits with |c| > {STEP_SLOPE:g} per decade (a step between two data points)"),
+    )
     out["param_samples"] = (("sample", "quantity", "parameter"), samples, _meta("bootstrap Eq. 6.1 parameters"))
-    out["fit_curve"] = (("quantity", "mu_curve"), np.array([fits[q](log_mu_curve) for q in quantities]),
-                        _meta("fitted curve (units of the quantity)"))
+    out["fit_curve"] = (
+        ("quantity", "mu_curve"),
+        np.array([fits[q](log_mu_curve) for q in quantities]),
+        _meta("fitted curve (units of the quantity)"),
+    )
     out["band_low"] = (("quantity", "mu_curve"), band_lo, _meta(f"pointwise {level:.0%} band of the fit, lower"))
     out["band_high"] = (("quantity", "mu_curve"), band_hi, _meta(f"pointwise {level:.0%} band of the fit, upper"))
     out["log10_mu_ip_samples"] = ("sample", ip_samples, _meta("log10(mu_ip_bar / Pa s) of each sample"))
-    out["log10_mu_ip_interval"] = ("bound", list(percentile_interval(ip_samples, level)),
-                                   _meta(f"log10 mu_ip_bar, bootstrap {level:.0%} interval"))
-    out["log10_mu_ip_view"] = ("bound", list(np.quantile(ip_samples[np.isfinite(ip_samples)], [0.005, 0.98])),
-                               _meta("log10 mu_ip_bar range that holds 97.5 % of the samples (for drawing)"))
-    out["log10_mu_ip_beyond_view"] = ((), float(np.mean(ip_samples > float(out["log10_mu_ip_view"][1]))),
-                                      _meta("fraction of the samples above that range"))
+    out["log10_mu_ip_interval"] = (
+        "bound",
+        list(percentile_interval(ip_samples, level)),
+        _meta(f"log10 mu_ip_bar, bootstrap {level:.0%} interval"),
+    )
+    out["log10_mu_ip_view"] = (
+        "bound",
+        list(np.quantile(ip_samples[np.isfinite(ip_samples)], [0.005, 0.98])),
+        _meta("log10 mu_ip_bar range that holds 97.5 % of the samples (for drawing)"),
+    )
+    out["log10_mu_ip_beyond_view"] = (
+        (),
+        float(np.mean(ip_samples > float(out["log10_mu_ip_view"][1]))),
+        _meta("fraction of the samples above that range"),
+    )
     for q, name in (("frequency", "f_c"), ("wavelength", "lam_c"), ("amplitude", "A_c")):
         units = QUANTITIES[q][0]
         out[f"{name}_samples"] = ("sample", water_samples[q], _meta(f"{name} = fit at mu0 of each sample", units))
         out[name] = ((), water_hat[q], _meta(f"{name}: fit at mu0 = {WATER_VISCOSITY:g} Pa s", units))
         out[f"{name}_stderr"] = ((), water_se[q], _meta(f"delta-method standard error of {name}", units))
-    for key, long_name in (("log10_E_at_xi", f"log10(E / Pa) at xi = {xi_slice:g} s"),
-                           ("log10_xi_at_E", f"log10(xi / s) at E = {E_slice:g} Pa"),
-                           ("log10_eta", "log10(eta / Pa s) of the constant-eta line"),
-                           ("slope", "free slope of the zero-error line")):
+    for key, long_name in (
+        ("log10_E_at_xi", f"log10(E / Pa) at xi = {xi_slice:g} s"),
+        ("log10_xi_at_E", f"log10(xi / s) at E = {E_slice:g} Pa"),
+        ("log10_eta", "log10(eta / Pa s) of the constant-eta line"),
+        ("slope", "free slope of the zero-error line"),
+    ):
         out[f"first_{key}"] = ("sample", first[key], _meta(f"{long_name}, first order (S8 map of the nominal gait)"))
         out[f"nominal_{key}"] = ((), nominal[key][0], _meta(f"{long_name}, nominal"))
         out[f"resim_{key}"] = ("resample", resim[key], _meta(f"{long_name}, resimulated with the sample's gait"))
-        out[f"first_{key}_interval"] = ("bound", list(percentile_interval(first[key], level)),
-                                        _meta(f"{long_name}, first order, {level:.0%} interval"))
-        out[f"resim_{key}_interval"] = ("bound", list(percentile_interval(resim[key][:n_resim], level)),
-                                        _meta(f"{long_name}, resimulated, {level:.0%} interval"))
+        out[f"first_{key}_interval"] = (
+            "bound",
+            list(percentile_interval(first[key], level)),
+            _meta(f"{long_name}, first order, {level:.0%} interval"),
+        )
+        out[f"resim_{key}_interval"] = (
+            "bound",
+            list(percentile_interval(resim[key][:n_resim], level)),
+            _meta(f"{long_name}, resimulated, {level:.0%} interval"),
+        )
         paired_first = first[key][:n_resim]
-        out[f"paired_first_{key}"] = ("resample", np.concatenate([paired_first, nominal[key]]),
-                                      _meta(f"{long_name}, first order for the resimulated cases"))
+        out[f"paired_first_{key}"] = (
+            "resample",
+            np.concatenate([paired_first, nominal[key]]),
+            _meta(f"{long_name}, first order for the resimulated cases"),
+        )
         # the direct solve at µ̄_ip and the map's interpolation along µ differ already for the nominal
         # gait (a method offset); the gait's own second-order effect is the paired shift beyond it
         offset = resim[key][-1] - nominal[key][0] if n_resim else math.nan
         with np.errstate(invalid="ignore"):
             diff = resim[key][:n_resim] - paired_first - offset
         diff = diff[np.isfinite(diff)]
-        out[f"method_offset_{key}"] = ((), float(offset), _meta(f"direct minus map solve at the nominal gait, "
-                                                               f"{long_name}"))
-        out[f"second_order_shift_{key}"] = ((), float(np.mean(diff)) if diff.size else math.nan,
-                                            _meta(f"mean of resimulated minus first order minus the method offset, "
-                                                  f"{long_name}"))
-        out[f"second_order_shift_sd_{key}"] = ((), float(np.std(diff, ddof=1)) if diff.size > 1 else math.nan,
-                                               _meta(f"sd of resimulated minus first order, {long_name}"))
-    out["resim_log10_mu_ip"] = ("resample", np.concatenate([ip_samples[:n_resim], [ip_hat]]),
-                                _meta("log10 mu_ip_bar of the resimulated case"))
+        out[f"method_offset_{key}"] = (
+            (),
+            float(offset),
+            _meta(f"direct minus map solve at the nominal gait, {long_name}"),
+        )
+        out[f"second_order_shift_{key}"] = (
+            (),
+            float(np.mean(diff)) if diff.size else math.nan,
+            _meta(f"mean of resimulated minus first order minus the method offset, {long_name}"),
+        )
+        out[f"second_order_shift_sd_{key}"] = (
+            (),
+            float(np.std(diff, ddof=1)) if diff.size > 1 else math.nan,
+            _meta(f"sd of resimulated minus first order, {long_name}"),
+        )
+    out["resim_log10_mu_ip"] = (
+        "resample",
+        np.concatenate([ip_samples[:n_resim], [ip_hat]]),
+        _meta("log10 mu_ip_bar of the resimulated case"),
+    )
     out["resim_share"] = (("resample", "E", "xi"), share, _meta("D_I/D at mu = mu_ip_bar* with the case's gait"))
-    out["resim_check_difference"] = ((), check_difference,
-                                     _meta("resimulated minus S8 D_I/D at one grid body and viscosity (nominal gait)"))
+    out["resim_check_difference"] = (
+        (),
+        check_difference,
+        _meta("resimulated minus S8 D_I/D at one grid body and viscosity (nominal gait)"),
+    )
     out["log10_mu_ip_map"] = log_ip.assign_attrs(_meta("log10 mu_ip of the nominal gait (S8)"))
     out["line_log10_E"] = inf["line_log10_E"]
     out["line_log10_xi"] = inf["line_log10_xi"]
     out["a_c_samples"] = (("regime_case", "sample"), a_s, _meta("a_c = tau f_c of each sample"))
     out["b_c_samples"] = (("regime_case", "sample"), b_s, _meta("b_c = xi f_c of each sample"))
     out["U_rel_samples"] = (("regime_case", "sample"), U_s, _meta("U*/U*max at (a_c, b_c) on the S6 map"))
-    out["distance_samples"] = (("regime_case", "sample"), dist_s,
-                               _meta("signed distance to the I|II line (> 0 in regime I)", "decades"))
-    out["P_regime_I"] = ("regime_case", p_I, _meta(f"probability of regime I (U/Umax >= {upper:g}) among the samples "
-                                                    "on the S6 map"))
-    out["off_map_fraction"] = ("regime_case", np.mean(~np.isfinite(U_s), axis=1),
-                               _meta("fraction of (a_c, b_c) samples outside the S6 map (left out of P)"))
+    out["distance_samples"] = (
+        ("regime_case", "sample"),
+        dist_s,
+        _meta("signed distance to the I|II line (> 0 in regime I)", "decades"),
+    )
+    out["P_regime_I"] = (
+        "regime_case",
+        p_I,
+        _meta(f"probability of regime I (U/Umax >= {upper:g}) among the samples on the S6 map"),
+    )
+    out["off_map_fraction"] = (
+        "regime_case",
+        np.mean(~np.isfinite(U_s), axis=1),
+        _meta("fraction of (a_c, b_c) samples outside the S6 map (left out of P)"),
+    )
     out["a_c"] = ("regime_case", a_hat, _meta("a_c of the nominal fits"))
     out["b_c"] = ("regime_case", b_hat, _meta("b_c of the nominal fits"))
     out["U_rel_c"] = ("regime_case", U_hat, _meta("U*/U*max at the nominal (a_c, b_c)"))
-    out["distance_c"] = ("regime_case", d_hat, _meta("signed distance of the nominal point to the I|II line",
-                                                      "decades"))
+    out["distance_c"] = (
+        "regime_case",
+        d_hat,
+        _meta("signed distance of the nominal point to the I|II line", "decades"),
+    )
     out["regime_case_note"] = ("regime_case", [c[3] for c in cases.values()], _meta("how the body is chosen"))
     out["U_rel"] = water["U_rel"]
     for name in str(water.attrs.get("contour_lines", "")).split():
@@ -667,10 +812,16 @@ def uncertainty(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Dat
     for name in ("Kc_best", "Kc_low", "Kc_high"):
         out[name] = ((), float(drag[name]), _meta(f"{name} of the drag-ratio fit (profile F-test)"))
     out["level_A_low_samples"] = ("sample", level_low, _meta("lowest U/Umax of the sample's amplitude fit in the band"))
-    out["level_A_high_samples"] = ("sample", level_high, _meta("highest U/Umax of the sample's amplitude fit in the "
-                                                               "band"))
-    out["inside_band_fraction"] = ("sample", inside_fraction,
-                                   _meta("fraction of the S9 viscosities where the amplitude fit lies in the band"))
+    out["level_A_high_samples"] = (
+        "sample",
+        level_high,
+        _meta("highest U/Umax of the sample's amplitude fit in the band"),
+    )
+    out["inside_band_fraction"] = (
+        "sample",
+        inside_fraction,
+        _meta("fraction of the S9 viscosities where the amplitude fit lies in the band"),
+    )
     for name in ("level_A_low", "level_A_high"):
         out[name] = ((), float(gait[name]), _meta(f"{name} of the nominal fit (gait_transition)"))
     out["log10_mu_ip_mean"] = ((), ip_hat, _meta("log10 mu_ip_bar of the nominal fits"))
@@ -682,10 +833,21 @@ def uncertainty(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Dat
         values = [r[key] for r in rows]
         out[f"row_{key}"] = ("row", values, _meta(f"uncertainty table: {key}"))
     out.attrs.update(
-        level=level, samples=n, resimulated=n_resim, seed=int(opt["seed"]), dof_fit=nu, dof_mu_ip_welch=ip_dof,
-        xi_slice=xi_slice, E_slice=E_slice, upper=upper, grid_S8="x".join(str(v) for v in sweep["U"].shape),
-        resim_runs=int(cost["n_runs"]), resim_failed=int(cost["n_failed"]), resim_cpu_s=round(cost["cpu_s"], 2),
-        resim_wall_s=round(cost["wall_s"], 2), resim_cpu_per_run_s=round(cost["cpu_per_run_s"], 4),
+        level=level,
+        samples=n,
+        resimulated=n_resim,
+        seed=int(opt["seed"]),
+        dof_fit=nu,
+        dof_mu_ip_welch=ip_dof,
+        xi_slice=xi_slice,
+        E_slice=E_slice,
+        upper=upper,
+        grid_S8="x".join(str(v) for v in sweep["U"].shape),
+        resim_runs=int(cost["n_runs"]),
+        resim_failed=int(cost["n_failed"]),
+        resim_cpu_s=round(cost["cpu_s"], 2),
+        resim_wall_s=round(cost["wall_s"], 2),
+        resim_cpu_per_run_s=round(cost["cpu_per_run_s"], 4),
         cpu_time_s=round(time.process_time() - tic, 2),
         method_fit="parametric bootstrap, noise level redrawn (s^2 nu / chi2_nu), batched Levenberg-Marquardt refits",
         numerics=f"N={sweep.attrs.get('N')}, dt={sweep.attrs.get('dt')}, k={sweep.attrs.get('k')}",
@@ -694,6 +856,7 @@ def uncertainty(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Dat
 
 
 # ============================================================================ the table
+
 
 def _interval(values, level) -> tuple[float, float]:
     lo, hi = percentile_interval(values, level)
@@ -708,9 +871,19 @@ def table_rows(ds: xr.Dataset, level: float, nu: int, ip_dof: float) -> list[dic
 
     def add(quantity, thesis, reproduced, lo, hi, method, units="1", samples=None):
         lo68, hi68 = _interval(samples, 0.68) if samples is not None else (math.nan, math.nan)
-        rows.append({"quantity": quantity, "thesis": float(thesis), "reproduced": float(reproduced),
-                     "low": float(lo), "high": float(hi), "low_68": lo68, "high_68": hi68, "method": method,
-                     "units": units})
+        rows.append(
+            {
+                "quantity": quantity,
+                "thesis": float(thesis),
+                "reproduced": float(reproduced),
+                "low": float(lo),
+                "high": float(hi),
+                "low_68": lo68,
+                "high_68": hi68,
+                "method": method,
+                "units": units,
+            }
+        )
 
     def boot_add(quantity, thesis, reproduced, samples, method, units="1"):
         add(quantity, thesis, reproduced, *_interval(samples, level), method, units, samples=samples)
@@ -718,57 +891,145 @@ def table_rows(ds: xr.Dataset, level: float, nu: int, ip_dof: float) -> list[dic
     symbol = {"wavelength": "λ", "frequency": "f", "amplitude": "A"}
     for q in ds["quantity"].values:
         e = ds.sel(quantity=q)
-        boot_add(f"log10 µ_ip of the {symbol[str(q)]} fit (b)", math.nan, e["estimate"].sel(parameter="b"),
-                 e["param_samples"].sel(parameter="b").values, boot)
-        add(f"log10 µ_ip of the {symbol[str(q)]} fit (b), covariance", math.nan, e["estimate"].sel(parameter="b"),
-            e["wald_low"].sel(parameter="b"), e["wald_high"].sel(parameter="b"), f"covariance × t_{nu}, {pct}")
-    boot_add("log10 µ̄_ip [Pa s]", THESIS["log10_mu_ip_mean"], ds["log10_mu_ip_mean"],
-             ds["log10_mu_ip_samples"].values, boot)
-    add("log10 µ̄_ip [Pa s], covariance", THESIS["log10_mu_ip_mean"], ds["log10_mu_ip_mean"],
-        ds["log10_mu_ip_wald_low"], ds["log10_mu_ip_wald_high"],
-        f"covariance × t (Welch–Satterthwaite ν = {ip_dof:.1f}), {pct}")
+        boot_add(
+            f"log10 µ_ip of the {symbol[str(q)]} fit (b)",
+            math.nan,
+            e["estimate"].sel(parameter="b"),
+            e["param_samples"].sel(parameter="b").values,
+            boot,
+        )
+        add(
+            f"log10 µ_ip of the {symbol[str(q)]} fit (b), covariance",
+            math.nan,
+            e["estimate"].sel(parameter="b"),
+            e["wald_low"].sel(parameter="b"),
+            e["wald_high"].sel(parameter="b"),
+            f"covariance × t_{nu}, {pct}",
+        )
+    boot_add(
+        "log10 µ̄_ip [Pa s]", THESIS["log10_mu_ip_mean"], ds["log10_mu_ip_mean"], ds["log10_mu_ip_samples"].values, boot
+    )
+    add(
+        "log10 µ̄_ip [Pa s], covariance",
+        THESIS["log10_mu_ip_mean"],
+        ds["log10_mu_ip_mean"],
+        ds["log10_mu_ip_wald_low"],
+        ds["log10_mu_ip_wald_high"],
+        f"covariance × t (Welch–Satterthwaite ν = {ip_dof:.1f}), {pct}",
+    )
     k = float(student_t.ppf((1 + level) / 2, nu))
-    for name, units, label in (("f_c", "Hz", "f_c = f_fit(µ0) [Hz]"), ("lam_c", "L0", "λ_c = λ_fit(µ0) [L0]"),
-                               ("A_c", "1/L0", "A_c = A_fit(µ0) [1/L0]")):
+    for name, units, label in (
+        ("f_c", "Hz", "f_c = f_fit(µ0) [Hz]"),
+        ("lam_c", "L0", "λ_c = λ_fit(µ0) [L0]"),
+        ("A_c", "1/L0", "A_c = A_fit(µ0) [1/L0]"),
+    ):
         boot_add(label, THESIS[name], ds[name], ds[f"{name}_samples"].values, boot, units)
-        add(label + ", covariance", THESIS[name], ds[name], float(ds[name]) - k * float(ds[f"{name}_stderr"]),
-            float(ds[name]) + k * float(ds[f"{name}_stderr"]), f"delta method × t_{nu}, {pct}", units)
+        add(
+            label + ", covariance",
+            THESIS[name],
+            ds[name],
+            float(ds[name]) - k * float(ds[f"{name}_stderr"]),
+            float(ds[name]) + k * float(ds[f"{name}_stderr"]),
+            f"delta method × t_{nu}, {pct}",
+            units,
+        )
     n_res = ds.sizes["resample"] - 1
     xi_s, E_s = ds.attrs.get("xi_slice", 1e-2), ds.attrs.get("E_slice", 1e5)
-    for key, label, thesis in (("log10_E_at_xi", f"log10 E [Pa] at ξ = {xi_s:g} s", THESIS["log10_E_at_xi"]),
-                               ("log10_xi_at_E", f"log10 ξ [s] at E = {E_s:g} Pa", THESIS["log10_xi_at_E"]),
-                               ("log10_eta", "log10 η [Pa s] (constant-η manifold)", THESIS["log10_eta"])):
-        boot_add(label, thesis, ds[f"nominal_{key}"], ds[f"first_{key}"].values,
-                 "first order: µ̄_ip samples on the S8 map of the nominal gait")
+    for key, label, thesis in (
+        ("log10_E_at_xi", f"log10 E [Pa] at ξ = {xi_s:g} s", THESIS["log10_E_at_xi"]),
+        ("log10_xi_at_E", f"log10 ξ [s] at E = {E_s:g} Pa", THESIS["log10_xi_at_E"]),
+        ("log10_eta", "log10 η [Pa s] (constant-η manifold)", THESIS["log10_eta"]),
+    ):
+        boot_add(
+            label,
+            thesis,
+            ds[f"nominal_{key}"],
+            ds[f"first_{key}"].values,
+            "first order: µ̄_ip samples on the S8 map of the nominal gait",
+        )
         if n_res:
             resim = ds[f"resim_{key}"].values
-            boot_add(label + f", first order, the {n_res} resimulated samples", thesis, ds[f"nominal_{key}"],
-                     ds[f"paired_first_{key}"].values[:-1], "first order, same samples as the next row")
-            boot_add(label + ", resimulated", thesis, resim[-1], resim[:-1],
-                     f"second order: S8 (E, ξ) grid resimulated with {n_res} sampled gaits at µ̄_ip* "
-                     f"(paired shift against first order {float(ds[f'second_order_shift_{key}']):+.3f} ± "
-                     f"{float(ds[f'second_order_shift_sd_{key}']):.3f} (sd) beyond the method offset "
-                     f"{float(ds[f'method_offset_{key}']):+.3f} of the nominal gait)")
+            boot_add(
+                label + f", first order, the {n_res} resimulated samples",
+                thesis,
+                ds[f"nominal_{key}"],
+                ds[f"paired_first_{key}"].values[:-1],
+                "first order, same samples as the next row",
+            )
+            boot_add(
+                label + ", resimulated",
+                thesis,
+                resim[-1],
+                resim[:-1],
+                f"second order: S8 (E, ξ) grid resimulated with {n_res} sampled gaits at µ̄_ip* "
+                f"(paired shift against first order {float(ds[f'second_order_shift_{key}']):+.3f} ± "
+                f"{float(ds[f'second_order_shift_sd_{key}']):.3f} (sd) beyond the method offset "
+                f"{float(ds[f'method_offset_{key}']):+.3f} of the nominal gait)",
+            )
     moment = float(ds["second_moment"])  # I = π R⁴/4
-    boot_add("B̃ = η I [N m² s]", THESIS["B_tilde"], 10 ** float(ds["nominal_log10_eta"]) * moment,
-             10 ** ds["first_log10_eta"].values * moment, "first order, from log10 η", "N m2 s")
+    boot_add(
+        "B̃ = η I [N m² s]",
+        THESIS["B_tilde"],
+        10 ** float(ds["nominal_log10_eta"]) * moment,
+        10 ** ds["first_log10_eta"].values * moment,
+        "first order, from log10 η",
+        "N m2 s",
+    )
     for j, case in enumerate(ds["regime_case"].values):
         note = str(ds["regime_case_note"].values[j])
-        add(f"P(regime I) [{case}]", math.nan, ds["P_regime_I"].values[j], math.nan, math.nan,
+        add(
+            f"P(regime I) [{case}]",
+            math.nan,
+            ds["P_regime_I"].values[j],
+            math.nan,
+            math.nan,
             f"fraction of (a_c, b_c) samples with U/Umax ≥ {ds.attrs.get('upper', 0.95):g} "
-            f"({float(ds['off_map_fraction'].values[j]):.1%} off the map); {note}")
-        boot_add(f"distance to the I|II line [decades] [{case}]", math.nan, ds["distance_c"].values[j],
-                 ds["distance_samples"].values[j], f"signed (> 0 in I), {pct} percentile; {note}", "decades")
-    boot_add("Kc (least squares)", math.nan, ds["Kc_best"], ds["Kc_samples"].values,
-             f"parametric bootstrap of the speeds with the model scaled by each f sample, {pct} percentile")
-    boot_add("Kc (least squares), speeds only", math.nan, ds["Kc_best"], ds["Kc_noise_samples"].values,
-             f"parametric bootstrap of the speeds, {pct} percentile")
-    add("Kc (least squares), profile F-test", math.nan, ds["Kc_best"], ds["Kc_low"], ds["Kc_high"],
-        f"S(Kc) ≤ S_min (1 + F_1,n-1/(n-1)), {pct} (drag_ratio_fit)")
-    boot_add("lowest U/Umax of the measured A", THESIS["level_A_low"], ds["level_A_low"],
-             ds["level_A_low_samples"].values, boot + " of the A fit")
-    boot_add("highest U/Umax of the measured A", THESIS["level_A_high"], ds["level_A_high"],
-             ds["level_A_high_samples"].values, boot + " of the A fit")
+            f"({float(ds['off_map_fraction'].values[j]):.1%} off the map); {note}",
+        )
+        boot_add(
+            f"distance to the I|II line [decades] [{case}]",
+            math.nan,
+            ds["distance_c"].values[j],
+            ds["distance_samples"].values[j],
+            f"signed (> 0 in I), {pct} percentile; {note}",
+            "decades",
+        )
+    boot_add(
+        "Kc (least squares)",
+        math.nan,
+        ds["Kc_best"],
+        ds["Kc_samples"].values,
+        f"parametric bootstrap of the speeds with the model scaled by each f sample, {pct} percentile",
+    )
+    boot_add(
+        "Kc (least squares), speeds only",
+        math.nan,
+        ds["Kc_best"],
+        ds["Kc_noise_samples"].values,
+        f"parametric bootstrap of the speeds, {pct} percentile",
+    )
+    add(
+        "Kc (least squares), profile F-test",
+        math.nan,
+        ds["Kc_best"],
+        ds["Kc_low"],
+        ds["Kc_high"],
+        f"S(Kc) ≤ S_min (1 + F_1,n-1/(n-1)), {pct} (drag_ratio_fit)",
+    )
+    boot_add(
+        "lowest U/Umax of the measured A",
+        THESIS["level_A_low"],
+        ds["level_A_low"],
+        ds["level_A_low_samples"].values,
+        boot + " of the A fit",
+    )
+    boot_add(
+        "highest U/Umax of the measured A",
+        THESIS["level_A_high"],
+        ds["level_A_high"],
+        ds["level_A_high_samples"].values,
+        boot + " of the A fit",
+    )
     return rows
 
 
@@ -783,7 +1044,7 @@ def _fmt(value: float) -> str:
 
 
 def format_interval(low: float, high: float) -> str:
-    """"[low, high]" with grid-censored ends spelt out; "–" when there is no interval."""
+    """ "[low, high]" with grid-censored ends spelt out; "–" when there is no interval."""
     low, high = float(low), float(high)
     return "–" if math.isnan(low) or math.isnan(high) else f"[{_fmt(low)}, {_fmt(high)}]"
 
@@ -794,21 +1055,34 @@ def render_table(ds: xr.Dataset) -> tuple[str, str]:
     import io
 
     keys = ("quantity", "thesis", "reproduced", "low", "high", "low_68", "high_68", "method", "units")
-    rows = [{k: ds[f"row_{k}"].values[i].item() if hasattr(ds[f"row_{k}"].values[i], "item")
-             else ds[f"row_{k}"].values[i] for k in keys} for i in range(ds.sizes["row"])]
+    rows = [
+        {
+            k: ds[f"row_{k}"].values[i].item()
+            if hasattr(ds[f"row_{k}"].values[i], "item")
+            else ds[f"row_{k}"].values[i]
+            for k in keys
+        }
+        for i in range(ds.sizes["row"])
+    ]
     buffer = io.StringIO()
     writer = csv.DictWriter(buffer, fieldnames=list(keys), lineterminator="\n")
     writer.writeheader()
     writer.writerows(rows)
     level = float(ds.attrs.get("level", 0.95))
-    md = [f"| quantity | thesis | reproduced | {level:.0%} interval | 68% interval | method |",
-          "|---|---|---|---|---|---|"]
+    md = [
+        f"| quantity | thesis | reproduced | {level:.0%} interval | 68% interval | method |",
+        "|---|---|---|---|---|---|",
+    ]
     for r in rows:
-        md.append(f"| {r['quantity']} | {_fmt(float(r['thesis']))} | {_fmt(float(r['reproduced']))} | "
-                  f"{format_interval(r['low'], r['high'])} | {format_interval(r['low_68'], r['high_68'])} | "
-                  f"{r['method']} |")
-    cost = (f"\nCost: {ds.attrs.get('cpu_time_s')} s of CPU in all, of which {ds.attrs.get('resim_cpu_s')} s for "
-            f"{ds.attrs.get('resim_runs')} resimulated runs ({ds.attrs.get('resim_cpu_per_run_s')} s each; "
-            f"{ds.attrs.get('resim_failed')} failed); S8 grid {ds.attrs.get('grid_S8')}, "
-            f"{ds.attrs.get('numerics')}.\n")
+        md.append(
+            f"| {r['quantity']} | {_fmt(float(r['thesis']))} | {_fmt(float(r['reproduced']))} | "
+            f"{format_interval(r['low'], r['high'])} | {format_interval(r['low_68'], r['high_68'])} | "
+            f"{r['method']} |"
+        )
+    cost = (
+        f"\nCost: {ds.attrs.get('cpu_time_s')} s of CPU in all, of which {ds.attrs.get('resim_cpu_s')} s for "
+        f"{ds.attrs.get('resim_runs')} resimulated runs ({ds.attrs.get('resim_cpu_per_run_s')} s each; "
+        f"{ds.attrs.get('resim_failed')} failed); S8 grid {ds.attrs.get('grid_S8')}, "
+        f"{ds.attrs.get('numerics')}.\n"
+    )
     return buffer.getvalue(), "\n".join(md) + "\n" + cost

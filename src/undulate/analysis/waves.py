@@ -310,8 +310,7 @@ def _window_mask(s: np.ndarray, window: tuple[float, float]) -> np.ndarray:
 
 
 def _profile(values: np.ndarray, s: np.ndarray, name: str, units: str, long_name: str) -> xr.DataArray:
-    return xr.DataArray(values, coords={"s": s}, dims=("s",), name=name,
-                        attrs={"units": units, "long_name": long_name})
+    return xr.DataArray(values, coords={"s": s}, dims=("s",), name=name, attrs={"units": units, "long_name": long_name})
 
 
 def _nan_estimate(reason: str, profile: xr.DataArray | None = None) -> BodyEstimate:
@@ -326,8 +325,7 @@ def _as_run(ds) -> _Run:
 # 5. body-window statistics
 
 
-def body_stats(values, s, window: tuple[float, float] = BODY_WINDOW,
-               weighting: str = "trapezoid") -> tuple[Any, Any]:
+def body_stats(values, s, window: tuple[float, float] = BODY_WINDOW, weighting: str = "trapezoid") -> tuple[Any, Any]:
     """Mean and standard deviation of ``values`` (..., ns) over the nodes with s in ``window``.
 
     ``weighting="trapezoid"``: the window-normalised integrals of Eqs. 4.4–4.6 (their 1/0.8 factor is
@@ -363,8 +361,14 @@ def body_stats(values, s, window: tuple[float, float] = BODY_WINDOW,
 # 1. undulation frequency (D9)
 
 
-def frequency(ds, *, t_start: float = FREQUENCY_START, window: tuple[float, float] = BODY_WINDOW,
-              weighting: str = "trapezoid", min_span: float = MIN_FREQUENCY_SPAN) -> BodyEstimate:
+def frequency(
+    ds,
+    *,
+    t_start: float = FREQUENCY_START,
+    window: tuple[float, float] = BODY_WINDOW,
+    weighting: str = "trapezoid",
+    min_span: float = MIN_FREQUENCY_SPAN,
+) -> BodyEstimate:
     """Undulation frequency f(s) (1/period) from the periodogram peak of κ(s, ·) over t ≥ ``t_start``.
 
     The thesis identifies f as the single line of the κ power spectrum (§4.2, Fig 4.2C; D9).  A coarse
@@ -381,8 +385,9 @@ def frequency(ds, *, t_start: float = FREQUENCY_START, window: tuple[float, floa
     win = run.since(t_start)
     span = run.span(win) + run.dt  # n samples cover n Δt of signal
     if span < min_span - 0.5 * run.dt:
-        return _nan_estimate(f"window shorter than {min_span:g} periods (t ≥ {t_start:g} spans "
-                             f"{run.span(win):.3g} periods)")
+        return _nan_estimate(
+            f"window shorter than {min_span:g} periods (t ≥ {t_start:g} spans {run.span(win):.3g} periods)"
+        )
     cols = _window_mask(run.s, window)
     f_s = np.full(len(run.s), np.nan)
     x = kappa[win][:, cols]
@@ -440,8 +445,14 @@ def _parabolic_peak(y: np.ndarray, x0: float, dx: float) -> np.ndarray:
 # 2. amplitude (D11, E14)
 
 
-def amplitude(ds, *, estimator: str = "max", window: tuple[float, float] = BODY_WINDOW,
-              weighting: str = "trapezoid", t_start: float = FREQUENCY_START) -> BodyEstimate:
+def amplitude(
+    ds,
+    *,
+    estimator: str = "max",
+    window: tuple[float, float] = BODY_WINDOW,
+    weighting: str = "trapezoid",
+    t_start: float = FREQUENCY_START,
+) -> BodyEstimate:
     """Curvature amplitude A(s) (κ L0, same units as A0) and its body mean Ā and std σA (Eq. 4.5).
 
     ``estimator``:
@@ -470,8 +481,8 @@ def amplitude(ds, *, estimator: str = "max", window: tuple[float, float] = BODY_
         if m < 1:
             return _nan_estimate("window shorter than 1 period")
         n = m * run.samples_per_period
-        seg = kappa[len(run.t) - 1 - n: len(run.t) - 1]  # [t_end − m, t_end): m whole periods
-        phase = np.exp(-2j * np.pi * run.t[len(run.t) - 1 - n: len(run.t) - 1] / PERIOD)
+        seg = kappa[len(run.t) - 1 - n : len(run.t) - 1]  # [t_end − m, t_end): m whole periods
+        phase = np.exp(-2j * np.pi * run.t[len(run.t) - 1 - n : len(run.t) - 1] / PERIOD)
         A_s = 2.0 * np.abs(phase @ seg) / n
         long_name = "curvature amplitude A L0 (√ power at f = 1)"
     else:
@@ -496,20 +507,31 @@ def curvature_power_spectrum(ds, *, t_start: float = FREQUENCY_START) -> xr.Data
     kappa = run.field("kappa")
     m = max(_whole_periods(run, t_start), 1)
     n = min(m * run.samples_per_period, len(run.t) - 1)
-    seg = kappa[len(run.t) - 1 - n: len(run.t) - 1]
+    seg = kappa[len(run.t) - 1 - n : len(run.t) - 1]
     spec = np.fft.rfft(seg, axis=0) / n
     spec[1:] *= 2.0
     power = np.abs(spec) ** 2
-    return xr.DataArray(power.T, coords={"s": run.s, "f": np.fft.rfftfreq(n, run.dt)}, dims=("s", "f"),
-                        name="power", attrs={"units": "1", "long_name": "curvature power |κ̂(s, f)|² L0²"})
+    return xr.DataArray(
+        power.T,
+        coords={"s": run.s, "f": np.fft.rfftfreq(n, run.dt)},
+        dims=("s", "f"),
+        name="power",
+        attrs={"units": "1", "long_name": "curvature power |κ̂(s, f)|² L0²"},
+    )
 
 
 # --------------------------------------------------------------------------------------------------
 # 3. phase lag (D10, Eqs. 4.1–4.4, E16)
 
 
-def phase_lag(ds, *, t_start: float = PHASE_START, method: str = "auto",
-              window: tuple[float, float] = BODY_WINDOW, weighting: str = "trapezoid") -> PhaseLag:
+def phase_lag(
+    ds,
+    *,
+    t_start: float = PHASE_START,
+    method: str = "auto",
+    window: tuple[float, float] = BODY_WINDOW,
+    weighting: str = "trapezoid",
+) -> PhaseLag:
     """Phase lag φ(s) = 2π Δt_lag^max of κ behind κ0 (rad, in (−π, π], > 0 when κ lags; E12).
 
     CC(s, Δ) = ⟨κ0'(t) κ'(t + Δ)⟩ / (σκ0 σκ) is Eq. 4.1 with the means removed and normalised by the
@@ -570,15 +592,27 @@ def phase_lag(ds, *, t_start: float = PHASE_START, method: str = "auto",
         lag[c] = (lags[i] + delta) * run.dt / PERIOD
         peak[c] = y0 - 0.25 * (ym - yp) * delta
     phi = _wrap(2 * np.pi * lag)
-    cc_da = xr.DataArray(cc.T, coords={"s": run.s, "lag": lags * run.dt}, dims=("s", "lag"), name="cc",
-                         attrs={"units": "1", "long_name": "normalised cross-correlation CC(s, Δt_lag) of κ0 and κ"})
+    cc_da = xr.DataArray(
+        cc.T,
+        coords={"s": run.s, "lag": lags * run.dt},
+        dims=("s", "lag"),
+        name="cc",
+        attrs={"units": "1", "long_name": "normalised cross-correlation CC(s, Δt_lag) of κ0 and κ"},
+    )
     cc_da["lag"].attrs.update(units="1", long_name="time lag Δt_lag / T (κ evaluated at t + Δt_lag)")
     prof = _profile(phi, run.s, "phase_lag", "rad", "phase lag φ of κ behind κ0, wrapped to (−π, π]")
     peak_da = _profile(peak, run.s, "peak_cc", "1", "maximum of the normalised cross-correlation")
     sel = _window_mask(run.s, window)
     if not np.all(np.isfinite(phi[sel])):
-        return PhaseLag(math.nan, math.nan, prof, "κ or κ0 vanishes at body-window nodes (no correlation)",
-                        cc=cc_da, peak_cc=peak_da, method=chosen)
+        return PhaseLag(
+            math.nan,
+            math.nan,
+            prof,
+            "κ or κ0 vanishes at body-window nodes (no correlation)",
+            cc=cc_da,
+            peak_cc=peak_da,
+            method=chosen,
+        )
     branch = phi.copy()
     branch[sel] = _tightest_branch(phi[sel], run.s[sel], weighting)
     mean, std = body_stats(branch, run.s, window, weighting)
@@ -613,11 +647,11 @@ def _linear_cc(kappa: np.ndarray, kappa0: np.ndarray, n_ref: int, K: int) -> np.
     """CC(k, s) for lags k = −K..K of κ (n_w, ns) against the latest n_ref samples of κ0 before the margin."""
     n_w = kappa.shape[0]
     r0 = n_w - K - n_ref  # κ0 reference [r0, r0 + n_ref); κ segments [r0 + k, r0 + k + n_ref)
-    ref = kappa0[r0:r0 + n_ref]
+    ref = kappa0[r0 : r0 + n_ref]
     ref = ref - ref.mean(axis=0)
     sd0 = np.sqrt(np.mean(ref**2, axis=0))
     # Σ_n ref[n] κ[i + n] for every start i (a correlation along t only)
-    num = fftconvolve(kappa, ref[::-1], mode="valid", axes=0)[r0 - K: r0 + K + 1] / n_ref
+    num = fftconvolve(kappa, ref[::-1], mode="valid", axes=0)[r0 - K : r0 + K + 1] / n_ref
     c1 = np.concatenate([np.zeros((1, kappa.shape[1])), np.cumsum(kappa, axis=0)])
     c2 = np.concatenate([np.zeros((1, kappa.shape[1])), np.cumsum(kappa**2, axis=0)])
     starts = r0 + np.arange(-K, K + 1)
@@ -653,8 +687,14 @@ def cross_correlation(ds, s: float = 0.5, **options) -> xr.DataArray:
 # 4. wavelength (D12, Eq. 4.6, Fig 4.4, E15)
 
 
-def wavelength(ds, *, s_cut: float = S_CUT_CODE, window: tuple[float, float] = BODY_WINDOW,
-               weighting: str = "trapezoid", spline_rms: float = SPLINE_RMS) -> Wavelength:
+def wavelength(
+    ds,
+    *,
+    s_cut: float = S_CUT_CODE,
+    window: tuple[float, float] = BODY_WINDOW,
+    weighting: str = "trapezoid",
+    spline_rms: float = SPLINE_RMS,
+) -> Wavelength:
     """Wavelength λ(s) = 1 / (dt/ds) (L0) from the zero-curvature isolines of the last period.
 
     Steps (Fang-Yen's method as in §4.2, Fig 4.4): (i) zeros of κ in t at every node (linear
@@ -679,8 +719,7 @@ def wavelength(ds, *, s_cut: float = S_CUT_CODE, window: tuple[float, float] = B
         return Wavelength(math.nan, math.nan, None, "window shorter than 1 period", s_cut=s_cut)
 
     def fail(reason, zeros=None, spline=None, prof=None, n_iso=0):
-        return Wavelength(math.nan, math.nan, prof, reason, zeros=zeros, spline=spline, s_cut=s_cut,
-                          n_isolines=n_iso)
+        return Wavelength(math.nan, math.nan, prof, reason, zeros=zeros, spline=spline, s_cut=s_cut, n_isolines=n_iso)
 
     t_l, k_l = run.t[last], kappa[last]
     amp = np.max(np.abs(k_l), axis=0)
@@ -706,8 +745,11 @@ def wavelength(ds, *, s_cut: float = S_CUT_CODE, window: tuple[float, float] = B
         nearest = tree.query(pts, k=2)[0][:, 1]
         eps = max(ISOLINE_EPS, ISOLINE_EPS_SPACING * float(np.percentile(nearest, 90)))
     pairs = tree.query_pairs(r=eps, output_type="ndarray")
-    graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n_p, n_p)) if len(pairs) \
+    graph = (
+        coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n_p, n_p))
+        if len(pairs)
         else coo_matrix((n_p, n_p))
+    )
     _, label = connected_components(graph, directed=False)
     sizes = np.bincount(label)
     label = np.where(sizes[label] >= MIN_ISOLINE_POINTS, label, -1)
@@ -718,8 +760,12 @@ def wavelength(ds, *, s_cut: float = S_CUT_CODE, window: tuple[float, float] = B
     n_iso = len(iso_ids)
 
     def zeros_ds(t_aligned=None, lab=None):
-        data = {"t": ("point", tz), "s": ("point", run.s[j]), "direction": ("point", direction),
-                "isoline": ("point", lab if lab is not None else np.full(n_p, -1))}
+        data = {
+            "t": ("point", tz),
+            "s": ("point", run.s[j]),
+            "direction": ("point", direction),
+            "isoline": ("point", lab if lab is not None else np.full(n_p, -1)),
+        }
         if t_aligned is not None:
             data["t_aligned"] = ("point", t_aligned)
         out = xr.Dataset(data)
@@ -762,14 +808,24 @@ def wavelength(ds, *, s_cut: float = S_CUT_CODE, window: tuple[float, float] = B
         reversed_ = np.sign(typical) * d < -REVERSAL_FRACTION * abs(typical)
         if typical == 0 or reversed_.any():
             where = fine[np.argmax(reversed_)] if reversed_.any() else float("nan")
-            return fail(f"wave speed reverses sign at s ≈ {where:.2f} (dt/ds changes sign within "
-                        f"s ∈ [{window[0]:g}, {min(s_cut, window[1]):g}]); no wavelength", zeros=zeros, spline=spline,
-                        prof=prof, n_iso=n_iso)
+            return fail(
+                f"wave speed reverses sign at s ≈ {where:.2f} (dt/ds changes sign within "
+                f"s ∈ [{window[0]:g}, {min(s_cut, window[1]):g}]); no wavelength",
+                zeros=zeros,
+                spline=spline,
+                prof=prof,
+                n_iso=n_iso,
+            )
     anterior = (window[0], s_cut)
     sel = _window_mask(run.s, anterior)
     if not np.all(np.isfinite(lam[sel])) or not sel.any():
-        return fail(f"isolines do not cover s ∈ [{anterior[0]:g}, {anterior[1]:g}]", zeros=zeros,
-                    spline=spline, prof=prof, n_iso=n_iso)
+        return fail(
+            f"isolines do not cover s ∈ [{anterior[0]:g}, {anterior[1]:g}]",
+            zeros=zeros,
+            spline=spline,
+            prof=prof,
+            n_iso=n_iso,
+        )
     mean, std = body_stats(lam, run.s, anterior, weighting)
     return Wavelength(mean, std, prof, zeros=zeros, spline=spline, s_cut=s_cut, n_isolines=n_iso)
 
@@ -843,8 +899,7 @@ def _swimming_axes(run: _Run) -> tuple[np.ndarray, np.ndarray]:
     return e_S, kinematics.transverse_direction(e_S)
 
 
-def angle_of_attack(ds, *, window: tuple[float, float] = WHOLE_BODY,
-                    weighting: str = "trapezoid") -> AngleOfAttack:
+def angle_of_attack(ds, *, window: tuple[float, float] = WHOLE_BODY, weighting: str = "trapezoid") -> AngleOfAttack:
     """ψ(s, t) = arccos(t·e_S / |t|) ∈ [0, π] over the last period (Eq. 5.4, rad).
 
     The tangent points tail → head, t = −∂s r (the swimmer moves head first, so ψ is small for a
@@ -866,8 +921,13 @@ def angle_of_attack(ds, *, window: tuple[float, float] = WHOLE_BODY,
         cos_psi = (t2 * e_S[0] + t3 * e_S[1]) / norm
     psi = np.arccos(np.clip(cos_psi, -1.0, 1.0))
     t = run.t[last]
-    da = xr.DataArray(psi, coords={"t": t, "s": run.s}, dims=("t", "s"), name="psi",
-                      attrs={"units": "rad", "long_name": "angle of attack ψ between tail→head tangent and e_S"})
+    da = xr.DataArray(
+        psi,
+        coords={"t": t, "s": run.s},
+        dims=("t", "s"),
+        name="psi",
+        attrs={"units": "rad", "long_name": "angle of attack ψ between tail→head tangent and e_S"},
+    )
     if not np.all(np.isfinite(psi)):
         return AngleOfAttack(math.nan, math.nan, da, e_S, "degenerate tangent (zero length) in the last period")
     body_mean, _ = body_stats(np.abs(psi), run.s, window, weighting)
@@ -881,8 +941,9 @@ def angle_of_attack(ds, *, window: tuple[float, float] = WHOLE_BODY,
 # 7. transverse velocity (Eq. 5.6, D14, E18)
 
 
-def transverse_velocity_max(ds, *, statistic: str = "time_mean",
-                            window: tuple[float, float] = WHOLE_BODY) -> TransverseVelocity:
+def transverse_velocity_max(
+    ds, *, statistic: str = "time_mean", window: tuple[float, float] = WHOLE_BODY
+) -> TransverseVelocity:
     """u_T,max (L0/period) of u_T = u·e_W over the last period, e_W = e1 × e_S (second PCA axis).
 
     ``statistic="time_mean"`` (thesis code, docs/CHOICES.md E18): time mean of the body maximum of the signed u_T;
@@ -900,8 +961,13 @@ def transverse_velocity_max(ds, *, statistic: str = "time_mean",
     except _Missing as err:
         return TransverseVelocity(math.nan, None, None, statistic, str(err))
     t = run.t[last]
-    da = xr.DataArray(uT, coords={"t": t, "s": run.s}, dims=("t", "s"), name="uT",
-                      attrs={"units": "1", "long_name": "transverse centreline velocity u·e_W T / L0"})
+    da = xr.DataArray(
+        uT,
+        coords={"t": t, "s": run.s},
+        dims=("t", "s"),
+        name="uT",
+        attrs={"units": "1", "long_name": "transverse centreline velocity u·e_W T / L0"},
+    )
     body_max = np.max(uT[:, _window_mask(run.s, window)], axis=1)
     if statistic == "global":
         value = float(np.max(body_max))
@@ -963,11 +1029,11 @@ def point_kinematics(ds: xr.Dataset, **options) -> dict[str, Any]:
 
     f = frequency(run, t_start=opt["frequency_start"], window=window, weighting=weighting)
     put(("f",), (f.mean,), f.reason)
-    A = amplitude(run, estimator=opt["amplitude_estimator"], window=window, weighting=weighting,
-                  t_start=opt["frequency_start"])
+    A = amplitude(
+        run, estimator=opt["amplitude_estimator"], window=window, weighting=weighting, t_start=opt["frequency_start"]
+    )
     put(("A_mean", "A_std"), (A.mean, A.std), A.reason)
-    phi = phase_lag(run, t_start=opt["phase_start"], method=opt["phase_method"], window=window,
-                    weighting=weighting)
+    phi = phase_lag(run, t_start=opt["phase_start"], method=opt["phase_method"], window=window, weighting=weighting)
     put(("phase_lag_mean", "phase_lag_std"), (phi.mean, phi.std), phi.reason)
     lam = wavelength(run, s_cut=opt["s_cut"], window=window, weighting=weighting, spline_rms=opt["spline_rms"])
     put(("lam_mean", "lam_std"), (lam.mean, lam.std), lam.reason)
@@ -985,8 +1051,10 @@ def point_kinematics(ds: xr.Dataset, **options) -> dict[str, Any]:
 def kinematics_dataset(ds: xr.Dataset, **options) -> xr.Dataset:
     """point_kinematics as a Dataset of 0-d variables with units/long_name; notes as a JSON attribute."""
     values = point_kinematics(ds, **options)
-    data = {key: ((), values[key], {"units": units, "long_name": long_name})
-            for key, (units, long_name) in KINEMATICS_META.items()}
+    data = {
+        key: ((), values[key], {"units": units, "long_name": long_name})
+        for key, (units, long_name) in KINEMATICS_META.items()
+    }
     out = xr.Dataset(data)
     out.attrs["notes"] = json.dumps(values["notes"], ensure_ascii=False)
     out.attrs["options"] = json.dumps({**_OPTIONS, **options}, default=str)

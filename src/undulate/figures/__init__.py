@@ -20,8 +20,19 @@ __all__ = ["FigureResult", "open_inputs", "render_figure", "draw_figure", "VIDEO
 
 #: resolution of animation frames (dots per inch of the figure size): 160 gives ≥ 12 px capitals at 8 pt
 VIDEO_DPI = 160
-_SUMMARY_ATTRS = ("sweep", "n_points", "n_ok", "n_failed", "n_missing", "sweep_config_hash", "config_hash",
-                  "git_commit", "numerics_version", "undulate_version", "created")
+_SUMMARY_ATTRS = (
+    "sweep",
+    "n_points",
+    "n_ok",
+    "n_failed",
+    "n_missing",
+    "sweep_config_hash",
+    "config_hash",
+    "git_commit",
+    "numerics_version",
+    "undulate_version",
+    "created",
+)
 
 
 @dataclass
@@ -73,9 +84,18 @@ def _summary(ds: Any, path: Path) -> dict[str, Any]:
     return info
 
 
-def render_figure(fig_id: str, inputs: Mapping[str, str | Path], outputs: Mapping[str, str | Path],
-                  sidecar: str | Path, options: Mapping | None = None, *, config: Mapping | None = None,
-                  code_hash: str = "", dpi: int = VIDEO_DPI, log: str | Path | None = None) -> dict[str, Any]:
+def render_figure(
+    fig_id: str,
+    inputs: Mapping[str, str | Path],
+    outputs: Mapping[str, str | Path],
+    sidecar: str | Path,
+    options: Mapping | None = None,
+    *,
+    config: Mapping | None = None,
+    code_hash: str = "",
+    dpi: int = VIDEO_DPI,
+    log: str | Path | None = None,
+) -> dict[str, Any]:
     """Draw ``fig_id`` from named input files into ``outputs`` ({format: path}) and write its sidecar."""
     from ..pipeline.io import logged
 
@@ -111,19 +131,21 @@ def _render(fig_id, inputs, outputs, sidecar, options, config, code_hash, dpi) -
     summaries = {name: _summary(ds, paths[name]) for name, ds in datasets.items()}
     sidecar_data: dict[str, Any] = {k: v for k, v in result.info.items()}
     numerics = figure_numerics(fig_id, paths)
-    sidecar_data.update({
-        "figure": fig_id,
-        "numerics": numerics,
-        "numerics_text": numerics_text(numerics),
-        "outputs": {fmt: {"path": str(p), "bytes": p.stat().st_size} for fmt, p in outs.items()},
-        "inputs": summaries,
-        "n_failed": int(result.n_failed),
-        "n_failed_points": int(sum(int(s.get("n_failed", 0) or 0) for s in summaries.values())),
-        "n_missing_points": int(sum(int(s.get("n_missing", 0) or 0) for s in summaries.values())),
-        "code_hash": code_hash,
-        "options": dict(options or {}),
-        "provenance": provenance_attrs(config),
-        "render_time_s": round(time.perf_counter() - tic, 3),
-    })
+    sidecar_data.update(
+        {
+            "figure": fig_id,
+            "numerics": numerics,
+            "numerics_text": numerics_text(numerics),
+            "outputs": {fmt: {"path": str(p), "bytes": p.stat().st_size} for fmt, p in outs.items()},
+            "inputs": summaries,
+            "n_failed": int(result.n_failed),
+            "n_failed_points": int(sum(int(s.get("n_failed", 0) or 0) for s in summaries.values())),
+            "n_missing_points": int(sum(int(s.get("n_missing", 0) or 0) for s in summaries.values())),
+            "code_hash": code_hash,
+            "options": dict(options or {}),
+            "provenance": provenance_attrs(config),
+            "render_time_s": round(time.perf_counter() - tic, 3),
+        }
+    )
     write_json(sidecar, sidecar_data)
     return sidecar_data

@@ -89,8 +89,15 @@ def fig3_3(inputs, options: dict) -> FigureResult:
         offset -= -tra.min() + 0.12
     ax.set_aspect("equal")
     ax.set_axis_off()
-    ax.text(0.5, 0.0, rf"$\lambda_0 = {lam0:g}\,L_0$; dot: head ($s = 0$)", transform=ax.transAxes, ha="center",
-            va="top", fontsize=7)
+    ax.text(
+        0.5,
+        0.0,
+        rf"$\lambda_0 = {lam0:g}\,L_0$; dot: head ($s = 0$)",
+        transform=ax.transAxes,
+        ha="center",
+        va="top",
+        fontsize=7,
+    )
     return FigureResult(fig, {"c0": c0s, "lam0": lam0, "extents": extents})
 
 
@@ -167,8 +174,13 @@ def fig3_5(inputs, options: dict) -> FigureResult:
     uT = an["uT_snapshot"]
     t_snap = an["t_snapshot"]
     for snap, ls, colour, what in (("onset", "-", "C0", "onset"), ("mid-period", "--", "C2", "mid-period")):
-        axC.plot(s, uT.sel(snapshot=snap).values, ls, color=colour,
-                 label=rf"$t = {float(t_snap.sel(snapshot=snap)):.2f}$ ({what})")
+        axC.plot(
+            s,
+            uT.sel(snapshot=snap).values,
+            ls,
+            color=colour,
+            label=rf"$t = {float(t_snap.sel(snapshot=snap)):.2f}$ ({what})",
+        )
     axC.axhline(0, color="0.7", lw=0.6)
     axC.set_xlabel(S_LABEL)
     axC.set_ylabel(r"$\mathbf{e}_T\cdot\mathbf{u}\,/\,(L_0 f)$")
@@ -195,8 +207,11 @@ def fig3_5(inputs, options: dict) -> FigureResult:
         "angle_eS_vs_pca_deg": float(an["angle_eS_vs_pca"]),
         "R_start": R[0].tolist(),
         "R_end": R[-1].tolist(),
-        "transverse_centroid_velocity": {"max_abs": float(an["UT_max_abs"]), "mean": float(an["UT_mean"]),
-                                         "max_abs_over_U": float(an["UT_max_abs_over_U"])},
+        "transverse_centroid_velocity": {
+            "max_abs": float(an["UT_max_abs"]),
+            "mean": float(an["UT_mean"]),
+            "max_abs_over_U": float(an["UT_max_abs_over_U"]),
+        },
         "transverse_centreline_velocity_max_abs": float(an["uT_max_abs"]),
         "n_dropped_samples": n_drop,
         "notes": _notes(an.attrs, "sample_notes"),
@@ -240,8 +255,13 @@ def fig3_6(inputs, options: dict) -> FigureResult:
         _kymo(ax, t, s, f, style.SIGNED_CMAP, labels[name], limits[name])
         style.annotate_dropped(ax, bad[name], "non-finite value")
     style.annotate_dropped(axes[0], n_drop, "non-finite sample")
-    info = {"max_abs": limits, "max_sigma_over_max_kappa": float(an["max_strain_over_max_curvature"]),
-            "n_dropped_samples": n_drop, "non_finite_values": bad, "notes": _notes(an.attrs, "sample_notes")}
+    info = {
+        "max_abs": limits,
+        "max_sigma_over_max_kappa": float(an["max_strain_over_max_curvature"]),
+        "n_dropped_samples": n_drop,
+        "non_finite_values": bad,
+        "notes": _notes(an.attrs, "sample_notes"),
+    }
     return FigureResult(fig, info, n_failed=n_drop)
 
 
@@ -295,12 +315,16 @@ def fig3_7(inputs, options: dict) -> FigureResult:
         "power_residual_max_abs_after_first_period": float(an["power_residual_max_after_first_period"]),
         "energy_residual_max_abs": float(an["energy_residual_max"]),
         "energy_residual_final": float(an["energy_residual_final"]),
-        "W": float(an["W"]), "D": float(an["D"]), "delta_V": float(an["V_change"]),
+        "W": float(an["W"]),
+        "D": float(an["D"]),
+        "delta_V": float(an["V_change"]),
         "D_monotone_decreasing": bool(an["D_monotone_decreasing"]),
         "D_dot_max": float(an["D_dot_max"]),
         "delta_V_source": str(an.attrs["delta_V_source"]),
-        "dataset_scalars": {k: _value(an[f"{k}_dataset"]) for k in ("W", "D_I", "D_F", "V_change",
-                                                                   "power_balance_error", "energy_balance_error")},
+        "dataset_scalars": {
+            k: _value(an[f"{k}_dataset"])
+            for k in ("W", "D_I", "D_F", "V_change", "power_balance_error", "energy_balance_error")
+        },
         "n_dropped_samples": n_dropped,
         "notes": _notes(an.attrs, "power_notes"),
     }
@@ -323,8 +347,9 @@ def video3_1(inputs, options: dict) -> FigureResult:
         frames.append(len(t) - 1)
     fps = int(options.get("fps", 20))
 
-    fig, axes = style.figure(1, 1, width=float(options.get("width", 4.0)), height=float(options.get("height", 4.0)),
-                             panel_labels=False)
+    fig, axes = style.figure(
+        1, 1, width=float(options.get("width", 4.0)), height=float(options.get("height", 4.0)), panel_labels=False
+    )
     ax = axes[0]
     # square window holding every position of the run
     lo = np.array([np.nanmin(r2), np.nanmin(r3)])
@@ -353,8 +378,14 @@ def video3_1(inputs, options: dict) -> FigureResult:
     anim = FuncAnimation(fig, draw, frames=frames, blit=False)
     draw(frames[-1])
     n_drop = int(an["n_dropped_samples"])
-    info = {"frames": len(frames), "fps": fps, "stride": stride, "U": float(an["U"]), "n_dropped_samples": n_drop,
-            "notes": _notes(an.attrs, "sample_notes")}
+    info = {
+        "frames": len(frames),
+        "fps": fps,
+        "stride": stride,
+        "U": float(an["U"]),
+        "n_dropped_samples": n_drop,
+        "notes": _notes(an.attrs, "sample_notes"),
+    }
     return FigureResult(fig, info, animation=anim, fps=fps, n_failed=n_drop)
 
 
@@ -366,8 +397,7 @@ def _k_styles(ks) -> tuple[dict, dict]:
     """Colour and marker per BDF order, fixed by k itself (same k looks the same in every figure)."""
     n = max(5, max(ks, default=1))
     palette = style.discrete_colours(n)
-    return ({kk: palette[(kk - 1) % n] for kk in ks},
-            {kk: style.MARKERS[(kk - 1) % len(style.MARKERS)] for kk in ks})
+    return ({kk: palette[(kk - 1) % n] for kk in ks}, {kk: style.MARKERS[(kk - 1) % len(style.MARKERS)] for kk in ks})
 
 
 def _status_counts(counts) -> dict:
@@ -401,8 +431,13 @@ def _convergence(inputs, options: dict, iterate: bool) -> FigureResult:
     notes = _notes(an_all.attrs, f"notes_iterate_{int(bool(iterate))}")
 
     fig, axes = style.figure(2, 3, width="double", height=4.9)
-    info: dict[str, Any] = {"iterate": bool(iterate), "n_points": int(an["n_points"]), "n_failed": int(an["n_failed"]),
-                            "status_counts": _status_counts(an["status_count"]), "bounds": bounds}
+    info: dict[str, Any] = {
+        "iterate": bool(iterate),
+        "n_points": int(an["n_points"]),
+        "n_failed": int(an["n_failed"]),
+        "status_counts": _status_counts(an["status_count"]),
+        "bounds": bounds,
+    }
     if int(an["reference_point"]) < 0:
         why = "no successful points" if info["n_failed"] == info["n_points"] else "reference run failed"
         for ax in axes:
@@ -411,11 +446,16 @@ def _convergence(inputs, options: dict, iterate: bool) -> FigureResult:
         return FigureResult(fig, info, n_failed=info["n_failed"])
 
     ref_iter = int(an["reference_iterate"])
-    info["reference"] = {"point": int(an["reference_point"]), "dt": float(an["reference_dt"]),
-                         "N": int(an["reference_N"]), "k": int(an["reference_k"]),
-                         "iterate": None if ref_iter < 0 else bool(ref_iter),
-                         "U": float(an["reference_U"]), "W": float(an["reference_W"]),
-                         "R_final": an["reference_R_final"].values.tolist()}
+    info["reference"] = {
+        "point": int(an["reference_point"]),
+        "dt": float(an["reference_dt"]),
+        "N": int(an["reference_N"]),
+        "k": int(an["reference_k"]),
+        "iterate": None if ref_iter < 0 else bool(ref_iter),
+        "U": float(an["reference_U"]),
+        "W": float(an["reference_W"]),
+        "R_final": an["reference_R_final"].values.tolist(),
+    }
     N_max, dt_min = float(an["N_max"]), float(an["dt_min"])
     ref_N = int(an["reference_N"])
     info["N_max"], info["dt_min"] = int(N_max), dt_min
@@ -440,16 +480,33 @@ def _convergence(inputs, options: dict, iterate: bool) -> FigureResult:
                 es = e[sel]
                 positive = es > 0
                 order = np.argsort(xs)
-                ax.plot(xs[order][positive[order]], es[order][positive[order]], "-", color=colours[kk], lw=0.6,
-                        alpha=0.6, marker=markers[kk], ms=4.5, mfc=colours[kk], mec="black", mew=0.4,
-                        label=rf"$k = {kk}$")
+                ax.plot(
+                    xs[order][positive[order]],
+                    es[order][positive[order]],
+                    "-",
+                    color=colours[kk],
+                    lw=0.6,
+                    alpha=0.6,
+                    marker=markers[kk],
+                    ms=4.5,
+                    mfc=colours[kk],
+                    mec="black",
+                    mew=0.4,
+                    label=rf"$k = {kk}$",
+                )
                 fit = _fit(an, "time_fit", k=kk, quantity=m) if kind == "time" else None
                 if fit is not None and kk in fit_orders:
                     hh = np.array([fit["h_min"], fit["h_max"]])
                     ax.plot(hh, fit["prefactor"] * hh ** fit["slope"], "--", color=FIT_COLOUR, lw=1.2, zorder=5)
                     hm = math.sqrt(hh[0] * hh[1])
-                    ax.annotate(rf"${fit['slope']:.2f}$" + _r2_text(fit), (hm, fit["prefactor"] * hm ** fit["slope"]), fontsize=7,
-                                color=FIT_COLOUR, xytext=(4, -9), textcoords="offset points")
+                    ax.annotate(
+                        rf"${fit['slope']:.2f}$" + _r2_text(fit),
+                        (hm, fit["prefactor"] * hm ** fit["slope"]),
+                        fontsize=7,
+                        color=FIT_COLOUR,
+                        xytext=(4, -9),
+                        textcoords="offset points",
+                    )
                     drawn.add("fit")
             level = float(an["saturation"].sel(quantity=m))
             if kind == "time" and math.isfinite(level):
@@ -460,8 +517,14 @@ def _convergence(inputs, options: dict, iterate: bool) -> FigureResult:
                 nn = np.array([1.0 / fit["h_max"], 1.0 / fit["h_min"]])
                 ax.plot(nn, fit["prefactor"] * (1.0 / nn) ** fit["slope"], "--", color=FIT_COLOUR, lw=1.2, zorder=5)
                 nm = math.sqrt(nn[0] * nn[1])
-                ax.annotate(rf"$-{fit['slope']:.2f}$" + _r2_text(fit), (nm, fit["prefactor"] * (1.0 / nm) ** fit["slope"]), fontsize=7,
-                            color=FIT_COLOUR, xytext=(4, 3), textcoords="offset points")
+                ax.annotate(
+                    rf"$-{fit['slope']:.2f}$" + _r2_text(fit),
+                    (nm, fit["prefactor"] * (1.0 / nm) ** fit["slope"]),
+                    fontsize=7,
+                    color=FIT_COLOUR,
+                    xytext=(4, 3),
+                    textcoords="offset points",
+                )
                 drawn.add("fit")
             ax.axhline(bounds[m], color="black", ls="--", lw=0.9)
             ax.set_xscale("log")
@@ -477,8 +540,10 @@ def _convergence(inputs, options: dict, iterate: bool) -> FigureResult:
                 title += f" · {n_failed_line[kind]} failed, dropped"
             ax.set_title(title, fontsize=7.5, loc="left", x=0.06, color="#b2182b" if n_failed_line[kind] else "black")
 
-    handles = [Line2D([], [], color=colours[kk], ls="", marker=markers[kk], mec="black", mew=0.4, label=rf"$k = {kk}$")
-               for kk in ks]
+    handles = [
+        Line2D([], [], color=colours[kk], ls="", marker=markers[kk], mec="black", mew=0.4, label=rf"$k = {kk}$")
+        for kk in ks
+    ]
     if "fit" in drawn:
         handles.append(Line2D([], [], color=FIT_COLOUR, ls="--", label="power-law fit"))
     if "saturation" in drawn:
@@ -486,30 +551,49 @@ def _convergence(inputs, options: dict, iterate: bool) -> FigureResult:
     handles.append(Line2D([], [], color="black", ls="--", lw=0.9, label="error bound"))
     fig.legend(handles=handles, loc="outside lower center", ncols=len(handles), fontsize=7)
     if info["n_failed"]:
-        fig.suptitle(f"{info['n_failed']} of {info['n_points']} points (iterate = {bool(iterate)}) failed and are "
-                     "not shown", fontsize=7, color="#b2182b", x=0.99, ha="right")
+        fig.suptitle(
+            f"{info['n_failed']} of {info['n_points']} points (iterate = {bool(iterate)}) failed and are not shown",
+            fontsize=7,
+            color="#b2182b",
+            x=0.99,
+            ha="right",
+        )
 
     k_all = [int(kk) for kk in an["k"].values]
-    info["time_slopes"] = {m: {kk: fit for kk in k_all if (fit := _fit(an, "time_fit", k=kk, quantity=m))}
-                           for m in metrics}
-    info["mean_time_slope"] = {str(kk): (_value(an["mean_time_slope"].sel(k=kk)) if kk in k_all else None)
-                               for kk in fit_orders}
+    info["time_slopes"] = {
+        m: {kk: fit for kk in k_all if (fit := _fit(an, "time_fit", k=kk, quantity=m))} for m in metrics
+    }
+    info["mean_time_slope"] = {
+        str(kk): (_value(an["mean_time_slope"].sel(k=kk)) if kk in k_all else None) for kk in fit_orders
+    }
     info["space_slopes"] = {m: fit for m in metrics if (fit := _fit(an, "space_fit", quantity=m))}
     info["mean_space_slope"] = _value(an["mean_space_slope"])
-    info["fit_r2"] = {"time": {m: {str(kk): fit["r2"] for kk, fit in fits.items()} for m, fits in info["time_slopes"].items()},
-                      "space": {m: fit["r2"] for m, fit in info["space_slopes"].items()}}
+    info["fit_r2"] = {
+        "time": {m: {str(kk): fit["r2"] for kk, fit in fits.items()} for m, fits in info["time_slopes"].items()},
+        "space": {m: fit["r2"] for m, fit in info["space_slopes"].items()},
+    }
     info["space_panels_exclude_N"] = ref_N
-    info["saturation"] = {m: {"level": float(an["saturation"].sel(quantity=m)),
-                              "n_points": int(an["saturation_n_points"].sel(quantity=m))}
-                          for m in metrics if int(an["saturation_n_points"].sel(quantity=m))}
+    info["saturation"] = {
+        m: {
+            "level": float(an["saturation"].sel(quantity=m)),
+            "n_points": int(an["saturation_n_points"].sel(quantity=m)),
+        }
+        for m in metrics
+        if int(an["saturation_n_points"].sel(quantity=m))
+    }
     met_time = an["bound_met_time_line"]  # NaN: no point of that k on the time line
     info["bounds_met_on_time_line"] = {
-        str(kk): {m: bool(met_time.sel(k=kk, quantity=m)) for m in metrics
-                  if np.isfinite(met_time.sel(k=kk, quantity=m))}
-        for kk in k_all if np.isfinite(met_time.sel(k=kk)).any()}
-    info["bounds_met_on_space_line_k>=2"] = {str(int(nn)): bool(v) for nn, v in
-                                             zip(an["N_grid"].values, an["bound_met_space_line"].values)
-                                             if math.isfinite(v)}
+        str(kk): {
+            m: bool(met_time.sel(k=kk, quantity=m)) for m in metrics if np.isfinite(met_time.sel(k=kk, quantity=m))
+        }
+        for kk in k_all
+        if np.isfinite(met_time.sel(k=kk)).any()
+    }
+    info["bounds_met_on_space_line_k>=2"] = {
+        str(int(nn)): bool(v)
+        for nn, v in zip(an["N_grid"].values, an["bound_met_space_line"].values)
+        if math.isfinite(v)
+    }
     info["n_failed_time_line"] = n_failed_line["time"]
     info["n_failed_space_line"] = n_failed_line["space"]
     info["notes"] = notes
@@ -556,8 +640,17 @@ def fig3_9(inputs, options: dict) -> FigureResult:
                     if len(sel) == 0:
                         continue
                     order = sel[np.argsort(dt[sel])]
-                    ax.plot(dt[order], y[order], "-" if flag else "--", color=colours[nn], marker=markers[kk],
-                            ms=4, mec="black", mew=0.3, lw=0.9)
+                    ax.plot(
+                        dt[order],
+                        y[order],
+                        "-" if flag else "--",
+                        color=colours[nn],
+                        marker=markers[kk],
+                        ms=4,
+                        mec="black",
+                        mew=0.3,
+                        lw=0.9,
+                    )
         ax.set_xscale("log")
         ax.set_yscale("log")
         style.log_ticks(ax, "x", dt[~failed])
@@ -570,24 +663,46 @@ def fig3_9(inputs, options: dict) -> FigureResult:
     ranking = _thesis_ranking(dt, N, k, it, wall, failed)
     if ranking:
         # below the panels (the data fill both): the thesis's comparison of §3.5.2 on our runs
-        fig.supxlabel(f"thesis's comparison at N = {ranking['N']}, k = {ranking['k']}: no iteration at "
-                      f"Δt = {ranking['dt_no_iterate']:g}: {ranking['no_iterate_s']:.3g} s; iteration at "
-                      f"Δt = {ranking['dt_iterate']:g}: {ranking['iterate_s']:.3g} s ({clock_name} seconds)",
-                      fontsize=7)
+        fig.supxlabel(
+            f"thesis's comparison at N = {ranking['N']}, k = {ranking['k']}: no iteration at "
+            f"Δt = {ranking['dt_no_iterate']:g}: {ranking['no_iterate_s']:.3g} s; iteration at "
+            f"Δt = {ranking['dt_iterate']:g}: {ranking['iterate_s']:.3g} s ({clock_name} seconds)",
+            fontsize=7,
+        )
 
     h_N = [Line2D([], [], color=colours[nn], lw=2, label=f"N = {nn}") for nn in Ns]
     h_k = [Line2D([], [], color="0.3", ls="", marker=markers[kk], label=f"k = {kk}") for kk in ks]
-    h_it = [Line2D([], [], color="0.3", ls="-", label="iteration"), Line2D([], [], color="0.3", ls="--",
-                                                                           label="no iteration")]
+    h_it = [
+        Line2D([], [], color="0.3", ls="-", label="iteration"),
+        Line2D([], [], color="0.3", ls="--", label="no iteration"),
+    ]
     # legends above the panels: the data fill the whole plotting area
-    axes[0].legend(handles=h_N, loc="lower left", bbox_to_anchor=(0.0, 1.02), fontsize=6.5, ncols=3,
-                   borderaxespad=0.0, handlelength=1.2, columnspacing=0.8)
-    axes[1].legend(handles=h_k + [h for h in h_it if (it == (h.get_linestyle() == "-")).any()],
-                   loc="lower left", bbox_to_anchor=(0.0, 1.02), fontsize=6.5, ncols=4, borderaxespad=0.0,
-                   handlelength=1.6, columnspacing=0.8)
+    axes[0].legend(
+        handles=h_N,
+        loc="lower left",
+        bbox_to_anchor=(0.0, 1.02),
+        fontsize=6.5,
+        ncols=3,
+        borderaxespad=0.0,
+        handlelength=1.2,
+        columnspacing=0.8,
+    )
+    axes[1].legend(
+        handles=h_k + [h for h in h_it if (it == (h.get_linestyle() == "-")).any()],
+        loc="lower left",
+        bbox_to_anchor=(0.0, 1.02),
+        fontsize=6.5,
+        ncols=4,
+        borderaxespad=0.0,
+        handlelength=1.6,
+        columnspacing=0.8,
+    )
 
-    info: dict[str, Any] = {"n_points": int(an.sizes["point"]), "n_failed": int(an["runtime_n_failed"]),
-                            "status_counts": _status_counts(an["status_count_all"])}
+    info: dict[str, Any] = {
+        "n_points": int(an.sizes["point"]),
+        "n_failed": int(an["runtime_n_failed"]),
+        "status_counts": _status_counts(an["status_count_all"]),
+    }
     exps = {}
     for flag, name in ((1, "iterate"), (0, "no_iterate")):
         gamma = an["runtime_exponent"].sel(iterate=flag)
@@ -605,9 +720,11 @@ def fig3_9(inputs, options: dict) -> FigureResult:
     sweep = inputs.get("convergence")
     if sweep is not None and "newton_per_step" in sweep:
         nps = np.asarray(sweep["newton_per_step"].values, float)
-        info["median_newton_per_step"] = {name: _num_or_none(np.nanmedian(nps[(it == flag) & ~failed]))
-                                          for flag, name in ((True, "iterate"), (False, "no_iterate"))
-                                          if ((it == flag) & ~failed).any()}
+        info["median_newton_per_step"] = {
+            name: _num_or_none(np.nanmedian(nps[(it == flag) & ~failed]))
+            for flag, name in ((True, "iterate"), (False, "no_iterate"))
+            if ((it == flag) & ~failed).any()
+        }
     return FigureResult(fig, info, n_failed=info["n_failed"])
 
 
@@ -638,6 +755,12 @@ def _thesis_ranking(dt, N, k, it, runtime, failed) -> dict | None:
             a = np.flatnonzero(on & ~it & np.isclose(dt, small))
             b = np.flatnonzero(on & it & np.isclose(dt, large))
             if len(a) and len(b) and large > small:
-                return {"N": int(nn), "k": int(kk), "dt_no_iterate": float(small), "dt_iterate": float(large),
-                        "no_iterate_s": float(runtime[a[0]]), "iterate_s": float(runtime[b[0]])}
+                return {
+                    "N": int(nn),
+                    "k": int(kk),
+                    "dt_no_iterate": float(small),
+                    "dt_iterate": float(large),
+                    "no_iterate_s": float(runtime[a[0]]),
+                    "iterate_s": float(runtime[b[0]]),
+                }
     return None

@@ -52,8 +52,11 @@ MAP_LABELS = {
 COT_LABEL = r"$\log_{10}\,\mathrm{COT}/\mathrm{COT}_\mathrm{min}$"
 #: Figs 4.9A/B normalise by the map's minimum, 4.9C/D (bmr_scan line_normalisation) by the b-line's
 COT_MAP_LABEL = r"$\log_{10}\,\mathrm{COT}/\mathrm{COT}_\mathrm{min,map}$"
-COT_LINE_LABELS = {"line": r"COT / COT$_\mathrm{min,line}$", "map": r"COT / COT$_\mathrm{min,map}$",
-                   "global": r"COT / COT$_\mathrm{min,map}$"}
+COT_LINE_LABELS = {
+    "line": r"COT / COT$_\mathrm{min,line}$",
+    "map": r"COT / COT$_\mathrm{min,map}$",
+    "global": r"COT / COT$_\mathrm{min,map}$",
+}
 #: the thesis's reading of Video 4.1 (§4.3): the MET at the optimum falls by three decades
 THESIS_MET_DECADES = 3.0
 
@@ -67,8 +70,13 @@ def _canvas(mosaic, width: float, height: float, labels: Sequence[str] | None = 
     return _stacked_canvas([(mosaic, kw)], width, height, labels=labels)
 
 
-def _stacked_canvas(parts: Sequence[tuple[list, dict]], width: float, height: float,
-                    height_ratios: Sequence[float] | None = None, labels: Sequence[str] | None = None):
+def _stacked_canvas(
+    parts: Sequence[tuple[list, dict]],
+    width: float,
+    height: float,
+    height_ratios: Sequence[float] | None = None,
+    labels: Sequence[str] | None = None,
+):
     """Mosaics stacked in sub-figures (each with its own column layout), with bold panel letters.
 
     ``parts`` is a list of ``(mosaic, subplot_mosaic keywords)``; panels named ``"."`` are empty.
@@ -101,8 +109,9 @@ def _point_option(options: Mapping, key: str, default: tuple[float, float]) -> t
 
 
 def _map(ax, reg: xr.Dataset, name: str, *, label: str | None = None, **kw) -> maps.MapHandle:
-    return maps.filled_map(ax, reg[name], cbar_label=label or MAP_LABELS.get(name, name), failed=reg.get("failed"),
-                           **kw)
+    return maps.filled_map(
+        ax, reg[name], cbar_label=label or MAP_LABELS.get(name, name), failed=reg.get("failed"), **kw
+    )
 
 
 def _regime_lines(ax, reg: xr.Dataset, homogeneous: bool = False) -> None:
@@ -118,8 +127,9 @@ def _range(da) -> list[float]:
 
 def _spectrum(ax, ex: xr.Dataset, i: int, f_max: float):
     power = ex["power"].isel(point=i).sel(f=slice(0, f_max))
-    mesh = ax.pcolormesh(power["f"].values, ex["s"].values, power.values, cmap=style.SEQUENTIAL_CMAP,
-                         shading="nearest", rasterized=True)
+    mesh = ax.pcolormesh(
+        power["f"].values, ex["s"].values, power.values, cmap=style.SEQUENTIAL_CMAP, shading="nearest", rasterized=True
+    )
     cb = ax.figure.colorbar(mesh, ax=ax, pad=0.02, aspect=22)
     cb.set_label(r"power $|\hat\kappa|^2 L_0^2$")
     ax.set_xlabel(F_LABEL)
@@ -130,8 +140,16 @@ def _spectrum(ax, ex: xr.Dataset, i: int, f_max: float):
 
 def _example_marks(ax, points: Sequence[tuple[tuple[float, float], str]]) -> None:
     for (a, b), marker in points:
-        maps.mark_points(ax, a, b, marker=marker, colour=EXAMPLE_COLOUR, size=8 if marker == "x" else 10,
-                         mec="white" if marker == "*" else EXAMPLE_COLOUR, mew=0.8 if marker == "*" else 1.8)
+        maps.mark_points(
+            ax,
+            a,
+            b,
+            marker=marker,
+            colour=EXAMPLE_COLOUR,
+            size=8 if marker == "x" else 10,
+            mec="white" if marker == "*" else EXAMPLE_COLOUR,
+            mew=0.8 if marker == "*" else 1.8,
+        )
 
 
 def _phase_spread_map(ax, reg: xr.Dataset) -> maps.MapHandle:
@@ -188,8 +206,16 @@ def fig4_2(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
 
     f_peak = _spectrum(ax["C"], ex, i, float(options.get("f_max", 4.0)))
 
-    cc = ax["D"].pcolormesh(ex["lag"].values, ex["s"].values, ex["cc_map"].values[i], cmap=style.SIGNED_CMAP,
-                            vmin=-1, vmax=1, shading="nearest", rasterized=True)
+    cc = ax["D"].pcolormesh(
+        ex["lag"].values,
+        ex["s"].values,
+        ex["cc_map"].values[i],
+        cmap=style.SIGNED_CMAP,
+        vmin=-1,
+        vmax=1,
+        shading="nearest",
+        rasterized=True,
+    )
     fig.colorbar(cc, ax=ax["D"], pad=0.02, aspect=22).set_label(r"CC$(s, \Delta t_\mathrm{lag})$")
     ax["D"].set_xlabel(LAG_LABEL)
     ax["D"].set_ylabel(S_LABEL)
@@ -199,11 +225,17 @@ def fig4_2(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     for key in ("E", "F"):
         _example_marks(ax[key], [(cross, "x")])
     info = {
-        "example": {"a": float(ex["a"].values[i]), "b": float(ex["b"].values[i]),
-                    "phase_lag_mid_rad": float(ex["phase_lag_mid"].values[i]), "lag_max_mid": lag_max,
-                    "phase_lag_mean_rad": float(ex["phase_lag_mean"].values[i]),
-                    "phase_lag_std_rad": float(ex["phase_lag_std"].values[i]), "spectrum_peak_f_at_mid": f_peak},
-        "phase_lag_mean_range": _range(reg["phase_lag_mean"]), "phase_lag_std_range": _range(reg["phase_lag_std"]),
+        "example": {
+            "a": float(ex["a"].values[i]),
+            "b": float(ex["b"].values[i]),
+            "phase_lag_mid_rad": float(ex["phase_lag_mid"].values[i]),
+            "lag_max_mid": lag_max,
+            "phase_lag_mean_rad": float(ex["phase_lag_mean"].values[i]),
+            "phase_lag_std_rad": float(ex["phase_lag_std"].values[i]),
+            "spectrum_peak_f_at_mid": f_peak,
+        },
+        "phase_lag_mean_range": _range(reg["phase_lag_mean"]),
+        "phase_lag_std_range": _range(reg["phase_lag_std"]),
         "f_range": _range(reg["f"]),
     }
     return FigureResult(fig, info, n_failed=_failed_count(reg))
@@ -236,25 +268,41 @@ def fig4_3(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     info: dict[str, Any] = {}
     for (spec_key, prof_key), (name, i) in zip((("A", "B"), ("C", "D")), runs.items()):
         peak = _spectrum(ax[spec_key], ex, i, f_max)
-        info[name] = {"a": float(ex["a"].values[i]), "b": float(ex["b"].values[i]), "spectrum_peak_f_at_mid": peak,
-                      **_amplitude_profile(ax[prof_key], ex, i)}
+        info[name] = {
+            "a": float(ex["a"].values[i]),
+            "b": float(ex["b"].values[i]),
+            "spectrum_peak_f_at_mid": peak,
+            **_amplitude_profile(ax[prof_key], ex, i),
+        }
         ax[spec_key].set_title(rf"$a = {ex['a'].values[i]:g},\ b = {ex['b'].values[i]:g}$", fontsize=7.5, loc="right")
-    spread_label = r"$\sigma_A\,/\,\bar A$" if reg.attrs.get("spread_normalisation", "mean") == "mean" \
-        else r"$\sigma_A\,/\,A_0$"
+    spread_label = (
+        r"$\sigma_A\,/\,\bar A$" if reg.attrs.get("spread_normalisation", "mean") == "mean" else r"$\sigma_A\,/\,A_0$"
+    )
     _map(ax["E"], reg, "A_rel")
     _map(ax["F"], reg, "A_spread", label=spread_label)
     for key in ("E", "F"):
         _example_marks(ax[key], [(cross, "x"), (star, "*")])
-    info.update(A_rel_range=_range(reg["A_rel"]), A_spread_range=_range(reg["A_spread"]),
-                spread_normalisation=reg.attrs.get("spread_normalisation", "mean"))
+    info.update(
+        A_rel_range=_range(reg["A_rel"]),
+        A_spread_range=_range(reg["A_spread"]),
+        spread_normalisation=reg.attrs.get("spread_normalisation", "mean"),
+    )
     return FigureResult(fig, info, n_failed=_failed_count(reg))
 
 
 def _kymogram(ax, ex: xr.Dataset, i: int) -> None:
     kappa = ex["kappa_last"].values[i]
     vmax = float(np.nanmax(np.abs(kappa))) or 1.0
-    mesh = ax.pcolormesh(ex["t_last"].values, ex["s"].values, kappa.T, cmap=style.SIGNED_CMAP, vmin=-vmax, vmax=vmax,
-                         shading="nearest", rasterized=True)
+    mesh = ax.pcolormesh(
+        ex["t_last"].values,
+        ex["s"].values,
+        kappa.T,
+        cmap=style.SIGNED_CMAP,
+        vmin=-vmax,
+        vmax=vmax,
+        shading="nearest",
+        rasterized=True,
+    )
     ax.figure.colorbar(mesh, ax=ax, pad=0.02, aspect=22).set_label(r"$\kappa\,L_0$")
     ax.plot(ex["zero_t"].values[i], ex["zero_s"].values[i], "k.", ms=1.6)
     ax.set_xlabel(T_LABEL)
@@ -279,8 +327,9 @@ def _isolines(ax_top, ax_bottom, ex: xr.Dataset, i: int, lam_max: float, s_cut: 
     zs = ex["zero_s"].values[i][on_line]
     ax_top.plot(zs, ex["zero_t_aligned"].values[i][on_line], "k.", ms=2.0, label="aligned isolines")
     covered = (s >= np.nanmin(zs) - 1e-9) & (s <= np.nanmax(zs) + 1e-9) if zs.size else np.zeros(len(s), bool)
-    ax_top.plot(s, np.where(covered, ex["t_fit"].values[i], np.nan), color="#d62728", ls="--", lw=1.2,
-                label="B-spline fit")
+    ax_top.plot(
+        s, np.where(covered, ex["t_fit"].values[i], np.nan), color="#d62728", ls="--", lw=1.2, label="B-spline fit"
+    )
     ax_top.set_ylabel(r"$t_\mathrm{aligned}\,/\,T$")
     ax_top.legend(loc="upper left", fontsize=6.5)
     ax_top.tick_params(labelbottom=False)
@@ -296,12 +345,29 @@ def _isolines(ax_top, ax_bottom, ex: xr.Dataset, i: int, lam_max: float, s_cut: 
         mean, std = math.nan, math.nan
     ax_bottom.plot(s, np.where(np.abs(lam) <= lam_max, lam, np.nan), color="black", label=r"$\lambda(s)$")
     if math.isfinite(mean):
-        ax_bottom.fill_between(s[anterior], mean - std, mean + std, color="#d62728", alpha=0.25, lw=0,
-                               label=r"$\bar\lambda \pm \sigma_\lambda$")
-        ax_bottom.plot(s[anterior], np.full(anterior.sum(), mean), color="black", ls="--", lw=1.0, label=r"$\bar\lambda$")
+        ax_bottom.fill_between(
+            s[anterior],
+            mean - std,
+            mean + std,
+            color="#d62728",
+            alpha=0.25,
+            lw=0,
+            label=r"$\bar\lambda \pm \sigma_\lambda$",
+        )
+        ax_bottom.plot(
+            s[anterior], np.full(anterior.sum(), mean), color="black", ls="--", lw=1.0, label=r"$\bar\lambda$"
+        )
     else:
-        ax_bottom.text(0.5, 0.5, str(ex["wavelength_note"].values[i]), transform=ax_bottom.transAxes, ha="center",
-                       va="center", fontsize=6.5, wrap=True)
+        ax_bottom.text(
+            0.5,
+            0.5,
+            str(ex["wavelength_note"].values[i]),
+            transform=ax_bottom.transAxes,
+            ha="center",
+            va="center",
+            fontsize=6.5,
+            wrap=True,
+        )
     ax_bottom.axhline(lam0, color="#1f4e9c", ls="--", lw=1.0, label=r"$\lambda_0$")
     ax_bottom.axvline(s_cut, color="#d62728", ls=":", lw=1.2, label=rf"$s_\mathrm{{cut}} = {s_cut:g}$")
     ax_bottom.set_xlabel(S_LABEL)
@@ -310,11 +376,18 @@ def _isolines(ax_top, ax_bottom, ex: xr.Dataset, i: int, lam_max: float, s_cut: 
     for a in (ax_top, ax_bottom):
         a.set_xlim(0, 1)
     ax_bottom.legend(loc="upper left", ncols=3, fontsize=6, handlelength=1.3, columnspacing=0.7)
-    return {"lam_mean": mean, "lam_std": std, "lam_mean_over_lam0": mean / lam0, "s_cut": s_cut,
-            "spline_drawn_over_s": [float(s[covered].min()), float(s[covered].max())] if covered.any() else None,
-            "lambda_drawn_over_s": [float(s[covered & body].min()), float(s[covered & body].max())]
-            if (covered & body).any() else None,
-            "n_isoline_points": int(on_line.sum()), "note": str(ex["wavelength_note"].values[i])}
+    return {
+        "lam_mean": mean,
+        "lam_std": std,
+        "lam_mean_over_lam0": mean / lam0,
+        "s_cut": s_cut,
+        "spline_drawn_over_s": [float(s[covered].min()), float(s[covered].max())] if covered.any() else None,
+        "lambda_drawn_over_s": [float(s[covered & body].min()), float(s[covered & body].max())]
+        if (covered & body).any()
+        else None,
+        "n_isoline_points": int(on_line.sum()),
+        "note": str(ex["wavelength_note"].values[i]),
+    }
 
 
 def fig4_4(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
@@ -325,21 +398,31 @@ def fig4_4(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     runs = {"cross": _example_index(ex, *cross), "star": _example_index(ex, *star)}
     lam_max = float(options.get("lam_max", 3.0))
     mosaic = [["A", "B"], ["C", "D"], ["C2", "D2"], ["E", "F"]]
-    fig, ax = _canvas(mosaic, style.DOUBLE_COLUMN, 9.4, labels=["A", "B", "C", "D", "E", "F"],
-                      height_ratios=[1.0, 0.6, 0.75, 1.0])
+    fig, ax = _canvas(
+        mosaic, style.DOUBLE_COLUMN, 9.4, labels=["A", "B", "C", "D", "E", "F"], height_ratios=[1.0, 0.6, 0.75, 1.0]
+    )
     info: dict[str, Any] = {}
     s_cut = maps_s_cut(reg)
     for (kymo, top, bottom), (name, i) in zip((("A", "C", "C2"), ("B", "D", "D2")), runs.items()):
         _kymogram(ax[kymo], ex, i)
-        info[name] = {"a": float(ex["a"].values[i]), "b": float(ex["b"].values[i]),
-                      **_isolines(ax[top], ax[bottom], ex, i, lam_max, s_cut)}
-    handles = {key: _map(ax[key], reg, name, label=_cut_label(name, s_cut), robust=True)
-               for key, name in (("E", "lam_rel"), ("F", "lam_spread"))}
+        info[name] = {
+            "a": float(ex["a"].values[i]),
+            "b": float(ex["b"].values[i]),
+            **_isolines(ax[top], ax[bottom], ex, i, lam_max, s_cut),
+        }
+    handles = {
+        key: _map(ax[key], reg, name, label=_cut_label(name, s_cut), robust=True)
+        for key, name in (("E", "lam_rel"), ("F", "lam_spread"))
+    }
     for key in ("E", "F"):
         _example_marks(ax[key], [(cross, "x"), (star, "*")])
-    info.update(lam_rel_range=_range(reg["lam_rel"]), lam_spread_range=_range(reg["lam_spread"]),
-                n_without_wavelength=int(np.isnan(reg["lam_rel"].values).sum()), s_cut=s_cut,
-                colour_limits=_colour_limits(handles))
+    info.update(
+        lam_rel_range=_range(reg["lam_rel"]),
+        lam_spread_range=_range(reg["lam_spread"]),
+        n_without_wavelength=int(np.isnan(reg["lam_rel"].values).sum()),
+        s_cut=s_cut,
+        colour_limits=_colour_limits(handles),
+    )
     return FigureResult(fig, info, n_failed=_failed_count(reg))
 
 
@@ -354,9 +437,18 @@ def _cut_label(name: str, s_cut: float) -> str:
 
 def _colour_limits(handles: Mapping[str, maps.MapHandle]) -> dict:
     """Sidecar entry: each map's colour range and whether robust limits clipped values."""
-    return {key: {"levels": [float(h.levels[0]), float(h.levels[-1])], "clipped": bool(h.clipped),
-                  "rule": (f"{maps.ROBUST_PERCENTILES[0]:g}-{maps.ROBUST_PERCENTILES[1]:g}th percentile"
-                           if h.clipped else "full range")} for key, h in handles.items()}
+    return {
+        key: {
+            "levels": [float(h.levels[0]), float(h.levels[-1])],
+            "clipped": bool(h.clipped),
+            "rule": (
+                f"{maps.ROBUST_PERCENTILES[0]:g}-{maps.ROBUST_PERCENTILES[1]:g}th percentile"
+                if h.clipped
+                else "full range"
+            ),
+        }
+        for key, h in handles.items()
+    }
 
 
 def fig4_5(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
@@ -368,9 +460,12 @@ def fig4_5(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         _regime_lines(ax[key], reg)
     counts = maps.categorical_map(ax["D"], reg["regime"])
     _regime_lines(ax["D"], reg)
-    info = {"regime_counts": counts, "U_max": float(reg.attrs["U_max"]),
-            "U_max_at": [float(reg.attrs["U_max_at_x"]), float(reg.attrs["U_max_at_y"])],
-            "thresholds": [float(reg.attrs["upper"]), float(reg.attrs["lower"])]}
+    info = {
+        "regime_counts": counts,
+        "U_max": float(reg.attrs["U_max"]),
+        "U_max_at": [float(reg.attrs["U_max_at_x"]), float(reg.attrs["U_max_at_y"])],
+        "thresholds": [float(reg.attrs["upper"]), float(reg.attrs["lower"])],
+    }
     return FigureResult(fig, info, n_failed=_failed_count(reg))
 
 
@@ -378,21 +473,31 @@ def fig4_6(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     """Fig 4.6: σφ (A), σA/Ā (B), σλ/λ̄ (C; white where no λ exists), λ̄/λ0 with σA/Ā = 0.15 (D) and the
     combined regimes Ia, IIa, IIb, III (E)."""
     reg = inputs["regimes"]
-    fig, ax = _stacked_canvas([([["A", "B"], ["C", "D"]], {}), ([[".", "E", "."]], {"width_ratios": [1, 2, 1]})],
-                              style.DOUBLE_COLUMN, 7.6, height_ratios=[2, 1])
+    fig, ax = _stacked_canvas(
+        [([["A", "B"], ["C", "D"]], {}), ([[".", "E", "."]], {"width_ratios": [1, 2, 1]})],
+        style.DOUBLE_COLUMN,
+        7.6,
+        height_ratios=[2, 1],
+    )
     _phase_spread_map(ax["A"], reg)
     _map(ax["B"], reg, "sigma_A_rel")
     s_cut = maps_s_cut(reg)
-    handles = {key: _map(ax[key], reg, name, label=_cut_label(name, s_cut), robust=True)
-               for key, name in (("C", "lam_spread"), ("D", "lam_rel"))}
+    handles = {
+        key: _map(ax[key], reg, name, label=_cut_label(name, s_cut), robust=True)
+        for key, name in (("C", "lam_spread"), ("D", "lam_rel"))
+    }
     maps.draw_line(ax["B"], reg, "homogeneous")
     maps.draw_line(ax["D"], reg, "homogeneous", label=rf"$\sigma_A/\bar A$ = {reg.attrs['homogeneity_threshold']:g}")
     ax["D"].legend(loc="lower left", fontsize=6.5)
     counts = maps.categorical_map(ax["E"], reg["regime_combined"])
     _regime_lines(ax["E"], reg, homogeneous=True)
-    info = {"regime_counts": counts, "homogeneity_threshold": float(reg.attrs["homogeneity_threshold"]),
-            "n_without_wavelength": int(np.isnan(reg["lam_spread"].values).sum()), "s_cut": s_cut,
-            "colour_limits": _colour_limits(handles)}
+    info = {
+        "regime_counts": counts,
+        "homogeneity_threshold": float(reg.attrs["homogeneity_threshold"]),
+        "n_without_wavelength": int(np.isnan(reg["lam_spread"].values).sum()),
+        "s_cut": s_cut,
+        "colour_limits": _colour_limits(handles),
+    }
     if counts.get("Ib"):
         info["note"] = f"{counts['Ib']} heterogeneous pass-through points (class Ib, not shown in the thesis)"
     return FigureResult(fig, info, n_failed=_failed_count(reg))
@@ -407,8 +512,14 @@ def fig4_7(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     _regime_lines(ax["A"], reg, homogeneous=True)
     maps.mark_points(ax["A"], snap["a"].values, snap["b"].values, marker="o", colour="black", size=5)
     for a, b, label in zip(snap["a"].values, snap["b"].values, snap["label"].values):
-        ax["A"].annotate(str(label), (math.log10(a), math.log10(b)), xytext=(4, 3), textcoords="offset points",
-                         fontsize=7.5, fontweight="bold")
+        ax["A"].annotate(
+            str(label),
+            (math.log10(a), math.log10(b)),
+            xytext=(4, 3),
+            textcoords="offset points",
+            fontsize=7.5,
+            fontweight="bold",
+        )
     by_label = {str(label): i for i, label in enumerate(snap["label"].values)}
     colours = style.discrete_colours(snap.sizes["snapshot"])
     r2 = snap["r2"].values
@@ -422,21 +533,39 @@ def fig4_7(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         i = by_label[label]
         centre = float(np.nanmean(r2[i]))
         for k, colour in enumerate(colours):
-            axis.plot(snap["r3"].values[i, k], r2[i, k], color=colour, lw=1.3,
-                      label=rf"$t = {snap['t_snapshot'].values[k]:.2f}$")
+            axis.plot(
+                snap["r3"].values[i, k],
+                r2[i, k],
+                color=colour,
+                lw=1.3,
+                label=rf"$t = {snap['t_snapshot'].values[k]:.2f}$",
+            )
         axis.set_ylim(centre - span, centre + span)
-        axis.set_title(rf"{label}: $a = {_decade_text(snap['a'].values[i])},\ b = {_decade_text(snap['b'].values[i])}$",
-                       fontsize=7, loc="right")
+        axis.set_title(
+            rf"{label}: $a = {_decade_text(snap['a'].values[i])},\ b = {_decade_text(snap['b'].values[i])}$",
+            fontsize=7,
+            loc="right",
+        )
         axis.set_xlabel(r"$r_3\,/\,L_0$")
         axis.set_ylabel(r"$r_2\,/\,L_0$")
-        info["points"][label] = {"a": float(snap["a"].values[i]), "b": float(snap["b"].values[i]),
-                                 "half_width": float(snap["half_width"].values[i]),
-                                 "end_ratio": float(snap["end_ratio"].values[i])}
+        info["points"][label] = {
+            "a": float(snap["a"].values[i]),
+            "b": float(snap["b"].values[i]),
+            "half_width": float(snap["half_width"].values[i]),
+            "end_ratio": float(snap["end_ratio"].values[i]),
+        }
     # one legend for the four panels, below them (inside a panel it covered centrelines)
     handles, labels = ax["E"].get_legend_handles_labels() if by_label else ([], [])
     if handles:
-        fig.legend(handles, labels, loc="outside lower right", fontsize=6.5, ncols=len(handles),
-                   handlelength=1.2, columnspacing=0.8)
+        fig.legend(
+            handles,
+            labels,
+            loc="outside lower right",
+            fontsize=6.5,
+            ncols=len(handles),
+            handlelength=1.2,
+            columnspacing=0.8,
+        )
     n_failed = _failed_count(reg) + int(snap.attrs.get("n_failed", 0))
     return FigureResult(fig, info, n_failed=n_failed)
 
@@ -457,10 +586,13 @@ def _vertex_near(ds: xr.Dataset, name: str, axis: int, fraction: float, ax) -> n
 
 
 def _arrow(ax, start, delta, text, **text_kw) -> None:
-    ax.annotate("", xy=(start[0] + delta[0], start[1] + delta[1]), xytext=tuple(start),
-                arrowprops=dict(arrowstyle="-|>", color="black", lw=1.4, mutation_scale=12))
-    ax.annotate(text, (start[0] + delta[0], start[1] + delta[1]), fontsize=8, path_effects=maps.halo(2.5),
-                **text_kw)
+    ax.annotate(
+        "",
+        xy=(start[0] + delta[0], start[1] + delta[1]),
+        xytext=tuple(start),
+        arrowprops=dict(arrowstyle="-|>", color="black", lw=1.4, mutation_scale=12),
+    )
+    ax.annotate(text, (start[0] + delta[0], start[1] + delta[1]), fontsize=8, path_effects=maps.halo(2.5), **text_kw)
 
 
 def fig4_8(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
@@ -477,15 +609,34 @@ def fig4_8(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     start_B = _vertex_near(reg, "U_upper", 1, 0.25, ax["A"])
     start_xi = _vertex_near(reg, "U_upper", 0, 0.25, ax["A"])
     if start_B is not None:
-        _arrow(ax["A"], start_B, (1.2, 0.0), r"$B\downarrow$", xytext=(3, 0), textcoords="offset points", ha="left",
-               va="center")
+        _arrow(
+            ax["A"],
+            start_B,
+            (1.2, 0.0),
+            r"$B\downarrow$",
+            xytext=(3, 0),
+            textcoords="offset points",
+            ha="left",
+            va="center",
+        )
         arrows["B_decreasing_from"] = start_B.tolist()
     if start_xi is not None:
-        _arrow(ax["A"], start_xi, (0.0, 0.8), r"$\xi\uparrow$", xytext=(0, 3), textcoords="offset points", ha="center",
-               va="bottom")
+        _arrow(
+            ax["A"],
+            start_xi,
+            (0.0, 0.8),
+            r"$\xi\uparrow$",
+            xytext=(0, 3),
+            textcoords="offset points",
+            ha="center",
+            va="bottom",
+        )
         arrows["xi_increasing_from"] = start_xi.tolist()
-    W_label = r"$\log_{10}\,W/W_\mathrm{min}$" if en.attrs["work_normalisation"] == "min" \
+    W_label = (
+        r"$\log_{10}\,W/W_\mathrm{min}$"
+        if en.attrs["work_normalisation"] == "min"
         else r"$\log_{10}\,W/W_\mathrm{max}$"
+    )
     failed = en.get("failed")
     maps.filled_map(ax["B"], en["W_rel"], log_values=True, cbar_label=W_label, failed=failed)
     maps.filled_map(ax["C"], -en["D_I"], log_values=True, cbar_label=r"$\log_{10}\,|D_I|$", failed=failed)
@@ -495,18 +646,37 @@ def fig4_8(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     direction = float(en.attrs["COT_gradient_direction_deg"])
     centre = (np.mean(ax["F"].get_xlim()), np.mean(ax["F"].get_ylim()))
     step = 0.9 * np.array([math.cos(math.radians(direction)), math.sin(math.radians(direction))])
-    ax["F"].annotate("", xy=(centre[0] + step[0], centre[1] + step[1]), xytext=centre,
-                     arrowprops=dict(arrowstyle="-|>", color="#1a7f37", lw=2.0, mutation_scale=14))
-    ax["F"].annotate(r"$\nabla\,\mathrm{COT}$", centre, xytext=(6, -12), textcoords="offset points", color="#1a7f37",
-                     fontsize=8, fontweight="bold", bbox=dict(boxstyle="round,pad=0.15", fc="white", ec="none", alpha=0.8))
+    ax["F"].annotate(
+        "",
+        xy=(centre[0] + step[0], centre[1] + step[1]),
+        xytext=centre,
+        arrowprops=dict(arrowstyle="-|>", color="#1a7f37", lw=2.0, mutation_scale=14),
+    )
+    ax["F"].annotate(
+        r"$\nabla\,\mathrm{COT}$",
+        centre,
+        xytext=(6, -12),
+        textcoords="offset points",
+        color="#1a7f37",
+        fontsize=8,
+        fontweight="bold",
+        bbox=dict(boxstyle="round,pad=0.15", fc="white", ec="none", alpha=0.8),
+    )
     cot_min_at = (float(en.attrs["COT_min_at_x"]), float(en.attrs["COT_min_at_y"]))
     _mark_minimum(ax["F"], cot_min_at, r"COT$^*_\mathrm{min}$")
-    info = {"W_span_decades": float(en.attrs["W_span_decades"]), "D_I_span_decades": float(en.attrs["D_I_span_decades"]),
-            "D_F_span_decades": float(en.attrs["D_F_span_decades"]), "COT_min": float(en.attrs["COT_min"]),
-            "COT_min_at": [float(en.attrs["COT_min_at_x"]), float(en.attrs["COT_min_at_y"])],
-            "COT_gradient_direction_deg": direction, "COT_gradient_spread_deg": float(en.attrs["COT_gradient_spread_deg"]),
-            "D_I_share_range": _range(en["D_I_share"]), "arrows": arrows,
-            "work_normalisation": en.attrs["work_normalisation"], "bmr_normalisation": en.attrs["bmr_normalisation"]}
+    info = {
+        "W_span_decades": float(en.attrs["W_span_decades"]),
+        "D_I_span_decades": float(en.attrs["D_I_span_decades"]),
+        "D_F_span_decades": float(en.attrs["D_F_span_decades"]),
+        "COT_min": float(en.attrs["COT_min"]),
+        "COT_min_at": [float(en.attrs["COT_min_at_x"]), float(en.attrs["COT_min_at_y"])],
+        "COT_gradient_direction_deg": direction,
+        "COT_gradient_spread_deg": float(en.attrs["COT_gradient_spread_deg"]),
+        "D_I_share_range": _range(en["D_I_share"]),
+        "arrows": arrows,
+        "work_normalisation": en.attrs["work_normalisation"],
+        "bmr_normalisation": en.attrs["bmr_normalisation"],
+    }
     return FigureResult(fig, info, n_failed=int(np.asarray(failed.values, bool).sum()) if failed is not None else 0)
 
 
@@ -518,9 +688,17 @@ def _mark_minimum(ax, at: tuple[float, float], text: str) -> None:
     x, y = math.log10(at[0]), math.log10(at[1])
     ax.plot(x, y, "x", color=OPTIMUM_COLOUR, ms=10, mew=2.4, zorder=8, path_effects=maps.halo(4.5))
     right = x < np.mean(ax.get_xlim())
-    ax.annotate(rf"{text}: $a = {_decade_text(at[0])}$, $b = {_decade_text(at[1])}$", (x, y), xytext=(8 if right else -8, 6),
-                textcoords="offset points", ha="left" if right else "right", fontsize=7, color=OPTIMUM_COLOUR,
-                zorder=8, path_effects=maps.halo(2.5))
+    ax.annotate(
+        rf"{text}: $a = {_decade_text(at[0])}$, $b = {_decade_text(at[1])}$",
+        (x, y),
+        xytext=(8 if right else -8, 6),
+        textcoords="offset points",
+        ha="left" if right else "right",
+        fontsize=7,
+        color=OPTIMUM_COLOUR,
+        zorder=8,
+        path_effects=maps.halo(2.5),
+    )
 
 
 #: the b-line of Figs 4.9A/B and Video 4.1 (thesis: dashed)
@@ -534,12 +712,22 @@ def _b_line_and_optimum(ax, scan: xr.Dataset, a_opt: float, label: bool = True) 
     ax.axhline(b_line, **B_LINE_STYLE)
     if label:  # at the end away from the optimum's cross
         left = not (math.isfinite(a_opt) and math.log10(a_opt) < np.mean(ax.get_xlim()))
-        ax.text(0.02 if left else 0.98, b_line, rf"$b = {_decade_text(b_value)}$", transform=ax.get_yaxis_transform(),
-                ha="left" if left else "right", va="bottom", fontsize=7, color=OPTIMUM_COLOUR,
-                path_effects=maps.halo(2.5), zorder=8)
+        ax.text(
+            0.02 if left else 0.98,
+            b_line,
+            rf"$b = {_decade_text(b_value)}$",
+            transform=ax.get_yaxis_transform(),
+            ha="left" if left else "right",
+            va="bottom",
+            fontsize=7,
+            color=OPTIMUM_COLOUR,
+            path_effects=maps.halo(2.5),
+            zorder=8,
+        )
     if math.isfinite(a_opt):
-        ax.plot(math.log10(a_opt), b_line, "x", color=OPTIMUM_COLOUR, ms=9, mew=2.2, zorder=7,
-                path_effects=maps.halo(4.0))
+        ax.plot(
+            math.log10(a_opt), b_line, "x", color=OPTIMUM_COLOUR, ms=9, mew=2.2, zorder=7, path_effects=maps.halo(4.0)
+        )
 
 
 def _regime_name(code) -> str:
@@ -552,13 +740,21 @@ def fig4_9(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     reg, scan = inputs["regimes"], inputs["bmr_scan"]
     fig, ax = _stacked_canvas([([["A", "B"]], {}), ([["C", "D"]], {}), ([["E"]], {})], style.DOUBLE_COLUMN, 7.8)
     log_a = np.log10(scan["a"].values)
-    info: dict[str, Any] = {"b_line": float(scan.attrs["b_line"]), "bmr_normalisation": scan.attrs["bmr_normalisation"],
-                            "panels": {}}
+    info: dict[str, Any] = {
+        "b_line": float(scan.attrs["b_line"]),
+        "bmr_normalisation": scan.attrs["bmr_normalisation"],
+        "panels": {},
+    }
     for k, (map_key, line_key) in enumerate((("A", "C"), ("B", "D"))):
         bmr = float(scan["bmr_panel"].values[k])
         a_opt = float(scan["a_opt_panel"].values[k])
-        maps.filled_map(ax[map_key], scan["COT_rel_panel"].isel(bmr_panel=k), log_values=True,
-                        cbar_label=COT_MAP_LABEL, failed=scan.get("failed"))
+        maps.filled_map(
+            ax[map_key],
+            scan["COT_rel_panel"].isel(bmr_panel=k),
+            log_values=True,
+            cbar_label=COT_MAP_LABEL,
+            failed=scan.get("failed"),
+        )
         _regime_lines(ax[map_key], reg)
         _b_line_and_optimum(ax[map_key], scan, a_opt)
         ax[map_key].set_title(rf"$\mathrm{{BMR}}^* = {bmr:g}$", fontsize=7.5, loc="right")
@@ -577,14 +773,20 @@ def fig4_9(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
             line.axvline(math.log10(a_opt), color="black", ls="--", lw=1.0)
         line.set_xlim(log_a.min(), log_a.max())
         line.set_title(rf"$b = {scan.attrs['b_line']:.3g}$, BMR$^* = {bmr:g}$", fontsize=7.5, loc="left")
-        info["panels"][f"{bmr:g}"] = {"a_opt": a_opt, "U_rel_opt": float(scan["U_rel_opt_panel"].values[k]),
-                                      "MET_opt": float(scan["MET_opt_panel"].values[k]),
-                                      "regime_opt": _regime_name(scan["regime_opt_panel"].values[k])}
+        info["panels"][f"{bmr:g}"] = {
+            "a_opt": a_opt,
+            "U_rel_opt": float(scan["U_rel_opt_panel"].values[k]),
+            "MET_opt": float(scan["MET_opt_panel"].values[k]),
+            "regime_opt": _regime_name(scan["regime_opt_panel"].values[k]),
+        }
     _scan_panel(ax["E"], scan)
     info["narrative"] = _narrative_note(ax["E"], scan)
-    info.update(fraction_min_on_bottom_edge=float(scan.attrs["fraction_min_on_bottom_edge"]),
-                regime_changes=str(scan.attrs["regime_changes"]),
-                MET_opt_range=_range(scan["MET_opt"]), a_opt_range=_range(scan["a_opt"]))
+    info.update(
+        fraction_min_on_bottom_edge=float(scan.attrs["fraction_min_on_bottom_edge"]),
+        regime_changes=str(scan.attrs["regime_changes"]),
+        MET_opt_range=_range(scan["MET_opt"]),
+        a_opt_range=_range(scan["a_opt"]),
+    )
     return FigureResult(fig, info, n_failed=_failed_count(scan))
 
 
@@ -624,15 +826,28 @@ def _scan_panel(ax, scan: xr.Dataset) -> None:
     for v in edges[1:-1]:
         ax.axvline(v, color="0.3", ls=":", lw=1.2)
     for lo, hi, name in zip(edges[:-1], edges[1:], names):
-        ax.text((lo + hi) / 2, 1.01, name, ha="center", va="bottom", fontsize=8, fontweight="bold",
-                transform=ax.get_xaxis_transform())
+        ax.text(
+            (lo + hi) / 2,
+            1.01,
+            name,
+            ha="center",
+            va="bottom",
+            fontsize=8,
+            fontweight="bold",
+            transform=ax.get_xaxis_transform(),
+        )
     ax.set_xlim(x[0], x[-1])
     from matplotlib.lines import Line2D
 
-    ax.legend(handles=[Line2D([], [], color=SCAN_COLOURS["U"], lw=1.5, label=r"$U/U_\mathrm{max}$"),
-                       Line2D([], [], color=SCAN_COLOURS["a"], lw=1.5, ls="--", label=r"$a_\mathrm{opt}$"),
-                       Line2D([], [], color=SCAN_COLOURS["MET"], lw=1.5, ls="-.", label="MET")],
-              loc="center right", fontsize=7)
+    ax.legend(
+        handles=[
+            Line2D([], [], color=SCAN_COLOURS["U"], lw=1.5, label=r"$U/U_\mathrm{max}$"),
+            Line2D([], [], color=SCAN_COLOURS["a"], lw=1.5, ls="--", label=r"$a_\mathrm{opt}$"),
+            Line2D([], [], color=SCAN_COLOURS["MET"], lw=1.5, ls="-.", label="MET"),
+        ],
+        loc="center right",
+        fontsize=7,
+    )
 
 
 def video4_1(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
@@ -666,22 +881,36 @@ def video4_1(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         bmr = float(scan["bmr"].values[k])
         a_opt = float(scan["a_opt"].values[k])
         met_levels = maps.nice_levels(np.log10(scan["MET_map"].isel(bmr=k).values))
-        for key, var, levels, label in (("A", "COT_rel_map", cot_levels, COT_LABEL),
-                                        ("B", "MET_map", met_levels, r"$\log_{10}\,\mathrm{MET}$ (this frame)")):
-            maps.filled_map(ax[key], scan[var].isel(bmr=k), log_values=True, levels=levels, colorbar=False,
-                            extend="max" if key == "A" else "neither")
+        for key, var, levels, label in (
+            ("A", "COT_rel_map", cot_levels, COT_LABEL),
+            ("B", "MET_map", met_levels, r"$\log_{10}\,\mathrm{MET}$ (this frame)"),
+        ):
+            maps.filled_map(
+                ax[key],
+                scan[var].isel(bmr=k),
+                log_values=True,
+                levels=levels,
+                colorbar=False,
+                extend="max" if key == "A" else "neither",
+            )
             colourbar(key, levels, label)
             _regime_lines(ax[key], reg)
             _b_line_and_optimum(ax[key], scan, a_opt)
         style.label_panels([ax["A"], ax["B"]])
         ax["A"].set_title(rf"BMR$^* = {_decade_text(bmr)}$", fontsize=9, loc="right")
-        ax["B"].set_title(rf"$a_\mathrm{{opt}} = {_decade_text(a_opt)}$, MET = {float(scan['MET_opt'].values[k]):.3g}",
-                          fontsize=9, loc="right")
+        ax["B"].set_title(
+            rf"$a_\mathrm{{opt}} = {_decade_text(a_opt)}$, MET = {float(scan['MET_opt'].values[k]):.3g}",
+            fontsize=9,
+            loc="right",
+        )
         return []
 
     draw(0)
     animation = FuncAnimation(fig, draw, frames=scan.sizes["bmr"], blit=False)
-    info = {"n_frames": int(scan.sizes["bmr"]), "bmr_range": _range(scan["bmr"]), "b_line": float(scan.attrs["b_line"]),
-            "bmr_normalisation": scan.attrs["bmr_normalisation"]}
+    info = {
+        "n_frames": int(scan.sizes["bmr"]),
+        "bmr_range": _range(scan["bmr"]),
+        "b_line": float(scan.attrs["b_line"]),
+        "bmr_normalisation": scan.attrs["bmr_normalisation"],
+    }
     return FigureResult(fig, info, animation=animation, fps=int(options.get("fps", 4)), n_failed=_failed_count(scan))
-

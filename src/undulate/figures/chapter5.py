@@ -112,10 +112,20 @@ def _shape_axes(ax, x: str, y: str) -> None:
     ax.set_ylabel({"c0": r"$c_0$", "A0": r"$A_0$ / $L_0^{-1}$"}.get(y, y))
 
 
-def _shape_map(ax, field: xr.DataArray, x: str, y: str, label: str, *, levels=None, extend="neither",
-               failed: xr.DataArray | None = None) -> maps.MapHandle:
-    handle = maps.filled_map(ax, field, x=x, y=y, log_x=False, log_y=False, levels=levels, extend=extend,
-                             cbar_label=label, failed=None)
+def _shape_map(
+    ax,
+    field: xr.DataArray,
+    x: str,
+    y: str,
+    label: str,
+    *,
+    levels=None,
+    extend="neither",
+    failed: xr.DataArray | None = None,
+) -> maps.MapHandle:
+    handle = maps.filled_map(
+        ax, field, x=x, y=y, log_x=False, log_y=False, levels=levels, extend=extend, cbar_label=label, failed=None
+    )
     _shape_axes(ax, x, y)
     if failed is not None:
         mark = failed.transpose(y, x)
@@ -130,8 +140,9 @@ def _shape_map(ax, field: xr.DataArray, x: str, y: str, label: str, *, levels=No
 def _speed_contours(ax, ds: xr.Dataset, x: str, y: str, levels, name: str = "U_rel") -> None:
     """The constant-speed lines U/Umax = ℓ of the refined spline (red dashed, Figs 5.2D/E, 5.5C–F)."""
     field = _fine(ds, name, x, y).transpose(y, x)
-    ax.contour(field[x].values, field[y].values, np.ma.masked_invalid(field.values), levels=sorted(levels),
-               **LEVEL_LINE)
+    ax.contour(
+        field[x].values, field[y].values, np.ma.masked_invalid(field.values), levels=sorted(levels), **LEVEL_LINE
+    )
 
 
 def _mark(ax, ds: xr.Dataset, prefix: str, x: str, y: str, style_kw: Mapping, label: str | None = None):
@@ -146,8 +157,17 @@ def _mark(ax, ds: xr.Dataset, prefix: str, x: str, y: str, style_kw: Mapping, la
     artists = ax.plot(xs, ys, label=label, clip_on=False, **{"zorder": 7, **kw})
     if prefix in ("fastest", "min") and on_grid_edge(ds, prefix, x, y):
         ax.plot(xs, ys, "o", ms=14, mfc="none", mec=kw.get("color", "black"), mew=1.2, zorder=8, clip_on=False)
-        ax.text(0.98, 0.02, "○ optimum on the grid edge", transform=ax.transAxes, ha="right", va="bottom",
-                fontsize=6.5, path_effects=maps.halo(2.5), zorder=9)
+        ax.text(
+            0.98,
+            0.02,
+            "○ optimum on the grid edge",
+            transform=ax.transAxes,
+            ha="right",
+            va="bottom",
+            fontsize=6.5,
+            path_effects=maps.halo(2.5),
+            zorder=9,
+        )
     return artists
 
 
@@ -197,7 +217,7 @@ def _round_log_ticks(ax, lo: float, hi: float) -> None:
     from matplotlib.ticker import FixedLocator, FuncFormatter
 
     decades = np.arange(math.floor(math.log10(lo)), math.ceil(math.log10(hi)) + 1)
-    ticks = sorted({float(m * 10.0 ** d) for d in decades for m in (1, 2, 5)} | {float(hi)})
+    ticks = sorted({float(m * 10.0**d) for d in decades for m in (1, 2, 5)} | {float(hi)})
     ticks = [t for t in ticks if lo * (1 - 1e-9) <= t <= hi * (1 + 1e-9)]
     ax.xaxis.set_major_locator(FixedLocator(ticks))
     ax.xaxis.set_major_formatter(FuncFormatter(lambda v, _pos=None: f"{v:g}"))
@@ -216,8 +236,16 @@ def _line_markers(ax, fm: xr.Dataset, shown: np.ndarray) -> None:
     for code, colour in REGIME_MARKERS.items():
         pick = shown & (fm["regime_line"].values == code)
         if pick.any():
-            maps.mark_points(ax, fm["a_line"].values[pick], fm["b_line"].values[pick], marker="o", colour="0.15",
-                             size=3.5, mfc=colour, mew=0.5)
+            maps.mark_points(
+                ax,
+                fm["a_line"].values[pick],
+                fm["b_line"].values[pick],
+                marker="o",
+                colour="0.15",
+                size=3.5,
+                mfc=colour,
+                mew=0.5,
+            )
     maps.mark_points(ax, fm.attrs["a_c"], fm.attrs["b_c"], marker="o", colour="black", size=8, mfc="white", mew=1.5)
 
 
@@ -232,8 +260,9 @@ def fig5_1(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     f_all = fm["f_rel"].values
     shown = _in_range(f_all, options.get("f_range", F_RANGE))
     f_rel = f_all[shown]
-    handle = maps.filled_map(ax_a, fm["map_U_rel"], levels=np.linspace(0, 1, 11), cbar_label=r"$U^*/U^*_\mathrm{max}$",
-                             failed=fm["failed"])
+    handle = maps.filled_map(
+        ax_a, fm["map_U_rel"], levels=np.linspace(0, 1, 11), cbar_label=r"$U^*/U^*_\mathrm{max}$", failed=fm["failed"]
+    )
     n_failed = handle.n_failed
     maps.draw_lines(ax_a, fm, ["U_upper", "U_lower"])
     _line_markers(ax_a, fm, shown)
@@ -251,11 +280,14 @@ def fig5_1(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     _log_x(ax_b, F_LABEL, f_window)
     ax_b.legend(handles=ax_b.get_lines()[:1] + twin.get_lines()[:1], loc="center left")
 
-    for ax, name, label in ((ax_c, "map_COT_rel", r"$\log_{10}$ COT*/COT*$_\mathrm{min}$"),
-                            (ax_d, "map_COT_bmr_rel", r"$\log_{10}$ COT*/COT*$_\mathrm{min}$")):
+    for ax, name, label in (
+        (ax_c, "map_COT_rel", r"$\log_{10}$ COT*/COT*$_\mathrm{min}$"),
+        (ax_d, "map_COT_bmr_rel", r"$\log_{10}$ COT*/COT*$_\mathrm{min}$"),
+    ):
         # the right column also holds twin axes, whose labels would push a managed colour bar away
-        handle = maps.filled_map(ax, fm[name], log_values=True, cbar_label=label, failed=fm["failed"],
-                                 colorbar=ax is ax_c)
+        handle = maps.filled_map(
+            ax, fm[name], log_values=True, cbar_label=label, failed=fm["failed"], colorbar=ax is ax_c
+        )
         if ax is ax_d:
             _inset_colourbar(ax, handle, label)
         maps.draw_lines(ax, fm, ["U_upper", "U_lower"])
@@ -287,11 +319,16 @@ def fig5_1(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     ax_f.set_xscale("log")
     ax_f.set_xlabel(r"BMR $T_c/W_c$")
     ax_f.legend(handles=ax_f.get_lines() + twin_f.get_lines(), loc="center left", fontsize=6.5)
-    info = {"f_max": _num(fm["f_max"]), "U_max_over_U_c": _num(fm["U_max_rel"]), "x_c": _num(fm.attrs["x_c"]),
-            "a_c": _num(fm.attrs["a_c"]), "b_c": _num(fm.attrs["b_c"]),
-            "f_min_at_beta_panel": _num(fm["f_min"].sel(beta=beta)),
-            "MET_at_f_min_smallest_beta": _num(fm["MET_at_f_min"].values[scan][0]),
-            "characteristic": str(fm.attrs.get("characteristic", ""))}
+    info = {
+        "f_max": _num(fm["f_max"]),
+        "U_max_over_U_c": _num(fm["U_max_rel"]),
+        "x_c": _num(fm.attrs["x_c"]),
+        "a_c": _num(fm.attrs["a_c"]),
+        "b_c": _num(fm.attrs["b_c"]),
+        "f_min_at_beta_panel": _num(fm["f_min"].sel(beta=beta)),
+        "MET_at_f_min_smallest_beta": _num(fm["MET_at_f_min"].values[scan][0]),
+        "characteristic": str(fm.attrs.get("characteristic", "")),
+    }
     return FigureResult(fig, info, n_failed=n_failed + _failed(fm, "n_failed_line"))
 
 
@@ -303,25 +340,51 @@ def _cot_levels(options: Mapping) -> np.ndarray:
     return np.linspace(0.0, float(options.get("cot_max", DEFAULT_COT_MAX)), 21)
 
 
-def _shape_panels(axes: Sequence, ds: xr.Dataset, x: str, y: str, options: Mapping, *,
-                  failed: xr.DataArray | None, prefix: str = "") -> int:
+def _shape_panels(
+    axes: Sequence, ds: xr.Dataset, x: str, y: str, options: Mapping, *, failed: xr.DataArray | None, prefix: str = ""
+) -> int:
     """The U/Umax, COT/COT_max (no BMR) and COT/COT_max (BMR) maps with every optimum (Figs 5.2, 5.5)."""
     ax_u, ax_cot, ax_bmr = axes
     levels = ds["level"].values
-    n_failed = _shape_map(ax_u, _fine(ds, f"{prefix}U_rel", x, y), x, y, r"$U/U_\mathrm{max}$",
-                          levels=np.linspace(0, 1, 11), failed=failed).n_failed
+    n_failed = _shape_map(
+        ax_u,
+        _fine(ds, f"{prefix}U_rel", x, y),
+        x,
+        y,
+        r"$U/U_\mathrm{max}$",
+        levels=np.linspace(0, 1, 11),
+        failed=failed,
+    ).n_failed
     field = _fine(ds, f"{prefix}U_rel", x, y).transpose(y, x)
-    ax_u.contour(field[x].values, field[y].values, np.ma.masked_invalid(field.values), levels=sorted(levels),
-                 colors="black", linestyles="-", linewidths=0.5)
+    ax_u.contour(
+        field[x].values,
+        field[y].values,
+        np.ma.masked_invalid(field.values),
+        levels=sorted(levels),
+        colors="black",
+        linestyles="-",
+        linewidths=0.5,
+    )
     _mark(ax_u, ds, "fastest", x, y, FASTEST)
-    for ax, name, marker, label in ((ax_cot, "COT_rel", OPTIMAL, "COT/COT$_\\mathrm{max}$"),
-                                    (ax_bmr, "COT_bmr_rel", OPTIMAL_BMR, "COT/COT$_\\mathrm{max}$ (BMR)")):
-        _shape_map(ax, _fine(ds, f"{prefix}{name}", x, y), x, y, label, levels=_cot_levels(options), extend="max",
-                   failed=failed)
+    for ax, name, marker, label in (
+        (ax_cot, "COT_rel", OPTIMAL, "COT/COT$_\\mathrm{max}$"),
+        (ax_bmr, "COT_bmr_rel", OPTIMAL_BMR, "COT/COT$_\\mathrm{max}$ (BMR)"),
+    ):
+        _shape_map(
+            ax,
+            _fine(ds, f"{prefix}{name}", x, y),
+            x,
+            y,
+            label,
+            levels=_cot_levels(options),
+            extend="max",
+            failed=failed,
+        )
         # COT = COT_max: beyond it a waveform is slower and costlier than the fastest one (§5.2.2)
         cot = _fine(ds, f"{prefix}{name}", x, y).transpose(y, x)
-        line = ax.contour(cot[x].values, cot[y].values, np.ma.masked_invalid(cot.values), levels=[1.0],
-                          colors="black", linewidths=0.8)
+        line = ax.contour(
+            cot[x].values, cot[y].values, np.ma.masked_invalid(cot.values), levels=[1.0], colors="black", linewidths=0.8
+        )
         ax.clabel(line, fmt={1.0: r"COT$_\mathrm{max}$"}, fontsize=6.5, inline=True)
         _speed_contours(ax, ds, x, y, levels, name=f"{prefix}U_rel")
         _mark(ax, ds, "opt", x, y, marker)
@@ -337,13 +400,23 @@ def fig5_2(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     fig, axes = style.figure(3, 2, height=9.0)
     ax_a, ax_b, ax_c, ax_d, ax_e, ax_f = axes
     n_failed = _shape_panels([ax_a, ax_d, ax_e], wm, x, y, options, failed=wm["failed"])
-    for ax, name, label in ((ax_b, "psi_deg", r"$\bar\psi$ / deg"), (ax_c, "uT_max", r"$u_{T,\mathrm{max}}$ / $L_0 f$")):
+    for ax, name, label in (
+        (ax_b, "psi_deg", r"$\bar\psi$ / deg"),
+        (ax_c, "uT_max", r"$u_{T,\mathrm{max}}$ / $L_0 f$"),
+    ):
         _shape_map(ax, wm[name], x, y, label, failed=wm["failed"])
         _mark(ax, wm, "fastest", x, y, FASTEST)
         if name == "psi_deg":  # the 40–50° band of §5.2.2 (white: 40° dotted, 50° solid)
             field = wm[name].transpose(y, x)
-            band = ax.contour(field[x].values, field[y].values, np.ma.masked_invalid(field.values), levels=[40, 50],
-                              colors="white", linewidths=1.0, linestyles=[":", "-"])
+            band = ax.contour(
+                field[x].values,
+                field[y].values,
+                np.ma.masked_invalid(field.values),
+                levels=[40, 50],
+                colors="white",
+                linewidths=1.0,
+                linestyles=[":", "-"],
+            )
             ax.clabel(band, fmt={40: "40°", 50: "50°"}, fontsize=7, inline=True)
     ax_e.set_title(rf"BMR = {wm.attrs.get('bmr_fraction', 0.1):g} $W_\mathrm{{max}}$", fontsize=8, loc="left", x=0.06)
     levels = wm["level"].values
@@ -355,11 +428,16 @@ def fig5_2(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     ax_f.set_xlabel(LEVEL_LABEL)
     ax_f.set_ylabel(r"COT$_\mathrm{opt}$/COT$_\mathrm{max}$")
     ax_f.legend(loc="upper center")
-    info = {"lam0_max": _num(wm["fastest_lam0"]), "c0_max": _num(wm["fastest_c0"]),
-            "psi_at_fastest_deg": _num(wm["fastest_psi_mean"] * 180 / np.pi),
-            "lam0_min": _num(wm["min_lam0"]), "c0_min": _num(wm["min_c0"]), "U_min_over_U_max": _num(u_min),
-            "COT_opt_rel": {f"{lv:g}": _num(v) for lv, v in zip(levels, wm["opt_COT_rel"].values)},
-            "fastest_grid_edge": str(wm["fastest_grid_edge"].values)}  # "" = interior (analysis.optima.grid_edge)
+    info = {
+        "lam0_max": _num(wm["fastest_lam0"]),
+        "c0_max": _num(wm["fastest_c0"]),
+        "psi_at_fastest_deg": _num(wm["fastest_psi_mean"] * 180 / np.pi),
+        "lam0_min": _num(wm["min_lam0"]),
+        "c0_min": _num(wm["min_c0"]),
+        "U_min_over_U_max": _num(u_min),
+        "COT_opt_rel": {f"{lv:g}": _num(v) for lv, v in zip(levels, wm["opt_COT_rel"].values)},
+        "fastest_grid_edge": str(wm["fastest_grid_edge"].values),
+    }  # "" = interior (analysis.optima.grid_edge)
     return FigureResult(fig, info, n_failed=n_failed)
 
 
@@ -372,12 +450,18 @@ def fig5_5(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     for column, mu in enumerate(vw["mu_map"].values):
         sub = vw.sel(mu_rel=mu).sel(mu_map=mu)
         failed = vw["failed"].sel(mu_rel=mu)
-        n_failed += _shape_panels([axes[column], axes[2 + column], axes[4 + column]], sub, x, y, options,
-                                  failed=failed, prefix="map_")
+        n_failed += _shape_panels(
+            [axes[column], axes[2 + column], axes[4 + column]], sub, x, y, options, failed=failed, prefix="map_"
+        )
         axes[column].set_title(rf"$\mu/\mu_0 = {_decade_number(float(mu))}$", fontsize=8, loc="left", x=0.06)
-        info[f"mu_rel={mu:g}"] = {"lam0_max": _num(sub["fastest_lam0"]), "c0_max": _num(sub["fastest_c0"]),
-                                  "c_max": _num(sub["fastest_c_mean"]), "lam0_min": _num(sub["min_lam0"]),
-                                  "c0_min": _num(sub["min_c0"]), "fastest_grid_edge": str(sub["fastest_grid_edge"].values)}
+        info[f"mu_rel={mu:g}"] = {
+            "lam0_max": _num(sub["fastest_lam0"]),
+            "c0_max": _num(sub["fastest_c0"]),
+            "c_max": _num(sub["fastest_c_mean"]),
+            "lam0_min": _num(sub["min_lam0"]),
+            "c0_min": _num(sub["min_c0"]),
+            "fastest_grid_edge": str(sub["fastest_grid_edge"].values),
+        }
     return FigureResult(fig, info, n_failed=n_failed)
 
 
@@ -397,10 +481,16 @@ def _per_level(ax, coord, ds: xr.Dataset, name: str, dim: str, mask=None) -> int
         values = ds[name].sel(level=lv).transpose(dim).values.astype(float)
         if mask is not None:
             values = np.where(mask, values, np.nan)
-        switch = (ds["opt_switch"].sel(level=lv).transpose(dim).values.astype(bool) if "opt_switch" in ds
-                  else np.zeros(len(values), bool))
-        unique = (ds["opt_unique"].sel(level=lv).transpose(dim).values.astype(bool) if "opt_unique" in ds
-                  else np.ones(len(values), bool))
+        switch = (
+            ds["opt_switch"].sel(level=lv).transpose(dim).values.astype(bool)
+            if "opt_switch" in ds
+            else np.zeros(len(values), bool)
+        )
+        unique = (
+            ds["opt_unique"].sel(level=lv).transpose(dim).values.astype(bool)
+            if "opt_unique" in ds
+            else np.ones(len(values), bool)
+        )
         starts = np.flatnonzero(switch)
         n_breaks += int(np.sum(np.isfinite(values[starts]))) if len(starts) else 0
         for seg in np.split(np.arange(len(values)), starts):
@@ -418,13 +508,17 @@ def _branch_note(ax, ds: xr.Dataset, n_breaks: int) -> None:
     tol = float(ds.attrs.get("rival_tol", 0.02))
     fig = ax.figure
     if (n_breaks or not ds["opt_unique"].all()) and not getattr(fig, "_branch_noted", False):
-        fig.supxlabel(f"broken line: the optimum jumps to another local minimum of W on its speed contour\n"
-                      f"open marker: a second minimum within {tol:.0%} of the optimal W", fontsize=7)
+        fig.supxlabel(
+            f"broken line: the optimum jumps to another local minimum of W on its speed contour\n"
+            f"open marker: a second minimum within {tol:.0%} of the optimal W",
+            fontsize=7,
+        )
         fig._branch_noted = True
 
 
-def _fastest_waveform_panels(ax_a, ax_b, x, ds, *, amplitude_colour, shape_colour, preferred, legend_loc,
-                             extra_amplitude=None) -> None:
+def _fastest_waveform_panels(
+    ax_a, ax_b, x, ds, *, amplitude_colour, shape_colour, preferred, legend_loc, extra_amplitude=None
+) -> None:
     """Panels A and B of Figs 5.3 and 5.7: preferred (dashed) and emergent (solid) A and c of the fastest
     waveform on twin axes, then λ0 and λ.  ``preferred`` is the subscript of the preferred quantities."""
     # A and c differ in marker (circles, triangles) as well as colour, so they separate in grey-scale
@@ -462,8 +556,17 @@ def fig5_3(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         ax.axvspan(lo, edge if math.isfinite(edge) else hi, color=GREEN, alpha=0.12, lw=0)
         if math.isfinite(edge):
             ax.axvspan(edge, hi, color=RED, alpha=0.12, lw=0)
-    _fastest_waveform_panels(ax_a, ax_b, f_rel, capped, amplitude_colour=BLUE, shape_colour=RED,
-                             preferred=r"0,\mathrm{max}", legend_loc="lower", extra_amplitude=free["fastest_A0"].values)
+    _fastest_waveform_panels(
+        ax_a,
+        ax_b,
+        f_rel,
+        capped,
+        amplitude_colour=BLUE,
+        shape_colour=RED,
+        preferred=r"0,\mathrm{max}",
+        legend_loc="lower",
+        extra_amplitude=free["fastest_A0"].values,
+    )
     ax_c.plot(f_rel, capped["U_max_rel"].values, "-", color=RED)
     ax_c.set_yscale("log")
     ax_c.set_ylabel(r"$U_\mathrm{max}/U_{\mathrm{max},c}$", color=RED)
@@ -474,9 +577,11 @@ def fig5_3(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     twin_c.set_ylim(0, 90)
     limit = float(fw.attrs.get("optimal_f_limit", 4.0))
     below = f_rel < limit
-    for ax, name, label in ((ax_d, "opt_A_mean", r"$A_\mathrm{opt}$ / $L_0^{-1}$"),
-                            (ax_e, "opt_lam_mean", r"$\lambda_\mathrm{opt}$ / $L_0$"),
-                            (ax_f, "opt_COT_rel", r"COT$_\mathrm{opt}$/COT$_\mathrm{max}$")):
+    for ax, name, label in (
+        (ax_d, "opt_A_mean", r"$A_\mathrm{opt}$ / $L_0^{-1}$"),
+        (ax_e, "opt_lam_mean", r"$\lambda_\mathrm{opt}$ / $L_0$"),
+        (ax_f, "opt_COT_rel", r"COT$_\mathrm{opt}$/COT$_\mathrm{max}$"),
+    ):
         _per_level(ax, f_rel, capped, name, dim, mask=below)
         ax.set_ylabel(label)
         ax.set_xlim(f_rel.min(), limit)
@@ -487,10 +592,15 @@ def fig5_3(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         _log_x(ax, F_LABEL)
         ax.set_xlim(f_rel.min(), limit)
         _round_log_ticks(ax, f_rel.min(), limit)
-    info = {"f_max": _num(capped["f_max"]), "power_limited_from": _num(edge), "x_c": _num(fw.attrs.get("x_c", 1.0)),
-            "psi_fastest_deg_mean_unlimited": _num(np.nanmean(capped["fastest_psi_deg"].values[~limited]))
-            if (~limited).any() else None,
-            "free_fastest_grid_edge": [str(v) for v in fw["fastest_grid_edge"].sel(limit="free").values]}
+    info = {
+        "f_max": _num(capped["f_max"]),
+        "power_limited_from": _num(edge),
+        "x_c": _num(fw.attrs.get("x_c", 1.0)),
+        "psi_fastest_deg_mean_unlimited": _num(np.nanmean(capped["fastest_psi_deg"].values[~limited]))
+        if (~limited).any()
+        else None,
+        "free_fastest_grid_edge": [str(v) for v in fw["fastest_grid_edge"].sel(limit="free").values],
+    }
     return FigureResult(fig, info, n_failed=_failed(fw))
 
 
@@ -500,27 +610,34 @@ def fig5_7(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     mu = vw["mu_rel"].values
     fig, axes = style.figure(3, 2, height=9.0)
     ax_a, ax_b, ax_c, ax_d, ax_e, ax_f = axes
-    _fastest_waveform_panels(ax_a, ax_b, mu, vw, amplitude_colour=RED, shape_colour=BLUE,
-                             preferred=r"\mathrm{max},0", legend_loc="upper")
+    _fastest_waveform_panels(
+        ax_a, ax_b, mu, vw, amplitude_colour=RED, shape_colour=BLUE, preferred=r"\mathrm{max},0", legend_loc="upper"
+    )
     ax_c.plot(mu, vw["U_max_rel"].values, "-o", color=RED, ms=3)
     ax_c.set_ylabel(r"$U_\mathrm{max}/U_{0,\mathrm{max}}$", color=RED)
     twin_c = ax_c.twinx()
     twin_c.plot(mu, vw["fastest_psi_deg"].values, "-", color=BLUE)
     twin_c.set_ylabel(r"$\bar\psi$ / deg", color=BLUE)
     twin_c.set_ylim(*PSI_RANGE)
-    for ax, name, label in ((ax_d, "opt_A_mean", r"$A_\mathrm{opt}$ / $L_0^{-1}$"),
-                            (ax_e, "opt_lam_mean", r"$\lambda_\mathrm{opt}$ / $L_0$"),
-                            (ax_f, "opt_COT_rel", r"COT$_\mathrm{opt}$/COT$_\mathrm{max}$")):
+    for ax, name, label in (
+        (ax_d, "opt_A_mean", r"$A_\mathrm{opt}$ / $L_0^{-1}$"),
+        (ax_e, "opt_lam_mean", r"$\lambda_\mathrm{opt}$ / $L_0$"),
+        (ax_f, "opt_COT_rel", r"COT$_\mathrm{opt}$/COT$_\mathrm{max}$"),
+    ):
         _branch_note(ax, vw, _per_level(ax, mu, vw, name, "mu_rel"))
         ax.set_ylabel(label)
     _level_colourbar(fig, ax_f, vw["level"].values, location="bottom")
     for ax in axes:
         _log_x(ax, MU_LABEL)
-    info = {"lam0_max": [_num(v) for v in vw["fastest_lam0"].values],
-            "A_max_spread": _num((np.nanmax(vw["fastest_A_mean"]) - np.nanmin(vw["fastest_A_mean"]))
-                                 / np.nanmean(vw["fastest_A_mean"])),
-            "U_max_rel_end": _num(vw["U_max_rel"].values[-1]),
-            "fastest_grid_edge": [str(v) for v in vw["fastest_grid_edge"].values], **_switch_info(vw)}
+    info = {
+        "lam0_max": [_num(v) for v in vw["fastest_lam0"].values],
+        "A_max_spread": _num(
+            (np.nanmax(vw["fastest_A_mean"]) - np.nanmin(vw["fastest_A_mean"])) / np.nanmean(vw["fastest_A_mean"])
+        ),
+        "U_max_rel_end": _num(vw["U_max_rel"].values[-1]),
+        "fastest_grid_edge": [str(v) for v in vw["fastest_grid_edge"].values],
+        **_switch_info(vw),
+    }
     return FigureResult(fig, info, n_failed=_failed(vw))
 
 
@@ -531,12 +648,16 @@ def _switch_info(vw: xr.Dataset) -> dict:
 
     def where(flag):
         f = flag.transpose("mu_rel", "level")
-        return [{"mu_rel": _num(vw["mu_rel"].values[i]), "level": _num(vw["level"].values[j])}
-                for i, j in zip(*np.nonzero(f.values))]
+        return [
+            {"mu_rel": _num(vw["mu_rel"].values[i]), "level": _num(vw["level"].values[j])}
+            for i, j in zip(*np.nonzero(f.values))
+        ]
 
-    return {"optimum_branch_switches": where(vw["opt_switch"]),
-            "optimum_not_unique": where(~vw["opt_unique"].astype(bool)),
-            "rival_tol": _num(vw.attrs.get("rival_tol", math.nan))}
+    return {
+        "optimum_branch_switches": where(vw["opt_switch"]),
+        "optimum_not_unique": where(~vw["opt_unique"].astype(bool)),
+        "rival_tol": _num(vw.attrs.get("rival_tol", math.nan)),
+    }
 
 
 def fig5_8(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
@@ -551,9 +672,11 @@ def fig5_8(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     _log_x(ax, MU_LABEL)
     _level_colourbar(fig, ax, vw["level"].values)
     share = vw["opt_D_I_share"]
-    info = {"D_I_share_low_mu": {f"{lv:g}": _num(v) for lv, v in zip(vw["level"].values, share.isel(mu_rel=0).values)},
-            "D_I_share_high_mu": {f"{lv:g}": _num(v) for lv, v in zip(vw["level"].values, share.isel(mu_rel=-1).values)},
-            **_switch_info(vw)}
+    info = {
+        "D_I_share_low_mu": {f"{lv:g}": _num(v) for lv, v in zip(vw["level"].values, share.isel(mu_rel=0).values)},
+        "D_I_share_high_mu": {f"{lv:g}": _num(v) for lv, v in zip(vw["level"].values, share.isel(mu_rel=-1).values)},
+        **_switch_info(vw),
+    }
     return FigureResult(fig, info, n_failed=_failed(vw))
 
 
@@ -564,11 +687,20 @@ def fig5_8(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
 def _path_markers(ax, fa: xr.Dataset) -> None:
     for adapted, marker in ((False, "o"), (True, "^")):
         sub = fa.sel(adapted=adapted)
-        maps.mark_points(ax, sub["path_a"].values, sub["path_b"].values, marker=marker, colour="black", size=4,
-                         mfc="white" if adapted else "black", mew=0.8)
+        maps.mark_points(
+            ax,
+            sub["path_a"].values,
+            sub["path_b"].values,
+            marker=marker,
+            colour="black",
+            size=4,
+            mfc="white" if adapted else "black",
+            mew=0.8,
+        )
     start = fa.sel(adapted=False).isel(mu_rel=0)
-    maps.mark_points(ax, float(start["path_a"]), float(start["path_b"]), marker="o", colour="black", size=9,
-                     mfc="none", mew=1.5)
+    maps.mark_points(
+        ax, float(start["path_a"]), float(start["path_b"]), marker="o", colour="black", size=9, mfc="none", mew=1.5
+    )
 
 
 def fig5_4(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
@@ -577,8 +709,10 @@ def fig5_4(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     mu = fa["mu_rel"].values
     fig, panels = _six_panels(stacked="E")
     ax_a, ax_b, ax_c, ax_d, ax_f = (panels[k] for k in "ABCDF")
-    styles = {False: {"marker": "o", "color": "black", "ls": "", "ms": 4, "label": "fixed f"},
-              True: {"marker": "^", "color": BLUE, "ls": "", "ms": 4, "mfc": "white", "label": "adapted f"}}
+    styles = {
+        False: {"marker": "o", "color": "black", "ls": "", "ms": 4, "label": "fixed f"},
+        True: {"marker": "^", "color": BLUE, "ls": "", "ms": 4, "mfc": "white", "label": "adapted f"},
+    }
     for adapted, kw in styles.items():
         sub = fa.sel(adapted=adapted)
         ax_a.plot(mu, sub["f_rel"].values, **kw)
@@ -588,10 +722,16 @@ def fig5_4(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     ax_a.legend()
     ax_c.set_ylabel(r"$U/U_0$")
     ax_c.set_yscale("log")
-    n_failed = maps.filled_map(ax_b, fa["map_U_rel"], levels=np.linspace(0, 1, 11), cbar_label=r"$U/U_\mathrm{max}$",
-                               failed=fa["failed"]).n_failed
-    maps.filled_map(ax_d, fa["map_COT_rel"], log_values=True, cbar_label=r"$\log_{10}$ COT*/COT*$_\mathrm{min}$",
-                    failed=fa["failed"])
+    n_failed = maps.filled_map(
+        ax_b, fa["map_U_rel"], levels=np.linspace(0, 1, 11), cbar_label=r"$U/U_\mathrm{max}$", failed=fa["failed"]
+    ).n_failed
+    maps.filled_map(
+        ax_d,
+        fa["map_COT_rel"],
+        log_values=True,
+        cbar_label=r"$\log_{10}$ COT*/COT*$_\mathrm{min}$",
+        failed=fa["failed"],
+    )
     for ax in (ax_b, ax_d):
         maps.draw_lines(ax, fa, ["U_upper", "U_lower"])
         _path_markers(ax, fa)
@@ -605,17 +745,26 @@ def fig5_4(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         ax.text(0.03, 0.9, title, transform=ax.transAxes, fontsize=7, va="top")
     plt.setp(top.get_xticklabels(), visible=False)
     for beta, ls in ((0.0, "-"), (beta0, "--")):
-        ax_f.plot(mu, fa["COT_ratio"].sel(beta=beta).values, ls, color="black", marker="o", ms=3,
-                  label="no BMR" if beta == 0 else rf"BMR = {beta0:g} $W_0/T_0$")
+        ax_f.plot(
+            mu,
+            fa["COT_ratio"].sel(beta=beta).values,
+            ls,
+            color="black",
+            marker="o",
+            ms=3,
+            label="no BMR" if beta == 0 else rf"BMR = {beta0:g} $W_0/T_0$",
+        )
     ax_f.set_ylabel(r"COT$_\mathrm{adapt}$/COT")
     ax_f.set_yscale("log")
     ax_f.legend()
     for ax in (ax_a, ax_c, bottom, ax_f):
         _log_x(ax, MU_LABEL)
     top.set_xscale("log")
-    info = {"COT_rise_fixed": _num(fa["COT_path"].sel(adapted=False, beta=0.0).values[-1]),
-            "COT_rise_adapted": _num(fa["COT_path"].sel(adapted=True, beta=0.0).values[-1]),
-            "COT_ratio_end": _num(fa["COT_ratio"].sel(beta=0.0).values[-1])}
+    info = {
+        "COT_rise_fixed": _num(fa["COT_path"].sel(adapted=False, beta=0.0).values[-1]),
+        "COT_rise_adapted": _num(fa["COT_path"].sel(adapted=True, beta=0.0).values[-1]),
+        "COT_ratio_end": _num(fa["COT_ratio"].sel(beta=0.0).values[-1]),
+    }
     return FigureResult(fig, info, n_failed=n_failed + _failed(fa, "n_failed_path"))
 
 
@@ -635,8 +784,9 @@ def fig5_6(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     runs, points = inputs["S5_optima"], inputs["s5_optima_points"]
     n_snap = int(options.get("n_snapshots", DEFAULT_SNAPSHOTS))
     labels = [str(v) for v in points["label"].values]
-    order = ([i for i, lab in enumerate(labels) if lab.startswith("fastest")] +
-             [i for i, lab in enumerate(labels) if lab.startswith("most efficient")])
+    order = [i for i, lab in enumerate(labels) if lab.startswith("fastest")] + [
+        i for i, lab in enumerate(labels) if lab.startswith("most efficient")
+    ]
     fig, axes = style.figure(2, 2, height=5.0)
     t = runs["t"].values
     T = float(np.nanmax(t))
@@ -671,8 +821,18 @@ def fig5_6(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     handles, legend_labels = axes[0].get_legend_handles_labels()
     if handles:
         fig.legend(handles, legend_labels, loc="outside lower center", ncol=n_snap, fontsize=6.5)
-    info = {"points": [{"label": labels[i], "lam0": _num(points["lam0"].values[i]), "c0": _num(points["c0"].values[i]),
-                        "a": _num(points["a"].values[i]), "b": _num(points["b"].values[i])} for i in order]}
+    info = {
+        "points": [
+            {
+                "label": labels[i],
+                "lam0": _num(points["lam0"].values[i]),
+                "c0": _num(points["c0"].values[i]),
+                "a": _num(points["a"].values[i]),
+                "b": _num(points["b"].values[i]),
+            }
+            for i in order
+        ]
+    }
     return FigureResult(fig, info, n_failed=n_failed)
 
 
@@ -685,8 +845,10 @@ STRATEGY_STYLES = {"frequency": {"color": BLUE, "marker": "o"}, "waveform": {"co
 CASE_STYLES = {"BMR": {"ls": "-", "lw": 1.5}, "no BMR": {"ls": (0, (4, 2)), "lw": 1.2}}
 STRATEGY_LABELS = {"frequency": "frequency only", "waveform": "waveform only", "joint": "frequency + waveform"}
 #: fixed waveform of the frequency-only strategy, by the pareto option ``fixed_waveform``
-FIXED_WAVEFORM_TEXT = {"observed": r"the observed $\lambda_0 = 1$, $A_0 = 2\pi$",
-                       "fastest": "the fastest waveform at the site"}
+FIXED_WAVEFORM_TEXT = {
+    "observed": r"the observed $\lambda_0 = 1$, $A_0 = 2\pi$",
+    "fastest": "the fastest waveform at the site",
+}
 
 
 def _pareto_title(pa: xr.Dataset, site: str, fm: xr.Dataset | None) -> str:
@@ -697,7 +859,10 @@ def _pareto_title(pa: xr.Dataset, site: str, fm: xr.Dataset | None) -> str:
     if site == "characteristic":
         text = rf"characteristic point: S4 grid $(a, b) = ({a:.3g}, {b:.3g})$"
         if fm is not None and "a_c" in fm.attrs:
-            text += "\n" + rf"(nearest to Fig 5.1's $(a_c, b_c) = ({float(fm.attrs['a_c']):.3g}, {float(fm.attrs['b_c']):.3g})$)"
+            text += (
+                "\n"
+                + rf"(nearest to Fig 5.1's $(a_c, b_c) = ({float(fm.attrs['a_c']):.3g}, {float(fm.attrs['b_c']):.3g})$)"
+            )
         return text
     return rf"$\mu/\mu_0 = {_decade_number(float(sub['site_mu_rel']))}$, $(a, b) = ({a:.3g}, {b:.3g})$"
 
@@ -743,41 +908,85 @@ def ext5_pareto(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult
             with np.errstate(invalid="ignore", divide="ignore"):
                 refined = sub["refined_COT"].sel(case=case).values / np.interp(targets, speed, joint)
             if np.isfinite(refined).any():
-                ax.plot(targets, refined, "*", color=YELLOW if case == "BMR" else "0.35", mec="black", mew=0.4, ms=8,
-                        zorder=6)
+                ax.plot(
+                    targets,
+                    refined,
+                    "*",
+                    color=YELLOW if case == "BMR" else "0.35",
+                    mec="black",
+                    mew=0.4,
+                    ms=8,
+                    zorder=6,
+                )
                 ratios[site][f"refined_joint/{case}"] = [_num(v) for v in refined]
         ax.axhline(1.0, color="black", lw=1.0)
         ax.set_xlim(float(np.nanmin(targets)) - 0.45, 1.0)
         ax.set_xlabel(r"$U\,/\,U_\mathrm{top}$")
         ax.set_ylabel(r"COT / COT$_\mathrm{joint}$ at the same $U$")
         ax.set_title(_pareto_title(pa, site, fm), fontsize=7, loc="left")
-    for ax in axes[len(panels):]:
+    for ax in axes[len(panels) :]:
         ax.set_visible(False)
-    for ax in axes[:len(panels)]:
+    for ax in axes[: len(panels)]:
         ax.set_ylim(0.97, max(1.1, 1.05 * y_top))
     from matplotlib.lines import Line2D
 
-    handles = [Line2D([], [], color=STRATEGY_STYLES[s]["color"], marker=STRATEGY_STYLES[s]["marker"], mfc="white",
-                      ls="-", label=STRATEGY_LABELS[s]) for s in ("frequency", "waveform")]
-    handles += [Line2D([], [], color="0.3", label=f"cost {'with' if c == 'BMR' else 'without'} BMR", **CASE_STYLES[c])
-                for c in cases]
-    handles += [Line2D([], [], color="black", lw=1.0, label="joint optimum (grid front)"),
-                Line2D([], [], ls="", marker="*", color=YELLOW, mec="black", mew=0.4, ms=8,
-                       label="joint optimum refined by simulation (grey: without BMR)")]
+    handles = [
+        Line2D(
+            [],
+            [],
+            color=STRATEGY_STYLES[s]["color"],
+            marker=STRATEGY_STYLES[s]["marker"],
+            mfc="white",
+            ls="-",
+            label=STRATEGY_LABELS[s],
+        )
+        for s in ("frequency", "waveform")
+    ]
+    handles += [
+        Line2D([], [], color="0.3", label=f"cost {'with' if c == 'BMR' else 'without'} BMR", **CASE_STYLES[c])
+        for c in cases
+    ]
+    handles += [
+        Line2D([], [], color="black", lw=1.0, label="joint optimum (grid front)"),
+        Line2D(
+            [],
+            [],
+            ls="",
+            marker="*",
+            color=YELLOW,
+            mec="black",
+            mew=0.4,
+            ms=8,
+            label="joint optimum refined by simulation (grey: without BMR)",
+        ),
+    ]
     fig.legend(handles=handles, loc="outside lower center", ncols=3, fontsize=6.5)
     takeaway = _pareto_takeaway(ratios, [float(t) for t in targets])
-    fixed = FIXED_WAVEFORM_TEXT.get(str(pa.attrs.get("fixed_waveform", "observed")), str(pa.attrs.get("fixed_waveform")))
-    fig.suptitle(takeaway["text"] + "\n" + rf"frequency only: {fixed};  BMR = {float(pa.attrs.get('bmr_fraction', 0.1)):g} "
-                 r"$W_\mathrm{top}$;  $U_\mathrm{top}$, $W_\mathrm{top}$: the fastest waveform at the site's frequency",
-                 fontsize=7.5)
-    info = {"sites": sites, "cases": cases, "ratio_to_joint_at_targets": ratios, "takeaway": takeaway,
-            "fixed_waveform": str(pa.attrs.get("fixed_waveform", "observed")),
-            "bmr_fraction": _num(pa.attrs.get("bmr_fraction", 0.1)),
-            "gain_vs_frequency": {f"{s}/{c}": [_num(v) for v in pa["gain_frequency"].sel(site=s, case=c).values]
-                                  for s in panels for c in cases},
-            "gain_vs_waveform": {f"{s}/{c}": [_num(v) for v in pa["gain_waveform"].sel(site=s, case=c).values]
-                                 for s in panels for c in cases},
-            "targets": [_num(v) for v in targets]}
+    fixed = FIXED_WAVEFORM_TEXT.get(
+        str(pa.attrs.get("fixed_waveform", "observed")), str(pa.attrs.get("fixed_waveform"))
+    )
+    fig.suptitle(
+        takeaway["text"] + "\n" + rf"frequency only: {fixed};  BMR = {float(pa.attrs.get('bmr_fraction', 0.1)):g} "
+        r"$W_\mathrm{top}$;  $U_\mathrm{top}$, $W_\mathrm{top}$: the fastest waveform at the site's frequency",
+        fontsize=7.5,
+    )
+    info = {
+        "sites": sites,
+        "cases": cases,
+        "ratio_to_joint_at_targets": ratios,
+        "takeaway": takeaway,
+        "fixed_waveform": str(pa.attrs.get("fixed_waveform", "observed")),
+        "bmr_fraction": _num(pa.attrs.get("bmr_fraction", 0.1)),
+        "gain_vs_frequency": {
+            f"{s}/{c}": [_num(v) for v in pa["gain_frequency"].sel(site=s, case=c).values]
+            for s in panels
+            for c in cases
+        },
+        "gain_vs_waveform": {
+            f"{s}/{c}": [_num(v) for v in pa["gain_waveform"].sel(site=s, case=c).values] for s in panels for c in cases
+        },
+        "targets": [_num(v) for v in targets],
+    }
     return FigureResult(fig, info)
 
 
@@ -786,18 +995,34 @@ def _pareto_takeaway(ratios: Mapping[str, Mapping[str, list]], targets: Sequence
     each, 1 − COT_joint/COT_strategy at the target speeds of the grids' fronts (the drawn ratios), over every
     site and cost case.  The simulated refinement is left out: it measures the grid's interpolation error,
     not the strategies."""
-    savings = {s: np.array([1 - 1 / v for site in ratios.values() for key, values in site.items()
-                            if key.startswith(s + "/") for v in values if v is not None and v > 0], float)
-               for s in ("frequency", "waveform")}
+    savings = {
+        s: np.array(
+            [
+                1 - 1 / v
+                for site in ratios.values()
+                for key, values in site.items()
+                if key.startswith(s + "/")
+                for v in values
+                if v is not None and v > 0
+            ],
+            float,
+        )
+        for s in ("frequency", "waveform")
+    }
     if not all(len(g) for g in savings.values()):
         return {"text": "joint against single strategies: not enough finite fronts", "better_single": None}
     better = min(savings, key=lambda s: float(np.median(savings[s])))
     worse = "waveform" if better == "frequency" else "frequency"
     b, w = 100 * savings[better], 100 * savings[worse]
-    text = (f"{STRATEGY_LABELS[better].capitalize()} is the better single strategy: modulating both saves a median "
-            f"{np.median(b):.0f} % ({b.min():.0f}–{b.max():.0f} %) over it and {np.median(w):.0f} % "
-            f"({w.min():.0f}–{w.max():.0f} %) over {STRATEGY_LABELS[worse]} at "
-            rf"$U/U_\mathrm{{top}}$ = {', '.join(f'{t:g}' for t in targets)}")
-    return {"text": text, "better_single": better,
-            "saving_over_better_percent": {"median": float(np.median(b)), "min": float(b.min()), "max": float(b.max())},
-            "saving_over_worse_percent": {"median": float(np.median(w)), "min": float(w.min()), "max": float(w.max())}}
+    text = (
+        f"{STRATEGY_LABELS[better].capitalize()} is the better single strategy: modulating both saves a median "
+        f"{np.median(b):.0f} % ({b.min():.0f}–{b.max():.0f} %) over it and {np.median(w):.0f} % "
+        f"({w.min():.0f}–{w.max():.0f} %) over {STRATEGY_LABELS[worse]} at "
+        rf"$U/U_\mathrm{{top}}$ = {', '.join(f'{t:g}' for t in targets)}"
+    )
+    return {
+        "text": text,
+        "better_single": better,
+        "saving_over_better_percent": {"median": float(np.median(b)), "min": float(b.min()), "max": float(b.max())},
+        "saving_over_worse_percent": {"median": float(np.median(w)), "min": float(w.min()), "max": float(w.max())},
+    }

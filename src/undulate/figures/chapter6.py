@@ -37,10 +37,10 @@ __all__ = ["fig6_1", "fig6_2", "fig6_3", "fig6_4", "figA_1", "figA_2", "figA_3"]
 GAIT_COLOURS = {"frequency": "#1a9850", "wavelength": "#2166ac", "amplitude": "#b2182b"}
 GAIT_MARKERS = {"frequency": "s", "wavelength": "D", "amplitude": "^"}
 GAIT_LABELS = {"frequency": r"$f$ / Hz", "wavelength": r"$\lambda\,/\,L_0$", "amplitude": r"$A\,L_0$"}
-F_MAX_COLOUR = "#d62728"      # red dashed f_max (Fig 6.2B)
-F_MIN_COLOUR = "#b8860b"      # the thesis's yellow f_min line, dark enough for white paper and grey
-BAND_COLOUR = "#d62728"       # red optimal band (Fig 6.4)
-OBSERVED_COLOUR = "#9ecae1"   # blue observed-frequency band (Fig 6.2B)
+F_MAX_COLOUR = "#d62728"  # red dashed f_max (Fig 6.2B)
+F_MIN_COLOUR = "#b8860b"  # the thesis's yellow f_min line, dark enough for white paper and grey
+BAND_COLOUR = "#d62728"  # red optimal band (Fig 6.4)
+OBSERVED_COLOUR = "#9ecae1"  # blue observed-frequency band (Fig 6.2B)
 MU_LABEL = r"$\mu$ / Pa s"
 #: top of the COT colour scale of Fig A.2B, in units of COT_max (figure option ``cot_ceiling``)
 COT_CEILING = 2.0
@@ -71,8 +71,16 @@ def fig6_1(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     ax = axes[0]
     for q in ("frequency", "wavelength", "amplitude"):
         ax.plot(curve, ds[f"{q}_fit"].values, color=GAIT_COLOURS[q], lw=1.3)
-        ax.plot(mu, ds[f"{q}_data"].values, ls="", marker=GAIT_MARKERS[q], color=GAIT_COLOURS[q], mec="black",
-                mew=0.4, label=GAIT_LABELS[q])
+        ax.plot(
+            mu,
+            ds[f"{q}_data"].values,
+            ls="",
+            marker=GAIT_MARKERS[q],
+            color=GAIT_COLOURS[q],
+            mec="black",
+            mew=0.4,
+            label=GAIT_LABELS[q],
+        )
     _mu_ip_line(ax, mu_ip)
     _log_mu_axis(ax)
     ax.set_ylabel("gait parameter")
@@ -85,8 +93,13 @@ def fig6_1(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     twin = ax.twinx()
     for axis, q in ((ax, "amplitude"), (twin, "wavelength")):
         a, d = (float(ds["estimate"].sel(quantity=q, parameter=p)) for p in ("a", "d"))
-        axis.plot(f_fit, ds[f"{q}_fit"].values, color=GAIT_COLOURS[q], ls="-" if q == "amplitude" else "-.",
-                  label=GAIT_LABELS[q])
+        axis.plot(
+            f_fit,
+            ds[f"{q}_fit"].values,
+            color=GAIT_COLOURS[q],
+            ls="-" if q == "amplitude" else "-.",
+            label=GAIT_LABELS[q],
+        )
         lo, hi = sorted((d, d + a))
         pad = 0.05 * (hi - lo)
         axis.set_ylim(lo - pad, hi + pad)
@@ -100,14 +113,20 @@ def fig6_1(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     _log_mu_axis(ax)
     ax.set_ylabel(r"$\psi_\mathrm{max}$ / deg")
     info = {
-        "fit_parameters": {str(q): dict(zip("abcd", map(float, ds["estimate"].sel(quantity=q).values)))
-                           for q in ds["quantity"].values},
-        "fit_stderr": {str(q): dict(zip("abcd", map(float, ds["stderr"].sel(quantity=q).values)))
-                       for q in ds["quantity"].values},
-        "log10_mu_ip_mean": _v(ds, "log10_mu_ip_mean"), "mu_ip_mean_Pa_s": mu_ip,
-        "f_c_Hz": _v(ds, "frequency_water"), "lambda_c": _v(ds, "wavelength_water"),
-        "A_c": _v(ds, "amplitude_water"), "c_c": _v(ds, "shape_factor_water"),
-        "f_at_mu_ip_Hz": _v(ds, "f_at_mu_ip_mean"), "f_at_lambda_A_crossing_Hz": _v(ds, "f_at_cross"),
+        "fit_parameters": {
+            str(q): dict(zip("abcd", map(float, ds["estimate"].sel(quantity=q).values))) for q in ds["quantity"].values
+        },
+        "fit_stderr": {
+            str(q): dict(zip("abcd", map(float, ds["stderr"].sel(quantity=q).values))) for q in ds["quantity"].values
+        },
+        "log10_mu_ip_mean": _v(ds, "log10_mu_ip_mean"),
+        "mu_ip_mean_Pa_s": mu_ip,
+        "f_c_Hz": _v(ds, "frequency_water"),
+        "lambda_c": _v(ds, "wavelength_water"),
+        "A_c": _v(ds, "amplitude_water"),
+        "c_c": _v(ds, "shape_factor_water"),
+        "f_at_mu_ip_Hz": _v(ds, "f_at_mu_ip_mean"),
+        "f_at_lambda_A_crossing_Hz": _v(ds, "f_at_cross"),
     }
     return FigureResult(fig, info)
 
@@ -124,16 +143,36 @@ def fig6_2(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
 
     ax = axes[0]
     failed = ds["regime"] == 0
-    handle = maps.filled_map(ax, ds["U_rel"], levels=np.linspace(0, 1, 11), cbar_label=r"$U^*/U^*_\mathrm{max}$",
-                             failed=failed)
+    handle = maps.filled_map(
+        ax, ds["U_rel"], levels=np.linspace(0, 1, 11), cbar_label=r"$U^*/U^*_\mathrm{max}$", failed=failed
+    )
     maps.draw_lines(ax, ds)
     inside = (ds["a_line"] >= float(ds["a"].min())) & (ds["a_line"] <= float(ds["a"].max()))
     # white with a black edge: coloured by the background's own map the markers vanished into it
     px, py = np.log10(ds["a_line"].values[inside]), np.log10(ds["b_line"].values[inside])
-    ax.plot(px, py, ls="", marker="o", ms=4, mfc="white", mec="black", mew=0.7, zorder=5,
-            label=r"frequency line $f/f_c \in [0.1, 10]$")
-    maps.mark_points(ax, _v(ds, "a_c"), _v(ds, "b_c"), marker="*", colour="black", size=11, mec="white", mew=0.8,
-                     label=r"$(a_c, b_c)$")
+    ax.plot(
+        px,
+        py,
+        ls="",
+        marker="o",
+        ms=4,
+        mfc="white",
+        mec="black",
+        mew=0.7,
+        zorder=5,
+        label=r"frequency line $f/f_c \in [0.1, 10]$",
+    )
+    maps.mark_points(
+        ax,
+        _v(ds, "a_c"),
+        _v(ds, "b_c"),
+        marker="*",
+        colour="black",
+        size=11,
+        mec="white",
+        mew=0.8,
+        label=r"$(a_c, b_c)$",
+    )
     ax.legend(loc="lower left", fontsize=7)
 
     ax = axes[1]
@@ -150,14 +189,30 @@ def fig6_2(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         ax.axvline(f_max, color=F_MAX_COLOUR, ls="--", lw=1.2, label=rf"$f_\mathrm{{max}}$ = {f_max:.3g} Hz")
     else:  # the speed still rises at the end of the line: there is no maximum to label
         ax.axvline(f_max, color=F_MAX_COLOUR, ls=":", lw=1.2)
-        ax.text(f_max, 0.3, rf"line end {f_max:.3g} Hz: no maximum", rotation=90,
-                ha="right", va="center", fontsize=6.5, color=F_MAX_COLOUR, path_effects=maps.halo(2.5))
+        ax.text(
+            f_max,
+            0.3,
+            rf"line end {f_max:.3g} Hz: no maximum",
+            rotation=90,
+            ha="right",
+            va="center",
+            fontsize=6.5,
+            color=F_MAX_COLOUR,
+            path_effects=maps.halo(2.5),
+        )
     _frequency_axis(ax)
     lines = ax.get_legend_handles_labels()
     extra = right.get_legend_handles_labels()
     # between the two curves (U*/U*max near 1, U* f near 0 at low f), clear of both
-    ax.legend(lines[0] + extra[0], lines[1] + extra[1], loc="center left", bbox_to_anchor=(0.0, 0.6), fontsize=6.5,
-              frameon=True, framealpha=0.85)
+    ax.legend(
+        lines[0] + extra[0],
+        lines[1] + extra[1],
+        loc="center left",
+        bbox_to_anchor=(0.0, 0.6),
+        fontsize=6.5,
+        frameon=True,
+        framealpha=0.85,
+    )
 
     ax = axes[2]
     beta_panel = _v(ds, "beta_panel")
@@ -177,11 +232,23 @@ def fig6_2(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     beta_max = _v(ds, "beta_max")
     ax.axhline(f_c, color="0.4", ls=":", lw=1.0, label=rf"$f_c$ = {f_c:.3g} Hz")
     met_min = _v(ds, "MET_min")
-    ax.axvline(beta_max, color=F_MAX_COLOUR, ls="--", lw=1.2,
-               label=rf"$\beta_\mathrm{{max}}$ = {beta_max:.3g} (thesis {THESIS_BETA_MAX:.2f})")
-    ax.plot([], [], ls="", label=rf"MET$_\mathrm{{min}}$ = 1 + 1/$\beta_\mathrm{{max}}$ = {met_min:.3g} "
-                                 rf"(thesis {THESIS_MET_MIN:.2f})")
-    ax.plot([beta_panel], [f_min], ls="", marker="o", color=F_MIN_COLOUR, mec="black", label=rf"$\beta$ = {beta_panel:g}")
+    ax.axvline(
+        beta_max,
+        color=F_MAX_COLOUR,
+        ls="--",
+        lw=1.2,
+        label=rf"$\beta_\mathrm{{max}}$ = {beta_max:.3g} (thesis {THESIS_BETA_MAX:.2f})",
+    )
+    ax.plot(
+        [],
+        [],
+        ls="",
+        label=rf"MET$_\mathrm{{min}}$ = 1 + 1/$\beta_\mathrm{{max}}$ = {met_min:.3g} "
+        rf"(thesis {THESIS_MET_MIN:.2f})",
+    )
+    ax.plot(
+        [beta_panel], [f_min], ls="", marker="o", color=F_MIN_COLOUR, mec="black", label=rf"$\beta$ = {beta_panel:g}"
+    )
     ax.set_xscale("log")
     ax.set_yscale("log")
     _plain_log(ax, "y")
@@ -190,12 +257,22 @@ def fig6_2(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     ax.legend(loc="upper left", fontsize=6.5, handlelength=1.5)
     n_failed = int(ds.attrs.get("n_failed_grid", 0)) + int(ds.attrs.get("n_failed_line", 0))
     info = {
-        "a_c": _v(ds, "a_c"), "b_c": _v(ds, "b_c"), "f_c_Hz": f_c, "xi_s": _v(ds, "xi"),
-        "f_max_Hz": f_max, "f_max_note": f_max_note, "f_max_is_extremum": _is_extremum(f_max_note),
-        "thesis_beta_max": THESIS_BETA_MAX, "thesis_MET_min": THESIS_MET_MIN,
+        "a_c": _v(ds, "a_c"),
+        "b_c": _v(ds, "b_c"),
+        "f_c_Hz": f_c,
+        "xi_s": _v(ds, "xi"),
+        "f_max_Hz": f_max,
+        "f_max_note": f_max_note,
+        "f_max_is_extremum": _is_extremum(f_max_note),
+        "thesis_beta_max": THESIS_BETA_MAX,
+        "thesis_MET_min": THESIS_MET_MIN,
         "f_max_on_line_end": int(ds["f_max_on_line_end"].values),
-        "f_min_Hz": f_min, "beta": beta_panel, "beta_max": beta_max, "MET_min": _v(ds, "MET_min"),
-        "U_rel_at_characteristic_point": _v(ds, "U_rel_c"), "observed_band_Hz": list(band),
+        "f_min_Hz": f_min,
+        "beta": beta_panel,
+        "beta_max": beta_max,
+        "MET_min": _v(ds, "MET_min"),
+        "U_rel_at_characteristic_point": _v(ds, "U_rel_c"),
+        "observed_band_Hz": list(band),
         "n_failed_map": handle.n_failed,
     }
     return FigureResult(fig, info, n_failed=n_failed)
@@ -245,29 +322,46 @@ def fig6_3(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     mu = ds["mu"].values
     mu_ip_bar = 10 ** _v(ds, "log10_mu_ip_bar")
     for ax, share, log_ip, dim, symbol, units in (
-            (axes[0], ds["share_at_xi"], ds["log10_mu_ip_at_xi"], "E", "E", "Pa"),
-            (axes[1], ds["share_at_E"], ds["log10_mu_ip_at_E"], "xi", r"\xi", "s")):
+        (axes[0], ds["share_at_xi"], ds["log10_mu_ip_at_xi"], "E", "E", "Pa"),
+        (axes[1], ds["share_at_E"], ds["log10_mu_ip_at_E"], "xi", r"\xi", "s"),
+    ):
         values = ds[dim].values
         for i, colour in enumerate(style.discrete_colours(len(values))):
             ax.plot(mu, share.isel({dim: i}).values, color=colour, lw=1.0)
-        ip = 10 ** log_ip.values
-        ax.plot(ip, np.full(ip.shape, 0.5), ls="", marker="o", color="black", ms=3.5, zorder=5,
-                label=r"$\mu_\mathrm{ip}$")
+        ip = 10**log_ip.values
+        ax.plot(
+            ip, np.full(ip.shape, 0.5), ls="", marker="o", color="black", ms=3.5, zorder=5, label=r"$\mu_\mathrm{ip}$"
+        )
         _mu_ip_line(ax, mu_ip_bar)
         _log_mu_axis(ax)
         ax.set_ylim(-0.02, 1.02)
         ax.set_ylabel(r"$D_I/D$")
         _colourbar(fig, ax, np.log10(values), rf"$\log_{{10}}\,{symbol}$ / {units}")
-    axes[0].text(0.97, 0.97, rf"$\xi = {_power(_v(ds, 'xi_slice'))}$ s", transform=axes[0].transAxes, ha="right",
-                 va="top", fontsize=7.5)
-    axes[1].text(0.97, 0.97, rf"$E = {_power(_v(ds, 'E_slice'))}$ Pa", transform=axes[1].transAxes, ha="right",
-                 va="top", fontsize=7.5)
+    axes[0].text(
+        0.97,
+        0.97,
+        rf"$\xi = {_power(_v(ds, 'xi_slice'))}$ s",
+        transform=axes[0].transAxes,
+        ha="right",
+        va="top",
+        fontsize=7.5,
+    )
+    axes[1].text(
+        0.97,
+        0.97,
+        rf"$E = {_power(_v(ds, 'E_slice'))}$ Pa",
+        transform=axes[1].transAxes,
+        ha="right",
+        va="top",
+        fontsize=7.5,
+    )
     axes[0].legend(loc="lower left", fontsize=7)
 
     for ax, log_ip, dim, label, symbol, units, fitted in (
-            (axes[2], ds["log10_mu_ip_at_xi"], "E", r"$E$ / Pa", "E", "Pa", 10 ** _v(ds, "log10_E_at_xi")),
-            (axes[3], ds["log10_mu_ip_at_E"], "xi", r"$\xi$ / s", r"\xi", "s", 10 ** _v(ds, "log10_xi_at_E"))):
-        ax.plot(10 ** log_ip.values, ds[dim].values, "k-", marker="o", ms=3)
+        (axes[2], ds["log10_mu_ip_at_xi"], "E", r"$E$ / Pa", "E", "Pa", 10 ** _v(ds, "log10_E_at_xi")),
+        (axes[3], ds["log10_mu_ip_at_E"], "xi", r"$\xi$ / s", r"\xi", "s", 10 ** _v(ds, "log10_xi_at_E")),
+    ):
+        ax.plot(10**log_ip.values, ds[dim].values, "k-", marker="o", ms=3)
         _mu_ip_line(ax, mu_ip_bar, label=None)
         ax.axhline(fitted, color=BAND_COLOUR, ls=":", lw=1.2, label=rf"${symbol} = {_power(fitted)}$ {units}")
         ax.set_yscale("log")
@@ -279,22 +373,56 @@ def fig6_3(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     error = ds["log_error"]
     finite = error.values[np.isfinite(error.values)]
     limit = np.ceil(2 * np.max(np.abs(finite))) / 2 if finite.size else 1.0
-    handle = maps.filled_map(ax, error, x="E", y="xi", levels=np.arange(-limit, limit + 1e-9, 0.25),
-                             cmap=style.SIGNED_CMAP, cbar_label=r"$\log\mu_\mathrm{ip} - \log\bar\mu_\mathrm{ip}$")
+    handle = maps.filled_map(
+        ax,
+        error,
+        x="E",
+        y="xi",
+        levels=np.arange(-limit, limit + 1e-9, 0.25),
+        cmap=style.SIGNED_CMAP,
+        cbar_label=r"$\log\mu_\mathrm{ip} - \log\bar\mu_\mathrm{ip}$",
+    )
     log_E = np.log10(ds["E"].values)
-    ax.plot(log_E, _v(ds, "log10_eta") - log_E, color=BAND_COLOUR, ls="--", lw=1.4,
-            label=rf"$\eta = {_power(_v(ds, 'eta'))}$ Pa s")
-    ax.plot(log_E, _v(ds, "intercept") + _v(ds, "slope") * log_E, color="white", ls=":", lw=1.2,
-            label=f"free fit, slope {_v(ds, 'slope'):.2f}")
+    ax.plot(
+        log_E,
+        _v(ds, "log10_eta") - log_E,
+        color=BAND_COLOUR,
+        ls="--",
+        lw=1.4,
+        label=rf"$\eta = {_power(_v(ds, 'eta'))}$ Pa s",
+    )
+    ax.plot(
+        log_E,
+        _v(ds, "intercept") + _v(ds, "slope") * log_E,
+        color="white",
+        ls=":",
+        lw=1.2,
+        label=f"free fit, slope {_v(ds, 'slope'):.2f}",
+    )
     ax.plot(ds["line_log10_E"].values, ds["line_log10_xi"].values, ls="", marker=".", color="white", ms=4)
-    ax.plot(np.log10(_v(ds, "example_E")), np.log10(_v(ds, "example_xi")), ls="", marker="*", color=BAND_COLOUR,
-            ms=10, mec="black", mew=0.5)
+    ax.plot(
+        np.log10(_v(ds, "example_E")),
+        np.log10(_v(ds, "example_xi")),
+        ls="",
+        marker="*",
+        color=BAND_COLOUR,
+        ms=10,
+        mec="black",
+        mew=0.5,
+    )
     ax.set_xlim(log_E.min(), log_E.max())
     ax.set_ylim(np.log10(ds["xi"].values).min(), np.log10(ds["xi"].values).max())
     n_open = int(ds.attrs.get("n_no_crossing", 0))
     if n_open:  # bodies whose D_I/D never reaches 1/2 in the simulated µ range: white, and said so
-        ax.text(0.97, 0.97, f"white: no $\\mu_\\mathrm{{ip}}$ in range ({n_open})", transform=ax.transAxes,
-                ha="right", va="top", fontsize=6)
+        ax.text(
+            0.97,
+            0.97,
+            f"white: no $\\mu_\\mathrm{{ip}}$ in range ({n_open})",
+            transform=ax.transAxes,
+            ha="right",
+            va="top",
+            fontsize=6,
+        )
     ax.set_xlabel(r"$\log_{10}\,E$ / Pa")
     ax.set_ylabel(r"$\log_{10}\,\xi$ / s")
     ax.legend(loc="lower left", fontsize=6, framealpha=0.8, frameon=True)
@@ -305,11 +433,31 @@ def fig6_3(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     _mu_ip_line(ax, mu_ip_bar, label=None)
     _log_mu_axis(ax)
     ax.set_ylabel(r"$D_I/D$")
-    ax.text(0.03, 0.05, rf"$E = {_power(_v(ds, 'example_E'))}$ Pa" + "\n" + rf"$\xi = {_power(_v(ds, 'example_xi'))}$ s",
-            transform=ax.transAxes, fontsize=7.5, va="bottom")
-    info = {key: _v(ds, key) for key in ("log10_E_at_xi", "B_at_xi", "log10_xi_at_E", "slope", "slope_stderr",
-                                         "log10_eta", "log10_eta_stderr", "eta", "B_tilde",
-                                         "log10_xi_at_reference_E", "example_log10_mu_ip", "log10_mu_ip_bar")}
+    ax.text(
+        0.03,
+        0.05,
+        rf"$E = {_power(_v(ds, 'example_E'))}$ Pa" + "\n" + rf"$\xi = {_power(_v(ds, 'example_xi'))}$ s",
+        transform=ax.transAxes,
+        fontsize=7.5,
+        va="bottom",
+    )
+    info = {
+        key: _v(ds, key)
+        for key in (
+            "log10_E_at_xi",
+            "B_at_xi",
+            "log10_xi_at_E",
+            "slope",
+            "slope_stderr",
+            "log10_eta",
+            "log10_eta_stderr",
+            "eta",
+            "B_tilde",
+            "log10_xi_at_reference_E",
+            "example_log10_mu_ip",
+            "log10_mu_ip_bar",
+        )
+    }
     info["mu_ip_method"] = ds.attrs.get("mu_ip_method", "")
     info["n_bodies_without_crossing"] = int(ds.attrs.get("n_no_crossing", 0))
     return FigureResult(fig, info, n_failed=int(ds.attrs.get("n_failed", 0)) + handle.n_failed)
@@ -343,10 +491,13 @@ def fig6_4(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     colours = style.discrete_colours(len(levels), "plasma")
     # the optimal band and the fastest line are preferred waveforms (λ0, A0); the dashed fits are the
     # experiment's emergent λ, A (Fig 6.1), drawn on the same axes
-    panels = (("lam", r"$\lambda_0$, $\lambda_\mathrm{exp}$ / $L_0$", "lam_fit"),
-              ("A", r"$A_0 L_0$, $A_\mathrm{exp} L_0$", "A_fit"),
-              ("psi_max", r"$\psi_\mathrm{max}$ / deg", None), ("psi_mean", r"$\bar\psi$ / deg", None),
-              ("COT_rel", r"COT$_\mathrm{opt}$/COT$_\mathrm{max}$", None))
+    panels = (
+        ("lam", r"$\lambda_0$, $\lambda_\mathrm{exp}$ / $L_0$", "lam_fit"),
+        ("A", r"$A_0 L_0$, $A_\mathrm{exp} L_0$", "A_fit"),
+        ("psi_max", r"$\psi_\mathrm{max}$ / deg", None),
+        ("psi_mean", r"$\bar\psi$ / deg", None),
+        ("COT_rel", r"COT$_\mathrm{opt}$/COT$_\mathrm{max}$", None),
+    )
     for ax, (key, label, fit) in zip(axes, panels):
         band = ds[f"opt_{key}"].values
         ax.fill_between(mu, np.nanmin(band, axis=1), np.nanmax(band, axis=1), color=BAND_COLOUR, alpha=0.10, lw=0)
@@ -360,24 +511,48 @@ def fig6_4(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
             ax.plot(mu, ds[fit].values, "k--", lw=1.3, label="experiment (fit)")
         _log_mu_axis(ax)
         ax.set_ylabel(label)
-    axes[2].plot(ds["mu_data"].values, ds["psi_max_data"].values, ls="", marker="s", color="white", mec="black",
-                 label="experiment")
+    axes[2].plot(
+        ds["mu_data"].values,
+        ds["psi_max_data"].values,
+        ls="",
+        marker="s",
+        color="white",
+        mec="black",
+        label="experiment",
+    )
     axes[2].set_xlim(axes[0].get_xlim())
     # one legend for all panels, above the level colour bar in the sixth slot
     from matplotlib.patches import Patch
 
-    handles = [*axes[0].get_legend_handles_labels()[0], *axes[2].get_legend_handles_labels()[0][-1:],
-               Patch(facecolor=BAND_COLOUR, alpha=0.10, label="optimal band")]
+    handles = [
+        *axes[0].get_legend_handles_labels()[0],
+        *axes[2].get_legend_handles_labels()[0][-1:],
+        Patch(facecolor=BAND_COLOUR, alpha=0.10, label="optimal band"),
+    ]
     axes[5].legend(handles=handles, loc="upper center", fontsize=7, frameon=False)
     _level_bar(fig, axes[5], levels, colours)
     n_missing = int(ds.attrs.get("n_levels_missing", 0))
     if n_missing:
         style.annotate_dropped(axes[0], n_missing, "missing optimum", where="lower right")
-    info = {key: _v(ds, key) for key in ("lam_band_rel_width", "A_band_rel_width", "lam_fit_rms_to_band",
-                                         "lam_max_minus_fit_mu0", "lam_max_ratio", "fastest_psi_max_min",
-                                         "fastest_psi_mean_mean", "opt_psi_mean_low", "opt_psi_mean_high",
-                                         "level_A_low", "level_A_high", "level_psi_low", "level_psi_high",
-                                         "cot_gap_ratio")}
+    info = {
+        key: _v(ds, key)
+        for key in (
+            "lam_band_rel_width",
+            "A_band_rel_width",
+            "lam_fit_rms_to_band",
+            "lam_max_minus_fit_mu0",
+            "lam_max_ratio",
+            "fastest_psi_max_min",
+            "fastest_psi_mean_mean",
+            "opt_psi_mean_low",
+            "opt_psi_mean_high",
+            "level_A_low",
+            "level_A_high",
+            "level_psi_low",
+            "level_psi_high",
+            "cot_gap_ratio",
+        )
+    }
     info["waveform"] = ds.attrs.get("waveform", "")
     info["n_levels_missing"] = n_missing
     info["fastest_grid_edge"] = [str(v) for v in ds["fastest_grid_edge"].values]  # "" = interior
@@ -417,20 +592,42 @@ def figA_1(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     axes[0].set_title(rf"$\lambda$ = {ds.attrs.get('example_lam', 1.0):g}, $t$ = 0", fontsize=8)
     axes[1].set_xlabel(r"$s\,/\,L_0$")
     axes[1].set_ylabel(r"$\psi$ / deg")
-    axes[1].text(0.5, 0.02, r"dashed: body mean of $|\psi|$", transform=axes[1].transAxes, ha="center",
-                 va="bottom", fontsize=7)
-    for ax, name, label, levels in ((axes[2], "psi_mean", r"$\bar\psi$ / deg", None),
-                                    (axes[3], "u2_max_norm", r"$u_{2,\mathrm{max}}/\max u_{2,\mathrm{max}}$",
-                                     np.linspace(0.0, 1.0, 11))):
-        maps.filled_map(ax, ds[name], x="lam", y="c", log_x=False, log_y=False, cbar_label=label, n_levels=12,
-                        levels=levels, lines=True)
+    axes[1].text(
+        0.5, 0.02, r"dashed: body mean of $|\psi|$", transform=axes[1].transAxes, ha="center", va="bottom", fontsize=7
+    )
+    for ax, name, label, levels in (
+        (axes[2], "psi_mean", r"$\bar\psi$ / deg", None),
+        (axes[3], "u2_max_norm", r"$u_{2,\mathrm{max}}/\max u_{2,\mathrm{max}}$", np.linspace(0.0, 1.0, 11)),
+    ):
+        maps.filled_map(
+            ax,
+            ds[name],
+            x="lam",
+            y="c",
+            log_x=False,
+            log_y=False,
+            cbar_label=label,
+            n_levels=12,
+            levels=levels,
+            lines=True,
+        )
         ax.set_xlabel(r"$\lambda\,/\,L_0$")
         ax.set_ylabel(r"$c$")
     time = ds.attrs.get("time", "0.0")
-    axes[2].set_title(r"$\bar\psi$ at $t$ = " + str(time) if time != "period" else r"$\bar\psi$ over a period",
-                      fontsize=8)
-    info = {key: _v(ds, key) for key in ("psi_whole_wavelength_deviation", "psi_mean_lam1_c14", "u2_corr_c_lam",
-                                         "u2_corner", "psi_ripple_max", "u2_small_c_ratio")}
+    axes[2].set_title(
+        r"$\bar\psi$ at $t$ = " + str(time) if time != "period" else r"$\bar\psi$ over a period", fontsize=8
+    )
+    info = {
+        key: _v(ds, key)
+        for key in (
+            "psi_whole_wavelength_deviation",
+            "psi_mean_lam1_c14",
+            "u2_corr_c_lam",
+            "u2_corner",
+            "psi_ripple_max",
+            "u2_small_c_ratio",
+        )
+    }
     info.update(time=str(time), integration_constant=bool(ds.attrs.get("integration_constant", 0)))
     return FigureResult(fig, info)
 
@@ -446,11 +643,14 @@ def figA_2(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     # COT diverges where U → 0 (top-left corner): the colour scale stops at ``cot_ceiling`` × COT_max
     ceiling = float(options.get("cot_ceiling", COT_CEILING))
     floor = np.floor(10 * float(ds["COT_bmr_rel"].min())) / 10
-    panels = ((axes[0], "U_rel", r"$U/U_\mathrm{max}$", np.linspace(0.0, 1.0, 11), "neither"),
-              (axes[1], "COT_bmr_rel", r"COT/COT$_\mathrm{max}$", np.arange(floor, ceiling + 1e-9, 0.1), "max"))
+    panels = (
+        (axes[0], "U_rel", r"$U/U_\mathrm{max}$", np.linspace(0.0, 1.0, 11), "neither"),
+        (axes[1], "COT_bmr_rel", r"COT/COT$_\mathrm{max}$", np.arange(floor, ceiling + 1e-9, 0.1), "max"),
+    )
     for ax, name, label, levels, extend in panels:
-        handle = maps.filled_map(ax, ds[name], x=x, y=y, log_x=False, log_y=False, cbar_label=label, levels=levels,
-                                 extend=extend, lines=True)
+        handle = maps.filled_map(
+            ax, ds[name], x=x, y=y, log_x=False, log_y=False, cbar_label=label, levels=levels, extend=extend, lines=True
+        )
         ax.set_xlabel(r"$\lambda_0\,/\,L_0$")
         ax.set_ylabel(r"$c_0$")
         # ticks on the round levels only (every other one when there are many)
@@ -458,12 +658,39 @@ def figA_2(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         handle.colorbar.ax.yaxis.set_major_formatter(matplotlib.ticker.FormatStrFormatter("%.1f"))
     fastest = rf"fastest ($\lambda_0$ = {_v(ds, 'fastest_lam0'):.2f}, $A_0$ = {_v(ds, 'fastest_A0'):.2f})"
     for ax, label in ((axes[0], fastest), (axes[1], None)):  # the caption's black cross on both panels
-        ax.plot(_v(ds, "fastest_lam0"), _v(ds, "fastest_c0"), ls="", marker="x", color="black", ms=9, mew=2,
-                label=label, zorder=7, path_effects=maps.halo(4.0))
-    axes[1].plot(_v(ds, "min_lam0"), _v(ds, "min_c0"), ls="", marker="x", color=BAND_COLOUR, ms=9, mew=2,
-                 label=rf"most efficient ($\lambda_0$ = {_v(ds, 'min_lam0'):.2f}, $A_0$ = {_v(ds, 'min_A0'):.2f})")
-    axes[1].plot(_v(ds, "lam_c"), _v(ds, "c_c"), ls="", marker="s", mfc="white", mec="black", ms=8, mew=1.2,
-                 label=rf"C. elegans ($\lambda$ = {_v(ds, 'lam_c'):.2f}, $A$ = {_v(ds, 'A_c'):.2f})")
+        ax.plot(
+            _v(ds, "fastest_lam0"),
+            _v(ds, "fastest_c0"),
+            ls="",
+            marker="x",
+            color="black",
+            ms=9,
+            mew=2,
+            label=label,
+            zorder=7,
+            path_effects=maps.halo(4.0),
+        )
+    axes[1].plot(
+        _v(ds, "min_lam0"),
+        _v(ds, "min_c0"),
+        ls="",
+        marker="x",
+        color=BAND_COLOUR,
+        ms=9,
+        mew=2,
+        label=rf"most efficient ($\lambda_0$ = {_v(ds, 'min_lam0'):.2f}, $A_0$ = {_v(ds, 'min_A0'):.2f})",
+    )
+    axes[1].plot(
+        _v(ds, "lam_c"),
+        _v(ds, "c_c"),
+        ls="",
+        marker="s",
+        mfc="white",
+        mec="black",
+        ms=8,
+        mew=1.2,
+        label=rf"C. elegans ($\lambda$ = {_v(ds, 'lam_c'):.2f}, $A$ = {_v(ds, 'A_c'):.2f})",
+    )
     axes[1].set_title(rf"BMR/$W_c$ = {_v(ds, 'beta'):g}", fontsize=8)
     for ax in axes:
         ax.legend(loc="upper right", fontsize=6.5, frameon=True, framealpha=0.85)
@@ -471,9 +698,25 @@ def figA_2(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     n_failed = int(failed.sum())
     if n_failed:
         style.annotate_dropped(axes[0], n_failed, "failed point (bridged in the spline)", where="lower right")
-    info = {key: _v(ds, key) for key in ("fastest_lam0", "fastest_c0", "fastest_A0", "min_lam0", "min_c0", "min_A0",
-                                         "lam_c", "A_c", "W_c", "beta", "a", "b", "fastest_on_grid_edge",
-                                         "min_on_grid_edge")}
+    info = {
+        key: _v(ds, key)
+        for key in (
+            "fastest_lam0",
+            "fastest_c0",
+            "fastest_A0",
+            "min_lam0",
+            "min_c0",
+            "min_A0",
+            "lam_c",
+            "A_c",
+            "W_c",
+            "beta",
+            "a",
+            "b",
+            "fastest_on_grid_edge",
+            "min_on_grid_edge",
+        )
+    }
     return FigureResult(fig, info, n_failed=n_failed)
 
 
@@ -495,24 +738,48 @@ def figA_3(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     study = ds["data_study"].values.astype(str)
     for name, marker in (("Sznitman", "o"), ("Gagnon", "s")):
         sel = study == name
-        ax.plot(ds["data_mu"].values[sel], ds["data_speed"].values[sel], ls="", marker=marker, color="white",
-                mec="black", mew=0.9, label=name)
+        ax.plot(
+            ds["data_mu"].values[sel],
+            ds["data_speed"].values[sel],
+            ls="",
+            marker=marker,
+            color="white",
+            mec="black",
+            mew=0.9,
+            label=name,
+        )
     _log_mu_axis(ax)
     ax.set_ylabel(r"$U$ / mm s$^{-1}$")
     # above the panel: the Kc curves fill it from top to bottom
-    legend = ax.legend(loc="lower left", bbox_to_anchor=(0.0, 1.0), ncols=3, fontsize=6.5, borderaxespad=0.2,
-                       handlelength=1.5, columnspacing=0.8)
+    legend = ax.legend(
+        loc="lower left",
+        bbox_to_anchor=(0.0, 1.0),
+        ncols=3,
+        fontsize=6.5,
+        borderaxespad=0.2,
+        handlelength=1.5,
+        columnspacing=0.8,
+    )
     legend.set_in_layout(False)  # it fits the panel's width; keep the colour bar beside the panel
     _colourbar(fig, ax, kc, r"$K_c$")
     xi = ds.attrs.get("xi")
     xi_text = rf"$\xi$ = {float(xi):g} s" if xi is not None else r"$\xi$ of sweep S10"
-    fig.supxlabel(xi_text + " (the thesis code's value, docs/CHOICES.md E32), not the caption's \"optimal\" "
-                  r"$\eta = 10^{3.35}$ Pa s", fontsize=7)
+    fig.supxlabel(
+        xi_text + " (the thesis code's value, docs/CHOICES.md E32), not the caption's \"optimal\" "
+        r"$\eta = 10^{3.35}$ Pa s",
+        fontsize=7,
+    )
 
     ax = axes[1]
     ax.plot(ds["Kc_fine"].values, ds["ssr"].values, "k-")
-    ax.axvspan(_v(ds, "Kc_low"), _v(ds, "Kc_high"), color=BAND_COLOUR, alpha=0.2, lw=0,
-               label=f"{float(ds.attrs.get('level', 0.95)):.0%} range")
+    ax.axvspan(
+        _v(ds, "Kc_low"),
+        _v(ds, "Kc_high"),
+        color=BAND_COLOUR,
+        alpha=0.2,
+        lw=0,
+        label=f"{float(ds.attrs.get('level', 0.95)):.0%} range",
+    )
     ax.axvline(best, color=BAND_COLOUR, ls="--", lw=1.0)
     ax.set_yscale("log")
     ax.set_xlabel(r"$K_c$")
@@ -522,15 +789,27 @@ def figA_3(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     ax = axes[2]
     for name, marker in (("Sznitman", "o"), ("Gagnon", "s")):
         sel = study == name
-        ax.plot(ds["data_mu"].values[sel], ds["residual"].values[sel], ls="", marker=marker, color="white",
-                mec="black", mew=0.9)
+        ax.plot(
+            ds["data_mu"].values[sel],
+            ds["residual"].values[sel],
+            ls="",
+            marker=marker,
+            color="white",
+            mec="black",
+            mew=0.9,
+        )
     ax.axhline(0, color="0.5", lw=0.8)
     _log_mu_axis(ax)
     ax.set_ylabel(r"model $-$ data / mm s$^{-1}$")
     n_unused = int(np.sum(~np.isfinite(ds["residual"].values)))
     if n_unused:
         style.annotate_dropped(ax, n_unused, "data point outside the µ range", where="upper right")
-    info = {"Kc_best": best, "Kc_range": [_v(ds, "Kc_low"), _v(ds, "Kc_high")], "rms_mm_s": _v(ds, "rms"),
-            "n_data": int(ds.attrs.get("n_data", 0)), "Kc_rft": _v(ds, "Kc_rft"),
-            "range_clipped": bool(ds.attrs.get("range_clipped", 0))}
+    info = {
+        "Kc_best": best,
+        "Kc_range": [_v(ds, "Kc_low"), _v(ds, "Kc_high")],
+        "rms_mm_s": _v(ds, "rms"),
+        "n_data": int(ds.attrs.get("n_data", 0)),
+        "Kc_rft": _v(ds, "Kc_rft"),
+        "range_clipped": bool(ds.attrs.get("range_clipped", 0)),
+    }
     return FigureResult(fig, info, n_failed=int(ds.attrs.get("n_failed", 0)))

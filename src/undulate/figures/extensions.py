@@ -22,9 +22,12 @@ from .chapter6 import BAND_COLOUR, GAIT_COLOURS, GAIT_LABELS, GAIT_MARKERS, MU_L
 __all__ = ["ext6_uncertainty"]
 
 #: regime cases of the product: (marker, label) of their nominal point on panel D
-_CASE_STYLE = {"inferred": ("o", r"$\xi$ = 0.01 s, $E$ inferred"), "thesis_body": ("s", "thesis body"),
-               "xi_alternative": ("^", r"$\xi$ = 0.005 s, $E$ inferred"),
-               "slenderness": ("D", r"$\varepsilon = 2R/L_0$ reading")}
+_CASE_STYLE = {
+    "inferred": ("o", r"$\xi$ = 0.01 s, $E$ inferred"),
+    "thesis_body": ("s", "thesis body"),
+    "xi_alternative": ("^", r"$\xi$ = 0.005 s, $E$ inferred"),
+    "slenderness": ("D", r"$\varepsilon = 2R/L_0$ reading"),
+}
 #: at most this many samples are drawn as dots on panel D (all are counted in P)
 _MAX_DOTS = 600
 #: the thesis's two points of Fig 6.3 (§6.2): (log10 E [Pa], log10 ξ [s])
@@ -57,13 +60,20 @@ def ext6_uncertainty(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureR
     mu, curve = ds["mu"].values, ds["mu_curve"].values
     for q in ("frequency", "wavelength", "amplitude"):
         sel = ds.sel(quantity=q)
-        ax.fill_between(curve, sel["band_low"].values, sel["band_high"].values, color=GAIT_COLOURS[q], alpha=0.22,
-                        lw=0)
+        ax.fill_between(curve, sel["band_low"].values, sel["band_high"].values, color=GAIT_COLOURS[q], alpha=0.22, lw=0)
         ax.plot(curve, sel["fit_curve"].values, color=GAIT_COLOURS[q], lw=1.2)
-        ax.plot(mu, sel["data"].values, ls="", marker=GAIT_MARKERS[q], color=GAIT_COLOURS[q], mec="black", mew=0.4,
-                label=GAIT_LABELS[q])
+        ax.plot(
+            mu,
+            sel["data"].values,
+            ls="",
+            marker=GAIT_MARKERS[q],
+            color=GAIT_COLOURS[q],
+            mec="black",
+            mew=0.4,
+            label=GAIT_LABELS[q],
+        )
     ip = _v(ds, "log10_mu_ip_mean")
-    ax.axvline(10 ** ip, color="black", ls="--", lw=1.0, label=r"$\bar\mu_\mathrm{ip}$")
+    ax.axvline(10**ip, color="black", ls="--", lw=1.0, label=r"$\bar\mu_\mathrm{ip}$")
     ax.set_xscale("log")
     ax.set_xlabel(MU_LABEL)
     ax.set_ylabel("gait parameter")
@@ -80,12 +90,23 @@ def ext6_uncertainty(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureR
     wald = (_v(ds, "log10_mu_ip_wald_low"), _v(ds, "log10_mu_ip_wald_high"))
     ax.axvline(ip, color="black", lw=1.4, label=f"fit {ip:.3f}")
     for (lo, hi), ls, name in ((boot, "--", "bootstrap"), (wald, ":", "covariance × t")):
-        ax.axvline(_clip(lo, lo_view, hi_view), color=BAND_COLOUR, ls=ls, lw=1.1,
-                   label=f"{name} [{lo:.2f}, {hi:.2f}]" if math.isfinite(hi) else f"{name} [{lo:.2f}, ∞)")
+        ax.axvline(
+            _clip(lo, lo_view, hi_view),
+            color=BAND_COLOUR,
+            ls=ls,
+            lw=1.1,
+            label=f"{name} [{lo:.2f}, {hi:.2f}]" if math.isfinite(hi) else f"{name} [{lo:.2f}, ∞)",
+        )
         ax.axvline(_clip(hi, lo_view, hi_view), color=BAND_COLOUR, ls=ls, lw=1.1)
     beyond = _v(ds, "log10_mu_ip_beyond_view")
-    ax.text(0.97, 0.62, f"{beyond:.1%} of samples\nbeyond the axis (right)", transform=ax.transAxes, ha="right",
-            fontsize=6.5)
+    ax.text(
+        0.97,
+        0.62,
+        f"{beyond:.1%} of samples\nbeyond the axis (right)",
+        transform=ax.transAxes,
+        ha="right",
+        fontsize=6.5,
+    )
     ax.set_xlim(lo_view, hi_view)
     ax.set_xlabel(r"$\log_{10}\,\bar\mu_\mathrm{ip}$ / Pa s")
     ax.set_ylabel("probability density")
@@ -98,27 +119,76 @@ def ext6_uncertainty(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureR
     grid_E = np.linspace(e_lo, e_hi, 50)
     eta = _v(ds, "nominal_log10_eta")
     band = _bounds(ds, "first_log10_eta_interval")
-    ax.fill_between(grid_E, _clip(band[0], -50, 50) - grid_E, _clip(band[1], -50, 50) - grid_E, color=BAND_COLOUR,
-                    alpha=0.2, lw=0, label=rf"constant $\eta$, {pct} (first order)")
+    ax.fill_between(
+        grid_E,
+        _clip(band[0], -50, 50) - grid_E,
+        _clip(band[1], -50, 50) - grid_E,
+        color=BAND_COLOUR,
+        alpha=0.2,
+        lw=0,
+        label=rf"constant $\eta$, {pct} (first order)",
+    )
     if ds.sizes["resample"] > 1:
         rband = _bounds(ds, "resim_log10_eta_interval")
-        ax.fill_between(grid_E, _clip(rband[0], -50, 50) - grid_E, _clip(rband[1], -50, 50) - grid_E,
-                        facecolor="none", edgecolor="0.35", hatch="////", lw=0.0,
-                        label=rf"{pct}, resimulated ({ds.sizes['resample'] - 1} gaits)")
+        ax.fill_between(
+            grid_E,
+            _clip(rband[0], -50, 50) - grid_E,
+            _clip(rband[1], -50, 50) - grid_E,
+            facecolor="none",
+            edgecolor="0.35",
+            hatch="////",
+            lw=0.0,
+            label=rf"{pct}, resimulated ({ds.sizes['resample'] - 1} gaits)",
+        )
     ax.plot(grid_E, eta - grid_E, color=BAND_COLOUR, ls="--", lw=1.3, label=rf"$\log_{{10}}\eta$ = {eta:.2f}")
-    ax.plot(ds["line_log10_E"].values, ds["line_log10_xi"].values, ls="", marker="o", ms=3, color="black",
-            label="zero-error points (S8)")
+    ax.plot(
+        ds["line_log10_E"].values,
+        ds["line_log10_xi"].values,
+        ls="",
+        marker="o",
+        ms=3,
+        color="black",
+        label="zero-error points (S8)",
+    )
     xi_s, E_s = math.log10(float(ds.attrs.get("xi_slice", 1e-2))), math.log10(float(ds.attrs.get("E_slice", 1e5)))
     E_at = _v(ds, "nominal_log10_E_at_xi")
     E_int = [_clip(v, e_lo, e_hi) for v in _bounds(ds, "first_log10_E_at_xi_interval")]
     xi_at = _v(ds, "nominal_log10_xi_at_E")
     xi_int = [_clip(v, x_lo, x_hi) for v in _bounds(ds, "first_log10_xi_at_E_interval")]
-    ax.errorbar([E_at], [xi_s], xerr=[[E_at - E_int[0]], [E_int[1] - E_at]], fmt="o", color="white", mec="black",
-                ecolor="black", capsize=3, ms=5, label=rf"$E$ at $\xi$ = $10^{{{xi_s:.0f}}}$ s")
-    ax.errorbar([E_s], [xi_at], yerr=[[xi_at - xi_int[0]], [xi_int[1] - xi_at]], fmt="s", color="white",
-                mec="black", ecolor="black", capsize=3, ms=5, label=rf"$\xi$ at $E$ = $10^{{{E_s:.0f}}}$ Pa")
-    ax.plot(*zip(*_THESIS_POINTS), ls="", marker="*", ms=10, color=BAND_COLOUR, mec="black", mew=0.5,
-            label="thesis (Fig 6.3)")
+    ax.errorbar(
+        [E_at],
+        [xi_s],
+        xerr=[[E_at - E_int[0]], [E_int[1] - E_at]],
+        fmt="o",
+        color="white",
+        mec="black",
+        ecolor="black",
+        capsize=3,
+        ms=5,
+        label=rf"$E$ at $\xi$ = $10^{{{xi_s:.0f}}}$ s",
+    )
+    ax.errorbar(
+        [E_s],
+        [xi_at],
+        yerr=[[xi_at - xi_int[0]], [xi_int[1] - xi_at]],
+        fmt="s",
+        color="white",
+        mec="black",
+        ecolor="black",
+        capsize=3,
+        ms=5,
+        label=rf"$\xi$ at $E$ = $10^{{{E_s:.0f}}}$ Pa",
+    )
+    ax.plot(
+        *zip(*_THESIS_POINTS),
+        ls="",
+        marker="*",
+        ms=10,
+        color=BAND_COLOUR,
+        mec="black",
+        mew=0.5,
+        label="thesis (Fig 6.3)",
+    )
     ax.set_xlim(e_lo, e_hi)
     ax.set_ylim(x_lo, x_hi)
     ax.set_xlabel(r"$\log_{10}\,E$ / Pa")
@@ -134,24 +204,50 @@ def ext6_uncertainty(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureR
     a_s, b_s = ds["a_c_samples"].values[main], ds["b_c_samples"].values[main]
     ok = np.isfinite(a_s) & np.isfinite(b_s) & (a_s > 0) & (b_s > 0)
     idx = np.flatnonzero(ok)[:_MAX_DOTS]
-    ax.plot(np.log10(a_s[idx]), np.log10(b_s[idx]), ls="", marker=".", ms=2.0, color="white", mec="black",
-            mew=0.2, alpha=0.6)
+    ax.plot(
+        np.log10(a_s[idx]),
+        np.log10(b_s[idx]),
+        ls="",
+        marker=".",
+        ms=2.0,
+        color="white",
+        mec="black",
+        mew=0.2,
+        alpha=0.6,
+    )
     for j, case in enumerate(cases):
         marker, label = _CASE_STYLE.get(case, ("o", case))
         p = float(ds["P_regime_I"].values[j])
-        maps.mark_points(ax, float(ds["a_c"].values[j]), float(ds["b_c"].values[j]), marker=marker,
-                         colour="black", size=6, mfc="white", mew=0.9, label=f"{label}: P(I) = {p:.2f}")
+        maps.mark_points(
+            ax,
+            float(ds["a_c"].values[j]),
+            float(ds["b_c"].values[j]),
+            marker=marker,
+            colour="black",
+            size=6,
+            mfc="white",
+            mew=0.9,
+            label=f"{label}: P(I) = {p:.2f}",
+        )
     ax.legend(loc="lower left", fontsize=5.8, frameon=True, framealpha=0.85)
     style.label_panels(axes)
 
     info = {
-        "level": level, "samples": int(ds.sizes["sample"]), "resimulated": int(ds.sizes["resample"] - 1),
-        "log10_mu_ip_mean": ip, "log10_mu_ip_interval": list(boot), "log10_mu_ip_interval_covariance": list(wald),
-        "log10_E_at_xi": E_at, "log10_E_at_xi_interval": _bounds(ds, "first_log10_E_at_xi_interval"),
-        "log10_xi_at_E": xi_at, "log10_xi_at_E_interval": _bounds(ds, "first_log10_xi_at_E_interval"),
+        "level": level,
+        "samples": int(ds.sizes["sample"]),
+        "resimulated": int(ds.sizes["resample"] - 1),
+        "log10_mu_ip_mean": ip,
+        "log10_mu_ip_interval": list(boot),
+        "log10_mu_ip_interval_covariance": list(wald),
+        "log10_E_at_xi": E_at,
+        "log10_E_at_xi_interval": _bounds(ds, "first_log10_E_at_xi_interval"),
+        "log10_xi_at_E": xi_at,
+        "log10_xi_at_E_interval": _bounds(ds, "first_log10_xi_at_E_interval"),
         "log10_eta_resimulated_interval": _bounds(ds, "resim_log10_eta_interval"),
-        "log10_eta": eta, "log10_eta_interval": list(band),
+        "log10_eta": eta,
+        "log10_eta_interval": list(band),
         "P_regime_I": {c: float(ds["P_regime_I"].values[j]) for j, c in enumerate(cases)},
-        "resim_cpu_s": float(ds.attrs.get("resim_cpu_s", math.nan)), "resim_runs": int(ds.attrs.get("resim_runs", 0)),
+        "resim_cpu_s": float(ds.attrs.get("resim_cpu_s", math.nan)),
+        "resim_runs": int(ds.attrs.get("resim_runs", 0)),
     }
     return FigureResult(fig, info, n_failed=int(ds.attrs.get("resim_failed", 0)))

@@ -74,16 +74,31 @@ _DEFAULT_LINE = {"color": "black", "ls": ":", "lw": 1.0}
 
 #: fill colours of the combined regime classes (light, distinct in grey: luminance falls I → III)
 REGIME_COLOURS: dict[str, str] = {
-    "I": "#f7f4b5", "Ia": "#f7f4b5", "Ib": "#e6d36a",
-    "II": "#9fd3c7", "IIa": "#9fd3c7", "IIb": "#4f9fb3",
+    "I": "#f7f4b5",
+    "Ia": "#f7f4b5",
+    "Ib": "#e6d36a",
+    "II": "#9fd3c7",
+    "IIa": "#9fd3c7",
+    "IIb": "#4f9fb3",
     "III": "#5b5f97",
 }
 
 #: marker for failed/diverged grid points (shown, never hidden)
 FAILED_MARKER = {"marker": "x", "color": "#b2182b", "ms": 3.5, "mew": 0.9, "ls": ""}
 
-_SYMBOLS = {"a": "a", "b": "b", "lam0": r"\lambda_0", "c0": "c_0", "A0": "A_0", "mu_rel": r"\mu/\mu_0",
-            "x": "x", "f": "f", "mu": r"\mu", "E": "E", "xi": r"\xi"}
+_SYMBOLS = {
+    "a": "a",
+    "b": "b",
+    "lam0": r"\lambda_0",
+    "c0": "c_0",
+    "A0": "A_0",
+    "mu_rel": r"\mu/\mu_0",
+    "x": "x",
+    "f": "f",
+    "mu": r"\mu",
+    "E": "E",
+    "xi": r"\xi",
+}
 
 
 #: colour limits of a ``robust`` map: these percentiles of its finite values
@@ -109,12 +124,16 @@ def axis_label(name: str, log: bool, units: str | None = None) -> str:
     return f"{label} / {units}" if units else label
 
 
-def grid_values(field: xr.DataArray, x: str = "a", y: str = "b", log_x: bool = True,
-                log_y: bool = True) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def grid_values(
+    field: xr.DataArray, x: str = "a", y: str = "b", log_x: bool = True, log_y: bool = True
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """``(xs, ys, Z)`` in plotting coordinates with ``Z[iy, ix]`` (matplotlib's orientation)."""
     grid = field.transpose(y, x)
-    return (plot_coordinate(grid[x].values, log_x), plot_coordinate(grid[y].values, log_y),
-            np.asarray(grid.values, dtype=float))
+    return (
+        plot_coordinate(grid[x].values, log_x),
+        plot_coordinate(grid[y].values, log_y),
+        np.asarray(grid.values, dtype=float),
+    )
 
 
 def nice_levels(values, n_levels: int = 12) -> np.ndarray:
@@ -140,11 +159,25 @@ def robust_range(values, percentiles: tuple[float, float] = ROBUST_PERCENTILES) 
     return float(lo), float(hi)
 
 
-def filled_map(ax, field: xr.DataArray, *, x: str = "a", y: str = "b", log_x: bool = True, log_y: bool = True,
-               log_values: bool = False, levels: Sequence[float] | None = None, n_levels: int = 12,
-               cmap: str = style.SEQUENTIAL_CMAP, colorbar: bool = True, cbar_label: str = "",
-               failed: xr.DataArray | None = None, lines: bool = False, extend: str = "neither",
-               robust: bool = False) -> MapHandle:
+def filled_map(
+    ax,
+    field: xr.DataArray,
+    *,
+    x: str = "a",
+    y: str = "b",
+    log_x: bool = True,
+    log_y: bool = True,
+    log_values: bool = False,
+    levels: Sequence[float] | None = None,
+    n_levels: int = 12,
+    cmap: str = style.SEQUENTIAL_CMAP,
+    colorbar: bool = True,
+    cbar_label: str = "",
+    failed: xr.DataArray | None = None,
+    lines: bool = False,
+    extend: str = "neither",
+    robust: bool = False,
+) -> MapHandle:
     """Filled contour map of ``field`` over its two grid coordinates.
 
     ``log_values`` draws log10 of the field (non-positive values become missing).  NaN
@@ -176,8 +209,10 @@ def filled_map(ax, field: xr.DataArray, *, x: str = "a", y: str = "b", log_x: bo
     cbar = None
     if colorbar:
         cbar = ax.figure.colorbar(contours, ax=ax, pad=0.02, aspect=22)
-        cbar.set_label(cbar_label + (f"\n(colours: {ROBUST_PERCENTILES[0]:g}–{ROBUST_PERCENTILES[1]:g}th "
-                                     "percentile)" if clipped else ""))
+        cbar.set_label(
+            cbar_label
+            + (f"\n(colours: {ROBUST_PERCENTILES[0]:g}–{ROBUST_PERCENTILES[1]:g}th percentile)" if clipped else "")
+        )
         cbar.ax.locator_params(nbins=6)
     n_failed = 0
     if failed is not None:
@@ -191,10 +226,20 @@ def filled_map(ax, field: xr.DataArray, *, x: str = "a", y: str = "b", log_x: bo
     return MapHandle(contours, cbar, n_failed, lev, clipped)
 
 
-def categorical_map(ax, codes: xr.DataArray, *, x: str = "a", y: str = "b", log_x: bool = True,
-                    log_y: bool = True, labels: Mapping[int, str] | None = None,
-                    colours: Mapping[str, str] | None = None, colorbar: bool = True, legend: bool = False,
-                    legend_kw: Mapping[str, Any] | None = None) -> dict[str, int]:
+def categorical_map(
+    ax,
+    codes: xr.DataArray,
+    *,
+    x: str = "a",
+    y: str = "b",
+    log_x: bool = True,
+    log_y: bool = True,
+    labels: Mapping[int, str] | None = None,
+    colours: Mapping[str, str] | None = None,
+    colorbar: bool = True,
+    legend: bool = False,
+    legend_kw: Mapping[str, Any] | None = None,
+) -> dict[str, int]:
     """Integer class codes (e.g. regimes) as one coloured cell per grid point.
 
     ``labels`` maps code → label; the default reads the DataArray's CF ``flag_values`` /
@@ -207,7 +252,9 @@ def categorical_map(ax, codes: xr.DataArray, *, x: str = "a", y: str = "b", log_
     from matplotlib.patches import Patch
 
     if labels is None:
-        labels = dict(zip(np.atleast_1d(codes.attrs["flag_values"]).tolist(), str(codes.attrs["flag_meanings"]).split()))
+        labels = dict(
+            zip(np.atleast_1d(codes.attrs["flag_values"]).tolist(), str(codes.attrs["flag_meanings"]).split())
+        )
     colours = {**REGIME_COLOURS, **(colours or {})}
     xs, ys, z = grid_values(codes, x, y, log_x, log_y)
     present = [c for c in sorted(labels) if labels[c] != "undefined" and np.any(z == c)]
@@ -218,17 +265,28 @@ def categorical_map(ax, codes: xr.DataArray, *, x: str = "a", y: str = "b", log_
         for i, c in enumerate(present):
             index[z == c] = i
         norm = BoundaryNorm(np.arange(len(present) + 1) - 0.5, len(present))
-        mesh = ax.pcolormesh(xs, ys, np.ma.masked_invalid(index), cmap=ListedColormap(palette), norm=norm,
-                             shading="nearest", rasterized=True)
+        mesh = ax.pcolormesh(
+            xs,
+            ys,
+            np.ma.masked_invalid(index),
+            cmap=ListedColormap(palette),
+            norm=norm,
+            shading="nearest",
+            rasterized=True,
+        )
         if colorbar:
             cbar = ax.figure.colorbar(mesh, ax=ax, pad=0.02, aspect=22, ticks=np.arange(len(present)))
             cbar.ax.set_yticklabels([labels[c] for c in present])
             cbar.ax.tick_params(length=0)
         if legend:
-            handles = [Patch(facecolor=colours.get(labels[c], "0.6"), edgecolor="0.3", lw=0.5, label=labels[c])
-                       for c in present]
-            ax.legend(handles=handles, **{"loc": "upper right", "fontsize": 7, "frameon": True,
-                                          "framealpha": 0.85, **(legend_kw or {})})
+            handles = [
+                Patch(facecolor=colours.get(labels[c], "0.6"), edgecolor="0.3", lw=0.5, label=labels[c])
+                for c in present
+            ]
+            ax.legend(
+                handles=handles,
+                **{"loc": "upper right", "fontsize": 7, "frameon": True, "framealpha": 0.85, **(legend_kw or {})},
+            )
     set_map_axes(ax, codes, x=x, y=y, log_x=log_x, log_y=log_y)
     return counts
 
@@ -245,8 +303,14 @@ def draw_line(ax, ds: xr.Dataset, name: str, label: str | None = None, **line_kw
     """Draw the stored contour line ``name`` of ``ds`` (its pieces) with :data:`LINE_STYLES`, on a white
     halo (the maps' dark bands would swallow a plain blue or green line)."""
     kw = {**LINE_STYLES.get(name, _DEFAULT_LINE), **line_kw}
-    under = {"color": "white", "lw": kw.get("lw", 1.0) + 1.8, "ls": "-", "alpha": 0.85,
-             "solid_capstyle": "round", "zorder": kw.get("zorder", 2) - 0.01}
+    under = {
+        "color": "white",
+        "lw": kw.get("lw", 1.0) + 1.8,
+        "ls": "-",
+        "alpha": 0.85,
+        "solid_capstyle": "round",
+        "zorder": kw.get("zorder", 2) - 0.01,
+    }
     artists = []
     for i, piece in enumerate(contour_segments(ds, name)):
         # a solid white underlay (a path-effect halo would inherit the dashes)
@@ -255,8 +319,7 @@ def draw_line(ax, ds: xr.Dataset, name: str, label: str | None = None, **line_kw
     return artists
 
 
-def draw_lines(ax, ds: xr.Dataset, names: Sequence[str] | None = None,
-               labels: Mapping[str, str] | None = None) -> list:
+def draw_lines(ax, ds: xr.Dataset, names: Sequence[str] | None = None, labels: Mapping[str, str] | None = None) -> list:
     """Draw several stored lines (default: every line listed in ``ds.attrs['contour_lines']``)."""
     names = list(names) if names is not None else str(ds.attrs.get("contour_lines", "")).split()
     artists = []
@@ -265,8 +328,19 @@ def draw_lines(ax, ds: xr.Dataset, names: Sequence[str] | None = None,
     return artists
 
 
-def mark_points(ax, x_values, y_values, *, log_x: bool = True, log_y: bool = True, marker: str = "x",
-                colour: str = "#2ca02c", size: float = 7.0, label: str | None = None, **kw) -> list:
+def mark_points(
+    ax,
+    x_values,
+    y_values,
+    *,
+    log_x: bool = True,
+    log_y: bool = True,
+    marker: str = "x",
+    colour: str = "#2ca02c",
+    size: float = 7.0,
+    label: str | None = None,
+    **kw,
+) -> list:
     """Markers at parameter points given in data coordinates (converted to plotting coordinates)."""
     px = plot_coordinate(np.atleast_1d(x_values), log_x)
     py = plot_coordinate(np.atleast_1d(y_values), log_y)
@@ -274,8 +348,17 @@ def mark_points(ax, x_values, y_values, *, log_x: bool = True, log_y: bool = Tru
     return ax.plot(px, py, ls="", marker=marker, color=colour, ms=size, label=label, **kw)
 
 
-def set_map_axes(ax, field: xr.DataArray, *, x: str = "a", y: str = "b", log_x: bool = True, log_y: bool = True,
-                 x_units: str | None = None, y_units: str | None = None) -> None:
+def set_map_axes(
+    ax,
+    field: xr.DataArray,
+    *,
+    x: str = "a",
+    y: str = "b",
+    log_x: bool = True,
+    log_y: bool = True,
+    x_units: str | None = None,
+    y_units: str | None = None,
+) -> None:
     """Labels, limits at the outermost grid points and (for log axes) integer-decade ticks."""
     from matplotlib.ticker import MaxNLocator
 

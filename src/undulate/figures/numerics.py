@@ -66,8 +66,11 @@ def sweep_numerics(path: str | Path) -> dict[str, Any] | None:
     if fields:
         spec = json.loads(fields)
         if spec.get("variables"):
-            out["fields"] = {"window": spec.get("window"), "every": spec.get("dt") or out.get("dt_report"),
-                             "nodes": spec.get("s_report") or out.get("N")}
+            out["fields"] = {
+                "window": spec.get("window"),
+                "every": spec.get("dt") or out.get("dt_report"),
+                "nodes": spec.get("s_report") or out.get("N"),
+            }
     return out
 
 
@@ -76,8 +79,11 @@ def figure_numerics(fig_id: str, input_paths: Mapping[str, str | Path]) -> dict[
     the figure's own input files (``<results>/sweeps/<name>.nc``)."""
     from ..pipeline.catalogue import figure
 
-    roots = {Path(p).parent.parent for p in input_paths.values() if Path(p).parent.name in
-             ("sweeps", "analysis", "kinematics")}
+    roots = {
+        Path(p).parent.parent
+        for p in input_paths.values()
+        if Path(p).parent.name in ("sweeps", "analysis", "kinematics")
+    }
     out: dict[str, Any] = {}
     for name in sweeps_of(figure(fig_id).inputs):
         for root in roots:
@@ -90,8 +96,11 @@ def figure_numerics(fig_id: str, input_paths: Mapping[str, str | Path]) -> dict[
 
 def _values(value: Any) -> str:
     if isinstance(value, list):
-        return f"{value[0]:g}…{value[-1]:g}" if len(value) > 1 and all(isinstance(v, (int, float)) for v in value) \
+        return (
+            f"{value[0]:g}…{value[-1]:g}"
+            if len(value) > 1 and all(isinstance(v, (int, float)) for v in value)
             else "/".join(str(v) for v in value)
+        )
     return f"{value:g}" if isinstance(value, (int, float)) else str(value)
 
 
@@ -102,8 +111,13 @@ def numerics_text(numerics: Mapping[str, Mapping[str, Any]]) -> str:
         parts = [f"{label} = {_values(n[key])}" for key, label in (("N", "N"), ("dt", "Δt"), ("k", "k")) if key in n]
         if "iterate" in n:
             it = n["iterate"]
-            parts.append("iterated" if it in (1, True) else "one Newton step" if it in (0, False)
-                         else "with and without iteration")
+            parts.append(
+                "iterated"
+                if it in (1, True)
+                else "one Newton step"
+                if it in (0, False)
+                else "with and without iteration"
+            )
         text = f"{name}: " + ", ".join(parts)
         fields = n.get("fields")
         if fields:

@@ -44,21 +44,35 @@ from ..analysis.headline import COLUMNS, VERDICTS
 from ..pipeline.catalogue import Figure
 from ..pipeline.io import atomic_path, logged, read_json, write_text
 
-__all__ = ["ReportError", "build_report", "thesis_order", "figure_files", "read_headline", "read_uncertainty",
-           "ASSETS_DIR"]
+__all__ = [
+    "ReportError",
+    "build_report",
+    "thesis_order",
+    "figure_files",
+    "read_headline",
+    "read_uncertainty",
+    "ASSETS_DIR",
+]
 
 #: folder beside the page that holds the linked images, sidecars and the headline table
 ASSETS_DIR = "assets"
 PAGE_TITLE = "Reproduction report: Deutz (2024), Gait Modulation of Undulatory Microswimmers"
 #: (sidecar "provenance" key, label) shown for every figure and summarised in the page header
-PROVENANCE_FIELDS = (("config_hash", "config hash"), ("git_commit", "git commit"),
-                     ("numerics_version", "numerics version"), ("undulate_version", "undulate version"),
-                     ("created", "rendered"))
+PROVENANCE_FIELDS = (
+    ("config_hash", "config hash"),
+    ("git_commit", "git commit"),
+    ("numerics_version", "numerics version"),
+    ("undulate_version", "undulate version"),
+    ("created", "rendered"),
+)
 #: provenance compared across all figures in the page header (a figure built under another value is flagged)
 CONSISTENCY_FIELDS = ("config_hash", "git_commit", "numerics_version")
 #: (sidecar key, label) of the point counts shown for every figure
-POINT_COUNTS = (("n_failed", "points shown as missing"), ("n_failed_points", "failed points in the inputs"),
-                ("n_missing_points", "missing points in the inputs"))
+POINT_COUNTS = (
+    ("n_failed", "points shown as missing"),
+    ("n_failed_points", "failed points in the inputs"),
+    ("n_missing_points", "missing points in the inputs"),
+)
 HEADLINE_COLUMNS = COLUMNS
 _TRUE, _FALSE = {"true", "1", "yes"}, {"false", "0", "no"}
 _NUMBER_TOKEN = re.compile(r"\d+|[^\W\d_]+")
@@ -147,18 +161,25 @@ def _image_format(fig: Figure) -> str:
 
 
 def _label(fig: Figure) -> str:
-    """"Figure 3.5", "Figure A.1"; numbers that carry their own word ("Video 3.1") stay as they are."""
+    """ "Figure 3.5", "Figure A.1"; numbers that carry their own word ("Video 3.1") stay as they are."""
     return fig.number if " " in fig.number.strip() else f"Figure {fig.number}"
 
 
 def _check_complete(figures: Sequence[Figure], results_dir: Path, headline: Path) -> None:
-    missing = [f"  {fig.id} ({_label(fig)}): {path}" for fig in figures
-               for path in figure_files(fig, results_dir).values() if not path.is_file() or path.stat().st_size == 0]
+    missing = [
+        f"  {fig.id} ({_label(fig)}): {path}"
+        for fig in figures
+        for path in figure_files(fig, results_dir).values()
+        if not path.is_file() or path.stat().st_size == 0
+    ]
     if not headline.is_file():
         missing.append(f"  headline table: {headline}")
     if missing:
-        raise ReportError(f"the report cannot be built: {len(missing)} registered output(s) missing or empty:\n"
-                          + "\n".join(missing) + "\nbuild them first (snakemake --cores 2 all_figures)")
+        raise ReportError(
+            f"the report cannot be built: {len(missing)} registered output(s) missing or empty:\n"
+            + "\n".join(missing)
+            + "\nbuild them first (snakemake --cores 2 all_figures)"
+        )
 
 
 def _read_sidecar(fig: Figure, path: Path) -> dict[str, Any]:
@@ -232,7 +253,7 @@ def _e(value: Any) -> str:
 
 
 def _without_panel(number: str) -> str:
-    """"4.8" for "4.8B": headline rows name panels, the registry names figures (sometimes by a panel)."""
+    """ "4.8" for "4.8B": headline rows name panels, the registry names figures (sometimes by a panel)."""
     return _PANEL_LETTER.sub("", number.strip())
 
 
@@ -247,26 +268,39 @@ def _anchors(figures: Sequence[Figure]) -> dict[str, str]:
 def _headline_html(rows: Sequence[Mapping[str, Any]], csv_href: str, anchors: Mapping[str, str]) -> str:
     counts = {v: sum(r["verdict"] == v for r in rows) for v in VERDICTS}
     shown = ", ".join(f'<span class="v-{v}">{counts[v]} {_e(v)}</span>' for v in VERDICTS)
-    out = ['<section id="headline">', "<h2>Headline numbers</h2>",
-           f'<p class="counts">{len(rows)} rows: {shown} '
-           f'(<a href="{_e(csv_href)}">headline.csv</a>).</p>',
-           "<p>Verdicts: <em>reproduced</em> within tolerance; <em>thesis-inconsistent</em>: the printed number "
-           "contradicts the thesis's own numbers (the note derives it); <em>not-comparable</em>: specific to the "
-           "thesis's solver or machine, the note names what is compared instead; <em>grid-limited</em>: the "
-           "answer lies beyond a grid edge; <em>missed</em>: not reproduced, the note says what was ruled out.</p>"]
+    out = [
+        '<section id="headline">',
+        "<h2>Headline numbers</h2>",
+        f'<p class="counts">{len(rows)} rows: {shown} (<a href="{_e(csv_href)}">headline.csv</a>).</p>',
+        "<p>Verdicts: <em>reproduced</em> within tolerance; <em>thesis-inconsistent</em>: the printed number "
+        "contradicts the thesis's own numbers (the note derives it); <em>not-comparable</em>: specific to the "
+        "thesis's solver or machine, the note names what is compared instead; <em>grid-limited</em>: the "
+        "answer lies beyond a grid edge; <em>missed</em>: not reproduced, the note says what was ruled out.</p>",
+    ]
     if not rows:
         out.append("<p>No chapter has registered headline rows yet.</p>")
-    out.append('<table class="headline"><thead><tr>'
-               + "".join(f"<th>{_e(c)}</th>" for c in ("figure", "quantity", "thesis", "reproduced", "tolerance",
-                                                        "verdict", "note"))
-               + "</tr></thead><tbody>")
+    out.append(
+        '<table class="headline"><thead><tr>'
+        + "".join(
+            f"<th>{_e(c)}</th>" for c in ("figure", "quantity", "thesis", "reproduced", "tolerance", "verdict", "note")
+        )
+        + "</tr></thead><tbody>"
+    )
     for row in rows:
         anchor = anchors.get(row["figure"]) or anchors.get(_without_panel(row["figure"]))
         figure_cell = f'<a href="#{_e(anchor)}">{_e(row["figure"])}</a>' if anchor else _e(row["figure"])
-        before = [figure_cell, _e(row["quantity"]), _e(row["thesis"]), _e(_format_number(row["reproduced"])),
-                  _e(row["tolerance"])]
-        out.append(f'<tr class="v-{_e(row["verdict"])}">' + "".join(f"<td>{cell}</td>" for cell in before)
-                   + f'<td class="verdict">{_e(row["verdict"])}</td><td>{_e(row["note"])}</td></tr>')
+        before = [
+            figure_cell,
+            _e(row["quantity"]),
+            _e(row["thesis"]),
+            _e(_format_number(row["reproduced"])),
+            _e(row["tolerance"]),
+        ]
+        out.append(
+            f'<tr class="v-{_e(row["verdict"])}">'
+            + "".join(f"<td>{cell}</td>" for cell in before)
+            + f'<td class="verdict">{_e(row["verdict"])}</td><td>{_e(row["note"])}</td></tr>'
+        )
     out.append("</tbody></table></section>")
     return "\n".join(out)
 
@@ -275,8 +309,10 @@ def _figure_html(entry: _Entry) -> str:
     fig, side = entry.figure, entry.sidecar
     provenance = side.get("provenance") or {}
     image = entry.links[_image_format(fig)]
-    meta = [f'<dt>{_e(label)}</dt><dd><code>{_e(provenance.get(key, "unknown"))}</code></dd>'
-            for key, label in PROVENANCE_FIELDS]
+    meta = [
+        f"<dt>{_e(label)}</dt><dd><code>{_e(provenance.get(key, 'unknown'))}</code></dd>"
+        for key, label in PROVENANCE_FIELDS
+    ]
     for key, label in POINT_COUNTS:
         count = side.get(key)
         shown = "not recorded" if count is None else count
@@ -284,18 +320,20 @@ def _figure_html(entry: _Entry) -> str:
         meta.append(f"<dt>{_e(label)}</dt><dd{flag}>{_e(shown)}</dd>")
     files = [f'<a href="{_e(entry.links["json"])}">sidecar (JSON)</a>']
     files += [f'<a href="{_e(entry.links[fmt])}">{fmt.upper()}</a>' for fmt in fig.formats if fmt != _image_format(fig)]
-    return "\n".join([
-        f'<section class="figure" id="{_e(fig.id)}">',
-        f'<h3>{_e(_label(fig))}: {_e(fig.title)} <small>(<code>{_e(fig.id)}</code>)</small></h3>',
-        f'<div class="image"><a href="{_e(image)}">'
-        f'<img src="{_e(image)}" alt="{_e(_label(fig))}: {_e(fig.title)}"></a></div>',
-        '<div class="meta">',
-        f'<p class="caption">{_e(fig.caption) if fig.caption else "<em>no caption registered</em>"}</p>',
-        f'<p class="caption numerics"><strong>Numerics:</strong> {_e(side.get("numerics_text") or "not recorded")}</p>',
-        f'<p class="files">{" · ".join(files)}</p>',
-        f'<dl>{"".join(meta)}</dl>',
-        "</div></section>",
-    ])
+    return "\n".join(
+        [
+            f'<section class="figure" id="{_e(fig.id)}">',
+            f"<h3>{_e(_label(fig))}: {_e(fig.title)} <small>(<code>{_e(fig.id)}</code>)</small></h3>",
+            f'<div class="image"><a href="{_e(image)}">'
+            f'<img src="{_e(image)}" alt="{_e(_label(fig))}: {_e(fig.title)}"></a></div>',
+            '<div class="meta">',
+            f'<p class="caption">{_e(fig.caption) if fig.caption else "<em>no caption registered</em>"}</p>',
+            f'<p class="caption numerics"><strong>Numerics:</strong> {_e(side.get("numerics_text") or "not recorded")}</p>',
+            f'<p class="files">{" · ".join(files)}</p>',
+            f"<dl>{''.join(meta)}</dl>",
+            "</div></section>",
+        ]
+    )
 
 
 def _part_heading(fig: Figure) -> str:
@@ -327,17 +365,23 @@ def _provenance_summary(entries: Sequence[_Entry]) -> str:
             continue
         common = max(groups, key=lambda v: len(groups[v]))
         values = [f"<code>{_e(common)}</code> ({len(groups[common])} figures)"]
-        values += [f"<code>{_e(v)}</code> ({', '.join(_e(i) for i in ids)})"
-                   for v, ids in sorted(groups.items()) if v != common]
-        items.append(f'<li class="warn">{_e(label)} differs between figures (built under different '
-                     f'configurations or commits): {", ".join(values)}</li>')
+        values += [
+            f"<code>{_e(v)}</code> ({', '.join(_e(i) for i in ids)})"
+            for v, ids in sorted(groups.items())
+            if v != common
+        ]
+        items.append(
+            f'<li class="warn">{_e(label)} differs between figures (built under different '
+            f"configurations or commits): {', '.join(values)}</li>"
+        )
     return "<ul>" + "".join(items) + "</ul>"
 
 
 def _toc(thesis: Sequence[_Entry], extensions: Sequence[_Entry]) -> str:
     def items(entries):
-        return "".join(f'<li><a href="#{_e(x.figure.id)}">{_e(_label(x.figure))}</a>: {_e(x.figure.title)}</li>'
-                       for x in entries)
+        return "".join(
+            f'<li><a href="#{_e(x.figure.id)}">{_e(_label(x.figure))}</a>: {_e(x.figure.title)}</li>' for x in entries
+        )
 
     out = ['<nav><p><a href="#headline">Headline numbers</a></p>', f"<ol>{items(thesis)}</ol>"]
     if extensions:
@@ -367,23 +411,32 @@ def _uncertainty_html(rows: Sequence[Mapping[str, str]], csv_href: str) -> str:
     """The uncertainty section: one table row per quantity, with both intervals and the method."""
     from ..analysis.uncertainty import format_interval
 
-    out = ['<section id="uncertainty">', "<h2>Uncertainty of the Chapter 6 conclusions</h2>",
-           "<p>Not in the thesis: intervals for the C. elegans numbers from the eight-point fits, propagated "
-           f'through the model (<a href="{_e(csv_href)}">uncertainty.csv</a>; figure <code>ext6_uncertainty</code>). '
-           "An interval end written “beyond grid” lies outside the simulated S8 range.</p>",
-           '<table class="uncertainty"><thead><tr><th>quantity</th><th>thesis</th><th>reproduced</th>'
-           "<th>95 % interval</th><th>68 % interval</th><th>method</th></tr></thead><tbody>"]
+    out = [
+        '<section id="uncertainty">',
+        "<h2>Uncertainty of the Chapter 6 conclusions</h2>",
+        "<p>Not in the thesis: intervals for the C. elegans numbers from the eight-point fits, propagated "
+        f'through the model (<a href="{_e(csv_href)}">uncertainty.csv</a>; figure <code>ext6_uncertainty</code>). '
+        "An interval end written “beyond grid” lies outside the simulated S8 range.</p>",
+        '<table class="uncertainty"><thead><tr><th>quantity</th><th>thesis</th><th>reproduced</th>'
+        "<th>95 % interval</th><th>68 % interval</th><th>method</th></tr></thead><tbody>",
+    ]
     for r in rows:
-        cells = [r["quantity"], _format_number(r["thesis"]), _format_number(r["reproduced"]),
-                 format_interval(float(r["low"]), float(r["high"])),
-                 format_interval(float(r["low_68"]), float(r["high_68"])), r["method"]]
+        cells = [
+            r["quantity"],
+            _format_number(r["thesis"]),
+            _format_number(r["reproduced"]),
+            format_interval(float(r["low"]), float(r["high"])),
+            format_interval(float(r["low_68"]), float(r["high_68"])),
+            r["method"],
+        ]
         out.append("<tr>" + "".join(f"<td>{_e(c)}</td>" for c in cells) + "</tr>")
     out.append("</tbody></table></section>")
     return "\n".join(out)
 
 
-def _page(thesis: Sequence[_Entry], extensions: Sequence[_Entry], headline_html: str,
-          uncertainty_html: str = "") -> str:
+def _page(
+    thesis: Sequence[_Entry], extensions: Sequence[_Entry], headline_html: str, uncertainty_html: str = ""
+) -> str:
     everything = [*thesis, *extensions]
     with_points = sum(any((x.sidecar.get(k) or 0) > 0 for k, _ in POINT_COUNTS) for x in everything)
     created = datetime.now(timezone.utc).isoformat(timespec="seconds")
@@ -396,25 +449,51 @@ def _page(thesis: Sequence[_Entry], extensions: Sequence[_Entry], headline_html:
         _provenance_summary(everything),
         _toc(thesis, extensions),
         headline_html,
-        '<div id="thesis-figures">', _figures_html(thesis), "</div>",
+        '<div id="thesis-figures">',
+        _figures_html(thesis),
+        "</div>",
     ]
     if extensions:
-        body += ['<div class="extensions" id="extensions">', "<h2>Extensions beyond the thesis</h2>",
-                 '<p class="banner">These outputs are NOT figures of the thesis: they extend its analysis '
-                 "and have no thesis caption to compare against.</p>",
-                 uncertainty_html, _figures_html(extensions), "</div>"]
-    return "\n".join(['<!DOCTYPE html>', '<html lang="en">', "<head>", '<meta charset="utf-8">',
-                      '<meta name="viewport" content="width=device-width, initial-scale=1">',
-                      f"<title>{_e(PAGE_TITLE)}</title>", f"<style>{_CSS}</style>", "</head>", "<body>",
-                      *body, "</body>", "</html>", ""])
+        body += [
+            '<div class="extensions" id="extensions">',
+            "<h2>Extensions beyond the thesis</h2>",
+            '<p class="banner">These outputs are NOT figures of the thesis: they extend its analysis '
+            "and have no thesis caption to compare against.</p>",
+            uncertainty_html,
+            _figures_html(extensions),
+            "</div>",
+        ]
+    return "\n".join(
+        [
+            "<!DOCTYPE html>",
+            '<html lang="en">',
+            "<head>",
+            '<meta charset="utf-8">',
+            '<meta name="viewport" content="width=device-width, initial-scale=1">',
+            f"<title>{_e(PAGE_TITLE)}</title>",
+            f"<style>{_CSS}</style>",
+            "</head>",
+            "<body>",
+            *body,
+            "</body>",
+            "</html>",
+            "",
+        ]
+    )
 
 
 # --------------------------------------------------------------------------- entry point
 
 
-def build_report(figures: Sequence[Figure], results_dir: str | os.PathLike, output: str | os.PathLike, *,
-                 headline: str | os.PathLike | None = None, uncertainty: str | os.PathLike | None = None,
-                 log: str | os.PathLike | None = None) -> Path:
+def build_report(
+    figures: Sequence[Figure],
+    results_dir: str | os.PathLike,
+    output: str | os.PathLike,
+    *,
+    headline: str | os.PathLike | None = None,
+    uncertainty: str | os.PathLike | None = None,
+    log: str | os.PathLike | None = None,
+) -> Path:
     """Write the report page ``output`` for the registered ``figures`` found under ``results_dir``.
 
     ``headline`` defaults to ``results_dir/tables/headline.csv``; ``uncertainty`` (the table of
@@ -422,13 +501,18 @@ def build_report(figures: Sequence[Figure], results_dir: str | os.PathLike, outp
     :class:`ReportError` (naming every file) when a registered output is missing, before anything is written.
     """
     with logged(log):
-        return _build(list(figures), Path(results_dir), Path(output),
-                      Path(headline) if headline is not None else Path(results_dir) / "tables" / "headline.csv",
-                      Path(uncertainty) if uncertainty is not None else None)
+        return _build(
+            list(figures),
+            Path(results_dir),
+            Path(output),
+            Path(headline) if headline is not None else Path(results_dir) / "tables" / "headline.csv",
+            Path(uncertainty) if uncertainty is not None else None,
+        )
 
 
-def _build(figures: list[Figure], results_dir: Path, output: Path, headline: Path,
-           uncertainty: Path | None = None) -> Path:
+def _build(
+    figures: list[Figure], results_dir: Path, output: Path, headline: Path, uncertainty: Path | None = None
+) -> Path:
     _check_complete(figures, results_dir, headline)
     if uncertainty is not None and not uncertainty.is_file():
         raise ReportError(f"the report cannot be built: uncertainty table {uncertainty} is missing")
@@ -449,8 +533,12 @@ def _build(figures: list[Figure], results_dir: Path, output: Path, headline: Pat
     if uncertainty is not None:
         _publish(uncertainty, assets / uncertainty.name)
         uncertainty_html = _uncertainty_html(read_uncertainty(uncertainty), _href(ASSETS_DIR, uncertainty.name))
-    page = _page([entries[f.id] for f in thesis], [entries[f.id] for f in extensions],
-                 _headline_html(rows, _href(ASSETS_DIR, headline.name), anchors), uncertainty_html)
+    page = _page(
+        [entries[f.id] for f in thesis],
+        [entries[f.id] for f in extensions],
+        _headline_html(rows, _href(ASSETS_DIR, headline.name), anchors),
+        uncertainty_html,
+    )
     write_text(output, page)
     print(f"report: {len(thesis)} thesis figures, {len(extensions)} extensions, {len(rows)} headline rows -> {output}")
     return output

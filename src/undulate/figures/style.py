@@ -141,8 +141,7 @@ def label_panels(axes: Iterable, labels: Sequence[str] | None = None) -> None:
     axes = list(axes)
     labels = labels or [chr(ord("A") + i) for i in range(len(axes))]
     for ax, lab in zip(axes, labels):
-        ax.text(-0.02, 1.02, lab, transform=ax.transAxes, fontweight="bold", fontsize=10,
-                ha="right", va="bottom")
+        ax.text(-0.02, 1.02, lab, transform=ax.transAxes, fontweight="bold", fontsize=10, ha="right", va="bottom")
 
 
 def sci_axis(ax, axis: str = "y") -> None:
@@ -165,8 +164,18 @@ def annotate_dropped(ax, n_dropped: int, what: str = "failed point", where: str 
         ax.set_title(text, loc="right", fontsize=6.5, color=colour)
         return
     y, va = (0.98, "top") if where == "upper right" else (0.02, "bottom")
-    ax.text(0.98, y, text, transform=ax.transAxes, ha="right", va=va, fontsize=6.5, color=colour, zorder=10,
-            bbox=dict(boxstyle="round,pad=0.2", fc="white", ec=colour, lw=0.6, alpha=0.9))
+    ax.text(
+        0.98,
+        y,
+        text,
+        transform=ax.transAxes,
+        ha="right",
+        va=va,
+        fontsize=6.5,
+        color=colour,
+        zorder=10,
+        bbox=dict(boxstyle="round,pad=0.2", fc="white", ec=colour, lw=0.6, alpha=0.9),
+    )
 
 
 #: Minimum spacing (in decades) between two labelled ticks of :func:`log_ticks`.

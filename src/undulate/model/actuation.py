@@ -10,7 +10,16 @@ from scipy.integrate import cumulative_trapezoid
 
 from .parameters import Parameters
 
-__all__ = ["mask", "ramp", "ramp_value", "wave_value", "curvature_wave", "preferred_curvature", "radius_profile", "body_wave"]
+__all__ = [
+    "mask",
+    "ramp",
+    "ramp_value",
+    "wave_value",
+    "curvature_wave",
+    "preferred_curvature",
+    "radius_profile",
+    "body_wave",
+]
 
 
 def mask(s: np.ndarray, s_head: float = 0.05, s_tail: float = 0.95, width: float = 0.01) -> np.ndarray:

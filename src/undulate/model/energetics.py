@@ -49,15 +49,20 @@ def last_period_energies(powers: np.ndarray, n_steps: int, dt: float, every: int
     w_dot, d_int, d_fluid, energy, v_dot = powers
     first = n_steps - int(round(1.0 / dt))
     window = slice(first, n_steps + 1)
-    accumulated = {name: cumulative_trapezoid(rate[window], dx=dt, initial=0.0)
-                   for name, rate in (("W_last", w_dot), ("D_I_last", d_int), ("D_F_last", d_fluid))}
+    accumulated = {
+        name: cumulative_trapezoid(rate[window], dx=dt, initial=0.0)
+        for name, rate in (("W_last", w_dot), ("D_I_last", d_int), ("D_F_last", d_fluid))
+    }
     samples = np.arange(0, n_steps - first + 1, every)
     running = {name: values[samples] for name, values in accumulated.items()}
     running["V_change_last"] = energy[window][samples] - energy[first]
     balance = v_dot - w_dot - d_int - d_fluid
     return PeriodEnergies(
-        W=float(accumulated["W_last"][-1]), D_I=float(accumulated["D_I_last"][-1]),
-        D_F=float(accumulated["D_F_last"][-1]), V_change=float(energy[n_steps] - energy[first]),
-        t_last=np.arange(first, n_steps + 1)[samples] * dt, accumulated=running,
+        W=float(accumulated["W_last"][-1]),
+        D_I=float(accumulated["D_I_last"][-1]),
+        D_F=float(accumulated["D_F_last"][-1]),
+        V_change=float(energy[n_steps] - energy[first]),
+        t_last=np.arange(first, n_steps + 1)[samples] * dt,
+        accumulated=running,
         power_balance_max=float(np.max(np.abs(balance[window]))),
     )

@@ -25,9 +25,26 @@ from numba import njit
 
 from .actuation import ramp_value, wave_value
 
-__all__ = ["KL", "KU", "KV", "BAND_ROWS", "STATUS_RUNNING", "STATUS_NONFINITE", "STATUS_NOT_CONVERGED",
-           "STATUS_RUNAWAY_STRAIN", "STATUS_SINGULAR", "advance", "assemble", "rebuild", "frame_trig", "strains", "state_strains",
-           "band_lu", "band_solve", "combine"]
+__all__ = [
+    "KL",
+    "KU",
+    "KV",
+    "BAND_ROWS",
+    "STATUS_RUNNING",
+    "STATUS_NONFINITE",
+    "STATUS_NOT_CONVERGED",
+    "STATUS_RUNAWAY_STRAIN",
+    "STATUS_SINGULAR",
+    "advance",
+    "assemble",
+    "rebuild",
+    "frame_trig",
+    "strains",
+    "state_strains",
+    "band_lu",
+    "band_solve",
+    "combine",
+]
 
 #: Lower and upper bandwidth of the Jacobian in the interleaved ordering (x, y, θ per node).
 KL = 4
@@ -42,6 +59,7 @@ STATUS_NONFINITE = 1
 STATUS_NOT_CONVERGED = 2
 STATUS_RUNAWAY_STRAIN = 3
 STATUS_SINGULAR = 4
+
 
 # -- geometry ------------------------------------------------------------------------------------
 @njit(cache=True)
@@ -115,8 +133,33 @@ def rebuild(q, sigma2, sigma3, h, w, cos_t, sin_t):
 
 # -- residual and Jacobian -----------------------------------------------------------------------
 @njit(cache=True)
-def assemble(q, kappa0, rate_q, rate_s2, rate_s3, rate_k, alpha0, dt, h, hd, w, shear, stretch, bend,
-             angular, b, Kc, res, ab, need_jacobian, cos_t, sin_t, sigma2, sigma3, kappa):
+def assemble(
+    q,
+    kappa0,
+    rate_q,
+    rate_s2,
+    rate_s3,
+    rate_k,
+    alpha0,
+    dt,
+    h,
+    hd,
+    w,
+    shear,
+    stretch,
+    bend,
+    angular,
+    b,
+    Kc,
+    res,
+    ab,
+    need_jacobian,
+    cos_t,
+    sin_t,
+    sigma2,
+    sigma3,
+    kappa,
+):
     """Residual R(q) of the weak form (Eqs. 3.83–3.84) and, if asked, its exact Jacobian in LU band
     storage ``ab`` (zeroed here).  ``rate_*`` are the BDF history parts Σ_{j≥1} α_j y_{n+1−j}, so
     ∂t y = (α0 y + rate_y)/Δt for y = q, σ̄2, σ̄3, κ.
@@ -351,8 +394,30 @@ def band_solve(ab, pivots, x):
 
 # -- energetics ----------------------------------------------------------------------------------
 @njit(cache=True)
-def _powers(q, kappa0, rate_q, rate_s2, rate_s3, rate_k, alpha0, dt, h, hd, w, shear, stretch, bend, angular,
-            b, Kc, sigma2, sigma3, kappa, out, column):
+def _powers(
+    q,
+    kappa0,
+    rate_q,
+    rate_s2,
+    rate_s3,
+    rate_k,
+    alpha0,
+    dt,
+    h,
+    hd,
+    w,
+    shear,
+    stretch,
+    bend,
+    angular,
+    b,
+    Kc,
+    sigma2,
+    sigma3,
+    kappa,
+    out,
+    column,
+):
     """Ẇ, Ḋ_I, Ḋ_F, V, V̇ (Eqs. 3.69–3.72) in the residual's quadrature, into ``out[:, column]``."""
     n_node = w.shape[0]
     n_edge = n_node - 1
@@ -425,12 +490,51 @@ def combine(weights, count, hist, out):
 
 # -- the time loop -------------------------------------------------------------------------------
 @njit(cache=True)
-def advance(step_start, step_stop, n_steps, every, last_period, dt, k, tol, max_iter, iterate, bdf, extrap,
-            predictor_order, strain_limit, newton_refresh, newton_safety, contraction_floor,
-            s_inner, amplitude, q0, ramp_on, ramp_time, ramp_width,
-            h, hd, w, shear, stretch, bend, angular, b, Kc,
-            hist_q, hist_s2, hist_s3, hist_k, counters, reals,
-            out_q, out_qdot, out_s2, out_s3, powers):
+def advance(
+    step_start,
+    step_stop,
+    n_steps,
+    every,
+    last_period,
+    dt,
+    k,
+    tol,
+    max_iter,
+    iterate,
+    bdf,
+    extrap,
+    predictor_order,
+    strain_limit,
+    newton_refresh,
+    newton_safety,
+    contraction_floor,
+    s_inner,
+    amplitude,
+    q0,
+    ramp_on,
+    ramp_time,
+    ramp_width,
+    h,
+    hd,
+    w,
+    shear,
+    stretch,
+    bend,
+    angular,
+    b,
+    Kc,
+    hist_q,
+    hist_s2,
+    hist_s3,
+    hist_k,
+    counters,
+    reals,
+    out_q,
+    out_qdot,
+    out_s2,
+    out_s3,
+    powers,
+):
     """Advance one system from step ``step_start`` to ``step_stop`` (inclusive) of ``n_steps``.
 
     The state between calls is entirely in the arrays: ``hist_*[j]`` the state j + 1 steps back
@@ -486,8 +590,33 @@ def advance(step_start, step_stop, n_steps, every, last_period, dt, k, tol, max_
         prev_err = math.nan
         err = 0.0
         for it in range(max_iter):
-            assemble(q, kappa0, rate_q, rate_s2, rate_s3, rate_k, alpha0, dt, h, hd, w, shear, stretch, bend,
-                     angular, b, Kc, res, ab, True, cos_t, sin_t, sigma2, sigma3, kappa)
+            assemble(
+                q,
+                kappa0,
+                rate_q,
+                rate_s2,
+                rate_s3,
+                rate_k,
+                alpha0,
+                dt,
+                h,
+                hd,
+                w,
+                shear,
+                stretch,
+                bend,
+                angular,
+                b,
+                Kc,
+                res,
+                ab,
+                True,
+                cos_t,
+                sin_t,
+                sigma2,
+                sigma3,
+                kappa,
+            )
             if not band_lu(ab, pivots):
                 counters[2] = STATUS_SINGULAR
                 counters[3] = step
@@ -523,7 +652,7 @@ def advance(step_start, step_stop, n_steps, every, last_period, dt, k, tol, max_
                     converged = converged or newton_safety * reals[0] * err * err < tol
             else:
                 if it == 1 and prev_err > contraction_floor:
-                    reals[0] = err / prev_err ** 2
+                    reals[0] = err / prev_err**2
                 # the error left after this update is ≈ |δq_k|²/|δq_{k−1}|
                 converged = err < tol or (err * err < tol * prev_err and err < 0.1 * prev_err)
             prev_err = err
@@ -555,8 +684,30 @@ def advance(step_start, step_stop, n_steps, every, last_period, dt, k, tol, max_
         if step >= last_period or step % every == 0 or step == 1:
             for i in range(n):
                 qdot[i] = (alpha0 * q[i] + rate_q[i]) / dt
-            _powers(q, kappa0, rate_q, rate_s2, rate_s3, rate_k, alpha0, dt, h, hd, w, shear, stretch, bend,
-                    angular, b, Kc, sigma2, sigma3, kappa, powers, step)
+            _powers(
+                q,
+                kappa0,
+                rate_q,
+                rate_s2,
+                rate_s3,
+                rate_k,
+                alpha0,
+                dt,
+                h,
+                hd,
+                w,
+                shear,
+                stretch,
+                bend,
+                angular,
+                b,
+                Kc,
+                sigma2,
+                sigma3,
+                kappa,
+                powers,
+                step,
+            )
         if step == 1:
             # rates at t = 0 are reported as those of the first step
             powers[0, 0] = powers[0, 1]

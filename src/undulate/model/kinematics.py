@@ -169,8 +169,17 @@ def from_dataset(ds, period: float = 1.0, t0: float | None = None) -> Kinematics
     U_t = dRdt @ e_S
     UT_t = dRdt @ e_T
     return Kinematics(
-        t=t, s=s, R=R, midpoint=mid, dRdt=dRdt, e_S=e_S, e_S_pca=e_pca, e_T=e_T,
-        U_t=U_t, UT_t=UT_t,
-        U=time_average(t, U_t, *window), U_pca=time_average(t, dRdt @ e_pca, *window),
+        t=t,
+        s=s,
+        R=R,
+        midpoint=mid,
+        dRdt=dRdt,
+        e_S=e_S,
+        e_S_pca=e_pca,
+        e_T=e_T,
+        U_t=U_t,
+        UT_t=UT_t,
+        U=time_average(t, U_t, *window),
+        U_pca=time_average(t, dRdt @ e_pca, *window),
         window=window,
     )

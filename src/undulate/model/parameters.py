@@ -186,12 +186,28 @@ MESHES = ("uniform", "graded")
 #: characteristic water gait of the Fang-Yen fits (f_c = 1.7125 Hz, λ = 1.457, A = 2.945).
 PRESETS: dict[str, dict[str, Any]] = {
     "showcase": {
-        "E": 1.2e5, "xi": 1e-2, "poisson": 0.5, "L0": 1130e-6, "R": 32e-6,
-        "mu": 1e-3, "f": 1.0, "A0": 2 * math.pi, "lam0": 1.0, "T": 5.0,
+        "E": 1.2e5,
+        "xi": 1e-2,
+        "poisson": 0.5,
+        "L0": 1130e-6,
+        "R": 32e-6,
+        "mu": 1e-3,
+        "f": 1.0,
+        "A0": 2 * math.pi,
+        "lam0": 1.0,
+        "T": 5.0,
     },
     "c_elegans": {
-        "E": 1.21e5, "xi": 1e-2, "poisson": 0.5, "L0": 1130e-6, "R": 32e-6,
-        "mu": 1e-3, "f": 1.7125, "A0": 2.945, "lam0": 1.457, "T": 5.0,
+        "E": 1.21e5,
+        "xi": 1e-2,
+        "poisson": 0.5,
+        "L0": 1130e-6,
+        "R": 32e-6,
+        "mu": 1e-3,
+        "f": 1.7125,
+        "A0": 2.945,
+        "lam0": 1.457,
+        "T": 5.0,
     },
 }
 
@@ -289,13 +305,18 @@ def _validate(p: Parameters) -> None:
     _require(p.dt <= p.T, "dt", f"time step {p.dt} exceeds the simulated time T = {p.T}")
     _require(p.T >= 1 and float(p.T).is_integer(), "T", f"need a whole number (>= 1) of periods, got {p.T}")
     periods = 1.0 / p.dt
-    _require(abs(periods - round(periods)) < 1e-6, "dt", f"1/dt must be a whole number of steps per period, got dt = {p.dt}")
+    _require(
+        abs(periods - round(periods)) < 1e-6, "dt", f"1/dt must be a whole number of steps per period, got dt = {p.dt}"
+    )
     _require(p.dt_report >= p.dt * (1 - 1e-9), "dt_report", f"must be >= dt = {p.dt}, got {p.dt_report}")
     steps = p.dt_report / p.dt
     _require(abs(steps - round(steps)) < 1e-6, "dt_report", f"must be a whole multiple of dt = {p.dt}")
     per_report = 1.0 / p.dt_report
-    _require(abs(per_report - round(per_report)) < 1e-6, "dt_report",
-             f"1/dt_report must be a whole number of samples per period, got {p.dt_report}")
+    _require(
+        abs(per_report - round(per_report)) < 1e-6,
+        "dt_report",
+        f"1/dt_report must be a whole number of samples per period, got {p.dt_report}",
+    )
     _require(p.mesh in MESHES, "mesh", f"unknown mesh {p.mesh!r}; choose from {MESHES}")
     _require(p.phi in PHI_PROFILES, "phi", f"unknown radius profile {p.phi!r}; choose from {PHI_PROFILES}")
 
@@ -340,7 +361,9 @@ def make_parameters(preset: str | None = None, **overrides: Any) -> Parameters:
                 _require(value > 0, key, f"must be > 0, got {value!r}")
         _require(given_physical.get("poisson", 0.5) > -1, "poisson", "must be > -1")
         physical = PhysicalParameters(**given_physical)
-        _require(physical.L0 > physical.R * math.exp(0.5), "R", "radius too large for slender-body drag (ln(L0/R) <= 1/2)")
+        _require(
+            physical.L0 > physical.R * math.exp(0.5), "R", "radius too large for slender-body drag (ln(L0/R) <= 1/2)"
+        )
         derived = physical.to_dimensionless()
         # which dimensionless values the *given* physical keys determine
         determines = {
@@ -354,8 +377,10 @@ def make_parameters(preset: str | None = None, **overrides: Any) -> Parameters:
         }
         for key, value in derived.items():
             if key in overrides and determines[key] & set(overrides):
-                raise ParameterError(key, f"given directly and derived from physical parameters "
-                                          f"{sorted(determines[key] & set(overrides))}")
+                raise ParameterError(
+                    key,
+                    f"given directly and derived from physical parameters {sorted(determines[key] & set(overrides))}",
+                )
             if key not in overrides:
                 values[key] = value
 

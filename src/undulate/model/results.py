@@ -14,10 +14,24 @@ from .actuation import preferred_curvature
 from .energetics import last_period_energies, relative_error
 from .parameters import NUMERICS_VERSION, Parameters
 
-__all__ = ["RunRecord", "SimulationResult", "SimulationFailure", "SCALAR_KEYS", "SCALAR_META", "VARIABLE_META", "COORD_META",
-           "last_period_speed",
-           "Status", "USABLE", "FAILED", "USABLE_CODES", "STATUS_FLAG_VALUES", "STATUS_FLAG_MEANINGS",
-           "status_attrs", "usable"]
+__all__ = [
+    "RunRecord",
+    "SimulationResult",
+    "SimulationFailure",
+    "SCALAR_KEYS",
+    "SCALAR_META",
+    "VARIABLE_META",
+    "COORD_META",
+    "last_period_speed",
+    "Status",
+    "USABLE",
+    "FAILED",
+    "USABLE_CODES",
+    "STATUS_FLAG_VALUES",
+    "STATUS_FLAG_MEANINGS",
+    "status_attrs",
+    "usable",
+]
 
 
 class Status(enum.IntEnum):
@@ -66,8 +80,11 @@ STATUS_FLAG_MEANINGS = " ".join(s.label for s in Status)
 
 def status_attrs() -> dict[str, Any]:
     """CF attributes of an aggregate's int8 ``status`` variable."""
-    return {"long_name": "simulation status of the sweep point",
-            "flag_values": np.array(STATUS_FLAG_VALUES, dtype=np.int8), "flag_meanings": STATUS_FLAG_MEANINGS}
+    return {
+        "long_name": "simulation status of the sweep point",
+        "flag_values": np.array(STATUS_FLAG_VALUES, dtype=np.int8),
+        "flag_meanings": STATUS_FLAG_MEANINGS,
+    }
 
 
 def _usable_values(values: Any, attrs: Any = None) -> np.ndarray:
@@ -104,10 +121,28 @@ def usable(obj: Any) -> Any:
             return False
     return _usable_values(obj)
 
+
 SCALAR_KEYS = (
-    "U", "U_signed", "U_pca", "W", "D_I", "D_F", "V_change", "R_final2", "R_final3",
-    "power_balance_error", "energy_balance_error", "wall_time_s", "retries", "dt_used", "N_used",
-    "status", "message", "t_reached", "newton_per_step", "cpu_time_s",
+    "U",
+    "U_signed",
+    "U_pca",
+    "W",
+    "D_I",
+    "D_F",
+    "V_change",
+    "R_final2",
+    "R_final3",
+    "power_balance_error",
+    "energy_balance_error",
+    "wall_time_s",
+    "retries",
+    "dt_used",
+    "N_used",
+    "status",
+    "message",
+    "t_reached",
+    "newton_per_step",
+    "cpu_time_s",
 )
 
 
@@ -130,6 +165,7 @@ class RunRecord:
     wall_time: float
     retries: int
     cpu_time: float = float("nan")  # CPU seconds of this process spent on this system
+
 
 _FIELD_META = {
     "r2": ("1", "centreline position, e2 component r2 / L0"),
@@ -222,8 +258,17 @@ class SimulationResult:
     message: str = ""
     last_period: dict | None = None
 
-    def __init__(self, params: Parameters, t: np.ndarray, s: np.ndarray, fields: dict[str, np.ndarray],
-                 series: dict[str, np.ndarray], scalars: dict[str, float], wall_time: float, retries: int):
+    def __init__(
+        self,
+        params: Parameters,
+        t: np.ndarray,
+        s: np.ndarray,
+        fields: dict[str, np.ndarray],
+        series: dict[str, np.ndarray],
+        scalars: dict[str, float],
+        wall_time: float,
+        retries: int,
+    ):
         self.params = params
         self.requested = params
         self.t, self.s = t, s
@@ -254,22 +299,28 @@ class SimulationResult:
         kappa = np.zeros((n_out, N))
         kappa[:, 1:-1] = np.diff(theta, axis=1) / rec.h_dual
         fields = {
-            "r2": r[..., 0], "r3": r[..., 1],
+            "r2": r[..., 0],
+            "r3": r[..., 1],
             "theta": _edges_to_nodes(theta),
             "kappa": kappa,
             "kappa0": preferred_curvature(params, s, t),
             "sigma2": _edges_to_nodes(rec.sigma2),
             "sigma3": _edges_to_nodes(rec.sigma3),
-            "u2": qd[:, 0::3], "u3": qd[:, 1::3],
+            "u2": qd[:, 0::3],
+            "u3": qd[:, 1::3],
             "omega": _edges_to_nodes(qd[:, 2:-1:3]),
         }
         R = kinematics.centroid(r[..., 0], r[..., 1], s)
         w_dot, d_int, d_fluid, energy, v_dot = rec.powers
         sample = slice(0, None, rec.every)
         series = {
-            "R2": R[:, 0], "R3": R[:, 1],
-            "W_dot": w_dot[sample], "D_I_dot": d_int[sample], "D_F_dot": d_fluid[sample],
-            "V_dot": v_dot[sample], "V": energy[sample],
+            "R2": R[:, 0],
+            "R3": R[:, 1],
+            "W_dot": w_dot[sample],
+            "D_I_dot": d_int[sample],
+            "D_F_dot": d_fluid[sample],
+            "V_dot": v_dot[sample],
+            "V": energy[sample],
             "power_balance": (v_dot - w_dot - d_int - d_fluid)[sample],
         }
         en = last_period_energies(rec.powers, rec.n_steps, params.dt, rec.every)
@@ -277,13 +328,24 @@ class SimulationResult:
         head = np.mean(r[out_first:, 0, :] - r[out_first:, -1, :], axis=0)
         speeds = last_period_speed(t[out_first:], R[out_first:], head)
         scalars = {
-            **speeds, "W": en.W, "D_I": en.D_I, "D_F": en.D_F, "V_change": en.V_change,
-            "R_final2": float(R[-1, 0]), "R_final3": float(R[-1, 1]),
+            **speeds,
+            "W": en.W,
+            "D_I": en.D_I,
+            "D_F": en.D_F,
+            "V_change": en.V_change,
+            "R_final2": float(R[-1, 0]),
+            "R_final3": float(R[-1, 1]),
             "power_balance_error": relative_error(en.power_balance_max, en.W, en.D_I, en.D_F),
-            "energy_balance_error": relative_error(en.W + en.D_I + en.D_F - en.V_change, en.W, en.D_I, en.D_F,
-                                                   en.V_change),
-            "wall_time_s": rec.wall_time, "retries": rec.retries, "dt_used": params.dt, "N_used": params.N,
-            "t_reached": float(params.T), "newton_per_step": rec.newton_per_step, "cpu_time_s": rec.cpu_time,
+            "energy_balance_error": relative_error(
+                en.W + en.D_I + en.D_F - en.V_change, en.W, en.D_I, en.D_F, en.V_change
+            ),
+            "wall_time_s": rec.wall_time,
+            "retries": rec.retries,
+            "dt_used": params.dt,
+            "N_used": params.N,
+            "t_reached": float(params.T),
+            "newton_per_step": rec.newton_per_step,
+            "cpu_time_s": rec.cpu_time,
         }
         result = cls(params, t, s, fields, series, scalars, rec.wall_time, rec.retries)
         result.last_period = {**en.accumulated, "t_last": en.t_last}
@@ -298,8 +360,10 @@ class SimulationResult:
     def to_dataset(self, fields: bool = True) -> xr.Dataset:
         """The result as an xarray Dataset; ``fields=False`` keeps only the 0-d scalars (cheap)."""
         if not fields:
-            data = {name: ((), value, dict(zip(("units", "long_name"), _SCALAR_META[name])))
-                    for name, value in self._scalars.items()}
+            data = {
+                name: ((), value, dict(zip(("units", "long_name"), _SCALAR_META[name])))
+                for name, value in self._scalars.items()
+            }
             ds = xr.Dataset(data)
             ds.attrs.update(_provenance(self.requested, self.params, self.status, self.message))
             return ds
@@ -318,7 +382,11 @@ class SimulationResult:
             units, long_name = _SCALAR_META[name]
             data[name] = ((), value, {"units": units, "long_name": long_name})
         if self.last_period:
-            coords["t_last"] = ("t_last", self.last_period["t_last"], dict(zip(("units", "long_name"), COORD_META["t_last"])))
+            coords["t_last"] = (
+                "t_last",
+                self.last_period["t_last"],
+                dict(zip(("units", "long_name"), COORD_META["t_last"])),
+            )
             for name, (units, long_name) in _LAST_PERIOD_META.items():
                 data[name] = (("t_last",), self.last_period[name], {"units": units, "long_name": long_name})
         ds = xr.Dataset(data, coords=coords)
@@ -329,8 +397,16 @@ class SimulationResult:
 class SimulationFailure:
     """A simulation that diverged or failed; carries its parameters and the time reached."""
 
-    def __init__(self, params: Parameters, status: str, message: str, t_reached: float,
-                 wall_time: float = float("nan"), retries: int = 0, cpu_time: float = float("nan")):
+    def __init__(
+        self,
+        params: Parameters,
+        status: str,
+        message: str,
+        t_reached: float,
+        wall_time: float = float("nan"),
+        retries: int = 0,
+        cpu_time: float = float("nan"),
+    ):
         self.params = params
         self.status = status
         self.message = message
@@ -341,9 +417,16 @@ class SimulationFailure:
 
     def scalars(self) -> dict[str, Any]:
         out: dict[str, Any] = {key: float("nan") for key in SCALAR_KEYS}
-        out.update(status=self.status, message=self.message, t_reached=self.t_reached,
-                   wall_time_s=self.wall_time, cpu_time_s=self.cpu_time, retries=self.retries, dt_used=self.params.dt,
-                   N_used=self.params.N)
+        out.update(
+            status=self.status,
+            message=self.message,
+            t_reached=self.t_reached,
+            wall_time_s=self.wall_time,
+            cpu_time_s=self.cpu_time,
+            retries=self.retries,
+            dt_used=self.params.dt,
+            N_used=self.params.N,
+        )
         return out
 
     def to_dataset(self) -> xr.Dataset:
@@ -368,6 +451,11 @@ def _provenance(requested: Parameters, used: Parameters, status: str, message: s
     for key in ("dt", "dt_report", "iterate", "max_newton"):
         value = getattr(used, key)
         attrs[f"{key}_used"] = int(value) if isinstance(value, bool) else value
-    attrs.update(undulate_version=__version__, numerics_version=NUMERICS_VERSION, status=status, message=message,
-                 title="undulate simulation of a planar viscoelastic Cosserat rod in RFT fluid")
+    attrs.update(
+        undulate_version=__version__,
+        numerics_version=NUMERICS_VERSION,
+        status=status,
+        message=message,
+        title="undulate simulation of a planar viscoelastic Cosserat rod in RFT fluid",
+    )
     return attrs

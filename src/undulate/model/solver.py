@@ -106,15 +106,17 @@ class Mesh:
     and the map from a uniform grid is smooth, so the scheme stays second order.
     """
 
-    def __init__(self, N: int, kind: str = "uniform", s_head: float = 0.05, s_tail: float = 0.95,
-                 mask_width: float = 0.01):
+    def __init__(
+        self, N: int, kind: str = "uniform", s_head: float = 0.05, s_tail: float = 0.95, mask_width: float = 0.01
+    ):
         if kind == "uniform":
             s = np.linspace(0.0, 1.0, N)
         elif kind == "graded":
             fine = np.linspace(0.0, 1.0, GRADING_QUADRATURE)
             width = GRADING_WIDTH * mask_width
-            density = 1.0 + GRADING_STRENGTH * (np.exp(-(((fine - s_head) / width) ** 2))
-                                                + np.exp(-(((fine - s_tail) / width) ** 2)))
+            density = 1.0 + GRADING_STRENGTH * (
+                np.exp(-(((fine - s_head) / width) ** 2)) + np.exp(-(((fine - s_tail) / width) ** 2))
+            )
             cumulative = cumulative_trapezoid(density, fine, initial=0.0)
             cumulative /= cumulative[-1]
             s = np.interp(np.linspace(0.0, 1.0, N), cumulative, fine)
@@ -152,7 +154,8 @@ def _coefficients(params: Sequence[Parameters], s_node: np.ndarray, s_edge: np.n
     phi_node = np.stack([radius_profile(p.phi, s_node[1:-1]) for p in params])
     amp = np.stack([p.A0 * mask(s_node[1:-1], p.s_head, p.s_tail, p.mask_width) for p in params])
     return _Coefficients(
-        a=a, b=b,
+        a=a,
+        b=b,
         shear=pp * phi_edge**2 / (a * g),  # Eq. 3.54 with α_c = 1
         stretch=phi_edge**2 / (a * g),
         bend=phi_node**4 / a,  # Eq. 3.55
@@ -170,14 +173,15 @@ def _table(rows: dict[int, np.ndarray]) -> np.ndarray:
     """Rows of coefficients as one (6, 6) array for the compiled loop, ``table[order, j]``."""
     table = np.zeros((PREDICTOR_ORDER + 1, PREDICTOR_ORDER + 1))
     for order, row in rows.items():
-        table[order, :len(row)] = row
+        table[order, : len(row)] = row
     return table
 
 
 #: BDF coefficients ``[order, j]`` and extrapolation weights ``[order, j]`` (j ≥ 1) for integrator.advance
 _BDF_TABLE = _table(BDF_COEFFICIENTS)
-_EXTRAPOLATION_TABLE = _table({m: np.concatenate([[0.0], _extrapolation_weights(m)])
-                               for m in range(1, PREDICTOR_ORDER + 1)})
+_EXTRAPOLATION_TABLE = _table(
+    {m: np.concatenate([[0.0], _extrapolation_weights(m)]) for m in range(1, PREDICTOR_ORDER + 1)}
+)
 
 #: integrator status → the failure message of a diverged point
 _FAILURE_REASONS = {
@@ -196,8 +200,13 @@ class _Integrator:
     """Set-up of B systems with identical numerics (N, Δt, k): mesh, coefficient profiles, start
     configuration.  Each system is then advanced by the compiled loop :func:`integrator.advance`."""
 
-    def __init__(self, params: Sequence[Parameters], initial_angle: float = 0.0,
-                 initial_offset: tuple[float, float] = (0.0, 0.0), initial_curvature=None):
+    def __init__(
+        self,
+        params: Sequence[Parameters],
+        initial_angle: float = 0.0,
+        initial_offset: tuple[float, float] = (0.0, 0.0),
+        initial_curvature=None,
+    ):
         p0 = params[0]
         self.initial = (initial_angle, initial_offset, initial_curvature)
         self.params = list(params)
@@ -214,11 +223,21 @@ class _Integrator:
         """Keyword arguments of :func:`integrator.advance` that describe system ``i`` and its mesh."""
         co, mesh = self.co, self.mesh
         return dict(
-            s_inner=self.s_inner, amplitude=co.amplitude_mask[i], q0=float(co.q0[i, 0]),
-            ramp_on=bool(co.ramp_on[i, 0] > 0), ramp_time=float(co.ramp_time[i, 0]),
-            ramp_width=float(co.ramp_width[i, 0]), h=mesh.h_edge, hd=mesh.h_dual, w=self.weights,
-            shear=co.shear[i], stretch=co.stretch[i], bend=co.bend[i], angular=co.angular[i],
-            b=float(co.b[i, 0]), Kc=float(co.Kc[i, 0]),
+            s_inner=self.s_inner,
+            amplitude=co.amplitude_mask[i],
+            q0=float(co.q0[i, 0]),
+            ramp_on=bool(co.ramp_on[i, 0] > 0),
+            ramp_time=float(co.ramp_time[i, 0]),
+            ramp_width=float(co.ramp_width[i, 0]),
+            h=mesh.h_edge,
+            hd=mesh.h_dual,
+            w=self.weights,
+            shear=co.shear[i],
+            stretch=co.stretch[i],
+            bend=co.bend[i],
+            angular=co.angular[i],
+            b=float(co.b[i, 0]),
+            Kc=float(co.Kc[i, 0]),
         )
 
     def initial_state(self) -> np.ndarray:
@@ -266,12 +285,12 @@ class _Integrator:
         hist_s3 = np.zeros((k, N - 1))
         hist_k = np.zeros((k, N - 2))
         cos_t, sin_t = np.empty(N - 1), np.empty(N - 1)
-        integrator.state_strains(q, self.mesh.h_edge, self.mesh.h_dual, cos_t, sin_t, hist_s2[0], hist_s3[0],
-                                 hist_k[0])
+        integrator.state_strains(q, self.mesh.h_edge, self.mesh.h_dual, cos_t, sin_t, hist_s2[0], hist_s3[0], hist_k[0])
         hist_q[0] = q
         out_q[0], out_s2[0], out_s3[0] = q, hist_s2[0], hist_s3[0]
-        powers[3, 0] = integrator.elastic_energy(q, system["h"], system["hd"], system["shear"], system["stretch"],
-                                                 system["bend"])
+        powers[3, 0] = integrator.elastic_energy(
+            q, system["h"], system["hd"], system["shear"], system["stretch"], system["bend"]
+        )
         counters = np.array([1, 0, integrator.STATUS_RUNNING, -1], dtype=np.int64)
         reals = np.array([UNMEASURED_CONTRACTION, np.nan])
         max_iter = p.max_newton if p.iterate else 1
@@ -280,11 +299,36 @@ class _Integrator:
         for first in range(1, n_steps + 1, segment):
             last = min(n_steps, first + segment - 1)
             status = integrator.advance(
-                first, last, n_steps, every, last_period, dt, k, p.newton_tol, max_iter, p.iterate, _BDF_TABLE,
-                _EXTRAPOLATION_TABLE, PREDICTOR_ORDER, STRAIN_LIMIT, NEWTON_REFRESH, NEWTON_SAFETY,
-                CONTRACTION_FLOOR, **system, hist_q=hist_q, hist_s2=hist_s2, hist_s3=hist_s3, hist_k=hist_k,
-                counters=counters, reals=reals, out_q=out_q, out_qdot=out_qdot, out_s2=out_s2, out_s3=out_s3,
-                powers=powers)
+                first,
+                last,
+                n_steps,
+                every,
+                last_period,
+                dt,
+                k,
+                p.newton_tol,
+                max_iter,
+                p.iterate,
+                _BDF_TABLE,
+                _EXTRAPOLATION_TABLE,
+                PREDICTOR_ORDER,
+                STRAIN_LIMIT,
+                NEWTON_REFRESH,
+                NEWTON_SAFETY,
+                CONTRACTION_FLOOR,
+                **system,
+                hist_q=hist_q,
+                hist_s2=hist_s2,
+                hist_s3=hist_s3,
+                hist_k=hist_k,
+                counters=counters,
+                reals=reals,
+                out_q=out_q,
+                out_qdot=out_qdot,
+                out_s2=out_s2,
+                out_s3=out_s3,
+                powers=powers,
+            )
             if status != integrator.STATUS_RUNNING:
                 break
             if progress is not None:
@@ -293,50 +337,98 @@ class _Integrator:
         if status != integrator.STATUS_RUNNING:
             reason = _FAILURE_REASONS[status].format(max_iter=max_iter, err=reals[1])
         return dict(
-            q=out_q, q_dot=out_qdot, sigma2=out_s2, sigma3=out_s3, powers=powers,
-            alive=status == integrator.STATUS_RUNNING, t_fail=counters[3] * dt if counters[3] >= 0 else np.nan,
-            reason=reason, newton_iters=int(counters[1]), n_steps=n_steps, every=every,
-            wall_time=time.perf_counter() - start_wall, cpu_time=time.process_time() - start_cpu,
+            q=out_q,
+            q_dot=out_qdot,
+            sigma2=out_s2,
+            sigma3=out_s3,
+            powers=powers,
+            alive=status == integrator.STATUS_RUNNING,
+            t_fail=counters[3] * dt if counters[3] >= 0 else np.nan,
+            reason=reason,
+            newton_iters=int(counters[1]),
+            n_steps=n_steps,
+            every=every,
+            wall_time=time.perf_counter() - start_wall,
+            cpu_time=time.process_time() - start_cpu,
         )
 
 
 def _numerics_key(p: Parameters):
-    return (p.mesh, p.N, p.dt, p.k, p.T, p.iterate, p.newton_tol, p.max_newton, p.dt_report,
-            p.s_head, p.s_tail, p.mask_width)
+    return (
+        p.mesh,
+        p.N,
+        p.dt,
+        p.k,
+        p.T,
+        p.iterate,
+        p.newton_tol,
+        p.max_newton,
+        p.dt_report,
+        p.s_head,
+        p.s_tail,
+        p.mask_width,
+    )
 
 
-def _run_group(params: list[Parameters], retries: int, progress=None, indices=None,
-               **initial) -> list[SimulationResult | SimulationFailure]:
+def _run_group(
+    params: list[Parameters], retries: int, progress=None, indices=None, **initial
+) -> list[SimulationResult | SimulationFailure]:
     integ = _Integrator(params, **initial)
     out: list[SimulationResult | SimulationFailure] = []
     for i, p in enumerate(params):
         report = None if progress is None else functools.partial(progress, indices[i] if indices else i)
         raw = integ.run_system(i, progress=report)
         if raw["alive"]:
-            record = RunRecord(params=p, s=integ.s_node, h_dual=integ.mesh.h_dual, q=raw["q"], q_dot=raw["q_dot"],
-                               sigma2=raw["sigma2"], sigma3=raw["sigma3"], powers=raw["powers"],
-                               n_steps=raw["n_steps"], every=raw["every"],
-                               newton_per_step=raw["newton_iters"] / max(1, raw["n_steps"]),
-                               wall_time=raw["wall_time"], retries=retries, cpu_time=raw["cpu_time"])
+            record = RunRecord(
+                params=p,
+                s=integ.s_node,
+                h_dual=integ.mesh.h_dual,
+                q=raw["q"],
+                q_dot=raw["q_dot"],
+                sigma2=raw["sigma2"],
+                sigma3=raw["sigma3"],
+                powers=raw["powers"],
+                n_steps=raw["n_steps"],
+                every=raw["every"],
+                newton_per_step=raw["newton_iters"] / max(1, raw["n_steps"]),
+                wall_time=raw["wall_time"],
+                retries=retries,
+                cpu_time=raw["cpu_time"],
+            )
             out.append(SimulationResult.from_record(record))
         else:
-            out.append(SimulationFailure(p, status="diverged", message=raw["reason"], t_reached=float(raw["t_fail"]),
-                                         wall_time=raw["wall_time"], retries=retries, cpu_time=raw["cpu_time"]))
+            out.append(
+                SimulationFailure(
+                    p,
+                    status="diverged",
+                    message=raw["reason"],
+                    t_reached=float(raw["t_fail"]),
+                    wall_time=raw["wall_time"],
+                    retries=retries,
+                    cpu_time=raw["cpu_time"],
+                )
+            )
     return out
 
 
 def _check_result(result):
     """Divergence that stays finite shows up as a broken energy balance (docs/ARCHITECTURE.md, "Failure detection")."""
     if isinstance(result, SimulationResult) and not (result.energy_balance_error < ENERGY_BALANCE_LIMIT):
-        return SimulationFailure(result.params, status="diverged",
-                                 message=f"energy balance violated ({result.energy_balance_error:.2e})",
-                                 t_reached=result.params.T, wall_time=result.wall_time, retries=result.retries,
-                                 cpu_time=result.scalars()["cpu_time_s"])
+        return SimulationFailure(
+            result.params,
+            status="diverged",
+            message=f"energy balance violated ({result.energy_balance_error:.2e})",
+            t_reached=result.params.T,
+            wall_time=result.wall_time,
+            retries=result.retries,
+            cpu_time=result.scalars()["cpu_time_s"],
+        )
     return result
 
 
-def simulate_batch(params: Sequence[Parameters], max_batch: int = 64, progress=None,
-                   **initial) -> list[SimulationResult | SimulationFailure]:
+def simulate_batch(
+    params: Sequence[Parameters], max_batch: int = 64, progress=None, **initial
+) -> list[SimulationResult | SimulationFailure]:
     """Simulate many parameter points; points with identical numerics are advanced together.
 
     Never raises for a diverged point: it comes back as a :class:`SimulationFailure`.
@@ -356,7 +448,7 @@ def simulate_batch(params: Sequence[Parameters], max_batch: int = 64, progress=N
         groups.setdefault(_numerics_key(p), []).append(i)
     for idx in groups.values():
         for start in range(0, len(idx), max_batch):
-            chunk = idx[start:start + max_batch]
+            chunk = idx[start : start + max_batch]
             group = _run_group([params[i] for i in chunk], retries=0, progress=progress, indices=chunk, **initial)
             for i, res in zip(chunk, group):
                 results[i] = _check_result(res)
@@ -367,18 +459,24 @@ def simulate_batch(params: Sequence[Parameters], max_batch: int = 64, progress=N
                 safer = _safer(p, factor)
                 if safer is None:
                     continue
-                retry = _check_result(_run_group([safer], retries=attempt, progress=progress, indices=[i],
-                                                 **initial)[0])
+                retry = _check_result(
+                    _run_group([safer], retries=attempt, progress=progress, indices=[i], **initial)[0]
+                )
                 if isinstance(retry, SimulationResult):
                     retry.status = "retried"
                     retry.requested = p
                     retry.message = f"first attempt failed ({res.message}); succeeded with dt = {safer.dt:g}"
                     results[i] = retry
                     break
-                res = SimulationFailure(p, status="diverged", message=f"{res.message}; retry dt={safer.dt:g}: "
-                                        f"{retry.message}", t_reached=retry.t_reached, retries=attempt,
-                                        wall_time=res.wall_time + retry.wall_time,
-                                        cpu_time=res.cpu_time + retry.cpu_time)
+                res = SimulationFailure(
+                    p,
+                    status="diverged",
+                    message=f"{res.message}; retry dt={safer.dt:g}: {retry.message}",
+                    t_reached=retry.t_reached,
+                    retries=attempt,
+                    wall_time=res.wall_time + retry.wall_time,
+                    cpu_time=res.cpu_time + retry.cpu_time,
+                )
                 results[i] = res
     return results
 

@@ -49,8 +49,16 @@ from .provenance import provenance_attrs
 from .store import SCALAR_KEYS
 from .sweeps import AXIS_METADATA, Sweep
 
-__all__ = ["aggregate_sweep", "write_aggregate", "kinematics_dataset", "write_kinematics", "status_names",
-           "SCALAR_META", "BOOKKEEPING", "load_point_datasets"]
+__all__ = [
+    "aggregate_sweep",
+    "write_aggregate",
+    "kinematics_dataset",
+    "write_kinematics",
+    "status_names",
+    "SCALAR_META",
+    "BOOKKEEPING",
+    "load_point_datasets",
+]
 
 #: scalars kept for failed points too (they describe the attempt, not the physics)
 BOOKKEEPING = frozenset({"wall_time_s", "retries", "t_reached", "dt_used", "N_used"})
@@ -100,8 +108,7 @@ def _layout(sweep: Sweep):
     dims = list(sweep.dims)
     shape = tuple(len(sweep.coords[d]) for d in dims)
     index = {d: {(type(v) is bool, v): i for i, v in enumerate(sweep.coords[d])} for d in dims}
-    cells = {p.point_id: tuple(index[d][(type(p.coords[d]) is bool, p.coords[d])] for d in dims)
-             for p in sweep.points}
+    cells = {p.point_id: tuple(index[d][(type(p.coords[d]) is bool, p.coords[d])] for d in dims) for p in sweep.points}
     return dims, shape, cells
 
 
@@ -123,11 +130,15 @@ def _coordinates(sweep: Sweep, dims: list[str], shape: tuple[int, ...], cells: d
         coords["point"] = xr.Variable("point", np.arange(len(sweep.points)), attrs={"long_name": "sweep point index"})
         for d in sweep.dims:
             units, long_name = sweep.dim_meta.get(d, ("1", d))
-            coords[d] = xr.Variable("point", _as_array([p.coords[d] for p in sweep.points]),
-                                    attrs={"units": units, "long_name": long_name})
+            coords[d] = xr.Variable(
+                "point", _as_array([p.coords[d] for p in sweep.points]), attrs={"units": units, "long_name": long_name}
+            )
         for g in sweep.grid_names:
-            coords[f"in_{g}"] = xr.Variable("point", np.array([g in p.grids for p in sweep.points]),
-                                            attrs={"long_name": f"point belongs to sub-grid {g!r}"})
+            coords[f"in_{g}"] = xr.Variable(
+                "point",
+                np.array([g in p.grids for p in sweep.points]),
+                attrs={"long_name": f"point belongs to sub-grid {g!r}"},
+            )
         if "reference" in sweep.grid_names:
             coords["is_reference"] = coords["in_reference"].copy()
             coords["is_reference"].attrs = {"long_name": "reference run (sub-grid 'reference')"}
@@ -136,7 +147,7 @@ def _coordinates(sweep: Sweep, dims: list[str], shape: tuple[int, ...], cells: d
             units, long_name = sweep.dim_meta.get(d, ("1", d))
             coords[d] = xr.Variable(d, _as_array(list(sweep.coords[d])), attrs={"units": units, "long_name": long_name})
     resolved = [p.params.to_dict() for p in sweep.points]
-    for key in (resolved[0] if resolved else {}):
+    for key in resolved[0] if resolved else {}:
         values = [r.get(key) for r in resolved]
         if all(v == values[0] for v in values):
             value = values[0]
@@ -150,8 +161,14 @@ def _coordinates(sweep: Sweep, dims: list[str], shape: tuple[int, ...], cells: d
     return coords
 
 
-def grid_dataset(sweep: Sweep, records: Mapping[str, Mapping[str, Any]], meta: Mapping[str, tuple[str, str]],
-                 attrs: dict, keys: tuple[str, ...] = (), keep_failed: frozenset = frozenset()) -> Any:
+def grid_dataset(
+    sweep: Sweep,
+    records: Mapping[str, Mapping[str, Any]],
+    meta: Mapping[str, tuple[str, str]],
+    attrs: dict,
+    keys: tuple[str, ...] = (),
+    keep_failed: frozenset = frozenset(),
+) -> Any:
     """Scalars of ``records`` ({point id: {status, message, scalars}}) laid out over the sweep dims.
 
     Points without a record are ``missing``; cells no sub-grid holds are ``absent``.  Scalars of
@@ -186,11 +203,15 @@ def grid_dataset(sweep: Sweep, records: Mapping[str, Mapping[str, Any]], meta: M
             if (not failed or key in keep_failed) and value is not None:
                 values[key][cell] = float(value)
     coords = _coordinates(sweep, dims, shape, cells, attrs)
-    data = {k: xr.Variable(dims, v, attrs=dict(zip(("units", "long_name"), meta.get(k, ("1", k)))))
-            for k, v in values.items()}
+    data = {
+        k: xr.Variable(dims, v, attrs=dict(zip(("units", "long_name"), meta.get(k, ("1", k)))))
+        for k, v in values.items()
+    }
     data["status"] = xr.Variable(dims, status, attrs=status_attrs())
     data["message"] = xr.Variable(dims, message.astype(str), attrs={"long_name": "failure message or notes"})
-    data["point_id"] = xr.Variable(dims, pids.astype(str), attrs={"long_name": "point identity (results/points/index/<id>)"})
+    data["point_id"] = xr.Variable(
+        dims, pids.astype(str), attrs={"long_name": "point identity (results/points/index/<id>)"}
+    )
     out = xr.Dataset(data, coords=coords)
     in_sweep = status != Status.ABSENT
     attrs.update(
@@ -244,16 +265,21 @@ def _add_fields(out: Any, sweep: Sweep, results_dir: Path) -> Any:
                     if d in ds.coords and d not in field_coords:
                         field_coords[d] = ds[d]
             elif var.shape != template[key].shape:
-                raise ValueError(f"sweep {sweep.name}: field {key!r} of point {point.point_id} has shape "
-                                 f"{var.shape}, others {template[key].shape}; set s_report/fields_window")
+                raise ValueError(
+                    f"sweep {sweep.name}: field {key!r} of point {point.point_id} has shape "
+                    f"{var.shape}, others {template[key].shape}; set s_report/fields_window"
+                )
             fields[key][cells[point.point_id]] = var.values
-    data = {key: xr.Variable(dims + list(template[key].dims), values, attrs=dict(template[key].attrs))
-            for key, values in fields.items()}
+    data = {
+        key: xr.Variable(dims + list(template[key].dims), values, attrs=dict(template[key].attrs))
+        for key, values in fields.items()
+    }
     return out.assign_coords({d: v.variable for d, v in field_coords.items()}).assign(data)
 
 
-def aggregate_sweep(sweep: Sweep, results_dir: str | os.PathLike, config: Mapping[str, Any] | None = None,
-                    manifests=None) -> Any:
+def aggregate_sweep(
+    sweep: Sweep, results_dir: str | os.PathLike, config: Mapping[str, Any] | None = None, manifests=None
+) -> Any:
     """The aggregated :class:`xarray.Dataset` of ``sweep``.
 
     Scalars come from the chunk ``manifests`` if given (the pipeline's way), else from the point
@@ -273,9 +299,14 @@ def aggregate_sweep(sweep: Sweep, results_dir: str | os.PathLike, config: Mappin
             ds = xr.Dataset({k: xr.Variable((), math.nan) for k in SCALAR_KEYS})
             status = "missing"
         ds.attrs.update(attrs)
-        ds.attrs.update(point_id=point.point_id, status=status, n_points=1,
-                        n_ok=int(Status.of(status) in USABLE), n_failed=int(Status.of(status) in FAILED),
-                        n_missing=int(status == Status.MISSING.label))
+        ds.attrs.update(
+            point_id=point.point_id,
+            status=status,
+            n_points=1,
+            n_ok=int(Status.of(status) in USABLE),
+            n_failed=int(Status.of(status) in FAILED),
+            n_missing=int(status == Status.MISSING.label),
+        )
         for key, (units, long_name) in SCALAR_META.items():
             if key in ds and "units" not in ds[key].attrs:
                 ds[key].attrs.update(units=units, long_name=long_name)
@@ -288,8 +319,13 @@ def aggregate_sweep(sweep: Sweep, results_dir: str | os.PathLike, config: Mappin
     return out
 
 
-def write_aggregate(sweep: Sweep, results_dir: str | os.PathLike, target: str | os.PathLike,
-                    config: Mapping[str, Any] | None = None, manifests=None) -> Any:
+def write_aggregate(
+    sweep: Sweep,
+    results_dir: str | os.PathLike,
+    target: str | os.PathLike,
+    config: Mapping[str, Any] | None = None,
+    manifests=None,
+) -> Any:
     """Aggregate ``sweep`` and write it atomically to ``target``; returns the dataset."""
     ds = aggregate_sweep(sweep, results_dir, config, manifests=manifests)
     encoding = {name: {"dtype": str} for name in ("message", "point_id") if name in ds}
@@ -297,8 +333,9 @@ def write_aggregate(sweep: Sweep, results_dir: str | os.PathLike, target: str | 
     return ds
 
 
-def kinematics_dataset(sweep: Sweep, tables, meta: Mapping[str, tuple[str, str]],
-                       config: Mapping[str, Any] | None = None) -> Any:
+def kinematics_dataset(
+    sweep: Sweep, tables, meta: Mapping[str, tuple[str, str]], config: Mapping[str, Any] | None = None
+) -> Any:
     """The per-point wave kinematics of ``sweep`` over its dims, from the chunk tables (JSON paths)."""
     attrs = _sweep_attrs(sweep, config)
     attrs["content"] = "per-point wave kinematics (undulate.analysis.waves.point_kinematics)"
@@ -308,8 +345,13 @@ def kinematics_dataset(sweep: Sweep, tables, meta: Mapping[str, tuple[str, str]]
     return grid_dataset(sweep, records, meta, attrs, keys=tuple(meta))
 
 
-def write_kinematics(sweep: Sweep, tables, target: str | os.PathLike, meta: Mapping[str, tuple[str, str]],
-                     config: Mapping[str, Any] | None = None) -> Any:
+def write_kinematics(
+    sweep: Sweep,
+    tables,
+    target: str | os.PathLike,
+    meta: Mapping[str, tuple[str, str]],
+    config: Mapping[str, Any] | None = None,
+) -> Any:
     ds = kinematics_dataset(sweep, tables, meta, config)
     write_netcdf(target, ds, encoding={name: {"dtype": str} for name in ("message", "point_id")})
     return ds

@@ -16,8 +16,17 @@ from ..model.parameters import parameter_kind, parameter_names
 from .identity import round_float
 from .options import YAML11_EXPONENT, ConfigError, check_option, exponent_message, flag, integer, real, text
 
-__all__ = ["SweepError", "Axis", "AXIS_METADATA", "DEFAULT_MAX_POINTS", "parse_axis", "check_param", "number",
-           "check_value", "AMPLITUDE"]
+__all__ = [
+    "SweepError",
+    "Axis",
+    "AXIS_METADATA",
+    "DEFAULT_MAX_POINTS",
+    "parse_axis",
+    "check_param",
+    "number",
+    "check_value",
+    "AMPLITUDE",
+]
 
 
 def _schema_default(key: str) -> Any:
@@ -91,8 +100,6 @@ class Axis:
                 yield param, _round(how * value)
 
 
-
-
 _round = round_float
 
 
@@ -134,8 +141,10 @@ def _range_values(spec: Mapping[str, Any], key: str, limit: int = DEFAULT_MAX_PO
         start = number(rng["start"], f"{rkey}.start")
         stop = number(rng["stop"], f"{rkey}.stop")
         if start > stop:
-            raise SweepError(rkey, f"inverted range: start = {start} > stop = {stop} "
-                                   "(list the values explicitly for a decreasing axis)")
+            raise SweepError(
+                rkey,
+                f"inverted range: start = {start} > stop = {stop} (list the values explicitly for a decreasing axis)",
+            )
         if kind == "step":
             step = number(rng["step"], f"{rkey}.step")
             if step <= 0:
@@ -162,7 +171,7 @@ def _range_values(spec: Mapping[str, Any], key: str, limit: int = DEFAULT_MAX_PO
                 raw = [start + (stop - start) * i / (num - 1) for i in range(num)]
                 raw[-1] = stop
             if kind == "logspace":
-                raw = [10.0 ** v for v in raw]
+                raw = [10.0**v for v in raw]
             values = tuple(_round(v) for v in raw)
     if len(set(map(_hashable, values))) != len(values):
         raise SweepError(rkey, f"duplicate values {list(values)}")
@@ -242,8 +251,11 @@ def parse_axis(spec: Any, key: str, limit: int = DEFAULT_MAX_POINTS) -> Axis:
             sets.append((param, factor))
     if name in _KNOWN and not any(p == name and (how is None or how == 1) for p, how in sets):
         # the aggregate's coordinate `name` would not hold the simulated `name`: wrong data
-        raise SweepError(f"{key}.name", f"an axis named after the parameter {name!r} must set it "
-                                        f"(it sets {[p for p, _ in sets] or 'nothing'}); rename the axis")
+        raise SweepError(
+            f"{key}.name",
+            f"an axis named after the parameter {name!r} must set it "
+            f"(it sets {[p for p, _ in sets] or 'nothing'}); rename the axis",
+        )
     for param, how in sets:
         if how is None:
             for i, value in enumerate(values):

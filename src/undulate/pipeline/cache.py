@@ -45,8 +45,17 @@ from typing import Any, Mapping, Sequence
 
 from . import store
 
-__all__ = ["CacheReport", "verify_cache", "forget", "referenced_points", "load_config", "check_cache_job", "main",
-           "EXIT_FOUND", "DEFAULT_CONFIG"]
+__all__ = [
+    "CacheReport",
+    "verify_cache",
+    "forget",
+    "referenced_points",
+    "load_config",
+    "check_cache_job",
+    "main",
+    "EXIT_FOUND",
+    "DEFAULT_CONFIG",
+]
 
 #: exit status when the check found corrupt or missing points
 EXIT_FOUND = 1
@@ -79,16 +88,20 @@ class CacheReport:
         return bool(self.corrupt or self.missing)
 
     def summary(self) -> str:
-        lines = [f"point store {self.results_dir}: {self.n_batches} batches; {len(self.good)} good, "
-                 f"{len(self.corrupt)} corrupt batches, {len(self.missing)} missing points, "
-                 + (f"{len(self.orphaned)} orphaned" if self.checked_references
-                    else "orphans not checked (no config given)")]
+        lines = [
+            f"point store {self.results_dir}: {self.n_batches} batches; {len(self.good)} good, "
+            f"{len(self.corrupt)} corrupt batches, {len(self.missing)} missing points, "
+            + (f"{len(self.orphaned)} orphaned" if self.checked_references else "orphans not checked (no config given)")
+        ]
         for path, reason, moved, pids in self.corrupt:
             action = "would be moved aside (dry run)" if moved is None else f"moved to {', '.join(map(str, moved))}"
             lines.append(f"  corrupt {path.name} ({len(pids)} indexed points): {reason}; {action}")
         if self.missing:
-            lines.append(f"  missing {len(self.missing)} points (their batch is gone): "
-                         + ", ".join(self.missing[:10]) + (" ..." if len(self.missing) > 10 else ""))
+            lines.append(
+                f"  missing {len(self.missing)} points (their batch is gone): "
+                + ", ".join(self.missing[:10])
+                + (" ..." if len(self.missing) > 10 else "")
+            )
         for path in self.unrecorded:
             lines.append(f"  unrecorded fields file {path.name} (an interrupted write; its points were never indexed)")
         for path in self.invalidated:
@@ -96,19 +109,35 @@ class CacheReport:
         if self.orphaned:
             lines.append(f"  {len(self.orphaned)} orphaned points: no sweep of this config uses them (kept)")
         if self.found:
-            lines.append("  next: rerun snakemake; only the affected points are simulated again" if not self.dry_run
-                         else f"  next: `python -m undulate cache verify {self.results_dir}` (without --dry-run), "
-                              "then rerun snakemake")
+            lines.append(
+                "  next: rerun snakemake; only the affected points are simulated again"
+                if not self.dry_run
+                else f"  next: `python -m undulate cache verify {self.results_dir}` (without --dry-run), "
+                "then rerun snakemake"
+            )
         return "\n".join(lines)
 
     def to_dict(self) -> dict[str, Any]:
-        return {"results_dir": str(self.results_dir), "n_batches": self.n_batches, "n_good": len(self.good),
-                "corrupt": [{"file": str(p), "reason": r, "moved_to": [str(m) for m in moved] if moved is not None
-                             else None, "points": pids} for p, r, moved, pids in self.corrupt],
-                "missing": self.missing, "orphaned": self.orphaned,
-                "unrecorded": [str(p) for p in self.unrecorded],
-                "invalidated": [str(p) for p in self.invalidated],
-                "dry_run": self.dry_run, "checked_references": self.checked_references}
+        return {
+            "results_dir": str(self.results_dir),
+            "n_batches": self.n_batches,
+            "n_good": len(self.good),
+            "corrupt": [
+                {
+                    "file": str(p),
+                    "reason": r,
+                    "moved_to": [str(m) for m in moved] if moved is not None else None,
+                    "points": pids,
+                }
+                for p, r, moved, pids in self.corrupt
+            ],
+            "missing": self.missing,
+            "orphaned": self.orphaned,
+            "unrecorded": [str(p) for p in self.unrecorded],
+            "invalidated": [str(p) for p in self.invalidated],
+            "dry_run": self.dry_run,
+            "checked_references": self.checked_references,
+        }
 
 
 def referenced_points(config: Mapping[str, Any], results_dir: str | os.PathLike) -> set[str]:
@@ -181,8 +210,9 @@ def _index(results_dir: Path) -> dict[str, str]:
     return links
 
 
-def verify_cache(results_dir: str | os.PathLike, config: Mapping[str, Any] | None = None, *,
-                 dry_run: bool = False) -> CacheReport:
+def verify_cache(
+    results_dir: str | os.PathLike, config: Mapping[str, Any] | None = None, *, dry_run: bool = False
+) -> CacheReport:
     """Verify every batch and index link under ``results_dir/points``; move bad batches aside unless ``dry_run``."""
     from .jobs import point_lock
 
@@ -258,7 +288,9 @@ def _merge(base: dict[str, Any], over: Mapping[str, Any]) -> dict[str, Any]:
     """Snakemake's config merge: mappings merge recursively, everything else replaces."""
     out = dict(base)
     for key, value in over.items():
-        out[key] = _merge(out[key], value) if isinstance(value, Mapping) and isinstance(out.get(key), Mapping) else value
+        out[key] = (
+            _merge(out[key], value) if isinstance(value, Mapping) and isinstance(out.get(key), Mapping) else value
+        )
     return out
 
 
@@ -296,8 +328,10 @@ def check_cache_job(config: Mapping[str, Any], log: str, report_path: str | None
             write_json(report_path, report.to_dict())
     print(report.summary(), file=sys.stderr, flush=True)
     if report.found:
-        raise SystemExit(f"check_cache: {len(report.corrupt)} corrupt batches and {len(report.missing)} missing "
-                         "points were moved aside; rerun snakemake to simulate them again")
+        raise SystemExit(
+            f"check_cache: {len(report.corrupt)} corrupt batches and {len(report.missing)} missing "
+            "points were moved aside; rerun snakemake to simulate them again"
+        )
     return report
 
 
@@ -317,20 +351,27 @@ def forget(results_dir: str | os.PathLike, pids: Sequence[str]) -> list[Path]:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m undulate cache",
-                                     description="Check the stored points of a results directory.")
+    parser = argparse.ArgumentParser(
+        prog="python -m undulate cache", description="Check the stored points of a results directory."
+    )
     sub = parser.add_subparsers(dest="command", required=True)
     verify = sub.add_parser("verify", help="report good, corrupt, missing and orphaned points")
     verify.add_argument("results_dir", type=Path)
-    verify.add_argument("--configfile", nargs="+", default=[], metavar="FILE",
-                        help="config file(s), merged in order over config/config.yaml like snakemake's "
-                             "--configfile (enables the orphan check)")
+    verify.add_argument(
+        "--configfile",
+        nargs="+",
+        default=[],
+        metavar="FILE",
+        help="config file(s), merged in order over config/config.yaml like snakemake's "
+        "--configfile (enables the orphan check)",
+    )
     verify.add_argument("--dry-run", action="store_true", help="only report; move nothing")
     verify.add_argument("--json", type=Path, metavar="FILE", help="also write the report as JSON")
     drop = sub.add_parser("forget", help="simulate points again on the next run (drops them from the index)")
     drop.add_argument("results_dir", type=Path)
-    drop.add_argument("point_ids", nargs="+", metavar="POINT_ID",
-                      help="ids from the point_id variable of results/sweeps/<sweep>.nc")
+    drop.add_argument(
+        "point_ids", nargs="+", metavar="POINT_ID", help="ids from the point_id variable of results/sweeps/<sweep>.nc"
+    )
     args = parser.parse_args(argv)
     if args.command == "forget":
         if not args.results_dir.is_dir():

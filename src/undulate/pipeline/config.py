@@ -37,9 +37,24 @@ from .options import YAML11_EXPONENT, ConfigError, check_options, exponent_messa
 from .schema import SCHEMA_PATH, _object_defaults, load_yaml, schema, schema_default
 from .sweeps import Sweep, check_config
 
-__all__ = ["ConfigError", "SCHEMA_PATH", "schema", "schema_default", "fill_defaults", "check_configfiles",
-           "check_strings", "check_meaning", "check_schema", "prepare_config", "load_config", "load_yaml", "field_variables",
-           "sweep_resources", "check_sweep_resources", "JOB_BASE_MB"]
+__all__ = [
+    "ConfigError",
+    "SCHEMA_PATH",
+    "schema",
+    "schema_default",
+    "fill_defaults",
+    "check_configfiles",
+    "check_strings",
+    "check_meaning",
+    "check_schema",
+    "prepare_config",
+    "load_config",
+    "load_yaml",
+    "field_variables",
+    "sweep_resources",
+    "check_sweep_resources",
+    "JOB_BASE_MB",
+]
 
 #: keys whose values are free text (a number-like string there is meant as text)
 _TEXT_KEYS = frozenset({"long_name", "description", "units", "results_dir", "title", "grid_note", "simulator"})
@@ -87,8 +102,11 @@ def _merge(base: Any, over: Any) -> Any:
     return over
 
 
-def load_config(paths: Sequence[str | os.PathLike], overrides: Mapping[str, Any] | None = None,
-                default_configfile: str | os.PathLike | None = "config/config.yaml") -> dict[str, Any]:
+def load_config(
+    paths: Sequence[str | os.PathLike],
+    overrides: Mapping[str, Any] | None = None,
+    default_configfile: str | os.PathLike | None = "config/config.yaml",
+) -> dict[str, Any]:
     """The config Snakemake would build from ``--configfile paths --config overrides``, checked.
 
     Like the Snakefile, ``default_configfile`` (relative paths: to the repository) is read first
@@ -147,8 +165,10 @@ def _check_fields(spec: Mapping[str, Any], key: str) -> None:
         known = field_variables()
         for i, name in enumerate(fields):
             if isinstance(name, str) and name not in known:
-                raise ConfigError(f"{key}.fields[{i}]", f"no variable {name!r} in a simulation's result; "
-                                                        f"choose from {', '.join(known)}")
+                raise ConfigError(
+                    f"{key}.fields[{i}]",
+                    f"no variable {name!r} in a simulation's result; choose from {', '.join(known)}",
+                )
 
 
 def _check_registry_options(config: Mapping[str, Any]) -> None:
@@ -162,8 +182,11 @@ def _check_registry_options(config: Mapping[str, Any]) -> None:
             raise ConfigError(section, f"expected a mapping of {section} ids to options, got {given!r}")
         for entry, options in given.items():
             if entry not in declared:
-                raise ConfigError(f"{section}.{entry}", f"no {'analysis' if section == 'analysis' else 'figure'} "
-                                                        f"of that id; known: {', '.join(sorted(declared))}")
+                raise ConfigError(
+                    f"{section}.{entry}",
+                    f"no {'analysis' if section == 'analysis' else 'figure'} "
+                    f"of that id; known: {', '.join(sorted(declared))}",
+                )
             check_options(declared[entry], options, f"{section}.{entry}")
 
 
@@ -232,17 +255,26 @@ def check_sweep_resources(sweep: Sweep, config: Mapping[str, Any], batch: int | 
         size = _mb(output_bytes(worst.params))
         need = JOB_BASE_MB + min(batch, sweep.chunk_size, len(sweep.points)) * size
         if need > mem_mb:
-            raise ConfigError(f"{key}.resources.mem_mb", _too_big(worst, f"{size:,.0f} MB of output arrays per "
-                              f"point, {need:,.0f} MB for a job of {min(batch, len(sweep.points))} at once", mem_mb))
+            raise ConfigError(
+                f"{key}.resources.mem_mb",
+                _too_big(
+                    worst,
+                    f"{size:,.0f} MB of output arrays per "
+                    f"point, {need:,.0f} MB for a job of {min(batch, len(sweep.points))} at once",
+                    mem_mb,
+                ),
+            )
     for chunk, ids in sweep.chunks().items():
         minutes = sum(run_cost(sweep.point(pid).params) for pid in ids) / 60.0
         allowed = math.ceil(1.5 * resources["minutes_per_point"] * len(ids)) + 5
         if minutes > allowed:
             slow = max((sweep.point(pid) for pid in ids), key=lambda p: run_cost(p.params))
-            raise ConfigError(f"{key}.resources.minutes_per_point",
-                              f"chunk {chunk} needs at least {minutes:,.0f} min ({len(ids)} points; the slowest, "
-                              f"{_describe(slow.params)}, at least {run_cost(slow.params) / 60:,.1f} min) but its job "
-                              f"asks for {allowed} min; check T, dt and N, or raise minutes_per_point")
+            raise ConfigError(
+                f"{key}.resources.minutes_per_point",
+                f"chunk {chunk} needs at least {minutes:,.0f} min ({len(ids)} points; the slowest, "
+                f"{_describe(slow.params)}, at least {run_cost(slow.params) / 60:,.1f} min) but its job "
+                f"asks for {allowed} min; check T, dt and N, or raise minutes_per_point",
+            )
 
 
 def _describe(p: Parameters) -> str:
@@ -250,5 +282,7 @@ def _describe(p: Parameters) -> str:
 
 
 def _too_big(point, what: str, mem_mb: float) -> str:
-    return (f"a point ({_describe(point.params)}) does not fit the job's mem_mb = {mem_mb:,}: {what}; "
-            "check T, dt_report and N, or raise mem_mb")
+    return (
+        f"a point ({_describe(point.params)}) does not fit the job's mem_mb = {mem_mb:,}: {what}; "
+        "check T, dt_report and N, or raise mem_mb"
+    )

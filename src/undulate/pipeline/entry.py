@@ -11,8 +11,15 @@ from typing import Any, Mapping, Sequence
 from .io import logged
 from .sweeps import SweepIndex
 
-__all__ = ["simulate_chunk", "aggregate", "kinematics_chunk", "aggregate_kinematics",
-           "analysis", "dependent_sweep", "headline"]
+__all__ = [
+    "simulate_chunk",
+    "aggregate",
+    "kinematics_chunk",
+    "aggregate_kinematics",
+    "analysis",
+    "dependent_sweep",
+    "headline",
+]
 
 
 def _results(config: Mapping[str, Any]) -> str:
@@ -23,9 +30,15 @@ def simulate_chunk(config: Mapping[str, Any], sweep: str, chunk: str, manifest: 
     from .jobs import run_chunk
 
     with logged(log):
-        run_chunk(SweepIndex(config)[sweep], chunk, _results(config), marker=manifest,
-                  retry_failed=bool(config["retry_failed"]), batch_size=int(config["sim_batch"]),
-                  simulator=config.get("simulator"))
+        run_chunk(
+            SweepIndex(config)[sweep],
+            chunk,
+            _results(config),
+            marker=manifest,
+            retry_failed=bool(config["retry_failed"]),
+            batch_size=int(config["sim_batch"]),
+            simulator=config.get("simulator"),
+        )
 
 
 def aggregate(config: Mapping[str, Any], sweep: str, manifests: Sequence[str], output: str, log: str) -> None:
@@ -50,8 +63,9 @@ def aggregate_kinematics(config: Mapping[str, Any], sweep: str, tables: Sequence
         write_kinematics(SweepIndex(config)[sweep], list(tables), output, KINEMATICS_META, config)
 
 
-def analysis(config: Mapping[str, Any], analysis_id: str, inputs: Mapping[str, str], output: str, log: str,
-             code_hash: str = "") -> None:
+def analysis(
+    config: Mapping[str, Any], analysis_id: str, inputs: Mapping[str, str], output: str, log: str, code_hash: str = ""
+) -> None:
     from .products import run_analysis
 
     with logged(log):
@@ -65,8 +79,15 @@ def dependent_sweep(config: Mapping[str, Any], sweep_id: str, source: str, outpu
 
     dep = next(d for d in DEPENDENT_SWEEPS if d.id == sweep_id)
     with logged(log):
-        run_dependent_sweep(dep, source, _results(config), output, config,
-                            batch_size=int(config["sim_batch"]), simulator=config.get("simulator"))
+        run_dependent_sweep(
+            dep,
+            source,
+            _results(config),
+            output,
+            config,
+            batch_size=int(config["sim_batch"]),
+            simulator=config.get("simulator"),
+        )
 
 
 def headline(tables: Sequence[str], csv_path: str, md_path: str, log: str) -> None:

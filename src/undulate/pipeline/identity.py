@@ -16,7 +16,16 @@ from typing import Any, Mapping
 
 from ..model.parameters import NUMERICS_VERSION, Parameters
 
-__all__ = ["ID_LENGTH", "FLOAT_DIGITS", "canonical", "canonical_json", "point_id", "point_id_of", "config_hash", "round_float"]
+__all__ = [
+    "ID_LENGTH",
+    "FLOAT_DIGITS",
+    "canonical",
+    "canonical_json",
+    "point_id",
+    "point_id_of",
+    "config_hash",
+    "round_float",
+]
 
 #: hex digits of a point id (64 bits: a collision among 10^5 points has probability ~1e-10)
 ID_LENGTH = 16

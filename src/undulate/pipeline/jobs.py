@@ -122,8 +122,10 @@ def check_simulator(name: str | None) -> str:
     if name not in SIMULATORS:
         _import_plugins()
     if name not in SIMULATORS:
-        raise UnknownSimulator(f"config key simulator: {name!r} is not a registered simulator (registered: "
-                               f"{sorted(SIMULATORS)}); a config names a simulator, it never imports one")
+        raise UnknownSimulator(
+            f"config key simulator: {name!r} is not a registered simulator (registered: "
+            f"{sorted(SIMULATORS)}); a config names a simulator, it never imports one"
+        )
     return name
 
 
@@ -179,7 +181,7 @@ def _resample_s(values: Any, s: Any, s_new: Any) -> Any:
     if on_node.all():
         step = np.diff(node)
         if len(node) > 1 and np.all(step == step[0]) and step[0] > 0:
-            return values[..., int(node[0]):int(node[-1]) + 1:int(step[0])]
+            return values[..., int(node[0]) : int(node[-1]) + 1 : int(step[0])]
         return values[..., node]
     hi = np.clip(node, 1, len(s) - 1)
     lo = hi - 1
@@ -204,8 +206,9 @@ def _select_fields(ds: Any, spec: FieldSpec) -> Any:
         wanted = set(spec.variables)
         missing = wanted - set(ds.data_vars)
         if missing:
-            raise KeyError(f"the single-run dataset has no variable(s) {sorted(missing)}; "
-                           f"available: {sorted(field_vars)}")
+            raise KeyError(
+                f"the single-run dataset has no variable(s) {sorted(missing)}; available: {sorted(field_vars)}"
+            )
         keep = [name for name in field_vars if name in wanted]
     ds = ds[keep]
     if keep and "t" in ds.dims:
@@ -234,8 +237,9 @@ def _result_arrays(result: Any, spec: FieldSpec) -> tuple[dict, dict]:
     else:
         missing = set(spec.variables) - set(available)
         if missing:
-            raise KeyError(f"the single-run dataset has no variable(s) {sorted(missing)}; "
-                           f"available: {sorted(available)}")
+            raise KeyError(
+                f"the single-run dataset has no variable(s) {sorted(missing)}; available: {sorted(available)}"
+            )
         names = [name for name in available if name in set(spec.variables)]
     rows = _time_rows(t, spec)
     s_new = np.linspace(0.0, 1.0, spec.s_report) if spec.s_report and spec.s_report != len(s) else None
@@ -257,8 +261,9 @@ def _result_arrays(result: Any, spec: FieldSpec) -> tuple[dict, dict]:
         arrays[name] = (dims, values, {"units": units, "long_name": long_name})
         dims_used.update(dims)
     grids = {"t": t[rows], "s": s if s_new is None else s_new, "t_last": np.asarray(last.get("t_last", []), float)}
-    coords = {d: (grids[d], dict(zip(("units", "long_name"), COORD_META[d]))) for d in ("t", "s", "t_last")
-              if d in dims_used}
+    coords = {
+        d: (grids[d], dict(zip(("units", "long_name"), COORD_META[d]))) for d in ("t", "s", "t_last") if d in dims_used
+    }
     return arrays, coords
 
 
@@ -320,8 +325,16 @@ def point_data(point: Point, result: Any, spec: FieldSpec, error: str | None) ->
     values = {key: _scalar_value(scalars, key) for key in SCALAR_KEYS}
     if known in FAILED:
         values["U"] = math.nan  # a failed point has no speed, whatever a stand-in says
-    return store.PointData(point_id=point.point_id, sweep=point.sweep, params=point.params.to_dict(),
-                           status=known.label, message=message, scalars=values, arrays=arrays, coords=coords)
+    return store.PointData(
+        point_id=point.point_id,
+        sweep=point.sweep,
+        params=point.params.to_dict(),
+        status=known.label,
+        message=message,
+        scalars=values,
+        arrays=arrays,
+        coords=coords,
+    )
 
 
 class ResultsDirError(OSError):
@@ -351,7 +364,8 @@ def ensure_writable(results_dir: str | os.PathLike, *subdirs: str) -> None:
                 exc.errno or errno.EIO,
                 f"the results directory {str(results_dir)!r} is not writable ({directory}: "
                 f"{type(exc).__name__}: {exc.strerror or exc}); nothing was simulated. Fix its permissions or "
-                f"free space, or choose another one with `--config results_dir=DIR`") from None
+                f"free space, or choose another one with `--config results_dir=DIR`",
+            ) from None
 
 
 def check_results_dir(results_dir: str | os.PathLike) -> None:
@@ -371,8 +385,11 @@ def check_results_dir(results_dir: str | os.PathLike) -> None:
     elif not os.access(existing, os.W_OK | os.X_OK):
         problem = f"{existing} is not writable by this user (or is on a read-only file system)"
     if problem:
-        raise ResultsDirError(errno.EACCES, f"the results directory {str(results_dir)!r} cannot be written: {problem}; "
-                                            "nothing was simulated. Choose another one with `--config results_dir=DIR`")
+        raise ResultsDirError(
+            errno.EACCES,
+            f"the results directory {str(results_dir)!r} cannot be written: {problem}; "
+            "nothing was simulated. Choose another one with `--config results_dir=DIR`",
+        )
 
 
 _LOCKS_UNSUPPORTED = False
@@ -403,8 +420,9 @@ def point_lock(results_dir: str | os.PathLike, pid: str, *, blocking: bool = Tru
             if exc.errno not in (errno.ENOLCK, errno.EOPNOTSUPP, errno.ENOSYS):
                 raise
             if not _LOCKS_UNSUPPORTED:
-                log.warning("file locking is not supported under %s (%s); shared points may be simulated twice",
-                            directory, exc)
+                log.warning(
+                    "file locking is not supported under %s (%s); shared points may be simulated twice", directory, exc
+                )
                 _LOCKS_UNSUPPORTED = True
         yield True
     finally:
@@ -420,9 +438,13 @@ def _cached_ok(stored: store.StoredPoint, spec: FieldSpec, retry_failed: bool) -
     have = stored.fields_spec
     try:
         variables = have.get("variables")
-        kept = FieldSpec(variables=variables if variables == "all" else tuple(variables or ()),
-                         window=have.get("window", "last_period"), s_report=have.get("s_report"),
-                         dt=have.get("dt"), dtype=have.get("dtype", "float32"))
+        kept = FieldSpec(
+            variables=variables if variables == "all" else tuple(variables or ()),
+            window=have.get("window", "last_period"),
+            s_report=have.get("s_report"),
+            dt=have.get("dt"),
+            dtype=have.get("dtype", "float32"),
+        )
     except (TypeError, ValueError, AttributeError):
         return False
     return stored.row is not None and kept.covers(spec)
@@ -430,8 +452,13 @@ def _cached_ok(stored: store.StoredPoint, spec: FieldSpec, retry_failed: bool) -
 
 def _record(stored: store.StoredPoint) -> dict[str, Any]:
     """What the chunk manifest keeps of a point: status, message, scalars (for the aggregate), where it is."""
-    return {"status": stored.status, "message": stored.message, "scalars": dict(stored.scalars),
-            "batch": stored.batch.bid, "row": stored.row}
+    return {
+        "status": stored.status,
+        "message": stored.message,
+        "scalars": dict(stored.scalars),
+        "batch": stored.batch.bid,
+        "row": stored.row,
+    }
 
 
 def heal_hint(results_dir: str | os.PathLike) -> str:
@@ -459,8 +486,7 @@ class _Progress:
     def line(self) -> str:
         elapsed = time.monotonic() - self.start
         eta = f"about {elapsed / self.done * (self.total - self.done):.0f} s to go" if self.done else "no estimate yet"
-        return (f"{self.label}: {self.done} of {self.total} points to simulate done, {elapsed:.0f} s elapsed, "
-                f"{eta}")
+        return f"{self.label}: {self.done} of {self.total} points to simulate done, {elapsed:.0f} s elapsed, {eta}"
 
     def add(self, n: int) -> None:
         self.done += n
@@ -527,9 +553,11 @@ def run_points(
                         moved = store.quarantine_batch(results_dir, bad.path)
                         action = f"moved to {', '.join(str(m) for m in moved) or '(already gone)'}"
                     quarantined[point.point_id] = f"{bad.path.name}: {bad.reason}; {action}"
-                    message = (f"stored point {point.point_id} is bad: {bad.path}: {bad.reason}; {action}, and the "
-                               f"point is simulated again. Other points of a moved batch are simulated again when "
-                               f"needed; to check the whole cache run `{heal_hint(results_dir)}`")
+                    message = (
+                        f"stored point {point.point_id} is bad: {bad.path}: {bad.reason}; {action}, and the "
+                        f"point is simulated again. Other points of a moved batch are simulated again when "
+                        f"needed; to check the whole cache run `{heal_hint(results_dir)}`"
+                    )
                     log.warning(message)
                     print(f"WARNING: {message}", file=sys.stderr, flush=True)
                     stored = None
@@ -578,9 +606,15 @@ def run_points(
             held.close()  # release this batch's locks: it is stored
             progress.add(len(batch))
     ordered = {p.point_id: records[p.point_id]["status"] for p in points}
-    return {"points": ordered, "records": {p.point_id: records[p.point_id] for p in points},
-            "simulated": simulated, "cached": cached, "quarantined": quarantined,
-            "sim_time_s": sim_time, "kinematics": kin_records}
+    return {
+        "points": ordered,
+        "records": {p.point_id: records[p.point_id] for p in points},
+        "simulated": simulated,
+        "cached": cached,
+        "quarantined": quarantined,
+        "sim_time_s": sim_time,
+        "kinematics": kin_records,
+    }
 
 
 class _PointProgress:
@@ -595,8 +629,14 @@ class _PointProgress:
         if now - self.last >= PROGRESS_INTERVAL:
             self.last = now
             point = self.batch[index] if 0 <= index < len(self.batch) else None
-            log.info("point %s (%d of %d in this batch) simulated to t = %.3g of %.3g periods",
-                     point.point_id if point else "?", index + 1, len(self.batch), t_reached, T)
+            log.info(
+                "point %s (%d of %d in this batch) simulated to t = %.3g of %.3g periods",
+                point.point_id if point else "?",
+                index + 1,
+                len(self.batch),
+                t_reached,
+                T,
+            )
 
 
 def _takes_progress(simulate: Callable) -> bool:
@@ -644,9 +684,15 @@ def _simulate(batch: Sequence[Point], simulate: Callable[[list[Parameters]], lis
     return results, errors
 
 
-def _simulate_and_store(batch: Sequence[Point], simulate: Callable[[list[Parameters]], list[Any]],
-                        results_dir: Path, spec: FieldSpec, records: dict[str, dict[str, Any]],
-                        kinematics: Mapping[str, Any] | None, kin_records: dict[str, dict[str, Any]]) -> float:
+def _simulate_and_store(
+    batch: Sequence[Point],
+    simulate: Callable[[list[Parameters]], list[Any]],
+    results_dir: Path,
+    spec: FieldSpec,
+    records: dict[str, dict[str, Any]],
+    kinematics: Mapping[str, Any] | None,
+    kin_records: dict[str, dict[str, Any]],
+) -> float:
     """Simulate one batch and store it (one store batch per group of equal field shapes)."""
     tic = time.perf_counter()
     results, errors = _simulate(batch, simulate)
@@ -673,8 +719,11 @@ def _batch_kinematics(batch: store.Batch, fields: Any, options: Mapping[str, Any
         for pid, stored in batch.points.items():
             out[pid] = kinematics_record(store.point_fields(stored, fields), options)
     except Exception as exc:  # noqa: BLE001 - never lose a simulation to an analysis bug
-        log.warning("wave kinematics of batch %s failed in memory (%s); the kinematics job recomputes them",
-                    batch.bid, _describe(exc))
+        log.warning(
+            "wave kinematics of batch %s failed in memory (%s); the kinematics job recomputes them",
+            batch.bid,
+            _describe(exc),
+        )
         return {}
     return out
 
@@ -710,18 +759,30 @@ def run_chunk(
     ids = sweep.chunk_ids(chunk)
     points = [sweep.point(pid) for pid in ids]
     kin_options = dict(sweep.kinematics) if sweep.kinematics is not None else None
-    outcome = run_points(points, results_dir, sweep.fields, simulate_batch=simulate_batch,
-                         retry_failed=retry_failed, batch_size=batch_size, simulator=simulator,
-                         kinematics=kin_options, label=f"sweep {sweep.name} chunk {chunk}")
+    outcome = run_points(
+        points,
+        results_dir,
+        sweep.fields,
+        simulate_batch=simulate_batch,
+        retry_failed=retry_failed,
+        batch_size=batch_size,
+        simulator=simulator,
+        kinematics=kin_options,
+        label=f"sweep {sweep.name} chunk {chunk}",
+    )
     statuses = outcome["points"]
-    counts = {s.label: sum(1 for v in statuses.values() if v == s.label)
-              for s in (Status.OK, Status.RETRIED, Status.DIVERGED, Status.FAILED)}
+    counts = {
+        s.label: sum(1 for v in statuses.values() if v == s.label)
+        for s in (Status.OK, Status.RETRIED, Status.DIVERGED, Status.FAILED)
+    }
     elapsed = time.perf_counter() - tic
-    line = (f"sweep {sweep.name} chunk {chunk}: {len(ids)} points, {len(outcome['simulated'])} simulated, "
-            f"{len(outcome['cached'])} cached, {len(outcome['quarantined'])} bad stored batches replaced; "
-            f"ok {counts['ok']}, retried {counts['retried']}, "
-            f"failed {counts['diverged'] + counts['failed']} (diverged {counts['diverged']}); "
-            f"simulation {outcome['sim_time_s']:.2f} s of {elapsed:.2f} s")
+    line = (
+        f"sweep {sweep.name} chunk {chunk}: {len(ids)} points, {len(outcome['simulated'])} simulated, "
+        f"{len(outcome['cached'])} cached, {len(outcome['quarantined'])} bad stored batches replaced; "
+        f"ok {counts['ok']}, retried {counts['retried']}, "
+        f"failed {counts['diverged'] + counts['failed']} (diverged {counts['diverged']}); "
+        f"simulation {outcome['sim_time_s']:.2f} s of {elapsed:.2f} s"
+    )
     log.info(line)
     print(line, flush=True)
     if log_file is not None:
@@ -752,7 +813,6 @@ def run_chunk(
     if kin_options is not None and outcome["kinematics"]:
         from .products import kinematics_fingerprint
 
-        manifest["kinematics"] = {"fingerprint": kinematics_fingerprint(kin_options),
-                                  "records": outcome["kinematics"]}
+        manifest["kinematics"] = {"fingerprint": kinematics_fingerprint(kin_options), "records": outcome["kinematics"]}
     write_json(manifest_path, manifest)
     return manifest

@@ -17,8 +17,25 @@ import re
 from dataclasses import dataclass
 from typing import Any, Mapping
 
-__all__ = ["Option", "ConfigError", "real", "integer", "flag", "text", "choice", "reals", "integers", "mapping", "texts",
-           "one_of", "nothing", "check_option", "check_options", "exponent_fix", "YAML11_EXPONENT"]
+__all__ = [
+    "Option",
+    "ConfigError",
+    "real",
+    "integer",
+    "flag",
+    "text",
+    "choice",
+    "reals",
+    "integers",
+    "mapping",
+    "texts",
+    "one_of",
+    "nothing",
+    "check_option",
+    "check_options",
+    "exponent_fix",
+    "YAML11_EXPONENT",
+]
 
 
 class ConfigError(ValueError):
@@ -49,8 +66,10 @@ def exponent_fix(value: str) -> str:
 
 
 def exponent_message(value: str) -> str:
-    return (f"{value!r} is a string, not a number: YAML 1.1 (PyYAML, which Snakemake uses) reads a number "
-            f"with an exponent only with a decimal point and a signed exponent; write {exponent_fix(value)}")
+    return (
+        f"{value!r} is a string, not a number: YAML 1.1 (PyYAML, which Snakemake uses) reads a number "
+        f"with an exponent only with a decimal point and a signed exponent; write {exponent_fix(value)}"
+    )
 
 
 @dataclass(frozen=True)
@@ -79,17 +98,26 @@ class Option:
             lo = "" if self.low is None else f"{'>' if self.open_low else '>='} {self.low:g}"
             hi = "" if self.high is None else f"<= {self.high:g}"
             bounds = " " + ", ".join(b for b in (lo, hi) if b)
-        names = {"real": "a number", "integer": "an integer", "flag": "true or false", "text": "a string",
-                 "reals": "a list of numbers", "integers": "a list of integers", "mapping": "a mapping",
-                 "texts": "a list of strings", "nothing": "nothing (null)"}
+        names = {
+            "real": "a number",
+            "integer": "an integer",
+            "flag": "true or false",
+            "text": "a string",
+            "reals": "a list of numbers",
+            "integers": "a list of integers",
+            "mapping": "a mapping",
+            "texts": "a list of strings",
+            "nothing": "nothing (null)",
+        }
         out = names[self.kind] + bounds
         if self.length is not None:
             out += f" of length {self.length}"
         return out + (" or null" if self.nullable and self.kind != "nothing" else "")
 
 
-def real(low: float | None = None, high: float | None = None, *, open_low: bool = False,
-         nullable: bool = False) -> Option:
+def real(
+    low: float | None = None, high: float | None = None, *, open_low: bool = False, nullable: bool = False
+) -> Option:
     return Option("real", low, high, open_low, nullable=nullable)
 
 
@@ -109,8 +137,15 @@ def choice(*choices: Any) -> Option:
     return Option("choice", choices=tuple(choices))
 
 
-def reals(length: int | None = None, low: float | None = None, high: float | None = None, *, min_length: int = 1,
-          open_low: bool = False, nullable: bool = False) -> Option:
+def reals(
+    length: int | None = None,
+    low: float | None = None,
+    high: float | None = None,
+    *,
+    min_length: int = 1,
+    open_low: bool = False,
+    nullable: bool = False,
+) -> Option:
     return Option("reals", low, high, open_low, length=length, min_length=min_length, nullable=nullable)
 
 

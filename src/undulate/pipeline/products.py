@@ -27,8 +27,16 @@ from .jobs import run_points
 from .provenance import provenance_attrs
 from .sweeps import Sweep, expand_sweep
 
-__all__ = ["run_kinematics_chunk", "kinematics_record", "kinematics_fingerprint", "run_analysis", "run_dependent_sweep", "dependent_sweep_config",
-           "write_headline", "KINEMATICS_TARGET"]
+__all__ = [
+    "run_kinematics_chunk",
+    "kinematics_record",
+    "kinematics_fingerprint",
+    "run_analysis",
+    "run_dependent_sweep",
+    "dependent_sweep_config",
+    "write_headline",
+    "KINEMATICS_TARGET",
+]
 
 #: the per-point reduction behind every kinematics job (its code fingerprint decides reruns)
 KINEMATICS_TARGET = "undulate.analysis.waves:point_kinematics"
@@ -53,8 +61,9 @@ def kinematics_record(ds: Any, options: Mapping[str, Any]) -> dict[str, Any]:
     return {"status": status, "message": "; ".join(f"{k}: {v}" for k, v in sorted(notes.items())), "scalars": scalars}
 
 
-def run_kinematics_chunk(sweep: Sweep, chunk: str, results_dir: str | Path, output: str | Path,
-                         options: Mapping[str, Any] | None = None) -> dict[str, Any]:
+def run_kinematics_chunk(
+    sweep: Sweep, chunk: str, results_dir: str | Path, output: str | Path, options: Mapping[str, Any] | None = None
+) -> dict[str, Any]:
     """Wave kinematics of every point of one chunk → JSON ``{"records": {id: {status, message, scalars}}}``.
 
     Records the chunk's simulation job computed in memory are reused when they were made with
@@ -80,16 +89,27 @@ def run_kinematics_chunk(sweep: Sweep, chunk: str, results_dir: str | Path, outp
     try:
         for pid, ds in store.load_points(results_dir, todo, scalars=False):
             if ds is None:
-                raise store.CorruptBatch(store.index_dir(results_dir) / pid,
-                                         "the point store does not hold this point", Path(results_dir))
+                raise store.CorruptBatch(
+                    store.index_dir(results_dir) / pid, "the point store does not hold this point", Path(results_dir)
+                )
             records[pid] = kinematics_record(ds, options)
     except store.CorruptBatch as bad:
         print(f"ERROR: {bad}", file=sys.stderr, flush=True)
         raise
     records = {pid: records[pid] for pid in ids}
-    write_json(output, {"sweep": sweep.name, "chunk": chunk, "records": records, "options": options,
-                        "fingerprint": fingerprint, "reused": len(ids) - len(todo), "computed": len(todo),
-                        "time_s": round(time.perf_counter() - tic, 3)})
+    write_json(
+        output,
+        {
+            "sweep": sweep.name,
+            "chunk": chunk,
+            "records": records,
+            "options": options,
+            "fingerprint": fingerprint,
+            "reused": len(ids) - len(todo),
+            "computed": len(todo),
+            "time_s": round(time.perf_counter() - tic, 3),
+        },
+    )
     return records
 
 
@@ -107,9 +127,14 @@ def _open(inputs: Mapping[str, str | Path]) -> dict[str, Any]:
     return out
 
 
-def run_analysis(analysis_id: str, inputs: Mapping[str, str | Path], output: str | Path,
-                 options: Mapping[str, Any] | None = None, config: Mapping[str, Any] | None = None,
-                 code_hash: str = "") -> Any:
+def run_analysis(
+    analysis_id: str,
+    inputs: Mapping[str, str | Path],
+    output: str | Path,
+    options: Mapping[str, Any] | None = None,
+    config: Mapping[str, Any] | None = None,
+    code_hash: str = "",
+) -> Any:
     """Compute analysis ``analysis_id`` from its named input files and write it with provenance."""
     tic = time.perf_counter()
     product = analysis_product(analysis_id)
@@ -117,13 +142,21 @@ def run_analysis(analysis_id: str, inputs: Mapping[str, str | Path], output: str
     ds = compute(_open(inputs), dict(options or {}))
     for name, var in ds.variables.items():
         if name not in ds.dims and "long_name" not in var.attrs:
-            raise ValueError(f"analysis {analysis_id}: variable {name!r} has no long_name (every variable of an "
-                             "analysis product carries units and long_name)")
+            raise ValueError(
+                f"analysis {analysis_id}: variable {name!r} has no long_name (every variable of an "
+                "analysis product carries units and long_name)"
+            )
     attrs = {k: netcdf_attr(v) for k, v in ds.attrs.items()}
     attrs.update(provenance_attrs(config))
-    attrs.update(analysis=analysis_id, title=product.title, compute=product.compute, code_hash=code_hash,
-                 inputs=", ".join(f"{k}={Path(v).name}" for k, v in inputs.items()), options=netcdf_attr(dict(options or {})),
-                 compute_time_s=round(time.perf_counter() - tic, 3))
+    attrs.update(
+        analysis=analysis_id,
+        title=product.title,
+        compute=product.compute,
+        code_hash=code_hash,
+        inputs=", ".join(f"{k}={Path(v).name}" for k, v in inputs.items()),
+        options=netcdf_attr(dict(options or {})),
+        compute_time_s=round(time.perf_counter() - tic, 3),
+    )
     ds.attrs = attrs
     output = Path(output)
     encoding = {name: {"dtype": str} for name, var in ds.variables.items() if var.dtype == object}
@@ -138,21 +171,36 @@ def dependent_sweep_config(dep: DependentSweep, source: Any, config: Mapping[str
     """The sweep config of ``dep``: one point per entry of the ``source`` Dataset (dim ``point``)."""
     labels = [str(v) for v in (source["label"].values if "label" in source else range(source.sizes["point"]))]
     overrides = [v for v in source.data_vars if v != "label" and source[v].dims == ("point",)]
-    table = {label: {name: float(source[name].values[i]) for name in overrides
-                     if math.isfinite(float(source[name].values[i]))}
-             for i, label in enumerate(labels)}
-    spec = {"long_name": dep.title, "fixed": dict(dep.fixed), "layout": "points", "fields": dep.fields,
-            "aggregate_fields": True,
-            "axes": [{"name": "label", "param": None, "values": labels, "long_name": "point chosen by " + dep.source}],
-            "derived": [{"rule": "table_lookup", "args": {"key": "label", "table": table}}]}
+    table = {
+        label: {
+            name: float(source[name].values[i]) for name in overrides if math.isfinite(float(source[name].values[i]))
+        }
+        for i, label in enumerate(labels)
+    }
+    spec = {
+        "long_name": dep.title,
+        "fixed": dict(dep.fixed),
+        "layout": "points",
+        "fields": dep.fields,
+        "aggregate_fields": True,
+        "axes": [{"name": "label", "param": None, "values": labels, "long_name": "point chosen by " + dep.source}],
+        "derived": [{"rule": "table_lookup", "args": {"key": "label", "table": table}}],
+    }
     if dep.preset:
         spec["preset"] = dep.preset
     return {**{k: v for k, v in config.items() if k != "sweeps"}, "sweeps": {dep.id: spec}}
 
 
-def run_dependent_sweep(dep: DependentSweep, source_path: str | Path, results_dir: str | Path,
-                        output: str | Path, config: Mapping[str, Any], *, batch_size: int = 64,
-                        simulator: str | None = None) -> Any:
+def run_dependent_sweep(
+    dep: DependentSweep,
+    source_path: str | Path,
+    results_dir: str | Path,
+    output: str | Path,
+    config: Mapping[str, Any],
+    *,
+    batch_size: int = 64,
+    simulator: str | None = None,
+) -> Any:
     """Simulate (or reuse from the cache) the points chosen by ``dep.source`` and aggregate them."""
     import xarray as xr
 
@@ -178,8 +226,21 @@ def write_headline(tables: Sequence[str | Path], csv_path: str | Path, md_path: 
             parts.append(ds.load())
     table = concat_tables(parts)
     frame = table.to_dataframe()
-    columns = [c for c in ("figure", "quantity", "thesis", "thesis_value", "reproduced", "tolerance", "passed", "verdict",
-                                "note") if c in frame.columns]
+    columns = [
+        c
+        for c in (
+            "figure",
+            "quantity",
+            "thesis",
+            "thesis_value",
+            "reproduced",
+            "tolerance",
+            "passed",
+            "verdict",
+            "note",
+        )
+        if c in frame.columns
+    ]
     assert set(COLUMNS) <= set(columns)
     write_text(csv_path, frame[columns].to_csv(index=False))
     write_text(md_path, render_markdown(table))

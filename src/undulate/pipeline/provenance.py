@@ -29,26 +29,49 @@ from typing import Any, Mapping
 from .. import __version__
 from ..model.parameters import NUMERICS_VERSION
 
-__all__ = ["git_commit", "config_hash", "provenance_attrs", "package_versions", "code_hash", "code_sources",
-           "VERSIONED_PACKAGES"]
+__all__ = [
+    "git_commit",
+    "config_hash",
+    "provenance_attrs",
+    "package_versions",
+    "code_hash",
+    "code_sources",
+    "VERSIONED_PACKAGES",
+]
 
 PACKAGE_DIR = Path(__file__).resolve().parents[1]
 
 #: the distributions whose versions can change a product's numbers or files: the numerical stack, the
 #: JIT compiler of the solver kernels (numba and its LLVM binding), netCDF, plotting and the workflow
 #: engine (requirements.lock pins these and everything they need)
-VERSIONED_PACKAGES = ("numpy", "scipy", "xarray", "netCDF4", "contourpy", "numba", "llvmlite", "matplotlib",
-                      "seaborn", "snakemake")
+VERSIONED_PACKAGES = (
+    "numpy",
+    "scipy",
+    "xarray",
+    "netCDF4",
+    "contourpy",
+    "numba",
+    "llvmlite",
+    "matplotlib",
+    "seaborn",
+    "snakemake",
+)
 
 
 @functools.lru_cache(maxsize=None)
 def git_commit() -> str:
     """HEAD of the repository holding this package (``-dirty`` if tracked files changed), or 'unknown'."""
     try:
-        head = subprocess.run(["git", "-C", str(PACKAGE_DIR), "rev-parse", "HEAD"], capture_output=True,
-                              text=True, timeout=10, check=True).stdout.strip()
-        dirty = subprocess.run(["git", "-C", str(PACKAGE_DIR), "status", "--porcelain", "--untracked-files=no"],
-                               capture_output=True, text=True, timeout=10, check=True).stdout.strip()
+        head = subprocess.run(
+            ["git", "-C", str(PACKAGE_DIR), "rev-parse", "HEAD"], capture_output=True, text=True, timeout=10, check=True
+        ).stdout.strip()
+        dirty = subprocess.run(
+            ["git", "-C", str(PACKAGE_DIR), "status", "--porcelain", "--untracked-files=no"],
+            capture_output=True,
+            text=True,
+            timeout=10,
+            check=True,
+        ).stdout.strip()
     except (OSError, subprocess.SubprocessError):
         return "unknown"
     return f"{head}-dirty" if dirty else head
@@ -139,7 +162,9 @@ def _roots(tree: ast.Module, name: str) -> set[str]:
         if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
             for deco in node.decorator_list:
                 if isinstance(deco, ast.Call) and any(
-                        isinstance(a, ast.Constant) and a.value == name for a in [*deco.args, *[k.value for k in deco.keywords]]):
+                    isinstance(a, ast.Constant) and a.value == name
+                    for a in [*deco.args, *[k.value for k in deco.keywords]]
+                ):
                     roots.add(node.name)
         values = []
         if isinstance(node, (ast.Assign, ast.AnnAssign)) and isinstance(node.value, ast.Dict):
@@ -177,17 +202,22 @@ def _module_info(path: Path) -> _ModuleInfo:
     lines = text.splitlines(keepends=True)
 
     def source(node) -> str:  # ast.get_source_segment re-splits the file on every call
-        return "".join(lines[node.lineno - 1:node.end_lineno])
+        return "".join(lines[node.lineno - 1 : node.end_lineno])
 
     defs = {n.name: n for n in tree.body if isinstance(n, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef))}
-    references = {name: frozenset(sub.id for sub in ast.walk(node) if isinstance(sub, ast.Name) and sub.id in defs)
-                  for name, node in defs.items()}
+    references = {
+        name: frozenset(sub.id for sub in ast.walk(node) if isinstance(sub, ast.Name) and sub.id in defs)
+        for name, node in defs.items()
+    }
     module, is_pkg = _module_name(path)
     info = _ModuleInfo(
-        label=str(path.relative_to(PACKAGE_DIR)), text=text,
-        segments={name: source(node) for name, node in defs.items()}, references=references,
-        statements=tuple(source(n) for n in tree.body if not isinstance(n, (ast.FunctionDef, ast.AsyncFunctionDef,
-                                                                            ast.ClassDef))),
+        label=str(path.relative_to(PACKAGE_DIR)),
+        text=text,
+        segments={name: source(node) for name, node in defs.items()},
+        references=references,
+        statements=tuple(
+            source(n) for n in tree.body if not isinstance(n, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef))
+        ),
         imports=frozenset(_imports(tree, module, is_pkg)),
     )
     _MODULE_CACHE[path] = (signature, info)

@@ -22,7 +22,6 @@ __all__ = ["SCHEMA_PATH", "schema", "schema_default", "load_yaml"]
 SCHEMA_PATH = Path(__file__).resolve().parents[3] / "workflow" / "schemas" / "config.schema.yaml"
 
 
-
 @functools.lru_cache(maxsize=1)
 def schema() -> dict[str, Any]:
     """The parsed config schema (read once)."""
@@ -34,7 +33,7 @@ def schema() -> dict[str, Any]:
 def _resolve(node: Mapping[str, Any]) -> Mapping[str, Any]:
     ref = node.get("$ref", "")
     if ref.startswith("#/$defs/"):
-        return schema()["$defs"][ref[len("#/$defs/"):]]
+        return schema()["$defs"][ref[len("#/$defs/") :]]
     return node
 
 
@@ -55,8 +54,11 @@ def schema_default(path: str) -> Any:
 
 
 def _object_defaults(node: Mapping[str, Any]) -> dict[str, Any]:
-    return {name: copy.deepcopy(prop["default"]) for name, prop in _resolve(node).get("properties", {}).items()
-            if "default" in prop}
+    return {
+        name: copy.deepcopy(prop["default"])
+        for name, prop in _resolve(node).get("properties", {}).items()
+        if "default" in prop
+    }
 
 
 def _yaml():
@@ -74,9 +76,12 @@ def _repeated_keys(node: Any, path: str, where: str) -> None:
             line = key_node.start_mark.line + 1
             child = f"{path}.{key}" if path else str(key)
             if key in seen:
-                raise ConfigError(child, f"{where}:{line}: key {key!r} given twice in one mapping (first at line "
-                                         f"{seen[key]}); YAML keeps only the last, so the first block would be "
-                                         "dropped silently: merge or rename them")
+                raise ConfigError(
+                    child,
+                    f"{where}:{line}: key {key!r} given twice in one mapping (first at line "
+                    f"{seen[key]}); YAML keeps only the last, so the first block would be "
+                    "dropped silently: merge or rename them",
+                )
             seen[key] = line
             _repeated_keys(value_node, child, where)
     elif isinstance(node, yaml.SequenceNode):
@@ -101,5 +106,3 @@ def load_yaml(path: str | os.PathLike) -> Any:
         raise ConfigError(where, f"not valid YAML: {getattr(exc, 'problem', None) or exc}") from None
     finally:
         loader.dispose()
-
-

@@ -50,9 +50,31 @@ from .identity import point_id_of
 from .io import atomic_links, atomic_path
 
 __all__ = [
-    "FORMAT", "SCALAR_KEYS", "HEAL_COMMAND", "CorruptBatch", "BadIndexLink", "StoredPoint", "Batch", "PointData",
-    "batches_dir", "index_dir", "record_bytes", "batch_paths", "lookup", "read_batch", "write_batch", "implausible",
-    "quarantine_batch", "point_dataset", "point_fields", "load_points", "file_digest", "new_batch_id", "unlink_index", "linked_batch", "open_fields",
+    "FORMAT",
+    "SCALAR_KEYS",
+    "HEAL_COMMAND",
+    "CorruptBatch",
+    "BadIndexLink",
+    "StoredPoint",
+    "Batch",
+    "PointData",
+    "batches_dir",
+    "index_dir",
+    "record_bytes",
+    "batch_paths",
+    "lookup",
+    "read_batch",
+    "write_batch",
+    "implausible",
+    "quarantine_batch",
+    "point_dataset",
+    "point_fields",
+    "load_points",
+    "file_digest",
+    "new_batch_id",
+    "unlink_index",
+    "linked_batch",
+    "open_fields",
     "ENERGY_BALANCE_BOUND",
 ]
 
@@ -143,6 +165,7 @@ def implausible(status: str, scalars: Mapping[str, Any]) -> str | None:
     :data:`ENERGY_BALANCE_BOUND`, the bound above which the solver calls a run failed.  A failed
     point must carry no U.
     """
+
     def get(key: str) -> float:
         value = scalars.get(key)
         return math.nan if value is None else float(value)
@@ -231,7 +254,7 @@ def read_batch(record_path: Path, results_dir: Path | None = None) -> Batch:
     line, _, trailer = raw[:-1].rpartition(b"\n") if raw.endswith(b"\n") else (b"", b"", b"")
     if not trailer.startswith(_TRAILER):
         raise bad("record carries no checksum line (truncated or not a batch record)")
-    if trailer[len(_TRAILER):] != _bytes_digest(line):
+    if trailer[len(_TRAILER) :] != _bytes_digest(line):
         raise bad("record checksum mismatch (edited or damaged)")
     try:
         body = json.loads(line.decode("ascii"))
@@ -259,9 +282,15 @@ def read_batch(record_path: Path, results_dir: Path | None = None) -> Batch:
             raise bad(f"fields file has {fields_stamp[0]} bytes, the record says {body.get('fields_size')}")
         if file_digest(fields_path) != body.get("fields_blake2b"):
             raise bad(f"fields file {fields_path.name} checksum mismatch (damaged or replaced)")
-    batch = Batch(bid=bid, record_path=record_path, fields_path=fields_path,
-                  fields_spec=dict(body.get("fields_spec") or {}), created=str(body.get("created", "")), points={},
-                  compression=body.get("compression"))
+    batch = Batch(
+        bid=bid,
+        record_path=record_path,
+        fields_path=fields_path,
+        fields_spec=dict(body.get("fields_spec") or {}),
+        created=str(body.get("created", "")),
+        points={},
+        compression=body.get("compression"),
+    )
     rows: set[int] = set()
     for entry in body.get("points") or []:
         try:
@@ -284,8 +313,9 @@ def read_batch(record_path: Path, results_dir: Path | None = None) -> Batch:
             if fields_path is None or not isinstance(row, int) or row < 0 or row in rows:
                 raise bad(f"point {pid}: bad row {row!r}")
             rows.add(row)
-        batch.points[pid] = StoredPoint(pid, row, status, str(entry.get("message", "")), scalars, params,
-                                        str(entry.get("sweep", "")), batch)
+        batch.points[pid] = StoredPoint(
+            pid, row, status, str(entry.get("message", "")), scalars, params, str(entry.get("sweep", "")), batch
+        )
     if rows and rows != set(range(len(rows))):
         raise bad("rows are not 0..n-1")
     _VERIFIED[record_path] = ((stamp, fields_stamp), batch)
@@ -320,8 +350,9 @@ def lookup(results_dir: str | os.PathLike, pid: str) -> StoredPoint | None:
         return None  # its batch was moved aside: the point is missing
     stored = batch.points.get(pid)
     if stored is None:
-        raise BadIndexLink(record_path, f"the index sends point {pid} here but the batch does not hold it",
-                           Path(results_dir))
+        raise BadIndexLink(
+            record_path, f"the index sends point {pid} here but the batch does not hold it", Path(results_dir)
+        )
     return stored
 
 
@@ -375,8 +406,10 @@ class PointData:
         """Points with equal keys can share one fields file."""
         import numpy as np
 
-        return (tuple((k, v[0], np.shape(v[1]), str(np.asarray(v[1]).dtype)) for k, v in sorted(self.arrays.items())),
-                tuple((k, np.asarray(v[0]).tobytes()) for k, v in sorted(self.coords.items())))
+        return (
+            tuple((k, v[0], np.shape(v[1]), str(np.asarray(v[1]).dtype)) for k, v in sorted(self.arrays.items())),
+            tuple((k, np.asarray(v[0]).tobytes()) for k, v in sorted(self.coords.items())),
+        )
 
 
 def group_points(points: Sequence[PointData]) -> list[list[PointData]]:
@@ -415,8 +448,13 @@ def fields_dataset(points: Sequence[PointData]) -> Any:
     import xarray as xr
 
     first = points[0]
-    data = {"point_id": xr.Variable(("point",), np.array([p.point_id for p in points], dtype=object),
-                                    {"long_name": "point identity (results/points/index/<id>)"})}
+    data = {
+        "point_id": xr.Variable(
+            ("point",),
+            np.array([p.point_id for p in points], dtype=object),
+            {"long_name": "point identity (results/points/index/<id>)"},
+        )
+    }
     for name, (dims, _, attrs) in first.arrays.items():
         data[name] = xr.Variable(("point",) + tuple(dims), np.stack([p.arrays[name][1] for p in points]), attrs)
     coords = {name: xr.Variable((name,), values, attrs) for name, (values, attrs) in first.coords.items()}
@@ -431,8 +469,9 @@ def _fields_encoding(ds: Any, compression: str) -> dict[str, dict[str, Any]]:
     return enc
 
 
-def write_batch(results_dir: str | os.PathLike, points: Sequence[PointData], fields_spec: Mapping[str, Any],
-                fields_ds: Any = None) -> Batch:
+def write_batch(
+    results_dir: str | os.PathLike, points: Sequence[PointData], fields_spec: Mapping[str, Any], fields_ds: Any = None
+) -> Batch:
     """Write one batch (fields file, record, index links) and return it, verified by construction.
 
     ``fields_ds`` is :func:`fields_dataset` of the points with fields (rows in that order); the
@@ -442,9 +481,18 @@ def write_batch(results_dir: str | os.PathLike, points: Sequence[PointData], fie
     bid = new_batch_id([p.point_id for p in points])
     record_path, fields_path = batch_paths(results_dir, bid)
     body: dict[str, Any] = {
-        "format": FORMAT, "batch": bid, "numerics_version": NUMERICS_VERSION, "undulate_version": __version__,
-        "created": datetime.now(timezone.utc).isoformat(timespec="seconds"), "fields_spec": dict(fields_spec),
-        "fields_file": None, "fields_size": None, "fields_blake2b": None, "compression": None, "points": []}
+        "format": FORMAT,
+        "batch": bid,
+        "numerics_version": NUMERICS_VERSION,
+        "undulate_version": __version__,
+        "created": datetime.now(timezone.utc).isoformat(timespec="seconds"),
+        "fields_spec": dict(fields_spec),
+        "fields_file": None,
+        "fields_size": None,
+        "fields_blake2b": None,
+        "compression": None,
+        "points": [],
+    }
     rows: dict[str, int] = {}
     if fields_ds is not None:
         rows = {str(pid): i for i, pid in enumerate(fields_ds["point_id"].values)}
@@ -454,19 +502,41 @@ def write_batch(results_dir: str | os.PathLike, points: Sequence[PointData], fie
             digest, size = file_digest(tmp), tmp.stat().st_size
         body.update(fields_file=fields_path.name, fields_size=size, fields_blake2b=digest, compression=compression)
     for p in points:
-        body["points"].append({"point_id": p.point_id, "row": rows.get(p.point_id), "status": p.status,
-                               "message": p.message, "sweep": p.sweep,
-                               "scalars": {k: _finite_or_none(v) for k, v in p.scalars.items()},
-                               "params": p.params})
+        body["points"].append(
+            {
+                "point_id": p.point_id,
+                "row": rows.get(p.point_id),
+                "status": p.status,
+                "message": p.message,
+                "sweep": p.sweep,
+                "scalars": {k: _finite_or_none(v) for k, v in p.scalars.items()},
+                "params": p.params,
+            }
+        )
     with atomic_path(record_path) as tmp:
         tmp.write_bytes(record_bytes(body))
     atomic_links(index_dir(results_dir), {p.point_id: bid for p in points})
     # what read_batch would return, without reading back what was just written
-    batch = Batch(bid=bid, record_path=record_path, fields_path=fields_path if fields_ds is not None else None,
-                  fields_spec=dict(fields_spec), created=body["created"], points={}, compression=body["compression"])
+    batch = Batch(
+        bid=bid,
+        record_path=record_path,
+        fields_path=fields_path if fields_ds is not None else None,
+        fields_spec=dict(fields_spec),
+        created=body["created"],
+        points={},
+        compression=body["compression"],
+    )
     for entry in body["points"]:
-        batch.points[entry["point_id"]] = StoredPoint(entry["point_id"], entry["row"], entry["status"], entry["message"],
-                                                      entry["scalars"], entry["params"], entry["sweep"], batch)
+        batch.points[entry["point_id"]] = StoredPoint(
+            entry["point_id"],
+            entry["row"],
+            entry["status"],
+            entry["message"],
+            entry["scalars"],
+            entry["params"],
+            entry["sweep"],
+            batch,
+        )
     stamps = (_stamp(record_path), _stamp(fields_path) if batch.fields_path else None)
     _VERIFIED[record_path] = (stamps, batch)
     return batch
@@ -494,13 +564,21 @@ def point_fields(stored: StoredPoint, fields: Any = None, *, scalars: bool = Fal
     if scalars:
         for key, value in stored.scalars.items():
             units, long_name = SCALAR_META.get(key, ("1", key))
-            data[key] = xr.Variable((), math.nan if value is None else float(value),
-                                    {"units": units, "long_name": long_name})
+            data[key] = xr.Variable(
+                (), math.nan if value is None else float(value), {"units": units, "long_name": long_name}
+            )
     ds = xr.Dataset(data, coords=coords)
     attrs = {k: netcdf_attr(v) for k, v in stored.params.items()}
-    attrs.update(point_id=stored.point_id, status=stored.status, message=stored.message,
-                 numerics_version=NUMERICS_VERSION, fields=json.dumps(stored.fields_spec),
-                 computed_for_sweep=stored.sweep, created=stored.batch.created, batch=stored.batch.bid)
+    attrs.update(
+        point_id=stored.point_id,
+        status=stored.status,
+        message=stored.message,
+        numerics_version=NUMERICS_VERSION,
+        fields=json.dumps(stored.fields_spec),
+        computed_for_sweep=stored.sweep,
+        created=stored.batch.created,
+        batch=stored.batch.bid,
+    )
     ds.attrs = attrs
     return ds
 
@@ -518,20 +596,25 @@ def open_fields(batch: Batch) -> Any:
     if batch.fields_path is None:
         return None
     if batch.compression == "blosc_lz4" and available_compression() != "blosc_lz4":
-        raise RuntimeError(f"{batch.fields_path} is compressed with the blosc LZ4 filter, which this netCDF "
-                           "library lacks; install the environment of workflow/envs/undulate.yaml (netCDF4 wheels "
-                           "and conda-forge libnetcdf ship the filter)")
+        raise RuntimeError(
+            f"{batch.fields_path} is compressed with the blosc LZ4 filter, which this netCDF "
+            "library lacks; install the environment of workflow/envs/undulate.yaml (netCDF4 wheels "
+            "and conda-forge libnetcdf ship the filter)"
+        )
     try:
         with xr.open_dataset(batch.fields_path, engine="netcdf4") as ds:
             return ds.load()
     except FileNotFoundError:
         raise
     except Exception as exc:  # noqa: BLE001 - checksummed but unreadable: written by a broken writer
-        raise CorruptBatch(batch.record_path, f"fields file unreadable ({type(exc).__name__}: {str(exc)[:80]})") from None
+        raise CorruptBatch(
+            batch.record_path, f"fields file unreadable ({type(exc).__name__}: {str(exc)[:80]})"
+        ) from None
 
 
-def load_points(results_dir: str | os.PathLike, pids: Iterable[str], *, scalars: bool = True
-                ) -> Iterable[tuple[str, Any]]:
+def load_points(
+    results_dir: str | os.PathLike, pids: Iterable[str], *, scalars: bool = True
+) -> Iterable[tuple[str, Any]]:
     """``(pid, Dataset or None)`` for each point (:func:`point_dataset`, or :func:`point_fields`
     without ``scalars``); fields files are opened once per batch.
 

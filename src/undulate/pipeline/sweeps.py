@@ -93,6 +93,7 @@ __all__ = [
     "DEFAULT_CHUNK_SIZE",
 ]
 
+
 def _schema_default(key: str) -> Any:
     from .schema import schema_default
 
@@ -103,9 +104,27 @@ def _schema_default(key: str) -> Any:
 DEFAULT_CHUNK_SIZE: int = _schema_default("chunk_size")
 
 _SWEEP_KEYS = {
-    "preset", "fixed", "axes", "grids", "derived", "fields", "fields_window", "s_report",
-    "chunk_size", "n_chunks", "dims", "attrs", "long_name", "description", "resources", "layout",
-    "fields_dt", "fields_dtype", "kinematics", "aggregate_fields", "max_points",
+    "preset",
+    "fixed",
+    "axes",
+    "grids",
+    "derived",
+    "fields",
+    "fields_window",
+    "s_report",
+    "chunk_size",
+    "n_chunks",
+    "dims",
+    "attrs",
+    "long_name",
+    "description",
+    "resources",
+    "layout",
+    "fields_dt",
+    "fields_dtype",
+    "kinematics",
+    "aggregate_fields",
+    "max_points",
 }
 FIELD_DTYPES = ("float32", "float64")
 _GRID_KEYS = {"name", "preset", "fixed", "axes", "derived"}
@@ -162,8 +181,10 @@ def _check_rule_args(rule: DerivedRule, args: Mapping[str, Any], key: str, name:
     known = [p.name for p in params if p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY)]
     for arg in args:
         if arg not in known:
-            raise SweepError(f"{key}.args.{arg}", f"derived rule {name!r} takes no argument {arg!r}; "
-                                                  f"it takes {', '.join(known) or 'none'}")
+            raise SweepError(
+                f"{key}.args.{arg}",
+                f"derived rule {name!r} takes no argument {arg!r}; it takes {', '.join(known) or 'none'}",
+            )
     missing = [p.name for p in params if p.default is p.empty and p.name in known and p.name not in args]
     if missing:
         raise SweepError(f"{key}.args", f"derived rule {name!r} needs {', '.join(missing)}")
@@ -196,8 +217,13 @@ class FieldSpec:
         return self.variables != ()
 
     def to_dict(self) -> dict[str, Any]:
-        return {"variables": self.variables if isinstance(self.variables, str) else list(self.variables),
-                "window": self.window, "s_report": self.s_report, "dt": self.dt, "dtype": self.dtype}
+        return {
+            "variables": self.variables if isinstance(self.variables, str) else list(self.variables),
+            "window": self.window,
+            "s_report": self.s_report,
+            "dt": self.dt,
+            "dtype": self.dtype,
+        }
 
     def covers(self, other: "FieldSpec") -> bool:
         """Whether a file stored with this spec holds everything ``other`` asks for."""
@@ -205,9 +231,12 @@ class FieldSpec:
             return True
         if self.variables != "all" and (other.variables == "all" or not set(other.variables) <= set(self.variables)):
             return False
-        return (_window_start(self.window) <= _window_start(other.window) and self.s_report in (None, other.s_report)
-                and (self.dt is None or (other.dt is not None and _multiple(other.dt, self.dt)))
-                and (self.dtype == "float64" or other.dtype == "float32"))
+        return (
+            _window_start(self.window) <= _window_start(other.window)
+            and self.s_report in (None, other.s_report)
+            and (self.dt is None or (other.dt is not None and _multiple(other.dt, self.dt)))
+            and (self.dtype == "float64" or other.dtype == "float32")
+        )
 
 
 def _window_start(window: str | float) -> float:
@@ -280,8 +309,10 @@ class Sweep:
         try:
             return list(self._chunks[chunk])
         except KeyError:
-            raise KeyError(f"sweep {self.name!r} has no chunk {chunk!r}; it has {len(self._chunks)} chunks "
-                           f"of {self.n_chunks} buckets") from None
+            raise KeyError(
+                f"sweep {self.name!r} has no chunk {chunk!r}; it has {len(self._chunks)} chunks "
+                f"of {self.n_chunks} buckets"
+            ) from None
 
     @property
     def chunk_names(self) -> list[str]:
@@ -336,8 +367,9 @@ def _parse_fields(sweep: Mapping[str, Any], key: str) -> FieldSpec:
     else:
         raise SweepError(f"{key}.fields", f"expected 'none', 'all' or a list of variable names, got {spec!r}")
     window = sweep.get("fields_window", "all" if variables == "all" else "last_period")
-    if window not in ("all", "last_period") and (isinstance(window, bool) or not isinstance(window, (int, float))
-                                                 or not math.isfinite(window) or window < 0):
+    if window not in ("all", "last_period") and (
+        isinstance(window, bool) or not isinstance(window, (int, float)) or not math.isfinite(window) or window < 0
+    ):
         raise SweepError(f"{key}.fields_window", f"expected 'all', 'last_period' or a time t_min >= 0, got {window!r}")
     if isinstance(window, int) and not isinstance(window, bool):
         window = float(window)
@@ -350,8 +382,9 @@ def _parse_fields(sweep: Mapping[str, Any], key: str) -> FieldSpec:
     dtype = sweep.get("fields_dtype", "float32")
     if dtype not in FIELD_DTYPES:
         raise SweepError(f"{key}.fields_dtype", f"expected one of {list(FIELD_DTYPES)}, got {dtype!r}")
-    return FieldSpec(variables=variables, window=window, s_report=s_report, dt=None if dt is None else float(dt),
-                     dtype=dtype)
+    return FieldSpec(
+        variables=variables, window=window, s_report=s_report, dt=None if dt is None else float(dt), dtype=dtype
+    )
 
 
 # --------------------------------------------------------------------------- expansion
@@ -432,17 +465,26 @@ def _parsed_grids(config: Mapping[str, Any], name: str):
                 raise SweepError(f"{gkey}.axes", f"axis {axis.name!r} declared twice")
             seen.add(axis.name)
         _check_axis_targets(axes, gkey)
-        gfixed = {**numerics, **fixed, **_parse_fixed(grid.get("fixed"), f"{gkey}.fixed")} if grid["name"] else {**numerics, **fixed}
+        gfixed = (
+            {**numerics, **fixed, **_parse_fixed(grid.get("fixed"), f"{gkey}.fixed")}
+            if grid["name"]
+            else {**numerics, **fixed}
+        )
         gpreset = _check_preset(grid.get("preset", preset), f"{gkey}.preset")
         gderived = derived + _parse_derived(grid.get("derived"), f"{gkey}.derived") if grid["name"] else derived
         for axis in axes:
             if not axis.sets and not gderived:
-                raise SweepError(f"{gkey}.axes[{axis.name}]", f"axis {axis.name!r} sets no parameter "
-                                 "(not a parameter name, no 'param'/'paired') and no derived rule uses it")
+                raise SweepError(
+                    f"{gkey}.axes[{axis.name}]",
+                    f"axis {axis.name!r} sets no parameter "
+                    "(not a parameter name, no 'param'/'paired') and no derived rule uses it",
+                )
         origin = {**{n: f"numerics.{n}" for n in numerics}, **{n: f"{key}.fixed.{n}" for n in fixed}}
         if grid["name"]:
             origin.update({n: f"{gkey}.fixed.{n}" for n in (grid.get("fixed") or {})})
-        origin.update({param: f"{gkey}.axes[{i}][{axis.name}]" for i, axis in enumerate(axes) for param, _ in axis.sets})
+        origin.update(
+            {param: f"{gkey}.axes[{i}][{axis.name}]" for i, axis in enumerate(axes) for param, _ in axis.sets}
+        )
         grids.append((grid["name"], gkey, gpreset, gfixed, axes, gderived, origin))
     return spec, grids
 
@@ -460,9 +502,10 @@ def _check_axis_targets(axes: list[Axis], key: str) -> None:
             target = _target(param)
             if target in owner and owner[target][0] != axis.name:
                 other, other_param = owner[target]
-                raise SweepError(f"{key}.axes[{axis.name}]",
-                                 f"sets {param!r}, which axis {other!r} already sets (as {other_param!r}); "
-                                 "one parameter, one axis")
+                raise SweepError(
+                    f"{key}.axes[{axis.name}]",
+                    f"sets {param!r}, which axis {other!r} already sets (as {other_param!r}); one parameter, one axis",
+                )
             owner[target] = (axis.name, param)
 
 
@@ -485,8 +528,10 @@ def _check_size(spec: Mapping[str, Any], grids: list, config: Mapping[str, Any],
         shapes.append((gname, [(axis.name, len(axis.values)) for axis in axes]))
     if total > limit:
         described = "; ".join((f"{g}: " if g else "") + " x ".join(f"{n} ({k})" for n, k in axes) for g, axes in shapes)
-        raise SweepError(f"sweeps.{name}", f"{total:,} points ({described}) exceed max_points = {limit:,}; "
-                                           f"check the axis sizes or raise {key}")
+        raise SweepError(
+            f"sweeps.{name}",
+            f"{total:,} points ({described}) exceed max_points = {limit:,}; check the axis sizes or raise {key}",
+        )
     return total
 
 
@@ -541,8 +586,9 @@ def expand_sweep(config: Mapping[str, Any], name: str) -> Sweep:
     fields = _parse_fields(spec, key)
     kinematics = _parse_kinematics(spec, key)
     if kinematics is not None and not fields.wanted:
-        raise SweepError(f"{key}.kinematics", "the wave kinematics need stored fields; "
-                                              "set fields: [kappa, r2, r3, u2, u3]")
+        raise SweepError(
+            f"{key}.kinematics", "the wave kinematics need stored fields; set fields: [kappa, r2, r3, u2, u3]"
+        )
     chunk_size, n_chunks = _sched(spec, config, key)
 
     # dims: union of axis names in order of first appearance, unless declared
@@ -584,9 +630,11 @@ def expand_sweep(config: Mapping[str, Any], name: str) -> Sweep:
                 for param, value in extra.items():
                     check_param(param, f"{gkey}.derived.{rule_name}")
                     if _target(param) in axis_targets:
-                        raise SweepError(f"{gkey}.derived.{rule_name}",
-                                         f"sets {param!r}, which axis {axis_targets[_target(param)]!r} sets: the "
-                                         "stored coordinate would differ from the simulated value")
+                        raise SweepError(
+                            f"{gkey}.derived.{rule_name}",
+                            f"sets {param!r}, which axis {axis_targets[_target(param)]!r} sets: the "
+                            "stored coordinate would differ from the simulated value",
+                        )
                     _set(overrides, param, _round(value))
             try:
                 params = make_parameters(preset, **overrides)
@@ -605,8 +653,10 @@ def expand_sweep(config: Mapping[str, Any], name: str) -> Sweep:
             pid = point_id(params)
             cell = tuple(_coord_key(coords[d]) for d in dims)
             if cell in cells and cells[cell] != pid:
-                raise SweepError(gkey, f"two different parameter sets share the coordinates {coords}; "
-                                       "add an axis that tells them apart")
+                raise SweepError(
+                    gkey,
+                    f"two different parameter sets share the coordinates {coords}; add an axis that tells them apart",
+                )
             cells[cell] = pid
             if pid in seen:
                 if gname not in members[pid]:
@@ -634,8 +684,10 @@ def expand_sweep(config: Mapping[str, Any], name: str) -> Sweep:
         coords_out[dim] = tuple(values)
 
     if fields.wanted and fields.s_report is None and len({p.params.N for p in points}) > 1:
-        raise SweepError(f"{key}.s_report", "N varies across the sweep and fields are stored: "
-                                            "set s_report to resample fields onto a common grid")
+        raise SweepError(
+            f"{key}.s_report",
+            "N varies across the sweep and fields are stored: set s_report to resample fields onto a common grid",
+        )
     if n_chunks is None:
         n_chunks = default_n_chunks(len(points), chunk_size)
     attrs = dict(spec.get("attrs") or {})
@@ -652,8 +704,9 @@ def expand_sweep(config: Mapping[str, Any], name: str) -> Sweep:
         chunk_size=chunk_size,
         n_chunks=n_chunks,
         attrs=attrs,
-        config_hash=config_hash({"sweep": spec, "numerics": config.get("numerics") or {},
-                                 "numerics_version": NUMERICS_VERSION}),
+        config_hash=config_hash(
+            {"sweep": spec, "numerics": config.get("numerics") or {}, "numerics_version": NUMERICS_VERSION}
+        ),
         long_name=str(spec.get("long_name", name)),
         layout=layout,
         grid_names=tuple(g[0] for g in grids if g[0]),

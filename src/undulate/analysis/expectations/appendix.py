@@ -22,41 +22,90 @@ __all__ = ["headline", "rows_geometric_model", "rows_c_elegans_shape_water", "ro
 def rows_geometric_model(ds: xr.Dataset) -> list[Row]:
     note = f"ψ̄ at t = {ds.attrs.get('time')}; integration constant {bool(ds.attrs.get('integration_constant'))} (E35)"
     return [
-        in_band("A.1", "max |ψ̄ − (2/π)c| at λ = 1, 1/2 [deg]", scalar(ds, "psi_whole_wavelength_deviation"),
-                         0.0, 0.1, thesis="ψ̄ = (2/π)c for λ = 1/n", note=note),
-        compare("A.1", "ψ̄ at λ = 1, c = 1.4 [deg]", 51.0, scalar(ds, "psi_mean_lam1_c14"), abs_tol=0.5,
-                         note="(2/π)·1.4 rad = 51.07°"),
-        in_band("A.1", "correlation of u2,max with cλ", scalar(ds, "u2_corr_c_lam"), 0.95, 1.0,
-                         thesis="u2,max ∝ cλ"),
-        in_band("A.1", "u2,max/max at the top-right corner", scalar(ds, "u2_corner"), 0.999, 1.0,
-                         thesis="maximum at the top-right corner"),
-        in_band("A.1", "u2,max/(2cλ) at c = 0.01", scalar(ds, "u2_small_c_ratio"), 0.99, 1.01,
-                         thesis="u2,max ∝ cλ (small-c limit 2cλ, derived here)"),
-        in_band("A.1", "relative ripple of ψ̄ along λ", scalar(ds, "psi_ripple_max"), 0.0, 0.2,
-                         thesis="horizontal bands, modulated by λ", note=note),
+        in_band(
+            "A.1",
+            "max |ψ̄ − (2/π)c| at λ = 1, 1/2 [deg]",
+            scalar(ds, "psi_whole_wavelength_deviation"),
+            0.0,
+            0.1,
+            thesis="ψ̄ = (2/π)c for λ = 1/n",
+            note=note,
+        ),
+        compare(
+            "A.1",
+            "ψ̄ at λ = 1, c = 1.4 [deg]",
+            51.0,
+            scalar(ds, "psi_mean_lam1_c14"),
+            abs_tol=0.5,
+            note="(2/π)·1.4 rad = 51.07°",
+        ),
+        in_band("A.1", "correlation of u2,max with cλ", scalar(ds, "u2_corr_c_lam"), 0.95, 1.0, thesis="u2,max ∝ cλ"),
+        in_band(
+            "A.1",
+            "u2,max/max at the top-right corner",
+            scalar(ds, "u2_corner"),
+            0.999,
+            1.0,
+            thesis="maximum at the top-right corner",
+        ),
+        in_band(
+            "A.1",
+            "u2,max/(2cλ) at c = 0.01",
+            scalar(ds, "u2_small_c_ratio"),
+            0.99,
+            1.01,
+            thesis="u2,max ∝ cλ (small-c limit 2cλ, derived here)",
+        ),
+        in_band(
+            "A.1",
+            "relative ripple of ψ̄ along λ",
+            scalar(ds, "psi_ripple_max"),
+            0.0,
+            0.2,
+            thesis="horizontal bands, modulated by λ",
+            note=note,
+        ),
     ]
 
 
 def rows_c_elegans_shape_water(ds: xr.Dataset) -> list[Row]:
     note = f"a = {scalar(ds, 'a'):.3f}, b = {scalar(ds, 'b'):.4f}; ±0.05 = half the shape-grid step"
     text = "§6.2 text: λ_max ≈ 1.14, A_max ≈ 7.78"
-    grid = f"S7 (λ0 ∈ [{ds['lam0'].values.min():g}, {ds['lam0'].values.max():g}], " \
-           f"c0 ∈ [{ds['c0'].values.min():g}, {ds['c0'].values.max():g}])"
-    fastest = grid_limited(f"the fastest waveform sits on the edge {ds['fastest_grid_edge'].values} of {grid}",
-                           _flag(ds, "fastest_on_grid_edge"))
-    cheapest = grid_limited(f"the most cost-effective waveform sits on an edge of {grid}",
-                            _flag(ds, "min_on_grid_edge"))
+    grid = (
+        f"S7 (λ0 ∈ [{ds['lam0'].values.min():g}, {ds['lam0'].values.max():g}], "
+        f"c0 ∈ [{ds['c0'].values.min():g}, {ds['c0'].values.max():g}])"
+    )
+    fastest = grid_limited(
+        f"the fastest waveform sits on the edge {ds['fastest_grid_edge'].values} of {grid}",
+        _flag(ds, "fastest_on_grid_edge"),
+    )
+    cheapest = grid_limited(
+        f"the most cost-effective waveform sits on an edge of {grid}", _flag(ds, "min_on_grid_edge")
+    )
     return [
         compare("A.2", "λ0,max", 1.13, scalar(ds, "fastest_lam0"), abs_tol=0.05, note=f"{note}; {text}", cause=fastest),
         compare("A.2", "A0,max", 7.84, scalar(ds, "fastest_A0"), rel=0.05, note=text, cause=fastest),
         compare("A.2", "c0,max", 1.41, scalar(ds, "fastest_c0"), abs_tol=0.05, cause=fastest),
-        compare("A.2", "λ0,min (β = 0.5)", 1.61, scalar(ds, "min_lam0"), abs_tol=0.05,
-                note="BMR = 0.5 W_c, W_c at (λ_c, A_c) (E33)", cause=cheapest),
+        compare(
+            "A.2",
+            "λ0,min (β = 0.5)",
+            1.61,
+            scalar(ds, "min_lam0"),
+            abs_tol=0.05,
+            note="BMR = 0.5 W_c, W_c at (λ_c, A_c) (E33)",
+            cause=cheapest,
+        ),
         compare("A.2", "A0,min (β = 0.5)", 3.8, scalar(ds, "min_A0"), rel=0.05, cause=cheapest),
         compare("A.2", "c0,min (β = 0.5)", 0.97, scalar(ds, "min_c0"), abs_tol=0.05, cause=cheapest),
-        in_band("A.2", "optima (fastest, most cost-effective) on a shape-grid edge",
-                _flag(ds, "fastest_on_grid_edge") + _flag(ds, "min_on_grid_edge"), 0, 0,
-                thesis="both optima inside the shape space (Fig A.2)", note=grid),
+        in_band(
+            "A.2",
+            "optima (fastest, most cost-effective) on a shape-grid edge",
+            _flag(ds, "fastest_on_grid_edge") + _flag(ds, "min_on_grid_edge"),
+            0,
+            0,
+            thesis="both optima inside the shape space (Fig A.2)",
+            note=grid,
+        ),
     ]
 
 
@@ -67,25 +116,57 @@ def _flag(ds: xr.Dataset, name: str) -> float:
 def rows_drag_ratio_fit(ds: xr.Dataset) -> list[Row]:
     clipped = " (confidence range reaches the simulated Kc range)" if ds.attrs.get("range_clipped") else ""
     level = float(ds.attrs.get("level", 0.95))
-    instead = "the least-squares Kc inside the thesis's range (first A.3 row): App. A.4.2 reads its range off " \
-              "curves 0.25 apart and states no criterion, ours is a profile F-test"
+    instead = (
+        "the least-squares Kc inside the thesis's range (first A.3 row): App. A.4.2 reads its range off "
+        "curves 0.25 apart and states no criterion, ours is a profile F-test"
+    )
     return [
-        in_band("A.3", "least-squares Kc", scalar(ds, "Kc_best"), 3.25, 4.0, thesis="Kc ∈ [3.25, 4.0]",
-                note=f"RMS residual {scalar(ds, 'rms'):.3f} mm/s, {ds.attrs.get('n_data')} points",
-                ruled_out="ξ = 0.01 s, the runs behind the thesis's range (E32)"),
-        reference("A.3", f"lower end of the {level:.0%} Kc range", 3.25, scalar(ds, "Kc_low"), thesis="3.25",
-                  compared_instead=instead, note=clipped.strip(" ()")),
-        reference("A.3", f"upper end of the {level:.0%} Kc range", 4.0, scalar(ds, "Kc_high"), thesis="4.0",
-                  compared_instead=instead, note=clipped.strip(" ()")),
-        compare("A.3", "RFT Kc of the unconfined body", 1.51, scalar(ds, "Kc_rft"), abs_tol=0.01,
-                note="E1: Tab 6.2 1.51; App. A.4.2 text 1.40"),
+        in_band(
+            "A.3",
+            "least-squares Kc",
+            scalar(ds, "Kc_best"),
+            3.25,
+            4.0,
+            thesis="Kc ∈ [3.25, 4.0]",
+            note=f"RMS residual {scalar(ds, 'rms'):.3f} mm/s, {ds.attrs.get('n_data')} points",
+            ruled_out="ξ = 0.01 s, the runs behind the thesis's range (E32)",
+        ),
+        reference(
+            "A.3",
+            f"lower end of the {level:.0%} Kc range",
+            3.25,
+            scalar(ds, "Kc_low"),
+            thesis="3.25",
+            compared_instead=instead,
+            note=clipped.strip(" ()"),
+        ),
+        reference(
+            "A.3",
+            f"upper end of the {level:.0%} Kc range",
+            4.0,
+            scalar(ds, "Kc_high"),
+            thesis="4.0",
+            compared_instead=instead,
+            note=clipped.strip(" ()"),
+        ),
+        compare(
+            "A.3",
+            "RFT Kc of the unconfined body",
+            1.51,
+            scalar(ds, "Kc_rft"),
+            abs_tol=0.01,
+            note="E1: Tab 6.2 1.51; App. A.4.2 text 1.40",
+        ),
     ]
 
 
 def headline(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Dataset:
     """Analysis ``headline_appendix``: Appendix A's rows.  Inputs ``geometric``, ``shape_water``, ``drag_fit``."""
     rows: list[Row] = []
-    for key, make in (("geometric", rows_geometric_model), ("shape_water", rows_c_elegans_shape_water),
-                      ("drag_fit", rows_drag_ratio_fit)):
+    for key, make in (
+        ("geometric", rows_geometric_model),
+        ("shape_water", rows_c_elegans_shape_water),
+        ("drag_fit", rows_drag_ratio_fit),
+    ):
         rows += with_grid(make(inputs[key]), inputs[key])
     return rows_dataset(grid_note(rows, options, "headline_appendix"), chapter="A")

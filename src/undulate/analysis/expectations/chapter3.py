@@ -63,26 +63,73 @@ def richardson_order(h: Sequence[float], q: Sequence[float]) -> float:
 
 
 def rows_showcase_energy(showcase: xr.Dataset) -> list[Row]:
-    value = {name: float(showcase[name].values) for name in (
-        "U", "power_residual_max", "energy_residual_max", "V_change_relative", "D_monotone_decreasing",
-        "UT_max_abs_over_U")}
+    value = {
+        name: float(showcase[name].values)
+        for name in (
+            "U",
+            "power_residual_max",
+            "energy_residual_max",
+            "V_change_relative",
+            "D_monotone_decreasing",
+            "UT_max_abs_over_U",
+        )
+    }
     return [
-        compare("3.5", "mean swimming speed U* of the showcase", 0.1, value["U"], abs_tol=0.005, thesis="0.1",
-                note="tolerance = rounding of the thesis's one significant digit",
-                ruled_out="the showcase parameters are the caption's (E7); numerics as in §3.5.1"),
-        in_band("3.5D", "log10 of max |e_T·∂tR| / U* over the last period", _log10(value["UT_max_abs_over_U"]),
-                -1.5, -0.5, thesis="one order of magnitude below U",
-                note="one order below read in decades: −1 ± 0.5 decade"),
-        in_band("3.7B", "log10 max |power-balance residual| over the last period",
-                _log10(value["power_residual_max"]), -math.inf, -1.5, thesis="O(1e-2)",
-                note="O(1e-2) read as at most 10^-1.5; a residual has no lower bound worth testing (zero is "
-                     "the ideal), so the band is open below"),
-        in_band("3.7D", "log10 max |energy-balance residual| (W + D − ΔV)/W(T)", _log10(value["energy_residual_max"]),
-                -math.inf, -2.5, thesis="O(1e-3)", note="O(1e-3) read as at most 10^-2.5; open below as above"),
-        in_band("3.7C", "log10 |ΔV| / W over the last period", _log10(abs(value["V_change_relative"])), -math.inf,
-                -2.5, thesis="ΔV ≈ 0", note="≈ 0 read at the energy-balance scale, at most 10^-2.5; open below"),
-        in_band("3.7C", "D(t) decreases monotonically (1 = yes)", value["D_monotone_decreasing"], 1, 1,
-                thesis="D decreases monotonically"),
+        compare(
+            "3.5",
+            "mean swimming speed U* of the showcase",
+            0.1,
+            value["U"],
+            abs_tol=0.005,
+            thesis="0.1",
+            note="tolerance = rounding of the thesis's one significant digit",
+            ruled_out="the showcase parameters are the caption's (E7); numerics as in §3.5.1",
+        ),
+        in_band(
+            "3.5D",
+            "log10 of max |e_T·∂tR| / U* over the last period",
+            _log10(value["UT_max_abs_over_U"]),
+            -1.5,
+            -0.5,
+            thesis="one order of magnitude below U",
+            note="one order below read in decades: −1 ± 0.5 decade",
+        ),
+        in_band(
+            "3.7B",
+            "log10 max |power-balance residual| over the last period",
+            _log10(value["power_residual_max"]),
+            -math.inf,
+            -1.5,
+            thesis="O(1e-2)",
+            note="O(1e-2) read as at most 10^-1.5; a residual has no lower bound worth testing (zero is "
+            "the ideal), so the band is open below",
+        ),
+        in_band(
+            "3.7D",
+            "log10 max |energy-balance residual| (W + D − ΔV)/W(T)",
+            _log10(value["energy_residual_max"]),
+            -math.inf,
+            -2.5,
+            thesis="O(1e-3)",
+            note="O(1e-3) read as at most 10^-2.5; open below as above",
+        ),
+        in_band(
+            "3.7C",
+            "log10 |ΔV| / W over the last period",
+            _log10(abs(value["V_change_relative"])),
+            -math.inf,
+            -2.5,
+            thesis="ΔV ≈ 0",
+            note="≈ 0 read at the energy-balance scale, at most 10^-2.5; open below",
+        ),
+        in_band(
+            "3.7C",
+            "D(t) decreases monotonically (1 = yes)",
+            value["D_monotone_decreasing"],
+            1,
+            1,
+            thesis="D decreases monotonically",
+        ),
     ]
 
 
@@ -121,8 +168,13 @@ def _order(conv: xr.Dataset, iterate: int, k: int, along: str) -> float:
 
 def _at_resolution(conv: xr.Dataset, iterate: int, dt: float, N: int, k_min: int) -> float:
     """Largest ε/bound over R, U, W and k ≥ k_min at one (Δt, N); NaN if the grid lacks the point."""
-    sel = (np.isclose(conv["dt"].values, dt) & (conv["N"].values == N) & (conv["k_point"].values >= k_min)
-           & (conv["point_iterate"].values == iterate) & (conv["failed"].values == 0))
+    sel = (
+        np.isclose(conv["dt"].values, dt)
+        & (conv["N"].values == N)
+        & (conv["k_point"].values >= k_min)
+        & (conv["point_iterate"].values == iterate)
+        & (conv["failed"].values == 0)
+    )
     if not sel.any():
         return math.nan
     sub = conv.sel(iterate=iterate)
@@ -130,8 +182,13 @@ def _at_resolution(conv: xr.Dataset, iterate: int, dt: float, N: int, k_min: int
 
 
 def _wall_time(conv: xr.Dataset, iterate: int, dt: float, N: int, k: int) -> float:
-    sel = np.flatnonzero(np.isclose(conv["dt"].values, dt) & (conv["N"].values == N) & (conv["k_point"].values == k)
-                         & (conv["point_iterate"].values == iterate) & (conv["runtime_failed"].values == 0))
+    sel = np.flatnonzero(
+        np.isclose(conv["dt"].values, dt)
+        & (conv["N"].values == N)
+        & (conv["k_point"].values == k)
+        & (conv["point_iterate"].values == iterate)
+        & (conv["runtime_failed"].values == 0)
+    )
     return float(conv["wall_time"].values[sel[0]]) if sel.size else math.nan
 
 
@@ -141,78 +198,175 @@ def rows_convergence(conv: xr.Dataset) -> list[Row]:
     fit_note = "mean over ε_R, ε_U, ε_W of the power-law fits (analysis product convergence; E37)"
     for k, thesis_value, text in ((1, 1.00, "1.00"), (2, 2.06, "2.06 (text) / 2.08 (caption)")):
         slope = float(picard["mean_time_slope"].sel(k=k).values) if k in picard["k"].values else math.nan
-        rows.append(compare("3.8", f"temporal convergence slope, k = {k}", thesis_value, slope, abs_tol=0.1,
-                            thesis=text, note=fit_note + "; the same BDF-k scheme as the thesis",
-                            ruled_out="the fit window is the power-law part found by the saturation detector"))
-        rows.append(in_band("3.8", f"temporal Richardson order, k = {k} (three coarsest Δt, N = N_max)",
-                            _order(conv, 1, k, "dt"), k - ORDER_BAND, k + ORDER_BAND,
-                            thesis=f"O(Δt^{k}) (§3.5.2)", note="an order k read as a measured order that rounds to k",
-                            ruled_out="the three coarsest Δt lie before the plateau on the full grid"))
+        rows.append(
+            compare(
+                "3.8",
+                f"temporal convergence slope, k = {k}",
+                thesis_value,
+                slope,
+                abs_tol=0.1,
+                thesis=text,
+                note=fit_note + "; the same BDF-k scheme as the thesis",
+                ruled_out="the fit window is the power-law part found by the saturation detector",
+            )
+        )
+        rows.append(
+            in_band(
+                "3.8",
+                f"temporal Richardson order, k = {k} (three coarsest Δt, N = N_max)",
+                _order(conv, 1, k, "dt"),
+                k - ORDER_BAND,
+                k + ORDER_BAND,
+                thesis=f"O(Δt^{k}) (§3.5.2)",
+                note="an order k read as a measured order that rounds to k",
+                ruled_out="the three coarsest Δt lie before the plateau on the full grid",
+            )
+        )
     space_orders = [_order(conv, 1, int(k), "N") for k in conv["k"].values if int(k) >= 2]
     space_orders = [o for o in space_orders if math.isfinite(o)]
-    rows.append(reference("3.8", "spatial convergence exponent (power-law fit against the N = 1000 reference)", 2.18,
-                          float(picard["mean_space_slope"].values), thesis="2.18 (caption: −2.18)",
-                          compared_instead="the spatial Richardson order (next row): the fitted exponent of two "
-                                           "second-order schemes depends on the points fitted and the reference; "
-                                           "ours are staggered finite differences, the thesis's finite elements",
-                          note=fit_note))
-    rows.append(in_band("3.8", "spatial Richardson order (three coarsest N, Δt = Δt_min; median over k ≥ 2)",
-                        float(np.median(space_orders)) if space_orders else math.nan, 2 - ORDER_BAND, 2 + ORDER_BAND,
-                        thesis="second order (β = 2.18 > 2, §3.5.2)",
-                        note="the thesis's fitted 2.18 read as a second-order scheme",
-                        ruled_out="k ≥ 2 only (k = 1's time error is a floor at Δt_min, Fig 3.8F)"))
+    rows.append(
+        reference(
+            "3.8",
+            "spatial convergence exponent (power-law fit against the N = 1000 reference)",
+            2.18,
+            float(picard["mean_space_slope"].values),
+            thesis="2.18 (caption: −2.18)",
+            compared_instead="the spatial Richardson order (next row): the fitted exponent of two "
+            "second-order schemes depends on the points fitted and the reference; "
+            "ours are staggered finite differences, the thesis's finite elements",
+            note=fit_note,
+        )
+    )
+    rows.append(
+        in_band(
+            "3.8",
+            "spatial Richardson order (three coarsest N, Δt = Δt_min; median over k ≥ 2)",
+            float(np.median(space_orders)) if space_orders else math.nan,
+            2 - ORDER_BAND,
+            2 + ORDER_BAND,
+            thesis="second order (β = 2.18 > 2, §3.5.2)",
+            note="the thesis's fitted 2.18 read as a second-order scheme",
+            ruled_out="k ≥ 2 only (k = 1's time error is a floor at Δt_min, Fig 3.8F)",
+        )
+    )
     for quantity, level in _SATURATION:
         reproduced = float(picard["saturation"].sel(quantity=quantity).values)
-        rows.append(reference("3.8", f"saturation level of ε_{quantity} (Picard)", level,
-                              reproduced if reproduced > 0 else math.nan, thesis=f"{level:g}",
-                              compared_instead=f"ε_{quantity} at the smallest Δt below its bound (next rows): the "
-                                               "thesis's floor is its linear-solver and Picard tolerance (§3.5.2, "
-                                               "E20), ours Newton to 1e-7 against a same-scheme reference",
-                              note="" if reproduced > 0 else "no saturation plateau on this grid"))
+        rows.append(
+            reference(
+                "3.8",
+                f"saturation level of ε_{quantity} (Picard)",
+                level,
+                reproduced if reproduced > 0 else math.nan,
+                thesis=f"{level:g}",
+                compared_instead=f"ε_{quantity} at the smallest Δt below its bound (next rows): the "
+                "thesis's floor is its linear-solver and Picard tolerance (§3.5.2, "
+                "E20), ours Newton to 1e-7 against a same-scheme reference",
+                note="" if reproduced > 0 else "no saturation plateau on this grid",
+            )
+        )
     for quantity, bound in THESIS_BOUNDS.items():
         worst = []
         for k in conv["k"].values:
             h, e = _line_errors(conv, 1, quantity, int(k), "dt")
             if len(e) and np.isfinite(e[-1]):
                 worst.append(e[-1])
-        rows.append(in_band("3.8", f"log10 max over k of ε_{quantity} at the smallest Δt (Picard) − log10 bound",
-                            _log10(max(worst)) - math.log10(bound) if worst else math.nan, -math.inf, 0.0,
-                            thesis=f"the floors fall well below the bound {bound:g} (§3.5.2)",
-                            note="an upper bound: open below",
-                            ruled_out="the reference and the line come from the same sweep"))
+        rows.append(
+            in_band(
+                "3.8",
+                f"log10 max over k of ε_{quantity} at the smallest Δt (Picard) − log10 bound",
+                _log10(max(worst)) - math.log10(bound) if worst else math.nan,
+                -math.inf,
+                0.0,
+                thesis=f"the floors fall well below the bound {bound:g} (§3.5.2)",
+                note="an upper bound: open below",
+                ruled_out="the reference and the line come from the same sweep",
+            )
+        )
     k_high = [int(k) for k in conv["k"].values if int(k) >= 3]
     met = picard["bound_met_time_line"].sel(k=k_high).values if k_high else np.array([])
-    rows.append(in_band("3.8", "fraction of (k ≥ 3, quantity) time lines within the bounds (Picard)",
-                        float(np.nanmean(met)) if np.isfinite(met).any() else math.nan, 1.0, 1.0,
-                        thesis="with Picard, k ≥ 3 stays below the bounds for all Δt",
-                        ruled_out="every Δt of the line counts, as the thesis says 'for all Δt'"))
-    rows.append(in_band("3.8", "max ε/bound at N = 750, Δt = Δt_min, k ≥ 2 (Picard)",
-                        _at_resolution(conv, 1, float(picard["dt_min"].values), 750, 2), 0.0, 1.0,
-                        thesis="N = 750 meets the bounds", note="a ratio to the bound: 1 is the bound itself",
-                        ruled_out="NaN means the grid has no N = 750 point on the space line"))
-    rows.append(in_band("3.10", "max ε/bound at Δt = 1e-3, N = 750, k ≥ 2 (no Picard)",
-                        _at_resolution(conv, 0, 1e-3, 750, 2), 0.0, 1.0,
-                        thesis="Δt = 1e-3, N = 750, k ≥ 2 comfortably below the bounds",
-                        note="a ratio to the bound", ruled_out="NaN means the grid has no (1e-3, 750) point"))
+    rows.append(
+        in_band(
+            "3.8",
+            "fraction of (k ≥ 3, quantity) time lines within the bounds (Picard)",
+            float(np.nanmean(met)) if np.isfinite(met).any() else math.nan,
+            1.0,
+            1.0,
+            thesis="with Picard, k ≥ 3 stays below the bounds for all Δt",
+            ruled_out="every Δt of the line counts, as the thesis says 'for all Δt'",
+        )
+    )
+    rows.append(
+        in_band(
+            "3.8",
+            "max ε/bound at N = 750, Δt = Δt_min, k ≥ 2 (Picard)",
+            _at_resolution(conv, 1, float(picard["dt_min"].values), 750, 2),
+            0.0,
+            1.0,
+            thesis="N = 750 meets the bounds",
+            note="a ratio to the bound: 1 is the bound itself",
+            ruled_out="NaN means the grid has no N = 750 point on the space line",
+        )
+    )
+    rows.append(
+        in_band(
+            "3.10",
+            "max ε/bound at Δt = 1e-3, N = 750, k ≥ 2 (no Picard)",
+            _at_resolution(conv, 0, 1e-3, 750, 2),
+            0.0,
+            1.0,
+            thesis="Δt = 1e-3, N = 750, k ≥ 2 comfortably below the bounds",
+            note="a ratio to the bound",
+            ruled_out="NaN means the grid has no (1e-3, 750) point",
+        )
+    )
     # "for k = 1, ε_W remains constant while N increases" (Fig 3.8F)
     h, e = _line_errors(conv, 1, "W", 1, "N")
     ok = np.isfinite(e) & (e > 0)
     flat = float(np.polyfit(np.log10(h[ok]), np.log10(e[ok]), 1)[0]) if ok.sum() >= 2 else math.nan
-    rows.append(in_band("3.8F", "slope of log ε_W against log(1/N) for k = 1", flat, -0.5, 0.5,
-                        thesis="ε_W constant in N for k = 1",
-                        note="constant read as |slope| below 0.5, the analysis's saturation threshold (min_slope)",
-                        ruled_out="the k = 1 time error at Δt_min dominates, as the thesis explains"))
-    rows.append(in_band("3.9", "runtime with / without Picard, median at matched (Δt, N, k)",
-                        float(conv["runtime_ratio_median"].values), 1.1, math.inf,
-                        thesis="skipping Picard gives at least a 10 % gain in runtime",
-                        note="'at least' is one-sided: open above",
-                        ruled_out="runtimes of one machine, every matched pair counted"))
-    rows.append(reference("3.10", "T_run at Δt = 1e-3, N = 750, k = 2, no Picard [s]", 218.0,
-                          _wall_time(conv, 0, 1e-3, 750, 2), thesis="218 s",
-                          compared_instead="the runtime ratio with/without Picard (seconds are the machine's)"))
-    rows.append(reference("3.10", "T_run at Δt = 1e-2, N = 750, k = 2, Picard [s]", 250.0,
-                          _wall_time(conv, 1, 1e-2, 750, 2), thesis="250 s",
-                          compared_instead="the runtime ratio with/without Picard (seconds are the machine's)"))
+    rows.append(
+        in_band(
+            "3.8F",
+            "slope of log ε_W against log(1/N) for k = 1",
+            flat,
+            -0.5,
+            0.5,
+            thesis="ε_W constant in N for k = 1",
+            note="constant read as |slope| below 0.5, the analysis's saturation threshold (min_slope)",
+            ruled_out="the k = 1 time error at Δt_min dominates, as the thesis explains",
+        )
+    )
+    rows.append(
+        in_band(
+            "3.9",
+            "runtime with / without Picard, median at matched (Δt, N, k)",
+            float(conv["runtime_ratio_median"].values),
+            1.1,
+            math.inf,
+            thesis="skipping Picard gives at least a 10 % gain in runtime",
+            note="'at least' is one-sided: open above",
+            ruled_out="runtimes of one machine, every matched pair counted",
+        )
+    )
+    rows.append(
+        reference(
+            "3.10",
+            "T_run at Δt = 1e-3, N = 750, k = 2, no Picard [s]",
+            218.0,
+            _wall_time(conv, 0, 1e-3, 750, 2),
+            thesis="218 s",
+            compared_instead="the runtime ratio with/without Picard (seconds are the machine's)",
+        )
+    )
+    rows.append(
+        reference(
+            "3.10",
+            "T_run at Δt = 1e-2, N = 750, k = 2, Picard [s]",
+            250.0,
+            _wall_time(conv, 1, 1e-2, 750, 2),
+            thesis="250 s",
+            compared_instead="the runtime ratio with/without Picard (seconds are the machine's)",
+        )
+    )
     return rows
 
 

@@ -17,8 +17,16 @@ import xarray as xr
 from .. import costs, waves
 from ..headline import Row, compare, grid_note, in_band, inconsistent, rows_dataset
 
-__all__ = ["headline", "rows_regimes", "rows_example_profiles", "rows_regime_snapshots", "rows_energetics",
-           "rows_regimes_energetics", "rows_bmr_scan", "crossing"]
+__all__ = [
+    "headline",
+    "rows_regimes",
+    "rows_example_profiles",
+    "rows_regime_snapshots",
+    "rows_energetics",
+    "rows_regimes_energetics",
+    "rows_bmr_scan",
+    "crossing",
+]
 
 #: body position of the A(s) middle of Fig 4.3D
 MIDPOINT = 0.5
@@ -58,55 +66,183 @@ def _argmax_where(da: xr.DataArray, mask: xr.DataArray) -> tuple[float, float, f
 def rows_regimes(reg: xr.Dataset) -> list[Row]:
     rows: list[Row] = []
     regime = reg["regime"]
-    rows.append(compare("4.2", "max |f − 1| over the (a, b) grid", 0.0, float(np.nanmax(np.abs(reg["f"].values - 1.0))),
-                        abs_tol=0.05, thesis="f = 1.0 everywhere", note="tolerance = rounding of 1.0",
-                        ruled_out="the frequency estimator is exact to 1e-5 over four periods (docs/CHOICES.md)"))
-    rows.append(in_band("4.2", "φ̄ at the small-(a, b) corner (rad)", _corner(reg["phase_lag_mean"], "min", "min"),
-                        0.0, 0.05, thesis="φ̄ → 0 at small a, b", note="→ 0 read as below 0.05 rad"))
-    rows.append(in_band("4.2", "σφ at the small-(a, b) corner (rad)", _corner(reg["phase_lag_std"], "min", "min"),
-                        0.0, 0.05, thesis="σφ → 0 at small a, b", note="→ 0 read as below 0.05 rad"))
+    rows.append(
+        compare(
+            "4.2",
+            "max |f − 1| over the (a, b) grid",
+            0.0,
+            float(np.nanmax(np.abs(reg["f"].values - 1.0))),
+            abs_tol=0.05,
+            thesis="f = 1.0 everywhere",
+            note="tolerance = rounding of 1.0",
+            ruled_out="the frequency estimator is exact to 1e-5 over four periods (docs/CHOICES.md)",
+        )
+    )
+    rows.append(
+        in_band(
+            "4.2",
+            "φ̄ at the small-(a, b) corner (rad)",
+            _corner(reg["phase_lag_mean"], "min", "min"),
+            0.0,
+            0.05,
+            thesis="φ̄ → 0 at small a, b",
+            note="→ 0 read as below 0.05 rad",
+        )
+    )
+    rows.append(
+        in_band(
+            "4.2",
+            "σφ at the small-(a, b) corner (rad)",
+            _corner(reg["phase_lag_std"], "min", "min"),
+            0.0,
+            0.05,
+            thesis="σφ → 0 at small a, b",
+            note="→ 0 read as below 0.05 rad",
+        )
+    )
     bottom = reg["phase_lag_mean"].isel(b=0)
-    rows.append(in_band("4.2", "φ̄(a_max, b_min) / max_a φ̄(a, b_min)",
-                        float(bottom.values[-1] / np.nanmax(bottom.values)), 0.0, 0.95,
-                        thesis="φ̄ decreases again at very large a", note="a decrease of at least 5 %"))
+    rows.append(
+        in_band(
+            "4.2",
+            "φ̄(a_max, b_min) / max_a φ̄(a, b_min)",
+            float(bottom.values[-1] / np.nanmax(bottom.values)),
+            0.0,
+            0.95,
+            thesis="φ̄ decreases again at very large a",
+            note="a decrease of at least 5 %",
+        )
+    )
     small_a = reg["phase_lag_std"].where(reg["a"] <= 1.0)
-    rows.append(in_band("4.2", "max σφ over a ≤ 1, every b (rad)", float(small_a.max()), 0.0, 0.05,
-                        thesis="σφ ≈ 0 below an a-threshold whatever b", note="threshold taken as a = 1"))
-    col = reg["phase_lag_std"].sel(a=10 ** 2.5, method="nearest")
-    rows.append(in_band("4.2", "σφ(a ≈ 10^2.5, b_max) / σφ(a ≈ 10^2.5, b_min)",
-                        float(col.values[-1] / col.values[0]), 0.0, 1.0, thesis="above the threshold σφ falls as b rises",
-                        note="a direction ('falls'), no amount: any ratio below 1"))
-    rows.append(in_band("4.3", "Ā/A0 at the small-(a, b) corner", _corner(reg["A_rel"], "min", "min"), 0.95, 1.05,
-                        thesis="Ā → A0 at small a, b"))
-    rows.append(in_band("4.3", "σA/Ā at the small-(a, b) corner", _corner(reg["sigma_A_rel"], "min", "min"), 0.0, 0.05,
-                        thesis="σA → 0 at small a, b", note="→ 0 read as below 0.05"))
-    rows.append(in_band("4.3", "Ā/A0 at the large-(a, b) corner", _corner(reg["A_rel"], "max", "max"), 0.0, 0.05,
-                        thesis="Ā → 0 at large a or b", note="→ 0 read as below 0.05"))
-    rows.append(in_band("4.8D", "decades spanned by Ā", costs.log_span(reg["A_rel"].values), 1.25, 1.75,
-                        thesis="~1.5 decades", note="rounding of the stated 1.5 (§4.3)"))
+    rows.append(
+        in_band(
+            "4.2",
+            "max σφ over a ≤ 1, every b (rad)",
+            float(small_a.max()),
+            0.0,
+            0.05,
+            thesis="σφ ≈ 0 below an a-threshold whatever b",
+            note="threshold taken as a = 1",
+        )
+    )
+    col = reg["phase_lag_std"].sel(a=10**2.5, method="nearest")
+    rows.append(
+        in_band(
+            "4.2",
+            "σφ(a ≈ 10^2.5, b_max) / σφ(a ≈ 10^2.5, b_min)",
+            float(col.values[-1] / col.values[0]),
+            0.0,
+            1.0,
+            thesis="above the threshold σφ falls as b rises",
+            note="a direction ('falls'), no amount: any ratio below 1",
+        )
+    )
+    rows.append(
+        in_band(
+            "4.3",
+            "Ā/A0 at the small-(a, b) corner",
+            _corner(reg["A_rel"], "min", "min"),
+            0.95,
+            1.05,
+            thesis="Ā → A0 at small a, b",
+        )
+    )
+    rows.append(
+        in_band(
+            "4.3",
+            "σA/Ā at the small-(a, b) corner",
+            _corner(reg["sigma_A_rel"], "min", "min"),
+            0.0,
+            0.05,
+            thesis="σA → 0 at small a, b",
+            note="→ 0 read as below 0.05",
+        )
+    )
+    rows.append(
+        in_band(
+            "4.3",
+            "Ā/A0 at the large-(a, b) corner",
+            _corner(reg["A_rel"], "max", "max"),
+            0.0,
+            0.05,
+            thesis="Ā → 0 at large a or b",
+            note="→ 0 read as below 0.05",
+        )
+    )
+    rows.append(
+        in_band(
+            "4.8D",
+            "decades spanned by Ā",
+            costs.log_span(reg["A_rel"].values),
+            1.25,
+            1.75,
+            thesis="~1.5 decades",
+            note="rounding of the stated 1.5 (§4.3)",
+        )
+    )
     rows += _rows_wavelength_map(reg)
-    rows.append(in_band("4.5", "U/Umax at the small-(a, b) corner", _corner(reg["U_rel"], "min", "min"), 0.95, 1.0,
-                        thesis="fastest in regime I"))
-    rows.append(in_band("4.5", "min Ā/A0 in regime I", float(reg["A_rel"].where(regime == 1).min()), 0.9, 1.1,
-                        thesis="Ā ≈ A0 in regime I", note="≈ read as within 10 %"))
+    rows.append(
+        in_band(
+            "4.5",
+            "U/Umax at the small-(a, b) corner",
+            _corner(reg["U_rel"], "min", "min"),
+            0.95,
+            1.0,
+            thesis="fastest in regime I",
+        )
+    )
+    rows.append(
+        in_band(
+            "4.5",
+            "min Ā/A0 in regime I",
+            float(reg["A_rel"].where(regime == 1).min()),
+            0.9,
+            1.1,
+            thesis="Ā ≈ A0 in regime I",
+            note="≈ read as within 10 %",
+        )
+    )
     top, a_top, b_top = _argmax_where(reg["A_rel"], regime == 3)
     u_top = float(reg["U_rel"].sel(a=a_top, b=b_top).values) if math.isfinite(a_top) else math.nan
-    rows.append(in_band("4.5", "max Ā/A0 in regime III", top, 0.0, 0.1, thesis="Ā ≪ A0 in regime III (§4.2)",
-                        note=f"≪ read as an order of magnitude; the maximum sits at a = {a_top:.3g}, b = {b_top:.3g} "
-                             f"(U/Umax = {u_top:.3g})",
-                        ruled_out="the grid's Umax (failed points never count, E21); the maximum lies where U/Umax "
-                                  "approaches the III|II threshold 0.05, which bounds U, not Ā"))
+    rows.append(
+        in_band(
+            "4.5",
+            "max Ā/A0 in regime III",
+            top,
+            0.0,
+            0.1,
+            thesis="Ā ≪ A0 in regime III (§4.2)",
+            note=f"≪ read as an order of magnitude; the maximum sits at a = {a_top:.3g}, b = {b_top:.3g} "
+            f"(U/Umax = {u_top:.3g})",
+            ruled_out="the grid's Umax (failed points never count, E21); the maximum lies where U/Umax "
+            "approaches the III|II threshold 0.05, which bounds U, not Ā",
+        )
+    )
     lam = reg["lam_rel"]
     combined = reg["regime_combined"]
     homog_lam = lam.where(combined.isin((1, 3)))
-    rows.append(in_band("4.6", "max |λ̄/λ0 − 1| in the homogeneous regimes Ia, IIa",
-                        float(np.nanmax(np.abs(homog_lam.values - 1))), 0.0, 0.05, thesis="λ̄ ≈ λ0 when homogeneous",
-                        note="≈ read as within 5 %"))
+    rows.append(
+        in_band(
+            "4.6",
+            "max |λ̄/λ0 − 1| in the homogeneous regimes Ia, IIa",
+            float(np.nanmax(np.abs(homog_lam.values - 1))),
+            0.0,
+            0.05,
+            thesis="λ̄ ≈ λ0 when homogeneous",
+            note="≈ read as within 5 %",
+        )
+    )
     het = lam.where(combined.isin((2, 4))).values
     het = het[np.isfinite(het)]
-    rows.append(in_band("4.6", "fraction of heterogeneous II points with λ̄ < λ0",
-                        float(np.mean(het < 1.0)) if het.size else math.nan, 0.9, 1.0,
-                        thesis="λ̄ < λ0 when heterogeneous"))
+    rows.append(
+        in_band(
+            "4.6",
+            "fraction of heterogeneous II points with λ̄ < λ0",
+            float(np.mean(het < 1.0)) if het.size else math.nan,
+            0.9,
+            1.0,
+            thesis="λ̄ < λ0 when heterogeneous",
+        )
+    )
     return rows
 
 
@@ -117,15 +253,33 @@ def _rows_wavelength_map(reg: xr.Dataset) -> list[Row]:
     valid = reg["failed"].values == 0
     rows = []
     for above, band, text, why in (
-            (True, (0.9, 1.0), "no λ for a > 10^3 (white)",
-             "a reversal behind the cutoff leaves λ̄ defined (§4.2); at large b the damping keeps the wave speed "
-             "positive over the averaged window"),
-            (False, (0.0, 0.1), "λ exists for a ≤ 10^3", "the estimator finds a reversal inside the averaged window "
-                                                         "below a = 10^3")):
+        (
+            True,
+            (0.9, 1.0),
+            "no λ for a > 10^3 (white)",
+            "a reversal behind the cutoff leaves λ̄ defined (§4.2); at large b the damping keeps the wave speed "
+            "positive over the averaged window",
+        ),
+        (
+            False,
+            (0.0, 0.1),
+            "λ exists for a ≤ 10^3",
+            "the estimator finds a reversal inside the averaged window below a = 10^3",
+        ),
+    ):
         region = valid & ((reg["a"] > 1e3) == above).values[:, None]
         missing = float(np.mean(np.isnan(lam.values[region]))) if region.any() else math.nan
-        rows.append(in_band("4.6C", f"fraction of a {'>' if above else '≤'} 10^3 points without λ̄", missing, *band,
-                            thesis=text, note="λ̄ NaN for a reversal at s ≤ s_cut (E15)", ruled_out=why))
+        rows.append(
+            in_band(
+                "4.6C",
+                f"fraction of a {'>' if above else '≤'} 10^3 points without λ̄",
+                missing,
+                *band,
+                thesis=text,
+                note="λ̄ NaN for a reversal at s ≤ s_cut (E15)",
+                ruled_out=why,
+            )
+        )
     return rows
 
 
@@ -135,17 +289,35 @@ def rows_example_profiles(ex: xr.Dataset) -> list[Row]:
     lam0 = float(ex.attrs["lam0"])
     s_cut = float(ex.attrs.get("s_cut", waves.S_CUT_TEXT))
     return [
-        in_band("4.3D", "A(s) ends/middle at (300, 0.01): ½(A(0.1)+A(0.9))/A(0.5)",
-                ends / float(A_star.interp(s=MIDPOINT)), 1.0, math.inf,
-                thesis="A largest at head and tail, smallest mid-body",
-                note="an ordering ('largest', 'smallest'), no amount: open above"),
+        in_band(
+            "4.3D",
+            "A(s) ends/middle at (300, 0.01): ½(A(0.1)+A(0.9))/A(0.5)",
+            ends / float(A_star.interp(s=MIDPOINT)),
+            1.0,
+            math.inf,
+            thesis="A largest at head and tail, smallest mid-body",
+            note="an ordering ('largest', 'smallest'), no amount: open above",
+        ),
         in_band("4.4C", "λ̄/λ0 at (1, 0.01)", _example(ex, "lam_mean", 1.0, 0.01) / lam0, 0.95, 1.05, thesis="λ ≈ λ0"),
-        in_band("4.4C", "σλ/λ̄ at (1, 0.01)",
-                _example(ex, "lam_std", 1.0, 0.01) / _example(ex, "lam_mean", 1.0, 0.01), 0.0, 0.05,
-                thesis="λ(s) constant", note="constant read as a spread below 5 %"),
-        in_band("4.4D", f"λ̄/λ0 at (300, 0.01), s ≤ {s_cut:g}", _example(ex, "lam_mean", 300.0, 0.01) / lam0,
-                0.0, 1.0 - 1e-9, thesis="λ̄ < λ0", note="an inequality, no amount (§4.2: 'smaller than the preferred "
-                                                        "wavelength'); docs/CHOICES.md E15, E19 (a = 300 run directly)"),
+        in_band(
+            "4.4C",
+            "σλ/λ̄ at (1, 0.01)",
+            _example(ex, "lam_std", 1.0, 0.01) / _example(ex, "lam_mean", 1.0, 0.01),
+            0.0,
+            0.05,
+            thesis="λ(s) constant",
+            note="constant read as a spread below 5 %",
+        ),
+        in_band(
+            "4.4D",
+            f"λ̄/λ0 at (300, 0.01), s ≤ {s_cut:g}",
+            _example(ex, "lam_mean", 300.0, 0.01) / lam0,
+            0.0,
+            1.0 - 1e-9,
+            thesis="λ̄ < λ0",
+            note="an inequality, no amount (§4.2: 'smaller than the preferred "
+            "wavelength'); docs/CHOICES.md E15, E19 (a = 300 run directly)",
+        ),
     ]
 
 
@@ -159,14 +331,42 @@ def rows_regime_snapshots(snap: xr.Dataset) -> list[Row]:
         return value(var, label) / value(var, other)
 
     return [
-        in_band("4.7", "body half-width III / I", ratio("half_width", "III", "I"), 0.0, 0.1,
-                thesis="almost no motion in III", note="an order of magnitude"),
-        in_band("4.7", "body half-width IIa / I", ratio("half_width", "IIa", "I"), 0.0, 1.0,
-                thesis="amplitude damped in IIa", note="'damped' without an amount: any ratio below 1"),
-        in_band("4.7", "body half-width IIb / I", ratio("half_width", "IIb", "I"), 0.0, 1.0,
-                thesis="amplitude damped in IIb", note="'damped' without an amount: any ratio below 1"),
-        in_band("4.7", "end/middle amplitude ratio IIb / IIa", ratio("end_ratio", "IIb", "IIa"), 1.0, math.inf,
-                thesis="IIb more curved at head and tail than IIa", note="a comparison ('larger'): open above"),
+        in_band(
+            "4.7",
+            "body half-width III / I",
+            ratio("half_width", "III", "I"),
+            0.0,
+            0.1,
+            thesis="almost no motion in III",
+            note="an order of magnitude",
+        ),
+        in_band(
+            "4.7",
+            "body half-width IIa / I",
+            ratio("half_width", "IIa", "I"),
+            0.0,
+            1.0,
+            thesis="amplitude damped in IIa",
+            note="'damped' without an amount: any ratio below 1",
+        ),
+        in_band(
+            "4.7",
+            "body half-width IIb / I",
+            ratio("half_width", "IIb", "I"),
+            0.0,
+            1.0,
+            thesis="amplitude damped in IIb",
+            note="'damped' without an amount: any ratio below 1",
+        ),
+        in_band(
+            "4.7",
+            "end/middle amplitude ratio IIb / IIa",
+            ratio("end_ratio", "IIb", "IIa"),
+            1.0,
+            math.inf,
+            thesis="IIb more curved at head and tail than IIa",
+            note="a comparison ('larger'): open above",
+        ),
     ]
 
 
@@ -174,41 +374,98 @@ def rows_energetics(en: xr.Dataset) -> list[Row]:
     n_a = en.sizes["a"]
     cells = max(n_a - 1 - int(en.attrs["COT_min_index_x"]), int(en.attrs["COT_min_index_y"]))
     return [
-        in_band("4.8B", "decades spanned by W", en.attrs["W_span_decades"], 6.5, 7.5, thesis="~7 decades",
-                note="rounding of the stated 7 (§4.3 'seven orders of magnitude')"),
-        in_band("4.8C", "decades spanned by |D_I|", en.attrs["D_I_span_decades"], 9.0, 11.0, thesis="~10 decades",
-                note="±1 decade: §4.3 first predicts 'a comparable range' to the nine decades of a and b, then reads "
-                     "ten off the colour bar",
-                ruled_out="D_I is summed over the last period, as W (the energy balance holds to 1e-3)"),
-        in_band("4.8D", "decades spanned by |D_F|", en.attrs["D_F_span_decades"], 2.5, 3.5, thesis="~3 decades",
-                note="rounding of the stated 3"),
-        in_band("4.8E", "D_I/D at the top-left corner (a_min, b_max)", _corner(en["D_I_share"], "min", "max"), 0.95, 1.0,
-                thesis="D_I/D → 1 top-left"),
-        in_band("4.8E", "D_I/D at the bottom-right corner (a_max, b_min)", _corner(en["D_I_share"], "max", "min"),
-                0.0, 0.05, thesis="D_I/D → 0 bottom-right", note="the text misplaces this corner (E22)"),
-        in_band("4.8F", "grid cells between the COT* minimum and the bottom-right corner", cells, 0, 0,
-                thesis="COT* minimal at the bottom-right corner",
-                note=f"minimum at a = {en.attrs['COT_min_at_x']:.4g}, b = {en.attrs['COT_min_at_y']:.3g}",
-                ruled_out="the grid: on a ≤ 10^3 (the thesis code's S2) the minimum is the corner; our S2 reaches "
-                          "a = 10^4 as Fig 4.6C does (E19), where the minimum moves in from the corner"),
-        in_band("4.8F", "circular spread of the direction of ∇log COT* (degrees)", en.attrs["COT_gradient_spread_deg"],
-                0.0, 10.0, thesis="straight, parallel contours", note="straight and parallel read as directions within 10°",
-                ruled_out="the spread is taken over the whole grid; the contours bend in regime III (large a), where "
-                          "the COT bands widen"),
+        in_band(
+            "4.8B",
+            "decades spanned by W",
+            en.attrs["W_span_decades"],
+            6.5,
+            7.5,
+            thesis="~7 decades",
+            note="rounding of the stated 7 (§4.3 'seven orders of magnitude')",
+        ),
+        in_band(
+            "4.8C",
+            "decades spanned by |D_I|",
+            en.attrs["D_I_span_decades"],
+            9.0,
+            11.0,
+            thesis="~10 decades",
+            note="±1 decade: §4.3 first predicts 'a comparable range' to the nine decades of a and b, then reads "
+            "ten off the colour bar",
+            ruled_out="D_I is summed over the last period, as W (the energy balance holds to 1e-3)",
+        ),
+        in_band(
+            "4.8D",
+            "decades spanned by |D_F|",
+            en.attrs["D_F_span_decades"],
+            2.5,
+            3.5,
+            thesis="~3 decades",
+            note="rounding of the stated 3",
+        ),
+        in_band(
+            "4.8E",
+            "D_I/D at the top-left corner (a_min, b_max)",
+            _corner(en["D_I_share"], "min", "max"),
+            0.95,
+            1.0,
+            thesis="D_I/D → 1 top-left",
+        ),
+        in_band(
+            "4.8E",
+            "D_I/D at the bottom-right corner (a_max, b_min)",
+            _corner(en["D_I_share"], "max", "min"),
+            0.0,
+            0.05,
+            thesis="D_I/D → 0 bottom-right",
+            note="the text misplaces this corner (E22)",
+        ),
+        in_band(
+            "4.8F",
+            "grid cells between the COT* minimum and the bottom-right corner",
+            cells,
+            0,
+            0,
+            thesis="COT* minimal at the bottom-right corner",
+            note=f"minimum at a = {en.attrs['COT_min_at_x']:.4g}, b = {en.attrs['COT_min_at_y']:.3g}",
+            ruled_out="the grid: on a ≤ 10^3 (the thesis code's S2) the minimum is the corner; our S2 reaches "
+            "a = 10^4 as Fig 4.6C does (E19), where the minimum moves in from the corner",
+        ),
+        in_band(
+            "4.8F",
+            "circular spread of the direction of ∇log COT* (degrees)",
+            en.attrs["COT_gradient_spread_deg"],
+            0.0,
+            10.0,
+            thesis="straight, parallel contours",
+            note="straight and parallel read as directions within 10°",
+            ruled_out="the spread is taken over the whole grid; the contours bend in regime III (large a), where "
+            "the COT bands widen",
+        ),
     ]
 
 
 def rows_regimes_energetics(reg: xr.Dataset, en: xr.Dataset) -> list[Row]:
     share_I = en["D_I_share"].where((reg["regime"] == 1) & (en["b"] > 1e-3 * (1 + 1e-9)))
-    return [in_band("4.8E", "min D_I/D in regime I with b > 1e-3", float(share_I.min()), 0.1, 1.0,
-                    thesis="D_I significant throughout regime I", note="significant read as at least 10 %")]
+    return [
+        in_band(
+            "4.8E",
+            "min D_I/D in regime I with b > 1e-3",
+            float(share_I.min()),
+            0.1,
+            1.0,
+            thesis="D_I significant throughout regime I",
+            note="significant read as at least 10 %",
+        )
+    ]
 
 
 #: the MET claims of §4.3 (Vid 4.1, Fig 4.9E) contradict each other (docs/CHOICES.md E46)
 MET_DROP = inconsistent(
     "E46: §4.3 says MET at the optimum drops 'by three orders of magnitude' from 'MET = O(10^2)' "
     "('at least a hundred times', struggle regime) until it 'converges to one' (pass-through); from O(10^2) "
-    "(10^1.5–10^2.5) to 1 (Eq. 4.13: MET ≥ 1) the drop is 1.5–2.5 decades, not 3")
+    "(10^1.5–10^2.5) to 1 (Eq. 4.13: MET ≥ 1) the drop is 1.5–2.5 decades, not 3"
+)
 
 
 def rows_bmr_scan(scan: xr.Dataset) -> list[Row]:
@@ -219,33 +476,93 @@ def rows_bmr_scan(scan: xr.Dataset) -> list[Row]:
     u_opt = scan["U_rel_opt"].values
     line = f"b-line {scan.attrs['b_line']:.3g} (E23)"
     rows = [
-        in_band("4.9", "fraction of BMR* with the global COT minimum on b = b_min",
-                scan.attrs["fraction_min_on_bottom_edge"], 1.0, 1.0, thesis="minimum COT on b = 1e-3 for every BMR"),
-        compare("4.9E", "regime of the optimum at BMR* = W*min (1 = I, 2 = II, 3 = III)", 3, float(regime[0]),
-                abs_tol=0, thesis="III", note=f"{line}; U/Umax = {u_opt[0]:.3g} at a_opt = {a_opt[0]:.3g}",
-                ruled_out="the regime follows U/Umax at a_opt with the thresholds of §4.2 (E21)"),
-        compare("4.9E", "regime of the optimum at BMR* = W*max", 1, float(regime[-1]), abs_tol=0, thesis="I", note=line),
-        in_band("4.9E", "fraction of BMR* steps with a_opt non-increasing", float(np.mean(np.diff(a_opt) <= 0)),
-                1.0, 1.0, thesis="a_opt moves III → II → I as BMR grows"),
-        in_band("4.9E", "decades MET at the optimum drops over the scan", float(np.log10(met_opt[0] / met_opt[-1])),
-                2.5, 3.5, thesis="~3 decades", note="rounding of the stated 3", cause=MET_DROP),
-        in_band("4.9E", "log10 MET at the optimum at BMR* = W*min", float(np.log10(met_opt[0])), 1.5, 2.5,
-                thesis="O(10^2) in III", note="O(10^2) read as the nearest decade, 10^1.5–10^2.5",
-                ruled_out="MET = 1 + W(a_opt)/BMR* (Eq. 4.13) with BMR* = W*min: it follows how far the optimum "
-                          "lies from the grid's W minimum"),
-        in_band("4.9E", "MET at the optimum at BMR* = W*max", float(met_opt[-1]), 1.0, 1.1, thesis="→ 1 in I",
-                note="→ 1 read as within 10 % (Eq. 4.13: MET ≥ 1)"),
+        in_band(
+            "4.9",
+            "fraction of BMR* with the global COT minimum on b = b_min",
+            scan.attrs["fraction_min_on_bottom_edge"],
+            1.0,
+            1.0,
+            thesis="minimum COT on b = 1e-3 for every BMR",
+        ),
+        compare(
+            "4.9E",
+            "regime of the optimum at BMR* = W*min (1 = I, 2 = II, 3 = III)",
+            3,
+            float(regime[0]),
+            abs_tol=0,
+            thesis="III",
+            note=f"{line}; U/Umax = {u_opt[0]:.3g} at a_opt = {a_opt[0]:.3g}",
+            ruled_out="the regime follows U/Umax at a_opt with the thresholds of §4.2 (E21)",
+        ),
+        compare(
+            "4.9E", "regime of the optimum at BMR* = W*max", 1, float(regime[-1]), abs_tol=0, thesis="I", note=line
+        ),
+        in_band(
+            "4.9E",
+            "fraction of BMR* steps with a_opt non-increasing",
+            float(np.mean(np.diff(a_opt) <= 0)),
+            1.0,
+            1.0,
+            thesis="a_opt moves III → II → I as BMR grows",
+        ),
+        in_band(
+            "4.9E",
+            "decades MET at the optimum drops over the scan",
+            float(np.log10(met_opt[0] / met_opt[-1])),
+            2.5,
+            3.5,
+            thesis="~3 decades",
+            note="rounding of the stated 3",
+            cause=MET_DROP,
+        ),
+        in_band(
+            "4.9E",
+            "log10 MET at the optimum at BMR* = W*min",
+            float(np.log10(met_opt[0])),
+            1.5,
+            2.5,
+            thesis="O(10^2) in III",
+            note="O(10^2) read as the nearest decade, 10^1.5–10^2.5",
+            ruled_out="MET = 1 + W(a_opt)/BMR* (Eq. 4.13) with BMR* = W*min: it follows how far the optimum "
+            "lies from the grid's W minimum",
+        ),
+        in_band(
+            "4.9E",
+            "MET at the optimum at BMR* = W*max",
+            float(met_opt[-1]),
+            1.0,
+            1.1,
+            thesis="→ 1 in I",
+            note="→ 1 read as within 10 % (Eq. 4.13: MET ≥ 1)",
+        ),
     ]
     for met_value, where in ((3.0, "water"), (1.7, "agar")):
         bmr_at = crossing(bmr, met_opt, met_value)
         u_at = float(np.interp(np.log10(bmr_at), np.log10(bmr), u_opt)) if np.isfinite(bmr_at) else math.nan
-        rows.append(in_band("4.9E", f"U/Umax at the optimum where MET = {met_value:g} (Laranjeiro, {where})",
-                            u_at, 0.5, 0.95, thesis="regime II near the I boundary",
-                            note="near the boundary read as U/Umax in [0.5, 0.95]"))
+        rows.append(
+            in_band(
+                "4.9E",
+                f"U/Umax at the optimum where MET = {met_value:g} (Laranjeiro, {where})",
+                u_at,
+                0.5,
+                0.95,
+                thesis="regime II near the I boundary",
+                note="near the boundary read as U/Umax in [0.5, 0.95]",
+            )
+        )
     for k, (bmr_value, code, label) in enumerate(((0.1, 2, "II"), (10.0, 1, "I"))):
         at = int(np.argmin(np.abs(np.log10(scan["bmr_panel"].values / bmr_value))))
-        rows.append(compare("4.9" + "CD"[k], f"regime of the optimum at BMR* = {bmr_value:g}", code,
-                            float(scan["regime_opt_panel"].values[at]), abs_tol=0, thesis=label, note=line))
+        rows.append(
+            compare(
+                "4.9" + "CD"[k],
+                f"regime of the optimum at BMR* = {bmr_value:g}",
+                code,
+                float(scan["regime_opt_panel"].values[at]),
+                abs_tol=0,
+                thesis=label,
+                note=line,
+            )
+        )
     return rows
 
 

@@ -36,10 +36,25 @@ from typing import Any, Callable, Mapping
 from ..options import Option, choice, real, reals
 
 __all__ = [
-    "Input", "Analysis", "Figure", "DependentSweep",
-    "sweep", "kinematics", "analysis", "data",
-    "ANALYSES", "FIGURES", "DEPENDENT_SWEEPS", "figure", "analysis_product", "resolve", "CHAPTERS",
-    "entry_hash", "ANALYSIS_OPTIONS", "FIGURE_OPTIONS", "KINEMATICS_OPTIONS",
+    "Input",
+    "Analysis",
+    "Figure",
+    "DependentSweep",
+    "sweep",
+    "kinematics",
+    "analysis",
+    "data",
+    "ANALYSES",
+    "FIGURES",
+    "DEPENDENT_SWEEPS",
+    "figure",
+    "analysis_product",
+    "resolve",
+    "CHAPTERS",
+    "entry_hash",
+    "ANALYSIS_OPTIONS",
+    "FIGURE_OPTIONS",
+    "KINEMATICS_OPTIONS",
 ]
 
 INPUT_KINDS = ("sweep", "kinematics", "analysis", "data")
@@ -164,8 +179,7 @@ def entry_hash(entry: Analysis | Figure | DependentSweep) -> str:
     Resources and captions are left out: they change no byte of the rule's outputs.
     """
     fields = {k: v for k, v in asdict(entry).items() if k not in _NOT_CONTENT}
-    payload = json.dumps({"type": type(entry).__name__, **fields}, sort_keys=True, default=repr,
-                         separators=(",", ":"))
+    payload = json.dumps({"type": type(entry).__name__, **fields}, sort_keys=True, default=repr, separators=(",", ":"))
     return hashlib.sha256(payload.encode()).hexdigest()[:16]
 
 
@@ -185,18 +199,28 @@ DEPENDENT_SWEEPS: list[DependentSweep] = [d for ch in CHAPTERS for d in getattr(
 #: {id: {option: Option}}: the options each analysis / figure function reads, declared beside its
 #: entry in the chapter module; an entry without a declaration takes no options
 ANALYSIS_OPTIONS: dict[str, dict[str, Option]] = {
-    a.id: dict(getattr(ch, "ANALYSIS_OPTIONS", {}).get(a.id, {})) for ch in CHAPTERS for a in getattr(ch, "ANALYSES", [])}
+    a.id: dict(getattr(ch, "ANALYSIS_OPTIONS", {}).get(a.id, {}))
+    for ch in CHAPTERS
+    for a in getattr(ch, "ANALYSES", [])
+}
 FIGURE_OPTIONS: dict[str, dict[str, Option]] = {
-    f.id: dict(getattr(ch, "FIGURE_OPTIONS", {}).get(f.id, {})) for ch in CHAPTERS for f in getattr(ch, "FIGURES", [])}
+    f.id: dict(getattr(ch, "FIGURE_OPTIONS", {}).get(f.id, {})) for ch in CHAPTERS for f in getattr(ch, "FIGURES", [])
+}
 
 #: options of the per-point wave kinematics (a sweep's ``kinematics:`` mapping), read by
 #: undulate.analysis.waves.point_kinematics (its defaults are there, in ``_OPTIONS``)
 _WINDOW = reals(2, low=0, high=1)
 KINEMATICS_OPTIONS: dict[str, Option] = {
-    "window": _WINDOW, "weighting": choice("trapezoid", "nodes"), "frequency_start": real(0),
-    "amplitude_estimator": choice("max", "max_signed", "fft"), "phase_start": real(0),
-    "phase_method": choice("auto", "linear", "circular"), "s_cut": real(0, 1), "spline_rms": real(0, open_low=True),
-    "psi_window": _WINDOW, "uT_statistic": choice("time_mean", "global"),
+    "window": _WINDOW,
+    "weighting": choice("trapezoid", "nodes"),
+    "frequency_start": real(0),
+    "amplitude_estimator": choice("max", "max_signed", "fft"),
+    "phase_start": real(0),
+    "phase_method": choice("auto", "linear", "circular"),
+    "s_cut": real(0, 1),
+    "spline_rms": real(0, open_low=True),
+    "psi_window": _WINDOW,
+    "uT_statistic": choice("time_mean", "global"),
 }
 
 
