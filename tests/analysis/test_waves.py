@@ -378,7 +378,7 @@ def test_point_kinematics_keys_units_notes_and_failure():
     bad = W.point_kinematics(failed)
     assert all(math.isnan(bad[k]) for k in W.KINEMATICS_META)
     assert set(bad["notes"]) == set(W.KINEMATICS_META) and "diverged" in bad["notes"]["f"]
-    with pytest.raises(TypeError):
+    with pytest.raises(ValueError, match="s_cutoff"):
         W.point_kinematics(ds, s_cutoff=0.7)
 
 

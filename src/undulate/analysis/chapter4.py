@@ -32,6 +32,7 @@ from ..model import kinematics
 from ..model.results import usable as status_usable
 from . import costs, waves
 from . import regimes as regime_lib
+from .labels import var_attrs
 
 __all__ = [
     "regimes",
@@ -53,10 +54,6 @@ FIG_4_4_S_CUT = waves.S_CUT_TEXT
 N_SNAPSHOTS = 6
 
 
-def _meta(long_name: str, units: str = "1") -> dict:
-    return {"units": units, "long_name": long_name}
-
-
 def gait(ds: xr.Dataset) -> tuple[float, float]:
     """(A0, λ0) of a sweep with a constant gait: global attributes, or A0 = 2π c0/λ0 (§3.2)."""
     lam0 = float(ds.attrs.get("lam0", 1.0))
@@ -70,7 +67,7 @@ def _failed(sweep: xr.Dataset, x: str, y: str) -> xr.DataArray:
         ~np.isfinite(regime_lib.usable(sweep, "U").transpose(x, y).values),
         dims=(x, y),
         coords={x: sweep[x], y: sweep[y]},
-        attrs=_meta("point failed (status not ok/retried or no finite U)"),
+        attrs=var_attrs("point failed (status not ok/retried or no finite U)"),
     )
 
 
@@ -93,15 +90,15 @@ def wave_maps(
     A_mean, A_std = get("A_mean"), get("A_std")
     lam_mean = get("lam_mean")
     out = xr.Dataset()
-    out["f"] = get("f").assign_attrs(_meta("undulation frequency f / f0 (D9)"))
-    out["phase_lag_mean"] = get("phase_lag_mean").assign_attrs(_meta("mean phase lag φ̄ (Eq. 4.4)", "rad"))
-    out["phase_lag_std"] = get("phase_lag_std").assign_attrs(_meta("phase-lag spread σφ (Eq. 4.4)", "rad"))
-    out["A_rel"] = (A_mean / A0).assign_attrs(_meta("mean curvature amplitude Ā/A0 (Eq. 4.5)"))
+    out["f"] = get("f").assign_attrs(var_attrs("undulation frequency f / f0 (D9)"))
+    out["phase_lag_mean"] = get("phase_lag_mean").assign_attrs(var_attrs("mean phase lag φ̄ (Eq. 4.4)", "rad"))
+    out["phase_lag_std"] = get("phase_lag_std").assign_attrs(var_attrs("phase-lag spread σφ (Eq. 4.4)", "rad"))
+    out["A_rel"] = (A_mean / A0).assign_attrs(var_attrs("mean curvature amplitude Ā/A0 (Eq. 4.5)"))
     out["A_spread"] = (A_std / (A_mean if spread_normalisation == "mean" else A0)).assign_attrs(
-        _meta("amplitude spread " + ("σA/Ā" if spread_normalisation == "mean" else "σA/A0") + " (E14)")
+        var_attrs("amplitude spread " + ("σA/Ā" if spread_normalisation == "mean" else "σA/A0") + " (E14)")
     )
-    out["lam_rel"] = (lam_mean / lam0).assign_attrs(_meta("anterior mean wavelength λ̄/λ0 (Eq. 4.6)"))
-    out["lam_spread"] = (get("lam_std") / lam_mean).assign_attrs(_meta("wavelength spread σλ/λ̄ (Eq. 4.6)"))
+    out["lam_rel"] = (lam_mean / lam0).assign_attrs(var_attrs("anterior mean wavelength λ̄/λ0 (Eq. 4.6)"))
+    out["lam_spread"] = (get("lam_std") / lam_mean).assign_attrs(var_attrs("wavelength spread σλ/λ̄ (Eq. 4.6)"))
     out.attrs.update(A0=float(A0), lam0=float(lam0), spread_normalisation=spread_normalisation)
     return out
 
@@ -317,35 +314,39 @@ def example_profiles(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> x
     out = xr.Dataset(
         coords={
             "point": np.arange(n),
-            "t": ("t", t, _meta("time t / T")),
-            "s": ("s", s, _meta("arc length s / L0")),
-            "lag": ("lag", lags, _meta("time lag Δt_lag / T")),
-            "f": ("f", freqs, _meta("frequency f / f0")),
-            "t_last": ("t_last", t_last, _meta("time t / T in the last period")),
+            "t": ("t", t, var_attrs("time t / T")),
+            "s": ("s", s, var_attrs("arc length s / L0")),
+            "lag": ("lag", lags, var_attrs("time lag Δt_lag / T")),
+            "f": ("f", freqs, var_attrs("frequency f / f0")),
+            "t_last": ("t_last", t_last, var_attrs("time t / T in the last period")),
         }
     )
-    out["a"] = ("point", np.array(scalars["a"]), _meta("fluid response time a"))
-    out["b"] = ("point", np.array(scalars["b"]), _meta("internal damping time b"))
-    out["kappa_mid"] = (("point", "t"), stack("kappa_mid", len(t)), _meta("body curvature κ(0.5, t) L0"))
-    out["kappa0_mid"] = (("point", "t"), stack("kappa0_mid", len(t)), _meta("preferred curvature κ0(0.5, t) L0"))
-    out["cc_mid"] = (("point", "lag"), stack("cc_mid", len(lags)), _meta("normalised cross-correlation at s = 0.5"))
+    out["a"] = ("point", np.array(scalars["a"]), var_attrs("fluid response time a"))
+    out["b"] = ("point", np.array(scalars["b"]), var_attrs("internal damping time b"))
+    out["kappa_mid"] = (("point", "t"), stack("kappa_mid", len(t)), var_attrs("body curvature κ(0.5, t) L0"))
+    out["kappa0_mid"] = (("point", "t"), stack("kappa0_mid", len(t)), var_attrs("preferred curvature κ0(0.5, t) L0"))
+    out["cc_mid"] = (("point", "lag"), stack("cc_mid", len(lags)), var_attrs("normalised cross-correlation at s = 0.5"))
     out["cc_map"] = (
         ("point", "s", "lag"),
         stack("cc_map", (len(s), len(lags))),
-        _meta("normalised cross-correlation CC(s, Δt_lag) (Eqs. 4.1-4.3, E16)"),
+        var_attrs("normalised cross-correlation CC(s, Δt_lag) (Eqs. 4.1-4.3, E16)"),
     )
     out["power"] = (
         ("point", "s", "f"),
         stack("power", (len(s), len(freqs))),
-        _meta("curvature power spectrum |κ̂(s, f)|² L0² (t ≥ 1)"),
+        var_attrs("curvature power spectrum |κ̂(s, f)|² L0² (t ≥ 1)"),
     )
-    out["A_profile"] = (("point", "s"), stack("A_profile", len(s)), _meta(f"curvature amplitude A(s) L0 ({estimator})"))
-    out["lam_profile"] = (("point", "s"), stack("lam_profile", len(s)), _meta("wavelength λ(s) / L0"))
-    out["t_fit"] = (("point", "s"), stack("t_fit", len(s)), _meta("spline t(s) through the aligned isolines / T"))
+    out["A_profile"] = (
+        ("point", "s"),
+        stack("A_profile", len(s)),
+        var_attrs(f"curvature amplitude A(s) L0 ({estimator})"),
+    )
+    out["lam_profile"] = (("point", "s"), stack("lam_profile", len(s)), var_attrs("wavelength λ(s) / L0"))
+    out["t_fit"] = (("point", "s"), stack("t_fit", len(s)), var_attrs("spline t(s) through the aligned isolines / T"))
     out["kappa_last"] = (
         ("point", "t_last", "s"),
         stack("kappa_last", (len(t_last), len(s))),
-        _meta("body curvature κ L0 in the last period"),
+        var_attrs("body curvature κ L0 in the last period"),
     )
     for key, long_name in (
         ("zero_t", "time of a zero-curvature point / T"),
@@ -357,7 +358,7 @@ def example_profiles(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> x
         out[key] = (
             ("point", "zero"),
             _pad([v if v is not None else np.zeros(0) for v in per_point[key]], fill),
-            _meta(long_name),
+            var_attrs(long_name),
         )
     for key, long_name, units in (
         ("A_mean", "body-mean amplitude Ā L0", "1"),
@@ -369,8 +370,8 @@ def example_profiles(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> x
         ("phase_lag_mean", "mean phase lag φ̄", "rad"),
         ("phase_lag_std", "phase-lag spread σφ", "rad"),
     ):
-        out[key] = ("point", np.array(scalars[key], dtype=float), _meta(long_name, units))
-    out["wavelength_note"] = ("point", np.array(reasons, dtype=object), _meta("why λ̄ is NaN (empty if it is not)"))
+        out[key] = ("point", np.array(scalars[key], dtype=float), var_attrs(long_name, units))
+    out["wavelength_note"] = ("point", np.array(reasons, dtype=object), var_attrs("why λ̄ is NaN (empty if it is not)"))
     A0, lam0 = gait(ex)
     out.attrs.update(
         A0=float(A0),
@@ -418,17 +419,17 @@ def regime_snapshots(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> x
         A_at = amp.profile.interp(s=[0.1, MIDPOINT, 0.9]).values
         end_ratio[i] = 0.5 * (A_at[0] + A_at[2]) / A_at[1]
     out = xr.Dataset(
-        coords={"point": np.arange(n), "snapshot": np.arange(n_snap), "s": ("s", s, _meta("arc length s / L0"))}
+        coords={"point": np.arange(n), "snapshot": np.arange(n_snap), "s": ("s", s, var_attrs("arc length s / L0"))}
     )
-    out["label"] = ("point", np.array(labels, dtype=object), _meta("regime of the point"))
-    out["a"] = ("point", np.array([_point_value(pts, "a", i) for i in range(n)]), _meta("fluid response time a"))
-    out["b"] = ("point", np.array([_point_value(pts, "b", i) for i in range(n)]), _meta("internal damping time b"))
-    out["t_snapshot"] = ("snapshot", t[idx], _meta("time of the snapshot t / T"))
-    out["r2"] = (("point", "snapshot", "s"), r2, _meta("centreline r·e2 / L0"))
-    out["r3"] = (("point", "snapshot", "s"), r3, _meta("centreline r·e3 / L0"))
-    out["A_profile"] = (("point", "s"), A_profile, _meta("curvature amplitude A(s) L0 (max over the last period)"))
-    out["half_width"] = ("point", half_width, _meta("transverse half-width of the body, last-period mean / L0"))
-    out["displacement"] = ("point", displacement, _meta("net centroid displacement over the run / L0"))
-    out["end_ratio"] = ("point", end_ratio, _meta("amplitude ends/middle ½(A(0.1) + A(0.9)) / A(0.5)"))
+    out["label"] = ("point", np.array(labels, dtype=object), var_attrs("regime of the point"))
+    out["a"] = ("point", np.array([_point_value(pts, "a", i) for i in range(n)]), var_attrs("fluid response time a"))
+    out["b"] = ("point", np.array([_point_value(pts, "b", i) for i in range(n)]), var_attrs("internal damping time b"))
+    out["t_snapshot"] = ("snapshot", t[idx], var_attrs("time of the snapshot t / T"))
+    out["r2"] = (("point", "snapshot", "s"), r2, var_attrs("centreline r·e2 / L0"))
+    out["r3"] = (("point", "snapshot", "s"), r3, var_attrs("centreline r·e3 / L0"))
+    out["A_profile"] = (("point", "s"), A_profile, var_attrs("curvature amplitude A(s) L0 (max over the last period)"))
+    out["half_width"] = ("point", half_width, var_attrs("transverse half-width of the body, last-period mean / L0"))
+    out["displacement"] = ("point", displacement, var_attrs("net centroid displacement over the run / L0"))
+    out["end_ratio"] = ("point", end_ratio, var_attrs("amplitude ends/middle ½(A(0.1) + A(0.9)) / A(0.5)"))
     out.attrs.update(n_failed=int(sum(not _point_ok(pts, i) for i in range(n))))
     return out

@@ -29,6 +29,7 @@ import xarray as xr
 
 from ..model.results import usable as status_usable
 from . import costs, optima, regimes
+from .labels import var_attrs
 
 __all__ = [
     "SHAPE_KINEMATICS",
@@ -60,10 +61,6 @@ REGIME_UPPER, REGIME_LOWER = 0.95, 0.05
 RAD_TO_DEG = 180.0 / math.pi
 
 
-def _meta(long_name: str, units: str = "1") -> dict:
-    return {"units": units, "long_name": long_name}
-
-
 def _levels(options: Mapping[str, Any]) -> tuple[float, ...]:
     return tuple(float(v) for v in options.get("levels", optima.SPEED_LEVELS))
 
@@ -75,7 +72,7 @@ def shape_inputs(sweep: xr.Dataset, kin: xr.Dataset | None) -> xr.Dataset:
     """
     ds = optima.mask_failed(sweep[["U", "W", "D_I", "D_F", "status"]])
     ds["D_I_share"] = costs.dissipation_share(ds["D_I"], ds["D_F"]).assign_attrs(
-        _meta("internal share of the dissipation D_I/D (D5)")
+        var_attrs("internal share of the dissipation D_I/D (D5)")
     )
     if kin is not None:
         missing = [v for v in SHAPE_KINEMATICS if v not in kin]
@@ -107,7 +104,7 @@ def _reduce_coords(ds: xr.Dataset, along: tuple[str, ...]) -> xr.Dataset:
 
 def _failed_mask(sweep: xr.Dataset) -> xr.DataArray:
     """True where a sweep point failed, diverged, is missing or absent (shown as missing on the maps)."""
-    return (~status_usable(sweep["status"])).assign_attrs(_meta("sweep point without a valid result"))
+    return (~status_usable(sweep["status"])).assign_attrs(var_attrs("sweep point without a valid result"))
 
 
 def _carry(ds: xr.Dataset) -> tuple[str, ...]:
@@ -169,34 +166,34 @@ def frequency_modulation(inputs: Mapping[str, xr.Dataset], options: Mapping[str,
     U_max = max(float(regime.attrs["U_max"]), float(line["U"].max()))
     characteristic = options.get("characteristic", "boundary")
     x_c, x_c_note = _characteristic_x(line[dim].values, line["U"].values / U_max, characteristic, upper)
-    f_rel = (line[dim] / x_c).assign_attrs(_meta("frequency f/f_c"))
+    f_rel = (line[dim] / x_c).assign_attrs(var_attrs("frequency f/f_c"))
     freq = optima.frequency_optima(line["U"], line["W"], f_rel, betas, dim=dim)
     if normalisation == "minimum":
-        freq["COT_rel"] = (freq["COT_rel"] / freq["COT_rel"].min(dim)).assign_attrs(_meta("COT/COT_min (caption)"))
+        freq["COT_rel"] = (freq["COT_rel"] / freq["COT_rel"].min(dim)).assign_attrs(var_attrs("COT/COT_min (caption)"))
 
     out = xr.Dataset(coords={"a": grid["a"], "b": grid["b"]})
-    out["map_U_rel"] = (regimes.usable(grid, "U") / U_max).transpose("a", "b").assign_attrs(_meta("U*/U*max"))
+    out["map_U_rel"] = (regimes.usable(grid, "U") / U_max).transpose("a", "b").assign_attrs(var_attrs("U*/U*max"))
     W, U = regimes.usable(grid, "W").transpose("a", "b"), regimes.usable(grid, "U").transpose("a", "b")
     cot_map = costs.cot(W, U)
     bmr_map = beta * float(freq["W_c"])  # BMR* = β W*_c: at f = f_c both are per-period quantities
     cot_bmr_map = costs.cot(W, U, bmr_map)
-    out["map_COT_rel"] = (cot_map / float(cot_map.min())).assign_attrs(_meta("COT*/COT*min without BMR"))
+    out["map_COT_rel"] = (cot_map / float(cot_map.min())).assign_attrs(var_attrs("COT*/COT*min without BMR"))
     out["map_COT_bmr_rel"] = (cot_bmr_map / float(cot_bmr_map.min())).assign_attrs(
-        _meta(f"COT*/COT*min with BMR* = {beta:g} W*_c")
+        var_attrs(f"COT*/COT*min with BMR* = {beta:g} W*_c")
     )
     out["failed"] = _failed_mask(grid).transpose("a", "b")
     out = _with_regime_lines(out, regime)
 
     U_line = line["U"] / U_max
-    out["U_line"] = U_line.assign_attrs(_meta("U*/U*max on the frequency line"))
+    out["U_line"] = U_line.assign_attrs(var_attrs("U*/U*max on the frequency line"))
     out["regime_line"] = (
         dim,
         regimes.classify_speed(U_line.values, upper, lower),
-        _meta("speed regime on the line (1 I, 2 II, 3 III)"),
+        var_attrs("speed regime on the line (1 I, 2 II, 3 III)"),
     )
     out["a_line"], out["b_line"] = (
-        line["a"].assign_attrs(_meta("a on the frequency line")),
-        line["b"].assign_attrs(_meta("b on the frequency line")),
+        line["a"].assign_attrs(var_attrs("a on the frequency line")),
+        line["b"].assign_attrs(var_attrs("b on the frequency line")),
     )
     out["f_rel"] = f_rel
     for name in freq.data_vars:
@@ -264,9 +261,9 @@ def waveform_modulation(inputs: Mapping[str, xr.Dataset], options: Mapping[str, 
     refine = int(options.get("refine", optima.REFINE))
     out = optima.shape_optima(ds, x, y, carry=_carry(ds), levels=_levels(options), bmr_fraction=fraction, refine=refine)
     out = out.merge(optima.shape_maps(ds, x, y, bmr_fraction=fraction, refine=refine))
-    out["U_grid"] = ds["U"].assign_attrs(_meta("swimming speed U* on the grid"))
-    out["COT_grid"] = costs.cot(ds["W"], ds["U"]).assign_attrs(_meta("COT* = W*/U* on the grid"))
-    out["psi_deg"] = (ds["psi_mean"] * RAD_TO_DEG).assign_attrs(_meta("mean angle of attack (Eq. 5.5)", "deg"))
+    out["U_grid"] = ds["U"].assign_attrs(var_attrs("swimming speed U* on the grid"))
+    out["COT_grid"] = costs.cot(ds["W"], ds["U"]).assign_attrs(var_attrs("COT* = W*/U* on the grid"))
+    out["psi_deg"] = (ds["psi_mean"] * RAD_TO_DEG).assign_attrs(var_attrs("mean angle of attack (Eq. 5.5)", "deg"))
     out["uT_max"] = ds["uT_max"]
     out["failed"] = ds["failed"]
     out.attrs.update(
@@ -309,7 +306,7 @@ def frequency_waveform(inputs: Mapping[str, xr.Dataset], options: Mapping[str, A
     )
     freq_dim = [d for d in ds["U"].dims if d not in (x, y)][0]
     x_c = _frequency_reference(inputs, options)
-    f_rel = (ds[freq_dim] / x_c).assign_attrs(_meta("frequency f/f_c"))
+    f_rel = (ds[freq_dim] / x_c).assign_attrs(var_attrs("frequency f/f_c"))
     out = out.assign_coords(f_rel=f_rel)
     speed = []
     for limit in ("free", "capped"):
@@ -320,10 +317,12 @@ def frequency_waveform(inputs: Mapping[str, xr.Dataset], options: Mapping[str, A
             )[["U_phys_rel", "f_max", "U_max_rel", "f_max_reason"]]
         )
     speed = xr.concat(speed, dim=out["limit"])
-    out["U_max_rel"] = speed["U_phys_rel"].assign_attrs(_meta("U_max/U_max,c (physical speed of the fastest waveform)"))
+    out["U_max_rel"] = speed["U_phys_rel"].assign_attrs(
+        var_attrs("U_max/U_max,c (physical speed of the fastest waveform)")
+    )
     out["f_max"], out["U_top_rel"], out["f_max_reason"] = speed["f_max"], speed["U_max_rel"], speed["f_max_reason"]
     out["fastest_psi_deg"] = (out["fastest_psi_mean"] * RAD_TO_DEG).assign_attrs(
-        _meta("mean angle of attack of the fastest waveform", "deg")
+        var_attrs("mean angle of attack of the fastest waveform", "deg")
     )
     limited = out["power_limited"].sel(limit="capped").values
     out.attrs.update(
@@ -369,31 +368,33 @@ def frequency_adaptation(inputs: Mapping[str, xr.Dataset], options: Mapping[str,
     fixed = path.sel(adapted=False)
     i0 = int(np.argmin(mu.values))
     b0 = float(fixed["b"].values[i0])
-    f_rel = (path["b"] / b0).assign_attrs(_meta("frequency f/f0"))
+    f_rel = (path["b"] / b0).assign_attrs(var_attrs("frequency f/f0"))
     U0, W0 = float(fixed["U"].values[i0]), float(fixed["W"].values[i0])
-    betas = xr.DataArray([0.0, beta0], dims="beta", name="beta", attrs=_meta("BMR T0/W0"))
+    betas = xr.DataArray([0.0, beta0], dims="beta", name="beta", attrs=var_attrs("BMR T0/W0"))
     cot = optima.normalised_cot(path["U"], path["W"], f_rel=f_rel, mu_rel=mu, beta=betas, U_ref=U0, W_ref=W0)
 
     out = xr.Dataset(coords={"a": grid["a"], "b": grid["b"]})
     out["map_U_rel"] = regime["U_rel"]
     U, W = regimes.usable(grid, "U").transpose("a", "b"), regimes.usable(grid, "W").transpose("a", "b")
     cot_map = costs.cot(W, U)
-    out["map_COT_rel"] = (cot_map / float(cot_map.min())).assign_attrs(_meta("COT*/COT*min without BMR"))
+    out["map_COT_rel"] = (cot_map / float(cot_map.min())).assign_attrs(var_attrs("COT*/COT*min without BMR"))
     out["failed"] = _failed_mask(grid).transpose("a", "b")
     out = _with_regime_lines(out, regime)
-    out["path_a"] = path["a"].assign_attrs(_meta("a on the viscosity path"))
-    out["path_b"] = path["b"].assign_attrs(_meta("b on the viscosity path"))
+    out["path_a"] = path["a"].assign_attrs(var_attrs("a on the viscosity path"))
+    out["path_b"] = path["b"].assign_attrs(var_attrs("b on the viscosity path"))
     out["f_rel"] = f_rel
-    out["U_path"] = path["U"].assign_attrs(_meta("swimming speed U* on the path"))
-    out["U_rel_path"] = (f_rel * path["U"] / U0).assign_attrs(_meta("physical speed U/U0 = (f/f0)(U*/U*0)"))
-    out["COT_path"] = cot.assign_attrs(_meta("COT/COT0 (Eq. 5.8 with BMR)"))
-    out["COT_ratio"] = (cot.sel(adapted=True) / cot.sel(adapted=False)).assign_attrs(_meta("COT_adapted/COT_fixed"))
-    out["D_I_share_path"] = costs.dissipation_share(path["D_I"], path["D_F"]).assign_attrs(_meta("D_I/D on the path"))
+    out["U_path"] = path["U"].assign_attrs(var_attrs("swimming speed U* on the path"))
+    out["U_rel_path"] = (f_rel * path["U"] / U0).assign_attrs(var_attrs("physical speed U/U0 = (f/f0)(U*/U*0)"))
+    out["COT_path"] = cot.assign_attrs(var_attrs("COT/COT0 (Eq. 5.8 with BMR)"))
+    out["COT_ratio"] = (cot.sel(adapted=True) / cot.sel(adapted=False)).assign_attrs(var_attrs("COT_adapted/COT_fixed"))
+    out["D_I_share_path"] = costs.dissipation_share(path["D_I"], path["D_F"]).assign_attrs(
+        var_attrs("D_I/D on the path")
+    )
     # the path through the S2 grid, interpolated in (log a, log b), against the direct runs
     log_grid = np.log10(U).assign_coords(a=np.log10(U["a"]), b=np.log10(U["b"]))
     from_grid = 10 ** log_grid.interp(a=np.log10(path["a"]), b=np.log10(path["b"]))
     out["U_path_from_S2"] = from_grid.drop_vars(["a", "b"], errors="ignore").assign_attrs(
-        _meta("U* on the path interpolated on the S2 grid (log a, log b)")
+        var_attrs("U* on the path interpolated on the S2 grid (log a, log b)")
     )
     out = out.assign_coords(beta=betas)
     out.attrs.update(
@@ -430,13 +431,13 @@ def viscosity_waveform(inputs: Mapping[str, xr.Dataset], options: Mapping[str, A
     mu = ds["mu_rel"]
     i0 = int(np.argmin(mu.values))
     b = ds["b"] if "b" in ds.coords else xr.full_like(mu, float(inputs["S5"].attrs["b"]))
-    f_rel = (b / float(b.values[i0])).assign_attrs(_meta("frequency f/f0"))
+    f_rel = (b / float(b.values[i0])).assign_attrs(var_attrs("frequency f/f0"))
     out = out.assign_coords(f_rel=f_rel)
     out["U_max_rel"] = (f_rel * out["fastest_U"] / float(out["fastest_U"].values[i0])).assign_attrs(
-        _meta("U_max/U_0,max (physical top speed)")
+        var_attrs("U_max/U_0,max (physical top speed)")
     )
     out["fastest_psi_deg"] = (out["fastest_psi_mean"] * RAD_TO_DEG).assign_attrs(
-        _meta("mean angle of attack of the fastest waveform", "deg")
+        var_attrs("mean angle of attack of the fastest waveform", "deg")
     )
     ends = [float(mu.values.min()), float(mu.values.max())]
     maps = optima.shape_maps(ds.sel(mu_rel=ends), x, y, bmr_fraction=fraction, refine=refine)
@@ -444,7 +445,11 @@ def viscosity_waveform(inputs: Mapping[str, xr.Dataset], options: Mapping[str, A
     for name in maps.data_vars:
         out[f"map_{name}"] = maps[name]
     out["U_grid"] = (
-        ds["U"].sel(mu_rel=ends).reset_coords(drop=True).rename(mu_rel="mu_map").assign_attrs(_meta("U* on the grid"))
+        ds["U"]
+        .sel(mu_rel=ends)
+        .reset_coords(drop=True)
+        .rename(mu_rel="mu_map")
+        .assign_attrs(var_attrs("U* on the grid"))
     )
     out["failed"] = ds["failed"].reset_coords(drop=True)
     out.attrs.update(n_failed=int(ds["failed"].sum()), bmr_normalisation=f"BMR*/W*max = {fraction:g} at each viscosity")
@@ -476,11 +481,11 @@ def s5_optima_points(inputs: Mapping[str, xr.Dataset], options: Mapping[str, Any
             )
     out = xr.Dataset(
         {
-            "a": ("point", [r["a"] for r in rows], _meta("dimensionless fluid response time a")),
-            "b": ("point", [r["b"] for r in rows], _meta("dimensionless internal damping time b")),
-            "lam0": ("point", [r["lam0"] for r in rows], _meta("preferred wavelength lambda0", "L0")),
-            "c0": ("point", [r["c0"] for r in rows], _meta("preferred shape factor c0")),
-            "label": ("point", np.array([r["label"] for r in rows], dtype=str), _meta("which optimum")),
+            "a": ("point", [r["a"] for r in rows], var_attrs("dimensionless fluid response time a")),
+            "b": ("point", [r["b"] for r in rows], var_attrs("dimensionless internal damping time b")),
+            "lam0": ("point", [r["lam0"] for r in rows], var_attrs("preferred wavelength lambda0", "L0")),
+            "c0": ("point", [r["c0"] for r in rows], var_attrs("preferred shape factor c0")),
+            "label": ("point", np.array([r["label"] for r in rows], dtype=str), var_attrs("which optimum")),
         },
         coords={"point": np.arange(len(rows))},
     )

@@ -32,13 +32,15 @@ import xarray as xr
 from ..model.parameters import PhysicalParameters
 from ..model.results import usable as status_usable
 from .costs import dissipation_share
+from .defaults import with_defaults
 from .drag_fit import fit_drag_ratio, model_at_viscosities, physical_speed_mm_s, speed_at_kc
 from .experiments import load_fang_yen, load_speed_data
-from .fang_yen import QUANTITIES, SigmoidFit, fit_fang_yen, fits_dataset
+from .fang_yen import fit_fang_yen, fits_dataset, fits_from_dataset
 from .geometric import geometric_maps, max_transverse_velocity, mean_attack_angle
 from .inference import crossing, monotone_fraction, solve_slice, transition_points, zero_error_line
+from .labels import var_attrs
 from .optima import SPEED_LEVELS, ShapeSurface, frequency_optima, mask_failed, normalised_met, shape_maps, shape_optima
-from .regimes import contour_segments, regime_map, usable
+from .regimes import distance_to_contour, regime_map, usable
 
 __all__ = ["fits", "water", "inference", "gait_transition", "geometric", "shape_water", "drag_fit", "OBSERVED_BANDS"]
 
@@ -46,18 +48,6 @@ __all__ = ["fits", "water", "inference", "gait_transition", "geometric", "shape_
 OBSERVED_BANDS = {"fang_yen": (0.169, 1.761), "text": (0.3, 1.76)}
 #: how far (decades) a requested slice (ξ = 1e-2, E = 1e5, the Fig 6.3F example) may lie from a grid row
 SLICE_TOLERANCE_DECADES = 0.05
-
-
-def _meta(long_name: str, units: str = "1", **extra) -> dict:
-    return {"units": units, "long_name": long_name, **extra}
-
-
-def _options(defaults: Mapping[str, Any], options: Mapping[str, Any] | None, what: str) -> dict:
-    options = dict(options or {})
-    unknown = set(options) - set(defaults)
-    if unknown:
-        raise ValueError(f"{what}: unknown option(s) {sorted(unknown)}; known: {sorted(defaults)}")
-    return {**defaults, **options}
 
 
 def _parameter(ds: xr.Dataset, name: str) -> xr.DataArray | float:
@@ -77,16 +67,6 @@ def _constant(ds: xr.Dataset, name: str) -> float:
             raise ValueError(f"parameter {name!r} varies across the sweep ({values[:4]} …); expected one value")
         return float(values[0])
     return float(value)
-
-
-def _fits_from_dataset(ds: xr.Dataset) -> dict[str, SigmoidFit]:
-    """The SigmoidFit objects stored in a :func:`fits` product."""
-    out = {}
-    for q in QUANTITIES:
-        est = ds["estimate"].sel(quantity=q).values
-        cov = ds["covariance"].sel(quantity=q).values
-        out[q] = SigmoidFit(q, *map(float, est), covariance=tuple(map(tuple, cov)))
-    return out
 
 
 def _nearest(coord: xr.DataArray, value: float, what: str) -> float:
@@ -119,7 +99,7 @@ def fits(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Dataset:
     Adds the sigmoid fractions (y − d)/a of λ and A (Fig 6.1B on axes spanning each transition)
     and the viscosity at which the two fractions meet.
     """
-    opt = _options(FITS_DEFAULTS, options, "fits")
+    opt = with_defaults(FITS_DEFAULTS, options, "fits")
     path = inputs.get("data")
     fitted = fit_fang_yen(path, opt["seeds"])
     lo, hi = opt["log10_mu_range"]
@@ -129,11 +109,15 @@ def fits(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Dataset:
     for q in ("wavelength", "amplitude"):
         fit = fitted[q]
         fractions[q] = (fit(x) - fit.d) / fit.a
-        ds[f"{q}_fraction"] = ("mu_curve", fractions[q], _meta(f"{q} fit as a fraction of its transition, (y - d)/a"))
+        ds[f"{q}_fraction"] = (
+            "mu_curve",
+            fractions[q],
+            var_attrs(f"{q} fit as a fraction of its transition, (y - d)/a"),
+        )
     # where the transitions of λ and A meet (Fig 6.1B: "the curves cross near that line")
     log10_cross = crossing(x, fractions["wavelength"] - fractions["amplitude"], level=0.0)
-    ds["log10_mu_cross"] = ((), log10_cross, _meta("log10(mu / Pa s) where the lambda and A fractions are equal"))
-    ds["f_at_cross"] = ((), float(fitted["frequency"](log10_cross)), _meta("fitted frequency there", "Hz"))
+    ds["log10_mu_cross"] = ((), log10_cross, var_attrs("log10(mu / Pa s) where the lambda and A fractions are equal"))
+    ds["f_at_cross"] = ((), float(fitted["frequency"](log10_cross)), var_attrs("fitted frequency there", "Hz"))
     ds.attrs["seeds"] = str(opt["seeds"])
     return ds
 
@@ -182,14 +166,6 @@ def _interp_map(field: xr.DataArray, a: float, b: float) -> float:
     return float(logged.interp(a=np.log10(a), b=np.log10(b)))
 
 
-def _distance_to_line(ds: xr.Dataset, name: str, x: float, y: float) -> float:
-    pieces = contour_segments(ds, name)
-    if not pieces:
-        return math.nan
-    vertices = np.concatenate(pieces)
-    return float(np.min(np.hypot(vertices[:, 0] - x, vertices[:, 1] - y)))
-
-
 def water(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Dataset:
     """Fig 6.2: C. elegans frequency modulation in water (inputs ``S6``, ``S6_diag``).
 
@@ -197,7 +173,7 @@ def water(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Dataset:
     ``n_beta`` (panel D), ``observed_band`` ("fang_yen" [0.169, 1.761] Hz or "text" [0.3, 1.76] Hz,
     E39), ``upper``/``lower`` (regime thresholds, E21).
     """
-    opt = _options(WATER_DEFAULTS, options, "water")
+    opt = with_defaults(WATER_DEFAULTS, options, "water")
     grid, line = inputs["S6"], inputs["S6_diag"]
     regimes = regime_map(grid, upper=opt["upper"], lower=opt["lower"])
     point = characteristic_point(line)
@@ -218,20 +194,21 @@ def water(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Dataset:
     out = regimes.copy()
     line_dims = ("x",)
     out = out.assign_coords(
-        x=("x", x.values, _meta("frequency relative to f_c, f/f_c")), beta=("beta", betas, _meta("BMR T_c / W_c"))
+        x=("x", x.values, var_attrs("frequency relative to f_c, f/f_c")),
+        beta=("beta", betas, var_attrs("BMR T_c / W_c")),
     )
-    out["f_line"] = (line_dims, x.values * f_c, _meta("undulation frequency f", "Hz"))
-    out["a_line"] = (line_dims, np.asarray(_parameter(line, "a"), float), _meta("a along the frequency line"))
-    out["b_line"] = (line_dims, np.asarray(_parameter(line, "b"), float), _meta("b along the frequency line"))
-    out["U_line"] = (line_dims, U.values, _meta("swimming speed U* on the frequency line", "L0/period"))
-    out["U_line_rel"] = (line_dims, U.values / U_max_grid, _meta("U*/U*max (U*max of the a-b map)"))
+    out["f_line"] = (line_dims, x.values * f_c, var_attrs("undulation frequency f", "Hz"))
+    out["a_line"] = (line_dims, np.asarray(_parameter(line, "a"), float), var_attrs("a along the frequency line"))
+    out["b_line"] = (line_dims, np.asarray(_parameter(line, "b"), float), var_attrs("b along the frequency line"))
+    out["U_line"] = (line_dims, U.values, var_attrs("swimming speed U* on the frequency line", "L0/period"))
+    out["U_line_rel"] = (line_dims, U.values / U_max_grid, var_attrs("U*/U*max (U*max of the a-b map)"))
     out["U_body_line"] = (
         line_dims,
         U.values * x.values * f_c,
-        _meta("physical speed per body length U* f (Eq. 3.77)", "L0/s"),
+        var_attrs("physical speed per body length U* f (Eq. 3.77)", "L0/s"),
     )
-    out["COT_rel_line"] = (("beta", "x"), freq["COT_rel"].values, _meta("COT/COT_c with the BMR (Eq. 5.2, D20)"))
-    out["f_min_beta"] = ("beta", f_min * f_c, _meta("f_min: frequency of minimum COT (D19)", "Hz"))
+    out["COT_rel_line"] = (("beta", "x"), freq["COT_rel"].values, var_attrs("COT/COT_c with the BMR (Eq. 5.2, D20)"))
+    out["f_min_beta"] = ("beta", f_min * f_c, var_attrs("f_min: frequency of minimum COT (D19)", "Hz"))
     scalars = {
         "a_c": (point["a_c"], "characteristic a_c = tau f_c (Eq. 3.57)", "1"),
         "b_c": (point["b_c"], "characteristic b_c = xi f_c (Eq. 3.57)", "1"),
@@ -245,7 +222,7 @@ def water(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Dataset:
         "MET_min": (met_min, "lower bound of the MET at f_c: 1 + 1/beta_max (Eq. 4.13)", "1"),
         "U_rel_c": (_interp_map(regimes["U_rel"], point["a_c"], point["b_c"]), "U*/U*max at (a_c, b_c)", "1"),
         "distance_c_upper": (
-            _distance_to_line(regimes, "U_upper", math.log10(point["a_c"]), math.log10(point["b_c"])),
+            distance_to_contour(regimes, "U_upper", math.log10(point["a_c"]), math.log10(point["b_c"])),
             "distance of (a_c, b_c) to the I|II boundary (decades)",
             "1",
         ),
@@ -253,10 +230,10 @@ def water(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Dataset:
         "observed_f_high": (band[1], "upper end of the observed frequency band (E39)", "Hz"),
     }
     for name, (value, long_name, units) in scalars.items():
-        out[name] = ((), float(value), _meta(long_name, units))
-    out["f_max_reason"] = ((), str(freq["f_max_reason"].values), _meta("note on f_max"))
-    out["f_max_on_line_end"] = ((), int(freq["f_max_on_line_end"]), _meta("1 if f_max sits on an end of the line"))
-    out["f_min_reason"] = ((), str(freq["f_min_reason"].values[i_beta]), _meta("note on f_min at the panel-C beta"))
+        out[name] = ((), float(value), var_attrs(long_name, units))
+    out["f_max_reason"] = ((), str(freq["f_max_reason"].values), var_attrs("note on f_max"))
+    out["f_max_on_line_end"] = ((), int(freq["f_max_on_line_end"]), var_attrs("1 if f_max sits on an end of the line"))
+    out["f_min_reason"] = ((), str(freq["f_min_reason"].values[i_beta]), var_attrs("note on f_min at the panel-C beta"))
     out.attrs.update(
         grid=_grid(grid, line),
         observed_band=opt["observed_band"],
@@ -287,12 +264,12 @@ def inference(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Datas
     ``example_xi`` (panel F; the nearest grid body is used), ``reference_E`` (the Young's modulus
     the thesis picks from B = 9.5e-14 N m², 1.21e5 Pa, at which ξ follows from η).
     """
-    opt = _options(INFERENCE_DEFAULTS, options, "inference")
+    opt = with_defaults(INFERENCE_DEFAULTS, options, "inference")
     sweep, fit = inputs["S8"], inputs["fits"]
     share = dissipation_share(usable(sweep, "D_I"), usable(sweep, "D_F")).transpose("E", "xi", "mu")
     log_ip = transition_points(share, "mu", method=opt["mu_ip_method"])
     target = float(fit["log10_mu_ip_mean"])
-    error = (log_ip - target).assign_attrs(_meta("log error log10 mu_ip - log10 mu_ip_bar"))
+    error = (log_ip - target).assign_attrs(var_attrs("log error log10 mu_ip - log10 mu_ip_bar"))
     line = zero_error_line(error)
     xi_slice = _nearest(sweep["xi"], opt["slice_xi"], "slice_xi")
     E_slice = _nearest(sweep["E"], opt["slice_E"], "slice_E")
@@ -309,21 +286,27 @@ def inference(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Datas
             "E": sweep["E"],
             "xi": sweep["xi"],
             "mu": sweep["mu"],
-            "manifold_point": ("manifold_point", np.arange(len(line.log10_E)), _meta("point of the zero-error line")),
+            "manifold_point": (
+                "manifold_point",
+                np.arange(len(line.log10_E)),
+                var_attrs("point of the zero-error line"),
+            ),
         }
     )
-    out["D_I_share"] = share.assign_attrs(_meta("internal share of the dissipation D_I/D (D5)"))
+    out["D_I_share"] = share.assign_attrs(var_attrs("internal share of the dissipation D_I/D (D5)"))
     out["log10_mu_ip"] = log_ip
     out["log_error"] = error
-    out["share_at_xi"] = share.sel(xi=xi_slice, drop=True).assign_attrs(_meta(f"D_I/D at xi = {xi_slice:g} s"))
-    out["share_at_E"] = share.sel(E=E_slice, drop=True).assign_attrs(_meta(f"D_I/D at E = {E_slice:g} Pa"))
+    out["share_at_xi"] = share.sel(xi=xi_slice, drop=True).assign_attrs(var_attrs(f"D_I/D at xi = {xi_slice:g} s"))
+    out["share_at_E"] = share.sel(E=E_slice, drop=True).assign_attrs(var_attrs(f"D_I/D at E = {E_slice:g} Pa"))
     out["log10_mu_ip_at_xi"] = log_ip.sel(xi=xi_slice, drop=True).assign_attrs(
-        _meta(f"log10 mu_ip at xi = {xi_slice:g} s")
+        var_attrs(f"log10 mu_ip at xi = {xi_slice:g} s")
     )
-    out["log10_mu_ip_at_E"] = log_ip.sel(E=E_slice, drop=True).assign_attrs(_meta(f"log10 mu_ip at E = {E_slice:g} Pa"))
-    out["example_share"] = ("mu", share.isel(E=iE, xi=ixi).values, _meta("D_I/D of the example body (panel F)"))
-    out["line_log10_E"] = ("manifold_point", line.log10_E, _meta("log10 E of the zero-error points"))
-    out["line_log10_xi"] = ("manifold_point", line.log10_xi, _meta("log10 xi of the zero-error points"))
+    out["log10_mu_ip_at_E"] = log_ip.sel(E=E_slice, drop=True).assign_attrs(
+        var_attrs(f"log10 mu_ip at E = {E_slice:g} Pa")
+    )
+    out["example_share"] = ("mu", share.isel(E=iE, xi=ixi).values, var_attrs("D_I/D of the example body (panel F)"))
+    out["line_log10_E"] = ("manifold_point", line.log10_E, var_attrs("log10 E of the zero-error points"))
+    out["line_log10_xi"] = ("manifold_point", line.log10_xi, var_attrs("log10 xi of the zero-error points"))
     scalars = {
         "log10_mu_ip_bar": (target, "experimental mean inflection log10 mu_ip_bar (Fig 6.1)", "1"),
         "xi_slice": (xi_slice, "xi of panels A and C", "s"),
@@ -354,7 +337,7 @@ def inference(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Datas
         "second_moment": (second_moment, "second moment of area I = pi R^4 / 4", "m4"),
     }
     for name, (value, long_name, units) in scalars.items():
-        out[name] = ((), float(value), _meta(long_name, units))
+        out[name] = ((), float(value), var_attrs(long_name, units))
     out.attrs.update(
         grid=_grid(sweep),
         mu_ip_method=opt["mu_ip_method"],
@@ -383,7 +366,7 @@ def gait_transition(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr
     λ0, A0 of the grid, default; "emergent": the measured λ̄, Ā at those preferred waveforms),
     ``data_levels`` (the thesis's speed range [0.3, 0.65] of the ψ̄ statement).
     """
-    opt = _options(GAIT_DEFAULTS, options, "gait_transition")
+    opt = with_defaults(GAIT_DEFAULTS, options, "gait_transition")
     if opt["waveform"] not in ("preferred", "emergent"):
         raise ValueError(f"waveform must be 'preferred' or 'emergent', got {opt['waveform']!r}")
     sweep, kin, fit = inputs["S9"], inputs["S9_kin"], inputs["fits"]
@@ -391,15 +374,15 @@ def gait_transition(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr
     fields = mask_failed(fields).drop_vars("status").transpose("mu", "lam0", "c0")
     levels = np.asarray(opt["levels"], float)
     optima = shape_optima(fields, "lam0", "c0", carry=_CARRY, levels=levels, bmr=0.0)
-    fitted = _fits_from_dataset(fit)
+    fitted = fits_from_dataset(fit)
     log_mu = np.log10(sweep["mu"].values)
     lam_key, amp_key = ("lam0", "A0") if opt["waveform"] == "preferred" else ("lam_mean", "A_mean")
 
     out = xr.Dataset(
         coords={
             "mu": sweep["mu"],
-            "level": ("level", levels, _meta("speed level U/Umax")),
-            "point": ("point", np.arange(fit.sizes["point"]), _meta("Fang-Yen data point")),
+            "level": ("level", levels, var_attrs("speed level U/Umax")),
+            "point": ("point", np.arange(fit.sizes["point"]), var_attrs("Fang-Yen data point")),
         }
     )
     deg = np.degrees
@@ -407,37 +390,37 @@ def gait_transition(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr
         out[f"{prefix}_lam"] = (
             optima[f"{prefix}_{lam_key}"]
             .transpose(*dims)
-            .assign_attrs(_meta(f"{prefix} waveform: wavelength ({opt['waveform']})", "L0"))
+            .assign_attrs(var_attrs(f"{prefix} waveform: wavelength ({opt['waveform']})", "L0"))
         )
         out[f"{prefix}_A"] = (
             optima[f"{prefix}_{amp_key}"]
             .transpose(*dims)
-            .assign_attrs(_meta(f"{prefix} waveform: curvature amplitude ({opt['waveform']})", "1/L0"))
+            .assign_attrs(var_attrs(f"{prefix} waveform: curvature amplitude ({opt['waveform']})", "1/L0"))
         )
         out[f"{prefix}_psi_max"] = deg(optima[f"{prefix}_psi_max"].transpose(*dims)).assign_attrs(
-            _meta(f"{prefix} waveform: peak angle of attack psi_max", "deg")
+            var_attrs(f"{prefix} waveform: peak angle of attack psi_max", "deg")
         )
         out[f"{prefix}_psi_mean"] = deg(optima[f"{prefix}_psi_mean"].transpose(*dims)).assign_attrs(
-            _meta(f"{prefix} waveform: mean angle of attack psi_bar", "deg")
+            var_attrs(f"{prefix} waveform: mean angle of attack psi_bar", "deg")
         )
-    out["fastest_U"] = optima["fastest_U"].assign_attrs(_meta("U* of the fastest waveform", "L0/period"))
+    out["fastest_U"] = optima["fastest_U"].assign_attrs(var_attrs("U* of the fastest waveform", "L0/period"))
     out["fastest_on_grid_edge"] = optima["fastest_on_grid_edge"]
     out["fastest_grid_edge"] = optima["fastest_grid_edge"]
     out["opt_COT_rel"] = (
-        optima["opt_COT_rel"].transpose("mu", "level").assign_attrs(_meta("COT_opt / COT_max (no BMR)"))
+        optima["opt_COT_rel"].transpose("mu", "level").assign_attrs(var_attrs("COT_opt / COT_max (no BMR)"))
     )
-    out["lam_fit"] = ("mu", fitted["wavelength"](log_mu), _meta("Fang-Yen fit of the wavelength", "L0"))
-    out["A_fit"] = ("mu", fitted["amplitude"](log_mu), _meta("Fang-Yen fit of the curvature amplitude", "1/L0"))
-    out["f_fit"] = ("mu", fitted["frequency"](log_mu), _meta("Fang-Yen fit of the frequency", "Hz"))
-    out["psi_max_data"] = ("point", fit["attack_max_data"].values, _meta("measured psi_max (Fang-Yen)", "deg"))
-    out["mu_data"] = ("point", fit["mu"].values, _meta("viscosity of the measurement", "Pa s"))
+    out["lam_fit"] = ("mu", fitted["wavelength"](log_mu), var_attrs("Fang-Yen fit of the wavelength", "L0"))
+    out["A_fit"] = ("mu", fitted["amplitude"](log_mu), var_attrs("Fang-Yen fit of the curvature amplitude", "1/L0"))
+    out["f_fit"] = ("mu", fitted["frequency"](log_mu), var_attrs("Fang-Yen fit of the frequency", "Hz"))
+    out["psi_max_data"] = ("point", fit["attack_max_data"].values, var_attrs("measured psi_max (Fang-Yen)", "deg"))
+    out["mu_data"] = ("point", fit["mu"].values, var_attrs("viscosity of the measurement", "Pa s"))
 
     # at which speed level the worm's measured waveform sits on the optimal band
     opt_A = out["opt_A"].values
     out["level_of_A_fit"] = (
         "mu",
         [_level_of(opt_A[i], levels, out["A_fit"].values[i]) for i in range(len(log_mu))],
-        _meta("U/Umax at which A_opt equals the experimental amplitude fit"),
+        var_attrs("U/Umax at which A_opt equals the experimental amplitude fit"),
     )
     psi_opt = out["opt_psi_max"].values
     inside = (fit["mu"].values >= sweep["mu"].values.min()) & (fit["mu"].values <= sweep["mu"].values.max())
@@ -445,7 +428,11 @@ def gait_transition(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr
     for k in np.flatnonzero(inside):
         at_mu = [np.interp(np.log10(fit["mu"].values[k]), log_mu, psi_opt[:, j]) for j in range(len(levels))]
         levels_psi[k] = _level_of(np.array(at_mu), levels, float(fit["attack_max_data"].values[k]))
-    out["level_of_psi_data"] = ("point", levels_psi, _meta("U/Umax at which psi_max,opt equals the measured psi_max"))
+    out["level_of_psi_data"] = (
+        "point",
+        levels_psi,
+        var_attrs("U/Umax at which psi_max,opt equals the measured psi_max"),
+    )
     lam_opt = out["opt_lam"].values
     band_lo, band_hi = np.nanmin(lam_opt, axis=1), np.nanmax(lam_opt, axis=1)
     A_lo, A_hi = np.nanmin(opt_A, axis=1), np.nanmax(opt_A, axis=1)
@@ -501,7 +488,7 @@ def gait_transition(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr
         ),
     }
     for name, (value, long_name) in scalars.items():
-        out[name] = ((), float(value), _meta(long_name))
+        out[name] = ((), float(value), var_attrs(long_name))
     out.attrs.update(
         grid=_grid(sweep),
         waveform=opt["waveform"],
@@ -536,7 +523,7 @@ def geometric(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Datas
     Adds checks of the closed forms: ψ̄ − (2/π)c at λ = 1 and 1/2, ψ̄ at (λ, c) = (1, 1.4)
     and the correlation of u2,max with c λ.
     """
-    opt = _options(GEOMETRIC_DEFAULTS, options, "geometric")
+    opt = with_defaults(GEOMETRIC_DEFAULTS, options, "geometric")
     lam = np.linspace(*opt["lam"][:2], int(opt["lam"][2]))
     c = np.linspace(*opt["c"][:2], int(opt["c"][2]))
     common = {
@@ -569,7 +556,7 @@ def geometric(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Datas
         "u2_small_c_ratio": (float(np.mean(small)), "u2,max / (2 c lambda) for c = 0.01 (lambda <= 2)", "1"),
     }
     for name, (value, long_name, units) in scalars.items():
-        ds[name] = ((), float(value), _meta(long_name, units))
+        ds[name] = ((), float(value), var_attrs(long_name, units))
     return ds
 
 
@@ -584,7 +571,7 @@ def shape_water(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Dat
     Options: ``beta`` = BMR/W_c (0.5; W_c = W* at the characteristic waveform λ_c, A_c of the fits,
     interpolated on the shape grid, E33/E34), ``refine`` (points per axis of the spline grid).
     """
-    opt = _options(SHAPE_DEFAULTS, options, "shape_water")
+    opt = with_defaults(SHAPE_DEFAULTS, options, "shape_water")
     sweep, fit = mask_failed(inputs["S7"]), inputs["fits"]
     grid = sweep[["U", "W"]].transpose("lam0", "c0")
     surface = ShapeSurface(grid["lam0"].values, grid["c0"].values, {"U": grid["U"].values, "W": grid["W"].values})
@@ -597,11 +584,11 @@ def shape_water(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Dat
     maps = shape_maps(grid, "lam0", "c0", bmr_fraction=bmr / W_max, refine=int(opt["refine"]))
     out = maps.copy()
     out["COT_bmr_rel"].attrs["long_name"] = f"COT/COT_max with BMR = {opt['beta']:g} W_c"
-    out["U_rel_grid"] = (grid["U"] / float(optima["fastest_U"])).assign_attrs(_meta("U/Umax on the simulated grid"))
+    out["U_rel_grid"] = (grid["U"] / float(optima["fastest_U"])).assign_attrs(var_attrs("U/Umax on the simulated grid"))
     out["status"] = (
         inputs["S7"]["status"]
         .transpose("lam0", "c0")
-        .assign_attrs(_meta("simulation status of the grid point (0 ok, 1 retried, >= 2 failed)"))
+        .assign_attrs(var_attrs("simulation status of the grid point (0 ok, 1 retried, >= 2 failed)"))
     )
     for key in ("lam0", "c0", "A0", "U", "W", "on_grid_edge"):
         for which in ("fastest", "min"):
@@ -618,7 +605,7 @@ def shape_water(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Dat
         "b": (_constant(sweep, "b"), "b of the shape grid", "1"),
     }
     for name, (value, long_name, units) in scalars.items():
-        out[name] = ((), float(value), _meta(long_name, units))
+        out[name] = ((), float(value), var_attrs(long_name, units))
     out.attrs.update(
         grid=_grid(inputs["S7"]), n_failed=_n_failed(inputs["S7"]), bmr_normalisation="BMR = beta W_c (E33, E34)"
     )
@@ -636,7 +623,7 @@ def drag_fit(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Datase
 
     Options: ``level`` (confidence level of the Kc range, 0.95).
     """
-    opt = _options(DRAG_DEFAULTS, options, "drag_fit")
+    opt = with_defaults(DRAG_DEFAULTS, options, "drag_fit")
     sweep = inputs["S10"]
     data = load_speed_data(inputs.get("sznitman"), inputs.get("gagnon"))
     f = _parameter(sweep, "phys_f")
@@ -648,27 +635,27 @@ def drag_fit(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Datase
         coords={
             "Kc": sweep["Kc"],
             "mu": sweep["mu"],
-            "point": ("point", np.arange(data.sizes["point"]), _meta("measurement")),
-            "Kc_fine": ("Kc_fine", result.kc_fine, _meta("drag ratio Kc (fit grid)")),
+            "point": ("point", np.arange(data.sizes["point"]), var_attrs("measurement")),
+            "Kc_fine": ("Kc_fine", result.kc_fine, var_attrs("drag ratio Kc (fit grid)")),
         }
     )
-    out["U_mm_s"] = speed.assign_attrs(_meta("physical swimming speed U = U* f L0 (Eq. 3.77)", "mm/s"))
+    out["U_mm_s"] = speed.assign_attrs(var_attrs("physical swimming speed U = U* f L0 (Eq. 3.77)", "mm/s"))
     out["f"] = (
         (xr.zeros_like(speed) + f)
         .transpose("Kc", "mu")
-        .assign_attrs(_meta("undulation frequency (Fang-Yen fit)", "Hz"))
+        .assign_attrs(var_attrs("undulation frequency (Fang-Yen fit)", "Hz"))
     )
-    out["data_mu"] = ("point", data["mu"].values, _meta("viscosity of the measurement", "Pa s"))
-    out["data_speed"] = ("point", data["speed"].values, _meta("measured swimming speed", "mm/s"))
-    out["data_study"] = ("point", data["study"].values.astype(str), _meta("source study"))
-    out["model_at_data"] = model.assign_attrs(_meta("model speed interpolated to the measured viscosities", "mm/s"))
+    out["data_mu"] = ("point", data["mu"].values, var_attrs("viscosity of the measurement", "Pa s"))
+    out["data_speed"] = ("point", data["speed"].values, var_attrs("measured swimming speed", "mm/s"))
+    out["data_study"] = ("point", data["study"].values.astype(str), var_attrs("source study"))
+    out["model_at_data"] = model.assign_attrs(var_attrs("model speed interpolated to the measured viscosities", "mm/s"))
     out["U_best_mm_s"] = (
         "mu",
         speed_at_kc(sweep["Kc"].values, speed.values, result.kc_best),
-        _meta("model speed at the least-squares Kc (interpolated along Kc)", "mm/s"),
+        var_attrs("model speed at the least-squares Kc (interpolated along Kc)", "mm/s"),
     )
-    out["residual"] = ("point", result.residuals, _meta("model - measured speed at the best Kc", "mm/s"))
-    out["ssr"] = ("Kc_fine", result.ssr_fine, _meta("sum of squared residuals S(Kc)", "mm2/s2"))
+    out["residual"] = ("point", result.residuals, var_attrs("model - measured speed at the best Kc", "mm/s"))
+    out["ssr"] = ("Kc_fine", result.ssr_fine, var_attrs("sum of squared residuals S(Kc)", "mm2/s2"))
     scalars = {
         "Kc_best": (result.kc_best, "least-squares drag ratio Kc"),
         "Kc_low": (result.kc_low, f"lower end of the {opt['level']:.0%} confidence range"),
@@ -677,7 +664,7 @@ def drag_fit(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Datase
         "Kc_rft": (_rft_drag_ratio(sweep), "Kc of resistive-force theory for the unconfined body (Tab. 6.2)"),
     }
     for name, (value, long_name) in scalars.items():
-        out[name] = ((), float(value), _meta(long_name))
+        out[name] = ((), float(value), var_attrs(long_name))
     out.attrs.update(
         grid=_grid(sweep),
         level=float(opt["level"]),

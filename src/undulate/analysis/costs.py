@@ -25,6 +25,7 @@ from typing import Sequence
 import numpy as np
 import xarray as xr
 
+from .labels import var_attrs
 from .regimes import REGIMES, classify_speed, usable
 
 __all__ = [
@@ -155,10 +156,6 @@ def gradient_direction(field: xr.DataArray, x: str = "a", y: str = "b") -> tuple
     return float(np.degrees(np.arctan2(S, C))), float(np.degrees(np.sqrt(-2 * np.log(max(R, 1e-300)))))
 
 
-def _meta(long_name: str, units: str = "1", **extra) -> dict:
-    return {"units": units, "long_name": long_name, **extra}
-
-
 def energetics(sweep: xr.Dataset, *, x: str = "a", y: str = "b", work_normalisation: str = "min") -> xr.Dataset:
     """The energy maps of Fig 4.8 over a 2-D sweep (dims ``x``, ``y``).
 
@@ -174,16 +171,16 @@ def energetics(sweep: xr.Dataset, *, x: str = "a", y: str = "b", work_normalisat
     cost = cot(W, U)
     W_ref = float(W.min() if work_normalisation == "min" else W.max())
     out = xr.Dataset(coords={x: U[x], y: U[y]})
-    out["U"] = U.assign_attrs(_meta("swimming speed U*"))
-    out["W"] = W.assign_attrs(_meta("actuation work W* per period"))
-    out["D_I"] = D_I.assign_attrs(_meta("internal dissipation D*_I per period (<= 0)"))
-    out["D_F"] = D_F.assign_attrs(_meta("fluid dissipation D*_F per period (<= 0)"))
-    out["D"] = D.assign_attrs(_meta("total dissipation D* = D*_I + D*_F"))
-    out["D_I_share"] = dissipation_share(D_I, D_F).assign_attrs(_meta("internal share of the dissipation D_I/D"))
-    out["COT"] = cost.assign_attrs(_meta("Cost of Transport COT* = W*/U* (Eq. 4.9)"))
-    out["W_rel"] = (W / W_ref).assign_attrs(_meta(f"W/W{work_normalisation} (E22)"))
+    out["U"] = U.assign_attrs(var_attrs("swimming speed U*"))
+    out["W"] = W.assign_attrs(var_attrs("actuation work W* per period"))
+    out["D_I"] = D_I.assign_attrs(var_attrs("internal dissipation D*_I per period (<= 0)"))
+    out["D_F"] = D_F.assign_attrs(var_attrs("fluid dissipation D*_F per period (<= 0)"))
+    out["D"] = D.assign_attrs(var_attrs("total dissipation D* = D*_I + D*_F"))
+    out["D_I_share"] = dissipation_share(D_I, D_F).assign_attrs(var_attrs("internal share of the dissipation D_I/D"))
+    out["COT"] = cost.assign_attrs(var_attrs("Cost of Transport COT* = W*/U* (Eq. 4.9)"))
+    out["W_rel"] = (W / W_ref).assign_attrs(var_attrs(f"W/W{work_normalisation} (E22)"))
     cot_min = float(cost.min())
-    out["COT_rel"] = (cost / cot_min).assign_attrs(_meta("COT*/COT*min"))
+    out["COT_rel"] = (cost / cot_min).assign_attrs(var_attrs("COT*/COT*min"))
     i, j = np.unravel_index(int(np.nanargmin(cost.values)), cost.shape)
     direction, spread = gradient_direction(cost, x, y)
     out.attrs.update(
@@ -314,55 +311,55 @@ def bmr_scan(
         coords={
             x: U[x],
             y: U[y],
-            "bmr": ("bmr", bmr, _meta("BMR* (Eq. 4.12), log-spaced through [W*min, W*max]")),
-            "bmr_panel": ("bmr_panel", panels, _meta("BMR* of Fig 4.9A-D")),
+            "bmr": ("bmr", bmr, var_attrs("BMR* (Eq. 4.12), log-spaced through [W*min, W*max]")),
+            "bmr_panel": ("bmr_panel", panels, var_attrs("BMR* of Fig 4.9A-D")),
         }
     )
-    out["U_rel"] = U_rel.assign_attrs(_meta("normalised swimming speed U/Umax"))
-    out["W"] = W.assign_attrs(_meta("actuation work W* per period"))
+    out["U_rel"] = U_rel.assign_attrs(var_attrs("normalised swimming speed U/Umax"))
+    out["W"] = W.assign_attrs(var_attrs("actuation work W* per period"))
     out["COT_rel_map"] = cot_maps.transpose("bmr", *dims).assign_attrs(
-        _meta("COT*/COT*min with BMR* (Eq. 4.11), per scan value")
+        var_attrs("COT*/COT*min with BMR* (Eq. 4.11), per scan value")
     )
-    out["MET_map"] = met_maps.transpose("bmr", *dims).assign_attrs(_meta("MET = 1 + W*/BMR* (Eq. 4.13)"))
+    out["MET_map"] = met_maps.transpose("bmr", *dims).assign_attrs(var_attrs("MET = 1 + W*/BMR* (Eq. 4.13)"))
     for name, key, long_name in (
         ("a_opt", "a_opt", f"{x} minimising COT* on the line"),
         ("COT_opt", "COT_opt", "COT* at the optimum"),
         ("U_rel_opt", "U_rel_opt", "U/Umax at the optimum"),
         ("MET_opt", "MET_opt", "MET at the optimum"),
     ):
-        out[name] = ("bmr", np.array([r[key] for r in rows]), _meta(long_name))
-        out[f"{name}_panel"] = ("bmr_panel", np.array([r[key] for r in panel_rows]), _meta(long_name))
+        out[name] = ("bmr", np.array([r[key] for r in rows]), var_attrs(long_name))
+        out[f"{name}_panel"] = ("bmr_panel", np.array([r[key] for r in panel_rows]), var_attrs(long_name))
     flags = {
         "flag_values": np.array(sorted(REGIMES), dtype=np.int8),
         "flag_meanings": " ".join(REGIMES[c] for c in sorted(REGIMES)),
     }
-    out["regime_opt"] = ("bmr", regime_opt, _meta("regime at the optimum", **flags))
+    out["regime_opt"] = ("bmr", regime_opt, var_attrs("regime at the optimum", **flags))
     out["regime_opt_panel"] = (
         "bmr_panel",
         classify_speed(out["U_rel_opt_panel"].values, upper, lower),
-        _meta("regime at the optimum (panels)"),
+        var_attrs("regime at the optimum (panels)"),
     )
-    out["min_on_bottom_edge"] = ("bmr", on_bottom, _meta(f"global COT* minimum lies on the bottom edge {y} = min"))
+    out["min_on_bottom_edge"] = ("bmr", on_bottom, var_attrs(f"global COT* minimum lies on the bottom edge {y} = min"))
     out["COT_rel_panel"] = (
         xr.concat([m / float(m.min()) for m in panel_maps], dim="bmr_panel")
         .assign_coords(bmr_panel=panels)
         .transpose("bmr_panel", *dims)
-        .assign_attrs(_meta("COT*/COT*min (Fig 4.9A, B)"))
+        .assign_attrs(var_attrs("COT*/COT*min (Fig 4.9A, B)"))
     )
     out["COT_line_rel_panel"] = (
         ("bmr_panel", x),
         np.array([r["COT_line"] / m for r, m in zip(panel_rows, line_min)]),
-        _meta(f"COT* along the line, normalised by its {line_normalisation} minimum"),
+        var_attrs(f"COT* along the line, normalised by its {line_normalisation} minimum"),
     )
-    out["U_rel_line"] = (x, U_rel_line, _meta("U/Umax along the line"))
+    out["U_rel_line"] = (x, U_rel_line, var_attrs("U/Umax along the line"))
     out["change"] = ("change", np.arange(len(changes)))
     out["bmr_change"] = (
         "change",
         np.array([c[0] for c in changes], dtype=float),
-        _meta("BMR* where the optimum changes regime"),
+        var_attrs("BMR* where the optimum changes regime"),
     )
-    out["regime_from"] = ("change", np.array([c[1] for c in changes], dtype=np.int8), _meta("regime below"))
-    out["regime_to"] = ("change", np.array([c[2] for c in changes], dtype=np.int8), _meta("regime above"))
+    out["regime_from"] = ("change", np.array([c[1] for c in changes], dtype=np.int8), var_attrs("regime below"))
+    out["regime_to"] = ("change", np.array([c[2] for c in changes], dtype=np.int8), var_attrs("regime above"))
     out.attrs.update(
         bmr_normalisation=BMR_ABSOLUTE,
         b_line=float(b_value),

@@ -71,7 +71,7 @@ def model_at_viscosities(
     )
 
 
-def _kc_interpolant(kc: np.ndarray, model: np.ndarray):
+def kc_interpolant(kc: np.ndarray, model: np.ndarray):
     """Callable Kc → model speeds at the data points (cubic spline along Kc, or linear)."""
     if len(kc) >= _MIN_SPLINE_POINTS:
         spline = CubicSpline(kc, model, axis=0)
@@ -85,7 +85,7 @@ def speed_at_kc(kc: np.ndarray, values: np.ndarray, kc_value: float) -> np.ndarr
     order = np.argsort(kc)
     values = np.asarray(values, dtype=float)[order]
     flat = values.reshape(len(kc), -1)
-    return np.asarray(_kc_interpolant(kc[order], flat)(float(kc_value))).reshape(values.shape[1:])
+    return np.asarray(kc_interpolant(kc[order], flat)(float(kc_value))).reshape(values.shape[1:])
 
 
 def residual_sum(model: np.ndarray, data: np.ndarray) -> np.ndarray:
@@ -124,7 +124,7 @@ def fit_drag_ratio(kc: np.ndarray, model: np.ndarray, data: np.ndarray, level: f
     n = int(usable.sum())
     if n < 2 or len(kc) < 2:
         raise ValueError(f"need >= 2 usable data points and >= 2 Kc values, got {n} and {len(kc)}")
-    predict = _kc_interpolant(kc, model[:, usable])
+    predict = kc_interpolant(kc, model[:, usable])
     fine = np.linspace(kc[0], kc[-1], _FINE_POINTS)
     ssr = residual_sum(predict(fine), data[usable])
     i = int(np.argmin(ssr))

@@ -211,3 +211,13 @@ def fits_dataset(data: xr.Dataset, fits: Mapping[str, SigmoidFit], log10_mu_curv
     )
     ds.attrs.update({f"data_{k}": v for k, v in data.attrs.items()})
     return ds
+
+
+def fits_from_dataset(ds: xr.Dataset) -> dict[str, SigmoidFit]:
+    """The SigmoidFit objects stored in a :func:`fits_dataset` product (its inverse for the fits)."""
+    out = {}
+    for q in QUANTITIES:
+        est = ds["estimate"].sel(quantity=q).values
+        cov = ds["covariance"].sel(quantity=q).values
+        out[q] = SigmoidFit(q, *map(float, est), covariance=tuple(map(tuple, cov)))
+    return out

@@ -38,6 +38,8 @@ from typing import Any, Iterable, Mapping, Sequence
 import numpy as np
 import xarray as xr
 
+from .defaults import with_defaults
+
 __all__ = [
     "Row",
     "Cause",
@@ -228,10 +230,7 @@ def reference(
 def grid_note(rows: Sequence[Row], options: Mapping[str, Any], what: str) -> list[Row]:
     """The headline analyses' one option, ``grid_note``: appended to every row that is not reproduced (e.g.
     that the smoke grid ran), so that a miss is never read without its context.  Other options are errors."""
-    unknown = set(options) - {"grid_note"}
-    if unknown:
-        raise ValueError(f"{what}: unknown option(s) {sorted(unknown)}; known: ['grid_note']")
-    note = str(options.get("grid_note", ""))
+    note = str(with_defaults({"grid_note": ""}, options, what)["grid_note"])
     return [with_note(r, note, only_if_not_reproduced=True) for r in rows]
 
 

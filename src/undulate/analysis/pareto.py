@@ -44,6 +44,7 @@ from ..model.parameters import Parameters, make_parameters
 from ..model.results import usable as status_usable
 from ..model.solver import simulate_batch
 from . import optima
+from .labels import var_attrs
 
 __all__ = ["STRATEGIES", "CASES", "TARGETS", "Candidates", "cheapest_at", "front", "pareto", "Simulator"]
 
@@ -411,10 +412,6 @@ def _refine(site: Site, case: str, beta: float, target: float, seed_gait: np.nda
 # ---------------------------------------------------------------------------- the analysis product
 
 
-def _meta(long_name: str, units: str = "1") -> dict:
-    return {"units": units, "long_name": long_name}
-
-
 def pareto(inputs: Mapping[str, xr.Dataset], options: Mapping[str, Any]) -> xr.Dataset:
     """Fronts of the three strategies at the characteristic point and at S5 viscosities, refined joint optima.
 
@@ -488,22 +485,22 @@ def pareto(inputs: Mapping[str, xr.Dataset], options: Mapping[str, Any]) -> xr.D
     amp_names = {s.amplitude for s in sites}
     out = xr.Dataset(
         coords={
-            "site": ("site", [s.name for s in sites], _meta("site")),
-            "case": ("case", list(CASES), _meta("cost without or with the BMR")),
-            "strategy": ("strategy", list(STRATEGIES), _meta("modulated gait parameters")),
-            "speed": ("speed", SPEED_AXIS, _meta("required speed U/U_top")),
-            "target": ("target", targets, _meta("target speed U/U_top of the refinement")),
+            "site": ("site", [s.name for s in sites], var_attrs("site")),
+            "case": ("case", list(CASES), var_attrs("cost without or with the BMR")),
+            "strategy": ("strategy", list(STRATEGIES), var_attrs("modulated gait parameters")),
+            "speed": ("speed", SPEED_AXIS, var_attrs("required speed U/U_top")),
+            "target": ("target", targets, var_attrs("target speed U/U_top of the refinement")),
         }
     )
     out["front_COT"] = (
         ("site", "case", "strategy", "speed"),
         fronts,
-        _meta("Pareto front: min COT/COT_top over gaits with U >= speed"),
+        var_attrs("Pareto front: min COT/COT_top over gaits with U >= speed"),
     )
     out["strategy_COT"] = (
         ("site", "case", "strategy", "target"),
         strategy_cot,
-        _meta("front COT/COT_top of each strategy at the targets (grids)"),
+        var_attrs("front COT/COT_top of each strategy at the targets (grids)"),
     )
     meta = {
         "grid_COT": "joint grid optimum: COT/COT_top (interpolated)",
@@ -521,35 +518,35 @@ def pareto(inputs: Mapping[str, xr.Dataset], options: Mapping[str, Any]) -> xr.D
         "n_evaluations": "simulations of the refinement",
     }
     for name, values in store.items():
-        out[name] = (dims, values, _meta(meta[name]))
-    out["grid_feasible"] = (dims, grid_feasible, _meta("simulated grid optimum reaches the target speed"))
+        out[name] = (dims, values, var_attrs(meta[name]))
+    out["grid_feasible"] = (dims, grid_feasible, var_attrs("simulated grid optimum reaches the target speed"))
     with np.errstate(divide="ignore", invalid="ignore"):
         out["interpolation_error_COT"] = (out["grid_COT_simulated"] / out["grid_COT"] - 1).assign_attrs(
-            _meta("relative error of the interpolated COT at the grid optimum")
+            var_attrs("relative error of the interpolated COT at the grid optimum")
         )
         out["interpolation_error_U"] = (out["grid_U_simulated"] - out["grid_U"]).assign_attrs(
-            _meta("error of the interpolated U/U_top at the grid optimum")
+            var_attrs("error of the interpolated U/U_top at the grid optimum")
         )
         out["refinement_gain"] = (1 - out["refined_COT"] / out["grid_COT_simulated"]).assign_attrs(
-            _meta("COT saving of the refined over the simulated grid optimum")
+            var_attrs("COT saving of the refined over the simulated grid optimum")
         )
         out["d_log_f"] = (np.log10(out["refined_f_rel"]) - np.log10(out["grid_f_rel"])).assign_attrs(
-            _meta("refined minus grid optimum: log10 f", "decades")
+            var_attrs("refined minus grid optimum: log10 f", "decades")
         )
-        out["d_lam0"] = (out["refined_lam0"] - out["grid_lam0"]).assign_attrs(_meta("refined minus grid: lambda0"))
+        out["d_lam0"] = (out["refined_lam0"] - out["grid_lam0"]).assign_attrs(var_attrs("refined minus grid: lambda0"))
         out["d_amp_rel"] = (out["refined_amp"] / out["grid_amp"] - 1).assign_attrs(
-            _meta("refined over grid amplitude minus 1")
+            var_attrs("refined over grid amplitude minus 1")
         )
         best_joint = out["refined_COT"].fillna(out["grid_COT"])
         for strategy in ("frequency", "waveform"):
             out[f"gain_{strategy}"] = (1 - best_joint / out["strategy_COT"].sel(strategy=strategy)).assign_attrs(
-                _meta(f"COT saving of the joint optimum over the {strategy} strategy")
+                var_attrs(f"COT saving of the joint optimum over the {strategy} strategy")
             )
-    out["site_label"] = ("site", [s.label for s in sites], _meta("site"))
-    out["site_mu_rel"] = ("site", [s.mu_rel for s in sites], _meta("viscosity mu/mu0 of the site"))
-    out["site_a"] = ("site", [s.a for s in sites], _meta("a at the site frequency"))
-    out["site_b"] = ("site", [s.b for s in sites], _meta("b at the site frequency"))
-    out["site_amplitude"] = ("site", [s.amplitude for s in sites], _meta("amplitude axis of the site grid"))
+    out["site_label"] = ("site", [s.label for s in sites], var_attrs("site"))
+    out["site_mu_rel"] = ("site", [s.mu_rel for s in sites], var_attrs("viscosity mu/mu0 of the site"))
+    out["site_a"] = ("site", [s.a for s in sites], var_attrs("a at the site frequency"))
+    out["site_b"] = ("site", [s.b for s in sites], var_attrs("b at the site frequency"))
+    out["site_amplitude"] = ("site", [s.amplitude for s in sites], var_attrs("amplitude axis of the site grid"))
     n_sims = sum(s.simulator.n_simulations for s in sites)
     sim_cpu = sum(s.simulator.cpu_time for s in sites)
     base = sites[0].simulator.base

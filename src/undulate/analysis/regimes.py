@@ -34,6 +34,7 @@ computes such variables for any 2-D field (Chapters 5 and 6 reuse it), and
 
 from __future__ import annotations
 
+import math
 from typing import Mapping, Sequence
 
 import numpy as np
@@ -203,6 +204,15 @@ def contour_segments(ds: xr.Dataset, name: str) -> list[np.ndarray]:
     yv = np.asarray(ds[f"{name}_y"].values, dtype=float)
     seg = np.asarray(ds[f"{name}_segment"].values)
     return [np.column_stack([xv[seg == i], yv[seg == i]]) for i in np.unique(seg)]
+
+
+def distance_to_contour(ds: xr.Dataset, name: str, x: float, y: float) -> float:
+    """Shortest distance from (x, y) to the contour pieces of ``ds[name]`` in the map's own axes; NaN without one."""
+    pieces = contour_segments(ds, name)
+    if not pieces:
+        return math.nan
+    vertices = np.concatenate(pieces)
+    return float(np.min(np.hypot(vertices[:, 0] - x, vertices[:, 1] - y)))
 
 
 def regime_map(

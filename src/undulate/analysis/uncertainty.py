@@ -46,12 +46,13 @@ from scipy.special import expit
 from scipy.stats import t as student_t
 
 from ..model.parameters import DIMENSIONLESS_KEYS, Parameters, PhysicalParameters, make_parameters
-from .chapter6 import _distance_to_line, _fits_from_dataset, _options
 from .costs import dissipation_share
-from .drag_fit import _kc_interpolant
-from .fang_yen import PARAMETERS, QUANTITIES, WATER_VISCOSITY
+from .defaults import with_defaults
+from .drag_fit import kc_interpolant
+from .fang_yen import PARAMETERS, QUANTITIES, WATER_VISCOSITY, fits_from_dataset
 from .inference import crossing, zero_error_line
-from .regimes import usable
+from .labels import var_attrs
+from .regimes import distance_to_contour, usable
 
 __all__ = [
     "N_PARAMETERS",
@@ -403,7 +404,7 @@ def signed_distance(regime_map: xr.Dataset, a, b, U, upper: float, line: str = "
     a, b, U = (np.atleast_1d(np.asarray(v, float)) for v in (a, b, U))
     out = np.array(
         [
-            _distance_to_line(regime_map, line, math.log10(x), math.log10(y)) if x > 0 and y > 0 else math.nan
+            distance_to_contour(regime_map, line, math.log10(x), math.log10(y)) if x > 0 and y > 0 else math.nan
             for x, y in zip(a, b)
         ]
     )
@@ -413,12 +414,8 @@ def signed_distance(regime_map: xr.Dataset, a, b, U, upper: float, line: str = "
 # ============================================================================ the product
 
 
-def _meta(long_name: str, units: str = "1", **extra) -> dict:
-    return {"units": units, "long_name": long_name, **extra}
-
-
 def _fit_uncertainty(fit_ds: xr.Dataset, n: int, level: float, rng) -> dict[str, Any]:
-    fits = _fits_from_dataset(fit_ds)
+    fits = fits_from_dataset(fit_ds)
     x = np.log10(fit_ds["mu"].values)
     quantities = list(QUANTITIES)
     estimate = np.array([fits[q].params for q in quantities])
@@ -454,7 +451,7 @@ def uncertainty(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Dat
     ``xi_alternative`` (the systematic ξ row, 0.005 s) and ``thesis_E`` (the fixed body of the thesis's
     characteristic point).
     """
-    opt = _options(UNCERTAINTY_DEFAULTS, options, "uncertainty")
+    opt = with_defaults(UNCERTAINTY_DEFAULTS, options, "uncertainty")
     n, n_resim, level = int(opt["samples"]), int(opt["resimulate"]), float(opt["level"])
     if n < 10 or not 0 < level < 1 or n_resim < 0:
         raise ValueError(
@@ -601,7 +598,7 @@ def uncertainty(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Dat
     model = drag["model_at_data"].transpose("Kc", "point").values.astype(float)
     speed = drag["data_speed"].values.astype(float)
     use = np.all(np.isfinite(model), axis=0) & np.isfinite(speed)
-    predict = _kc_interpolant(np.sort(kc_grid), model[np.argsort(kc_grid)][:, use])
+    predict = kc_interpolant(np.sort(kc_grid), model[np.argsort(kc_grid)][:, use])
     fine = drag["Kc_fine"].values.astype(float)
     pred = np.asarray(predict(fine))  # (fine, used points)
     kc_best = float(drag["Kc_best"])
@@ -642,103 +639,107 @@ def uncertainty(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Dat
     # ---- assemble
     out = xr.Dataset(
         coords={
-            "quantity": ("quantity", quantities, _meta("fitted gait quantity")),
+            "quantity": ("quantity", quantities, var_attrs("fitted gait quantity")),
             "parameter": (
                 "parameter",
                 list(PARAMETERS),
-                _meta("Eq. 6.1 parameter (a amplitude, b log10 mu_ip, c slope, d offset)"),
+                var_attrs("Eq. 6.1 parameter (a amplitude, b log10 mu_ip, c slope, d offset)"),
             ),
-            "sample": ("sample", np.arange(n), _meta("bootstrap sample")),
+            "sample": ("sample", np.arange(n), var_attrs("bootstrap sample")),
             "resample": (
                 "resample",
                 np.arange(n_resim + 1),
-                _meta("resimulated case (the first samples, then the nominal gait as the last)"),
+                var_attrs("resimulated case (the first samples, then the nominal gait as the last)"),
             ),
-            "point": ("point", np.arange(fit_ds.sizes["point"]), _meta("Fang-Yen data point")),
-            "mu": ("point", fit_ds["mu"].values, _meta("fluid viscosity of the measurement", "Pa s")),
+            "point": ("point", np.arange(fit_ds.sizes["point"]), var_attrs("Fang-Yen data point")),
+            "mu": ("point", fit_ds["mu"].values, var_attrs("fluid viscosity of the measurement", "Pa s")),
             "mu_curve": fit_ds["mu_curve"],
-            "E": ("E", E_grid, _meta("Young's modulus E (S8 grid)", "Pa")),
-            "xi": ("xi", xi_grid, _meta("relative damping xi (S8 grid)", "s")),
-            "regime_case": ("regime_case", case_names, _meta("body of the characteristic point")),
+            "E": ("E", E_grid, var_attrs("Young's modulus E (S8 grid)", "Pa")),
+            "xi": ("xi", xi_grid, var_attrs("relative damping xi (S8 grid)", "s")),
+            "regime_case": ("regime_case", case_names, var_attrs("body of the characteristic point")),
             "a": water["a"],
             "b": water["b"],
             "manifold_point": inf["manifold_point"],
-            "bound": ("bound", ["low", "high"], _meta(f"ends of the central {level:.0%} interval")),
+            "bound": ("bound", ["low", "high"], var_attrs(f"ends of the central {level:.0%} interval")),
         }
     )
     qp = ("quantity", "parameter")
     out["data"] = (
         ("quantity", "point"),
         np.array([fit_ds[f"{q}_data"].values for q in quantities]),
-        _meta("measured gait quantity (units of the quantity)"),
+        var_attrs("measured gait quantity (units of the quantity)"),
     )
-    out["estimate"] = (qp, estimate, _meta("least-squares Eq. 6.1 parameter"))
-    out["stderr"] = (qp, stderr, _meta("standard error from the fit covariance"))
-    out["wald_low"] = (qp, wald_lo, _meta(f"lower end, covariance x t_{nu} ({level:.0%})"))
-    out["wald_high"] = (qp, wald_hi, _meta(f"upper end, covariance x t_{nu} ({level:.0%})"))
-    out["boot_low"] = (qp, boot_lo, _meta(f"lower end, parametric bootstrap percentile ({level:.0%})"))
-    out["boot_high"] = (qp, boot_hi, _meta(f"upper end, parametric bootstrap percentile ({level:.0%})"))
-    out["boot_sd"] = (qp, np.nanstd(samples, axis=0, ddof=1), _meta("standard deviation of the bootstrap samples"))
-    out["residual_sd"] = ("quantity", fu["residual_sd"], _meta("residual standard deviation s = sqrt(RSS/(n-4))"))
-    out["n_converged"] = ("quantity", fu["converged"].sum(axis=1), _meta("converged bootstrap refits"))
+    out["estimate"] = (qp, estimate, var_attrs("least-squares Eq. 6.1 parameter"))
+    out["stderr"] = (qp, stderr, var_attrs("standard error from the fit covariance"))
+    out["wald_low"] = (qp, wald_lo, var_attrs(f"lower end, covariance x t_{nu} ({level:.0%})"))
+    out["wald_high"] = (qp, wald_hi, var_attrs(f"upper end, covariance x t_{nu} ({level:.0%})"))
+    out["boot_low"] = (qp, boot_lo, var_attrs(f"lower end, parametric bootstrap percentile ({level:.0%})"))
+    out["boot_high"] = (qp, boot_hi, var_attrs(f"upper end, parametric bootstrap percentile ({level:.0%})"))
+    out["boot_sd"] = (qp, np.nanstd(samples, axis=0, ddof=1), var_attrs("standard deviation of the bootstrap samples"))
+    out["residual_sd"] = ("quantity", fu["residual_sd"], var_attrs("residual standard deviation s = sqrt(RSS/(n-4))"))
+    out["n_converged"] = ("quantity", fu["converged"].sum(axis=1), var_attrs("converged bootstrap refits"))
     out["n_step_like"] = (
         "quantity",
         np.sum(np.abs(samples[:, :, 2]) > STEP_SLOPE, axis=0),
-        _meta(f"refits with |c| > {STEP_SLOPE:g} per decade (a step between two data points)"),
+        var_attrs(f"refits with |c| > {STEP_SLOPE:g} per decade (a step between two data points)"),
     )
-    out["param_samples"] = (("sample", "quantity", "parameter"), samples, _meta("bootstrap Eq. 6.1 parameters"))
+    out["param_samples"] = (("sample", "quantity", "parameter"), samples, var_attrs("bootstrap Eq. 6.1 parameters"))
     out["fit_curve"] = (
         ("quantity", "mu_curve"),
         np.array([fits[q](log_mu_curve) for q in quantities]),
-        _meta("fitted curve (units of the quantity)"),
+        var_attrs("fitted curve (units of the quantity)"),
     )
-    out["band_low"] = (("quantity", "mu_curve"), band_lo, _meta(f"pointwise {level:.0%} band of the fit, lower"))
-    out["band_high"] = (("quantity", "mu_curve"), band_hi, _meta(f"pointwise {level:.0%} band of the fit, upper"))
-    out["log10_mu_ip_samples"] = ("sample", ip_samples, _meta("log10(mu_ip_bar / Pa s) of each sample"))
+    out["band_low"] = (("quantity", "mu_curve"), band_lo, var_attrs(f"pointwise {level:.0%} band of the fit, lower"))
+    out["band_high"] = (("quantity", "mu_curve"), band_hi, var_attrs(f"pointwise {level:.0%} band of the fit, upper"))
+    out["log10_mu_ip_samples"] = ("sample", ip_samples, var_attrs("log10(mu_ip_bar / Pa s) of each sample"))
     out["log10_mu_ip_interval"] = (
         "bound",
         list(percentile_interval(ip_samples, level)),
-        _meta(f"log10 mu_ip_bar, bootstrap {level:.0%} interval"),
+        var_attrs(f"log10 mu_ip_bar, bootstrap {level:.0%} interval"),
     )
     out["log10_mu_ip_view"] = (
         "bound",
         list(np.quantile(ip_samples[np.isfinite(ip_samples)], [0.005, 0.98])),
-        _meta("log10 mu_ip_bar range that holds 97.5 % of the samples (for drawing)"),
+        var_attrs("log10 mu_ip_bar range that holds 97.5 % of the samples (for drawing)"),
     )
     out["log10_mu_ip_beyond_view"] = (
         (),
         float(np.mean(ip_samples > float(out["log10_mu_ip_view"][1]))),
-        _meta("fraction of the samples above that range"),
+        var_attrs("fraction of the samples above that range"),
     )
     for q, name in (("frequency", "f_c"), ("wavelength", "lam_c"), ("amplitude", "A_c")):
         units = QUANTITIES[q][0]
-        out[f"{name}_samples"] = ("sample", water_samples[q], _meta(f"{name} = fit at mu0 of each sample", units))
-        out[name] = ((), water_hat[q], _meta(f"{name}: fit at mu0 = {WATER_VISCOSITY:g} Pa s", units))
-        out[f"{name}_stderr"] = ((), water_se[q], _meta(f"delta-method standard error of {name}", units))
+        out[f"{name}_samples"] = ("sample", water_samples[q], var_attrs(f"{name} = fit at mu0 of each sample", units))
+        out[name] = ((), water_hat[q], var_attrs(f"{name}: fit at mu0 = {WATER_VISCOSITY:g} Pa s", units))
+        out[f"{name}_stderr"] = ((), water_se[q], var_attrs(f"delta-method standard error of {name}", units))
     for key, long_name in (
         ("log10_E_at_xi", f"log10(E / Pa) at xi = {xi_slice:g} s"),
         ("log10_xi_at_E", f"log10(xi / s) at E = {E_slice:g} Pa"),
         ("log10_eta", "log10(eta / Pa s) of the constant-eta line"),
         ("slope", "free slope of the zero-error line"),
     ):
-        out[f"first_{key}"] = ("sample", first[key], _meta(f"{long_name}, first order (S8 map of the nominal gait)"))
-        out[f"nominal_{key}"] = ((), nominal[key][0], _meta(f"{long_name}, nominal"))
-        out[f"resim_{key}"] = ("resample", resim[key], _meta(f"{long_name}, resimulated with the sample's gait"))
+        out[f"first_{key}"] = (
+            "sample",
+            first[key],
+            var_attrs(f"{long_name}, first order (S8 map of the nominal gait)"),
+        )
+        out[f"nominal_{key}"] = ((), nominal[key][0], var_attrs(f"{long_name}, nominal"))
+        out[f"resim_{key}"] = ("resample", resim[key], var_attrs(f"{long_name}, resimulated with the sample's gait"))
         out[f"first_{key}_interval"] = (
             "bound",
             list(percentile_interval(first[key], level)),
-            _meta(f"{long_name}, first order, {level:.0%} interval"),
+            var_attrs(f"{long_name}, first order, {level:.0%} interval"),
         )
         out[f"resim_{key}_interval"] = (
             "bound",
             list(percentile_interval(resim[key][:n_resim], level)),
-            _meta(f"{long_name}, resimulated, {level:.0%} interval"),
+            var_attrs(f"{long_name}, resimulated, {level:.0%} interval"),
         )
         paired_first = first[key][:n_resim]
         out[f"paired_first_{key}"] = (
             "resample",
             np.concatenate([paired_first, nominal[key]]),
-            _meta(f"{long_name}, first order for the resimulated cases"),
+            var_attrs(f"{long_name}, first order for the resimulated cases"),
         )
         # the direct solve at µ̄_ip and the map's interpolation along µ differ already for the nominal
         # gait (a method offset); the gait's own second-order effect is the paired shift beyond it
@@ -749,89 +750,97 @@ def uncertainty(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Dat
         out[f"method_offset_{key}"] = (
             (),
             float(offset),
-            _meta(f"direct minus map solve at the nominal gait, {long_name}"),
+            var_attrs(f"direct minus map solve at the nominal gait, {long_name}"),
         )
         out[f"second_order_shift_{key}"] = (
             (),
             float(np.mean(diff)) if diff.size else math.nan,
-            _meta(f"mean of resimulated minus first order minus the method offset, {long_name}"),
+            var_attrs(f"mean of resimulated minus first order minus the method offset, {long_name}"),
         )
         out[f"second_order_shift_sd_{key}"] = (
             (),
             float(np.std(diff, ddof=1)) if diff.size > 1 else math.nan,
-            _meta(f"sd of resimulated minus first order, {long_name}"),
+            var_attrs(f"sd of resimulated minus first order, {long_name}"),
         )
     out["resim_log10_mu_ip"] = (
         "resample",
         np.concatenate([ip_samples[:n_resim], [ip_hat]]),
-        _meta("log10 mu_ip_bar of the resimulated case"),
+        var_attrs("log10 mu_ip_bar of the resimulated case"),
     )
-    out["resim_share"] = (("resample", "E", "xi"), share, _meta("D_I/D at mu = mu_ip_bar* with the case's gait"))
+    out["resim_share"] = (("resample", "E", "xi"), share, var_attrs("D_I/D at mu = mu_ip_bar* with the case's gait"))
     out["resim_check_difference"] = (
         (),
         check_difference,
-        _meta("resimulated minus S8 D_I/D at one grid body and viscosity (nominal gait)"),
+        var_attrs("resimulated minus S8 D_I/D at one grid body and viscosity (nominal gait)"),
     )
-    out["log10_mu_ip_map"] = log_ip.assign_attrs(_meta("log10 mu_ip of the nominal gait (S8)"))
+    out["log10_mu_ip_map"] = log_ip.assign_attrs(var_attrs("log10 mu_ip of the nominal gait (S8)"))
     out["line_log10_E"] = inf["line_log10_E"]
     out["line_log10_xi"] = inf["line_log10_xi"]
-    out["a_c_samples"] = (("regime_case", "sample"), a_s, _meta("a_c = tau f_c of each sample"))
-    out["b_c_samples"] = (("regime_case", "sample"), b_s, _meta("b_c = xi f_c of each sample"))
-    out["U_rel_samples"] = (("regime_case", "sample"), U_s, _meta("U*/U*max at (a_c, b_c) on the S6 map"))
+    out["a_c_samples"] = (("regime_case", "sample"), a_s, var_attrs("a_c = tau f_c of each sample"))
+    out["b_c_samples"] = (("regime_case", "sample"), b_s, var_attrs("b_c = xi f_c of each sample"))
+    out["U_rel_samples"] = (("regime_case", "sample"), U_s, var_attrs("U*/U*max at (a_c, b_c) on the S6 map"))
     out["distance_samples"] = (
         ("regime_case", "sample"),
         dist_s,
-        _meta("signed distance to the I|II line (> 0 in regime I)", "decades"),
+        var_attrs("signed distance to the I|II line (> 0 in regime I)", "decades"),
     )
     out["P_regime_I"] = (
         "regime_case",
         p_I,
-        _meta(f"probability of regime I (U/Umax >= {upper:g}) among the samples on the S6 map"),
+        var_attrs(f"probability of regime I (U/Umax >= {upper:g}) among the samples on the S6 map"),
     )
     out["off_map_fraction"] = (
         "regime_case",
         np.mean(~np.isfinite(U_s), axis=1),
-        _meta("fraction of (a_c, b_c) samples outside the S6 map (left out of P)"),
+        var_attrs("fraction of (a_c, b_c) samples outside the S6 map (left out of P)"),
     )
-    out["a_c"] = ("regime_case", a_hat, _meta("a_c of the nominal fits"))
-    out["b_c"] = ("regime_case", b_hat, _meta("b_c of the nominal fits"))
-    out["U_rel_c"] = ("regime_case", U_hat, _meta("U*/U*max at the nominal (a_c, b_c)"))
+    out["a_c"] = ("regime_case", a_hat, var_attrs("a_c of the nominal fits"))
+    out["b_c"] = ("regime_case", b_hat, var_attrs("b_c of the nominal fits"))
+    out["U_rel_c"] = ("regime_case", U_hat, var_attrs("U*/U*max at the nominal (a_c, b_c)"))
     out["distance_c"] = (
         "regime_case",
         d_hat,
-        _meta("signed distance of the nominal point to the I|II line", "decades"),
+        var_attrs("signed distance of the nominal point to the I|II line", "decades"),
     )
-    out["regime_case_note"] = ("regime_case", [c[3] for c in cases.values()], _meta("how the body is chosen"))
+    out["regime_case_note"] = ("regime_case", [c[3] for c in cases.values()], var_attrs("how the body is chosen"))
     out["U_rel"] = water["U_rel"]
     for name in str(water.attrs.get("contour_lines", "")).split():
         for suffix in ("x", "y", "segment"):
             out[f"{name}_{suffix}"] = water[f"{name}_{suffix}"]
     out.attrs["contour_lines"] = water.attrs.get("contour_lines", "")
-    out["Kc_samples"] = ("sample", kc_samples, _meta("least-squares Kc of each bootstrap (speeds and frequency fit)"))
-    out["Kc_noise_samples"] = ("sample", kc_noise, _meta("least-squares Kc of each bootstrap (speeds only)"))
+    out["Kc_samples"] = (
+        "sample",
+        kc_samples,
+        var_attrs("least-squares Kc of each bootstrap (speeds and frequency fit)"),
+    )
+    out["Kc_noise_samples"] = ("sample", kc_noise, var_attrs("least-squares Kc of each bootstrap (speeds only)"))
     for name in ("Kc_best", "Kc_low", "Kc_high"):
-        out[name] = ((), float(drag[name]), _meta(f"{name} of the drag-ratio fit (profile F-test)"))
-    out["level_A_low_samples"] = ("sample", level_low, _meta("lowest U/Umax of the sample's amplitude fit in the band"))
+        out[name] = ((), float(drag[name]), var_attrs(f"{name} of the drag-ratio fit (profile F-test)"))
+    out["level_A_low_samples"] = (
+        "sample",
+        level_low,
+        var_attrs("lowest U/Umax of the sample's amplitude fit in the band"),
+    )
     out["level_A_high_samples"] = (
         "sample",
         level_high,
-        _meta("highest U/Umax of the sample's amplitude fit in the band"),
+        var_attrs("highest U/Umax of the sample's amplitude fit in the band"),
     )
     out["inside_band_fraction"] = (
         "sample",
         inside_fraction,
-        _meta("fraction of the S9 viscosities where the amplitude fit lies in the band"),
+        var_attrs("fraction of the S9 viscosities where the amplitude fit lies in the band"),
     )
     for name in ("level_A_low", "level_A_high"):
-        out[name] = ((), float(gait[name]), _meta(f"{name} of the nominal fit (gait_transition)"))
-    out["log10_mu_ip_mean"] = ((), ip_hat, _meta("log10 mu_ip_bar of the nominal fits"))
-    out["log10_mu_ip_wald_low"] = ((), float(ip_wald[0]), _meta(f"covariance x t (Welch dof {ip_dof:.1f}), lower"))
-    out["log10_mu_ip_wald_high"] = ((), float(ip_wald[1]), _meta(f"covariance x t (Welch dof {ip_dof:.1f}), upper"))
-    out["second_moment"] = ((), PhysicalParameters(L0=L0, R=R).second_moment, _meta("I = pi R^4 / 4", "m4"))
+        out[name] = ((), float(gait[name]), var_attrs(f"{name} of the nominal fit (gait_transition)"))
+    out["log10_mu_ip_mean"] = ((), ip_hat, var_attrs("log10 mu_ip_bar of the nominal fits"))
+    out["log10_mu_ip_wald_low"] = ((), float(ip_wald[0]), var_attrs(f"covariance x t (Welch dof {ip_dof:.1f}), lower"))
+    out["log10_mu_ip_wald_high"] = ((), float(ip_wald[1]), var_attrs(f"covariance x t (Welch dof {ip_dof:.1f}), upper"))
+    out["second_moment"] = ((), PhysicalParameters(L0=L0, R=R).second_moment, var_attrs("I = pi R^4 / 4", "m4"))
     rows = table_rows(out, level=level, nu=nu, ip_dof=ip_dof)
     for key in rows[0]:
         values = [r[key] for r in rows]
-        out[f"row_{key}"] = ("row", values, _meta(f"uncertainty table: {key}"))
+        out[f"row_{key}"] = ("row", values, var_attrs(f"uncertainty table: {key}"))
     out.attrs.update(
         level=level,
         samples=n,

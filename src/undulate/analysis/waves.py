@@ -46,6 +46,7 @@ from ..model import kinematics
 from ..model.actuation import preferred_curvature
 from ..model.parameters import parameters_from_dict
 from ..model.results import usable as status_usable
+from .defaults import with_defaults
 
 __all__ = [
     "BODY_WINDOW",
@@ -1003,10 +1004,7 @@ def point_kinematics(ds: xr.Dataset, **options) -> dict[str, Any]:
     phase_method "auto", s_cut 0.5, spline_rms 1e-3, psi_window (0, 1), uT_statistic "time_mean".
     Datasets whose ``status`` attribute is not ok/retried give all NaN.
     """
-    unknown = set(options) - set(_OPTIONS)
-    if unknown:
-        raise TypeError(f"unknown option(s) {sorted(unknown)}; known: {sorted(_OPTIONS)}")
-    opt = {**_OPTIONS, **options}
+    opt = with_defaults(_OPTIONS, options, "point_kinematics")
     out: dict[str, Any] = {key: math.nan for key in KINEMATICS_KEYS}
     notes: dict[str, str] = {}
     status = ds.attrs.get("status", "ok")  # synthetic datasets carry no status: nothing says they failed
