@@ -5,7 +5,7 @@ reads (the pattern of the schema-parameters sync test).
 
 The names a function reads are found in its source: ``options.get("x", default)``,
 ``options["x"]``, ``"x" in options``, ``helper(options, "x", ...)``, the keys of the defaults dict
-of ``_options(DEFAULTS, options, ...)``, and recursively in the module's functions it hands
+of ``with_defaults(DEFAULTS, options, ...)``, and recursively in the module's functions it hands
 ``options`` (or a dict built from it) to."""
 
 from __future__ import annotations
@@ -64,9 +64,9 @@ def read_options(module, fn_name: str, seen: set | None = None) -> dict[str, lis
                 and isinstance(node.args[0], ast.Constant)
             ):
                 add(node.args[0].value, node.args[1] if len(node.args) > 1 else None)
-            if isinstance(func, ast.Name) and func.id == "_options" and node.args:
+            if isinstance(func, ast.Name) and func.id == "with_defaults" and node.args:
                 known, defaults = _literal(node.args[0], module)
-                assert known, f"{fn_name}: cannot read the defaults of _options()"
+                assert known, f"{fn_name}: cannot read the defaults of with_defaults()"
                 for name, value in defaults.items():
                     out.setdefault(name, []).append(value)
             uses_options = any(isinstance(a, ast.Name) and a.id == "options" for a in node.args) or any(
@@ -83,7 +83,9 @@ def read_options(module, fn_name: str, seen: set | None = None) -> dict[str, lis
                 ):
                     add(node.args[1].value, node.args[2] if len(node.args) > 2 else None)  # helper(options, "x", d)
                 elif (
-                    func.id != "_options" and func.id not in seen and inspect.isfunction(getattr(module, func.id, None))
+                    func.id != "with_defaults"
+                    and func.id not in seen
+                    and inspect.isfunction(getattr(module, func.id, None))
                 ):
                     for name, values in read_options(module, func.id, seen).items():
                         out.setdefault(name, []).extend(values)
@@ -144,14 +146,14 @@ def test_the_reader_finds_what_it_should():
             return options.get("deep", 2.0)
         def _pick(options, key, default):
             return options.get(key, default)
-        def _options(defaults, options, what):
+        def with_defaults(defaults, options, what):
             return {**defaults, **options}
         def f(inputs, options):
             a = options.get("a", 0.5)
             b = options["b"]
             c = "c" in options
             d = _pick(options, "d", (1.0, 2.0))
-            return helper(options), helper({"x": 1, **options}), _options(DEFAULTS, options, "f")
+            return helper(options), helper({"x": 1, **options}), with_defaults(DEFAULTS, options, "f")
     """)
     import linecache
 

@@ -25,6 +25,7 @@ import xarray as xr
 from matplotlib.cm import ScalarMappable
 from matplotlib.colors import BoundaryNorm, ListedColormap
 
+from ..model.results import usable
 from . import FigureResult, maps, style
 
 __all__ = ["fig5_1", "fig5_2", "fig5_3", "fig5_4", "fig5_5", "fig5_6", "fig5_7", "fig5_8", "ext5_pareto"]
@@ -800,7 +801,7 @@ def fig5_6(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         j = run_labels.index(labels[i])
         point = runs.isel(point=j)
         ax.set_title(_readable_label(labels[i]), fontsize=8)
-        if int(status[j]) not in (0, 1):
+        if not usable(int(status[j])):
             n_failed += 1
             style.annotate_dropped(ax, 1, "failed run", where="upper right")
             continue

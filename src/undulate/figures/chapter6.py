@@ -29,6 +29,7 @@ import matplotlib.ticker
 import numpy as np
 import xarray as xr
 
+from ..model.results import usable
 from . import FigureResult, maps, style
 
 __all__ = ["fig6_1", "fig6_2", "fig6_3", "fig6_4", "figA_1", "figA_2", "figA_3"]
@@ -694,7 +695,7 @@ def figA_2(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     axes[1].set_title(rf"BMR/$W_c$ = {_v(ds, 'beta'):g}", fontsize=8)
     for ax in axes:
         ax.legend(loc="upper right", fontsize=6.5, frameon=True, framealpha=0.85)
-    failed = ds["status"] > 1
+    failed = ~usable(ds["status"])
     n_failed = int(failed.sum())
     if n_failed:
         style.annotate_dropped(axes[0], n_failed, "failed point (bridged in the spline)", where="lower right")

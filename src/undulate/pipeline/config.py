@@ -154,9 +154,9 @@ def check_strings(value: Any, path: str = "") -> None:
 @functools.lru_cache(maxsize=1)
 def field_variables() -> tuple[str, ...]:
     """Names of the variables with dims a single run's dataset holds (what ``fields`` may list)."""
-    from ..model import results
+    from ..model.results import VARIABLE_META
 
-    return tuple([*results._FIELD_META, *results._SERIES_META, *results._LAST_PERIOD_META])
+    return tuple(VARIABLE_META)
 
 
 def _check_fields(spec: Mapping[str, Any], key: str) -> None:
