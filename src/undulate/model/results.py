@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import enum
+from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass
 from typing import Any
 
@@ -245,6 +246,33 @@ def last_period_speed(t: np.ndarray, R: np.ndarray, head_direction: np.ndarray) 
     return {"U": U, "U_signed": sign * U, "U_pca": U_pca}
 
 
+class LazyFields(Mapping):
+    """The (t, s) fields of a run, each computed from the state history the first time it is read.
+
+    A sweep that stores three of the ten fields (most store r2, r3, kappa) does not pay for the other
+    seven: at the default numerics building all ten (κ0 from the wave, edge-to-node means) cost about
+    as much as a quarter of the simulation.  A field, once computed, is kept.
+    """
+
+    def __init__(self, makers: Mapping[str, Callable[[], np.ndarray]]):
+        self._makers = dict(makers)
+        self._values: dict[str, np.ndarray] = {}
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        if name not in self._values:
+            self._values[name] = self._makers[name]()
+        return self._values[name]
+
+    def __contains__(self, name: object) -> bool:  # Mapping's default would compute the field
+        return name in self._makers
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._makers)
+
+    def __len__(self) -> int:
+        return len(self._makers)
+
+
 def _edges_to_nodes(x: np.ndarray) -> np.ndarray:
     """Interior nodes take the mean of their two edges; end nodes their one edge."""
     inner = 0.5 * (x[..., 1:] + x[..., :-1])
@@ -263,7 +291,7 @@ class SimulationResult:
         params: Parameters,
         t: np.ndarray,
         s: np.ndarray,
-        fields: dict[str, np.ndarray],
+        fields: Mapping[str, np.ndarray],
         series: dict[str, np.ndarray],
         scalars: dict[str, float],
         wall_time: float,
@@ -296,20 +324,26 @@ class SimulationResult:
         q, qd = rec.q, rec.q_dot
         r = np.stack([q[:, 0::3], q[:, 1::3]], axis=-1)
         theta = q[:, 2:-1:3]
-        kappa = np.zeros((n_out, N))
-        kappa[:, 1:-1] = np.diff(theta, axis=1) / rec.h_dual
-        fields = {
-            "r2": r[..., 0],
-            "r3": r[..., 1],
-            "theta": _edges_to_nodes(theta),
-            "kappa": kappa,
-            "kappa0": preferred_curvature(params, s, t),
-            "sigma2": _edges_to_nodes(rec.sigma2),
-            "sigma3": _edges_to_nodes(rec.sigma3),
-            "u2": qd[:, 0::3],
-            "u3": qd[:, 1::3],
-            "omega": _edges_to_nodes(qd[:, 2:-1:3]),
-        }
+
+        def curvature() -> np.ndarray:  # Eq. 3.22 on the dual mesh; zero at the free ends
+            kappa = np.zeros((n_out, N))
+            kappa[:, 1:-1] = np.diff(theta, axis=1) / rec.h_dual
+            return kappa
+
+        fields = LazyFields(
+            {
+                "r2": lambda: r[..., 0],
+                "r3": lambda: r[..., 1],
+                "theta": lambda: _edges_to_nodes(theta),
+                "kappa": curvature,
+                "kappa0": lambda: preferred_curvature(params, s, t),
+                "sigma2": lambda: _edges_to_nodes(rec.sigma2),
+                "sigma3": lambda: _edges_to_nodes(rec.sigma3),
+                "u2": lambda: qd[:, 0::3],
+                "u3": lambda: qd[:, 1::3],
+                "omega": lambda: _edges_to_nodes(qd[:, 2:-1:3]),
+            }
+        )
         R = kinematics.centroid(r[..., 0], r[..., 1], s)
         w_dot, d_int, d_fluid, energy, v_dot = rec.powers
         sample = slice(0, None, rec.every)

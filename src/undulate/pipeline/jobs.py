@@ -223,15 +223,17 @@ def _result_arrays(result: Any, spec: FieldSpec) -> tuple[dict, dict]:
     import numpy as np
 
     t, s = np.asarray(result.t, dtype=float), np.asarray(result.s, dtype=float)
-    available: dict[str, tuple[tuple[str, ...], Any]] = {}
-    for name, values in result.fields.items():
-        available[name] = (("t", "s"), values)
-    for name, values in result.series.items():
-        available[name] = (("t",), values)
+    # (dims, source mapping): values are read only for the variables kept, so a lazily built field
+    # that the sweep does not store is never computed (model.results.LazyFields)
+    available: dict[str, tuple[tuple[str, ...], Mapping[str, Any]]] = {}
+    for name in result.fields:
+        available[name] = (("t", "s"), result.fields)
+    for name in result.series:
+        available[name] = (("t",), result.series)
     last = result.last_period or {}
-    for name, values in last.items():
+    for name in last:
         if name != "t_last":
-            available[name] = (("t_last",), values)
+            available[name] = (("t_last",), last)
     if spec.variables == "all":
         names = list(available)
     else:
@@ -246,11 +248,12 @@ def _result_arrays(result: Any, spec: FieldSpec) -> tuple[dict, dict]:
     on_ts = [name for name in names if available[name][0] == ("t", "s")]
     resampled = {}
     for name in on_ts:  # rows first (a view), then s
-        values = np.asarray(available[name][1])[rows]
+        values = np.asarray(available[name][1][name])[rows]
         resampled[name] = values if s_new is None else _resample_s(values, s, s_new)
     arrays, dims_used = {}, set()
     for name in names:
-        dims, values = available[name]
+        dims, source = available[name]
+        values = source[name]
         if name in resampled:
             values = resampled[name]
         elif dims[0] == "t":
