@@ -481,11 +481,15 @@ def elastic_energy(q, h, hd, shear, stretch, bend):
 @njit(cache=True)
 def combine(weights, count, hist, out):
     """``out = Σ_{j=1}^{count} weights[j] hist[j − 1]``: a BDF history part or a polynomial predictor."""
+    # j outer, i inner: each row of ``hist`` is read contiguously (SIMD); every out[i] still sums its
+    # terms in the order j = 1, 2, …, so the bits are those of the i-outer loop
+    w1 = weights[1]
     for i in range(out.shape[0]):
-        acc = weights[1] * hist[0, i]
-        for j in range(2, count + 1):
-            acc += weights[j] * hist[j - 1, i]
-        out[i] = acc
+        out[i] = w1 * hist[0, i]
+    for j in range(2, count + 1):
+        wj = weights[j]
+        for i in range(out.shape[0]):
+            out[i] += wj * hist[j - 1, i]
 
 
 # -- the time loop -------------------------------------------------------------------------------
