@@ -5,6 +5,7 @@ products the figures draw (optima, fronts, normalisations) are real outputs of
 undulate.analysis.chapter5 / pareto, not hand-made numbers.
 """
 
+import json
 import math
 
 import matplotlib
@@ -324,3 +325,19 @@ def test_headline_rows_measure_the_synthetic_optima(products):
     verdict = dict(zip(rows["quantity"].values, rows["verdict"].values))
     assert verdict["c0,max at 1e4 µ0"] == "grid-limited"
     assert verdict["c0,max at µ0"] == "reproduced"
+
+
+def test_fig5_6_names_an_optimum_bounded_by_the_shape_grid(products, tmp_path):
+    vw = products["viscosity_waveform"].copy()
+    edge = vw["fastest_grid_edge"].values.copy()
+    edge[-1] = "c0 = 2.4 (max)"
+    vw["fastest_grid_edge"] = (vw["fastest_grid_edge"].dims, edge)
+    points = ch5.s5_optima_points({"viscosity_waveform": vw}, {})
+    edges = json.loads(points.attrs["grid_edge"])
+    labels = [str(v) for v in points["label"].values]
+    assert [e for e, lab in zip(edges, labels) if e] == ["c0 = 2.4 (max)"]
+    assert labels[edges.index("c0 = 2.4 (max)")].startswith("fastest, mu/mu0 = 10000")
+    result = f5.fig5_6({"S5_optima": products["S5_optima"], "s5_optima_points": points}, {})
+    titles = [ax.get_title() for ax in result.fig.axes if ax.get_title()]
+    assert sum("on the grid edge c0 = 2.4 (max)" in t for t in titles) == 1
+    assert [p["grid_edge"] for p in result.info["points"]].count("c0 = 2.4 (max)") == 1

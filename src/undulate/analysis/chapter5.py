@@ -21,6 +21,7 @@ s5_optima_points       viscosity_waveform              (source of the dependent 
 
 from __future__ import annotations
 
+import json
 import math
 from typing import Any, Mapping
 
@@ -470,6 +471,7 @@ def s5_optima_points(inputs: Mapping[str, xr.Dataset], options: Mapping[str, Any
     for m in ends:
         sub = opt.sel(mu_rel=m)
         for kind, prefix in (("fastest", "fastest"), ("most efficient", "min")):
+            edge = sub[f"{prefix}_grid_edge"].values.item() if f"{prefix}_grid_edge" in sub else ""
             rows.append(
                 {
                     "a": float(sub["a"]),
@@ -477,6 +479,7 @@ def s5_optima_points(inputs: Mapping[str, xr.Dataset], options: Mapping[str, Any
                     "lam0": float(sub[f"{prefix}_lam0"]),
                     "c0": float(sub[f"{prefix}_c0"]),
                     "label": f"{kind}, mu/mu0 = {m:g}",
+                    "grid_edge": str(edge),
                 }
             )
     out = xr.Dataset(
@@ -489,5 +492,10 @@ def s5_optima_points(inputs: Mapping[str, xr.Dataset], options: Mapping[str, Any
         },
         coords={"point": np.arange(len(rows))},
     )
-    out.attrs.update(mu_rel=[m for m in ends for _ in range(2)], kinds="fastest, most efficient (BMR, D18)")
+    # attributes, not variables, for the same reason as µ/µ0; "" = interior (optima.grid_edge)
+    out.attrs.update(
+        mu_rel=[m for m in ends for _ in range(2)],
+        kinds="fastest, most efficient (BMR, D18)",
+        grid_edge=json.dumps([r["grid_edge"] for r in rows]),
+    )
     return out

@@ -567,6 +567,9 @@ def _slice_optima(
         "1",
         "1 if the most cost-effective waveform sits on an edge of the shape grid",
     )
+    put(
+        "min_grid_edge", (), np.array(low_edge, dtype=object), "", "which edge the most cost-effective waveform sits on"
+    )
     put("min_U_rel", (), U_min / U_max, "1", "U_min/U_max")
     put("min_COT_rel", (), ((W_min + bmr_value) / U_min) / COT_max_bmr, "1", "COT_min/COT_max with the BMR")
     put("bmr", (), bmr_value, "1", "basal metabolic rate BMR* per period used for D18")

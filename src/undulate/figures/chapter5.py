@@ -16,6 +16,7 @@ the shape maps (3); ``n_snapshots`` — centrelines per panel of Fig 5.6 (6).
 
 from __future__ import annotations
 
+import json
 import math
 from typing import Any, Mapping, Sequence
 
@@ -785,6 +786,7 @@ def fig5_6(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     runs, points = inputs["S5_optima"], inputs["s5_optima_points"]
     n_snap = int(options.get("n_snapshots", DEFAULT_SNAPSHOTS))
     labels = [str(v) for v in points["label"].values]
+    edges = json.loads(points.attrs["grid_edge"]) if "grid_edge" in points.attrs else [""] * len(labels)
     order = [i for i, lab in enumerate(labels) if lab.startswith("fastest")] + [
         i for i, lab in enumerate(labels) if lab.startswith("most efficient")
     ]
@@ -800,7 +802,10 @@ def fig5_6(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     for ax, i in zip(axes, order):
         j = run_labels.index(labels[i])
         point = runs.isel(point=j)
-        ax.set_title(_readable_label(labels[i]), fontsize=8)
+        title = _readable_label(labels[i])
+        if edges[i]:  # the optimum the rerun shows is bounded by the shape grid (Fig 5.5's open ring)
+            title += f"\non the grid edge {edges[i]}"
+        ax.set_title(title, fontsize=8)
         if not usable(int(status[j])):
             n_failed += 1
             style.annotate_dropped(ax, 1, "failed run", where="upper right")
@@ -830,6 +835,7 @@ def fig5_6(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
                 "c0": _num(points["c0"].values[i]),
                 "a": _num(points["a"].values[i]),
                 "b": _num(points["b"].values[i]),
+                "grid_edge": edges[i],
             }
             for i in order
         ]
