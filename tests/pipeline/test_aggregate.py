@@ -130,3 +130,26 @@ def test_single_point_sweep_is_the_point_dataset(tmp_path):
     ds = aggregate_sweep(sweep, tmp_path, config)
     assert ds.kappa.dims == ("t", "s") and ds.attrs["status"] == "ok" and ds.attrs["n_failed"] == 0
     assert ds.attrs["point_id"] == sweep.point_ids[0] and ds.attrs["git_commit"]
+
+
+def test_the_kinematics_aggregate_records_the_options_its_chunks_used(tmp_path):
+    import json
+
+    from undulate.analysis.waves import KINEMATICS_META, kinematics_options
+    from undulate.pipeline.aggregate import kinematics_dataset
+    from undulate.pipeline.io import write_json
+
+    config = {"numerics": dict(NUMERICS), "sweeps": {"s": {"axes": [{"name": "a", "values": [1.0, 2.0]}]}}}
+    sweep = expand_sweep(config, "s")
+    tables = []
+    for i, (pid, s_cut) in enumerate(zip(sweep.point_ids, (0.7, 0.7))):
+        path = tmp_path / f"chunk{i}.json"
+        write_json(path, {"records": {pid: {k: 1.0 for k in KINEMATICS_META}}, "options": {"s_cut": s_cut}})
+        tables.append(path)
+    ds = kinematics_dataset(sweep, tables, KINEMATICS_META, config)
+    assert json.loads(ds.attrs["kinematics_options"]) == json.loads(
+        json.dumps(kinematics_options({"s_cut": 0.7}), default=str)
+    )
+    write_json(tables[1], {"records": {sweep.point_ids[1]: {}}, "options": {"s_cut": 0.5}})
+    with pytest.raises(ValueError, match="different options"):
+        kinematics_dataset(sweep, tables, KINEMATICS_META, config)

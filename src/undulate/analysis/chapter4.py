@@ -22,6 +22,7 @@ with its default named (docs/CHOICES.md, Chapter 4).
 
 from __future__ import annotations
 
+import json
 import math
 from typing import Any, Mapping
 
@@ -97,9 +98,15 @@ def wave_maps(
     out["A_spread"] = (A_std / (A_mean if spread_normalisation == "mean" else A0)).assign_attrs(
         var_attrs("amplitude spread " + ("σA/Ā" if spread_normalisation == "mean" else "σA/A0") + " (E14)")
     )
-    out["lam_rel"] = (lam_mean / lam0).assign_attrs(var_attrs("anterior mean wavelength λ̄/λ0 (Eq. 4.6)"))
-    out["lam_spread"] = (get("lam_std") / lam_mean).assign_attrs(var_attrs("wavelength spread σλ/λ̄ (Eq. 4.6)"))
-    out.attrs.update(A0=float(A0), lam0=float(lam0), spread_normalisation=spread_normalisation)
+    # the anterior cutoff the kinematics used (recorded by the kinematics aggregate; the default otherwise)
+    s_cut = float(json.loads(kin.attrs.get("kinematics_options", "{}")).get("s_cut", waves.S_CUT_CODE))
+    out["lam_rel"] = (lam_mean / lam0).assign_attrs(
+        var_attrs(f"anterior mean wavelength λ̄/λ0 over s ≤ {s_cut:g} (Eq. 4.6)", s_cut=s_cut)
+    )
+    out["lam_spread"] = (get("lam_std") / lam_mean).assign_attrs(
+        var_attrs(f"wavelength spread σλ/λ̄ over s ≤ {s_cut:g} (Eq. 4.6)", s_cut=s_cut)
+    )
+    out.attrs.update(A0=float(A0), lam0=float(lam0), spread_normalisation=spread_normalisation, s_cut=s_cut)
     return out
 
 
@@ -128,7 +135,12 @@ def regimes(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Dataset
     )
     out = out.assign({name: maps[name].transpose(x, y) for name in maps.data_vars})
     out["failed"] = failed
-    out.attrs.update(A0=float(A0), lam0=float(lam0), spread_normalisation=maps.attrs["spread_normalisation"])
+    out.attrs.update(
+        A0=float(A0),
+        lam0=float(lam0),
+        spread_normalisation=maps.attrs["spread_normalisation"],
+        s_cut=maps.attrs["s_cut"],
+    )
     return out
 
 

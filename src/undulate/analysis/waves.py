@@ -32,7 +32,7 @@ from __future__ import annotations
 import json
 import math
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Mapping
 
 import numpy as np
 import xarray as xr
@@ -992,6 +992,11 @@ _OPTIONS = {
     "psi_window": WHOLE_BODY,
     "uT_statistic": "time_mean",
 }
+
+
+def kinematics_options(options: Mapping[str, Any] | None = None) -> dict[str, Any]:
+    """The options :func:`point_kinematics` uses: ``options`` over the defaults (unknown ones refused)."""
+    return with_defaults(_OPTIONS, options, "point_kinematics")
 
 
 def point_kinematics(ds: xr.Dataset, **options) -> dict[str, Any]:

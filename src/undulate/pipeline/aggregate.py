@@ -41,6 +41,7 @@ import os
 from pathlib import Path
 from typing import Any, Mapping
 
+from ..analysis.waves import kinematics_options
 from ..model.results import FAILED, USABLE, Status, status_attrs
 from ..model.results import SCALAR_META as RESULT_SCALAR_META
 from . import store
@@ -340,8 +341,15 @@ def kinematics_dataset(
     attrs = _sweep_attrs(sweep, config)
     attrs["content"] = "per-point wave kinematics (undulate.analysis.waves.point_kinematics)"
     records: dict[str, dict[str, Any]] = {}
+    used: set[str] = set()
     for path in tables:
-        records.update(read_json(path).get("records") or {})
+        table = read_json(path)
+        records.update(table.get("records") or {})
+        used.add(json.dumps(kinematics_options(table.get("options")), sort_keys=True, default=str))
+    if len(used) > 1:  # one sweep, one configuration: chunks computed with other options are stale
+        raise ValueError(f"{sweep.name}: kinematics chunk tables were computed with different options: {sorted(used)}")
+    if used:  # what the maps' λ̄ cutoff, amplitude estimator, … were (analysis.chapter4.wave_maps reads s_cut)
+        attrs["kinematics_options"] = used.pop()
     return grid_dataset(sweep, records, meta, attrs, keys=tuple(meta))
 
 
