@@ -25,9 +25,10 @@ from hypothesis import strategies as st
 from undulate import cli
 from undulate.model.parameters import parameter_kind, parameter_names
 from undulate.pipeline import catalogue
+from undulate.pipeline.axes import AXIS_KEYS
 from undulate.pipeline.config import check_sweep_resources, field_variables, prepare_config
 from undulate.pipeline.options import YAML11_EXPONENT, exponent_fix
-from undulate.pipeline.sweeps import SweepError, SweepIndex, check_config, derived_rules
+from undulate.pipeline.sweeps import SWEEP_KEYS, SweepError, SweepIndex, check_config, derived_rules
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "workflow"))
 from smk_helpers import SNAKEMAKE, smk, write_cfg  # noqa: E402
@@ -112,45 +113,11 @@ def malformed_configs(draw):
         )
     )
     if kind == "sweep_key":
-        key = draw(
-            identifiers.filter(
-                lambda k: (
-                    k
-                    not in {
-                        "preset",
-                        "fixed",
-                        "axes",
-                        "grids",
-                        "derived",
-                        "fields",
-                        "fields_window",
-                        "s_report",
-                        "chunk_size",
-                        "n_chunks",
-                        "dims",
-                        "attrs",
-                        "long_name",
-                        "description",
-                        "resources",
-                        "layout",
-                        "fields_dt",
-                        "kinematics",
-                        "aggregate_fields",
-                        "max_points",
-                    }
-                )
-            )
-        )
+        key = draw(identifiers.filter(lambda k: k not in SWEEP_KEYS))
         _spec(cfg)[key] = draw(st.integers())
         return cfg, key
     if kind == "axis_key":
-        key = draw(
-            identifiers.filter(
-                lambda k: (
-                    k not in {"values", "linspace", "logspace", "step", "name", "param", "paired", "units", "long_name"}
-                )
-            )
-        )
+        key = draw(identifiers.filter(lambda k: k not in AXIS_KEYS))
         _axis(cfg)[key] = 1
         return cfg, key
     if kind == "num":
@@ -507,13 +474,15 @@ def test_size_typo_is_refused_before_expansion():
         {"name": "a", "step": {"start": -2, "stop": 4, "step": 0.1}, "param": None, "paired": {"a": 1.0}},
         {"name": "b", "logspace": {"start": -3, "stop": 0, "num": 40000}},
     ]
-    tic = time.perf_counter()
+    # CPU time of this process, so a loaded machine does not fail it; expanding 2.44 million points
+    # would take tens of seconds, so the bound tells "refused from the lengths" from "expanded first"
+    tic = time.process_time()
     with pytest.raises(SweepError, match=r"'sweeps.s'.*2,440,000 points \(a \(61\) x b \(40000\)\) exceed max_points"):
         check_config(cfg)
     _axis(cfg, 1)["logspace"]["num"] = 100000
     with pytest.raises(SweepError, match=r"'sweeps.s.axes\[1\]\[b\].logspace.num': 100,000 values exceed max_points"):
         check_config(cfg)
-    assert time.perf_counter() - tic < 0.5
+    assert time.process_time() - tic < 2.0
 
 
 def test_huge_num_is_refused_at_once():

@@ -74,7 +74,7 @@ AXIS_METADATA: dict[str, tuple[str, str]] = {
 }
 
 _RANGE_KINDS = ("values", "linspace", "logspace", "step")
-_AXIS_KEYS = set(_RANGE_KINDS) | {"name", "param", "paired", "units", "long_name"}
+AXIS_KEYS = set(_RANGE_KINDS) | {"name", "param", "paired", "units", "long_name"}
 
 #: a sweep definition is invalid; ``key`` is the config path of the culprit (one error class for
 #: every configuration refusal, :class:`undulate.pipeline.options.ConfigError`)
@@ -216,9 +216,9 @@ def check_value(param: str, value: Any, key: str) -> Any:
 def parse_axis(spec: Any, key: str, limit: int = DEFAULT_MAX_POINTS) -> Axis:
     if not isinstance(spec, Mapping):
         raise SweepError(key, f"an axis must be a mapping, got {spec!r}")
-    unknown = set(spec) - _AXIS_KEYS
+    unknown = set(spec) - AXIS_KEYS
     if unknown:
-        raise SweepError(f"{key}.{sorted(unknown)[0]}", f"unknown axis key; allowed: {sorted(_AXIS_KEYS)}")
+        raise SweepError(f"{key}.{sorted(unknown)[0]}", f"unknown axis key; allowed: {sorted(AXIS_KEYS)}")
     name = spec.get("name")
     if not isinstance(name, str) or not name:
         raise SweepError(f"{key}.name", "every axis needs a name")

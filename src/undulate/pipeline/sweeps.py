@@ -103,7 +103,7 @@ def _schema_default(key: str) -> Any:
 #: points per chunk job unless the config says otherwise (the schema's default of ``chunk_size``)
 DEFAULT_CHUNK_SIZE: int = _schema_default("chunk_size")
 
-_SWEEP_KEYS = {
+SWEEP_KEYS = {
     "preset",
     "fixed",
     "axes",
@@ -408,9 +408,9 @@ def _sweep_config(config: Mapping[str, Any], name: str) -> Mapping[str, Any]:
         spec = {}
     if not isinstance(spec, Mapping):
         raise SweepError(f"sweeps.{name}", f"expected a mapping, got {spec!r}")
-    unknown = set(spec) - _SWEEP_KEYS
+    unknown = set(spec) - SWEEP_KEYS
     if unknown:
-        raise SweepError(f"sweeps.{name}.{sorted(unknown)[0]}", f"unknown sweep key; allowed: {sorted(_SWEEP_KEYS)}")
+        raise SweepError(f"sweeps.{name}.{sorted(unknown)[0]}", f"unknown sweep key; allowed: {sorted(SWEEP_KEYS)}")
     return spec
 
 
