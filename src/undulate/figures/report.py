@@ -219,21 +219,26 @@ def _parse_passed(value: str, line: int, path: Path) -> bool:
     raise ReportError(f"{path}, line {line}: 'passed' is {value!r}, expected True or False")
 
 
+def _read_table(path: Path, columns: Sequence[str], what: str) -> list[dict[str, str]]:
+    """The records of a CSV table; a missing column is a :class:`ReportError` naming the file."""
+    with open(path, newline="", encoding="utf-8") as handle:
+        reader = csv.DictReader(handle)
+        absent = [c for c in columns if c not in (reader.fieldnames or [])]
+        if absent:
+            raise ReportError(f"{path}: {what} table lacks the column(s) {absent}")
+        return list(reader)
+
+
 def read_headline(path: str | os.PathLike) -> list[dict[str, Any]]:
     """Rows of ``headline.csv`` (columns of undulate.analysis.headline.COLUMNS), ``passed`` as bool."""
     path = Path(path)
-    with open(path, newline="", encoding="utf-8") as fh:
-        reader = csv.DictReader(fh)
-        absent = [c for c in HEADLINE_COLUMNS if c not in (reader.fieldnames or [])]
-        if absent:
-            raise ReportError(f"{path}: headline table lacks the column(s) {absent}")
-        rows = []
-        for line, record in enumerate(reader, start=2):
-            row: dict[str, Any] = {c: record[c] or "" for c in HEADLINE_COLUMNS}
-            row["passed"] = _parse_passed(record["passed"], line, path)
-            if row["verdict"] not in VERDICTS:
-                raise ReportError(f"{path}, line {line}: verdict {row['verdict']!r} is not one of {VERDICTS}")
-            rows.append(row)
+    rows = []
+    for line, record in enumerate(_read_table(path, HEADLINE_COLUMNS, "headline"), start=2):
+        row: dict[str, Any] = {c: record[c] or "" for c in HEADLINE_COLUMNS}
+        row["passed"] = _parse_passed(record["passed"], line, path)
+        if row["verdict"] not in VERDICTS:
+            raise ReportError(f"{path}, line {line}: verdict {row['verdict']!r} is not one of {VERDICTS}")
+        rows.append(row)
     return rows
 
 
@@ -398,13 +403,7 @@ UNCERTAINTY_COLUMNS = ("quantity", "thesis", "reproduced", "low", "high", "low_6
 
 def read_uncertainty(path: str | os.PathLike) -> list[dict[str, str]]:
     """Rows of ``uncertainty.csv``; a missing column is a :class:`ReportError` naming the file."""
-    path = Path(path)
-    with open(path, newline="", encoding="utf-8") as handle:
-        reader = csv.DictReader(handle)
-        absent = [c for c in UNCERTAINTY_COLUMNS if c not in (reader.fieldnames or [])]
-        if absent:
-            raise ReportError(f"{path}: uncertainty table lacks the column(s) {absent}")
-        return list(reader)
+    return _read_table(Path(path), UNCERTAINTY_COLUMNS, "uncertainty")
 
 
 def _uncertainty_html(rows: Sequence[Mapping[str, str]], csv_href: str) -> str:
