@@ -38,6 +38,7 @@ from __future__ import annotations
 
 import math
 import time
+import warnings
 from typing import Any, Mapping, Sequence
 
 import numpy as np
@@ -411,10 +412,11 @@ def signed_distance(regime_map: xr.Dataset, a, b, U, upper: float, line: str = "
     return np.where(np.isfinite(U), np.where(U >= upper, out, -out), np.nan)
 
 
-# ============================================================================ the product
+# ============================================================================ the product, step by step
 
 
 def _fit_uncertainty(fit_ds: xr.Dataset, n: int, level: float, rng) -> dict[str, Any]:
+    """Step 1a: the parametric bootstrap of each Eq. 6.1 fit, noise level redrawn (:func:`bootstrap_fit`)."""
     fits = fits_from_dataset(fit_ds)
     x = np.log10(fit_ds["mu"].values)
     quantities = list(QUANTITIES)
@@ -442,105 +444,165 @@ def _fit_uncertainty(fit_ds: xr.Dataset, n: int, level: float, rng) -> dict[str,
     }
 
 
-def uncertainty(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Dataset:
-    """Uncertainty of every Chapter 6 conclusion (inputs ``fits``, ``S8``, ``inference``, ``water``, ``drag_fit``,
-    ``gait``: the Chapter 6 products and the S8 aggregate).
+def _fit_intervals(fit_ds: xr.Dataset, fu: Mapping[str, Any], level: float) -> dict[str, Any]:
+    """Step 1b: per-parameter intervals of the Eq. 6.1 fits and the pointwise band of each fitted curve.
 
-    Options (defaults in :data:`UNCERTAINTY_DEFAULTS`): ``samples`` (bootstrap samples), ``resimulate``
-    (samples resimulated on the S8 (E, ξ) grid; 0 skips the second order), ``level``, ``seed``,
-    ``xi_alternative`` (the systematic ξ row, 0.005 s) and ``thesis_E`` (the fixed body of the thesis's
-    characteristic point).
+    Wald-t (covariance × t on ν = n − 4 dof) beside the bootstrap percentile interval; the band is
+    the pointwise percentile of Eq. 6.1 evaluated on the drawing grid ``mu_curve`` for every sample.
     """
-    opt = with_defaults(UNCERTAINTY_DEFAULTS, options, "uncertainty")
-    n, n_resim, level = int(opt["samples"]), int(opt["resimulate"]), float(opt["level"])
-    if n < 10 or not 0 < level < 1 or n_resim < 0:
-        raise ValueError(
-            f"uncertainty: need samples >= 10, 0 <= resimulate, 0 < level < 1; got {n}, {n_resim}, {level}"
-        )
-    n_resim = min(n_resim, n)
-    rng = np.random.default_rng(int(opt["seed"]))
-    tic = time.process_time()
-    fit_ds, inf, water, drag, gait, sweep = (
-        inputs[k] for k in ("fits", "inference", "water", "drag_fit", "gait", "S8")
-    )
-    # ---- 1. fits
-    fu = _fit_uncertainty(fit_ds, n, level, rng)
-    quantities, estimate, samples, cov, fits = fu["quantities"], fu["estimate"], fu["samples"], fu["cov"], fu["fits"]
     nu = fit_ds.sizes["point"] - N_PARAMETERS
-    stderr = np.sqrt(np.einsum("qii->qi", cov))
-    wald_lo, wald_hi = wald_interval(estimate, stderr, nu, level)
-    boot_lo, boot_hi = percentile_interval(samples, level, axis=0)
+    stderr = np.sqrt(np.einsum("qii->qi", fu["cov"]))
+    wald_lo, wald_hi = wald_interval(fu["estimate"], stderr, nu, level)
+    boot_lo, boot_hi = percentile_interval(fu["samples"], level, axis=0)
     log_mu_curve = np.log10(fit_ds["mu_curve"].values)
-    curves = sigmoid_rows(log_mu_curve, samples)  # (sample, quantity, mu_curve)
+    curves = sigmoid_rows(log_mu_curve, fu["samples"])  # (sample, quantity, mu_curve)
     band_lo, band_hi = percentile_interval(curves, level, axis=0)
-    ip_samples = np.mean(samples[:, :, 1], axis=1)
-    ip_hat = float(np.mean(estimate[:, 1]))
-    ip_var = stderr[:, 1] ** 2 / len(quantities) ** 2
-    ip_dof = welch_dof(ip_var, [nu] * len(quantities))
-    ip_wald = wald_interval(ip_hat, math.sqrt(ip_var.sum()), ip_dof, level)
-    x0 = math.log10(WATER_VISCOSITY)
-    water_hat = {q: float(fits[q](x0)) for q in quantities}
-    water_samples = {q: sigmoid_rows(x0, samples[:, i])[:, 0] for i, q in enumerate(quantities)}
-    water_se = {
-        q: float(math.sqrt(sigmoid_gradient(x0, estimate[i]) @ cov[i] @ sigmoid_gradient(x0, estimate[i])))
-        for i, q in enumerate(quantities)
+    return {
+        "nu": nu,
+        "stderr": stderr,
+        "wald_lo": wald_lo,
+        "wald_hi": wald_hi,
+        "boot_lo": boot_lo,
+        "boot_hi": boot_hi,
+        "log_mu_curve": log_mu_curve,
+        "band_lo": band_lo,
+        "band_hi": band_hi,
     }
 
-    # ---- 2. first order through the S8 map
-    log_ip = inf["log10_mu_ip"].transpose("E", "xi")
-    xi_slice, E_slice = float(inf["xi_slice"]), float(inf["E_slice"])
-    first = propagate_map(log_ip, ip_samples, xi_slice, E_slice)
-    nominal = propagate_map(log_ip, [ip_hat], xi_slice, E_slice)
 
-    # ---- 2b. second order: resimulate the (E, ξ) grid at µ̄_ip* with the sample's gait
+def _mean_inflection(fu: Mapping[str, Any], stderr: np.ndarray, nu: int, level: float) -> dict[str, Any]:
+    """Step 1c: log10 µ̄_ip, the mean of the three inflection points b of Eq. 6.1 (§6.2), per sample.
+
+    Its covariance interval uses the Welch–Satterthwaite dof of the sum of the three variances.
+    """
+    estimate, samples, n_q = fu["estimate"], fu["samples"], len(fu["quantities"])
+    ip_var = stderr[:, 1] ** 2 / n_q**2
+    ip_hat = float(np.mean(estimate[:, 1]))
+    ip_dof = welch_dof(ip_var, [nu] * n_q)
+    return {
+        "samples": np.mean(samples[:, :, 1], axis=1),
+        "hat": ip_hat,
+        "dof": ip_dof,
+        "wald": wald_interval(ip_hat, math.sqrt(ip_var.sum()), ip_dof, level),
+    }
+
+
+def _fits_at_water(fu: Mapping[str, Any]) -> dict[str, dict[str, Any]]:
+    """Step 1d: f_c, λ_c, A_c, the Eq. 6.1 fits at µ0 (water), per sample, with delta-method standard errors."""
+    quantities, estimate, samples, cov, fits = fu["quantities"], fu["estimate"], fu["samples"], fu["cov"], fu["fits"]
+    x0 = math.log10(WATER_VISCOSITY)
+    return {
+        "hat": {q: float(fits[q](x0)) for q in quantities},
+        "samples": {q: sigmoid_rows(x0, samples[:, i])[:, 0] for i, q in enumerate(quantities)},
+        "stderr": {
+            q: float(math.sqrt(sigmoid_gradient(x0, estimate[i]) @ cov[i] @ sigmoid_gradient(x0, estimate[i])))
+            for i, q in enumerate(quantities)
+        },
+    }
+
+
+#: the order of the gait columns that :func:`resimulate` takes: (f, λ0, A0)
+_GAIT_ORDER = ("frequency", "wavelength", "amplitude")
+
+
+def _resimulation_check(sweep: xr.Dataset, fu: Mapping[str, Any], ip_hat: float, xi_slice, E_slice) -> float:
+    """Step 2b trust check: the nominal gait at a grid body and a grid viscosity must give back S8's own D_I/D."""
+    order = [fu["quantities"].index(q) for q in _GAIT_ORDER]
+    mu_grid = sweep["mu"].values.astype(float)
+    mu_check = float(mu_grid[int(np.argmin(np.abs(np.log10(mu_grid) - ip_hat)))])
+    g = [sigmoid_rows(math.log10(mu_check), fu["estimate"][i])[0] for i in order]
+    check, _ = resimulate(sweep, [E_slice], [xi_slice], [mu_check], np.array([g]))
+    s8_share = dissipation_share(usable(sweep, "D_I"), usable(sweep, "D_F")).sel(E=E_slice, xi=xi_slice, mu=mu_check)
+    return float(check[0, 0, 0] - float(s8_share))
+
+
+def _zero_set_of_share(share: np.ndarray, E_grid, xi_grid, xi_slice: float, E_slice: float) -> dict[str, float]:
+    """Step 2b: D_I/D(E, ξ; µ̄_ip*) = ½ solved along E at ξ_slice, along ξ at E_slice and as a line (Fig 6.3).
+
+    The same condition as µ_ip(E, ξ) = µ̄_ip*, solved at the one viscosity that was resimulated.
+    """
+    iy, ix = int(np.argmin(np.abs(xi_grid - xi_slice))), int(np.argmin(np.abs(E_grid - E_slice)))
+    grid = xr.DataArray(share - 0.5, dims=("E", "xi"), coords={"E": E_grid, "xi": xi_grid})
+    line = zero_error_line(grid)
+    return {
+        "log10_E_at_xi": censored_crossing(np.log10(E_grid), share[:, iy], 0.5),
+        "log10_xi_at_E": censored_crossing(np.log10(xi_grid), share[ix, :], 0.5),
+        "log10_eta": line.log10_eta if len(line.log10_E) else beyond(share, 0.5),
+        "slope": line.slope,
+    }
+
+
+def _second_order(
+    sweep: xr.Dataset, fu: Mapping[str, Any], ip: Mapping[str, Any], n_resim: int, xi_slice: float, E_slice: float
+) -> dict[str, Any]:
+    """Step 2b, second order: the S8 (E, ξ) grid resimulated at µ = µ̄_ip* with the sample's Eq. 6.1 gait.
+
+    Cases are the first ``n_resim`` samples, then the nominal gait as the last; ``n_resim = 0`` leaves
+    every result NaN and runs nothing.
+    """
     E_grid, xi_grid = sweep["E"].values.astype(float), sweep["xi"].values.astype(float)
     resim = {k: np.full(n_resim + 1, np.nan) for k in ("log10_E_at_xi", "log10_xi_at_E", "log10_eta", "slope")}
     cost = {"n_runs": 0, "n_failed": 0, "wall_s": 0.0, "cpu_s": 0.0, "cpu_per_run_s": math.nan}
     check_difference = math.nan
     share = np.full((n_resim + 1, len(E_grid), len(xi_grid)), np.nan)
     if n_resim:
-        params = np.concatenate([samples[:n_resim], estimate[None]], axis=0)  # the last case is the nominal gait
-        targets = np.concatenate([ip_samples[:n_resim], [ip_hat]])
+        params = np.concatenate([fu["samples"][:n_resim], fu["estimate"][None]], axis=0)
+        targets = np.concatenate([ip["samples"][:n_resim], [ip["hat"]]])
         usable_case = np.isfinite(targets) & np.all(np.isfinite(params), axis=(1, 2))
-        order = [quantities.index(q) for q in ("frequency", "wavelength", "amplitude")]
+        order = [fu["quantities"].index(q) for q in _GAIT_ORDER]
         gaits = np.array([[sigmoid_rows(t, p[i])[0] for i in order] for t, p in zip(targets, params)])
         share_ok, cost = resimulate(sweep, E_grid, xi_grid, 10.0 ** targets[usable_case], gaits[usable_case])
         share[usable_case] = share_ok
-        # trust check: the nominal gait at a grid body and a grid viscosity must give back S8's own D_I/D
-        mu_grid = sweep["mu"].values.astype(float)
-        mu_check = float(mu_grid[int(np.argmin(np.abs(np.log10(mu_grid) - ip_hat)))])
-        g = [sigmoid_rows(math.log10(mu_check), estimate[i])[0] for i in order]
-        check, _ = resimulate(sweep, [E_slice], [xi_slice], [mu_check], np.array([g]))
-        s8_share = dissipation_share(usable(sweep, "D_I"), usable(sweep, "D_F")).sel(
-            E=E_slice, xi=xi_slice, mu=mu_check
-        )
-        check_difference = float(check[0, 0, 0] - float(s8_share))
-        iy, ix = int(np.argmin(np.abs(xi_grid - xi_slice))), int(np.argmin(np.abs(E_grid - E_slice)))
+        check_difference = _resimulation_check(sweep, fu, ip["hat"], xi_slice, E_slice)
         for k in np.flatnonzero(usable_case):
-            grid = xr.DataArray(share[k] - 0.5, dims=("E", "xi"), coords={"E": E_grid, "xi": xi_grid})
-            resim["log10_E_at_xi"][k] = censored_crossing(np.log10(E_grid), share[k][:, iy], 0.5)
-            resim["log10_xi_at_E"][k] = censored_crossing(np.log10(xi_grid), share[k][ix, :], 0.5)
-            line = zero_error_line(grid)
-            resim["log10_eta"][k], resim["slope"][k] = line.log10_eta, line.slope
-            if not len(line.log10_E):
-                resim["log10_eta"][k] = beyond(share[k], 0.5)
+            for key, value in _zero_set_of_share(share[k], E_grid, xi_grid, xi_slice, E_slice).items():
+                resim[key][k] = value
+    return {
+        "E_grid": E_grid,
+        "xi_grid": xi_grid,
+        "resim": resim,
+        "cost": cost,
+        "check_difference": check_difference,
+        "share": share,
+    }
 
-    # ---- 3. regime: (a_c, b_c) samples on the S6 map
-    upper = float(water.attrs.get("upper", 0.95))
-    mu0, L0, R = WATER_VISCOSITY, float(sweep.attrs["phys_L0"]), float(sweep.attrs["phys_R"])
-    f_c_samples = water_samples["frequency"]
-    xi_w, E_w = float(water["xi"]), float(water["E"])
-    # the body constants of S8 must give back the water product's own characteristic point
-    check = np.array(characteristic_ab(E_w, xi_w, float(water["f_c"]), mu0, L0, R), float)
+
+def _check_body_constants(water: xr.Dataset, mu0: float, L0: float, R: float) -> None:
+    """The body constants of S8 must give back the water product's own (a_c, b_c) (Eq. 3.57)."""
+    check = np.array(characteristic_ab(float(water["E"]), float(water["xi"]), float(water["f_c"]), mu0, L0, R), float)
     expected = np.array([float(water["a_c"]), float(water["b_c"])])
     if not np.allclose(check, expected, rtol=1e-6):
         raise ValueError(
             f"uncertainty: S8's body constants give (a_c, b_c) = {check}, the water product has "
             f"{expected}: the sweeps disagree on mu0, L0 or R"
         )
+
+
+def _regime_bodies(
+    log_ip: xr.DataArray,
+    water: xr.Dataset,
+    first: Mapping[str, np.ndarray],
+    nominal: Mapping[str, np.ndarray],
+    ip: Mapping[str, Any],
+    opt: Mapping[str, Any],
+    xi_slice: float,
+    L0: float,
+    R: float,
+    n: int,
+) -> tuple[dict[str, tuple], dict[str, float]]:
+    """Step 3a: the bodies (E, ξ, c∥) of the characteristic point, per sample and nominal, one per regime case.
+
+    ``inferred``: ξ of the water product with E solved on the S8 map (Eq. 3.56's τ through E);
+    ``thesis_body``: the thesis's fixed E (E7); ``xi_alternative``: Tab 6.1's ξ (E6);
+    ``slenderness``: as ``inferred`` with c∥ from E1's other reading of the slenderness.
+    Returns ({case: (E samples, ξ samples, c∥ or None, note)}, {case: nominal E}).
+    """
+    ip_samples, ip_hat = ip["samples"], ip["hat"]
+    xi_w = float(water["xi"])
+    on_slice = abs(math.log10(xi_w / xi_slice)) < 1e-6
     E_main = (
         10.0 ** first["log10_E_at_xi"]
-        if abs(math.log10(xi_w / xi_slice)) < 1e-6
+        if on_slice
         else 10.0 ** np.array([log10_E_at_xi(log_ip, xi_w, t) for t in ip_samples])
     )
     alt_xi = float(opt["xi_alternative"])
@@ -568,21 +630,37 @@ def uncertainty(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Dat
             "as 'inferred' with c_par from ln(L0/2R) (E1's other reading; map kept at Kc = 1.51)",
         ),
     }
-    case_names = list(cases)
-    a_s = np.full((len(cases), n), np.nan)
-    b_s, U_s, dist_s = a_s.copy(), a_s.copy(), a_s.copy()
-    p_I = np.full(len(cases), np.nan)
-    a_hat, b_hat, U_hat, d_hat = (np.full(len(cases), np.nan) for _ in range(4))
-    f_c_hat = water_hat["frequency"]
-    E_hat_main = 10.0 ** (
-        nominal["log10_E_at_xi"][0] if abs(math.log10(xi_w / xi_slice)) < 1e-6 else log10_E_at_xi(log_ip, xi_w, ip_hat)
-    )
+    E_hat_main = 10.0 ** (nominal["log10_E_at_xi"][0] if on_slice else log10_E_at_xi(log_ip, xi_w, ip_hat))
     E_hat = {
         "inferred": E_hat_main,
         "thesis_body": float(opt["thesis_E"]),
         "xi_alternative": 10.0 ** log10_E_at_xi(log_ip, alt_xi, ip_hat),
         "slenderness": E_hat_main,
     }
+    return cases, E_hat
+
+
+def _regime_on_map(
+    water: xr.Dataset,
+    cases: Mapping[str, tuple],
+    E_hat: Mapping[str, float],
+    at_water: Mapping[str, Any],
+    L0: float,
+    R: float,
+    n: int,
+) -> dict[str, Any]:
+    """Step 3b: (a_c, b_c) = (τ f_c, ξ f_c) (Eqs. 3.56–3.57) of each sample and case on the S6 regime map.
+
+    P(regime I) = fraction of the on-map samples with U/Umax ≥ the water product's ``upper``, and the
+    signed distance (decades, > 0 in regime I) to the I|II line; the same for the nominal point.
+    """
+    upper = float(water.attrs.get("upper", 0.95))
+    mu0 = WATER_VISCOSITY
+    f_c_samples, f_c_hat = at_water["samples"]["frequency"], at_water["hat"]["frequency"]
+    a_s = np.full((len(cases), n), np.nan)
+    b_s, U_s, dist_s = a_s.copy(), a_s.copy(), a_s.copy()
+    p_I = np.full(len(cases), np.nan)
+    a_hat, b_hat, U_hat, d_hat = (np.full(len(cases), np.nan) for _ in range(4))
     for j, (name, (E_c, xi_c, c_par, _)) in enumerate(cases.items()):
         a_s[j], b_s[j] = characteristic_ab(E_c, xi_c, f_c_samples, mu0, L0, R, c_par)
         p_I[j], U_s[j] = regime_probability(water, a_s[j], b_s[j], upper)
@@ -592,8 +670,28 @@ def uncertainty(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Dat
         _, Uh = regime_probability(water, ah, bh, upper)
         U_hat[j] = Uh[0]
         d_hat[j] = signed_distance(water, ah, bh, Uh, upper)[0]
+    return {
+        "upper": upper,
+        "cases": cases,
+        "a_s": a_s,
+        "b_s": b_s,
+        "U_s": U_s,
+        "dist_s": dist_s,
+        "p_I": p_I,
+        "a_hat": a_hat,
+        "b_hat": b_hat,
+        "U_hat": U_hat,
+        "d_hat": d_hat,
+    }
 
-    # ---- 4a. Kc: parametric bootstrap of the speeds, model scaled by each frequency sample
+
+def _kc_bootstrap(drag: xr.Dataset, fu: Mapping[str, Any], n: int, rng) -> dict[str, np.ndarray]:
+    """Step 4a: Kc by least squares (App. A.4.2) on a parametric bootstrap of the pooled speeds.
+
+    Noise redrawn as for the fits (ν = n − 1); the model speed U = U* f L0 (Eq. 3.77) is scaled by
+    each frequency sample's f/f̂ (first order in the gait: U* is not resimulated).  ``Kc_noise``: the
+    same bootstrap with the nominal model (speeds only).
+    """
     kc_grid = drag["Kc"].values.astype(float)
     model = drag["model_at_data"].transpose("Kc", "point").values.astype(float)
     speed = drag["data_speed"].values.astype(float)
@@ -601,80 +699,93 @@ def uncertainty(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Dat
     predict = kc_interpolant(np.sort(kc_grid), model[np.argsort(kc_grid)][:, use])
     fine = drag["Kc_fine"].values.astype(float)
     pred = np.asarray(predict(fine))  # (fine, used points)
-    kc_best = float(drag["Kc_best"])
-    centre = np.asarray(predict(kc_best))
+    centre = np.asarray(predict(float(drag["Kc_best"])))
     n_kc = int(use.sum())
     nu_kc = n_kc - 1
     s_kc = math.sqrt(float(np.sum((centre - speed[use]) ** 2)) / nu_kc)
     sigma = s_kc * np.sqrt(nu_kc / rng.chisquare(nu_kc, n))
     fake = centre[None, :] + sigma[:, None] * rng.standard_normal((n, n_kc))
     log_mu_data = np.log10(drag["data_mu"].values[use])
-    fi = quantities.index("frequency")
-    # U = U* f L0 scales with f (first order in the gait: U* is not resimulated)
-    ratio = sigmoid_rows(log_mu_data, samples[:, fi]) / fits["frequency"](log_mu_data)[None, :]
+    fi = fu["quantities"].index("frequency")
+    ratio = sigmoid_rows(log_mu_data, fu["samples"][:, fi]) / fu["fits"]["frequency"](log_mu_data)[None, :]
     kc_samples = np.full(n, np.nan)
     kc_noise = np.full(n, np.nan)
     for k in range(n):
         if np.all(np.isfinite(ratio[k])):
             kc_samples[k] = fine[int(np.argmin(np.sum((pred * ratio[k] - fake[k]) ** 2, axis=1)))]
         kc_noise[k] = fine[int(np.argmin(np.sum((pred - fake[k]) ** 2, axis=1)))]
+    return {"samples": kc_samples, "noise": kc_noise}
 
-    # ---- 4b. U/Umax of the measured amplitude inside the Fig 6.4 band
+
+def _amplitude_levels(gait: xr.Dataset, fu: Mapping[str, Any], n: int) -> dict[str, np.ndarray]:
+    """Step 4b: the U/Umax range of each sample's amplitude fit (Eq. 6.1) inside the Fig 6.4 band.
+
+    At each S9 viscosity the sampled A is located among the amplitudes that reach a given U/Umax level
+    (``gait_transition``'s ``opt_A``); the lowest and highest level over µ bound the range.
+    """
     levels = gait["level"].values.astype(float)
     opt_A = gait["opt_A"].transpose("mu", "level").values.astype(float)
     log_mu_gait = np.log10(gait["mu"].values)
-    ai = quantities.index("amplitude")
-    A_samples = sigmoid_rows(log_mu_gait, samples[:, ai])
+    ai = fu["quantities"].index("amplitude")
+    A_samples = sigmoid_rows(log_mu_gait, fu["samples"][:, ai])
     lev = np.full((n, len(log_mu_gait)), np.nan)
     for k in range(n):
         if np.all(np.isfinite(A_samples[k])):
             lev[k] = [crossing(levels, opt_A[i], A_samples[k, i]) for i in range(len(log_mu_gait))]
-    import warnings
-
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)
         level_low, level_high = np.nanmin(lev, axis=1), np.nanmax(lev, axis=1)
-    inside_fraction = np.mean(np.isfinite(lev), axis=1)
+    return {"low": level_low, "high": level_high, "inside_fraction": np.mean(np.isfinite(lev), axis=1)}
 
-    # ---- assemble
-    out = xr.Dataset(
-        coords={
-            "quantity": ("quantity", quantities, var_attrs("fitted gait quantity")),
-            "parameter": (
-                "parameter",
-                list(PARAMETERS),
-                var_attrs("Eq. 6.1 parameter (a amplitude, b log10 mu_ip, c slope, d offset)"),
-            ),
-            "sample": ("sample", np.arange(n), var_attrs("bootstrap sample")),
-            "resample": (
-                "resample",
-                np.arange(n_resim + 1),
-                var_attrs("resimulated case (the first samples, then the nominal gait as the last)"),
-            ),
-            "point": ("point", np.arange(fit_ds.sizes["point"]), var_attrs("Fang-Yen data point")),
-            "mu": ("point", fit_ds["mu"].values, var_attrs("fluid viscosity of the measurement", "Pa s")),
-            "mu_curve": fit_ds["mu_curve"],
-            "E": ("E", E_grid, var_attrs("Young's modulus E (S8 grid)", "Pa")),
-            "xi": ("xi", xi_grid, var_attrs("relative damping xi (S8 grid)", "s")),
-            "regime_case": ("regime_case", case_names, var_attrs("body of the characteristic point")),
-            "a": water["a"],
-            "b": water["b"],
-            "manifold_point": inf["manifold_point"],
-            "bound": ("bound", ["low", "high"], var_attrs(f"ends of the central {level:.0%} interval")),
-        }
-    )
+
+# ---------------------------------------------------------------------------- assembling the Dataset
+
+
+def _product_coords(
+    fit_ds, inf, water, quantities, second, case_names, n: int, n_resim: int, level: float
+) -> dict[str, Any]:
+    """The coordinates of the product: fit axes, samples, the S8 (E, ξ) grid, regime cases, the S6 map."""
+    return {
+        "quantity": ("quantity", quantities, var_attrs("fitted gait quantity")),
+        "parameter": (
+            "parameter",
+            list(PARAMETERS),
+            var_attrs("Eq. 6.1 parameter (a amplitude, b log10 mu_ip, c slope, d offset)"),
+        ),
+        "sample": ("sample", np.arange(n), var_attrs("bootstrap sample")),
+        "resample": (
+            "resample",
+            np.arange(n_resim + 1),
+            var_attrs("resimulated case (the first samples, then the nominal gait as the last)"),
+        ),
+        "point": ("point", np.arange(fit_ds.sizes["point"]), var_attrs("Fang-Yen data point")),
+        "mu": ("point", fit_ds["mu"].values, var_attrs("fluid viscosity of the measurement", "Pa s")),
+        "mu_curve": fit_ds["mu_curve"],
+        "E": ("E", second["E_grid"], var_attrs("Young's modulus E (S8 grid)", "Pa")),
+        "xi": ("xi", second["xi_grid"], var_attrs("relative damping xi (S8 grid)", "s")),
+        "regime_case": ("regime_case", case_names, var_attrs("body of the characteristic point")),
+        "a": water["a"],
+        "b": water["b"],
+        "manifold_point": inf["manifold_point"],
+        "bound": ("bound", ["low", "high"], var_attrs(f"ends of the central {level:.0%} interval")),
+    }
+
+
+def _add_fit_variables(out: xr.Dataset, fit_ds, fu, fi, level: float) -> None:
+    """Step 1 into the product: data, Eq. 6.1 estimates, both intervals, bootstrap samples and bands."""
+    quantities, samples, fits, nu = fu["quantities"], fu["samples"], fu["fits"], fi["nu"]
     qp = ("quantity", "parameter")
     out["data"] = (
         ("quantity", "point"),
         np.array([fit_ds[f"{q}_data"].values for q in quantities]),
         var_attrs("measured gait quantity (units of the quantity)"),
     )
-    out["estimate"] = (qp, estimate, var_attrs("least-squares Eq. 6.1 parameter"))
-    out["stderr"] = (qp, stderr, var_attrs("standard error from the fit covariance"))
-    out["wald_low"] = (qp, wald_lo, var_attrs(f"lower end, covariance x t_{nu} ({level:.0%})"))
-    out["wald_high"] = (qp, wald_hi, var_attrs(f"upper end, covariance x t_{nu} ({level:.0%})"))
-    out["boot_low"] = (qp, boot_lo, var_attrs(f"lower end, parametric bootstrap percentile ({level:.0%})"))
-    out["boot_high"] = (qp, boot_hi, var_attrs(f"upper end, parametric bootstrap percentile ({level:.0%})"))
+    out["estimate"] = (qp, fu["estimate"], var_attrs("least-squares Eq. 6.1 parameter"))
+    out["stderr"] = (qp, fi["stderr"], var_attrs("standard error from the fit covariance"))
+    out["wald_low"] = (qp, fi["wald_lo"], var_attrs(f"lower end, covariance x t_{nu} ({level:.0%})"))
+    out["wald_high"] = (qp, fi["wald_hi"], var_attrs(f"upper end, covariance x t_{nu} ({level:.0%})"))
+    out["boot_low"] = (qp, fi["boot_lo"], var_attrs(f"lower end, parametric bootstrap percentile ({level:.0%})"))
+    out["boot_high"] = (qp, fi["boot_hi"], var_attrs(f"upper end, parametric bootstrap percentile ({level:.0%})"))
     out["boot_sd"] = (qp, np.nanstd(samples, axis=0, ddof=1), var_attrs("standard deviation of the bootstrap samples"))
     out["residual_sd"] = ("quantity", fu["residual_sd"], var_attrs("residual standard deviation s = sqrt(RSS/(n-4))"))
     out["n_converged"] = ("quantity", fu["converged"].sum(axis=1), var_attrs("converged bootstrap refits"))
@@ -686,11 +797,23 @@ def uncertainty(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Dat
     out["param_samples"] = (("sample", "quantity", "parameter"), samples, var_attrs("bootstrap Eq. 6.1 parameters"))
     out["fit_curve"] = (
         ("quantity", "mu_curve"),
-        np.array([fits[q](log_mu_curve) for q in quantities]),
+        np.array([fits[q](fi["log_mu_curve"]) for q in quantities]),
         var_attrs("fitted curve (units of the quantity)"),
     )
-    out["band_low"] = (("quantity", "mu_curve"), band_lo, var_attrs(f"pointwise {level:.0%} band of the fit, lower"))
-    out["band_high"] = (("quantity", "mu_curve"), band_hi, var_attrs(f"pointwise {level:.0%} band of the fit, upper"))
+    out["band_low"] = (
+        ("quantity", "mu_curve"),
+        fi["band_lo"],
+        var_attrs(f"pointwise {level:.0%} band of the fit, lower"),
+    )
+    out["band_high"] = (
+        ("quantity", "mu_curve"),
+        fi["band_hi"],
+        var_attrs(f"pointwise {level:.0%} band of the fit, upper"),
+    )
+
+
+def _add_mu_ip_samples(out: xr.Dataset, ip_samples: np.ndarray, level: float) -> None:
+    """Step 1c into the product: the log10 µ̄_ip samples, their interval and the range drawn by ext6."""
     out["log10_mu_ip_samples"] = ("sample", ip_samples, var_attrs("log10(mu_ip_bar / Pa s) of each sample"))
     out["log10_mu_ip_interval"] = (
         "bound",
@@ -707,11 +830,29 @@ def uncertainty(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Dat
         float(np.mean(ip_samples > float(out["log10_mu_ip_view"][1]))),
         var_attrs("fraction of the samples above that range"),
     )
+
+
+def _add_water_variables(out: xr.Dataset, at_water: Mapping[str, Any]) -> None:
+    """Step 1d into the product: f_c, λ_c, A_c (fits at µ0), their samples and delta-method errors."""
     for q, name in (("frequency", "f_c"), ("wavelength", "lam_c"), ("amplitude", "A_c")):
         units = QUANTITIES[q][0]
-        out[f"{name}_samples"] = ("sample", water_samples[q], var_attrs(f"{name} = fit at mu0 of each sample", units))
-        out[name] = ((), water_hat[q], var_attrs(f"{name}: fit at mu0 = {WATER_VISCOSITY:g} Pa s", units))
-        out[f"{name}_stderr"] = ((), water_se[q], var_attrs(f"delta-method standard error of {name}", units))
+        out[f"{name}_samples"] = (
+            "sample",
+            at_water["samples"][q],
+            var_attrs(f"{name} = fit at mu0 of each sample", units),
+        )
+        out[name] = ((), at_water["hat"][q], var_attrs(f"{name}: fit at mu0 = {WATER_VISCOSITY:g} Pa s", units))
+        out[f"{name}_stderr"] = ((), at_water["stderr"][q], var_attrs(f"delta-method standard error of {name}", units))
+
+
+def _add_propagation_variables(
+    out: xr.Dataset, first, nominal, resim, xi_slice: float, E_slice: float, level: float, n_resim: int
+) -> None:
+    """Step 2 into the product: first-order, nominal and resimulated E, ξ, η, their intervals and the paired shift.
+
+    The direct solve at µ̄_ip and the map's interpolation along µ differ already for the nominal gait
+    (a method offset); the gait's own second-order effect is the paired shift beyond it.
+    """
     for key, long_name in (
         ("log10_E_at_xi", f"log10(E / Pa) at xi = {xi_slice:g} s"),
         ("log10_xi_at_E", f"log10(xi / s) at E = {E_slice:g} Pa"),
@@ -741,8 +882,6 @@ def uncertainty(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Dat
             np.concatenate([paired_first, nominal[key]]),
             var_attrs(f"{long_name}, first order for the resimulated cases"),
         )
-        # the direct solve at µ̄_ip and the map's interpolation along µ differ already for the nominal
-        # gait (a method offset); the gait's own second-order effect is the paired shift beyond it
         offset = resim[key][-1] - nominal[key][0] if n_resim else math.nan
         with np.errstate(invalid="ignore"):
             diff = resim[key][:n_resim] - paired_first - offset
@@ -762,31 +901,44 @@ def uncertainty(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Dat
             float(np.std(diff, ddof=1)) if diff.size > 1 else math.nan,
             var_attrs(f"sd of resimulated minus first order, {long_name}"),
         )
+
+
+def _add_resimulation_variables(out: xr.Dataset, second, ip, inf, log_ip, n_resim: int) -> None:
+    """Step 2b into the product: the resimulated shares and targets, the trust check, the nominal S8 map."""
     out["resim_log10_mu_ip"] = (
         "resample",
-        np.concatenate([ip_samples[:n_resim], [ip_hat]]),
+        np.concatenate([ip["samples"][:n_resim], [ip["hat"]]]),
         var_attrs("log10 mu_ip_bar of the resimulated case"),
     )
-    out["resim_share"] = (("resample", "E", "xi"), share, var_attrs("D_I/D at mu = mu_ip_bar* with the case's gait"))
+    out["resim_share"] = (
+        ("resample", "E", "xi"),
+        second["share"],
+        var_attrs("D_I/D at mu = mu_ip_bar* with the case's gait"),
+    )
     out["resim_check_difference"] = (
         (),
-        check_difference,
+        second["check_difference"],
         var_attrs("resimulated minus S8 D_I/D at one grid body and viscosity (nominal gait)"),
     )
     out["log10_mu_ip_map"] = log_ip.assign_attrs(var_attrs("log10 mu_ip of the nominal gait (S8)"))
     out["line_log10_E"] = inf["line_log10_E"]
     out["line_log10_xi"] = inf["line_log10_xi"]
-    out["a_c_samples"] = (("regime_case", "sample"), a_s, var_attrs("a_c = tau f_c of each sample"))
-    out["b_c_samples"] = (("regime_case", "sample"), b_s, var_attrs("b_c = xi f_c of each sample"))
-    out["U_rel_samples"] = (("regime_case", "sample"), U_s, var_attrs("U*/U*max at (a_c, b_c) on the S6 map"))
+
+
+def _add_regime_variables(out: xr.Dataset, regime: Mapping[str, Any], water: xr.Dataset) -> None:
+    """Step 3 into the product: (a_c, b_c) samples, P(regime I), distances, and the S6 map with its lines."""
+    rc, U_s, upper = ("regime_case", "sample"), regime["U_s"], regime["upper"]
+    out["a_c_samples"] = (rc, regime["a_s"], var_attrs("a_c = tau f_c of each sample"))
+    out["b_c_samples"] = (rc, regime["b_s"], var_attrs("b_c = xi f_c of each sample"))
+    out["U_rel_samples"] = (rc, U_s, var_attrs("U*/U*max at (a_c, b_c) on the S6 map"))
     out["distance_samples"] = (
-        ("regime_case", "sample"),
-        dist_s,
+        rc,
+        regime["dist_s"],
         var_attrs("signed distance to the I|II line (> 0 in regime I)", "decades"),
     )
     out["P_regime_I"] = (
         "regime_case",
-        p_I,
+        regime["p_I"],
         var_attrs(f"probability of regime I (U/Umax >= {upper:g}) among the samples on the S6 map"),
     )
     out["off_map_fraction"] = (
@@ -794,63 +946,85 @@ def uncertainty(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Dat
         np.mean(~np.isfinite(U_s), axis=1),
         var_attrs("fraction of (a_c, b_c) samples outside the S6 map (left out of P)"),
     )
-    out["a_c"] = ("regime_case", a_hat, var_attrs("a_c of the nominal fits"))
-    out["b_c"] = ("regime_case", b_hat, var_attrs("b_c of the nominal fits"))
-    out["U_rel_c"] = ("regime_case", U_hat, var_attrs("U*/U*max at the nominal (a_c, b_c)"))
+    out["a_c"] = ("regime_case", regime["a_hat"], var_attrs("a_c of the nominal fits"))
+    out["b_c"] = ("regime_case", regime["b_hat"], var_attrs("b_c of the nominal fits"))
+    out["U_rel_c"] = ("regime_case", regime["U_hat"], var_attrs("U*/U*max at the nominal (a_c, b_c)"))
     out["distance_c"] = (
         "regime_case",
-        d_hat,
+        regime["d_hat"],
         var_attrs("signed distance of the nominal point to the I|II line", "decades"),
     )
-    out["regime_case_note"] = ("regime_case", [c[3] for c in cases.values()], var_attrs("how the body is chosen"))
+    out["regime_case_note"] = (
+        "regime_case",
+        [c[3] for c in regime["cases"].values()],
+        var_attrs("how the body is chosen"),
+    )
     out["U_rel"] = water["U_rel"]
     for name in str(water.attrs.get("contour_lines", "")).split():
         for suffix in ("x", "y", "segment"):
             out[f"{name}_{suffix}"] = water[f"{name}_{suffix}"]
     out.attrs["contour_lines"] = water.attrs.get("contour_lines", "")
+
+
+def _add_transition_variables(out: xr.Dataset, kc, levels, drag: xr.Dataset, gait: xr.Dataset) -> None:
+    """Step 4 into the product: the Kc samples beside the F-test range, the U/Umax range of the measured A."""
     out["Kc_samples"] = (
         "sample",
-        kc_samples,
+        kc["samples"],
         var_attrs("least-squares Kc of each bootstrap (speeds and frequency fit)"),
     )
-    out["Kc_noise_samples"] = ("sample", kc_noise, var_attrs("least-squares Kc of each bootstrap (speeds only)"))
+    out["Kc_noise_samples"] = ("sample", kc["noise"], var_attrs("least-squares Kc of each bootstrap (speeds only)"))
     for name in ("Kc_best", "Kc_low", "Kc_high"):
         out[name] = ((), float(drag[name]), var_attrs(f"{name} of the drag-ratio fit (profile F-test)"))
     out["level_A_low_samples"] = (
         "sample",
-        level_low,
+        levels["low"],
         var_attrs("lowest U/Umax of the sample's amplitude fit in the band"),
     )
     out["level_A_high_samples"] = (
         "sample",
-        level_high,
+        levels["high"],
         var_attrs("highest U/Umax of the sample's amplitude fit in the band"),
     )
     out["inside_band_fraction"] = (
         "sample",
-        inside_fraction,
+        levels["inside_fraction"],
         var_attrs("fraction of the S9 viscosities where the amplitude fit lies in the band"),
     )
     for name in ("level_A_low", "level_A_high"):
         out[name] = ((), float(gait[name]), var_attrs(f"{name} of the nominal fit (gait_transition)"))
-    out["log10_mu_ip_mean"] = ((), ip_hat, var_attrs("log10 mu_ip_bar of the nominal fits"))
+
+
+def _add_nominal_scalars(out: xr.Dataset, ip: Mapping[str, Any], L0: float, R: float) -> None:
+    """The nominal log10 µ̄_ip with its covariance interval (Welch dof), and I = π R⁴/4 for B̃ = η I."""
+    ip_wald, ip_dof = ip["wald"], ip["dof"]
+    out["log10_mu_ip_mean"] = ((), ip["hat"], var_attrs("log10 mu_ip_bar of the nominal fits"))
     out["log10_mu_ip_wald_low"] = ((), float(ip_wald[0]), var_attrs(f"covariance x t (Welch dof {ip_dof:.1f}), lower"))
     out["log10_mu_ip_wald_high"] = ((), float(ip_wald[1]), var_attrs(f"covariance x t (Welch dof {ip_dof:.1f}), upper"))
     out["second_moment"] = ((), PhysicalParameters(L0=L0, R=R).second_moment, var_attrs("I = pi R^4 / 4", "m4"))
+
+
+def _add_table(out: xr.Dataset, level: float, nu: int, ip_dof: float) -> None:
+    """The rows of :func:`table_rows` stored as ``row_*`` variables (read back by :func:`render_table`)."""
     rows = table_rows(out, level=level, nu=nu, ip_dof=ip_dof)
     for key in rows[0]:
         values = [r[key] for r in rows]
         out[f"row_{key}"] = ("row", values, var_attrs(f"uncertainty table: {key}"))
-    out.attrs.update(
+
+
+def _run_attrs(opt, sweep, fi, ip, second, regime, xi_slice, E_slice, n, n_resim, level, tic) -> dict[str, Any]:
+    """The product's attributes: the options used, the dofs, the S8 grid and numerics, and the cost of the run."""
+    cost = second["cost"]
+    return dict(
         level=level,
         samples=n,
         resimulated=n_resim,
         seed=int(opt["seed"]),
-        dof_fit=nu,
-        dof_mu_ip_welch=ip_dof,
+        dof_fit=fi["nu"],
+        dof_mu_ip_welch=ip["dof"],
         xi_slice=xi_slice,
         E_slice=E_slice,
-        upper=upper,
+        upper=regime["upper"],
         grid_S8="x".join(str(v) for v in sweep["U"].shape),
         resim_runs=int(cost["n_runs"]),
         resim_failed=int(cost["n_failed"]),
@@ -861,6 +1035,63 @@ def uncertainty(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Dat
         method_fit="parametric bootstrap, noise level redrawn (s^2 nu / chi2_nu), batched Levenberg-Marquardt refits",
         numerics=f"N={sweep.attrs.get('N')}, dt={sweep.attrs.get('dt')}, k={sweep.attrs.get('k')}",
     )
+
+
+def uncertainty(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Dataset:
+    """Uncertainty of every Chapter 6 conclusion (inputs ``fits``, ``S8``, ``inference``, ``water``, ``drag_fit``,
+    ``gait``: the Chapter 6 products and the S8 aggregate).
+
+    Options (defaults in :data:`UNCERTAINTY_DEFAULTS`): ``samples`` (bootstrap samples), ``resimulate``
+    (samples resimulated on the S8 (E, ξ) grid; 0 skips the second order), ``level``, ``seed``,
+    ``xi_alternative`` (the systematic ξ row, 0.005 s) and ``thesis_E`` (the fixed body of the thesis's
+    characteristic point).  The steps are those of the module docstring, drawn in this order from one
+    random stream seeded by ``seed``.
+    """
+    opt = with_defaults(UNCERTAINTY_DEFAULTS, options, "uncertainty")
+    n, n_resim, level = int(opt["samples"]), int(opt["resimulate"]), float(opt["level"])
+    if n < 10 or not 0 < level < 1 or n_resim < 0:
+        raise ValueError(
+            f"uncertainty: need samples >= 10, 0 <= resimulate, 0 < level < 1; got {n}, {n_resim}, {level}"
+        )
+    n_resim = min(n_resim, n)
+    rng = np.random.default_rng(int(opt["seed"]))
+    tic = time.process_time()
+    fit_ds, inf, water, drag, gait, sweep = (
+        inputs[k] for k in ("fits", "inference", "water", "drag_fit", "gait", "S8")
+    )
+    # 1. fits: bootstrap, intervals, mean inflection point, the fits at µ0
+    fu = _fit_uncertainty(fit_ds, n, level, rng)
+    fi = _fit_intervals(fit_ds, fu, level)
+    ip = _mean_inflection(fu, fi["stderr"], fi["nu"], level)
+    at_water = _fits_at_water(fu)
+    # 2. first order through the S8 map, then second order by resimulation
+    log_ip = inf["log10_mu_ip"].transpose("E", "xi")
+    xi_slice, E_slice = float(inf["xi_slice"]), float(inf["E_slice"])
+    first = propagate_map(log_ip, ip["samples"], xi_slice, E_slice)
+    nominal = propagate_map(log_ip, [ip["hat"]], xi_slice, E_slice)
+    second = _second_order(sweep, fu, ip, n_resim, xi_slice, E_slice)
+    # 3. regime of the characteristic point
+    L0, R = float(sweep.attrs["phys_L0"]), float(sweep.attrs["phys_R"])
+    _check_body_constants(water, WATER_VISCOSITY, L0, R)
+    cases, E_hat = _regime_bodies(log_ip, water, first, nominal, ip, opt, xi_slice, L0, R, n)
+    regime = _regime_on_map(water, cases, E_hat, at_water, L0, R, n)
+    # 4. Kc (the same random stream, after the fits) and the gait transition
+    kc = _kc_bootstrap(drag, fu, n, rng)
+    levels = _amplitude_levels(gait, fu, n)
+    # assemble
+    out = xr.Dataset(
+        coords=_product_coords(fit_ds, inf, water, fu["quantities"], second, list(cases), n, n_resim, level)
+    )
+    _add_fit_variables(out, fit_ds, fu, fi, level)
+    _add_mu_ip_samples(out, ip["samples"], level)
+    _add_water_variables(out, at_water)
+    _add_propagation_variables(out, first, nominal, second["resim"], xi_slice, E_slice, level, n_resim)
+    _add_resimulation_variables(out, second, ip, inf, log_ip, n_resim)
+    _add_regime_variables(out, regime, water)
+    _add_transition_variables(out, kc, levels, drag, gait)
+    _add_nominal_scalars(out, ip, L0, R)
+    _add_table(out, level, fi["nu"], ip["dof"])
+    out.attrs.update(_run_attrs(opt, sweep, fi, ip, second, regime, xi_slice, E_slice, n, n_resim, level, tic))
     return out
 
 
@@ -872,15 +1103,17 @@ def _interval(values, level) -> tuple[float, float]:
     return float(lo), float(hi)
 
 
-def table_rows(ds: xr.Dataset, level: float, nu: int, ip_dof: float) -> list[dict[str, Any]]:
-    """Rows (quantity, thesis, reproduced, low, high, method) of ``results/tables/uncertainty``."""
-    rows = []
-    pct = f"{level:.0%}"
-    boot = f"parametric bootstrap ({ds.sizes['sample']} samples, noise redrawn), {pct} percentile"
+class _Rows:
+    """The table being built: each row carries its ``level`` interval and, from samples, the 68 % one."""
 
-    def add(quantity, thesis, reproduced, lo, hi, method, units="1", samples=None):
+    def __init__(self, level: float):
+        self.level = level
+        self.rows: list[dict[str, Any]] = []
+
+    def add(self, quantity, thesis, reproduced, lo, hi, method, units="1", samples=None) -> None:
+        """A row with a given interval [lo, hi]; the 68 % interval from ``samples`` when there are any."""
         lo68, hi68 = _interval(samples, 0.68) if samples is not None else (math.nan, math.nan)
-        rows.append(
+        self.rows.append(
             {
                 "quantity": quantity,
                 "thesis": float(thesis),
@@ -894,20 +1127,24 @@ def table_rows(ds: xr.Dataset, level: float, nu: int, ip_dof: float) -> list[dic
             }
         )
 
-    def boot_add(quantity, thesis, reproduced, samples, method, units="1"):
-        add(quantity, thesis, reproduced, *_interval(samples, level), method, units, samples=samples)
+    def boot(self, quantity, thesis, reproduced, samples, method, units="1") -> None:
+        """A row whose intervals are the percentile intervals of ``samples``."""
+        self.add(quantity, thesis, reproduced, *_interval(samples, self.level), method, units, samples=samples)
 
+
+def _rows_inflection_points(t: _Rows, ds: xr.Dataset, boot: str, pct: str, nu: int, ip_dof: float) -> None:
+    """Rows of step 1: each fit's inflection point b (Eq. 6.1) and their mean log10 µ̄_ip (§6.2), both methods."""
     symbol = {"wavelength": "λ", "frequency": "f", "amplitude": "A"}
     for q in ds["quantity"].values:
         e = ds.sel(quantity=q)
-        boot_add(
+        t.boot(
             f"log10 µ_ip of the {symbol[str(q)]} fit (b)",
             math.nan,
             e["estimate"].sel(parameter="b"),
             e["param_samples"].sel(parameter="b").values,
             boot,
         )
-        add(
+        t.add(
             f"log10 µ_ip of the {symbol[str(q)]} fit (b), covariance",
             math.nan,
             e["estimate"].sel(parameter="b"),
@@ -915,10 +1152,10 @@ def table_rows(ds: xr.Dataset, level: float, nu: int, ip_dof: float) -> list[dic
             e["wald_high"].sel(parameter="b"),
             f"covariance × t_{nu}, {pct}",
         )
-    boot_add(
+    t.boot(
         "log10 µ̄_ip [Pa s]", THESIS["log10_mu_ip_mean"], ds["log10_mu_ip_mean"], ds["log10_mu_ip_samples"].values, boot
     )
-    add(
+    t.add(
         "log10 µ̄_ip [Pa s], covariance",
         THESIS["log10_mu_ip_mean"],
         ds["log10_mu_ip_mean"],
@@ -926,14 +1163,18 @@ def table_rows(ds: xr.Dataset, level: float, nu: int, ip_dof: float) -> list[dic
         ds["log10_mu_ip_wald_high"],
         f"covariance × t (Welch–Satterthwaite ν = {ip_dof:.1f}), {pct}",
     )
+
+
+def _rows_water_gait(t: _Rows, ds: xr.Dataset, boot: str, pct: str, nu: int, level: float) -> None:
+    """Rows of step 1d: f_c, λ_c, A_c (Eq. 6.1 at µ0, Fig 6.3), bootstrap and delta method × t."""
     k = float(student_t.ppf((1 + level) / 2, nu))
     for name, units, label in (
         ("f_c", "Hz", "f_c = f_fit(µ0) [Hz]"),
         ("lam_c", "L0", "λ_c = λ_fit(µ0) [L0]"),
         ("A_c", "1/L0", "A_c = A_fit(µ0) [1/L0]"),
     ):
-        boot_add(label, THESIS[name], ds[name], ds[f"{name}_samples"].values, boot, units)
-        add(
+        t.boot(label, THESIS[name], ds[name], ds[f"{name}_samples"].values, boot, units)
+        t.add(
             label + ", covariance",
             THESIS[name],
             ds[name],
@@ -942,6 +1183,10 @@ def table_rows(ds: xr.Dataset, level: float, nu: int, ip_dof: float) -> list[dic
             f"delta method × t_{nu}, {pct}",
             units,
         )
+
+
+def _rows_material(t: _Rows, ds: xr.Dataset) -> None:
+    """Rows of step 2: E at ξ, ξ at E, η of the zero-error manifold (first order, resimulated) and B̃ = η I."""
     n_res = ds.sizes["resample"] - 1
     xi_s, E_s = ds.attrs.get("xi_slice", 1e-2), ds.attrs.get("E_slice", 1e5)
     for key, label, thesis in (
@@ -949,7 +1194,7 @@ def table_rows(ds: xr.Dataset, level: float, nu: int, ip_dof: float) -> list[dic
         ("log10_xi_at_E", f"log10 ξ [s] at E = {E_s:g} Pa", THESIS["log10_xi_at_E"]),
         ("log10_eta", "log10 η [Pa s] (constant-η manifold)", THESIS["log10_eta"]),
     ):
-        boot_add(
+        t.boot(
             label,
             thesis,
             ds[f"nominal_{key}"],
@@ -958,14 +1203,14 @@ def table_rows(ds: xr.Dataset, level: float, nu: int, ip_dof: float) -> list[dic
         )
         if n_res:
             resim = ds[f"resim_{key}"].values
-            boot_add(
+            t.boot(
                 label + f", first order, the {n_res} resimulated samples",
                 thesis,
                 ds[f"nominal_{key}"],
                 ds[f"paired_first_{key}"].values[:-1],
                 "first order, same samples as the next row",
             )
-            boot_add(
+            t.boot(
                 label + ", resimulated",
                 thesis,
                 resim[-1],
@@ -976,7 +1221,7 @@ def table_rows(ds: xr.Dataset, level: float, nu: int, ip_dof: float) -> list[dic
                 f"{float(ds[f'method_offset_{key}']):+.3f} of the nominal gait)",
             )
     moment = float(ds["second_moment"])  # I = π R⁴/4
-    boot_add(
+    t.boot(
         "B̃ = η I [N m² s]",
         THESIS["B_tilde"],
         10 ** float(ds["nominal_log10_eta"]) * moment,
@@ -984,9 +1229,13 @@ def table_rows(ds: xr.Dataset, level: float, nu: int, ip_dof: float) -> list[dic
         "first order, from log10 η",
         "N m2 s",
     )
+
+
+def _rows_regime(t: _Rows, ds: xr.Dataset, pct: str) -> None:
+    """Rows of step 3: P(regime I) and the signed distance to the I|II line for each regime case."""
     for j, case in enumerate(ds["regime_case"].values):
         note = str(ds["regime_case_note"].values[j])
-        add(
+        t.add(
             f"P(regime I) [{case}]",
             math.nan,
             ds["P_regime_I"].values[j],
@@ -995,7 +1244,7 @@ def table_rows(ds: xr.Dataset, level: float, nu: int, ip_dof: float) -> list[dic
             f"fraction of (a_c, b_c) samples with U/Umax ≥ {ds.attrs.get('upper', 0.95):g} "
             f"({float(ds['off_map_fraction'].values[j]):.1%} off the map); {note}",
         )
-        boot_add(
+        t.boot(
             f"distance to the I|II line [decades] [{case}]",
             math.nan,
             ds["distance_c"].values[j],
@@ -1003,21 +1252,25 @@ def table_rows(ds: xr.Dataset, level: float, nu: int, ip_dof: float) -> list[dic
             f"signed (> 0 in I), {pct} percentile; {note}",
             "decades",
         )
-    boot_add(
+
+
+def _rows_transition(t: _Rows, ds: xr.Dataset, boot: str, pct: str) -> None:
+    """Rows of step 4: Kc three ways (App. A.4.2) and the U/Umax range of the measured amplitude (Fig 6.4)."""
+    t.boot(
         "Kc (least squares)",
         math.nan,
         ds["Kc_best"],
         ds["Kc_samples"].values,
         f"parametric bootstrap of the speeds with the model scaled by each f sample, {pct} percentile",
     )
-    boot_add(
+    t.boot(
         "Kc (least squares), speeds only",
         math.nan,
         ds["Kc_best"],
         ds["Kc_noise_samples"].values,
         f"parametric bootstrap of the speeds, {pct} percentile",
     )
-    add(
+    t.add(
         "Kc (least squares), profile F-test",
         math.nan,
         ds["Kc_best"],
@@ -1025,21 +1278,33 @@ def table_rows(ds: xr.Dataset, level: float, nu: int, ip_dof: float) -> list[dic
         ds["Kc_high"],
         f"S(Kc) ≤ S_min (1 + F_1,n-1/(n-1)), {pct} (drag_ratio_fit)",
     )
-    boot_add(
+    t.boot(
         "lowest U/Umax of the measured A",
         THESIS["level_A_low"],
         ds["level_A_low"],
         ds["level_A_low_samples"].values,
         boot + " of the A fit",
     )
-    boot_add(
+    t.boot(
         "highest U/Umax of the measured A",
         THESIS["level_A_high"],
         ds["level_A_high"],
         ds["level_A_high_samples"].values,
         boot + " of the A fit",
     )
-    return rows
+
+
+def table_rows(ds: xr.Dataset, level: float, nu: int, ip_dof: float) -> list[dict[str, Any]]:
+    """Rows (quantity, thesis, reproduced, low, high, method) of ``results/tables/uncertainty``."""
+    pct = f"{level:.0%}"
+    boot = f"parametric bootstrap ({ds.sizes['sample']} samples, noise redrawn), {pct} percentile"
+    t = _Rows(level)
+    _rows_inflection_points(t, ds, boot, pct, nu, ip_dof)
+    _rows_water_gait(t, ds, boot, pct, nu, level)
+    _rows_material(t, ds)
+    _rows_regime(t, ds, pct)
+    _rows_transition(t, ds, boot, pct)
+    return t.rows
 
 
 def _fmt(value: float) -> str:
