@@ -48,15 +48,8 @@ def _bounds(ds: xr.Dataset, name: str) -> tuple[float, float]:
     return float(lo), float(hi)
 
 
-def ext6_uncertainty(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
-    """Fits with bands (A), log10 µ̄_ip (B), the E–ξ plane (C), (a_c, b_c) on the regime map (D)."""
-    ds = inputs["uncertainty"]
-    level = float(ds.attrs.get("level", 0.95))
-    pct = f"{level:.0%}"
-    fig, axes = style.figure(2, 2, width="double", height=5.6)
-
-    # A: data, fits, bands
-    ax = axes[0]
+def _panel_fits(ax, ds: xr.Dataset, pct: str) -> None:
+    """Panel A: the Fang-Yen data, the Eq. 6.1 fits and their pointwise bootstrap bands, µ̄_ip marked."""
     mu, curve = ds["mu"].values, ds["mu_curve"].values
     for q in ("frequency", "wavelength", "amplitude"):
         sel = ds.sel(quantity=q)
@@ -72,24 +65,26 @@ def ext6_uncertainty(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureR
             mew=0.4,
             label=GAIT_LABELS[q],
         )
-    ip = _v(ds, "log10_mu_ip_mean")
-    ax.axvline(10**ip, color="black", ls="--", lw=1.0, label=r"$\bar\mu_\mathrm{ip}$")
+    ax.axvline(10 ** _v(ds, "log10_mu_ip_mean"), color="black", ls="--", lw=1.0, label=r"$\bar\mu_\mathrm{ip}$")
     ax.set_xscale("log")
     ax.set_xlabel(MU_LABEL)
     ax.set_ylabel("gait parameter")
     ax.legend(loc="upper left", fontsize=7, title=f"bands: {pct} (bootstrap)", title_fontsize=7)
 
-    # B: distribution of log10 µ̄_ip
-    ax = axes[1]
+
+def _panel_mu_ip(ax, ds: xr.Dataset) -> None:
+    """Panel B: the distribution of log10 µ̄_ip (§6.2) with its bootstrap and covariance × t intervals."""
+    ip = _v(ds, "log10_mu_ip_mean")
     samples = ds["log10_mu_ip_samples"].values
     finite = samples[np.isfinite(samples)]
     lo_view, hi_view = _bounds(ds, "log10_mu_ip_view")
     shown = finite[(finite >= lo_view) & (finite <= hi_view)]
     ax.hist(shown, bins=50, color="0.65", edgecolor="0.3", lw=0.4, density=True)
-    boot = _bounds(ds, "log10_mu_ip_interval")
-    wald = (_v(ds, "log10_mu_ip_wald_low"), _v(ds, "log10_mu_ip_wald_high"))
     ax.axvline(ip, color="black", lw=1.4, label=f"fit {ip:.3f}")
-    for (lo, hi), ls, name in ((boot, "--", "bootstrap"), (wald, ":", "covariance × t")):
+    for (lo, hi), ls, name in (
+        (_bounds(ds, "log10_mu_ip_interval"), "--", "bootstrap"),
+        (_wald(ds), ":", "covariance × t"),
+    ):
         ax.axvline(
             _clip(lo, lo_view, hi_view),
             color=BAND_COLOUR,
@@ -112,8 +107,15 @@ def ext6_uncertainty(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureR
     ax.set_ylabel("probability density")
     ax.legend(loc="upper right", fontsize=6.5)
 
-    # C: the E–ξ plane
-    ax = axes[2]
+
+def _wald(ds: xr.Dataset) -> tuple[float, float]:
+    """The covariance × t interval of log10 µ̄_ip."""
+    return _v(ds, "log10_mu_ip_wald_low"), _v(ds, "log10_mu_ip_wald_high")
+
+
+def _panel_material_plane(ax, ds: xr.Dataset, pct: str) -> None:
+    """Panel C: the E–ξ plane (Fig 6.3's) with the zero-error points, the constant-η band (first order and
+    resimulated), E at ξ and ξ at E with their intervals, and the thesis's two points."""
     log_E, log_xi = np.log10(ds["E"].values), np.log10(ds["xi"].values)
     e_lo, e_hi, x_lo, x_hi = log_E.min(), log_E.max(), log_xi.min(), log_xi.max()
     grid_E = np.linspace(e_lo, e_hi, 50)
@@ -195,8 +197,10 @@ def ext6_uncertainty(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureR
     ax.set_ylabel(r"$\log_{10}\,\xi$ / s")
     ax.legend(loc="lower left", fontsize=5.8, frameon=True, framealpha=0.85)
 
-    # D: (a_c, b_c) samples on the regime map
-    ax = axes[3]
+
+def _panel_regime(ax, ds: xr.Dataset) -> None:
+    """Panel D: the (a_c, b_c) samples of the main case (Eq. 3.57) and every case's nominal point with its
+    P(regime I) on the S6 regime map."""
     maps.filled_map(ax, ds["U_rel"], levels=np.linspace(0, 1, 11), cbar_label=r"$U^*/U^*_\mathrm{max}$")
     maps.draw_lines(ax, ds)
     cases = [str(c) for c in ds["regime_case"].values]
@@ -230,24 +234,40 @@ def ext6_uncertainty(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureR
             label=f"{label}: P(I) = {p:.2f}",
         )
     ax.legend(loc="lower left", fontsize=5.8, frameon=True, framealpha=0.85)
-    style.label_panels(axes)
 
-    info = {
+
+def _sidecar(ds: xr.Dataset, level: float) -> dict:
+    """The figure's sidecar numbers, read from the product as drawn."""
+    cases = [str(c) for c in ds["regime_case"].values]
+    return {
         "level": level,
         "samples": int(ds.sizes["sample"]),
         "resimulated": int(ds.sizes["resample"] - 1),
-        "log10_mu_ip_mean": ip,
-        "log10_mu_ip_interval": list(boot),
-        "log10_mu_ip_interval_covariance": list(wald),
-        "log10_E_at_xi": E_at,
+        "log10_mu_ip_mean": _v(ds, "log10_mu_ip_mean"),
+        "log10_mu_ip_interval": list(_bounds(ds, "log10_mu_ip_interval")),
+        "log10_mu_ip_interval_covariance": list(_wald(ds)),
+        "log10_E_at_xi": _v(ds, "nominal_log10_E_at_xi"),
         "log10_E_at_xi_interval": _bounds(ds, "first_log10_E_at_xi_interval"),
-        "log10_xi_at_E": xi_at,
+        "log10_xi_at_E": _v(ds, "nominal_log10_xi_at_E"),
         "log10_xi_at_E_interval": _bounds(ds, "first_log10_xi_at_E_interval"),
         "log10_eta_resimulated_interval": _bounds(ds, "resim_log10_eta_interval"),
-        "log10_eta": eta,
-        "log10_eta_interval": list(band),
+        "log10_eta": _v(ds, "nominal_log10_eta"),
+        "log10_eta_interval": list(_bounds(ds, "first_log10_eta_interval")),
         "P_regime_I": {c: float(ds["P_regime_I"].values[j]) for j, c in enumerate(cases)},
         "resim_cpu_s": float(ds.attrs.get("resim_cpu_s", math.nan)),
         "resim_runs": int(ds.attrs.get("resim_runs", 0)),
     }
-    return FigureResult(fig, info, n_failed=int(ds.attrs.get("resim_failed", 0)))
+
+
+def ext6_uncertainty(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
+    """Fits with bands (A), log10 µ̄_ip (B), the E–ξ plane (C), (a_c, b_c) on the regime map (D)."""
+    ds = inputs["uncertainty"]
+    level = float(ds.attrs.get("level", 0.95))
+    pct = f"{level:.0%}"
+    fig, axes = style.figure(2, 2, width="double", height=5.6)
+    _panel_fits(axes[0], ds, pct)
+    _panel_mu_ip(axes[1], ds)
+    _panel_material_plane(axes[2], ds, pct)
+    _panel_regime(axes[3], ds)
+    style.label_panels(axes)
+    return FigureResult(fig, _sidecar(ds, level), n_failed=int(ds.attrs.get("resim_failed", 0)))
