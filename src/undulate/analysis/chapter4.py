@@ -213,6 +213,207 @@ def _pad(arrays: list[np.ndarray], fill=np.nan) -> np.ndarray:
     return out
 
 
+#: per-point arrays of :func:`example_profiles` (None for a failed point, NaN-filled when stacked)
+_PROFILE_ARRAYS = (
+    "kappa_mid",
+    "kappa0_mid",
+    "cc_mid",
+    "cc_map",
+    "power",
+    "A_profile",
+    "lam_profile",
+    "t_fit",
+    "kappa_last",
+    "zero_t",
+    "zero_s",
+    "zero_t_aligned",
+    "zero_isoline",
+)
+#: per-point scalars of :func:`example_profiles` measured from the fields (NaN for a failed point)
+_PROFILE_SCALARS = (
+    "A_mean",
+    "A_std",
+    "lam_mean",
+    "lam_std",
+    "phase_lag_mid",
+    "lag_max_mid",
+    "phase_lag_mean",
+    "phase_lag_std",
+)
+
+
+def _cross_correlation_profiles(run: xr.Dataset) -> tuple[dict, dict, np.ndarray]:
+    """CC(s, Δt_lag) of one run (Eqs. 4.1–4.3, E16), its cut at s = 0.5, and the phase lag φ (mid, mean, spread).
+
+    Returns (arrays, scalars, lags); the time lag of maximum correlation at s = 0.5 is φ/(2π) T.
+    """
+    phi = waves.phase_lag(run)
+    cc_map = phi.cc.transpose("s", "lag")
+    phi_mid = float(phi.profile.interp(s=MIDPOINT))
+    arrays = {"cc_map": cc_map.values, "cc_mid": cc_map.interp(s=MIDPOINT).values}
+    scalars = {
+        "phase_lag_mid": phi_mid,
+        "lag_max_mid": phi_mid / (2 * math.pi) * waves.PERIOD,
+        "phase_lag_mean": phi.mean,
+        "phase_lag_std": phi.std,
+    }
+    return arrays, scalars, cc_map["lag"].values
+
+
+def _wavelength_profiles(run: xr.Dataset, s: np.ndarray, s_cut: float) -> tuple[dict, dict, str]:
+    """λ(s), the spline t(s) and the zero-curvature points of one run (Fig 4.4), λ̄ and σλ up to ``s_cut``.
+
+    Returns (arrays, scalars, reason): ``reason`` says why λ̄ is NaN (empty if it is not).
+    """
+    lam = waves.wavelength(run, s_cut=s_cut)
+    blank_s = np.full(len(s), np.nan)
+    zeros = lam.zeros
+    empty = np.zeros(0)
+    zero_t = zeros["t"].values if zeros is not None else empty
+    arrays = {
+        "lam_profile": lam.profile.values if lam.profile is not None else blank_s,
+        "t_fit": lam.spline(s) if lam.spline is not None else blank_s,
+        "zero_t": zero_t,
+        "zero_s": zeros["s"].values if zeros is not None else empty,
+        "zero_t_aligned": (
+            zeros["t_aligned"].values if zeros is not None and "t_aligned" in zeros else np.full(len(zero_t), np.nan)
+        ),
+        "zero_isoline": zeros["isoline"].values if zeros is not None else empty,
+    }
+    return arrays, {"lam_mean": lam.mean, "lam_std": lam.std}, lam.reason or ""
+
+
+def _run_profiles(
+    run: xr.Dataset, s: np.ndarray, last: np.ndarray, freqs, s_cut: float, estimator: str
+) -> tuple[dict, dict, str, np.ndarray, np.ndarray]:
+    """Every profile of one successful example run: κ and κ0 at s = 0.5, the cross-correlation and phase lag,
+    the κ power spectrum (on ``freqs``, the first run's frequencies when given), A(s) with Ā and σA, the
+    wavelength and its zero-curvature points, and the last-period kymogram.
+
+    Returns (arrays, scalars, reason, lags, freqs).
+    """
+    kappa = run["kappa"].transpose("t", "s")
+    arrays = {
+        "kappa_mid": kappa.interp(s=MIDPOINT).values,
+        "kappa0_mid": run["kappa0"].transpose("t", "s").interp(s=MIDPOINT).values,
+    }
+    cc_arrays, scalars, lags = _cross_correlation_profiles(run)
+    arrays.update(cc_arrays)
+    power = waves.curvature_power_spectrum(run).transpose("s", "f")
+    freqs = power["f"].values if freqs is None else freqs
+    arrays["power"] = power.interp(f=freqs).values
+    amp = waves.amplitude(run, estimator=estimator)
+    arrays["A_profile"] = amp.profile.values
+    scalars.update(A_mean=amp.mean, A_std=amp.std)
+    lam_arrays, lam_scalars, reason = _wavelength_profiles(run, s, s_cut)
+    arrays.update(lam_arrays)
+    scalars.update(lam_scalars)
+    arrays["kappa_last"] = kappa.values[last]
+    return arrays, scalars, reason, lags, freqs
+
+
+def _collect_profiles(ex: xr.Dataset, last: np.ndarray, s_cut: float, estimator: str) -> dict[str, Any]:
+    """:func:`_run_profiles` of every point of the example sweep; failed points give None arrays, NaN scalars.
+
+    The lag axis is the last successful run's, the frequency axis the first one's (empty if none ran).
+    """
+    s = np.asarray(ex["s"].values, dtype=float)
+    arrays: dict[str, list] = {k: [] for k in _PROFILE_ARRAYS}
+    scalars: dict[str, list] = {k: [] for k in (*_PROFILE_SCALARS, "a", "b")}
+    reasons, lags, freqs = [], None, None
+    for i in range(ex.sizes["point"]):
+        scalars["a"].append(_point_value(ex, "a", i))
+        scalars["b"].append(_point_value(ex, "b", i))
+        if not _point_ok(ex, i):
+            reasons.append("simulation failed")
+            for key in arrays:
+                arrays[key].append(None)
+            for key in _PROFILE_SCALARS:
+                scalars[key].append(np.nan)
+            continue
+        run_arrays, run_scalars, reason, lags, freqs = _run_profiles(
+            _single_run(ex, i), s, last, freqs, s_cut, estimator
+        )
+        for key in arrays:
+            arrays[key].append(run_arrays[key])
+        for key in _PROFILE_SCALARS:
+            scalars[key].append(run_scalars[key])
+        reasons.append(reason)
+    return {
+        "arrays": arrays,
+        "scalars": scalars,
+        "reasons": reasons,
+        "lags": lags if lags is not None else np.zeros(0),
+        "freqs": freqs if freqs is not None else np.zeros(0),
+    }
+
+
+def _add_profile_arrays(out: xr.Dataset, arrays: Mapping[str, list], estimator: str) -> None:
+    """The per-point curves and maps, NaN for a failed point (shapes from the product's coordinates)."""
+    n_t, n_s, n_lag, n_f, n_last = (out.sizes[d] for d in ("t", "s", "lag", "f", "t_last"))
+
+    def stack(key, shape):
+        return np.stack([np.asarray(v, dtype=float) if v is not None else np.full(shape, np.nan) for v in arrays[key]])
+
+    out["kappa_mid"] = (("point", "t"), stack("kappa_mid", n_t), var_attrs("body curvature κ(0.5, t) L0"))
+    out["kappa0_mid"] = (("point", "t"), stack("kappa0_mid", n_t), var_attrs("preferred curvature κ0(0.5, t) L0"))
+    out["cc_mid"] = (("point", "lag"), stack("cc_mid", n_lag), var_attrs("normalised cross-correlation at s = 0.5"))
+    out["cc_map"] = (
+        ("point", "s", "lag"),
+        stack("cc_map", (n_s, n_lag)),
+        var_attrs("normalised cross-correlation CC(s, Δt_lag) (Eqs. 4.1-4.3, E16)"),
+    )
+    out["power"] = (
+        ("point", "s", "f"),
+        stack("power", (n_s, n_f)),
+        var_attrs("curvature power spectrum |κ̂(s, f)|² L0² (t ≥ 1)"),
+    )
+    out["A_profile"] = (
+        ("point", "s"),
+        stack("A_profile", n_s),
+        var_attrs(f"curvature amplitude A(s) L0 ({estimator})"),
+    )
+    out["lam_profile"] = (("point", "s"), stack("lam_profile", n_s), var_attrs("wavelength λ(s) / L0"))
+    out["t_fit"] = (("point", "s"), stack("t_fit", n_s), var_attrs("spline t(s) through the aligned isolines / T"))
+    out["kappa_last"] = (
+        ("point", "t_last", "s"),
+        stack("kappa_last", (n_last, n_s)),
+        var_attrs("body curvature κ L0 in the last period"),
+    )
+
+
+def _add_zero_points(out: xr.Dataset, arrays: Mapping[str, list]) -> None:
+    """The zero-curvature points of the last-period kymograms, padded along ``zero`` (isoline −1 = padding)."""
+    for key, long_name in (
+        ("zero_t", "time of a zero-curvature point / T"),
+        ("zero_s", "body position of a zero-curvature point / L0"),
+        ("zero_t_aligned", "aligned time of a zero-curvature point / T"),
+        ("zero_isoline", "isoline of a zero-curvature point (-1 = noise or padding)"),
+    ):
+        fill = -1.0 if key == "zero_isoline" else np.nan
+        out[key] = (
+            ("point", "zero"),
+            _pad([v if v is not None else np.zeros(0) for v in arrays[key]], fill),
+            var_attrs(long_name),
+        )
+
+
+def _add_profile_scalars(out: xr.Dataset, scalars: Mapping[str, list], reasons: list, s_cut: float) -> None:
+    """Ā, σA, λ̄, σλ (up to ``s_cut``) and the phase lags per point, with why λ̄ is NaN where it is."""
+    for key, long_name, units in (
+        ("A_mean", "body-mean amplitude Ā L0", "1"),
+        ("A_std", "amplitude spread σA L0", "1"),
+        ("lam_mean", f"anterior mean wavelength λ̄ (s ≤ {s_cut:g})", "1"),
+        ("lam_std", f"anterior wavelength spread σλ (s ≤ {s_cut:g})", "1"),
+        ("phase_lag_mid", "phase lag φ at s = 0.5", "rad"),
+        ("lag_max_mid", "time lag of maximum correlation at s = 0.5 / T", "1"),
+        ("phase_lag_mean", "mean phase lag φ̄", "rad"),
+        ("phase_lag_std", "phase-lag spread σφ", "rad"),
+    ):
+        out[key] = ("point", np.array(scalars[key], dtype=float), var_attrs(long_name, units))
+    out["wavelength_note"] = ("point", np.array(reasons, dtype=object), var_attrs("why λ̄ is NaN (empty if it is not)"))
+
+
 def example_profiles(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Dataset:
     """Everything Figs 4.2A–D, 4.3A–D and 4.4A–D plot for the example runs (input ``examples``).
 
@@ -230,160 +431,22 @@ def example_profiles(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> x
     s = np.asarray(ex["s"].values, dtype=float)
     n = ex.sizes["point"]
     last = t >= t[-1] - waves.PERIOD - 1e-9
-    t_last = t[last]
-    blank_s = np.full(len(s), np.nan)
-    per_point: dict[str, list] = {
-        k: []
-        for k in (
-            "kappa_mid",
-            "kappa0_mid",
-            "cc_mid",
-            "cc_map",
-            "power",
-            "A_profile",
-            "lam_profile",
-            "t_fit",
-            "kappa_last",
-            "zero_t",
-            "zero_s",
-            "zero_t_aligned",
-            "zero_isoline",
-        )
-    }
-    scalars: dict[str, list] = {
-        k: []
-        for k in (
-            "A_mean",
-            "A_std",
-            "lam_mean",
-            "lam_std",
-            "phase_lag_mid",
-            "lag_max_mid",
-            "phase_lag_mean",
-            "phase_lag_std",
-            "a",
-            "b",
-        )
-    }
-    reasons, lags, freqs = [], None, None
-    for i in range(n):
-        scalars["a"].append(_point_value(ex, "a", i))
-        scalars["b"].append(_point_value(ex, "b", i))
-        if not _point_ok(ex, i):
-            reasons.append("simulation failed")
-            for key in per_point:
-                per_point[key].append(None)
-            for key in scalars:
-                if key not in ("a", "b"):
-                    scalars[key].append(np.nan)
-            continue
-        run = _single_run(ex, i)
-        kappa = run["kappa"].transpose("t", "s")
-        per_point["kappa_mid"].append(kappa.interp(s=MIDPOINT).values)
-        per_point["kappa0_mid"].append(run["kappa0"].transpose("t", "s").interp(s=MIDPOINT).values)
-        phi = waves.phase_lag(run)
-        cc_map = phi.cc.transpose("s", "lag")
-        lags = cc_map["lag"].values
-        per_point["cc_map"].append(cc_map.values)
-        per_point["cc_mid"].append(cc_map.interp(s=MIDPOINT).values)
-        phi_mid = float(phi.profile.interp(s=MIDPOINT))
-        scalars["phase_lag_mid"].append(phi_mid)
-        scalars["lag_max_mid"].append(phi_mid / (2 * math.pi) * waves.PERIOD)
-        scalars["phase_lag_mean"].append(phi.mean)
-        scalars["phase_lag_std"].append(phi.std)
-        power = waves.curvature_power_spectrum(run).transpose("s", "f")
-        freqs = power["f"].values if freqs is None else freqs
-        per_point["power"].append(power.interp(f=freqs).values)
-        amp = waves.amplitude(run, estimator=estimator)
-        per_point["A_profile"].append(amp.profile.values)
-        scalars["A_mean"].append(amp.mean)
-        scalars["A_std"].append(amp.std)
-        lam = waves.wavelength(run, s_cut=s_cut)
-        per_point["lam_profile"].append(lam.profile.values if lam.profile is not None else blank_s)
-        per_point["t_fit"].append(lam.spline(s) if lam.spline is not None else blank_s)
-        scalars["lam_mean"].append(lam.mean)
-        scalars["lam_std"].append(lam.std)
-        reasons.append(lam.reason or "")
-        per_point["kappa_last"].append(kappa.values[last])
-        zeros = lam.zeros
-        empty = np.zeros(0)
-        per_point["zero_t"].append(zeros["t"].values if zeros is not None else empty)
-        per_point["zero_s"].append(zeros["s"].values if zeros is not None else empty)
-        per_point["zero_t_aligned"].append(
-            zeros["t_aligned"].values
-            if zeros is not None and "t_aligned" in zeros
-            else np.full(len(per_point["zero_t"][-1]), np.nan)
-        )
-        per_point["zero_isoline"].append(zeros["isoline"].values if zeros is not None else empty)
-
-    def stack(key, shape):
-        return np.stack(
-            [np.asarray(v, dtype=float) if v is not None else np.full(shape, np.nan) for v in per_point[key]]
-        )
-
-    lags = lags if lags is not None else np.zeros(0)
-    freqs = freqs if freqs is not None else np.zeros(0)
+    got = _collect_profiles(ex, last, s_cut, estimator)
     out = xr.Dataset(
         coords={
             "point": np.arange(n),
             "t": ("t", t, var_attrs("time t / T")),
             "s": ("s", s, var_attrs("arc length s / L0")),
-            "lag": ("lag", lags, var_attrs("time lag Δt_lag / T")),
-            "f": ("f", freqs, var_attrs("frequency f / f0")),
-            "t_last": ("t_last", t_last, var_attrs("time t / T in the last period")),
+            "lag": ("lag", got["lags"], var_attrs("time lag Δt_lag / T")),
+            "f": ("f", got["freqs"], var_attrs("frequency f / f0")),
+            "t_last": ("t_last", t[last], var_attrs("time t / T in the last period")),
         }
     )
-    out["a"] = ("point", np.array(scalars["a"]), var_attrs("fluid response time a"))
-    out["b"] = ("point", np.array(scalars["b"]), var_attrs("internal damping time b"))
-    out["kappa_mid"] = (("point", "t"), stack("kappa_mid", len(t)), var_attrs("body curvature κ(0.5, t) L0"))
-    out["kappa0_mid"] = (("point", "t"), stack("kappa0_mid", len(t)), var_attrs("preferred curvature κ0(0.5, t) L0"))
-    out["cc_mid"] = (("point", "lag"), stack("cc_mid", len(lags)), var_attrs("normalised cross-correlation at s = 0.5"))
-    out["cc_map"] = (
-        ("point", "s", "lag"),
-        stack("cc_map", (len(s), len(lags))),
-        var_attrs("normalised cross-correlation CC(s, Δt_lag) (Eqs. 4.1-4.3, E16)"),
-    )
-    out["power"] = (
-        ("point", "s", "f"),
-        stack("power", (len(s), len(freqs))),
-        var_attrs("curvature power spectrum |κ̂(s, f)|² L0² (t ≥ 1)"),
-    )
-    out["A_profile"] = (
-        ("point", "s"),
-        stack("A_profile", len(s)),
-        var_attrs(f"curvature amplitude A(s) L0 ({estimator})"),
-    )
-    out["lam_profile"] = (("point", "s"), stack("lam_profile", len(s)), var_attrs("wavelength λ(s) / L0"))
-    out["t_fit"] = (("point", "s"), stack("t_fit", len(s)), var_attrs("spline t(s) through the aligned isolines / T"))
-    out["kappa_last"] = (
-        ("point", "t_last", "s"),
-        stack("kappa_last", (len(t_last), len(s))),
-        var_attrs("body curvature κ L0 in the last period"),
-    )
-    for key, long_name in (
-        ("zero_t", "time of a zero-curvature point / T"),
-        ("zero_s", "body position of a zero-curvature point / L0"),
-        ("zero_t_aligned", "aligned time of a zero-curvature point / T"),
-        ("zero_isoline", "isoline of a zero-curvature point (-1 = noise or padding)"),
-    ):
-        fill = -1.0 if key == "zero_isoline" else np.nan
-        out[key] = (
-            ("point", "zero"),
-            _pad([v if v is not None else np.zeros(0) for v in per_point[key]], fill),
-            var_attrs(long_name),
-        )
-    for key, long_name, units in (
-        ("A_mean", "body-mean amplitude Ā L0", "1"),
-        ("A_std", "amplitude spread σA L0", "1"),
-        ("lam_mean", f"anterior mean wavelength λ̄ (s ≤ {s_cut:g})", "1"),
-        ("lam_std", f"anterior wavelength spread σλ (s ≤ {s_cut:g})", "1"),
-        ("phase_lag_mid", "phase lag φ at s = 0.5", "rad"),
-        ("lag_max_mid", "time lag of maximum correlation at s = 0.5 / T", "1"),
-        ("phase_lag_mean", "mean phase lag φ̄", "rad"),
-        ("phase_lag_std", "phase-lag spread σφ", "rad"),
-    ):
-        out[key] = ("point", np.array(scalars[key], dtype=float), var_attrs(long_name, units))
-    out["wavelength_note"] = ("point", np.array(reasons, dtype=object), var_attrs("why λ̄ is NaN (empty if it is not)"))
+    out["a"] = ("point", np.array(got["scalars"]["a"]), var_attrs("fluid response time a"))
+    out["b"] = ("point", np.array(got["scalars"]["b"]), var_attrs("internal damping time b"))
+    _add_profile_arrays(out, got["arrays"], estimator)
+    _add_zero_points(out, got["arrays"])
+    _add_profile_scalars(out, got["scalars"], got["reasons"], s_cut)
     A0, lam0 = gait(ex)
     out.attrs.update(
         A0=float(A0),

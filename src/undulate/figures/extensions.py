@@ -113,6 +113,40 @@ def _wald(ds: xr.Dataset) -> tuple[float, float]:
     return _v(ds, "log10_mu_ip_wald_low"), _v(ds, "log10_mu_ip_wald_high")
 
 
+def _solved_points(ax, ds: xr.Dataset, E_range, xi_range) -> None:
+    """Panel C's E at ξ_slice and ξ at E_slice with their first-order intervals (censored ends at the grid edge)."""
+    (e_lo, e_hi), (x_lo, x_hi) = E_range, xi_range
+    xi_s, E_s = math.log10(float(ds.attrs.get("xi_slice", 1e-2))), math.log10(float(ds.attrs.get("E_slice", 1e5)))
+    E_at = _v(ds, "nominal_log10_E_at_xi")
+    E_int = [_clip(v, e_lo, e_hi) for v in _bounds(ds, "first_log10_E_at_xi_interval")]
+    xi_at = _v(ds, "nominal_log10_xi_at_E")
+    xi_int = [_clip(v, x_lo, x_hi) for v in _bounds(ds, "first_log10_xi_at_E_interval")]
+    ax.errorbar(
+        [E_at],
+        [xi_s],
+        xerr=[[E_at - E_int[0]], [E_int[1] - E_at]],
+        fmt="o",
+        color="white",
+        mec="black",
+        ecolor="black",
+        capsize=3,
+        ms=5,
+        label=rf"$E$ at $\xi$ = $10^{{{xi_s:.0f}}}$ s",
+    )
+    ax.errorbar(
+        [E_s],
+        [xi_at],
+        yerr=[[xi_at - xi_int[0]], [xi_int[1] - xi_at]],
+        fmt="s",
+        color="white",
+        mec="black",
+        ecolor="black",
+        capsize=3,
+        ms=5,
+        label=rf"$\xi$ at $E$ = $10^{{{E_s:.0f}}}$ Pa",
+    )
+
+
 def _panel_material_plane(ax, ds: xr.Dataset, pct: str) -> None:
     """Panel C: the E–ξ plane (Fig 6.3's) with the zero-error points, the constant-η band (first order and
     resimulated), E at ξ and ξ at E with their intervals, and the thesis's two points."""
@@ -152,35 +186,7 @@ def _panel_material_plane(ax, ds: xr.Dataset, pct: str) -> None:
         color="black",
         label="zero-error points (S8)",
     )
-    xi_s, E_s = math.log10(float(ds.attrs.get("xi_slice", 1e-2))), math.log10(float(ds.attrs.get("E_slice", 1e5)))
-    E_at = _v(ds, "nominal_log10_E_at_xi")
-    E_int = [_clip(v, e_lo, e_hi) for v in _bounds(ds, "first_log10_E_at_xi_interval")]
-    xi_at = _v(ds, "nominal_log10_xi_at_E")
-    xi_int = [_clip(v, x_lo, x_hi) for v in _bounds(ds, "first_log10_xi_at_E_interval")]
-    ax.errorbar(
-        [E_at],
-        [xi_s],
-        xerr=[[E_at - E_int[0]], [E_int[1] - E_at]],
-        fmt="o",
-        color="white",
-        mec="black",
-        ecolor="black",
-        capsize=3,
-        ms=5,
-        label=rf"$E$ at $\xi$ = $10^{{{xi_s:.0f}}}$ s",
-    )
-    ax.errorbar(
-        [E_s],
-        [xi_at],
-        yerr=[[xi_at - xi_int[0]], [xi_int[1] - xi_at]],
-        fmt="s",
-        color="white",
-        mec="black",
-        ecolor="black",
-        capsize=3,
-        ms=5,
-        label=rf"$\xi$ at $E$ = $10^{{{E_s:.0f}}}$ Pa",
-    )
+    _solved_points(ax, ds, (e_lo, e_hi), (x_lo, x_hi))
     ax.plot(
         *zip(*_THESIS_POINTS),
         ls="",
