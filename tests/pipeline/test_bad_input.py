@@ -253,6 +253,8 @@ def _wrong_value(spec):
             st.text(string.ascii_letters, min_size=1, max_size=3),
             st.lists(st.sampled_from(["x", None, True]), min_size=1, max_size=3),
         )
+    if spec.kind == "text":  # any string is a valid text: only other types are wrong
+        return st.sampled_from([3, True, [1]])
     return st.sampled_from([3, "x", True])
 
 
