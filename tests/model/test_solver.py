@@ -285,3 +285,25 @@ def test_progress_is_reported_for_every_point_up_to_its_end(monkeypatch):
         times = [t for j, t, _ in calls if j == i]
         assert len(times) == 4 and times == sorted(times)  # 40 steps in segments of 10
         assert times[-1] == pytest.approx(2.0)
+
+
+def test_simulate_scalars_simulates_chunk_by_chunk_and_keeps_the_batch_numbers(monkeypatch):
+    from undulate.model import solver
+
+    points = [make_parameters("showcase", N=33, T=1.0, a=a) for a in (0.5, 1.0, 2.0, 4.0, 8.0)]
+    whole = [r.scalars() for r in solver.simulate_batch(points)]
+    sizes = []
+    original = solver.simulate_batch
+
+    def counting(params, **kw):
+        sizes.append(len(params))
+        return original(params, **kw)
+
+    monkeypatch.setattr(solver, "simulate_batch", counting)
+    scalars = solver.simulate_scalars(points, chunk=2)
+    assert sizes == [2, 2, 1]  # never more than one chunk's histories in memory
+    assert all(isinstance(s, dict) for s in scalars)
+    for got, want in zip(scalars, whole):
+        assert {k: got[k] for k in ("U", "W", "D_I", "D_F", "status")} == {
+            k: want[k] for k in ("U", "W", "D_I", "D_F", "status")
+        }

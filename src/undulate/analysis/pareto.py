@@ -23,7 +23,7 @@ only, the frequency strategy is a short directly simulated line.  Then the joint
 each target speed is refined with the simulator itself: ``scipy.optimize.differential_evolution``
 on a penalised objective (COT + penalty·shortfall of U below the target) in a box around the
 grid optimum, the grid optimum being a member of the initial population; every generation is
-one batched ``simulate_batch`` call.  The reported refined optimum is the best *feasible*
+``simulate_scalars`` (only scalars kept).  The reported refined optimum is the best *feasible*
 simulated candidate, so it is never worse than the simulated grid optimum when that one is
 feasible; the interpolation error of the grid is reported separately.
 """
@@ -42,7 +42,7 @@ from scipy.optimize import differential_evolution
 
 from ..model.parameters import Parameters, make_parameters
 from ..model.results import usable as status_usable
-from ..model.solver import simulate_batch
+from ..model.solver import simulate_scalars
 from . import optima
 from .labels import var_attrs
 
@@ -147,11 +147,10 @@ class Simulator:
         todo = list(dict.fromkeys(k for k in keys if k not in self.cache))
         if todo:
             tic = time.process_time()
-            results = simulate_batch([self.params(k) for k in todo])
+            results = simulate_scalars([self.params(k) for k in todo])
             self.cpu_time += time.process_time() - tic
             self.n_simulations += len(todo)
-            for k, r in zip(todo, results):
-                sc = r.scalars()
+            for k, sc in zip(todo, results):
                 ok = status_usable(sc["status"])
                 self.cache[k] = (float(sc["U"]), float(sc["W"])) if ok else (math.nan, math.nan)
         return np.array([self.cache[k] for k in keys])

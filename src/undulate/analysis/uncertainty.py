@@ -19,7 +19,7 @@ Chapter 6 conclusions"):
    E = 10^5 Pa and log10 η of the constant-η line (the functions of
    :mod:`undulate.analysis.inference`).  Second order: the fitted gait enters S8 itself, so for a
    subset of the samples the bodies of the S8 (E, ξ) grid are resimulated at µ = µ̄_ip* with the
-   sample's gait at that µ (:func:`resimulate`, one batched ``simulate_batch`` call).  µ_ip(E, ξ)
+   sample's gait at that µ (:func:`resimulate`, through ``simulate_scalars``, which keeps only the scalars).  µ_ip(E, ξ)
    = µ̄_ip is the same condition as D_I/D(E, ξ; µ̄_ip) = ½, so the zero-error set is found along E
    and ξ at that one viscosity, instead of along µ for every body.
 3. **Regime.**  (a_c, b_c) = (τ f_c, ξ f_c) (Eq. 3.57) of each sample on the S6 regime map:
@@ -47,6 +47,7 @@ from scipy.special import expit
 from scipy.stats import t as student_t
 
 from ..model.parameters import DIMENSIONLESS_KEYS, Parameters, PhysicalParameters, make_parameters
+from ..model.results import usable as status_usable
 from .costs import dissipation_share
 from .defaults import with_defaults
 from .drag_fit import kc_interpolant
@@ -336,13 +337,13 @@ def _base_numerics(sweep: xr.Dataset) -> dict[str, Any]:
 def resimulate(
     sweep: xr.Dataset, E: np.ndarray, xi: np.ndarray, mu: np.ndarray, gaits: np.ndarray
 ) -> tuple[np.ndarray, dict[str, float]]:
-    """D_I/D over the (E, ξ) grid for each (µ, gait) case, in one batched ``simulate_batch`` call.
+    """D_I/D over the (E, ξ) grid for each (µ, gait) case, through ``simulate_scalars`` (64 points at a time, scalars kept).
 
     ``mu`` (K,) viscosities [Pa s]; ``gaits`` (K, 3) rows (f [Hz], λ0, A0).  Numerics and body
     constants are the sweep's, so a case at the sweep's own gait reproduces its grid.  Returns the
     share (K, len(E), len(ξ)) (NaN for a failed run) and the cost.
     """
-    from ..model.solver import simulate_batch
+    from ..model.solver import simulate_scalars
 
     base = _base_numerics(sweep)
     points = [
@@ -352,13 +353,12 @@ def resimulate(
         for z in xi
     ]
     tic, cpu = time.perf_counter(), time.process_time()
-    results = simulate_batch(points) if points else []
+    results = simulate_scalars(points)
     wall, cpu = time.perf_counter() - tic, time.process_time() - cpu
     share = np.full(len(points), np.nan)
     n_failed = 0
-    for i, res in enumerate(results):
-        sc = res.scalars()
-        if sc["status"] in ("ok", "retried"):
+    for i, sc in enumerate(results):
+        if status_usable(sc["status"]):
             share[i] = dissipation_share(float(sc["D_I"]), float(sc["D_F"]))
         else:
             n_failed += 1

@@ -33,7 +33,7 @@ import functools
 import math
 import time
 from dataclasses import dataclass
-from typing import Sequence
+from typing import Any, Sequence
 
 import numpy as np
 from scipy.integrate import cumulative_trapezoid
@@ -43,7 +43,7 @@ from .actuation import mask, radius_profile
 from .parameters import Parameters
 from .results import RunRecord, SimulationFailure, SimulationResult
 
-__all__ = ["simulate", "simulate_batch", "SimulationDiverged", "BDF_COEFFICIENTS"]
+__all__ = ["simulate", "simulate_batch", "simulate_scalars", "SimulationDiverged", "BDF_COEFFICIENTS"]
 
 #: BDF-k coefficients α_j of  ∂t y(t_{n+1}) ≈ (1/Δt) Σ_j α_j y_{n+1−j}.
 BDF_COEFFICIENTS = {
@@ -488,6 +488,26 @@ def _safer(p: Parameters, factor: float) -> Parameters | None:
         return None
     report = max(p.dt_report, dt)
     return p.replace(dt=dt, dt_report=report, iterate=True, max_newton=max(p.max_newton, 20))
+
+
+#: points simulated together by :func:`simulate_scalars`: their state histories are what it holds in
+#: memory (about 2 MB a point at the default numerics, T = 5)
+SCALARS_CHUNK = 64
+
+
+def simulate_scalars(params: Sequence[Parameters], chunk: int = SCALARS_CHUNK, **initial) -> list[dict[str, Any]]:
+    """``scalars()`` (U, W, D_I, …, status, message) of every point, for analyses that need no fields.
+
+    The points are simulated ``chunk`` at a time and only their scalars kept, so memory holds one
+    chunk's histories, not all of them (6,171 resimulated points at the default numerics would hold
+    ~12 GB as results).  The numbers are those of :func:`simulate_batch`: a point does not depend on
+    its batch.
+    """
+    params = list(params)
+    out: list[dict[str, Any]] = []
+    for start in range(0, len(params), chunk):
+        out.extend(r.scalars() for r in simulate_batch(params[start : start + chunk], **initial))
+    return out
 
 
 def simulate(params: Parameters, **initial) -> SimulationResult:
