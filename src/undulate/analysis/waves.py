@@ -230,8 +230,10 @@ class _Run:
     def from_dataset(cls, ds: xr.Dataset) -> "_Run":
         if "t" not in ds.dims or "s" not in ds.dims:
             raise _Missing("no (t, s) fields stored")
-        t = np.asarray(ds["t"].values, dtype=float)
-        s = np.asarray(ds["s"].values, dtype=float)
+        # plain Variables, not ds[...]: a DataArray per access (coords, indexes, attrs copied) costs
+        # more than the estimators themselves on a 65-node, 100-step field
+        t = np.asarray(_coordinate(ds, "t"), dtype=float)
+        s = np.asarray(_coordinate(ds, "s"), dtype=float)
         if len(t) < 3 or len(s) < 3:
             raise _Missing(f"too few samples ({len(t)} times, {len(s)} nodes)")
         steps = np.diff(t)
@@ -252,9 +254,9 @@ class _Run:
     def field(self, name: str) -> np.ndarray:
         """(nt, ns) float64 array of a stored field."""
         if name not in self._cache:
-            if name not in self.ds:
+            if name not in self.ds.variables:
                 raise _Missing(f"field {name!r} not stored")
-            values = np.asarray(self.ds[name].transpose("t", "s").values, dtype=float)
+            values = np.asarray(self.ds.variables[name].transpose("t", "s").values, dtype=float)
             if self._resample_from is not None:
                 values = _interp_rows(self._resample_from, values, self.t)
             self._cache[name] = values
@@ -262,7 +264,7 @@ class _Run:
 
     def kappa0(self) -> np.ndarray:
         """κ0(s, t): stored, or rebuilt from the parameters in the attributes (Eqs. 3.68, 3.82)."""
-        if "kappa0" in self.ds:
+        if "kappa0" in self.ds.variables:
             return self.field("kappa0")
         if "kappa0" not in self._cache:
             missing = [key for key in GAIT_KEYS if key not in self.ds.attrs]
@@ -298,6 +300,13 @@ class _Run:
         return float(t[-1] - t[0]) if len(t) else 0.0
 
 
+def _coordinate(ds: xr.Dataset, dim: str) -> np.ndarray:
+    """Values of coordinate ``dim`` (0, 1, … when the dimension has none, as ``ds[dim]`` gives)."""
+    if dim in ds.variables:
+        return ds.variables[dim].values
+    return np.arange(ds.sizes[dim])
+
+
 def _interp_rows(t_old: np.ndarray, values: np.ndarray, t_new: np.ndarray) -> np.ndarray:
     """Linear interpolation along axis 0 of (nt, ns) data onto new times."""
     j = np.clip(np.searchsorted(t_old, t_new) - 1, 0, len(t_old) - 2)
@@ -320,6 +329,25 @@ def _nan_estimate(reason: str, profile: xr.DataArray | None = None) -> BodyEstim
 
 def _as_run(ds) -> _Run:
     return ds if isinstance(ds, _Run) else _Run.from_dataset(ds)
+
+
+@dataclass(frozen=True)
+class _Estimate:
+    """What an estimator computes, as plain numbers and arrays: the public functions label them
+    (DataArrays, Datasets), :func:`point_kinematics` keeps only the numbers.
+
+    ``values``: the profile along s (or None); ``extra``: the estimator's other arrays.
+    """
+
+    mean: float
+    std: float
+    values: np.ndarray | None = None
+    reason: str | None = None
+    extra: dict = field(default_factory=dict)
+
+    @classmethod
+    def failed(cls, reason: str, values: np.ndarray | None = None, **extra) -> "_Estimate":
+        return cls(math.nan, math.nan, values, reason, extra)
 
 
 # --------------------------------------------------------------------------------------------------
@@ -380,13 +408,26 @@ def frequency(
     """
     try:
         run = _as_run(ds)
-        kappa = run.field("kappa")
     except _Missing as err:
         return _nan_estimate(str(err))
+    est = _frequency(run, t_start, window, weighting, min_span)
+    prof = None if est.values is None else _profile(est.values, run.s, "f", "1", _F_LONG_NAME)
+    return BodyEstimate(est.mean, est.std, prof, est.reason)
+
+
+_F_LONG_NAME = "undulation frequency f / f0 (periodogram peak of κ)"
+
+
+def _frequency(run: _Run, t_start: float, window: tuple[float, float], weighting: str, min_span: float) -> _Estimate:
+    """:func:`frequency` on plain arrays (``values`` = f(s))."""
+    try:
+        kappa = run.field("kappa")
+    except _Missing as err:
+        return _Estimate.failed(str(err))
     win = run.since(t_start)
     span = run.span(win) + run.dt  # n samples cover n Δt of signal
     if span < min_span - 0.5 * run.dt:
-        return _nan_estimate(
+        return _Estimate.failed(
             f"window shorter than {min_span:g} periods (t ≥ {t_start:g} spans {run.span(win):.3g} periods)"
         )
     cols = _window_mask(run.s, window)
@@ -396,11 +437,10 @@ def frequency(
     moving = np.max(np.abs(x), axis=0) > ROUNDOFF_CURVATURE
     if moving.any():
         f_s[np.flatnonzero(cols)[moving]] = _peak_frequency(x[:, moving], run.dt)
-    prof = _profile(f_s, run.s, "f", "1", "undulation frequency f / f0 (periodogram peak of κ)")
     if not moving.all():
-        return _nan_estimate("no undulation: κ ≡ 0 at some body-window nodes", prof)
+        return _Estimate.failed("no undulation: κ ≡ 0 at some body-window nodes", f_s)
     mean, std = body_stats(f_s, run.s, window, weighting)
-    return BodyEstimate(mean, std, prof)
+    return _Estimate(mean, std, f_s)
 
 
 def _peak_frequency(x: np.ndarray, dt: float) -> np.ndarray:
@@ -466,31 +506,47 @@ def amplitude(
     """
     try:
         run = _as_run(ds)
-        kappa = run.field("kappa")
     except _Missing as err:
         return _nan_estimate(str(err))
+    est = _amplitude(run, estimator, window, weighting, t_start)
+    if est.values is None:
+        return _nan_estimate(est.reason)
+    prof = _profile(est.values, run.s, "A", "1", _A_LONG_NAMES[estimator])
+    return BodyEstimate(est.mean, est.std, prof)
+
+
+_A_LONG_NAMES = {
+    "max": "curvature amplitude A L0 (max over the last period)",
+    "max_signed": "curvature amplitude A L0 (max over the last period)",
+    "fft": "curvature amplitude A L0 (√ power at f = 1)",
+}
+
+
+def _amplitude(run: _Run, estimator: str, window: tuple[float, float], weighting: str, t_start: float) -> _Estimate:
+    """:func:`amplitude` on plain arrays (``values`` = A(s))."""
+    try:
+        kappa = run.field("kappa")
+    except _Missing as err:
+        return _Estimate.failed(str(err))
     if estimator in ("max", "max_signed"):
         last = kappa[run.last_period()]
         if run.span(run.last_period()) < PERIOD - 0.5 * run.dt:
-            return _nan_estimate("window shorter than 1 period")
+            return _Estimate.failed("window shorter than 1 period")
         A_s = np.max(np.abs(last) if estimator == "max" else last, axis=0)
-        long_name = "curvature amplitude A L0 (max over the last period)"
     elif estimator == "fft":
         if not run.whole_periods_sampled:
-            return _nan_estimate(f"Δt = {run.dt:g} does not divide the period; no Fourier bin at f = 1")
+            return _Estimate.failed(f"Δt = {run.dt:g} does not divide the period; no Fourier bin at f = 1")
         m = _whole_periods(run, t_start)
         if m < 1:
-            return _nan_estimate("window shorter than 1 period")
+            return _Estimate.failed("window shorter than 1 period")
         n = m * run.samples_per_period
         seg = kappa[len(run.t) - 1 - n : len(run.t) - 1]  # [t_end − m, t_end): m whole periods
         phase = np.exp(-2j * np.pi * run.t[len(run.t) - 1 - n : len(run.t) - 1] / PERIOD)
         A_s = 2.0 * np.abs(phase @ seg) / n
-        long_name = "curvature amplitude A L0 (√ power at f = 1)"
     else:
         raise ValueError(f"estimator must be 'max', 'max_signed' or 'fft', got {estimator!r}")
-    prof = _profile(A_s, run.s, "A", "1", long_name)
     mean, std = body_stats(A_s, run.s, window, weighting)
-    return BodyEstimate(mean, std, prof)
+    return _Estimate(mean, std, A_s)
 
 
 def _whole_periods(run: _Run, t_start: float) -> int:
@@ -548,14 +604,35 @@ def phase_lag(
     The body mean/std (Eq. 4.4) are taken over φ(s) on the branch of least spread (``_tightest_branch``:
     φ(s) unwrapped along s, and independent of the direction of a phase slip), then the mean is wrapped.
     """
-    if method not in ("auto", "linear", "circular"):
-        raise ValueError(f"method must be 'auto', 'linear' or 'circular', got {method!r}")
+    _phase_method(method)
     try:
         run = _as_run(ds)
+    except _Missing as err:
+        return PhaseLag(math.nan, math.nan, None, str(err))
+    est = _phase_lag(run, t_start, method, window, weighting)
+    if est.values is None:
+        return PhaseLag(math.nan, math.nan, None, est.reason)
+    cc, lags, chosen = est.extra["cc"], est.extra["lags"], est.extra["method"]
+    cc_da = xr.DataArray(
+        cc.T,
+        coords={"s": run.s, "lag": lags * run.dt},
+        dims=("s", "lag"),
+        name="cc",
+        attrs={"units": "1", "long_name": "normalised cross-correlation CC(s, Δt_lag) of κ0 and κ"},
+    )
+    cc_da["lag"].attrs.update(units="1", long_name="time lag Δt_lag / T (κ evaluated at t + Δt_lag)")
+    prof = _profile(est.values, run.s, "phase_lag", "rad", "phase lag φ of κ behind κ0, wrapped to (−π, π]")
+    peak_da = _profile(est.extra["peak"], run.s, "peak_cc", "1", "maximum of the normalised cross-correlation")
+    return PhaseLag(est.mean, est.std, prof, est.reason, cc=cc_da, peak_cc=peak_da, method=chosen)
+
+
+def _phase_lag(run: _Run, t_start: float, method: str, window: tuple[float, float], weighting: str) -> _Estimate:
+    """:func:`phase_lag` on plain arrays (``values`` = φ(s); ``extra``: cc (lag, s), lags, peak, method)."""
+    try:
         kappa = run.field("kappa")
         kappa0 = run.kappa0()
     except _Missing as err:
-        return PhaseLag(math.nan, math.nan, None, str(err))
+        return _Estimate.failed(str(err))
     n_per = run.samples_per_period
     half = n_per // 2
     K = half + LAG_MARGIN
@@ -567,11 +644,11 @@ def phase_lag(
     m = (n_w - 2 * K) // n_per
     chosen = method if method != "auto" else ("linear" if m >= 1 else "circular")
     if chosen == "linear" and m < 1:
-        return PhaseLag(math.nan, math.nan, None, "window shorter than 2 periods for the linear correlation")
+        return _Estimate.failed("window shorter than 2 periods for the linear correlation")
     if chosen == "circular" and not run.whole_periods_sampled:
-        return PhaseLag(math.nan, math.nan, None, f"Δt = {run.dt:g} does not divide the period")
+        return _Estimate.failed(f"Δt = {run.dt:g} does not divide the period")
     if len(run.t) < n_per + 1:
-        return PhaseLag(math.nan, math.nan, None, "window shorter than 1 period")
+        return _Estimate.failed("window shorter than 1 period")
     lags = np.arange(-K, K + 1)
     with np.errstate(invalid="ignore", divide="ignore"):
         if chosen == "linear":
@@ -593,31 +670,20 @@ def phase_lag(
         lag[c] = (lags[i] + delta) * run.dt / PERIOD
         peak[c] = y0 - 0.25 * (ym - yp) * delta
     phi = _wrap(2 * np.pi * lag)
-    cc_da = xr.DataArray(
-        cc.T,
-        coords={"s": run.s, "lag": lags * run.dt},
-        dims=("s", "lag"),
-        name="cc",
-        attrs={"units": "1", "long_name": "normalised cross-correlation CC(s, Δt_lag) of κ0 and κ"},
-    )
-    cc_da["lag"].attrs.update(units="1", long_name="time lag Δt_lag / T (κ evaluated at t + Δt_lag)")
-    prof = _profile(phi, run.s, "phase_lag", "rad", "phase lag φ of κ behind κ0, wrapped to (−π, π]")
-    peak_da = _profile(peak, run.s, "peak_cc", "1", "maximum of the normalised cross-correlation")
+    extra = {"cc": cc, "lags": lags, "peak": peak, "method": chosen}
     sel = _window_mask(run.s, window)
     if not np.all(np.isfinite(phi[sel])):
-        return PhaseLag(
-            math.nan,
-            math.nan,
-            prof,
-            "κ or κ0 vanishes at body-window nodes (no correlation)",
-            cc=cc_da,
-            peak_cc=peak_da,
-            method=chosen,
-        )
+        return _Estimate.failed("κ or κ0 vanishes at body-window nodes (no correlation)", phi, **extra)
     branch = phi.copy()
     branch[sel] = _tightest_branch(phi[sel], run.s[sel], weighting)
     mean, std = body_stats(branch, run.s, window, weighting)
-    return PhaseLag(float(_wrap(mean)), std, prof, cc=cc_da, peak_cc=peak_da, method=chosen)
+    return _Estimate(float(_wrap(mean)), std, phi, extra=extra)
+
+
+def _phase_method(method: str) -> str:
+    if method not in ("auto", "linear", "circular"):
+        raise ValueError(f"method must be 'auto', 'linear' or 'circular', got {method!r}")
+    return method
 
 
 def _tightest_branch(phi: np.ndarray, s: np.ndarray, weighting: str) -> np.ndarray:
@@ -712,15 +778,42 @@ def wavelength(
     """
     try:
         run = _as_run(ds)
-        kappa = run.field("kappa")
     except _Missing as err:
         return Wavelength(math.nan, math.nan, None, str(err), s_cut=s_cut)
+    est = _wavelength(run, s_cut, window, weighting, spline_rms)
+    zeros, tck = est.extra.get("zeros"), est.extra.get("tck")
+    if zeros is not None:
+        zeros = xr.Dataset({name: ("point", values) for name, values in zeros.items()})
+        zeros["t"].attrs.update(units="1", long_name="time of zero curvature t / T")
+        zeros["s"].attrs.update(units="1", long_name="body position s / L0")
+    prof = None
+    if est.values is not None:
+        prof = _profile(est.values, run.s, "lam", "1", "wavelength λ / L0 = 1 / (dt/ds) of the zero-curvature isolines")
+    return Wavelength(
+        est.mean,
+        est.std,
+        prof,
+        est.reason,
+        zeros=zeros,
+        spline=None if tck is None else BSpline(*tck),
+        s_cut=s_cut,
+        n_isolines=est.extra.get("n_iso", 0),
+    )
+
+
+def _wavelength(run: _Run, s_cut: float, window: tuple[float, float], weighting: str, spline_rms: float) -> _Estimate:
+    """:func:`wavelength` on plain arrays (``values`` = λ(s); ``extra``: zeros (dict of arrays over
+    the zero-curvature points), tck (the spline t(s)), n_iso)."""
+    try:
+        kappa = run.field("kappa")
+    except _Missing as err:
+        return _Estimate.failed(str(err))
     last = run.last_period()
     if run.span(last) < PERIOD - 0.5 * run.dt:
-        return Wavelength(math.nan, math.nan, None, "window shorter than 1 period", s_cut=s_cut)
+        return _Estimate.failed("window shorter than 1 period")
 
-    def fail(reason, zeros=None, spline=None, prof=None, n_iso=0):
-        return Wavelength(math.nan, math.nan, prof, reason, zeros=zeros, spline=spline, s_cut=s_cut, n_isolines=n_iso)
+    def fail(reason, zeros=None, tck=None, prof=None, n_iso=0):
+        return _Estimate.failed(reason, prof, zeros=zeros, tck=tck, n_iso=n_iso)
 
     t_l, k_l = run.t[last], kappa[last]
     amp = np.max(np.abs(k_l), axis=0)
@@ -760,22 +853,19 @@ def wavelength(
     iso_ids, iso = np.unique(label[keep], return_inverse=True)
     n_iso = len(iso_ids)
 
-    def zeros_ds(t_aligned=None, lab=None):
+    def zero_points(t_aligned=None, lab=None):
         data = {
-            "t": ("point", tz),
-            "s": ("point", run.s[j]),
-            "direction": ("point", direction),
-            "isoline": ("point", lab if lab is not None else np.full(n_p, -1)),
+            "t": tz,
+            "s": run.s[j],
+            "direction": direction,
+            "isoline": lab if lab is not None else np.full(n_p, -1),
         }
         if t_aligned is not None:
-            data["t_aligned"] = ("point", t_aligned)
-        out = xr.Dataset(data)
-        out["t"].attrs.update(units="1", long_name="time of zero curvature t / T")
-        out["s"].attrs.update(units="1", long_name="body position s / L0")
-        return out
+            data["t_aligned"] = t_aligned
+        return data
 
     if n_iso < MIN_ISOLINES:
-        return fail(f"fewer than {MIN_ISOLINES} usable isolines ({n_iso})", zeros=zeros_ds(), n_iso=n_iso)
+        return fail(f"fewer than {MIN_ISOLINES} usable isolines ({n_iso})", zeros=zero_points(), n_iso=n_iso)
     jk, tk = j[keep], tz[keep]
     nodes, node = np.unique(jk, return_inverse=True)
     n_nodes = len(nodes)
@@ -784,21 +874,19 @@ def wavelength(
     t_aligned[keep] = tk - offsets[iso]
     lab = np.full(n_p, -1)
     lab[keep] = iso
-    zeros = zeros_ds(t_aligned, lab)
+    zeros = zero_points(t_aligned, lab)
     # (iv) smoothing spline through the node means, weighted by the number of points per node
     counts = np.bincount(node, minlength=n_nodes).astype(float)
     s_nodes = run.s[nodes]
     if n_nodes < 4:
         return fail("isolines cover fewer than 4 nodes", zeros=zeros, n_iso=n_iso)
     tck = splrep(s_nodes, tau, w=np.sqrt(counts), k=3, s=counts.sum() * spline_rms**2)
-    spline = BSpline(*tck)
     # (v) λ(s) at the nodes covered by the isolines
     covered = (run.s >= s_nodes[0] - S_TOL) & (run.s <= s_nodes[-1] + S_TOL)
     slope = np.full(len(run.s), np.nan)
     slope[covered] = splev(run.s[covered], tck, der=1)
     with np.errstate(divide="ignore"):
         lam = PERIOD / slope  # v = λ f with f = 1: λ = 1 / (dt/ds)
-    prof = _profile(lam, run.s, "lam", "1", "wavelength λ / L0 = 1 / (dt/ds) of the zero-curvature isolines")
     # reversal test on a fine grid inside the anterior window [window[0], s_cut] that λ̄ averages: §4.2
     # introduces the cutoff so that λ̄ exists despite a posterior reversal (docs/CHOICES.md, E15)
     lo, hi = max(window[0], s_nodes[0]), min(s_cut, window[1], s_nodes[-1])
@@ -813,8 +901,8 @@ def wavelength(
                 f"wave speed reverses sign at s ≈ {where:.2f} (dt/ds changes sign within "
                 f"s ∈ [{window[0]:g}, {min(s_cut, window[1]):g}]); no wavelength",
                 zeros=zeros,
-                spline=spline,
-                prof=prof,
+                tck=tck,
+                prof=lam,
                 n_iso=n_iso,
             )
     anterior = (window[0], s_cut)
@@ -823,12 +911,12 @@ def wavelength(
         return fail(
             f"isolines do not cover s ∈ [{anterior[0]:g}, {anterior[1]:g}]",
             zeros=zeros,
-            spline=spline,
-            prof=prof,
+            tck=tck,
+            prof=lam,
             n_iso=n_iso,
         )
     mean, std = body_stats(lam, run.s, anterior, weighting)
-    return Wavelength(mean, std, prof, zeros=zeros, spline=spline, s_cut=s_cut, n_isolines=n_iso)
+    return _Estimate(mean, std, lam, extra={"zeros": zeros, "tck": tck, "n_iso": n_iso})
 
 
 def _align(t: np.ndarray, node: np.ndarray, iso: np.ndarray, n_nodes: int, n_iso: int):
@@ -886,7 +974,19 @@ def _overlapping_set(label: np.ndarray, node: np.ndarray) -> np.ndarray:
 
 def _swimming_axes(run: _Run) -> tuple[np.ndarray, np.ndarray]:
     """e_S (first PCA axis of the last-period centroid path, along the net displacement; docs/CHOICES.md E13) and
-    e_W = e1 × e_S (the in-plane perpendicular)."""
+    e_W = e1 × e_S (the in-plane perpendicular).  Computed once per run (ψ and u_T both need it)."""
+    if "axes" not in run._cache:
+        try:
+            run._cache["axes"] = _swimming_axes_of(run)
+        except _Missing as err:
+            run._cache["axes"] = err
+    axes = run._cache["axes"]
+    if isinstance(axes, _Missing):
+        raise _Missing(str(axes))
+    return axes
+
+
+def _swimming_axes_of(run: _Run) -> tuple[np.ndarray, np.ndarray]:
     last = run.last_period()
     R = kinematics.centroid(run.field("r2")[last], run.field("r3")[last], run.s)
     net = R[-1] - R[0]
@@ -910,9 +1010,28 @@ def angle_of_attack(ds, *, window: tuple[float, float] = WHOLE_BODY, weighting: 
     """
     try:
         run = _as_run(ds)
-        e_S, _ = _swimming_axes(run)
     except _Missing as err:
         return AngleOfAttack(math.nan, math.nan, None, None, str(err))
+    est = _angle_of_attack(run, window, weighting)
+    da = None
+    if est.values is not None:
+        da = xr.DataArray(
+            est.values,
+            coords={"t": est.extra["t"], "s": run.s},
+            dims=("t", "s"),
+            name="psi",
+            attrs={"units": "rad", "long_name": "angle of attack ψ between tail→head tangent and e_S"},
+        )
+    return AngleOfAttack(est.mean, est.extra.get("max", math.nan), da, est.extra.get("e_S"), est.reason)
+
+
+def _angle_of_attack(run: _Run, window: tuple[float, float], weighting: str) -> _Estimate:
+    """:func:`angle_of_attack` on plain arrays: ``mean`` = ψ̄, ``values`` = ψ(t, s) over the last
+    period; ``extra``: max (ψ_max), t (the times of ψ), e_S."""
+    try:
+        e_S, _ = _swimming_axes(run)
+    except _Missing as err:
+        return _Estimate.failed(str(err))
     last = run.last_period()
     r2, r3 = run.field("r2")[last], run.field("r3")[last]
     t2 = -np.gradient(r2, run.s, axis=1)
@@ -922,20 +1041,13 @@ def angle_of_attack(ds, *, window: tuple[float, float] = WHOLE_BODY, weighting: 
         cos_psi = (t2 * e_S[0] + t3 * e_S[1]) / norm
     psi = np.arccos(np.clip(cos_psi, -1.0, 1.0))
     t = run.t[last]
-    da = xr.DataArray(
-        psi,
-        coords={"t": t, "s": run.s},
-        dims=("t", "s"),
-        name="psi",
-        attrs={"units": "rad", "long_name": "angle of attack ψ between tail→head tangent and e_S"},
-    )
     if not np.all(np.isfinite(psi)):
-        return AngleOfAttack(math.nan, math.nan, da, e_S, "degenerate tangent (zero length) in the last period")
+        return _Estimate.failed("degenerate tangent (zero length) in the last period", psi, t=t, e_S=e_S)
     body_mean, _ = body_stats(np.abs(psi), run.s, window, weighting)
     body_max = np.max(psi[:, _window_mask(run.s, window)], axis=1)
     mean = kinematics.time_average(t, body_mean, t[0], t[-1])
     peak = kinematics.time_average(t, body_max, t[0], t[-1])
-    return AngleOfAttack(mean, peak, da, e_S)
+    return _Estimate(mean, math.nan, psi, extra={"max": peak, "t": t, "e_S": e_S})
 
 
 # --------------------------------------------------------------------------------------------------
@@ -952,29 +1064,46 @@ def transverse_velocity_max(
     arbitrary sign; e1 × e_S fixes it, and for a periodic, mirror-symmetric gait the time mean of the
     body maximum does not depend on it.
     """
-    if statistic not in ("time_mean", "global"):
-        raise ValueError(f"statistic must be 'time_mean' or 'global', got {statistic!r}")
+    _uT_statistic(statistic)
     try:
         run = _as_run(ds)
-        _, e_W = _swimming_axes(run)
-        last = run.last_period()
-        uT = kinematics.project(run.field("u2")[last], run.field("u3")[last], e_W)
     except _Missing as err:
         return TransverseVelocity(math.nan, None, None, statistic, str(err))
-    t = run.t[last]
+    est = _transverse_velocity_max(run, statistic, window)
+    if est.values is None:
+        return TransverseVelocity(math.nan, None, None, statistic, est.reason)
     da = xr.DataArray(
-        uT,
-        coords={"t": t, "s": run.s},
+        est.values,
+        coords={"t": est.extra["t"], "s": run.s},
         dims=("t", "s"),
         name="uT",
         attrs={"units": "1", "long_name": "transverse centreline velocity u·e_W T / L0"},
     )
+    return TransverseVelocity(est.mean, da, est.extra["e_W"], statistic)
+
+
+def _uT_statistic(statistic: str) -> str:
+    if statistic not in ("time_mean", "global"):
+        raise ValueError(f"statistic must be 'time_mean' or 'global', got {statistic!r}")
+    return statistic
+
+
+def _transverse_velocity_max(run: _Run, statistic: str, window: tuple[float, float]) -> _Estimate:
+    """:func:`transverse_velocity_max` on plain arrays: ``mean`` = u_T,max, ``values`` = u_T(t, s)
+    over the last period; ``extra``: t (its times), e_W."""
+    try:
+        _, e_W = _swimming_axes(run)
+        last = run.last_period()
+        uT = kinematics.project(run.field("u2")[last], run.field("u3")[last], e_W)
+    except _Missing as err:
+        return _Estimate.failed(str(err))
+    t = run.t[last]
     body_max = np.max(uT[:, _window_mask(run.s, window)], axis=1)
     if statistic == "global":
         value = float(np.max(body_max))
     else:
         value = kinematics.time_average(t, body_max, t[0], t[-1])
-    return TransverseVelocity(value, da, e_W, statistic)
+    return _Estimate(value, math.nan, uT, extra={"t": t, "e_W": e_W})
 
 
 # --------------------------------------------------------------------------------------------------
@@ -1030,20 +1159,19 @@ def point_kinematics(ds: xr.Dataset, **options) -> dict[str, Any]:
             if not math.isfinite(out[key]):
                 notes[key] = reason or "not finite"
 
-    f = frequency(run, t_start=opt["frequency_start"], window=window, weighting=weighting)
+    # the array estimators behind the public functions: the numbers without the labelled profiles
+    f = _frequency(run, opt["frequency_start"], window, weighting, MIN_FREQUENCY_SPAN)
     put(("f",), (f.mean,), f.reason)
-    A = amplitude(
-        run, estimator=opt["amplitude_estimator"], window=window, weighting=weighting, t_start=opt["frequency_start"]
-    )
+    A = _amplitude(run, opt["amplitude_estimator"], window, weighting, opt["frequency_start"])
     put(("A_mean", "A_std"), (A.mean, A.std), A.reason)
-    phi = phase_lag(run, t_start=opt["phase_start"], method=opt["phase_method"], window=window, weighting=weighting)
+    phi = _phase_lag(run, opt["phase_start"], _phase_method(opt["phase_method"]), window, weighting)
     put(("phase_lag_mean", "phase_lag_std"), (phi.mean, phi.std), phi.reason)
-    lam = wavelength(run, s_cut=opt["s_cut"], window=window, weighting=weighting, spline_rms=opt["spline_rms"])
+    lam = _wavelength(run, opt["s_cut"], window, weighting, opt["spline_rms"])
     put(("lam_mean", "lam_std"), (lam.mean, lam.std), lam.reason)
-    psi = angle_of_attack(run, window=tuple(opt["psi_window"]), weighting=weighting)
-    put(("psi_mean", "psi_max"), (psi.mean, psi.max), psi.reason)
-    uT = transverse_velocity_max(run, statistic=opt["uT_statistic"], window=tuple(opt["psi_window"]))
-    put(("uT_max",), (uT.max,), uT.reason)
+    psi = _angle_of_attack(run, tuple(opt["psi_window"]), weighting)
+    put(("psi_mean", "psi_max"), (psi.mean, psi.extra.get("max", math.nan)), psi.reason)
+    uT = _transverse_velocity_max(run, _uT_statistic(opt["uT_statistic"]), tuple(opt["psi_window"]))
+    put(("uT_max",), (uT.mean,), uT.reason)
     out["c_mean"] = out["A_mean"] * out["lam_mean"] / (2 * np.pi)
     if not math.isfinite(out["c_mean"]):
         notes["c_mean"] = "; ".join(f"{k}: {notes[k]}" for k in ("A_mean", "lam_mean") if k in notes) or "not finite"
