@@ -38,8 +38,6 @@ import numpy as np
 import xarray as xr
 from scipy.interpolate import BSpline, splev, splrep
 from scipy.signal import fftconvolve
-from scipy.sparse import coo_matrix
-from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
 from ..model import kinematics
@@ -262,20 +260,26 @@ class _Run:
             self._cache[name] = values
         return self._cache[name]
 
-    def kappa0(self) -> np.ndarray:
-        """κ0(s, t): stored, or rebuilt from the parameters in the attributes (Eqs. 3.68, 3.82)."""
+    def check_kappa0(self) -> None:
+        """Raise _Missing unless κ0 is stored or can be rebuilt from the parameters in the attributes."""
+        if "kappa0" in self.ds.variables or "gait" in self._cache:
+            return
+        missing = [key for key in GAIT_KEYS if key not in self.ds.attrs]
+        if missing:  # the defaults would silently invent a gait
+            raise _Missing(f"kappa0 not stored and the attrs lack {', '.join(missing)}")
+        try:
+            self._cache["gait"] = parameters_from_dict(self.ds.attrs)
+        except Exception as err:  # missing or invalid attributes: no κ0 to compare with
+            raise _Missing(f"kappa0 not stored and not rebuildable from attrs ({err})") from err
+
+    def kappa0(self, rows: slice = slice(None)) -> np.ndarray:
+        """κ0(s, t) at the samples ``rows``: stored, or rebuilt from the parameters in the attributes
+        (Eqs. 3.68, 3.82).  Rebuilding evaluates κ0 sample by sample, so only the rows an estimator
+        uses are computed (the phase lag's reference stretch is a quarter of an S2 window)."""
+        self.check_kappa0()
         if "kappa0" in self.ds.variables:
-            return self.field("kappa0")
-        if "kappa0" not in self._cache:
-            missing = [key for key in GAIT_KEYS if key not in self.ds.attrs]
-            if missing:  # the defaults would silently invent a gait
-                raise _Missing(f"kappa0 not stored and the attrs lack {', '.join(missing)}")
-            try:
-                params = parameters_from_dict(self.ds.attrs)
-            except Exception as err:  # missing or invalid attributes: no κ0 to compare with
-                raise _Missing(f"kappa0 not stored and not rebuildable from attrs ({err})") from err
-            self._cache["kappa0"] = np.asarray(preferred_curvature(params, self.s, self.t), dtype=float)
-        return self._cache["kappa0"]
+            return self.field("kappa0")[rows]
+        return np.asarray(preferred_curvature(self._cache["gait"], self.s, self.t[rows]), dtype=float)
 
     # time windows --------------------------------------------------------------------------------
     @property
@@ -461,12 +465,14 @@ def _peak_frequency(x: np.ndarray, dt: float) -> np.ndarray:
         grid = freqs[k] + bin_width * np.linspace(-2.0, 2.0, FREQUENCY_REFINE_STEPS)
         grid = grid[grid > 0]
         xs = x[:, cols]
-        fit = np.empty((len(grid), len(cols)))
-        for i, f in enumerate(grid):
-            # explained variance of the least-squares fit c0 + c1 cos 2πft + c2 sin 2πft
-            basis = np.stack([np.ones(n), np.cos(2 * np.pi * f * tc), np.sin(2 * np.pi * f * tc)], axis=1)
-            proj = basis.T @ xs
-            fit[i] = np.sum(proj * np.linalg.solve(basis.T @ basis, proj), axis=0)
+        # explained variance of the least-squares fit c0 + c1 cos 2πft + c2 sin 2πft at every grid f at
+        # once: a stack of (n, 3) bases, its 3×3 Gram matrices and their solves (one call each instead of
+        # one per f; each stack item is the same BLAS/LAPACK call on the same data, so the same bits)
+        arg = (2 * np.pi * grid)[:, None] * tc
+        basis = np.stack([np.ones_like(arg), np.cos(arg), np.sin(arg)], axis=2)
+        basis_t = basis.transpose(0, 2, 1)
+        proj = basis_t @ xs
+        fit = np.sum(proj * np.linalg.solve(basis_t @ basis, proj), axis=1)
         out[cols] = _parabolic_peak(fit, grid[0], grid[1] - grid[0])
     return out
 
@@ -630,7 +636,7 @@ def _phase_lag(run: _Run, t_start: float, method: str, window: tuple[float, floa
     """:func:`phase_lag` on plain arrays (``values`` = φ(s); ``extra``: cc (lag, s), lags, peak, method)."""
     try:
         kappa = run.field("kappa")
-        kappa0 = run.kappa0()
+        run.check_kappa0()
     except _Missing as err:
         return _Estimate.failed(str(err))
     n_per = run.samples_per_period
@@ -652,9 +658,10 @@ def _phase_lag(run: _Run, t_start: float, method: str, window: tuple[float, floa
     lags = np.arange(-K, K + 1)
     with np.errstate(invalid="ignore", divide="ignore"):
         if chosen == "linear":
-            cc = _linear_cc(kappa[win], kappa0[win], n_ref=m * n_per, K=K)
+            r0 = win.start + _reference_start(n_w, m * n_per, K)
+            cc = _linear_cc(kappa[win], run.kappa0(slice(r0, r0 + m * n_per)), K=K)
         else:
-            cc = _circular_cc(kappa[-n_per:], kappa0[-n_per:], lags)
+            cc = _circular_cc(kappa[-n_per:], run.kappa0(slice(len(run.t) - n_per, None)), lags)
     central = np.abs(lags) <= half
     i_peak = np.argmax(np.where(central[:, None], np.nan_to_num(cc, nan=-np.inf), -np.inf), axis=0)
     valid = np.all(np.isfinite(cc), axis=0)
@@ -710,12 +717,19 @@ def _wrap(phi):
     return np.pi - np.mod(np.pi - np.asarray(phi, dtype=float), 2 * np.pi)
 
 
-def _linear_cc(kappa: np.ndarray, kappa0: np.ndarray, n_ref: int, K: int) -> np.ndarray:
-    """CC(k, s) for lags k = −K..K of κ (n_w, ns) against the latest n_ref samples of κ0 before the margin."""
+def _reference_start(n_w: int, n_ref: int, K: int) -> int:
+    """Start, within a window of n_w samples, of the κ0 reference of _linear_cc: its latest n_ref
+    samples before the margin of K lags."""
+    return n_w - K - n_ref
+
+
+def _linear_cc(kappa: np.ndarray, kappa0_ref: np.ndarray, K: int) -> np.ndarray:
+    """CC(k, s) for lags k = −K..K of κ (n_w, ns) against the κ0 reference (n_ref, ns), the samples
+    [r0, r0 + n_ref) of the window with r0 = _reference_start."""
     n_w = kappa.shape[0]
-    r0 = n_w - K - n_ref  # κ0 reference [r0, r0 + n_ref); κ segments [r0 + k, r0 + k + n_ref)
-    ref = kappa0[r0 : r0 + n_ref]
-    ref = ref - ref.mean(axis=0)
+    n_ref = kappa0_ref.shape[0]
+    r0 = _reference_start(n_w, n_ref, K)  # κ0 reference [r0, r0 + n_ref); κ segments [r0 + k, r0 + k + n_ref)
+    ref = kappa0_ref - kappa0_ref.mean(axis=0)
     sd0 = np.sqrt(np.mean(ref**2, axis=0))
     # Σ_n ref[n] κ[i + n] for every start i (a correlation along t only)
     num = fftconvolve(kappa, ref[::-1], mode="valid", axes=0)[r0 - K : r0 + K + 1] / n_ref
@@ -839,12 +853,7 @@ def _wavelength(run: _Run, s_cut: float, window: tuple[float, float], weighting:
         nearest = tree.query(pts, k=2)[0][:, 1]
         eps = max(ISOLINE_EPS, ISOLINE_EPS_SPACING * float(np.percentile(nearest, 90)))
     pairs = tree.query_pairs(r=eps, output_type="ndarray")
-    graph = (
-        coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n_p, n_p))
-        if len(pairs)
-        else coo_matrix((n_p, n_p))
-    )
-    _, label = connected_components(graph, directed=False)
+    label = _components(n_p, pairs[:, 0], pairs[:, 1])
     sizes = np.bincount(label)
     label = np.where(sizes[label] >= MIN_ISOLINE_POINTS, label, -1)
     # (iii) keep the isolines linked through shared nodes to the largest one (offsets need overlap)
@@ -940,6 +949,28 @@ def _align(t: np.ndarray, node: np.ndarray, iso: np.ndarray, n_nodes: int, n_iso
     return tau, offsets
 
 
+def _components(n: int, u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Connected components of the undirected graph on nodes 0 … n−1 with edges u[k]–v[k]: int32 labels
+    numbered in the order of each component's smallest node, as scipy's
+    ``csgraph.connected_components(directed=False)`` numbers them (the isoline ranking breaks ties
+    of size by that order).  Min-label hooking with pointer jumping on the edge arrays: the sparse
+    matrix a csgraph call builds costs more than the search on these few hundred points."""
+    root = np.arange(n)  # root[x] <= x, in the component of x
+    while len(u):
+        ru, rv = root[u], root[v]
+        if np.array_equal(ru, rv):
+            break
+        low = np.minimum(ru, rv)
+        np.minimum.at(root, ru, low)  # hook each root on the smallest root it is linked to
+        np.minimum.at(root, rv, low)
+        while True:  # every node straight to its root
+            jumped = root[root]
+            if np.array_equal(jumped, root):
+                break
+            root = jumped
+    return np.unique(root, return_inverse=True)[1].astype(np.int32)
+
+
 def _overlapping_set(label: np.ndarray, node: np.ndarray) -> np.ndarray:
     """Relabel isolines 0, 1, … (largest first) keeping only those that share nodes, directly or via
     others, with the largest; the rest become −1.  Offsets between isolines that never cover a common
@@ -955,9 +986,7 @@ def _overlapping_set(label: np.ndarray, node: np.ndarray) -> np.ndarray:
     n_iso = len(ids)
     node_ids, nd = np.unique(node[ok], return_inverse=True)
     # bipartite graph isolines ↔ nodes
-    n = n_iso + len(node_ids)
-    g = coo_matrix((np.ones(len(iso)), (iso, n_iso + nd)), shape=(n, n))
-    _, comp = connected_components(g, directed=False)
+    comp = _components(n_iso + len(node_ids), iso, n_iso + nd)
     out = np.full(len(label), -1)
     out[np.flatnonzero(ok)] = np.where(comp[iso] == comp[0], iso, -1)
     # renumber the surviving isolines consecutively (keeps 0 = largest)
