@@ -260,6 +260,32 @@ def test_isolated_zero_crossings_are_noise():
     assert noisy.mean == pytest.approx(clean.mean, rel=1e-9)
 
 
+def test_isoline_components_are_numbered_as_csgraph_numbers_them():
+    """The isoline ranking breaks ties of size by component number, so the component search must
+    number components as scipy's connected_components does (by their smallest node)."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    # known answer: {0, 3, 5}, {1}, {2, 4} (edges in a scrambled order, one repeated)
+    u, v = np.array([5, 4, 3, 5]), np.array([3, 2, 0, 3])
+    assert W._components(6, u, v).tolist() == [0, 1, 2, 0, 2, 0]
+    assert W._components(3, np.zeros(0, int), np.zeros(0, int)).tolist() == [0, 1, 2]
+    rng = np.random.default_rng(7)
+    for trial in range(300):
+        n = int(rng.integers(1, 200))
+        if trial % 2:  # long chains in random order: many hooking rounds
+            perm = rng.permutation(n)
+            cut = rng.random(max(n - 1, 0)) < 0.05
+            u, v = perm[:-1][~cut], perm[1:][~cut]
+        else:
+            m = int(rng.integers(0, 2 * n))
+            u, v = rng.integers(0, n, m), rng.integers(0, n, m)
+        graph = coo_matrix((np.ones(len(u)), (u, v)), shape=(n, n))
+        expected = connected_components(graph, directed=False)[1]
+        got = W._components(n, u, v)
+        assert got.dtype == expected.dtype and np.array_equal(got, expected)
+
+
 def test_wavelength_ignores_a_reversal_behind_the_cutoff_and_is_nan_for_one_in_front_of_it():
     # dt/ds ∝ 1 − s/0.7: the phase velocity diverges at s = 0.7 and changes sign behind it (§4.2)
     lam = lambda x: 1.0 / (1.0 - x / 0.7)  # noqa: E731
