@@ -97,7 +97,9 @@ def _child(name: str, n_points: int, pickle_path: str, workdir: str) -> None:
 
     kin, est_wall, est_cpu = clocked(lambda: [point_kinematics(ds, **options) for ds in datasets])
     records, mem_wall, mem_cpu = clocked(
-        lambda: {pid: r for batch, fields in batches for pid, r in jobs._batch_kinematics(batch, fields, options).items()}
+        lambda: {
+            pid: r for batch, fields in batches for pid, r in jobs._batch_kinematics(batch, fields, options).items()
+        }
     )
     out = {
         "n": len(datasets),
@@ -165,7 +167,11 @@ def main(argv=None) -> int:
         tmp = Path(tmp)
         previous = tmp / "previous"
         previous.mkdir()
-        archive = subprocess.run(["git", "-C", str(REPO), "archive", previous_commit, "src", "workflow/schemas"], capture_output=True, check=True)
+        archive = subprocess.run(
+            ["git", "-C", str(REPO), "archive", previous_commit, "src", "workflow/schemas"],
+            capture_output=True,
+            check=True,
+        )
         subprocess.run(["tar", "-x", "-C", str(previous)], input=archive.stdout, check=True)
         pickle_path = tmp / "results.pkl"
         info = _simulate(args.sweep, args.points, pickle_path)

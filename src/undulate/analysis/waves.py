@@ -849,7 +849,7 @@ def _wavelength(run: _Run, s_cut: float, window: tuple[float, float], weighting:
     n_p = len(pts)
     tree = cKDTree(pts)
     eps = ISOLINE_EPS
-    if n_p > 1:
+    if n_p > 1 and not _spacing_below(pts, ISOLINE_EPS / ISOLINE_EPS_SPACING):
         nearest = tree.query(pts, k=2)[0][:, 1]
         eps = max(ISOLINE_EPS, ISOLINE_EPS_SPACING * float(np.percentile(nearest, 90)))
     pairs = tree.query_pairs(r=eps, output_type="ndarray")
@@ -926,6 +926,25 @@ def _wavelength(run: _Run, s_cut: float, window: tuple[float, float], weighting:
         )
     mean, std = body_stats(lam, run.s, anterior, weighting)
     return _Estimate(mean, std, lam, extra={"zeros": zeros, "tck": tck, "n_iso": n_iso})
+
+
+#: Above this many zero-curvature points _spacing_below leaves the question to the tree query.
+_BRUTE_FORCE_POINTS = 600
+
+
+def _spacing_below(pts: np.ndarray, spacing: float) -> bool:
+    """True when every point's nearest neighbour is certainly closer than ``spacing``.
+
+    Then the 90th percentile of the nearest-neighbour distances (which cannot exceed their maximum)
+    is too, and the linking distance is ISOLINE_EPS whatever its exact value: the usual case, and
+    the tree query and percentile it skips cost more than the rest of the isoline search.  The
+    margin covers the rounding by which these brute-force distances may differ from the tree's.
+    """
+    if len(pts) > _BRUTE_FORCE_POINTS:
+        return False
+    d2 = sum((pts[:, None, k] - pts[None, :, k]) ** 2 for k in range(pts.shape[1]))
+    np.fill_diagonal(d2, np.inf)
+    return math.sqrt(float(np.max(np.min(d2, axis=1)))) < spacing * (1 - 1e-9)
 
 
 def _align(t: np.ndarray, node: np.ndarray, iso: np.ndarray, n_nodes: int, n_iso: int):

@@ -555,12 +555,14 @@ def point_fields(stored: StoredPoint, fields: Any = None, *, scalars: bool = Fal
 
     data, coords = {}, {}
     if fields is not None and stored.row is not None:
-        for name, var in fields.data_vars.items():
-            if name != "point_id":
+        # plain Variables: iterating data_vars or indexing the Dataset builds a DataArray per name
+        variables = fields.variables
+        for name, var in variables.items():
+            if name != "point_id" and name not in fields.coords:
                 data[name] = xr.Variable(var.dims[1:], var.values[stored.row], var.attrs)
                 for d in var.dims[1:]:
                     if d not in coords and d in fields.coords:
-                        coords[d] = fields[d].variable
+                        coords[d] = variables[d]
     if scalars:
         for key, value in stored.scalars.items():
             units, long_name = SCALAR_META.get(key, ("1", key))
