@@ -286,6 +286,27 @@ def test_isoline_components_are_numbered_as_csgraph_numbers_them():
         assert got.dtype == expected.dtype and np.array_equal(got, expected)
 
 
+def test_spacing_shortcut_only_claims_what_the_tree_finds():
+    """_spacing_below may skip the tree query only when every nearest neighbour is closer than the spacing."""
+    from scipy.spatial import cKDTree
+
+    rng = np.random.default_rng(3)
+    claimed = 0
+    for trial in range(200):
+        n = int(rng.integers(2, 120))
+        spread = 10 ** rng.uniform(-2, 0)
+        pts = np.column_stack(
+            [rng.random(n) * spread, rng.random(n) * spread, W.DIRECTION_SEPARATION * rng.choice([-1.0, 1.0], n)]
+        )
+        spacing = 10 ** rng.uniform(-2.5, -0.5)
+        if W._spacing_below(pts, spacing):
+            claimed += 1
+            assert np.max(cKDTree(pts).query(pts, k=2)[0][:, 1]) < spacing
+    assert claimed > 20  # the shortcut does apply
+    lone = np.array([[0.0, 0.0, 10.0], [0.01, 0.0, 10.0], [0.02, 0.0, -10.0]])  # one falling zero alone
+    assert not W._spacing_below(lone, 0.05)
+
+
 def test_wavelength_ignores_a_reversal_behind_the_cutoff_and_is_nan_for_one_in_front_of_it():
     # dt/ds ∝ 1 − s/0.7: the phase velocity diverges at s = 0.7 and changes sign behind it (§4.2)
     lam = lambda x: 1.0 / (1.0 - x / 0.7)  # noqa: E731

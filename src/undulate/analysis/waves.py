@@ -942,9 +942,17 @@ def _spacing_below(pts: np.ndarray, spacing: float) -> bool:
     """
     if len(pts) > _BRUTE_FORCE_POINTS:
         return False
-    d2 = sum((pts[:, None, k] - pts[None, :, k]) ** 2 for k in range(pts.shape[1]))
-    np.fill_diagonal(d2, np.inf)
-    return math.sqrt(float(np.max(np.min(d2, axis=1)))) < spacing * (1 - 1e-9)
+    largest = 0.0
+    # a zero point's nearest neighbour has its crossing direction (the third coordinate, 2 ×
+    # DIRECTION_SEPARATION apart otherwise), so the search runs within each direction on (s, t)
+    for direction in np.unique(pts[:, 2]):
+        s, t = pts[pts[:, 2] == direction, :2].T
+        if len(s) < 2:
+            return False
+        d2 = (s[:, None] - s[None, :]) ** 2 + (t[:, None] - t[None, :]) ** 2
+        np.fill_diagonal(d2, np.inf)
+        largest = max(largest, float(np.max(np.min(d2, axis=1))))
+    return math.sqrt(largest) < spacing * (1 - 1e-9)
 
 
 def _align(t: np.ndarray, node: np.ndarray, iso: np.ndarray, n_nodes: int, n_iso: int):
