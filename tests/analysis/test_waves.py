@@ -292,7 +292,7 @@ def test_spacing_shortcut_only_claims_what_the_tree_finds():
 
     rng = np.random.default_rng(3)
     claimed = 0
-    for trial in range(200):
+    for _ in range(200):
         n = int(rng.integers(2, 120))
         spread = 10 ** rng.uniform(-2, 0)
         pts = np.column_stack(
