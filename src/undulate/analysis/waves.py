@@ -38,8 +38,6 @@ import numpy as np
 import xarray as xr
 from scipy.interpolate import BSpline, splev, splrep
 from scipy.signal import fftconvolve
-from scipy.sparse import coo_matrix
-from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
 from ..model import kinematics
@@ -230,8 +228,10 @@ class _Run:
     def from_dataset(cls, ds: xr.Dataset) -> "_Run":
         if "t" not in ds.dims or "s" not in ds.dims:
             raise _Missing("no (t, s) fields stored")
-        t = np.asarray(ds["t"].values, dtype=float)
-        s = np.asarray(ds["s"].values, dtype=float)
+        # plain Variables, not ds[...]: a DataArray per access (coords, indexes, attrs copied) costs
+        # more than the estimators themselves on a 65-node, 100-step field
+        t = np.asarray(_coordinate(ds, "t"), dtype=float)
+        s = np.asarray(_coordinate(ds, "s"), dtype=float)
         if len(t) < 3 or len(s) < 3:
             raise _Missing(f"too few samples ({len(t)} times, {len(s)} nodes)")
         steps = np.diff(t)
@@ -252,28 +252,34 @@ class _Run:
     def field(self, name: str) -> np.ndarray:
         """(nt, ns) float64 array of a stored field."""
         if name not in self._cache:
-            if name not in self.ds:
+            if name not in self.ds.variables:
                 raise _Missing(f"field {name!r} not stored")
-            values = np.asarray(self.ds[name].transpose("t", "s").values, dtype=float)
+            values = np.asarray(self.ds.variables[name].transpose("t", "s").values, dtype=float)
             if self._resample_from is not None:
                 values = _interp_rows(self._resample_from, values, self.t)
             self._cache[name] = values
         return self._cache[name]
 
-    def kappa0(self) -> np.ndarray:
-        """κ0(s, t): stored, or rebuilt from the parameters in the attributes (Eqs. 3.68, 3.82)."""
-        if "kappa0" in self.ds:
-            return self.field("kappa0")
-        if "kappa0" not in self._cache:
-            missing = [key for key in GAIT_KEYS if key not in self.ds.attrs]
-            if missing:  # the defaults would silently invent a gait
-                raise _Missing(f"kappa0 not stored and the attrs lack {', '.join(missing)}")
-            try:
-                params = parameters_from_dict(self.ds.attrs)
-            except Exception as err:  # missing or invalid attributes: no κ0 to compare with
-                raise _Missing(f"kappa0 not stored and not rebuildable from attrs ({err})") from err
-            self._cache["kappa0"] = np.asarray(preferred_curvature(params, self.s, self.t), dtype=float)
-        return self._cache["kappa0"]
+    def check_kappa0(self) -> None:
+        """Raise _Missing unless κ0 is stored or can be rebuilt from the parameters in the attributes."""
+        if "kappa0" in self.ds.variables or "gait" in self._cache:
+            return
+        missing = [key for key in GAIT_KEYS if key not in self.ds.attrs]
+        if missing:  # the defaults would silently invent a gait
+            raise _Missing(f"kappa0 not stored and the attrs lack {', '.join(missing)}")
+        try:
+            self._cache["gait"] = parameters_from_dict(self.ds.attrs)
+        except Exception as err:  # missing or invalid attributes: no κ0 to compare with
+            raise _Missing(f"kappa0 not stored and not rebuildable from attrs ({err})") from err
+
+    def kappa0(self, rows: slice = slice(None)) -> np.ndarray:
+        """κ0(s, t) at the samples ``rows``: stored, or rebuilt from the parameters in the attributes
+        (Eqs. 3.68, 3.82).  Rebuilding evaluates κ0 sample by sample, so only the rows an estimator
+        uses are computed (the phase lag's reference stretch is a quarter of an S2 window)."""
+        self.check_kappa0()
+        if "kappa0" in self.ds.variables:
+            return self.field("kappa0")[rows]
+        return np.asarray(preferred_curvature(self._cache["gait"], self.s, self.t[rows]), dtype=float)
 
     # time windows --------------------------------------------------------------------------------
     @property
@@ -298,6 +304,13 @@ class _Run:
         return float(t[-1] - t[0]) if len(t) else 0.0
 
 
+def _coordinate(ds: xr.Dataset, dim: str) -> np.ndarray:
+    """Values of coordinate ``dim`` (0, 1, … when the dimension has none, as ``ds[dim]`` gives)."""
+    if dim in ds.variables:
+        return ds.variables[dim].values
+    return np.arange(ds.sizes[dim])
+
+
 def _interp_rows(t_old: np.ndarray, values: np.ndarray, t_new: np.ndarray) -> np.ndarray:
     """Linear interpolation along axis 0 of (nt, ns) data onto new times."""
     j = np.clip(np.searchsorted(t_old, t_new) - 1, 0, len(t_old) - 2)
@@ -320,6 +333,25 @@ def _nan_estimate(reason: str, profile: xr.DataArray | None = None) -> BodyEstim
 
 def _as_run(ds) -> _Run:
     return ds if isinstance(ds, _Run) else _Run.from_dataset(ds)
+
+
+@dataclass(frozen=True)
+class _Estimate:
+    """What an estimator computes, as plain numbers and arrays: the public functions label them
+    (DataArrays, Datasets), :func:`point_kinematics` keeps only the numbers.
+
+    ``values``: the profile along s (or None); ``extra``: the estimator's other arrays.
+    """
+
+    mean: float
+    std: float
+    values: np.ndarray | None = None
+    reason: str | None = None
+    extra: dict = field(default_factory=dict)
+
+    @classmethod
+    def failed(cls, reason: str, values: np.ndarray | None = None, **extra) -> "_Estimate":
+        return cls(math.nan, math.nan, values, reason, extra)
 
 
 # --------------------------------------------------------------------------------------------------
@@ -380,13 +412,26 @@ def frequency(
     """
     try:
         run = _as_run(ds)
-        kappa = run.field("kappa")
     except _Missing as err:
         return _nan_estimate(str(err))
+    est = _frequency(run, t_start, window, weighting, min_span)
+    prof = None if est.values is None else _profile(est.values, run.s, "f", "1", _F_LONG_NAME)
+    return BodyEstimate(est.mean, est.std, prof, est.reason)
+
+
+_F_LONG_NAME = "undulation frequency f / f0 (periodogram peak of κ)"
+
+
+def _frequency(run: _Run, t_start: float, window: tuple[float, float], weighting: str, min_span: float) -> _Estimate:
+    """:func:`frequency` on plain arrays (``values`` = f(s))."""
+    try:
+        kappa = run.field("kappa")
+    except _Missing as err:
+        return _Estimate.failed(str(err))
     win = run.since(t_start)
     span = run.span(win) + run.dt  # n samples cover n Δt of signal
     if span < min_span - 0.5 * run.dt:
-        return _nan_estimate(
+        return _Estimate.failed(
             f"window shorter than {min_span:g} periods (t ≥ {t_start:g} spans {run.span(win):.3g} periods)"
         )
     cols = _window_mask(run.s, window)
@@ -396,11 +441,10 @@ def frequency(
     moving = np.max(np.abs(x), axis=0) > ROUNDOFF_CURVATURE
     if moving.any():
         f_s[np.flatnonzero(cols)[moving]] = _peak_frequency(x[:, moving], run.dt)
-    prof = _profile(f_s, run.s, "f", "1", "undulation frequency f / f0 (periodogram peak of κ)")
     if not moving.all():
-        return _nan_estimate("no undulation: κ ≡ 0 at some body-window nodes", prof)
+        return _Estimate.failed("no undulation: κ ≡ 0 at some body-window nodes", f_s)
     mean, std = body_stats(f_s, run.s, window, weighting)
-    return BodyEstimate(mean, std, prof)
+    return _Estimate(mean, std, f_s)
 
 
 def _peak_frequency(x: np.ndarray, dt: float) -> np.ndarray:
@@ -421,12 +465,14 @@ def _peak_frequency(x: np.ndarray, dt: float) -> np.ndarray:
         grid = freqs[k] + bin_width * np.linspace(-2.0, 2.0, FREQUENCY_REFINE_STEPS)
         grid = grid[grid > 0]
         xs = x[:, cols]
-        fit = np.empty((len(grid), len(cols)))
-        for i, f in enumerate(grid):
-            # explained variance of the least-squares fit c0 + c1 cos 2πft + c2 sin 2πft
-            basis = np.stack([np.ones(n), np.cos(2 * np.pi * f * tc), np.sin(2 * np.pi * f * tc)], axis=1)
-            proj = basis.T @ xs
-            fit[i] = np.sum(proj * np.linalg.solve(basis.T @ basis, proj), axis=0)
+        # explained variance of the least-squares fit c0 + c1 cos 2πft + c2 sin 2πft at every grid f at
+        # once: a stack of (n, 3) bases, its 3×3 Gram matrices and their solves (one call each instead of
+        # one per f; each stack item is the same BLAS/LAPACK call on the same data, so the same bits)
+        arg = (2 * np.pi * grid)[:, None] * tc
+        basis = np.stack([np.ones_like(arg), np.cos(arg), np.sin(arg)], axis=2)
+        basis_t = basis.transpose(0, 2, 1)
+        proj = basis_t @ xs
+        fit = np.sum(proj * np.linalg.solve(basis_t @ basis, proj), axis=1)
         out[cols] = _parabolic_peak(fit, grid[0], grid[1] - grid[0])
     return out
 
@@ -466,31 +512,47 @@ def amplitude(
     """
     try:
         run = _as_run(ds)
-        kappa = run.field("kappa")
     except _Missing as err:
         return _nan_estimate(str(err))
+    est = _amplitude(run, estimator, window, weighting, t_start)
+    if est.values is None:
+        return _nan_estimate(est.reason)
+    prof = _profile(est.values, run.s, "A", "1", _A_LONG_NAMES[estimator])
+    return BodyEstimate(est.mean, est.std, prof)
+
+
+_A_LONG_NAMES = {
+    "max": "curvature amplitude A L0 (max over the last period)",
+    "max_signed": "curvature amplitude A L0 (max over the last period)",
+    "fft": "curvature amplitude A L0 (√ power at f = 1)",
+}
+
+
+def _amplitude(run: _Run, estimator: str, window: tuple[float, float], weighting: str, t_start: float) -> _Estimate:
+    """:func:`amplitude` on plain arrays (``values`` = A(s))."""
+    try:
+        kappa = run.field("kappa")
+    except _Missing as err:
+        return _Estimate.failed(str(err))
     if estimator in ("max", "max_signed"):
         last = kappa[run.last_period()]
         if run.span(run.last_period()) < PERIOD - 0.5 * run.dt:
-            return _nan_estimate("window shorter than 1 period")
+            return _Estimate.failed("window shorter than 1 period")
         A_s = np.max(np.abs(last) if estimator == "max" else last, axis=0)
-        long_name = "curvature amplitude A L0 (max over the last period)"
     elif estimator == "fft":
         if not run.whole_periods_sampled:
-            return _nan_estimate(f"Δt = {run.dt:g} does not divide the period; no Fourier bin at f = 1")
+            return _Estimate.failed(f"Δt = {run.dt:g} does not divide the period; no Fourier bin at f = 1")
         m = _whole_periods(run, t_start)
         if m < 1:
-            return _nan_estimate("window shorter than 1 period")
+            return _Estimate.failed("window shorter than 1 period")
         n = m * run.samples_per_period
         seg = kappa[len(run.t) - 1 - n : len(run.t) - 1]  # [t_end − m, t_end): m whole periods
         phase = np.exp(-2j * np.pi * run.t[len(run.t) - 1 - n : len(run.t) - 1] / PERIOD)
         A_s = 2.0 * np.abs(phase @ seg) / n
-        long_name = "curvature amplitude A L0 (√ power at f = 1)"
     else:
         raise ValueError(f"estimator must be 'max', 'max_signed' or 'fft', got {estimator!r}")
-    prof = _profile(A_s, run.s, "A", "1", long_name)
     mean, std = body_stats(A_s, run.s, window, weighting)
-    return BodyEstimate(mean, std, prof)
+    return _Estimate(mean, std, A_s)
 
 
 def _whole_periods(run: _Run, t_start: float) -> int:
@@ -548,14 +610,35 @@ def phase_lag(
     The body mean/std (Eq. 4.4) are taken over φ(s) on the branch of least spread (``_tightest_branch``:
     φ(s) unwrapped along s, and independent of the direction of a phase slip), then the mean is wrapped.
     """
-    if method not in ("auto", "linear", "circular"):
-        raise ValueError(f"method must be 'auto', 'linear' or 'circular', got {method!r}")
+    _phase_method(method)
     try:
         run = _as_run(ds)
-        kappa = run.field("kappa")
-        kappa0 = run.kappa0()
     except _Missing as err:
         return PhaseLag(math.nan, math.nan, None, str(err))
+    est = _phase_lag(run, t_start, method, window, weighting)
+    if est.values is None:
+        return PhaseLag(math.nan, math.nan, None, est.reason)
+    cc, lags, chosen = est.extra["cc"], est.extra["lags"], est.extra["method"]
+    cc_da = xr.DataArray(
+        cc.T,
+        coords={"s": run.s, "lag": lags * run.dt},
+        dims=("s", "lag"),
+        name="cc",
+        attrs={"units": "1", "long_name": "normalised cross-correlation CC(s, Δt_lag) of κ0 and κ"},
+    )
+    cc_da["lag"].attrs.update(units="1", long_name="time lag Δt_lag / T (κ evaluated at t + Δt_lag)")
+    prof = _profile(est.values, run.s, "phase_lag", "rad", "phase lag φ of κ behind κ0, wrapped to (−π, π]")
+    peak_da = _profile(est.extra["peak"], run.s, "peak_cc", "1", "maximum of the normalised cross-correlation")
+    return PhaseLag(est.mean, est.std, prof, est.reason, cc=cc_da, peak_cc=peak_da, method=chosen)
+
+
+def _phase_lag(run: _Run, t_start: float, method: str, window: tuple[float, float], weighting: str) -> _Estimate:
+    """:func:`phase_lag` on plain arrays (``values`` = φ(s); ``extra``: cc (lag, s), lags, peak, method)."""
+    try:
+        kappa = run.field("kappa")
+        run.check_kappa0()
+    except _Missing as err:
+        return _Estimate.failed(str(err))
     n_per = run.samples_per_period
     half = n_per // 2
     K = half + LAG_MARGIN
@@ -567,17 +650,18 @@ def phase_lag(
     m = (n_w - 2 * K) // n_per
     chosen = method if method != "auto" else ("linear" if m >= 1 else "circular")
     if chosen == "linear" and m < 1:
-        return PhaseLag(math.nan, math.nan, None, "window shorter than 2 periods for the linear correlation")
+        return _Estimate.failed("window shorter than 2 periods for the linear correlation")
     if chosen == "circular" and not run.whole_periods_sampled:
-        return PhaseLag(math.nan, math.nan, None, f"Δt = {run.dt:g} does not divide the period")
+        return _Estimate.failed(f"Δt = {run.dt:g} does not divide the period")
     if len(run.t) < n_per + 1:
-        return PhaseLag(math.nan, math.nan, None, "window shorter than 1 period")
+        return _Estimate.failed("window shorter than 1 period")
     lags = np.arange(-K, K + 1)
     with np.errstate(invalid="ignore", divide="ignore"):
         if chosen == "linear":
-            cc = _linear_cc(kappa[win], kappa0[win], n_ref=m * n_per, K=K)
+            r0 = win.start + _reference_start(n_w, m * n_per, K)
+            cc = _linear_cc(kappa[win], run.kappa0(slice(r0, r0 + m * n_per)), K=K)
         else:
-            cc = _circular_cc(kappa[-n_per:], kappa0[-n_per:], lags)
+            cc = _circular_cc(kappa[-n_per:], run.kappa0(slice(len(run.t) - n_per, None)), lags)
     central = np.abs(lags) <= half
     i_peak = np.argmax(np.where(central[:, None], np.nan_to_num(cc, nan=-np.inf), -np.inf), axis=0)
     valid = np.all(np.isfinite(cc), axis=0)
@@ -593,31 +677,20 @@ def phase_lag(
         lag[c] = (lags[i] + delta) * run.dt / PERIOD
         peak[c] = y0 - 0.25 * (ym - yp) * delta
     phi = _wrap(2 * np.pi * lag)
-    cc_da = xr.DataArray(
-        cc.T,
-        coords={"s": run.s, "lag": lags * run.dt},
-        dims=("s", "lag"),
-        name="cc",
-        attrs={"units": "1", "long_name": "normalised cross-correlation CC(s, Δt_lag) of κ0 and κ"},
-    )
-    cc_da["lag"].attrs.update(units="1", long_name="time lag Δt_lag / T (κ evaluated at t + Δt_lag)")
-    prof = _profile(phi, run.s, "phase_lag", "rad", "phase lag φ of κ behind κ0, wrapped to (−π, π]")
-    peak_da = _profile(peak, run.s, "peak_cc", "1", "maximum of the normalised cross-correlation")
+    extra = {"cc": cc, "lags": lags, "peak": peak, "method": chosen}
     sel = _window_mask(run.s, window)
     if not np.all(np.isfinite(phi[sel])):
-        return PhaseLag(
-            math.nan,
-            math.nan,
-            prof,
-            "κ or κ0 vanishes at body-window nodes (no correlation)",
-            cc=cc_da,
-            peak_cc=peak_da,
-            method=chosen,
-        )
+        return _Estimate.failed("κ or κ0 vanishes at body-window nodes (no correlation)", phi, **extra)
     branch = phi.copy()
     branch[sel] = _tightest_branch(phi[sel], run.s[sel], weighting)
     mean, std = body_stats(branch, run.s, window, weighting)
-    return PhaseLag(float(_wrap(mean)), std, prof, cc=cc_da, peak_cc=peak_da, method=chosen)
+    return _Estimate(float(_wrap(mean)), std, phi, extra=extra)
+
+
+def _phase_method(method: str) -> str:
+    if method not in ("auto", "linear", "circular"):
+        raise ValueError(f"method must be 'auto', 'linear' or 'circular', got {method!r}")
+    return method
 
 
 def _tightest_branch(phi: np.ndarray, s: np.ndarray, weighting: str) -> np.ndarray:
@@ -644,12 +717,19 @@ def _wrap(phi):
     return np.pi - np.mod(np.pi - np.asarray(phi, dtype=float), 2 * np.pi)
 
 
-def _linear_cc(kappa: np.ndarray, kappa0: np.ndarray, n_ref: int, K: int) -> np.ndarray:
-    """CC(k, s) for lags k = −K..K of κ (n_w, ns) against the latest n_ref samples of κ0 before the margin."""
+def _reference_start(n_w: int, n_ref: int, K: int) -> int:
+    """Start, within a window of n_w samples, of the κ0 reference of _linear_cc: its latest n_ref
+    samples before the margin of K lags."""
+    return n_w - K - n_ref
+
+
+def _linear_cc(kappa: np.ndarray, kappa0_ref: np.ndarray, K: int) -> np.ndarray:
+    """CC(k, s) for lags k = −K..K of κ (n_w, ns) against the κ0 reference (n_ref, ns), the samples
+    [r0, r0 + n_ref) of the window with r0 = _reference_start."""
     n_w = kappa.shape[0]
-    r0 = n_w - K - n_ref  # κ0 reference [r0, r0 + n_ref); κ segments [r0 + k, r0 + k + n_ref)
-    ref = kappa0[r0 : r0 + n_ref]
-    ref = ref - ref.mean(axis=0)
+    n_ref = kappa0_ref.shape[0]
+    r0 = _reference_start(n_w, n_ref, K)  # κ0 reference [r0, r0 + n_ref); κ segments [r0 + k, r0 + k + n_ref)
+    ref = kappa0_ref - kappa0_ref.mean(axis=0)
     sd0 = np.sqrt(np.mean(ref**2, axis=0))
     # Σ_n ref[n] κ[i + n] for every start i (a correlation along t only)
     num = fftconvolve(kappa, ref[::-1], mode="valid", axes=0)[r0 - K : r0 + K + 1] / n_ref
@@ -712,15 +792,42 @@ def wavelength(
     """
     try:
         run = _as_run(ds)
-        kappa = run.field("kappa")
     except _Missing as err:
         return Wavelength(math.nan, math.nan, None, str(err), s_cut=s_cut)
+    est = _wavelength(run, s_cut, window, weighting, spline_rms)
+    zeros, tck = est.extra.get("zeros"), est.extra.get("tck")
+    if zeros is not None:
+        zeros = xr.Dataset({name: ("point", values) for name, values in zeros.items()})
+        zeros["t"].attrs.update(units="1", long_name="time of zero curvature t / T")
+        zeros["s"].attrs.update(units="1", long_name="body position s / L0")
+    prof = None
+    if est.values is not None:
+        prof = _profile(est.values, run.s, "lam", "1", "wavelength λ / L0 = 1 / (dt/ds) of the zero-curvature isolines")
+    return Wavelength(
+        est.mean,
+        est.std,
+        prof,
+        est.reason,
+        zeros=zeros,
+        spline=None if tck is None else BSpline(*tck),
+        s_cut=s_cut,
+        n_isolines=est.extra.get("n_iso", 0),
+    )
+
+
+def _wavelength(run: _Run, s_cut: float, window: tuple[float, float], weighting: str, spline_rms: float) -> _Estimate:
+    """:func:`wavelength` on plain arrays (``values`` = λ(s); ``extra``: zeros (dict of arrays over
+    the zero-curvature points), tck (the spline t(s)), n_iso)."""
+    try:
+        kappa = run.field("kappa")
+    except _Missing as err:
+        return _Estimate.failed(str(err))
     last = run.last_period()
     if run.span(last) < PERIOD - 0.5 * run.dt:
-        return Wavelength(math.nan, math.nan, None, "window shorter than 1 period", s_cut=s_cut)
+        return _Estimate.failed("window shorter than 1 period")
 
-    def fail(reason, zeros=None, spline=None, prof=None, n_iso=0):
-        return Wavelength(math.nan, math.nan, prof, reason, zeros=zeros, spline=spline, s_cut=s_cut, n_isolines=n_iso)
+    def fail(reason, zeros=None, tck=None, prof=None, n_iso=0):
+        return _Estimate.failed(reason, prof, zeros=zeros, tck=tck, n_iso=n_iso)
 
     t_l, k_l = run.t[last], kappa[last]
     amp = np.max(np.abs(k_l), axis=0)
@@ -742,16 +849,11 @@ def wavelength(
     n_p = len(pts)
     tree = cKDTree(pts)
     eps = ISOLINE_EPS
-    if n_p > 1:
+    if n_p > 1 and not _spacing_below(pts, ISOLINE_EPS / ISOLINE_EPS_SPACING):
         nearest = tree.query(pts, k=2)[0][:, 1]
         eps = max(ISOLINE_EPS, ISOLINE_EPS_SPACING * float(np.percentile(nearest, 90)))
     pairs = tree.query_pairs(r=eps, output_type="ndarray")
-    graph = (
-        coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n_p, n_p))
-        if len(pairs)
-        else coo_matrix((n_p, n_p))
-    )
-    _, label = connected_components(graph, directed=False)
+    label = _components(n_p, pairs[:, 0], pairs[:, 1])
     sizes = np.bincount(label)
     label = np.where(sizes[label] >= MIN_ISOLINE_POINTS, label, -1)
     # (iii) keep the isolines linked through shared nodes to the largest one (offsets need overlap)
@@ -760,22 +862,19 @@ def wavelength(
     iso_ids, iso = np.unique(label[keep], return_inverse=True)
     n_iso = len(iso_ids)
 
-    def zeros_ds(t_aligned=None, lab=None):
+    def zero_points(t_aligned=None, lab=None):
         data = {
-            "t": ("point", tz),
-            "s": ("point", run.s[j]),
-            "direction": ("point", direction),
-            "isoline": ("point", lab if lab is not None else np.full(n_p, -1)),
+            "t": tz,
+            "s": run.s[j],
+            "direction": direction,
+            "isoline": lab if lab is not None else np.full(n_p, -1),
         }
         if t_aligned is not None:
-            data["t_aligned"] = ("point", t_aligned)
-        out = xr.Dataset(data)
-        out["t"].attrs.update(units="1", long_name="time of zero curvature t / T")
-        out["s"].attrs.update(units="1", long_name="body position s / L0")
-        return out
+            data["t_aligned"] = t_aligned
+        return data
 
     if n_iso < MIN_ISOLINES:
-        return fail(f"fewer than {MIN_ISOLINES} usable isolines ({n_iso})", zeros=zeros_ds(), n_iso=n_iso)
+        return fail(f"fewer than {MIN_ISOLINES} usable isolines ({n_iso})", zeros=zero_points(), n_iso=n_iso)
     jk, tk = j[keep], tz[keep]
     nodes, node = np.unique(jk, return_inverse=True)
     n_nodes = len(nodes)
@@ -784,21 +883,19 @@ def wavelength(
     t_aligned[keep] = tk - offsets[iso]
     lab = np.full(n_p, -1)
     lab[keep] = iso
-    zeros = zeros_ds(t_aligned, lab)
+    zeros = zero_points(t_aligned, lab)
     # (iv) smoothing spline through the node means, weighted by the number of points per node
     counts = np.bincount(node, minlength=n_nodes).astype(float)
     s_nodes = run.s[nodes]
     if n_nodes < 4:
         return fail("isolines cover fewer than 4 nodes", zeros=zeros, n_iso=n_iso)
     tck = splrep(s_nodes, tau, w=np.sqrt(counts), k=3, s=counts.sum() * spline_rms**2)
-    spline = BSpline(*tck)
     # (v) λ(s) at the nodes covered by the isolines
     covered = (run.s >= s_nodes[0] - S_TOL) & (run.s <= s_nodes[-1] + S_TOL)
     slope = np.full(len(run.s), np.nan)
     slope[covered] = splev(run.s[covered], tck, der=1)
     with np.errstate(divide="ignore"):
         lam = PERIOD / slope  # v = λ f with f = 1: λ = 1 / (dt/ds)
-    prof = _profile(lam, run.s, "lam", "1", "wavelength λ / L0 = 1 / (dt/ds) of the zero-curvature isolines")
     # reversal test on a fine grid inside the anterior window [window[0], s_cut] that λ̄ averages: §4.2
     # introduces the cutoff so that λ̄ exists despite a posterior reversal (docs/CHOICES.md, E15)
     lo, hi = max(window[0], s_nodes[0]), min(s_cut, window[1], s_nodes[-1])
@@ -813,8 +910,8 @@ def wavelength(
                 f"wave speed reverses sign at s ≈ {where:.2f} (dt/ds changes sign within "
                 f"s ∈ [{window[0]:g}, {min(s_cut, window[1]):g}]); no wavelength",
                 zeros=zeros,
-                spline=spline,
-                prof=prof,
+                tck=tck,
+                prof=lam,
                 n_iso=n_iso,
             )
     anterior = (window[0], s_cut)
@@ -823,12 +920,39 @@ def wavelength(
         return fail(
             f"isolines do not cover s ∈ [{anterior[0]:g}, {anterior[1]:g}]",
             zeros=zeros,
-            spline=spline,
-            prof=prof,
+            tck=tck,
+            prof=lam,
             n_iso=n_iso,
         )
     mean, std = body_stats(lam, run.s, anterior, weighting)
-    return Wavelength(mean, std, prof, zeros=zeros, spline=spline, s_cut=s_cut, n_isolines=n_iso)
+    return _Estimate(mean, std, lam, extra={"zeros": zeros, "tck": tck, "n_iso": n_iso})
+
+
+#: Above this many zero-curvature points _spacing_below leaves the question to the tree query.
+_BRUTE_FORCE_POINTS = 600
+
+
+def _spacing_below(pts: np.ndarray, spacing: float) -> bool:
+    """True when every point's nearest neighbour is certainly closer than ``spacing``.
+
+    Then the 90th percentile of the nearest-neighbour distances (which cannot exceed their maximum)
+    is too, and the linking distance is ISOLINE_EPS whatever its exact value: the usual case, and
+    the tree query and percentile it skips cost more than the rest of the isoline search.  The
+    margin covers the rounding by which these brute-force distances may differ from the tree's.
+    """
+    if len(pts) > _BRUTE_FORCE_POINTS:
+        return False
+    largest = 0.0
+    # a zero point's nearest neighbour has its crossing direction (the third coordinate, 2 ×
+    # DIRECTION_SEPARATION apart otherwise), so the search runs within each direction on (s, t)
+    for direction in np.unique(pts[:, 2]):
+        s, t = pts[pts[:, 2] == direction, :2].T
+        if len(s) < 2:
+            return False
+        d2 = (s[:, None] - s[None, :]) ** 2 + (t[:, None] - t[None, :]) ** 2
+        np.fill_diagonal(d2, np.inf)
+        largest = max(largest, float(np.max(np.min(d2, axis=1))))
+    return math.sqrt(largest) < spacing * (1 - 1e-9)
 
 
 def _align(t: np.ndarray, node: np.ndarray, iso: np.ndarray, n_nodes: int, n_iso: int):
@@ -852,6 +976,28 @@ def _align(t: np.ndarray, node: np.ndarray, iso: np.ndarray, n_nodes: int, n_iso
     return tau, offsets
 
 
+def _components(n: int, u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Connected components of the undirected graph on nodes 0 … n−1 with edges u[k]–v[k]: int32 labels
+    numbered in the order of each component's smallest node, as scipy's
+    ``csgraph.connected_components(directed=False)`` numbers them (the isoline ranking breaks ties
+    of size by that order).  Min-label hooking with pointer jumping on the edge arrays: the sparse
+    matrix a csgraph call builds costs more than the search on these few hundred points."""
+    root = np.arange(n)  # root[x] <= x, in the component of x
+    while len(u):
+        ru, rv = root[u], root[v]
+        if np.array_equal(ru, rv):
+            break
+        low = np.minimum(ru, rv)
+        np.minimum.at(root, ru, low)  # hook each root on the smallest root it is linked to
+        np.minimum.at(root, rv, low)
+        while True:  # every node straight to its root
+            jumped = root[root]
+            if np.array_equal(jumped, root):
+                break
+            root = jumped
+    return np.unique(root, return_inverse=True)[1].astype(np.int32)
+
+
 def _overlapping_set(label: np.ndarray, node: np.ndarray) -> np.ndarray:
     """Relabel isolines 0, 1, … (largest first) keeping only those that share nodes, directly or via
     others, with the largest; the rest become −1.  Offsets between isolines that never cover a common
@@ -867,9 +1013,7 @@ def _overlapping_set(label: np.ndarray, node: np.ndarray) -> np.ndarray:
     n_iso = len(ids)
     node_ids, nd = np.unique(node[ok], return_inverse=True)
     # bipartite graph isolines ↔ nodes
-    n = n_iso + len(node_ids)
-    g = coo_matrix((np.ones(len(iso)), (iso, n_iso + nd)), shape=(n, n))
-    _, comp = connected_components(g, directed=False)
+    comp = _components(n_iso + len(node_ids), iso, n_iso + nd)
     out = np.full(len(label), -1)
     out[np.flatnonzero(ok)] = np.where(comp[iso] == comp[0], iso, -1)
     # renumber the surviving isolines consecutively (keeps 0 = largest)
@@ -886,7 +1030,19 @@ def _overlapping_set(label: np.ndarray, node: np.ndarray) -> np.ndarray:
 
 def _swimming_axes(run: _Run) -> tuple[np.ndarray, np.ndarray]:
     """e_S (first PCA axis of the last-period centroid path, along the net displacement; docs/CHOICES.md E13) and
-    e_W = e1 × e_S (the in-plane perpendicular)."""
+    e_W = e1 × e_S (the in-plane perpendicular).  Computed once per run (ψ and u_T both need it)."""
+    if "axes" not in run._cache:
+        try:
+            run._cache["axes"] = _swimming_axes_of(run)
+        except _Missing as err:
+            run._cache["axes"] = err
+    axes = run._cache["axes"]
+    if isinstance(axes, _Missing):
+        raise _Missing(str(axes))
+    return axes
+
+
+def _swimming_axes_of(run: _Run) -> tuple[np.ndarray, np.ndarray]:
     last = run.last_period()
     R = kinematics.centroid(run.field("r2")[last], run.field("r3")[last], run.s)
     net = R[-1] - R[0]
@@ -910,9 +1066,28 @@ def angle_of_attack(ds, *, window: tuple[float, float] = WHOLE_BODY, weighting: 
     """
     try:
         run = _as_run(ds)
-        e_S, _ = _swimming_axes(run)
     except _Missing as err:
         return AngleOfAttack(math.nan, math.nan, None, None, str(err))
+    est = _angle_of_attack(run, window, weighting)
+    da = None
+    if est.values is not None:
+        da = xr.DataArray(
+            est.values,
+            coords={"t": est.extra["t"], "s": run.s},
+            dims=("t", "s"),
+            name="psi",
+            attrs={"units": "rad", "long_name": "angle of attack ψ between tail→head tangent and e_S"},
+        )
+    return AngleOfAttack(est.mean, est.extra.get("max", math.nan), da, est.extra.get("e_S"), est.reason)
+
+
+def _angle_of_attack(run: _Run, window: tuple[float, float], weighting: str) -> _Estimate:
+    """:func:`angle_of_attack` on plain arrays: ``mean`` = ψ̄, ``values`` = ψ(t, s) over the last
+    period; ``extra``: max (ψ_max), t (the times of ψ), e_S."""
+    try:
+        e_S, _ = _swimming_axes(run)
+    except _Missing as err:
+        return _Estimate.failed(str(err))
     last = run.last_period()
     r2, r3 = run.field("r2")[last], run.field("r3")[last]
     t2 = -np.gradient(r2, run.s, axis=1)
@@ -922,20 +1097,13 @@ def angle_of_attack(ds, *, window: tuple[float, float] = WHOLE_BODY, weighting: 
         cos_psi = (t2 * e_S[0] + t3 * e_S[1]) / norm
     psi = np.arccos(np.clip(cos_psi, -1.0, 1.0))
     t = run.t[last]
-    da = xr.DataArray(
-        psi,
-        coords={"t": t, "s": run.s},
-        dims=("t", "s"),
-        name="psi",
-        attrs={"units": "rad", "long_name": "angle of attack ψ between tail→head tangent and e_S"},
-    )
     if not np.all(np.isfinite(psi)):
-        return AngleOfAttack(math.nan, math.nan, da, e_S, "degenerate tangent (zero length) in the last period")
+        return _Estimate.failed("degenerate tangent (zero length) in the last period", psi, t=t, e_S=e_S)
     body_mean, _ = body_stats(np.abs(psi), run.s, window, weighting)
     body_max = np.max(psi[:, _window_mask(run.s, window)], axis=1)
     mean = kinematics.time_average(t, body_mean, t[0], t[-1])
     peak = kinematics.time_average(t, body_max, t[0], t[-1])
-    return AngleOfAttack(mean, peak, da, e_S)
+    return _Estimate(mean, math.nan, psi, extra={"max": peak, "t": t, "e_S": e_S})
 
 
 # --------------------------------------------------------------------------------------------------
@@ -952,29 +1120,46 @@ def transverse_velocity_max(
     arbitrary sign; e1 × e_S fixes it, and for a periodic, mirror-symmetric gait the time mean of the
     body maximum does not depend on it.
     """
-    if statistic not in ("time_mean", "global"):
-        raise ValueError(f"statistic must be 'time_mean' or 'global', got {statistic!r}")
+    _uT_statistic(statistic)
     try:
         run = _as_run(ds)
-        _, e_W = _swimming_axes(run)
-        last = run.last_period()
-        uT = kinematics.project(run.field("u2")[last], run.field("u3")[last], e_W)
     except _Missing as err:
         return TransverseVelocity(math.nan, None, None, statistic, str(err))
-    t = run.t[last]
+    est = _transverse_velocity_max(run, statistic, window)
+    if est.values is None:
+        return TransverseVelocity(math.nan, None, None, statistic, est.reason)
     da = xr.DataArray(
-        uT,
-        coords={"t": t, "s": run.s},
+        est.values,
+        coords={"t": est.extra["t"], "s": run.s},
         dims=("t", "s"),
         name="uT",
         attrs={"units": "1", "long_name": "transverse centreline velocity u·e_W T / L0"},
     )
+    return TransverseVelocity(est.mean, da, est.extra["e_W"], statistic)
+
+
+def _uT_statistic(statistic: str) -> str:
+    if statistic not in ("time_mean", "global"):
+        raise ValueError(f"statistic must be 'time_mean' or 'global', got {statistic!r}")
+    return statistic
+
+
+def _transverse_velocity_max(run: _Run, statistic: str, window: tuple[float, float]) -> _Estimate:
+    """:func:`transverse_velocity_max` on plain arrays: ``mean`` = u_T,max, ``values`` = u_T(t, s)
+    over the last period; ``extra``: t (its times), e_W."""
+    try:
+        _, e_W = _swimming_axes(run)
+        last = run.last_period()
+        uT = kinematics.project(run.field("u2")[last], run.field("u3")[last], e_W)
+    except _Missing as err:
+        return _Estimate.failed(str(err))
+    t = run.t[last]
     body_max = np.max(uT[:, _window_mask(run.s, window)], axis=1)
     if statistic == "global":
         value = float(np.max(body_max))
     else:
         value = kinematics.time_average(t, body_max, t[0], t[-1])
-    return TransverseVelocity(value, da, e_W, statistic)
+    return _Estimate(value, math.nan, uT, extra={"t": t, "e_W": e_W})
 
 
 # --------------------------------------------------------------------------------------------------
@@ -1030,20 +1215,19 @@ def point_kinematics(ds: xr.Dataset, **options) -> dict[str, Any]:
             if not math.isfinite(out[key]):
                 notes[key] = reason or "not finite"
 
-    f = frequency(run, t_start=opt["frequency_start"], window=window, weighting=weighting)
+    # the array estimators behind the public functions: the numbers without the labelled profiles
+    f = _frequency(run, opt["frequency_start"], window, weighting, MIN_FREQUENCY_SPAN)
     put(("f",), (f.mean,), f.reason)
-    A = amplitude(
-        run, estimator=opt["amplitude_estimator"], window=window, weighting=weighting, t_start=opt["frequency_start"]
-    )
+    A = _amplitude(run, opt["amplitude_estimator"], window, weighting, opt["frequency_start"])
     put(("A_mean", "A_std"), (A.mean, A.std), A.reason)
-    phi = phase_lag(run, t_start=opt["phase_start"], method=opt["phase_method"], window=window, weighting=weighting)
+    phi = _phase_lag(run, opt["phase_start"], _phase_method(opt["phase_method"]), window, weighting)
     put(("phase_lag_mean", "phase_lag_std"), (phi.mean, phi.std), phi.reason)
-    lam = wavelength(run, s_cut=opt["s_cut"], window=window, weighting=weighting, spline_rms=opt["spline_rms"])
+    lam = _wavelength(run, opt["s_cut"], window, weighting, opt["spline_rms"])
     put(("lam_mean", "lam_std"), (lam.mean, lam.std), lam.reason)
-    psi = angle_of_attack(run, window=tuple(opt["psi_window"]), weighting=weighting)
-    put(("psi_mean", "psi_max"), (psi.mean, psi.max), psi.reason)
-    uT = transverse_velocity_max(run, statistic=opt["uT_statistic"], window=tuple(opt["psi_window"]))
-    put(("uT_max",), (uT.max,), uT.reason)
+    psi = _angle_of_attack(run, tuple(opt["psi_window"]), weighting)
+    put(("psi_mean", "psi_max"), (psi.mean, psi.extra.get("max", math.nan)), psi.reason)
+    uT = _transverse_velocity_max(run, _uT_statistic(opt["uT_statistic"]), tuple(opt["psi_window"]))
+    put(("uT_max",), (uT.mean,), uT.reason)
     out["c_mean"] = out["A_mean"] * out["lam_mean"] / (2 * np.pi)
     if not math.isfinite(out["c_mean"]):
         notes["c_mean"] = "; ".join(f"{k}: {notes[k]}" for k in ("A_mean", "lam_mean") if k in notes) or "not finite"
