@@ -62,7 +62,7 @@ CHECKS = [
 
 
 def kinematics(result, params, spec: FieldSpec) -> dict:
-    ds = _select_fields(result.to_dataset(), spec, params)
+    ds = _select_fields(result.to_dataset(), spec)
     k = waves.point_kinematics(ds)
     k["sigma_A_rel"] = k["A_std"] / k["A_mean"] if k["A_mean"] else math.nan
     k["sigma_lam_rel"] = k["lam_std"] / k["lam_mean"] if k["lam_mean"] else math.nan

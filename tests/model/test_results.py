@@ -23,6 +23,10 @@ def test_lazy_fields_compute_each_field_once_and_only_when_read():
     np.testing.assert_array_equal(fields["b"], 2.0)
     np.testing.assert_array_equal(fields["b"], 2.0)
     assert calls == ["b"]
+    import pickle
+
+    copy = pickle.loads(pickle.dumps(fields))  # a result sent to another process carries every field
+    assert isinstance(copy, dict) and sorted(copy) == ["a", "b"] and sorted(calls) == ["a", "b"]
 
 
 def test_the_fields_of_a_run_are_the_state_history_on_the_nodes():

@@ -272,6 +272,9 @@ class LazyFields(Mapping):
     def __len__(self) -> int:
         return len(self._makers)
 
+    def __reduce__(self):  # pickles (e.g. to another process) as the plain dict of every field
+        return (dict, ({name: self[name] for name in self._makers},))
+
 
 def _edges_to_nodes(x: np.ndarray) -> np.ndarray:
     """Interior nodes take the mean of their two edges; end nodes their one edge."""
