@@ -240,3 +240,20 @@ def test_fig3_5_legend_is_outside_the_trajectories(showcase_paths):
         xy = ax.transData.transform(np.column_stack([line.get_xdata(), line.get_ydata()]))
         inside = (xy[:, 0] > box.x0) & (xy[:, 0] < box.x1) & (xy[:, 1] > box.y0) & (xy[:, 1] < box.y1)
         assert not inside.any(), line.get_label()
+
+
+def test_fig3_9_compares_the_pair_the_thesis_compares():
+    """§3.5.2: no iteration at Δt = 1e-3 against iteration at Δt = 1e-2 (not the finest Δt)."""
+    import numpy as np
+
+    from undulate.figures.chapter3 import _thesis_ranking
+
+    dt = np.array([1e-2, 1e-3, 1e-4] * 2 * 2)
+    it = np.array([True] * 3 + [False] * 3 + [True] * 3 + [False] * 3)
+    N = np.array([1000] * 6 + [500] * 6)
+    k = np.full(12, 3)
+    runtime = np.arange(12, dtype=float) + 1.0
+    ranking = _thesis_ranking(dt, N, k, it, runtime, np.zeros(12, bool))
+    assert ranking["dt_no_iterate"] == 1e-3 and ranking["dt_iterate"] == 1e-2
+    assert ranking["N"] == 1000  # 1000 and 500 are equally far from 750: the larger N is taken
+    assert ranking["no_iterate_s"] == runtime[4] and ranking["iterate_s"] == runtime[0]

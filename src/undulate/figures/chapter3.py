@@ -664,9 +664,11 @@ def fig3_9(inputs, options: dict) -> FigureResult:
     if ranking:
         # below the panels (the data fill both): the thesis's comparison of §3.5.2 on our runs
         fig.supxlabel(
-            f"thesis's comparison at N = {ranking['N']}, k = {ranking['k']}: no iteration at "
-            f"Δt = {ranking['dt_no_iterate']:g}: {ranking['no_iterate_s']:.3g} s; iteration at "
-            f"Δt = {ranking['dt_iterate']:g}: {ranking['iterate_s']:.3g} s ({clock_name} seconds)",
+            f"§3.5.2's comparison, no iteration at Δt = {ranking['dt_no_iterate']:g} against iteration at "
+            f"Δt = {ranking['dt_iterate']:g}: thesis (N = {RANKING_N}, its solver) "
+            f"{THESIS_RUNTIMES_S['no_iterate']:.0f} s vs {THESIS_RUNTIMES_S['iterate']:.0f} s; here (N = {ranking['N']}, "
+            f"k = {ranking['k']}, Newton) {ranking['no_iterate_s']:.3g} s vs {ranking['iterate_s']:.3g} s "
+            f"({clock_name} seconds)",
             fontsize=7,
         )
 
@@ -737,29 +739,30 @@ def _num_or_none(value) -> float | None:
     return value if math.isfinite(value) else None
 
 
-#: BDF order of the thesis's runtime comparison (§3.5.2: k = 3)
+#: the thesis's runtime comparison (§3.5.2): the linearised scheme at Δt = 1e-3 (218 s) against Picard
+#: iteration at Δt = 1e-2 (250 s), at N = 750 and k ≥ 2 (k = 3 here, the thesis discretisation)
 RANKING_K = 3
+RANKING_N = 750
+RANKING_DT_NO_ITERATE = 1e-3
+RANKING_DT_ITERATE = 1e-2
+THESIS_RUNTIMES_S = {"no_iterate": 218.0, "iterate": 250.0}
 
 
 def _thesis_ranking(dt, N, k, it, runtime, failed) -> dict | None:
-    """The thesis's comparison (§3.5.2): the linearised scheme at a 10× smaller Δt against the iterated one,
-    at the largest N and the k nearest 3 where both exist (Δt_iterate the grid value nearest 10 Δt_min)."""
+    """The thesis's comparison (§3.5.2) on our runs: no iteration at Δt = 1e-3 against iteration at
+    Δt = 1e-2, at the N nearest 750 and the k nearest 3 where both runs exist; None if none has both."""
     ok = ~failed & np.isfinite(runtime)
-    for nn in sorted(set(N[ok].tolist()), reverse=True):
+    for nn in sorted(set(N[ok].tolist()), key=lambda v: (abs(v - RANKING_N), -v)):
         for kk in sorted(set(k[ok & (N == nn)].tolist()), key=lambda v: abs(v - RANKING_K)):
             on = ok & (N == nn) & (k == kk)
-            dts = np.unique(dt[on])
-            if len(dts) < 2:
-                continue
-            small, large = dts.min(), dts[np.argmin(np.abs(np.log10(dts / (10 * dts.min()))))]
-            a = np.flatnonzero(on & ~it & np.isclose(dt, small))
-            b = np.flatnonzero(on & it & np.isclose(dt, large))
-            if len(a) and len(b) and large > small:
+            a = np.flatnonzero(on & ~it & np.isclose(dt, RANKING_DT_NO_ITERATE))
+            b = np.flatnonzero(on & it & np.isclose(dt, RANKING_DT_ITERATE))
+            if len(a) and len(b):
                 return {
                     "N": int(nn),
                     "k": int(kk),
-                    "dt_no_iterate": float(small),
-                    "dt_iterate": float(large),
+                    "dt_no_iterate": RANKING_DT_NO_ITERATE,
+                    "dt_iterate": RANKING_DT_ITERATE,
                     "no_iterate_s": float(runtime[a[0]]),
                     "iterate_s": float(runtime[b[0]]),
                 }
