@@ -89,7 +89,12 @@ def wave_maps(
         return values.where(valid) if valid is not None else values
 
     A_mean, A_std = get("A_mean"), get("A_std")
-    lam_mean = get("lam_mean")
+    # a wavelength exists only for a wave that travels head to tail: where the anterior mean is ≤ 0 the
+    # curvature wave's "propagation speed becomes negative … and no meaningful undulation wavelength can be
+    # determined (white area)" (caption of Fig 4.6C, §4.2); the per-point estimator keeps the signed value
+    lam_all = get("lam_mean")
+    backward = lam_all <= 0
+    lam_mean = lam_all.where(~backward)
     out = xr.Dataset()
     out["f"] = get("f").assign_attrs(var_attrs("undulation frequency f / f0 (D9)"))
     out["phase_lag_mean"] = get("phase_lag_mean").assign_attrs(var_attrs("mean phase lag φ̄ (Eq. 4.4)", "rad"))
@@ -103,10 +108,16 @@ def wave_maps(
     out["lam_rel"] = (lam_mean / lam0).assign_attrs(
         var_attrs(f"anterior mean wavelength λ̄/λ0 over s ≤ {s_cut:g} (Eq. 4.6)", s_cut=s_cut)
     )
-    out["lam_spread"] = (get("lam_std") / lam_mean).assign_attrs(
+    out["lam_spread"] = (get("lam_std").where(~backward) / lam_mean).assign_attrs(
         var_attrs(f"wavelength spread σλ/λ̄ over s ≤ {s_cut:g} (Eq. 4.6)", s_cut=s_cut)
     )
-    out.attrs.update(A0=float(A0), lam0=float(lam0), spread_normalisation=spread_normalisation, s_cut=s_cut)
+    out.attrs.update(
+        A0=float(A0),
+        lam0=float(lam0),
+        spread_normalisation=spread_normalisation,
+        s_cut=s_cut,
+        n_backward_wave=int(backward.sum()),
+    )
     return out
 
 

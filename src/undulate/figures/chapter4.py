@@ -420,6 +420,7 @@ def fig4_4(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         lam_rel_range=_range(reg["lam_rel"]),
         lam_spread_range=_range(reg["lam_spread"]),
         n_without_wavelength=int(np.isnan(reg["lam_rel"].values).sum()),
+        n_backward_wave=int(reg.attrs.get("n_backward_wave", 0)),
         s_cut=s_cut,
         colour_limits=_colour_limits(handles),
     )
@@ -495,6 +496,7 @@ def fig4_6(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         "regime_counts": counts,
         "homogeneity_threshold": float(reg.attrs["homogeneity_threshold"]),
         "n_without_wavelength": int(np.isnan(reg["lam_spread"].values).sum()),
+        "n_backward_wave": int(reg.attrs.get("n_backward_wave", 0)),
         "s_cut": s_cut,
         "colour_limits": _colour_limits(handles),
     }
