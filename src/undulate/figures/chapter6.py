@@ -29,6 +29,7 @@ import matplotlib.ticker
 import numpy as np
 import xarray as xr
 
+from ..analysis.expectations.chapter6 import THESIS_F_MAX_HZ
 from ..model.results import usable
 from . import FigureResult, maps, style
 
@@ -187,7 +188,14 @@ def fig6_2(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     right.set_ylabel(r"$U/L_0$ / s$^{-1}$")
     f_max_note = str(ds["f_max_reason"].values)
     if _is_extremum(f_max_note):
-        ax.axvline(f_max, color=F_MAX_COLOUR, ls="--", lw=1.2, label=rf"$f_\mathrm{{max}}$ = {f_max:.3g} Hz")
+        # the thesis's 11 Hz needs ξ ≈ 0.015 s along this line, a value no passage states (docs/CHOICES.md E45)
+        ax.axvline(
+            f_max,
+            color=F_MAX_COLOUR,
+            ls="--",
+            lw=1.2,
+            label=rf"$f_\mathrm{{max}}$ = {f_max:.3g} Hz (thesis {THESIS_F_MAX_HZ:g} Hz, E45)",
+        )
     else:  # the speed still rises at the end of the line: there is no maximum to label
         ax.axvline(f_max, color=F_MAX_COLOUR, ls=":", lw=1.2)
         ax.text(

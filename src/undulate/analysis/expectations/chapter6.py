@@ -59,6 +59,8 @@ MANIFOLD_SLOPE = inconsistent(
     "E = 10^5.42 Pa at ξ = 10^-2 s and ξ = 10^-1.7 s at E = 10^5 Pa, whose slope is 0.3/(−0.42) = −0.71 "
     "(−0.84 to −0.59 within their printed digits); log10 ξE = 3.42 and 3.30 at the two points"
 )
+#: §6.2: the fastest frequency of C. elegans in water
+THESIS_F_MAX_HZ = 11.0
 #: what the f_max row has ruled out (docs/CHOICES.md E45)
 F_MAX_RULED_OUT = (
     "E45: along the water line the peak sits at b = ξ f_max ≈ 0.169 in our solver (N = 129, k = 4, Newton), "
@@ -143,7 +145,15 @@ def rows_c_elegans_water(ds: xr.Dataset) -> list[Row]:
             thesis="close to the boundary of regime II",
             note="band: half a decade",
         ),
-        compare("6.2", "f_max [Hz]", 11.0, scalar(ds, "f_max"), rel=0.1, note=f_max_note, ruled_out=F_MAX_RULED_OUT),
+        compare(
+            "6.2",
+            "f_max [Hz]",
+            THESIS_F_MAX_HZ,
+            scalar(ds, "f_max"),
+            rel=0.1,
+            note=f_max_note,
+            ruled_out=F_MAX_RULED_OUT,
+        ),
         compare("6.2", "f_min at β = 0.5 [Hz]", 1.20, scalar(ds, "f_min"), abs_tol=0.05, note=note_xi),
         compare("6.2", "β_max (f_min = f_c)", 1.44, scalar(ds, "beta_max"), abs_tol=0.05, note=note_xi, cause=BETA_MAX),
         in_band(
