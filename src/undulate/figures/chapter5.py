@@ -631,11 +631,21 @@ def fig5_7(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     _level_colourbar(fig, ax_f, vw["level"].values, location="bottom")
     for ax in axes:
         _log_x(ax, MU_LABEL)
+    a_spread = (np.nanmax(vw["fastest_A_mean"]) - np.nanmin(vw["fastest_A_mean"])) / np.nanmean(vw["fastest_A_mean"])
+    cot = vw["opt_COT_rel"]
+    cot_change = (cot.max("mu_rel") / cot.min("mu_rel") - 1.0).values  # per speed level, across µ
+    # what the reader compares with the thesis's words (§5.3), said where the figure differs from them
+    fig.suptitle(
+        f"A: A_max varies by {a_spread:.0%} across µ (thesis ≈ 10 %; with c_max ≈ 1.4 at both ends and λ_max "
+        f"falling by ≈ 20 % it must vary by ≈ 20–25 %, erratum E47)\n"
+        f"F: COT_opt/COT_max varies by {np.nanmin(cot_change):.0%}–{np.nanmax(cot_change):.0%} across µ per level "
+        f"(thesis: approximately horizontal); the highest viscosities: see Fig 5.5B",
+        fontsize=7,
+    )
     info = {
         "lam0_max": [_num(v) for v in vw["fastest_lam0"].values],
-        "A_max_spread": _num(
-            (np.nanmax(vw["fastest_A_mean"]) - np.nanmin(vw["fastest_A_mean"])) / np.nanmean(vw["fastest_A_mean"])
-        ),
+        "A_max_spread": _num(a_spread),
+        "opt_COT_rel_change_across_mu": [_num(v) for v in cot_change],
         "U_max_rel_end": _num(vw["U_max_rel"].values[-1]),
         "fastest_grid_edge": [str(v) for v in vw["fastest_grid_edge"].values],
         **_switch_info(vw),
