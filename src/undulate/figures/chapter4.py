@@ -688,7 +688,8 @@ def _mark_minimum(ax, at: tuple[float, float], text: str) -> None:
     if not all(math.isfinite(v) and v > 0 for v in at):
         return
     x, y = math.log10(at[0]), math.log10(at[1])
-    ax.plot(x, y, "x", color=OPTIMUM_COLOUR, ms=10, mew=2.4, zorder=8, path_effects=maps.halo(4.5))
+    # not clipped: a minimum on the grid's edge (Fig 4.8F) shows whole
+    ax.plot(x, y, "x", color=OPTIMUM_COLOUR, ms=10, mew=2.4, zorder=8, path_effects=maps.halo(4.5), clip_on=False)
     right = x < np.mean(ax.get_xlim())
     ax.annotate(
         rf"{text}: $a = {_decade_text(at[0])}$, $b = {_decade_text(at[1])}$",

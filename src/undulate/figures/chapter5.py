@@ -766,7 +766,7 @@ def fig5_4(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
             ms=3,
             label="no BMR" if beta == 0 else rf"BMR = {beta0:g} $W_0/T_0$",
         )
-    ax_f.set_ylabel(r"COT$_\mathrm{adapt}$/COT")
+    ax_f.set_ylabel(r"COT$_\mathrm{adapt}$/COT$_\mathrm{fixed}$")
     ax_f.set_yscale("log")
     ax_f.legend()
     for ax in (ax_a, ax_c, bottom, ax_f):
@@ -943,8 +943,11 @@ def ext5_pareto(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult
         ax.set_title(_pareto_title(pa, site, fm), fontsize=7, loc="left")
     for ax in axes[len(panels) :]:
         ax.set_visible(False)
+    # refined joint optima can lie below the grid's joint front (ratio < 1): keep them in view
+    plotted = [v for site in ratios.values() for values in site.values() for v in values if v is not None]
+    y_low = min([1.0, *plotted])
     for ax in axes[: len(panels)]:
-        ax.set_ylim(0.97, max(1.1, 1.05 * y_top))
+        ax.set_ylim(min(0.97, 0.97 * y_low), max(1.1, 1.05 * y_top))
     from matplotlib.lines import Line2D
 
     handles = [
