@@ -58,6 +58,7 @@ def _jobs_per_rule(stdout):
     return counts
 
 
+@pytest.mark.slow  # a wall-clock bound on a full-configuration DAG: 46 s under load, a benchmark more than a test
 def test_thesis_scale_dag_builds_in_seconds(tmp_path):
     """The full config (~24,000 points) with 20-point chunks (many small jobs, the hard case):
     every registered figure and analysis is a rule of its own, and the DAG still builds fast."""
@@ -141,6 +142,7 @@ def test_pipeline_with_fake_solver_caches_extends_and_recomputes(tmp_path):
     assert len(sim_lines(log)) == 9  # that point only
 
 
+@pytest.mark.slow  # three workflow runs (115 s under load); the verify command itself: test_faults
 def test_check_cache_target_reports_and_quarantines(tmp_path):
     """`snakemake check_cache` on a store with one truncated batch record (written here, in-process)."""
     import fake_solver
