@@ -217,7 +217,7 @@ def test_fig3_8_leaves_the_reference_N_out_of_the_N_panels_and_shows_r2(converge
 
 
 def test_fig3_9_plots_cpu_seconds_when_the_sweep_records_them(tmp_path):
-    sweep = synthetic_convergence()
+    sweep = synthetic_convergence(dts=(1e-2, 5e-3, 2e-3, 1e-3))  # holds §3.5.2's pair (1e-3 against 1e-2)
     for sub in ("w", "c"):
         (tmp_path / sub).mkdir()
     wall_only = draw_figure("fig3_9", open_inputs(write_convergence_inputs(tmp_path / "w", sweep)), {})
@@ -227,7 +227,7 @@ def test_fig3_9_plots_cpu_seconds_when_the_sweep_records_them(tmp_path):
     assert "CPU" in result.fig.axes[0].get_ylabel() and result.info["runtime_clock"] == "cpu"
     assert result.info["total_wall_time_s"] == pytest.approx(0.5 * wall_only.info["total_wall_time_s"])
     ranking = result.info["thesis_ranking"]
-    assert ranking["dt_iterate"] > ranking["dt_no_iterate"]
+    assert (ranking["dt_no_iterate"], ranking["dt_iterate"]) == (1e-3, 1e-2)
     assert "no iteration" in result.fig.get_supxlabel()
 
 
