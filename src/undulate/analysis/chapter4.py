@@ -151,6 +151,7 @@ def regimes(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Dataset
         lam0=float(lam0),
         spread_normalisation=maps.attrs["spread_normalisation"],
         s_cut=maps.attrs["s_cut"],
+        n_backward_wave=maps.attrs["n_backward_wave"],
     )
     return out
 
