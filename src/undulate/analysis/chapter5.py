@@ -471,7 +471,7 @@ def s5_optima_points(inputs: Mapping[str, xr.Dataset], options: Mapping[str, Any
     for m in ends:
         sub = opt.sel(mu_rel=m)
         for kind, prefix in (("fastest", "fastest"), ("most efficient", "min")):
-            edge = sub[f"{prefix}_grid_edge"].values.item() if f"{prefix}_grid_edge" in sub else ""
+            edge = sub[f"{prefix}_grid_edge"].values.item()  # optima.shape_optima writes both
             rows.append(
                 {
                     "a": float(sub["a"]),

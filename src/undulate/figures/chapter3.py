@@ -36,6 +36,7 @@ from typing import Any
 
 import numpy as np
 
+from ..analysis.expectations.chapter3 import THESIS_RUNTIME_DT, THESIS_RUNTIME_K, THESIS_RUNTIME_N, THESIS_RUNTIMES_S
 from ..model.actuation import body_wave, mask
 from . import FigureResult, style
 
@@ -739,13 +740,11 @@ def _num_or_none(value) -> float | None:
     return value if math.isfinite(value) else None
 
 
-#: the thesis's runtime comparison (§3.5.2): the linearised scheme at Δt = 1e-3 (218 s) against Picard
-#: iteration at Δt = 1e-2 (250 s), at N = 750 and k ≥ 2 (k = 3 here, the thesis discretisation)
-RANKING_K = 3
-RANKING_N = 750
-RANKING_DT_NO_ITERATE = 1e-3
-RANKING_DT_ITERATE = 1e-2
-THESIS_RUNTIMES_S = {"no_iterate": 218.0, "iterate": 250.0}
+# the thesis's runtime comparison (§3.5.2) is defined with the Chapter 3 expectations (one place)
+RANKING_K = THESIS_RUNTIME_K
+RANKING_N = THESIS_RUNTIME_N
+RANKING_DT_NO_ITERATE = THESIS_RUNTIME_DT["no_iterate"]
+RANKING_DT_ITERATE = THESIS_RUNTIME_DT["iterate"]
 
 
 def _thesis_ranking(dt, N, k, it, runtime, failed) -> dict | None:

@@ -31,6 +31,12 @@ __all__ = ["headline", "rows_showcase_energy", "rows_convergence", "richardson_o
 ORDER_BAND = 0.5
 #: the error bounds of §3.5.2 (ε_R, ε_U, ε_W), as printed
 THESIS_BOUNDS = {"R": 1e-2, "U": 1e-3, "W": 1e-3}
+#: §3.5.2's runtime comparison: no Picard at Δt = 1e-3 (218 s) against Picard at Δt = 1e-2 (250 s), N = 750,
+#: k ≥ 2 (compared here at k = 2); read by these rows and by Fig 3.9's footer
+THESIS_RUNTIME_N = 750
+THESIS_RUNTIME_K = 2
+THESIS_RUNTIME_DT = {"no_iterate": 1e-3, "iterate": 1e-2}
+THESIS_RUNTIMES_S = {"no_iterate": 218.0, "iterate": 250.0}
 _SATURATION = (("R", 2.81e-4), ("U", 1.71e-5), ("W", 5.32e-8))
 
 
@@ -351,8 +357,8 @@ def rows_convergence(conv: xr.Dataset) -> list[Row]:
         reference(
             "3.10",
             "T_run at Δt = 1e-3, N = 750, k = 2, no Picard [s]",
-            218.0,
-            _wall_time(conv, 0, 1e-3, 750, 2),
+            THESIS_RUNTIMES_S["no_iterate"],
+            _wall_time(conv, 0, THESIS_RUNTIME_DT["no_iterate"], THESIS_RUNTIME_N, THESIS_RUNTIME_K),
             thesis="218 s",
             compared_instead="the runtime ratio with/without Picard (seconds are the machine's)",
         )
@@ -361,8 +367,8 @@ def rows_convergence(conv: xr.Dataset) -> list[Row]:
         reference(
             "3.10",
             "T_run at Δt = 1e-2, N = 750, k = 2, Picard [s]",
-            250.0,
-            _wall_time(conv, 1, 1e-2, 750, 2),
+            THESIS_RUNTIMES_S["iterate"],
+            _wall_time(conv, 1, THESIS_RUNTIME_DT["iterate"], THESIS_RUNTIME_N, THESIS_RUNTIME_K),
             thesis="250 s",
             compared_instead="the runtime ratio with/without Picard (seconds are the machine's)",
         )
