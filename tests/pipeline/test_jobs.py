@@ -246,35 +246,77 @@ def test_stored_fields_from_solver_arrays_match_the_dataset_path():
             np.testing.assert_allclose(fast_coords[name][0], slow_coords[name][0], rtol=0, atol=1e-15)
 
 
-def test_kinematics_from_memory_equal_those_recomputed_from_the_stored_fields(tmp_path):
-    from undulate.model.solver import simulate_batch
-    from undulate.pipeline.products import run_kinematics_chunk
-
-    c = {
+def _kinematics_sweep_config(n_points=2):
+    return {
         "numerics": {"N": 33, "dt": 0.01, "k": 2, "iterate": False, "T": 3.0, "dt_report": 0.01},
         "sweeps": {
             "s": {
                 "fixed": {"lam0": 1.0, "c0": 1.0},
-                "axes": [{"name": "a", "values": [1.0, 100.0]}],
+                "axes": [{"name": "a", "values": list(np.geomspace(1.0, 100.0, n_points))}],
                 "fields": ["kappa", "r2", "r3", "u2", "u3"],
                 "fields_window": 1.0,
                 "fields_dt": 0.02,
                 "s_report": 17,
                 "kinematics": True,
+                "chunk_size": 2,
             }
         },
     }
-    sweep = expand_sweep(c, "s")
+
+
+def _forget_memory_kinematics(tmp_path, chunk):
+    """As after an edit of the kinematics code: the manifest's in-memory records no longer count."""
+    path = jobs.chunk_marker_path(tmp_path, "s", chunk)
+    data = json.loads(path.read_text())
+    data.pop("kinematics")
+    path.write_text(json.dumps(data))
+    store._VERIFIED.clear()
+
+
+def test_kinematics_from_memory_equal_those_recomputed_from_the_stored_fields(tmp_path):
+    from undulate.model.solver import simulate_batch
+    from undulate.pipeline.products import chunk_kinematics, kinematics_cache_path
+
+    sweep = expand_sweep(_kinematics_sweep_config(), "s")
     chunk = sweep.chunk_names[0]
     manifest = jobs.run_chunk(sweep, chunk, tmp_path, simulate_batch=simulate_batch)
     assert set(manifest["kinematics"]["records"]) == set(sweep.chunk_ids(chunk))
-    reused = run_kinematics_chunk(sweep, chunk, tmp_path, tmp_path / "k1.json")
-    assert json.loads((tmp_path / "k1.json").read_text())["reused"] == len(reused)
-    path = jobs.chunk_marker_path(tmp_path, "s", chunk)
-    data = json.loads(path.read_text())
-    data.pop("kinematics")  # as after an edit of the kinematics code: recompute from the stored fields
-    path.write_text(json.dumps(data))
-    store._VERIFIED.clear()
-    recomputed = run_kinematics_chunk(sweep, chunk, tmp_path, tmp_path / "k2.json")
-    assert json.loads((tmp_path / "k2.json").read_text())["computed"] == len(recomputed)
-    assert recomputed == reused and all(r["scalars"].get("f") for r in reused.values())
+    options = dict(sweep.kinematics)
+    reused = chunk_kinematics(sweep, chunk, tmp_path, options)
+    assert reused["reused"] == len(sweep.chunk_ids(chunk)) and reused["computed"] == 0
+    kinematics_cache_path(tmp_path, "s", chunk).unlink()
+    _forget_memory_kinematics(tmp_path, chunk)
+    assert chunk_kinematics(sweep, chunk, tmp_path, options, compute=False) is None
+    recomputed = chunk_kinematics(sweep, chunk, tmp_path, options)
+    assert recomputed["computed"] == len(sweep.chunk_ids(chunk))
+    assert recomputed["records"] == reused["records"]
+    assert all(r["scalars"].get("f") for r in reused["records"].values())
+    # the cache now serves them, and a point whose batch changed is computed again
+    again = chunk_kinematics(sweep, chunk, tmp_path, options)
+    assert again["reused"] == len(sweep.chunk_ids(chunk)) and again["records"] == reused["records"]
+    cache = kinematics_cache_path(tmp_path, "s", chunk)
+    data = json.loads(cache.read_text())
+    moved = sorted(data["batches"])[0]
+    data["batches"][moved] = "another-batch"
+    cache.write_text(json.dumps(data))
+    assert chunk_kinematics(sweep, chunk, tmp_path, options)["computed"] == 1
+
+
+def test_the_kinematics_of_a_sweep_do_not_depend_on_the_number_of_worker_processes(tmp_path):
+    import xarray as xr
+
+    from undulate.model.solver import simulate_batch
+    from undulate.pipeline.products import kinematics_cache_path, run_kinematics_sweep
+
+    sweep = expand_sweep(_kinematics_sweep_config(n_points=4), "s")
+    assert len(sweep.chunk_names) >= 2
+    for chunk in sweep.chunk_names:
+        jobs.run_chunk(sweep, chunk, tmp_path, simulate_batch=simulate_batch)
+    from_memory = run_kinematics_sweep(sweep, tmp_path, tmp_path / "memory.nc")
+    for chunk in sweep.chunk_names:
+        kinematics_cache_path(tmp_path, "s", chunk).unlink()
+        _forget_memory_kinematics(tmp_path, chunk)
+    parallel = run_kinematics_sweep(sweep, tmp_path, tmp_path / "parallel.nc", workers=2)
+    xr.testing.assert_identical(parallel, from_memory)
+    with xr.open_dataset(tmp_path / "parallel.nc") as written:
+        assert np.isfinite(written["f"].values).all() and set(written["f"].dims) == {"a"}

@@ -25,7 +25,6 @@ pytestmark = pytest.mark.skipif(SNAKEMAKE is None, reason="snakemake is not inst
 EXEMPT = {
     "simulate_chunk": "point ids hash the resolved parameters and NUMERICS_VERSION (the solver's contract)",
     "aggregate_sweep": "params.sweep_hash, the hash of the sweep's resolved configuration",
-    "aggregate_kinematics": "a pure re-layout of the kinematics tables, rerun through its inputs",
     "check_cache": "a check that writes a report only, never a product",
     "all_sweeps": "target rule, runs nothing",
     "all_figures": "target rule, runs nothing",
@@ -104,7 +103,10 @@ def test_the_rules_beyond_the_registry_carry_a_fingerprint(rule_params):
     )
     assert rule_params["report"]["code"] == code_hash("undulate.figures.report:build_report")
     assert rule_params["uncertainty_table"]["code"] == code_hash("undulate.analysis.uncertainty:render_table")
-    assert "code" in rule_params["kinematics_chunk"] and "options" in rule_params["kinematics_chunk"]
+    from undulate.pipeline.products import KINEMATICS_LAYOUT, KINEMATICS_TARGET
+
+    assert rule_params["kinematics_sweep"]["code"] == code_hash(KINEMATICS_TARGET, KINEMATICS_LAYOUT)
+    assert "options" in rule_params["kinematics_sweep"]
 
 
 def test_the_entry_hash_follows_every_field_that_changes_an_output():

@@ -1,8 +1,10 @@
 # Per-sweep aggregation, results/sweeps/<sweep>.nc, from the chunk manifests (not the 10^4 point
-# files, so the DAG stays small), and the per-point analysis stage: wave kinematics per chunk,
-# results/kinematics/<sweep>/<chunk>.json, cached apart from the simulation (the rule's code
-# fingerprint reruns them when the analysis changes; no simulation depends on it), aggregated
-# into results/kinematics/<sweep>.nc.
+# files, so the DAG stays small), and the per-point analysis stage: the wave kinematics of a
+# sweep, results/kinematics/<sweep>.nc, one job per sweep (fewer jobs: each costs seconds of
+# start-up), cached apart from the simulation (the rule's code fingerprint reruns it when the
+# analysis changes; no simulation depends on it).  The job keeps one record cache per chunk,
+# results/kinematics/<sweep>/<chunk>.json (written only by this job, like the point store by the
+# simulations), so a grid extension recomputes only the points whose fields are new.
 
 
 rule aggregate_sweep:
@@ -24,42 +26,27 @@ rule aggregate_sweep:
         "../scripts/aggregate.py"
 
 
-rule kinematics_chunk:
+rule kinematics_sweep:
     input:
-        results("chunks/{sweep}/{chunk}.json"),
-    output:
-        results("kinematics/{sweep}/{chunk}.json"),
-    log:
-        results("logs/kinematics/{sweep}/{chunk}.log"),
-    conda:
-        CONDA_ENV
-    threads: 1
-    resources:
-        runtime=RESOURCES["analysis_runtime"],
-        mem_mb=RESOURCES["analysis_mem_mb"],
-    params:
-        # the reduction itself: run_kinematics_chunk resolves it by name, which an import scan cannot follow
-        code=lambda wc: code_hash(KINEMATICS_TARGET),
-        options=lambda wc: sweep(wc.sweep).kinematics,
-    script:
-        "../scripts/kinematics_chunk.py"
-
-
-rule aggregate_kinematics:
-    input:
-        _chunk_files("kinematics", "json"),
+        _chunk_files("chunks", "json"),
     output:
         results("kinematics/{sweep}.nc"),
     log:
         results("logs/kinematics/{sweep}.log"),
     conda:
         CONDA_ENV
-    threads: 1
+    # chunks that need computing run in this many processes (scaled down to --cores)
+    threads: 2
     resources:
-        runtime=RESOURCES["aggregate_runtime"],
-        mem_mb=RESOURCES["aggregate_mem_mb"],
+        runtime=RESOURCES["analysis_runtime"],
+        mem_mb=RESOURCES["analysis_mem_mb"],
+    params:
+        # the reduction (run_kinematics_sweep resolves it by name, which an import scan cannot
+        # follow) and the layout of its records over the sweep dims
+        code=code_hash(KINEMATICS_TARGET, KINEMATICS_LAYOUT),
+        options=lambda wc: sweep(wc.sweep).kinematics,
     script:
-        "../scripts/aggregate_kinematics.py"
+        "../scripts/kinematics_sweep.py"
 
 
 rule all_sweeps:

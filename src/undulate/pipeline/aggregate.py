@@ -337,13 +337,15 @@ def write_aggregate(
 def kinematics_dataset(
     sweep: Sweep, tables, meta: Mapping[str, tuple[str, str]], config: Mapping[str, Any] | None = None
 ) -> Any:
-    """The per-point wave kinematics of ``sweep`` over its dims, from the chunk tables (JSON paths)."""
+    """The per-point wave kinematics of ``sweep`` over its dims, from its chunk tables
+    (``{"records": …, "options": …}`` mappings, or paths of JSON files holding them)."""
     attrs = _sweep_attrs(sweep, config)
     attrs["content"] = "per-point wave kinematics (undulate.analysis.waves.point_kinematics)"
     records: dict[str, dict[str, Any]] = {}
     used: set[str] = set()
-    for path in tables:
-        table = read_json(path)
+    for table in tables:
+        if not isinstance(table, Mapping):
+            table = read_json(table)
         records.update(table.get("records") or {})
         used.add(json.dumps(kinematics_options(table.get("options")), sort_keys=True, default=str))
     if len(used) > 1:  # one sweep, one configuration: chunks computed with other options are stale

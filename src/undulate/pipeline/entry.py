@@ -14,8 +14,7 @@ from .sweeps import SweepIndex
 __all__ = [
     "simulate_chunk",
     "aggregate",
-    "kinematics_chunk",
-    "aggregate_kinematics",
+    "kinematics_sweep",
     "analysis",
     "dependent_sweep",
     "headline",
@@ -48,19 +47,11 @@ def aggregate(config: Mapping[str, Any], sweep: str, manifests: Sequence[str], o
         write_aggregate(SweepIndex(config)[sweep], _results(config), output, config, manifests=list(manifests))
 
 
-def kinematics_chunk(config: Mapping[str, Any], sweep: str, chunk: str, output: str, log: str) -> None:
-    from .products import run_kinematics_chunk
+def kinematics_sweep(config: Mapping[str, Any], sweep: str, output: str, log: str, threads: int = 1) -> None:
+    from .products import run_kinematics_sweep
 
     with logged(log):
-        run_kinematics_chunk(SweepIndex(config)[sweep], chunk, _results(config), output)
-
-
-def aggregate_kinematics(config: Mapping[str, Any], sweep: str, tables: Sequence[str], output: str, log: str) -> None:
-    from ..analysis.waves import KINEMATICS_META
-    from .aggregate import write_kinematics
-
-    with logged(log):
-        write_kinematics(SweepIndex(config)[sweep], list(tables), output, KINEMATICS_META, config)
+        run_kinematics_sweep(SweepIndex(config)[sweep], _results(config), output, config, workers=threads)
 
 
 def analysis(

@@ -35,7 +35,7 @@ when the operator names them in the environment variable ``UNDULATE_PLUGINS`` (c
 When the sweep asks for wave kinematics, they are computed from each batch's fields while those
 are in memory, exactly as stored (same precision), and kept in the chunk manifest with the code
 fingerprint and options they were computed with; the kinematics job reuses them when both still
-match and otherwise recomputes from the stored fields (:func:`.products.run_kinematics_chunk`).
+match and otherwise recomputes from the stored fields (:func:`.products.chunk_kinematics`).
 """
 
 from __future__ import annotations

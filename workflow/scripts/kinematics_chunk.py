@@ -1,5 +1,0 @@
-from undulate.pipeline import entry
-
-entry.kinematics_chunk(
-    snakemake.config, snakemake.wildcards.sweep, snakemake.wildcards.chunk, snakemake.output[0], snakemake.log[0]
-)
