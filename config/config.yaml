@@ -6,7 +6,7 @@
 # with --config results_dir=/some/clean/dir), sim_batch (points per simulate_batch call, written
 # per call), retry_failed (true: re-simulate points whose cached result is a failure), max_points.
 
-chunk_size: 256             # points per job: ~17 s of batched simulation at the default numerics vs ~0.85 s of job overhead
+chunk_size: 1024            # points per job: ~23 s of batched simulation at the default numerics (22 ms per point) vs ~1.6 s CPU of job start-up
 
 # numerics defaults for every sweep: the solver's default discretisation, chosen by
 # benchmarks/default_discretisation.py (U and W within 1e-3 of a refined run); the showcase
