@@ -68,3 +68,13 @@ def test_package_versions_are_the_installed_ones_in_the_lock_files_form():
     assert pins["python"] == platform.python_version()
     assert (pins["numpy"], pins["scipy"], pins["xarray"]) == (numpy.__version__, scipy.__version__, xarray.__version__)
     assert set(pins) - {"python"} <= set(provenance.VERSIONED_PACKAGES)
+
+
+def test_the_headline_and_dependent_sweep_fingerprints_do_not_follow_the_registry():
+    """Editing a figure's registry entry must not rerun the headline table or a dependent sweep
+    (those rules carry their own entry's hash); the registry is imported where it is used."""
+    from undulate.pipeline.provenance import code_sources
+
+    for target in ("undulate.pipeline.products:write_headline", "undulate.pipeline.products:run_dependent_sweep"):
+        files = {label.partition(":")[0] for label, _ in code_sources(target)}
+        assert "pipeline/products.py" in files and not any(f.startswith("pipeline/catalogue") for f in files), target

@@ -18,15 +18,19 @@ import math
 import sys
 import time
 from pathlib import Path
-from typing import Any, Mapping, Sequence
+from typing import TYPE_CHECKING, Any, Mapping, Sequence
 
 from ..model.results import usable as status_usable
 from . import store
-from .catalogue import DependentSweep, analysis_product, resolve
 from .io import netcdf_attr, read_json, write_json, write_netcdf, write_text
 from .jobs import run_points
-from .provenance import provenance_attrs
+from .provenance import provenance_attrs, resolve
 from .sweeps import Sweep, expand_sweep
+
+if TYPE_CHECKING:  # the registry is imported where it is used: the fingerprints of the kinematics,
+    # headline and dependent-sweep jobs follow this module's imports, and an edit of a figure's
+    # registry entry must not rerun them (each rule carries its own entry's hash)
+    from .catalogue import DependentSweep
 
 __all__ = [
     "run_kinematics_sweep",
@@ -212,6 +216,8 @@ def run_analysis(
 ) -> Any:
     """Compute analysis ``analysis_id`` from its named input files and write it with provenance."""
     tic = time.perf_counter()
+    from .catalogue import analysis_product
+
     product = analysis_product(analysis_id)
     compute = resolve(product.compute)
     ds = compute(_open(inputs), dict(options or {}))

@@ -18,13 +18,14 @@ from __future__ import annotations
 import ast
 import functools
 import hashlib
+import importlib
 import importlib.metadata
 import platform
 import subprocess
 from dataclasses import dataclass
 from datetime import datetime, timezone
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any, Callable, Mapping
 
 from .. import __version__
 from ..model.parameters import NUMERICS_VERSION
@@ -36,6 +37,7 @@ __all__ = [
     "package_versions",
     "code_hash",
     "code_sources",
+    "resolve",
     "VERSIONED_PACKAGES",
 ]
 
@@ -287,6 +289,12 @@ def _target_hash(target: str) -> str:
     digest = hasher.hexdigest()[:16]
     _HASH_CACHE[target] = (_signature(files), digest)
     return digest
+
+
+def resolve(target: str) -> Callable[..., Any]:
+    """Import the function of a ``"module:function"`` target (the form :func:`code_hash` fingerprints)."""
+    module, _, attr = target.partition(":")
+    return getattr(importlib.import_module(module), attr)
 
 
 def code_hash(*targets: str) -> str:

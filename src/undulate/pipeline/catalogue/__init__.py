@@ -28,12 +28,12 @@ kind             path                                 content
 from __future__ import annotations
 
 import hashlib
-import importlib
 import json
 from dataclasses import asdict, dataclass, field
-from typing import Any, Callable, Mapping
+from typing import Any, Mapping
 
 from ..options import Option, choice, real, reals
+from ..provenance import resolve
 
 __all__ = [
     "Input",
@@ -181,12 +181,6 @@ def entry_hash(entry: Analysis | Figure | DependentSweep) -> str:
     fields = {k: v for k, v in asdict(entry).items() if k not in _NOT_CONTENT}
     payload = json.dumps({"type": type(entry).__name__, **fields}, sort_keys=True, default=repr, separators=(",", ":"))
     return hashlib.sha256(payload.encode()).hexdigest()[:16]
-
-
-def resolve(target: str) -> Callable[..., Any]:
-    """Import ``"module:function"``."""
-    module, _, attr = target.partition(":")
-    return getattr(importlib.import_module(module), attr)
 
 
 from . import chapter3, chapter4, chapter5, chapter6  # noqa: E402  (the declarations)
