@@ -71,6 +71,16 @@ def test_point_id_is_the_documented_hash_of_parameters_and_numerics_version():
     assert point_id(p, NUMERICS_VERSION) == pid and point_id(p, NUMERICS_VERSION + "-next") != pid
 
 
+def test_point_ids_stay_those_of_the_release_that_cached_them():
+    """A cached point is found again only under the same id: these are the ids the code of commit
+    30c1344 gave (NUMERICS_VERSION 1).  Changing how parameters resolve, round or serialise must
+    either keep them or bump NUMERICS_VERSION (which this test then shows)."""
+    if NUMERICS_VERSION != "1":
+        pytest.skip("a numerics bump invalidates every cached point by design")
+    assert point_id(make_parameters("showcase")) == "5713235410159670"
+    assert point_id(make_parameters(a=10.0**3.5, b=0.01, lam0=1.2, c0=1.1)) == "6e561117b905cc8b"
+
+
 def test_point_id_names_the_resolved_parameters_only():
     same = [make_parameters(a=0.3, b=0.01), make_parameters(a=0.1 + 0.2, b=0.01), make_parameters(b=0.01, a=0.3)]
     assert len({point_id(p) for p in same}) == 1

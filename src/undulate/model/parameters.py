@@ -14,6 +14,7 @@ non-finite or out-of-range values and contradictory inputs with a
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from dataclasses import dataclass, field
 from typing import Any, Mapping
@@ -161,7 +162,7 @@ class Parameters:
 
     def to_dict(self) -> dict[str, Any]:
         """Flat dict of every setting (physical ones prefixed ``phys_``)."""
-        out = {f.name: getattr(self, f.name) for f in dataclasses.fields(self) if f.name != "physical"}
+        out = {name: getattr(self, name) for name in _setting_names()}
         out["c0"] = self.c0
         if self.physical is not None:
             for key in PHYSICAL_KEYS:
@@ -214,8 +215,7 @@ PRESETS: dict[str, dict[str, Any]] = {
 
 def parameter_names() -> tuple[str, ...]:
     """Every key :func:`make_parameters` accepts."""
-    names = [f.name for f in dataclasses.fields(Parameters) if f.name != "physical"]
-    return tuple(names + ["c0"] + list(PHYSICAL_KEYS))
+    return (*_setting_names(), "c0", *PHYSICAL_KEYS)
 
 
 def parameter_kind(name: str) -> str:
@@ -256,6 +256,18 @@ def run_cost(p: "Parameters") -> float:
     return (p.T / p.dt) * p.N * RUN_COST_FLOOR_S
 
 
+@functools.cache
+def _known_names() -> frozenset[str]:
+    return frozenset(parameter_names())
+
+
+@functools.cache
+def _setting_names() -> tuple[str, ...]:
+    """The fields of :class:`Parameters` that :meth:`Parameters.to_dict` lists, in declaration order
+    (``dataclasses.fields`` is slow enough to matter when a sweep resolves 10^4 points)."""
+    return tuple(f.name for f in dataclasses.fields(Parameters) if f.name != "physical")
+
+
 def _coerce(name: str, value: Any) -> Any:
     """Convert CLI strings and numpy scalars to the field's type, or raise."""
     if name in _BOOL_KEYS:
@@ -293,32 +305,44 @@ def _require(cond: bool, name: str, message: str) -> None:
 
 
 def _validate(p: Parameters) -> None:
+    # plain ifs: a message is formatted only for a failing check (a sweep validates 10^4 points)
     for key in ("a", "g", "Kc", "Kgamma", "lam0", "dt", "T", "dt_report", "newton_tol", "mask_width", "ramp_width"):
-        _require(getattr(p, key) > 0, key, f"must be > 0, got {getattr(p, key)!r}")
+        if not getattr(p, key) > 0:
+            raise ParameterError(key, f"must be > 0, got {getattr(p, key)!r}")
     for key in ("b", "Kpar"):
-        _require(getattr(p, key) >= 0, key, f"must be >= 0, got {getattr(p, key)!r}")
-    _require(0 < p.p <= 1, "p", f"must lie in (0, 1], got {p.p!r}")
-    _require(p.N >= 3, "N", f"need at least 3 nodes, got {p.N!r}")
-    _require(1 <= p.k <= 5, "k", f"BDF order must be 1..5, got {p.k!r}")
-    _require(p.max_newton >= 1, "max_newton", f"must be >= 1, got {p.max_newton!r}")
-    _require(0 <= p.s_head < p.s_tail <= 1, "s_head", f"need 0 <= s_head < s_tail <= 1, got {p.s_head}, {p.s_tail}")
-    _require(p.dt <= p.T, "dt", f"time step {p.dt} exceeds the simulated time T = {p.T}")
-    _require(p.T >= 1 and float(p.T).is_integer(), "T", f"need a whole number (>= 1) of periods, got {p.T}")
+        if not getattr(p, key) >= 0:
+            raise ParameterError(key, f"must be >= 0, got {getattr(p, key)!r}")
+    if not 0 < p.p <= 1:
+        raise ParameterError("p", f"must lie in (0, 1], got {p.p!r}")
+    if not p.N >= 3:
+        raise ParameterError("N", f"need at least 3 nodes, got {p.N!r}")
+    if not 1 <= p.k <= 5:
+        raise ParameterError("k", f"BDF order must be 1..5, got {p.k!r}")
+    if not p.max_newton >= 1:
+        raise ParameterError("max_newton", f"must be >= 1, got {p.max_newton!r}")
+    if not 0 <= p.s_head < p.s_tail <= 1:
+        raise ParameterError("s_head", f"need 0 <= s_head < s_tail <= 1, got {p.s_head}, {p.s_tail}")
+    if not p.dt <= p.T:
+        raise ParameterError("dt", f"time step {p.dt} exceeds the simulated time T = {p.T}")
+    if not (p.T >= 1 and float(p.T).is_integer()):
+        raise ParameterError("T", f"need a whole number (>= 1) of periods, got {p.T}")
     periods = 1.0 / p.dt
-    _require(
-        abs(periods - round(periods)) < 1e-6, "dt", f"1/dt must be a whole number of steps per period, got dt = {p.dt}"
-    )
-    _require(p.dt_report >= p.dt * (1 - 1e-9), "dt_report", f"must be >= dt = {p.dt}, got {p.dt_report}")
+    if not abs(periods - round(periods)) < 1e-6:
+        raise ParameterError("dt", f"1/dt must be a whole number of steps per period, got dt = {p.dt}")
+    if not p.dt_report >= p.dt * (1 - 1e-9):
+        raise ParameterError("dt_report", f"must be >= dt = {p.dt}, got {p.dt_report}")
     steps = p.dt_report / p.dt
-    _require(abs(steps - round(steps)) < 1e-6, "dt_report", f"must be a whole multiple of dt = {p.dt}")
+    if not abs(steps - round(steps)) < 1e-6:
+        raise ParameterError("dt_report", f"must be a whole multiple of dt = {p.dt}")
     per_report = 1.0 / p.dt_report
-    _require(
-        abs(per_report - round(per_report)) < 1e-6,
-        "dt_report",
-        f"1/dt_report must be a whole number of samples per period, got {p.dt_report}",
-    )
-    _require(p.mesh in MESHES, "mesh", f"unknown mesh {p.mesh!r}; choose from {MESHES}")
-    _require(p.phi in PHI_PROFILES, "phi", f"unknown radius profile {p.phi!r}; choose from {PHI_PROFILES}")
+    if not abs(per_report - round(per_report)) < 1e-6:
+        raise ParameterError(
+            "dt_report", f"1/dt_report must be a whole number of samples per period, got {p.dt_report}"
+        )
+    if p.mesh not in MESHES:
+        raise ParameterError("mesh", f"unknown mesh {p.mesh!r}; choose from {MESHES}")
+    if p.phi not in PHI_PROFILES:
+        raise ParameterError("phi", f"unknown radius profile {p.phi!r}; choose from {PHI_PROFILES}")
 
 
 def make_parameters(preset: str | None = None, **overrides: Any) -> Parameters:
@@ -332,7 +356,7 @@ def make_parameters(preset: str | None = None, **overrides: Any) -> Parameters:
     overrides the derived value only if it is not one the given physical keys
     determine, otherwise it is an error.  ``A0`` and ``c0`` are mutually exclusive.
     """
-    known = set(parameter_names())
+    known = _known_names()
     if preset is not None and preset not in PRESETS:
         raise ParameterError("preset", f"unknown preset {preset!r}; choose from {sorted(PRESETS)}")
     for key in overrides:

@@ -9,6 +9,7 @@ old point, two sweeps that share a point simulate it once, and a numerics bump i
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 import math
@@ -36,12 +37,27 @@ FLOAT_DIGITS = 12
 def round_float(value: Any) -> Any:
     """``value`` rounded to :data:`FLOAT_DIGITS` significant digits if it is a float (−0.0 → 0.0)."""
     if isinstance(value, float):
-        rounded = float(f"{value:.{FLOAT_DIGITS}g}")
-        return 0.0 if rounded == 0 else rounded
+        return _rounded(float(value))
     return value
 
 
+@functools.lru_cache(maxsize=1 << 16)
+def _rounded(value: float) -> float:
+    # cached: a sweep rounds the same fixed parameters at every one of its points
+    rounded = float(f"{value:.{FLOAT_DIGITS}g}")
+    return 0.0 if rounded == 0 else rounded
+
+
 def canonical(value: Any) -> Any:
+    """``value`` with floats rounded (:func:`round_float`), non-finite floats as their repr,
+    mappings with string keys and tuples as lists; anything else is refused."""
+    kind = type(value)  # the exact built-in types first: a sweep canonicalises ~30 values per point
+    if kind is float:
+        return round_float(value) if math.isfinite(value) else repr(value)
+    if kind is str or kind is int or kind is bool or value is None:
+        return value
+    if kind is dict:
+        return {str(k): canonical(v) for k, v in value.items()}
     if isinstance(value, bool) or value is None or isinstance(value, str):
         return value
     if isinstance(value, int):

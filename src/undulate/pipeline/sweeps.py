@@ -70,7 +70,7 @@ from typing import Any, Callable, Mapping
 from ..model.parameters import NUMERICS_VERSION, PRESETS, ParameterError, Parameters, make_parameters
 from .axes import AMPLITUDE, AXIS_METADATA, DEFAULT_MAX_POINTS, Axis, SweepError, check_param, check_value, parse_axis
 from .chunking import chunk_buckets, default_n_chunks
-from .identity import canonical_json, config_hash, point_id, round_float
+from .identity import canonical_json, config_hash, point_id, point_id_of, round_float
 from .options import YAML11_EXPONENT, exponent_message
 
 _round = round_float
@@ -650,7 +650,7 @@ def expand_sweep(config: Mapping[str, Any], name: str) -> Sweep:
                         raise SweepError(gkey, f"sub-grid has no axis {dim!r} and {dim!r} is not a parameter")
                     coords[dim] = _round(resolved[source])
             coords = {d: coords[d] for d in dims}
-            pid = point_id(params)
+            pid = point_id_of(resolved)
             cell = tuple(_coord_key(coords[d]) for d in dims)
             if cell in cells and cells[cell] != pid:
                 raise SweepError(
