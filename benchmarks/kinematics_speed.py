@@ -7,7 +7,7 @@ default numerics) once, then, in fresh processes alternating previous (A) and cu
 estimator   `point_kinematics` on the per-point Datasets of a batch (built untimed beforehand);
 in memory   what a simulate job pays for the kinematics of a stored batch (`jobs._batch_kinematics`:
             the per-point views of the batch's fields, `store.point_fields`, then
-            `products.kinematics_record`).
+            `kinematics.kinematics_record`).
 
 Each child first makes one untimed pass (imports, compiled κ0), then times one pass over all points.
 It prints the per-point milliseconds (CPU time of the measuring process, which a loaded machine

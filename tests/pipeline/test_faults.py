@@ -27,6 +27,7 @@ from undulate.model.results import Status
 from undulate.pipeline import jobs, store
 from undulate.pipeline.aggregate import aggregate_sweep
 from undulate.pipeline.cache import verify_cache
+from undulate.pipeline.chunking import chunk_marker_path
 from undulate.pipeline.sweeps import expand_sweep
 
 HERE = Path(__file__).resolve().parent
@@ -381,7 +382,7 @@ def test_forget_simulates_exactly_those_points_again(tmp_path, capsys):
 
     sweep = expand_sweep(config(range(1, 4), chunk_size=4), "f")
     manifests = run_sweep(sweep, tmp_path, Counter())
-    manifest = jobs.chunk_marker_path(tmp_path, "f", sweep.chunk_names[0])
+    manifest = chunk_marker_path(tmp_path, "f", sweep.chunk_names[0])
     assert main(["forget", str(tmp_path), sweep.point_ids[0]]) == 0
     assert not manifest.exists() and "forgot 1 points" in capsys.readouterr().out
     sim = Counter()
@@ -409,7 +410,7 @@ def test_a_transient_failure_is_never_stored_as_a_failed_point(tmp_path, error):
     stored = {pid: store.lookup(tmp_path, pid) for pid in sweep.point_ids}
     a2 = [pid for pid in sweep.point_ids if sweep.point(pid).params.a == 2.0][0]
     assert stored[a2] is None  # not a permanent failure: the next run simulates it
-    assert not jobs.chunk_marker_path(tmp_path, "f", sweep.chunk_names[0]).exists()
+    assert not chunk_marker_path(tmp_path, "f", sweep.chunk_names[0]).exists()
     sim = Counter()
     run_sweep(sweep, tmp_path, sim)
     assert a2 in {p.point_id for p in [sweep.point(pid) for pid in sweep.point_ids]}
@@ -503,11 +504,17 @@ def test_workflow_refuses_an_unwritable_results_dir_in_one_line(tmp_path):
 # --------------------------------------------------------------------------- concurrency
 
 _RUN_CHUNKS = """
-import json, sys, yaml
+import json, os, pathlib, sys, time, yaml
 from undulate.pipeline import jobs
 from undulate.pipeline.sweeps import expand_sweep
 cfg = yaml.safe_load(open(sys.argv[1]))
 sweep = expand_sweep(cfg, "f")
+# start line: both processes begin simulating together, however long each took to start up
+barrier = pathlib.Path(sys.argv[3])
+(barrier / str(os.getpid())).touch()
+deadline = time.monotonic() + 60
+while len(list(barrier.iterdir())) < 2 and time.monotonic() < deadline:
+    time.sleep(0.01)
 out = [jobs.run_chunk(sweep, c, sys.argv[2], simulator=cfg["simulator"], batch_size=1)["simulated"]
        for c in sweep.chunk_names]
 print(json.dumps(sum(out, [])))
@@ -519,9 +526,11 @@ def test_two_processes_on_the_same_results_simulate_each_point_once(tmp_path):
     results, log = tmp_path / "results", tmp_path / "sims.log"
     cfg = write_cfg(tmp_path, config(simulator=SLOW))
     env = smk_env({"FAKE_SOLVER_LOG": str(log), "FAULT_DELAY": "0.15", **PLUGINS}, pythonpath=(HERE,))
+    barrier = tmp_path / "started"
+    barrier.mkdir()
     procs = [
         subprocess.Popen(
-            [sys.executable, "-c", _RUN_CHUNKS, cfg, str(results)],
+            [sys.executable, "-c", _RUN_CHUNKS, cfg, str(results), str(barrier)],
             env=env,
             stdout=subprocess.PIPE,
             stderr=subprocess.PIPE,
@@ -577,9 +586,11 @@ def test_two_sweeps_sharing_points_in_two_processes_simulate_each_shared_point_o
         one = {**cfg, "sweeps": {"f": {"axes": [{**axis[0], "values": values}, axis[1]]}}}
         configs.append(write_cfg(tmp_path, one, f"{name}.yaml"))
     env = smk_env({"FAKE_SOLVER_LOG": str(log), "FAULT_DELAY": "0.15", **PLUGINS}, pythonpath=(HERE,))
+    barrier = tmp_path / "started"
+    barrier.mkdir()
     procs = [
         subprocess.Popen(
-            [sys.executable, "-c", _RUN_CHUNKS, c, str(results / "r")],
+            [sys.executable, "-c", _RUN_CHUNKS, c, str(results / "r"), str(barrier)],
             env=env,
             stdout=subprocess.PIPE,
             stderr=subprocess.PIPE,

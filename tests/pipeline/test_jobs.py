@@ -7,6 +7,7 @@ import pytest
 
 import fake_solver
 from undulate.pipeline import jobs, store
+from undulate.pipeline.chunking import chunk_marker_path
 from undulate.pipeline.sweeps import expand_sweep
 
 NUMERICS = {"N": 20, "dt": 0.01, "k": 2, "iterate": False, "T": 2.0, "dt_report": 0.02}
@@ -60,7 +61,7 @@ def test_one_batch_per_simulate_call_an_index_entry_per_point_and_manifest(tmp_p
         assert float(ds["U"]) > 0 and ds.attrs["numerics_version"]
         assert ds.attrs["a"] in (1.0, 2.0, 3.0)
     assert sum(m["n_points"] for m in manifests) == 3
-    marker = jobs.chunk_marker_path(tmp_path, "s", sweep.chunk_names[0])
+    marker = chunk_marker_path(tmp_path, "s", sweep.chunk_names[0])
     assert json.loads(marker.read_text())["counts"]["ok"] >= 1
 
 
@@ -266,7 +267,7 @@ def _kinematics_sweep_config(n_points=2):
 
 def _forget_memory_kinematics(tmp_path, chunk):
     """As after an edit of the kinematics code: the manifest's in-memory records no longer count."""
-    path = jobs.chunk_marker_path(tmp_path, "s", chunk)
+    path = chunk_marker_path(tmp_path, "s", chunk)
     data = json.loads(path.read_text())
     data.pop("kinematics")
     path.write_text(json.dumps(data))
@@ -275,7 +276,7 @@ def _forget_memory_kinematics(tmp_path, chunk):
 
 def test_kinematics_from_memory_equal_those_recomputed_from_the_stored_fields(tmp_path):
     from undulate.model.solver import simulate_batch
-    from undulate.pipeline.products import chunk_kinematics, kinematics_cache_path
+    from undulate.pipeline.kinematics import chunk_kinematics, kinematics_cache_path
 
     sweep = expand_sweep(_kinematics_sweep_config(), "s")
     chunk = sweep.chunk_names[0]
@@ -306,7 +307,7 @@ def test_the_kinematics_of_a_sweep_do_not_depend_on_the_number_of_worker_process
     import xarray as xr
 
     from undulate.model.solver import simulate_batch
-    from undulate.pipeline.products import kinematics_cache_path, run_kinematics_sweep
+    from undulate.pipeline.kinematics import kinematics_cache_path, run_kinematics_sweep
 
     sweep = expand_sweep(_kinematics_sweep_config(n_points=4), "s")
     assert len(sweep.chunk_names) >= 2

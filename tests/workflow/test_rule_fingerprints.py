@@ -103,7 +103,7 @@ def test_the_rules_beyond_the_registry_carry_a_fingerprint(rule_params):
     )
     assert rule_params["report"]["code"] == code_hash("undulate.figures.report:build_report")
     assert rule_params["uncertainty_table"]["code"] == code_hash("undulate.analysis.uncertainty:render_table")
-    from undulate.pipeline.products import KINEMATICS_LAYOUT, KINEMATICS_TARGET
+    from undulate.pipeline.kinematics import KINEMATICS_LAYOUT, KINEMATICS_TARGET
 
     assert rule_params["kinematics_sweep"]["code"] == code_hash(KINEMATICS_TARGET, KINEMATICS_LAYOUT)
     assert "options" in rule_params["kinematics_sweep"]

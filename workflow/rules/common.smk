@@ -9,7 +9,7 @@ from undulate.pipeline import catalogue
 from undulate.pipeline import config as _config
 from undulate.pipeline import sweeps as _sweeps
 from undulate.pipeline.jobs import ResultsDirError, check_results_dir
-from undulate.pipeline.products import KINEMATICS_LAYOUT, KINEMATICS_TARGET
+from undulate.pipeline.kinematics import KINEMATICS_LAYOUT, KINEMATICS_TARGET
 from undulate.pipeline.provenance import code_hash
 
 # the configuration was checked by the Snakefile (undulate.pipeline.config.prepare_config); each

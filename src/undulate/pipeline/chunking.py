@@ -10,9 +10,11 @@ points, since finished points are cached per point).  Only non-empty buckets bec
 from __future__ import annotations
 
 import math
+import os
+from pathlib import Path
 from typing import Sequence
 
-__all__ = ["chunk_buckets", "default_n_chunks"]
+__all__ = ["chunk_buckets", "default_n_chunks", "chunk_marker_path"]
 
 #: chunk names carry at least this many digits, so they sort as numbers
 MIN_CHUNK_DIGITS = 3
@@ -31,3 +33,9 @@ def default_n_chunks(n_points: int, chunk_size: int) -> int:
     """The power of two nearest above ``n_points / chunk_size``."""
     wanted = max(1, math.ceil(n_points / chunk_size))
     return 1 << (wanted - 1).bit_length()
+
+
+def chunk_marker_path(results_dir: str | os.PathLike, sweep: str, chunk: str) -> Path:
+    """The manifest of one simulation chunk, ``results/chunks/<sweep>/<chunk>.json``: the chunk's
+    point ids, each point's status and batch, and the kinematics its job computed in memory."""
+    return Path(results_dir) / "chunks" / sweep / f"{chunk}.json"

@@ -48,7 +48,7 @@ def aggregate(config: Mapping[str, Any], sweep: str, manifests: Sequence[str], o
 
 
 def kinematics_sweep(config: Mapping[str, Any], sweep: str, output: str, log: str, threads: int = 1) -> None:
-    from .products import run_kinematics_sweep
+    from .kinematics import run_kinematics_sweep
 
     with logged(log):
         run_kinematics_sweep(SweepIndex(config)[sweep], _results(config), output, config, workers=threads)

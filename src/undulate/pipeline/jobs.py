@@ -35,7 +35,7 @@ when the operator names them in the environment variable ``UNDULATE_PLUGINS`` (c
 When the sweep asks for wave kinematics, they are computed from each batch's fields while those
 are in memory, exactly as stored (same precision), and kept in the chunk manifest with the code
 fingerprint and options they were computed with; the kinematics job reuses them when both still
-match and otherwise recomputes from the stored fields (:func:`.products.chunk_kinematics`).
+match and otherwise recomputes from the stored fields (:func:`.kinematics.chunk_kinematics`).
 """
 
 from __future__ import annotations
@@ -57,6 +57,7 @@ from .. import __version__
 from ..model.parameters import NUMERICS_VERSION, Parameters
 from ..model.results import COORD_META, FAILED, USABLE, VARIABLE_META, Status
 from . import store
+from .chunking import chunk_marker_path
 from .io import remove_stale_parts, write_json
 from .store import SCALAR_KEYS
 from .sweeps import FieldSpec, Point, Sweep
@@ -69,7 +70,6 @@ __all__ = [
     "point_lock",
     "SCALAR_KEYS",
     "TRANSIENT",
-    "chunk_marker_path",
     "point_data",
     "run_points",
     "run_chunk",
@@ -87,10 +87,6 @@ log = logging.getLogger("undulate.jobs")
 TRANSIENT = (MemoryError, KeyboardInterrupt, SystemExit, OSError)
 #: progress lines at least this often (seconds) in long jobs
 PROGRESS_INTERVAL = 30.0
-
-
-def chunk_marker_path(results_dir: str | os.PathLike, sweep: str, chunk: str) -> Path:
-    return Path(results_dir) / "chunks" / sweep / f"{chunk}.json"
 
 
 DEFAULT_SIMULATOR = "undulate.model.solver:simulate_batch"
@@ -715,7 +711,7 @@ def _simulate_and_store(
 def _batch_kinematics(batch: store.Batch, fields: Any, options: Mapping[str, Any]) -> dict[str, dict[str, Any]]:
     """Kinematics of a just-stored batch from its in-memory fields; {} if the reduction fails
     (the kinematics job then computes them from the stored fields and reports the error)."""
-    from .products import kinematics_record
+    from .kinematics import kinematics_record
 
     out = {}
     try:
@@ -814,7 +810,7 @@ def run_chunk(
         "finished": datetime.now(timezone.utc).isoformat(timespec="seconds"),
     }
     if kin_options is not None and outcome["kinematics"]:
-        from .products import kinematics_fingerprint
+        from .kinematics import kinematics_fingerprint
 
         manifest["kinematics"] = {"fingerprint": kinematics_fingerprint(kin_options), "records": outcome["kinematics"]}
     write_json(manifest_path, manifest)

@@ -1,11 +1,7 @@
-"""Jobs of the analysis stage: per-chunk wave kinematics, sweep-level analysis products, dependent
-sweeps and the headline table.  Each is one function the workflow calls with plain paths.
+"""Jobs of the analysis stage: sweep-level analysis products, dependent sweeps and the headline
+table.  Each is one function the workflow calls with plain paths (the wave kinematics of the
+points, the stage before, are :mod:`.kinematics`).
 
-* :func:`run_kinematics_sweep` reduces the fields of a sweep's points to the scalars of
-  :func:`undulate.analysis.waves.point_kinematics` and lays them over the sweep dims in
-  ``results/kinematics/<sweep>.nc`` (one job per sweep, chunks in parallel processes; records
-  cached per chunk by :func:`chunk_kinematics`).  These jobs are cached apart from the
-  simulation: new analysis code reruns them, never a simulation.
 * :func:`run_analysis` opens the named inputs of a registered :class:`~.catalogue.Analysis`,
   calls its compute function and writes ``results/analysis/<id>.nc`` (and ``.csv``) with provenance.
 * :func:`run_dependent_sweep` simulates the points an analysis chose (e.g. reruns at off-grid optima).
@@ -15,17 +11,14 @@ sweeps and the headline table.  Each is one function the workflow calls with pla
 from __future__ import annotations
 
 import math
-import sys
 import time
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Mapping, Sequence
 
-from ..model.results import usable as status_usable
-from . import store
-from .io import netcdf_attr, read_json, write_json, write_netcdf, write_text
+from .io import netcdf_attr, write_netcdf, write_text
 from .jobs import run_points
 from .provenance import provenance_attrs, resolve
-from .sweeps import Sweep, expand_sweep
+from .sweeps import expand_sweep
 
 if TYPE_CHECKING:  # the registry is imported where it is used: the fingerprints of the kinematics,
     # headline and dependent-sweep jobs follow this module's imports, and an edit of a figure's
@@ -33,163 +26,11 @@ if TYPE_CHECKING:  # the registry is imported where it is used: the fingerprints
     from .catalogue import DependentSweep
 
 __all__ = [
-    "run_kinematics_sweep",
-    "chunk_kinematics",
-    "kinematics_cache_path",
-    "kinematics_record",
-    "kinematics_fingerprint",
     "run_analysis",
     "run_dependent_sweep",
     "dependent_sweep_config",
     "write_headline",
-    "KINEMATICS_TARGET",
-    "KINEMATICS_LAYOUT",
 ]
-
-#: the per-point reduction behind every kinematics job (its code fingerprint decides reruns)
-KINEMATICS_TARGET = "undulate.analysis.waves:point_kinematics"
-#: what lays the records over a sweep's dims (with KINEMATICS_TARGET, the kinematics job's fingerprint)
-KINEMATICS_LAYOUT = "undulate.pipeline.aggregate:write_kinematics"
-
-
-def kinematics_fingerprint(options: Mapping[str, Any]) -> str:
-    """What a kinematics record depends on besides the fields: the reduction's code and its options."""
-    from .identity import config_hash
-    from .provenance import code_hash
-
-    return f"{code_hash(KINEMATICS_TARGET)}-{config_hash(dict(options))}"
-
-
-def kinematics_record(ds: Any, options: Mapping[str, Any]) -> dict[str, Any]:
-    """``{status, message, scalars}`` of :func:`undulate.analysis.waves.point_kinematics` on one point."""
-    status = str(ds.attrs.get("status", "failed"))
-    if not status_usable(status):
-        return {"status": status, "message": str(ds.attrs.get("message", "")), "scalars": {}}
-    values = resolve(KINEMATICS_TARGET)(ds, **options)
-    notes = values.pop("notes", {}) or {}
-    scalars = {k: (float(v) if v is not None and math.isfinite(float(v)) else None) for k, v in values.items()}
-    return {"status": status, "message": "; ".join(f"{k}: {v}" for k, v in sorted(notes.items())), "scalars": scalars}
-
-
-def kinematics_cache_path(results_dir: str | Path, sweep: str, chunk: str) -> Path:
-    """The kinematics cache of one chunk: ``results/kinematics/<sweep>/<chunk>.json``.
-
-    Written only by :func:`run_kinematics_sweep` (no rule declares it, as no rule declares the
-    point store): records with the fingerprint they were computed with and the batch each point's
-    fields came from, so a rerun of the sweep's kinematics job recomputes only the points whose
-    batch or fingerprint changed.
-    """
-    return Path(results_dir) / "kinematics" / sweep / f"{chunk}.json"
-
-
-def _reusable(table: Mapping[str, Any], fingerprint: str, batches: Mapping[str, Any], results_dir, ids) -> dict:
-    """The records of ``table`` still valid: same fingerprint, and fields from the batch the store links."""
-    if table.get("fingerprint") != fingerprint:
-        return {}
-    records = table.get("records") or {}
-    return {
-        pid: records[pid]
-        for pid in ids
-        if pid in records and batches.get(pid) is not None and batches.get(pid) == store.linked_batch(results_dir, pid)
-    }
-
-
-def chunk_kinematics(
-    sweep: Sweep, chunk: str, results_dir: str | Path, options: Mapping[str, Any], *, compute: bool = True
-) -> dict[str, Any] | None:
-    """Wave kinematics of every point of one chunk: ``{records, options, fingerprint, reused, computed}``.
-
-    Reuses, in this order, the chunk's kinematics cache and the records its simulation job
-    computed in memory, each where fingerprint and batch still match; computes the rest from the
-    stored fields (one fields file read per batch) and updates the cache.  With ``compute=False``
-    returns None instead of computing anything (the caller hands such chunks to worker processes).
-    """
-    from .jobs import chunk_marker_path
-
-    fingerprint = kinematics_fingerprint(options)
-    ids = sweep.chunk_ids(chunk)
-    manifest_path = chunk_marker_path(results_dir, sweep.name, chunk)
-    manifest = read_json(manifest_path) if manifest_path.exists() else {}
-    manifest_batches = {pid: rec.get("batch") for pid, rec in (manifest.get("records") or {}).items()}
-    cache_path = kinematics_cache_path(results_dir, sweep.name, chunk)
-    cache = read_json(cache_path) if cache_path.exists() else {}
-    records = _reusable(cache, fingerprint, cache.get("batches") or {}, results_dir, ids)
-    from_manifest = _reusable(manifest.get("kinematics") or {}, fingerprint, manifest_batches, results_dir, ids)
-    records.update({pid: rec for pid, rec in from_manifest.items() if pid not in records})
-    todo = [pid for pid in ids if pid not in records]
-    if todo and not compute:
-        return None
-    try:
-        for pid, ds in store.load_points(results_dir, todo, scalars=False):
-            if ds is None:
-                raise store.CorruptBatch(
-                    store.index_dir(results_dir) / pid, "the point store does not hold this point", Path(results_dir)
-                )
-            records[pid] = kinematics_record(ds, options)
-    except store.CorruptBatch as bad:
-        print(f"ERROR: {bad}", file=sys.stderr, flush=True)
-        raise
-    records = {pid: records[pid] for pid in ids}
-    batches = {pid: store.linked_batch(results_dir, pid) for pid in ids}
-    table = {"sweep": sweep.name, "chunk": chunk, "records": records, "options": options, "fingerprint": fingerprint}
-    if cache.get("fingerprint") != fingerprint or cache.get("records") != records or cache.get("batches") != batches:
-        write_json(cache_path, {**table, "batches": batches})
-    return {**table, "reused": len(ids) - len(todo), "computed": len(todo)}
-
-
-def _chunk_kinematics_job(args: tuple) -> dict[str, Any]:
-    return chunk_kinematics(*args)
-
-
-def run_kinematics_sweep(
-    sweep: Sweep,
-    results_dir: str | Path,
-    output: str | Path,
-    config: Mapping[str, Any] | None = None,
-    *,
-    workers: int = 1,
-) -> Any:
-    """The per-point wave kinematics of ``sweep`` → ``results/kinematics/<sweep>.nc`` (one job per sweep).
-
-    Chunks whose records are all cached are read in this process; the others are computed in
-    ``workers`` processes, one chunk at a time each.  A point's record does not depend on which
-    process computed it or in which order.
-    """
-    import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor
-
-    from ..analysis.waves import KINEMATICS_META
-    from .aggregate import write_kinematics
-
-    tic = time.perf_counter()
-    options = dict(sweep.kinematics or {})
-    tables: dict[str, dict[str, Any]] = {}
-    pending = []
-    for chunk in sweep.chunk_names:
-        table = chunk_kinematics(sweep, chunk, results_dir, options, compute=False)
-        if table is None:
-            pending.append(chunk)
-        else:
-            tables[chunk] = table
-    jobs = [(sweep, chunk, results_dir, options) for chunk in pending]
-    if workers > 1 and len(jobs) > 1:
-        # fork: the workers inherit the imported code and the expanded sweep instead of rebuilding them
-        context = multiprocessing.get_context("fork")
-        with ProcessPoolExecutor(max_workers=min(workers, len(jobs)), mp_context=context) as pool:
-            tables.update(zip(pending, pool.map(_chunk_kinematics_job, jobs)))
-    else:
-        tables.update(zip(pending, map(_chunk_kinematics_job, jobs)))
-    ordered = [tables[chunk] for chunk in sweep.chunk_names]
-    ds = write_kinematics(sweep, ordered, output, KINEMATICS_META, config)
-    reused = sum(t["reused"] for t in ordered)
-    computed = sum(t["computed"] for t in ordered)
-    print(
-        f"kinematics of sweep {sweep.name}: {reused + computed} points in {len(ordered)} chunks, {reused} reused, "
-        f"{computed} computed from stored fields ({len(pending)} chunks, {max(1, min(workers, len(jobs)))} "
-        f"processes); {time.perf_counter() - tic:.2f} s",
-        flush=True,
-    )
-    return ds
 
 
 def _open(inputs: Mapping[str, str | Path]) -> dict[str, Any]:
