@@ -289,7 +289,7 @@ analysis:
   regime_snapshots: {n_snapshots: 6}
   # ==== end Chapter 4 analysis options ====
   # ==== Chapter 5 analysis options ====
-  # Defaults of undulate.analysis.chapter5 / pareto, stated here (docs/CHOICES.md, Chapter 5).
+  # Defaults of undulate.analysis.products.chapter5 / pareto, stated here (docs/CHOICES.md, Chapter 5).
   frequency_modulation:            # Fig 5.1
     characteristic: boundary       # f_c where the line crosses U/Umax = 0.95 (thesis text) | code (x = 1) | a number (E24)
     beta: 1.0                      # BMR T_c/W_c of panels D, E (caption: BMR* = W*_c; E34)

@@ -5,7 +5,10 @@
 * ``undulate.pipeline`` imports the model and analysis, never the figures;
 * ``undulate.figures`` imports analysis, the model's results/kinematics/actuation and the
   pipeline's io, provenance and catalogue, never the solver;
-* nothing in the package imports snakemake (only workflow/ touches it).
+* nothing in the package imports snakemake (only workflow/ touches it);
+* inside ``undulate.analysis``, by role: the concept modules (``analysis/*.py``) import neither the
+  registry adapters (``analysis/products/``) nor the headline expectations (``analysis/expectations/``),
+  and the expectations read the products' datasets, not the adapters' code.
 """
 
 import ast
@@ -95,3 +98,35 @@ def test_figures_never_import_the_solver():
 def test_nothing_in_the_package_imports_snakemake():
     for path in sorted(PACKAGE.rglob("*.py")):
         assert not any(n.split(".")[0] == "snakemake" for n, _ in _imports(path)), path
+
+
+ANALYSIS = PACKAGE / "analysis"
+ADAPTERS, EXPECTATIONS = "undulate.analysis.products", "undulate.analysis.expectations"
+
+
+def _reaches(path: Path, prefix: str) -> list[str]:
+    return [f"line {line}: {n}" for n, line in _imports(path) if n == prefix or n.startswith(prefix + ".")]
+
+
+@pytest.mark.parametrize("path", sorted(ANALYSIS.glob("*.py")), ids=lambda p: p.name)
+def test_concept_modules_import_neither_adapters_nor_expectations(path):
+    bad = _reaches(path, ADAPTERS) + _reaches(path, EXPECTATIONS)
+    assert not bad, f"analysis/{path.name} is a concept module and imports by role upwards: {bad}"
+
+
+@pytest.mark.parametrize("path", sorted((ANALYSIS / "expectations").glob("*.py")), ids=lambda p: p.name)
+def test_expectations_do_not_import_the_adapters(path):
+    assert not _reaches(path, ADAPTERS), f"expectations/{path.name} imports a registry adapter"
+
+
+def test_every_registered_analysis_computes_in_an_adapter_module():
+    """Where a newcomer puts a sweep-level product: its ``compute`` lives in analysis/products/
+    (the headline rows in analysis/expectations/; the two extensions' products are the last
+    functions of their concept modules, listed here)."""
+    from undulate.pipeline import catalogue
+
+    in_concept_modules = {"undulate.analysis.pareto:pareto", "undulate.analysis.uncertainty:uncertainty"}
+    targets = {entry.compute for entry in catalogue.ANALYSES}
+    strays = sorted(t for t in targets - in_concept_modules if not t.startswith((ADAPTERS + ".", EXPECTATIONS + ".")))
+    assert not strays, strays
+    assert in_concept_modules <= targets  # the exemptions stay true

@@ -8,10 +8,10 @@ import pytest
 import xarray as xr
 
 from figures.synthetic_data import synthetic_convergence
-from undulate.analysis import chapter3
 from undulate.analysis.expectations import chapter3 as ex3
 from undulate.analysis.expectations import chapter6 as ex6
 from undulate.analysis.headline import GRID_LIMITED, MISSED, NOT_COMPARABLE, REPRODUCED, THESIS_INCONSISTENT
+from undulate.analysis.products import chapter3
 
 
 @pytest.mark.parametrize("p", [1.0, 2.0, 2.5])

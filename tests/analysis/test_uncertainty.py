@@ -191,8 +191,8 @@ def _gait_free_solver(params):
 @pytest.fixture(scope="module")
 def synthetic_products():
     from figures import test_chapter6 as t6
-    from undulate.analysis import chapter6 as ch6
     from undulate.analysis.experiments import DATA_DIR
+    from undulate.analysis.products import chapter6 as ch6
 
     fits = ch6.fits({"data": DATA_DIR / "fang_yen_2010.csv"}, {})
     s9, kin = t6._s9()

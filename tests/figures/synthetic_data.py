@@ -1,10 +1,10 @@
 """Synthetic datasets (builders) with the shapes of the Chapter 3 input contracts (see
-undulate.analysis.chapter3), and writers of the named input files of the Chapter 3 figures."""
+undulate.analysis.products.chapter3), and writers of the named input files of the Chapter 3 figures."""
 
 import numpy as np
 import xarray as xr
 
-from undulate.analysis import chapter3 as analysis
+from undulate.analysis.products import chapter3 as analysis
 
 
 def synthetic_showcase(T=5.0, dt=0.01, N=41, U=0.1, nan_tail=0):

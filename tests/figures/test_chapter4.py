@@ -12,8 +12,8 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from undulate.analysis import chapter4 as analysis
 from undulate.analysis.expectations import chapter4 as expectations
+from undulate.analysis.products import chapter4 as analysis
 from undulate.figures import chapter4
 
 A0 = 2 * math.pi

@@ -2,7 +2,7 @@
 
 The synthetic sweeps have analytic speed and work surfaces with a known interior optimum, so the
 products the figures draw (optima, fronts, normalisations) are real outputs of
-undulate.analysis.chapter5 / pareto, not hand-made numbers.
+undulate.analysis.products.chapter5 / pareto, not hand-made numbers.
 """
 
 import json
@@ -13,9 +13,9 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from undulate.analysis import chapter5 as ch5
 from undulate.analysis import pareto as pa
 from undulate.analysis.expectations import chapter5 as ex5
+from undulate.analysis.products import chapter5 as ch5
 from undulate.figures import chapter5 as f5
 from undulate.figures.style import save
 

@@ -11,11 +11,11 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from undulate.analysis import chapter6 as ch6
 from undulate.analysis.expectations import appendix as ex_appendix
 from undulate.analysis.expectations import chapter6 as ex6
 from undulate.analysis.experiments import DATA_DIR
 from undulate.analysis.headline import concat_tables
+from undulate.analysis.products import chapter6 as ch6
 from undulate.figures import chapter6 as fig6
 from undulate.figures.style import save
 from undulate.pipeline.catalogue import chapter6 as catalogue

@@ -16,8 +16,8 @@ def uncertainty_product():
     import undulate.model.solver as solver
     from analysis.test_uncertainty import _gait_free_solver
     from figures import test_chapter6 as t6
-    from undulate.analysis import chapter6 as ch6
     from undulate.analysis.experiments import DATA_DIR
+    from undulate.analysis.products import chapter6 as ch6
     from undulate.analysis.uncertainty import uncertainty
 
     fits = ch6.fits({"data": DATA_DIR / "fang_yen_2010.csv"}, {})

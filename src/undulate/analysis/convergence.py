@@ -14,14 +14,17 @@ Input contract: an aggregated ``convergence`` dataset with a single dim ``point`
 variables/coordinates ``dt``, ``N``, ``k``, ``iterate`` (0/1), ``U``, ``W``, ``R_final2``,
 ``R_final3``, ``status`` and ``is_reference`` along ``point``.  The sweep-level product built on
 these functions (fits per BDF order and quantity, saturation levels, runtimes) is
-:func:`undulate.analysis.chapter3.convergence`.
+:func:`undulate.analysis.products.chapter3.convergence`.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
+from typing import Any, Mapping
 
 import numpy as np
+import xarray as xr
 
 from ..model.results import usable as status_usable
 
@@ -36,6 +39,13 @@ __all__ = [
     "fit_power_law",
     "Saturation",
     "detect_saturation",
+    "DEFAULT_BOUNDS",
+    "QUANTITIES",
+    "point_column",
+    "status_labels",
+    "convergence_study",
+    "RUNTIME_CLOCKS",
+    "runtime_study",
 ]
 
 #: metric name → variables it is computed from
@@ -242,3 +252,266 @@ def detect_saturation(h, err, min_slope: float = 0.5, knee_factor: float = 3.0) 
     if fit is None and power.any():
         notes.append("fewer than two points in the power-law regime; no fit")
     return Saturation(power_law=power, plateau=plateau, level=level, fit=fit, notes=notes)
+
+
+# ----------------------------------------------------------------------------------------
+# the study of one iterate value (Figs 3.8, 3.10) and the runtimes (Fig 3.9)
+
+#: error bounds of §3.5.2 for ε_R, ε_U, ε_W (Eq. 3.99)
+DEFAULT_BOUNDS = {"R": 1e-2, "U": 1e-3, "W": 1e-3}
+#: the compared quantities, in the order of the product's ``quantity`` dim
+QUANTITIES = tuple(METRICS)  # ("R", "U", "W")
+#: within this factor of the reference's 1/N the space error measures the reference itself
+REFERENCE_RESOLUTION_FACTOR = 2.0
+
+
+def point_column(ds, name, default=None) -> np.ndarray:
+    if name in ds.variables:
+        return np.asarray(ds[name].values)
+    if default is None:
+        raise KeyError(f"convergence dataset lacks '{name}'")
+    return np.full(ds.sizes["point"], default)
+
+
+def status_labels(ds) -> np.ndarray:
+    return np.array([v.decode() if isinstance(v, bytes) else str(v) for v in np.asarray(ds["status"].values)])
+
+
+def _finest(values: np.ndarray, other: np.ndarray, largest: bool) -> float:
+    """Largest (or smallest) value of ``values`` at which ``other`` takes at least two values."""
+    cands = sorted(set(values.tolist()), reverse=largest)
+    for v in cands:
+        if len(set(other[np.isclose(values, v)].tolist())) >= 2:
+            return float(v)
+    return float(cands[0])
+
+
+def _subset_iterate(ds, iterate: bool) -> tuple[np.ndarray, bool]:
+    """Mask of points with this iterate flag; (all points, False) when the flag is absent."""
+    if "iterate" not in ds.variables:
+        return np.ones(ds.sizes["point"], dtype=bool), False
+    return np.asarray(ds["iterate"].values).astype(bool) == bool(iterate), True
+
+
+def _mean_finite(values) -> float:
+    values = [v for v in values if math.isfinite(v)]
+    return float(np.mean(values)) if values else float("nan")
+
+
+#: what is stored of each power-law fit (undulate.analysis.convergence.PowerLawFit)
+_FIT_FIELDS = ("slope", "prefactor", "n_points", "h_min", "h_max", "r2")
+
+
+def _fit_key(line: str, name: str) -> str:
+    """Variable name of one fit field: ``time_slope``/``space_slope``, else ``<line>_fit_<name>``."""
+    return f"{line}_slope" if name == "slope" else f"{line}_fit_{name}"
+
+
+def _fit_values(fit) -> list[float]:
+    """slope, prefactor, n_points, h_min, h_max, r2 of a fit (NaN for no fit)."""
+    if fit is None:
+        return [float("nan")] * len(_FIT_FIELDS)
+    return [float(getattr(fit, name)) for name in _FIT_FIELDS]
+
+
+def convergence_study(
+    ds: xr.Dataset, iterate: bool, bounds: Mapping[str, float], min_slope: float = 0.5, space_fit_min_k: int = 2
+) -> dict[str, Any]:
+    """Errors, power-law fits and saturation of one ``iterate`` value (Fig 3.8: True, Fig 3.10: False).
+
+    Time line: the points at N = N_max (the finest N with at least two Δt); for each BDF order k,
+    :func:`~undulate.analysis.convergence.detect_saturation` splits the line ε(Δt) into its power
+    law (fitted) and its plateau; the saturation level of a quantity is the mean over the
+    plateau points of every k (the thesis averages "the data points in the saturation regime").
+    Space line: the points at Δt = Δt_min; the power law ε ∝ (1/N)^β is fitted on the pooled
+    power-law points of every k ≥ ``space_fit_min_k`` (k = 1's Δt_min time error is a floor, Fig
+    3.8F), leaving out points within a factor 2 of the reference's 1/N, where ε(h) ∝ h^β − h_ref^β
+    measures the reference rather than the convergence.
+
+    Returns plain numpy values keyed by the variable names of :func:`convergence`.
+    """
+    n_point = ds.sizes["point"]
+    subset, has_flag = _subset_iterate(ds, iterate)
+    failed = failed_mask(ds)
+    dt = point_column(ds, "dt").astype(float)
+    N = point_column(ds, "N").astype(float)
+    k = point_column(ds, "k").astype(int)
+    all_k = sorted(set(k.tolist()))
+    N_grid = sorted(set(N.tolist()))
+    notes = [] if has_flag else ["dataset has no 'iterate' coordinate; all points used"]
+    nan_k_q = np.full((len(all_k), len(QUANTITIES)), np.nan)
+    out: dict[str, Any] = {
+        "n_points": int(subset.sum()),
+        "n_failed": int((failed & subset).sum()),
+        "error": np.full((len(QUANTITIES), n_point), np.nan),
+        "on_time_line": np.zeros(n_point, np.int8),
+        "on_space_line": np.zeros(n_point, np.int8),
+        "k_present": np.zeros(len(all_k), np.int8),
+        "reference_point": -1,
+        "reference_iterate": -1,
+        "reference_R_final": np.full(2, np.nan),
+        **{f"reference_{name}": np.nan for name in ("dt", "N", "k", "U", "W")},
+        "N_max": np.nan,
+        "dt_min": np.nan,
+        "n_resolution_changed": 0,
+        **{_fit_key("time", name): nan_k_q.copy() for name in _FIT_FIELDS},
+        **{_fit_key("space", name): np.full(len(QUANTITIES), np.nan) for name in _FIT_FIELDS},
+        "mean_time_slope": np.full(len(all_k), np.nan),
+        "mean_space_slope": np.nan,
+        "saturation": np.full(len(QUANTITIES), np.nan),
+        "saturation_n_points": np.zeros(len(QUANTITIES), int),
+        "bound_met_time_line": nan_k_q.copy(),
+        "bound_met_space_line": np.full(len(N_grid), np.nan),
+        "n_failed_time_line": 0,
+        "n_failed_space_line": 0,
+    }
+    if subset.sum() == 0 or (~failed & subset).sum() == 0:
+        out["notes"] = notes + ["no successful points for this iterate value"]
+        return out
+
+    try:
+        ref = select_reference(ds, iterate if has_flag else None)
+    except ValueError as failure:  # the reference failed: no errors, but the runtime study still stands
+        out["notes"] = notes + [str(failure)]
+        return out
+    ref_iter = int(bool(np.asarray(ds["iterate"].values)[ref])) if has_flag else -1
+    if has_flag and ref_iter != int(bool(iterate)):
+        notes.append(f"no reference with iterate={bool(iterate)}; using the iterate={bool(ref_iter)} reference (E42)")
+    errs = convergence_errors(ds, ref)
+    ref_flag = np.zeros(n_point, dtype=bool)
+    ref_flag[ref] = True
+    if "is_reference" in ds.variables:
+        ref_flag |= np.asarray(ds["is_reference"].values).astype(bool)
+    n_changed = int((resolution_changed(ds) & subset).sum())
+    if n_changed:
+        notes.append(f"{n_changed} points ran at another dt/N than requested (retry) and were dropped")
+    out.update(
+        reference_point=ref,
+        reference_iterate=ref_iter,
+        reference_dt=float(dt[ref]),
+        reference_N=float(N[ref]),
+        reference_k=float(k[ref]),
+        reference_U=float(ds["U"].values[ref]),
+        reference_W=float(ds["W"].values[ref]),
+        reference_R_final=np.array([float(ds["R_final2"].values[ref]), float(ds["R_final3"].values[ref])]),
+        n_resolution_changed=n_changed,
+    )
+    for q, m in enumerate(QUANTITIES):
+        out["error"][q, subset] = errs[f"eps_{m}"].values[subset]
+
+    # the finest resolution that still has a line through it (the reference may sit off the grid)
+    N_max = _finest(N[subset], dt[subset], largest=True)
+    dt_min = _finest(dt[subset], N[subset], largest=False)
+    lines = {"time": subset & np.isclose(N, N_max), "space": subset & np.isclose(dt, dt_min, rtol=1e-9, atol=0)}
+    out.update(
+        N_max=N_max,
+        dt_min=dt_min,
+        on_time_line=lines["time"].astype(np.int8),
+        on_space_line=lines["space"].astype(np.int8),
+        n_failed_time_line=int((lines["time"] & failed).sum()),
+        n_failed_space_line=int((lines["space"] & failed).sum()),
+    )
+    ks = sorted(set(k[subset & ~ref_flag].tolist())) or sorted(set(k[subset].tolist()))
+    out["k_present"] = np.isin(all_k, ks).astype(np.int8)
+
+    for q, m in enumerate(QUANTITIES):
+        e = errs[f"eps_{m}"].values
+        plateau_e, pooled_h, pooled_e = [], [], []
+        for kk in ks:
+            ki = all_k.index(kk)
+            # time line: ε(Δt) at N_max
+            sel = np.flatnonzero(lines["time"] & (k == kk) & ~failed)
+            if len(sel):
+                hs, es = dt[sel], e[sel]
+                sat = detect_saturation(hs, es, min_slope=min_slope)
+                if sat.saturated:
+                    plateau_e.extend(es[sat.plateau].tolist())
+                for name, value in zip(_FIT_FIELDS, _fit_values(sat.fit)):
+                    out[_fit_key("time", name)][ki, q] = value
+                finite = np.isfinite(es)
+                out["bound_met_time_line"][ki, q] = float(np.all(es[finite] <= bounds[m])) if finite.any() else np.nan
+            # space line: ε(1/N) at Δt_min
+            sel = np.flatnonzero(lines["space"] & (k == kk) & ~failed)
+            if len(sel) and kk >= space_fit_min_k:
+                hs, es = 1.0 / N[sel], e[sel]
+                usable = hs >= REFERENCE_RESOLUTION_FACTOR * (1.0 / N[ref]) * (1 - 1e-9)
+                if usable.sum() >= 2:
+                    sat = detect_saturation(hs[usable], es[usable], min_slope=min_slope)
+                    if sat.fit is not None and sat.power_law.sum() >= 2:
+                        pooled_h.extend(hs[usable][sat.power_law].tolist())
+                        pooled_e.extend(es[usable][sat.power_law].tolist())
+        if plateau_e:
+            out["saturation"][q] = float(np.mean(plateau_e))
+            out["saturation_n_points"][q] = len(plateau_e)
+        for name, value in zip(_FIT_FIELDS, _fit_values(fit_power_law(pooled_h, pooled_e))):
+            out[_fit_key("space", name)][q] = value
+    out["mean_time_slope"] = np.array([_mean_finite(row) for row in out["time_slope"]])
+    out["mean_space_slope"] = _mean_finite(out["space_slope"])
+    for i, nn in enumerate(N_grid):
+        sel = lines["space"] & np.isclose(N, nn) & ~failed & (k >= 2)
+        if sel.any():
+            out["bound_met_space_line"][i] = float(
+                all(np.all(errs[f"eps_{m}"].values[sel] <= bounds[m]) for m in QUANTITIES)
+            )
+    out["notes"] = notes
+    return out
+
+
+#: the per-run scalar behind T_run of Fig 3.9, by clock (process CPU seconds preferred)
+RUNTIME_CLOCKS = {"cpu": "cpu_time_s", "wall": "wall_time_s"}
+
+
+def runtime_study(ds: xr.Dataset, T_sim_default: float = 5.0) -> dict[str, Any]:
+    """Fig 3.9: runtime per step T_run Δt / T_sim, the runtime exponent γ of T_run ∝ Δt^γ per
+    iterate value, the runtime ratio iterate / no iterate at matched (Δt, N, k), the total.
+
+    γ is the pooled least-squares slope of log T_run against log Δt with one offset per (N, k)
+    line.  Runtime points fail on status, a non-finite time or a changed resolution.  T_run is the
+    process CPU time ``cpu_time_s`` when the sweep records it (independent of how many other jobs share
+    the cores), else the wall-clock ``wall_time_s``; ``clock`` says which.
+    """
+    n = ds.sizes["point"]
+    clock = "cpu" if "cpu_time_s" in ds and np.isfinite(np.asarray(ds["cpu_time_s"].values, float)).any() else "wall"
+    failed = failed_mask(ds, variables=(RUNTIME_CLOCKS[clock],))
+    dt = point_column(ds, "dt").astype(float)
+    N = point_column(ds, "N").astype(int)
+    k = point_column(ds, "k").astype(int)
+    it = point_column(ds, "iterate", default=1).astype(bool)
+    wall = np.asarray(ds[RUNTIME_CLOCKS[clock]].values, dtype=float)
+    if "T" in ds.variables and ds["T"].ndim == 1:
+        T_sim = np.asarray(ds["T"].values, dtype=float)
+    elif "T" in ds.attrs:
+        T_sim = np.full(n, float(ds.attrs["T"]))
+    else:
+        T_sim = np.full(n, float(T_sim_default))
+    per_step = wall * dt / T_sim
+    exponent, median_step = np.full(2, np.nan), np.full(2, np.nan)
+    for i, flag in enumerate((True, False)):
+        sel = (it == flag) & ~failed
+        if sel.sum() >= 2:
+            x, y, groups = np.log(dt[sel]), np.log(wall[sel]), N[sel] * 100 + k[sel]
+            xc, yc = x.copy(), y.copy()
+            for g in np.unique(groups):
+                gi = groups == g
+                xc[gi] -= x[gi].mean()
+                yc[gi] -= y[gi].mean()
+            if np.sum(xc * xc) > 0:
+                exponent[i] = float(np.sum(xc * yc) / np.sum(xc * xc))
+            median_step[i] = float(np.median(per_step[sel]))
+    ratios = []
+    for i in np.flatnonzero(it & ~failed):
+        j = np.flatnonzero(~it & ~failed & np.isclose(dt, dt[i]) & (N == N[i]) & (k == k[i]))
+        if len(j):
+            ratios.append(wall[i] / wall[j[0]])
+    return {
+        "runtime_failed": failed.astype(np.int8),
+        "wall_time": wall,
+        "T_sim": T_sim,
+        "time_per_step": per_step,
+        "runtime_exponent": exponent,
+        "median_time_per_step": median_step,
+        "runtime_ratio_median": float(np.median(ratios)) if ratios else float("nan"),
+        "total_wall_time": float(np.nansum(wall[~failed])),
+        "runtime_n_failed": int(failed.sum()),
+        "clock": clock,
+    }

@@ -26,7 +26,7 @@ import numpy as np
 import xarray as xr
 
 from .labels import var_attrs
-from .regimes import REGIMES, classify_speed, usable
+from .regimes import REGIME_LOWER, REGIME_UPPER, REGIMES, classify_speed, usable
 
 __all__ = [
     "BMR_ABSOLUTE",
@@ -258,8 +258,8 @@ def bmr_scan(
     n_bmr: int = 41,
     panel_bmr: Sequence[float] = (0.1, 10.0),
     refine: bool = True,
-    upper: float = 0.95,
-    lower: float = 0.05,
+    upper: float = REGIME_UPPER,
+    lower: float = REGIME_LOWER,
     line_normalisation: str = "line",
     x: str = "a",
     y: str = "b",

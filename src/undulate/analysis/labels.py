@@ -2,7 +2,11 @@
 
 from __future__ import annotations
 
+import math
+
 DIMENSIONLESS = "1"  # the CF units string of a dimensionless quantity
+#: radians to the degrees the thesis quotes angles in
+RAD_TO_DEG = 180.0 / math.pi
 
 
 def var_attrs(long_name: str, units: str = DIMENSIONLESS, **extra) -> dict:

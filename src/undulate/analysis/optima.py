@@ -49,6 +49,8 @@ __all__ = [
 
 #: speed levels U/Umax of the optimal waveforms (§5.2.2; the author's contour levels)
 SPEED_LEVELS = (0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9)
+#: the optimal waveforms are those of a swimmer not power-limited, f/f_c below this (§5.2.2, Fig 5.3D–F)
+OPTIMAL_F_LIMIT = 4.0
 #: points per axis of the refined spline grid (D16: the author refines to 100 × 100)
 REFINE = 100
 #: relative tolerance for "the optimum sits on the power limit"

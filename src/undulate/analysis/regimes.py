@@ -59,6 +59,8 @@ __all__ = [
 ]
 
 #: speed regimes: code → label (0 = no valid speed)
+#: regime thresholds on U/Umax: I at or above REGIME_UPPER, III at or below REGIME_LOWER (§4.2, D15, E21)
+REGIME_UPPER, REGIME_LOWER = 0.95, 0.05
 REGIMES = {0: "undefined", 1: "I", 2: "II", 3: "III"}
 #: homogeneity sub-regimes: code → letter
 SUBREGIMES = {0: "undefined", 1: "a", 2: "b"}
@@ -89,7 +91,7 @@ def plot_coordinate(values, log: bool) -> np.ndarray:
     return values
 
 
-def classify_speed(u_ratio, upper: float = 0.95, lower: float = 0.05) -> np.ndarray:
+def classify_speed(u_ratio, upper: float = REGIME_UPPER, lower: float = REGIME_LOWER) -> np.ndarray:
     """Regime codes (1 = I, 2 = II, 3 = III, 0 = NaN) of normalised speeds U/Umax (§4.2, E21)."""
     if not 0 < lower < upper <= 1:
         raise ValueError(f"need 0 < lower < upper <= 1, got lower={lower}, upper={upper}")
@@ -219,8 +221,8 @@ def regime_map(
     sweep: xr.Dataset,
     kin: xr.Dataset | None = None,
     *,
-    upper: float = 0.95,
-    lower: float = 0.05,
+    upper: float = REGIME_UPPER,
+    lower: float = REGIME_LOWER,
     homogeneity: float = 0.15,
     x: str = "a",
     y: str = "b",

@@ -54,7 +54,7 @@ from .drag_fit import kc_interpolant
 from .fang_yen import PARAMETERS, QUANTITIES, WATER_VISCOSITY, fits_from_dataset
 from .inference import crossing, zero_error_line
 from .labels import var_attrs
-from .regimes import distance_to_contour, usable
+from .regimes import REGIME_UPPER, distance_to_contour, usable
 
 __all__ = [
     "N_PARAMETERS",
@@ -654,7 +654,7 @@ def _regime_on_map(
     P(regime I) = fraction of the on-map samples with U/Umax ≥ the water product's ``upper``, and the
     signed distance (decades, > 0 in regime I) to the I|II line; the same for the nominal point.
     """
-    upper = float(water.attrs.get("upper", 0.95))
+    upper = float(water.attrs.get("upper", REGIME_UPPER))
     mu0 = WATER_VISCOSITY
     f_c_samples, f_c_hat = at_water["samples"]["frequency"], at_water["hat"]["frequency"]
     a_s = np.full((len(cases), n), np.nan)
@@ -1241,7 +1241,7 @@ def _rows_regime(t: _Rows, ds: xr.Dataset, pct: str) -> None:
             ds["P_regime_I"].values[j],
             math.nan,
             math.nan,
-            f"fraction of (a_c, b_c) samples with U/Umax ≥ {ds.attrs.get('upper', 0.95):g} "
+            f"fraction of (a_c, b_c) samples with U/Umax ≥ {ds.attrs.get('upper', REGIME_UPPER):g} "
             f"({float(ds['off_map_fraction'].values[j]):.1%} off the map); {note}",
         )
         t.boot(

@@ -3,18 +3,18 @@
 Every function is ``draw(inputs, options) -> FigureResult``: ``inputs`` are the opened input
 datasets by the names declared in ``undulate.pipeline.catalogue.chapter3``, ``options`` the
 figure's options (``config["figures"][id]``).  The functions only draw: every number they show
-or report comes from the analysis products of :mod:`undulate.analysis.chapter3`.
+or report comes from the analysis products of :mod:`undulate.analysis.products.chapter3`.
 
 Inputs
 ======
 * Showcase figures (3.5, 3.6, 3.7, Video 3.1): ``showcase_energy`` (analysis product: kinematics,
   field maxima, powers and energies of the cleaned run, see
-  :func:`undulate.analysis.chapter3.showcase_energy`) and ``showcase`` (the single-run
+  :func:`undulate.analysis.products.chapter3.showcase_energy`) and ``showcase`` (the single-run
   aggregate; its fields are drawn in the kymograms and the video, restricted to the samples the
   analysis kept, i.e. its ``t`` coordinate).
 * Convergence and runtime figures (3.8, 3.9, 3.10): ``convergence_analysis`` (analysis product
   ``convergence``: errors, fits, saturation levels, runtimes, see
-  :func:`undulate.analysis.chapter3.convergence`) and ``convergence`` (the sweep aggregate, for
+  :func:`undulate.analysis.products.chapter3.convergence`) and ``convergence`` (the sweep aggregate, for
   the sidecar's account of points, failures and provenance).
 
 Options

@@ -1,7 +1,7 @@
 """Chapter 4 figures: wave kinematics over (a, b) (4.2–4.4), regimes (4.5–4.7), energetics (4.8, 4.9, Video 4.1).
 
 Every draw function takes the named inputs of its catalogue entry
-(undulate.pipeline.catalogue.chapter4) — the analysis products of undulate.analysis.chapter4 —
+(undulate.pipeline.catalogue.chapter4) — the analysis products of undulate.analysis.products.chapter4 —
 and options, and returns a :class:`~undulate.figures.FigureResult`.  Maps are drawn with
 :mod:`undulate.figures.maps` in log10 a / log10 b; regime boundaries are the lines the
 ``regimes`` product stores (never recomputed here).  Failed grid points are marked and counted.

@@ -1,7 +1,7 @@
 """Chapter 5 figures: gait modulation over frequency, waveform and viscosity (Figs 5.1–5.8, ext5_pareto).
 
 Every function is ``draw(inputs, options) -> FigureResult`` with the named inputs of its entry in
-undulate.pipeline.catalogue.chapter5: the analysis products of undulate.analysis.chapter5 (and
+undulate.pipeline.catalogue.chapter5: the analysis products of undulate.analysis.products.chapter5 (and
 undulate.analysis.pareto), plus the rerun sweep S5_optima for the centrelines of Fig 5.6.  The
 functions only draw: optima, normalisations, contour levels of the refined spline maps and regime
 lines all come from the analysis.  Failed grid points are marked on the maps and counted.

@@ -1,6 +1,6 @@
 """Chapter 6 and Appendix A figures: C. elegans (Figs 6.1–6.4, A.1–A.3).
 
-Each function draws one analysis product of :mod:`undulate.analysis.chapter6` (inputs named as in
+Each function draws one analysis product of :mod:`undulate.analysis.products.chapter6` (inputs named as in
 ``undulate.pipeline.catalogue.chapter6``) and computes nothing itself:
 
 ==========  ====================  =====================================================================

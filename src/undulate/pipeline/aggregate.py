@@ -350,7 +350,7 @@ def kinematics_dataset(
         used.add(json.dumps(kinematics_options(table.get("options")), sort_keys=True, default=str))
     if len(used) > 1:  # one sweep, one configuration: chunks computed with other options are stale
         raise ValueError(f"{sweep.name}: kinematics chunk tables were computed with different options: {sorted(used)}")
-    if used:  # what the maps' λ̄ cutoff, amplitude estimator, … were (analysis.chapter4.wave_maps reads s_cut)
+    if used:  # what the maps' λ̄ cutoff, amplitude estimator, … were (analysis.products.chapter4.wave_maps reads s_cut)
         attrs["kinematics_options"] = used.pop()
     return grid_dataset(sweep, records, meta, attrs, keys=tuple(meta))
 

@@ -16,8 +16,10 @@ import numpy as np
 import xarray as xr
 from scipy.interpolate import interp1d
 
-from ..chapter5 import OPTIMAL_F_LIMIT, RAD_TO_DEG, REGIME_UPPER
 from ..headline import compare, grid_limited, grid_note, in_band, inconsistent, rows_dataset
+from ..labels import RAD_TO_DEG
+from ..optima import OPTIMAL_F_LIMIT
+from ..regimes import REGIME_UPPER
 
 __all__ = [
     "headline",

@@ -17,6 +17,7 @@ import numpy as np
 import xarray as xr
 
 from ..headline import Row, compare, grid_limited, grid_note, in_band, inconsistent, rows_dataset, with_note
+from ..regimes import REGIME_UPPER
 
 __all__ = [
     "headline",
@@ -131,7 +132,7 @@ def rows_c_elegans_water(ds: xr.Dataset) -> list[Row]:
             "6.2",
             "U*/U*max at (a_c, b_c)",
             scalar(ds, "U_rel_c"),
-            ds.attrs.get("upper", 0.95),
+            ds.attrs.get("upper", REGIME_UPPER),
             1.0,
             thesis="C. elegans operates in regime I",
             note="regime I: U/Umax ≥ 0.95 (E21)",

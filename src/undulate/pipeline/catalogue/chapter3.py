@@ -6,7 +6,7 @@ from ..options import flag, integer, integers, mapping, real, reals, text
 from . import Analysis, Figure, analysis, sweep
 
 _DRAW = "undulate.figures.chapter3"
-_COMPUTE = "undulate.analysis.chapter3"
+_COMPUTE = "undulate.analysis.products.chapter3"
 #: showcase figures draw the analysis product and, for the kymograms and the video, the run's fields
 SHOWCASE = {"showcase": sweep("showcase"), "showcase_energy": analysis("showcase_energy")}
 #: convergence figures draw the analysis product; the sweep gives the sidecar its points and provenance

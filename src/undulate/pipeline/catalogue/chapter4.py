@@ -11,7 +11,7 @@ from __future__ import annotations
 from ..options import choice, flag, integer, one_of, real, reals, text
 from . import Analysis, DependentSweep, Figure, analysis, kinematics, sweep
 
-_COMPUTE = "undulate.analysis.chapter4"
+_COMPUTE = "undulate.analysis.products.chapter4"
 _DRAW = "undulate.figures.chapter4"
 
 S2 = {"sweep": sweep("S2")}

@@ -12,7 +12,7 @@ from __future__ import annotations
 from ..options import choice, flag, integer, mapping, one_of, real, reals, text, texts
 from . import Analysis, DependentSweep, Figure, analysis, kinematics, sweep
 
-_COMPUTE = "undulate.analysis.chapter5"
+_COMPUTE = "undulate.analysis.products.chapter5"
 _DRAW = "undulate.figures.chapter5"
 
 FREQUENCY = {"frequency_modulation": analysis("frequency_modulation")}

@@ -11,7 +11,7 @@ from __future__ import annotations
 from ..options import choice, flag, integer, mapping, real, reals, text
 from . import Analysis, Figure, analysis, data, kinematics, sweep
 
-_COMPUTE = "undulate.analysis.chapter6"
+_COMPUTE = "undulate.analysis.products.chapter6"
 _DRAW = "undulate.figures.chapter6"
 
 FITS = {"fits": analysis("fang_yen_fits")}
@@ -220,7 +220,7 @@ FIGURES = [
 ]
 
 # Options each entry's function reads (config `analysis.<id>` / `figures.<id>`), checked at config
-# load (undulate.pipeline.options); the defaults stay in the functions (analysis.chapter6 *_DEFAULTS).
+# load (undulate.pipeline.options); the defaults stay in the functions (analysis.products.chapter6 *_DEFAULTS).
 _LEVELS = reals(low=0, high=1, open_low=True)
 _POSITIVE = real(0, open_low=True)
 _GRID = reals(3)  # [start, stop, num]

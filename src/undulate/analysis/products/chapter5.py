@@ -28,9 +28,11 @@ from typing import Any, Mapping
 import numpy as np
 import xarray as xr
 
-from ..model.results import usable as status_usable
-from . import costs, optima, regimes
-from .labels import var_attrs
+from ...model.results import usable as status_usable
+from .. import costs, optima, regimes
+from ..labels import RAD_TO_DEG, var_attrs
+from ..optima import OPTIMAL_F_LIMIT
+from ..regimes import REGIME_LOWER, REGIME_UPPER
 
 __all__ = [
     "SHAPE_KINEMATICS",
@@ -55,11 +57,6 @@ BETA_VISCOSITY = 0.1
 BETA_SCAN = {"start": -3.0, "stop": 3.0, "num": 61}
 #: the power limit A0 ≤ 12 of Fig 5.3 (§5.2.2)
 AMPLITUDE_CAP = 12.0
-#: Fig 5.3D–F show the optimal waveforms where the swimmer is not power-limited, f/f_c < 4 (§5.2.2)
-OPTIMAL_F_LIMIT = 4.0
-#: regime thresholds U/Umax (D15, E21), shared with Chapter 4's `regimes` options
-REGIME_UPPER, REGIME_LOWER = 0.95, 0.05
-RAD_TO_DEG = 180.0 / math.pi
 
 
 def _levels(options: Mapping[str, Any]) -> tuple[float, ...]:

@@ -29,11 +29,11 @@ from typing import Any, Mapping
 import numpy as np
 import xarray as xr
 
-from ..model import kinematics
-from ..model.results import usable as status_usable
-from . import costs, waves
-from . import regimes as regime_lib
-from .labels import var_attrs
+from ...model import kinematics
+from ...model.results import usable as status_usable
+from .. import costs, waves
+from .. import regimes as regime_lib
+from ..labels import var_attrs
 
 __all__ = [
     "regimes",

@@ -29,18 +29,18 @@ from typing import Any, Mapping
 import numpy as np
 import xarray as xr
 
-from ..model.parameters import PhysicalParameters
-from ..model.results import usable as status_usable
-from .costs import dissipation_share
-from .defaults import with_defaults
-from .drag_fit import fit_drag_ratio, model_at_viscosities, physical_speed_mm_s, speed_at_kc
-from .experiments import load_fang_yen, load_speed_data
-from .fang_yen import fit_fang_yen, fits_dataset, fits_from_dataset
-from .geometric import geometric_maps, max_transverse_velocity, mean_attack_angle
-from .inference import crossing, monotone_fraction, solve_slice, transition_points, zero_error_line
-from .labels import var_attrs
-from .optima import SPEED_LEVELS, ShapeSurface, frequency_optima, mask_failed, normalised_met, shape_maps, shape_optima
-from .regimes import distance_to_contour, regime_map, usable
+from ...model.parameters import PhysicalParameters
+from ...model.results import usable as status_usable
+from ..costs import dissipation_share
+from ..defaults import with_defaults
+from ..drag_fit import fit_drag_ratio, model_at_viscosities, physical_speed_mm_s, speed_at_kc
+from ..experiments import load_fang_yen, load_speed_data
+from ..fang_yen import fit_fang_yen, fits_dataset, fits_from_dataset
+from ..geometric import geometric_maps, max_transverse_velocity, mean_attack_angle
+from ..inference import crossing, monotone_fraction, solve_slice, transition_points, zero_error_line
+from ..labels import var_attrs
+from ..optima import SPEED_LEVELS, ShapeSurface, frequency_optima, mask_failed, normalised_met, shape_maps, shape_optima
+from ..regimes import REGIME_LOWER, REGIME_UPPER, distance_to_contour, regime_map, usable
 
 __all__ = ["fits", "water", "inference", "gait_transition", "geometric", "shape_water", "drag_fit", "OBSERVED_BANDS"]
 
@@ -129,8 +129,8 @@ WATER_DEFAULTS = {
     "beta_range": [-2.0, 1.0],
     "n_beta": 61,
     "observed_band": "fang_yen",
-    "upper": 0.95,
-    "lower": 0.05,
+    "upper": REGIME_UPPER,
+    "lower": REGIME_LOWER,
 }
 
 

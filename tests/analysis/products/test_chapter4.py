@@ -1,11 +1,11 @@
-"""analysis.chapter4: the products of Chapter 4 beyond what the figure tests cover."""
+"""analysis.products.chapter4: the products of Chapter 4 beyond what the figure tests cover."""
 
 import json
 
 import numpy as np
 import xarray as xr
 
-from undulate.analysis.chapter4 import wave_maps
+from undulate.analysis.products.chapter4 import wave_maps
 from undulate.analysis.waves import S_CUT_CODE, kinematics_options
 
 

@@ -12,7 +12,7 @@ import pytest
 import xarray as xr
 
 from figures.synthetic_data import synthetic_convergence, synthetic_showcase
-from undulate.analysis import chapter3 as analysis
+from undulate.analysis.products import chapter3 as analysis
 from undulate.pipeline import catalogue
 
 FLOOR_N = 3.0  # D of the synthetic ε: the space error D / N² is the floor of every Δt line
@@ -32,8 +32,10 @@ def _assert_labelled(ds):
 
 
 def test_products_are_registered_with_their_inputs():
-    assert catalogue.analysis_product("convergence").compute == "undulate.analysis.chapter3:convergence"
-    assert catalogue.analysis_product("showcase_energy").compute == "undulate.analysis.chapter3:showcase_energy"
+    assert catalogue.analysis_product("convergence").compute == "undulate.analysis.products.chapter3:convergence"
+    assert (
+        catalogue.analysis_product("showcase_energy").compute == "undulate.analysis.products.chapter3:showcase_energy"
+    )
     assert catalogue.analysis_product("convergence").inputs == {"convergence": catalogue.sweep("convergence")}
 
 
