@@ -173,7 +173,9 @@ def test_the_check_sees_a_stale_path_and_a_stale_name():
     assert not _path_exists("src/undulate/sweeps.py") and _path_exists("src/undulate/pipeline/sweeps.py")
     assert _path_exists("workflow/rules/*.smk") and _path_exists("pipeline/provenance.py")
     assert not _resolves("undulate.figures.make_figure") and not _resolves("undulate.jobs.SCALAR_KEYS")
-    assert _resolves("undulate.pipeline.jobs.SCALAR_KEYS") and _resolves("undulate.analysis.waves:point_kinematics")
+    assert _resolves("undulate.pipeline.jobs.SCALAR_KEYS") and _resolves(
+        "undulate.analysis.waves.point:point_kinematics"
+    )
     assert [m.group(1) for m in PATH.finditer("see `docs/CLUSTER.md`, src/undulate/pipeline/io.py.")] == [
         "docs/CLUSTER.md",
         "src/undulate/pipeline/io.py",

@@ -108,10 +108,13 @@ def _reaches(path: Path, prefix: str) -> list[str]:
     return [f"line {line}: {n}" for n, line in _imports(path) if n == prefix or n.startswith(prefix + ".")]
 
 
-@pytest.mark.parametrize("path", sorted(ANALYSIS.glob("*.py")), ids=lambda p: p.name)
+CONCEPT_MODULES = sorted(p for p in ANALYSIS.rglob("*.py") if p.parent.name not in ("products", "expectations"))
+
+
+@pytest.mark.parametrize("path", CONCEPT_MODULES, ids=lambda p: str(p.relative_to(ANALYSIS)))
 def test_concept_modules_import_neither_adapters_nor_expectations(path):
     bad = _reaches(path, ADAPTERS) + _reaches(path, EXPECTATIONS)
-    assert not bad, f"analysis/{path.name} is a concept module and imports by role upwards: {bad}"
+    assert not bad, f"analysis/{path.relative_to(ANALYSIS)} is a concept module and imports by role upwards: {bad}"
 
 
 @pytest.mark.parametrize("path", sorted((ANALYSIS / "expectations").glob("*.py")), ids=lambda p: p.name)

@@ -14,6 +14,8 @@ import xarray as xr
 from scipy.integrate import cumulative_trapezoid
 
 from undulate.analysis import waves as W
+from undulate.analysis.waves.phase import _wrap
+from undulate.analysis.waves.wavelength import _components, _spacing_below
 from undulate.model.parameters import make_parameters
 
 
@@ -144,13 +146,13 @@ def test_phase_lag_sign_wrap_and_cc_curve():
         est = W.phase_lag(wave(phi=lambda x, p=phi: p + 0 * x))
         expect = phi if phi != -math.pi else math.pi
         assert -math.pi < est.mean <= math.pi
-        assert abs(W._wrap(est.mean - expect)) < 2e-4
+        assert abs(_wrap(est.mean - expect)) < 2e-4
     # φ(s) crossing ±π along the body: the mean is taken on the unwrapped profile
     ds = wave(phi=lambda x: math.pi + 0.4 * (x - 0.5))
     across = W.phase_lag(ds)
     s = ds.s.values
     assert np.ptp(across.profile.values[(s > 0.1) & (s < 0.9)]) > 6  # the wrapped profile jumps by 2π
-    assert abs(W._wrap(across.mean - math.pi)) < 2e-4
+    assert abs(_wrap(across.mean - math.pi)) < 2e-4
     assert across.std == pytest.approx(W.body_stats(0.4 * (s - 0.5), s)[1], abs=2e-4)
     curve = W.cross_correlation(wave(phi=lambda x: 0.9 + 0 * x), s=0.5)
     assert curve.dims == ("lag",)
@@ -179,13 +181,13 @@ def test_phase_lag_statistics_do_not_depend_on_the_direction_of_a_phase_slip():
     # the scenario is the one the figures showed: unwrapping along s moves the posterior body by 2π
     assert np.ptp(unwrapped[far]) > 3.5 > np.ptp(unwrapped[near])
     assert abs(W.body_stats(unwrapped[far], s[sel])[0] - W.body_stats(unwrapped[near], s[sel])[0]) > 1.0
-    assert abs(W._wrap(est[near].mean - est[far].mean)) < 0.05
+    assert abs(_wrap(est[near].mean - est[far].mean)) < 0.05
     assert est[near].std == pytest.approx(est[far].std, abs=0.15)  # the two slip nodes differ
     # both equal Eq. 4.4 of the step profile 2.4 (s < 0.7), 0 (s > 0.7) up to the few slip nodes
     step = np.where(s < 0.7, 2.4, 0.0)
     ref_mean, ref_std = W.body_stats(step, s)
     for e in est.values():
-        assert abs(W._wrap(e.mean - ref_mean)) < 0.1 and e.std == pytest.approx(ref_std, abs=0.1)
+        assert abs(_wrap(e.mean - ref_mean)) < 0.1 and e.std == pytest.approx(ref_std, abs=0.1)
 
 
 def test_phase_lag_spanning_more_than_half_a_period_is_unwrapped():
@@ -194,7 +196,7 @@ def test_phase_lag_spanning_more_than_half_a_period_is_unwrapped():
     est = W.phase_lag(ds)
     s = ds.s.values
     assert est.std == pytest.approx(W.body_stats(0.5 + 5.0 * (s - 0.1) / 0.8, s)[1], abs=2e-3)
-    assert abs(W._wrap(est.mean - 3.0)) < 2e-3
+    assert abs(_wrap(est.mean - 3.0)) < 2e-3
 
 
 def test_phase_lag_rebuilds_kappa0_from_attrs():
@@ -268,8 +270,8 @@ def test_isoline_components_are_numbered_as_csgraph_numbers_them():
 
     # known answer: {0, 3, 5}, {1}, {2, 4} (edges in a scrambled order, one repeated)
     u, v = np.array([5, 4, 3, 5]), np.array([3, 2, 0, 3])
-    assert W._components(6, u, v).tolist() == [0, 1, 2, 0, 2, 0]
-    assert W._components(3, np.zeros(0, int), np.zeros(0, int)).tolist() == [0, 1, 2]
+    assert _components(6, u, v).tolist() == [0, 1, 2, 0, 2, 0]
+    assert _components(3, np.zeros(0, int), np.zeros(0, int)).tolist() == [0, 1, 2]
     rng = np.random.default_rng(7)
     for trial in range(300):
         n = int(rng.integers(1, 200))
@@ -282,7 +284,7 @@ def test_isoline_components_are_numbered_as_csgraph_numbers_them():
             u, v = rng.integers(0, n, m), rng.integers(0, n, m)
         graph = coo_matrix((np.ones(len(u)), (u, v)), shape=(n, n))
         expected = connected_components(graph, directed=False)[1]
-        got = W._components(n, u, v)
+        got = _components(n, u, v)
         assert got.dtype == expected.dtype and np.array_equal(got, expected)
 
 
@@ -299,12 +301,12 @@ def test_spacing_shortcut_only_claims_what_the_tree_finds():
             [rng.random(n) * spread, rng.random(n) * spread, W.DIRECTION_SEPARATION * rng.choice([-1.0, 1.0], n)]
         )
         spacing = 10 ** rng.uniform(-2.5, -0.5)
-        if W._spacing_below(pts, spacing):
+        if _spacing_below(pts, spacing):
             claimed += 1
             assert np.max(cKDTree(pts).query(pts, k=2)[0][:, 1]) < spacing
     assert claimed > 20  # the shortcut does apply
     lone = np.array([[0.0, 0.0, 10.0], [0.01, 0.0, 10.0], [0.02, 0.0, -10.0]])  # one falling zero alone
-    assert not W._spacing_below(lone, 0.05)
+    assert not _spacing_below(lone, 0.05)
 
 
 def test_wavelength_ignores_a_reversal_behind_the_cutoff_and_is_nan_for_one_in_front_of_it():

@@ -168,7 +168,7 @@ def test_fig4_4_wavelength(inputs, tmp_path):
     # one cutoff in the figure: the examples' λ̄ band is that of the maps (the per-point kinematics' default)
     from undulate.analysis import waves
 
-    assert result.info["s_cut"] == waves._OPTIONS["s_cut"]
+    assert result.info["s_cut"] == waves.DEFAULT_OPTIONS["s_cut"]
     assert result.info["cross"]["s_cut"] == result.info["star"]["s_cut"] == result.info["s_cut"]
     labels = [ax.get_ylabel() for ax in result.fig.axes]
     assert sum(rf"$s \leq {result.info['s_cut']:g}$" in lab for lab in labels) == 2  # both map colour bars

@@ -127,8 +127,8 @@ def test_declared_options_are_exactly_the_ones_read(kind, entry_id, target):
 def test_kinematics_declaration_matches_point_kinematics():
     from undulate.analysis import waves
 
-    assert set(catalogue.KINEMATICS_OPTIONS) == set(waves._OPTIONS)
-    for name, default in waves._OPTIONS.items():
+    assert set(catalogue.KINEMATICS_OPTIONS) == set(waves.DEFAULT_OPTIONS)
+    for name, default in waves.DEFAULT_OPTIONS.items():
         check_option(
             catalogue.KINEMATICS_OPTIONS[name],
             list(default) if isinstance(default, tuple) else default,

@@ -38,7 +38,7 @@ __all__ = [
 
 
 #: the per-point reduction behind every kinematics job (its code fingerprint decides reruns)
-KINEMATICS_TARGET = "undulate.analysis.waves:point_kinematics"
+KINEMATICS_TARGET = "undulate.analysis.waves.point:point_kinematics"
 #: what lays the records over a sweep's dims (with KINEMATICS_TARGET, the kinematics job's fingerprint)
 KINEMATICS_LAYOUT = "undulate.pipeline.aggregate:write_kinematics"
 

@@ -202,7 +202,7 @@ FIGURE_OPTIONS: dict[str, dict[str, Option]] = {
 }
 
 #: options of the per-point wave kinematics (a sweep's ``kinematics:`` mapping), read by
-#: undulate.analysis.waves.point_kinematics (its defaults are there, in ``_OPTIONS``)
+#: undulate.analysis.waves.point_kinematics (its defaults are there, in ``waves.DEFAULT_OPTIONS``)
 _WINDOW = reals(2, low=0, high=1)
 KINEMATICS_OPTIONS: dict[str, Option] = {
     "window": _WINDOW,
