@@ -318,6 +318,9 @@ def test_the_kinematics_of_a_sweep_do_not_depend_on_the_number_of_worker_process
         kinematics_cache_path(tmp_path, "s", chunk).unlink()
         _forget_memory_kinematics(tmp_path, chunk)
     parallel = run_kinematics_sweep(sweep, tmp_path, tmp_path / "parallel.nc", workers=2)
+    # the creation time (whole seconds) differs when the two runs straddle a second
+    for ds in (parallel, from_memory):
+        ds.attrs.pop("created")
     xr.testing.assert_identical(parallel, from_memory)
     with xr.open_dataset(tmp_path / "parallel.nc") as written:
         assert np.isfinite(written["f"].values).all() and set(written["f"].dims) == {"a"}
