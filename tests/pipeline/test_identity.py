@@ -46,6 +46,27 @@ def test_canonical_plain_values_and_containers():
     assert canonical(np.bool_(True)) is True
 
 
+def test_subclasses_of_plain_types_and_numpy_scalars_name_the_same_point_as_the_plain_value():
+    """A value's class is not part of its identity: an int enum, a str subclass, a read-only or
+    ordered mapping and a float32 read from a file hash as the plain values they stand for."""
+    import enum
+    from collections import OrderedDict
+    from types import MappingProxyType
+
+    class Code(enum.IntEnum):
+        TWO = 2
+
+    class Name(str):
+        pass
+
+    assert canonical_json({"k": Code.TWO, "s": Name("x")}) == canonical_json({"k": 2, "s": "x"}) == '{"k":2,"s":"x"}'
+    assert canonical(MappingProxyType({"a": 0.1 + 0.2, 1: [-0.0]})) == {"a": 0.3, "1": [0.0]}
+    assert canonical_json(OrderedDict(b=1, a=0.1 + 0.2)) == '{"a":0.3,"b":1}'
+    # a float32 is not a float subclass: it is rounded as the float it widens to, and NaN is spelt
+    assert canonical(np.float32(0.1)) == 0.10000000149 == round_float(float(np.float32(0.1)))
+    assert canonical(np.float32("nan")) == "nan" and canonical(np.float32("-inf")) == "-inf"
+
+
 def test_canonical_spells_non_finite_floats_and_refuses_unknown_types():
     assert [canonical(v) for v in (math.inf, -math.inf, math.nan)] == ["inf", "-inf", "nan"]
     with pytest.raises(TypeError, match="set"):
