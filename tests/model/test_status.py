@@ -7,6 +7,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import pytest
 import xarray as xr
 
 from undulate.model.results import (
@@ -72,6 +73,7 @@ def test_aggregates_write_cf_flags_from_the_vocabulary(tmp_path):
     jobs.run_points(sweep.points, tmp_path, sweep.fields, simulate_batch=fake_solver.simulate_batch)
     ds = aggregate_sweep(sweep, tmp_path, config)
     assert list(ds.status.attrs["flag_values"]) == list(STATUS_FLAG_VALUES)
+    assert ds.status.attrs["flag_values"].dtype == ds.status.dtype == np.int8  # CF: flags of the variable's type
     assert ds.status.attrs["flag_meanings"] == STATUS_FLAG_MEANINGS
     assert usable(ds).sel(A0=6.0).all() and not usable(ds).sel(A0=0.0).any()  # A0 = 0 diverges in the fake
 
@@ -117,3 +119,26 @@ def test_swapping_two_codes_fails_the_pin_test(tmp_path):
         cwd=tmp_path,
     )
     assert cp.returncode != 0 and "1 failed" in cp.stdout, cp.stdout[-2000:]
+
+
+def test_every_spelling_a_file_uses_reads_as_the_same_status():
+    """Names in any case, padded fixed-width bytes, codes of any integer type and members all name
+    one status; a name outside the vocabulary is an error, not a silent failure."""
+    for s in Status:
+        spellings = (s, s.label, s.label.upper(), f" {s.label} ", s.label.encode() + b"   ", int(s), np.int8(int(s)))
+        assert all(Status.of(x) is s for x in spellings), s
+        assert usable(s) is (s in USABLE) and usable(s.label.upper()) is (s in USABLE)
+    with pytest.raises(ValueError, match="unknown point status 'okay'.*retried"):
+        Status.of("okay")
+    names = np.array(["OK", " Retried", "DIVERGED", "failed "])  # as a hand-edited or padded file spells them
+    assert usable(names).tolist() == [True, True, False, False]
+    assert usable(np.array([b"retried ", b"diverged"])).tolist() == [True, False]
+
+
+def test_usable_reads_partial_flag_attributes_and_prefers_the_status_variable():
+    # flag_values without flag_meanings say nothing about the names: the vocabulary's codes hold
+    codes_only = xr.DataArray(np.array([0, 1, 2, 3], dtype=np.int8), dims="p", attrs={"flag_values": [0, 1, 2, 3]})
+    assert usable(codes_only).values.tolist() == [True, True, False, False]
+    # a dataset with a per-point status variable is read per point, whatever its summary attribute says
+    ds = xr.Dataset({"status": ("p", np.array([0, 2], dtype=np.int8), status_attrs())}, attrs={"status": "ok"})
+    assert usable(ds).values.tolist() == [True, False]
