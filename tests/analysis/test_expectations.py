@@ -121,5 +121,59 @@ def test_a_shape_optimum_on_the_grid_edge_makes_its_rows_grid_limited():
     ds["fastest_grid_edge"] = ((), "")
     rows = {r.quantity: r for r in appendix.rows_c_elegans_shape_water(ds)}
     assert rows["λ0,max"].verdict == REPRODUCED
-    assert rows["λ0,min (β = 0.5)"].verdict == GRID_LIMITED and "S7" in rows["λ0,min (β = 0.5)"].note
+    # λ0,min is shown, not compared (a flat COT valley, E33); the rows that compare the minimum carry the edge
+    assert rows["λ0,min (β = 0.5)"].verdict == NOT_COMPARABLE
+    cot = rows["COT/COT_min − 1 at the caption's (λ0,min, A0,min) = (1.61, 3.8) (β = 0.5)"]
+    assert cot.verdict == GRID_LIMITED and "S7" in cot.note
+    assert rows["A0,min (β = 0.5)"].verdict == GRID_LIMITED
     assert rows["optima (fastest, most cost-effective) on a shape-grid edge"].verdict == MISSED
+
+
+def _shape_water_with_valley(lam_min: float, excess_per_lam2: float) -> xr.Dataset:
+    """A Fig A.2 product whose COT (with BMR) is COT_min (1 + k (λ0 − λ_min)²) along A0 = 3.8, steep across it."""
+    lam = np.linspace(0.5, 2.0, 100)
+    c0 = np.linspace(0.4, 2.0, 100)
+    L, C = np.meshgrid(lam, c0, indexing="ij")
+    A = 2 * np.pi * C / L
+    cot_min, cot_max = 1000.0, 2000.0
+    cot = cot_min * (1 + excess_per_lam2 * (L - lam_min) ** 2 + 0.05 * (A - 3.8) ** 2)
+    values = {
+        "a": 0.057,
+        "b": 0.017,
+        "fastest_lam0": 1.13,
+        "fastest_A0": 7.84,
+        "fastest_c0": 1.41,
+        "fastest_U": 1.0,
+        "fastest_W": cot_max - 10.0,
+        "bmr": 10.0,
+        "min_lam0": lam_min,
+        "min_A0": 3.8,
+        "min_c0": 3.8 * lam_min / (2 * np.pi),
+        "min_U": 0.1,
+        "min_W": cot_min * 0.1 - 10.0,
+        "fastest_on_grid_edge": 0,
+        "min_on_grid_edge": 0,
+    }
+    ds = xr.Dataset(
+        {k: ((), v) for k, v in values.items()},
+        coords={"lam0": np.arange(0.5, 2.01, 0.1), "c0": np.arange(0.4, 2.01, 0.1), "lam0_fine": lam, "c0_fine": c0},
+    )
+    ds["COT_bmr_rel"] = (("lam0_fine", "c0_fine"), cot / cot_max)
+    ds["fastest_grid_edge"] = ((), "")
+    return ds
+
+
+def test_a_minimum_in_a_flat_cot_valley_compares_the_cot_at_the_printed_waveform():
+    from undulate.analysis.expectations import appendix
+
+    # Fig A.2 in this model: the COT valley is flat along λ0 at A0 ≈ 3.8 (1.1e-3 at 1.61 from 1.553)
+    rows = {r.quantity: r for r in appendix.rows_c_elegans_shape_water(_shape_water_with_valley(1.553, 0.33))}
+    lam_min = rows["λ0,min (β = 0.5)"]
+    assert lam_min.verdict == NOT_COMPARABLE and "next row" in lam_min.note
+    cot = rows["COT/COT_min − 1 at the caption's (λ0,min, A0,min) = (1.61, 3.8) (β = 0.5)"]
+    assert cot.reproduced == pytest.approx(0.33 * (1.61 - 1.553) ** 2, rel=1e-3)
+    assert cot.verdict == REPRODUCED and "§3.5.2" in cot.note
+    assert "λ0 ∈ [1.48, 1.62]" in lam_min.note
+    # a valley ten times steeper puts the printed waveform outside the thesis's accuracy: a miss
+    rows = {r.quantity: r for r in appendix.rows_c_elegans_shape_water(_shape_water_with_valley(1.553, 3.3))}
+    assert rows["COT/COT_min − 1 at the caption's (λ0,min, A0,min) = (1.61, 3.8) (β = 0.5)"].verdict == MISSED

@@ -16,7 +16,16 @@ import xarray as xr
 from ..headline import Row, compare, grid_limited, grid_note, in_band, reference, rows_dataset
 from .chapter6 import scalar, with_grid
 
-__all__ = ["headline", "rows_geometric_model", "rows_c_elegans_shape_water", "rows_drag_ratio_fit"]
+__all__ = [
+    "headline",
+    "rows_geometric_model",
+    "rows_c_elegans_shape_water",
+    "rows_drag_ratio_fit",
+    "cot_excess",
+    "cot_valley",
+    "THESIS_CHEAPEST",
+    "COT_ACCURACY",
+]
 
 
 def rows_geometric_model(ds: xr.Dataset) -> list[Row]:
@@ -68,6 +77,41 @@ def rows_geometric_model(ds: xr.Dataset) -> list[Row]:
     ]
 
 
+#: the most cost-effective waveform in water that the Fig A.2 caption prints, (λ0,min, A0,min)
+THESIS_CHEAPEST = (1.61, 3.8)
+#: how far above its minimum the thesis's COT may lie and still be its minimum: the error bounds of §3.5.2
+#: (Fig 3.8: ε_U ≤ 1e-3 and ε_W ≤ 1e-3) bound the relative error of COT = (W + BMR)/U by their sum
+COT_ACCURACY = 2e-3
+
+
+def cot_excess(ds: xr.Dataset, lam0: float, A0: float) -> float:
+    """COT(λ0, A0)/COT_min − 1 with the BMR of Fig A.2, read off the product's refined COT map (cubic).
+
+    COT_min is that of the polished optimum (``min_U``, ``min_W``); the map ``COT_bmr_rel`` is normalised by
+    the fastest waveform's COT.  NaN without the map or outside it.
+    """
+    if "COT_bmr_rel" not in ds:
+        return math.nan
+    bmr = scalar(ds, "bmr")
+    cot_max = (scalar(ds, "fastest_W") + bmr) / scalar(ds, "fastest_U")
+    cot_min = (scalar(ds, "min_W") + bmr) / scalar(ds, "min_U")
+    c0 = A0 * lam0 / (2 * math.pi)
+    return float(ds["COT_bmr_rel"].interp(lam0_fine=lam0, c0_fine=c0, method="cubic")) * cot_max / cot_min - 1
+
+
+def cot_valley(ds: xr.Dataset, tol: float) -> tuple[float, float]:
+    """The λ0 extent of the refined-map cells whose COT lies within ``tol`` of COT_min (NaN without the map)."""
+    if "COT_bmr_rel" not in ds:
+        return math.nan, math.nan
+    bmr = scalar(ds, "bmr")
+    ratio = ((scalar(ds, "fastest_W") + bmr) / scalar(ds, "fastest_U")) / (
+        (scalar(ds, "min_W") + bmr) / scalar(ds, "min_U")
+    )
+    near = (ds["COT_bmr_rel"] * ratio - 1 <= tol).any("c0_fine")
+    lam = ds["lam0_fine"].values[near.values]
+    return (float(lam.min()), float(lam.max())) if lam.size else (math.nan, math.nan)
+
+
 def rows_c_elegans_shape_water(ds: xr.Dataset) -> list[Row]:
     note = f"a = {scalar(ds, 'a'):.3f}, b = {scalar(ds, 'b'):.4f}; ±0.05 = half the shape-grid step"
     text = "§6.2 text: λ_max ≈ 1.14, A_max ≈ 7.78"
@@ -82,21 +126,44 @@ def rows_c_elegans_shape_water(ds: xr.Dataset) -> list[Row]:
     cheapest = grid_limited(
         f"the most cost-effective waveform sits on an edge of {grid}", _flag(ds, "min_on_grid_edge")
     )
+    valley = cot_valley(ds, COT_ACCURACY)
     return [
         compare("A.2", "λ0,max", 1.13, scalar(ds, "fastest_lam0"), abs_tol=0.05, note=f"{note}; {text}", cause=fastest),
         compare("A.2", "A0,max", 7.84, scalar(ds, "fastest_A0"), rel=0.05, note=text, cause=fastest),
         compare("A.2", "c0,max", 1.41, scalar(ds, "fastest_c0"), abs_tol=0.05, cause=fastest),
-        compare(
+        reference(
             "A.2",
             "λ0,min (β = 0.5)",
-            1.61,
+            THESIS_CHEAPEST[0],
             scalar(ds, "min_lam0"),
-            abs_tol=0.05,
+            thesis=f"{THESIS_CHEAPEST[0]:g}",
+            compared_instead=f"the COT at the caption's (λ0,min, A0,min) = {THESIS_CHEAPEST} (next row): the COT "
+            f"valley runs along λ0 at nearly constant A0, and stays within the thesis's accuracy "
+            f"{COT_ACCURACY:g} of its minimum over λ0 ∈ [{valley[0]:.3g}, {valley[1]:.3g}], so its λ0 is fixed by "
+            "errors the thesis allows (E33)",
             note="BMR = 0.5 W_c, W_c at (λ_c, A_c) (E33)",
+        ),
+        in_band(
+            "A.2",
+            f"COT/COT_min − 1 at the caption's (λ0,min, A0,min) = {THESIS_CHEAPEST} (β = 0.5)",
+            cot_excess(ds, *THESIS_CHEAPEST),
+            0.0,
+            COT_ACCURACY,
+            thesis="the most efficient waveform",
+            note=f"band = ε_U + ε_W, the error bounds of §3.5.2 (Fig 3.8: 1e-3 each) (E33); our minimum at λ0 = "
+            f"{scalar(ds, 'min_lam0'):.3f}, A0 = {scalar(ds, 'min_A0'):.3f}",
             cause=cheapest,
         ),
         compare("A.2", "A0,min (β = 0.5)", 3.8, scalar(ds, "min_A0"), rel=0.05, cause=cheapest),
-        compare("A.2", "c0,min (β = 0.5)", 0.97, scalar(ds, "min_c0"), abs_tol=0.05, cause=cheapest),
+        compare(
+            "A.2",
+            "c0,min (β = 0.5)",
+            0.97,
+            scalar(ds, "min_c0"),
+            abs_tol=0.05,
+            note="c0 = A0 λ0/2π follows λ0 along the valley of constant A0 (E33)",
+            cause=cheapest,
+        ),
         in_band(
             "A.2",
             "optima (fastest, most cost-effective) on a shape-grid edge",
