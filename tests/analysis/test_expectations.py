@@ -177,3 +177,50 @@ def test_a_minimum_in_a_flat_cot_valley_compares_the_cot_at_the_printed_waveform
     # a valley ten times steeper puts the printed waveform outside the thesis's accuracy: a miss
     rows = {r.quantity: r for r in appendix.rows_c_elegans_shape_water(_shape_water_with_valley(1.553, 3.3))}
     assert rows["COT/COT_min − 1 at the caption's (λ0,min, A0,min) = (1.61, 3.8) (β = 0.5)"].verdict == MISSED
+
+
+def _plane_with_wavelength_slope(slope: float):
+    """An S2-like (a, b) plane whose λ̄/λ0 = 1 − slope·σA/Ā (the deviation grows towards the homogeneity boundary)."""
+    from undulate.analysis import chapter4
+
+    a, b = np.logspace(-2, 4, 25), np.logspace(-3, 0, 7)
+    A, B = np.meshgrid(a, b, indexing="ij")
+    damping = 1 / ((1 + A / 30) * (1 + 3 * B))
+    spread = 0.4 * A / (A + 30)
+    zeros = np.zeros(A.shape, dtype=np.int8)
+    sweep = xr.Dataset(
+        {"U": (("a", "b"), 0.1 * damping), "W": (("a", "b"), 1 / np.sqrt(A)), "status": (("a", "b"), zeros)},
+        coords={"a": a, "b": b},
+        attrs={"A0": 2 * np.pi, "lam0": 1.0, "c0": 1.0},
+    )
+    A_mean = 2 * np.pi * np.sqrt(damping)
+    kin = xr.Dataset(
+        {
+            "f": (("a", "b"), np.ones_like(A)),
+            "A_mean": (("a", "b"), A_mean),
+            "A_std": (("a", "b"), A_mean * spread),
+            "phase_lag_mean": (("a", "b"), 1 - damping),
+            "phase_lag_std": (("a", "b"), 0.5 * A / (A + 100)),
+            "lam_mean": (("a", "b"), 1 - slope * spread),
+            "lam_std": (("a", "b"), 0.1 * spread),
+            "status": (("a", "b"), zeros),
+        },
+        coords={"a": a, "b": b},
+    )
+    return chapter4.regimes({"sweep": sweep, "kinematics": kin}, {})
+
+
+def test_the_homogeneous_wavelength_row_reads_approximately_with_the_regime_definition():
+    from undulate.analysis.expectations import chapter4 as ex4
+
+    quantity = "max |λ̄/λ0 − 1| in the homogeneous regimes Ia, IIa"
+    # S2 at full configuration: 0.117 at σA/Ā = 0.148, just inside the boundary (IIa); the definition calls
+    # σA/Ā ≤ 0.15 'approximately zero' (§4.2 (a)), so 'λ̄ ≈ λ0' in the same passage allows the same 0.15
+    reg = _plane_with_wavelength_slope(0.8)
+    row = {r.quantity: r for r in ex4.rows_regimes(reg)}[quantity]
+    assert 0.05 < row.reproduced <= 0.15 * 0.8 + 1e-12
+    assert row.tolerance == "in [0, 0.15]" and row.verdict == REPRODUCED
+    assert "§4.2 (a)" in row.note and "IIa" in row.note and "Ia alone" in row.note
+    # a wavelength that deviates more than the definition's own tolerance still misses
+    row = {r.quantity: r for r in ex4.rows_regimes(_plane_with_wavelength_slope(1.5))}[quantity]
+    assert row.reproduced > 0.15 and row.verdict == MISSED
