@@ -341,3 +341,15 @@ def test_fig5_6_names_an_optimum_bounded_by_the_shape_grid(products, tmp_path):
     titles = [ax.get_title() for ax in result.fig.axes if ax.get_title()]
     assert sum("on the grid edge c0 = 2.4 (max)" in t for t in titles) == 1
     assert [p["grid_edge"] for p in result.info["points"]].count("c0 = 2.4 (max)") == 1
+
+
+def test_the_flatness_row_of_fig5_7f_says_what_it_ruled_out(products):
+    vw = products["viscosity_waveform"].copy()
+    # lines that rise by 0.18 over µ, as the full S5 run's do: the row misses and lists what was ruled out
+    rise = xr.DataArray(np.linspace(0.0, 0.18, vw.sizes["mu_rel"]), dims="mu_rel")
+    vw["opt_COT_rel"] = xr.full_like(vw["opt_COT_rel"], 0.5) + rise
+    rows = {r.quantity: r for r in ex5.rows_viscosity_waveform(vw)}
+    row = rows["largest spread of COT_opt/COT_max over µ (any level)"]
+    assert row.reproduced == pytest.approx(0.18) and row.verdict == "missed"
+    assert "approximately horizontal" in row.note and "ruled out: branch switches" in row.note
+    assert "0.990 U_max" in row.note and "not diagnosed" not in row.note

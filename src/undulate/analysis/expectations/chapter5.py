@@ -530,6 +530,19 @@ C0_MAX_RULED_OUT = (
     "(0.5, 0.02), θ = 2 (E26) moves it beyond c0 = 2.4, not to 1.75"
 )
 
+#: what the flatness row of Fig 5.7F has ruled out (docs/CHOICES.md E26, "Fig 5.7F flatness"; full configuration,
+#: benchmarks/s5_cot_flatness.py)
+FLATNESS_RULED_OUT = (
+    "branch switches (none at any level or µ, no rival within 2 %); the grid edge (every fastest waveform "
+    "interior); the normalisation (COT_opt/COT_max = W_opt/(ℓ W_max) at one f; direct runs at 10^4 µ0 confirm "
+    "U, W of the fastest); the caption's adaptation (a0, b0) = (0.5, 0.02), θ = 2 (E26), which gives a spread of "
+    "0.18-0.20. About 0.10 is a hump between µ0 and ≈340 µ0 (ℓ = 0.3: 0.390 → 0.485; ℓ = 0.9: 0.624 → 0.722). The rest "
+    "comes from the top two µ, where the fastest waveform moves along a flat speed ridge from (0.96, 1.47) to (1.10, "
+    "1.99) (thesis 1.75, row c0,max at 1e4 µ0). At 10^4 µ0 the thesis's (1.04, 1.75) swims at 0.990 U_max with "
+    "0.84 W_max, so normalised by it the spread is 0.104-0.109. No passage reads 'approximately horizontal' "
+    "looser: the same paragraph calls changes of 10 % and 20 % 'minor to moderate'"
+)
+
 #: §5.3.2's A_max change contradicts its c_max and λ_max (docs/CHOICES.md E47)
 A_MAX_CHANGE = inconsistent(
     "E47: §5.3.2 gives the emergent c_max ≈ 1.40 'in both limits' and c = Aλ/2π (§5.2.2), so A_max changes "
@@ -688,7 +701,14 @@ def rows_viscosity_waveform(vw: xr.Dataset) -> list:
     flat = float(np.nanmax(vw["opt_COT_rel"].max("mu_rel") - vw["opt_COT_rel"].min("mu_rel")))
     rows.append(
         in_band(
-            "5.7", "largest spread of COT_opt/COT_max over µ (any level)", flat, 0.0, 0.1, thesis="lines ~flat in µ"
+            "5.7",
+            "largest spread of COT_opt/COT_max over µ (any level)",
+            flat,
+            0.0,
+            0.1,
+            thesis="lines ~flat in µ",
+            note="§5.3.2 'approximately horizontal': the spread max − min over µ, at most 0.1",
+            ruled_out=FLATNESS_RULED_OUT,
         )
     )
     gain = vw["opt_COT_rel"].mean("mu_rel")
