@@ -181,7 +181,7 @@ def test_a_minimum_in_a_flat_cot_valley_compares_the_cot_at_the_printed_waveform
 
 def _plane_with_wavelength_slope(slope: float):
     """An S2-like (a, b) plane whose λ̄/λ0 = 1 − slope·σA/Ā (the deviation grows towards the homogeneity boundary)."""
-    from undulate.analysis import chapter4
+    from undulate.analysis.products import chapter4
 
     a, b = np.logspace(-2, 4, 25), np.logspace(-3, 0, 7)
     A, B = np.meshgrid(a, b, indexing="ij")
