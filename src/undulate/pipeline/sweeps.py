@@ -578,20 +578,11 @@ def _coord_key(value: Any) -> Any:
     return (type(value) is bool, value)
 
 
-def expand_sweep(config: Mapping[str, Any], name: str) -> Sweep:
-    """Expand sweep ``name`` of ``config`` into its points (deterministic, deduplicated)."""
-    spec, grids = _parsed_grids(config, name)
-    key = f"sweeps.{name}"
-    _check_size(spec, grids, config, name)
-    fields = _parse_fields(spec, key)
-    kinematics = _parse_kinematics(spec, key)
-    if kinematics is not None and not fields.wanted:
-        raise SweepError(
-            f"{key}.kinematics", "the wave kinematics need stored fields; set fields: [kappa, r2, r3, u2, u3]"
-        )
-    chunk_size, n_chunks = _sched(spec, config, key)
-
-    # dims: union of axis names in order of first appearance, unless declared
+def _sweep_dims(
+    spec: Mapping[str, Any], grids: list, key: str
+) -> tuple[list[str], dict[str, tuple[str, str]], dict[str, int]]:
+    """The sweep's dims (the union of the axis names in order of first appearance, unless ``dims`` declares
+    an order), each axis's (units, long_name), and in how many sub-grids each axis is declared."""
     dims: list[str] = []
     axis_meta: dict[str, tuple[str, str]] = {}
     declared_in: dict[str, int] = {}
@@ -606,50 +597,81 @@ def expand_sweep(config: Mapping[str, Any], name: str) -> Sweep:
         if not isinstance(wanted, list) or sorted(map(str, wanted)) != sorted(dims):
             raise SweepError(f"{key}.dims", f"must be a permutation of the axes {dims}, got {wanted!r}")
         dims = [str(d) for d in wanted]
+    return dims, axis_meta, declared_in
 
+
+def _apply_derived(derived: list, overrides: dict[str, Any], coords: dict[str, Any], gkey: str, axis_targets) -> None:
+    """Set what the sub-grid's derived rules compute at one combination of its axes into ``overrides``.
+
+    A rule may not set a parameter an axis sets: the stored coordinate would then differ from the
+    simulated value.
+    """
+    for rule, args, rule_name in derived:
+        try:
+            extra = rule({**overrides, **coords}, **args)
+        except SweepError:
+            raise
+        except Exception as exc:  # a rule's own error, e.g. a bad argument
+            raise SweepError(f"{gkey}.derived.{rule_name}", f"failed at {coords}: {exc}") from exc
+        for param, value in extra.items():
+            check_param(param, f"{gkey}.derived.{rule_name}")
+            if _target(param) in axis_targets:
+                raise SweepError(
+                    f"{gkey}.derived.{rule_name}",
+                    f"sets {param!r}, which axis {axis_targets[_target(param)]!r} sets: the "
+                    "stored coordinate would differ from the simulated value",
+                )
+            _set(overrides, param, _round(value))
+
+
+def _grid_point(
+    grid: tuple, combo: tuple[int, ...], dims: list[str], axis_targets
+) -> tuple[dict[str, Any], Any, dict[str, Any]]:
+    """The coordinates (in ``dims`` order), the parameters and their resolved dict (what the point id
+    hashes) of one combination of a sub-grid's axes.
+
+    A dim that is not an axis of this sub-grid takes its coordinate from the resolved parameter of the
+    same name (or ``phys_<dim>``).
+    """
+    _, gkey, preset, fixed, axes, derived, origin = grid
+    coords: dict[str, Any] = {}
+    overrides = dict(fixed)
+    for axis, index in zip(axes, combo):
+        coords[axis.name] = axis.values[index]
+        for param, value in axis.assignments(index):
+            _set(overrides, param, value)
+    _apply_derived(derived, overrides, coords, gkey, axis_targets)
+    try:
+        params = make_parameters(preset, **overrides)
+    except ParameterError as exc:
+        where = f" at {coords}" if coords else ""
+        source = origin.get(exc.name) or (f"{gkey}.preset" if preset else f"{gkey}.{exc.name}")
+        raise SweepError(source, f"{exc}{where}") from None
+    resolved = params.to_dict()
+    for dim in dims:
+        if dim not in coords:
+            source = dim if dim in resolved else f"phys_{dim}"
+            if source not in resolved:
+                raise SweepError(gkey, f"sub-grid has no axis {dim!r} and {dim!r} is not a parameter")
+            coords[dim] = _round(resolved[source])
+    return {d: coords[d] for d in dims}, params, resolved
+
+
+def _expand_points(name: str, grids: list, dims: list[str]) -> list[Point]:
+    """Every point of every sub-grid, in order of first appearance, deduplicated by point id.
+
+    A point several sub-grids share is kept once and names all of them (``grids``); two different
+    parameter sets at the same coordinates are an error.
+    """
     order: list[str] = []
     seen: dict[str, Point] = {}
     members: dict[str, list[str]] = {}
     cells: dict[tuple, str] = {}
-    for gname, gkey, preset, fixed, axes, derived, origin in grids:
+    for grid in grids:
+        gname, gkey, axes = grid[0], grid[1], grid[4]
         axis_targets = {_target(param): axis.name for axis in axes for param, _ in axis.sets}
         for combo in itertools.product(*[range(len(a.values)) for a in axes]):
-            coords: dict[str, Any] = {}
-            overrides = dict(fixed)
-            for axis, index in zip(axes, combo):
-                coords[axis.name] = axis.values[index]
-                for param, value in axis.assignments(index):
-                    _set(overrides, param, value)
-            for rule, args, rule_name in derived:
-                try:
-                    extra = rule({**overrides, **coords}, **args)
-                except SweepError:
-                    raise
-                except Exception as exc:  # a rule's own error, e.g. a bad argument
-                    raise SweepError(f"{gkey}.derived.{rule_name}", f"failed at {coords}: {exc}") from exc
-                for param, value in extra.items():
-                    check_param(param, f"{gkey}.derived.{rule_name}")
-                    if _target(param) in axis_targets:
-                        raise SweepError(
-                            f"{gkey}.derived.{rule_name}",
-                            f"sets {param!r}, which axis {axis_targets[_target(param)]!r} sets: the "
-                            "stored coordinate would differ from the simulated value",
-                        )
-                    _set(overrides, param, _round(value))
-            try:
-                params = make_parameters(preset, **overrides)
-            except ParameterError as exc:
-                where = f" at {coords}" if coords else ""
-                source = origin.get(exc.name) or (f"{gkey}.preset" if preset else f"{gkey}.{exc.name}")
-                raise SweepError(source, f"{exc}{where}") from None
-            resolved = params.to_dict()
-            for dim in dims:
-                if dim not in coords:
-                    source = dim if dim in resolved else f"phys_{dim}"
-                    if source not in resolved:
-                        raise SweepError(gkey, f"sub-grid has no axis {dim!r} and {dim!r} is not a parameter")
-                    coords[dim] = _round(resolved[source])
-            coords = {d: coords[d] for d in dims}
+            coords, params, resolved = _grid_point(grid, combo, dims, axis_targets)
             pid = point_id_of(resolved)
             cell = tuple(_coord_key(coords[d]) for d in dims)
             if cell in cells and cells[cell] != pid:
@@ -665,8 +687,14 @@ def expand_sweep(config: Mapping[str, Any], name: str) -> Sweep:
             seen[pid] = Point(sweep=name, point_id=pid, coords=coords, params=params, grid=gname)
             members[pid] = [gname]
             order.append(pid)
-    points = [dataclasses.replace(seen[pid], grids=tuple(members[pid])) for pid in order]
+    return [dataclasses.replace(seen[pid], grids=tuple(members[pid])) for pid in order]
 
+
+def _sweep_coords(
+    points: list[Point], dims: list[str], sort_all: bool, declared_in: Mapping[str, int]
+) -> dict[str, tuple[Any, ...]]:
+    """Each dim's distinct coordinate values, in order of first appearance; sorted where sub-grids (or
+    repeated declarations) contribute to the axis, so that their union is ordered."""
     coords_out: dict[str, tuple[Any, ...]] = {}
     for dim in dims:
         values: list[Any] = []
@@ -676,12 +704,30 @@ def expand_sweep(config: Mapping[str, Any], name: str) -> Sweep:
             if k not in keys:
                 keys.add(k)
                 values.append(p.coords[dim])
-        if len(grids) > 1 or declared_in.get(dim, 0) != 1:
+        if sort_all or declared_in.get(dim, 0) != 1:
             try:
                 values.sort()
             except TypeError:
                 pass
         coords_out[dim] = tuple(values)
+    return coords_out
+
+
+def expand_sweep(config: Mapping[str, Any], name: str) -> Sweep:
+    """Expand sweep ``name`` of ``config`` into its points (deterministic, deduplicated)."""
+    spec, grids = _parsed_grids(config, name)
+    key = f"sweeps.{name}"
+    _check_size(spec, grids, config, name)
+    fields = _parse_fields(spec, key)
+    kinematics = _parse_kinematics(spec, key)
+    if kinematics is not None and not fields.wanted:
+        raise SweepError(
+            f"{key}.kinematics", "the wave kinematics need stored fields; set fields: [kappa, r2, r3, u2, u3]"
+        )
+    chunk_size, n_chunks = _sched(spec, config, key)
+    dims, axis_meta, declared_in = _sweep_dims(spec, grids, key)
+    points = _expand_points(name, grids, dims)
+    coords_out = _sweep_coords(points, dims, sort_all=len(grids) > 1, declared_in=declared_in)
 
     if fields.wanted and fields.s_report is None and len({p.params.N for p in points}) > 1:
         raise SweepError(
