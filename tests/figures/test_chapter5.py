@@ -353,3 +353,27 @@ def test_the_flatness_row_of_fig5_7f_says_what_it_ruled_out(products):
     assert row.reproduced == pytest.approx(0.18) and row.verdict == "missed"
     assert "approximately horizontal" in row.note and "ruled out: branch switches" in row.note
     assert "0.990 U_max" in row.note and "not diagnosed" not in row.note
+
+
+def test_power_limited_rows_read_rapidly_once_for_a_max_and_lambda_max(products):
+    # §5.2.2 "Amax decreases rapidly with f, mirrored by a rapid increase in λmax": one amount, 10 %, for both
+    fw = products["frequency_waveform"].copy(deep=True)
+    limited = fw["power_limited"].values.astype(bool)
+    capped = list(fw["limit"].values).index("capped")
+    limited[capped, -2:] = True
+    fw["power_limited"] = (fw["power_limited"].dims, limited)
+    lam, A = fw["fastest_lam_mean"].values, fw["fastest_A_mean"].values
+    onset = fw.sizes[fw["power_limited"].dims[-1]] - 3
+    for lam_ratio, A_ratio, verdicts in (
+        (1.07, 0.85, ("reproduced", "missed")),
+        (1.15, 0.95, ("missed", "reproduced")),
+    ):
+        lam[capped, -1], A[capped, -1] = lam[capped, onset] * lam_ratio, A[capped, onset] * A_ratio
+        fw["fastest_lam_mean"] = (fw["fastest_lam_mean"].dims, lam.copy())
+        fw["fastest_A_mean"] = (fw["fastest_A_mean"].dims, A.copy())
+        rows = {r.quantity: r for r in ex5.rows_frequency_waveform(fw)}
+        a_row = rows["A_max at the highest f over A_max before the power limit"]
+        lam_row = rows["λ_max at the highest f over λ_max before the power limit"]
+        assert (a_row.verdict, lam_row.verdict) == verdicts
+        assert a_row.tolerance == "in [0, 0.9]" and lam_row.tolerance == "in [1.1, inf]"
+        assert "mirrored" in lam_row.note

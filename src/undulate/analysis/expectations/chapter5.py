@@ -284,6 +284,15 @@ def rows_waveform_modulation(wm: xr.Dataset) -> list:
     return rows
 
 
+#: §5.2.2 "Amax decreases rapidly with f, mirrored by a rapid increase in λmax": one reading of "rapidly" for
+#: both, a relative change of at least 10 % over the power-limited range (docs/CHOICES.md, "Open bands")
+POWER_LIMITED_CHANGE = 0.1
+POWER_LIMITED_NOTE = (
+    "§5.2.2 'Amax decreases rapidly with f, mirrored by a rapid increase in λmax': 'rapidly' read once for both, "
+    "at least 10 % over the power-limited range; open on the far side (an ordering, no upper amount)"
+)
+
+
 def rows_frequency_waveform(fw: xr.Dataset) -> list:
     rows = []
     free, capped = fw.sel(limit="free"), fw.sel(limit="capped")
@@ -383,8 +392,9 @@ def rows_frequency_waveform(fw: xr.Dataset) -> list:
                 "A_max at the highest f over A_max before the power limit",
                 float(A_c[top] / A_c[onset]),
                 0.0,
-                0.9,
+                1.0 - POWER_LIMITED_CHANGE,
                 thesis="A_max falls fast when limited",
+                note=POWER_LIMITED_NOTE,
             )
         )
         rows.append(
@@ -392,9 +402,10 @@ def rows_frequency_waveform(fw: xr.Dataset) -> list:
                 "5.3",
                 "λ_max at the highest f over λ_max before the power limit",
                 float(lam_c[top] / lam_c[onset]),
-                1.05,
+                1.0 + POWER_LIMITED_CHANGE,
                 np.inf,
                 thesis="λ_max rises fast when limited",
+                note=POWER_LIMITED_NOTE,
             )
         )
     low = f_rel < OPTIMAL_F_LIMIT
