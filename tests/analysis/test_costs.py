@@ -99,6 +99,20 @@ def test_gradient_direction_of_a_plane():
     assert spread == pytest.approx(0.0, abs=1e-6)
 
 
+def test_weighted_gradient_direction_discounts_a_nearly_flat_region():
+    # log10 field rises along +a with slope 1 for a <= 10; beyond, it is nearly flat (slopes of 1e-3) and its
+    # gradient turns from 90° to 180° with b
+    a = np.logspace(-2, 4, 61)
+    b = np.logspace(-3, 0, 31)
+    la, lb = np.meshgrid(np.log10(a), np.log10(b), indexing="ij")
+    z = np.where(la <= 1, la - 1, 1e-3 * lb * (la - 1))
+    field = xr.DataArray(10**z, coords={"a": a, "b": b}, dims=("a", "b"))
+    _, plain = costs.gradient_direction(field)
+    direction, weighted = costs.gradient_direction(field, weighted=True)
+    assert plain > 40
+    assert weighted < 5 and direction == pytest.approx(0.0, abs=2)
+
+
 def test_bmr_scan_finds_the_analytic_optimum():
     sweep = analytic_sweep()
     scan = costs.bmr_scan(sweep, b_line="caption", n_bmr=9, panel_bmr=[0.1, 10.0])

@@ -224,3 +224,43 @@ def test_the_homogeneous_wavelength_row_reads_approximately_with_the_regime_defi
     # a wavelength that deviates more than the definition's own tolerance still misses
     row = {r.quantity: r for r in ex4.rows_regimes(_plane_with_wavelength_slope(1.5))}[quantity]
     assert row.reproduced > 0.15 and row.verdict == MISSED
+
+
+def _energetics_with_interior_minimum():
+    """An S2-like COT* map: minimum at a = 10^3.3 on b = 10^-3, flat in regime III (a ≥ 10^3), where the
+    gradient turns; elsewhere log COT* rises with slope 1 towards small a and large b."""
+    from undulate.analysis import costs
+
+    a, b = np.logspace(-2, 4, 61), np.logspace(-3, 0, 31)
+    la, lb = np.meshgrid(np.log10(a), np.log10(b), indexing="ij")
+    log_cot = np.where(la <= 3, (3 - la) + (lb + 3), 0.05 * (la - 3.3) ** 2 + 0.01 * (lb + 3) * (la - 2))
+    log_cot = log_cot + np.where(la <= 3, 0.05 * 0.3**2 + 0.01 * (lb + 3) * (la - 2), 0)
+    W = 10**log_cot
+    share = 1 / (1 + 10 ** (la - lb - 3))
+    zeros = np.zeros(la.shape, dtype=np.int8)
+    sweep = xr.Dataset(
+        {
+            "U": (("a", "b"), np.ones_like(W)),
+            "W": (("a", "b"), W),
+            "D_I": (("a", "b"), -W * share),
+            "D_F": (("a", "b"), -W * (1 - share)),
+            "status": (("a", "b"), zeros),
+        },
+        coords={"a": a, "b": b},
+    )
+    return costs.energetics(sweep)
+
+
+def test_the_cot_rows_of_fig4_8f_say_what_they_ruled_out():
+    from undulate.analysis.expectations import chapter4 as ex4
+
+    rows = {r.quantity: r for r in ex4.rows_energetics(_energetics_with_interior_minimum())}
+    corner = rows["grid cells between the COT* minimum and the bottom-right corner"]
+    assert corner.verdict == MISSED and corner.reproduced == 7
+    assert "not diagnosed" not in corner.note and "more than the minimum" in corner.note
+    assert "on the thesis code's a ≤ 10^3 the minimum is the corner" in corner.note
+    assert "s2_cot_minimum.py" in corner.note
+    spread = rows["circular spread of the direction of ∇log COT* (degrees)"]
+    assert spread.verdict == MISSED and spread.reproduced > 10
+    assert "over a ≤ 10^3 (the thesis code's grid) the spread is" in spread.note
+    assert "weighted by |∇ log COT*|" in spread.note and "not diagnosed" not in spread.note

@@ -135,13 +135,17 @@ def select_line(coords, value: float | str) -> tuple[int, float]:
     return j, float(np.asarray(coords)[j])
 
 
-def gradient_direction(field: xr.DataArray, x: str = "a", y: str = "b") -> tuple[float, float]:
+def gradient_direction(
+    field: xr.DataArray, x: str = "a", y: str = "b", *, weighted: bool = False
+) -> tuple[float, float]:
     """Mean direction and circular spread (degrees) of ∇ log10 field in the (log10 x, log10 y) plane.
 
     The direction is measured from the +x axis, counter-clockwise; the spread is the circular
     standard deviation √(−2 ln R̄) of the local directions (0 when all gradients are parallel),
     over the grid points where the field is finite and positive.  Fig 4.8F's "straight and
-    parallel" COT contours have a small spread.
+    parallel" COT contours have a small spread.  ``weighted`` weights each direction by |∇ log10
+    field|, i.e. by the density of equally spaced contour lines there (a flat region, where a plot
+    draws no contour, then counts for little).
     """
     grid = field.transpose(x, y)
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -151,7 +155,8 @@ def gradient_direction(field: xr.DataArray, x: str = "a", y: str = "b") -> tuple
     if not ok.any():
         return float("nan"), float("nan")
     angle = np.arctan2(gy[ok], gx[ok])
-    C, S = np.mean(np.cos(angle)), np.mean(np.sin(angle))
+    weights = np.hypot(gx[ok], gy[ok]) if weighted else None
+    C, S = np.average(np.cos(angle), weights=weights), np.average(np.sin(angle), weights=weights)
     R = min(float(np.hypot(C, S)), 1.0)
     return float(np.degrees(np.arctan2(S, C))), float(np.degrees(np.sqrt(-2 * np.log(max(R, 1e-300)))))
 

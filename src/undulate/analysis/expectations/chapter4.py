@@ -401,6 +401,51 @@ def rows_regime_snapshots(snap: xr.Dataset) -> list[Row]:
     ]
 
 
+#: the largest a of the thesis code's S2 (the thesis's own grid, §3.5.2, reaches 10^4; docs/CHOICES.md E19)
+CODE_A_MAX = 1e3
+
+
+def _cot_minimum_ruled_out(en: xr.Dataset) -> str:
+    """What the Fig 4.8F corner row has ruled out, with the numbers of this COT* map (docs/CHOICES.md E19)."""
+    cot = en["COT"].transpose("a", "b")
+    row = cot.isel(b=0).values / float(cot.min())
+    log_a = np.log10(cot["a"].values)
+    near = log_a[row <= 1.05]
+    code = cot.where(cot["a"] <= CODE_A_MAX * (1 + 1e-9), drop=True)
+    i, j = np.unravel_index(np.nanargmin(code.values), code.shape) if code.size else (-1, -1)
+    on_code_corner = code.size and i == code.sizes["a"] - 1 and j == 0
+    return (
+        f"the corner a = {cot['a'].values[-1]:.3g} costs {row[-1] - 1:.1%} more than the minimum; on b = "
+        f"{float(cot['b'][0]):.3g} COT* stays within 5 % of it over a = 10^[{near.min():.1f}, {near.max():.1f}] "
+        f"(the map spans {en.attrs.get('COT_span_decades', math.nan):.1f} decades); on the thesis code's "
+        f"a ≤ 10^3 the minimum is {'the corner' if on_code_corner else 'not the corner'}, but §3.5.2 states "
+        "a ∈ [10^-2, 10^4] (E19); the discretisation: the minimum stays at a = 10^3.3 at N = 129, 513 and the "
+        "thesis's N = 750, Δt = 1e-3, k = 3 without Picard (benchmarks/s2_cot_minimum.py)"
+    )
+
+
+def _cot_spread_ruled_out(en: xr.Dataset) -> str:
+    """What the Fig 4.8F straightness row has ruled out: where the spread of ∇ log COT* comes from."""
+    cot = en["COT"].transpose("a", "b")
+    code = cot.where(cot["a"] <= CODE_A_MAX * (1 + 1e-9), drop=True)
+    far = cot.where(cot["a"] >= CODE_A_MAX * (1 - 1e-9), drop=True)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        z = np.log10(cot.values)
+    gx, gy = np.gradient(z, np.log10(cot["a"].values), np.log10(cot["b"].values))
+    size = np.hypot(gx, gy)
+    small = cot["a"].values <= 1.0
+    large = cot["a"].values >= CODE_A_MAX * (1 - 1e-9)
+    spread = lambda field, **kw: costs.gradient_direction(field, **kw)[1]  # noqa: E731
+    return (
+        f"over a ≤ 10^3 (the thesis code's grid) the spread is {spread(code):.1f}°, weighted by |∇ log COT*| "
+        f"(the density of the contour lines a plot draws) {spread(cot, weighted=True):.1f}° over the whole grid; "
+        f"the decade a ≥ 10^3 alone spreads by {spread(far):.0f}°, where |∇ log COT*| is "
+        f"{np.nanmedian(size[large]):.2g} decade per decade against {np.nanmedian(size[small]):.2g} at a ≤ 1: the "
+        "widening bands of §4.3 ('the width of the contour bands expands as a becomes larger'), where a contour "
+        "plot draws few lines; the band is not changed, because §4.3 states no region for 'straight and parallel'"
+    )
+
+
 def rows_energetics(en: xr.Dataset) -> list[Row]:
     n_a = en.sizes["a"]
     cells = max(n_a - 1 - int(en.attrs["COT_min_index_x"]), int(en.attrs["COT_min_index_y"]))
@@ -459,8 +504,7 @@ def rows_energetics(en: xr.Dataset) -> list[Row]:
             0,
             thesis="COT* minimal at the bottom-right corner",
             note=f"minimum at a = {en.attrs['COT_min_at_x']:.4g}, b = {en.attrs['COT_min_at_y']:.3g}",
-            ruled_out="the grid: on a ≤ 10^3 (the thesis code's S2) the minimum is the corner; our S2 reaches "
-            "a = 10^4 as Fig 4.6C does (E19), where the minimum moves in from the corner",
+            ruled_out=_cot_minimum_ruled_out(en),
         ),
         in_band(
             "4.8F",
@@ -470,8 +514,7 @@ def rows_energetics(en: xr.Dataset) -> list[Row]:
             10.0,
             thesis="straight, parallel contours",
             note="straight and parallel read as directions within 10°",
-            ruled_out="the spread is taken over the whole grid; the contours bend in regime III (large a), where "
-            "the COT bands widen",
+            ruled_out=_cot_spread_ruled_out(en),
         ),
     ]
 
