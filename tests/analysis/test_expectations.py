@@ -264,3 +264,18 @@ def test_the_cot_rows_of_fig4_8f_say_what_they_ruled_out():
     assert spread.verdict == MISSED and spread.reproduced > 10
     assert "over a ≤ 10^3 (the thesis code's grid) the spread is" in spread.note
     assert "weighted by |∇ log COT*|" in spread.note and "not diagnosed" not in spread.note
+
+
+def test_the_regime_III_amplitude_and_white_area_rows_say_what_they_ruled_out():
+    from undulate.analysis.expectations import chapter4 as ex4
+
+    # the synthetic plane's U follows Ā² (U = 0.1 d, Ā = 2π √d), as the full S2 does (exponent 2.10), and its
+    # wave never reverses, so λ̄ exists everywhere
+    rows = {r.quantity: r for r in ex4.rows_regimes(_plane_with_wavelength_slope(0.8))}
+    third = rows["max Ā/A0 in regime III"]
+    assert third.verdict == MISSED and third.reproduced == pytest.approx(0.05**0.5, abs=0.03)
+    assert "follows Ā^2.00 over II and III" in third.note and "not diagnosed" not in third.note
+    assert "lie below 0.1" in third.note and "'Ā ≪ A0' with no amount" in third.note
+    white = rows["fraction of a > 10^3 points without λ̄"]
+    assert white.verdict == MISSED and white.reproduced == 0
+    assert "0.465 with the text's 0.7" in white.note and "s2_wave_reversal.py" in white.note

@@ -215,8 +215,7 @@ def rows_regimes(reg: xr.Dataset) -> list[Row]:
             thesis="Ā ≪ A0 in regime III (§4.2)",
             note=f"≪ read as an order of magnitude; the maximum sits at a = {a_top:.3g}, b = {b_top:.3g} "
             f"(U/Umax = {u_top:.3g})",
-            ruled_out="the grid's Umax (failed points never count, E21); the maximum lies where U/Umax "
-            "approaches the III|II threshold 0.05, which bounds U, not Ā",
+            ruled_out=_regime_III_amplitude_ruled_out(reg),
         )
     )
     lam = reg["lam_rel"]
@@ -235,6 +234,26 @@ def rows_regimes(reg: xr.Dataset) -> list[Row]:
         )
     )
     return rows
+
+
+def _regime_III_amplitude_ruled_out(reg: xr.Dataset) -> str:
+    """What the 'Ā ≪ A0 in regime III' row has ruled out: how Ā/A0 is spread over III and how U follows Ā."""
+    A, U, regime = (reg[v].transpose("a", "b").values for v in ("A_rel", "U_rel", "regime"))
+    third = (regime == 3) & np.isfinite(A)
+    if not third.any():
+        return ""
+    fit = third | (regime == 2)
+    fit &= np.isfinite(A) & np.isfinite(U) & (A > 0) & (U > 0)
+    exponent = float(np.polyfit(np.log10(A[fit]), np.log10(U[fit]), 1)[0]) if fit.sum() >= 2 else math.nan
+    above = third & (A >= 0.1)
+    below_all = float(np.nanmin(U[above])) if above.any() else math.nan
+    return (
+        f"the grid's Umax (failed points never count, E21); over the {int(third.sum())} regime-III points Ā/A0 has "
+        f"median {float(np.median(A[third])):.3f} and {float(np.mean(A[third] < 0.1)):.0%} lie below 0.1; U/Umax "
+        f"follows Ā^{exponent:.2f} over II and III, so the III|II threshold U/Umax = 0.05 (§4.2) admits Ā/A0 up to "
+        f"about √0.05 = 0.22 and more where Ā varies along the body; every III point with U/Umax < "
+        f"{below_all:.2g} has Ā/A0 < 0.1. The band is not widened: §4.2 gives 'Ā ≪ A0' with no amount"
+    )
 
 
 #: the homogeneity threshold σA/Ā of §4.2 (a), if the regime map does not state its own
@@ -277,6 +296,17 @@ def homogeneous_wavelength_row(reg: xr.Dataset) -> Row:
     )
 
 
+#: what the white-area row of Fig 4.6C has ruled out (docs/CHOICES.md E15; benchmarks/s2_wave_reversal.py, full S2)
+WHITE_AREA_RULED_OUT = (
+    "the cutoff: of the 310 points with a > 10^3, λ̄ is undefined at 0.184 with the maps' s_cut = 0.5, 0.465 with "
+    "the text's 0.7 and 0.745 when any reversal in s ∈ [0.1, 0.9] counts (a criterion §4.2's cutoff was made to "
+    "avoid); the caption's reversal itself: for b < 10^-1, 190 of the 200 a > 10^3 points reverse inside the body "
+    "(at s = 0.29-0.84, median 0.56) and the other 10 have no isolines over it; for b ≥ 10^-1 only 30 of 110 "
+    "reverse, where the damping keeps the wave speed positive; so no criterion makes 90 % of a > 10^3 white "
+    "(full S2, benchmarks/s2_wave_reversal.py)"
+)
+
+
 def _rows_wavelength_map(reg: xr.Dataset) -> list[Row]:
     """Fig 4.6C: no λ̄ for a > 10³ (white), λ̄ below.  λ̄ is NaN only for a wave-speed reversal inside the
     averaged window s ≤ s_cut (docs/CHOICES.md E15; analysis.waves.wavelength)."""
@@ -284,13 +314,7 @@ def _rows_wavelength_map(reg: xr.Dataset) -> list[Row]:
     valid = reg["failed"].values == 0
     rows = []
     for above, band, text, why in (
-        (
-            True,
-            (0.9, 1.0),
-            "no λ for a > 10^3 (white)",
-            "a reversal behind the cutoff leaves λ̄ defined (§4.2); at large b the damping keeps the wave speed "
-            "positive over the averaged window",
-        ),
+        (True, (0.9, 1.0), "no λ for a > 10^3 (white)", WHITE_AREA_RULED_OUT),
         (
             False,
             (0.0, 0.1),
