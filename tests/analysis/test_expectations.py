@@ -279,3 +279,23 @@ def test_the_regime_III_amplitude_and_white_area_rows_say_what_they_ruled_out():
     white = rows["fraction of a > 10^3 points without λ̄"]
     assert white.verdict == MISSED and white.reproduced == 0
     assert "0.465 with the text's 0.7" in white.note and "s2_wave_reversal.py" in white.note
+
+
+def test_the_floor_rows_compare_the_orders_that_saturate_and_the_runtime_row_says_what_it_ruled_out():
+    raw = synthetic_convergence()
+    conv = chapter3.convergence({"convergence": raw}, {})
+    rows = {r.quantity: r for r in ex3.rows_convergence(conv)}
+    # ε = 5 Δt^k + 3/N² + floor: k = 1 is 0.025 at the smallest Δt, 25 times the bound, as the thesis's k = 1
+    # "decreases linearly over the full range of ∆t"; the floors of k > 1 are what §3.5.2 calls below the bounds
+    row = rows["log10 max over k ≥ 2 of ε_W at the smallest Δt (Picard) − log10 bound"]
+    assert row.verdict == REPRODUCED and row.reproduced < 0
+    assert "k = 1 at the smallest Δt: ε_W = 0.02" in row.note and "For k > 1" in row.note
+    # an iteration that costs 5 % per step misses the thesis's 10 % gain; the note gives the ratio per Δt and the
+    # thesis's per-step cost of its Picard iteration, 250/500 against 218/5000 s
+    slow = raw.copy()
+    slow["wall_time_s"] = slow["wall_time_s"] * np.where(slow["iterate"] == 1, 1.05 / 1.6, 1.0)
+    rows = {r.quantity: r for r in ex3.rows_convergence(chapter3.convergence({"convergence": slow}, {}))}
+    runtime = rows["runtime with / without Picard, median at matched (Δt, N, k)"]
+    assert runtime.verdict == MISSED and runtime.reproduced == pytest.approx(1.05)
+    assert "1.05 at Δt = 0.005" in runtime.note and "11.5 times a linear step" in runtime.note
+    assert "not diagnosed" not in runtime.note

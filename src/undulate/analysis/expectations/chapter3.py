@@ -198,6 +198,44 @@ def _wall_time(conv: xr.Dataset, iterate: int, dt: float, N: int, k: int) -> flo
     return float(conv["wall_time"].values[sel[0]]) if sel.size else math.nan
 
 
+#: the saturation floors of Fig 3.8A-C exist for k > 1 only (§3.5.2); the "below the bounds" rows compare those
+FLOOR_K_MIN = 2
+
+
+def _runtime_ruled_out(conv: xr.Dataset) -> str:
+    """What the runtime-ratio row has ruled out: the ratio per Δt, its spread, and the thesis's own comparison."""
+    keys = zip(conv["dt"].values, conv["N"].values, conv["k_point"].values)
+    pairs: dict[tuple, dict[int, float]] = {}
+    for key, it, wall, bad in zip(
+        keys, conv["point_iterate"].values, conv["wall_time"].values, conv["runtime_failed"].values
+    ):
+        if not bad and np.isfinite(wall):
+            pairs.setdefault(tuple(float(v) for v in key), {})[int(it)] = float(wall)
+    ratio = {key: v[1] / v[0] for key, v in pairs.items() if 0 in v and 1 in v and v[0] > 0}
+    if not ratio:
+        return ""
+    per_dt = ", ".join(
+        f"{np.median([r for key, r in ratio.items() if key[0] == dt]):.2f} at Δt = {dt:g}"
+        for dt in sorted({key[0] for key in ratio})
+    )
+    values = np.array(list(ratio.values()))
+    ours = _wall_time(conv, 0, THESIS_RUNTIME_DT["no_iterate"], THESIS_RUNTIME_N, THESIS_RUNTIME_K) / _wall_time(
+        conv, 1, THESIS_RUNTIME_DT["iterate"], THESIS_RUNTIME_N, THESIS_RUNTIME_K
+    )
+    steps = {name: 1 / dt for name, dt in THESIS_RUNTIME_DT.items()}
+    thesis_per_step = (THESIS_RUNTIMES_S["iterate"] / steps["iterate"]) / (
+        THESIS_RUNTIMES_S["no_iterate"] / steps["no_iterate"]
+    )
+    return (
+        f"the ratio per Δt ({per_dt}; {len(values)} pairs from {values.min():.2f} to {values.max():.2f}, CPU clock of "
+        f"a shared machine): our Newton iteration costs a few per cent per step and converges at once at small "
+        f"Δt, where the thesis's Picard step costs {thesis_per_step:.1f} times a linear step (§3.5.2: 250 s at "
+        f"Δt = 1e-2 against 218 s at 1e-3 without); at the thesis's own comparison (no iteration at Δt = 1e-3, "
+        f"iteration at 1e-2, N = {THESIS_RUNTIME_N}, k = {THESIS_RUNTIME_K}) skipping takes {ours:.2f} times as "
+        "long here, so the 10 % gain is a property of the thesis's solver"
+    )
+
+
 def rows_convergence(conv: xr.Dataset) -> list[Row]:
     picard = conv.sel(iterate=1)
     rows: list[Row] = []
@@ -271,20 +309,25 @@ def rows_convergence(conv: xr.Dataset) -> list[Row]:
             )
         )
     for quantity, bound in THESIS_BOUNDS.items():
-        worst = []
+        worst, first = [], math.nan
         for k in conv["k"].values:
             h, e = _line_errors(conv, 1, quantity, int(k), "dt")
             if len(e) and np.isfinite(e[-1]):
-                worst.append(e[-1])
+                if int(k) >= FLOOR_K_MIN:
+                    worst.append(e[-1])
+                else:
+                    first = float(e[-1])
         rows.append(
             in_band(
                 "3.8",
-                f"log10 max over k of ε_{quantity} at the smallest Δt (Picard) − log10 bound",
+                f"log10 max over k ≥ {FLOOR_K_MIN} of ε_{quantity} at the smallest Δt (Picard) − log10 bound",
                 _log10(max(worst)) - math.log10(bound) if worst else math.nan,
                 -math.inf,
                 0.0,
                 thesis=f"the floors fall well below the bound {bound:g} (§3.5.2)",
-                note="an upper bound: open below",
+                note=f"an upper bound: open below; k > 1 only, the orders that saturate (§3.5.2 'For k = 1, all three "
+                f"errors decrease linearly over the full range of ∆t … For k > 1 … they plateau'); k = 1 at the "
+                f"smallest Δt: ε_{quantity} = {first:.2g}",
                 ruled_out="the reference and the line come from the same sweep",
             )
         )
@@ -350,7 +393,7 @@ def rows_convergence(conv: xr.Dataset) -> list[Row]:
             math.inf,
             thesis="skipping Picard gives at least a 10 % gain in runtime",
             note="'at least' is one-sided: open above",
-            ruled_out="runtimes of one machine, every matched pair counted",
+            ruled_out=_runtime_ruled_out(conv),
         )
     )
     rows.append(
