@@ -538,7 +538,9 @@ def rows_frequency_adaptation(fa: xr.Dataset) -> list:
 C0_MAX_RULED_OUT = (
     "the grid edge (c0 ≤ 2.4, flag on_grid_edge); a direct 9 × 13 run at 10^4 µ0 (λ0 ∈ [0.7, 1.5], c0 ∈ "
     "[1.2, 2.4], default numerics) puts the maximum at (1.10, 1.99); the caption's adaptation (a0, b0) = "
-    "(0.5, 0.02), θ = 2 (E26) moves it beyond c0 = 2.4, not to 1.75"
+    "(0.5, 0.02), θ = 2 (E26) moves it beyond c0 = 2.4, not to 1.75; the accuracy: the speed ridge is flat, but the "
+    "thesis's (1.04, 1.75) swims at 0.990 of our U_max (benchmarks/s5_cot_flatness.py), ten times the error bound "
+    "1e-3 of §3.5.2 below it"
 )
 
 #: what the flatness row of Fig 5.7F has ruled out (docs/CHOICES.md E26, "Fig 5.7F flatness"; full configuration,
