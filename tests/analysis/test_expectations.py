@@ -224,3 +224,78 @@ def test_the_homogeneous_wavelength_row_reads_approximately_with_the_regime_defi
     # a wavelength that deviates more than the definition's own tolerance still misses
     row = {r.quantity: r for r in ex4.rows_regimes(_plane_with_wavelength_slope(1.5))}[quantity]
     assert row.reproduced > 0.15 and row.verdict == MISSED
+
+
+def _energetics_with_interior_minimum():
+    """An S2-like COT* map: minimum at a = 10^3.3 on b = 10^-3, flat in regime III (a ≥ 10^3), where the
+    gradient turns; elsewhere log COT* rises with slope 1 towards small a and large b."""
+    from undulate.analysis import costs
+
+    a, b = np.logspace(-2, 4, 61), np.logspace(-3, 0, 31)
+    la, lb = np.meshgrid(np.log10(a), np.log10(b), indexing="ij")
+    log_cot = np.where(la <= 3, (3 - la) + (lb + 3), 0.05 * (la - 3.3) ** 2 + 0.01 * (lb + 3) * (la - 2))
+    log_cot = log_cot + np.where(la <= 3, 0.05 * 0.3**2 + 0.01 * (lb + 3) * (la - 2), 0)
+    W = 10**log_cot
+    share = 1 / (1 + 10 ** (la - lb - 3))
+    zeros = np.zeros(la.shape, dtype=np.int8)
+    sweep = xr.Dataset(
+        {
+            "U": (("a", "b"), np.ones_like(W)),
+            "W": (("a", "b"), W),
+            "D_I": (("a", "b"), -W * share),
+            "D_F": (("a", "b"), -W * (1 - share)),
+            "status": (("a", "b"), zeros),
+        },
+        coords={"a": a, "b": b},
+    )
+    return costs.energetics(sweep)
+
+
+def test_the_cot_rows_of_fig4_8f_say_what_they_ruled_out():
+    from undulate.analysis.expectations import chapter4 as ex4
+
+    rows = {r.quantity: r for r in ex4.rows_energetics(_energetics_with_interior_minimum())}
+    corner = rows["grid cells between the COT* minimum and the bottom-right corner"]
+    assert corner.verdict == MISSED and corner.reproduced == 7
+    assert "not diagnosed" not in corner.note and "more than the minimum" in corner.note
+    assert "on the thesis code's a ≤ 10^3 the minimum is the corner" in corner.note
+    assert "s2_cot_minimum.py" in corner.note
+    spread = rows["circular spread of the direction of ∇log COT* (degrees)"]
+    assert spread.verdict == MISSED and spread.reproduced > 10
+    assert "over a ≤ 10^3 (the thesis code's grid) the spread is" in spread.note
+    assert "weighted by |∇ log COT*|" in spread.note and "not diagnosed" not in spread.note
+
+
+def test_the_regime_III_amplitude_and_white_area_rows_say_what_they_ruled_out():
+    from undulate.analysis.expectations import chapter4 as ex4
+
+    # the synthetic plane's U follows Ā² (U = 0.1 d, Ā = 2π √d), as the full S2 does (exponent 2.10), and its
+    # wave never reverses, so λ̄ exists everywhere
+    rows = {r.quantity: r for r in ex4.rows_regimes(_plane_with_wavelength_slope(0.8))}
+    third = rows["max Ā/A0 in regime III"]
+    assert third.verdict == MISSED and third.reproduced == pytest.approx(0.05**0.5, abs=0.03)
+    assert "follows Ā^2.00 over II and III" in third.note and "not diagnosed" not in third.note
+    assert "lie below 0.1" in third.note and "'Ā ≪ A0' with no amount" in third.note
+    white = rows["fraction of a > 10^3 points without λ̄"]
+    assert white.verdict == MISSED and white.reproduced == 0
+    assert "0.465 with the text's 0.7" in white.note and "s2_wave_reversal.py" in white.note
+
+
+def test_the_floor_rows_compare_the_orders_that_saturate_and_the_runtime_row_says_what_it_ruled_out():
+    raw = synthetic_convergence()
+    conv = chapter3.convergence({"convergence": raw}, {})
+    rows = {r.quantity: r for r in ex3.rows_convergence(conv)}
+    # ε = 5 Δt^k + 3/N² + floor: k = 1 is 0.025 at the smallest Δt, 25 times the bound, as the thesis's k = 1
+    # "decreases linearly over the full range of ∆t"; the floors of k > 1 are what §3.5.2 calls below the bounds
+    row = rows["log10 max over k ≥ 2 of ε_W at the smallest Δt (Picard) − log10 bound"]
+    assert row.verdict == REPRODUCED and row.reproduced < 0
+    assert "k = 1 at the smallest Δt: ε_W = 0.02" in row.note and "For k > 1" in row.note
+    # an iteration that costs 5 % per step misses the thesis's 10 % gain; the note gives the ratio per Δt and the
+    # thesis's per-step cost of its Picard iteration, 250/500 against 218/5000 s
+    slow = raw.copy()
+    slow["wall_time_s"] = slow["wall_time_s"] * np.where(slow["iterate"] == 1, 1.05 / 1.6, 1.0)
+    rows = {r.quantity: r for r in ex3.rows_convergence(chapter3.convergence({"convergence": slow}, {}))}
+    runtime = rows["runtime with / without Picard, median at matched (Δt, N, k)"]
+    assert runtime.verdict == MISSED and runtime.reproduced == pytest.approx(1.05)
+    assert "1.05 at Δt = 0.005" in runtime.note and "11.5 times a linear step" in runtime.note
+    assert "not diagnosed" not in runtime.note

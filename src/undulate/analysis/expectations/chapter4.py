@@ -215,8 +215,7 @@ def rows_regimes(reg: xr.Dataset) -> list[Row]:
             thesis="Ā ≪ A0 in regime III (§4.2)",
             note=f"≪ read as an order of magnitude; the maximum sits at a = {a_top:.3g}, b = {b_top:.3g} "
             f"(U/Umax = {u_top:.3g})",
-            ruled_out="the grid's Umax (failed points never count, E21); the maximum lies where U/Umax "
-            "approaches the III|II threshold 0.05, which bounds U, not Ā",
+            ruled_out=_regime_III_amplitude_ruled_out(reg),
         )
     )
     lam = reg["lam_rel"]
@@ -235,6 +234,26 @@ def rows_regimes(reg: xr.Dataset) -> list[Row]:
         )
     )
     return rows
+
+
+def _regime_III_amplitude_ruled_out(reg: xr.Dataset) -> str:
+    """What the 'Ā ≪ A0 in regime III' row has ruled out: how Ā/A0 is spread over III and how U follows Ā."""
+    A, U, regime = (reg[v].transpose("a", "b").values for v in ("A_rel", "U_rel", "regime"))
+    third = (regime == 3) & np.isfinite(A)
+    if not third.any():
+        return ""
+    fit = third | (regime == 2)
+    fit &= np.isfinite(A) & np.isfinite(U) & (A > 0) & (U > 0)
+    exponent = float(np.polyfit(np.log10(A[fit]), np.log10(U[fit]), 1)[0]) if fit.sum() >= 2 else math.nan
+    above = third & (A >= 0.1)
+    below_all = float(np.nanmin(U[above])) if above.any() else math.nan
+    return (
+        f"the grid's Umax (failed points never count, E21); over the {int(third.sum())} regime-III points Ā/A0 has "
+        f"median {float(np.median(A[third])):.3f} and {float(np.mean(A[third] < 0.1)):.0%} lie below 0.1; U/Umax "
+        f"follows Ā^{exponent:.2f} over II and III, so the III|II threshold U/Umax = 0.05 (§4.2) admits Ā/A0 up to "
+        f"about √0.05 = 0.22 and more where Ā varies along the body; every III point with U/Umax < "
+        f"{below_all:.2g} has Ā/A0 < 0.1. The band is not widened: §4.2 gives 'Ā ≪ A0' with no amount"
+    )
 
 
 #: the homogeneity threshold σA/Ā of §4.2 (a), if the regime map does not state its own
@@ -277,6 +296,17 @@ def homogeneous_wavelength_row(reg: xr.Dataset) -> Row:
     )
 
 
+#: what the white-area row of Fig 4.6C has ruled out (docs/CHOICES.md E15; benchmarks/s2_wave_reversal.py, full S2)
+WHITE_AREA_RULED_OUT = (
+    "the cutoff: of the 310 points with a > 10^3, λ̄ is undefined at 0.184 with the maps' s_cut = 0.5, 0.465 with "
+    "the text's 0.7 and 0.745 when any reversal in s ∈ [0.1, 0.9] counts (a criterion §4.2's cutoff was made to "
+    "avoid); the caption's reversal itself: for b < 10^-1, 190 of the 200 a > 10^3 points reverse inside the body "
+    "(at s = 0.29-0.84, median 0.56) and the other 10 have no isolines over it; for b ≥ 10^-1 only 30 of 110 "
+    "reverse, where the damping keeps the wave speed positive; so no criterion makes 90 % of a > 10^3 white "
+    "(full S2, benchmarks/s2_wave_reversal.py)"
+)
+
+
 def _rows_wavelength_map(reg: xr.Dataset) -> list[Row]:
     """Fig 4.6C: no λ̄ for a > 10³ (white), λ̄ below.  λ̄ is NaN only for a wave-speed reversal inside the
     averaged window s ≤ s_cut (docs/CHOICES.md E15; analysis.waves.wavelength)."""
@@ -284,13 +314,7 @@ def _rows_wavelength_map(reg: xr.Dataset) -> list[Row]:
     valid = reg["failed"].values == 0
     rows = []
     for above, band, text, why in (
-        (
-            True,
-            (0.9, 1.0),
-            "no λ for a > 10^3 (white)",
-            "a reversal behind the cutoff leaves λ̄ defined (§4.2); at large b the damping keeps the wave speed "
-            "positive over the averaged window",
-        ),
+        (True, (0.9, 1.0), "no λ for a > 10^3 (white)", WHITE_AREA_RULED_OUT),
         (
             False,
             (0.0, 0.1),
@@ -401,6 +425,51 @@ def rows_regime_snapshots(snap: xr.Dataset) -> list[Row]:
     ]
 
 
+#: the largest a of the thesis code's S2 (the thesis's own grid, §3.5.2, reaches 10^4; docs/CHOICES.md E19)
+CODE_A_MAX = 1e3
+
+
+def _cot_minimum_ruled_out(en: xr.Dataset) -> str:
+    """What the Fig 4.8F corner row has ruled out, with the numbers of this COT* map (docs/CHOICES.md E19)."""
+    cot = en["COT"].transpose("a", "b")
+    row = cot.isel(b=0).values / float(cot.min())
+    log_a = np.log10(cot["a"].values)
+    near = log_a[row <= 1.05]
+    code = cot.where(cot["a"] <= CODE_A_MAX * (1 + 1e-9), drop=True)
+    i, j = np.unravel_index(np.nanargmin(code.values), code.shape) if code.size else (-1, -1)
+    on_code_corner = code.size and i == code.sizes["a"] - 1 and j == 0
+    return (
+        f"the corner a = {cot['a'].values[-1]:.3g} costs {row[-1] - 1:.1%} more than the minimum; on b = "
+        f"{float(cot['b'][0]):.3g} COT* stays within 5 % of it over a = 10^[{near.min():.1f}, {near.max():.1f}] "
+        f"(the map spans {en.attrs.get('COT_span_decades', math.nan):.1f} decades); on the thesis code's "
+        f"a ≤ 10^3 the minimum is {'the corner' if on_code_corner else 'not the corner'}, but §3.5.2 states "
+        "a ∈ [10^-2, 10^4] (E19); the discretisation: the minimum stays at a = 10^3.3 at N = 129, 513 and the "
+        "thesis's N = 750, Δt = 1e-3, k = 3 without Picard (benchmarks/s2_cot_minimum.py)"
+    )
+
+
+def _cot_spread_ruled_out(en: xr.Dataset) -> str:
+    """What the Fig 4.8F straightness row has ruled out: where the spread of ∇ log COT* comes from."""
+    cot = en["COT"].transpose("a", "b")
+    code = cot.where(cot["a"] <= CODE_A_MAX * (1 + 1e-9), drop=True)
+    far = cot.where(cot["a"] >= CODE_A_MAX * (1 - 1e-9), drop=True)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        z = np.log10(cot.values)
+    gx, gy = np.gradient(z, np.log10(cot["a"].values), np.log10(cot["b"].values))
+    size = np.hypot(gx, gy)
+    small = cot["a"].values <= 1.0
+    large = cot["a"].values >= CODE_A_MAX * (1 - 1e-9)
+    spread = lambda field, **kw: costs.gradient_direction(field, **kw)[1]  # noqa: E731
+    return (
+        f"over a ≤ 10^3 (the thesis code's grid) the spread is {spread(code):.1f}°, weighted by |∇ log COT*| "
+        f"(the density of the contour lines a plot draws) {spread(cot, weighted=True):.1f}° over the whole grid; "
+        f"the decade a ≥ 10^3 alone spreads by {spread(far):.0f}°, where |∇ log COT*| is "
+        f"{np.nanmedian(size[large]):.2g} decade per decade against {np.nanmedian(size[small]):.2g} at a ≤ 1: the "
+        "widening bands of §4.3 ('the width of the contour bands expands as a becomes larger'), where a contour "
+        "plot draws few lines; the band is not changed, because §4.3 states no region for 'straight and parallel'"
+    )
+
+
 def rows_energetics(en: xr.Dataset) -> list[Row]:
     n_a = en.sizes["a"]
     cells = max(n_a - 1 - int(en.attrs["COT_min_index_x"]), int(en.attrs["COT_min_index_y"]))
@@ -459,8 +528,7 @@ def rows_energetics(en: xr.Dataset) -> list[Row]:
             0,
             thesis="COT* minimal at the bottom-right corner",
             note=f"minimum at a = {en.attrs['COT_min_at_x']:.4g}, b = {en.attrs['COT_min_at_y']:.3g}",
-            ruled_out="the grid: on a ≤ 10^3 (the thesis code's S2) the minimum is the corner; our S2 reaches "
-            "a = 10^4 as Fig 4.6C does (E19), where the minimum moves in from the corner",
+            ruled_out=_cot_minimum_ruled_out(en),
         ),
         in_band(
             "4.8F",
@@ -470,8 +538,7 @@ def rows_energetics(en: xr.Dataset) -> list[Row]:
             10.0,
             thesis="straight, parallel contours",
             note="straight and parallel read as directions within 10°",
-            ruled_out="the spread is taken over the whole grid; the contours bend in regime III (large a), where "
-            "the COT bands widen",
+            ruled_out=_cot_spread_ruled_out(en),
         ),
     ]
 

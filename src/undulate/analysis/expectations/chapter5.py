@@ -284,6 +284,15 @@ def rows_waveform_modulation(wm: xr.Dataset) -> list:
     return rows
 
 
+#: §5.2.2 "Amax decreases rapidly with f, mirrored by a rapid increase in λmax": one reading of "rapidly" for
+#: both, a relative change of at least 10 % over the power-limited range (docs/CHOICES.md, "Open bands")
+POWER_LIMITED_CHANGE = 0.1
+POWER_LIMITED_NOTE = (
+    "§5.2.2 'Amax decreases rapidly with f, mirrored by a rapid increase in λmax': 'rapidly' read once for both, "
+    "at least 10 % over the power-limited range; open on the far side (an ordering, no upper amount)"
+)
+
+
 def rows_frequency_waveform(fw: xr.Dataset) -> list:
     rows = []
     free, capped = fw.sel(limit="free"), fw.sel(limit="capped")
@@ -383,8 +392,9 @@ def rows_frequency_waveform(fw: xr.Dataset) -> list:
                 "A_max at the highest f over A_max before the power limit",
                 float(A_c[top] / A_c[onset]),
                 0.0,
-                0.9,
+                1.0 - POWER_LIMITED_CHANGE,
                 thesis="A_max falls fast when limited",
+                note=POWER_LIMITED_NOTE,
             )
         )
         rows.append(
@@ -392,9 +402,10 @@ def rows_frequency_waveform(fw: xr.Dataset) -> list:
                 "5.3",
                 "λ_max at the highest f over λ_max before the power limit",
                 float(lam_c[top] / lam_c[onset]),
-                1.05,
+                1.0 + POWER_LIMITED_CHANGE,
                 np.inf,
                 thesis="λ_max rises fast when limited",
+                note=POWER_LIMITED_NOTE,
             )
         )
     low = f_rel < OPTIMAL_F_LIMIT
@@ -527,7 +538,9 @@ def rows_frequency_adaptation(fa: xr.Dataset) -> list:
 C0_MAX_RULED_OUT = (
     "the grid edge (c0 ≤ 2.4, flag on_grid_edge); a direct 9 × 13 run at 10^4 µ0 (λ0 ∈ [0.7, 1.5], c0 ∈ "
     "[1.2, 2.4], default numerics) puts the maximum at (1.10, 1.99); the caption's adaptation (a0, b0) = "
-    "(0.5, 0.02), θ = 2 (E26) moves it beyond c0 = 2.4, not to 1.75"
+    "(0.5, 0.02), θ = 2 (E26) moves it beyond c0 = 2.4, not to 1.75; the accuracy: the speed ridge is flat, but the "
+    "thesis's (1.04, 1.75) swims at 0.990 of our U_max (benchmarks/s5_cot_flatness.py), ten times the error bound "
+    "1e-3 of §3.5.2 below it"
 )
 
 #: what the flatness row of Fig 5.7F has ruled out (docs/CHOICES.md E26, "Fig 5.7F flatness"; full configuration,
