@@ -51,6 +51,13 @@ __all__ = [
     "sci_axis",
     "annotate_dropped",
     "log_ticks",
+    "data_points",
+    "n_covered",
+    "place_clear",
+    "place_beside",
+    "clear_text",
+    "extent",
+    "CLEAR_LOCATIONS",
     "save",
     "discrete_colours",
 ]
@@ -182,8 +189,13 @@ def annotate_dropped(ax, n_dropped: int, what: str = "failed point", where: str 
 MIN_TICK_DECADES = 0.2
 
 
-def log_ticks(ax, axis: str, values, integer: bool = False) -> None:
-    """Readable ticks on a log axis: decades if the data span one, else ticks at the data values."""
+def log_ticks(ax, axis: str, values, integer: bool = False, keep=(), min_decades: float | None = None) -> None:
+    """Readable ticks on a log axis: decades if the data span one, else ticks at the data values.
+
+    Values at least ``min_decades`` (default :data:`MIN_TICK_DECADES`) apart are labelled: first every
+    value of ``keep`` found among ``values`` (e.g. the thesis's own N = 750), then from the largest down;
+    the others become unlabelled minor ticks.
+    """
     from matplotlib.ticker import FixedLocator, FuncFormatter, NullFormatter, NullLocator
 
     values = np.unique(np.asarray([v for v in np.ravel(values) if np.isfinite(v) and v > 0], dtype=float))
@@ -194,12 +206,14 @@ def log_ticks(ax, axis: str, values, integer: bool = False) -> None:
     n_decades = int(np.floor(np.log10(values.max()) + 1e-9) - np.ceil(np.log10(values.min()) - 1e-9)) + 1
     if n_decades >= 2 and not integer:
         return
-    # label only values at least MIN_TICK_DECADES apart (750 next to 1000 would collide),
-    # always keeping the largest; the dropped ones become unlabelled minor ticks
-    labelled = [values[-1]]
-    for v in values[-2::-1]:
-        if np.log10(labelled[-1] / v) >= MIN_TICK_DECADES:
-            labelled.append(v)
+    # label only values at least min_decades apart (750 next to 1000 would collide), always keeping
+    # the largest and the ``keep`` values; the dropped ones become unlabelled minor ticks
+    spacing = MIN_TICK_DECADES if min_decades is None else float(min_decades)
+    kept = [v for v in values if np.any(np.isclose(v, np.asarray(keep, dtype=float), rtol=1e-9))]
+    labelled = [float(v) for v in kept]
+    for v in values[::-1]:
+        if not labelled or min(abs(np.log10(v / w)) for w in labelled) >= spacing:
+            labelled.append(float(v))
     labelled = np.array(sorted(labelled))
     target.set_major_locator(FixedLocator(labelled))
     skipped = np.setdiff1d(values, labelled)
@@ -211,6 +225,231 @@ def log_ticks(ax, axis: str, values, integer: bool = False) -> None:
         return f"{v:g}"
 
     target.set_major_formatter(FuncFormatter(fmt))
+
+
+def _overlaid_axes(ax) -> list:
+    """``ax`` and the axes drawn on the same area (twin axes)."""
+    bounds = ax.get_position().bounds
+    return [ax] + [o for o in ax.figure.axes if o is not ax and np.allclose(o.get_position().bounds, bounds)]
+
+
+def extent(artist):
+    """Display box of a legend or text (a text's box patch included)."""
+    renderer = artist.figure.canvas.get_renderer()
+    box = artist.get_window_extent(renderer)
+    patch = getattr(artist, "get_bbox_patch", lambda: None)()
+    if patch is not None:
+        pad = patch.get_boxstyle().pad * artist.get_fontsize() * artist.figure.dpi / 72.0
+        box = box.expanded(1.0, 1.0).padded(pad)
+    return box
+
+
+def data_points(ax, step: float = 2.0, exclude: Iterable = ()) -> np.ndarray:
+    """Display coordinates (pixels) of what an axes shows as data: its lines sampled every ``step`` pixels
+    along their segments (straight in display space, so log axes are sampled right), the extent of their
+    markers, the offsets of scatter collections and the boxes of its texts and legend, for the axes and its
+    twins.
+
+    Filled areas (maps, bands) are not data points: a legend over a filled map always covers it.
+    """
+    excluded = {id(a) for a in exclude}
+    chunks = [np.empty((0, 2))]
+    px_per_pt = ax.figure.dpi / 72.0
+    for axis in _overlaid_axes(ax):
+        for line in axis.get_lines():
+            if id(line) in excluded or not line.get_visible():
+                continue
+            xy = np.asarray(line.get_xydata(), dtype=float)
+            if len(xy) == 0:
+                continue
+            with np.errstate(invalid="ignore", divide="ignore"):
+                pix = line.get_transform().transform(xy)
+            ok = np.all(np.isfinite(pix), axis=1)
+            if line.get_marker() not in (None, "None", "", " "):
+                r = line.get_markersize() * px_per_pt / 2
+                for dx, dy in ((0, 0), (r, 0), (-r, 0), (0, r), (0, -r)):
+                    chunks.append(pix[ok] + (dx, dy))
+            if line.get_linestyle() in ("None", "", " "):
+                continue
+            for a, b, good in zip(pix[:-1], pix[1:], ok[:-1] & ok[1:]):
+                if good:
+                    n = int(np.hypot(*(b - a)) // step) + 2
+                    chunks.append(a + np.linspace(0.0, 1.0, n)[:, None] * (b - a))
+        for coll in axis.collections:
+            if id(coll) in excluded or not coll.get_visible() or type(coll).__name__ != "PathCollection":
+                continue
+            offsets = np.asarray(coll.get_offsets(), dtype=float)
+            if len(offsets):
+                chunks.append(coll.get_offset_transform().transform(offsets))
+        boxes = [t for t in axis.texts if t.get_visible() and t.get_text()]
+        if axis.get_legend() is not None:
+            boxes.append(axis.get_legend())
+        for text in boxes:
+            if id(text) in excluded:
+                continue
+            box = extent(text)
+            xs, ys = np.linspace(box.x0, box.x1, 9), np.linspace(box.y0, box.y1, 3)
+            chunks.append(np.array([(x, y) for x in xs for y in ys]))
+    return np.concatenate(chunks)
+
+
+def n_covered(box, points: np.ndarray, pad: float = 1.0) -> int:
+    """How many of ``points`` (display coordinates) fall inside the display box ``box`` grown by ``pad``."""
+    if len(points) == 0:
+        return 0
+    x, y = points[:, 0], points[:, 1]
+    inside = (x > box.x0 - pad) & (x < box.x1 + pad) & (y > box.y0 - pad) & (y < box.y1 + pad)
+    return int(inside.sum())
+
+
+#: where :func:`place_clear` tries a legend or text box, in this order (ties go to the first)
+CLEAR_LOCATIONS = (
+    "upper left",
+    "upper right",
+    "lower left",
+    "lower right",
+    "upper center",
+    "lower center",
+    "center left",
+    "center right",
+)
+_LOC_ANCHOR = {
+    "upper left": (0.02, 0.98, "left", "top"),
+    "upper right": (0.98, 0.98, "right", "top"),
+    "lower left": (0.02, 0.02, "left", "bottom"),
+    "lower right": (0.98, 0.02, "right", "bottom"),
+    "upper center": (0.5, 0.98, "center", "top"),
+    "lower center": (0.5, 0.02, "center", "bottom"),
+    "center left": (0.02, 0.5, "left", "center"),
+    "center right": (0.98, 0.5, "right", "center"),
+}
+
+
+def place_clear(ax, make, locations: Sequence[str] = CLEAR_LOCATIONS, make_room: bool = False, outside=None):
+    """Put a legend or text box where it covers no data of ``ax`` (nor of its twins).
+
+    ``make(loc)`` creates the artist at a location named as in :data:`CLEAR_LOCATIONS` (a legend:
+    ``lambda loc: ax.legend(loc=loc, ...)``; a text box: :func:`clear_text`) and returns it.  Every
+    location in ``locations`` is tried and the one covering the fewest data points (:func:`data_points`)
+    is kept.  If each covers some and ``make_room`` is set, the y axis is extended at the top until the
+    box at the first upper location sits above the data and the upper locations are tried again (lines
+    across the whole height, e.g. ``axvline``, still count).  If the box still covers data and ``outside``
+    is given, ``outside()`` creates the artist outside the data area instead (the fallback: a legend
+    above the panel).  Returns the artist.
+    """
+    ax.figure.canvas.draw()  # the layout, so that the boxes are measured where they will be drawn
+    points = data_points(ax)
+    best = _least_covered(ax, make, locations, points)
+    if best[0] and make_room and any(loc.startswith("upper") for loc in locations):
+        # room above the data: measure the upper locations again once the axis is extended
+        uppers = [loc for loc in locations if loc.startswith("upper")]
+        artist = make(uppers[0])
+        _make_room(ax, artist, points)
+        artist.remove()
+        ax.figure.canvas.draw()
+        best = _least_covered(ax, make, uppers, data_points(ax))
+    if best[0] and outside is not None:
+        return outside()
+    return make(best[1])
+
+
+def _least_covered(ax, make, locations, points) -> tuple[int, str]:
+    """(points covered, location) of the location where ``make`` covers the fewest ``points`` (the first
+    of equals).  Each trial artist is removed right after it is measured (a new legend replaces the axes'
+    legend, so an older one must not be removed later)."""
+    best = None
+    for loc in locations:
+        artist = make(loc)
+        covered = n_covered(extent(artist), points)
+        artist.remove()
+        if best is None or covered < best[0]:
+            best = (covered, loc)
+        if covered == 0:
+            break
+    return best
+
+
+def _make_room(ax, artist, points: np.ndarray) -> None:
+    """Extend the y axis at the top so that ``artist`` (a box at the top of ``ax``) sits above the data."""
+    box, frame = extent(artist), ax.get_window_extent()
+    inside = (points[:, 0] >= frame.x0) & (points[:, 0] <= frame.x1)
+    inside &= (points[:, 1] >= frame.y0) & (points[:, 1] <= frame.y1)
+    if not inside.any():
+        return
+    # the data's highest point must come down below the box (and a gap): shrink the data's share of the axis
+    top = points[inside, 1].max()
+    share = (box.y0 - 4.0 - frame.y0) / max(top - frame.y0, 1.0)
+    if share >= 1.0:
+        return
+    lo, hi = ax.get_ylim()
+    log = ax.get_yscale() == "log"
+    a, b = (np.log10(lo), np.log10(hi)) if log else (lo, hi)
+    b = a + (b - a) / max(share, 0.3)
+    ax.set_ylim(*((10**a, 10**b) if log else (a, b)))
+
+
+def place_beside(ax, line, text: str, gap: float = 4.0, fallback=None, draw: bool = True, **kw):
+    """Write ``text`` next to ``line`` (a Line2D of ``ax``, e.g. a fitted slope): at the first of a few
+    points along the line, on either side of it and ``gap`` points off it, where the text covers no data
+    (:func:`data_points`, the line included) and stays inside the panel.  If every place covers some,
+    ``fallback()`` is returned if given (e.g. a :func:`place_clear` box), else the least-covering place.
+    ``kw`` go to ``ax.annotate``.  Returns the artist.
+
+    The figure is drawn first so that the layout is final; with ``draw=False`` the caller has drawn it
+    (a text inside a panel does not move the panels, so several labels need one draw, not one each).
+    """
+    if draw:
+        ax.figure.canvas.draw()
+    points = data_points(ax)
+    frame = ax.get_window_extent()
+    with np.errstate(invalid="ignore", divide="ignore"):
+        pix = line.get_transform().transform(np.asarray(line.get_xydata(), dtype=float))
+    pix = pix[np.all(np.isfinite(pix), axis=1)]
+    if len(pix) < 2:
+        return fallback() if fallback is not None else None
+
+    def make(frac, side):
+        # the point at this fraction of the line's length (in display space) and the line's direction there
+        along = np.r_[0.0, np.cumsum(np.hypot(*np.diff(pix, axis=0).T))]
+        i = int(np.clip(np.searchsorted(along, frac * along[-1]), 1, len(pix) - 1))
+        step = pix[i] - pix[i - 1]
+        at = pix[i - 1] + (frac * along[-1] - along[i - 1]) / max(along[i] - along[i - 1], 1e-9) * step
+        d = step / max(np.hypot(*step), 1e-9)
+        nx, ny = side * -d[1], side * d[0]  # the normal on this side: the text grows away from the line
+        return ax.annotate(
+            text,
+            ax.transData.inverted().transform(at),
+            xytext=(gap * nx, gap * ny),
+            textcoords="offset points",
+            ha="left" if nx > 0.3 else "right" if nx < -0.3 else "center",
+            va="bottom" if ny > 0 else "top",
+            **kw,
+        )
+
+    best = None
+    for frac in (0.5, 0.4, 0.6, 0.3, 0.7, 0.2, 0.8):
+        for side in (1.0, -1.0):
+            artist = make(frac, side)
+            box = extent(artist)
+            inside = frame.x0 <= box.x0 and box.x1 <= frame.x1 and frame.y0 <= box.y0 and box.y1 <= frame.y1
+            covered = n_covered(box, points) + (0 if inside else len(points) + 1)
+            if covered == 0:
+                return artist
+            artist.remove()
+            if best is None or covered < best[0]:
+                best = (covered, frac, side)
+    return fallback() if fallback is not None else make(best[1], best[2])
+
+
+def clear_text(ax, text: str, **kw):
+    """``make`` function for :func:`place_clear`: a boxed text at a location of the axes."""
+
+    def make(loc):
+        x, y, ha, va = _LOC_ANCHOR[loc]
+        box = dict(boxstyle="round,pad=0.25", fc="white", ec="none", alpha=0.9)
+        return ax.text(x, y, text, transform=ax.transAxes, ha=ha, va=va, bbox=box, zorder=11, **kw)
+
+    return make
 
 
 def discrete_colours(n: int, cmap: str = SEQUENTIAL_CMAP) -> list:
