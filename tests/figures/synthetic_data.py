@@ -7,8 +7,9 @@ import xarray as xr
 from undulate.analysis.products import chapter3 as analysis
 
 
-def synthetic_showcase(T=5.0, dt=0.01, N=41, U=0.1, nan_tail=0):
-    """A travelling-wave swimmer with prescribed kinematics and balanced powers."""
+def synthetic_showcase(T=5.0, dt=0.01, N=41, U=0.1, nan_tail=0, imbalance=1e-3):
+    """A travelling-wave swimmer with prescribed kinematics and powers balanced up to a relative
+    ``imbalance`` (the dissipation rate is off by that fraction, oscillating once a period)."""
     t = np.round(np.arange(0, T + dt / 2, dt), 10)
     s = np.linspace(0, 1, N)
     amp = 0.08 * (1 - np.exp(-4 * t))[:, None]
@@ -24,7 +25,7 @@ def synthetic_showcase(T=5.0, dt=0.01, N=41, U=0.1, nan_tail=0):
     W_dot = 1.0 + 0.3 * np.sin(4 * np.pi * t)
     V = 0.05 * np.sin(4 * np.pi * t)
     V_dot = 0.2 * np.pi * np.cos(4 * np.pi * t)
-    D = -(W_dot - V_dot) * (1 + 1e-3 * np.sin(2 * np.pi * t))
+    D = -(W_dot - V_dot) * (1 + imbalance * np.sin(2 * np.pi * t))
     data = {
         "r2": (("t", "s"), r2),
         "r3": (("t", "s"), r3),

@@ -257,3 +257,29 @@ def test_fig3_9_compares_the_pair_the_thesis_compares():
     assert ranking["dt_no_iterate"] == 1e-3 and ranking["dt_iterate"] == 1e-2
     assert ranking["N"] == 1000  # 1000 and 500 are equally far from 750: the larger N is taken
     assert ranking["no_iterate_s"] == runtime[4] and ranking["iterate_s"] == runtime[0]
+
+
+def test_fig3_7_panels_B_and_D_say_which_balance_they_show(showcase_paths):
+    """Thesis caption: B is the instantaneous power balance, D the energy balance over the last period;
+    at the thesis's own residual size the titles only compare (no claim of a lower residual)."""
+    fig = draw_figure("fig3_7", open_inputs(showcase_paths), {}).fig
+    titles = [ax.get_title(loc="right") for ax in fig.axes[:4]]
+    assert "power balance" in titles[1] and "Eq. 3.36" in titles[1]
+    assert "energy balance" in titles[3] and "Eq. 3.37" in titles[3]
+    assert all("exact balance" in fig.axes[i].get_ylabel() for i in (1, 3))
+    assert r"max $1.7 \times 10^{-3}$, thesis $O(10^{-2})$" in titles[1]  # 1e-3 of the synthetic imbalance
+    assert "below" not in titles[1] + titles[3] and "exact energy accounting" not in titles[1] + titles[3]
+    fig35 = draw_figure("fig3_5", open_inputs(showcase_paths), {}).fig  # 3.5B is U(t): no residual title
+    assert "residual" not in fig35.axes[1].get_title(loc="right")
+
+
+def test_fig3_7_says_how_far_below_the_thesis_the_residuals_are_and_why(tmp_path):
+    """Issue 18: the residuals are 8 (power) and 3 (energy) decades below the thesis's O(1e-2) and O(1e-3)
+    because the energy is accounted exactly at every step; the titles give the decades and the reason."""
+    paths = write_showcase_inputs(tmp_path, synthetic_showcase(imbalance=1e-10))
+    fig = draw_figure("fig3_7", open_inputs(paths), {}).fig
+    power, energy = fig.axes[1].get_title(loc="right"), fig.axes[3].get_title(loc="right")
+    assert r"max $1.7 \times 10^{-10}$: 8 decades below the thesis's $O(10^{-2})$" in power
+    assert "exact energy accounting at every step" in power
+    # the energy residual of sampled synthetic powers is set by the trapezoid rule: 6.6e-5, 1 decade below
+    assert r"max $6.6 \times 10^{-5}$: 1 decade below the thesis's $O(10^{-3})$" in energy

@@ -266,6 +266,32 @@ def fig3_6(inputs, options: dict) -> FigureResult:
     return FigureResult(fig, info, n_failed=n_drop)
 
 
+#: titles of Fig 3.7B/D: right-aligned, clear of the ×10^n factor in the top-left corner
+RESIDUAL_TITLE = {"fontsize": 7, "loc": "right"}
+#: §3.5.1: the thesis's relative residuals, O(10^-2) for the power balance (Fig 3.7B, Eq. 3.36) and
+#: O(10^-3) for the energy balance (Fig 3.7D, Eq. 3.37)
+THESIS_RESIDUAL = {"power": 1e-2, "energy": 1e-3}
+
+
+def _residual_title(ax, what: str, equation: str, residual) -> None:
+    """Title of Fig 3.7B/D: what the panel shows in words and how its largest residual compares with the
+    thesis's, with the reason where it is smaller (the solver accounts the energy exactly at every step:
+    the powers use the quadrature and BDF differences of the residual it zeroes)."""
+    peak = float(np.nanmax(np.abs(residual)))
+    mantissa, power = f"{peak:.1e}".split("e")
+    peak_text = rf"${mantissa} \times 10^{{{int(power)}}}$"
+    thesis = THESIS_RESIDUAL[what]
+    order = rf"$O(10^{{{math.log10(thesis):.0f}}})$"
+    decades = math.log10(thesis / peak) if peak > 0 else math.inf
+    if decades >= 1:
+        n = round(decades)
+        comparison = f"max {peak_text}: {n} decade{'s' if n > 1 else ''} below the thesis's {order}\n"
+        comparison += "(exact energy accounting at every step)"
+    else:
+        comparison = f"max {peak_text}, thesis {order}"
+    ax.set_title(f"relative residual of the {what} balance ({equation})\n{comparison}", **RESIDUAL_TITLE)
+
+
 def fig3_7(inputs, options: dict) -> FigureResult:
     """Fig 3.7: (A) Ẇ, Ḋ = Ḋ_I + Ḋ_F, V̇; (B) (Ẇ + Ḋ − V̇)/avg Ẇ; (C) W, D, ΔV from t = T − 1 (Eq. 3.98);
     (D) (W + D − ΔV)/W(T), all from ``showcase_energy``."""
@@ -288,9 +314,11 @@ def fig3_7(inputs, options: dict) -> FigureResult:
 
     axB.plot(t, an["power_residual"].values, "-", color="black", lw=1.0)
     axB.set_xlabel(T_LABEL)
-    axB.set_ylabel(r"$(\dot W + \dot D - \dot V)\,/\,\mathrm{avg}(\dot W)$")
+    axB.set_ylabel(r"$(\dot W + \dot D - \dot V)\,/\,\mathrm{avg}(\dot W)$" + "\n(0 = exact balance)")
     axB.set_xlim(t[0], t[-1])
     style.sci_axis(axB)
+    # what B and D show, in words (their axes give the formulas), against the thesis's residual
+    _residual_title(axB, "power", "Eq. 3.36", an["power_residual"].values)
 
     x = an["t_energy"].values - t0
     axC.plot(x, an["W_t"].values, "-", color=col["W"], label=r"$W(t)$")
@@ -304,9 +332,10 @@ def fig3_7(inputs, options: dict) -> FigureResult:
 
     axD.plot(x, an["energy_residual"].values, "-", color="black", lw=1.0)
     axD.set_xlabel(rf"$(t - {t0:g}\,T)\,/\,T$")
-    axD.set_ylabel(r"$(W + D - \Delta V)\,/\,W(T)$")
+    axD.set_ylabel(r"$(W + D - \Delta V)\,/\,W(T)$" + "\n(0 = exact balance)")
     axD.set_xlim(0, period)
     style.sci_axis(axD)
+    _residual_title(axD, "energy", "Eq. 3.37", an["energy_residual"].values)
     style.annotate_dropped(axA, n_dropped, "non-finite sample")
 
     info = {
