@@ -109,6 +109,23 @@ def synthetic_convergence(
     return ds
 
 
+def synthetic_convergence_lines(
+    dts=(1e-2, 5e-3, 1e-3, 5e-4, 1e-4), Ns=(125, 250, 500, 750, 1000), ks=(1, 2, 3, 4, 5), iterates=(1, 0), seed=0
+):
+    """The layout of the configured S1 sweep: a Δt line at N = max(Ns), an N line at Δt = min(dts), and the
+    reference at (min(dts), max(Ns), max(ks)), which lies on both lines (errors as in synthetic_convergence)."""
+    full = synthetic_convergence(dts=dts, Ns=Ns, ks=ks, iterates=iterates, seed=seed)
+    dt, N = full["dt"].values, full["N"].values
+    on_lines = ~full["is_reference"].values & (np.isclose(N, max(Ns)) | np.isclose(dt, min(dts)))
+    sweep = full.isel(point=np.flatnonzero(on_lines))
+    ref = np.isclose(sweep["dt"], min(dts)) & np.isclose(sweep["N"], max(Ns)) & (sweep["k"] == max(ks))
+    sweep = sweep.assign_coords(point=np.arange(sweep.sizes["point"]), is_reference=("point", ref.values))
+    for name in ("U", "W", "R_final2", "R_final3"):  # the reference is exact: its error against itself is 0
+        exact = {"U": 0.1, "W": 1.0, "R_final2": 0.0, "R_final3": -0.5}[name]
+        sweep[name] = sweep[name].where(~sweep["is_reference"], exact)
+    return sweep
+
+
 def write_showcase_inputs(tmp_path, run=None) -> dict:
     """``{input name: path}`` of the showcase figures: the run and its ``showcase_energy`` product."""
     run = synthetic_showcase() if run is None else run

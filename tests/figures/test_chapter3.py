@@ -11,8 +11,10 @@ import numpy as np
 import pytest
 import xarray as xr
 
+from figures.overlap import box_of, covered
 from figures.synthetic_data import (
     synthetic_convergence,
+    synthetic_convergence_lines,
     synthetic_showcase,
     write_convergence_inputs,
     write_showcase_inputs,
@@ -283,3 +285,44 @@ def test_fig3_7_says_how_far_below_the_thesis_the_residuals_are_and_why(tmp_path
     assert "exact energy accounting at every step" in power
     # the energy residual of sampled synthetic powers is set by the trapezoid rule: 6.6e-5, 1 decade below
     assert r"max $6.6 \times 10^{-5}$: 1 decade below the thesis's $O(10^{-3})$" in energy
+
+
+@pytest.mark.parametrize("fig_id", ["fig3_8", "fig3_10"])
+def test_fig3_8_labels_the_thesis_N_and_writes_the_slopes_beside_their_lines(tmp_path, fig_id):
+    """The configured S1 layout (N = 125 … 1000, reference at N = 1000): the N panels show N ≤ 750 with a
+    labelled 750 tick (§3.5.2's choice); every fitted slope is written next to its own fit line (within
+    8 px) in a place that covers no line or marker (the fixed offsets of old crossed the error bound)."""
+    inputs = open_inputs(write_convergence_inputs(tmp_path, synthetic_convergence_lines()))
+    fig = draw_figure(fig_id, inputs, {}).fig
+    fig.canvas.draw()
+    for ax in fig.axes[3:6]:
+        labels = {t.get_text(): t.get_position()[0] for t in ax.xaxis.get_majorticklabels() if t.get_text()}
+        assert labels.get("750") == 750 and {"125", "250", "500"} <= set(labels), labels
+        ticks = sorted((box_of(t) for t in ax.xaxis.get_majorticklabels() if t.get_text()), key=lambda b: b.x0)
+        assert all(a.x1 < b.x0 for a, b in zip(ticks[:-1], ticks[1:])), "N tick labels overlap"
+    red = "#d62728"
+    slopes = [(ax, t) for ax in fig.axes[:6] for t in ax.texts if "slope" in t.get_text()]
+    assert len(slopes) == 9 and all(t.get_color() == red for _, t in slopes)  # k = 1, 2 on the Δt row
+    for ax, text in slopes:
+        box = box_of(text)
+        frame = ax.get_window_extent()
+        assert frame.x0 <= box.x0 and box.x1 <= frame.x1 and frame.y0 <= box.y0 and box.y1 <= frame.y1
+        assert covered(ax, box) == [], (ax.get_ylabel(), text.get_text(), covered(ax, box))
+        fits = [ln for ln in ax.get_lines() if ln.get_color() == red and ln.get_linestyle() == "--"]
+        assert covered(ax, box.padded(8), twins=False) and any(
+            covered(ax, box.padded(8), skip=[f for f in fits if f is not fit], twins=False) for fit in fits
+        ), "slope label not beside a fit line"
+
+
+def test_fig3_8_does_not_crowd_750_and_1000_when_both_are_drawn(tmp_path):
+    """With the reference elsewhere (N = 2000) both 750 and 1000 are drawn: 750 stays labelled, 1000 becomes
+    an unlabelled tick rather than a label 0.12 decades from 750's."""
+    sweep = synthetic_convergence_lines(Ns=(125, 250, 500, 750, 1000, 2000))
+    fig = draw_figure("fig3_8", open_inputs(write_convergence_inputs(tmp_path, sweep)), {}).fig
+    fig.canvas.draw()
+    for ax in fig.axes[3:6]:
+        texts = [t for t in ax.xaxis.get_majorticklabels() if t.get_text()]
+        assert "750" in [t.get_text() for t in texts] and "1000" not in [t.get_text() for t in texts]
+        assert 1000 in ax.xaxis.get_minorticklocs()
+        boxes = sorted((box_of(t) for t in texts), key=lambda b: b.x0)
+        assert all(a.x1 < b.x0 for a, b in zip(boxes[:-1], boxes[1:]))

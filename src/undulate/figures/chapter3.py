@@ -47,6 +47,10 @@ S_LABEL = r"$s\,/\,L_0$"
 SATURATION_COLOUR = "#b8860b"  # dark goldenrod: the thesis's yellow, visible on white and in grey
 FIT_COLOUR = "#d62728"
 FIT_FIELDS = ("slope", "prefactor", "n_points", "h_min", "h_max", "r2")
+#: the discretisation §3.5.2 settles on (N = 750, the N of its runtime pair): always a labelled tick of 3.8D–F
+THESIS_N = THESIS_RUNTIME_N
+#: labelled N ticks at least this many decades apart (500 and 750: 0.18)
+N_TICK_DECADES = 0.15
 
 
 def _value(da) -> Any:
@@ -495,6 +499,7 @@ def _convergence(inputs, options: dict, iterate: bool) -> FigureResult:
     colours, markers = _k_styles(ks)
 
     drawn: set = set()
+    slope_labels: list = []  # (axis, fit line, text), written beside their lines once the scales are set
     for row, kind in enumerate(("time", "space")):
         line = lines[kind]
         for col, m in enumerate(metrics):
@@ -527,16 +532,10 @@ def _convergence(inputs, options: dict, iterate: bool) -> FigureResult:
                 fit = _fit(an, "time_fit", k=kk, quantity=m) if kind == "time" else None
                 if fit is not None and kk in fit_orders:
                     hh = np.array([fit["h_min"], fit["h_max"]])
-                    ax.plot(hh, fit["prefactor"] * hh ** fit["slope"], "--", color=FIT_COLOUR, lw=1.2, zorder=5)
-                    hm = math.sqrt(hh[0] * hh[1])
-                    ax.annotate(
-                        rf"${fit['slope']:.2f}$" + _r2_text(fit),
-                        (hm, fit["prefactor"] * hm ** fit["slope"]),
-                        fontsize=7,
-                        color=FIT_COLOUR,
-                        xytext=(4, -9),
-                        textcoords="offset points",
+                    (fit_line,) = ax.plot(
+                        hh, fit["prefactor"] * hh ** fit["slope"], "--", color=FIT_COLOUR, lw=1.2, zorder=5
                     )
+                    slope_labels.append((ax, fit_line, f"slope {fit['slope']:.2f}" + _r2_text(fit)))
                     drawn.add("fit")
             level = float(an["saturation"].sel(quantity=m))
             if kind == "time" and math.isfinite(level):
@@ -545,20 +544,18 @@ def _convergence(inputs, options: dict, iterate: bool) -> FigureResult:
             fit = _fit(an, "space_fit", quantity=m) if kind == "space" else None
             if fit is not None:
                 nn = np.array([1.0 / fit["h_max"], 1.0 / fit["h_min"]])
-                ax.plot(nn, fit["prefactor"] * (1.0 / nn) ** fit["slope"], "--", color=FIT_COLOUR, lw=1.2, zorder=5)
-                nm = math.sqrt(nn[0] * nn[1])
-                ax.annotate(
-                    rf"$-{fit['slope']:.2f}$" + _r2_text(fit),
-                    (nm, fit["prefactor"] * (1.0 / nm) ** fit["slope"]),
-                    fontsize=7,
-                    color=FIT_COLOUR,
-                    xytext=(4, 3),
-                    textcoords="offset points",
+                (fit_line,) = ax.plot(
+                    nn, fit["prefactor"] * (1.0 / nn) ** fit["slope"], "--", color=FIT_COLOUR, lw=1.2, zorder=5
                 )
+                slope_labels.append((ax, fit_line, f"slope −{fit['slope']:.2f}" + _r2_text(fit)))
                 drawn.add("fit")
             ax.axhline(bounds[m], color="black", ls="--", lw=0.9)
             ax.set_xscale("log")
-            style.log_ticks(ax, "x", dt[line] if kind == "time" else N[line], integer=(kind == "space"))
+            if kind == "time":
+                style.log_ticks(ax, "x", dt[line])
+            else:  # the N drawn (not the reference's), the thesis's N = 750 always labelled
+                shown_N = N[line & ~failed & (N != ref_N)]
+                style.log_ticks(ax, "x", shown_N, integer=True, keep=(THESIS_N,), min_decades=N_TICK_DECADES)
             if any(np.any(np.asarray(ln.get_ydata()) > 0) for ln in ax.get_lines() if len(ln.get_xdata()) > 1):
                 ax.set_yscale("log")
             else:
@@ -587,6 +584,23 @@ def _convergence(inputs, options: dict, iterate: bool) -> FigureResult:
             color="#b2182b",
             x=0.99,
             ha="right",
+        )
+
+    # each fitted slope beside its line where it covers no data (the fixed offsets of old crossed the
+    # error bound); failing that, in a box in a clear corner, room made above the data if needed
+    if slope_labels:
+        fig.canvas.draw()  # the final layout, once for all the labels
+    for ax, fit_line, text in slope_labels:
+        box = style.clear_text(ax, text, fontsize=6.5, color=FIT_COLOUR)
+        style.place_beside(
+            ax,
+            fit_line,
+            text,
+            draw=False,
+            fontsize=6.5,
+            color=FIT_COLOUR,
+            zorder=11,
+            fallback=lambda ax=ax, box=box: style.place_clear(ax, box, make_room=True),
         )
 
     k_all = [int(kk) for kk in an["k"].values]
