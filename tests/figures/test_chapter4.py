@@ -221,6 +221,57 @@ def test_fig4_7_snapshots(inputs, tmp_path):
     save(result, tmp_path, "fig4_7")
 
 
+def _drawn_class(ax, point):
+    """Label of the regime cell drawn under ``point`` (plotting coordinates) in a categorical map panel."""
+    from matplotlib.collections import QuadMesh
+
+    (mesh,) = [c for c in ax.collections if isinstance(c, QuadMesh)]
+    corners = mesh.get_coordinates()  # (ny + 1, nx + 1, 2) cell corners
+    ix = int(np.searchsorted(corners[0, :, 0], point[0])) - 1
+    iy = int(np.searchsorted(corners[:, 0, 1], point[1])) - 1
+    value = np.ma.getdata(mesh.get_array()).reshape(corners.shape[0] - 1, corners.shape[1] - 1)[iy, ix]
+    return [t.get_text() for t in mesh.colorbar.ax.get_yticklabels()][int(round(value))]
+
+
+@pytest.mark.parametrize("figure", ["fig4_5", "fig4_6", "fig4_7", "fig4_8"])
+def test_regime_cells_end_at_the_boundary_lines(inputs, figure):
+    """Issue 18 (Fig 4.7A): the regime cells poked up to half a grid step past the U/Umax lines drawn over
+    them.  A fifth of a grid step either side of the middle of every line segment (away from the failed
+    point and the panel's edge), the cell drawn has the speed regime of its side of the line (the side
+    where U/Umax, interpolated as the line is, lies above or below the line's level)."""
+    from scipy.interpolate import RegularGridInterpolator
+
+    from undulate.analysis.regimes import contour_segments
+
+    result = getattr(chapter4, figure)(inputs, {})
+    reg = inputs["regimes"]
+    ax = {"fig4_5": 3, "fig4_6": 4, "fig4_7": 0, "fig4_8": 0}[figure]
+    ax = [a for a in result.fig.axes if a.get_label() != "<colorbar>"][ax]
+    log_a, log_b = np.log10(reg["a"].values), np.log10(reg["b"].values)
+    u_rel = RegularGridInterpolator((log_a, log_b), reg["U_rel"].transpose("a", "b").values)
+    step = 0.5  # decades between the synthetic plane's points in both a and b
+    failed = np.array([log_a[FAILED[0]], log_b[FAILED[1]]])
+    speed = {"I": "I", "Ia": "I", "Ib": "I", "II": "II", "IIa": "II", "IIb": "II", "III": "III"}
+    checked = 0
+    for name, level, (above, below) in (
+        ("U_upper", reg.attrs["upper"], ("I", "II")),
+        ("U_lower", reg.attrs["lower"], ("II", "III")),
+    ):
+        for piece in contour_segments(reg, name):
+            for v0, v1 in zip(piece[:-1], piece[1:]):
+                middle, d = (v0 + v1) / 2, v1 - v0
+                if np.hypot(*(middle - failed)) < 1.5 * step or not (
+                    -1.8 < middle[0] < 3.8 and -2.8 < middle[1] < -0.2
+                ):
+                    continue
+                normal = np.array([-d[1], d[0]]) / np.hypot(*d)
+                for end in (middle + 0.2 * step * normal, middle - 0.2 * step * normal):
+                    expected = above if float(u_rel(end)[0]) > level else below
+                    assert speed[_drawn_class(ax, end)] == expected, (figure, name, middle, end)
+                checked += 1
+    assert checked >= 10
+
+
 def test_fig4_8_energies(inputs, tmp_path):
     result = chapter4.fig4_8(inputs, {})
     assert panel_letters(result.fig) == list("ABCDEF")

@@ -22,7 +22,7 @@ import numpy as np
 import xarray as xr
 
 from ..analysis import waves
-from ..analysis.regimes import REGIMES, contour_segments
+from ..analysis.regimes import REGIMES, classify_homogeneity, classify_speed, combine_regimes, contour_segments
 from . import FigureResult, maps, style
 
 __all__ = ["fig4_2", "fig4_3", "fig4_4", "fig4_5", "fig4_6", "fig4_7", "fig4_8", "fig4_9", "video4_1"]
@@ -112,6 +112,51 @@ def _map(ax, reg: xr.Dataset, name: str, *, label: str | None = None, **kw) -> m
     return maps.filled_map(
         ax, reg[name], cbar_label=label or MAP_LABELS.get(name, name), failed=reg.get("failed"), **kw
     )
+
+
+#: regime cells are drawn on a grid this many times finer than the sweep's (see _regime_cells)
+REGIME_REFINE = 8
+
+
+def refined_regimes(reg: xr.Dataset, name: str = "regime_combined", factor: int = REGIME_REFINE) -> xr.DataArray:
+    """The regime codes ``name`` ("regime" or "regime_combined") on a grid ``factor`` times finer, classified
+    with the analysis's thresholds from U/Umax (and σA/Ā) interpolated bilinearly in plotting coordinates.
+
+    The boundary lines drawn over a regime map are contours of these fields with linear interpolation
+    along the cell edges; cells of the sweep's own grid end half a grid step from the points instead, so
+    their staircase poked past the lines (Fig 4.7A).  On the finer grid the cells end within 1/``factor``
+    of a step from the lines.  At the sweep's points the codes are unchanged; next to a failed point
+    (no interpolation) the nearest point's code is kept."""
+    from scipy.interpolate import RegularGridInterpolator
+
+    x, y = reg.attrs.get("x", "a"), reg.attrs.get("y", "b")
+    log_x, log_y = reg.attrs.get("x_transform") == "log10", reg.attrs.get("y_transform") == "log10"
+    codes = reg[name].transpose(x, y)
+    xs, ys = maps.plot_coordinate(codes[x].values, log_x), maps.plot_coordinate(codes[y].values, log_y)
+    fx = np.linspace(xs[0], xs[-1], factor * (len(xs) - 1) + 1)
+    fy = np.linspace(ys[0], ys[-1], factor * (len(ys) - 1) + 1)
+    mesh = np.stack(np.meshgrid(fx, fy, indexing="ij"), axis=-1)
+
+    def fine(field):
+        values = np.asarray(reg[field].transpose(x, y).values, dtype=float)
+        return RegularGridInterpolator((xs, ys), values, method="linear")(mesh)
+
+    speed = classify_speed(fine("U_rel"), float(reg.attrs["upper"]), float(reg.attrs["lower"]))
+    out = speed
+    if name == "regime_combined":
+        homogeneity = classify_homogeneity(fine("sigma_A_rel"), float(reg.attrs["homogeneity_threshold"]))
+        out = combine_regimes(speed, homogeneity)
+    nearest = RegularGridInterpolator((xs, ys), codes.values.astype(float), method="nearest")(mesh)
+    out = np.where(out == 0, nearest, out).astype(np.int8)
+    to_data = (lambda v: 10.0**v) if log_x else (lambda v: v)
+    to_data_y = (lambda v: 10.0**v) if log_y else (lambda v: v)
+    return xr.DataArray(out, dims=(x, y), coords={x: to_data(fx), y: to_data_y(fy)}, attrs=codes.attrs)
+
+
+def _regime_cells(ax, reg: xr.Dataset, name: str) -> dict[str, int]:
+    """The regime map ``name`` drawn on the refined grid (cells end at the boundary lines); returns the
+    counts of the sweep's own points per regime."""
+    return maps.categorical_map(ax, reg[name], cells=refined_regimes(reg, name))
 
 
 def _regime_lines(ax, reg: xr.Dataset, homogeneous: bool = False) -> None:
@@ -459,7 +504,7 @@ def fig4_5(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     for key, name in (("A", "phase_lag_mean"), ("B", "A_rel"), ("C", "U_rel")):
         _map(ax[key], reg, name)
         _regime_lines(ax[key], reg)
-    counts = maps.categorical_map(ax["D"], reg["regime"])
+    counts = _regime_cells(ax["D"], reg, "regime")
     _regime_lines(ax["D"], reg)
     info = {
         "regime_counts": counts,
@@ -490,7 +535,7 @@ def fig4_6(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     maps.draw_line(ax["B"], reg, "homogeneous")
     maps.draw_line(ax["D"], reg, "homogeneous", label=rf"$\sigma_A/\bar A$ = {reg.attrs['homogeneity_threshold']:g}")
     ax["D"].legend(loc="lower left", fontsize=6.5)
-    counts = maps.categorical_map(ax["E"], reg["regime_combined"])
+    counts = _regime_cells(ax["E"], reg, "regime_combined")
     _regime_lines(ax["E"], reg, homogeneous=True)
     info = {
         "regime_counts": counts,
@@ -510,7 +555,7 @@ def fig4_7(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     times of the last period (B–E, same vertical range)."""
     reg, snap = inputs["regimes"], inputs["regime_snapshots"]
     fig, ax = _canvas([["A", "B", "C"], ["A", "D", "E"]], style.DOUBLE_COLUMN, 4.4, width_ratios=[1.7, 1, 1])
-    maps.categorical_map(ax["A"], reg["regime_combined"])
+    _regime_cells(ax["A"], reg, "regime_combined")
     _regime_lines(ax["A"], reg, homogeneous=True)
     maps.mark_points(ax["A"], snap["a"].values, snap["b"].values, marker="o", colour="black", size=5)
     for a, b, label in zip(snap["a"].values, snap["b"].values, snap["label"].values):
@@ -602,7 +647,7 @@ def fig4_8(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     log|D_I| (C), log|D_F| (D), D_I/D (E) and COT*/COT*min with its gradient direction (F)."""
     reg, en = inputs["regimes"], inputs["energetics"]
     fig, ax = _canvas([["A", "B"], ["C", "D"], ["E", "F"]], style.DOUBLE_COLUMN, 7.6)
-    maps.categorical_map(ax["A"], reg["regime"])
+    _regime_cells(ax["A"], reg, "regime")
     _regime_lines(ax["A"], reg, homogeneous=True)
     arrows = {}
     # a ∝ 1/B at fixed µ, f, ε (→) and b ∝ ξ (↑); both arrows start on the computed I | II boundary:

@@ -239,8 +239,13 @@ def categorical_map(
     colorbar: bool = True,
     legend: bool = False,
     legend_kw: Mapping[str, Any] | None = None,
+    cells: xr.DataArray | None = None,
 ) -> dict[str, int]:
     """Integer class codes (e.g. regimes) as one coloured cell per grid point.
+
+    ``cells``: the codes to draw instead, on a finer grid over the same area (e.g. classified from
+    the interpolated fields, so the cells end at the boundary lines drawn over them); the counts are
+    still those of ``codes``.
 
     ``labels`` maps code → label; the default reads the DataArray's CF ``flag_values`` /
     ``flag_meanings``.  Code 0 / label ``undefined`` (failed points) stays white.  The classes
@@ -256,9 +261,10 @@ def categorical_map(
             zip(np.atleast_1d(codes.attrs["flag_values"]).tolist(), str(codes.attrs["flag_meanings"]).split())
         )
     colours = {**REGIME_COLOURS, **(colours or {})}
-    xs, ys, z = grid_values(codes, x, y, log_x, log_y)
+    z_grid = grid_values(codes, x, y, log_x, log_y)[2]
+    xs, ys, z = grid_values(codes if cells is None else cells, x, y, log_x, log_y)
     present = [c for c in sorted(labels) if labels[c] != "undefined" and np.any(z == c)]
-    counts = {labels[c]: int(np.sum(z == c)) for c in present}
+    counts = {labels[c]: int(np.sum(z_grid == c)) for c in present if np.any(z_grid == c)}
     if present:
         palette = [colours.get(labels[c], "0.6") for c in present]
         index = np.full(z.shape, np.nan)
