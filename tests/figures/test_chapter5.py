@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
+from figures.overlap import box_of, covered
 from undulate.analysis import pareto as pa
 from undulate.analysis.expectations import chapter5 as ex5
 from undulate.analysis.products import chapter5 as ch5
@@ -180,6 +181,25 @@ def test_fig5_2(products, tmp_path):
     assert result.info["lam0_max"] == pytest.approx(1.1, abs=0.05)
     assert set(result.info["COT_opt_rel"]) == {"0.3", "0.4", "0.5", "0.6", "0.7", "0.8", "0.9"}
     assert result.n_failed == 1
+
+
+@pytest.mark.parametrize("lam0", [0.7, 1.0, 1.25, 1.37, 1.6, 1.85])
+def test_fig5_2B_labels_the_angle_lines_clear_of_the_fastest_cross(products, lam0):
+    """Issue 18: the "50°" label sat under the fastest waveform's cross (the 50° line runs through it,
+    §5.2.2).  With the cross put on the 50° line at several λ0, the 40° and 50° labels are drawn, once
+    each, and neither box covers the cross."""
+    wm = products["waveform_modulation"].copy()
+    psi = wm["psi_deg"].sel(lam0=lam0, method="nearest")
+    c0 = float(np.interp(50.0, psi.values, psi["c0"].values))  # ψ rises with c0 in the synthetic map
+    wm["fastest_lam0"], wm["fastest_c0"] = float(psi["lam0"]), c0
+    fig = f5.fig5_2({"waveform_modulation": wm}, {}).fig
+    fig.canvas.draw()
+    ax = fig.axes[1]  # panel B (the colour bars come after the six panels)
+    labels = {t.get_text(): t for t in ax.texts if t.get_text() in ("40°", "50°")}
+    assert set(labels) == {"40°", "50°"} and len([t for t in ax.texts if t.get_text() == "50°"]) == 1
+    for text in labels.values():
+        hits = [h for h in covered(ax, box_of(text).padded(2)) if h.startswith("markers")]
+        assert hits == [], (lam0, text.get_text(), hits)
 
 
 def test_fig5_3(products, tmp_path):

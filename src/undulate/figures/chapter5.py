@@ -196,6 +196,39 @@ def on_grid_edge(ds: xr.Dataset, prefix: str, x: str, y: str) -> bool:
     return False
 
 
+#: a contour label's centre stays this far (inches) from a marker it must not hide
+LABEL_CLEARANCE_IN = 0.3
+
+
+def _clabel_clear(ax, contours, fmt: Mapping[float, str], avoid: Sequence[tuple[float, float]], fontsize=7) -> None:
+    """Label each level of ``contours`` once, inline, at the point of its line nearest the line's middle
+    that is at least :data:`LABEL_CLEARANCE_IN` from every ``avoid`` point (data coordinates) and inside
+    the panel; matplotlib's own placement ignores markers and can put a label under one."""
+    fig = ax.figure
+    width, height = (ax.get_position().width * fig.get_figwidth(), ax.get_position().height * fig.get_figheight())
+    to_axes = ax.transData + ax.transAxes.inverted()
+    avoid_in = np.array([to_axes.transform(p) for p in avoid]).reshape(-1, 2) * (width, height)
+    for level, segments in zip(contours.levels, contours.allsegs):
+        segments = [seg for seg in segments if len(seg)]
+        if not segments or level not in fmt:
+            continue
+        points = np.concatenate(segments)
+        frac = to_axes.transform(points)
+        inside = np.all((frac > 0.08) & (frac < 0.92), axis=1)
+        if not inside.any():
+            continue
+        where = frac * (width, height)  # inches from the panel's lower-left corner
+        gap = np.full(len(points), np.inf)
+        for marker in avoid_in:
+            gap = np.minimum(gap, np.hypot(*(where - marker).T))
+        # the point of the line nearest its middle (by length inside the panel) among the clear ones
+        along = np.r_[0.0, np.cumsum(np.hypot(*np.diff(where, axis=0).T))]
+        middle = np.abs(along - np.median(along[inside]))
+        clear = inside & (gap >= LABEL_CLEARANCE_IN)
+        pick = np.flatnonzero(clear)[np.argmin(middle[clear])] if clear.any() else np.argmax(np.where(inside, gap, -1))
+        ax.clabel(contours, levels=[level], fmt=dict(fmt), fontsize=fontsize, inline=True, manual=[tuple(points[pick])])
+
+
 def _inset_colourbar(ax, handle: maps.MapHandle, label: str) -> None:
     cax = ax.inset_axes([1.04, 0.0, 0.05, 1.0])
     bar = ax.figure.colorbar(handle.contours, cax=cax)
@@ -419,7 +452,10 @@ def fig5_2(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
                 linewidths=1.0,
                 linestyles=[":", "-"],
             )
-            ax.clabel(band, fmt={40: "40°", 50: "50°"}, fontsize=7, inline=True)
+            # each label on its line away from the fastest waveform's cross (50° runs through it, §5.2.2)
+            _clabel_clear(
+                ax, band, {40: "40°", 50: "50°"}, avoid=[(float(wm["fastest_lam0"]), float(wm["fastest_c0"]))]
+            )
     ax_e.set_title(rf"BMR = {wm.attrs.get('bmr_fraction', 0.1):g} $W_\mathrm{{max}}$", fontsize=8, loc="left", x=0.06)
     levels = wm["level"].values
     ax_f.plot(levels, wm["opt_COT_rel"].values, **OPTIMAL, label="no BMR")
