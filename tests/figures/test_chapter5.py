@@ -209,6 +209,32 @@ def test_fig5_3(products, tmp_path):
     assert result.n_failed == 1  # the failed grid point of the first frequency
 
 
+def test_fig5_3A_marks_the_unlimited_amplitude_pinned_to_the_grid_edge(products):
+    """Issue 18: the dotted A0 (no limit) curve ran along the A0 grid edge unannotated.  With the free
+    optimum on the A0 = 13 edge at the two highest frequencies, those points carry open rings (the
+    optimiser's bound, not a trend) named in the legend; the interior points and the capped curve none."""
+    fw = products["frequency_waveform"].copy(deep=True)
+    free = list(fw["limit"].values).index("free")
+    fw["fastest_A0"].values[free, -2:] = 13.0
+    fw["fastest_grid_edge"] = fw["fastest_grid_edge"].astype(object)
+    fw["fastest_grid_edge"].values[free, -2:] = "A0 = 13 (max)"
+    fw["fastest_on_grid_edge"].values[free, -2:] = 1
+    ax = f5.fig5_3({"frequency_waveform": fw}, {}).fig.axes[0]
+    rings = [ln for ln in ax.get_lines() if ln.get_marker() == "o" and ln.get_linestyle() == "None"]
+    assert len(rings) == 1
+    f_rel = fw["f_rel"].values
+    np.testing.assert_allclose(rings[0].get_xdata(), f_rel[-2:])
+    np.testing.assert_allclose(rings[0].get_ydata(), [13.0, 13.0])
+    assert rings[0].get_markerfacecolor() == "none"
+    legend = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert "grid edge $A_0 = 13$" in legend
+    # the dotted curve is still drawn through the pinned points (the ring marks them, it does not hide them)
+    (dotted,) = [ln for ln in ax.get_lines() if ln.get_linestyle() == ":"]
+    assert np.isfinite(np.asarray(dotted.get_ydata(), float)).all()
+    plain = f5.fig5_3({"frequency_waveform": products["frequency_waveform"]}, {}).fig.axes[0]
+    assert not any(t.get_text().startswith("grid edge") for t in plain.get_legend().get_texts())
+
+
 def test_fig5_4(products, tmp_path):
     result = f5.fig5_4({"frequency_adaptation": products["frequency_adaptation"]}, {})
     _check(result, tmp_path, "fig5_4", 7)

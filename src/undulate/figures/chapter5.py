@@ -25,6 +25,7 @@ import numpy as np
 import xarray as xr
 from matplotlib.cm import ScalarMappable
 from matplotlib.colors import BoundaryNorm, ListedColormap
+from matplotlib.lines import Line2D
 
 from ..model.results import usable
 from . import FigureResult, maps, style
@@ -554,29 +555,73 @@ def _branch_note(ax, ds: xr.Dataset, n_breaks: int) -> None:
         fig._branch_noted = True
 
 
+def edges_along(ds: xr.Dataset, name: str) -> list[str]:
+    """Per point of the frequency/viscosity line: the grid edge the fastest waveform's ``name`` (a coordinate
+    of the shape grid, e.g. ``A0``) sits on, as the product's ``fastest_grid_edge`` names it ("A0 = 15 (max)";
+    "" = interior)."""
+    if "fastest_grid_edge" not in ds:
+        return [""] * np.size(ds["fastest_lam0"].values)
+    found = []
+    for entry in np.atleast_1d(ds["fastest_grid_edge"].values):
+        parts = [p.strip() for p in str(entry).split(",") if p.strip().startswith(f"{name} =")]
+        found.append(parts[0] if parts else "")
+    return found
+
+
+#: how a point pinned to a grid edge is drawn on a line of optima: an open ring, no line through it
+EDGE_RING = {"marker": "o", "mfc": "none", "ms": 6, "mew": 1.1, "ls": ""}
+_EDGE_SYMBOLS = {"A0": "A_0", "c0": "c_0", "lam0": r"\lambda_0"}
+
+
+def _line_with_edge(ax, x, ds: xr.Dataset, name: str, ls: str, label: str, **kw) -> set[str]:
+    """The fastest waveform's ``name`` along the line, with an open ring on every point pinned to an edge of
+    the shape grid (there the optimiser returned the edge and the true optimum may lie beyond; a curve
+    running along the edge is the grid's bound, not a trend).  Returns the edges met, as legend text
+    ("$A_0 = 15$")."""
+    values = np.asarray(ds[f"fastest_{name}"].values, float)
+    edges = edges_along(ds, name)
+    pinned = np.array([bool(e) for e in edges])
+    ax.plot(x, values, ls, label=label, **kw)
+    if pinned.any():
+        ax.plot(np.asarray(x)[pinned], values[pinned], color=kw.get("color", "black"), zorder=6, **EDGE_RING)
+    return {rf"${_EDGE_SYMBOLS.get(name, name)} = {e.split('=')[1].split('(')[0].strip()}$" for e in edges if e}
+
+
+def _edge_handle(edges: set[str]) -> list:
+    """The legend entry of the open rings, naming the edges (none if no optimum is pinned)."""
+    if not edges:
+        return []
+    return [Line2D([], [], color="0.3", label="grid edge " + ", ".join(sorted(edges)), **EDGE_RING)]
+
+
 def _fastest_waveform_panels(
-    ax_a, ax_b, x, ds, *, amplitude_colour, shape_colour, preferred, legend_loc, extra_amplitude=None
+    ax_a, ax_b, x, ds, *, amplitude_colour, shape_colour, preferred, legend_loc, unlimited=None
 ) -> None:
     """Panels A and B of Figs 5.3 and 5.7: preferred (dashed) and emergent (solid) A and c of the fastest
-    waveform on twin axes, then λ0 and λ.  ``preferred`` is the subscript of the preferred quantities."""
+    waveform on twin axes, then λ0 and λ.  ``preferred`` is the subscript of the preferred quantities;
+    ``unlimited`` (Fig 5.3) the fastest waveforms without the power limit, whose A0 is drawn dotted.  A
+    preferred value on an edge of the shape grid (``fastest_grid_edge``) gets an open ring, named in the legend."""
     # A and c differ in marker (circles, triangles) as well as colour, so they separate in grey-scale
     every = max(1, len(np.atleast_1d(x)) // 8)
     a_kw = {"color": amplitude_colour, "marker": "o", "ms": 3.5, "markevery": every, "mfc": "white"}
     c_kw = {"color": shape_colour, "marker": "^", "ms": 3.5, "markevery": every}
-    ax_a.plot(x, ds["fastest_A0"].values, "--", label=rf"$A_{{{preferred}}}$", **a_kw)
+    edges = _line_with_edge(ax_a, x, ds, "A0", "--", rf"$A_{{{preferred}}}$", **a_kw)
     ax_a.plot(x, ds["fastest_A_mean"].values, "-", label=r"$A_\mathrm{max}$", **a_kw)
-    if extra_amplitude is not None:
-        ax_a.plot(x, extra_amplitude, ":", color="0.5", lw=1.0, label=rf"$A_{{{preferred}}}$ (no limit)")
+    if unlimited is not None:
+        edges |= _line_with_edge(ax_a, x, unlimited, "A0", ":", rf"$A_{{{preferred}}}$ (no limit)", color="0.5", lw=1.0)
     ax_a.set_ylabel(r"$A$ / $L_0^{-1}$", color=amplitude_colour)
     twin = ax_a.twinx()
-    twin.plot(x, ds["fastest_c0"].values, "--", label=rf"$c_{{{preferred}}}$", **c_kw)
+    edges |= _line_with_edge(twin, x, ds, "c0", "--", rf"$c_{{{preferred}}}$", **c_kw)
     twin.plot(x, ds["fastest_c_mean"].values, "-", label=r"$c_\mathrm{max}$", **c_kw)
     twin.set_ylabel(r"$c$", color=shape_colour)
-    ax_a.legend(handles=ax_a.get_lines() + twin.get_lines(), fontsize=6, loc=f"{legend_loc} left", ncol=2)
-    ax_b.plot(x, ds["fastest_lam0"].values, "--", color="black", label=rf"$\lambda_{{{preferred}}}$")
+    handles = [h for h in ax_a.get_lines() + twin.get_lines() if not h.get_label().startswith("_")]
+    ax_a.legend(handles=handles + _edge_handle(edges), fontsize=6, loc=f"{legend_loc} left", ncol=2)
+    lam_edges = _line_with_edge(ax_b, x, ds, "lam0", "--", rf"$\lambda_{{{preferred}}}$", color="black")
     ax_b.plot(x, ds["fastest_lam_mean"].values, "-", color="black", label=r"$\lambda_\mathrm{max}$")
     ax_b.set_ylabel(r"$\lambda$ / $L_0$")
-    ax_b.legend(loc="best")  # the curves move between figures; "best" keeps the legend off them
+    handles = [h for h in ax_b.get_lines() if not h.get_label().startswith("_")]
+    # the curves move between figures; "best" keeps the legend off them
+    ax_b.legend(handles=handles + _edge_handle(lam_edges), loc="best")
 
 
 def fig5_3(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
@@ -603,7 +648,7 @@ def fig5_3(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         shape_colour=RED,
         preferred=r"0,\mathrm{max}",
         legend_loc="lower",
-        extra_amplitude=free["fastest_A0"].values,
+        unlimited=free,
     )
     ax_c.plot(f_rel, capped["U_max_rel"].values, "-", color=RED)
     ax_c.set_yscale("log")
