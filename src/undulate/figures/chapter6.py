@@ -28,6 +28,8 @@ import matplotlib
 import matplotlib.ticker
 import numpy as np
 import xarray as xr
+from matplotlib.lines import Line2D
+from matplotlib.patches import Patch
 
 from ..analysis.expectations.chapter6 import THESIS_F_MAX_HZ
 from ..model.results import usable
@@ -175,7 +177,12 @@ def fig6_2(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         mew=0.8,
         label=r"$(a_c, b_c)$",
     )
-    ax.legend(loc="lower left", fontsize=7)
+    # a corner where it covers no line nor marker; else below the panel (the map fills it)
+    style.place_clear(
+        ax,
+        lambda loc: ax.legend(loc=loc, fontsize=7),
+        outside=lambda: ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.2), ncols=2, fontsize=6.5),
+    )
 
     ax = axes[1]
     band = (_v(ds, "observed_f_low"), _v(ds, "observed_f_high"))
@@ -187,40 +194,24 @@ def fig6_2(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     right.plot(f, ds["U_body_line"].values, "k--", marker="s", ms=3, mfc="white", label=r"$U^* f$")
     right.set_ylabel(r"$U/L_0$ / s$^{-1}$")
     f_max_note = str(ds["f_max_reason"].values)
+    # f_max is written beside its line, not in the legend: in a legend wide enough for its text the
+    # line crossed the box wherever it went
+    _frequency_axis(ax)
     if _is_extremum(f_max_note):
         # the thesis's 11 Hz needs ξ ≈ 0.015 s along this line, a value no passage states (docs/CHOICES.md E45)
-        ax.axvline(
-            f_max,
-            color=F_MAX_COLOUR,
-            ls="--",
-            lw=1.2,
-            label=rf"$f_\mathrm{{max}}$ = {f_max:.3g} Hz (thesis {THESIS_F_MAX_HZ:g} Hz, E45)",
-        )
+        ax.axvline(f_max, color=F_MAX_COLOUR, ls="--", lw=1.2)
+        note = rf"$f_\mathrm{{max}}$ = {f_max:.3g} Hz" + "\n" + rf"(thesis {THESIS_F_MAX_HZ:g} Hz, E45)"
     else:  # the speed still rises at the end of the line: there is no maximum to label
         ax.axvline(f_max, color=F_MAX_COLOUR, ls=":", lw=1.2)
-        ax.text(
-            f_max,
-            0.3,
-            rf"line end {f_max:.3g} Hz: no maximum",
-            rotation=90,
-            ha="right",
-            va="center",
-            fontsize=6.5,
-            color=F_MAX_COLOUR,
-            path_effects=maps.halo(2.5),
-        )
-    _frequency_axis(ax)
+        note = rf"line end {f_max:.3g} Hz: no maximum"
+    _note_beside_line(ax, f_max, note, F_MAX_COLOUR)
     lines = ax.get_legend_handles_labels()
     extra = right.get_legend_handles_labels()
-    # between the two curves (U*/U*max near 1, U* f near 0 at low f), clear of both
-    ax.legend(
-        lines[0] + extra[0],
-        lines[1] + extra[1],
-        loc="center left",
-        bbox_to_anchor=(0.0, 0.6),
-        fontsize=6.5,
-        frameon=True,
-        framealpha=0.85,
+    # a corner clear of the curves, the f_max line and its note; else one made above the curves
+    style.place_clear(
+        ax,
+        lambda loc: ax.legend(lines[0] + extra[0], lines[1] + extra[1], loc=loc, fontsize=6.5, handlelength=1.8),
+        make_room=True,
     )
 
     ax = axes[2]
@@ -233,7 +224,8 @@ def fig6_2(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     _plain_log(ax, "y")
     ax.set_ylabel(rf"COT/COT$_c$ ($\beta$ = {beta_panel:g})")
     _frequency_axis(ax)
-    ax.legend(loc="upper center", fontsize=7)
+    # clear of the curve and of the f_min and f_c lines (at the upper centre, f_min's line crossed its text)
+    style.place_clear(ax, lambda loc: ax.legend(loc=loc, fontsize=7), make_room=True)
 
     ax = axes[3]
     beta = ds["beta"].values
@@ -252,8 +244,9 @@ def fig6_2(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         [],
         [],
         ls="",
-        label=rf"MET$_\mathrm{{min}}$ = 1 + 1/$\beta_\mathrm{{max}}$ = {met_min:.3g} "
-        rf"(thesis {THESIS_MET_MIN:.2f})",
+        label=r"MET$_\mathrm{min}$ = 1 + 1/$\beta_\mathrm{max}$"
+        + "\n"
+        + rf"= {met_min:.3g} (thesis {THESIS_MET_MIN:.2f})",
     )
     ax.plot(
         [beta_panel], [f_min], ls="", marker="o", color=F_MIN_COLOUR, mec="black", label=rf"$\beta$ = {beta_panel:g}"
@@ -263,7 +256,8 @@ def fig6_2(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     _plain_log(ax, "y")
     ax.set_xlabel(r"$\beta$ = BMR $T_c$ / $W_c$")
     ax.set_ylabel(r"$f_\mathrm{min}$ / Hz")
-    ax.legend(loc="upper left", fontsize=6.5, handlelength=1.5)
+    # a corner clear of the lines (the f_c line crosses the whole panel), else one made above them
+    style.place_clear(ax, lambda loc: ax.legend(loc=loc, fontsize=6.5, handlelength=1.5), make_room=True)
     n_failed = int(ds.attrs.get("n_failed_grid", 0)) + int(ds.attrs.get("n_failed_line", 0))
     info = {
         "a_c": _v(ds, "a_c"),
@@ -285,6 +279,44 @@ def fig6_2(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         "n_failed_map": handle.n_failed,
     }
     return FigureResult(fig, info, n_failed=n_failed)
+
+
+def _note_beside_line(ax, x: float, text: str, colour: str):
+    """A vertical note beside the vertical line at ``x`` (left of it, else right; never on it), inside the
+    panel at the height where it covers the fewest data points of the panel and its twin."""
+    ax.figure.canvas.draw()
+    points = style.data_points(ax)
+    frame = ax.get_window_extent()
+
+    def make(y, side):
+        return ax.annotate(
+            text,
+            xy=(x, y),
+            xycoords=("data", "axes fraction"),
+            xytext=(3 * side, 0),
+            textcoords="offset points",
+            rotation=90,
+            ha="left" if side > 0 else "right",
+            va="center",
+            fontsize=6.5,
+            color=colour,
+            path_effects=maps.halo(2.5),
+        )
+
+    best = None
+    # centres from the middle outwards, every 5 % of the height, on the left side first
+    for side in (-1, 1):
+        for y in 0.5 + np.array([0.0, *np.repeat(np.arange(0.05, 0.5, 0.05), 2) * np.tile([-1, 1], 9)]):
+            note = make(y, side)
+            box = style.extent(note)
+            note.remove()
+            inside = frame.x0 <= box.x0 and box.x1 <= frame.x1 and frame.y0 <= box.y0 and box.y1 <= frame.y1
+            covered = style.n_covered(box, points) + (0 if inside else len(points) + 1)
+            if best is None or covered < best[0]:
+                best = (covered, y, side)
+            if covered == 0:
+                return make(y, side)
+    return make(best[1], best[2])
 
 
 #: §6.2 (thesis p. 9047): f_min = f_c = 1.71 Hz gives BMR/W_c = 1.44 and MET = 1.70
@@ -346,25 +378,12 @@ def fig6_3(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         ax.set_ylim(-0.02, 1.02)
         ax.set_ylabel(r"$D_I/D$")
         _colourbar(fig, ax, np.log10(values), rf"$\log_{{10}}\,{symbol}$ / {units}")
-    axes[0].text(
-        0.97,
-        0.97,
-        rf"$\xi = {_power(_v(ds, 'xi_slice'))}$ s",
-        transform=axes[0].transAxes,
-        ha="right",
-        va="top",
-        fontsize=7.5,
-    )
-    axes[1].text(
-        0.97,
-        0.97,
-        rf"$E = {_power(_v(ds, 'E_slice'))}$ Pa",
-        transform=axes[1].transAxes,
-        ha="right",
-        va="top",
-        fontsize=7.5,
-    )
-    axes[0].legend(loc="lower left", fontsize=7)
+    # the slices as titles (a text box inside, with the legend, needed room above D_I/D = 1); legends and
+    # labels inside the panels are placed last, in the final layout (panel E's legend above it moves the
+    # panels), where they cover no curve
+    axes[0].set_title(rf"$\xi = {_power(_v(ds, 'xi_slice'))}$ s", fontsize=8)
+    axes[1].set_title(rf"$E = {_power(_v(ds, 'E_slice'))}$ Pa", fontsize=8)
+    placements = [lambda: style.place_clear(axes[0], lambda loc: axes[0].legend(loc=loc, fontsize=7), make_room=True)]
 
     for ax, log_ip, dim, label, symbol, units, fitted in (
         (axes[2], ds["log10_mu_ip_at_xi"], "E", r"$E$ / Pa", "E", "Pa", 10 ** _v(ds, "log10_E_at_xi")),
@@ -372,11 +391,26 @@ def fig6_3(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     ):
         ax.plot(10**log_ip.values, ds[dim].values, "k-", marker="o", ms=3)
         _mu_ip_line(ax, mu_ip_bar, label=None)
-        ax.axhline(fitted, color=BAND_COLOUR, ls=":", lw=1.2, label=rf"${symbol} = {_power(fitted)}$ {units}")
+        fit_line = ax.axhline(
+            fitted, color=BAND_COLOUR, ls=":", lw=1.2, label=rf"${symbol} = {_power(fitted)}$ {units}"
+        )
         ax.set_yscale("log")
         _log_mu_axis(ax, r"$\mu_\mathrm{ip}$ / Pa s")
         ax.set_ylabel(label)
-        ax.legend(loc="upper left", fontsize=7)
+        # the value on its line where it covers neither the data nor the µ̄_ip line (a legend wide enough
+        # for it crossed the µ̄_ip line in every corner)
+        placements.append(
+            lambda ax=ax, fit_line=fit_line: style.place_beside(
+                ax,
+                fit_line,
+                fit_line.get_label(),
+                fallback=lambda: style.place_clear(
+                    ax, lambda loc: ax.legend(loc=loc, fontsize=7, handlelength=1.2), make_room=True
+                ),
+                fontsize=7,
+                color=BAND_COLOUR,
+            )
+        )
 
     ax = axes[4]
     error = ds["log_error"]
@@ -418,23 +452,30 @@ def fig6_3(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         ms=10,
         mec="black",
         mew=0.5,
+        label="example of F",
     )
     ax.set_xlim(log_E.min(), log_E.max())
     ax.set_ylim(np.log10(ds["xi"].values).min(), np.log10(ds["xi"].values).max())
     n_open = int(ds.attrs.get("n_no_crossing", 0))
-    if n_open:  # bodies whose D_I/D never reaches 1/2 in the simulated µ range: white, and said so
-        ax.text(
-            0.97,
-            0.97,
-            f"white: no $\\mu_\\mathrm{{ip}}$ in range ({n_open})",
-            transform=ax.transAxes,
-            ha="right",
-            va="top",
-            fontsize=6,
-        )
     ax.set_xlabel(r"$\log_{10}\,E$ / Pa")
     ax.set_ylabel(r"$\log_{10}\,\xi$ / s")
-    ax.legend(loc="lower left", fontsize=6, framealpha=0.8, frameon=True)
+    # above the map: the map fills the panel, a legend inside covers it; off the map the white dotted fit
+    # line needs a grey edge to be seen
+    handles, labels = ax.get_legend_handles_labels()
+    handles = [
+        Line2D([], [], color="white", ls=":", lw=1.2, path_effects=maps.halo(2.6, "0.35"))
+        if h.get_color() == "white"
+        else h
+        for h in handles
+    ]
+    if n_open:  # bodies whose D_I/D never reaches 1/2 in the simulated µ range: white, and said so (in the
+        # legend: a note inside the panel lay over the lines)
+        handles.append(Patch(facecolor="white", edgecolor="0.4", lw=0.6))
+        labels.append(rf"no $\mu_\mathrm{{ip}}$ in the $\mu$ range ({n_open} bodies)")
+    # from the panel's left edge: centred, the longer lines reached over the panel letter
+    ax.legend(
+        handles, labels, loc="lower left", bbox_to_anchor=(0.0, 1.0), fontsize=6, borderaxespad=0.2, handlelength=1.8
+    )
 
     ax = axes[5]
     ax.plot(mu, ds["example_share"].values, "k-", marker="o", ms=3)
@@ -450,6 +491,8 @@ def fig6_3(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         fontsize=7.5,
         va="bottom",
     )
+    for place in placements:
+        place()
     info = {
         key: _v(ds, key)
         for key in (
@@ -531,8 +574,6 @@ def fig6_4(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     )
     axes[2].set_xlim(axes[0].get_xlim())
     # one legend for all panels, above the level colour bar in the sixth slot
-    from matplotlib.patches import Patch
-
     handles = [
         *axes[0].get_legend_handles_labels()[0],
         *axes[2].get_legend_handles_labels()[0][-1:],
@@ -701,8 +742,9 @@ def figA_2(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         label=rf"C. elegans ($\lambda$ = {_v(ds, 'lam_c'):.2f}, $A$ = {_v(ds, 'A_c'):.2f})",
     )
     axes[1].set_title(rf"BMR/$W_c$ = {_v(ds, 'beta'):g}", fontsize=8)
-    for ax in axes:
-        ax.legend(loc="upper right", fontsize=6.5, frameon=True, framealpha=0.85)
+    # one legend below both maps: the maps fill their panels, a legend inside covers them
+    handles = [h for h in axes[0].get_lines() + axes[1].get_lines() if not h.get_label().startswith("_")]
+    fig.legend(handles=handles, loc="outside lower center", ncols=len(handles), fontsize=6.5)
     failed = ~usable(ds["status"])
     n_failed = int(failed.sum())
     if n_failed:
@@ -793,7 +835,14 @@ def figA_3(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     ax.set_yscale("log")
     ax.set_xlabel(r"$K_c$")
     ax.set_ylabel(r"$S(K_c)$ / mm$^2$ s$^{-2}$")
-    ax.legend(loc="upper center", fontsize=7)
+    # clear of the profile and the best-K_c line (at the upper centre the line crossed the text; a short
+    # handle, so that the box fits beside the line in this narrow panel)
+    style.place_clear(
+        ax,
+        lambda loc: ax.legend(loc=loc, fontsize=6.5, handlelength=1.0, handletextpad=0.4, borderaxespad=0.3),
+        locations=("upper left", "upper right", "upper center"),  # below, the profile's minimum is the news
+        make_room=True,
+    )
 
     ax = axes[2]
     for name, marker in (("Sznitman", "o"), ("Gagnon", "s")):

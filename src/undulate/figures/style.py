@@ -244,11 +244,12 @@ def extent(artist):
     return box
 
 
-def data_points(ax, step: float = 2.0, exclude: Iterable = ()) -> np.ndarray:
+def data_points(ax, step: float = 2.0, exclude: Iterable = (), movable: bool = False) -> np.ndarray:
     """Display coordinates (pixels) of what an axes shows as data: its lines sampled every ``step`` pixels
     along their segments (straight in display space, so log axes are sampled right), the extent of their
     markers, the offsets of scatter collections and the boxes of its texts and legend, for the axes and its
-    twins.
+    twins.  ``movable``: only what moves with the y limits (no texts, no legend, no line spanning the
+    panel's height such as ``axvline``).
 
     Filled areas (maps, bands) are not data points: a legend over a filled map always covers it.
     """
@@ -258,6 +259,8 @@ def data_points(ax, step: float = 2.0, exclude: Iterable = ()) -> np.ndarray:
     for axis in _overlaid_axes(ax):
         for line in axis.get_lines():
             if id(line) in excluded or not line.get_visible():
+                continue
+            if movable and line.get_transform() == axis.get_xaxis_transform():
                 continue
             xy = np.asarray(line.get_xydata(), dtype=float)
             if len(xy) == 0:
@@ -281,8 +284,8 @@ def data_points(ax, step: float = 2.0, exclude: Iterable = ()) -> np.ndarray:
             offsets = np.asarray(coll.get_offsets(), dtype=float)
             if len(offsets):
                 chunks.append(coll.get_offset_transform().transform(offsets))
-        boxes = [t for t in axis.texts if t.get_visible() and t.get_text()]
-        if axis.get_legend() is not None:
+        boxes = [t for t in axis.texts if t.get_visible() and t.get_text() and not movable]
+        if axis.get_legend() is not None and not movable:
             boxes.append(axis.get_legend())
         for text in boxes:
             if id(text) in excluded:
@@ -344,7 +347,7 @@ def place_clear(ax, make, locations: Sequence[str] = CLEAR_LOCATIONS, make_room:
         # room above the data: measure the upper locations again once the axis is extended
         uppers = [loc for loc in locations if loc.startswith("upper")]
         artist = make(uppers[0])
-        _make_room(ax, artist, points)
+        _make_room(ax, artist)
         artist.remove()
         ax.figure.canvas.draw()
         best = _least_covered(ax, make, uppers, data_points(ax))
@@ -369,8 +372,10 @@ def _least_covered(ax, make, locations, points) -> tuple[int, str]:
     return best
 
 
-def _make_room(ax, artist, points: np.ndarray) -> None:
-    """Extend the y axis at the top so that ``artist`` (a box at the top of ``ax``) sits above the data."""
+def _make_room(ax, artist) -> None:
+    """Extend the y axes (``ax`` and its twins, by the same share) at the top so that ``artist`` (a box at
+    the top of ``ax``) sits above their data; at most by a factor 1/0.3 of the span."""
+    points = data_points(ax, movable=True)
     box, frame = extent(artist), ax.get_window_extent()
     inside = (points[:, 0] >= frame.x0) & (points[:, 0] <= frame.x1)
     inside &= (points[:, 1] >= frame.y0) & (points[:, 1] <= frame.y1)
@@ -381,11 +386,12 @@ def _make_room(ax, artist, points: np.ndarray) -> None:
     share = (box.y0 - 4.0 - frame.y0) / max(top - frame.y0, 1.0)
     if share >= 1.0:
         return
-    lo, hi = ax.get_ylim()
-    log = ax.get_yscale() == "log"
-    a, b = (np.log10(lo), np.log10(hi)) if log else (lo, hi)
-    b = a + (b - a) / max(share, 0.3)
-    ax.set_ylim(*((10**a, 10**b) if log else (a, b)))
+    for axis in _overlaid_axes(ax):  # a display height scales by ``share`` on every axis alike
+        lo, hi = axis.get_ylim()
+        log = axis.get_yscale() == "log"
+        a, b = (np.log10(lo), np.log10(hi)) if log else (lo, hi)
+        b = a + (b - a) / max(share, 0.3)
+        axis.set_ylim(*((10**a, 10**b) if log else (a, b)))
 
 
 def place_beside(ax, line, text: str, gap: float = 4.0, fallback=None, draw: bool = True, **kw):
