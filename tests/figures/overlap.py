@@ -55,3 +55,26 @@ def covered(ax, box, skip=(), twins=True) -> list[str]:
                     hits.append(f"line {name}")
                     break
     return hits
+
+
+def inside(ax, box, pad: float = 1.0) -> bool:
+    """Whether display box ``box`` lies inside the data area of ``ax`` (within ``pad`` pixels)."""
+    frame = ax.get_window_extent()
+    return (
+        frame.x0 - pad <= box.x0 and box.x1 <= frame.x1 + pad and frame.y0 - pad <= box.y0 and box.y1 <= frame.y1 + pad
+    )
+
+
+def boxes_inside(fig, skip=tuple("ABCDEF")):
+    """(axes, artist, text) for every legend and text drawn inside a panel's data area, the figure drawn
+    first; panel letters and boxes outside the data area are left out (lines are clipped at the frame,
+    :func:`covered` does not clip)."""
+    fig.canvas.draw()
+    for ax in fig.axes:
+        artists = list(ax.texts) + ([ax.get_legend()] if ax.get_legend() is not None else [])
+        for artist in artists:
+            text = artist.get_text() if hasattr(artist, "get_text") else "legend"
+            if text in skip:
+                continue
+            if inside(ax, box_of(artist)):
+                yield ax, artist, text

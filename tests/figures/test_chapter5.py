@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from figures.overlap import box_of, covered
+from figures.overlap import box_of, boxes_inside, covered
 from undulate.analysis import pareto as pa
 from undulate.analysis.expectations import chapter5 as ex5
 from undulate.analysis.products import chapter5 as ch5
@@ -387,3 +387,34 @@ def test_fig5_6_names_an_optimum_bounded_by_the_shape_grid(products, tmp_path):
     titles = [ax.get_title() for ax in result.fig.axes if ax.get_title()]
     assert sum("on the grid edge c0 = 2.4 (max)" in t for t in titles) == 1
     assert [p["grid_edge"] for p in result.info["points"]].count("c0 = 2.4 (max)") == 1
+
+
+@pytest.mark.parametrize(
+    "name, inputs, n_boxes",
+    [
+        ("fig5_1", "frequency_modulation", 4),
+        ("fig5_2", "waveform_modulation", 5),
+        ("fig5_3", "frequency_waveform", 2),
+        ("fig5_5", "viscosity_waveform", 4),
+        ("fig5_7", "viscosity_waveform", 2),
+    ],
+)
+def test_legends_and_labels_cover_no_line_or_marker(products, name, inputs, n_boxes):
+    """Issue 18: legends and notes over data (5.1E's BMR title under the f_min line, 5.2F's legend on the
+    U_min line, 5.5F's COT_max label on the red squares, 5.7A's legend on the c lines)."""
+    fig = getattr(f5, name)({inputs: products[inputs]}, {}).fig
+    checked = 0
+    for ax, artist, text in boxes_inside(fig):
+        assert covered(ax, box_of(artist)) == [], (name, text, covered(ax, box_of(artist)))
+        checked += 1
+    assert checked >= n_boxes
+
+
+def test_fig5_1B_names_f_max_and_does_not_call_a_line_end_a_maximum(products):
+    fm = products["frequency_modulation"]
+    legend = f5.fig5_1({"frequency_modulation": fm}, {}).fig.axes[1].get_legend()
+    assert any(t.get_text().startswith(r"$f_\mathrm{max}$ =") for t in legend.get_texts())
+    at_end = fm.copy()
+    at_end["f_max_reason"] = ((), "maximum at the upper end of the frequency line")
+    legend = f5.fig5_1({"frequency_modulation": at_end}, {}).fig.axes[1].get_legend()
+    assert any("no maximum" in t.get_text() for t in legend.get_texts())

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from figures.overlap import box_of, covered
+from figures.overlap import box_of, boxes_inside, covered, inside
 from undulate.analysis.expectations import appendix as ex_appendix
 from undulate.analysis.expectations import chapter6 as ex6
 from undulate.analysis.experiments import DATA_DIR
@@ -212,31 +212,13 @@ def test_failed_points_are_counted(products):
     assert result.n_failed == 1 and result.info["n_failed_map"] == 1
 
 
-def _inside(ax, box) -> bool:
-    frame = ax.get_window_extent()
-    return frame.x0 - 1 <= box.x0 and box.x1 <= frame.x1 + 1 and frame.y0 - 1 <= box.y0 and box.y1 <= frame.y1 + 1
-
-
-def _boxes_inside_panels(fig):
-    """(axes, artist) for every legend and text drawn inside a panel (panel letters and boxes outside the
-    data area excluded: lines are clipped there, the checker does not clip)."""
-    fig.canvas.draw()
-    for ax in fig.axes:
-        artists = list(ax.texts) + ([ax.get_legend()] if ax.get_legend() is not None else [])
-        for artist in artists:
-            if getattr(artist, "get_text", lambda: "legend")() in list("ABCDEF"):
-                continue
-            if _inside(ax, box_of(artist)):
-                yield ax, artist
-
-
 @pytest.mark.parametrize("name", ["fig6_2", "fig6_3", "figA_3"])
 def test_legends_and_notes_cover_no_line_or_marker(products, name):
     figure = next(f for f in catalogue.FIGURES if f.id == name)
     result = getattr(fig6, name)({key: products[key] for key in figure.inputs}, {})
     checked = 0
-    for ax, artist in _boxes_inside_panels(result.fig):
-        assert covered(ax, box_of(artist)) == [], (name, getattr(artist, "get_text", lambda: "legend")())
+    for ax, artist, text in boxes_inside(result.fig):
+        assert covered(ax, box_of(artist)) == [], (name, text)
         checked += 1
     assert checked >= {"fig6_2": 4, "fig6_3": 4, "figA_3": 1}[name]
 
@@ -254,7 +236,7 @@ def test_f_max_note_is_beside_its_line_inside_the_panel(products):
     assert "thesis 11 Hz" in note.get_text() and "E45" in note.get_text()
     result.fig.canvas.draw()
     box = box_of(note)
-    assert _inside(ax, box), "the f_max note runs out of panel B"
+    assert inside(ax, box), "the f_max note runs out of panel B"
     x = ax.transData.transform((float(products["water"]["f_max"]), 1.0))[0]
     assert 0 < min(abs(box.x0 - x), abs(box.x1 - x)) < 12  # beside the line (pixels), not on it
     assert not box.x0 < x < box.x1

@@ -311,10 +311,17 @@ def fig5_1(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     twin.plot(f_rel, fm["U_phys_rel"].values[shown], "--o", color=RED, ms=3, mfc="none", label=r"$U/U_c$")
     twin.set_ylabel(r"$U/U_c$", color=RED)
     twin.tick_params(axis="y", colors=RED)
-    ax_b.axvline(f_max, color=RED, ls="--", lw=1.0)
+    # the f_max line named in the legend; a maximum only where it is one (not at an end of the line)
+    at_end = "end of the frequency line" in str(fm["f_max_reason"].values) if "f_max_reason" in fm else False
+    f_max_label = rf"line end {f_max:.3g} $f_c$: no maximum" if at_end else rf"$f_\mathrm{{max}}$ = {f_max:.3g} $f_c$"
+    vline = ax_b.axvline(f_max, color=RED, ls=":" if at_end else "--", lw=1.0, label=f_max_label)
     f_window = options.get("f_range", F_RANGE)
     _log_x(ax_b, F_LABEL, f_window)
-    ax_b.legend(handles=ax_b.get_lines()[:1] + twin.get_lines()[:1], loc="center left")
+    style.place_clear(
+        ax_b,
+        lambda loc: ax_b.legend(handles=ax_b.get_lines()[:1] + twin.get_lines()[:1] + [vline], loc=loc),
+        make_room=True,
+    )
 
     for ax, name, label in (
         (ax_c, "map_COT_rel", r"$\log_{10}$ COT*/COT*$_\mathrm{min}$"),
@@ -329,15 +336,16 @@ def fig5_1(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         maps.draw_lines(ax, fm, ["U_upper", "U_lower"])
         _line_markers(ax, fm, shown)
     ax_c.set_title("no BMR", fontsize=8)
-    ax_d.set_title(rf"BMR* = {fm.attrs['beta_panel']:g} $W^*_c$", fontsize=8)
+    # left-aligned: centred, it ran into the failed-point note at the right
+    ax_d.set_title(rf"BMR* = {fm.attrs['beta_panel']:g} $W^*_c$", fontsize=8, loc="left", x=0.06)
 
     top, bottom = panels["E"]
     beta = float(fm.attrs["beta_panel"])
-    for ax, b, title in ((top, 0.0, "no BMR"), (bottom, beta, rf"BMR = {beta:g} $W_c/T_c$")):
+    titles = ((top, "no BMR"), (bottom, rf"BMR = {beta:g} $W_c/T_c$" + "\n" + r"dashed: $f_\mathrm{min}$"))
+    for ax, b in ((top, 0.0), (bottom, beta)):
         ax.plot(f_rel, fm["COT_rel"].sel(beta=b).values[shown], "-o", color="black", ms=3)
         ax.set_yscale("log" if b == 0 else "linear")  # ∝ f without BMR; a shallow minimum with it
         ax.set_ylabel(r"COT/COT$_c$")
-        ax.text(0.5, 0.92, title, transform=ax.transAxes, fontsize=7, va="top", ha="center")
     bottom.axvline(float(fm["f_min"].sel(beta=beta)), color=YELLOW, ls="--", lw=1.2)
     plt.setp(top.get_xticklabels(), visible=False)
     _log_x(bottom, F_LABEL, f_window)
@@ -355,6 +363,10 @@ def fig5_1(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     ax_f.set_xscale("log")
     ax_f.set_xlabel(r"BMR $T_c/W_c$")
     ax_f.legend(handles=ax_f.get_lines() + twin_f.get_lines(), loc="center left", fontsize=6.5)
+    # E's titles inside their panels, placed in the final layout where they cover no curve nor the f_min
+    # line (at the fixed upper centre, the f_min line ran through the text)
+    for ax, title in titles:
+        style.place_clear(ax, style.clear_text(ax, title, fontsize=7), make_room=True)
     info = {
         "f_max": _num(fm["f_max"]),
         "U_max_over_U_c": _num(fm["U_max_rel"]),
@@ -421,7 +433,14 @@ def _shape_panels(
         line = ax.contour(
             cot[x].values, cot[y].values, np.ma.masked_invalid(cot.values), levels=[1.0], colors="black", linewidths=0.8
         )
-        ax.clabel(line, fmt={1.0: r"COT$_\mathrm{max}$"}, fontsize=6.5, inline=True)
+        # its label clear of the optima (matplotlib's placement put it on the red squares of 5.5F)
+        avoid = [
+            (float(px), float(py))
+            for key in ("opt", "fastest", "min")
+            for px, py in zip(np.atleast_1d(ds[f"{key}_{x}"].values), np.atleast_1d(ds[f"{key}_{y}"].values))
+            if np.isfinite(px) and np.isfinite(py)
+        ]
+        _clabel_clear(ax, line, {1.0: r"COT$_\mathrm{max}$"}, avoid, fontsize=6.5)
         _speed_contours(ax, ds, x, y, levels, name=f"{prefix}U_rel")
         _mark(ax, ds, "opt", x, y, marker)
         _mark(ax, ds, "fastest", x, y, FASTEST)
@@ -466,7 +485,8 @@ def fig5_2(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     ax_f.axvline(u_min, color=RED, ls="--", lw=1.0, label=r"$U_\mathrm{min}$")
     ax_f.set_xlabel(LEVEL_LABEL)
     ax_f.set_ylabel(r"COT$_\mathrm{opt}$/COT$_\mathrm{max}$")
-    ax_f.legend(loc="upper center")
+    # clear of the markers and the U_min line (at the upper centre the line crossed the entries)
+    style.place_clear(ax_f, lambda loc: ax_f.legend(loc=loc), make_room=True)
     info = {
         "lam0_max": _num(wm["fastest_lam0"]),
         "c0_max": _num(wm["fastest_c0"]),
@@ -596,11 +616,12 @@ def _edge_handle(edges: set[str]) -> list:
 
 def _fastest_waveform_panels(
     ax_a, ax_b, x, ds, *, amplitude_colour, shape_colour, preferred, legend_loc, unlimited=None
-) -> None:
+):
     """Panels A and B of Figs 5.3 and 5.7: preferred (dashed) and emergent (solid) A and c of the fastest
     waveform on twin axes, then λ0 and λ.  ``preferred`` is the subscript of the preferred quantities;
     ``unlimited`` (Fig 5.3) the fastest waveforms without the power limit, whose A0 is drawn dotted.  A
-    preferred value on an edge of the shape grid (``fastest_grid_edge``) gets an open ring, named in the legend."""
+    preferred value on an edge of the shape grid (``fastest_grid_edge``) gets an open ring, named in the legend.
+    Returns the function that places the two legends, to be called once the axes' limits are final."""
     # A and c differ in marker (circles, triangles) as well as colour, so they separate in grey-scale
     every = max(1, len(np.atleast_1d(x)) // 8)
     a_kw = {"color": amplitude_colour, "marker": "o", "ms": 3.5, "markevery": every, "mfc": "white"}
@@ -614,14 +635,23 @@ def _fastest_waveform_panels(
     edges |= _line_with_edge(twin, x, ds, "c0", "--", rf"$c_{{{preferred}}}$", **c_kw)
     twin.plot(x, ds["fastest_c_mean"].values, "-", label=r"$c_\mathrm{max}$", **c_kw)
     twin.set_ylabel(r"$c$", color=shape_colour)
-    handles = [h for h in ax_a.get_lines() + twin.get_lines() if not h.get_label().startswith("_")]
-    ax_a.legend(handles=handles + _edge_handle(edges), fontsize=6, loc=f"{legend_loc} left", ncol=2)
+    handles_a = [h for h in ax_a.get_lines() + twin.get_lines() if not h.get_label().startswith("_")]
+    handles_a += _edge_handle(edges)
     lam_edges = _line_with_edge(ax_b, x, ds, "lam0", "--", rf"$\lambda_{{{preferred}}}$", color="black")
     ax_b.plot(x, ds["fastest_lam_mean"].values, "-", color="black", label=r"$\lambda_\mathrm{max}$")
     ax_b.set_ylabel(r"$\lambda$ / $L_0$")
-    handles = [h for h in ax_b.get_lines() if not h.get_label().startswith("_")]
-    # the curves move between figures; "best" keeps the legend off them
-    ax_b.legend(handles=handles + _edge_handle(lam_edges), loc="best")
+    handles_b = [h for h in ax_b.get_lines() if not h.get_label().startswith("_")] + _edge_handle(lam_edges)
+
+    def place() -> None:
+        # where the legends cover no line nor marker of either y axis (the curves move between figures;
+        # a fixed corner put 5.7A's legend on the c lines), room made above the curves if no corner is free
+        ordered = [f"{legend_loc} left"] + [loc for loc in style.CLEAR_LOCATIONS if loc != f"{legend_loc} left"]
+        style.place_clear(
+            ax_a, lambda loc: ax_a.legend(handles=handles_a, fontsize=6, loc=loc, ncol=2), ordered, make_room=True
+        )
+        style.place_clear(ax_b, lambda loc: ax_b.legend(handles=handles_b, loc=loc), make_room=True)
+
+    return place
 
 
 def fig5_3(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
@@ -639,7 +669,7 @@ def fig5_3(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         ax.axvspan(lo, edge if math.isfinite(edge) else hi, color=GREEN, alpha=0.12, lw=0)
         if math.isfinite(edge):
             ax.axvspan(edge, hi, color=RED, alpha=0.12, lw=0)
-    _fastest_waveform_panels(
+    place_legends = _fastest_waveform_panels(
         ax_a,
         ax_b,
         f_rel,
@@ -675,6 +705,7 @@ def fig5_3(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         _log_x(ax, F_LABEL)
         ax.set_xlim(f_rel.min(), limit)
         _round_log_ticks(ax, f_rel.min(), limit)
+    place_legends()
     info = {
         "f_max": _num(capped["f_max"]),
         "power_limited_from": _num(edge),
@@ -693,7 +724,7 @@ def fig5_7(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     mu = vw["mu_rel"].values
     fig, axes = style.figure(3, 2, height=9.0)
     ax_a, ax_b, ax_c, ax_d, ax_e, ax_f = axes
-    _fastest_waveform_panels(
+    place_legends = _fastest_waveform_panels(
         ax_a, ax_b, mu, vw, amplitude_colour=RED, shape_colour=BLUE, preferred=r"\mathrm{max},0", legend_loc="upper"
     )
     ax_c.plot(mu, vw["U_max_rel"].values, "-o", color=RED, ms=3)
@@ -723,6 +754,7 @@ def fig5_7(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         f"(thesis: approximately horizontal); the highest viscosities: see Fig 5.5B",
         fontsize=7,
     )
+    place_legends()
     info = {
         "lam0_max": [_num(v) for v in vw["fastest_lam0"].values],
         "A_max_spread": _num(a_spread),
