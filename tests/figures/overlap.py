@@ -74,7 +74,7 @@ def boxes_inside(fig, skip=tuple("ABCDEF")):
         artists = list(ax.texts) + ([ax.get_legend()] if ax.get_legend() is not None else [])
         for artist in artists:
             text = artist.get_text() if hasattr(artist, "get_text") else "legend"
-            if text in skip:
+            if text in skip or not text:  # an empty text is an arrow's annotation: the arrow is data
                 continue
             if inside(ax, box_of(artist)):
                 yield ax, artist, text

@@ -12,9 +12,11 @@ import numpy as np
 import pytest
 import xarray as xr
 
+from figures.overlap import box_of, boxes_inside, covered
 from undulate.analysis.expectations import chapter4 as expectations
 from undulate.analysis.products import chapter4 as analysis
 from undulate.figures import chapter4
+from undulate.pipeline.catalogue import chapter4 as catalogue
 
 A0 = 2 * math.pi
 FAILED = (2, 3)
@@ -345,3 +347,22 @@ def test_headline_rows_measure_the_synthetic_plane(inputs):
     verdicts = table["verdict"].values
     assert all("synthetic" in str(n) for n, v in zip(notes, verdicts) if v != "reproduced")
     assert not any(str(q).startswith("temporal") for q in rows)  # no Chapter 3 inputs, no Chapter 3 rows
+
+
+@pytest.mark.parametrize("name, n_boxes", [("fig4_4", 4), ("fig4_8", 3), ("fig4_9", 3)])
+def test_legends_and_labels_cover_no_line_or_marker(inputs, name, n_boxes):
+    """Issue 18: labels over lines (4.8A's "B↓" on the homogeneous line, 4.9A/B's b-line value on the
+    regime lines, 4.9E's legend on the a_opt line, 4.4C/D's legend crossed by the s_cut line)."""
+    figure = next(f for f in catalogue.FIGURES if f.id == name)
+    fig = getattr(chapter4, name)({key: inputs[key] for key in figure.inputs}, {}).fig
+    checked = 0
+    for ax, artist, text in boxes_inside(fig):
+        assert covered(ax, box_of(artist)) == [], (name, text, covered(ax, box_of(artist)))
+        checked += 1
+    assert checked >= n_boxes
+
+
+def test_fig4_9_keeps_the_failed_point_note_beside_the_bmr_title(inputs):
+    fig = chapter4.fig4_9({"regimes": inputs["regimes"], "bmr_scan": inputs["bmr_scan"]}, {}).fig
+    for ax in fig.axes[:2]:  # A and B
+        assert "failed" in ax.get_title(loc="right") and "BMR" in ax.get_title(loc="left")

@@ -414,13 +414,12 @@ def _isolines(ax_top, ax_bottom, ex: xr.Dataset, i: int, lam_max: float, s_cut: 
             wrap=True,
         )
     ax_bottom.axhline(lam0, color="#1f4e9c", ls="--", lw=1.0, label=r"$\lambda_0$")
-    ax_bottom.axvline(s_cut, color="#d62728", ls=":", lw=1.2, label=rf"$s_\mathrm{{cut}} = {s_cut:g}$")
+    ax_bottom.axvline(s_cut, color="#d62728", ls=":", lw=1.2)
     ax_bottom.set_xlabel(S_LABEL)
     ax_bottom.set_ylabel(r"$\lambda\,/\,L_0$")
     ax_bottom.set_ylim(0, lam_max)
     for a in (ax_top, ax_bottom):
         a.set_xlim(0, 1)
-    ax_bottom.legend(loc="upper left", ncols=3, fontsize=6, handlelength=1.3, columnspacing=0.7)
     return {
         "lam_mean": mean,
         "lam_std": std,
@@ -433,6 +432,18 @@ def _isolines(ax_top, ax_bottom, ex: xr.Dataset, i: int, lam_max: float, s_cut: 
         "n_isoline_points": int(on_line.sum()),
         "note": str(ex["wavelength_note"].values[i]),
     }
+
+
+def _isoline_labels(ax_bottom, s_cut: float) -> None:
+    """The λ(s) panel's cutoff named beside its line and its legend in two columns where it covers no line
+    (in three columns with the cutoff, it spanned the panel and the cutoff's line crossed it); called in the
+    final layout."""
+    style.note_beside_vline(ax_bottom, s_cut, rf"$s_\mathrm{{cut}} = {s_cut:g}$", color="#d62728")
+    style.place_clear(
+        ax_bottom,
+        lambda loc: ax_bottom.legend(loc=loc, ncols=2, fontsize=6, handlelength=1.3, columnspacing=0.7),
+        make_room=True,
+    )
 
 
 def fig4_4(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
@@ -461,6 +472,8 @@ def fig4_4(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     }
     for key in ("E", "F"):
         _example_marks(ax[key], [(cross, "x"), (star, "*")])
+    for bottom in ("C2", "D2"):
+        _isoline_labels(ax[bottom], s_cut)
     info.update(
         lam_rel_range=_range(reg["lam_rel"]),
         lam_spread_range=_range(reg["lam_spread"]),
@@ -632,14 +645,24 @@ def _vertex_near(ds: xr.Dataset, name: str, axis: int, fraction: float, ax) -> n
     return vertices[int(np.argmin(np.abs(vertices[:, axis] - (lo + fraction * (hi - lo)))))]
 
 
-def _arrow(ax, start, delta, text, **text_kw) -> None:
+def _arrow(ax, start, delta, text, **text_kw):
+    """An arrow from ``start`` by ``delta`` (data coordinates).  Returns the function that writes ``text``
+    beside the arrow where it covers no line nor marker (at the arrow's tip the label sat on the regime
+    lines), else at the tip with ``text_kw``; call it in the final layout."""
+    tip = (start[0] + delta[0], start[1] + delta[1])
     ax.annotate(
-        "",
-        xy=(start[0] + delta[0], start[1] + delta[1]),
-        xytext=tuple(start),
-        arrowprops=dict(arrowstyle="-|>", color="black", lw=1.4, mutation_scale=12),
+        "", xy=tip, xytext=tuple(start), arrowprops=dict(arrowstyle="-|>", color="black", lw=1.4, mutation_scale=12)
     )
-    ax.annotate(text, (start[0] + delta[0], start[1] + delta[1]), fontsize=8, path_effects=maps.halo(2.5), **text_kw)
+    # an invisible line along the arrow: what the label is placed beside (not data itself)
+    (guide,) = ax.plot([start[0], tip[0]], [start[1], tip[1]], visible=False)
+    kw = {"fontsize": 8, "path_effects": maps.halo(2.5), "zorder": 9}
+
+    def label():
+        return style.place_beside(
+            ax, guide, text, gap=3.0, fallback=lambda: ax.annotate(text, tip, **kw, **text_kw), **kw
+        )
+
+    return label
 
 
 def fig4_8(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
@@ -649,34 +672,38 @@ def fig4_8(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     fig, ax = _canvas([["A", "B"], ["C", "D"], ["E", "F"]], style.DOUBLE_COLUMN, 7.6)
     _regime_cells(ax["A"], reg, "regime")
     _regime_lines(ax["A"], reg, homogeneous=True)
-    arrows = {}
+    arrows, labels = {}, []
     # a ∝ 1/B at fixed µ, f, ε (→) and b ∝ ξ (↑); both arrows start on the computed I | II boundary:
     # the horizontal one where it runs vertically (a quarter up the panel), the vertical one where it
     # runs horizontally (a quarter across)
     start_B = _vertex_near(reg, "U_upper", 1, 0.25, ax["A"])
     start_xi = _vertex_near(reg, "U_upper", 0, 0.25, ax["A"])
     if start_B is not None:
-        _arrow(
-            ax["A"],
-            start_B,
-            (1.2, 0.0),
-            r"$B\downarrow$",
-            xytext=(3, 0),
-            textcoords="offset points",
-            ha="left",
-            va="center",
+        labels.append(
+            _arrow(
+                ax["A"],
+                start_B,
+                (1.2, 0.0),
+                r"$B\downarrow$",
+                xytext=(3, 0),
+                textcoords="offset points",
+                ha="left",
+                va="center",
+            )
         )
         arrows["B_decreasing_from"] = start_B.tolist()
     if start_xi is not None:
-        _arrow(
-            ax["A"],
-            start_xi,
-            (0.0, 0.8),
-            r"$\xi\uparrow$",
-            xytext=(0, 3),
-            textcoords="offset points",
-            ha="center",
-            va="bottom",
+        labels.append(
+            _arrow(
+                ax["A"],
+                start_xi,
+                (0.0, 0.8),
+                r"$\xi\uparrow$",
+                xytext=(0, 3),
+                textcoords="offset points",
+                ha="center",
+                va="bottom",
+            )
         )
         arrows["xi_increasing_from"] = start_xi.tolist()
     W_label = (
@@ -711,6 +738,8 @@ def fig4_8(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     )
     cot_min_at = (float(en.attrs["COT_min_at_x"]), float(en.attrs["COT_min_at_y"]))
     _mark_minimum(ax["F"], cot_min_at, r"COT$^*_\mathrm{min}$")
+    for label in labels:  # in the final layout
+        label()
     info = {
         "W_span_decades": float(en.attrs["W_span_decades"]),
         "D_I_span_decades": float(en.attrs["D_I_span_decades"]),
@@ -753,29 +782,50 @@ def _mark_minimum(ax, at: tuple[float, float], text: str) -> None:
 B_LINE_STYLE = {"color": OPTIMUM_COLOUR, "ls": (0, (5, 2.5)), "lw": 1.4}
 
 
-def _b_line_and_optimum(ax, scan: xr.Dataset, a_opt: float, label: bool = True) -> None:
+def _b_line_and_optimum(ax, scan: xr.Dataset, a_opt: float, label: bool = True):
+    """The b-line (dashed on a white underlay) and the optimum's cross on it; ``label``: its value at the
+    end away from the cross.  Returns the dashed line."""
     b_value = float(scan.attrs["b_line"])
     b_line = math.log10(b_value)
     ax.axhline(b_line, color="white", lw=B_LINE_STYLE["lw"] + 1.8, alpha=0.85)  # solid underlay of the dashes
-    ax.axhline(b_line, **B_LINE_STYLE)
-    if label:  # at the end away from the optimum's cross
-        left = not (math.isfinite(a_opt) and math.log10(a_opt) < np.mean(ax.get_xlim()))
-        ax.text(
-            0.02 if left else 0.98,
-            b_line,
-            rf"$b = {_decade_text(b_value)}$",
-            transform=ax.get_yaxis_transform(),
-            ha="left" if left else "right",
-            va="bottom",
-            fontsize=7,
-            color=OPTIMUM_COLOUR,
-            path_effects=maps.halo(2.5),
-            zorder=8,
-        )
+    dashed = ax.axhline(b_line, **B_LINE_STYLE)
+    if label:
+        _b_line_end_label(ax, scan, a_opt)
     if math.isfinite(a_opt):
         ax.plot(
             math.log10(a_opt), b_line, "x", color=OPTIMUM_COLOUR, ms=9, mew=2.2, zorder=7, path_effects=maps.halo(4.0)
         )
+    return dashed
+
+
+_B_LABEL_STYLE = {"fontsize": 7, "color": OPTIMUM_COLOUR, "path_effects": maps.halo(2.5), "zorder": 8}
+
+
+def _b_line_end_label(ax, scan: xr.Dataset, a_opt: float):
+    """The b-line's value at the end of the line away from the optimum's cross."""
+    b_value = float(scan.attrs["b_line"])
+    left = not (math.isfinite(a_opt) and math.log10(a_opt) < np.mean(ax.get_xlim()))
+    return ax.text(
+        0.02 if left else 0.98,
+        math.log10(b_value),
+        rf"$b = {_decade_text(b_value)}$",
+        transform=ax.get_yaxis_transform(),
+        ha="left" if left else "right",
+        va="bottom",
+        **_B_LABEL_STYLE,
+    )
+
+
+def _b_line_label_clear(ax, line, scan: xr.Dataset, a_opt: float):
+    """The b-line's value beside the line where it covers neither a regime line nor a marker (at a fixed
+    end it sat on the regime lines of Fig 4.9A/B); else at the end away from the cross."""
+    return style.place_beside(
+        ax,
+        line,
+        rf"$b = {_decade_text(float(scan.attrs['b_line']))}$",
+        fallback=lambda: _b_line_end_label(ax, scan, a_opt),
+        **_B_LABEL_STYLE,
+    )
 
 
 def _regime_name(code) -> str:
@@ -793,6 +843,7 @@ def fig4_9(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         "bmr_normalisation": scan.attrs["bmr_normalisation"],
         "panels": {},
     }
+    b_lines = []
     for k, (map_key, line_key) in enumerate((("A", "C"), ("B", "D"))):
         bmr = float(scan["bmr_panel"].values[k])
         a_opt = float(scan["a_opt_panel"].values[k])
@@ -804,8 +855,9 @@ def fig4_9(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
             failed=scan.get("failed"),
         )
         _regime_lines(ax[map_key], reg)
-        _b_line_and_optimum(ax[map_key], scan, a_opt)
-        ax[map_key].set_title(rf"$\mathrm{{BMR}}^* = {bmr:g}$", fontsize=7.5, loc="right")
+        b_lines.append((ax[map_key], _b_line_and_optimum(ax[map_key], scan, a_opt, label=False), a_opt))
+        # at the left: at the right it replaced the failed-point note of filled_map
+        ax[map_key].set_title(rf"$\mathrm{{BMR}}^* = {bmr:g}$", fontsize=7.5, loc="left", x=0.06)
         line = ax[line_key]
         line_label = COT_LINE_LABELS.get(str(scan.attrs.get("line_normalisation", "line")), COT_LINE_LABELS["line"])
         line.plot(log_a, scan["COT_line_rel_panel"].values[k], color="#1f4e9c", lw=1.5, label=line_label)
@@ -829,6 +881,10 @@ def fig4_9(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         }
     _scan_panel(ax["E"], scan)
     info["narrative"] = _narrative_note(ax["E"], scan)
+    # in the final layout: the legend of E and the b-line labels where they cover no line nor marker
+    _scan_legend(ax["E"])
+    for map_ax, line, a_opt in b_lines:
+        _b_line_label_clear(map_ax, line, scan, a_opt)
     info.update(
         fraction_min_on_bottom_edge=float(scan.attrs["fraction_min_on_bottom_edge"]),
         regime_changes=str(scan.attrs["regime_changes"]),
@@ -885,17 +941,19 @@ def _scan_panel(ax, scan: xr.Dataset) -> None:
             transform=ax.get_xaxis_transform(),
         )
     ax.set_xlim(x[0], x[-1])
+
+
+def _scan_legend(ax):
+    """Fig 4.9E's legend where it covers none of the three curves (at the centre right the a_opt line
+    crossed it), room made above them on all three axes if no place is free."""
     from matplotlib.lines import Line2D
 
-    ax.legend(
-        handles=[
-            Line2D([], [], color=SCAN_COLOURS["U"], lw=1.5, label=r"$U/U_\mathrm{max}$"),
-            Line2D([], [], color=SCAN_COLOURS["a"], lw=1.5, ls="--", label=r"$a_\mathrm{opt}$"),
-            Line2D([], [], color=SCAN_COLOURS["MET"], lw=1.5, ls="-.", label="MET"),
-        ],
-        loc="center right",
-        fontsize=7,
-    )
+    handles = [
+        Line2D([], [], color=SCAN_COLOURS["U"], lw=1.5, label=r"$U/U_\mathrm{max}$"),
+        Line2D([], [], color=SCAN_COLOURS["a"], lw=1.5, ls="--", label=r"$a_\mathrm{opt}$"),
+        Line2D([], [], color=SCAN_COLOURS["MET"], lw=1.5, ls="-.", label="MET"),
+    ]
+    return style.place_clear(ax, lambda loc: ax.legend(handles=handles, loc=loc, fontsize=7, ncols=3), make_room=True)
 
 
 def video4_1(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:

@@ -204,7 +204,7 @@ def fig6_2(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     else:  # the speed still rises at the end of the line: there is no maximum to label
         ax.axvline(f_max, color=F_MAX_COLOUR, ls=":", lw=1.2)
         note = rf"line end {f_max:.3g} Hz: no maximum"
-    _note_beside_line(ax, f_max, note, F_MAX_COLOUR)
+    style.note_beside_vline(ax, f_max, note, color=F_MAX_COLOUR, path_effects=maps.halo(2.5))
     lines = ax.get_legend_handles_labels()
     extra = right.get_legend_handles_labels()
     # a corner clear of the curves, the f_max line and its note; else one made above the curves
@@ -279,44 +279,6 @@ def fig6_2(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         "n_failed_map": handle.n_failed,
     }
     return FigureResult(fig, info, n_failed=n_failed)
-
-
-def _note_beside_line(ax, x: float, text: str, colour: str):
-    """A vertical note beside the vertical line at ``x`` (left of it, else right; never on it), inside the
-    panel at the height where it covers the fewest data points of the panel and its twin."""
-    ax.figure.canvas.draw()
-    points = style.data_points(ax)
-    frame = ax.get_window_extent()
-
-    def make(y, side):
-        return ax.annotate(
-            text,
-            xy=(x, y),
-            xycoords=("data", "axes fraction"),
-            xytext=(3 * side, 0),
-            textcoords="offset points",
-            rotation=90,
-            ha="left" if side > 0 else "right",
-            va="center",
-            fontsize=6.5,
-            color=colour,
-            path_effects=maps.halo(2.5),
-        )
-
-    best = None
-    # centres from the middle outwards, every 5 % of the height, on the left side first
-    for side in (-1, 1):
-        for y in 0.5 + np.array([0.0, *np.repeat(np.arange(0.05, 0.5, 0.05), 2) * np.tile([-1, 1], 9)]):
-            note = make(y, side)
-            box = style.extent(note)
-            note.remove()
-            inside = frame.x0 <= box.x0 and box.x1 <= frame.x1 and frame.y0 <= box.y0 and box.y1 <= frame.y1
-            covered = style.n_covered(box, points) + (0 if inside else len(points) + 1)
-            if best is None or covered < best[0]:
-                best = (covered, y, side)
-            if covered == 0:
-                return make(y, side)
-    return make(best[1], best[2])
 
 
 #: §6.2 (thesis p. 9047): f_min = f_c = 1.71 Hz gives BMR/W_c = 1.44 and MET = 1.70

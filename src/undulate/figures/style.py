@@ -55,6 +55,7 @@ __all__ = [
     "n_covered",
     "place_clear",
     "place_beside",
+    "note_beside_vline",
     "clear_text",
     "extent",
     "CLEAR_LOCATIONS",
@@ -445,6 +446,45 @@ def place_beside(ax, line, text: str, gap: float = 4.0, fallback=None, draw: boo
             if best is None or covered < best[0]:
                 best = (covered, frac, side)
     return fallback() if fallback is not None else make(best[1], best[2])
+
+
+def note_beside_vline(ax, x: float, text: str, gap: float = 3.0, fontsize: float = 6.5, **kw):
+    """A vertical note beside the vertical line at data ``x`` (left of it, else right; ``gap`` points
+    off it, never on it), inside the panel at the height where it covers the fewest data points
+    (:func:`data_points`) of the panel and its twins.  ``kw`` go to ``ax.annotate``.  Returns the artist.
+    Draws the figure first (the layout must be final)."""
+    ax.figure.canvas.draw()
+    points = data_points(ax)
+    frame = ax.get_window_extent()
+
+    def make(y, side):
+        return ax.annotate(
+            text,
+            xy=(x, y),
+            xycoords=("data", "axes fraction"),
+            xytext=(gap * side, 0),
+            textcoords="offset points",
+            rotation=90,
+            ha="left" if side > 0 else "right",
+            va="center",
+            fontsize=fontsize,
+            **kw,
+        )
+
+    best = None
+    # centres from the middle outwards, every 5 % of the height, on the left side first
+    for side in (-1, 1):
+        for y in 0.5 + np.array([0.0, *np.repeat(np.arange(0.05, 0.5, 0.05), 2) * np.tile([-1, 1], 9)]):
+            note = make(y, side)
+            box = extent(note)
+            note.remove()
+            inside = frame.x0 <= box.x0 and box.x1 <= frame.x1 and frame.y0 <= box.y0 and box.y1 <= frame.y1
+            covered = n_covered(box, points) + (0 if inside else len(points) + 1)
+            if best is None or covered < best[0]:
+                best = (covered, y, side)
+            if covered == 0:
+                return make(y, side)
+    return make(best[1], best[2])
 
 
 def clear_text(ax, text: str, **kw):
