@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from figures.overlap import box_of, covered
+from figures.overlap import box_of, boxes_inside, covered
 from figures.synthetic_data import (
     synthetic_convergence,
     synthetic_convergence_lines,
@@ -326,3 +326,12 @@ def test_fig3_8_does_not_crowd_750_and_1000_when_both_are_drawn(tmp_path):
         assert 1000 in ax.xaxis.get_minorticklocs()
         boxes = sorted((box_of(t) for t in texts), key=lambda b: b.x0)
         assert all(a.x1 < b.x0 for a, b in zip(boxes[:-1], boxes[1:]))
+
+
+@pytest.mark.parametrize("fig_id", ["fig3_5", "fig3_7", "fig3_8", "fig3_10"])
+def test_legends_and_labels_cover_no_line_or_marker(showcase_paths, convergence_paths, fig_id):
+    """Issue 18: no legend or text inside a panel over a curve (3.7C's legend sat on W(t))."""
+    paths = showcase_paths if fig_id in ("fig3_5", "fig3_7") else convergence_paths
+    fig = draw_figure(fig_id, open_inputs(paths), {}).fig
+    hits = {text: covered(ax, box_of(artist)) for ax, artist, text in boxes_inside(fig)}
+    assert hits and all(not h for h in hits.values()), {t: h for t, h in hits.items() if h}

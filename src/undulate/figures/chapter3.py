@@ -332,7 +332,6 @@ def fig3_7(inputs, options: dict) -> FigureResult:
     axC.set_xlabel(rf"$(t - {t0:g}\,T)\,/\,T$")
     axC.set_ylabel("energy (dimensionless)")
     axC.set_xlim(0, period)
-    axC.legend(loc="upper left")
 
     axD.plot(x, an["energy_residual"].values, "-", color="black", lw=1.0)
     axD.set_xlabel(rf"$(t - {t0:g}\,T)\,/\,T$")
@@ -341,6 +340,8 @@ def fig3_7(inputs, options: dict) -> FigureResult:
     style.sci_axis(axD)
     _residual_title(axD, "energy", "Eq. 3.37", an["energy_residual"].values)
     style.annotate_dropped(axA, n_dropped, "non-finite sample")
+    # in the final layout, where it covers no curve (at the upper left W(t) ran under its lower entries)
+    style.place_clear(axC, lambda loc: axC.legend(loc=loc), make_room=True)
 
     info = {
         "window": [t0, float(t[-1])],
