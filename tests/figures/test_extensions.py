@@ -63,3 +63,16 @@ def test_ext6_uncertainty_draws_four_panels(uncertainty_product, tmp_path):
     path = tmp_path / "ext6_uncertainty.png"
     save(result.fig, [path])
     assert path.stat().st_size > 10_000
+
+
+def test_ext6_legends_and_notes_cover_no_line_or_marker(uncertainty_product):
+    """Issue 18: B's legend and its off-axis note lay on the interval lines, D's legend on the regime
+    lines; a legend that fits no corner goes outside its panel."""
+    from figures.overlap import box_of, boxes_inside, covered
+
+    fig = extensions.ext6_uncertainty({"uncertainty": uncertainty_product}, {}).fig
+    hits = {text: covered(ax, box_of(artist)) for ax, artist, text in boxes_inside(fig)}
+    assert all(not h for h in hits.values()), {t: h for t, h in hits.items() if h}
+    legends = [ax.get_legend() for ax in fig.axes if ax.get_legend() is not None]
+    assert len(legends) == 4
+    assert "beyond the axis" in fig.axes[1].get_xlabel()

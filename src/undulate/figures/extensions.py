@@ -48,7 +48,7 @@ def _bounds(ds: xr.Dataset, name: str) -> tuple[float, float]:
     return float(lo), float(hi)
 
 
-def _panel_fits(ax, ds: xr.Dataset, pct: str) -> None:
+def _panel_fits(ax, ds: xr.Dataset, pct: str):
     """Panel A: the Fang-Yen data, the Eq. 6.1 fits and their pointwise bootstrap bands, µ̄_ip marked."""
     mu, curve = ds["mu"].values, ds["mu_curve"].values
     for q in ("frequency", "wavelength", "amplitude"):
@@ -69,7 +69,16 @@ def _panel_fits(ax, ds: xr.Dataset, pct: str) -> None:
     ax.set_xscale("log")
     ax.set_xlabel(MU_LABEL)
     ax.set_ylabel("gait parameter")
-    ax.legend(loc="upper left", fontsize=7, title=f"bands: {pct} (bootstrap)", title_fontsize=7)
+    # where it covers no curve nor marker, else above the panel (placed in the final layout: the returned
+    # function)
+    title = f"bands: {pct} (bootstrap)"
+    return lambda: style.place_clear(
+        ax,
+        lambda loc: ax.legend(loc=loc, fontsize=7, title=title, title_fontsize=7),
+        outside=lambda: ax.legend(
+            loc="lower left", bbox_to_anchor=(0.0, 1.0), ncols=2, fontsize=7, title=title, title_fontsize=7
+        ),
+    )
 
 
 def _panel_mu_ip(ax, ds: xr.Dataset) -> None:
@@ -94,18 +103,14 @@ def _panel_mu_ip(ax, ds: xr.Dataset) -> None:
         )
         ax.axvline(_clip(hi, lo_view, hi_view), color=BAND_COLOUR, ls=ls, lw=1.1)
     beyond = _v(ds, "log10_mu_ip_beyond_view")
-    ax.text(
-        0.97,
-        0.62,
-        f"{beyond:.1%} of samples\nbeyond the axis (right)",
-        transform=ax.transAxes,
-        ha="right",
-        fontsize=6.5,
-    )
     ax.set_xlim(lo_view, hi_view)
-    ax.set_xlabel(r"$\log_{10}\,\bar\mu_\mathrm{ip}$ / Pa s")
+    # the samples off the axis said under it (inside the panel the note lay on the interval lines)
+    ax.set_xlabel(
+        r"$\log_{10}\,\bar\mu_\mathrm{ip}$ / Pa s" + "\n" + f"({beyond:.1%} of samples beyond the axis, right)"
+    )
     ax.set_ylabel("probability density")
-    ax.legend(loc="upper right", fontsize=6.5)
+    # above the panel: the interval lines cross its whole height, a legend inside lay on one of them
+    ax.legend(loc="lower left", bbox_to_anchor=(0.0, 1.0), fontsize=6.5, borderaxespad=0.2)
 
 
 def _wald(ds: xr.Dataset) -> tuple[float, float]:
@@ -147,7 +152,7 @@ def _solved_points(ax, ds: xr.Dataset, E_range, xi_range) -> None:
     )
 
 
-def _panel_material_plane(ax, ds: xr.Dataset, pct: str) -> None:
+def _panel_material_plane(ax, ds: xr.Dataset, pct: str):
     """Panel C: the E–ξ plane (Fig 6.3's) with the zero-error points, the constant-η band (first order and
     resimulated), E at ξ and ξ at E with their intervals, and the thesis's two points."""
     log_E, log_xi = np.log10(ds["E"].values), np.log10(ds["xi"].values)
@@ -201,7 +206,13 @@ def _panel_material_plane(ax, ds: xr.Dataset, pct: str) -> None:
     ax.set_ylim(x_lo, x_hi)
     ax.set_xlabel(r"$\log_{10}\,E$ / Pa")
     ax.set_ylabel(r"$\log_{10}\,\xi$ / s")
-    ax.legend(loc="lower left", fontsize=5.8, frameon=True, framealpha=0.85)
+    # a corner clear of the lines and markers, else below the panel as D's (placed in the final layout:
+    # the returned function)
+    return lambda: style.place_clear(
+        ax,
+        lambda loc: ax.legend(loc=loc, fontsize=5.8, frameon=True, framealpha=0.85),
+        outside=lambda: ax.legend(loc="upper left", bbox_to_anchor=(0.0, -0.27), ncols=2, fontsize=5.8),
+    )
 
 
 def _panel_regime(ax, ds: xr.Dataset) -> None:
@@ -239,7 +250,8 @@ def _panel_regime(ax, ds: xr.Dataset) -> None:
             mew=0.9,
             label=f"{label}: P(I) = {p:.2f}",
         )
-    ax.legend(loc="lower left", fontsize=5.8, frameon=True, framealpha=0.85)
+    # below the panel: the map fills it, a legend inside lay on the regime lines
+    ax.legend(loc="upper left", bbox_to_anchor=(0.0, -0.27), fontsize=5.8)
 
 
 def _sidecar(ds: xr.Dataset, level: float) -> dict:
@@ -271,9 +283,13 @@ def ext6_uncertainty(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureR
     level = float(ds.attrs.get("level", 0.95))
     pct = f"{level:.0%}"
     fig, axes = style.figure(2, 2, width="double", height=5.6)
-    _panel_fits(axes[0], ds, pct)
+    place_a = _panel_fits(axes[0], ds, pct)
     _panel_mu_ip(axes[1], ds)
-    _panel_material_plane(axes[2], ds, pct)
+    place_c = _panel_material_plane(axes[2], ds, pct)
     _panel_regime(axes[3], ds)
     style.label_panels(axes)
+    # A's and C's legends in the final layout (B's and D's, outside their panels, move it); A's first, it
+    # may go above its panel
+    place_a()
+    place_c()
     return FigureResult(fig, _sidecar(ds, level), n_failed=int(ds.attrs.get("resim_failed", 0)))
