@@ -418,3 +418,21 @@ def test_fig5_1B_names_f_max_and_does_not_call_a_line_end_a_maximum(products):
     at_end["f_max_reason"] = ((), "maximum at the upper end of the frequency line")
     legend = f5.fig5_1({"frequency_modulation": at_end}, {}).fig.axes[1].get_legend()
     assert any("no maximum" in t.get_text() for t in legend.get_texts())
+
+
+@pytest.mark.parametrize(
+    "name, inputs, panels", [("fig5_2", "waveform_modulation", [4]), ("fig5_5", "viscosity_waveform", [4, 5])]
+)
+def test_the_cheapest_cross_is_drawn_over_the_optimal_squares(products, name, inputs, panels):
+    """Issue 18: the red cross of the most cost-effective waveform hid under the red squares of the
+    speed levels' optima (5.2E, 5.5E/F): it is drawn above them, on a white halo."""
+    fig = getattr(f5, name)({inputs: products[inputs]}, {}).fig
+    for k in panels:
+        lines = fig.axes[k].get_lines()
+        squares = [ln for ln in lines if ln.get_marker() == "s"]
+        crosses = [
+            ln for ln in lines if ln.get_marker() == "x" and matplotlib.colors.same_color(ln.get_color(), f5.RED)
+        ]
+        assert squares and len(crosses) == 1, (name, k)
+        assert crosses[0].get_zorder() > max(ln.get_zorder() for ln in squares)
+        assert crosses[0].get_path_effects()  # the halo
