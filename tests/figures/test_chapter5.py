@@ -436,3 +436,23 @@ def test_the_cheapest_cross_is_drawn_over_the_optimal_squares(products, name, in
         assert squares and len(crosses) == 1, (name, k)
         assert crosses[0].get_zorder() > max(ln.get_zorder() for ln in squares)
         assert crosses[0].get_path_effects()  # the halo
+
+
+@pytest.mark.parametrize(
+    "name, inputs",
+    [
+        ("fig5_1", "frequency_modulation"),
+        ("fig5_2", "waveform_modulation"),
+        ("fig5_3", "frequency_waveform"),
+        ("fig5_4", "frequency_adaptation"),
+        ("fig5_5", "viscosity_waveform"),
+        ("fig5_7", "viscosity_waveform"),
+        ("fig5_8", "viscosity_waveform"),
+    ],
+)
+def test_no_literal_underscore_in_the_figure_texts(products, name, inputs):
+    """Issue 18: 'literal f_c with an underscore' (5.7's header read A_max, c_max, COT_opt/COT_max)."""
+    from figures.texts import plain_underscores
+
+    fig = getattr(f5, name)({inputs: products[inputs]}, {}).fig
+    assert plain_underscores(fig) == []

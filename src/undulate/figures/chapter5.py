@@ -748,10 +748,12 @@ def fig5_7(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     cot_change = (cot.max("mu_rel") / cot.min("mu_rel") - 1.0).values  # per speed level, across µ
     # what the reader compares with the thesis's words (§5.3), said where the figure differs from them
     fig.suptitle(
-        f"A: A_max varies by {a_spread:.0%} across µ (thesis ≈ 10 %; with c_max ≈ 1.4 at both ends and λ_max "
-        f"falling by ≈ 20 % it must vary by ≈ 20–25 %, erratum E47)\n"
-        f"F: COT_opt/COT_max varies by {np.nanmin(cot_change):.0%}–{np.nanmax(cot_change):.0%} across µ per level "
-        f"(thesis: approximately horizontal); the highest viscosities: see Fig 5.5B",
+        rf"A: $A_\mathrm{{max}}$ varies by {a_spread:.0%} across µ (thesis ≈ 10 %; with $c_\mathrm{{max}}$ ≈ 1.4 "
+        r"at both ends and $\lambda_\mathrm{max}$ falling by ≈ 20 % it must vary by ≈ 20–25 %, erratum E47)"
+        "\n"
+        rf"F: COT$_\mathrm{{opt}}$/COT$_\mathrm{{max}}$ varies by {np.nanmin(cot_change):.0%}–"
+        rf"{np.nanmax(cot_change):.0%} across µ per level (thesis: approximately horizontal); the highest "
+        "viscosities: see Fig 5.5B",
         fontsize=7,
     )
     place_legends()
