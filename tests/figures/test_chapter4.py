@@ -349,7 +349,7 @@ def test_headline_rows_measure_the_synthetic_plane(inputs):
     assert not any(str(q).startswith("temporal") for q in rows)  # no Chapter 3 inputs, no Chapter 3 rows
 
 
-@pytest.mark.parametrize("name, n_boxes", [("fig4_4", 4), ("fig4_8", 3), ("fig4_9", 3)])
+@pytest.mark.parametrize("name, n_boxes", [("fig4_3", 2), ("fig4_4", 6), ("fig4_6", 1), ("fig4_8", 3), ("fig4_9", 3)])
 def test_legends_and_labels_cover_no_line_or_marker(inputs, name, n_boxes):
     """Issue 18: labels over lines (4.8A's "B↓" on the homogeneous line, 4.9A/B's b-line value on the
     regime lines, 4.9E's legend on the a_opt line, 4.4C/D's legend crossed by the s_cut line)."""

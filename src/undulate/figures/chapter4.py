@@ -299,7 +299,6 @@ def _amplitude_profile(ax, ex: xr.Dataset, i: int) -> dict:
     ax.set_ylabel(r"amplitude $A\,L_0$")
     ax.set_xlim(0, 1)
     ax.set_ylim(0, 1.15 * max(A0, np.nanmax(A)))
-    ax.legend(loc="lower center", ncols=4, fontsize=6.5, handlelength=1.4, columnspacing=0.8)
     return {"A_mean": mean, "A_std": std, "A_mean_over_A0": mean / A0, "A_std_over_A_mean": std / mean}
 
 
@@ -327,6 +326,12 @@ def fig4_3(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     _map(ax["F"], reg, "A_spread", label=spread_label)
     for key in ("E", "F"):
         _example_marks(ax[key], [(cross, "x"), (star, "*")])
+    for key in ("B", "D"):  # in the final layout, where the legend covers no line (else room above them)
+        style.place_clear(
+            ax[key],
+            lambda loc, a=ax[key]: a.legend(loc=loc, ncols=2, fontsize=6.5, handlelength=1.4, columnspacing=0.8),
+            make_room=True,
+        )
     info.update(
         A_rel_range=_range(reg["A_rel"]),
         A_spread_range=_range(reg["A_spread"]),
@@ -376,7 +381,6 @@ def _isolines(ax_top, ax_bottom, ex: xr.Dataset, i: int, lam_max: float, s_cut: 
         s, np.where(covered, ex["t_fit"].values[i], np.nan), color="#d62728", ls="--", lw=1.2, label="B-spline fit"
     )
     ax_top.set_ylabel(r"$t_\mathrm{aligned}\,/\,T$")
-    ax_top.legend(loc="upper left", fontsize=6.5)
     ax_top.tick_params(labelbottom=False)
     # λ(s) = 1/(dt/ds) only inside the body window, where the estimator is defined (docs/CHOICES.md E15):
     # towards the free ends κ → 0 and the spline's slope, not the wave, sets 1/(dt/ds)
@@ -434,10 +438,11 @@ def _isolines(ax_top, ax_bottom, ex: xr.Dataset, i: int, lam_max: float, s_cut: 
     }
 
 
-def _isoline_labels(ax_bottom, s_cut: float) -> None:
+def _isoline_labels(ax_top, ax_bottom, s_cut: float) -> None:
     """The λ(s) panel's cutoff named beside its line and its legend in two columns where it covers no line
     (in three columns with the cutoff, it spanned the panel and the cutoff's line crossed it); called in the
     final layout."""
+    style.place_clear(ax_top, lambda loc: ax_top.legend(loc=loc, fontsize=6.5), make_room=True)
     style.note_beside_vline(ax_bottom, s_cut, rf"$s_\mathrm{{cut}} = {s_cut:g}$", color="#d62728")
     style.place_clear(
         ax_bottom,
@@ -472,8 +477,8 @@ def fig4_4(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     }
     for key in ("E", "F"):
         _example_marks(ax[key], [(cross, "x"), (star, "*")])
-    for bottom in ("C2", "D2"):
-        _isoline_labels(ax[bottom], s_cut)
+    for top, bottom in (("C", "C2"), ("D", "D2")):
+        _isoline_labels(ax[top], ax[bottom], s_cut)
     info.update(
         lam_rel_range=_range(reg["lam_rel"]),
         lam_spread_range=_range(reg["lam_spread"]),
@@ -547,9 +552,10 @@ def fig4_6(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     }
     maps.draw_line(ax["B"], reg, "homogeneous")
     maps.draw_line(ax["D"], reg, "homogeneous", label=rf"$\sigma_A/\bar A$ = {reg.attrs['homogeneity_threshold']:g}")
-    ax["D"].legend(loc="lower left", fontsize=6.5)
     counts = _regime_cells(ax["E"], reg, "regime_combined")
     _regime_lines(ax["E"], reg, homogeneous=True)
+    # in the final layout, a corner where the legend covers no line of the map
+    style.place_clear(ax["D"], lambda loc: ax["D"].legend(loc=loc, fontsize=6.5))
     info = {
         "regime_counts": counts,
         "homogeneity_threshold": float(reg.attrs["homogeneity_threshold"]),

@@ -362,11 +362,12 @@ def fig5_1(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     twin_f.tick_params(axis="y", colors=GREEN)
     ax_f.set_xscale("log")
     ax_f.set_xlabel(r"BMR $T_c/W_c$")
-    ax_f.legend(handles=ax_f.get_lines() + twin_f.get_lines(), loc="center left", fontsize=6.5)
     # E's titles inside their panels, placed in the final layout where they cover no curve nor the f_min
     # line (at the fixed upper centre, the f_min line ran through the text)
     for ax, title in titles:
         style.place_clear(ax, style.clear_text(ax, title, fontsize=7), make_room=True)
+    f_lines = ax_f.get_lines() + twin_f.get_lines()  # F's legend clear of the three curves (was fixed at the left)
+    style.place_clear(ax_f, lambda loc: ax_f.legend(handles=f_lines, loc=loc, fontsize=6.5), make_room=True)
     info = {
         "f_max": _num(fm["f_max"]),
         "U_max_over_U_c": _num(fm["U_max_rel"]),
