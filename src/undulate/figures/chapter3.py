@@ -173,7 +173,6 @@ def fig3_5(inputs, options: dict) -> FigureResult:
     style.sci_axis(axB)
     lo, hi = np.nanmin(U_t), np.nanmax(U_t)
     axB.set_ylim(min(0.0, lo - 0.05 * (hi - lo)), max(hi + 0.1 * (hi - lo), 1.1 * U))
-    axB.legend(loc="lower right")
 
     s = an["s"].values
     uT = an["uT_snapshot"]
@@ -200,6 +199,8 @@ def fig3_5(inputs, options: dict) -> FigureResult:
     axD.set_xlim(0, period)
     style.sci_axis(axD)
     style.annotate_dropped(axA, n_drop, "non-finite sample")
+    # in the final layout, where it covers no curve of U(t) (was fixed at the lower right)
+    style.place_clear(axB, lambda loc: axB.legend(loc=loc), make_room=True)
 
     info = {
         "window": [t0, t1],
