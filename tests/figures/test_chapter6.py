@@ -249,3 +249,13 @@ def test_f_max_on_the_line_end_is_not_called_a_maximum(products):
     _, note = _f_max_note(result)
     assert "no maximum" in note.get_text() and "thesis" not in note.get_text()
     assert result.info["f_max_is_extremum"] is False
+
+
+def test_figA_3_names_the_xi_it_used(products):
+    """Issue 18: Fig A.3 uses the code's ξ, not the caption's "optimal" values, and says so with the value
+    (the footer read "ξ of sweep S10": the product did not carry ξ)."""
+    assert products["drag_fit"].attrs["xi"] == pytest.approx(PHYS["phys_xi"])
+    result = fig6.figA_3({"drag_fit": products["drag_fit"]}, {})
+    assert result.info["xi_s"] == pytest.approx(PHYS["phys_xi"])
+    footer = " ".join(t.get_text() for t in result.fig.texts)
+    assert r"$\xi$ = 0.01 s" in footer and "optimal" in footer

@@ -831,5 +831,6 @@ def figA_3(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         "n_data": int(ds.attrs.get("n_data", 0)),
         "Kc_rft": _v(ds, "Kc_rft"),
         "range_clipped": bool(ds.attrs.get("range_clipped", 0)),
+        "xi_s": float(xi) if xi is not None else None,
     }
     return FigureResult(fig, info, n_failed=int(ds.attrs.get("n_failed", 0)))

@@ -672,6 +672,7 @@ def drag_fit(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Datase
         at_boundary=int(result.at_boundary),
         range_clipped=int(result.range_clipped),
         n_failed=_n_failed(sweep),
+        xi=_constant(sweep, "phys_xi"),  # s, the body's viscosity of S10: Fig A.3 names the value it used
     )
     return out
 
