@@ -395,6 +395,7 @@ def test_fig5_6_names_an_optimum_bounded_by_the_shape_grid(products, tmp_path):
         ("fig5_1", "frequency_modulation", 4),
         ("fig5_2", "waveform_modulation", 5),
         ("fig5_3", "frequency_waveform", 2),
+        ("fig5_4", "frequency_adaptation", 3),
         ("fig5_5", "viscosity_waveform", 4),
         ("fig5_7", "viscosity_waveform", 2),
     ],
@@ -456,3 +457,13 @@ def test_no_literal_underscore_in_the_figure_texts(products, name, inputs):
 
     fig = getattr(f5, name)({inputs: products[inputs]}, {}).fig
     assert plain_underscores(fig) == []
+
+
+def test_fig5_4_maps_name_their_path_markers(products):
+    """Issue 18 (a reader without the README): the dots, triangles and the ring of the (a, b) paths on
+    the maps of 5.4B/D are named in a legend on each map."""
+    fig = f5.fig5_4({"frequency_adaptation": products["frequency_adaptation"]}, {}).fig
+    for k in (1, 3):  # B and D
+        legend = fig.axes[k].get_legend()
+        texts = [t.get_text() for t in legend.get_texts()]
+        assert texts[:2] == ["fixed f", "adapted f"] and texts[2].startswith("start")

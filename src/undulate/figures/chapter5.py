@@ -813,6 +813,8 @@ def fig5_8(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
 
 
 def _path_markers(ax, fa: xr.Dataset) -> None:
+    """The (a, b) paths of the fixed (dots) and adapted (open triangles) frequency across µ, the start at
+    the lowest µ ringed; named in a legend (the map panels had none, the ring went unexplained)."""
     for adapted, marker in ((False, "o"), (True, "^")):
         sub = fa.sel(adapted=adapted)
         maps.mark_points(
@@ -824,10 +826,20 @@ def _path_markers(ax, fa: xr.Dataset) -> None:
             size=4,
             mfc="white" if adapted else "black",
             mew=0.8,
+            label="adapted f" if adapted else "fixed f",
         )
     start = fa.sel(adapted=False).isel(mu_rel=0)
+    mu0 = float(fa["mu_rel"].values[0])
     maps.mark_points(
-        ax, float(start["path_a"]), float(start["path_b"]), marker="o", colour="black", size=9, mfc="none", mew=1.5
+        ax,
+        float(start["path_a"]),
+        float(start["path_b"]),
+        marker="o",
+        colour="black",
+        size=9,
+        mfc="none",
+        mew=1.5,
+        label=rf"start, $\mu/\mu_0$ = {mu0:g}",
     )
 
 
@@ -888,6 +900,8 @@ def fig5_4(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     for ax in (ax_a, ax_c, bottom, ax_f):
         _log_x(ax, MU_LABEL)
     top.set_xscale("log")
+    for ax in (ax_b, ax_d):  # in the final layout, a corner of the map where it covers no line nor marker
+        style.place_clear(ax, lambda loc, ax=ax: ax.legend(loc=loc, fontsize=6.5, frameon=True, framealpha=0.85))
     info = {
         "COT_rise_fixed": _num(fa["COT_path"].sel(adapted=False, beta=0.0).values[-1]),
         "COT_rise_adapted": _num(fa["COT_path"].sel(adapted=True, beta=0.0).values[-1]),
