@@ -7,8 +7,9 @@ import xarray as xr
 from undulate.analysis.products import chapter3 as analysis
 
 
-def synthetic_showcase(T=5.0, dt=0.01, N=41, U=0.1, nan_tail=0):
-    """A travelling-wave swimmer with prescribed kinematics and balanced powers."""
+def synthetic_showcase(T=5.0, dt=0.01, N=41, U=0.1, nan_tail=0, imbalance=1e-3):
+    """A travelling-wave swimmer with prescribed kinematics and powers balanced up to a relative
+    ``imbalance`` (the dissipation rate is off by that fraction, oscillating once a period)."""
     t = np.round(np.arange(0, T + dt / 2, dt), 10)
     s = np.linspace(0, 1, N)
     amp = 0.08 * (1 - np.exp(-4 * t))[:, None]
@@ -24,7 +25,7 @@ def synthetic_showcase(T=5.0, dt=0.01, N=41, U=0.1, nan_tail=0):
     W_dot = 1.0 + 0.3 * np.sin(4 * np.pi * t)
     V = 0.05 * np.sin(4 * np.pi * t)
     V_dot = 0.2 * np.pi * np.cos(4 * np.pi * t)
-    D = -(W_dot - V_dot) * (1 + 1e-3 * np.sin(2 * np.pi * t))
+    D = -(W_dot - V_dot) * (1 + imbalance * np.sin(2 * np.pi * t))
     data = {
         "r2": (("t", "s"), r2),
         "r3": (("t", "s"), r3),
@@ -106,6 +107,23 @@ def synthetic_convergence(
         attrs={"sweep": "convergence", "config_hash": "synthetic"},
     )
     return ds
+
+
+def synthetic_convergence_lines(
+    dts=(1e-2, 5e-3, 1e-3, 5e-4, 1e-4), Ns=(125, 250, 500, 750, 1000), ks=(1, 2, 3, 4, 5), iterates=(1, 0), seed=0
+):
+    """The layout of the configured S1 sweep: a Δt line at N = max(Ns), an N line at Δt = min(dts), and the
+    reference at (min(dts), max(Ns), max(ks)), which lies on both lines (errors as in synthetic_convergence)."""
+    full = synthetic_convergence(dts=dts, Ns=Ns, ks=ks, iterates=iterates, seed=seed)
+    dt, N = full["dt"].values, full["N"].values
+    on_lines = ~full["is_reference"].values & (np.isclose(N, max(Ns)) | np.isclose(dt, min(dts)))
+    sweep = full.isel(point=np.flatnonzero(on_lines))
+    ref = np.isclose(sweep["dt"], min(dts)) & np.isclose(sweep["N"], max(Ns)) & (sweep["k"] == max(ks))
+    sweep = sweep.assign_coords(point=np.arange(sweep.sizes["point"]), is_reference=("point", ref.values))
+    for name in ("U", "W", "R_final2", "R_final3"):  # the reference is exact: its error against itself is 0
+        exact = {"U": 0.1, "W": 1.0, "R_final2": 0.0, "R_final3": -0.5}[name]
+        sweep[name] = sweep[name].where(~sweep["is_reference"], exact)
+    return sweep
 
 
 def write_showcase_inputs(tmp_path, run=None) -> dict:

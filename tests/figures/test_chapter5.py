@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
+from figures.overlap import box_of, boxes_inside, covered
 from undulate.analysis import pareto as pa
 from undulate.analysis.expectations import chapter5 as ex5
 from undulate.analysis.products import chapter5 as ch5
@@ -182,11 +183,56 @@ def test_fig5_2(products, tmp_path):
     assert result.n_failed == 1
 
 
+@pytest.mark.parametrize("lam0", [0.7, 1.0, 1.25, 1.37, 1.6, 1.85])
+def test_fig5_2B_labels_the_angle_lines_clear_of_the_fastest_cross(products, lam0):
+    """Issue 18: the "50°" label sat under the fastest waveform's cross (the 50° line runs through it,
+    §5.2.2).  With the cross put on the 50° line at several λ0, the 40° and 50° labels are drawn, once
+    each, and neither box covers the cross."""
+    wm = products["waveform_modulation"].copy()
+    psi = wm["psi_deg"].sel(lam0=lam0, method="nearest")
+    c0 = float(np.interp(50.0, psi.values, psi["c0"].values))  # ψ rises with c0 in the synthetic map
+    wm["fastest_lam0"], wm["fastest_c0"] = float(psi["lam0"]), c0
+    fig = f5.fig5_2({"waveform_modulation": wm}, {}).fig
+    fig.canvas.draw()
+    ax = fig.axes[1]  # panel B (the colour bars come after the six panels)
+    labels = {t.get_text(): t for t in ax.texts if t.get_text() in ("40°", "50°")}
+    assert set(labels) == {"40°", "50°"} and len([t for t in ax.texts if t.get_text() == "50°"]) == 1
+    for text in labels.values():
+        hits = [h for h in covered(ax, box_of(text).padded(2)) if h.startswith("markers")]
+        assert hits == [], (lam0, text.get_text(), hits)
+
+
 def test_fig5_3(products, tmp_path):
     result = f5.fig5_3({"frequency_waveform": products["frequency_waveform"]}, {})
     _check(result, tmp_path, "fig5_3", 6)
     assert result.info["x_c"] == pytest.approx(products["frequency_modulation"].attrs["x_c"])
     assert result.n_failed == 1  # the failed grid point of the first frequency
+
+
+def test_fig5_3A_marks_the_unlimited_amplitude_pinned_to_the_grid_edge(products):
+    """Issue 18: the dotted A0 (no limit) curve ran along the A0 grid edge unannotated.  With the free
+    optimum on the A0 = 13 edge at the two highest frequencies, those points carry open rings (the
+    optimiser's bound, not a trend) named in the legend; the interior points and the capped curve none."""
+    fw = products["frequency_waveform"].copy(deep=True)
+    free = list(fw["limit"].values).index("free")
+    fw["fastest_A0"].values[free, -2:] = 13.0
+    fw["fastest_grid_edge"] = fw["fastest_grid_edge"].astype(object)
+    fw["fastest_grid_edge"].values[free, -2:] = "A0 = 13 (max)"
+    fw["fastest_on_grid_edge"].values[free, -2:] = 1
+    ax = f5.fig5_3({"frequency_waveform": fw}, {}).fig.axes[0]
+    rings = [ln for ln in ax.get_lines() if ln.get_marker() == "o" and ln.get_linestyle() == "None"]
+    assert len(rings) == 1
+    f_rel = fw["f_rel"].values
+    np.testing.assert_allclose(rings[0].get_xdata(), f_rel[-2:])
+    np.testing.assert_allclose(rings[0].get_ydata(), [13.0, 13.0])
+    assert rings[0].get_markerfacecolor() == "none"
+    legend = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert "grid edge $A_0 = 13$" in legend
+    # the dotted curve is still drawn through the pinned points (the ring marks them, it does not hide them)
+    (dotted,) = [ln for ln in ax.get_lines() if ln.get_linestyle() == ":"]
+    assert np.isfinite(np.asarray(dotted.get_ydata(), float)).all()
+    plain = f5.fig5_3({"frequency_waveform": products["frequency_waveform"]}, {}).fig.axes[0]
+    assert not any(t.get_text().startswith("grid edge") for t in plain.get_legend().get_texts())
 
 
 def test_fig5_4(products, tmp_path):
@@ -377,3 +423,83 @@ def test_power_limited_rows_read_rapidly_once_for_a_max_and_lambda_max(products)
         assert (a_row.verdict, lam_row.verdict) == verdicts
         assert a_row.tolerance == "in [0, 0.9]" and lam_row.tolerance == "in [1.1, inf]"
         assert "mirrored" in lam_row.note
+
+
+@pytest.mark.parametrize(
+    "name, inputs, n_boxes",
+    [
+        ("fig5_1", "frequency_modulation", 4),
+        ("fig5_2", "waveform_modulation", 5),
+        ("fig5_3", "frequency_waveform", 2),
+        ("fig5_4", "frequency_adaptation", 3),
+        ("fig5_5", "viscosity_waveform", 4),
+        ("fig5_7", "viscosity_waveform", 2),
+    ],
+)
+def test_legends_and_labels_cover_no_line_or_marker(products, name, inputs, n_boxes):
+    """Issue 18: legends and notes over data (5.1E's BMR title under the f_min line, 5.2F's legend on the
+    U_min line, 5.5F's COT_max label on the red squares, 5.7A's legend on the c lines)."""
+    fig = getattr(f5, name)({inputs: products[inputs]}, {}).fig
+    checked = 0
+    for ax, artist, text in boxes_inside(fig):
+        assert covered(ax, box_of(artist)) == [], (name, text, covered(ax, box_of(artist)))
+        checked += 1
+    assert checked >= n_boxes
+
+
+def test_fig5_1B_names_f_max_and_does_not_call_a_line_end_a_maximum(products):
+    fm = products["frequency_modulation"]
+    legend = f5.fig5_1({"frequency_modulation": fm}, {}).fig.axes[1].get_legend()
+    assert any(t.get_text().startswith(r"$f_\mathrm{max}$ =") for t in legend.get_texts())
+    at_end = fm.copy()
+    at_end["f_max_reason"] = ((), "maximum at the upper end of the frequency line")
+    legend = f5.fig5_1({"frequency_modulation": at_end}, {}).fig.axes[1].get_legend()
+    assert any("no maximum" in t.get_text() for t in legend.get_texts())
+
+
+@pytest.mark.parametrize(
+    "name, inputs, panels", [("fig5_2", "waveform_modulation", [4]), ("fig5_5", "viscosity_waveform", [4, 5])]
+)
+def test_the_cheapest_cross_is_drawn_over_the_optimal_squares(products, name, inputs, panels):
+    """Issue 18: the red cross of the most cost-effective waveform hid under the red squares of the
+    speed levels' optima (5.2E, 5.5E/F): it is drawn above them, on a white halo."""
+    fig = getattr(f5, name)({inputs: products[inputs]}, {}).fig
+    for k in panels:
+        lines = fig.axes[k].get_lines()
+        squares = [ln for ln in lines if ln.get_marker() == "s"]
+        crosses = [
+            ln for ln in lines if ln.get_marker() == "x" and matplotlib.colors.same_color(ln.get_color(), f5.RED)
+        ]
+        assert squares and len(crosses) == 1, (name, k)
+        assert crosses[0].get_zorder() > max(ln.get_zorder() for ln in squares)
+        assert crosses[0].get_path_effects()  # the halo
+
+
+@pytest.mark.parametrize(
+    "name, inputs",
+    [
+        ("fig5_1", "frequency_modulation"),
+        ("fig5_2", "waveform_modulation"),
+        ("fig5_3", "frequency_waveform"),
+        ("fig5_4", "frequency_adaptation"),
+        ("fig5_5", "viscosity_waveform"),
+        ("fig5_7", "viscosity_waveform"),
+        ("fig5_8", "viscosity_waveform"),
+    ],
+)
+def test_no_literal_underscore_in_the_figure_texts(products, name, inputs):
+    """Issue 18: 'literal f_c with an underscore' (5.7's header read A_max, c_max, COT_opt/COT_max)."""
+    from figures.texts import plain_underscores
+
+    fig = getattr(f5, name)({inputs: products[inputs]}, {}).fig
+    assert plain_underscores(fig) == []
+
+
+def test_fig5_4_maps_name_their_path_markers(products):
+    """Issue 18 (a reader without the README): the dots, triangles and the ring of the (a, b) paths on
+    the maps of 5.4B/D are named in a legend on each map."""
+    fig = f5.fig5_4({"frequency_adaptation": products["frequency_adaptation"]}, {}).fig
+    for k in (1, 3):  # B and D
+        legend = fig.axes[k].get_legend()
+        texts = [t.get_text() for t in legend.get_texts()]
+        assert texts[:2] == ["fixed f", "adapted f"] and texts[2].startswith("start")

@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
+from figures.overlap import box_of, boxes_inside, covered, inside
 from undulate.analysis.expectations import appendix as ex_appendix
 from undulate.analysis.expectations import chapter6 as ex6
 from undulate.analysis.experiments import DATA_DIR
@@ -209,3 +210,52 @@ def test_failed_points_are_counted(products):
     assert result.n_failed == 1
     result = fig6.fig6_2({"water": products["water"]}, {})
     assert result.n_failed == 1 and result.info["n_failed_map"] == 1
+
+
+@pytest.mark.parametrize("name", ["fig6_2", "fig6_3", "figA_3"])
+def test_legends_and_notes_cover_no_line_or_marker(products, name):
+    figure = next(f for f in catalogue.FIGURES if f.id == name)
+    result = getattr(fig6, name)({key: products[key] for key in figure.inputs}, {})
+    checked = 0
+    for ax, artist, text in boxes_inside(result.fig):
+        assert covered(ax, box_of(artist)) == [], (name, text)
+        checked += 1
+    assert checked >= {"fig6_2": 4, "fig6_3": 4, "figA_3": 1}[name]
+
+
+def _f_max_note(result):
+    ax = result.fig.axes[1]
+    notes = [t for t in ax.texts if "Hz" in t.get_text()]
+    assert len(notes) == 1
+    return ax, notes[0]
+
+
+def test_f_max_note_is_beside_its_line_inside_the_panel(products):
+    result = fig6.fig6_2({"water": products["water"]}, {})
+    ax, note = _f_max_note(result)
+    assert "thesis 11 Hz" in note.get_text() and "E45" in note.get_text()
+    result.fig.canvas.draw()
+    box = box_of(note)
+    assert inside(ax, box), "the f_max note runs out of panel B"
+    x = ax.transData.transform((float(products["water"]["f_max"]), 1.0))[0]
+    assert 0 < min(abs(box.x0 - x), abs(box.x1 - x)) < 12  # beside the line (pixels), not on it
+    assert not box.x0 < x < box.x1
+
+
+def test_f_max_on_the_line_end_is_not_called_a_maximum(products):
+    water = products["water"].copy()
+    water["f_max_reason"] = ((), "maximum at the upper end of the frequency line")
+    result = fig6.fig6_2({"water": water}, {})
+    _, note = _f_max_note(result)
+    assert "no maximum" in note.get_text() and "thesis" not in note.get_text()
+    assert result.info["f_max_is_extremum"] is False
+
+
+def test_figA_3_names_the_xi_it_used(products):
+    """Issue 18: Fig A.3 uses the code's ξ, not the caption's "optimal" values, and says so with the value
+    (the footer read "ξ of sweep S10": the product did not carry ξ)."""
+    assert products["drag_fit"].attrs["xi"] == pytest.approx(PHYS["phys_xi"])
+    result = fig6.figA_3({"drag_fit": products["drag_fit"]}, {})
+    assert result.info["xi_s"] == pytest.approx(PHYS["phys_xi"])
+    footer = " ".join(t.get_text() for t in result.fig.texts)
+    assert r"$\xi$ = 0.01 s" in footer and "optimal" in footer

@@ -47,6 +47,10 @@ S_LABEL = r"$s\,/\,L_0$"
 SATURATION_COLOUR = "#b8860b"  # dark goldenrod: the thesis's yellow, visible on white and in grey
 FIT_COLOUR = "#d62728"
 FIT_FIELDS = ("slope", "prefactor", "n_points", "h_min", "h_max", "r2")
+#: the discretisation §3.5.2 settles on (N = 750, the N of its runtime pair): always a labelled tick of 3.8D–F
+THESIS_N = THESIS_RUNTIME_N
+#: labelled N ticks at least this many decades apart (500 and 750: 0.18)
+N_TICK_DECADES = 0.15
 
 
 def _value(da) -> Any:
@@ -169,7 +173,6 @@ def fig3_5(inputs, options: dict) -> FigureResult:
     style.sci_axis(axB)
     lo, hi = np.nanmin(U_t), np.nanmax(U_t)
     axB.set_ylim(min(0.0, lo - 0.05 * (hi - lo)), max(hi + 0.1 * (hi - lo), 1.1 * U))
-    axB.legend(loc="lower right")
 
     s = an["s"].values
     uT = an["uT_snapshot"]
@@ -196,6 +199,8 @@ def fig3_5(inputs, options: dict) -> FigureResult:
     axD.set_xlim(0, period)
     style.sci_axis(axD)
     style.annotate_dropped(axA, n_drop, "non-finite sample")
+    # in the final layout, where it covers no curve of U(t) (was fixed at the lower right)
+    style.place_clear(axB, lambda loc: axB.legend(loc=loc), make_room=True)
 
     info = {
         "window": [t0, t1],
@@ -266,6 +271,32 @@ def fig3_6(inputs, options: dict) -> FigureResult:
     return FigureResult(fig, info, n_failed=n_drop)
 
 
+#: titles of Fig 3.7B/D: right-aligned, clear of the ×10^n factor in the top-left corner
+RESIDUAL_TITLE = {"fontsize": 7, "loc": "right"}
+#: §3.5.1: the thesis's relative residuals, O(10^-2) for the power balance (Fig 3.7B, Eq. 3.36) and
+#: O(10^-3) for the energy balance (Fig 3.7D, Eq. 3.37)
+THESIS_RESIDUAL = {"power": 1e-2, "energy": 1e-3}
+
+
+def _residual_title(ax, what: str, equation: str, residual) -> None:
+    """Title of Fig 3.7B/D: what the panel shows in words and how its largest residual compares with the
+    thesis's, with the reason where it is smaller (the solver accounts the energy exactly at every step:
+    the powers use the quadrature and BDF differences of the residual it zeroes)."""
+    peak = float(np.nanmax(np.abs(residual)))
+    mantissa, power = f"{peak:.1e}".split("e")
+    peak_text = rf"${mantissa} \times 10^{{{int(power)}}}$"
+    thesis = THESIS_RESIDUAL[what]
+    order = rf"$O(10^{{{math.log10(thesis):.0f}}})$"
+    decades = math.log10(thesis / peak) if peak > 0 else math.inf
+    if decades >= 1:
+        n = round(decades)
+        comparison = f"max {peak_text}: {n} decade{'s' if n > 1 else ''} below the thesis's {order}\n"
+        comparison += "(exact energy accounting at every step)"
+    else:
+        comparison = f"max {peak_text}, thesis {order}"
+    ax.set_title(f"relative residual of the {what} balance ({equation})\n{comparison}", **RESIDUAL_TITLE)
+
+
 def fig3_7(inputs, options: dict) -> FigureResult:
     """Fig 3.7: (A) Ẇ, Ḋ = Ḋ_I + Ḋ_F, V̇; (B) (Ẇ + Ḋ − V̇)/avg Ẇ; (C) W, D, ΔV from t = T − 1 (Eq. 3.98);
     (D) (W + D − ΔV)/W(T), all from ``showcase_energy``."""
@@ -288,9 +319,11 @@ def fig3_7(inputs, options: dict) -> FigureResult:
 
     axB.plot(t, an["power_residual"].values, "-", color="black", lw=1.0)
     axB.set_xlabel(T_LABEL)
-    axB.set_ylabel(r"$(\dot W + \dot D - \dot V)\,/\,\mathrm{avg}(\dot W)$")
+    axB.set_ylabel(r"$(\dot W + \dot D - \dot V)\,/\,\mathrm{avg}(\dot W)$" + "\n(0 = exact balance)")
     axB.set_xlim(t[0], t[-1])
     style.sci_axis(axB)
+    # what B and D show, in words (their axes give the formulas), against the thesis's residual
+    _residual_title(axB, "power", "Eq. 3.36", an["power_residual"].values)
 
     x = an["t_energy"].values - t0
     axC.plot(x, an["W_t"].values, "-", color=col["W"], label=r"$W(t)$")
@@ -300,14 +333,16 @@ def fig3_7(inputs, options: dict) -> FigureResult:
     axC.set_xlabel(rf"$(t - {t0:g}\,T)\,/\,T$")
     axC.set_ylabel("energy (dimensionless)")
     axC.set_xlim(0, period)
-    axC.legend(loc="upper left")
 
     axD.plot(x, an["energy_residual"].values, "-", color="black", lw=1.0)
     axD.set_xlabel(rf"$(t - {t0:g}\,T)\,/\,T$")
-    axD.set_ylabel(r"$(W + D - \Delta V)\,/\,W(T)$")
+    axD.set_ylabel(r"$(W + D - \Delta V)\,/\,W(T)$" + "\n(0 = exact balance)")
     axD.set_xlim(0, period)
     style.sci_axis(axD)
+    _residual_title(axD, "energy", "Eq. 3.37", an["energy_residual"].values)
     style.annotate_dropped(axA, n_dropped, "non-finite sample")
+    # in the final layout, where it covers no curve (at the upper left W(t) ran under its lower entries)
+    style.place_clear(axC, lambda loc: axC.legend(loc=loc), make_room=True)
 
     info = {
         "window": [t0, float(t[-1])],
@@ -466,6 +501,7 @@ def _convergence(inputs, options: dict, iterate: bool) -> FigureResult:
     colours, markers = _k_styles(ks)
 
     drawn: set = set()
+    slope_labels: list = []  # (axis, fit line, text), written beside their lines once the scales are set
     for row, kind in enumerate(("time", "space")):
         line = lines[kind]
         for col, m in enumerate(metrics):
@@ -498,16 +534,10 @@ def _convergence(inputs, options: dict, iterate: bool) -> FigureResult:
                 fit = _fit(an, "time_fit", k=kk, quantity=m) if kind == "time" else None
                 if fit is not None and kk in fit_orders:
                     hh = np.array([fit["h_min"], fit["h_max"]])
-                    ax.plot(hh, fit["prefactor"] * hh ** fit["slope"], "--", color=FIT_COLOUR, lw=1.2, zorder=5)
-                    hm = math.sqrt(hh[0] * hh[1])
-                    ax.annotate(
-                        rf"${fit['slope']:.2f}$" + _r2_text(fit),
-                        (hm, fit["prefactor"] * hm ** fit["slope"]),
-                        fontsize=7,
-                        color=FIT_COLOUR,
-                        xytext=(4, -9),
-                        textcoords="offset points",
+                    (fit_line,) = ax.plot(
+                        hh, fit["prefactor"] * hh ** fit["slope"], "--", color=FIT_COLOUR, lw=1.2, zorder=5
                     )
+                    slope_labels.append((ax, fit_line, f"slope {fit['slope']:.2f}" + _r2_text(fit)))
                     drawn.add("fit")
             level = float(an["saturation"].sel(quantity=m))
             if kind == "time" and math.isfinite(level):
@@ -516,20 +546,18 @@ def _convergence(inputs, options: dict, iterate: bool) -> FigureResult:
             fit = _fit(an, "space_fit", quantity=m) if kind == "space" else None
             if fit is not None:
                 nn = np.array([1.0 / fit["h_max"], 1.0 / fit["h_min"]])
-                ax.plot(nn, fit["prefactor"] * (1.0 / nn) ** fit["slope"], "--", color=FIT_COLOUR, lw=1.2, zorder=5)
-                nm = math.sqrt(nn[0] * nn[1])
-                ax.annotate(
-                    rf"$-{fit['slope']:.2f}$" + _r2_text(fit),
-                    (nm, fit["prefactor"] * (1.0 / nm) ** fit["slope"]),
-                    fontsize=7,
-                    color=FIT_COLOUR,
-                    xytext=(4, 3),
-                    textcoords="offset points",
+                (fit_line,) = ax.plot(
+                    nn, fit["prefactor"] * (1.0 / nn) ** fit["slope"], "--", color=FIT_COLOUR, lw=1.2, zorder=5
                 )
+                slope_labels.append((ax, fit_line, f"slope −{fit['slope']:.2f}" + _r2_text(fit)))
                 drawn.add("fit")
             ax.axhline(bounds[m], color="black", ls="--", lw=0.9)
             ax.set_xscale("log")
-            style.log_ticks(ax, "x", dt[line] if kind == "time" else N[line], integer=(kind == "space"))
+            if kind == "time":
+                style.log_ticks(ax, "x", dt[line])
+            else:  # the N drawn (not the reference's), the thesis's N = 750 always labelled
+                shown_N = N[line & ~failed & (N != ref_N)]
+                style.log_ticks(ax, "x", shown_N, integer=True, keep=(THESIS_N,), min_decades=N_TICK_DECADES)
             if any(np.any(np.asarray(ln.get_ydata()) > 0) for ln in ax.get_lines() if len(ln.get_xdata()) > 1):
                 ax.set_yscale("log")
             else:
@@ -558,6 +586,23 @@ def _convergence(inputs, options: dict, iterate: bool) -> FigureResult:
             color="#b2182b",
             x=0.99,
             ha="right",
+        )
+
+    # each fitted slope beside its line where it covers no data (the fixed offsets of old crossed the
+    # error bound); failing that, in a box in a clear corner, room made above the data if needed
+    if slope_labels:
+        fig.canvas.draw()  # the final layout, once for all the labels
+    for ax, fit_line, text in slope_labels:
+        box = style.clear_text(ax, text, fontsize=6.5, color=FIT_COLOUR)
+        style.place_beside(
+            ax,
+            fit_line,
+            text,
+            draw=False,
+            fontsize=6.5,
+            color=FIT_COLOUR,
+            zorder=11,
+            fallback=lambda ax=ax, box=box: style.place_clear(ax, box, make_room=True),
         )
 
     k_all = [int(kk) for kk in an["k"].values]

@@ -22,7 +22,7 @@ import numpy as np
 import xarray as xr
 
 from ..analysis import waves
-from ..analysis.regimes import REGIMES, contour_segments
+from ..analysis.regimes import REGIMES, classify_homogeneity, classify_speed, combine_regimes, contour_segments
 from . import FigureResult, maps, style
 
 __all__ = ["fig4_2", "fig4_3", "fig4_4", "fig4_5", "fig4_6", "fig4_7", "fig4_8", "fig4_9", "video4_1"]
@@ -112,6 +112,51 @@ def _map(ax, reg: xr.Dataset, name: str, *, label: str | None = None, **kw) -> m
     return maps.filled_map(
         ax, reg[name], cbar_label=label or MAP_LABELS.get(name, name), failed=reg.get("failed"), **kw
     )
+
+
+#: regime cells are drawn on a grid this many times finer than the sweep's (see _regime_cells)
+REGIME_REFINE = 8
+
+
+def refined_regimes(reg: xr.Dataset, name: str = "regime_combined", factor: int = REGIME_REFINE) -> xr.DataArray:
+    """The regime codes ``name`` ("regime" or "regime_combined") on a grid ``factor`` times finer, classified
+    with the analysis's thresholds from U/Umax (and σA/Ā) interpolated bilinearly in plotting coordinates.
+
+    The boundary lines drawn over a regime map are contours of these fields with linear interpolation
+    along the cell edges; cells of the sweep's own grid end half a grid step from the points instead, so
+    their staircase poked past the lines (Fig 4.7A).  On the finer grid the cells end within 1/``factor``
+    of a step from the lines.  At the sweep's points the codes are unchanged; next to a failed point
+    (no interpolation) the nearest point's code is kept."""
+    from scipy.interpolate import RegularGridInterpolator
+
+    x, y = reg.attrs.get("x", "a"), reg.attrs.get("y", "b")
+    log_x, log_y = reg.attrs.get("x_transform") == "log10", reg.attrs.get("y_transform") == "log10"
+    codes = reg[name].transpose(x, y)
+    xs, ys = maps.plot_coordinate(codes[x].values, log_x), maps.plot_coordinate(codes[y].values, log_y)
+    fx = np.linspace(xs[0], xs[-1], factor * (len(xs) - 1) + 1)
+    fy = np.linspace(ys[0], ys[-1], factor * (len(ys) - 1) + 1)
+    mesh = np.stack(np.meshgrid(fx, fy, indexing="ij"), axis=-1)
+
+    def fine(field):
+        values = np.asarray(reg[field].transpose(x, y).values, dtype=float)
+        return RegularGridInterpolator((xs, ys), values, method="linear")(mesh)
+
+    speed = classify_speed(fine("U_rel"), float(reg.attrs["upper"]), float(reg.attrs["lower"]))
+    out = speed
+    if name == "regime_combined":
+        homogeneity = classify_homogeneity(fine("sigma_A_rel"), float(reg.attrs["homogeneity_threshold"]))
+        out = combine_regimes(speed, homogeneity)
+    nearest = RegularGridInterpolator((xs, ys), codes.values.astype(float), method="nearest")(mesh)
+    out = np.where(out == 0, nearest, out).astype(np.int8)
+    to_data = (lambda v: 10.0**v) if log_x else (lambda v: v)
+    to_data_y = (lambda v: 10.0**v) if log_y else (lambda v: v)
+    return xr.DataArray(out, dims=(x, y), coords={x: to_data(fx), y: to_data_y(fy)}, attrs=codes.attrs)
+
+
+def _regime_cells(ax, reg: xr.Dataset, name: str) -> dict[str, int]:
+    """The regime map ``name`` drawn on the refined grid (cells end at the boundary lines); returns the
+    counts of the sweep's own points per regime."""
+    return maps.categorical_map(ax, reg[name], cells=refined_regimes(reg, name))
 
 
 def _regime_lines(ax, reg: xr.Dataset, homogeneous: bool = False) -> None:
@@ -254,7 +299,6 @@ def _amplitude_profile(ax, ex: xr.Dataset, i: int) -> dict:
     ax.set_ylabel(r"amplitude $A\,L_0$")
     ax.set_xlim(0, 1)
     ax.set_ylim(0, 1.15 * max(A0, np.nanmax(A)))
-    ax.legend(loc="lower center", ncols=4, fontsize=6.5, handlelength=1.4, columnspacing=0.8)
     return {"A_mean": mean, "A_std": std, "A_mean_over_A0": mean / A0, "A_std_over_A_mean": std / mean}
 
 
@@ -282,6 +326,12 @@ def fig4_3(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     _map(ax["F"], reg, "A_spread", label=spread_label)
     for key in ("E", "F"):
         _example_marks(ax[key], [(cross, "x"), (star, "*")])
+    for key in ("B", "D"):  # in the final layout, where the legend covers no line (else room above them)
+        style.place_clear(
+            ax[key],
+            lambda loc, a=ax[key]: a.legend(loc=loc, ncols=2, fontsize=6.5, handlelength=1.4, columnspacing=0.8),
+            make_room=True,
+        )
     info.update(
         A_rel_range=_range(reg["A_rel"]),
         A_spread_range=_range(reg["A_spread"]),
@@ -331,7 +381,6 @@ def _isolines(ax_top, ax_bottom, ex: xr.Dataset, i: int, lam_max: float, s_cut: 
         s, np.where(covered, ex["t_fit"].values[i], np.nan), color="#d62728", ls="--", lw=1.2, label="B-spline fit"
     )
     ax_top.set_ylabel(r"$t_\mathrm{aligned}\,/\,T$")
-    ax_top.legend(loc="upper left", fontsize=6.5)
     ax_top.tick_params(labelbottom=False)
     # λ(s) = 1/(dt/ds) only inside the body window, where the estimator is defined (docs/CHOICES.md E15):
     # towards the free ends κ → 0 and the spline's slope, not the wave, sets 1/(dt/ds)
@@ -369,13 +418,12 @@ def _isolines(ax_top, ax_bottom, ex: xr.Dataset, i: int, lam_max: float, s_cut: 
             wrap=True,
         )
     ax_bottom.axhline(lam0, color="#1f4e9c", ls="--", lw=1.0, label=r"$\lambda_0$")
-    ax_bottom.axvline(s_cut, color="#d62728", ls=":", lw=1.2, label=rf"$s_\mathrm{{cut}} = {s_cut:g}$")
+    ax_bottom.axvline(s_cut, color="#d62728", ls=":", lw=1.2)
     ax_bottom.set_xlabel(S_LABEL)
     ax_bottom.set_ylabel(r"$\lambda\,/\,L_0$")
     ax_bottom.set_ylim(0, lam_max)
     for a in (ax_top, ax_bottom):
         a.set_xlim(0, 1)
-    ax_bottom.legend(loc="upper left", ncols=3, fontsize=6, handlelength=1.3, columnspacing=0.7)
     return {
         "lam_mean": mean,
         "lam_std": std,
@@ -388,6 +436,19 @@ def _isolines(ax_top, ax_bottom, ex: xr.Dataset, i: int, lam_max: float, s_cut: 
         "n_isoline_points": int(on_line.sum()),
         "note": str(ex["wavelength_note"].values[i]),
     }
+
+
+def _isoline_labels(ax_top, ax_bottom, s_cut: float) -> None:
+    """The λ(s) panel's cutoff named beside its line and its legend in two columns where it covers no line
+    (in three columns with the cutoff, it spanned the panel and the cutoff's line crossed it); called in the
+    final layout."""
+    style.place_clear(ax_top, lambda loc: ax_top.legend(loc=loc, fontsize=6.5), make_room=True)
+    style.note_beside_vline(ax_bottom, s_cut, rf"$s_\mathrm{{cut}} = {s_cut:g}$", color="#d62728")
+    style.place_clear(
+        ax_bottom,
+        lambda loc: ax_bottom.legend(loc=loc, ncols=2, fontsize=6, handlelength=1.3, columnspacing=0.7),
+        make_room=True,
+    )
 
 
 def fig4_4(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
@@ -416,6 +477,8 @@ def fig4_4(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     }
     for key in ("E", "F"):
         _example_marks(ax[key], [(cross, "x"), (star, "*")])
+    for top, bottom in (("C", "C2"), ("D", "D2")):
+        _isoline_labels(ax[top], ax[bottom], s_cut)
     info.update(
         lam_rel_range=_range(reg["lam_rel"]),
         lam_spread_range=_range(reg["lam_spread"]),
@@ -459,7 +522,7 @@ def fig4_5(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     for key, name in (("A", "phase_lag_mean"), ("B", "A_rel"), ("C", "U_rel")):
         _map(ax[key], reg, name)
         _regime_lines(ax[key], reg)
-    counts = maps.categorical_map(ax["D"], reg["regime"])
+    counts = _regime_cells(ax["D"], reg, "regime")
     _regime_lines(ax["D"], reg)
     info = {
         "regime_counts": counts,
@@ -489,9 +552,10 @@ def fig4_6(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     }
     maps.draw_line(ax["B"], reg, "homogeneous")
     maps.draw_line(ax["D"], reg, "homogeneous", label=rf"$\sigma_A/\bar A$ = {reg.attrs['homogeneity_threshold']:g}")
-    ax["D"].legend(loc="lower left", fontsize=6.5)
-    counts = maps.categorical_map(ax["E"], reg["regime_combined"])
+    counts = _regime_cells(ax["E"], reg, "regime_combined")
     _regime_lines(ax["E"], reg, homogeneous=True)
+    # in the final layout, a corner where the legend covers no line of the map
+    style.place_clear(ax["D"], lambda loc: ax["D"].legend(loc=loc, fontsize=6.5))
     info = {
         "regime_counts": counts,
         "homogeneity_threshold": float(reg.attrs["homogeneity_threshold"]),
@@ -510,7 +574,7 @@ def fig4_7(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     times of the last period (B–E, same vertical range)."""
     reg, snap = inputs["regimes"], inputs["regime_snapshots"]
     fig, ax = _canvas([["A", "B", "C"], ["A", "D", "E"]], style.DOUBLE_COLUMN, 4.4, width_ratios=[1.7, 1, 1])
-    maps.categorical_map(ax["A"], reg["regime_combined"])
+    _regime_cells(ax["A"], reg, "regime_combined")
     _regime_lines(ax["A"], reg, homogeneous=True)
     maps.mark_points(ax["A"], snap["a"].values, snap["b"].values, marker="o", colour="black", size=5)
     for a, b, label in zip(snap["a"].values, snap["b"].values, snap["label"].values):
@@ -587,14 +651,24 @@ def _vertex_near(ds: xr.Dataset, name: str, axis: int, fraction: float, ax) -> n
     return vertices[int(np.argmin(np.abs(vertices[:, axis] - (lo + fraction * (hi - lo)))))]
 
 
-def _arrow(ax, start, delta, text, **text_kw) -> None:
+def _arrow(ax, start, delta, text, **text_kw):
+    """An arrow from ``start`` by ``delta`` (data coordinates).  Returns the function that writes ``text``
+    beside the arrow where it covers no line nor marker (at the arrow's tip the label sat on the regime
+    lines), else at the tip with ``text_kw``; call it in the final layout."""
+    tip = (start[0] + delta[0], start[1] + delta[1])
     ax.annotate(
-        "",
-        xy=(start[0] + delta[0], start[1] + delta[1]),
-        xytext=tuple(start),
-        arrowprops=dict(arrowstyle="-|>", color="black", lw=1.4, mutation_scale=12),
+        "", xy=tip, xytext=tuple(start), arrowprops=dict(arrowstyle="-|>", color="black", lw=1.4, mutation_scale=12)
     )
-    ax.annotate(text, (start[0] + delta[0], start[1] + delta[1]), fontsize=8, path_effects=maps.halo(2.5), **text_kw)
+    # an invisible line along the arrow: what the label is placed beside (not data itself)
+    (guide,) = ax.plot([start[0], tip[0]], [start[1], tip[1]], visible=False)
+    kw = {"fontsize": 8, "path_effects": maps.halo(2.5), "zorder": 9}
+
+    def label():
+        return style.place_beside(
+            ax, guide, text, gap=3.0, fallback=lambda: ax.annotate(text, tip, **kw, **text_kw), **kw
+        )
+
+    return label
 
 
 def fig4_8(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
@@ -602,36 +676,40 @@ def fig4_8(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     log|D_I| (C), log|D_F| (D), D_I/D (E) and COT*/COT*min with its gradient direction (F)."""
     reg, en = inputs["regimes"], inputs["energetics"]
     fig, ax = _canvas([["A", "B"], ["C", "D"], ["E", "F"]], style.DOUBLE_COLUMN, 7.6)
-    maps.categorical_map(ax["A"], reg["regime"])
+    _regime_cells(ax["A"], reg, "regime")
     _regime_lines(ax["A"], reg, homogeneous=True)
-    arrows = {}
+    arrows, labels = {}, []
     # a ∝ 1/B at fixed µ, f, ε (→) and b ∝ ξ (↑); both arrows start on the computed I | II boundary:
     # the horizontal one where it runs vertically (a quarter up the panel), the vertical one where it
     # runs horizontally (a quarter across)
     start_B = _vertex_near(reg, "U_upper", 1, 0.25, ax["A"])
     start_xi = _vertex_near(reg, "U_upper", 0, 0.25, ax["A"])
     if start_B is not None:
-        _arrow(
-            ax["A"],
-            start_B,
-            (1.2, 0.0),
-            r"$B\downarrow$",
-            xytext=(3, 0),
-            textcoords="offset points",
-            ha="left",
-            va="center",
+        labels.append(
+            _arrow(
+                ax["A"],
+                start_B,
+                (1.2, 0.0),
+                r"$B\downarrow$",
+                xytext=(3, 0),
+                textcoords="offset points",
+                ha="left",
+                va="center",
+            )
         )
         arrows["B_decreasing_from"] = start_B.tolist()
     if start_xi is not None:
-        _arrow(
-            ax["A"],
-            start_xi,
-            (0.0, 0.8),
-            r"$\xi\uparrow$",
-            xytext=(0, 3),
-            textcoords="offset points",
-            ha="center",
-            va="bottom",
+        labels.append(
+            _arrow(
+                ax["A"],
+                start_xi,
+                (0.0, 0.8),
+                r"$\xi\uparrow$",
+                xytext=(0, 3),
+                textcoords="offset points",
+                ha="center",
+                va="bottom",
+            )
         )
         arrows["xi_increasing_from"] = start_xi.tolist()
     W_label = (
@@ -666,6 +744,8 @@ def fig4_8(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     )
     cot_min_at = (float(en.attrs["COT_min_at_x"]), float(en.attrs["COT_min_at_y"]))
     _mark_minimum(ax["F"], cot_min_at, r"COT$^*_\mathrm{min}$")
+    for label in labels:  # in the final layout
+        label()
     info = {
         "W_span_decades": float(en.attrs["W_span_decades"]),
         "D_I_span_decades": float(en.attrs["D_I_span_decades"]),
@@ -708,29 +788,50 @@ def _mark_minimum(ax, at: tuple[float, float], text: str) -> None:
 B_LINE_STYLE = {"color": OPTIMUM_COLOUR, "ls": (0, (5, 2.5)), "lw": 1.4}
 
 
-def _b_line_and_optimum(ax, scan: xr.Dataset, a_opt: float, label: bool = True) -> None:
+def _b_line_and_optimum(ax, scan: xr.Dataset, a_opt: float, label: bool = True):
+    """The b-line (dashed on a white underlay) and the optimum's cross on it; ``label``: its value at the
+    end away from the cross.  Returns the dashed line."""
     b_value = float(scan.attrs["b_line"])
     b_line = math.log10(b_value)
     ax.axhline(b_line, color="white", lw=B_LINE_STYLE["lw"] + 1.8, alpha=0.85)  # solid underlay of the dashes
-    ax.axhline(b_line, **B_LINE_STYLE)
-    if label:  # at the end away from the optimum's cross
-        left = not (math.isfinite(a_opt) and math.log10(a_opt) < np.mean(ax.get_xlim()))
-        ax.text(
-            0.02 if left else 0.98,
-            b_line,
-            rf"$b = {_decade_text(b_value)}$",
-            transform=ax.get_yaxis_transform(),
-            ha="left" if left else "right",
-            va="bottom",
-            fontsize=7,
-            color=OPTIMUM_COLOUR,
-            path_effects=maps.halo(2.5),
-            zorder=8,
-        )
+    dashed = ax.axhline(b_line, **B_LINE_STYLE)
+    if label:
+        _b_line_end_label(ax, scan, a_opt)
     if math.isfinite(a_opt):
         ax.plot(
             math.log10(a_opt), b_line, "x", color=OPTIMUM_COLOUR, ms=9, mew=2.2, zorder=7, path_effects=maps.halo(4.0)
         )
+    return dashed
+
+
+_B_LABEL_STYLE = {"fontsize": 7, "color": OPTIMUM_COLOUR, "path_effects": maps.halo(2.5), "zorder": 8}
+
+
+def _b_line_end_label(ax, scan: xr.Dataset, a_opt: float):
+    """The b-line's value at the end of the line away from the optimum's cross."""
+    b_value = float(scan.attrs["b_line"])
+    left = not (math.isfinite(a_opt) and math.log10(a_opt) < np.mean(ax.get_xlim()))
+    return ax.text(
+        0.02 if left else 0.98,
+        math.log10(b_value),
+        rf"$b = {_decade_text(b_value)}$",
+        transform=ax.get_yaxis_transform(),
+        ha="left" if left else "right",
+        va="bottom",
+        **_B_LABEL_STYLE,
+    )
+
+
+def _b_line_label_clear(ax, line, scan: xr.Dataset, a_opt: float):
+    """The b-line's value beside the line where it covers neither a regime line nor a marker (at a fixed
+    end it sat on the regime lines of Fig 4.9A/B); else at the end away from the cross."""
+    return style.place_beside(
+        ax,
+        line,
+        rf"$b = {_decade_text(float(scan.attrs['b_line']))}$",
+        fallback=lambda: _b_line_end_label(ax, scan, a_opt),
+        **_B_LABEL_STYLE,
+    )
 
 
 def _regime_name(code) -> str:
@@ -748,6 +849,7 @@ def fig4_9(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         "bmr_normalisation": scan.attrs["bmr_normalisation"],
         "panels": {},
     }
+    b_lines = []
     for k, (map_key, line_key) in enumerate((("A", "C"), ("B", "D"))):
         bmr = float(scan["bmr_panel"].values[k])
         a_opt = float(scan["a_opt_panel"].values[k])
@@ -759,8 +861,9 @@ def fig4_9(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
             failed=scan.get("failed"),
         )
         _regime_lines(ax[map_key], reg)
-        _b_line_and_optimum(ax[map_key], scan, a_opt)
-        ax[map_key].set_title(rf"$\mathrm{{BMR}}^* = {bmr:g}$", fontsize=7.5, loc="right")
+        b_lines.append((ax[map_key], _b_line_and_optimum(ax[map_key], scan, a_opt, label=False), a_opt))
+        # at the left: at the right it replaced the failed-point note of filled_map
+        ax[map_key].set_title(rf"$\mathrm{{BMR}}^* = {bmr:g}$", fontsize=7.5, loc="left", x=0.06)
         line = ax[line_key]
         line_label = COT_LINE_LABELS.get(str(scan.attrs.get("line_normalisation", "line")), COT_LINE_LABELS["line"])
         line.plot(log_a, scan["COT_line_rel_panel"].values[k], color="#1f4e9c", lw=1.5, label=line_label)
@@ -784,6 +887,10 @@ def fig4_9(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         }
     _scan_panel(ax["E"], scan)
     info["narrative"] = _narrative_note(ax["E"], scan)
+    # in the final layout: the legend of E and the b-line labels where they cover no line nor marker
+    _scan_legend(ax["E"])
+    for map_ax, line, a_opt in b_lines:
+        _b_line_label_clear(map_ax, line, scan, a_opt)
     info.update(
         fraction_min_on_bottom_edge=float(scan.attrs["fraction_min_on_bottom_edge"]),
         regime_changes=str(scan.attrs["regime_changes"]),
@@ -840,17 +947,19 @@ def _scan_panel(ax, scan: xr.Dataset) -> None:
             transform=ax.get_xaxis_transform(),
         )
     ax.set_xlim(x[0], x[-1])
+
+
+def _scan_legend(ax):
+    """Fig 4.9E's legend where it covers none of the three curves (at the centre right the a_opt line
+    crossed it), room made above them on all three axes if no place is free."""
     from matplotlib.lines import Line2D
 
-    ax.legend(
-        handles=[
-            Line2D([], [], color=SCAN_COLOURS["U"], lw=1.5, label=r"$U/U_\mathrm{max}$"),
-            Line2D([], [], color=SCAN_COLOURS["a"], lw=1.5, ls="--", label=r"$a_\mathrm{opt}$"),
-            Line2D([], [], color=SCAN_COLOURS["MET"], lw=1.5, ls="-.", label="MET"),
-        ],
-        loc="center right",
-        fontsize=7,
-    )
+    handles = [
+        Line2D([], [], color=SCAN_COLOURS["U"], lw=1.5, label=r"$U/U_\mathrm{max}$"),
+        Line2D([], [], color=SCAN_COLOURS["a"], lw=1.5, ls="--", label=r"$a_\mathrm{opt}$"),
+        Line2D([], [], color=SCAN_COLOURS["MET"], lw=1.5, ls="-.", label="MET"),
+    ]
+    return style.place_clear(ax, lambda loc: ax.legend(handles=handles, loc=loc, fontsize=7, ncols=3), make_room=True)
 
 
 def video4_1(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:

@@ -25,6 +25,7 @@ import numpy as np
 import xarray as xr
 from matplotlib.cm import ScalarMappable
 from matplotlib.colors import BoundaryNorm, ListedColormap
+from matplotlib.lines import Line2D
 
 from ..model.results import usable
 from . import FigureResult, maps, style
@@ -196,6 +197,39 @@ def on_grid_edge(ds: xr.Dataset, prefix: str, x: str, y: str) -> bool:
     return False
 
 
+#: a contour label's centre stays this far (inches) from a marker it must not hide
+LABEL_CLEARANCE_IN = 0.3
+
+
+def _clabel_clear(ax, contours, fmt: Mapping[float, str], avoid: Sequence[tuple[float, float]], fontsize=7) -> None:
+    """Label each level of ``contours`` once, inline, at the point of its line nearest the line's middle
+    that is at least :data:`LABEL_CLEARANCE_IN` from every ``avoid`` point (data coordinates) and inside
+    the panel; matplotlib's own placement ignores markers and can put a label under one."""
+    fig = ax.figure
+    width, height = (ax.get_position().width * fig.get_figwidth(), ax.get_position().height * fig.get_figheight())
+    to_axes = ax.transData + ax.transAxes.inverted()
+    avoid_in = np.array([to_axes.transform(p) for p in avoid]).reshape(-1, 2) * (width, height)
+    for level, segments in zip(contours.levels, contours.allsegs):
+        segments = [seg for seg in segments if len(seg)]
+        if not segments or level not in fmt:
+            continue
+        points = np.concatenate(segments)
+        frac = to_axes.transform(points)
+        inside = np.all((frac > 0.08) & (frac < 0.92), axis=1)
+        if not inside.any():
+            continue
+        where = frac * (width, height)  # inches from the panel's lower-left corner
+        gap = np.full(len(points), np.inf)
+        for marker in avoid_in:
+            gap = np.minimum(gap, np.hypot(*(where - marker).T))
+        # the point of the line nearest its middle (by length inside the panel) among the clear ones
+        along = np.r_[0.0, np.cumsum(np.hypot(*np.diff(where, axis=0).T))]
+        middle = np.abs(along - np.median(along[inside]))
+        clear = inside & (gap >= LABEL_CLEARANCE_IN)
+        pick = np.flatnonzero(clear)[np.argmin(middle[clear])] if clear.any() else np.argmax(np.where(inside, gap, -1))
+        ax.clabel(contours, levels=[level], fmt=dict(fmt), fontsize=fontsize, inline=True, manual=[tuple(points[pick])])
+
+
 def _inset_colourbar(ax, handle: maps.MapHandle, label: str) -> None:
     cax = ax.inset_axes([1.04, 0.0, 0.05, 1.0])
     bar = ax.figure.colorbar(handle.contours, cax=cax)
@@ -277,10 +311,17 @@ def fig5_1(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     twin.plot(f_rel, fm["U_phys_rel"].values[shown], "--o", color=RED, ms=3, mfc="none", label=r"$U/U_c$")
     twin.set_ylabel(r"$U/U_c$", color=RED)
     twin.tick_params(axis="y", colors=RED)
-    ax_b.axvline(f_max, color=RED, ls="--", lw=1.0)
+    # the f_max line named in the legend; a maximum only where it is one (not at an end of the line)
+    at_end = "end of the frequency line" in str(fm["f_max_reason"].values) if "f_max_reason" in fm else False
+    f_max_label = rf"line end {f_max:.3g} $f_c$: no maximum" if at_end else rf"$f_\mathrm{{max}}$ = {f_max:.3g} $f_c$"
+    vline = ax_b.axvline(f_max, color=RED, ls=":" if at_end else "--", lw=1.0, label=f_max_label)
     f_window = options.get("f_range", F_RANGE)
     _log_x(ax_b, F_LABEL, f_window)
-    ax_b.legend(handles=ax_b.get_lines()[:1] + twin.get_lines()[:1], loc="center left")
+    style.place_clear(
+        ax_b,
+        lambda loc: ax_b.legend(handles=ax_b.get_lines()[:1] + twin.get_lines()[:1] + [vline], loc=loc),
+        make_room=True,
+    )
 
     for ax, name, label in (
         (ax_c, "map_COT_rel", r"$\log_{10}$ COT*/COT*$_\mathrm{min}$"),
@@ -295,15 +336,16 @@ def fig5_1(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         maps.draw_lines(ax, fm, ["U_upper", "U_lower"])
         _line_markers(ax, fm, shown)
     ax_c.set_title("no BMR", fontsize=8)
-    ax_d.set_title(rf"BMR* = {fm.attrs['beta_panel']:g} $W^*_c$", fontsize=8)
+    # left-aligned: centred, it ran into the failed-point note at the right
+    ax_d.set_title(rf"BMR* = {fm.attrs['beta_panel']:g} $W^*_c$", fontsize=8, loc="left", x=0.06)
 
     top, bottom = panels["E"]
     beta = float(fm.attrs["beta_panel"])
-    for ax, b, title in ((top, 0.0, "no BMR"), (bottom, beta, rf"BMR = {beta:g} $W_c/T_c$")):
+    titles = ((top, "no BMR"), (bottom, rf"BMR = {beta:g} $W_c/T_c$" + "\n" + r"dashed: $f_\mathrm{min}$"))
+    for ax, b in ((top, 0.0), (bottom, beta)):
         ax.plot(f_rel, fm["COT_rel"].sel(beta=b).values[shown], "-o", color="black", ms=3)
         ax.set_yscale("log" if b == 0 else "linear")  # ∝ f without BMR; a shallow minimum with it
         ax.set_ylabel(r"COT/COT$_c$")
-        ax.text(0.5, 0.92, title, transform=ax.transAxes, fontsize=7, va="top", ha="center")
     bottom.axvline(float(fm["f_min"].sel(beta=beta)), color=YELLOW, ls="--", lw=1.2)
     plt.setp(top.get_xticklabels(), visible=False)
     _log_x(bottom, F_LABEL, f_window)
@@ -320,7 +362,12 @@ def fig5_1(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     twin_f.tick_params(axis="y", colors=GREEN)
     ax_f.set_xscale("log")
     ax_f.set_xlabel(r"BMR $T_c/W_c$")
-    ax_f.legend(handles=ax_f.get_lines() + twin_f.get_lines(), loc="center left", fontsize=6.5)
+    # E's titles inside their panels, placed in the final layout where they cover no curve nor the f_min
+    # line (at the fixed upper centre, the f_min line ran through the text)
+    for ax, title in titles:
+        style.place_clear(ax, style.clear_text(ax, title, fontsize=7), make_room=True)
+    f_lines = ax_f.get_lines() + twin_f.get_lines()  # F's legend clear of the three curves (was fixed at the left)
+    style.place_clear(ax_f, lambda loc: ax_f.legend(handles=f_lines, loc=loc, fontsize=6.5), make_room=True)
     info = {
         "f_max": _num(fm["f_max"]),
         "U_max_over_U_c": _num(fm["U_max_rel"]),
@@ -387,7 +434,14 @@ def _shape_panels(
         line = ax.contour(
             cot[x].values, cot[y].values, np.ma.masked_invalid(cot.values), levels=[1.0], colors="black", linewidths=0.8
         )
-        ax.clabel(line, fmt={1.0: r"COT$_\mathrm{max}$"}, fontsize=6.5, inline=True)
+        # its label clear of the optima (matplotlib's placement put it on the red squares of 5.5F)
+        avoid = [
+            (float(px), float(py))
+            for key in ("opt", "fastest", "min")
+            for px, py in zip(np.atleast_1d(ds[f"{key}_{x}"].values), np.atleast_1d(ds[f"{key}_{y}"].values))
+            if np.isfinite(px) and np.isfinite(py)
+        ]
+        _clabel_clear(ax, line, {1.0: r"COT$_\mathrm{max}$"}, avoid, fontsize=6.5)
         _speed_contours(ax, ds, x, y, levels, name=f"{prefix}U_rel")
         _mark(ax, ds, "opt", x, y, marker)
         _mark(ax, ds, "fastest", x, y, FASTEST)
@@ -419,7 +473,10 @@ def fig5_2(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
                 linewidths=1.0,
                 linestyles=[":", "-"],
             )
-            ax.clabel(band, fmt={40: "40°", 50: "50°"}, fontsize=7, inline=True)
+            # each label on its line away from the fastest waveform's cross (50° runs through it, §5.2.2)
+            _clabel_clear(
+                ax, band, {40: "40°", 50: "50°"}, avoid=[(float(wm["fastest_lam0"]), float(wm["fastest_c0"]))]
+            )
     ax_e.set_title(rf"BMR = {wm.attrs.get('bmr_fraction', 0.1):g} $W_\mathrm{{max}}$", fontsize=8, loc="left", x=0.06)
     levels = wm["level"].values
     ax_f.plot(levels, wm["opt_COT_rel"].values, **OPTIMAL, label="no BMR")
@@ -429,7 +486,8 @@ def fig5_2(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     ax_f.axvline(u_min, color=RED, ls="--", lw=1.0, label=r"$U_\mathrm{min}$")
     ax_f.set_xlabel(LEVEL_LABEL)
     ax_f.set_ylabel(r"COT$_\mathrm{opt}$/COT$_\mathrm{max}$")
-    ax_f.legend(loc="upper center")
+    # clear of the markers and the U_min line (at the upper centre the line crossed the entries)
+    style.place_clear(ax_f, lambda loc: ax_f.legend(loc=loc), make_room=True)
     info = {
         "lam0_max": _num(wm["fastest_lam0"]),
         "c0_max": _num(wm["fastest_c0"]),
@@ -518,29 +576,83 @@ def _branch_note(ax, ds: xr.Dataset, n_breaks: int) -> None:
         fig._branch_noted = True
 
 
+def edges_along(ds: xr.Dataset, name: str) -> list[str]:
+    """Per point of the frequency/viscosity line: the grid edge the fastest waveform's ``name`` (a coordinate
+    of the shape grid, e.g. ``A0``) sits on, as the product's ``fastest_grid_edge`` names it ("A0 = 15 (max)";
+    "" = interior)."""
+    if "fastest_grid_edge" not in ds:
+        return [""] * np.size(ds["fastest_lam0"].values)
+    found = []
+    for entry in np.atleast_1d(ds["fastest_grid_edge"].values):
+        parts = [p.strip() for p in str(entry).split(",") if p.strip().startswith(f"{name} =")]
+        found.append(parts[0] if parts else "")
+    return found
+
+
+#: how a point pinned to a grid edge is drawn on a line of optima: an open ring, no line through it
+EDGE_RING = {"marker": "o", "mfc": "none", "ms": 6, "mew": 1.1, "ls": ""}
+_EDGE_SYMBOLS = {"A0": "A_0", "c0": "c_0", "lam0": r"\lambda_0"}
+
+
+def _line_with_edge(ax, x, ds: xr.Dataset, name: str, ls: str, label: str, **kw) -> set[str]:
+    """The fastest waveform's ``name`` along the line, with an open ring on every point pinned to an edge of
+    the shape grid (there the optimiser returned the edge and the true optimum may lie beyond; a curve
+    running along the edge is the grid's bound, not a trend).  Returns the edges met, as legend text
+    ("$A_0 = 15$")."""
+    values = np.asarray(ds[f"fastest_{name}"].values, float)
+    edges = edges_along(ds, name)
+    pinned = np.array([bool(e) for e in edges])
+    ax.plot(x, values, ls, label=label, **kw)
+    if pinned.any():
+        ax.plot(np.asarray(x)[pinned], values[pinned], color=kw.get("color", "black"), zorder=6, **EDGE_RING)
+    return {rf"${_EDGE_SYMBOLS.get(name, name)} = {e.split('=')[1].split('(')[0].strip()}$" for e in edges if e}
+
+
+def _edge_handle(edges: set[str]) -> list:
+    """The legend entry of the open rings, naming the edges (none if no optimum is pinned)."""
+    if not edges:
+        return []
+    return [Line2D([], [], color="0.3", label="grid edge " + ", ".join(sorted(edges)), **EDGE_RING)]
+
+
 def _fastest_waveform_panels(
-    ax_a, ax_b, x, ds, *, amplitude_colour, shape_colour, preferred, legend_loc, extra_amplitude=None
-) -> None:
+    ax_a, ax_b, x, ds, *, amplitude_colour, shape_colour, preferred, legend_loc, unlimited=None
+):
     """Panels A and B of Figs 5.3 and 5.7: preferred (dashed) and emergent (solid) A and c of the fastest
-    waveform on twin axes, then λ0 and λ.  ``preferred`` is the subscript of the preferred quantities."""
+    waveform on twin axes, then λ0 and λ.  ``preferred`` is the subscript of the preferred quantities;
+    ``unlimited`` (Fig 5.3) the fastest waveforms without the power limit, whose A0 is drawn dotted.  A
+    preferred value on an edge of the shape grid (``fastest_grid_edge``) gets an open ring, named in the legend.
+    Returns the function that places the two legends, to be called once the axes' limits are final."""
     # A and c differ in marker (circles, triangles) as well as colour, so they separate in grey-scale
     every = max(1, len(np.atleast_1d(x)) // 8)
     a_kw = {"color": amplitude_colour, "marker": "o", "ms": 3.5, "markevery": every, "mfc": "white"}
     c_kw = {"color": shape_colour, "marker": "^", "ms": 3.5, "markevery": every}
-    ax_a.plot(x, ds["fastest_A0"].values, "--", label=rf"$A_{{{preferred}}}$", **a_kw)
+    edges = _line_with_edge(ax_a, x, ds, "A0", "--", rf"$A_{{{preferred}}}$", **a_kw)
     ax_a.plot(x, ds["fastest_A_mean"].values, "-", label=r"$A_\mathrm{max}$", **a_kw)
-    if extra_amplitude is not None:
-        ax_a.plot(x, extra_amplitude, ":", color="0.5", lw=1.0, label=rf"$A_{{{preferred}}}$ (no limit)")
+    if unlimited is not None:
+        edges |= _line_with_edge(ax_a, x, unlimited, "A0", ":", rf"$A_{{{preferred}}}$ (no limit)", color="0.5", lw=1.0)
     ax_a.set_ylabel(r"$A$ / $L_0^{-1}$", color=amplitude_colour)
     twin = ax_a.twinx()
-    twin.plot(x, ds["fastest_c0"].values, "--", label=rf"$c_{{{preferred}}}$", **c_kw)
+    edges |= _line_with_edge(twin, x, ds, "c0", "--", rf"$c_{{{preferred}}}$", **c_kw)
     twin.plot(x, ds["fastest_c_mean"].values, "-", label=r"$c_\mathrm{max}$", **c_kw)
     twin.set_ylabel(r"$c$", color=shape_colour)
-    ax_a.legend(handles=ax_a.get_lines() + twin.get_lines(), fontsize=6, loc=f"{legend_loc} left", ncol=2)
-    ax_b.plot(x, ds["fastest_lam0"].values, "--", color="black", label=rf"$\lambda_{{{preferred}}}$")
+    handles_a = [h for h in ax_a.get_lines() + twin.get_lines() if not h.get_label().startswith("_")]
+    handles_a += _edge_handle(edges)
+    lam_edges = _line_with_edge(ax_b, x, ds, "lam0", "--", rf"$\lambda_{{{preferred}}}$", color="black")
     ax_b.plot(x, ds["fastest_lam_mean"].values, "-", color="black", label=r"$\lambda_\mathrm{max}$")
     ax_b.set_ylabel(r"$\lambda$ / $L_0$")
-    ax_b.legend(loc="best")  # the curves move between figures; "best" keeps the legend off them
+    handles_b = [h for h in ax_b.get_lines() if not h.get_label().startswith("_")] + _edge_handle(lam_edges)
+
+    def place() -> None:
+        # where the legends cover no line nor marker of either y axis (the curves move between figures;
+        # a fixed corner put 5.7A's legend on the c lines), room made above the curves if no corner is free
+        ordered = [f"{legend_loc} left"] + [loc for loc in style.CLEAR_LOCATIONS if loc != f"{legend_loc} left"]
+        style.place_clear(
+            ax_a, lambda loc: ax_a.legend(handles=handles_a, fontsize=6, loc=loc, ncol=2), ordered, make_room=True
+        )
+        style.place_clear(ax_b, lambda loc: ax_b.legend(handles=handles_b, loc=loc), make_room=True)
+
+    return place
 
 
 def fig5_3(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
@@ -558,7 +670,7 @@ def fig5_3(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         ax.axvspan(lo, edge if math.isfinite(edge) else hi, color=GREEN, alpha=0.12, lw=0)
         if math.isfinite(edge):
             ax.axvspan(edge, hi, color=RED, alpha=0.12, lw=0)
-    _fastest_waveform_panels(
+    place_legends = _fastest_waveform_panels(
         ax_a,
         ax_b,
         f_rel,
@@ -567,7 +679,7 @@ def fig5_3(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         shape_colour=RED,
         preferred=r"0,\mathrm{max}",
         legend_loc="lower",
-        extra_amplitude=free["fastest_A0"].values,
+        unlimited=free,
     )
     ax_c.plot(f_rel, capped["U_max_rel"].values, "-", color=RED)
     ax_c.set_yscale("log")
@@ -594,6 +706,7 @@ def fig5_3(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         _log_x(ax, F_LABEL)
         ax.set_xlim(f_rel.min(), limit)
         _round_log_ticks(ax, f_rel.min(), limit)
+    place_legends()
     info = {
         "f_max": _num(capped["f_max"]),
         "power_limited_from": _num(edge),
@@ -612,7 +725,7 @@ def fig5_7(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     mu = vw["mu_rel"].values
     fig, axes = style.figure(3, 2, height=9.0)
     ax_a, ax_b, ax_c, ax_d, ax_e, ax_f = axes
-    _fastest_waveform_panels(
+    place_legends = _fastest_waveform_panels(
         ax_a, ax_b, mu, vw, amplitude_colour=RED, shape_colour=BLUE, preferred=r"\mathrm{max},0", legend_loc="upper"
     )
     ax_c.plot(mu, vw["U_max_rel"].values, "-o", color=RED, ms=3)
@@ -636,12 +749,15 @@ def fig5_7(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     cot_change = (cot.max("mu_rel") / cot.min("mu_rel") - 1.0).values  # per speed level, across µ
     # what the reader compares with the thesis's words (§5.3), said where the figure differs from them
     fig.suptitle(
-        f"A: A_max varies by {a_spread:.0%} across µ (thesis ≈ 10 %; with c_max ≈ 1.4 at both ends and λ_max "
-        f"falling by ≈ 20 % it must vary by ≈ 20–25 %, erratum E47)\n"
-        f"F: COT_opt/COT_max varies by {np.nanmin(cot_change):.0%}–{np.nanmax(cot_change):.0%} across µ per level "
-        f"(thesis: approximately horizontal); the highest viscosities: see Fig 5.5B",
+        rf"A: $A_\mathrm{{max}}$ varies by {a_spread:.0%} across µ (thesis ≈ 10 %; with $c_\mathrm{{max}}$ ≈ 1.4 "
+        r"at both ends and $\lambda_\mathrm{max}$ falling by ≈ 20 % it must vary by ≈ 20–25 %, erratum E47)"
+        "\n"
+        rf"F: COT$_\mathrm{{opt}}$/COT$_\mathrm{{max}}$ varies by {np.nanmin(cot_change):.0%}–"
+        rf"{np.nanmax(cot_change):.0%} across µ per level (thesis: approximately horizontal); the highest "
+        "viscosities: see Fig 5.5B",
         fontsize=7,
     )
+    place_legends()
     info = {
         "lam0_max": [_num(v) for v in vw["fastest_lam0"].values],
         "A_max_spread": _num(a_spread),
@@ -697,6 +813,8 @@ def fig5_8(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
 
 
 def _path_markers(ax, fa: xr.Dataset) -> None:
+    """The (a, b) paths of the fixed (dots) and adapted (open triangles) frequency across µ, the start at
+    the lowest µ ringed; named in a legend (the map panels had none, the ring went unexplained)."""
     for adapted, marker in ((False, "o"), (True, "^")):
         sub = fa.sel(adapted=adapted)
         maps.mark_points(
@@ -708,10 +826,20 @@ def _path_markers(ax, fa: xr.Dataset) -> None:
             size=4,
             mfc="white" if adapted else "black",
             mew=0.8,
+            label="adapted f" if adapted else "fixed f",
         )
     start = fa.sel(adapted=False).isel(mu_rel=0)
+    mu0 = float(fa["mu_rel"].values[0])
     maps.mark_points(
-        ax, float(start["path_a"]), float(start["path_b"]), marker="o", colour="black", size=9, mfc="none", mew=1.5
+        ax,
+        float(start["path_a"]),
+        float(start["path_b"]),
+        marker="o",
+        colour="black",
+        size=9,
+        mfc="none",
+        mew=1.5,
+        label=rf"start, $\mu/\mu_0$ = {mu0:g}",
     )
 
 
@@ -772,6 +900,8 @@ def fig5_4(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     for ax in (ax_a, ax_c, bottom, ax_f):
         _log_x(ax, MU_LABEL)
     top.set_xscale("log")
+    for ax in (ax_b, ax_d):  # in the final layout, a corner of the map where it covers no line nor marker
+        style.place_clear(ax, lambda loc, ax=ax: ax.legend(loc=loc, fontsize=6.5, frameon=True, framealpha=0.85))
     info = {
         "COT_rise_fixed": _num(fa["COT_path"].sel(adapted=False, beta=0.0).values[-1]),
         "COT_rise_adapted": _num(fa["COT_path"].sel(adapted=True, beta=0.0).values[-1]),
