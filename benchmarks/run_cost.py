@@ -1,8 +1,10 @@
-"""CPU time and disk use of a finished pipeline run, per thesis chapter.
+"""Job time and disk use of a finished pipeline run, per thesis chapter.
 
 Reads what the jobs record themselves: simulation and job time from the chunk manifests, the
 kinematics tables' time, the analysis products' `compute_time_s` and the figure sidecars'
-`render_time_s`, and the point-file sizes.  Usage: python benchmarks/run_cost.py RESULTS_DIR
+`render_time_s`, and the point-file sizes.
+These are wall-clock times inside each single-threaded job: CPU time on an idle machine, more on a
+loaded one (then take the whole run's CPU from `/usr/bin/time -v snakemake ...`).  Usage: python benchmarks/run_cost.py RESULTS_DIR
 """
 
 from __future__ import annotations
@@ -48,9 +50,10 @@ def main(results: str) -> None:
         size = sum(os.path.getsize(f) for f in glob.glob(f"{results}/points/batches/{batch}.*"))
         for ch in chs:
             disk[ch] += size / len(chs)
-    for path in glob.glob(f"{results}/kinematics/*/*.json"):
-        table = json.load(open(path))
-        cpu[chapters.get(table["sweep"], 0)]["kinematics"] += table["time_s"]
+    for path in glob.glob(f"{results}/kinematics/*.nc"):  # the per-sweep kinematics jobs
+        with xr.open_dataset(path) as ds:
+            sweep = os.path.basename(path)[: -len(".nc")]
+            cpu[chapters.get(sweep, 0)]["kinematics"] += float(ds.attrs.get("compute_time_s", 0) or 0)
     for product in catalogue.ANALYSES:
         path = f"{results}/analysis/{product.id}.nc"
         if os.path.exists(path):
@@ -66,10 +69,10 @@ def main(results: str) -> None:
         total += seconds
         parts = ", ".join(f"{k} {v:.0f} s" for k, v in cpu[ch].items())
         print(
-            f"chapter {ch}: {points[ch]} sweep points, {seconds / 60:.1f} CPU-min ({parts}); "
+            f"chapter {ch}: {points[ch]} sweep points, {seconds / 60:.1f} job-min ({parts}); "
             f"point files {disk[ch] / 1e6:.0f} MB"
         )
-    print(f"total {total / 60:.1f} CPU-min, {total / 120:.1f} min on 2 cores if perfectly packed")
+    print(f"total {total / 60:.1f} job-min, {total / 120:.1f} min on 2 cores if perfectly packed")
 
 
 if __name__ == "__main__":

@@ -361,7 +361,9 @@ def write_kinematics(
     target: str | os.PathLike,
     meta: Mapping[str, tuple[str, str]],
     config: Mapping[str, Any] | None = None,
+    attrs: Mapping[str, Any] | None = None,
 ) -> Any:
     ds = kinematics_dataset(sweep, tables, meta, config)
+    ds.attrs.update(attrs or {})
     write_netcdf(target, ds, encoding={name: {"dtype": str} for name in ("message", "point_id")})
     return ds

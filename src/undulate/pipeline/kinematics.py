@@ -150,7 +150,7 @@ def run_kinematics_sweep(
     from ..analysis.waves import KINEMATICS_META
     from .aggregate import write_kinematics
 
-    tic = time.perf_counter()
+    tic, cpu = time.perf_counter(), time.process_time()
     options = dict(sweep.kinematics or {})
     tables: dict[str, dict[str, Any]] = {}
     pending = []
@@ -169,9 +169,13 @@ def run_kinematics_sweep(
     else:
         tables.update(zip(pending, map(_chunk_kinematics_job, jobs)))
     ordered = [tables[chunk] for chunk in sweep.chunk_names]
-    ds = write_kinematics(sweep, ordered, output, KINEMATICS_META, config)
     reused = sum(t["reused"] for t in ordered)
     computed = sum(t["computed"] for t in ordered)
+    # what this job cost (CPU of this process, and wall, which includes its workers); kinematics computed
+    # inside the simulation jobs are in their manifests' job time
+    cost = {"compute_time_s": time.process_time() - cpu, "wall_time_s": time.perf_counter() - tic}
+    cost.update(points_reused=reused, points_computed=computed)
+    ds = write_kinematics(sweep, ordered, output, KINEMATICS_META, config, attrs=cost)
     print(
         f"kinematics of sweep {sweep.name}: {reused + computed} points in {len(ordered)} chunks, {reused} reused, "
         f"{computed} computed from stored fields ({len(pending)} chunks, {max(1, min(workers, len(jobs)))} "
