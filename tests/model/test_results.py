@@ -110,3 +110,109 @@ def test_a_failure_keeps_how_far_it_got_and_no_numbers_of_a_result():
     ds = failure.to_dataset()
     assert ds.attrs["status"] == "diverged" and ds.attrs["message"] == "blew up" and not usable(ds)
     assert ds.attrs["t_reached"] == float(ds["t_reached"]) == 0.7 and Status.of(ds.attrs["status"]) is Status.DIVERGED
+    assert (scalars["status"], scalars["message"]) == ("diverged", "blew up")
+    assert set(ds.data_vars) == set(SCALAR_KEYS) - {"status", "message"}
+    for name, var in ds.data_vars.items():
+        assert isinstance(var.attrs.get("units"), str) and var.attrs.get("long_name"), name
+    assert SimulationFailure(params, "failed", "no retry", t_reached=0.0).scalars()["retries"] == 0
+
+
+def test_the_output_interval_only_thins_the_samples(two_periods):
+    """dt_report = 2 dt keeps every second step of the same run: times, fields, series, the
+    last-period accumulations and every scalar of the trajectory are those of the fine output."""
+    fine, coarse = two_periods, simulate(make_parameters("showcase", T=2.0, dt_report=0.02))
+    np.testing.assert_array_equal(coarse.t, fine.t[::2])
+    assert coarse.t[-1] == pytest.approx(2.0, abs=1e-12)
+    for name in fine.series:
+        np.testing.assert_array_equal(coarse.series[name], fine.series[name][::2], err_msg=name)
+    for name in ("r2", "kappa", "omega"):
+        np.testing.assert_array_equal(coarse.fields[name], fine.fields[name][::2], err_msg=name)
+    for name in fine.last_period:
+        np.testing.assert_array_equal(coarse.last_period[name], fine.last_period[name][::2], err_msg=name)
+    for key in ("U", "U_signed", "W", "D_I", "D_F", "V_change", "energy_balance_error", "power_balance_error"):
+        assert coarse.scalars()[key] == fine.scalars()[key], key
+    ds = coarse.to_dataset()
+    assert ds.sizes["t"] == len(coarse.t) and ds.sizes["t_last"] == 51 and ds["W_dot"].dims == ("t",)
+
+
+def test_positions_velocities_and_centroid_agree_on_every_node():
+    """u2, u3 are ∂t r2, ∂t r3 and ω is ∂t θ on the nodes; R (Eq. 3.44) is the arc-length mean of r."""
+    result = simulate(make_parameters("showcase", T=1.0))
+    f, t = result.fields, result.t
+    dt = t[1] - t[0]
+    for x, v in (("r2", "u2"), ("r3", "u3"), ("theta", "omega")):
+        scale = np.max(np.abs(f[v]))
+        assert scale > 0, v
+        np.testing.assert_allclose((f[x][2:] - f[x][:-2]) / (2 * dt), f[v][1:-1], atol=0.05 * scale, err_msg=v)
+    length = result.s[-1] - result.s[0]
+    for axis, name in ((2, "R2"), (3, "R3")):
+        mean = np.trapezoid(f[f"r{axis}"], result.s, axis=1) / length
+        np.testing.assert_allclose(result.series[name], mean, rtol=1e-12, atol=1e-12)
+    assert np.ptp(result.series["R2"]) != np.ptp(result.series["R3"])  # two components, not one twice
+
+
+def test_a_run_as_a_dataset_labels_every_variable_and_names_its_parameters(two_periods):
+    import undulate
+    from undulate.model.parameters import NUMERICS_VERSION
+
+    result = two_periods
+    ds = result.to_dataset()
+    assert {"r2", "kappa", "W_dot", "U", "W_last"} <= set(ds.data_vars) and set(ds.dims) == {"t", "s", "t_last"}
+    for name, var in {**ds.data_vars, **ds.coords}.items():
+        assert isinstance(var.attrs.get("units"), str) and var.attrs.get("long_name"), name
+    assert ds["kappa"].dims == ("t", "s") and ds["W_dot"].dims == ("t",) and ds["U"].dims == ()
+    np.testing.assert_array_equal(ds["t"], result.t)
+    np.testing.assert_array_equal(ds["s"], result.s)
+    np.testing.assert_array_equal(ds["kappa"], result.fields["kappa"])
+    # the work accumulated over the last period ends at the period's W (Eq. 3.98 against Eq. 3.73)
+    assert ds["t_last"][0] == pytest.approx(1.0) and ds["t_last"][-1] == pytest.approx(2.0)
+    assert float(ds["W_last"][-1]) == pytest.approx(result.W, rel=1e-12)
+    assert float(ds["V_change_last"][-1]) == pytest.approx(float(ds["V_change"]), rel=1e-12)
+    params = result.params
+    assert (ds.attrs["A0"], ds.attrs["dt"], ds.attrs["dt_used"]) == (params.A0, params.dt, params.dt)
+    assert ds.attrs["undulate_version"] == undulate.__version__ and ds.attrs["numerics_version"] == NUMERICS_VERSION
+    assert ds.attrs["title"] and (ds.attrs["status"], ds.attrs["message"]) == ("ok", "")
+    scalars_only = result.to_dataset(fields=False)
+    assert set(scalars_only.dims) == set() and set(scalars_only.data_vars) == set(SCALAR_KEYS) - {"status", "message"}
+    for name, var in scalars_only.data_vars.items():
+        assert isinstance(var.attrs.get("units"), str) and var.attrs.get("long_name"), name
+        assert float(var) == pytest.approx(float(ds[name]), nan_ok=True), name
+    assert scalars_only.attrs["A0"] == params.A0
+
+
+def test_a_converged_run_reports_its_diagnostics_and_how_it_ran(two_periods):
+    result = two_periods
+    scalars = result.scalars()
+    assert (scalars["status"], scalars["message"], scalars["retries"]) == ("ok", "", 0) and result.retries == 0
+    assert result.wall_time == scalars["wall_time_s"] > 0
+    # both balances hold to round-off/discretisation, read relative to the work of the period
+    last = result.t >= 1.0 - 1e-9
+    residual = np.max(np.abs(result.series["power_balance"][last]))
+    assert scalars["power_balance_error"] == pytest.approx(residual / scalars["W"], rel=1e-9)
+    assert scalars["power_balance_error"] < 1e-6 and scalars["energy_balance_error"] < 1e-3
+    # the showcase wave travels tailwards (Kc > 1): the swimmer moves head first
+    assert scalars["U_signed"] == scalars["U"] > 0.05
+
+
+def test_the_speed_over_a_window_is_the_net_displacement_over_its_duration():
+    """U* along e_S over the whole window (here two time units), signed by the head direction;
+    U_pca along the path's first principal axis; a body that does not move has every speed 0."""
+    from undulate.model.results import last_period_speed
+
+    tau = np.linspace(0.0, 2.0, 401)
+    t = 3.0 + tau
+    # an L: along e2 for the first half, then along e3: the axis and e_S of the window are diagonal
+    L = np.where(tau[:, None] <= 1.0, np.stack([tau, 0 * tau], -1), np.stack([1 + 0 * tau, tau - 1], -1))
+    speeds = last_period_speed(t, L, head_direction=np.array([1.0, 0.0]))
+    assert speeds["U"] == pytest.approx(np.sqrt(2) / 2, rel=1e-12)
+    assert speeds["U_signed"] == speeds["U"]
+    assert speeds["U_pca"] == pytest.approx(np.sqrt(2) / 2, rel=1e-3)
+    backwards = last_period_speed(t, L, head_direction=np.array([-0.5, -0.2]))
+    assert backwards["U_signed"] == -speeds["U"] and backwards["U"] == speeds["U"]
+    # a straight path at mean speed 0.3 with a wobble of the speed that averages out over the window
+    wobble = np.stack([0.3 * tau + 0.2 * np.sin(2 * np.pi * tau), 0 * tau], -1)
+    straight = last_period_speed(t, wobble, head_direction=np.array([0.1, 0.0]))
+    assert straight["U"] == pytest.approx(0.3, rel=1e-12) and straight["U_signed"] == straight["U"]
+    assert straight["U_pca"] == pytest.approx(0.3, rel=1e-4)
+    still = last_period_speed(t, np.ones((len(t), 2)), head_direction=np.array([1.0, 0.0]))
+    assert still == {"U": 0.0, "U_signed": 0.0, "U_pca": 0.0}

@@ -56,6 +56,10 @@ def test_usable_reads_names_codes_and_cf_flags():
     names = xr.DataArray(np.array(["ok", "failed", "retried"]), dims="p")
     assert usable(names).values.tolist() == [True, False, True]
     assert usable(xr.Dataset(attrs={"status": "diverged"})) is False
+    assert flags.name == "usable" and flags.dtype == bool  # a mask that joins a dataset under its own name
+    grid = np.array([["ok", "failed"], ["retried", "missing"]])
+    assert usable(grid).tolist() == [[True, False], [True, False]]
+    assert status_attrs()["long_name"]  # CF: the flag variable says what it is
     assert usable(xr.Dataset()) is True  # nothing says it failed (synthetic data)
 
 
