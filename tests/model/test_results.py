@@ -190,6 +190,8 @@ def test_a_converged_run_reports_its_diagnostics_and_how_it_ran(two_periods):
     residual = np.max(np.abs(result.series["power_balance"][last]))
     assert scalars["power_balance_error"] == pytest.approx(residual / scalars["W"], rel=1e-9)
     assert scalars["power_balance_error"] < 1e-6 and scalars["energy_balance_error"] < 1e-3
+    imbalance = scalars["W"] + scalars["D_I"] + scalars["D_F"] - scalars["V_change"]  # Eq. 3.37
+    assert scalars["energy_balance_error"] == pytest.approx(abs(imbalance) / scalars["W"], rel=1e-9)
     # the showcase wave travels tailwards (Kc > 1): the swimmer moves head first
     assert scalars["U_signed"] == scalars["U"] > 0.05
 
