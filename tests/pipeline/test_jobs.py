@@ -324,3 +324,208 @@ def test_the_kinematics_of_a_sweep_do_not_depend_on_the_number_of_worker_process
     xr.testing.assert_identical(parallel, from_memory)
     with xr.open_dataset(tmp_path / "parallel.nc") as written:
         assert np.isfinite(written["f"].values).all() and set(written["f"].dims) == {"a"}
+
+
+@pytest.mark.parametrize(
+    ("stored", "later", "simulated"),
+    [
+        ({"fields": "all"}, {"fields": ["kappa"]}, 0),
+        ({"s_report": 11}, {"s_report": 11}, 0),
+        ({"s_report": 11}, {"s_report": 21}, 1),  # another grid along s
+        ({"fields_dt": 0.04}, {"fields_dt": 0.08}, 0),
+        ({"fields_dt": 0.04}, {}, 1),  # every output sample, the file kept every second
+        ({"fields_dtype": "float64"}, {"fields_dtype": "float64"}, 0),
+        ({"fields_dtype": "float64"}, {}, 0),
+        ({"fields_window": "all"}, {"fields_window": 1.5}, 0),
+        ({}, {"fields_window": "all"}, 1),  # the file kept the last period only
+    ],
+    ids=["all_serves_one", "same_s", "other_s", "coarser_dt", "finer_dt", "f64", "f64_serves_f32", "all_t", "more_t"],
+)
+def test_what_a_stored_point_holds_decides_whether_a_later_sweep_simulates_it(tmp_path, stored, later, simulated):
+    def sweep(extra):
+        c = cfg(fields=["kappa"], values=(1.0,))
+        c["sweeps"]["s"].update(extra)
+        return expand_sweep(c, "s")
+
+    run_all(sweep(stored), tmp_path, Counter())
+    sim = Counter()
+    run_all(sweep(later), tmp_path, sim)
+    assert len(sim.calls) == simulated
+
+
+def test_a_solver_exception_is_recorded_with_where_it_was_raised(tmp_path):
+    import inspect
+
+    def check(params):
+        raise ZeroDivisionError("pivot")
+
+    line = inspect.getsourcelines(check)[1] + 1
+
+    def solver(params):
+        if any(p.a == 2.0 for p in params):
+            check(params)
+        return fake_solver.simulate_batch(params)
+
+    sweep = expand_sweep(cfg(), "s")
+    jobs.run_points(sweep.points, tmp_path, sweep.fields, simulate_batch=solver, batch_size=3)
+    bad = [p for p in sweep.points if p.params.a == 2.0][0]
+    assert point_ds(tmp_path, bad.point_id).attrs["message"] == f"ZeroDivisionError: pivot at {__file__}:{line}"
+    # a solver that raises itself (called from the job's code): its own file and line, not its caller's
+
+    def singular(params):
+        return [1.0 / 0.0]
+
+    where = f"{__file__}:{inspect.getsourcelines(singular)[1] + 1}"
+    out = jobs.run_points(sweep.points[:1], tmp_path / "again", sweep.fields, simulate_batch=singular)
+    message = point_ds(tmp_path / "again", sweep.point_ids[0]).attrs["message"]
+    assert (
+        out["points"][sweep.point_ids[0]] == "failed"
+        and message == f"ZeroDivisionError: float division by zero at {where}"
+    )
+
+
+def test_kinematics_that_fail_in_memory_are_left_to_the_kinematics_job(tmp_path, monkeypatch, caplog):
+    import logging
+
+    from undulate.pipeline import kinematics
+
+    def broken(fields, options):
+        raise ValueError("no wave")
+
+    monkeypatch.setattr(kinematics, "kinematics_record", broken)
+    c = cfg(fields=["kappa", "r2", "r3"], values=(1.0,))
+    c["sweeps"]["s"]["kinematics"] = True
+    sweep = expand_sweep(c, "s")
+    with caplog.at_level(logging.WARNING, logger="undulate.jobs"):
+        (manifest,) = run_all(sweep, tmp_path, Counter())
+    assert manifest["counts"]["ok"] == 1 and "kinematics" not in manifest  # the point is stored all the same
+    batch = store.linked_batch(tmp_path, sweep.point_ids[0])
+    (warning,) = [r.getMessage() for r in caplog.records if r.levelno == logging.WARNING]
+    assert warning.startswith(f"wave kinematics of batch {batch} failed in memory (ValueError: no wave at ")
+    assert warning.endswith("the kinematics job recomputes them")
+
+
+def test_progress_lines_estimate_the_time_left_from_the_points_done(monkeypatch):
+    clock = [100.0]
+    monkeypatch.setattr(jobs.time, "monotonic", lambda: clock[0])
+    progress = jobs._Progress(4, "sweep s")
+    try:
+        assert progress.line() == "sweep s: 0 of 4 points to simulate done, 0 s elapsed, no estimate yet"
+        clock[0] = 130.0
+        progress.add(1)
+        assert progress.line() == "sweep s: 1 of 4 points to simulate done, 30 s elapsed, about 90 s to go"
+        clock[0] = 140.0
+        progress.add(1)
+        assert progress.line() == "sweep s: 2 of 4 points to simulate done, 40 s elapsed, about 40 s to go"
+    finally:
+        progress.close()
+
+
+def test_point_progress_is_rate_limited_and_survives_an_index_outside_the_batch(monkeypatch, caplog):
+    import logging
+
+    sweep = expand_sweep(cfg(values=(1.0, 2.0)), "s")
+    clock = [10.0]
+    monkeypatch.setattr(jobs.time, "monotonic", lambda: clock[0])
+    report = jobs._PointProgress(sweep.points)
+    with caplog.at_level(logging.INFO, logger="undulate.jobs"):
+        clock[0] += jobs.PROGRESS_INTERVAL / 2
+        report(0, 0.5, 2.0)  # too soon after the start: silent
+        assert caplog.records == []
+        clock[0] += jobs.PROGRESS_INTERVAL
+        report(2, 1.0, 2.0)
+        clock[0] += jobs.PROGRESS_INTERVAL
+        report(1, 1.5, 2.0)
+    assert [r.getMessage() for r in caplog.records] == [
+        "point ? (3 of 2 in this batch) simulated to t = 1 of 2 periods",
+        f"point {sweep.point_ids[1]} (2 of 2 in this batch) simulated to t = 1.5 of 2 periods",
+    ]
+
+
+def test_plugins_named_in_the_environment_register_their_simulators(tmp_path, monkeypatch):
+    import sys
+
+    for name in ("plugin_a", "plugin_b"):
+        (tmp_path / f"{name}.py").write_text(
+            f"from undulate.pipeline import jobs\njobs.register_simulator('{name}:run', lambda params: ['{name}'])\n"
+        )
+        monkeypatch.delitem(sys.modules, name, raising=False)
+    monkeypatch.syspath_prepend(str(tmp_path))
+    monkeypatch.setenv(jobs.PLUGIN_ENV, " plugin_a , plugin_b,")
+    monkeypatch.setattr(jobs, "SIMULATORS", dict(jobs.SIMULATORS))
+    assert jobs.check_simulator("plugin_b:run") == "plugin_b:run" and "plugin_a:run" in jobs.SIMULATORS
+    assert jobs.check_simulator(None) == jobs.DEFAULT_SIMULATOR
+    assert jobs.load_simulate_batch("plugin_b:run")([]) == ["plugin_b"]  # the registered function itself
+
+
+def test_the_results_dir_check_walks_up_to_what_exists(tmp_path, monkeypatch):
+    import errno
+
+    jobs.check_results_dir(tmp_path / "not" / "yet" / "there")  # created later, under a writable directory
+    assert list(tmp_path.iterdir()) == []  # the check creates nothing
+    (tmp_path / "a_file").write_text("")
+    with pytest.raises(jobs.ResultsDirError) as below_a_file:
+        jobs.check_results_dir(tmp_path / "a_file" / "results")
+    assert below_a_file.value.errno == errno.EACCES
+    assert str(below_a_file.value) == (
+        f"the results directory {str(tmp_path / 'a_file' / 'results')!r} cannot be written: "
+        f"{tmp_path / 'a_file'} is not a directory; nothing was simulated. "
+        "Choose another one with `--config results_dir=DIR`"
+    )
+    # a read-only mount (root writes through permission bits, so the mount is modelled by os.access)
+    monkeypatch.setattr(jobs.os, "access", lambda path, mode: not mode & jobs.os.W_OK)
+    with pytest.raises(jobs.ResultsDirError, match=f"{tmp_path} is not writable by this user"):
+        jobs.check_results_dir(tmp_path / "results")
+    assert jobs.heal_hint(tmp_path / "r").startswith(f"python -m undulate cache verify {tmp_path / 'r'} ")
+
+
+def test_a_chunk_reports_every_outcome_in_its_line_log_and_manifest(tmp_path, capsys):
+    import re
+    from datetime import datetime, timedelta, timezone
+
+    import undulate
+    from undulate.model.parameters import NUMERICS_VERSION
+
+    def solver(params):
+        out = []
+        for p in params:
+            if p.a == 3.0 and p.A0 == 6.0:
+                raise RuntimeError("no convergence")
+            (result,) = fake_solver.simulate_batch([p])
+            if p.a == 2.0 and p.A0 == 6.0:
+                result.status = "retried"
+            out.append(result)
+        return out
+
+    c = cfg(A0=(6.0, 0.0))
+    c["chunk_size"] = 8
+    sweep = expand_sweep(c, "s")
+    (chunk,) = sweep.chunk_names
+    log = tmp_path / "logs" / "chunk.log"
+    manifest = jobs.run_chunk(sweep, chunk, tmp_path / "results", simulate_batch=solver, log_file=log)
+    counts = {"ok": 1, "retried": 1, "diverged": 3, "failed": 1}
+    assert manifest["counts"] == counts and manifest["n_failed"] == 4 and manifest["n_points"] == 6
+    assert manifest["simulated"] == sweep.chunk_ids(chunk) and manifest["quarantined"] == {}
+    assert sorted(manifest["points"].values()) == sorted(name for name, n in counts.items() for _ in range(n))
+    assert {pid: r["status"] for pid, r in manifest["records"].items()} == manifest["points"]
+    assert 0 <= manifest["sim_time_s"] <= manifest["job_time_s"]
+    assert (manifest["numerics_version"], manifest["undulate_version"]) == (NUMERICS_VERSION, undulate.__version__)
+    finished = datetime.fromisoformat(manifest["finished"])
+    assert abs(finished - datetime.now(timezone.utc)) < timedelta(minutes=5)
+    marker = chunk_marker_path(tmp_path / "results", "s", chunk)
+    assert json.loads(marker.read_text()) == json.loads(json.dumps(manifest))
+    line = capsys.readouterr().out.strip()
+    assert re.fullmatch(
+        rf"sweep s chunk {chunk}: 6 points, 6 simulated, 0 cached, 0 bad stored batches replaced; "
+        r"ok 1, retried 1, failed 4 \(diverged 3\); simulation \d+\.\d\d s of \d+\.\d\d s",
+        line,
+    ), line
+    logged = log.read_text().splitlines()
+    assert logged[0] == line and len(logged) == 5
+    failed = [pid for pid, status in manifest["points"].items() if status in ("failed", "diverged")]
+    for pid, text in zip(failed, logged[1:]):
+        message = manifest["records"][pid]["message"]
+        assert text == f"  failed point {pid} {sweep.point(pid).coords}: {message}" and message
+    again = jobs.run_chunk(sweep, chunk, tmp_path / "results", simulate_batch=solver, log_file=log)
+    assert again["simulated"] == [] and again["counts"] == counts
+    assert "6 points, 0 simulated, 6 cached" in log.read_text().splitlines()[5]
