@@ -245,6 +245,15 @@ def test_stored_fields_from_solver_arrays_match_the_dataset_path():
             np.testing.assert_allclose(fast[name][1], slow[name][1], rtol=1e-12, atol=1e-14, err_msg=name)
         for name in fast_coords:
             np.testing.assert_allclose(fast_coords[name][0], slow_coords[name][0], rtol=0, atol=1e-15)
+            assert fast_coords[name][1] == slow_coords[name][1], name
+        for name in fast:
+            assert fast[name][2] == slow[name][2] and fast[name][2]["units"] and fast[name][2]["long_name"], name
+    # the kept times end at the run's last sample and step back by fields_dt to the window's start
+    times = jobs._result_arrays(result, FieldSpec(variables=("kappa",), window=1.0, dt=0.04))[1]["t"][0]
+    np.testing.assert_allclose(times, np.linspace(1.0, 2.0, 26), rtol=0, atol=1e-12)
+    for path in (jobs._result_arrays, jobs._dataset_arrays):
+        with pytest.raises(KeyError, match=r"no variable\(s\) \['nope'\]; available: \[.*'kappa'"):
+            path(result, FieldSpec(variables=("kappa", "nope")))
 
 
 def _kinematics_sweep_config(n_points=2):
@@ -479,8 +488,10 @@ def test_the_results_dir_check_walks_up_to_what_exists(tmp_path, monkeypatch):
     assert jobs.heal_hint(tmp_path / "r").startswith(f"python -m undulate cache verify {tmp_path / 'r'} ")
 
 
-def test_a_chunk_reports_every_outcome_in_its_line_log_and_manifest(tmp_path, capsys):
+def test_a_chunk_reports_every_outcome_in_its_line_log_and_manifest(tmp_path, capsys, caplog):
+    import logging
     import re
+    import time
     from datetime import datetime, timedelta, timezone
 
     import undulate
@@ -501,8 +512,12 @@ def test_a_chunk_reports_every_outcome_in_its_line_log_and_manifest(tmp_path, ca
     c["chunk_size"] = 8
     sweep = expand_sweep(c, "s")
     (chunk,) = sweep.chunk_names
-    log = tmp_path / "logs" / "chunk.log"
-    manifest = jobs.run_chunk(sweep, chunk, tmp_path / "results", simulate_batch=solver, log_file=log)
+    log = tmp_path / "logs" / "sweep" / "chunk.log"
+    tic = time.perf_counter()
+    with caplog.at_level(logging.INFO, logger="undulate.jobs"):
+        manifest = jobs.run_chunk(sweep, chunk, tmp_path / "results", simulate_batch=solver, log_file=log)
+    assert (manifest["sweep"], manifest["chunk"]) == ("s", chunk)
+    assert manifest["job_time_s"] <= time.perf_counter() - tic
     counts = {"ok": 1, "retried": 1, "diverged": 3, "failed": 1}
     assert manifest["counts"] == counts and manifest["n_failed"] == 4 and manifest["n_points"] == 6
     assert manifest["simulated"] == sweep.chunk_ids(chunk) and manifest["quarantined"] == {}
@@ -521,7 +536,7 @@ def test_a_chunk_reports_every_outcome_in_its_line_log_and_manifest(tmp_path, ca
         line,
     ), line
     logged = log.read_text().splitlines()
-    assert logged[0] == line and len(logged) == 5
+    assert logged[0] == line and len(logged) == 5 and line in caplog.messages
     failed = [pid for pid, status in manifest["points"].items() if status in ("failed", "diverged")]
     for pid, text in zip(failed, logged[1:]):
         message = manifest["records"][pid]["message"]
@@ -529,3 +544,6 @@ def test_a_chunk_reports_every_outcome_in_its_line_log_and_manifest(tmp_path, ca
     again = jobs.run_chunk(sweep, chunk, tmp_path / "results", simulate_batch=solver, log_file=log)
     assert again["simulated"] == [] and again["counts"] == counts
     assert "6 points, 0 simulated, 6 cached" in log.read_text().splitlines()[5]
+    # the simulator named in the config (no function handed over) is the one that runs
+    named = jobs.run_chunk(sweep, chunk, tmp_path / "named", simulator="fake_solver:simulate_batch")
+    assert named["counts"] == {"ok": 3, "retried": 0, "diverged": 3, "failed": 0}
