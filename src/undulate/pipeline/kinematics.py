@@ -130,6 +130,10 @@ def _chunk_kinematics_job(args: tuple) -> dict[str, Any]:
     return chunk_kinematics(*args)
 
 
+#: what a kinematics job records of its own cost in its dataset (how it ran, not what it computed)
+COST_ATTRS = ("compute_time_s", "wall_time_s", "points_reused", "points_computed")
+
+
 def run_kinematics_sweep(
     sweep: Sweep,
     results_dir: str | Path,
@@ -173,8 +177,7 @@ def run_kinematics_sweep(
     computed = sum(t["computed"] for t in ordered)
     # what this job cost (CPU of this process, and wall, which includes its workers); kinematics computed
     # inside the simulation jobs are in their manifests' job time
-    cost = {"compute_time_s": time.process_time() - cpu, "wall_time_s": time.perf_counter() - tic}
-    cost.update(points_reused=reused, points_computed=computed)
+    cost = dict(zip(COST_ATTRS, (time.process_time() - cpu, time.perf_counter() - tic, reused, computed), strict=True))
     ds = write_kinematics(sweep, ordered, output, KINEMATICS_META, config, attrs=cost)
     print(
         f"kinematics of sweep {sweep.name}: {reused + computed} points in {len(ordered)} chunks, {reused} reused, "
