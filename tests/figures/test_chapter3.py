@@ -97,8 +97,12 @@ def test_showcase_figures_report_the_analysis(showcase_paths, fig_id):
         assert info["transverse_centroid_velocity"]["mean"] == float(energy["UT_mean"])
     if fig_id == "fig3_6":
         # κ and κ0 share the colour limit; the strains keep their own
-        assert info["max_abs"]["kappa"] == info["max_abs"]["kappa0"] == float(energy["field_max_abs"].max())
-        assert info["max_abs"]["sigma3"] == float(energy["field_max_abs"].sel(field="sigma3"))
+        limits = info["colour_limits"]
+        assert limits["kappa"] == limits["kappa0"] == float(energy["field_max_abs"].max())
+        assert limits["sigma3"] == float(energy["field_max_abs"].sel(field="sigma3"))
+        # the sidecar's maxima are each field's own (the referee found max|κ̄| reported as max|κ0|)
+        for name in ("kappa", "kappa0", "sigma2", "sigma3"):
+            assert info["max_abs"][name] == float(energy["field_max_abs"].sel(field=name))
         assert info["max_sigma_over_max_kappa"] == float(energy["max_strain_over_max_curvature"])
     if fig_id == "fig3_7":
         assert info["power_residual_max_abs_last_period"] == float(energy["power_residual_max"])

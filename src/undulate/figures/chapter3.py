@@ -262,7 +262,9 @@ def fig3_6(inputs, options: dict) -> FigureResult:
         style.annotate_dropped(ax, bad[name], "non-finite value")
     style.annotate_dropped(axes[0], n_drop, "non-finite sample")
     info = {
-        "max_abs": limits,
+        # the maxima of each field, and apart from them the colour limits (κ and κ0 share one)
+        "max_abs": max_abs,
+        "colour_limits": limits,
         "max_sigma_over_max_kappa": float(an["max_strain_over_max_curvature"]),
         "n_dropped_samples": n_drop,
         "non_finite_values": bad,
