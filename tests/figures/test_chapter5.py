@@ -503,3 +503,15 @@ def test_fig5_4_maps_name_their_path_markers(products):
         legend = fig.axes[k].get_legend()
         texts = [t.get_text() for t in legend.get_texts()]
         assert texts[:2] == ["fixed f", "adapted f"] and texts[2].startswith("start")
+
+
+def test_fig5_5_states_its_c0_range_and_the_fastest_waveforms_beside_the_thesis(products):
+    vw = products["viscosity_waveform"]
+    fig = f5.fig5_5({"viscosity_waveform": vw}, {}).fig
+    note = fig._supxlabel.get_text()
+    y = vw.attrs.get("shape_y", "c0")
+    assert f"{float(vw[y].min()):g}–{float(vw[y].max()):g}" in note and "docs/CHOICES.md" in note
+    for mu in vw["mu_map"].values:
+        sub = vw.sel(mu_map=mu).sel(mu_rel=mu)
+        assert f"({float(sub['fastest_lam0']):.2f}, {float(sub['fastest_c0']):.2f})" in note
+    assert "(thesis (1.13, 1.40))" in note

@@ -522,7 +522,31 @@ def fig5_5(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
             "c0_min": _num(sub["min_c0"]),
             "fastest_grid_edge": str(sub["fastest_grid_edge"].values),
         }
+    fig.supxlabel(_fastest_note(vw, y), fontsize=7)
     return FigureResult(fig, info, n_failed=n_failed)
+
+
+#: the fastest waveforms (λ0, c0) of Fig 5.5 as §5.3.2 prints them, at µ0 and 10⁴ µ0
+THESIS_FASTEST_5_5 = {1.0: (1.13, 1.40), 1e4: (1.04, 1.75)}
+
+
+def _fastest_note(vw: xr.Dataset, y: str) -> str:
+    """Fig 5.5's footnote: the extent of the shape grid's ``y`` axis (wider than the thesis's plotted range, so
+    that every fastest waveform is interior; docs/CHOICES.md, S5) and the fastest waveforms beside the thesis's."""
+    values = vw[y].values
+    parts = []
+    for mu in vw["mu_map"].values:
+        sub = vw.sel(mu_map=mu).sel(mu_rel=mu)
+        ours = f"({float(sub['fastest_lam0']):.2f}, {float(sub['fastest_c0']):.2f})"
+        thesis = THESIS_FASTEST_5_5.get(float(mu))
+        parts.append(
+            rf"$\mu/\mu_0 = {_decade_number(float(mu))}$: {ours}"
+            + (f" (thesis ({thesis[0]:.2f}, {thesis[1]:.2f}))" if thesis else "")
+        )
+    return (
+        f"{y} axis {float(values.min()):g}–{float(values.max()):g}, wider than the thesis's plot, so that every fastest "
+        f"waveform is interior (docs/CHOICES.md, S5)\nfastest (λ0, {y}): " + "; ".join(parts)
+    )
 
 
 # ------------------------------------------------------------------------------------------------
