@@ -459,7 +459,13 @@ def _cot_spread_ruled_out(en: xr.Dataset) -> str:
     size = np.hypot(gx, gy)
     small = cot["a"].values <= 1.0
     large = cot["a"].values >= CODE_A_MAX * (1 - 1e-9)
-    spread = lambda field, **kw: costs.gradient_direction(field, **kw)[1]  # noqa: E731
+
+    def spread(field: xr.DataArray, **kw) -> float:
+        # a gradient needs two grid lines along each axis (a coarse grid may have one a ≥ 10^3)
+        if min(field.sizes.values()) < 2:
+            return math.nan
+        return costs.gradient_direction(field, **kw)[1]
+
     return (
         f"over a ≤ 10^3 (the thesis code's grid) the spread is {spread(code):.1f}°, weighted by |∇ log COT*| "
         f"(the density of the contour lines a plot draws) {spread(cot, weighted=True):.1f}° over the whole grid; "
