@@ -27,6 +27,7 @@ from matplotlib.cm import ScalarMappable
 from matplotlib.colors import BoundaryNorm, ListedColormap
 from matplotlib.lines import Line2D
 
+from ..analysis.expectations.chapter5 import THESIS_FASTEST_5_5
 from ..model.results import usable
 from . import FigureResult, maps, style
 
@@ -524,10 +525,6 @@ def fig5_5(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         }
     fig.supxlabel(_fastest_note(vw, y), fontsize=7)
     return FigureResult(fig, info, n_failed=n_failed)
-
-
-#: the fastest waveforms (λ0, c0) of Fig 5.5 as §5.3.2 prints them, at µ0 and 10⁴ µ0
-THESIS_FASTEST_5_5 = {1.0: (1.13, 1.40), 1e4: (1.04, 1.75)}
 
 
 def _fastest_note(vw: xr.Dataset, y: str) -> str:

@@ -38,6 +38,9 @@ _SECTIONS = (
     ("viscosity_waveform", "rows_viscosity_waveform"),
 )
 
+#: the fastest waveforms (λ0, c0) of Fig 5.5 as §5.3.2 prints them, at µ/µ0 = 1 and 10⁴ (rows and figure)
+THESIS_FASTEST_5_5 = {1.0: (1.13, 1.40), 1e4: (1.04, 1.75)}
+
 
 def headline(inputs: Mapping[str, xr.Dataset], options: Mapping[str, Any]) -> xr.Dataset:
     """Analysis ``headline_ch5``: every Chapter 5 number and expectation (a missing product drops its rows)."""
@@ -579,14 +582,15 @@ def rows_viscosity_waveform(vw: xr.Dataset) -> list:
             at("fastest_on_grid_edge", i),
         )
 
+    (lam_lo, c0_lo), (lam_hi, c0_hi) = THESIS_FASTEST_5_5[1.0], THESIS_FASTEST_5_5[1e4]
     rows = [
-        compare("5.5", "λ0,max at µ0", 1.13, at("fastest_lam0", lo), abs_tol=0.1, thesis="1.13", cause=edge(lo)),
-        compare("5.5", "λ0,max at 1e4 µ0", 1.04, at("fastest_lam0", hi), abs_tol=0.1, thesis="1.04", cause=edge(hi)),
-        compare("5.5", "c0,max at µ0", 1.40, at("fastest_c0", lo), abs_tol=0.1, thesis="1.40", cause=edge(lo)),
+        compare("5.5", "λ0,max at µ0", lam_lo, at("fastest_lam0", lo), abs_tol=0.1, thesis="1.13", cause=edge(lo)),
+        compare("5.5", "λ0,max at 1e4 µ0", lam_hi, at("fastest_lam0", hi), abs_tol=0.1, thesis="1.04", cause=edge(hi)),
+        compare("5.5", "c0,max at µ0", c0_lo, at("fastest_c0", lo), abs_tol=0.1, thesis="1.40", cause=edge(lo)),
         compare(
             "5.5",
             "c0,max at 1e4 µ0",
-            1.75,
+            c0_hi,
             at("fastest_c0", hi),
             abs_tol=0.1,
             thesis="1.75",
