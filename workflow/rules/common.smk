@@ -1,5 +1,6 @@
-# Shared helpers: results paths, the lazily expanded sweeps of this config and the output registry.
-# Sweeps are expanded on first use (and cached), so a job only expands the sweep it belongs to.
+# Shared helpers: results paths, the sweeps of this config and the output registry.
+# A sweep is read on first use from its plan (undulate.pipeline.sweep_plan: chunks and point ids,
+# kept under results/sweeps/plans/ per configuration and code), expanded only when it has none.
 import math
 import os
 
@@ -11,9 +12,10 @@ from undulate.pipeline import sweeps as _sweeps
 from undulate.pipeline.jobs import ResultsDirError, check_results_dir
 from undulate.pipeline.kinematics import KINEMATICS_LAYOUT, KINEMATICS_TARGET
 from undulate.pipeline.provenance import code_hash
+from undulate.pipeline.sweep_plan import SweepPlans
 
 # the configuration was checked by the Snakefile (undulate.pipeline.config.prepare_config); each
-# sweep's points are checked against their job's resources when the sweep is first expanded
+# sweep's points are checked against their job's resources when the sweep is expanded
 RESULTS = config["results_dir"]
 # an unwritable results_dir stops the run here, with one line, before any job is listed
 try:
@@ -21,8 +23,11 @@ try:
 except ResultsDirError as _exc:
     raise WorkflowError(str(_exc)) from None
 RESOURCES = config["resources"]  # with the schema's defaults filled in
-SWEEPS = _sweeps.SweepIndex(config)
-_RESOURCES_CHECKED = set()
+SWEEPS = SweepPlans(
+    config,
+    os.path.join(RESULTS, "sweeps", "plans"),
+    check=lambda expanded: _config.check_sweep_resources(expanded, config),
+)
 
 
 def results(*parts):
@@ -30,13 +35,9 @@ def results(*parts):
 
 
 def sweep(name):
-    """The expanded sweep `name`; configuration errors become WorkflowErrors naming the key."""
+    """The plan of sweep `name`; configuration errors become WorkflowErrors naming the key."""
     try:
-        expanded = SWEEPS[name]
-        if name not in _RESOURCES_CHECKED:
-            _config.check_sweep_resources(expanded, config)
-            _RESOURCES_CHECKED.add(name)
-        return expanded
+        return SWEEPS[name]
     except _sweeps.SweepError as exc:
         raise WorkflowError(f"invalid configuration: {exc}") from None
 

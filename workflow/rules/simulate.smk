@@ -34,7 +34,7 @@ rule simulate_chunk:
         mem_mb=lambda wc: sweep_resources(wc.sweep)["mem_mb"],
     params:
         points=lambda wc: sweep(wc.sweep).chunk_ids(wc.chunk),
-        fields=lambda wc: sweep(wc.sweep).fields.to_dict(),
+        fields=lambda wc: sweep(wc.sweep).fields,
         retry_failed=config["retry_failed"],
     script:
         "../scripts/simulate_chunk.py"

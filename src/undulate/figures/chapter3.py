@@ -593,7 +593,7 @@ def _convergence(inputs, options: dict, iterate: bool) -> FigureResult:
     # each fitted slope beside its line where it covers no data (the fixed offsets of old crossed the
     # error bound); failing that, in a box in a clear corner, room made above the data if needed
     if slope_labels:
-        fig.canvas.draw()  # the final layout, once for all the labels
+        style.lay_out(fig)  # the final layout, once for all the labels
     for ax, fit_line, text in slope_labels:
         box = style.clear_text(ax, text, fontsize=6.5, color=FIT_COLOUR)
         style.place_beside(

@@ -329,6 +329,16 @@ _LOC_ANCHOR = {
 }
 
 
+def lay_out(fig) -> None:
+    """Run the figure's layout and measure every text, without rasterising anything.
+
+    What the placement helpers need before they measure boxes: the constrained layout and the text
+    extents of a draw, not its pixels (``canvas.draw()`` also paints every panel, about half the cost).
+    ``fig`` may be a subfigure; the whole figure is laid out.
+    """
+    fig.get_figure(root=True).draw_without_rendering()
+
+
 def place_clear(ax, make, locations: Sequence[str] = CLEAR_LOCATIONS, make_room: bool = False, outside=None):
     """Put a legend or text box where it covers no data of ``ax`` (nor of its twins).
 
@@ -341,7 +351,7 @@ def place_clear(ax, make, locations: Sequence[str] = CLEAR_LOCATIONS, make_room:
     is given, ``outside()`` creates the artist outside the data area instead (the fallback: a legend
     above the panel).  Returns the artist.
     """
-    ax.figure.canvas.draw()  # the layout, so that the boxes are measured where they will be drawn
+    lay_out(ax.figure)  # the layout, so that the boxes are measured where they will be drawn
     points = data_points(ax)
     best = _least_covered(ax, make, locations, points)
     if best[0] and make_room and any(loc.startswith("upper") for loc in locations):
@@ -350,7 +360,7 @@ def place_clear(ax, make, locations: Sequence[str] = CLEAR_LOCATIONS, make_room:
         artist = make(uppers[0])
         _make_room(ax, artist)
         artist.remove()
-        ax.figure.canvas.draw()
+        lay_out(ax.figure)
         best = _least_covered(ax, make, uppers, data_points(ax))
     if best[0] and outside is not None:
         return outside()
@@ -406,7 +416,7 @@ def place_beside(ax, line, text: str, gap: float = 4.0, fallback=None, draw: boo
     (a text inside a panel does not move the panels, so several labels need one draw, not one each).
     """
     if draw:
-        ax.figure.canvas.draw()
+        lay_out(ax.figure)
     points = data_points(ax)
     frame = ax.get_window_extent()
     with np.errstate(invalid="ignore", divide="ignore"):
@@ -453,7 +463,7 @@ def note_beside_vline(ax, x: float, text: str, gap: float = 3.0, fontsize: float
     off it, never on it), inside the panel at the height where it covers the fewest data points
     (:func:`data_points`) of the panel and its twins.  ``kw`` go to ``ax.annotate``.  Returns the artist.
     Draws the figure first (the layout must be final)."""
-    ax.figure.canvas.draw()
+    lay_out(ax.figure)
     points = data_points(ax)
     frame = ax.get_window_extent()
 
