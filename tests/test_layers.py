@@ -128,7 +128,11 @@ def test_every_registered_analysis_computes_in_an_adapter_module():
     functions of their concept modules, listed here)."""
     from undulate.pipeline import catalogue
 
-    in_concept_modules = {"undulate.analysis.pareto:pareto", "undulate.analysis.uncertainty:uncertainty"}
+    in_concept_modules = {
+        "undulate.analysis.pareto:pareto",
+        "undulate.analysis.uncertainty:uncertainty",
+        "undulate.analysis.uncertainty:resimulation_points",  # the uncertainty's runs, a dependent sweep's source
+    }
     targets = {entry.compute for entry in catalogue.ANALYSES}
     strays = sorted(t for t in targets - in_concept_modules if not t.startswith((ADAPTERS + ".", EXPECTATIONS + ".")))
     assert not strays, strays

@@ -170,22 +170,41 @@ def test_characteristic_point_of_the_thesis_body():
 # ---------------------------------------------------------------------------- the product on synthetic inputs
 
 
-class _Result:
-    def __init__(self, share):
-        self.share = share
-
-    def scalars(self):
-        return {"status": "ok", "D_I": -self.share, "D_F": self.share - 1.0}
-
-
-def _gait_free_solver(params):
+def _gait_free_share(E, xi, mu):
     """The closed form of the synthetic S8 (tests/figures/test_chapter6.py: D_I/D = 1/(1 + µ/µ_ip)), gait-free."""
-    out = []
-    for p in params:
-        ph = p.physical
-        log_ip = -0.14268624 + math.log10(ph.E) + math.log10(ph.xi) - 3.35
-        out.append(_Result(1.0 / (1.0 + 10 ** (math.log10(ph.mu) - log_ip))))
-    return out
+    log_ip = -0.14268624 + np.log10(E) + np.log10(xi) - 3.35
+    return 1.0 / (1.0 + 10 ** (np.log10(mu) - log_ip))
+
+
+def resim_sweep(points: xr.Dataset, share=_gait_free_share, failed=()) -> xr.Dataset:
+    """The dependent sweep S8_resim as the pipeline lays it out (dim ``point``, coordinates ``label`` and the
+    resolved parameters), simulated by ``share(E, xi, mu)`` instead of the solver; labels in ``failed`` diverged."""
+    E, xi, mu = (points[k].values.astype(float) for k in ("E", "xi", "mu"))
+    d_share = np.asarray(share(E, xi, mu), float)
+    bad = np.isin(points["label"].values.astype(str), list(failed))
+    status = np.where(bad, 2, 0).astype(np.int8)  # 2 = diverged (model.results.Status)
+    coords = {"point": np.arange(points.sizes["point"]), "label": ("point", points["label"].values.astype(str))}
+    for name in ("E", "xi", "mu", "f"):
+        coords[f"phys_{name}"] = ("point", points[name].values.astype(float))
+    for name in ("lam0", "A0"):
+        coords[name] = ("point", points[name].values.astype(float))
+    return xr.Dataset(
+        {
+            "D_I": ("point", np.where(bad, np.nan, -d_share)),
+            "D_F": ("point", np.where(bad, np.nan, d_share - 1.0)),
+            "status": ("point", status),
+            "cpu_time_s": ("point", np.full(points.sizes["point"], 0.05)),
+            "wall_time_s": ("point", np.full(points.sizes["point"], 0.06)),
+        },
+        coords=coords,
+        attrs={"sweep": "S8_resim", "n_simulated": 0, "n_reused": int(points.sizes["point"])},
+    )
+
+
+def with_resimulation(inputs, options, **kw):
+    """``inputs`` and the S8_resim sweep of the points :func:`resimulation_points` chooses for ``options``."""
+    points = unc.resimulation_points({k: inputs[k] for k in ("fits", "inference", "S8")}, options)
+    return {**inputs, "S8_resim": resim_sweep(points, **kw)}, points
 
 
 @pytest.fixture(scope="module")
@@ -209,16 +228,17 @@ def synthetic_products():
     }
 
 
-@pytest.fixture(scope="module")
-def product(synthetic_products):
-    import undulate.model.solver as solver
+PRODUCT_OPTIONS = {"samples": 300, "resimulate": 6}
 
-    original = solver.simulate_batch
-    solver.simulate_batch = _gait_free_solver
-    try:
-        return unc.uncertainty(synthetic_products, {"samples": 300, "resimulate": 6})
-    finally:
-        solver.simulate_batch = original
+
+@pytest.fixture(scope="module")
+def resim_points(synthetic_products):
+    return unc.resimulation_points(synthetic_products, PRODUCT_OPTIONS)
+
+
+@pytest.fixture(scope="module")
+def product(synthetic_products, resim_points):
+    return unc.uncertainty({**synthetic_products, "S8_resim": resim_sweep(resim_points)}, PRODUCT_OPTIONS)
 
 
 def test_product_nominal_values_are_the_chapter6_ones(product, synthetic_products):
@@ -282,3 +302,101 @@ def test_without_resimulation_the_second_order_is_absent(synthetic_products):
     assert ds.attrs["resim_runs"] == 0
     assert not any("resimulated" in str(q) for q in ds["row_quantity"].values)
     assert math.isnan(unc.percentile_interval(np.zeros(0), 0.95)[0])
+
+
+# ---------------------------------------------------------------------------- the resimulated points and their sweep
+
+
+def test_resimulation_points_are_each_cases_gait_on_the_S8_bodies(resim_points, product, synthetic_products):
+    """Every case (the first samples, then the nominal fits) is its Eq. 6.1 gait at its µ̄_ip* on every S8 body."""
+    s8, fits = synthetic_products["S8"], synthetic_products["fits"]
+    E, xi = s8["E"].values, s8["xi"].values
+    labels = [str(v) for v in resim_points["label"].values]
+    assert labels[-1] == unc.CHECK_LABEL and resim_points.sizes["point"] == 7 * E.size * xi.size + 1
+    cases = resim_points.isel(point=slice(0, -1))
+    params = product["param_samples"].values  # (sample, quantity, parameter)
+    quantities = list(product["quantity"].values)
+    for k in range(7):
+        case = cases.isel(point=slice(k * E.size * xi.size, (k + 1) * E.size * xi.size))
+        target = float(product["resim_log10_mu_ip"][k])
+        assert np.all(case["mu"].values == 10.0**target)
+        np.testing.assert_array_equal(case["E"].values, np.repeat(E, xi.size))
+        np.testing.assert_array_equal(case["xi"].values, np.tile(xi, E.size))
+        theta = params[k] if k < 6 else product["estimate"].values
+        for name, q in (("f", "frequency"), ("lam0", "wavelength"), ("A0", "amplitude")):
+            expected = sigmoid(target, *theta[quantities.index(q)])
+            np.testing.assert_allclose(case[name].values, expected, rtol=1e-13)
+    # the trust check: the nominal gait at the grid viscosity nearest µ̄_ip, at the Fig 6.3 slices
+    check = resim_points.isel(point=-1)
+    inf = synthetic_products["inference"]
+    assert float(check["E"]) == float(inf["E_slice"]) and float(check["xi"]) == float(inf["xi_slice"])
+    mu = s8["mu"].values
+    assert float(check["mu"]) == mu[np.argmin(np.abs(np.log10(mu) - float(fits["log10_mu_ip_mean"])))]
+    f_fit = fits["estimate"].sel(quantity="frequency").values
+    assert float(check["f"]) == pytest.approx(sigmoid(math.log10(float(check["mu"])), *f_fit), rel=1e-13)
+    for name in ("E", "xi", "mu", "f", "lam0", "A0"):
+        assert "long_name" in resim_points[name].attrs and resim_points[name].dtype == np.float64
+
+
+def test_the_seed_and_the_options_choose_the_points(synthetic_products, resim_points):
+    again = unc.resimulation_points(synthetic_products, PRODUCT_OPTIONS)
+    xr.testing.assert_identical(again, resim_points)
+    other = unc.resimulation_points(synthetic_products, {**PRODUCT_OPTIONS, "seed": 7})
+    assert other.sizes["point"] == resim_points.sizes["point"]
+    cases = slice(0, 6 * 121)  # the sampled cases (the nominal case and the check do not depend on the seed)
+    assert not np.any(other["mu"].values[cases] == resim_points["mu"].values[cases])
+    assert not np.any(other["f"].values[cases] == resim_points["f"].values[cases])
+    nominal = slice(6 * 121, None)
+    np.testing.assert_array_equal(other["f"].values[nominal], resim_points["f"].values[nominal])
+    assert unc.resimulation_points(synthetic_products, {"samples": 20, "resimulate": 0}).sizes["point"] == 0
+    with pytest.raises(ValueError, match="unknown option"):
+        unc.resimulation_points(synthetic_products, {"resimulated": 3})
+
+
+def test_the_product_reads_the_zero_set_of_a_known_resimulated_sweep(synthetic_products, resim_points):
+    """D_I/D = 1/2 + (log10 E + log10 ξ − 3.3)/10 on the resimulated bodies, whatever the gait: every case's
+    zero set is E ξ = 10^3.3 Pa s exactly (the share is linear in log E and log ξ, so is the interpolation)."""
+    c = 3.3
+
+    def share(E, xi, mu):
+        return 0.5 + (np.log10(E) + np.log10(xi) - c) / 10
+
+    failed = "case 2, E[3], xi[4]"
+    ds = unc.uncertainty(
+        {**synthetic_products, "S8_resim": resim_sweep(resim_points, share, failed=[failed])}, PRODUCT_OPTIONS
+    )
+    usable = np.isfinite(ds["resim_log10_mu_ip"].values)
+    assert usable.all()
+    np.testing.assert_allclose(ds["resim_log10_E_at_xi"].values, c + 2.0, atol=1e-9)  # ξ = 1e-2 s
+    np.testing.assert_allclose(ds["resim_log10_xi_at_E"].values, c - 5.0, atol=1e-9)  # E = 1e5 Pa
+    np.testing.assert_allclose(ds["resim_log10_eta"].values, c, atol=1e-9)
+    np.testing.assert_allclose(ds["resim_slope"].values, -1.0, atol=1e-9)
+    E, xi = ds["E"].values, ds["xi"].values
+    expected = share(E[:, None], xi[None, :], None)
+    shares = ds["resim_share"].values
+    assert np.isnan(shares[2, 3, 4]) and ds.attrs["resim_failed"] == 1
+    shares[2, 3, 4] = expected[3, 4]
+    np.testing.assert_allclose(shares, np.broadcast_to(expected, shares.shape), rtol=1e-12)
+    # the check point reads this sweep too: the difference to S8's own D_I/D is that of the two formulas
+    inf, fits = synthetic_products["inference"], synthetic_products["fits"]
+    mu = synthetic_products["S8"]["mu"].values
+    mu_check = mu[np.argmin(np.abs(np.log10(mu) - float(fits["log10_mu_ip_mean"])))]
+    E_s, xi_s = float(inf["E_slice"]), float(inf["xi_slice"])
+    assert float(ds["resim_check_difference"]) == pytest.approx(
+        share(E_s, xi_s, mu_check) - _gait_free_share(E_s, xi_s, mu_check), abs=1e-12
+    )
+    # the cost is the sweep's: 7 cases x 121 bodies at 0.05 s each, all reused by the sweep's last job
+    assert ds.attrs["resim_runs"] == 7 * 121 and ds.attrs["resim_cpu_s"] == pytest.approx(7 * 121 * 0.05, abs=0.01)
+    assert ds.attrs["resim_reused"] == resim_points.sizes["point"] and ds.attrs["resim_simulated"] == 0
+    assert "reused" in unc.render_table(ds)[1].splitlines()[-1]
+
+
+def test_a_sweep_of_other_cases_is_refused(synthetic_products, resim_points):
+    other = unc.resimulation_points(synthetic_products, {**PRODUCT_OPTIONS, "seed": 7})
+    with pytest.raises(ValueError, match="built from other fits or options"):
+        unc.uncertainty({**synthetic_products, "S8_resim": resim_sweep(other)}, PRODUCT_OPTIONS)
+    fewer = unc.resimulation_points(synthetic_products, {**PRODUCT_OPTIONS, "resimulate": 3})
+    with pytest.raises(ValueError, match="has no point"):
+        unc.uncertainty({**synthetic_products, "S8_resim": resim_sweep(fewer)}, PRODUCT_OPTIONS)
+    with pytest.raises(ValueError, match="needs the resimulated sweep"):
+        unc.uncertainty(synthetic_products, PRODUCT_OPTIONS)

@@ -13,8 +13,7 @@ from undulate.pipeline.catalogue import analysis_product, chapter5, chapter6, fi
 
 @pytest.fixture(scope="module")
 def uncertainty_product():
-    import undulate.model.solver as solver
-    from analysis.test_uncertainty import _gait_free_solver
+    from analysis.test_uncertainty import with_resimulation
     from figures import test_chapter6 as t6
     from undulate.analysis.experiments import DATA_DIR
     from undulate.analysis.products import chapter6 as ch6
@@ -33,12 +32,8 @@ def uncertainty_product():
             {"S10": t6._s10(), "sznitman": DATA_DIR / "sznitman_2010.csv", "gagnon": DATA_DIR / "gagnon.csv"}, {}
         ),
     }
-    original = solver.simulate_batch
-    solver.simulate_batch = _gait_free_solver
-    try:
-        return uncertainty(inputs, {"samples": 200, "resimulate": 3})
-    finally:
-        solver.simulate_batch = original
+    options = {"samples": 200, "resimulate": 3}
+    return uncertainty(with_resimulation(inputs, options)[0], options)
 
 
 def test_ext6_uncertainty_is_registered_beside_ext5_pareto():

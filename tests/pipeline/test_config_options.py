@@ -106,7 +106,9 @@ def read_options(module, fn_name: str, seen: set | None = None) -> dict[str, lis
 
 
 def _declared(kind: str, entry_id: str) -> dict:
-    return (catalogue.ANALYSIS_OPTIONS if kind == "analysis" else catalogue.FIGURE_OPTIONS)[entry_id]
+    if kind == "analysis":  # an analysis with options_from reads the options declared for the other entry
+        return catalogue.ANALYSIS_OPTIONS[catalogue.analysis_product(entry_id).options_id]
+    return catalogue.FIGURE_OPTIONS[entry_id]
 
 
 @pytest.mark.parametrize("kind, entry_id, target", ENTRIES, ids=[e[1] for e in ENTRIES])

@@ -25,7 +25,7 @@ for _product in catalogue.ANALYSES:
             analysis_id=_product.id,
             code=code_hash(_product.compute),
             entry=catalogue.entry_hash(_product),
-            options=(config.get("analysis") or {}).get(_product.id) or {},
+            options=(config.get("analysis") or {}).get(_product.options_id) or {},
         script:
             "../scripts/analysis.py"
 
@@ -48,6 +48,7 @@ for _dep in catalogue.DEPENDENT_SWEEPS:
             runtime=60,
             mem_mb=2000,
         params:
+            **base_sweep_param(_dep),
             sweep_id=_dep.id,
             numerics=config.get("numerics"),
             code=code_hash("undulate.pipeline.products:run_dependent_sweep"),

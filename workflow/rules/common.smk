@@ -51,6 +51,12 @@ def input_paths(inputs):
     return {name: item.path(RESULTS) for name, item in inputs.items()}
 
 
+def base_sweep_param(dep):
+    """{"base": spec} of the config sweep whose preset and fixed parameters a dependent sweep's points
+    take (a rerun trigger of its rule), or {} for one without a base."""
+    return {"base": (config.get("sweeps") or {}).get(dep.base)} if dep.base else {}
+
+
 # wall-time request of a chunk job: 1.5 x the sweep's estimate per point (the schema's default is
 # ten times a default-numerics point) plus 5 min of start-up; sweeps at finer numerics set their own
 def _chunk_runtime(wildcards):

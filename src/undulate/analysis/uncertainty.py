@@ -19,9 +19,12 @@ Chapter 6 conclusions"):
    E = 10^5 Pa and log10 η of the constant-η line (the functions of
    :mod:`undulate.analysis.inference`).  Second order: the fitted gait enters S8 itself, so for a
    subset of the samples the bodies of the S8 (E, ξ) grid are resimulated at µ = µ̄_ip* with the
-   sample's gait at that µ (:func:`resimulate`, through ``simulate_scalars``, which keeps only the scalars).  µ_ip(E, ξ)
-   = µ̄_ip is the same condition as D_I/D(E, ξ; µ̄_ip) = ½, so the zero-error set is found along E
-   and ξ at that one viscosity, instead of along µ for every body.
+   sample's gait at that µ.  µ_ip(E, ξ) = µ̄_ip is the same condition as D_I/D(E, ξ; µ̄_ip) = ½, so
+   the zero-error set is found along E and ξ at that one viscosity, instead of along µ for every
+   body.  The runs are not made here: :func:`resimulation_points` lists them (the product
+   ``uncertainty_resim_points``), the pipeline simulates them through its point store as the
+   dependent sweep ``S8_resim`` (cached by point identity, so a rebuild reuses them), and
+   :func:`uncertainty` reads that sweep back, checking that it holds exactly its cases.
 3. **Regime.**  (a_c, b_c) = (τ f_c, ξ f_c) (Eq. 3.57) of each sample on the S6 regime map:
    P(regime I) and the signed distance (decades, > 0 inside regime I) to the I|II line, for ξ = 0.01 s
    with the inferred E (main row), the thesis's fixed body, ξ = 0.005 s (E6) and the other slenderness
@@ -30,7 +33,8 @@ Chapter 6 conclusions"):
    the least-squares model, with the model speed U = U* f L0 scaled by each frequency sample;
    U/Umax range of the measured amplitude inside the Fig 6.4 band for each amplitude sample.
 
-:func:`uncertainty` is the registry-facing product (``undulate.pipeline.catalogue.chapter6``);
+:func:`uncertainty` and :func:`resimulation_points` are the registry-facing products
+(``undulate.pipeline.catalogue.chapter6``);
 :func:`table_rows` turns it into ``results/tables/uncertainty.{csv,md}``.
 """
 
@@ -46,7 +50,7 @@ import xarray as xr
 from scipy.special import expit
 from scipy.stats import t as student_t
 
-from ..model.parameters import DIMENSIONLESS_KEYS, Parameters, PhysicalParameters, make_parameters
+from ..model.parameters import PhysicalParameters
 from ..model.results import usable as status_usable
 from .costs import dissipation_share
 from .defaults import with_defaults
@@ -73,7 +77,8 @@ __all__ = [
     "regime_probability",
     "signed_distance",
     "characteristic_ab",
-    "resimulate",
+    "resimulation_points",
+    "POINT_PARAMETERS",
     "uncertainty",
     "table_rows",
     "render_table",
@@ -321,55 +326,82 @@ def propagate_map(log_ip: xr.DataArray, targets, xi_slice: float, E_slice: float
     return out
 
 
-def _base_numerics(sweep: xr.Dataset) -> dict[str, Any]:
-    """The sweep's constant parameters (numerics, masks, body constants) as make_parameters keywords."""
-    skip = {"physical", "lam0", "A0", *DIMENSIONLESS_KEYS}
-    names = {f for f in Parameters.__dataclass_fields__} - skip
-    out = {k: (v.item() if hasattr(v, "item") else v) for k, v in sweep.attrs.items() if k in names}
-    for key in ("L0", "R", "poisson"):
-        value = sweep.attrs.get(f"phys_{key}")
-        if value is None:
-            raise KeyError(f"the sweep {sweep.attrs.get('sweep', '')!r} has no constant phys_{key}")
-        out[key] = float(value)
-    return out
+#: the physical parameters of a resimulated point, in the order of :func:`resimulation_points`'s variables
+POINT_PARAMETERS = ("E", "xi", "mu", "f", "lam0", "A0")
+#: the label of the trust-check point among the resimulated points
+CHECK_LABEL = "check"
 
 
-def resimulate(
-    sweep: xr.Dataset, E: np.ndarray, xi: np.ndarray, mu: np.ndarray, gaits: np.ndarray
-) -> tuple[np.ndarray, dict[str, float]]:
-    """D_I/D over the (E, ξ) grid for each (µ, gait) case, through ``simulate_scalars`` (64 points at a time, scalars kept).
+def _case_label(k: int, i: int, j: int) -> str:
+    return f"case {k}, E[{i}], xi[{j}]"
 
-    ``mu`` (K,) viscosities [Pa s]; ``gaits`` (K, 3) rows (f [Hz], λ0, A0).  Numerics and body
-    constants are the sweep's, so a case at the sweep's own gait reproduces its grid.  Returns the
-    share (K, len(E), len(ξ)) (NaN for a failed run) and the cost.
-    """
-    from ..model.solver import simulate_scalars
 
-    base = _base_numerics(sweep)
-    points = [
-        make_parameters(**base, E=float(e), xi=float(z), mu=float(m), f=float(g[0]), lam0=float(g[1]), A0=float(g[2]))
-        for m, g in zip(mu, gaits)
-        for e in E
-        for z in xi
+def _case_points(
+    E: np.ndarray, xi: np.ndarray, mu: np.ndarray, gaits: np.ndarray, cases: Sequence[int]
+) -> list[tuple[str, tuple[float, ...]]]:
+    """(label, (E, ξ, µ, f, λ0, A0)) of every body of the (E, ξ) grid for each case (µ, gait (f, λ0, A0))."""
+    return [
+        (_case_label(k, i, j), (float(e), float(z), float(m), float(g[0]), float(g[1]), float(g[2])))
+        for k, m, g in zip(cases, mu, gaits)
+        for i, e in enumerate(E)
+        for j, z in enumerate(xi)
     ]
-    tic, cpu = time.perf_counter(), time.process_time()
-    results = simulate_scalars(points)
-    wall, cpu = time.perf_counter() - tic, time.process_time() - cpu
+
+
+def _resimulated_share(resim: xr.Dataset, points: Sequence[tuple[str, tuple[float, ...]]]) -> dict[str, Any]:
+    """D_I/D of each of ``points`` read from the dependent sweep ``resim`` (NaN for a failed run), the number
+    of failed runs and where the points are in the sweep.
+
+    Every point must be in the sweep (by label) with exactly the parameters asked for: the sweep was
+    built from the same cases, or the product refuses to mix them.  A parameter that varies over the
+    sweep is a coordinate of its aggregate, a constant one an attribute.
+    """
+    labels = [str(v) for v in resim["label"].values] if "label" in resim.coords or "label" in resim else []
+    where = {label: i for i, label in enumerate(labels)}
+    missing = [label for label, _ in points if label not in where]
+    if missing:
+        raise ValueError(
+            f"uncertainty: the resimulated sweep {resim.attrs.get('sweep', '')!r} has no point {missing[0]!r} "
+            f"({len(missing)} of {len(points)} missing): it was built for other cases; rebuild it"
+        )
+    index = np.array([where[label] for label, _ in points], dtype=int)
+    for column, name in enumerate(POINT_PARAMETERS):
+        key = name if name in ("lam0", "A0") else f"phys_{name}"
+        column_values = resim[key].values if key in resim.variables else np.full(len(labels), resim.attrs[key])
+        stored = np.asarray(column_values, float)[index]
+        wanted = np.array([values[column] for _, values in points])
+        if not np.array_equal(stored, wanted):
+            k = int(np.flatnonzero(stored != wanted)[0])
+            raise ValueError(
+                f"uncertainty: point {points[k][0]!r} of the resimulated sweep has {name} = {stored[k]!r}, this "
+                f"product's case {wanted[k]!r}: it was built from other fits or options; rebuild it"
+            )
+    ok = np.asarray(status_usable(resim["status"].values[index]), bool)
+    D_I, D_F = resim["D_I"].values.astype(float)[index], resim["D_F"].values.astype(float)[index]
     share = np.full(len(points), np.nan)
-    n_failed = 0
-    for i, sc in enumerate(results):
-        if status_usable(sc["status"]):
-            share[i] = dissipation_share(float(sc["D_I"]), float(sc["D_F"]))
-        else:
-            n_failed += 1
-    cost = {
-        "n_runs": len(points),
+    share[ok] = dissipation_share(D_I[ok], D_F[ok])
+    return {"share": share, "n_failed": int(np.sum(~ok)), "index": index}
+
+
+def _resim_cost(resim: xr.Dataset | None, index: np.ndarray, n_failed: int) -> dict[str, Any]:
+    """The cost of the resimulated runs ``index`` of ``resim``: as simulated (from the store), and the last job's work."""
+    n = len(index)
+
+    def total(name: str) -> float:
+        if resim is None or not n or name not in resim:
+            return 0.0
+        return float(np.nansum(resim[name].values.astype(float)[index]))
+
+    cpu = total("cpu_time_s")
+    return {
+        "n_runs": n,
         "n_failed": n_failed,
-        "wall_s": wall,
         "cpu_s": cpu,
-        "cpu_per_run_s": cpu / len(points) if points else math.nan,
+        "wall_s": total("wall_time_s"),
+        "cpu_per_run_s": cpu / n if n else math.nan,
+        "simulated": int(resim.attrs.get("n_simulated", -1)) if resim is not None else 0,
+        "reused": int(resim.attrs.get("n_reused", -1)) if resim is not None else 0,
     }
-    return share.reshape(len(mu), len(E), len(xi)), cost
 
 
 # ============================================================================ regime
@@ -501,19 +533,50 @@ def _fits_at_water(fu: Mapping[str, Any]) -> dict[str, dict[str, Any]]:
     }
 
 
-#: the order of the gait columns that :func:`resimulate` takes: (f, λ0, A0)
+#: the order of the gait columns of a resimulated case: (f, λ0, A0)
 _GAIT_ORDER = ("frequency", "wavelength", "amplitude")
 
 
-def _resimulation_check(sweep: xr.Dataset, fu: Mapping[str, Any], ip_hat: float, xi_slice, E_slice) -> float:
-    """Step 2b trust check: the nominal gait at a grid body and a grid viscosity must give back S8's own D_I/D."""
+def _check_case(sweep: xr.Dataset, fu: Mapping[str, Any], ip_hat: float) -> tuple[float, list[float]]:
+    """The trust check's viscosity (the S8 grid µ nearest µ̄_ip) and the nominal Eq. 6.1 gait (f, λ0, A0) there."""
     order = [fu["quantities"].index(q) for q in _GAIT_ORDER]
     mu_grid = sweep["mu"].values.astype(float)
     mu_check = float(mu_grid[int(np.argmin(np.abs(np.log10(mu_grid) - ip_hat)))])
-    g = [sigmoid_rows(math.log10(mu_check), fu["estimate"][i])[0] for i in order]
-    check, _ = resimulate(sweep, [E_slice], [xi_slice], [mu_check], np.array([g]))
-    s8_share = dissipation_share(usable(sweep, "D_I"), usable(sweep, "D_F")).sel(E=E_slice, xi=xi_slice, mu=mu_check)
-    return float(check[0, 0, 0] - float(s8_share))
+    return mu_check, [sigmoid_rows(math.log10(mu_check), fu["estimate"][i])[0] for i in order]
+
+
+def _second_order_cases(fu: Mapping[str, Any], ip: Mapping[str, Any], n_resim: int) -> dict[str, np.ndarray]:
+    """Step 2b cases: the first ``n_resim`` samples, then the nominal fits as the last, each with its target
+    log10 µ̄_ip*, its Eq. 6.1 gait (f, λ0, A0) at that viscosity and whether it can be simulated (finite)."""
+    params = np.concatenate([fu["samples"][:n_resim], fu["estimate"][None]], axis=0)
+    targets = np.concatenate([ip["samples"][:n_resim], [ip["hat"]]])
+    usable_case = np.isfinite(targets) & np.all(np.isfinite(params), axis=(1, 2))
+    order = [fu["quantities"].index(q) for q in _GAIT_ORDER]
+    gaits = np.array([[sigmoid_rows(t, p[i])[0] for i in order] for t, p in zip(targets, params)])
+    return {"targets": targets, "usable": usable_case, "gaits": gaits}
+
+
+def _second_order_points(
+    sweep: xr.Dataset, fu: Mapping[str, Any], ip: Mapping[str, Any], n_resim: int, xi_slice: float, E_slice: float
+) -> dict[str, Any]:
+    """Every point step 2b simulates: the (E, ξ) bodies of S8 for each usable case at µ = µ̄_ip* with the
+    case's gait, then the trust-check point (nominal gait at one S8 grid point); none if ``n_resim = 0``."""
+    E_grid, xi_grid = sweep["E"].values.astype(float), sweep["xi"].values.astype(float)
+    if not n_resim:
+        return {"E_grid": E_grid, "xi_grid": xi_grid, "usable": np.zeros(1, bool), "cases": [], "check": []}
+    c = _second_order_cases(fu, ip, n_resim)
+    ok = c["usable"]
+    cases = _case_points(E_grid, xi_grid, 10.0 ** c["targets"][ok], c["gaits"][ok], np.flatnonzero(ok))
+    mu_check, g = _check_case(sweep, fu, ip["hat"])
+    check = _case_points(np.array([E_slice]), np.array([xi_slice]), [mu_check], np.array([g]), [0])
+    return {
+        "E_grid": E_grid,
+        "xi_grid": xi_grid,
+        "usable": ok,
+        "cases": cases,
+        "check": [(CHECK_LABEL, check[0][1])],
+        "mu_check": mu_check,
+    }
 
 
 def _zero_set_of_share(share: np.ndarray, E_grid, xi_grid, xi_slice: float, E_slice: float) -> dict[str, float]:
@@ -533,34 +596,45 @@ def _zero_set_of_share(share: np.ndarray, E_grid, xi_grid, xi_slice: float, E_sl
 
 
 def _second_order(
-    sweep: xr.Dataset, fu: Mapping[str, Any], ip: Mapping[str, Any], n_resim: int, xi_slice: float, E_slice: float
+    sweep: xr.Dataset,
+    resim: xr.Dataset | None,
+    fu: Mapping[str, Any],
+    ip: Mapping[str, Any],
+    n_resim: int,
+    xi_slice: float,
+    E_slice: float,
 ) -> dict[str, Any]:
     """Step 2b, second order: the S8 (E, ξ) grid resimulated at µ = µ̄_ip* with the sample's Eq. 6.1 gait.
 
-    Cases are the first ``n_resim`` samples, then the nominal gait as the last; ``n_resim = 0`` leaves
-    every result NaN and runs nothing.
+    Cases are the first ``n_resim`` samples, then the nominal gait as the last; their runs are the
+    points of the dependent sweep ``resim`` (:func:`resimulation_points` chose them).  ``n_resim = 0``
+    leaves every result NaN and reads nothing.
     """
-    E_grid, xi_grid = sweep["E"].values.astype(float), sweep["xi"].values.astype(float)
-    resim = {k: np.full(n_resim + 1, np.nan) for k in ("log10_E_at_xi", "log10_xi_at_E", "log10_eta", "slope")}
-    cost = {"n_runs": 0, "n_failed": 0, "wall_s": 0.0, "cpu_s": 0.0, "cpu_per_run_s": math.nan}
+    pts = _second_order_points(sweep, fu, ip, n_resim, xi_slice, E_slice)
+    E_grid, xi_grid = pts["E_grid"], pts["xi_grid"]
+    resim_out = {k: np.full(n_resim + 1, np.nan) for k in ("log10_E_at_xi", "log10_xi_at_E", "log10_eta", "slope")}
     check_difference = math.nan
     share = np.full((n_resim + 1, len(E_grid), len(xi_grid)), np.nan)
+    cost = _resim_cost(None, np.zeros(0, int), 0)
     if n_resim:
-        params = np.concatenate([fu["samples"][:n_resim], fu["estimate"][None]], axis=0)
-        targets = np.concatenate([ip["samples"][:n_resim], [ip["hat"]]])
-        usable_case = np.isfinite(targets) & np.all(np.isfinite(params), axis=(1, 2))
-        order = [fu["quantities"].index(q) for q in _GAIT_ORDER]
-        gaits = np.array([[sigmoid_rows(t, p[i])[0] for i in order] for t, p in zip(targets, params)])
-        share_ok, cost = resimulate(sweep, E_grid, xi_grid, 10.0 ** targets[usable_case], gaits[usable_case])
-        share[usable_case] = share_ok
-        check_difference = _resimulation_check(sweep, fu, ip["hat"], xi_slice, E_slice)
+        if resim is None:
+            raise ValueError("uncertainty: resimulate > 0 needs the resimulated sweep (input 'S8_resim')")
+        usable_case = pts["usable"]
+        read = _resimulated_share(resim, pts["cases"])
+        share[usable_case] = read["share"].reshape(int(usable_case.sum()), len(E_grid), len(xi_grid))
+        cost = _resim_cost(resim, read["index"], read["n_failed"])
+        check = _resimulated_share(resim, pts["check"])["share"][0]
+        s8_share = dissipation_share(usable(sweep, "D_I"), usable(sweep, "D_F")).sel(
+            E=E_slice, xi=xi_slice, mu=pts["mu_check"]
+        )
+        check_difference = float(check - float(s8_share))
         for k in np.flatnonzero(usable_case):
             for key, value in _zero_set_of_share(share[k], E_grid, xi_grid, xi_slice, E_slice).items():
-                resim[key][k] = value
+                resim_out[key][k] = value
     return {
         "E_grid": E_grid,
         "xi_grid": xi_grid,
-        "resim": resim,
+        "resim": resim_out,
         "cost": cost,
         "check_difference": check_difference,
         "share": share,
@@ -1031,15 +1105,74 @@ def _run_attrs(opt, sweep, fi, ip, second, regime, xi_slice, E_slice, n, n_resim
         resim_cpu_s=round(cost["cpu_s"], 2),
         resim_wall_s=round(cost["wall_s"], 2),
         resim_cpu_per_run_s=round(cost["cpu_per_run_s"], 4),
+        resim_simulated=int(cost["simulated"]),
+        resim_reused=int(cost["reused"]),
         cpu_time_s=round(time.process_time() - tic, 2),
         method_fit="parametric bootstrap, noise level redrawn (s^2 nu / chi2_nu), batched Levenberg-Marquardt refits",
         numerics=f"N={sweep.attrs.get('N')}, dt={sweep.attrs.get('dt')}, k={sweep.attrs.get('k')}",
     )
 
 
+def _checked(opt: Mapping[str, Any], what: str) -> tuple[int, int, float]:
+    """(samples, resimulate, level) of the options, checked."""
+    n, n_resim, level = int(opt["samples"]), int(opt["resimulate"]), float(opt["level"])
+    if n < 10 or not 0 < level < 1 or n_resim < 0:
+        raise ValueError(f"{what}: need samples >= 10, 0 <= resimulate, 0 < level < 1; got {n}, {n_resim}, {level}")
+    return n, min(n_resim, n), level
+
+
+def _bootstrap(fit_ds: xr.Dataset, n: int, level: float, rng) -> tuple[dict, dict, dict]:
+    """Steps 1a–1c: the bootstrap of the fits, their intervals and log10 µ̄_ip (the first draws of ``rng``)."""
+    fu = _fit_uncertainty(fit_ds, n, level, rng)
+    fi = _fit_intervals(fit_ds, fu, level)
+    return fu, fi, _mean_inflection(fu, fi["stderr"], fi["nu"], level)
+
+
+def resimulation_points(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Dataset:
+    """The runs of the second order (step 2b) as the points of a dependent sweep (inputs ``fits``,
+    ``inference``, ``S8``; the options of :func:`uncertainty`, whose random stream it repeats).
+
+    Dim ``point``: the S8 (E, ξ) bodies at µ = µ̄_ip* with the gait (f, λ0, A0) of each of the first
+    ``resimulate`` bootstrap samples and of the nominal fits, then the trust-check point (label
+    ``check``); the variables E, xi, mu, f, lam0, A0 are the physical parameters each is simulated
+    with (numerics and body constants are S8's: the dependent sweep resolves them as S8's points),
+    ``label`` names the point for :func:`uncertainty`.  ``resimulate = 0``: no points.
+    """
+    opt = with_defaults(UNCERTAINTY_DEFAULTS, options, "uncertainty_resim_points")
+    n, n_resim, level = _checked(opt, "uncertainty_resim_points")
+    fit_ds, inf, sweep = (inputs[k] for k in ("fits", "inference", "S8"))
+    fu, _, ip = _bootstrap(fit_ds, n, level, np.random.default_rng(int(opt["seed"])))
+    pts = _second_order_points(sweep, fu, ip, n_resim, float(inf["xi_slice"]), float(inf["E_slice"]))
+    rows = pts["cases"] + pts["check"]
+    values = np.array([v for _, v in rows], dtype=float).reshape(len(rows), len(POINT_PARAMETERS))
+    meta = {
+        "E": ("Young's modulus E", "Pa"),
+        "xi": ("relative damping xi", "s"),
+        "mu": ("fluid viscosity mu = mu_ip_bar of the case", "Pa s"),
+        "f": ("undulation frequency f of the case's Eq. 6.1 fit", "Hz"),
+        "lam0": ("preferred wavelength lambda0 of the case's Eq. 6.1 fit", "L0"),
+        "A0": ("preferred curvature amplitude A0 of the case's Eq. 6.1 fit", "1/L0"),
+    }
+    out = xr.Dataset(
+        {name: ("point", values[:, i], var_attrs(*meta[name])) for i, name in enumerate(POINT_PARAMETERS)},
+        coords={"point": ("point", np.arange(len(rows)), var_attrs("resimulated point"))},
+    )
+    out["label"] = ("point", np.array([label for label, _ in rows], dtype=str), var_attrs("case and S8 body"))
+    out.attrs.update(
+        samples=n,
+        resimulated=n_resim,
+        seed=int(opt["seed"]),
+        n_cases=int(pts["usable"].sum()) if n_resim else 0,
+        grid_S8="x".join(str(v) for v in (len(pts["E_grid"]), len(pts["xi_grid"]))),
+        content="points of the uncertainty's second order: S8 bodies at each case's mu_ip_bar and gait, then 'check'",
+    )
+    return out
+
+
 def uncertainty(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Dataset:
     """Uncertainty of every Chapter 6 conclusion (inputs ``fits``, ``S8``, ``inference``, ``water``, ``drag_fit``,
-    ``gait``: the Chapter 6 products and the S8 aggregate).
+    ``gait``: the Chapter 6 products and the S8 aggregate; ``S8_resim``: the dependent sweep of
+    :func:`resimulation_points`, which may be left out when ``resimulate`` is 0).
 
     Options (defaults in :data:`UNCERTAINTY_DEFAULTS`): ``samples`` (bootstrap samples), ``resimulate``
     (samples resimulated on the S8 (E, ξ) grid; 0 skips the second order), ``level``, ``seed``,
@@ -1048,28 +1181,21 @@ def uncertainty(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Dat
     random stream seeded by ``seed``.
     """
     opt = with_defaults(UNCERTAINTY_DEFAULTS, options, "uncertainty")
-    n, n_resim, level = int(opt["samples"]), int(opt["resimulate"]), float(opt["level"])
-    if n < 10 or not 0 < level < 1 or n_resim < 0:
-        raise ValueError(
-            f"uncertainty: need samples >= 10, 0 <= resimulate, 0 < level < 1; got {n}, {n_resim}, {level}"
-        )
-    n_resim = min(n_resim, n)
+    n, n_resim, level = _checked(opt, "uncertainty")
     rng = np.random.default_rng(int(opt["seed"]))
     tic = time.process_time()
     fit_ds, inf, water, drag, gait, sweep = (
         inputs[k] for k in ("fits", "inference", "water", "drag_fit", "gait", "S8")
     )
     # 1. fits: bootstrap, intervals, mean inflection point, the fits at µ0
-    fu = _fit_uncertainty(fit_ds, n, level, rng)
-    fi = _fit_intervals(fit_ds, fu, level)
-    ip = _mean_inflection(fu, fi["stderr"], fi["nu"], level)
+    fu, fi, ip = _bootstrap(fit_ds, n, level, rng)
     at_water = _fits_at_water(fu)
-    # 2. first order through the S8 map, then second order by resimulation
+    # 2. first order through the S8 map, then second order from the resimulated sweep
     log_ip = inf["log10_mu_ip"].transpose("E", "xi")
     xi_slice, E_slice = float(inf["xi_slice"]), float(inf["E_slice"])
     first = propagate_map(log_ip, ip["samples"], xi_slice, E_slice)
     nominal = propagate_map(log_ip, [ip["hat"]], xi_slice, E_slice)
-    second = _second_order(sweep, fu, ip, n_resim, xi_slice, E_slice)
+    second = _second_order(sweep, inputs.get("S8_resim"), fu, ip, n_resim, xi_slice, E_slice)
     # 3. regime of the characteristic point
     L0, R = float(sweep.attrs["phys_L0"]), float(sweep.attrs["phys_R"])
     _check_body_constants(water, WATER_VISCOSITY, L0, R)
@@ -1354,9 +1480,10 @@ def render_table(ds: xr.Dataset) -> tuple[str, str]:
             f"{r['method']} |"
         )
     cost = (
-        f"\nCost: {ds.attrs.get('cpu_time_s')} s of CPU in all, of which {ds.attrs.get('resim_cpu_s')} s for "
-        f"{ds.attrs.get('resim_runs')} resimulated runs ({ds.attrs.get('resim_cpu_per_run_s')} s each; "
-        f"{ds.attrs.get('resim_failed')} failed); S8 grid {ds.attrs.get('grid_S8')}, "
-        f"{ds.attrs.get('numerics')}.\n"
+        f"\nCost: {ds.attrs.get('cpu_time_s')} s of CPU for the product; its {ds.attrs.get('resim_runs')} "
+        f"resimulated runs (dependent sweep S8_resim) took {ds.attrs.get('resim_cpu_s')} s of CPU when simulated "
+        f"({ds.attrs.get('resim_cpu_per_run_s')} s each; {ds.attrs.get('resim_failed')} failed; the sweep's last "
+        f"job simulated {ds.attrs.get('resim_simulated')} points and reused {ds.attrs.get('resim_reused')} from "
+        f"the point store); S8 grid {ds.attrs.get('grid_S8')}, {ds.attrs.get('numerics')}.\n"
     )
     return buffer.getvalue(), "\n".join(md) + "\n" + cost

@@ -181,6 +181,13 @@ def _check_registry_options(config: Mapping[str, Any]) -> None:
         if not isinstance(given, Mapping):
             raise ConfigError(section, f"expected a mapping of {section} ids to options, got {given!r}")
         for entry, options in given.items():
+            borrowed = (
+                catalogue.analysis_product(entry).options_from if section == "analysis" and entry in declared else None
+            )
+            if borrowed:
+                raise ConfigError(
+                    f"{section}.{entry}", f"this analysis reads the options of analysis.{borrowed}; set them there"
+                )
             if entry not in declared:
                 raise ConfigError(
                     f"{section}.{entry}",

@@ -57,10 +57,11 @@ def kinematics_sweep(config: Mapping[str, Any], sweep: str, output: str, log: st
 def analysis(
     config: Mapping[str, Any], analysis_id: str, inputs: Mapping[str, str], output: str, log: str, code_hash: str = ""
 ) -> None:
+    from .catalogue import analysis_product
     from .products import run_analysis
 
     with logged(log):
-        options = (config.get("analysis") or {}).get(analysis_id) or {}
+        options = (config.get("analysis") or {}).get(analysis_product(analysis_id).options_id) or {}
         run_analysis(analysis_id, dict(inputs), output, options, config, code_hash=code_hash)
 
 

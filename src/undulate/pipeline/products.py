@@ -89,6 +89,21 @@ def run_analysis(
     return ds
 
 
+def _base_spec(dep: DependentSweep, config: Mapping[str, Any]) -> tuple[str | None, dict[str, Any]]:
+    """(preset, fixed) of ``dep``: its own, over those of the config sweep ``dep.base`` if it names one."""
+    if not dep.base:
+        return dep.preset, dict(dep.fixed)
+    base = (config.get("sweeps") or {}).get(dep.base)
+    if not isinstance(base, Mapping):
+        raise KeyError(f"dependent sweep {dep.id}: its base sweep {dep.base!r} is not in the config's sweeps")
+    if "grids" in base:
+        raise ValueError(
+            f"dependent sweep {dep.id}: its base sweep {dep.base!r} has sub-grids, whose presets and fixed "
+            "parameters differ; name a sweep with one grid"
+        )
+    return dep.preset or base.get("preset"), {**dict(base.get("fixed") or {}), **dict(dep.fixed)}
+
+
 def dependent_sweep_config(dep: DependentSweep, source: Any, config: Mapping[str, Any]) -> dict[str, Any]:
     """The sweep config of ``dep``: one point per entry of the ``source`` Dataset (dim ``point``)."""
     labels = [str(v) for v in (source["label"].values if "label" in source else range(source.sizes["point"]))]
@@ -99,17 +114,20 @@ def dependent_sweep_config(dep: DependentSweep, source: Any, config: Mapping[str
         }
         for i, label in enumerate(labels)
     }
+    preset, fixed = _base_spec(dep, config)
     spec = {
         "long_name": dep.title,
-        "fixed": dict(dep.fixed),
+        "fixed": fixed,
         "layout": "points",
         "fields": dep.fields,
-        "aggregate_fields": True,
+        "aggregate_fields": dep.fields not in (None, False, "none", []),
         "axes": [{"name": "label", "param": None, "values": labels, "long_name": "point chosen by " + dep.source}],
-        "derived": [{"rule": "table_lookup", "args": {"key": "label", "table": table}}],
+        "derived": [
+            {"rule": "table_lookup_exact" if dep.exact else "table_lookup", "args": {"key": "label", "table": table}}
+        ],
     }
-    if dep.preset:
-        spec["preset"] = dep.preset
+    if preset:
+        spec["preset"] = preset
     return {**{k: v for k, v in config.items() if k != "sweeps"}, "sweeps": {dep.id: spec}}
 
 
@@ -123,17 +141,55 @@ def run_dependent_sweep(
     batch_size: int = 64,
     simulator: str | None = None,
 ) -> Any:
-    """Simulate (or reuse from the cache) the points chosen by ``dep.source`` and aggregate them."""
+    """Simulate (or reuse from the cache) the points chosen by ``dep.source`` and aggregate them.
+
+    The aggregate's attributes ``n_simulated`` and ``n_reused`` say how many points this job
+    simulated and how many the point store served; a source without points gives an aggregate
+    without points, and nothing is simulated.
+    """
+    import dataclasses
+
     import xarray as xr
 
     from .aggregate import write_aggregate
 
     with xr.open_dataset(source_path) as ds:
         source = ds.load()
+    if not source.sizes.get("point", 0):
+        return _empty_dependent(dep, output, config)
     cfg = dependent_sweep_config(dep, source, config)
     sweep = expand_sweep(cfg, dep.id)
-    run_points(list(sweep.points), results_dir, sweep.fields, batch_size=batch_size, simulator=simulator)
+    done = run_points(list(sweep.points), results_dir, sweep.fields, batch_size=batch_size, simulator=simulator)
+    work = {
+        "n_simulated": len(done["simulated"]),
+        "n_reused": len(done["cached"]),
+        "simulation_time_s": round(float(done["sim_time_s"]), 3),
+    }
+    sweep = dataclasses.replace(sweep, attrs={**sweep.attrs, **work})
     return write_aggregate(sweep, results_dir, output, cfg)
+
+
+def _empty_dependent(dep: DependentSweep, output: str | Path, config: Mapping[str, Any]) -> Any:
+    """The aggregate of a dependent sweep whose source chose no points (dim ``point`` of length 0)."""
+    import numpy as np
+    import xarray as xr
+
+    ds = xr.Dataset(coords={"point": ("point", np.arange(0), {"long_name": "sweep point index"})})
+    ds.attrs = {k: netcdf_attr(v) for k, v in provenance_attrs(config).items()}
+    ds.attrs.update(
+        sweep=dep.id,
+        sweep_long_name=dep.title,
+        layout="points",
+        n_points=0,
+        n_ok=0,
+        n_failed=0,
+        n_missing=0,
+        n_simulated=0,
+        n_reused=0,
+        simulation_time_s=0.0,
+    )
+    write_netcdf(output, ds)
+    return ds
 
 
 def write_headline(tables: Sequence[str | Path], csv_path: str | Path, md_path: str | Path) -> Any:

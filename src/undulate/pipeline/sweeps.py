@@ -34,7 +34,10 @@ A *sweep* (one entry of ``config["sweeps"]``) declares
     is a *name* of that registry, never an import path (a config is data: no
     string of it is ever imported); ``args`` must be parameters of the function.
     A rule may not override a parameter an axis sets (the stored coordinate
-    would then differ from what was simulated);
+    would then differ from what was simulated).  Values a rule sets are rounded
+    to the 12 digits of the point identity, except for a rule registered with
+    ``exact=True`` (``table_lookup_exact``: a dependent sweep's points that must
+    be simulated as an analysis computed them);
 ``fields``
     ``none`` (scalars only, default), ``all`` (the whole single-run dataset) or a
     list of variable names; ``fields_window`` (``last_period`` | ``all``) and
@@ -134,19 +137,23 @@ _GRID_KEYS = {"name", "preset", "fixed", "axes", "derived"}
 
 DerivedRule = Callable[..., Mapping[str, Any]]
 _DERIVED: dict[str, DerivedRule] = {}
+#: rules whose values are set as returned, not rounded to the identity's digits
+_EXACT: set[str] = set()
 
 
-def register_derived(name: str) -> Callable[[DerivedRule], DerivedRule]:
+def register_derived(name: str, *, exact: bool = False) -> Callable[[DerivedRule], DerivedRule]:
     """Register ``fn(point, **args) -> {param: value}`` as derived rule ``name``.
 
     ``point`` maps the point's coordinates and the parameters set so far (fixed,
     axes, earlier rules; coordinates win on a name clash) to values.  The rule
-    returns parameter overrides.  Other modules (e.g. ``undulate.analysis``) may
-    register further rules at import time; a config can only name registered rules.
+    returns parameter overrides, rounded to the 12 digits of the point identity
+    unless ``exact``.  Other modules (e.g. ``undulate.analysis``) may register
+    further rules at import time; a config can only name registered rules.
     """
 
     def decorator(fn: DerivedRule) -> DerivedRule:
         _DERIVED[name] = fn
+        (_EXACT.add if exact else _EXACT.discard)(name)
         return fn
 
     return decorator
@@ -159,6 +166,12 @@ def table_lookup(point: Mapping[str, Any], key: str, table: Mapping[str, Mapping
     if value not in table:
         raise ValueError(f"table_lookup: no entry for {key} = {value!r}; entries: {sorted(table)}")
     return dict(table[value])
+
+
+@register_derived("table_lookup_exact", exact=True)
+def table_lookup_exact(point: Mapping[str, Any], key: str, table: Mapping[str, Mapping[str, Any]]) -> Mapping[str, Any]:
+    """:func:`table_lookup` whose values are simulated as given (a dependent sweep with ``exact``)."""
+    return table_lookup(point, key, table)
 
 
 def derived_rules() -> dict[str, DerivedRule]:
@@ -607,6 +620,7 @@ def _apply_derived(derived: list, overrides: dict[str, Any], coords: dict[str, A
     simulated value.
     """
     for rule, args, rule_name in derived:
+        exact = rule_name in _EXACT
         try:
             extra = rule({**overrides, **coords}, **args)
         except SweepError:
@@ -621,7 +635,7 @@ def _apply_derived(derived: list, overrides: dict[str, Any], coords: dict[str, A
                     f"sets {param!r}, which axis {axis_targets[_target(param)]!r} sets: the "
                     "stored coordinate would differ from the simulated value",
                 )
-            _set(overrides, param, _round(value))
+            _set(overrides, param, value if exact else _round(value))
 
 
 def _grid_point(

@@ -100,7 +100,8 @@ class Analysis:
     """A sweep-level analysis: ``compute(inputs, options) -> xarray.Dataset``.
 
     ``compute`` is ``"module:function"``; ``options`` is ``config["analysis"][id]`` (may be
-    empty).  The returned Dataset carries ``units``/``long_name`` on every variable; the
+    empty), or ``config["analysis"][options_from]`` for an analysis that computes part of another
+    one's work with the other's options (its random stream, its sample counts).  The returned Dataset carries ``units``/``long_name`` on every variable; the
     pipeline adds the provenance attributes and writes ``results/analysis/<id>.nc`` (and, for
     ``format="csv"``, a table ``results/analysis/<id>.csv`` of the Dataset's 1-d variables).
     """
@@ -112,10 +113,16 @@ class Analysis:
     format: str = "nc"
     chapter: int = 0
     resources: Mapping[str, Any] = field(default_factory=dict)
+    options_from: str | None = None
 
     @property
     def output(self) -> Input:
         return analysis(self.id, self.format)
+
+    @property
+    def options_id(self) -> str:
+        """The id under ``config["analysis"]`` whose options ``compute`` receives."""
+        return self.options_from or self.id
 
 
 @dataclass(frozen=True)
@@ -127,6 +134,12 @@ class DependentSweep:
     variable ``label``.  The pipeline resolves each point over ``preset``/``fixed`` and the
     config's numerics, simulates the points that are not cached yet, and writes
     ``results/sweeps/<id>.nc`` (layout ``point``, fields included, as ``fields`` asks).
+
+    ``base`` names a config sweep whose ``preset`` and ``fixed`` the points take (``fixed`` here
+    is applied over them), so they resolve as that sweep's own points do.  ``exact`` simulates the
+    overrides as given (float64) instead of rounded to the 12 digits of the point identity, for
+    points that must reproduce a computation made outside the sweep language bit for bit (their
+    ids hash the resolved parameters to 12 digits, as every point's do).
     """
 
     id: str
@@ -136,6 +149,8 @@ class DependentSweep:
     fixed: Mapping[str, Any] = field(default_factory=dict)
     fields: Any = "all"
     chapter: int = 0
+    base: str | None = None
+    exact: bool = False
 
 
 @dataclass(frozen=True)
@@ -168,6 +183,9 @@ class Figure:
 
 #: entry fields that do not change what a rule writes: the scheduler's requests and the report's caption
 _NOT_CONTENT = ("resources", "caption")
+#: fields added after outputs existed, hashed only when set: at their default an entry keeps the hash
+#: (and so the outputs) it had before they existed
+_HASHED_WHEN_SET = {"options_from": None, "base": None, "exact": False}
 
 
 def entry_hash(entry: Analysis | Figure | DependentSweep) -> str:
@@ -178,7 +196,11 @@ def entry_hash(entry: Analysis | Figure | DependentSweep) -> str:
     draw target) reruns that rule, as the code fingerprint does for edits of the code it runs.
     Resources and captions are left out: they change no byte of the rule's outputs.
     """
-    fields = {k: v for k, v in asdict(entry).items() if k not in _NOT_CONTENT}
+    fields = {
+        k: v
+        for k, v in asdict(entry).items()
+        if k not in _NOT_CONTENT and not (k in _HASHED_WHEN_SET and v == _HASHED_WHEN_SET[k])
+    }
     payload = json.dumps({"type": type(entry).__name__, **fields}, sort_keys=True, default=repr, separators=(",", ":"))
     return hashlib.sha256(payload.encode()).hexdigest()[:16]
 

@@ -4,12 +4,13 @@ Sweeps (config/config.yaml, Chapter 6 section): ``S6`` — the (a, b) map at the
 ``S6_diag`` — the frequency line f = f_c·x through the characteristic point; ``S7`` — the shape
 grid in water; ``S8`` — E × ξ × µ along the fitted gait; ``S9`` — µ × shape grid with wave
 kinematics; ``S10`` — Kc × µ along the fitted gait.  Data: the three digitised files of data/.
+The dependent sweep ``S8_resim`` runs the S8 bodies at the bootstrap gaits of ``uncertainty``.
 """
 
 from __future__ import annotations
 
 from ..options import choice, flag, integer, mapping, real, reals, text
-from . import Analysis, Figure, analysis, data, kinematics, sweep
+from . import Analysis, DependentSweep, Figure, analysis, data, kinematics, sweep
 
 _COMPUTE = "undulate.analysis.products.chapter6"
 _DRAW = "undulate.figures.chapter6"
@@ -66,6 +67,15 @@ ANALYSES = [
         {"S10": sweep("S10"), "sznitman": data("sznitman_2010.csv"), "gagnon": data("gagnon.csv")},
         chapter=6,
     ),
+    # the second order's runs, chosen from the fits alone (no kinematics), simulated as S8_resim below
+    Analysis(
+        "uncertainty_resim_points",
+        "Beyond the thesis: S8 bodies at the bootstrap gaits, the runs of the uncertainty's second order",
+        "undulate.analysis.uncertainty:resimulation_points",
+        {**FITS, "inference": analysis("material_inference"), "S8": sweep("S8")},
+        chapter=6,
+        options_from="uncertainty",
+    ),
     Analysis(
         "uncertainty",
         "Beyond the thesis: uncertainty of the C. elegans conclusions (E, xi, eta, regime, Kc)",
@@ -77,9 +87,9 @@ ANALYSES = [
             "drag_fit": analysis("drag_ratio_fit"),
             "gait": analysis("gait_transition"),
             "S8": sweep("S8"),
+            "S8_resim": sweep("S8_resim"),
         },
         chapter=6,
-        resources={"runtime": 60},
     ),
     Analysis(
         "headline_ch6",
@@ -106,7 +116,19 @@ ANALYSES = [
     ),
 ]
 
-DEPENDENT_SWEEPS: list = []
+DEPENDENT_SWEEPS = [
+    # S8's preset, fixed parameters and numerics; the analysis's float64 gaits simulated unrounded, so the
+    # runs are those the uncertainty product made itself before they went through the point store
+    DependentSweep(
+        "S8_resim",
+        "S8 (E, xi) bodies at the bootstrap gaits and their mu_ip_bar (uncertainty, second order)",
+        source="uncertainty_resim_points",
+        base="S8",
+        exact=True,
+        fields="none",
+        chapter=6,
+    ),
+]
 
 FIGURES = [
     Figure(
