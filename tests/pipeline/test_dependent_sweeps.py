@@ -204,3 +204,32 @@ def test_the_points_analysis_takes_the_options_of_the_uncertainty():
 
     with pytest.raises(ConfigError, match="reads the options of analysis.uncertainty"):
         load_config([REPO / "config" / "smoke.yaml"], {"analysis": {"uncertainty_resim_points": {"seed": 1}}})
+
+
+def test_nothing_the_resimulated_points_rest_on_follows_the_kinematics():
+    """An edit of the wave-kinematics code reruns gait_transition and so uncertainty, but neither the points'
+    analysis nor S8_resim: no kinematics input upstream of them, no analysis/waves module in their fingerprints."""
+    from undulate.pipeline.catalogue import ANALYSES
+    from undulate.pipeline.provenance import code_sources
+
+    dep = next(d for d in DEPENDENT_SWEEPS if d.id == "S8_resim")
+    by_id = {a.id: a for a in ANALYSES}
+    seen, todo = set(), [dep.source]
+    while todo:
+        entry = by_id[todo.pop()]
+        seen.add(entry.id)
+        for item in entry.inputs.values():
+            assert item.kind != "kinematics", (entry.id, item)
+            if item.kind == "analysis" and item.name not in seen:
+                todo.append(item.name)
+            if item.kind == "sweep":
+                assert item.name not in {d.id for d in DEPENDENT_SWEEPS}, (entry.id, item)
+    assert seen == {"uncertainty_resim_points", "fang_yen_fits", "material_inference"}
+    for target in (by_id[dep.source].compute, "undulate.pipeline.products:run_dependent_sweep"):
+        assert not [label for label, _ in code_sources(target) if label.startswith("analysis/waves")], target
+    from undulate.pipeline.kinematics import KINEMATICS_TARGET
+
+    assert any(label.startswith("analysis/waves/amplitude.py") for label, _ in code_sources(KINEMATICS_TARGET))
+    # while the product itself does read the kinematics (through gait_transition)
+    assert by_id["gait_transition"].inputs["S9_kin"].kind == "kinematics"
+    assert by_id["uncertainty"].inputs["gait"].name == "gait_transition"
