@@ -10,6 +10,7 @@ import json
 import numpy as np
 import pytest
 import xarray as xr
+from matplotlib.colors import same_color
 
 from figures.overlap import box_of, boxes_inside, covered
 from figures.synthetic_data import (
@@ -294,8 +295,9 @@ def test_fig3_7_says_how_far_below_the_thesis_the_residuals_are_and_why(tmp_path
 @pytest.mark.parametrize("fig_id", ["fig3_8", "fig3_10"])
 def test_fig3_8_labels_the_thesis_N_and_writes_the_slopes_beside_their_lines(tmp_path, fig_id):
     """The configured S1 layout (N = 125 … 1000, reference at N = 1000): the N panels show N ≤ 750 with a
-    labelled 750 tick (§3.5.2's choice); every fitted slope is written next to its own fit line (within
-    8 px) in a place that covers no line or marker (the fixed offsets of old crossed the error bound)."""
+    labelled 750 tick (§3.5.2's choice); each N panel's fitted slope is written next to its own fit line
+    (within 8 px) in a place that covers no line or marker (the fixed offsets of old crossed the error
+    bound).  The Δt panels' slopes (k = 1, 2) are the next test's."""
     inputs = open_inputs(write_convergence_inputs(tmp_path, synthetic_convergence_lines()))
     fig = draw_figure(fig_id, inputs, {}).fig
     fig.canvas.draw()
@@ -306,7 +308,8 @@ def test_fig3_8_labels_the_thesis_N_and_writes_the_slopes_beside_their_lines(tmp
         assert all(a.x1 < b.x0 for a, b in zip(ticks[:-1], ticks[1:])), "N tick labels overlap"
     red = "#d62728"
     slopes = [(ax, t) for ax in fig.axes[:6] for t in ax.texts if "slope" in t.get_text()]
-    assert len(slopes) == 9 and all(t.get_color() == red for _, t in slopes)  # k = 1, 2 on the Δt row
+    assert len(slopes) == 3 and all(t.get_color() == red for _, t in slopes)
+    assert {ax for ax, _ in slopes} == set(fig.axes[3:6])  # one pooled fit per N panel
     for ax, text in slopes:
         box = box_of(text)
         frame = ax.get_window_extent()
@@ -316,6 +319,70 @@ def test_fig3_8_labels_the_thesis_N_and_writes_the_slopes_beside_their_lines(tmp
         assert covered(ax, box.padded(8), twins=False) and any(
             covered(ax, box.padded(8), skip=[f for f in fits if f is not fit], twins=False) for fit in fits
         ), "slope label not beside a fit line"
+
+
+@pytest.mark.parametrize("fig_id", ["fig3_8", "fig3_10"])
+def test_fig3_8_names_the_k_of_every_time_slope_and_keeps_them_apart(tmp_path, fig_id):
+    """Issue 18: the Δt panels wrote "slope 1.08 slope 2.00" side by side without saying which line each
+    belongs to.  Each Δt panel now holds one block, a row per fitted k: the k's own marker on the fit's red
+    dashed line, then "k = <k>: slope <its fitted slope> (r² = …)"; the rows do not overlap one another,
+    and the block lies inside the panel and covers no line or marker."""
+    inputs = open_inputs(write_convergence_inputs(tmp_path, synthetic_convergence_lines()))
+    result = draw_figure(fig_id, inputs, {})
+    fig = result.fig
+    fig.canvas.draw()
+    red = "#d62728"
+    for ax, m in zip(fig.axes[:3], "RUW"):
+        assert not [t for t in ax.texts if "slope" in t.get_text()], "a loose slope text in a Δt panel"
+        block = ax.get_legend()
+        assert block is not None, ax.get_ylabel()
+        texts = [t.get_text() for t in block.get_texts()]
+        fitted = result.info["time_slopes"][m]
+        assert texts == [
+            f"k = {kk}: slope {fitted[kk]['slope']:.2f} ($r^2$ = {fitted[kk]['r2']:.2f})" for kk in (1, 2)
+        ], texts
+        assert all(same_color(t.get_color(), red) for t in block.get_texts())
+        rows = [box_of(t) for t in block.get_texts()]
+        assert rows[0].y0 >= rows[1].y1 or rows[1].y0 >= rows[0].y1, "the k rows overlap"
+        # the row's handle is the k's data marker on the fit's line style
+        data_markers = {ln.get_label(): ln.get_marker() for ln in ax.get_lines() if ln.get_label().startswith("$k = ")}
+        for kk, handle in zip((1, 2), block.legend_handles):
+            assert handle.get_marker() == data_markers[f"$k = {kk}$"] and handle.get_linestyle() == "--"
+        box = box_of(block)
+        frame = ax.get_window_extent()
+        assert frame.x0 <= box.x0 and box.x1 <= frame.x1 and frame.y0 <= box.y0 and box.y1 <= frame.y1
+        assert covered(ax, box) == [], (m, covered(ax, box))
+
+
+def test_fig3_8_says_why_it_shows_no_plateau_at_the_thesis_levels(tmp_path):
+    """Issue 18: the thesis's Δt panels flatten at 2.81e-4, 1.71e-5, 5.32e-8 (its solver's tolerances,
+    §3.5.2); ours do not.  The note under the panels gives the thesis's levels, the smallest error each Δt
+    panel draws (read here from the analysis) with the decades between, and our own plateau if one was
+    detected."""
+    paths = write_convergence_inputs(tmp_path, synthetic_convergence_lines())
+    inputs = open_inputs(paths)
+    result = draw_figure("fig3_8", inputs, {})
+    note = result.fig.legends[0].get_title().get_text()
+    assert note == result.info["saturation_note"]
+    assert r"$2.8 \times 10^{-4}$, $1.7 \times 10^{-5}$, $5.3 \times 10^{-8}$" in note
+    assert "linear-solver and Picard tolerances" in note
+    an = inputs["convergence_analysis"].sel(iterate=1)
+    line = an["on_time_line"].values.astype(bool) & ~an["failed"].values.astype(bool)
+    for m, thesis in zip("RUW", (2.81e-4, 1.71e-5, 5.32e-8)):
+        e = an["error"].sel(quantity=m).values[line]
+        lowest = e[e > 0].min()
+        mantissa, power = f"{lowest:.1e}".split("e")
+        assert rf"${mantissa} \times 10^{{{int(power)}}}$" in note, (m, lowest)
+        assert f"{np.log10(thesis / lowest):.1f}" in note
+    saturated = [m for m in "RUW" if np.isfinite(an["saturation"].sel(quantity=m))]
+    assert ("the only plateau detected" in note) == bool(saturated)
+    # no plateau detected on the grid: the note says nothing of one
+    quiet = inputs["convergence_analysis"].copy()
+    quiet["saturation"] = quiet["saturation"] * np.nan
+    assert (
+        "plateau detected"
+        not in draw_figure("fig3_8", {**inputs, "convergence_analysis": quiet}, {}).info["saturation_note"]
+    )
 
 
 def test_fig3_8_does_not_crowd_750_and_1000_when_both_are_drawn(tmp_path):

@@ -36,7 +36,13 @@ from typing import Any
 
 import numpy as np
 
-from ..analysis.expectations.chapter3 import THESIS_RUNTIME_DT, THESIS_RUNTIME_K, THESIS_RUNTIME_N, THESIS_RUNTIMES_S
+from ..analysis.expectations.chapter3 import (
+    THESIS_RUNTIME_DT,
+    THESIS_RUNTIME_K,
+    THESIS_RUNTIME_N,
+    THESIS_RUNTIMES_S,
+    THESIS_SATURATION,
+)
 from ..model.actuation import body_wave, mask
 from . import FigureResult, style
 
@@ -504,6 +510,7 @@ def _convergence(inputs, options: dict, iterate: bool) -> FigureResult:
 
     drawn: set = set()
     slope_labels: list = []  # (axis, fit line, text), written beside their lines once the scales are set
+    time_labels: dict = {}  # axis: [(k, text)], one stacked block per Δt panel naming each k
     for row, kind in enumerate(("time", "space")):
         line = lines[kind]
         for col, m in enumerate(metrics):
@@ -539,7 +546,8 @@ def _convergence(inputs, options: dict, iterate: bool) -> FigureResult:
                     (fit_line,) = ax.plot(
                         hh, fit["prefactor"] * hh ** fit["slope"], "--", color=FIT_COLOUR, lw=1.2, zorder=5
                     )
-                    slope_labels.append((ax, fit_line, f"slope {fit['slope']:.2f}" + _r2_text(fit)))
+                    text = f"k = {kk}: slope {fit['slope']:.2f}" + _r2_text(fit)
+                    time_labels.setdefault(ax, []).append((kk, text))
                     drawn.add("fit")
             level = float(an["saturation"].sel(quantity=m))
             if kind == "time" and math.isfinite(level):
@@ -580,7 +588,18 @@ def _convergence(inputs, options: dict, iterate: bool) -> FigureResult:
     if "saturation" in drawn:
         handles.append(Line2D([], [], color=SATURATION_COLOUR, ls=":", lw=1.4, label="saturation level"))
     handles.append(Line2D([], [], color="black", ls="--", lw=0.9, label="error bound"))
-    fig.legend(handles=handles, loc="outside lower center", ncols=len(handles), fontsize=7)
+    # the note on the missing plateau (if any) heads the legend below the panels
+    note = _saturation_note(an, metrics, ks, lines["time"], failed)
+    fig.legend(
+        handles=handles,
+        loc="outside lower center",
+        ncols=len(handles),
+        fontsize=7,
+        title=note or None,
+        title_fontsize=6.5,
+    )
+    if note:
+        info["saturation_note"] = note
     if info["n_failed"]:
         fig.suptitle(
             f"{info['n_failed']} of {info['n_points']} points (iterate = {bool(iterate)}) failed and are not shown",
@@ -590,10 +609,49 @@ def _convergence(inputs, options: dict, iterate: bool) -> FigureResult:
             ha="right",
         )
 
-    # each fitted slope beside its line where it covers no data (the fixed offsets of old crossed the
-    # error bound); failing that, in a box in a clear corner, room made above the data if needed
-    if slope_labels:
+    # the Δt panels fit up to two orders k whose lines run close together (and meet at large Δt): a
+    # label beside each does not fit, two in a row read as one; one block per panel names each k, its
+    # marker in front, in the corner where it covers no data (room made above the data if needed)
+    if slope_labels or time_labels:
         fig.canvas.draw()  # the final layout, once for all the labels
+    for ax, entries in time_labels.items():
+        handles = [
+            Line2D(
+                [],
+                [],
+                color=FIT_COLOUR,
+                ls="--",
+                lw=1.2,
+                marker=markers[kk],
+                ms=4,
+                mfc=colours[kk],
+                mec="black",
+                mew=0.4,
+            )
+            for kk, _ in entries
+        ]
+        texts = [text for _, text in entries]
+
+        def block(loc, ax=ax, handles=handles, texts=texts):
+            return ax.legend(
+                handles,
+                texts,
+                loc=loc,
+                fontsize=6.5,
+                labelcolor=FIT_COLOUR,
+                handlelength=2.0,
+                handletextpad=0.4,
+                borderpad=0.3,
+                borderaxespad=0.3,
+                labelspacing=0.25,
+                frameon=True,
+                framealpha=0.9,
+                edgecolor="none",
+            )
+
+        style.place_clear(ax, block, make_room=True)
+    # the N panels' one pooled fit each: its slope beside its line where it covers no data (the fixed
+    # offsets of old crossed the error bound); failing that, in a box in a clear corner
     for ax, fit_line, text in slope_labels:
         box = style.clear_text(ax, text, fontsize=6.5, color=FIT_COLOUR)
         style.place_beside(
@@ -646,6 +704,46 @@ def _convergence(inputs, options: dict, iterate: bool) -> FigureResult:
     info["n_failed_space_line"] = n_failed_line["space"]
     info["notes"] = notes
     return FigureResult(fig, info, n_failed=info["n_failed"])
+
+
+def _sci(x: float) -> str:
+    """``x`` as a mathtext 1.2 × 10^n."""
+    mantissa, power = f"{x:.1e}".split("e")
+    return rf"${mantissa} \times 10^{{{int(power)}}}$"
+
+
+def _saturation_note(an, metrics, ks, time_line, failed) -> str:
+    """Why the Δt panels show no plateau at the saturation levels of the thesis's Fig 3.8 (its caption), from the
+    data: the smallest error each Δt panel draws against the thesis's level, and our own plateau (the
+    analysis' saturation level) where one was detected.  Empty if the thesis gives no level or no error
+    was drawn."""
+    k, e_all = an["k_point"].values, an["error"]
+    lowest, thesis = [], []
+    for m in metrics:
+        e = e_all.sel(quantity=m).values
+        drawn = e[time_line & ~failed & np.isin(k, ks) & (e > 0)]
+        if m not in THESIS_SATURATION or len(drawn) == 0:
+            return ""
+        lowest.append(float(drawn.min()))
+        thesis.append(THESIS_SATURATION[m])
+    names = ", ".join(rf"$\varepsilon_{m}$" for m in metrics)
+    decades = ", ".join(f"{math.log10(t / lo):.1f}" for t, lo in zip(thesis, lowest))
+    lines = [
+        f"Δt panels: no plateau at the saturation levels of the thesis's Fig 3.8, {names} "
+        f"({', '.join(_sci(t) for t in thesis)}),",
+        f"which §3.5.2 ascribes to its linear-solver and Picard tolerances.  Ours fall to "
+        f"{', '.join(_sci(lo) for lo in lowest)} ({decades} decades lower)",
+        "with the exact Jacobian and a direct banded solve",
+    ]
+    ours = [
+        (m, float(an["saturation"].sel(quantity=m))) for m in metrics if np.isfinite(an["saturation"].sel(quantity=m))
+    ]
+    if ours:
+        found = ", ".join(rf"$\varepsilon_{m}$ at {_sci(level)}" for m, level in ours)
+        lines[-1] += f"; the only plateau detected ({found}, dotted) is the precision floor of our solve."
+    else:
+        lines[-1] += "."
+    return "\n".join(lines)
 
 
 def _r2_text(fit: dict) -> str:

@@ -25,7 +25,14 @@ from scipy.optimize import brentq
 
 from ..headline import Row, compare, grid_note, in_band, reference, rows_dataset
 
-__all__ = ["headline", "rows_showcase_energy", "rows_convergence", "richardson_order", "ORDER_BAND"]
+__all__ = [
+    "headline",
+    "rows_showcase_energy",
+    "rows_convergence",
+    "richardson_order",
+    "ORDER_BAND",
+    "THESIS_SATURATION",
+]
 
 #: a scheme "of order k" read as a measured order that rounds to k (half an order either side)
 ORDER_BAND = 0.5
@@ -37,7 +44,9 @@ THESIS_RUNTIME_N = 750
 THESIS_RUNTIME_K = 2
 THESIS_RUNTIME_DT = {"no_iterate": 1e-3, "iterate": 1e-2}
 THESIS_RUNTIMES_S = {"no_iterate": 218.0, "iterate": 250.0}
-_SATURATION = (("R", 2.81e-4), ("U", 1.71e-5), ("W", 5.32e-8))
+#: the saturation levels of Fig 3.8A–C (caption: ε_R, ε_U, ε_W with Picard); read by these rows and by the
+#: figure's note on why ours show no plateau at these levels
+THESIS_SATURATION = {"R": 2.81e-4, "U": 1.71e-5, "W": 5.32e-8}
 
 
 def richardson_order(h: Sequence[float], q: Sequence[float]) -> float:
@@ -293,7 +302,7 @@ def rows_convergence(conv: xr.Dataset) -> list[Row]:
             ruled_out="k ≥ 2 only (k = 1's time error is a floor at Δt_min, Fig 3.8F)",
         )
     )
-    for quantity, level in _SATURATION:
+    for quantity, level in THESIS_SATURATION.items():
         reproduced = float(picard["saturation"].sel(quantity=quantity).values)
         rows.append(
             reference(
