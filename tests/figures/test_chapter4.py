@@ -335,6 +335,50 @@ def test_fig4_8_marks_the_cot_minimum_and_fig4_9_names_both_normalisations(input
     assert "MET_opt_decades" in r9.info["narrative"]
 
 
+def _cot_minimum_marks(fig):
+    """(markers, notes) drawn at Fig 4.8F's COT* minimum: its red single-point lines and the notes naming it."""
+    panel = [ax for ax in fig.axes if any("min" in t.get_text() and "COT" in t.get_text() for t in ax.texts)][0]
+    marks = [ln for ln in panel.get_lines() if len(ln.get_xdata()) == 1 and ln.get_color() == chapter4.OPTIMUM_COLOUR]
+    notes = [t.get_text() for t in panel.texts if "min" in t.get_text() and "COT" in t.get_text()]
+    return marks, notes
+
+
+def test_fig4_8F_says_where_the_cot_minimum_is_and_that_it_sits_on_the_grid_edge(inputs):
+    """Issue 18: the COT* minimum sits on the bottom edge of the b range (full configuration: a = 10^3.3,
+    b = 10^-3), said only in Fig 4.9's footnote.  4.8F marks it with an open circle (a minimum of the grid,
+    perhaps not of the map) and a note with its value, its place, the edge, and the thesis's bottom-right
+    corner with what it costs on this map (the synthetic plane's minimum is on its bottom edge too)."""
+    en = inputs["energetics"]
+    assert en.attrs["COT_min_index_y"] == 0 and 0 < en.attrs["COT_min_index_x"] < en.sizes["a"] - 1
+    result = chapter4.fig4_8(inputs, {})
+    marks, notes = _cot_minimum_marks(result.fig)
+    assert len(marks) == 1 and len(notes) == 1
+    assert marks[0].get_marker() == "o" and marks[0].get_markerfacecolor() == "none"
+    np.testing.assert_allclose(
+        [marks[0].get_xdata()[0], marks[0].get_ydata()[0]],
+        np.log10([en.attrs["COT_min_at_x"], en.attrs["COT_min_at_y"]]),
+    )
+    note = notes[0]
+    assert f"= {en.attrs['COT_min']:.3g} at $a = " in note and "$b = 10^{-3}$" in note
+    assert "open circle: on the grid's bottom edge" in note and "may lie beyond it" in note
+    cot = en["COT"].transpose("a", "b").values
+    assert f"bottom-right corner (+{100 * (cot[-1, 0] / np.nanmin(cot) - 1):.1f} % here)" in note
+    assert result.info["COT_min_on_grid_edges"] == ["bottom"] and result.info["COT_min_note"] == note
+
+
+def test_fig4_8F_marks_an_interior_minimum_with_a_cross(inputs):
+    """A minimum inside the grid keeps the filled cross and says nothing of an edge."""
+    sweep, _ = synthetic_plane()
+    b = sweep["b"]
+    sweep["W"] = sweep["W"] * (1 + 0.02 / b)  # dearer at small b: the cheapest b is inside the range
+    en = analysis.energetics({"sweep": sweep}, {})
+    assert 0 < en.attrs["COT_min_index_y"] < en.sizes["b"] - 1
+    result = chapter4.fig4_8({**inputs, "energetics": en}, {})
+    marks, notes = _cot_minimum_marks(result.fig)
+    assert [m.get_marker() for m in marks] == ["x"]
+    assert "edge" not in notes[0] and result.info["COT_min_on_grid_edges"] == []
+
+
 def test_headline_rows_measure_the_synthetic_plane(inputs):
     table = expectations.headline(inputs, {"grid_note": "synthetic"})
     rows = {str(q): i for i, q in enumerate(table["quantity"].values)}

@@ -743,7 +743,9 @@ def fig4_8(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         bbox=dict(boxstyle="round,pad=0.15", fc="white", ec="none", alpha=0.8),
     )
     cot_min_at = (float(en.attrs["COT_min_at_x"]), float(en.attrs["COT_min_at_y"]))
-    _mark_minimum(ax["F"], cot_min_at, r"COT$^*_\mathrm{min}$")
+    edges = _grid_edges(en)
+    cot_note = _cot_minimum_note(en, edges)
+    _mark_minimum(ax["F"], cot_min_at, cot_note, on_edge=bool(edges))
     for label in labels:  # in the final layout
         label()
     info = {
@@ -752,6 +754,8 @@ def fig4_8(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         "D_F_span_decades": float(en.attrs["D_F_span_decades"]),
         "COT_min": float(en.attrs["COT_min"]),
         "COT_min_at": [float(en.attrs["COT_min_at_x"]), float(en.attrs["COT_min_at_y"])],
+        "COT_min_on_grid_edges": edges,
+        "COT_min_note": cot_note,
         "COT_gradient_direction_deg": direction,
         "COT_gradient_spread_deg": float(en.attrs["COT_gradient_spread_deg"]),
         "D_I_share_range": _range(en["D_I_share"]),
@@ -762,25 +766,67 @@ def fig4_8(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     return FigureResult(fig, info, n_failed=int(np.asarray(failed.values, bool).sum()) if failed is not None else 0)
 
 
-def _mark_minimum(ax, at: tuple[float, float], text: str) -> None:
-    """A map's minimum as a large red cross on a white halo with its (a, b), so it shows inside the
+def _grid_edges(en: xr.Dataset) -> list[str]:
+    """The edges of the (a, b) grid on which the COT* minimum lies ("bottom", "right", ...; empty: interior),
+    from the map's ``COT_min_index_x/y``."""
+    i, j = int(en.attrs["COT_min_index_x"]), int(en.attrs["COT_min_index_y"])
+    n_x, n_y = en.sizes[str(en.attrs.get("x", "a"))], en.sizes[str(en.attrs.get("y", "b"))]
+    return [
+        name
+        for name, on in (("bottom", j == 0), ("top", j == n_y - 1), ("left", i == 0), ("right", i == n_x - 1))
+        if on
+    ]
+
+
+def _cot_minimum_note(en: xr.Dataset, edges: list[str]) -> str:
+    """Fig 4.8F's note beside the minimum: its value and place, whether it sits on the grid's edge (then the
+    minimum may lie beyond the grid), and what the thesis's bottom-right corner costs on this map."""
+    at = (float(en.attrs["COT_min_at_x"]), float(en.attrs["COT_min_at_y"]))
+    lines = [
+        rf"COT$^*_\mathrm{{min}}$ = {float(en.attrs['COT_min']):.3g} at $a = {_decade_text(at[0])}$, "
+        rf"$b = {_decade_text(at[1])}$"
+    ]
+    if edges:
+        side = " and ".join(edges)
+        lines += [
+            f"open circle: on the grid's {side} edge{'s' if len(edges) > 1 else ''},",
+            "the minimum may lie beyond it",
+        ]
+    rel = en["COT_rel"].transpose(str(en.attrs.get("x", "a")), str(en.attrs.get("y", "b"))).values
+    corner = float(rel[-1, 0])
+    if np.isfinite(corner) and corner > 1 + 1e-9:
+        lines.append(f"thesis: bottom-right corner (+{100 * (corner - 1):.1f} % here)")
+    elif np.isfinite(corner):
+        lines.append("the thesis's bottom-right corner")
+    return "\n".join(lines)
+
+
+def _mark_minimum(ax, at: tuple[float, float], text: str, on_edge: bool = False) -> None:
+    """A map's minimum as a large red cross on a white halo, an open red circle if it lies on the grid's
+    edge (a minimum of the grid, perhaps not of the map), with ``text`` beside it, so it shows inside the
     lowest colour band however wide that band is."""
     if not all(math.isfinite(v) and v > 0 for v in at):
         return
     x, y = math.log10(at[0]), math.log10(at[1])
     # not clipped: a minimum on the grid's edge (Fig 4.8F) shows whole
-    ax.plot(x, y, "x", color=OPTIMUM_COLOUR, ms=10, mew=2.4, zorder=8, path_effects=maps.halo(4.5), clip_on=False)
-    right = x < np.mean(ax.get_xlim())
+    marker = {"marker": "o", "mfc": "none", "ms": 9, "mew": 2.0} if on_edge else {"marker": "x", "ms": 10, "mew": 2.4}
+    ax.plot(x, y, ls="", color=OPTIMUM_COLOUR, zorder=8, path_effects=maps.halo(4.5), clip_on=False, **marker)
+    # the note in the panel's corner nearest the marker, on the marker's side of the panel and clear of it
+    right = x > np.mean(ax.get_xlim())
+    below = y > np.mean(ax.get_ylim())
     ax.annotate(
-        rf"{text}: $a = {_decade_text(at[0])}$, $b = {_decade_text(at[1])}$",
-        (x, y),
-        xytext=(8 if right else -8, 6),
+        text,
+        (0.98 if right else 0.02, y),
+        xycoords=("axes fraction", "data"),
+        xytext=(0, -9 if below else 9),
         textcoords="offset points",
-        ha="left" if right else "right",
-        fontsize=7,
+        ha="right" if right else "left",
+        va="top" if below else "bottom",
+        multialignment="left",
+        fontsize=6.5,
         color=OPTIMUM_COLOUR,
         zorder=8,
-        path_effects=maps.halo(2.5),
+        bbox=dict(boxstyle="round,pad=0.25", fc="white", ec="none", alpha=0.85),
     )
 
 
