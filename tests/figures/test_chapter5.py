@@ -457,6 +457,29 @@ def test_fig5_1B_names_f_max_and_does_not_call_a_line_end_a_maximum(products):
     assert any("no maximum" in t.get_text() for t in legend.get_texts())
 
 
+def test_fig5_1_names_its_characteristic_point_and_compares_f_max_and_U_max_with_the_thesis(products):
+    """Issue 18: the figure did not say which characteristic point it uses (full configuration (8.66, 0.027),
+    the U*/U*max = 0.95 crossing of the line) nor compare f_max = 5.6 f_c and U_max = 2.75 U_c with the
+    thesis's ≈ 5 and ≈ 2.4 (§5.2.1).  A's title names (a_c, b_c) and how it was chosen, from the analysis;
+    B's legend gives both ratios beside the thesis's, and a marker sits at the peak."""
+    fm = products["frequency_modulation"]
+    fig = f5.fig5_1({"frequency_modulation": fm}, {}).fig
+    title = fig.axes[0].get_title(loc="left")
+    assert f"= ({fm.attrs['a_c']:.3g}, {fm.attrs['b_c']:.3g})" in title and fm.attrs["x_c_note"] in title
+    f_max, U_max = float(fm["f_max"]), float(fm["U_max_rel"])
+    texts = [t.get_text() for t in fig.axes[1].get_legend().get_texts()]
+    assert rf"$f_\mathrm{{max}}$ = {f_max:.3g} $f_c$ (thesis ≈ 5)" in texts
+    assert rf"$U_\mathrm{{max}}$ = {U_max:.3g} $U_c$ (thesis ≈ 2.4)" in texts
+    twin = next(ax for ax in fig.axes if ax is not fig.axes[1] and ax.bbox.bounds == fig.axes[1].bbox.bounds)
+    peaks = [ln for ln in twin.get_lines() if ln.get_marker() == "D"]
+    assert len(peaks) == 1 and (peaks[0].get_xdata()[0], peaks[0].get_ydata()[0]) == (f_max, U_max)
+    # the numbers come from the product: another characteristic point is named as such
+    moved = fm.copy()
+    moved.attrs.update(a_c=2.0, b_c=0.5, x_c_note="a chosen point")
+    title = f5.fig5_1({"frequency_modulation": moved}, {}).fig.axes[0].get_title(loc="left")
+    assert "= (2, 0.5)" in title and "a chosen point" in title
+
+
 @pytest.mark.parametrize(
     "name, inputs, panels", [("fig5_2", "waveform_modulation", [4]), ("fig5_5", "viscosity_waveform", [4, 5])]
 )

@@ -27,7 +27,7 @@ from matplotlib.cm import ScalarMappable
 from matplotlib.colors import BoundaryNorm, ListedColormap
 from matplotlib.lines import Line2D
 
-from ..analysis.expectations.chapter5 import THESIS_FASTEST_5_5
+from ..analysis.expectations.chapter5 import THESIS_FASTEST_5_5, THESIS_FREQUENCY_5_1
 from ..model.results import usable
 from . import FigureResult, maps, style
 
@@ -286,6 +286,12 @@ def _line_markers(ax, fm: xr.Dataset, shown: np.ndarray) -> None:
     maps.mark_points(ax, fm.attrs["a_c"], fm.attrs["b_c"], marker="o", colour="black", size=8, mfc="white", mew=1.5)
 
 
+def _fc_note(fm: xr.Dataset) -> str:
+    """How Fig 5.1's characteristic point was chosen (the analysis' ``x_c_note``; §5.2.1 puts it on the I/II
+    boundary without numbers)."""
+    return str(fm.attrs.get("x_c_note", "")) or rf"$x_c$ = {float(fm.attrs['x_c']):.3g} on the line"
+
+
 def fig5_1(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     """Fig 5.1: frequency modulation at a fixed waveform (maps over (a, b), line f/f_c, BMR scan).
 
@@ -303,6 +309,14 @@ def fig5_1(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     n_failed = handle.n_failed
     maps.draw_lines(ax_a, fm, ["U_upper", "U_lower"])
     _line_markers(ax_a, fm, shown)
+    # which characteristic point f_c is (the thesis gives no numbers: "at the boundary between the
+    # pass-through and the low-pass regime", §5.2.1), left: the right slot holds a failed-point note
+    ax_a.set_title(
+        rf"large marker: $f_c$ at $(a_c, b_c)$ = ({fm.attrs['a_c']:.3g}, {fm.attrs['b_c']:.3g})" + "\n" + _fc_note(fm),
+        fontsize=6.5,
+        loc="left",
+        x=0.03,
+    )
 
     f_max = float(fm["f_max"])
     ax_b.plot(f_rel, fm["U_line"].values[shown], "-o", color="black", ms=3, label=r"$U^*/U^*_\mathrm{max}$")
@@ -314,15 +328,32 @@ def fig5_1(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     twin.tick_params(axis="y", colors=RED)
     # the f_max line named in the legend; a maximum only where it is one (not at an end of the line)
     at_end = "end of the frequency line" in str(fm["f_max_reason"].values) if "f_max_reason" in fm else False
-    f_max_label = rf"line end {f_max:.3g} $f_c$: no maximum" if at_end else rf"$f_\mathrm{{max}}$ = {f_max:.3g} $f_c$"
+    thesis_f, thesis_u = THESIS_FREQUENCY_5_1["f_max"], THESIS_FREQUENCY_5_1["U_max"]
+    f_max_label = (
+        rf"line end {f_max:.3g} $f_c$: no maximum (thesis $f_\mathrm{{max}}$ ≈ {thesis_f:g} $f_c$)"
+        if at_end
+        else rf"$f_\mathrm{{max}}$ = {f_max:.3g} $f_c$ (thesis ≈ {thesis_f:g})"
+    )
     vline = ax_b.axvline(f_max, color=RED, ls=":" if at_end else "--", lw=1.0, label=f_max_label)
+    entries = ax_b.get_lines()[:1] + twin.get_lines()[:1] + [vline]
+    U_max = float(fm["U_max_rel"])
+    if not at_end and math.isfinite(U_max):  # the peak, with the thesis's ratio
+        (peak,) = twin.plot(
+            [f_max],
+            [U_max],
+            ls="",
+            marker="D",
+            ms=5,
+            color=RED,
+            mec="black",
+            mew=0.5,
+            zorder=6,
+            label=rf"$U_\mathrm{{max}}$ = {U_max:.3g} $U_c$ (thesis ≈ {thesis_u:g})",
+        )
+        entries.append(peak)
     f_window = options.get("f_range", F_RANGE)
     _log_x(ax_b, F_LABEL, f_window)
-    style.place_clear(
-        ax_b,
-        lambda loc: ax_b.legend(handles=ax_b.get_lines()[:1] + twin.get_lines()[:1] + [vline], loc=loc),
-        make_room=True,
-    )
+    style.place_clear(ax_b, lambda loc: ax_b.legend(handles=entries, loc=loc, fontsize=6.5), make_room=True)
 
     for ax, name, label in (
         (ax_c, "map_COT_rel", r"$\log_{10}$ COT*/COT*$_\mathrm{min}$"),
@@ -378,6 +409,8 @@ def fig5_1(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         "f_min_at_beta_panel": _num(fm["f_min"].sel(beta=beta)),
         "MET_at_f_min_smallest_beta": _num(fm["MET_at_f_min"].values[scan][0]),
         "characteristic": str(fm.attrs.get("characteristic", "")),
+        "thesis_f_max": thesis_f,
+        "thesis_U_max_over_U_c": thesis_u,
     }
     return FigureResult(fig, info, n_failed=n_failed + _failed(fm, "n_failed_line"))
 

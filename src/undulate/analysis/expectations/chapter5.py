@@ -38,6 +38,9 @@ _SECTIONS = (
     ("viscosity_waveform", "rows_viscosity_waveform"),
 )
 
+#: Fig 5.1B as §5.2.1 prints it: "fmax is approximately five times larger than ... fc, whereas the maximum
+#: swimming Umax is only 2.4 larger than Uc" (rows and figure)
+THESIS_FREQUENCY_5_1 = {"f_max": 5.0, "U_max": 2.4}
 #: the fastest waveforms (λ0, c0) of Fig 5.5 as §5.3.2 prints them, at µ/µ0 = 1 and 10⁴ (rows and figure)
 THESIS_FASTEST_5_5 = {1.0: (1.13, 1.40), 1e4: (1.04, 1.75)}
 
@@ -101,20 +104,20 @@ def rows_frequency_modulation(fm: xr.Dataset) -> list:
         compare(
             "5.1",
             "f_max/f_c (fixed waveform)",
-            5.0,
+            THESIS_FREQUENCY_5_1["f_max"],
             _f(fm["f_max"]),
             rel=0.3,
-            thesis="≈5",
+            thesis=f"≈{THESIS_FREQUENCY_5_1['f_max']:g}",
             note=str(fm["f_max_reason"].values)
             or f"E24: f_c = {fm.attrs.get('characteristic')} (x_c = {fm.attrs.get('x_c', math.nan):.3g})",
         ),
         compare(
             "5.1",
             "U_max/U_c",
-            2.4,
+            THESIS_FREQUENCY_5_1["U_max"],
             _f(fm["U_max_rel"]),
             rel=0.15,
-            thesis="≈2.4",
+            thesis=f"≈{THESIS_FREQUENCY_5_1['U_max']:g}",
             note="E24: the ratio depends on where f_c sits on the line",
         ),
     ]
