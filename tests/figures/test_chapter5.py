@@ -322,6 +322,58 @@ def test_ext5_pareto_states_its_answer(products, tmp_path):
     assert box.y1 <= data.y0 or box.y0 >= data.y1
 
 
+def _flat_until(front, speed):
+    """The largest required speed at which a front still has its value at the slowest one (None: not flat)."""
+    ok = np.flatnonzero(np.isfinite(front))
+    last = None
+    for i in ok:
+        if abs(front[i] - front[ok[0]]) <= 1e-9 * abs(front[ok[0]]):
+            last = i
+        else:
+            break
+    return float(speed[last]) if last is not None and last > ok[0] else None
+
+
+def test_ext5_pareto_fits_a_log_ratio_axis_to_the_target_speeds_and_explains_the_flat_ends(products):
+    """Issue 18: the y range (up to the ratios of the slowest speeds, ~8 in the full configuration) squeezed
+    the 3–30 % between the fronts near the targets, and the plateaus at small U/U_top were unexplained.
+    The ratio axis is logarithmic and fitted to U/U_top ≥ lowest target − 0.2; the note says so, names what
+    leaves the range, and explains the flat ends with the speeds below which the fronts are flat (read here
+    from the fronts: frequency only without BMR, every strategy with BMR)."""
+    pa = products["pareto"]
+    result = f5.ext5_pareto({"pareto": pa, "frequency_modulation": products["frequency_modulation"]}, {})
+    ax = result.fig.axes[0]
+    assert ax.get_yscale() == "log" and result.info["y_scale"] == "log"
+    speed, targets = pa["speed"].values, pa["target"].values
+    fit_from = targets.min() - 0.2
+    top, whole = 1.0, 1.0
+    for case in pa["case"].values:
+        joint = pa["front_COT"].sel(site="characteristic", case=case, strategy="joint").values
+        for strategy in ("frequency", "waveform"):
+            ratio = pa["front_COT"].sel(site="characteristic", case=case, strategy=strategy).values / joint
+            top = max(top, np.nanmax(np.where((speed >= fit_from - 1e-9) & (speed <= 1 + 1e-9), ratio, np.nan)))
+            whole = max(whole, np.nanmax(np.where((speed >= targets.min() - 0.45) & (speed <= 1), ratio, np.nan)))
+    assert ax.get_ylim()[1] == pytest.approx(max(1.1, 1.05 * top))
+    note = result.fig.legends[0].get_title().get_text()
+    assert note == result.info["note"]
+    assert rf"y: log scale fitted to $U/U_\mathrm{{top}}$ ≥ {fit_from:g}" in note
+    if whole > ax.get_ylim()[1]:
+        assert f"(up to {whole:.1f} at" in note  # what leaves the range is named with its largest ratio
+    assert "a front is the cheapest gait at least that fast" in note
+    flat = {"no BMR": [], "BMR": []}
+    for case in flat:
+        for strategy in ("frequency",) if case == "no BMR" else ("frequency", "waveform", "joint"):
+            end = _flat_until(pa["front_COT"].sel(site="characteristic", case=case, strategy=strategy).values, speed)
+            if end is not None:
+                flat[case].append(end)
+    one_line = " ".join(note.split())
+    for case, ends in flat.items():
+        if ends:
+            expected = f"{min(ends):.2f}" if np.isclose(min(ends), max(ends)) else f"{min(ends):.2f}–{max(ends):.2f}"
+            assert rf"$U/U_\mathrm{{top}}$ = {expected}" in one_line, (case, expected)
+    assert flat["BMR"], "the synthetic fronts with BMR are flat below their cheapest gait"
+
+
 def test_catalogue_declares_every_chapter5_output():
     from undulate.pipeline.catalogue import analysis_product, chapter5, figure, resolve
 

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import json
 import math
+import textwrap
 from typing import Any, Mapping, Sequence
 
 import matplotlib.pyplot as plt
@@ -1045,11 +1046,75 @@ STRATEGY_STYLES = {"frequency": {"color": BLUE, "marker": "o"}, "waveform": {"co
 #: the cost case is told apart by the line style (solid with BMR, dashed without)
 CASE_STYLES = {"BMR": {"ls": "-", "lw": 1.5}, "no BMR": {"ls": (0, (4, 2)), "lw": 1.2}}
 STRATEGY_LABELS = {"frequency": "frequency only", "waveform": "waveform only", "joint": "frequency + waveform"}
+STRATEGIES_DRAWN = ("frequency", "waveform", "joint")
 #: fixed waveform of the frequency-only strategy, by the pareto option ``fixed_waveform``
 FIXED_WAVEFORM_TEXT = {
     "observed": r"the observed $\lambda_0 = 1$, $A_0 = 2\pi$",
     "fastest": "the fastest waveform at the site",
 }
+
+
+#: ext5_pareto's y range is fitted to the ratios at U/U_top from this far below the lowest target speed up to 1
+#: (the speeds the question is asked at); slower, the waveform-only fronts without BMR leave it
+PARETO_Y_FIT_BELOW_TARGETS = 0.2
+#: characters per line of ext5_pareto's note under the panels (the width of its two-line header)
+NOTE_WIDTH = 150
+#: ticks of ext5_pareto's logarithmic ratio axis (those inside its range)
+PARETO_Y_TICKS = (0.5, 0.8, 1.0, 1.2, 1.5, 2.0, 3.0, 5.0, 10.0)
+
+
+def _flat_end(front: np.ndarray, speed: np.ndarray) -> float:
+    """The speed up to which a front keeps its value at the slowest required speed (NaN: not flat there):
+    min {COT : U ≥ s} is the same gait for every s below the speed of the strategy's cheapest gait."""
+    finite = np.isfinite(front)
+    if not finite.any():
+        return math.nan
+    first = int(np.argmax(finite))
+    same = np.isclose(front[first:], front[first], rtol=1e-9, atol=0.0)
+    n = int(np.argmin(same)) if not same.all() else len(same)
+    return float(speed[first + n - 1]) if n > 1 else math.nan
+
+
+def _range_text(values) -> str:
+    """'0.08' or '0.08–0.10' of the finite values (empty if none)."""
+    v = [x for x in values if math.isfinite(x)]
+    if not v:
+        return ""
+    lo, hi = min(v), max(v)
+    return f"{lo:.2f}" if math.isclose(lo, hi) else f"{lo:.2f}–{hi:.2f}"
+
+
+def _pareto_flat_note(pa: xr.Dataset, panels: Sequence[str], cases: Sequence[str]) -> dict:
+    """Why the ratios are flat at small U/U_top, from the fronts: a front is the cheapest gait at least as
+    fast as the required speed, so below the speed of a strategy's cheapest gait it keeps that gait's
+    COT.  Without BMR the cheapest is the slowest gait computed (the frequency line's low-f end: COT ∝ f),
+    with a BMR a faster one (slow gaits pay the BMR for longer)."""
+    speed = pa["speed"].values
+    ends: dict[str, list[float]] = {"no BMR": [], "BMR": []}
+    for site in panels:
+        for case in cases:
+            strategies = ("frequency",) if case == "no BMR" else STRATEGIES_DRAWN
+            for strategy in strategies:
+                ends[case].append(_flat_end(pa["front_COT"].sel(site=site, case=case, strategy=strategy).values, speed))
+    out = {case: _range_text(v) for case, v in ends.items()}
+    parts = []
+    if out["no BMR"]:
+        parts.append(
+            "without BMR the cheapest is the slowest gait computed (frequency only: "
+            rf"$U/U_\mathrm{{top}}$ = {out['no BMR']}, the low-$f$ end of its line)"
+        )
+    if out["BMR"]:
+        parts.append(rf"with BMR a faster one ($U/U_\mathrm{{top}}$ = {out['BMR']}: the BMR per distance grows as 1/U)")
+    text = ""
+    if parts:
+        text = (
+            "Flat at small U: a front is the cheapest gait at least that fast, so below the speed of a strategy's "
+            "cheapest gait it keeps that gait's COT (a ratio is flat where both of its fronts are); "
+            + "; ".join(parts)
+            + "."
+        )
+        text = textwrap.fill(text, NOTE_WIDTH, break_on_hyphens=False)
+    return {"text": text, "flat_below_no_BMR": out["no BMR"], "flat_below_BMR": out["BMR"]}
 
 
 def _pareto_title(pa: xr.Dataset, site: str, fm: xr.Dataset | None) -> str:
@@ -1088,7 +1153,9 @@ def ext5_pareto(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult
     speed = pa["speed"].values
     targets = pa["target"].values
     ratios: dict[str, dict] = {}
-    y_top = 1.0
+    y_top, off_scale = 1.0, []  # off_scale: (ratio, speed, strategy, case) of what the y range leaves out
+    fit_from = float(np.nanmin(targets)) - PARETO_Y_FIT_BELOW_TARGETS
+    x_low = float(np.nanmin(targets)) - 0.45
     for ax, site in zip(axes, panels):
         sub = pa.sel(site=site)
         ratios[site] = {}
@@ -1100,8 +1167,12 @@ def ext5_pareto(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult
                 shown = np.isfinite(ratio)
                 if not shown.any():
                     continue
-                visible = shown & (speed <= 1.0 + 1e-9) & (speed >= float(np.nanmin(targets)) - 0.45)
-                y_top = max(y_top, float(np.nanmax(ratio[visible], initial=1.0)))
+                fitted = shown & (speed <= 1.0 + 1e-9) & (speed >= fit_from - 1e-9)
+                y_top = max(y_top, float(np.nanmax(ratio[fitted], initial=1.0)))
+                visible = shown & (speed <= 1.0 + 1e-9) & (speed >= x_low)
+                if visible.any():
+                    k = int(np.nanargmax(np.where(visible, ratio, np.nan)))
+                    off_scale.append((float(ratio[k]), float(speed[k]), strategy, case))
                 ax.plot(speed[shown], ratio[shown], color=STRATEGY_STYLES[strategy]["color"], **CASE_STYLES[case])
                 at = [float(np.interp(t, speed[shown], ratio[shown], left=np.nan, right=np.nan)) for t in targets]
                 ax.plot(targets, at, ls="", ms=4, mfc="white", mew=1.0, **STRATEGY_STYLES[strategy])
@@ -1121,7 +1192,7 @@ def ext5_pareto(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult
                 )
                 ratios[site][f"refined_joint/{case}"] = [_num(v) for v in refined]
         ax.axhline(1.0, color="black", lw=1.0)
-        ax.set_xlim(float(np.nanmin(targets)) - 0.45, 1.0)
+        ax.set_xlim(x_low, 1.0)
         ax.set_xlabel(r"$U\,/\,U_\mathrm{top}$")
         ax.set_ylabel(r"COT / COT$_\mathrm{joint}$ at the same $U$")
         ax.set_title(_pareto_title(pa, site, fm), fontsize=7, loc="left")
@@ -1130,8 +1201,28 @@ def ext5_pareto(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult
     # refined joint optima can lie below the grid's joint front (ratio < 1): keep them in view
     plotted = [v for site in ratios.values() for values in site.values() for v in values if v is not None]
     y_low = min([1.0, *plotted])
+    # a log ratio axis fitted to the speeds of the question (U/U_top ≥ lowest target − 0.2): on a linear axis
+    # up to the slow end's ratios (~8) the 3–30 % between the fronts near the targets were a few pixels
+    y_lim = (min(0.97, 0.97 * y_low), max(1.1, 1.05 * y_top))
+    from matplotlib.ticker import FixedLocator, NullFormatter, NullLocator
+
+    ticks = [t for t in PARETO_Y_TICKS if y_lim[0] <= t <= y_lim[1]]
     for ax in axes[: len(panels)]:
-        ax.set_ylim(min(0.97, 0.97 * y_low), max(1.1, 1.05 * y_top))
+        ax.set_yscale("log")
+        ax.set_ylim(*y_lim)
+        ax.yaxis.set_major_locator(FixedLocator(ticks))
+        ax.yaxis.set_major_formatter(lambda v, _pos: f"{v:g}")
+        ax.yaxis.set_minor_locator(NullLocator())
+        ax.yaxis.set_minor_formatter(NullFormatter())
+    beyond = [o for o in off_scale if o[0] > y_lim[1]]
+    scale_text = rf"y: log scale fitted to $U/U_\mathrm{{top}}$ ≥ {fit_from:g} (up to {y_lim[1]:.2f})"
+    if beyond:
+        worst = max(beyond)
+        scale_text += (
+            f"; slower, {STRATEGY_LABELS[worst[2]]} {'with' if worst[3] == 'BMR' else 'without'} BMR leaves it "
+            rf"(up to {worst[0]:.1f} at $U/U_\mathrm{{top}}$ = {worst[1]:.2f})"
+        )
+    flat = _pareto_flat_note(pa, panels, cases)
     from matplotlib.lines import Line2D
 
     handles = [
@@ -1164,7 +1255,8 @@ def ext5_pareto(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult
             label="joint optimum refined by simulation (grey: without BMR)",
         ),
     ]
-    fig.legend(handles=handles, loc="outside lower center", ncols=3, fontsize=6.5)
+    note = "\n".join(t for t in (flat["text"], scale_text) if t)
+    fig.legend(handles=handles, loc="outside lower center", ncols=3, fontsize=6.5, title=note, title_fontsize=6.5)
     takeaway = _pareto_takeaway(ratios, [float(t) for t in targets])
     fixed = FIXED_WAVEFORM_TEXT.get(
         str(pa.attrs.get("fixed_waveform", "observed")), str(pa.attrs.get("fixed_waveform"))
@@ -1190,6 +1282,11 @@ def ext5_pareto(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult
             f"{s}/{c}": [_num(v) for v in pa["gain_waveform"].sel(site=s, case=c).values] for s in panels for c in cases
         },
         "targets": [_num(v) for v in targets],
+        "y_scale": "log",
+        "y_limits": [float(v) for v in y_lim],
+        "y_fitted_from_speed": fit_from,
+        "flat_note": flat,
+        "note": note,
     }
     return FigureResult(fig, info)
 
