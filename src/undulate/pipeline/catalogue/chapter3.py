@@ -109,8 +109,10 @@ FIGURES = [
         caption="Errors in R, U and W against Δt (N = 1000) and N (Δt = 1e-4) per BDF order k, with Picard "
         "iteration: slopes 1.00 (k = 1) and 2.06 (k = 2) in time, 2.18 in space; saturation near "
         "2.81e-4, 1.71e-5, 5.32e-8.  The N panels leave out the reference's own N (its error against "
-        "itself is only the time error), as the fits do; each fitted slope carries its r².  Our scheme "
-        "iterates with Newton's method and the exact Jacobian, not Picard.",
+        "itself is only the time error), as the fits do; each fitted slope carries its r², the Δt panels' "
+        "slopes in one block naming each k.  Our scheme iterates with Newton's method and the exact Jacobian, "
+        "not Picard; a note under the panels gives the thesis's saturation levels beside our smallest errors "
+        "(no plateau at those levels: they are its solver's tolerances, §3.5.2).",
         chapter=3,
     ),
     Figure(

@@ -210,8 +210,11 @@ FIGURES = [
         "fastest waveform at the site's frequency), with (solid) and without (dashed) a BMR of 0.1 "
         "W_top; 1 is the joint optimum of the grids, stars the joint optima at 50, 70 and 90 % of "
         "U_top refined by direct simulation, over the same grid front (their distance from 1 is the "
-        "grid's interpolation error plus the refinement's gain). The figure's headline states the "
-        "answer, from the grid fronts at the target speeds.",
+        "grid's interpolation error plus the refinement's gain). The ratio axis is logarithmic, fitted to "
+        "U/U_top ≥ the lowest target − 0.2 (what is slower and dearer leaves it, named in the note); the curves "
+        "are flat at small U/U_top where both fronts are: below a strategy's cheapest gait its front keeps that "
+        "gait's COT. "
+        "The figure's headline states the answer, from the grid fronts at the target speeds.",
         chapter=5,
     ),
 ]
