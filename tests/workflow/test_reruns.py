@@ -1,4 +1,5 @@
-"""What reruns after an edit, read off the dry-run job list of a finished Chapter 3 run.
+"""What reruns after an edit of a finished Chapter 3 run, judged by the files a real run rewrites
+under ``results/`` (not by Snakemake's console text):
 
 * editing one plotting function reruns that figure's job only;
 * editing one analysis function reruns its analysis job and the figures that use it, no simulation;
@@ -24,19 +25,18 @@ pytestmark = pytest.mark.skipif(not Path(SNAKEMAKE).exists(), reason="snakemake 
 TARGETS = ["fig3_4", "fig3_5", "fig3_7"]
 
 
-def _run(copy, *args):
+def _run(copy, *targets):
     env = {**os.environ, "PYTHONPATH": str(copy / "src")}
     cp = subprocess.run(
         [
             SNAKEMAKE,
             "--cores",
             "2",
-            *TARGETS,
+            *(targets or TARGETS),
             "--configfile",
             "config/smoke.yaml",
             "--config",
             f"results_dir={copy / 'results'}",
-            *args,
         ],
         cwd=copy,
         capture_output=True,
@@ -45,15 +45,34 @@ def _run(copy, *args):
         timeout=600,
     )
     assert cp.returncode == 0, cp.stderr[-3000:]
-    return cp.stdout + cp.stderr
 
 
-def _planned(copy) -> dict[str, int]:
-    """{rule: job count} of a dry run (Snakemake's job-stats table)."""
-    out = _run(copy, "--dry-run")
-    if "Nothing to be done" in out:
-        return {}
-    return {m.group(1): int(m.group(2)) for m in re.finditer(r"^(\w+)\s+(\d+)$", out, re.M) if m.group(1) != "total"}
+#: folders under results/ that are bookkeeping, not outputs: job logs, point locks, sweep plans
+_BOOKKEEPING = (("logs",), ("locks",), ("sweeps", "plans"))
+
+
+def _files(copy) -> dict[str, int]:
+    """{path under results/: mtime in ns} of every output file (bookkeeping aside)."""
+    root = copy / "results"
+    out = {}
+    for path in root.rglob("*"):
+        rel = path.relative_to(root)
+        if path.is_file() and not any(rel.parts[: len(b)] == b for b in _BOOKKEEPING):
+            out[rel.as_posix()] = path.stat().st_mtime_ns
+    return out
+
+
+def _rewritten(copy, *targets) -> set[str]:
+    """The files under results/ that a real run (of ``targets``, default :data:`TARGETS`) writes."""
+    before = _files(copy)
+    _run(copy, *targets)
+    return {path for path, mtime in _files(copy).items() if before.get(path) != mtime}
+
+
+def _outputs(fig_id: str) -> set[str]:
+    from undulate.pipeline.catalogue import figure
+
+    return {p.removeprefix("./") for p in figure(fig_id).outputs(".").values()}
 
 
 def _edit(path: Path, old: str, new: str) -> None:
@@ -69,7 +88,7 @@ def finished_copy(tmp_path_factory):
         src = REPO / item
         (shutil.copytree if src.is_dir() else shutil.copy)(src, copy / item)
     _run(copy)
-    assert _planned(copy) == {}
+    assert _rewritten(copy) == set()  # a finished run: a second one writes nothing
     return copy
 
 
@@ -82,8 +101,7 @@ def test_editing_a_plotting_function_reruns_only_that_figure(finished_copy):
     text = path.read_text()
     header = re.search(rf"def {name}\(.*?\).*?:\n", text, re.S).group(0)
     _edit(path, header, header + "    _edited = True  # noqa: F841\n")
-    assert _planned(finished_copy) == {"fig3_4": 1}
-    _run(finished_copy)
+    assert _rewritten(finished_copy) == _outputs("fig3_4")
 
 
 def test_editing_an_analysis_function_reruns_it_and_its_figures_only(finished_copy):
@@ -96,19 +114,23 @@ def test_editing_an_analysis_function_reruns_it_and_its_figures_only(finished_co
     match = re.search(rf"def {name}\(.*?\).*?:\n(\s+)", text, re.S)
     _edit(path, match.group(0), match.group(0) + "_edited = True  # noqa: F841\n" + match.group(1))
     users = {f.id for f in FIGURES if any(i.kind == "analysis" and i.name == product.id for i in f.inputs.values())}
-    planned = _planned(finished_copy)
-    assert set(planned) == {f"analysis_{product.id}"} | (users & set(TARGETS)), planned
-    assert "simulate_chunk" not in planned and "aggregate_sweep" not in planned
-    _run(finished_copy)
+    product_file = product.output.path(".").removeprefix("./")
+    rewritten = _rewritten(finished_copy)
+    figures = set().union(*(_outputs(f) for f in users & set(TARGETS)))
+    assert figures and product_file in rewritten and figures <= rewritten, rewritten
+    # nothing else: no simulation, no aggregate (a csv product writes its table beside the netCDF)
+    assert all(p.startswith(f"analysis/{product.id}.") for p in rewritten - figures), rewritten
 
 
 def test_bumping_the_numerics_version_reruns_everything(finished_copy):
     path = finished_copy / "src" / "undulate" / "model" / "parameters.py"
     match = re.search(r'^NUMERICS_VERSION = "([^"]+)"', path.read_text(), re.M)
     _edit(path, match.group(0), f'NUMERICS_VERSION = "{match.group(1)}-next"')
-    planned = _planned(finished_copy)
-    assert planned.get("simulate_chunk", 0) >= 1 and planned.get("aggregate_sweep", 0) >= 1, planned
-    assert {"fig3_5", "fig3_7"} <= set(planned)  # everything that rests on a simulation (fig3_4 is analytic)
+    rewritten = _rewritten(finished_copy)
+    assert any(p.startswith("chunks/") for p in rewritten) and any(p.startswith("sweeps/") for p in rewritten)
+    assert any(p.startswith("points/") for p in rewritten)  # the points simulated again under the new version
+    # everything that rests on a simulation (fig3_4 is analytic but its code reads the version too)
+    assert _outputs("fig3_5") | _outputs("fig3_7") <= rewritten
 
 
 # ------------------------------------------------------------------ a dependent sweep's registry entry
@@ -118,33 +140,6 @@ DEPENDENT = "S2_regime_points"
 
 def _dependent_target(copy: Path) -> str:
     return str(copy / "results" / "sweeps" / f"{DEPENDENT}.nc")
-
-
-def _planned_dependent(copy) -> dict[str, int]:
-    env = {**os.environ, "PYTHONPATH": str(copy / "src")}
-    cp = subprocess.run(
-        [
-            SNAKEMAKE,
-            "--cores",
-            "2",
-            _dependent_target(copy),
-            "--configfile",
-            "config/smoke.yaml",
-            "--config",
-            f"results_dir={copy / 'results'}",
-            "--dry-run",
-        ],
-        cwd=copy,
-        capture_output=True,
-        text=True,
-        env=env,
-        timeout=600,
-    )
-    assert cp.returncode == 0, cp.stderr[-3000:]
-    out = cp.stdout + cp.stderr
-    if "Nothing to be done" in out:
-        return {}
-    return {m.group(1): int(m.group(2)) for m in re.finditer(r"^(\w+)\s+(\d+)$", out, re.M) if m.group(1) != "total"}
 
 
 def _declaration(path: Path, sweep_id: str) -> tuple[str, dict[str, str]]:
@@ -174,26 +169,8 @@ def dependent_copy(tmp_path_factory):
     for item in ("src", "workflow", "config", "data", "Snakefile", "profiles"):
         src = REPO / item
         (shutil.copytree if src.is_dir() else shutil.copy)(src, copy / item)
-    env = {**os.environ, "PYTHONPATH": str(copy / "src")}
-    cp = subprocess.run(
-        [
-            SNAKEMAKE,
-            "--cores",
-            "2",
-            _dependent_target(copy),
-            "--configfile",
-            "config/smoke.yaml",
-            "--config",
-            f"results_dir={copy / 'results'}",
-        ],
-        cwd=copy,
-        capture_output=True,
-        text=True,
-        env=env,
-        timeout=900,
-    )
-    assert cp.returncode == 0, cp.stderr[-3000:]
-    assert _planned_dependent(copy) == {}
+    _run(copy, _dependent_target(copy))
+    assert _rewritten(copy, _dependent_target(copy)) == set()
     return copy, copy / "src" / "undulate" / "pipeline" / "catalogue" / f"chapter{dep.chapter}.py"
 
 
@@ -219,7 +196,10 @@ def test_editing_a_dependent_sweep_entry_reruns_that_sweep_only(dependent_copy):
             )
             assert edited != call
             path.write_text(original.replace(call, edited, 1))
-            assert _planned_dependent(copy) == {f"dependent_{DEPENDENT}": 1}, field
+            rewritten = _rewritten(copy, _dependent_target(copy))
+            # the dependent sweep's aggregate, and the points it simulated anew, nothing else
+            assert {p for p in rewritten if not p.startswith("points/")} == {f"sweeps/{DEPENDENT}.nc"}, field
     finally:
         path.write_text(original)
-    assert _planned_dependent(copy) == {}  # the recorded fingerprint is the original one again
+    assert f"sweeps/{DEPENDENT}.nc" in _rewritten(copy, _dependent_target(copy))  # back to the original entry
+    assert _rewritten(copy, _dependent_target(copy)) == set()
