@@ -7,6 +7,8 @@ matplotlib's own path–box intersection, markers by their vertices grown by the
 import numpy as np
 from matplotlib.path import Path
 
+from undulate.figures.style import lay_out
+
 
 def box_of(artist):
     """Display box of a legend or text, with a text's box patch (draw the figure first: the box is
@@ -66,10 +68,10 @@ def inside(ax, box, pad: float = 1.0) -> bool:
 
 
 def boxes_inside(fig, skip=tuple("ABCDEF")):
-    """(axes, artist, text) for every legend and text drawn inside a panel's data area, the figure drawn
-    first; panel letters and boxes outside the data area are left out (lines are clipped at the frame,
+    """(axes, artist, text) for every legend and text drawn inside a panel's data area, the figure laid
+    out first (the layout and text extents of a draw, without its pixels); panel letters and boxes outside the data area are left out (lines are clipped at the frame,
     :func:`covered` does not clip)."""
-    fig.canvas.draw()
+    lay_out(fig)
     for ax in fig.axes:
         artists = list(ax.texts) + ([ax.get_legend()] if ax.get_legend() is not None else [])
         for artist in artists:

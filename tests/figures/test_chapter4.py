@@ -13,6 +13,7 @@ import pytest
 import xarray as xr
 
 from figures.overlap import box_of, boxes_inside, covered
+from figures.shared import Drawn
 from undulate.analysis.expectations import chapter4 as expectations
 from undulate.analysis.products import chapter4 as analysis
 from undulate.figures import chapter4
@@ -120,6 +121,21 @@ def inputs():
     }
 
 
+@pytest.fixture(scope="module")
+def drawn(inputs):
+    """``drawn(name)``: the FigureResult of ``chapter4.<name>`` on the inputs its catalogue entry declares,
+    drawn once per module and shared by the tests that only inspect it (a test that changes a figure or
+    its inputs draws its own)."""
+
+    def draw(name):
+        figure = next(f for f in catalogue.FIGURES if f.id == name)
+        return getattr(chapter4, name)({key: inputs[key] for key in figure.inputs}, {})
+
+    results = Drawn(draw)
+    yield results
+    results.close()
+
+
 def panel_letters(fig):
     """The bold letters style.label_panels puts just outside the top-left corner of each panel."""
     return sorted(
@@ -141,8 +157,8 @@ def save(result, tmp_path, name):
     return path
 
 
-def test_fig4_2_phase_lag(inputs, tmp_path):
-    result = chapter4.fig4_2(inputs, {})
+def test_fig4_2_phase_lag(drawn, tmp_path):
+    result = drawn("fig4_2")
     assert panel_letters(result.fig) == list("ABCDEF")
     example = result.info["example"]
     assert (example["a"], example["b"]) == (300.0, 0.01)
@@ -153,8 +169,8 @@ def test_fig4_2_phase_lag(inputs, tmp_path):
     save(result, tmp_path, "fig4_2")
 
 
-def test_fig4_3_amplitude(inputs, tmp_path):
-    result = chapter4.fig4_3(inputs, {})
+def test_fig4_3_amplitude(drawn, tmp_path):
+    result = drawn("fig4_3")
     assert panel_letters(result.fig) == list("ABCDEF")
     assert result.info["cross"]["A_mean_over_A0"] == pytest.approx(1.0, abs=0.01)
     assert result.info["star"]["A_mean_over_A0"] == pytest.approx(0.6, abs=0.01)
@@ -162,8 +178,8 @@ def test_fig4_3_amplitude(inputs, tmp_path):
     save(result, tmp_path, "fig4_3")
 
 
-def test_fig4_4_wavelength(inputs, tmp_path):
-    result = chapter4.fig4_4(inputs, {})
+def test_fig4_4_wavelength(drawn, tmp_path):
+    result = drawn("fig4_4")
     assert panel_letters(result.fig) == list("ABCDEF")
     assert result.info["cross"]["lam_mean"] == pytest.approx(1.0, abs=0.01)
     assert result.info["star"]["lam_mean"] == pytest.approx(0.8, abs=0.01)
@@ -201,20 +217,20 @@ def test_fig4_4_needs_the_example_runs(inputs):
         chapter4.fig4_4(inputs, {"star": [1000.0, 0.1]})
 
 
-def test_fig4_5_and_4_6_regimes(inputs, tmp_path):
-    r5 = chapter4.fig4_5(inputs, {})
+def test_fig4_5_and_4_6_regimes(drawn, tmp_path):
+    r5 = drawn("fig4_5")
     assert panel_letters(r5.fig) == list("ABCD")
     assert set(r5.info["regime_counts"]) == {"I", "II", "III"}
     assert sum(r5.info["regime_counts"].values()) == 13 * 7 - 1  # the failed point is not classified
-    r6 = chapter4.fig4_6(inputs, {})
+    r6 = drawn("fig4_6")
     assert panel_letters(r6.fig) == list("ABCDE")
     assert {"Ia", "IIa", "IIb", "III"} <= set(r6.info["regime_counts"])
     save(r5, tmp_path, "fig4_5")
     save(r6, tmp_path, "fig4_6")
 
 
-def test_fig4_7_snapshots(inputs, tmp_path):
-    result = chapter4.fig4_7(inputs, {})
+def test_fig4_7_snapshots(drawn, tmp_path):
+    result = drawn("fig4_7")
     assert panel_letters(result.fig) == list("ABCDE")
     widths = {k: v["half_width"] for k, v in result.info["points"].items()}
     assert widths["I"] == pytest.approx(0.12, rel=0.02) and widths["III"] == pytest.approx(0.005, rel=0.05)
@@ -236,7 +252,7 @@ def _drawn_class(ax, point):
 
 
 @pytest.mark.parametrize("figure", ["fig4_5", "fig4_6", "fig4_7", "fig4_8"])
-def test_regime_cells_end_at_the_boundary_lines(inputs, figure):
+def test_regime_cells_end_at_the_boundary_lines(inputs, drawn, figure):
     """Issue 18 (Fig 4.7A): the regime cells poked up to half a grid step past the U/Umax lines drawn over
     them.  A fifth of a grid step either side of the middle of every line segment (away from the failed
     point and the panel's edge), the cell drawn has the speed regime of its side of the line (the side
@@ -245,7 +261,7 @@ def test_regime_cells_end_at_the_boundary_lines(inputs, figure):
 
     from undulate.analysis.regimes import contour_segments
 
-    result = getattr(chapter4, figure)(inputs, {})
+    result = drawn(figure)
     reg = inputs["regimes"]
     ax = {"fig4_5": 3, "fig4_6": 4, "fig4_7": 0, "fig4_8": 0}[figure]
     ax = [a for a in result.fig.axes if a.get_label() != "<colorbar>"][ax]
@@ -274,8 +290,8 @@ def test_regime_cells_end_at_the_boundary_lines(inputs, figure):
     assert checked >= 10
 
 
-def test_fig4_8_energies(inputs, tmp_path):
-    result = chapter4.fig4_8(inputs, {})
+def test_fig4_8_energies(inputs, drawn, tmp_path):
+    result = drawn("fig4_8")
     assert panel_letters(result.fig) == list("ABCDEF")
     en = inputs["energetics"]
     assert result.info["W_span_decades"] == pytest.approx(en.attrs["W_span_decades"])
@@ -284,8 +300,8 @@ def test_fig4_8_energies(inputs, tmp_path):
     save(result, tmp_path, "fig4_8")
 
 
-def test_fig4_9_bmr(inputs, tmp_path):
-    result = chapter4.fig4_9(inputs, {})
+def test_fig4_9_bmr(drawn, tmp_path):
+    result = drawn("fig4_9")
     assert panel_letters(result.fig) == list("ABCDE")
     assert set(result.info["panels"]) == {"0.1", "10"}
     assert result.info["b_line"] == pytest.approx(10**-2.5)
@@ -325,11 +341,11 @@ def test_video4_1_rescales_the_met_map_per_frame_and_labels_a_dashed_b_line(inpu
     assert len(set(limits)) > 1  # the scale follows the frame (a fixed one left late frames uniform)
 
 
-def test_fig4_8_marks_the_cot_minimum_and_fig4_9_names_both_normalisations(inputs):
-    r8 = chapter4.fig4_8(inputs, {})
+def test_fig4_8_marks_the_cot_minimum_and_fig4_9_names_both_normalisations(drawn):
+    r8 = drawn("fig4_8")
     ax_f = [ax for ax in r8.fig.axes if any("COT" in t.get_text() and "min" in t.get_text() for t in ax.texts)]
     assert ax_f, "the COT minimum is annotated on panel F"
-    r9 = chapter4.fig4_9(inputs, {})
+    r9 = drawn("fig4_9")
     labels = [ax.get_ylabel() for ax in r9.fig.axes]
     assert any("min,line" in lab for lab in labels) and any("min,map" in lab for lab in labels)
     assert "MET_opt_decades" in r9.info["narrative"]
@@ -343,14 +359,14 @@ def _cot_minimum_marks(fig):
     return marks, notes
 
 
-def test_fig4_8F_says_where_the_cot_minimum_is_and_that_it_sits_on_the_grid_edge(inputs):
+def test_fig4_8F_says_where_the_cot_minimum_is_and_that_it_sits_on_the_grid_edge(inputs, drawn):
     """Issue 18: the COT* minimum sits on the bottom edge of the b range (full configuration: a = 10^3.3,
     b = 10^-3), said only in Fig 4.9's footnote.  4.8F marks it with an open circle (a minimum of the grid,
     perhaps not of the map) and a note with its value, its place, the edge, and the thesis's bottom-right
     corner with what it costs on this map (the synthetic plane's minimum is on its bottom edge too)."""
     en = inputs["energetics"]
     assert en.attrs["COT_min_index_y"] == 0 and 0 < en.attrs["COT_min_index_x"] < en.sizes["a"] - 1
-    result = chapter4.fig4_8(inputs, {})
+    result = drawn("fig4_8")
     marks, notes = _cot_minimum_marks(result.fig)
     assert len(marks) == 1 and len(notes) == 1
     assert marks[0].get_marker() == "o" and marks[0].get_markerfacecolor() == "none"
@@ -394,11 +410,10 @@ def test_headline_rows_measure_the_synthetic_plane(inputs):
 
 
 @pytest.mark.parametrize("name, n_boxes", [("fig4_3", 2), ("fig4_4", 6), ("fig4_6", 1), ("fig4_8", 3), ("fig4_9", 3)])
-def test_legends_and_labels_cover_no_line_or_marker(inputs, name, n_boxes):
+def test_legends_and_labels_cover_no_line_or_marker(drawn, name, n_boxes):
     """Issue 18: labels over lines (4.8A's "B↓" on the homogeneous line, 4.9A/B's b-line value on the
     regime lines, 4.9E's legend on the a_opt line, 4.4C/D's legend crossed by the s_cut line)."""
-    figure = next(f for f in catalogue.FIGURES if f.id == name)
-    fig = getattr(chapter4, name)({key: inputs[key] for key in figure.inputs}, {}).fig
+    fig = drawn(name).fig  # drawn on the inputs its catalogue entry declares
     checked = 0
     for ax, artist, text in boxes_inside(fig):
         assert covered(ax, box_of(artist)) == [], (name, text, covered(ax, box_of(artist)))
@@ -406,7 +421,7 @@ def test_legends_and_labels_cover_no_line_or_marker(inputs, name, n_boxes):
     assert checked >= n_boxes
 
 
-def test_fig4_9_keeps_the_failed_point_note_beside_the_bmr_title(inputs):
-    fig = chapter4.fig4_9({"regimes": inputs["regimes"], "bmr_scan": inputs["bmr_scan"]}, {}).fig
+def test_fig4_9_keeps_the_failed_point_note_beside_the_bmr_title(drawn):
+    fig = drawn("fig4_9").fig  # drawn on its declared inputs, regimes and bmr_scan
     for ax in fig.axes[:2]:  # A and B
         assert "failed" in ax.get_title(loc="right") and "BMR" in ax.get_title(loc="left")

@@ -14,11 +14,12 @@ import pytest
 import xarray as xr
 
 from figures.overlap import box_of, boxes_inside, covered
+from figures.shared import Drawn
 from undulate.analysis import pareto as pa
 from undulate.analysis.expectations import chapter5 as ex5
 from undulate.analysis.products import chapter5 as ch5
 from undulate.figures import chapter5 as f5
-from undulate.figures.style import save
+from undulate.figures.style import lay_out, save
 
 A_C, B_C = 1.0, 10**-2.5
 LAM0 = np.array([0.5, 0.8, 1.1, 1.4, 1.7, 2.0])
@@ -141,6 +142,29 @@ def products():
     return out
 
 
+INPUTS = {
+    "fig5_1": ("frequency_modulation",),
+    "fig5_2": ("waveform_modulation",),
+    "fig5_3": ("frequency_waveform",),
+    "fig5_4": ("frequency_adaptation",),
+    "fig5_5": ("viscosity_waveform",),
+    "fig5_6": ("S5_optima", "s5_optima_points"),
+    "fig5_7": ("viscosity_waveform",),
+    "fig5_8": ("viscosity_waveform",),
+    "ext5_pareto": ("pareto", "frequency_modulation"),
+}
+
+
+@pytest.fixture(scope="module")
+def drawn(products):
+    """``drawn(name)``: the FigureResult of ``f5.<name>`` on its products (:data:`INPUTS`), drawn once per
+    module and shared by the tests that only inspect it (a test that changes a figure or its inputs draws
+    its own)."""
+    results = Drawn(lambda name: getattr(f5, name)({key: products[key] for key in INPUTS[name]}, {}))
+    yield results
+    results.close()
+
+
 def rerun_fields(points: xr.Dataset) -> xr.Dataset:
     """Centrelines of the four reruns over the last period (travelling waves of the points' λ0)."""
     t = np.round(np.arange(4.0, 5.0001, 0.02), 10)
@@ -167,16 +191,16 @@ def _check(result, tmp_path, name, min_axes):
     assert out.stat().st_size > 10_000
 
 
-def test_fig5_1(products, tmp_path):
-    result = f5.fig5_1({"frequency_modulation": products["frequency_modulation"]}, {})
+def test_fig5_1(drawn, tmp_path):
+    result = drawn("fig5_1")
     _check(result, tmp_path, "fig5_1", 7)
     assert result.info["characteristic"] == "boundary"
     assert 1 < result.info["f_max"] < 100 and result.info["U_max_over_U_c"] > 1
     assert result.n_failed == 1  # the failed S2 point is marked and counted
 
 
-def test_fig5_2(products, tmp_path):
-    result = f5.fig5_2({"waveform_modulation": products["waveform_modulation"]}, {})
+def test_fig5_2(drawn, tmp_path):
+    result = drawn("fig5_2")
     _check(result, tmp_path, "fig5_2", 6)
     assert result.info["lam0_max"] == pytest.approx(1.1, abs=0.05)
     assert set(result.info["COT_opt_rel"]) == {"0.3", "0.4", "0.5", "0.6", "0.7", "0.8", "0.9"}
@@ -193,7 +217,7 @@ def test_fig5_2B_labels_the_angle_lines_clear_of_the_fastest_cross(products, lam
     c0 = float(np.interp(50.0, psi.values, psi["c0"].values))  # ψ rises with c0 in the synthetic map
     wm["fastest_lam0"], wm["fastest_c0"] = float(psi["lam0"]), c0
     fig = f5.fig5_2({"waveform_modulation": wm}, {}).fig
-    fig.canvas.draw()
+    lay_out(fig)
     ax = fig.axes[1]  # panel B (the colour bars come after the six panels)
     labels = {t.get_text(): t for t in ax.texts if t.get_text() in ("40°", "50°")}
     assert set(labels) == {"40°", "50°"} and len([t for t in ax.texts if t.get_text() == "50°"]) == 1
@@ -202,14 +226,14 @@ def test_fig5_2B_labels_the_angle_lines_clear_of_the_fastest_cross(products, lam
         assert hits == [], (lam0, text.get_text(), hits)
 
 
-def test_fig5_3(products, tmp_path):
-    result = f5.fig5_3({"frequency_waveform": products["frequency_waveform"]}, {})
+def test_fig5_3(products, drawn, tmp_path):
+    result = drawn("fig5_3")
     _check(result, tmp_path, "fig5_3", 6)
     assert result.info["x_c"] == pytest.approx(products["frequency_modulation"].attrs["x_c"])
     assert result.n_failed == 1  # the failed grid point of the first frequency
 
 
-def test_fig5_3A_marks_the_unlimited_amplitude_pinned_to_the_grid_edge(products):
+def test_fig5_3A_marks_the_unlimited_amplitude_pinned_to_the_grid_edge(products, drawn):
     """Issue 18: the dotted A0 (no limit) curve ran along the A0 grid edge unannotated.  With the free
     optimum on the A0 = 13 edge at the two highest frequencies, those points carry open rings (the
     optimiser's bound, not a trend) named in the legend; the interior points and the capped curve none."""
@@ -231,23 +255,22 @@ def test_fig5_3A_marks_the_unlimited_amplitude_pinned_to_the_grid_edge(products)
     # the dotted curve is still drawn through the pinned points (the ring marks them, it does not hide them)
     (dotted,) = [ln for ln in ax.get_lines() if ln.get_linestyle() == ":"]
     assert np.isfinite(np.asarray(dotted.get_ydata(), float)).all()
-    plain = f5.fig5_3({"frequency_waveform": products["frequency_waveform"]}, {}).fig.axes[0]
+    plain = drawn("fig5_3").fig.axes[0]
     assert not any(t.get_text().startswith("grid edge") for t in plain.get_legend().get_texts())
 
 
-def test_fig5_4(products, tmp_path):
-    result = f5.fig5_4({"frequency_adaptation": products["frequency_adaptation"]}, {})
+def test_fig5_4(drawn, tmp_path):
+    result = drawn("fig5_4")
     _check(result, tmp_path, "fig5_4", 7)
     assert result.info["COT_rise_fixed"] > result.info["COT_rise_adapted"] > 1
 
 
-def test_fig5_5_7_8(products, tmp_path):
-    vw = {"viscosity_waveform": products["viscosity_waveform"]}
-    r5 = f5.fig5_5(vw, {})
+def test_fig5_5_7_8(drawn, tmp_path):
+    r5 = drawn("fig5_5")
     _check(r5, tmp_path, "fig5_5", 6)
     assert set(r5.info) == {"mu_rel=1", "mu_rel=10000"}
-    _check(f5.fig5_7(vw, {}), tmp_path, "fig5_7", 6)
-    r8 = f5.fig5_8(vw, {})
+    _check(drawn("fig5_7"), tmp_path, "fig5_7", 6)
+    r8 = drawn("fig5_8")
     _check(r8, tmp_path, "fig5_8", 1)
     low, high = r8.info["D_I_share_low_mu"]["0.5"], r8.info["D_I_share_high_mu"]["0.5"]
     assert low > high  # internal friction dominates at low viscosity
@@ -274,8 +297,8 @@ def test_fig5_7_breaks_the_optimal_line_where_the_optimum_switches_branch(produc
     assert [list(ln.get_xdata()) for ln in open_markers] == [[mu[1]]]
 
 
-def test_fig5_6_counts_a_failed_rerun(products, tmp_path):
-    result = f5.fig5_6({"S5_optima": products["S5_optima"], "s5_optima_points": products["s5_optima_points"]}, {})
+def test_fig5_6_counts_a_failed_rerun(drawn, tmp_path):
+    result = drawn("fig5_6")
     _check(result, tmp_path, "fig5_6", 4)
     assert result.n_failed == 1
     assert [p["label"].split(",")[0] for p in result.info["points"]] == [
@@ -286,9 +309,9 @@ def test_fig5_6_counts_a_failed_rerun(products, tmp_path):
     ]
 
 
-def test_ext5_pareto_states_its_answer(products, tmp_path):
+def test_ext5_pareto_states_its_answer(products, drawn, tmp_path):
     pa = products["pareto"]
-    result = f5.ext5_pareto({"pareto": pa, "frequency_modulation": products["frequency_modulation"]}, {})
+    result = drawn("ext5_pareto")
     _check(result, tmp_path, "ext5_pareto", 1)
     assert result.info["sites"] == ["characteristic"]
     title = result.fig._suptitle.get_text()
@@ -317,7 +340,7 @@ def test_ext5_pareto_states_its_answer(products, tmp_path):
             assert all(v is None or v >= 1 - 1e-9 for v in values), key
     # the legend sits outside the data area
     legend = result.fig.legends[0]
-    result.fig.canvas.draw()
+    lay_out(result.fig)
     box, data = legend.get_window_extent(), ax.get_window_extent()
     assert box.y1 <= data.y0 or box.y0 >= data.y1
 
@@ -334,14 +357,14 @@ def _flat_until(front, speed):
     return float(speed[last]) if last is not None and last > ok[0] else None
 
 
-def test_ext5_pareto_fits_a_log_ratio_axis_to_the_target_speeds_and_explains_the_flat_ends(products):
+def test_ext5_pareto_fits_a_log_ratio_axis_to_the_target_speeds_and_explains_the_flat_ends(products, drawn):
     """Issue 18: the y range (up to the ratios of the slowest speeds, ~8 in the full configuration) squeezed
     the 3–30 % between the fronts near the targets, and the plateaus at small U/U_top were unexplained.
     The ratio axis is logarithmic and fitted to U/U_top ≥ lowest target − 0.2; the note says so, names what
     leaves the range, and explains the flat ends with the speeds below which the fronts are flat (read here
     from the fronts: frequency only without BMR, every strategy with BMR)."""
     pa = products["pareto"]
-    result = f5.ext5_pareto({"pareto": pa, "frequency_modulation": products["frequency_modulation"]}, {})
+    result = drawn("ext5_pareto")
     ax = result.fig.axes[0]
     assert ax.get_yscale() == "log" and result.info["y_scale"] == "log"
     speed, targets = pa["speed"].values, pa["target"].values
@@ -488,10 +511,11 @@ def test_power_limited_rows_read_rapidly_once_for_a_max_and_lambda_max(products)
         ("fig5_7", "viscosity_waveform", 2),
     ],
 )
-def test_legends_and_labels_cover_no_line_or_marker(products, name, inputs, n_boxes):
+def test_legends_and_labels_cover_no_line_or_marker(drawn, name, inputs, n_boxes):
     """Issue 18: legends and notes over data (5.1E's BMR title under the f_min line, 5.2F's legend on the
     U_min line, 5.5F's COT_max label on the red squares, 5.7A's legend on the c lines)."""
-    fig = getattr(f5, name)({inputs: products[inputs]}, {}).fig
+    assert INPUTS[name] == (inputs,)
+    fig = drawn(name).fig
     checked = 0
     for ax, artist, text in boxes_inside(fig):
         assert covered(ax, box_of(artist)) == [], (name, text, covered(ax, box_of(artist)))
@@ -499,9 +523,9 @@ def test_legends_and_labels_cover_no_line_or_marker(products, name, inputs, n_bo
     assert checked >= n_boxes
 
 
-def test_fig5_1B_names_f_max_and_does_not_call_a_line_end_a_maximum(products):
+def test_fig5_1B_names_f_max_and_does_not_call_a_line_end_a_maximum(products, drawn):
     fm = products["frequency_modulation"]
-    legend = f5.fig5_1({"frequency_modulation": fm}, {}).fig.axes[1].get_legend()
+    legend = drawn("fig5_1").fig.axes[1].get_legend()
     assert any(t.get_text().startswith(r"$f_\mathrm{max}$ =") for t in legend.get_texts())
     at_end = fm.copy()
     at_end["f_max_reason"] = ((), "maximum at the upper end of the frequency line")
@@ -509,13 +533,13 @@ def test_fig5_1B_names_f_max_and_does_not_call_a_line_end_a_maximum(products):
     assert any("no maximum" in t.get_text() for t in legend.get_texts())
 
 
-def test_fig5_1_names_its_characteristic_point_and_compares_f_max_and_U_max_with_the_thesis(products):
+def test_fig5_1_names_its_characteristic_point_and_compares_f_max_and_U_max_with_the_thesis(products, drawn):
     """Issue 18: the figure did not say which characteristic point it uses (full configuration (8.66, 0.027),
     the U*/U*max = 0.95 crossing of the line) nor compare f_max = 5.6 f_c and U_max = 2.75 U_c with the
     thesis's ≈ 5 and ≈ 2.4 (§5.2.1).  A's title names (a_c, b_c) and how it was chosen, from the analysis;
     B's legend gives both ratios beside the thesis's, and a marker sits at the peak."""
     fm = products["frequency_modulation"]
-    fig = f5.fig5_1({"frequency_modulation": fm}, {}).fig
+    fig = drawn("fig5_1").fig
     title = fig.axes[0].get_title(loc="left")
     assert f"= ({fm.attrs['a_c']:.3g}, {fm.attrs['b_c']:.3g})" in title and fm.attrs["x_c_note"] in title
     f_max, U_max = float(fm["f_max"]), float(fm["U_max_rel"])
@@ -535,10 +559,11 @@ def test_fig5_1_names_its_characteristic_point_and_compares_f_max_and_U_max_with
 @pytest.mark.parametrize(
     "name, inputs, panels", [("fig5_2", "waveform_modulation", [4]), ("fig5_5", "viscosity_waveform", [4, 5])]
 )
-def test_the_cheapest_cross_is_drawn_over_the_optimal_squares(products, name, inputs, panels):
+def test_the_cheapest_cross_is_drawn_over_the_optimal_squares(drawn, name, inputs, panels):
     """Issue 18: the red cross of the most cost-effective waveform hid under the red squares of the
     speed levels' optima (5.2E, 5.5E/F): it is drawn above them, on a white halo."""
-    fig = getattr(f5, name)({inputs: products[inputs]}, {}).fig
+    assert INPUTS[name] == (inputs,)
+    fig = drawn(name).fig
     for k in panels:
         lines = fig.axes[k].get_lines()
         squares = [ln for ln in lines if ln.get_marker() == "s"]
@@ -562,27 +587,27 @@ def test_the_cheapest_cross_is_drawn_over_the_optimal_squares(products, name, in
         ("fig5_8", "viscosity_waveform"),
     ],
 )
-def test_no_literal_underscore_in_the_figure_texts(products, name, inputs):
+def test_no_literal_underscore_in_the_figure_texts(drawn, name, inputs):
     """Issue 18: 'literal f_c with an underscore' (5.7's header read A_max, c_max, COT_opt/COT_max)."""
     from figures.texts import plain_underscores
 
-    fig = getattr(f5, name)({inputs: products[inputs]}, {}).fig
-    assert plain_underscores(fig) == []
+    assert INPUTS[name] == (inputs,)
+    assert plain_underscores(drawn(name).fig) == []
 
 
-def test_fig5_4_maps_name_their_path_markers(products):
+def test_fig5_4_maps_name_their_path_markers(drawn):
     """Issue 18 (a reader without the README): the dots, triangles and the ring of the (a, b) paths on
     the maps of 5.4B/D are named in a legend on each map."""
-    fig = f5.fig5_4({"frequency_adaptation": products["frequency_adaptation"]}, {}).fig
+    fig = drawn("fig5_4").fig
     for k in (1, 3):  # B and D
         legend = fig.axes[k].get_legend()
         texts = [t.get_text() for t in legend.get_texts()]
         assert texts[:2] == ["fixed f", "adapted f"] and texts[2].startswith("start")
 
 
-def test_fig5_5_states_its_c0_range_and_the_fastest_waveforms_beside_the_thesis(products):
+def test_fig5_5_states_its_c0_range_and_the_fastest_waveforms_beside_the_thesis(products, drawn):
     vw = products["viscosity_waveform"]
-    fig = f5.fig5_5({"viscosity_waveform": vw}, {}).fig
+    fig = drawn("fig5_5").fig
     note = fig._supxlabel.get_text()
     y = vw.attrs.get("shape_y", "c0")
     assert f"{float(vw[y].min()):g}–{float(vw[y].max()):g}" in note and "docs/CHOICES.md" in note

@@ -12,13 +12,14 @@ import pytest
 import xarray as xr
 
 from figures.overlap import box_of, boxes_inside, covered, inside
+from figures.shared import Drawn
 from undulate.analysis.expectations import appendix as ex_appendix
 from undulate.analysis.expectations import chapter6 as ex6
 from undulate.analysis.experiments import DATA_DIR
 from undulate.analysis.headline import concat_tables
 from undulate.analysis.products import chapter6 as ch6
 from undulate.figures import chapter6 as fig6
-from undulate.figures.style import save
+from undulate.figures.style import lay_out, save
 from undulate.pipeline.catalogue import chapter6 as catalogue
 
 F_C = 1.7125
@@ -135,6 +136,21 @@ def products():
     return out
 
 
+@pytest.fixture(scope="module")
+def drawn(products):
+    """``drawn(name)``: the FigureResult of ``fig6.<name>`` on the products its catalogue entry declares,
+    drawn once per module and shared by the tests that only inspect it (a test that changes a figure or
+    its inputs draws its own)."""
+
+    def draw(name):
+        figure = next(f for f in catalogue.FIGURES if f.id == name)
+        return getattr(fig6, name)({key: products[key] for key in figure.inputs}, {})
+
+    results = Drawn(draw)
+    yield results
+    results.close()
+
+
 def test_analyses_recover_the_known_answers(products):
     water = products["water"]
     assert float(water["a_c"]) == pytest.approx(0.0575, rel=2e-3)
@@ -182,18 +198,8 @@ def test_headline_rows_cover_every_figure_and_the_fit_rows_pass(products):
 
 
 @pytest.mark.parametrize("figure", [f for f in catalogue.FIGURES if f.in_thesis], ids=lambda f: f.id)
-def test_figures_draw_their_panels_and_write_png(products, figure, tmp_path):  # extensions: test_extensions.py
-    name_of = {
-        "fits": "fits",
-        "water": "water",
-        "inference": "inference",
-        "gait": "gait",
-        "geometric": "geometric",
-        "shape_water": "shape_water",
-        "drag_fit": "drag_fit",
-    }
-    inputs = {key: products[name_of[key]] for key in figure.inputs}
-    result = getattr(fig6, figure.id)(inputs, {})
+def test_figures_draw_their_panels_and_write_png(drawn, figure, tmp_path):  # extensions: test_extensions.py
+    result = drawn(figure.id)  # on the products its catalogue entry declares
     panels = [ax for ax in result.fig.axes if ax.get_label() != "<colorbar>"]
     expected = {"fig6_1": 3, "fig6_2": 4, "fig6_3": 6, "fig6_4": 5, "figA_1": 4, "figA_2": 2, "figA_3": 3}[figure.id]
     labelled = [ax for ax in panels if any(t.get_text() in "ABCDEF" and t.get_text() for t in ax.texts)]
@@ -205,17 +211,16 @@ def test_figures_draw_their_panels_and_write_png(products, figure, tmp_path):  #
     assert path.stat().st_size > 10_000
 
 
-def test_failed_points_are_counted(products):
-    result = fig6.figA_2({"shape_water": products["shape_water"]}, {})
+def test_failed_points_are_counted(drawn):
+    result = drawn("figA_2")
     assert result.n_failed == 1
-    result = fig6.fig6_2({"water": products["water"]}, {})
+    result = drawn("fig6_2")
     assert result.n_failed == 1 and result.info["n_failed_map"] == 1
 
 
 @pytest.mark.parametrize("name", ["fig6_2", "fig6_3", "figA_3"])
-def test_legends_and_notes_cover_no_line_or_marker(products, name):
-    figure = next(f for f in catalogue.FIGURES if f.id == name)
-    result = getattr(fig6, name)({key: products[key] for key in figure.inputs}, {})
+def test_legends_and_notes_cover_no_line_or_marker(drawn, name):
+    result = drawn(name)
     checked = 0
     for ax, artist, text in boxes_inside(result.fig):
         assert covered(ax, box_of(artist)) == [], (name, text)
@@ -230,11 +235,11 @@ def _f_max_note(result):
     return ax, notes[0]
 
 
-def test_f_max_note_is_beside_its_line_inside_the_panel(products):
-    result = fig6.fig6_2({"water": products["water"]}, {})
+def test_f_max_note_is_beside_its_line_inside_the_panel(products, drawn):
+    result = drawn("fig6_2")
     ax, note = _f_max_note(result)
     assert "thesis 11 Hz" in note.get_text() and "E45" in note.get_text()
-    result.fig.canvas.draw()
+    lay_out(result.fig)
     box = box_of(note)
     assert inside(ax, box), "the f_max note runs out of panel B"
     x = ax.transData.transform((float(products["water"]["f_max"]), 1.0))[0]
@@ -251,11 +256,11 @@ def test_f_max_on_the_line_end_is_not_called_a_maximum(products):
     assert result.info["f_max_is_extremum"] is False
 
 
-def test_figA_3_names_the_xi_it_used(products):
+def test_figA_3_names_the_xi_it_used(products, drawn):
     """Issue 18: Fig A.3 uses the code's ξ, not the caption's "optimal" values, and says so with the value
     (the footer read "ξ of sweep S10": the product did not carry ξ)."""
     assert products["drag_fit"].attrs["xi"] == pytest.approx(PHYS["phys_xi"])
-    result = fig6.figA_3({"drag_fit": products["drag_fit"]}, {})
+    result = drawn("figA_3")
     assert result.info["xi_s"] == pytest.approx(PHYS["phys_xi"])
     footer = " ".join(t.get_text() for t in result.fig.texts)
     assert r"$\xi$ = 0.01 s" in footer and "optimal" in footer

@@ -36,6 +36,16 @@ def uncertainty_product():
     return uncertainty(with_resimulation(inputs, options)[0], options)
 
 
+@pytest.fixture(scope="module")
+def drawn_uncertainty(uncertainty_product):
+    """The figure drawn once for the tests that only inspect it."""
+    from figures.shared import Drawn
+
+    results = Drawn(lambda: extensions.ext6_uncertainty({"uncertainty": uncertainty_product}, {}))
+    yield results()
+    results.close()
+
+
 def test_ext6_uncertainty_is_registered_beside_ext5_pareto():
     fig = figure("ext6_uncertainty")
     assert not fig.in_thesis and fig.chapter == 6 and fig in chapter6.FIGURES
@@ -43,8 +53,8 @@ def test_ext6_uncertainty_is_registered_beside_ext5_pareto():
     assert fig.inputs["uncertainty"].name == analysis_product("uncertainty").id
 
 
-def test_ext6_uncertainty_draws_four_panels(uncertainty_product, tmp_path):
-    result = extensions.ext6_uncertainty({"uncertainty": uncertainty_product}, {})
+def test_ext6_uncertainty_draws_four_panels(drawn_uncertainty, tmp_path):
+    result = drawn_uncertainty
     panels = [ax for ax in result.fig.axes if ax.get_label() != "<colorbar>"]
     labelled = [ax for ax in panels if any(t.get_text() in "ABCD" and t.get_text() for t in ax.texts)]
     assert len(labelled) == 4
@@ -60,12 +70,12 @@ def test_ext6_uncertainty_draws_four_panels(uncertainty_product, tmp_path):
     assert path.stat().st_size > 10_000
 
 
-def test_ext6_legends_and_notes_cover_no_line_or_marker(uncertainty_product):
+def test_ext6_legends_and_notes_cover_no_line_or_marker(drawn_uncertainty):
     """Issue 18: B's legend and its off-axis note lay on the interval lines, D's legend on the regime
     lines; a legend that fits no corner goes outside its panel."""
     from figures.overlap import box_of, boxes_inside, covered
 
-    fig = extensions.ext6_uncertainty({"uncertainty": uncertainty_product}, {}).fig
+    fig = drawn_uncertainty.fig
     hits = {text: covered(ax, box_of(artist)) for ax, artist, text in boxes_inside(fig)}
     assert all(not h for h in hits.values()), {t: h for t, h in hits.items() if h}
     legends = [ax.get_legend() for ax in fig.axes if ax.get_legend() is not None]

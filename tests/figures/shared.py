@@ -1,0 +1,33 @@
+"""Figures drawn once per test module and shared by the tests that only inspect them.
+
+A module-scoped fixture holds a :class:`Drawn`: ``drawn(*key)`` draws the figure of ``key`` the first
+time it is asked for and hands back the same FigureResult afterwards.  A test that changes a figure (or
+draws it from changed inputs or options) draws its own.
+"""
+
+import matplotlib.pyplot as plt
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+
+class Drawn:
+    """Cache of FigureResults by key; ``draw(*key)`` makes one."""
+
+    def __init__(self, draw):
+        self._draw = draw
+        self._results = {}
+
+    def __call__(self, *key):
+        if key not in self._results:
+            result = self._draw(*key)
+            # out of pyplot's registry, on a canvas of its own: closing a pyplot figure (after every test,
+            # or in a save) swaps its canvas for one that cannot draw, and the next test needs to lay it out
+            plt.close(result.fig)
+            FigureCanvasAgg(result.fig)
+            self._results[key] = result
+        return self._results[key]
+
+    def close(self):
+        """Drop every figure (they are no longer in pyplot's registry: releasing them closes them)."""
+        for result in self._results.values():
+            result.fig.clear()
+        self._results.clear()
