@@ -14,11 +14,12 @@ def _close_figures():
     plt.close("all")
 
 
-@pytest.fixture
-def showcase_paths(tmp_path):
-    return write_showcase_inputs(tmp_path)
+@pytest.fixture(scope="module")
+def showcase_paths(tmp_path_factory):
+    """Written once per module: the tests only read them (renders write into their own tmp_path)."""
+    return write_showcase_inputs(tmp_path_factory.mktemp("showcase"))
 
 
-@pytest.fixture
-def convergence_paths(tmp_path):
-    return write_convergence_inputs(tmp_path, synthetic_convergence(n_failed=3))
+@pytest.fixture(scope="module")
+def convergence_paths(tmp_path_factory):
+    return write_convergence_inputs(tmp_path_factory.mktemp("convergence"), synthetic_convergence(n_failed=3))

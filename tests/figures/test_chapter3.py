@@ -13,6 +13,7 @@ import xarray as xr
 from matplotlib.colors import same_color
 
 from figures.overlap import box_of, boxes_inside, covered
+from figures.shared import Drawn
 from figures.synthetic_data import (
     synthetic_convergence,
     synthetic_convergence_lines,
@@ -21,6 +22,7 @@ from figures.synthetic_data import (
     write_showcase_inputs,
 )
 from undulate.figures import draw_figure, open_inputs, render_figure
+from undulate.figures.style import lay_out
 from undulate.pipeline import catalogue
 
 CHAPTER3 = ["fig3_3", "fig3_4", "fig3_5", "fig3_6", "fig3_7", "video3_1", "fig3_8", "fig3_9", "fig3_10"]
@@ -39,6 +41,23 @@ def _render(tmp_path, fig_id, inputs, options=None, formats=("png",)):
     assert json.loads(sidecar.read_text()) == json.loads(json.dumps(info))
     assert "numpy==" in info["provenance"]["versions"]  # the versions it ran with
     return info, outs
+
+
+@pytest.fixture(scope="module")
+def lines_paths(tmp_path_factory):
+    """The inputs of the configured S1 layout (:func:`synthetic_convergence_lines`), written once."""
+    return write_convergence_inputs(tmp_path_factory.mktemp("lines"), synthetic_convergence_lines())
+
+
+@pytest.fixture(scope="module")
+def drawn(showcase_paths, convergence_paths, lines_paths):
+    """``drawn(data, fig_id)``: the FigureResult of ``fig_id`` with default options on the ``data`` inputs
+    ("showcase", "convergence" or "lines"), drawn once per module and shared by the tests that only
+    inspect it (a test that changes a figure, its inputs or its options draws its own)."""
+    paths = {"showcase": showcase_paths, "convergence": convergence_paths, "lines": lines_paths}
+    results = Drawn(lambda data, fig_id: draw_figure(fig_id, open_inputs(paths[data]), {}))
+    yield results
+    results.close()
 
 
 def _n_axes_with_data(fig):
@@ -87,10 +106,9 @@ def test_showcase_figure_renders_with_its_named_inputs(tmp_path, showcase_paths)
 
 
 @pytest.mark.parametrize("fig_id", ["fig3_5", "fig3_6", "fig3_7"])
-def test_showcase_figures_report_the_analysis(showcase_paths, fig_id):
-    inputs = open_inputs(showcase_paths)
-    energy = inputs["showcase_energy"]
-    result = draw_figure(fig_id, inputs, {})
+def test_showcase_figures_report_the_analysis(showcase_paths, drawn, fig_id):
+    energy = open_inputs(showcase_paths)["showcase_energy"]
+    result = drawn("showcase", fig_id)
     info = result.info
     assert _n_axes_with_data(result.fig) >= 4 and result.n_failed == 0
     if fig_id == "fig3_5":
@@ -129,11 +147,10 @@ def test_video(tmp_path, showcase_paths):
 
 
 @pytest.mark.parametrize("fig_id,iterate", [("fig3_8", True), ("fig3_10", False)])
-def test_convergence_figures_count_failures(convergence_paths, fig_id, iterate):
-    inputs = open_inputs(convergence_paths)
-    sweep = inputs["convergence"]
+def test_convergence_figures_count_failures(convergence_paths, drawn, fig_id, iterate):
+    sweep = open_inputs(convergence_paths)["convergence"]
     expected = int(((sweep["status"] != "ok") & (sweep["iterate"] == int(iterate))).sum())
-    result = draw_figure(fig_id, inputs, {})
+    result = drawn("convergence", fig_id)
     assert expected > 0 and result.n_failed == result.info["n_failed"] == expected
     assert result.info["status_counts"]["diverged"] == expected
     assert result.info["reference"]["iterate"] is iterate
@@ -141,16 +158,16 @@ def test_convergence_figures_count_failures(convergence_paths, fig_id, iterate):
     assert _n_axes_with_data(result.fig) == 6
 
 
-def test_convergence_figure_sidecar(tmp_path, convergence_paths):
+def test_convergence_figure_sidecar(tmp_path, convergence_paths, drawn):
     info, _ = _render(tmp_path, "fig3_8", convergence_paths)
     assert set(info["inputs"]) == {"convergence", "convergence_analysis"}
-    assert info["n_failed"] == draw_figure("fig3_8", open_inputs(convergence_paths), {}).n_failed > 0
+    assert info["n_failed"] == drawn("convergence", "fig3_8").n_failed > 0
 
 
-def test_convergence_figure_options_select_slice_and_fits(convergence_paths):
+def test_convergence_figure_options_select_slice_and_fits(convergence_paths, drawn):
     inputs = open_inputs(convergence_paths)
     as_fig3_10 = draw_figure("fig3_8", inputs, {"iterate": False}).info
-    assert as_fig3_10 == draw_figure("fig3_10", inputs, {}).info
+    assert as_fig3_10 == drawn("convergence", "fig3_10").info
     only_k1 = draw_figure("fig3_8", inputs, {"fit_orders": [1]})
     assert set(only_k1.info["mean_time_slope"]) == {"1"}
     fit_lines = [
@@ -209,9 +226,8 @@ def test_runtime_figure(tmp_path, convergence_paths):
     assert [len(ax.get_lines()) for ax in result.fig.axes[:2]] == [20, 20]
 
 
-def test_fig3_8_leaves_the_reference_N_out_of_the_N_panels_and_shows_r2(convergence_paths):
-    inputs = open_inputs(convergence_paths)
-    result = draw_figure("fig3_8", inputs, {})
+def test_fig3_8_leaves_the_reference_N_out_of_the_N_panels_and_shows_r2(drawn):
+    result = drawn("convergence", "fig3_8")
     ref_N = result.info["reference"]["N"]
     assert result.info["space_panels_exclude_N"] == ref_N
     for ax in result.fig.axes[3:6]:  # the N row
@@ -238,10 +254,10 @@ def test_fig3_9_plots_cpu_seconds_when_the_sweep_records_them(tmp_path):
     assert "no iteration" in result.fig.get_supxlabel()
 
 
-def test_fig3_5_legend_is_outside_the_trajectories(showcase_paths):
-    result = draw_figure("fig3_5", open_inputs(showcase_paths), {})
+def test_fig3_5_legend_is_outside_the_trajectories(drawn):
+    result = drawn("showcase", "fig3_5")
     ax = result.fig.axes[0]
-    result.fig.canvas.draw()
+    lay_out(result.fig)
     box = ax.get_legend().get_window_extent()
     for line in ax.get_lines():
         xy = ax.transData.transform(np.column_stack([line.get_xdata(), line.get_ydata()]))
@@ -266,17 +282,17 @@ def test_fig3_9_compares_the_pair_the_thesis_compares():
     assert ranking["no_iterate_s"] == runtime[4] and ranking["iterate_s"] == runtime[0]
 
 
-def test_fig3_7_panels_B_and_D_say_which_balance_they_show(showcase_paths):
+def test_fig3_7_panels_B_and_D_say_which_balance_they_show(drawn):
     """Thesis caption: B is the instantaneous power balance, D the energy balance over the last period;
     at the thesis's own residual size the titles only compare (no claim of a lower residual)."""
-    fig = draw_figure("fig3_7", open_inputs(showcase_paths), {}).fig
+    fig = drawn("showcase", "fig3_7").fig
     titles = [ax.get_title(loc="right") for ax in fig.axes[:4]]
     assert "power balance" in titles[1] and "Eq. 3.36" in titles[1]
     assert "energy balance" in titles[3] and "Eq. 3.37" in titles[3]
     assert all("exact balance" in fig.axes[i].get_ylabel() for i in (1, 3))
     assert r"max $1.7 \times 10^{-3}$, thesis $O(10^{-2})$" in titles[1]  # 1e-3 of the synthetic imbalance
     assert "below" not in titles[1] + titles[3] and "exact energy accounting" not in titles[1] + titles[3]
-    fig35 = draw_figure("fig3_5", open_inputs(showcase_paths), {}).fig  # 3.5B is U(t): no residual title
+    fig35 = drawn("showcase", "fig3_5").fig  # 3.5B is U(t): no residual title
     assert "residual" not in fig35.axes[1].get_title(loc="right")
 
 
@@ -293,14 +309,13 @@ def test_fig3_7_says_how_far_below_the_thesis_the_residuals_are_and_why(tmp_path
 
 
 @pytest.mark.parametrize("fig_id", ["fig3_8", "fig3_10"])
-def test_fig3_8_labels_the_thesis_N_and_writes_the_slopes_beside_their_lines(tmp_path, fig_id):
+def test_fig3_8_labels_the_thesis_N_and_writes_the_slopes_beside_their_lines(drawn, fig_id):
     """The configured S1 layout (N = 125 … 1000, reference at N = 1000): the N panels show N ≤ 750 with a
     labelled 750 tick (§3.5.2's choice); each N panel's fitted slope is written next to its own fit line
     (within 8 px) in a place that covers no line or marker (the fixed offsets of old crossed the error
     bound).  The Δt panels' slopes (k = 1, 2) are the next test's."""
-    inputs = open_inputs(write_convergence_inputs(tmp_path, synthetic_convergence_lines()))
-    fig = draw_figure(fig_id, inputs, {}).fig
-    fig.canvas.draw()
+    fig = drawn("lines", fig_id).fig
+    lay_out(fig)
     for ax in fig.axes[3:6]:
         labels = {t.get_text(): t.get_position()[0] for t in ax.xaxis.get_majorticklabels() if t.get_text()}
         assert labels.get("750") == 750 and {"125", "250", "500"} <= set(labels), labels
@@ -322,15 +337,14 @@ def test_fig3_8_labels_the_thesis_N_and_writes_the_slopes_beside_their_lines(tmp
 
 
 @pytest.mark.parametrize("fig_id", ["fig3_8", "fig3_10"])
-def test_fig3_8_names_the_k_of_every_time_slope_and_keeps_them_apart(tmp_path, fig_id):
+def test_fig3_8_names_the_k_of_every_time_slope_and_keeps_them_apart(drawn, fig_id):
     """Issue 18: the Δt panels wrote "slope 1.08 slope 2.00" side by side without saying which line each
     belongs to.  Each Δt panel now holds one block, a row per fitted k: the k's own marker on the fit's red
     dashed line, then "k = <k>: slope <its fitted slope> (r² = …)"; the rows do not overlap one another,
     and the block lies inside the panel and covers no line or marker."""
-    inputs = open_inputs(write_convergence_inputs(tmp_path, synthetic_convergence_lines()))
-    result = draw_figure(fig_id, inputs, {})
+    result = drawn("lines", fig_id)
     fig = result.fig
-    fig.canvas.draw()
+    lay_out(fig)
     red = "#d62728"
     for ax, m in zip(fig.axes[:3], "RUW"):
         assert not [t for t in ax.texts if "slope" in t.get_text()], "a loose slope text in a Δt panel"
@@ -354,14 +368,13 @@ def test_fig3_8_names_the_k_of_every_time_slope_and_keeps_them_apart(tmp_path, f
         assert covered(ax, box) == [], (m, covered(ax, box))
 
 
-def test_fig3_8_says_why_it_shows_no_plateau_at_the_thesis_levels(tmp_path):
+def test_fig3_8_says_why_it_shows_no_plateau_at_the_thesis_levels(lines_paths, drawn):
     """Issue 18: the thesis's Δt panels flatten at 2.81e-4, 1.71e-5, 5.32e-8 (its solver's tolerances,
     §3.5.2); ours do not.  The note under the panels gives the thesis's levels, the smallest error each Δt
     panel draws (read here from the analysis) with the decades between, and our own plateau if one was
     detected."""
-    paths = write_convergence_inputs(tmp_path, synthetic_convergence_lines())
-    inputs = open_inputs(paths)
-    result = draw_figure("fig3_8", inputs, {})
+    inputs = open_inputs(lines_paths)
+    result = drawn("lines", "fig3_8")
     note = result.fig.legends[0].get_title().get_text()
     assert note == result.info["saturation_note"]
     assert r"$2.8 \times 10^{-4}$, $1.7 \times 10^{-5}$, $5.3 \times 10^{-8}$" in note
@@ -390,7 +403,7 @@ def test_fig3_8_does_not_crowd_750_and_1000_when_both_are_drawn(tmp_path):
     an unlabelled tick rather than a label 0.12 decades from 750's."""
     sweep = synthetic_convergence_lines(Ns=(125, 250, 500, 750, 1000, 2000))
     fig = draw_figure("fig3_8", open_inputs(write_convergence_inputs(tmp_path, sweep)), {}).fig
-    fig.canvas.draw()
+    lay_out(fig)
     for ax in fig.axes[3:6]:
         texts = [t for t in ax.xaxis.get_majorticklabels() if t.get_text()]
         assert "750" in [t.get_text() for t in texts] and "1000" not in [t.get_text() for t in texts]
@@ -400,9 +413,8 @@ def test_fig3_8_does_not_crowd_750_and_1000_when_both_are_drawn(tmp_path):
 
 
 @pytest.mark.parametrize("fig_id", ["fig3_5", "fig3_7", "fig3_8", "fig3_10"])
-def test_legends_and_labels_cover_no_line_or_marker(showcase_paths, convergence_paths, fig_id):
+def test_legends_and_labels_cover_no_line_or_marker(drawn, fig_id):
     """Issue 18: no legend or text inside a panel over a curve (3.7C's legend sat on W(t))."""
-    paths = showcase_paths if fig_id in ("fig3_5", "fig3_7") else convergence_paths
-    fig = draw_figure(fig_id, open_inputs(paths), {}).fig
+    fig = drawn("showcase" if fig_id in ("fig3_5", "fig3_7") else "convergence", fig_id).fig
     hits = {text: covered(ax, box_of(artist)) for ax, artist, text in boxes_inside(fig)}
     assert hits and all(not h for h in hits.values()), {t: h for t, h in hits.items() if h}
