@@ -27,6 +27,7 @@ import xarray as xr
 from matplotlib.cm import ScalarMappable
 from matplotlib.colors import BoundaryNorm, ListedColormap
 from matplotlib.lines import Line2D
+from matplotlib.patches import Patch
 
 from ..analysis.expectations.chapter5 import THESIS_FASTEST_5_5, THESIS_FREQUENCY_5_1
 from ..model.results import usable
@@ -710,6 +711,14 @@ def _fastest_waveform_panels(
     return place
 
 
+def characteristic_point(fw: xr.Dataset) -> tuple[float, float]:
+    """(a_c, b_c) of f_c on the frequency line of Fig 5.3: the line's own a and b interpolated in log at
+    f/f_c = 1 (the x_c of Fig 5.1, docs/CHOICES.md E24)."""
+    order = np.argsort(fw["f_rel"].values)
+    log_f = np.log(fw["f_rel"].values[order])
+    return tuple(float(np.exp(np.interp(0.0, log_f, np.log(fw[c].values[order])))) for c in ("a", "b"))
+
+
 def fig5_3(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     """Fig 5.3: fastest and optimal waveform against f/f_c, with the power limit A0 ≤ 12."""
     fw = inputs["frequency_waveform"]
@@ -762,8 +771,23 @@ def fig5_3(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         ax.set_xlim(f_rel.min(), limit)
         _round_log_ticks(ax, f_rel.min(), limit)
     place_legends()
+    # the bands of A–C and the f_max line named once, in C's clear corner (they had no legend)
+    cap = float(fw.attrs.get("amplitude_cap", math.nan))
+    band_handles = [
+        Patch(color=GREEN, alpha=0.25, lw=0, label="not power-limited"),
+        Patch(color=RED, alpha=0.25, lw=0, label=rf"power-limited ($A_0$ = {cap:g})"),
+        Line2D([], [], color=RED, ls="--", lw=1.0, label=rf"$f_\mathrm{{max}}$ = {float(capped['f_max']):.3g} $f_c$"),
+    ]
+    style.place_clear(ax_c, lambda loc: ax_c.legend(handles=band_handles, loc=loc, fontsize=6.5), make_room=True)
+    a_c, b_c = characteristic_point(fw)
+    fig.suptitle(
+        rf"$f_c$: $(a_c, b_c)$ = ({a_c:.3g}, {b_c:.3g}), the characteristic point of Fig 5.1 on this line",
+        fontsize=7,
+    )
     info = {
         "f_max": _num(capped["f_max"]),
+        "a_c": _num(a_c),
+        "b_c": _num(b_c),
         "power_limited_from": _num(edge),
         "x_c": _num(fw.attrs.get("x_c", 1.0)),
         "psi_fastest_deg_mean_unlimited": _num(np.nanmean(capped["fastest_psi_deg"].values[~limited]))

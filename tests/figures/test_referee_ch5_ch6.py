@@ -1,0 +1,67 @@
+"""Referee items on the Chapter 5 and 6 figures: what each figure must state on its panels.
+
+The products are real outputs of the Chapter 5/6 analyses on the synthetic sweeps of test_chapter5 and
+test_chapter6 (analytic speed and work surfaces), so every number the texts print comes from a product.
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+from figures.overlap import box_of, boxes_inside, covered
+from undulate.analysis.products import chapter5 as ch5
+from undulate.figures import chapter5 as f5
+
+
+@pytest.fixture(scope="module")
+def ch5_products():
+    from figures import test_chapter5 as t5
+
+    S4, kin4 = t5.shape_sweep("x", np.logspace(0, 2, 5), amplitude="A0")
+    S5, kin5 = t5.shape_sweep("mu_rel", np.logspace(0, 4, 4))
+    out = {"frequency_modulation": ch5.frequency_modulation({"S2": t5.s2_grid(), "S2_diag": t5.s2_diag()}, {})}
+    out["frequency_waveform"] = ch5.frequency_waveform({"S4": S4, "kin_S4": kin4, **out}, {"refine": 31})
+    out["viscosity_waveform"] = ch5.viscosity_waveform({"S5": S5, "kin_S5": kin5}, {"refine": 31})
+    return out
+
+
+def _texts(fig) -> list[str]:
+    """Every text of the figure: its own texts, titles, axis labels, legend entries."""
+    found = [t.get_text() for t in fig.texts]
+    for ax in fig.axes:
+        found += [t.get_text() for t in ax.texts]
+        found += [ax.get_title(loc) for loc in ("left", "center", "right")]
+        legend = ax.get_legend()
+        if legend is not None:
+            found += [t.get_text() for t in legend.get_texts()]
+    if fig._suptitle is not None:
+        found.append(fig._suptitle.get_text())
+    if fig._supxlabel is not None:
+        found.append(fig._supxlabel.get_text())
+    return [t for t in found if t]
+
+
+def _no_overlap(fig) -> None:
+    for ax, artist, text in boxes_inside(fig):
+        assert covered(ax, box_of(artist)) == [], (text, covered(ax, box_of(artist)))
+
+
+# ------------------------------------------------------------------------------------------------ Fig 5.3
+
+
+def test_fig5_3_names_its_bands_and_f_max_and_states_f_c_from_the_line(ch5_products):
+    fw = ch5_products["frequency_waveform"]
+    fm = ch5_products["frequency_modulation"]
+    result = f5.fig5_3({"frequency_waveform": fw}, {})
+    # (a_c, b_c) read from the line's own a and b at f/f_c = 1: the characteristic point of Fig 5.1
+    assert result.info["a_c"] == pytest.approx(float(fm.attrs["a_c"]), rel=1e-6)
+    assert result.info["b_c"] == pytest.approx(float(fm.attrs["b_c"]), rel=1e-6)
+    head = result.fig._suptitle.get_text()
+    assert f"({result.info['a_c']:.3g}, {result.info['b_c']:.3g})" in head and "$f_c$" in head
+    legend = [t.get_text() for t in result.fig.axes[2].get_legend().get_texts()]
+    cap = float(fw.attrs["amplitude_cap"])
+    assert legend[0] == "not power-limited"
+    assert legend[1] == f"power-limited ($A_0$ = {cap:g})"
+    assert f"{result.info['f_max']:.3g} $f_c$" in legend[2]
+    _no_overlap(result.fig)
