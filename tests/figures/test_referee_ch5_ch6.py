@@ -65,3 +65,27 @@ def test_fig5_3_names_its_bands_and_f_max_and_states_f_c_from_the_line(ch5_produ
     assert legend[1] == f"power-limited ($A_0$ = {cap:g})"
     assert f"{result.info['f_max']:.3g} $f_c$" in legend[2]
     _no_overlap(result.fig)
+
+
+# ------------------------------------------------------------------------------------------------ Fig 5.5
+
+
+def test_fig5_5_states_the_bmr_of_e_and_f_and_what_is_known_of_the_c0_miss(ch5_products):
+    vw = ch5_products["viscosity_waveform"].copy(deep=True)
+    vw.attrs["bmr_fraction"] = 0.25  # read from the product, not a literal 0.1
+    result = f5.fig5_5({"viscosity_waveform": vw}, {})
+    for ax in result.fig.axes[4:6]:
+        assert ax.get_title("left") == r"BMR*/W*$_\mathrm{max}$ = 0.25 at this µ"
+    hi = float(vw["mu_map"].max())
+    # a miss of the thesis's c0,max = 1.75 at 10^4 µ0 is explained as far as docs/CHOICES.md knows it
+    vw["fastest_c0"].loc[{"mu_rel": hi}] = 1.99
+    vw["fastest_grid_edge"] = vw["fastest_grid_edge"].astype(object)
+    vw["fastest_grid_edge"].loc[{"mu_rel": hi}] = ""
+    note = f5.fig5_5({"viscosity_waveform": vw}, {}).fig._supxlabel.get_text()
+    assert "1.99 vs thesis 1.75, interior" in note and "no cause found" in note and '"E25' in note
+    # on the grid edge the note says so; met within the row's tolerance, nothing is said
+    vw["fastest_grid_edge"].loc[{"mu_rel": hi}] = "c0 = 2.4 (max)"
+    assert "on the grid edge c0 = 2.4 (max)" in f5._c0_miss_note(vw, "c0")
+    vw["fastest_c0"].loc[{"mu_rel": hi}] = 1.80
+    assert f5._c0_miss_note(vw, "c0") == ""
+    assert "vs thesis" not in f5.fig5_5({"viscosity_waveform": vw}, {}).fig._supxlabel.get_text()

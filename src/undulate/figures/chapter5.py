@@ -29,7 +29,12 @@ from matplotlib.colors import BoundaryNorm, ListedColormap
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 
-from ..analysis.expectations.chapter5 import THESIS_FASTEST_5_5, THESIS_FREQUENCY_5_1
+from ..analysis.expectations.chapter5 import (
+    FASTEST_5_5_TOL,
+    THESIS_FASTEST_5_5,
+    THESIS_FASTEST_SPEED_1E4,
+    THESIS_FREQUENCY_5_1,
+)
 from ..model.results import usable
 from . import FigureResult, maps, style
 
@@ -550,6 +555,8 @@ def fig5_5(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
             [axes[column], axes[2 + column], axes[4 + column]], sub, x, y, options, failed=failed, prefix="map_"
         )
         axes[column].set_title(rf"$\mu/\mu_0 = {_decade_number(float(mu))}$", fontsize=8, loc="left", x=0.06)
+        # the basal rate of E/F, as the analysis normalised it (Fig 5.2E states its own)
+        axes[4 + column].set_title(_bmr_title(vw), fontsize=7, loc="left", x=0.06)
         info[f"mu_rel={mu:g}"] = {
             "lam0_max": _num(sub["fastest_lam0"]),
             "c0_max": _num(sub["fastest_c0"]),
@@ -560,6 +567,33 @@ def fig5_5(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         }
     fig.supxlabel(_fastest_note(vw, y), fontsize=7)
     return FigureResult(fig, info, n_failed=n_failed)
+
+
+def _bmr_title(vw: xr.Dataset) -> str:
+    """The BMR of Fig 5.5E/F: a fraction of W*max at each viscosity (the product's ``bmr_fraction``)."""
+    fraction = float(vw.attrs.get("bmr_fraction", math.nan))
+    return rf"BMR*/W*$_\mathrm{{max}}$ = {fraction:g} at this µ"
+
+
+def _c0_miss_note(vw: xr.Dataset, y: str) -> str:
+    """Why c0,max at 10⁴ µ0 differs from the thesis, as far as docs/CHOICES.md knows it: not the grid edge
+    (read from the product), a flat speed ridge, no cause found.  Empty where the row is met or not known."""
+    mu = float(np.max(vw["mu_map"].values))
+    thesis = THESIS_FASTEST_5_5.get(mu)
+    if y != "c0" or thesis is None:
+        return ""
+    sub = vw.sel(mu_map=mu).sel(mu_rel=mu)
+    ours = float(sub["fastest_c0"])
+    if not math.isfinite(ours) or abs(ours - thesis[1]) <= FASTEST_5_5_TOL:
+        return ""
+    edge = str(sub["fastest_grid_edge"].values) if "fastest_grid_edge" in sub else ""
+    where = f"on the grid edge {edge}" if edge else "interior"
+    return (
+        rf"$c_{{0,\mathrm{{max}}}}$ at $\mu/\mu_0 = {_decade_number(mu)}$: {ours:.2f} vs thesis {thesis[1]:.2f}, {where}; "
+        f"the speed ridge is flat:\nthe thesis's ({thesis[0]:.2f}, {thesis[1]:.2f}) swims at "
+        rf"{THESIS_FASTEST_SPEED_1E4:.3f} $U_\mathrm{{max}}$ here; no cause found "
+        '(docs/CHOICES.md, "E25 — shape ranges and the power limit")'
+    )
 
 
 def _fastest_note(vw: xr.Dataset, y: str) -> str:
@@ -575,9 +609,10 @@ def _fastest_note(vw: xr.Dataset, y: str) -> str:
             rf"$\mu/\mu_0 = {_decade_number(float(mu))}$: {ours}"
             + (f" (thesis ({thesis[0]:.2f}, {thesis[1]:.2f}))" if thesis else "")
         )
+    miss = _c0_miss_note(vw, y)
     return (
         f"{y} axis {float(values.min()):g}–{float(values.max()):g}, wider than the thesis's plot, so that every fastest "
-        f"waveform is interior (docs/CHOICES.md, S5)\nfastest (λ0, {y}): " + "; ".join(parts)
+        f"waveform is interior (docs/CHOICES.md, S5)\nfastest (λ0, {y}): " + "; ".join(parts) + (f"\n{miss}" if miss else "")
     )
 
 

@@ -43,6 +43,11 @@ _SECTIONS = (
 THESIS_FREQUENCY_5_1 = {"f_max": 5.0, "U_max": 2.4}
 #: the fastest waveforms (λ0, c0) of Fig 5.5 as §5.3.2 prints them, at µ/µ0 = 1 and 10⁴ (rows and figure)
 THESIS_FASTEST_5_5 = {1.0: (1.13, 1.40), 1e4: (1.04, 1.75)}
+#: tolerance of the rows λ0,max and c0,max of Fig 5.5
+FASTEST_5_5_TOL = 0.1
+#: U of the thesis's fastest waveform at 10⁴ µ0, (λ0, c0) = (1.04, 1.75), over our U_max there: direct runs at
+#: the default numerics (docs/CHOICES.md, "E25 — shape ranges and the power limit"; benchmarks/s5_cot_flatness.py)
+THESIS_FASTEST_SPEED_1E4 = 0.990
 
 
 def headline(inputs: Mapping[str, xr.Dataset], options: Mapping[str, Any]) -> xr.Dataset:
@@ -587,15 +592,15 @@ def rows_viscosity_waveform(vw: xr.Dataset) -> list:
 
     (lam_lo, c0_lo), (lam_hi, c0_hi) = THESIS_FASTEST_5_5[1.0], THESIS_FASTEST_5_5[1e4]
     rows = [
-        compare("5.5", "λ0,max at µ0", lam_lo, at("fastest_lam0", lo), abs_tol=0.1, thesis="1.13", cause=edge(lo)),
-        compare("5.5", "λ0,max at 1e4 µ0", lam_hi, at("fastest_lam0", hi), abs_tol=0.1, thesis="1.04", cause=edge(hi)),
-        compare("5.5", "c0,max at µ0", c0_lo, at("fastest_c0", lo), abs_tol=0.1, thesis="1.40", cause=edge(lo)),
+        compare("5.5", "λ0,max at µ0", lam_lo, at("fastest_lam0", lo), abs_tol=FASTEST_5_5_TOL, thesis="1.13", cause=edge(lo)),
+        compare("5.5", "λ0,max at 1e4 µ0", lam_hi, at("fastest_lam0", hi), abs_tol=FASTEST_5_5_TOL, thesis="1.04", cause=edge(hi)),
+        compare("5.5", "c0,max at µ0", c0_lo, at("fastest_c0", lo), abs_tol=FASTEST_5_5_TOL, thesis="1.40", cause=edge(lo)),
         compare(
             "5.5",
             "c0,max at 1e4 µ0",
             c0_hi,
             at("fastest_c0", hi),
-            abs_tol=0.1,
+            abs_tol=FASTEST_5_5_TOL,
             thesis="1.75",
             note="§5.3.2: 'within the specified range'",
             cause=edge(hi),
