@@ -89,3 +89,29 @@ def test_fig5_5_states_the_bmr_of_e_and_f_and_what_is_known_of_the_c0_miss(ch5_p
     vw["fastest_c0"].loc[{"mu_rel": hi}] = 1.80
     assert f5._c0_miss_note(vw, "c0") == ""
     assert "vs thesis" not in f5.fig5_5({"viscosity_waveform": vw}, {}).fig._supxlabel.get_text()
+
+
+# ------------------------------------------------------------------------------------------------ Fig 5.7
+
+
+@pytest.mark.parametrize("a_spread", [0.197, 0.25])
+def test_fig5_7_header_agrees_with_the_a_max_row_and_cites_choices_sections_by_title(ch5_products, a_spread):
+    from undulate.analysis.expectations import chapter5 as ex5
+
+    vw = ch5_products["viscosity_waveform"].copy(deep=True)
+    # scale A_max so that its relative change over µ is a_spread; the headline row judges the same number
+    A = vw["fastest_A_mean"].values
+    lo, hi = np.nanmin(A), np.nanmax(A)
+    mean = np.nanmean((A - lo) / (hi - lo))
+    t = (A - lo) / (hi - lo)
+    base = (1 - a_spread * mean) / a_spread  # (max − min)/mean = 1/(base + mean) = a_spread
+    vw["fastest_A_mean"].values[...] = base + t
+    (row,) = [r for r in ex5.rows_viscosity_waveform(vw) if r.quantity == "relative change of A_max over µ"]
+    header = f5.fig5_7({"viscosity_waveform": vw}, {}).fig._suptitle.get_text()
+    assert f"varies by {a_spread:.0%} across µ" in header
+    assert row.reproduced == pytest.approx(a_spread)
+    assert ("reproduced" in header) == (row.verdict == "reproduced")
+    assert ("outside the row's band" in header) == (row.verdict != "reproduced")
+    assert "erratum" not in header and '"E47 — ' in header
+    assert '"Fig 5.7F flatness: what the miss is and what it is not"' in header
+    assert "hump" in header and "flat speed ridge" in header

@@ -30,6 +30,8 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 
 from ..analysis.expectations.chapter5 import (
+    A_MAX_CHANGE_THESIS,
+    A_MAX_CHANGE_TOL,
     FASTEST_5_5_TOL,
     THESIS_FASTEST_5_5,
     THESIS_FASTEST_SPEED_1E4,
@@ -861,16 +863,8 @@ def fig5_7(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     a_spread = (np.nanmax(vw["fastest_A_mean"]) - np.nanmin(vw["fastest_A_mean"])) / np.nanmean(vw["fastest_A_mean"])
     cot = vw["opt_COT_rel"]
     cot_change = (cot.max("mu_rel") / cot.min("mu_rel") - 1.0).values  # per speed level, across µ
-    # what the reader compares with the thesis's words (§5.3), said where the figure differs from them
-    fig.suptitle(
-        rf"A: $A_\mathrm{{max}}$ varies by {a_spread:.0%} across µ (thesis ≈ 10 %; with $c_\mathrm{{max}}$ ≈ 1.4 "
-        r"at both ends and $\lambda_\mathrm{max}$ falling by ≈ 20 % it must vary by ≈ 20–25 %, erratum E47)"
-        "\n"
-        rf"F: COT$_\mathrm{{opt}}$/COT$_\mathrm{{max}}$ varies by {np.nanmin(cot_change):.0%}–"
-        rf"{np.nanmax(cot_change):.0%} across µ per level (thesis: approximately horizontal); the highest "
-        "viscosities: see Fig 5.5B",
-        fontsize=7,
-    )
+    # what the reader compares with the thesis's words (§5.3), with the headline rows' verdicts
+    fig.suptitle(_fig5_7_header(a_spread, cot_change), fontsize=7)
     place_legends()
     info = {
         "lam0_max": [_num(v) for v in vw["fastest_lam0"].values],
@@ -881,6 +875,34 @@ def fig5_7(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         **_switch_info(vw),
     }
     return FigureResult(fig, info, n_failed=_failed(vw))
+
+
+#: the docs/CHOICES.md sections that explain the two statements of Fig 5.7's header
+A_MAX_SECTION = (
+    r'"E47 — $A_\mathrm{max}$ changes ~10 % while $\lambda_\mathrm{max}$ changes ~20 % and $c_\mathrm{max}$ ≈ 1.40"'
+)
+FLATNESS_SECTION = '"Fig 5.7F flatness: what the miss is and what it is not"'
+
+
+def _fig5_7_header(a_spread: float, cot_change) -> str:
+    """Fig 5.7's header: A_max's change with the verdict of its headline row (band thesis ± tolerance) and
+    F's change across µ with the reason docs/CHOICES.md gives, both sections cited by their titles."""
+    within = abs(a_spread - A_MAX_CHANGE_THESIS) <= A_MAX_CHANGE_TOL
+    lo, hi = max(A_MAX_CHANGE_THESIS - A_MAX_CHANGE_TOL, 0.0), A_MAX_CHANGE_THESIS + A_MAX_CHANGE_TOL
+    verdict = f"within the row's band {lo:.0%}–{hi:.0%}: reproduced" if within else f"outside the row's band {lo:.0%}–{hi:.0%}"
+    return "\n".join(
+        [
+            rf"A: $A_\mathrm{{max}}$ varies by {a_spread:.0%} across µ (thesis ≈ {A_MAX_CHANGE_THESIS:.0%}; {verdict});",
+            rf"with $c_\mathrm{{max}}$ ≈ 1.4 at both ends and $\lambda_\mathrm{{max}}$ falling by ≈ 20 %, the thesis's own "
+            "numbers imply ≈ 20–25 %",
+            f"(docs/CHOICES.md, {A_MAX_SECTION})",
+            rf"F: COT$_\mathrm{{opt}}$/COT$_\mathrm{{max}}$ varies by {np.nanmin(cot_change):.0%}–"
+            rf"{np.nanmax(cot_change):.0%} across µ per level (thesis: approximately horizontal):",
+            "a common hump at intermediate µ, where the internal share $D_I/D$ crosses over, and the two highest µ,",
+            "where the fastest waveform, which normalises every line, moves along a flat speed ridge (Fig 5.5B)",
+            f"(docs/CHOICES.md, {FLATNESS_SECTION})",
+        ]
+    )
 
 
 def _switch_info(vw: xr.Dataset) -> dict:

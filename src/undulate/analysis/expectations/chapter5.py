@@ -567,6 +567,10 @@ FLATNESS_RULED_OUT = (
     "looser: the same paragraph calls changes of 10 % and 20 % 'minor to moderate'"
 )
 
+#: §5.3.2: "Amax and λmax exhibit minor to moderate relative changes of approximately 10% and 20%"; the row's
+#: tolerance on the relative change (max − min)/mean of A_max over µ
+A_MAX_CHANGE_THESIS, A_MAX_CHANGE_TOL = 0.10, 0.1
+
 #: §5.3.2's A_max change contradicts its c_max and λ_max (docs/CHOICES.md E47)
 A_MAX_CHANGE = inconsistent(
     "E47: §5.3.2 gives the emergent c_max ≈ 1.40 'in both limits' and c = Aλ/2π (§5.2.2), so A_max changes "
@@ -667,9 +671,9 @@ def rows_viscosity_waveform(vw: xr.Dataset) -> list:
         compare(
             "5.7",
             "relative change of A_max over µ",
-            0.10,
+            A_MAX_CHANGE_THESIS,
             spread(vw["fastest_A_mean"].values),
-            abs_tol=0.1,
+            abs_tol=A_MAX_CHANGE_TOL,
             thesis="≈10 %",
             cause=A_MAX_CHANGE,
         )
