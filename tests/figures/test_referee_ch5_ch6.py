@@ -115,3 +115,45 @@ def test_fig5_7_header_agrees_with_the_a_max_row_and_cites_choices_sections_by_t
     assert "erratum" not in header and '"E47 — ' in header
     assert '"Fig 5.7F flatness: what the miss is and what it is not"' in header
     assert "hump" in header and "flat speed ridge" in header
+
+
+# ------------------------------------------------------------------------------------------------ Fig 6.2
+
+
+@pytest.fixture(scope="module")
+def water():
+    from figures import test_chapter6 as t6
+    from undulate.analysis.products import chapter6 as ch6
+
+    return ch6.water({"S6": t6._water_map(), "S6_diag": t6._water_line()}, {})
+
+
+def _f_max_note(fig) -> str:
+    ax = fig.axes[1]
+    (note,) = [t.get_text() for t in ax.texts if "f_\\mathrm{max}" in t.get_text()]
+    return note
+
+
+def test_fig6_2_states_xi_and_does_not_call_a_still_rising_end_a_confirmed_maximum(water):
+    from undulate.analysis.expectations.chapter6 import BETA_MAX_DERIVED
+    from undulate.figures import chapter6 as f6
+
+    ds = water.copy(deep=True)
+    ds["xi"] = ds["xi"] * 0 + 0.0123  # read from the product
+    ds["f_max_reason"] = ds["f_max_reason"].copy(data=np.array("", dtype=object))  # an extremum per the analysis
+    rising = np.linspace(0.1, 1.0, ds.sizes[ds["U_body_line"].dims[0]])
+    ds["U_body_line"].values[...] = rising  # the largest sample is the line's last
+    result = f6.fig6_2({"water": ds}, {})
+    assert r"$\xi$ = 0.0123 s" in result.fig._suptitle.get_text()
+    assert result.info["f_max_sampled_at_line_end"] is True
+    assert "line end: not confirmed" in _f_max_note(result.fig)
+    title_b, title_d = result.fig.axes[1].get_title("left"), result.fig.axes[3].get_title("left")
+    assert '"E45 — ' in title_b and "0.0154 s" in title_b
+    assert '"E43 — ' in title_d and f"{BETA_MAX_DERIVED:.2f}" in title_d
+    for ax in result.fig.axes:
+        assert not any(t.get_text().endswith("E45)") for t in ax.texts)
+    # an interior sampled maximum is labelled as one
+    ds["U_body_line"].values[...] = rising[::-1] * rising
+    result = f6.fig6_2({"water": ds}, {})
+    assert result.info["f_max_sampled_at_line_end"] is False
+    assert "not confirmed" not in _f_max_note(result.fig)

@@ -31,7 +31,7 @@ import xarray as xr
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 
-from ..analysis.expectations.chapter6 import THESIS_F_MAX_HZ
+from ..analysis.expectations.chapter6 import BETA_MAX_DERIVED, THESIS_F_MAX_HZ, XI_FOR_THESIS_F_MAX
 from ..model.results import usable
 from . import FigureResult, maps, style
 
@@ -197,14 +197,26 @@ def fig6_2(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     # f_max is written beside its line, not in the legend: in a legend wide enough for its text the
     # line crossed the box wherever it went
     _frequency_axis(ax)
-    if _is_extremum(f_max_note):
-        # the thesis's 11 Hz needs ξ ≈ 0.015 s along this line, a value no passage states (docs/CHOICES.md E45)
+    at_end = _largest_at_end(ds["U_body_line"].values)
+    if _is_extremum(f_max_note) and not at_end:
         ax.axvline(f_max, color=F_MAX_COLOUR, ls="--", lw=1.2)
-        note = rf"$f_\mathrm{{max}}$ = {f_max:.3g} Hz" + "\n" + rf"(thesis {THESIS_F_MAX_HZ:g} Hz, E45)"
+        note = rf"$f_\mathrm{{max}}$ = {f_max:.3g} Hz" + "\n" + rf"(thesis {THESIS_F_MAX_HZ:g} Hz)"
+    elif _is_extremum(f_max_note):
+        # refined inside the last interval (analysis.optima) while the samples still rise: no sampled maximum
+        ax.axvline(f_max, color=F_MAX_COLOUR, ls="--", lw=1.2)
+        note = rf"$f_\mathrm{{max}}$ ≈ {f_max:.3g} Hz" + "\nline end: not confirmed"
     else:  # the speed still rises at the end of the line: there is no maximum to label
         ax.axvline(f_max, color=F_MAX_COLOUR, ls=":", lw=1.2)
         note = rf"line end {f_max:.3g} Hz: no maximum"
     style.note_beside_vline(ax, f_max, note, color=F_MAX_COLOUR, path_effects=maps.halo(2.5))
+    # why 11 Hz is missed, with the section of docs/CHOICES.md that holds the runs
+    ax.set_title(
+        rf"thesis {THESIS_F_MAX_HZ:g} Hz needs $\xi$ ≈ {XI_FOR_THESIS_F_MAX:g} s (docs/CHOICES.md," + "\n"
+        rf'"E45 — $f_\mathrm{{max}}$ = 11 Hz in water and $\xi$")',
+        fontsize=6.5,
+        loc="left",
+        x=0.06,
+    )
     lines = ax.get_legend_handles_labels()
     extra = right.get_legend_handles_labels()
     # a corner clear of the curves, the f_max line and its note; else one made above the curves
@@ -251,6 +263,15 @@ def fig6_2(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     ax.plot(
         [beta_panel], [f_min], ls="", marker="o", color=F_MIN_COLOUR, mec="black", label=rf"$\beta$ = {beta_panel:g}"
     )
+    # why the thesis's pair is not ours: its own f_min(0.5) = 1.20 Hz fixes β_max
+    ax.set_title(
+        rf"thesis's f$_\mathrm{{min}}$(0.5) = 1.20 Hz gives $\beta_\mathrm{{max}}$ = {BETA_MAX_DERIVED:.2f}"
+        + "\n"
+        + r'(docs/CHOICES.md, "E43 — $\beta_\mathrm{max}$ = 1.44 and MET$_\mathrm{min}$ = 1.70")',
+        fontsize=6.5,
+        loc="left",
+        x=0.06,
+    )
     ax.set_xscale("log")
     ax.set_yscale("log")
     _plain_log(ax, "y")
@@ -258,8 +279,10 @@ def fig6_2(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     ax.set_ylabel(r"$f_\mathrm{min}$ / Hz")
     # a corner clear of the lines (the f_c line crosses the whole panel), else one made above them
     style.place_clear(ax, lambda loc: ax.legend(loc=loc, fontsize=6.5, handlelength=1.5), make_room=True)
+    fig.suptitle(rf"C. elegans in water: $\xi$ = {_v(ds, 'xi'):g} s, $f_c$ = {f_c:.3g} Hz", fontsize=8)
     n_failed = int(ds.attrs.get("n_failed_grid", 0)) + int(ds.attrs.get("n_failed_line", 0))
     info = {
+        "f_max_sampled_at_line_end": bool(at_end),
         "a_c": _v(ds, "a_c"),
         "b_c": _v(ds, "b_c"),
         "f_c_Hz": f_c,
@@ -289,6 +312,14 @@ def _is_extremum(reason: str) -> bool:
     """The analysis leaves f_max's reason empty when it is an interior maximum of the line; a line end
     is not an extremum and is not labelled as one."""
     return "end of the frequency line" not in reason
+
+
+def _largest_at_end(values) -> bool:
+    """True when the largest finite sample of U*f is the last of the line: a maximum refined there lies in
+    the last interval and the samples show none inside the range."""
+    values = np.asarray(values, float)
+    finite = np.flatnonzero(np.isfinite(values))
+    return bool(len(finite)) and int(finite[np.argmax(values[finite])]) == int(finite[-1])
 
 
 def _frequency_axis(ax) -> None:

@@ -62,6 +62,9 @@ MANIFOLD_SLOPE = inconsistent(
 )
 #: §6.2: the fastest frequency of C. elegans in water
 THESIS_F_MAX_HZ = 11.0
+#: the ξ at which the water line's f_max is the thesis's 11 Hz (the peak sits at b = ξ f_max ≈ 0.169 for every ξ
+#: run; docs/CHOICES.md, "E45 — f_max = 11 Hz in water and ξ"; benchmarks/water_f_max_xi.py)
+XI_FOR_THESIS_F_MAX = 0.0154
 #: what the f_max row has ruled out (docs/CHOICES.md E45)
 F_MAX_RULED_OUT = (
     "E45: along the water line the peak sits at b = ξ f_max ≈ 0.169 in our solver (N = 129, k = 4, Newton), "
