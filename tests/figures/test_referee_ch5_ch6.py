@@ -157,3 +157,35 @@ def test_fig6_2_states_xi_and_does_not_call_a_still_rising_end_a_confirmed_maxim
     result = f6.fig6_2({"water": ds}, {})
     assert result.info["f_max_sampled_at_line_end"] is False
     assert "not confirmed" not in _f_max_note(result.fig)
+
+
+# ------------------------------------------------------------------------------------------------ ext6_uncertainty
+
+
+@pytest.fixture(scope="module")
+def uncertainty_ds():
+    from figures.test_extensions import uncertainty_product
+
+    return uncertainty_product.__wrapped__()
+
+
+def _legend(ax) -> list[str]:
+    return [t.get_text() for t in ax.get_legend().get_texts()]
+
+
+@pytest.mark.parametrize("open_end", [True, False])
+def test_ext6_uncertainty_says_where_an_interval_has_no_upper_end_and_names_the_samples(uncertainty_ds, open_end):
+    from undulate.figures.extensions import ext6_uncertainty
+
+    ds = uncertainty_ds.copy(deep=True)
+    for name in ("first_log10_eta_interval", "first_log10_E_at_xi_interval", "first_log10_xi_at_E_interval"):
+        lo = float(ds[name].values[0])
+        ds[name].values[1] = math.inf if open_end and name == "first_log10_E_at_xi_interval" else lo + 0.5
+    fig = ext6_uncertainty({"uncertainty": ds}, {}).fig
+    text = "no upper bound: beyond\nthe simulated µ range"
+    assert (text in _legend(fig.axes[2])) == open_end
+    samples = [t for t in _legend(fig.axes[3]) if "samples" in t]
+    assert len(samples) == 1 and "samples of the case below" in samples[0]
+    # the entry right below the samples is the main case's nominal point
+    entries = _legend(fig.axes[3])
+    assert entries[entries.index(samples[0]) + 1].startswith(r"$\xi$ = 0.01 s, $E$ inferred")

@@ -202,6 +202,10 @@ def _panel_material_plane(ax, ds: xr.Dataset, pct: str):
         mew=0.5,
         label="thesis (Fig 6.3)",
     )
+    if _open_upper(ds):
+        # an infinite end (a censored crossing: µ_ip of the sample lies beyond the simulated µ range) is drawn
+        # to the axis edge; said so, or the band and the bars read as ending there
+        ax.plot([], [], ls="", label="no upper bound: beyond\nthe simulated µ range")
     ax.set_xlim(e_lo, e_hi)
     ax.set_ylim(x_lo, x_hi)
     ax.set_xlabel(r"$\log_{10}\,E$ / Pa")
@@ -213,6 +217,15 @@ def _panel_material_plane(ax, ds: xr.Dataset, pct: str):
         lambda loc: ax.legend(loc=loc, fontsize=5.8, frameon=True, framealpha=0.85),
         outside=lambda: ax.legend(loc="upper left", bbox_to_anchor=(0.0, -0.27), ncols=2, fontsize=5.8),
     )
+
+
+#: the first-order intervals drawn on panel C
+_PLANE_INTERVALS = ("first_log10_eta_interval", "first_log10_E_at_xi_interval", "first_log10_xi_at_E_interval")
+
+
+def _open_upper(ds: xr.Dataset) -> bool:
+    """Whether an interval of panel C has no upper end (+inf: censored beyond the simulated µ range)."""
+    return any(math.isinf(_bounds(ds, name)[1]) and _bounds(ds, name)[1] > 0 for name in _PLANE_INTERVALS)
 
 
 def _panel_regime(ax, ds: xr.Dataset) -> None:
@@ -235,8 +248,11 @@ def _panel_regime(ax, ds: xr.Dataset) -> None:
         mec="black",
         mew=0.2,
         alpha=0.6,
+        label=rf"$(a_c, b_c)$ samples of the case below ({len(idx)} of {int(ok.sum())})",
     )
-    for j, case in enumerate(cases):
+    # the main case first, so that the samples' legend entry sits right above the case they belong to
+    for j in [main] + [k for k in range(len(cases)) if k != main]:
+        case = cases[j]
         marker, label = _CASE_STYLE.get(case, ("o", case))
         p = float(ds["P_regime_I"].values[j])
         maps.mark_points(
