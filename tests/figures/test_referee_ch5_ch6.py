@@ -189,3 +189,57 @@ def test_ext6_uncertainty_says_where_an_interval_has_no_upper_end_and_names_the_
     # the entry right below the samples is the main case's nominal point
     entries = _legend(fig.axes[3])
     assert entries[entries.index(samples[0]) + 1].startswith(r"$\xi$ = 0.01 s, $E$ inferred")
+
+
+# ------------------------------------------------------------------------------------------------ numerics footer
+
+_NUMERICS = {
+    "S4": {"N": 129, "dt": 0.01, "k": 4, "iterate": 1, "fields": {"window": "all", "every": 0.02, "nodes": 65}},
+    "S5": {"N": 129, "dt": 0.01, "k": 4, "iterate": 1},
+    "S2_path": {"N": 65, "dt": 0.001, "k": 3, "iterate": 0},
+}
+
+
+def test_footer_groups_sweeps_by_their_discretisation():
+    from undulate.figures.numerics import footer_text
+
+    text = footer_text(_NUMERICS)
+    assert text.startswith("numerics: N = 129, Δt = 0.01, k = 4, iterated (S4, S5); ")
+    assert "N = 65, Δt = 0.001, k = 3, one Newton step (S2_path)" in text
+    assert '"E20 — Discretisation"' in text and "\n" not in text
+    assert footer_text({}) == ""
+
+
+@pytest.mark.parametrize("fig_id, footed", [("fig5_3", True), ("ext6_uncertainty", True), ("fig3_5", False)])
+def test_render_puts_the_numerics_footer_below_everything_drawn(monkeypatch, tmp_path, fig_id, footed):
+    import matplotlib.pyplot as plt
+
+    import undulate.figures as figures
+    from undulate.figures import numerics as nm
+
+    drawn = {}
+
+    def draw(fid, datasets, options):
+        fig, ax = plt.subplots(figsize=(4, 3), layout="constrained")
+        ax.plot([0, 1], [0, 1], label="a line")
+        ax.legend(loc="upper left", bbox_to_anchor=(0.0, -0.2))  # a legend below the panel
+        fig.supxlabel("a footnote")
+        drawn["fig"] = fig
+        return figures.FigureResult(fig, {})
+
+    monkeypatch.setattr(figures, "draw_figure", draw)
+    monkeypatch.setattr(nm, "figure_numerics", lambda fid, paths: _NUMERICS)
+    out = tmp_path / "f.png"
+    figures.render_figure(fig_id, {}, {"png": out}, tmp_path / "f.json")
+    fig = drawn["fig"]
+    footers = [t for t in fig.texts if t.get_text().startswith("numerics: ")]
+    assert len(footers) == int(footed)
+    if footed:
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+        renderer = FigureCanvasAgg(fig).get_renderer()  # the figure was closed after saving
+        fig.draw_without_rendering()
+        top = footers[0].get_window_extent(renderer).y1
+        others = [ax.get_tightbbox(renderer) for ax in fig.axes] + [fig._supxlabel.get_window_extent(renderer)]
+        assert top < min(b.y0 for b in others)  # below every panel, legend and footnote: covers nothing
+        assert footers[0].get_fontsize() >= 6

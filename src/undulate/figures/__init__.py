@@ -108,7 +108,7 @@ def _render(fig_id, inputs, outputs, sidecar, options, config, code_hash, dpi) -
 
     from ..pipeline.io import write_json
     from ..pipeline.provenance import provenance_attrs
-    from .numerics import figure_numerics, numerics_text
+    from .numerics import add_footer, figure_numerics, footer_text, numerics_text, wants_footer
     from .style import save
 
     tic = time.perf_counter()
@@ -118,10 +118,13 @@ def _render(fig_id, inputs, outputs, sidecar, options, config, code_hash, dpi) -
         path.parent.mkdir(parents=True, exist_ok=True)
     datasets = open_inputs({k: p for k, p in paths.items() if p.suffix == ".nc"})
     result = draw_figure(fig_id, datasets, options)
+    numerics = figure_numerics(fig_id, paths)
     try:
         for path in outs.values():
             if path.suffix.lower() == ".gif":
                 _save_animation(result, path, dpi)
+        if wants_footer(fig_id):  # below everything drawn, once the animation (if any) is written
+            add_footer(result.fig, footer_text(numerics))
         save(result.fig, [p for p in outs.values() if p.suffix.lower() != ".gif"], close=False)
     finally:
         plt.close(result.fig)
@@ -130,7 +133,6 @@ def _render(fig_id, inputs, outputs, sidecar, options, config, code_hash, dpi) -
         raise RuntimeError(f"figure {fig_id}: nothing was written to {missing}")
     summaries = {name: _summary(ds, paths[name]) for name, ds in datasets.items()}
     sidecar_data: dict[str, Any] = {k: v for k, v in result.info.items()}
-    numerics = figure_numerics(fig_id, paths)
     sidecar_data.update(
         {
             "figure": fig_id,

@@ -614,7 +614,9 @@ def _fastest_note(vw: xr.Dataset, y: str) -> str:
     miss = _c0_miss_note(vw, y)
     return (
         f"{y} axis {float(values.min()):g}–{float(values.max()):g}, wider than the thesis's plot, so that every fastest "
-        f"waveform is interior (docs/CHOICES.md, S5)\nfastest (λ0, {y}): " + "; ".join(parts) + (f"\n{miss}" if miss else "")
+        f"waveform is interior (docs/CHOICES.md, S5)\nfastest (λ0, {y}): "
+        + "; ".join(parts)
+        + (f"\n{miss}" if miss else "")
     )
 
 
@@ -889,11 +891,15 @@ def _fig5_7_header(a_spread: float, cot_change) -> str:
     F's change across µ with the reason docs/CHOICES.md gives, both sections cited by their titles."""
     within = abs(a_spread - A_MAX_CHANGE_THESIS) <= A_MAX_CHANGE_TOL
     lo, hi = max(A_MAX_CHANGE_THESIS - A_MAX_CHANGE_TOL, 0.0), A_MAX_CHANGE_THESIS + A_MAX_CHANGE_TOL
-    verdict = f"within the row's band {lo:.0%}–{hi:.0%}: reproduced" if within else f"outside the row's band {lo:.0%}–{hi:.0%}"
+    verdict = (
+        f"within the row's band {lo:.0%}–{hi:.0%}: reproduced"
+        if within
+        else f"outside the row's band {lo:.0%}–{hi:.0%}"
+    )
     return "\n".join(
         [
             rf"A: $A_\mathrm{{max}}$ varies by {a_spread:.0%} across µ (thesis ≈ {A_MAX_CHANGE_THESIS:.0%}; {verdict});",
-            rf"with $c_\mathrm{{max}}$ ≈ 1.4 at both ends and $\lambda_\mathrm{{max}}$ falling by ≈ 20 %, the thesis's own "
+            r"with $c_\mathrm{max}$ ≈ 1.4 at both ends and $\lambda_\mathrm{max}$ falling by ≈ 20 %, the thesis's own "
             "numbers imply ≈ 20–25 %",
             f"(docs/CHOICES.md, {A_MAX_SECTION})",
             rf"F: COT$_\mathrm{{opt}}$/COT$_\mathrm{{max}}$ varies by {np.nanmin(cot_change):.0%}–"

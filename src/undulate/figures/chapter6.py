@@ -212,7 +212,7 @@ def fig6_2(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     # why 11 Hz is missed, with the section of docs/CHOICES.md that holds the runs
     ax.set_title(
         rf"thesis {THESIS_F_MAX_HZ:g} Hz needs $\xi$ ≈ {XI_FOR_THESIS_F_MAX:g} s (docs/CHOICES.md," + "\n"
-        rf'"E45 — $f_\mathrm{{max}}$ = 11 Hz in water and $\xi$")',
+        r'"E45 — $f_\mathrm{max}$ = 11 Hz in water and $\xi$")',
         fontsize=6.5,
         loc="left",
         x=0.06,

@@ -15,7 +15,16 @@ import json
 from pathlib import Path
 from typing import Any, Mapping
 
-__all__ = ["NUMERIC_KEYS", "sweeps_of", "sweep_numerics", "figure_numerics", "numerics_text"]
+__all__ = [
+    "NUMERIC_KEYS",
+    "sweeps_of",
+    "sweep_numerics",
+    "figure_numerics",
+    "numerics_text",
+    "footer_text",
+    "add_footer",
+    "wants_footer",
+]
 
 #: run parameters that make up "the numerics" of a sweep (thesis §3.5.2)
 NUMERIC_KEYS = ("N", "dt", "k", "iterate", "T", "dt_report", "mesh")
@@ -126,3 +135,51 @@ def numerics_text(numerics: Mapping[str, Mapping[str, Any]]) -> str:
             text += f"; fields every {_values(fields.get('every'))} T on {_values(fields.get('nodes'))} nodes{since}"
         lines.append(text)
     return "; ".join(lines)
+
+
+#: where the footer sends a reader for why these numerics and not the thesis's
+FOOTER_SECTION = '"E20 — Discretisation"'
+#: the chapters whose figures carry the numerics footer (their maps all run at the default numerics)
+FOOTER_CHAPTERS = (4, 5, 6)
+
+
+def _solver_text(n: Mapping[str, Any]) -> str:
+    return numerics_text({"": {k: v for k, v in n.items() if k in ("N", "dt", "k", "iterate")}})[2:]
+
+
+def footer_text(numerics: Mapping[str, Mapping[str, Any]]) -> str:
+    """One line: the discretisation of the sweeps behind a figure, sweeps with the same one grouped
+    ("numerics: N = 129, Δt = 0.01, k = 4, iterated (S4, S5); ..."), "" without sweeps."""
+    groups: dict[str, list[str]] = {}
+    for name, n in numerics.items():
+        solver = _solver_text(n)
+        if solver:
+            groups.setdefault(solver, []).append(name)
+    if not groups:
+        return ""
+    parts = [f"{solver} ({', '.join(names)})" for solver, names in groups.items()]
+    return "numerics: " + "; ".join(parts) + f" (docs/CHOICES.md, {FOOTER_SECTION})"
+
+
+def wants_footer(fig_id: str) -> bool:
+    """Figures of Chapters 4–6 and the extensions carry the numerics footer."""
+    from ..pipeline.catalogue import figure
+
+    return fig_id.startswith("ext") or figure(fig_id).chapter in FOOTER_CHAPTERS
+
+
+def add_footer(fig, text: str, fontsize: float = 6.5, gap_pt: float = 4.0):
+    """Put ``text`` below everything the figure already draws (its tight box: panels, outside legends,
+    footnotes), left-aligned, so that it covers nothing; the tight saving bbox grows to include it.
+    Returns the text artist (None for an empty text)."""
+    if not text:
+        return None
+    from .style import lay_out
+
+    lay_out(fig)
+    renderer = fig.canvas.get_renderer()
+    box = fig.get_tightbbox(renderer)  # inches
+    width, height = fig.get_size_inches()
+    y = (box.y0 - gap_pt / 72.0) / height
+    x = max(box.x0, 0.0) / width
+    return fig.text(x, y, text, ha="left", va="top", fontsize=fontsize, color="0.25")

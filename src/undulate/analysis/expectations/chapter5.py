@@ -596,9 +596,27 @@ def rows_viscosity_waveform(vw: xr.Dataset) -> list:
 
     (lam_lo, c0_lo), (lam_hi, c0_hi) = THESIS_FASTEST_5_5[1.0], THESIS_FASTEST_5_5[1e4]
     rows = [
-        compare("5.5", "λ0,max at µ0", lam_lo, at("fastest_lam0", lo), abs_tol=FASTEST_5_5_TOL, thesis="1.13", cause=edge(lo)),
-        compare("5.5", "λ0,max at 1e4 µ0", lam_hi, at("fastest_lam0", hi), abs_tol=FASTEST_5_5_TOL, thesis="1.04", cause=edge(hi)),
-        compare("5.5", "c0,max at µ0", c0_lo, at("fastest_c0", lo), abs_tol=FASTEST_5_5_TOL, thesis="1.40", cause=edge(lo)),
+        compare(
+            "5.5",
+            "λ0,max at µ0",
+            lam_lo,
+            at("fastest_lam0", lo),
+            abs_tol=FASTEST_5_5_TOL,
+            thesis="1.13",
+            cause=edge(lo),
+        ),
+        compare(
+            "5.5",
+            "λ0,max at 1e4 µ0",
+            lam_hi,
+            at("fastest_lam0", hi),
+            abs_tol=FASTEST_5_5_TOL,
+            thesis="1.04",
+            cause=edge(hi),
+        ),
+        compare(
+            "5.5", "c0,max at µ0", c0_lo, at("fastest_c0", lo), abs_tol=FASTEST_5_5_TOL, thesis="1.40", cause=edge(lo)
+        ),
         compare(
             "5.5",
             "c0,max at 1e4 µ0",
