@@ -141,7 +141,7 @@ def fig6_1(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
 def fig6_2(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     """Frequency modulation in water: U*/U*max map (A), speed (B) and COT/COT_c (C) against f, f_min(β) (D)."""
     ds = inputs["water"]
-    fig, axes = style.figure(2, 2, width="double", height=5.2)
+    fig, axes = style.figure(2, 2, width="double", height=5.8)  # 5.2 + the header and the B, D notes
     f = ds["f_line"].values
     f_c, f_max, f_min = _v(ds, "f_c"), _v(ds, "f_max"), _v(ds, "f_min")
 
@@ -200,7 +200,7 @@ def fig6_2(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     at_end = _largest_at_end(ds["U_body_line"].values)
     if _is_extremum(f_max_note) and not at_end:
         ax.axvline(f_max, color=F_MAX_COLOUR, ls="--", lw=1.2)
-        note = rf"$f_\mathrm{{max}}$ = {f_max:.3g} Hz" + "\n" + rf"(thesis {THESIS_F_MAX_HZ:g} Hz)"
+        note = rf"$f_\mathrm{{max}}$ = {f_max:.3g} Hz" + "\n" + rf"(thesis {THESIS_F_MAX_HZ:g} Hz, E45)"
     elif _is_extremum(f_max_note):
         # refined inside the last interval (analysis.optima) while the samples still rise: no sampled maximum
         ax.axvline(f_max, color=F_MAX_COLOUR, ls="--", lw=1.2)
