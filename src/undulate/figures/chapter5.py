@@ -27,8 +27,16 @@ import xarray as xr
 from matplotlib.cm import ScalarMappable
 from matplotlib.colors import BoundaryNorm, ListedColormap
 from matplotlib.lines import Line2D
+from matplotlib.patches import Patch
 
-from ..analysis.expectations.chapter5 import THESIS_FASTEST_5_5, THESIS_FREQUENCY_5_1
+from ..analysis.expectations.chapter5 import (
+    A_MAX_CHANGE_THESIS,
+    A_MAX_CHANGE_TOL,
+    FASTEST_5_5_TOL,
+    THESIS_FASTEST_5_5,
+    THESIS_FASTEST_SPEED_1E4,
+    THESIS_FREQUENCY_5_1,
+)
 from ..model.results import usable
 from . import FigureResult, maps, style
 
@@ -549,6 +557,8 @@ def fig5_5(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
             [axes[column], axes[2 + column], axes[4 + column]], sub, x, y, options, failed=failed, prefix="map_"
         )
         axes[column].set_title(rf"$\mu/\mu_0 = {_decade_number(float(mu))}$", fontsize=8, loc="left", x=0.06)
+        # the basal rate of E/F, as the analysis normalised it (Fig 5.2E states its own)
+        axes[4 + column].set_title(_bmr_title(vw), fontsize=7, loc="left", x=0.06)
         info[f"mu_rel={mu:g}"] = {
             "lam0_max": _num(sub["fastest_lam0"]),
             "c0_max": _num(sub["fastest_c0"]),
@@ -559,6 +569,33 @@ def fig5_5(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         }
     fig.supxlabel(_fastest_note(vw, y), fontsize=7)
     return FigureResult(fig, info, n_failed=n_failed)
+
+
+def _bmr_title(vw: xr.Dataset) -> str:
+    """The BMR of Fig 5.5E/F: a fraction of W*max at each viscosity (the product's ``bmr_fraction``)."""
+    fraction = float(vw.attrs.get("bmr_fraction", math.nan))
+    return rf"BMR*/W*$_\mathrm{{max}}$ = {fraction:g} at this µ"
+
+
+def _c0_miss_note(vw: xr.Dataset, y: str) -> str:
+    """Why c0,max at 10⁴ µ0 differs from the thesis, as far as docs/CHOICES.md knows it: not the grid edge
+    (read from the product), a flat speed ridge, no cause found.  Empty where the row is met or not known."""
+    mu = float(np.max(vw["mu_map"].values))
+    thesis = THESIS_FASTEST_5_5.get(mu)
+    if y != "c0" or thesis is None:
+        return ""
+    sub = vw.sel(mu_map=mu).sel(mu_rel=mu)
+    ours = float(sub["fastest_c0"])
+    if not math.isfinite(ours) or abs(ours - thesis[1]) <= FASTEST_5_5_TOL:
+        return ""
+    edge = str(sub["fastest_grid_edge"].values) if "fastest_grid_edge" in sub else ""
+    where = f"on the grid edge {edge}" if edge else "interior"
+    return (
+        rf"$c_{{0,\mathrm{{max}}}}$ at $\mu/\mu_0 = {_decade_number(mu)}$: {ours:.2f} vs thesis {thesis[1]:.2f}, {where}; "
+        f"the speed ridge is flat:\nthe thesis's ({thesis[0]:.2f}, {thesis[1]:.2f}) swims at "
+        rf"{THESIS_FASTEST_SPEED_1E4:.3f} $U_\mathrm{{max}}$ here; no cause found "
+        '(docs/CHOICES.md, "E25 — shape ranges and the power limit")'
+    )
 
 
 def _fastest_note(vw: xr.Dataset, y: str) -> str:
@@ -574,9 +611,12 @@ def _fastest_note(vw: xr.Dataset, y: str) -> str:
             rf"$\mu/\mu_0 = {_decade_number(float(mu))}$: {ours}"
             + (f" (thesis ({thesis[0]:.2f}, {thesis[1]:.2f}))" if thesis else "")
         )
+    miss = _c0_miss_note(vw, y)
     return (
         f"{y} axis {float(values.min()):g}–{float(values.max()):g}, wider than the thesis's plot, so that every fastest "
-        f"waveform is interior (docs/CHOICES.md, S5)\nfastest (λ0, {y}): " + "; ".join(parts)
+        f"waveform is interior (docs/CHOICES.md, S5)\nfastest (λ0, {y}): "
+        + "; ".join(parts)
+        + (f"\n{miss}" if miss else "")
     )
 
 
@@ -710,6 +750,14 @@ def _fastest_waveform_panels(
     return place
 
 
+def characteristic_point(fw: xr.Dataset) -> tuple[float, float]:
+    """(a_c, b_c) of f_c on the frequency line of Fig 5.3: the line's own a and b interpolated in log at
+    f/f_c = 1 (the x_c of Fig 5.1, docs/CHOICES.md E24)."""
+    order = np.argsort(fw["f_rel"].values)
+    log_f = np.log(fw["f_rel"].values[order])
+    return tuple(float(np.exp(np.interp(0.0, log_f, np.log(fw[c].values[order])))) for c in ("a", "b"))
+
+
 def fig5_3(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     """Fig 5.3: fastest and optimal waveform against f/f_c, with the power limit A0 ≤ 12."""
     fw = inputs["frequency_waveform"]
@@ -762,8 +810,23 @@ def fig5_3(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         ax.set_xlim(f_rel.min(), limit)
         _round_log_ticks(ax, f_rel.min(), limit)
     place_legends()
+    # the bands of A–C and the f_max line named once, in C's clear corner (they had no legend)
+    cap = float(fw.attrs.get("amplitude_cap", math.nan))
+    band_handles = [
+        Patch(color=GREEN, alpha=0.25, lw=0, label="not power-limited"),
+        Patch(color=RED, alpha=0.25, lw=0, label=rf"power-limited ($A_0$ = {cap:g})"),
+        Line2D([], [], color=RED, ls="--", lw=1.0, label=rf"$f_\mathrm{{max}}$ = {float(capped['f_max']):.3g} $f_c$"),
+    ]
+    style.place_clear(ax_c, lambda loc: ax_c.legend(handles=band_handles, loc=loc, fontsize=6.5), make_room=True)
+    a_c, b_c = characteristic_point(fw)
+    fig.suptitle(
+        rf"$f_c$: $(a_c, b_c)$ = ({a_c:.3g}, {b_c:.3g}), the characteristic point of Fig 5.1 on this line",
+        fontsize=7,
+    )
     info = {
         "f_max": _num(capped["f_max"]),
+        "a_c": _num(a_c),
+        "b_c": _num(b_c),
         "power_limited_from": _num(edge),
         "x_c": _num(fw.attrs.get("x_c", 1.0)),
         "psi_fastest_deg_mean_unlimited": _num(np.nanmean(capped["fastest_psi_deg"].values[~limited]))
@@ -802,16 +865,8 @@ def fig5_7(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     a_spread = (np.nanmax(vw["fastest_A_mean"]) - np.nanmin(vw["fastest_A_mean"])) / np.nanmean(vw["fastest_A_mean"])
     cot = vw["opt_COT_rel"]
     cot_change = (cot.max("mu_rel") / cot.min("mu_rel") - 1.0).values  # per speed level, across µ
-    # what the reader compares with the thesis's words (§5.3), said where the figure differs from them
-    fig.suptitle(
-        rf"A: $A_\mathrm{{max}}$ varies by {a_spread:.0%} across µ (thesis ≈ 10 %; with $c_\mathrm{{max}}$ ≈ 1.4 "
-        r"at both ends and $\lambda_\mathrm{max}$ falling by ≈ 20 % it must vary by ≈ 20–25 %, erratum E47)"
-        "\n"
-        rf"F: COT$_\mathrm{{opt}}$/COT$_\mathrm{{max}}$ varies by {np.nanmin(cot_change):.0%}–"
-        rf"{np.nanmax(cot_change):.0%} across µ per level (thesis: approximately horizontal); the highest "
-        "viscosities: see Fig 5.5B",
-        fontsize=7,
-    )
+    # what the reader compares with the thesis's words (§5.3), with the headline rows' verdicts
+    fig.suptitle(_fig5_7_header(a_spread, cot_change), fontsize=7)
     place_legends()
     info = {
         "lam0_max": [_num(v) for v in vw["fastest_lam0"].values],
@@ -822,6 +877,38 @@ def fig5_7(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         **_switch_info(vw),
     }
     return FigureResult(fig, info, n_failed=_failed(vw))
+
+
+#: the docs/CHOICES.md sections that explain the two statements of Fig 5.7's header
+A_MAX_SECTION = (
+    r'"E47 — $A_\mathrm{max}$ changes ~10 % while $\lambda_\mathrm{max}$ changes ~20 % and $c_\mathrm{max}$ ≈ 1.40"'
+)
+FLATNESS_SECTION = '"Fig 5.7F flatness: what the miss is and what it is not"'
+
+
+def _fig5_7_header(a_spread: float, cot_change) -> str:
+    """Fig 5.7's header: A_max's change with the verdict of its headline row (band thesis ± tolerance) and
+    F's change across µ with the reason docs/CHOICES.md gives, both sections cited by their titles."""
+    within = abs(a_spread - A_MAX_CHANGE_THESIS) <= A_MAX_CHANGE_TOL
+    lo, hi = max(A_MAX_CHANGE_THESIS - A_MAX_CHANGE_TOL, 0.0), A_MAX_CHANGE_THESIS + A_MAX_CHANGE_TOL
+    verdict = (
+        f"within the row's band {lo:.0%}–{hi:.0%}: reproduced"
+        if within
+        else f"outside the row's band {lo:.0%}–{hi:.0%}"
+    )
+    return "\n".join(
+        [
+            rf"A: $A_\mathrm{{max}}$ varies by {a_spread:.0%} across µ (thesis ≈ {A_MAX_CHANGE_THESIS:.0%}; {verdict});",
+            r"with $c_\mathrm{max}$ ≈ 1.4 at both ends and $\lambda_\mathrm{max}$ falling by ≈ 20 %, the thesis's own "
+            "numbers imply ≈ 20–25 %",
+            f"(docs/CHOICES.md, {A_MAX_SECTION})",
+            rf"F: COT$_\mathrm{{opt}}$/COT$_\mathrm{{max}}$ varies by {np.nanmin(cot_change):.0%}–"
+            rf"{np.nanmax(cot_change):.0%} across µ per level (thesis: approximately horizontal):",
+            "a common hump at intermediate µ, where the internal share $D_I/D$ crosses over, and the two highest µ,",
+            "where the fastest waveform, which normalises every line, moves along a flat speed ridge (Fig 5.5B)",
+            f"(docs/CHOICES.md, {FLATNESS_SECTION})",
+        ]
+    )
 
 
 def _switch_info(vw: xr.Dataset) -> dict:

@@ -1,0 +1,245 @@
+"""Referee items on the Chapter 5 and 6 figures: what each figure must state on its panels.
+
+The products are real outputs of the Chapter 5/6 analyses on the synthetic sweeps of test_chapter5 and
+test_chapter6 (analytic speed and work surfaces), so every number the texts print comes from a product.
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+from figures.overlap import box_of, boxes_inside, covered
+from undulate.analysis.products import chapter5 as ch5
+from undulate.figures import chapter5 as f5
+
+
+@pytest.fixture(scope="module")
+def ch5_products():
+    from figures import test_chapter5 as t5
+
+    S4, kin4 = t5.shape_sweep("x", np.logspace(0, 2, 5), amplitude="A0")
+    S5, kin5 = t5.shape_sweep("mu_rel", np.logspace(0, 4, 4))
+    out = {"frequency_modulation": ch5.frequency_modulation({"S2": t5.s2_grid(), "S2_diag": t5.s2_diag()}, {})}
+    out["frequency_waveform"] = ch5.frequency_waveform({"S4": S4, "kin_S4": kin4, **out}, {"refine": 31})
+    out["viscosity_waveform"] = ch5.viscosity_waveform({"S5": S5, "kin_S5": kin5}, {"refine": 31})
+    return out
+
+
+def _texts(fig) -> list[str]:
+    """Every text of the figure: its own texts, titles, axis labels, legend entries."""
+    found = [t.get_text() for t in fig.texts]
+    for ax in fig.axes:
+        found += [t.get_text() for t in ax.texts]
+        found += [ax.get_title(loc) for loc in ("left", "center", "right")]
+        legend = ax.get_legend()
+        if legend is not None:
+            found += [t.get_text() for t in legend.get_texts()]
+    if fig._suptitle is not None:
+        found.append(fig._suptitle.get_text())
+    if fig._supxlabel is not None:
+        found.append(fig._supxlabel.get_text())
+    return [t for t in found if t]
+
+
+def _no_overlap(fig) -> None:
+    for ax, artist, text in boxes_inside(fig):
+        assert covered(ax, box_of(artist)) == [], (text, covered(ax, box_of(artist)))
+
+
+# ------------------------------------------------------------------------------------------------ Fig 5.3
+
+
+def test_fig5_3_names_its_bands_and_f_max_and_states_f_c_from_the_line(ch5_products):
+    fw = ch5_products["frequency_waveform"]
+    fm = ch5_products["frequency_modulation"]
+    result = f5.fig5_3({"frequency_waveform": fw}, {})
+    # (a_c, b_c) read from the line's own a and b at f/f_c = 1: the characteristic point of Fig 5.1
+    assert result.info["a_c"] == pytest.approx(float(fm.attrs["a_c"]), rel=1e-6)
+    assert result.info["b_c"] == pytest.approx(float(fm.attrs["b_c"]), rel=1e-6)
+    head = result.fig._suptitle.get_text()
+    assert f"({result.info['a_c']:.3g}, {result.info['b_c']:.3g})" in head and "$f_c$" in head
+    legend = [t.get_text() for t in result.fig.axes[2].get_legend().get_texts()]
+    cap = float(fw.attrs["amplitude_cap"])
+    assert legend[0] == "not power-limited"
+    assert legend[1] == f"power-limited ($A_0$ = {cap:g})"
+    assert f"{result.info['f_max']:.3g} $f_c$" in legend[2]
+    _no_overlap(result.fig)
+
+
+# ------------------------------------------------------------------------------------------------ Fig 5.5
+
+
+def test_fig5_5_states_the_bmr_of_e_and_f_and_what_is_known_of_the_c0_miss(ch5_products):
+    vw = ch5_products["viscosity_waveform"].copy(deep=True)
+    vw.attrs["bmr_fraction"] = 0.25  # read from the product, not a literal 0.1
+    result = f5.fig5_5({"viscosity_waveform": vw}, {})
+    for ax in result.fig.axes[4:6]:
+        assert ax.get_title("left") == r"BMR*/W*$_\mathrm{max}$ = 0.25 at this µ"
+    hi = float(vw["mu_map"].max())
+    # a miss of the thesis's c0,max = 1.75 at 10^4 µ0 is explained as far as docs/CHOICES.md knows it
+    vw["fastest_c0"].loc[{"mu_rel": hi}] = 1.99
+    vw["fastest_grid_edge"] = vw["fastest_grid_edge"].astype(object)
+    vw["fastest_grid_edge"].loc[{"mu_rel": hi}] = ""
+    note = f5.fig5_5({"viscosity_waveform": vw}, {}).fig._supxlabel.get_text()
+    assert "1.99 vs thesis 1.75, interior" in note and "no cause found" in note and '"E25' in note
+    # on the grid edge the note says so; met within the row's tolerance, nothing is said
+    vw["fastest_grid_edge"].loc[{"mu_rel": hi}] = "c0 = 2.4 (max)"
+    assert "on the grid edge c0 = 2.4 (max)" in f5._c0_miss_note(vw, "c0")
+    vw["fastest_c0"].loc[{"mu_rel": hi}] = 1.80
+    assert f5._c0_miss_note(vw, "c0") == ""
+    assert "vs thesis" not in f5.fig5_5({"viscosity_waveform": vw}, {}).fig._supxlabel.get_text()
+
+
+# ------------------------------------------------------------------------------------------------ Fig 5.7
+
+
+@pytest.mark.parametrize("a_spread", [0.197, 0.25])
+def test_fig5_7_header_agrees_with_the_a_max_row_and_cites_choices_sections_by_title(ch5_products, a_spread):
+    from undulate.analysis.expectations import chapter5 as ex5
+
+    vw = ch5_products["viscosity_waveform"].copy(deep=True)
+    # scale A_max so that its relative change over µ is a_spread; the headline row judges the same number
+    A = vw["fastest_A_mean"].values
+    lo, hi = np.nanmin(A), np.nanmax(A)
+    mean = np.nanmean((A - lo) / (hi - lo))
+    t = (A - lo) / (hi - lo)
+    base = (1 - a_spread * mean) / a_spread  # (max − min)/mean = 1/(base + mean) = a_spread
+    vw["fastest_A_mean"].values[...] = base + t
+    (row,) = [r for r in ex5.rows_viscosity_waveform(vw) if r.quantity == "relative change of A_max over µ"]
+    header = f5.fig5_7({"viscosity_waveform": vw}, {}).fig._suptitle.get_text()
+    assert f"varies by {a_spread:.0%} across µ" in header
+    assert row.reproduced == pytest.approx(a_spread)
+    assert ("reproduced" in header) == (row.verdict == "reproduced")
+    assert ("outside the row's band" in header) == (row.verdict != "reproduced")
+    assert "erratum" not in header and '"E47 — ' in header
+    assert '"Fig 5.7F flatness: what the miss is and what it is not"' in header
+    assert "hump" in header and "flat speed ridge" in header
+
+
+# ------------------------------------------------------------------------------------------------ Fig 6.2
+
+
+@pytest.fixture(scope="module")
+def water():
+    from figures import test_chapter6 as t6
+    from undulate.analysis.products import chapter6 as ch6
+
+    return ch6.water({"S6": t6._water_map(), "S6_diag": t6._water_line()}, {})
+
+
+def _f_max_note(fig) -> str:
+    ax = fig.axes[1]
+    (note,) = [t.get_text() for t in ax.texts if "f_\\mathrm{max}" in t.get_text()]
+    return note
+
+
+def test_fig6_2_states_xi_and_does_not_call_a_still_rising_end_a_confirmed_maximum(water):
+    from undulate.analysis.expectations.chapter6 import BETA_MAX_DERIVED
+    from undulate.figures import chapter6 as f6
+
+    ds = water.copy(deep=True)
+    ds["xi"] = ds["xi"] * 0 + 0.0123  # read from the product
+    ds["f_max_reason"] = ds["f_max_reason"].copy(data=np.array("", dtype=object))  # an extremum per the analysis
+    rising = np.linspace(0.1, 1.0, ds.sizes[ds["U_body_line"].dims[0]])
+    ds["U_body_line"].values[...] = rising  # the largest sample is the line's last
+    result = f6.fig6_2({"water": ds}, {})
+    assert r"$\xi$ = 0.0123 s" in result.fig._suptitle.get_text()
+    assert result.info["f_max_sampled_at_line_end"] is True
+    assert "line end: not confirmed" in _f_max_note(result.fig)
+    title_b, title_d = result.fig.axes[1].get_title("left"), result.fig.axes[3].get_title("left")
+    assert '"E45 — ' in title_b and "0.0154 s" in title_b
+    assert '"E43 — ' in title_d and f"{BETA_MAX_DERIVED:.2f}" in title_d
+    for ax in result.fig.axes:
+        assert not any(t.get_text().endswith("E45)") for t in ax.texts)
+    # an interior sampled maximum is labelled as one
+    ds["U_body_line"].values[...] = rising[::-1] * rising
+    result = f6.fig6_2({"water": ds}, {})
+    assert result.info["f_max_sampled_at_line_end"] is False
+    assert "not confirmed" not in _f_max_note(result.fig)
+
+
+# ------------------------------------------------------------------------------------------------ ext6_uncertainty
+
+
+@pytest.fixture(scope="module")
+def uncertainty_ds():
+    from figures.test_extensions import uncertainty_product
+
+    return uncertainty_product.__wrapped__()
+
+
+def _legend(ax) -> list[str]:
+    return [t.get_text() for t in ax.get_legend().get_texts()]
+
+
+@pytest.mark.parametrize("open_end", [True, False])
+def test_ext6_uncertainty_says_where_an_interval_has_no_upper_end_and_names_the_samples(uncertainty_ds, open_end):
+    from undulate.figures.extensions import ext6_uncertainty
+
+    ds = uncertainty_ds.copy(deep=True)
+    for name in ("first_log10_eta_interval", "first_log10_E_at_xi_interval", "first_log10_xi_at_E_interval"):
+        lo = float(ds[name].values[0])
+        ds[name].values[1] = math.inf if open_end and name == "first_log10_E_at_xi_interval" else lo + 0.5
+    fig = ext6_uncertainty({"uncertainty": ds}, {}).fig
+    text = "no upper bound: beyond\nthe simulated µ range"
+    assert (text in _legend(fig.axes[2])) == open_end
+    samples = [t for t in _legend(fig.axes[3]) if "samples" in t]
+    assert len(samples) == 1 and "samples of the case below" in samples[0]
+    # the entry right below the samples is the main case's nominal point
+    entries = _legend(fig.axes[3])
+    assert entries[entries.index(samples[0]) + 1].startswith(r"$\xi$ = 0.01 s, $E$ inferred")
+
+
+# ------------------------------------------------------------------------------------------------ numerics footer
+
+_NUMERICS = {
+    "S4": {"N": 129, "dt": 0.01, "k": 4, "iterate": 1, "fields": {"window": "all", "every": 0.02, "nodes": 65}},
+    "S5": {"N": 129, "dt": 0.01, "k": 4, "iterate": 1},
+    "S2_path": {"N": 65, "dt": 0.001, "k": 3, "iterate": 0},
+}
+
+
+def test_footer_groups_sweeps_by_their_discretisation():
+    from undulate.figures.numerics import footer_text
+
+    text = footer_text(_NUMERICS)
+    assert text.startswith("numerics: N = 129, Δt = 0.01, k = 4, iterated (S4, S5); ")
+    assert "N = 65, Δt = 0.001, k = 3, one Newton step (S2_path)" in text
+    assert '"E20 — Discretisation"' in text and "\n" not in text
+    assert footer_text({}) == ""
+
+
+@pytest.mark.parametrize("fig_id, footed", [("fig5_3", True), ("ext6_uncertainty", True), ("fig3_5", False)])
+def test_render_puts_the_numerics_footer_below_everything_drawn(monkeypatch, tmp_path, fig_id, footed):
+    import matplotlib.pyplot as plt
+
+    import undulate.figures as figures
+    from undulate.figures import numerics as nm
+
+    drawn = {}
+
+    def draw(fid, datasets, options):
+        fig, ax = plt.subplots(figsize=(4, 3), layout="constrained")
+        ax.plot([0, 1], [0, 1], label="a line")
+        ax.legend(loc="upper left", bbox_to_anchor=(0.0, -0.2))  # a legend below the panel
+        fig.supxlabel("a footnote")
+        drawn["fig"] = fig
+        return figures.FigureResult(fig, {})
+
+    monkeypatch.setattr(figures, "draw_figure", draw)
+    monkeypatch.setattr(nm, "figure_numerics", lambda fid, paths: _NUMERICS)
+    out = tmp_path / "f.png"
+    figures.render_figure(fig_id, {}, {"png": out}, tmp_path / "f.json")
+    fig = drawn["fig"]
+    footers = [t for t in fig.texts if t.get_text().startswith("numerics: ")]
+    assert len(footers) == int(footed)
+    if footed:
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+        renderer = FigureCanvasAgg(fig).get_renderer()  # the figure was closed after saving
+        fig.draw_without_rendering()
+        top = footers[0].get_window_extent(renderer).y1
+        others = [ax.get_tightbbox(renderer) for ax in fig.axes] + [fig._supxlabel.get_window_extent(renderer)]
+        assert top < min(b.y0 for b in others)  # below every panel, legend and footnote: covers nothing
+        assert footers[0].get_fontsize() >= 6
