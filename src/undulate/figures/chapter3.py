@@ -37,6 +37,7 @@ from typing import Any
 import numpy as np
 
 from ..analysis.expectations.chapter3 import (
+    THESIS_MASK_WIDTH,
     THESIS_RUNTIME_DT,
     THESIS_RUNTIME_K,
     THESIS_RUNTIME_N,
@@ -44,6 +45,7 @@ from ..analysis.expectations.chapter3 import (
     THESIS_SATURATION,
 )
 from ..model.actuation import body_wave, mask
+from ..model.parameters import Parameters
 from . import FigureResult, style
 
 __all__ = ["fig3_3", "fig3_4", "fig3_5", "fig3_6", "fig3_7", "video3_1", "fig3_8", "fig3_9", "fig3_10"]
@@ -121,20 +123,39 @@ def fig3_4(inputs, options: dict) -> FigureResult:
     fig, axes = style.figure(1, 1, width="single", height=2.4, panel_labels=["B"])
     ax = axes[0]
     styles = ["-", "--", ":", "-."]
+    used = Parameters().mask_width  # the width every run uses (docs/CHOICES.md E4)
     at_ends = {}
+    labels = {}
     for w, ls in zip(widths, styles):
         m = mask(s, s_head, s_tail, w)
-        ax.plot(s, m, ls, color="black" if ls == "-" else "0.45", label=rf"$\Delta s = {w:g}$")
+        which = " (used)" if math.isclose(w, used) else " (thesis §3.4.1)" if math.isclose(w, THESIS_MASK_WIDTH) else ""
+        labels[f"{w:g}"] = rf"$\Delta s = {w:g}${which}"
+        ax.plot(s, m, ls, color="black" if ls == "-" else "0.45", label=labels[f"{w:g}"])
         at_ends[f"{w:g}"] = {"s=0": float(m[0]), "s=1": float(m[-1]), "max": float(m.max())}
-    for x in (s_head, s_tail):
+    for x, name, side in ((s_head, "s_H", 1), (s_tail, "s_T", -1)):
         ax.axvline(x, color="0.7", lw=0.7, ls=":")
+        # named low inside the panel, on the side of the line away from the end, where no curve passes
+        ax.annotate(
+            rf"${name} = {x:g}$",
+            xy=(x, 0.1),
+            xycoords=("data", "axes fraction"),
+            xytext=(3 * side, 0),
+            textcoords="offset points",
+            ha="left" if side > 0 else "right",
+            va="center",
+            fontsize=7,
+            color="0.35",
+        )
     ax.set_xlabel(S_LABEL)
     ax.set_ylabel(r"$\sigma_H(s)\,\sigma_T(s)$")
     ax.set_xlim(0, 1)
     ax.set_ylim(-0.02, 1.05)
-    ax.legend(loc="center")
+    style.place_clear(ax, lambda loc: ax.legend(loc=loc, fontsize=7), locations=("center", "lower center"))
     notes = ["thesis text Δs = 0.1 violates zero end torque (E4); code value 0.01 is the default"]
-    return FigureResult(fig, {"s_head": s_head, "s_tail": s_tail, "mask": at_ends, "notes": notes})
+    return FigureResult(
+        fig,
+        {"s_head": s_head, "s_tail": s_tail, "mask": at_ends, "used_width": used, "labels": labels, "notes": notes},
+    )
 
 
 # ----------------------------------------------------------------------------------------

@@ -47,6 +47,9 @@ THESIS_RUNTIMES_S = {"no_iterate": 218.0, "iterate": 250.0}
 #: the saturation levels of Fig 3.8A–C (caption: ε_R, ε_U, ε_W with Picard); read by these rows and by the
 #: figure's note on why ours show no plateau at these levels
 THESIS_SATURATION = {"R": 2.81e-4, "U": 1.71e-5, "W": 5.32e-8}
+#: the mask width §3.4.1 prints ("sH = 0.05, sT = 0.95 and ∆s = 0.1"); the runs use the model default 0.01
+#: (docs/CHOICES.md E4); read by Fig 3.4B's legend
+THESIS_MASK_WIDTH = 0.1
 
 
 def richardson_order(h: Sequence[float], q: Sequence[float]) -> float:
