@@ -7,7 +7,8 @@ import pytest
 
 from figures.overlap import box_of, boxes_inside, covered
 from undulate.analysis.expectations.chapter3 import THESIS_MASK_WIDTH
-from undulate.figures import draw_figure
+from figures.synthetic_data import synthetic_convergence_lines, write_convergence_inputs
+from undulate.figures import draw_figure, open_inputs
 from undulate.model.parameters import Parameters
 
 
@@ -36,4 +37,22 @@ def test_fig3_4_names_the_used_width_and_the_mask_centres():
     texts = _texts(result.fig)
     assert any("s_H = 0.05" in t for t in texts) and any("s_T = 0.95" in t for t in texts), texts
     assert result.info["used_width"] == used
+    _clear(result.fig)
+
+
+@pytest.mark.parametrize("fig_id, how", [("fig3_8", "with Newton iteration"), ("fig3_10", "without iteration")])
+def test_fig3_8_and_3_10_name_iteration_reference_and_fit_range(tmp_path, fig_id, how):
+    inputs = open_inputs(write_convergence_inputs(tmp_path, synthetic_convergence_lines()))
+    an = inputs["convergence_analysis"].sel(iterate=int(fig_id == "fig3_8"))
+    result = draw_figure(fig_id, inputs, {})
+    heading = result.fig.get_suptitle()
+    assert how in heading and heading == result.info["heading"]
+    ref = f"Δt = {float(an['reference_dt']):g} T, N = {int(an['reference_N'])}, k = {int(an['reference_k'])}"
+    assert ref in heading, heading
+    assert f"N ≤ N_ref/2 = {int(an['reference_N']) // 2}" in heading, heading
+    for ax, m in zip(result.fig.axes[3:6], "RUW"):
+        fit = result.info["space_slopes"][m]
+        label = [t.get_text() for t in ax.texts if "slope" in t.get_text()]
+        rng = f"fit: N = {round(1 / fit['h_max'])}–{round(1 / fit['h_min'])}, k ≥ 2 ({fit['n_points']} points)"
+        assert len(label) == 1 and rng in label[0], (label, rng)
     _clear(result.fig)

@@ -30,6 +30,7 @@ Failed points (and dropped samples) are left out, counted in ``n_failed`` and an
 
 from __future__ import annotations
 
+import inspect
 import json
 import math
 from typing import Any
@@ -44,6 +45,7 @@ from ..analysis.expectations.chapter3 import (
     THESIS_RUNTIMES_S,
     THESIS_SATURATION,
 )
+from ..analysis.convergence import REFERENCE_RESOLUTION_FACTOR, convergence_study
 from ..model.actuation import body_wave, mask
 from ..model.parameters import Parameters
 from . import FigureResult, style
@@ -528,6 +530,8 @@ def _convergence(inputs, options: dict, iterate: bool) -> FigureResult:
     n_failed_line = {"time": int(an["n_failed_time_line"]), "space": int(an["n_failed_space_line"])}
     ks = [int(kk) for kk, present in zip(an["k"].values, an["k_present"].values) if present]
     colours, markers = _k_styles(ks)
+    space_min_k = _space_fit_min_k(an_all)
+    info["space_fit_min_k"] = space_min_k
 
     drawn: set = set()
     slope_labels: list = []  # (axis, fit line, text), written beside their lines once the scales are set
@@ -580,7 +584,8 @@ def _convergence(inputs, options: dict, iterate: bool) -> FigureResult:
                 (fit_line,) = ax.plot(
                     nn, fit["prefactor"] * (1.0 / nn) ** fit["slope"], "--", color=FIT_COLOUR, lw=1.2, zorder=5
                 )
-                slope_labels.append((ax, fit_line, f"slope −{fit['slope']:.2f}" + _r2_text(fit)))
+                text = f"slope −{fit['slope']:.2f}" + _r2_text(fit) + "\n" + _space_fit_range(fit, space_min_k)
+                slope_labels.append((ax, fit_line, text))
                 drawn.add("fit")
             ax.axhline(bounds[m], color="black", ls="--", lw=0.9)
             ax.set_xscale("log")
@@ -621,14 +626,11 @@ def _convergence(inputs, options: dict, iterate: bool) -> FigureResult:
     )
     if note:
         info["saturation_note"] = note
+    heading = _convergence_heading(info["reference"], iterate, ref_N)
     if info["n_failed"]:
-        fig.suptitle(
-            f"{info['n_failed']} of {info['n_points']} points (iterate = {bool(iterate)}) failed and are not shown",
-            fontsize=7,
-            color="#b2182b",
-            x=0.99,
-            ha="right",
-        )
+        heading += f"\n{info['n_failed']} of {info['n_points']} points (iterate = {bool(iterate)}) failed and are not shown"
+    info["heading"] = heading
+    fig.suptitle(heading, fontsize=7, color="#b2182b" if info["n_failed"] else "black")
 
     # the Δt panels fit up to two orders k whose lines run close together (and meet at large Δt): a
     # label beside each does not fit, two in a row read as one; one block per panel names each k, its
@@ -765,6 +767,32 @@ def _saturation_note(an, metrics, ks, time_line, failed) -> str:
     else:
         lines[-1] += "."
     return "\n".join(lines)
+
+
+def _space_fit_min_k(an) -> int:
+    """The smallest BDF order pooled into the N fits: the analysis' option, else its default."""
+    options = an.attrs.get("options", "{}")
+    options = json.loads(options) if isinstance(options, str) else dict(options)
+    default = inspect.signature(convergence_study).parameters["space_fit_min_k"].default
+    return int(options.get("space_fit_min_k", default))
+
+
+def _space_fit_range(fit: dict, min_k: int) -> str:
+    """Which points enter a pooled N fit: its N range (from the fit's 1/N range) and the orders k."""
+    n_lo, n_hi = round(1.0 / fit["h_max"]), round(1.0 / fit["h_min"])
+    return f"fit: N = {n_lo}–{n_hi}, k ≥ {min_k} ({fit['n_points']} points)"
+
+
+def _convergence_heading(reference: dict, iterate: bool, ref_N: int) -> str:
+    """The figure's title line: with or without nonlinear iteration, the reference run, and why the N fits
+    stop short of the finest N drawn."""
+    how = "with Newton iteration (thesis: Picard)" if iterate else "without iteration (one linearised solve per step)"
+    n_fit_max = round(ref_N / REFERENCE_RESOLUTION_FACTOR)
+    return (
+        f"{how} · errors against the reference run Δt = {reference['dt']:g} T, N = {reference['N']}, "
+        f"k = {reference['k']}\nN fits (D–F) use N ≤ N_ref/{REFERENCE_RESOLUTION_FACTOR:g} = {n_fit_max}: "
+        "finer N measure the reference itself"
+    )
 
 
 def _r2_text(fit: dict) -> str:
