@@ -6,8 +6,8 @@ import matplotlib.pyplot as plt
 import pytest
 
 from figures.overlap import box_of, boxes_inside, covered
-from undulate.analysis.expectations.chapter3 import THESIS_MASK_WIDTH
-from figures.synthetic_data import synthetic_convergence_lines, write_convergence_inputs
+from undulate.analysis.expectations.chapter3 import THESIS_MASK_WIDTH, THESIS_RUNTIMES_S
+from figures.synthetic_data import synthetic_convergence, synthetic_convergence_lines, write_convergence_inputs
 from undulate.figures import draw_figure, open_inputs
 from undulate.model.parameters import Parameters
 
@@ -56,3 +56,21 @@ def test_fig3_8_and_3_10_name_iteration_reference_and_fit_range(tmp_path, fig_id
         rng = f"fit: N = {round(1 / fit['h_max'])}–{round(1 / fit['h_min'])}, k ≥ 2 ({fit['n_points']} points)"
         assert len(label) == 1 and rng in label[0], (label, rng)
     _clear(result.fig)
+
+
+def test_fig3_9_reads_the_runtime_comparison(tmp_path):
+    sweep = synthetic_convergence(dts=(1e-2, 5e-3, 2e-3, 1e-3))  # holds §3.5.2's pair (1e-3 against 1e-2)
+    inputs = open_inputs(write_convergence_inputs(tmp_path, sweep))
+    result = draw_figure("fig3_9", inputs, {})
+    info, note = result.info, result.fig.get_supxlabel()
+    ranking = info["thesis_ranking"]
+    ours = ranking["no_iterate_s"] / ranking["iterate_s"]
+    thesis = THESIS_RUNTIMES_S["no_iterate"] / THESIS_RUNTIMES_S["iterate"]
+    ordering = "the same" if (ours < 1) == (thesis < 1) else "reversed"
+    assert f"The ordering is {ordering}: no iteration takes {ours:.2f}×" in note, note
+    ratio = float(inputs["convergence_analysis"]["runtime_ratio_median"])
+    assert f"saves only {100 * (1 - 1 / ratio):.0f} %" in note and f"{ratio:.2f}" in note, note
+    if "median_newton_per_step" in info:
+        assert f"{info['median_newton_per_step']['iterate']:.2f} Newton solves" in note, note
+    legend = [t.get_text() for t in result.fig.axes[1].get_legend().get_texts()]
+    assert "Newton iteration (thesis: Picard)" in legend, legend

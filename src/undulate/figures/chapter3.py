@@ -856,21 +856,32 @@ def fig3_9(inputs, options: dict) -> FigureResult:
     axes[0].set_ylabel(rf"runtime $T_\mathrm{{run}}$ / {clock_name} s")
     axes[1].set_ylabel(rf"$T_\mathrm{{run}}\,\Delta t\,/\,T_\mathrm{{sim}}$ / {clock_name} s")
     ranking = _thesis_ranking(dt, N, k, it, wall, failed)
+    sweep = inputs.get("convergence")
+    newton = {}
+    if sweep is not None and "newton_per_step" in sweep:
+        nps = np.asarray(sweep["newton_per_step"].values, float)
+        newton = {
+            name: _num_or_none(np.nanmedian(nps[(it == flag) & ~failed]))
+            for flag, name in ((True, "iterate"), (False, "no_iterate"))
+            if ((it == flag) & ~failed).any()
+        }
+    ratio = float(an["runtime_ratio_median"]) if np.isfinite(an["runtime_ratio_median"]) else None
+    reading = _runtime_reading(ranking, ratio, newton)
     if ranking:
-        # below the panels (the data fill both): the thesis's comparison of §3.5.2 on our runs
+        # below the panels (the data fill both): the thesis's comparison of §3.5.2 on our runs, and what it means
         fig.supxlabel(
             f"§3.5.2's comparison, no iteration at Δt = {ranking['dt_no_iterate']:g} against iteration at "
             f"Δt = {ranking['dt_iterate']:g}: thesis (N = {RANKING_N}, its solver) "
-            f"{THESIS_RUNTIMES_S['no_iterate']:.0f} s vs {THESIS_RUNTIMES_S['iterate']:.0f} s; here (N = {ranking['N']}, "
+            f"{THESIS_RUNTIMES_S['no_iterate']:.0f} s vs {THESIS_RUNTIMES_S['iterate']:.0f} s;\nhere (N = {ranking['N']}, "
             f"k = {ranking['k']}, Newton) {ranking['no_iterate_s']:.3g} s vs {ranking['iterate_s']:.3g} s "
-            f"({clock_name} seconds)",
+            f"({clock_name} seconds)" + (f".  {reading}" if reading else ""),
             fontsize=7,
         )
 
     h_N = [Line2D([], [], color=colours[nn], lw=2, label=f"N = {nn}") for nn in Ns]
     h_k = [Line2D([], [], color="0.3", ls="", marker=markers[kk], label=f"k = {kk}") for kk in ks]
     h_it = [
-        Line2D([], [], color="0.3", ls="-", label="iteration"),
+        Line2D([], [], color="0.3", ls="-", label="Newton iteration (thesis: Picard)"),
         Line2D([], [], color="0.3", ls="--", label="no iteration"),
     ]
     # legends above the panels: the data fill the whole plotting area
@@ -884,12 +895,17 @@ def fig3_9(inputs, options: dict) -> FigureResult:
         handlelength=1.2,
         columnspacing=0.8,
     )
+    # three rows, the k's in the first columns and the line styles together in the last one
+    h_styles = [h for h in h_it if (it == (h.get_linestyle() == "-")).any()]
+    rows = 3
+    blank = Line2D([], [], ls="", label=" ")
+    h_k_cols = h_k + [blank] * (-len(h_k) % rows)
     axes[1].legend(
-        handles=h_k + [h for h in h_it if (it == (h.get_linestyle() == "-")).any()],
+        handles=h_k_cols + h_styles,
         loc="lower left",
         bbox_to_anchor=(0.0, 1.02),
         fontsize=6.5,
-        ncols=4,
+        ncols=len(h_k_cols) // rows + 1,
         borderaxespad=0.0,
         handlelength=1.6,
         columnspacing=0.8,
@@ -914,15 +930,39 @@ def fig3_9(inputs, options: dict) -> FigureResult:
     info["runtime_clock"] = clock
     if ranking:
         info["thesis_ranking"] = ranking
-    sweep = inputs.get("convergence")
-    if sweep is not None and "newton_per_step" in sweep:
-        nps = np.asarray(sweep["newton_per_step"].values, float)
-        info["median_newton_per_step"] = {
-            name: _num_or_none(np.nanmedian(nps[(it == flag) & ~failed]))
-            for flag, name in ((True, "iterate"), (False, "no_iterate"))
-            if ((it == flag) & ~failed).any()
-        }
+    if newton:
+        info["median_newton_per_step"] = newton
+    if reading:
+        info["reading"] = reading
     return FigureResult(fig, info, n_failed=info["n_failed"])
+
+
+def _runtime_reading(ranking: dict | None, ratio: float | None, newton: dict) -> str:
+    """One sentence of interpretation from the data: whether §3.5.2's ordering holds here, what skipping the
+    iteration gains at matched (Δt, N, k) (the median runtime ratio), and the Newton solves a step takes."""
+    parts = []
+    if ranking and ranking["iterate_s"] > 0:
+        ours = ranking["no_iterate_s"] / ranking["iterate_s"]
+        thesis = THESIS_RUNTIMES_S["no_iterate"] / THESIS_RUNTIMES_S["iterate"]
+        same = (ours < 1) == (thesis < 1)
+        parts.append(
+            f"The ordering is {'the same' if same else 'reversed'}: no iteration takes {ours:.2f}× the iterated "
+            f"run here, {thesis:.2f}× in the thesis"
+        )
+    if ratio is not None:
+        gain = 1.0 - 1.0 / ratio
+        text = (
+            f"at matched (Δt, N, k) skipping the iteration saves only {100 * gain:.0f} % "
+            f"(median ratio iterate / no iterate {ratio:.2f})"
+        )
+        if newton.get("iterate") is not None:
+            text += f", since an iterated step takes a median {newton['iterate']:.2f} Newton solves"
+            if newton.get("no_iterate") is not None:
+                text += f" (without: {newton['no_iterate']:.2f})"
+        parts.append(text)
+    if not parts:
+        return ""
+    return ";\n".join(parts) + "."
 
 
 #: how the axis names the clock of T_run (analysis attr ``runtime_clock``)
