@@ -3,12 +3,14 @@ iteration and the reference run, the thresholds of its contours, what white cell
 with the numbers read from the data, and the added texts cover no data."""
 
 import matplotlib.pyplot as plt
+import numpy as np
 import pytest
 
 from figures.overlap import box_of, boxes_inside, covered
 from undulate.analysis.expectations.chapter3 import THESIS_MASK_WIDTH, THESIS_RUNTIMES_S
+from figures.test_chapter4 import inputs  # noqa: F401 (the synthetic (a, b) plane and example runs)
 from figures.synthetic_data import synthetic_convergence, synthetic_convergence_lines, write_convergence_inputs
-from undulate.figures import draw_figure, open_inputs
+from undulate.figures import chapter4, draw_figure, open_inputs
 from undulate.model.parameters import Parameters
 
 
@@ -74,3 +76,21 @@ def test_fig3_9_reads_the_runtime_comparison(tmp_path):
         assert f"{info['median_newton_per_step']['iterate']:.2f} Newton solves" in note, note
     legend = [t.get_text() for t in result.fig.axes[1].get_legend().get_texts()]
     assert "Newton iteration (thesis: Picard)" in legend, legend
+
+
+def test_fig4_2_names_the_example_run_the_cross_and_the_white_rows(inputs):
+    plain = chapter4.fig4_2(inputs, {})
+    assert plain.fig.axes[3].get_title(loc="right") == "" and plain.info["cc_undefined_s"] == []
+    ex = inputs["example_profiles"].copy(deep=True)
+    ex["cc_map"][:, [0, -1], :] = np.nan  # the free ends of a real run: κ ≡ 0, CC is 0/0
+    ex["kappa_last"][:, :, [0, -1]] = 0.0
+    result = chapter4.fig4_2({**inputs, "example_profiles": ex}, {})
+    a, b = result.info["example"]["a"], result.info["example"]["b"]
+    heading = result.fig.get_suptitle()
+    assert f"a = {a:g}" in heading and f"b = {b:g}" in heading and "marked × in E and F" in heading, heading
+    i = int(np.flatnonzero((ex["a"].values == a) & (ex["b"].values == b))[0])
+    undefined = ex["s"].values[np.isnan(ex["cc_map"].values[i]).all(axis=1)]
+    assert list(undefined) == result.info["cc_undefined_s"] and len(undefined), undefined
+    title = result.fig.axes[3].get_title(loc="right")
+    assert title.startswith(f"white rows s = {', '.join(f'{v:g}' for v in undefined)}") and "CC undefined" in title
+    _clear(result.fig)

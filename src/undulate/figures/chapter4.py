@@ -264,6 +264,18 @@ def fig4_2(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     fig.colorbar(cc, ax=ax["D"], pad=0.02, aspect=22).set_label(r"CC$(s, \Delta t_\mathrm{lag})$")
     ax["D"].set_xlabel(LAG_LABEL)
     ax["D"].set_ylabel(S_LABEL)
+    # rows with no correlation at any lag: κ ≡ 0 there (the free ends), so CC is 0/0
+    undefined = ex["s"].values[np.isnan(ex["cc_map"].values[i]).all(axis=1)]
+    end_note = ""
+    if undefined.size:
+        kappa_end = float(np.nanmax(np.abs(ex["kappa_last"].values[i][:, np.isin(ex["s"].values, undefined)])))
+        why = "κ ≡ 0 (free ends)" if kappa_end == 0 else "κ constant"
+        where = ", ".join(f"{v:g}" for v in undefined)
+        end_note = f"white rows s = {where}:\n{why}, CC undefined"
+        ax["D"].set_title(end_note, fontsize=6.5, loc="right")
+    run = rf"$a = {ex['a'].values[i]:g},\ b = {ex['b'].values[i]:g}$"
+    heading = f"A–D: example run {run}, marked × in E and F"
+    fig.suptitle(heading, fontsize=8)
 
     _map(ax["E"], reg, "phase_lag_mean")
     _phase_spread_map(ax["F"], reg)
@@ -279,6 +291,9 @@ def fig4_2(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
             "phase_lag_std_rad": float(ex["phase_lag_std"].values[i]),
             "spectrum_peak_f_at_mid": f_peak,
         },
+        "heading": heading,
+        "cc_undefined_s": [float(v) for v in undefined],
+        "cc_undefined_note": end_note,
         "phase_lag_mean_range": _range(reg["phase_lag_mean"]),
         "phase_lag_std_range": _range(reg["phase_lag_std"]),
         "f_range": _range(reg["f"]),
