@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from figures.overlap import box_of, boxes_inside, covered
+from undulate.analysis import waves
 from undulate.analysis.expectations.chapter3 import THESIS_MASK_WIDTH, THESIS_RUNTIMES_S
 from figures.test_chapter4 import inputs  # noqa: F401 (the synthetic (a, b) plane and example runs)
 from figures.synthetic_data import synthetic_convergence, synthetic_convergence_lines, write_convergence_inputs
@@ -93,4 +94,37 @@ def test_fig4_2_names_the_example_run_the_cross_and_the_white_rows(inputs):
     assert list(undefined) == result.info["cc_undefined_s"] and len(undefined), undefined
     title = result.fig.axes[3].get_title(loc="right")
     assert title.startswith(f"white rows s = {', '.join(f'{v:g}' for v in undefined)}") and "CC undefined" in title
+    _clear(result.fig)
+
+
+def _white(reg, name):
+    failed = reg["failed"].values.astype(bool) if "failed" in reg else False
+    return int((np.isnan(reg[name].values) & ~failed).sum())
+
+
+def test_fig4_4_and_4_6_say_what_white_means_and_which_cutoff(inputs):
+    reg = inputs["regimes"]
+    s_cut = chapter4.maps_s_cut(reg)
+    r4 = chapter4.fig4_4(inputs, {})
+    r6 = chapter4.fig4_6({"regimes": reg}, {})
+    notes = {
+        "4.4E": (r4.info["white_notes"]["E"], "lam_rel"),
+        "4.4F": (r4.info["white_notes"]["F"], "lam_spread"),
+        "4.6C": (r6.info["white_note"], "lam_spread"),
+    }
+    titles = {ax.get_title(loc="right") for fig in (r4.fig, r6.fig) for ax in fig.axes}
+    for panel, (text, name) in notes.items():
+        n = _white(reg, name)
+        assert text in titles, (panel, text)
+        assert n > 0 and f"λ̄ undefined ({n} points" in text, (panel, text)
+        assert f"s_cut = {s_cut:g} (thesis {waves.S_CUT_TEXT:g})" in text, (panel, text)
+
+
+@pytest.mark.parametrize("fig_id, n_panels", [("fig4_5", 4), ("fig4_6", 1)])
+def test_regime_boundaries_carry_their_thresholds(inputs, fig_id, n_panels):
+    reg = inputs["regimes"]
+    result = getattr(chapter4, fig_id)({"regimes": reg}, {})
+    wanted = {rf"$U/U_\max = {float(reg.attrs[key]):g}$" for key in ("upper", "lower")}
+    labelled = [ax for ax in result.fig.axes if wanted <= {t.get_text() for t in ax.texts}]
+    assert len(labelled) == n_panels, [sorted(t.get_text() for t in ax.texts) for ax in result.fig.axes]
     _clear(result.fig)

@@ -159,9 +159,50 @@ def _regime_cells(ax, reg: xr.Dataset, name: str) -> dict[str, int]:
     return maps.categorical_map(ax, reg[name], cells=refined_regimes(reg, name))
 
 
-def _regime_lines(ax, reg: xr.Dataset, homogeneous: bool = False) -> None:
+def _regime_lines(ax, reg: xr.Dataset, homogeneous: bool = False) -> dict[str, list]:
+    """Draw the stored regime boundaries; {line name: its pieces}."""
     names = ["U_upper", "U_lower"] + (["homogeneous"] if homogeneous and "homogeneous_x" in reg else [])
-    maps.draw_lines(ax, reg, names)
+    return {name: maps.draw_line(ax, reg, name) for name in names}
+
+
+#: which threshold attribute of the regimes product each U/Umax boundary is the contour of
+BOUNDARY_THRESHOLDS = {"U_upper": "upper", "U_lower": "lower"}
+
+
+def _label_regime_lines(ax, reg: xr.Dataset, lines: Mapping[str, list]) -> dict[str, str]:
+    """Write each U/Umax boundary's value (the product's threshold attribute) beside its longest piece, where
+    the label covers no other line; the layout must be final (one draw for all labels).  {name: text}."""
+    texts = {}
+    for name, key in BOUNDARY_THRESHOLDS.items():
+        pieces = [ln for ln in lines.get(name, []) if len(ln.get_xdata()) > 1]
+        if not pieces or key not in reg.attrs:
+            continue
+        longest = max(pieces, key=lambda ln: np.ptp(ln.get_xdata()) + np.ptp(ln.get_ydata()))
+        text = rf"$U/U_\max = {float(reg.attrs[key]):g}$"
+        style.place_beside(
+            ax,
+            longest,
+            text,
+            gap=2.0,
+            draw=False,
+            fontsize=6.5,
+            color=maps.LINE_STYLES[name]["color"],
+            bbox=dict(boxstyle="round,pad=0.12", fc="white", ec="none", alpha=0.85),
+            zorder=11,
+        )
+        texts[name] = text
+    return texts
+
+
+def _no_wavelength_note(reg: xr.Dataset, name: str, s_cut: float) -> str:
+    """What the white cells of a wavelength map are, and its cutoff against the thesis's (E15)."""
+    field = np.asarray(reg[name].values, dtype=float)
+    failed = np.asarray(reg["failed"].values, dtype=bool) if "failed" in reg else np.zeros(field.shape, bool)
+    n_white = int((np.isnan(field) & ~failed).sum())
+    cut = f"s_cut = {s_cut:g} (thesis {waves.S_CUT_TEXT:g})"
+    if not n_white:
+        return cut
+    return f"white: λ̄ undefined ({n_white} points,\nwave reverses within s ≤ s_cut)\n{cut}"
 
 
 def _range(da) -> list[float]:
@@ -492,6 +533,10 @@ def fig4_4(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     }
     for key in ("E", "F"):
         _example_marks(ax[key], [(cross, "x"), (star, "*")])
+    white_notes = {}
+    for key, name in (("E", "lam_rel"), ("F", "lam_spread")):
+        white_notes[key] = _no_wavelength_note(reg, name, s_cut)
+        ax[key].set_title(white_notes[key], fontsize=6.5, loc="right")
     for top, bottom in (("C", "C2"), ("D", "D2")):
         _isoline_labels(ax[top], ax[bottom], s_cut)
     info.update(
@@ -500,6 +545,8 @@ def fig4_4(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         n_without_wavelength=int(np.isnan(reg["lam_rel"].values).sum()),
         n_backward_wave=int(reg.attrs.get("n_backward_wave", 0)),
         s_cut=s_cut,
+        s_cut_thesis=waves.S_CUT_TEXT,
+        white_notes=white_notes,
         colour_limits=_colour_limits(handles),
     )
     return FigureResult(fig, info, n_failed=_failed_count(reg))
@@ -534,16 +581,20 @@ def fig4_5(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     """Fig 4.5: φ̄ (A), Ā/A0 (B), U/Umax (C) and the regimes I/II/III (D), with the U/Umax boundaries."""
     reg = inputs["regimes"]
     fig, ax = _canvas([["A", "B"], ["C", "D"]], style.DOUBLE_COLUMN, 5.0)
+    lines = {}
     for key, name in (("A", "phase_lag_mean"), ("B", "A_rel"), ("C", "U_rel")):
         _map(ax[key], reg, name)
-        _regime_lines(ax[key], reg)
+        lines[key] = _regime_lines(ax[key], reg)
     counts = _regime_cells(ax["D"], reg, "regime")
-    _regime_lines(ax["D"], reg)
+    lines["D"] = _regime_lines(ax["D"], reg)
+    style.lay_out(fig)  # the final layout, once for all the boundary labels
+    labels = {key: _label_regime_lines(ax[key], reg, found) for key, found in lines.items()}
     info = {
         "regime_counts": counts,
         "U_max": float(reg.attrs["U_max"]),
         "U_max_at": [float(reg.attrs["U_max_at_x"]), float(reg.attrs["U_max_at_y"])],
         "thresholds": [float(reg.attrs["upper"]), float(reg.attrs["lower"])],
+        "boundary_labels": labels,
     }
     return FigureResult(fig, info, n_failed=_failed_count(reg))
 
@@ -568,15 +619,21 @@ def fig4_6(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     maps.draw_line(ax["B"], reg, "homogeneous")
     maps.draw_line(ax["D"], reg, "homogeneous", label=rf"$\sigma_A/\bar A$ = {reg.attrs['homogeneity_threshold']:g}")
     counts = _regime_cells(ax["E"], reg, "regime_combined")
-    _regime_lines(ax["E"], reg, homogeneous=True)
+    e_lines = _regime_lines(ax["E"], reg, homogeneous=True)
+    white_note = _no_wavelength_note(reg, "lam_spread", s_cut)
+    ax["C"].set_title(white_note, fontsize=6.5, loc="right")
     # in the final layout, a corner where the legend covers no line of the map
     style.place_clear(ax["D"], lambda loc: ax["D"].legend(loc=loc, fontsize=6.5))
+    boundary_labels = _label_regime_lines(ax["E"], reg, e_lines)
     info = {
         "regime_counts": counts,
         "homogeneity_threshold": float(reg.attrs["homogeneity_threshold"]),
         "n_without_wavelength": int(np.isnan(reg["lam_spread"].values).sum()),
         "n_backward_wave": int(reg.attrs.get("n_backward_wave", 0)),
         "s_cut": s_cut,
+        "s_cut_thesis": waves.S_CUT_TEXT,
+        "white_note": white_note,
+        "boundary_labels": boundary_labels,
         "colour_limits": _colour_limits(handles),
     }
     if counts.get("Ib"):
