@@ -128,3 +128,19 @@ def test_regime_boundaries_carry_their_thresholds(inputs, fig_id, n_panels):
     labelled = [ax for ax in result.fig.axes if wanted <= {t.get_text() for t in ax.texts}]
     assert len(labelled) == n_panels, [sorted(t.get_text() for t in ax.texts) for ax in result.fig.axes]
     _clear(result.fig)
+
+
+def test_fig4_8F_explains_the_gradient_arrow_the_corner_and_the_contour_shape(inputs):
+    en = inputs["energetics"]
+    result = chapter4.fig4_8({"regimes": inputs["regimes"], "energetics": en}, {})
+    ax = next(a for a in result.fig.axes if any("steepest increase" in t.get_text() for t in a.texts))
+    note = result.info["COT_min_note"]
+    corner = float(en["COT_rel"].transpose("a", "b").values[-1, 0])
+    if corner > 1 + 1e-9:
+        assert f"{100 * (corner - 1):.1f} % above the minimum here" in note and "bottom-right corner" in note, note
+    assert "+" not in note.splitlines()[-1]  # the old cryptic "(+5.2 % here)"
+    bend = result.info["COT_contour_bend"]
+    assert bend["text"] and ax.get_title(loc="right") == bend["text"]
+    assert f"{bend['direction_low_deg']:.0f}°" in bend["text"] and f"{bend['direction_high_deg']:.0f}°" in bend["text"]
+    assert ("they bend" in bend["text"]) == (abs(bend["turn_deg"]) > chapter4.BEND_MIN_DEG)
+    assert bend["text"].startswith("thesis: straight, parallel contours")

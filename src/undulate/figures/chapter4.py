@@ -22,6 +22,7 @@ import numpy as np
 import xarray as xr
 
 from ..analysis import waves
+from ..analysis.costs import gradient_direction
 from ..analysis.regimes import REGIMES, classify_homogeneity, classify_speed, combine_regimes, contour_segments
 from . import FigureResult, maps, style
 
@@ -805,15 +806,19 @@ def fig4_8(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         arrowprops=dict(arrowstyle="-|>", color="#1a7f37", lw=2.0, mutation_scale=14),
     )
     ax["F"].annotate(
-        r"$\nabla\,\mathrm{COT}$",
-        centre,
-        xytext=(6, -12),
+        r"$\nabla\,\mathrm{COT}^*$: mean direction" + "\nof steepest increase",
+        (centre[0] + step[0], centre[1] + step[1]),  # beside the arrow's tip, clear of the minimum's note below
+        xytext=(10, 2),
         textcoords="offset points",
+        ha="left",
+        va="center",
         color="#1a7f37",
-        fontsize=8,
-        fontweight="bold",
+        fontsize=6.5,
         bbox=dict(boxstyle="round,pad=0.15", fc="white", ec="none", alpha=0.8),
     )
+    bend = _contour_bend(en)
+    if bend["text"]:
+        ax["F"].set_title(bend["text"], fontsize=6.5, loc="right")
     cot_min_at = (float(en.attrs["COT_min_at_x"]), float(en.attrs["COT_min_at_y"]))
     edges = _grid_edges(en)
     cot_note = _cot_minimum_note(en, edges)
@@ -830,12 +835,42 @@ def fig4_8(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         "COT_min_note": cot_note,
         "COT_gradient_direction_deg": direction,
         "COT_gradient_spread_deg": float(en.attrs["COT_gradient_spread_deg"]),
+        "COT_contour_bend": bend,
         "D_I_share_range": _range(en["D_I_share"]),
         "arrows": arrows,
         "work_normalisation": en.attrs["work_normalisation"],
         "bmr_normalisation": en.attrs["bmr_normalisation"],
     }
     return FigureResult(fig, info, n_failed=int(np.asarray(failed.values, bool).sum()) if failed is not None else 0)
+
+
+#: Fig 4.8F compares the COT* contours on either side of this a: beyond it the body wave stops travelling
+#: (λ̄ undefined, §4.2), where the referee saw our contours bend
+BEND_SPLIT_A = 1e3
+#: the mean gradient directions on the two sides differ by more than this: the contours are not parallel
+BEND_MIN_DEG = 5.0
+
+
+def _contour_bend(en: xr.Dataset) -> dict:
+    """The thesis reads Fig 4.8F's contours as straight and parallel: the mean direction of ∇ log COT* for
+    a ≤ BEND_SPLIT_A and for a > BEND_SPLIT_A (from the map), and a title saying whether they bend."""
+    x, y = str(en.attrs.get("x", "a")), str(en.attrs.get("y", "b"))
+    field = en["COT_rel"].transpose(x, y)
+    a = field[x].values
+    low, high = field.isel({x: np.flatnonzero(a <= BEND_SPLIT_A)}), field.isel({x: np.flatnonzero(a > BEND_SPLIT_A)})
+    if low.sizes[x] < 2 or high.sizes[x] < 2:
+        return {"text": ""}
+    d_low, d_high = gradient_direction(low, x, y)[0], gradient_direction(high, x, y)[0]
+    if not (math.isfinite(d_low) and math.isfinite(d_high)):
+        return {"text": ""}
+    turn = (d_high - d_low + 180.0) % 360.0 - 180.0
+    split = _decade_text(BEND_SPLIT_A)
+    verdict = f"they bend for $a > {split}$" if abs(turn) > BEND_MIN_DEG else "straight here too"
+    text = (
+        f"thesis: straight, parallel contours;\nhere ∇ at {d_low:.0f}° ($a \\leq {split}$), "
+        f"{d_high:.0f}° ($a > {split}$):\n{verdict}"
+    )
+    return {"direction_low_deg": d_low, "direction_high_deg": d_high, "turn_deg": turn, "text": text}
 
 
 def _grid_edges(en: xr.Dataset) -> list[str]:
@@ -867,9 +902,9 @@ def _cot_minimum_note(en: xr.Dataset, edges: list[str]) -> str:
     rel = en["COT_rel"].transpose(str(en.attrs.get("x", "a")), str(en.attrs.get("y", "b"))).values
     corner = float(rel[-1, 0])
     if np.isfinite(corner) and corner > 1 + 1e-9:
-        lines.append(f"thesis: bottom-right corner (+{100 * (corner - 1):.1f} % here)")
+        lines += ["thesis's minimum, the bottom-right corner:", f"COT$^*$ {100 * (corner - 1):.1f} % above the minimum here"]
     elif np.isfinite(corner):
-        lines.append("the thesis's bottom-right corner")
+        lines.append("at the thesis's minimum, the bottom-right corner")
     return "\n".join(lines)
 
 
