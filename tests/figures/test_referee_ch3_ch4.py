@@ -2,15 +2,17 @@
 iteration and the reference run, the thresholds of its contours, what white cells and marks mean),
 with the numbers read from the data, and the added texts cover no data."""
 
+# ruff: noqa: F811 (the chapter 4 tests take the fixture ``inputs`` imported below as an argument)
+
 import matplotlib.pyplot as plt
 import numpy as np
 import pytest
 
 from figures.overlap import box_of, boxes_inside, covered
+from figures.synthetic_data import synthetic_convergence, synthetic_convergence_lines, write_convergence_inputs
+from figures.test_chapter4 import inputs  # noqa: F401 (the synthetic (a, b) plane and example runs)
 from undulate.analysis import waves
 from undulate.analysis.expectations.chapter3 import THESIS_MASK_WIDTH, THESIS_RUNTIMES_S
-from figures.test_chapter4 import inputs  # noqa: F401 (the synthetic (a, b) plane and example runs)
-from figures.synthetic_data import synthetic_convergence, synthetic_convergence_lines, write_convergence_inputs
 from undulate.figures import chapter4, draw_figure, open_inputs
 from undulate.model.parameters import Parameters
 
@@ -45,9 +47,9 @@ def test_fig3_4_names_the_used_width_and_the_mask_centres():
 
 @pytest.mark.parametrize("fig_id, how", [("fig3_8", "with Newton iteration"), ("fig3_10", "without iteration")])
 def test_fig3_8_and_3_10_name_iteration_reference_and_fit_range(tmp_path, fig_id, how):
-    inputs = open_inputs(write_convergence_inputs(tmp_path, synthetic_convergence_lines()))
-    an = inputs["convergence_analysis"].sel(iterate=int(fig_id == "fig3_8"))
-    result = draw_figure(fig_id, inputs, {})
+    data = open_inputs(write_convergence_inputs(tmp_path, synthetic_convergence_lines()))
+    an = data["convergence_analysis"].sel(iterate=int(fig_id == "fig3_8"))
+    result = draw_figure(fig_id, data, {})
     heading = result.fig.get_suptitle()
     assert how in heading and heading == result.info["heading"]
     ref = f"Δt = {float(an['reference_dt']):g} T, N = {int(an['reference_N'])}, k = {int(an['reference_k'])}"
@@ -63,15 +65,15 @@ def test_fig3_8_and_3_10_name_iteration_reference_and_fit_range(tmp_path, fig_id
 
 def test_fig3_9_reads_the_runtime_comparison(tmp_path):
     sweep = synthetic_convergence(dts=(1e-2, 5e-3, 2e-3, 1e-3))  # holds §3.5.2's pair (1e-3 against 1e-2)
-    inputs = open_inputs(write_convergence_inputs(tmp_path, sweep))
-    result = draw_figure("fig3_9", inputs, {})
+    data = open_inputs(write_convergence_inputs(tmp_path, sweep))
+    result = draw_figure("fig3_9", data, {})
     info, note = result.info, result.fig.get_supxlabel()
     ranking = info["thesis_ranking"]
     ours = ranking["no_iterate_s"] / ranking["iterate_s"]
     thesis = THESIS_RUNTIMES_S["no_iterate"] / THESIS_RUNTIMES_S["iterate"]
     ordering = "the same" if (ours < 1) == (thesis < 1) else "reversed"
     assert f"The ordering is {ordering}: no iteration takes {ours:.2f}×" in note, note
-    ratio = float(inputs["convergence_analysis"]["runtime_ratio_median"])
+    ratio = float(data["convergence_analysis"]["runtime_ratio_median"])
     assert f"saves only {100 * (1 - 1 / ratio):.0f} %" in note and f"{ratio:.2f}" in note, note
     if "median_newton_per_step" in info:
         assert f"{info['median_newton_per_step']['iterate']:.2f} Newton solves" in note, note

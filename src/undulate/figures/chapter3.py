@@ -37,6 +37,7 @@ from typing import Any
 
 import numpy as np
 
+from ..analysis.convergence import REFERENCE_RESOLUTION_FACTOR, convergence_study
 from ..analysis.expectations.chapter3 import (
     THESIS_MASK_WIDTH,
     THESIS_RUNTIME_DT,
@@ -45,7 +46,6 @@ from ..analysis.expectations.chapter3 import (
     THESIS_RUNTIMES_S,
     THESIS_SATURATION,
 )
-from ..analysis.convergence import REFERENCE_RESOLUTION_FACTOR, convergence_study
 from ..model.actuation import body_wave, mask
 from ..model.parameters import Parameters
 from . import FigureResult, style
@@ -628,7 +628,9 @@ def _convergence(inputs, options: dict, iterate: bool) -> FigureResult:
         info["saturation_note"] = note
     heading = _convergence_heading(info["reference"], iterate, ref_N)
     if info["n_failed"]:
-        heading += f"\n{info['n_failed']} of {info['n_points']} points (iterate = {bool(iterate)}) failed and are not shown"
+        heading += (
+            f"\n{info['n_failed']} of {info['n_points']} points (iterate = {bool(iterate)}) failed and are not shown"
+        )
     info["heading"] = heading
     fig.suptitle(heading, fontsize=7, color="#b2182b" if info["n_failed"] else "black")
 

@@ -902,7 +902,10 @@ def _cot_minimum_note(en: xr.Dataset, edges: list[str]) -> str:
     rel = en["COT_rel"].transpose(str(en.attrs.get("x", "a")), str(en.attrs.get("y", "b"))).values
     corner = float(rel[-1, 0])
     if np.isfinite(corner) and corner > 1 + 1e-9:
-        lines += ["thesis's minimum, the bottom-right corner:", f"COT$^*$ {100 * (corner - 1):.1f} % above the minimum here"]
+        lines += [
+            "thesis's minimum, the bottom-right corner:",
+            f"COT$^*$ {100 * (corner - 1):.1f} % above the minimum here",
+        ]
     elif np.isfinite(corner):
         lines.append("at the thesis's minimum, the bottom-right corner")
     return "\n".join(lines)
