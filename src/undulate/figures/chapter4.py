@@ -903,8 +903,8 @@ def _cot_minimum_note(en: xr.Dataset, edges: list[str]) -> str:
     corner = float(rel[-1, 0])
     if np.isfinite(corner) and corner > 1 + 1e-9:
         lines += [
-            f"thesis's minimum: bottom-right corner (+{100 * (corner - 1):.1f} % here),",
-            f"i.e. COT$^*$ there is {100 * (corner - 1):.1f} % above the minimum",
+            f"thesis: bottom-right corner (+{100 * (corner - 1):.1f} % here),",
+            f"i.e. COT$^*$ there {100 * (corner - 1):.1f} % above the minimum",
         ]
     elif np.isfinite(corner):
         lines.append("at the thesis's minimum, the bottom-right corner")
