@@ -30,13 +30,16 @@ Failed points (and dropped samples) are left out, counted in ``n_failed`` and an
 
 from __future__ import annotations
 
+import inspect
 import json
 import math
 from typing import Any
 
 import numpy as np
 
+from ..analysis.convergence import REFERENCE_RESOLUTION_FACTOR, convergence_study
 from ..analysis.expectations.chapter3 import (
+    THESIS_MASK_WIDTH,
     THESIS_RUNTIME_DT,
     THESIS_RUNTIME_K,
     THESIS_RUNTIME_N,
@@ -44,6 +47,7 @@ from ..analysis.expectations.chapter3 import (
     THESIS_SATURATION,
 )
 from ..model.actuation import body_wave, mask
+from ..model.parameters import Parameters
 from . import FigureResult, style
 
 __all__ = ["fig3_3", "fig3_4", "fig3_5", "fig3_6", "fig3_7", "video3_1", "fig3_8", "fig3_9", "fig3_10"]
@@ -121,20 +125,39 @@ def fig3_4(inputs, options: dict) -> FigureResult:
     fig, axes = style.figure(1, 1, width="single", height=2.4, panel_labels=["B"])
     ax = axes[0]
     styles = ["-", "--", ":", "-."]
+    used = Parameters().mask_width  # the width every run uses (docs/CHOICES.md E4)
     at_ends = {}
+    labels = {}
     for w, ls in zip(widths, styles):
         m = mask(s, s_head, s_tail, w)
-        ax.plot(s, m, ls, color="black" if ls == "-" else "0.45", label=rf"$\Delta s = {w:g}$")
+        which = " (used)" if math.isclose(w, used) else " (thesis §3.4.1)" if math.isclose(w, THESIS_MASK_WIDTH) else ""
+        labels[f"{w:g}"] = rf"$\Delta s = {w:g}${which}"
+        ax.plot(s, m, ls, color="black" if ls == "-" else "0.45", label=labels[f"{w:g}"])
         at_ends[f"{w:g}"] = {"s=0": float(m[0]), "s=1": float(m[-1]), "max": float(m.max())}
-    for x in (s_head, s_tail):
+    for x, name, side in ((s_head, "s_H", 1), (s_tail, "s_T", -1)):
         ax.axvline(x, color="0.7", lw=0.7, ls=":")
+        # named low inside the panel, on the side of the line away from the end, where no curve passes
+        ax.annotate(
+            rf"${name} = {x:g}$",
+            xy=(x, 0.1),
+            xycoords=("data", "axes fraction"),
+            xytext=(3 * side, 0),
+            textcoords="offset points",
+            ha="left" if side > 0 else "right",
+            va="center",
+            fontsize=7,
+            color="0.35",
+        )
     ax.set_xlabel(S_LABEL)
     ax.set_ylabel(r"$\sigma_H(s)\,\sigma_T(s)$")
     ax.set_xlim(0, 1)
     ax.set_ylim(-0.02, 1.05)
-    ax.legend(loc="center")
+    style.place_clear(ax, lambda loc: ax.legend(loc=loc, fontsize=7), locations=("center", "lower center"))
     notes = ["thesis text Δs = 0.1 violates zero end torque (E4); code value 0.01 is the default"]
-    return FigureResult(fig, {"s_head": s_head, "s_tail": s_tail, "mask": at_ends, "notes": notes})
+    return FigureResult(
+        fig,
+        {"s_head": s_head, "s_tail": s_tail, "mask": at_ends, "used_width": used, "labels": labels, "notes": notes},
+    )
 
 
 # ----------------------------------------------------------------------------------------
@@ -507,6 +530,8 @@ def _convergence(inputs, options: dict, iterate: bool) -> FigureResult:
     n_failed_line = {"time": int(an["n_failed_time_line"]), "space": int(an["n_failed_space_line"])}
     ks = [int(kk) for kk, present in zip(an["k"].values, an["k_present"].values) if present]
     colours, markers = _k_styles(ks)
+    space_min_k = _space_fit_min_k(an_all)
+    info["space_fit_min_k"] = space_min_k
 
     drawn: set = set()
     slope_labels: list = []  # (axis, fit line, text), written beside their lines once the scales are set
@@ -559,7 +584,8 @@ def _convergence(inputs, options: dict, iterate: bool) -> FigureResult:
                 (fit_line,) = ax.plot(
                     nn, fit["prefactor"] * (1.0 / nn) ** fit["slope"], "--", color=FIT_COLOUR, lw=1.2, zorder=5
                 )
-                slope_labels.append((ax, fit_line, f"slope −{fit['slope']:.2f}" + _r2_text(fit)))
+                text = f"slope −{fit['slope']:.2f}" + _r2_text(fit) + "\n" + _space_fit_range(fit, space_min_k)
+                slope_labels.append((ax, fit_line, text))
                 drawn.add("fit")
             ax.axhline(bounds[m], color="black", ls="--", lw=0.9)
             ax.set_xscale("log")
@@ -600,14 +626,13 @@ def _convergence(inputs, options: dict, iterate: bool) -> FigureResult:
     )
     if note:
         info["saturation_note"] = note
+    heading = _convergence_heading(info["reference"], iterate, ref_N)
     if info["n_failed"]:
-        fig.suptitle(
-            f"{info['n_failed']} of {info['n_points']} points (iterate = {bool(iterate)}) failed and are not shown",
-            fontsize=7,
-            color="#b2182b",
-            x=0.99,
-            ha="right",
+        heading += (
+            f"\n{info['n_failed']} of {info['n_points']} points (iterate = {bool(iterate)}) failed and are not shown"
         )
+    info["heading"] = heading
+    fig.suptitle(heading, fontsize=7, color="#b2182b" if info["n_failed"] else "black")
 
     # the Δt panels fit up to two orders k whose lines run close together (and meet at large Δt): a
     # label beside each does not fit, two in a row read as one; one block per panel names each k, its
@@ -746,6 +771,32 @@ def _saturation_note(an, metrics, ks, time_line, failed) -> str:
     return "\n".join(lines)
 
 
+def _space_fit_min_k(an) -> int:
+    """The smallest BDF order pooled into the N fits: the analysis' option, else its default."""
+    options = an.attrs.get("options", "{}")
+    options = json.loads(options) if isinstance(options, str) else dict(options)
+    default = inspect.signature(convergence_study).parameters["space_fit_min_k"].default
+    return int(options.get("space_fit_min_k", default))
+
+
+def _space_fit_range(fit: dict, min_k: int) -> str:
+    """Which points enter a pooled N fit: its N range (from the fit's 1/N range) and the orders k."""
+    n_lo, n_hi = round(1.0 / fit["h_max"]), round(1.0 / fit["h_min"])
+    return f"fit: N = {n_lo}–{n_hi}, k ≥ {min_k} ({fit['n_points']} points)"
+
+
+def _convergence_heading(reference: dict, iterate: bool, ref_N: int) -> str:
+    """The figure's title line: with or without nonlinear iteration, the reference run, and why the N fits
+    stop short of the finest N drawn."""
+    how = "with Newton iteration (thesis: Picard)" if iterate else "without iteration (one linearised solve per step)"
+    n_fit_max = round(ref_N / REFERENCE_RESOLUTION_FACTOR)
+    return (
+        f"{how} · errors against the reference run Δt = {reference['dt']:g} T, N = {reference['N']}, "
+        f"k = {reference['k']}\nN fits (D–F) use N ≤ N_ref/{REFERENCE_RESOLUTION_FACTOR:g} = {n_fit_max}: "
+        "finer N measure the reference itself"
+    )
+
+
 def _r2_text(fit: dict) -> str:
     """The fit's quality beside its slope (r² of the log-log least squares)."""
     r2 = fit.get("r2", math.nan)
@@ -807,21 +858,32 @@ def fig3_9(inputs, options: dict) -> FigureResult:
     axes[0].set_ylabel(rf"runtime $T_\mathrm{{run}}$ / {clock_name} s")
     axes[1].set_ylabel(rf"$T_\mathrm{{run}}\,\Delta t\,/\,T_\mathrm{{sim}}$ / {clock_name} s")
     ranking = _thesis_ranking(dt, N, k, it, wall, failed)
+    sweep = inputs.get("convergence")
+    newton = {}
+    if sweep is not None and "newton_per_step" in sweep:
+        nps = np.asarray(sweep["newton_per_step"].values, float)
+        newton = {
+            name: _num_or_none(np.nanmedian(nps[(it == flag) & ~failed]))
+            for flag, name in ((True, "iterate"), (False, "no_iterate"))
+            if ((it == flag) & ~failed).any()
+        }
+    ratio = float(an["runtime_ratio_median"]) if np.isfinite(an["runtime_ratio_median"]) else None
+    reading = _runtime_reading(ranking, ratio, newton)
     if ranking:
-        # below the panels (the data fill both): the thesis's comparison of §3.5.2 on our runs
+        # below the panels (the data fill both): the thesis's comparison of §3.5.2 on our runs, and what it means
         fig.supxlabel(
             f"§3.5.2's comparison, no iteration at Δt = {ranking['dt_no_iterate']:g} against iteration at "
             f"Δt = {ranking['dt_iterate']:g}: thesis (N = {RANKING_N}, its solver) "
-            f"{THESIS_RUNTIMES_S['no_iterate']:.0f} s vs {THESIS_RUNTIMES_S['iterate']:.0f} s; here (N = {ranking['N']}, "
+            f"{THESIS_RUNTIMES_S['no_iterate']:.0f} s vs {THESIS_RUNTIMES_S['iterate']:.0f} s;\nhere (N = {ranking['N']}, "
             f"k = {ranking['k']}, Newton) {ranking['no_iterate_s']:.3g} s vs {ranking['iterate_s']:.3g} s "
-            f"({clock_name} seconds)",
+            f"({clock_name} seconds)" + (f".  {reading}" if reading else ""),
             fontsize=7,
         )
 
     h_N = [Line2D([], [], color=colours[nn], lw=2, label=f"N = {nn}") for nn in Ns]
     h_k = [Line2D([], [], color="0.3", ls="", marker=markers[kk], label=f"k = {kk}") for kk in ks]
     h_it = [
-        Line2D([], [], color="0.3", ls="-", label="iteration"),
+        Line2D([], [], color="0.3", ls="-", label="Newton iteration (thesis: Picard)"),
         Line2D([], [], color="0.3", ls="--", label="no iteration"),
     ]
     # legends above the panels: the data fill the whole plotting area
@@ -835,12 +897,17 @@ def fig3_9(inputs, options: dict) -> FigureResult:
         handlelength=1.2,
         columnspacing=0.8,
     )
+    # three rows, the k's in the first columns and the line styles together in the last one
+    h_styles = [h for h in h_it if (it == (h.get_linestyle() == "-")).any()]
+    rows = 3
+    blank = Line2D([], [], ls="", label=" ")
+    h_k_cols = h_k + [blank] * (-len(h_k) % rows)
     axes[1].legend(
-        handles=h_k + [h for h in h_it if (it == (h.get_linestyle() == "-")).any()],
+        handles=h_k_cols + h_styles,
         loc="lower left",
         bbox_to_anchor=(0.0, 1.02),
         fontsize=6.5,
-        ncols=4,
+        ncols=len(h_k_cols) // rows + 1,
         borderaxespad=0.0,
         handlelength=1.6,
         columnspacing=0.8,
@@ -865,15 +932,39 @@ def fig3_9(inputs, options: dict) -> FigureResult:
     info["runtime_clock"] = clock
     if ranking:
         info["thesis_ranking"] = ranking
-    sweep = inputs.get("convergence")
-    if sweep is not None and "newton_per_step" in sweep:
-        nps = np.asarray(sweep["newton_per_step"].values, float)
-        info["median_newton_per_step"] = {
-            name: _num_or_none(np.nanmedian(nps[(it == flag) & ~failed]))
-            for flag, name in ((True, "iterate"), (False, "no_iterate"))
-            if ((it == flag) & ~failed).any()
-        }
+    if newton:
+        info["median_newton_per_step"] = newton
+    if reading:
+        info["reading"] = reading
     return FigureResult(fig, info, n_failed=info["n_failed"])
+
+
+def _runtime_reading(ranking: dict | None, ratio: float | None, newton: dict) -> str:
+    """One sentence of interpretation from the data: whether §3.5.2's ordering holds here, what skipping the
+    iteration gains at matched (Δt, N, k) (the median runtime ratio), and the Newton solves a step takes."""
+    parts = []
+    if ranking and ranking["iterate_s"] > 0:
+        ours = ranking["no_iterate_s"] / ranking["iterate_s"]
+        thesis = THESIS_RUNTIMES_S["no_iterate"] / THESIS_RUNTIMES_S["iterate"]
+        same = (ours < 1) == (thesis < 1)
+        parts.append(
+            f"The ordering is {'the same' if same else 'reversed'}: no iteration takes {ours:.2f}× the iterated "
+            f"run here, {thesis:.2f}× in the thesis"
+        )
+    if ratio is not None:
+        gain = 1.0 - 1.0 / ratio
+        text = (
+            f"at matched (Δt, N, k) skipping the iteration saves only {100 * gain:.0f} % "
+            f"(median ratio iterate / no iterate {ratio:.2f})"
+        )
+        if newton.get("iterate") is not None:
+            text += f", since an iterated step takes a median {newton['iterate']:.2f} Newton solves"
+            if newton.get("no_iterate") is not None:
+                text += f" (without: {newton['no_iterate']:.2f})"
+        parts.append(text)
+    if not parts:
+        return ""
+    return ";\n".join(parts) + "."
 
 
 #: how the axis names the clock of T_run (analysis attr ``runtime_clock``)

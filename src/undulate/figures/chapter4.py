@@ -22,6 +22,7 @@ import numpy as np
 import xarray as xr
 
 from ..analysis import waves
+from ..analysis.costs import gradient_direction
 from ..analysis.regimes import REGIMES, classify_homogeneity, classify_speed, combine_regimes, contour_segments
 from . import FigureResult, maps, style
 
@@ -159,9 +160,50 @@ def _regime_cells(ax, reg: xr.Dataset, name: str) -> dict[str, int]:
     return maps.categorical_map(ax, reg[name], cells=refined_regimes(reg, name))
 
 
-def _regime_lines(ax, reg: xr.Dataset, homogeneous: bool = False) -> None:
+def _regime_lines(ax, reg: xr.Dataset, homogeneous: bool = False) -> dict[str, list]:
+    """Draw the stored regime boundaries; {line name: its pieces}."""
     names = ["U_upper", "U_lower"] + (["homogeneous"] if homogeneous and "homogeneous_x" in reg else [])
-    maps.draw_lines(ax, reg, names)
+    return {name: maps.draw_line(ax, reg, name) for name in names}
+
+
+#: which threshold attribute of the regimes product each U/Umax boundary is the contour of
+BOUNDARY_THRESHOLDS = {"U_upper": "upper", "U_lower": "lower"}
+
+
+def _label_regime_lines(ax, reg: xr.Dataset, lines: Mapping[str, list]) -> dict[str, str]:
+    """Write each U/Umax boundary's value (the product's threshold attribute) beside its longest piece, where
+    the label covers no other line; the layout must be final (one draw for all labels).  {name: text}."""
+    texts = {}
+    for name, key in BOUNDARY_THRESHOLDS.items():
+        pieces = [ln for ln in lines.get(name, []) if len(ln.get_xdata()) > 1]
+        if not pieces or key not in reg.attrs:
+            continue
+        longest = max(pieces, key=lambda ln: np.ptp(ln.get_xdata()) + np.ptp(ln.get_ydata()))
+        text = rf"$U/U_\max = {float(reg.attrs[key]):g}$"
+        style.place_beside(
+            ax,
+            longest,
+            text,
+            gap=2.0,
+            draw=False,
+            fontsize=6.5,
+            color=maps.LINE_STYLES[name]["color"],
+            bbox=dict(boxstyle="round,pad=0.12", fc="white", ec="none", alpha=0.85),
+            zorder=11,
+        )
+        texts[name] = text
+    return texts
+
+
+def _no_wavelength_note(reg: xr.Dataset, name: str, s_cut: float) -> str:
+    """What the white cells of a wavelength map are, and its cutoff against the thesis's (E15)."""
+    field = np.asarray(reg[name].values, dtype=float)
+    failed = np.asarray(reg["failed"].values, dtype=bool) if "failed" in reg else np.zeros(field.shape, bool)
+    n_white = int((np.isnan(field) & ~failed).sum())
+    cut = f"s_cut = {s_cut:g} (thesis {waves.S_CUT_TEXT:g})"
+    if not n_white:
+        return cut
+    return f"white: λ̄ undefined ({n_white} points,\nwave reverses within s ≤ s_cut)\n{cut}"
 
 
 def _range(da) -> list[float]:
@@ -264,6 +306,18 @@ def fig4_2(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     fig.colorbar(cc, ax=ax["D"], pad=0.02, aspect=22).set_label(r"CC$(s, \Delta t_\mathrm{lag})$")
     ax["D"].set_xlabel(LAG_LABEL)
     ax["D"].set_ylabel(S_LABEL)
+    # rows with no correlation at any lag: κ ≡ 0 there (the free ends), so CC is 0/0
+    undefined = ex["s"].values[np.isnan(ex["cc_map"].values[i]).all(axis=1)]
+    end_note = ""
+    if undefined.size:
+        kappa_end = float(np.nanmax(np.abs(ex["kappa_last"].values[i][:, np.isin(ex["s"].values, undefined)])))
+        why = "κ ≡ 0 (free ends)" if kappa_end == 0 else "κ constant"
+        where = ", ".join(f"{v:g}" for v in undefined)
+        end_note = f"white rows s = {where}:\n{why}, CC undefined"
+        ax["D"].set_title(end_note, fontsize=6.5, loc="right")
+    run = rf"$a = {ex['a'].values[i]:g},\ b = {ex['b'].values[i]:g}$"
+    heading = f"A–D: example run {run}, marked × in E and F"
+    fig.suptitle(heading, fontsize=8)
 
     _map(ax["E"], reg, "phase_lag_mean")
     _phase_spread_map(ax["F"], reg)
@@ -279,6 +333,9 @@ def fig4_2(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
             "phase_lag_std_rad": float(ex["phase_lag_std"].values[i]),
             "spectrum_peak_f_at_mid": f_peak,
         },
+        "heading": heading,
+        "cc_undefined_s": [float(v) for v in undefined],
+        "cc_undefined_note": end_note,
         "phase_lag_mean_range": _range(reg["phase_lag_mean"]),
         "phase_lag_std_range": _range(reg["phase_lag_std"]),
         "f_range": _range(reg["f"]),
@@ -477,6 +534,10 @@ def fig4_4(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     }
     for key in ("E", "F"):
         _example_marks(ax[key], [(cross, "x"), (star, "*")])
+    white_notes = {}
+    for key, name in (("E", "lam_rel"), ("F", "lam_spread")):
+        white_notes[key] = _no_wavelength_note(reg, name, s_cut)
+        ax[key].set_title(white_notes[key], fontsize=6.5, loc="right")
     for top, bottom in (("C", "C2"), ("D", "D2")):
         _isoline_labels(ax[top], ax[bottom], s_cut)
     info.update(
@@ -485,6 +546,8 @@ def fig4_4(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         n_without_wavelength=int(np.isnan(reg["lam_rel"].values).sum()),
         n_backward_wave=int(reg.attrs.get("n_backward_wave", 0)),
         s_cut=s_cut,
+        s_cut_thesis=waves.S_CUT_TEXT,
+        white_notes=white_notes,
         colour_limits=_colour_limits(handles),
     )
     return FigureResult(fig, info, n_failed=_failed_count(reg))
@@ -519,16 +582,20 @@ def fig4_5(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     """Fig 4.5: φ̄ (A), Ā/A0 (B), U/Umax (C) and the regimes I/II/III (D), with the U/Umax boundaries."""
     reg = inputs["regimes"]
     fig, ax = _canvas([["A", "B"], ["C", "D"]], style.DOUBLE_COLUMN, 5.0)
+    lines = {}
     for key, name in (("A", "phase_lag_mean"), ("B", "A_rel"), ("C", "U_rel")):
         _map(ax[key], reg, name)
-        _regime_lines(ax[key], reg)
+        lines[key] = _regime_lines(ax[key], reg)
     counts = _regime_cells(ax["D"], reg, "regime")
-    _regime_lines(ax["D"], reg)
+    lines["D"] = _regime_lines(ax["D"], reg)
+    style.lay_out(fig)  # the final layout, once for all the boundary labels
+    labels = {key: _label_regime_lines(ax[key], reg, found) for key, found in lines.items()}
     info = {
         "regime_counts": counts,
         "U_max": float(reg.attrs["U_max"]),
         "U_max_at": [float(reg.attrs["U_max_at_x"]), float(reg.attrs["U_max_at_y"])],
         "thresholds": [float(reg.attrs["upper"]), float(reg.attrs["lower"])],
+        "boundary_labels": labels,
     }
     return FigureResult(fig, info, n_failed=_failed_count(reg))
 
@@ -553,15 +620,21 @@ def fig4_6(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     maps.draw_line(ax["B"], reg, "homogeneous")
     maps.draw_line(ax["D"], reg, "homogeneous", label=rf"$\sigma_A/\bar A$ = {reg.attrs['homogeneity_threshold']:g}")
     counts = _regime_cells(ax["E"], reg, "regime_combined")
-    _regime_lines(ax["E"], reg, homogeneous=True)
+    e_lines = _regime_lines(ax["E"], reg, homogeneous=True)
+    white_note = _no_wavelength_note(reg, "lam_spread", s_cut)
+    ax["C"].set_title(white_note, fontsize=6.5, loc="right")
     # in the final layout, a corner where the legend covers no line of the map
     style.place_clear(ax["D"], lambda loc: ax["D"].legend(loc=loc, fontsize=6.5))
+    boundary_labels = _label_regime_lines(ax["E"], reg, e_lines)
     info = {
         "regime_counts": counts,
         "homogeneity_threshold": float(reg.attrs["homogeneity_threshold"]),
         "n_without_wavelength": int(np.isnan(reg["lam_spread"].values).sum()),
         "n_backward_wave": int(reg.attrs.get("n_backward_wave", 0)),
         "s_cut": s_cut,
+        "s_cut_thesis": waves.S_CUT_TEXT,
+        "white_note": white_note,
+        "boundary_labels": boundary_labels,
         "colour_limits": _colour_limits(handles),
     }
     if counts.get("Ib"):
@@ -733,15 +806,19 @@ def fig4_8(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         arrowprops=dict(arrowstyle="-|>", color="#1a7f37", lw=2.0, mutation_scale=14),
     )
     ax["F"].annotate(
-        r"$\nabla\,\mathrm{COT}$",
-        centre,
-        xytext=(6, -12),
+        r"$\nabla\,\mathrm{COT}^*$: mean direction" + "\nof steepest increase",
+        (centre[0] + step[0], centre[1] + step[1]),  # beside the arrow's tip, clear of the minimum's note below
+        xytext=(10, 2),
         textcoords="offset points",
+        ha="left",
+        va="center",
         color="#1a7f37",
-        fontsize=8,
-        fontweight="bold",
+        fontsize=6.5,
         bbox=dict(boxstyle="round,pad=0.15", fc="white", ec="none", alpha=0.8),
     )
+    bend = _contour_bend(en)
+    if bend["text"]:
+        ax["F"].set_title(bend["text"], fontsize=6.5, loc="right")
     cot_min_at = (float(en.attrs["COT_min_at_x"]), float(en.attrs["COT_min_at_y"]))
     edges = _grid_edges(en)
     cot_note = _cot_minimum_note(en, edges)
@@ -758,12 +835,42 @@ def fig4_8(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         "COT_min_note": cot_note,
         "COT_gradient_direction_deg": direction,
         "COT_gradient_spread_deg": float(en.attrs["COT_gradient_spread_deg"]),
+        "COT_contour_bend": bend,
         "D_I_share_range": _range(en["D_I_share"]),
         "arrows": arrows,
         "work_normalisation": en.attrs["work_normalisation"],
         "bmr_normalisation": en.attrs["bmr_normalisation"],
     }
     return FigureResult(fig, info, n_failed=int(np.asarray(failed.values, bool).sum()) if failed is not None else 0)
+
+
+#: Fig 4.8F compares the COT* contours on either side of this a: beyond it the body wave stops travelling
+#: (λ̄ undefined, §4.2), where the referee saw our contours bend
+BEND_SPLIT_A = 1e3
+#: the mean gradient directions on the two sides differ by more than this: the contours are not parallel
+BEND_MIN_DEG = 5.0
+
+
+def _contour_bend(en: xr.Dataset) -> dict:
+    """The thesis reads Fig 4.8F's contours as straight and parallel: the mean direction of ∇ log COT* for
+    a ≤ BEND_SPLIT_A and for a > BEND_SPLIT_A (from the map), and a title saying whether they bend."""
+    x, y = str(en.attrs.get("x", "a")), str(en.attrs.get("y", "b"))
+    field = en["COT_rel"].transpose(x, y)
+    a = field[x].values
+    low, high = field.isel({x: np.flatnonzero(a <= BEND_SPLIT_A)}), field.isel({x: np.flatnonzero(a > BEND_SPLIT_A)})
+    if low.sizes[x] < 2 or high.sizes[x] < 2:
+        return {"text": ""}
+    d_low, d_high = gradient_direction(low, x, y)[0], gradient_direction(high, x, y)[0]
+    if not (math.isfinite(d_low) and math.isfinite(d_high)):
+        return {"text": ""}
+    turn = (d_high - d_low + 180.0) % 360.0 - 180.0
+    split = _decade_text(BEND_SPLIT_A)
+    verdict = f"they bend for $a > {split}$" if abs(turn) > BEND_MIN_DEG else "straight here too"
+    text = (
+        f"thesis: straight, parallel contours;\nhere ∇ at {d_low:.0f}° ($a \\leq {split}$), "
+        f"{d_high:.0f}° ($a > {split}$):\n{verdict}"
+    )
+    return {"direction_low_deg": d_low, "direction_high_deg": d_high, "turn_deg": turn, "text": text}
 
 
 def _grid_edges(en: xr.Dataset) -> list[str]:
@@ -795,9 +902,12 @@ def _cot_minimum_note(en: xr.Dataset, edges: list[str]) -> str:
     rel = en["COT_rel"].transpose(str(en.attrs.get("x", "a")), str(en.attrs.get("y", "b"))).values
     corner = float(rel[-1, 0])
     if np.isfinite(corner) and corner > 1 + 1e-9:
-        lines.append(f"thesis: bottom-right corner (+{100 * (corner - 1):.1f} % here)")
+        lines += [
+            f"thesis: bottom-right corner (+{100 * (corner - 1):.1f} % here),",
+            f"i.e. COT$^*$ there {100 * (corner - 1):.1f} % above the minimum",
+        ]
     elif np.isfinite(corner):
-        lines.append("the thesis's bottom-right corner")
+        lines.append("at the thesis's minimum, the bottom-right corner")
     return "\n".join(lines)
 
 
