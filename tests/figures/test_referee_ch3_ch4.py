@@ -58,8 +58,10 @@ def test_fig3_8_and_3_10_name_iteration_reference_and_fit_range(tmp_path, fig_id
     for ax, m in zip(result.fig.axes[3:6], "RUW"):
         fit = result.info["space_slopes"][m]
         label = [t.get_text() for t in ax.texts if "slope" in t.get_text()]
-        rng = f"fit: N = {round(1 / fit['h_max'])}–{round(1 / fit['h_min'])}, k ≥ 2 ({fit['n_points']} points)"
-        assert len(label) == 1 and rng in label[0], (label, rng)
+        rng = f"N = {round(1 / fit['h_max'])}–{round(1 / fit['h_min'])}, k ≥ 2 ({fit['n_points']} points)"
+        # the label beside the line gives the slope; the heading names the points the fit pooled
+        assert len(label) == 1 and "\n" not in label[0] and rng in heading, (label, rng, heading)
+        assert result.info["space_fit_ranges"][m] == rng
     _clear(result.fig)
 
 
@@ -135,14 +137,15 @@ def test_regime_boundaries_carry_their_thresholds(inputs, fig_id, n_panels):
 def test_fig4_8F_explains_the_gradient_arrow_the_corner_and_the_contour_shape(inputs):
     en = inputs["energetics"]
     result = chapter4.fig4_8({"regimes": inputs["regimes"], "energetics": en}, {})
-    ax = next(a for a in result.fig.axes if any("steepest increase" in t.get_text() for t in a.texts))
+    ax = next(a for a in result.fig.axes if "steepest increase" in a.get_title(loc="right"))
+    assert any(t.get_text() == r"$\nabla\,\mathrm{COT}$" for t in ax.texts)  # the arrow's own label
     note = result.info["COT_min_note"]
     corner = float(en["COT_rel"].transpose("a", "b").values[-1, 0])
     if corner > 1 + 1e-9:
         assert note.splitlines()[-1] == f"i.e. COT$^*$ there {100 * (corner - 1):.1f} % above the minimum", note
         assert "thesis: bottom-right corner" in note, note
     bend = result.info["COT_contour_bend"]
-    assert bend["text"] and ax.get_title(loc="right") == bend["text"]
+    assert bend["text"] and ax.get_title(loc="right").splitlines()[1:] == bend["text"].splitlines()
     assert f"{bend['direction_low_deg']:.0f}°" in bend["text"] and f"{bend['direction_high_deg']:.0f}°" in bend["text"]
     assert ("they bend" in bend["text"]) == (abs(bend["turn_deg"]) > chapter4.BEND_MIN_DEG)
     assert bend["text"].startswith("thesis: straight, parallel contours")

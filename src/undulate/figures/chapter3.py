@@ -535,6 +535,7 @@ def _convergence(inputs, options: dict, iterate: bool) -> FigureResult:
 
     drawn: set = set()
     slope_labels: list = []  # (axis, fit line, text), written beside their lines once the scales are set
+    fit_ranges: dict = {}  # quantity -> the points its N fit pools (named in the heading)
     time_labels: dict = {}  # axis: [(k, text)], one stacked block per Δt panel naming each k
     for row, kind in enumerate(("time", "space")):
         line = lines[kind]
@@ -584,8 +585,9 @@ def _convergence(inputs, options: dict, iterate: bool) -> FigureResult:
                 (fit_line,) = ax.plot(
                     nn, fit["prefactor"] * (1.0 / nn) ** fit["slope"], "--", color=FIT_COLOUR, lw=1.2, zorder=5
                 )
-                text = f"slope −{fit['slope']:.2f}" + _r2_text(fit) + "\n" + _space_fit_range(fit, space_min_k)
-                slope_labels.append((ax, fit_line, text))
+                # the label stays one line to fit beside its line; which points entered is in the heading
+                slope_labels.append((ax, fit_line, f"slope −{fit['slope']:.2f}" + _r2_text(fit)))
+                fit_ranges[m] = _space_fit_range(fit, space_min_k)
                 drawn.add("fit")
             ax.axhline(bounds[m], color="black", ls="--", lw=0.9)
             ax.set_xscale("log")
@@ -626,7 +628,8 @@ def _convergence(inputs, options: dict, iterate: bool) -> FigureResult:
     )
     if note:
         info["saturation_note"] = note
-    heading = _convergence_heading(info["reference"], iterate, ref_N)
+    heading = _convergence_heading(info["reference"], iterate, ref_N, fit_ranges)
+    info["space_fit_ranges"] = fit_ranges
     if info["n_failed"]:
         heading += (
             f"\n{info['n_failed']} of {info['n_points']} points (iterate = {bool(iterate)}) failed and are not shown"
@@ -782,18 +785,20 @@ def _space_fit_min_k(an) -> int:
 def _space_fit_range(fit: dict, min_k: int) -> str:
     """Which points enter a pooled N fit: its N range (from the fit's 1/N range) and the orders k."""
     n_lo, n_hi = round(1.0 / fit["h_max"]), round(1.0 / fit["h_min"])
-    return f"fit: N = {n_lo}–{n_hi}, k ≥ {min_k} ({fit['n_points']} points)"
+    return f"N = {n_lo}–{n_hi}, k ≥ {min_k} ({fit['n_points']} points)"
 
 
-def _convergence_heading(reference: dict, iterate: bool, ref_N: int) -> str:
-    """The figure's title line: with or without nonlinear iteration, the reference run, and why the N fits
-    stop short of the finest N drawn."""
+def _convergence_heading(reference: dict, iterate: bool, ref_N: int, fit_ranges: dict) -> str:
+    """The figure's title lines: with or without nonlinear iteration, the reference run, which points the
+    N fits pool (one range for all three when they agree) and why they stop short of the finest N drawn."""
     how = "with Newton iteration (thesis: Picard)" if iterate else "without iteration (one linearised solve per step)"
     n_fit_max = round(ref_N / REFERENCE_RESOLUTION_FACTOR)
+    ranges = sorted(set(fit_ranges.values()))
+    pooled = ranges[0] if len(ranges) == 1 else "; ".join(f"{m}: {r}" for m, r in fit_ranges.items())
     return (
         f"{how} · errors against the reference run Δt = {reference['dt']:g} T, N = {reference['N']}, "
-        f"k = {reference['k']}\nN fits (D–F) use N ≤ N_ref/{REFERENCE_RESOLUTION_FACTOR:g} = {n_fit_max}: "
-        "finer N measure the reference itself"
+        f"k = {reference['k']}\nN fits (D–F){': ' + pooled if ranges else ''}; N ≤ "
+        f"N_ref/{REFERENCE_RESOLUTION_FACTOR:g} = {n_fit_max}: finer N measure the reference itself"
     )
 
 

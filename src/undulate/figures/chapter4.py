@@ -806,19 +806,20 @@ def fig4_8(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         arrowprops=dict(arrowstyle="-|>", color="#1a7f37", lw=2.0, mutation_scale=14),
     )
     ax["F"].annotate(
-        r"$\nabla\,\mathrm{COT}^*$: mean direction" + "\nof steepest increase",
-        (centre[0] + step[0], centre[1] + step[1]),  # beside the arrow's tip, clear of the minimum's note below
-        xytext=(10, 2),
+        r"$\nabla\,\mathrm{COT}$",
+        centre,
+        xytext=(6, -12),
         textcoords="offset points",
-        ha="left",
-        va="center",
         color="#1a7f37",
-        fontsize=6.5,
+        fontsize=8,
+        fontweight="bold",
         bbox=dict(boxstyle="round,pad=0.15", fc="white", ec="none", alpha=0.8),
     )
+    # what the arrow means, and how the contours differ from the thesis's, above the panel (inside it
+    # the longer text left the panel or met the minimum's note)
     bend = _contour_bend(en)
-    if bend["text"]:
-        ax["F"].set_title(bend["text"], fontsize=6.5, loc="right")
+    arrow_text = "arrow ∇COT*: mean direction of steepest increase"
+    ax["F"].set_title(arrow_text + (f"\n{bend['text']}" if bend["text"] else ""), fontsize=6.5, loc="right")
     cot_min_at = (float(en.attrs["COT_min_at_x"]), float(en.attrs["COT_min_at_y"]))
     edges = _grid_edges(en)
     cot_note = _cot_minimum_note(en, edges)
