@@ -202,7 +202,7 @@ def test_the_points_analysis_takes_the_options_of_the_uncertainty():
     from undulate.pipeline.config import load_config
     from undulate.pipeline.options import ConfigError
 
-    with pytest.raises(ConfigError, match="reads the options of analysis.uncertainty"):
+    with pytest.raises(ConfigError, match=r"uncertainty_resim_points\.seed.*reads the options of analysis.uncertainty"):
         load_config([REPO / "config" / "smoke.yaml"], {"analysis": {"uncertainty_resim_points": {"seed": 1}}})
 
 

@@ -185,8 +185,11 @@ def _check_registry_options(config: Mapping[str, Any]) -> None:
                 catalogue.analysis_product(entry).options_from if section == "analysis" and entry in declared else None
             )
             if borrowed:
+                # name the first option given, as every other refused option is named
+                culprit = next(iter(options), None) if isinstance(options, Mapping) else None
                 raise ConfigError(
-                    f"{section}.{entry}", f"this analysis reads the options of analysis.{borrowed}; set them there"
+                    f"{section}.{entry}" + (f".{culprit}" if culprit is not None else ""),
+                    f"this analysis reads the options of analysis.{borrowed}; set them there",
                 )
             if entry not in declared:
                 raise ConfigError(
