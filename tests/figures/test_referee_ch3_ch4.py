@@ -145,7 +145,7 @@ def test_fig4_8F_explains_the_gradient_arrow_the_corner_and_the_contour_shape(in
         assert note.splitlines()[-1] == f"i.e. COT$^*$ there {100 * (corner - 1):.1f} % above the minimum", note
         assert "thesis: bottom-right corner" in note, note
     bend = result.info["COT_contour_bend"]
-    assert bend["text"] and ax.get_title(loc="right").splitlines()[1:] == bend["text"].splitlines()
+    assert bend["text"] and ax.get_title(loc="right").splitlines()[2:] == bend["text"].splitlines()
     assert f"{bend['direction_low_deg']:.0f}°" in bend["text"] and f"{bend['direction_high_deg']:.0f}°" in bend["text"]
     assert ("they bend" in bend["text"]) == (abs(bend["turn_deg"]) > chapter4.BEND_MIN_DEG)
     assert bend["text"].startswith("thesis: straight, parallel contours")

@@ -818,7 +818,7 @@ def fig4_8(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     # what the arrow means, and how the contours differ from the thesis's, above the panel (inside it
     # the longer text left the panel or met the minimum's note)
     bend = _contour_bend(en)
-    arrow_text = "arrow ∇COT*: mean direction of steepest increase"
+    arrow_text = "arrow ∇COT*: mean direction\nof steepest increase"
     ax["F"].set_title(arrow_text + (f"\n{bend['text']}" if bend["text"] else ""), fontsize=6.5, loc="right")
     cot_min_at = (float(en.attrs["COT_min_at_x"]), float(en.attrs["COT_min_at_y"]))
     edges = _grid_edges(en)
