@@ -31,3 +31,13 @@ class Drawn:
         for result in self._results.values():
             result.fig.clear()
         self._results.clear()
+
+
+def on_declared_inputs(module, datasets):
+    """``draw(name)`` for :class:`Drawn`: ``module.<name>`` on those of ``datasets`` its catalogue entry declares."""
+    from undulate.pipeline.catalogue import figure
+
+    def draw(name):
+        return getattr(module, name)({key: datasets[key] for key in figure(name).inputs}, {})
+
+    return draw

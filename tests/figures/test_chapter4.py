@@ -13,11 +13,10 @@ import pytest
 import xarray as xr
 
 from figures.overlap import box_of, boxes_inside, covered
-from figures.shared import Drawn
+from figures.shared import Drawn, on_declared_inputs
 from undulate.analysis.expectations import chapter4 as expectations
 from undulate.analysis.products import chapter4 as analysis
 from undulate.figures import chapter4
-from undulate.pipeline.catalogue import chapter4 as catalogue
 
 A0 = 2 * math.pi
 FAILED = (2, 3)
@@ -126,12 +125,7 @@ def drawn(inputs):
     """``drawn(name)``: the FigureResult of ``chapter4.<name>`` on the inputs its catalogue entry declares,
     drawn once per module and shared by the tests that only inspect it (a test that changes a figure or
     its inputs draws its own)."""
-
-    def draw(name):
-        figure = next(f for f in catalogue.FIGURES if f.id == name)
-        return getattr(chapter4, name)({key: inputs[key] for key in figure.inputs}, {})
-
-    results = Drawn(draw)
+    results = Drawn(on_declared_inputs(chapter4, inputs))
     yield results
     results.close()
 

@@ -12,7 +12,7 @@ import pytest
 import xarray as xr
 
 from figures.overlap import box_of, boxes_inside, covered, inside
-from figures.shared import Drawn
+from figures.shared import Drawn, on_declared_inputs
 from undulate.analysis.expectations import appendix as ex_appendix
 from undulate.analysis.expectations import chapter6 as ex6
 from undulate.analysis.experiments import DATA_DIR
@@ -141,12 +141,7 @@ def drawn(products):
     """``drawn(name)``: the FigureResult of ``fig6.<name>`` on the products its catalogue entry declares,
     drawn once per module and shared by the tests that only inspect it (a test that changes a figure or
     its inputs draws its own)."""
-
-    def draw(name):
-        figure = next(f for f in catalogue.FIGURES if f.id == name)
-        return getattr(fig6, name)({key: products[key] for key in figure.inputs}, {})
-
-    results = Drawn(draw)
+    results = Drawn(on_declared_inputs(fig6, products))
     yield results
     results.close()
 
