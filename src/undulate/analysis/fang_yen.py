@@ -22,7 +22,6 @@ from typing import Mapping, Sequence
 
 import numpy as np
 import xarray as xr
-from scipy.optimize import curve_fit
 
 from .experiments import load_fang_yen
 
@@ -96,6 +95,9 @@ def fit_sigmoid(
     quantity: str, log10_mu: np.ndarray, values: np.ndarray, seed: Sequence[float] | None = None
 ) -> SigmoidFit:
     """Fit Eq. 6.1 to ``values`` against ``log10_mu``; ``seed`` None starts from scipy's default."""
+    # imported here: every workflow job imports this module (the gait rules of the sweep language), few fit
+    from scipy.optimize import curve_fit
+
     params, covariance = curve_fit(
         sigmoid, np.asarray(log10_mu, float), np.asarray(values, float), p0=seed, maxfev=_MAX_EVALUATIONS
     )

@@ -33,7 +33,7 @@ if not os.environ.get("MPLBACKEND") and not os.environ.get("DISPLAY"):
 
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
-import seaborn as sns  # noqa: E402
+from cycler import cycler  # noqa: E402
 
 from ..pipeline.io import save_figure  # noqa: E402
 
@@ -77,6 +77,80 @@ MARKERS = ("o", "s", "^", "D", "v", "P", "X")
 SINGLE_COLUMN = 3.4
 DOUBLE_COLUMN = 6.9
 
+#: The seaborn theme the figures are drawn in (``seaborn.set_theme(context="paper", style="ticks",
+#: palette="colorblind")``, seaborn 0.13) written out as the rcParams it sets: importing seaborn (and
+#: with it pandas and scipy.stats) cost each figure job 3.6 CPU-s, more than many figures take to draw.
+#: tests/figures/test_style.py checks that these are still exactly what seaborn sets.
+THEME: dict[str, Any] = {
+    # style "ticks"
+    "axes.axisbelow": True,
+    "axes.edgecolor": ".15",
+    "axes.facecolor": "white",
+    "axes.grid": False,
+    "axes.labelcolor": ".15",
+    "axes.spines.bottom": True,
+    "axes.spines.left": True,
+    "axes.spines.right": True,
+    "axes.spines.top": True,
+    "figure.facecolor": "white",
+    "font.family": ["sans-serif"],
+    "font.sans-serif": ["Arial", "DejaVu Sans", "Liberation Sans", "Bitstream Vera Sans", "sans-serif"],
+    "grid.color": ".8",
+    "grid.linestyle": "-",
+    "image.cmap": "viridis",  # seaborn's own "rocket" is a colour map of seaborn's; _RC sets it anyway
+    "lines.solid_capstyle": "round",
+    "patch.edgecolor": "w",
+    "patch.force_edgecolor": True,
+    "text.color": ".15",
+    "xtick.bottom": True,
+    "xtick.color": ".15",
+    "xtick.direction": "out",
+    "xtick.top": False,
+    "ytick.color": ".15",
+    "ytick.direction": "out",
+    "ytick.left": True,
+    "ytick.right": False,
+    # context "paper" (matplotlib's sizes scaled by 0.8)
+    "axes.labelsize": 9.600000000000001,
+    "axes.linewidth": 1.0,
+    "axes.titlesize": 9.600000000000001,
+    "font.size": 9.600000000000001,
+    "grid.linewidth": 0.8,
+    "legend.fontsize": 8.8,
+    "legend.title_fontsize": 9.600000000000001,
+    "lines.linewidth": 1.2000000000000002,
+    "lines.markersize": 4.800000000000001,
+    "patch.linewidth": 0.8,
+    "xtick.labelsize": 8.8,
+    "xtick.major.size": 4.800000000000001,
+    "xtick.major.width": 1.0,
+    "xtick.minor.size": 3.2,
+    "xtick.minor.width": 0.8,
+    "ytick.labelsize": 8.8,
+    "ytick.major.size": 4.800000000000001,
+    "ytick.major.width": 1.0,
+    "ytick.minor.size": 3.2,
+    "ytick.minor.width": 0.8,
+    # palette "colorblind"
+    "axes.prop_cycle": cycler(
+        color=[
+            matplotlib.colors.to_rgb(hex_colour)  # as seaborn gives them: RGB tuples
+            for hex_colour in (
+                "#0173b2",
+                "#de8f05",
+                "#029e73",
+                "#d55e00",
+                "#cc78bc",
+                "#ca9161",
+                "#fbafe4",
+                "#949494",
+                "#ece133",
+                "#56b4e9",
+            )
+        ]
+    ),
+}
+
 _RC: dict[str, Any] = {
     "font.size": 9,
     "axes.labelsize": 9,
@@ -103,7 +177,7 @@ _RC: dict[str, Any] = {
 
 def apply() -> None:
     """Activate the project style (idempotent)."""
-    sns.set_theme(context="paper", style="ticks", palette=PALETTE, rc=_RC)
+    matplotlib.rcParams.update(THEME)
     matplotlib.rcParams.update(_RC)
 
 
@@ -330,13 +404,33 @@ _LOC_ANCHOR = {
 
 
 def lay_out(fig) -> None:
-    """Run the figure's layout and measure every text, without rasterising anything.
+    """Run the figure's layout and measure every text, without rasterising anything, unless nothing
+    has changed since the last layout.
 
     What the placement helpers need before they measure boxes: the constrained layout and the text
     extents of a draw, not its pixels (``canvas.draw()`` also paints every panel, about half the cost).
     ``fig`` may be a subfigure; the whole figure is laid out.
+
+    A layout is a full pass over every panel's ticks and texts (2–5 CPU-s for a six-panel figure), and a
+    figure used to run one per placed label.  Matplotlib marks the figure stale whenever any artist of it
+    changes, and a draw marks it fresh; a placement helper that only added a box inside a panel marks it
+    fresh again (:func:`_layout_still_valid`), since such a box cannot move any panel.  So the layout runs
+    again only when something else changed.
     """
-    fig.get_figure(root=True).draw_without_rendering()
+    root = fig.get_figure(root=True)
+    if root.stale:
+        root.draw_without_rendering()
+
+
+def _layout_still_valid(ax, artist, fresh: bool) -> None:
+    """After a placement helper put ``artist`` into ``ax`` on a ``fresh`` layout (nothing else changed
+    since it was laid out): mark the figure fresh again if the artist lies inside the panel's frame,
+    where the constrained layout does not look (it measures a panel by its frame and what sticks out)."""
+    if not fresh or artist is None:
+        return
+    box, frame = extent(artist), ax.get_window_extent()
+    if frame.x0 <= box.x0 and box.x1 <= frame.x1 and frame.y0 <= box.y0 and box.y1 <= frame.y1:
+        ax.figure.get_figure(root=True).stale = False
 
 
 def place_clear(ax, make, locations: Sequence[str] = CLEAR_LOCATIONS, make_room: bool = False, outside=None):
@@ -352,6 +446,8 @@ def place_clear(ax, make, locations: Sequence[str] = CLEAR_LOCATIONS, make_room:
     above the panel).  Returns the artist.
     """
     lay_out(ax.figure)  # the layout, so that the boxes are measured where they will be drawn
+    # a legend made here replaces one the axes had, which may have stood outside the panel
+    fresh = ax.get_legend() is None
     points = data_points(ax)
     best = _least_covered(ax, make, locations, points)
     if best[0] and make_room and any(loc.startswith("upper") for loc in locations):
@@ -364,7 +460,9 @@ def place_clear(ax, make, locations: Sequence[str] = CLEAR_LOCATIONS, make_room:
         best = _least_covered(ax, make, uppers, data_points(ax))
     if best[0] and outside is not None:
         return outside()
-    return make(best[1])
+    artist = make(best[1])
+    _layout_still_valid(ax, artist, fresh)
+    return artist
 
 
 def _least_covered(ax, make, locations, points) -> tuple[int, str]:
@@ -417,6 +515,7 @@ def place_beside(ax, line, text: str, gap: float = 4.0, fallback=None, draw: boo
     """
     if draw:
         lay_out(ax.figure)
+    fresh = not ax.figure.get_figure(root=True).stale
     points = data_points(ax)
     frame = ax.get_window_extent()
     with np.errstate(invalid="ignore", divide="ignore"):
@@ -451,11 +550,16 @@ def place_beside(ax, line, text: str, gap: float = 4.0, fallback=None, draw: boo
             inside = frame.x0 <= box.x0 and box.x1 <= frame.x1 and frame.y0 <= box.y0 and box.y1 <= frame.y1
             covered = n_covered(box, points) + (0 if inside else len(points) + 1)
             if covered == 0:
+                _layout_still_valid(ax, artist, fresh)
                 return artist
             artist.remove()
             if best is None or covered < best[0]:
                 best = (covered, frac, side)
-    return fallback() if fallback is not None else make(best[1], best[2])
+    if fallback is not None:
+        return fallback()
+    artist = make(best[1], best[2])
+    _layout_still_valid(ax, artist, fresh)
+    return artist
 
 
 def note_beside_vline(ax, x: float, text: str, gap: float = 3.0, fontsize: float = 6.5, **kw):
@@ -466,6 +570,11 @@ def note_beside_vline(ax, x: float, text: str, gap: float = 3.0, fontsize: float
     lay_out(ax.figure)
     points = data_points(ax)
     frame = ax.get_window_extent()
+
+    def placed(y, side):
+        note = make(y, side)
+        _layout_still_valid(ax, note, True)
+        return note
 
     def make(y, side):
         return ax.annotate(
@@ -493,8 +602,8 @@ def note_beside_vline(ax, x: float, text: str, gap: float = 3.0, fontsize: float
             if best is None or covered < best[0]:
                 best = (covered, y, side)
             if covered == 0:
-                return make(y, side)
-    return make(best[1], best[2])
+                return placed(y, side)
+    return placed(best[1], best[2])
 
 
 def clear_text(ax, text: str, **kw):

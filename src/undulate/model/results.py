@@ -11,7 +11,6 @@ import numpy as np
 import xarray as xr
 
 from . import kinematics
-from .actuation import preferred_curvature
 from .energetics import last_period_energies, relative_error
 from .parameters import NUMERICS_VERSION, Parameters
 
@@ -339,7 +338,7 @@ class SimulationResult:
                 "r3": lambda: r[..., 1],
                 "theta": lambda: _edges_to_nodes(theta),
                 "kappa": curvature,
-                "kappa0": lambda: preferred_curvature(params, s, t),
+                "kappa0": lambda: _preferred_curvature(params, s, t),
                 "sigma2": lambda: _edges_to_nodes(rec.sigma2),
                 "sigma3": lambda: _edges_to_nodes(rec.sigma3),
                 "u2": lambda: qd[:, 0::3],
@@ -496,3 +495,12 @@ def _provenance(requested: Parameters, used: Parameters, status: str, message: s
         title="undulate simulation of a planar viscoelastic Cosserat rod in RFT fluid",
     )
     return attrs
+
+
+def _preferred_curvature(params, s, t) -> np.ndarray:
+    """κ0(s, t) of the run (Eqs. 3.68, 3.82), imported when a reader asks for it: the actuation module is
+    compiled code, and loading it (numba and its cached kernels, about 2 CPU-s) is wasted on the jobs
+    that only read results (analyses, figures)."""
+    from .actuation import preferred_curvature
+
+    return preferred_curvature(params, s, t)
