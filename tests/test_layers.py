@@ -130,8 +130,8 @@ def test_every_registered_analysis_computes_in_an_adapter_module():
 
     in_concept_modules = {
         "undulate.analysis.pareto:pareto",
-        "undulate.analysis.uncertainty:uncertainty",
-        "undulate.analysis.uncertainty:resimulation_points",  # the uncertainty's runs, a dependent sweep's source
+        "undulate.analysis.uncertainty.product:uncertainty",
+        "undulate.analysis.uncertainty.product:resimulation_points",  # the uncertainty's runs, a dependent sweep's source
     }
     targets = {entry.compute for entry in catalogue.ANALYSES}
     strays = sorted(t for t in targets - in_concept_modules if not t.startswith((ADAPTERS + ".", EXPECTATIONS + ".")))

@@ -102,7 +102,7 @@ def test_the_rules_beyond_the_registry_carry_a_fingerprint(rule_params):
         "undulate.pipeline.products:write_headline", "undulate.analysis.headline"
     )
     assert rule_params["report"]["code"] == code_hash("undulate.figures.report:build_report")
-    assert rule_params["uncertainty_table"]["code"] == code_hash("undulate.analysis.uncertainty:render_table")
+    assert rule_params["uncertainty_table"]["code"] == code_hash("undulate.analysis.uncertainty.table:render_table")
     from undulate.pipeline.kinematics import KINEMATICS_LAYOUT, KINEMATICS_TARGET
 
     assert rule_params["kinematics_sweep"]["code"] == code_hash(KINEMATICS_TARGET, KINEMATICS_LAYOUT)

@@ -99,6 +99,6 @@ rule uncertainty_table:
         mem_mb=1000,
     params:
         # the table writer (rows, number format, the cost line)
-        code=code_hash("undulate.analysis.uncertainty:render_table"),
+        code=code_hash("undulate.analysis.uncertainty.table:render_table"),
     script:
         "../scripts/uncertainty_table.py"

@@ -71,7 +71,7 @@ ANALYSES = [
     Analysis(
         "uncertainty_resim_points",
         "Beyond the thesis: S8 bodies at the bootstrap gaits, the runs of the uncertainty's second order",
-        "undulate.analysis.uncertainty:resimulation_points",
+        "undulate.analysis.uncertainty.product:resimulation_points",
         {**FITS, "inference": analysis("material_inference"), "S8": sweep("S8")},
         chapter=6,
         options_from="uncertainty",
@@ -79,7 +79,7 @@ ANALYSES = [
     Analysis(
         "uncertainty",
         "Beyond the thesis: uncertainty of the C. elegans conclusions (E, xi, eta, regime, Kc)",
-        "undulate.analysis.uncertainty:uncertainty",
+        "undulate.analysis.uncertainty.product:uncertainty",
         {
             **FITS,
             "inference": analysis("material_inference"),
