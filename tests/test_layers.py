@@ -108,7 +108,13 @@ def _reaches(path: Path, prefix: str) -> list[str]:
     return [f"line {line}: {n}" for n, line in _imports(path) if n == prefix or n.startswith(prefix + ".")]
 
 
-CONCEPT_MODULES = sorted(p for p in ANALYSIS.rglob("*.py") if p.parent.name not in ("products", "expectations"))
+def _role(path: Path) -> str:
+    """``products`` or ``expectations`` for a module anywhere under those folders, else ``concept``."""
+    folders = path.relative_to(ANALYSIS).parts[:-1]
+    return folders[0] if folders and folders[0] in ("products", "expectations") else "concept"
+
+
+CONCEPT_MODULES = sorted(p for p in ANALYSIS.rglob("*.py") if _role(p) == "concept")
 
 
 @pytest.mark.parametrize("path", CONCEPT_MODULES, ids=lambda p: str(p.relative_to(ANALYSIS)))
@@ -117,9 +123,11 @@ def test_concept_modules_import_neither_adapters_nor_expectations(path):
     assert not bad, f"analysis/{path.relative_to(ANALYSIS)} is a concept module and imports by role upwards: {bad}"
 
 
-@pytest.mark.parametrize("path", sorted((ANALYSIS / "expectations").glob("*.py")), ids=lambda p: p.name)
+@pytest.mark.parametrize(
+    "path", sorted((ANALYSIS / "expectations").rglob("*.py")), ids=lambda p: str(p.relative_to(ANALYSIS))
+)
 def test_expectations_do_not_import_the_adapters(path):
-    assert not _reaches(path, ADAPTERS), f"expectations/{path.name} imports a registry adapter"
+    assert not _reaches(path, ADAPTERS), f"analysis/{path.relative_to(ANALYSIS)} imports a registry adapter"
 
 
 def test_every_registered_analysis_computes_in_an_adapter_module():
