@@ -303,11 +303,11 @@ def test_the_floor_rows_compare_the_orders_that_saturate_and_the_runtime_row_say
 
 def test_the_cot_spread_note_of_fig4_8f_survives_a_grid_with_one_line_past_a_1e3():
     """The smoke grid has a single a ≥ 10^3 line: the note says its spread is unknown instead of failing."""
-    from undulate.analysis.expectations import chapter4 as ex4
+    from undulate.analysis.expectations.chapter4.energetics import _cot_spread_ruled_out
 
     a, b = np.logspace(-2, 3, 6), np.logspace(-3, 0, 4)
     A, B = np.meshgrid(a, b, indexing="ij")
     en = xr.Dataset({"COT": (("a", "b"), (1 + A) * (1 + B))}, coords={"a": a, "b": b})
     with np.errstate(all="ignore"):
-        note = ex4._cot_spread_ruled_out(en)
+        note = _cot_spread_ruled_out(en)
     assert "the decade a ≥ 10^3 alone spreads by nan°" in note and "over a ≤ 10^3" in note
