@@ -21,49 +21,49 @@ ANALYSES = [
     Analysis(
         "fang_yen_fits",
         "Sigmoid fits (Eq. 6.1) of the Fang-Yen gait data",
-        f"{_COMPUTE}:fits",
+        f"{_COMPUTE}.fang_yen_fits:fits",
         {"data": data("fang_yen_2010.csv")},
         chapter=6,
     ),
     Analysis(
         "c_elegans_water",
         "C. elegans frequency modulation in water: f_max, f_min(beta), beta_max",
-        f"{_COMPUTE}:water",
+        f"{_COMPUTE}.c_elegans_water:water",
         {"S6": sweep("S6"), "S6_diag": sweep("S6_diag")},
         chapter=6,
     ),
     Analysis(
         "material_inference",
         "E and xi from the internal/fluid dissipation transition",
-        f"{_COMPUTE}:inference",
+        f"{_COMPUTE}.material_inference:inference",
         {"S8": sweep("S8"), **FITS},
         chapter=6,
     ),
     Analysis(
         "gait_transition",
         "Fastest and optimal waveforms of C. elegans against viscosity",
-        f"{_COMPUTE}:gait_transition",
+        f"{_COMPUTE}.gait:gait_transition",
         {"S9": sweep("S9"), "S9_kin": kinematics("S9"), **FITS},
         chapter=6,
     ),
     Analysis(
         "geometric_model",
         "Geometric model of the angle of attack and transverse velocity",
-        f"{_COMPUTE}:geometric",
+        f"{_COMPUTE}.appendix:geometric",
         {},
         chapter=6,
     ),
     Analysis(
         "c_elegans_shape_water",
         "Fastest and most cost-effective waveform of C. elegans in water",
-        f"{_COMPUTE}:shape_water",
+        f"{_COMPUTE}.appendix:shape_water",
         {"S7": sweep("S7"), **FITS},
         chapter=6,
     ),
     Analysis(
         "drag_ratio_fit",
         "Least-squares drag ratio Kc against measured swimming speeds",
-        f"{_COMPUTE}:drag_fit",
+        f"{_COMPUTE}.appendix:drag_fit",
         {"S10": sweep("S10"), "sznitman": data("sznitman_2010.csv"), "gagnon": data("gagnon.csv")},
         chapter=6,
     ),
@@ -242,7 +242,7 @@ FIGURES = [
 ]
 
 # Options each entry's function reads (config `analysis.<id>` / `figures.<id>`), checked at config
-# load (undulate.pipeline.options); the defaults stay in the functions (analysis.products.chapter6 *_DEFAULTS).
+# load (undulate.pipeline.options); the defaults stay in the functions (analysis/products/chapter6/*.py, *_DEFAULTS).
 _LEVELS = reals(low=0, high=1, open_low=True)
 _POSITIVE = real(0, open_low=True)
 _GRID = reals(3)  # [start, stop, num]
