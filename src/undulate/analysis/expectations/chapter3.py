@@ -248,7 +248,8 @@ def _runtime_ruled_out(conv: xr.Dataset) -> str:
     )
 
 
-def rows_convergence(conv: xr.Dataset) -> list[Row]:
+def _rows_orders_3_8(conv: xr.Dataset) -> list[Row]:
+    """Fig 3.8: the temporal and spatial convergence slopes and Richardson orders."""
     picard = conv.sel(iterate=1)
     rows: list[Row] = []
     fit_note = "mean over ε_R, ε_U, ε_W of the power-law fits (analysis product convergence; E37)"
@@ -305,6 +306,13 @@ def rows_convergence(conv: xr.Dataset) -> list[Row]:
             ruled_out="k ≥ 2 only (k = 1's time error is a floor at Δt_min, Fig 3.8F)",
         )
     )
+    return rows
+
+
+def _rows_error_floors_3_8(conv: xr.Dataset) -> list[Row]:
+    """Fig 3.8: the saturation levels of the errors and their floors against the bounds of §3.5.2."""
+    picard = conv.sel(iterate=1)
+    rows: list[Row] = []
     for quantity, level in THESIS_SATURATION.items():
         reproduced = float(picard["saturation"].sel(quantity=quantity).values)
         rows.append(
@@ -343,6 +351,13 @@ def rows_convergence(conv: xr.Dataset) -> list[Row]:
                 ruled_out="the reference and the line come from the same sweep",
             )
         )
+    return rows
+
+
+def _rows_bounds_met(conv: xr.Dataset) -> list[Row]:
+    """Figs 3.8, 3.10: where the errors stay within the bounds, and ε_W flat in N for k = 1 (Fig 3.8F)."""
+    picard = conv.sel(iterate=1)
+    rows: list[Row] = []
     k_high = [int(k) for k in conv["k"].values if int(k) >= 3]
     met = picard["bound_met_time_line"].sel(k=k_high).values if k_high else np.array([])
     rows.append(
@@ -396,6 +411,12 @@ def rows_convergence(conv: xr.Dataset) -> list[Row]:
             ruled_out="the k = 1 time error at Δt_min dominates, as the thesis explains",
         )
     )
+    return rows
+
+
+def _rows_runtime(conv: xr.Dataset) -> list[Row]:
+    """Figs 3.9, 3.10: the runtime gain of skipping Picard and the thesis's run times."""
+    rows: list[Row] = []
     rows.append(
         in_band(
             "3.9",
@@ -429,6 +450,11 @@ def rows_convergence(conv: xr.Dataset) -> list[Row]:
         )
     )
     return rows
+
+
+def rows_convergence(conv: xr.Dataset) -> list[Row]:
+    """Rows of Figs 3.8–3.10 from the ``convergence`` product (the convergence sweep)."""
+    return _rows_orders_3_8(conv) + _rows_error_floors_3_8(conv) + _rows_bounds_met(conv) + _rows_runtime(conv)
 
 
 def headline(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Dataset:

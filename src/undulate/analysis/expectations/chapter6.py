@@ -193,7 +193,8 @@ def rows_c_elegans_water(ds: xr.Dataset) -> list[Row]:
     ]
 
 
-def rows_material_inference(ds: xr.Dataset) -> list[Row]:
+def _rows_material_6_3(ds: xr.Dataset) -> list[Row]:
+    """Fig 6.3: E and ξ of the zero-error set on the two slices, B = E I, the slope of the manifold."""
     grid = "tolerance: half the 0.2-decade grid step"
     slope_note = (
         f"free least-squares slope {scalar(ds, 'slope'):.3f} ± {scalar(ds, 'slope_stderr'):.3f}; log10(ξE) along "
@@ -237,6 +238,12 @@ def rows_material_inference(ds: xr.Dataset) -> list[Row]:
             "digits (±0.005 on 5.42, ±0.05 on −1.7)",
             ruled_out="the zero set is found per E row, fitted by least squares (docs/CHOICES.md)",
         ),
+    ]
+
+
+def _rows_internal_viscosity_6_3(ds: xr.Dataset) -> list[Row]:
+    """Fig 6.3: η of the manifold, B̃ = η I, ξ at the thesis's E, how µ_ip moves with E and ξ, panel F."""
+    return [
         compare(
             "6.3",
             "log10 η [Pa s] of the manifold",
@@ -284,7 +291,13 @@ def rows_material_inference(ds: xr.Dataset) -> list[Row]:
     ]
 
 
-def rows_gait_transition(ds: xr.Dataset) -> list[Row]:
+def rows_material_inference(ds: xr.Dataset) -> list[Row]:
+    """Rows of Fig 6.3 from the ``material_inference`` product (S8)."""
+    return _rows_material_6_3(ds) + _rows_internal_viscosity_6_3(ds)
+
+
+def _rows_bands_6_4(ds: xr.Dataset) -> list[Row]:
+    """Fig 6.4: the grid-edge check, the widths of the optimal bands and λ_max against the λ fit."""
     what = f"{ds.attrs.get('waveform', 'preferred')} waveform"
     n_edge = float(np.nansum(ds["fastest_on_grid_edge"].values)) if "fastest_on_grid_edge" in ds else math.nan
     edge = grid_limited(f"{n_edge:g} fastest waveforms of the S9 µ grid sit on an edge of its (λ0, c0) grid", n_edge)
@@ -345,6 +358,12 @@ def rows_gait_transition(ds: xr.Dataset) -> list[Row]:
             note=what,
             cause=edge,
         ),
+    ]
+
+
+def _rows_data_levels_6_4(ds: xr.Dataset) -> list[Row]:
+    """Fig 6.4: the speed levels at which the measured A and ψ_max sit on the optimal band."""
+    return [
         compare(
             "6.4",
             "lowest U/Umax of the measured A",
@@ -371,6 +390,12 @@ def rows_gait_transition(ds: xr.Dataset) -> list[Row]:
             f"{ds.attrs.get('n_psi_data_outside_band', 0)} points outside the band",
         ),
         compare("6.4", "highest U/Umax of the measured ψ_max", 0.65, scalar(ds, "level_psi_high"), abs_tol=0.05),
+    ]
+
+
+def _rows_angles_6_4(ds: xr.Dataset) -> list[Row]:
+    """Fig 6.4: the angles of attack of the fastest and optimal waveforms and the COT gap of slowing down."""
+    return [
         in_band(
             "6.4",
             "min over µ of ψ_max of the fastest waveform [deg]",
@@ -413,6 +438,11 @@ def rows_gait_transition(ds: xr.Dataset) -> list[Row]:
             note="band: gaps at least halve",
         ),
     ]
+
+
+def rows_gait_transition(ds: xr.Dataset) -> list[Row]:
+    """Rows of Fig 6.4 from the ``gait_transition`` product (S9)."""
+    return _rows_bands_6_4(ds) + _rows_data_levels_6_4(ds) + _rows_angles_6_4(ds)
 
 
 def headline(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Dataset:
