@@ -314,39 +314,16 @@ def _fit_values(fit) -> list[float]:
     return [float(getattr(fit, name)) for name in _FIT_FIELDS]
 
 
-def convergence_study(
-    ds: xr.Dataset, iterate: bool, bounds: Mapping[str, float], min_slope: float = 0.5, space_fit_min_k: int = 2
-) -> dict[str, Any]:
-    """Errors, power-law fits and saturation of one ``iterate`` value (Fig 3.8: True, Fig 3.10: False).
-
-    Time line: the points at N = N_max (the finest N with at least two Δt); for each BDF order k,
-    :func:`~undulate.analysis.convergence.detect_saturation` splits the line ε(Δt) into its power
-    law (fitted) and its plateau; the saturation level of a quantity is the mean over the
-    plateau points of every k (the thesis averages "the data points in the saturation regime").
-    Space line: the points at Δt = Δt_min; the power law ε ∝ (1/N)^β is fitted on the pooled
-    power-law points of every k ≥ ``space_fit_min_k`` (k = 1's Δt_min time error is a floor, Fig
-    3.8F), leaving out points within a factor 2 of the reference's 1/N, where ε(h) ∝ h^β − h_ref^β
-    measures the reference rather than the convergence.
-
-    Returns plain numpy values keyed by the variable names of :func:`convergence`.
-    """
-    n_point = ds.sizes["point"]
-    subset, has_flag = _subset_iterate(ds, iterate)
-    failed = failed_mask(ds)
-    dt = point_column(ds, "dt").astype(float)
-    N = point_column(ds, "N").astype(float)
-    k = point_column(ds, "k").astype(int)
-    all_k = sorted(set(k.tolist()))
-    N_grid = sorted(set(N.tolist()))
-    notes = [] if has_flag else ["dataset has no 'iterate' coordinate; all points used"]
-    nan_k_q = np.full((len(all_k), len(QUANTITIES)), np.nan)
-    out: dict[str, Any] = {
+def _empty_study(n_point: int, n_k: int, n_N: int, subset: np.ndarray, failed: np.ndarray) -> dict[str, Any]:
+    """The result of :func:`convergence_study` before any line is measured: counts, NaN and zero arrays."""
+    nan_k_q = np.full((n_k, len(QUANTITIES)), np.nan)
+    return {
         "n_points": int(subset.sum()),
         "n_failed": int((failed & subset).sum()),
         "error": np.full((len(QUANTITIES), n_point), np.nan),
         "on_time_line": np.zeros(n_point, np.int8),
         "on_space_line": np.zeros(n_point, np.int8),
-        "k_present": np.zeros(len(all_k), np.int8),
+        "k_present": np.zeros(n_k, np.int8),
         "reference_point": -1,
         "reference_iterate": -1,
         "reference_R_final": np.full(2, np.nan),
@@ -356,64 +333,32 @@ def convergence_study(
         "n_resolution_changed": 0,
         **{_fit_key("time", name): nan_k_q.copy() for name in _FIT_FIELDS},
         **{_fit_key("space", name): np.full(len(QUANTITIES), np.nan) for name in _FIT_FIELDS},
-        "mean_time_slope": np.full(len(all_k), np.nan),
+        "mean_time_slope": np.full(n_k, np.nan),
         "mean_space_slope": np.nan,
         "saturation": np.full(len(QUANTITIES), np.nan),
         "saturation_n_points": np.zeros(len(QUANTITIES), int),
         "bound_met_time_line": nan_k_q.copy(),
-        "bound_met_space_line": np.full(len(N_grid), np.nan),
+        "bound_met_space_line": np.full(n_N, np.nan),
         "n_failed_time_line": 0,
         "n_failed_space_line": 0,
     }
-    if subset.sum() == 0 or (~failed & subset).sum() == 0:
-        out["notes"] = notes + ["no successful points for this iterate value"]
-        return out
 
-    try:
-        ref = select_reference(ds, iterate if has_flag else None)
-    except ValueError as failure:  # the reference failed: no errors, but the runtime study still stands
-        out["notes"] = notes + [str(failure)]
-        return out
-    ref_iter = int(bool(np.asarray(ds["iterate"].values)[ref])) if has_flag else -1
-    if has_flag and ref_iter != int(bool(iterate)):
-        notes.append(f"no reference with iterate={bool(iterate)}; using the iterate={bool(ref_iter)} reference (E42)")
-    errs = convergence_errors(ds, ref)
-    ref_flag = np.zeros(n_point, dtype=bool)
-    ref_flag[ref] = True
-    if "is_reference" in ds.variables:
-        ref_flag |= np.asarray(ds["is_reference"].values).astype(bool)
-    n_changed = int((resolution_changed(ds) & subset).sum())
-    if n_changed:
-        notes.append(f"{n_changed} points ran at another dt/N than requested (retry) and were dropped")
-    out.update(
-        reference_point=ref,
-        reference_iterate=ref_iter,
-        reference_dt=float(dt[ref]),
-        reference_N=float(N[ref]),
-        reference_k=float(k[ref]),
-        reference_U=float(ds["U"].values[ref]),
-        reference_W=float(ds["W"].values[ref]),
-        reference_R_final=np.array([float(ds["R_final2"].values[ref]), float(ds["R_final3"].values[ref])]),
-        n_resolution_changed=n_changed,
-    )
-    for q, m in enumerate(QUANTITIES):
-        out["error"][q, subset] = errs[f"eps_{m}"].values[subset]
 
-    # the finest resolution that still has a line through it (the reference may sit off the grid)
-    N_max = _finest(N[subset], dt[subset], largest=True)
-    dt_min = _finest(dt[subset], N[subset], largest=False)
-    lines = {"time": subset & np.isclose(N, N_max), "space": subset & np.isclose(dt, dt_min, rtol=1e-9, atol=0)}
-    out.update(
-        N_max=N_max,
-        dt_min=dt_min,
-        on_time_line=lines["time"].astype(np.int8),
-        on_space_line=lines["space"].astype(np.int8),
-        n_failed_time_line=int((lines["time"] & failed).sum()),
-        n_failed_space_line=int((lines["space"] & failed).sum()),
-    )
-    ks = sorted(set(k[subset & ~ref_flag].tolist())) or sorted(set(k[subset].tolist()))
-    out["k_present"] = np.isin(all_k, ks).astype(np.int8)
-
+def _fit_lines(
+    out: dict[str, Any],
+    errs,
+    columns,
+    lines,
+    ks,
+    all_k,
+    ref: int,
+    failed,
+    bounds,
+    min_slope: float,
+    space_fit_min_k: int,
+) -> None:
+    """Per quantity and BDF order: the time line's fit, saturation and bounds, the pooled space-line fit."""
+    dt, N, k = columns
     for q, m in enumerate(QUANTITIES):
         e = errs[f"eps_{m}"].values
         plateau_e, pooled_h, pooled_e = [], [], []
@@ -445,14 +390,104 @@ def convergence_study(
             out["saturation_n_points"][q] = len(plateau_e)
         for name, value in zip(_FIT_FIELDS, _fit_values(fit_power_law(pooled_h, pooled_e))):
             out[_fit_key("space", name)][q] = value
-    out["mean_time_slope"] = np.array([_mean_finite(row) for row in out["time_slope"]])
-    out["mean_space_slope"] = _mean_finite(out["space_slope"])
+
+
+def _bound_met_space_line(out: dict[str, Any], errs, columns, lines, N_grid, failed, bounds) -> None:
+    """Per N of the space line: whether every quantity of every k ≥ 2 meets its bound."""
+    dt, N, k = columns
     for i, nn in enumerate(N_grid):
         sel = lines["space"] & np.isclose(N, nn) & ~failed & (k >= 2)
         if sel.any():
             out["bound_met_space_line"][i] = float(
                 all(np.all(errs[f"eps_{m}"].values[sel] <= bounds[m]) for m in QUANTITIES)
             )
+
+
+def _reference(ds, ref: int, ref_iter: int, columns) -> dict[str, Any]:
+    """What the study records of its reference run: index, iterate flag, resolution and values."""
+    dt, N, k = columns
+    return dict(
+        reference_point=ref,
+        reference_iterate=ref_iter,
+        reference_dt=float(dt[ref]),
+        reference_N=float(N[ref]),
+        reference_k=float(k[ref]),
+        reference_U=float(ds["U"].values[ref]),
+        reference_W=float(ds["W"].values[ref]),
+        reference_R_final=np.array([float(ds["R_final2"].values[ref]), float(ds["R_final3"].values[ref])]),
+    )
+
+
+def convergence_study(
+    ds: xr.Dataset, iterate: bool, bounds: Mapping[str, float], min_slope: float = 0.5, space_fit_min_k: int = 2
+) -> dict[str, Any]:
+    """Errors, power-law fits and saturation of one ``iterate`` value (Fig 3.8: True, Fig 3.10: False).
+
+    Time line: the points at N = N_max (the finest N with at least two Δt); for each BDF order k,
+    :func:`~undulate.analysis.convergence.detect_saturation` splits the line ε(Δt) into its power
+    law (fitted) and its plateau; the saturation level of a quantity is the mean over the
+    plateau points of every k (the thesis averages "the data points in the saturation regime").
+    Space line: the points at Δt = Δt_min; the power law ε ∝ (1/N)^β is fitted on the pooled
+    power-law points of every k ≥ ``space_fit_min_k`` (k = 1's Δt_min time error is a floor, Fig
+    3.8F), leaving out points within a factor 2 of the reference's 1/N, where ε(h) ∝ h^β − h_ref^β
+    measures the reference rather than the convergence.
+
+    Returns plain numpy values keyed by the variable names of :func:`convergence`.
+    """
+    n_point = ds.sizes["point"]
+    subset, has_flag = _subset_iterate(ds, iterate)
+    failed = failed_mask(ds)
+    dt = point_column(ds, "dt").astype(float)
+    N = point_column(ds, "N").astype(float)
+    k = point_column(ds, "k").astype(int)
+    all_k = sorted(set(k.tolist()))
+    N_grid = sorted(set(N.tolist()))
+    notes = [] if has_flag else ["dataset has no 'iterate' coordinate; all points used"]
+    out = _empty_study(n_point, len(all_k), len(N_grid), subset, failed)
+    if subset.sum() == 0 or (~failed & subset).sum() == 0:
+        out["notes"] = notes + ["no successful points for this iterate value"]
+        return out
+
+    try:
+        ref = select_reference(ds, iterate if has_flag else None)
+    except ValueError as failure:  # the reference failed: no errors, but the runtime study still stands
+        out["notes"] = notes + [str(failure)]
+        return out
+    ref_iter = int(bool(np.asarray(ds["iterate"].values)[ref])) if has_flag else -1
+    if has_flag and ref_iter != int(bool(iterate)):
+        notes.append(f"no reference with iterate={bool(iterate)}; using the iterate={bool(ref_iter)} reference (E42)")
+    errs = convergence_errors(ds, ref)
+    ref_flag = np.zeros(n_point, dtype=bool)
+    ref_flag[ref] = True
+    if "is_reference" in ds.variables:
+        ref_flag |= np.asarray(ds["is_reference"].values).astype(bool)
+    n_changed = int((resolution_changed(ds) & subset).sum())
+    if n_changed:
+        notes.append(f"{n_changed} points ran at another dt/N than requested (retry) and were dropped")
+    out.update(_reference(ds, ref, ref_iter, (dt, N, k)), n_resolution_changed=n_changed)
+    for q, m in enumerate(QUANTITIES):
+        out["error"][q, subset] = errs[f"eps_{m}"].values[subset]
+
+    # the finest resolution that still has a line through it (the reference may sit off the grid)
+    N_max = _finest(N[subset], dt[subset], largest=True)
+    dt_min = _finest(dt[subset], N[subset], largest=False)
+    lines = {"time": subset & np.isclose(N, N_max), "space": subset & np.isclose(dt, dt_min, rtol=1e-9, atol=0)}
+    out.update(
+        N_max=N_max,
+        dt_min=dt_min,
+        on_time_line=lines["time"].astype(np.int8),
+        on_space_line=lines["space"].astype(np.int8),
+        n_failed_time_line=int((lines["time"] & failed).sum()),
+        n_failed_space_line=int((lines["space"] & failed).sum()),
+    )
+    ks = sorted(set(k[subset & ~ref_flag].tolist())) or sorted(set(k[subset].tolist()))
+    out["k_present"] = np.isin(all_k, ks).astype(np.int8)
+
+    columns = (dt, N, k)
+    _fit_lines(out, errs, columns, lines, ks, all_k, ref, failed, bounds, min_slope, space_fit_min_k)
+    out["mean_time_slope"] = np.array([_mean_finite(row) for row in out["time_slope"]])
+    out["mean_space_slope"] = _mean_finite(out["space_slope"])
+    _bound_met_space_line(out, errs, columns, lines, N_grid, failed, bounds)
     out["notes"] = notes
     return out
 

@@ -411,54 +411,50 @@ def _refine(site: Site, case: str, beta: float, target: float, seed_gait: np.nda
 # ---------------------------------------------------------------------------- the analysis product
 
 
-def pareto(inputs: Mapping[str, xr.Dataset], options: Mapping[str, Any]) -> xr.Dataset:
-    """Fronts of the three strategies at the characteristic point and at S5 viscosities, refined joint optima.
+#: the joint optima stored per (site, case, target): grid (interpolated, then simulated) and refined
+_JOINT = (
+    "grid_COT",
+    "grid_U",
+    "grid_f_rel",
+    "grid_lam0",
+    "grid_amp",
+    "grid_COT_simulated",
+    "grid_U_simulated",
+    "refined_COT",
+    "refined_U",
+    "refined_f_rel",
+    "refined_lam0",
+    "refined_amp",
+    "n_evaluations",
+)
 
-    Inputs: ``S4``, ``S5`` (sweep aggregates) and ``frequency_modulation`` (its ``x_c`` locates f_c on
-    the S4 diagonal).  Options (defaults): ``bmr_fraction`` (0.1), ``fixed_waveform`` (``observed``
-    | ``fastest``), ``amplitude_cap`` (12), ``targets`` (0.5, 0.7, 0.9), ``viscosities`` (1, 1e2, 1e4),
-    ``line_points`` (11), ``population`` (8), ``generations`` (4), ``box`` ((0.15, 0.15, 0.15)),
-    ``simulate`` (true: refine the joint optima by simulation), ``refine_cases`` (both), ``front_levels``,
-    ``refine`` (points per axis of the refined spline grid, 100).
-    """
-    tic = time.process_time()
-    fraction = float(options.get("bmr_fraction", BMR_FRACTION))
-    betas = {"no BMR": 0.0, "BMR": fraction}
-    targets = np.asarray(options.get("targets", TARGETS), float)
-    x_c = float(inputs["frequency_modulation"].attrs.get("x_c", 1.0)) if "frequency_modulation" in inputs else 1.0
-    sites = [_characteristic_site(inputs["S4"], x_c, options, betas)]
-    if "S5" in inputs:
-        sites += _viscosity_sites(inputs["S5"], options, betas)
-    refine_cases = list(options.get("refine_cases", CASES)) if options.get("simulate", True) else []
 
-    shape = (len(sites), len(CASES), len(targets))
-    store = {
-        name: np.full(shape, np.nan)
-        for name in (
-            "grid_COT",
-            "grid_U",
-            "grid_f_rel",
-            "grid_lam0",
-            "grid_amp",
-            "grid_COT_simulated",
-            "grid_U_simulated",
-            "refined_COT",
-            "refined_U",
-            "refined_f_rel",
-            "refined_lam0",
-            "refined_amp",
-            "n_evaluations",
-        )
+def _joint_meta(amp_names) -> dict[str, str]:
+    """long_name of each of :data:`_JOINT` (the amplitude axis named after the site grids)."""
+    return {
+        "grid_COT": "joint grid optimum: COT/COT_top (interpolated)",
+        "grid_U": "joint grid optimum: U/U_top (interpolated; = the target)",
+        "grid_f_rel": "joint grid optimum: f/f_site",
+        "grid_lam0": "joint grid optimum: lambda0",
+        "grid_amp": f"joint grid optimum: amplitude ({'/'.join(sorted(amp_names))} of the site grid)",
+        "grid_COT_simulated": "joint grid optimum simulated: COT/COT_top",
+        "grid_U_simulated": "joint grid optimum simulated: U/U_top",
+        "refined_COT": "refined joint optimum (simulated): COT/COT_top",
+        "refined_U": "refined joint optimum: U/U_top",
+        "refined_f_rel": "refined joint optimum: f/f_site",
+        "refined_lam0": "refined joint optimum: lambda0",
+        "refined_amp": "refined joint optimum: amplitude",
+        "n_evaluations": "simulations of the refinement",
     }
-    strategy_cot = np.full((len(sites), len(CASES), len(STRATEGIES), len(targets)), np.nan)
-    fronts = np.full((len(sites), len(CASES), len(STRATEGIES), len(SPEED_AXIS)), np.nan)
+
+
+def _joint_optima(sites, targets, refine_cases, betas, options) -> tuple[dict[str, np.ndarray], np.ndarray]:
+    """The joint optimum of every site, case and target on the grid, and refined by simulation where asked."""
+    shape = (len(sites), len(CASES), len(targets))
+    store = {name: np.full(shape, np.nan) for name in _JOINT}
     grid_feasible = np.zeros(shape, bool)
     for i, site in enumerate(sites):
         for j, case in enumerate(CASES):
-            for k, strategy in enumerate(STRATEGIES):
-                c = site.candidates[strategy][case]
-                fronts[i, j, k] = front(c, SPEED_AXIS)
-                strategy_cot[i, j, k] = front(c, targets)
             joint = site.candidates["joint"][case]
             for t, target in enumerate(targets):
                 cot, gait = cheapest_at(joint, float(target))
@@ -479,46 +475,24 @@ def pareto(inputs: Mapping[str, xr.Dataset], options: Mapping[str, Any]) -> xr.D
                     "gait"
                 ]
                 store["n_evaluations"][i, j, t] = res["n_evaluations"]
+    return store, grid_feasible
 
-    dims = ("site", "case", "target")
-    amp_names = {s.amplitude for s in sites}
-    out = xr.Dataset(
-        coords={
-            "site": ("site", [s.name for s in sites], var_attrs("site")),
-            "case": ("case", list(CASES), var_attrs("cost without or with the BMR")),
-            "strategy": ("strategy", list(STRATEGIES), var_attrs("modulated gait parameters")),
-            "speed": ("speed", SPEED_AXIS, var_attrs("required speed U/U_top")),
-            "target": ("target", targets, var_attrs("target speed U/U_top of the refinement")),
-        }
-    )
-    out["front_COT"] = (
-        ("site", "case", "strategy", "speed"),
-        fronts,
-        var_attrs("Pareto front: min COT/COT_top over gaits with U >= speed"),
-    )
-    out["strategy_COT"] = (
-        ("site", "case", "strategy", "target"),
-        strategy_cot,
-        var_attrs("front COT/COT_top of each strategy at the targets (grids)"),
-    )
-    meta = {
-        "grid_COT": "joint grid optimum: COT/COT_top (interpolated)",
-        "grid_U": "joint grid optimum: U/U_top (interpolated; = the target)",
-        "grid_f_rel": "joint grid optimum: f/f_site",
-        "grid_lam0": "joint grid optimum: lambda0",
-        "grid_amp": f"joint grid optimum: amplitude ({'/'.join(sorted(amp_names))} of the site grid)",
-        "grid_COT_simulated": "joint grid optimum simulated: COT/COT_top",
-        "grid_U_simulated": "joint grid optimum simulated: U/U_top",
-        "refined_COT": "refined joint optimum (simulated): COT/COT_top",
-        "refined_U": "refined joint optimum: U/U_top",
-        "refined_f_rel": "refined joint optimum: f/f_site",
-        "refined_lam0": "refined joint optimum: lambda0",
-        "refined_amp": "refined joint optimum: amplitude",
-        "n_evaluations": "simulations of the refinement",
-    }
-    for name, values in store.items():
-        out[name] = (dims, values, var_attrs(meta[name]))
-    out["grid_feasible"] = (dims, grid_feasible, var_attrs("simulated grid optimum reaches the target speed"))
+
+def _strategy_fronts(sites, targets) -> tuple[np.ndarray, np.ndarray]:
+    """Each strategy's Pareto front over :data:`SPEED_AXIS` and its COT at the targets, per site and case."""
+    strategy_cot = np.full((len(sites), len(CASES), len(STRATEGIES), len(targets)), np.nan)
+    fronts = np.full((len(sites), len(CASES), len(STRATEGIES), len(SPEED_AXIS)), np.nan)
+    for i, site in enumerate(sites):
+        for j, case in enumerate(CASES):
+            for k, strategy in enumerate(STRATEGIES):
+                c = site.candidates[strategy][case]
+                fronts[i, j, k] = front(c, SPEED_AXIS)
+                strategy_cot[i, j, k] = front(c, targets)
+    return fronts, strategy_cot
+
+
+def _add_comparisons(out: xr.Dataset) -> None:
+    """The interpolation error at the grid optimum, the gain of refining it, and the joint optimum's saving."""
     with np.errstate(divide="ignore", invalid="ignore"):
         out["interpolation_error_COT"] = (out["grid_COT_simulated"] / out["grid_COT"] - 1).assign_attrs(
             var_attrs("relative error of the interpolated COT at the grid optimum")
@@ -541,20 +515,71 @@ def pareto(inputs: Mapping[str, xr.Dataset], options: Mapping[str, Any]) -> xr.D
             out[f"gain_{strategy}"] = (1 - best_joint / out["strategy_COT"].sel(strategy=strategy)).assign_attrs(
                 var_attrs(f"COT saving of the joint optimum over the {strategy} strategy")
             )
+
+
+def _add_sites(out: xr.Dataset, sites) -> None:
     out["site_label"] = ("site", [s.label for s in sites], var_attrs("site"))
     out["site_mu_rel"] = ("site", [s.mu_rel for s in sites], var_attrs("viscosity mu/mu0 of the site"))
     out["site_a"] = ("site", [s.a for s in sites], var_attrs("a at the site frequency"))
     out["site_b"] = ("site", [s.b for s in sites], var_attrs("b at the site frequency"))
     out["site_amplitude"] = ("site", [s.amplitude for s in sites], var_attrs("amplitude axis of the site grid"))
-    n_sims = sum(s.simulator.n_simulations for s in sites)
-    sim_cpu = sum(s.simulator.cpu_time for s in sites)
+
+
+def pareto(inputs: Mapping[str, xr.Dataset], options: Mapping[str, Any]) -> xr.Dataset:
+    """Fronts of the three strategies at the characteristic point and at S5 viscosities, refined joint optima.
+
+    Inputs: ``S4``, ``S5`` (sweep aggregates) and ``frequency_modulation`` (its ``x_c`` locates f_c on
+    the S4 diagonal).  Options (defaults): ``bmr_fraction`` (0.1), ``fixed_waveform`` (``observed``
+    | ``fastest``), ``amplitude_cap`` (12), ``targets`` (0.5, 0.7, 0.9), ``viscosities`` (1, 1e2, 1e4),
+    ``line_points`` (11), ``population`` (8), ``generations`` (4), ``box`` ((0.15, 0.15, 0.15)),
+    ``simulate`` (true: refine the joint optima by simulation), ``refine_cases`` (both), ``front_levels``,
+    ``refine`` (points per axis of the refined spline grid, 100).
+    """
+    tic = time.process_time()
+    fraction = float(options.get("bmr_fraction", BMR_FRACTION))
+    betas = {"no BMR": 0.0, "BMR": fraction}
+    targets = np.asarray(options.get("targets", TARGETS), float)
+    x_c = float(inputs["frequency_modulation"].attrs.get("x_c", 1.0)) if "frequency_modulation" in inputs else 1.0
+    sites = [_characteristic_site(inputs["S4"], x_c, options, betas)]
+    if "S5" in inputs:
+        sites += _viscosity_sites(inputs["S5"], options, betas)
+    refine_cases = list(options.get("refine_cases", CASES)) if options.get("simulate", True) else []
+    fronts, strategy_cot = _strategy_fronts(sites, targets)
+    store, grid_feasible = _joint_optima(sites, targets, refine_cases, betas, options)
+
+    dims = ("site", "case", "target")
+    out = xr.Dataset(
+        coords={
+            "site": ("site", [s.name for s in sites], var_attrs("site")),
+            "case": ("case", list(CASES), var_attrs("cost without or with the BMR")),
+            "strategy": ("strategy", list(STRATEGIES), var_attrs("modulated gait parameters")),
+            "speed": ("speed", SPEED_AXIS, var_attrs("required speed U/U_top")),
+            "target": ("target", targets, var_attrs("target speed U/U_top of the refinement")),
+        }
+    )
+    out["front_COT"] = (
+        ("site", "case", "strategy", "speed"),
+        fronts,
+        var_attrs("Pareto front: min COT/COT_top over gaits with U >= speed"),
+    )
+    out["strategy_COT"] = (
+        ("site", "case", "strategy", "target"),
+        strategy_cot,
+        var_attrs("front COT/COT_top of each strategy at the targets (grids)"),
+    )
+    meta = _joint_meta({s.amplitude for s in sites})
+    for name, values in store.items():
+        out[name] = (dims, values, var_attrs(meta[name]))
+    out["grid_feasible"] = (dims, grid_feasible, var_attrs("simulated grid optimum reaches the target speed"))
+    _add_comparisons(out)
+    _add_sites(out, sites)
     base = sites[0].simulator.base
     out.attrs.update(
         bmr_fraction=fraction,
         fixed_waveform=str(options.get("fixed_waveform", "observed")),
         x_c=x_c,
-        n_simulations=int(n_sims),
-        simulation_cpu_s=round(sim_cpu, 2),
+        n_simulations=int(sum(s.simulator.n_simulations for s in sites)),
+        simulation_cpu_s=round(sum(s.simulator.cpu_time for s in sites), 2),
         cpu_time_s=round(time.process_time() - tic, 2),
         refined_cases=" | ".join(refine_cases),
         numerics=f"N={base.N}, dt={base.dt:g}, k={base.k}, iterate={int(base.iterate)}",
