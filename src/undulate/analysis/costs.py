@@ -256,6 +256,79 @@ def _regime_changes(
     return changes
 
 
+def _scan(a, W: xr.DataArray, U: xr.DataArray, j: int, values, refine: bool) -> tuple[list, list]:
+    """For each BMR* of ``values``: the optimum on line ``j`` (:func:`_optimum_on_line`) and the COT* map."""
+    W_line, U_line = W.values[:, j], U.values[:, j]
+    U_rel_line = (U / float(U.max())).values[:, j]
+    rows = [_optimum_on_line(a, W_line, U_line, U_rel_line, float(bmr), refine) for bmr in values]
+    maps = [cot(W, U, float(bmr)) for bmr in values]
+    return rows, maps
+
+
+def _add_scan_maps(out: xr.Dataset, U_rel, W, maps, bmr, dims) -> None:
+    """The (a, b) maps: U/Umax, W*, and per scan value COT*/COT*min (Eq. 4.11) and MET (Eq. 4.13)."""
+    cot_maps = xr.concat([m / float(m.min()) for m in maps], dim="bmr").assign_coords(bmr=bmr)
+    met_maps = xr.concat([met(W, float(v)) for v in bmr], dim="bmr").assign_coords(bmr=bmr)
+    out["U_rel"] = U_rel.assign_attrs(var_attrs("normalised swimming speed U/Umax"))
+    out["W"] = W.assign_attrs(var_attrs("actuation work W* per period"))
+    out["COT_rel_map"] = cot_maps.transpose("bmr", *dims).assign_attrs(
+        var_attrs("COT*/COT*min with BMR* (Eq. 4.11), per scan value")
+    )
+    out["MET_map"] = met_maps.transpose("bmr", *dims).assign_attrs(var_attrs("MET = 1 + W*/BMR* (Eq. 4.13)"))
+
+
+def _add_scan_optima(out: xr.Dataset, rows, panel_rows, regime_opt, upper: float, lower: float, x: str) -> None:
+    """The optimum on the line per BMR* of the scan and of the panels: a_opt, COT*, U/Umax, MET and regime."""
+    for name, key, long_name in (
+        ("a_opt", "a_opt", f"{x} minimising COT* on the line"),
+        ("COT_opt", "COT_opt", "COT* at the optimum"),
+        ("U_rel_opt", "U_rel_opt", "U/Umax at the optimum"),
+        ("MET_opt", "MET_opt", "MET at the optimum"),
+    ):
+        out[name] = ("bmr", np.array([r[key] for r in rows]), var_attrs(long_name))
+        out[f"{name}_panel"] = ("bmr_panel", np.array([r[key] for r in panel_rows]), var_attrs(long_name))
+    flags = {
+        "flag_values": np.array(sorted(REGIMES), dtype=np.int8),
+        "flag_meanings": " ".join(REGIMES[c] for c in sorted(REGIMES)),
+    }
+    out["regime_opt"] = ("bmr", regime_opt, var_attrs("regime at the optimum", **flags))
+    out["regime_opt_panel"] = (
+        "bmr_panel",
+        classify_speed(out["U_rel_opt_panel"].values, upper, lower),
+        var_attrs("regime at the optimum (panels)"),
+    )
+
+
+def _add_panel_curves(
+    out: xr.Dataset, panel_rows, panel_maps, panels, line_min, x: str, y: str, line_normalisation: str
+) -> None:
+    """Fig 4.9A–D: the COT* maps and the COT* along the line at the panels' BMR*."""
+    dims = (x, y)
+    out["COT_rel_panel"] = (
+        xr.concat([m / float(m.min()) for m in panel_maps], dim="bmr_panel")
+        .assign_coords(bmr_panel=panels)
+        .transpose("bmr_panel", *dims)
+        .assign_attrs(var_attrs("COT*/COT*min (Fig 4.9A, B)"))
+    )
+    out["COT_line_rel_panel"] = (
+        ("bmr_panel", x),
+        np.array([r["COT_line"] / m for r, m in zip(panel_rows, line_min)]),
+        var_attrs(f"COT* along the line, normalised by its {line_normalisation} minimum"),
+    )
+
+
+def _add_regime_changes(out: xr.Dataset, changes) -> None:
+    """Where along the scan the optimum changes regime, from which to which."""
+    out["change"] = ("change", np.arange(len(changes)))
+    out["bmr_change"] = (
+        "change",
+        np.array([c[0] for c in changes], dtype=float),
+        var_attrs("BMR* where the optimum changes regime"),
+    )
+    out["regime_from"] = ("change", np.array([c[1] for c in changes], dtype=np.int8), var_attrs("regime below"))
+    out["regime_to"] = ("change", np.array([c[2] for c in changes], dtype=np.int8), var_attrs("regime above"))
+
+
 def bmr_scan(
     sweep: xr.Dataset,
     *,
@@ -287,25 +360,18 @@ def bmr_scan(
     U_rel = U / float(U.max())
     a = np.asarray(U[x].values, dtype=float)
     j, b_value = select_line(U[y].values, b_line)
-    W_line, U_line, U_rel_line = W.values[:, j], U.values[:, j], U_rel.values[:, j]
+    U_rel_line = U_rel.values[:, j]
     bottom = int(np.argmin(U[y].values))
 
-    def scan(values):
-        rows = [_optimum_on_line(a, W_line, U_line, U_rel_line, float(bmr), refine) for bmr in values]
-        maps = [cot(W, U, float(bmr)) for bmr in values]
-        return rows, maps
-
     bmr = bmr_range(W.values, n_bmr)
-    rows, maps = scan(bmr)
-    cot_maps = xr.concat([m / float(m.min()) for m in maps], dim="bmr").assign_coords(bmr=bmr)
-    met_maps = xr.concat([met(W, float(v)) for v in bmr], dim="bmr").assign_coords(bmr=bmr)
+    rows, maps = _scan(a, W, U, j, bmr, refine)
     on_bottom = np.array([np.unravel_index(int(np.nanargmin(m.values)), m.shape)[1] == bottom for m in maps])
     u_rel_opt = np.array([r["U_rel_opt"] for r in rows])
     regime_opt = classify_speed(u_rel_opt, upper, lower)
     changes = _regime_changes(bmr, u_rel_opt, regime_opt, upper, lower)
 
     panels = np.asarray(panel_bmr, dtype=float)
-    panel_rows, panel_maps = scan(panels)
+    panel_rows, panel_maps = _scan(a, W, U, j, panels, refine)
     line_min = [
         np.nanmin(r["COT_line"]) if line_normalisation == "line" else float(m.min())
         for r, m in zip(panel_rows, panel_maps)
@@ -320,51 +386,12 @@ def bmr_scan(
             "bmr_panel": ("bmr_panel", panels, var_attrs("BMR* of Fig 4.9A-D")),
         }
     )
-    out["U_rel"] = U_rel.assign_attrs(var_attrs("normalised swimming speed U/Umax"))
-    out["W"] = W.assign_attrs(var_attrs("actuation work W* per period"))
-    out["COT_rel_map"] = cot_maps.transpose("bmr", *dims).assign_attrs(
-        var_attrs("COT*/COT*min with BMR* (Eq. 4.11), per scan value")
-    )
-    out["MET_map"] = met_maps.transpose("bmr", *dims).assign_attrs(var_attrs("MET = 1 + W*/BMR* (Eq. 4.13)"))
-    for name, key, long_name in (
-        ("a_opt", "a_opt", f"{x} minimising COT* on the line"),
-        ("COT_opt", "COT_opt", "COT* at the optimum"),
-        ("U_rel_opt", "U_rel_opt", "U/Umax at the optimum"),
-        ("MET_opt", "MET_opt", "MET at the optimum"),
-    ):
-        out[name] = ("bmr", np.array([r[key] for r in rows]), var_attrs(long_name))
-        out[f"{name}_panel"] = ("bmr_panel", np.array([r[key] for r in panel_rows]), var_attrs(long_name))
-    flags = {
-        "flag_values": np.array(sorted(REGIMES), dtype=np.int8),
-        "flag_meanings": " ".join(REGIMES[c] for c in sorted(REGIMES)),
-    }
-    out["regime_opt"] = ("bmr", regime_opt, var_attrs("regime at the optimum", **flags))
-    out["regime_opt_panel"] = (
-        "bmr_panel",
-        classify_speed(out["U_rel_opt_panel"].values, upper, lower),
-        var_attrs("regime at the optimum (panels)"),
-    )
+    _add_scan_maps(out, U_rel, W, maps, bmr, dims)
+    _add_scan_optima(out, rows, panel_rows, regime_opt, upper, lower, x)
     out["min_on_bottom_edge"] = ("bmr", on_bottom, var_attrs(f"global COT* minimum lies on the bottom edge {y} = min"))
-    out["COT_rel_panel"] = (
-        xr.concat([m / float(m.min()) for m in panel_maps], dim="bmr_panel")
-        .assign_coords(bmr_panel=panels)
-        .transpose("bmr_panel", *dims)
-        .assign_attrs(var_attrs("COT*/COT*min (Fig 4.9A, B)"))
-    )
-    out["COT_line_rel_panel"] = (
-        ("bmr_panel", x),
-        np.array([r["COT_line"] / m for r, m in zip(panel_rows, line_min)]),
-        var_attrs(f"COT* along the line, normalised by its {line_normalisation} minimum"),
-    )
+    _add_panel_curves(out, panel_rows, panel_maps, panels, line_min, x, y, line_normalisation)
     out["U_rel_line"] = (x, U_rel_line, var_attrs("U/Umax along the line"))
-    out["change"] = ("change", np.arange(len(changes)))
-    out["bmr_change"] = (
-        "change",
-        np.array([c[0] for c in changes], dtype=float),
-        var_attrs("BMR* where the optimum changes regime"),
-    )
-    out["regime_from"] = ("change", np.array([c[1] for c in changes], dtype=np.int8), var_attrs("regime below"))
-    out["regime_to"] = ("change", np.array([c[2] for c in changes], dtype=np.int8), var_attrs("regime above"))
+    _add_regime_changes(out, changes)
     out.attrs.update(
         bmr_normalisation=BMR_ABSOLUTE,
         b_line=float(b_value),
