@@ -77,6 +77,65 @@ def wavelength(
     )
 
 
+def _zero_crossings(run: _Run, t_l: np.ndarray, k_l: np.ndarray, live: np.ndarray):
+    """Step (i): the zero crossings of κ along t at each live node (a sample exactly zero counts once).
+
+    Returns (t of each crossing, its node index, its direction +1 rising / −1 falling); empty if none.
+    """
+    a, b = k_l[:-1], k_l[1:]
+    rising = (a < 0) & (b >= 0)
+    falling = (a > 0) & (b <= 0)
+    i, j = np.nonzero((rising | falling) & live[None, :])
+    if len(i) == 0:
+        return None, j, None
+    tz = t_l[i] + (t_l[i + 1] - t_l[i]) * a[i, j] / (a[i, j] - b[i, j])
+    direction = np.where(rising[i, j], 1.0, -1.0)
+    return tz, j, direction
+
+
+def _isoline_labels(run: _Run, tz: np.ndarray, j: np.ndarray, direction: np.ndarray) -> np.ndarray:
+    """Steps (ii)–(iii): the isoline of each zero point (−1: none kept).
+
+    Isolines are components of the graph linking points closer than eps in (s, t), rising and falling
+    zeros apart; eps grows with the point spacing on coarse grids.  Only the isolines linked through
+    shared nodes to the largest one are kept (the offsets need overlap).
+    """
+    pts = np.column_stack([run.s[j], tz, DIRECTION_SEPARATION * direction])
+    n_p = len(pts)
+    tree = cKDTree(pts)
+    eps = ISOLINE_EPS
+    if n_p > 1 and not _spacing_below(pts, ISOLINE_EPS / ISOLINE_EPS_SPACING):
+        nearest = tree.query(pts, k=2)[0][:, 1]
+        eps = max(ISOLINE_EPS, ISOLINE_EPS_SPACING * float(np.percentile(nearest, 90)))
+    pairs = tree.query_pairs(r=eps, output_type="ndarray")
+    label = _components(n_p, pairs[:, 0], pairs[:, 1])
+    sizes = np.bincount(label)
+    label = np.where(sizes[label] >= MIN_ISOLINE_POINTS, label, -1)
+    return _overlapping_set(label, j)
+
+
+def _reversal(tck, s_nodes: np.ndarray, s_cut: float, window: tuple[float, float]) -> str | None:
+    """Why there is no wavelength if the wave speed reverses sign inside the anterior window, else None.
+
+    The test runs on a fine grid inside [window[0], s_cut], the window λ̄ averages: §4.2 introduces the
+    cutoff so that λ̄ exists despite a posterior reversal (docs/CHOICES.md, E15).
+    """
+    lo, hi = max(window[0], s_nodes[0]), min(s_cut, window[1], s_nodes[-1])
+    if hi <= lo:
+        return None
+    fine = np.linspace(lo, hi, 201)
+    d = splev(fine, tck, der=1)
+    typical = np.median(d)
+    reversed_ = np.sign(typical) * d < -REVERSAL_FRACTION * abs(typical)
+    if typical == 0 or reversed_.any():
+        where = fine[np.argmax(reversed_)] if reversed_.any() else float("nan")
+        return (
+            f"wave speed reverses sign at s ≈ {where:.2f} (dt/ds changes sign within "
+            f"s ∈ [{window[0]:g}, {min(s_cut, window[1]):g}]); no wavelength"
+        )
+    return None
+
+
 def _wavelength(run: _Run, s_cut: float, window: tuple[float, float], weighting: str, spline_rms: float) -> _Estimate:
     """:func:`wavelength` on plain arrays (``values`` = λ(s); ``extra``: zeros (dict of arrays over
     the zero-curvature points), tck (the spline t(s)), n_iso)."""
@@ -95,31 +154,11 @@ def _wavelength(run: _Run, s_cut: float, window: tuple[float, float], weighting:
     amp = np.max(np.abs(k_l), axis=0)
     if amp.max() <= ROUNDOFF_CURVATURE:
         return fail("no undulation: κ ≡ 0 in the last period")
-    live = amp > ZERO_AMPLITUDE_FRACTION * amp.max()
-    # (i) zero crossings along t at each node; a sample that is exactly zero counts once
-    a, b = k_l[:-1], k_l[1:]
-    rising = (a < 0) & (b >= 0)
-    falling = (a > 0) & (b <= 0)
-    i, j = np.nonzero((rising | falling) & live[None, :])
-    if len(i) == 0:
+    tz, j, direction = _zero_crossings(run, t_l, k_l, amp > ZERO_AMPLITUDE_FRACTION * amp.max())
+    if tz is None:
         return fail("no zero-curvature points in the last period")
-    tz = t_l[i] + (t_l[i + 1] - t_l[i]) * a[i, j] / (a[i, j] - b[i, j])
-    direction = np.where(rising[i, j], 1.0, -1.0)
-    # (ii) isolines: components of the graph linking points closer than eps in (s, t), rising and
-    # falling zeros apart; eps grows with the point spacing on coarse grids
-    pts = np.column_stack([run.s[j], tz, DIRECTION_SEPARATION * direction])
-    n_p = len(pts)
-    tree = cKDTree(pts)
-    eps = ISOLINE_EPS
-    if n_p > 1 and not _spacing_below(pts, ISOLINE_EPS / ISOLINE_EPS_SPACING):
-        nearest = tree.query(pts, k=2)[0][:, 1]
-        eps = max(ISOLINE_EPS, ISOLINE_EPS_SPACING * float(np.percentile(nearest, 90)))
-    pairs = tree.query_pairs(r=eps, output_type="ndarray")
-    label = _components(n_p, pairs[:, 0], pairs[:, 1])
-    sizes = np.bincount(label)
-    label = np.where(sizes[label] >= MIN_ISOLINE_POINTS, label, -1)
-    # (iii) keep the isolines linked through shared nodes to the largest one (offsets need overlap)
-    label = _overlapping_set(label, j)
+    n_p = len(tz)
+    label = _isoline_labels(run, tz, j, direction)
     keep = label >= 0
     iso_ids, iso = np.unique(label[keep], return_inverse=True)
     n_iso = len(iso_ids)
@@ -158,24 +197,9 @@ def _wavelength(run: _Run, s_cut: float, window: tuple[float, float], weighting:
     slope[covered] = splev(run.s[covered], tck, der=1)
     with np.errstate(divide="ignore"):
         lam = PERIOD / slope  # v = λ f with f = 1: λ = 1 / (dt/ds)
-    # reversal test on a fine grid inside the anterior window [window[0], s_cut] that λ̄ averages: §4.2
-    # introduces the cutoff so that λ̄ exists despite a posterior reversal (docs/CHOICES.md, E15)
-    lo, hi = max(window[0], s_nodes[0]), min(s_cut, window[1], s_nodes[-1])
-    if hi > lo:
-        fine = np.linspace(lo, hi, 201)
-        d = splev(fine, tck, der=1)
-        typical = np.median(d)
-        reversed_ = np.sign(typical) * d < -REVERSAL_FRACTION * abs(typical)
-        if typical == 0 or reversed_.any():
-            where = fine[np.argmax(reversed_)] if reversed_.any() else float("nan")
-            return fail(
-                f"wave speed reverses sign at s ≈ {where:.2f} (dt/ds changes sign within "
-                f"s ∈ [{window[0]:g}, {min(s_cut, window[1]):g}]); no wavelength",
-                zeros=zeros,
-                tck=tck,
-                prof=lam,
-                n_iso=n_iso,
-            )
+    reason = _reversal(tck, s_nodes, s_cut, window)
+    if reason is not None:
+        return fail(reason, zeros=zeros, tck=tck, prof=lam, n_iso=n_iso)
     anterior = (window[0], s_cut)
     sel = _window_mask(run.s, anterior)
     if not np.all(np.isfinite(lam[sel])) or not sel.any():
