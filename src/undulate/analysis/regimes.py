@@ -217,6 +217,22 @@ def distance_to_contour(ds: xr.Dataset, name: str, x: float, y: float) -> float:
     return float(np.min(np.hypot(vertices[:, 0] - x, vertices[:, 1] - y)))
 
 
+def _add_subregimes(out: xr.Dataset, U: xr.DataArray, kin: xr.Dataset, homogeneity: float, x: str, y: str) -> tuple:
+    """σA/Ā, the homogeneity (a/b) and the combined regime of Fig 4.6E; returns the homogeneous line to store."""
+    A_mean = usable(kin, "A_mean").transpose(x, y)
+    A_std = usable(kin, "A_std").transpose(x, y)
+    spread = (A_std / A_mean).where(np.isfinite(U))
+    out["sigma_A_rel"] = spread.assign_attrs(units="1", long_name="relative amplitude spread σA/Ā (E14)")
+    homog = classify_homogeneity(spread.values, homogeneity)
+    out["homogeneity"] = ((x, y), homog, _flags(SUBREGIMES, "a homogeneous (σA/Ā ≤ threshold), b heterogeneous"))
+    out["regime_combined"] = (
+        (x, y),
+        combine_regimes(out["regime"].values, homog),
+        _flags(COMBINED_REGIMES, "combined regime of Fig 4.6E"),
+    )
+    return ("sigma_A_rel", homogeneity, f"σA/Ā = {homogeneity:g} (homogeneous | heterogeneous)")
+
+
 def regime_map(
     sweep: xr.Dataset,
     kin: xr.Dataset | None = None,
@@ -263,18 +279,7 @@ def regime_map(
         "U_lower": ("U_rel", lower, f"U/Umax = {lower:g} (regime II | III)"),
     }
     if kin is not None:
-        A_mean = usable(kin, "A_mean").transpose(x, y)
-        A_std = usable(kin, "A_std").transpose(x, y)
-        spread = (A_std / A_mean).where(np.isfinite(U))
-        out["sigma_A_rel"] = spread.assign_attrs(units="1", long_name="relative amplitude spread σA/Ā (E14)")
-        homog = classify_homogeneity(spread.values, homogeneity)
-        out["homogeneity"] = ((x, y), homog, _flags(SUBREGIMES, "a homogeneous (σA/Ā ≤ threshold), b heterogeneous"))
-        out["regime_combined"] = (
-            (x, y),
-            combine_regimes(out["regime"].values, homog),
-            _flags(COMBINED_REGIMES, "combined regime of Fig 4.6E"),
-        )
-        lines["homogeneous"] = ("sigma_A_rel", homogeneity, f"σA/Ā = {homogeneity:g} (homogeneous | heterogeneous)")
+        lines["homogeneous"] = _add_subregimes(out, U, kin, homogeneity, x, y)
     for name, (variable, level, long_name) in lines.items():
         out = out.assign(
             contour_lines(out[variable], level, name, x=x, y=y, log_x=log_x, log_y=log_y, long_name=long_name)

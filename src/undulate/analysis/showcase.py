@@ -149,6 +149,29 @@ def field_maxima(ds: xr.Dataset) -> xr.Dataset:
     )
 
 
+def _energies_last_period(ds: xr.Dataset, t, W_dot, D_dot, V_dot, V, win) -> tuple:
+    """(t, W, D, ΔV, where ΔV comes from) accumulated over the last period (the window ``win`` of ``t``)."""
+    if "W_last" in ds:
+        # accumulated by the solver at every time step: the residual is the scheme's, not the
+        # quadrature error of integrating the coarser output samples
+        tw = ds["t_last"].values.astype(float)
+        W = ds["W_last"].values.astype(float)
+        D = ds["D_I_last"].values.astype(float) + ds["D_F_last"].values.astype(float)
+        dV = ds["V_change_last"].values.astype(float)
+        dV_source = "solver, every time step"
+    else:  # datasets without the solver's step-resolution energies: integrate the output samples
+        tw = t[win]
+        W = cumulative_trapezoid(W_dot[win], tw, initial=0.0)
+        D = cumulative_trapezoid(D_dot[win], tw, initial=0.0)
+        if V is not None and np.isfinite(V[win]).all():
+            dV = V[win] - V[win][0]
+            dV_source = "V"
+        else:
+            dV = cumulative_trapezoid(V_dot[win], tw, initial=0.0)
+            dV_source = "integral of V_dot"
+    return tw, W, D, dV, dV_source
+
+
 def energy_balance(ds: xr.Dataset, period: float = 1.0) -> tuple[xr.Dataset, list[str]]:
     """Fig 3.7: powers, the power-balance residual (Ẇ + Ḋ − V̇) / avg Ẇ over the run, and the
     energies W, D, ΔV accumulated from t = T − 1 with the energy-balance residual
@@ -169,24 +192,7 @@ def energy_balance(ds: xr.Dataset, period: float = 1.0) -> tuple[xr.Dataset, lis
     mean_W_dot = kinematics.time_average(t, W_dot, t0, t[-1])
     resid_p = (W_dot + D_dot - V_dot) / mean_W_dot
 
-    if "W_last" in ds:
-        # accumulated by the solver at every time step: the residual is the scheme's, not the
-        # quadrature error of integrating the coarser output samples
-        tw = ds["t_last"].values.astype(float)
-        W = ds["W_last"].values.astype(float)
-        D = ds["D_I_last"].values.astype(float) + ds["D_F_last"].values.astype(float)
-        dV = ds["V_change_last"].values.astype(float)
-        dV_source = "solver, every time step"
-    else:  # datasets without the solver's step-resolution energies: integrate the output samples
-        tw = t[win]
-        W = cumulative_trapezoid(W_dot[win], tw, initial=0.0)
-        D = cumulative_trapezoid(D_dot[win], tw, initial=0.0)
-        if V is not None and np.isfinite(V[win]).all():
-            dV = V[win] - V[win][0]
-            dV_source = "V"
-        else:
-            dV = cumulative_trapezoid(V_dot[win], tw, initial=0.0)
-            dV_source = "integral of V_dot"
+    tw, W, D, dV, dV_source = _energies_last_period(ds, t, W_dot, D_dot, V_dot, V, win)
     resid_e = (W + D - dV) / W[-1]
 
     e = "1"  # energies and powers are dimensionless (thesis §3.4)

@@ -158,30 +158,11 @@ _CONVERGENCE_VARS = {
 }
 
 
-def convergence(inputs: Mapping[str, Any], options: dict) -> xr.Dataset:
-    """Analysis ``convergence``: Figs 3.8 (iterate = 1), 3.10 (iterate = 0) and 3.9 (runtime).
-
-    Dims: ``point`` (the sweep's points, coordinates ``dt``, ``N``, ``k``, ``point_iterate``,
-    ``is_reference``), ``iterate`` = [1, 0], ``quantity`` = [R, U, W], ``k`` (BDF orders),
-    ``N_grid`` (the N values), ``component`` = [e2, e3], ``status`` (status labels of the sweep).
-    The variables of one iterate value are those of :func:`convergence_study`, the runtime ones
-    those of :func:`runtime_study`; attr ``notes_iterate_<1|0>`` is a JSON list of notes.
-    """
-    ds = inputs["convergence"]
-    if "point" not in ds.dims:
-        raise ValueError("convergence dataset must have a 'point' dimension")
-    bounds = {**DEFAULT_BOUNDS, **options.get("bounds", {})}
-    min_slope = float(options.get("min_slope", 0.5))
-    space_fit_min_k = int(options.get("space_fit_min_k", 2))
-    studies = [convergence_study(ds, flag, bounds, min_slope, space_fit_min_k) for flag in (True, False)]
-    data = {
-        name: (dims, np.stack([np.asarray(study[name]) for study in studies]), {"units": units, "long_name": ln})
-        for name, (dims, units, ln) in _CONVERGENCE_VARS.items()
-    }
-
+def _status_counts(ds: xr.Dataset, iterate: np.ndarray) -> tuple[list[str], dict[str, tuple]]:
+    """The sweep's status labels and the points per status, per iterate value and over the whole sweep."""
+    data: dict[str, tuple] = {}
     statuses = status_labels(ds) if "status" in ds.variables else np.array([], dtype=str)
     labels = sorted(set(statuses.tolist()))
-    iterate = point_column(ds, "iterate", default=1).astype(bool)
     if "iterate" in ds.variables:
         subsets = [iterate == flag for flag in (True, False)]
     else:
@@ -198,9 +179,12 @@ def convergence(inputs: Mapping[str, Any], options: dict) -> xr.Dataset:
         np.array([int((statuses == lab).sum()) for lab in labels], dtype=int),
         {"units": "1", "long_name": "points per status over the whole sweep"},
     )
-    data["bound"] = ("quantity", [bounds[m] for m in QUANTITIES], {"units": "1", "long_name": "error bound (§3.5.2)"})
+    return labels, data
 
-    runtime = runtime_study(ds, float(options.get("T_sim", 5.0)))
+
+def _runtime_variables(runtime: Mapping[str, Any]) -> dict[str, tuple]:
+    """The variables of :func:`runtime_study` with their dims, units and long names (Fig 3.9)."""
+    data: dict[str, tuple] = {}
     runtime_meta = {
         "runtime_failed": ("point", "1", "1 if the point has no usable runtime"),
         "wall_time": ("point", "s", f"runtime T_run of the run ({runtime['clock']} seconds)"),
@@ -215,8 +199,13 @@ def convergence(inputs: Mapping[str, Any], options: dict) -> xr.Dataset:
     for name, (dims, units, ln) in runtime_meta.items():
         data[name] = (dims, runtime[name], {"units": units, "long_name": ln})
 
+    return data
+
+
+def _convergence_coords(ds: xr.Dataset, labels: list[str], iterate: np.ndarray) -> dict[str, tuple]:
+    """The coordinates of the product: iterate, quantity, BDF order, the N grid, components, statuses, points."""
     all_k = sorted(set(point_column(ds, "k").astype(int).tolist()))
-    coords = {
+    return {
         "iterate": (
             "iterate",
             [1, 0],
@@ -245,6 +234,37 @@ def convergence(inputs: Mapping[str, Any], options: dict) -> xr.Dataset:
             {"units": "1", "long_name": "1 if the point has no usable result for the errors"},
         ),
     }
+
+
+def convergence(inputs: Mapping[str, Any], options: dict) -> xr.Dataset:
+    """Analysis ``convergence``: Figs 3.8 (iterate = 1), 3.10 (iterate = 0) and 3.9 (runtime).
+
+    Dims: ``point`` (the sweep's points, coordinates ``dt``, ``N``, ``k``, ``point_iterate``,
+    ``is_reference``), ``iterate`` = [1, 0], ``quantity`` = [R, U, W], ``k`` (BDF orders),
+    ``N_grid`` (the N values), ``component`` = [e2, e3], ``status`` (status labels of the sweep).
+    The variables of one iterate value are those of :func:`convergence_study`, the runtime ones
+    those of :func:`runtime_study`; attr ``notes_iterate_<1|0>`` is a JSON list of notes.
+    """
+    ds = inputs["convergence"]
+    if "point" not in ds.dims:
+        raise ValueError("convergence dataset must have a 'point' dimension")
+    bounds = {**DEFAULT_BOUNDS, **options.get("bounds", {})}
+    min_slope = float(options.get("min_slope", 0.5))
+    space_fit_min_k = int(options.get("space_fit_min_k", 2))
+    studies = [convergence_study(ds, flag, bounds, min_slope, space_fit_min_k) for flag in (True, False)]
+    data = {
+        name: (dims, np.stack([np.asarray(study[name]) for study in studies]), {"units": units, "long_name": ln})
+        for name, (dims, units, ln) in _CONVERGENCE_VARS.items()
+    }
+
+    iterate = point_column(ds, "iterate", default=1).astype(bool)
+    labels, counts = _status_counts(ds, iterate)
+    data.update(counts)
+    data["bound"] = ("quantity", [bounds[m] for m in QUANTITIES], {"units": "1", "long_name": "error bound (§3.5.2)"})
+
+    runtime = runtime_study(ds, float(options.get("T_sim", 5.0)))
+    data.update(_runtime_variables(runtime))
+    coords = _convergence_coords(ds, labels, iterate)
     attrs = {
         "has_iterate_flag": int("iterate" in ds.variables),
         "runtime_clock": runtime["clock"],
