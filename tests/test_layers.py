@@ -133,7 +133,7 @@ def test_expectations_do_not_import_the_adapters(path):
 def test_every_registered_analysis_computes_in_an_adapter_module():
     """Where a newcomer puts a sweep-level product: its ``compute`` lives in analysis/products/
     (the headline rows in analysis/expectations/; the two extensions' products are the last
-    functions of their concept modules, listed here)."""
+    functions of their concept modules, pareto and uncertainty.product, listed here)."""
     from undulate.pipeline import catalogue
 
     in_concept_modules = {
