@@ -6,7 +6,6 @@ import math
 
 import numpy as np
 import xarray as xr
-from scipy.signal import fftconvolve
 
 from .conventions import BODY_WINDOW, LAG_MARGIN, PERIOD, PHASE_START, ROUNDOFF_CURVATURE
 from .estimates import PhaseLag, _Estimate
@@ -158,6 +157,10 @@ def _linear_cc(kappa: np.ndarray, kappa0_ref: np.ndarray, K: int) -> np.ndarray:
     r0 = _reference_start(n_w, n_ref, K)  # κ0 reference [r0, r0 + n_ref); κ segments [r0 + k, r0 + k + n_ref)
     ref = kappa0_ref - kappa0_ref.mean(axis=0)
     sd0 = np.sqrt(np.mean(ref**2, axis=0))
+    # imported here: scipy.signal costs every job that imports this package 1.8 CPU-s, and only the
+    # kinematics jobs correlate
+    from scipy.signal import fftconvolve
+
     # Σ_n ref[n] κ[i + n] for every start i (a correlation along t only)
     num = fftconvolve(kappa, ref[::-1], mode="valid", axes=0)[r0 - K : r0 + K + 1] / n_ref
     c1 = np.concatenate([np.zeros((1, kappa.shape[1])), np.cumsum(kappa, axis=0)])

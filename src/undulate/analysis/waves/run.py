@@ -9,7 +9,6 @@ from dataclasses import dataclass, field
 import numpy as np
 import xarray as xr
 
-from ...model.actuation import preferred_curvature
 from ...model.parameters import parameters_from_dict
 from .conventions import GAIT_KEYS, PERIOD, S_TOL
 from .estimates import BodyEstimate
@@ -86,6 +85,10 @@ class _Run:
         self.check_kappa0()
         if "kappa0" in self.ds.variables:
             return self.field("kappa0")[rows]
+        # imported here: the actuation kernels are compiled code (about 2 CPU-s to load), and the jobs
+        # that import this package for its conventions (figures) never rebuild κ0
+        from ...model.actuation import preferred_curvature
+
         return np.asarray(preferred_curvature(self._cache["gait"], self.s, self.t[rows]), dtype=float)
 
     # time windows --------------------------------------------------------------------------------
