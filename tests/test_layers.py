@@ -4,7 +4,7 @@
 * ``undulate.analysis`` imports the model and other analysis modules (plus contourpy);
 * ``undulate.pipeline`` imports the model and analysis, never the figures;
 * ``undulate.figures`` imports analysis, the model's results/kinematics/actuation and the
-  pipeline's io, provenance and catalogue, never the solver;
+  pipeline's io, provenance, catalogue and figure cache, never the solver;
 * nothing in the package imports snakemake (only workflow/ touches it);
 * inside ``undulate.analysis``, by role: the concept modules (``analysis/*.py``) import neither the
   registry adapters (``analysis/products/``) nor the headline expectations (``analysis/expectations/``),
@@ -41,6 +41,7 @@ ALLOWED = {
             "undulate.pipeline.io",
             "undulate.pipeline.provenance",
             "undulate.pipeline.catalogue",
+            "undulate.pipeline.figure_cache",
         ),
     },
 }

@@ -78,3 +78,107 @@ def test_the_figure_is_as_it_was_afterwards(written):
     fig, engine, _, _ = written
     assert fig.get_layout_engine() is engine
     assert "draw_idle" not in vars(fig.canvas)  # the canvas's own redraw, not the stand-in
+
+
+# --------------------------------------------------------------------------- drawings kept by content
+
+
+def _render_in(results, fig_id, inputs, options=None):
+    from undulate.figures import render_figure
+
+    outs = {"png": results / "figures" / f"{fig_id}.png"}
+    info = render_figure(
+        fig_id,
+        inputs,
+        outs,
+        results / "figures" / f"{fig_id}.json",
+        options or {},
+        config={"results_dir": str(results)},
+    )
+    return info, outs["png"]
+
+
+def _rewritten_with(path, target, edit):
+    """``path`` written again to ``target`` after ``edit(ds)``: a new file, new provenance attributes."""
+    import xarray as xr
+
+    with xr.open_dataset(path) as ds:
+        ds = edit(ds.load())
+    ds.to_netcdf(target)
+    return target
+
+
+def test_a_figure_whose_data_did_not_change_is_not_drawn_again(tmp_path, showcase_paths, monkeypatch):
+    import undulate.figures as figures
+
+    results = tmp_path / "results"
+    first, png = _render_in(results, "fig3_7", showcase_paths)
+    assert first["drawing"]["reused"] is False
+    drawn_bytes = png.read_bytes()
+    png.unlink()  # Snakemake deletes a job's outputs before it runs it
+    # the inputs rewritten with new provenance but the same numbers: the kept drawing is copied back
+    inputs = {
+        name: _rewritten_with(
+            path, tmp_path / f"again_{name}.nc", lambda ds: ds.assign_attrs(created="later", git_commit="0" * 40)
+        )
+        for name, path in showcase_paths.items()
+    }
+    monkeypatch.setattr(figures, "draw_figure", lambda *a, **k: pytest.fail("drew a figure whose data did not change"))
+    second, png = _render_in(results, "fig3_7", inputs)
+    assert second["drawing"] == {"key": first["drawing"]["key"], "reused": True}
+    assert png.read_bytes() == drawn_bytes
+    volatile = {"drawing", "inputs", "outputs", "provenance", "render_time_s"}
+    assert {k: v for k, v in second.items() if k not in volatile} == {
+        k: v for k, v in first.items() if k not in volatile
+    }
+
+
+def test_a_changed_number_or_option_draws_the_figure_again(tmp_path, showcase_paths):
+    import numpy as np
+
+    results = tmp_path / "results"
+    first, _ = _render_in(results, "fig3_7", showcase_paths)
+
+    def nudge(ds):
+        name = next(v for v in ds.data_vars if ds[v].dtype.kind == "f" and ds[v].size > 1)
+        values = ds[name].values.copy()
+        values.flat[0] = np.nextafter(values.flat[0], np.inf)  # one bit of one number
+        return ds.assign({name: (ds[name].dims, values, ds[name].attrs)})
+
+    changed = dict(
+        showcase_paths, showcase_energy=_rewritten_with(showcase_paths["showcase_energy"], tmp_path / "e.nc", nudge)
+    )
+    second, _ = _render_in(results, "fig3_7", changed)
+    assert second["drawing"]["reused"] is False and second["drawing"]["key"] != first["drawing"]["key"]
+
+
+def test_the_key_holds_everything_else_the_drawing_depends_on(showcase_paths):
+    from undulate.figures import open_inputs
+    from undulate.pipeline.figure_cache import drawing_key
+
+    datasets = open_inputs(showcase_paths)
+    base = {"options": {}, "code": "a", "numerics": {"N": 100}, "dpi": 160}
+    key = drawing_key("fig3_7", datasets, **base)
+    assert drawing_key("fig3_7", datasets, **base) == key
+    for change in ({"options": {"frames": 12}}, {"code": "b"}, {"numerics": {"N": 129}}, {"dpi": 80}):
+        assert drawing_key("fig3_7", datasets, **{**base, **change}) != key, change
+    assert drawing_key("fig3_5", datasets, **base) != key
+    # provenance is not content; an attribute that is not provenance is
+    stamped = {n: ds.assign_attrs(created="later", compute_time_s=9.0) for n, ds in datasets.items()}
+    assert drawing_key("fig3_7", stamped, **base) == key
+    noted = {n: ds.assign_attrs(note="a different note") for n, ds in datasets.items()}
+    assert drawing_key("fig3_7", noted, **base) != key
+
+
+def test_a_kept_drawing_that_was_altered_is_drawn_again(tmp_path, showcase_paths):
+    from undulate.pipeline.figure_cache import CACHE_FOLDER
+
+    results = tmp_path / "results"
+    first, png = _render_in(results, "fig3_7", showcase_paths)
+    kept = results.joinpath(*CACHE_FOLDER, "fig3_7", "fig3_7.png")
+    data = bytearray(kept.read_bytes())
+    data[len(data) // 2] ^= 0xFF
+    kept.write_bytes(bytes(data))
+    second, png = _render_in(results, "fig3_7", showcase_paths)
+    assert second["drawing"] == {"key": first["drawing"]["key"], "reused": False}
+    assert png.read_bytes() != bytes(data)

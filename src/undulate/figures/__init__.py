@@ -24,6 +24,9 @@ VIDEO_DPI = 160
 #: most layout passes before an animation's layout is frozen, and the largest panel move (figure
 #: fraction; 1e-4 is 0.1 px of a 4 in frame at VIDEO_DPI) that counts as settled
 LAYOUT_PASSES = 8
+#: the code every drawing goes through besides its draw function (its fingerprint is part of a
+#: drawing's key): the render job, the footer and the style
+RENDER_CODE = ("undulate.figures:render_figure", "undulate.figures.numerics:add_footer", "undulate.figures.style:save")
 LAYOUT_SETTLED = 1e-4
 _SUMMARY_ATTRS = (
     "sweep",
@@ -67,6 +70,47 @@ def draw_figure(fig_id: str, datasets: Mapping[str, Any], options: Mapping | Non
     from ..pipeline.catalogue import figure, resolve
 
     return resolve(figure(fig_id).draw)(dict(datasets), dict(options or {}))
+
+
+def _draw_and_save(fig_id, datasets, options, outs, numerics, dpi) -> dict[str, Any]:
+    """Draw the figure and write its images; returns what the draw function reported (``info`` and
+    ``n_failed``, the sidecar's fields of the drawing)."""
+    import matplotlib.pyplot as plt
+
+    from .numerics import add_footer, footer_text, wants_footer
+    from .style import save
+
+    result = draw_figure(fig_id, datasets, options)
+    try:
+        for path in outs.values():
+            if path.suffix.lower() == ".gif":
+                _save_animation(result, path, dpi)
+        if wants_footer(fig_id):  # below everything drawn, once the animation (if any) is written
+            add_footer(result.fig, footer_text(numerics))
+        save(result.fig, [p for p in outs.values() if p.suffix.lower() != ".gif"], close=False)
+    finally:
+        plt.close(result.fig)
+    return {**result.info, "n_failed": int(result.n_failed)}
+
+
+def _drawing_key(fig_id, datasets, options, code_hash, numerics, dpi) -> str:
+    """What the drawing of ``fig_id`` depends on (:func:`undulate.pipeline.figure_cache.drawing_key`):
+    its inputs' content, options, code (the draw function's fingerprint and the render code's), the
+    numerics its footer states, the frame dpi and the versions of the packages that draw."""
+    from ..pipeline import figure_cache
+    from ..pipeline.provenance import code_hash as fingerprint
+    from ..pipeline.provenance import package_versions
+
+    return figure_cache.drawing_key(
+        fig_id,
+        datasets,
+        options=dict(options or {}),
+        code=code_hash,
+        render_code=fingerprint(*RENDER_CODE),
+        numerics=numerics,
+        dpi=dpi,
+        versions=package_versions(),
+    )
 
 
 def _save_animation(result: FigureResult, path: Path, dpi: int) -> None:
@@ -172,12 +216,10 @@ def render_figure(
 
 
 def _render(fig_id, inputs, outputs, sidecar, options, config, code_hash, dpi) -> dict[str, Any]:
-    import matplotlib.pyplot as plt
-
+    from ..pipeline import figure_cache
     from ..pipeline.io import write_json
     from ..pipeline.provenance import provenance_attrs
-    from .numerics import add_footer, figure_numerics, footer_text, numerics_text, wants_footer
-    from .style import save
+    from .numerics import figure_numerics, numerics_text
 
     tic = time.perf_counter()
     paths = {name: Path(p) for name, p in inputs.items()}
@@ -185,22 +227,20 @@ def _render(fig_id, inputs, outputs, sidecar, options, config, code_hash, dpi) -
     for path in outs.values():
         path.parent.mkdir(parents=True, exist_ok=True)
     datasets = open_inputs({k: p for k, p in paths.items() if p.suffix == ".nc"})
-    result = draw_figure(fig_id, datasets, options)
     numerics = figure_numerics(fig_id, paths)
-    try:
-        for path in outs.values():
-            if path.suffix.lower() == ".gif":
-                _save_animation(result, path, dpi)
-        if wants_footer(fig_id):  # below everything drawn, once the animation (if any) is written
-            add_footer(result.fig, footer_text(numerics))
-        save(result.fig, [p for p in outs.values() if p.suffix.lower() != ".gif"], close=False)
-    finally:
-        plt.close(result.fig)
+    results_dir = (config or {}).get("results_dir")
+    key = _drawing_key(fig_id, datasets, options, code_hash, numerics, dpi) if results_dir else None
+    info = figure_cache.reuse(results_dir, fig_id, key, outs) if key else None
+    reused = info is not None
+    if not reused:
+        info = _draw_and_save(fig_id, datasets, options, outs, numerics, dpi)
+        if key:
+            figure_cache.keep(results_dir, fig_id, key, outs, info)
     missing = [str(p) for p in outs.values() if not p.is_file() or p.stat().st_size == 0]
     if missing:
         raise RuntimeError(f"figure {fig_id}: nothing was written to {missing}")
     summaries = {name: _summary(ds, paths[name]) for name, ds in datasets.items()}
-    sidecar_data: dict[str, Any] = {k: v for k, v in result.info.items()}
+    sidecar_data: dict[str, Any] = dict(info)
     sidecar_data.update(
         {
             "figure": fig_id,
@@ -208,7 +248,7 @@ def _render(fig_id, inputs, outputs, sidecar, options, config, code_hash, dpi) -
             "numerics_text": numerics_text(numerics),
             "outputs": {fmt: {"path": str(p), "bytes": p.stat().st_size} for fmt, p in outs.items()},
             "inputs": summaries,
-            "n_failed": int(result.n_failed),
+            "drawing": {"key": key, "reused": reused},
             "n_failed_points": int(sum(int(s.get("n_failed", 0) or 0) for s in summaries.values())),
             "n_missing_points": int(sum(int(s.get("n_missing", 0) or 0) for s in summaries.values())),
             "code_hash": code_hash,

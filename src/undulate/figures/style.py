@@ -33,7 +33,7 @@ if not os.environ.get("MPLBACKEND") and not os.environ.get("DISPLAY"):
 
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
-from cycler import cycler  # noqa: E402
+from matplotlib import cycler  # noqa: E402
 
 from ..pipeline.io import save_figure  # noqa: E402
 
