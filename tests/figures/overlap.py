@@ -67,10 +67,10 @@ def inside(ax, box, pad: float = 1.0) -> bool:
     )
 
 
-def boxes_inside(fig, skip=tuple("ABCDEF")):
-    """(axes, artist, text) for every legend and text drawn inside a panel's data area, the figure laid
-    out first (the layout and text extents of a draw, without its pixels); panel letters and boxes outside the data area are left out (lines are clipped at the frame,
-    :func:`covered` does not clip)."""
+def annotations(fig, skip=tuple("ABCDEF")):
+    """(axes, artist, text) for every legend and text of every panel, the figure laid out first (the
+    layout and text extents of a draw, without its pixels); panel letters and arrows' empty texts are
+    left out."""
     lay_out(fig)
     for ax in fig.axes:
         artists = list(ax.texts) + ([ax.get_legend()] if ax.get_legend() is not None else [])
@@ -78,5 +78,12 @@ def boxes_inside(fig, skip=tuple("ABCDEF")):
             text = artist.get_text() if hasattr(artist, "get_text") else "legend"
             if text in skip or not text:  # an empty text is an arrow's annotation: the arrow is data
                 continue
-            if inside(ax, box_of(artist)):
-                yield ax, artist, text
+            yield ax, artist, text
+
+
+def boxes_inside(fig, skip=tuple("ABCDEF")):
+    """The :func:`annotations` drawn inside a panel's data area; boxes outside it are left out (lines are
+    clipped at the frame, :func:`covered` does not clip)."""
+    for ax, artist, text in annotations(fig, skip):
+        if inside(ax, box_of(artist)):
+            yield ax, artist, text

@@ -62,8 +62,9 @@ def synthetic_convergence(
     n_failed=0,
     single_reference=False,
     seed=0,
+    space_error=3.0,
 ):
-    """Errors ε ≈ C dt^k + D N^-2 + floor around U = 0.1, W = 1, R = (0, -0.5)."""
+    """Errors ε ≈ C dt^k + D N^-2 + floor around U = 0.1, W = 1, R = (0, -0.5), D = ``space_error``."""
     rng = np.random.default_rng(seed)
     rows = []
     for it in iterates:
@@ -74,7 +75,7 @@ def synthetic_convergence(
         if not single_reference or it == iterates[0]:
             rows.append((min(dts) / 2, 2 * max(Ns), max(ks), it, True))
     dt, N, k, it, ref = (np.array(c) for c in zip(*rows))
-    eps = (5.0 * (1 + 0.5 * (1 - it))) * dt**k + 3.0 / N**2.0 + 1e-7 * rng.uniform(0.5, 1.5, len(dt))
+    eps = (5.0 * (1 + 0.5 * (1 - it))) * dt**k + space_error / N**2.0 + 1e-7 * rng.uniform(0.5, 1.5, len(dt))
     eps = np.where(ref, 0.0, eps)
     sign = rng.choice([-1, 1], len(dt))
     U = 0.1 * (1 + sign * eps)
@@ -110,11 +111,16 @@ def synthetic_convergence(
 
 
 def synthetic_convergence_lines(
-    dts=(1e-2, 5e-3, 1e-3, 5e-4, 1e-4), Ns=(125, 250, 500, 750, 1000), ks=(1, 2, 3, 4, 5), iterates=(1, 0), seed=0
+    dts=(1e-2, 5e-3, 1e-3, 5e-4, 1e-4),
+    Ns=(125, 250, 500, 750, 1000),
+    ks=(1, 2, 3, 4, 5),
+    iterates=(1, 0),
+    seed=0,
+    space_error=3.0,
 ):
     """The layout of the configured S1 sweep: a Δt line at N = max(Ns), an N line at Δt = min(dts), and the
     reference at (min(dts), max(Ns), max(ks)), which lies on both lines (errors as in synthetic_convergence)."""
-    full = synthetic_convergence(dts=dts, Ns=Ns, ks=ks, iterates=iterates, seed=seed)
+    full = synthetic_convergence(dts=dts, Ns=Ns, ks=ks, iterates=iterates, seed=seed, space_error=space_error)
     dt, N = full["dt"].values, full["N"].values
     on_lines = ~full["is_reference"].values & (np.isclose(N, max(Ns)) | np.isclose(dt, min(dts)))
     sweep = full.isel(point=np.flatnonzero(on_lines))

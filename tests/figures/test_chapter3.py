@@ -12,7 +12,7 @@ import pytest
 import xarray as xr
 from matplotlib.colors import same_color
 
-from figures.overlap import box_of, boxes_inside, covered
+from figures.overlap import annotations, box_of, boxes_inside, covered, inside
 from figures.shared import Drawn
 from figures.synthetic_data import (
     synthetic_convergence,
@@ -339,9 +339,9 @@ def test_fig3_8_labels_the_thesis_N_and_writes_the_slopes_beside_their_lines(dra
 @pytest.mark.parametrize("fig_id", ["fig3_8", "fig3_10"])
 def test_fig3_8_names_the_k_of_every_time_slope_and_keeps_them_apart(drawn, fig_id):
     """Issue 18: the Δt panels wrote "slope 1.08 slope 2.00" side by side without saying which line each
-    belongs to.  Each Δt panel now holds one block, a row per fitted k: the k's own marker on the fit's red
-    dashed line, then "k = <k>: slope <its fitted slope> (r² = …)"; the rows do not overlap one another,
-    and the block lies inside the panel and covers no line or marker."""
+    belongs to.  Each Δt panel now holds one block titled "fitted slope", a row per fitted k: the k's own
+    marker on the fit's red dashed line, then "k = <k>: <its fitted slope> (r² = …)"; the rows do not
+    overlap one another, and the block lies inside the panel and covers no line or marker."""
     result = drawn("lines", fig_id)
     fig = result.fig
     lay_out(fig)
@@ -352,10 +352,11 @@ def test_fig3_8_names_the_k_of_every_time_slope_and_keeps_them_apart(drawn, fig_
         assert block is not None, ax.get_ylabel()
         texts = [t.get_text() for t in block.get_texts()]
         fitted = result.info["time_slopes"][m]
-        assert texts == [
-            f"k = {kk}: slope {fitted[kk]['slope']:.2f} ($r^2$ = {fitted[kk]['r2']:.2f})" for kk in (1, 2)
-        ], texts
-        assert all(same_color(t.get_color(), red) for t in block.get_texts())
+        assert texts == [f"k = {kk}: {fitted[kk]['slope']:.2f} ($r^2$ = {fitted[kk]['r2']:.2f})" for kk in (1, 2)], (
+            texts
+        )
+        assert block.get_title().get_text() == "fitted slope"
+        assert all(same_color(t.get_color(), red) for t in [*block.get_texts(), block.get_title()])
         rows = [box_of(t) for t in block.get_texts()]
         assert rows[0].y0 >= rows[1].y1 or rows[1].y0 >= rows[0].y1, "the k rows overlap"
         # the row's handle is the k's data marker on the fit's line style
@@ -366,6 +367,21 @@ def test_fig3_8_names_the_k_of_every_time_slope_and_keeps_them_apart(drawn, fig_
         frame = ax.get_window_extent()
         assert frame.x0 <= box.x0 and box.x1 <= frame.x1 and frame.y0 <= box.y0 and box.y1 <= frame.y1
         assert covered(ax, box) == [], (m, covered(ax, box))
+
+
+@pytest.mark.parametrize("fig_id", ["fig3_8", "fig3_10"])
+def test_fig3_8_keeps_every_annotation_inside_its_panel_on_the_smoke_grid(tmp_path, fig_id):
+    """The smoke grid (Δt = 0.02, 0.01, 0.005, N = 50, 100, 200, k ≤ 3, reference at the finest point) with
+    N errors of less than two decades: its y labels (minor ticks labelled) leave panels of about 150 px,
+    narrower than the rows "k = 1: slope 1.28 (r² = 1.00)" of old, which stuck out of their panels; the
+    layout at saving then narrowed every panel further (to 61 px, the Δt tick labels running together).
+    Every slope block and label lies inside its panel once the figure is laid out again."""
+    sweep = synthetic_convergence_lines(dts=(0.02, 0.01, 0.005), Ns=(50, 100, 200), ks=(1, 2, 3), space_error=30.0)
+    fig = draw_figure(fig_id, open_inputs(write_convergence_inputs(tmp_path, sweep)), {}).fig
+    found = list(annotations(fig))
+    assert {ax for ax, _, _ in found} == set(fig.axes[:6])  # a slope block or label in every panel
+    outside = [(ax.get_ylabel(), text) for ax, artist, text in found if not inside(ax, box_of(artist))]
+    assert outside == [], outside
 
 
 def test_fig3_8_says_why_it_shows_no_plateau_at_the_thesis_levels(lines_paths, drawn):

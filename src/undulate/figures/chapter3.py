@@ -57,6 +57,8 @@ S_LABEL = r"$s\,/\,L_0$"
 SATURATION_COLOUR = "#b8860b"  # dark goldenrod: the thesis's yellow, visible on white and in grey
 FIT_COLOUR = "#d62728"
 FIT_FIELDS = ("slope", "prefactor", "n_points", "h_min", "h_max", "r2")
+#: the title of the Δt panels' slope block (its rows: "k = 1: 1.28 (r² = 1.00)")
+TIME_SLOPE_TITLE = "fitted slope"
 #: the discretisation §3.5.2 settles on (N = 750, the N of its runtime pair): always a labelled tick of 3.8D–F
 THESIS_N = THESIS_RUNTIME_N
 #: labelled N ticks at least this many decades apart (500 and 750: 0.18)
@@ -572,7 +574,7 @@ def _convergence(inputs, options: dict, iterate: bool) -> FigureResult:
                     (fit_line,) = ax.plot(
                         hh, fit["prefactor"] * hh ** fit["slope"], "--", color=FIT_COLOUR, lw=1.2, zorder=5
                     )
-                    text = f"k = {kk}: slope {fit['slope']:.2f}" + _r2_text(fit)
+                    text = f"k = {kk}: {fit['slope']:.2f}" + _r2_text(fit)  # "slope" once, in the block's title
                     time_labels.setdefault(ax, []).append((kk, text))
                     drawn.add("fit")
             level = float(an["saturation"].sel(quantity=m))
@@ -639,7 +641,10 @@ def _convergence(inputs, options: dict, iterate: bool) -> FigureResult:
 
     # the Δt panels fit up to two orders k whose lines run close together (and meet at large Δt): a
     # label beside each does not fit, two in a row read as one; one block per panel names each k, its
-    # marker in front, in the corner where it covers no data (room made above the data if needed)
+    # marker in front, in the corner where it covers no data (room made above the data if needed).  The
+    # rows are short ("slope" once, in the title): a block wider than its panel sticks out of it, and the
+    # layout at saving then narrows every panel to make room for it (the smoke grid's 147 px panels
+    # shrank to 61 px under the 155 px rows "k = 1: slope 1.28 (r² = 1.00)")
     if slope_labels or time_labels:
         style.lay_out(fig)  # the final layout, once for all the labels
     for ax, entries in time_labels.items():
@@ -665,6 +670,9 @@ def _convergence(inputs, options: dict, iterate: bool) -> FigureResult:
                 handles,
                 texts,
                 loc=loc,
+                title=TIME_SLOPE_TITLE,
+                title_fontsize=6.5,
+                alignment="left",
                 fontsize=6.5,
                 labelcolor=FIT_COLOUR,
                 handlelength=2.0,
@@ -677,7 +685,7 @@ def _convergence(inputs, options: dict, iterate: bool) -> FigureResult:
                 edgecolor="none",
             )
 
-        style.place_clear(ax, block, make_room=True)
+        style.place_clear(ax, block, make_room=True).get_title().set_color(FIT_COLOUR)
     # the N panels' one pooled fit each: its slope beside its line where it covers no data (the fixed
     # offsets of old crossed the error bound); failing that, in a box in a clear corner
     for ax, fit_line, text in slope_labels:
