@@ -340,6 +340,32 @@ def test_ext5_pareto_states_its_answer(products, drawn, tmp_path):
             assert all(v is None or v >= 1 - 1e-9 for v in values), key
     # the legend sits outside the data area
     legend = result.fig.legends[0]
+    # every saving and ratio says what it is computed from: the title's savings and the lines are the grids'
+    # fronts, the stars the refined optima over the joint grid front (drawn at 1 and labelled so: no star is
+    # "below the refined front"), and the product's gains are of the refined optima
+    assert take["basis"] == "grid fronts" and "On the grids' fronts (lines)" in title
+    assert "the stars, refined by simulation, are not in these numbers" in title
+    labels = [t.get_text() for t in legend.get_texts()]
+    assert "joint optimum: grid front (ratio 1)" in labels and not any("refined front" in t for t in labels)
+    assert "joint optimum refined by simulation, over the grid front (grey: without BMR)" in labels
+    assert "joint" in ax.get_ylabel() and "grid" in ax.get_ylabel()
+    assert set(result.info["bases"]) == {
+        "ratio_to_joint_at_targets",
+        "takeaway",
+        "gain_vs_frequency",
+        "gain_vs_waveform",
+    }
+    assert "refined joint optimum" in result.info["bases"]["gain_vs_frequency"]
+    # the sidecar's gains are the product's (refined basis), the ratios' stars are refined over the grid front
+    for case in pa["case"].values:
+        key = f"characteristic/{case}"
+        gain = pa["gain_frequency"].sel(site="characteristic", case=case).values
+        np.testing.assert_allclose(result.info["gain_vs_frequency"][key], gain)
+        joint = pa["front_COT"].sel(site="characteristic", case=case, strategy="joint").values
+        star = pa["refined_COT"].sel(site="characteristic", case=case).values / np.interp(targets, speed, joint)
+        drawn_star = result.info["ratio_to_joint_at_targets"]["characteristic"].get(f"refined_joint/{case}")
+        if drawn_star is not None:
+            np.testing.assert_allclose(np.array(drawn_star, float), star)
     lay_out(result.fig)
     box, data = legend.get_window_extent(), ax.get_window_extent()
     assert box.y1 <= data.y0 or box.y0 >= data.y1

@@ -1146,6 +1146,17 @@ FIXED_WAVEFORM_TEXT = {
 PARETO_Y_FIT_BELOW_TARGETS = 0.2
 #: characters per line of ext5_pareto's note under the panels (the width of its two-line header)
 NOTE_WIDTH = 150
+#: ext5_pareto's y axis: every ratio drawn (lines, markers and stars) is over the joint optimum's grid front
+RATIO_LABEL = r"COT / COT$_\mathrm{joint\,grid}$, same $U$"
+#: what each of ext5_pareto's ratio and saving numbers is computed from (the sidecar's ``bases``)
+SAVING_BASES = {
+    "ratio_to_joint_at_targets": "COT over the joint optimum's grid front at the same U, at the target speeds; "
+    "refined_joint/<case>: the joint optimum refined by simulation (the stars) over that grid front",
+    "takeaway": "1 - COT_joint/COT_strategy of the grids' fronts at the targets (the lines; the stars are left out)",
+    "gain_vs_frequency": "the pareto product's gain_frequency: 1 - COT of the refined joint optimum (simulated; "
+    "the grid's where not refined) over the frequency strategy's grid front",
+    "gain_vs_waveform": "the pareto product's gain_waveform: as gain_vs_frequency, over the waveform strategy",
+}
 #: ticks of ext5_pareto's logarithmic ratio axis (those inside its range)
 PARETO_Y_TICKS = (0.5, 0.8, 1.0, 1.2, 1.5, 2.0, 3.0, 5.0, 10.0)
 
@@ -1228,7 +1239,10 @@ def _decade_number(value: float) -> str:
 def ext5_pareto(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     """Beyond the thesis: is frequency or waveform modulation the better single strategy, and how much does
     modulating both add?  Per site, the COT of each single strategy over that of the joint optimum at the
-    same speed (the grids' Pareto fronts), against U/U_top; the joint optimum refined by simulation as stars."""
+    same speed (the grids' Pareto fronts), against U/U_top; the joint optimum refined by simulation as stars,
+    over the same joint grid front (so a star below 1 is a refined optimum cheaper than the grid promised).
+    Every ratio and the savings in the title are of the grid fronts; the product's ``gain_*`` (in the
+    sidecar) are of the refined optima, and the sidecar's ``bases`` says which is which."""
     pa = inputs["pareto"]
     fm = inputs.get("frequency_modulation")
     sites = [str(s) for s in pa["site"].values]
@@ -1281,7 +1295,7 @@ def ext5_pareto(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult
         ax.axhline(1.0, color="black", lw=1.0)
         ax.set_xlim(x_low, 1.0)
         ax.set_xlabel(r"$U\,/\,U_\mathrm{top}$")
-        ax.set_ylabel(r"COT / COT$_\mathrm{joint}$ at the same $U$")
+        ax.set_ylabel(RATIO_LABEL)
         ax.set_title(_pareto_title(pa, site, fm), fontsize=7, loc="left")
     for ax in axes[len(panels) :]:
         ax.set_visible(False)
@@ -1329,7 +1343,7 @@ def ext5_pareto(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult
         for c in cases
     ]
     handles += [
-        Line2D([], [], color="black", lw=1.0, label="joint optimum (grid front)"),
+        Line2D([], [], color="black", lw=1.0, label="joint optimum: grid front (ratio 1)"),
         Line2D(
             [],
             [],
@@ -1339,7 +1353,7 @@ def ext5_pareto(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult
             mec="black",
             mew=0.4,
             ms=8,
-            label="joint optimum refined by simulation (grey: without BMR)",
+            label="joint optimum refined by simulation, over the grid front (grey: without BMR)",
         ),
     ]
     note = "\n".join(t for t in (flat["text"], scale_text) if t)
@@ -1358,6 +1372,7 @@ def ext5_pareto(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult
         "cases": cases,
         "ratio_to_joint_at_targets": ratios,
         "takeaway": takeaway,
+        "bases": SAVING_BASES,
         "fixed_waveform": str(pa.attrs.get("fixed_waveform", "observed")),
         "bmr_fraction": _num(pa.attrs.get("bmr_fraction", 0.1)),
         "gain_vs_frequency": {
@@ -1382,7 +1397,7 @@ def _pareto_takeaway(ratios: Mapping[str, Mapping[str, list]], targets: Sequence
     """One line: which single strategy is closer to the joint optimum, and what modulating both saves over
     each, 1 − COT_joint/COT_strategy at the target speeds of the grids' fronts (the drawn ratios), over every
     site and cost case.  The simulated refinement is left out: it measures the grid's interpolation error,
-    not the strategies."""
+    not the strategies; the text says so (two lines: one is wider than the figure)."""
     savings = {
         s: np.array(
             [
@@ -1398,18 +1413,24 @@ def _pareto_takeaway(ratios: Mapping[str, Mapping[str, list]], targets: Sequence
         for s in ("frequency", "waveform")
     }
     if not all(len(g) for g in savings.values()):
-        return {"text": "joint against single strategies: not enough finite fronts", "better_single": None}
+        return {
+            "text": "joint against single strategies: not enough finite fronts",
+            "basis": "grid fronts",
+            "better_single": None,
+        }
     better = min(savings, key=lambda s: float(np.median(savings[s])))
     worse = "waveform" if better == "frequency" else "frequency"
     b, w = 100 * savings[better], 100 * savings[worse]
     text = (
-        f"{STRATEGY_LABELS[better].capitalize()} is the better single strategy: modulating both saves a median "
-        f"{np.median(b):.0f} % ({b.min():.0f}–{b.max():.0f} %) over it and {np.median(w):.0f} % "
+        f"On the grids' fronts (lines), {STRATEGY_LABELS[better]} is the better single strategy: modulating both "
+        f"saves a median {np.median(b):.0f} % ({b.min():.0f}–{b.max():.0f} %) over it\nand {np.median(w):.0f} % "
         f"({w.min():.0f}–{w.max():.0f} %) over {STRATEGY_LABELS[worse]} at "
-        rf"$U/U_\mathrm{{top}}$ = {', '.join(f'{t:g}' for t in targets)}"
+        rf"$U/U_\mathrm{{top}}$ = {', '.join(f'{t:g}' for t in targets)} "
+        "(the stars, refined by simulation, are not in these numbers)"
     )
     return {
         "text": text,
+        "basis": "grid fronts",
         "better_single": better,
         "saving_over_better_percent": {"median": float(np.median(b)), "min": float(b.min()), "max": float(b.max())},
         "saving_over_worse_percent": {"median": float(np.median(w)), "min": float(w.min()), "max": float(w.max())},
