@@ -269,7 +269,7 @@ def test_fig3_9_compares_the_pair_the_thesis_compares():
     """§3.5.2: no iteration at Δt = 1e-3 against iteration at Δt = 1e-2 (not the finest Δt)."""
     import numpy as np
 
-    from undulate.figures.chapter3 import _thesis_ranking
+    from undulate.figures.chapter3.runtime import _thesis_ranking
 
     dt = np.array([1e-2, 1e-3, 1e-4] * 2 * 2)
     it = np.array([True] * 3 + [False] * 3 + [True] * 3 + [False] * 3)

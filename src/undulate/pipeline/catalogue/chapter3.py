@@ -41,7 +41,7 @@ FIGURES = [
         "fig3_3",
         "3.3B",
         "Body waves for several shape factors c0",
-        f"{_DRAW}:fig3_3",
+        f"{_DRAW}.actuation:fig3_3",
         {},
         caption="Centrelines whose curvature is the preferred wave at t = 0 for c0 = 0.4 … 1.6 (λ0 = 1): "
         "shallow waves at small c0, Ω-like shapes at large c0.",
@@ -51,7 +51,7 @@ FIGURES = [
         "fig3_4",
         "3.4B",
         "Actuation mask",
-        f"{_DRAW}:fig3_4",
+        f"{_DRAW}.actuation:fig3_4",
         {},
         caption="Head and tail onset mask σH(s)σT(s) of Eq. 3.82 with s_H = 0.05, s_T = 0.95; the thesis code's "
         "width Δs = 0.01 (solid) against the text's 0.1, which leaves 38 % of the torque at the ends.",
@@ -61,7 +61,7 @@ FIGURES = [
         "fig3_5",
         "3.5",
         "Showcase swimmer: trajectories and velocities",
-        f"{_DRAW}:fig3_5",
+        f"{_DRAW}.showcase:fig3_5",
         SHOWCASE,
         caption="Centroid and midpoint trajectories, U(t) with mean U* ≈ 0.1, transverse body velocities and the "
         "centroid's transverse velocity (one order of magnitude below U).",
@@ -71,7 +71,7 @@ FIGURES = [
         "fig3_6",
         "3.6",
         "Showcase kymograms",
-        f"{_DRAW}:fig3_6",
+        f"{_DRAW}.showcase:fig3_6",
         SHOWCASE,
         caption="Kymograms of body curvature κ, preferred curvature κ0, shear σ2 and stretch σ3; the strains are "
         "orders of magnitude below κ, and κ vanishes at the masked ends.",
@@ -81,7 +81,7 @@ FIGURES = [
         "fig3_7",
         "3.7",
         "Showcase powers and energy balance",
-        f"{_DRAW}:fig3_7",
+        f"{_DRAW}.showcase:fig3_7",
         SHOWCASE,
         caption="Powers Ẇ, Ḋ, V̇ and the power-balance residual; energies over the last period and the "
         "energy-balance residual; ΔV ≈ 0.  The residuals lie about 8 (power) and 3 (energy) decades below "
@@ -94,7 +94,7 @@ FIGURES = [
         "video3_1",
         "Video 3.1",
         "Showcase animation",
-        f"{_DRAW}:video3_1",
+        f"{_DRAW}.showcase:video3_1",
         SHOWCASE,
         kind="video",
         caption="Animation of the showcase swimmer's centreline over the five simulated periods.",
@@ -104,7 +104,7 @@ FIGURES = [
         "fig3_8",
         "3.8",
         "Convergence with Picard iteration",
-        f"{_DRAW}:fig3_8",
+        f"{_DRAW}.convergence:fig3_8",
         CONVERGENCE,
         caption="Errors in R, U and W against Δt (N = 1000) and N (Δt = 1e-4) per BDF order k, with Picard "
         "iteration: slopes 1.00 (k = 1) and 2.06 (k = 2) in time, 2.18 in space; saturation near "
@@ -119,7 +119,7 @@ FIGURES = [
         "fig3_9",
         "3.9",
         "Runtime of the solver",
-        f"{_DRAW}:fig3_9",
+        f"{_DRAW}.runtime:fig3_9",
         CONVERGENCE,
         caption="Runtime per run and per step against Δt, N and k, with and without iteration; the axis names "
         "the clock: process CPU seconds when the runs record them (independent of other jobs sharing "
@@ -134,7 +134,7 @@ FIGURES = [
         "fig3_10",
         "3.10",
         "Convergence without Picard iteration",
-        f"{_DRAW}:fig3_10",
+        f"{_DRAW}.convergence:fig3_10",
         CONVERGENCE,
         caption="As Fig 3.8 without iteration (one linearised Newton step per time step): Δt = 1e-3, N = 750 "
         "and k ≥ 2 meet the error bounds.  It is indistinguishable from Fig 3.8 because one Newton step "
