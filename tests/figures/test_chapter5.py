@@ -18,7 +18,9 @@ from figures.shared import Drawn
 from undulate.analysis import pareto as pa
 from undulate.analysis.expectations import chapter5 as ex5
 from undulate.analysis.products import chapter5 as ch5
-from undulate.figures import chapter5 as f5
+from undulate.figures import draw_figure
+from undulate.figures.chapter5 import common as chapter5_common
+from undulate.figures.chapter5 import frequency, optimal_waveforms, shape_maps, viscosity
 from undulate.figures.style import lay_out, save
 
 A_C, B_C = 1.0, 10**-2.5
@@ -157,10 +159,10 @@ INPUTS = {
 
 @pytest.fixture(scope="module")
 def drawn(products):
-    """``drawn(name)``: the FigureResult of ``f5.<name>`` on its products (:data:`INPUTS`), drawn once per
+    """``drawn(name)``: the FigureResult of figure ``name`` on its products (:data:`INPUTS`), drawn once per
     module and shared by the tests that only inspect it (a test that changes a figure or its inputs draws
     its own)."""
-    results = Drawn(lambda name: getattr(f5, name)({key: products[key] for key in INPUTS[name]}, {}))
+    results = Drawn(lambda name: draw_figure(name, {key: products[key] for key in INPUTS[name]}, {}))
     yield results
     results.close()
 
@@ -216,7 +218,7 @@ def test_fig5_2B_labels_the_angle_lines_clear_of_the_fastest_cross(products, lam
     psi = wm["psi_deg"].sel(lam0=lam0, method="nearest")
     c0 = float(np.interp(50.0, psi.values, psi["c0"].values))  # ψ rises with c0 in the synthetic map
     wm["fastest_lam0"], wm["fastest_c0"] = float(psi["lam0"]), c0
-    fig = f5.fig5_2({"waveform_modulation": wm}, {}).fig
+    fig = shape_maps.fig5_2({"waveform_modulation": wm}, {}).fig
     lay_out(fig)
     ax = fig.axes[1]  # panel B (the colour bars come after the six panels)
     labels = {t.get_text(): t for t in ax.texts if t.get_text() in ("40°", "50°")}
@@ -243,7 +245,7 @@ def test_fig5_3A_marks_the_unlimited_amplitude_pinned_to_the_grid_edge(products,
     fw["fastest_grid_edge"] = fw["fastest_grid_edge"].astype(object)
     fw["fastest_grid_edge"].values[free, -2:] = "A0 = 13 (max)"
     fw["fastest_on_grid_edge"].values[free, -2:] = 1
-    ax = f5.fig5_3({"frequency_waveform": fw}, {}).fig.axes[0]
+    ax = optimal_waveforms.fig5_3({"frequency_waveform": fw}, {}).fig.axes[0]
     rings = [ln for ln in ax.get_lines() if ln.get_marker() == "o" and ln.get_linestyle() == "None"]
     assert len(rings) == 1
     f_rel = fw["f_rel"].values
@@ -284,12 +286,14 @@ def test_fig5_7_breaks_the_optimal_line_where_the_optimum_switches_branch(produc
     vw["opt_switch"].loc[{"mu_rel": mu[2], "level": 0.5}] = True
     vw["opt_unique"] = vw["opt_unique"] | True
     vw["opt_unique"].loc[{"mu_rel": mu[1], "level": 0.5}] = False
-    result = f5.fig5_7({"viscosity_waveform": vw}, {})
+    result = optimal_waveforms.fig5_7({"viscosity_waveform": vw}, {})
     assert result.info["optimum_branch_switches"] == [{"mu_rel": mu[2], "level": 0.5}]
     assert result.info["optimum_not_unique"] == [{"mu_rel": mu[1], "level": 0.5}]
     ax_d = result.fig.axes[3]
     assert "another local minimum" in result.fig.get_supxlabel()
-    colour = matplotlib.colors.to_hex(f5._level_colours(vw["level"].values)[list(vw["level"].values).index(0.5)])
+    colour = matplotlib.colors.to_hex(
+        chapter5_common.level_colours(vw["level"].values)[list(vw["level"].values).index(0.5)]
+    )
     lines = [ln for ln in ax_d.get_lines() if matplotlib.colors.to_hex(ln.get_color()) == colour]
     solid = [ln for ln in lines if ln.get_linestyle() == "-"]
     assert [len(ln.get_xdata()) for ln in solid] == [2, len(mu) - 2]  # broken at the switch
@@ -484,7 +488,7 @@ def test_fig5_6_names_an_optimum_bounded_by_the_shape_grid(products, tmp_path):
     labels = [str(v) for v in points["label"].values]
     assert [e for e, lab in zip(edges, labels) if e] == ["c0 = 2.4 (max)"]
     assert labels[edges.index("c0 = 2.4 (max)")].startswith("fastest, mu/mu0 = 10000")
-    result = f5.fig5_6({"S5_optima": products["S5_optima"], "s5_optima_points": points}, {})
+    result = viscosity.fig5_6({"S5_optima": products["S5_optima"], "s5_optima_points": points}, {})
     titles = [ax.get_title() for ax in result.fig.axes if ax.get_title()]
     assert sum("on the grid edge c0 = 2.4 (max)" in t for t in titles) == 1
     assert [p["grid_edge"] for p in result.info["points"]].count("c0 = 2.4 (max)") == 1
@@ -555,7 +559,7 @@ def test_fig5_1B_names_f_max_and_does_not_call_a_line_end_a_maximum(products, dr
     assert any(t.get_text().startswith(r"$f_\mathrm{max}$ =") for t in legend.get_texts())
     at_end = fm.copy()
     at_end["f_max_reason"] = ((), "maximum at the upper end of the frequency line")
-    legend = f5.fig5_1({"frequency_modulation": at_end}, {}).fig.axes[1].get_legend()
+    legend = frequency.fig5_1({"frequency_modulation": at_end}, {}).fig.axes[1].get_legend()
     assert any("no maximum" in t.get_text() for t in legend.get_texts())
 
 
@@ -578,7 +582,7 @@ def test_fig5_1_names_its_characteristic_point_and_compares_f_max_and_U_max_with
     # the numbers come from the product: another characteristic point is named as such
     moved = fm.copy()
     moved.attrs.update(a_c=2.0, b_c=0.5, x_c_note="a chosen point")
-    title = f5.fig5_1({"frequency_modulation": moved}, {}).fig.axes[0].get_title(loc="left")
+    title = frequency.fig5_1({"frequency_modulation": moved}, {}).fig.axes[0].get_title(loc="left")
     assert "= (2, 0.5)" in title and "a chosen point" in title
 
 
@@ -594,7 +598,9 @@ def test_the_cheapest_cross_is_drawn_over_the_optimal_squares(drawn, name, input
         lines = fig.axes[k].get_lines()
         squares = [ln for ln in lines if ln.get_marker() == "s"]
         crosses = [
-            ln for ln in lines if ln.get_marker() == "x" and matplotlib.colors.same_color(ln.get_color(), f5.RED)
+            ln
+            for ln in lines
+            if ln.get_marker() == "x" and matplotlib.colors.same_color(ln.get_color(), chapter5_common.RED)
         ]
         assert squares and len(crosses) == 1, (name, k)
         assert crosses[0].get_zorder() > max(ln.get_zorder() for ln in squares)

@@ -11,7 +11,7 @@ import pytest
 
 from figures.overlap import box_of, boxes_inside, covered
 from undulate.analysis.products import chapter5 as ch5
-from undulate.figures import chapter5 as f5
+from undulate.figures.chapter5 import optimal_waveforms, shape_maps
 
 
 @pytest.fixture(scope="module")
@@ -53,7 +53,7 @@ def _no_overlap(fig) -> None:
 def test_fig5_3_names_its_bands_and_f_max_and_states_f_c_from_the_line(ch5_products):
     fw = ch5_products["frequency_waveform"]
     fm = ch5_products["frequency_modulation"]
-    result = f5.fig5_3({"frequency_waveform": fw}, {})
+    result = optimal_waveforms.fig5_3({"frequency_waveform": fw}, {})
     # (a_c, b_c) read from the line's own a and b at f/f_c = 1: the characteristic point of Fig 5.1
     assert result.info["a_c"] == pytest.approx(float(fm.attrs["a_c"]), rel=1e-6)
     assert result.info["b_c"] == pytest.approx(float(fm.attrs["b_c"]), rel=1e-6)
@@ -73,7 +73,7 @@ def test_fig5_3_names_its_bands_and_f_max_and_states_f_c_from_the_line(ch5_produ
 def test_fig5_5_states_the_bmr_of_e_and_f_and_what_is_known_of_the_c0_miss(ch5_products):
     vw = ch5_products["viscosity_waveform"].copy(deep=True)
     vw.attrs["bmr_fraction"] = 0.25  # read from the product, not a literal 0.1
-    result = f5.fig5_5({"viscosity_waveform": vw}, {})
+    result = shape_maps.fig5_5({"viscosity_waveform": vw}, {})
     for ax in result.fig.axes[4:6]:
         assert ax.get_title("left") == r"BMR*/W*$_\mathrm{max}$ = 0.25 at this µ"
     hi = float(vw["mu_map"].max())
@@ -81,14 +81,14 @@ def test_fig5_5_states_the_bmr_of_e_and_f_and_what_is_known_of_the_c0_miss(ch5_p
     vw["fastest_c0"].loc[{"mu_rel": hi}] = 1.99
     vw["fastest_grid_edge"] = vw["fastest_grid_edge"].astype(object)
     vw["fastest_grid_edge"].loc[{"mu_rel": hi}] = ""
-    note = f5.fig5_5({"viscosity_waveform": vw}, {}).fig._supxlabel.get_text()
+    note = shape_maps.fig5_5({"viscosity_waveform": vw}, {}).fig._supxlabel.get_text()
     assert "1.99 vs thesis 1.75, interior" in note and "no cause found" in note and '"E25' in note
     # on the grid edge the note says so; met within the row's tolerance, nothing is said
     vw["fastest_grid_edge"].loc[{"mu_rel": hi}] = "c0 = 2.4 (max)"
-    assert "on the grid edge c0 = 2.4 (max)" in f5._c0_miss_note(vw, "c0")
+    assert "on the grid edge c0 = 2.4 (max)" in shape_maps._c0_miss_note(vw, "c0")
     vw["fastest_c0"].loc[{"mu_rel": hi}] = 1.80
-    assert f5._c0_miss_note(vw, "c0") == ""
-    assert "vs thesis" not in f5.fig5_5({"viscosity_waveform": vw}, {}).fig._supxlabel.get_text()
+    assert shape_maps._c0_miss_note(vw, "c0") == ""
+    assert "vs thesis" not in shape_maps.fig5_5({"viscosity_waveform": vw}, {}).fig._supxlabel.get_text()
 
 
 # ------------------------------------------------------------------------------------------------ Fig 5.7
@@ -107,7 +107,7 @@ def test_fig5_7_header_agrees_with_the_a_max_row_and_cites_choices_sections_by_t
     base = (1 - a_spread * mean) / a_spread  # (max − min)/mean = 1/(base + mean) = a_spread
     vw["fastest_A_mean"].values[...] = base + t
     (row,) = [r for r in ex5.rows_viscosity_waveform(vw) if r.quantity == "relative change of A_max over µ"]
-    header = f5.fig5_7({"viscosity_waveform": vw}, {}).fig._suptitle.get_text()
+    header = optimal_waveforms.fig5_7({"viscosity_waveform": vw}, {}).fig._suptitle.get_text()
     assert f"varies by {a_spread:.0%} across µ" in header
     assert row.reproduced == pytest.approx(a_spread)
     assert ("reproduced" in header) == (row.verdict == "reproduced")

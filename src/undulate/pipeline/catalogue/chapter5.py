@@ -96,7 +96,7 @@ FIGURES = [
         "fig5_1",
         "5.1",
         "Frequency modulation in a static environment",
-        f"{_DRAW}:fig5_1",
+        f"{_DRAW}.frequency:fig5_1",
         FREQUENCY,
         caption="Frequency modulation at the fixed waveform λ0 = 1, A0 = 2π: U*/U*max over (a, b) with the regime "
         "lines and the operating points f/f_c ∈ [0.1, 10] along the diagonal through (a_c, b_c) (large "
@@ -111,7 +111,7 @@ FIGURES = [
         "fig5_2",
         "5.2",
         "Waveform modulation at the characteristic point",
-        f"{_DRAW}:fig5_2",
+        f"{_DRAW}.shape_maps:fig5_2",
         WAVEFORM,
         caption="U/Umax over (λ0, c0) at (a_c, b_c) with its unique interior maximum (black cross, λ0,max ≈ 1.1, "
         "ψ̄ ≈ 50°), the angle of attack ψ̄ (the 40-50° band spans every λ0), u_T,max (largest near "
@@ -125,7 +125,7 @@ FIGURES = [
         "fig5_3",
         "5.3",
         "Fastest and optimal waveform against frequency",
-        f"{_DRAW}:fig5_3",
+        f"{_DRAW}.optimal_waveforms:fig5_3",
         FREQUENCY_SHAPE,
         caption="Fastest preferred and emergent amplitude, shape factor and wavelength against f/f_c, ~constant "
         "where the swimmer is not power-limited (green) and changing fast once A0 ≤ 12 binds (red, "
@@ -139,7 +139,7 @@ FIGURES = [
         "fig5_4",
         "5.4",
         "Frequency adaptation across viscosity",
-        f"{_DRAW}:fig5_4",
+        f"{_DRAW}.viscosity:fig5_4",
         ADAPTATION,
         caption="f/f0 against µ/µ0 without (dots) and with (triangles) the sigmoid adaptation; both paths over "
         "the U map from (a0, b0) = (0.5, 0.02) in regime I; U/U0 (constant while in I, then falling); "
@@ -151,7 +151,7 @@ FIGURES = [
         "fig5_5",
         "5.5",
         "Waveform modulation at low and high viscosity",
-        f"{_DRAW}:fig5_5",
+        f"{_DRAW}.shape_maps:fig5_5",
         VISCOSITY,
         caption="U/Umax over (λ0, c0) at µ0 and 1e4 µ0 with the fastest waveform (λ0,max = 1.13 and 1.04, "
         "c0,max = 1.40 and 1.75, emergent c_max ≈ 1.40 in both); COT/COT_max without BMR with the "
@@ -163,7 +163,7 @@ FIGURES = [
         "fig5_6",
         "5.6",
         "Fastest and most efficient body shapes at low and high viscosity",
-        f"{_DRAW}:fig5_6",
+        f"{_DRAW}.viscosity:fig5_6",
         {"S5_optima": sweep("S5_optima"), "s5_optima_points": analysis("s5_optima_points")},
         caption="Centrelines at six times of the last period for the fastest (top) and the most cost-effective "
         "(bottom) preferred waveform at µ0 (left) and 1e4 µ0 (right), same ranges: the fastest shapes "
@@ -175,7 +175,7 @@ FIGURES = [
         "fig5_7",
         "5.7",
         "Fastest and optimal waveform against viscosity",
-        f"{_DRAW}:fig5_7",
+        f"{_DRAW}.optimal_waveforms:fig5_7",
         VISCOSITY,
         caption="Fastest preferred and emergent amplitude and shape factor, wavelength, U_max/U_0,max and ψ̄ "
         "against µ/µ0 (A_max changes ≈10 %, λ_max ≈20 %, ψ̄ ≈ 50°, U_max falls with f); optimal "
@@ -189,7 +189,7 @@ FIGURES = [
         "fig5_8",
         "5.8",
         "Internal against external dissipation of the optimal waveforms",
-        f"{_DRAW}:fig5_8",
+        f"{_DRAW}.optimal_waveforms:fig5_8",
         VISCOSITY,
         caption="D_I/D of the optimal waveform of each speed level against µ/µ0: a sigmoid from 1 (internal "
         "friction dominates) at low to 0 (fluid friction dominates) at high viscosity; broken lines "
@@ -200,7 +200,7 @@ FIGURES = [
         "ext5_pareto",
         "Ext. 5",
         "Pareto fronts of speed and COT for three modulation strategies",
-        f"{_DRAW}:ext5_pareto",
+        f"{_DRAW}.pareto:ext5_pareto",
         {"pareto": analysis("pareto"), "frequency_modulation": analysis("frequency_modulation")},
         in_thesis=False,
         caption="Beyond the thesis (§5.4's open question: frequency or waveform modulation?). Per site (the "

@@ -1,0 +1,182 @@
+"""Fig 5.1: frequency modulation at a fixed waveform (maps over (a, b), the line f/f_c, the BMR scan)."""
+
+from __future__ import annotations
+
+import math
+from typing import Mapping
+
+import matplotlib.pyplot as plt
+import numpy as np
+import xarray as xr
+
+from ...analysis.expectations.chapter5 import (
+    THESIS_FREQUENCY_5_1,
+)
+from .. import FigureResult, maps, style
+from .common import F_LABEL, F_RANGE, GREEN, RED, YELLOW, json_number, log_x, n_failed_of, six_panels
+
+__all__ = ["fig5_1"]
+
+
+REGIME_MARKERS = {1: "#f2c14e", 2: "#4f9fb3", 3: "#5b5f97"}
+
+
+def _in_range(values, bounds) -> np.ndarray:
+    values = np.asarray(values, float)
+    return (values >= bounds[0] * (1 - 1e-9)) & (values <= bounds[1] * (1 + 1e-9))
+
+
+def _inset_colourbar(ax, handle: maps.MapHandle, label: str) -> None:
+    cax = ax.inset_axes([1.04, 0.0, 0.05, 1.0])
+    bar = ax.figure.colorbar(handle.contours, cax=cax)
+    bar.set_label(label)
+
+
+# Fig 5.1
+
+
+def _line_markers(ax, fm: xr.Dataset, shown: np.ndarray) -> None:
+    """Operating points of the frequency line (``shown``), coloured by regime, and the characteristic point."""
+    for code, colour in REGIME_MARKERS.items():
+        pick = shown & (fm["regime_line"].values == code)
+        if pick.any():
+            maps.mark_points(
+                ax,
+                fm["a_line"].values[pick],
+                fm["b_line"].values[pick],
+                marker="o",
+                colour="0.15",
+                size=3.5,
+                mfc=colour,
+                mew=0.5,
+            )
+    maps.mark_points(ax, fm.attrs["a_c"], fm.attrs["b_c"], marker="o", colour="black", size=8, mfc="white", mew=1.5)
+
+
+def _fc_note(fm: xr.Dataset) -> str:
+    """How Fig 5.1's characteristic point was chosen (the analysis' ``x_c_note``; §5.2.1 puts it on the I/II
+    boundary without numbers)."""
+    return str(fm.attrs.get("x_c_note", "")) or rf"$x_c$ = {float(fm.attrs['x_c']):.3g} on the line"
+
+
+def fig5_1(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
+    """Fig 5.1: frequency modulation at a fixed waveform (maps over (a, b), line f/f_c, BMR scan).
+
+    Option ``f_range``: the plotted f/f_c window ([0.1, 10], §5.2.1).
+    """
+    fm = inputs["frequency_modulation"]
+    fig, panels = six_panels(stacked="E")
+    ax_a, ax_b, ax_c, ax_d, ax_f = (panels[k] for k in "ABCDF")
+    f_all = fm["f_rel"].values
+    shown = _in_range(f_all, options.get("f_range", F_RANGE))
+    f_rel = f_all[shown]
+    handle = maps.filled_map(
+        ax_a, fm["map_U_rel"], levels=np.linspace(0, 1, 11), cbar_label=r"$U^*/U^*_\mathrm{max}$", failed=fm["failed"]
+    )
+    n_failed = handle.n_failed
+    maps.draw_lines(ax_a, fm, ["U_upper", "U_lower"])
+    _line_markers(ax_a, fm, shown)
+    # which characteristic point f_c is (the thesis gives no numbers: "at the boundary between the
+    # pass-through and the low-pass regime", §5.2.1), left: the right slot holds a failed-point note
+    ax_a.set_title(
+        rf"large marker: $f_c$ at $(a_c, b_c)$ = ({fm.attrs['a_c']:.3g}, {fm.attrs['b_c']:.3g})" + "\n" + _fc_note(fm),
+        fontsize=6.5,
+        loc="left",
+        x=0.03,
+    )
+
+    f_max = float(fm["f_max"])
+    ax_b.plot(f_rel, fm["U_line"].values[shown], "-o", color="black", ms=3, label=r"$U^*/U^*_\mathrm{max}$")
+    ax_b.set_ylabel(r"$U^*/U^*_\mathrm{max}$")
+    ax_b.set_ylim(0, 1.05)
+    twin = ax_b.twinx()
+    twin.plot(f_rel, fm["U_phys_rel"].values[shown], "--o", color=RED, ms=3, mfc="none", label=r"$U/U_c$")
+    twin.set_ylabel(r"$U/U_c$", color=RED)
+    twin.tick_params(axis="y", colors=RED)
+    # the f_max line named in the legend; a maximum only where it is one (not at an end of the line)
+    at_end = "end of the frequency line" in str(fm["f_max_reason"].values) if "f_max_reason" in fm else False
+    thesis_f, thesis_u = THESIS_FREQUENCY_5_1["f_max"], THESIS_FREQUENCY_5_1["U_max"]
+    f_max_label = (
+        rf"line end {f_max:.3g} $f_c$: no maximum (thesis $f_\mathrm{{max}}$ ≈ {thesis_f:g} $f_c$)"
+        if at_end
+        else rf"$f_\mathrm{{max}}$ = {f_max:.3g} $f_c$ (thesis ≈ {thesis_f:g})"
+    )
+    vline = ax_b.axvline(f_max, color=RED, ls=":" if at_end else "--", lw=1.0, label=f_max_label)
+    entries = ax_b.get_lines()[:1] + twin.get_lines()[:1] + [vline]
+    U_max = float(fm["U_max_rel"])
+    if not at_end and math.isfinite(U_max):  # the peak, with the thesis's ratio
+        (peak,) = twin.plot(
+            [f_max],
+            [U_max],
+            ls="",
+            marker="D",
+            ms=5,
+            color=RED,
+            mec="black",
+            mew=0.5,
+            zorder=6,
+            label=rf"$U_\mathrm{{max}}$ = {U_max:.3g} $U_c$ (thesis ≈ {thesis_u:g})",
+        )
+        entries.append(peak)
+    f_window = options.get("f_range", F_RANGE)
+    log_x(ax_b, F_LABEL, f_window)
+    style.place_clear(ax_b, lambda loc: ax_b.legend(handles=entries, loc=loc, fontsize=6.5), make_room=True)
+
+    for ax, name, label in (
+        (ax_c, "map_COT_rel", r"$\log_{10}$ COT*/COT*$_\mathrm{min}$"),
+        (ax_d, "map_COT_bmr_rel", r"$\log_{10}$ COT*/COT*$_\mathrm{min}$"),
+    ):
+        # the right column also holds twin axes, whose labels would push a managed colour bar away
+        handle = maps.filled_map(
+            ax, fm[name], log_values=True, cbar_label=label, failed=fm["failed"], colorbar=ax is ax_c
+        )
+        if ax is ax_d:
+            _inset_colourbar(ax, handle, label)
+        maps.draw_lines(ax, fm, ["U_upper", "U_lower"])
+        _line_markers(ax, fm, shown)
+    ax_c.set_title("no BMR", fontsize=8)
+    # left-aligned: centred, it ran into the failed-point note at the right
+    ax_d.set_title(rf"BMR* = {fm.attrs['beta_panel']:g} $W^*_c$", fontsize=8, loc="left", x=0.06)
+
+    top, bottom = panels["E"]
+    beta = float(fm.attrs["beta_panel"])
+    titles = ((top, "no BMR"), (bottom, rf"BMR = {beta:g} $W_c/T_c$" + "\n" + r"dashed: $f_\mathrm{min}$"))
+    for ax, b in ((top, 0.0), (bottom, beta)):
+        ax.plot(f_rel, fm["COT_rel"].sel(beta=b).values[shown], "-o", color="black", ms=3)
+        ax.set_yscale("log" if b == 0 else "linear")  # ∝ f without BMR; a shallow minimum with it
+        ax.set_ylabel(r"COT/COT$_c$")
+    bottom.axvline(float(fm["f_min"].sel(beta=beta)), color=YELLOW, ls="--", lw=1.2)
+    plt.setp(top.get_xticklabels(), visible=False)
+    log_x(bottom, F_LABEL, f_window)
+
+    scan = fm["beta"].values > 0
+    betas = fm["beta"].values[scan]
+    ax_f.plot(betas, fm["f_min_rel"].values[scan], color=YELLOW, label=r"$f_\mathrm{min}/f_\mathrm{max}$")
+    ax_f.plot(betas, fm["U_at_f_min"].values[scan], color=RED, ls="--", label=r"$U/U_\mathrm{max}$ at $f_\mathrm{min}$")
+    ax_f.set_ylim(0, 1.05)
+    ax_f.set_ylabel(r"$f_\mathrm{min}/f_\mathrm{max}$, $U/U_\mathrm{max}$")
+    twin_f = ax_f.twinx()
+    twin_f.plot(betas, fm["MET_at_f_min"].values[scan], color=GREEN, ls="-.", label=r"MET at $f_\mathrm{min}$")
+    twin_f.set_ylabel("MET", color=GREEN)
+    twin_f.tick_params(axis="y", colors=GREEN)
+    ax_f.set_xscale("log")
+    ax_f.set_xlabel(r"BMR $T_c/W_c$")
+    # E's titles inside their panels, placed in the final layout where they cover no curve nor the f_min
+    # line (at the fixed upper centre, the f_min line ran through the text)
+    for ax, title in titles:
+        style.place_clear(ax, style.clear_text(ax, title, fontsize=7), make_room=True)
+    f_lines = ax_f.get_lines() + twin_f.get_lines()  # F's legend clear of the three curves (was fixed at the left)
+    style.place_clear(ax_f, lambda loc: ax_f.legend(handles=f_lines, loc=loc, fontsize=6.5), make_room=True)
+    info = {
+        "f_max": json_number(fm["f_max"]),
+        "U_max_over_U_c": json_number(fm["U_max_rel"]),
+        "x_c": json_number(fm.attrs["x_c"]),
+        "a_c": json_number(fm.attrs["a_c"]),
+        "b_c": json_number(fm.attrs["b_c"]),
+        "f_min_at_beta_panel": json_number(fm["f_min"].sel(beta=beta)),
+        "MET_at_f_min_smallest_beta": json_number(fm["MET_at_f_min"].values[scan][0]),
+        "characteristic": str(fm.attrs.get("characteristic", "")),
+        "thesis_f_max": thesis_f,
+        "thesis_U_max_over_U_c": thesis_u,
+    }
+    return FigureResult(fig, info, n_failed=n_failed + n_failed_of(fm, "n_failed_line"))
