@@ -33,11 +33,13 @@ class Drawn:
         self._results.clear()
 
 
-def on_declared_inputs(module, datasets):
-    """``draw(name)`` for :class:`Drawn`: ``module.<name>`` on those of ``datasets`` its catalogue entry declares."""
+def on_declared_inputs(datasets):
+    """``draw(name)`` for :class:`Drawn`: figure ``name`` (its registered draw function) on those of
+    ``datasets`` its catalogue entry declares."""
+    from undulate.figures import draw_figure
     from undulate.pipeline.catalogue import figure
 
     def draw(name):
-        return getattr(module, name)({key: datasets[key] for key in figure(name).inputs}, {})
+        return draw_figure(name, {key: datasets[key] for key in figure(name).inputs}, {})
 
     return draw

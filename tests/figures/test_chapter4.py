@@ -125,7 +125,7 @@ def drawn(inputs):
     """``drawn(name)``: the FigureResult of ``chapter4.<name>`` on the inputs its catalogue entry declares,
     drawn once per module and shared by the tests that only inspect it (a test that changes a figure or
     its inputs draws its own)."""
-    results = Drawn(on_declared_inputs(chapter4, inputs))
+    results = Drawn(on_declared_inputs(inputs))
     yield results
     results.close()
 

@@ -18,7 +18,7 @@ from undulate.analysis.expectations import chapter6 as ex6
 from undulate.analysis.experiments import DATA_DIR
 from undulate.analysis.headline import concat_tables
 from undulate.analysis.products import chapter6 as ch6
-from undulate.figures import chapter6 as fig6
+from undulate.figures.chapter6 import water as water_figure
 from undulate.figures.style import lay_out, save
 from undulate.pipeline.catalogue import chapter6 as catalogue
 
@@ -138,10 +138,10 @@ def products():
 
 @pytest.fixture(scope="module")
 def drawn(products):
-    """``drawn(name)``: the FigureResult of ``fig6.<name>`` on the products its catalogue entry declares,
+    """``drawn(name)``: the FigureResult of figure ``name`` on the products its catalogue entry declares,
     drawn once per module and shared by the tests that only inspect it (a test that changes a figure or
     its inputs draws its own)."""
-    results = Drawn(on_declared_inputs(fig6, products))
+    results = Drawn(on_declared_inputs(products))
     yield results
     results.close()
 
@@ -245,7 +245,7 @@ def test_f_max_note_is_beside_its_line_inside_the_panel(products, drawn):
 def test_f_max_on_the_line_end_is_not_called_a_maximum(products):
     water = products["water"].copy()
     water["f_max_reason"] = ((), "maximum at the upper end of the frequency line")
-    result = fig6.fig6_2({"water": water}, {})
+    result = water_figure.fig6_2({"water": water}, {})
     _, note = _f_max_note(result)
     assert "no maximum" in note.get_text() and "thesis" not in note.get_text()
     assert result.info["f_max_is_extremum"] is False

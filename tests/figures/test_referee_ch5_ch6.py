@@ -136,14 +136,14 @@ def _f_max_note(fig) -> str:
 
 def test_fig6_2_states_xi_and_does_not_call_a_still_rising_end_a_confirmed_maximum(water):
     from undulate.analysis.expectations.chapter6 import BETA_MAX_DERIVED
-    from undulate.figures import chapter6 as f6
+    from undulate.figures.chapter6 import water as water_figure
 
     ds = water.copy(deep=True)
     ds["xi"] = ds["xi"] * 0 + 0.0123  # read from the product
     ds["f_max_reason"] = ds["f_max_reason"].copy(data=np.array("", dtype=object))  # an extremum per the analysis
     rising = np.linspace(0.1, 1.0, ds.sizes[ds["U_body_line"].dims[0]])
     ds["U_body_line"].values[...] = rising  # the largest sample is the line's last
-    result = f6.fig6_2({"water": ds}, {})
+    result = water_figure.fig6_2({"water": ds}, {})
     assert r"$\xi$ = 0.0123 s" in result.fig._suptitle.get_text()
     assert result.info["f_max_sampled_at_line_end"] is True
     assert "line end: not confirmed" in _f_max_note(result.fig)
@@ -154,7 +154,7 @@ def test_fig6_2_states_xi_and_does_not_call_a_still_rising_end_a_confirmed_maxim
         assert not any(t.get_text().endswith("E45)") for t in ax.texts)
     # an interior sampled maximum is labelled as one
     ds["U_body_line"].values[...] = rising[::-1] * rising
-    result = f6.fig6_2({"water": ds}, {})
+    result = water_figure.fig6_2({"water": ds}, {})
     assert result.info["f_max_sampled_at_line_end"] is False
     assert "not confirmed" not in _f_max_note(result.fig)
 

@@ -17,7 +17,7 @@ import numpy as np
 import xarray as xr
 
 from . import FigureResult, maps, style
-from .chapter6 import BAND_COLOUR, GAIT_COLOURS, GAIT_LABELS, GAIT_MARKERS, MU_LABEL
+from .chapter6.common import BAND_COLOUR, GAIT_COLOURS, GAIT_LABELS, GAIT_MARKERS, MU_LABEL
 
 __all__ = ["ext6_uncertainty"]
 

@@ -135,7 +135,7 @@ FIGURES = [
         "fig6_1",
         "6.1",
         "Fang-Yen gait data and sigmoid fits",
-        f"{_DRAW}:fig6_1",
+        f"{_DRAW}.gaits:fig6_1",
         FITS,
         caption="Measured undulation frequency f, wavelength λ and curvature amplitude A of C. elegans against "
         "viscosity (Fang-Yen et al. 2010) with the sigmoid fits of Eq. 6.1 (λ: a = 0.651, b = −0.324, "
@@ -149,7 +149,7 @@ FIGURES = [
         "fig6_2",
         "6.2",
         "C. elegans frequency modulation in water",
-        f"{_DRAW}:fig6_2",
+        f"{_DRAW}.water:fig6_2",
         {"water": analysis("c_elegans_water")},
         caption="U*/U*max over (a, b) at the water waveform (λ0 = 1.46, A0 = 2.94) with the regime lines; the "
         "characteristic point (a_c, b_c) = (0.0575, 0.0171) lies in regime I near regime II, and the "
@@ -164,7 +164,7 @@ FIGURES = [
         "fig6_3",
         "6.3",
         "Internal against fluid dissipation: E/ξ inference",
-        f"{_DRAW}:fig6_3",
+        f"{_DRAW}.inference:fig6_3",
         {"inference": analysis("material_inference")},
         caption="D_I/D against µ along the fitted gait for several E at ξ = 1e-2 s and several ξ at E = 1e5 Pa, "
         "with the transition points µ_ip (dots) and the experimental µ̄_ip (dashed); E and ξ against "
@@ -177,7 +177,7 @@ FIGURES = [
         "fig6_4",
         "6.4",
         "C. elegans gait transition against optimality",
-        f"{_DRAW}:fig6_4",
+        f"{_DRAW}.gaits:fig6_4",
         {"gait": analysis("gait_transition")},
         caption="Against µ (E = 1.21e5 Pa, η = 10^3.35 Pa s): fastest waveform (black) and optimal waveforms "
         "for U/Umax ∈ [0.3, 0.9] (red band, coloured lines) against the experimental fits (dashed) for "
@@ -192,7 +192,7 @@ FIGURES = [
         "figA_1",
         "A.1",
         "Geometric model of the angle of attack",
-        f"{_DRAW}:figA_1",
+        f"{_DRAW}.appendix:figA_1",
         {"geometric": analysis("geometric_model")},
         caption="Head-fixed centrelines and angle of attack ψ(s) for several shape factors c at λ = 1 (dashed: "
         "body mean of |ψ|); the mean angle ψ̄ over (λ, c), in horizontal bands (ψ̄ = (2/π)c at λ = 1/n, "
@@ -204,7 +204,7 @@ FIGURES = [
         "figA_2",
         "A.2",
         "C. elegans shape space in water",
-        f"{_DRAW}:figA_2",
+        f"{_DRAW}.appendix:figA_2",
         {"shape_water": analysis("c_elegans_shape_water")},
         caption="U/Umax over (λ0, c0) at a = 0.057, b = 0.017 with the fastest waveform (λ0 = 1.13, A0 = 7.84); "
         "COT/COT_max with BMR/W_c = 0.5 and the most cost-effective waveform (λ0 = 1.61, A0 = 3.8) "
@@ -215,7 +215,7 @@ FIGURES = [
         "figA_3",
         "A.3",
         "C. elegans swimming speed against viscosity for several Kc",
-        f"{_DRAW}:figA_3",
+        f"{_DRAW}.appendix:figA_3",
         {"drag_fit": analysis("drag_ratio_fit")},
         caption="Physical speed U = U* f L0 against µ along the fitted gait, one line per drag ratio Kc ∈ [1.5, "
         "5.0], with the Sznitman (dots) and Gagnon (rectangles) measurements, which fit Kc ∈ [3.25, 4.0], "
