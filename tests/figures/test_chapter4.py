@@ -16,7 +16,8 @@ from figures.overlap import box_of, boxes_inside, covered
 from figures.shared import Drawn, on_declared_inputs
 from undulate.analysis.expectations import chapter4 as expectations
 from undulate.analysis.products import chapter4 as analysis
-from undulate.figures import chapter4
+from undulate.figures.chapter4 import basal_metabolism, energetics, kinematics
+from undulate.figures.chapter4 import common as chapter4_common
 
 A0 = 2 * math.pi
 FAILED = (2, 3)
@@ -122,7 +123,7 @@ def inputs():
 
 @pytest.fixture(scope="module")
 def drawn(inputs):
-    """``drawn(name)``: the FigureResult of ``chapter4.<name>`` on the inputs its catalogue entry declares,
+    """``drawn(name)``: the FigureResult of figure ``name`` on the inputs its catalogue entry declares,
     drawn once per module and shared by the tests that only inspect it (a test that changes a figure or
     its inputs draws its own)."""
     results = Drawn(on_declared_inputs(inputs))
@@ -195,7 +196,7 @@ def test_fig4_4_spline_stops_at_the_data_and_outliers_do_not_set_the_colours(inp
     reg = inputs["regimes"].copy(deep=True)
     lam = reg["lam_rel"].values
     lam[np.unravel_index(np.nanargmax(lam), lam.shape)] = 1.77  # one isolated outlier (as near 10^3.9)
-    result = chapter4.fig4_4({**inputs, "example_profiles": ex, "regimes": reg}, {})
+    result = kinematics.fig4_4({**inputs, "example_profiles": ex, "regimes": reg}, {})
     lo, hi = result.info["cross"]["spline_drawn_over_s"]
     assert hi <= 0.8 + 1e-9
     fit = [ln for ln in result.fig.axes[2].get_lines() if ln.get_label() == "B-spline fit"][0]
@@ -208,7 +209,7 @@ def test_fig4_4_spline_stops_at_the_data_and_outliers_do_not_set_the_colours(inp
 
 def test_fig4_4_needs_the_example_runs(inputs):
     with pytest.raises(ValueError, match="no example run"):
-        chapter4.fig4_4(inputs, {"star": [1000.0, 0.1]})
+        kinematics.fig4_4(inputs, {"star": [1000.0, 0.1]})
 
 
 def test_fig4_5_and_4_6_regimes(drawn, tmp_path):
@@ -306,7 +307,7 @@ def test_fig4_9_bmr(drawn, tmp_path):
 def test_video4_1_frames(inputs, tmp_path):
     from matplotlib.animation import PillowWriter
 
-    result = chapter4.video4_1(inputs, {"fps": 2})
+    result = basal_metabolism.video4_1(inputs, {"fps": 2})
     assert result.animation is not None and result.info["n_frames"] == 3
     path = tmp_path / "video4_1.gif"
     result.animation.save(str(path), writer=PillowWriter(fps=result.fps), dpi=40)
@@ -314,7 +315,7 @@ def test_video4_1_frames(inputs, tmp_path):
 
 
 def test_video4_1_rescales_the_met_map_per_frame_and_labels_a_dashed_b_line(inputs):
-    result = chapter4.video4_1(inputs, {"fps": 2})
+    result = basal_metabolism.video4_1(inputs, {"fps": 2})
     fig = result.fig
     met_axis = [ax for ax in fig.axes if "MET" in ax.get_ylabel() and "frame" in ax.get_ylabel()]
     assert len(met_axis) == 1
@@ -328,7 +329,7 @@ def test_video4_1_rescales_the_met_map_per_frame_and_labels_a_dashed_b_line(inpu
             for ln in map_b.get_lines()
             if len(ln.get_ydata()) == 2
             and ln.get_ydata()[0] == ln.get_ydata()[1]
-            and ln.get_color() == chapter4.OPTIMUM_COLOUR
+            and ln.get_color() == chapter4_common.OPTIMUM_COLOUR
         ]
         assert b_lines and all(ln.get_linestyle() == "--" for ln in b_lines)
         assert any(t.get_text().startswith("$b =") for t in map_b.texts)
@@ -348,7 +349,9 @@ def test_fig4_8_marks_the_cot_minimum_and_fig4_9_names_both_normalisations(drawn
 def _cot_minimum_marks(fig):
     """(markers, notes) drawn at Fig 4.8F's COT* minimum: its red single-point lines and the notes naming it."""
     panel = [ax for ax in fig.axes if any("min" in t.get_text() and "COT" in t.get_text() for t in ax.texts)][0]
-    marks = [ln for ln in panel.get_lines() if len(ln.get_xdata()) == 1 and ln.get_color() == chapter4.OPTIMUM_COLOUR]
+    marks = [
+        ln for ln in panel.get_lines() if len(ln.get_xdata()) == 1 and ln.get_color() == chapter4_common.OPTIMUM_COLOUR
+    ]
     notes = [t.get_text() for t in panel.texts if "min" in t.get_text() and "COT" in t.get_text()]
     return marks, notes
 
@@ -383,7 +386,7 @@ def test_fig4_8F_marks_an_interior_minimum_with_a_cross(inputs):
     sweep["W"] = sweep["W"] * (1 + 0.02 / b)  # dearer at small b: the cheapest b is inside the range
     en = analysis.energetics({"sweep": sweep}, {})
     assert 0 < en.attrs["COT_min_index_y"] < en.sizes["b"] - 1
-    result = chapter4.fig4_8({**inputs, "energetics": en}, {})
+    result = energetics.fig4_8({**inputs, "energetics": en}, {})
     marks, notes = _cot_minimum_marks(result.fig)
     assert [m.get_marker() for m in marks] == ["x"]
     assert "edge" not in notes[0] and result.info["COT_min_on_grid_edges"] == []

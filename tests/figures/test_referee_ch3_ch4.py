@@ -13,7 +13,9 @@ from figures.synthetic_data import synthetic_convergence, synthetic_convergence_
 from figures.test_chapter4 import inputs  # noqa: F401 (the synthetic (a, b) plane and example runs)
 from undulate.analysis import waves
 from undulate.analysis.expectations.chapter3 import THESIS_MASK_WIDTH, THESIS_RUNTIMES_S
-from undulate.figures import chapter4, draw_figure, open_inputs
+from undulate.figures import draw_figure, open_inputs
+from undulate.figures.chapter4 import common as chapter4_common
+from undulate.figures.chapter4 import energetics, kinematics, regimes
 from undulate.model.parameters import Parameters
 
 
@@ -84,12 +86,12 @@ def test_fig3_9_reads_the_runtime_comparison(tmp_path):
 
 
 def test_fig4_2_names_the_example_run_the_cross_and_the_white_rows(inputs):
-    plain = chapter4.fig4_2(inputs, {})
+    plain = kinematics.fig4_2(inputs, {})
     assert plain.fig.axes[3].get_title(loc="right") == "" and plain.info["cc_undefined_s"] == []
     ex = inputs["example_profiles"].copy(deep=True)
     ex["cc_map"][:, [0, -1], :] = np.nan  # the free ends of a real run: κ ≡ 0, CC is 0/0
     ex["kappa_last"][:, :, [0, -1]] = 0.0
-    result = chapter4.fig4_2({**inputs, "example_profiles": ex}, {})
+    result = kinematics.fig4_2({**inputs, "example_profiles": ex}, {})
     a, b = result.info["example"]["a"], result.info["example"]["b"]
     heading = result.fig.get_suptitle()
     assert f"a = {a:g}" in heading and f"b = {b:g}" in heading and "marked × in E and F" in heading, heading
@@ -108,9 +110,9 @@ def _white(reg, name):
 
 def test_fig4_4_and_4_6_say_what_white_means_and_which_cutoff(inputs):
     reg = inputs["regimes"]
-    s_cut = chapter4.maps_s_cut(reg)
-    r4 = chapter4.fig4_4(inputs, {})
-    r6 = chapter4.fig4_6({"regimes": reg}, {})
+    s_cut = chapter4_common.maps_s_cut(reg)
+    r4 = kinematics.fig4_4(inputs, {})
+    r6 = regimes.fig4_6({"regimes": reg}, {})
     notes = {
         "4.4E": (r4.info["white_notes"]["E"], "lam_rel"),
         "4.4F": (r4.info["white_notes"]["F"], "lam_spread"),
@@ -127,7 +129,7 @@ def test_fig4_4_and_4_6_say_what_white_means_and_which_cutoff(inputs):
 @pytest.mark.parametrize("fig_id, n_panels", [("fig4_5", 4), ("fig4_6", 1)])
 def test_regime_boundaries_carry_their_thresholds(inputs, fig_id, n_panels):
     reg = inputs["regimes"]
-    result = getattr(chapter4, fig_id)({"regimes": reg}, {})
+    result = draw_figure(fig_id, {"regimes": reg}, {})
     wanted = {rf"$U/U_\max = {float(reg.attrs[key]):g}$" for key in ("upper", "lower")}
     labelled = [ax for ax in result.fig.axes if wanted <= {t.get_text() for t in ax.texts}]
     assert len(labelled) == n_panels, [sorted(t.get_text() for t in ax.texts) for ax in result.fig.axes]
@@ -136,7 +138,7 @@ def test_regime_boundaries_carry_their_thresholds(inputs, fig_id, n_panels):
 
 def test_fig4_8F_explains_the_gradient_arrow_the_corner_and_the_contour_shape(inputs):
     en = inputs["energetics"]
-    result = chapter4.fig4_8({"regimes": inputs["regimes"], "energetics": en}, {})
+    result = energetics.fig4_8({"regimes": inputs["regimes"], "energetics": en}, {})
     ax = next(a for a in result.fig.axes if "steepest increase" in a.get_title(loc="right"))
     assert any(t.get_text() == r"$\nabla\,\mathrm{COT}$" for t in ax.texts)  # the arrow's own label
     note = result.info["COT_min_note"]
@@ -147,5 +149,5 @@ def test_fig4_8F_explains_the_gradient_arrow_the_corner_and_the_contour_shape(in
     bend = result.info["COT_contour_bend"]
     assert bend["text"] and ax.get_title(loc="right").splitlines()[2:] == bend["text"].splitlines()
     assert f"{bend['direction_low_deg']:.0f}°" in bend["text"] and f"{bend['direction_high_deg']:.0f}°" in bend["text"]
-    assert ("they bend" in bend["text"]) == (abs(bend["turn_deg"]) > chapter4.BEND_MIN_DEG)
+    assert ("they bend" in bend["text"]) == (abs(bend["turn_deg"]) > energetics.BEND_MIN_DEG)
     assert bend["text"].startswith("thesis: straight, parallel contours")

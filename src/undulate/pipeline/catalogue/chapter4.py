@@ -96,7 +96,7 @@ FIGURES = [
         "fig4_2",
         "4.2",
         "Phase lag between preferred and body curvature",
-        f"{_DRAW}:fig4_2",
+        f"{_DRAW}.kinematics:fig4_2",
         EXAMPLES,
         caption="Example run a = 300, b = 0.01 (green cross): κ0(0.5, t) and κ(0.5, t) over t ∈ [1, 4], their "
         "normalised cross-correlation with its peak at the time lag of the phase lag, the κ power "
@@ -110,7 +110,7 @@ FIGURES = [
         "fig4_3",
         "4.3",
         "Amplitude of the emergent curvature",
-        f"{_DRAW}:fig4_3",
+        f"{_DRAW}.kinematics:fig4_3",
         EXAMPLES,
         caption="Curvature power spectra and amplitude profiles A(s) with Ā, ±σA and A0 for (a, b) = (1, 0.01) "
         "(cross) and (300, 0.01) (star): A ≈ A0 along the body for the first, damped and largest at head "
@@ -121,7 +121,7 @@ FIGURES = [
         "fig4_4",
         "4.4",
         "Wavelength of the emergent curvature wave",
-        f"{_DRAW}:fig4_4",
+        f"{_DRAW}.kinematics:fig4_4",
         EXAMPLES,
         caption="Last-period curvature kymograms with the zero-curvature points for (1, 0.01) and (300, 0.01); the "
         "aligned isolines with their B-spline fit and λ(s) = 1/(dt/ds) with λ̄, σλ, λ0 and the cutoff "
@@ -133,7 +133,7 @@ FIGURES = [
         "fig4_5",
         "4.5",
         "Dynamical regimes, first representation",
-        f"{_DRAW}:fig4_5",
+        f"{_DRAW}.regimes:fig4_5",
         REGIMES,
         caption="φ̄, Ā/A0 and U/Umax over the (a, b) plane look alike; the contours U/Umax = 0.95 and 0.05 (blue "
         "dashed) bound the pass-through (I, U/Umax ≥ 0.95), low-pass (II) and struggle (III, "
@@ -144,7 +144,7 @@ FIGURES = [
         "fig4_6",
         "4.6",
         "Dynamical regimes, second representation",
-        f"{_DRAW}:fig4_6",
+        f"{_DRAW}.regimes:fig4_6",
         REGIMES,
         caption="Spreads σφ, σA/Ā and σλ/λ̄ and the mean wavelength λ̄/λ0 with the homogeneity boundary "
         "σA/Ā = 0.15 (green dashed); combined regimes Ia (homogeneous pass-through), IIa (homogeneous "
@@ -155,7 +155,7 @@ FIGURES = [
         "fig4_7",
         "4.7",
         "Body shapes in the four regimes",
-        f"{_DRAW}:fig4_7",
+        f"{_DRAW}.regimes:fig4_7",
         {**REGIMES, "regime_snapshots": analysis("regime_snapshots")},
         caption="One operating point per regime (black dots) and the centreline r2 against r3 at six times of "
         "the last period (λ0 = 1, A0 = 2π): the waveform is damped in IIa and IIb, hardly moves in III, "
@@ -166,7 +166,7 @@ FIGURES = [
         "fig4_8",
         "4.8",
         "Energy components over the (a, b) plane",
-        f"{_DRAW}:fig4_8",
+        f"{_DRAW}.energetics:fig4_8",
         {**REGIMES, "energetics": analysis("energetics")},
         caption="Regime boundaries with the directions of decreasing bending rigidity B (a grows) and growing "
         "damping ξ (b grows); actuation work W/Wmin (seven decades), internal dissipation log|D_I| (ten "
@@ -179,7 +179,7 @@ FIGURES = [
         "fig4_9",
         "4.9",
         "Optimal operating point with a basal metabolic rate",
-        f"{_DRAW}:fig4_9",
+        f"{_DRAW}.basal_metabolism:fig4_9",
         BMR,
         caption="COT* = (W* + BMR*)/U* over (a, b) for BMR* = 0.1 and 10 with the regime boundaries, the line "
         "b = 10^-2.5 and the cheapest point on it; COT and U/Umax along that line (optimum in II with a "
@@ -192,7 +192,7 @@ FIGURES = [
         "video4_1",
         "Video 4.1",
         "COT and MET maps as the BMR grows",
-        f"{_DRAW}:video4_1",
+        f"{_DRAW}.basal_metabolism:video4_1",
         {"bmr_scan": analysis("bmr_scan_text"), **REGIMES},
         kind="video",
         caption="Frames of COT*/COT*min (A) and MET = 1 + W*/BMR* (B) over (a, b) as BMR* sweeps through "
