@@ -55,42 +55,7 @@ def fig4_8(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     log|D_I| (C), log|D_F| (D), D_I/D (E) and COT*/COT*min with its gradient direction (F)."""
     reg, en = inputs["regimes"], inputs["energetics"]
     fig, ax = canvas([["A", "B"], ["C", "D"], ["E", "F"]], style.DOUBLE_COLUMN, 7.6)
-    regime_cells(ax["A"], reg, "regime")
-    regime_lines(ax["A"], reg, homogeneous=True)
-    arrows, labels = {}, []
-    # a ∝ 1/B at fixed µ, f, ε (→) and b ∝ ξ (↑); both arrows start on the computed I | II boundary:
-    # the horizontal one where it runs vertically (a quarter up the panel), the vertical one where it
-    # runs horizontally (a quarter across)
-    start_B = _vertex_near(reg, "U_upper", 1, 0.25, ax["A"])
-    start_xi = _vertex_near(reg, "U_upper", 0, 0.25, ax["A"])
-    if start_B is not None:
-        labels.append(
-            _arrow(
-                ax["A"],
-                start_B,
-                (1.2, 0.0),
-                r"$B\downarrow$",
-                xytext=(3, 0),
-                textcoords="offset points",
-                ha="left",
-                va="center",
-            )
-        )
-        arrows["B_decreasing_from"] = start_B.tolist()
-    if start_xi is not None:
-        labels.append(
-            _arrow(
-                ax["A"],
-                start_xi,
-                (0.0, 0.8),
-                r"$\xi\uparrow$",
-                xytext=(0, 3),
-                textcoords="offset points",
-                ha="center",
-                va="bottom",
-            )
-        )
-        arrows["xi_increasing_from"] = start_xi.tolist()
+    labels, arrows = _boundary_directions_panel(ax["A"], reg)
     W_label = (
         r"$\log_{10}\,W/W_\mathrm{min}$"
         if en.attrs["work_normalisation"] == "min"
@@ -102,25 +67,7 @@ def fig4_8(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     maps.filled_map(ax["D"], -en["D_F"], log_values=True, cbar_label=r"$\log_{10}\,|D_F|$", failed=failed)
     maps.filled_map(ax["E"], en["D_I_share"], levels=np.linspace(0, 1, 11), cbar_label=r"$D_I\,/\,D$", failed=failed)
     maps.filled_map(ax["F"], en["COT_rel"], log_values=True, cbar_label=COT_LABEL, failed=failed)
-    direction = float(en.attrs["COT_gradient_direction_deg"])
-    centre = (np.mean(ax["F"].get_xlim()), np.mean(ax["F"].get_ylim()))
-    step = 0.9 * np.array([math.cos(math.radians(direction)), math.sin(math.radians(direction))])
-    ax["F"].annotate(
-        "",
-        xy=(centre[0] + step[0], centre[1] + step[1]),
-        xytext=centre,
-        arrowprops=dict(arrowstyle="-|>", color="#1a7f37", lw=2.0, mutation_scale=14),
-    )
-    ax["F"].annotate(
-        r"$\nabla\,\mathrm{COT}$",
-        centre,
-        xytext=(6, -12),
-        textcoords="offset points",
-        color="#1a7f37",
-        fontsize=8,
-        fontweight="bold",
-        bbox=dict(boxstyle="round,pad=0.15", fc="white", ec="none", alpha=0.8),
-    )
+    direction = _cot_gradient_arrow(ax["F"], en)
     # what the arrow means, and how the contours differ from the thesis's, above the panel (inside it
     # the longer text left the panel or met the minimum's note)
     bend = _contour_bend(en)
@@ -149,6 +96,73 @@ def fig4_8(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         "bmr_normalisation": en.attrs["bmr_normalisation"],
     }
     return FigureResult(fig, info, n_failed=int(np.asarray(failed.values, bool).sum()) if failed is not None else 0)
+
+
+def _boundary_directions_panel(ax_a, reg: xr.Dataset) -> tuple:
+    """Fig 4.8A: the regimes with the arrows of decreasing B and increasing ξ from the I | II boundary.
+    Returns (the arrows' labels, placed in the final layout; their starts for the sidecar)."""
+    regime_cells(ax_a, reg, "regime")
+    regime_lines(ax_a, reg, homogeneous=True)
+    arrows, labels = {}, []
+    # a ∝ 1/B at fixed µ, f, ε (→) and b ∝ ξ (↑); both arrows start on the computed I | II boundary:
+    # the horizontal one where it runs vertically (a quarter up the panel), the vertical one where it
+    # runs horizontally (a quarter across)
+    start_B = _vertex_near(reg, "U_upper", 1, 0.25, ax_a)
+    start_xi = _vertex_near(reg, "U_upper", 0, 0.25, ax_a)
+    if start_B is not None:
+        labels.append(
+            _arrow(
+                ax_a,
+                start_B,
+                (1.2, 0.0),
+                r"$B\downarrow$",
+                xytext=(3, 0),
+                textcoords="offset points",
+                ha="left",
+                va="center",
+            )
+        )
+        arrows["B_decreasing_from"] = start_B.tolist()
+    if start_xi is not None:
+        labels.append(
+            _arrow(
+                ax_a,
+                start_xi,
+                (0.0, 0.8),
+                r"$\xi\uparrow$",
+                xytext=(0, 3),
+                textcoords="offset points",
+                ha="center",
+                va="bottom",
+            )
+        )
+        arrows["xi_increasing_from"] = start_xi.tolist()
+    return labels, arrows
+
+
+def _cot_gradient_arrow(ax_f, en: xr.Dataset) -> float:
+    """Fig 4.8F's arrow of the mean COT* gradient direction from the panel's centre, named.  Returns the
+    direction in degrees."""
+    direction = float(en.attrs["COT_gradient_direction_deg"])
+    centre = (np.mean(ax_f.get_xlim()), np.mean(ax_f.get_ylim()))
+    step = 0.9 * np.array([math.cos(math.radians(direction)), math.sin(math.radians(direction))])
+    ax_f.annotate(
+        "",
+        xy=(centre[0] + step[0], centre[1] + step[1]),
+        xytext=centre,
+        arrowprops=dict(arrowstyle="-|>", color="#1a7f37", lw=2.0, mutation_scale=14),
+    )
+    ax_f.annotate(
+        r"$\nabla\,\mathrm{COT}$",
+        centre,
+        xytext=(6, -12),
+        textcoords="offset points",
+        color="#1a7f37",
+        fontsize=8,
+        fontweight="bold",
+        bbox=dict(boxstyle="round,pad=0.15", fc="white", ec="none", alpha=0.8),
+    )
+    return direction
 
 
 #: Fig 4.8F compares the COT* contours on either side of this a: beyond it the body wave stops travelling

@@ -68,12 +68,41 @@ def fig5_1(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     fig, panels = six_panels(stacked="E")
     ax_a, ax_b, ax_c, ax_d, ax_f = (panels[k] for k in "ABCDF")
     f_all = fm["f_rel"].values
-    shown = _in_range(f_all, options.get("f_range", F_RANGE))
+    f_window = options.get("f_range", F_RANGE)
+    shown = _in_range(f_all, f_window)
     f_rel = f_all[shown]
+    n_failed = _speed_map_panel(ax_a, fm, shown)
+    _speed_line_panel(ax_b, fm, f_rel, shown, f_window)
+    _cot_map_panels(ax_c, ax_d, fm, shown)
+    titles = _cot_line_panels(panels["E"], fm, f_rel, shown, f_window)
+    ax_f, twin_f = _bmr_scan_panel(ax_f, fm)
+    # E's titles inside their panels, placed in the final layout where they cover no curve nor the f_min
+    # line (at the fixed upper centre, the f_min line ran through the text)
+    for ax, title in titles:
+        style.place_clear(ax, style.clear_text(ax, title, fontsize=7), make_room=True)
+    f_lines = ax_f.get_lines() + twin_f.get_lines()  # F's legend clear of the three curves (was fixed at the left)
+    style.place_clear(ax_f, lambda loc: ax_f.legend(handles=f_lines, loc=loc, fontsize=6.5), make_room=True)
+    info = {
+        "f_max": json_number(fm["f_max"]),
+        "U_max_over_U_c": json_number(fm["U_max_rel"]),
+        "x_c": json_number(fm.attrs["x_c"]),
+        "a_c": json_number(fm.attrs["a_c"]),
+        "b_c": json_number(fm.attrs["b_c"]),
+        "f_min_at_beta_panel": json_number(fm["f_min"].sel(beta=float(fm.attrs["beta_panel"]))),
+        "MET_at_f_min_smallest_beta": json_number(fm["MET_at_f_min"].values[fm["beta"].values > 0][0]),
+        "characteristic": str(fm.attrs.get("characteristic", "")),
+        "thesis_f_max": THESIS_FREQUENCY_5_1["f_max"],
+        "thesis_U_max_over_U_c": THESIS_FREQUENCY_5_1["U_max"],
+    }
+    return FigureResult(fig, info, n_failed=n_failed + n_failed_of(fm, "n_failed_line"))
+
+
+def _speed_map_panel(ax_a, fm: xr.Dataset, shown) -> int:
+    """Fig 5.1A: U*/U*max over (a, b) with the speed boundaries and the frequency line.  Returns the
+    number of failed grid points."""
     handle = maps.filled_map(
         ax_a, fm["map_U_rel"], levels=np.linspace(0, 1, 11), cbar_label=r"$U^*/U^*_\mathrm{max}$", failed=fm["failed"]
     )
-    n_failed = handle.n_failed
     maps.draw_lines(ax_a, fm, ["U_upper", "U_lower"])
     _line_markers(ax_a, fm, shown)
     # which characteristic point f_c is (the thesis gives no numbers: "at the boundary between the
@@ -85,6 +114,11 @@ def fig5_1(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         x=0.03,
     )
 
+    return handle.n_failed
+
+
+def _speed_line_panel(ax_b, fm: xr.Dataset, f_rel, shown, f_window) -> None:
+    """Fig 5.1B: U*/U*max and U/U_c along the frequency line, f_max and (where it is one) the peak."""
     f_max = float(fm["f_max"])
     ax_b.plot(f_rel, fm["U_line"].values[shown], "-o", color="black", ms=3, label=r"$U^*/U^*_\mathrm{max}$")
     ax_b.set_ylabel(r"$U^*/U^*_\mathrm{max}$")
@@ -118,10 +152,12 @@ def fig5_1(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
             label=rf"$U_\mathrm{{max}}$ = {U_max:.3g} $U_c$ (thesis ≈ {thesis_u:g})",
         )
         entries.append(peak)
-    f_window = options.get("f_range", F_RANGE)
     log_x(ax_b, F_LABEL, f_window)
     style.place_clear(ax_b, lambda loc: ax_b.legend(handles=entries, loc=loc, fontsize=6.5), make_room=True)
 
+
+def _cot_map_panels(ax_c, ax_d, fm: xr.Dataset, shown) -> None:
+    """Fig 5.1C, D: COT*/COT*min over (a, b) without and with BMR, with the boundaries and the line."""
     for ax, name, label in (
         (ax_c, "map_COT_rel", r"$\log_{10}$ COT*/COT*$_\mathrm{min}$"),
         (ax_d, "map_COT_bmr_rel", r"$\log_{10}$ COT*/COT*$_\mathrm{min}$"),
@@ -138,7 +174,11 @@ def fig5_1(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     # left-aligned: centred, it ran into the failed-point note at the right
     ax_d.set_title(rf"BMR* = {fm.attrs['beta_panel']:g} $W^*_c$", fontsize=8, loc="left", x=0.06)
 
-    top, bottom = panels["E"]
+
+def _cot_line_panels(panel_e, fm: xr.Dataset, f_rel, shown, f_window) -> tuple:
+    """Fig 5.1E: COT/COT_c along the frequency line without BMR (top) and with it (bottom, with f_min).
+    Returns the (axis, title) pairs, placed in the final layout."""
+    top, bottom = panel_e
     beta = float(fm.attrs["beta_panel"])
     titles = ((top, "no BMR"), (bottom, rf"BMR = {beta:g} $W_c/T_c$" + "\n" + r"dashed: $f_\mathrm{min}$"))
     for ax, b in ((top, 0.0), (bottom, beta)):
@@ -149,6 +189,11 @@ def fig5_1(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     plt.setp(top.get_xticklabels(), visible=False)
     log_x(bottom, F_LABEL, f_window)
 
+    return titles
+
+
+def _bmr_scan_panel(ax_f, fm: xr.Dataset) -> tuple:
+    """Fig 5.1F: f_min/f_max, U/U_max and the MET at f_min against BMR.  Returns (the axis, its twin)."""
     scan = fm["beta"].values > 0
     betas = fm["beta"].values[scan]
     ax_f.plot(betas, fm["f_min_rel"].values[scan], color=YELLOW, label=r"$f_\mathrm{min}/f_\mathrm{max}$")
@@ -161,22 +206,4 @@ def fig5_1(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     twin_f.tick_params(axis="y", colors=GREEN)
     ax_f.set_xscale("log")
     ax_f.set_xlabel(r"BMR $T_c/W_c$")
-    # E's titles inside their panels, placed in the final layout where they cover no curve nor the f_min
-    # line (at the fixed upper centre, the f_min line ran through the text)
-    for ax, title in titles:
-        style.place_clear(ax, style.clear_text(ax, title, fontsize=7), make_room=True)
-    f_lines = ax_f.get_lines() + twin_f.get_lines()  # F's legend clear of the three curves (was fixed at the left)
-    style.place_clear(ax_f, lambda loc: ax_f.legend(handles=f_lines, loc=loc, fontsize=6.5), make_room=True)
-    info = {
-        "f_max": json_number(fm["f_max"]),
-        "U_max_over_U_c": json_number(fm["U_max_rel"]),
-        "x_c": json_number(fm.attrs["x_c"]),
-        "a_c": json_number(fm.attrs["a_c"]),
-        "b_c": json_number(fm.attrs["b_c"]),
-        "f_min_at_beta_panel": json_number(fm["f_min"].sel(beta=beta)),
-        "MET_at_f_min_smallest_beta": json_number(fm["MET_at_f_min"].values[scan][0]),
-        "characteristic": str(fm.attrs.get("characteristic", "")),
-        "thesis_f_max": thesis_f,
-        "thesis_U_max_over_U_c": thesis_u,
-    }
-    return FigureResult(fig, info, n_failed=n_failed + n_failed_of(fm, "n_failed_line"))
+    return ax_f, twin_f

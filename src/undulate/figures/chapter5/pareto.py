@@ -135,70 +135,122 @@ def ext5_pareto(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult
     ncols = 2 if len(panels) > 1 else 1
     nrows = max(1, math.ceil(len(panels) / ncols))
     fig, axes = style.figure(nrows, ncols, height=2.4 * nrows + 0.9)
-    speed = pa["speed"].values
     targets = pa["target"].values
     ratios: dict[str, dict] = {}
     y_top, off_scale = 1.0, []  # off_scale: (ratio, speed, strategy, case) of what the y range leaves out
     fit_from = float(np.nanmin(targets)) - PARETO_Y_FIT_BELOW_TARGETS
     x_low = float(np.nanmin(targets)) - 0.45
     for ax, site in zip(axes, panels):
-        sub = pa.sel(site=site)
-        ratios[site] = {}
-        for case in cases:
-            joint = sub["front_COT"].sel(case=case, strategy="joint").values
-            for strategy in ("frequency", "waveform"):
-                with np.errstate(invalid="ignore", divide="ignore"):
-                    ratio = sub["front_COT"].sel(case=case, strategy=strategy).values / joint
-                shown = np.isfinite(ratio)
-                if not shown.any():
-                    continue
-                fitted = shown & (speed <= 1.0 + 1e-9) & (speed >= fit_from - 1e-9)
-                y_top = max(y_top, float(np.nanmax(ratio[fitted], initial=1.0)))
-                visible = shown & (speed <= 1.0 + 1e-9) & (speed >= x_low)
-                if visible.any():
-                    k = int(np.nanargmax(np.where(visible, ratio, np.nan)))
-                    off_scale.append((float(ratio[k]), float(speed[k]), strategy, case))
-                ax.plot(speed[shown], ratio[shown], color=STRATEGY_STYLES[strategy]["color"], **CASE_STYLES[case])
-                at = [float(np.interp(t, speed[shown], ratio[shown], left=np.nan, right=np.nan)) for t in targets]
-                ax.plot(targets, at, ls="", ms=4, mfc="white", mew=1.0, **STRATEGY_STYLES[strategy])
-                ratios[site][f"{strategy}/{case}"] = [json_number(v) for v in at]
-            with np.errstate(invalid="ignore", divide="ignore"):
-                refined = sub["refined_COT"].sel(case=case).values / np.interp(targets, speed, joint)
-            if np.isfinite(refined).any():
-                ax.plot(
-                    targets,
-                    refined,
-                    "*",
-                    color=YELLOW if case == "BMR" else "0.35",
-                    mec="black",
-                    mew=0.4,
-                    ms=8,
-                    zorder=6,
-                )
-                ratios[site][f"refined_joint/{case}"] = [json_number(v) for v in refined]
-        ax.axhline(1.0, color="black", lw=1.0)
-        ax.set_xlim(x_low, 1.0)
-        ax.set_xlabel(r"$U\,/\,U_\mathrm{top}$")
-        ax.set_ylabel(RATIO_LABEL)
+        ratios[site], site_top, site_off_scale = _pareto_site_panel(ax, pa, site, cases, fit_from, x_low)
+        y_top = max(y_top, site_top)
+        off_scale += site_off_scale
         ax.set_title(_pareto_title(pa, site, fm), fontsize=7, loc="left")
     for ax in axes[len(panels) :]:
         ax.set_visible(False)
-    # refined joint optima can lie below the grid's joint front (ratio < 1): keep them in view
-    plotted = [v for site in ratios.values() for values in site.values() for v in values if v is not None]
-    y_low = min([1.0, *plotted])
-    # a log ratio axis fitted to the speeds of the question (U/U_top ≥ lowest target − 0.2): on a linear axis
-    # up to the slow end's ratios (~8) the 3–30 % between the fronts near the targets were a few pixels
-    y_lim = (min(0.97, 0.97 * y_low), max(1.1, 1.05 * y_top))
+    y_lim = _pareto_log_ratio_axes(axes[: len(panels)], ratios, y_top)
+    scale_text = _pareto_scale_text(off_scale, y_lim, fit_from)
+    flat = _pareto_flat_note(pa, panels, cases)
+    note = "\n".join(t for t in (flat["text"], scale_text) if t)
+    _pareto_legend(fig, cases, note)
+    takeaway = _pareto_takeaway(ratios, [float(t) for t in targets])
+    fixed = FIXED_WAVEFORM_TEXT.get(
+        str(pa.attrs.get("fixed_waveform", "observed")), str(pa.attrs.get("fixed_waveform"))
+    )
+    fig.suptitle(
+        takeaway["text"] + "\n" + rf"frequency only: {fixed};  BMR = {float(pa.attrs.get('bmr_fraction', 0.1)):g} "
+        r"$W_\mathrm{top}$;  $U_\mathrm{top}$, $W_\mathrm{top}$: the fastest waveform at the site's frequency",
+        fontsize=7.5,
+    )
+    info = {
+        "sites": sites,
+        "cases": cases,
+        "ratio_to_joint_at_targets": ratios,
+        "takeaway": takeaway,
+        "bases": SAVING_BASES,
+        "fixed_waveform": str(pa.attrs.get("fixed_waveform", "observed")),
+        "bmr_fraction": json_number(pa.attrs.get("bmr_fraction", 0.1)),
+        **_pareto_gains(pa, panels, cases),
+        "targets": [json_number(v) for v in targets],
+        "y_scale": "log",
+        "y_limits": [float(v) for v in y_lim],
+        "y_fitted_from_speed": fit_from,
+        "flat_note": flat,
+        "note": note,
+    }
+    return FigureResult(fig, info)
+
+
+def _pareto_site_panel(ax, pa: xr.Dataset, site: str, cases, fit_from: float, x_low: float) -> tuple:
+    """One site's panel: each single strategy's front over the joint grid front (a line per cost case,
+    markers at the targets) and the refined joint optima as stars.  Returns (the ratios at the targets by
+    "<strategy>/<case>", the largest ratio at the fitted speeds, what the y range may leave out)."""
+    sub = pa.sel(site=site)
+    speed, targets = pa["speed"].values, pa["target"].values
+    ratios: dict[str, list] = {}
+    y_top, off_scale = 1.0, []
+    for case in cases:
+        joint = sub["front_COT"].sel(case=case, strategy="joint").values
+        for strategy in ("frequency", "waveform"):
+            with np.errstate(invalid="ignore", divide="ignore"):
+                ratio = sub["front_COT"].sel(case=case, strategy=strategy).values / joint
+            shown = np.isfinite(ratio)
+            if not shown.any():
+                continue
+            fitted = shown & (speed <= 1.0 + 1e-9) & (speed >= fit_from - 1e-9)
+            y_top = max(y_top, float(np.nanmax(ratio[fitted], initial=1.0)))
+            visible = shown & (speed <= 1.0 + 1e-9) & (speed >= x_low)
+            if visible.any():
+                k = int(np.nanargmax(np.where(visible, ratio, np.nan)))
+                off_scale.append((float(ratio[k]), float(speed[k]), strategy, case))
+            ax.plot(speed[shown], ratio[shown], color=STRATEGY_STYLES[strategy]["color"], **CASE_STYLES[case])
+            at = [float(np.interp(t, speed[shown], ratio[shown], left=np.nan, right=np.nan)) for t in targets]
+            ax.plot(targets, at, ls="", ms=4, mfc="white", mew=1.0, **STRATEGY_STYLES[strategy])
+            ratios[f"{strategy}/{case}"] = [json_number(v) for v in at]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            refined = sub["refined_COT"].sel(case=case).values / np.interp(targets, speed, joint)
+        if np.isfinite(refined).any():
+            ax.plot(
+                targets,
+                refined,
+                "*",
+                color=YELLOW if case == "BMR" else "0.35",
+                mec="black",
+                mew=0.4,
+                ms=8,
+                zorder=6,
+            )
+            ratios[f"refined_joint/{case}"] = [json_number(v) for v in refined]
+    ax.axhline(1.0, color="black", lw=1.0)
+    ax.set_xlim(x_low, 1.0)
+    ax.set_xlabel(r"$U\,/\,U_\mathrm{top}$")
+    ax.set_ylabel(RATIO_LABEL)
+    return ratios, y_top, off_scale
+
+
+def _pareto_log_ratio_axes(axes, ratios: Mapping[str, Mapping[str, list]], y_top: float) -> tuple:
+    """One logarithmic ratio axis for every panel, from below the lowest ratio drawn (refined joint optima
+    can lie below the grid's joint front, ratio < 1: kept in view) up to ``y_top``.  Returns its limits.
+
+    Fitted to the speeds of the question (U/U_top ≥ lowest target − 0.2): on a linear axis up to the slow
+    end's ratios (~8) the 3–30 % between the fronts near the targets were a few pixels."""
     from matplotlib.ticker import FixedLocator, NullFormatter, NullLocator
 
+    plotted = [v for site in ratios.values() for values in site.values() for v in values if v is not None]
+    y_low = min([1.0, *plotted])
+    y_lim = (min(0.97, 0.97 * y_low), max(1.1, 1.05 * y_top))
     ticks = [t for t in PARETO_Y_TICKS if y_lim[0] <= t <= y_lim[1]]
-    for ax in axes[: len(panels)]:
+    for ax in axes:
         ax.set_yscale("log")
         ax.set_ylim(*y_lim)
         ax.yaxis.set_major_locator(FixedLocator(ticks))
         ax.yaxis.set_major_formatter(lambda v, _pos: f"{v:g}")
         ax.yaxis.set_minor_locator(NullLocator())
         ax.yaxis.set_minor_formatter(NullFormatter())
+    return y_lim
+
+
+def _pareto_scale_text(off_scale: list, y_lim: tuple, fit_from: float) -> str:
+    """The note's line on the y axis: where it is fitted, and the largest ratio it leaves out (if any)."""
     beyond = [o for o in off_scale if o[0] > y_lim[1]]
     scale_text = rf"y: log scale fitted to $U/U_\mathrm{{top}}$ ≥ {fit_from:g} (up to {y_lim[1]:.2f})"
     if beyond:
@@ -207,7 +259,12 @@ def ext5_pareto(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult
             f"; slower, {STRATEGY_LABELS[worst[2]]} {'with' if worst[3] == 'BMR' else 'without'} BMR leaves it "
             rf"(up to {worst[0]:.1f} at $U/U_\mathrm{{top}}$ = {worst[1]:.2f})"
         )
-    flat = _pareto_flat_note(pa, panels, cases)
+    return scale_text
+
+
+def _pareto_legend(fig, cases, note: str) -> None:
+    """The legend under the panels: the strategies, the cost cases, the joint grid front and the refined
+    stars, with ``note`` as its title."""
     from matplotlib.lines import Line2D
 
     handles = [
@@ -240,25 +297,12 @@ def ext5_pareto(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult
             label="joint optimum refined by simulation, over the grid front (grey: without BMR)",
         ),
     ]
-    note = "\n".join(t for t in (flat["text"], scale_text) if t)
     fig.legend(handles=handles, loc="outside lower center", ncols=3, fontsize=6.5, title=note, title_fontsize=6.5)
-    takeaway = _pareto_takeaway(ratios, [float(t) for t in targets])
-    fixed = FIXED_WAVEFORM_TEXT.get(
-        str(pa.attrs.get("fixed_waveform", "observed")), str(pa.attrs.get("fixed_waveform"))
-    )
-    fig.suptitle(
-        takeaway["text"] + "\n" + rf"frequency only: {fixed};  BMR = {float(pa.attrs.get('bmr_fraction', 0.1)):g} "
-        r"$W_\mathrm{top}$;  $U_\mathrm{top}$, $W_\mathrm{top}$: the fastest waveform at the site's frequency",
-        fontsize=7.5,
-    )
-    info = {
-        "sites": sites,
-        "cases": cases,
-        "ratio_to_joint_at_targets": ratios,
-        "takeaway": takeaway,
-        "bases": SAVING_BASES,
-        "fixed_waveform": str(pa.attrs.get("fixed_waveform", "observed")),
-        "bmr_fraction": json_number(pa.attrs.get("bmr_fraction", 0.1)),
+
+
+def _pareto_gains(pa: xr.Dataset, panels, cases) -> dict:
+    """The sidecar's gains of the product (the refined joint optima over each strategy's grid front)."""
+    return {
         "gain_vs_frequency": {
             f"{s}/{c}": [json_number(v) for v in pa["gain_frequency"].sel(site=s, case=c).values]
             for s in panels
@@ -269,14 +313,7 @@ def ext5_pareto(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult
             for s in panels
             for c in cases
         },
-        "targets": [json_number(v) for v in targets],
-        "y_scale": "log",
-        "y_limits": [float(v) for v in y_lim],
-        "y_fitted_from_speed": fit_from,
-        "flat_note": flat,
-        "note": note,
     }
-    return FigureResult(fig, info)
 
 
 def _pareto_takeaway(ratios: Mapping[str, Mapping[str, list]], targets: Sequence[float]) -> dict:

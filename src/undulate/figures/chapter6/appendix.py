@@ -105,6 +105,40 @@ def figA_2(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         # ticks on the round levels only (every other one when there are many)
         handle.colorbar.set_ticks(levels[:: max(1, len(levels) // 6)])
         handle.colorbar.ax.yaxis.set_major_formatter(matplotlib.ticker.FormatStrFormatter("%.1f"))
+    _mark_waveforms(axes, ds)
+    axes[1].set_title(rf"BMR/$W_c$ = {json_value(ds, 'beta'):g}", fontsize=8)
+    # one legend below both maps: the maps fill their panels, a legend inside covers them
+    handles = [h for h in axes[0].get_lines() + axes[1].get_lines() if not h.get_label().startswith("_")]
+    fig.legend(handles=handles, loc="outside lower center", ncols=len(handles), fontsize=6.5)
+    failed = ~usable(ds["status"])
+    n_failed = int(failed.sum())
+    if n_failed:
+        style.annotate_dropped(axes[0], n_failed, "failed point (bridged in the spline)", where="lower right")
+    info = {
+        key: json_value(ds, key)
+        for key in (
+            "fastest_lam0",
+            "fastest_c0",
+            "fastest_A0",
+            "min_lam0",
+            "min_c0",
+            "min_A0",
+            "lam_c",
+            "A_c",
+            "W_c",
+            "beta",
+            "a",
+            "b",
+            "fastest_on_grid_edge",
+            "min_on_grid_edge",
+        )
+    }
+    return FigureResult(fig, info, n_failed=n_failed)
+
+
+def _mark_waveforms(axes, ds: xr.Dataset) -> None:
+    """Fig A.2's marks: the fastest waveform (black cross) on both maps; the most efficient one (red cross)
+    and C. elegans's own (square) on the COT map."""
     fastest = (
         rf"fastest ($\lambda_0$ = {json_value(ds, 'fastest_lam0'):.2f}, $A_0$ = {json_value(ds, 'fastest_A0'):.2f})"
     )
@@ -142,34 +176,6 @@ def figA_2(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         mew=1.2,
         label=rf"C. elegans ($\lambda$ = {json_value(ds, 'lam_c'):.2f}, $A$ = {json_value(ds, 'A_c'):.2f})",
     )
-    axes[1].set_title(rf"BMR/$W_c$ = {json_value(ds, 'beta'):g}", fontsize=8)
-    # one legend below both maps: the maps fill their panels, a legend inside covers them
-    handles = [h for h in axes[0].get_lines() + axes[1].get_lines() if not h.get_label().startswith("_")]
-    fig.legend(handles=handles, loc="outside lower center", ncols=len(handles), fontsize=6.5)
-    failed = ~usable(ds["status"])
-    n_failed = int(failed.sum())
-    if n_failed:
-        style.annotate_dropped(axes[0], n_failed, "failed point (bridged in the spline)", where="lower right")
-    info = {
-        key: json_value(ds, key)
-        for key in (
-            "fastest_lam0",
-            "fastest_c0",
-            "fastest_A0",
-            "min_lam0",
-            "min_c0",
-            "min_A0",
-            "lam_c",
-            "A_c",
-            "W_c",
-            "beta",
-            "a",
-            "b",
-            "fastest_on_grid_edge",
-            "min_on_grid_edge",
-        )
-    }
-    return FigureResult(fig, info, n_failed=n_failed)
 
 
 # ============================================================================ Fig A.3
@@ -180,14 +186,31 @@ def figA_3(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     panel); the least-squares profile S(Kc) with its confidence range (B) and the residuals (C)."""
     ds = inputs["drag_fit"]
     fig, axes = style.figure(1, 3, width="double", height=2.8, gridspec_kw={"width_ratios": [2.0, 1.0, 1.0]})
+    best = json_value(ds, "Kc_best")
+    study = ds["data_study"].values.astype(str)
+    xi = _speeds_panel(fig, axes[0], ds, best, study)
+    _profile_panel(axes[1], ds, best)
+    _residuals_panel(axes[2], ds, study)
+    info = {
+        "Kc_best": best,
+        "Kc_range": [json_value(ds, "Kc_low"), json_value(ds, "Kc_high")],
+        "rms_mm_s": json_value(ds, "rms"),
+        "n_data": int(ds.attrs.get("n_data", 0)),
+        "Kc_rft": json_value(ds, "Kc_rft"),
+        "range_clipped": bool(ds.attrs.get("range_clipped", 0)),
+        "xi_s": float(xi) if xi is not None else None,
+    }
+    return FigureResult(fig, info, n_failed=int(ds.attrs.get("n_failed", 0)))
+
+
+def _speeds_panel(fig, ax, ds: xr.Dataset, best: float, study):
+    """Fig A.3A (the thesis panel): U against µ per Kc, the best Kc dashed, the Sznitman and Gagnon speeds;
+    the ξ used named under the figure.  Returns that ξ (the product's attribute; None: not recorded)."""
     mu, kc = ds["mu"].values, ds["Kc"].values
     colours = style.discrete_colours(len(kc))
-    ax = axes[0]
     for i, colour in enumerate(colours):
         ax.plot(mu, ds["U_mm_s"].isel(Kc=i).values, color=colour, lw=0.9)
-    best = json_value(ds, "Kc_best")
     ax.plot(mu, ds["U_best_mm_s"].values, "k--", lw=1.4, label=rf"best $K_c$ = {best:.2f}")
-    study = ds["data_study"].values.astype(str)
     for name, marker in (("Sznitman", "o"), ("Gagnon", "s")):
         sel = study == name
         ax.plot(
@@ -221,8 +244,11 @@ def figA_3(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         r"$\eta = 10^{3.35}$ Pa s",
         fontsize=7,
     )
+    return xi
 
-    ax = axes[1]
+
+def _profile_panel(ax, ds: xr.Dataset, best: float) -> None:
+    """Fig A.3B: the least-squares profile S(Kc) with its confidence range and the best Kc."""
     ax.plot(ds["Kc_fine"].values, ds["ssr"].values, "k-")
     ax.axvspan(
         json_value(ds, "Kc_low"),
@@ -245,7 +271,9 @@ def figA_3(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         make_room=True,
     )
 
-    ax = axes[2]
+
+def _residuals_panel(ax, ds: xr.Dataset, study) -> None:
+    """Fig A.3C: model minus data at each measured µ (the points outside the µ range counted)."""
     for name, marker in (("Sznitman", "o"), ("Gagnon", "s")):
         sel = study == name
         ax.plot(
@@ -263,13 +291,3 @@ def figA_3(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     n_unused = int(np.sum(~np.isfinite(ds["residual"].values)))
     if n_unused:
         style.annotate_dropped(ax, n_unused, "data point outside the µ range", where="upper right")
-    info = {
-        "Kc_best": best,
-        "Kc_range": [json_value(ds, "Kc_low"), json_value(ds, "Kc_high")],
-        "rms_mm_s": json_value(ds, "rms"),
-        "n_data": int(ds.attrs.get("n_data", 0)),
-        "Kc_rft": json_value(ds, "Kc_rft"),
-        "range_clipped": bool(ds.attrs.get("range_clipped", 0)),
-        "xi_s": float(xi) if xi is not None else None,
-    }
-    return FigureResult(fig, info, n_failed=int(ds.attrs.get("n_failed", 0)))

@@ -32,6 +32,18 @@ def fig6_3(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     fig, axes = style.figure(2, 3, width="double", height=4.8)
     mu = ds["mu"].values
     mu_ip_bar = 10 ** json_value(ds, "log10_mu_ip_bar")
+    placements = _share_panels(fig, axes, ds, mu, mu_ip_bar)
+    placements += _mu_ip_panels(axes, ds, mu_ip_bar)
+    handle = _log_error_map_panel(axes[4], ds)
+    _example_panel(axes[5], ds, mu, mu_ip_bar)
+    for place in placements:
+        place()
+    return FigureResult(fig, _inference_info(ds), n_failed=int(ds.attrs.get("n_failed", 0)) + handle.n_failed)
+
+
+def _share_panels(fig, axes, ds, mu, mu_ip_bar) -> list:
+    """Fig 6.3A, B: D_I/D against µ per E (at the ξ slice) and per ξ (at the E slice), with µ_ip and µ̄_ip.
+    Returns the placements of their labels, made last in the final layout."""
     for ax, share, log_ip, dim, symbol, units in (
         (axes[0], ds["share_at_xi"], ds["log10_mu_ip_at_xi"], "E", "E", "Pa"),
         (axes[1], ds["share_at_E"], ds["log10_mu_ip_at_E"], "xi", r"\xi", "s"),
@@ -53,8 +65,13 @@ def fig6_3(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     # panels), where they cover no curve
     axes[0].set_title(rf"$\xi = {_power(json_value(ds, 'xi_slice'))}$ s", fontsize=8)
     axes[1].set_title(rf"$E = {_power(json_value(ds, 'E_slice'))}$ Pa", fontsize=8)
-    placements = [lambda: style.place_clear(axes[0], lambda loc: axes[0].legend(loc=loc, fontsize=7), make_room=True)]
+    return [lambda: style.place_clear(axes[0], lambda loc: axes[0].legend(loc=loc, fontsize=7), make_room=True)]
 
+
+def _mu_ip_panels(axes, ds, mu_ip_bar) -> list:
+    """Fig 6.3C, D: E and ξ against µ_ip with the fitted value of each.  Returns the placements of the
+    values' labels, made last in the final layout."""
+    placements = []
     for ax, log_ip, dim, label, symbol, units, fitted in (
         (axes[2], ds["log10_mu_ip_at_xi"], "E", r"$E$ / Pa", "E", "Pa", 10 ** json_value(ds, "log10_E_at_xi")),
         (axes[3], ds["log10_mu_ip_at_E"], "xi", r"$\xi$ / s", r"\xi", "s", 10 ** json_value(ds, "log10_xi_at_E")),
@@ -81,8 +98,12 @@ def fig6_3(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
                 color=BAND_COLOUR,
             )
         )
+    return placements
 
-    ax = axes[4]
+
+def _log_error_map_panel(ax, ds):
+    """Fig 6.3E: the log-error map over (E, ξ) with the constant-η line, the free fit, the crossings and
+    the example of F; its legend above the map."""
     error = ds["log_error"]
     finite = error.values[np.isfinite(error.values)]
     limit = np.ceil(2 * np.max(np.abs(finite))) / 2 if finite.size else 1.0
@@ -146,8 +167,11 @@ def fig6_3(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     ax.legend(
         handles, labels, loc="lower left", bbox_to_anchor=(0.0, 1.0), fontsize=6, borderaxespad=0.2, handlelength=1.8
     )
+    return handle
 
-    ax = axes[5]
+
+def _example_panel(ax, ds, mu, mu_ip_bar) -> None:
+    """Fig 6.3F: D_I/D against µ of the example body, its µ_ip and µ̄_ip."""
     ax.plot(mu, ds["example_share"].values, "k-", marker="o", ms=3)
     ax.plot([10 ** json_value(ds, "example_log10_mu_ip")], [0.5], ls="", marker="o", color="black", ms=5)
     mu_ip_line(ax, mu_ip_bar, label=None)
@@ -163,8 +187,10 @@ def fig6_3(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         fontsize=7.5,
         va="bottom",
     )
-    for place in placements:
-        place()
+
+
+def _inference_info(ds) -> dict:
+    """Fig 6.3's sidecar: the inferred E, ξ, η and their fits, µ̄_ip and how it was found."""
     info = {
         key: json_value(ds, key)
         for key in (
@@ -184,4 +210,4 @@ def fig6_3(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     }
     info["mu_ip_method"] = ds.attrs.get("mu_ip_method", "")
     info["n_bodies_without_crossing"] = int(ds.attrs.get("n_no_crossing", 0))
-    return FigureResult(fig, info, n_failed=int(ds.attrs.get("n_failed", 0)) + handle.n_failed)
+    return info

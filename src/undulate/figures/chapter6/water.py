@@ -29,7 +29,37 @@ def fig6_2(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     f = ds["f_line"].values
     f_c, f_max, f_min = json_value(ds, "f_c"), json_value(ds, "f_max"), json_value(ds, "f_min")
 
-    ax = axes[0]
+    handle = _speed_map_panel(axes[0], ds)
+    band, f_max_note, at_end = _speed_line_panel(axes[1], ds, f, f_max)
+    beta_panel = _cot_line_panel(axes[2], ds, f, f_min, f_c)
+    beta_max = _f_min_panel(axes[3], ds, f_min, f_c, beta_panel)
+    fig.suptitle(rf"C. elegans in water: $\xi$ = {json_value(ds, 'xi'):g} s, $f_c$ = {f_c:.3g} Hz", fontsize=8)
+    n_failed = int(ds.attrs.get("n_failed_grid", 0)) + int(ds.attrs.get("n_failed_line", 0))
+    info = {
+        "f_max_sampled_at_line_end": bool(at_end),
+        "a_c": json_value(ds, "a_c"),
+        "b_c": json_value(ds, "b_c"),
+        "f_c_Hz": f_c,
+        "xi_s": json_value(ds, "xi"),
+        "f_max_Hz": f_max,
+        "f_max_note": f_max_note,
+        "f_max_is_extremum": _is_extremum(f_max_note),
+        "thesis_beta_max": THESIS_BETA_MAX,
+        "thesis_MET_min": THESIS_MET_MIN,
+        "f_max_on_line_end": int(ds["f_max_on_line_end"].values),
+        "f_min_Hz": f_min,
+        "beta": beta_panel,
+        "beta_max": beta_max,
+        "MET_min": json_value(ds, "MET_min"),
+        "U_rel_at_characteristic_point": json_value(ds, "U_rel_c"),
+        "observed_band_Hz": list(band),
+        "n_failed_map": handle.n_failed,
+    }
+    return FigureResult(fig, info, n_failed=n_failed)
+
+
+def _speed_map_panel(ax, ds):
+    """Fig 6.2A: U*/U*max over (a, b) with the regime lines, the frequency line and (a_c, b_c)."""
     failed = ds["regime"] == 0
     handle = maps.filled_map(
         ax, ds["U_rel"], levels=np.linspace(0, 1, 11), cbar_label=r"$U^*/U^*_\mathrm{max}$", failed=failed
@@ -67,8 +97,13 @@ def fig6_2(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         lambda loc: ax.legend(loc=loc, fontsize=7),
         outside=lambda: ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.2), ncols=2, fontsize=6.5),
     )
+    return handle
 
-    ax = axes[1]
+
+def _speed_line_panel(ax, ds, f, f_max) -> tuple:
+    """Fig 6.2B: the speed along the frequency line (relative, left; body lengths per second, right) with
+    the observed band and f_max.  Returns (observed band, f_max's reason, whether the largest sample is
+    the line's end)."""
     band = (json_value(ds, "observed_f_low"), json_value(ds, "observed_f_high"))
     ax.axvspan(*band, color=OBSERVED_COLOUR, alpha=0.6, lw=0, label="observed $f$")
     ax.plot(f, ds["U_line_rel"].values, "k-", marker="o", ms=3, label=r"$U^*/U^*_\mathrm{max}$")
@@ -109,8 +144,11 @@ def fig6_2(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         lambda loc: ax.legend(lines[0] + extra[0], lines[1] + extra[1], loc=loc, fontsize=6.5, handlelength=1.8),
         make_room=True,
     )
+    return band, f_max_note, at_end
 
-    ax = axes[2]
+
+def _cot_line_panel(ax, ds, f, f_min, f_c) -> float:
+    """Fig 6.2C: COT/COT_c along the frequency line at the panel's β, with f_min and f_c.  Returns that β."""
     beta_panel = json_value(ds, "beta_panel")
     cot = ds["COT_rel_line"].sel(beta=beta_panel).values
     ax.plot(f, cot, "k-", marker="o", ms=3)
@@ -122,8 +160,11 @@ def fig6_2(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     _frequency_axis(ax)
     # clear of the curve and of the f_min and f_c lines (at the upper centre, f_min's line crossed its text)
     style.place_clear(ax, lambda loc: ax.legend(loc=loc, fontsize=7), make_room=True)
+    return beta_panel
 
-    ax = axes[3]
+
+def _f_min_panel(ax, ds, f_min, f_c, beta_panel) -> float:
+    """Fig 6.2D: f_min against β with f_c, β_max and MET_min.  Returns β_max."""
     beta = ds["beta"].values
     ax.plot(beta, ds["f_min_beta"].values, "k-")
     beta_max = json_value(ds, "beta_max")
@@ -163,29 +204,7 @@ def fig6_2(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     ax.set_ylabel(r"$f_\mathrm{min}$ / Hz")
     # a corner clear of the lines (the f_c line crosses the whole panel), else one made above them
     style.place_clear(ax, lambda loc: ax.legend(loc=loc, fontsize=6.5, handlelength=1.5), make_room=True)
-    fig.suptitle(rf"C. elegans in water: $\xi$ = {json_value(ds, 'xi'):g} s, $f_c$ = {f_c:.3g} Hz", fontsize=8)
-    n_failed = int(ds.attrs.get("n_failed_grid", 0)) + int(ds.attrs.get("n_failed_line", 0))
-    info = {
-        "f_max_sampled_at_line_end": bool(at_end),
-        "a_c": json_value(ds, "a_c"),
-        "b_c": json_value(ds, "b_c"),
-        "f_c_Hz": f_c,
-        "xi_s": json_value(ds, "xi"),
-        "f_max_Hz": f_max,
-        "f_max_note": f_max_note,
-        "f_max_is_extremum": _is_extremum(f_max_note),
-        "thesis_beta_max": THESIS_BETA_MAX,
-        "thesis_MET_min": THESIS_MET_MIN,
-        "f_max_on_line_end": int(ds["f_max_on_line_end"].values),
-        "f_min_Hz": f_min,
-        "beta": beta_panel,
-        "beta_max": beta_max,
-        "MET_min": json_value(ds, "MET_min"),
-        "U_rel_at_characteristic_point": json_value(ds, "U_rel_c"),
-        "observed_band_Hz": list(band),
-        "n_failed_map": handle.n_failed,
-    }
-    return FigureResult(fig, info, n_failed=n_failed)
+    return beta_max
 
 
 #: §6.2 (thesis p. 9047): f_min = f_c = 1.71 Hz gives BMR/W_c = 1.44 and MET = 1.70
