@@ -32,7 +32,7 @@ import numpy as np
 from undulate.analysis import regimes, waves
 from undulate.model.parameters import make_parameters
 from undulate.model.solver import simulate_batch
-from undulate.pipeline.jobs import _select_fields  # the pipeline's own field reduction of a point file
+from undulate.pipeline.point_contents import _select_fields  # the pipeline's own field reduction of a point file
 from undulate.pipeline.sweeps import FieldSpec
 
 #: one (a, b) per regime of Fig 4.6E: I (pass-through), IIa/IIb (low-pass, homogeneous / not), III (struggling)

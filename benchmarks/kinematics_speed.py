@@ -5,7 +5,8 @@ default numerics) once, then, in fresh processes alternating previous (A) and cu
 ``--repeats`` (>= 3) each, times per point:
 
 estimator   `point_kinematics` on the per-point Datasets of a batch (built untimed beforehand);
-in memory   what a simulate job pays for the kinematics of a stored batch (`jobs._batch_kinematics`:
+in memory   what a simulate job pays for the kinematics of a stored batch (`batch_simulation._batch_kinematics`,
+            `jobs._batch_kinematics` before the split:
             the per-point views of the batch's fields, `store.point_fields`, then
             `kinematics.kinematics_record`).
 
@@ -77,7 +78,12 @@ def _exact(value) -> object:
 def _child(name: str, n_points: int, pickle_path: str, workdir: str) -> None:
     """One measurement in this process (whichever ``undulate`` is first on the path)."""
     from undulate.analysis.waves import point_kinematics
-    from undulate.pipeline import jobs, store
+    from undulate.pipeline import store
+
+    try:
+        from undulate.pipeline.batch_simulation import _batch_kinematics
+    except ImportError:  # a commit from before the simulation job was split into modules
+        from undulate.pipeline.jobs import _batch_kinematics
 
     _, sweep, _ = _sweep(name, n_points)
     with open(pickle_path, "rb") as fh:
@@ -97,9 +103,7 @@ def _child(name: str, n_points: int, pickle_path: str, workdir: str) -> None:
 
     kin, est_wall, est_cpu = clocked(lambda: [point_kinematics(ds, **options) for ds in datasets])
     records, mem_wall, mem_cpu = clocked(
-        lambda: {
-            pid: r for batch, fields in batches for pid, r in jobs._batch_kinematics(batch, fields, options).items()
-        }
+        lambda: {pid: r for batch, fields in batches for pid, r in _batch_kinematics(batch, fields, options).items()}
     )
     out = {
         "n": len(datasets),

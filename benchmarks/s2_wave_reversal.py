@@ -20,7 +20,7 @@ import numpy as np
 from undulate.analysis import waves
 from undulate.model.solver import simulate_batch
 from undulate.pipeline.cache import load_config
-from undulate.pipeline.jobs import _select_fields
+from undulate.pipeline.point_contents import _select_fields
 from undulate.pipeline.sweeps import expand_sweep
 
 CUTS = (0.5, 0.7, 0.9)

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import fake_solver
-from undulate.pipeline import jobs, store
+from undulate.pipeline import job_log, jobs, point_contents, results_dir, simulators, store, store_reuse
 from undulate.pipeline.chunking import chunk_marker_path
 from undulate.pipeline.sweeps import expand_sweep
 
@@ -191,7 +191,7 @@ def test_long_jobs_log_progress(tmp_path, monkeypatch, caplog):
     import logging
     import time
 
-    monkeypatch.setattr(jobs, "PROGRESS_INTERVAL", 0.05)
+    monkeypatch.setattr(job_log, "PROGRESS_INTERVAL", 0.05)
 
     def slow(params):
         time.sleep(0.3)
@@ -208,7 +208,7 @@ def test_long_jobs_log_progress(tmp_path, monkeypatch, caplog):
 def test_a_simulator_with_a_progress_hook_reports_simulated_time(tmp_path, monkeypatch, caplog):
     import logging
 
-    monkeypatch.setattr(jobs, "PROGRESS_INTERVAL", 0.0)
+    monkeypatch.setattr(job_log, "PROGRESS_INTERVAL", 0.0)
 
     def with_progress(params, progress=None):
         for i, p in enumerate(params):
@@ -237,8 +237,8 @@ def test_stored_fields_from_solver_arrays_match_the_dataset_path():
         FieldSpec(variables=("kappa", "r2", "W_dot"), window="last_period", s_report=8, dtype="float64"),
         FieldSpec(variables=("u2",), window="all", dtype="float64"),
     ):
-        fast, fast_coords = jobs._result_arrays(result, spec)
-        slow, slow_coords = jobs._dataset_arrays(result, spec)
+        fast, fast_coords = point_contents._result_arrays(result, spec)
+        slow, slow_coords = point_contents._dataset_arrays(result, spec)
         assert set(fast) == set(slow) and set(fast_coords) == set(slow_coords)
         for name in fast:
             assert fast[name][0] == tuple(slow[name][0])
@@ -249,9 +249,9 @@ def test_stored_fields_from_solver_arrays_match_the_dataset_path():
         for name in fast:
             assert fast[name][2] == slow[name][2] and fast[name][2]["units"] and fast[name][2]["long_name"], name
     # the kept times end at the run's last sample and step back by fields_dt to the window's start
-    times = jobs._result_arrays(result, FieldSpec(variables=("kappa",), window=1.0, dt=0.04))[1]["t"][0]
+    times = point_contents._result_arrays(result, FieldSpec(variables=("kappa",), window=1.0, dt=0.04))[1]["t"][0]
     np.testing.assert_allclose(times, np.linspace(1.0, 2.0, 26), rtol=0, atol=1e-12)
-    for path in (jobs._result_arrays, jobs._dataset_arrays):
+    for path in (point_contents._result_arrays, point_contents._dataset_arrays):
         with pytest.raises(KeyError, match=r"no variable\(s\) \['nope'\]; available: \[.*'kappa'"):
             path(result, FieldSpec(variables=("kappa", "nope")))
 
@@ -421,8 +421,8 @@ def test_kinematics_that_fail_in_memory_are_left_to_the_kinematics_job(tmp_path,
 
 def test_progress_lines_estimate_the_time_left_from_the_points_done(monkeypatch):
     clock = [100.0]
-    monkeypatch.setattr(jobs.time, "monotonic", lambda: clock[0])
-    progress = jobs._Progress(4, "sweep s")
+    monkeypatch.setattr(job_log.time, "monotonic", lambda: clock[0])
+    progress = job_log.Progress(4, "sweep s")
     try:
         assert progress.line() == "sweep s: 0 of 4 points to simulate done, 0 s elapsed, no estimate yet"
         clock[0] = 130.0
@@ -440,15 +440,15 @@ def test_point_progress_is_rate_limited_and_survives_an_index_outside_the_batch(
 
     sweep = expand_sweep(cfg(values=(1.0, 2.0)), "s")
     clock = [10.0]
-    monkeypatch.setattr(jobs.time, "monotonic", lambda: clock[0])
-    report = jobs._PointProgress(sweep.points)
+    monkeypatch.setattr(job_log.time, "monotonic", lambda: clock[0])
+    report = job_log.PointProgress(sweep.points)
     with caplog.at_level(logging.INFO, logger="undulate.jobs"):
-        clock[0] += jobs.PROGRESS_INTERVAL / 2
+        clock[0] += job_log.PROGRESS_INTERVAL / 2
         report(0, 0.5, 2.0)  # too soon after the start: silent
         assert caplog.records == []
-        clock[0] += jobs.PROGRESS_INTERVAL
+        clock[0] += job_log.PROGRESS_INTERVAL
         report(2, 1.0, 2.0)
-        clock[0] += jobs.PROGRESS_INTERVAL
+        clock[0] += job_log.PROGRESS_INTERVAL
         report(1, 1.5, 2.0)
     assert [r.getMessage() for r in caplog.records] == [
         "point ? (3 of 2 in this batch) simulated to t = 1 of 2 periods",
@@ -465,9 +465,9 @@ def test_plugins_named_in_the_environment_register_their_simulators(tmp_path, mo
         )
         monkeypatch.delitem(sys.modules, name, raising=False)
     monkeypatch.syspath_prepend(str(tmp_path))
-    monkeypatch.setenv(jobs.PLUGIN_ENV, " plugin_a , plugin_b,")
-    monkeypatch.setattr(jobs, "SIMULATORS", dict(jobs.SIMULATORS))
-    assert jobs.check_simulator("plugin_b:run") == "plugin_b:run" and "plugin_a:run" in jobs.SIMULATORS
+    monkeypatch.setenv(simulators.PLUGIN_ENV, " plugin_a , plugin_b,")
+    monkeypatch.setattr(simulators, "SIMULATORS", dict(simulators.SIMULATORS))
+    assert jobs.check_simulator("plugin_b:run") == "plugin_b:run" and "plugin_a:run" in simulators.SIMULATORS
     assert jobs.check_simulator(None) == jobs.DEFAULT_SIMULATOR
     assert jobs.load_simulate_batch("plugin_b:run")([]) == ["plugin_b"]  # the registered function itself
 
@@ -487,10 +487,10 @@ def test_the_results_dir_check_walks_up_to_what_exists(tmp_path, monkeypatch):
         "Choose another one with `--config results_dir=DIR`"
     )
     # a read-only mount (root writes through permission bits, so the mount is modelled by os.access)
-    monkeypatch.setattr(jobs.os, "access", lambda path, mode: not mode & jobs.os.W_OK)
+    monkeypatch.setattr(results_dir.os, "access", lambda path, mode: not mode & results_dir.os.W_OK)
     with pytest.raises(jobs.ResultsDirError, match=f"{tmp_path} is not writable by this user"):
         jobs.check_results_dir(tmp_path / "results")
-    assert jobs.heal_hint(tmp_path / "r").startswith(f"python -m undulate cache verify {tmp_path / 'r'} ")
+    assert store_reuse.heal_hint(tmp_path / "r").startswith(f"python -m undulate cache verify {tmp_path / 'r'} ")
 
 
 def test_a_chunk_reports_every_outcome_in_its_line_log_and_manifest(tmp_path, capsys, caplog):

@@ -14,7 +14,7 @@ from undulate.pipeline import jobs as _jobs
 # trigger; nothing here depends on analysis or plotting code.
 
 
-# the simulator is a registered name (undulate.pipeline.jobs.SIMULATORS); a config cannot import code
+# the simulator is a registered name (undulate.pipeline.simulators.SIMULATORS); a config cannot import code
 try:
     _jobs.check_simulator(config.get("simulator"))
 except _jobs.UnknownSimulator as _exc:
