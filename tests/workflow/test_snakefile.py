@@ -6,6 +6,7 @@ uses its own working directory (tests/workflow/smk_helpers.py)."""
 import json
 import sys
 import time
+from collections import Counter
 from pathlib import Path
 
 import pytest
@@ -48,14 +49,16 @@ def test_config_errors_stop_before_any_job(tmp_path, extra, needle):
     assert not results.exists()  # nothing ran
 
 
-def _jobs_per_rule(stdout):
-    """{rule: count} from the job-stats table of `snakemake -n --quiet rules`."""
-    counts = {}
-    for line in stdout.splitlines():
-        parts = line.split()
-        if len(parts) == 2 and parts[1].isdigit():
-            counts[parts[0]] = int(parts[1])
-    return counts
+def _jobs_per_rule(d3dag_stdout):
+    """{rule: count} of the jobs in the DAG that `snakemake --d3dag` prints as JSON (its nodes name
+    their rule), read as data: the test does not depend on Snakemake's console wording."""
+    (graph,) = [json.loads(line) for line in d3dag_stdout.splitlines() if line.startswith('{"nodes"')]
+    return dict(Counter(node["value"]["rule"] for node in graph["nodes"]))
+
+
+def _file_stamps(folder):
+    """{path: (size, mtime_ns)} of every file below ``folder``: what a run that has nothing to do leaves alone."""
+    return {p: (p.stat().st_size, p.stat().st_mtime_ns) for p in Path(folder).rglob("*") if p.is_file()}
 
 
 @pytest.mark.slow  # a wall-clock bound on a full-configuration DAG: 46 s under load, a benchmark more than a test
@@ -68,9 +71,7 @@ def test_thesis_scale_dag_builds_in_seconds(tmp_path):
         tmp_path / "wd",
         "all_figures",
         "all_sweeps",
-        "-n",
-        "--quiet",
-        "rules",
+        "--d3dag",
         "--configfile",
         str(REPO / "config" / "config.yaml"),
         cfg,
@@ -116,9 +117,11 @@ def test_pipeline_with_fake_solver_caches_extends_and_recomputes(tmp_path):
     with xr.open_dataset(target) as ds:
         assert ds.attrs["n_failed"] == 3 and ds.U.shape == (3, 2)
 
-    # second invocation: nothing to do
+    # second invocation: nothing to do, so no file of the results is written (and nothing simulated)
+    before = _file_stamps(results)
     cp = smk(wd, target, *args, env=env)
-    assert cp.returncode == 0 and "Nothing to be done" in cp.stdout + cp.stderr
+    assert cp.returncode == 0, cp.stderr[-3000:]
+    assert _file_stamps(results) == before and len(sim_lines(log)) == 6
 
     # one more axis value: only the two new points are simulated
     bigger = yaml.safe_load(yaml.safe_dump(TINY))
