@@ -552,3 +552,122 @@ def test_a_chunk_reports_every_outcome_in_its_line_log_and_manifest(tmp_path, ca
     # the simulator named in the config (no function handed over) is the one that runs
     named = jobs.run_chunk(sweep, chunk, tmp_path / "named", simulator="fake_solver:simulate_batch")
     assert named["counts"] == {"ok": 3, "retried": 0, "diverged": 3, "failed": 0}
+
+
+def test_a_chunk_hands_its_batch_size_and_its_label_to_the_job(tmp_path, monkeypatch, caplog):
+    import logging
+    import time
+
+    from undulate.pipeline.schema import schema_default
+
+    monkeypatch.setattr(job_log, "PROGRESS_INTERVAL", 0.05)
+    calls = []
+
+    def slow(params):
+        calls.append(len(params))
+        time.sleep(0.2)
+        return fake_solver.simulate_batch(params)
+
+    c = cfg(values=(1.0, 2.0, 3.0, 4.0, 5.0))
+    c["chunk_size"] = 8
+    sweep = expand_sweep(c, "s")
+    (chunk,) = sweep.chunk_names
+    with caplog.at_level(logging.INFO, logger="undulate.jobs"):
+        jobs.run_chunk(sweep, chunk, tmp_path / "results", simulate_batch=slow, batch_size=2)
+    assert calls == [2, 2, 1]
+    progress = [m for m in caplog.messages if "points to simulate done" in m]
+    assert progress and all(m.startswith(f"sweep s chunk {chunk}: ") for m in progress)
+    # without a batch size, a chunk hands the config's default number of points to each call
+    assert jobs.DEFAULT_BATCH_SIZE == schema_default("sim_batch")
+    c = cfg(values=tuple(float(v) for v in range(1, jobs.DEFAULT_BATCH_SIZE + 2)))
+    c["chunk_size"] = 2 * jobs.DEFAULT_BATCH_SIZE
+    sweep = expand_sweep(c, "s")
+    (chunk,) = sweep.chunk_names
+    sizes = []
+
+    def sized(params):
+        sizes.append(len(params))
+        return fake_solver.simulate_batch(params)
+
+    jobs.run_chunk(sweep, chunk, tmp_path / "default", simulate_batch=sized)
+    assert sizes == [jobs.DEFAULT_BATCH_SIZE, 1]
+
+
+def test_a_chunk_log_names_each_bad_stored_batch_it_replaced(tmp_path):
+    c = cfg(values=(1.0, 2.0))
+    c["chunk_size"] = 8
+    sweep = expand_sweep(c, "s")
+    (chunk,) = sweep.chunk_names
+    results = tmp_path / "results"
+    jobs.run_chunk(sweep, chunk, results, simulate_batch=fake_solver.simulate_batch, batch_size=1)
+    victim = sweep.point_ids[0]
+    record = store.batch_paths(results, store.linked_batch(results, victim))[0]
+    record.write_bytes(record.read_bytes()[:-10])
+    log = tmp_path / "chunk.log"
+    manifest = jobs.run_chunk(sweep, chunk, results, simulate_batch=fake_solver.simulate_batch, log_file=log)
+    assert list(manifest["quarantined"]) == [victim] and manifest["simulated"] == [victim]
+    why = manifest["quarantined"][victim]
+    assert why.startswith(f"{record.name}: ")
+    line, bad = log.read_text().splitlines()
+    assert "2 points, 1 simulated, 1 cached, 1 bad stored batches replaced" in line
+    assert bad == f"  bad stored batch of point {victim} {sweep.point(victim).coords}: {why}"
+
+
+def test_a_batch_size_below_one_means_one_point_per_call(tmp_path):
+    sizes = []
+
+    def sized(params):
+        sizes.append(len(params))
+        return fake_solver.simulate_batch(params)
+
+    sweep = expand_sweep(cfg(), "s")
+    for batch_size, results in ((1, "one"), (0, "zero")):
+        sizes.clear()
+        jobs.run_points(sweep.points, tmp_path / results, sweep.fields, simulate_batch=sized, batch_size=batch_size)
+        assert sizes == [1, 1, 1]
+    # each point was simulated under its own lock
+    assert sorted(p.name for p in (tmp_path / "one" / "locks").iterdir()) == sorted(
+        f"{pid}.lock" for pid in sweep.point_ids
+    )
+
+
+def test_a_point_another_process_holds_is_left_for_last_then_waited_for(tmp_path):
+    """The lock is taken without waiting while the job has other points to do: a point held by
+    another process is simulated after them, once that process lets go."""
+    import subprocess
+    import sys
+
+    sweep = expand_sweep(cfg(), "s")
+    results = tmp_path / "results"
+    held = sweep.point_ids[0]
+    (results / "locks").mkdir(parents=True)
+    holder = subprocess.Popen(
+        [
+            sys.executable,
+            "-c",
+            "import fcntl, os, select, sys\n"
+            f"fd = os.open({str(results / 'locks' / f'{held}.lock')!r}, os.O_RDWR | os.O_CREAT)\n"
+            "fcntl.lockf(fd, fcntl.LOCK_EX)\n"
+            "print('locked', flush=True)\n"
+            "select.select([sys.stdin], [], [], 20)  # until the test lets go (or 20 s)\n",
+        ],
+        stdin=subprocess.PIPE,
+        stdout=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        assert holder.stdout.readline().strip() == "locked"
+        order = []
+        point_of = {id(p.params): p.point_id for p in sweep.points}
+
+        def simulate(params):
+            order.extend(point_of[id(p)] for p in params)
+            if len(order) == len(sweep.points) - 1:
+                holder.stdin.close()  # the job's own points are done: let the held one go
+            return fake_solver.simulate_batch(params)
+
+        out = jobs.run_points(sweep.points, results, sweep.fields, simulate_batch=simulate, batch_size=1)
+    finally:
+        holder.kill()
+        holder.wait()
+    assert order == [*sweep.point_ids[1:], held] and out["simulated"] == order

@@ -37,6 +37,7 @@ from .job_log import Progress, log
 from .point_contents import point_data
 from .point_locks import point_lock
 from .results_dir import ResultsDirError, check_results_dir, ensure_writable
+from .schema import schema_default
 from .simulators import (
     DEFAULT_SIMULATOR,
     SIMULATORS,
@@ -65,7 +66,11 @@ __all__ = [
     "check_simulator",
     "UnknownSimulator",
     "SIMULATORS",
+    "DEFAULT_BATCH_SIZE",
 ]
+
+#: points per simulate call unless the caller says otherwise (the schema's default of ``sim_batch``)
+DEFAULT_BATCH_SIZE: int = schema_default("sim_batch")
 
 
 class _LockedBatches:
@@ -118,7 +123,7 @@ def run_points(
     simulate_batch: Callable[[list[Parameters]], list[Any]] | None = None,
     retry_failed: bool = False,
     force: bool = False,
-    batch_size: int = 64,
+    batch_size: int = DEFAULT_BATCH_SIZE,
     simulator: str | None = None,
     kinematics: Mapping[str, Any] | None = None,
     label: str = "points",
@@ -246,7 +251,7 @@ def run_chunk(
     marker: str | os.PathLike | None = None,
     simulate_batch: Callable[[list[Parameters]], list[Any]] | None = None,
     retry_failed: bool = False,
-    batch_size: int = 64,
+    batch_size: int = DEFAULT_BATCH_SIZE,
     log_file: str | os.PathLike | None = None,
     simulator: str | None = None,
 ) -> dict[str, Any]:
