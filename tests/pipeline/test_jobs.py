@@ -631,9 +631,12 @@ def test_a_batch_size_below_one_means_one_point_per_call(tmp_path):
     )
 
 
-def test_a_point_another_process_holds_is_left_for_last_then_waited_for(tmp_path):
+@pytest.mark.parametrize("holder_stores_it", [False, True])
+def test_a_point_another_process_holds_is_left_for_last_then_waited_for(tmp_path, holder_stores_it):
     """The lock is taken without waiting while the job has other points to do: a point held by
-    another process is simulated after them, once that process lets go."""
+    another process is taken up after them, once that process lets go, and reused if that
+    process stored it meanwhile."""
+    import os
     import subprocess
     import sys
 
@@ -641,19 +644,29 @@ def test_a_point_another_process_holds_is_left_for_last_then_waited_for(tmp_path
     results = tmp_path / "results"
     held = sweep.point_ids[0]
     (results / "locks").mkdir(parents=True)
+    store_it = (
+        "from undulate.pipeline.sweeps import expand_sweep\n"
+        f"sweep = expand_sweep({cfg()!r}, 's')\n"
+        f"jobs.run_points([sweep.point({held!r})], {str(results)!r}, sweep.fields, simulate_batch=fake_solver.simulate_batch)\n"
+        if holder_stores_it
+        else ""
+    )
     holder = subprocess.Popen(
         [
             sys.executable,
             "-c",
             "import fcntl, os, select, sys\n"
+            "import fake_solver\n"
+            "from undulate.pipeline import jobs\n"
             f"fd = os.open({str(results / 'locks' / f'{held}.lock')!r}, os.O_RDWR | os.O_CREAT)\n"
             "fcntl.lockf(fd, fcntl.LOCK_EX)\n"
             "print('locked', flush=True)\n"
-            "select.select([sys.stdin], [], [], 20)  # until the test lets go (or 20 s)\n",
+            "select.select([sys.stdin], [], [], 20)  # until the test lets go (or 20 s)\n" + store_it,
         ],
         stdin=subprocess.PIPE,
         stdout=subprocess.PIPE,
         text=True,
+        env={**os.environ, "PYTHONPATH": os.pathsep.join(map(str, sys.path))},
     )
     try:
         assert holder.stdout.readline().strip() == "locked"
@@ -668,6 +681,49 @@ def test_a_point_another_process_holds_is_left_for_last_then_waited_for(tmp_path
 
         out = jobs.run_points(sweep.points, results, sweep.fields, simulate_batch=simulate, batch_size=1)
     finally:
-        holder.kill()
-        holder.wait()
-    assert order == [*sweep.point_ids[1:], held] and out["simulated"] == order
+        if not holder.stdin.closed:
+            holder.stdin.close()
+        assert holder.wait(timeout=60) == 0
+    if holder_stores_it:
+        assert order == sweep.point_ids[1:] and out["cached"] == [held]
+    else:
+        assert order == [*sweep.point_ids[1:], held] and out["cached"] == []
+    assert out["simulated"] == order and set(out["points"]) == set(sweep.point_ids)
+
+
+def test_run_points_defaults_keep_failed_points_and_use_the_default_batch_size(tmp_path):
+    sizes = []
+
+    def sized(params):
+        sizes.append(len(params))
+        return fake_solver.simulate_batch(params)
+
+    sweep = expand_sweep(cfg(A0=(0.0,)), "s")  # every point fails
+    first = jobs.run_points(sweep.points, tmp_path, sweep.fields, simulate_batch=sized)
+    assert set(first["points"].values()) == {"diverged"} and sizes == [3]
+    again = jobs.run_points(sweep.points, tmp_path, sweep.fields, simulate_batch=sized)
+    assert again["simulated"] == [] and again["cached"] == sweep.point_ids  # a failure is not retried by default
+    c = cfg(values=tuple(float(v) for v in range(1, jobs.DEFAULT_BATCH_SIZE + 2)))
+    sweep = expand_sweep(c, "s")
+    sizes.clear()
+    jobs.run_points(sweep.points, tmp_path / "many", sweep.fields, simulate_batch=sized)
+    assert sizes == [jobs.DEFAULT_BATCH_SIZE, 1]
+
+
+@pytest.mark.parametrize("part", ["points/batches", "points/index", "locks"])
+def test_a_store_directory_that_cannot_be_written_stops_the_job_before_any_simulation(tmp_path, part):
+    results = tmp_path / "results"
+    (results / part).parent.mkdir(parents=True, exist_ok=True)
+    (results / part).write_text("a file where the store keeps a directory")
+    counter = Counter()
+    sweep = expand_sweep(cfg(), "s")
+    with pytest.raises(jobs.ResultsDirError, match=f"is not writable \\({results / part}: "):
+        jobs.run_points(sweep.points, results, sweep.fields, simulate_batch=counter)
+    assert counter.calls == []
+
+
+def test_force_simulates_again_the_points_the_store_holds(tmp_path):
+    sweep = expand_sweep(cfg(), "s")
+    jobs.run_points(sweep.points, tmp_path, sweep.fields, simulate_batch=fake_solver.simulate_batch)
+    again = jobs.run_points(sweep.points, tmp_path, sweep.fields, simulate_batch=fake_solver.simulate_batch, force=True)
+    assert again["simulated"] == sweep.point_ids and again["cached"] == []
