@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import fake_solver
-from undulate.pipeline import jobs, store
+from undulate.pipeline import job_log, jobs, point_contents, results_dir, simulators, store, store_reuse
 from undulate.pipeline.chunking import chunk_marker_path
 from undulate.pipeline.sweeps import expand_sweep
 
@@ -191,7 +191,7 @@ def test_long_jobs_log_progress(tmp_path, monkeypatch, caplog):
     import logging
     import time
 
-    monkeypatch.setattr(jobs, "PROGRESS_INTERVAL", 0.05)
+    monkeypatch.setattr(job_log, "PROGRESS_INTERVAL", 0.05)
 
     def slow(params):
         time.sleep(0.3)
@@ -208,7 +208,7 @@ def test_long_jobs_log_progress(tmp_path, monkeypatch, caplog):
 def test_a_simulator_with_a_progress_hook_reports_simulated_time(tmp_path, monkeypatch, caplog):
     import logging
 
-    monkeypatch.setattr(jobs, "PROGRESS_INTERVAL", 0.0)
+    monkeypatch.setattr(job_log, "PROGRESS_INTERVAL", 0.0)
 
     def with_progress(params, progress=None):
         for i, p in enumerate(params):
@@ -237,8 +237,8 @@ def test_stored_fields_from_solver_arrays_match_the_dataset_path():
         FieldSpec(variables=("kappa", "r2", "W_dot"), window="last_period", s_report=8, dtype="float64"),
         FieldSpec(variables=("u2",), window="all", dtype="float64"),
     ):
-        fast, fast_coords = jobs._result_arrays(result, spec)
-        slow, slow_coords = jobs._dataset_arrays(result, spec)
+        fast, fast_coords = point_contents._result_arrays(result, spec)
+        slow, slow_coords = point_contents._dataset_arrays(result, spec)
         assert set(fast) == set(slow) and set(fast_coords) == set(slow_coords)
         for name in fast:
             assert fast[name][0] == tuple(slow[name][0])
@@ -249,9 +249,9 @@ def test_stored_fields_from_solver_arrays_match_the_dataset_path():
         for name in fast:
             assert fast[name][2] == slow[name][2] and fast[name][2]["units"] and fast[name][2]["long_name"], name
     # the kept times end at the run's last sample and step back by fields_dt to the window's start
-    times = jobs._result_arrays(result, FieldSpec(variables=("kappa",), window=1.0, dt=0.04))[1]["t"][0]
+    times = point_contents._result_arrays(result, FieldSpec(variables=("kappa",), window=1.0, dt=0.04))[1]["t"][0]
     np.testing.assert_allclose(times, np.linspace(1.0, 2.0, 26), rtol=0, atol=1e-12)
-    for path in (jobs._result_arrays, jobs._dataset_arrays):
+    for path in (point_contents._result_arrays, point_contents._dataset_arrays):
         with pytest.raises(KeyError, match=r"no variable\(s\) \['nope'\]; available: \[.*'kappa'"):
             path(result, FieldSpec(variables=("kappa", "nope")))
 
@@ -421,8 +421,8 @@ def test_kinematics_that_fail_in_memory_are_left_to_the_kinematics_job(tmp_path,
 
 def test_progress_lines_estimate_the_time_left_from_the_points_done(monkeypatch):
     clock = [100.0]
-    monkeypatch.setattr(jobs.time, "monotonic", lambda: clock[0])
-    progress = jobs._Progress(4, "sweep s")
+    monkeypatch.setattr(job_log.time, "monotonic", lambda: clock[0])
+    progress = job_log.Progress(4, "sweep s")
     try:
         assert progress.line() == "sweep s: 0 of 4 points to simulate done, 0 s elapsed, no estimate yet"
         clock[0] = 130.0
@@ -440,15 +440,15 @@ def test_point_progress_is_rate_limited_and_survives_an_index_outside_the_batch(
 
     sweep = expand_sweep(cfg(values=(1.0, 2.0)), "s")
     clock = [10.0]
-    monkeypatch.setattr(jobs.time, "monotonic", lambda: clock[0])
-    report = jobs._PointProgress(sweep.points)
+    monkeypatch.setattr(job_log.time, "monotonic", lambda: clock[0])
+    report = job_log.PointProgress(sweep.points)
     with caplog.at_level(logging.INFO, logger="undulate.jobs"):
-        clock[0] += jobs.PROGRESS_INTERVAL / 2
+        clock[0] += job_log.PROGRESS_INTERVAL / 2
         report(0, 0.5, 2.0)  # too soon after the start: silent
         assert caplog.records == []
-        clock[0] += jobs.PROGRESS_INTERVAL
+        clock[0] += job_log.PROGRESS_INTERVAL
         report(2, 1.0, 2.0)
-        clock[0] += jobs.PROGRESS_INTERVAL
+        clock[0] += job_log.PROGRESS_INTERVAL
         report(1, 1.5, 2.0)
     assert [r.getMessage() for r in caplog.records] == [
         "point ? (3 of 2 in this batch) simulated to t = 1 of 2 periods",
@@ -465,9 +465,9 @@ def test_plugins_named_in_the_environment_register_their_simulators(tmp_path, mo
         )
         monkeypatch.delitem(sys.modules, name, raising=False)
     monkeypatch.syspath_prepend(str(tmp_path))
-    monkeypatch.setenv(jobs.PLUGIN_ENV, " plugin_a , plugin_b,")
-    monkeypatch.setattr(jobs, "SIMULATORS", dict(jobs.SIMULATORS))
-    assert jobs.check_simulator("plugin_b:run") == "plugin_b:run" and "plugin_a:run" in jobs.SIMULATORS
+    monkeypatch.setenv(simulators.PLUGIN_ENV, " plugin_a , plugin_b,")
+    monkeypatch.setattr(simulators, "SIMULATORS", dict(simulators.SIMULATORS))
+    assert jobs.check_simulator("plugin_b:run") == "plugin_b:run" and "plugin_a:run" in simulators.SIMULATORS
     assert jobs.check_simulator(None) == jobs.DEFAULT_SIMULATOR
     assert jobs.load_simulate_batch("plugin_b:run")([]) == ["plugin_b"]  # the registered function itself
 
@@ -487,10 +487,10 @@ def test_the_results_dir_check_walks_up_to_what_exists(tmp_path, monkeypatch):
         "Choose another one with `--config results_dir=DIR`"
     )
     # a read-only mount (root writes through permission bits, so the mount is modelled by os.access)
-    monkeypatch.setattr(jobs.os, "access", lambda path, mode: not mode & jobs.os.W_OK)
+    monkeypatch.setattr(results_dir.os, "access", lambda path, mode: not mode & results_dir.os.W_OK)
     with pytest.raises(jobs.ResultsDirError, match=f"{tmp_path} is not writable by this user"):
         jobs.check_results_dir(tmp_path / "results")
-    assert jobs.heal_hint(tmp_path / "r").startswith(f"python -m undulate cache verify {tmp_path / 'r'} ")
+    assert store_reuse.heal_hint(tmp_path / "r").startswith(f"python -m undulate cache verify {tmp_path / 'r'} ")
 
 
 def test_a_chunk_reports_every_outcome_in_its_line_log_and_manifest(tmp_path, capsys, caplog):
@@ -552,3 +552,178 @@ def test_a_chunk_reports_every_outcome_in_its_line_log_and_manifest(tmp_path, ca
     # the simulator named in the config (no function handed over) is the one that runs
     named = jobs.run_chunk(sweep, chunk, tmp_path / "named", simulator="fake_solver:simulate_batch")
     assert named["counts"] == {"ok": 3, "retried": 0, "diverged": 3, "failed": 0}
+
+
+def test_a_chunk_hands_its_batch_size_and_its_label_to_the_job(tmp_path, monkeypatch, caplog):
+    import logging
+    import time
+
+    from undulate.pipeline.schema import schema_default
+
+    monkeypatch.setattr(job_log, "PROGRESS_INTERVAL", 0.05)
+    calls = []
+
+    def slow(params):
+        calls.append(len(params))
+        time.sleep(0.2)
+        return fake_solver.simulate_batch(params)
+
+    c = cfg(values=(1.0, 2.0, 3.0, 4.0, 5.0))
+    c["chunk_size"] = 8
+    sweep = expand_sweep(c, "s")
+    (chunk,) = sweep.chunk_names
+    with caplog.at_level(logging.INFO, logger="undulate.jobs"):
+        jobs.run_chunk(sweep, chunk, tmp_path / "results", simulate_batch=slow, batch_size=2)
+    assert calls == [2, 2, 1]
+    progress = [m for m in caplog.messages if "points to simulate done" in m]
+    assert progress and all(m.startswith(f"sweep s chunk {chunk}: ") for m in progress)
+    # without a batch size, a chunk hands the config's default number of points to each call
+    assert jobs.DEFAULT_BATCH_SIZE == schema_default("sim_batch")
+    c = cfg(values=tuple(float(v) for v in range(1, jobs.DEFAULT_BATCH_SIZE + 2)))
+    c["chunk_size"] = 2 * jobs.DEFAULT_BATCH_SIZE
+    sweep = expand_sweep(c, "s")
+    (chunk,) = sweep.chunk_names
+    sizes = []
+
+    def sized(params):
+        sizes.append(len(params))
+        return fake_solver.simulate_batch(params)
+
+    jobs.run_chunk(sweep, chunk, tmp_path / "default", simulate_batch=sized)
+    assert sizes == [jobs.DEFAULT_BATCH_SIZE, 1]
+
+
+def test_a_chunk_log_names_each_bad_stored_batch_it_replaced(tmp_path):
+    c = cfg(values=(1.0, 2.0))
+    c["chunk_size"] = 8
+    sweep = expand_sweep(c, "s")
+    (chunk,) = sweep.chunk_names
+    results = tmp_path / "results"
+    jobs.run_chunk(sweep, chunk, results, simulate_batch=fake_solver.simulate_batch, batch_size=1)
+    victim = sweep.point_ids[0]
+    record = store.batch_paths(results, store.linked_batch(results, victim))[0]
+    record.write_bytes(record.read_bytes()[:-10])
+    log = tmp_path / "chunk.log"
+    manifest = jobs.run_chunk(sweep, chunk, results, simulate_batch=fake_solver.simulate_batch, log_file=log)
+    assert list(manifest["quarantined"]) == [victim] and manifest["simulated"] == [victim]
+    why = manifest["quarantined"][victim]
+    assert why.startswith(f"{record.name}: ")
+    line, bad = log.read_text().splitlines()
+    assert "2 points, 1 simulated, 1 cached, 1 bad stored batches replaced" in line
+    assert bad == f"  bad stored batch of point {victim} {sweep.point(victim).coords}: {why}"
+
+
+def test_a_batch_size_below_one_means_one_point_per_call(tmp_path):
+    sizes = []
+
+    def sized(params):
+        sizes.append(len(params))
+        return fake_solver.simulate_batch(params)
+
+    sweep = expand_sweep(cfg(), "s")
+    for batch_size, results in ((1, "one"), (0, "zero")):
+        sizes.clear()
+        jobs.run_points(sweep.points, tmp_path / results, sweep.fields, simulate_batch=sized, batch_size=batch_size)
+        assert sizes == [1, 1, 1]
+    # each point was simulated under its own lock
+    assert sorted(p.name for p in (tmp_path / "one" / "locks").iterdir()) == sorted(
+        f"{pid}.lock" for pid in sweep.point_ids
+    )
+
+
+@pytest.mark.parametrize("holder_stores_it", [False, True])
+def test_a_point_another_process_holds_is_left_for_last_then_waited_for(tmp_path, holder_stores_it):
+    """The lock is taken without waiting while the job has other points to do: a point held by
+    another process is taken up after them, once that process lets go, and reused if that
+    process stored it meanwhile."""
+    import os
+    import subprocess
+    import sys
+
+    sweep = expand_sweep(cfg(), "s")
+    results = tmp_path / "results"
+    held = sweep.point_ids[0]
+    (results / "locks").mkdir(parents=True)
+    store_it = (
+        "from undulate.pipeline.sweeps import expand_sweep\n"
+        f"sweep = expand_sweep({cfg()!r}, 's')\n"
+        f"jobs.run_points([sweep.point({held!r})], {str(results)!r}, sweep.fields, simulate_batch=fake_solver.simulate_batch)\n"
+        if holder_stores_it
+        else ""
+    )
+    holder = subprocess.Popen(
+        [
+            sys.executable,
+            "-c",
+            "import fcntl, os, select, sys\n"
+            "import fake_solver\n"
+            "from undulate.pipeline import jobs\n"
+            f"fd = os.open({str(results / 'locks' / f'{held}.lock')!r}, os.O_RDWR | os.O_CREAT)\n"
+            "fcntl.lockf(fd, fcntl.LOCK_EX)\n"
+            "print('locked', flush=True)\n"
+            "select.select([sys.stdin], [], [], 20)  # until the test lets go (or 20 s)\n" + store_it,
+        ],
+        stdin=subprocess.PIPE,
+        stdout=subprocess.PIPE,
+        text=True,
+        env={**os.environ, "PYTHONPATH": os.pathsep.join(map(str, sys.path))},
+    )
+    try:
+        assert holder.stdout.readline().strip() == "locked"
+        order = []
+        point_of = {id(p.params): p.point_id for p in sweep.points}
+
+        def simulate(params):
+            order.extend(point_of[id(p)] for p in params)
+            if len(order) == len(sweep.points) - 1:
+                holder.stdin.close()  # the job's own points are done: let the held one go
+            return fake_solver.simulate_batch(params)
+
+        out = jobs.run_points(sweep.points, results, sweep.fields, simulate_batch=simulate, batch_size=1)
+    finally:
+        if not holder.stdin.closed:
+            holder.stdin.close()
+        assert holder.wait(timeout=60) == 0
+    if holder_stores_it:
+        assert order == sweep.point_ids[1:] and out["cached"] == [held]
+    else:
+        assert order == [*sweep.point_ids[1:], held] and out["cached"] == []
+    assert out["simulated"] == order and set(out["points"]) == set(sweep.point_ids)
+
+
+def test_run_points_defaults_keep_failed_points_and_use_the_default_batch_size(tmp_path):
+    sizes = []
+
+    def sized(params):
+        sizes.append(len(params))
+        return fake_solver.simulate_batch(params)
+
+    sweep = expand_sweep(cfg(A0=(0.0,)), "s")  # every point fails
+    first = jobs.run_points(sweep.points, tmp_path, sweep.fields, simulate_batch=sized)
+    assert set(first["points"].values()) == {"diverged"} and sizes == [3]
+    again = jobs.run_points(sweep.points, tmp_path, sweep.fields, simulate_batch=sized)
+    assert again["simulated"] == [] and again["cached"] == sweep.point_ids  # a failure is not retried by default
+    c = cfg(values=tuple(float(v) for v in range(1, jobs.DEFAULT_BATCH_SIZE + 2)))
+    sweep = expand_sweep(c, "s")
+    sizes.clear()
+    jobs.run_points(sweep.points, tmp_path / "many", sweep.fields, simulate_batch=sized)
+    assert sizes == [jobs.DEFAULT_BATCH_SIZE, 1]
+
+
+@pytest.mark.parametrize("part", ["points/batches", "points/index", "locks"])
+def test_a_store_directory_that_cannot_be_written_stops_the_job_before_any_simulation(tmp_path, part):
+    results = tmp_path / "results"
+    (results / part).parent.mkdir(parents=True, exist_ok=True)
+    (results / part).write_text("a file where the store keeps a directory")
+    counter = Counter()
+    sweep = expand_sweep(cfg(), "s")
+    with pytest.raises(jobs.ResultsDirError, match=f"is not writable \\({results / part}: "):
+        jobs.run_points(sweep.points, results, sweep.fields, simulate_batch=counter)
+    assert counter.calls == []
+
+
+def test_force_simulates_again_the_points_the_store_holds(tmp_path):
+    sweep = expand_sweep(cfg(), "s")
+    jobs.run_points(sweep.points, tmp_path, sweep.fields, simulate_batch=fake_solver.simulate_batch)
+    again = jobs.run_points(sweep.points, tmp_path, sweep.fields, simulate_batch=fake_solver.simulate_batch, force=True)
+    assert again["simulated"] == sweep.point_ids and again["cached"] == []
