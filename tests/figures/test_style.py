@@ -1,4 +1,4 @@
-"""The figures' theme (undulate.figures.style.THEME) is seaborn's, written out so that a figure job does
+"""The figures' theme (undulate.figures.theme.THEME) is seaborn's, written out so that a figure job does
 not import seaborn."""
 
 import subprocess
@@ -7,7 +7,7 @@ import sys
 import matplotlib
 import seaborn as sns
 
-from undulate.figures import style
+from undulate.figures import style, theme
 
 
 def _rc_after(activate) -> dict:
@@ -26,7 +26,7 @@ def test_the_written_out_theme_is_exactly_seaborns():
 
 def test_the_theme_names_every_key_seaborn_sets():
     seaborn_keys = {*sns.axes_style("ticks"), *sns.plotting_context("paper"), "axes.prop_cycle"}
-    assert set(style.THEME) == seaborn_keys
+    assert set(theme.THEME) == seaborn_keys
 
 
 def test_drawing_a_figure_does_not_import_seaborn():
