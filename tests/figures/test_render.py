@@ -11,7 +11,8 @@ import pytest
 from matplotlib.animation import FuncAnimation
 from PIL import Image, ImageSequence
 
-from undulate.figures import LAYOUT_PASSES, FigureResult, _save_animation
+from undulate.figures import FigureResult, _save_animation
+from undulate.figures.style import LAYOUT_PASSES
 
 N_FRAMES = 12
 DPI = 80

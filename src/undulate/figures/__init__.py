@@ -21,13 +21,9 @@ __all__ = ["FigureResult", "open_inputs", "render_figure", "draw_figure", "VIDEO
 
 #: resolution of animation frames (dots per inch of the figure size): 160 gives ≥ 12 px capitals at 8 pt
 VIDEO_DPI = 160
-#: most layout passes before an animation's layout is frozen, and the largest panel move (figure
-#: fraction; 1e-4 is 0.1 px of a 4 in frame at VIDEO_DPI) that counts as settled
-LAYOUT_PASSES = 8
 #: the code every drawing goes through besides its draw function (its fingerprint is part of a
 #: drawing's key): the render job, the footer and the style
 RENDER_CODE = ("undulate.figures:render_figure", "undulate.figures.numerics:add_footer", "undulate.figures.style:save")
-LAYOUT_SETTLED = 1e-4
 _SUMMARY_ATTRS = (
     "sweep",
     "n_points",
@@ -136,19 +132,21 @@ def _drawing_frames(fig, dpi: int):
     parsed again for every draw (Video 3.1: 26 parses and 300 text layouts per frame; 121 CPU-s
     for 101 frames).  Worse, a constrained layout with an equal-aspect panel converges over several
     draws, so the panels wobbled (Video 3.1's moved 7 px over its first frames).  Here the layout is
-    run until no panel moves (at most :data:`LAYOUT_PASSES` draws) and then frozen, and the screen
+    run until no panel moves (:func:`undulate.figures.style.settle_layout`) and then frozen, and the screen
     redraw is skipped while the frames are written (nothing is on a screen).  A frame changes only
     what is inside the panels (and a title of fixed size).  Everything is back afterwards, for the
     still images drawn from the same figure.
     """
     import matplotlib
 
+    from .style import settle_layout
+
     engine = fig.get_layout_engine()
     # no engine at all (an engine set to "none" still makes every savefig lay the figure out first),
     # no tight bounding box (the same extra layout; an animation never crops its frames)
     frozen = {"figure.autolayout": False, "figure.constrained_layout.use": False, "savefig.bbox": None}
     if engine is not None:
-        _settle_layout(fig, dpi)
+        settle_layout(fig, dpi)
     canvas = fig.canvas
     canvas.draw_idle = _no_screen_redraw
     try:
@@ -159,28 +157,6 @@ def _drawing_frames(fig, dpi: int):
         del canvas.draw_idle  # the class's own again
         if engine is not None:
             fig.set_layout_engine(engine)
-
-
-def _settle_layout(fig, dpi: int) -> None:
-    """Lay ``fig`` out at the frames' ``dpi`` (without rasterising) until no panel moves by more than
-    :data:`LAYOUT_SETTLED`, at most :data:`LAYOUT_PASSES` times."""
-    import numpy as np
-
-    def positions():
-        return np.array([ax.get_position().bounds for ax in fig.axes])
-
-    screen_dpi = fig.dpi
-    fig.set_dpi(dpi)
-    try:
-        before = positions()
-        for _ in range(LAYOUT_PASSES):
-            fig.draw_without_rendering()
-            after = positions()
-            if after.shape == before.shape and np.abs(after - before).max() < LAYOUT_SETTLED:
-                return
-            before = after
-    finally:
-        fig.set_dpi(screen_dpi)
 
 
 def _no_screen_redraw(*args, **kwargs) -> None:

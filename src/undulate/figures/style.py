@@ -348,6 +348,40 @@ def lay_out(fig) -> None:
         root.draw_without_rendering()
 
 
+#: most layout passes :func:`settle_layout` runs, and the largest panel move (figure fraction; 1e-4
+#: is 0.1 px of a 4 in figure at 160 dpi) that counts as settled
+LAYOUT_PASSES = 8
+LAYOUT_SETTLED = 1e-4
+
+
+def settle_layout(fig, dpi: float | None = None) -> None:
+    """Lay ``fig`` out (at ``dpi``, default its own; without rasterising) until no panel moves by more
+    than :data:`LAYOUT_SETTLED`, at most :data:`LAYOUT_PASSES` times.
+
+    The constrained layout converges over several passes when a panel has a fixed aspect or the figure
+    has legends or colour bars outside its panels: what is placed in figure coordinates after one pass
+    (an animation's frozen layout, the numerics footer) would otherwise be left behind when the next
+    passes, at saving, move the panels (Video 3.1's panel crept 7 px over its first frames)."""
+    root = fig.get_figure(root=True)
+
+    def positions():
+        return np.array([ax.get_position().bounds for ax in root.axes])
+
+    screen_dpi = root.dpi
+    if dpi is not None:
+        root.set_dpi(dpi)
+    try:
+        before = positions()
+        for _ in range(LAYOUT_PASSES):
+            root.draw_without_rendering()
+            after = positions()
+            if after.shape == before.shape and np.abs(after - before).max() < LAYOUT_SETTLED:
+                return
+            before = after
+    finally:
+        root.set_dpi(screen_dpi)
+
+
 def _layout_still_valid(ax, artist, fresh: bool) -> None:
     """After a placement helper put ``artist`` into ``ax`` on a ``fresh`` layout (nothing else changed
     since it was laid out): mark the figure fresh again if the artist lies inside the panel's frame,
