@@ -75,6 +75,17 @@ def _outputs(fig_id: str) -> set[str]:
     return {p.removeprefix("./") for p in figure(fig_id).outputs(".").values()}
 
 
+def _drawn(fig_id: str) -> set[str]:
+    """The outputs of a figure drawn afresh: its files and the drawing kept for reuse
+    (undulate.pipeline.figure_cache), which only that figure's job writes."""
+    from undulate.pipeline.catalogue import figure
+    from undulate.pipeline.figure_cache import CACHE_FOLDER
+
+    kept = "/".join(CACHE_FOLDER + (fig_id,))
+    images = {f"{kept}/{fig_id}.{fmt}" for fmt in figure(fig_id).formats}
+    return _outputs(fig_id) | images | {f"{kept}/drawing.json"}
+
+
 def _edit(path: Path, old: str, new: str) -> None:
     text = path.read_text()
     assert old in text, f"{old!r} not in {path}"
@@ -101,7 +112,7 @@ def test_editing_a_plotting_function_reruns_only_that_figure(finished_copy):
     text = path.read_text()
     header = re.search(rf"def {name}\(.*?\).*?:\n", text, re.S).group(0)
     _edit(path, header, header + "    _edited = True  # noqa: F841\n")
-    assert _rewritten(finished_copy) == _outputs("fig3_4")
+    assert _rewritten(finished_copy) == _drawn("fig3_4")
 
 
 def test_editing_an_analysis_function_reruns_it_and_its_figures_only(finished_copy):

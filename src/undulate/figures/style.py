@@ -330,22 +330,13 @@ _LOC_ANCHOR = {
 
 
 def lay_out(fig) -> None:
-    """Run the figure's layout and measure every text, without rasterising anything, unless nothing
-    has changed since the last layout.
+    """Run the figure's layout and measure every text, without rasterising anything.
 
     What the placement helpers need before they measure boxes: the constrained layout and the text
     extents of a draw, not its pixels (``canvas.draw()`` also paints every panel, about half the cost).
     ``fig`` may be a subfigure; the whole figure is laid out.
-
-    A layout is a full pass over every panel's ticks and texts (2–5 CPU-s for a six-panel figure), and a
-    figure used to run one per placed label.  Matplotlib marks the figure stale whenever any artist of it
-    changes, and a draw marks it fresh; a placement helper that only added a box inside a panel marks it
-    fresh again (:func:`_layout_still_valid`), since such a box cannot move any panel.  So the layout runs
-    again only when something else changed.
     """
-    root = fig.get_figure(root=True)
-    if root.stale:
-        root.draw_without_rendering()
+    fig.get_figure(root=True).draw_without_rendering()
 
 
 #: most layout passes :func:`settle_layout` runs, and the largest panel move (figure fraction; 1e-4
@@ -382,17 +373,6 @@ def settle_layout(fig, dpi: float | None = None) -> None:
         root.set_dpi(screen_dpi)
 
 
-def _layout_still_valid(ax, artist, fresh: bool) -> None:
-    """After a placement helper put ``artist`` into ``ax`` on a ``fresh`` layout (nothing else changed
-    since it was laid out): mark the figure fresh again if the artist lies inside the panel's frame,
-    where the constrained layout does not look (it measures a panel by its frame and what sticks out)."""
-    if not fresh or artist is None:
-        return
-    box, frame = extent(artist), ax.get_window_extent()
-    if frame.x0 <= box.x0 and box.x1 <= frame.x1 and frame.y0 <= box.y0 and box.y1 <= frame.y1:
-        ax.figure.get_figure(root=True).stale = False
-
-
 def place_clear(ax, make, locations: Sequence[str] = CLEAR_LOCATIONS, make_room: bool = False, outside=None):
     """Put a legend or text box where it covers no data of ``ax`` (nor of its twins).
 
@@ -406,8 +386,6 @@ def place_clear(ax, make, locations: Sequence[str] = CLEAR_LOCATIONS, make_room:
     above the panel).  Returns the artist.
     """
     lay_out(ax.figure)  # the layout, so that the boxes are measured where they will be drawn
-    # a legend made here replaces one the axes had, which may have stood outside the panel
-    fresh = ax.get_legend() is None
     points = data_points(ax)
     best = _least_covered(ax, make, locations, points)
     if best[0] and make_room and any(loc.startswith("upper") for loc in locations):
@@ -420,9 +398,7 @@ def place_clear(ax, make, locations: Sequence[str] = CLEAR_LOCATIONS, make_room:
         best = _least_covered(ax, make, uppers, data_points(ax))
     if best[0] and outside is not None:
         return outside()
-    artist = make(best[1])
-    _layout_still_valid(ax, artist, fresh)
-    return artist
+    return make(best[1])
 
 
 def _least_covered(ax, make, locations, points) -> tuple[int, str]:
@@ -475,7 +451,6 @@ def place_beside(ax, line, text: str, gap: float = 4.0, fallback=None, draw: boo
     """
     if draw:
         lay_out(ax.figure)
-    fresh = not ax.figure.get_figure(root=True).stale
     points = data_points(ax)
     frame = ax.get_window_extent()
     with np.errstate(invalid="ignore", divide="ignore"):
@@ -510,16 +485,11 @@ def place_beside(ax, line, text: str, gap: float = 4.0, fallback=None, draw: boo
             inside = frame.x0 <= box.x0 and box.x1 <= frame.x1 and frame.y0 <= box.y0 and box.y1 <= frame.y1
             covered = n_covered(box, points) + (0 if inside else len(points) + 1)
             if covered == 0:
-                _layout_still_valid(ax, artist, fresh)
                 return artist
             artist.remove()
             if best is None or covered < best[0]:
                 best = (covered, frac, side)
-    if fallback is not None:
-        return fallback()
-    artist = make(best[1], best[2])
-    _layout_still_valid(ax, artist, fresh)
-    return artist
+    return fallback() if fallback is not None else make(best[1], best[2])
 
 
 def note_beside_vline(ax, x: float, text: str, gap: float = 3.0, fontsize: float = 6.5, **kw):
@@ -530,11 +500,6 @@ def note_beside_vline(ax, x: float, text: str, gap: float = 3.0, fontsize: float
     lay_out(ax.figure)
     points = data_points(ax)
     frame = ax.get_window_extent()
-
-    def placed(y, side):
-        note = make(y, side)
-        _layout_still_valid(ax, note, True)
-        return note
 
     def make(y, side):
         return ax.annotate(
@@ -562,8 +527,8 @@ def note_beside_vline(ax, x: float, text: str, gap: float = 3.0, fontsize: float
             if best is None or covered < best[0]:
                 best = (covered, y, side)
             if covered == 0:
-                return placed(y, side)
-    return placed(best[1], best[2])
+                return make(y, side)
+    return make(best[1], best[2])
 
 
 def clear_text(ax, text: str, **kw):
