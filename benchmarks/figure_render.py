@@ -30,6 +30,8 @@ REPO = Path(__file__).resolve().parents[1]
 DEFAULT_FIGURES = ("fig3_8", "fig4_4", "fig5_1", "fig5_7", "fig6_2", "video3_1", "video4_1")
 #: sidecar keys that differ between any two renders (where, when, how long, with which code)
 VOLATILE = {"provenance", "outputs", "render_time_s", "code_hash", "created", "git_commit"}
+#: sidecar keys one version writes and the other may not (the drawing's reuse key, since 03dd032)
+NEW_KEYS = {"drawing"}
 
 _CHILD = r"""
 import json, sys, time
@@ -67,7 +69,7 @@ def _run(src: Path, fig_id: str, results: Path, out: Path) -> dict:
 def _numbers(sidecar: Path) -> dict:
     def strip(x):
         if isinstance(x, dict):
-            return {k: strip(v) for k, v in x.items() if k not in VOLATILE}
+            return {k: strip(v) for k, v in x.items() if k not in VOLATILE | NEW_KEYS}
         if isinstance(x, list):
             return [strip(v) for v in x]
         return x

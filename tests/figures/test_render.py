@@ -183,3 +183,19 @@ def test_a_kept_drawing_that_was_altered_is_drawn_again(tmp_path, showcase_paths
     second, png = _render_in(results, "fig3_7", showcase_paths)
     assert second["drawing"] == {"key": first["drawing"]["key"], "reused": False}
     assert png.read_bytes() != bytes(data)
+
+
+def test_a_kept_drawing_without_every_asked_format_is_not_reused(tmp_path):
+    from undulate.pipeline.figure_cache import keep, reuse
+
+    png = tmp_path / "out" / "f.png"
+    png.parent.mkdir()
+    png.write_bytes(b"png bytes")
+    keep(tmp_path, "f", "k", {"png": png}, {"n_failed": 0})
+    assert reuse(tmp_path, "f", "k", {"png": png}) == {"n_failed": 0}
+    assert reuse(tmp_path, "f", "k", {"png": png, "pdf": tmp_path / "out" / "f.pdf"}) is None
+    assert reuse(tmp_path, "f", "other key", {"png": png}) is None
+    pdf = tmp_path / "out" / "f.pdf"
+    pdf.write_bytes(b"pdf bytes")
+    keep(tmp_path, "f", "k", {"png": png, "pdf": pdf}, {"n_failed": 0})
+    assert reuse(tmp_path, "f", "k", {"png": png, "gif": tmp_path / "out" / "f.gif"}) is None  # not a subset

@@ -129,8 +129,8 @@ def _drawing_frames(fig, dpi: int):
     the figure's own dpi) and once into the frame at ``dpi``, and with the layout engine on, each draw
     lays the figure out again, measuring every text and tick label of every panel.  The two dpis also
     keep twice the texts in play, more than the mathtext parse cache holds, so every label was
-    parsed again for every draw (Video 3.1: 26 parses and 300 text layouts per frame; 121 CPU-s
-    for 101 frames).  Worse, a constrained layout with an equal-aspect panel converges over several
+    parsed again for every draw (Video 3.1: 26 parses and 300 text layouts per frame; its job
+    took 83 CPU-s for 101 frames, 20 since, benchmarks/figure_render.py).  Worse, a constrained layout with an equal-aspect panel converges over several
     draws, so the panels wobbled (Video 3.1's moved 7 px over its first frames).  Here the layout is
     run until no panel moves (:func:`undulate.figures.style.settle_layout`) and then frozen, and the screen
     redraw is skipped while the frames are written (nothing is on a screen).  A frame changes only

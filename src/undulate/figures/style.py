@@ -350,9 +350,8 @@ def settle_layout(fig, dpi: float | None = None) -> None:
     than :data:`LAYOUT_SETTLED`, at most :data:`LAYOUT_PASSES` times.
 
     The constrained layout converges over several passes when a panel has a fixed aspect or the figure
-    has legends or colour bars outside its panels: what is placed in figure coordinates after one pass
-    (an animation's frozen layout, the numerics footer) would otherwise be left behind when the next
-    passes, at saving, move the panels (Video 3.1's panel crept 7 px over its first frames)."""
+    has legends or colour bars outside its panels: a layout frozen after one pass (an animation's) would
+    differ from the one the next passes reach (Video 3.1's panel crept 7 px over its first frames)."""
     root = fig.get_figure(root=True)
 
     def positions():

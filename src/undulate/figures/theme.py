@@ -12,7 +12,8 @@ __all__ = ["THEME"]
 
 #: The seaborn theme the figures are drawn in (``seaborn.set_theme(context="paper", style="ticks",
 #: palette="colorblind")``, seaborn 0.13) written out as the rcParams it sets: importing seaborn (and
-#: with it pandas and scipy.stats) cost each figure job 3.6 CPU-s, more than many figures take to draw.
+#: with it pandas and scipy.stats) is 3.6 CPU-s on its own, part of which a figure job pays for nothing
+#: else (with the lazy imports of 2026-12-22, a job's imports fell by about 1.7 CPU-s).
 #: tests/figures/test_style.py checks that these are still exactly what seaborn sets.
 THEME: dict[str, Any] = {
     # style "ticks"

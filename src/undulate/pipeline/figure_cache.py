@@ -3,7 +3,7 @@ drawn again.
 
 A figure's rule reruns whenever an input file is rewritten, and an input is rewritten whenever
 anything upstream reruns: an edit of the kinematics code that changes no number still redraws every
-figure (10 of the 20 minutes of such a rebuild on the full configuration, 2026-12-22).  The render
+figure (673 s of figure jobs in the 12.7 min of such a rebuild on the full configuration, 2026-12-22).  The render
 job (`undulate.figures.render_figure`) therefore computes a key from everything the drawing depends
 on: the figure, its options, its code fingerprint and the render code's, the numerics it states, the
 plotting packages' versions, and the content of every input Dataset (:func:`dataset_digest`: values,
@@ -78,30 +78,30 @@ def _folder(results_dir: str | os.PathLike, fig_id: str) -> Path:
     return Path(results_dir).joinpath(*CACHE_FOLDER, fig_id)
 
 
+class _Altered(Exception):
+    """A kept file's copy does not match the checksum recorded when it was drawn."""
+
+
 def reuse(results_dir: str | os.PathLike, fig_id: str, key: str, outputs: Mapping[str, Path]) -> dict | None:
     """Copy the kept drawing of ``key`` to ``outputs`` ({format: path}) and return what the figure's
     draw function reported (its sidecar fields), or None when there is none to reuse: no drawing kept
-    under this key, a format missing, or a kept file whose bytes no longer match their checksum (then
-    nothing is copied and the figure is drawn again)."""
+    under this key, a format missing, or a kept file whose copy does not match its checksum (that
+    copy is never put in place; the caller draws the figure again and overwrites any earlier one)."""
     folder = _folder(results_dir, fig_id)
-    manifest_path = folder / "drawing.json"
     try:
-        manifest = read_json(manifest_path)
+        manifest = read_json(folder / "drawing.json")
     except (OSError, ValueError):
         return None
-    if manifest.get("key") != key or set(manifest.get("files", {})) < set(outputs):
+    if manifest.get("key") != key or not set(outputs) <= set(manifest.get("files", {})):
         return None
-    sources = {fmt: folder / f"{fig_id}.{fmt}" for fmt in outputs}
     try:
-        if any(file_digest(src) != manifest["files"][fmt] for fmt, src in sources.items()):
-            return None
-    except OSError:
+        for fmt, target in outputs.items():
+            with atomic_path(target, suffix=target.suffix) as tmp:
+                shutil.copyfile(folder / f"{fig_id}.{fmt}", tmp)
+                if file_digest(tmp) != manifest["files"][fmt]:  # each byte read once, from the copy
+                    raise _Altered(fmt)
+    except (OSError, _Altered):
         return None
-    for fmt, target in outputs.items():
-        with atomic_path(target, suffix=target.suffix) as tmp:
-            shutil.copyfile(sources[fmt], tmp)
-            if file_digest(tmp) != manifest["files"][fmt]:
-                raise OSError(f"the copy of the kept {fig_id}.{fmt} does not match its checksum")
     return dict(manifest["info"])
 
 
