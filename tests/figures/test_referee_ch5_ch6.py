@@ -243,3 +243,39 @@ def test_render_puts_the_numerics_footer_below_everything_drawn(monkeypatch, tmp
         others = [ax.get_tightbbox(renderer) for ax in fig.axes] + [fig._supxlabel.get_window_extent(renderer)]
         assert top < min(b.y0 for b in others)  # below every panel, legend and footnote: covers nothing
         assert footers[0].get_fontsize() >= 6
+
+
+@pytest.mark.parametrize("loc", ["outside lower center", "outside lower right", "outside right upper"])
+def test_a_figure_legend_stays_clear_of_the_footer_in_the_saved_image(tmp_path, loc):
+    """The tight saving box ends below the footer; a figure legend anchored to the figure's box slid
+    onto the footer in the written image (Figs 4.7, 5.6, A.2, ext5). Measured in the draw that writes
+    the PNG, not in a later one."""
+    import matplotlib.pyplot as plt
+
+    from undulate.figures import style
+    from undulate.figures.numerics import add_footer
+
+    fig, axes = style.figure(1, 2, width=5.0, height=3.0, panel_labels=False)  # the house style: tight saving
+    for ax in axes:
+        ax.plot([0, 1], [0, 1], label="one")
+        ax.plot([0, 1], [1, 0], label="two")
+    legend = fig.legend(*axes[0].get_legend_handles_labels(), loc=loc, ncols=2)
+    footer = add_footer(fig, "numerics: N = 129, Δt = 0.01, k = 4 (a footer wide enough to reach the legend)")
+    seen = {}
+
+    def measure(event):
+        renderer = event.renderer
+        seen["legend"] = legend.get_window_extent(renderer).frozen()  # pixels of this draw
+        seen["footer"] = footer.get_window_extent(renderer).frozen()
+        seen["axes"] = [ax.get_tightbbox(renderer).frozen() for ax in axes]  # with tick labels
+        seen["size"] = (event.canvas.figure.bbox.width, event.canvas.figure.bbox.height)
+
+    fig.canvas.mpl_connect("draw_event", measure)
+    style.save(fig, [tmp_path / "f.png"], close=False)
+    leg, foot = seen["legend"], seen["footer"]
+    assert not leg.overlaps(foot), (leg, foot)
+    assert foot.y1 < leg.y0  # the footer is below the legend, as below everything else
+    assert not any(leg.overlaps(a) for a in seen["axes"])  # and the legend keeps its room beside the panels
+    width, height = seen["size"]
+    assert 0 <= leg.x0 and leg.x1 <= width and 0 <= leg.y0 and leg.y1 <= height  # inside the written image
+    plt.close(fig)

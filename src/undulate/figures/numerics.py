@@ -177,9 +177,29 @@ def add_footer(fig, text: str, fontsize: float = 6.5, gap_pt: float = 4.0):
     from .style import lay_out
 
     lay_out(fig)
+    _pin_figure_legends(fig)
     renderer = fig.canvas.get_renderer()
     box = fig.get_tightbbox(renderer)  # inches
     width, height = fig.get_size_inches()
     y = (box.y0 - gap_pt / 72.0) / height
     x = max(box.x0, 0.0) / width
     return fig.text(x, y, text, ha="left", va="top", fontsize=fontsize, color="0.25")
+
+
+def _pin_figure_legends(fig) -> None:
+    """Keep the figure's own legends where the layout put them once a footer extends the figure.
+
+    A figure legend (``fig.legend``, e.g. ``loc="outside lower center"``) is anchored to the figure's
+    box, and the tight saving box replaces that box by the cropped one: with a footer below, the
+    cropped box ends below the footer and a lower legend slid onto it. Anchored to the figure's
+    coordinates instead (which the crop translates with the panels), it stays put; the layout is
+    frozen first, because the constrained layout only makes room for legends anchored to the figure."""
+    if not fig.legends:
+        return
+    from .style import settle_layout
+
+    settle_layout(fig)  # the layout the saving draw would reach, before it is frozen
+    fig.set_layout_engine("none")  # keeps the panels where the last layout put them
+    for legend in fig.legends:
+        if legend._bbox_to_anchor is None:  # anchored to the figure box (the default)
+            legend.set_bbox_to_anchor((0.0, 0.0, 1.0, 1.0), transform=fig.transFigure)
