@@ -183,3 +183,57 @@ def test_the_check_sees_a_stale_path_and_a_stale_name():
     assert [m.group(1) for m in DOTTED.finditer("(undulate.pipeline.io.atomic_path).")] == [
         "undulate.pipeline.io.atomic_path"
     ]
+
+
+# ------------------------------------------------------------------------ sections of docs/CHOICES.md by title
+
+#: a section cited by its title, as code and figures cite it: docs/CHOICES.md, "E15 — wavelength cutoff";
+#: or a title held in a constant beside the citation ('"E20 — Discretisation"')
+CITED_SECTION = re.compile(r'CHOICES\.md,?\s*\\?"(\w[^"\\]*)\\?"|\'"((?:E\d+ — )?\w[^"\']*)"')
+#: an erratum's code: a citation "E45 — <title>" may typeset the title (mathtext) where the heading does not
+ERRATUM = re.compile(r"^(E\d+(?:, E\d+)*) — ")
+
+
+#: a paragraph that opens with a bold title is a section too ("**Phase lag** (`phase_start`, ...")
+BOLD_TITLE = re.compile(r"^\*\*([^*]+)\*\*")
+
+
+def _choices_headings() -> list[str]:
+    text = (REPO / "docs" / "CHOICES.md").read_text(encoding="utf-8")
+    headings = [line.lstrip("#").strip() for line in text.splitlines() if line.startswith("#")]
+    return headings + [m.group(1) for line in text.splitlines() if (m := BOLD_TITLE.match(line))]
+
+
+def _cites(title: str, headings: list[str]) -> bool:
+    """A cited title names a heading: the heading starts with it, or both start with the same erratum code."""
+    code = ERRATUM.match(title)
+    if code:
+        return any(h.startswith(code.group(0)) for h in headings)
+    return any(h.startswith(title) for h in headings)
+
+
+def cited_sections() -> dict[str, list[str]]:
+    """Every section of docs/CHOICES.md cited by title in the source (figure texts included): {title: files}."""
+    cited: dict[str, list[str]] = {}
+    for path in sorted(PACKAGE.rglob("*.py")):
+        for match in CITED_SECTION.finditer(path.read_text(encoding="utf-8")):
+            title = " ".join((match.group(1) or match.group(2)).split())  # a title wrapped in a docstring
+            if match.group(2) and not ERRATUM.match(title) and "CHOICES" not in path.read_text(encoding="utf-8"):
+                continue  # a quoted string that is not a citation
+            cited.setdefault(title, []).append(str(path.relative_to(REPO)))
+    return cited
+
+
+def test_every_section_cited_by_title_exists():
+    headings = _choices_headings()
+    cited = cited_sections()
+    missing = {title: files for title, files in cited.items() if not _cites(title, headings)}
+    assert len(cited) >= 15  # the check reads the citations it is meant to (figure texts included)
+    assert not missing, f"cited sections without a heading in docs/CHOICES.md: {missing}"
+
+
+def test_the_section_check_sees_a_wrong_title():
+    headings = _choices_headings()
+    assert _cites("E15 — wavelength cutoff", headings) and _cites("Compiled time step", headings)
+    assert _cites(r"E43 — $\beta_\mathrm{max}$ = 1.44", headings)  # typeset title, same erratum
+    assert not _cites("E99 — no such erratum", headings) and not _cites("Compiled time steps", headings)

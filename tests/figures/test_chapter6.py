@@ -248,7 +248,7 @@ def test_f_max_on_the_line_end_is_not_called_a_maximum(products):
     result = water_figure.fig6_2({"water": water}, {})
     _, note = _f_max_note(result)
     assert "no maximum" in note.get_text() and "thesis" not in note.get_text()
-    assert result.info["f_max_is_extremum"] is False
+    assert result.info["f_max_kind"] == "line end, no maximum" and result.info["f_max_bracketed_by_samples"] is False
 
 
 def test_figA_3_names_the_xi_it_used(products, drawn):

@@ -123,7 +123,8 @@ def test_fig4_4_and_4_6_say_what_white_means_and_which_cutoff(inputs):
         n = _white(reg, name)
         assert text in titles, (panel, text)
         assert n > 0 and f"λ̄ undefined ({n} points" in text, (panel, text)
-        assert f"s_cut = {s_cut:g} (thesis {waves.S_CUT_TEXT:g})" in text, (panel, text)
+        assert f"s_cut = {s_cut:g} (thesis {waves.S_CUT_TEXT:g}; docs/CHOICES.md" in text, (panel, text)
+        assert chapter4_common.S_CUT_SECTION in text, (panel, text)  # the reason is one section away
 
 
 @pytest.mark.parametrize("fig_id, n_panels", [("fig4_5", 4), ("fig4_6", 1)])

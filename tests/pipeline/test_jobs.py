@@ -341,6 +341,39 @@ def test_the_kinematics_of_a_sweep_do_not_depend_on_the_number_of_worker_process
 
 
 @pytest.mark.parametrize(
+    "finer",
+    [{"fields": "all", "fields_window": "all", "fields_dt": None}, {"fields_dtype": "float64", "s_report": None}],
+    ids=["every_field_and_step", "float64_every_node"],
+)
+def test_a_sweep_s_kinematics_do_not_depend_on_which_sweep_stored_its_points(tmp_path, finer):
+    """A shared point simulated first by a sweep that keeps more of it (every field, node and output step of
+    the whole run, as S2_regime_points for S2) gives the sweep the kinematics of a point it stored itself."""
+    from undulate.model.solver import simulate_batch
+    from undulate.pipeline.kinematics import run_kinematics_sweep
+
+    def kinematics(results, first_extra):
+        config = _kinematics_sweep_config()
+        if first_extra is not None:  # another sweep over the same points stores them first
+            fine = {**config["sweeps"]["s"], **first_extra, "kinematics": False}
+            for key in [k for k, v in fine.items() if v is None]:
+                fine.pop(key)
+            config["sweeps"]["fine"] = fine
+            first = expand_sweep(config, "fine")
+            run_all(first, results, simulate_batch)
+        sweep = expand_sweep(config, "s")
+        manifests = run_all(sweep, results, simulate_batch)
+        return sweep, manifests, run_kinematics_sweep(sweep, results, results / "kin.nc")
+
+    _, own_manifests, own = kinematics(tmp_path / "own", None)
+    sweep, shared_manifests, shared = kinematics(tmp_path / "shared", finer)
+    assert all(not m["simulated"] for m in shared_manifests)  # the finer file served every point
+    assert sum(len(m["simulated"]) for m in own_manifests) == len(sweep.point_ids)
+    assert shared.attrs["points_computed"] == len(sweep.point_ids)  # from the other sweep's files
+    for name, var in own.data_vars.items():
+        np.testing.assert_array_equal(shared[name].values, var.values, err_msg=name)
+
+
+@pytest.mark.parametrize(
     ("stored", "later", "simulated"),
     [
         ({"fields": "all"}, {"fields": ["kappa"]}, 0),
@@ -403,7 +436,7 @@ def test_kinematics_that_fail_in_memory_are_left_to_the_kinematics_job(tmp_path,
 
     from undulate.pipeline import kinematics
 
-    def broken(fields, options):
+    def broken(fields, options, spec):
         raise ValueError("no wave")
 
     monkeypatch.setattr(kinematics, "kinematics_record", broken)

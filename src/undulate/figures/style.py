@@ -61,6 +61,7 @@ __all__ = [
     "CLEAR_LOCATIONS",
     "save",
     "discrete_colours",
+    "LINE_HANDLE_LENGTH",
 ]
 
 #: Sequential colour map for ordered parameters (e.g. mesh size N).
@@ -73,6 +74,9 @@ PALETTE = "colorblind"
 POWER_COLOURS = {"W": "#1a9850", "D": "#d73027", "V": "black"}
 #: Marker cycle, one per BDF order k = 1..5 (and beyond).
 MARKERS = ("o", "s", "^", "D", "v", "P", "X")
+#: Legend handle length (in font sizes) that shows a dashed line as two dashes beside a solid one
+#: (matplotlib's default 2.0 shows one dash, which reads as solid at small font sizes).
+LINE_HANDLE_LENGTH = 3.0
 #: Figure widths in inches.
 SINGLE_COLUMN = 3.4
 DOUBLE_COLUMN = 6.9

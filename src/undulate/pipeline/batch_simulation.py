@@ -101,11 +101,13 @@ def simulate_and_store(
         for p in group:
             records[p.point_id] = manifest_record(stored.points[p.point_id])
         if kinematics is not None and fields is not None:
-            kin_records.update(_batch_kinematics(stored, fields, kinematics))
+            kin_records.update(_batch_kinematics(stored, fields, kinematics, spec))
     return elapsed
 
 
-def _batch_kinematics(batch: store.Batch, fields: Any, options: Mapping[str, Any]) -> dict[str, dict[str, Any]]:
+def _batch_kinematics(
+    batch: store.Batch, fields: Any, options: Mapping[str, Any], spec: FieldSpec
+) -> dict[str, dict[str, Any]]:
     """Kinematics of a just-stored batch from its in-memory fields; {} if the reduction fails
     (the kinematics job then computes them from the stored fields and reports the error)."""
     from .kinematics import kinematics_record
@@ -113,7 +115,7 @@ def _batch_kinematics(batch: store.Batch, fields: Any, options: Mapping[str, Any
     out = {}
     try:
         for pid, stored in batch.points.items():
-            out[pid] = kinematics_record(point_fields(stored, fields), options)
+            out[pid] = kinematics_record(point_fields(stored, fields), options, spec)
     except Exception as exc:  # noqa: BLE001 - never lose a simulation to an analysis bug
         log.warning(
             "wave kinematics of batch %s failed in memory (%s); the kinematics job recomputes them",

@@ -239,7 +239,8 @@ def _chunk_manifest(
     if kin_options is not None and outcome["kinematics"]:
         from .kinematics import kinematics_fingerprint
 
-        manifest["kinematics"] = {"fingerprint": kinematics_fingerprint(kin_options), "records": outcome["kinematics"]}
+        fingerprint = kinematics_fingerprint(kin_options, sweep.fields)
+        manifest["kinematics"] = {"fingerprint": fingerprint, "records": outcome["kinematics"]}
     return manifest
 
 

@@ -22,7 +22,9 @@ from typing import Any, Mapping
 from ..model.results import usable as status_usable
 from . import store
 from .chunking import chunk_marker_path
+from .field_spec import FieldSpec
 from .io import read_json, write_json
+from .point_contents import fields_as_stored
 from .provenance import resolve
 from .sweeps import Sweep
 
@@ -43,20 +45,23 @@ KINEMATICS_TARGET = "undulate.analysis.waves.point:point_kinematics"
 KINEMATICS_LAYOUT = "undulate.pipeline.aggregate:write_kinematics"
 
 
-def kinematics_fingerprint(options: Mapping[str, Any]) -> str:
-    """What a kinematics record depends on besides the fields: the reduction's code and its options."""
+def kinematics_fingerprint(options: Mapping[str, Any], spec: FieldSpec) -> str:
+    """What a kinematics record depends on besides the point: the reduction's code, its options and the
+    field spec of the sweep it is computed for (the view of the fields it reads)."""
     from .identity import config_hash
     from .provenance import code_hash
 
-    return f"{code_hash(KINEMATICS_TARGET)}-{config_hash(dict(options))}"
+    return f"{code_hash(KINEMATICS_TARGET)}-{config_hash({'options': dict(options), 'fields': spec.to_dict()})}"
 
 
-def kinematics_record(ds: Any, options: Mapping[str, Any]) -> dict[str, Any]:
-    """``{status, message, scalars}`` of :func:`undulate.analysis.waves.point_kinematics` on one point."""
+def kinematics_record(ds: Any, options: Mapping[str, Any], spec: FieldSpec) -> dict[str, Any]:
+    """``{status, message, scalars}`` of :func:`undulate.analysis.waves.point_kinematics` on one point,
+    read through the sweep's field spec (:func:`~undulate.pipeline.point_contents.fields_as_stored`):
+    the same numbers whichever sweep's batch stored the point."""
     status = str(ds.attrs.get("status", "failed"))
     if not status_usable(status):
         return {"status": status, "message": str(ds.attrs.get("message", "")), "scalars": {}}
-    values = resolve(KINEMATICS_TARGET)(ds, **options)
+    values = resolve(KINEMATICS_TARGET)(fields_as_stored(ds, spec), **options)
     notes = values.pop("notes", {}) or {}
     scalars = {k: (float(v) if v is not None and math.isfinite(float(v)) else None) for k, v in values.items()}
     return {"status": status, "message": "; ".join(f"{k}: {v}" for k, v in sorted(notes.items())), "scalars": scalars}
@@ -95,7 +100,7 @@ def chunk_kinematics(
     stored fields (one fields file read per batch) and updates the cache.  With ``compute=False``
     returns None instead of computing anything (the caller hands such chunks to worker processes).
     """
-    fingerprint = kinematics_fingerprint(options)
+    fingerprint = kinematics_fingerprint(options, sweep.fields)
     ids = sweep.chunk_ids(chunk)
     manifest_path = chunk_marker_path(results_dir, sweep.name, chunk)
     manifest = read_json(manifest_path) if manifest_path.exists() else {}
@@ -114,7 +119,7 @@ def chunk_kinematics(
                 raise store.CorruptBatch(
                     store.index_dir(results_dir) / pid, "the point store does not hold this point", Path(results_dir)
                 )
-            records[pid] = kinematics_record(ds, options)
+            records[pid] = kinematics_record(ds, options, sweep.fields)
     except store.CorruptBatch as bad:
         print(f"ERROR: {bad}", file=sys.stderr, flush=True)
         raise

@@ -12,7 +12,7 @@ from .batch_fields import PointData
 from .store import SCALAR_KEYS
 from .sweeps import FieldSpec, Point
 
-__all__ = ["TIME_EPS", "point_data"]
+__all__ = ["TIME_EPS", "point_data", "fields_as_stored"]
 
 #: tolerance when selecting time windows on the output grid (in periods)
 TIME_EPS = 1e-9
@@ -214,3 +214,54 @@ def point_data(point: Point, result: Any, spec: FieldSpec, error: str | None) ->
         arrays=arrays,
         coords=coords,
     )
+
+
+def fields_as_stored(ds: Any, spec: FieldSpec) -> Any:
+    """A stored point's fields (:func:`~undulate.pipeline.point_views.point_fields`) as a file stored
+    with ``spec`` holds them: its variables, time window and step, ``s`` grid and precision.
+
+    A point is simulated once and serves every sweep whose field spec its file covers, so the file a
+    sweep reads may be finer than the one it would have written (S2's points stored by
+    S2_regime_points: every node and output step of the whole run).  What is computed from the fields
+    (the wave kinematics) must not depend on which sweep simulated the point first: it reads this
+    view, which applies the writer's own selection (:func:`_time_rows`, :func:`_resample_s`, the cast to
+    ``spec.dtype``) to what is stored.  On a file stored with ``spec`` itself the view is that file.
+    Where ``s`` must be interpolated from a float32 file the view agrees with a file written with
+    ``spec`` to float32 rounding only (the writer interpolated the float64 fields).
+    """
+    import numpy as np
+    import xarray as xr
+
+    names = [name for name, var in ds.data_vars.items() if var.dims]
+    if spec.variables != "all":
+        missing = set(spec.variables) - set(names)
+        if missing:
+            raise KeyError(f"the stored fields have no variable(s) {sorted(missing)}; stored: {sorted(names)}")
+        names = [name for name in names if name in set(spec.variables)]
+    t = np.asarray(ds["t"].values, dtype=float) if "t" in ds.coords else None
+    rows = _time_rows(t, spec) if t is not None and len(t) else slice(None)
+    s = np.asarray(ds["s"].values, dtype=float) if "s" in ds.coords else None
+    s_new = None
+    if s is not None and spec.s_report and spec.s_report != len(s):
+        s_new = np.linspace(0.0, 1.0, spec.s_report)
+    data = {}
+    for name in names:
+        var = ds.variables[name]
+        values = np.asarray(var.values)
+        if var.dims[0] == "t":
+            values = values[rows]
+        if s_new is not None and var.dims[-1] == "s":
+            values = _resample_s(values, s, s_new)
+        if len(var.dims) >= 2 and values.dtype.kind == "f":
+            values = values.astype(spec.dtype, copy=False)
+        data[name] = xr.Variable(var.dims, values, var.attrs)
+    used = {d for var in data.values() for d in var.dims}
+    grids = {"t": None if t is None else t[rows], "s": s if s_new is None else s_new}
+    coords = {}
+    for d in used:
+        if d in ds.coords:
+            values = grids.get(d)
+            coords[d] = xr.Variable((d,), ds[d].values if values is None else values, ds[d].attrs)
+    out = xr.Dataset(data, coords=coords)
+    out.attrs = dict(ds.attrs)
+    return out

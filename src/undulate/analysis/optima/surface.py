@@ -73,7 +73,7 @@ def _fill_missing(values: np.ndarray) -> tuple[np.ndarray | None, int]:
     """NaN cells replaced by their nearest finite neighbour (index distance), so that a spline can be fitted.
 
     A spline cannot carry holes; a failed point is bridged by its neighbour and counted
-    (the maps show it as missing; docs/CHOICES.md "Chapter 5: failed points in the splines").
+    (the maps show it as missing; docs/CHOICES.md, "D16–D19: how the optima are computed").
     """
     finite = np.isfinite(values)
     n_missing = int((~finite).sum())

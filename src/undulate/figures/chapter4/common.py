@@ -111,12 +111,17 @@ def regime_lines(ax, reg: xr.Dataset, homogeneous: bool = False) -> dict[str, li
     return {name: maps.draw_line(ax, reg, name) for name in names}
 
 
+#: where a reader finds why the maps' cutoff is not the thesis's text's
+S_CUT_SECTION = '"E15 — wavelength cutoff"'
+
+
 def no_wavelength_note(reg: xr.Dataset, name: str, s_cut: float) -> str:
-    """What the white cells of a wavelength map are, and its cutoff against the thesis's (E15)."""
+    """What the white cells of a wavelength map are, and its cutoff against the thesis's, with the section
+    of docs/CHOICES.md that says why (E15)."""
     field = np.asarray(reg[name].values, dtype=float)
     failed = np.asarray(reg["failed"].values, dtype=bool) if "failed" in reg else np.zeros(field.shape, bool)
     n_white = int((np.isnan(field) & ~failed).sum())
-    cut = f"s_cut = {s_cut:g} (thesis {waves.S_CUT_TEXT:g})"
+    cut = f"s_cut = {s_cut:g} (thesis {waves.S_CUT_TEXT:g}; docs/CHOICES.md,\n{S_CUT_SECTION})"
     if not n_white:
         return cut
     return f"white: λ̄ undefined ({n_white} points,\nwave reverses within s ≤ s_cut)\n{cut}"

@@ -169,10 +169,20 @@ def _fastest_waveform_panels(
         # where the legends cover no line nor marker of either y axis (the curves move between figures;
         # a fixed corner put 5.7A's legend on the c lines), room made above the curves if no corner is free
         ordered = [f"{legend_loc} left"] + [loc for loc in style.CLEAR_LOCATIONS if loc != f"{legend_loc} left"]
+        # handles long enough to show two dashes: dashed (preferred) and solid (realised) told apart
         style.place_clear(
-            ax_a, lambda loc: ax_a.legend(handles=handles_a, fontsize=6, loc=loc, ncol=2), ordered, make_room=True
+            ax_a,
+            lambda loc: ax_a.legend(
+                handles=handles_a, fontsize=6, loc=loc, ncol=2, handlelength=style.LINE_HANDLE_LENGTH
+            ),
+            ordered,
+            make_room=True,
         )
-        style.place_clear(ax_b, lambda loc: ax_b.legend(handles=handles_b, loc=loc), make_room=True)
+        style.place_clear(
+            ax_b,
+            lambda loc: ax_b.legend(handles=handles_b, loc=loc, handlelength=style.LINE_HANDLE_LENGTH),
+            make_room=True,
+        )
 
     return place
 

@@ -9,6 +9,7 @@ import matplotlib.ticker
 import numpy as np
 import xarray as xr
 
+from ...analysis.expectations.appendix import THESIS_CHEAPEST, cot_excess
 from ...model.results import usable
 from .. import FigureResult, maps, style
 from .common import BAND_COLOUR, colourbar, json_value, log_mu_axis
@@ -18,6 +19,8 @@ __all__ = ["figA_1", "figA_2", "figA_3"]
 
 #: top of the COT colour scale of Fig A.2B, in units of COT_max (figure option ``cot_ceiling``)
 COT_CEILING = 2.0
+#: why the caption's most efficient waveform and ours differ along the flat COT valley
+CHEAPEST_SECTION = '"E33, E34 — Fig A.2"'
 
 
 # ============================================================================ Fig A.1
@@ -109,7 +112,7 @@ def figA_2(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     axes[1].set_title(rf"BMR/$W_c$ = {json_value(ds, 'beta'):g}", fontsize=8)
     # one legend below both maps: the maps fill their panels, a legend inside covers them
     handles = [h for h in axes[0].get_lines() + axes[1].get_lines() if not h.get_label().startswith("_")]
-    fig.legend(handles=handles, loc="outside lower center", ncols=len(handles), fontsize=6.5)
+    fig.legend(handles=handles, loc="outside lower center", ncols=2, fontsize=6.5)
     failed = ~usable(ds["status"])
     n_failed = int(failed.sum())
     if n_failed:
@@ -133,6 +136,7 @@ def figA_2(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
             "min_on_grid_edge",
         )
     }
+    info["caption_cheapest_cot_excess"] = cot_excess(ds, *THESIS_CHEAPEST)
     return FigureResult(fig, info, n_failed=n_failed)
 
 
@@ -175,6 +179,23 @@ def _mark_waveforms(axes, ds: xr.Dataset) -> None:
         ms=8,
         mew=1.2,
         label=rf"C. elegans ($\lambda$ = {json_value(ds, 'lam_c'):.2f}, $A$ = {json_value(ds, 'A_c'):.2f})",
+    )
+    # the caption's most efficient waveform beside ours: along the flat valley their COTs differ by less
+    # than the accuracy the thesis states for its runs (docs/CHOICES.md, E33)
+    lam0, A0 = THESIS_CHEAPEST
+    excess = cot_excess(ds, lam0, A0)
+    axes[1].plot(
+        lam0,
+        A0 * lam0 / (2 * np.pi),
+        ls="",
+        marker="D",
+        mfc="none",
+        mec=BAND_COLOUR,
+        ms=6,
+        mew=1.2,
+        label=rf"caption's most efficient ($\lambda_0$ = {lam0:g}, $A_0$ = {A0:g}): "
+        + (f"COT {100 * excess:+.2g} % over ours" if np.isfinite(excess) else "outside the map")
+        + f"\n(docs/CHOICES.md, {CHEAPEST_SECTION})",
     )
 
 

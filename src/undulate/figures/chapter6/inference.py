@@ -9,6 +9,7 @@ import xarray as xr
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 
+from ...analysis.expectations.chapter6 import PAIRS_SLOPE
 from .. import FigureResult, maps, style
 from .common import BAND_COLOUR, colourbar, json_value, log_mu_axis, mu_ip_line
 
@@ -16,6 +17,9 @@ __all__ = ["fig6_3"]
 
 
 # ============================================================================ Fig 6.3
+
+#: why the free fit's slope is not the thesis's −1 (two readings of §6.2)
+SLOPE_SECTION = '"E44 — the zero-error manifold\'s slope"'
 
 
 def _power(value: float, digits: int = 2) -> str:
@@ -131,7 +135,10 @@ def _log_error_map_panel(ax, ds):
         color="white",
         ls=":",
         lw=1.2,
-        label=f"free fit, slope {json_value(ds, 'slope'):.2f}",
+        # the thesis calls the manifold's slope −1 while its own two points give −0.71: the reader is sent to
+        # the section that sets the two readings side by side
+        label=f"free fit, slope {json_value(ds, 'slope'):.2f} (thesis: −1; its two points: {PAIRS_SLOPE:.2f};\n"
+        f"docs/CHOICES.md, {SLOPE_SECTION})",
     )
     ax.plot(ds["line_log10_E"].values, ds["line_log10_xi"].values, ls="", marker=".", color="white", ms=4)
     ax.plot(

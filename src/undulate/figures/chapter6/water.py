@@ -30,20 +30,22 @@ def fig6_2(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     f_c, f_max, f_min = json_value(ds, "f_c"), json_value(ds, "f_max"), json_value(ds, "f_min")
 
     handle = _speed_map_panel(axes[0], ds)
-    band, f_max_note, at_end = _speed_line_panel(axes[1], ds, f, f_max)
+    band, f_max_note, f_max_kind = _speed_line_panel(axes[1], ds, f, f_max)
     beta_panel = _cot_line_panel(axes[2], ds, f, f_min, f_c)
     beta_max = _f_min_panel(axes[3], ds, f_min, f_c, beta_panel)
     fig.suptitle(rf"C. elegans in water: $\xi$ = {json_value(ds, 'xi'):g} s, $f_c$ = {f_c:.3g} Hz", fontsize=8)
     n_failed = int(ds.attrs.get("n_failed_grid", 0)) + int(ds.attrs.get("n_failed_line", 0))
     info = {
-        "f_max_sampled_at_line_end": bool(at_end),
         "a_c": json_value(ds, "a_c"),
         "b_c": json_value(ds, "b_c"),
         "f_c_Hz": f_c,
         "xi_s": json_value(ds, "xi"),
         "f_max_Hz": f_max,
         "f_max_note": f_max_note,
-        "f_max_is_extremum": _is_extremum(f_max_note),
+        # what panel B says of f_max: bracketed by lower samples on both sides, a spline peak inside the last
+        # interval (the samples still rise to the line's end), or the line end itself (no maximum)
+        "f_max_kind": f_max_kind,
+        "f_max_bracketed_by_samples": f_max_kind == F_MAX_BRACKETED,
         "thesis_beta_max": THESIS_BETA_MAX,
         "thesis_MET_min": THESIS_MET_MIN,
         "f_max_on_line_end": int(ds["f_max_on_line_end"].values),
@@ -102,8 +104,8 @@ def _speed_map_panel(ax, ds):
 
 def _speed_line_panel(ax, ds, f, f_max) -> tuple:
     """Fig 6.2B: the speed along the frequency line (relative, left; body lengths per second, right) with
-    the observed band and f_max.  Returns (observed band, f_max's reason, whether the largest sample is
-    the line's end)."""
+    the observed band and f_max.  Returns (observed band, f_max's reason, what f_max is: one of
+    :data:`F_MAX_KINDS`)."""
     band = (json_value(ds, "observed_f_low"), json_value(ds, "observed_f_high"))
     ax.axvspan(*band, color=OBSERVED_COLOUR, alpha=0.6, lw=0, label="observed $f$")
     ax.plot(f, ds["U_line_rel"].values, "k-", marker="o", ms=3, label=r"$U^*/U^*_\mathrm{max}$")
@@ -116,17 +118,20 @@ def _speed_line_panel(ax, ds, f, f_max) -> tuple:
     # f_max is written beside its line, not in the legend: in a legend wide enough for its text the
     # line crossed the box wherever it went
     _frequency_axis(ax)
-    at_end = _largest_at_end(ds["U_body_line"].values)
-    if _is_extremum(f_max_note) and not at_end:
-        ax.axvline(f_max, color=F_MAX_COLOUR, ls="--", lw=1.2)
-        note = rf"$f_\mathrm{{max}}$ = {f_max:.3g} Hz" + "\n" + rf"(thesis {THESIS_F_MAX_HZ:g} Hz, E45)"
-    elif _is_extremum(f_max_note):
-        # refined inside the last interval (analysis.optima) while the samples still rise: no sampled maximum
-        ax.axvline(f_max, color=F_MAX_COLOUR, ls="--", lw=1.2)
-        note = rf"$f_\mathrm{{max}}$ ≈ {f_max:.3g} Hz" + "\nline end: not confirmed"
-    else:  # the speed still rises at the end of the line: there is no maximum to label
+    if not _is_extremum(f_max_note):  # the speed still rises at the end of the line: no maximum to label
+        kind = F_MAX_LINE_END
         ax.axvline(f_max, color=F_MAX_COLOUR, ls=":", lw=1.2)
         note = rf"line end {f_max:.3g} Hz: no maximum"
+    elif _largest_at_end(ds["U_body_line"].values):
+        # an interior maximum of the spline (analysis.optima) inside the last interval: no sample lies
+        # beyond it, so the samples alone do not show the fall; the note says so in the words the sidecar uses
+        kind = F_MAX_LAST_INTERVAL
+        ax.axvline(f_max, color=F_MAX_COLOUR, ls="--", lw=1.2)
+        note = rf"$f_\mathrm{{max}}$ ≈ {f_max:.3g} Hz" + "\n(spline peak in the last\ninterval, no sample beyond)"
+    else:
+        kind = F_MAX_BRACKETED
+        ax.axvline(f_max, color=F_MAX_COLOUR, ls="--", lw=1.2)
+        note = rf"$f_\mathrm{{max}}$ = {f_max:.3g} Hz" + "\n" + rf"(thesis {THESIS_F_MAX_HZ:g} Hz, E45)"
     style.note_beside_vline(ax, f_max, note, color=F_MAX_COLOUR, path_effects=maps.halo(2.5))
     # why 11 Hz is missed, with the section of docs/CHOICES.md that holds the runs
     ax.set_title(
@@ -144,7 +149,7 @@ def _speed_line_panel(ax, ds, f, f_max) -> tuple:
         lambda loc: ax.legend(lines[0] + extra[0], lines[1] + extra[1], loc=loc, fontsize=6.5, handlelength=1.8),
         make_room=True,
     )
-    return band, f_max_note, at_end
+    return band, f_max_note, kind
 
 
 def _cot_line_panel(ax, ds, f, f_min, f_c) -> float:
@@ -205,6 +210,14 @@ def _f_min_panel(ax, ds, f_min, f_c, beta_panel) -> float:
     # a corner clear of the lines (the f_c line crosses the whole panel), else one made above them
     style.place_clear(ax, lambda loc: ax.legend(loc=loc, fontsize=6.5, handlelength=1.5), make_room=True)
     return beta_max
+
+
+#: what panel B can say of f_max (the sidecar's ``f_max_kind``): a maximum with a lower sample on each side,
+#: a spline maximum inside the last interval while the samples still rise, or the line's end (no maximum)
+F_MAX_BRACKETED = "maximum between samples"
+F_MAX_LAST_INTERVAL = "spline peak in the last interval, no sample beyond"
+F_MAX_LINE_END = "line end, no maximum"
+F_MAX_KINDS = (F_MAX_BRACKETED, F_MAX_LAST_INTERVAL, F_MAX_LINE_END)
 
 
 #: §6.2 (thesis p. 9047): f_min = f_c = 1.71 Hz gives BMR/W_c = 1.44 and MET = 1.70
