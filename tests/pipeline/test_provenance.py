@@ -57,6 +57,26 @@ def test_provenance_attrs():
     assert attrs["versions"] == provenance.package_versions()
 
 
+def test_the_bookkeeping_attributes_are_what_the_jobs_write_and_the_figure_cache_ignores_them():
+    """One list says which attributes record how a product was made: provenance_attrs writes its RUN_ATTRS
+    (and the numerics version, which says what the numbers are), the jobs their JOB_ATTRS; the figure cache
+    ignores exactly those, so a product written again with the same numbers is the same input."""
+    import numpy as np
+    import xarray as xr
+
+    from undulate.pipeline import figure_cache
+
+    written = set(provenance.provenance_attrs({"sweeps": {}}))
+    assert written == set(provenance.RUN_ATTRS) | {"numerics_version"}
+    assert "numerics_version" not in provenance.BOOKKEEPING_ATTRS
+    ds = xr.Dataset({"x": ("i", np.arange(3.0), {"units": "1", "long_name": "x"})})
+    base = figure_cache.dataset_digest(ds)
+    bookkeeping = {name: f"value of {name}" for name in provenance.BOOKKEEPING_ATTRS}
+    assert figure_cache.dataset_digest(ds.assign_attrs(bookkeeping)) == base
+    assert figure_cache.dataset_digest(ds.assign_attrs(numerics_version="2")) != base
+    assert figure_cache.dataset_digest(ds.assign_attrs(options="{}")) != base  # options change what is drawn
+
+
 def test_package_versions_are_the_installed_ones_in_the_lock_files_form():
     import platform
 

@@ -25,6 +25,7 @@ from pathlib import Path
 from typing import Any, Mapping
 
 from .io import atomic_path, read_json, write_json
+from .provenance import BOOKKEEPING_ATTRS
 from .store import file_digest
 
 __all__ = ["CACHE_FOLDER", "VOLATILE_ATTRS", "dataset_digest", "drawing_key", "reuse", "keep"]
@@ -33,9 +34,7 @@ __all__ = ["CACHE_FOLDER", "VOLATILE_ATTRS", "dataset_digest", "drawing_key", "r
 CACHE_FOLDER = ("cache", "figures")
 #: attributes of an input that say when, where, with what and how long it was made; nothing a figure
 #: draws reads them (the sidecar reports them afresh from the inputs on every render)
-VOLATILE_ATTRS = frozenset(
-    {"created", "git_commit", "versions", "code_hash", "compute", "compute_time_s", "config_hash", "undulate_version"}
-)
+VOLATILE_ATTRS = BOOKKEEPING_ATTRS
 
 
 def dataset_digest(ds: Any) -> str:

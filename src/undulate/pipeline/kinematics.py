@@ -25,7 +25,7 @@ from .chunking import chunk_marker_path
 from .field_spec import FieldSpec
 from .io import read_json, write_json
 from .point_contents import fields_as_stored
-from .provenance import resolve
+from .provenance import COST_ATTRS, resolve  # what the job records of its own cost
 from .sweeps import Sweep
 
 __all__ = [
@@ -133,10 +133,6 @@ def chunk_kinematics(
 
 def _chunk_kinematics_job(args: tuple) -> dict[str, Any]:
     return chunk_kinematics(*args)
-
-
-#: what a kinematics job records of its own cost in its dataset (how it ran, not what it computed)
-COST_ATTRS = ("compute_time_s", "wall_time_s", "points_reused", "points_computed")
 
 
 def run_kinematics_sweep(

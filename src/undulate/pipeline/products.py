@@ -16,7 +16,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any, Mapping, Sequence
 
 from .io import netcdf_attr, write_netcdf, write_text
-from .jobs import run_points
+from .jobs import DEFAULT_BATCH_SIZE, run_points
 from .provenance import provenance_attrs, resolve
 from .sweeps import expand_sweep
 
@@ -138,7 +138,7 @@ def run_dependent_sweep(
     output: str | Path,
     config: Mapping[str, Any],
     *,
-    batch_size: int = 64,
+    batch_size: int = DEFAULT_BATCH_SIZE,
     simulator: str | None = None,
 ) -> Any:
     """Simulate (or reuse from the cache) the points chosen by ``dep.source`` and aggregate them.

@@ -102,7 +102,21 @@ def config_hash(config: Mapping[str, Any]) -> str:
     return _hash({k: v for k, v in config.items() if k != "results_dir"})
 
 
+#: what :func:`provenance_attrs` writes that says when and with which code and packages a product was made
+#: (``numerics_version`` is not among them: it says which numbers the product holds)
+RUN_ATTRS = ("undulate_version", "git_commit", "versions", "created", "config_hash")
+#: what a job records of its own cost beside a product (pipeline.products, pipeline.kinematics)
+COST_ATTRS = ("compute_time_s", "wall_time_s", "points_reused", "points_computed")
+#: what the jobs that write products record of how they ran: the function, its code fingerprint, the cost
+JOB_ATTRS = ("compute", "code_hash", *COST_ATTRS)
+#: the attributes of a product that say how it was made, not what it holds: a consumer that compares
+#: products by content (the figure cache) ignores them
+BOOKKEEPING_ATTRS = frozenset(RUN_ATTRS + JOB_ATTRS)
+
+
 def provenance_attrs(config: Mapping[str, Any] | None = None) -> dict[str, str]:
+    """When and with which code, packages and config a product was made (:data:`RUN_ATTRS`), and the
+    numerics version of its numbers."""
     attrs = {
         "undulate_version": __version__,
         "numerics_version": NUMERICS_VERSION,
