@@ -199,6 +199,15 @@ def test_figures_draw_their_panels_and_write_png(drawn, figure, tmp_path):  # ex
     expected = {"fig6_1": 3, "fig6_2": 4, "fig6_3": 6, "fig6_4": 5, "figA_1": 4, "figA_2": 2, "figA_3": 3}[figure.id]
     labelled = [ax for ax in panels if any(t.get_text() in "ABCDEF" and t.get_text() for t in ax.texts)]
     assert len(labelled) == expected
+    # no panel squeezed by a wide legend or note: the constrained layout gives a too wide box outside a
+    # panel its column's width (a two-line legend entry above Fig 6.3E once shrank every panel to a sliver)
+    from undulate.figures.style import lay_out
+
+    lay_out(result.fig)
+    width, height = result.fig.get_size_inches()
+    for ax in labelled:
+        box = ax.get_position()
+        assert box.width * width > 0.9 and box.height * height > 0.9, (figure.id, box.bounds)
     json.dumps(result.info)  # the sidecar must be serialisable
     assert result.info
     path = tmp_path / f"{figure.id}.png"

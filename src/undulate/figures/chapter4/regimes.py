@@ -28,20 +28,25 @@ from .common import (
 __all__ = ["fig4_5", "fig4_6", "fig4_7"]
 
 
-#: which threshold attribute of the regimes product each U/Umax boundary is the contour of
-BOUNDARY_THRESHOLDS = {"U_upper": "upper", "U_lower": "lower"}
+#: which threshold attribute of the regimes product each boundary line is the contour of, and its label:
+#: the U/Umax boundaries of the regimes, and the homogeneity line σA/Ā = 0.15 that splits regime II
+BOUNDARY_THRESHOLDS = {
+    "U_upper": ("upper", r"$U/U_\max = {:g}$"),
+    "U_lower": ("lower", r"$U/U_\max = {:g}$"),
+    "homogeneous": ("homogeneity_threshold", r"$\sigma_A/\bar A = {:g}$"),
+}
 
 
 def _label_regime_lines(ax, reg: xr.Dataset, lines: Mapping[str, list]) -> dict[str, str]:
-    """Write each U/Umax boundary's value (the product's threshold attribute) beside its longest piece, where
-    the label covers no other line; the layout must be final (one draw for all labels).  {name: text}."""
+    """Write each boundary's value (the product's threshold attribute) beside its longest piece, where the
+    label covers no other line; the layout must be final (one draw for all labels).  {name: text}."""
     texts = {}
-    for name, key in BOUNDARY_THRESHOLDS.items():
+    for name, (key, template) in BOUNDARY_THRESHOLDS.items():
         pieces = [ln for ln in lines.get(name, []) if len(ln.get_xdata()) > 1]
         if not pieces or key not in reg.attrs:
             continue
         longest = max(pieces, key=lambda ln: np.ptp(ln.get_xdata()) + np.ptp(ln.get_ydata()))
-        text = rf"$U/U_\max = {float(reg.attrs[key]):g}$"
+        text = template.format(float(reg.attrs[key]))
         style.place_beside(
             ax,
             longest,
@@ -96,14 +101,15 @@ def fig4_6(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         key: draw_map(ax[key], reg, name, label=cut_label(name, s_cut), robust=True)
         for key, name in (("C", "lam_spread"), ("D", "lam_rel"))
     }
-    maps.draw_line(ax["B"], reg, "homogeneous")
-    maps.draw_line(ax["D"], reg, "homogeneous", label=rf"$\sigma_A/\bar A$ = {reg.attrs['homogeneity_threshold']:g}")
+    homogeneous = {key: {"homogeneous": maps.draw_line(ax[key], reg, "homogeneous")} for key in "BD"}
     counts = regime_cells(ax["E"], reg, "regime_combined")
     e_lines = regime_lines(ax["E"], reg, homogeneous=True)
     white_note = no_wavelength_note(reg, "lam_spread", s_cut)
     ax["C"].set_title(white_note, fontsize=6.5, loc="right")
-    # in the final layout, a corner where the legend covers no line of the map
-    style.place_clear(ax["D"], lambda loc: ax["D"].legend(loc=loc, fontsize=6.5))
+    # every line labelled beside itself, as the U/Umax boundaries are (the green line of B, D and E alike)
+    style.lay_out(fig)
+    for key, found in homogeneous.items():
+        _label_regime_lines(ax[key], reg, found)
     boundary_labels = _label_regime_lines(ax["E"], reg, e_lines)
     info = {
         "regime_counts": counts,

@@ -18,9 +18,6 @@ __all__ = ["fig6_3"]
 
 # ============================================================================ Fig 6.3
 
-#: why the free fit's slope is not the thesis's −1 (two readings of §6.2)
-SLOPE_SECTION = '"E44 — the zero-error manifold\'s slope"'
-
 
 def _power(value: float, digits: int = 2) -> str:
     """``10^{x}`` in mathtext (x with ``digits`` decimals, integers without)."""
@@ -135,10 +132,9 @@ def _log_error_map_panel(ax, ds):
         color="white",
         ls=":",
         lw=1.2,
-        # the thesis calls the manifold's slope −1 while its own two points give −0.71: the reader is sent to
-        # the section that sets the two readings side by side
-        label=f"free fit, slope {json_value(ds, 'slope'):.2f} (thesis: −1; its two points: {PAIRS_SLOPE:.2f};\n"
-        f"docs/CHOICES.md, {SLOPE_SECTION})",
+        # the thesis calls the manifold's slope −1 while its own two points give −0.71 (docs/CHOICES.md, E44,
+        # sets the two readings side by side); two short lines: the legend sits above a one-column panel
+        label=f"free fit, slope {json_value(ds, 'slope'):.2f}\n(thesis −1; its two points {PAIRS_SLOPE:.2f}; E44)",
     )
     ax.plot(ds["line_log10_E"].values, ds["line_log10_xi"].values, ls="", marker=".", color="white", ms=4)
     ax.plot(
