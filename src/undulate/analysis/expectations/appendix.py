@@ -14,7 +14,7 @@ from typing import Any, Mapping
 import xarray as xr
 
 from ..headline import Row, compare, grid_limited, grid_note, in_band, reference, rows_dataset
-from .chapter6 import scalar, with_grid
+from .chapter6 import rows_with_grids, scalar
 
 __all__ = [
     "headline",
@@ -180,6 +180,10 @@ def _flag(ds: xr.Dataset, name: str) -> float:
     return float(ds[name].values) if name in ds else math.nan
 
 
+#: the Kc range App. A.4.2 reads off the drag-ratio curves, (low, high)
+THESIS_KC_RANGE = (3.25, 4.0)
+
+
 def rows_drag_ratio_fit(ds: xr.Dataset) -> list[Row]:
     clipped = " (confidence range reaches the simulated Kc range)" if ds.attrs.get("range_clipped") else ""
     level = float(ds.attrs.get("level", 0.95))
@@ -187,35 +191,33 @@ def rows_drag_ratio_fit(ds: xr.Dataset) -> list[Row]:
         "the least-squares Kc inside the thesis's range (first A.3 row): App. A.4.2 reads its range off "
         "curves 0.25 apart and states no criterion, ours is a profile F-test"
     )
-    return [
+    low, high = THESIS_KC_RANGE
+    rows = [
         in_band(
             "A.3",
             "least-squares Kc",
             scalar(ds, "Kc_best"),
-            3.25,
-            4.0,
+            low,
+            high,
             thesis="Kc ∈ [3.25, 4.0]",
             note=f"RMS residual {scalar(ds, 'rms'):.3f} mm/s, {ds.attrs.get('n_data')} points",
             ruled_out="ξ = 0.01 s, the runs behind the thesis's range (E32)",
-        ),
-        reference(
-            "A.3",
-            f"lower end of the {level:.0%} Kc range",
-            3.25,
-            scalar(ds, "Kc_low"),
-            thesis="3.25",
-            compared_instead=instead,
-            note=clipped.strip(" ()"),
-        ),
-        reference(
-            "A.3",
-            f"upper end of the {level:.0%} Kc range",
-            4.0,
-            scalar(ds, "Kc_high"),
-            thesis="4.0",
-            compared_instead=instead,
-            note=clipped.strip(" ()"),
-        ),
+        )
+    ]
+    # the ends of the thesis's range against ours: (end, thesis number, as printed, variable)
+    for end, value, text, variable in (("lower", low, "3.25", "Kc_low"), ("upper", high, "4.0", "Kc_high")):
+        rows.append(
+            reference(
+                "A.3",
+                f"{end} end of the {level:.0%} Kc range",
+                value,
+                scalar(ds, variable),
+                thesis=text,
+                compared_instead=instead,
+                note=clipped.strip(" ()"),
+            )
+        )
+    rows.append(
         compare(
             "A.3",
             "RFT Kc of the unconfined body",
@@ -223,17 +225,20 @@ def rows_drag_ratio_fit(ds: xr.Dataset) -> list[Row]:
             scalar(ds, "Kc_rft"),
             abs_tol=0.01,
             note="E1: Tab 6.2 1.51; App. A.4.2 text 1.40",
-        ),
-    ]
+        )
+    )
+    return rows
+
+
+#: (input, its row builder), in the order of the table
+_SECTIONS = (
+    ("geometric", rows_geometric_model),
+    ("shape_water", rows_c_elegans_shape_water),
+    ("drag_fit", rows_drag_ratio_fit),
+)
 
 
 def headline(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Dataset:
     """Analysis ``headline_appendix``: Appendix A's rows.  Inputs ``geometric``, ``shape_water``, ``drag_fit``."""
-    rows: list[Row] = []
-    for key, make in (
-        ("geometric", rows_geometric_model),
-        ("shape_water", rows_c_elegans_shape_water),
-        ("drag_fit", rows_drag_ratio_fit),
-    ):
-        rows += with_grid(make(inputs[key]), inputs[key])
+    rows = rows_with_grids(inputs, _SECTIONS)
     return rows_dataset(grid_note(rows, options, "headline_appendix"), chapter="A")

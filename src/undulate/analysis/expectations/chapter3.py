@@ -429,26 +429,21 @@ def _rows_runtime(conv: xr.Dataset) -> list[Row]:
             ruled_out=_runtime_ruled_out(conv),
         )
     )
-    rows.append(
-        reference(
-            "3.10",
-            "T_run at Δt = 1e-3, N = 750, k = 2, no Picard [s]",
-            THESIS_RUNTIMES_S["no_iterate"],
-            _wall_time(conv, 0, THESIS_RUNTIME_DT["no_iterate"], THESIS_RUNTIME_N, THESIS_RUNTIME_K),
-            thesis="218 s",
-            compared_instead="the runtime ratio with/without Picard (seconds are the machine's)",
+    # the two run times of §3.5.2's comparison: (key of THESIS_RUNTIMES_S, point_iterate, quantity)
+    for key, iterate, quantity in (
+        ("no_iterate", 0, "T_run at Δt = 1e-3, N = 750, k = 2, no Picard [s]"),
+        ("iterate", 1, "T_run at Δt = 1e-2, N = 750, k = 2, Picard [s]"),
+    ):
+        rows.append(
+            reference(
+                "3.10",
+                quantity,
+                THESIS_RUNTIMES_S[key],
+                _wall_time(conv, iterate, THESIS_RUNTIME_DT[key], THESIS_RUNTIME_N, THESIS_RUNTIME_K),
+                thesis=f"{THESIS_RUNTIMES_S[key]:g} s",
+                compared_instead="the runtime ratio with/without Picard (seconds are the machine's)",
+            )
         )
-    )
-    rows.append(
-        reference(
-            "3.10",
-            "T_run at Δt = 1e-2, N = 750, k = 2, Picard [s]",
-            THESIS_RUNTIMES_S["iterate"],
-            _wall_time(conv, 1, THESIS_RUNTIME_DT["iterate"], THESIS_RUNTIME_N, THESIS_RUNTIME_K),
-            thesis="250 s",
-            compared_instead="the runtime ratio with/without Picard (seconds are the machine's)",
-        )
-    )
     return rows
 
 

@@ -11,7 +11,7 @@ contradictions (β_max, MET_min, the manifold slope): "Errata of the headline ta
 from __future__ import annotations
 
 import math
-from typing import Any, Mapping
+from typing import Any, Callable, Iterable, Mapping
 
 import numpy as np
 import xarray as xr
@@ -26,6 +26,7 @@ __all__ = [
     "rows_material_inference",
     "rows_gait_transition",
     "with_grid",
+    "rows_with_grids",
     "scalar",
     "BETA_MAX_DERIVED",
     "PAIRS_SLOPE",
@@ -83,6 +84,13 @@ def with_grid(rows: list[Row], product: xr.Dataset) -> list[Row]:
     """Each row's note names the grid it was measured on (a smoke grid explains a miss)."""
     grid = product.attrs.get("grid")
     return [with_note(r, f"grid {grid}") for r in rows] if grid else rows
+
+
+def rows_with_grids(
+    inputs: Mapping[str, Any], builders: Iterable[tuple[str, Callable[[xr.Dataset], list[Row]]]]
+) -> list[Row]:
+    """The rows of each (input, its row builder) of ``builders`` in turn, each noted with its input's grid."""
+    return [row for key, make in builders for row in with_grid(make(inputs[key]), inputs[key])]
 
 
 def rows_fang_yen_fits(ds: xr.Dataset) -> list[Row]:
@@ -445,13 +453,15 @@ def rows_gait_transition(ds: xr.Dataset) -> list[Row]:
     return _rows_bands_6_4(ds) + _rows_data_levels_6_4(ds) + _rows_angles_6_4(ds)
 
 
+#: (input, its row builder) of the products whose rows name their grid, in the order of the table after the fits
+_GRIDDED = (
+    ("water", rows_c_elegans_water),
+    ("inference", rows_material_inference),
+    ("gait", rows_gait_transition),
+)
+
+
 def headline(inputs: Mapping[str, Any], options: Mapping[str, Any]) -> xr.Dataset:
     """Analysis ``headline_ch6``: Chapter 6's rows.  Inputs ``fits``, ``water``, ``inference``, ``gait``."""
-    rows = rows_fang_yen_fits(inputs["fits"])
-    for key, make in (
-        ("water", rows_c_elegans_water),
-        ("inference", rows_material_inference),
-        ("gait", rows_gait_transition),
-    ):
-        rows += with_grid(make(inputs[key]), inputs[key])
+    rows = rows_fang_yen_fits(inputs["fits"]) + rows_with_grids(inputs, _GRIDDED)
     return rows_dataset(grid_note(rows, options, "headline_ch6"), chapter="6")

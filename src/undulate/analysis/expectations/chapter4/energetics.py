@@ -9,7 +9,7 @@ import xarray as xr
 
 from ... import costs
 from ...headline import Row, in_band
-from .shared import corner
+from .shared import TO_ZERO, corner
 
 __all__ = ["CODE_A_MAX", "rows_energetics", "rows_regimes_energetics"]
 
@@ -111,7 +111,7 @@ def rows_energetics(en: xr.Dataset) -> list[Row]:
             "D_I/D at the bottom-right corner (a_max, b_min)",
             corner(en["D_I_share"], "max", "min"),
             0.0,
-            0.05,
+            TO_ZERO,
             thesis="D_I/D → 0 bottom-right",
             note="the text misplaces this corner (E22)",
         ),

@@ -9,7 +9,7 @@ import xarray as xr
 
 from ... import costs
 from ...headline import Row, compare, in_band
-from .shared import corner
+from .shared import corner, to_zero_rows
 
 __all__ = ["rows_regimes", "HOMOGENEITY", "homogeneous_wavelength_row", "WHITE_AREA_RULED_OUT"]
 
@@ -38,28 +38,12 @@ def _rows_phase_4_2(reg: xr.Dataset) -> list[Row]:
             ruled_out="the frequency estimator is exact to 1e-5 over four periods (docs/CHOICES.md)",
         )
     )
-    rows.append(
-        in_band(
-            "4.2",
-            "φ̄ at the small-(a, b) corner (rad)",
-            corner(reg["phase_lag_mean"], "min", "min"),
-            0.0,
-            0.05,
-            thesis="φ̄ → 0 at small a, b",
-            note="→ 0 read as below 0.05 rad",
-        )
+    # (quantity, variable, corner of a, corner of b, thesis)
+    vanishing = (
+        ("φ̄ at the small-(a, b) corner (rad)", "phase_lag_mean", "min", "min", "φ̄ → 0 at small a, b"),
+        ("σφ at the small-(a, b) corner (rad)", "phase_lag_std", "min", "min", "σφ → 0 at small a, b"),
     )
-    rows.append(
-        in_band(
-            "4.2",
-            "σφ at the small-(a, b) corner (rad)",
-            corner(reg["phase_lag_std"], "min", "min"),
-            0.0,
-            0.05,
-            thesis="σφ → 0 at small a, b",
-            note="→ 0 read as below 0.05 rad",
-        )
-    )
+    rows += to_zero_rows(reg, "4.2", vanishing, unit=" rad")
     bottom = reg["phase_lag_mean"].isel(b=0)
     rows.append(
         in_band(
@@ -112,28 +96,12 @@ def _rows_amplitude_4_3(reg: xr.Dataset) -> list[Row]:
             thesis="Ā → A0 at small a, b",
         )
     )
-    rows.append(
-        in_band(
-            "4.3",
-            "σA/Ā at the small-(a, b) corner",
-            corner(reg["sigma_A_rel"], "min", "min"),
-            0.0,
-            0.05,
-            thesis="σA → 0 at small a, b",
-            note="→ 0 read as below 0.05",
-        )
+    # (quantity, variable, corner of a, corner of b, thesis)
+    vanishing = (
+        ("σA/Ā at the small-(a, b) corner", "sigma_A_rel", "min", "min", "σA → 0 at small a, b"),
+        ("Ā/A0 at the large-(a, b) corner", "A_rel", "max", "max", "Ā → 0 at large a or b"),
     )
-    rows.append(
-        in_band(
-            "4.3",
-            "Ā/A0 at the large-(a, b) corner",
-            corner(reg["A_rel"], "max", "max"),
-            0.0,
-            0.05,
-            thesis="Ā → 0 at large a or b",
-            note="→ 0 read as below 0.05",
-        )
-    )
+    rows += to_zero_rows(reg, "4.3", vanishing)
     rows.append(
         in_band(
             "4.8D",

@@ -19,6 +19,11 @@ __all__ = ["THESIS_FREQUENCY_5_1", "rows_frequency_modulation", "rows_frequency_
 THESIS_FREQUENCY_5_1 = {"f_max": 5.0, "U_max": 2.4}
 
 
+#: "within a factor 2" in decades (log10 2 ≈ 0.3): the band of Fig 5.4's factors, which §5.3.1 states with
+#: their decade counts
+FACTOR_2 = 0.3
+
+
 def rows_frequency_modulation(fm: xr.Dataset) -> list:
     f_rel, physical = fm["f_rel"].values, fm["U_phys_rel"].values
     regime = fm["regime_line"].values
@@ -106,33 +111,31 @@ def rows_frequency_adaptation(fa: xr.Dataset) -> list:
     rise = lambda c: math.log10(float(c.values[np.argmax(mu)] / c.values[np.argmin(mu)]))  # noqa: E731
     note = "E26: caption path (a0, b0) = (0.5, 0.02), θ = 2, α = 3"
     factor = "a factor stated with its decade count: within a factor 2, ±0.3 decade (§5.3.1)"
-    rows = [
-        in_band(
-            "5.4",
-            "log10 COT rise over µ/µ0 ∈ [1, 1e4] without adaptation",
-            rise(cot.sel(adapted=False)),
-            2 - 0.3,
-            2 + 0.3,
-            thesis="~100× ('two orders of magnitude', 'a hundred times')",
-            thesis_value=2.0,
-            note=f"{note}; {factor}",
-        ),
-        in_band(
-            "5.4",
-            "log10 COT rise over µ/µ0 ∈ [1, 1e4] with adaptation",
-            rise(cot.sel(adapted=True)),
-            1 - 0.3,
-            1 + 0.3,
-            thesis="~10× ('one order of magnitude', 'ten times')",
-            thesis_value=1.0,
-            note=f"{note}; {factor}",
-        ),
+    rows = []
+    # the COT rise without and with adaptation: (adapted, which, decades stated, thesis)
+    for adapted, which, decades, thesis in (
+        (False, "without", 2.0, "~100× ('two orders of magnitude', 'a hundred times')"),
+        (True, "with", 1.0, "~10× ('one order of magnitude', 'ten times')"),
+    ):
+        rows.append(
+            in_band(
+                "5.4",
+                f"log10 COT rise over µ/µ0 ∈ [1, 1e4] {which} adaptation",
+                rise(cot.sel(adapted=adapted)),
+                decades - FACTOR_2,
+                decades + FACTOR_2,
+                thesis=thesis,
+                thesis_value=decades,
+                note=f"{note}; {factor}",
+            )
+        )
+    rows += [
         in_band(
             "5.4",
             "log10 COT_adapted/COT_fixed at µ/µ0 = 1e4",
             math.log10(as_float(fa["COT_ratio"].sel(beta=0.0).isel(mu_rel=int(np.argmax(mu))))),
-            -1 - 0.3,
-            -1 + 0.3,
+            -1 - FACTOR_2,
+            -1 + FACTOR_2,
             thesis="≈0.1",
             thesis_value=-1.0,
             note="≈0.1 read as within a factor 2, ±0.3 decade",

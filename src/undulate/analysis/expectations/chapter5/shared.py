@@ -1,4 +1,4 @@
-"""Helpers of several Chapter 5 row builders: a number or NaN, and the rows of a speed cut's COT saving."""
+"""Helpers of several Chapter 5 row builders: a number or NaN, and the rows of the COT saved by swimming slower."""
 
 from __future__ import annotations
 
@@ -7,9 +7,9 @@ import math
 import numpy as np
 import xarray as xr
 
-from ...headline import compare
+from ...headline import compare, in_band
 
-__all__ = ["as_float", "speed_cut_rows"]
+__all__ = ["as_float", "speed_cut_rows", "slow_saving_rows"]
 
 
 def as_float(value) -> float:
@@ -47,3 +47,14 @@ def speed_cut_rows(
             note=note,
         ),
     ]
+
+
+def slow_saving_rows(fig: str, quantity: str, gain: xr.DataArray, thesis: str) -> list:
+    """Row 'slowing from U/Umax = 0.4 to 0.3 saves a negligible COT', at most 0.05 of COT_max.
+
+    ``gain``: COT_opt/COT_max over ``level``; no row if its levels lack 0.3 or 0.4.
+    """
+    levels = gain["level"].values
+    if not (np.isclose(levels, 0.3).any() and np.isclose(levels, 0.4).any()):
+        return []
+    return [in_band(fig, quantity, float(gain.sel(level=0.4) - gain.sel(level=0.3)), 0.0, 0.05, thesis=thesis)]

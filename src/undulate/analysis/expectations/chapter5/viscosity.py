@@ -8,7 +8,7 @@ import numpy as np
 import xarray as xr
 
 from ...headline import compare, grid_limited, in_band, inconsistent
-from .shared import as_float, speed_cut_rows
+from .shared import as_float, slow_saving_rows, speed_cut_rows
 
 __all__ = [
     "THESIS_FASTEST_5_5",
@@ -108,51 +108,22 @@ def _rows_fastest_5_5(vw: xr.Dataset) -> list:
         )
 
     (lam_lo, c0_lo), (lam_hi, c0_hi) = THESIS_FASTEST_5_5[1.0], THESIS_FASTEST_5_5[1e4]
+    # the c0,max row at 1e4 µ0 alone has a note and says what it has ruled out
+    c0_hi_extra = {"note": "§5.3.2: 'within the specified range'", "ruled_out": C0_MAX_RULED_OUT}
+    # (quantity, variable, µ end, thesis number, as printed, tolerance, the row's note and ruled_out)
+    fastest = (
+        ("λ0,max at µ0", "fastest_lam0", lo, lam_lo, "1.13", FASTEST_5_5_TOL, {}),
+        ("λ0,max at 1e4 µ0", "fastest_lam0", hi, lam_hi, "1.04", FASTEST_5_5_TOL, {}),
+        ("c0,max at µ0", "fastest_c0", lo, c0_lo, "1.40", FASTEST_5_5_TOL, {}),
+        ("c0,max at 1e4 µ0", "fastest_c0", hi, c0_hi, "1.75", FASTEST_5_5_TOL, c0_hi_extra),
+        ("emergent c_max at µ0", "fastest_c_mean", lo, 1.40, "≈1.40", 0.1, {}),
+        ("emergent c_max at 1e4 µ0", "fastest_c_mean", hi, 1.40, "≈1.40", 0.1, {}),
+    )
     rows = [
-        compare(
-            "5.5",
-            "λ0,max at µ0",
-            lam_lo,
-            at("fastest_lam0", lo),
-            abs_tol=FASTEST_5_5_TOL,
-            thesis="1.13",
-            cause=edge(lo),
-        ),
-        compare(
-            "5.5",
-            "λ0,max at 1e4 µ0",
-            lam_hi,
-            at("fastest_lam0", hi),
-            abs_tol=FASTEST_5_5_TOL,
-            thesis="1.04",
-            cause=edge(hi),
-        ),
-        compare(
-            "5.5", "c0,max at µ0", c0_lo, at("fastest_c0", lo), abs_tol=FASTEST_5_5_TOL, thesis="1.40", cause=edge(lo)
-        ),
-        compare(
-            "5.5",
-            "c0,max at 1e4 µ0",
-            c0_hi,
-            at("fastest_c0", hi),
-            abs_tol=FASTEST_5_5_TOL,
-            thesis="1.75",
-            note="§5.3.2: 'within the specified range'",
-            cause=edge(hi),
-            ruled_out=C0_MAX_RULED_OUT,
-        ),
-        compare(
-            "5.5", "emergent c_max at µ0", 1.40, at("fastest_c_mean", lo), abs_tol=0.1, thesis="≈1.40", cause=edge(lo)
-        ),
-        compare(
-            "5.5",
-            "emergent c_max at 1e4 µ0",
-            1.40,
-            at("fastest_c_mean", hi),
-            abs_tol=0.1,
-            thesis="≈1.40",
-            cause=edge(hi),
-        ),
+        compare("5.5", quantity, value, at(variable, i), abs_tol=tol, thesis=text, cause=edge(i), **extra)
+        for quantity, variable, i, value, text, tol, extra in fastest
+    ]
+    rows.append(
         in_band(
             "5.5",
             "fastest waveforms of the S5 µ grid on a shape-grid edge",
@@ -162,8 +133,8 @@ def _rows_fastest_5_5(vw: xr.Dataset) -> list:
             thesis="interior maxima 'within the specified range' (§5.3.2)",
             note=c0_range,
             ruled_out="the count is over the product's on_grid_edge flags (analysis.optima.grid_edge)",
-        ),
-    ]
+        )
+    )
     return rows
 
 
@@ -173,26 +144,18 @@ def _rows_optimal_5_5(vw: xr.Dataset) -> list:
     levels = vw["level"].values
     rows = []
     slow = float(levels.min())
-    rows.append(
-        compare(
-            "5.5",
-            f"λ0,opt at µ0 (U/Umax = {slow:g})",
-            1.6,
-            as_float(vw["opt_lam0"].isel(mu_rel=lo).sel(level=slow)),
-            abs_tol=0.2,
-            thesis="→ ≈1.6",
+    # λ0,opt at the slowest level at both ends of µ: (where, µ end, thesis number, as printed)
+    for where, i, value, text in (("µ0", lo, 1.6, "→ ≈1.6"), ("1e4 µ0", hi, 0.6, "→ ≈0.6")):
+        rows.append(
+            compare(
+                "5.5",
+                f"λ0,opt at {where} (U/Umax = {slow:g})",
+                value,
+                as_float(vw["opt_lam0"].isel(mu_rel=i).sel(level=slow)),
+                abs_tol=0.2,
+                thesis=text,
+            )
         )
-    )
-    rows.append(
-        compare(
-            "5.5",
-            f"λ0,opt at 1e4 µ0 (U/Umax = {slow:g})",
-            0.6,
-            as_float(vw["opt_lam0"].isel(mu_rel=hi).sel(level=slow)),
-            abs_tol=0.2,
-            thesis="→ ≈0.6",
-        )
-    )
     c_opt = vw["opt_c0"].isel(mu_rel=lo).values
     ok = np.isfinite(c_opt)
     corr = float(np.corrcoef(levels[ok], c_opt[ok])[0, 1]) if ok.sum() >= 3 else math.nan
@@ -291,18 +254,12 @@ def _rows_optimal_5_7(vw: xr.Dataset) -> list:
             ruled_out=FLATNESS_RULED_OUT,
         )
     )
-    gain = vw["opt_COT_rel"].mean("mu_rel")
-    if np.isclose(levels, 0.3).any() and np.isclose(levels, 0.4).any():
-        rows.append(
-            in_band(
-                "5.7",
-                "COT saving from U/Umax = 0.4 to 0.3",
-                float(gain.sel(level=0.4) - gain.sel(level=0.3)),
-                0.0,
-                0.05,
-                thesis="negligible below 0.3 (U_min/U_max ≈ 0.3)",
-            )
-        )
+    rows += slow_saving_rows(
+        "5.7",
+        "COT saving from U/Umax = 0.4 to 0.3",
+        vw["opt_COT_rel"].mean("mu_rel"),
+        thesis="negligible below 0.3 (U_min/U_max ≈ 0.3)",
+    )
     return rows
 
 

@@ -11,7 +11,7 @@ from scipy.interpolate import interp1d
 from ...headline import compare, grid_limited, in_band
 from ...labels import RAD_TO_DEG
 from ...optima import OPTIMAL_F_LIMIT
-from .shared import as_float, speed_cut_rows
+from .shared import as_float, slow_saving_rows, speed_cut_rows
 
 __all__ = ["rows_waveform_modulation", "POWER_LIMITED_CHANGE", "POWER_LIMITED_NOTE", "rows_frequency_waveform"]
 
@@ -208,30 +208,22 @@ def _rows_fastest_5_3(fw: xr.Dataset) -> list:
             ruled_out="the count is over the product's on_grid_edge flags (analysis.optima.grid_edge)",
         )
     )
-    A = free["fastest_A_mean"].values
-    lam = free["fastest_lam_mean"].values
-    rows.append(
-        in_band(
-            "5.3",
-            "relative change of A_max without the power limit (f/f_c < 4)",
-            _relative_change(A[low_f]),
-            0.0,
-            0.25,
-            thesis="~constant (slight rise)",
-            cause=edge,
+    # A_max and λ_max ~constant below the power limit: (symbol, variable, thesis)
+    for symbol, variable, thesis in (
+        ("A_max", "fastest_A_mean", "~constant (slight rise)"),
+        ("λ_max", "fastest_lam_mean", "~constant (slight fall)"),
+    ):
+        rows.append(
+            in_band(
+                "5.3",
+                f"relative change of {symbol} without the power limit (f/f_c < 4)",
+                _relative_change(free[variable].values[low_f]),
+                0.0,
+                0.25,
+                thesis=thesis,
+                cause=edge,
+            )
         )
-    )
-    rows.append(
-        in_band(
-            "5.3",
-            "relative change of λ_max without the power limit (f/f_c < 4)",
-            _relative_change(lam[low_f]),
-            0.0,
-            0.25,
-            thesis="~constant (slight fall)",
-            cause=edge,
-        )
-    )
     rows.append(
         compare(
             "5.3",
@@ -300,29 +292,15 @@ def _rows_optimal_5_3(fw: xr.Dataset) -> list:
     free = fw.sel(limit="free")
     f_rel = fw["f_rel"].values
     low = f_rel < OPTIMAL_F_LIMIT
-    if (
-        "level" in fw.dims
-        and low.any()
-        and np.isclose(fw["level"].values, 0.3).any()
-        and np.isclose(fw["level"].values, 0.4).any()
-    ):
-        gain = (
-            free["opt_COT_rel"]
-            .isel({fw.attrs.get("frequency_dim", "x"): np.flatnonzero(low)})
-            .mean(fw.attrs.get("frequency_dim", "x"))
-        )
-        rows.append(
-            in_band(
-                "5.3",
-                "COT saving from U/Umax = 0.4 to 0.3 (f/f_c < 4)",
-                float(gain.sel(level=0.4) - gain.sel(level=0.3)),
-                0.0,
-                0.05,
-                thesis="negligible below U/Umax = 0.3",
-            )
-        )
     if "level" in fw.dims and low.any():
-        sub = free.isel({fw.attrs.get("frequency_dim", "x"): np.flatnonzero(low)})
+        frequency = fw.attrs.get("frequency_dim", "x")
+        sub = free.isel({frequency: np.flatnonzero(low)})
+        rows += slow_saving_rows(
+            "5.3",
+            "COT saving from U/Umax = 0.4 to 0.3 (f/f_c < 4)",
+            sub["opt_COT_rel"].mean(frequency),
+            thesis="negligible below U/Umax = 0.3",
+        )
         rows += speed_cut_rows(
             "5.3",
             sub,
