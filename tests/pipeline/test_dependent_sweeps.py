@@ -14,7 +14,7 @@ from undulate.pipeline import jobs
 from undulate.pipeline.aggregate import write_aggregate
 from undulate.pipeline.catalogue import DEPENDENT_SWEEPS, DependentSweep, analysis_product, entry_hash
 from undulate.pipeline.products import dependent_sweep_config, run_dependent_sweep
-from undulate.pipeline.sweeps import expand_sweep
+from undulate.pipeline.sweeps import SweepError, expand_sweep
 
 REPO = Path(__file__).resolve().parents[2]
 NUMERICS = {"N": 20, "dt": 0.01, "k": 2, "iterate": False, "T": 2.0, "dt_report": 0.02}
@@ -88,6 +88,14 @@ def test_exact_points_resolve_as_the_base_sweep_and_are_simulated_unrounded(s8_a
         dependent_sweep_config(DependentSweep("R", "r", "points", preset="c_elegans"), source, _config()), "R"
     )
     assert bare.points[0].params.N == NUMERICS["N"]
+    # the storage precision of its fields is the entry's own (float32 unless it says otherwise), and a wrong
+    # one is refused naming the dependent sweep's key
+    assert bare.fields.dtype == "float32"
+    precise = DependentSweep("R", "r", "points", preset="c_elegans", fields="all", fields_dtype="float64")
+    assert expand_sweep(dependent_sweep_config(precise, source, _config()), "R").fields.dtype == "float64"
+    wrong = DependentSweep("R", "r", "points", preset="c_elegans", fields="all", fields_dtype="float16")
+    with pytest.raises(SweepError, match=r"sweeps\.R\.fields_dtype"):
+        expand_sweep(dependent_sweep_config(wrong, source, _config()), "R")
 
 
 def test_a_base_sweep_with_sub_grids_or_missing_is_refused():
@@ -170,29 +178,37 @@ def test_the_uncertainty_reads_the_resimulated_sweep_as_the_pipeline_writes_it(t
 
 
 def _hash_before_the_new_fields(entry) -> str:
-    """entry_hash as it was computed before Analysis.options_from and DependentSweep.base/exact existed."""
+    """entry_hash as it was computed before Analysis.options_from and DependentSweep.base/exact/fields_dtype existed."""
     import hashlib
     import json
     from dataclasses import asdict
 
     fields = {
-        k: v for k, v in asdict(entry).items() if k not in ("resources", "caption", "options_from", "base", "exact")
+        k: v
+        for k, v in asdict(entry).items()
+        if k not in ("resources", "caption", "options_from", "base", "exact", "fields_dtype")
     }
     payload = json.dumps({"type": type(entry).__name__, **fields}, sort_keys=True, default=repr, separators=(",", ":"))
     return hashlib.sha256(payload.encode()).hexdigest()[:16]
 
 
 def test_the_new_entry_fields_leave_the_other_entries_hashes_alone():
-    """options_from, base and exact enter an entry's hash only when set, so adding them reran nothing else."""
+    """options_from, base, exact and fields_dtype enter an entry's hash only when set, so adding them reran
+    nothing else (S8_resim sets base and exact, S2_regime_points fields_dtype: those two reran)."""
     import dataclasses
 
     from undulate.pipeline.catalogue import ANALYSES
 
-    for entry in [d for d in DEPENDENT_SWEEPS if d.id != "S8_resim"] + [a for a in ANALYSES if not a.options_from]:
+    unset = [d for d in DEPENDENT_SWEEPS if d.id != "S8_resim" and d.fields_dtype is None]
+    assert len(unset) == len(DEPENDENT_SWEEPS) - 2
+    for entry in unset + [a for a in ANALYSES if not a.options_from]:
         assert entry_hash(entry) == _hash_before_the_new_fields(entry), entry.id
     dep = next(d for d in DEPENDENT_SWEEPS if d.id != "S8_resim")
     assert entry_hash(dep) != entry_hash(dataclasses.replace(dep, base="S8"))
     assert entry_hash(dep) != entry_hash(dataclasses.replace(dep, exact=True))
+    assert entry_hash(dep) != entry_hash(
+        dataclasses.replace(dep, fields_dtype="float32" if dep.fields_dtype else "float64")
+    )
     product = analysis_product("uncertainty")
     assert product.options_id == "uncertainty"
     assert entry_hash(product) != entry_hash(dataclasses.replace(product, options_from="other"))

@@ -128,6 +128,8 @@ def dependent_sweep_config(dep: DependentSweep, source: Any, config: Mapping[str
     }
     if preset:
         spec["preset"] = preset
+    if dep.fields_dtype:
+        spec["fields_dtype"] = dep.fields_dtype
     return {**{k: v for k, v in config.items() if k != "sweeps"}, "sweeps": {dep.id: spec}}
 
 

@@ -151,6 +151,8 @@ class DependentSweep:
     chapter: int = 0
     base: str | None = None
     exact: bool = False
+    #: storage precision of the 2-d fields (the sweep option ``fields_dtype``; None: the default float32)
+    fields_dtype: str | None = None
 
 
 @dataclass(frozen=True)
@@ -185,7 +187,7 @@ class Figure:
 _NOT_CONTENT = ("resources", "caption")
 #: fields added after outputs existed, hashed only when set: at their default an entry keeps the hash
 #: (and so the outputs) it had before they existed
-_HASHED_WHEN_SET = {"options_from": None, "base": None, "exact": False}
+_HASHED_WHEN_SET = {"options_from": None, "base": None, "exact": False, "fields_dtype": None}
 
 
 def entry_hash(entry: Analysis | Figure | DependentSweep) -> str:

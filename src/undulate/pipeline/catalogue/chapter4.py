@@ -87,6 +87,10 @@ DEPENDENT_SWEEPS = [
         source="regime_points",
         fixed={"lam0": 1.0, "c0": 1.0},
         fields="all",
+        # its four points are S2's: once it has stored them, S2's kinematics read S2's 65 nodes interpolated
+        # from this file, which only from float64 gives S2's own float32 numbers to the bit
+        # (pipeline.point_contents.fields_as_stored)
+        fields_dtype="float64",
         chapter=4,
     ),
 ]
