@@ -375,7 +375,7 @@ def test_fig4_8F_says_where_the_cot_minimum_is_and_that_it_sits_on_the_grid_edge
     assert f"= {en.attrs['COT_min']:.3g} at $a = " in note and "$b = 10^{-3}$" in note
     assert "open circle: on the grid's bottom edge" in note and "may lie beyond it" in note
     cot = en["COT"].transpose("a", "b").values
-    assert f"bottom-right corner (+{100 * (cot[-1, 0] / np.nanmin(cot) - 1):.1f} % here)" in note
+    assert f"bottom-right corner: {100 * (cot[-1, 0] / np.nanmin(cot) - 1):.1f} % higher here" in note
     assert result.info["COT_min_on_grid_edges"] == ["bottom"] and result.info["COT_min_note"] == note
 
 

@@ -145,8 +145,8 @@ def test_fig4_8F_explains_the_gradient_arrow_the_corner_and_the_contour_shape(in
     note = result.info["COT_min_note"]
     corner = float(en["COT_rel"].transpose("a", "b").values[-1, 0])
     if corner > 1 + 1e-9:
-        assert note.splitlines()[-1] == f"i.e. COT$^*$ there {100 * (corner - 1):.1f} % above the minimum", note
-        assert "thesis: bottom-right corner" in note, note
+        last = f"thesis's minimum, the bottom-right corner: {100 * (corner - 1):.1f} % higher here"
+        assert note.splitlines()[-1] == last, note
     bend = result.info["COT_contour_bend"]
     assert bend["text"] and ax.get_title(loc="right").splitlines()[2:] == bend["text"].splitlines()
     assert f"{bend['direction_low_deg']:.0f}°" in bend["text"] and f"{bend['direction_high_deg']:.0f}°" in bend["text"]

@@ -152,10 +152,10 @@ def _cot_gradient_arrow(ax_f, en: xr.Dataset) -> float:
         xytext=centre,
         arrowprops=dict(arrowstyle="-|>", color="#1a7f37", lw=2.0, mutation_scale=14),
     )
-    ax_f.annotate(
+    ax_f.annotate(  # at the arrow's tip: the minimum's note sits by the grid's edge, away from it
         r"$\nabla\,\mathrm{COT}$",
-        centre,
-        xytext=(6, -12),
+        (centre[0] + step[0], centre[1] + step[1]),
+        xytext=(4, 4),
         textcoords="offset points",
         color="#1a7f37",
         fontsize=8,
@@ -223,10 +223,7 @@ def _cot_minimum_note(en: xr.Dataset, edges: list[str]) -> str:
     rel = en["COT_rel"].transpose(str(en.attrs.get("x", "a")), str(en.attrs.get("y", "b"))).values
     corner = float(rel[-1, 0])
     if np.isfinite(corner) and corner > 1 + 1e-9:
-        lines += [
-            f"thesis: bottom-right corner (+{100 * (corner - 1):.1f} % here),",
-            f"i.e. COT$^*$ there {100 * (corner - 1):.1f} % above the minimum",
-        ]
+        lines.append(f"thesis's minimum, the bottom-right corner: {100 * (corner - 1):.1f} % higher here")
     elif np.isfinite(corner):
         lines.append("at the thesis's minimum, the bottom-right corner")
     return "\n".join(lines)

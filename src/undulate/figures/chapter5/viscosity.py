@@ -110,8 +110,10 @@ def fig5_4(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     for ax in (ax_a, ax_c, bottom, ax_f):
         log_x(ax, MU_LABEL)
     top.set_xscale("log")
-    for ax in (ax_b, ax_d):  # in the final layout, a corner of the map where it covers no line nor marker
-        style.place_clear(ax, lambda loc, ax=ax: ax.legend(loc=loc, fontsize=6.5, frameon=True, framealpha=0.85))
+    for ax in (ax_b, ax_d):  # above the map, which fills its panel: inside, every corner covered the map
+        ax.legend(
+            loc="lower center", bbox_to_anchor=(0.5, 1.0), ncols=3, fontsize=6.5, handlelength=1.2, columnspacing=1.0
+        )
     info = {
         "COT_rise_fixed": json_number(fa["COT_path"].sel(adapted=False, beta=0.0).values[-1]),
         "COT_rise_adapted": json_number(fa["COT_path"].sel(adapted=True, beta=0.0).values[-1]),
