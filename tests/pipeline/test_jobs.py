@@ -329,12 +329,12 @@ def test_the_kinematics_of_a_sweep_do_not_depend_on_the_number_of_worker_process
     parallel = run_kinematics_sweep(sweep, tmp_path, tmp_path / "parallel.nc", workers=2)
     # the creation time (whole seconds) differs when the two runs straddle a second, and the job's own cost
     # (time, points reused or computed) is how it ran, not what it computed
-    from undulate.pipeline.kinematics import COST_ATTRS
+    from undulate.pipeline.provenance import COST_ATTRS
 
     assert (from_memory.attrs["points_reused"], parallel.attrs["points_computed"]) == (4, 4)
     for ds in (parallel, from_memory):
         for name in ("created", *COST_ATTRS):
-            ds.attrs.pop(name)
+            ds.attrs.pop(name, None)
     xr.testing.assert_identical(parallel, from_memory)
     with xr.open_dataset(tmp_path / "parallel.nc") as written:
         assert np.isfinite(written["f"].values).all() and set(written["f"].dims) == {"a"}

@@ -25,7 +25,7 @@ from .chunking import chunk_marker_path
 from .field_spec import FieldSpec
 from .io import read_json, write_json
 from .point_contents import fields_as_stored
-from .provenance import COST_ATTRS, resolve  # what the job records of its own cost
+from .provenance import resolve
 from .sweeps import Sweep
 
 __all__ = [
@@ -178,7 +178,13 @@ def run_kinematics_sweep(
     computed = sum(t["computed"] for t in ordered)
     # what this job cost (CPU of this process, and wall, which includes its workers); kinematics computed
     # inside the simulation jobs are in their manifests' job time
-    cost = dict(zip(COST_ATTRS, (time.process_time() - cpu, time.perf_counter() - tic, reused, computed), strict=True))
+    # its cost, under names of provenance.COST_ATTRS (what the figure cache does not count as content)
+    cost = {
+        "compute_time_s": time.process_time() - cpu,
+        "wall_time_s": time.perf_counter() - tic,
+        "points_reused": reused,
+        "points_computed": computed,
+    }
     ds = write_kinematics(sweep, ordered, output, KINEMATICS_META, config, attrs=cost)
     print(
         f"kinematics of sweep {sweep.name}: {reused + computed} points in {len(ordered)} chunks, {reused} reused, "

@@ -105,8 +105,9 @@ def config_hash(config: Mapping[str, Any]) -> str:
 #: what :func:`provenance_attrs` writes that says when and with which code and packages a product was made
 #: (``numerics_version`` is not among them: it says which numbers the product holds)
 RUN_ATTRS = ("undulate_version", "git_commit", "versions", "created", "config_hash")
-#: what a job records of its own cost beside a product (pipeline.products, pipeline.kinematics)
-COST_ATTRS = ("compute_time_s", "wall_time_s", "points_reused", "points_computed")
+#: what a job records of its own cost beside a product (pipeline.products, pipeline.kinematics, and the
+#: analyses that time their own work: the uncertainty and Pareto products' CPU time)
+COST_ATTRS = ("compute_time_s", "cpu_time_s", "wall_time_s", "points_reused", "points_computed")
 #: what the jobs that write products record of how they ran: the function, its code fingerprint, the cost
 JOB_ATTRS = ("compute", "code_hash", *COST_ATTRS)
 #: the attributes of a product that say how it was made, not what it holds: a consumer that compares

@@ -9,8 +9,8 @@ import matplotlib.pyplot as plt
 import numpy as np
 import xarray as xr
 
-from ...analysis import waves
 from ...analysis.regimes import classify_homogeneity, classify_speed, combine_regimes
+from ...analysis.waves.conventions import S_CUT_CODE, S_CUT_TEXT
 from .. import maps, style
 
 OPTIMUM_COLOUR = "#d62728"
@@ -121,7 +121,7 @@ def no_wavelength_note(reg: xr.Dataset, name: str, s_cut: float) -> str:
     field = np.asarray(reg[name].values, dtype=float)
     failed = np.asarray(reg["failed"].values, dtype=bool) if "failed" in reg else np.zeros(field.shape, bool)
     n_white = int((np.isnan(field) & ~failed).sum())
-    cut = f"s_cut = {s_cut:g} (thesis {waves.S_CUT_TEXT:g}; docs/CHOICES.md,\n{S_CUT_SECTION})"
+    cut = f"s_cut = {s_cut:g} (thesis {S_CUT_TEXT:g}; docs/CHOICES.md,\n{S_CUT_SECTION})"
     if not n_white:
         return cut
     return f"white: λ̄ undefined ({n_white} points,\nwave reverses within s ≤ s_cut)\n{cut}"
@@ -158,7 +158,7 @@ def failed_count(reg: xr.Dataset) -> int:
 def maps_s_cut(reg: xr.Dataset) -> float:
     """The anterior cutoff of the λ̄ maps: the regimes product's ``s_cut`` when it records one, else the
     per-point kinematics' default (analysis.waves, docs/CHOICES.md E15)."""
-    return float(reg.attrs.get("s_cut", reg["lam_rel"].attrs.get("s_cut", waves.S_CUT_CODE)))
+    return float(reg.attrs.get("s_cut", reg["lam_rel"].attrs.get("s_cut", S_CUT_CODE)))
 
 
 # Figs 4.5–4.7: regimes

@@ -8,7 +8,8 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 import xarray as xr
 
-from ...analysis import waves
+from ...analysis.waves.conventions import BODY_WINDOW, S_CUT_TEXT
+from ...analysis.waves.statistics import body_stats
 from .. import FigureResult, maps, style
 from .common import (
     canvas,
@@ -252,12 +253,12 @@ def _isolines(ax_top, ax_bottom, ex: xr.Dataset, i: int, lam_max: float, s_cut: 
     ax_top.tick_params(labelbottom=False)
     # λ(s) = 1/(dt/ds) only inside the body window, where the estimator is defined (docs/CHOICES.md E15):
     # towards the free ends κ → 0 and the spline's slope, not the wave, sets 1/(dt/ds)
-    body = (s >= waves.BODY_WINDOW[0] - 1e-9) & (s <= waves.BODY_WINDOW[1] + 1e-9)
+    body = (s >= BODY_WINDOW[0] - 1e-9) & (s <= BODY_WINDOW[1] + 1e-9)
     lam = np.where(covered & body, ex["lam_profile"].values[i], np.nan)
     lam0 = float(ex.attrs["lam0"])
     anterior = (s >= 0.1 - 1e-9) & (s <= s_cut + 1e-9)
     if np.isfinite(ex["lam_mean"].values[i]) and np.all(np.isfinite(lam[anterior])):
-        mean, std = waves.body_stats(lam, s, (waves.BODY_WINDOW[0], s_cut))
+        mean, std = body_stats(lam, s, (BODY_WINDOW[0], s_cut))
     else:
         mean, std = math.nan, math.nan
     ax_bottom.plot(s, np.where(np.abs(lam) <= lam_max, lam, np.nan), color="black", label=r"$\lambda(s)$")
@@ -357,7 +358,7 @@ def fig4_4(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         n_without_wavelength=int(np.isnan(reg["lam_rel"].values).sum()),
         n_backward_wave=int(reg.attrs.get("n_backward_wave", 0)),
         s_cut=s_cut,
-        s_cut_thesis=waves.S_CUT_TEXT,
+        s_cut_thesis=S_CUT_TEXT,
         white_notes=white_notes,
         colour_limits=colour_limits(handles),
     )

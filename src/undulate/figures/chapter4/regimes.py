@@ -8,7 +8,7 @@ from typing import Any, Mapping
 import numpy as np
 import xarray as xr
 
-from ...analysis import waves
+from ...analysis.waves.conventions import S_CUT_TEXT
 from .. import FigureResult, maps, style
 from .common import (
     canvas,
@@ -117,7 +117,7 @@ def fig4_6(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         "n_without_wavelength": int(np.isnan(reg["lam_spread"].values).sum()),
         "n_backward_wave": int(reg.attrs.get("n_backward_wave", 0)),
         "s_cut": s_cut,
-        "s_cut_thesis": waves.S_CUT_TEXT,
+        "s_cut_thesis": S_CUT_TEXT,
         "white_note": white_note,
         "boundary_labels": boundary_labels,
         "colour_limits": colour_limits(handles),
