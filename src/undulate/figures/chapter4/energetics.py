@@ -231,28 +231,25 @@ def _cot_minimum_note(en: xr.Dataset, edges: list[str]) -> str:
 
 def _mark_minimum(ax, at: tuple[float, float], text: str, on_edge: bool = False) -> None:
     """A map's minimum as a large red cross on a white halo, an open red circle if it lies on the grid's
-    edge (a minimum of the grid, perhaps not of the map), with ``text`` beside it, so it shows inside the
-    lowest colour band however wide that band is."""
+    edge (a minimum of the grid, perhaps not of the map), so it shows inside the lowest colour band however
+    wide that band is; ``text`` under the panel."""
     if not all(math.isfinite(v) and v > 0 for v in at):
         return
     x, y = math.log10(at[0]), math.log10(at[1])
     # not clipped: a minimum on the grid's edge (Fig 4.8F) shows whole
     marker = {"marker": "o", "mfc": "none", "ms": 9, "mew": 2.0} if on_edge else {"marker": "x", "ms": 10, "mew": 2.4}
     ax.plot(x, y, ls="", color=OPTIMUM_COLOUR, zorder=8, path_effects=maps.halo(4.5), clip_on=False, **marker)
-    # the note in the panel's corner nearest the marker, on the marker's side of the panel and clear of it
-    right = x > np.mean(ax.get_xlim())
-    below = y > np.mean(ax.get_ylim())
+    # the note under the panel, below its axis label: inside, its box covered the map around the minimum
+    # (and the y ticks) whichever corner it took; as a child of the panel the layout makes room for it
     ax.annotate(
         text,
-        (0.98 if right else 0.02, y),
-        xycoords=("axes fraction", "data"),
-        xytext=(0, -9 if below else 9),
+        (0.5, 0.0),
+        xycoords=ax.xaxis.label,
+        xytext=(0, -3),
         textcoords="offset points",
-        ha="right" if right else "left",
-        va="top" if below else "bottom",
+        ha="center",
+        va="top",
         multialignment="left",
         fontsize=6.5,
         color=OPTIMUM_COLOUR,
-        zorder=8,
-        bbox=dict(boxstyle="round,pad=0.25", fc="white", ec="none", alpha=0.85),
     )

@@ -14,7 +14,6 @@ from .common import (
     canvas,
     colour_limits,
     cut_label,
-    decade_text,
     draw_map,
     failed_count,
     maps_s_cut,
@@ -143,6 +142,7 @@ def fig4_7(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
             textcoords="offset points",
             fontsize=7.5,
             fontweight="bold",
+            path_effects=maps.halo(2.5),  # readable on the darkest regime's colour too
         )
     by_label = {str(label): i for i, label in enumerate(snap["label"].values)}
     colours = style.discrete_colours(snap.sizes["snapshot"])
@@ -166,7 +166,9 @@ def fig4_7(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
             )
         axis.set_ylim(centre - span, centre + span)
         axis.set_title(
-            rf"{label}: $a = {decade_text(snap['a'].values[i])},\ b = {decade_text(snap['b'].values[i])}$",
+            # one format for the four points, the map's decades
+            rf"{label}: $a = 10^{{{math.log10(snap['a'].values[i]):.1f}}},\ "
+            rf"b = 10^{{{math.log10(snap['b'].values[i]):.1f}}}$",
             fontsize=7,
             loc="right",
         )
