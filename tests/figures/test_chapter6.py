@@ -242,7 +242,8 @@ def _f_max_note(result):
 def test_f_max_note_is_beside_its_line_inside_the_panel(products, drawn):
     result = drawn("fig6_2")
     ax, note = _f_max_note(result)
-    assert "thesis 11 Hz" in note.get_text() and "E45" in note.get_text()
+    assert note.get_text().count("\n") == 0  # one line: a longer note lay on the curves
+    assert "thesis 11 Hz" in ax.get_title("left") and '"E45 — ' in ax.get_title("left")  # the thesis, above
     lay_out(result.fig)
     box = box_of(note)
     assert inside(ax, box), "the f_max note runs out of panel B"

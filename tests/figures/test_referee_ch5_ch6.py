@@ -147,7 +147,8 @@ def test_fig6_2_states_xi_and_does_not_call_a_still_rising_end_a_confirmed_maxim
     assert r"$\xi$ = 0.0123 s" in result.fig._suptitle.get_text()
     assert result.info["f_max_kind"] == water_figure.F_MAX_LAST_INTERVAL
     assert result.info["f_max_bracketed_by_samples"] is False
-    assert "spline peak in the last\ninterval, no sample beyond" in _f_max_note(result.fig)
+    assert _f_max_note(result.fig).count("\n") == 0  # one line beside the line, clear of the curves
+    assert water_figure.F_MAX_LAST_INTERVAL in result.fig.axes[1].get_title("left")  # what it is, above
     title_b, title_d = result.fig.axes[1].get_title("left"), result.fig.axes[3].get_title("left")
     assert '"E45 — ' in title_b and "0.0154 s" in title_b
     assert '"E43 — ' in title_d and f"{BETA_MAX_DERIVED:.2f}" in title_d
@@ -158,7 +159,8 @@ def test_fig6_2_states_xi_and_does_not_call_a_still_rising_end_a_confirmed_maxim
     result = water_figure.fig6_2({"water": ds}, {})
     assert result.info["f_max_kind"] == water_figure.F_MAX_BRACKETED
     assert result.info["f_max_bracketed_by_samples"] is True
-    assert "no sample beyond" not in _f_max_note(result.fig) and "thesis 11 Hz" in _f_max_note(result.fig)
+    assert _f_max_note(result.fig).count("\n") == 0 and "thesis 11 Hz" in result.fig.axes[1].get_title("left")
+    assert water_figure.F_MAX_LAST_INTERVAL not in result.fig.axes[1].get_title("left")
 
 
 # ------------------------------------------------------------------------------------------------ ext6_uncertainty

@@ -62,13 +62,17 @@ def fig6_1(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         axis.set_ylim(lo - pad, hi + pad)
         axis.set_ylabel(GAIT_LABELS[q], color=GAIT_COLOURS[q])
         axis.tick_params(axis="y", colors=GAIT_COLOURS[q])
-    ax.axvline(json_value(ds, "f_at_mu_ip_mean"), color="black", ls="--", lw=1.0)
+    f_at_mu_ip = json_value(ds, "f_at_mu_ip_mean")
+    ax.axvline(f_at_mu_ip, color="black", ls="--", lw=1.0)
     ax.set_xlabel(r"fitted $f$ / Hz")
+    gait_panel = ax
 
     ax = axes[2]
     ax.plot(mu, ds["attack_max_data"].values, ls="", marker="s", color="0.25", mec="black", mew=0.4)
     log_mu_axis(ax)
     ax.set_ylabel(r"$\psi_\mathrm{max}$ / deg")
+    # the dashed line named beside itself, in the final layout (the frequency at the mean µ_ip of panel A)
+    style.note_beside_vline(gait_panel, f_at_mu_ip, rf"$f(\bar\mu_\mathrm{{ip}})$ = {f_at_mu_ip:.2f} Hz")
     info = {
         "fit_parameters": {
             str(q): dict(zip("abcd", map(float, ds["estimate"].sel(quantity=q).values))) for q in ds["quantity"].values

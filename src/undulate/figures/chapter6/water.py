@@ -68,8 +68,11 @@ def _speed_map_panel(ax, ds):
     )
     maps.draw_lines(ax, ds)
     inside = (ds["a_line"] >= float(ds["a"].min())) & (ds["a_line"] <= float(ds["a"].max()))
-    # white with a black edge: coloured by the background's own map the markers vanished into it
+    # white with a black edge, not coloured by U*/U*max as the caption has them: coloured by the background's
+    # own map the markers vanished into it (their speeds are panel B's curve)
     px, py = np.log10(ds["a_line"].values[inside]), np.log10(ds["b_line"].values[inside])
+    off_map = int((~inside).sum())
+    where = f"\n({off_map} of {inside.size} beyond the map's a range)" if off_map else ""
     ax.plot(
         px,
         py,
@@ -80,7 +83,7 @@ def _speed_map_panel(ax, ds):
         mec="black",
         mew=0.7,
         zorder=5,
-        label=r"frequency line $f/f_c \in [0.1, 10]$",
+        label=r"frequency line $f/f_c \in [0.1, 10]$" + where,
     )
     maps.mark_points(
         ax,
@@ -97,7 +100,7 @@ def _speed_map_panel(ax, ds):
     style.place_clear(
         ax,
         lambda loc: ax.legend(loc=loc, fontsize=7),
-        outside=lambda: ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.2), ncols=2, fontsize=6.5),
+        outside=lambda: ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.2), ncols=1, fontsize=6.5),
     )
     return handle
 
@@ -127,15 +130,17 @@ def _speed_line_panel(ax, ds, f, f_max) -> tuple:
         # beyond it, so the samples alone do not show the fall; the note says so in the words the sidecar uses
         kind = F_MAX_LAST_INTERVAL
         ax.axvline(f_max, color=F_MAX_COLOUR, ls="--", lw=1.2)
-        note = rf"$f_\mathrm{{max}}$ ≈ {f_max:.3g} Hz" + "\n(spline peak in the last\ninterval, no sample beyond)"
+        note = rf"$f_\mathrm{{max}}$ ≈ {f_max:.3g} Hz"  # one line beside the line; what it is, in the header
     else:
         kind = F_MAX_BRACKETED
         ax.axvline(f_max, color=F_MAX_COLOUR, ls="--", lw=1.2)
-        note = rf"$f_\mathrm{{max}}$ = {f_max:.3g} Hz" + "\n" + rf"(thesis {THESIS_F_MAX_HZ:g} Hz, E45)"
+        note = rf"$f_\mathrm{{max}}$ = {f_max:.3g} Hz"  # the thesis's 11 Hz is in the header, with its section
     style.note_beside_vline(ax, f_max, note, color=F_MAX_COLOUR, path_effects=maps.halo(2.5))
+    # what f_max is when no sample lies beyond it (a three-line note beside the line lay on the curve), and
     # why 11 Hz is missed, with the section of docs/CHOICES.md that holds the runs
+    what = rf"$f_\mathrm{{max}}$: {F_MAX_LAST_INTERVAL}" + "\n" if kind == F_MAX_LAST_INTERVAL else ""
     ax.set_title(
-        rf"thesis {THESIS_F_MAX_HZ:g} Hz needs $\xi$ ≈ {XI_FOR_THESIS_F_MAX:g} s (docs/CHOICES.md," + "\n"
+        what + rf"thesis {THESIS_F_MAX_HZ:g} Hz needs $\xi$ ≈ {XI_FOR_THESIS_F_MAX:g} s (docs/CHOICES.md," + "\n"
         r'"E45 — $f_\mathrm{max}$ = 11 Hz in water and $\xi$")',
         fontsize=6.5,
         loc="left",
