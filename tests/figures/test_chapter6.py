@@ -208,6 +208,18 @@ def test_figures_draw_their_panels_and_write_png(drawn, figure, tmp_path):  # ex
     for ax in labelled:
         box = ax.get_position()
         assert box.width * width > 0.9 and box.height * height > 0.9, (figure.id, box.bounds)
+    # and every colour bar beside its panel (a legend wider than its column once pushed two of Fig 6.3's
+    # colour bars an inch away from their panels)
+    for bar in [ax for ax in result.fig.axes if ax.get_label() == "<colorbar>"]:
+        cb = bar.get_position()
+        if cb.width > cb.height:  # a horizontal bar under its panels
+            continue
+        left = [
+            ax.get_position().x1
+            for ax in panels
+            if ax.get_position().x1 <= cb.x0 + 1e-9 and ax.get_position().y0 < cb.y1 and cb.y0 < ax.get_position().y1
+        ]
+        assert left and (cb.x0 - max(left)) * width < 0.35, (figure.id, cb.bounds)
     json.dumps(result.info)  # the sidecar must be serialisable
     assert result.info
     path = tmp_path / f"{figure.id}.png"
@@ -269,3 +281,23 @@ def test_figA_3_names_the_xi_it_used(products, drawn):
     assert result.info["xi_s"] == pytest.approx(PHYS["phys_xi"])
     footer = " ".join(t.get_text() for t in result.fig.texts)
     assert r"$\xi$ = 0.01 s" in footer and "optimal" in footer
+
+
+def test_fig6_4_says_which_measurement_lies_beyond_its_mu_axis(products):
+    """A measurement outside the simulated µ range is not drawn on panel C's axis: the legend says which
+    (the full run's 28 Pa s point; here the synthetic product's largest µ is moved beyond the grid)."""
+    from undulate.figures.chapter6 import gaits
+
+    def experiment_entry(gait):
+        result = gaits.fig6_4({"gait": gait}, {})
+        legend = result.fig.axes[5].get_legend()
+        return next(t.get_text() for t in legend.get_texts() if t.get_text().split("\n")[0] == "experiment")
+
+    gait = products["gait"]
+    inside = experiment_entry(gait)
+    mu = gait["mu_data"].values.copy()
+    mu[np.argmax(mu)] = float(gait["mu"].max()) * 10.0
+    moved = gait.assign(mu_data=(gait["mu_data"].dims, mu, gait["mu_data"].attrs))
+    entry = experiment_entry(moved)
+    assert f"C: 1 of {mu.size} not drawn, at µ = {mu.max():.3g} Pa s" in entry, entry
+    assert inside == "experiment" or "not drawn" in inside  # the synthetic product as it is

@@ -135,10 +135,21 @@ def fig6_4(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         label="experiment",
     )
     axes[2].set_xlim(axes[0].get_xlim())
+    # a measurement beyond the simulated µ range is not drawn on the shared µ axis: the legend says so (a note
+    # inside panel C covered its measurements)
+    lo, hi = axes[2].get_xlim()
+    mu_data = ds["mu_data"].values
+    beyond = mu_data[(mu_data < lo) | (mu_data > hi)]
+    experiment = "experiment"
+    if beyond.size:
+        at = ", ".join(f"{v:.3g}" for v in beyond)
+        experiment += f"\n(C: {beyond.size} of {mu_data.size} not drawn, at µ = {at} Pa s,\nbeyond the simulated range)"
     # one legend for all panels, above the level colour bar in the sixth slot
+    measured = axes[2].get_legend_handles_labels()[0][-1]
+    measured.set_label(experiment)
     handles = [
         *axes[0].get_legend_handles_labels()[0],
-        *axes[2].get_legend_handles_labels()[0][-1:],
+        measured,
         Patch(facecolor=BAND_COLOUR, alpha=0.10, label="optimal band"),
     ]
     axes[5].legend(handles=handles, loc="upper center", fontsize=7, frameon=False)

@@ -133,8 +133,8 @@ def _log_error_map_panel(ax, ds):
         ls=":",
         lw=1.2,
         # the thesis calls the manifold's slope −1 while its own two points give −0.71 (docs/CHOICES.md, E44,
-        # sets the two readings side by side); two short lines: the legend sits above a one-column panel
-        label=f"free fit, slope {json_value(ds, 'slope'):.2f}\n(thesis −1; its two points {PAIRS_SLOPE:.2f}; E44)",
+        # sets the two readings side by side)
+        label=f"free fit, slope {json_value(ds, 'slope'):.2f}\n(thesis −1; its points {PAIRS_SLOPE:.2f}: E44)",
     )
     ax.plot(ds["line_log10_E"].values, ds["line_log10_xi"].values, ls="", marker=".", color="white", ms=4)
     ax.plot(
@@ -165,10 +165,19 @@ def _log_error_map_panel(ax, ds):
     if n_open:  # bodies whose D_I/D never reaches 1/2 in the simulated µ range: white, and said so (in the
         # legend: a note inside the panel lay over the lines)
         handles.append(Patch(facecolor="white", edgecolor="0.4", lw=0.6))
-        labels.append(rf"no $\mu_\mathrm{{ip}}$ in the $\mu$ range ({n_open} bodies)")
-    # from the panel's left edge: centred, the longer lines reached over the panel letter
-    ax.legend(
-        handles, labels, loc="lower left", bbox_to_anchor=(0.0, 1.0), fontsize=6, borderaxespad=0.2, handlelength=1.8
+        labels.append(rf"no $\mu_\mathrm{{ip}}$ in the simulated $\mu$ range ({n_open} bodies)")
+    # below the figure, named for its panel: above the one-inch-wide panel, a legend wider than it widened its
+    # column and pushed the colour bars of B and E off their panels
+    ax.figure.legend(
+        handles,
+        labels,
+        loc="outside lower center",
+        ncols=2,
+        fontsize=6,
+        handlelength=1.8,
+        title="panel E",
+        title_fontsize=6,
+        alignment="left",
     )
     return handle
 
