@@ -228,7 +228,8 @@ def _kymogram(ax, ex: xr.Dataset, i: int) -> None:
         shading="nearest",
         rasterized=True,
     )
-    ax.figure.colorbar(mesh, ax=ax, pad=0.02, aspect=22).set_label(r"$\kappa\,L_0$")
+    # the dots named where the colours are (they are panel C/D's isoline points before alignment)
+    ax.figure.colorbar(mesh, ax=ax, pad=0.02, aspect=22).set_label(r"$\kappa\,L_0$ (black dots: $\kappa = 0$)")
     ax.plot(ex["zero_t"].values[i], ex["zero_s"].values[i], "k.", ms=1.6)
     ax.set_xlabel(T_LABEL)
     ax.set_ylabel(S_LABEL)
