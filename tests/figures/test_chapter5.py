@@ -320,21 +320,22 @@ def test_ext5_pareto_states_its_answer(products, drawn, tmp_path):
     assert result.info["sites"] == ["characteristic"]
     title = result.fig._suptitle.get_text()
     take = result.info["takeaway"]
-    assert take["better_single"] in ("frequency", "waveform") and take["text"] in title
-    # the better single strategy is the one whose median joint saving is smaller, on the grids' fronts
+    assert title.startswith(result.info["question"] + "\n") and take["text"] in title
+    # the cheaper single strategy is named per target speed, from the drawn ratios (the grids' fronts)
     speed, targets = pa["speed"].values, pa["target"].values
-    saving = {}
-    for s in ("frequency", "waveform"):
-        values = []
+    for t in targets:
+        diffs = []
         for case in pa["case"].values:
             sub = pa["front_COT"].sel(site="characteristic", case=case)
-            full = sub.sel(strategy=s).values / sub.sel(strategy="joint").values
-            ok = np.isfinite(full)
-            ratio = np.interp(targets, speed[ok], full[ok], left=np.nan, right=np.nan)
-            values += list(1 - 1 / ratio[np.isfinite(ratio)])
-        saving[s] = np.median(values)
-    assert take["better_single"] == min(saving, key=saving.get)
-    assert take["saving_over_better_percent"]["median"] == pytest.approx(100 * min(saving.values()), abs=1e-6)
+            at = {}
+            for s in ("frequency", "waveform"):
+                full = sub.sel(strategy=s).values / sub.sel(strategy="joint").values
+                ok = np.isfinite(full)
+                at[s] = np.interp(t, speed[ok], full[ok], left=np.nan, right=np.nan)
+            diffs.append(at["frequency"] - at["waveform"])
+        diffs = np.array(diffs)
+        expected = "frequency" if (diffs < -0.01).all() else "waveform" if (diffs > 0.01).all() else "tie"
+        assert take["cheaper_single"][f"{t:g}"] == {"characteristic": expected}
     assert "BMR = 0.1" in title and r"\lambda_0 = 1" in title and "U_\\mathrm{top}" in title
     ax = result.fig.axes[0]
     assert "Fig 5.1" in ax.get_title(loc="left")  # the characteristic point of Fig 5.1 beside the grid point
@@ -347,11 +348,11 @@ def test_ext5_pareto_states_its_answer(products, drawn, tmp_path):
     # every saving and ratio says what it is computed from: the title's savings and the lines are the grids'
     # fronts, the stars the refined optima over the joint grid front (drawn at 1 and labelled so: no star is
     # "below the refined front"), and the product's gains are of the refined optima
-    assert take["basis"] == "grid fronts" and "On the grids' fronts (lines)" in title
-    assert "the stars, refined by simulation, are not in these numbers" in title
+    assert take["basis"] == "grid fronts" and "Answer on the grids' fronts (lines)" in title
+    assert "Refined by simulation (stars)" in title
     labels = [t.get_text() for t in legend.get_texts()]
     assert "joint optimum: grid front (ratio 1)" in labels and not any("refined front" in t for t in labels)
-    assert "joint optimum refined by simulation, over the grid front (grey: without BMR)" in labels
+    assert {"refined joint optimum, with BMR", "refined joint optimum, without BMR"} <= set(labels)
     assert "joint" in ax.get_ylabel() and "grid" in ax.get_ylabel()
     assert set(result.info["bases"]) == {
         "ratio_to_joint_at_targets",

@@ -1,10 +1,11 @@
-"""ext6_uncertainty: the uncertainty product on the synthetic Chapter 6 inputs, drawn into four labelled panels."""
+"""ext6_uncertainty and ext5_pareto (the figures beyond the thesis) drawn from products of synthetic inputs."""
 
 import json
 import math
 
 import numpy as np
 import pytest
+import xarray as xr
 
 from undulate.figures import extensions
 from undulate.figures.style import save
@@ -81,3 +82,153 @@ def test_ext6_legends_and_notes_cover_no_line_or_marker(drawn_uncertainty):
     legends = [ax.get_legend() for ax in fig.axes if ax.get_legend() is not None]
     assert len(legends) == 4
     assert "beyond the axis" in fig.axes[1].get_xlabel()
+
+
+# ------------------------------------------------------------------------------------------------ ext5_pareto
+
+
+@pytest.fixture(scope="module")
+def pareto_inputs():
+    """The pareto product of test_chapter5's synthetic S4 (one site, no simulation) and its Fig 5.1 product."""
+    from figures import test_chapter5 as t5
+    from undulate.analysis import pareto as pa
+    from undulate.analysis.products import chapter5 as ch5
+
+    S4, _ = t5.shape_sweep("x", np.logspace(0, 2, 5), amplitude="A0")
+    fm = ch5.frequency_modulation({"S2": t5.s2_grid(), "S2_diag": t5.s2_diag()}, {})
+    product = pa.pareto(
+        {"S4": S4, "frequency_modulation": fm},
+        {"simulate": False, "refine": 31, "front_levels": (0.2, 0.4, 0.6, 0.8)},
+    )
+    return {"pareto": product, "frequency_modulation": fm}
+
+
+def _pareto(inputs, **changes):
+    from undulate.figures.chapter5.pareto import ext5_pareto
+
+    return ext5_pareto({**inputs, **changes}, {})
+
+
+#: ratios over the joint grid front at U/U_top = 0.5, 0.7, 0.9 as in the full configuration: at 0.5
+#: frequency only is the cheaper single strategy at two sites and waveform only at the other two, at 0.7
+#: and 0.9 waveform only is (or is within 1 % of) the cheaper one everywhere; one target is unreachable
+_RATIOS = {
+    "A": {"frequency": ([1.09, 1.12, 1.12], [1.15, 1.15, 1.14]), "waveform": ([1.21, 1.05, 1.0], [1.34, 1.07, 1.0])},
+    "B": {"frequency": ([1.06, 1.24, 1.26], [1.06, 1.30, 1.30]), "waveform": ([1.0, 1.0, 1.0], [1.0, 1.0, 1.0])},
+    "C": {"frequency": ([1.0, 1.009, 1.07], [1.0, 1.0, 1.08]), "waveform": ([1.16, 1.0, 1.0], [1.27, 1.0005, 1.0])},
+    "D": {"frequency": ([1.08, 1.54, None], [1.09, 1.72, None]), "waveform": ([1.0, 1.0, 1.0], [1.0, 1.0, 1.0])},
+}
+
+
+def _ratios():
+    return {
+        site: {
+            f"{s}/{case}": list(v[s][k]) for s in ("frequency", "waveform") for k, case in enumerate(("BMR", "no BMR"))
+        }
+        for site, v in _RATIOS.items()
+    }
+
+
+def test_ext5_pareto_takeaway_says_per_target_speed_which_single_strategy_is_cheaper():
+    """Referee (ext5): 'waveform only is the better single strategy, saves a median 0 %' went against the
+    panels at U/U_top = 0.5, where frequency only was cheaper at two of the four sites.  The answer is
+    now given per target speed, with the sites by panel letter and the excess over the joint optimum."""
+    from undulate.figures.chapter5.pareto import _pareto_takeaway
+
+    take = _pareto_takeaway(_ratios(), [0.5, 0.7, 0.9], {s: s for s in _RATIOS})
+    text = take["text"]
+    assert "better single strategy" not in text and "median" not in text
+    assert take["cheaper_single"]["0.5"] == {"A": "frequency", "B": "waveform", "C": "frequency", "D": "waveform"}
+    assert set(take["cheaper_single"]["0.7"].values()) == {"waveform", "tie"}  # C: within 1 % in both cases
+    assert r"at $U/U_\mathrm{top}$ = 0.5 frequency only is cheaper in A, C (+0–15 % vs +16–34 %)" in text
+    assert "waveform only in B, D (+0 % vs +6–9 %)" in text
+    assert r"at $U/U_\mathrm{top}$ = 0.7, 0.9 waveform only is cheaper, or within 1 %, at every site (+0–7 %)" in text
+    assert "frequency only +0–72 % (D: 0.9 unreachable)" in text
+    # every site a strategy is called cheaper at is so in both cost cases, on the ratios given
+    for t, by_site in take["cheaper_single"].items():
+        i = [0.5, 0.7, 0.9].index(float(t))
+        for site, verdict in by_site.items():
+            if verdict != "tie":
+                other = "waveform" if verdict == "frequency" else "frequency"
+                for k in (0, 1):
+                    mine, theirs = _RATIOS[site][verdict][k][i], _RATIOS[site][other][k][i]
+                    assert theirs is None or mine < theirs, (t, site)
+
+
+def test_ext5_pareto_takeaway_gives_the_refined_gains_only_where_a_star_is_drawn():
+    from undulate.figures.chapter5.pareto import _pareto_takeaway
+
+    ratios = _ratios()
+    for site in ratios:
+        for case in ("BMR", "no BMR"):
+            ratios[site][f"refined_joint/{case}"] = [0.9, 1.0, 1.0]
+    ratios["D"]["refined_joint/BMR"] = [None, 1.0, 1.0]  # not refined: its gain (0.5, below) is the grid's
+    gains = {
+        name: {
+            f"{s}/{c}": [0.5 if (s, c) == ("D", "BMR") else 0.04 + 0.01 * k, 0.02, 0.0]
+            for s in ratios
+            for k, c in enumerate(("BMR", "no BMR"))
+        }
+        for name in ("gain_vs_frequency", "gain_vs_waveform")
+    }
+    take = _pareto_takeaway(ratios, [0.5, 0.7, 0.9], {s: s for s in ratios}, gains)
+    assert take["text"].endswith(
+        "Refined by simulation (stars), the joint optimum saves 4–5 % at 0.5 and 0–2 % at 0.7, 0.9 over the "
+        "cheaper single strategy."
+    )
+    # without a star anywhere there is no such line
+    plain = _pareto_takeaway(_ratios(), [0.5, 0.7, 0.9], {s: s for s in ratios}, gains)
+    assert "Refined" not in plain["text"]
+
+
+def test_ext5_pareto_states_its_question_first(pareto_inputs):
+    result = _pareto(pareto_inputs)
+    lines = result.fig._suptitle.get_text().split("\n")
+    assert lines[0] == result.info["question"] and lines[0].startswith("Question: at each site")
+    assert "frequency only or waveform only" in lines[0] and "joint optimum" in lines[0] and lines[0].endswith("?")
+    assert lines[1].startswith("Answer")
+
+
+def test_ext5_pareto_draws_both_stars_visible_where_they_coincide(pareto_inputs):
+    """Referee (ext5): in A and C the BMR star lay under the grey one.  Without BMR: a large open star;
+    with BMR a smaller filled one on top, so either shows where both sit at the same ratio."""
+    ds = pareto_inputs["pareto"].copy(deep=True)
+    joint = ds["front_COT"].sel(strategy="joint")
+    at = xr.apply_ufunc(
+        np.interp, ds["target"], ds["speed"], joint, input_core_dims=[[], ["speed"], ["speed"]], vectorize=True
+    )
+    ds["refined_COT"] = at.transpose(*ds["refined_COT"].dims)  # both stars at ratio 1: they coincide
+    result = _pareto(pareto_inputs, pareto=ds)
+    ax = result.fig.axes[0]
+    stars = [ln for ln in ax.get_lines() if ln.get_marker() == "*"]
+    assert len(stars) == 2
+    np.testing.assert_allclose(stars[0].get_ydata(), stars[1].get_ydata())
+    below, above = sorted(stars, key=lambda ln: ln.get_zorder())
+    assert below.get_markersize() > 1.5 * above.get_markersize()  # the lower star's outline shows around
+    assert below.get_markerfacecolor() == "none"  # and the upper star shows through it
+    assert above.get_markerfacecolor() != "none"
+
+
+def test_ext5_pareto_marks_where_a_front_ends_and_names_the_unreachable_target(pareto_inputs):
+    """Referee (ext5): in D frequency only stops at U/U_top = 0.86 and nothing said that 0.9 cannot be
+    reached.  A front ending inside the panel gets a cross at its end and a note naming the target."""
+    from figures.overlap import box_of, covered
+
+    assert _pareto(pareto_inputs).info["front_ends"] == {"characteristic": []}
+    ds = pareto_inputs["pareto"].copy(deep=True)
+    speed = ds["speed"].values
+    gone = (ds["strategy"] == "frequency") & (ds["speed"] > 0.8 + 1e-9)
+    ds["front_COT"] = ds["front_COT"].where(~gone)
+    result = _pareto(pareto_inputs, pareto=ds)
+    ax = result.fig.axes[0]
+    end = float(speed[speed <= 0.8 + 1e-9].max())
+    assert result.info["front_ends"]["characteristic"] == [
+        {"strategy": "frequency", "ends_at": end, "unreachable_targets": [0.9]}
+    ]
+    crosses = [ln for ln in ax.get_lines() if ln.get_marker() == "x"]
+    assert len(crosses) == 2 and all(list(ln.get_xdata()) == [end] for ln in crosses)  # one per cost case
+    notes = [t for t in ax.texts if "unreachable" in t.get_text()]
+    assert len(notes) == 1 and f"faster than {end:.2f}" in notes[0].get_text() and "0.9 " in notes[0].get_text()
+    assert covered(ax, box_of(notes[0])) == []
+    labels = [t.get_text() for t in result.fig.legends[0].get_texts()]
+    assert "end of a front: no faster gait (×)" in labels

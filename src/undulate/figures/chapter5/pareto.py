@@ -23,6 +23,26 @@ STRATEGY_STYLES = {"frequency": {"color": BLUE, "marker": "o"}, "waveform": {"co
 CASE_STYLES = {"BMR": {"ls": "-", "lw": 1.5}, "no BMR": {"ls": (0, (4, 2)), "lw": 1.2}}
 STRATEGY_LABELS = {"frequency": "frequency only", "waveform": "waveform only", "joint": "frequency + waveform"}
 STRATEGIES_DRAWN = ("frequency", "waveform", "joint")
+#: the refined joint optima: without BMR a large open grey star, with BMR a small filled one drawn on top,
+#: so that both show where they coincide (at ratio ≈ 1 the filled star hid the other one)
+STAR_STYLES = {
+    "no BMR": {"marker": "*", "ms": 11, "mfc": "none", "mec": "0.3", "mew": 0.9, "zorder": 6},
+    "BMR": {"marker": "*", "ms": 6.5, "color": YELLOW, "mec": "black", "mew": 0.4, "zorder": 7},
+}
+STAR_LABELS = {
+    "BMR": "refined joint optimum, with BMR",
+    "no BMR": "refined joint optimum, without BMR",
+}
+#: the mark at the end of a front that ends inside a panel (no faster gait of that strategy): a cross,
+#: seen whichever way the line runs there
+END_MARK = {"marker": "x", "ms": 7, "mew": 1.8, "zorder": 5, "clip_on": False}
+#: the figure's question, the first line of its title
+QUESTION = (
+    r"Question: at each site, what does frequency only or waveform only cost relative to the joint optimum "
+    r"(ratio 1), against $U/U_\mathrm{top}$?"
+)
+#: two ratios within this of each other count as equal in the takeaway (neither strategy is cheaper)
+TIE_TOLERANCE = 0.01
 #: fixed waveform of the frequency-only strategy, by the pareto option ``fixed_waveform``
 FIXED_WAVEFORM_TEXT = {
     "observed": r"the observed $\lambda_0 = 1$, $A_0 = 2\pi$",
@@ -41,7 +61,9 @@ RATIO_LABEL = r"COT / COT$_\mathrm{joint\,grid}$, same $U$"
 SAVING_BASES = {
     "ratio_to_joint_at_targets": "COT over the joint optimum's grid front at the same U, at the target speeds; "
     "refined_joint/<case>: the joint optimum refined by simulation (the stars) over that grid front",
-    "takeaway": "1 - COT_joint/COT_strategy of the grids' fronts at the targets (the lines; the stars are left out)",
+    "takeaway": "which single strategy is cheaper, per target speed and site, and COT_strategy/COT_joint - 1 of "
+    "the grids' fronts at the targets (the lines); its last line: the product's gain_* over the cheaper single "
+    "strategy (the stars)",
     "gain_vs_frequency": "the pareto product's gain_frequency: 1 - COT of the refined joint optimum (simulated; "
     "the grid's where not refined) over the frequency strategy's grid front",
     "gain_vs_waveform": "the pareto product's gain_waveform: as gain_vs_frequency, over the waveform strategy",
@@ -125,8 +147,11 @@ def ext5_pareto(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult
     modulating both add?  Per site, the COT of each single strategy over that of the joint optimum at the
     same speed (the grids' Pareto fronts), against U/U_top; the joint optimum refined by simulation as stars,
     over the same joint grid front (so a star below 1 is a refined optimum cheaper than the grid promised).
-    Every ratio and the savings in the title are of the grid fronts; the product's ``gain_*`` (in the
-    sidecar) are of the refined optima, and the sidecar's ``bases`` says which is which."""
+    The title asks the question and answers it per target speed (which single strategy is the cheaper one
+    at which site, and by how much each lies above the joint grid front: the lines); its last line gives
+    the product's ``gain_*`` of the refined optima (the stars) over the cheaper single strategy.  The
+    sidecar's ``bases`` says which number is of which.  A front that ends inside a panel (no faster gait)
+    is marked with a cross and a note naming the target speeds it cannot reach."""
     pa = inputs["pareto"]
     fm = inputs.get("frequency_modulation")
     sites = [str(s) for s in pa["site"].values]
@@ -140,8 +165,9 @@ def ext5_pareto(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult
     y_top, off_scale = 1.0, []  # off_scale: (ratio, speed, strategy, case) of what the y range leaves out
     fit_from = float(np.nanmin(targets)) - PARETO_Y_FIT_BELOW_TARGETS
     x_low = float(np.nanmin(targets)) - 0.45
+    ends: dict[str, list] = {}
     for ax, site in zip(axes, panels):
-        ratios[site], site_top, site_off_scale = _pareto_site_panel(ax, pa, site, cases, fit_from, x_low)
+        ratios[site], site_top, site_off_scale, ends[site] = _pareto_site_panel(ax, pa, site, cases, fit_from, x_low)
         y_top = max(y_top, site_top)
         off_scale += site_off_scale
         ax.set_title(_pareto_title(pa, site, fm), fontsize=7, loc="left")
@@ -151,16 +177,25 @@ def ext5_pareto(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult
     scale_text = _pareto_scale_text(off_scale, y_lim, fit_from)
     flat = _pareto_flat_note(pa, panels, cases)
     note = "\n".join(t for t in (flat["text"], scale_text) if t)
-    _pareto_legend(fig, cases, note)
-    takeaway = _pareto_takeaway(ratios, [float(t) for t in targets])
+    _pareto_legend(fig, cases, note, any(ends.values()))
+    letters = {site: chr(ord("A") + i) for i, site in enumerate(panels)}
+    takeaway = _pareto_takeaway(ratios, [float(t) for t in targets], letters, _pareto_gains(pa, panels, cases))
     fixed = FIXED_WAVEFORM_TEXT.get(
         str(pa.attrs.get("fixed_waveform", "observed")), str(pa.attrs.get("fixed_waveform"))
     )
     fig.suptitle(
-        takeaway["text"] + "\n" + rf"frequency only: {fixed};  BMR = {float(pa.attrs.get('bmr_fraction', 0.1)):g} "
+        QUESTION
+        + "\n"
+        + takeaway["text"]
+        + "\n"
+        + rf"frequency only: {fixed};  BMR = {float(pa.attrs.get('bmr_fraction', 0.1)):g} "
         r"$W_\mathrm{top}$;  $U_\mathrm{top}$, $W_\mathrm{top}$: the fastest waveform at the site's frequency",
         fontsize=7.5,
     )
+    # the notes on fronts that end inside a panel, once the layout (legend, title) is final
+    for ax, site in zip(axes, panels):
+        for end in ends[site]:
+            _end_note(ax, end)
     info = {
         "sites": sites,
         "cases": cases,
@@ -176,6 +211,8 @@ def ext5_pareto(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult
         "y_fitted_from_speed": fit_from,
         "flat_note": flat,
         "note": note,
+        "question": QUESTION,
+        "front_ends": ends,
     }
     return FigureResult(fig, info)
 
@@ -187,7 +224,7 @@ def _pareto_site_panel(ax, pa: xr.Dataset, site: str, cases, fit_from: float, x_
     sub = pa.sel(site=site)
     speed, targets = pa["speed"].values, pa["target"].values
     ratios: dict[str, list] = {}
-    y_top, off_scale = 1.0, []
+    y_top, off_scale, ends = 1.0, [], []
     for case in cases:
         joint = sub["front_COT"].sel(case=case, strategy="joint").values
         for strategy in ("frequency", "waveform"):
@@ -203,28 +240,50 @@ def _pareto_site_panel(ax, pa: xr.Dataset, site: str, cases, fit_from: float, x_
                 k = int(np.nanargmax(np.where(visible, ratio, np.nan)))
                 off_scale.append((float(ratio[k]), float(speed[k]), strategy, case))
             ax.plot(speed[shown], ratio[shown], color=STRATEGY_STYLES[strategy]["color"], **CASE_STYLES[case])
+            end = float(speed[shown][-1])
+            if end < 1.0 - 1e-9:  # the front ends inside the panel: no gait of this strategy is faster
+                ax.plot([end], [ratio[shown][-1]], ls="", color=STRATEGY_STYLES[strategy]["color"], **END_MARK)
+                ends.append((strategy, case, end))
             at = [float(np.interp(t, speed[shown], ratio[shown], left=np.nan, right=np.nan)) for t in targets]
             ax.plot(targets, at, ls="", ms=4, mfc="white", mew=1.0, **STRATEGY_STYLES[strategy])
             ratios[f"{strategy}/{case}"] = [json_number(v) for v in at]
         with np.errstate(invalid="ignore", divide="ignore"):
             refined = sub["refined_COT"].sel(case=case).values / np.interp(targets, speed, joint)
         if np.isfinite(refined).any():
-            ax.plot(
-                targets,
-                refined,
-                "*",
-                color=YELLOW if case == "BMR" else "0.35",
-                mec="black",
-                mew=0.4,
-                ms=8,
-                zorder=6,
-            )
+            ax.plot(targets, refined, ls="", **STAR_STYLES[case])
             ratios[f"refined_joint/{case}"] = [json_number(v) for v in refined]
     ax.axhline(1.0, color="black", lw=1.0)
     ax.set_xlim(x_low, 1.0)
     ax.set_xlabel(r"$U\,/\,U_\mathrm{top}$")
     ax.set_ylabel(RATIO_LABEL)
-    return ratios, y_top, off_scale
+    return ratios, y_top, off_scale, _front_ends(ends, [float(t) for t in targets])
+
+
+def _front_ends(ends: list, targets: Sequence[float]) -> list[dict]:
+    """Per strategy whose front ends inside the panel (its fastest gait is slower than U_top): where it
+    ends (the fastest of its cost cases) and the target speeds it cannot reach."""
+    out = []
+    for strategy in dict.fromkeys(e[0] for e in ends):
+        end = max(e[2] for e in ends if e[0] == strategy)
+        out.append(
+            {
+                "strategy": strategy,
+                "ends_at": end,
+                "unreachable_targets": [t for t in targets if t > end + 1e-9],
+            }
+        )
+    return out
+
+
+def _end_note(ax, end: Mapping) -> None:
+    """The note on a front that ends inside the panel (the end bar marks it): where, and which target
+    speeds no gait of the strategy reaches; in the panel's clearest corner."""
+    text = (
+        f"{STRATEGY_LABELS[end['strategy']]}: no gait\n" + rf"faster than {end['ends_at']:.2f} $U_\mathrm{{top}}$ (×)"
+    )
+    if end["unreachable_targets"]:
+        text += "\n" + ", ".join(f"{t:g}" for t in end["unreachable_targets"]) + r" $U_\mathrm{top}$: unreachable"
+    style.place_clear(ax, style.clear_text(ax, text, fontsize=6, color=STRATEGY_STYLES[end["strategy"]]["color"]))
 
 
 def _pareto_log_ratio_axes(axes, ratios: Mapping[str, Mapping[str, list]], y_top: float) -> tuple:
@@ -262,9 +321,9 @@ def _pareto_scale_text(off_scale: list, y_lim: tuple, fit_from: float) -> str:
     return scale_text
 
 
-def _pareto_legend(fig, cases, note: str) -> None:
-    """The legend under the panels: the strategies, the cost cases, the joint grid front and the refined
-    stars, with ``note`` as its title."""
+def _pareto_legend(fig, cases, note: str, ends: bool = False) -> None:
+    """The legend under the panels: the strategies, the cost cases, the joint grid front, the refined
+    stars of each cost case and (``ends``) the mark of a front's end, with ``note`` as its title."""
     from matplotlib.lines import Line2D
 
     handles = [
@@ -283,20 +342,10 @@ def _pareto_legend(fig, cases, note: str) -> None:
         Line2D([], [], color="0.3", label=f"cost {'with' if c == 'BMR' else 'without'} BMR", **CASE_STYLES[c])
         for c in cases
     ]
-    handles += [
-        Line2D([], [], color="black", lw=1.0, label="joint optimum: grid front (ratio 1)"),
-        Line2D(
-            [],
-            [],
-            ls="",
-            marker="*",
-            color=YELLOW,
-            mec="black",
-            mew=0.4,
-            ms=8,
-            label="joint optimum refined by simulation, over the grid front (grey: without BMR)",
-        ),
-    ]
+    handles += [Line2D([], [], color="black", lw=1.0, label="joint optimum: grid front (ratio 1)")]
+    handles += [Line2D([], [], ls="", label=STAR_LABELS[c], **STAR_STYLES[c]) for c in ("BMR", "no BMR") if c in cases]
+    if ends:
+        handles.append(Line2D([], [], ls="", color="0.3", label="end of a front: no faster gait (×)", **END_MARK))
     fig.legend(handles=handles, loc="outside lower center", ncols=3, fontsize=6.5, title=note, title_fontsize=6.5)
 
 
@@ -316,45 +365,160 @@ def _pareto_gains(pa: xr.Dataset, panels, cases) -> dict:
     }
 
 
-def _pareto_takeaway(ratios: Mapping[str, Mapping[str, list]], targets: Sequence[float]) -> dict:
-    """One line: which single strategy is closer to the joint optimum, and what modulating both saves over
-    each, 1 − COT_joint/COT_strategy at the target speeds of the grids' fronts (the drawn ratios), over every
-    site and cost case.  The simulated refinement is left out: it measures the grid's interpolation error,
-    not the strategies; the text says so (two lines: one is wider than the figure)."""
-    savings = {
-        s: np.array(
-            [
-                1 - 1 / v
-                for site in ratios.values()
-                for key, values in site.items()
-                if key.startswith(s + "/")
-                for v in values
-                if v is not None and v > 0
-            ],
-            float,
+def _percent_range(values) -> str:
+    """'+3 %' or '+0–15 %' of ratios over 1 (values: ratios; NaN and unreachable, inf, left out)."""
+    v = [100 * (x - 1) for x in values if math.isfinite(x)]
+    if not v:
+        return "unreachable"
+    lo, hi = round(max(min(v), 0.0)), round(max(max(v), 0.0))
+    return f"+{lo} %" if lo == hi else f"+{lo}–{hi} %"
+
+
+def _site_verdict(r_f: Sequence[float], r_w: Sequence[float]) -> str:
+    """'frequency' or 'waveform' if that strategy's ratio is the lower in every cost case (by more than
+    :data:`TIE_TOLERANCE`; an unreachable target counts as infinitely dear), else 'tie'."""
+    d = np.array(r_f, float) - np.array(r_w, float)
+    d = np.where(np.isnan(d), 0.0, d)  # both unreachable: no verdict from that case
+    if (d < -TIE_TOLERANCE).all():
+        return "frequency"
+    if (d > TIE_TOLERANCE).all():
+        return "waveform"
+    return "tie"
+
+
+def _speeds(ts: Sequence[float]) -> str:
+    return rf"$U/U_\mathrm{{top}}$ = {', '.join(f'{t:g}' for t in ts)}"
+
+
+def _mixed_target_text(target: float, verdict: Mapping[str, str], letters: Mapping[str, str], values) -> str:
+    """The takeaway at a target speed where the cheaper single strategy differs between sites: each
+    strategy with the sites (panel letters) where it is the cheaper one, its excess over the joint optimum
+    and the other's there; sites where the two are within :data:`TIE_TOLERANCE`; unreachable targets.
+    ``values(site, strategy)``: the drawn ratios of both cost cases (inf: unreachable)."""
+    pieces = []
+    for k in ("frequency", "waveform"):
+        where = [s for s in letters if verdict.get(s) == k]
+        if not where:
+            continue
+        other = "waveform" if k == "frequency" else "frequency"
+        theirs = [v for s in where for v in values(s, other)]
+        gone = [letters[s] for s in where if any(math.isinf(v) for v in values(s, other))]
+        versus = _percent_range(theirs) + (
+            f", unreachable in {', '.join(gone)}" if gone and any(map(math.isfinite, theirs)) else ""
         )
-        for s in ("frequency", "waveform")
+        pieces.append(
+            f"{STRATEGY_LABELS[k]} {'in' if pieces else 'is cheaper in'} {', '.join(letters[s] for s in where)} "
+            f"({_percent_range([v for s in where for v in values(s, k)])} vs {versus})"
+        )
+    tied = [letters[s] for s in letters if verdict.get(s) == "tie"]
+    if tied:
+        pieces.append(f"the two are within {100 * TIE_TOLERANCE:g} % in {', '.join(tied)}")
+    return f"at {_speeds([target])} " + ", ".join(pieces)
+
+
+def _pareto_takeaway(
+    ratios: Mapping[str, Mapping[str, list]],
+    targets: Sequence[float],
+    letters: Mapping[str, str],
+    gains: Mapping[str, Mapping[str, list]] | None = None,
+) -> dict:
+    """The answer under the question, true per target speed: which single strategy is cheaper at which
+    site (panel letter) and by how much each one lies above the joint optimum, COT_strategy/COT_joint − 1
+    of the grids' fronts (the drawn ratios, over both cost cases).  Target speeds where the same strategy
+    is the cheaper (or equal) one at every site are said together; at the others each site is named.
+    The last line gives the product's ``gain_*`` of the refined joint optima (the stars) over the cheaper
+    single strategy at each site.  ``letters``: the panel letter of each site in ``ratios``."""
+
+    def values(site, strategy, i):
+        return [
+            math.inf if v[i] is None else float(v[i])
+            for key, v in ratios[site].items()
+            if key.startswith(strategy + "/")
+        ]
+
+    sites = [s for s in letters if s in ratios]
+    if not sites or not all(values(s, st, 0) for s in sites for st in ("frequency", "waveform")):
+        return {"text": "joint against single strategies: not enough finite fronts", "basis": "grid fronts"}
+    verdicts = {
+        f"{t:g}": {s: _site_verdict(values(s, "frequency", i), values(s, "waveform", i)) for s in sites}
+        for i, t in enumerate(targets)
     }
-    if not all(len(g) for g in savings.values()):
-        return {
-            "text": "joint against single strategies: not enough finite fronts",
-            "basis": "grid fronts",
-            "better_single": None,
-        }
-    better = min(savings, key=lambda s: float(np.median(savings[s])))
-    worse = "waveform" if better == "frequency" else "frequency"
-    b, w = 100 * savings[better], 100 * savings[worse]
-    text = (
-        f"On the grids' fronts (lines), {STRATEGY_LABELS[better]} is the better single strategy: modulating both "
-        f"saves a median {np.median(b):.0f} % ({b.min():.0f}–{b.max():.0f} %) over it\nand {np.median(w):.0f} % "
-        f"({w.min():.0f}–{w.max():.0f} %) over {STRATEGY_LABELS[worse]} at "
-        rf"$U/U_\mathrm{{top}}$ = {', '.join(f'{t:g}' for t in targets)} "
-        "(the stars, refined by simulation, are not in these numbers)"
-    )
+    # consecutive targets with one cheaper strategy (or ties) at every site form a group
+    groups: list[tuple[str | None, list[int]]] = []
+    for i, t in enumerate(targets):
+        winners = set(verdicts[f"{t:g}"].values()) - {"tie"}
+        single = next(iter(winners)) if len(winners) == 1 else None
+        if len(winners) <= 1 and groups and groups[-1][0] == single and single is not None:
+            groups[-1][1].append(i)
+        else:
+            groups.append((single if len(winners) <= 1 else "mixed", [i]))
+    parts = []
+    for kind, idx in groups:
+        ts = [targets[i] for i in idx]
+        if kind in ("frequency", "waveform"):
+            other = "waveform" if kind == "frequency" else "frequency"
+            mine = [v for s in sites for i in idx for v in values(s, kind, i)]
+            theirs = [v for s in sites for i in idx for v in values(s, other, i)]
+            unreachable = [
+                f"{letters[s]}: {targets[i]:g}"
+                for s in sites
+                for i in idx
+                if any(math.isinf(v) for v in values(s, other, i))
+            ]
+            text = (
+                f"at {_speeds(ts)} {STRATEGY_LABELS[kind]} is cheaper, or within "
+                f"{100 * TIE_TOLERANCE:g} %, at every site ({_percent_range(mine)}), "
+                f"{STRATEGY_LABELS[other]} {_percent_range(theirs)}"
+            )
+            if unreachable:
+                text += f" ({', '.join(unreachable)} unreachable)"
+            parts.append(text)
+        else:
+            parts += [
+                _mixed_target_text(targets[i], verdicts[f"{targets[i]:g}"], letters, lambda s, k, i=i: values(s, k, i))
+                for i in idx
+            ]
+    text = "Answer on the grids' fronts (lines), in % above the joint optimum:\n" + ";\n".join(parts) + "."
+    out = {"text": text, "basis": "grid fronts", "cheaper_single": verdicts}
+    refined = _refined_gain_text(gains, ratios, sites, targets, groups) if gains else None
+    if refined:
+        out["text"] += "\n" + refined["text"]
+        out["refined_gain_over_cheaper_percent"] = refined["ranges"]
+    return out
+
+
+def _refined_gain_text(gains, ratios, sites, targets, groups) -> dict | None:
+    """The takeaway's last line: what the refined joint optima (the stars) save over the cheaper single
+    strategy at each site and case (the smaller of the product's two gains), per group of target speeds;
+    only where a star is drawn (elsewhere the product's gain is the grid optimum's)."""
+    ranges, pieces = {}, []
+    for _kind, idx in groups:
+        v = []
+        for s in sites:
+            for key in gains["gain_vs_frequency"]:
+                if not key.startswith(s + "/"):
+                    continue
+                star = ratios[s].get("refined_joint/" + key[len(s) + 1 :])
+                for i in idx:
+                    if star is None or star[i] is None:
+                        continue
+                    g = [gains[name][key][i] for name in ("gain_vs_frequency", "gain_vs_waveform")]
+                    g = [x for x in g if x is not None and math.isfinite(x)]
+                    if g:
+                        v.append(100 * min(g))
+        if not v:
+            continue
+        lo, hi = round(max(min(v), 0.0)), round(max(max(v), 0.0))
+        ts = [targets[i] for i in idx]
+        ranges[", ".join(f"{t:g}" for t in ts)] = [min(v), max(v)]
+        pieces.append((f"{lo} %" if lo == hi else f"{lo}–{hi} %") + f" at {', '.join(f'{t:g}' for t in ts)}")
+    if len(pieces) > 1:
+        pieces[-2:] = [pieces[-2] + " and " + pieces[-1]]
+    if not pieces:
+        return None
     return {
-        "text": text,
-        "basis": "grid fronts",
-        "better_single": better,
-        "saving_over_better_percent": {"median": float(np.median(b)), "min": float(b.min()), "max": float(b.max())},
-        "saving_over_worse_percent": {"median": float(np.median(w)), "min": float(w.min()), "max": float(w.max())},
+        "text": "Refined by simulation (stars), the joint optimum saves "
+        + ", ".join(pieces)
+        + " over the cheaper single strategy.",
+        "ranges": ranges,
     }
