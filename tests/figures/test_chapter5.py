@@ -349,7 +349,8 @@ def test_ext5_pareto_states_its_answer(products, drawn, tmp_path):
     # fronts, the stars the refined optima over the joint grid front (drawn at 1 and labelled so: no star is
     # "below the refined front"), and the product's gains are of the refined optima
     assert take["basis"] == "grid fronts" and "Answer on the grids' fronts (lines)" in title
-    assert "Refined by simulation (stars)" in title
+    stars = any(k.startswith("refined_joint/") for k in result.info["ratio_to_joint_at_targets"]["characteristic"])
+    assert ("Refined by simulation (stars)" in title) == stars  # the refined gains only where stars are drawn
     labels = [t.get_text() for t in legend.get_texts()]
     assert "joint optimum: grid front (ratio 1)" in labels and not any("refined front" in t for t in labels)
     assert {"refined joint optimum, with BMR", "refined joint optimum, without BMR"} <= set(labels)
