@@ -232,3 +232,93 @@ def test_ext5_pareto_marks_where_a_front_ends_and_names_the_unreachable_target(p
     assert covered(ax, box_of(notes[0])) == []
     labels = [t.get_text() for t in result.fig.legends[0].get_texts()]
     assert "end of a front: no faster gait (×)" in labels
+
+
+def test_ext6_uncertainty_states_its_question_and_an_answer_from_the_product(drawn_uncertainty, uncertainty_product):
+    """Referee (ext6): no title stated the question or the answer."""
+    ds, result = uncertainty_product, drawn_uncertainty
+    lines = result.fig._suptitle.get_text().split("\n")
+    assert (
+        lines[0]
+        == f"How sure are the Chapter 6 inferences, given the uncertainty of the Fang-Yen fits ({ds.sizes['sample']} bootstrap refits)?"
+    )
+    answer = "\n".join(lines[1:])
+    assert answer == result.info["answer"] and answer.startswith("Answer, log10 with 95% intervals")
+    lo, hi = ds["log10_mu_ip_interval"].values
+    assert f"{float(ds['log10_mu_ip_mean']):.2f} [{lo:.2f}, " in answer
+    E_lo, E_hi = ds["first_log10_E_at_xi_interval"].values
+    assert (
+        f"{float(ds['nominal_log10_E_at_xi']):.2f} [{E_lo:.2f}, " + ("∞)" if np.isinf(E_hi) else f"{E_hi:.2f}]")
+        in answer
+    )
+    eta = ds["resim_log10_eta_interval"].values
+    assert f"{float(ds['nominal_log10_eta']):.2f} [{eta[0]:.2f}, {eta[1]:.2f}] (resimulated)" in answer
+    p = ds["P_regime_I"].values
+    assert (f"regime I in all {len(p)} cases" in answer) == bool(p.min() >= 0.995)
+
+
+def _star_and_points(ax):
+    stars = [ln for ln in ax.get_lines() if ln.get_marker() == "*"]
+    solved = [ln for ln in ax.get_lines() if ln.get_marker() in ("o", "s") and ln.get_markersize() >= 5]
+    return stars, solved
+
+
+def test_ext6_c_draws_the_thesis_points_on_top_and_names_them(drawn_uncertainty):
+    """Referee (ext6 C): the thesis star lay under the square and it was unclear which thesis point it was."""
+    ax = drawn_uncertainty.fig.axes[2]
+    stars, solved = _star_and_points(ax)
+    assert len(stars) == 1 and len(solved) == 2
+    for point in solved:
+        assert point.get_markerfacecolor() == "none"  # open: the star shows inside
+        assert stars[0].get_zorder() > point.get_zorder() and stars[0].get_markersize() < point.get_markersize()
+    label = stars[0].get_label()
+    assert "§6.2" in label and "10^{5.42}" in label and "10^{-1.7}" in label and "Fig 6.3" not in label
+    assert label in [t.get_text() for t in ax.get_legend().get_texts()]
+
+
+def test_ext6_d_says_whose_samples_are_drawn_and_where_the_others_are(uncertainty_product):
+    """Referee (ext6 D): '(600 of 1933)' did not say which case, or where the other samples were; the
+    cloud ends at the a = 10^-2 edge of the S6 grid.  The entry names the case and the counts; the samples
+    off the map are counted by the grid edge they lie beyond; only samples on the map are drawn."""
+    ds = uncertainty_product.copy(deep=True)
+    main = [str(c) for c in ds["regime_case"].values].index("inferred")
+    a_lo = float(ds["a"].min())
+    ds["a_c_samples"].values[main, :3] = a_lo / 10  # three samples beyond the grid's low-a edge
+    ds["U_rel_samples"].values[main, :3] = np.nan
+    result = extensions.ext6_uncertainty({"uncertainty": ds}, {})
+    ax = result.fig.axes[3]
+    on = int(np.isfinite(ds["U_rel_samples"].values[main]).sum())
+    counts = result.info["regime_samples"]
+    assert counts["on_map"] == on and counts["drawn"] == min(on, extensions._MAX_DOTS)
+    assert counts["off_map"]["a_below"] == 3 + int(
+        (~np.isfinite(ds["U_rel_samples"].values[main, 3:]) & (ds["a_c_samples"].values[main, 3:] < a_lo)).sum()
+    )
+    entries = [t.get_text() for t in ax.get_legend().get_texts()]
+    sample_entry = next(t for t in entries if "bootstrap" in t)
+    assert r"of the $\xi$ = 0.01 s case" in sample_entry
+    assert f"{counts['drawn']} of the {on} (of {ds.sizes['sample']}) on the map drawn" in sample_entry
+    off = next(t for t in entries if t.startswith("off the map"))
+    assert "S6 grid's" in off and rf"{counts['off_map']['a_below']} with $a_c$ < $10^{{-2}}$" in off
+    # every drawn sample lies inside the map (none is cut by its edge), the case markers are open
+    dots = next(ln for ln in ax.get_lines() if ln.get_label() == sample_entry)
+    x0, x1 = ax.get_xlim()
+    y0, y1 = ax.get_ylim()
+    assert len(dots.get_xdata()) == counts["drawn"]
+    assert np.all(
+        (dots.get_xdata() >= x0) & (dots.get_xdata() <= x1) & (dots.get_ydata() >= y0) & (dots.get_ydata() <= y1)
+    )
+    cases = [
+        ln
+        for ln in ax.get_lines()
+        if ln.get_label().endswith(("P(I) = 1.00", "P(I) = 0.00")) or "P(I)" in ln.get_label()
+    ]
+    assert len(cases) == ds.sizes["regime_case"]
+    assert all(ln.get_markerfacecolor() == "none" and ln.get_markersize() <= 5 for ln in cases)
+
+
+def test_ext6_legends_under_c_and_d_clear_their_x_labels(drawn_uncertainty, tmp_path):
+    fig = drawn_uncertainty.fig
+    save(fig, [tmp_path / "ext6.png"], close=False)
+    for ax in fig.axes[2:4]:
+        legend, label = ax.get_legend().get_window_extent(), ax.xaxis.label.get_window_extent()
+        assert legend.y1 <= label.y0, ax.get_xlabel()

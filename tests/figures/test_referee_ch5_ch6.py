@@ -186,8 +186,8 @@ def test_ext6_uncertainty_says_where_an_interval_has_no_upper_end_and_names_the_
     fig = ext6_uncertainty({"uncertainty": ds}, {}).fig
     text = "no upper bound: beyond\nthe simulated µ range"
     assert (text in _legend(fig.axes[2])) == open_end
-    samples = [t for t in _legend(fig.axes[3]) if "samples" in t]
-    assert len(samples) == 1 and "samples of the case below" in samples[0]
+    samples = [t for t in _legend(fig.axes[3]) if "one per bootstrap" in t]
+    assert len(samples) == 1 and r"of the $\xi$ = 0.01 s case, one per bootstrap" in samples[0]
     # the entry right below the samples is the main case's nominal point
     entries = _legend(fig.axes[3])
     assert entries[entries.index(samples[0]) + 1].startswith(r"$\xi$ = 0.01 s, $E$ inferred")

@@ -4,8 +4,9 @@ Draws the product of :func:`undulate.analysis.uncertainty.uncertainty` (input ``
 computes nothing itself.  Panels: (A) the Fang-Yen data with the Eq. 6.1 fits and their pointwise
 bands, (B) the distribution of log10 µ̄_ip, (C) the E–ξ plane with the zero-error manifold, the band of
 the constant-η line (first order and resimulated) and the thesis's two points, (D) the (a_c, b_c)
-samples on the S6 regime map.  Colours as Fig 6.1 (f green, λ blue, A red); every series also differs
-in marker or line style, so the figure reads in grey.
+samples on the S6 regime map.  The title asks how sure the Chapter 6 inferences are and answers with
+the product's intervals of µ̄_ip, E and η and its P(regime I).  Colours as Fig 6.1 (f green, λ blue,
+A red); every series also differs in marker or line style, so the figure reads in grey.
 """
 
 from __future__ import annotations
@@ -30,8 +31,22 @@ _CASE_STYLE = {
 }
 #: at most this many samples are drawn as dots on panel D (all are counted in P)
 _MAX_DOTS = 600
-#: the thesis's two points of Fig 6.3 (§6.2): (log10 E [Pa], log10 ξ [s])
+#: the thesis's two points of its §6.2 text: (log10 E [Pa], log10 ξ [s]); E at ξ = 10^-2 s and ξ at
+#: E = 10^5 Pa, the two of panel C's solved points
 _THESIS_POINTS = ((5.42, -2.0), (5.0, -1.7))
+_THESIS_LABEL = (
+    "thesis, §6.2 text:\n"
+    + r"$E = 10^{5.42}$ Pa at $\xi = 10^{-2}$ s,"
+    + "\n"
+    + r"$\xi = 10^{-1.7}$ s at $E = 10^5$ Pa"
+)
+#: panel C: our solved points open and larger, the thesis's stars smaller and on top (they coincide
+#: with or lie next to them: a filled marker hid the star)
+_SOLVED_MARKER = {"ms": 8, "mfc": "none", "mec": "black", "mew": 1.0}
+_THESIS_MARKER = {"marker": "*", "ms": 7.5, "mec": "black", "mew": 0.5, "zorder": 10}
+#: panel D's markers: open (overlapping ones show through each other) and the samples small and faint
+_CASE_MARKER = {"size": 5.0, "mfc": "none", "mew": 0.8}
+_SAMPLE_MARKER = {"marker": ".", "ms": 2.0, "color": "white", "mec": "black", "mew": 0.2, "alpha": 0.5}
 
 
 def _v(ds: xr.Dataset, name: str) -> float:
@@ -131,11 +146,9 @@ def _solved_points(ax, ds: xr.Dataset, E_range, xi_range) -> None:
         [xi_s],
         xerr=[[E_at - E_int[0]], [E_int[1] - E_at]],
         fmt="o",
-        color="white",
-        mec="black",
         ecolor="black",
         capsize=3,
-        ms=5,
+        **_SOLVED_MARKER,
         label=rf"$E$ at $\xi$ = $10^{{{xi_s:.0f}}}$ s",
     )
     ax.errorbar(
@@ -143,11 +156,9 @@ def _solved_points(ax, ds: xr.Dataset, E_range, xi_range) -> None:
         [xi_at],
         yerr=[[xi_at - xi_int[0]], [xi_int[1] - xi_at]],
         fmt="s",
-        color="white",
-        mec="black",
         ecolor="black",
         capsize=3,
-        ms=5,
+        **_SOLVED_MARKER,
         label=rf"$\xi$ at $E$ = $10^{{{E_s:.0f}}}$ Pa",
     )
 
@@ -192,16 +203,7 @@ def _panel_material_plane(ax, ds: xr.Dataset, pct: str):
         label="zero-error points (S8)",
     )
     _solved_points(ax, ds, (e_lo, e_hi), (x_lo, x_hi))
-    ax.plot(
-        *zip(*_THESIS_POINTS),
-        ls="",
-        marker="*",
-        ms=10,
-        color=BAND_COLOUR,
-        mec="black",
-        mew=0.5,
-        label="thesis (Fig 6.3)",
-    )
+    ax.plot(*zip(*_THESIS_POINTS), ls="", color=BAND_COLOUR, label=_THESIS_LABEL, **_THESIS_MARKER)
     if _open_upper(ds):
         # an infinite end (a censored crossing: µ_ip of the sample lies beyond the simulated µ range) is drawn
         # to the axis edge; said so, or the band and the bars read as ending there
@@ -228,28 +230,17 @@ def _open_upper(ds: xr.Dataset) -> bool:
     return any(math.isinf(_bounds(ds, name)[1]) and _bounds(ds, name)[1] > 0 for name in _PLANE_INTERVALS)
 
 
-def _panel_regime(ax, ds: xr.Dataset) -> None:
+def _panel_regime(ax, ds: xr.Dataset) -> dict:
     """Panel D: the (a_c, b_c) samples of the main case (Eq. 3.57) and every case's nominal point with its
-    P(regime I) on the S6 regime map."""
+    P(regime I) on the S6 regime map.  Returns the samples' counts (:func:`_sample_counts`)."""
     maps.filled_map(ax, ds["U_rel"], levels=np.linspace(0, 1, 11), cbar_label=r"$U^*/U^*_\mathrm{max}$")
     maps.draw_lines(ax, ds)
     cases = [str(c) for c in ds["regime_case"].values]
     main = cases.index("inferred") if "inferred" in cases else 0
     a_s, b_s = ds["a_c_samples"].values[main], ds["b_c_samples"].values[main]
-    ok = np.isfinite(a_s) & np.isfinite(b_s) & (a_s > 0) & (b_s > 0)
-    idx = np.flatnonzero(ok)[:_MAX_DOTS]
-    ax.plot(
-        np.log10(a_s[idx]),
-        np.log10(b_s[idx]),
-        ls="",
-        marker=".",
-        ms=2.0,
-        color="white",
-        mec="black",
-        mew=0.2,
-        alpha=0.6,
-        label=rf"$(a_c, b_c)$ samples of the case below ({len(idx)} of {int(ok.sum())})",
-    )
+    samples = _sample_counts(ds, main)
+    idx = samples.pop("drawn_index")
+    ax.plot(np.log10(a_s[idx]), np.log10(b_s[idx]), ls="", label=_samples_label(samples, cases[main]), **_SAMPLE_MARKER)
     # the main case first, so that the samples' legend entry sits right above the case they belong to
     for j in [main] + [k for k in range(len(cases)) if k != main]:
         case = cases[j]
@@ -261,13 +252,132 @@ def _panel_regime(ax, ds: xr.Dataset) -> None:
             float(ds["b_c"].values[j]),
             marker=marker,
             colour="black",
-            size=6,
-            mfc="white",
-            mew=0.9,
             label=f"{label}: P(I) = {p:.2f}",
+            **_CASE_MARKER,
         )
+    off = _off_map_text(samples)
+    if off:
+        ax.plot([], [], ls="", label=off)
     # below the panel: the map fills it, a legend inside lay on the regime lines
-    ax.legend(loc="upper left", bbox_to_anchor=(0.0, -0.27), fontsize=5.8)
+    legend = ax.legend(loc="upper left", bbox_to_anchor=(0.0, -0.27), fontsize=5.8)
+    legend.legend_handles[0].set_markersize(4.0)  # the samples' dot, legible in the key
+    return samples
+
+
+def _legends_below_xlabels(fig, axes, gap: float = 3.0) -> None:
+    """Hang the legends placed under panels (anchored below the frame) ``gap`` points under their x
+    label, at a fixed distance in points from the frame (tick labels and x label do not scale with the
+    panel): an anchor in axes fraction moved with the panel's height, and the taller title put the
+    legends on the labels."""
+    from matplotlib.transforms import ScaledTranslation
+
+    hung = [ax for ax in axes if ax.get_legend() is not None and _anchor_y(ax.get_legend()) < 0]
+    style.lay_out(fig)
+    for ax in hung:
+        label, frame = ax.xaxis.label.get_window_extent(), ax.get_window_extent()
+        down = (frame.y0 - label.y0) * 72.0 / fig.dpi + gap
+        below = ax.transAxes + ScaledTranslation(0.0, -down / 72.0, fig.dpi_scale_trans)
+        ax.get_legend().set_bbox_to_anchor((0.0, 0.0), transform=below)
+
+
+def _anchor_y(legend) -> float:
+    """A legend's anchor height in its axes' fraction (1 when it is anchored by its ``loc`` alone)."""
+    box = legend.get_bbox_to_anchor()
+    ax = legend.axes
+    return float(ax.transAxes.inverted().transform((box.x0, box.y0))[1])
+
+
+def _sample_counts(ds: xr.Dataset, main: int) -> dict:
+    """Panel D's samples of the main case: how many bootstrap refits, how many land on the S6 map (those
+    P(I) counts), which of them are drawn (the first :data:`_MAX_DOTS`), and the off-map ones by the
+    edge of the map's grid they lie beyond."""
+    a_s, b_s = ds["a_c_samples"].values[main], ds["b_c_samples"].values[main]
+    on = np.isfinite(ds["U_rel_samples"].values[main])
+    a_lo, a_hi = float(ds["a"].min()), float(ds["a"].max())
+    b_lo, b_hi = float(ds["b"].min()), float(ds["b"].max())
+    off = ~on
+    beyond = {
+        "a_below": int((off & (a_s < a_lo)).sum()),
+        "a_above": int((off & (a_s > a_hi)).sum()),
+        "b_below": int((off & (a_s >= a_lo) & (a_s <= a_hi) & (b_s < b_lo)).sum()),
+        "b_above": int((off & (a_s >= a_lo) & (a_s <= a_hi) & (b_s > b_hi)).sum()),
+    }
+    beyond["other"] = int(off.sum()) - sum(beyond.values())
+    return {
+        "samples": int(on.size),
+        "on_map": int(on.sum()),
+        "drawn": int(min(on.sum(), _MAX_DOTS)),
+        "off_map": beyond,
+        "grid": {"a": [a_lo, a_hi], "b": [b_lo, b_hi]},
+        "drawn_index": np.flatnonzero(on)[:_MAX_DOTS],
+    }
+
+
+def _decade(value: float) -> str:
+    return rf"$10^{{{math.log10(value):g}}}$"
+
+
+def _off_map_text(samples: Mapping) -> str:
+    """Panel D's legend line on the samples off the map, by the grid edge they lie beyond (the map's
+    edges are the S6 grid's: the cloud ends there, it is not cut by the axis); empty if none."""
+    (a_lo, a_hi), (b_lo, b_hi) = samples["grid"]["a"], samples["grid"]["b"]
+    where = {
+        "a_below": rf"$a_c$ < {_decade(a_lo)}",
+        "a_above": rf"$a_c$ > {_decade(a_hi)}",
+        "b_below": rf"$b_c$ < {_decade(b_lo)}",
+        "b_above": rf"$b_c$ > {_decade(b_hi)}",
+        "other": "no value",
+    }
+    off = [f"{n} with {where[k]}" for k, n in samples["off_map"].items() if n]
+    if not off:
+        return ""
+    return "off the map (its edges are the S6 grid's; not in P):\n" + ", ".join(off)
+
+
+def _samples_label(samples: Mapping, case: str) -> str:
+    """Panel D's legend entry of the samples: whose they are and how many of those on the map are drawn."""
+    name = _CASE_STYLE.get(case, ("o", case))[1].split(",")[0]
+    text = (
+        rf"$(a_c, b_c)$ of the {name} case, one per bootstrap" + "\n"
+        f"refit: {samples['drawn']} of the {samples['on_map']} (of {samples['samples']}) on the map drawn"
+    )
+    return text
+
+
+#: the figure's question, the first line of its title (``n``: the bootstrap samples)
+QUESTION = "How sure are the Chapter 6 inferences, given the uncertainty of the Fang-Yen fits ({n} bootstrap refits)?"
+
+
+def _interval(lo: float, hi: float) -> str:
+    """'[5.31, 5.60]' or '[5.31, ∞)' (an open end: no bound within the simulated range)."""
+    right = "∞)" if math.isinf(hi) and hi > 0 else f"{hi:.2f}]"
+    left = "(−∞" if math.isinf(lo) and lo < 0 else f"[{lo:.2f}"
+    return f"{left}, {right}"
+
+
+def _answer(ds: xr.Dataset, pct: str) -> str:
+    """The title's answer, from the product: µ̄_ip, E at ξ_slice, η (resimulated where there are
+    resimulations, else first order) with their intervals, and the regime's P(I) over the cases."""
+    xi_s = math.log10(float(ds.attrs.get("xi_slice", 1e-2)))
+    eta_name = "resim_log10_eta_interval" if ds.sizes["resample"] > 1 else "first_log10_eta_interval"
+    eta_how = "resimulated" if ds.sizes["resample"] > 1 else "first order"
+    p = ds["P_regime_I"].values
+    if np.nanmin(p) >= 0.995:
+        regime = f"regime I in all {len(p)} cases (P(I) = 1.00)"
+    else:
+        regime = f"P(regime I) = {np.nanmin(p):.2f}–{np.nanmax(p):.2f} over the {len(p)} cases"
+    eta_text = _interval(*_bounds(ds, eta_name))
+    E_text = _interval(*_bounds(ds, "first_log10_E_at_xi_interval"))
+    open_end = "∞" in E_text or "∞" in eta_text
+    return (
+        f"Answer, log10 with {pct} intervals: "
+        + rf"$\bar\mu_\mathrm{{ip}}$/(Pa s) {_v(ds, 'log10_mu_ip_mean'):.2f} "
+        + f"{_interval(*_bounds(ds, 'log10_mu_ip_interval'))};  "
+        + rf"$E$/Pa {_v(ds, 'nominal_log10_E_at_xi'):.2f} {E_text} at $\xi = 10^{{{xi_s:g}}}$ s;"
+        + "\n"
+        + rf"$\eta$/(Pa s) {_v(ds, 'nominal_log10_eta'):.2f} {eta_text} ({eta_how});  {regime}"
+        + ("  (∞: no upper bound within the simulated µ range)" if open_end else "")
+    )
 
 
 def _sidecar(ds: xr.Dataset, level: float) -> dict:
@@ -298,14 +408,18 @@ def ext6_uncertainty(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureR
     ds = inputs["uncertainty"]
     level = float(ds.attrs.get("level", 0.95))
     pct = f"{level:.0%}"
-    fig, axes = style.figure(2, 2, width="double", height=5.6)
+    fig, axes = style.figure(2, 2, width="double", height=6.0)  # 5.6 before the title's three lines
     place_a = _panel_fits(axes[0], ds, pct)
     _panel_mu_ip(axes[1], ds)
     place_c = _panel_material_plane(axes[2], ds, pct)
-    _panel_regime(axes[3], ds)
+    samples = _panel_regime(axes[3], ds)
     style.label_panels(axes)
+    answer = _answer(ds, pct)
+    fig.suptitle(QUESTION.format(n=int(ds.sizes["sample"])) + "\n" + answer, fontsize=7.5)
     # A's and C's legends in the final layout (B's and D's, outside their panels, move it); A's first, it
     # may go above its panel
     place_a()
     place_c()
-    return FigureResult(fig, _sidecar(ds, level), n_failed=int(ds.attrs.get("resim_failed", 0)))
+    _legends_below_xlabels(fig, [axes[2], axes[3]])
+    info = {**_sidecar(ds, level), "answer": answer, "regime_samples": samples}
+    return FigureResult(fig, info, n_failed=int(ds.attrs.get("resim_failed", 0)))
