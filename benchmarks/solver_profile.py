@@ -31,7 +31,7 @@ import numpy as np
 from numba import njit
 from scipy.linalg import lapack
 
-from undulate.model import integrator
+from undulate.model import banded, energy_rates, integrator, rod
 from undulate.model.actuation import wave_value
 from undulate.model.parameters import make_parameters
 from undulate.model.solver import _BDF_TABLE, _Integrator
@@ -46,7 +46,7 @@ def _combine_loop(calls, weights, count, hist, out):
 @njit(cache=False)
 def _rebuild_loop(calls, q, s2, s3, h, w, cos_t, sin_t):
     for _ in range(calls):
-        integrator.rebuild(q, s2, s3, h, w, cos_t, sin_t)
+        rod.rebuild(q, s2, s3, h, w, cos_t, sin_t)
 
 
 @njit(cache=False)
@@ -57,13 +57,9 @@ def _wave_loop(calls, amplitude, q0, s_inner, t, kappa0):
 
 
 @njit(cache=False)
-def _assemble_loop(
-    calls, q, kappa0, rq, rs2, rs3, rk, alpha0, dt, h, hd, w, sh, st, be, an, b, Kc, res, ab, c, s, a2, a3, ak
-):
+def _assemble_loop(calls, q, kappa0, past, alpha0, dt, system, frame, work, res, ab):
     for _ in range(calls):
-        integrator.assemble(
-            q, kappa0, rq, rs2, rs3, rk, alpha0, dt, h, hd, w, sh, st, be, an, b, Kc, res, ab, True, c, s, a2, a3, ak
-        )
+        integrator.assemble(q, kappa0, past, alpha0, dt, system, frame, work, res, ab, True)
 
 
 @njit(cache=False)
@@ -71,8 +67,8 @@ def _lu_loop(calls, ab0, ab, pivots, rhs, x):
     for _ in range(calls):
         ab[:, :] = ab0
         x[:] = rhs
-        integrator.band_lu(ab, pivots)
-        integrator.band_solve(ab, pivots, x)
+        banded.band_lu(ab, pivots)
+        banded.band_solve(ab, pivots, x)
 
 
 @njit(cache=False)
@@ -83,15 +79,15 @@ def _copy_loop(calls, ab0, ab, rhs, x):  # the copies _lu_loop makes, timed alon
 
 
 @njit(cache=False)
-def _strains_loop(calls, q, h, hd, cos_t, sin_t, s2, s3, k):
+def _strains_loop(calls, q, system, frame):
     for _ in range(calls):
-        integrator.strains(q, h, hd, cos_t, sin_t, s2, s3, k)
+        rod.strains(q, system, frame)
 
 
 @njit(cache=False)
-def _powers_loop(calls, q, kappa0, rq, rs2, rs3, rk, alpha0, dt, h, hd, w, sh, st, be, an, b, Kc, s2, s3, k, out):
+def _powers_loop(calls, q, kappa0, past, alpha0, dt, system, frame, out):
     for _ in range(calls):
-        integrator._powers(q, kappa0, rq, rs2, rs3, rk, alpha0, dt, h, hd, w, sh, st, be, an, b, Kc, s2, s3, k, out, 0)
+        energy_rates.powers(q, kappa0, past, alpha0, dt, system, frame, out, 0)
 
 
 def _median_us(fn, calls: int, repeats: int) -> float:
@@ -121,42 +117,30 @@ def main() -> None:
     powers_share = min(1.0, last_share + out_share)
 
     sys = setup.system(0)
+    rod_, gait = sys["rod"], sys["gait"]
     N, k, n = setup.N, setup.k, 3 * setup.N
     q = run["q"][-1].copy()
-    cos_t, sin_t = np.empty(N - 1), np.empty(N - 1)
-    s2, s3, kap = np.empty(N - 1), np.empty(N - 1), np.empty(N - 2)
-    integrator.state_strains(q, sys["h"], sys["hd"], cos_t, sin_t, s2, s3, kap)
+    frame = rod.Frame(np.empty(N - 1), np.empty(N - 1), np.empty(N - 1), np.empty(N - 1), np.empty(N - 2))
+    rod.state_strains(q, rod_, frame)
+    cos_t, sin_t, s2, s3, kap = frame.cos_t, frame.sin_t, frame.sigma2, frame.sigma3, frame.kappa
     alpha0 = float(_BDF_TABLE[k, 0])
     hist_q = np.stack([run["q"][-1 - j] for j in range(k)])
-    rate_q, rate_s2, rate_s3, rate_k = np.empty(n), np.empty(N - 1), np.empty(N - 1), np.empty(N - 2)
-    integrator.combine(_BDF_TABLE[k], k, hist_q, rate_q)
-    rate_s2[:] = -alpha0 * s2
-    rate_s3[:] = -alpha0 * s3
-    rate_k[:] = -alpha0 * kap
+    past = rod.State(np.empty(n), -alpha0 * s2, -alpha0 * s3, -alpha0 * kap)
+    integrator.combine(_BDF_TABLE[k], k, hist_q, past.q)
     kappa0 = np.empty(N - 2)
-    res, ab = np.empty(n), np.zeros((n, integrator.BAND_ROWS))
-    common = (
-        sys["h"],
-        sys["hd"],
-        sys["w"],
-        sys["shear"],
-        sys["stretch"],
-        sys["bend"],
-        sys["angular"],
-        sys["b"],
-        sys["Kc"],
-    )
-    assemble_args = (q, kappa0, rate_q, rate_s2, rate_s3, rate_k, alpha0, params.dt, *common, res, ab)
-    integrator.assemble(*assemble_args, True, cos_t, sin_t, s2, s3, kap)
+    integrator.target_curvature(gait, 4.5, kappa0)  # a finite κ0 (np.empty could hold NaN)
+    res, ab = np.empty(n), np.zeros((n, banded.BAND_ROWS))
+    work = integrator.assembly_work(N)
+    integrator.assemble(q, kappa0, past, alpha0, params.dt, rod_, frame, work, res, ab, True)
     ab0, rhs = ab.copy(), res.copy()
-    pivots, x, work = np.empty(n, dtype=np.int64), np.empty(n), np.empty_like(ab)
+    pivots, x, lu = np.empty(n, dtype=np.int64), np.empty(n), np.empty_like(ab)
 
     # the same system for LAPACK: the general band storage dgbsv wants, ab_lapack[KL + KU + i − j, j]
-    KL, KU = integrator.KL, integrator.KU
+    KL, KU = banded.KL, banded.KU
     full = np.zeros((n, n))
     for j in range(n):
         for i in range(max(0, j - KU), min(n, j + KL + 1)):
-            full[i, j] = ab0[j, integrator.KV + i - j]
+            full[i, j] = ab0[j, banded.KV + i - j]
     band = np.zeros((2 * KL + KU + 1, n))
     for j in range(n):
         for i in range(max(0, j - KU), min(n, j + KL + 1)):
@@ -167,54 +151,51 @@ def main() -> None:
             lapack.dgbsv(KL, KU, band, rhs)
 
     mine = x.copy()
-    integrator.band_lu(work := ab0.copy(), pivots)
+    banded.band_lu(lu := ab0.copy(), pivots)
     mine[:] = rhs
-    integrator.band_solve(work, pivots, mine)
+    banded.band_solve(lu, pivots, mine)
     theirs = lapack.dgbsv(KL, KU, band, rhs)[2]
 
     parts = {
         "combine (one of 5)": _median_us(
-            lambda c: _combine_loop(c, _BDF_TABLE[k], k, hist_q, rate_q.copy()), args.calls, args.repeats
+            lambda c: _combine_loop(c, _BDF_TABLE[k], k, hist_q, past.q.copy()), args.calls, args.repeats
         ),
         "rebuild": _median_us(
-            lambda c: _rebuild_loop(c, q.copy(), s2, s3, sys["h"], sys["w"], cos_t.copy(), sin_t.copy()),
+            lambda c: _rebuild_loop(c, q.copy(), s2, s3, rod_.h, rod_.w, cos_t.copy(), sin_t.copy()),
             args.calls,
             args.repeats,
         ),
         "wave κ0": _median_us(
-            lambda c: _wave_loop(c, sys["amplitude"], sys["q0"], sys["s_inner"], 4.5, kappa0.copy()),
+            lambda c: _wave_loop(c, gait.amplitude, gait.q0, gait.s_inner, 4.5, kappa0.copy()),
             args.calls,
             args.repeats,
         ),
         "assemble": _median_us(
-            lambda c: _assemble_loop(c, *assemble_args, cos_t, sin_t, s2.copy(), s3.copy(), kap.copy()),
+            lambda c: _assemble_loop(
+                c,
+                q,
+                kappa0,
+                past,
+                alpha0,
+                params.dt,
+                rod_,
+                rod.Frame(cos_t, sin_t, s2.copy(), s3.copy(), kap.copy()),
+                work,
+                res,
+                ab,
+            ),
             args.calls,
             args.repeats,
         ),
-        "band LU + solve": _median_us(lambda c: _lu_loop(c, ab0, work, pivots, rhs, x), args.calls, args.repeats)
-        - _median_us(lambda c: _copy_loop(c, ab0, work, rhs, x), args.calls, args.repeats),
+        "band LU + solve": _median_us(lambda c: _lu_loop(c, ab0, lu, pivots, rhs, x), args.calls, args.repeats)
+        - _median_us(lambda c: _copy_loop(c, ab0, lu, rhs, x), args.calls, args.repeats),
         "strains": _median_us(
-            lambda c: _strains_loop(c, q, sys["h"], sys["hd"], cos_t, sin_t, s2.copy(), s3.copy(), kap.copy()),
+            lambda c: _strains_loop(c, q, rod_, rod.Frame(cos_t, sin_t, s2.copy(), s3.copy(), kap.copy())),
             args.calls,
             args.repeats,
         ),
         "powers": _median_us(
-            lambda c: _powers_loop(
-                c,
-                q,
-                kappa0,
-                rate_q,
-                rate_s2,
-                rate_s3,
-                rate_k,
-                alpha0,
-                params.dt,
-                *common,
-                s2,
-                s3,
-                kap,
-                np.empty((5, 1)),
-            ),
+            lambda c: _powers_loop(c, q, kappa0, past, alpha0, params.dt, rod_, frame, np.empty((5, 1))),
             args.calls,
             args.repeats,
         ),

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from model import reference_solver
-from undulate.model import integrator
+from undulate.model import banded, integrator, rod
 from undulate.model.parameters import make_parameters
 from undulate.model.solver import simulate_batch
 
@@ -66,17 +66,17 @@ def test_an_initially_bent_and_moved_rod_agrees_with_the_numpy_reference():
 
 def _band(A):
     n = A.shape[0]
-    ab = np.zeros((n, integrator.BAND_ROWS))
+    ab = np.zeros((n, banded.BAND_ROWS))
     for i in range(n):
-        for j in range(max(0, i - integrator.KL), min(n, i + integrator.KU + 1)):
-            ab[j, integrator.KV + i - j] = A[i, j]
+        for j in range(max(0, i - banded.KL), min(n, i + banded.KU + 1)):
+            ab[j, banded.KV + i - j] = A[i, j]
     return ab
 
 
 def _random_band_matrix(rng, n, dominant):
     A = np.zeros((n, n))
     for i in range(n):
-        for j in range(max(0, i - integrator.KL), min(n, i + integrator.KU + 1)):
+        for j in range(max(0, i - banded.KL), min(n, i + banded.KU + 1)):
             A[i, j] = rng.standard_normal()
         if dominant:
             A[i, i] += 20.0
@@ -90,9 +90,9 @@ def test_band_lu_solves_like_a_dense_solver(dominant):
         A = _random_band_matrix(rng, n, dominant)
         b = rng.standard_normal(n)
         ab, pivots = _band(A), np.empty(n, dtype=np.int64)
-        assert integrator.band_lu(ab, pivots)
+        assert banded.band_lu(ab, pivots)
         x = b.copy()
-        integrator.band_solve(ab, pivots, x)
+        banded.band_solve(ab, pivots, x)
         np.testing.assert_allclose(x, np.linalg.solve(A, b), rtol=1e-10, atol=1e-12)
         swapped = bool((pivots != np.arange(n)).any())
         if dominant:
@@ -105,7 +105,7 @@ def test_band_lu_reports_a_singular_matrix():
     A = np.eye(6)
     A[2, 2] = 0.0
     A[3, 2] = 0.0
-    assert not integrator.band_lu(_band(A), np.empty(6, dtype=np.int64))
+    assert not banded.band_lu(_band(A), np.empty(6, dtype=np.int64))
 
 
 def test_band_lu_gives_the_bits_of_lapack_on_a_jacobian_of_the_showcase():
@@ -120,37 +120,15 @@ def test_band_lu_gives_the_bits_of_lapack_on_a_jacobian_of_the_showcase():
     system = integ.system(0)
     N, n = params.N, 3 * params.N
     q = integ.run_system(0)["q"][-1].copy()
-    cos_t, sin_t = np.empty(N - 1), np.empty(N - 1)
-    integrator.frame_trig(q, cos_t, sin_t)
-    res, ab = np.empty(n), np.zeros((n, integrator.BAND_ROWS))
-    zeros = (np.zeros(n), np.zeros(N - 1), np.zeros(N - 1), np.zeros(N - 2))
-    integrator.assemble(
-        q,
-        np.zeros(N - 2),
-        *zeros,
-        1.5,
-        params.dt,
-        system["h"],
-        system["hd"],
-        system["w"],
-        system["shear"],
-        system["stretch"],
-        system["bend"],
-        system["angular"],
-        system["b"],
-        system["Kc"],
-        res,
-        ab,
-        True,
-        cos_t,
-        sin_t,
-        np.empty(N - 1),
-        np.empty(N - 1),
-        np.empty(N - 2),
-    )
-    _, _, expected, info = lapack.dgbsv(integrator.KL, integrator.KU, np.asfortranarray(ab.T), res.copy())
+    frame = rod.Frame(np.empty(N - 1), np.empty(N - 1), np.empty(N - 1), np.empty(N - 1), np.empty(N - 2))
+    rod.frame_trig(q, frame.cos_t, frame.sin_t)
+    res, ab = np.empty(n), np.zeros((n, banded.BAND_ROWS))
+    past = rod.State(np.zeros(n), np.zeros(N - 1), np.zeros(N - 1), np.zeros(N - 2))
+    work = integrator.assembly_work(N)
+    integrator.assemble(q, np.zeros(N - 2), past, 1.5, params.dt, system["rod"], frame, work, res, ab, True)
+    _, _, expected, info = lapack.dgbsv(banded.KL, banded.KU, np.asfortranarray(ab.T), res.copy())
     assert info == 0
     pivots, x = np.empty(n, dtype=np.int64), res.copy()
-    assert integrator.band_lu(ab, pivots)
-    integrator.band_solve(ab, pivots, x)
+    assert banded.band_lu(ab, pivots)
+    banded.band_solve(ab, pivots, x)
     assert np.array_equal(x, expected)

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from undulate.model import integrator, solver
+from undulate.model import banded, integrator, rod, solver
 from undulate.model.parameters import make_parameters
 from undulate.model.results import SimulationFailure
 from undulate.model.solver import SimulationDiverged, _Integrator, simulate, simulate_batch
@@ -29,49 +29,27 @@ def test_jacobian_matches_finite_differences():
     q[1::3] = integ.s_node
     q += 0.05 * rng.standard_normal(n)
     q[-1] = 0.0
-    hist = (
+    past = rod.State(
         0.1 * rng.standard_normal(n),
         0.01 * rng.standard_normal(N - 1),
         0.01 * rng.standard_normal(N - 1),
         rng.standard_normal(N - 2),
     )
     kappa0 = rng.standard_normal(N - 2)
+    work = integrator.assembly_work(N)
 
     def residual(q, jacobian=False):
-        res, ab = np.empty(n), np.zeros((n, integrator.BAND_ROWS))
-        cos_t, sin_t = np.empty(N - 1), np.empty(N - 1)
-        integrator.frame_trig(q, cos_t, sin_t)
-        integrator.assemble(
-            q,
-            kappa0,
-            *hist,
-            1.5,
-            p.dt,
-            system["h"],
-            system["hd"],
-            system["w"],
-            system["shear"],
-            system["stretch"],
-            system["bend"],
-            system["angular"],
-            system["b"],
-            system["Kc"],
-            res,
-            ab,
-            jacobian,
-            cos_t,
-            sin_t,
-            np.empty(N - 1),
-            np.empty(N - 1),
-            np.empty(N - 2),
-        )
+        res, ab = np.empty(n), np.zeros((n, banded.BAND_ROWS))
+        frame = rod.Frame(np.empty(N - 1), np.empty(N - 1), np.empty(N - 1), np.empty(N - 1), np.empty(N - 2))
+        rod.frame_trig(q, frame.cos_t, frame.sin_t)
+        integrator.assemble(q, kappa0, past, 1.5, p.dt, system["rod"], frame, work, res, ab, jacobian)
         return res, ab
 
     _, band = residual(q, jacobian=True)
     J = np.zeros((n, n))
     for i in range(n):
-        for j in range(max(0, i - integrator.KL), min(n, i + integrator.KU + 1)):
-            J[i, j] = band[j, integrator.KV + i - j]
+        for j in range(max(0, i - banded.KL), min(n, i + banded.KU + 1)):
+            J[i, j] = band[j, banded.KV + i - j]
     eps = 1e-6
     J_fd = np.zeros_like(J)
     for j in range(n):

@@ -1,57 +1,45 @@
-"""The compiled time step: BDF-k + Newton for one rod, residual, exact banded Jacobian, banded LU.
+"""The compiled time step: BDF-k + Newton for one rod, the residual and its exact banded Jacobian.
 
-Everything that runs once per time step or per Newton iteration lives here, compiled with numba
-(``cache=True``: the machine code is kept on disk beside this file's ``__pycache__``, so only the
-first process after an edit of this file pays the compilation; docs/CHOICES.md, "Compiled time
-step").  The set-up (mesh, coefficient profiles, start configuration) and the bookkeeping of
-batches, retries and results stay in :mod:`undulate.model.solver`, which calls :func:`advance`.
+Everything that runs once per time step or per Newton iteration is compiled with numba
+(``cache=True``: the machine code is kept on disk in the ``__pycache__`` beside each file, so only
+the first process after an edit pays the compilation; docs/CHOICES.md, "Compiled time step").  This
+module holds the time loop, the Newton iterations and the residual; the rod's geometry is in
+:mod:`undulate.model.rod`, the banded LU in :mod:`undulate.model.banded` and the energy rates in
+:mod:`undulate.model.energy_rates`.  The set-up (mesh, coefficient profiles, start configuration) and
+the bookkeeping of batches, retries and results stay in :mod:`undulate.model.solver`, which calls
+:func:`advance`.
 
 One system is advanced at a time, with its own Newton iterations and its own convergence test,
 so a point gives the same bits alone, in any batch and in any process.
-
-Unknowns (per system, n = 3N): q = (x_0, y_0, θ_0, x_1, y_1, θ_1, …, x_{N−1}, y_{N−1}, pad) with the
-frame angle θ_e of edge e stored after node e and one padding slot (unit diagonal).  The Jacobian
-has KL = KU = 4 diagonals below and above; it is stored as LAPACK stores a band matrix for a
-pivoted LU, entry (i, j) at ``ab[j, KV + i − j]`` with ``KV = KL + KU`` and KL extra rows on top
-for the fill-in of row interchanges.
 """
 
 from __future__ import annotations
 
 import math
+from collections import namedtuple
 
 import numpy as np
 from numba import njit
 
 from .actuation import ramp_value, wave_value
+from .banded import BAND_ROWS, KV, band_lu, band_solve
+from .energy_rates import powers
+from .rod import Frame, State, bdf_rate, frame_trig, node_drag_frame, rebuild, strains
 
 __all__ = [
-    "KL",
-    "KU",
-    "KV",
-    "BAND_ROWS",
     "STATUS_RUNNING",
     "STATUS_NONFINITE",
     "STATUS_NOT_CONVERGED",
     "STATUS_RUNAWAY_STRAIN",
     "STATUS_SINGULAR",
+    "Scheme",
+    "Gait",
+    "Outputs",
     "advance",
     "assemble",
-    "rebuild",
-    "frame_trig",
-    "strains",
-    "state_strains",
-    "band_lu",
-    "band_solve",
     "combine",
+    "target_curvature",
 ]
-
-#: Lower and upper bandwidth of the Jacobian in the interleaved ordering (x, y, θ per node).
-KL = 4
-KU = 4
-#: Row of the main diagonal in LU band storage (KL rows of fill-in above the KU super-diagonals).
-KV = KL + KU
-BAND_ROWS = 2 * KL + KU + 1
 
 #: Outcome of :func:`advance` (``status[0]``): still running / finished, or why the system failed.
 STATUS_RUNNING = 0
@@ -60,149 +48,93 @@ STATUS_NOT_CONVERGED = 2
 STATUS_RUNAWAY_STRAIN = 3
 STATUS_SINGULAR = 4
 
-
-# -- geometry ------------------------------------------------------------------------------------
-@njit(cache=True)
-def frame_trig(q, cos_t, sin_t):
-    """cos θ_e and sin θ_e of the frame angles of ``q``."""
-    for e in range(cos_t.shape[0]):
-        cos_t[e] = math.cos(q[3 * e + 2])
-        sin_t[e] = math.sin(q[3 * e + 2])
-
-
-@njit(cache=True)
-def strains(q, h, hd, cos_t, sin_t, sigma2, sigma3, kappa):
-    """The strains σ̄2 = d2·∂s r, σ̄3 = d3·∂s r − 1 (Eq. 3.19) on the edges and κ = ∂sθ on the
-    interior nodes of configuration ``q``, given cos θ and sin θ of its frame angles."""
-    n_edge = h.shape[0]
-    for e in range(n_edge):
-        c = cos_t[e]
-        s = sin_t[e]
-        tx = (q[3 * e + 3] - q[3 * e]) / h[e]
-        ty = (q[3 * e + 4] - q[3 * e + 1]) / h[e]
-        sigma2[e] = c * tx + s * ty
-        sigma3[e] = -s * tx + c * ty - 1.0
-    for j in range(n_edge - 1):
-        kappa[j] = (q[3 * j + 5] - q[3 * j + 2]) / hd[j]
+#: The numerics of a run, the same for every system of a batch: step Δt, BDF order k, Newton tolerance
+#: on |δq| and iteration limit, whether Newton iterates to convergence, the tables of BDF coefficients
+#: and extrapolation weights ``[order, j]``, the predictor's highest order, the strain that means a
+#: blow-up, and the one-solve acceptance (:data:`undulate.model.solver.NEWTON_REFRESH`, ``NEWTON_SAFETY``,
+#: ``CONTRACTION_FLOOR``).
+Scheme = namedtuple(
+    "Scheme",
+    "dt k tol max_iter iterate bdf extrap predictor_order strain_limit newton_refresh newton_safety contraction_floor",
+)
+#: One system's gait, κ0 = m_t(t) A(s) sin(q0 s − 2πt) at the interior nodes ``s_inner`` (Eq. 3.68): the
+#: amplitude A = A0 σ_H σ_T there and the switch-on m_t (docs/CHOICES.md E5), if ``ramp_on``.
+Gait = namedtuple("Gait", "s_inner amplitude q0 ramp_on ramp_time ramp_width")
+#: Where :func:`advance` writes: q, ∂t q, σ̄2, σ̄3 at the output samples and the powers (rows Ẇ, Ḋ_I,
+#: Ḋ_F, V, V̇) at the steps.
+Outputs = namedtuple("Outputs", "q qdot sigma2 sigma3 powers")
+#: Work arrays of :func:`assemble` (:func:`assembly_work`): the edge forces N̄ in the frame (n2, n3) and
+#: in the lab (fx, fy), the moments, what the drag of each node depends on
+#: (:func:`~undulate.model.rod.node_drag_frame`), and the 5 × 5 stiffness block of an edge with its rows.
+AssemblyWork = namedtuple("AssemblyWork", "n2 n3 fx fy moment d3x d3y ux uy du g2 g3 v edge")
 
 
 @njit(cache=True)
-def state_strains(q, h, hd, cos_t, sin_t, sigma2, sigma3, kappa):
-    """cos θ, sin θ (into ``cos_t``, ``sin_t``) and the strains of configuration ``q``."""
-    frame_trig(q, cos_t, sin_t)
-    strains(q, h, hd, cos_t, sin_t, sigma2, sigma3, kappa)
-
-
-@njit(cache=True)
-def rebuild(q, sigma2, sigma3, h, w, cos_t, sin_t):
-    """Replace the centreline of ``q`` (in place) by the one with the frame angles of ``q`` and the
-    strains σ̄: ∂s r = σ̄2 d2 + (1 + σ̄3) d3, integrated along s, keeping the weighted centroid of ``q``;
-    cos θ and sin θ of the frame angles are left in ``cos_t``, ``sin_t``.
-
-    Rebuilding r from θ and σ̄ (instead of a linear update of r) keeps a rotation from creating a
-    stretch O(δθ²) that the stiff stretch modulus would amplify (docs/ARCHITECTURE.md, "Numerics").
-    """
-    n_node = w.shape[0]
-    x = np.empty(n_node)
-    y = np.empty(n_node)
-    x[0] = 0.0
-    y[0] = 0.0
-    for e in range(n_node - 1):
-        th = q[3 * e + 2]
-        c = math.cos(th)
-        s = math.sin(th)
-        cos_t[e] = c
-        sin_t[e] = s
-        x[e + 1] = x[e] + (sigma2[e] * c - (1.0 + sigma3[e]) * s) * h[e]
-        y[e + 1] = y[e] + (sigma2[e] * s + (1.0 + sigma3[e]) * c) * h[e]
-    mean_qx = 0.0
-    mean_qy = 0.0
-    mean_x = 0.0
-    mean_y = 0.0
-    for i in range(n_node):
-        mean_qx += w[i] * q[3 * i]
-        mean_qy += w[i] * q[3 * i + 1]
-        mean_x += w[i] * x[i]
-        mean_y += w[i] * y[i]
-    shift_x = mean_qx - mean_x
-    shift_y = mean_qy - mean_y
-    for i in range(n_node):
-        q[3 * i] = x[i] + shift_x
-        q[3 * i + 1] = y[i] + shift_y
+def assembly_work(n_node):
+    """Work arrays of :func:`assemble` for a rod of ``n_node`` nodes, allocated once per call of
+    :func:`advance` rather than 14 arrays per Newton iteration (docs/CHOICES.md, "Compiled time step")."""
+    n_edge = n_node - 1
+    edges = (np.empty(n_edge), np.empty(n_edge), np.empty(n_edge), np.empty(n_edge))
+    nodes = (np.empty(n_node), np.empty(n_node), np.empty(n_node), np.empty(n_node), np.empty(n_node))
+    return AssemblyWork(*edges, np.empty(n_edge - 1), *nodes, np.empty(5), np.empty(5), np.empty(5), np.empty((5, 5)))
 
 
 # -- residual and Jacobian -----------------------------------------------------------------------
 @njit(cache=True)
-def assemble(
-    q,
-    kappa0,
-    rate_q,
-    rate_s2,
-    rate_s3,
-    rate_k,
-    alpha0,
-    dt,
-    h,
-    hd,
-    w,
-    shear,
-    stretch,
-    bend,
-    angular,
-    b,
-    Kc,
-    res,
-    ab,
-    need_jacobian,
-    cos_t,
-    sin_t,
-    sigma2,
-    sigma3,
-    kappa,
-):
+def assemble(q, kappa0, past, alpha0, dt, rod, frame, work, res, ab, need_jacobian):
     """Residual R(q) of the weak form (Eqs. 3.83–3.84) and, if asked, its exact Jacobian in LU band
-    storage ``ab`` (zeroed here).  ``rate_*`` are the BDF history parts Σ_{j≥1} α_j y_{n+1−j}, so
-    ∂t y = (α0 y + rate_y)/Δt for y = q, σ̄2, σ̄3, κ.
+    storage ``ab`` (zeroed here).  ``past`` holds the BDF history parts Σ_{j≥1} α_j y_{n+1−j} of the
+    state (:class:`~undulate.model.rod.State`), so ∂t y = (α0 y + past.y)/Δt.
 
     Terms: the Kelvin–Voigt force N̄ = S(σ̄ + b ∂tσ̄) (Eqs. 3.22, 3.54) on the edges, the torque
     M + L_A = B(κ − κ0 + b ∂tκ) (Eqs. 3.23, 3.43, 3.55) on the interior nodes, the RFT drag
     f = Kc u + (1 − Kc) d3 (d3·u) (Eq. 3.60) with trapezoid weights on the nodes and the angular drag
-    (Eq. 3.61) on the edges.  ``cos_t``, ``sin_t`` must hold cos θ, sin θ of ``q`` (:func:`frame_trig`);
-    its strains are left in ``sigma2``, ``sigma3``, ``kappa`` for the Newton update.
+    (Eq. 3.61) on the edges.  ``frame`` must hold cos θ, sin θ of ``q`` (:func:`~undulate.model.rod.frame_trig`);
+    its strains are left there for the Newton update.  ``work``: :func:`assembly_work`.
     """
-    n_node = w.shape[0]
-    n_edge = n_node - 1
-    n = 3 * n_node
+    # each array taken out of a tuple once: every name bound to an array costs numba a reference count
+    h, hd, w, shear, stretch, bend, angular = rod.h, rod.hd, rod.w, rod.shear, rod.stretch, rod.bend, rod.angular
+    cos_t, sin_t, sigma2, sigma3, kappa = frame.cos_t, frame.sin_t, frame.sigma2, frame.sigma3, frame.kappa
+    n2, n3, fx, fy, moment = work.n2, work.n3, work.fx, work.fy, work.moment
+    d3x, d3y, ux, uy, du = work.d3x, work.d3y, work.ux, work.uy, work.du
+    past_q, past_s2, past_s3, past_k = past.q, past.sigma2, past.sigma3, past.kappa
+    b, Kc = rod.b, rod.Kc
+    strains(q, rod, frame)
+    _edge_forces(n2, n3, fx, fy, shear, stretch, b, cos_t, sin_t, sigma2, sigma3, past_s2, past_s3, alpha0, dt)
+    for i in range(w.shape[0]):
+        d3x[i], d3y[i], ux[i], uy[i], du[i] = node_drag_frame(q, past_q, alpha0, dt, i, w.shape[0] - 1)
+    _force_residual(res, fx, fy, w, Kc, d3x, d3y, ux, uy, du)
+    _moments(moment, kappa, kappa0, past_k, bend, b, alpha0, dt)
+    _torque_residual(res, q, past_q, alpha0, dt, h, angular, sigma2, sigma3, n2, n3, moment)
+    res[res.shape[0] - 1] = 0.0  # padding unknown
+    if not need_jacobian:
+        return
+    ab[:, :] = 0.0
     rate = alpha0 / dt
-    strains(q, h, hd, cos_t, sin_t, sigma2, sigma3, kappa)
-    n2 = np.empty(n_edge)
-    n3 = np.empty(n_edge)
-    fx = np.empty(n_edge)
-    fy = np.empty(n_edge)
-    for e in range(n_edge):
-        n2[e] = shear[e] * (sigma2[e] + b * ((alpha0 * sigma2[e] + rate_s2[e]) / dt))
-        n3[e] = stretch[e] * (sigma3[e] + b * ((alpha0 * sigma3[e] + rate_s3[e]) / dt))
+    g2, g3, v, edge = work.g2, work.g3, work.v, work.edge
+    _add_edge_stiffness(ab, 1.0 + b * rate, h, shear, stretch, cos_t, sin_t, sigma2, sigma3, n2, n3, g2, g3, v, edge)
+    _add_bending_and_angular_drag(ab, rate, h, hd, bend, angular, b)
+    _add_drag_jacobian(ab, rate, w, Kc, d3x, d3y, ux, uy, du)
+
+
+# the helpers of assemble are inlined into it (numba IR): handed assemble's own arrays they add no call
+# and no reference counting (measured: assemble 10.1 µs with them called, 9.6 µs inlined)
+@njit(cache=True, inline="always")
+def _edge_forces(n2, n3, fx, fy, shear, stretch, b, cos_t, sin_t, sigma2, sigma3, past_s2, past_s3, alpha0, dt):
+    """N̄ = S(σ̄ + b ∂tσ̄) (Eqs. 3.22, 3.54) on the edges: in the frame (n2, n3) and in the lab (fx, fy)."""
+    for e in range(n2.shape[0]):
+        n2[e] = shear[e] * (sigma2[e] + b * bdf_rate(alpha0, sigma2[e], past_s2[e], dt))
+        n3[e] = stretch[e] * (sigma3[e] + b * bdf_rate(alpha0, sigma3[e], past_s3[e], dt))
         fx[e] = n2[e] * cos_t[e] - n3[e] * sin_t[e]
         fy[e] = n2[e] * sin_t[e] + n3[e] * cos_t[e]
-    moment = np.empty(n_edge - 1)
-    for j in range(n_edge - 1):
-        moment[j] = bend[j] * (kappa[j] - kappa0[j] + b * ((alpha0 * kappa[j] + rate_k[j]) / dt))
+
+
+@njit(cache=True, inline="always")
+def _force_residual(res, fx, fy, w, Kc, d3x, d3y, ux, uy, du):
+    """The x, y rows: the jump of the edge force N̄ at each node plus its RFT drag."""
+    n_node = w.shape[0]
+    n_edge = n_node - 1
     one_minus = 1.0 - Kc
-    # RFT drag on the nodes, d3 at the mean angle of the neighbouring edges
-    d3x = np.empty(n_node)
-    d3y = np.empty(n_node)
-    du = np.empty(n_node)
-    ux = np.empty(n_node)
-    uy = np.empty(n_node)
-    for i in range(n_node):
-        left = i - 1 if i > 0 else 0
-        right = i if i < n_edge else n_edge - 1
-        th = 0.5 * (q[3 * left + 2] + q[3 * right + 2])
-        d3x[i] = -math.sin(th)
-        d3y[i] = math.cos(th)
-        ux[i] = (alpha0 * q[3 * i] + rate_q[3 * i]) / dt
-        uy[i] = (alpha0 * q[3 * i + 1] + rate_q[3 * i + 1]) / dt
-        du[i] = d3x[i] * ux[i] + d3y[i] * uy[i]
     for i in range(n_node):
         rx = 0.0
         ry = 0.0
@@ -216,8 +148,21 @@ def assemble(
         ry += w[i] * (Kc * uy[i] + one_minus * d3y[i] * du[i])
         res[3 * i] = rx
         res[3 * i + 1] = ry
+
+
+@njit(cache=True, inline="always")
+def _moments(moment, kappa, kappa0, past_k, bend, b, alpha0, dt):
+    """M + L_A = B(κ − κ0 + b ∂tκ) (Eqs. 3.23, 3.43, 3.55) on the interior nodes."""
+    for j in range(moment.shape[0]):
+        moment[j] = bend[j] * (kappa[j] - kappa0[j] + b * bdf_rate(alpha0, kappa[j], past_k[j], dt))
+
+
+@njit(cache=True, inline="always")
+def _torque_residual(res, q, past_q, alpha0, dt, h, angular, sigma2, sigma3, n2, n3, moment):
+    """The θ rows: the jump of the moment across each edge, ∂s r × N̄ and the angular drag."""
+    n_edge = h.shape[0]
     for e in range(n_edge):
-        omega = (alpha0 * q[3 * e + 2] + rate_q[3 * e + 2]) / dt
+        omega = bdf_rate(alpha0, q[3 * e + 2], past_q[3 * e + 2], dt)
         # torque on the edges: h[(1 + σ3) n2 − σ2 n3] (the ∂s r × N̄ term) + angular drag
         r = h[e] * ((1.0 + sigma3[e]) * n2[e] - sigma2[e] * n3[e]) + h[e] * angular[e] * omega
         if e < n_edge - 1:
@@ -225,17 +170,13 @@ def assemble(
         if e > 0:
             r += moment[e - 1]
         res[3 * e + 2] = r
-    res[n - 1] = 0.0  # padding unknown
-    if not need_jacobian:
-        return
 
-    ab[:, :] = 0.0
-    visc = 1.0 + b * rate
-    g2 = np.empty(5)
-    g3 = np.empty(5)
-    v = np.empty(5)
-    edge = np.empty((5, 5))
-    for e in range(n_edge):
+
+@njit(cache=True, inline="always")
+def _add_edge_stiffness(ab, visc, h, shear, stretch, cos_t, sin_t, sigma2, sigma3, n2, n3, g2, g3, v, edge):
+    """∂N̄/∂q of every edge into ``ab``: the 5 × 5 block ``edge`` over (x_e, y_e, θ_e, x_{e+1}, y_{e+1}),
+    ``visc`` = 1 + b α0/Δt the factor the viscosity adds to the stiffness; ``g2``, ``g3``, ``v`` rows of it."""
+    for e in range(h.shape[0]):
         c = cos_t[e]
         s = sin_t[e]
         inv_h = 1.0 / h[e]
@@ -272,8 +213,13 @@ def assemble(
             for ib in range(5):
                 col = base + ib
                 ab[col, KV + row - col] += edge[ia, ib]
+
+
+@njit(cache=True, inline="always")
+def _add_bending_and_angular_drag(ab, rate, h, hd, bend, angular, b):
+    """The θ–θ entries of the torque B(κ + b ∂tκ), κ_j = (θ_{j+1} − θ_j)/ĥ_j, and of the angular drag."""
+    n_edge = h.shape[0]
     for j in range(n_edge - 1):
-        # κ_j = (θ_{j+1} − θ_j)/ĥ_j
         curv = bend[j] * (1.0 + b * rate) / hd[j]
         lo = 3 * j + 2
         hi = 3 * j + 5
@@ -283,7 +229,15 @@ def assemble(
         ab[lo, KV + 3] -= curv  # row θ_{j+1}, column θ_j
     for e in range(n_edge):
         ab[3 * e + 2, KV] += h[e] * angular[e] * rate
-    ab[n - 1, KV] = 1.0  # padding unknown
+    ab[3 * n_edge + 2, KV] = 1.0  # padding unknown
+
+
+@njit(cache=True, inline="always")
+def _add_drag_jacobian(ab, rate, w, Kc, d3x, d3y, ux, uy, du):
+    """∂f/∂q of the RFT drag on the nodes (Eq. 3.60), with respect to r and to the node angles."""
+    n_node = w.shape[0]
+    n_edge = n_node - 1
+    one_minus = 1.0 - Kc
     for i in range(n_node):
         # fluid w.r.t. r: rate w [Kc I + (1 − Kc) d3 d3ᵀ]
         rw = rate * w[i]
@@ -310,174 +264,7 @@ def assemble(
                 ab[col, KV + row - col] += half + half if i == n_node - 1 else half
 
 
-# -- banded LU with partial pivoting (the algorithm of LAPACK's dgbtf2/dgbtrs) --------------------
-@njit(cache=True)
-def band_lu(ab, pivots):
-    """Factorise the band matrix in ``ab`` in place (P A = L U); returns False if it is singular.
-
-    Row interchanges are rare here (one or two per factorisation, near the free ends), so a
-    column without one and without pending fill-in takes a loop of fixed length KL × KU.
-    """
-    n = ab.shape[0]
-    last_col = 0  # last column touched by the row interchanges so far
-    for j in range(n):
-        km = min(KL, n - 1 - j)
-        jp = 0
-        best = abs(ab[j, KV])
-        for i in range(1, km + 1):
-            if abs(ab[j, KV + i]) > best:
-                best = abs(ab[j, KV + i])
-                jp = i
-        pivots[j] = j + jp
-        if ab[j, KV + jp] == 0.0:
-            return False
-        last_col = max(last_col, min(j + KU + jp, n - 1))
-        if jp == 0 and km == KL and last_col == j + KU:
-            inv = 1.0 / ab[j, KV]
-            l1 = ab[j, KV + 1] * inv
-            l2 = ab[j, KV + 2] * inv
-            l3 = ab[j, KV + 3] * inv
-            l4 = ab[j, KV + 4] * inv
-            ab[j, KV + 1] = l1
-            ab[j, KV + 2] = l2
-            ab[j, KV + 3] = l3
-            ab[j, KV + 4] = l4
-            for c in range(1, KU + 1):
-                col = j + c
-                base = KV - c
-                u = ab[col, base]
-                if u != 0.0:
-                    ab[col, base + 1] -= l1 * u
-                    ab[col, base + 2] -= l2 * u
-                    ab[col, base + 3] -= l3 * u
-                    ab[col, base + 4] -= l4 * u
-            continue
-        if jp != 0:
-            for col in range(j, last_col + 1):
-                a = ab[col, KV + jp + j - col]
-                ab[col, KV + jp + j - col] = ab[col, KV + j - col]
-                ab[col, KV + j - col] = a
-        if km > 0:
-            inv = 1.0 / ab[j, KV]
-            for i in range(1, km + 1):
-                ab[j, KV + i] *= inv
-            for col in range(j + 1, last_col + 1):
-                u = ab[col, KV + j - col]
-                if u != 0.0:
-                    for i in range(1, km + 1):
-                        ab[col, KV + j + i - col] -= ab[j, KV + i] * u
-    return True
-
-
-@njit(cache=True)
-def band_solve(ab, pivots, x):
-    """Solve with the factors of :func:`band_lu`; ``x`` holds the right-hand side and the solution."""
-    n = ab.shape[0]
-    for j in range(n - 1):
-        lm = min(KL, n - 1 - j)
-        p = pivots[j]
-        if p != j:
-            tmp = x[p]
-            x[p] = x[j]
-            x[j] = tmp
-        xj = x[j]
-        if xj != 0.0:
-            for i in range(1, lm + 1):
-                x[j + i] -= ab[j, KV + i] * xj
-    for j in range(n - 1, -1, -1):
-        if x[j] != 0.0:
-            x[j] /= ab[j, KV]
-            xj = x[j]
-            for i in range(max(0, j - KV), j):
-                x[i] -= ab[j, KV + i - j] * xj
-
-
-# -- energetics ----------------------------------------------------------------------------------
-@njit(cache=True)
-def _powers(
-    q,
-    kappa0,
-    rate_q,
-    rate_s2,
-    rate_s3,
-    rate_k,
-    alpha0,
-    dt,
-    h,
-    hd,
-    w,
-    shear,
-    stretch,
-    bend,
-    angular,
-    b,
-    Kc,
-    sigma2,
-    sigma3,
-    kappa,
-    out,
-    column,
-):
-    """Ẇ, Ḋ_I, Ḋ_F, V, V̇ (Eqs. 3.69–3.72) in the residual's quadrature, into ``out[:, column]``."""
-    n_node = w.shape[0]
-    n_edge = n_node - 1
-    w_dot = 0.0
-    d_int_bend = 0.0
-    v_bend = 0.0
-    v_dot_bend = 0.0
-    for j in range(n_edge - 1):
-        k_dot = (alpha0 * kappa[j] + rate_k[j]) / dt
-        w_dot += hd[j] * bend[j] * kappa0[j] * k_dot  # −∫ L_A ∂tκ with L_A = −B κ0
-        d_int_bend += hd[j] * b * bend[j] * (k_dot * k_dot)
-        v_bend += hd[j] * bend[j] * (kappa[j] * kappa[j])
-        v_dot_bend += hd[j] * bend[j] * kappa[j] * k_dot
-    d_int_edge = 0.0
-    v_edge = 0.0
-    v_dot_edge = 0.0
-    d_angular = 0.0
-    for e in range(n_edge):
-        s2_dot = (alpha0 * sigma2[e] + rate_s2[e]) / dt
-        s3_dot = (alpha0 * sigma3[e] + rate_s3[e]) / dt
-        d_int_edge += h[e] * b * (shear[e] * (s2_dot * s2_dot) + stretch[e] * (s3_dot * s3_dot))
-        v_edge += h[e] * (shear[e] * (sigma2[e] * sigma2[e]) + stretch[e] * (sigma3[e] * sigma3[e]))
-        v_dot_edge += h[e] * (shear[e] * sigma2[e] * s2_dot + stretch[e] * sigma3[e] * s3_dot)
-        omega = (alpha0 * q[3 * e + 2] + rate_q[3 * e + 2]) / dt
-        d_angular += h[e] * angular[e] * (omega * omega)
-    d_drag = 0.0
-    for i in range(n_node):
-        left = i - 1 if i > 0 else 0
-        right = i if i < n_edge else n_edge - 1
-        th = 0.5 * (q[3 * left + 2] + q[3 * right + 2])
-        ux = (alpha0 * q[3 * i] + rate_q[3 * i]) / dt
-        uy = (alpha0 * q[3 * i + 1] + rate_q[3 * i + 1]) / dt
-        du = -math.sin(th) * ux + math.cos(th) * uy
-        d_drag += w[i] * (Kc * (ux * ux + uy * uy) + (1.0 - Kc) * (du * du))
-    out[0, column] = w_dot
-    out[1, column] = -d_int_bend - d_int_edge
-    out[2, column] = -d_drag - d_angular
-    out[3, column] = 0.5 * (v_bend + v_edge)
-    out[4, column] = v_dot_bend + v_dot_edge
-
-
-@njit(cache=True)
-def elastic_energy(q, h, hd, shear, stretch, bend):
-    """V of Eq. 3.69 (without κ0) in the residual's quadrature."""
-    n_edge = h.shape[0]
-    cos_t = np.empty(n_edge)
-    sin_t = np.empty(n_edge)
-    sigma2 = np.empty(n_edge)
-    sigma3 = np.empty(n_edge)
-    kappa = np.empty(n_edge - 1)
-    state_strains(q, h, hd, cos_t, sin_t, sigma2, sigma3, kappa)
-    v = 0.0
-    for j in range(n_edge - 1):
-        v += hd[j] * bend[j] * (kappa[j] * kappa[j])
-    v_edge = 0.0
-    for e in range(n_edge):
-        v_edge += h[e] * (shear[e] * (sigma2[e] * sigma2[e]) + stretch[e] * (sigma3[e] * sigma3[e]))
-    return 0.5 * (v + v_edge)
-
-
+# -- history, predictor, actuation ---------------------------------------------------------------
 @njit(cache=True)
 def combine(weights, count, hist, out):
     """``out = Σ_{j=1}^{count} weights[j] hist[j − 1]``: a BDF history part or a polynomial predictor."""
@@ -492,243 +279,188 @@ def combine(weights, count, hist, out):
             out[i] += wj * hist[j - 1, i]
 
 
+@njit(cache=True)
+def _history_parts(weights, order, history, past):
+    """The BDF history parts Σ_{j=1}^{order} α_j y_{n+1−j} of every variable of the state."""
+    combine(weights, order, history.q, past.q)
+    combine(weights, order, history.sigma2, past.sigma2)
+    combine(weights, order, history.sigma3, past.sigma3)
+    combine(weights, order, history.kappa, past.kappa)
+
+
+@njit(cache=True)
+def _predict(weights, m, hist_q, hist_s2, hist_s3, q, s2, s3, h, w, cos_t, sin_t):
+    """Newton's start ``q``: the polynomial extrapolation of the last ``m`` states (``weights``) of θ and
+    the strains, r rebuilt from them; the last q itself for m = 1.  cos θ, sin θ of q into ``cos_t``, ``sin_t``."""
+    combine(weights, m, hist_q, q)
+    if m > 1:
+        combine(weights, m, hist_s2, s2)
+        combine(weights, m, hist_s3, s3)
+        rebuild(q, s2, s3, h, w, cos_t, sin_t)
+    else:
+        frame_trig(q, cos_t, sin_t)
+
+
+@njit(cache=True)
+def target_curvature(gait, t, kappa0):
+    """κ0 at the interior nodes at time ``t`` (Eq. 3.68); the switch-on factor is the same for every node."""
+    amplitude, q0, s_inner = gait.amplitude, gait.q0, gait.s_inner
+    ramp = ramp_value(t, gait.ramp_time, gait.ramp_width) if gait.ramp_on else 1.0
+    for j in range(kappa0.shape[0]):
+        kappa0[j] = wave_value(amplitude[j], q0, s_inner[j], t, ramp)
+
+
+# -- Newton's iterations -------------------------------------------------------------------------
+@njit(cache=True)
+def _update(q, delta, new_s2, new_s3, h, cos_t, sin_t, sigma2, sigma3):
+    """q −= δq, and into ``new_s2``, ``new_s3`` the strains linearised exactly (the g2, g3 rows of the
+    Jacobian), which the centreline is then rebuilt from; returns max |δq|, NaN if any entry is NaN."""
+    for e in range(h.shape[0]):
+        dtx = (delta[3 * e + 3] - delta[3 * e]) / h[e]
+        dty = (delta[3 * e + 4] - delta[3 * e + 1]) / h[e]
+        dth = delta[3 * e + 2]
+        c = cos_t[e]
+        s = sin_t[e]
+        new_s2[e] = sigma2[e] - (c * dtx + s * dty + (1.0 + sigma3[e]) * dth)
+        new_s3[e] = sigma3[e] - (-s * dtx + c * dty - sigma2[e] * dth)
+    err = 0.0  # as numpy's max: NaN wins
+    nan_seen = False
+    for i in range(q.shape[0]):
+        q[i] -= delta[i]
+        a = abs(delta[i])
+        if a > err:
+            err = a
+        elif a != a:
+            nan_seen = True
+    if nan_seen:
+        err = math.nan
+    return err
+
+
+@njit(cache=True)
+def _converged(it, err, prev_err, step, scheme, reals):
+    """Whether Newton's iteration ``it`` (0-based) with update |δq| = ``err`` ends the step; measures
+    the contraction constant (``reals[0]``) on the second iteration."""
+    if it == 0:
+        # Newton converges quadratically, |δq_2| ≈ C |δq_1|²: with C measured on a recent
+        # step, one solve suffices when the error it leaves, C |δq_1|², is below tol
+        converged = err < scheme.tol
+        if step % scheme.newton_refresh != 0:
+            converged = converged or scheme.newton_safety * reals[0] * err * err < scheme.tol
+        return converged
+    if it == 1 and prev_err > scheme.contraction_floor:
+        reals[0] = err / prev_err**2
+    # the error left after this update is ≈ |δq_k|²/|δq_{k−1}|
+    return err < scheme.tol or (err * err < scheme.tol * prev_err and err < 0.1 * prev_err)
+
+
+@njit(cache=True)
+def _step_status(q, sigma2, sigma3, converged, strain_limit):
+    """Why the step's state is unusable, or ``STATUS_RUNNING``."""
+    for i in range(q.shape[0]):
+        if not math.isfinite(q[i]):
+            return STATUS_NONFINITE
+    if not converged:
+        return STATUS_NOT_CONVERGED
+    strain = 0.0
+    for e in range(sigma2.shape[0]):
+        strain = max(strain, abs(sigma2[e]), abs(sigma3[e]))
+    if strain > strain_limit:
+        return STATUS_RUNAWAY_STRAIN
+    return STATUS_RUNNING
+
+
 # -- the time loop -------------------------------------------------------------------------------
 @njit(cache=True)
-def advance(
-    step_start,
-    step_stop,
-    n_steps,
-    every,
-    last_period,
-    dt,
-    k,
-    tol,
-    max_iter,
-    iterate,
-    bdf,
-    extrap,
-    predictor_order,
-    strain_limit,
-    newton_refresh,
-    newton_safety,
-    contraction_floor,
-    s_inner,
-    amplitude,
-    q0,
-    ramp_on,
-    ramp_time,
-    ramp_width,
-    h,
-    hd,
-    w,
-    shear,
-    stretch,
-    bend,
-    angular,
-    b,
-    Kc,
-    hist_q,
-    hist_s2,
-    hist_s3,
-    hist_k,
-    counters,
-    reals,
-    out_q,
-    out_qdot,
-    out_s2,
-    out_s3,
-    powers,
-):
-    """Advance one system from step ``step_start`` to ``step_stop`` (inclusive) of ``n_steps``.
+def _push(hist_q, hist_s2, hist_s3, hist_k, q, sigma2, sigma3, kappa):
+    """Shift the history one step back and store the new state in its first row."""
+    for j in range(hist_q.shape[0] - 1, 0, -1):
+        hist_q[j, :] = hist_q[j - 1, :]
+        hist_s2[j, :] = hist_s2[j - 1, :]
+        hist_s3[j, :] = hist_s3[j - 1, :]
+        hist_k[j, :] = hist_k[j - 1, :]
+    hist_q[0, :] = q
+    hist_s2[0, :] = sigma2
+    hist_s3[0, :] = sigma3
+    hist_k[0, :] = kappa
 
-    The state between calls is entirely in the arrays: ``hist_*[j]`` the state j + 1 steps back
-    (``hist_q[0]`` the current one), ``counters`` = (history length, Newton solves, status,
-    failure step) and ``reals`` = (Newton contraction constant, |δq| at failure).  Outputs go to
-    ``out_*[step // every]`` and ``powers[:, step]`` (rows Ẇ, Ḋ_I, Ḋ_F, V, V̇), which are needed at
-    every step of the last period (energies, Eq. 3.98) and at the output samples.
-    Returns the status (``STATUS_RUNNING`` unless the system failed).
+
+@njit(cache=True)
+def _record_rates(step, q, qdot, kappa0, past, alpha0, dt, rod, frame, out_qdot, out_powers):
+    """∂t q into ``qdot`` and the energy rates into ``out_powers[:, step]``; the rates at t = 0 are
+    reported as those of the first step."""
+    past_q = past.q
+    for i in range(q.shape[0]):
+        qdot[i] = bdf_rate(alpha0, q[i], past_q[i], dt)
+    powers(q, kappa0, past, alpha0, dt, rod, frame, out_powers, step)
+    if step == 1:
+        for row in (0, 1, 2, 4):  # not V (row 3), which the start configuration has
+            out_powers[row, 0] = out_powers[row, 1]
+        out_qdot[0, :] = qdot
+
+
+@njit(cache=True)
+def advance(step_start, step_stop, every, last_period, scheme, gait, rod, history, counters, reals, out):
+    """Advance one system from step ``step_start`` to ``step_stop`` (inclusive).
+
+    ``scheme``, ``gait`` and ``rod`` (:class:`Scheme`, :class:`Gait`, :class:`~undulate.model.rod.Rod`)
+    describe the run.  The state between calls is entirely in the arrays: ``history`` (a
+    :class:`~undulate.model.rod.State` of 2-d arrays, row j the state j + 1 steps back), ``counters`` =
+    (history length, Newton solves, status, failure step) and ``reals`` = (Newton contraction
+    constant, |δq| at failure).  Outputs (:class:`Outputs`) go to ``out.q[step // every]`` etc. and
+    ``out.powers[:, step]``, which are needed at every step of the last period (energies, Eq. 3.98)
+    and at the output samples.  Returns the status (``STATUS_RUNNING`` unless the system failed).
     """
-    n = hist_q.shape[1]
-    n_edge = h.shape[0]
-    res = np.empty(n)
-    ab = np.zeros((n, BAND_ROWS))
-    pivots = np.empty(n, dtype=np.int64)
-    rate_q = np.empty(n)
-    rate_s2 = np.empty(n_edge)
-    rate_s3 = np.empty(n_edge)
-    rate_k = np.empty(n_edge - 1)
-    q = np.empty(n)
-    pred_s2 = np.empty(n_edge)
-    pred_s3 = np.empty(n_edge)
-    cos_t = np.empty(n_edge)
-    sin_t = np.empty(n_edge)
-    sigma2 = np.empty(n_edge)
-    sigma3 = np.empty(n_edge)
-    kappa = np.empty(n_edge - 1)
-    kappa0 = np.empty(n_edge - 1)
-    qdot = np.empty(n)
+    # the arrays the loop uses are taken out of the tuples once per call: numba counts a reference for
+    # every array a compiled function takes out of a tuple, and doing that per step cost 3–5 % of a run
+    dt, k, bdf, extrap, h, w = scheme.dt, scheme.k, scheme.bdf, scheme.extrap, rod.h, rod.w
+    hist_q, hist_s2, hist_s3, hist_k = history.q, history.sigma2, history.sigma3, history.kappa
+    out_q, out_qdot, out_s2, out_s3, out_powers = out.q, out.qdot, out.sigma2, out.sigma3, out.powers
+    n, n_edge = hist_q.shape[1], h.shape[0]
+    past = State(np.empty(n), np.empty(n_edge), np.empty(n_edge), np.empty(n_edge - 1))
+    frame = Frame(np.empty(n_edge), np.empty(n_edge), np.empty(n_edge), np.empty(n_edge), np.empty(n_edge - 1))
+    cos_t, sin_t, sigma2, sigma3, kappa = frame.cos_t, frame.sin_t, frame.sigma2, frame.sigma3, frame.kappa
+    work = assembly_work(n_edge + 1)
+    res, ab, pivots = np.empty(n), np.zeros((n, BAND_ROWS)), np.empty(n, dtype=np.int64)
+    new_s2, new_s3 = np.empty(n_edge), np.empty(n_edge)  # strains of the predictor and the Newton update
+    q, qdot, kappa0 = np.empty(n), np.empty(n), np.empty(n_edge - 1)
     for step in range(step_start, step_stop + 1):
-        t = step * dt
         order = min(k, step)
         n_hist = counters[0]
-        # BDF history parts Σ_{j=1}^{order} α_j y_{n+1−j}
-        combine(bdf[order], order, hist_q, rate_q)
-        combine(bdf[order], order, hist_s2, rate_s2)
-        combine(bdf[order], order, hist_s3, rate_s3)
-        combine(bdf[order], order, hist_k, rate_k)
-        # predictor: polynomial extrapolation of θ and the strains, r rebuilt from them
-        m = min(predictor_order, order, n_hist) if step > k else 1
-        combine(extrap[m], m, hist_q, q)
-        if m > 1:
-            combine(extrap[m], m, hist_s2, pred_s2)
-            combine(extrap[m], m, hist_s3, pred_s3)
-            rebuild(q, pred_s2, pred_s3, h, w, cos_t, sin_t)
-        else:
-            frame_trig(q, cos_t, sin_t)
-        # κ0 at the interior nodes (Eq. 3.68); the switch-on factor is the same for every node
-        ramp = ramp_value(t, ramp_time, ramp_width) if ramp_on else 1.0
-        for j in range(n_edge - 1):
-            kappa0[j] = wave_value(amplitude[j], q0, s_inner[j], t, ramp)
         alpha0 = bdf[order, 0]
+        _history_parts(bdf[order], order, history, past)
+        # predictor order: plain q during the first k steps, then as far back as the history reaches
+        m = min(scheme.predictor_order, order, n_hist) if step > k else 1
+        _predict(extrap[m], m, hist_q, hist_s2, hist_s3, q, new_s2, new_s3, h, w, cos_t, sin_t)
+        target_curvature(gait, step * dt, kappa0)
+        # Newton with the exact Jacobian and the geometric update (r rebuilt from θ and the strains)
         converged = False
         prev_err = math.nan
         err = 0.0
-        for it in range(max_iter):
-            assemble(
-                q,
-                kappa0,
-                rate_q,
-                rate_s2,
-                rate_s3,
-                rate_k,
-                alpha0,
-                dt,
-                h,
-                hd,
-                w,
-                shear,
-                stretch,
-                bend,
-                angular,
-                b,
-                Kc,
-                res,
-                ab,
-                True,
-                cos_t,
-                sin_t,
-                sigma2,
-                sigma3,
-                kappa,
-            )
+        for it in range(scheme.max_iter):
+            assemble(q, kappa0, past, alpha0, dt, rod, frame, work, res, ab, True)
             if not band_lu(ab, pivots):
                 counters[2] = STATUS_SINGULAR
                 counters[3] = step
                 return STATUS_SINGULAR
             band_solve(ab, pivots, res)  # res now holds the Newton update δq
-            # update that keeps the linearised strains exact (the g2, g3 rows of the Jacobian)
-            for e in range(n_edge):
-                dtx = (res[3 * e + 3] - res[3 * e]) / h[e]
-                dty = (res[3 * e + 4] - res[3 * e + 1]) / h[e]
-                dth = res[3 * e + 2]
-                c = cos_t[e]
-                s = sin_t[e]
-                pred_s2[e] = sigma2[e] - (c * dtx + s * dty + (1.0 + sigma3[e]) * dth)
-                pred_s3[e] = sigma3[e] - (-s * dtx + c * dty - sigma2[e] * dth)
-            err = 0.0  # max |δq|, NaN if any entry is NaN (as numpy's max)
-            nan_seen = False
-            for i in range(n):
-                q[i] -= res[i]
-                a = abs(res[i])
-                if a > err:
-                    err = a
-                elif a != a:
-                    nan_seen = True
-            if nan_seen:
-                err = math.nan
-            rebuild(q, pred_s2, pred_s3, h, w, cos_t, sin_t)
+            err = _update(q, res, new_s2, new_s3, h, cos_t, sin_t, sigma2, sigma3)
+            rebuild(q, new_s2, new_s3, h, w, cos_t, sin_t)
             counters[1] += 1
-            if it == 0:
-                # Newton converges quadratically, |δq_2| ≈ C |δq_1|²: with C measured on a recent
-                # step, one solve suffices when the error it leaves, C |δq_1|², is below tol
-                converged = err < tol
-                if step % newton_refresh != 0:
-                    converged = converged or newton_safety * reals[0] * err * err < tol
-            else:
-                if it == 1 and prev_err > contraction_floor:
-                    reals[0] = err / prev_err**2
-                # the error left after this update is ≈ |δq_k|²/|δq_{k−1}|
-                converged = err < tol or (err * err < tol * prev_err and err < 0.1 * prev_err)
+            converged = _converged(it, err, prev_err, step, scheme, reals)
             prev_err = err
             if converged:
                 break
-        if not iterate:
-            converged = True
-        strains(q, h, hd, cos_t, sin_t, sigma2, sigma3, kappa)
-        finite = True
-        for i in range(n):
-            if not math.isfinite(q[i]):
-                finite = False
-                break
-        strain = 0.0
-        for e in range(n_edge):
-            strain = max(strain, abs(sigma2[e]), abs(sigma3[e]))
-        status = STATUS_RUNNING
-        if not finite:
-            status = STATUS_NONFINITE
-        elif not converged:
-            status = STATUS_NOT_CONVERGED
-        elif strain > strain_limit:
-            status = STATUS_RUNAWAY_STRAIN
+        strains(q, rod, frame)
+        status = _step_status(q, sigma2, sigma3, converged or not scheme.iterate, scheme.strain_limit)
         if status != STATUS_RUNNING:
             counters[2] = status
             counters[3] = step
             reals[1] = err
             return status
         if step >= last_period or step % every == 0 or step == 1:
-            for i in range(n):
-                qdot[i] = (alpha0 * q[i] + rate_q[i]) / dt
-            _powers(
-                q,
-                kappa0,
-                rate_q,
-                rate_s2,
-                rate_s3,
-                rate_k,
-                alpha0,
-                dt,
-                h,
-                hd,
-                w,
-                shear,
-                stretch,
-                bend,
-                angular,
-                b,
-                Kc,
-                sigma2,
-                sigma3,
-                kappa,
-                powers,
-                step,
-            )
-        if step == 1:
-            # rates at t = 0 are reported as those of the first step
-            powers[0, 0] = powers[0, 1]
-            powers[1, 0] = powers[1, 1]
-            powers[2, 0] = powers[2, 1]
-            powers[4, 0] = powers[4, 1]
-            out_qdot[0, :] = qdot
-        # push the new state onto the history
-        for j in range(k - 1, 0, -1):
-            hist_q[j, :] = hist_q[j - 1, :]
-            hist_s2[j, :] = hist_s2[j - 1, :]
-            hist_s3[j, :] = hist_s3[j - 1, :]
-            hist_k[j, :] = hist_k[j - 1, :]
-        hist_q[0, :] = q
-        hist_s2[0, :] = sigma2
-        hist_s3[0, :] = sigma3
-        hist_k[0, :] = kappa
+            _record_rates(step, q, qdot, kappa0, past, alpha0, dt, rod, frame, out_qdot, out_powers)
+        _push(hist_q, hist_s2, hist_s3, hist_k, q, sigma2, sigma3, kappa)
         counters[0] = min(n_hist + 1, k)
         if step % every == 0:
             i_out = step // every

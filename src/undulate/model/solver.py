@@ -20,10 +20,11 @@ four diagonals below and above) and solved by a banded LU with partial pivoting.
 Newton updates rebuild the centreline from the frame angles and strains, which keeps the stiff
 shear/stretch modes from being excited by linearised rotations.
 
-The time loop, the assembly, the LU and the energy rates are compiled (:mod:`.integrator`); this
-module sets up the mesh, the coefficient profiles and the start configuration, advances each point
-of a batch with its own Newton iterations (so a point gives the same numbers alone or in any
-batch), retries diverged points with smaller steps and hands the results over as
+The time loop, the assembly, the LU and the energy rates are compiled (:mod:`.integrator` and the
+modules it calls: :mod:`.rod`, :mod:`.banded`, :mod:`.energy_rates`); this module sets up the mesh,
+the coefficient profiles and the start configuration, advances each point of a batch with its own
+Newton iterations (so a point gives the same numbers alone or in any batch), retries diverged points
+with smaller steps and hands the results over as
 :class:`~undulate.model.results.RunRecord`.
 """
 
@@ -40,8 +41,10 @@ from scipy.integrate import cumulative_trapezoid
 
 from . import integrator
 from .actuation import mask, radius_profile
+from .energy_rates import elastic_energy
 from .parameters import Parameters
 from .results import RunRecord, SimulationFailure, SimulationResult
+from .rod import Frame, Rod, State, rebuild, state_strains
 
 __all__ = ["simulate", "simulate_batch", "simulate_scalars", "SimulationDiverged", "BDF_COEFFICIENTS"]
 
@@ -220,15 +223,10 @@ class _Integrator:
         self.weights = self.mesh.w_node
 
     def system(self, i: int) -> dict:
-        """Keyword arguments of :func:`integrator.advance` that describe system ``i`` and its mesh."""
+        """Keyword arguments of :func:`integrator.advance` that describe system ``i``: its ``rod`` (on the
+        mesh) and its ``gait``."""
         co, mesh = self.co, self.mesh
-        return dict(
-            s_inner=self.s_inner,
-            amplitude=co.amplitude_mask[i],
-            q0=float(co.q0[i, 0]),
-            ramp_on=bool(co.ramp_on[i, 0] > 0),
-            ramp_time=float(co.ramp_time[i, 0]),
-            ramp_width=float(co.ramp_width[i, 0]),
+        rod = Rod(
             h=mesh.h_edge,
             hd=mesh.h_dual,
             w=self.weights,
@@ -239,6 +237,15 @@ class _Integrator:
             b=float(co.b[i, 0]),
             Kc=float(co.Kc[i, 0]),
         )
+        gait = integrator.Gait(
+            s_inner=self.s_inner,
+            amplitude=co.amplitude_mask[i],
+            q0=float(co.q0[i, 0]),
+            ramp_on=bool(co.ramp_on[i, 0] > 0),
+            ramp_time=float(co.ramp_time[i, 0]),
+            ramp_width=float(co.ramp_width[i, 0]),
+        )
+        return dict(rod=rod, gait=gait)
 
     def initial_state(self) -> np.ndarray:
         """Unstretched rod, by default straight along e3 with the head at the origin (§0.2).
@@ -256,7 +263,7 @@ class _Integrator:
         q = np.zeros(3 * self.N)
         q[2:-1:3] = theta
         zeros = np.zeros(self.N - 1)
-        integrator.rebuild(q, zeros, zeros, self.mesh.h_edge, self.weights, np.empty(self.N - 1), np.empty(self.N - 1))
+        rebuild(q, zeros, zeros, self.mesh.h_edge, self.weights, np.empty(self.N - 1), np.empty(self.N - 1))
         head_x, head_y = q[0], q[1]
         q[0::3] += offset[0] - head_x
         q[1::3] += offset[1] - head_y
@@ -266,90 +273,89 @@ class _Integrator:
         """Advance system ``i`` over the whole run; ``progress(t_reached, T)`` is called between
         segments of about :data:`SEGMENT_WORK` unknown-steps."""
         p = self.params[i]
-        N, k, dt = self.N, self.k, self.dt
-        n = 3 * N
-        n_steps = int(round(p.T / dt))
-        every = int(round(p.dt_report / dt))
-        n_out = n_steps // every + 1
-        last_period = n_steps - int(round(1.0 / dt))
+        n_steps = int(round(p.T / self.dt))
+        every = int(round(p.dt_report / self.dt))
         start_wall, start_cpu = time.perf_counter(), time.process_time()
-        q = self.initial_state()
         system = self.system(i)
-        out_q = np.empty((n_out, n))
-        out_qdot = np.empty((n_out, n))
-        out_s2 = np.empty((n_out, N - 1))
-        out_s3 = np.empty((n_out, N - 1))
-        powers = np.full((5, n_steps + 1), np.nan)
-        hist_q = np.zeros((k, n))
-        hist_s2 = np.zeros((k, N - 1))
-        hist_s3 = np.zeros((k, N - 1))
-        hist_k = np.zeros((k, N - 2))
-        cos_t, sin_t = np.empty(N - 1), np.empty(N - 1)
-        integrator.state_strains(q, self.mesh.h_edge, self.mesh.h_dual, cos_t, sin_t, hist_s2[0], hist_s3[0], hist_k[0])
-        hist_q[0] = q
-        out_q[0], out_s2[0], out_s3[0] = q, hist_s2[0], hist_s3[0]
-        powers[3, 0] = integrator.elastic_energy(
-            q, system["h"], system["hd"], system["shear"], system["stretch"], system["bend"]
-        )
+        history, out = self._start(system["rod"], n_steps // every + 1, n_steps)
         counters = np.array([1, 0, integrator.STATUS_RUNNING, -1], dtype=np.int64)
         reals = np.array([UNMEASURED_CONTRACTION, np.nan])
-        max_iter = p.max_newton if p.iterate else 1
-        segment = max(1, SEGMENT_WORK // n)
+        scheme = self._scheme(p)
+        last_period = n_steps - int(round(1.0 / self.dt))
+        segment = max(1, SEGMENT_WORK // (3 * self.N))
         status = integrator.STATUS_RUNNING
         for first in range(1, n_steps + 1, segment):
             last = min(n_steps, first + segment - 1)
             status = integrator.advance(
                 first,
                 last,
-                n_steps,
                 every,
                 last_period,
-                dt,
-                k,
-                p.newton_tol,
-                max_iter,
-                p.iterate,
-                _BDF_TABLE,
-                _EXTRAPOLATION_TABLE,
-                PREDICTOR_ORDER,
-                STRAIN_LIMIT,
-                NEWTON_REFRESH,
-                NEWTON_SAFETY,
-                CONTRACTION_FLOOR,
+                scheme,
                 **system,
-                hist_q=hist_q,
-                hist_s2=hist_s2,
-                hist_s3=hist_s3,
-                hist_k=hist_k,
+                history=history,
                 counters=counters,
                 reals=reals,
-                out_q=out_q,
-                out_qdot=out_qdot,
-                out_s2=out_s2,
-                out_s3=out_s3,
-                powers=powers,
+                out=out,
             )
             if status != integrator.STATUS_RUNNING:
                 break
             if progress is not None:
-                progress(last * dt, p.T)
+                progress(last * self.dt, p.T)
         reason = ""
         if status != integrator.STATUS_RUNNING:
-            reason = _FAILURE_REASONS[status].format(max_iter=max_iter, err=reals[1])
+            reason = _FAILURE_REASONS[status].format(max_iter=scheme.max_iter, err=reals[1])
         return dict(
-            q=out_q,
-            q_dot=out_qdot,
-            sigma2=out_s2,
-            sigma3=out_s3,
-            powers=powers,
+            q=out.q,
+            q_dot=out.qdot,
+            sigma2=out.sigma2,
+            sigma3=out.sigma3,
+            powers=out.powers,
             alive=status == integrator.STATUS_RUNNING,
-            t_fail=counters[3] * dt if counters[3] >= 0 else np.nan,
+            t_fail=counters[3] * self.dt if counters[3] >= 0 else np.nan,
             reason=reason,
             newton_iters=int(counters[1]),
             n_steps=n_steps,
             every=every,
             wall_time=time.perf_counter() - start_wall,
             cpu_time=time.process_time() - start_cpu,
+        )
+
+    def _start(self, rod: Rod, n_out: int, n_steps: int) -> tuple[State, integrator.Outputs]:
+        """The history (k rows, the start configuration in the first) and the outputs at t = 0 of a run."""
+        N, k, n = self.N, self.k, 3 * self.N
+        q = self.initial_state()
+        history = State(np.zeros((k, n)), np.zeros((k, N - 1)), np.zeros((k, N - 1)), np.zeros((k, N - 2)))
+        cos_t, sin_t = np.empty(N - 1), np.empty(N - 1)
+        state_strains(q, rod, Frame(cos_t, sin_t, history.sigma2[0], history.sigma3[0], history.kappa[0]))
+        history.q[0] = q
+        out = integrator.Outputs(
+            q=np.empty((n_out, n)),
+            qdot=np.empty((n_out, n)),
+            sigma2=np.empty((n_out, N - 1)),
+            sigma3=np.empty((n_out, N - 1)),
+            powers=np.full((5, n_steps + 1), np.nan),
+        )
+        out.q[0], out.sigma2[0], out.sigma3[0] = q, history.sigma2[0], history.sigma3[0]
+        out.powers[3, 0] = elastic_energy(q, rod)
+        return history, out
+
+    def _scheme(self, p: Parameters) -> integrator.Scheme:
+        """The numerics of :func:`integrator.advance` for point ``p`` (one linearised solve per step unless
+        it iterates)."""
+        return integrator.Scheme(
+            dt=self.dt,
+            k=self.k,
+            tol=p.newton_tol,
+            max_iter=p.max_newton if p.iterate else 1,
+            iterate=p.iterate,
+            bdf=_BDF_TABLE,
+            extrap=_EXTRAPOLATION_TABLE,
+            predictor_order=PREDICTOR_ORDER,
+            strain_limit=STRAIN_LIMIT,
+            newton_refresh=NEWTON_REFRESH,
+            newton_safety=NEWTON_SAFETY,
+            contraction_floor=CONTRACTION_FLOOR,
         )
 
 

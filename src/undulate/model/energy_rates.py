@@ -1,0 +1,86 @@
+"""The energy rates of a time step, compiled: Ẇ, Ḋ_I, Ḋ_F, V, V̇ (Eqs. 3.69–3.72).
+
+They use the residual's quadrature (edges, interior nodes, trapezoid weights on the nodes), so the
+energy balance W + D_I + D_F = ΔV holds to the scheme's own accuracy (:mod:`undulate.model.energetics`
+integrates them over the last period).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from .rod import Frame, bdf_rate, node_drag_frame, state_strains
+
+__all__ = ["powers", "elastic_energy"]
+
+
+@njit(cache=True)
+def powers(q, kappa0, past, alpha0, dt, rod, frame, out, column):
+    """Ẇ, Ḋ_I, Ḋ_F, V, V̇ of configuration ``q`` with strains ``frame`` into ``out[:, column]``;
+    ``past`` holds the BDF history parts of the state (:class:`~undulate.model.rod.State`)."""
+    h, hd, w, b, Kc = rod.h, rod.hd, rod.w, rod.b, rod.Kc
+    shear, stretch, bend, angular = rod.shear, rod.stretch, rod.bend, rod.angular
+    sigma2, sigma3, kappa = frame.sigma2, frame.sigma3, frame.kappa
+    past_q, past_s2, past_s3, past_k = past.q, past.sigma2, past.sigma3, past.kappa
+    n_node = w.shape[0]
+    n_edge = n_node - 1
+    w_dot = 0.0
+    d_int_bend = 0.0
+    v_bend = 0.0
+    v_dot_bend = 0.0
+    for j in range(n_edge - 1):
+        k_dot = bdf_rate(alpha0, kappa[j], past_k[j], dt)
+        w_dot += hd[j] * bend[j] * kappa0[j] * k_dot  # −∫ L_A ∂tκ with L_A = −B κ0
+        d_int_bend += hd[j] * b * bend[j] * (k_dot * k_dot)
+        v_bend += _bending_energy(hd, bend, kappa, j)
+        v_dot_bend += hd[j] * bend[j] * kappa[j] * k_dot
+    d_int_edge = 0.0
+    v_edge = 0.0
+    v_dot_edge = 0.0
+    d_angular = 0.0
+    for e in range(n_edge):
+        s2_dot = bdf_rate(alpha0, sigma2[e], past_s2[e], dt)
+        s3_dot = bdf_rate(alpha0, sigma3[e], past_s3[e], dt)
+        d_int_edge += h[e] * b * (shear[e] * (s2_dot * s2_dot) + stretch[e] * (s3_dot * s3_dot))
+        v_edge += _edge_energy(h, shear, stretch, sigma2, sigma3, e)
+        v_dot_edge += h[e] * (shear[e] * sigma2[e] * s2_dot + stretch[e] * sigma3[e] * s3_dot)
+        omega = bdf_rate(alpha0, q[3 * e + 2], past_q[3 * e + 2], dt)
+        d_angular += h[e] * angular[e] * (omega * omega)
+    d_drag = 0.0
+    for i in range(n_node):
+        _, _, ux, uy, du = node_drag_frame(q, past_q, alpha0, dt, i, n_edge)
+        d_drag += w[i] * (Kc * (ux * ux + uy * uy) + (1.0 - Kc) * (du * du))
+    out[0, column] = w_dot
+    out[1, column] = -d_int_bend - d_int_edge
+    out[2, column] = -d_drag - d_angular
+    out[3, column] = 0.5 * (v_bend + v_edge)
+    out[4, column] = v_dot_bend + v_dot_edge
+
+
+@njit(cache=True)
+def _bending_energy(hd, bend, kappa, j):
+    """Twice the bending energy of interior node ``j``, B κ² ĥ (Eq. 3.69 without κ0)."""
+    return hd[j] * bend[j] * (kappa[j] * kappa[j])
+
+
+@njit(cache=True)
+def _edge_energy(h, shear, stretch, sigma2, sigma3, e):
+    """Twice the shear and stretch energy of edge ``e``, (S2 σ̄2² + S3 σ̄3²) h (Eq. 3.69)."""
+    return h[e] * (shear[e] * (sigma2[e] * sigma2[e]) + stretch[e] * (sigma3[e] * sigma3[e]))
+
+
+@njit(cache=True)
+def elastic_energy(q, rod):
+    """V of Eq. 3.69 (without κ0) of configuration ``q``, in the quadrature of :func:`powers`."""
+    h, hd, shear, stretch, bend = rod.h, rod.hd, rod.shear, rod.stretch, rod.bend
+    n_edge = h.shape[0]
+    sigma2, sigma3, kappa = np.empty(n_edge), np.empty(n_edge), np.empty(n_edge - 1)
+    state_strains(q, rod, Frame(np.empty(n_edge), np.empty(n_edge), sigma2, sigma3, kappa))
+    v_bend = 0.0
+    for j in range(n_edge - 1):
+        v_bend += _bending_energy(hd, bend, kappa, j)
+    v_edge = 0.0
+    for e in range(n_edge):
+        v_edge += _edge_energy(h, shear, stretch, sigma2, sigma3, e)
+    return 0.5 * (v_bend + v_edge)
