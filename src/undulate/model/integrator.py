@@ -16,14 +16,17 @@ so a point gives the same bits alone, in any batch and in any process.
 from __future__ import annotations
 
 import math
+import sys
 from collections import namedtuple
 
 import numpy as np
 from numba import njit
 
+from . import actuation, banded, energy_rates, rod
 from .actuation import ramp_value, wave_value
 from .banded import BAND_ROWS, KV, band_lu, band_solve
 from .energy_rates import powers
+from .numba_cache import drop_stale_machine_code
 from .rod import Frame, State, bdf_rate, frame_trig, node_drag_frame, rebuild, strains
 
 __all__ = [
@@ -469,3 +472,7 @@ def advance(step_start, step_stop, every, last_period, scheme, gait, rod, histor
             out_s2[i_out, :] = sigma2
             out_s3[i_out, :] = sigma3
     return STATUS_RUNNING
+
+
+# the time step's machine code contains what it calls from these files: recompile them all together
+drop_stale_machine_code((actuation, rod, banded, energy_rates, sys.modules[__name__]), advance)
