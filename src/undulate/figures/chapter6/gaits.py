@@ -135,15 +135,7 @@ def fig6_4(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         label="experiment",
     )
     axes[2].set_xlim(axes[0].get_xlim())
-    # a measurement beyond the simulated µ range is not drawn on the shared µ axis: the legend says so (a note
-    # inside panel C covered its measurements)
-    lo, hi = axes[2].get_xlim()
-    mu_data = ds["mu_data"].values
-    beyond = mu_data[(mu_data < lo) | (mu_data > hi)]
-    experiment = "experiment"
-    if beyond.size:
-        at = ", ".join(f"{v:.3g}" for v in beyond)
-        experiment += f"\n(C: {beyond.size} of {mu_data.size} not drawn, at µ = {at} Pa s,\nbeyond the simulated range)"
+    experiment = _measured_label(ds["mu_data"].values, axes[2].get_xlim())
     # one legend for all panels, above the level colour bar in the sixth slot
     measured = axes[2].get_legend_handles_labels()[0][-1]
     measured.set_label(experiment)
@@ -192,3 +184,14 @@ def _level_bar(fig, ax, levels: np.ndarray, colours: list) -> None:
     bar = fig.colorbar(mappable, ax=ax, orientation="horizontal", fraction=0.5, aspect=12, ticks=levels)
     bar.ax.set_xticklabels([f"{v:g}" for v in levels])
     bar.set_label(r"$U/U_\mathrm{max}$ of the optimal waveform")
+
+
+def _measured_label(mu_data, limits) -> str:
+    """The legend label of Fig 6.4C's measurements: a measurement beyond the simulated µ range is not drawn on
+    the shared µ axis, and the label says which (a note inside panel C covered its measurements)."""
+    lo, hi = limits
+    beyond = mu_data[(mu_data < lo) | (mu_data > hi)]
+    if not beyond.size:
+        return "experiment"
+    at = ", ".join(f"{v:.3g}" for v in beyond)
+    return f"experiment\n(C: {beyond.size} of {mu_data.size} not drawn, at µ = {at} Pa s,\nbeyond the simulated range)"
