@@ -60,6 +60,13 @@ def drawn(showcase_paths, convergence_paths, lines_paths):
     results.close()
 
 
+def _left_title(ax):
+    """The Text of the axes' left title."""
+    from matplotlib.text import Text
+
+    return next(c for c in ax.get_children() if isinstance(c, Text) and c.get_text() == ax.get_title(loc="left"))
+
+
 def _n_axes_with_data(fig):
     return sum(1 for ax in fig.axes if ax.lines or ax.collections)
 
@@ -327,8 +334,7 @@ def test_fig3_8_labels_the_thesis_N_and_writes_the_slopes_beside_their_lines(dra
     assert {ax for ax, _ in slopes} == set(fig.axes[3:6])  # one pooled fit per N panel
     for ax, text in slopes:
         box = box_of(text)
-        frame = ax.get_window_extent()
-        assert frame.x0 <= box.x0 and box.x1 <= frame.x1 and frame.y0 <= box.y0 and box.y1 <= frame.y1
+        assert inside(ax, box), (ax.get_ylabel(), box, ax.get_window_extent())  # to the pixel (the box's pad)
         assert covered(ax, box) == [], (ax.get_ylabel(), text.get_text(), covered(ax, box))
         fits = [ln for ln in ax.get_lines() if ln.get_color() == red and ln.get_linestyle() == "--"]
         assert covered(ax, box.padded(8), twins=False) and any(
@@ -341,7 +347,8 @@ def test_fig3_8_names_the_k_of_every_time_slope_and_keeps_them_apart(drawn, fig_
     """Issue 18: the Δt panels wrote "slope 1.08 slope 2.00" side by side without saying which line each
     belongs to.  Each Δt panel now holds one block titled "fitted slope", a row per fitted k: the k's own
     marker on the fit's red dashed line, then "k = <k>: <its fitted slope> (r² = …)"; the rows do not
-    overlap one another, and the block lies inside the panel and covers no line or marker."""
+    overlap one another.  Referee: inside the panel the block needed room made above the data (the error
+    axes ran up to 10^3-10^5); it sits above the panel's title, within the panel's width."""
     result = drawn("lines", fig_id)
     fig = result.fig
     lay_out(fig)
@@ -365,8 +372,9 @@ def test_fig3_8_names_the_k_of_every_time_slope_and_keeps_them_apart(drawn, fig_
             assert handle.get_marker() == data_markers[f"$k = {kk}$"] and handle.get_linestyle() == "--"
         box = box_of(block)
         frame = ax.get_window_extent()
-        assert frame.x0 <= box.x0 and box.x1 <= frame.x1 and frame.y0 <= box.y0 and box.y1 <= frame.y1
-        assert covered(ax, box) == [], (m, covered(ax, box))
+        title = box_of(_left_title(ax))
+        assert frame.x0 <= box.x0 and box.x1 <= frame.x1, (m, box, frame)
+        assert box.y0 >= title.y1 - 1 > frame.y1, (m, box, title, frame)  # above the title, above the data
 
 
 @pytest.mark.parametrize("fig_id", ["fig3_8", "fig3_10"])
@@ -375,13 +383,23 @@ def test_fig3_8_keeps_every_annotation_inside_its_panel_on_the_smoke_grid(tmp_pa
     N errors of less than two decades: its y labels (minor ticks labelled) leave panels of about 150 px,
     narrower than the rows "k = 1: slope 1.28 (r² = 1.00)" of old, which stuck out of their panels; the
     layout at saving then narrowed every panel further (to 61 px, the Δt tick labels running together).
-    Every slope block and label lies inside its panel once the figure is laid out again."""
+    Every slope label lies inside its N panel, and every Δt panel's slope block above its panel within
+    the panel's width, once the figure is laid out again."""
     sweep = synthetic_convergence_lines(dts=(0.02, 0.01, 0.005), Ns=(50, 100, 200), ks=(1, 2, 3), space_error=30.0)
     fig = draw_figure(fig_id, open_inputs(write_convergence_inputs(tmp_path, sweep)), {}).fig
     found = list(annotations(fig))
     assert {ax for ax, _, _ in found} == set(fig.axes[:6])  # a slope block or label in every panel
-    outside = [(ax.get_ylabel(), text) for ax, artist, text in found if not inside(ax, box_of(artist))]
+    outside = []
+    for ax, artist, text in found:
+        box, frame = box_of(artist), ax.get_window_extent()
+        if ax in fig.axes[:3]:  # the block above the Δt panel, as wide as the panel at most
+            ok = frame.x0 - 1 <= box.x0 and box.x1 <= frame.x1 + 1 and box.y0 >= frame.y1
+        else:
+            ok = inside(ax, box)
+        if not ok:
+            outside.append((ax.get_ylabel(), text))
     assert outside == [], outside
+    assert min(ax.get_window_extent().width for ax in fig.axes[:6]) > 120  # no panel narrowed
 
 
 def test_fig3_8_says_why_it_shows_no_plateau_at_the_thesis_levels(lines_paths, drawn):

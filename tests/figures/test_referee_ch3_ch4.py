@@ -152,3 +152,185 @@ def test_fig4_8F_explains_the_gradient_arrow_the_corner_and_the_contour_shape(in
     assert f"{bend['direction_low_deg']:.0f}°" in bend["text"] and f"{bend['direction_high_deg']:.0f}°" in bend["text"]
     assert ("they bend" in bend["text"]) == (abs(bend["turn_deg"]) > energetics.BEND_MIN_DEG)
     assert bend["text"].startswith("thesis: straight, parallel contours")
+
+
+# ------------------------------------------------------------------ Figs 3.8-3.10, second referee round
+
+
+def _decades(ax) -> np.ndarray:
+    """The exponents of the labelled y ticks inside the axis' limits."""
+    lo, hi = ax.get_ylim()
+    ticks = [t for t in ax.yaxis.get_majorticklocs() if lo <= t <= hi]
+    return np.round(np.log10(ticks)).astype(int)
+
+
+@pytest.mark.parametrize("fig_id", ["fig3_8", "fig3_10"])
+def test_fig3_8_error_axes_end_at_the_data_and_label_every_decade_or_two(tmp_path, fig_id):
+    """Referee: A–C ran up to 10^3-10^5 (relative errors far above 1) to make room for the slope block, with
+    ticks every 3-4 decades.  Each of the six error axes now ends within a decade of the highest value drawn
+    (data, fits, bound), and labels every decade or every second one, at least three."""
+    data = open_inputs(write_convergence_inputs(tmp_path, synthetic_convergence_lines()))
+    fig = draw_figure(fig_id, data, {}).fig
+    fig.draw_without_rendering()
+    for ax in fig.axes[:6]:
+        drawn = np.concatenate([np.asarray(ln.get_ydata(), float) for ln in ax.get_lines()])
+        highest = drawn[np.isfinite(drawn) & (drawn > 0)].max()
+        assert np.log10(ax.get_ylim()[1] / highest) < 1.0, (ax.get_ylabel(), ax.get_ylim(), highest)
+        exps = _decades(ax)
+        assert len(exps) >= 3 and set(np.diff(exps)) <= {1, 2}, (ax.get_ylabel(), exps)
+        if np.log10(ax.get_ylim()[1] / ax.get_ylim()[0]) > 7:  # a long axis: every second decade, none skipped
+            assert set(np.diff(exps)) == {2}, (ax.get_ylabel(), exps)
+
+
+def _dt_limited_sweep():
+    """The S1 layout with Δt_min = 2e-3: k = 2's time error there (5 Δt² = 2e-5) holds its N line up above
+    N = 250 (3/N² = 1.2e-5 at N = 500), while k ≥ 3's falls below 1e-7."""
+    return synthetic_convergence_lines(dts=(1e-2, 5e-3, 2e-3))
+
+
+def test_fig3_8F_names_the_points_of_the_fit_and_the_order_held_at_its_dt_error(tmp_path):
+    """Referee: F's fit (r² = 0.79) pools k = 2, whose N-line errors stop at its Δt error at Δt_min.  The
+    panel says which points the fit pools and which order stops at which error (the Δt line's point at
+    (Δt_min, N_max), read here from the analysis), beside that order's line or under the panel, covering no
+    data; without such an order there is no note."""
+    data = open_inputs(write_convergence_inputs(tmp_path, _dt_limited_sweep()))
+    result = draw_figure("fig3_8", data, {})
+    an = data["convergence_analysis"].sel(iterate=1)
+    dt, N, k = an["dt"].values, an["N"].values, an["k_point"].values
+    at_dt_min = an["on_time_line"].values.astype(bool) & np.isclose(dt, dt.min()) & (N == N.max()) & (k == 2)
+    limited = result.info["time_limited_orders"]
+    assert set(limited) == {"R", "U", "W"} and all(set(v) == {"2"} for v in limited.values()), limited
+    fig = result.fig
+    fig.draw_without_rendering()
+    for ax, m, letter in zip(fig.axes[3:6], "RUW", "ABC"):
+        notes = [t for t in ax.texts if "stops at its Δt error" in t.get_text()]
+        assert len(notes) == 1, [t.get_text() for t in ax.texts]
+        text = notes[0].get_text()
+        error = float(an["error"].sel(quantity=m).values[at_dt_min][0])
+        mantissa, power = f"{error:.1e}".split("e")
+        fit = result.info["space_slopes"][m]
+        assert f"fit: k ≥ 2, N = {round(1 / fit['h_max'])}–{round(1 / fit['h_min'])};" in text, text
+        assert "k = 2 stops at its Δt error" in text and rf"${mantissa} \times 10^{{{int(power)}}}$, {letter})" in text
+        assert limited[m]["2"] == pytest.approx(error)
+        if fit["r2"] < 0.95:
+            assert f"$r^2$ = {fit['r2']:.2f}" in text
+        box, frame = box_of(notes[0]), ax.get_window_extent()
+        if box.y1 <= frame.y0:  # under the panel: below its axis label
+            assert box.y1 <= box_of(ax.xaxis.label).y0 + 1
+        else:
+            assert covered(ax, box) == [], covered(ax, box)
+    (tmp_path / "plain").mkdir()
+    plain = draw_figure(
+        "fig3_8", open_inputs(write_convergence_inputs(tmp_path / "plain", synthetic_convergence_lines())), {}
+    )
+    assert plain.info["time_limited_orders"] == {}
+    assert not [t for ax in plain.fig.axes for t in ax.texts if "Δt error" in t.get_text()]
+
+
+def _iterated_errors_for_both(sweep):
+    """The sweep with the non-iterated runs given the iterated runs' results and Newton counts (1.1 solves
+    per iterated step, 1 without): Fig 3.10's errors are then Fig 3.8's."""
+    sweep = sweep.copy(deep=True)
+    it = sweep["iterate"].values == 1
+    for i in np.flatnonzero(~it):
+        j = np.flatnonzero(
+            it
+            & (sweep["dt"].values == sweep["dt"].values[i])
+            & (sweep["N"].values == sweep["N"].values[i])
+            & (sweep["k"].values == sweep["k"].values[i])
+        )[0]
+        for name in ("U", "W", "R_final2", "R_final3"):
+            sweep[name].values[i] = sweep[name].values[j]
+    sweep["newton_per_step"] = ("point", np.where(it, 1.1, 1.0))
+    return sweep
+
+
+def test_fig3_10_heading_compares_its_errors_with_fig3_8_and_says_why_they_agree(tmp_path):
+    """Referee: Fig 3.10 looks like Fig 3.8 although §3.5.2 says that skipping Picard needs a smaller Δt, and
+    only Fig 3.9 said why.  Its heading gives the median and largest ratio of its errors to Fig 3.8's at the
+    same (Δt, N, k); where they agree, that no smaller Δt is needed because one Newton step converges (the
+    iterated runs' median Newton solves per step); where they do not, §3.5.2's statement.  Fig 3.8's
+    heading has no such line."""
+    lines = synthetic_convergence_lines()
+    (tmp_path / "same").mkdir()
+    same = draw_figure(
+        "fig3_10", open_inputs(write_convergence_inputs(tmp_path / "same", _iterated_errors_for_both(lines))), {}
+    )
+    against = same.info["errors_against_iterated"]
+    assert against["median_relative_difference"] == 0.0 and against["largest_ratio"]["ratio"] == pytest.approx(1.0)
+    assert against["median_newton_per_iterated_step"] == pytest.approx(1.1)
+    heading = same.fig.get_suptitle()
+    assert "errors as in Fig 3.8 (median difference 0 %, largest 1.00×): unlike §3.5.2, no smaller Δt needed" in heading
+    assert "one Newton step converges (Fig 3.9)" in heading, heading
+    data = open_inputs(write_convergence_inputs(tmp_path, lines))  # iterate = 0: a 1.5× larger Δt term
+    differ = draw_figure("fig3_10", data, {})
+    an = data["convergence_analysis"]
+    ratios = []
+    for m in "RUW":
+        e0, e1 = (an["error"].sel(iterate=f, quantity=m).values for f in (0, 1))
+        drawn = [
+            (an.sel(iterate=f)["on_time_line"] | an.sel(iterate=f)["on_space_line"]).values.astype(bool) for f in (0, 1)
+        ]
+        for i in np.flatnonzero(drawn[0]):
+            j = np.flatnonzero(
+                drawn[1]
+                & (an["dt"].values == an["dt"].values[i])
+                & (an["N"].values == an["N"].values[i])
+                & (an["k_point"].values == an["k_point"].values[i])
+            )
+            if len(j) and e0[i] > 0 and e1[j[0]] > 0:
+                ratios.append(e0[i] / e1[j[0]])
+    median, spread = float(np.median(ratios)), float(np.median(np.abs(np.array(ratios) - 1)))
+    assert differ.info["errors_against_iterated"]["median_ratio"] == pytest.approx(median)
+    assert differ.info["errors_against_iterated"]["median_relative_difference"] == pytest.approx(spread)
+    assert spread > 0.01
+    heading = differ.fig.get_suptitle()
+    assert f"errors a median {median:.2f}× Fig 3.8's" in heading, heading
+    assert "§3.5.2: skipping the iteration needs a smaller Δt" in heading and "converges" not in heading
+    assert "errors_against_iterated" not in draw_figure("fig3_8", data, {}).info
+    assert "Fig 3.8" not in draw_figure("fig3_8", data, {}).fig.get_suptitle()
+    assert "(its Fig 3.10 states none)" in differ.info["saturation_note"]
+
+
+def test_fig3_9_rings_and_explains_a_timing_outlier(tmp_path):
+    """Referee: one run (N = 1000, k = 3, Δt = 5e-4, iterated) took 13 s against about 2 s for its neighbours
+    and spiked both panels without comment.  A run whose time per Newton solve is more than 4× its twin's
+    (same Δt, N, k, other iterate flag) is ringed in both panels, the ring is in the legend, and the footnote
+    gives what it and its twin cost, its Newton solves per step and retries; a sweep without one has no ring."""
+    sweep = synthetic_convergence(dts=(1e-2, 5e-3, 2e-3, 1e-3))
+    sweep["newton_per_step"] = ("point", np.ones(sweep.sizes["point"]))
+    sweep["retries"] = ("point", np.zeros(sweep.sizes["point"]))
+    (tmp_path / "plain").mkdir()
+    plain = draw_figure("fig3_9", open_inputs(write_convergence_inputs(tmp_path / "plain", sweep)), {})
+    assert plain.info["timing_outliers"] == [] and "Red ring" not in plain.fig.get_supxlabel()
+    slow = int(
+        np.flatnonzero((sweep["iterate"].values == 1) & (sweep["N"].values == 65) & (sweep["dt"].values == 2e-3))[0]
+    )
+    sweep["wall_time_s"].values[slow] *= 6.0
+    data = open_inputs(write_convergence_inputs(tmp_path, sweep))
+    result = draw_figure("fig3_9", data, {})
+    (outlier,) = result.info["timing_outliers"]
+    an = data["convergence_analysis"]
+    twin = int(
+        np.flatnonzero(
+            (an["point_iterate"].values == 0)
+            & (an["N"].values == 65)
+            & (an["dt"].values == 2e-3)
+            & (an["k_point"].values == int(sweep["k"].values[slow]))
+        )[0]
+    )
+    assert outlier["point"] == slow and outlier["iterate"] is True
+    assert outlier["ratio"] == pytest.approx(float(an["wall_time"].values[slow] / an["wall_time"].values[twin]))
+    for ax, name in zip(result.fig.axes[:2], ("wall_time", "time_per_step")):
+        rings = [ln for ln in ax.get_lines() if ln.get_label() == "_timing outlier"]
+        assert len(rings) == 1 and rings[0].get_markerfacecolor() == "none"
+        assert (rings[0].get_xdata()[0], rings[0].get_ydata()[0]) == (2e-3, float(an[name].values[slow]))
+    legend = [t.get_text() for t in result.fig.axes[1].get_legend().get_texts()]
+    assert "timing outlier (below)" in legend, legend
+    note = result.fig.get_supxlabel()
+    k = int(sweep["k"].values[slow])
+    assert f"Red ring: N = 65, k = {k}, Δt = 0.002, iterated: {outlier['runtime_s']:#.3g} wall-clock s, " in note, note
+    assert f"{outlier['ratio']:.2f}× its twin without iteration ({outlier['twin_runtime_s']:#.3g} s)" in note
+    assert (
+        "with 1.0000 Newton solves per step against 1.0000, no retry: a timing outlier, not extra solver work" in note
+    )

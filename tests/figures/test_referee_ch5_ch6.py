@@ -283,3 +283,129 @@ def test_a_figure_legend_stays_clear_of_the_footer_in_the_saved_image(tmp_path, 
     width, height = seen["size"]
     assert 0 <= leg.x0 and leg.x1 <= width and 0 <= leg.y0 and leg.y1 <= height  # inside the written image
     plt.close(fig)
+
+
+# ------------------------------------------------------------------ Figs 5.1 and 5.3, second referee round
+
+
+def test_fig5_1_keys_the_regime_markers_and_says_what_b_s_ratios_depend_on(ch5_products):
+    """Referee: A, C and D draw the line's points as small markers coloured by regime (yellow I, teal II)
+    with no key; B prints U_max = 2.75 U_c against the thesis's 2.4 (and f_max 5.6 against 5) without a
+    reason.  A key above A names each regime drawn with its marker; B's title says its ratios are to f_c,
+    cites the CHOICES section on where f_c is by its title, and gives the f_c (from the line) at which
+    U_max/U_c would be the thesis's 2.4."""
+    from matplotlib.colors import same_color
+
+    from undulate.analysis.expectations.chapter5 import THESIS_FREQUENCY_5_1
+    from undulate.figures.chapter5 import frequency
+
+    fm = ch5_products["frequency_modulation"]
+    result = frequency.fig5_1({"frequency_modulation": fm}, {})
+    fig = result.fig
+    fig.draw_without_rendering()
+    ax_a = fig.axes[0]
+    key = ax_a.get_legend()
+    codes = sorted(set(fm["regime_line"].values.tolist()))
+    names = {1: "I", 2: "II", 3: "III"}
+    assert [t.get_text() for t in key.get_texts()] == [f"regime {names[c]}" for c in codes]
+    assert "(A, C, D)" in key.get_title().get_text()
+    drawn = {ln.get_markerfacecolor() for ln in ax_a.get_lines() if ln.get_markersize() == 3.5}
+    for handle in key.legend_handles:
+        assert any(same_color(handle.get_markerfacecolor(), c) for c in drawn)
+    assert box_of(key).y0 >= ax_a.get_window_extent().y1  # above the map: inside it covered lines or markers
+    assert result.info["regimes_on_line"] == [names[c] for c in codes]
+    title = fig.axes[1].get_title(loc="left")
+    assert 'docs/CHOICES.md, "E24 — where $f_c$ is"' in title, title
+    # where f_c would have to be for the thesis's ratio, from the line itself
+    f, u = fm["f_rel"].values, fm["U_phys_rel"].values
+    rising = f <= float(fm["f_max"])
+    target = float(fm["U_max_rel"]) / THESIS_FREQUENCY_5_1["U_max"]
+    at = float(np.exp(np.interp(np.log(target), np.log(u[rising]), np.log(f[rising]))))
+    thesis_f_c = result.info["f_c_giving_thesis_U_max"]
+    assert thesis_f_c["f_rel"] == pytest.approx(at) and thesis_f_c["f_max_over_it"] == pytest.approx(
+        float(fm["f_max"]) / at
+    )
+    assert f"({at:.2f}× ours) would give the thesis's" in title and f"= {float(fm['f_max']) / at:.2g} $f_c$" in title
+    _no_overlap(fig)
+
+
+def _bunched(fw):
+    """``fw`` with λ_opt falling to a minimum at the middle frequency below f/f_c = 4 and rising again by
+    0.02-0.05 L0 (more for the lower levels), the lines 0.01 L0 apart at the ends and crossing between."""
+    fw = fw.copy(deep=True)
+    capped = list(fw["limit"].values).index("capped")
+    levels = fw["level"].values
+    for j, _ in enumerate(levels):
+        fw["opt_lam_mean"].values[capped, :3, j] = [1.30 - 0.01 * j, 1.20 + 0.004 * (j % 3), 1.25 - 0.005 * j]
+    return fw
+
+
+def test_fig5_3E_states_what_lambda_opt_does_and_labels_its_levels_beside_their_lines(ch5_products):
+    """Referee: E's λ_opt turns up again above f/f_c ≈ 2 on most levels while the thesis says it falls, with
+    no comment; and the levels are drawn out of order, so the colours are hard to tell apart.  E's title
+    states, from the data, the change over the plotted range and which levels rise after an interior
+    minimum, where and by how much (facts, no cause); each level's value is written beside its line in its
+    colour, nearer its own line than any other and covering none."""
+    fw = _bunched(ch5_products["frequency_waveform"])
+    result = optimal_waveforms.fig5_3({"frequency_waveform": fw}, {})
+    capped = fw.sel(limit="capped")
+    below = capped["f_rel"].values < float(fw.attrs["optimal_f_limit"])
+    f = capped["f_rel"].values[below]
+    lam = capped["opt_lam_mean"].transpose("x", "level").values[below]
+    change, rise = lam[-1] - lam[0], lam[-1] - lam.min(axis=0)
+    ax_e = result.fig.axes[4]
+    title = ax_e.get_title(loc="left")
+    assert np.all(change < 0) and np.all(np.argmin(lam, axis=0) == 1)
+    assert (
+        f"falls over $f/f_c$ = {f[0]:.2g}–{f[-1]:.2g} at every level, by {-change.max():.2g}–{-change.min():.2g} $L_0$"
+        in title
+    )
+    assert "(thesis §5.2.2: falls with f); levels 0.3–0.9 pass a minimum at" in title, title
+    assert f"$f/f_c$ = {f[1]:.2g}–{f[1]:.2g} and rise by {rise.min():.2g}–{rise.max():.2g} $L_0$ after it" in title
+    info = result.info["lam_opt"]
+    assert info["change_over_f"]["0.3"] == pytest.approx(change[0])
+    assert info["minimum_then_rise"]["0.9"] == {"f_rel": pytest.approx(f[1]), "rise": pytest.approx(rise[-1])}
+    _check_level_labels(result, capped["level"].values)
+    # the unchanged product: levels well apart, every one labelled, no interior minimum named
+    plain = optimal_waveforms.fig5_3({"frequency_waveform": ch5_products["frequency_waveform"]}, {})
+    labels = _check_level_labels(plain, capped["level"].values)
+    assert set(labels) == {f"{lv:g}" for lv in capped["level"].values}
+
+
+def _check_level_labels(result, levels) -> dict:
+    """E's level labels: each nearer (vertically) to one of its own levels' lines than to any other line,
+    over no line, single levels in their line's colour; the lowest and the highest level labelled.  Returns
+    {label text: axis text}."""
+    from matplotlib.colors import same_color
+
+    from undulate.figures.chapter5.optimal_waveforms import LEVEL_LINE
+
+    fig = result.fig
+    fig.draw_without_rendering()
+    ax = fig.axes[4]
+    lines = {
+        float(ln.get_label()[len(LEVEL_LINE) :]): ln for ln in ax.get_lines() if ln.get_label().startswith(LEVEL_LINE)
+    }
+    labels = {t.get_text(): t for t in ax.texts if t.get_text() not in "ABCDEF"}
+    assert labels and set(result.info["E_level_labels"].values()) == set(labels)
+    named = {lv for lv, text in result.info["E_level_labels"].items()}
+    assert {f"{levels.min():g}", f"{levels.max():g}"} <= named, named
+    for text, artist in labels.items():
+        box = box_of(artist)
+        assert covered(ax, box) == [], (text, covered(ax, box))
+        own = [float(lv) for lv, t in result.info["E_level_labels"].items() if t == text]
+        xs = np.linspace(box.x0, box.x1, 7)
+        distance = {}
+        for lv, ln in lines.items():
+            pix = ln.get_transform().transform(np.asarray(ln.get_xydata(), float))
+            pix = pix[np.all(np.isfinite(pix), axis=1)]
+            y = np.interp(xs, pix[:, 0], pix[:, 1], left=np.nan, right=np.nan)
+            gap = np.where(y > box.y1, y - box.y1, np.where(y < box.y0, box.y0 - y, 0.0))
+            distance[lv] = np.nanmin(gap) if np.isfinite(gap).any() else np.inf
+        assert min(distance[lv] for lv in own) <= min(d for lv, d in distance.items() if lv not in own) + 1, (
+            text,
+            distance,
+        )
+        if len(own) == 1:
+            assert same_color(artist.get_color(), lines[own[0]].get_color())
+    return labels

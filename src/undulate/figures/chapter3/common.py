@@ -6,6 +6,8 @@ import json
 import math
 from typing import Any
 
+import numpy as np
+
 from .. import style
 
 T_LABEL = r"$t\,/\,T$"
@@ -38,3 +40,21 @@ def k_styles(ks) -> tuple[dict, dict]:
 def status_counts(counts) -> dict:
     """{status label: count} of a status_count DataArray, statuses that occur only."""
     return {str(label): int(n) for label, n in zip(counts["status"].values, counts.values) if n}
+
+
+def median_newton_per_step(sweep, it, failed) -> dict:
+    """Median Newton solves per step with and without iteration, where the sweep records them."""
+    if sweep is None or "newton_per_step" not in sweep:
+        return {}
+    nps = np.asarray(sweep["newton_per_step"].values, float)
+    return {
+        name: finite_or_none(np.nanmedian(nps[(it == flag) & ~failed]))
+        for flag, name in ((True, "iterate"), (False, "no_iterate"))
+        if ((it == flag) & ~failed).any()
+    }
+
+
+def finite_or_none(value) -> float | None:
+    """A number for a sidecar: the float, or None where it is not finite (JSON has no NaN)."""
+    value = float(value)
+    return value if math.isfinite(value) else None

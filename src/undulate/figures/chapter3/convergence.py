@@ -17,6 +17,8 @@ from ...analysis.expectations.chapter3 import (
 )
 from .. import FigureResult, style
 from .common import json_value, k_styles, notes_of, status_counts
+from .error_axes import decade_ticks
+from .iteration_comparison import against_iterated, against_iterated_text
 
 __all__ = ["fig3_8", "fig3_10"]
 
@@ -30,6 +32,17 @@ TIME_SLOPE_TITLE = "fitted slope"
 THESIS_N = THESIS_RUNTIME_N
 #: labelled N ticks at least this many decades apart (500 and 750: 0.18)
 N_TICK_DECADES = 0.15
+#: the figure's height (inches): 4.9 with the Δt panels' slope blocks inside them, plus room for them above
+FIG_HEIGHT = 5.4
+#: a pooled order k of an N fit is limited by Δt when its error at the fit's finest N is less than this
+#: factor above its Δt error at Δt_min (the Δt line's point at N_max, where only the order differs from
+#: the reference's): its N-line points stop falling there
+TIME_LIMITED_FACTOR = 2.0
+#: how far (points) the note on a Δt-limited order stands off its line: a 3-line note is wider than the
+#: line is straight, and 4 points off its middle it touched the line's higher end
+LIMITED_NOTE_GAP = 8.0
+#: below this r² the note on a Δt-limited order says that it lowers the pooled fit's r²
+LOW_R2 = 0.95
 
 
 def _fit(an, prefix, **where) -> dict | None:
@@ -72,6 +85,16 @@ class _Panels:
     fit_ranges: dict = field(default_factory=dict)
     #: axis: [(k, text)], one stacked block per Δt panel naming each k
     time_labels: dict = field(default_factory=dict)
+    #: quantity -> the letter of its Δt panel (a note on an N panel points to it)
+    time_panel: dict = field(default_factory=dict)
+    #: (axis, k) -> the line of that order's errors
+    k_lines: dict = field(default_factory=dict)
+    #: (axis, line, text): the notes on the orders an N fit pools that are held up by their Δt error
+    limited_notes: list = field(default_factory=list)
+    #: quantity -> {k: its Δt error at Δt_min} of those orders (for the sidecar)
+    time_limited: dict = field(default_factory=dict)
+    #: axis -> its title (the Δt panels' slope blocks sit above it)
+    titles: dict = field(default_factory=dict)
 
 
 def _convergence(inputs, options: dict, iterate: bool) -> FigureResult:
@@ -83,7 +106,8 @@ def _convergence(inputs, options: dict, iterate: bool) -> FigureResult:
     metrics = [str(m) for m in an["quantity"].values]
     notes = notes_of(an_all.attrs, f"notes_iterate_{int(bool(iterate))}")
 
-    fig, axes = style.figure(2, 3, width="double", height=4.9)
+    # taller than the panels need: the Δt panels' slope blocks sit above them (inside, they stretched the axes)
+    fig, axes = style.figure(2, 3, width="double", height=FIG_HEIGHT)
     info: dict[str, Any] = {
         "iterate": bool(iterate),
         "n_points": int(an["n_points"]),
@@ -121,16 +145,24 @@ def _convergence(inputs, options: dict, iterate: bool) -> FigureResult:
     )
     info["N_max"], info["dt_min"] = int(panels.N_max), panels.dt_min
     info["space_fit_min_k"] = panels.space_min_k
+    panels.time_panel = {m: "ABC"[col] for col, m in enumerate(metrics[:3])}
     for row, kind in enumerate(("time", "space")):
         for col, m in enumerate(metrics):
             _draw_error_panel(axes[3 * row + col], panels, kind, m)
+    for ax in axes[:6]:
+        decade_ticks(ax)
 
     # the note on the missing plateau (if any) heads the legend below the panels
-    note = _saturation_note(an, metrics, ks, panels.lines["time"], panels.failed)
+    note = _saturation_note(an, metrics, ks, panels.lines["time"], panels.failed, iterate)
     _legend_below(fig, panels, note)
     if note:
         info["saturation_note"] = note
     heading = _convergence_heading(info["reference"], iterate, panels.ref_N, panels.fit_ranges)
+    if not iterate:  # Fig 3.10: how its errors compare with Fig 3.8's, against §3.5.2's smaller Δt
+        against = against_iterated(an_all, inputs.get("convergence"))
+        if against:
+            info["errors_against_iterated"] = against
+            heading += "\n" + against_iterated_text(against)
     info["space_fit_ranges"] = panels.fit_ranges
     if info["n_failed"]:
         heading += (
@@ -139,10 +171,12 @@ def _convergence(inputs, options: dict, iterate: bool) -> FigureResult:
     info["heading"] = heading
     fig.suptitle(heading, fontsize=7, color="#b2182b" if info["n_failed"] else "black")
 
-    if panels.slope_labels or panels.time_labels:
-        style.lay_out(fig)  # the final layout, once for all the labels
-    _place_time_slope_blocks(panels)
+    _place_time_slope_blocks(panels)  # above the Δt panels: part of the layout
+    if panels.slope_labels or panels.limited_notes:
+        style.lay_out(fig)  # the final layout, once for all the labels inside the panels
     _place_space_slope_labels(panels)
+    _place_limited_notes(panels)
+    info["time_limited_orders"] = panels.time_limited
     info.update(_fit_info(an, metrics, fit_orders))
     info["space_panels_exclude_N"] = panels.ref_N
     info.update(_saturation_and_bound_info(an, metrics))
@@ -187,6 +221,11 @@ def _draw_error_panel(ax, panels: _Panels, kind: str, m: str) -> None:
         panels.slope_labels.append((ax, fit_line, f"slope −{fit['slope']:.2f}" + _r2_text(fit)))
         panels.fit_ranges[m] = _space_fit_range(fit, panels.space_min_k)
         panels.drawn.add("fit")
+        limited = _time_limited(panels, m, fit)
+        if limited:
+            panels.time_limited[m] = {str(kk): err for kk, err in limited.items()}
+            text = _time_limited_note(limited, fit, panels.space_min_k, panels.time_panel.get(m, ""))
+            panels.limited_notes.append((ax, panels.k_lines[ax, min(limited)], text))
     ax.axhline(panels.bounds[m], color="black", ls="--", lw=0.9)
     ax.set_xscale("log")
     if kind == "time":
@@ -204,7 +243,7 @@ def _draw_error_panel(ax, panels: _Panels, kind: str, m: str) -> None:
     n_failed = panels.n_failed_line[kind]
     if n_failed:
         title += f" · {n_failed} failed, dropped"
-    ax.set_title(title, fontsize=7.5, loc="left", x=0.06, color="#b2182b" if n_failed else "black")
+    panels.titles[ax] = ax.set_title(title, fontsize=7.5, loc="left", x=0.06, color="#b2182b" if n_failed else "black")
 
 
 def _draw_error_lines(ax, panels: _Panels, kind: str, m: str) -> None:
@@ -222,7 +261,7 @@ def _draw_error_lines(ax, panels: _Panels, kind: str, m: str) -> None:
         es = e[sel]
         positive = es > 0
         order = np.argsort(xs)
-        ax.plot(
+        (panels.k_lines[ax, kk],) = ax.plot(
             xs[order][positive[order]],
             es[order][positive[order]],
             "-",
@@ -271,18 +310,26 @@ def _legend_below(fig, panels: _Panels, note: str) -> None:
 
 
 def _place_time_slope_blocks(panels: _Panels) -> None:
-    """The Δt panels' slopes, in the final layout.
+    """The Δt panels' slopes: one block per panel above it, at the right (the panel's title is at the left).
 
     The Δt panels fit up to two orders k whose lines run close together (and meet at large Δt): a label
     beside each does not fit, two in a row read as one; one block per panel names each k, its marker in
-    front, in the corner where it covers no data (room made above the data if needed).  The rows are short
-    ("slope" once, in the title): a block wider than its panel sticks out of it, and the layout at saving
-    then narrows every panel to make room for it (the smoke grid's 147 px panels shrank to 61 px under the
-    155 px rows "k = 1: slope 1.28 (r² = 1.00)")."""
+    front.  Inside the panel the block needed room made above the data, which stretched the error axes to
+    10^3-10^5 (relative errors far above 1 mean nothing): above the panel, the data alone set the y range.
+    The rows are short ("slope" once, in the title): a block wider than its panel sticks out of it, and the
+    layout at saving then narrows every panel to make room for it (the smoke grid's 147 px panels shrank to
+    61 px under the 155 px rows "k = 1: slope 1.28 (r² = 1.00)")."""
     from matplotlib.lines import Line2D
+    from matplotlib.transforms import ScaledTranslation
 
     colours, markers = panels.colours, panels.markers
+    if panels.time_labels:
+        style.lay_out(next(iter(panels.time_labels)).figure)  # the titles' height
     for ax, entries in panels.time_labels.items():
+        # above the title row (the title is at the left, the block is wider than the rest of the row)
+        fig = ax.figure
+        title = panels.titles.get(ax)
+        lift = (title.get_window_extent().y1 - ax.bbox.y1) / fig.dpi if title is not None else 0.0
         handles = [
             Line2D(
                 [],
@@ -298,29 +345,25 @@ def _place_time_slope_blocks(panels: _Panels) -> None:
             )
             for kk, _ in entries
         ]
-        texts = [text for _, text in entries]
-
-        def block(loc, ax=ax, handles=handles, texts=texts):
-            return ax.legend(
-                handles,
-                texts,
-                loc=loc,
-                title=TIME_SLOPE_TITLE,
-                title_fontsize=6.5,
-                alignment="left",
-                fontsize=6.5,
-                labelcolor=FIT_COLOUR,
-                handlelength=2.0,
-                handletextpad=0.4,
-                borderpad=0.3,
-                borderaxespad=0.3,
-                labelspacing=0.25,
-                frameon=True,
-                framealpha=0.9,
-                edgecolor="none",
-            )
-
-        style.place_clear(ax, block, make_room=True).get_title().set_color(FIT_COLOUR)
+        block = ax.legend(
+            handles,
+            [text for _, text in entries],
+            loc="lower right",
+            bbox_to_anchor=(1.0, 1.0),
+            bbox_transform=ax.transAxes + ScaledTranslation(0.0, max(lift, 0.0), fig.dpi_scale_trans),
+            title=TIME_SLOPE_TITLE,
+            title_fontsize=6.5,
+            alignment="left",
+            fontsize=6.5,
+            labelcolor=FIT_COLOUR,
+            handlelength=2.0,
+            handletextpad=0.4,
+            borderpad=0.2,
+            borderaxespad=0.2,
+            labelspacing=0.25,
+            frameon=False,
+        )
+        block.get_title().set_color(FIT_COLOUR)
 
 
 def _place_space_slope_labels(panels: _Panels) -> None:
@@ -338,6 +381,67 @@ def _place_space_slope_labels(panels: _Panels) -> None:
             zorder=11,
             fallback=lambda ax=ax, box=box: style.place_clear(ax, box, make_room=True),
         )
+
+
+def _place_limited_notes(panels: _Panels) -> None:
+    """The notes on the Δt-limited orders of the N fits, beside the first such order's line (above it, the
+    panel is clear up to the error bound) where they cover no data; failing that, under the panel's axis
+    label (inside, a corner needed room made above the data, which stretched the error axis)."""
+    kw = {"fontsize": 6, "linespacing": 1.0, "color": FIT_COLOUR}
+    for ax, line, text in panels.limited_notes:
+
+        def below(ax=ax, text=text):
+            return ax.annotate(
+                text,
+                xy=(0.5, 0.0),
+                xycoords=ax.xaxis.label,
+                xytext=(0.0, -2.0),
+                textcoords="offset points",
+                ha="center",
+                va="top",
+                **kw,
+            )
+
+        style.place_beside(ax, line, text, gap=LIMITED_NOTE_GAP, draw=False, zorder=11, fallback=below, **kw)
+
+
+def _time_limited(panels: _Panels, m: str, fit: dict) -> dict:
+    """{k: its Δt error at Δt_min} of the orders the N fit of ``m`` pools whose N-line error at the fit's
+    finest N is within :data:`TIME_LIMITED_FACTOR` of that Δt error: their points stop falling with N there.
+
+    The Δt error of an order at Δt_min is its point on the Δt line at (Δt_min, N_max): it differs from the
+    reference only in k.  Which orders the fit pools is the analysis' choice (``space_fit_min_k``)."""
+    an, dt, N, k = panels.an, panels.dt, panels.N, panels.k
+    e = an["error"].sel(quantity=m).values
+    ok = ~panels.failed
+    at_dt_min = panels.lines["time"] & ok & np.isclose(dt, panels.dt_min) & (N == panels.N_max)
+    finest = panels.lines["space"] & ok & np.isclose(N, round(1.0 / fit["h_min"]))
+    out = {}
+    for kk in panels.ks:
+        t, s = np.flatnonzero(at_dt_min & (k == kk)), np.flatnonzero(finest & (k == kk))
+        if kk < panels.space_min_k or not len(t) or not len(s) or not e[t[0]] > 0:
+            continue
+        if e[s[0]] < TIME_LIMITED_FACTOR * e[t[0]]:
+            out[int(kk)] = float(e[t[0]])
+    return out
+
+
+def _time_limited_note(limited: dict, fit: dict, min_k: int, letter: str) -> str:
+    """Which points an N fit pools and which of its orders stop at their Δt error at Δt_min (its point on
+    the Δt panel ``letter``), so that its r² is low."""
+    n_lo, n_hi = round(1.0 / fit["h_max"]), round(1.0 / fit["h_min"])
+    one = len(limited) == 1
+    ks = ", ".join(str(kk) for kk in limited)
+    errors = ", ".join(_sci(v) for v in limited.values())
+    r2 = fit.get("r2", math.nan)
+    why = rf": $r^2$ = {r2:.2f}" if math.isfinite(r2) and r2 < LOW_R2 else ""
+    return "\n".join(
+        [
+            f"fit: k ≥ {min_k}, N = {n_lo}–{n_hi};",
+            f"k = {ks} stop{'s' if one else ''} at {'its' if one else 'their'} Δt error",
+            f"({errors}{', ' + letter if letter else ''}){why}",
+        ]
+    )
 
 
 def _fit_info(an, metrics: list, fit_orders: list) -> dict:
@@ -393,7 +497,7 @@ def _sci(x: float) -> str:
     return rf"${mantissa} \times 10^{{{int(power)}}}$"
 
 
-def _saturation_note(an, metrics, ks, time_line, failed) -> str:
+def _saturation_note(an, metrics, ks, time_line, failed, iterate: bool = True) -> str:
     """Why the Δt panels show no plateau at the saturation levels of the thesis's Fig 3.8 (its caption), from the
     data: the smallest error each Δt panel draws against the thesis's level, and our own plateau (the
     analysis' saturation level) where one was detected.  Empty if the thesis gives no level or no error
@@ -410,7 +514,8 @@ def _saturation_note(an, metrics, ks, time_line, failed) -> str:
     names = ", ".join(rf"$\varepsilon_{m}$" for m in metrics)
     decades = ", ".join(f"{math.log10(t / lo):.1f}" for t, lo in zip(thesis, lowest))
     lines = [
-        f"Δt panels: no plateau at the saturation levels of the thesis's Fig 3.8, {names} "
+        f"Δt panels: no plateau at the saturation levels of the thesis's Fig 3.8"
+        f"{'' if iterate else ' (its Fig 3.10 states none)'}, {names} "
         f"({', '.join(_sci(t) for t in thesis)}),",
         f"which §3.5.2 ascribes to its linear-solver and Picard tolerances.  Ours fall to "
         f"{', '.join(_sci(lo) for lo in lowest)} ({decades} decades lower)",

@@ -14,7 +14,7 @@ from ...analysis.expectations.chapter3 import (
     THESIS_RUNTIMES_S,
 )
 from .. import FigureResult, style
-from .common import json_value, k_styles, status_counts
+from .common import finite_or_none, json_value, k_styles, median_newton_per_step, status_counts
 
 __all__ = ["fig3_9"]
 
@@ -38,13 +38,19 @@ def fig3_9(inputs, options: dict) -> FigureResult:
     axes[0].set_ylabel(rf"runtime $T_\mathrm{{run}}$ / {clock_name} s")
     axes[1].set_ylabel(rf"$T_\mathrm{{run}}\,\Delta t\,/\,T_\mathrm{{sim}}$ / {clock_name} s")
     ranking = _thesis_ranking(dt, N, k, it, wall, failed)
-    newton = _median_newton_per_step(inputs.get("convergence"), it, failed)
+    newton = median_newton_per_step(inputs.get("convergence"), it, failed)
     ratio = float(an["runtime_ratio_median"]) if np.isfinite(an["runtime_ratio_median"]) else None
     reading = _runtime_reading(ranking, ratio, newton)
-    if ranking:
-        # below the panels (the data fill both): the thesis's comparison of §3.5.2 on our runs, and what it means
-        fig.supxlabel(_thesis_comparison_text(ranking, clock_name, reading), fontsize=7)
-    _runtime_legends(axes, Ns, ks, it, colours, markers)
+    outliers = _timing_outliers(dt, N, k, it, failed, wall, inputs.get("convergence"))
+    for ax, y in zip(axes, (wall, per_step)):
+        _ring_outliers(ax, dt, y, outliers)
+    # below the panels (the data fill both): the thesis's comparison of §3.5.2 on our runs, what it means,
+    # and the runs whose time is the clock's, not the solver's
+    footnote = [_thesis_comparison_text(ranking, clock_name, reading)] if ranking else []
+    footnote += [_outlier_text(o, clock_name) for o in outliers]
+    if footnote:
+        fig.supxlabel("\n".join(footnote), fontsize=7)
+    _runtime_legends(axes, Ns, ks, it, colours, markers, bool(outliers))
 
     info: dict[str, Any] = {
         "n_points": int(an.sizes["point"]),
@@ -59,7 +65,84 @@ def fig3_9(inputs, options: dict) -> FigureResult:
         info["median_newton_per_step"] = newton
     if reading:
         info["reading"] = reading
+    info["timing_outliers"] = outliers
     return FigureResult(fig, info, n_failed=info["n_failed"])
+
+
+#: a run counts as a timing outlier when its time per Newton solve is more than this factor its twin's (the
+#: same Δt, N and k with the other iterate flag: the same steps, so the factor is the clock's, not the
+#: solver's); the full configuration's other pairs stay within 2.8
+OUTLIER_FACTOR = 4.0
+#: the ring that marks a timing outlier in both panels
+OUTLIER_RING = {"marker": "o", "ms": 11, "mfc": "none", "mec": "#d62728", "mew": 1.3, "ls": "", "zorder": 8}
+
+
+def _timing_outliers(dt, N, k, it, failed, runtime, sweep) -> list[dict]:
+    """The runs whose time per Newton solve is more than :data:`OUTLIER_FACTOR` times (or less than its
+    inverse) their twin's, the slower of the pair: what they and their twin cost (the runtime clock, the
+    wall clock, the Newton solves per step and retries where the sweep records them)."""
+
+    def recorded(name, default=math.nan):
+        if sweep is None or name not in sweep:
+            return np.full(len(dt), default, float)
+        return np.asarray(sweep[name].values, float)
+
+    newton = recorded("newton_per_step", 1.0)
+    wall, retries = recorded("wall_time_s"), recorded("retries")
+    ok = ~failed & np.isfinite(runtime) & (runtime > 0) & np.isfinite(newton) & (newton > 0)
+    found = []
+    for i in np.flatnonzero(it & ok):
+        twin = np.flatnonzero(~it & ok & (N == N[i]) & (k == k[i]) & np.isclose(dt, dt[i]))
+        if not len(twin):
+            continue
+        j = int(twin[0])
+        per_solve = (runtime[i] / newton[i]) / (runtime[j] / newton[j])
+        if 1.0 / OUTLIER_FACTOR <= per_solve <= OUTLIER_FACTOR:
+            continue
+        slow, fast = (int(i), j) if per_solve > 1.0 else (j, int(i))
+        found.append(
+            {
+                "point": slow,
+                "N": int(N[slow]),
+                "k": int(k[slow]),
+                "dt": float(dt[slow]),
+                "iterate": bool(it[slow]),
+                "runtime_s": float(runtime[slow]),
+                "twin_runtime_s": float(runtime[fast]),
+                "ratio": float(runtime[slow] / runtime[fast]),
+                "newton_per_step": float(newton[slow]),
+                "twin_newton_per_step": float(newton[fast]),
+                "wall_time_s": finite_or_none(wall[slow]),
+                "retries": finite_or_none(retries[slow] + retries[fast]),
+            }
+        )
+    return found
+
+
+def _ring_outliers(ax, dt, y, outliers: list) -> None:
+    """A red ring around each timing outlier (named in the footnote)."""
+    if outliers:
+        at = [o["point"] for o in outliers]
+        ax.plot(dt[at], y[at], label="_timing outlier", **OUTLIER_RING)
+
+
+def _outlier_text(outlier: dict, clock_name: str) -> str:
+    """The footnote line of a timing outlier: which run, what it and its twin cost, and why the time is the
+    clock's (its Newton solves per step are its twin's, no retry)."""
+    twin = "without" if outlier["iterate"] else "with"
+    wall = (
+        f" ({outlier['wall_time_s']:#.3g} s wall)"
+        if outlier["wall_time_s"] is not None and clock_name != CLOCK_NAMES["wall"]
+        else ""
+    )
+    same = f"with {outlier['newton_per_step']:.4f} Newton solves per step against {outlier['twin_newton_per_step']:.4f}"
+    retry = ", no retry" if outlier["retries"] == 0 else ""
+    return (
+        f"Red ring: N = {outlier['N']}, k = {outlier['k']}, Δt = {outlier['dt']:g}, "
+        f"{'iterated' if outlier['iterate'] else 'not iterated'}: {outlier['runtime_s']:#.3g} {clock_name} s{wall}, "
+        f"{outlier['ratio']:.2f}× its twin {twin} iteration ({outlier['twin_runtime_s']:#.3g} s)\n"
+        f"{same}{retry}: a timing outlier, not extra solver work"
+    )
 
 
 def _draw_runtimes(ax, dt, N, k, it, failed, y, colours, markers) -> None:
@@ -89,18 +172,6 @@ def _draw_runtimes(ax, dt, N, k, it, failed, y, colours, markers) -> None:
     style.annotate_dropped(ax, int(failed.sum()), where="title")
 
 
-def _median_newton_per_step(sweep, it, failed) -> dict:
-    """Median Newton solves per step with and without iteration, where the sweep records them."""
-    if sweep is None or "newton_per_step" not in sweep:
-        return {}
-    nps = np.asarray(sweep["newton_per_step"].values, float)
-    return {
-        name: _num_or_none(np.nanmedian(nps[(it == flag) & ~failed]))
-        for flag, name in ((True, "iterate"), (False, "no_iterate"))
-        if ((it == flag) & ~failed).any()
-    }
-
-
 def _thesis_comparison_text(ranking: dict, clock_name: str, reading: str) -> str:
     """The caption under the panels: §3.5.2's runtime pair, the thesis's seconds against ours."""
     return (
@@ -112,9 +183,9 @@ def _thesis_comparison_text(ranking: dict, clock_name: str, reading: str) -> str
     )
 
 
-def _runtime_legends(axes, Ns, ks, it, colours, markers) -> None:
-    """The legends above the panels (the data fill the whole plotting area): N above A; k and the line
-    styles above B."""
+def _runtime_legends(axes, Ns, ks, it, colours, markers, ringed: bool = False) -> None:
+    """The legends above the panels (the data fill the whole plotting area): N above A; k, the line
+    styles and (``ringed``) the timing outliers' ring above B."""
     from matplotlib.lines import Line2D
 
     h_N = [Line2D([], [], color=colours[nn], lw=2, label=f"N = {nn}") for nn in Ns]
@@ -135,6 +206,8 @@ def _runtime_legends(axes, Ns, ks, it, colours, markers) -> None:
     )
     # three rows, the k's in the first columns and the line styles together in the last one
     h_styles = [h for h in h_it if (it == (h.get_linestyle() == "-")).any()]
+    if ringed:
+        h_styles.append(Line2D([], [], **{**OUTLIER_RING, "ms": 7}, label="timing outlier (below)"))
     rows = 3
     blank = Line2D([], [], ls="", label=" ")
     h_k_cols = h_k + [blank] * (-len(h_k) % rows)
@@ -198,11 +271,6 @@ def _runtime_reading(ranking: dict | None, ratio: float | None, newton: dict) ->
 
 #: how the axis names the clock of T_run (analysis attr ``runtime_clock``)
 CLOCK_NAMES = {"cpu": "CPU", "wall": "wall-clock"}
-
-
-def _num_or_none(value) -> float | None:
-    value = float(value)
-    return value if math.isfinite(value) else None
 
 
 # the thesis's runtime comparison (§3.5.2) is defined with the Chapter 3 expectations (one place)

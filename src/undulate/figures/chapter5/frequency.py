@@ -19,6 +19,9 @@ __all__ = ["fig5_1"]
 
 
 REGIME_MARKERS = {1: "#f2c14e", 2: "#4f9fb3", 3: "#5b5f97"}
+REGIME_NAMES = {1: "I", 2: "II", 3: "III"}
+#: the section of docs/CHOICES.md on where f_c is (B's ratios are relative to it)
+F_C_SECTION = '"E24 — where $f_c$ is"'
 
 
 def _in_range(values, bounds) -> np.ndarray:
@@ -35,22 +38,64 @@ def _inset_colourbar(ax, handle: maps.MapHandle, label: str) -> None:
 # Fig 5.1
 
 
-def _line_markers(ax, fm: xr.Dataset, shown: np.ndarray) -> None:
-    """Operating points of the frequency line (``shown``), coloured by regime, and the characteristic point."""
+#: how the operating points of the frequency line are drawn (their face colour is the regime's)
+LINE_MARKER = {"marker": "o", "colour": "0.15", "size": 3.5, "mew": 0.5}
+
+
+def _line_markers(ax, fm: xr.Dataset, shown: np.ndarray) -> list[int]:
+    """Operating points of the frequency line (``shown``), coloured by regime, and the characteristic point.
+    Returns the regime codes drawn."""
+    drawn = []
     for code, colour in REGIME_MARKERS.items():
         pick = shown & (fm["regime_line"].values == code)
         if pick.any():
-            maps.mark_points(
-                ax,
-                fm["a_line"].values[pick],
-                fm["b_line"].values[pick],
-                marker="o",
-                colour="0.15",
-                size=3.5,
-                mfc=colour,
-                mew=0.5,
-            )
+            maps.mark_points(ax, fm["a_line"].values[pick], fm["b_line"].values[pick], mfc=colour, **LINE_MARKER)
+            drawn.append(code)
     maps.mark_points(ax, fm.attrs["a_c"], fm.attrs["b_c"], marker="o", colour="black", size=8, mfc="white", mew=1.5)
+    return drawn
+
+
+def _regime_key(ax, codes: list[int], f_window, title=None) -> None:
+    """The key of the small markers of A, C and D (the line's operating points, coloured by regime), above
+    A's title: the map fills the panel and its boundary lines leave no room inside it for the key (at
+    the lower left it touched the first markers and a boundary; between the boundaries it does not fit).
+    ``title``: A's title (Text), which the key sits above."""
+    from matplotlib.lines import Line2D
+    from matplotlib.transforms import ScaledTranslation
+
+    if not codes:
+        return
+    handles = [
+        Line2D(
+            [],
+            [],
+            ls="",
+            marker=LINE_MARKER["marker"],
+            ms=LINE_MARKER["size"] + 1,
+            mfc=REGIME_MARKERS[code],
+            mec=LINE_MARKER["colour"],
+            mew=LINE_MARKER["mew"],
+            label=f"regime {REGIME_NAMES.get(code, code)}",
+        )
+        for code in codes
+    ]
+    style.lay_out(ax.figure)
+    lift = max(title.get_window_extent().y1 - ax.bbox.y1, 0.0) if title is not None else 0.0
+    ax.legend(
+        handles=handles,
+        loc="lower left",
+        bbox_to_anchor=(0.0, 1.0),
+        bbox_transform=ax.transAxes + ScaledTranslation(0.0, lift / ax.figure.dpi, ax.figure.dpi_scale_trans),
+        ncols=len(handles),
+        title=rf"small markers (A, C, D): the line $f/f_c$ ∈ [{f_window[0]:g}, {f_window[1]:g}]",
+        title_fontsize=6.5,
+        alignment="left",
+        fontsize=6.5,
+        handletextpad=0.2,
+        columnspacing=1.0,
+        borderpad=0.1,
+        borderaxespad=0.2,
+    )
 
 
 def _fc_note(fm: xr.Dataset) -> str:
@@ -71,8 +116,10 @@ def fig5_1(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     f_window = options.get("f_range", F_RANGE)
     shown = _in_range(f_all, f_window)
     f_rel = f_all[shown]
-    n_failed = _speed_map_panel(ax_a, fm, shown)
-    _speed_line_panel(ax_b, fm, f_rel, shown, f_window)
+    n_failed, regimes, title_a = _speed_map_panel(ax_a, fm, shown)
+    _regime_key(ax_a, regimes, f_window, title_a)  # before B's legend: it heightens the first row
+    thesis_f_c = _thesis_f_c(fm)
+    _speed_line_panel(ax_b, fm, f_rel, shown, f_window, thesis_f_c)
     _cot_map_panels(ax_c, ax_d, fm, shown)
     titles = _cot_line_panels(panels["E"], fm, f_rel, shown, f_window)
     ax_f, twin_f = _bmr_scan_panel(ax_f, fm)
@@ -93,32 +140,74 @@ def fig5_1(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         "characteristic": str(fm.attrs.get("characteristic", "")),
         "thesis_f_max": THESIS_FREQUENCY_5_1["f_max"],
         "thesis_U_max_over_U_c": THESIS_FREQUENCY_5_1["U_max"],
+        "regimes_on_line": [REGIME_NAMES.get(code, str(code)) for code in regimes],
+        "f_c_giving_thesis_U_max": thesis_f_c,
     }
     return FigureResult(fig, info, n_failed=n_failed + n_failed_of(fm, "n_failed_line"))
 
 
-def _speed_map_panel(ax_a, fm: xr.Dataset, shown) -> int:
+def _speed_map_panel(ax_a, fm: xr.Dataset, shown) -> tuple:
     """Fig 5.1A: U*/U*max over (a, b) with the speed boundaries and the frequency line.  Returns the
-    number of failed grid points."""
+    number of failed grid points, the regimes of the line's points drawn and the panel's title."""
     handle = maps.filled_map(
         ax_a, fm["map_U_rel"], levels=np.linspace(0, 1, 11), cbar_label=r"$U^*/U^*_\mathrm{max}$", failed=fm["failed"]
     )
     maps.draw_lines(ax_a, fm, ["U_upper", "U_lower"])
-    _line_markers(ax_a, fm, shown)
+    regimes = _line_markers(ax_a, fm, shown)
     # which characteristic point f_c is (the thesis gives no numbers: "at the boundary between the
     # pass-through and the low-pass regime", §5.2.1), left: the right slot holds a failed-point note
-    ax_a.set_title(
+    title = ax_a.set_title(
         rf"large marker: $f_c$ at $(a_c, b_c)$ = ({fm.attrs['a_c']:.3g}, {fm.attrs['b_c']:.3g})" + "\n" + _fc_note(fm),
         fontsize=6.5,
         loc="left",
         x=0.03,
     )
 
-    return handle.n_failed
+    return handle.n_failed, regimes, title
 
 
-def _speed_line_panel(ax_b, fm: xr.Dataset, f_rel, shown, f_window) -> None:
-    """Fig 5.1B: U*/U*max and U/U_c along the frequency line, f_max and (where it is one) the peak."""
+def _thesis_f_c(fm: xr.Dataset) -> dict | None:
+    """Where on the line f_c would have to sit for the thesis's U_max/U_c: the f/f_c at which U/U_c is
+    U_max/U_c divided by the thesis's ratio (log-interpolated on the rising side of the peak), with the
+    U*/U*max there and f_max relative to it.  None if the line does not reach that speed below f_max."""
+    U_max, f_max = float(fm["U_max_rel"]), float(fm["f_max"])
+    thesis = float(THESIS_FREQUENCY_5_1["U_max"])
+    f, u = fm["f_rel"].values.astype(float), fm["U_phys_rel"].values.astype(float)
+    rising = np.isfinite(u) & (u > 0) & (f <= f_max)
+    if not (math.isfinite(U_max) and math.isfinite(f_max)) or rising.sum() < 2:
+        return None
+    f, u, speed = f[rising], u[rising], fm["U_line"].values.astype(float)[rising]
+    target = U_max / thesis
+    if not (u.min() <= target <= u.max()) or np.any(np.diff(u[np.argsort(f)]) <= 0):
+        return None
+    order = np.argsort(u)
+    at = float(np.exp(np.interp(math.log(target), np.log(u[order]), np.log(f[order]))))
+    return {
+        "f_rel": at,
+        "U_rel_max_there": float(np.interp(math.log(at), np.log(f[np.argsort(f)]), speed[np.argsort(f)])),
+        "f_max_over_it": f_max / at,
+        "U_max_over_U_there": thesis,
+    }
+
+
+def _f_c_title(fm: xr.Dataset, thesis_f_c: dict | None) -> str:
+    """B's title: its ratios are relative to f_c, where f_c is (docs/CHOICES.md E24), and where f_c would
+    sit for the thesis's U_max/U_c."""
+    lines = [rf"ratios to the $f_c$ of A (docs/CHOICES.md, {F_C_SECTION})"]
+    if thesis_f_c is not None:
+        lines[0] += ":"
+        lines += [
+            rf"$f_c$ at $U^*/U^*_\mathrm{{max}}$ = {thesis_f_c['U_rel_max_there']:.2f} ({thesis_f_c['f_rel']:.2f}× ours) "
+            "would give the thesis's",
+            rf"$U_\mathrm{{max}}$ = {thesis_f_c['U_max_over_U_there']:g} $U_c$, and $f_\mathrm{{max}}$ = "
+            rf"{thesis_f_c['f_max_over_it']:.2g} $f_c$ (thesis ≈ {THESIS_FREQUENCY_5_1['f_max']:g})",
+        ]
+    return "\n".join(lines)
+
+
+def _speed_line_panel(ax_b, fm: xr.Dataset, f_rel, shown, f_window, thesis_f_c: dict | None = None) -> None:
+    """Fig 5.1B: U*/U*max and U/U_c along the frequency line, f_max and (where it is one) the peak; the title
+    says what the ratios are relative to (and where f_c would give the thesis's U_max/U_c)."""
     f_max = float(fm["f_max"])
     ax_b.plot(f_rel, fm["U_line"].values[shown], "-o", color="black", ms=3, label=r"$U^*/U^*_\mathrm{max}$")
     ax_b.set_ylabel(r"$U^*/U^*_\mathrm{max}$")
@@ -153,6 +242,8 @@ def _speed_line_panel(ax_b, fm: xr.Dataset, f_rel, shown, f_window) -> None:
         )
         entries.append(peak)
     log_x(ax_b, F_LABEL, f_window)
+    if not at_end:  # before the legend: the title's lines shorten the panel the legend is placed in
+        ax_b.set_title(_f_c_title(fm, thesis_f_c), fontsize=6.5, loc="left", x=0.03)
     style.place_clear(ax_b, lambda loc: ax_b.legend(handles=entries, loc=loc, fontsize=6.5), make_room=True)
 
 

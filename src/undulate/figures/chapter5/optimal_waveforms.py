@@ -50,6 +50,168 @@ def _round_log_ticks(ax, lo: float, hi: float) -> None:
 
 # Figs 5.3 and 5.7: optima against frequency or viscosity
 
+#: the (hidden) label of a speed level's line: this prefix and the level
+LEVEL_LINE = "_level "
+#: a level's λ_opt counts as rising again after its minimum over f when it rises by more than this (L0)
+UPTURN_MIN = 0.002
+
+
+def _label_levels(ax, levels) -> dict:
+    """Each speed level's value written beside its line, in level order and the level's colour, where it
+    covers no line nor marker: at the stretch of its line farthest from the other levels' lines first (the
+    lines of Fig 5.3E cross and bunch, so the colour bar alone does not tell them apart).  Levels that find
+    no such place share one label ("0.4–0.7") beside the first of their lines that has room, else none.
+    Returns {level: label text} of the labels placed."""
+    lines = {}
+    for line in ax.get_lines():
+        if line.get_label().startswith(LEVEL_LINE):
+            lines.setdefault(float(line.get_label()[len(LEVEL_LINE) :]), line)
+    style.lay_out(ax.figure)
+    pix = {lv: line.get_transform().transform(np.asarray(line.get_xydata(), float)) for lv, line in lines.items()}
+    placed, left = {}, []
+    for lv in map(float, levels):
+        if lv not in lines:
+            continue
+        if _label_beside(ax, lines[lv], pix, [lv], f"{lv:g}", lines[lv].get_color()):
+            placed[lv] = f"{lv:g}"
+        else:
+            left.append(lv)
+    if left:  # one label for the rest, beside one of their lines, nearer to theirs than to any other
+        text = _run_names(_runs(left, [float(v) for v in levels]))
+        if any(_label_beside(ax, lines[lv], pix, left, text, "0.2") for lv in left):
+            placed.update({v: text for v in left})
+    return placed
+
+
+#: how far (points) a level's label stands off its line (the lines of Fig 5.3E run 20-30 px apart)
+LEVEL_LABEL_GAP = 2.5
+
+
+def _label_beside(ax, line, pix: dict, own_levels: list, text: str, colour) -> bool:
+    """``text`` beside a three-point stretch of ``line`` (``pix``: every level's line in display
+    coordinates), the stretches tried from the one farthest from the other levels' lines; a place counts
+    only if the line nearest the label (above or below it) is one of ``own_levels``'.  True if placed."""
+    from matplotlib.lines import Line2D
+
+    own = pix[own_levels[0]] if line is None else line.get_transform().transform(np.asarray(line.get_xydata(), float))
+    ok = np.all(np.isfinite(own), axis=1)
+    gaps = np.full(len(own), np.inf)
+    for v, other in pix.items():
+        if v not in own_levels:
+            gaps = np.fmin(gaps, np.abs(own[:, 1] - _height_at(other, own[:, 0])))
+    xy = np.asarray(line.get_xydata(), float)
+    for i in sorted(np.flatnonzero(ok), key=lambda i: -gaps[i]):
+        stretch = [j for j in (i - 1, i, i + 1) if 0 <= j < len(own) and ok[j]]
+        if len(stretch) < 2:
+            continue
+        piece = Line2D(xy[stretch, 0], xy[stretch, 1], transform=line.get_transform())
+        label = style.place_beside(
+            ax,
+            piece,
+            text,
+            gap=LEVEL_LABEL_GAP,
+            draw=False,
+            fallback=lambda: None,
+            fontsize=6.5,
+            color=colour,
+            weight="bold",
+            zorder=7,
+        )
+        if label is None:
+            continue
+        if _nearest_is_own(style.extent(label), pix, own_levels):
+            return True
+        label.remove()
+    return False
+
+
+def _height_at(curve: np.ndarray, x) -> np.ndarray:
+    """The display height of ``curve`` (display points) at display abscissae ``x`` (NaN outside it)."""
+    curve = curve[np.all(np.isfinite(curve), axis=1)]
+    if len(curve) < 2:
+        return np.full(np.shape(x), np.nan)
+    order = np.argsort(curve[:, 0])
+    return np.interp(x, curve[order, 0], curve[order, 1], left=np.nan, right=np.nan)
+
+
+def _nearest_is_own(box, pix: dict, own_levels: list, tie: float = 1.0) -> bool:
+    """Whether one of ``own_levels``' lines passes (vertically) at least as near the display box ``box``,
+    across its width, as any other level's line (within ``tie`` pixels: lines that touch there)."""
+    xs = np.linspace(box.x0, box.x1, 7)
+    own, other = np.inf, np.inf
+    for v, curve in pix.items():
+        y = _height_at(curve, xs)
+        if not np.isfinite(y).any():
+            continue
+        d = float(np.nanmin(np.where(y > box.y1, y - box.y1, np.where(y < box.y0, box.y0 - y, 0.0))))
+        if v in own_levels:
+            own = min(own, d)
+        else:
+            other = min(other, d)
+    return own <= other + tie
+
+
+def _runs(values: list, order: list) -> list[list]:
+    """``values`` split into runs of neighbours in ``order`` (0.4, 0.5, 0.7 of 0.3…0.9: [0.4, 0.5], [0.7])."""
+    runs: list[list] = []
+    for v in values:
+        if runs and order.index(v) == order.index(runs[-1][-1]) + 1:
+            runs[-1].append(v)
+        else:
+            runs.append([v])
+    return runs
+
+
+def _run_names(runs: list[list]) -> str:
+    """Runs of levels as text: [[0.3], [0.5, 0.6, 0.7]] -> "0.3, 0.5–0.7"."""
+    return ", ".join(f"{r[0]:g}" if len(r) == 1 else f"{r[0]:g}–{r[-1]:g}" for r in runs)
+
+
+def _trend_note(f_rel, ds: xr.Dataset, name: str, dim: str, below) -> tuple[str, dict]:
+    """What λ_opt does with f over the plotted range, per level, from the data: its change from the lowest to
+    the highest f (the headline row's measure, E28) and, for the levels whose minimum lies inside the range,
+    where it lies and how much λ_opt rises after it (by more than :data:`UPTURN_MIN`).  States what the lines
+    do, no cause.  Returns (the panel's note, the sidecar's numbers)."""
+    x = np.asarray(f_rel, float)[below]
+    change, turns = {}, {}
+    for lv in ds["level"].values:
+        values = ds[name].sel(level=lv).transpose(dim).values.astype(float)[below]
+        ok = np.isfinite(values)
+        if ok.sum() < 2:
+            continue
+        xv, v = x[ok], values[ok]
+        change[float(lv)] = float(v[-1] - v[0])
+        i = int(np.argmin(v))
+        if 0 < i < len(v) - 1 and v[-1] - v[i] > UPTURN_MIN:  # a minimum inside the range, then a rise
+            turns[float(lv)] = (float(xv[i]), float(v[-1] - v[i]))
+    info = {
+        "change_over_f": {f"{lv:g}": c for lv, c in change.items()},
+        "minimum_then_rise": {f"{lv:g}": {"f_rel": fx, "rise": r} for lv, (fx, r) in turns.items()},
+    }
+    if not change:
+        return "", info
+    values = np.array(list(change.values()))
+    if np.all(values < 0):
+        trend = rf"falls over $f/f_c$ = {x[0]:.2g}–{x[-1]:.2g} at every level, by {-values.max():.2g}–{-values.min():.2g} $L_0$"
+    elif np.all(values > 0):
+        trend = rf"rises over $f/f_c$ = {x[0]:.2g}–{x[-1]:.2g} at every level"
+    else:
+        rising = _runs([lv for lv, c in change.items() if c > 0], [float(v) for v in ds["level"].values])
+        trend = (
+            rf"falls over $f/f_c$ = {x[0]:.2g}–{x[-1]:.2g} at {int(np.sum(values < 0))} of {len(values)} levels "
+            f"(rises at {_run_names(rising)})"
+        )
+    lines = [rf"$\lambda_\mathrm{{opt}}$ {trend}", "(thesis §5.2.2: falls with f)"]
+    if turns:
+        which = _run_names(_runs(list(turns), [float(v) for v in ds["level"].values]))
+        at = [fx for fx, _ in turns.values()]
+        rise = [r for _, r in turns.values()]
+        lines[1] += rf"; levels {which} pass a minimum at"
+        lines.append(
+            rf"$f/f_c$ = {min(at):.2g}–{max(at):.2g} and rise by {min(rise):.2g}–{max(rise):.2g} $L_0$ after it"
+        )
+    return "\n".join(lines), info
+
 
 def _per_level(ax, coord, ds: xr.Dataset, name: str, dim: str, mask=None) -> int:
     """One line per speed level against ``coord``.  Where the analysis tracked the optimum's branch
@@ -76,7 +238,7 @@ def _per_level(ax, coord, ds: xr.Dataset, name: str, dim: str, mask=None) -> int
         starts = np.flatnonzero(switch)
         n_breaks += int(np.sum(np.isfinite(values[starts]))) if len(starts) else 0
         for seg in np.split(np.arange(len(values)), starts):
-            ax.plot(coord[seg], values[seg], "-", color=colour, lw=1.1)
+            ax.plot(coord[seg], values[seg], "-", color=colour, lw=1.1, label=f"{LEVEL_LINE}{lv:g}")
         ax.plot(coord[unique], values[unique], "o", color=colour, ms=2.5, ls="")
         ax.plot(coord[~unique], values[~unique], "o", color=colour, mfc="white", mew=0.9, ms=3.5, ls="")
     return n_breaks
@@ -240,6 +402,9 @@ def fig5_3(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         ax.set_ylabel(label)
         ax.set_xlim(f_rel.min(), limit)
     level_colourbar(fig, ax_f, capped["level"].values)
+    trend, trend_info = _trend_note(f_rel, capped, "opt_lam_mean", dim, below)
+    if trend:  # what E's lines do with f, beside the thesis's words (E28)
+        ax_e.set_title(trend, fontsize=6.5, loc="left", x=0.03)
     for ax in (ax_a, ax_b, ax_c):  # the thesis's panels stop at f/f_c = 10 (§5.2.3)
         log_x(ax, F_LABEL, (f_rel.min(), min(f_rel.max(), F_RANGE[1])))
     for ax in (ax_d, ax_e, ax_f):
@@ -247,6 +412,7 @@ def fig5_3(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         ax.set_xlim(f_rel.min(), limit)
         _round_log_ticks(ax, f_rel.min(), limit)
     place_legends()
+    level_labels = _label_levels(ax_e, capped["level"].values)
     # the bands of A–C and the f_max line named once, in C's clear corner (they had no legend)
     cap = float(fw.attrs.get("amplitude_cap", math.nan))
     band_handles = [
@@ -270,6 +436,8 @@ def fig5_3(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         if (~limited).any()
         else None,
         "free_fastest_grid_edge": [str(v) for v in fw["fastest_grid_edge"].sel(limit="free").values],
+        "lam_opt": trend_info,
+        "E_level_labels": {f"{lv:g}": text for lv, text in level_labels.items()},
     }
     return FigureResult(fig, info, n_failed=n_failed_of(fw))
 
