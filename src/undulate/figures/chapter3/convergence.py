@@ -97,6 +97,30 @@ class _Panels:
     titles: dict = field(default_factory=dict)
 
 
+def _panels_of(an, an_all, fit_orders: list, bounds: dict) -> _Panels:
+    """The drawing state of one iterate value: its points, lines, orders and their styles, and the bounds."""
+    ks = [int(kk) for kk, present in zip(an["k"].values, an["k_present"].values) if present]
+    colours, markers = k_styles(ks)
+    return _Panels(
+        an=an,
+        dt=an["dt"].values,
+        N=an["N"].values.astype(float),
+        k=an["k_point"].values,
+        failed=an["failed"].values.astype(bool),
+        lines={"time": an["on_time_line"].values.astype(bool), "space": an["on_space_line"].values.astype(bool)},
+        ks=ks,
+        colours=colours,
+        markers=markers,
+        fit_orders=fit_orders,
+        bounds=bounds,
+        ref_N=int(an["reference_N"]),
+        N_max=float(an["N_max"]),
+        dt_min=float(an["dt_min"]),
+        n_failed_line={"time": int(an["n_failed_time_line"]), "space": int(an["n_failed_space_line"])},
+        space_min_k=_space_fit_min_k(an_all),
+    )
+
+
 def _convergence(inputs, options: dict, iterate: bool) -> FigureResult:
     """ε_R, ε_U, ε_W of one iterate value: top row against Δt at N_max, bottom row against N at Δt_min."""
     an_all = inputs["convergence_analysis"]
@@ -123,26 +147,8 @@ def _convergence(inputs, options: dict, iterate: bool) -> FigureResult:
         return FigureResult(fig, info, n_failed=info["n_failed"])
 
     info["reference"] = _reference_info(an)
-    ks = [int(kk) for kk, present in zip(an["k"].values, an["k_present"].values) if present]
-    colours, markers = k_styles(ks)
-    panels = _Panels(
-        an=an,
-        dt=an["dt"].values,
-        N=an["N"].values.astype(float),
-        k=an["k_point"].values,
-        failed=an["failed"].values.astype(bool),
-        lines={"time": an["on_time_line"].values.astype(bool), "space": an["on_space_line"].values.astype(bool)},
-        ks=ks,
-        colours=colours,
-        markers=markers,
-        fit_orders=fit_orders,
-        bounds=bounds,
-        ref_N=int(an["reference_N"]),
-        N_max=float(an["N_max"]),
-        dt_min=float(an["dt_min"]),
-        n_failed_line={"time": int(an["n_failed_time_line"]), "space": int(an["n_failed_space_line"])},
-        space_min_k=_space_fit_min_k(an_all),
-    )
+    panels = _panels_of(an, an_all, fit_orders, bounds)
+    ks = panels.ks
     info["N_max"], info["dt_min"] = int(panels.N_max), panels.dt_min
     info["space_fit_min_k"] = panels.space_min_k
     panels.time_panel = {m: "ABC"[col] for col, m in enumerate(metrics[:3])}

@@ -357,6 +357,18 @@ def characteristic_point(fw: xr.Dataset) -> tuple[float, float]:
     return tuple(float(np.exp(np.interp(0.0, log_f, np.log(fw[c].values[order])))) for c in ("a", "b"))
 
 
+def _fastest_speed_panel(ax_c, f_rel, capped: xr.Dataset) -> None:
+    """Fig 5.3C: the fastest speed against f/f_c (left axis), f_max, and the fastest gait's ψ̄ (right axis)."""
+    ax_c.plot(f_rel, capped["U_max_rel"].values, "-", color=RED)
+    ax_c.set_yscale("log")
+    ax_c.set_ylabel(r"$U_\mathrm{max}/U_{\mathrm{max},c}$", color=RED)
+    ax_c.axvline(float(capped["f_max"]), color=RED, ls="--", lw=1.0)
+    twin_c = ax_c.twinx()
+    twin_c.plot(f_rel, capped["fastest_psi_deg"].values, "-", color=BLUE)
+    twin_c.set_ylabel(r"$\bar\psi_\mathrm{max}$ / deg", color=BLUE)
+    twin_c.set_ylim(0, 90)
+
+
 def fig5_3(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     """Fig 5.3: fastest and optimal waveform against f/f_c, with the power limit A0 ≤ 12."""
     fw = inputs["frequency_waveform"]
@@ -383,14 +395,7 @@ def fig5_3(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         legend_loc="lower",
         unlimited=free,
     )
-    ax_c.plot(f_rel, capped["U_max_rel"].values, "-", color=RED)
-    ax_c.set_yscale("log")
-    ax_c.set_ylabel(r"$U_\mathrm{max}/U_{\mathrm{max},c}$", color=RED)
-    ax_c.axvline(float(capped["f_max"]), color=RED, ls="--", lw=1.0)
-    twin_c = ax_c.twinx()
-    twin_c.plot(f_rel, capped["fastest_psi_deg"].values, "-", color=BLUE)
-    twin_c.set_ylabel(r"$\bar\psi_\mathrm{max}$ / deg", color=BLUE)
-    twin_c.set_ylim(0, 90)
+    _fastest_speed_panel(ax_c, f_rel, capped)
     limit = float(fw.attrs.get("optimal_f_limit", 4.0))
     below = f_rel < limit
     for ax, name, label in (
