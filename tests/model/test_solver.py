@@ -285,3 +285,21 @@ def test_simulate_scalars_simulates_chunk_by_chunk_and_keeps_the_batch_numbers(m
         assert {k: got[k] for k in ("U", "W", "D_I", "D_F", "status")} == {
             k: want[k] for k in ("U", "W", "D_I", "D_F", "status")
         }
+
+
+def test_a_run_s_time_excludes_loading_the_compiled_code():
+    """The first run of a process loads the compiled time step (45 ms from the cache, 17 s compiling it
+    without one); that is the process's cost, not the run's: Fig 3.9's runtimes ringed one run at 125x
+    its twin for it.  In a fresh process the first of two equal runs takes about as long as the second."""
+    import subprocess
+    import sys
+
+    script = (
+        "from undulate.model.parameters import make_parameters\n"
+        "from undulate.model.solver import simulate_batch\n"
+        "p = make_parameters(N=33, T=1)\n"
+        "print(*[r.scalars()['cpu_time_s'] for r in simulate_batch([p, p])])\n"
+    )
+    out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, check=True)
+    first, second = map(float, out.stdout.split())
+    assert 0 < first < second + 0.01, (first, second)

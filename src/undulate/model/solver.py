@@ -275,7 +275,6 @@ class _Integrator:
         p = self.params[i]
         n_steps = int(round(p.T / self.dt))
         every = int(round(p.dt_report / self.dt))
-        start_wall, start_cpu = time.perf_counter(), time.process_time()
         system = self.system(i)
         history, out = self._start(system["rod"], n_steps // every + 1, n_steps)
         counters = np.array([1, 0, integrator.STATUS_RUNNING, -1], dtype=np.int64)
@@ -283,6 +282,12 @@ class _Integrator:
         scheme = self._scheme(p)
         last_period = n_steps - int(round(1.0 / self.dt))
         segment = max(1, SEGMENT_WORK // (3 * self.N))
+        # the run's time is that of its time steps: a call of no steps first loads the compiled code (or
+        # compiles it, 17 s without a cache), a cost of the process that its first run measured (Fig 3.9)
+        integrator.advance(
+            1, 0, every, last_period, scheme, **system, history=history, counters=counters, reals=reals, out=out
+        )
+        start_wall, start_cpu = time.perf_counter(), time.process_time()
         status = integrator.STATUS_RUNNING
         for first in range(1, n_steps + 1, segment):
             last = min(n_steps, first + segment - 1)
