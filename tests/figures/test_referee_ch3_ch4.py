@@ -13,9 +13,9 @@ from figures.synthetic_data import synthetic_convergence, synthetic_convergence_
 from figures.test_chapter4 import inputs  # noqa: F401 (the synthetic (a, b) plane and example runs)
 from undulate.analysis import waves
 from undulate.analysis.expectations.chapter3 import THESIS_MASK_WIDTH, THESIS_RUNTIMES_S
-from undulate.figures import draw_figure, open_inputs
+from undulate.figures import draw_figure, maps, open_inputs
+from undulate.figures.chapter4 import basal_metabolism, energetics, kinematics, regimes
 from undulate.figures.chapter4 import common as chapter4_common
-from undulate.figures.chapter4 import energetics, kinematics, regimes
 from undulate.model.parameters import Parameters
 
 
@@ -334,3 +334,85 @@ def test_fig3_9_rings_and_explains_a_timing_outlier(tmp_path):
     assert (
         "with 1.0000 Newton solves per step against 1.0000, no retry: a timing outlier, not extra solver work" in note
     )
+
+
+# ------------------------------------------------------------------ Fig 4.8A and Video 4.1, third referee round
+
+
+def _distance_to_line(line, xy) -> float:
+    """Distance (data units) from point ``xy`` to the polyline of Line2D ``line``."""
+    v = np.asarray(line.get_xydata(), float)
+    a, d = v[:-1], np.diff(v, axis=0)
+    t = np.clip(np.einsum("ij,ij->i", np.asarray(xy) - a, d) / np.maximum(np.einsum("ij,ij->i", d, d), 1e-300), 0, 1)
+    return float(np.min(np.hypot(*(a + t[:, None] * d - np.asarray(xy)).T)))
+
+
+def test_fig4_8A_names_the_homogeneity_line_beside_itself(inputs):
+    """Referee: panel A's green dashed line (σA/Ā = 0.15, the a | b boundary) was unlabelled and the colour
+    key names only I/II/III.  Panel A now carries Fig 4.6's label of that line, with the product's
+    threshold, in the line's colour, anchored on the line and covering no data."""
+    from matplotlib.colors import same_color
+
+    reg = inputs["regimes"]
+    result = energetics.fig4_8({"regimes": reg, "energetics": inputs["energetics"]}, {})
+    ax = next(a for a in result.fig.axes if any(t.get_text() == r"$B\downarrow$" for t in a.texts))
+    want = rf"$\sigma_A/\bar A = {float(reg.attrs['homogeneity_threshold']):g}$"
+    (label,) = [t for t in ax.texts if t.get_text() == want]
+    colour = maps.LINE_STYLES["homogeneous"]["color"]
+    assert same_color(label.get_color(), colour)
+    green = [ln for ln in ax.get_lines() if ln.get_linestyle() != "-" and same_color(ln.get_color(), colour)]
+    assert green and min(_distance_to_line(ln, label.xy) for ln in green) < 1e-6  # its anchor is on the line
+    assert result.info["boundary_labels"] == {"homogeneous": want}
+    _clear(result.fig)
+
+
+#: Video 4.1's labels must read in its GIF (frames at VIDEO_DPI = 160): 8 pt gives capitals of about 13 px
+#: (the stills' 6.5 pt gave ~7 px subscripts, criticised before)
+VIDEO_MIN_PT = 8.0
+
+
+def test_video4_1_labels_its_boundaries_names_the_regimes_and_marks_the_global_minimum(inputs):
+    """Referee: no frame labelled the two blue dashed regime boundaries nor named the regimes, so the
+    optimum's path from III through II to I could not be read, and no frame marked the global COT minimum
+    the caption places on the bottom edge.  In every frame both maps label each U/Umax boundary with its
+    threshold and name every regime present inside its own region, at ≥ 8 pt, covering no data; panel A
+    marks the frame's grid minimum of COT/COT_min (an open circle on the grid's edge), the key under the
+    panels names the mark and the regimes, and the sidecar gives each frame's minimum."""
+    from undulate.analysis.regimes import REGIMES
+
+    reg, scan = inputs["regimes"], inputs["bmr_scan"]
+    result = basal_metabolism.video4_1(inputs, {"fps": 2})
+    fig = result.fig
+    panel_a = next(ax for ax in fig.axes if ax.get_title(loc="right").startswith("BMR"))
+    panel_b = next(ax for ax in fig.axes if ax.get_title(loc="right").startswith("$a_"))
+    wanted = {rf"$U/U_\max = {float(reg.attrs[key]):g}$" for key in ("upper", "lower")}
+    fine = chapter4_common.refined_regimes(reg, "regime").transpose("a", "b")
+    fine_x, fine_y = np.log10(fine["a"].values), np.log10(fine["b"].values)
+    present = {REGIMES[int(c)] for c in np.unique(reg["regime"].values) if c}
+    (legend,) = fig.legends
+    entries = [t.get_text() for t in legend.get_texts()]
+    assert "global COT minimum (A), on the grid's edge" in entries, entries
+    assert all(f"{n} {basal_metabolism.REGIME_WORDS[n]}" in legend.get_title().get_text() for n in present)
+    values = scan["COT_rel_map"].transpose("bmr", "a", "b").values
+    for k in range(result.info["n_frames"]):
+        result.animation._func(k)
+        for ax in (panel_a, panel_b):
+            labels = [t for t in ax.texts if t.get_text() in wanted]
+            assert {t.get_text() for t in labels} == wanted and len(labels) == 2, [t.get_text() for t in ax.texts]
+            names = [t for t in ax.texts if t.get_text() in present]
+            assert {t.get_text() for t in names} == present, (k, [t.get_text() for t in ax.texts])
+            for t in names:  # inside its own region
+                x, y = t.get_position()
+                code = fine.values[np.argmin(np.abs(fine_x - x)), np.argmin(np.abs(fine_y - y))]
+                assert REGIMES[int(code)] == t.get_text(), (k, t.get_text(), x, y)
+            b_label = [t for t in ax.texts if t.get_text().startswith("$b =")]
+            assert all(t.get_fontsize() >= VIDEO_MIN_PT for t in labels + names + b_label) and b_label
+        i, j = np.unravel_index(np.nanargmin(values[k]), values[k].shape)
+        at = [float(scan["a"].values[i]), float(scan["b"].values[j])]
+        (mark,) = [ln for ln in panel_a.get_lines() if ln.get_label() == "_global COT minimum"]
+        assert (mark.get_xdata()[0], mark.get_ydata()[0]) == pytest.approx(tuple(np.log10(at)))
+        assert mark.get_marker() == "o" and mark.get_markerfacecolor() == "none"  # on the bottom edge here
+        assert result.info["COT_min_at"][k] == pytest.approx(at)
+        _clear(fig)
+    on_bottom = np.mean([b == scan["b"].values.min() for _, b in result.info["COT_min_at"]])
+    assert result.info["fraction_min_on_bottom_edge"] == pytest.approx(on_bottom)

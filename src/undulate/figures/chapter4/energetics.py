@@ -12,6 +12,7 @@ from ...analysis.costs import gradient_direction
 from ...analysis.regimes import contour_segments
 from .. import FigureResult, maps, style
 from .common import COT_LABEL, OPTIMUM_COLOUR, canvas, decade_text, finite_range, regime_cells, regime_lines
+from .regimes import _label_regime_lines
 
 __all__ = ["fig4_8"]
 
@@ -55,7 +56,7 @@ def fig4_8(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     log|D_I| (C), log|D_F| (D), D_I/D (E) and COT*/COT*min with its gradient direction (F)."""
     reg, en = inputs["regimes"], inputs["energetics"]
     fig, ax = canvas([["A", "B"], ["C", "D"], ["E", "F"]], style.DOUBLE_COLUMN, 7.6)
-    labels, arrows = _boundary_directions_panel(ax["A"], reg)
+    labels, arrows, a_lines = _boundary_directions_panel(ax["A"], reg)
     W_label = (
         r"$\log_{10}\,W/W_\mathrm{min}$"
         if en.attrs["work_normalisation"] == "min"
@@ -79,6 +80,12 @@ def fig4_8(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     _mark_minimum(ax["F"], cot_min_at, cot_note, on_edge=bool(edges))
     for label in labels:  # in the final layout
         label()
+    # the green line named beside itself, as in Fig 4.6E: the key beside A names the regimes I/II/III,
+    # whose boundaries the blue lines are, but not the a | b homogeneity boundary σA/Ā = 0.15.  After
+    # the arrows' labels, so it avoids them; the blue lines stay unlabelled (where the I | II line is
+    # short, their labels had no free place beside the arrows)
+    style.lay_out(fig)
+    boundary_labels = _label_regime_lines(ax["A"], reg, {"homogeneous": a_lines.get("homogeneous", [])})
     info = {
         "W_span_decades": float(en.attrs["W_span_decades"]),
         "D_I_span_decades": float(en.attrs["D_I_span_decades"]),
@@ -92,6 +99,7 @@ def fig4_8(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         "COT_contour_bend": bend,
         "D_I_share_range": finite_range(en["D_I_share"]),
         "arrows": arrows,
+        "boundary_labels": boundary_labels,
         "work_normalisation": en.attrs["work_normalisation"],
         "bmr_normalisation": en.attrs["bmr_normalisation"],
     }
@@ -100,9 +108,10 @@ def fig4_8(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
 
 def _boundary_directions_panel(ax_a, reg: xr.Dataset) -> tuple:
     """Fig 4.8A: the regimes with the arrows of decreasing B and increasing ξ from the I | II boundary.
-    Returns (the arrows' labels, placed in the final layout; their starts for the sidecar)."""
+    Returns (the arrows' labels, placed in the final layout; their starts for the sidecar; the boundary
+    lines drawn, {name: pieces})."""
     regime_cells(ax_a, reg, "regime")
-    regime_lines(ax_a, reg, homogeneous=True)
+    lines = regime_lines(ax_a, reg, homogeneous=True)
     arrows, labels = {}, []
     # a ∝ 1/B at fixed µ, f, ε (→) and b ∝ ξ (↑); both arrows start on the computed I | II boundary:
     # the horizontal one where it runs vertically (a quarter up the panel), the vertical one where it
@@ -137,7 +146,7 @@ def _boundary_directions_panel(ax_a, reg: xr.Dataset) -> tuple:
             )
         )
         arrows["xi_increasing_from"] = start_xi.tolist()
-    return labels, arrows
+    return labels, arrows, lines
 
 
 def _cot_gradient_arrow(ax_f, en: xr.Dataset) -> float:
@@ -229,6 +238,11 @@ def _cot_minimum_note(en: xr.Dataset, edges: list[str]) -> str:
     return "\n".join(lines)
 
 
+#: a map's minimum on the grid's edge (a minimum of the grid, perhaps not of the map): an open circle
+#: (Fig 4.8F, Video 4.1)
+EDGE_MINIMUM_MARKER = {"marker": "o", "mfc": "none", "ms": 9, "mew": 2.0}
+
+
 def _mark_minimum(ax, at: tuple[float, float], text: str, on_edge: bool = False) -> None:
     """A map's minimum as a large red cross on a white halo, an open red circle if it lies on the grid's
     edge (a minimum of the grid, perhaps not of the map), so it shows inside the lowest colour band however
@@ -237,7 +251,7 @@ def _mark_minimum(ax, at: tuple[float, float], text: str, on_edge: bool = False)
         return
     x, y = math.log10(at[0]), math.log10(at[1])
     # not clipped: a minimum on the grid's edge (Fig 4.8F) shows whole
-    marker = {"marker": "o", "mfc": "none", "ms": 9, "mew": 2.0} if on_edge else {"marker": "x", "ms": 10, "mew": 2.4}
+    marker = EDGE_MINIMUM_MARKER if on_edge else {"marker": "x", "ms": 10, "mew": 2.4}
     ax.plot(x, y, ls="", color=OPTIMUM_COLOUR, zorder=8, path_effects=maps.halo(4.5), clip_on=False, **marker)
     # the note under the panel, below its axis label: inside, its box covered the map around the minimum
     # (and the y ticks) whichever corner it took; as a child of the panel the layout makes room for it
