@@ -22,7 +22,7 @@ from .common import (
     stacked_canvas,
 )
 from .energetics import EDGE_MINIMUM_MARKER
-from .regimes import BOUNDARY_THRESHOLDS
+from .regimes import label_regime_lines
 
 __all__ = ["fig4_9", "video4_1"]
 
@@ -300,7 +300,7 @@ def video4_1(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
             drawn["layout"] = True
         for key in "AB":  # the lines' labels first: the names then avoid them too
             _b_line_label_clear(ax[key], b_lines[key], scan, a_opt, fontsize=VIDEO_LABEL_PT, draw=False)
-            drawn["labels"] = _label_video_lines(ax[key], reg, lines[key])
+            drawn["labels"] = label_regime_lines(ax[key], reg, lines[key], fontsize=VIDEO_LABEL_PT)
             drawn[key] = _name_regimes(ax[key], regions)
         return []
 
@@ -380,26 +380,6 @@ def _video_legend(fig, kinds: set) -> None:
         title=f"regimes: {names}",
         title_fontsize=VIDEO_LABEL_PT,
     )
-
-
-def _label_video_lines(ax, reg: xr.Dataset, lines: Mapping[str, list]) -> dict[str, str]:
-    """Each U/Umax boundary's value (the product's threshold attribute, Figs 4.5/4.6's text) beside its
-    longest piece where it covers no other line, marker nor text, at :data:`VIDEO_LABEL_PT` (the stills'
-    helper writes 6.5 pt, too small in the GIF); the layout must be final.  {name: text}."""
-    texts = {}
-    for name, pieces in lines.items():
-        key, template = BOUNDARY_THRESHOLDS[name]
-        pieces = [ln for ln in pieces if len(ln.get_xdata()) > 1]
-        if not pieces or key not in reg.attrs:
-            continue
-        longest = max(pieces, key=lambda ln: np.ptp(ln.get_xdata()) + np.ptp(ln.get_ydata()))
-        texts[name] = template.format(float(reg.attrs[key]))
-        box = dict(boxstyle="round,pad=0.12", fc="white", ec="none", alpha=0.85)
-        colour = maps.LINE_STYLES[name]["color"]
-        style.place_beside(
-            ax, longest, texts[name], gap=2.0, draw=False, fontsize=VIDEO_LABEL_PT, color=colour, bbox=box, zorder=11
-        )
-    return texts
 
 
 def _regime_regions(reg: xr.Dataset) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

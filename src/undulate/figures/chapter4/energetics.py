@@ -12,7 +12,7 @@ from ...analysis.costs import gradient_direction
 from ...analysis.regimes import contour_segments
 from .. import FigureResult, maps, style
 from .common import COT_LABEL, OPTIMUM_COLOUR, canvas, decade_text, finite_range, regime_cells, regime_lines
-from .regimes import _label_regime_lines
+from .regimes import label_regime_lines
 
 __all__ = ["fig4_8"]
 
@@ -85,7 +85,7 @@ def fig4_8(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     # the arrows' labels, so it avoids them; the blue lines stay unlabelled (where the I | II line is
     # short, their labels had no free place beside the arrows)
     style.lay_out(fig)
-    boundary_labels = _label_regime_lines(ax["A"], reg, {"homogeneous": a_lines.get("homogeneous", [])})
+    boundary_labels = label_regime_lines(ax["A"], reg, {"homogeneous": a_lines.get("homogeneous", [])})
     info = {
         "W_span_decades": float(en.attrs["W_span_decades"]),
         "D_I_span_decades": float(en.attrs["D_I_span_decades"]),

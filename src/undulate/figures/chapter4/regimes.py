@@ -36,7 +36,13 @@ BOUNDARY_THRESHOLDS = {
 }
 
 
-def _label_regime_lines(ax, reg: xr.Dataset, lines: Mapping[str, list]) -> dict[str, str]:
+#: the size (points) of a boundary's label on a still figure
+LINE_LABEL_PT = 6.5
+
+
+def label_regime_lines(
+    ax, reg: xr.Dataset, lines: Mapping[str, list], fontsize: float = LINE_LABEL_PT
+) -> dict[str, str]:
     """Write each boundary's value (the product's threshold attribute) beside its longest piece, where the
     label covers no other line; the layout must be final (one draw for all labels).  {name: text}."""
     texts = {}
@@ -52,7 +58,7 @@ def _label_regime_lines(ax, reg: xr.Dataset, lines: Mapping[str, list]) -> dict[
             text,
             gap=2.0,
             draw=False,
-            fontsize=6.5,
+            fontsize=fontsize,
             color=maps.LINE_STYLES[name]["color"],
             bbox=dict(boxstyle="round,pad=0.12", fc="white", ec="none", alpha=0.85),
             zorder=11,
@@ -72,7 +78,7 @@ def fig4_5(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     counts = regime_cells(ax["D"], reg, "regime")
     lines["D"] = regime_lines(ax["D"], reg)
     style.lay_out(fig)  # the final layout, once for all the boundary labels
-    labels = {key: _label_regime_lines(ax[key], reg, found) for key, found in lines.items()}
+    labels = {key: label_regime_lines(ax[key], reg, found) for key, found in lines.items()}
     info = {
         "regime_counts": counts,
         "U_max": float(reg.attrs["U_max"]),
@@ -108,8 +114,8 @@ def fig4_6(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     # every line labelled beside itself, as the U/Umax boundaries are (the green line of B, D and E alike)
     style.lay_out(fig)
     for key, found in homogeneous.items():
-        _label_regime_lines(ax[key], reg, found)
-    boundary_labels = _label_regime_lines(ax["E"], reg, e_lines)
+        label_regime_lines(ax[key], reg, found)
+    boundary_labels = label_regime_lines(ax["E"], reg, e_lines)
     info = {
         "regime_counts": counts,
         "homogeneity_threshold": float(reg.attrs["homogeneity_threshold"]),
