@@ -84,10 +84,12 @@ FIGURES = [
         f"{_DRAW}.showcase:fig3_7",
         SHOWCASE,
         caption="Powers Ẇ, Ḋ, V̇ and the power-balance residual; energies over the last period and the "
-        "energy-balance residual; ΔV ≈ 0.  The residuals lie about 8 (power) and 3 (energy) decades below "
-        "the thesis's O(1e-2) and O(1e-3) because the powers are evaluated in the same quadrature and "
-        "BDF differences as the residual the solver zeroes, and the energies are accumulated at every "
-        "time step (exact energy accounting), not recomputed from sampled fields.",
+        "energy-balance residual; ΔV(t) is back at 0 at the end of the period.  The title over each residual "
+        "panel (B, D) gives its largest value against the thesis's O(1e-2) (power) and O(1e-3) (energy) and "
+        "how many decades below it lies.  The residuals lie below the thesis's because the powers are "
+        "evaluated in the same quadrature and BDF differences as the residual the solver zeroes, and the "
+        "energies are accumulated at every time step (exact energy accounting), not recomputed from sampled "
+        "fields.",
         chapter=3,
     ),
     Figure(
@@ -106,13 +108,14 @@ FIGURES = [
         "Convergence with Picard iteration",
         f"{_DRAW}.convergence:fig3_8",
         CONVERGENCE,
-        caption="Errors in R, U and W against Δt (N = 1000) and N (Δt = 1e-4) per BDF order k, with Picard "
-        "iteration: slopes 1.00 (k = 1) and 2.06 (k = 2) in time, 2.18 in space; saturation near "
-        "2.81e-4, 1.71e-5, 5.32e-8.  The N panels leave out the reference's own N (its error against "
-        "itself is only the time error), as the fits do; each fitted slope carries its r², the Δt panels' "
-        "slopes in one block naming each k.  Our scheme iterates with Newton's method and the exact Jacobian, "
-        "not Picard; a note under the panels gives the thesis's saturation levels beside our smallest errors "
-        "(no plateau at those levels: they are its solver's tolerances, §3.5.2).",
+        caption="Errors in R, U and W against Δt (N = 1000) and N (Δt = 1e-4) per BDF order k, with Newton "
+        "iteration and the exact Jacobian (thesis: Picard iteration).  Each fitted slope carries its r², the "
+        "Δt panels' slopes in one block naming each k: first order for k = 1 and second order for k = 2 in "
+        "time, about second order in N (thesis: 1.00 and 2.06–2.08 in time, 2.18 in space).  The N panels "
+        "leave out the reference's own N (its error against itself is only the time error), as the fits do.  "
+        "The Δt panels show no plateau at the thesis's saturation levels (thesis: 2.81e-4, 1.71e-5 and "
+        "5.32e-8, its solver's tolerances, §3.5.2); the note under the panels gives them beside our smallest "
+        "errors.",
         chapter=3,
     ),
     Figure(
@@ -121,13 +124,15 @@ FIGURES = [
         "Runtime of the solver",
         f"{_DRAW}.runtime:fig3_9",
         CONVERGENCE,
-        caption="Runtime per run and per step against Δt, N and k, with and without iteration; the axis names "
-        "the clock: process CPU seconds when the runs record them (independent of other jobs sharing "
-        "the cores), else wall-clock seconds.  Thesis: 218 s at N = 750, Δt = 1e-3 without Picard "
-        "against 250 s at Δt = 1e-2 with Picard; the panel prints our pair at the largest N.  That "
-        "ranking is not reproduced: our iteration is Newton's method with the exact Jacobian and a "
-        "predictor that rebuilds r from θ, so one step already converges and iterating costs little "
-        "more than not iterating; the runtime then scales with the number of steps.",
+        caption="Runtime per run and per step against Δt, N and k, with Newton iteration (thesis: Picard) and "
+        "without iteration; the axis names the clock: process CPU seconds when the runs record them "
+        "(independent of other jobs sharing the cores), else wall-clock seconds.  Thesis: 218 s at N = 750, "
+        "Δt = 1e-3 without Picard against 250 s at Δt = 1e-2 with Picard; the note under the panels prints "
+        "our pair at the thesis's N = 750 and says whether that ranking holds.  It does not: our iteration is "
+        "Newton's method with the exact Jacobian and a predictor that rebuilds r from θ, so one step already "
+        "converges and iterating costs little more than not iterating; the runtime then scales with the "
+        "number of steps.  A red ring marks any timing outlier (a run whose time the clock, not the solver, "
+        "set); the note names it.",
         chapter=3,
     ),
     Figure(

@@ -129,8 +129,9 @@ FIGURES = [
         EXAMPLES,
         caption="Last-period curvature kymograms with the zero-curvature points for (1, 0.01) and (300, 0.01); the "
         "aligned isolines with their B-spline fit and λ(s) = 1/(dt/ds) with λ̄, σλ, λ0 and the cutoff "
-        "s_cut = 0.7; maps of λ̄/λ0 and σλ/λ̄ (white where no wavelength exists, a ≳ 10^3). λ = λ0 at "
-        "(1, 0.01); at (300, 0.01) λ diverges past s = 0.7 and λ̄ < λ0.",
+        "s_cut = 0.5 (thesis: 0.7; docs/CHOICES.md E15); maps of λ̄/λ0 and σλ/λ̄, white where no wavelength "
+        "exists: a sliver at the largest a, whose points the note above E and F counts (thesis: white for "
+        "a ≳ 10^3).  λ = λ0 at (1, 0.01); at (300, 0.01) λ̄ < λ0 and λ diverges towards the tail.",
         chapter=4,
     ),
     Figure(
@@ -172,11 +173,13 @@ FIGURES = [
         "Energy components over the (a, b) plane",
         f"{_DRAW}.energetics:fig4_8",
         {**REGIMES, "energetics": analysis("energetics")},
-        caption="Regime boundaries with the directions of decreasing bending rigidity B (a grows) and growing "
-        "damping ξ (b grows); actuation work W/Wmin (seven decades), internal dissipation log|D_I| (ten "
-        "decades), fluid dissipation log|D_F| (three decades), the internal share D_I/D (→ 1 at small a, "
-        "large b; → 0 at large a, small b) and COT*/COT*min with straight, parallel contours and its "
-        "minimum in the bottom-right corner.",
+        caption="Regime boundaries (blue dashed) and the homogeneity boundary σA/Ā = 0.15 (green dashed) with "
+        "the directions of decreasing bending rigidity B (a grows) and growing damping ξ (b grows); actuation "
+        "work W/Wmin, internal dissipation |D_I| and fluid dissipation |D_F| on log scales whose colour bars "
+        "give their spans (thesis: seven, ten and three decades); the internal share D_I/D (→ 1 at small a, "
+        "large b; → 0 at large a, small b); COT*/COT*min, whose notes place its minimum on the bottom edge "
+        "short of the corner, say how much more the corner costs, and show the contours bending for "
+        "a > 10^3 (thesis: straight, parallel contours and the minimum in the bottom-right corner).",
         chapter=4,
     ),
     Figure(
@@ -188,8 +191,8 @@ FIGURES = [
         caption="COT* = (W* + BMR*)/U* over (a, b) for BMR* = 0.1 and 10 with the regime boundaries, the line "
         "b = 10^-2.5 and the cheapest point on it; COT and U/Umax along that line (optimum in II with a "
         "speed–cost trade-off for BMR* = 0.1, in I for BMR* = 10); U/Umax, a_opt and MET at the optimum "
-        "as BMR* grows through [Wmin, Wmax]: the optimum moves III → II → I and MET falls by about three "
-        "decades towards 1.",
+        "as BMR* grows through [Wmin, Wmax]: the optimum moves III → II → I and MET falls towards 1; panel "
+        "E's note gives the fall in decades (thesis: three; docs/CHOICES.md E46).",
         chapter=4,
     ),
     Figure(
@@ -200,8 +203,10 @@ FIGURES = [
         {"bmr_scan": analysis("bmr_scan_text"), **REGIMES},
         kind="video",
         caption="Frames of COT*/COT*min (A) and MET = 1 + W*/BMR* (B) over (a, b) as BMR* sweeps through "
-        "[Wmin, Wmax], with the line b = 5e-3 and the cheapest point on it; the global COT minimum "
-        "stays on the bottom edge b = 10^-3.",
+        "[Wmin, Wmax], with the regime boundaries of Fig 4.5 (blue dashed: I at small a and b, III at large "
+        "a), the text's line b = 5e-3 (labelled 10^-2.3; docs/CHOICES.md E23) and the cheapest point on it "
+        "(red cross), which moves to smaller a, from the II/III boundary into I, as BMR* grows; the titles "
+        "give each frame's BMR*, a_opt and MET.",
         chapter=4,
     ),
 ]

@@ -101,7 +101,8 @@ FIGURES = [
         caption="Frequency modulation at the fixed waveform λ0 = 1, A0 = 2π: U*/U*max over (a, b) with the regime "
         "lines and the operating points f/f_c ∈ [0.1, 10] along the diagonal through (a_c, b_c) (large "
         "marker, on the I/II boundary); U*/U*max and the physical speed U/U_c against f/f_c, linear in "
-        "regime I and sublinear in II, peaking at f_max ≈ 5 f_c with U_max ≈ 2.4 U_c; COT*/COT*min maps "
+        "regime I and sublinear in II, peaking at f_max with U_max (both in panel B's legend; thesis: "
+        "f_max ≈ 5 f_c, U_max ≈ 2.4 U_c); COT*/COT*min maps "
         "without and with BMR* = W*_c; the normalised COT (Eq. 5.2), ∝ f without BMR and minimal at f_min "
         "with it; f_min/f_max, U/U_max and MET at f_min against BMR/W_c (MET ≈ 2 for a small BMR, → 1 "
         "and f_min → f_max for a large one).",
@@ -113,12 +114,15 @@ FIGURES = [
         "Waveform modulation at the characteristic point",
         f"{_DRAW}.shape_maps:fig5_2",
         WAVEFORM,
-        caption="U/Umax over (λ0, c0) at (a_c, b_c) with its unique interior maximum (black cross, λ0,max ≈ 1.1, "
-        "ψ̄ ≈ 50°), the angle of attack ψ̄ (the 40-50° band spans every λ0), u_T,max (largest near "
-        "λ0 ≈ 1.3 on the top edge), COT/COT_max without BMR (lowest at the bottom edge) and with "
+        caption="Waveform modulation at (a, b) = (1, 10^-2.5), the thesis code's characteristic point, which "
+        "lies deep in regime I here, on Fig 5.1's diagonal below its f_c on the I/II boundary (docs/CHOICES.md "
+        "E24; thesis: at the (a_c, b_c) of Fig 5.1A).  U/Umax over (λ0, c0) with its unique interior maximum "
+        "(black cross, on B's 50° line), the angle of attack ψ̄ (the 40-50° band spans every λ0), u_T,max "
+        "(largest on the top edge), COT/COT_max without BMR (lowest at the bottom edge) and with "
         "BMR = 0.1 W_max (interior minimum, red cross), with the constant-speed contours and the "
-        "optimal waveform on each (red), and COT_opt/COT_max against U/Umax: a 10 % speed cut saves "
-        "≈35 % of the COT, the next 10 % only ≈10 %.",
+        "optimal waveform on each (red), and COT_opt/COT_max against U/Umax: the first speed cut saves "
+        "most, the next ones less (thesis: a 10 % speed cut saves ≈35 % of the COT, the next 10 % only "
+        "≈10 %).",
         chapter=5,
     ),
     Figure(
@@ -128,11 +132,12 @@ FIGURES = [
         f"{_DRAW}.optimal_waveforms:fig5_3",
         FREQUENCY_SHAPE,
         caption="Fastest preferred and emergent amplitude, shape factor and wavelength against f/f_c, ~constant "
-        "where the swimmer is not power-limited (green) and changing fast once A0 ≤ 12 binds (red, "
-        "f/f_c > 4); U_max/U_max,c (∝ f until the limit, peak at f_max) and ψ̄ ≈ 50° of the fastest "
-        "waveform; optimal amplitude (~constant in f, equal gaps), wavelength (falling with f, a narrow "
-        "band) and COT_opt/COT_max per speed level for f/f_c < 4: a 20 % speed cut saves ≈40 %, the next "
-        "20 % ≈10 %.",
+        "where the swimmer is not power-limited (green) and changing fast once A0 ≤ 12 binds (red band; "
+        "thesis: from f/f_c ≈ 4); U_max/U_max,c (∝ f until the limit, peak at f_max) and ψ̄ of the fastest "
+        "waveform (≈ 50° until the limit); optimal amplitude (~constant in f, equal gaps), wavelength "
+        "(falling with f in a narrow band; the note above E says where it turns) and COT_opt/COT_max per "
+        "speed level for f/f_c < 4, the thesis's range without the power limit: the first speed cut saves "
+        "most, the next one less (thesis: a 20 % speed cut saves ≈40 %, the next 20 % ≈10 %).",
         chapter=5,
     ),
     Figure(
@@ -143,8 +148,8 @@ FIGURES = [
         ADAPTATION,
         caption="f/f0 against µ/µ0 without (dots) and with (triangles) the sigmoid adaptation; both paths over "
         "the U map from (a0, b0) = (0.5, 0.02) in regime I; U/U0 (constant while in I, then falling); "
-        "the COT* map; COT/COT0 (Eq. 5.8) without and with BMR/W0 = 0.1, rising ~100× without and ~10× "
-        "with adaptation; COT_adapt/COT falling from 1 to ≈0.1.",
+        "the COT* map; COT/COT0 (Eq. 5.8) without and with BMR/W0 = 0.1, rising far more steeply "
+        "without than with adaptation (thesis: ~100× and ~10×); COT_adapt/COT falling from 1 towards 0.1.",
         chapter=5,
     ),
     Figure(
@@ -153,10 +158,11 @@ FIGURES = [
         "Waveform modulation at low and high viscosity",
         f"{_DRAW}.shape_maps:fig5_5",
         VISCOSITY,
-        caption="U/Umax over (λ0, c0) at µ0 and 1e4 µ0 with the fastest waveform (λ0,max = 1.13 and 1.04, "
-        "c0,max = 1.40 and 1.75, emergent c_max ≈ 1.40 in both); COT/COT_max without BMR with the "
-        "constant-speed contours and optimal waveforms (λ0,opt → 1.6 at low and → 0.6 at high µ); with "
-        "BMR*/W*max = 0.1 the most cost-effective waveform (red cross).",
+        caption="U/Umax over (λ0, c0) at µ0 and 1e4 µ0 with the fastest waveform (black cross; the note below "
+        "the panels gives it at both viscosities beside the thesis's (1.13, 1.40) and (1.04, 1.75)), on a c0 "
+        "axis up to 2.4 so that it is interior at both (docs/CHOICES.md E25); COT/COT_max without BMR with "
+        "the constant-speed contours and optimal waveforms (a long λ0,opt at low and a short one at high µ; "
+        "thesis: → 1.6 and → 0.6); with BMR*/W*max = 0.1 the most cost-effective waveform (red cross).",
         chapter=5,
     ),
     Figure(
@@ -178,9 +184,11 @@ FIGURES = [
         f"{_DRAW}.optimal_waveforms:fig5_7",
         VISCOSITY,
         caption="Fastest preferred and emergent amplitude and shape factor, wavelength, U_max/U_0,max and ψ̄ "
-        "against µ/µ0 (A_max changes ≈10 %, λ_max ≈20 %, ψ̄ ≈ 50°, U_max falls with f); optimal "
-        "amplitude (rising), wavelength (falling) and COT_opt/COT_max (~flat in µ; a 10 % speed cut "
-        "saves ≈35 %, the next 10 % ≈10 %, negligible below U/Umax = 0.3) per speed level. A broken "
+        "against µ/µ0: the heading gives how much A_max varies across µ (thesis: A_max ≈10 %, λ_max ≈20 %; "
+        "docs/CHOICES.md E47), ψ̄ stays near 50°, and U_max falls as µ grows and the frequency is lowered; "
+        "optimal amplitude (rising), wavelength (falling) and COT_opt/COT_max per speed level, whose change "
+        "across µ the heading gives, with a hump at intermediate µ (thesis: ~flat in µ; a 10 % speed cut "
+        "saves ≈35 %, the next 10 % ≈10 %, negligible below U/Umax = 0.3).  A broken "
         "line marks where the optimum of a level jumps to another local minimum of W on its contour, "
         "an open marker where a second minimum lies within 2 % of the optimal work.",
         chapter=5,
