@@ -105,7 +105,7 @@ FIGURES = [
     Figure(
         "fig3_8",
         "3.8",
-        "Convergence with Picard iteration",
+        "Convergence with nonlinear iteration (Newton; thesis: Picard)",
         f"{_DRAW}.convergence:fig3_8",
         CONVERGENCE,
         caption="Errors in R, U and W against Δt (N = 1000) and N (Δt = 1e-4) per BDF order k, with Newton "
@@ -138,7 +138,7 @@ FIGURES = [
     Figure(
         "fig3_10",
         "3.10",
-        "Convergence without Picard iteration",
+        "Convergence without nonlinear iteration",
         f"{_DRAW}.convergence:fig3_10",
         CONVERGENCE,
         caption="As Fig 3.8 without iteration (one linearised Newton step per time step): Δt = 1e-3, N = 750 "

@@ -111,7 +111,7 @@ FIGURES = [
     Figure(
         "fig5_2",
         "5.2",
-        "Waveform modulation at the characteristic point",
+        "Waveform modulation at a fixed (a, b), the thesis code's point",
         f"{_DRAW}.shape_maps:fig5_2",
         WAVEFORM,
         caption="Waveform modulation at (a, b) = (1, 10^-2.5), the thesis code's characteristic point, which "
