@@ -99,8 +99,8 @@ sweeps:
   # ==== end Chapter 4 sweeps ====
 
   # ==== Chapter 5 sweeps (thesis resolution) ====
-  # The characteristic point (a_c, b_c) = (1, 10^-2.5) of §5.2 sits on the regime I/II boundary
-  # (thesis code; docs/CHOICES.md E24).  Frequency lines move along the diagonal
+  # The thesis code's characteristic point (a_c, b_c) = (1, 10^-2.5), which §5.2 puts on the regime I/II
+  # boundary; in this model it lies deep in regime I (docs/CHOICES.md E24).  Frequency lines move along the diagonal
   # (a, b) = (a_c, b_c)·x with x = f/f_c (a and b are both proportional to f).
   # S2-diag (Fig 5.1): λ0 = 1, A0 = 2π along x ∈ 10^[-1:0.1:2], 31 runs: the 21-point line
   # x ∈ [0.1, 10] of the thesis plus 10 points up to x = 100.  In this model (1, 10^-2.5) lies
@@ -136,11 +136,11 @@ sweeps:
         derived:
           - {rule: frequency_adaptation, args: {a0: 0.5, b0: 0.02, theta: 2.0, alpha: 3.0, f_min: 0.1, adapt: true}}
 
-  # S3 (Fig 5.2): shape grid λ0 [0.5:0.1:2.0] (16) x c0 [0.4:0.1:1.6] (13) at (a_c, b_c); 208 runs
+  # S3 (Fig 5.2): shape grid λ0 [0.5:0.1:2.0] (16) x c0 [0.4:0.1:1.6] (13) at the code's (a_c, b_c); 208 runs
   # (c0 from 0.4 as in the thesis figure, code default 0.5: E25).  The emergent λ, A, c, ψ̄ and
   # u_T,max come from the stored last-period fields (kinematics).
   S3:
-    long_name: shape grid at (a_c, b_c) (S3, Fig 5.2)
+    long_name: shape grid at the thesis code's (a_c, b_c) = (1, 10^-2.5) (S3, Fig 5.2)
     fixed: {a: 1.0, b: 0.0031622776601683794}
     axes:
       - {name: lam0, step: {start: 0.5, stop: 2.0, step: 0.1}}

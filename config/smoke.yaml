@@ -95,7 +95,7 @@ sweeps:
           - {rule: frequency_adaptation, args: {a0: 0.5, b0: 0.02, theta: 2.0, alpha: 3.0, f_min: 0.1, adapt: true}}
 
   S3:
-    long_name: shape grid at (a_c, b_c) (S3, smoke)
+    long_name: shape grid at the thesis code's (a_c, b_c) = (1, 10^-2.5) (S3, smoke)
     axes:
       - {name: lam0, values: [0.5, 1.0, 1.5, 2.0]}
       - {name: c0, values: [0.4, 0.8, 1.2, 1.6]}

@@ -1,4 +1,4 @@
-"""Chapter 5 rows of the waveform: Fig 5.2 (the shape grid at (a_c, b_c)) and Fig 5.3 (over frequency), §5.2.2."""
+"""Chapter 5 rows of the waveform: Fig 5.2 (the shape grid at the thesis code's (a_c, b_c) = (1, 10^-2.5), E24) and Fig 5.3 (over frequency), §5.2.2."""
 
 from __future__ import annotations
 
