@@ -269,6 +269,26 @@ def test_gait_free_model_gives_second_order_equal_to_first(product):
     np.testing.assert_allclose(d, d[0], atol=1e-9)
 
 
+def test_product_carries_first_order_on_the_resimulated_samples_and_the_open_counts(product):
+    """Referee (ext6): the figure compared η resimulated on 50 samples with E first order on all 2000, as if
+    resimulation closed η's open end.  The product carries the like-for-like pair: first order on the
+    resimulated samples alone, and per method the count of samples beyond the grid's high end (+inf)."""
+    from undulate.analysis.uncertainty.intervals import percentile_interval
+
+    m = product.sizes["resample"] - 1
+    level = float(product.attrs["level"])
+    for key in ("log10_E_at_xi", "log10_xi_at_E", "log10_eta", "slope"):
+        paired = product[f"paired_first_{key}"].values[:-1]  # the last one is the nominal gait
+        np.testing.assert_allclose(product[f"paired_first_{key}_interval"].values, percentile_interval(paired, level))
+        np.testing.assert_array_equal(paired, product[f"first_{key}"].values[:m])  # the same samples
+        for how, values in (
+            ("first", product[f"first_{key}"].values),
+            ("paired_first", paired),
+            ("resim", product[f"resim_{key}"].values[:-1]),
+        ):
+            assert int(product[f"{how}_{key}_beyond_high"]) == int(np.isposinf(values).sum()), (how, key)
+
+
 def test_product_is_labelled_and_renders_its_table(product):
     for name, var in product.variables.items():
         if name in product.dims and name not in product.coords:

@@ -172,13 +172,66 @@ def test_ext5_pareto_takeaway_gives_the_refined_gains_only_where_a_star_is_drawn
         for name in ("gain_vs_frequency", "gain_vs_waveform")
     }
     take = _pareto_takeaway(ratios, [0.5, 0.7, 0.9], {s: s for s in ratios}, gains)
+    # referee (ext5): the stars are refined, the single-strategy fronts they are compared with are not
     assert take["text"].endswith(
         "Refined by simulation (stars), the joint optimum saves 4–5 % at 0.5 and 0–2 % at 0.7, 0.9 over the "
-        "cheaper single strategy."
+        "cheaper single strategy;\nthe single strategies' fronts it is compared with are the grids', not refined."
     )
     # without a star anywhere there is no such line
     plain = _pareto_takeaway(_ratios(), [0.5, 0.7, 0.9], {s: s for s in ratios}, gains)
     assert "Refined" not in plain["text"]
+
+
+def test_ext5_pareto_answers_its_question_in_one_plain_sentence_first():
+    """Referee (ext5): the answer was five dense lines of ranges by panel letter, never one sentence.  The
+    answer now opens with one plain sentence computed from the drawn ratios; the details follow."""
+    from undulate.figures.chapter5.pareto import _pareto_takeaway
+
+    take = _pareto_takeaway(_ratios(), [0.5, 0.7, 0.9], {s: s for s in _RATIOS})
+    assert take["plain"] == (
+        r"at $U/U_\mathrm{top}$ = 0.5 the cheaper single strategy depends on the site; at 0.7, 0.9 waveform only "
+        "is cheaper (or within 1 %) at every site, at most 7 % above the joint optimum (frequency only: up "
+        "to 72 %, or unreachable)."
+    )
+    text = take["text"]
+    answer = "Answer on the grids' fronts (lines): "
+    assert text.startswith(answer) and text.replace("\n", " ").startswith(answer + take["plain"])
+    assert len(text.split("In detail")[0].strip().split("\n")) <= 2  # wrapped to the title's width, no orphan
+    # from the ratios, not typed: dearer ratios give other numbers
+    ratios = _ratios()
+    ratios["A"]["waveform/BMR"][1] = 1.09
+    ratios["B"]["frequency/no BMR"][2] = 1.9
+    other = _pareto_takeaway(ratios, [0.5, 0.7, 0.9], {s: s for s in _RATIOS})["plain"]
+    assert "at most 9 % above" in other and "up to 90 %" in other
+
+
+def test_ext5_pareto_shows_curves_equal_to_the_joint_optimum(pareto_inputs):
+    """Referee (ext5 B–D): curves equal to the joint optimum vanished under the ratio-1 line, and markers
+    at ratio 1 under the stars.  The ratio-1 line is thin and under the curves; the target markers are
+    open, above the stars and about as wide as the filled one, so that their outline shows around it;
+    the note under the panels says what a curve on 1 means."""
+    from undulate.figures.style import lay_out
+
+    result = _pareto(pareto_inputs, pareto=_with_stars_on_the_joint_front(pareto_inputs["pareto"]))
+    ax = result.fig.axes[0]
+    lines = ax.get_lines()
+    one = [ln for ln in lines if list(ln.get_ydata()) == [1, 1] and ln.get_transform() == ax.get_yaxis_transform()]
+    assert len(one) == 1
+    curves = [ln for ln in lines if ln.get_linestyle() not in ("None", "", " ") and ln is not one[0]]
+    assert curves and all(one[0].get_zorder() < c.get_zorder() for c in curves)
+    assert all(one[0].get_linewidth() < c.get_linewidth() for c in curves)
+    markers = [ln for ln in lines if ln.get_marker() in ("o", "s") and ln.get_linestyle() == "None"]
+    stars = [ln for ln in lines if ln.get_marker() == "*"]
+    assert markers and stars
+    filled = max(st.get_markersize() for st in stars if st.get_markerfacecolor() != "none")
+    for mk in markers:  # the outline passes round the filled star's body (its tips reach ms/2)
+        assert mk.get_markerfacecolor() == "none" and mk.get_markersize() > 0.8 * filled
+        assert all(mk.get_zorder() > st.get_zorder() for st in stars)
+    note = result.fig.legends[0].get_title().get_text()
+    assert "A curve on the ratio-1 line is the joint optimum there" in note and result.info["note"] == note
+    # the longer title still fits the figure's width
+    lay_out(result.fig)
+    assert result.fig._suptitle.get_window_extent().width <= result.fig.bbox.width
 
 
 def test_ext5_pareto_states_its_question_first(pareto_inputs):
@@ -189,16 +242,22 @@ def test_ext5_pareto_states_its_question_first(pareto_inputs):
     assert lines[1].startswith("Answer")
 
 
-def test_ext5_pareto_draws_both_stars_visible_where_they_coincide(pareto_inputs):
-    """Referee (ext5): in A and C the BMR star lay under the grey one.  Without BMR: a large open star;
-    with BMR a smaller filled one on top, so either shows where both sit at the same ratio."""
-    ds = pareto_inputs["pareto"].copy(deep=True)
+def _with_stars_on_the_joint_front(pareto: xr.Dataset) -> xr.Dataset:
+    """The pareto product with refined joint optima equal to the joint grid front at the targets (both
+    cost cases' stars at ratio 1)."""
+    ds = pareto.copy(deep=True)
     joint = ds["front_COT"].sel(strategy="joint")
     at = xr.apply_ufunc(
         np.interp, ds["target"], ds["speed"], joint, input_core_dims=[[], ["speed"], ["speed"]], vectorize=True
     )
-    ds["refined_COT"] = at.transpose(*ds["refined_COT"].dims)  # both stars at ratio 1: they coincide
-    result = _pareto(pareto_inputs, pareto=ds)
+    ds["refined_COT"] = at.transpose(*ds["refined_COT"].dims)
+    return ds
+
+
+def test_ext5_pareto_draws_both_stars_visible_where_they_coincide(pareto_inputs):
+    """Referee (ext5): in A and C the BMR star lay under the grey one.  Without BMR: a large open star;
+    with BMR a smaller filled one on top, so either shows where both sit at the same ratio."""
+    result = _pareto(pareto_inputs, pareto=_with_stars_on_the_joint_front(pareto_inputs["pareto"]))
     ax = result.fig.axes[0]
     stars = [ln for ln in ax.get_lines() if ln.get_marker() == "*"]
     assert len(stars) == 2
@@ -251,10 +310,108 @@ def test_ext6_uncertainty_states_its_question_and_an_answer_from_the_product(dra
         f"{float(ds['nominal_log10_E_at_xi']):.2f} [{E_lo:.2f}, " + ("∞)" if np.isinf(E_hi) else f"{E_hi:.2f}]")
         in answer
     )
-    eta = ds["resim_log10_eta_interval"].values
-    assert f"{float(ds['nominal_log10_eta']):.2f} [{eta[0]:.2f}, {eta[1]:.2f}] (resimulated)" in answer
+    eta = ds["first_log10_eta_interval"].values
+    assert f"{float(ds['nominal_log10_eta']):.2f} [{eta[0]:.2f}, " in answer
     p = ds["P_regime_I"].values
     assert (f"regime I in all {len(p)} cases" in answer) == bool(p.min() >= 0.995)
+
+
+def _fmt(lo, hi):
+    return f"[{lo:.2f}, " + ("∞)" if np.isinf(hi) else f"{hi:.2f}]")
+
+
+#: the shares of samples beyond the grid's high end in :func:`_open_over_all_samples`
+_OPEN_SHARES = {"log10_E_at_xi": 0.04, "log10_eta": 0.03}
+
+
+def _open_over_all_samples(ds: xr.Dataset) -> xr.Dataset:
+    """The product with E's and η's first-order intervals over all samples open above (4 % and 3 % of them
+    beyond the grid) and closed on the resimulated samples, as in the full configuration."""
+    ds = ds.copy(deep=True)
+    n = ds.sizes["sample"]
+    for key, beyond in _OPEN_SHARES.items():
+        ds[f"first_{key}_interval"].values[1] = np.inf
+        ds[f"first_{key}_beyond_high"] = ((), int(round(beyond * n)))
+    return ds
+
+
+def test_ext6_answer_quotes_E_and_eta_by_one_method_and_checks_both_on_the_resimulated_samples(
+    uncertainty_product,
+):
+    """Referee (ext6, wrong): the headline quoted E first order over all samples ([5.31, ∞)) and η
+    resimulated on 50 ([3.20, 3.78]), which read as if resimulation bounded η; first order on the same 50
+    is finite too.  E and η are now both first order over all samples; a check gives both methods on the
+    resimulated samples side by side and says why their ends are closed there."""
+    ds = _open_over_all_samples(uncertainty_product)
+    result = extensions.ext6_uncertainty({"uncertainty": ds}, {})
+    lines = result.info["answer"].split("\n")
+    material = next(ln for ln in lines if "first order through the S8 map" in ln)
+    assert material.startswith(r"$E$ and $\eta$ first order")
+    assert _fmt(*ds["first_log10_E_at_xi_interval"].values) in material
+    assert _fmt(*ds["first_log10_eta_interval"].values) in material and "resimulated" not in material
+    m = ds.sizes["resample"] - 1
+    check = next(ln for ln in lines if ln.startswith("Check"))
+    assert f"the same {m} resimulated samples" in check
+    first, resim = check.split("resimulated samples:")[1].split(";  resimulated")
+    for key, symbol in (("log10_E_at_xi", "$E$"), ("log10_eta", r"$\eta$")):
+        assert f"{symbol} {_fmt(*ds[f'paired_first_{key}_interval'].values)}" in first
+        assert f"{symbol} {_fmt(*ds[f'resim_{key}_interval'].values)}" in resim
+    n = ds.sizes["sample"]
+    assert any(ln.startswith("∞: 3.0%–4.0% of the samples") and "2.5% tail" in ln for ln in lines)
+    closed = next(ln for ln in lines if ln.startswith("Closed there by both methods"))
+    assert "beyond that µ range, under the 2.5% tail" in closed
+    info = result.info
+    for name, var in (
+        ("log10_eta_first_order_resimulated_samples_interval", "paired_first_log10_eta_interval"),
+        ("log10_E_at_xi_first_order_resimulated_samples_interval", "paired_first_log10_E_at_xi_interval"),
+        ("log10_E_at_xi_resimulated_interval", "resim_log10_E_at_xi_interval"),
+    ):
+        np.testing.assert_allclose(info[name], ds[var].values)
+    assert info["beyond_high"]["first_log10_eta"] == round(_OPEN_SHARES["log10_eta"] * n)
+
+
+def test_ext6_c_names_each_band_by_its_method_and_samples(drawn_uncertainty, uncertainty_product):
+    """Referee (ext6 C): the open first-order band (all samples) and the closed resimulated one (50) read
+    as a contrast of methods.  C also draws first order on the resimulated samples, and each entry names
+    its method and its samples."""
+    ds = uncertainty_product
+    ax = drawn_uncertainty.fig.axes[2]
+    entries = [t.get_text() for t in ax.get_legend().get_texts()]
+    n, m = ds.sizes["sample"], ds.sizes["resample"] - 1
+    assert rf"$\eta$ 95%, first order, all {n}" in entries
+    assert rf"$\eta$ 95%, resimulated, {m}" in entries
+    assert rf"$\eta$ 95%, first order, same {m}" in entries
+    edges = [ln for ln in ax.get_lines() if ln.get_linestyle() == ":"]
+    grid_E = edges[0].get_xdata()
+    lo, hi = ds["paired_first_log10_eta_interval"].values
+    np.testing.assert_allclose(sorted(ln.get_ydata()[0] + grid_E[0] for ln in edges), [lo, hi])
+
+
+def test_ext6_d_zooms_on_the_samples_clear_of_the_map_lines(drawn_uncertainty, uncertainty_product):
+    """Referee (ext6 D): the bootstrap cloud of (a_c, b_c) lay under the case markers.  An inset zooms on
+    it (a box on the map marks the window): the drawn samples, the case markers on top, placed where it
+    covers none of the panel's lines and markers."""
+    from figures.overlap import covered
+    from undulate.figures.style import lay_out
+
+    fig = drawn_uncertainty.fig
+    ax = fig.axes[3]
+    assert len(ax.child_axes) == 1
+    inset = ax.child_axes[0]
+    drawn = drawn_uncertainty.info["regime_samples"]["drawn"]
+    dots = [ln for ln in inset.get_lines() if len(ln.get_xdata()) == drawn]
+    assert len(dots) == 1
+    x, y = dots[0].get_xdata(), dots[0].get_ydata()
+    (x0, x1), (y0, y1) = inset.get_xlim(), inset.get_ylim()
+    inside = (x >= x0) & (x <= x1) & (y >= y0) & (y <= y1)
+    assert inside.mean() >= 0.95  # the window holds the cloud
+    cases = [ln for ln in inset.get_lines() if ln is not dots[0]]
+    assert len(cases) == uncertainty_product.sizes["regime_case"]
+    assert all(c.get_zorder() > dots[0].get_zorder() and c.get_markerfacecolor() == "none" for c in cases)
+    box = [pt for pt in ax.patches if pt.get_width() == pytest.approx(x1 - x0)]
+    assert len(box) == 1 and box[0].get_xy() == pytest.approx((x0, y0))
+    lay_out(fig)
+    assert covered(ax, inset.get_window_extent()) == []
 
 
 def _star_and_points(ax):

@@ -3,9 +3,11 @@
 Draws the product of :func:`undulate.analysis.uncertainty.uncertainty` (input ``uncertainty``) and
 computes nothing itself.  Panels: (A) the Fang-Yen data with the Eq. 6.1 fits and their pointwise
 bands, (B) the distribution of log10 µ̄_ip, (C) the E–ξ plane with the zero-error manifold, the band of
-the constant-η line (first order and resimulated) and the thesis's two points, (D) the (a_c, b_c)
-samples on the S6 regime map.  The title asks how sure the Chapter 6 inferences are and answers with
-the product's intervals of µ̄_ip, E and η and its P(regime I).  Colours as Fig 6.1 (f green, λ blue,
+the constant-η line (first order over all samples; first order and resimulated on the resimulated
+samples) and the thesis's two points, (D) the (a_c, b_c) samples on the S6 regime map, with a zoom on
+them.  The title asks how sure the Chapter 6 inferences are and answers with the product's intervals of
+µ̄_ip, E and η (both first order over all samples, then both methods on the resimulated ones) and its
+P(regime I).  Colours as Fig 6.1 (f green, λ blue,
 A red); every series also differs in marker or line style, so the figure reads in grey.
 """
 
@@ -47,6 +49,22 @@ _THESIS_MARKER = {"marker": "*", "ms": 7.5, "mec": "black", "mew": 0.5, "zorder"
 #: panel D's markers: open (overlapping ones show through each other) and the samples small and faint
 _CASE_MARKER = {"size": 5.0, "mfc": "none", "mew": 0.8}
 _SAMPLE_MARKER = {"marker": ".", "ms": 2.0, "color": "white", "mec": "black", "mew": 0.2, "alpha": 0.5}
+#: panel D's zoom on the samples (their cloud spans a few tenths of a decade: on the whole map it lay
+#: under the case markers): its sizes in the panel (axes fraction; the smaller where the larger finds no
+#: free place) and the places tried for its lower left corner, bottom row first, each from the left (the
+#: first that covers the fewest lines and markers is used); the zoomed window holds this central share of
+#: the drawn samples, padded by a tenth of its span on each side and by :data:`_ZOOM_HEADROOM` of it above
+#: (room for the inset's name)
+_ZOOM_SIZES = ((0.3, 0.27), (0.24, 0.22))
+_ZOOM_CORNERS = tuple((x / 50, y / 50) for y in range(1, 40, 2) for x in range(1, 40, 2))
+_ZOOM_SHARE = 0.99
+#: points of margin round the inset that count as covered (a line passing at its corner touched it, and
+#: the final layout moves the markers, of fixed size, against the panel fraction)
+_ZOOM_MARGIN = 6.0
+_ZOOM_HEADROOM = 0.35
+_ZOOM_DOT = {"marker": ".", "ms": 2.5, "color": "0.35", "mew": 0.0, "alpha": 0.3, "zorder": 2}
+#: the case markers in the zoom: open, with a white halo, so that they show on the dense middle of the cloud
+_ZOOM_CASE = {"ms": 6.0, "mfc": "none", "mew": 1.0, "color": "black", "zorder": 4}
 
 
 def _v(ds: xr.Dataset, name: str) -> float:
@@ -149,7 +167,7 @@ def _solved_points(ax, ds: xr.Dataset, E_range, xi_range) -> None:
         ecolor="black",
         capsize=3,
         **_SOLVED_MARKER,
-        label=rf"$E$ at $\xi$ = $10^{{{xi_s:.0f}}}$ s",
+        label=rf"$E$ at $\xi$ = $10^{{{xi_s:.0f}}}$ s, first order",
     )
     ax.errorbar(
         [E_s],
@@ -159,8 +177,30 @@ def _solved_points(ax, ds: xr.Dataset, E_range, xi_range) -> None:
         ecolor="black",
         capsize=3,
         **_SOLVED_MARKER,
-        label=rf"$\xi$ at $E$ = $10^{{{E_s:.0f}}}$ Pa",
+        label=rf"$\xi$ at $E$ = $10^{{{E_s:.0f}}}$ Pa, first order",
     )
+
+
+def _resimulated_bands(ax, ds: xr.Dataset, grid_E: np.ndarray, pct: str) -> None:
+    """Panel C's constant-η bands of the resimulated samples: resimulated (hatched) and, on the same
+    samples, first order (dotted edges), so that the two methods are compared on one subsample (over all
+    samples the first-order band has no upper end, over the subsample neither band has)."""
+    m = ds.sizes["resample"] - 1
+    rband = _bounds(ds, "resim_log10_eta_interval")
+    ax.fill_between(
+        grid_E,
+        _clip(rband[0], -50, 50) - grid_E,
+        _clip(rband[1], -50, 50) - grid_E,
+        facecolor="none",
+        edgecolor="0.35",
+        hatch="////",
+        lw=0.0,
+        label=rf"$\eta$ {pct}, resimulated, {m}",
+    )
+    lo, hi = (_clip(v, -50, 50) for v in _bounds(ds, "paired_first_log10_eta_interval"))
+    kw = {"color": "black", "ls": ":", "lw": 1.0}
+    ax.plot(grid_E, lo - grid_E, label=rf"$\eta$ {pct}, first order, same {m}", **kw)
+    ax.plot(grid_E, hi - grid_E, **kw)
 
 
 def _panel_material_plane(ax, ds: xr.Dataset, pct: str):
@@ -178,20 +218,10 @@ def _panel_material_plane(ax, ds: xr.Dataset, pct: str):
         color=BAND_COLOUR,
         alpha=0.2,
         lw=0,
-        label=rf"constant $\eta$, {pct} (first order)",
+        label=rf"$\eta$ {pct}, first order, all {ds.sizes['sample']}",
     )
     if ds.sizes["resample"] > 1:
-        rband = _bounds(ds, "resim_log10_eta_interval")
-        ax.fill_between(
-            grid_E,
-            _clip(rband[0], -50, 50) - grid_E,
-            _clip(rband[1], -50, 50) - grid_E,
-            facecolor="none",
-            edgecolor="0.35",
-            hatch="////",
-            lw=0.0,
-            label=rf"{pct}, resimulated ({ds.sizes['resample'] - 1} gaits)",
-        )
+        _resimulated_bands(ax, ds, grid_E, pct)
     ax.plot(grid_E, eta - grid_E, color=BAND_COLOUR, ls="--", lw=1.3, label=rf"$\log_{{10}}\eta$ = {eta:.2f}")
     ax.plot(
         ds["line_log10_E"].values,
@@ -255,6 +285,7 @@ def _panel_regime(ax, ds: xr.Dataset) -> dict:
             label=f"{label}: P(I) = {p:.2f}",
             **_CASE_MARKER,
         )
+    _zoom_on_samples(ax, ds, cases, main, idx)
     off = _off_map_text(samples)
     if off:
         ax.plot([], [], ls="", label=off)
@@ -262,6 +293,82 @@ def _panel_regime(ax, ds: xr.Dataset) -> dict:
     legend = ax.legend(loc="upper left", bbox_to_anchor=(0.0, -0.27), fontsize=5.8)
     legend.legend_handles[0].set_markersize(4.0)  # the samples' dot, legible in the key
     return samples
+
+
+def _zoom_window(ds: xr.Dataset, main: int, idx: np.ndarray) -> tuple[float, float, float, float]:
+    """Panel D's zoomed window (log10 a0, a1, b0, b1): the central :data:`_ZOOM_SHARE` of the drawn
+    samples and the main case's point, padded, within the map."""
+    a = np.log10(ds["a_c_samples"].values[main][idx])
+    b = np.log10(ds["b_c_samples"].values[main][idx])
+    q = [50 * (1 - _ZOOM_SHARE), 50 * (1 + _ZOOM_SHARE)]
+    a_c, b_c = math.log10(float(ds["a_c"].values[main])), math.log10(float(ds["b_c"].values[main]))
+    (a0, a1), (b0, b1) = np.percentile(a, q), np.percentile(b, q)
+    a0, a1, b0, b1 = min(a0, a_c), max(a1, a_c), min(b0, b_c), max(b1, b_c)
+    pa, pb = 0.1 * max(a1 - a0, 1e-3), 0.1 * max(b1 - b0, 1e-3)
+    lo_a, hi_a = math.log10(float(ds["a"].min())), math.log10(float(ds["a"].max()))
+    lo_b, hi_b = math.log10(float(ds["b"].min())), math.log10(float(ds["b"].max()))
+    return max(a0 - pa, lo_a), min(a1 + pa, hi_a), max(b0 - pb, lo_b), min(b1 + pb + _ZOOM_HEADROOM * (b1 - b0), hi_b)
+
+
+def _zoom_place(ax, draw) -> tuple[float, float, float, float]:
+    """Panel D's inset place (axes fraction x0, y0, width, height): the first of :data:`_ZOOM_SIZES` ×
+    :data:`_ZOOM_CORNERS` whose box with its tick labels (measured on a probe inset), grown by
+    :data:`_ZOOM_MARGIN`, covers the fewest lines and markers of the panel and stays inside it."""
+    from matplotlib.transforms import Bbox
+
+    style.lay_out(ax.figure)
+    points, frame = style.data_points(ax), ax.get_window_extent()
+    probe = draw((0.0, 0.0, *_ZOOM_SIZES[0]))
+    tight, own = probe.get_tightbbox(ax.figure.canvas.get_renderer()), probe.get_window_extent()
+    probe.remove()
+    left, bottom, right, top = own.x0 - tight.x0, own.y0 - tight.y0, tight.x1 - own.x1, tight.y1 - own.y1
+    pad = _ZOOM_MARGIN * ax.figure.dpi / 72.0
+    best = None
+    for w, h in _ZOOM_SIZES:
+        for x, y in _ZOOM_CORNERS:
+            x0, y0 = frame.x0 + x * frame.width, frame.y0 + y * frame.height
+            box = Bbox.from_extents(x0 - left, y0 - bottom, x0 + w * frame.width + right, y0 + h * frame.height + top)
+            if box.x0 - pad < frame.x0 or box.y0 - pad < frame.y0 or box.x1 + pad > frame.x1 or box.y1 + pad > frame.y1:
+                continue
+            n = style.n_covered(box, points, pad=pad)
+            if best is None or n < best[0]:
+                best = (n, (x, y, w, h))
+            if n == 0:
+                return best[1]
+    return best[1] if best else (0.5, 0.05, *_ZOOM_SIZES[-1])
+
+
+def _zoom_on_samples(ax, ds: xr.Dataset, cases: list[str], main: int, idx: np.ndarray) -> None:
+    """Panel D's inset: the drawn samples and the case markers in a window around the samples (a box on
+    the map marks it), where it covers the fewest lines and markers of the panel (:func:`_zoom_place`)."""
+    from matplotlib.patches import Rectangle
+    from matplotlib.ticker import MaxNLocator
+
+    if len(idx) < 2:
+        return
+    a0, a1, b0, b1 = _zoom_window(ds, main, idx)
+
+    def draw(place):
+        inset = ax.inset_axes(place)
+        inset.set_in_layout(False)  # inside the panel: the layout leaves it out
+        inset.set_xlim(a0, a1)
+        inset.set_ylim(b0, b1)
+        inset.tick_params(labelsize=5, length=2, pad=1)
+        for axis in (inset.xaxis, inset.yaxis):  # few and short tick labels: the inset is small
+            axis.set_major_locator(MaxNLocator(3, steps=[1, 2, 5, 10]))
+        return inset
+
+    inset = draw(_zoom_place(ax, draw))
+    a_s, b_s = ds["a_c_samples"].values[main][idx], ds["b_c_samples"].values[main][idx]
+    inset.plot(np.log10(a_s), np.log10(b_s), ls="", **_ZOOM_DOT)
+    for j, case in enumerate(cases):
+        a_c, b_c = math.log10(float(ds["a_c"].values[j])), math.log10(float(ds["b_c"].values[j]))
+        marker = _CASE_STYLE.get(case, ("o", case))[0]
+        inset.plot([a_c], [b_c], marker=marker, ls="", path_effects=maps.halo(), **_ZOOM_CASE)
+    inset.set_facecolor("white")
+    # named inside the inset (a title above it, a decoration outside the panel, collapsed the layout)
+    inset.text(0.03, 0.95, "zoom on the box", transform=inset.transAxes, fontsize=5.5, va="top")
+    ax.add_patch(Rectangle((a0, b0), a1 - a0, b1 - b0, fill=False, ec="black", lw=0.7, zorder=7))
 
 
 def _legends_below_xlabels(fig, axes, gap: float = 3.0) -> None:
@@ -356,28 +463,81 @@ def _interval(lo: float, hi: float) -> str:
 
 
 def _answer(ds: xr.Dataset, pct: str) -> str:
-    """The title's answer, from the product: µ̄_ip, E at ξ_slice, η (resimulated where there are
-    resimulations, else first order) with their intervals, and the regime's P(I) over the cases."""
+    """The title's answer, from the product: µ̄_ip and the regime's P(I) over the cases; E at ξ_slice and η
+    by one method, first order over all samples; then, where there are resimulations, both methods on the
+    resimulated samples and why an end open over all samples is closed there (:func:`_check_lines`).
+    (E and η quoted by different methods, η resimulated and E first order, read as if resimulation closed
+    η's open end: the subsample closes it, at first order too.)"""
     xi_s = math.log10(float(ds.attrs.get("xi_slice", 1e-2)))
-    eta_name = "resim_log10_eta_interval" if ds.sizes["resample"] > 1 else "first_log10_eta_interval"
-    eta_how = "resimulated" if ds.sizes["resample"] > 1 else "first order"
     p = ds["P_regime_I"].values
     if np.nanmin(p) >= 0.995:
         regime = f"regime I in all {len(p)} cases (P(I) = 1.00)"
     else:
         regime = f"P(regime I) = {np.nanmin(p):.2f}–{np.nanmax(p):.2f} over the {len(p)} cases"
-    eta_text = _interval(*_bounds(ds, eta_name))
-    E_text = _interval(*_bounds(ds, "first_log10_E_at_xi_interval"))
-    open_end = "∞" in E_text or "∞" in eta_text
-    return (
-        f"Answer, log10 with {pct} intervals: "
-        + rf"$\bar\mu_\mathrm{{ip}}$/(Pa s) {_v(ds, 'log10_mu_ip_mean'):.2f} "
-        + f"{_interval(*_bounds(ds, 'log10_mu_ip_interval'))};  "
-        + rf"$E$/Pa {_v(ds, 'nominal_log10_E_at_xi'):.2f} {E_text} at $\xi = 10^{{{xi_s:g}}}$ s;"
-        + "\n"
-        + rf"$\eta$/(Pa s) {_v(ds, 'nominal_log10_eta'):.2f} {eta_text} ({eta_how});  {regime}"
-        + ("  (∞: no upper bound within the simulated µ range)" if open_end else "")
+    check = _check_lines(ds)
+    material = (
+        r"$E$ and $\eta$ first order through the S8 map: "
+        + rf"$E$/Pa {_v(ds, 'nominal_log10_E_at_xi'):.2f} {_interval(*_bounds(ds, 'first_log10_E_at_xi_interval'))} "
+        + rf"at $\xi = 10^{{{xi_s:g}}}$ s,  "
+        + rf"$\eta$/(Pa s) {_v(ds, 'nominal_log10_eta'):.2f} {_interval(*_bounds(ds, 'first_log10_eta_interval'))}"
     )
+    lines = [
+        f"Answer, log10 with {pct} intervals over all {ds.sizes['sample']} samples: "
+        + rf"$\bar\mu_\mathrm{{ip}}$/(Pa s) {_v(ds, 'log10_mu_ip_mean'):.2f} "
+        + f"{_interval(*_bounds(ds, 'log10_mu_ip_interval'))};  {regime};",
+        material,
+    ]
+    if _open(ds, "first"):
+        lines.append(
+            f"∞: {_beyond_share(ds, 'first', ds.sizes['sample'])} of the samples lie {_BEYOND}, more than the "
+            f"{_tail(ds):.1%} tail of a {pct} interval."
+        )
+    return "\n".join(lines + check)
+
+
+#: E and η, the two material numbers of the title
+_MATERIAL = ("log10_E_at_xi", "log10_eta")
+#: the title's name of the samples beyond the grid's high end (an interval's open end)
+_BEYOND = "beyond the µ range of the S8 grid"
+
+
+def _tail(ds: xr.Dataset) -> float:
+    """The share of samples above an interval's upper end, (1 − level)/2."""
+    return (1.0 - float(ds.attrs.get("level", 0.95))) / 2.0
+
+
+def _open(ds: xr.Dataset, how: str) -> bool:
+    """Whether E's or η's interval by ``how`` (first, paired_first, resim) has no upper end."""
+    return any(math.isinf(_bounds(ds, f"{how}_{k}_interval")[1]) for k in _MATERIAL)
+
+
+def _beyond_share(ds: xr.Dataset, how: str, n: int) -> str:
+    """'2.9%–3.2%': the shares of E's and η's ``how`` samples beyond the grid's high end (+inf)."""
+    shares = sorted(int(ds[f"{how}_{k}_beyond_high"]) / n for k in _MATERIAL)
+    lo, hi = f"{shares[0]:.1%}", f"{shares[-1]:.1%}"
+    return lo if lo == hi else f"{lo}–{hi}"
+
+
+def _check_lines(ds: xr.Dataset) -> list[str]:
+    """The title's check on the resimulated samples: E and η first order and resimulated on the same
+    samples; where first order over all samples is open above and both are closed on the subsample, why
+    (fewer of the subsample lie beyond the µ range than the interval's tail, (1 − level)/2)."""
+    m = ds.sizes["resample"] - 1
+    if m < 1:
+        return []
+
+    def both(how: str) -> str:
+        E, eta = (_interval(*_bounds(ds, f"{how}_{k}_interval")) for k in _MATERIAL)
+        return rf"$E$ {E}, $\eta$ {eta}"
+
+    lines = [
+        f"Check on the same {m} resimulated samples: first order {both('paired_first')};  resimulated {both('resim')}."
+    ]
+    if _open(ds, "first") and not _open(ds, "paired_first") and not _open(ds, "resim"):
+        k = max(int(ds[f"{how}_{q}_beyond_high"]) for q in _MATERIAL for how in ("paired_first", "resim"))
+        some = f"only {k} of the {m} ({k / m:.0%}) {'lies' if k == 1 else 'lie'}" if k else f"none of the {m} lies"
+        lines.append(f"Closed there by both methods: {some} beyond that µ range, under the {_tail(ds):.1%} tail.")
+    return lines
 
 
 def _sidecar(ds: xr.Dataset, level: float) -> dict:
@@ -395,6 +555,16 @@ def _sidecar(ds: xr.Dataset, level: float) -> dict:
         "log10_xi_at_E": _v(ds, "nominal_log10_xi_at_E"),
         "log10_xi_at_E_interval": _bounds(ds, "first_log10_xi_at_E_interval"),
         "log10_eta_resimulated_interval": _bounds(ds, "resim_log10_eta_interval"),
+        "log10_E_at_xi_resimulated_interval": _bounds(ds, "resim_log10_E_at_xi_interval"),
+        # first order on the resimulated samples only: the like-for-like partner of the resimulated ones
+        "log10_eta_first_order_resimulated_samples_interval": _bounds(ds, "paired_first_log10_eta_interval"),
+        "log10_E_at_xi_first_order_resimulated_samples_interval": _bounds(ds, "paired_first_log10_E_at_xi_interval"),
+        "beyond_high": {
+            f"{how}_{k}": int(ds[f"{how}_{k}_beyond_high"])
+            for k in _MATERIAL
+            for how in ("first", "paired_first", "resim")
+        },
+        "answer_method": "E and eta first order over all samples; checked by both methods on the resimulated samples",
         "log10_eta": _v(ds, "nominal_log10_eta"),
         "log10_eta_interval": list(_bounds(ds, "first_log10_eta_interval")),
         "P_regime_I": {c: float(ds["P_regime_I"].values[j]) for j, c in enumerate(cases)},
@@ -408,7 +578,7 @@ def ext6_uncertainty(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureR
     ds = inputs["uncertainty"]
     level = float(ds.attrs.get("level", 0.95))
     pct = f"{level:.0%}"
-    fig, axes = style.figure(2, 2, width="double", height=6.0)  # 5.6 before the title's three lines
+    fig, axes = style.figure(2, 2, width="double", height=6.7)  # 5.6 with one answer line, 6.0 with two
     place_a = _panel_fits(axes[0], ds, pct)
     _panel_mu_ip(axes[1], ds)
     place_c = _panel_material_plane(axes[2], ds, pct)

@@ -176,6 +176,21 @@ def add_propagation_variables(
             np.concatenate([paired_first, nominal[key]]),
             var_attrs(f"{long_name}, first order for the resimulated cases"),
         )
+        # the first-order interval on the resimulated samples alone: the like-for-like partner of the
+        # resimulated one (over all samples an end can be open where the subsample's is not)
+        out[f"paired_first_{key}_interval"] = (
+            "bound",
+            list(percentile_interval(paired_first, level)),
+            var_attrs(f"{long_name}, first order, the resimulated samples only, {level:.0%} interval"),
+        )
+        for name, values in (("first", first[key]), ("paired_first", paired_first), ("resim", resim[key][:n_resim])):
+            out[f"{name}_{key}_beyond_high"] = (
+                (),
+                int(np.isposinf(values).sum()),
+                var_attrs(
+                    f"{long_name}, {name.replace('_', ' ')}: number of samples beyond the grid's high end (+inf)"
+                ),
+            )
         offset = resim[key][-1] - nominal[key][0] if n_resim else math.nan
         with np.errstate(invalid="ignore"):
             diff = resim[key][:n_resim] - paired_first - offset

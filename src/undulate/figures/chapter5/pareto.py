@@ -33,6 +33,14 @@ STAR_LABELS = {
     "BMR": "refined joint optimum, with BMR",
     "no BMR": "refined joint optimum, without BMR",
 }
+#: the joint grid front, ratio 1: thin and under the curves, so that a curve equal to the joint optimum
+#: shows in its colour on it (drawn on top and as wide, the line hid those curves)
+RATIO_ONE_LINE = {"color": "0.2", "lw": 0.6, "zorder": 1.5}
+#: the note's line on curves at ratio 1 (they lie on the ratio-1 line, drawn under them)
+ON_ONE_NOTE = "A curve on the ratio-1 line is the joint optimum there: that strategy alone is as cheap as both."
+#: the single strategies' markers at the target speeds: hollow, above the stars and wider than the filled
+#: one, so that a marker at ratio 1 shows as an outline around a star there (under the stars it was hidden)
+TARGET_MARKER = {"ls": "", "ms": 6.0, "mfc": "none", "mew": 1.1, "zorder": 8}
 #: the mark at the end of a front that ends inside a panel (no faster gait of that strategy): a cross,
 #: seen whichever way the line runs there
 END_MARK = {"marker": "x", "ms": 7, "mew": 1.8, "zorder": 5, "clip_on": False}
@@ -55,6 +63,9 @@ FIXED_WAVEFORM_TEXT = {
 PARETO_Y_FIT_BELOW_TARGETS = 0.2
 #: characters per line of ext5_pareto's note under the panels (the width of its two-line header)
 NOTE_WIDTH = 150
+#: characters per line of the title's plain answer (7.5 pt over the figure's width; longer, the title
+#: widened the figure)
+TITLE_WIDTH = 136
 #: ext5_pareto's y axis: every ratio drawn (lines, markers and stars) is over the joint optimum's grid front
 RATIO_LABEL = r"COT / COT$_\mathrm{joint\,grid}$, same $U$"
 #: what each of ext5_pareto's ratio and saving numbers is computed from (the sidecar's ``bases``)
@@ -159,7 +170,7 @@ def ext5_pareto(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult
     panels = [s for s in sites if np.isfinite(pa["front_COT"].sel(site=s, strategy="joint")).any()]
     ncols = 2 if len(panels) > 1 else 1
     nrows = max(1, math.ceil(len(panels) / ncols))
-    fig, axes = style.figure(nrows, ncols, height=2.4 * nrows + 0.9)
+    fig, axes = style.figure(nrows, ncols, height=2.4 * nrows + 1.6)  # 0.9 before the title's plain answer
     targets = pa["target"].values
     ratios: dict[str, dict] = {}
     y_top, off_scale = 1.0, []  # off_scale: (ratio, speed, strategy, case) of what the y range leaves out
@@ -176,7 +187,7 @@ def ext5_pareto(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult
     y_lim = _pareto_log_ratio_axes(axes[: len(panels)], ratios, y_top)
     scale_text = _pareto_scale_text(off_scale, y_lim, fit_from)
     flat = _pareto_flat_note(pa, panels, cases)
-    note = "\n".join(t for t in (flat["text"], scale_text) if t)
+    note = "\n".join(t for t in (flat["text"], scale_text, ON_ONE_NOTE) if t)
     _pareto_legend(fig, cases, note, any(ends.values()))
     letters = {site: chr(ord("A") + i) for i, site in enumerate(panels)}
     takeaway = _pareto_takeaway(ratios, [float(t) for t in targets], letters, _pareto_gains(pa, panels, cases))
@@ -245,14 +256,14 @@ def _pareto_site_panel(ax, pa: xr.Dataset, site: str, cases, fit_from: float, x_
                 ax.plot([end], [ratio[shown][-1]], ls="", color=STRATEGY_STYLES[strategy]["color"], **END_MARK)
                 ends.append((strategy, case, end))
             at = [float(np.interp(t, speed[shown], ratio[shown], left=np.nan, right=np.nan)) for t in targets]
-            ax.plot(targets, at, ls="", ms=4, mfc="white", mew=1.0, **STRATEGY_STYLES[strategy])
+            ax.plot(targets, at, **TARGET_MARKER, **STRATEGY_STYLES[strategy])
             ratios[f"{strategy}/{case}"] = [json_number(v) for v in at]
         with np.errstate(invalid="ignore", divide="ignore"):
             refined = sub["refined_COT"].sel(case=case).values / np.interp(targets, speed, joint)
         if np.isfinite(refined).any():
             ax.plot(targets, refined, ls="", **STAR_STYLES[case])
             ratios[f"refined_joint/{case}"] = [json_number(v) for v in refined]
-    ax.axhline(1.0, color="black", lw=1.0)
+    ax.axhline(1.0, **RATIO_ONE_LINE)
     ax.set_xlim(x_low, 1.0)
     ax.set_xlabel(r"$U\,/\,U_\mathrm{top}$")
     ax.set_ylabel(RATIO_LABEL)
@@ -332,7 +343,7 @@ def _pareto_legend(fig, cases, note: str, ends: bool = False) -> None:
             [],
             color=STRATEGY_STYLES[s]["color"],
             marker=STRATEGY_STYLES[s]["marker"],
-            mfc="white",
+            mfc="none",
             ls="-",
             label=STRATEGY_LABELS[s],
         )
@@ -342,7 +353,7 @@ def _pareto_legend(fig, cases, note: str, ends: bool = False) -> None:
         Line2D([], [], color="0.3", label=f"cost {'with' if c == 'BMR' else 'without'} BMR", **CASE_STYLES[c])
         for c in cases
     ]
-    handles += [Line2D([], [], color="black", lw=1.0, label="joint optimum: grid front (ratio 1)")]
+    handles += [Line2D([], [], label="joint optimum: grid front (ratio 1)", **RATIO_ONE_LINE)]
     handles += [Line2D([], [], ls="", label=STAR_LABELS[c], **STAR_STYLES[c]) for c in ("BMR", "no BMR") if c in cases]
     if ends:
         handles.append(Line2D([], [], ls="", color="0.3", label="end of a front: no faster gait (×)", **END_MARK))
@@ -478,13 +489,62 @@ def _pareto_takeaway(
                 _mixed_target_text(targets[i], verdicts[f"{targets[i]:g}"], letters, lambda s, k, i=i: values(s, k, i))
                 for i in idx
             ]
-    text = "Answer on the grids' fronts (lines), in % above the joint optimum:\n" + ";\n".join(parts) + "."
-    out = {"text": text, "basis": "grid fronts", "cheaper_single": verdicts}
+    plain = _plain_answer(groups, [float(t) for t in targets], sites, values)
+    text = (
+        _wrap(f"Answer on the grids' fronts (lines): {plain}", TITLE_WIDTH)
+        + "\nIn detail, in % above the joint optimum:\n"
+        + ";\n".join(parts)
+        + "."
+    )
+    out = {"text": text, "plain": plain, "basis": "grid fronts", "cheaper_single": verdicts}
     refined = _refined_gain_text(gains, ratios, sites, targets, groups) if gains else None
     if refined:
         out["text"] += "\n" + refined["text"]
         out["refined_gain_over_cheaper_percent"] = refined["ranges"]
     return out
+
+
+def _plain_answer(groups, targets: Sequence[float], sites, values) -> str:
+    """The answer in one plain sentence, from the drawn ratios: per group of target speeds the single
+    strategy that is the cheaper at every site, how far above modulating both it lies at most and how far
+    the other (or that it cannot reach the speed); or that the cheaper one depends on the site.
+    ``values(site, strategy, i)``: the ratios of both cost cases at target ``i`` (inf: unreachable)."""
+    clauses = []
+    for kind, idx in groups:
+        speeds = ", ".join(f"{targets[i]:g}" for i in idx)
+        at = rf"at $U/U_\mathrm{{top}}$ = {speeds}" if not clauses else f"at {speeds}"
+        if kind not in ("frequency", "waveform"):
+            clauses.append(f"{at} the cheaper single strategy depends on the site")
+            continue
+        other = "waveform" if kind == "frequency" else "frequency"
+        mine = [v for s in sites for i in idx for v in values(s, kind, i) if math.isfinite(v)]
+        theirs = [v for s in sites for i in idx for v in values(s, other, i)]
+        worst = max(mine, default=1.0)
+        near = (
+            "as cheap as the joint optimum"
+            if round(100 * (worst - 1)) <= 0
+            else f"at most {100 * (worst - 1):.0f} % above the joint optimum"
+        )
+        finite = [v for v in theirs if math.isfinite(v)]
+        far = f"up to {100 * (max(finite) - 1):.0f} %" if finite else "unreachable"
+        if finite and len(finite) < len(theirs):
+            far += ", or unreachable"
+        clauses.append(
+            f"{at} {STRATEGY_LABELS[kind]} is cheaper (or within {100 * TIE_TOLERANCE:g} %) at every site, {near} "
+            f"({STRATEGY_LABELS[other]}: {far})"
+        )
+    return "; ".join(clauses) + "."
+
+
+def _wrap(text: str, width: int) -> str:
+    """``text`` in as few lines of at most ``width`` characters as it needs, of about equal length (a
+    plain fill left a last word alone on a line)."""
+    n = max(1, math.ceil(len(text) / width))
+    for w in range(min(width, math.ceil(len(text) / n) + 4), width + 1):
+        lines = textwrap.wrap(text, w, break_on_hyphens=False, break_long_words=False)
+        if len(lines) <= n:
+            return "\n".join(lines)
+    return textwrap.fill(text, width, break_on_hyphens=False, break_long_words=False)
 
 
 def _refined_gain_text(gains, ratios, sites, targets, groups) -> dict | None:
@@ -519,6 +579,6 @@ def _refined_gain_text(gains, ratios, sites, targets, groups) -> dict | None:
     return {
         "text": "Refined by simulation (stars), the joint optimum saves "
         + ", ".join(pieces)
-        + " over the cheaper single strategy.",
+        + " over the cheaper single strategy;\nthe single strategies' fronts it is compared with are the grids', not refined.",
         "ranges": ranges,
     }
