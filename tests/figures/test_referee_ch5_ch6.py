@@ -409,3 +409,173 @@ def _check_level_labels(result, levels) -> dict:
         if len(own) == 1:
             assert same_color(artist.get_color(), lines[own[0]].get_color())
     return labels
+
+
+# ------------------------------------------------------------------ Figs 5.2, 5.3, 6.2 and 6.3, third referee round
+
+
+def test_fig5_2_states_the_a_b_it_was_computed_at_against_fig5_1s_point_and_keys_the_fastest_cross(ch5_products):
+    """Referee: Fig 5.2 never says where in (a, b) it was computed; S3 runs at the thesis code's (1, 10^-2.5),
+    not at Fig 5.1's (a_c, b_c).  The header prints the product's (a, b) and, with Fig 5.1's product, its
+    f/f_c on Fig 5.1's line and Fig 5.1's (a_c, b_c); panel F's black × has a legend entry."""
+    from figures import test_chapter5 as t5
+
+    S3, kin3 = t5.shape_sweep(None)
+    wm = ch5.waveform_modulation({"S3": S3, "kin_S3": kin3}, {"refine": 31})
+    fm = ch5_products["frequency_modulation"]
+    a, b, a_c, b_c = float(wm.attrs["a"]), float(wm.attrs["b"]), float(fm.attrs["a_c"]), float(fm.attrs["b_c"])
+    assert (a, b) == pytest.approx((1.0, 10**-2.5)) and a_c != pytest.approx(a)
+    section = '(docs/CHOICES.md, "E24 — where $f_c$ is, and the frequency axes of Figs 5.1 and 5.3")'
+    alone = shape_maps.fig5_2({"waveform_modulation": wm}, {})
+    head = alone.fig._suptitle.get_text()
+    assert "computed at (a, b) = (1, $10^{-2.5}$), the thesis code's $(a_c, b_c)$" in head and section in head
+    assert alone.info["a"] == pytest.approx(a) and alone.info["b"] == pytest.approx(b)
+    result = shape_maps.fig5_2({"waveform_modulation": wm, "frequency_modulation": fm}, {})
+    head = result.fig._suptitle.get_text()
+    assert f"$f/f_c$ = {a / a_c:.2g} on Fig 5.1's frequency line, not Fig 5.1's $(a_c, b_c)$" in head
+    assert f"= ({a_c:.3g}, {b_c:.3g})" in head and section in head
+    assert result.info["f_over_f_c"] == pytest.approx(a / a_c) and result.info["fig5_1_a_c"] == pytest.approx(a_c)
+    # at Fig 5.1's own point the header says so; off its line, that too
+    at_c = wm.assign_attrs(a=a_c, b=b_c)
+    head = shape_maps.fig5_2({"waveform_modulation": at_c, "frequency_modulation": fm}, {}).fig._suptitle.get_text()
+    assert "= Fig 5.1's $(a_c, b_c)$" in head and "not Fig 5.1's" not in head
+    off = wm.assign_attrs(b=2 * b)
+    head = shape_maps.fig5_2({"waveform_modulation": off, "frequency_modulation": fm}, {}).fig._suptitle.get_text()
+    assert "off Fig 5.1's frequency line, not Fig 5.1's" in head
+    # panel F: the black × at (1, 1) is named in the legend, and the legend covers nothing
+    ax_f = result.fig.axes[5]
+    legend = ax_f.get_legend()
+    entries = dict(zip([t.get_text() for t in legend.get_texts()], legend.legend_handles))
+    cross = entries[r"fastest (COT$_\mathrm{max}$)"]
+    assert cross.get_marker() == "x" and cross.get_color() == "black"
+    (drawn,) = [ln for ln in ax_f.get_lines() if ln.get_marker() == "x"]
+    assert np.allclose(drawn.get_xydata(), [[1.0, 1.0]])
+    result.fig.draw_without_rendering()
+    assert covered(ax_f, box_of(legend)) == []
+
+
+@pytest.fixture(scope="module")
+def dense_frequency_waveform(ch5_products):
+    """Fig 5.3's product on 12 frequencies (9 below f/f_c = 4), with E's λ_opt lines bunched within 0.02 L0
+    and crossing at every sample, as the full run's 0.3-0.7 lines do."""
+    from figures import test_chapter5 as t5
+
+    S4, kin4 = t5.shape_sweep("x", np.logspace(0, 2, 12), amplitude="A0")
+    fw = ch5.frequency_waveform({"S4": S4, "kin_S4": kin4, **ch5_products}, {"refine": 31})
+    capped = list(fw["limit"].values).index("capped")
+    f = fw["f_rel"].values
+    for j, _ in enumerate(fw["level"].values):
+        fw["opt_lam_mean"].values[capped, :, j] = 1.25 - 0.03 * np.log(f) + 0.003 * ((3 * j) % 7 - 3) * np.cos(3 * f)
+    return fw
+
+
+def test_fig5_3_marks_every_level_with_its_own_shape_on_d_e_f_and_in_the_key(dense_frequency_waveform):
+    """Referee: of E's seven λ_opt levels only five carry a label, and 0.4 and 0.5 are told apart by colour
+    alone (in grey scale not at all).  Each level's line in D, E and F carries markers of a shape of its own
+    (on samples of that line, in its colour), at least one per level; the colour bar carries the same shapes
+    on the levels' cells; no two markers in a panel hide each other, even where E's lines bunch."""
+    from matplotlib.colors import same_color
+
+    from undulate.figures.chapter5.optimal_waveforms import LEVEL_LINE, LEVEL_MARK
+
+    fw = dense_frequency_waveform
+    result = optimal_waveforms.fig5_3({"frequency_waveform": fw}, {})
+    fig = result.fig
+    fig.draw_without_rendering()
+    shapes = result.info["level_markers"]
+    levels = [f"{lv:g}" for lv in fw["level"].values]
+    assert list(shapes) == levels and len(set(shapes.values())) == len(levels)  # one shape per level
+
+    def by_level(ax, prefix):
+        return {ln.get_label()[len(prefix) :]: ln for ln in ax.get_lines() if ln.get_label().startswith(prefix)}
+
+    for ax in (fig.axes[3], fig.axes[4], fig.axes[5]):
+        marks, lines = by_level(ax, LEVEL_MARK), by_level(ax, LEVEL_LINE)
+        assert set(marks) == set(levels)
+        pix = []
+        for lv, mark in marks.items():
+            assert mark.get_marker() == shapes[lv] and same_color(mark.get_markerfacecolor(), lines[lv].get_color())
+            xy = mark.get_xydata()
+            assert len(xy) >= 1 and all(np.isclose(lines[lv].get_xydata(), p).all(axis=1).any() for p in xy)
+            pix += list(ax.transData.transform(xy))
+        pix = np.array(pix)
+        apart = np.hypot(*(pix[:, None] - pix[None]).transpose(2, 0, 1)) + np.eye(len(pix)) * 1e9
+        assert apart.min() >= max(ln.get_markersize() for ln in marks.values()) * fig.dpi / 72
+    (bar,) = [ax for ax in fig.axes if ax.get_label() == "<colorbar>"]
+    key = {f"{float(ln.get_ydata()[0]):g}": ln.get_marker() for ln in bar.get_lines()}
+    assert key == shapes
+    for label in [t for t in fig.axes[4].texts if t.get_text() in levels]:  # E's labels cover no marker
+        assert covered(fig.axes[4], box_of(label)) == [], label.get_text()
+
+
+def _full_like_water(water, end: float):
+    """``water`` with the full run's shape along the line: U*/U*max 1 at low f falling to ``end`` at the
+    line's end, U* f rising to the end, f_max a spline peak in the last interval."""
+    ds = water.copy(deep=True)
+    f = ds["f_line"].values
+    rel = 1 / np.sqrt(1 + (np.sqrt(1 / end**2 - 1) * f / f[-1]) ** 2)
+    ds["U_line_rel"].values[...] = rel
+    ds["U_body_line"].values[...] = rel * f / f[-1] * 0.36
+    ds["f_max"] = ds["f_max"] * 0 + 0.985 * f[-1]
+    ds["f_max_reason"] = ds["f_max_reason"].copy(data=np.array("", dtype=object))
+    return ds
+
+
+def test_fig6_2A_says_panel_B_carries_the_speed_of_the_white_line_markers(water):
+    """Referee: A's markers along the frequency line are plain white where the caption has them coloured
+    by U*/U*max (coloured, they vanish into the map, whose colour beneath them is that speed).  A's legend
+    says so: their U*/U*max is panel B's curve."""
+    from undulate.figures.chapter6 import water as water_figure
+
+    fig = water_figure.fig6_2({"water": water}, {}).fig
+    entry = [t.get_text() for t in fig.axes[0].get_legend().get_texts() if "frequency line" in t.get_text()]
+    assert len(entry) == 1 and r"white: their $U^*/U^*_\mathrm{max}$ is panel B's curve" in entry[0]
+
+
+def test_fig6_2B_keeps_the_f_max_note_off_the_curves(water):
+    """Referee: B's rotated "f_max ≈ 16.8 Hz" was crossed by the U*/U*max curve (placed before D's title and
+    the header shrank panel B).  Placed in the final layout, the note covers no curve for curves ending
+    anywhere in U*/U*max = 0.3-0.75 (the full run ends at 0.49)."""
+    import matplotlib.pyplot as plt
+
+    from undulate.figures.chapter6 import water as water_figure
+
+    hit = {}
+    for end in np.arange(0.30, 0.76, 0.025):
+        fig = water_figure.fig6_2({"water": _full_like_water(water, end)}, {}).fig
+        fig.draw_without_rendering()
+        ax = fig.axes[1]
+        (note,) = [t for t in ax.texts if "f_\\mathrm{max}" in t.get_text()]
+        hit[round(end, 3)] = covered(ax, box_of(note))
+        assert note.get_rotation() == 90 and note.get_text().count("\n") == 0
+        plt.close(fig)
+    assert all(not v for v in hit.values()), {k: v for k, v in hit.items() if v}
+
+
+def test_fig6_3E_legend_names_the_zero_error_points(ch5_products):
+    """Referee: the white dots along E's zero-error line (the per-E crossings the free fit is fitted to) had
+    no entry in the "panel E" legend below the figure.  The entry names them as ext6 does, with the sweep
+    the product read, and its marker is the dots' own, visible on the legend's white."""
+    from matplotlib.colors import same_color
+
+    from figures import test_chapter6 as t6
+    from undulate.analysis.experiments import DATA_DIR
+    from undulate.analysis.products import chapter6 as ch6
+    from undulate.figures.chapter6 import inference
+
+    fits = ch6.fits({"data": DATA_DIR / "fang_yen_2010.csv"}, {})
+    ds = ch6.inference({"S8": t6._s8(), "fits": fits}, {})
+    ds.attrs["inputs"] = "S8=S8.nc, fits=fang_yen_fits.nc"  # as the pipeline stores it
+    fig = inference.fig6_3({"inference": ds}, {}).fig
+    (legend,) = fig.legends
+    entries = dict(zip([t.get_text() for t in legend.get_texts()], legend.legend_handles))
+    (label,) = [t for t in entries if t.startswith("zero-error points (S8)")]
+    handle = entries[label]
+    (dots,) = [
+        ln
+        for ln in fig.axes[4].get_lines()
+        if len(ln.get_xydata()) == ds["line_log10_E"].size
+        and np.allclose(ln.get_xydata(), np.c_[ds["line_log10_E"].values, ds["line_log10_xi"].values])
+    ]
+    assert dots.get_label() == label and handle.get_marker() == dots.get_marker() != "None"
+    assert same_color(handle.get_markerfacecolor(), "white") and not same_color(handle.get_markeredgecolor(), "white")

@@ -7,6 +7,7 @@ from typing import Mapping
 
 import numpy as np
 import xarray as xr
+from matplotlib.colors import to_rgb
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 
@@ -57,43 +58,89 @@ UPTURN_MIN = 0.002
 
 
 def _label_levels(ax, levels) -> dict:
-    """Each speed level's value written beside its line, in level order and the level's colour, where it
-    covers no line nor marker: at the stretch of its line farthest from the other levels' lines first (the
-    lines of Fig 5.3E cross and bunch, so the colour bar alone does not tell them apart).  Levels that find
-    no such place share one label ("0.4–0.7") beside the first of their lines that has room, else none.
-    Returns {level: label text} of the labels placed."""
-    lines = {}
-    for line in ax.get_lines():
-        if line.get_label().startswith(LEVEL_LINE):
-            lines.setdefault(float(line.get_label()[len(LEVEL_LINE) :]), line)
+    """Each speed level's value written beside its line, in the level's colour, where it covers no line nor
+    marker and is nearer its own line than any other: at the stretch of its line farthest from the other
+    levels' lines first.  A level with no such place goes without: its markers name it (:func:`_mark_levels`;
+    the lines of Fig 5.3E cross and bunch, so the colour bar alone does not tell them apart).  Returns
+    {level: label text} of the labels placed."""
+    lines = {lv: found[0] for lv, found in _level_lines(ax).items()}
     style.lay_out(ax.figure)
     pix = {lv: line.get_transform().transform(np.asarray(line.get_xydata(), float)) for lv, line in lines.items()}
-    placed, left = {}, []
+    placed = {}
     for lv in map(float, levels):
-        if lv not in lines:
-            continue
-        if _label_beside(ax, lines[lv], pix, [lv], f"{lv:g}", lines[lv].get_color()):
+        if lv in lines and _label_beside(ax, lines[lv], pix, [lv], f"{lv:g}", lines[lv].get_color()):
             placed[lv] = f"{lv:g}"
-        else:
-            left.append(lv)
-    if left:  # one label for the rest, beside one of their lines, nearer to theirs than to any other
-        text = _run_names(_runs(left, [float(v) for v in levels]))
-        if any(_label_beside(ax, lines[lv], pix, left, text, "0.2") for lv in left):
-            placed.update({v: text for v in left})
     return placed
 
 
-#: how far (points) a level's label stands off its line (the lines of Fig 5.3E run 20-30 px apart)
-LEVEL_LABEL_GAP = 2.5
+#: a marker shape per speed level (Fig 5.3D–F and, on the colour bar, the key): E's lines cross and run within
+#: 0.005 L0 of each other, so that colours alone (and in grey scale nothing) told 0.4 from 0.5
+LEVEL_MARKERS = ("s", "^", "D", "v", "P", "X", "<", ">", "h", "*")
+LEVEL_MARKER = {"ms": 4.5, "mew": 0.5, "mec": "black", "ls": "", "zorder": 6}
+#: the (hidden) label of a level's shape markers (this prefix and the level); shape markers per line; their
+#: least distance apart in marker sizes, so that none hides another
+LEVEL_MARK, MARKS_PER_LINE, MARK_CLEARANCE = "_marker of level ", 3, 1.3
+
+
+def level_marker(index: int) -> str:
+    return LEVEL_MARKERS[index % len(LEVEL_MARKERS)]
+
+
+def _level_lines(ax) -> dict:
+    """{level: its line segments} of a panel (the lines :func:`_per_level` drew)."""
+    lines: dict = {}
+    for line in ax.get_lines():
+        if line.get_label().startswith(LEVEL_LINE):
+            lines.setdefault(float(line.get_label()[len(LEVEL_LINE) :]), []).append(line)
+    return lines
+
+
+def _mark_levels(axes, levels) -> None:
+    """A few markers of its own shape on each level's line (:data:`LEVEL_MARKERS`), on samples of the line
+    (not its ends) spread along f and at least :data:`MARK_CLEARANCE` marker sizes from every other marker,
+    each level at least one.  Placed in the final layout (distances in pixels)."""
+    style.lay_out(axes[0].figure)
+    levels = [float(v) for v in levels]
+    for ax in axes:
+        data = {lv: np.concatenate([ln.get_xydata() for ln in found]) for lv, found in _level_lines(ax).items()}
+        data = {lv: xy[np.all(np.isfinite(xy), axis=1)] for lv, xy in data.items()}
+        clearance = MARK_CLEARANCE * LEVEL_MARKER["ms"] * ax.figure.dpi / 72.0
+        chosen, placed = {lv: [] for lv in data}, np.empty((0, 2))
+        for turn in range(MARKS_PER_LINE):
+            for j, lv in enumerate(lv for lv in levels if lv in data):
+                n, pix = len(data[lv]), ax.transData.transform(data[lv])
+                free = [i for i in (range(1, n - 1) if n > 2 else range(n)) if i not in chosen[lv]]
+                gap = np.array([np.min(np.hypot(*(placed - pix[i]).T), initial=np.inf) for i in free])
+                want = (j + len(levels) * turn + 0.5) / (len(levels) * MARKS_PER_LINE) * (n - 1)
+                clear = [i for i, g in zip(free, gap) if g >= clearance]
+                if clear or (free and turn == 0):  # the clear sample nearest this turn's place along f, else
+                    # (none clear, first turn) the least crowded one, so that every level has a marker
+                    pick = min(clear, key=lambda i: abs(i - want)) if clear else free[int(np.argmax(gap))]
+                    chosen[lv].append(pick)
+                    placed = np.vstack([placed, pix[pick]])
+        for j, lv in enumerate(levels):
+            if chosen.get(lv):  # in the colour of the level's line
+                xy, colour = data[lv][sorted(chosen[lv])], _level_lines(ax)[lv][0].get_color()
+                ax.plot(*xy.T, marker=level_marker(j), color=colour, label=f"{LEVEL_MARK}{lv:g}", **LEVEL_MARKER)
+
+
+def _key_markers(bar, levels) -> None:
+    """Each level's marker on its cell of the colour bar, edged white on a dark cell and black on a light one."""
+    for j, (lv, colour) in enumerate(zip(levels, level_colours(levels))):
+        dark = np.dot(to_rgb(colour), (0.299, 0.587, 0.114)) < 0.45  # luma
+        kw = {**LEVEL_MARKER, "ms": 4.0, "mec": "white" if dark else "black", "mew": 0.8, "zorder": 5}
+        bar.ax.plot([0.5], [float(lv)], marker=level_marker(j), color=colour, clip_on=False, **kw)
+
+
+#: a level's label: 2.5 points off its line (the lines of Fig 5.3E run 20-30 px apart), small and bold
+LEVEL_TEXT = {"gap": 2.5, "fontsize": 6.5, "weight": "bold", "zorder": 7}
 
 
 def _label_beside(ax, line, pix: dict, own_levels: list, text: str, colour) -> bool:
     """``text`` beside a three-point stretch of ``line`` (``pix``: every level's line in display
     coordinates), the stretches tried from the one farthest from the other levels' lines; a place counts
     only if the line nearest the label (above or below it) is one of ``own_levels``'.  True if placed."""
-    from matplotlib.lines import Line2D
-
-    own = pix[own_levels[0]] if line is None else line.get_transform().transform(np.asarray(line.get_xydata(), float))
+    own = line.get_transform().transform(np.asarray(line.get_xydata(), float))
     ok = np.all(np.isfinite(own), axis=1)
     gaps = np.full(len(own), np.inf)
     for v, other in pix.items():
@@ -105,18 +152,7 @@ def _label_beside(ax, line, pix: dict, own_levels: list, text: str, colour) -> b
         if len(stretch) < 2:
             continue
         piece = Line2D(xy[stretch, 0], xy[stretch, 1], transform=line.get_transform())
-        label = style.place_beside(
-            ax,
-            piece,
-            text,
-            gap=LEVEL_LABEL_GAP,
-            draw=False,
-            fallback=lambda: None,
-            fontsize=6.5,
-            color=colour,
-            weight="bold",
-            zorder=7,
-        )
+        label = style.place_beside(ax, piece, text, draw=False, fallback=lambda: None, color=colour, **LEVEL_TEXT)
         if label is None:
             continue
         if _nearest_is_own(style.extent(label), pix, own_levels):
@@ -138,17 +174,13 @@ def _nearest_is_own(box, pix: dict, own_levels: list, tie: float = 1.0) -> bool:
     """Whether one of ``own_levels``' lines passes (vertically) at least as near the display box ``box``,
     across its width, as any other level's line (within ``tie`` pixels: lines that touch there)."""
     xs = np.linspace(box.x0, box.x1, 7)
-    own, other = np.inf, np.inf
+    near = {True: np.inf, False: np.inf}  # the nearest of own_levels' lines, of the others'
     for v, curve in pix.items():
         y = _height_at(curve, xs)
-        if not np.isfinite(y).any():
-            continue
-        d = float(np.nanmin(np.where(y > box.y1, y - box.y1, np.where(y < box.y0, box.y0 - y, 0.0))))
-        if v in own_levels:
-            own = min(own, d)
-        else:
-            other = min(other, d)
-    return own <= other + tie
+        if np.isfinite(y).any():
+            d = float(np.nanmin(np.where(y > box.y1, y - box.y1, np.where(y < box.y0, box.y0 - y, 0.0))))
+            near[v in own_levels] = min(near[v in own_levels], d)
+    return near[True] <= near[False] + tie
 
 
 def _runs(values: list, order: list) -> list[list]:
@@ -406,7 +438,7 @@ def fig5_3(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         _per_level(ax, f_rel, capped, name, dim, mask=below)
         ax.set_ylabel(label)
         ax.set_xlim(f_rel.min(), limit)
-    level_colourbar(fig, ax_f, capped["level"].values)
+    _key_markers(level_colourbar(fig, ax_f, capped["level"].values), capped["level"].values)
     trend, trend_info = _trend_note(f_rel, capped, "opt_lam_mean", dim, below)
     if trend:  # what E's lines do with f, beside the thesis's words (E28)
         ax_e.set_title(trend, fontsize=6.5, loc="left", x=0.03)
@@ -417,6 +449,7 @@ def fig5_3(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         ax.set_xlim(f_rel.min(), limit)
         _round_log_ticks(ax, f_rel.min(), limit)
     place_legends()
+    _mark_levels([ax_d, ax_e, ax_f], capped["level"].values)
     level_labels = _label_levels(ax_e, capped["level"].values)
     # the bands of A–C and the f_max line named once, in C's clear corner (they had no legend)
     cap = float(fw.attrs.get("amplitude_cap", math.nan))
@@ -443,6 +476,7 @@ def fig5_3(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         "free_fastest_grid_edge": [str(v) for v in fw["fastest_grid_edge"].sel(limit="free").values],
         "lam_opt": trend_info,
         "E_level_labels": {f"{lv:g}": text for lv, text in level_labels.items()},
+        "level_markers": {f"{lv:g}": level_marker(j) for j, lv in enumerate(capped["level"].values)},
     }
     return FigureResult(fig, info, n_failed=n_failed_of(fw))
 

@@ -26,6 +26,11 @@ OPTIMAL_BMR = {"marker": "s", "mfc": "none", "mec": RED, "ms": 6, "mew": 1.2, "l
 LEVEL_LINE = {"colors": RED, "linestyles": "--", "linewidths": 0.9}
 DEFAULT_COT_MAX = 2.0
 LAM_LABEL = r"$\lambda_0$ / $L_0$"
+#: the thesis code's characteristic point (a_c, b_c) = (1, 10^-2.5), where sweep S3 runs (docs/CHOICES.md E24)
+THESIS_CODE_POINT = (1.0, 10**-2.5)
+#: a point counts as another when a or b differs by more than this fraction (the products store 15 digits)
+SAME_POINT_RTOL = 1e-3
+CHOICES_F_C = '(docs/CHOICES.md, "E24 — where $f_c$ is, and the frequency axes of Figs 5.1 and 5.3")'
 
 
 def _fine(ds: xr.Dataset, name: str, x: str, y: str) -> xr.DataArray:
@@ -221,7 +226,9 @@ def _shape_panels(
 
 
 def fig5_2(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
-    """Fig 5.2: shape space at (a_c, b_c): speed, angle of attack, u_T,max, COT without/with BMR, trade-off."""
+    """Fig 5.2: shape space at sweep S3's (a, b): speed, angle of attack, u_T,max, COT without/with BMR,
+    trade-off; the header says where that point lies against Fig 5.1's (a_c, b_c) (with the optional input
+    ``frequency_modulation``, Fig 5.1's product, its f/f_c)."""
     wm = inputs["waveform_modulation"]
     x, y = wm.attrs.get("shape_x", "lam0"), wm.attrs.get("shape_y", "c0")
     fig, axes = style.figure(3, 2, height=9.0)
@@ -252,14 +259,18 @@ def fig5_2(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     levels = wm["level"].values
     ax_f.plot(levels, wm["opt_COT_rel"].values, **OPTIMAL, label="no BMR")
     ax_f.plot(levels, wm["opt_COT_bmr_rel"].values, **OPTIMAL_BMR, label="with BMR")
-    ax_f.plot([1.0], [1.0], **FASTEST)
+    ax_f.plot([1.0], [1.0], **FASTEST, label=r"fastest (COT$_\mathrm{max}$)")
     u_min = float(wm["min_U_rel"])
     ax_f.axvline(u_min, color=RED, ls="--", lw=1.0, label=r"$U_\mathrm{min}$")
     ax_f.set_xlabel(LEVEL_LABEL)
     ax_f.set_ylabel(r"COT$_\mathrm{opt}$/COT$_\mathrm{max}$")
-    # clear of the markers and the U_min line (at the upper centre the line crossed the entries)
-    style.place_clear(ax_f, lambda loc: ax_f.legend(loc=loc), make_room=True)
+    header, where = _operating_point(wm, inputs.get("frequency_modulation"))
+    fig.suptitle(header, fontsize=7)  # before F's legend: the header shrinks the panels
+    # clear of the markers and the U_min line (at the upper centre the line crossed the entries), a font
+    # size down: at the full size the four entries were wider than the room right of U_min
+    style.place_clear(ax_f, lambda loc: ax_f.legend(loc=loc, fontsize=7, handlelength=1.5), make_room=True)
     info = {
+        **where,
         "lam0_max": json_number(wm["fastest_lam0"]),
         "c0_max": json_number(wm["fastest_c0"]),
         "psi_at_fastest_deg": json_number(wm["fastest_psi_mean"] * 180 / np.pi),
@@ -270,6 +281,45 @@ def fig5_2(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         "fastest_grid_edge": str(wm["fastest_grid_edge"].values),
     }  # "" = interior (analysis.optima.grid_edge)
     return FigureResult(fig, info, n_failed=n_failed)
+
+
+def _power_of_ten(value: float) -> str:
+    """``value`` as mathtext: 1, 10^{-2.5} for a power of ten in half decades, else three digits."""
+    exponent = math.log10(value)
+    if abs(2 * exponent - round(2 * exponent)) < 1e-6:
+        return "1" if round(2 * exponent) == 0 else rf"$10^{{{round(2 * exponent) / 2:g}}}$"
+    return f"{value:.3g}"
+
+
+def _operating_point(wm: xr.Dataset, fm: xr.Dataset | None) -> tuple[str, dict]:
+    """Fig 5.2's header: the (a, b) where sweep S3 ran (the product's ``a``, ``b``) and how it stands to Fig
+    5.1's characteristic point: with Fig 5.1's product ``fm``, its f/f_c on Fig 5.1's line (a = τ f, b = ξ f:
+    f/f_c = a/a_c when b/a = b_c/a_c) or that it lies off that line; without it, that this is the thesis
+    code's point, where Fig 5.1 does not put f_c by default.  Returns (header, the sidecar's numbers)."""
+    a, b = float(wm.attrs.get("a", math.nan)), float(wm.attrs.get("b", math.nan))
+    info: dict = {"a": json_number(a), "b": json_number(b)}
+    if not (math.isfinite(a) and math.isfinite(b)):
+        return "", info
+    lines = [f"computed at (a, b) = ({_power_of_ten(a)}, {_power_of_ten(b)})"]
+    code = np.allclose((a, b), THESIS_CODE_POINT, rtol=SAME_POINT_RTOL, atol=0.0)
+    if code:
+        lines[0] += ", the thesis code's $(a_c, b_c)$"
+    if fm is None:
+        if code:
+            lines += ["by default Fig 5.1 puts its $f_c$ on the regime I/II boundary, not here", CHOICES_F_C]
+        return "\n".join(lines), info
+    a_c, b_c = float(fm.attrs["a_c"]), float(fm.attrs["b_c"])
+    info.update(fig5_1_a_c=json_number(a_c), fig5_1_b_c=json_number(b_c))
+    theirs = f"Fig 5.1's $(a_c, b_c)$ = ({a_c:.3g}, {b_c:.3g})"
+    if np.allclose((a, b), (a_c, b_c), rtol=SAME_POINT_RTOL, atol=0.0):
+        info["f_over_f_c"] = 1.0
+        return "\n".join([lines[0] + f" = {theirs}", "$f = f_c$"]), info
+    if math.isclose(b / a, b_c / a_c, rel_tol=SAME_POINT_RTOL):
+        info["f_over_f_c"] = a / a_c
+        lines.append(f"$f/f_c$ = {a / a_c:.2g} on Fig 5.1's frequency line, not {theirs}")
+    else:
+        lines.append(f"off Fig 5.1's frequency line, not {theirs}")
+    return "\n".join([*lines, CHOICES_F_C]), info
 
 
 def fig5_5(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:

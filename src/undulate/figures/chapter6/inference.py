@@ -18,6 +18,9 @@ __all__ = ["fig6_3"]
 
 # ============================================================================ Fig 6.3
 
+#: the zero-error points of Fig 6.3E: white dots with a grey edge, so that the legend's copy shows on white
+ZERO_ERROR_MARKER = {"ls": "", "marker": "o", "ms": 3.0, "mfc": "white", "mec": "0.35", "mew": 0.5, "color": "0.35"}
+
 
 def _power(value: float, digits: int = 2) -> str:
     """``10^{x}`` in mathtext (x with ``digits`` decimals, integers without)."""
@@ -136,7 +139,8 @@ def _log_error_map_panel(ax, ds):
         # sets the two readings side by side)
         label=f"free fit, slope {json_value(ds, 'slope'):.2f}\n(thesis −1; its points {PAIRS_SLOPE:.2f}: E44)",
     )
-    ax.plot(ds["line_log10_E"].values, ds["line_log10_xi"].values, ls="", marker=".", color="white", ms=4)
+    # the per-E zero crossings the free fit is fitted to, white on the map with a grey edge (seen in the legend)
+    ax.plot(ds["line_log10_E"].values, ds["line_log10_xi"].values, label=_zero_error_label(ds), **ZERO_ERROR_MARKER)
     ax.plot(
         np.log10(json_value(ds, "example_E")),
         np.log10(json_value(ds, "example_xi")),
@@ -180,6 +184,14 @@ def _log_error_map_panel(ax, ds):
         alignment="left",
     )
     return handle
+
+
+def _zero_error_label(ds) -> str:
+    """The legend entry of E's zero-error points, named as in ext6 with the sweep the product was computed
+    from (its ``inputs`` attribute: "S8=S8.nc, fits=…"; no sweep named if it has none)."""
+    names = [part.split("=")[0].strip() for part in str(ds.attrs.get("inputs", "")).split(",")]
+    sweeps = [name for name in names if name[:1] == "S" and name[1:].isdigit()]
+    return "zero-error points" + (f" ({sweeps[0]})" if sweeps else "") + ", the free fit's data"
 
 
 def _example_panel(ax, ds, mu, mu_ip_bar) -> None:

@@ -14,6 +14,8 @@ from .common import json_value
 __all__ = ["fig6_2"]
 
 
+#: Fig 6.2A's legend: where the frequency line's U*/U*max is read (its markers are white, see _speed_map_panel)
+SPEED_IN_B = r"white: their $U^*/U^*_\mathrm{max}$ is panel B's curve"
 F_MAX_COLOUR = "#d62728"  # red dashed f_max (Fig 6.2B)
 F_MIN_COLOUR = "#b8860b"  # the thesis's yellow f_min line, dark enough for white paper and grey
 OBSERVED_COLOUR = "#9ecae1"  # blue observed-frequency band (Fig 6.2B)
@@ -30,10 +32,13 @@ def fig6_2(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     f_c, f_max, f_min = json_value(ds, "f_c"), json_value(ds, "f_max"), json_value(ds, "f_min")
 
     handle = _speed_map_panel(axes[0], ds)
-    band, f_max_note, f_max_kind = _speed_line_panel(axes[1], ds, f, f_max)
+    band, f_max_note, f_max_kind, place_b = _speed_line_panel(axes[1], ds, f, f_max)
     beta_panel = _cot_line_panel(axes[2], ds, f, f_min, f_c)
     beta_max = _f_min_panel(axes[3], ds, f_min, f_c, beta_panel)
     fig.suptitle(rf"C. elegans in water: $\xi$ = {json_value(ds, 'xi'):g} s, $f_c$ = {f_c:.3g} Hz", fontsize=8)
+    # B's f_max note and legend last, in the final layout: placed before D's title and the header were
+    # set, the note was measured in a taller panel B and the U*/U*max curve crossed it once the panel shrank
+    place_b()
     n_failed = int(ds.attrs.get("n_failed_grid", 0)) + int(ds.attrs.get("n_failed_line", 0))
     info = {
         "a_c": json_value(ds, "a_c"),
@@ -68,8 +73,8 @@ def _speed_map_panel(ax, ds):
     )
     maps.draw_lines(ax, ds)
     inside = (ds["a_line"] >= float(ds["a"].min())) & (ds["a_line"] <= float(ds["a"].max()))
-    # white with a black edge, not coloured by U*/U*max as the caption has them: coloured by the background's
-    # own map the markers vanished into it (their speeds are panel B's curve)
+    # white with a black edge, not coloured by U*/U*max as the caption has them: their speed is the map's own
+    # value beneath them, so coloured they vanished into it; the legend says that panel B carries it
     px, py = np.log10(ds["a_line"].values[inside]), np.log10(ds["b_line"].values[inside])
     off_map = int((~inside).sum())
     where = f"\n({off_map} of {inside.size} beyond the map's a range)" if off_map else ""
@@ -83,7 +88,7 @@ def _speed_map_panel(ax, ds):
         mec="black",
         mew=0.7,
         zorder=5,
-        label=r"frequency line $f/f_c \in [0.1, 10]$" + where,
+        label=r"frequency line $f/f_c \in [0.1, 10]$" + where + "\n" + SPEED_IN_B,
     )
     maps.mark_points(
         ax,
@@ -108,7 +113,7 @@ def _speed_map_panel(ax, ds):
 def _speed_line_panel(ax, ds, f, f_max) -> tuple:
     """Fig 6.2B: the speed along the frequency line (relative, left; body lengths per second, right) with
     the observed band and f_max.  Returns (observed band, f_max's reason, what f_max is: one of
-    :data:`F_MAX_KINDS`)."""
+    :data:`F_MAX_KINDS`, the function that places f_max's note and the legend once the layout is final)."""
     band = (json_value(ds, "observed_f_low"), json_value(ds, "observed_f_high"))
     ax.axvspan(*band, color=OBSERVED_COLOUR, alpha=0.6, lw=0, label="observed $f$")
     ax.plot(f, ds["U_line_rel"].values, "k-", marker="o", ms=3, label=r"$U^*/U^*_\mathrm{max}$")
@@ -135,7 +140,6 @@ def _speed_line_panel(ax, ds, f, f_max) -> tuple:
         kind = F_MAX_BRACKETED
         ax.axvline(f_max, color=F_MAX_COLOUR, ls="--", lw=1.2)
         note = rf"$f_\mathrm{{max}}$ = {f_max:.3g} Hz"  # the thesis's 11 Hz is in the header, with its section
-    style.note_beside_vline(ax, f_max, note, color=F_MAX_COLOUR, path_effects=maps.halo(2.5))
     # what f_max is when no sample lies beyond it (a three-line note beside the line lay on the curve), and
     # why 11 Hz is missed, with the section of docs/CHOICES.md that holds the runs
     what = rf"$f_\mathrm{{max}}$: {F_MAX_LAST_INTERVAL}" + "\n" if kind == F_MAX_LAST_INTERVAL else ""
@@ -148,13 +152,18 @@ def _speed_line_panel(ax, ds, f, f_max) -> tuple:
     )
     lines = ax.get_legend_handles_labels()
     extra = right.get_legend_handles_labels()
-    # a corner clear of the curves, the f_max line and its note; else one made above the curves
-    style.place_clear(
-        ax,
-        lambda loc: ax.legend(lines[0] + extra[0], lines[1] + extra[1], loc=loc, fontsize=6.5, handlelength=1.8),
-        make_room=True,
-    )
-    return band, f_max_note, kind
+
+    def place() -> None:
+        # the note beside the f_max line where no curve passes, then the legend in a corner clear of the
+        # curves, the line and the note (else one made above the curves); both in the final layout
+        _note_beside_line(ax, f_max, note, color=F_MAX_COLOUR, path_effects=maps.halo(2.5))
+        style.place_clear(
+            ax,
+            lambda loc: ax.legend(lines[0] + extra[0], lines[1] + extra[1], loc=loc, fontsize=6.5, handlelength=1.8),
+            make_room=True,
+        )
+
+    return band, f_max_note, kind, place
 
 
 def _cot_line_panel(ax, ds, f, f_min, f_c) -> float:
@@ -215,6 +224,51 @@ def _f_min_panel(ax, ds, f_min, f_c, beta_panel) -> float:
     # a corner clear of the lines (the f_c line crosses the whole panel), else one made above them
     style.place_clear(ax, lambda loc: ax.legend(loc=loc, fontsize=6.5, handlelength=1.5), make_room=True)
     return beta_max
+
+
+#: heights (axes fraction) tried for the centre of the f_max note, every 2.5 % of the panel, and its font
+#: sizes (points), the house size first: a smaller one where the curves leave too short a gap beside the line
+NOTE_CENTRES = np.arange(0.05, 0.951, 0.025)
+NOTE_SIZES = (6.5, 6.0, 5.5)
+
+
+def _note_beside_line(ax, x: float, text: str, gap: float = 3.0, **kw):
+    """A vertical note beside the vertical line at data ``x``, ``gap`` points off it (left of it, else right),
+    inside the panel and clear of every line, marker and text of the panel and its twin: at the middle of the
+    longest run of clear heights (a margin on both sides), in the largest of :data:`NOTE_SIZES` that finds one.
+    Where none is clear, the place of :func:`style.note_beside_vline` (the fewest points covered)."""
+    style.lay_out(ax.figure)
+    points = style.data_points(ax)
+    frame = ax.get_window_extent()
+
+    def make(y, side, size):
+        return ax.annotate(
+            text,
+            xy=(x, y),
+            xycoords=("data", "axes fraction"),
+            xytext=(gap * side, 0),
+            textcoords="offset points",
+            rotation=90,
+            ha="left" if side > 0 else "right",
+            va="center",
+            fontsize=size,
+            **kw,
+        )
+
+    def clear(y, side, size) -> bool:
+        note = make(y, side, size)
+        box = style.extent(note)
+        note.remove()
+        inside = frame.x0 <= box.x0 and box.x1 <= frame.x1 and frame.y0 <= box.y0 and box.y1 <= frame.y1
+        return inside and style.n_covered(box, points) == 0
+
+    for size in NOTE_SIZES:
+        for side in (-1, 1):
+            ok = np.flatnonzero([clear(y, side, size) for y in NOTE_CENTRES])
+            if len(ok):
+                longest = max(np.split(ok, np.flatnonzero(np.diff(ok) > 1) + 1), key=len)
+                return make(float(np.mean(NOTE_CENTRES[longest])), side, size)
+    return style.note_beside_vline(ax, x, text, gap=gap, fontsize=NOTE_SIZES[0], **kw)
 
 
 #: what panel B can say of f_max (the sidecar's ``f_max_kind``): a maximum with a lower sample on each side,
