@@ -31,7 +31,7 @@ ANALYSES = [
     ),
     Analysis(
         "waveform_modulation",
-        "Fastest, optimal and most cost-effective waveform at (a_c, b_c) (Fig 5.2)",
+        "Fastest, optimal and most cost-effective waveform at the thesis code's (a_c, b_c) = (1, 10^-2.5) (Fig 5.2)",
         f"{_COMPUTE}:waveform_modulation",
         {"S3": sweep("S3"), "kin_S3": kinematics("S3")},
         chapter=5,
@@ -113,7 +113,7 @@ FIGURES = [
         "5.2",
         "Waveform modulation at a fixed (a, b), the thesis code's point",
         f"{_DRAW}.shape_maps:fig5_2",
-        WAVEFORM,
+        {**WAVEFORM, **FREQUENCY},  # Fig 5.1's product: where on its line the point lies
         caption="Waveform modulation at (a, b) = (1, 10^-2.5), the thesis code's characteristic point, which "
         "lies deep in regime I here, on Fig 5.1's diagonal below its f_c on the I/II boundary (docs/CHOICES.md "
         "E24; thesis: at the (a_c, b_c) of Fig 5.1A).  U/Umax over (λ0, c0) with its unique interior maximum "
