@@ -390,6 +390,22 @@ def test_forget_simulates_exactly_those_points_again(tmp_path, capsys):
     assert [p.a for p in sim.calls] == [sweep.point(sweep.point_ids[0]).params.a] and manifests
 
 
+def test_forget_names_the_removed_aggregate_among_the_targets_to_rebuild(tmp_path, capsys):
+    """Snakemake does not rebuild a missing intermediate file whose consumers are up to date (a full
+    run reported "Nothing to be done" after a forget), so the command printed requests the aggregate."""
+    from undulate.pipeline.cache import main
+
+    sweep = expand_sweep(config(range(1, 4), chunk_size=4), "f")
+    run_sweep(sweep, tmp_path, Counter())
+    aggregate = tmp_path / "sweeps" / "f.nc"
+    aggregate.parent.mkdir(parents=True, exist_ok=True)
+    aggregate_sweep(sweep, tmp_path).to_netcdf(aggregate)
+    assert main(["forget", str(tmp_path), sweep.point_ids[0]]) == 0
+    command = capsys.readouterr().out.splitlines()[-1].split("with: ", 1)[1]
+    assert not aggregate.exists()
+    assert command.startswith("snakemake ") and str(aggregate.resolve()) in command.split()
+
+
 # --------------------------------------------------------------------------- transient failures
 
 

@@ -6,7 +6,7 @@ from undulate.pipeline import jobs as _jobs
 # only through the store under per-point locks.  The declared output is the chunk manifest
 # results/chunks/<sweep>/<chunk>.json, written last, which also lists every point's status and
 # scalars (the aggregate reads those instead of the store).  To simulate points again:
-#   python -m undulate cache forget <results_dir> <point_id> ...   (then rerun)
+#   python -m undulate cache forget <results_dir> <point_id> ...   (then run the call it prints)
 # Chunk membership is a hash bucket of the point id (undulate.pipeline.chunking), so extending a
 # grid only reruns the chunks that gain points, and those simulate only the points the store
 # does not hold.  The

@@ -26,8 +26,9 @@ The config is read the way Snakemake reads it: ``config/config.yaml`` (the Snake
 everything is good, :data:`EXIT_FOUND` when anything was corrupt or missing (moved aside or not),
 2 on a usage error.
 
-``python -m undulate cache forget RESULTS_DIR POINT_ID ...`` makes the next run simulate those
-points again (the replacement of a per-point Snakemake target: points are not rule outputs).
+``python -m undulate cache forget RESULTS_DIR POINT_ID ...`` drops those points and prints the
+Snakemake call that simulates them again, :func:`rebuild_command` (the replacement of a per-point
+Snakemake target: points are not rule outputs).
 
 Points of dependent sweeps (chosen by an analysis) are known from their aggregates
 ``results/sweeps/<id>.nc``; they count as referenced once those exist.
@@ -105,12 +106,12 @@ class CacheReport:
         for path in self.unrecorded:
             lines.append(f"  unrecorded fields file {path.name} (an interrupted write; its points were never indexed)")
         for path in self.invalidated:
-            lines.append(f"  removed {path} (it holds a corrupt or missing point; the next run rebuilds it)")
+            lines.append(f"  removed {path} (it holds a corrupt or missing point)")
         if self.orphaned:
             lines.append(f"  {len(self.orphaned)} orphaned points: no sweep of this config uses them (kept)")
         if self.found:
             lines.append(
-                "  next: rerun snakemake; only the affected points are simulated again"
+                f"  next: {rebuild_command(self.invalidated)}; only the affected points are simulated again"
                 if not self.dry_run
                 else f"  next: `python -m undulate cache verify {self.results_dir}` (without --dry-run), "
                 "then rerun snakemake"
@@ -335,6 +336,14 @@ def check_cache_job(config: Mapping[str, Any], log: str, report_path: str | None
     return report
 
 
+def rebuild_command(removed: Sequence[Path]) -> str:
+    """The Snakemake call that rebuilds what :func:`forget` or a verification removed: the removed sweep
+    aggregates among the targets, since Snakemake does not rebuild a missing intermediate file whose
+    consumers are up to date (with only ``all_figures`` it reports nothing to be done)."""
+    aggregates = sorted({str(path) for path in removed if path.parent.name == "sweeps"})
+    return " ".join(["snakemake --cores 2", *aggregates, "all_figures report"])
+
+
 def forget(results_dir: str | os.PathLike, pids: Sequence[str]) -> list[Path]:
     """Drop points from the store's index (their batches stay) and remove the chunk manifests and
     aggregates holding them, so the next run simulates exactly these points again."""
@@ -377,9 +386,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         if not args.results_dir.is_dir():
             print(f"error: no results directory {str(args.results_dir)!r}", file=sys.stderr)
             return 2
-        for path in forget(args.results_dir, args.point_ids):
+        removed = forget(args.results_dir, args.point_ids)
+        for path in removed:
             print(f"removed {path} (it holds a forgotten point)")
-        print(f"forgot {len(args.point_ids)} points; the next snakemake run simulates them again")
+        print(f"forgot {len(args.point_ids)} points; simulate them again with: {rebuild_command(removed)}")
         return 0
     try:
         config = load_config(args.configfile) if args.configfile else None
