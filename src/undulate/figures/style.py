@@ -56,6 +56,8 @@ __all__ = [
     "place_clear",
     "place_beside",
     "note_beside_vline",
+    "vline_note",
+    "inside_frame",
     "clear_text",
     "extent",
     "CLEAR_LOCATIONS",
@@ -485,14 +487,35 @@ def place_beside(ax, line, text: str, gap: float = 4.0, fallback=None, draw: boo
         for side in (1.0, -1.0):
             artist = make(frac, side)
             box = extent(artist)
-            inside = frame.x0 <= box.x0 and box.x1 <= frame.x1 and frame.y0 <= box.y0 and box.y1 <= frame.y1
-            covered = n_covered(box, points) + (0 if inside else len(points) + 1)
+            covered = n_covered(box, points) + (0 if inside_frame(box, frame) else len(points) + 1)
             if covered == 0:
                 return artist
             artist.remove()
             if best is None or covered < best[0]:
                 best = (covered, frac, side)
     return fallback() if fallback is not None else make(best[1], best[2])
+
+
+def vline_note(ax, x: float, y: float, side: int, text: str, gap: float = 3.0, fontsize: float = 6.5, **kw):
+    """A vertical note ``gap`` points left (``side`` −1) or right (+1) of the vertical line at data ``x``,
+    centred at axes fraction ``y``.  ``kw`` go to ``ax.annotate``."""
+    return ax.annotate(
+        text,
+        xy=(x, y),
+        xycoords=("data", "axes fraction"),
+        xytext=(gap * side, 0),
+        textcoords="offset points",
+        rotation=90,
+        ha="left" if side > 0 else "right",
+        va="center",
+        fontsize=fontsize,
+        **kw,
+    )
+
+
+def inside_frame(box, frame) -> bool:
+    """Whether the display box ``box`` lies within the display box ``frame`` (an axes' window extent)."""
+    return frame.x0 <= box.x0 and box.x1 <= frame.x1 and frame.y0 <= box.y0 and box.y1 <= frame.y1
 
 
 def note_beside_vline(ax, x: float, text: str, gap: float = 3.0, fontsize: float = 6.5, **kw):
@@ -505,18 +528,7 @@ def note_beside_vline(ax, x: float, text: str, gap: float = 3.0, fontsize: float
     frame = ax.get_window_extent()
 
     def make(y, side):
-        return ax.annotate(
-            text,
-            xy=(x, y),
-            xycoords=("data", "axes fraction"),
-            xytext=(gap * side, 0),
-            textcoords="offset points",
-            rotation=90,
-            ha="left" if side > 0 else "right",
-            va="center",
-            fontsize=fontsize,
-            **kw,
-        )
+        return vline_note(ax, x, y, side, text, gap=gap, fontsize=fontsize, **kw)
 
     best = None
     # centres from the middle outwards, every 5 % of the height, on the left side first
@@ -525,8 +537,7 @@ def note_beside_vline(ax, x: float, text: str, gap: float = 3.0, fontsize: float
             note = make(y, side)
             box = extent(note)
             note.remove()
-            inside = frame.x0 <= box.x0 and box.x1 <= frame.x1 and frame.y0 <= box.y0 and box.y1 <= frame.y1
-            covered = n_covered(box, points) + (0 if inside else len(points) + 1)
+            covered = n_covered(box, points) + (0 if inside_frame(box, frame) else len(points) + 1)
             if best is None or covered < best[0]:
                 best = (covered, y, side)
             if covered == 0:

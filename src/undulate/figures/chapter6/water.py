@@ -242,25 +242,13 @@ def _note_beside_line(ax, x: float, text: str, gap: float = 3.0, **kw):
     frame = ax.get_window_extent()
 
     def make(y, side, size):
-        return ax.annotate(
-            text,
-            xy=(x, y),
-            xycoords=("data", "axes fraction"),
-            xytext=(gap * side, 0),
-            textcoords="offset points",
-            rotation=90,
-            ha="left" if side > 0 else "right",
-            va="center",
-            fontsize=size,
-            **kw,
-        )
+        return style.vline_note(ax, x, y, side, text, gap=gap, fontsize=size, **kw)
 
     def clear(y, side, size) -> bool:
         note = make(y, side, size)
         box = style.extent(note)
         note.remove()
-        inside = frame.x0 <= box.x0 and box.x1 <= frame.x1 and frame.y0 <= box.y0 and box.y1 <= frame.y1
-        return inside and style.n_covered(box, points) == 0
+        return style.inside_frame(box, frame) and style.n_covered(box, points) == 0
 
     for size in NOTE_SIZES:
         for side in (-1, 1):
