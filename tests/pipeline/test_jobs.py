@@ -760,3 +760,95 @@ def test_force_simulates_again_the_points_the_store_holds(tmp_path):
     jobs.run_points(sweep.points, tmp_path, sweep.fields, simulate_batch=fake_solver.simulate_batch)
     again = jobs.run_points(sweep.points, tmp_path, sweep.fields, simulate_batch=fake_solver.simulate_batch, force=True)
     assert again["simulated"] == sweep.point_ids and again["cached"] == []
+
+
+def _hold_points(results, held: list, release_after: float, store_them: bool):
+    """A process that holds the locks of ``held`` until its stdin closes (or ``release_after`` s), then,
+    if ``store_them``, simulates and stores those points before it exits (and lets go)."""
+    import os
+    import subprocess
+    import sys
+
+    (results / "locks").mkdir(parents=True, exist_ok=True)
+    lock_lines = "".join(
+        f"fds.append(os.open({str(results / 'locks' / f'{pid}.lock')!r}, os.O_RDWR | os.O_CREAT)); "
+        "fcntl.lockf(fds[-1], fcntl.LOCK_EX)\n"
+        for pid in held
+    )
+    store_lines = (
+        "from undulate.pipeline.sweeps import expand_sweep\n"
+        f"sweep = expand_sweep({cfg()!r}, 's')\n"
+        f"jobs.run_points([sweep.point(p) for p in {held!r}], {str(results)!r}, sweep.fields, "
+        "simulate_batch=fake_solver.simulate_batch)\n"
+        if store_them
+        else ""
+    )
+    holder = subprocess.Popen(
+        [
+            sys.executable,
+            "-c",
+            "import fcntl, os, select, sys\nimport fake_solver\nfrom undulate.pipeline import jobs\nfds = []\n"
+            + lock_lines
+            + "print('locked', flush=True)\n"
+            + f"select.select([sys.stdin], [], [], {release_after})\n"
+            + store_lines,
+        ],
+        stdin=subprocess.PIPE,
+        stdout=subprocess.PIPE,
+        text=True,
+        env={**os.environ, "PYTHONPATH": os.pathsep.join(map(str, sys.path))},
+    )
+    assert holder.stdout.readline().strip() == "locked"
+    return holder
+
+
+def test_a_job_whose_only_point_another_process_holds_waits_for_it(tmp_path):
+    """With nothing of its own to do, the job waits for the held point's lock (it does not spin on
+    empty batches), then simulates it."""
+    sweep = expand_sweep(cfg(), "s")
+    results = tmp_path / "results"
+    held = sweep.point_ids[0]
+    holder = _hold_points(results, [held], release_after=1.0, store_them=False)
+    try:
+        out = jobs.run_points([sweep.point(held)], results, sweep.fields, simulate_batch=fake_solver.simulate_batch)
+    finally:
+        holder.stdin.close()
+        assert holder.wait(timeout=60) == 0
+    assert out["simulated"] == [held] and out["cached"] == []
+
+
+def test_points_another_process_stored_while_held_are_all_reused(tmp_path):
+    """Two points held and then stored by another process: the job waits for each in turn; the first
+    comes back served (an empty batch), and the job still goes on to the second."""
+    sweep = expand_sweep(cfg(), "s")
+    results = tmp_path / "results"
+    held = sweep.point_ids[:2]
+    holder = _hold_points(results, held, release_after=20.0, store_them=True)
+    order = []
+
+    def simulate(params):
+        order.extend(p.a for p in params)
+        holder.stdin.close()  # the job's own point is done: let the held ones go (they are stored first)
+        return fake_solver.simulate_batch(params)
+
+    try:
+        out = jobs.run_points(sweep.points, results, sweep.fields, simulate_batch=simulate, batch_size=1)
+    finally:
+        if not holder.stdin.closed:
+            holder.stdin.close()
+        assert holder.wait(timeout=60) == 0
+    assert out["simulated"] == sweep.point_ids[2:] and sorted(out["cached"]) == sorted(held)
+    assert set(out["points"]) == set(sweep.point_ids)
+
+
+def test_the_simulation_time_of_a_job_adds_up_its_batches(tmp_path, monkeypatch):
+    seconds, real = iter([1.0, 2.0, 4.0]), jobs.simulate_and_store
+
+    def timed(*args):
+        real(*args)
+        return next(seconds)
+
+    monkeypatch.setattr(jobs, "simulate_and_store", timed)
+    sweep = expand_sweep(cfg(), "s")
+    out = jobs.run_points(sweep.points, tmp_path, sweep.fields, simulate_batch=fake_solver.simulate_batch, batch_size=1)
+    assert out["sim_time_s"] == 7.0
