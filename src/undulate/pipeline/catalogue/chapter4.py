@@ -205,8 +205,10 @@ FIGURES = [
         caption="Frames of COT*/COT*min (A) and MET = 1 + W*/BMR* (B) over (a, b) as BMR* sweeps through "
         "[Wmin, Wmax], with the regime boundaries of Fig 4.5 (blue dashed: I at small a and b, III at large "
         "a), the text's line b = 5e-3 (labelled 10^-2.3; docs/CHOICES.md E23) and the cheapest point on it "
-        "(red cross), which moves to smaller a, from the II/III boundary into I, as BMR* grows; the titles "
-        "give each frame's BMR*, a_opt and MET.",
+        "(red cross), which moves to smaller a, from the II/III boundary into I, as BMR* grows (thesis: from "
+        "inside III); the open circle marks each frame's lowest COT* of the grid. The titles give each frame's "
+        "BMR*, a_opt and MET; MET at the optimum falls less than the thesis's three decades (Fig 4.9E's note "
+        "gives the decades, E46).",
         chapter=4,
     ),
 ]

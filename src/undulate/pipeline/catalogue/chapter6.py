@@ -153,11 +153,13 @@ FIGURES = [
         {"water": analysis("c_elegans_water")},
         caption="U*/U*max over (a, b) at the water waveform (λ0 = 1.46, A0 = 2.94) with the regime lines; the "
         "characteristic point (a_c, b_c) = (0.0575, 0.0171) lies in regime I near regime II, and the "
-        "frequency line f/f_c ∈ [0.1, 10]; along it U*/U*max and the physical speed U* f, which peaks "
-        "at f_max ≈ 11 Hz, far above the observed band; COT/COT_c with BMR/W_c = 0.5, minimal at "
-        "f_min ≈ 1.20 Hz; f_min against BMR/W_c, with the upper bound 1.44 where f_min = f_c "
-        "(MET ≥ 1.70), reproduced values beside the thesis's on the panel. f_max is labelled only where "
-        "the speed has a maximum inside the line (dotted: the line ends while U f still rises).",
+        "frequency line f/f_c ∈ [0.1, 10]; along it U*/U*max and the physical speed U* f, far above the "
+        "observed band (thesis: peak at f_max ≈ 11 Hz; panel B names what our line has, a maximum, a spline "
+        "peak in its last interval or none, and where, E45); COT/COT_c with BMR/W_c = 0.5, minimal at "
+        "f_min ≈ 1.20 Hz; f_min against BMR/W_c with the upper bound β_max where f_min = f_c and MET_min "
+        "there, ours on panel D beside the thesis's 1.44 and 1.70, which contradict its own f_min (E43). "
+        "f_max is labelled only where the speed has a maximum inside the line (dotted: the line ends while "
+        "U f still rises).",
         chapter=6,
     ),
     Figure(
@@ -168,9 +170,10 @@ FIGURES = [
         {"inference": analysis("material_inference")},
         caption="D_I/D against µ along the fitted gait for several E at ξ = 1e-2 s and several ξ at E = 1e5 Pa, "
         "with the transition points µ_ip (dots) and the experimental µ̄_ip (dashed); E and ξ against "
-        "µ_ip, giving E = 10^5.42 Pa (ξ = 1e-2 s) and ξ = 10^−1.7 s (E = 1e5 Pa); the log error "
-        "log µ_ip − log µ̄_ip over (E, ξ) with its zero line of constant η = 10^3.35 Pa s; D_I/D for "
-        "E = 10^5.2 Pa, ξ = 10^−1.8 s, whose µ_ip falls on µ̄_ip.",
+        "µ_ip, giving E at ξ = 1e-2 s and ξ at E = 1e5 Pa, printed in panel D (thesis: 10^5.42 Pa and "
+        "10^−1.7 s; the S8 grid steps 0.2 decades); the log error log µ_ip − log µ̄_ip over (E, ξ) with its "
+        "zero line of constant η (thesis: 10^3.35 Pa s) and the free fit's slope (thesis: −1, E44); D_I/D for "
+        "the grid body nearest to E = 10^5.2 Pa, ξ = 10^−1.8 s, whose µ_ip falls on µ̄_ip.",
         chapter=6,
     ),
     Figure(
@@ -185,7 +188,7 @@ FIGURES = [
         "axes name both), the peak angle of attack ψ_max with the measurements (squares), the mean angle ψ̄ and "
         "COT_opt/COT_max. The narrow λ_opt band follows the fit while λ_max sits below it; the measured "
         "A and ψ_max correspond to U/Umax ≈ 0.3–0.65; ψ_max of the fastest waveform exceeds 90°, its "
-        "ψ̄ ≈ 50°, the optimal ψ̄ 20–35°.",
+        "ψ̄ ≈ 50°, the optimal ψ̄ lower (thesis: 20–35°; the sidecar gives ours).",
         chapter=6,
     ),
     Figure(
@@ -206,9 +209,11 @@ FIGURES = [
         "C. elegans shape space in water",
         f"{_DRAW}.appendix:figA_2",
         {"shape_water": analysis("c_elegans_shape_water")},
-        caption="U/Umax over (λ0, c0) at a = 0.057, b = 0.017 with the fastest waveform (λ0 = 1.13, A0 = 7.84); "
-        "COT/COT_max with BMR/W_c = 0.5 and the most cost-effective waveform (λ0 = 1.61, A0 = 3.8) "
-        "beside the C. elegans waveform (λ = 1.46, A = 2.94).",
+        caption="U/Umax over (λ0, c0) at a = 0.057, b = 0.017 with the fastest waveform (black cross; thesis: "
+        "λ0 = 1.13, A0 = 7.84); COT/COT_max with BMR/W_c = 0.5 and the most cost-effective waveform beside "
+        "the C. elegans waveform (λ = 1.46, A = 2.94); the panels print ours. Thesis: λ0,min = 1.61, "
+        "A0,min = 3.8; the COT valley runs along λ0 at nearly constant COT, so our minimum sits at a "
+        "smaller λ0 on it, and the caption's waveform costs only slightly more (the panel prints the excess, E33).",
         chapter=6,
     ),
     Figure(
