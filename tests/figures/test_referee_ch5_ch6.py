@@ -8,8 +8,9 @@ import math
 
 import numpy as np
 import pytest
+from matplotlib.colors import same_color
 
-from figures.overlap import box_of, boxes_inside, covered
+from figures.overlap import box_of, boxes_inside, covered, inside
 from undulate.analysis.products import chapter5 as ch5
 from undulate.figures.chapter5 import optimal_waveforms, shape_maps
 
@@ -294,8 +295,6 @@ def test_fig5_1_keys_the_regime_markers_and_says_what_b_s_ratios_depend_on(ch5_p
     reason.  A key above A names each regime drawn with its marker; B's title says its ratios are to f_c,
     cites the CHOICES section on where f_c is by its title, and gives the f_c (from the line) at which
     U_max/U_c would be the thesis's 2.4."""
-    from matplotlib.colors import same_color
-
     from undulate.analysis.expectations.chapter5 import THESIS_FREQUENCY_5_1
     from undulate.figures.chapter5 import frequency
 
@@ -376,8 +375,6 @@ def _check_level_labels(result, levels) -> dict:
     """E's level labels: each nearer (vertically) to one of its own levels' lines than to any other line,
     over no line, single levels in their line's colour; the lowest and the highest level labelled.  Returns
     {label text: axis text}."""
-    from matplotlib.colors import same_color
-
     from undulate.figures.chapter5.optimal_waveforms import LEVEL_LINE
 
     fig = result.fig
@@ -474,8 +471,6 @@ def test_fig5_3_marks_every_level_with_its_own_shape_on_d_e_f_and_in_the_key(den
     alone (in grey scale not at all).  Each level's line in D, E and F carries markers of a shape of its own
     (on samples of that line, in its colour), at least one per level; the colour bar carries the same shapes
     on the levels' cells; no two markers in a panel hide each other, even where E's lines bunch."""
-    from matplotlib.colors import same_color
-
     from undulate.figures.chapter5.optimal_waveforms import LEVEL_LINE, LEVEL_MARK
 
     fw = dense_frequency_waveform
@@ -556,8 +551,6 @@ def test_fig6_3E_legend_names_the_zero_error_points(ch5_products):
     """Referee: the white dots along E's zero-error line (the per-E crossings the free fit is fitted to) had
     no entry in the "panel E" legend below the figure.  The entry names them as ext6 does, with the sweep
     the product read, and its marker is the dots' own, visible on the legend's white."""
-    from matplotlib.colors import same_color
-
     from figures import test_chapter6 as t6
     from undulate.analysis.experiments import DATA_DIR
     from undulate.analysis.products import chapter6 as ch6
@@ -579,3 +572,26 @@ def test_fig6_3E_legend_names_the_zero_error_points(ch5_products):
     ]
     assert dots.get_label() == label and handle.get_marker() == dots.get_marker() != "None"
     assert same_color(handle.get_markerfacecolor(), "white") and not same_color(handle.get_markeredgecolor(), "white")
+
+
+def test_fig5_2_and_5_5_label_every_constant_speed_line_with_its_level(ch5_products):
+    """Referee: the red dashed U/Umax = ℓ lines of Figs 5.2D/E and 5.5C–F had no values.  Each now names its
+    level in red on a halo, in the panel, over no marker or text; one without room, under the x label."""
+    from figures.test_chapter5 import shape_sweep
+
+    wm = ch5.waveform_modulation(dict(zip(("S3", "kin_S3"), shape_sweep(None))), {"refine": 31})
+    vw = ch5_products["viscosity_waveform"]
+    figs = [
+        shape_maps.fig5_2({"waveform_modulation": wm}, {}).fig,
+        shape_maps.fig5_5({"viscosity_waveform": vw}, {}).fig,
+    ]
+    for fig, panels, ds in zip(figs, ((3, 4), (2, 3, 4, 5)), (wm, vw)):
+        fig.draw_without_rendering()
+        for ax in (fig.axes[i] for i in panels):
+            labels = [t for t in ax.texts if same_color(t.get_color(), shape_maps.RED)]
+            note = ax.get_xlabel().split("no room for its label: $U/U_\\mathrm{max}$ = ")[1:]
+            names = [t.get_text() for t in labels] + (note[0].split(", ") if note else [])
+            assert labels and sorted(names) == sorted(f"{lv:g}" for lv in ds["level"].values), names
+            for box, label in ((t.get_window_extent(), t) for t in labels):
+                assert inside(ax, box) and label.get_path_effects() and covered(ax, box) == [], label.get_text()
+                assert sum(box.overlaps(o.get_window_extent()) for o in ax.texts if o.get_text()) == 1  # itself

@@ -68,10 +68,10 @@ def _shape_map(
     return handle
 
 
-def _speed_contours(ax, ds: xr.Dataset, x: str, y: str, levels, name: str = "U_rel") -> None:
+def _speed_contours(ax, ds: xr.Dataset, x: str, y: str, levels, name: str = "U_rel"):
     """The constant-speed lines U/Umax = ℓ of the refined spline (red dashed, Figs 5.2D/E, 5.5C–F)."""
     field = _fine(ds, name, x, y).transpose(y, x)
-    ax.contour(
+    return ax.contour(
         field[x].values, field[y].values, np.ma.masked_invalid(field.values), levels=sorted(levels), **LEVEL_LINE
     )
 
@@ -129,14 +129,19 @@ def on_grid_edge(ds: xr.Dataset, prefix: str, x: str, y: str) -> bool:
 LABEL_CLEARANCE_IN = 0.3
 
 
-def _clabel_clear(ax, contours, fmt: Mapping[float, str], avoid: Sequence[tuple[float, float]], fontsize=7) -> None:
+def _clabel_clear(
+    ax, contours, fmt: Mapping[float, str], avoid: Sequence[tuple[float, float]], fontsize=7, *, strict=False, **kw
+) -> dict[float, tuple[float, float]]:
     """Label each level of ``contours`` once, inline, at the point of its line nearest the line's middle
-    that is at least :data:`LABEL_CLEARANCE_IN` from every ``avoid`` point (data coordinates) and inside
-    the panel; matplotlib's own placement ignores markers and can put a label under one."""
+    that is at least :data:`LABEL_CLEARANCE_IN` from every ``avoid`` point (data coordinates) and from the
+    labels placed before it, and inside the panel; matplotlib's own placement ignores markers and can put a
+    label under one.  Without a clear point a level is labelled where it is clearest, or, if ``strict``,
+    not at all.  ``kw`` go to ``clabel`` (e.g. ``colors``).  Returns {level: where its label is}."""
     fig = ax.figure
     width, height = (ax.get_position().width * fig.get_figwidth(), ax.get_position().height * fig.get_figheight())
     to_axes = ax.transData + ax.transAxes.inverted()
-    avoid_in = np.array([to_axes.transform(p) for p in avoid]).reshape(-1, 2) * (width, height)
+    avoid_in = list(np.array([to_axes.transform(p) for p in avoid]).reshape(-1, 2) * (width, height))
+    placed = {}
     for level, segments in zip(contours.levels, contours.allsegs):
         segments = [seg for seg in segments if len(seg)]
         if not segments or level not in fmt:
@@ -154,8 +159,30 @@ def _clabel_clear(ax, contours, fmt: Mapping[float, str], avoid: Sequence[tuple[
         along = np.r_[0.0, np.cumsum(np.hypot(*np.diff(where, axis=0).T))]
         middle = np.abs(along - np.median(along[inside]))
         clear = inside & (gap >= LABEL_CLEARANCE_IN)
+        if strict and not clear.any():
+            continue
         pick = np.flatnonzero(clear)[np.argmin(middle[clear])] if clear.any() else np.argmax(np.where(inside, gap, -1))
-        ax.clabel(contours, levels=[level], fmt=dict(fmt), fontsize=fontsize, inline=True, manual=[tuple(points[pick])])
+        ax.clabel(
+            contours, levels=[level], fmt=dict(fmt), fontsize=fontsize, inline=True, manual=[tuple(points[pick])], **kw
+        )
+        placed[float(level)] = tuple(points[pick])
+        avoid_in.append(where[pick])
+    return placed
+
+
+def _label_speeds(ax, contours, avoid: Sequence[tuple[float, float]]) -> None:
+    """Each constant-speed line's U/Umax in red on a white halo, clear of the optima, the crosses and the
+    labels already there; levels whose line has no clear room are named under the panel's x label (its
+    titles hold the BMR and the failed points)."""
+    texts_before = len(ax.texts)
+    fmt = {level: f"{level:g}" for level in contours.levels}
+    placed = _clabel_clear(ax, contours, fmt, avoid, fontsize=6.5, strict=True, colors=RED)
+    for text in ax.texts[texts_before:]:
+        text.set_path_effects(maps.halo(2.0))
+    missing = [fmt[level] for level in contours.levels if float(level) not in placed]
+    if missing:
+        note = rf"dashed, no room for its label: $U/U_\mathrm{{max}}$ = {', '.join(missing)}"
+        ax.set_xlabel(f"{ax.get_xlabel()}\n{note}")
 
 
 # Figs 5.2 and 5.5: shape space
@@ -217,8 +244,9 @@ def _shape_panels(
             for px, py in zip(np.atleast_1d(ds[f"{key}_{x}"].values), np.atleast_1d(ds[f"{key}_{y}"].values))
             if np.isfinite(px) and np.isfinite(py)
         ]
-        _clabel_clear(ax, line, {1.0: r"COT$_\mathrm{max}$"}, avoid, fontsize=6.5)
-        _speed_contours(ax, ds, x, y, levels, name=f"{prefix}U_rel")
+        cot_label = _clabel_clear(ax, line, {1.0: r"COT$_\mathrm{max}$"}, avoid, fontsize=6.5)
+        speeds = _speed_contours(ax, ds, x, y, levels, name=f"{prefix}U_rel")
+        _label_speeds(ax, speeds, avoid + list(cot_label.values()))
         _mark(ax, ds, "opt", x, y, marker)
         _mark(ax, ds, "fastest", x, y, FASTEST)
     _mark(ax_bmr, ds, "min", x, y, CHEAPEST)
