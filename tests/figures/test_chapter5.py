@@ -591,9 +591,10 @@ def test_fig5_1_names_its_characteristic_point_and_compares_f_max_and_U_max_with
 @pytest.mark.parametrize(
     "name, inputs, panels", [("fig5_2", "waveform_modulation", [4]), ("fig5_5", "viscosity_waveform", [4, 5])]
 )
-def test_the_cheapest_cross_is_drawn_over_the_optimal_squares(drawn, name, inputs, panels):
+def test_the_cheapest_cross_and_the_optimal_squares_both_show(drawn, name, inputs, panels):
     """Issue 18: the red cross of the most cost-effective waveform hid under the red squares of the
-    speed levels' optima (5.2E, 5.5E/F): it is drawn above them, on a white halo."""
+    speed levels' optima (5.2E, 5.5E/F), and once drawn above them on its halo it hid the square it sits
+    on: the cross is drawn on a white halo and the open squares over it (the cross shows through)."""
     assert INPUTS[name] == (inputs,)
     fig = drawn(name).fig
     for k in panels:
@@ -605,7 +606,8 @@ def test_the_cheapest_cross_is_drawn_over_the_optimal_squares(drawn, name, input
             if ln.get_marker() == "x" and matplotlib.colors.same_color(ln.get_color(), chapter5_common.RED)
         ]
         assert squares and len(crosses) == 1, (name, k)
-        assert crosses[0].get_zorder() > max(ln.get_zorder() for ln in squares)
+        assert all(ln.get_markerfacecolor() == "none" for ln in squares)
+        assert crosses[0].get_zorder() < min(ln.get_zorder() for ln in squares)
         assert crosses[0].get_path_effects()  # the halo
 
 

@@ -82,9 +82,11 @@ def _mark(ax, ds: xr.Dataset, prefix: str, x: str, y: str, style_kw: Mapping, la
     gets an open ring around its marker (:func:`on_grid_edge`)."""
     xs, ys = np.atleast_1d(ds[f"{prefix}_{x}"].values), np.atleast_1d(ds[f"{prefix}_{y}"].values)
     kw = dict(style_kw)
-    if kw.get("marker") == "x":  # crosses on top of every other marker, on a white halo
+    if kw.get("marker") == "x":  # crosses above the map and the filled markers, on a white halo
         kw.setdefault("path_effects", maps.halo(kw.get("mew", 2.0) + 2.0))
         kw["zorder"] = 9
+    elif kw.get("mfc") == "none":  # open markers above the crosses: a cross shows through, the outline stays
+        kw["zorder"] = 10
     artists = ax.plot(xs, ys, label=label, clip_on=False, **{"zorder": 7, **kw})
     if prefix in ("fastest", "min") and on_grid_edge(ds, prefix, x, y):
         ax.plot(xs, ys, "o", ms=14, mfc="none", mec=kw.get("color", "black"), mew=1.2, zorder=8, clip_on=False)
