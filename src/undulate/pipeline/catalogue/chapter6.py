@@ -187,7 +187,7 @@ FIGURES = [
         "λ and A (the model's lines are the preferred λ0 and A0, the fits the emergent λ and A; the "
         "axes name both), the peak angle of attack ψ_max with the measurements (squares), the mean angle ψ̄ and "
         "COT_opt/COT_max. The narrow λ_opt band follows the fit while λ_max sits below it; the measured "
-        "A and ψ_max correspond to U/Umax ≈ 0.3–0.65, except a ψ_max at the lowest µ a few degrees below the "
+        "A and ψ_max correspond to U/Umax ≈ 0.3–0.65, except the ψ_max at µ ≈ 0.01 Pa s, a few degrees below the "
         "0.3 level (thesis: every measurement inside the band); ψ_max of the fastest waveform exceeds 90°, its "
         "ψ̄ ≈ 50°, the optimal ψ̄ lower (thesis: 20–35°; the sidecar gives ours).",
         chapter=6,
