@@ -2,6 +2,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
+from figures.synthetic_data import synthetic_convergence_lines
 from undulate.analysis import convergence as conv
 
 
@@ -115,3 +116,17 @@ def test_retried_run_at_other_dt_counts_as_failed():
     assert conv.resolution_changed(ds).tolist() == [False, True, False, False]
     assert conv.failed_mask(ds)[1]
     assert not conv.failed_mask(ds, check_resolution=False)[1]
+
+
+def test_the_n_fit_leaves_out_points_held_at_their_orders_dt_error():
+    """Errors 5 Δt^k + 3 N^-2 with Δt_min = 2e-3: k = 2's N line stops at its Δt error 2e-5 beyond N = 250
+    (Fig 3.8F's k = 2 in ε_W).  Those points measure Δt; without them the pooled N fit finds the exponent 2
+    (with them 1.84, r² 0.94)."""
+    from undulate.analysis.products import chapter3
+
+    an = chapter3.convergence({"convergence": synthetic_convergence_lines(dts=(1e-2, 5e-3, 2e-3))}, {})
+    fit = an.sel(iterate=1)
+    assert fit["space_slope"].values == pytest.approx(2.0, abs=0.02)
+    assert np.all(fit["space_fit_r2"].values > 0.99)
+    # only k = 2's point at N = 500 is left out: k = 2, 3, 4, 5 at N = 125, 250, 500 less that one
+    assert np.all(fit["space_fit_n_points"].values == 11)

@@ -263,6 +263,10 @@ DEFAULT_BOUNDS = {"R": 1e-2, "U": 1e-3, "W": 1e-3}
 QUANTITIES = tuple(METRICS)  # ("R", "U", "W")
 #: within this factor of the reference's 1/N the space error measures the reference itself
 REFERENCE_RESOLUTION_FACTOR = 2.0
+#: a point of the N line whose error is less than this factor above its order's Δt error at Δt_min (the
+#: time line's point at (Δt_min, N_max), which differs from the reference only in k) is held at that
+#: error: it measures Δt, not N, and is left out of the N fit (Fig 3.8F: k = 2's ε_W stops at 2.6e-7)
+TIME_LIMITED_FACTOR = 2.0
 
 
 def point_column(ds, name, default=None) -> np.ndarray:
@@ -375,11 +379,12 @@ def _fit_lines(
                     out[_fit_key("time", name)][ki, q] = value
                 finite = np.isfinite(es)
                 out["bound_met_time_line"][ki, q] = float(np.all(es[finite] <= bounds[m])) if finite.any() else np.nan
-            # space line: ε(1/N) at Δt_min
+            # space line: ε(1/N) at Δt_min, without the points held at this order's Δt error
             sel = np.flatnonzero(lines["space"] & (k == kk) & ~failed)
             if len(sel) and kk >= space_fit_min_k:
                 hs, es = 1.0 / N[sel], e[sel]
                 usable = hs >= REFERENCE_RESOLUTION_FACTOR * (1.0 / N[ref]) * (1 - 1e-9)
+                usable &= ~(es < TIME_LIMITED_FACTOR * _time_error_at_dt_min(e, lines, k == kk, failed))
                 if usable.sum() >= 2:
                     sat = detect_saturation(hs[usable], es[usable], min_slope=min_slope)
                     if sat.fit is not None and sat.power_law.sum() >= 2:
@@ -390,6 +395,13 @@ def _fit_lines(
             out["saturation_n_points"][q] = len(plateau_e)
         for name, value in zip(_FIT_FIELDS, _fit_values(fit_power_law(pooled_h, pooled_e))):
             out[_fit_key("space", name)][q] = value
+
+
+def _time_error_at_dt_min(e, lines, order, failed) -> float:
+    """An order's error at the crossing of the two lines (Δt_min, N_max): its Δt error at Δt_min, the floor
+    its N line cannot fall below (0 where that run failed or is the reference itself)."""
+    at = np.flatnonzero(lines["time"] & lines["space"] & order & ~failed)
+    return float(e[at[0]]) if len(at) and np.isfinite(e[at[0]]) else 0.0
 
 
 def _bound_met_space_line(out: dict[str, Any], errs, columns, lines, N_grid, failed, bounds) -> None:
@@ -430,7 +442,8 @@ def convergence_study(
     Space line: the points at Δt = Δt_min; the power law ε ∝ (1/N)^β is fitted on the pooled
     power-law points of every k ≥ ``space_fit_min_k`` (k = 1's Δt_min time error is a floor, Fig
     3.8F), leaving out points within a factor 2 of the reference's 1/N, where ε(h) ∝ h^β − h_ref^β
-    measures the reference rather than the convergence.
+    measures the reference rather than the convergence, and points less than
+    :data:`TIME_LIMITED_FACTOR` above their order's Δt error at Δt_min, which measure Δt.
 
     Returns plain numpy values keyed by the variable names of :func:`convergence`.
     """

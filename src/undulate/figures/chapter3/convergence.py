@@ -10,7 +10,7 @@ from typing import Any
 
 import numpy as np
 
-from ...analysis.convergence import REFERENCE_RESOLUTION_FACTOR, convergence_study
+from ...analysis.convergence import REFERENCE_RESOLUTION_FACTOR, TIME_LIMITED_FACTOR, convergence_study
 from ...analysis.expectations.chapter3 import (
     THESIS_RUNTIME_N,
     THESIS_SATURATION,
@@ -34,10 +34,6 @@ THESIS_N = THESIS_RUNTIME_N
 N_TICK_DECADES = 0.15
 #: the figure's height (inches): 4.9 with the Δt panels' slope blocks inside them, plus room for them above
 FIG_HEIGHT = 5.4
-#: a pooled order k of an N fit is limited by Δt when its error at the fit's finest N is less than this
-#: factor above its Δt error at Δt_min (the Δt line's point at N_max, where only the order differs from
-#: the reference's): its N-line points stop falling there
-TIME_LIMITED_FACTOR = 2.0
 #: how far (points) the note on a Δt-limited order stands off its line: a 3-line note is wider than the
 #: line is straight, and 4 points off its middle it touched the line's higher end
 LIMITED_NOTE_GAP = 8.0
@@ -412,11 +408,12 @@ def _place_limited_notes(panels: _Panels) -> None:
 
 
 def _time_limited(panels: _Panels, m: str, fit: dict) -> dict:
-    """{k: its Δt error at Δt_min} of the orders the N fit of ``m`` pools whose N-line error at the fit's
-    finest N is within :data:`TIME_LIMITED_FACTOR` of that Δt error: their points stop falling with N there.
+    """{k: its Δt error at Δt_min} of the orders ≥ ``space_fit_min_k`` whose N-line error at the fit's
+    finest N is within :data:`~undulate.analysis.convergence.TIME_LIMITED_FACTOR` of that Δt error: their
+    points stop falling with N there, and the analysis leaves those points out of the fit.
 
     The Δt error of an order at Δt_min is its point on the Δt line at (Δt_min, N_max): it differs from the
-    reference only in k.  Which orders the fit pools is the analysis' choice (``space_fit_min_k``)."""
+    reference only in k."""
     an, dt, N, k = panels.an, panels.dt, panels.N, panels.k
     e = an["error"].sel(quantity=m).values
     ok = ~panels.failed
@@ -434,7 +431,7 @@ def _time_limited(panels: _Panels, m: str, fit: dict) -> dict:
 
 def _time_limited_note(limited: dict, fit: dict, min_k: int, letter: str) -> str:
     """Which points an N fit pools and which of its orders stop at their Δt error at Δt_min (its point on
-    the Δt panel ``letter``), so that its r² is low."""
+    the Δt panel ``letter``): the fit leaves out their points there (and, if still low, its r²)."""
     n_lo, n_hi = round(1.0 / fit["h_max"]), round(1.0 / fit["h_min"])
     one = len(limited) == 1
     ks = ", ".join(str(kk) for kk in limited)
@@ -445,7 +442,7 @@ def _time_limited_note(limited: dict, fit: dict, min_k: int, letter: str) -> str
         [
             f"fit: k ≥ {min_k}, N = {n_lo}–{n_hi};",
             f"k = {ks} stop{'s' if one else ''} at {'its' if one else 'their'} Δt error",
-            f"({errors}{', ' + letter if letter else ''}){why}",
+            f"({errors}{', ' + letter if letter else ''}): left out there{why}",
         ]
     )
 
