@@ -130,3 +130,4 @@ def test_the_n_fit_leaves_out_points_held_at_their_orders_dt_error():
     assert np.all(fit["space_fit_r2"].values > 0.99)
     # only k = 2's point at N = 500 is left out: k = 2, 3, 4, 5 at N = 125, 250, 500 less that one
     assert np.all(fit["space_fit_n_points"].values == 11)
+    assert np.all(fit["space_fit_k_min"].values == 2)  # k = 2 keeps N = 125 and 250, so it is still pooled

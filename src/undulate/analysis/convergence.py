@@ -339,6 +339,7 @@ def _empty_study(n_point: int, n_k: int, n_N: int, subset: np.ndarray, failed: n
         **{_fit_key("space", name): np.full(len(QUANTITIES), np.nan) for name in _FIT_FIELDS},
         "mean_time_slope": np.full(n_k, np.nan),
         "mean_space_slope": np.nan,
+        "space_fit_k_min": np.full(len(QUANTITIES), np.nan),
         "saturation": np.full(len(QUANTITIES), np.nan),
         "saturation_n_points": np.zeros(len(QUANTITIES), int),
         "bound_met_time_line": nan_k_q.copy(),
@@ -390,6 +391,7 @@ def _fit_lines(
                     if sat.fit is not None and sat.power_law.sum() >= 2:
                         pooled_h.extend(hs[usable][sat.power_law].tolist())
                         pooled_e.extend(es[usable][sat.power_law].tolist())
+                        out["space_fit_k_min"][q] = np.fmin(out["space_fit_k_min"][q], kk)
         if plateau_e:
             out["saturation"][q] = float(np.mean(plateau_e))
             out["saturation_n_points"][q] = len(plateau_e)

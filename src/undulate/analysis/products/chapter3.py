@@ -137,6 +137,7 @@ _CONVERGENCE_VARS = {
     ),
     "space_fit_prefactor": (("iterate", "quantity"), "1", "prefactor C of error = C (1/N)^slope"),
     "space_fit_n_points": (("iterate", "quantity"), "1", "points in the pooled space fit"),
+    "space_fit_k_min": (("iterate", "quantity"), "1", "smallest BDF order k with points in the pooled space fit"),
     "space_fit_h_min": (("iterate", "quantity"), "1", "smallest 1/N in the space fit"),
     "space_fit_h_max": (("iterate", "quantity"), "1", "largest 1/N in the space fit"),
     "space_fit_r2": (("iterate", "quantity"), "1", "coefficient of determination of the space fit"),

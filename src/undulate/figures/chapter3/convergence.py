@@ -221,12 +221,13 @@ def _draw_error_panel(ax, panels: _Panels, kind: str, m: str) -> None:
         )
         # the label stays one line to fit beside its line; which points entered is in the heading
         panels.slope_labels.append((ax, fit_line, f"slope −{fit['slope']:.2f}" + _r2_text(fit)))
-        panels.fit_ranges[m] = _space_fit_range(fit, panels.space_min_k)
+        pooled_k = _pooled_k_min(an, m, panels.space_min_k)
+        panels.fit_ranges[m] = _space_fit_range(fit, pooled_k)
         panels.drawn.add("fit")
         limited = _time_limited(panels, m, fit)
         if limited:
             panels.time_limited[m] = {str(kk): err for kk, err in limited.items()}
-            text = _time_limited_note(limited, fit, panels.space_min_k, panels.time_panel.get(m, ""))
+            text = _time_limited_note(limited, fit, pooled_k, panels.time_panel.get(m, ""))
             panels.limited_notes.append((ax, panels.k_lines[ax, min(limited)], text))
     ax.axhline(panels.bounds[m], color="black", ls="--", lw=0.9)
     ax.set_xscale("log")
@@ -541,6 +542,15 @@ def _space_fit_min_k(an) -> int:
     options = json.loads(options) if isinstance(options, str) else dict(options)
     default = inspect.signature(convergence_study).parameters["space_fit_min_k"].default
     return int(options.get("space_fit_min_k", default))
+
+
+def _pooled_k_min(an, m: str, default: int) -> int:
+    """The smallest order k whose points the analysis pooled into the N fit of ``m`` (an order whose points
+    all sit at its Δt error drops out), else ``default`` (a product without the record)."""
+    if "space_fit_k_min" not in an:
+        return default
+    value = float(an["space_fit_k_min"].sel(quantity=m))
+    return int(value) if math.isfinite(value) else default
 
 
 def _space_fit_range(fit: dict, min_k: int) -> str:

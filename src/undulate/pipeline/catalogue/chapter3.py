@@ -111,8 +111,10 @@ FIGURES = [
         caption="Errors in R, U and W against Δt (N = 1000) and N (Δt = 1e-4) per BDF order k, with Newton "
         "iteration and the exact Jacobian (thesis: Picard iteration).  Each fitted slope carries its r², the "
         "Δt panels' slopes in one block naming each k: first order for k = 1 and second order for k = 2 in "
-        "time, about second order in N (thesis: 1.00 and 2.06–2.08 in time, 2.18 in space).  The N panels "
-        "leave out the reference's own N (its error against itself is only the time error), as the fits do.  "
+        "time; in N at least second order, each quantity's slope printed on its panel (thesis: 1.00 and "
+        "2.06–2.08 in time, 2.18 in space).  The N panels leave out the reference's own N (its error against "
+        "itself is only the time error), as the fits do, and the fits leave out the points held at their "
+        "order's Δt error (named on the panel; docs/CHOICES.md E20).  "
         "The Δt panels show no plateau at the thesis's saturation levels (thesis: 2.81e-4, 1.71e-5 and "
         "5.32e-8, its solver's tolerances, §3.5.2); the note under the panels gives them beside our smallest "
         "errors.",
