@@ -170,7 +170,7 @@ FIGURES = [
         {"inference": analysis("material_inference")},
         caption="D_I/D against µ along the fitted gait for several E at ξ = 1e-2 s and several ξ at E = 1e5 Pa, "
         "with the transition points µ_ip (dots) and the experimental µ̄_ip (dashed); E and ξ against "
-        "µ_ip, giving E at ξ = 1e-2 s and ξ at E = 1e5 Pa, printed in panel D (thesis: 10^5.42 Pa and "
+        "µ_ip, giving E at ξ = 1e-2 s (printed in panel C) and ξ at E = 1e5 Pa (panel D) (thesis: 10^5.42 Pa and "
         "10^−1.7 s; the S8 grid steps 0.2 decades); the log error log µ_ip − log µ̄_ip over (E, ξ) with its "
         "zero line of constant η (thesis: 10^3.35 Pa s) and the free fit's slope (thesis: −1, E44); D_I/D for "
         "the grid body nearest to E = 10^5.2 Pa, ξ = 10^−1.8 s, whose µ_ip falls on µ̄_ip.",
