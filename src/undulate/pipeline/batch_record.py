@@ -9,12 +9,12 @@ from __future__ import annotations
 
 import hashlib
 import json
-import math
 import os
 from pathlib import Path
 from typing import Any, Callable, Mapping
 
 from ..model.parameters import NUMERICS_VERSION
+from .io import finite_or_none  # re-exported: the store writes a record's scalars with it
 
 __all__ = [
     "FORMAT",
@@ -66,15 +66,6 @@ def record_bytes(body: Mapping[str, Any]) -> bytes:
     """A batch record as stored: one line of JSON, then ``blake2b:<hex of that line's bytes>``."""
     line = json.dumps(body, sort_keys=True, separators=(",", ":"), allow_nan=False, ensure_ascii=True).encode()
     return line + b"\n" + _TRAILER + _bytes_digest(line) + b"\n"
-
-
-def finite_or_none(value: Any) -> float | None:
-    """A scalar as a record stores it: a finite float, else None (JSON null)."""
-    try:
-        value = float(value)
-    except (TypeError, ValueError):
-        return None
-    return value if math.isfinite(value) else None
 
 
 def record_body(raw: bytes, bad: Callable[[str], CorruptBatch]) -> dict[str, Any]:

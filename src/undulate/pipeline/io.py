@@ -133,6 +133,15 @@ def _json_default(obj: Any) -> Any:
     raise TypeError(f"cannot serialise {type(obj).__name__} to JSON")
 
 
+def finite_or_none(value: Any) -> float | None:
+    """A scalar (a number or a 0-d array) as JSON stores it: a finite float, else None (JSON null)."""
+    try:
+        value = float(value)
+    except (TypeError, ValueError):
+        return None
+    return value if math.isfinite(value) else None
+
+
 def clean_nonfinite(obj: Any) -> Any:
     """Replace NaN/inf by None so the JSON is standard (strict parsers reject NaN)."""
     if isinstance(obj, float) and not math.isfinite(obj):

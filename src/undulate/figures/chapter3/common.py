@@ -8,6 +8,7 @@ from typing import Any
 
 import numpy as np
 
+from ...pipeline.io import finite_or_none
 from .. import style
 
 T_LABEL = r"$t\,/\,T$"
@@ -52,9 +53,3 @@ def median_newton_per_step(sweep, it, failed) -> dict:
         for flag, name in ((True, "iterate"), (False, "no_iterate"))
         if ((it == flag) & ~failed).any()
     }
-
-
-def finite_or_none(value) -> float | None:
-    """A number for a sidecar: the float, or None where it is not finite (JSON has no NaN)."""
-    value = float(value)
-    return value if math.isfinite(value) else None

@@ -23,12 +23,6 @@ MU_LABEL = r"$\mu\,/\,\mu_0$"
 LEVEL_LABEL = r"$U\,/\,U_\mathrm{max}$"
 
 
-def json_number(value) -> float | None:
-    """A scalar as a JSON number (None for NaN)."""
-    v = float(np.asarray(value).item() if hasattr(value, "values") else value)
-    return v if math.isfinite(v) else None
-
-
 def six_panels(stacked: str = "", height: float = 9.0):
     """The 3 × 2 layout of the Chapter 5 figures; the panel named ``stacked`` is two axes sharing x.
 

@@ -12,8 +12,9 @@ import xarray as xr
 from ...analysis.expectations.chapter5 import (
     THESIS_FREQUENCY_5_1,
 )
+from ...pipeline.io import finite_or_none
 from .. import FigureResult, maps, style
-from .common import F_LABEL, F_RANGE, GREEN, RED, YELLOW, json_number, log_x, n_failed_of, six_panels
+from .common import F_LABEL, F_RANGE, GREEN, RED, YELLOW, log_x, n_failed_of, six_panels
 
 __all__ = ["fig5_1"]
 
@@ -130,13 +131,13 @@ def fig5_1(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     f_lines = ax_f.get_lines() + twin_f.get_lines()  # F's legend clear of the three curves (was fixed at the left)
     style.place_clear(ax_f, lambda loc: ax_f.legend(handles=f_lines, loc=loc, fontsize=6.5), make_room=True)
     info = {
-        "f_max": json_number(fm["f_max"]),
-        "U_max_over_U_c": json_number(fm["U_max_rel"]),
-        "x_c": json_number(fm.attrs["x_c"]),
-        "a_c": json_number(fm.attrs["a_c"]),
-        "b_c": json_number(fm.attrs["b_c"]),
-        "f_min_at_beta_panel": json_number(fm["f_min"].sel(beta=float(fm.attrs["beta_panel"]))),
-        "MET_at_f_min_smallest_beta": json_number(fm["MET_at_f_min"].values[fm["beta"].values > 0][0]),
+        "f_max": finite_or_none(fm["f_max"]),
+        "U_max_over_U_c": finite_or_none(fm["U_max_rel"]),
+        "x_c": finite_or_none(fm.attrs["x_c"]),
+        "a_c": finite_or_none(fm.attrs["a_c"]),
+        "b_c": finite_or_none(fm.attrs["b_c"]),
+        "f_min_at_beta_panel": finite_or_none(fm["f_min"].sel(beta=float(fm.attrs["beta_panel"]))),
+        "MET_at_f_min_smallest_beta": finite_or_none(fm["MET_at_f_min"].values[fm["beta"].values > 0][0]),
         "characteristic": str(fm.attrs.get("characteristic", "")),
         "thesis_f_max": THESIS_FREQUENCY_5_1["f_max"],
         "thesis_U_max_over_U_c": THESIS_FREQUENCY_5_1["U_max"],

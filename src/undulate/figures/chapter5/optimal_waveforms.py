@@ -15,6 +15,7 @@ from ...analysis.expectations.chapter5 import (
     A_MAX_CHANGE_THESIS,
     A_MAX_CHANGE_TOL,
 )
+from ...pipeline.io import finite_or_none
 from .. import FigureResult, style
 from .common import (
     BLUE,
@@ -23,7 +24,6 @@ from .common import (
     GREEN,
     MU_LABEL,
     RED,
-    json_number,
     level_colourbar,
     level_colours,
     log_x,
@@ -465,12 +465,12 @@ def fig5_3(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         fontsize=7,
     )
     info = {
-        "f_max": json_number(capped["f_max"]),
-        "a_c": json_number(a_c),
-        "b_c": json_number(b_c),
-        "power_limited_from": json_number(edge),
-        "x_c": json_number(fw.attrs.get("x_c", 1.0)),
-        "psi_fastest_deg_mean_unlimited": json_number(np.nanmean(capped["fastest_psi_deg"].values[~limited]))
+        "f_max": finite_or_none(capped["f_max"]),
+        "a_c": finite_or_none(a_c),
+        "b_c": finite_or_none(b_c),
+        "power_limited_from": finite_or_none(edge),
+        "x_c": finite_or_none(fw.attrs.get("x_c", 1.0)),
+        "psi_fastest_deg_mean_unlimited": finite_or_none(np.nanmean(capped["fastest_psi_deg"].values[~limited]))
         if (~limited).any()
         else None,
         "free_fastest_grid_edge": [str(v) for v in fw["fastest_grid_edge"].sel(limit="free").values],
@@ -513,10 +513,10 @@ def fig5_7(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     fig.suptitle(_fig5_7_header(a_spread, cot_change), fontsize=7)
     place_legends()
     info = {
-        "lam0_max": [json_number(v) for v in vw["fastest_lam0"].values],
-        "A_max_spread": json_number(a_spread),
-        "opt_COT_rel_change_across_mu": [json_number(v) for v in cot_change],
-        "U_max_rel_end": json_number(vw["U_max_rel"].values[-1]),
+        "lam0_max": [finite_or_none(v) for v in vw["fastest_lam0"].values],
+        "A_max_spread": finite_or_none(a_spread),
+        "opt_COT_rel_change_across_mu": [finite_or_none(v) for v in cot_change],
+        "U_max_rel_end": finite_or_none(vw["U_max_rel"].values[-1]),
         "fastest_grid_edge": [str(v) for v in vw["fastest_grid_edge"].values],
         **_switch_info(vw),
     }
@@ -563,14 +563,14 @@ def _switch_info(vw: xr.Dataset) -> dict:
     def where(flag):
         f = flag.transpose("mu_rel", "level")
         return [
-            {"mu_rel": json_number(vw["mu_rel"].values[i]), "level": json_number(vw["level"].values[j])}
+            {"mu_rel": finite_or_none(vw["mu_rel"].values[i]), "level": finite_or_none(vw["level"].values[j])}
             for i, j in zip(*np.nonzero(f.values))
         ]
 
     return {
         "optimum_branch_switches": where(vw["opt_switch"]),
         "optimum_not_unique": where(~vw["opt_unique"].astype(bool)),
-        "rival_tol": json_number(vw.attrs.get("rival_tol", math.nan)),
+        "rival_tol": finite_or_none(vw.attrs.get("rival_tol", math.nan)),
     }
 
 
@@ -588,10 +588,10 @@ def fig5_8(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     share = vw["opt_D_I_share"]
     info = {
         "D_I_share_low_mu": {
-            f"{lv:g}": json_number(v) for lv, v in zip(vw["level"].values, share.isel(mu_rel=0).values)
+            f"{lv:g}": finite_or_none(v) for lv, v in zip(vw["level"].values, share.isel(mu_rel=0).values)
         },
         "D_I_share_high_mu": {
-            f"{lv:g}": json_number(v) for lv, v in zip(vw["level"].values, share.isel(mu_rel=-1).values)
+            f"{lv:g}": finite_or_none(v) for lv, v in zip(vw["level"].values, share.isel(mu_rel=-1).values)
         },
         **_switch_info(vw),
     }

@@ -9,8 +9,9 @@ from typing import Mapping, Sequence
 import numpy as np
 import xarray as xr
 
+from ...pipeline.io import finite_or_none
 from .. import FigureResult, style
-from .common import BLUE, RED, YELLOW, decade_number, json_number
+from .common import BLUE, RED, YELLOW, decade_number
 
 __all__ = ["ext5_pareto"]
 
@@ -214,9 +215,9 @@ def ext5_pareto(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult
         "takeaway": takeaway,
         "bases": SAVING_BASES,
         "fixed_waveform": str(pa.attrs.get("fixed_waveform", "observed")),
-        "bmr_fraction": json_number(pa.attrs.get("bmr_fraction", 0.1)),
+        "bmr_fraction": finite_or_none(pa.attrs.get("bmr_fraction", 0.1)),
         **_pareto_gains(pa, panels, cases),
-        "targets": [json_number(v) for v in targets],
+        "targets": [finite_or_none(v) for v in targets],
         "y_scale": "log",
         "y_limits": [float(v) for v in y_lim],
         "y_fitted_from_speed": fit_from,
@@ -257,12 +258,12 @@ def _pareto_site_panel(ax, pa: xr.Dataset, site: str, cases, fit_from: float, x_
                 ends.append((strategy, case, end))
             at = [float(np.interp(t, speed[shown], ratio[shown], left=np.nan, right=np.nan)) for t in targets]
             ax.plot(targets, at, **TARGET_MARKER, **STRATEGY_STYLES[strategy])
-            ratios[f"{strategy}/{case}"] = [json_number(v) for v in at]
+            ratios[f"{strategy}/{case}"] = [finite_or_none(v) for v in at]
         with np.errstate(invalid="ignore", divide="ignore"):
             refined = sub["refined_COT"].sel(case=case).values / np.interp(targets, speed, joint)
         if np.isfinite(refined).any():
             ax.plot(targets, refined, ls="", **STAR_STYLES[case])
-            ratios[f"refined_joint/{case}"] = [json_number(v) for v in refined]
+            ratios[f"refined_joint/{case}"] = [finite_or_none(v) for v in refined]
     ax.axhline(1.0, **RATIO_ONE_LINE)
     ax.set_xlim(x_low, 1.0)
     ax.set_xlabel(r"$U\,/\,U_\mathrm{top}$")
@@ -364,12 +365,12 @@ def _pareto_gains(pa: xr.Dataset, panels, cases) -> dict:
     """The sidecar's gains of the product (the refined joint optima over each strategy's grid front)."""
     return {
         "gain_vs_frequency": {
-            f"{s}/{c}": [json_number(v) for v in pa["gain_frequency"].sel(site=s, case=c).values]
+            f"{s}/{c}": [finite_or_none(v) for v in pa["gain_frequency"].sel(site=s, case=c).values]
             for s in panels
             for c in cases
         },
         "gain_vs_waveform": {
-            f"{s}/{c}": [json_number(v) for v in pa["gain_waveform"].sel(site=s, case=c).values]
+            f"{s}/{c}": [finite_or_none(v) for v in pa["gain_waveform"].sel(site=s, case=c).values]
             for s in panels
             for c in cases
         },

@@ -13,8 +13,9 @@ from ...analysis.expectations.chapter5 import (
     THESIS_FASTEST_5_5,
     THESIS_FASTEST_SPEED_1E4,
 )
+from ...pipeline.io import finite_or_none
 from .. import FigureResult, maps, style
-from .common import LEVEL_LABEL, RED, decade_number, json_number
+from .common import LEVEL_LABEL, RED, decade_number
 
 __all__ = ["fig5_2", "fig5_5"]
 
@@ -301,13 +302,13 @@ def fig5_2(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     style.place_clear(ax_f, lambda loc: ax_f.legend(loc=loc, fontsize=7, handlelength=1.5), make_room=True)
     info = {
         **where,
-        "lam0_max": json_number(wm["fastest_lam0"]),
-        "c0_max": json_number(wm["fastest_c0"]),
-        "psi_at_fastest_deg": json_number(wm["fastest_psi_mean"] * 180 / np.pi),
-        "lam0_min": json_number(wm["min_lam0"]),
-        "c0_min": json_number(wm["min_c0"]),
-        "U_min_over_U_max": json_number(u_min),
-        "COT_opt_rel": {f"{lv:g}": json_number(v) for lv, v in zip(levels, wm["opt_COT_rel"].values)},
+        "lam0_max": finite_or_none(wm["fastest_lam0"]),
+        "c0_max": finite_or_none(wm["fastest_c0"]),
+        "psi_at_fastest_deg": finite_or_none(wm["fastest_psi_mean"] * 180 / np.pi),
+        "lam0_min": finite_or_none(wm["min_lam0"]),
+        "c0_min": finite_or_none(wm["min_c0"]),
+        "U_min_over_U_max": finite_or_none(u_min),
+        "COT_opt_rel": {f"{lv:g}": finite_or_none(v) for lv, v in zip(levels, wm["opt_COT_rel"].values)},
         "fastest_grid_edge": str(wm["fastest_grid_edge"].values),
     }  # "" = interior (analysis.optima.grid_edge)
     return FigureResult(fig, info, n_failed=n_failed)
@@ -327,7 +328,7 @@ def _operating_point(wm: xr.Dataset, fm: xr.Dataset | None) -> tuple[str, dict]:
     f/f_c = a/a_c when b/a = b_c/a_c) or that it lies off that line; without it, that this is the thesis
     code's point, where Fig 5.1 does not put f_c by default.  Returns (header, the sidecar's numbers)."""
     a, b = float(wm.attrs.get("a", math.nan)), float(wm.attrs.get("b", math.nan))
-    info: dict = {"a": json_number(a), "b": json_number(b)}
+    info: dict = {"a": finite_or_none(a), "b": finite_or_none(b)}
     if not (math.isfinite(a) and math.isfinite(b)):
         return "", info
     lines = [f"computed at (a, b) = ({_power_of_ten(a)}, {_power_of_ten(b)})"]
@@ -339,7 +340,7 @@ def _operating_point(wm: xr.Dataset, fm: xr.Dataset | None) -> tuple[str, dict]:
             lines += ["by default Fig 5.1 puts its $f_c$ on the regime I/II boundary, not here", CHOICES_F_C]
         return "\n".join(lines), info
     a_c, b_c = float(fm.attrs["a_c"]), float(fm.attrs["b_c"])
-    info.update(fig5_1_a_c=json_number(a_c), fig5_1_b_c=json_number(b_c))
+    info.update(fig5_1_a_c=finite_or_none(a_c), fig5_1_b_c=finite_or_none(b_c))
     theirs = f"Fig 5.1's $(a_c, b_c)$ = ({a_c:.3g}, {b_c:.3g})"
     if np.allclose((a, b), (a_c, b_c), rtol=SAME_POINT_RTOL, atol=0.0):
         info["f_over_f_c"] = 1.0
@@ -368,11 +369,11 @@ def fig5_5(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         # the basal rate of E/F, as the analysis normalised it (Fig 5.2E states its own)
         axes[4 + column].set_title(_bmr_title(vw), fontsize=7, loc="left", x=0.06)
         info[f"mu_rel={mu:g}"] = {
-            "lam0_max": json_number(sub["fastest_lam0"]),
-            "c0_max": json_number(sub["fastest_c0"]),
-            "c_max": json_number(sub["fastest_c_mean"]),
-            "lam0_min": json_number(sub["min_lam0"]),
-            "c0_min": json_number(sub["min_c0"]),
+            "lam0_max": finite_or_none(sub["fastest_lam0"]),
+            "c0_max": finite_or_none(sub["fastest_c0"]),
+            "c_max": finite_or_none(sub["fastest_c_mean"]),
+            "lam0_min": finite_or_none(sub["min_lam0"]),
+            "c0_min": finite_or_none(sub["min_c0"]),
             "fastest_grid_edge": str(sub["fastest_grid_edge"].values),
         }
     fig.supxlabel(_fastest_note(vw, y), fontsize=7)

@@ -10,8 +10,9 @@ import numpy as np
 import xarray as xr
 
 from ...model.results import usable
+from ...pipeline.io import finite_or_none
 from .. import FigureResult, maps, style
-from .common import BLUE, MU_LABEL, json_number, log_x, n_failed_of, six_panels
+from .common import BLUE, MU_LABEL, log_x, n_failed_of, six_panels
 
 __all__ = ["fig5_4", "fig5_6"]
 
@@ -115,9 +116,9 @@ def fig5_4(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
             loc="lower center", bbox_to_anchor=(0.5, 1.0), ncols=3, fontsize=6.5, handlelength=1.2, columnspacing=1.0
         )
     info = {
-        "COT_rise_fixed": json_number(fa["COT_path"].sel(adapted=False, beta=0.0).values[-1]),
-        "COT_rise_adapted": json_number(fa["COT_path"].sel(adapted=True, beta=0.0).values[-1]),
-        "COT_ratio_end": json_number(fa["COT_ratio"].sel(beta=0.0).values[-1]),
+        "COT_rise_fixed": finite_or_none(fa["COT_path"].sel(adapted=False, beta=0.0).values[-1]),
+        "COT_rise_adapted": finite_or_none(fa["COT_path"].sel(adapted=True, beta=0.0).values[-1]),
+        "COT_ratio_end": finite_or_none(fa["COT_ratio"].sel(beta=0.0).values[-1]),
     }
     return FigureResult(fig, info, n_failed=n_failed + n_failed_of(fa, "n_failed_path"))
 
@@ -182,10 +183,10 @@ def fig5_6(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
         "points": [
             {
                 "label": labels[i],
-                "lam0": json_number(points["lam0"].values[i]),
-                "c0": json_number(points["c0"].values[i]),
-                "a": json_number(points["a"].values[i]),
-                "b": json_number(points["b"].values[i]),
+                "lam0": finite_or_none(points["lam0"].values[i]),
+                "c0": finite_or_none(points["c0"].values[i]),
+                "a": finite_or_none(points["a"].values[i]),
+                "b": finite_or_none(points["b"].values[i]),
                 "grid_edge": edges[i],
             }
             for i in order
