@@ -6,10 +6,11 @@ The showcase (Fig 3.5 swimmer) at the default numerics (N = 129, Δt = 0.01, k =
 final state:
 
   combine ×5      the four BDF history parts and the predictor (undulate.model.integrator.combine)
-  rebuild         r from θ and the strains (one per Newton iteration and one for the predictor)
-  wave κ0         the preferred curvature at the N − 2 interior nodes (actuation.wave_value)
+  rebuild         the predictor's frame (cos θ, sin θ) and r from θ and the strains (rod.rebuild)
+  Newton frame    the same after a Newton update: the frame rotated by δθ (rod.rotate_frame), r rebuilt
+  wave κ0         the preferred curvature at the N − 2 interior nodes (integrator.target_curvature)
   assemble        residual and exact banded Jacobian (Eqs. 3.83–3.84)
-  band LU + solve the pivoted banded LU and the two triangular solves
+  band LU + solve the pivoted banded LU with the forward elimination, and the back substitution
   LAPACK dgbsv    the same solve through scipy.linalg.lapack from Python (what a call costs there)
   strains         σ̄2, σ̄3, κ of the accepted state
   powers          the energy rates (Eqs. 3.69–3.72), evaluated only in the last period and at outputs
@@ -32,7 +33,6 @@ from numba import njit
 from scipy.linalg import lapack
 
 from undulate.model import banded, energy_rates, integrator, rod
-from undulate.model.actuation import wave_value
 from undulate.model.parameters import make_parameters
 from undulate.model.solver import _BDF_TABLE, _Integrator
 
@@ -50,10 +50,17 @@ def _rebuild_loop(calls, q, s2, s3, h, w, cos_t, sin_t):
 
 
 @njit(cache=False)
-def _wave_loop(calls, amplitude, q0, s_inner, t, kappa0):
+def _newton_frame_loop(calls, q, delta, s2, s3, h, w, cos_t, sin_t):
+    for _ in range(calls):
+        if not rod.rotate_frame(delta, cos_t, sin_t):
+            rod.frame_trig(q, cos_t, sin_t)
+        rod.centreline(q, s2, s3, h, w, cos_t, sin_t)
+
+
+@njit(cache=False)
+def _wave_loop(calls, gait, t, sin_space, cos_space, kappa0):
     for c in range(calls):
-        for j in range(kappa0.shape[0]):
-            kappa0[j] = wave_value(amplitude[j], q0, s_inner[j], t + 1e-9 * c, 1.0)
+        integrator.target_curvature(gait, t + 1e-9 * c, sin_space, cos_space, kappa0)
 
 
 @njit(cache=False)
@@ -63,12 +70,11 @@ def _assemble_loop(calls, q, kappa0, past, alpha0, dt, system, frame, work, res,
 
 
 @njit(cache=False)
-def _lu_loop(calls, ab0, ab, pivots, rhs, x):
+def _lu_loop(calls, ab0, ab, pivots, inv_pivots, rhs, x):
     for _ in range(calls):
         ab[:, :] = ab0
         x[:] = rhs
-        banded.band_lu(ab, pivots)
-        banded.band_solve(ab, pivots, x)
+        banded.factor_and_solve(ab, pivots, inv_pivots, x)
 
 
 @njit(cache=False)
@@ -128,7 +134,8 @@ def main() -> None:
     past = rod.State(np.empty(n), -alpha0 * s2, -alpha0 * s3, -alpha0 * kap)
     integrator.combine(_BDF_TABLE[k], k, hist_q, past.q)
     kappa0 = np.empty(N - 2)
-    integrator.target_curvature(gait, 4.5, kappa0)  # a finite κ0 (np.empty could hold NaN)
+    sin_space, cos_space = integrator.space_phases(gait)
+    integrator.target_curvature(gait, 4.5, sin_space, cos_space, kappa0)  # a finite κ0 (np.empty could hold NaN)
     res, ab = np.empty(n), np.zeros((n, banded.BAND_ROWS))
     work = integrator.assembly_work(N)
     integrator.assemble(q, kappa0, past, alpha0, params.dt, rod_, frame, work, res, ab, True)
@@ -151,9 +158,9 @@ def main() -> None:
             lapack.dgbsv(KL, KU, band, rhs)
 
     mine = x.copy()
-    banded.band_lu(lu := ab0.copy(), pivots)
+    lu = ab0.copy()
     mine[:] = rhs
-    banded.band_solve(lu, pivots, mine)
+    banded.factor_and_solve(lu, pivots, np.empty(n), mine)
     theirs = lapack.dgbsv(KL, KU, band, rhs)[2]
 
     parts = {
@@ -165,8 +172,16 @@ def main() -> None:
             args.calls,
             args.repeats,
         ),
+        "Newton frame": _median_us(
+            # a Newton update of the size a converged step makes (|δθ| ~ 1e-6): the frame rotated, r rebuilt
+            lambda c: _newton_frame_loop(
+                c, q.copy(), np.full(n, 1e-6), s2, s3, rod_.h, rod_.w, cos_t.copy(), sin_t.copy()
+            ),
+            args.calls,
+            args.repeats,
+        ),
         "wave κ0": _median_us(
-            lambda c: _wave_loop(c, gait.amplitude, gait.q0, gait.s_inner, 4.5, kappa0.copy()),
+            lambda c: _wave_loop(c, gait, 4.5, sin_space, cos_space, kappa0.copy()),
             args.calls,
             args.repeats,
         ),
@@ -187,7 +202,9 @@ def main() -> None:
             args.calls,
             args.repeats,
         ),
-        "band LU + solve": _median_us(lambda c: _lu_loop(c, ab0, lu, pivots, rhs, x), args.calls, args.repeats)
+        "band LU + solve": _median_us(
+            lambda c: _lu_loop(c, ab0, lu, pivots, np.empty(n), rhs, x), args.calls, args.repeats
+        )
         - _median_us(lambda c: _copy_loop(c, ab0, lu, rhs, x), args.calls, args.repeats),
         "strains": _median_us(
             lambda c: _strains_loop(c, q, rod_, rod.Frame(cos_t, sin_t, s2.copy(), s3.copy(), kap.copy())),
@@ -201,7 +218,7 @@ def main() -> None:
         ),
     }
     lapack_us = _median_us(lapack_calls, args.calls, args.repeats)
-    per_newton = parts["assemble"] + parts["band LU + solve"] + parts["rebuild"]
+    per_newton = parts["assemble"] + parts["band LU + solve"] + parts["Newton frame"]
     per_step = 5 * parts["combine (one of 5)"] + parts["rebuild"] + parts["wave κ0"] + newton_per_step * per_newton
     per_step += parts["strains"] + powers_share * parts["powers"]
 

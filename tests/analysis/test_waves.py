@@ -457,3 +457,20 @@ def test_real_short_simulation():
         ("uT_max", 2e-2),
     ):
         assert lp[key] == pytest.approx(out[key], rel=tol, abs=1e-4), key
+
+
+@pytest.mark.parametrize("n_w, n_ref, dtype", [(51, 13, np.float64), (101, 26, np.float32), (64, 64, np.float64)])
+def test_the_time_correlation_gives_the_bits_of_scipys_fft_convolution(n_w, n_ref, dtype):
+    """The phase lag's correlation along t reproduces scipy.signal.fftconvolve exactly, so leaving that
+    module unimported changed no kinematics."""
+    from scipy.signal import fftconvolve
+
+    from undulate.analysis.waves.phase import _correlate_in_time
+
+    rng = np.random.default_rng(n_w)
+    kappa = rng.standard_normal((n_w, 33)).astype(dtype)
+    ref = rng.standard_normal((n_ref, 33)).astype(dtype)
+    expected = fftconvolve(kappa, ref[::-1], mode="valid", axes=0)
+    got = _correlate_in_time(kappa, ref)
+    assert got.shape == expected.shape and got.dtype == expected.dtype
+    assert np.array_equal(got, expected)

@@ -90,9 +90,8 @@ def test_band_lu_solves_like_a_dense_solver(dominant):
         A = _random_band_matrix(rng, n, dominant)
         b = rng.standard_normal(n)
         ab, pivots = _band(A), np.empty(n, dtype=np.int64)
-        assert banded.band_lu(ab, pivots)
         x = b.copy()
-        banded.band_solve(ab, pivots, x)
+        assert banded.factor_and_solve(ab, pivots, np.empty(n), x)
         np.testing.assert_allclose(x, np.linalg.solve(A, b), rtol=1e-10, atol=1e-12)
         swapped = bool((pivots != np.arange(n)).any())
         if dominant:
@@ -105,12 +104,14 @@ def test_band_lu_reports_a_singular_matrix():
     A = np.eye(6)
     A[2, 2] = 0.0
     A[3, 2] = 0.0
-    assert not banded.band_lu(_band(A), np.empty(6, dtype=np.int64))
+    assert not banded.factor_and_solve(_band(A), np.empty(6, dtype=np.int64), np.empty(6), np.ones(6))
 
 
-def test_band_lu_gives_the_bits_of_lapack_on_a_jacobian_of_the_showcase():
-    """The compiled LU follows dgbtf2/dgbtrs; on a real Jacobian it reproduces LAPACK's solution exactly
-    (docs/CHOICES.md, "Compiled time step")."""
+def test_band_lu_agrees_with_lapack_to_rounding_on_a_jacobian_of_the_showcase():
+    """The compiled LU follows dgbtf2/dgbtrs, multiplying by the reciprocal pivots where dgbtrs divides
+    and fusing multiply-adds: on a real Jacobian its solution solves the system as well as LAPACK's
+    (backward error), and the two differ by rounding times the condition number (docs/CHOICES.md,
+    "Compiled time step")."""
     from scipy.linalg import lapack
 
     from undulate.model import solver
@@ -126,9 +127,34 @@ def test_band_lu_gives_the_bits_of_lapack_on_a_jacobian_of_the_showcase():
     past = rod.State(np.zeros(n), np.zeros(N - 1), np.zeros(N - 1), np.zeros(N - 2))
     work = integrator.assembly_work(N)
     integrator.assemble(q, np.zeros(N - 2), past, 1.5, params.dt, system["rod"], frame, work, res, ab, True)
+    dense = np.zeros((n, n))
+    for j in range(n):
+        for i in range(max(0, j - banded.KU), min(n, j + banded.KL + 1)):
+            dense[i, j] = ab[j, banded.KV + i - j]
     _, _, expected, info = lapack.dgbsv(banded.KL, banded.KU, np.asfortranarray(ab.T), res.copy())
     assert info == 0
     pivots, x = np.empty(n, dtype=np.int64), res.copy()
-    assert banded.band_lu(ab, pivots)
-    banded.band_solve(ab, pivots, x)
-    assert np.array_equal(x, expected)
+    assert banded.factor_and_solve(ab, pivots, np.empty(n), x)
+
+    def backward_error(y):
+        return np.max(np.abs(dense @ y - res)) / (np.max(np.abs(dense)) * np.max(np.abs(y)) + np.max(np.abs(res)))
+
+    eps = np.finfo(float).eps
+    assert backward_error(x) <= max(4 * backward_error(expected), 8 * eps)
+    assert np.max(np.abs(x - expected)) <= eps * np.linalg.cond(dense) * np.max(np.abs(expected))
+    assert not np.array_equal(pivots, np.arange(n))  # the general path with interchanges ran too
+
+
+def test_the_time_steps_wave_is_the_wave_of_every_other_user():
+    """κ0 from the sines of the nodes taken once and of the time taken per step (integrator.target_curvature)
+    is Eq. 3.68 as actuation.preferred_curvature evaluates it, to rounding."""
+    from undulate.model import actuation, solver
+
+    params = make_parameters("showcase", N=65, ramp=True)
+    gait = solver._Integrator([params]).system(0)["gait"]
+    sin_space, cos_space = integrator.space_phases(gait)
+    kappa0 = np.empty(gait.s_inner.shape[0])
+    for t in (0.0, 0.37, 1.5, 4.99, 123.4):
+        integrator.target_curvature(gait, t, sin_space, cos_space, kappa0)
+        expected = actuation.preferred_curvature(params, gait.s_inner, t)
+        np.testing.assert_allclose(kappa0, expected, rtol=0, atol=16 * np.finfo(float).eps * params.A0)

@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
 from numba import njit, vectorize
 from scipy.integrate import cumulative_trapezoid
 
+from .compile_flags import FASTMATH
 from .parameters import Parameters
 
 __all__ = [
@@ -15,6 +17,8 @@ __all__ = [
     "ramp",
     "ramp_value",
     "wave_value",
+    "wave_phases",
+    "wave_from_phases",
     "curvature_wave",
     "preferred_curvature",
     "radius_profile",
@@ -31,37 +35,62 @@ def mask(s: np.ndarray, s_head: float = 0.05, s_tail: float = 0.95, width: float
     return sig_head * sig_tail
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=FASTMATH)
 def ramp_value(t: float, time: float, width: float) -> float:
     """Temporal switch-on m_t(t) = 1/(1 + exp(−(t − time)/width)) at one time (docs/CHOICES.md E5),
     written with tanh: no overflow for tiny widths."""
     return 0.5 * (1.0 + math.tanh((t - time) / (2.0 * width)))
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=FASTMATH)
 def wave_value(envelope: float, q0: float, s: float, t: float, ramp: float) -> float:
     """κ0 = m_t(t) · envelope · sin(q0 s − 2π t) (Eq. 3.68) at one node and time, with the switch-on
     factor ``ramp`` = m_t(t) (1 without the ramp): the one formula of the wave, used by the compiled
-    time step and, through :func:`curvature_wave`, by everything else."""
-    return envelope * math.sin(q0 * s - 2.0 * math.pi * t) * ramp
+    time step (through :func:`wave_from_phases`) and, through :func:`curvature_wave`, by everything else."""
+    space, time = wave_phases(q0, s, t)
+    return wave_from_phases(envelope, math.sin(space), math.cos(space), math.sin(time), math.cos(time), ramp)
 
 
-@vectorize(["float64(float64, float64, float64)"], cache=True)
+@njit(cache=True, fastmath=FASTMATH, inline="always")
+def wave_phases(q0: float, s: float, t: float) -> tuple[float, float]:
+    """The two phases of the wave, q0 s and 2π t."""
+    return q0 * s, 2.0 * math.pi * t
+
+
+@njit(cache=True, fastmath=FASTMATH, inline="always")
+def wave_from_phases(envelope, sin_space, cos_space, sin_time, cos_time, ramp):
+    """:func:`wave_value` from the sines and cosines of its phases: sin(q0 s − 2π t) = sin q0 s cos 2πt −
+    cos q0 s sin 2πt, so the time step evaluates the sines of the nodes once per run and of the time
+    once per step, not N − 2 sines per step (docs/CHOICES.md, "Compiled time step")."""
+    return envelope * (sin_space * cos_time - cos_space * sin_time) * ramp
+
+
 def _ramp(t, time, width):
     return ramp_value(t, time, width)
 
 
 def ramp(t: np.ndarray | float, time: float = 0.5, width: float = 0.1) -> np.ndarray:
     """Temporal switch-on m_t(t) = 1/(1 + exp(−(t − 0.5)/0.1)) of the thesis code (docs/CHOICES.md E5)."""
-    return _ramp(np.asarray(t, dtype=float), time, width)
+    return _ufunc(_ramp, "float64(float64, float64, float64)")(np.asarray(t, dtype=float), time, width)
 
 
-@vectorize(["float64(float64, float64, float64, float64, boolean, float64, float64)"], cache=True)
+@functools.cache
+def _ufunc(function, signature):
+    """``function`` as a compiled ufunc, built on first use: building the two ufuncs of this module
+    when it is imported cost every job 0.2 s, and most jobs evaluate neither."""
+    return vectorize([signature], cache=True)(function)
+
+
 def curvature_wave(envelope, q0, s, t, ramp_on, ramp_time, ramp_width):
     """κ0 = m_t(t) · envelope(s) · sin(q0 s − 2π t) (Eq. 3.68) as a ufunc of :func:`wave_value`.
 
     Every argument broadcasts, so one run is evaluated at many times (:func:`preferred_curvature`).
     """
+    compiled = _ufunc(_curvature_wave, "float64(float64, float64, float64, float64, boolean, float64, float64)")
+    return compiled(envelope, q0, s, t, ramp_on, ramp_time, ramp_width)
+
+
+def _curvature_wave(envelope, q0, s, t, ramp_on, ramp_time, ramp_width):
     return wave_value(envelope, q0, s, t, ramp_value(t, ramp_time, ramp_width) if ramp_on else 1.0)
 
 

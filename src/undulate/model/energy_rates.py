@@ -10,12 +10,13 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .rod import Frame, bdf_rate, node_drag_frame, state_strains
+from .compile_flags import FASTMATH
+from .rod import Frame, bdf_rate, gaps_are_small, node_drag_bisector, node_drag_frame, state_strains
 
 __all__ = ["powers", "elastic_energy"]
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=FASTMATH)
 def powers(q, kappa0, past, alpha0, dt, rod, frame, out, column):
     """Ẇ, Ḋ_I, Ḋ_F, V, V̇ of configuration ``q`` with strains ``frame`` into ``out[:, column]``;
     ``past`` holds the BDF history parts of the state (:class:`~undulate.model.rod.State`)."""
@@ -48,9 +49,15 @@ def powers(q, kappa0, past, alpha0, dt, rod, frame, out, column):
         omega = bdf_rate(alpha0, q[3 * e + 2], past_q[3 * e + 2], dt)
         d_angular += h[e] * angular[e] * (omega * omega)
     d_drag = 0.0
-    for i in range(n_node):
-        _, _, ux, uy, du = node_drag_frame(q, past_q, alpha0, dt, i, n_edge)
-        d_drag += w[i] * (Kc * (ux * ux + uy * uy) + (1.0 - Kc) * (du * du))
+    cos_t, sin_t = frame.cos_t, frame.sin_t
+    if gaps_are_small(q, n_edge):
+        for i in range(n_node):
+            _, _, ux, uy, du = node_drag_bisector(q, past_q, alpha0, dt, i, n_edge, cos_t, sin_t)
+            d_drag += w[i] * (Kc * (ux * ux + uy * uy) + (1.0 - Kc) * (du * du))
+    else:
+        for i in range(n_node):
+            _, _, ux, uy, du = node_drag_frame(q, past_q, alpha0, dt, i, n_edge)
+            d_drag += w[i] * (Kc * (ux * ux + uy * uy) + (1.0 - Kc) * (du * du))
     out[0, column] = w_dot
     out[1, column] = -d_int_bend - d_int_edge
     out[2, column] = -d_drag - d_angular
@@ -58,19 +65,19 @@ def powers(q, kappa0, past, alpha0, dt, rod, frame, out, column):
     out[4, column] = v_dot_bend + v_dot_edge
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=FASTMATH)
 def _bending_energy(hd, bend, kappa, j):
     """Twice the bending energy of interior node ``j``, B κ² ĥ (Eq. 3.69 without κ0)."""
     return hd[j] * bend[j] * (kappa[j] * kappa[j])
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=FASTMATH)
 def _edge_energy(h, shear, stretch, sigma2, sigma3, e):
     """Twice the shear and stretch energy of edge ``e``, (S2 σ̄2² + S3 σ̄3²) h (Eq. 3.69)."""
     return h[e] * (shear[e] * (sigma2[e] * sigma2[e]) + stretch[e] * (sigma3[e] * sigma3[e]))
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=FASTMATH)
 def elastic_energy(q, rod):
     """V of Eq. 3.69 (without κ0) of configuration ``q``, in the quadrature of :func:`powers`."""
     h, hd, shear, stretch, bend = rod.h, rod.hd, rod.shear, rod.stretch, rod.bend

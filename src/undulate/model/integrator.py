@@ -22,12 +22,25 @@ from collections import namedtuple
 import numpy as np
 from numba import njit
 
-from . import actuation, banded, energy_rates, rod
-from .actuation import ramp_value, wave_value
-from .banded import BAND_ROWS, KV, band_lu, band_solve
+from . import actuation, banded, compile_flags, energy_rates, rod
+from .actuation import ramp_value, wave_from_phases, wave_phases
+from .banded import BAND_ROWS, KV, factor_and_solve
+from .compile_flags import FASTMATH
 from .energy_rates import powers
 from .numba_cache import drop_stale_machine_code
-from .rod import Frame, State, bdf_rate, frame_trig, node_drag_frame, rebuild, strains
+from .rod import (
+    Frame,
+    State,
+    bdf_rate,
+    centreline,
+    frame_trig,
+    gaps_are_small,
+    node_drag_bisector,
+    node_drag_frame,
+    rebuild,
+    rotate_frame,
+    strains,
+)
 
 __all__ = [
     "STATUS_RUNNING",
@@ -72,7 +85,7 @@ Outputs = namedtuple("Outputs", "q qdot sigma2 sigma3 powers")
 AssemblyWork = namedtuple("AssemblyWork", "n2 n3 fx fy moment d3x d3y ux uy du g2 g3 v edge")
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=FASTMATH)
 def assembly_work(n_node):
     """Work arrays of :func:`assemble` for a rod of ``n_node`` nodes, allocated once per call of
     :func:`advance` rather than 14 arrays per Newton iteration (docs/CHOICES.md, "Compiled time step")."""
@@ -83,7 +96,7 @@ def assembly_work(n_node):
 
 
 # -- residual and Jacobian -----------------------------------------------------------------------
-@njit(cache=True)
+@njit(cache=True, fastmath=FASTMATH)
 def assemble(q, kappa0, past, alpha0, dt, rod, frame, work, res, ab, need_jacobian):
     """Residual R(q) of the weak form (Eqs. 3.83–3.84) and, if asked, its exact Jacobian in LU band
     storage ``ab`` (zeroed here).  ``past`` holds the BDF history parts Σ_{j≥1} α_j y_{n+1−j} of the
@@ -104,8 +117,13 @@ def assemble(q, kappa0, past, alpha0, dt, rod, frame, work, res, ab, need_jacobi
     b, Kc = rod.b, rod.Kc
     strains(q, rod, frame)
     _edge_forces(n2, n3, fx, fy, shear, stretch, b, cos_t, sin_t, sigma2, sigma3, past_s2, past_s3, alpha0, dt)
-    for i in range(w.shape[0]):
-        d3x[i], d3y[i], ux[i], uy[i], du[i] = node_drag_frame(q, past_q, alpha0, dt, i, w.shape[0] - 1)
+    n_edge = h.shape[0]
+    if gaps_are_small(q, n_edge):
+        for i in range(w.shape[0]):
+            d3x[i], d3y[i], ux[i], uy[i], du[i] = node_drag_bisector(q, past_q, alpha0, dt, i, n_edge, cos_t, sin_t)
+    else:
+        for i in range(w.shape[0]):
+            d3x[i], d3y[i], ux[i], uy[i], du[i] = node_drag_frame(q, past_q, alpha0, dt, i, n_edge)
     _force_residual(res, fx, fy, w, Kc, d3x, d3y, ux, uy, du)
     _moments(moment, kappa, kappa0, past_k, bend, b, alpha0, dt)
     _torque_residual(res, q, past_q, alpha0, dt, h, angular, sigma2, sigma3, n2, n3, moment)
@@ -122,7 +140,7 @@ def assemble(q, kappa0, past, alpha0, dt, rod, frame, work, res, ab, need_jacobi
 
 # the helpers of assemble are inlined into it (numba IR): handed assemble's own arrays they add no call
 # and no reference counting (measured: assemble 10.1 µs with them called, 9.6 µs inlined)
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", fastmath=FASTMATH)
 def _edge_forces(n2, n3, fx, fy, shear, stretch, b, cos_t, sin_t, sigma2, sigma3, past_s2, past_s3, alpha0, dt):
     """N̄ = S(σ̄ + b ∂tσ̄) (Eqs. 3.22, 3.54) on the edges: in the frame (n2, n3) and in the lab (fx, fy)."""
     for e in range(n2.shape[0]):
@@ -132,7 +150,7 @@ def _edge_forces(n2, n3, fx, fy, shear, stretch, b, cos_t, sin_t, sigma2, sigma3
         fy[e] = n2[e] * sin_t[e] + n3[e] * cos_t[e]
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", fastmath=FASTMATH)
 def _force_residual(res, fx, fy, w, Kc, d3x, d3y, ux, uy, du):
     """The x, y rows: the jump of the edge force N̄ at each node plus its RFT drag."""
     n_node = w.shape[0]
@@ -153,14 +171,14 @@ def _force_residual(res, fx, fy, w, Kc, d3x, d3y, ux, uy, du):
         res[3 * i + 1] = ry
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", fastmath=FASTMATH)
 def _moments(moment, kappa, kappa0, past_k, bend, b, alpha0, dt):
     """M + L_A = B(κ − κ0 + b ∂tκ) (Eqs. 3.23, 3.43, 3.55) on the interior nodes."""
     for j in range(moment.shape[0]):
         moment[j] = bend[j] * (kappa[j] - kappa0[j] + b * bdf_rate(alpha0, kappa[j], past_k[j], dt))
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", fastmath=FASTMATH)
 def _torque_residual(res, q, past_q, alpha0, dt, h, angular, sigma2, sigma3, n2, n3, moment):
     """The θ rows: the jump of the moment across each edge, ∂s r × N̄ and the angular drag."""
     n_edge = h.shape[0]
@@ -175,7 +193,7 @@ def _torque_residual(res, q, past_q, alpha0, dt, h, angular, sigma2, sigma3, n2,
         res[3 * e + 2] = r
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", fastmath=FASTMATH)
 def _add_edge_stiffness(ab, visc, h, shear, stretch, cos_t, sin_t, sigma2, sigma3, n2, n3, g2, g3, v, edge):
     """∂N̄/∂q of every edge into ``ab``: the 5 × 5 block ``edge`` over (x_e, y_e, θ_e, x_{e+1}, y_{e+1}),
     ``visc`` = 1 + b α0/Δt the factor the viscosity adds to the stiffness; ``g2``, ``g3``, ``v`` rows of it."""
@@ -218,7 +236,7 @@ def _add_edge_stiffness(ab, visc, h, shear, stretch, cos_t, sin_t, sigma2, sigma
                 ab[col, KV + row - col] += edge[ia, ib]
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", fastmath=FASTMATH)
 def _add_bending_and_angular_drag(ab, rate, h, hd, bend, angular, b):
     """The θ–θ entries of the torque B(κ + b ∂tκ), κ_j = (θ_{j+1} − θ_j)/ĥ_j, and of the angular drag."""
     n_edge = h.shape[0]
@@ -235,7 +253,7 @@ def _add_bending_and_angular_drag(ab, rate, h, hd, bend, angular, b):
     ab[3 * n_edge + 2, KV] = 1.0  # padding unknown
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", fastmath=FASTMATH)
 def _add_drag_jacobian(ab, rate, w, Kc, d3x, d3y, ux, uy, du):
     """∂f/∂q of the RFT drag on the nodes (Eq. 3.60), with respect to r and to the node angles."""
     n_node = w.shape[0]
@@ -268,7 +286,7 @@ def _add_drag_jacobian(ab, rate, w, Kc, d3x, d3y, ux, uy, du):
 
 
 # -- history, predictor, actuation ---------------------------------------------------------------
-@njit(cache=True)
+@njit(cache=True, fastmath=FASTMATH)
 def combine(weights, count, hist, out):
     """``out = Σ_{j=1}^{count} weights[j] hist[j − 1]``: a BDF history part or a polynomial predictor."""
     # j outer, i inner: each row of ``hist`` is read contiguously (SIMD); every out[i] still sums its
@@ -282,7 +300,7 @@ def combine(weights, count, hist, out):
             out[i] += wj * hist[j - 1, i]
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=FASTMATH)
 def _history_parts(weights, order, history, past):
     """The BDF history parts Σ_{j=1}^{order} α_j y_{n+1−j} of every variable of the state."""
     combine(weights, order, history.q, past.q)
@@ -291,7 +309,7 @@ def _history_parts(weights, order, history, past):
     combine(weights, order, history.kappa, past.kappa)
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=FASTMATH)
 def _predict(weights, m, hist_q, hist_s2, hist_s3, q, s2, s3, h, w, cos_t, sin_t):
     """Newton's start ``q``: the polynomial extrapolation of the last ``m`` states (``weights``) of θ and
     the strains, r rebuilt from them; the last q itself for m = 1.  cos θ, sin θ of q into ``cos_t``, ``sin_t``."""
@@ -304,17 +322,32 @@ def _predict(weights, m, hist_q, hist_s2, hist_s3, q, s2, s3, h, w, cos_t, sin_t
         frame_trig(q, cos_t, sin_t)
 
 
-@njit(cache=True)
-def target_curvature(gait, t, kappa0):
-    """κ0 at the interior nodes at time ``t`` (Eq. 3.68); the switch-on factor is the same for every node."""
-    amplitude, q0, s_inner = gait.amplitude, gait.q0, gait.s_inner
+@njit(cache=True, fastmath=FASTMATH)
+def space_phases(gait):
+    """sin q0 s and cos q0 s at the interior nodes, the part of the wave that does not change in time."""
+    s_inner, q0 = gait.s_inner, gait.q0
+    sin_space, cos_space = np.empty(s_inner.shape[0]), np.empty(s_inner.shape[0])
+    for j in range(s_inner.shape[0]):
+        space, _ = wave_phases(q0, s_inner[j], 0.0)
+        sin_space[j] = math.sin(space)
+        cos_space[j] = math.cos(space)
+    return sin_space, cos_space
+
+
+@njit(cache=True, fastmath=FASTMATH)
+def target_curvature(gait, t, sin_space, cos_space, kappa0):
+    """κ0 at the interior nodes at time ``t`` (Eq. 3.68) from the spatial phases of :func:`space_phases`;
+    the switch-on factor and the temporal phase are the same for every node."""
+    amplitude = gait.amplitude
     ramp = ramp_value(t, gait.ramp_time, gait.ramp_width) if gait.ramp_on else 1.0
+    _, time = wave_phases(gait.q0, 0.0, t)
+    sin_time, cos_time = math.sin(time), math.cos(time)
     for j in range(kappa0.shape[0]):
-        kappa0[j] = wave_value(amplitude[j], q0, s_inner[j], t, ramp)
+        kappa0[j] = wave_from_phases(amplitude[j], sin_space[j], cos_space[j], sin_time, cos_time, ramp)
 
 
 # -- Newton's iterations -------------------------------------------------------------------------
-@njit(cache=True)
+@njit(cache=True, fastmath=FASTMATH)
 def _update(q, delta, new_s2, new_s3, h, cos_t, sin_t, sigma2, sigma3):
     """q −= δq, and into ``new_s2``, ``new_s3`` the strains linearised exactly (the g2, g3 rows of the
     Jacobian), which the centreline is then rebuilt from; returns max |δq|, NaN if any entry is NaN."""
@@ -340,7 +373,7 @@ def _update(q, delta, new_s2, new_s3, h, cos_t, sin_t, sigma2, sigma3):
     return err
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=FASTMATH)
 def _converged(it, err, prev_err, step, scheme, reals):
     """Whether Newton's iteration ``it`` (0-based) with update |δq| = ``err`` ends the step; measures
     the contraction constant (``reals[0]``) on the second iteration."""
@@ -357,7 +390,7 @@ def _converged(it, err, prev_err, step, scheme, reals):
     return err < scheme.tol or (err * err < scheme.tol * prev_err and err < 0.1 * prev_err)
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=FASTMATH)
 def _step_status(q, sigma2, sigma3, converged, strain_limit):
     """Why the step's state is unusable, or ``STATUS_RUNNING``."""
     for i in range(q.shape[0]):
@@ -374,7 +407,7 @@ def _step_status(q, sigma2, sigma3, converged, strain_limit):
 
 
 # -- the time loop -------------------------------------------------------------------------------
-@njit(cache=True)
+@njit(cache=True, fastmath=FASTMATH)
 def _push(hist_q, hist_s2, hist_s3, hist_k, q, sigma2, sigma3, kappa):
     """Shift the history one step back and store the new state in its first row."""
     for j in range(hist_q.shape[0] - 1, 0, -1):
@@ -388,7 +421,7 @@ def _push(hist_q, hist_s2, hist_s3, hist_k, q, sigma2, sigma3, kappa):
     hist_k[0, :] = kappa
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=FASTMATH)
 def _record_rates(step, q, qdot, kappa0, past, alpha0, dt, rod, frame, out_qdot, out_powers):
     """∂t q into ``qdot`` and the energy rates into ``out_powers[:, step]``; the rates at t = 0 are
     reported as those of the first step."""
@@ -402,7 +435,7 @@ def _record_rates(step, q, qdot, kappa0, past, alpha0, dt, rod, frame, out_qdot,
         out_qdot[0, :] = qdot
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=FASTMATH)
 def advance(step_start, step_stop, every, last_period, scheme, gait, rod, history, counters, reals, out):
     """Advance one system from step ``step_start`` to ``step_stop`` (inclusive).
 
@@ -424,9 +457,10 @@ def advance(step_start, step_stop, every, last_period, scheme, gait, rod, histor
     frame = Frame(np.empty(n_edge), np.empty(n_edge), np.empty(n_edge), np.empty(n_edge), np.empty(n_edge - 1))
     cos_t, sin_t, sigma2, sigma3, kappa = frame.cos_t, frame.sin_t, frame.sigma2, frame.sigma3, frame.kappa
     work = assembly_work(n_edge + 1)
-    res, ab, pivots = np.empty(n), np.zeros((n, BAND_ROWS)), np.empty(n, dtype=np.int64)
+    res, ab, pivots, inv_pivots = np.empty(n), np.zeros((n, BAND_ROWS)), np.empty(n, dtype=np.int64), np.empty(n)
     new_s2, new_s3 = np.empty(n_edge), np.empty(n_edge)  # strains of the predictor and the Newton update
     q, qdot, kappa0 = np.empty(n), np.empty(n), np.empty(n_edge - 1)
+    sin_space, cos_space = space_phases(gait)
     for step in range(step_start, step_stop + 1):
         order = min(k, step)
         n_hist = counters[0]
@@ -435,20 +469,21 @@ def advance(step_start, step_stop, every, last_period, scheme, gait, rod, histor
         # predictor order: plain q during the first k steps, then as far back as the history reaches
         m = min(scheme.predictor_order, order, n_hist) if step > k else 1
         _predict(extrap[m], m, hist_q, hist_s2, hist_s3, q, new_s2, new_s3, h, w, cos_t, sin_t)
-        target_curvature(gait, step * dt, kappa0)
+        target_curvature(gait, step * dt, sin_space, cos_space, kappa0)
         # Newton with the exact Jacobian and the geometric update (r rebuilt from θ and the strains)
         converged = False
         prev_err = math.nan
         err = 0.0
         for it in range(scheme.max_iter):
             assemble(q, kappa0, past, alpha0, dt, rod, frame, work, res, ab, True)
-            if not band_lu(ab, pivots):
+            if not factor_and_solve(ab, pivots, inv_pivots, res):  # res now holds the Newton update δq
                 counters[2] = STATUS_SINGULAR
                 counters[3] = step
                 return STATUS_SINGULAR
-            band_solve(ab, pivots, res)  # res now holds the Newton update δq
             err = _update(q, res, new_s2, new_s3, h, cos_t, sin_t, sigma2, sigma3)
-            rebuild(q, new_s2, new_s3, h, w, cos_t, sin_t)
+            if not rotate_frame(res, cos_t, sin_t):
+                frame_trig(q, cos_t, sin_t)
+            centreline(q, new_s2, new_s3, h, w, cos_t, sin_t)
             counters[1] += 1
             converged = _converged(it, err, prev_err, step, scheme, reals)
             prev_err = err
@@ -475,4 +510,4 @@ def advance(step_start, step_stop, every, last_period, scheme, gait, rod, histor
 
 
 # the time step's machine code contains what it calls from these files: recompile them all together
-drop_stale_machine_code((actuation, rod, banded, energy_rates, sys.modules[__name__]), advance)
+drop_stale_machine_code((compile_flags, actuation, rod, banded, energy_rates, sys.modules[__name__]), advance)

@@ -18,6 +18,8 @@ from collections import namedtuple
 import numpy as np
 from numba import njit
 
+from .compile_flags import FASTMATH
+
 __all__ = [
     "Rod",
     "State",
@@ -27,6 +29,8 @@ __all__ = [
     "strains",
     "state_strains",
     "rebuild",
+    "centreline",
+    "rotate_frame",
     "node_drag_frame",
 ]
 
@@ -40,15 +44,19 @@ Rod = namedtuple("Rod", "h hd w shear stretch bend angular b Kc")
 State = namedtuple("State", "q sigma2 sigma3 kappa")
 #: cos θ and sin θ of a configuration's frame angles and its strains σ̄2, σ̄3, κ.
 Frame = namedtuple("Frame", "cos_t sin_t sigma2 sigma3 kappa")
+#: below this |θl − θr| (rad) the mean direction is the normalised sum of the two edge directions
+MEAN_DIRECTION_GAP = 1.0
+#: below this |δθ| (rad) a Newton update rotates the frame by the series of cos δθ, sin δθ
+SMALL_ROTATION = 1.0e-2
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=FASTMATH)
 def bdf_rate(alpha0, y, past, dt):
     """∂t y = (α0 y + Σ_{j≥1} α_j y_{n+1−j})/Δt of BDF-k, given the history part ``past`` of y."""
     return (alpha0 * y + past) / dt
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=FASTMATH)
 def frame_trig(q, cos_t, sin_t):
     """cos θ_e and sin θ_e of the frame angles of ``q``."""
     for e in range(cos_t.shape[0]):
@@ -56,7 +64,7 @@ def frame_trig(q, cos_t, sin_t):
         sin_t[e] = math.sin(q[3 * e + 2])
 
 
-@njit(cache=True, inline="always")  # inlined into assemble: measured 1–2 % faster there
+@njit(cache=True, inline="always", fastmath=FASTMATH)  # inlined into assemble: measured 1–2 % faster there
 def strains(q, rod, frame):
     """The strains σ̄2 = d2·∂s r, σ̄3 = d3·∂s r − 1 (Eq. 3.19) on the edges and κ = ∂sθ on the
     interior nodes of configuration ``q`` into ``frame``, given cos θ and sin θ of its frame angles there."""
@@ -74,35 +82,65 @@ def strains(q, rod, frame):
         kappa[j] = (q[3 * j + 5] - q[3 * j + 2]) / hd[j]
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=FASTMATH)
 def state_strains(q, rod, frame):
     """cos θ, sin θ and the strains of configuration ``q``, all into ``frame``."""
     frame_trig(q, frame.cos_t, frame.sin_t)
     strains(q, rod, frame)
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=FASTMATH)
 def rebuild(q, sigma2, sigma3, h, w, cos_t, sin_t):
     """Replace the centreline of ``q`` (in place) by the one with the frame angles of ``q`` and the
-    strains σ̄: ∂s r = σ̄2 d2 + (1 + σ̄3) d3, integrated along s, keeping the weighted centroid of ``q``;
-    cos θ and sin θ of the frame angles are left in ``cos_t``, ``sin_t``.
-
-    Rebuilding r from θ and σ̄ (instead of a linear update of r) keeps a rotation from creating a
-    stretch O(δθ²) that the stiff stretch modulus would amplify (docs/ARCHITECTURE.md, "Numerics").
-    """
+    strains σ̄ (:func:`centreline`); cos θ and sin θ of the frame angles are left in ``cos_t``, ``sin_t``."""
     n_node = w.shape[0]
-    x = np.empty(n_node)
-    y = np.empty(n_node)
+    x, y = np.empty(n_node), np.empty(n_node)
     x[0] = 0.0
     y[0] = 0.0
     for e in range(n_node - 1):
+        # the sines in the loop that integrates: their latency overlaps the sums (2.1 µs against 3.0 µs
+        # as frame_trig and then centreline, N = 129)
         th = q[3 * e + 2]
         c = math.cos(th)
         s = math.sin(th)
         cos_t[e] = c
         sin_t[e] = s
-        x[e + 1] = x[e] + (sigma2[e] * c - (1.0 + sigma3[e]) * s) * h[e]
-        y[e + 1] = y[e] + (sigma2[e] * s + (1.0 + sigma3[e]) * c) * h[e]
+        dx, dy = _tangent_step(sigma2[e], sigma3[e], c, s, h[e])
+        x[e + 1] = x[e] + dx
+        y[e + 1] = y[e] + dy
+    _place(q, x, y, w)
+
+
+@njit(cache=True, fastmath=FASTMATH)
+def centreline(q, sigma2, sigma3, h, w, cos_t, sin_t):
+    """Replace the centreline of ``q`` (in place) by the one with the frame directions ``cos_t``, ``sin_t``
+    (cos θ, sin θ of the frame angles of ``q``) and the strains σ̄: ∂s r = σ̄2 d2 + (1 + σ̄3) d3,
+    integrated along s, keeping the weighted centroid of ``q``.
+
+    Rebuilding r from θ and σ̄ (instead of a linear update of r) keeps a rotation from creating a
+    stretch O(δθ²) that the stiff stretch modulus would amplify (docs/ARCHITECTURE.md, "Numerics").
+    """
+    n_node = w.shape[0]
+    x, y = np.empty(n_node), np.empty(n_node)
+    x[0] = 0.0
+    y[0] = 0.0
+    for e in range(n_node - 1):
+        dx, dy = _tangent_step(sigma2[e], sigma3[e], cos_t[e], sin_t[e], h[e])
+        x[e + 1] = x[e] + dx
+        y[e + 1] = y[e] + dy
+    _place(q, x, y, w)
+
+
+@njit(cache=True, fastmath=FASTMATH, inline="always")
+def _tangent_step(sigma2, sigma3, c, s, h):
+    """∂s r h = (σ̄2 d2 + (1 + σ̄3) d3) h over one edge, d2 = (cos θ, sin θ), d3 = (−sin θ, cos θ)."""
+    return (sigma2 * c - (1.0 + sigma3) * s) * h, (sigma2 * s + (1.0 + sigma3) * c) * h
+
+
+@njit(cache=True, fastmath=FASTMATH, inline="always")
+def _place(q, x, y, w):
+    """The centreline (x, y) into ``q``, shifted to the weighted centroid ``q`` had."""
+    n_node = w.shape[0]
     mean_qx = 0.0
     mean_qy = 0.0
     mean_x = 0.0
@@ -119,15 +157,64 @@ def rebuild(q, sigma2, sigma3, h, w, cos_t, sin_t):
         q[3 * i + 1] = y[i] + shift_y
 
 
-@njit(cache=True, inline="always")  # as strains: called per node from assemble
+@njit(cache=True, fastmath=FASTMATH)
+def rotate_frame(delta, cos_t, sin_t):
+    """cos and sin of θ − δθ into ``cos_t``, ``sin_t`` (which hold those of θ), δθ the θ entries of the
+    Newton update ``delta``: by the angle-difference formulas with the Taylor series of cos δθ and
+    sin δθ, exact to rounding for |δθ| < :data:`SMALL_ROTATION`.  Returns False, leaving both
+    untouched, if some |δθ| is not that small (or is NaN); then the caller takes the sines again."""
+    small = True
+    for e in range(cos_t.shape[0]):
+        small = small and abs(delta[3 * e + 2]) < SMALL_ROTATION  # False for NaN too
+    if not small:
+        return False
+    for e in range(cos_t.shape[0]):
+        d = delta[3 * e + 2]
+        d2 = d * d
+        # the series to d⁷ and d⁸: the first term left out is below 3e-22 of sin δθ at |δθ| = 1e-2
+        sin_d = d * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0 * (1.0 - d2 / 42.0)))
+        cos_d = 1.0 - d2 / 2.0 * (1.0 - d2 / 12.0 * (1.0 - d2 / 30.0 * (1.0 - d2 / 56.0)))
+        c = cos_t[e]
+        s = sin_t[e]
+        cos_t[e] = c * cos_d + s * sin_d
+        sin_t[e] = s * cos_d - c * sin_d
+    return True
+
+
+@njit(cache=True, inline="always", fastmath=FASTMATH)
+def gaps_are_small(q, n_edge):
+    """Whether every pair of neighbouring edges turns by less than :data:`MEAN_DIRECTION_GAP`, so that
+    :func:`node_drag_frame` may find d3 at their mean angle as the bisector of their directions."""
+    widest = 0.0
+    for e in range(n_edge - 1):
+        widest = max(widest, abs(q[3 * e + 5] - q[3 * e + 2]))
+    return widest < MEAN_DIRECTION_GAP
+
+
+@njit(cache=True, inline="always", fastmath=FASTMATH)  # as strains: called per node
 def node_drag_frame(q, past_q, alpha0, dt, i, n_edge):
     """What the RFT drag (Eq. 3.60) of node ``i`` depends on: d3 = (−sin θ, cos θ) at the mean angle of
     its neighbouring edges (its one edge at a free end), the velocity u = ∂t r and d3·u."""
     left = i - 1 if i > 0 else 0
     right = i if i < n_edge else n_edge - 1
     th = 0.5 * (q[3 * left + 2] + q[3 * right + 2])
-    d3x = -math.sin(th)
-    d3y = math.cos(th)
+    return _with_velocity(q, past_q, alpha0, dt, i, -math.sin(th), math.cos(th))
+
+
+@njit(cache=True, inline="always", fastmath=FASTMATH)
+def node_drag_bisector(q, past_q, alpha0, dt, i, n_edge, cos_t, sin_t):
+    """:func:`node_drag_frame` without its sine and cosine, valid where :func:`gaps_are_small`: d3 at
+    ½(θl + θr), |θl − θr| < π, is the bisector of d3(θl) and d3(θr), their normalised sum."""
+    left = i - 1 if i > 0 else 0
+    right = i if i < n_edge else n_edge - 1
+    sx = sin_t[left] + sin_t[right]
+    sy = cos_t[left] + cos_t[right]
+    inv = 1.0 / math.sqrt(sx * sx + sy * sy)
+    return _with_velocity(q, past_q, alpha0, dt, i, -sx * inv, sy * inv)
+
+
+@njit(cache=True, inline="always", fastmath=FASTMATH)
+def _with_velocity(q, past_q, alpha0, dt, i, d3x, d3y):
     ux = bdf_rate(alpha0, q[3 * i], past_q[3 * i], dt)
     uy = bdf_rate(alpha0, q[3 * i + 1], past_q[3 * i + 1], dt)
     return d3x, d3y, ux, uy, d3x * ux + d3y * uy

@@ -157,12 +157,7 @@ def _linear_cc(kappa: np.ndarray, kappa0_ref: np.ndarray, K: int) -> np.ndarray:
     r0 = _reference_start(n_w, n_ref, K)  # κ0 reference [r0, r0 + n_ref); κ segments [r0 + k, r0 + k + n_ref)
     ref = kappa0_ref - kappa0_ref.mean(axis=0)
     sd0 = np.sqrt(np.mean(ref**2, axis=0))
-    # imported here: scipy.signal costs every job that imports this package 1.8 CPU-s, and only the
-    # kinematics jobs correlate
-    from scipy.signal import fftconvolve
-
-    # Σ_n ref[n] κ[i + n] for every start i (a correlation along t only)
-    num = fftconvolve(kappa, ref[::-1], mode="valid", axes=0)[r0 - K : r0 + K + 1] / n_ref
+    num = _correlate_in_time(kappa, ref)[r0 - K : r0 + K + 1] / n_ref
     c1 = np.concatenate([np.zeros((1, kappa.shape[1])), np.cumsum(kappa, axis=0)])
     c2 = np.concatenate([np.zeros((1, kappa.shape[1])), np.cumsum(kappa**2, axis=0)])
     starts = r0 + np.arange(-K, K + 1)
@@ -171,6 +166,21 @@ def _linear_cc(kappa: np.ndarray, kappa0_ref: np.ndarray, K: int) -> np.ndarray:
     sd = np.sqrt(np.maximum(m2 - m1**2, 0.0))
     scale = sd0 * sd
     return np.where(scale > ROUNDOFF_CURVATURE**2, num / scale, np.nan)
+
+
+def _correlate_in_time(kappa: np.ndarray, ref: np.ndarray) -> np.ndarray:
+    """Σ_n ref[n, s] κ[i + n, s] for every start i = 0 … n_w − n_ref: the fully overlapping part of the
+    correlation along t, each s apart, by FFTs zero-padded to a fast length ≥ n_w + n_ref − 1.
+
+    The same transforms, lengths and products as scipy.signal.fftconvolve(κ, ref[::-1], "valid",
+    axes=0), so the same bits for n_ref ≥ 2 (tests/analysis/test_waves.py), without importing
+    scipy.signal, which cost each kinematics job 0.6 CPU-s."""
+    from scipy import fft
+
+    n_w, n_ref = kappa.shape[0], ref.shape[0]
+    size = fft.next_fast_len(n_w + n_ref - 1, True)
+    product = fft.rfftn(kappa, [size], axes=[0]) * fft.rfftn(ref[::-1], [size], axes=[0])
+    return fft.irfftn(product, [size], axes=[0])[n_ref - 1 : n_w]
 
 
 def _circular_cc(kappa: np.ndarray, kappa0: np.ndarray, lags: np.ndarray) -> np.ndarray:
