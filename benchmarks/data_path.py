@@ -78,6 +78,19 @@ def _put(out: dict, key: str, tic: tuple[float, float], sim_wall: float = 0.0) -
     out[f"{key}_cpu"] = cpu - tic[1]
 
 
+def _drop_unknown_scalars(results) -> None:
+    """Results simulated by the current code carry scalars the previous release cannot write
+    (``cpu_time_s`` is newer than cb4c10c): keep only those it has metadata for."""
+    from undulate.model import results as previous_results
+
+    known = previous_results._SCALAR_META
+    for result in results:
+        scalars = getattr(result, "_scalars", None)
+        if scalars is not None:
+            for name in [name for name in scalars if name not in known]:
+                del scalars[name]
+
+
 def _child(version: str, pickle_path: str, workdir: str) -> None:
     """One measurement in this process (``version`` is "previous" or "current")."""
     import numpy as np
@@ -90,6 +103,8 @@ def _child(version: str, pickle_path: str, workdir: str) -> None:
         results = pickle.load(fh)
     points = [p for p in points if p.point_id in results]
     n = len(points)
+    if version == "previous":
+        _drop_unknown_scalars(results.values())
 
     def lookup(params_list):
         from undulate.pipeline.identity import point_id
@@ -129,6 +144,7 @@ def _child(version: str, pickle_path: str, workdir: str) -> None:
         datasets = [store.point_fields(s, loaded[bid]) for bid, group in by_batch.items() for s in group]
         _put(out, "kinematics", tic)
         store._VERIFIED.clear()  # the verify pass below starts cold, as a new job would
+    point_kinematics(datasets[0])  # untimed: the first call imports the estimators' modules (scipy.signal, ~1 s)
     tic = _now()
     kin = [point_kinematics(ds) for ds in datasets[:32]]
     _put(out, "estimator", tic)
