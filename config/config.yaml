@@ -38,11 +38,11 @@ sweeps:
     preset: showcase
     fixed: {dt_report: 1.0e-2, retry: false}   # a retry would change dt behind the study's back
     fields: none          # scalars (final centroid R_final2/3, U, W, wall_time_s) suffice
-    chunk_size: 4         # runs take minutes at thesis resolution
+    chunk_size: 16        # up to 18 s a run at thesis resolution: 16 a job amortise its ~3 s start
     dims: [dt, N, k, iterate]
     layout: points        # one dim `point`; dt, N, k, iterate, is_reference are coordinates
     attrs: {reference_dt: 1.0e-4, reference_N: 1000, reference_k: 5}
-    resources: {minutes_per_point: 60, mem_mb: 4000}
+    resources: {minutes_per_point: 5, mem_mb: 4000}   # the reference run: 13 CPU-s on the 2-core machine
     grids:
       - name: vs_dt
         fixed: {N: 1000}

@@ -43,7 +43,7 @@ for _dep in catalogue.DEPENDENT_SWEEPS:
             results("logs", "sweeps", f"{_dep.id}.log"),
         conda:
             CONDA_ENV
-        threads: 1
+        threads: _dep.threads
         resources:
             runtime=60,
             mem_mb=2000,

@@ -65,7 +65,9 @@ def analysis(
         run_analysis(analysis_id, dict(inputs), output, options, config, code_hash=code_hash)
 
 
-def dependent_sweep(config: Mapping[str, Any], sweep_id: str, source: str, output: str, log: str) -> None:
+def dependent_sweep(
+    config: Mapping[str, Any], sweep_id: str, source: str, output: str, log: str, threads: int = 1
+) -> None:
     from .catalogue import DEPENDENT_SWEEPS
     from .products import run_dependent_sweep
 
@@ -79,6 +81,7 @@ def dependent_sweep(config: Mapping[str, Any], sweep_id: str, source: str, outpu
             config,
             batch_size=int(config["sim_batch"]),
             simulator=config.get("simulator"),
+            workers=threads,
         )
 
 

@@ -127,6 +127,7 @@ def run_points(
     simulator: str | None = None,
     kinematics: Mapping[str, Any] | None = None,
     label: str = "points",
+    workers: int = 1,
 ) -> dict[str, Any]:
     """Simulate the points the store cannot serve; store each batch as it finishes.
 
@@ -136,12 +137,26 @@ def run_points(
     (1 = never lose more than the point in flight).  A point is simulated only under its lock;
     points another process holds are left for last, then waited for and reused (see the module
     docstring).  ``kinematics``: options of the wave kinematics to compute from each simulated
-    batch while it is in memory (None: none).
+    batch while it is in memory (None: none).  ``workers`` > 1: the points in that many forked
+    processes (:mod:`.parallel_points`), with the same stored results.
     """
     results_dir = Path(results_dir)
     if simulate_batch is None:
         check_simulator(simulator)  # before any work
     ensure_writable(results_dir, "points/batches", "points/index", "locks")
+    if workers > 1 and len(points) > 1:
+        from .parallel_points import run_points_in_processes
+
+        options = dict(
+            simulate_batch=simulate_batch,
+            retry_failed=retry_failed,
+            force=force,
+            batch_size=batch_size,
+            simulator=simulator,
+            kinematics=kinematics,
+            label=label,
+        )
+        return run_points_in_processes(lambda part: run_points(part, results_dir, spec, **options), points, workers)
     remove_stale_parts(store.batches_dir(results_dir))
     remove_stale_parts(store.index_dir(results_dir))
     reuse = StoreReuse(results_dir, spec, retry_failed=retry_failed, force=force)

@@ -142,8 +142,10 @@ def run_dependent_sweep(
     *,
     batch_size: int = DEFAULT_BATCH_SIZE,
     simulator: str | None = None,
+    workers: int = 1,
 ) -> Any:
-    """Simulate (or reuse from the cache) the points chosen by ``dep.source`` and aggregate them.
+    """Simulate (or reuse from the cache) the points chosen by ``dep.source`` and aggregate them,
+    in ``workers`` processes (the job's threads).
 
     The aggregate's attributes ``n_simulated`` and ``n_reused`` say how many points this job
     simulated and how many the point store served; a source without points gives an aggregate
@@ -161,7 +163,9 @@ def run_dependent_sweep(
         return _empty_dependent(dep, output, config)
     cfg = dependent_sweep_config(dep, source, config)
     sweep = expand_sweep(cfg, dep.id)
-    done = run_points(list(sweep.points), results_dir, sweep.fields, batch_size=batch_size, simulator=simulator)
+    done = run_points(
+        list(sweep.points), results_dir, sweep.fields, batch_size=batch_size, simulator=simulator, workers=workers
+    )
     work = {
         "n_simulated": len(done["simulated"]),
         "n_reused": len(done["cached"]),

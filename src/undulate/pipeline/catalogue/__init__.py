@@ -153,6 +153,9 @@ class DependentSweep:
     exact: bool = False
     #: storage precision of the 2-d fields (the sweep option ``fields_dtype``; None: the default float32)
     fields_dtype: str | None = None
+    #: threads of its job, each a worker process (:mod:`undulate.pipeline.parallel_points`): more than one
+    #: for a sweep that runs alone at the end of a whole run because its source is one of the last products
+    threads: int = 1
 
 
 @dataclass(frozen=True)

@@ -127,6 +127,9 @@ DEPENDENT_SWEEPS = [
         exact=True,
         fields="none",
         chapter=6,
+        # 6,172 runs (about 125 CPU-s) that wait for the material inference and the bootstrap: the
+        # last simulation of a whole run, with nothing else left to run beside it
+        threads=2,
     ),
 ]
 
