@@ -26,7 +26,7 @@ from . import actuation, banded, compile_flags, energy_rates, rod
 from .actuation import ramp_value, wave_from_phases, wave_phases
 from .banded import BAND_ROWS, KV, factor_and_solve
 from .compile_flags import FASTMATH
-from .energy_rates import powers
+from .energy_rates import elastic_energy, powers
 from .numba_cache import drop_stale_machine_code
 from .rod import (
     Frame,
@@ -39,6 +39,7 @@ from .rod import (
     node_drag_frame,
     rebuild,
     rotate_frame,
+    state_strains,
     strains,
 )
 
@@ -53,6 +54,7 @@ __all__ = [
     "Outputs",
     "advance",
     "assemble",
+    "start_configuration",
     "combine",
     "target_curvature",
 ]
@@ -283,6 +285,27 @@ def _add_drag_jacobian(ab, rate, w, Kc, d3x, d3y, ux, uy, du):
             if i > 0:  # θ_{i−1} is its left edge
                 col = 3 * (i - 1) + 2
                 ab[col, KV + row - col] += half + half if i == n_node - 1 else half
+
+
+# -- the start of a run --------------------------------------------------------------------------
+@njit(cache=True, fastmath=FASTMATH)
+def start_configuration(q, offset_x, offset_y, rod, frame):
+    """The start configuration into ``q``, whose frame angles are set: its centreline unstretched
+    (:func:`~undulate.model.rod.rebuild` with zero strains), translated to put the head at the offset,
+    and its cos θ, sin θ and strains into ``frame``; returns its elastic energy V (Eq. 3.69).
+
+    One compiled call for what a run does once before its steps: loading each compiled function a
+    process calls costs it 4–5 ms the first time (three such calls were 13 ms of a single run's 70).
+    """
+    h, w = rod.h, rod.w
+    zeros = np.zeros(h.shape[0])
+    rebuild(q, zeros, zeros, h, w, frame.cos_t, frame.sin_t)
+    head_x, head_y = q[0], q[1]
+    for i in range(w.shape[0]):
+        q[3 * i] += offset_x - head_x
+        q[3 * i + 1] += offset_y - head_y
+    state_strains(q, rod, frame)
+    return elastic_energy(q, rod)
 
 
 # -- history, predictor, actuation ---------------------------------------------------------------

@@ -41,10 +41,9 @@ from scipy.integrate import cumulative_trapezoid
 
 from . import integrator
 from .actuation import mask, radius_profile
-from .energy_rates import elastic_energy
 from .parameters import Parameters
 from .results import RunRecord, SimulationFailure, SimulationResult
-from .rod import Frame, Rod, State, rebuild, state_strains
+from .rod import Frame, Rod, State
 
 __all__ = ["simulate", "simulate_batch", "simulate_scalars", "SimulationDiverged", "BDF_COEFFICIENTS"]
 
@@ -247,27 +246,19 @@ class _Integrator:
         )
         return dict(rod=rod, gait=gait)
 
-    def initial_state(self) -> np.ndarray:
-        """Unstretched rod, by default straight along e3 with the head at the origin (§0.2).
-
-        ``initial_angle``/``initial_offset`` place it rigidly; ``initial_curvature(s)`` bends it
-        (a released, pre-bent rod: its stress-free shape is still straight).
-        """
-        angle, offset, curvature = self.initial
+    def initial_angles(self) -> np.ndarray:
+        """Frame angles of the start configuration: an unstretched rod, by default straight along e3
+        (§0.2); ``initial_angle`` turns it, ``initial_curvature(s)`` bends it (a released, pre-bent
+        rod: its stress-free shape is still straight).  Its centreline, placed with the head at
+        ``initial_offset``, is built with its strains by :func:`integrator.start_configuration`."""
+        angle, _, curvature = self.initial
         theta = np.full(self.N - 1, float(angle))
         if curvature is not None:
             kappa = np.asarray(curvature(self.s_node), dtype=float)
             # θ on edges = angle + ∫_0^{s_e} κ ds (trapezoid to the edge midpoints)
             nodal = cumulative_trapezoid(kappa, self.s_node, initial=0.0)
             theta = theta + 0.5 * (nodal[1:] + nodal[:-1])
-        q = np.zeros(3 * self.N)
-        q[2:-1:3] = theta
-        zeros = np.zeros(self.N - 1)
-        rebuild(q, zeros, zeros, self.mesh.h_edge, self.weights, np.empty(self.N - 1), np.empty(self.N - 1))
-        head_x, head_y = q[0], q[1]
-        q[0::3] += offset[0] - head_x
-        q[1::3] += offset[1] - head_y
-        return q
+        return theta
 
     def run_system(self, i: int, progress=None) -> dict:
         """Advance system ``i`` over the whole run; ``progress(t_reached, T)`` is called between
@@ -329,11 +320,12 @@ class _Integrator:
     def _start(self, rod: Rod, n_out: int, n_steps: int) -> tuple[State, integrator.Outputs]:
         """The history (k rows, the start configuration in the first) and the outputs at t = 0 of a run."""
         N, k, n = self.N, self.k, 3 * self.N
-        q = self.initial_state()
         history = State(np.zeros((k, n)), np.zeros((k, N - 1)), np.zeros((k, N - 1)), np.zeros((k, N - 2)))
-        cos_t, sin_t = np.empty(N - 1), np.empty(N - 1)
-        state_strains(q, rod, Frame(cos_t, sin_t, history.sigma2[0], history.sigma3[0], history.kappa[0]))
-        history.q[0] = q
+        q = history.q[0]
+        q[2:-1:3] = self.initial_angles()
+        frame = Frame(np.empty(N - 1), np.empty(N - 1), history.sigma2[0], history.sigma3[0], history.kappa[0])
+        offset_x, offset_y = (float(c) for c in self.initial[1])
+        energy = integrator.start_configuration(q, offset_x, offset_y, rod, frame)
         out = integrator.Outputs(
             q=np.empty((n_out, n)),
             qdot=np.empty((n_out, n)),
@@ -342,7 +334,7 @@ class _Integrator:
             powers=np.full((5, n_steps + 1), np.nan),
         )
         out.q[0], out.sigma2[0], out.sigma3[0] = q, history.sigma2[0], history.sigma3[0]
-        out.powers[3, 0] = elastic_energy(q, rod)
+        out.powers[3, 0] = energy
         return history, out
 
     def _scheme(self, p: Parameters) -> integrator.Scheme:
@@ -447,7 +439,7 @@ def simulate_batch(
     steps (factors :data:`RETRY_DT_FACTORS`); a success then has status ``retried``
     and records the step it used (``dt_used``) and the number of retries.
     ``initial`` (``initial_angle``, ``initial_offset``, ``initial_curvature``) changes the
-    start configuration of every point (see ``_Integrator.initial_state``).
+    start configuration of every point (see ``_Integrator.initial_angles``).
     ``progress(index, t_reached, T)``, if given, is called while the point ``params[index]`` runs,
     about every :data:`SEGMENT_WORK` unknown-steps (every ~2000 steps at N = 129), so a long point
     can report how far it has got.
