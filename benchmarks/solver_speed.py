@@ -4,14 +4,15 @@ Each case runs in a fresh worker process per repetition, alternating this checko
 previous release (B, a source tree given by --previous, e.g. a worktree of commit cb4c10c):
 
   showcase        the Fig 3.5 swimmer at the default numerics (N = 129, Δt = 0.01, k = 4, Newton), one run
-  showcase-x64    the same point 64 times in one batch (time per run)
+  showcase-x64    the same point 64 times in one batch (time per run, in a process that has run one point)
   thesis          the thesis discretisation N = 750, Δt = 1e-3, k = 3, one linearised step per time step
   reference       the convergence study's reference numerics N = 1000, Δt = 1e-4, k = 5, Newton
                   (--reference-periods periods, default 1: the cost per period; the study runs 5)
 
 For each case it prints the median and range over --repeats of the wall time of the simulate call
 inside the worker (interpreter start-up and imports excluded; they are printed separately for the
-single showcase, as is the first call of a process, which includes loading compiled code), the
+single showcase, as are numba's one-time start in a process and the first call of a process, which
+includes loading compiled code), the
 ratio B/A of the medians, the numerics, and the accuracy: the largest relative difference of U and
 W between A and B.
 
@@ -46,10 +47,15 @@ def worker(case: str, periods: int) -> None:
     from undulate.model.solver import simulate_batch
 
     imports = time.perf_counter() - start
+    start = time.perf_counter()
+    numba_start = _start_numba()
+    numba_start = time.perf_counter() - start if numba_start else None
     _, overrides, batch = CASES[case]
     if case == "reference":
         overrides = dict(overrides, T=float(periods), dt_report=0.01)
     params = [make_parameters("showcase", **overrides)] * batch
+    if batch > 1:  # the cost per run of a warm process: the batch after one run that loaded the code
+        simulate_batch(params[:1])
     start, cpu = time.perf_counter(), time.process_time()
     results = simulate_batch(params)
     first = time.perf_counter() - start
@@ -62,6 +68,7 @@ def worker(case: str, periods: int) -> None:
         json.dumps(
             {
                 "imports": imports,
+                "numba_start": numba_start,
                 "first": first,
                 "again": again,
                 "cpu": time.process_time() - cpu,
@@ -71,6 +78,21 @@ def worker(case: str, periods: int) -> None:
             }
         )
     )
+
+
+def _start_numba() -> bool:
+    """numba's one-time start in a process (its compiler and target, about 0.2 s), paid by the first
+    compiled function the process calls, whichever it is: a tiny one of the time step's files here, so
+    that the first simulation call measures loading the time step and running it.  False for a
+    source tree without compiled code (the numpy solver of cb4c10c)."""
+    try:
+        import numpy as np
+
+        from undulate.model.rod import frame_trig
+    except ImportError:
+        return False
+    frame_trig(np.zeros(3), np.empty(1), np.empty(1))
+    return True
 
 
 def run(src: Path, case: str, periods: int) -> dict:
@@ -124,8 +146,11 @@ def main() -> None:
             for name in ("A", "B"):
                 imports = statistics.median(s["imports"] for s in samples[name])
                 again = statistics.median(s["again"] for s in samples[name])
+                starts = [s["numba_start"] for s in samples[name] if s.get("numba_start") is not None]
+                numba = f"numba's one-time start {statistics.median(starts):.3f} s, " if starts else ""
                 print(
-                    f"{'':14s} {name}: imports {imports:.3f} s, first call {statistics.median(a if name == 'A' else b):.4f} s, "
+                    f"{'':14s} {name}: imports {imports:.3f} s, {numba}first call "
+                    f"{statistics.median(a if name == 'A' else b):.4f} s (loading the compiled code and one run), "
                     f"a second call in the same process {again:.4f} s"
                 )
 
