@@ -527,16 +527,14 @@ def test_fig6_2A_says_panel_B_carries_the_speed_of_the_white_line_markers(water)
     assert len(entry) == 1 and r"white: their $U^*/U^*_\mathrm{max}$ is panel B's curve" in entry[0]
 
 
-def test_fig6_2B_keeps_the_f_max_note_off_the_curves(water):
-    """Referee: B's rotated "f_max ≈ 16.8 Hz" was crossed by the U*/U*max curve (placed before D's title and
-    the header shrank panel B).  Placed in the final layout, the note covers no curve for curves ending
-    anywhere in U*/U*max = 0.3-0.75 (the full run ends at 0.49)."""
+def _f_max_note_covers(water, ends) -> dict:
+    """For each end of B's U*/U*max curve, whether the rotated "f_max ≈ 16.8 Hz" note covers a curve."""
     import matplotlib.pyplot as plt
 
     from undulate.figures.chapter6 import water as water_figure
 
     hit = {}
-    for end in np.arange(0.30, 0.76, 0.025):
+    for end in ends:
         fig = water_figure.fig6_2({"water": _full_like_water(water, end)}, {}).fig
         fig.draw_without_rendering()
         ax = fig.axes[1]
@@ -544,6 +542,21 @@ def test_fig6_2B_keeps_the_f_max_note_off_the_curves(water):
         hit[round(end, 3)] = covered(ax, box_of(note))
         assert note.get_rotation() == 90 and note.get_text().count("\n") == 0
         plt.close(fig)
+    return hit
+
+
+def test_fig6_2B_keeps_the_f_max_note_off_the_curves(water):
+    """Referee: B's rotated "f_max ≈ 16.8 Hz" was crossed by the U*/U*max curve (placed before D's title and
+    the header shrank panel B).  Placed in the final layout, the note covers no curve for curves ending at
+    six places across U*/U*max = 0.3-0.75, the full run's 0.49 among them (every 0.025: the slow test below;
+    each end draws the whole figure, 3.4 s)."""
+    hit = _f_max_note_covers(water, [0.30, 0.39, 0.49, 0.57, 0.66, 0.75])
+    assert all(not v for v in hit.values()), {k: v for k, v in hit.items() if v}
+
+
+@pytest.mark.slow
+def test_fig6_2B_keeps_the_f_max_note_off_the_curves_wherever_they_end(water):
+    hit = _f_max_note_covers(water, np.arange(0.30, 0.76, 0.025))
     assert all(not v for v in hit.values()), {k: v for k, v in hit.items() if v}
 
 
