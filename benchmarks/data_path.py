@@ -144,7 +144,7 @@ def _child(version: str, pickle_path: str, workdir: str) -> None:
         datasets = [store.point_fields(s, loaded[bid]) for bid, group in by_batch.items() for s in group]
         _put(out, "kinematics", tic)
         store._VERIFIED.clear()  # the verify pass below starts cold, as a new job would
-    point_kinematics(datasets[0])  # untimed: the first call imports the estimators' modules (scipy.signal, ~1 s)
+    point_kinematics(datasets[0])  # untimed: the first call pays one-time imports and builds the κ0 ufunc
     tic = _now()
     kin = [point_kinematics(ds) for ds in datasets[:32]]
     _put(out, "estimator", tic)

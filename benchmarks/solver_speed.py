@@ -5,6 +5,8 @@ previous release (B, a source tree given by --previous, e.g. a worktree of commi
 
   showcase        the Fig 3.5 swimmer at the default numerics (N = 129, Δt = 0.01, k = 4, Newton), one run
   showcase-x64    the same point 64 times in one batch (time per run, in a process that has run one point)
+  x64-pair        two such processes at once, as the pipeline's two jobs run: time per run over both
+                  cores, 1 / (runs per second of the one + of the other)
   thesis          the thesis discretisation N = 750, Δt = 1e-3, k = 3, one linearised step per time step
   reference       the convergence study's reference numerics N = 1000, Δt = 1e-4, k = 5, Newton
                   (--reference-periods periods, default 1: the cost per period; the study runs 5)
@@ -35,6 +37,7 @@ HERE = Path(__file__).resolve().parent.parent / "src"
 CASES = {
     "showcase": ("default numerics N=129 dt=0.01 k=4 Newton, T=5", dict(), 1),
     "showcase-x64": ("default numerics N=129 dt=0.01 k=4 Newton, T=5, batch of 64", dict(), 64),
+    "x64-pair": ("the x64 batch in two processes at once: time per run over both cores", dict(), 64),
     "thesis": ("thesis numerics N=750 dt=1e-3 k=3 linearised, T=5", dict(N=750, dt=1e-3, k=3, iterate=False), 1),
     "reference": ("reference numerics N=1000 dt=1e-4 k=5 Newton, T={periods}", dict(N=1000, dt=1e-4, k=5), 1),
 }
@@ -95,16 +98,25 @@ def _start_numba() -> bool:
     return True
 
 
-def run(src: Path, case: str, periods: int) -> dict:
+def _worker(src: Path, case: str, periods: int) -> subprocess.Popen:
     env = {**os.environ, "PYTHONPATH": str(src), "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"}
-    cp = subprocess.run(
-        [sys.executable, __file__, "--worker", case, "--reference-periods", str(periods)],
-        capture_output=True,
-        text=True,
-        env=env,
-        check=True,
-    )
-    return json.loads(cp.stdout.strip().splitlines()[-1])
+    command = [sys.executable, __file__, "--worker", case, "--reference-periods", str(periods)]
+    return subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+
+
+def _result(process: subprocess.Popen) -> dict:
+    out, err = process.communicate()
+    if process.returncode != 0:
+        raise RuntimeError(f"worker failed:\n{err[-3000:]}")
+    return json.loads(out.strip().splitlines()[-1])
+
+
+def run(src: Path, case: str, periods: int) -> dict:
+    if case == "x64-pair":
+        both = [_result(p) for p in [_worker(src, "showcase-x64", periods) for _ in range(2)]]
+        per_run = 1.0 / sum(r["batch"] / r["first"] for r in both)
+        return {**both[0], "first": per_run * both[0]["batch"]}
+    return _result(_worker(src, case, periods))
 
 
 def main() -> None:

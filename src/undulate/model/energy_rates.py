@@ -7,11 +7,10 @@ integrates them over the last period).
 
 from __future__ import annotations
 
-import numpy as np
 from numba import njit
 
 from .compile_flags import FASTMATH
-from .rod import Frame, bdf_rate, gaps_are_small, node_drag_bisector, node_drag_frame, state_strains
+from .rod import bdf_rate, gaps_are_small, node_drag_bisector, node_drag_frame
 
 __all__ = ["powers", "elastic_energy"]
 
@@ -50,19 +49,25 @@ def powers(q, kappa0, past, alpha0, dt, rod, frame, out, column):
         d_angular += h[e] * angular[e] * (omega * omega)
     d_drag = 0.0
     cos_t, sin_t = frame.cos_t, frame.sin_t
-    if gaps_are_small(q, n_edge):
+    if gaps_are_small(q, n_edge):  # two loops, not one branching per node (rod.gaps_are_small)
         for i in range(n_node):
             _, _, ux, uy, du = node_drag_bisector(q, past_q, alpha0, dt, i, n_edge, cos_t, sin_t)
-            d_drag += w[i] * (Kc * (ux * ux + uy * uy) + (1.0 - Kc) * (du * du))
+            d_drag += _drag_dissipation(w[i], Kc, ux, uy, du)
     else:
         for i in range(n_node):
             _, _, ux, uy, du = node_drag_frame(q, past_q, alpha0, dt, i, n_edge)
-            d_drag += w[i] * (Kc * (ux * ux + uy * uy) + (1.0 - Kc) * (du * du))
+            d_drag += _drag_dissipation(w[i], Kc, ux, uy, du)
     out[0, column] = w_dot
     out[1, column] = -d_int_bend - d_int_edge
     out[2, column] = -d_drag - d_angular
     out[3, column] = 0.5 * (v_bend + v_edge)
     out[4, column] = v_dot_bend + v_dot_edge
+
+
+@njit(cache=True, fastmath=FASTMATH, inline="always")
+def _drag_dissipation(weight, Kc, ux, uy, du):
+    """The RFT drag's dissipation at one node, w [Kc |u|² + (1 − Kc)(d3·u)²] (Eq. 3.60 times u)."""
+    return weight * (Kc * (ux * ux + uy * uy) + (1.0 - Kc) * (du * du))
 
 
 @njit(cache=True, fastmath=FASTMATH)
@@ -78,12 +83,12 @@ def _edge_energy(h, shear, stretch, sigma2, sigma3, e):
 
 
 @njit(cache=True, fastmath=FASTMATH)
-def elastic_energy(q, rod):
-    """V of Eq. 3.69 (without κ0) of configuration ``q``, in the quadrature of :func:`powers`."""
+def elastic_energy(frame, rod):
+    """V of Eq. 3.69 (without κ0) of a configuration whose strains ``frame`` holds
+    (:func:`~undulate.model.rod.state_strains`), in the quadrature of :func:`powers`."""
     h, hd, shear, stretch, bend = rod.h, rod.hd, rod.shear, rod.stretch, rod.bend
+    sigma2, sigma3, kappa = frame.sigma2, frame.sigma3, frame.kappa
     n_edge = h.shape[0]
-    sigma2, sigma3, kappa = np.empty(n_edge), np.empty(n_edge), np.empty(n_edge - 1)
-    state_strains(q, rod, Frame(np.empty(n_edge), np.empty(n_edge), sigma2, sigma3, kappa))
     v_bend = 0.0
     for j in range(n_edge - 1):
         v_bend += _bending_energy(hd, bend, kappa, j)

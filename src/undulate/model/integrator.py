@@ -120,7 +120,7 @@ def assemble(q, kappa0, past, alpha0, dt, rod, frame, work, res, ab, need_jacobi
     strains(q, rod, frame)
     _edge_forces(n2, n3, fx, fy, shear, stretch, b, cos_t, sin_t, sigma2, sigma3, past_s2, past_s3, alpha0, dt)
     n_edge = h.shape[0]
-    if gaps_are_small(q, n_edge):
+    if gaps_are_small(q, n_edge):  # two loops, not one branching per node (rod.gaps_are_small)
         for i in range(w.shape[0]):
             d3x[i], d3y[i], ux[i], uy[i], du[i] = node_drag_bisector(q, past_q, alpha0, dt, i, n_edge, cos_t, sin_t)
     else:
@@ -305,7 +305,7 @@ def start_configuration(q, offset_x, offset_y, rod, frame):
         q[3 * i] += offset_x - head_x
         q[3 * i + 1] += offset_y - head_y
     state_strains(q, rod, frame)
-    return elastic_energy(q, rod)
+    return elastic_energy(frame, rod)
 
 
 # -- history, predictor, actuation ---------------------------------------------------------------

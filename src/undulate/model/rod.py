@@ -184,7 +184,9 @@ def rotate_frame(delta, cos_t, sin_t):
 @njit(cache=True, inline="always", fastmath=FASTMATH)
 def gaps_are_small(q, n_edge):
     """Whether every pair of neighbouring edges turns by less than :data:`MEAN_DIRECTION_GAP`, so that
-    :func:`node_drag_frame` may find d3 at their mean angle as the bisector of their directions."""
+    :func:`node_drag_bisector` may stand in for :func:`node_drag_frame`.  Callers test it once and run
+    one of two loops over the nodes: a loop that branches per node and keeps the sines in it ran
+    assemble in 10.5 µs against 7.8 µs (N = 129)."""
     widest = 0.0
     for e in range(n_edge - 1):
         widest = max(widest, abs(q[3 * e + 5] - q[3 * e + 2]))
