@@ -10,8 +10,8 @@ verify      a second pass over the same points, all cached, in a new process sta
 kinematics  the data path of the wave kinematics: previous = reopening each point file; current =
             the per-point views of a batch's fields while in memory (what simulate jobs do), and,
             after an edit of the kinematics code, reading the stored fields back (one file per batch);
-estimator   the kinematics estimators themselves (`analysis.waves.point_kinematics`, the same
-            code on both sides, not part of the data path; printed for scale).
+estimator   the kinematics estimators themselves (`analysis.waves.point_kinematics` of each version,
+            not part of the data path; printed for scale).
 
 It prints the numerics, the per-point milliseconds and ratios, and that U, W and the kinematics
 agree between the two versions.  The previous release is extracted with `git archive` into a
@@ -265,7 +265,7 @@ def main(argv=None) -> int:
             f"{med('current', 'kinematics_from_disk' + suffix):14.2f}"
         )
         print(
-            f"  {'estimators (same code, not data path)':<46} {med('previous', 'estimator' + suffix):10.2f} "
+            f"  {'estimators (each its own, not data path)':<46} {med('previous', 'estimator' + suffix):10.2f} "
             f"{med('current', 'estimator' + suffix):14.2f}"
         )
     print(
