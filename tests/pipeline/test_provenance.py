@@ -98,3 +98,44 @@ def test_the_headline_and_dependent_sweep_fingerprints_do_not_follow_the_registr
     for target in ("undulate.pipeline.products:write_headline", "undulate.pipeline.products:run_dependent_sweep"):
         files = {label.partition(":")[0] for label, _ in code_sources(target)}
         assert "pipeline/products.py" in files and not any(f.startswith("pipeline/catalogue") for f in files), target
+
+
+def _forget_in_memory(monkeypatch):
+    """A new process's view: nothing parsed or hashed yet in memory (the outline cache file is kept)."""
+    monkeypatch.setattr(provenance, "_MODULE_CACHE", {})
+    monkeypatch.setattr(provenance, "_HASH_CACHE", {})
+    monkeypatch.setattr(provenance, "_OUTLINES", None)
+    monkeypatch.setattr(provenance, "_OUTLINES_ADDED", set())
+
+
+def test_outlines_kept_on_disk_give_the_fingerprints_of_a_fresh_parse_and_follow_every_edit(tmp_path, monkeypatch):
+    pkg = tmp_path / "undulate"
+    (pkg / "figures").mkdir(parents=True)
+    (pkg / "figures" / "__init__.py").write_text("")
+    (pkg / "figures" / "style.py").write_text("THEME = 1\n")
+    src = "from . import style\n\n\ndef _helper():\n    return 1\n\n\ndef fig1_1(ds):\n    return _helper()\n"
+    (pkg / "figures" / "chapter1.py").write_text(src)
+    monkeypatch.setattr(provenance, "PACKAGE_DIR", pkg)
+    target = "undulate.figures.chapter1:fig1_1"
+
+    _forget_in_memory(monkeypatch)
+    parsed = provenance.code_hash(target)  # parses and writes the outlines
+    cache = provenance._outline_cache_path()
+    assert cache.parent == pkg / "__pycache__" and cache.is_file()
+    _forget_in_memory(monkeypatch)
+    monkeypatch.setattr(provenance, "_outline", lambda *a: pytest.fail("parsed although the outline is kept"))
+    assert provenance.code_hash(target) == parsed  # from the kept outlines alone
+    monkeypatch.undo()
+
+    # an edit: a new content digest, so a new outline (the one kept for the old text is never used for it)
+    (pkg / "figures" / "chapter1.py").write_text(src.replace("return 1", "return 2"))
+    _forget_in_memory(monkeypatch)
+    monkeypatch.setattr(provenance, "PACKAGE_DIR", pkg)
+    edited = provenance.code_hash(target)
+    assert edited != parsed
+    cache.unlink()
+    _forget_in_memory(monkeypatch)
+    assert provenance.code_hash(target) == edited  # what a parse without any kept outline gives
+    (pkg / "figures" / "style.py").write_text("THEME = 2\n")
+    _forget_in_memory(monkeypatch)
+    assert provenance.code_hash(target) not in {parsed, edited}  # an imported module's edit counts too

@@ -11,6 +11,10 @@ it; simulations depend on neither.
 The fingerprint covers the function, the top-level functions and classes it refers to
 (transitively), every top-level non-function statement of its module (imports, constants), and
 the whole source of every ``undulate`` module that module imports, transitively.
+
+What a module's parse gives (line ranges, names, imports) is kept between processes in
+``undulate/__pycache__/code_outlines.*.json``, keyed by the file's path and content digest, so an
+edited file is always parsed again; the fingerprint itself is computed from the file's text each time.
 """
 
 from __future__ import annotations
@@ -20,8 +24,10 @@ import functools
 import hashlib
 import importlib
 import importlib.metadata
+import json
 import platform
 import subprocess
+import sys
 from dataclasses import dataclass
 from datetime import datetime, timezone
 from pathlib import Path
@@ -143,8 +149,9 @@ def _module_file(module: str) -> list[Path]:
     return out
 
 
-def _imports(tree: ast.Module, module: str, is_package: bool) -> set[str]:
-    """``undulate`` modules imported at the top level of ``module``."""
+def _imported_names(tree: ast.Module, module: str, is_package: bool) -> set[str]:
+    """``undulate`` names imported at the top level of ``module`` that may be modules (``from . import x``
+    may import a module or a name of the package; :func:`_module_file` tells which)."""
     found: set[str] = set()
     package = module if is_package else module.rpartition(".")[0]
     for node in tree.body:
@@ -161,7 +168,7 @@ def _imports(tree: ast.Module, module: str, is_package: bool) -> set[str]:
                 continue
             found.add(base)
             found.update(f"{base}.{a.name}" for a in node.names)
-    return {m for m in found if _module_file(m)}
+    return found
 
 
 def _module_name(path: Path) -> tuple[str, bool]:
@@ -208,6 +215,75 @@ class _ModuleInfo:
 
 _MODULE_CACHE: dict[Path, tuple[tuple, _ModuleInfo]] = {}
 
+#: bumped when what an outline holds changes (the cache file is also named for this module's own source)
+_OUTLINE_FORMAT = 1
+#: a cache file holding more outlines than this keeps only those of the process that writes it
+_OUTLINES_KEPT = 2000
+#: outlines read from and to be added to the cache file: path label and content digest -> outline
+_OUTLINES: dict[str, dict] | None = None
+_OUTLINES_ADDED: set[str] = set()
+
+
+def _outline_cache_path() -> Path:
+    """Where parsed outlines are kept between processes (every Snakemake invocation fingerprints ~75
+    targets over ~140 modules, and parsing them was 40 % of a dry run).  Named for the interpreter (its
+    ``ast``) and for this module's source (the code that outlines), beside the package's bytecode."""
+    own = hashlib.blake2b(Path(__file__).read_bytes(), digest_size=8).hexdigest()
+    name = f"code_outlines.{sys.implementation.cache_tag}.{_OUTLINE_FORMAT}.{own}.json"
+    return PACKAGE_DIR / "__pycache__" / name
+
+
+def _outlines() -> dict[str, dict]:
+    global _OUTLINES
+    if _OUTLINES is None:
+        try:
+            _OUTLINES = json.loads(_outline_cache_path().read_text(encoding="utf-8"))
+        except (OSError, ValueError):  # none yet, or unreadable: parse again
+            _OUTLINES = {}
+    return _OUTLINES
+
+
+def _save_outlines() -> None:
+    """Add this process's new outlines to the cache file, atomically; another process writing at the same
+    time can only lose outlines (parsed again later), never mix one file's outline with another's."""
+    if not _OUTLINES_ADDED:
+        return
+    from .io import write_text
+
+    path = _outline_cache_path()
+    ours = {key: _outlines()[key] for key in _OUTLINES_ADDED}
+    try:
+        on_disk = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        on_disk = {}
+    merged = {**on_disk, **ours} if len(on_disk) + len(ours) <= _OUTLINES_KEPT else ours
+    try:
+        write_text(path, json.dumps(merged, separators=(",", ":")))
+    except OSError:  # a read-only install: every process parses
+        return
+    _OUTLINES_ADDED.clear()
+
+
+def _outline(text: str, module: str, is_package: bool) -> dict:
+    """What fingerprinting needs of a module's text: the line range of each top-level definition and
+    statement, the top-level definitions each definition names, and the ``undulate`` names its top-level
+    imports could be modules (which of them are is asked of the file system each time)."""
+    tree = ast.parse(text)
+    defs = {n.name: n for n in tree.body if isinstance(n, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef))}
+    return {
+        "segments": {name: [node.lineno - 1, node.end_lineno] for name, node in defs.items()},
+        "references": {
+            name: sorted({sub.id for sub in ast.walk(node) if isinstance(sub, ast.Name) and sub.id in defs})
+            for name, node in defs.items()
+        },
+        "statements": [
+            [n.lineno - 1, n.end_lineno]
+            for n in tree.body
+            if not isinstance(n, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef))
+        ],
+        "imports": sorted(_imported_names(tree, module, is_package)),
+    }
+
 
 def _module_info(path: Path) -> _ModuleInfo:
     signature = _signature([path])
@@ -215,27 +291,22 @@ def _module_info(path: Path) -> _ModuleInfo:
     if cached is not None and cached[0] == signature:
         return cached[1]
     text = path.read_text(encoding="utf-8")
-    tree = ast.parse(text)
-    lines = text.splitlines(keepends=True)
-
-    def source(node) -> str:  # ast.get_source_segment re-splits the file on every call
-        return "".join(lines[node.lineno - 1 : node.end_lineno])
-
-    defs = {n.name: n for n in tree.body if isinstance(n, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef))}
-    references = {
-        name: frozenset(sub.id for sub in ast.walk(node) if isinstance(sub, ast.Name) and sub.id in defs)
-        for name, node in defs.items()
-    }
     module, is_pkg = _module_name(path)
+    label = str(path.relative_to(PACKAGE_DIR))
+    key = f"{label}:{hashlib.blake2b(text.encode(), digest_size=16).hexdigest()}"
+    outline = _outlines().get(key)
+    if outline is None:
+        outline = _outlines()[key] = _outline(text, module, is_pkg)
+        _OUTLINES_ADDED.add(key)
+    # the source of a line range as ast.get_source_segment would give it, without re-splitting the file
+    lines = text.splitlines(keepends=True)
     info = _ModuleInfo(
-        label=str(path.relative_to(PACKAGE_DIR)),
+        label=label,
         text=text,
-        segments={name: source(node) for name, node in defs.items()},
-        references=references,
-        statements=tuple(
-            source(n) for n in tree.body if not isinstance(n, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef))
-        ),
-        imports=frozenset(_imports(tree, module, is_pkg)),
+        segments={name: "".join(lines[start:end]) for name, (start, end) in outline["segments"].items()},
+        references={name: frozenset(names) for name, names in outline["references"].items()},
+        statements=tuple("".join(lines[start:end]) for start, end in outline["statements"]),
+        imports=frozenset(m for m in outline["imports"] if _module_file(m)),
     )
     _MODULE_CACHE[path] = (signature, info)
     return info
@@ -303,6 +374,7 @@ def _target_hash(target: str) -> str:
         hasher.update(b"\0")
     digest = hasher.hexdigest()[:16]
     _HASH_CACHE[target] = (_signature(files), digest)
+    _save_outlines()
     return digest
 
 
