@@ -91,9 +91,9 @@ def _strains_loop(calls, q, system, frame):
 
 
 @njit(cache=False)
-def _powers_loop(calls, q, kappa0, past, alpha0, dt, system, frame, out):
+def _powers_loop(calls, q, kappa0, past, alpha0, dt, system, frame, drag, out):
     for _ in range(calls):
-        energy_rates.powers(q, kappa0, past, alpha0, dt, system, frame, out, 0)
+        energy_rates.powers(q, kappa0, past, alpha0, dt, system, frame, drag, out, 0)
 
 
 def _median_us(fn, calls: int, repeats: int) -> float:
@@ -212,7 +212,7 @@ def main() -> None:
             args.repeats,
         ),
         "powers": _median_us(
-            lambda c: _powers_loop(c, q, kappa0, past, alpha0, params.dt, rod_, frame, np.empty((5, 1))),
+            lambda c: _powers_loop(c, q, kappa0, past, alpha0, params.dt, rod_, frame, work.drag, np.empty((5, 1))),
             args.calls,
             args.repeats,
         ),

@@ -100,6 +100,36 @@ def test_band_lu_solves_like_a_dense_solver(dominant):
             assert swapped  # the general path with fill-in
 
 
+@pytest.mark.parametrize("n", [*range(1, 15), 60])
+def test_band_lu_keeps_lapacks_pivots_and_factors_between_its_two_paths(n):
+    """Columns eliminated in registers and columns with a row interchange, mixed: a dominant band with
+    small pivots at a few columns (an interchange there and pending fill-in after), and every size up
+    to the window's reach, where the register path hands over to the general one at the matrix end.
+    The row interchanges are LAPACK's (dgbtrf) exactly, the factors its to rounding."""
+    from scipy.linalg import lapack
+
+    rng = np.random.default_rng(n)
+    A = _random_band_matrix(rng, n, dominant=True)
+    for j in (3, 10, 23, 24, 50):
+        if j < n:
+            A[j, j] = 1e-3  # a neighbour below is larger: an interchange
+    ab = _band(A)
+    b = rng.standard_normal(n)
+    lapack_band = np.zeros((2 * banded.KL + banded.KU + 1, n))
+    for j in range(n):
+        for i in range(max(0, j - banded.KU), min(n, j + banded.KL + 1)):
+            lapack_band[banded.KV + i - j, j] = A[i, j]
+    lu, ipiv, info = lapack.dgbtrf(lapack_band, banded.KL, banded.KU)
+    assert info == 0
+    pivots, x = np.empty(n, dtype=np.int64), b.copy()
+    assert banded.factor_and_solve(ab, pivots, np.empty(n), x)
+    np.testing.assert_array_equal(pivots, ipiv)
+    np.testing.assert_allclose(ab.T, lu, rtol=1e-12, atol=1e-12 * np.abs(lu).max())
+    np.testing.assert_allclose(x, np.linalg.solve(A, b), rtol=1e-10, atol=1e-12)
+    if n >= 12:
+        assert (pivots != np.arange(n)).any() and (pivots == np.arange(n)).sum() > n // 2
+
+
 def test_band_lu_reports_a_singular_matrix():
     A = np.eye(6)
     A[2, 2] = 0.0

@@ -49,12 +49,45 @@ def _drag_directions(q, n_edge, bisect):
     cos_t, sin_t = np.cos(q[2:-1:3]), np.sin(q[2:-1:3])
     out = []
     for i in range(n_edge + 1):
+        left, right = rod.node_edges(i, n_edge)
         if bisect:
-            d3x, d3y, *_ = rod.node_drag_bisector(q, np.zeros_like(q), 1.0, 0.1, i, n_edge, cos_t, sin_t)
+            out.append(rod.bisector_direction(cos_t[left], sin_t[left], cos_t[right], sin_t[right]))
         else:
-            d3x, d3y, *_ = rod.node_drag_frame(q, np.zeros_like(q), 1.0, 0.1, i, n_edge)
-        out.append((d3x, d3y))
+            out.append(rod.mean_angle_direction(q[3 * left + 2], q[3 * right + 2]))
     return np.array(out)
+
+
+def _node_drag(q, past_q, alpha0, dt):
+    n_node = (len(q) + 1) // 3
+    cos_t, sin_t = np.cos(q[2:-1:3]), np.sin(q[2:-1:3])
+    drag = rod.NodeDrag(*(np.full(n_node, np.nan) for _ in range(5)))
+    rod.node_drag(q, past_q, alpha0, dt, cos_t, sin_t, drag)
+    return drag
+
+
+@pytest.mark.parametrize("kink", [0.0, 3.5])
+def test_node_drag_is_d3_at_the_mean_angle_and_the_bdf_velocity(kink):
+    """Eq. 3.60's inputs at every node, both loops of node_drag (small gaps: the bisector; a kink
+    beyond 1 rad: the sines), against numpy: d3 at the mean of the neighbouring edges' angles (the one
+    edge at a free end), u = (α0 r + past)/Δt and d3·u."""
+    rng = np.random.default_rng(5)
+    theta = np.cumsum(rng.uniform(-0.3, 0.3, 12))
+    theta[7:] += kink
+    q = _q_with_angles(theta)
+    q[0::3] = rng.normal(size=13)
+    q[1::3] = rng.normal(size=13)
+    past_q = rng.normal(size=q.shape)
+    alpha0, dt = 25.0 / 12.0, 0.01
+    drag = _node_drag(q, past_q, alpha0, dt)
+    edge_angles = q[2:-1:3]
+    node_angle = 0.5 * (np.r_[edge_angles[0], edge_angles] + np.r_[edge_angles, edge_angles[-1]])
+    ux = (alpha0 * q[0::3] + past_q[0::3]) / dt
+    uy = (alpha0 * q[1::3] + past_q[1::3]) / dt
+    np.testing.assert_allclose(drag.d3x, -np.sin(node_angle), rtol=0, atol=8 * EPS)
+    np.testing.assert_allclose(drag.d3y, np.cos(node_angle), rtol=0, atol=8 * EPS)
+    np.testing.assert_allclose(drag.ux, ux, rtol=1e-14)
+    np.testing.assert_allclose(drag.uy, uy, rtol=1e-14)
+    np.testing.assert_allclose(drag.du, drag.d3x * ux + drag.d3y * uy, rtol=1e-13, atol=1e-13 * np.abs(ux).max())
 
 
 def test_the_bisector_is_the_direction_at_the_mean_angle():

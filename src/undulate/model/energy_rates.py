@@ -10,15 +10,16 @@ from __future__ import annotations
 from numba import njit
 
 from .compile_flags import FASTMATH
-from .rod import bdf_rate, gaps_are_small, node_drag_bisector, node_drag_frame
+from .rod import bdf_rate, node_drag
 
 __all__ = ["powers", "elastic_energy"]
 
 
 @njit(cache=True, fastmath=FASTMATH)
-def powers(q, kappa0, past, alpha0, dt, rod, frame, out, column):
+def powers(q, kappa0, past, alpha0, dt, rod, frame, drag, out, column):
     """Ẇ, Ḋ_I, Ḋ_F, V, V̇ of configuration ``q`` with strains ``frame`` into ``out[:, column]``;
-    ``past`` holds the BDF history parts of the state (:class:`~undulate.model.rod.State`)."""
+    ``past`` holds the BDF history parts of the state (:class:`~undulate.model.rod.State`), ``drag``
+    is work space for the nodes' drag (:class:`~undulate.model.rod.NodeDrag`)."""
     h, hd, w, b, Kc = rod.h, rod.hd, rod.w, rod.b, rod.Kc
     shear, stretch, bend, angular = rod.shear, rod.stretch, rod.bend, rod.angular
     sigma2, sigma3, kappa = frame.sigma2, frame.sigma3, frame.kappa
@@ -33,7 +34,7 @@ def powers(q, kappa0, past, alpha0, dt, rod, frame, out, column):
         k_dot = bdf_rate(alpha0, kappa[j], past_k[j], dt)
         w_dot += hd[j] * bend[j] * kappa0[j] * k_dot  # −∫ L_A ∂tκ with L_A = −B κ0
         d_int_bend += hd[j] * b * bend[j] * (k_dot * k_dot)
-        v_bend += _bending_energy(hd, bend, kappa, j)
+        v_bend += _bending_energy(hd[j], bend[j], kappa[j])
         v_dot_bend += hd[j] * bend[j] * kappa[j] * k_dot
     d_int_edge = 0.0
     v_edge = 0.0
@@ -43,20 +44,15 @@ def powers(q, kappa0, past, alpha0, dt, rod, frame, out, column):
         s2_dot = bdf_rate(alpha0, sigma2[e], past_s2[e], dt)
         s3_dot = bdf_rate(alpha0, sigma3[e], past_s3[e], dt)
         d_int_edge += h[e] * b * (shear[e] * (s2_dot * s2_dot) + stretch[e] * (s3_dot * s3_dot))
-        v_edge += _edge_energy(h, shear, stretch, sigma2, sigma3, e)
+        v_edge += _edge_energy(h[e], shear[e], stretch[e], sigma2[e], sigma3[e])
         v_dot_edge += h[e] * (shear[e] * sigma2[e] * s2_dot + stretch[e] * sigma3[e] * s3_dot)
         omega = bdf_rate(alpha0, q[3 * e + 2], past_q[3 * e + 2], dt)
         d_angular += h[e] * angular[e] * (omega * omega)
+    node_drag(q, past_q, alpha0, dt, frame.cos_t, frame.sin_t, drag)
+    ux, uy, du = drag.ux, drag.uy, drag.du
     d_drag = 0.0
-    cos_t, sin_t = frame.cos_t, frame.sin_t
-    if gaps_are_small(q, n_edge):  # two loops, not one branching per node (rod.gaps_are_small)
-        for i in range(n_node):
-            _, _, ux, uy, du = node_drag_bisector(q, past_q, alpha0, dt, i, n_edge, cos_t, sin_t)
-            d_drag += _drag_dissipation(w[i], Kc, ux, uy, du)
-    else:
-        for i in range(n_node):
-            _, _, ux, uy, du = node_drag_frame(q, past_q, alpha0, dt, i, n_edge)
-            d_drag += _drag_dissipation(w[i], Kc, ux, uy, du)
+    for i in range(n_node):
+        d_drag += _drag_dissipation(w[i], Kc, ux[i], uy[i], du[i])
     out[0, column] = w_dot
     out[1, column] = -d_int_bend - d_int_edge
     out[2, column] = -d_drag - d_angular
@@ -70,16 +66,18 @@ def _drag_dissipation(weight, Kc, ux, uy, du):
     return weight * (Kc * (ux * ux + uy * uy) + (1.0 - Kc) * (du * du))
 
 
-@njit(cache=True, fastmath=FASTMATH)
-def _bending_energy(hd, bend, kappa, j):
-    """Twice the bending energy of interior node ``j``, B κ² ĥ (Eq. 3.69 without κ0)."""
-    return hd[j] * bend[j] * (kappa[j] * kappa[j])
+# the per-node and per-edge terms take numbers, not arrays: an array handed to a function per node
+# costs a reference count per node (rod.node_drag)
+@njit(cache=True, fastmath=FASTMATH, inline="always")
+def _bending_energy(hd, bend, kappa):
+    """Twice the bending energy of an interior node, B κ² ĥ (Eq. 3.69 without κ0)."""
+    return hd * bend * (kappa * kappa)
 
 
-@njit(cache=True, fastmath=FASTMATH)
-def _edge_energy(h, shear, stretch, sigma2, sigma3, e):
-    """Twice the shear and stretch energy of edge ``e``, (S2 σ̄2² + S3 σ̄3²) h (Eq. 3.69)."""
-    return h[e] * (shear[e] * (sigma2[e] * sigma2[e]) + stretch[e] * (sigma3[e] * sigma3[e]))
+@njit(cache=True, fastmath=FASTMATH, inline="always")
+def _edge_energy(h, shear, stretch, sigma2, sigma3):
+    """Twice the shear and stretch energy of an edge, (S2 σ̄2² + S3 σ̄3²) h (Eq. 3.69)."""
+    return h * (shear * (sigma2 * sigma2) + stretch * (sigma3 * sigma3))
 
 
 @njit(cache=True, fastmath=FASTMATH)
@@ -91,8 +89,8 @@ def elastic_energy(frame, rod):
     n_edge = h.shape[0]
     v_bend = 0.0
     for j in range(n_edge - 1):
-        v_bend += _bending_energy(hd, bend, kappa, j)
+        v_bend += _bending_energy(hd[j], bend[j], kappa[j])
     v_edge = 0.0
     for e in range(n_edge):
-        v_edge += _edge_energy(h, shear, stretch, sigma2, sigma3, e)
+        v_edge += _edge_energy(h[e], shear[e], stretch[e], sigma2[e], sigma3[e])
     return 0.5 * (v_bend + v_edge)

@@ -30,13 +30,12 @@ from .energy_rates import elastic_energy, powers
 from .numba_cache import drop_stale_machine_code
 from .rod import (
     Frame,
+    NodeDrag,
     State,
     bdf_rate,
     centreline,
     frame_trig,
-    gaps_are_small,
-    node_drag_bisector,
-    node_drag_frame,
+    node_drag,
     rebuild,
     rotate_frame,
     state_strains,
@@ -83,8 +82,8 @@ Gait = namedtuple("Gait", "s_inner amplitude q0 ramp_on ramp_time ramp_width")
 Outputs = namedtuple("Outputs", "q qdot sigma2 sigma3 powers")
 #: Work arrays of :func:`assemble` (:func:`assembly_work`): the edge forces N̄ in the frame (n2, n3) and
 #: in the lab (fx, fy), the moments, what the drag of each node depends on
-#: (:func:`~undulate.model.rod.node_drag_frame`), and the 5 × 5 stiffness block of an edge with its rows.
-AssemblyWork = namedtuple("AssemblyWork", "n2 n3 fx fy moment d3x d3y ux uy du g2 g3 v edge")
+#: (:class:`~undulate.model.rod.NodeDrag`), and the 5 × 5 stiffness block of an edge with its rows.
+AssemblyWork = namedtuple("AssemblyWork", "n2 n3 fx fy moment drag g2 g3 v edge")
 
 
 @njit(cache=True, fastmath=FASTMATH)
@@ -94,7 +93,9 @@ def assembly_work(n_node):
     n_edge = n_node - 1
     edges = (np.empty(n_edge), np.empty(n_edge), np.empty(n_edge), np.empty(n_edge))
     nodes = (np.empty(n_node), np.empty(n_node), np.empty(n_node), np.empty(n_node), np.empty(n_node))
-    return AssemblyWork(*edges, np.empty(n_edge - 1), *nodes, np.empty(5), np.empty(5), np.empty(5), np.empty((5, 5)))
+    return AssemblyWork(
+        *edges, np.empty(n_edge - 1), NodeDrag(*nodes), np.empty(5), np.empty(5), np.empty(5), np.empty((5, 5))
+    )
 
 
 # -- residual and Jacobian -----------------------------------------------------------------------
@@ -114,18 +115,13 @@ def assemble(q, kappa0, past, alpha0, dt, rod, frame, work, res, ab, need_jacobi
     h, hd, w, shear, stretch, bend, angular = rod.h, rod.hd, rod.w, rod.shear, rod.stretch, rod.bend, rod.angular
     cos_t, sin_t, sigma2, sigma3, kappa = frame.cos_t, frame.sin_t, frame.sigma2, frame.sigma3, frame.kappa
     n2, n3, fx, fy, moment = work.n2, work.n3, work.fx, work.fy, work.moment
-    d3x, d3y, ux, uy, du = work.d3x, work.d3y, work.ux, work.uy, work.du
+    drag = work.drag
+    d3x, d3y, ux, uy, du = drag.d3x, drag.d3y, drag.ux, drag.uy, drag.du
     past_q, past_s2, past_s3, past_k = past.q, past.sigma2, past.sigma3, past.kappa
     b, Kc = rod.b, rod.Kc
     strains(q, rod, frame)
     _edge_forces(n2, n3, fx, fy, shear, stretch, b, cos_t, sin_t, sigma2, sigma3, past_s2, past_s3, alpha0, dt)
-    n_edge = h.shape[0]
-    if gaps_are_small(q, n_edge):  # two loops, not one branching per node (rod.gaps_are_small)
-        for i in range(w.shape[0]):
-            d3x[i], d3y[i], ux[i], uy[i], du[i] = node_drag_bisector(q, past_q, alpha0, dt, i, n_edge, cos_t, sin_t)
-    else:
-        for i in range(w.shape[0]):
-            d3x[i], d3y[i], ux[i], uy[i], du[i] = node_drag_frame(q, past_q, alpha0, dt, i, n_edge)
+    node_drag(q, past_q, alpha0, dt, cos_t, sin_t, drag)
     _force_residual(res, fx, fy, w, Kc, d3x, d3y, ux, uy, du)
     _moments(moment, kappa, kappa0, past_k, bend, b, alpha0, dt)
     _torque_residual(res, q, past_q, alpha0, dt, h, angular, sigma2, sigma3, n2, n3, moment)
@@ -445,13 +441,13 @@ def _push(hist_q, hist_s2, hist_s3, hist_k, q, sigma2, sigma3, kappa):
 
 
 @njit(cache=True, fastmath=FASTMATH)
-def _record_rates(step, q, qdot, kappa0, past, alpha0, dt, rod, frame, out_qdot, out_powers):
-    """∂t q into ``qdot`` and the energy rates into ``out_powers[:, step]``; the rates at t = 0 are
-    reported as those of the first step."""
+def _record_rates(step, q, qdot, kappa0, past, alpha0, dt, rod, frame, drag, out_qdot, out_powers):
+    """∂t q into ``qdot`` and the energy rates into ``out_powers[:, step]`` (``drag``: work arrays of
+    :class:`~undulate.model.rod.NodeDrag`); the rates at t = 0 are reported as those of the first step."""
     past_q = past.q
     for i in range(q.shape[0]):
         qdot[i] = bdf_rate(alpha0, q[i], past_q[i], dt)
-    powers(q, kappa0, past, alpha0, dt, rod, frame, out_powers, step)
+    powers(q, kappa0, past, alpha0, dt, rod, frame, drag, out_powers, step)
     if step == 1:
         for row in (0, 1, 2, 4):  # not V (row 3), which the start configuration has
             out_powers[row, 0] = out_powers[row, 1]
@@ -520,7 +516,7 @@ def advance(step_start, step_stop, every, last_period, scheme, gait, rod, histor
             reals[1] = err
             return status
         if step >= last_period or step % every == 0 or step == 1:
-            _record_rates(step, q, qdot, kappa0, past, alpha0, dt, rod, frame, out_qdot, out_powers)
+            _record_rates(step, q, qdot, kappa0, past, alpha0, dt, rod, frame, work.drag, out_qdot, out_powers)
         _push(hist_q, hist_s2, hist_s3, hist_k, q, sigma2, sigma3, kappa)
         counters[0] = min(n_hist + 1, k)
         if step % every == 0:

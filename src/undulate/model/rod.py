@@ -31,7 +31,11 @@ __all__ = [
     "rebuild",
     "centreline",
     "rotate_frame",
-    "node_drag_frame",
+    "NodeDrag",
+    "node_drag",
+    "node_edges",
+    "mean_angle_direction",
+    "bisector_direction",
 ]
 
 #: One system's rod on its mesh: edge lengths ``h``, dual lengths ``hd`` of the interior nodes, trapezoid
@@ -44,6 +48,8 @@ Rod = namedtuple("Rod", "h hd w shear stretch bend angular b Kc")
 State = namedtuple("State", "q sigma2 sigma3 kappa")
 #: cos θ and sin θ of a configuration's frame angles and its strains σ̄2, σ̄3, κ.
 Frame = namedtuple("Frame", "cos_t sin_t sigma2 sigma3 kappa")
+#: What the RFT drag of each node depends on (:func:`node_drag`): d3 at the node, u = ∂t r and d3·u.
+NodeDrag = namedtuple("NodeDrag", "d3x d3y ux uy du")
 #: below this |θl − θr| (rad) the mean direction is the normalised sum of the two edge directions
 MEAN_DIRECTION_GAP = 1.0
 #: below this |δθ| (rad) a Newton update rotates the frame by the series of cos δθ, sin δθ
@@ -184,8 +190,8 @@ def rotate_frame(delta, cos_t, sin_t):
 @njit(cache=True, inline="always", fastmath=FASTMATH)
 def gaps_are_small(q, n_edge):
     """Whether every pair of neighbouring edges turns by less than :data:`MEAN_DIRECTION_GAP`, so that
-    :func:`node_drag_bisector` may stand in for :func:`node_drag_frame`.  Callers test it once and run
-    one of two loops over the nodes: a loop that branches per node and keeps the sines in it ran
+    :func:`bisector_direction` may stand in for :func:`mean_angle_direction`.  :func:`node_drag` tests
+    it once and runs one of two loops over the nodes: a loop that branches per node and keeps the sines in it ran
     assemble in 10.5 µs against 7.8 µs (N = 129)."""
     widest = 0.0
     for e in range(n_edge - 1):
@@ -193,30 +199,51 @@ def gaps_are_small(q, n_edge):
     return widest < MEAN_DIRECTION_GAP
 
 
-@njit(cache=True, inline="always", fastmath=FASTMATH)  # as strains: called per node
-def node_drag_frame(q, past_q, alpha0, dt, i, n_edge):
-    """What the RFT drag (Eq. 3.60) of node ``i`` depends on: d3 = (−sin θ, cos θ) at the mean angle of
-    its neighbouring edges (its one edge at a free end), the velocity u = ∂t r and d3·u."""
-    left = i - 1 if i > 0 else 0
-    right = i if i < n_edge else n_edge - 1
-    th = 0.5 * (q[3 * left + 2] + q[3 * right + 2])
-    return _with_velocity(q, past_q, alpha0, dt, i, -math.sin(th), math.cos(th))
+@njit(cache=True, inline="always", fastmath=FASTMATH)
+def node_drag(q, past_q, alpha0, dt, cos_t, sin_t, drag):
+    """What the RFT drag (Eq. 3.60) of every node depends on, into ``drag`` (:class:`NodeDrag`): d3 at
+    the mean angle of the node's neighbouring edges (its one edge at a free end), the velocity
+    u = ∂t r and d3·u.  d3 is the bisector of the edges' directions where :func:`gaps_are_small`
+    (no sine), else the sine and cosine of the mean angle.
+
+    The nodes' loops index the arrays themselves and call only functions of numbers: a function
+    handed arrays per node costs numba's reference counting per node (atomic increments that
+    measured a quarter of a time step, docs/CHOICES.md "Compiled time step")."""
+    d3x, d3y, ux, uy, du = drag.d3x, drag.d3y, drag.ux, drag.uy, drag.du
+    n_node = d3x.shape[0]
+    n_edge = n_node - 1
+    if gaps_are_small(q, n_edge):  # two loops, not one branching per node (gaps_are_small)
+        for i in range(n_node):
+            left, right = node_edges(i, n_edge)
+            d3x[i], d3y[i] = bisector_direction(cos_t[left], sin_t[left], cos_t[right], sin_t[right])
+    else:
+        for i in range(n_node):
+            left, right = node_edges(i, n_edge)
+            d3x[i], d3y[i] = mean_angle_direction(q[3 * left + 2], q[3 * right + 2])
+    for i in range(n_node):
+        ux[i] = bdf_rate(alpha0, q[3 * i], past_q[3 * i], dt)
+        uy[i] = bdf_rate(alpha0, q[3 * i + 1], past_q[3 * i + 1], dt)
+        du[i] = d3x[i] * ux[i] + d3y[i] * uy[i]
 
 
 @njit(cache=True, inline="always", fastmath=FASTMATH)
-def node_drag_bisector(q, past_q, alpha0, dt, i, n_edge, cos_t, sin_t):
-    """:func:`node_drag_frame` without its sine and cosine, valid where :func:`gaps_are_small`: d3 at
-    ½(θl + θr), |θl − θr| < π, is the bisector of d3(θl) and d3(θr), their normalised sum."""
-    left = i - 1 if i > 0 else 0
-    right = i if i < n_edge else n_edge - 1
-    sx = sin_t[left] + sin_t[right]
-    sy = cos_t[left] + cos_t[right]
+def node_edges(i, n_edge):
+    """The edges left and right of node ``i``; at a free end, its one edge twice."""
+    return (i - 1 if i > 0 else 0), (i if i < n_edge else n_edge - 1)
+
+
+@njit(cache=True, inline="always", fastmath=FASTMATH)
+def mean_angle_direction(theta_left, theta_right):
+    """d3 = (−sin θ, cos θ) at the mean angle θ = ½(θl + θr) of two edges."""
+    th = 0.5 * (theta_left + theta_right)
+    return -math.sin(th), math.cos(th)
+
+
+@njit(cache=True, inline="always", fastmath=FASTMATH)
+def bisector_direction(cos_left, sin_left, cos_right, sin_right):
+    """:func:`mean_angle_direction` without its sine and cosine, valid where :func:`gaps_are_small`:
+    d3 at ½(θl + θr), |θl − θr| < π, is the bisector of d3(θl) and d3(θr), their normalised sum."""
+    sx = sin_left + sin_right
+    sy = cos_left + cos_right
     inv = 1.0 / math.sqrt(sx * sx + sy * sy)
-    return _with_velocity(q, past_q, alpha0, dt, i, -sx * inv, sy * inv)
-
-
-@njit(cache=True, inline="always", fastmath=FASTMATH)
-def _with_velocity(q, past_q, alpha0, dt, i, d3x, d3y):
-    ux = bdf_rate(alpha0, q[3 * i], past_q[3 * i], dt)
-    uy = bdf_rate(alpha0, q[3 * i + 1], past_q[3 * i + 1], dt)
-    return d3x, d3y, ux, uy, d3x * ux + d3y * uy
+    return -sx * inv, sy * inv
