@@ -21,6 +21,9 @@ KU = 4
 #: Row of the main diagonal in LU band storage (KL rows of fill-in above the KU super-diagonals).
 KV = KL + KU
 BAND_ROWS = 2 * KL + KU + 1
+# the register windows below are written out for these bandwidths
+if (KL, KU) != (4, 4):
+    raise ImportError("banded: the register windows assume KL = KU = 4")
 
 
 @njit(cache=True, fastmath=FASTMATH)
@@ -87,19 +90,46 @@ def factor_and_solve(ab, pivots, inv_pivots, x):
                     for i in range(1, km + 1):
                         ab[col, KV + j + i - col] -= ab[j, KV + i] * u
         j += 1
-    # back substitution U y = z: row j of U holds KV entries right of the diagonal, stored in column
-    # j's first KV slots (ab[j, KV + i − j] for the rows i = j − KV … j − 1)
-    for j in range(n - 1, KV - 1, -1):
-        xj = x[j] * inv_pivots[j]
-        x[j] = xj
-        for i in range(KV):
-            x[j - KV + i] -= ab[j, i] * xj
-    for j in range(min(KV, n) - 1, -1, -1):
+    _back_substitute_in_registers(ab, inv_pivots, x)
+    for j in range(min(KV, n) - 1, -1, -1):  # the first KV rows, whose columns of U are shorter
         xj = x[j] * inv_pivots[j]
         x[j] = xj
         for i in range(j):
             x[i] -= ab[j, KV + i - j] * xj
     return True
+
+
+@njit(cache=True, inline="always", fastmath=FASTMATH)
+def _back_substitute_in_registers(ab, inv_pivots, x):
+    """The back substitution U y = z (``y`` into ``x``) for the rows KV … n − 1, column by column
+    from the last: y_j = z_j / U_jj, then column j of U times y_j is taken from the KV entries of z
+    above.  Column j of U holds those KV entries in its first KV slots (ab[j, i] is row j − KV + i).
+
+    The KV entries still to be completed (w0…w7, rows j − 8 … j − 1) and the next y (``top``) are
+    carried from column to column in local variables; each entry of z gets the same updates in the
+    same order as in a loop over memory, so the bits are the same."""
+    n = ab.shape[0]
+    if n <= KV:
+        return
+    top = x[n - 1]
+    w0, w1, w2, w3 = x[n - 9], x[n - 8], x[n - 7], x[n - 6]
+    w4, w5, w6, w7 = x[n - 5], x[n - 4], x[n - 3], x[n - 2]
+    for j in range(n - 1, KV - 1, -1):
+        xj = top * inv_pivots[j]
+        x[j] = xj
+        w0 -= ab[j, 0] * xj
+        w1 -= ab[j, 1] * xj
+        w2 -= ab[j, 2] * xj
+        w3 -= ab[j, 3] * xj
+        w4 -= ab[j, 4] * xj
+        w5 -= ab[j, 5] * xj
+        w6 -= ab[j, 6] * xj
+        w7 -= ab[j, 7] * xj
+        top, w7, w6, w5, w4, w3, w2, w1 = w7, w6, w5, w4, w3, w2, w1, w0
+        w0 = x[j - KV - 1] if j > KV else 0.0
+    # rows KV − 1 … 0 are back in x for the short columns: top is row KV − 1, w1…w7 rows 0 … KV − 2
+    x[KV - 1] = top
+    x[0], x[1], x[2], x[3], x[4], x[5], x[6] = w1, w2, w3, w4, w5, w6, w7
 
 
 @njit(cache=True, inline="always", fastmath=FASTMATH)
