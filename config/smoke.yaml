@@ -174,6 +174,14 @@ sweeps:
     derived: [{rule: fang_yen_gait}]
   # ==== end Chapter 6 sweeps ====
 
+# the animations with fewer frames than the full configuration draws (every few samples, the first and the
+# last always; undulate.figures.frame_indices): each frame takes every path of the drawing, so fewer only
+# make a shorter GIF. Video 3.1 26 of the run's 501 samples (stride 20, 101 frames otherwise), Video 4.1
+# 11 of the scan's 41 BMR* (stride 4); the two jobs drew for 10 s and 23 s
+figures:
+  video3_1: {frames: 26}
+  video4_1: {frames: 11}
+
 # per-analysis options (free-form per analysis id), by chapter
 analysis:
   # ==== Chapter 3 analysis options ====

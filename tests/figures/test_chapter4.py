@@ -314,6 +314,17 @@ def test_video4_1_frames(inputs, tmp_path):
     assert path.stat().st_size > 5_000
 
 
+def test_video4_1_shows_every_few_bmr_when_asked_for_fewer_frames_the_first_and_last_always(inputs):
+    full = basal_metabolism.video4_1(inputs, {"fps": 2})
+    n = full.info["n_frames"]
+    assert n == 3 and list(full.animation.new_frame_seq()) == [0, 1, 2]  # by default one frame per BMR*
+    fewer = basal_metabolism.video4_1(inputs, {"fps": 2, "frames": 1})
+    assert list(fewer.animation.new_frame_seq()) == [0, n - 1] and fewer.info["n_frames"] == 2
+    # the sidecar's minima are those of the frames shown
+    for key in ("COT_min_at", "COT_min_on_grid_edge"):
+        np.testing.assert_array_equal(fewer.info[key], [full.info[key][k] for k in (0, n - 1)])
+
+
 def test_video4_1_rescales_the_met_map_per_frame_and_labels_a_dashed_b_line(inputs):
     result = basal_metabolism.video4_1(inputs, {"fps": 2})
     fig = result.fig

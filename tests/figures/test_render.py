@@ -11,7 +11,7 @@ import pytest
 from matplotlib.animation import FuncAnimation
 from PIL import Image, ImageSequence
 
-from undulate.figures import FigureResult, _save_animation
+from undulate.figures import FigureResult, _save_animation, frame_indices
 from undulate.figures.style import LAYOUT_PASSES
 
 N_FRAMES = 12
@@ -199,3 +199,13 @@ def test_a_kept_drawing_without_every_asked_format_is_not_reused(tmp_path):
     pdf.write_bytes(b"pdf bytes")
     keep(tmp_path, "f", "k", {"png": png, "pdf": pdf}, {"n_failed": 0})
     assert reuse(tmp_path, "f", "k", {"png": png, "gif": tmp_path / "out" / "f.gif"}) is None  # not a subset
+
+
+def test_an_animation_shows_every_stride_th_sample_and_the_last_always():
+    assert frame_indices(501, 125) == (list(range(0, 501, 5)), 5)  # Video 3.1 of the smoke run: 101 frames
+    assert frame_indices(501, 26) == (list(range(0, 501, 20)), 20)  # the last sample is on the stride
+    assert frame_indices(41, 11) == (list(range(0, 41, 4)), 4)
+    assert frame_indices(11, 4) == ([0, 3, 6, 9, 10], 3)  # the last added beyond the stride
+    assert frame_indices(3, 125) == ([0, 1, 2], 1)  # fewer samples than frames: every one
+    assert frame_indices(10, 125, stride=4) == ([0, 4, 8, 9], 4)  # a stride given wins
+    assert frame_indices(1, 5) == ([0], 1)

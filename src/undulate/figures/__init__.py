@@ -11,13 +11,14 @@ fingerprint and the options.
 
 from __future__ import annotations
 
+import math
 import time
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping
 
-__all__ = ["FigureResult", "open_inputs", "render_figure", "draw_figure", "VIDEO_DPI"]
+__all__ = ["FigureResult", "open_inputs", "render_figure", "draw_figure", "frame_indices", "VIDEO_DPI"]
 
 #: resolution of animation frames (dots per inch of the figure size): 160 gives ≥ 12 px capitals at 8 pt
 VIDEO_DPI = 160
@@ -48,6 +49,16 @@ class FigureResult:
     animation: Any = None
     fps: int = 20
     n_failed: int = 0
+
+
+def frame_indices(n_samples: int, frames_max: int, stride: int | None = None) -> tuple[list[int], int]:
+    """The samples an animation shows, and its stride: every ``stride``-th sample from the first (by
+    default the smallest stride that shows at most ``frames_max``), and the last sample always."""
+    stride = max(1, int(stride if stride is not None else math.ceil(n_samples / frames_max)))
+    frames = list(range(0, n_samples, stride))
+    if frames[-1] != n_samples - 1:
+        frames.append(n_samples - 1)
+    return frames, stride
 
 
 def open_inputs(paths: Mapping[str, str | Path]) -> dict[str, Any]:

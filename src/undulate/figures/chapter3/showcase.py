@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from .. import FigureResult, style
+from .. import FigureResult, frame_indices, style
 from .common import S_LABEL, T_LABEL, json_value, notes_of
 
 __all__ = ["fig3_5", "fig3_6", "fig3_7", "video3_1"]
@@ -262,11 +262,7 @@ def video3_1(inputs, options: dict) -> FigureResult:
     fields = _showcase_fields(inputs, ("r2", "r3"))
     r2, r3 = fields["r2"], fields["r3"]
     t, R = an["t"].values, an["R"].values
-    n_frames_max = int(options.get("frames", 125))
-    stride = max(1, int(options.get("stride", math.ceil(len(t) / n_frames_max))))
-    frames = list(range(0, len(t), stride))
-    if frames[-1] != len(t) - 1:
-        frames.append(len(t) - 1)
+    frames, stride = frame_indices(len(t), int(options.get("frames", 125)), options.get("stride"))
     fps = int(options.get("fps", 20))
 
     fig, axes = style.figure(

@@ -9,7 +9,7 @@ import numpy as np
 import xarray as xr
 
 from ...analysis.regimes import REGIMES
-from .. import FigureResult, maps, style
+from .. import FigureResult, frame_indices, maps, style
 from .common import (
     COT_LABEL,
     OPTIMUM_COLOUR,
@@ -256,8 +256,11 @@ def video4_1(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
     # each frame gets its own levels and colour bar
     cot_levels = maps.nice_levels(np.log10(scan["COT_rel_map"].values))
     regions = _regime_regions(reg)  # once: where the regimes' names may go
+    # one frame per BMR* of the scan unless the options ask for fewer (then every few, the last always)
+    frames, _ = frame_indices(scan.sizes["bmr"], int(options.get("frames", scan.sizes["bmr"])))
     minima = [_global_minimum(scan, k) for k in range(scan.sizes["bmr"])]
-    _video_legend(fig, {on_edge for _, _, on_edge in minima})
+    shown = [minima[k] for k in frames]  # what the frames mark: the key and the sidecar say only those
+    _video_legend(fig, {on_edge for _, _, on_edge in shown})
     bars: dict = {}
     drawn: dict = {"layout": False}
 
@@ -304,18 +307,18 @@ def video4_1(inputs: Mapping[str, xr.Dataset], options: dict) -> FigureResult:
             drawn[key] = _name_regimes(ax[key], regions)
         return []
 
-    draw(0)
-    animation = FuncAnimation(fig, draw, frames=scan.sizes["bmr"], blit=False)
+    draw(frames[0])
+    animation = FuncAnimation(fig, draw, frames=frames, blit=False)
     info = {
-        "n_frames": int(scan.sizes["bmr"]),
+        "n_frames": len(frames),
         "bmr_range": finite_range(scan["bmr"]),
         "b_line": float(scan.attrs["b_line"]),
         "bmr_normalisation": scan.attrs["bmr_normalisation"],
         "boundary_labels": drawn["labels"],
         "regime_names_first_frame": {key: drawn[key] for key in "AB"},
         # the frames' global COT* minima (marked in A), for a caption's claim about where it lies
-        "COT_min_at": [[a, b] for a, b, _ in minima],
-        "COT_min_on_grid_edge": [on_edge for _, _, on_edge in minima],
+        "COT_min_at": [[a, b] for a, b, _ in shown],
+        "COT_min_on_grid_edge": [on_edge for _, _, on_edge in shown],
         "fraction_min_on_bottom_edge": float(scan.attrs["fraction_min_on_bottom_edge"]),
     }
     return FigureResult(fig, info, animation=animation, fps=int(options.get("fps", 4)), n_failed=failed_count(scan))

@@ -242,5 +242,5 @@ FIGURE_OPTIONS = {
     "fig4_2": {"cross": _POINT, "t_range": reals(2), "f_max": real(0, open_low=True)},
     "fig4_3": {"cross": _POINT, "star": _POINT, "f_max": real(0, open_low=True)},
     "fig4_4": {"cross": _POINT, "star": _POINT, "lam_max": real(0, open_low=True)},
-    "video4_1": {"fps": integer(1)},
+    "video4_1": {"fps": integer(1), "frames": integer(1)},
 }
