@@ -8,7 +8,6 @@ from undulate.model.energetics import (
     ROUNDOFF_ENERGY,
     last_period_energies,
     relative_error,
-    running_trapezoid,
 )
 
 
@@ -102,16 +101,3 @@ def test_relative_error_uses_the_largest_scale_and_zero_for_a_rod_at_rest():
     assert relative_error(1e-16, 2e-14) == pytest.approx(5e-3)  # just above round-off it is relative again
     assert relative_error(1e-16, ROUNDOFF_ENERGY) == 0.0
     assert isinstance(relative_error(1, 2), float)
-
-
-@pytest.mark.parametrize("n", [1, 2, 3, 101, 4001])
-def test_the_running_trapezoid_is_scipys_cumulative_trapezoid_to_the_bit(n):
-    """The energies are integrated without importing scipy.integrate, to the same bits it gives."""
-    from scipy.integrate import cumulative_trapezoid
-
-    rng = np.random.default_rng(n)
-    for dt in (0.01, 1e-4, 0.37):
-        rate = rng.normal(size=n) * 10.0 ** rng.uniform(-6, 6, size=n)
-        ours, scipys = running_trapezoid(rate, dt), cumulative_trapezoid(rate, dx=dt, initial=0.0)
-        assert ours.dtype == scipys.dtype and ours.shape == scipys.shape
-        assert np.array_equal(ours.view(np.uint64), scipys.view(np.uint64))

@@ -37,7 +37,8 @@ from typing import Sequence
 
 import numpy as np
 import xarray as xr
-from scipy.integrate import cumulative_trapezoid
+
+from ..model.quadrature import cumulative_trapezoid
 
 __all__ = [
     "tangent_angle",
@@ -82,8 +83,8 @@ def centreline(s: np.ndarray, t, lam: float, c, integration_constant: bool = Fal
     """(r1, r2) = ∫₀ˢ (cos ψ, sin ψ) ds' with the head at the origin (Eq. A.66); s is the last axis."""
     psi = tangent_angle(s, t, lam, c, integration_constant)
     return (
-        cumulative_trapezoid(np.cos(psi), s, axis=-1, initial=0.0),
-        cumulative_trapezoid(np.sin(psi), s, axis=-1, initial=0.0),
+        cumulative_trapezoid(np.cos(psi), s, axis=-1),
+        cumulative_trapezoid(np.sin(psi), s, axis=-1),
     )
 
 
@@ -94,8 +95,8 @@ def centreline_velocity(
     psi = tangent_angle(s, t, lam, c, integration_constant)
     rate = tangent_angle_rate(s, t, lam, c, integration_constant)
     return (
-        cumulative_trapezoid(-rate * np.sin(psi), s, axis=-1, initial=0.0),
-        cumulative_trapezoid(rate * np.cos(psi), s, axis=-1, initial=0.0),
+        cumulative_trapezoid(-rate * np.sin(psi), s, axis=-1),
+        cumulative_trapezoid(rate * np.cos(psi), s, axis=-1),
     )
 
 

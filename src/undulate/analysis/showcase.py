@@ -16,9 +16,9 @@ import math
 
 import numpy as np
 import xarray as xr
-from scipy.integrate import cumulative_trapezoid
 
 from ..model import kinematics
+from ..model.quadrature import cumulative_trapezoid
 from ..model.results import usable as status_usable
 
 __all__ = ["clean_showcase", "centroid_kinematics", "field_maxima", "energy_balance", "COMPONENTS", "KYMOGRAM_FIELDS"]
@@ -161,13 +161,13 @@ def _energies_last_period(ds: xr.Dataset, t, W_dot, D_dot, V_dot, V, win) -> tup
         dV_source = "solver, every time step"
     else:  # datasets without the solver's step-resolution energies: integrate the output samples
         tw = t[win]
-        W = cumulative_trapezoid(W_dot[win], tw, initial=0.0)
-        D = cumulative_trapezoid(D_dot[win], tw, initial=0.0)
+        W = cumulative_trapezoid(W_dot[win], tw)
+        D = cumulative_trapezoid(D_dot[win], tw)
         if V is not None and np.isfinite(V[win]).all():
             dV = V[win] - V[win][0]
             dV_source = "V"
         else:
-            dV = cumulative_trapezoid(V_dot[win], tw, initial=0.0)
+            dV = cumulative_trapezoid(V_dot[win], tw)
             dV_source = "integral of V_dot"
     return tw, W, D, dV, dV_source
 

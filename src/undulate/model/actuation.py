@@ -7,10 +7,10 @@ import math
 
 import numpy as np
 from numba import njit, vectorize
-from scipy.integrate import cumulative_trapezoid
 
 from .compile_flags import FASTMATH
 from .parameters import Parameters
+from .quadrature import cumulative_trapezoid
 
 __all__ = [
     "mask",
@@ -131,4 +131,4 @@ def body_wave(c0: float, lam0: float = 1.0, n: int = 401) -> tuple[np.ndarray, n
     q0 = 2 * np.pi / lam0
     s = np.linspace(0.0, 1.0, n)
     alpha = c0 * (1.0 - np.cos(q0 * s))
-    return cumulative_trapezoid(np.sin(alpha), s, initial=0.0), cumulative_trapezoid(np.cos(alpha), s, initial=0.0)
+    return cumulative_trapezoid(np.sin(alpha), s), cumulative_trapezoid(np.cos(alpha), s)

@@ -12,11 +12,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .quadrature import cumulative_trapezoid
+
 __all__ = [
     "POWER_ROWS",
     "PeriodEnergies",
     "last_period_energies",
-    "running_trapezoid",
     "relative_error",
     "ROUNDOFF_ENERGY",
 ]
@@ -46,16 +47,6 @@ def relative_error(error: float, *scales: float) -> float:
     return float(abs(error) / scale) if scale > ROUNDOFF_ENERGY else 0.0
 
 
-def running_trapezoid(rate: np.ndarray, dt: float) -> np.ndarray:
-    """The trapezoid integral of equally spaced ``rate`` samples from the first to each, starting at 0.
-
-    The operations of ``scipy.integrate.cumulative_trapezoid(rate, dx=dt, initial=0)`` in its order (the
-    same bits, tests/model/test_energetics.py), written here because importing ``scipy.integrate``
-    cost every process that imports the model's results (each job, and the workflow's parsing) 0.4 s.
-    """
-    return np.concatenate(([0.0], np.cumsum(dt * (rate[1:] + rate[:-1]) / 2.0)))
-
-
 def last_period_energies(powers: np.ndarray, n_steps: int, dt: float, every: int) -> PeriodEnergies:
     """Integrate the step powers over the last period (Eq. 3.73) and accumulate them (Eq. 3.98).
 
@@ -66,7 +57,7 @@ def last_period_energies(powers: np.ndarray, n_steps: int, dt: float, every: int
     first = n_steps - int(round(1.0 / dt))
     window = slice(first, n_steps + 1)
     accumulated = {
-        name: running_trapezoid(rate[window], dt)
+        name: cumulative_trapezoid(rate[window], dx=dt)
         for name, rate in (("W_last", w_dot), ("D_I_last", d_int), ("D_F_last", d_fluid))
     }
     samples = np.arange(0, n_steps - first + 1, every)

@@ -37,11 +37,11 @@ from dataclasses import dataclass
 from typing import Any, Sequence
 
 import numpy as np
-from scipy.integrate import cumulative_trapezoid
 
 from . import integrator
 from .actuation import mask, radius_profile
 from .parameters import Parameters
+from .quadrature import cumulative_trapezoid
 from .results import RunRecord, SimulationFailure, SimulationResult
 from .rod import Frame, Rod, State
 
@@ -119,7 +119,7 @@ class Mesh:
             density = 1.0 + GRADING_STRENGTH * (
                 np.exp(-(((fine - s_head) / width) ** 2)) + np.exp(-(((fine - s_tail) / width) ** 2))
             )
-            cumulative = cumulative_trapezoid(density, fine, initial=0.0)
+            cumulative = cumulative_trapezoid(density, fine)
             cumulative /= cumulative[-1]
             s = np.interp(np.linspace(0.0, 1.0, N), cumulative, fine)
             s[0], s[-1] = 0.0, 1.0
@@ -256,7 +256,7 @@ class _Integrator:
         if curvature is not None:
             kappa = np.asarray(curvature(self.s_node), dtype=float)
             # θ on edges = angle + ∫_0^{s_e} κ ds (trapezoid to the edge midpoints)
-            nodal = cumulative_trapezoid(kappa, self.s_node, initial=0.0)
+            nodal = cumulative_trapezoid(kappa, self.s_node)
             theta = theta + 0.5 * (nodal[1:] + nodal[:-1])
         return theta
 
