@@ -102,10 +102,10 @@ def test_band_lu_solves_like_a_dense_solver(dominant):
 
 @pytest.mark.parametrize("n", [*range(1, 15), 60])
 def test_band_lu_keeps_lapacks_pivots_and_factors_between_its_two_paths(n):
-    """Columns eliminated in registers and columns with a row interchange, mixed: a dominant band with
+    """Columns of the fixed-length loop and columns with a row interchange, mixed: a dominant band with
     small pivots at a few columns (an interchange there and pending fill-in after), and every size up
-    to the window's reach, where the register path hands over to the general one at the matrix end.
-    The row interchanges are LAPACK's (dgbtrf) exactly, the factors its to rounding."""
+    to the band's width, where the last columns have fewer rows below the diagonal.  The row
+    interchanges are LAPACK's (dgbtrf) exactly, the factors its to rounding."""
     from scipy.linalg import lapack
 
     rng = np.random.default_rng(n)
