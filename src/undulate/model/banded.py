@@ -34,8 +34,8 @@ def factor_and_solve(ab, pivots, inv_pivots, x):
     order), so the right-hand side is updated while they are at hand; the back substitution then
     multiplies by the reciprocal pivots the factorisation computed anyway instead of dividing by the
     pivots (dgbtrs divides).  The solution differs from LAPACK's by rounding times the condition
-    number: 2.4e-16 relative on a well-conditioned random band matrix, 2.2e-11 on the showcase's stiff
-    Jacobian (``benchmarks/solver_profile.py``), with the same backward error (tests/model).  Row
+    number: 2.4e-16 relative on a well-conditioned random band matrix, 1e-11 to 2e-11 on the showcase's stiff
+    Jacobian (``benchmarks/solver_profile.py`` prints it), with the same backward error (tests/model).  Row
     interchanges are rare here (one or two per factorisation, near the free ends), so a column
     without one and without pending fill-in takes a loop of fixed length KL × KU.
     """

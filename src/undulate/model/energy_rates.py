@@ -66,8 +66,7 @@ def _drag_dissipation(weight, Kc, ux, uy, du):
     return weight * (Kc * (ux * ux + uy * uy) + (1.0 - Kc) * (du * du))
 
 
-# the per-node and per-edge terms take numbers, not arrays: an array handed to a function per node
-# costs a reference count per node (rod.node_drag)
+# the per-node and per-edge terms of the energy, functions of numbers shared by powers and elastic_energy
 @njit(cache=True, fastmath=FASTMATH, inline="always")
 def _bending_energy(hd, bend, kappa):
     """Twice the bending energy of an interior node, B κ² ĥ (Eq. 3.69 without κ0)."""

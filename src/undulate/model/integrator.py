@@ -476,6 +476,7 @@ def advance(step_start, step_stop, every, last_period, scheme, gait, rod, histor
     frame = Frame(np.empty(n_edge), np.empty(n_edge), np.empty(n_edge), np.empty(n_edge), np.empty(n_edge - 1))
     cos_t, sin_t, sigma2, sigma3, kappa = frame.cos_t, frame.sin_t, frame.sigma2, frame.sigma3, frame.kappa
     work = assembly_work(n_edge + 1)
+    drag = work.drag  # the energy rates' work space, taken out of the tuple once
     res, ab, pivots, inv_pivots = np.empty(n), np.zeros((n, BAND_ROWS)), np.empty(n, dtype=np.int64), np.empty(n)
     new_s2, new_s3 = np.empty(n_edge), np.empty(n_edge)  # strains of the predictor and the Newton update
     q, qdot, kappa0 = np.empty(n), np.empty(n), np.empty(n_edge - 1)
@@ -516,7 +517,7 @@ def advance(step_start, step_stop, every, last_period, scheme, gait, rod, histor
             reals[1] = err
             return status
         if step >= last_period or step % every == 0 or step == 1:
-            _record_rates(step, q, qdot, kappa0, past, alpha0, dt, rod, frame, work.drag, out_qdot, out_powers)
+            _record_rates(step, q, qdot, kappa0, past, alpha0, dt, rod, frame, drag, out_qdot, out_powers)
         _push(hist_q, hist_s2, hist_s3, hist_k, q, sigma2, sigma3, kappa)
         counters[0] = min(n_hist + 1, k)
         if step % every == 0:

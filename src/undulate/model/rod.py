@@ -204,11 +204,8 @@ def node_drag(q, past_q, alpha0, dt, cos_t, sin_t, drag):
     """What the RFT drag (Eq. 3.60) of every node depends on, into ``drag`` (:class:`NodeDrag`): d3 at
     the mean angle of the node's neighbouring edges (its one edge at a free end), the velocity
     u = ∂t r and d3·u.  d3 is the bisector of the edges' directions where :func:`gaps_are_small`
-    (no sine), else the sine and cosine of the mean angle.
-
-    The nodes' loops index the arrays themselves and call only functions of numbers: a function
-    handed arrays per node costs numba's reference counting per node (atomic increments that
-    measured a quarter of a time step, docs/CHOICES.md "Compiled time step")."""
+    (no sine), else the sine and cosine of the mean angle.  The residual (:func:`assemble`
+    in :mod:`undulate.model.integrator`) and the energy rates both take it from here."""
     d3x, d3y, ux, uy, du = drag.d3x, drag.d3y, drag.ux, drag.uy, drag.du
     n_node = d3x.shape[0]
     n_edge = n_node - 1
