@@ -14,6 +14,7 @@ rule aggregate_sweep:
         results("sweeps/{sweep}.nc"),
     log:
         results("logs/sweeps/{sweep}.log"),
+    priority: AHEAD_OF_FIGURES
     conda:
         CONDA_ENV
     threads: 1
@@ -33,10 +34,12 @@ rule kinematics_sweep:
         results("kinematics/{sweep}.nc"),
     log:
         results("logs/kinematics/{sweep}.log"),
+    priority: AHEAD_OF_FIGURES
     conda:
         CONDA_ENV
-    # chunks that need computing run in this many processes (scaled down to --cores)
-    threads: 2
+    # chunks that need computing run in this many processes (scaled down to --cores): two for a large
+    # sweep, one for a small one (a two-core job waits for both cores)
+    threads: _kinematics_threads
     resources:
         runtime=RESOURCES["analysis_runtime"],
         mem_mb=RESOURCES["analysis_mem_mb"],

@@ -15,6 +15,7 @@ for _product in catalogue.ANALYSES:
             results("analysis", f"{_product.id}.nc"),
         log:
             results("logs", "analysis", f"{_product.id}.log"),
+        priority: AHEAD_OF_FIGURES
         conda:
             CONDA_ENV
         threads: 1
@@ -41,6 +42,7 @@ for _dep in catalogue.DEPENDENT_SWEEPS:
             results("sweeps", f"{_dep.id}.nc"),
         log:
             results("logs", "sweeps", f"{_dep.id}.log"),
+        priority: AHEAD_OF_FIGURES
         conda:
             CONDA_ENV
         threads: _dep.threads
@@ -68,6 +70,7 @@ rule headline:
         md=results("tables/headline.md"),
     log:
         results("logs/headline.log"),
+    priority: AHEAD_OF_FIGURES
     conda:
         CONDA_ENV
     threads: 1
@@ -91,6 +94,7 @@ rule uncertainty_table:
         md=results("tables/uncertainty.md"),
     log:
         results("logs/uncertainty_table.log"),
+    priority: AHEAD_OF_FIGURES
     conda:
         CONDA_ENV
     threads: 1

@@ -10,7 +10,7 @@ from undulate.pipeline import catalogue
 from undulate.pipeline import config as _config
 from undulate.pipeline import sweeps as _sweeps
 from undulate.pipeline.jobs import ResultsDirError, check_results_dir
-from undulate.pipeline.kinematics import KINEMATICS_LAYOUT, KINEMATICS_TARGET
+from undulate.pipeline.kinematics import KINEMATICS_LAYOUT, KINEMATICS_TARGET, job_threads
 from undulate.pipeline.provenance import code_hash
 from undulate.pipeline.sweep_plan import SweepPlans
 
@@ -66,6 +66,11 @@ def _chunk_runtime(wildcards):
     return int(math.ceil(1.5 * per_point * n)) + 5
 
 
+def _kinematics_threads(wildcards):
+    """Cores of a sweep's kinematics job (undulate.pipeline.kinematics.job_threads, by its points)."""
+    return job_threads(sum(len(ids) for ids in sweep(wildcards.sweep).chunks.values()))
+
+
 def _chunk_files(folder, ext):
     def inputs(wildcards):
         s = sweep(wildcards.sweep)
@@ -82,6 +87,11 @@ def figure_outputs(fig):
 FIGURE_TARGETS = [path for fig in catalogue.FIGURES for path in figure_outputs(fig).values()]
 
 CONDA_ENV = "../envs/undulate.yaml"
+# Job order on few cores: a job that is not a drawing (simulation, aggregation, analysis, dependent
+# sweep, table) runs before any drawing that is ready at the same time (figure rules keep the default
+# 0), so the chains of analyses and dependent sweeps start as early as they can and the figure jobs,
+# which nothing but the report waits for, fill the cores at the end instead of leaving one idle.
+AHEAD_OF_FIGURES = 1
 
 
 wildcard_constraints:

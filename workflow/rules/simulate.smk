@@ -26,6 +26,7 @@ rule simulate_chunk:
         results("chunks/{sweep}/{chunk}.json"),
     log:
         results("logs/chunks/{sweep}/{chunk}.log"),
+    priority: AHEAD_OF_FIGURES
     conda:
         CONDA_ENV
     threads: 1

@@ -135,6 +135,19 @@ def _chunk_kinematics_job(args: tuple) -> dict[str, Any]:
     return chunk_kinematics(*args)
 
 
+#: a sweep with fewer points than this recomputes its kinematics in one process: a second one saves at
+#: most a few ms a point (3 CPU-ms on S2's points) and, as a rule asking for two cores, the job waits
+#: until no other job is running; on two cores that held the smoke run's kinematics jobs back to its end
+#: (S3's ran 188 s into a 200 s run, with its chain of analyses and figures after it)
+PARALLEL_FROM_POINTS = 256
+
+
+def job_threads(n_points: int, workers: int = 2) -> int:
+    """The cores a kinematics job asks for: ``workers`` for a sweep of :data:`PARALLEL_FROM_POINTS`
+    points or more, else one."""
+    return workers if n_points >= PARALLEL_FROM_POINTS else 1
+
+
 def run_kinematics_sweep(
     sweep: Sweep,
     results_dir: str | Path,
