@@ -12,8 +12,6 @@ from __future__ import annotations
 import math
 from typing import Any, Callable, Mapping, Sequence
 
-from .fang_yen import gait_at_viscosity
-
 __all__ = ["GAIT_RULES", "frequency_diagonal", "frequency_adaptation", "fang_yen_gait"]
 
 
@@ -56,6 +54,10 @@ def fang_yen_gait(
     point: Mapping[str, Any], mu: str = "mu", set: Sequence[str] = ("f", "lam0", "A0")
 ) -> dict[str, float]:
     """f, lam0, A0 of C. elegans at viscosity µ (Pa s) from the Fang-Yen sigmoid fits of log10 µ (Eq. 6.1)."""
+    # imported here: every Snakemake invocation and job imports the gait rules (the sweep language), and
+    # the fits' module brings xarray and pandas (0.3 s) that a parse or a non-Fang-Yen sweep never uses
+    from .fang_yen import gait_at_viscosity
+
     gait = gait_at_viscosity(float(_value(point, mu, "fang_yen_gait")))
     return {key: float(gait[key]) for key in set}
 

@@ -3,16 +3,19 @@
 from __future__ import annotations
 
 import enum
+import sys
 from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import xarray as xr
 
 from . import kinematics
 from .energetics import last_period_energies, relative_error
 from .parameters import NUMERICS_VERSION, Parameters
+
+if TYPE_CHECKING:  # annotations only; xarray is imported where a Dataset is made
+    import xarray as xr
 
 __all__ = [
     "RunRecord",
@@ -108,11 +111,14 @@ def usable(obj: Any) -> Any:
     ``status`` attribute as a bool; neither: True, since nothing says it failed), a DataArray of
     statuses, an array of codes/names, or one name/code/Status.
     """
-    if isinstance(obj, xr.Dataset):
+    # xarray is imported where a Dataset is made: every Snakemake parse imports this module (0.3 s with
+    # xarray and pandas), and an object can only be a Dataset once xarray is loaded
+    xr = sys.modules.get("xarray")
+    if xr is not None and isinstance(obj, xr.Dataset):
         if "status" in obj.variables:
             return usable(obj["status"])
         return usable(obj.attrs["status"]) if "status" in obj.attrs else True
-    if isinstance(obj, xr.DataArray):
+    if xr is not None and isinstance(obj, xr.DataArray):
         return obj.copy(data=_usable_values(obj.values, obj.attrs)).astype(bool).rename("usable")
     if isinstance(obj, (str, bytes, int, np.integer, Status)):
         try:
@@ -395,6 +401,8 @@ class SimulationResult:
 
     def to_dataset(self, fields: bool = True) -> xr.Dataset:
         """The result as an xarray Dataset; ``fields=False`` keeps only the 0-d scalars (cheap)."""
+        import xarray as xr
+
         if not fields:
             data = {
                 name: ((), value, dict(zip(("units", "long_name"), _SCALAR_META[name])))
@@ -466,6 +474,8 @@ class SimulationFailure:
         return out
 
     def to_dataset(self) -> xr.Dataset:
+        import xarray as xr
+
         data = {}
         for name, value in self.scalars().items():
             if name in ("status", "message"):
