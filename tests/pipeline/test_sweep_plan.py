@@ -37,6 +37,7 @@ def test_a_plan_holds_what_the_expanded_sweep_gives(tmp_path):
     assert {c: plan.chunk_ids(c) for c in plan.chunk_names} == sweep.chunks()
     assert sorted(i for c in plan.chunk_names for i in plan.chunk_ids(c)) == sorted(sweep.point_ids)
     assert plan.config_hash == sweep.config_hash
+    assert plan.n_points == len(sweep.point_ids) == 9
     assert plan.fields == sweep.fields.to_dict() and plan.kinematics == sweep.kinematics
     assert SweepPlans(config, tmp_path, Checks())["t"].fields == expand_sweep(config, "t").fields.to_dict()
 

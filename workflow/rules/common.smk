@@ -68,7 +68,7 @@ def _chunk_runtime(wildcards):
 
 def _kinematics_threads(wildcards):
     """Cores of a sweep's kinematics job (undulate.pipeline.kinematics.job_threads, by its points)."""
-    return job_threads(sum(len(ids) for ids in sweep(wildcards.sweep).chunks.values()))
+    return job_threads(sweep(wildcards.sweep).n_points)
 
 
 def _chunk_files(folder, ext):

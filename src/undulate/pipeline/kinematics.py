@@ -136,7 +136,8 @@ def _chunk_kinematics_job(args: tuple) -> dict[str, Any]:
 
 
 #: a sweep with fewer points than this recomputes its kinematics in one process: a second one saves at
-#: most a few ms a point (3 CPU-ms on S2's points) and, as a rule asking for two cores, the job waits
+#: most a few ms a point (store, verify and kinematics together are 2.8 CPU-ms a point in
+#: benchmarks/data_path.py on 256 S2 points) and, as a rule asking for two cores, the job waits
 #: until no other job is running; on two cores that held the smoke run's kinematics jobs back to its end
 #: (S3's ran 188 s into a 200 s run, with its chain of analyses and figures after it)
 PARALLEL_FROM_POINTS = 256

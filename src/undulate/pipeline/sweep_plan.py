@@ -71,6 +71,11 @@ class SweepPlan:
     def chunk_names(self) -> list[str]:
         return list(self.chunks)
 
+    @property
+    def n_points(self) -> int:
+        """Points of the sweep, over all its chunks."""
+        return sum(len(ids) for ids in self.chunks.values())
+
     def to_json(self, key: str) -> dict[str, Any]:
         return {
             "version": PLAN_VERSION,
