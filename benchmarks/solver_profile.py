@@ -38,9 +38,9 @@ from undulate.model.solver import _BDF_TABLE, _Integrator
 
 
 @njit(cache=False)
-def _combine_loop(calls, weights, count, hist, out):
+def _combine_loop(calls, weights, count, hist, out):  # the ring's newest state in row 0
     for _ in range(calls):
-        integrator.combine(weights, count, hist, out)
+        integrator.combine(weights, count, hist, 0, out)
 
 
 @njit(cache=False)
@@ -132,7 +132,7 @@ def main() -> None:
     alpha0 = float(_BDF_TABLE[k, 0])
     hist_q = np.stack([run["q"][-1 - j] for j in range(k)])
     past = rod.State(np.empty(n), -alpha0 * s2, -alpha0 * s3, -alpha0 * kap)
-    integrator.combine(_BDF_TABLE[k], k, hist_q, past.q)
+    integrator.combine(_BDF_TABLE[k], k, hist_q, 0, past.q)
     kappa0 = np.empty(N - 2)
     sin_space, cos_space = integrator.space_phases(gait)
     integrator.target_curvature(gait, 4.5, sin_space, cos_space, kappa0)  # a finite κ0 (np.empty could hold NaN)

@@ -41,8 +41,64 @@ def factor_and_solve(ab, pivots, inv_pivots, x):
     """
     n = ab.shape[0]
     last_col = 0  # last column touched by the row interchanges so far
+    # the fast path keeps the next column's entries on and below the diagonal in registers (p0 … p4): its
+    # pivot search and division then wait for the arithmetic that updated them, not for their store
+    # and reload (the chain from one column's pivot to the next is the factorisation's cost)
+    carried = False
+    p0 = p1 = p2 = p3 = p4 = 0.0
     for j in range(n):
         km = min(KL, n - 1 - j)
+        if km == KL and last_col <= j + KU:
+            if not carried:
+                p0, p1, p2, p3, p4 = ab[j, KV], ab[j, KV + 1], ab[j, KV + 2], ab[j, KV + 3], ab[j, KV + 4]
+            a0 = abs(p0)
+            # no row interchange: no entry below the diagonal larger than it (the search below keeps the
+            # first of equal ones, so this is the same test)
+            if not (abs(p1) > a0 or abs(p2) > a0 or abs(p3) > a0 or abs(p4) > a0):
+                pivots[j] = j
+                if p0 == 0.0:
+                    return False
+                last_col = j + KU
+                inv = 1.0 / p0
+                inv_pivots[j] = inv
+                l1 = p1 * inv
+                l2 = p2 * inv
+                l3 = p3 * inv
+                l4 = p4 * inv
+                ab[j, KV + 1] = l1
+                ab[j, KV + 2] = l2
+                ab[j, KV + 3] = l3
+                ab[j, KV + 4] = l4
+                xj = x[j]
+                x[j + 1] -= l1 * xj
+                x[j + 2] -= l2 * xj
+                x[j + 3] -= l3 * xj
+                x[j + 4] -= l4 * xj
+                # column j + 1: its diagonal and the three entries below become the next p0 … p3
+                col = j + 1
+                u = ab[col, KV - 1]
+                p0 = ab[col, KV] - l1 * u
+                p1 = ab[col, KV + 1] - l2 * u
+                p2 = ab[col, KV + 2] - l3 * u
+                p3 = ab[col, KV + 3] - l4 * u
+                ab[col, KV] = p0
+                ab[col, KV + 1] = p1
+                ab[col, KV + 2] = p2
+                ab[col, KV + 3] = p3
+                p4 = ab[col, KV + 4]  # row j + 5: below the rows this column eliminates
+                for c in range(2, KU + 1):
+                    col = j + c
+                    base = KV - c
+                    u = ab[col, base]
+                    ab[col, base + 1] -= l1 * u
+                    ab[col, base + 2] -= l2 * u
+                    ab[col, base + 3] -= l3 * u
+                    ab[col, base + 4] -= l4 * u
+                carried = True
+                continue
+        # a row interchange, fill-in pending or the last columns: LAPACK's general column (the registers
+        # hold what the memory holds)
+        carried = False
         jp = 0
         best = abs(ab[j, KV])
         for i in range(1, km + 1):
@@ -57,31 +113,6 @@ def factor_and_solve(ab, pivots, inv_pivots, x):
             swapped = x[j + jp]
             x[j + jp] = x[j]
             x[j] = swapped
-        if jp == 0 and km == KL and last_col == j + KU:
-            inv = 1.0 / ab[j, KV]
-            inv_pivots[j] = inv
-            l1 = ab[j, KV + 1] * inv
-            l2 = ab[j, KV + 2] * inv
-            l3 = ab[j, KV + 3] * inv
-            l4 = ab[j, KV + 4] * inv
-            ab[j, KV + 1] = l1
-            ab[j, KV + 2] = l2
-            ab[j, KV + 3] = l3
-            ab[j, KV + 4] = l4
-            xj = x[j]
-            x[j + 1] -= l1 * xj
-            x[j + 2] -= l2 * xj
-            x[j + 3] -= l3 * xj
-            x[j + 4] -= l4 * xj
-            for c in range(1, KU + 1):
-                col = j + c
-                base = KV - c
-                u = ab[col, base]
-                ab[col, base + 1] -= l1 * u
-                ab[col, base + 2] -= l2 * u
-                ab[col, base + 3] -= l3 * u
-                ab[col, base + 4] -= l4 * u
-            continue
         if jp != 0:
             for col in range(j, last_col + 1):
                 a = ab[col, KV + jp + j - col]

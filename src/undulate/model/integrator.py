@@ -306,36 +306,47 @@ def start_configuration(q, offset_x, offset_y, rod, frame):
 
 # -- history, predictor, actuation ---------------------------------------------------------------
 @njit(cache=True, fastmath=FASTMATH)
-def combine(weights, count, hist, out):
-    """``out = Σ_{j=1}^{count} weights[j] hist[j − 1]``: a BDF history part or a polynomial predictor."""
+def combine(weights, count, hist, newest, out):
+    """``out = Σ_{j=1}^{count} weights[j] y_{n+1−j}``: a BDF history part or a polynomial predictor, the
+    state j steps back in row ``(newest + j − 1) mod rows`` of the ring ``hist`` (:func:`_push`)."""
     # j outer, i inner: each row of ``hist`` is read contiguously (SIMD); every out[i] still sums its
     # terms in the order j = 1, 2, …, so the bits are those of the i-outer loop
+    rows = hist.shape[0]
     w1 = weights[1]
+    first = hist[newest]
     for i in range(out.shape[0]):
-        out[i] = w1 * hist[0, i]
+        out[i] = w1 * first[i]
     for j in range(2, count + 1):
         wj = weights[j]
+        row = _ring_row(newest, j - 1, rows)
         for i in range(out.shape[0]):
-            out[i] += wj * hist[j - 1, i]
+            out[i] += wj * hist[row, i]
+
+
+@njit(cache=True, inline="always", fastmath=FASTMATH)
+def _ring_row(newest, back, rows):
+    """The row of the ring that holds the state ``back`` steps before the one in row ``newest``."""
+    row = newest + back
+    return row - rows if row >= rows else row
 
 
 @njit(cache=True, fastmath=FASTMATH)
-def _history_parts(weights, order, history, past):
+def _history_parts(weights, order, history, newest, past):
     """The BDF history parts Σ_{j=1}^{order} α_j y_{n+1−j} of every variable of the state."""
-    combine(weights, order, history.q, past.q)
-    combine(weights, order, history.sigma2, past.sigma2)
-    combine(weights, order, history.sigma3, past.sigma3)
-    combine(weights, order, history.kappa, past.kappa)
+    combine(weights, order, history.q, newest, past.q)
+    combine(weights, order, history.sigma2, newest, past.sigma2)
+    combine(weights, order, history.sigma3, newest, past.sigma3)
+    combine(weights, order, history.kappa, newest, past.kappa)
 
 
 @njit(cache=True, fastmath=FASTMATH)
-def _predict(weights, m, hist_q, hist_s2, hist_s3, q, s2, s3, h, w, cos_t, sin_t):
+def _predict(weights, m, hist_q, hist_s2, hist_s3, newest, q, s2, s3, h, w, cos_t, sin_t):
     """Newton's start ``q``: the polynomial extrapolation of the last ``m`` states (``weights``) of θ and
     the strains, r rebuilt from them; the last q itself for m = 1.  cos θ, sin θ of q into ``cos_t``, ``sin_t``."""
-    combine(weights, m, hist_q, q)
+    combine(weights, m, hist_q, newest, q)
     if m > 1:
-        combine(weights, m, hist_s2, s2)
-        combine(weights, m, hist_s3, s3)
+        combine(weights, m, hist_s2, newest, s2)
+        combine(weights, m, hist_s3, newest, s3)
         rebuild(q, s2, s3, h, w, cos_t, sin_t)
     else:
         frame_trig(q, cos_t, sin_t)
@@ -427,17 +438,16 @@ def _step_status(q, sigma2, sigma3, converged, strain_limit):
 
 # -- the time loop -------------------------------------------------------------------------------
 @njit(cache=True, fastmath=FASTMATH)
-def _push(hist_q, hist_s2, hist_s3, hist_k, q, sigma2, sigma3, kappa):
-    """Shift the history one step back and store the new state in its first row."""
-    for j in range(hist_q.shape[0] - 1, 0, -1):
-        hist_q[j, :] = hist_q[j - 1, :]
-        hist_s2[j, :] = hist_s2[j - 1, :]
-        hist_s3[j, :] = hist_s3[j - 1, :]
-        hist_k[j, :] = hist_k[j - 1, :]
-    hist_q[0, :] = q
-    hist_s2[0, :] = sigma2
-    hist_s3[0, :] = sigma3
-    hist_k[0, :] = kappa
+def _push(hist_q, hist_s2, hist_s3, hist_k, newest, q, sigma2, sigma3, kappa):
+    """Store the new state in the ring's row before ``newest`` (the oldest state's), which becomes the
+    newest; returns that row.  Nothing is shifted: a ring instead of moving k − 1 rows back each step
+    (their copies were 6 % of a run's time, N = 129, k = 4)."""
+    row = _ring_row(newest, hist_q.shape[0] - 1, hist_q.shape[0])
+    hist_q[row, :] = q
+    hist_s2[row, :] = sigma2
+    hist_s3[row, :] = sigma3
+    hist_k[row, :] = kappa
+    return row
 
 
 @njit(cache=True, fastmath=FASTMATH)
@@ -460,8 +470,9 @@ def advance(step_start, step_stop, every, last_period, scheme, gait, rod, histor
 
     ``scheme``, ``gait`` and ``rod`` (:class:`Scheme`, :class:`Gait`, :class:`~undulate.model.rod.Rod`)
     describe the run.  The state between calls is entirely in the arrays: ``history`` (a
-    :class:`~undulate.model.rod.State` of 2-d arrays, row j the state j + 1 steps back), ``counters`` =
-    (history length, Newton solves, status, failure step) and ``reals`` = (Newton contraction
+    :class:`~undulate.model.rod.State` of 2-d arrays, a ring: the state j steps back in row
+    (newest + j − 1) mod k), ``counters`` = (history length, Newton solves, status, failure step, the
+    ring's newest row) and ``reals`` = (Newton contraction
     constant, |δq| at failure).  Outputs (:class:`Outputs`) go to ``out.q[step // every]`` etc. and
     ``out.powers[:, step]``, which are needed at every step of the last period (energies, Eq. 3.98)
     and at the output samples.  Returns the status (``STATUS_RUNNING`` unless the system failed).
@@ -483,12 +494,12 @@ def advance(step_start, step_stop, every, last_period, scheme, gait, rod, histor
     sin_space, cos_space = space_phases(gait)
     for step in range(step_start, step_stop + 1):
         order = min(k, step)
-        n_hist = counters[0]
+        n_hist, newest = counters[0], counters[4]
         alpha0 = bdf[order, 0]
-        _history_parts(bdf[order], order, history, past)
+        _history_parts(bdf[order], order, history, newest, past)
         # predictor order: plain q during the first k steps, then as far back as the history reaches
         m = min(scheme.predictor_order, order, n_hist) if step > k else 1
-        _predict(extrap[m], m, hist_q, hist_s2, hist_s3, q, new_s2, new_s3, h, w, cos_t, sin_t)
+        _predict(extrap[m], m, hist_q, hist_s2, hist_s3, newest, q, new_s2, new_s3, h, w, cos_t, sin_t)
         target_curvature(gait, step * dt, sin_space, cos_space, kappa0)
         # Newton with the exact Jacobian and the geometric update (r rebuilt from θ and the strains)
         converged = False
@@ -518,7 +529,7 @@ def advance(step_start, step_stop, every, last_period, scheme, gait, rod, histor
             return status
         if step >= last_period or step % every == 0 or step == 1:
             _record_rates(step, q, qdot, kappa0, past, alpha0, dt, rod, frame, drag, out_qdot, out_powers)
-        _push(hist_q, hist_s2, hist_s3, hist_k, q, sigma2, sigma3, kappa)
+        counters[4] = _push(hist_q, hist_s2, hist_s3, hist_k, newest, q, sigma2, sigma3, kappa)
         counters[0] = min(n_hist + 1, k)
         if step % every == 0:
             i_out = step // every

@@ -268,7 +268,7 @@ class _Integrator:
         every = int(round(p.dt_report / self.dt))
         system = self.system(i)
         history, out = self._start(system["rod"], n_steps // every + 1, n_steps)
-        counters = np.array([1, 0, integrator.STATUS_RUNNING, -1], dtype=np.int64)
+        counters = np.array([1, 0, integrator.STATUS_RUNNING, -1, 0], dtype=np.int64)
         reals = np.array([UNMEASURED_CONTRACTION, np.nan])
         scheme = self._scheme(p)
         last_period = n_steps - int(round(1.0 / self.dt))
