@@ -20,6 +20,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .quadrature import trapezoid
+
 __all__ = [
     "centroid",
     "interpolate_in_s",
@@ -41,8 +43,8 @@ def centroid(r2: np.ndarray, r3: np.ndarray, s: np.ndarray) -> np.ndarray:
     """
     s = np.asarray(s, dtype=float)
     length = s[-1] - s[0]
-    R2 = np.trapezoid(np.asarray(r2, dtype=float), s, axis=-1) / length
-    R3 = np.trapezoid(np.asarray(r3, dtype=float), s, axis=-1) / length
+    R2 = trapezoid(r2, s) / length
+    R3 = trapezoid(r3, s) / length
     return np.stack([R2, R3], axis=-1)
 
 
