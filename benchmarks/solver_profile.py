@@ -45,16 +45,18 @@ def _combine_loop(calls, weights, count, hist, out):  # the ring's newest state 
 
 @njit(cache=False)
 def _rebuild_loop(calls, q, s2, s3, h, w, cos_t, sin_t):
+    x, y = np.empty(w.shape[0]), np.empty(w.shape[0])
     for _ in range(calls):
-        rod.rebuild(q, s2, s3, h, w, cos_t, sin_t)
+        rod.rebuild(q, s2, s3, h, w, cos_t, sin_t, x, y)
 
 
 @njit(cache=False)
 def _newton_frame_loop(calls, q, delta, s2, s3, h, w, cos_t, sin_t):
+    x, y = np.empty(w.shape[0]), np.empty(w.shape[0])
     for _ in range(calls):
         if not rod.rotate_frame(delta, cos_t, sin_t):
             rod.frame_trig(q, cos_t, sin_t)
-        rod.centreline(q, s2, s3, h, w, cos_t, sin_t)
+        rod.centreline(q, s2, s3, h, w, cos_t, sin_t, x, y)
 
 
 @njit(cache=False)

@@ -9,13 +9,13 @@ from __future__ import annotations
 
 from numba import njit
 
-from .compile_flags import FASTMATH
+from .compile_flags import FASTMATH, NO_ALLOCATION
 from .rod import bdf_rate, node_drag
 
 __all__ = ["powers", "elastic_energy"]
 
 
-@njit(cache=True, fastmath=FASTMATH)
+@njit(cache=True, fastmath=FASTMATH, **NO_ALLOCATION)
 def powers(q, kappa0, past, alpha0, dt, rod, frame, drag, out, column):
     """Ẇ, Ḋ_I, Ḋ_F, V, V̇ of configuration ``q`` with strains ``frame`` into ``out[:, column]``;
     ``past`` holds the BDF history parts of the state (:class:`~undulate.model.rod.State`), ``drag``

@@ -25,7 +25,7 @@ from numba import njit
 from . import actuation, banded, compile_flags, energy_rates, rod
 from .actuation import ramp_value, wave_from_phases, wave_phases
 from .banded import BAND_ROWS, KV, factor_and_solve
-from .compile_flags import FASTMATH
+from .compile_flags import FASTMATH, NO_ALLOCATION
 from .energy_rates import elastic_energy, powers
 from .numba_cache import drop_stale_machine_code
 from .rod import (
@@ -99,7 +99,7 @@ def assembly_work(n_node):
 
 
 # -- residual and Jacobian -----------------------------------------------------------------------
-@njit(cache=True, fastmath=FASTMATH)
+@njit(cache=True, fastmath=FASTMATH, **NO_ALLOCATION)
 def assemble(q, kappa0, past, alpha0, dt, rod, frame, work, res, ab, need_jacobian):
     """Residual R(q) of the weak form (Eqs. 3.83–3.84) and, if asked, its exact Jacobian in LU band
     storage ``ab`` (zeroed here).  ``past`` holds the BDF history parts Σ_{j≥1} α_j y_{n+1−j} of the
@@ -295,7 +295,7 @@ def start_configuration(q, offset_x, offset_y, rod, frame):
     """
     h, w = rod.h, rod.w
     zeros = np.zeros(h.shape[0])
-    rebuild(q, zeros, zeros, h, w, frame.cos_t, frame.sin_t)
+    rebuild(q, zeros, zeros, h, w, frame.cos_t, frame.sin_t, np.empty(w.shape[0]), np.empty(w.shape[0]))
     head_x, head_y = q[0], q[1]
     for i in range(w.shape[0]):
         q[3 * i] += offset_x - head_x
@@ -305,7 +305,7 @@ def start_configuration(q, offset_x, offset_y, rod, frame):
 
 
 # -- history, predictor, actuation ---------------------------------------------------------------
-@njit(cache=True, fastmath=FASTMATH)
+@njit(cache=True, fastmath=FASTMATH, **NO_ALLOCATION)
 def combine(weights, count, hist, newest, out):
     """``out = Σ_{j=1}^{count} weights[j] y_{n+1−j}``: a BDF history part or a polynomial predictor, the
     state j steps back in row ``(newest + j − 1) mod rows`` of the ring ``hist`` (:func:`_push`)."""
@@ -330,7 +330,7 @@ def _ring_row(newest, back, rows):
     return row - rows if row >= rows else row
 
 
-@njit(cache=True, fastmath=FASTMATH)
+@njit(cache=True, fastmath=FASTMATH, **NO_ALLOCATION)
 def _history_parts(weights, order, history, newest, past):
     """The BDF history parts Σ_{j=1}^{order} α_j y_{n+1−j} of every variable of the state."""
     combine(weights, order, history.q, newest, past.q)
@@ -339,15 +339,15 @@ def _history_parts(weights, order, history, newest, past):
     combine(weights, order, history.kappa, newest, past.kappa)
 
 
-@njit(cache=True, fastmath=FASTMATH)
-def _predict(weights, m, hist_q, hist_s2, hist_s3, newest, q, s2, s3, h, w, cos_t, sin_t):
+@njit(cache=True, fastmath=FASTMATH, **NO_ALLOCATION)
+def _predict(weights, m, hist_q, hist_s2, hist_s3, newest, q, s2, s3, h, w, cos_t, sin_t, x, y):
     """Newton's start ``q``: the polynomial extrapolation of the last ``m`` states (``weights``) of θ and
     the strains, r rebuilt from them; the last q itself for m = 1.  cos θ, sin θ of q into ``cos_t``, ``sin_t``."""
     combine(weights, m, hist_q, newest, q)
     if m > 1:
         combine(weights, m, hist_s2, newest, s2)
         combine(weights, m, hist_s3, newest, s3)
-        rebuild(q, s2, s3, h, w, cos_t, sin_t)
+        rebuild(q, s2, s3, h, w, cos_t, sin_t, x, y)
     else:
         frame_trig(q, cos_t, sin_t)
 
@@ -364,7 +364,7 @@ def space_phases(gait):
     return sin_space, cos_space
 
 
-@njit(cache=True, fastmath=FASTMATH)
+@njit(cache=True, fastmath=FASTMATH, **NO_ALLOCATION)
 def target_curvature(gait, t, sin_space, cos_space, kappa0):
     """κ0 at the interior nodes at time ``t`` (Eq. 3.68) from the spatial phases of :func:`space_phases`;
     the switch-on factor and the temporal phase are the same for every node."""
@@ -377,7 +377,7 @@ def target_curvature(gait, t, sin_space, cos_space, kappa0):
 
 
 # -- Newton's iterations -------------------------------------------------------------------------
-@njit(cache=True, fastmath=FASTMATH)
+@njit(cache=True, fastmath=FASTMATH, **NO_ALLOCATION)
 def _update(q, delta, new_s2, new_s3, h, cos_t, sin_t, sigma2, sigma3):
     """q −= δq, and into ``new_s2``, ``new_s3`` the strains linearised exactly (the g2, g3 rows of the
     Jacobian), which the centreline is then rebuilt from; returns max |δq|, NaN if any entry is NaN."""
@@ -403,7 +403,7 @@ def _update(q, delta, new_s2, new_s3, h, cos_t, sin_t, sigma2, sigma3):
     return err
 
 
-@njit(cache=True, fastmath=FASTMATH)
+@njit(cache=True, fastmath=FASTMATH, **NO_ALLOCATION)
 def _converged(it, err, prev_err, step, scheme, reals):
     """Whether Newton's iteration ``it`` (0-based) with update |δq| = ``err`` ends the step; measures
     the contraction constant (``reals[0]``) on the second iteration."""
@@ -420,7 +420,7 @@ def _converged(it, err, prev_err, step, scheme, reals):
     return err < scheme.tol or (err * err < scheme.tol * prev_err and err < 0.1 * prev_err)
 
 
-@njit(cache=True, fastmath=FASTMATH)
+@njit(cache=True, fastmath=FASTMATH, **NO_ALLOCATION)
 def _step_status(q, sigma2, sigma3, converged, strain_limit):
     """Why the step's state is unusable, or ``STATUS_RUNNING``."""
     for i in range(q.shape[0]):
@@ -491,6 +491,7 @@ def advance(step_start, step_stop, every, last_period, scheme, gait, rod, histor
     res, ab, pivots, inv_pivots = np.empty(n), np.zeros((n, BAND_ROWS)), np.empty(n, dtype=np.int64), np.empty(n)
     new_s2, new_s3 = np.empty(n_edge), np.empty(n_edge)  # strains of the predictor and the Newton update
     q, qdot, kappa0 = np.empty(n), np.empty(n), np.empty(n_edge - 1)
+    node_x, node_y = np.empty(n_edge + 1), np.empty(n_edge + 1)  # work arrays of the centreline
     sin_space, cos_space = space_phases(gait)
     for step in range(step_start, step_stop + 1):
         order = min(k, step)
@@ -499,7 +500,7 @@ def advance(step_start, step_stop, every, last_period, scheme, gait, rod, histor
         _history_parts(bdf[order], order, history, newest, past)
         # predictor order: plain q during the first k steps, then as far back as the history reaches
         m = min(scheme.predictor_order, order, n_hist) if step > k else 1
-        _predict(extrap[m], m, hist_q, hist_s2, hist_s3, newest, q, new_s2, new_s3, h, w, cos_t, sin_t)
+        _predict(extrap[m], m, hist_q, hist_s2, hist_s3, newest, q, new_s2, new_s3, h, w, cos_t, sin_t, node_x, node_y)
         target_curvature(gait, step * dt, sin_space, cos_space, kappa0)
         # Newton with the exact Jacobian and the geometric update (r rebuilt from θ and the strains)
         converged = False
@@ -514,7 +515,7 @@ def advance(step_start, step_stop, every, last_period, scheme, gait, rod, histor
             err = _update(q, res, new_s2, new_s3, h, cos_t, sin_t, sigma2, sigma3)
             if not rotate_frame(res, cos_t, sin_t):
                 frame_trig(q, cos_t, sin_t)
-            centreline(q, new_s2, new_s3, h, w, cos_t, sin_t)
+            centreline(q, new_s2, new_s3, h, w, cos_t, sin_t, node_x, node_y)
             counters[1] += 1
             converged = _converged(it, err, prev_err, step, scheme, reals)
             prev_err = err

@@ -15,10 +15,9 @@ from __future__ import annotations
 import math
 from collections import namedtuple
 
-import numpy as np
 from numba import njit
 
-from .compile_flags import FASTMATH
+from .compile_flags import FASTMATH, NO_ALLOCATION
 
 __all__ = [
     "Rod",
@@ -62,7 +61,7 @@ def bdf_rate(alpha0, y, past, dt):
     return (alpha0 * y + past) / dt
 
 
-@njit(cache=True, fastmath=FASTMATH)
+@njit(cache=True, fastmath=FASTMATH, **NO_ALLOCATION)
 def frame_trig(q, cos_t, sin_t):
     """cos θ_e and sin θ_e of the frame angles of ``q``."""
     for e in range(cos_t.shape[0]):
@@ -95,12 +94,12 @@ def state_strains(q, rod, frame):
     strains(q, rod, frame)
 
 
-@njit(cache=True, fastmath=FASTMATH)
-def rebuild(q, sigma2, sigma3, h, w, cos_t, sin_t):
+@njit(cache=True, fastmath=FASTMATH, **NO_ALLOCATION)
+def rebuild(q, sigma2, sigma3, h, w, cos_t, sin_t, x, y):
     """Replace the centreline of ``q`` (in place) by the one with the frame angles of ``q`` and the
-    strains σ̄ (:func:`centreline`); cos θ and sin θ of the frame angles are left in ``cos_t``, ``sin_t``."""
+    strains σ̄ (:func:`centreline`); cos θ and sin θ of the frame angles are left in ``cos_t``, ``sin_t``.
+    ``x``, ``y``: work arrays of the nodes."""
     n_node = w.shape[0]
-    x, y = np.empty(n_node), np.empty(n_node)
     x[0] = 0.0
     y[0] = 0.0
     for e in range(n_node - 1):
@@ -117,17 +116,17 @@ def rebuild(q, sigma2, sigma3, h, w, cos_t, sin_t):
     _place(q, x, y, w)
 
 
-@njit(cache=True, fastmath=FASTMATH)
-def centreline(q, sigma2, sigma3, h, w, cos_t, sin_t):
+@njit(cache=True, fastmath=FASTMATH, **NO_ALLOCATION)
+def centreline(q, sigma2, sigma3, h, w, cos_t, sin_t, x, y):
     """Replace the centreline of ``q`` (in place) by the one with the frame directions ``cos_t``, ``sin_t``
     (cos θ, sin θ of the frame angles of ``q``) and the strains σ̄: ∂s r = σ̄2 d2 + (1 + σ̄3) d3,
     integrated along s, keeping the weighted centroid of ``q``.
 
     Rebuilding r from θ and σ̄ (instead of a linear update of r) keeps a rotation from creating a
     stretch O(δθ²) that the stiff stretch modulus would amplify (docs/ARCHITECTURE.md, "Numerics").
+    ``x``, ``y``: work arrays of the nodes.
     """
     n_node = w.shape[0]
-    x, y = np.empty(n_node), np.empty(n_node)
     x[0] = 0.0
     y[0] = 0.0
     for e in range(n_node - 1):
@@ -163,7 +162,7 @@ def _place(q, x, y, w):
         q[3 * i + 1] = y[i] + shift_y
 
 
-@njit(cache=True, fastmath=FASTMATH)
+@njit(cache=True, fastmath=FASTMATH, **NO_ALLOCATION)
 def rotate_frame(delta, cos_t, sin_t):
     """cos and sin of θ − δθ into ``cos_t``, ``sin_t`` (which hold those of θ), δθ the θ entries of the
     Newton update ``delta``: by the angle-difference formulas with the Taylor series of cos δθ and
