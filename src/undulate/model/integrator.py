@@ -342,7 +342,8 @@ def _history_parts(weights, order, history, newest, past):
 @njit(cache=True, fastmath=FASTMATH, **NO_ALLOCATION)
 def _predict(weights, m, hist_q, hist_s2, hist_s3, newest, q, s2, s3, h, w, cos_t, sin_t, x, y):
     """Newton's start ``q``: the polynomial extrapolation of the last ``m`` states (``weights``) of θ and
-    the strains, r rebuilt from them; the last q itself for m = 1.  cos θ, sin θ of q into ``cos_t``, ``sin_t``."""
+    the strains, r rebuilt from them; the last q itself for m = 1.  cos θ, sin θ of q into ``cos_t``, ``sin_t``.
+    ``newest``: the history ring's newest row (:func:`combine`); ``x``, ``y``: work arrays of the nodes."""
     combine(weights, m, hist_q, newest, q)
     if m > 1:
         combine(weights, m, hist_s2, newest, s2)
