@@ -38,7 +38,7 @@ from typing import Sequence
 import numpy as np
 import xarray as xr
 
-from ..model.quadrature import cumulative_trapezoid
+from ..model.quadrature import cumulative_trapezoid, trapezoid
 
 __all__ = [
     "tangent_angle",
@@ -117,7 +117,7 @@ def mean_attack_angle(
     s, t = _grids(n_s, time, n_t)
     c = np.asarray(c, dtype=float)
     psi = tangent_angle(s, t[:, None], lam, c[..., None, None], integration_constant)
-    return np.trapezoid(np.abs(psi), s, axis=-1).mean(axis=-1)
+    return trapezoid(np.abs(psi), s).mean(axis=-1)
 
 
 def max_transverse_velocity(
@@ -171,7 +171,7 @@ def geometric_maps(
             ),
             "example_psi_body_mean": (
                 "example",
-                np.degrees(np.trapezoid(np.abs(psi), s, axis=-1)),
+                np.degrees(trapezoid(np.abs(psi), s)),
                 {"units": "deg", "long_name": "body mean of |psi| at t = 0"},
             ),
         },

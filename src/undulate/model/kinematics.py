@@ -124,7 +124,7 @@ def time_average(t: np.ndarray, x: np.ndarray, t0: float, t1: float) -> float:
     if sel.sum() < 2:
         raise ValueError(f"fewer than two samples in [{t0}, {t1}]")
     ts = t[sel]
-    return float(np.trapezoid(np.asarray(x)[sel], ts) / (ts[-1] - ts[0]))
+    return float(trapezoid(np.asarray(x)[sel], ts) / (ts[-1] - ts[0]))
 
 
 @dataclass

@@ -330,7 +330,7 @@ class SimulationResult:
         N, n_out = len(s), rec.q.shape[0]
         t = np.arange(n_out) * rec.every * params.dt
         q, qd = rec.q, rec.q_dot
-        r2, r3 = q[:, 0::3], q[:, 1::3]  # views: a stacked copy cost 10 % of what the run's results cost
+        r2, r3 = q[:, 0::3], q[:, 1::3]  # views of the state, not a stacked (n_out, N, 2) copy
         theta = q[:, 2:-1:3]
 
         def curvature() -> np.ndarray:  # Eq. 3.22 on the dual mesh; zero at the free ends
