@@ -2,7 +2,11 @@
 # Used as `snakemake --cores 2 all_figures --configfile config/smoke.yaml`; it is merged over
 # config/config.yaml (mappings merge, lists replace), so it restates every list it changes.
 
-chunk_size: 18
+# points per simulation job: a smoke point costs 10-50 ms batched and a chunk job about 1.5 s before its
+# first point (process start, imports, loading the cached compiled time step), so 64 a job (S5 in two
+# chunks, still an aggregation over chunks) rather than the 18 chosen when a point cost seconds: the
+# smoke run's 35 chunk jobs become 19, and its CPU 393-398 -> 358-360 s (2 runs each, 2026-12-22)
+chunk_size: 64
 
 numerics:
   N: 100

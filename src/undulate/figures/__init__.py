@@ -143,31 +143,20 @@ def _drawing_frames(fig, dpi: int):
     parsed again for every draw (Video 3.1: 26 parses and 300 text layouts per frame; its job
     took 83 CPU-s for 101 frames, 20 since, benchmarks/figure_render.py).  Worse, a constrained layout with an equal-aspect panel converges over several
     draws, so the panels wobbled (Video 3.1's moved 7 px over its first frames).  Here the layout is
-    run until no panel moves (:func:`undulate.figures.style.settle_layout`) and then frozen, and the screen
-    redraw is skipped while the frames are written (nothing is on a screen).  A frame changes only
-    what is inside the panels (and a title of fixed size).  Everything is back afterwards, for the
-    still images drawn from the same figure.
+    run until no panel moves and then held (:func:`undulate.figures.style.held_layout`; an animation
+    never crops its frames), and the screen redraw is skipped while the frames are written (nothing
+    is on a screen).  A frame changes only what is inside the panels (and a title of fixed size).
+    Everything is back afterwards, for the still images drawn from the same figure.
     """
-    import matplotlib
+    from .style import LAYOUT_PASSES, held_layout
 
-    from .style import settle_layout
-
-    engine = fig.get_layout_engine()
-    # no engine at all (an engine set to "none" still makes every savefig lay the figure out first),
-    # no tight bounding box (the same extra layout; an animation never crops its frames)
-    frozen = {"figure.autolayout": False, "figure.constrained_layout.use": False, "savefig.bbox": None}
-    if engine is not None:
-        settle_layout(fig, dpi)
     canvas = fig.canvas
     canvas.draw_idle = _no_screen_redraw
     try:
-        with matplotlib.rc_context(frozen):
-            fig.set_layout_engine(None)
+        with held_layout(fig, dpi, passes=LAYOUT_PASSES, crop=False):
             yield
     finally:
         del canvas.draw_idle  # the class's own again
-        if engine is not None:
-            fig.set_layout_engine(engine)
 
 
 def _no_screen_redraw(*args, **kwargs) -> None:

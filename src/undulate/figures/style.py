@@ -351,9 +351,9 @@ LAYOUT_PASSES = 8
 LAYOUT_SETTLED = 1e-4
 
 
-def settle_layout(fig, dpi: float | None = None) -> None:
+def settle_layout(fig, dpi: float | None = None, passes: int = LAYOUT_PASSES) -> None:
     """Lay ``fig`` out (at ``dpi``, default its own; without rasterising) until no panel moves by more
-    than :data:`LAYOUT_SETTLED`, at most :data:`LAYOUT_PASSES` times.
+    than :data:`LAYOUT_SETTLED`, at most ``passes`` times.
 
     The constrained layout converges over several passes when a panel has a fixed aspect or the figure
     has legends or colour bars outside its panels: a layout frozen after one pass (an animation's) would
@@ -368,14 +368,56 @@ def settle_layout(fig, dpi: float | None = None) -> None:
         root.set_dpi(dpi)
     try:
         before = positions()
-        for _ in range(LAYOUT_PASSES):
+        for _ in range(passes):
             root.draw_without_rendering()
             after = positions()
-            if after.shape == before.shape and np.abs(after - before).max() < LAYOUT_SETTLED:
+            if after.shape == before.shape and np.all(np.abs(after - before) < LAYOUT_SETTLED):
                 return
             before = after
     finally:
         root.set_dpi(screen_dpi)
+
+
+#: what keeps a laid-out figure still while it is written: no layout engine at all (one set to "none"
+#: still makes every savefig lay the figure out first) and no tight box (its own extra layout draw)
+_HELD_RC = {"figure.autolayout": False, "figure.constrained_layout.use": False, "savefig.bbox": None}
+
+
+@contextmanager
+def held_layout(fig, dpi: float, passes: int = 1, crop: bool = True) -> Iterator[Any]:
+    """Lay ``fig`` out once at ``dpi`` (or until it settles, up to ``passes`` passes) and keep that
+    layout while the body writes it; yields the crop box measured in it (inches,
+    :func:`matplotlib.figure.Figure.get_tightbbox` padded by ``savefig.pad_inches``), or ``None``
+    where ``crop`` is off or ``savefig.bbox`` is not ``"tight"`` (the whole figure is written).
+
+    A savefig lays the figure out and measures its tight box once more for every file: a PDF and a PNG
+    of one figure cost two layouts and two measurements of every text and tick label.  Held, they cost
+    one, and both files show the same layout (the PDF's was its own, at 72 dpi, before)."""
+    from matplotlib.layout_engine import PlaceHolderLayoutEngine
+
+    engine = fig.get_layout_engine()
+    laid_out = engine is not None and not isinstance(engine, PlaceHolderLayoutEngine)
+    if laid_out or crop:  # a drawn figure, at dpi, for the crop: legends and annotations are placed by a draw
+        settle_layout(fig, dpi, passes if laid_out else 1)
+    box = _tight_box(fig, dpi) if crop and matplotlib.rcParams["savefig.bbox"] == "tight" else None
+    try:
+        with matplotlib.rc_context(_HELD_RC):
+            fig.set_layout_engine(None)
+            yield box
+    finally:
+        if engine is not None:
+            fig.set_layout_engine(engine)
+
+
+def _tight_box(fig, dpi: float):
+    """The figure's tight box in inches measured at ``dpi``, padded as savefig pads it."""
+    screen_dpi = fig.dpi
+    fig.set_dpi(dpi)
+    try:
+        box = fig.get_tightbbox()
+    finally:
+        fig.set_dpi(screen_dpi)
+    return box.padded(matplotlib.rcParams["savefig.pad_inches"])
 
 
 def place_clear(ax, make, locations: Sequence[str] = CLEAR_LOCATIONS, make_room: bool = False, outside=None):
@@ -566,19 +608,17 @@ _IMAGE_SUFFIXES = {".pdf", ".png", ".svg", ".eps", ".jpg", ".jpeg", ".tif", ".ti
 
 
 def save(fig, outputs: Iterable[str | os.PathLike], close: bool = True) -> list[Path]:
-    """Write ``fig`` to every image path in ``outputs`` (PDF, PNG, ...), atomically.
+    """Write ``fig`` to every image path in ``outputs`` (PDF, PNG, ...), atomically, all from one
+    layout at ``savefig.dpi`` (:func:`held_layout`).
 
     Paths with other suffixes (``.json`` sidecars, ``.gif`` ...) are ignored here.
     Returns the paths written.
     """
-    written = []
-    for out in outputs:
-        out = Path(out)
-        suffix = out.suffix.lower()
-        if suffix not in _IMAGE_SUFFIXES:
-            continue
-        save_figure(out, fig, format=suffix[1:])
-        written.append(out)
+    images = [Path(out) for out in outputs if Path(out).suffix.lower() in _IMAGE_SUFFIXES]
+    if images:
+        with held_layout(fig, matplotlib.rcParams["savefig.dpi"]) as crop:
+            for out in images:
+                save_figure(out, fig, format=out.suffix.lower()[1:], bbox_inches=crop)
     if close:
         plt.close(fig)
-    return written
+    return images
