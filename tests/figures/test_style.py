@@ -64,7 +64,7 @@ def _pdf_page_inches(path):
 def test_save_writes_the_pdf_and_the_png_from_one_layout_and_one_crop(tmp_path):
     """Both files of a figure come from one layout at savefig.dpi and one tight box: the PDF's page and
     the PNG's pixels have the same size in inches (before, the PDF was laid out and cropped anew at its
-    own 72 dpi: 2 px wider here)."""
+    own 72 dpi: 6 px wider here)."""
     from PIL import Image
 
     fig = _crowded_figure()

@@ -363,10 +363,7 @@ def settle_layout(fig, dpi: float | None = None, passes: int = LAYOUT_PASSES) ->
     def positions():
         return np.array([ax.get_position().bounds for ax in root.axes])
 
-    screen_dpi = root.dpi
-    if dpi is not None:
-        root.set_dpi(dpi)
-    try:
+    with _at_dpi(root, dpi):
         before = positions()
         for _ in range(passes):
             root.draw_without_rendering()
@@ -374,8 +371,18 @@ def settle_layout(fig, dpi: float | None = None, passes: int = LAYOUT_PASSES) ->
             if after.shape == before.shape and np.all(np.abs(after - before) < LAYOUT_SETTLED):
                 return
             before = after
+
+
+@contextmanager
+def _at_dpi(fig, dpi: float | None) -> Iterator[None]:
+    """``fig`` at ``dpi`` (its own where ``None``) for the body, its own dpi again afterwards."""
+    screen_dpi = fig.dpi
+    if dpi is not None:
+        fig.set_dpi(dpi)
+    try:
+        yield
     finally:
-        root.set_dpi(screen_dpi)
+        fig.set_dpi(screen_dpi)
 
 
 #: what keeps a laid-out figure still while it is written: no layout engine at all (one set to "none"
@@ -411,12 +418,8 @@ def held_layout(fig, dpi: float, passes: int = 1, crop: bool = True) -> Iterator
 
 def _tight_box(fig, dpi: float):
     """The figure's tight box in inches measured at ``dpi``, padded as savefig pads it."""
-    screen_dpi = fig.dpi
-    fig.set_dpi(dpi)
-    try:
+    with _at_dpi(fig, dpi):
         box = fig.get_tightbbox()
-    finally:
-        fig.set_dpi(screen_dpi)
     return box.padded(matplotlib.rcParams["savefig.pad_inches"])
 
 

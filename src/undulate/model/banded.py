@@ -63,8 +63,8 @@ def _eliminate(ab, pivots, inv_pivots, x, j, column):
 
     The fast path keeps the next column's entries on and below the diagonal in registers (p0 … p4):
     its pivot search and division then wait for the arithmetic that updated them, not for their
-    store and reload (LU + solve 9.0 -> 7.2 us on the showcase's Jacobian; docs/CHOICES.md, "Compiled
-    time step")."""
+    store and reload (LU + solve 9.0 -> 6.7-6.9 us on the showcase's Jacobian, benchmarks/solver_profile.py;
+    docs/CHOICES.md, "Compiled time step")."""
     _, carried, p0, p1, p2, p3, p4, last_col = column
     n = ab.shape[0]
     km = min(KL, n - 1 - j)
