@@ -43,3 +43,22 @@ def on_declared_inputs(datasets):
         return draw_figure(name, {key: datasets[key] for key in figure(name).inputs}, {})
 
     return draw
+
+
+def outside_fingerprint(fig_id, datasets, tmp_path=None):
+    """The functions that drawing ``fig_id`` on ``datasets`` (those its entry declares), and saving it
+    into ``tmp_path`` if given, run outside its rule's code fingerprint
+    (:func:`fingerprints.run_outside_fingerprint`)."""
+    from fingerprints import run_outside_fingerprint
+    from undulate.figures import draw_figure
+    from undulate.figures.style import save
+    from undulate.pipeline.catalogue import figure
+
+    entry = figure(fig_id)
+
+    def draw_and_save():
+        result = draw_figure(fig_id, {key: datasets[key] for key in entry.inputs}, {})
+        if tmp_path is not None:
+            save(result.fig, [tmp_path / f"{fig_id}.png"])
+
+    return run_outside_fingerprint(draw_and_save, *entry.code)

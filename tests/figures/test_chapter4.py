@@ -13,11 +13,12 @@ import pytest
 import xarray as xr
 
 from figures.overlap import box_of, boxes_inside, covered
-from figures.shared import Drawn, on_declared_inputs
+from figures.shared import Drawn, on_declared_inputs, outside_fingerprint
 from undulate.analysis.expectations import chapter4 as expectations
 from undulate.analysis.products import chapter4 as analysis
 from undulate.figures.chapter4 import basal_metabolism, energetics, kinematics
 from undulate.figures.chapter4 import common as chapter4_common
+from undulate.pipeline import catalogue
 
 A0 = 2 * math.pi
 FAILED = (2, 3)
@@ -433,3 +434,16 @@ def test_fig4_9_keeps_the_failed_point_note_beside_the_bmr_title(drawn):
     fig = drawn("fig4_9").fig  # drawn on its declared inputs, regimes and bmr_scan
     for ax in fig.axes[:2]:  # A and B
         assert "failed" in ax.get_title(loc="right") and "BMR" in ax.get_title(loc="left")
+
+
+def test_fig4_8s_fingerprint_holds_every_function_its_drawing_runs(inputs):
+    """Fig 4.8 calls helpers of four other modules (chapter4.regimes and .common, maps, style): the
+    fingerprint follows them by name, and a profile of the drawing finds nothing it ran outside.  (The
+    saves too: the slow test below, for every figure of the chapter.)"""
+    assert outside_fingerprint("fig4_8", inputs) == []
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("fig_id", [f.id for f in catalogue.FIGURES if f.chapter == 4 and f.kind != "video"])
+def test_every_chapter4_fingerprint_holds_what_drawing_and_saving_run(inputs, fig_id, tmp_path):
+    assert outside_fingerprint(fig_id, inputs, tmp_path) == []

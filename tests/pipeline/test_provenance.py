@@ -12,7 +12,7 @@ def test_code_hash_tracks_only_what_the_function_uses(tmp_path, monkeypatch):
     (pkg / "figures").mkdir(parents=True)
     (pkg / "figures" / "__init__.py").write_text("class FigureResult:\n    pass\n")
     (pkg / "figures" / "style.py").write_text("THEME = 1\n")
-    (pkg / "helpers.py").write_text("def h():\n    return 1\n")
+    (pkg / "helpers.py").write_text("def h():\n    return 1\n\n\ndef unused():\n    return 1\n")
     (pkg / "unrelated.py").write_text("X = 1\n")
     src = textwrap.dedent("""
         from .. import helpers
@@ -20,7 +20,7 @@ def test_code_hash_tracks_only_what_the_function_uses(tmp_path, monkeypatch):
         SIZE = 3
 
         def _common():
-            return 1
+            return helpers.h()
 
         def _only_b():
             return 2
@@ -33,21 +33,108 @@ def test_code_hash_tracks_only_what_the_function_uses(tmp_path, monkeypatch):
     """)
     (pkg / "figures" / "chapter1.py").write_text(src)
     monkeypatch.setattr(provenance, "PACKAGE_DIR", pkg)
-    a = provenance.code_hash("undulate.figures.chapter1:fig1_1")
-    b = provenance.code_hash("undulate.figures.chapter1:fig1_2")
+
+    def hashes():
+        return [provenance.code_hash(f"undulate.figures.chapter1:fig1_{i}") for i in (1, 2)]
+
+    a, b = hashes()
     assert a != b
     (pkg / "figures" / "chapter1.py").write_text(src.replace("return 2", "return 22"))
-    assert provenance.code_hash("undulate.figures.chapter1:fig1_1") == a  # editing fig1_2's helper leaves fig1_1 alone
-    assert provenance.code_hash("undulate.figures.chapter1:fig1_2") != b
+    assert hashes()[0] == a and hashes()[1] != b  # editing fig1_2's helper leaves fig1_1 alone
+    b = hashes()[1]
     (pkg / "unrelated.py").write_text("X = 2\n")
-    assert provenance.code_hash("undulate.figures.chapter1:fig1_1") == a  # a module it does not import
-    (pkg / "helpers.py").write_text("def h():\n    return 2\n")
-    a2 = provenance.code_hash("undulate.figures.chapter1:fig1_1")
-    assert a2 != a  # an imported package module counts
+    assert hashes() == [a, b]  # a module it does not import
+    (pkg / "helpers.py").write_text("def h():\n    return 1\n\n\ndef unused():\n    return 2\n")
+    assert hashes() == [a, b]  # a function of an imported module that neither calls
+    (pkg / "helpers.py").write_text("def h():\n    return 2\n\n\ndef unused():\n    return 2\n")
+    assert hashes()[0] != a and hashes()[1] == b  # the one fig1_1 calls, through helpers.h
+    a = hashes()[0]
     (pkg / "figures" / "style.py").write_text("THEME = 2\n")
-    assert provenance.code_hash("undulate.figures.chapter1:fig1_1") != a2  # the style it imports
+    assert a not in hashes() and b not in hashes()  # what an imported module sets at import counts for both
     with pytest.raises(KeyError):
         provenance.code_hash("undulate.figures.chapter1:fig9_9")
+
+
+def _package(root, files):
+    for name, text in files.items():
+        path = root / "undulate" / name
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(textwrap.dedent(text))
+
+
+def test_the_fingerprint_follows_names_across_modules_and_takes_a_module_whole_where_it_cannot(tmp_path, monkeypatch):
+    """Names re-exported by a package face, names module-level tables hold, a module passed on as an
+    object, a ``*`` import and a package's ``__init__``: each edit reruns exactly the targets that can run it."""
+    _package(
+        tmp_path,
+        {
+            "__init__.py": "",
+            "api/__init__.py": "from .impl import used\n",
+            "api/impl.py": "def used():\n    return 1\n\n\ndef other():\n    return 1\n",
+            "tools.py": "def a():\n    return 1\n\n\ndef b():\n    return 1\n",
+            "star.py": "def s():\n    return 1\n",
+            "jobs.py": """
+                from . import api, tools
+                from .star import *
+
+                TABLE = {"first": tools.a}
+
+                def _hook():
+                    return 1
+
+                HOOKS = [_hook]
+
+                def via_face():
+                    return api.used()
+
+                def via_table(key):
+                    return TABLE[key]()
+
+                def passes_module_on(run):
+                    return run(tools)
+
+                def unnamed():
+                    return s()
+            """,
+        },
+    )
+    monkeypatch.setattr(provenance, "PACKAGE_DIR", tmp_path / "undulate")
+    targets = ("via_face", "via_table", "passes_module_on", "unnamed")
+
+    def hashes():
+        return {t: provenance.code_hash(f"undulate.jobs:{t}") for t in targets}
+
+    def edit(name, old, new):
+        path = tmp_path / "undulate" / name
+        path.write_text(path.read_text().replace(old, new, 1))
+        return hashes()
+
+    before = hashes()
+
+    def changed(after):
+        return {t for t in targets if after[t] != before[t]}
+
+    after = edit("api/impl.py", "return 1\n\n\ndef other", "return 2\n\n\ndef other")  # used()
+    assert changed(after) == {"via_face"}
+    before = after
+    after = edit("api/impl.py", "def other():\n    return 1", "def other():\n    return 2")
+    assert changed(after) == set()  # nothing calls other(); via_face reaches impl by name, not whole
+    before = after
+    after = edit("tools.py", "def b():\n    return 1", "def b():\n    return 2")
+    assert changed(after) == {"passes_module_on"}  # the module passed on: it may call any of tools
+    before = after
+    after = edit("tools.py", "def a():\n    return 1", "def a():\n    return 2")
+    # the table at module level names tools.a: a statement of jobs, so every target of jobs holds it
+    assert changed(after) == set(targets)
+    before = after
+    after = edit("star.py", "return 1", "return 2")
+    assert changed(after) == set(targets)  # a * import: taken whole wherever jobs runs
+    before = after
+    after = edit("jobs.py", "return 1", "return 2")
+    assert changed(after) == set(targets)  # _hook, which a module-level list holds
+    inner = provenance.code_hash("undulate.api.impl:used")
+    edit("api/__init__.py", "from .impl import used\n", "from .impl import used\n\nMODE = 2\n")
+    assert provenance.code_hash("undulate.api.impl:used") != inner  # its package's __init__ runs first
 
 
 def test_provenance_attrs():

@@ -85,13 +85,13 @@ def test_registry_rules_carry_the_fingerprint_of_their_code_and_the_hash_of_thei
 
     generated = (
         [(f"analysis_{a.id}", a, a.compute) for a in ANALYSES]
-        + [(f.id, f, f.draw) for f in FIGURES]
+        + [(f.id, f, f.code) for f in FIGURES]
         + [(f"dependent_{d.id}", d, "undulate.pipeline.products:run_dependent_sweep") for d in DEPENDENT_SWEEPS]
     )
     assert len(generated) == len(ANALYSES) + len(FIGURES) + len(DEPENDENT_SWEEPS) > 60
     for name, entry, target in generated:
         params = rule_params[name]
-        assert params.get("code") == code_hash(target), name
+        assert params.get("code") == (code_hash(*target) if isinstance(target, tuple) else code_hash(target)), name
         assert params.get("entry") == entry_hash(entry), name
 
 

@@ -1,7 +1,8 @@
 # One rule per registered output (undulate.pipeline.catalogue), named by its id:
 # fig4_2 -> results/figures/fig4_2.{pdf,png} (videos: .gif) plus the sidecar fig4_2.json.
-# `params.code` fingerprints the code that draws it (undulate.pipeline.provenance.code_hash), so
-# editing one plotting function reruns only its figure; nothing here can rerun a simulation.
+# `params.code` fingerprints the code that draws and saves it (undulate.pipeline.provenance.code_hash of
+# Figure.code), so editing one plotting function reruns only the figures that call it; nothing here can
+# rerun a simulation.
 # `params.entry` hashes the figure's registry entry (undulate.pipeline.catalogue.entry_hash).
 
 
@@ -24,7 +25,7 @@ for _fig in catalogue.FIGURES:
             mem_mb=RESOURCES["figure_mem_mb"],
         params:
             figure_id=_fig.id,
-            code=code_hash(_fig.draw),
+            code=code_hash(*_fig.code),
             entry=catalogue.entry_hash(_fig),
             options=(config.get("figures") or {}).get(_fig.id) or {},
         script:

@@ -22,9 +22,6 @@ __all__ = ["FigureResult", "open_inputs", "render_figure", "draw_figure", "frame
 
 #: resolution of animation frames (dots per inch of the figure size): 160 gives ≥ 12 px capitals at 8 pt
 VIDEO_DPI = 160
-#: the code every drawing goes through besides its draw function (its fingerprint is part of a
-#: drawing's key): the render job, the footer and the style
-RENDER_CODE = ("undulate.figures:render_figure", "undulate.figures.numerics:add_footer", "undulate.figures.style:save")
 _SUMMARY_ATTRS = (
     "sweep",
     "n_points",
@@ -105,6 +102,7 @@ def _drawing_key(fig_id, datasets, options, code_hash, numerics, dpi) -> str:
     its inputs' content, options, code (the draw function's fingerprint and the render code's), the
     numerics its footer states, the frame dpi and the versions of the packages that draw."""
     from ..pipeline import figure_cache
+    from ..pipeline.catalogue import RENDER_CODE
     from ..pipeline.provenance import code_hash as fingerprint
     from ..pipeline.provenance import package_versions
 

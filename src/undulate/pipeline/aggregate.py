@@ -41,7 +41,6 @@ import os
 from pathlib import Path
 from typing import Any, Mapping
 
-from ..analysis.waves import kinematics_options
 from ..model.results import FAILED, USABLE, Status, status_attrs
 from ..model.results import SCALAR_META as RESULT_SCALAR_META
 from . import store
@@ -339,6 +338,10 @@ def kinematics_dataset(
 ) -> Any:
     """The per-point wave kinematics of ``sweep`` over its dims, from its chunk tables
     (``{"records": …, "options": …}`` mappings, or paths of JSON files holding them)."""
+    # imported here, not at the top: the estimators pull in scipy and xarray (0.5 s), which the
+    # aggregation job, one per sweep, never needs (the kinematics job's fingerprint covers them)
+    from ..analysis.waves import kinematics_options
+
     attrs = _sweep_attrs(sweep, config)
     attrs["content"] = "per-point wave kinematics (undulate.analysis.waves.point_kinematics)"
     records: dict[str, dict[str, Any]] = {}

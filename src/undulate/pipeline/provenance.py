@@ -3,14 +3,14 @@
 :func:`code_hash` fingerprints the source behind one ``"module:function"`` target without
 importing it (``ast`` only, so it is cheap at DAG-build time and independent of file
 modification times).  The workflow passes it as a ``params`` entry of every analysis, kinematics
-and figure rule: editing the function that draws ``fig3_5`` (or a helper it calls, a module it
-imports, or the style) changes only that figure's fingerprint and reruns only that figure;
+and figure rule: editing the function that draws ``fig3_5`` (or a helper or style function it
+calls) changes only the fingerprints of the figures that call it and reruns only those;
 editing an analysis function reruns its analysis and, through their inputs, the figures that use
 it; simulations depend on neither.
 
-The fingerprint covers the function, the top-level functions and classes it refers to
-(transitively), every top-level non-function statement of its module (imports, constants), and
-the whole source of every ``undulate`` module that module imports, transitively.
+The fingerprint covers the function and, transitively, the top-level functions and classes it
+names, in its own module and in every ``undulate`` module it imports them from, plus the top-level
+statements (imports, constants) of every module that runs when it is imported (:class:`_Closure`).
 
 What a module's parse gives (line ranges, names, imports) is kept between processes in
 ``undulate/__pycache__/code_outlines.*.json``, keyed by the file's path and content digest, so an
@@ -149,6 +149,15 @@ def _module_file(module: str) -> list[Path]:
     return out
 
 
+def _import_base(node: ast.ImportFrom, package: str) -> str:
+    """The module a ``from … import`` statement imports from, absolute."""
+    if not node.level:
+        return node.module or ""
+    parts = package.split(".")
+    parts = parts[: len(parts) - (node.level - 1)]
+    return ".".join(parts + ([node.module] if node.module else []))
+
+
 def _imported_names(tree: ast.Module, module: str, is_package: bool) -> set[str]:
     """``undulate`` names imported at the top level of ``module`` that may be modules (``from . import x``
     may import a module or a name of the package; :func:`_module_file` tells which)."""
@@ -158,17 +167,51 @@ def _imported_names(tree: ast.Module, module: str, is_package: bool) -> set[str]
         if isinstance(node, ast.Import):
             found.update(a.name for a in node.names if a.name.split(".")[0] == "undulate")
         elif isinstance(node, ast.ImportFrom):
-            if node.level:
-                base_parts = package.split(".")
-                base_parts = base_parts[: len(base_parts) - (node.level - 1)]
-                base = ".".join(base_parts + ([node.module] if node.module else []))
-            else:
-                base = node.module or ""
+            base = _import_base(node, package)
             if base.split(".")[0] != "undulate":
                 continue
             found.add(base)
             found.update(f"{base}.{a.name}" for a in node.names)
     return found
+
+
+def _bindings(tree: ast.Module, module: str, is_package: bool) -> tuple[dict[str, list], list[str]]:
+    """The names the top-level ``undulate`` imports bind: alias -> [module, name or None] (None: the
+    module itself), and the modules imported with ``*`` (whatever they define may be used unnamed)."""
+    package = module if is_package else module.rpartition(".")[0]
+    bound: dict[str, list] = {}
+    starred: list[str] = []
+    for node in tree.body:
+        if isinstance(node, ast.Import):
+            for a in node.names:
+                if a.name.split(".")[0] == "undulate":
+                    # a plain import of a dotted module binds the top package: its uses are attribute chains, taken whole
+                    bound[a.asname] = [a.name, None] if a.asname else ["undulate", None]
+        elif isinstance(node, ast.ImportFrom):
+            base = _import_base(node, package)
+            if base.split(".")[0] != "undulate":
+                continue
+            for a in node.names:
+                if a.name == "*":
+                    starred.append(base)
+                else:
+                    bound[a.asname or a.name] = [base, a.name]
+    return bound, starred
+
+
+def _uses(node: ast.AST, bound: Mapping[str, list]) -> list[list]:
+    """The imported names ``node`` mentions: [alias, attribute] for ``alias.attribute``, [alias, None]
+    for any other use of the alias (passed on, called, subscripted: then nothing narrower is known)."""
+    found: set[tuple] = set()
+    as_value: set[int] = set()
+    for sub in ast.walk(node):
+        if isinstance(sub, ast.Attribute) and isinstance(sub.value, ast.Name) and sub.value.id in bound:
+            found.add((sub.value.id, sub.attr))
+            as_value.add(id(sub.value))
+    for sub in ast.walk(node):
+        if isinstance(sub, ast.Name) and sub.id in bound and id(sub) not in as_value:
+            found.add((sub.id, None))
+    return [list(u) for u in sorted(found, key=lambda u: (u[0], u[1] or ""))]
 
 
 def _module_name(path: Path) -> tuple[str, bool]:
@@ -179,28 +222,6 @@ def _module_name(path: Path) -> tuple[str, bool]:
     return ".".join(parts), False
 
 
-def _roots(tree: ast.Module, name: str) -> set[str]:
-    defs = {n.name for n in tree.body if isinstance(n, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef))}
-    roots = {c for c in (name, f"plot_{name}", f"make_{name}") if c in defs}
-    for node in tree.body:
-        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
-            for deco in node.decorator_list:
-                if isinstance(deco, ast.Call) and any(
-                    isinstance(a, ast.Constant) and a.value == name
-                    for a in [*deco.args, *[k.value for k in deco.keywords]]
-                ):
-                    roots.add(node.name)
-        values = []
-        if isinstance(node, (ast.Assign, ast.AnnAssign)) and isinstance(node.value, ast.Dict):
-            values = list(zip(node.value.keys, node.value.values))
-        for key, value in values:
-            if isinstance(key, ast.Constant) and key.value == name:
-                for sub in ast.walk(value):
-                    if isinstance(sub, ast.Name) and sub.id in defs:
-                        roots.add(sub.id)
-    return roots
-
-
 @dataclass(frozen=True)
 class _ModuleInfo:
     """What fingerprinting needs of one source file, parsed once per file version."""
@@ -208,15 +229,20 @@ class _ModuleInfo:
     label: str
     text: str
     segments: dict  # top-level function/class name -> its source
-    references: dict  # top-level function/class name -> top-level names it mentions
+    references: dict  # top-level function/class name -> top-level definitions it mentions
+    uses: dict  # top-level function/class name -> imported names it mentions (:func:`_uses`)
     statements: tuple  # sources of the top-level non-definition statements
+    statement_references: frozenset  # top-level definitions those statements (not the imports) mention
+    statement_uses: tuple  # imported names those statements (not the imports) mention
+    bindings: dict  # what the top-level undulate imports bind (:func:`_bindings`)
+    starred: tuple  # modules imported with ``*``
     imports: frozenset  # undulate modules imported at the top level
 
 
 _MODULE_CACHE: dict[Path, tuple[tuple, _ModuleInfo]] = {}
 
 #: bumped when what an outline holds changes (the cache file is also named for this module's own source)
-_OUTLINE_FORMAT = 1
+_OUTLINE_FORMAT = 2
 #: a cache file holding more outlines than this keeps only those of the process that writes it
 _OUTLINES_KEPT = 2000
 #: outlines read from and to be added to the cache file: path label and content digest -> outline
@@ -266,21 +292,29 @@ def _save_outlines() -> None:
 
 def _outline(text: str, module: str, is_package: bool) -> dict:
     """What fingerprinting needs of a module's text: the line range of each top-level definition and
-    statement, the top-level definitions each definition names, and the ``undulate`` names its top-level
-    imports could be modules (which of them are is asked of the file system each time)."""
+    statement, the top-level definitions and imported names each definition and the statements mention,
+    what the top-level imports bind, and the ``undulate`` names they could import as modules (which of
+    them are is asked of the file system each time)."""
     tree = ast.parse(text)
     defs = {n.name: n for n in tree.body if isinstance(n, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef))}
+    others = [n for n in tree.body if not isinstance(n, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef))]
+    bound, starred = _bindings(tree, module, is_package)
+
+    def mentioned(node):
+        return sorted({sub.id for sub in ast.walk(node) if isinstance(sub, ast.Name) and sub.id in defs})
+
+    executable = [n for n in others if not isinstance(n, (ast.Import, ast.ImportFrom))]
     return {
         "segments": {name: [node.lineno - 1, node.end_lineno] for name, node in defs.items()},
-        "references": {
-            name: sorted({sub.id for sub in ast.walk(node) if isinstance(sub, ast.Name) and sub.id in defs})
-            for name, node in defs.items()
-        },
-        "statements": [
-            [n.lineno - 1, n.end_lineno]
-            for n in tree.body
-            if not isinstance(n, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef))
-        ],
+        "references": {name: mentioned(node) for name, node in defs.items()},
+        "uses": {name: _uses(node, bound) for name, node in defs.items()},
+        "statements": [[n.lineno - 1, n.end_lineno] for n in others],
+        "statement_references": sorted({r for n in executable for r in mentioned(n)}),
+        "statement_uses": sorted(
+            {tuple(u) for n in executable for u in _uses(n, bound)}, key=lambda u: (u[0], u[1] or "")
+        ),
+        "bindings": bound,
+        "starred": starred,
         "imports": sorted(_imported_names(tree, module, is_package)),
     }
 
@@ -305,15 +339,127 @@ def _module_info(path: Path) -> _ModuleInfo:
         text=text,
         segments={name: "".join(lines[start:end]) for name, (start, end) in outline["segments"].items()},
         references={name: frozenset(names) for name, names in outline["references"].items()},
+        uses={name: tuple(tuple(u) for u in uses) for name, uses in outline["uses"].items()},
         statements=tuple("".join(lines[start:end]) for start, end in outline["statements"]),
+        statement_references=frozenset(outline["statement_references"]),
+        statement_uses=tuple(tuple(u) for u in outline["statement_uses"]),
+        bindings={alias: tuple(b) for alias, b in outline["bindings"].items()},
+        starred=tuple(outline["starred"]),
         imports=frozenset(m for m in outline["imports"] if _module_file(m)),
     )
     _MODULE_CACHE[path] = (signature, info)
     return info
 
 
+class _Closure:
+    """The source a target's result can depend on, followed name by name across modules.
+
+    From a top-level function it takes that function, the top-level functions and classes it mentions,
+    and for every name it imports from another ``undulate`` module that name's definition there, each
+    transitively.  Every module that runs on the way (the modules reached, the packages above them and
+    everything they import at the top level, transitively) contributes its top-level statements
+    (imports, constants, settings made at import) and the definitions those mention.  Where a use of an
+    imported module is not ``module.name`` (the module passed on, or a ``*`` import), the whole module
+    is taken, with every module it imports, as whole files.  So an edit inside a function reruns only
+    what can call it.
+    """
+
+    def __init__(self) -> None:
+        self.names: dict[Path, set[str]] = {}
+        self.touched: set[Path] = set()
+        self.whole: set[Path] = set()
+        self._todo: list[tuple[str, Path, str | None]] = []
+
+    # -- what to visit ----------------------------------------------------------------------------
+    def module(self, module: str, name: str | None) -> None:
+        """Visit ``name`` of the module named ``module`` (the whole module if None)."""
+        if name is not None and _module_file(f"{module}.{name}"):  # ``from . import style``: a submodule
+            module, name = f"{module}.{name}", None
+        for path in _module_file(module)[:1]:
+            self._todo.append(("whole" if name is None else "name", path, name))
+
+    def use(self, info: _ModuleInfo, alias: str, attr: str | None) -> None:
+        """Visit what ``alias.attr`` (or the bare alias) of a module with ``info`` refers to."""
+        module, name = info.bindings[alias]
+        if name is not None and _module_file(f"{module}.{name}"):
+            module, name = f"{module}.{name}", None
+        if name is None and attr is not None:  # ``style.save``: the name save of the module style
+            self.module(module, attr)
+        else:  # a name imported from a module (its attributes are its own), or a module used whole
+            self.module(module, name)
+
+    def run(self) -> None:
+        while self._todo:
+            kind, path, name = self._todo.pop()
+            if kind == "whole":
+                self._visit_whole(path)
+            else:
+                self._visit_name(path, name)
+
+    # -- visiting ---------------------------------------------------------------------------------
+    def _touch(self, path: Path) -> _ModuleInfo:
+        info = _module_info(path)
+        if path in self.touched:
+            return info
+        self.touched.add(path)
+        for name in info.statement_references:
+            self._todo.append(("name", path, name))
+        for alias, attr in info.statement_uses:
+            self.use(info, alias, attr)
+        for base in info.starred:
+            self.module(base, None)
+        # what runs when it is imported: the packages above it (their __init__) and every module it
+        # imports, transitively, each with its top-level statements (a setting made at import counts)
+        module, is_pkg = _module_name(path)
+        parent = module if not is_pkg else module.rpartition(".")[0]
+        while parent:
+            for init in _module_file(parent)[:1]:
+                self._touch(init)
+            parent = parent.rpartition(".")[0]
+        for imported in sorted(info.imports):
+            for sub in _module_file(imported)[:1]:
+                self._touch(sub)
+        return info
+
+    def _visit_name(self, path: Path, name: str) -> None:
+        if path in self.whole or name in self.names.get(path, ()):
+            return
+        info = self._touch(path)
+        if name in info.segments:
+            self.names.setdefault(path, set()).add(name)
+            for ref in info.references[name]:
+                self._todo.append(("name", path, ref))
+            for alias, attr in info.uses[name]:
+                self.use(info, alias, attr)
+        elif name in info.bindings:  # re-exported: follow it to where it is defined
+            self.use(info, name, None)
+        # otherwise a name the statements bind (a constant): the statements are in already
+
+    def _visit_whole(self, path: Path) -> None:
+        if path in self.whole:
+            return
+        self.whole.add(path)
+        self._touch(path)
+        for module in sorted(_module_info(path).imports):
+            for sub in _module_file(module):
+                self._todo.append(("whole", sub, None))
+
+    # -- the result -------------------------------------------------------------------------------
+    def sources(self) -> list[tuple[str, str]]:
+        out = []
+        for path in sorted(self.touched | self.whole, key=lambda p: _module_info(p).label):
+            info = _module_info(path)
+            if path in self.whole:
+                out.append((info.label, info.text))
+                continue
+            out.extend((f"{info.label}:{d}", info.segments[d]) for d in sorted(self.names.get(path, ())))
+            out.extend((f"{info.label}:<module>", text) for text in info.statements)
+        return out
+
+
 def code_sources(target: str) -> list[tuple[str, str]]:
-    """(label, source) pairs that determine what ``"module:function"`` computes (see module doc)."""
+    """(label, source) pairs that determine what ``"module:function"`` computes (see module doc and
+    :class:`_Closure`); a target without a function is its whole module."""
     module, _, name = target.partition(":")
     files = _module_file(module)
     if not files:
@@ -321,26 +467,10 @@ def code_sources(target: str) -> list[tuple[str, str]]:
     info = _module_info(files[0])
     if name and name not in info.segments:
         raise KeyError(f"{target!r}: module {module} has no top-level function {name!r}")
-    todo, seen = [name] if name else list(info.segments), set()
-    while todo:  # the function and the top-level functions/classes it refers to, transitively
-        current = todo.pop()
-        if current not in seen:
-            seen.add(current)
-            todo.extend(info.references[current] - seen)
-    out = [(f"{info.label}:{d}", info.segments[d]) for d in sorted(seen)]
-    out.extend((f"{info.label}:<module>", text) for text in info.statements)
-    # every undulate module it imports, transitively, as whole files
-    done: set[Path] = {files[0]}
-    pending = sorted(info.imports)
-    while pending:
-        for sub_path in _module_file(pending.pop()):
-            if sub_path in done:
-                continue
-            done.add(sub_path)
-            sub = _module_info(sub_path)
-            out.append((sub.label, sub.text))
-            pending.extend(sorted(sub.imports))
-    return out
+    closure = _Closure()
+    closure._todo.append(("name", files[0], name) if name else ("whole", files[0], None))
+    closure.run()
+    return closure.sources()
 
 
 _HASH_CACHE: dict[str, tuple[tuple, str]] = {}

@@ -36,6 +36,7 @@ from ..options import Option, choice, real, reals
 from ..provenance import resolve
 
 __all__ = [
+    "RENDER_CODE",
     "Input",
     "Analysis",
     "Figure",
@@ -158,6 +159,11 @@ class DependentSweep:
     threads: int = 1
 
 
+#: the code every figure job runs besides its draw function: the render job, the footer and the saves
+#: (:attr:`Figure.code`; their fingerprint is also part of a drawing's key in the figure cache)
+RENDER_CODE = ("undulate.figures:render_figure", "undulate.figures.numerics:add_footer", "undulate.figures.style:save")
+
+
 @dataclass(frozen=True)
 class Figure:
     """A thesis output: ``draw(inputs, options) -> undulate.figures.FigureResult``.
@@ -180,6 +186,12 @@ class Figure:
     @property
     def formats(self) -> tuple[str, ...]:
         return ("gif",) if self.kind == "video" else ("pdf", "png")
+
+    @property
+    def code(self) -> tuple[str, ...]:
+        """The code its job runs, as :func:`~undulate.pipeline.provenance.code_hash` targets: the draw
+        function and :data:`RENDER_CODE`."""
+        return (self.draw, *RENDER_CODE)
 
     def outputs(self, results_dir: str) -> dict[str, str]:
         """{format: path} of the files its rule writes: the images (or GIF) and the ``json`` sidecar."""
