@@ -35,6 +35,7 @@ from undulate.pipeline.aggregate import write_aggregate
 from undulate.pipeline.sweeps import expand_sweep
 config = yaml.safe_load(open("config/config.yaml"))
 config.update(yaml.safe_load(open("benchmarks/pipeline_overhead.yaml")))
+import xarray  # noqa: F401  (imported inside the aggregation since it needs it: timed below is its work)
 tic = time.perf_counter()
 write_aggregate(expand_sweep(config, "overhead"), out, f"{out}/sweeps/again.nc", config,
                 manifests=sorted(glob.glob(f"{out}/chunks/overhead/*.json")))

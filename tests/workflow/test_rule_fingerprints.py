@@ -36,14 +36,16 @@ include: {snakefile!r}
 import json as _json
 
 
-def _plain(value):
+def _plain(key, value):
     if isinstance(value, (str, int, float, bool, type(None), list, dict)):
         return value
+    if key == "code" and callable(value):  # a fingerprint computed for the jobs a run needs
+        return value(None)
     return "<callable>" if callable(value) else repr(value)
 
 
 with open({dump!r}, "w") as _out:
-    _json.dump({{r.name: {{k: _plain(v) for k, v in getattr(rules, r.name).params.items()}}
+    _json.dump({{r.name: {{k: _plain(k, v) for k, v in getattr(rules, r.name).params.items()}}
                 for r in workflow.rules}}, _out)
 """
 

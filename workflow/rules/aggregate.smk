@@ -46,7 +46,7 @@ rule kinematics_sweep:
     params:
         # the reduction (run_kinematics_sweep resolves it by name, which an import scan cannot
         # follow) and the layout of its records over the sweep dims
-        code=code_hash(KINEMATICS_TARGET, KINEMATICS_LAYOUT),
+        code=deferred_code_hash(KINEMATICS_TARGET, KINEMATICS_LAYOUT),
         options=lambda wc: sweep(wc.sweep).kinematics,
     script:
         "../scripts/kinematics_sweep.py"

@@ -24,7 +24,7 @@ for _product in catalogue.ANALYSES:
             mem_mb=_product.resources.get("mem_mb", RESOURCES["analysis_mem_mb"]),
         params:
             analysis_id=_product.id,
-            code=code_hash(_product.compute),
+            code=deferred_code_hash(_product.compute),
             entry=catalogue.entry_hash(_product),
             options=(config.get("analysis") or {}).get(_product.options_id) or {},
         script:
@@ -53,7 +53,7 @@ for _dep in catalogue.DEPENDENT_SWEEPS:
             **base_sweep_param(_dep),
             sweep_id=_dep.id,
             numerics=config.get("numerics"),
-            code=code_hash("undulate.pipeline.products:run_dependent_sweep"),
+            code=deferred_code_hash("undulate.pipeline.products:run_dependent_sweep"),
             entry=catalogue.entry_hash(_dep),
         script:
             "../scripts/dependent_sweep.py"
@@ -79,7 +79,7 @@ rule headline:
         mem_mb=1000,
     params:
         # the writer, and the row schema and Markdown layout it imports inside the function
-        code=code_hash("undulate.pipeline.products:write_headline", "undulate.analysis.headline"),
+        code=deferred_code_hash("undulate.pipeline.products:write_headline", "undulate.analysis.headline"),
     script:
         "../scripts/headline.py"
 
@@ -103,6 +103,6 @@ rule uncertainty_table:
         mem_mb=1000,
     params:
         # the table writer (rows, number format, the cost line)
-        code=code_hash("undulate.analysis.uncertainty.table:render_table"),
+        code=deferred_code_hash("undulate.analysis.uncertainty.table:render_table"),
     script:
         "../scripts/uncertainty_table.py"

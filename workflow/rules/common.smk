@@ -11,7 +11,7 @@ from undulate.pipeline import config as _config
 from undulate.pipeline import sweeps as _sweeps
 from undulate.pipeline.jobs import ResultsDirError, check_results_dir
 from undulate.pipeline.kinematics import KINEMATICS_LAYOUT, KINEMATICS_TARGET, job_threads
-from undulate.pipeline.provenance import code_hash
+from undulate.pipeline.provenance import deferred_code_hash
 from undulate.pipeline.sweep_plan import SweepPlans
 
 # the configuration was checked by the Snakefile (undulate.pipeline.config.prepare_config); each

@@ -25,7 +25,7 @@ for _fig in catalogue.FIGURES:
             mem_mb=RESOURCES["figure_mem_mb"],
         params:
             figure_id=_fig.id,
-            code=code_hash(*_fig.code),
+            code=deferred_code_hash(*_fig.code),
             entry=catalogue.entry_hash(_fig),
             options=(config.get("figures") or {}).get(_fig.id) or {},
         script:

@@ -28,6 +28,6 @@ rule report:
     params:
         # the results directory, from the headline table's place in it (<results>/tables/headline.csv)
         results_dir=lambda wildcards, input: os.path.dirname(os.path.dirname(input.headline)),
-        code=code_hash("undulate.figures.report:build_report"),
+        code=deferred_code_hash("undulate.figures.report:build_report"),
     script:
         "../scripts/report.py"

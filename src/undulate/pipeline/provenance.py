@@ -42,6 +42,7 @@ __all__ = [
     "provenance_attrs",
     "package_versions",
     "code_hash",
+    "deferred_code_hash",
     "code_sources",
     "resolve",
     "VERSIONED_PACKAGES",
@@ -369,19 +370,32 @@ class _Closure:
         self.touched: set[Path] = set()
         self.whole: set[Path] = set()
         self._todo: list[tuple[str, Path, str | None]] = []
+        # asked of the file system once per fingerprint, not once per name (a stat each)
+        self._files: dict[str, list[Path]] = {}
+        self._infos: dict[Path, _ModuleInfo] = {}
+
+    def _file(self, module: str) -> list[Path]:
+        if module not in self._files:
+            self._files[module] = _module_file(module)
+        return self._files[module]
+
+    def _info(self, path: Path) -> _ModuleInfo:
+        if path not in self._infos:
+            self._infos[path] = _module_info(path)
+        return self._infos[path]
 
     # -- what to visit ----------------------------------------------------------------------------
     def module(self, module: str, name: str | None) -> None:
         """Visit ``name`` of the module named ``module`` (the whole module if None)."""
-        if name is not None and _module_file(f"{module}.{name}"):  # ``from . import style``: a submodule
+        if name is not None and self._file(f"{module}.{name}"):  # ``from . import style``: a submodule
             module, name = f"{module}.{name}", None
-        for path in _module_file(module)[:1]:
+        for path in self._file(module)[:1]:
             self._todo.append(("whole" if name is None else "name", path, name))
 
     def use(self, info: _ModuleInfo, alias: str, attr: str | None) -> None:
         """Visit what ``alias.attr`` (or the bare alias) of a module with ``info`` refers to."""
         module, name = info.bindings[alias]
-        if name is not None and _module_file(f"{module}.{name}"):
+        if name is not None and self._file(f"{module}.{name}"):
             module, name = f"{module}.{name}", None
         if name is None and attr is not None:  # ``style.save``: the name save of the module style
             self.module(module, attr)
@@ -398,7 +412,7 @@ class _Closure:
 
     # -- visiting ---------------------------------------------------------------------------------
     def _touch(self, path: Path) -> _ModuleInfo:
-        info = _module_info(path)
+        info = self._info(path)
         if path in self.touched:
             return info
         self.touched.add(path)
@@ -413,11 +427,11 @@ class _Closure:
         module, is_pkg = _module_name(path)
         parent = module if not is_pkg else module.rpartition(".")[0]
         while parent:
-            for init in _module_file(parent)[:1]:
+            for init in self._file(parent)[:1]:
                 self._touch(init)
             parent = parent.rpartition(".")[0]
         for imported in sorted(info.imports):
-            for sub in _module_file(imported)[:1]:
+            for sub in self._file(imported)[:1]:
                 self._touch(sub)
         return info
 
@@ -440,15 +454,15 @@ class _Closure:
             return
         self.whole.add(path)
         self._touch(path)
-        for module in sorted(_module_info(path).imports):
-            for sub in _module_file(module):
+        for module in sorted(self._info(path).imports):
+            for sub in self._file(module):
                 self._todo.append(("whole", sub, None))
 
     # -- the result -------------------------------------------------------------------------------
     def sources(self) -> list[tuple[str, str]]:
         out = []
-        for path in sorted(self.touched | self.whole, key=lambda p: _module_info(p).label):
-            info = _module_info(path)
+        for path in sorted(self.touched | self.whole, key=lambda p: self._info(p).label):
+            info = self._info(path)
             if path in self.whole:
                 out.append((info.label, info.text))
                 continue
@@ -495,7 +509,7 @@ def _target_hash(target: str) -> str:
         if _signature(Path(p) for p, _, _ in signature) == signature:
             return digest
     sources = code_sources(target)
-    files = sorted({PACKAGE_DIR / label.partition(":")[0] for label, _ in sources})
+    files = [PACKAGE_DIR / name for name in sorted({label.partition(":")[0] for label, _ in sources})]
     hasher = hashlib.sha256()
     for label, text in sources:
         hasher.update(label.encode())
@@ -523,3 +537,14 @@ def code_hash(*targets: str) -> str:
     if len(targets) == 1:
         return _target_hash(targets[0])
     return hashlib.sha256("".join(_target_hash(t) for t in targets).encode()).hexdigest()[:16]
+
+
+def deferred_code_hash(*targets: str) -> Callable[[Any], str]:
+    """:func:`code_hash` of ``targets`` as a rule's ``params`` function: Snakemake calls it (with the job's
+    wildcards, unused) for the jobs a run needs, so a run of a few targets does not fingerprint every
+    rule of the workflow while it is parsed."""
+
+    def fingerprint(wildcards) -> str:
+        return code_hash(*targets)
+
+    return fingerprint
