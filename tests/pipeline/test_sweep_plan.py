@@ -130,3 +130,22 @@ def test_an_unknown_chunk_names_the_sweep(tmp_path):
     plan = SweepPlans(cfg(), tmp_path, Checks())["s"]
     with pytest.raises(KeyError, match="sweep 's' has no chunk 'nope'"):
         plan.chunk_ids("nope")
+
+
+def test_the_plan_key_holds_every_function_expanding_and_checking_the_shipped_sweeps_runs(tmp_path):
+    """The key's code part follows PLAN_TARGETS name by name (provenance code fingerprints); a profile of
+    expanding, checking and planning every sweep of the smoke configuration finds nothing it ran outside,
+    so no edit of what a plan records can leave an old plan in use.  (It found the Fang-Yen gait, which
+    the sweeps of Chapter 6 place their points on and which the key had left out before.)"""
+    from fingerprints import run_outside_fingerprint
+    from undulate.pipeline.config import check_sweep_resources, load_config
+
+    config = load_config(["config/smoke.yaml"], {"results_dir": str(tmp_path / "results")})
+
+    def plan_every_sweep():
+        for name in config["sweeps"]:
+            sweep = expand_sweep(config, name)
+            check_sweep_resources(sweep, config)
+            SweepPlan.of(sweep)
+
+    assert run_outside_fingerprint(plan_every_sweep, *sweep_plan.PLAN_TARGETS) == []

@@ -8,7 +8,7 @@ rebuild costs.  A :class:`SweepPlan` holds exactly those items; :class:`SweepPla
 per sweep in ``<results>/sweeps/plans/<sweep>-<key>.json``.
 
 The key is the hash of the whole configuration, of the code that expands and checks sweeps
-(:data:`PLAN_TARGETS`, with everything it imports) and of :data:`PLAN_VERSION`: a change to any
+(:data:`PLAN_TARGETS`, with everything it can call) and of :data:`PLAN_VERSION`: a change to any
 of them expands the sweep afresh.  A plan is written only after its sweep passed the check the
 caller gives (the workflow's resource check), so a plan that exists stands for a sweep that was
 expanded and checked under the same key.  A plan file that cannot be read, or that names
@@ -30,11 +30,15 @@ from .sweeps import Sweep, SweepIndex, sweep_names
 
 __all__ = ["PLAN_TARGETS", "PLAN_VERSION", "SweepPlan", "SweepPlans", "plan_key"]
 
-#: the code whose output a plan records (fingerprinted with everything it imports)
+#: the code whose output a plan records (fingerprinted with everything it can call by name), and what
+#: it imports inside a function, which a fingerprint does not follow: the C. elegans gait of a
+#: viscosity, which places the points of the sweeps on Fang-Yen's fits (analysis.gaits imports it
+#: where it is used, to keep xarray and pandas out of workflow parsing)
 PLAN_TARGETS = (
     "undulate.pipeline.sweeps:expand_sweep",
     "undulate.pipeline.config:check_sweep_resources",
     "undulate.pipeline.sweep_plan:SweepPlan",
+    "undulate.analysis.fang_yen:gait_at_viscosity",
 )
 #: bumped when the file's layout changes
 PLAN_VERSION = 1
