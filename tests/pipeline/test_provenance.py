@@ -226,3 +226,19 @@ def test_outlines_kept_on_disk_give_the_fingerprints_of_a_fresh_parse_and_follow
     (pkg / "figures" / "style.py").write_text("THEME = 2\n")
     _forget_in_memory(monkeypatch)
     assert provenance.code_hash(target) not in {parsed, edited}  # an imported module's edit counts too
+
+
+def test_a_re_export_that_loops_ends(tmp_path, monkeypatch):
+    """Two modules that re-export a name from each other (Python would refuse to import them): the
+    fingerprint still ends, with both modules' statements in it."""
+    _package(
+        tmp_path,
+        {
+            "__init__.py": "",
+            "a.py": "from .b import x\n\n\ndef f():\n    return x()\n",
+            "b.py": "from .a import x\n",
+        },
+    )
+    monkeypatch.setattr(provenance, "PACKAGE_DIR", tmp_path / "undulate")
+    labels = {label for label, _ in provenance.code_sources("undulate.a:f")}
+    assert {"a.py:f", "a.py:<module>", "b.py:<module>"} <= labels

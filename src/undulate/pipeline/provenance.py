@@ -370,6 +370,7 @@ class _Closure:
         self.touched: set[Path] = set()
         self.whole: set[Path] = set()
         self._todo: list[tuple[str, Path, str | None]] = []
+        self._seen: set[tuple[Path, str]] = set()
         # asked of the file system once per fingerprint, not once per name (a stat each)
         self._files: dict[str, list[Path]] = {}
         self._infos: dict[Path, _ModuleInfo] = {}
@@ -436,8 +437,9 @@ class _Closure:
         return info
 
     def _visit_name(self, path: Path, name: str) -> None:
-        if path in self.whole or name in self.names.get(path, ()):
+        if path in self.whole or (path, name) in self._seen:
             return
+        self._seen.add((path, name))  # also for the names it only follows on (a re-export that loops stops)
         info = self._touch(path)
         if name in info.segments:
             self.names.setdefault(path, set()).add(name)
@@ -482,7 +484,7 @@ def code_sources(target: str) -> list[tuple[str, str]]:
     if name and name not in info.segments:
         raise KeyError(f"{target!r}: module {module} has no top-level function {name!r}")
     closure = _Closure()
-    closure._todo.append(("name", files[0], name) if name else ("whole", files[0], None))
+    closure.module(module, name or None)
     closure.run()
     return closure.sources()
 
