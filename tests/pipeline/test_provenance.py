@@ -242,3 +242,22 @@ def test_a_re_export_that_loops_ends(tmp_path, monkeypatch):
     monkeypatch.setattr(provenance, "PACKAGE_DIR", tmp_path / "undulate")
     labels = {label for label, _ in provenance.code_sources("undulate.a:f")}
     assert {"a.py:f", "a.py:<module>", "b.py:<module>"} <= labels
+
+
+def test_a_plain_dotted_import_takes_the_module_whole(tmp_path, monkeypatch):
+    """``import undulate.pkg.mod`` binds ``undulate``, and ``undulate.pkg.mod.f()`` is a chain of
+    attributes the fingerprint does not resolve: the module is held whole, every function of it."""
+    _package(
+        tmp_path,
+        {
+            "__init__.py": "",
+            "pkg/__init__.py": "",
+            "pkg/mod.py": "def f():\n    return 1\n\n\ndef g():\n    return 1\n",
+            "user.py": "import undulate.pkg.mod\n\n\ndef run():\n    return undulate.pkg.mod.f()\n",
+        },
+    )
+    monkeypatch.setattr(provenance, "PACKAGE_DIR", tmp_path / "undulate")
+    before = provenance.code_hash("undulate.user:run")
+    mod = tmp_path / "undulate" / "pkg" / "mod.py"
+    mod.write_text(mod.read_text().replace("def g():\n    return 1", "def g():\n    return 2"))
+    assert provenance.code_hash("undulate.user:run") != before

@@ -338,8 +338,9 @@ def kinematics_dataset(
 ) -> Any:
     """The per-point wave kinematics of ``sweep`` over its dims, from its chunk tables
     (``{"records": …, "options": …}`` mappings, or paths of JSON files holding them)."""
-    # imported here, not at the top: the estimators pull in scipy and xarray (0.5 s), which the
-    # aggregation job, one per sweep, never needs (the kinematics job's fingerprint covers them)
+    # imported here, not at the top: the estimators and the scipy they need take 0.5 s to import
+    # (with xarray already loaded), which the aggregation job, one per sweep, never uses (the
+    # kinematics job's fingerprint holds them through KINEMATICS_TARGET)
     from ..analysis.waves import kinematics_options
 
     attrs = _sweep_attrs(sweep, config)

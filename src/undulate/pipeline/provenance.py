@@ -178,16 +178,21 @@ def _imported_names(tree: ast.Module, module: str, is_package: bool) -> set[str]
 
 def _bindings(tree: ast.Module, module: str, is_package: bool) -> tuple[dict[str, list], list[str]]:
     """The names the top-level ``undulate`` imports bind: alias -> [module, name or None] (None: the
-    module itself), and the modules imported with ``*`` (whatever they define may be used unnamed)."""
+    module itself), and the modules to take whole wherever the module runs: those imported with ``*``
+    (whatever they define may be used unnamed) and those imported by a plain dotted ``import``."""
     package = module if is_package else module.rpartition(".")[0]
     bound: dict[str, list] = {}
     starred: list[str] = []
     for node in tree.body:
         if isinstance(node, ast.Import):
             for a in node.names:
-                if a.name.split(".")[0] == "undulate":
-                    # a plain import of a dotted module binds the top package: its uses are attribute chains, taken whole
-                    bound[a.asname] = [a.name, None] if a.asname else ["undulate", None]
+                if a.name.split(".")[0] != "undulate":
+                    continue
+                if a.asname:
+                    bound[a.asname] = [a.name, None]
+                else:  # ``import undulate.x.y`` binds ``undulate``, used in chains: the module is taken whole
+                    bound["undulate"] = ["undulate", None]
+                    starred.append(a.name)
         elif isinstance(node, ast.ImportFrom):
             base = _import_base(node, package)
             if base.split(".")[0] != "undulate":
