@@ -190,7 +190,7 @@ def _bindings(tree: ast.Module, module: str, is_package: bool) -> tuple[dict[str
                     continue
                 if a.asname:
                     bound[a.asname] = [a.name, None]
-                else:  # ``import undulate.x.y`` binds ``undulate``, used in chains: the module is taken whole
+                else:  # a plain dotted import binds the top package, used in chains: the module is taken whole
                     bound["undulate"] = ["undulate", None]
                     starred.append(a.name)
         elif isinstance(node, ast.ImportFrom):
