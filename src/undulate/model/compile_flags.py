@@ -14,6 +14,7 @@ FASTMATH = {"contract", "arcp", "nsz"}
 #: reference counting (its runtime, NRT), which otherwise counts a reference for every array such a
 #: function takes out of a tuple or slices, with an atomic add and a call each time (7 % of a run's
 #: time, N = 129; assemble 8.3 -> 7.2-7.3 us in benchmarks/solver_profile.py).  The arrays belong to
-#: the caller, which keeps them alive for the call.  numba refuses to compile such a function that would allocate ("NRT required but not
-#: enabled"), so a later edit cannot make it leak or free memory silently.
+#: the caller, which keeps them alive for the call.  numba refuses to compile such a function that
+#: would allocate ("NRT required but not enabled"), so a later edit cannot make it leak or free memory
+#: silently.
 NO_ALLOCATION = {"_nrt": False}

@@ -159,28 +159,17 @@ def _import_base(node: ast.ImportFrom, package: str) -> str:
     return ".".join(parts + ([node.module] if node.module else []))
 
 
-def _imported_names(tree: ast.Module, module: str, is_package: bool) -> set[str]:
-    """``undulate`` names imported at the top level of ``module`` that may be modules (``from . import x``
-    may import a module or a name of the package; :func:`_module_file` tells which)."""
+def _imports(tree: ast.Module, module: str, is_package: bool) -> tuple[set[str], dict[str, list], list[str]]:
+    """What the top-level ``undulate`` imports of ``module`` give, read in one pass:
+
+    * the names that may be modules (``from . import x`` may import a module or a name of the package;
+      :func:`_module_file` tells which);
+    * the names they bind: alias -> [module, name or None] (None: the module itself);
+    * the modules to take whole wherever the module runs: those imported with ``*`` (whatever they
+      define may be used unnamed) and those of a plain dotted ``import`` (used in attribute chains).
+    """
+    package = module if is_package else module.rpartition(".")[0]
     found: set[str] = set()
-    package = module if is_package else module.rpartition(".")[0]
-    for node in tree.body:
-        if isinstance(node, ast.Import):
-            found.update(a.name for a in node.names if a.name.split(".")[0] == "undulate")
-        elif isinstance(node, ast.ImportFrom):
-            base = _import_base(node, package)
-            if base.split(".")[0] != "undulate":
-                continue
-            found.add(base)
-            found.update(f"{base}.{a.name}" for a in node.names)
-    return found
-
-
-def _bindings(tree: ast.Module, module: str, is_package: bool) -> tuple[dict[str, list], list[str]]:
-    """The names the top-level ``undulate`` imports bind: alias -> [module, name or None] (None: the
-    module itself), and the modules to take whole wherever the module runs: those imported with ``*``
-    (whatever they define may be used unnamed) and those imported by a plain dotted ``import``."""
-    package = module if is_package else module.rpartition(".")[0]
     bound: dict[str, list] = {}
     starred: list[str] = []
     for node in tree.body:
@@ -188,21 +177,24 @@ def _bindings(tree: ast.Module, module: str, is_package: bool) -> tuple[dict[str
             for a in node.names:
                 if a.name.split(".")[0] != "undulate":
                     continue
+                found.add(a.name)
                 if a.asname:
                     bound[a.asname] = [a.name, None]
-                else:  # a plain dotted import binds the top package, used in chains: the module is taken whole
+                else:  # a plain dotted import binds the top package: the module is taken whole
                     bound["undulate"] = ["undulate", None]
                     starred.append(a.name)
         elif isinstance(node, ast.ImportFrom):
             base = _import_base(node, package)
             if base.split(".")[0] != "undulate":
                 continue
+            found.add(base)
             for a in node.names:
+                found.add(f"{base}.{a.name}")
                 if a.name == "*":
                     starred.append(base)
                 else:
                     bound[a.asname or a.name] = [base, a.name]
-    return bound, starred
+    return found, bound, starred
 
 
 def _uses(node: ast.AST, bound: Mapping[str, list]) -> list[list]:
@@ -240,7 +232,7 @@ class _ModuleInfo:
     statements: tuple  # sources of the top-level non-definition statements
     statement_references: frozenset  # top-level definitions those statements (not the imports) mention
     statement_uses: tuple  # imported names those statements (not the imports) mention
-    bindings: dict  # what the top-level undulate imports bind (:func:`_bindings`)
+    bindings: dict  # what the top-level undulate imports bind (:func:`_imports`)
     starred: tuple  # modules imported with ``*``
     imports: frozenset  # undulate modules imported at the top level
 
@@ -304,7 +296,7 @@ def _outline(text: str, module: str, is_package: bool) -> dict:
     tree = ast.parse(text)
     defs = {n.name: n for n in tree.body if isinstance(n, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef))}
     others = [n for n in tree.body if not isinstance(n, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef))]
-    bound, starred = _bindings(tree, module, is_package)
+    imported, bound, starred = _imports(tree, module, is_package)
 
     def mentioned(node):
         return sorted({sub.id for sub in ast.walk(node) if isinstance(sub, ast.Name) and sub.id in defs})
@@ -321,7 +313,7 @@ def _outline(text: str, module: str, is_package: bool) -> dict:
         ),
         "bindings": bound,
         "starred": starred,
-        "imports": sorted(_imported_names(tree, module, is_package)),
+        "imports": sorted(imported),
     }
 
 
